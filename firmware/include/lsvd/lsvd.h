@@ -1,0 +1,65 @@
+/*
+ * lsvd/lsvd.h: the local SVD inverse of the wrist Jacobian (the paper's Section 2).
+ *
+ * Given the factors of J_w (kinematics.h) and a tool velocity xdot = [v; w], lsvd_inverse()
+ * solves qdot = J_w^+ [v_w; w] with v_w = v - w x h, eq. (3), in the paper's three steps:
+ *
+ *   (8)  f1 = J11^+ v_w     PKS: Omega_4 Omega_3 Omega_2 Omega_1 (13) in the elbow region, the
+ *                           perfect inverse (14) outside it; the shoulder clamp 1/alpha ->
+ *                           sgn(alpha)/eps; the lateral-offset coupling when the arm has one.
+ *                           SCARA: the cascade form of section 2.5.
+ *   (9)  f2 = w - J21 f1
+ *   (10) f3 = J22^+ f2      the SVD form inside the wrist region, the perfect inverse outside
+ *                           (SPEC erratum 3).
+ *
+ * Inside a region the clamped singular value is replaced by eps (SPEC erratum 4), so the result
+ * is exact outside all regions and bounded inside them: |f11| <= |x1| / eps for the shoulder and
+ * every clamped eigenvalue of the 2x2 blocks is at most 0.5 / eps.
+ *
+ * Return: a non-negative bit mask of the regions that were active (LSVD_REGION_*), or a negative
+ * error code. On error qdot is set to zero (the robot holds).
+ *
+ * Time: straight-line code with one branch per region; 54 flops worst case for the PKS and 42
+ * for the SCARA, counted by `make flops` from this source. Memory: a few reals of stack.
+ */
+#ifndef LSVD_LSVD_H
+#define LSVD_LSVD_H
+
+#include "kinematics.h"
+#include "real.h"
+#include "robot.h"
+
+#ifdef __cplusplus
+extern "C" {
+#endif
+
+#define LSVD_REGION_SHOULDER 1 /* |alpha| < eps */
+#define LSVD_REGION_ELBOW 2    /* 1 - c3 < eps or 1 + c3 < eps (SCARA: c2) */
+#define LSVD_REGION_WRIST 4    /* 1 - c5 < eps or 1 + c5 < eps */
+
+#define LSVD_ERR_ARGUMENT (-1)         /* NULL pointer or eps not > 0 */
+#define LSVD_ERR_ELBOW_RESTRICTED (-2) /* elbow-restricted variant called inside the elbow region */
+
+typedef enum {
+    LSVD_METHOD_LSVD = 0,            /* eq. (13) in the elbow region, (14) outside */
+    LSVD_METHOD_ELBOW_RESTRICTED = 1 /* eq. (14) only: arms whose q3 range excludes the region */
+} lsvd_method;
+
+/* The region bound and the constants computed from it once (not counted: paper 2.1). */
+typedef struct {
+    real_t eps;          /* region bound (default 0.04) */
+    real_t inv_eps;      /* 1 / eps */
+    real_t half_inv_eps; /* 0.5 / eps */
+} lsvd_params;
+
+/* Fill params for the bound eps; returns LSVD_ERR_ARGUMENT unless eps is finite and > 0. */
+int lsvd_params_init(lsvd_params *params, real_t eps);
+
+int lsvd_inverse(const lsvd_robot *robot, const lsvd_params *params, lsvd_method method,
+                 const lsvd_factors *factors, const real_t xdot[6], real_t qdot[6]);
+
+#ifdef __cplusplus
+}
+#endif
+
+#endif /* LSVD_LSVD_H */

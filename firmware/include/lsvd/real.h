@@ -1,0 +1,58 @@
+/*
+ * lsvd/real.h: the scalar type of the firmware and the few maths primitives it uses.
+ *
+ * real_t is float by default (a single-precision FPU, as on a Cortex-M4F). Define LSVD_REAL_DOUBLE
+ * to make it double. Define LSVD_FLOP_COUNT (C++ only, used by firmware/tools/flops.cpp) to make it a
+ * counting type: the same kernel source is then executed and every +, -, *, / and comparison on a
+ * real_t is counted, which is how `make flops` counts the shipped code instead of tallying by hand.
+ *
+ * Rules for code written against this header:
+ *   - write literals as LSVD_R(0.5), never bare 0.5 (no double promotion in the float build);
+ *   - use lsvd_sqrt/lsvd_sin/lsvd_cos/lsvd_fabs/lsvd_copysign, not the <math.h> names;
+ *   - LSVD_FLOP_STEP(n) marks the end of step n of the paper's algorithm (eqs. 8, 9, 10); it
+ *     compiles to nothing unless the flops are being counted.
+ *
+ * Time and memory: every primitive is a single FPU instruction or a libm call; no state.
+ */
+#ifndef LSVD_REAL_H
+#define LSVD_REAL_H
+
+#if defined(LSVD_FLOP_COUNT)
+#include "flop_count.hpp"
+#elif defined(LSVD_REAL_DOUBLE)
+#include <float.h>
+#include <math.h>
+typedef double real_t;
+#define LSVD_R(x) (x)
+#define LSVD_EPSILON DBL_EPSILON
+#define lsvd_sqrt sqrt
+#define lsvd_sin sin
+#define lsvd_cos cos
+#define lsvd_fabs fabs
+#define lsvd_copysign copysign
+#define lsvd_isfinite(x) (isfinite(x))
+#else
+#include <float.h>
+#include <math.h>
+typedef float real_t;
+#define LSVD_R(x) (x##F)
+#define LSVD_EPSILON FLT_EPSILON
+#define lsvd_sqrt sqrtf
+#define lsvd_sin sinf
+#define lsvd_cos cosf
+#define lsvd_fabs fabsf
+#define lsvd_copysign copysignf
+#define lsvd_isfinite(x) (isfinite(x))
+#endif
+
+#ifndef LSVD_FLOP_STEP
+#define LSVD_FLOP_STEP(step) ((void)0)
+#endif
+
+/* Steps of the paper's Section 2, as marked by LSVD_FLOP_STEP. */
+#define LSVD_STEP_VW 0 /* v_w = v - w x h (not counted by the paper's rules) */
+#define LSVD_STEP_C1 1 /* eq. (8)  f1 = J11^+ v_w */
+#define LSVD_STEP_C2 2 /* eq. (9)  f2 = w - J21 f1 */
+#define LSVD_STEP_C3 3 /* eq. (10) f3 = J22^+ f2 */
+
+#endif /* LSVD_REAL_H */

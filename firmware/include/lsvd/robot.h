@@ -1,0 +1,104 @@
+/*
+ * lsvd/robot.h: robot models the local SVD inverse applies to, and their presets.
+ *
+ * A robot is stored as a product of exponentials: for every joint, its axis direction and one point
+ * on the axis with all joints at zero, plus the tool frame at zero. Everything is expressed in the
+ * robot's base frame 0, whose z axis is joint 1 (z0 = [0 0 1], SPEC section 1). Two structures are
+ * accepted, the two of the paper:
+ *
+ *   LSVD_PKS    PUMA-type: joint 1 vertical, joint 2 perpendicular to it, joint 3 parallel to
+ *               joint 2 (same or opposite sense), joints 4, 5, 6 a spherical wrist with
+ *               z3 . z4 = z4 . z5 = 0. Lateral and elbow offsets are allowed (issue: industrial 6R).
+ *   LSVD_SCARA  joints 1 and 2 vertical (+z), joint 3 prismatic along +z or -z, spherical wrist
+ *               (paper, section 2.5).
+ *
+ * lsvd_robot_finish() checks the structure and computes the constants the kernel needs once
+ * (inverse link lengths, the wrist-cosine relation, the lateral offset), so the 140 Hz path never
+ * recomputes them. A robot that fails the check is refused with a code that names the condition.
+ *
+ * Memory: one lsvd_robot is about 200 reals (800 bytes in the float build); no allocation.
+ * Time: the constructors are O(1) and not meant for the control loop.
+ */
+#ifndef LSVD_ROBOT_H
+#define LSVD_ROBOT_H
+
+#include <stdbool.h>
+#include <stdint.h>
+
+#include "real.h"
+
+#ifdef __cplusplus
+extern "C" {
+#endif
+
+#define LSVD_JOINTS 6
+
+typedef enum {
+    LSVD_PKS = 0,  /* PUMA-type structure, paper section 2 */
+    LSVD_SCARA = 1 /* SCARA with a spherical wrist, paper section 2.5 */
+} lsvd_structure;
+
+/* Error codes of the constructors (0 is success). */
+#define LSVD_ROBOT_OK 0
+#define LSVD_ROBOT_ERR_ARGUMENT (-1)       /* NULL pointer, non-finite or non-positive length */
+#define LSVD_ROBOT_ERR_AXIS (-2)           /* an axis direction is not a unit vector */
+#define LSVD_ROBOT_ERR_BASE_AXIS (-3)      /* joint 1 is not the base z axis */
+#define LSVD_ROBOT_ERR_SHOULDER (-4)       /* PKS: joint 2 not perpendicular to joint 1 */
+#define LSVD_ROBOT_ERR_ELBOW_PARALLEL (-5) /* PKS: joint 3 not parallel to joint 2 */
+#define LSVD_ROBOT_ERR_WRIST_POINT (-6)    /* axes 4, 5, 6 do not meet in one point */
+#define LSVD_ROBOT_ERR_WRIST_ORTHO (-7)    /* wrist axes not 4 perp. 5 perp. 6 */
+#define LSVD_ROBOT_ERR_SCARA_AXES (-8)     /* SCARA: joints 1, 2 not +z or joint 3 not prismatic along z */
+#define LSVD_ROBOT_ERR_LINK_LENGTH (-9)    /* a link of the arm plane has zero length */
+#define LSVD_ROBOT_ERR_PRISMATIC (-10)     /* a prismatic joint where the structure has a revolute one */
+#define LSVD_ROBOT_ERR_LIMITS (-11)        /* a joint limit is not finite or min > max or speed <= 0 */
+
+typedef struct {
+    lsvd_structure structure;
+    uint8_t prismatic;                 /* bit i set: joint i+1 is prismatic (SCARA joint 3) */
+    real_t axis[LSVD_JOINTS][3];       /* joint i+1 axis direction at q = 0 (z_i of the paper) */
+    real_t point[LSVD_JOINTS][3];      /* a point on that axis at q = 0 */
+    real_t tool_rotation[3][3];        /* tool frame at q = 0: columns x6, y6, z6 */
+    real_t tool_position[3];           /* tool point o6 at q = 0 */
+    real_t q_min[LSVD_JOINTS];         /* joint position limits (rad or m) */
+    real_t q_max[LSVD_JOINTS];
+    real_t qdot_max[LSVD_JOINTS];      /* joint speed limits (rad/s or m/s), Table III */
+
+    /* Derived by lsvd_robot_finish(); the kernel reads only these and the factors. */
+    real_t wrist_centre[3];            /* o4 at q = 0 */
+    real_t inv_upper;                  /* 1 / upper-arm length in the arm plane (Omega_4) */
+    real_t inv_fore;                   /* 1 / elbow-to-wrist-centre length */
+    real_t neg_inv_fore;               /* -1 / elbow-to-wrist-centre length */
+    real_t lateral_offset;             /* PKS: z1 . (o4 - o0); 0 on the paper's skeleton */
+    bool has_lateral_offset;           /* true when |lateral_offset| is not negligible */
+    int8_t fore_sign;                  /* PKS: +1 when z2 = z1, -1 when z2 = -z1 */
+    int8_t lift_sign;                  /* SCARA: +1 when joint 3 moves along +z, -1 along -z */
+    real_t wrist_cos_a;                /* z3 . z5 = wrist_cos_a cos q5 + wrist_cos_b sin q5 */
+    real_t wrist_cos_b;
+} lsvd_robot;
+
+/* Finish a robot whose structure, prismatic, axis, point, tool and limit fields are set. */
+int lsvd_robot_finish(lsvd_robot *robot);
+
+/* The paper's PUMA-type skeleton of SPEC section 1: shoulder height l1, upper arm l2, forearm
+ * l3bar = l3 + l4, wrist-to-tool l5. Limits are set to +-pi and 5 rad/s; adjust and re-finish. */
+int lsvd_robot_pks(lsvd_robot *robot, real_t l1, real_t l2, real_t l3bar, real_t l5);
+
+/* SCARA of paper section 2.5: base height d1, links l1 and l2, wrist-to-tool l5 (tool pointing
+ * down), joint 3 prismatic along +z. Limits as lsvd_robot_pks. */
+int lsvd_robot_scara(lsvd_robot *robot, real_t d1, real_t l1, real_t l2, real_t l5);
+
+/* Presets by name: "irb2000", "zebra0", "scara" (see README for the figures and their sources).
+ * Returns LSVD_ROBOT_ERR_ARGUMENT for an unknown name. */
+int lsvd_robot_preset(lsvd_robot *robot, const char *name);
+
+/* Name of a preset by index, NULL past the last one (for listing). */
+const char *lsvd_robot_preset_name(int index);
+
+/* Human-readable text for a constructor error code. */
+const char *lsvd_robot_error_text(int code);
+
+#ifdef __cplusplus
+}
+#endif
+
+#endif /* LSVD_ROBOT_H */

@@ -1,0 +1,198 @@
+/* kinematics.c: product-of-exponentials kinematics and the wrist-Jacobian factors. See
+ * lsvd/kinematics.h. */
+#include "lsvd/kinematics.h"
+
+static void cross(const real_t a[3], const real_t b[3], real_t out[3])
+{
+    out[0] = a[1] * b[2] - a[2] * b[1];
+    out[1] = a[2] * b[0] - a[0] * b[2];
+    out[2] = a[0] * b[1] - a[1] * b[0];
+}
+
+/* out = R v */
+static void rotate(real_t R[3][3], const real_t v[3], real_t out[3])
+{
+    int i;
+    for (i = 0; i < 3; ++i) {
+        out[i] = R[i][0] * v[0] + R[i][1] * v[1] + R[i][2] * v[2];
+    }
+}
+
+/* Rodrigues: E = c I + s [w]x + (1 - c) w w^T for a unit axis w. */
+static void rodrigues(const real_t w[3], real_t c, real_t s, real_t E[3][3])
+{
+    const real_t k = LSVD_R(1.0) - c;
+    E[0][0] = c + k * w[0] * w[0];
+    E[0][1] = k * w[0] * w[1] - s * w[2];
+    E[0][2] = k * w[0] * w[2] + s * w[1];
+    E[1][0] = k * w[1] * w[0] + s * w[2];
+    E[1][1] = c + k * w[1] * w[1];
+    E[1][2] = k * w[1] * w[2] - s * w[0];
+    E[2][0] = k * w[2] * w[0] - s * w[1];
+    E[2][1] = k * w[2] * w[1] + s * w[0];
+    E[2][2] = c + k * w[2] * w[2];
+}
+
+void lsvd_frames_eval(const lsvd_robot *robot, const real_t q[LSVD_JOINTS], lsvd_frames *fr)
+{
+    real_t R[3][3] = {{LSVD_R(1.0), LSVD_R(0.0), LSVD_R(0.0)},
+                      {LSVD_R(0.0), LSVD_R(1.0), LSVD_R(0.0)},
+                      {LSVD_R(0.0), LSVD_R(0.0), LSVD_R(1.0)}};
+    real_t t[3] = {LSVD_R(0.0), LSVD_R(0.0), LSVD_R(0.0)};
+    int i;
+    int r;
+    int k;
+    for (i = 0; i < LSVD_JOINTS; ++i) {
+        /* current axis and point: the joints before i applied to the home ones */
+        rotate(R, robot->axis[i], fr->z[i]);
+        rotate(R, robot->point[i], fr->o[i]);
+        for (k = 0; k < 3; ++k) {
+            fr->o[i][k] = fr->o[i][k] + t[k];
+        }
+        if ((robot->prismatic >> i) & 1u) {
+            fr->s[i] = LSVD_R(0.0);
+            fr->c[i] = LSVD_R(1.0);
+            for (k = 0; k < 3; ++k) {
+                t[k] = t[k] + fr->z[i][k] * q[i];
+            }
+        } else {
+            real_t E[3][3];
+            real_t Ep[3];
+            real_t te[3];
+            real_t Rte[3];
+            real_t RE[3][3];
+            fr->s[i] = lsvd_sin(q[i]);
+            fr->c[i] = lsvd_cos(q[i]);
+            rodrigues(robot->axis[i], fr->c[i], fr->s[i], E);
+            /* exp(xi q) = (E, (I - E) p) */
+            rotate(E, robot->point[i], Ep);
+            for (k = 0; k < 3; ++k) {
+                te[k] = robot->point[i][k] - Ep[k];
+            }
+            rotate(R, te, Rte);
+            for (r = 0; r < 3; ++r) {
+                t[r] = t[r] + Rte[r];
+                for (k = 0; k < 3; ++k) {
+                    RE[r][k] = R[r][0] * E[0][k] + R[r][1] * E[1][k] + R[r][2] * E[2][k];
+                }
+            }
+            for (r = 0; r < 3; ++r) {
+                for (k = 0; k < 3; ++k) {
+                    R[r][k] = RE[r][k];
+                }
+            }
+        }
+    }
+    rotate(R, robot->tool_position, fr->o6);
+    rotate(R, robot->wrist_centre, fr->o4);
+    for (k = 0; k < 3; ++k) {
+        fr->o6[k] = fr->o6[k] + t[k];
+        fr->o4[k] = fr->o4[k] + t[k];
+    }
+    for (r = 0; r < 3; ++r) {
+        for (k = 0; k < 3; ++k) {
+            fr->tool[r][k] = R[r][0] * robot->tool_rotation[0][k] +
+                             R[r][1] * robot->tool_rotation[1][k] +
+                             R[r][2] * robot->tool_rotation[2][k];
+        }
+    }
+}
+
+/* Column i = [z_i x (target - o_i); z_i], or [z_i; 0] for a prismatic joint; the first arm_cols
+ * columns use target, the rest (the wrist, for J_w) have a zero linear part. Row-major 6x6. */
+static void jacobian_about(const lsvd_robot *robot, const lsvd_frames *fr, const real_t target[3],
+                           int arm_cols, real_t J[36])
+{
+    int i;
+    int k;
+    for (i = 0; i < LSVD_JOINTS; ++i) {
+        real_t lin[3];
+        if ((robot->prismatic >> i) & 1u) {
+            for (k = 0; k < 3; ++k) {
+                J[6 * k + i] = fr->z[i][k];
+                J[6 * (k + 3) + i] = LSVD_R(0.0);
+            }
+            continue;
+        }
+        if (i < arm_cols) {
+            real_t d[3];
+            for (k = 0; k < 3; ++k) {
+                d[k] = target[k] - fr->o[i][k];
+            }
+            cross(fr->z[i], d, lin);
+        } else {
+            lin[0] = lin[1] = lin[2] = LSVD_R(0.0);
+        }
+        for (k = 0; k < 3; ++k) {
+            J[6 * k + i] = lin[k];
+            J[6 * (k + 3) + i] = fr->z[i][k];
+        }
+    }
+}
+
+void lsvd_jacobian(const lsvd_robot *robot, const lsvd_frames *fr, real_t J[36])
+{
+    jacobian_about(robot, fr, fr->o6, LSVD_JOINTS, J);
+}
+
+void lsvd_wrist_jacobian(const lsvd_robot *robot, const lsvd_frames *fr, real_t Jw[36])
+{
+    jacobian_about(robot, fr, fr->o4, 3, Jw);
+}
+
+/* Encoder-level region test of paper 2.1 / 2.3 (SPEC erratum 4). */
+static uint8_t region_of(real_t c, real_t eps)
+{
+    if (c >= LSVD_R(0.0)) {
+        return (LSVD_R(1.0) - c < eps) ? LSVD_NEAR_ZERO : LSVD_OUTSIDE;
+    }
+    return (LSVD_R(1.0) + c < eps) ? LSVD_NEAR_PI : LSVD_OUTSIDE;
+}
+
+void lsvd_factorise(const lsvd_robot *robot, const lsvd_frames *fr, real_t eps, lsvd_factors *f)
+{
+    int k;
+    real_t a[3];
+    real_t w[3];
+    if (robot->structure == LSVD_PKS) {
+        /* basis (z1, z0 x z1, z0) with z1 = [c1 s1 0], z0 x z1 = [-s1 c1 0] (eq. 12) */
+        real_t r[3];
+        f->c1 = fr->z[1][0];
+        f->s1 = fr->z[1][1];
+        for (k = 0; k < 3; ++k) {
+            r[k] = fr->o4[k] - fr->o[0][k];
+            a[k] = fr->o[2][k] - fr->o[1][k];
+            w[k] = fr->o4[k] - fr->o[2][k];
+        }
+        f->J11_11 = f->s1 * r[0] - f->c1 * r[1]; /* -alpha, alpha = (z0 x z1) . (o4 - o0) */
+        f->ca = (f->c1 * a[1] - f->s1 * a[0]) * robot->inv_upper;
+        f->sa = a[2] * robot->inv_upper;
+        f->cb = (f->c1 * w[1] - f->s1 * w[0]) * robot->inv_fore;
+        f->sb = w[2] * robot->inv_fore;
+    } else {
+        /* SCARA: the horizontal plane, links o0 -> o1 and o1 -> o4 */
+        f->c1 = LSVD_R(1.0);
+        f->s1 = LSVD_R(0.0);
+        f->J11_11 = LSVD_R(0.0);
+        for (k = 0; k < 3; ++k) {
+            a[k] = fr->o[1][k] - fr->o[0][k];
+            w[k] = fr->o4[k] - fr->o[1][k];
+        }
+        f->ca = a[0] * robot->inv_upper;
+        f->sa = a[1] * robot->inv_upper;
+        f->cb = w[0] * robot->inv_fore;
+        f->sb = w[1] * robot->inv_fore;
+    }
+    f->ce = f->ca * f->cb + f->sa * f->sb;
+    f->se = f->ca * f->sb - f->sa * f->cb;
+    for (k = 0; k < 3; ++k) {
+        f->z3[k] = fr->z[3][k];
+        f->z4[k] = fr->z[4][k];
+        f->z5[k] = fr->z[5][k];
+        f->h[k] = fr->o6[k] - fr->o4[k];
+    }
+    f->c5 = robot->wrist_cos_a * fr->c[4] + robot->wrist_cos_b * fr->s[4];
+    f->s5 = robot->wrist_cos_a * fr->s[4] - robot->wrist_cos_b * fr->c[4];
+    f->elbow = region_of(f->ce, eps);
+    f->wrist = region_of(f->c5, eps);
+}

@@ -1,0 +1,387 @@
+/* robot.c: robot models, the structure checks and the presets. See lsvd/robot.h. */
+#include "lsvd/robot.h"
+
+#include <stddef.h>
+#include <string.h>
+
+#define DIRECTION_TOL LSVD_R(1e-4) /* unit length, perpendicular, parallel */
+#define POINT_TOL LSVD_R(1e-5)     /* metres: axes meeting, link lengths */
+#define PI_R LSVD_R(3.14159265358979323846)
+
+static real_t dot(const real_t a[3], const real_t b[3])
+{
+    return a[0] * b[0] + a[1] * b[1] + a[2] * b[2];
+}
+
+static void cross(const real_t a[3], const real_t b[3], real_t out[3])
+{
+    out[0] = a[1] * b[2] - a[2] * b[1];
+    out[1] = a[2] * b[0] - a[0] * b[2];
+    out[2] = a[0] * b[1] - a[1] * b[0];
+}
+
+static void sub(const real_t a[3], const real_t b[3], real_t out[3])
+{
+    out[0] = a[0] - b[0];
+    out[1] = a[1] - b[1];
+    out[2] = a[2] - b[2];
+}
+
+static void set3(real_t v[3], real_t x, real_t y, real_t z)
+{
+    v[0] = x;
+    v[1] = y;
+    v[2] = z;
+}
+
+static bool finite3(const real_t v[3])
+{
+    return lsvd_isfinite(v[0]) && lsvd_isfinite(v[1]) && lsvd_isfinite(v[2]);
+}
+
+/* Length of v with its component along the unit axis n removed. */
+static real_t length_across(const real_t v[3], const real_t n[3])
+{
+    const real_t along = dot(v, n);
+    real_t p[3];
+    p[0] = v[0] - along * n[0];
+    p[1] = v[1] - along * n[1];
+    p[2] = v[2] - along * n[2];
+    return lsvd_sqrt(dot(p, p));
+}
+
+/* Distance of point x from the line through p along the unit u. */
+static real_t distance_to_line(const real_t x[3], const real_t p[3], const real_t u[3])
+{
+    real_t d[3];
+    sub(x, p, d);
+    return length_across(d, u);
+}
+
+static bool is_vertical(const real_t v[3], real_t sign)
+{
+    return lsvd_fabs(v[2] - sign) < DIRECTION_TOL;
+}
+
+/* The spherical wrist: axes 4, 5, 6 meet in o4 with 4 perp. 5 perp. 6. */
+static int finish_wrist(lsvd_robot *robot)
+{
+    const real_t *u = robot->axis[3];
+    const real_t *v = robot->axis[4];
+    real_t w0[3];
+    real_t on4[3];
+    real_t on5[3];
+    real_t uv;
+    real_t d;
+    real_t e;
+    real_t denom;
+    real_t s;
+    real_t t;
+    real_t v_x_w[3];
+    int k;
+    if ((robot->prismatic & 0x38u) != 0u) {
+        return LSVD_ROBOT_ERR_PRISMATIC;
+    }
+    if (lsvd_fabs(dot(robot->axis[3], robot->axis[4])) > DIRECTION_TOL ||
+        lsvd_fabs(dot(robot->axis[4], robot->axis[5])) > DIRECTION_TOL) {
+        return LSVD_ROBOT_ERR_WRIST_ORTHO;
+    }
+    /* closest points of the lines of axes 4 and 5 (not parallel: they are perpendicular) */
+    sub(robot->point[3], robot->point[4], w0);
+    uv = dot(u, v);
+    d = dot(u, w0);
+    e = dot(v, w0);
+    denom = LSVD_R(1.0) - uv * uv;
+    s = (uv * e - d) / denom;
+    t = (e - uv * d) / denom;
+    for (k = 0; k < 3; ++k) {
+        on4[k] = robot->point[3][k] + s * u[k];
+        on5[k] = robot->point[4][k] + t * v[k];
+    }
+    sub(on4, on5, w0);
+    if (lsvd_sqrt(dot(w0, w0)) > POINT_TOL) {
+        return LSVD_ROBOT_ERR_WRIST_POINT;
+    }
+    for (k = 0; k < 3; ++k) {
+        robot->wrist_centre[k] = on4[k];
+    }
+    if (distance_to_line(robot->wrist_centre, robot->point[5], robot->axis[5]) > POINT_TOL) {
+        return LSVD_ROBOT_ERR_WRIST_POINT;
+    }
+    /* z3 . z5 as a function of q5 (the wrist cosine c5 of paper 2.3) */
+    robot->wrist_cos_a = dot(robot->axis[3], robot->axis[5]);
+    cross(robot->axis[4], robot->axis[5], v_x_w);
+    robot->wrist_cos_b = dot(robot->axis[3], v_x_w);
+    return LSVD_ROBOT_OK;
+}
+
+static int finish_arm_plane(lsvd_robot *robot, real_t upper, real_t fore)
+{
+    if (!(upper > POINT_TOL) || !(fore > POINT_TOL)) {
+        return LSVD_ROBOT_ERR_LINK_LENGTH;
+    }
+    robot->inv_upper = LSVD_R(1.0) / upper;
+    robot->inv_fore = LSVD_R(1.0) / fore;
+    robot->neg_inv_fore = -robot->inv_fore;
+    return LSVD_ROBOT_OK;
+}
+
+static int finish_pks(lsvd_robot *robot)
+{
+    real_t link[3];
+    real_t upper;
+    real_t fore;
+    real_t along;
+    if ((robot->prismatic & 0x07u) != 0u) {
+        return LSVD_ROBOT_ERR_PRISMATIC;
+    }
+    if (lsvd_fabs(dot(robot->axis[0], robot->axis[1])) > DIRECTION_TOL) {
+        return LSVD_ROBOT_ERR_SHOULDER;
+    }
+    along = dot(robot->axis[1], robot->axis[2]);
+    if (LSVD_R(1.0) - lsvd_fabs(along) > DIRECTION_TOL) {
+        return LSVD_ROBOT_ERR_ELBOW_PARALLEL;
+    }
+    robot->fore_sign = along > LSVD_R(0.0) ? 1 : -1;
+    robot->lift_sign = 1;
+    sub(robot->point[2], robot->point[1], link);
+    upper = length_across(link, robot->axis[1]);
+    sub(robot->wrist_centre, robot->point[2], link);
+    fore = length_across(link, robot->axis[1]);
+    sub(robot->wrist_centre, robot->point[0], link);
+    robot->lateral_offset = dot(robot->axis[1], link);
+    robot->has_lateral_offset = lsvd_fabs(robot->lateral_offset) > POINT_TOL;
+    if (!robot->has_lateral_offset) {
+        robot->lateral_offset = LSVD_R(0.0);
+    }
+    return finish_arm_plane(robot, upper, fore);
+}
+
+static int finish_scara(lsvd_robot *robot)
+{
+    real_t link[3];
+    real_t upper;
+    real_t fore;
+    if ((robot->prismatic & 0x07u) != 0x04u) {
+        return LSVD_ROBOT_ERR_PRISMATIC;
+    }
+    if (!is_vertical(robot->axis[1], LSVD_R(1.0))) {
+        return LSVD_ROBOT_ERR_SCARA_AXES;
+    }
+    if (is_vertical(robot->axis[2], LSVD_R(1.0))) {
+        robot->lift_sign = 1;
+    } else if (is_vertical(robot->axis[2], LSVD_R(-1.0))) {
+        robot->lift_sign = -1;
+    } else {
+        return LSVD_ROBOT_ERR_SCARA_AXES;
+    }
+    robot->fore_sign = 1;
+    robot->lateral_offset = LSVD_R(0.0);
+    robot->has_lateral_offset = false;
+    sub(robot->point[1], robot->point[0], link);
+    upper = length_across(link, robot->axis[0]);
+    sub(robot->wrist_centre, robot->point[1], link);
+    fore = length_across(link, robot->axis[0]);
+    return finish_arm_plane(robot, upper, fore);
+}
+
+int lsvd_robot_finish(lsvd_robot *robot)
+{
+    int i;
+    int rc;
+    if (robot == NULL || (robot->structure != LSVD_PKS && robot->structure != LSVD_SCARA)) {
+        return LSVD_ROBOT_ERR_ARGUMENT;
+    }
+    for (i = 0; i < LSVD_JOINTS; ++i) {
+        if (!finite3(robot->axis[i]) || !finite3(robot->point[i])) {
+            return LSVD_ROBOT_ERR_ARGUMENT;
+        }
+        if (lsvd_fabs(dot(robot->axis[i], robot->axis[i]) - LSVD_R(1.0)) > DIRECTION_TOL) {
+            return LSVD_ROBOT_ERR_AXIS;
+        }
+        if (!lsvd_isfinite(robot->q_min[i]) || !lsvd_isfinite(robot->q_max[i]) ||
+            !(robot->q_min[i] <= robot->q_max[i]) || !lsvd_isfinite(robot->qdot_max[i]) ||
+            !(robot->qdot_max[i] > LSVD_R(0.0))) {
+            return LSVD_ROBOT_ERR_LIMITS;
+        }
+    }
+    if (!finite3(robot->tool_position)) {
+        return LSVD_ROBOT_ERR_ARGUMENT;
+    }
+    if (!is_vertical(robot->axis[0], LSVD_R(1.0))) {
+        return LSVD_ROBOT_ERR_BASE_AXIS;
+    }
+    rc = finish_wrist(robot);
+    if (rc != LSVD_ROBOT_OK) {
+        return rc;
+    }
+    return robot->structure == LSVD_PKS ? finish_pks(robot) : finish_scara(robot);
+}
+
+static void default_limits(lsvd_robot *robot)
+{
+    int i;
+    for (i = 0; i < LSVD_JOINTS; ++i) {
+        robot->q_min[i] = -PI_R;
+        robot->q_max[i] = PI_R;
+        robot->qdot_max[i] = LSVD_R(5.0);
+    }
+}
+
+static bool positive_finite(real_t x)
+{
+    return lsvd_isfinite(x) && x > LSVD_R(0.0);
+}
+
+int lsvd_robot_pks(lsvd_robot *robot, real_t l1, real_t l2, real_t l3bar, real_t l5)
+{
+    if (robot == NULL || !lsvd_isfinite(l1) || !positive_finite(l2) || !positive_finite(l3bar) ||
+        !lsvd_isfinite(l5) || l5 < LSVD_R(0.0)) {
+        return LSVD_ROBOT_ERR_ARGUMENT;
+    }
+    memset(robot, 0, sizeof *robot);
+    robot->structure = LSVD_PKS;
+    /* SPEC section 1 at q = 0: the arm horizontal along +y, z1 = z2 = +x, z3 = z5 = +y, z4 = +x */
+    set3(robot->axis[0], LSVD_R(0.0), LSVD_R(0.0), LSVD_R(1.0));
+    set3(robot->axis[1], LSVD_R(1.0), LSVD_R(0.0), LSVD_R(0.0));
+    set3(robot->axis[2], LSVD_R(1.0), LSVD_R(0.0), LSVD_R(0.0));
+    set3(robot->axis[3], LSVD_R(0.0), LSVD_R(1.0), LSVD_R(0.0));
+    set3(robot->axis[4], LSVD_R(1.0), LSVD_R(0.0), LSVD_R(0.0));
+    set3(robot->axis[5], LSVD_R(0.0), LSVD_R(1.0), LSVD_R(0.0));
+    set3(robot->point[0], LSVD_R(0.0), LSVD_R(0.0), LSVD_R(0.0));
+    set3(robot->point[1], LSVD_R(0.0), LSVD_R(0.0), l1);
+    set3(robot->point[2], LSVD_R(0.0), l2, l1);
+    set3(robot->point[3], LSVD_R(0.0), l2 + l3bar, l1);
+    set3(robot->point[4], LSVD_R(0.0), l2 + l3bar, l1);
+    set3(robot->point[5], LSVD_R(0.0), l2 + l3bar, l1);
+    /* tool: z6 = z5, x6 = z4, y6 = z6 x x6 */
+    set3(robot->tool_position, LSVD_R(0.0), l2 + l3bar + l5, l1);
+    robot->tool_rotation[0][0] = LSVD_R(1.0); /* x6 = +x */
+    robot->tool_rotation[2][1] = LSVD_R(-1.0); /* y6 = -z */
+    robot->tool_rotation[1][2] = LSVD_R(1.0); /* z6 = +y */
+    default_limits(robot);
+    return lsvd_robot_finish(robot);
+}
+
+int lsvd_robot_scara(lsvd_robot *robot, real_t d1, real_t l1, real_t l2, real_t l5)
+{
+    if (robot == NULL || !lsvd_isfinite(d1) || !positive_finite(l1) || !positive_finite(l2) ||
+        !lsvd_isfinite(l5) || l5 < LSVD_R(0.0)) {
+        return LSVD_ROBOT_ERR_ARGUMENT;
+    }
+    memset(robot, 0, sizeof *robot);
+    robot->structure = LSVD_SCARA;
+    robot->prismatic = 0x04u;
+    /* q = 0: both links along +x, quill along +z, wrist roll and tool pointing down */
+    set3(robot->axis[0], LSVD_R(0.0), LSVD_R(0.0), LSVD_R(1.0));
+    set3(robot->axis[1], LSVD_R(0.0), LSVD_R(0.0), LSVD_R(1.0));
+    set3(robot->axis[2], LSVD_R(0.0), LSVD_R(0.0), LSVD_R(1.0));
+    set3(robot->axis[3], LSVD_R(0.0), LSVD_R(0.0), LSVD_R(-1.0));
+    set3(robot->axis[4], LSVD_R(0.0), LSVD_R(1.0), LSVD_R(0.0));
+    set3(robot->axis[5], LSVD_R(0.0), LSVD_R(0.0), LSVD_R(-1.0));
+    set3(robot->point[0], LSVD_R(0.0), LSVD_R(0.0), LSVD_R(0.0));
+    set3(robot->point[1], l1, LSVD_R(0.0), LSVD_R(0.0));
+    set3(robot->point[2], l1 + l2, LSVD_R(0.0), d1);
+    set3(robot->point[3], l1 + l2, LSVD_R(0.0), d1);
+    set3(robot->point[4], l1 + l2, LSVD_R(0.0), d1);
+    set3(robot->point[5], l1 + l2, LSVD_R(0.0), d1);
+    set3(robot->tool_position, l1 + l2, LSVD_R(0.0), d1 - l5);
+    robot->tool_rotation[0][0] = LSVD_R(1.0);  /* x6 = +x */
+    robot->tool_rotation[1][1] = LSVD_R(-1.0); /* y6 = -y */
+    robot->tool_rotation[2][2] = LSVD_R(-1.0); /* z6 = -z */
+    default_limits(robot);
+    return lsvd_robot_finish(robot);
+}
+
+/* Table III of the paper (ABB IRb 2000 joint speed ranges), rad/s. */
+static const double table_iii[LSVD_JOINTS] = {2.01, 2.01, 2.01, 4.89, 5.24, 5.24};
+
+static void set_limits(lsvd_robot *robot, const double qmin[LSVD_JOINTS],
+                       const double qmax[LSVD_JOINTS], const double qdot[LSVD_JOINTS])
+{
+    int i;
+    for (i = 0; i < LSVD_JOINTS; ++i) {
+        robot->q_min[i] = (real_t)qmin[i];
+        robot->q_max[i] = (real_t)qmax[i];
+        robot->qdot_max[i] = (real_t)qdot[i];
+    }
+}
+
+/* Position limits of the skeletons, chosen (the paper gives none): q3 excludes the elbow region
+ * (the IRb-2000 restriction) and both skeletons keep the paper's start q0 = (0 120 -60 0 0 0) deg. */
+static const double pks_qmin[LSVD_JOINTS] = {-3.14159265, -0.6981317, -2.8448866, -3.49065850,
+                                             -2.0943951, -3.49065850};
+static const double pks_qmax[LSVD_JOINTS] = {3.14159265, 3.3161256, -0.2967060, 3.49065850,
+                                             2.0943951, 3.49065850};
+/* SCARA, chosen (Cobra s600-like): links 0.325 / 0.275 m, 0.21 m quill stroke. */
+static const double scara_qmin[LSVD_JOINTS] = {-2.5307, -2.6180, -0.21, -6.2832, -2.0944, -6.2832};
+static const double scara_qmax[LSVD_JOINTS] = {2.5307, 2.6180, 0.0, 6.2832, 2.0944, 6.2832};
+static const double scara_qdot[LSVD_JOINTS] = {6.73, 12.57, 1.1, 20.9, 5.24, 5.24};
+
+static const char *const preset_names[] = {"irb2000", "zebra0", "scara"};
+
+const char *lsvd_robot_preset_name(int index)
+{
+    if (index < 0 || index >= (int)(sizeof preset_names / sizeof preset_names[0])) {
+        return NULL;
+    }
+    return preset_names[index];
+}
+
+int lsvd_robot_preset(lsvd_robot *robot, const char *name)
+{
+    int rc;
+    if (robot == NULL || name == NULL) {
+        return LSVD_ROBOT_ERR_ARGUMENT;
+    }
+    if (strcmp(name, "irb2000") == 0) {
+        /* paper section 3: l2 = l3bar = 0.85 m, l5 = 0.10 m; shoulder height 0.75 m chosen */
+        rc = lsvd_robot_pks(robot, LSVD_R(0.75), LSVD_R(0.85), LSVD_R(0.85), LSVD_R(0.10));
+        set_limits(robot, pks_qmin, pks_qmax, table_iii);
+    } else if (strcmp(name, "zebra0") == 0) {
+        /* a quarter of irb2000 (IMI Zebra-0, paper section 3) */
+        rc = lsvd_robot_pks(robot, LSVD_R(0.1875), LSVD_R(0.2125), LSVD_R(0.2125), LSVD_R(0.025));
+        set_limits(robot, pks_qmin, pks_qmax, table_iii);
+    } else if (strcmp(name, "scara") == 0) {
+        rc = lsvd_robot_scara(robot, LSVD_R(0.3), LSVD_R(0.325), LSVD_R(0.275), LSVD_R(0.1));
+        set_limits(robot, scara_qmin, scara_qmax, scara_qdot);
+    } else {
+        return LSVD_ROBOT_ERR_ARGUMENT;
+    }
+    if (rc != LSVD_ROBOT_OK) {
+        return rc;
+    }
+    return lsvd_robot_finish(robot);
+}
+
+const char *lsvd_robot_error_text(int code)
+{
+    switch (code) {
+    case LSVD_ROBOT_OK:
+        return "ok";
+    case LSVD_ROBOT_ERR_ARGUMENT:
+        return "invalid argument (NULL, unknown name, or a length that is not finite and positive)";
+    case LSVD_ROBOT_ERR_AXIS:
+        return "a joint axis direction is not a unit vector";
+    case LSVD_ROBOT_ERR_BASE_AXIS:
+        return "joint 1 is not the base z axis (z0 = [0 0 1])";
+    case LSVD_ROBOT_ERR_SHOULDER:
+        return "joint 2 is not perpendicular to joint 1";
+    case LSVD_ROBOT_ERR_ELBOW_PARALLEL:
+        return "joint 3 is not parallel to joint 2";
+    case LSVD_ROBOT_ERR_WRIST_POINT:
+        return "wrist axes 4, 5 and 6 do not meet in one point";
+    case LSVD_ROBOT_ERR_WRIST_ORTHO:
+        return "wrist axes are not 4 perpendicular to 5 perpendicular to 6";
+    case LSVD_ROBOT_ERR_SCARA_AXES:
+        return "SCARA: joints 1 and 2 must be +z and joint 3 must move along z";
+    case LSVD_ROBOT_ERR_LINK_LENGTH:
+        return "a link of the arm plane has zero length";
+    case LSVD_ROBOT_ERR_PRISMATIC:
+        return "a prismatic joint where the structure needs a revolute one (or the reverse)";
+    case LSVD_ROBOT_ERR_LIMITS:
+        return "a joint limit is not finite, min > max, or a speed limit is not positive";
+    default:
+        return "unknown error";
+    }
+}

@@ -1,0 +1,44 @@
+/* solve.c: every method behind one calling shape. See lsvd/solve.h. */
+#include "lsvd/solve.h"
+
+#include <stddef.h>
+
+int lsvd_solve(const lsvd_robot *robot, const real_t q[6], const real_t xdot[6], real_t eps,
+               lsvd_method method, real_t qdot[6])
+{
+    lsvd_frames frames;
+    lsvd_factors factors;
+    lsvd_params params;
+    if (robot == NULL || q == NULL || lsvd_params_init(&params, eps) != 0) {
+        return lsvd_inverse(NULL, NULL, method, NULL, xdot, qdot);
+    }
+    lsvd_frames_eval(robot, q, &frames);
+    lsvd_factorise(robot, &frames, eps, &factors);
+    return lsvd_inverse(robot, &params, method, &factors, xdot, qdot);
+}
+
+int lsvd_dlsi_solve(const lsvd_robot *robot, const real_t q[6], const real_t xdot[6], real_t eps,
+                    real_t qdot[6])
+{
+    lsvd_frames frames;
+    real_t J[36];
+    if (robot == NULL || q == NULL) {
+        return LSVD_REF_ERR_ARGUMENT;
+    }
+    lsvd_frames_eval(robot, q, &frames);
+    lsvd_jacobian(robot, &frames, J);
+    return lsvd_dlsi_inverse(J, eps, xdot, qdot);
+}
+
+int lsvd_pinv_solve(const lsvd_robot *robot, const real_t q[6], const real_t xdot[6],
+                    real_t qdot[6])
+{
+    lsvd_frames frames;
+    real_t J[36];
+    if (robot == NULL || q == NULL) {
+        return LSVD_REF_ERR_ARGUMENT;
+    }
+    lsvd_frames_eval(robot, q, &frames);
+    lsvd_jacobian(robot, &frames, J);
+    return lsvd_pinv_inverse(J, xdot, qdot);
+}

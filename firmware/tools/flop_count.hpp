@@ -1,0 +1,53 @@
+/*
+ * flop_count.hpp: a counting real_t for executing the firmware source and counting its flops.
+ *
+ * Included by lsvd/real.h when LSVD_FLOP_COUNT is defined (C++ only; see firmware/tools/flops.cpp).
+ * Counted, one each (the paper's rules, SPEC section 3): binary + - * /, unary minus, the compound
+ * assignments, every comparison, sqrt. Not counted: sin and cos (the encoders' trigonometry), fabs
+ * and copysign (sign-bit operations), isfinite. LSVD_FLOP_STEP(n) records the running count at
+ * the end of step n so that a tool can split the total into the paper's C1, C2 and C3.
+ */
+#ifndef LSVD_FLOP_COUNT_HPP
+#define LSVD_FLOP_COUNT_HPP
+
+#include <cfloat>
+#include <cmath>
+
+extern unsigned long long lsvd_flops;          /* running count */
+extern unsigned long long lsvd_flop_marks[4];  /* count at each LSVD_FLOP_STEP */
+
+struct lsvd_counted {
+    double v;
+    lsvd_counted() = default;
+    lsvd_counted(double x) : v(x) {} /* NOLINT: implicit, like a literal */
+};
+typedef lsvd_counted real_t;
+
+inline real_t operator+(real_t a, real_t b) { ++lsvd_flops; return real_t(a.v + b.v); }
+inline real_t operator-(real_t a, real_t b) { ++lsvd_flops; return real_t(a.v - b.v); }
+inline real_t operator*(real_t a, real_t b) { ++lsvd_flops; return real_t(a.v * b.v); }
+inline real_t operator/(real_t a, real_t b) { ++lsvd_flops; return real_t(a.v / b.v); }
+inline real_t operator-(real_t a) { ++lsvd_flops; return real_t(-a.v); }
+inline real_t &operator+=(real_t &a, real_t b) { a = a + b; return a; }
+inline real_t &operator-=(real_t &a, real_t b) { a = a - b; return a; }
+inline real_t &operator*=(real_t &a, real_t b) { a = a * b; return a; }
+inline real_t &operator/=(real_t &a, real_t b) { a = a / b; return a; }
+inline bool operator<(real_t a, real_t b) { ++lsvd_flops; return a.v < b.v; }
+inline bool operator>(real_t a, real_t b) { ++lsvd_flops; return a.v > b.v; }
+inline bool operator<=(real_t a, real_t b) { ++lsvd_flops; return a.v <= b.v; }
+inline bool operator>=(real_t a, real_t b) { ++lsvd_flops; return a.v >= b.v; }
+inline bool operator==(real_t a, real_t b) { ++lsvd_flops; return a.v == b.v; }
+inline bool operator!=(real_t a, real_t b) { ++lsvd_flops; return a.v != b.v; }
+
+inline real_t lsvd_sqrt(real_t a) { ++lsvd_flops; return real_t(std::sqrt(a.v)); }
+inline real_t lsvd_sin(real_t a) { return real_t(std::sin(a.v)); }
+inline real_t lsvd_cos(real_t a) { return real_t(std::cos(a.v)); }
+inline real_t lsvd_fabs(real_t a) { return real_t(std::fabs(a.v)); }
+inline real_t lsvd_copysign(real_t a, real_t b) { return real_t(std::copysign(a.v, b.v)); }
+inline bool lsvd_isfinite(real_t a) { return std::isfinite(a.v); }
+
+#define LSVD_R(x) (real_t(x))
+#define LSVD_EPSILON DBL_EPSILON
+#define LSVD_FLOP_STEP(step) (lsvd_flop_marks[(step)] = lsvd_flops)
+
+#endif /* LSVD_FLOP_COUNT_HPP */

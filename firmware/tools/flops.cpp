@@ -1,0 +1,218 @@
+/*
+ * flops.cpp: counts the flops of the shipped kernel by executing it (`make flops`).
+ *
+ * firmware/src/{robot,kinematics,lsvd}.c are compiled as C++ with LSVD_FLOP_COUNT, which makes
+ * real_t the counting type of flop_count.hpp. For every preset and method the kernel is run on
+ * random configurations, biased towards the singular regions so that every branch is taken, and
+ * the counts of each step (the paper's C1, C2, C3) are recorded per branch. The table is printed
+ * beside the paper's figures (SPEC section 3); the exit status is 1 if any count exceeds them.
+ * The last line of output is one JSON object.
+ */
+#include <cstdint>
+#include <cstdio>
+#include <cstring>
+#include <map>
+#include <string>
+
+#include "lsvd/kinematics.h"
+#include "lsvd/lsvd.h"
+#include "lsvd/robot.h"
+
+unsigned long long lsvd_flops = 0;
+unsigned long long lsvd_flop_marks[4] = {0, 0, 0, 0};
+
+namespace {
+
+struct Counts {
+    unsigned long long vw = 0, c1 = 0, c2 = 0, c3 = 0, construction = 0, samples = 0;
+    bool varies = false;
+    unsigned long long total() const { return c1 + c2 + c3; }
+};
+
+uint64_t rng_state = 0x9E3779B97F4A7C15ull;
+double uniform(double lo, double hi)
+{
+    rng_state ^= rng_state << 13;
+    rng_state ^= rng_state >> 7;
+    rng_state ^= rng_state << 17;
+    return lo + (hi - lo) * (double)(rng_state >> 11) / 9007199254740992.0;
+}
+
+const double PI = 3.14159265358979323846;
+
+/* An angle near 0, near pi, or anywhere, with equal probability. */
+double biased_angle()
+{
+    const double pick = uniform(0.0, 3.0);
+    if (pick < 1.0) return uniform(-0.35, 0.35);
+    if (pick < 2.0) return PI + uniform(-0.35, 0.35);
+    return uniform(-PI, PI);
+}
+
+std::string region_label(int mask)
+{
+    if (mask == 0) return "none";
+    std::string s;
+    if (mask & LSVD_REGION_SHOULDER) s += "shoulder+";
+    if (mask & LSVD_REGION_ELBOW) s += "elbow+";
+    if (mask & LSVD_REGION_WRIST) s += "wrist+";
+    s.pop_back();
+    return s;
+}
+
+struct Paper {
+    int c1, c2, c3;
+    bool given; /* printed by the paper for this branch, or only bounded by its worst case */
+};
+
+/* The paper's figure for a branch (SPEC section 3); lateral: +2 allowed for the coupling. */
+Paper paper_figure(const lsvd_robot &robot, int mask)
+{
+    const bool elbow = mask & LSVD_REGION_ELBOW;
+    const bool wrist = mask & LSVD_REGION_WRIST;
+    Paper p;
+    if (robot.structure == LSVD_PKS) {
+        p.c1 = (elbow ? 25 : 19) + (robot.has_lateral_offset ? 2 : 0);
+        p.c2 = 6;
+        p.c3 = wrist ? 23 : 22;
+        p.given = true;
+    } else {
+        p.c1 = 17; /* the paper gives SCARA's worst case only */
+        p.c2 = 3;
+        p.c3 = wrist ? 23 : 22;
+        p.given = elbow && wrist;
+    }
+    return p;
+}
+
+} // namespace
+
+int main(int argc, char **argv)
+{
+    long samples = 200000;
+    for (int i = 1; i < argc; ++i) {
+        if (std::strcmp(argv[i], "--help") == 0 || std::strcmp(argv[i], "-h") == 0) {
+            std::printf("usage: lsvd-flops [--samples N]\n\n"
+                        "Counts the flops of the local SVD inverse by executing the firmware source\n"
+                        "with a counting real_t, per preset, method and singular-region branch, and\n"
+                        "prints them beside the paper's figures. Exit status 1 if any count exceeds\n"
+                        "the paper's. The last line is a JSON object.\n");
+            return 0;
+        }
+        if (std::strcmp(argv[i], "--samples") == 0 && i + 1 < argc) {
+            samples = std::strtol(argv[++i], nullptr, 10);
+            if (samples < 1000) {
+                std::fprintf(stderr, "lsvd-flops: --samples must be at least 1000\n");
+                return 2;
+            }
+            continue;
+        }
+        std::fprintf(stderr, "lsvd-flops: unknown argument '%s' (try --help)\n", argv[i]);
+        return 2;
+    }
+
+    const char *methods[2] = {"lsvd", "lsvd-elbow-restricted"};
+    bool exceeded = false;
+    std::string json = "{";
+    std::printf("%-10s %-22s %-22s %4s %4s %4s %6s   %-13s %5s %6s %8s\n", "robot", "method",
+                "regions", "C1", "C2", "C3", "total", "paper C1/C2/C3", "total", "v_w*",
+                "constr*");
+    std::map<std::string, unsigned long long> worst;
+    unsigned long long pks_outside = 0, scara_outside = 0;
+    for (int r = 0; lsvd_robot_preset_name(r) != nullptr; ++r) {
+        const char *name = lsvd_robot_preset_name(r);
+        lsvd_robot robot;
+        if (lsvd_robot_preset(&robot, name) != LSVD_ROBOT_OK) {
+            std::fprintf(stderr, "lsvd-flops: preset %s failed to build\n", name);
+            return 2;
+        }
+        lsvd_params params;
+        lsvd_params_init(&params, real_t(0.04));
+        for (int m = 0; m < 2; ++m) {
+            std::map<int, Counts> table;
+            for (long n = 0; n < samples; ++n) {
+                real_t q[6];
+                for (int j = 0; j < 6; ++j) q[j] = real_t(uniform(-PI, PI));
+                q[2] = real_t(biased_angle());
+                q[4] = real_t(biased_angle());
+                if (robot.structure == LSVD_SCARA) {
+                    q[1] = real_t(biased_angle());
+                    q[2] = real_t(uniform(-0.2, 0.0));
+                }
+                real_t xdot[6];
+                for (int j = 0; j < 6; ++j) xdot[j] = real_t(uniform(-1.0, 1.0));
+                lsvd_frames frames;
+                lsvd_factors factors;
+                lsvd_flops = 0;
+                lsvd_frames_eval(&robot, q, &frames);
+                lsvd_factorise(&robot, &frames, params.eps, &factors);
+                const unsigned long long construction = lsvd_flops;
+                real_t qdot[6];
+                lsvd_flops = 0;
+                const int mask =
+                    lsvd_inverse(&robot, &params, (lsvd_method)m, &factors, xdot, qdot);
+                if (mask < 0) continue; /* restricted variant inside the elbow region */
+                Counts now;
+                now.vw = lsvd_flop_marks[LSVD_STEP_VW];
+                now.c1 = lsvd_flop_marks[LSVD_STEP_C1] - lsvd_flop_marks[LSVD_STEP_VW];
+                now.c2 = lsvd_flop_marks[LSVD_STEP_C2] - lsvd_flop_marks[LSVD_STEP_C1];
+                now.c3 = lsvd_flop_marks[LSVD_STEP_C3] - lsvd_flop_marks[LSVD_STEP_C2];
+                now.construction = construction;
+                Counts &c = table[mask];
+                if (c.samples > 0 && (c.c1 != now.c1 || c.c2 != now.c2 || c.c3 != now.c3))
+                    c.varies = true;
+                if (now.total() >= c.total()) {
+                    const unsigned long long s = c.samples;
+                    const bool v = c.varies;
+                    c = now;
+                    c.samples = s;
+                    c.varies = v;
+                }
+                c.samples += 1;
+            }
+            unsigned long long w = 0;
+            for (const auto &row : table) {
+                const Counts &c = row.second;
+                const Paper p = paper_figure(robot, row.first);
+                const int ptotal = p.c1 + p.c2 + p.c3;
+                const bool over = (int)c.c1 > p.c1 || (int)c.c2 > p.c2 || (int)c.c3 > p.c3 ||
+                                  (int)c.total() > ptotal;
+                exceeded = exceeded || over;
+                char paper[32];
+                std::snprintf(paper, sizeof paper, "%s%d/%d/%d", p.given ? "" : "<=", p.c1, p.c2,
+                              p.c3);
+                std::printf("%-10s %-22s %-22s %4llu %4llu %4llu %6llu   %-13s %5d %6llu %8llu%s%s\n",
+                            name, methods[m], region_label(row.first).c_str(), c.c1, c.c2, c.c3,
+                            c.total(), paper, ptotal, c.vw, c.construction,
+                            over ? "  EXCEEDS THE PAPER" : "",
+                            c.varies ? "  (count varies within branch)" : "");
+                if (c.total() > w) w = c.total();
+                if (m == 0 && row.first == 0) {
+                    if (std::strcmp(name, "irb2000") == 0) pks_outside = c.total();
+                    if (std::strcmp(name, "scara") == 0) scara_outside = c.total();
+                }
+            }
+            worst[std::string(name) + (m == 0 ? "_worst" : "_elbow_restricted")] = w;
+        }
+    }
+    std::printf("\n* v_w = v - w x h and the construction of the factors (kinematics, encoder-level\n"
+                "  elbow/wrist tests) are excluded from the paper's count (SPEC section 3).\n"
+                "  A '<=' paper figure is bounded by the paper's worst case only.\n");
+    if (exceeded) std::printf("FAIL: a count exceeds the paper's figure\n");
+    char buf[128];
+    std::snprintf(buf, sizeof buf,
+                  "\"pks_worst\": %llu, \"pks_elbow_restricted\": %llu, \"pks_outside_regions\": %llu, "
+                  "\"scara_worst\": %llu, \"scara_outside_regions\": %llu",
+                  worst["irb2000_worst"], worst["irb2000_elbow_restricted"], pks_outside,
+                  worst["scara_worst"], scara_outside);
+    json += buf;
+    for (const auto &kv : worst) {
+        if (json.find("\"" + kv.first + "\"") != std::string::npos) continue;
+        std::snprintf(buf, sizeof buf, ", \"%s\": %llu", kv.first.c_str(), kv.second);
+        json += buf;
+    }
+    std::snprintf(buf, sizeof buf, ", \"exceeds_paper\": %s}", exceeded ? "true" : "false");
+    json += buf;
+    std::printf("%s\n", json.c_str());
+    return exceeded ? 1 : 0;
+}
