@@ -1,0 +1,89 @@
+# lsvd: `make run` and `make test` do all the set-up on a fresh machine (see README.md).
+SHELL := /bin/bash
+PYTHON ?= python3
+VENV := .venv
+PY := $(VENV)/bin/python
+BUILD := build
+
+CC ?= cc
+CXX ?= g++
+WARN := -std=c99 -Wall -Wextra -Wpedantic -Werror -Wshadow
+FW_WARN := $(WARN) -Wdouble-promotion -Wfloat-conversion
+CFLAGS_FW := $(FW_WARN) -O2 -fPIC -Ifirmware/include
+
+FW_SRC := $(wildcard firmware/src/*.c)
+FW_HDR := $(wildcard firmware/include/lsvd/*.h)
+FW_OBJ_F32 := $(patsubst firmware/src/%.c,$(BUILD)/f32/%.o,$(FW_SRC))
+FW_OBJ_F64 := $(patsubst firmware/src/%.c,$(BUILD)/f64/%.o,$(FW_SRC))
+FLOP_SRC := firmware/src/robot.c firmware/src/kinematics.c firmware/src/lsvd.c
+
+.PHONY: all build firmware venv test run flops clean lint ctest
+
+all: build
+
+$(VENV)/.installed: pyproject.toml
+	@echo "== creating $(VENV) and installing the project (pyproject.toml)"
+	$(PYTHON) -m venv $(VENV)
+	$(PY) -m pip install -q --upgrade pip
+	$(PY) -m pip install -q -e '.[dev]'
+	touch $@
+
+venv: $(VENV)/.installed
+
+$(BUILD)/f32/%.o: firmware/src/%.c $(FW_HDR)
+	@mkdir -p $(@D)
+	$(CC) $(CFLAGS_FW) -c $< -o $@
+
+$(BUILD)/f64/%.o: firmware/src/%.c $(FW_HDR)
+	@mkdir -p $(@D)
+	$(CC) $(CFLAGS_FW) -DLSVD_REAL_DOUBLE -c $< -o $@
+
+$(BUILD)/f32/libfirmware.a: $(FW_OBJ_F32)
+	ar rcs $@ $^
+
+$(BUILD)/f64/libfirmware.a: $(FW_OBJ_F64)
+	ar rcs $@ $^
+
+firmware: $(BUILD)/f32/libfirmware.a $(BUILD)/f64/libfirmware.a
+
+$(BUILD)/lsvd-flops: firmware/tools/flops.cpp firmware/tools/flop_count.hpp $(FLOP_SRC) $(FW_HDR)
+	@mkdir -p $(@D)
+	$(CXX) -std=c++17 -O1 -Wall -Wextra -Werror -DLSVD_FLOP_COUNT -Ifirmware/include -Ifirmware/tools \
+	    firmware/tools/flops.cpp -x c++ $(FLOP_SRC) -o $@
+
+# C-level tests of every kernel branch, built with coverage instrumentation (both precisions).
+$(BUILD)/cov/%/test_kernel: tests/c/test_kernel.c $(FW_SRC) $(FW_HDR)
+	@mkdir -p $(@D)
+	cd $(@D) && $(CC) $(FW_WARN) -O0 --coverage $(if $(filter f64,$*),-DLSVD_REAL_DOUBLE,) \
+	    -I$(CURDIR)/firmware/include $(CURDIR)/tests/c/test_kernel.c \
+	    $(addprefix $(CURDIR)/,$(FW_SRC)) -lm -o test_kernel
+
+ctest: $(BUILD)/cov/f32/test_kernel $(BUILD)/cov/f64/test_kernel
+
+# The Python extension modules (cffi, API mode) link the firmware libraries built above.
+host/lsvd/.built: $(BUILD)/f32/libfirmware.a $(BUILD)/f64/libfirmware.a host/lsvd/_build.py \
+                  host/lsvd/_binding.c $(VENV)/.installed
+	$(PY) host/lsvd/_build.py
+	touch $@
+
+build: firmware $(BUILD)/lsvd-flops ctest host/lsvd/.built
+
+flops: $(BUILD)/lsvd-flops
+	./$(BUILD)/lsvd-flops
+
+test: build
+	$(PY) -m pytest -q
+
+lint: venv
+	$(VENV)/bin/ruff check host tests
+	$(VENV)/bin/ruff format --check host tests
+
+run: build
+	@echo "== flop count of the shipped kernel (make flops)"
+	./$(BUILD)/lsvd-flops
+	@echo
+	@echo "== accuracy sweep against numpy"
+	$(VENV)/bin/lsvd-sweep
+
+clean:
+	rm -rf $(BUILD) out host/lsvd/_kernel_* host/lsvd/.built .pytest_cache

@@ -1,0 +1,128 @@
+/*
+ * _binding.c: the host side of the cffi extension modules lsvd._kernel_f32 / _kernel_f64.
+ *
+ * Compiled into each module with the firmware headers of its precision; converts numpy's float64
+ * arrays to and from real_t and loops over a batch in C. Not part of the firmware.
+ */
+#include <stddef.h>
+
+#include "lsvd/kinematics.h"
+#include "lsvd/lsvd.h"
+#include "lsvd/reference.h"
+#include "lsvd/robot.h"
+#include "lsvd/solve.h"
+
+static void to_real(const double *in, real_t *out, size_t n)
+{
+    size_t i;
+    for (i = 0; i < n; ++i) {
+        out[i] = (real_t)in[i];
+    }
+}
+
+static void to_double(const real_t *in, double *out, size_t n)
+{
+    size_t i;
+    for (i = 0; i < n; ++i) {
+        out[i] = (double)in[i];
+    }
+}
+
+int lsvdpy_real_size(void) { return (int)sizeof(real_t); }
+
+int lsvdpy_robot_preset(lsvd_robot *robot, const char *name)
+{
+    return lsvd_robot_preset(robot, name);
+}
+
+int lsvdpy_robot_pks(lsvd_robot *robot, double l1, double l2, double l3bar, double l5)
+{
+    return lsvd_robot_pks(robot, (real_t)l1, (real_t)l2, (real_t)l3bar, (real_t)l5);
+}
+
+int lsvdpy_robot_scara(lsvd_robot *robot, double d1, double l1, double l2, double l5)
+{
+    return lsvd_robot_scara(robot, (real_t)d1, (real_t)l1, (real_t)l2, (real_t)l5);
+}
+
+int lsvdpy_robot_set_limits(lsvd_robot *robot, const double *q_min, const double *q_max,
+                            const double *qdot_max)
+{
+    to_real(q_min, robot->q_min, LSVD_JOINTS);
+    to_real(q_max, robot->q_max, LSVD_JOINTS);
+    to_real(qdot_max, robot->qdot_max, LSVD_JOINTS);
+    return lsvd_robot_finish(robot);
+}
+
+void lsvdpy_robot_limits(const lsvd_robot *robot, double *q_min, double *q_max, double *qdot_max)
+{
+    to_double(robot->q_min, q_min, LSVD_JOINTS);
+    to_double(robot->q_max, q_max, LSVD_JOINTS);
+    to_double(robot->qdot_max, qdot_max, LSVD_JOINTS);
+}
+
+const char *lsvdpy_robot_error_text(int code) { return lsvd_robot_error_text(code); }
+
+/* T: n x 4 x 4 homogeneous tool poses */
+void lsvdpy_forward(const lsvd_robot *robot, size_t n, const double *q, double *T)
+{
+    size_t k;
+    int r;
+    int c;
+    for (k = 0; k < n; ++k) {
+        real_t qr[LSVD_JOINTS];
+        lsvd_frames fr;
+        double *t = T + 16 * k;
+        to_real(q + 6 * k, qr, LSVD_JOINTS);
+        lsvd_frames_eval(robot, qr, &fr);
+        for (r = 0; r < 3; ++r) {
+            for (c = 0; c < 3; ++c) {
+                t[4 * r + c] = (double)fr.tool[r][c];
+            }
+            t[4 * r + 3] = (double)fr.o6[r];
+        }
+        t[12] = t[13] = t[14] = 0.0;
+        t[15] = 1.0;
+    }
+}
+
+/* which: 0 end-effector Jacobian J, 1 wrist Jacobian J_w; out: n x 6 x 6 */
+void lsvdpy_jacobian(const lsvd_robot *robot, size_t n, const double *q, int which, double *out)
+{
+    size_t k;
+    for (k = 0; k < n; ++k) {
+        real_t qr[LSVD_JOINTS];
+        real_t J[36];
+        lsvd_frames fr;
+        to_real(q + 6 * k, qr, LSVD_JOINTS);
+        lsvd_frames_eval(robot, qr, &fr);
+        if (which == 0) {
+            lsvd_jacobian(robot, &fr, J);
+        } else {
+            lsvd_wrist_jacobian(robot, &fr, J);
+        }
+        to_double(J, out + 36 * k, 36);
+    }
+}
+
+/* method: 0 lsvd, 1 lsvd-elbow-restricted, 2 dlsi, 3 pinv. status: region mask or error code. */
+void lsvdpy_solve(const lsvd_robot *robot, size_t n, const double *q, const double *xdot,
+                  size_t xdot_stride, double eps, int method, double *qdot, int *status)
+{
+    size_t k;
+    for (k = 0; k < n; ++k) {
+        real_t qr[LSVD_JOINTS];
+        real_t xr[6];
+        real_t out[6];
+        to_real(q + 6 * k, qr, LSVD_JOINTS);
+        to_real(xdot + xdot_stride * k, xr, 6);
+        if (method == 2) {
+            status[k] = lsvd_dlsi_solve(robot, qr, xr, (real_t)eps, out);
+        } else if (method == 3) {
+            status[k] = lsvd_pinv_solve(robot, qr, xr, out);
+        } else {
+            status[k] = lsvd_solve(robot, qr, xr, (real_t)eps, (lsvd_method)method, out);
+        }
+        to_double(out, qdot + 6 * k, 6);
+    }
+}

@@ -1,0 +1,64 @@
+"""Build the cffi extension modules ``lsvd._kernel_f32`` and ``lsvd._kernel_f64``.
+
+Run by ``make build`` after the firmware libraries are built (``build/f32/libfirmware.a`` and
+``build/f64/libfirmware.a``); each module links the firmware compiled at its precision, so the
+Python API runs exactly the code a microcontroller would.
+"""
+
+from __future__ import annotations
+
+import shutil
+import sys
+from pathlib import Path
+
+import cffi
+
+ROOT = Path(__file__).resolve().parents[2]
+HERE = Path(__file__).resolve().parent
+
+CDEF = """
+typedef struct { ...; } lsvd_robot;
+int lsvdpy_real_size(void);
+int lsvdpy_robot_preset(lsvd_robot *robot, const char *name);
+int lsvdpy_robot_pks(lsvd_robot *robot, double l1, double l2, double l3bar, double l5);
+int lsvdpy_robot_scara(lsvd_robot *robot, double d1, double l1, double l2, double l5);
+int lsvdpy_robot_set_limits(lsvd_robot *robot, const double *q_min, const double *q_max,
+                            const double *qdot_max);
+void lsvdpy_robot_limits(const lsvd_robot *robot, double *q_min, double *q_max, double *qdot_max);
+const char *lsvdpy_robot_error_text(int code);
+void lsvdpy_forward(const lsvd_robot *robot, size_t n, const double *q, double *T);
+void lsvdpy_jacobian(const lsvd_robot *robot, size_t n, const double *q, int which, double *out);
+void lsvdpy_solve(const lsvd_robot *robot, size_t n, const double *q, const double *xdot,
+                  size_t xdot_stride, double eps, int method, double *qdot, int *status);
+"""
+
+
+def build(precision: str) -> Path:
+    """Compile one module; returns the path of the shared object placed in host/lsvd/."""
+    define = [("LSVD_REAL_DOUBLE", "1")] if precision == "f64" else []
+    ffi = cffi.FFI()
+    ffi.cdef(CDEF)
+    ffi.set_source(
+        f"lsvd._kernel_{precision}",
+        '#include "_binding.c"',
+        include_dirs=[str(ROOT / "firmware" / "include"), str(HERE)],
+        define_macros=define,
+        extra_objects=[str(ROOT / "build" / precision / "libfirmware.a")],
+        extra_compile_args=["-O2", "-std=c99"],
+        libraries=["m"],
+    )
+    tmp = ROOT / "build" / f"cffi-{precision}"
+    built = Path(ffi.compile(tmpdir=str(tmp), verbose=False))
+    target = HERE / built.name
+    shutil.copy2(built, target)
+    return target
+
+
+def main() -> int:
+    for precision in ("f32", "f64"):
+        print(f"built {build(precision).relative_to(ROOT)}")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,244 @@
+"""numpy-facing wrappers of the firmware kernel (cffi, API mode).
+
+Every function takes one configuration ``q`` of shape ``(6,)`` or a batch of shape ``(N, 6)``
+(looped in C) and returns float64 arrays. ``precision`` picks the firmware build: ``"float64"``
+(``real_t`` = double) or ``"float32"`` (``real_t`` = float, what a Cortex-M4F runs).
+Velocities ``xdot`` are ``[v; w]`` of the tool point in the base frame, linear part first.
+"""
+
+from __future__ import annotations
+
+from types import ModuleType
+from typing import Any
+
+import numpy as np
+import numpy.typing as npt
+
+from .robot import Robot
+
+REGION_SHOULDER = 1
+REGION_ELBOW = 2
+REGION_WRIST = 4
+ERR_ELBOW_RESTRICTED = -2
+"""Status of ``lsvd-elbow-restricted`` called inside the elbow region (qdot is zero)."""
+
+METHODS = {"lsvd": 0, "lsvd-elbow-restricted": 1, "dlsi": 2, "pinv": 3}
+PRECISIONS = ("float64", "float32")
+
+ArrayF = npt.NDArray[np.float64]
+
+_modules: dict[str, ModuleType] = {}
+_robots: dict[tuple[str, Robot], Any] = {}
+
+
+def _module(precision: str) -> ModuleType:
+    if precision not in PRECISIONS:
+        raise ValueError(f"precision must be one of {PRECISIONS}, got {precision!r}")
+    if precision not in _modules:
+        try:
+            if precision == "float64":
+                from . import _kernel_f64 as mod  # type: ignore[attr-defined]
+            else:
+                from . import _kernel_f32 as mod  # type: ignore[attr-defined]
+        except ImportError as exc:  # pragma: no cover - only before `make build`
+            raise ImportError(
+                "the lsvd extension modules are not built; run `make build` at the repository root"
+            ) from exc
+        _modules[precision] = mod
+    return _modules[precision]
+
+
+def c_robot(robot: str | Robot, precision: str = "float64") -> Any:
+    """The firmware's ``lsvd_robot`` for ``robot`` (built once and cached)."""
+    model = Robot.of(robot)
+    key = (precision, model)
+    if key in _robots:
+        return _robots[key]
+    mod = _module(precision)
+    ffi, lib = mod.ffi, mod.lib
+    r = ffi.new("lsvd_robot *")
+    if model.kind == "preset":
+        rc = lib.lsvdpy_robot_preset(r, model.name.encode())
+    elif model.kind == "pks":
+        rc = lib.lsvdpy_robot_pks(r, *model.params)
+    elif model.kind == "scara":
+        rc = lib.lsvdpy_robot_scara(r, *model.params)
+    else:
+        rc = _build_other(model, r, lib, ffi)
+    if rc == 0 and (model.q_min or model.q_max or model.qdot_max):
+        q_min, q_max, qdot_max = robot_limits_of(r, lib, ffi)
+        rc = lib.lsvdpy_robot_set_limits(
+            r,
+            ffi.from_buffer("double[]", np.ascontiguousarray(model.q_min or q_min)),
+            ffi.from_buffer("double[]", np.ascontiguousarray(model.q_max or q_max)),
+            ffi.from_buffer("double[]", np.ascontiguousarray(model.qdot_max or qdot_max)),
+        )
+    if rc != 0:
+        text = ffi.string(lib.lsvdpy_robot_error_text(rc)).decode()
+        raise ValueError(f"robot {model.name!r} is refused: {text} (code {rc})")
+    _robots[key] = r
+    return r
+
+
+def _build_other(model: Robot, r: Any, lib: Any, ffi: Any) -> int:
+    raise ValueError(f"unknown robot kind {model.kind!r}")
+
+
+def robot_limits_of(r: Any, lib: Any, ffi: Any) -> tuple[ArrayF, ArrayF, ArrayF]:
+    q_min = np.zeros(6)
+    q_max = np.zeros(6)
+    qdot_max = np.zeros(6)
+    lib.lsvdpy_robot_limits(
+        r,
+        ffi.from_buffer("double[]", q_min),
+        ffi.from_buffer("double[]", q_max),
+        ffi.from_buffer("double[]", qdot_max),
+    )
+    return q_min, q_max, qdot_max
+
+
+def limits(robot: str | Robot, precision: str = "float64") -> dict[str, ArrayF]:
+    """The robot's joint limits as the firmware holds them: q_min, q_max, qdot_max."""
+    mod = _module(precision)
+    q_min, q_max, qdot_max = robot_limits_of(c_robot(robot, precision), mod.lib, mod.ffi)
+    return {"q_min": q_min, "q_max": q_max, "qdot_max": qdot_max}
+
+
+def _rows(name: str, a: npt.ArrayLike, width: int = 6) -> tuple[ArrayF, bool]:
+    """(N, width) contiguous float64 rows and whether the input was a single row."""
+    try:
+        arr = np.asarray(a, dtype=np.float64)
+    except (TypeError, ValueError) as exc:
+        raise ValueError(f"{name} must be numeric, got {a!r}") from exc
+    single = arr.ndim == 1
+    if single:
+        arr = arr[None, :]
+    if arr.ndim != 2 or arr.shape[1] != width:
+        raise ValueError(f"{name} must have shape ({width},) or (N, {width}), got {arr.shape}")
+    if not np.all(np.isfinite(arr)):
+        raise ValueError(f"{name} must be finite (no NaN or Inf)")
+    return np.ascontiguousarray(arr), single
+
+
+def _eps(eps: float) -> float:
+    e = float(eps)
+    if not np.isfinite(e) or e <= 0.0:
+        raise ValueError(f"eps must be finite and > 0, got {eps!r}")
+    return e
+
+
+def forward(robot: str | Robot, q: npt.ArrayLike, *, precision: str = "float64") -> ArrayF:
+    """Homogeneous tool pose, ``(4, 4)`` or ``(N, 4, 4)``: columns x6 y6 z6 and o6."""
+    mod = _module(precision)
+    r = c_robot(robot, precision)
+    qs, single = _rows("q", q)
+    out = np.empty((qs.shape[0], 4, 4))
+    mod.lib.lsvdpy_forward(
+        r, qs.shape[0], mod.ffi.from_buffer("double[]", qs), mod.ffi.from_buffer("double[]", out)
+    )
+    return out[0] if single else out
+
+
+def _jac(robot: str | Robot, q: npt.ArrayLike, which: int, precision: str) -> ArrayF:
+    mod = _module(precision)
+    r = c_robot(robot, precision)
+    qs, single = _rows("q", q)
+    out = np.empty((qs.shape[0], 6, 6))
+    mod.lib.lsvdpy_jacobian(
+        r,
+        qs.shape[0],
+        mod.ffi.from_buffer("double[]", qs),
+        which,
+        mod.ffi.from_buffer("double[]", out),
+    )
+    return out[0] if single else out
+
+
+def jacobian(robot: str | Robot, q: npt.ArrayLike, *, precision: str = "float64") -> ArrayF:
+    """End-effector Jacobian of the tool point, eq. (2): base frame, linear rows first."""
+    return _jac(robot, q, 0, precision)
+
+
+def wrist_jacobian(robot: str | Robot, q: npt.ArrayLike, *, precision: str = "float64") -> ArrayF:
+    """Wrist Jacobian J_w of eq. (4) (velocities of the wrist centre o4)."""
+    return _jac(robot, q, 1, precision)
+
+
+def _solve(
+    robot: str | Robot,
+    q: npt.ArrayLike,
+    xdot: npt.ArrayLike,
+    eps: float,
+    method: str,
+    precision: str,
+) -> tuple[ArrayF, npt.NDArray[np.int32], bool]:
+    if method not in METHODS:
+        raise ValueError(f"method must be one of {tuple(METHODS)}, got {method!r}")
+    mod = _module(precision)
+    r = c_robot(robot, precision)
+    qs, single_q = _rows("q", q)
+    xs, single_x = _rows("xdot", xdot)
+    n = qs.shape[0]
+    if xs.shape[0] not in (1, n):
+        raise ValueError(f"q has {n} rows but xdot has {xs.shape[0]}; give one xdot or one per q")
+    stride = 0 if xs.shape[0] == 1 else 6
+    qdot = np.empty((n, 6))
+    status = np.empty(n, dtype=np.int32)
+    ffi = mod.ffi
+    mod.lib.lsvdpy_solve(
+        r,
+        n,
+        ffi.from_buffer("double[]", qs),
+        ffi.from_buffer("double[]", xs),
+        stride,
+        _eps(eps),
+        METHODS[method],
+        ffi.from_buffer("double[]", qdot),
+        ffi.from_buffer("int[]", status),
+    )
+    return qdot, status, single_q and single_x
+
+
+def lsvd_solve(
+    robot: str | Robot,
+    q: npt.ArrayLike,
+    xdot: npt.ArrayLike,
+    eps: float = 0.04,
+    *,
+    method: str = "lsvd",
+    precision: str = "float64",
+) -> tuple[ArrayF, Any]:
+    """Local SVD inverse (paper section 2): ``(qdot, regions)``.
+
+    ``regions`` is the bit mask of active singular regions (REGION_SHOULDER | REGION_ELBOW |
+    REGION_WRIST), an int for one configuration or an int array for a batch. A negative value is
+    an error code (ERR_ELBOW_RESTRICTED), with qdot zero. ``method`` is ``"lsvd"`` or
+    ``"lsvd-elbow-restricted"`` (eq. 14 only).
+    """
+    if method not in ("lsvd", "lsvd-elbow-restricted"):
+        raise ValueError(f"method must be 'lsvd' or 'lsvd-elbow-restricted', got {method!r}")
+    qdot, status, single = _solve(robot, q, xdot, eps, method, precision)
+    if single:
+        return qdot[0], int(status[0])
+    return qdot, status
+
+
+def dlsi_solve(
+    robot: str | Robot,
+    q: npt.ArrayLike,
+    xdot: npt.ArrayLike,
+    eps: float = 0.04,
+    *,
+    precision: str = "float64",
+) -> ArrayF:
+    """DLSI with the exact sigma_min, eqs. (16)/(17)."""
+    qdot, _, single = _solve(robot, q, xdot, eps, "dlsi", precision)
+    return qdot[0] if single else qdot
+
+
+def pinv_solve(
+    robot: str | Robot, q: npt.ArrayLike, xdot: npt.ArrayLike, *, precision: str = "float64"
+) -> ArrayF:
+    """SVD pseudo-inverse (one-sided Jacobi in the firmware)."""
+    qdot, _, single = _solve(robot, q, xdot, 1.0, "pinv", precision)
+    return qdot[0] if single else qdot

@@ -1,0 +1,364 @@
+/*
+ * test_kernel.c: C-level tests of every branch of the firmware kernel, the robot constructors and
+ * the reference solvers. Built with --coverage by `make ctest`; tests/test_c_kernel.py runs it and
+ * reads gcov's branch report. Prints "N passed, M failed" and exits non-zero on a failure.
+ */
+#include <math.h>
+#include <stdio.h>
+#include <string.h>
+
+#include "lsvd/kinematics.h"
+#include "lsvd/lsvd.h"
+#include "lsvd/reference.h"
+#include "lsvd/robot.h"
+#include "lsvd/solve.h"
+
+static int passed;
+static int failed;
+
+#define CHECK(cond, ...)                                                                           \
+    do {                                                                                           \
+        if (cond) {                                                                                \
+            ++passed;                                                                              \
+        } else {                                                                                   \
+            ++failed;                                                                              \
+            printf("FAIL %s:%d: ", __FILE__, __LINE__);                                            \
+            printf(__VA_ARGS__);                                                                   \
+            printf("\n");                                                                          \
+        }                                                                                          \
+    } while (0)
+
+#if defined(LSVD_REAL_DOUBLE)
+#define TOL 1e-9
+#else
+#define TOL 2e-3
+#endif
+
+static const double PI = 3.14159265358979323846;
+
+static double residual(const lsvd_robot *robot, const real_t q[6], const real_t xdot[6],
+                       const real_t qdot[6])
+{
+    lsvd_frames fr;
+    real_t J[36];
+    double worst = 0.0;
+    double scale = 0.0;
+    int i;
+    int j;
+    lsvd_frames_eval(robot, q, &fr);
+    lsvd_jacobian(robot, &fr, J);
+    for (i = 0; i < 6; ++i) {
+        double s = 0.0;
+        for (j = 0; j < 6; ++j) {
+            s += (double)J[6 * i + j] * (double)qdot[j];
+        }
+        const double d = fabs(s - (double)xdot[i]);
+        worst = d > worst ? d : worst;
+        scale = fabs((double)xdot[i]) > scale ? fabs((double)xdot[i]) : scale;
+    }
+    return worst / (scale > 0.0 ? scale : 1.0);
+}
+
+static int all_finite(const real_t v[6], double bound)
+{
+    int i;
+    for (i = 0; i < 6; ++i) {
+        if (!isfinite((double)v[i]) || fabs((double)v[i]) > bound) {
+            return 0;
+        }
+    }
+    return 1;
+}
+
+static void set_q(real_t q[6], double a, double b, double c, double d, double e, double f)
+{
+    q[0] = (real_t)a;
+    q[1] = (real_t)b;
+    q[2] = (real_t)c;
+    q[3] = (real_t)d;
+    q[4] = (real_t)e;
+    q[5] = (real_t)f;
+}
+
+/* Every region branch of both structures and both methods. */
+static void test_branches(void)
+{
+    const real_t xdot[6] = {LSVD_R(0.05), LSVD_R(0.2), LSVD_R(0.2), LSVD_R(0.1), LSVD_R(-0.3),
+                            LSVD_R(0.2)};
+    lsvd_robot pks;
+    lsvd_robot scara;
+    real_t q[6];
+    real_t qdot[6];
+    int rc;
+    CHECK(lsvd_robot_preset(&pks, "irb2000") == LSVD_ROBOT_OK, "irb2000 preset");
+    CHECK(lsvd_robot_preset(&scara, "scara") == LSVD_ROBOT_OK, "scara preset");
+
+    /* outside every region: exact */
+    set_q(q, 0.3, 0.7, -1.2, 0.4, 1.1, -0.5);
+    rc = lsvd_solve(&pks, q, xdot, LSVD_R(0.04), LSVD_METHOD_LSVD, qdot);
+    CHECK(rc == 0, "regions %d", rc);
+    CHECK(residual(&pks, q, xdot, qdot) < TOL, "residual %g", residual(&pks, q, xdot, qdot));
+    rc = lsvd_solve(&pks, q, xdot, LSVD_R(0.04), LSVD_METHOD_ELBOW_RESTRICTED, qdot);
+    CHECK(rc == 0 && residual(&pks, q, xdot, qdot) < TOL, "restricted outside");
+
+    /* wrist bent past 90 degrees (c5 < 0, outside the region): exact; J = J_w at h = 0 rows */
+    set_q(q, 0.3, 0.7, -1.2, 0.4, 2.2, -0.5);
+    rc = lsvd_solve(&pks, q, xdot, LSVD_R(0.04), LSVD_METHOD_LSVD, qdot);
+    CHECK(rc == 0 && residual(&pks, q, xdot, qdot) < TOL, "wrist beyond 90 deg");
+    {
+        lsvd_frames fr;
+        real_t J[36];
+        real_t Jw[36];
+        int i;
+        lsvd_frames_eval(&pks, q, &fr);
+        lsvd_jacobian(&pks, &fr, J);
+        lsvd_wrist_jacobian(&pks, &fr, Jw);
+        for (i = 18; i < 36; ++i) {
+            CHECK(J[i] == Jw[i], "angular rows of J and J_w agree at %d", i);
+        }
+        CHECK(Jw[3] == LSVD_R(0.0) && Jw[17] == LSVD_R(0.0), "J_w wrist linear block is zero");
+    }
+
+    /* the paper's start: shoulder and wrist singular */
+    set_q(q, 0.0, 120.0 * PI / 180.0, -60.0 * PI / 180.0, 0.0, 0.0, 0.0);
+    rc = lsvd_solve(&pks, q, xdot, LSVD_R(0.04), LSVD_METHOD_LSVD, qdot);
+    CHECK(rc == (LSVD_REGION_SHOULDER | LSVD_REGION_WRIST), "paper start regions %d", rc);
+    CHECK(all_finite(qdot, 1e3), "paper start finite");
+
+    /* elbow near 0 and near pi, wrist near pi */
+    set_q(q, 0.1, 0.5, 0.05, 0.2, PI - 0.05, 0.1);
+    rc = lsvd_solve(&pks, q, xdot, LSVD_R(0.04), LSVD_METHOD_LSVD, qdot);
+    CHECK(rc == (LSVD_REGION_ELBOW | LSVD_REGION_WRIST), "elbow0 wristpi %d", rc);
+    CHECK(all_finite(qdot, 1e4), "elbow0 finite");
+    rc = lsvd_solve(&pks, q, xdot, LSVD_R(0.04), LSVD_METHOD_ELBOW_RESTRICTED, qdot);
+    CHECK(rc == LSVD_ERR_ELBOW_RESTRICTED && qdot[0] == LSVD_R(0.0), "restricted refuses %d", rc);
+    set_q(q, 0.1, 0.5, PI - 0.05, 0.2, 0.7, 0.1);
+    rc = lsvd_solve(&pks, q, xdot, LSVD_R(0.04), LSVD_METHOD_LSVD, qdot);
+    /* folded with l2 = l3bar: the wrist centre is near the shoulder axis too */
+    CHECK(rc == (LSVD_REGION_ELBOW | LSVD_REGION_SHOULDER), "elbow pi %d", rc);
+    CHECK(all_finite(qdot, 1e4), "elbow pi finite");
+
+    /* just outside the elbow band (acos(1 - eps) = 0.284 rad): eq. (14), exact */
+    set_q(q, 0.1, 0.5, -0.3, 0.2, 0.7, 0.1);
+    lsvd_solve(&pks, q, xdot, LSVD_R(0.04), LSVD_METHOD_LSVD, qdot);
+    CHECK(residual(&pks, q, xdot, qdot) < TOL, "outside near elbow: exact");
+
+    /* SCARA: outside, elbow near 0 and near pi, wrist */
+    set_q(q, 0.3, 1.0, -0.1, 0.4, 1.0, 0.2);
+    rc = lsvd_solve(&scara, q, xdot, LSVD_R(0.04), LSVD_METHOD_LSVD, qdot);
+    CHECK(rc == 0 && residual(&scara, q, xdot, qdot) < TOL, "scara exact rc=%d res=%g", rc,
+          residual(&scara, q, xdot, qdot));
+    set_q(q, 0.3, 0.02, -0.1, 0.4, 0.01, 0.2);
+    rc = lsvd_solve(&scara, q, xdot, LSVD_R(0.04), LSVD_METHOD_LSVD, qdot);
+    CHECK(rc == (LSVD_REGION_ELBOW | LSVD_REGION_WRIST) && all_finite(qdot, 1e4), "scara e+w %d",
+          rc);
+    set_q(q, 0.3, PI - 0.02, -0.1, 0.4, 1.0, 0.2);
+    rc = lsvd_solve(&scara, q, xdot, LSVD_R(0.04), LSVD_METHOD_LSVD, qdot);
+    CHECK(rc == LSVD_REGION_ELBOW && all_finite(qdot, 1e4), "scara elbow pi %d", rc);
+
+    /* SCARA with the quill along -z (lift_sign -1): exact */
+    {
+        lsvd_robot down = scara;
+        down.axis[2][2] = LSVD_R(-1.0);
+        CHECK(lsvd_robot_finish(&down) == LSVD_ROBOT_OK && down.lift_sign == -1, "quill down");
+        set_q(q, 0.3, 1.0, 0.1, 0.4, 1.0, 0.2);
+        rc = lsvd_solve(&down, q, xdot, LSVD_R(0.04), LSVD_METHOD_LSVD, qdot);
+        CHECK(rc == 0 && residual(&down, q, xdot, qdot) < TOL, "quill down exact");
+    }
+    /* PKS with joint 3 antiparallel to joint 2 (fore_sign -1): exact in and near the elbow */
+    {
+        lsvd_robot flip = pks;
+        flip.axis[2][0] = LSVD_R(-1.0);
+        CHECK(lsvd_robot_finish(&flip) == LSVD_ROBOT_OK && flip.fore_sign == -1, "flipped elbow");
+        set_q(q, 0.3, 0.7, 1.2, 0.4, 1.1, -0.5);
+        rc = lsvd_solve(&flip, q, xdot, LSVD_R(0.04), LSVD_METHOD_LSVD, qdot);
+        CHECK(rc == 0 && residual(&flip, q, xdot, qdot) < TOL, "flipped exact %g",
+              residual(&flip, q, xdot, qdot));
+        set_q(q, 0.3, 0.7, 0.05, 0.4, 1.1, -0.5);
+        rc = lsvd_solve(&flip, q, xdot, LSVD_R(0.04), LSVD_METHOD_LSVD, qdot);
+        CHECK(rc == LSVD_REGION_ELBOW && all_finite(qdot, 1e4), "flipped elbow region");
+    }
+    /* a lateral offset (PUMA-like): move the forearm sideways */
+    {
+        lsvd_robot side = pks;
+        int i;
+        for (i = 2; i < 6; ++i) {
+            side.point[i][0] = LSVD_R(0.15);
+        }
+        side.tool_position[0] = LSVD_R(0.15);
+        CHECK(lsvd_robot_finish(&side) == LSVD_ROBOT_OK && side.has_lateral_offset,
+              "lateral offset");
+        set_q(q, 0.3, 0.7, -1.2, 0.4, 1.1, -0.5);
+        rc = lsvd_solve(&side, q, xdot, LSVD_R(0.04), LSVD_METHOD_LSVD, qdot);
+        CHECK(rc == 0 && residual(&side, q, xdot, qdot) < TOL, "lateral exact %g",
+              residual(&side, q, xdot, qdot));
+    }
+}
+
+static void test_arguments(void)
+{
+    lsvd_robot r;
+    lsvd_params p;
+    lsvd_factors f;
+    real_t qdot[6];
+    const real_t xdot[6] = {LSVD_R(1.0), LSVD_R(0.0), LSVD_R(0.0), LSVD_R(0.0), LSVD_R(0.0),
+                            LSVD_R(0.0)};
+    const real_t q[6] = {LSVD_R(0.0), LSVD_R(0.0), LSVD_R(0.0), LSVD_R(0.0), LSVD_R(0.0),
+                         LSVD_R(0.0)};
+    memset(&f, 0, sizeof f);
+    CHECK(lsvd_params_init(&p, LSVD_R(0.0)) == LSVD_ERR_ARGUMENT, "eps 0");
+    CHECK(lsvd_params_init(NULL, LSVD_R(0.04)) == LSVD_ERR_ARGUMENT, "params NULL");
+    CHECK(lsvd_params_init(&p, (real_t)NAN) == LSVD_ERR_ARGUMENT, "eps NaN");
+    CHECK(lsvd_params_init(&p, LSVD_R(0.04)) == 0, "params ok");
+    CHECK(lsvd_inverse(&r, NULL, LSVD_METHOD_LSVD, &f, xdot, qdot) == LSVD_ERR_ARGUMENT, "NULL p");
+    CHECK(lsvd_inverse(&r, &p, LSVD_METHOD_LSVD, NULL, xdot, qdot) == LSVD_ERR_ARGUMENT, "NULL f");
+    CHECK(lsvd_inverse(&r, &p, LSVD_METHOD_LSVD, &f, NULL, qdot) == LSVD_ERR_ARGUMENT, "NULL x");
+    CHECK(lsvd_inverse(&r, &p, LSVD_METHOD_LSVD, &f, xdot, NULL) == LSVD_ERR_ARGUMENT, "NULL qdot");
+    CHECK(lsvd_inverse(NULL, &p, LSVD_METHOD_LSVD, &f, xdot, qdot) == LSVD_ERR_ARGUMENT,
+          "NULL robot");
+    CHECK(lsvd_solve(NULL, q, xdot, LSVD_R(0.04), LSVD_METHOD_LSVD, qdot) == LSVD_ERR_ARGUMENT,
+          "solve NULL robot");
+    CHECK(lsvd_robot_preset(&r, "irb2000") == 0, "preset");
+    CHECK(lsvd_solve(&r, q, xdot, LSVD_R(-1.0), LSVD_METHOD_LSVD, qdot) == LSVD_ERR_ARGUMENT,
+          "solve bad eps");
+    CHECK(lsvd_dlsi_solve(NULL, q, xdot, LSVD_R(0.04), qdot) == LSVD_REF_ERR_ARGUMENT, "dlsi NULL");
+    CHECK(lsvd_pinv_solve(NULL, q, xdot, qdot) == LSVD_REF_ERR_ARGUMENT, "pinv NULL");
+    CHECK(lsvd_dlsi_inverse(NULL, LSVD_R(0.04), xdot, qdot) == LSVD_REF_ERR_ARGUMENT, "dlsi J");
+    CHECK(lsvd_pinv_inverse(NULL, xdot, qdot) == LSVD_REF_ERR_ARGUMENT, "pinv J");
+    CHECK(lsvd_dlsi_solve(&r, q, xdot, LSVD_R(0.0), qdot) == LSVD_REF_ERR_ARGUMENT, "dlsi eps");
+}
+
+/* Reference solvers: exact where J is regular, bounded where it is singular. */
+static void test_reference(void)
+{
+    lsvd_robot r;
+    real_t q[6];
+    real_t qdot[6];
+    real_t qlsvd[6];
+    const real_t xdot[6] = {LSVD_R(0.05), LSVD_R(0.2), LSVD_R(0.2), LSVD_R(0.1), LSVD_R(-0.3),
+                            LSVD_R(0.2)};
+    int i;
+    lsvd_robot_preset(&r, "irb2000");
+    set_q(q, 0.3, 0.7, -1.2, 0.4, 1.1, -0.5);
+    CHECK(lsvd_dlsi_solve(&r, q, xdot, LSVD_R(0.04), qdot) == 0, "dlsi converged");
+    CHECK(residual(&r, q, xdot, qdot) < TOL, "dlsi exact outside");
+    CHECK(lsvd_pinv_solve(&r, q, xdot, qdot) == 0, "pinv converged");
+    CHECK(residual(&r, q, xdot, qdot) < TOL, "pinv exact outside");
+    lsvd_solve(&r, q, xdot, LSVD_R(0.04), LSVD_METHOD_LSVD, qlsvd);
+    for (i = 0; i < 6; ++i) {
+        CHECK(fabs((double)(qlsvd[i] - qdot[i])) < 1e3 * TOL, "lsvd = pinv outside, joint %d", i);
+    }
+    set_q(q, 0.0, 120.0 * PI / 180.0, -60.0 * PI / 180.0, 0.0, 0.0, 0.0);
+    lsvd_dlsi_solve(&r, q, xdot, LSVD_R(0.04), qdot);
+    CHECK(all_finite(qdot, 1e3), "dlsi singular finite");
+    lsvd_pinv_solve(&r, q, xdot, qdot);
+    CHECK(all_finite(qdot, 1e6), "pinv singular finite");
+    /* a zero matrix: nothing to rotate, everything below the cut-off */
+    {
+        real_t Z[36];
+        memset(Z, 0, sizeof Z);
+        CHECK(lsvd_pinv_inverse(Z, xdot, qdot) == 0 && qdot[0] == LSVD_R(0.0), "pinv of zero");
+        CHECK(lsvd_dlsi_inverse(Z, LSVD_R(0.04), xdot, qdot) == 0 && qdot[0] == LSVD_R(0.0),
+              "dlsi of zero");
+    }
+}
+
+/* Each structure check refuses what it should, with its own code. */
+static void test_robot_checks(void)
+{
+    lsvd_robot base;
+    lsvd_robot r;
+    const char *name;
+    int i;
+    for (i = 0; (name = lsvd_robot_preset_name(i)) != NULL; ++i) {
+        CHECK(lsvd_robot_preset(&r, name) == LSVD_ROBOT_OK, "preset %s", name);
+    }
+    CHECK(lsvd_robot_preset_name(-1) == NULL, "preset index -1");
+    CHECK(lsvd_robot_preset(&r, "nope") == LSVD_ROBOT_ERR_ARGUMENT, "unknown preset");
+    CHECK(lsvd_robot_preset(NULL, "irb2000") == LSVD_ROBOT_ERR_ARGUMENT, "NULL preset");
+    CHECK(lsvd_robot_finish(NULL) == LSVD_ROBOT_ERR_ARGUMENT, "finish NULL");
+    CHECK(lsvd_robot_pks(&r, LSVD_R(0.5), LSVD_R(-1.0), LSVD_R(1.0), LSVD_R(0.1)) ==
+              LSVD_ROBOT_ERR_ARGUMENT,
+          "negative length");
+    CHECK(lsvd_robot_scara(&r, LSVD_R(0.5), LSVD_R(0.3), LSVD_R(0.0), LSVD_R(0.1)) ==
+              LSVD_ROBOT_ERR_ARGUMENT,
+          "zero scara link");
+    lsvd_robot_preset(&base, "irb2000");
+
+    r = base;
+    r.structure = (lsvd_structure)7;
+    CHECK(lsvd_robot_finish(&r) == LSVD_ROBOT_ERR_ARGUMENT, "bad structure");
+    r = base;
+    r.axis[1][0] = LSVD_R(2.0);
+    CHECK(lsvd_robot_finish(&r) == LSVD_ROBOT_ERR_AXIS, "non-unit axis");
+    r = base;
+    r.point[3][0] = (real_t)NAN;
+    CHECK(lsvd_robot_finish(&r) == LSVD_ROBOT_ERR_ARGUMENT, "NaN point");
+    r = base;
+    r.tool_position[1] = (real_t)INFINITY;
+    CHECK(lsvd_robot_finish(&r) == LSVD_ROBOT_ERR_ARGUMENT, "Inf tool");
+    r = base;
+    r.q_min[2] = LSVD_R(1.0);
+    r.q_max[2] = LSVD_R(0.0);
+    CHECK(lsvd_robot_finish(&r) == LSVD_ROBOT_ERR_LIMITS, "min > max");
+    r = base;
+    r.qdot_max[0] = LSVD_R(0.0);
+    CHECK(lsvd_robot_finish(&r) == LSVD_ROBOT_ERR_LIMITS, "zero speed");
+    r = base;
+    r.axis[0][0] = LSVD_R(1.0);
+    r.axis[0][2] = LSVD_R(0.0);
+    CHECK(lsvd_robot_finish(&r) == LSVD_ROBOT_ERR_BASE_AXIS, "base axis");
+    r = base;
+    r.axis[1][0] = LSVD_R(0.0);
+    r.axis[1][2] = LSVD_R(1.0);
+    CHECK(lsvd_robot_finish(&r) == LSVD_ROBOT_ERR_SHOULDER, "shoulder");
+    r = base;
+    r.axis[2][0] = LSVD_R(0.0);
+    r.axis[2][1] = LSVD_R(1.0);
+    CHECK(lsvd_robot_finish(&r) == LSVD_ROBOT_ERR_ELBOW_PARALLEL, "elbow parallel");
+    r = base;
+    r.point[4][2] = r.point[4][2] + LSVD_R(0.1);
+    CHECK(lsvd_robot_finish(&r) == LSVD_ROBOT_ERR_WRIST_POINT, "wrist 4/5 miss");
+    r = base;
+    r.point[5][0] = r.point[5][0] + LSVD_R(0.1);
+    CHECK(lsvd_robot_finish(&r) == LSVD_ROBOT_ERR_WRIST_POINT, "wrist 6 miss");
+    r = base;
+    r.axis[4][0] = LSVD_R(0.0);
+    r.axis[4][1] = LSVD_R(1.0);
+    CHECK(lsvd_robot_finish(&r) == LSVD_ROBOT_ERR_WRIST_ORTHO, "wrist ortho");
+    r = base;
+    r.prismatic = 0x08u;
+    CHECK(lsvd_robot_finish(&r) == LSVD_ROBOT_ERR_PRISMATIC, "prismatic wrist");
+    r = base;
+    r.prismatic = 0x02u;
+    CHECK(lsvd_robot_finish(&r) == LSVD_ROBOT_ERR_PRISMATIC, "prismatic pks arm");
+    r = base;
+    r.point[2][1] = r.point[1][1];
+    r.point[2][2] = r.point[1][2];
+    CHECK(lsvd_robot_finish(&r) == LSVD_ROBOT_ERR_LINK_LENGTH, "zero upper arm");
+
+    lsvd_robot_preset(&base, "scara");
+    r = base;
+    r.prismatic = 0x00u;
+    CHECK(lsvd_robot_finish(&r) == LSVD_ROBOT_ERR_PRISMATIC, "scara without prismatic");
+    r = base;
+    r.axis[1][2] = LSVD_R(-1.0);
+    CHECK(lsvd_robot_finish(&r) == LSVD_ROBOT_ERR_SCARA_AXES, "scara joint 2 down");
+    r = base;
+    r.axis[2][2] = LSVD_R(0.0);
+    r.axis[2][0] = LSVD_R(1.0);
+    CHECK(lsvd_robot_finish(&r) == LSVD_ROBOT_ERR_SCARA_AXES, "scara quill sideways");
+    for (i = 0; i >= -12; --i) {
+        CHECK(strlen(lsvd_robot_error_text(i)) > 0, "error text %d", i);
+    }
+}
+
+int main(void)
+{
+    test_branches();
+    test_arguments();
+    test_reference();
+    test_robot_checks();
+    printf("%d passed, %d failed\n", passed, failed);
+    return failed == 0 ? 0 : 1;
+}

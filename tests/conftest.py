@@ -1,0 +1,18 @@
+from __future__ import annotations
+
+import sys
+from pathlib import Path
+
+import pytest
+
+ROOT = Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+
+ROBOTS = ("irb2000", "zebra0", "scara")
+PRECISIONS = ("float64", "float32")
+REL_TOL = {"float64": 1e-10, "float32": 1e-4}
+
+
+@pytest.fixture(scope="session")
+def root() -> Path:
+    return ROOT

@@ -1,0 +1,75 @@
+"""The Python API: shapes, batches, precision, and clear errors for bad arguments."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+from lsvd import Robot, kernel
+
+Q = np.array([0.3, 0.7, -1.2, 0.4, 1.1, -0.5])
+X = np.array([0.05, 0.2, 0.2, 0.1, -0.3, 0.2])
+
+
+def test_shapes_single_and_batch():
+    assert kernel.forward("irb2000", Q).shape == (4, 4)
+    assert kernel.forward("irb2000", np.tile(Q, (5, 1))).shape == (5, 4, 4)
+    assert kernel.jacobian("irb2000", np.tile(Q, (5, 1))).shape == (5, 6, 6)
+    qdot, regions = kernel.lsvd_solve("irb2000", Q, X)
+    assert qdot.shape == (6,) and isinstance(regions, int)
+    qdot, regions = kernel.lsvd_solve("irb2000", np.tile(Q, (5, 1)), X)
+    assert qdot.shape == (5, 6) and regions.shape == (5,)
+    assert kernel.dlsi_solve("irb2000", np.tile(Q, (3, 1)), np.tile(X, (3, 1))).shape == (3, 6)
+    assert kernel.pinv_solve("irb2000", Q, X).shape == (6,)
+
+
+def test_batch_equals_loop():
+    rng = np.random.default_rng(0)
+    qs = rng.uniform(-3, 3, (50, 6))
+    xs = rng.normal(size=(50, 6))
+    batch, regions = kernel.lsvd_solve("zebra0", qs, xs)
+    for q, x, b, r in zip(qs, xs, batch, regions, strict=True):
+        one, r1 = kernel.lsvd_solve("zebra0", q, x)
+        np.testing.assert_array_equal(one, b)
+        assert r1 == r
+
+
+@pytest.mark.parametrize(
+    ("call", "message"),
+    [
+        (lambda: kernel.forward("nope", Q), "unknown robot preset 'nope'"),
+        (lambda: kernel.forward("irb2000", Q[:5]), r"shape \(6,\) or \(N, 6\)"),
+        (lambda: kernel.forward("irb2000", np.zeros((2, 3, 6))), "shape"),
+        (lambda: kernel.jacobian("irb2000", [0, 0, np.nan, 0, 0, 0]), "finite"),
+        (lambda: kernel.lsvd_solve("irb2000", Q, [0, 0, np.inf, 0, 0, 0]), "finite"),
+        (lambda: kernel.lsvd_solve("irb2000", Q, X, eps=0.0), "eps must be finite and > 0"),
+        (lambda: kernel.lsvd_solve("irb2000", Q, X, eps=float("nan")), "eps"),
+        (lambda: kernel.lsvd_solve("irb2000", Q, X, method="dlsi"), "method"),
+        (lambda: kernel.lsvd_solve("irb2000", np.zeros((3, 6)), np.zeros((2, 6))), "rows"),
+        (lambda: kernel.forward("irb2000", Q, precision="float16"), "precision"),
+        (lambda: kernel.forward(42, Q), "preset name or an lsvd.Robot"),
+        (lambda: kernel.forward("irb2000", "abc"), "numeric"),
+        (lambda: kernel.forward(Robot.pks(0.5, -1.0, 0.5, 0.1), Q), "refused"),
+        (lambda: Robot.pks(0.5, 1.0, 0.5, 0.1, q_min=[0, 0]), "6 values"),
+    ],
+)
+def test_bad_arguments_raise_value_error(call, message):
+    with pytest.raises(ValueError, match=message):
+        call()
+
+
+def test_custom_robot_equals_preset():
+    """Robot.pks with the irb2000 lengths is the irb2000 kinematics."""
+    custom = Robot.pks(0.75, 0.85, 0.85, 0.10)
+    np.testing.assert_array_equal(kernel.jacobian(custom, Q), kernel.jacobian("irb2000", Q))
+    scara = Robot.scara(0.3, 0.325, 0.275, 0.1)
+    np.testing.assert_array_equal(kernel.forward(scara, Q), kernel.forward("scara", Q))
+
+
+def test_limits_are_the_presets_and_custom_ones_apply():
+    lim = kernel.limits("irb2000")
+    np.testing.assert_allclose(lim["qdot_max"], [2.01, 2.01, 2.01, 4.89, 5.24, 5.24])
+    custom = Robot.pks(0.75, 0.85, 0.85, 0.10, qdot_max=[1, 1, 1, 2, 2, 2])
+    np.testing.assert_allclose(kernel.limits(custom)["qdot_max"], [1, 1, 1, 2, 2, 2])
+    bad = Robot.pks(0.75, 0.85, 0.85, 0.10, qdot_max=[1, 1, 1, 2, 2, 0])
+    with pytest.raises(ValueError, match="speed limit"):
+        kernel.limits(bad)

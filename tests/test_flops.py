@@ -1,0 +1,87 @@
+"""`make flops`: the shipped kernel, executed with a counting real_t, against the paper."""
+
+from __future__ import annotations
+
+import json
+import subprocess
+
+import pytest
+
+# The paper's figures (SPEC section 3); the SCARA outside-the-regions case has no printed figure
+# and is bounded by its worst case.
+PAPER = {
+    "pks_worst": 54,
+    "pks_elbow_restricted": 48,
+    "pks_outside_regions": 47,  # 19 + 6 + 22
+    "scara_worst": 43,
+    "scara_outside_regions": 43,
+}
+
+
+@pytest.fixture(scope="module")
+def flops(root):
+    proc = subprocess.run(
+        [str(root / "build" / "lsvd-flops"), "--samples", "50000"],
+        capture_output=True,
+        text=True,
+        check=False,
+    )
+    return proc
+
+
+def test_no_count_exceeds_the_paper(flops):
+    assert flops.returncode == 0, flops.stdout + flops.stderr
+    result = json.loads(flops.stdout.strip().splitlines()[-1])
+    for key, paper in PAPER.items():
+        assert result[key] <= paper, f"{key}: {result[key]} flops > paper's {paper}"
+    assert result["exceeds_paper"] is False
+
+
+def test_counts_are_the_expected_branches(flops):
+    """The PKS meets the paper exactly; the SCARA's C2 is 2, not the printed 3 (README)."""
+    result = json.loads(flops.stdout.strip().splitlines()[-1])
+    assert result["pks_worst"] == 54
+    assert result["pks_elbow_restricted"] == 48
+    lines = [ln.split() for ln in flops.stdout.splitlines() if ln.startswith("scara ")]
+    c2 = {int(cols[4]) for cols in lines}
+    assert c2 == {2}
+
+
+def test_counter_detects_an_excess(root, tmp_path):
+    """The check can fail: a kernel with one extra flop in C2 is reported and exits 1."""
+    src = (root / "firmware" / "src" / "lsvd.c").read_text()
+    patched = src.replace("f2z = w[2] - f11;", "f2z = (w[2] - f11) * LSVD_R(1.0);", 1)
+    assert patched != src
+    (tmp_path / "lsvd.c").write_text(patched)
+    exe = tmp_path / "flops"
+    fw = root / "firmware"
+    subprocess.run(
+        [
+            "g++",
+            "-std=c++17",
+            "-O0",
+            "-DLSVD_FLOP_COUNT",
+            f"-I{fw / 'include'}",
+            f"-I{fw / 'tools'}",
+            str(fw / "tools" / "flops.cpp"),
+            "-x",
+            "c++",
+            str(fw / "src" / "robot.c"),
+            str(fw / "src" / "kinematics.c"),
+            str(tmp_path / "lsvd.c"),
+            "-o",
+            str(exe),
+        ],
+        check=True,
+    )
+    proc = subprocess.run([str(exe), "--samples", "2000"], capture_output=True, text=True)
+    assert proc.returncode == 1
+    assert "EXCEEDS THE PAPER" in proc.stdout
+    assert json.loads(proc.stdout.strip().splitlines()[-1])["exceeds_paper"] is True
+
+
+def test_help_and_bad_arguments(root):
+    exe = str(root / "build" / "lsvd-flops")
+    assert "usage" in subprocess.run([exe, "--help"], capture_output=True, text=True).stdout
+    bad = subprocess.run([exe, "--bogus"], capture_output=True, text=True)
+    assert bad.returncode == 2 and "unknown argument" in bad.stderr

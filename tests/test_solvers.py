@@ -1,0 +1,105 @@
+"""The local SVD inverse and the reference solvers against numpy/LAPACK."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+import reference_kinematics as ref
+from conftest import PRECISIONS, REL_TOL, ROBOTS
+from lsvd import kernel
+
+N_RANDOM = 10_000
+MARGIN = 1e-3  # keep clear of the region boundaries so float rounding cannot flip a branch
+
+
+def outside_all_regions(robot: str, qs: np.ndarray, eps: float = ref.EPS) -> np.ndarray:
+    keep = []
+    for q in qs:
+        r = ref.regions(robot, q)
+        keep.append(
+            r["shoulder"] > eps + MARGIN and r["elbow"] > eps + MARGIN and r["wrist"] > eps + MARGIN
+        )
+    return np.array(keep)
+
+
+@pytest.mark.parametrize("precision", PRECISIONS)
+@pytest.mark.parametrize("robot", ROBOTS)
+@pytest.mark.parametrize("method", ["lsvd", "lsvd-elbow-restricted"])
+def test_lsvd_equals_numpy_solve_outside_regions(robot, precision, method):
+    rng = np.random.default_rng(10)
+    qs = ref.random_q(robot, rng, 3 * N_RANDOM)
+    qs = qs[outside_all_regions(robot, qs)][:N_RANDOM]
+    assert len(qs) == N_RANDOM
+    if precision == "float32":
+        qs = qs.astype(np.float32).astype(np.float64)  # the angles the float firmware sees
+    xdot = rng.normal(size=(N_RANDOM, 6))
+    qdot, regions = kernel.lsvd_solve(robot, qs, xdot, method=method, precision=precision)
+    assert np.all(regions == 0)
+    J = np.array([ref.jacobian(robot, q) for q in qs])
+    expected = np.linalg.solve(J, xdot[..., None])[..., 0]
+    rel = np.linalg.norm(qdot - expected, axis=1) / np.linalg.norm(expected, axis=1)
+    print(f"{robot} {precision} {method}: max relative error {rel.max():.2e}")
+    assert rel.max() <= REL_TOL[precision]
+
+
+def eq17(J: np.ndarray, xdot: np.ndarray, eps: float) -> np.ndarray:
+    """Eq. (17) with numpy's SVD; lambda^2 from eq. (16) and SPEC erratum 6."""
+    U, s, Vt = np.linalg.svd(J)
+    smin = s.min()
+    lam2 = 0.0 if smin >= eps else eps**2 - smin**2
+    return Vt.T @ ((s / (s**2 + lam2)) * (U.T @ xdot))
+
+
+@pytest.mark.parametrize("robot", ROBOTS)
+def test_dlsi_equals_eq_17_everywhere(robot):
+    rng = np.random.default_rng(11)
+    qs = ref.random_q(robot, rng, 2000)
+    # and the exactly singular configurations of the paper's start
+    qs[:10] = np.radians([0, 120, -60, 0, 0, 0]) if robot != "scara" else 0.0
+    xdot = rng.normal(size=(2000, 6))
+    qdot = kernel.dlsi_solve(robot, qs, xdot)
+    for q, x, got in zip(qs, xdot, qdot, strict=True):
+        want = eq17(ref.jacobian(robot, q), x, ref.EPS)
+        np.testing.assert_allclose(got, want, rtol=1e-8, atol=1e-9 * np.linalg.norm(want))
+
+
+@pytest.mark.parametrize("robot", ROBOTS)
+def test_dlsi_float_build_close_to_eq_17(robot):
+    rng = np.random.default_rng(12)
+    qs = ref.random_q(robot, rng, 500).astype(np.float32).astype(np.float64)
+    xdot = rng.normal(size=(500, 6))
+    qdot = kernel.dlsi_solve(robot, qs, xdot, precision="float32")
+    want = np.array(
+        [eq17(ref.jacobian(robot, q), x, ref.EPS) for q, x in zip(qs, xdot, strict=True)]
+    )
+    rel = np.linalg.norm(qdot - want, axis=1) / np.linalg.norm(want, axis=1)
+    assert rel.max() < 1e-3
+
+
+@pytest.mark.parametrize("robot", ROBOTS)
+def test_pinv_equals_numpy_pinv_outside_singularities(robot):
+    rng = np.random.default_rng(13)
+    qs = ref.random_q(robot, rng, 3000)
+    qs = qs[outside_all_regions(robot, qs)][:1000]
+    xdot = rng.normal(size=(len(qs), 6))
+    qdot = kernel.pinv_solve(robot, qs, xdot)
+    for q, x, got in zip(qs, xdot, qdot, strict=True):
+        want = np.linalg.pinv(ref.jacobian(robot, q)) @ x
+        np.testing.assert_allclose(got, want, rtol=1e-9, atol=1e-10 * np.linalg.norm(want))
+
+
+def test_lsvd_equals_dlsi_outside_regions():
+    """Paper section 3: outside the singular regions both methods give the exact inverse."""
+    rng = np.random.default_rng(14)
+    qs = ref.random_q("irb2000", rng, 3000)
+    qs = qs[outside_all_regions("irb2000", qs)][:500]
+    xdot = rng.normal(size=(len(qs), 6))
+    a, _ = kernel.lsvd_solve("irb2000", qs, xdot)
+    # DLSI is undamped only where sigma_min >= eps, which is not implied by our region tests
+    s_min = np.array(
+        [np.linalg.svd(ref.jacobian("irb2000", q), compute_uv=False).min() for q in qs]
+    )
+    b = kernel.dlsi_solve("irb2000", qs, xdot)
+    undamped = s_min >= ref.EPS
+    assert undamped.sum() > 100
+    np.testing.assert_allclose(a[undamped], b[undamped], rtol=1e-9, atol=1e-9)
