@@ -20,11 +20,10 @@
 #if defined(LSVD_FLOP_COUNT)
 #include "flop_count.hpp"
 #elif defined(LSVD_REAL_DOUBLE)
-#include <float.h>
 #include <math.h>
 typedef double real_t;
 #define LSVD_R(x) (x)
-#define LSVD_EPSILON DBL_EPSILON
+#define LSVD_EPSILON 2.220446049250313e-16 /* DBL_EPSILON */
 #define lsvd_sqrt sqrt
 #define lsvd_sin sin
 #define lsvd_cos cos
@@ -32,11 +31,10 @@ typedef double real_t;
 #define lsvd_copysign copysign
 #define lsvd_isfinite(x) (isfinite(x))
 #else
-#include <float.h>
 #include <math.h>
 typedef float real_t;
 #define LSVD_R(x) (x##F)
-#define LSVD_EPSILON FLT_EPSILON
+#define LSVD_EPSILON 1.1920929e-07F /* FLT_EPSILON */
 #define lsvd_sqrt sqrtf
 #define lsvd_sin sinf
 #define lsvd_cos cosf
