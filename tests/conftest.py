@@ -8,7 +8,7 @@ import pytest
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 
-ROBOTS = ("irb2000", "zebra0", "scara")
+ROBOTS = ("irb2000", "zebra0", "scara", "puma560", "irb140", "kr5")
 PRECISIONS = ("float64", "float32")
 REL_TOL = {"float64": 1e-10, "float32": 1e-4}
 

@@ -11,6 +11,53 @@ PRESET_LENGTHS = {
     "zebra0": (0.1875, 0.2125, 0.2125, 0.025),
 }
 SCARA = (0.3, 0.325, 0.275, 0.1)  # d1, l1, l2, l5
+# The issue's table (standard DH, metres, degrees): d, a, alpha
+DH_TABLES = {
+    "puma560": (
+        [0.67183, 0, 0.15005, 0.4318, 0, 0],
+        [0, 0.4318, 0.0203, 0, 0, 0],
+        [90, 0, -90, 90, -90, 0],
+    ),
+    "irb140": ([0.352, 0, 0, 0.38, 0, 0.065], [0.07, 0.36, 0, 0, 0, 0], [-90, 0, -90, 90, -90, 0]),
+    "kr5": ([0.4, 0, 0, -0.62, 0, -0.115], [0.18, 0.6, 0.12, 0, 0, 0], [-90, 0, 90, -90, 90, 180]),
+}
+ALL_ROBOTS = ("irb2000", "zebra0", "scara", "puma560", "irb140", "kr5")
+
+
+def dh_transform(theta: float, d: float, a: float, alpha: float) -> np.ndarray:
+    ct, st, ca, sa = np.cos(theta), np.sin(theta), np.cos(alpha), np.sin(alpha)
+    return np.array(
+        [
+            [ct, -st * ca, st * sa, a * ct],
+            [st, ct * ca, -ct * sa, a * st],
+            [0, sa, ca, d],
+            [0, 0, 0, 1.0],
+        ]
+    )
+
+
+def closest_point(p: np.ndarray, u: np.ndarray, r: np.ndarray, v: np.ndarray) -> np.ndarray:
+    """Midpoint of the closest points of the lines p + s u and r + t v."""
+    w0 = p - r
+    b, d, e = u @ v, u @ w0, v @ w0
+    den = 1.0 - b * b
+    s, t = (b * e - d) / den, (e - b * d) / den
+    return 0.5 * (p + s * u + r + t * v)
+
+
+def dh_chain(table: tuple, q: np.ndarray, offsets: np.ndarray | None = None) -> dict:
+    """Product of the DH transforms of ``table`` at ``q``: axes, origins, wrist centre, tool."""
+    d, a, alpha = (np.asarray(c, dtype=float) for c in table)
+    alpha = np.radians(alpha)
+    off = np.zeros(6) if offsets is None else offsets
+    T = np.eye(4)
+    z, o = [], []
+    for i in range(6):
+        z.append(T[:3, 2].copy())
+        o.append(T[:3, 3].copy())
+        T = T @ dh_transform(q[i] + off[i], d[i], a[i], alpha[i])
+    o4 = closest_point(o[3], z[3], o[4], z[4])
+    return {"z": np.array(z), "o": np.array(o), "o4": o4, "o6": T[:3, 3].copy(), "R": T[:3, :3]}
 
 
 def skeleton(name: str, q: np.ndarray) -> dict[str, np.ndarray]:
@@ -69,6 +116,8 @@ def scara(q: np.ndarray) -> dict[str, np.ndarray]:
 
 
 def frames(robot: str, q: np.ndarray) -> dict[str, np.ndarray]:
+    if robot in DH_TABLES:
+        return dh_chain(DH_TABLES[robot], q)
     return scara(q) if robot == "scara" else skeleton(robot, q)
 
 
@@ -79,7 +128,7 @@ def jacobian(robot: str, q: np.ndarray, about: str = "o6") -> np.ndarray:
     J = np.zeros((6, 6))
     for i in range(6):
         z = fr["z"][i]
-        if robot == "scara" and i == 2:
+        if robot == "scara" and i == 2:  # prismatic
             J[:3, i] = z
             continue
         if about == "o4" and i >= 3:
@@ -90,19 +139,59 @@ def jacobian(robot: str, q: np.ndarray, about: str = "o6") -> np.ndarray:
     return J
 
 
-def regions(robot: str, q: np.ndarray) -> dict[str, float]:
-    """The clamped quantities: |alpha| (PKS), 1 -+ cos of the elbow, 1 -+ cos q5 (min of each)."""
+def _plane_angle_cos(u: np.ndarray, w: np.ndarray, n: np.ndarray) -> float:
+    """Cosine of the angle between u and w projected onto the plane with normal n."""
+    up = u - (u @ n) * n
+    wp = w - (w @ n) * n
+    return float(up @ wp / (np.linalg.norm(up) * np.linalg.norm(wp)))
+
+
+def region_quantities(robot: str, q: np.ndarray) -> dict[str, float]:
+    """Signed quantities of the three regions: alpha (the shoulder term), the elbow cosine and
+    the wrist cosine z3 . z5, from the reference frames."""
+    fr = frames(robot, q)
+    z, o, o4 = fr["z"], fr["o"], fr["o4"]
     if robot == "scara":
-        elbow = q[1]
-        alpha = np.inf
-    else:
-        _, l2, l3, _ = PRESET_LENGTHS[robot]
-        alpha = abs(l2 * np.cos(q[1]) + l3 * np.cos(q[1] + q[2]))
-        elbow = q[2]
+        ez = np.array([0.0, 0.0, 1.0])
+        return {
+            "alpha": np.inf,
+            "elbow": _plane_angle_cos(o[1] - o[0], o4 - o[1], ez),
+            "wrist": float(z[3] @ z[5]),
+        }
     return {
-        "shoulder": alpha,
-        "elbow": 1.0 - abs(np.cos(elbow)),
-        "wrist": 1.0 - abs(np.cos(q[4])),
+        "alpha": float(np.cross(z[0], z[1]) @ (o4 - o[0])),
+        "elbow": _plane_angle_cos(o[2] - o[1], o4 - o[2], z[1]),
+        "wrist": float(z[3] @ z[5]),
+    }
+
+
+def regions(robot: str, q: np.ndarray) -> dict[str, float]:
+    """The clamped quantities: |alpha| (PKS), 1 - |cos| of the elbow and of the wrist."""
+    r = region_quantities(robot, q)
+    return {
+        "shoulder": abs(r["alpha"]),
+        "elbow": 1.0 - abs(r["elbow"]),
+        "wrist": 1.0 - abs(r["wrist"]),
+    }
+
+
+def arm_lengths(robot: str) -> dict[str, float]:
+    """Upper-arm and fore lengths in the arm plane, |h| and the lateral offset (for bounds)."""
+    q = np.zeros(6)
+    fr = frames(robot, q)
+    z, o, o4 = fr["z"], fr["o"], fr["o4"]
+    n = np.array([0.0, 0.0, 1.0]) if robot == "scara" else z[1]
+    i, j = (0, 1) if robot == "scara" else (1, 2)
+
+    def across(v: np.ndarray) -> float:
+        return float(np.linalg.norm(v - (v @ n) * n))
+
+    lateral = 0.0 if robot == "scara" else float(z[1] @ (o4 - o[0]))
+    return {
+        "upper": across(o[j] - o[i]),
+        "fore": across(o4 - o[j]),
+        "h": float(np.linalg.norm(fr["o6"] - o4)),
+        "lateral": abs(lateral),
     }
 
 

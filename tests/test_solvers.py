@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import functools
+
 import numpy as np
 import pytest
 import reference_kinematics as ref
@@ -22,20 +24,27 @@ def outside_all_regions(robot: str, qs: np.ndarray, eps: float = ref.EPS) -> np.
     return np.array(keep)
 
 
-@pytest.mark.parametrize("precision", PRECISIONS)
-@pytest.mark.parametrize("robot", ROBOTS)
-@pytest.mark.parametrize("method", ["lsvd", "lsvd-elbow-restricted"])
-def test_lsvd_equals_numpy_solve_outside_regions(robot, precision, method):
+@functools.cache
+def _outside_cases(robot: str) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """10,000 configurations outside every region, velocities, and the numpy solutions (the
+    float32 cases are re-solved at the float-rounded angles in the test)."""
     rng = np.random.default_rng(10)
     qs = ref.random_q(robot, rng, 3 * N_RANDOM)
     qs = qs[outside_all_regions(robot, qs)][:N_RANDOM]
     assert len(qs) == N_RANDOM
+    return qs, rng.normal(size=(N_RANDOM, 6)), np.array([ref.jacobian(robot, q) for q in qs])
+
+
+@pytest.mark.parametrize("precision", PRECISIONS)
+@pytest.mark.parametrize("robot", ROBOTS)
+@pytest.mark.parametrize("method", ["lsvd", "lsvd-elbow-restricted"])
+def test_lsvd_equals_numpy_solve_outside_regions(robot, precision, method):
+    qs, xdot, J = _outside_cases(robot)
     if precision == "float32":
         qs = qs.astype(np.float32).astype(np.float64)  # the angles the float firmware sees
-    xdot = rng.normal(size=(N_RANDOM, 6))
+        J = np.array([ref.jacobian(robot, q) for q in qs])
     qdot, regions = kernel.lsvd_solve(robot, qs, xdot, method=method, precision=precision)
     assert np.all(regions == 0)
-    J = np.array([ref.jacobian(robot, q) for q in qs])
     expected = np.linalg.solve(J, xdot[..., None])[..., 0]
     rel = np.linalg.norm(qdot - expected, axis=1) / np.linalg.norm(expected, axis=1)
     print(f"{robot} {precision} {method}: max relative error {rel.max():.2e}")

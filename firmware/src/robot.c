@@ -293,6 +293,107 @@ int lsvd_robot_scara(lsvd_robot *robot, real_t d1, real_t l1, real_t l2, real_t 
     return lsvd_robot_finish(robot);
 }
 
+/* out = A B for row-major 4x4 homogeneous transforms */
+static void compose(const real_t A[16], const real_t B[16], real_t out[16])
+{
+    int r;
+    int c;
+    for (r = 0; r < 4; ++r) {
+        for (c = 0; c < 4; ++c) {
+            out[4 * r + c] = A[4 * r] * B[c] + A[4 * r + 1] * B[4 + c] + A[4 * r + 2] * B[8 + c] +
+                             A[4 * r + 3] * B[12 + c];
+        }
+    }
+}
+
+static void identity4(real_t T[16])
+{
+    int i;
+    for (i = 0; i < 16; ++i) {
+        T[i] = (i % 5 == 0) ? LSVD_R(1.0) : LSVD_R(0.0);
+    }
+}
+
+static bool finite16(const real_t T[16])
+{
+    int i;
+    for (i = 0; i < 16; ++i) {
+        if (!lsvd_isfinite(T[i])) {
+            return false;
+        }
+    }
+    return true;
+}
+
+int lsvd_robot_from_dh(lsvd_robot *robot, const lsvd_dh_joint dh[LSVD_JOINTS],
+                       const real_t base[16], const real_t tool[16])
+{
+    real_t T[16];
+    real_t next[16];
+    real_t A[16];
+    int i;
+    int k;
+    if (robot == NULL || dh == NULL || (base != NULL && !finite16(base)) ||
+        (tool != NULL && !finite16(tool))) {
+        return LSVD_ROBOT_ERR_ARGUMENT;
+    }
+    memset(robot, 0, sizeof *robot);
+    if (base != NULL) {
+        memcpy(T, base, sizeof T);
+    } else {
+        identity4(T);
+    }
+    for (i = 0; i < LSVD_JOINTS; ++i) {
+        const real_t ct = lsvd_cos(dh[i].offset);
+        const real_t st = lsvd_sin(dh[i].offset);
+        const real_t ca = lsvd_cos(dh[i].alpha);
+        const real_t sa = lsvd_sin(dh[i].alpha);
+        if (!lsvd_isfinite(dh[i].d) || !lsvd_isfinite(dh[i].a) || !lsvd_isfinite(dh[i].alpha) ||
+            !lsvd_isfinite(dh[i].offset)) {
+            return LSVD_ROBOT_ERR_ARGUMENT;
+        }
+        /* joint i+1 turns about (or slides along) z of frame i, through its origin */
+        for (k = 0; k < 3; ++k) {
+            robot->axis[i][k] = T[4 * k + 2];
+            robot->point[i][k] = T[4 * k + 3];
+        }
+        if (dh[i].prismatic) {
+            robot->prismatic = (uint8_t)(robot->prismatic | (1u << i));
+        }
+        A[0] = ct;
+        A[1] = -st * ca;
+        A[2] = st * sa;
+        A[3] = dh[i].a * ct;
+        A[4] = st;
+        A[5] = ct * ca;
+        A[6] = -ct * sa;
+        A[7] = dh[i].a * st;
+        A[8] = LSVD_R(0.0);
+        A[9] = sa;
+        A[10] = ca;
+        A[11] = dh[i].d;
+        A[12] = A[13] = A[14] = LSVD_R(0.0);
+        A[15] = LSVD_R(1.0);
+        compose(T, A, next);
+        memcpy(T, next, sizeof T);
+    }
+    if (tool != NULL) {
+        compose(T, tool, next);
+        memcpy(T, next, sizeof T);
+    }
+    for (k = 0; k < 3; ++k) {
+        robot->tool_position[k] = T[4 * k + 3];
+        robot->tool_rotation[k][0] = T[4 * k];
+        robot->tool_rotation[k][1] = T[4 * k + 1];
+        robot->tool_rotation[k][2] = T[4 * k + 2];
+    }
+    robot->structure = dh[2].prismatic ? LSVD_SCARA : LSVD_PKS;
+    default_limits(robot);
+    return lsvd_robot_finish(robot);
+}
+
+#define DEG(x) ((real_t)((x) * 0.017453292519943295))
+
 /* Table III of the paper (ABB IRb 2000 joint speed ranges), rad/s. */
 static const double table_iii[LSVD_JOINTS] = {2.01, 2.01, 2.01, 4.89, 5.24, 5.24};
 
@@ -318,7 +419,57 @@ static const double scara_qmin[LSVD_JOINTS] = {-2.5307, -2.6180, -0.21, -6.2832,
 static const double scara_qmax[LSVD_JOINTS] = {2.5307, 2.6180, 0.0, 6.2832, 2.0944, 6.2832};
 static const double scara_qdot[LSVD_JOINTS] = {6.73, 12.57, 1.1, 20.9, 5.24, 5.24};
 
-static const char *const preset_names[] = {"irb2000", "zebra0", "scara"};
+/* The industrial 6R family, standard DH from the table (d, a, alpha; offsets 0). */
+static const double puma560_dh[3][LSVD_JOINTS] = {
+    {0.67183, 0.0, 0.15005, 0.4318, 0.0, 0.0}, {0.0, 0.4318, 0.0203, 0.0, 0.0, 0.0},
+    {90.0, 0.0, -90.0, 90.0, -90.0, 0.0}};
+static const double irb140_dh[3][LSVD_JOINTS] = {
+    {0.352, 0.0, 0.0, 0.38, 0.0, 0.065}, {0.07, 0.36, 0.0, 0.0, 0.0, 0.0},
+    {-90.0, 0.0, -90.0, 90.0, -90.0, 0.0}};
+static const double kr5_dh[3][LSVD_JOINTS] = {
+    {0.4, 0.0, 0.0, -0.62, 0.0, -0.115}, {0.18, 0.6, 0.12, 0.0, 0.0, 0.0},
+    {-90.0, 0.0, 90.0, -90.0, 90.0, 180.0}};
+/* PUMA 560 joint ranges (deg) in this DH convention: Wang & Chen (IEEE T-RA 7(4), 1991), as used
+ * by P. Corke's Robotics Toolbox (mdl_puma560); speeds chosen (no source at hand). */
+static const double puma560_qmin[LSVD_JOINTS] = {-160.0, -45.0, -225.0, -110.0, -100.0, -266.0};
+static const double puma560_qmax[LSVD_JOINTS] = {160.0, 225.0, 45.0, 170.0, 100.0, 266.0};
+static const double puma560_qdot[LSVD_JOINTS] = {1.4, 1.3, 2.1, 4.0, 4.2, 4.0};
+/* IRB 140 and KR 5: ranges and speeds chosen, of the order of the manufacturers' published
+ * figures but not checked against a data sheet; the DH zero of joints 2 and 3 differs from the
+ * controllers' zero, so joints 2 and 3 get +-180 deg. */
+static const double irb140_qmin[LSVD_JOINTS] = {-180.0, -180.0, -180.0, -200.0, -115.0, -400.0};
+static const double irb140_qmax[LSVD_JOINTS] = {180.0, 180.0, 180.0, 200.0, 115.0, 400.0};
+static const double irb140_qdot[LSVD_JOINTS] = {3.49, 3.49, 4.54, 6.28, 6.28, 7.85};
+static const double kr5_qmin[LSVD_JOINTS] = {-155.0, -180.0, -180.0, -350.0, -130.0, -350.0};
+static const double kr5_qmax[LSVD_JOINTS] = {155.0, 180.0, 180.0, 350.0, 130.0, 350.0};
+static const double kr5_qdot[LSVD_JOINTS] = {2.69, 2.69, 3.98, 5.99, 6.70, 12.58};
+
+static int preset_dh(lsvd_robot *robot, const double table[3][LSVD_JOINTS],
+                     const double qmin_deg[LSVD_JOINTS], const double qmax_deg[LSVD_JOINTS],
+                     const double qdot[LSVD_JOINTS])
+{
+    lsvd_dh_joint dh[LSVD_JOINTS];
+    double qmin[LSVD_JOINTS];
+    double qmax[LSVD_JOINTS];
+    int i;
+    int rc;
+    for (i = 0; i < LSVD_JOINTS; ++i) {
+        dh[i].d = (real_t)table[0][i];
+        dh[i].a = (real_t)table[1][i];
+        dh[i].alpha = DEG(table[2][i]);
+        dh[i].offset = LSVD_R(0.0);
+        dh[i].prismatic = false;
+        qmin[i] = qmin_deg[i] * 0.017453292519943295;
+        qmax[i] = qmax_deg[i] * 0.017453292519943295;
+    }
+    rc = lsvd_robot_from_dh(robot, dh, NULL, NULL);
+    if (rc == LSVD_ROBOT_OK) {
+        set_limits(robot, qmin, qmax, qdot);
+    }
+    return rc;
+}
+
+static const char *const preset_names[] = {"irb2000", "zebra0", "scara", "puma560", "irb140", "kr5"};
 
 const char *lsvd_robot_preset_name(int index)
 {
@@ -345,6 +496,12 @@ int lsvd_robot_preset(lsvd_robot *robot, const char *name)
     } else if (strcmp(name, "scara") == 0) {
         rc = lsvd_robot_scara(robot, LSVD_R(0.3), LSVD_R(0.325), LSVD_R(0.275), LSVD_R(0.1));
         set_limits(robot, scara_qmin, scara_qmax, scara_qdot);
+    } else if (strcmp(name, "puma560") == 0) {
+        rc = preset_dh(robot, puma560_dh, puma560_qmin, puma560_qmax, puma560_qdot);
+    } else if (strcmp(name, "irb140") == 0) {
+        rc = preset_dh(robot, irb140_dh, irb140_qmin, irb140_qmax, irb140_qdot);
+    } else if (strcmp(name, "kr5") == 0) {
+        rc = preset_dh(robot, kr5_dh, kr5_qmin, kr5_qmax, kr5_qdot);
     } else {
         return LSVD_ROBOT_ERR_ARGUMENT;
     }

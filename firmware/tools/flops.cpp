@@ -179,8 +179,12 @@ int main(int argc, char **argv)
                                   (int)c.total() > ptotal;
                 exceeded = exceeded || over;
                 char paper[32];
-                std::snprintf(paper, sizeof paper, "%s%d/%d/%d", p.given ? "" : "<=", p.c1, p.c2,
-                              p.c3);
+                if (robot.has_lateral_offset) {
+                    std::snprintf(paper, sizeof paper, "%d+2/%d/%d", p.c1 - 2, p.c2, p.c3);
+                } else {
+                    std::snprintf(paper, sizeof paper, "%s%d/%d/%d", p.given ? "" : "<=", p.c1,
+                                  p.c2, p.c3);
+                }
                 std::printf("%-10s %-22s %-22s %4llu %4llu %4llu %6llu   %-13s %5d %6llu %8llu%s%s\n",
                             name, methods[m], region_label(row.first).c_str(), c.c1, c.c2, c.c3,
                             c.total(), paper, ptotal, c.vw, c.construction,
@@ -197,7 +201,8 @@ int main(int argc, char **argv)
     }
     std::printf("\n* v_w = v - w x h and the construction of the factors (kinematics, encoder-level\n"
                 "  elbow/wrist tests) are excluded from the paper's count (SPEC section 3).\n"
-                "  A '<=' paper figure is bounded by the paper's worst case only.\n");
+                "  A '<=' paper figure is bounded by the paper's worst case only; '+2' is the allowance\n"
+                "  for the lateral-offset coupling (industrial 6R arms such as the PUMA 560).\n");
     if (exceeded) std::printf("FAIL: a count exceeds the paper's figure\n");
     char buf[128];
     std::snprintf(buf, sizeof buf,

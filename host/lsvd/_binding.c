@@ -45,6 +45,30 @@ int lsvdpy_robot_scara(lsvd_robot *robot, double d1, double l1, double l2, doubl
     return lsvd_robot_scara(robot, (real_t)d1, (real_t)l1, (real_t)l2, (real_t)l5);
 }
 
+int lsvdpy_robot_from_dh(lsvd_robot *robot, const double *d, const double *a, const double *alpha,
+                         const double *offset, int prismatic_mask, const double *base,
+                         const double *tool)
+{
+    lsvd_dh_joint dh[LSVD_JOINTS];
+    real_t b[16];
+    real_t t[16];
+    int i;
+    for (i = 0; i < LSVD_JOINTS; ++i) {
+        dh[i].d = (real_t)d[i];
+        dh[i].a = (real_t)a[i];
+        dh[i].alpha = (real_t)alpha[i];
+        dh[i].offset = (real_t)offset[i];
+        dh[i].prismatic = ((prismatic_mask >> i) & 1) != 0;
+    }
+    if (base != NULL) {
+        to_real(base, b, 16);
+    }
+    if (tool != NULL) {
+        to_real(tool, t, 16);
+    }
+    return lsvd_robot_from_dh(robot, dh, base != NULL ? b : NULL, tool != NULL ? t : NULL);
+}
+
 int lsvdpy_robot_set_limits(lsvd_robot *robot, const double *q_min, const double *q_max,
                             const double *qdot_max)
 {

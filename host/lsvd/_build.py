@@ -22,6 +22,9 @@ int lsvdpy_real_size(void);
 int lsvdpy_robot_preset(lsvd_robot *robot, const char *name);
 int lsvdpy_robot_pks(lsvd_robot *robot, double l1, double l2, double l3bar, double l5);
 int lsvdpy_robot_scara(lsvd_robot *robot, double d1, double l1, double l2, double l5);
+int lsvdpy_robot_from_dh(lsvd_robot *robot, const double *d, const double *a, const double *alpha,
+                         const double *offset, int prismatic_mask, const double *base,
+                         const double *tool);
 int lsvdpy_robot_set_limits(lsvd_robot *robot, const double *q_min, const double *q_max,
                             const double *qdot_max);
 void lsvdpy_robot_limits(const lsvd_robot *robot, double *q_min, double *q_max, double *qdot_max);

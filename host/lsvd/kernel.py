@@ -81,7 +81,22 @@ def c_robot(robot: str | Robot, precision: str = "float64") -> Any:
 
 
 def _build_other(model: Robot, r: Any, lib: Any, ffi: Any) -> int:
-    raise ValueError(f"unknown robot kind {model.kind!r}")
+    if model.kind != "dh":
+        raise ValueError(f"unknown robot kind {model.kind!r}")
+    cols = np.asarray(model.params, dtype=np.float64).reshape(4, 6)
+    mask = int(dict(model.extra).get("prismatic", 0.0))
+    keep = [np.ascontiguousarray(c) for c in cols]
+    transforms = []
+    for label in ("base", "tool"):
+        t = model.transform(label)
+        transforms.append(
+            ffi.NULL if t is None else ffi.from_buffer("double[]", np.asarray(t, dtype=np.float64))
+        )
+    return int(
+        lib.lsvdpy_robot_from_dh(
+            r, *(ffi.from_buffer("double[]", c) for c in keep), mask, *transforms
+        )
+    )
 
 
 def robot_limits_of(r: Any, lib: Any, ffi: Any) -> tuple[ArrayF, ArrayF, ArrayF]:

@@ -6,7 +6,7 @@ import math
 from collections.abc import Sequence
 from dataclasses import dataclass, field
 
-PRESETS: tuple[str, ...] = ("irb2000", "zebra0", "scara")
+PRESETS: tuple[str, ...] = ("irb2000", "zebra0", "scara", "puma560", "irb140", "kr5")
 """Preset names accepted wherever a robot is expected (see README: Robot presets)."""
 
 Limits = tuple[float, float, float, float, float, float]
@@ -91,6 +91,71 @@ class Robot:
             q_max=_six("q_max", q_max),
             qdot_max=_six("qdot_max", qdot_max),
         )
+
+    @classmethod
+    def from_dh(
+        cls,
+        d: Sequence[float],
+        a: Sequence[float],
+        alpha: Sequence[float],
+        offset: Sequence[float] | None = None,
+        *,
+        prismatic: Sequence[bool] | None = None,
+        degrees: bool = False,
+        base: Sequence[Sequence[float]] | None = None,
+        tool: Sequence[Sequence[float]] | None = None,
+        name: str = "dh",
+        q_min: Sequence[float] | None = None,
+        q_max: Sequence[float] | None = None,
+        qdot_max: Sequence[float] | None = None,
+    ) -> Robot:
+        """A robot from a standard DH table (per joint ``d``, ``a``, ``alpha``, joint ``offset``).
+
+        Frame i-1 -> i is Rz(q + offset) Tz(d) Tx(a) Rx(alpha). Angles are radians unless
+        ``degrees``. ``base`` (world <- frame 0) and ``tool`` (frame 6 <- tool) are 4x4
+        homogeneous transforms; the tool point is the tool frame's origin (frame 6 by default).
+        The firmware checks that the arm belongs to the family (joint 1 perpendicular to joint 2,
+        joints 2 and 3 parallel, a spherical wrist with 4 perpendicular to 5 perpendicular to 6;
+        SCARA when joint 3 is prismatic) and refuses it with the violated condition otherwise.
+        """
+        k = math.pi / 180.0 if degrees else 1.0
+        cols = {
+            "d": _six("d", d),
+            "a": _six("a", a),
+            "alpha": _six("alpha", [v * k for v in alpha]),
+            "offset": _six("offset", [v * k for v in (offset if offset is not None else [0] * 6)]),
+        }
+        mask = 0
+        if prismatic is not None:
+            flags = list(prismatic)
+            if len(flags) != 6:
+                raise ValueError(f"prismatic needs 6 values, got {len(flags)}")
+            mask = sum(1 << i for i, f in enumerate(flags) if f)
+        extra: list[tuple[str, float]] = [("prismatic", float(mask))]
+        for label, transform in (("base", base), ("tool", tool)):
+            if transform is None:
+                continue
+            rows = [tuple(float(x) for x in row) for row in transform]
+            if len(rows) != 4 or any(len(r) != 4 for r in rows):
+                raise ValueError(f"{label} must be a 4x4 homogeneous transform")
+            if not all(math.isfinite(x) for r in rows for x in r):
+                raise ValueError(f"{label} must be finite")
+            extra.extend((f"{label}{i}", x) for i, x in enumerate(v for r in rows for v in r))
+        params = tuple(v for key in ("d", "a", "alpha", "offset") for v in cols[key] or ())
+        return cls(
+            kind="dh",
+            name=name,
+            params=params,
+            q_min=_six("q_min", q_min),
+            q_max=_six("q_max", q_max),
+            qdot_max=_six("qdot_max", qdot_max),
+            extra=tuple(extra),
+        )
+
+    def transform(self, label: str) -> tuple[float, ...] | None:
+        """The 16 row-major values of the ``base`` or ``tool`` transform of a DH robot."""
+        values = tuple(v for key, v in self.extra if key.startswith(label) and key != label)
+        return values if len(values) == 16 else None
 
     @classmethod
     def of(cls, robot: str | Robot) -> Robot:

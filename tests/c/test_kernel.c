@@ -348,6 +348,23 @@ static void test_robot_checks(void)
     r.axis[2][2] = LSVD_R(0.0);
     r.axis[2][0] = LSVD_R(1.0);
     CHECK(lsvd_robot_finish(&r) == LSVD_ROBOT_ERR_SCARA_AXES, "scara quill sideways");
+    /* DH: NULL table, non-finite entries and transforms, and a base that keeps z vertical */
+    {
+        lsvd_dh_joint dh[6];
+        real_t T[16];
+        memset(dh, 0, sizeof dh);
+        CHECK(lsvd_robot_from_dh(&r, NULL, NULL, NULL) == LSVD_ROBOT_ERR_ARGUMENT, "NULL dh");
+        dh[3].d = (real_t)NAN;
+        CHECK(lsvd_robot_from_dh(&r, dh, NULL, NULL) == LSVD_ROBOT_ERR_ARGUMENT, "NaN dh");
+        memset(T, 0, sizeof T);
+        T[0] = T[5] = T[10] = T[15] = LSVD_R(1.0);
+        T[3] = (real_t)INFINITY;
+        CHECK(lsvd_robot_from_dh(&r, dh, T, NULL) == LSVD_ROBOT_ERR_ARGUMENT, "Inf base");
+        CHECK(lsvd_robot_from_dh(&r, dh, NULL, T) == LSVD_ROBOT_ERR_ARGUMENT, "Inf tool");
+        CHECK(lsvd_robot_preset(&r, "puma560") == LSVD_ROBOT_OK && r.has_lateral_offset,
+              "puma560 lateral");
+        CHECK(lsvd_robot_preset(&r, "kr5") == LSVD_ROBOT_OK && !r.has_lateral_offset, "kr5");
+    }
     for (i = 0; i >= -12; --i) {
         CHECK(strlen(lsvd_robot_error_text(i)) > 0, "error text %d", i);
     }

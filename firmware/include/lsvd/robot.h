@@ -87,7 +87,28 @@ int lsvd_robot_pks(lsvd_robot *robot, real_t l1, real_t l2, real_t l3bar, real_t
  * down), joint 3 prismatic along +z. Limits as lsvd_robot_pks. */
 int lsvd_robot_scara(lsvd_robot *robot, real_t d1, real_t l1, real_t l2, real_t l5);
 
-/* Presets by name: "irb2000", "zebra0", "scara" (see README for the figures and their sources).
+/* One joint of a standard Denavit-Hartenberg table: frame i-1 -> i is
+ * Rz(theta) Tz(d) Tx(a) Rx(alpha) with theta = q + offset (revolute) or d = d + q (prismatic). */
+typedef struct {
+    real_t d;      /* m */
+    real_t a;      /* m */
+    real_t alpha;  /* rad */
+    real_t offset; /* rad: theta at q = 0 */
+    bool prismatic;
+} lsvd_dh_joint;
+
+/* A robot from a standard DH table. base (world <- frame 0) and tool (frame 6 <- tool frame) are
+ * row-major 4x4 homogeneous transforms, or NULL for the identity; the tool point is the origin
+ * of the tool frame (frame 6 by default). The structure is LSVD_SCARA when joint 3 is prismatic,
+ * LSVD_PKS otherwise, and lsvd_robot_finish() checks the family: the base must keep joint 1 along
+ * its z axis (translations and rotations about z only), joint 1 perp. joint 2, joint 2 parallel
+ * to joint 3, axes 4, 5, 6 meeting in one point with 4 perp. 5 perp. 6. Limits default to
+ * +-pi and 5 rad/s. */
+int lsvd_robot_from_dh(lsvd_robot *robot, const lsvd_dh_joint dh[LSVD_JOINTS],
+                       const real_t base[16], const real_t tool[16]);
+
+/* Presets by name: "irb2000", "zebra0", "scara", "puma560", "irb140", "kr5" (see README for the
+ * figures and their sources).
  * Returns LSVD_ROBOT_ERR_ARGUMENT for an unknown name. */
 int lsvd_robot_preset(lsvd_robot *robot, const char *name);
 
