@@ -1,0 +1,31 @@
+/* path.c: the paper's target paths. See lsvd/path.h. */
+#include "lsvd/path.h"
+
+#define PI_R LSVD_R(3.14159265358979323846)
+
+void lsvd_path_paper(lsvd_path *path)
+{
+    path->velocity[0] = LSVD_R(0.05);
+    path->velocity[1] = LSVD_R(0.2);
+    path->velocity[2] = LSVD_R(0.2);
+    path->omega = PI_R / LSVD_R(2.0);
+}
+
+void lsvd_path_zebra(lsvd_path *path)
+{
+    path->velocity[0] = LSVD_R(0.01);
+    path->velocity[1] = LSVD_R(0.05);
+    path->velocity[2] = LSVD_R(0.05);
+    path->omega = PI_R / LSVD_R(5.0);
+}
+
+void lsvd_path_eval(const lsvd_path *path, real_t t, const real_t p0[3], real_t p[3], real_t v[3])
+{
+    const real_t s = lsvd_sin(path->omega * t) / path->omega;
+    const real_t c = lsvd_cos(path->omega * t);
+    int k;
+    for (k = 0; k < 3; ++k) {
+        p[k] = p0[k] + path->velocity[k] * s;
+        v[k] = path->velocity[k] * c;
+    }
+}
