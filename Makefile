@@ -17,7 +17,11 @@ FW_OBJ_F32 := $(patsubst firmware/src/%.c,$(BUILD)/f32/%.o,$(FW_SRC))
 FW_OBJ_F64 := $(patsubst firmware/src/%.c,$(BUILD)/f64/%.o,$(FW_SRC))
 FLOP_SRC := firmware/src/robot.c firmware/src/kinematics.c firmware/src/lsvd.c
 
-.PHONY: all build firmware venv test run flops clean lint ctest
+SIM_SRC := $(wildcard sim/*.c)
+SIM_HDR := $(wildcard sim/*.h)
+CFLAGS_SIM := $(WARN) -O2 -D_POSIX_C_SOURCE=200809L -Ifirmware/include -Isim
+
+.PHONY: all build firmware venv test run flops clean lint ctest paper
 
 all: build
 
@@ -46,6 +50,10 @@ $(BUILD)/f64/libfirmware.a: $(FW_OBJ_F64)
 
 firmware: $(BUILD)/f32/libfirmware.a $(BUILD)/f64/libfirmware.a
 
+# The simulator links the float firmware, as a Cortex-M4F would run it.
+$(BUILD)/lsvd-sim: $(SIM_SRC) $(SIM_HDR) $(BUILD)/f32/libfirmware.a
+	$(CC) $(CFLAGS_SIM) $(SIM_SRC) $(BUILD)/f32/libfirmware.a -lm -o $@
+
 $(BUILD)/lsvd-flops: firmware/tools/flops.cpp firmware/tools/flop_count.hpp $(FLOP_SRC) $(FW_HDR)
 	@mkdir -p $(@D)
 	$(CXX) -std=c++17 -O1 -Wall -Wextra -Werror -DLSVD_FLOP_COUNT -Ifirmware/include -Ifirmware/tools \
@@ -66,7 +74,7 @@ host/lsvd/.built: $(BUILD)/f32/libfirmware.a $(BUILD)/f64/libfirmware.a host/lsv
 	$(PY) host/lsvd/_build.py
 	touch $@
 
-build: firmware $(BUILD)/lsvd-flops ctest host/lsvd/.built
+build: firmware $(BUILD)/lsvd-sim $(BUILD)/lsvd-flops ctest host/lsvd/.built
 
 flops: $(BUILD)/lsvd-flops
 	./$(BUILD)/lsvd-flops

@@ -1,0 +1,51 @@
+/* csvlog.c: see csvlog.h. */
+#include "csvlog.h"
+
+bool csvlog_open(csvlog *log, const char *path)
+{
+    log->failed = false;
+    log->file = fopen(path, "w");
+    if (log->file == NULL) {
+        return false;
+    }
+    if (fprintf(log->file, "cycle,t,q1,q2,q3,q4,q5,q6,qd1,qd2,qd3,qd4,qd5,qd6,x,y,z,pos_err,"
+                           "ori_err,exec_ns,exec_cycles,regions,limited,status\n") < 0) {
+        log->failed = true;
+    }
+    return true;
+}
+
+void csvlog_row(csvlog *log, uint32_t cycle, double t, const real_t q[6],
+                const lsvd_controller_status *s, double exec_ns, uint64_t exec_cycles, int code)
+{
+    int i;
+    if (log->file == NULL) {
+        return;
+    }
+    if (fprintf(log->file, "%u,%.9f", (unsigned)cycle, t) < 0) {
+        log->failed = true;
+    }
+    for (i = 0; i < 6; ++i) {
+        fprintf(log->file, ",%.9g", (double)q[i]);
+    }
+    for (i = 0; i < 6; ++i) {
+        fprintf(log->file, ",%.9g", (double)s->qdot[i]);
+    }
+    if (fprintf(log->file, ",%.9g,%.9g,%.9g,%.9g,%.9g,%.0f,%llu,%d,%u,%d\n",
+                (double)s->position[0], (double)s->position[1], (double)s->position[2],
+                (double)s->pos_err, (double)s->ori_err, exec_ns, (unsigned long long)exec_cycles,
+                s->regions, (unsigned)s->limited, code) < 0) {
+        log->failed = true;
+    }
+}
+
+bool csvlog_close(csvlog *log)
+{
+    bool ok = !log->failed;
+    if (log->file != NULL) {
+        ok = (fflush(log->file) == 0) && ok;
+        ok = (fclose(log->file) == 0) && ok;
+        log->file = NULL;
+    }
+    return ok;
+}

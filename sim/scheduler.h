@@ -1,0 +1,75 @@
+/*
+ * scheduler.h: the fixed-rate loop that calls next_path_point(), like the Zebra-0's
+ * run_user_path().
+ *
+ * Every period: sample the plant's joint angles and force, call next_path_point() and time the
+ * call in CPU cycles (cycles.h), then command the plant. A call that takes longer than the
+ * deadline aborts the run as the manufacturer's loop does: its command is discarded, the robot is
+ * stopped where it is and next_path_point() is not called again. Clock modes:
+ *
+ *   SIM_CLOCK_REALTIME  absolute-time sleeps on CLOCK_MONOTONIC; period jitter and missed periods
+ *                       are measured;
+ *   SIM_CLOCK_FAST      simulated time, as fast as possible;
+ *   SIM_CLOCK_SYNC      one cycle per external SYNC (sync_wait), e.g. a CAN SYNC frame.
+ *
+ * The deadline is enforced in every mode. Hooks let a transport feed targets in before each call
+ * and publish the result after it (the CAN link).
+ */
+#ifndef SIM_SCHEDULER_H
+#define SIM_SCHEDULER_H
+
+#include <stdbool.h>
+#include <stdint.h>
+
+#include "csvlog.h"
+#include "lsvd/controller.h"
+#include "plant.h"
+
+typedef enum { SIM_CLOCK_REALTIME = 0, SIM_CLOCK_FAST = 1, SIM_CLOCK_SYNC = 2 } sim_clock_mode;
+
+/* Status column values besides next_path_point's return codes. */
+#define SIM_STATUS_NOT_CALLED (-1) /* after an abort */
+#define SIM_STATUS_OVERRUN (-2)    /* the call overran the deadline; its command was discarded */
+
+typedef struct {
+    sim_clock_mode mode;
+    double rate_hz;
+    double deadline_us;
+    uint64_t cycles;             /* cycles to run (duration x rate); sync mode: at most this many */
+    int64_t inject_overrun_at;   /* 0-based cycle whose call is made to overrun; -1: none */
+    uint32_t post_abort_cycles;  /* plant cycles logged after an abort (robot stopped) */
+    int (*sync_wait)(void *ctx); /* sync mode: 1 when a SYNC arrived, 0 when there are no more */
+    void *sync_ctx;
+    void (*before_call)(void *ctx, lsvd_controller *ctrl, uint32_t cycle);
+    void (*after_call)(void *ctx, const lsvd_controller *ctrl, const real_t next[6], int code,
+                       double exec_us);
+    void *hook_ctx;
+    csvlog *log;                 /* NULL: no log */
+    bool progress;               /* a progress line on stderr about once a second */
+} sim_schedule;
+
+typedef struct {
+    uint64_t cycles;             /* calls of next_path_point */
+    bool aborted;
+    int64_t abort_cycle;         /* -1 unless aborted */
+    double abort_time;           /* simulated time of the overrunning call, s */
+    uint64_t abort_exec_cycles;
+    const char *exit_reason;     /* "completed", "deadline_overrun", "sync_ended" */
+    double counter_hz;
+    uint64_t exec_cycles_max;
+    double exec_us_p50, exec_us_p99, exec_us_max, exec_us_mean;
+    double period_us_mean, period_us_max, period_us_min; /* realtime only, else 0 */
+    uint64_t missed_periods;
+    uint8_t regions_seen;        /* bit m set: region mask m was seen */
+    double pos_err_max, pos_err_final, ori_err_max, ori_err_final;
+    uint64_t faults[8];          /* cycles per return code 1..7 (index 0 unused) */
+    uint64_t limited_cycles;
+    double step_max_seen;        /* largest |next - current| of any joint, rad */
+    double final_q[6];           /* plant joint positions at the end */
+} sim_result;
+
+/* Runs the loop on the controller bound to next_path_point(). Returns 0, or -1 when memory for
+ * the timing statistics could not be allocated. */
+int sim_run(const sim_schedule *s, lsvd_controller *ctrl, sim_plant *plant, sim_result *r);
+
+#endif
