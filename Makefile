@@ -87,11 +87,13 @@ lint: venv
 	$(VENV)/bin/ruff format --check host tests
 
 run: build
-	@echo "== flop count of the shipped kernel (make flops)"
-	./$(BUILD)/lsvd-flops
-	@echo
-	@echo "== accuracy sweep against numpy"
-	$(VENV)/bin/lsvd-sweep
+	@echo "== the paper's Section 3 scenario in the simulator (irb2000, lsvd, 8 s, 140 Hz)"
+	@mkdir -p out
+	./$(BUILD)/lsvd-sim --robot irb2000 --method lsvd --scenario paper --duration 8 --log out/run-sim.csv
+
+# The paper's Section 3 (lsvd and dlsi, Fig. 5) and the Zebra-0 experiment in realtime mode.
+paper: build
+	$(VENV)/bin/lsvd-paper --sim $(BUILD)/lsvd-sim --out out
 
 clean:
 	rm -rf $(BUILD) out host/lsvd/_kernel_* host/lsvd/.built .pytest_cache

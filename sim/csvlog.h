@@ -2,8 +2,8 @@
  * csvlog.h: the per-cycle CSV log of the simulator (SI units, angles in radians).
  *
  * Columns: cycle, t, q1..q6 (plant joint positions sampled this cycle), qd1..qd6 (commanded joint
- * rates), x, y, z (tool position), pos_err, ori_err, exec_ns, exec_cycles, regions, limited,
- * status (next_path_point's return code; -1 after an abort, when it is no longer called).
+ * rates), x, y, z (tool position), pos_err, ori_err, fz (force sensor z, N), exec_ns, exec_cycles, regions,
+ * limited, status (next_path_point's return code; -1 after an abort, when it is no longer called).
  */
 #ifndef SIM_CSVLOG_H
 #define SIM_CSVLOG_H
@@ -22,8 +22,8 @@ typedef struct {
 /* Returns false (errno set) when the file cannot be opened. */
 bool csvlog_open(csvlog *log, const char *path);
 void csvlog_row(csvlog *log, uint32_t cycle, double t, const real_t q[6],
-                const lsvd_controller_status *status, double exec_ns, uint64_t exec_cycles,
-                int code);
+                const lsvd_controller_status *status, double force_z, double exec_ns,
+                uint64_t exec_cycles, int code);
 /* Flushes and closes; returns false if any write failed. */
 bool csvlog_close(csvlog *log);
 

@@ -145,7 +145,7 @@ int sim_run(const sim_schedule *s, lsvd_controller *ctrl, sim_plant *plant, sim_
             plant_stop(plant);
             if (s->log != NULL) {
                 csvlog_row(s->log, (uint32_t)cycle, (double)cycle * dt, angle, &ctrl->status,
-                           exec_us[r->cycles - 1] * 1e3, exec, SIM_STATUS_OVERRUN);
+                           (double)force[2], exec_us[r->cycles - 1] * 1e3, exec, SIM_STATUS_OVERRUN);
             }
             if (s->after_call != NULL) {
                 s->after_call(s->hook_ctx, ctrl, angle, SIM_STATUS_OVERRUN,
@@ -176,7 +176,7 @@ int sim_run(const sim_schedule *s, lsvd_controller *ctrl, sim_plant *plant, sim_
         }
         if (s->log != NULL) {
             csvlog_row(s->log, (uint32_t)cycle, (double)cycle * dt, angle, &ctrl->status,
-                       exec_us[r->cycles - 1] * 1e3, exec, code);
+                       (double)force[2], exec_us[r->cycles - 1] * 1e3, exec, code);
         }
         if (s->after_call != NULL) {
             s->after_call(s->hook_ctx, ctrl, next, code, exec_us[r->cycles - 1]);
@@ -204,8 +204,8 @@ int sim_run(const sim_schedule *s, lsvd_controller *ctrl, sim_plant *plant, sim_
             plant_advance(plant, dt);
             plant_sample(plant, angle, force);
             if (s->log != NULL) {
-                csvlog_row(s->log, (uint32_t)c, (double)c * dt, angle, &ctrl->status, 0.0, 0u,
-                           SIM_STATUS_NOT_CALLED);
+                csvlog_row(s->log, (uint32_t)c, (double)c * dt, angle, &ctrl->status,
+                           (double)force[2], 0.0, 0u, SIM_STATUS_NOT_CALLED);
             }
         }
     }

@@ -8,7 +8,16 @@ import subprocess
 
 import pytest
 
-FILES = ("lsvd.c", "kinematics.c", "robot.c", "reference.c", "solve.c")
+FILES = (
+    "lsvd.c",
+    "kinematics.c",
+    "robot.c",
+    "reference.c",
+    "solve.c",
+    "controller.c",
+    "next_path_point.c",
+    "path.c",
+)
 FULL_BRANCH_COVERAGE = ("lsvd.c", "kinematics.c")
 
 
@@ -38,11 +47,13 @@ def test_c_kernel(root, precision, tmp_path):
         name = block.split("'")[0].rsplit("/", 1)[-1]
         taken = re.search(r"Taken at least once:([\d.]+)% of (\d+)", block)
         lines = re.search(r"Lines executed:([\d.]+)% of (\d+)", block)
-        if name in FILES and taken and lines:
-            report[name] = (float(lines.group(1)), float(taken.group(1)))
+        if name in FILES and lines:
+            # a file without branches has no "Taken" line
+            report[name] = (float(lines.group(1)), float(taken.group(1)) if taken else 100.0)
     for name, (lines, branches) in sorted(report.items()):
         print(f"coverage {precision} {name}: lines {lines:.1f}%, branches taken {branches:.1f}%")
     for name in FULL_BRANCH_COVERAGE:
         assert report[name][1] == 100.0, f"{name}: a branch of the kernel is not tested"
     for name in FILES:
-        assert report[name][0] >= 95.0
+        # the controller's branches are exercised through cffi (tests/test_controller.py)
+        assert report[name][0] >= (60.0 if name == "controller.c" else 95.0), name

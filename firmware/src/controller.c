@@ -103,24 +103,22 @@ static void cross_add(const real_t a[3], const real_t b[3], real_t acc[3])
     acc[2] = acc[2] + (a[0] * b[1] - a[1] * b[0]);
 }
 
-/* Stop: next_angle holds current_angle (or the last command when current_angle is unusable). */
+/* Stop: next_angle holds current_angle, joint by joint; a joint whose reading is not finite holds
+ * the last command (0 if there was none, and the fault tells the caller not to move). */
 static int hold(lsvd_controller *ctrl, const real_t current_angle[6], real_t next_angle[6],
                 int fault)
 {
     int i;
-    const bool usable = current_angle != NULL && finite6(current_angle);
     for (i = 0; i < 6; ++i) {
-        if (usable) {
+        if (current_angle != NULL && lsvd_isfinite(current_angle[i])) {
             next_angle[i] = current_angle[i];
         } else {
             next_angle[i] = ctrl->have_last ? ctrl->last[i] : LSVD_R(0.0);
         }
+        ctrl->last[i] = next_angle[i];
         ctrl->status.qdot[i] = LSVD_R(0.0);
     }
-    if (usable) {
-        memcpy(ctrl->last, current_angle, sizeof ctrl->last);
-        ctrl->have_last = true;
-    }
+    ctrl->have_last = true;
     ctrl->status.fault = fault;
     return fault;
 }

@@ -414,6 +414,12 @@ static const double pks_qmin[LSVD_JOINTS] = {-3.14159265, -0.6981317, -2.8448866
                                              -2.0943951, -3.49065850};
 static const double pks_qmax[LSVD_JOINTS] = {3.14159265, 3.3161256, -0.2967060, 3.49065850,
                                              2.0943951, 3.49065850};
+/* The Zebra-0 is not elbow-restricted: q3 +-170 deg (chosen), so its path may cross the elbow
+ * region, which the local inverse handles. */
+static const double zebra_qmin[LSVD_JOINTS] = {-3.14159265, -0.6981317, -2.9670597, -3.49065850,
+                                               -2.0943951, -3.49065850};
+static const double zebra_qmax[LSVD_JOINTS] = {3.14159265, 3.3161256, 2.9670597, 3.49065850,
+                                               2.0943951, 3.49065850};
 /* SCARA, chosen (Cobra s600-like): links 0.325 / 0.275 m, 0.21 m quill stroke. */
 static const double scara_qmin[LSVD_JOINTS] = {-2.5307, -2.6180, -0.21, -6.2832, -2.0944, -6.2832};
 static const double scara_qmax[LSVD_JOINTS] = {2.5307, 2.6180, 0.0, 6.2832, 2.0944, 6.2832};
@@ -492,7 +498,7 @@ int lsvd_robot_preset(lsvd_robot *robot, const char *name)
     } else if (strcmp(name, "zebra0") == 0) {
         /* a quarter of irb2000 (IMI Zebra-0, paper section 3) */
         rc = lsvd_robot_pks(robot, LSVD_R(0.1875), LSVD_R(0.2125), LSVD_R(0.2125), LSVD_R(0.025));
-        set_limits(robot, pks_qmin, pks_qmax, table_iii);
+        set_limits(robot, zebra_qmin, zebra_qmax, table_iii);
     } else if (strcmp(name, "scara") == 0) {
         rc = lsvd_robot_scara(robot, LSVD_R(0.3), LSVD_R(0.325), LSVD_R(0.275), LSVD_R(0.1));
         set_limits(robot, scara_qmin, scara_qmax, scara_qdot);

@@ -6,6 +6,9 @@
  */
 #include <stddef.h>
 
+#include <string.h>
+
+#include "lsvd/controller.h"
 #include "lsvd/kinematics.h"
 #include "lsvd/lsvd.h"
 #include "lsvd/reference.h"
@@ -150,3 +153,90 @@ void lsvdpy_solve(const lsvd_robot *robot, size_t n, const double *q, const doub
         to_double(out, qdot + 6 * k, 6);
     }
 }
+
+/* Controller: scenario 0 paper path, 1 Zebra-0 path, 2 streamed targets; step_max < 0 keeps the
+ * preset's default (1 degree for zebra0). */
+int lsvdpy_controller_init(lsvd_controller *ctrl, const lsvd_robot *robot, const char *preset,
+                           int method, double eps, double gain, double rate_hz, double step_max,
+                           int scenario, int timeout_cycles)
+{
+    lsvd_controller_config cfg;
+    int rc = lsvd_controller_config_init(&cfg, preset);
+    if (rc != 0) {
+        rc = lsvd_controller_config_init(&cfg, "irb2000");
+        if (rc != 0) {
+            return rc;
+        }
+    }
+    cfg.robot = *robot;
+    cfg.method = (lsvd_ctrl_method)method;
+    cfg.eps = (real_t)eps;
+    cfg.gain = (real_t)gain;
+    cfg.rate_hz = (real_t)rate_hz;
+    if (step_max >= 0.0) {
+        cfg.step_max = (real_t)step_max;
+    }
+    if (scenario == 0) {
+        lsvd_path_paper(&cfg.path);
+    } else if (scenario == 1) {
+        lsvd_path_zebra(&cfg.path);
+    } else {
+        cfg.source = LSVD_TARGET_STREAM;
+    }
+    if (timeout_cycles > 0) {
+        cfg.target_timeout_cycles = (uint32_t)timeout_cycles;
+    }
+    return lsvd_controller_init(ctrl, &cfg);
+}
+
+int lsvdpy_controller_step(lsvd_controller *ctrl, const double *current, double *next,
+                           const double *force)
+{
+    real_t c[6];
+    real_t n[6];
+    real_t f[6];
+    int rc;
+    to_real(current, c, 6);
+    to_real(force, f, 6);
+    rc = lsvd_controller_step(ctrl, c, n, f);
+    to_double(n, next, 6);
+    return rc;
+}
+
+/* out: cycle, fault, regions, limited, t, pos_err, ori_err, x, y, z, qd1..qd6 (16 values) */
+void lsvdpy_controller_status(const lsvd_controller *ctrl, double *out)
+{
+    const lsvd_controller_status *s = &ctrl->status;
+    int i;
+    out[0] = (double)s->cycle;
+    out[1] = (double)s->fault;
+    out[2] = (double)s->regions;
+    out[3] = (double)s->limited;
+    out[4] = (double)s->t;
+    out[5] = (double)s->pos_err;
+    out[6] = (double)s->ori_err;
+    for (i = 0; i < 3; ++i) {
+        out[7 + i] = (double)s->position[i];
+    }
+    for (i = 0; i < 6; ++i) {
+        out[10 + i] = (double)s->qdot[i];
+    }
+}
+
+int lsvdpy_controller_set_target(lsvd_controller *ctrl, const double *position,
+                                 const double *rotation, const double *velocity)
+{
+    lsvd_target t;
+    int r;
+    int c;
+    for (r = 0; r < 3; ++r) {
+        t.position[r] = (real_t)position[r];
+        for (c = 0; c < 3; ++c) {
+            t.rotation[r][c] = (real_t)rotation[3 * r + c];
+        }
+    }
+    to_real(velocity, t.velocity, 6);
+    return lsvd_controller_set_target(ctrl, &t);
+}
+
+const char *lsvdpy_controller_fault_text(int code) { return lsvd_controller_fault_text(code); }

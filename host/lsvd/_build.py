@@ -18,6 +18,16 @@ HERE = Path(__file__).resolve().parent
 
 CDEF = """
 typedef struct { ...; } lsvd_robot;
+typedef struct { ...; } lsvd_controller;
+int lsvdpy_controller_init(lsvd_controller *ctrl, const lsvd_robot *robot, const char *preset,
+                           int method, double eps, double gain, double rate_hz, double step_max,
+                           int scenario, int timeout_cycles);
+int lsvdpy_controller_step(lsvd_controller *ctrl, const double *current, double *next,
+                           const double *force);
+void lsvdpy_controller_status(const lsvd_controller *ctrl, double *out);
+int lsvdpy_controller_set_target(lsvd_controller *ctrl, const double *position,
+                                 const double *rotation, const double *velocity);
+const char *lsvdpy_controller_fault_text(int code);
 int lsvdpy_real_size(void);
 int lsvdpy_robot_preset(lsvd_robot *robot, const char *name);
 int lsvdpy_robot_pks(lsvd_robot *robot, double l1, double l2, double l3bar, double l5);

@@ -7,7 +7,9 @@
 #include <stdio.h>
 #include <string.h>
 
+#include "lsvd/controller.h"
 #include "lsvd/kinematics.h"
+#include "lsvd/next_path_point.h"
 #include "lsvd/lsvd.h"
 #include "lsvd/reference.h"
 #include "lsvd/robot.h"
@@ -370,8 +372,60 @@ static void test_robot_checks(void)
     }
 }
 
+/* next_path_point() on no controller, then on a bound one; init refusals. */
+static void test_controller(void)
+{
+    static lsvd_controller ctrl;
+    lsvd_controller_config cfg;
+    vect6 cur = {LSVD_R(0.0), LSVD_R(2.0943951), LSVD_R(-1.0471976), LSVD_R(0.0), LSVD_R(0.0),
+                 LSVD_R(0.0)};
+    vect6 next;
+    vect6 force = {LSVD_R(0.0), LSVD_R(0.0), LSVD_R(0.0), LSVD_R(0.0), LSVD_R(0.0), LSVD_R(0.0)};
+    int i;
+    int ok = 1;
+    lsvd_controller_bind(NULL);
+    CHECK(next_path_point(cur, next, force) == LSVD_CTRL_ERR_NOT_CONFIGURED, "unbound");
+    CHECK(memcmp(cur, next, sizeof cur) == 0, "unbound holds");
+    CHECK(lsvd_controller_step(NULL, NULL, next, force) == LSVD_CTRL_ERR_NOT_CONFIGURED &&
+              next[0] == LSVD_R(0.0),
+          "unbound, no angles");
+    CHECK(lsvd_controller_step(NULL, cur, NULL, force) == LSVD_CTRL_ERR_INVALID_INPUT, "no out");
+    CHECK(lsvd_controller_config_init(&cfg, "nope") != 0, "unknown preset");
+    CHECK(lsvd_controller_config_init(NULL, "irb2000") != 0, "NULL config");
+    CHECK(lsvd_controller_config_init(&cfg, "zebra0") == 0 &&
+              fabs((double)cfg.step_max - 0.0174533) < 1e-6 &&
+              fabs((double)cfg.path.omega - PI / 5.0) < 1e-6,
+          "zebra0: 1 degree per step, the Zebra-0 path");
+    CHECK(lsvd_controller_config_init(&cfg, "irb2000") == 0, "config");
+    cfg.gain = LSVD_R(-1.0);
+    CHECK(lsvd_controller_init(&ctrl, &cfg) == LSVD_CTRL_CONFIG_ERR_ARGUMENT, "bad gain");
+    cfg.gain = LSVD_R(20.0);
+    cfg.eps = LSVD_R(0.0);
+    CHECK(lsvd_controller_init(&ctrl, &cfg) == LSVD_CTRL_CONFIG_ERR_ARGUMENT, "bad eps");
+    cfg.eps = LSVD_R(0.04);
+    cfg.method = (lsvd_ctrl_method)9;
+    CHECK(lsvd_controller_init(&ctrl, &cfg) == LSVD_CTRL_CONFIG_ERR_ARGUMENT, "bad method");
+    cfg.method = LSVD_CTRL_LSVD;
+    CHECK(lsvd_controller_init(&ctrl, &cfg) == 0, "init");
+    lsvd_controller_bind(&ctrl);
+    CHECK(lsvd_controller_bound() == &ctrl, "bound");
+    for (i = 0; i < 140; ++i) {
+        ok = ok && next_path_point(cur, next, force) == LSVD_CTRL_OK;
+        memcpy(cur, next, sizeof cur);
+    }
+    CHECK(ok, "140 steps succeed");
+    CHECK(ctrl.status.cycle == 140u && ctrl.status.pos_err < LSVD_R(0.02), "tracks: %g",
+          (double)ctrl.status.pos_err);
+    CHECK(lsvd_controller_set_target(NULL, NULL) == LSVD_CTRL_ERR_INVALID_INPUT, "target NULL");
+    for (i = -1; i <= 8; ++i) {
+        CHECK(strlen(lsvd_controller_fault_text(i)) > 0, "fault text %d", i);
+    }
+    lsvd_controller_bind(NULL);
+}
+
 int main(void)
 {
+    test_controller();
     test_branches();
     test_arguments();
     test_reference();

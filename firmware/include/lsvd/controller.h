@@ -16,8 +16,9 @@
  * next_path_point() (next_path_point.h). All state is in the lsvd_controller; no allocation.
  *
  * Contract of a step: returns LSVD_CTRL_OK or one of the fault codes below. On any fault the
- * robot stops: next_angle holds current_angle, or the last commanded angles when current_angle
- * itself is not finite; next_angle is never NaN. A fault does not latch: the next valid call
+ * robot stops: next_angle holds current_angle, joint by joint; a joint whose reading is not
+ * finite holds the last command (0 before any, when the fault says not to move); next_angle is
+ * never NaN. A fault does not latch: the next valid call
  * resumes (a streamed target that arrives again ends a timeout).
  *
  * Time: one lsvd_frames_eval, one factorisation and one inverse per call; bounded, no loops that

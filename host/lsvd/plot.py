@@ -1,0 +1,79 @@
+"""Plots of simulator and host logs in the style of the paper's Fig. 5."""
+
+from __future__ import annotations
+
+import csv
+from collections.abc import Sequence
+from pathlib import Path
+
+import numpy as np
+import numpy.typing as npt
+
+Run = dict[str, npt.NDArray[np.float64]]
+
+
+def read_log(path: str | Path) -> Run:
+    """A CSV log of lsvd-sim or lsvd-host as columns of floats (rows of status < 0 dropped)."""
+    with open(path, newline="") as f:
+        reader = csv.DictReader(f)
+        rows = [r for r in reader if int(float(r.get("status", "0"))) >= 0]
+    if not rows:
+        raise ValueError(f"{path}: no controller cycles in the log")
+    return {k: np.array([float(r[k]) for r in rows]) for k in rows[0]}
+
+
+def plot_runs(runs: Sequence[tuple[str, Run]], out: str | Path, title: str = "") -> Path:
+    """Joint velocities (solid for the first run, dashed for the second), tracking-error norms and
+    the singular regions over time, one PNG."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    styles = ["-", "--", ":", "-."]
+    colours = plt.rcParams["axes.prop_cycle"].by_key()["color"]
+    fig, axes = plt.subplots(
+        3, 1, figsize=(9, 9), sharex=True, gridspec_kw={"height_ratios": [3, 2, 1.2]}
+    )
+    ax_q, ax_e, ax_r = axes
+    for n, (name, run) in enumerate(runs):
+        ls = styles[n % len(styles)]
+        for j in range(6):
+            ax_q.plot(
+                run["t"],
+                run[f"qd{j + 1}"],
+                ls,
+                color=colours[j],
+                lw=1.2,
+                label=f"q{j + 1}" if n == 0 else None,
+            )
+        ax_e.plot(run["t"], 1e3 * run["pos_err"], ls, color="k", lw=1.2, label=f"|e_p| {name}")
+        label = f"|e_o| (mrad) {name}"
+        ax_e.plot(run["t"], 1e3 * run["ori_err"], ls, color="tab:red", lw=1.0, label=label)
+        regions = run["regions"].astype(int)
+        for b, colour in enumerate(("tab:blue", "tab:orange", "tab:green")):
+            row = np.where((regions >> b) & 1, float(3 * n + b), np.nan)
+            ax_r.plot(run["t"], row, ls, color=colour, lw=4)
+    ax_q.set_ylabel("joint velocity (rad/s)")
+    ax_q.legend(ncol=6, fontsize=8, loc="upper right")
+    first = runs[0][0]
+    second = runs[1][0] if len(runs) > 1 else ""
+    ax_q.set_title(
+        title or f"joint velocities: solid {first}" + (f", dashed {second}" if second else "")
+    )
+    ax_e.set_ylabel("|e_p| (mm), |e_o| (mrad)")
+    ax_e.legend(fontsize=8, loc="upper right")
+    ticks = [3 * n + b for n in range(len(runs)) for b in range(3)]
+    labels = [f"{name} {r}" for name, _ in runs for r in ("shoulder", "elbow", "wrist")]
+    ax_r.set_yticks(ticks, labels, fontsize=8)
+    ax_r.set_ylim(-0.7, 3 * len(runs) - 0.3)
+    ax_r.set_title("singular regions (bar: inside)", fontsize=9)
+    ax_r.set_xlabel("t (s)")
+    for ax in axes:
+        ax.grid(alpha=0.3)
+    fig.tight_layout()
+    path = Path(out)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+    return path

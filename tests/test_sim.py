@@ -1,0 +1,225 @@
+"""lsvd-sim as a real process: deadline and abort, clock modes, limits, the paper's scenario."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+from lsvd import kernel
+from lsvd.controller import PAPER_Q0_DEG, Controller, closed_loop
+from simrun import log_rows, read_log, sim
+
+PERIOD_US = 1e6 / 140.0
+SUMMARY_KEYS = {
+    "cycles",
+    "aborted",
+    "abort_cycle",
+    "exit_reason",
+    "exec_us_p50",
+    "exec_us_p99",
+    "exec_us_max",
+    "exec_cycles_max",
+    "deadline_us",
+    "period_us_mean",
+    "period_us_max",
+    "regions_seen",
+    "pos_err_max",
+    "pos_err_final",
+    "ori_err_max",
+}
+
+
+def test_fast_mode_100k_cycles_no_overrun_consistent_statistics():
+    r = sim("--duration", "715", "--quiet")  # 100,100 cycles
+    assert r.code == 0, r.stderr
+    s = r.summary
+    assert SUMMARY_KEYS <= s.keys()
+    assert s["cycles"] == 100_100 and not s["aborted"] and s["abort_cycle"] == -1
+    assert s["exit_reason"] == "completed"
+    assert 0 < s["exec_us_p50"] <= s["exec_us_p99"] <= s["exec_us_max"] < s["deadline_us"]
+    # the max in microseconds is the max in cycles at the calibrated counter rate
+    assert s["exec_us_max"] == pytest.approx(1e6 * s["exec_cycles_max"] / s["counter_hz"], rel=1e-3)
+    assert s["faults"] == {}
+
+
+@pytest.mark.parametrize("k", [0, 57, 500])
+def test_injected_overrun_aborts_at_that_cycle_and_the_robot_stays(tmp_path, k):
+    log = tmp_path / "run.csv"
+    r = sim("--inject-overrun-at", str(k), "--post-abort-cycles", "50", "--log", str(log))
+    assert r.code == 3, r.stdout + r.stderr
+    s = r.summary
+    assert s["aborted"] and s["abort_cycle"] == k and s["cycles"] == k + 1
+    assert s["exit_reason"] == "deadline_overrun"
+    assert s["exec_us_max"] > s["deadline_us"]
+    assert "ABORTED" in r.stdout
+    rows = log_rows(log)
+    assert [int(row["status"]) for row in rows[k:]] == [-2] + [-1] * 50
+    stopped = [[row[f"q{j}"] for j in range(1, 7)] for row in rows[k:]]
+    assert all(q == stopped[0] for q in stopped), "the joints moved after the abort"
+    # the plant holds double positions, the log shows the float32 encoder reading
+    np.testing.assert_allclose(s["final_q"], stopped[0], rtol=0, atol=1e-6)
+    # and before the abort they were moving
+    if k > 10:
+        assert rows[k - 10]["q1"] != rows[k]["q1"] or rows[k - 10]["q2"] != rows[k]["q2"]
+
+
+def test_a_tighter_deadline_is_honoured():
+    loose = sim("--duration", "2", "--quiet")
+    assert loose.code == 0
+    # a deadline below the measured median call time must abort, at the first call that misses
+    tight = loose.summary["exec_us_p50"] / 4
+    r = sim("--duration", "2", "--deadline-us", f"{tight:.6f}", "--quiet")
+    assert r.code == 3
+    assert r.summary["deadline_us"] == pytest.approx(tight, abs=1e-1)
+    assert r.summary["exec_us_max"] > r.summary["deadline_us"]
+    assert r.summary["cycles"] == r.summary["abort_cycle"] + 1
+
+
+def test_realtime_mode_holds_140_hz():
+    r = sim("--clock", "realtime", "--duration", "2.5", "--quiet", timeout=30)
+    assert r.code == 0, r.stderr
+    s = r.summary
+    assert s["cycles"] == 350
+    assert abs(s["period_us_mean"] - PERIOD_US) / PERIOD_US < 0.01
+    assert s["period_us_max"] >= s["period_us_mean"] >= s["period_us_min"] > 0
+
+
+def test_sync_mode_runs_one_cycle_per_sync():
+    r = sim("--clock", "sync", "--duration", "10", "--quiet", stdin="\n" * 123)
+    assert r.code == 0
+    assert r.summary["cycles"] == 123 and r.summary["exit_reason"] == "sync_ended"
+
+
+def test_sync_mode_is_deterministic(tmp_path):
+    a, b = tmp_path / "a.csv", tmp_path / "b.csv"
+    sim("--clock", "sync", "--log", str(a), "--quiet", stdin="\n" * 300)
+    sim("--clock", "sync", "--log", str(b), "--quiet", stdin="\n" * 300)
+    qa, qb = read_log(a), read_log(b)
+    for j in range(1, 7):
+        np.testing.assert_array_equal(qa[f"q{j}"], qb[f"q{j}"])
+
+
+def test_deadline_is_enforced_in_sync_and_realtime_modes():
+    r = sim("--clock", "sync", "--inject-overrun-at", "5", "--quiet", stdin="\n" * 50)
+    assert r.code == 3 and r.summary["abort_cycle"] == 5
+    r = sim("--clock", "realtime", "--duration", "1", "--inject-overrun-at", "20", "--quiet")
+    assert r.code == 3 and r.summary["abort_cycle"] == 20
+
+
+@pytest.mark.parametrize("method", ["lsvd", "lsvd-elbow-restricted", "dlsi", "pinv"])
+def test_binary_and_cffi_give_the_same_trajectory(tmp_path, method):
+    """The simulator (ideal plant) and the in-process controller run the same float firmware."""
+    log = tmp_path / "run.csv"
+    r = sim("--method", method, "--duration", "4", "--log", str(log), "--quiet")
+    assert r.code == 0
+    run = read_log(log)
+    ctrl = Controller("irb2000", method=method, precision="float32")
+    qs, codes = closed_loop(ctrl, np.radians(PAPER_Q0_DEG), len(run["t"]))
+    binary = np.column_stack([run[f"q{j}"] for j in range(1, 7)])
+    # the log prints 9 significant digits: float32 round-trips exactly
+    np.testing.assert_array_equal(binary.astype(np.float32), qs.astype(np.float32))
+    assert np.all(codes == 0)
+
+
+def test_zebra0_steps_within_one_degree(tmp_path):
+    log = tmp_path / "zebra.csv"
+    r = sim("--robot", "zebra0", "--duration", "10", "--log", str(log), "--quiet")
+    assert r.code == 0 and r.summary["scenario"] == "zebra"
+    assert r.summary["step_max_deg"] <= 1.0 + 1e-6
+    run = read_log(log)
+    q = np.column_stack([run[f"q{j}"] for j in range(1, 7)])
+    assert np.abs(np.diff(q, axis=0)).max() <= math.radians(1.0) + 1e-6
+
+
+@pytest.mark.parametrize("robot", ["irb2000", "zebra0", "scara", "puma560", "irb140", "kr5"])
+def test_every_step_respects_the_speed_limits(tmp_path, robot):
+    log = tmp_path / "run.csv"
+    # a high gain drives the rates into the limits
+    r = sim("--robot", robot, "--duration", "3", "--gain", "400", "--log", str(log), "--quiet")
+    assert r.code == 0, r.stdout + r.stderr
+    run = read_log(log)
+    vmax = kernel.limits(robot, precision="float32")["qdot_max"]
+    q = np.column_stack([run[f"q{j}"] for j in range(1, 7)])
+    rates = np.abs(np.diff(q, axis=0)) * 140.0
+    assert np.all(rates <= vmax * (1 + 1e-5) + 1e-6)
+    qd = np.column_stack([run[f"qd{j}"] for j in range(1, 7)])
+    assert np.all(np.abs(qd) <= vmax * (1 + 1e-5) + 1e-6)
+
+
+def test_section_3_tracks_the_path(tmp_path):
+    """The bounds stated in README (measured 11.2 mm at 0.25 s, 2.5 mm after 1 s, 1.2 mm at the
+    end, z1.xp = 0 after one period), with margin."""
+    log = tmp_path / "paper.csv"
+    r = sim("--duration", "8", "--log", str(log), "--quiet")
+    assert r.code == 0
+    run = read_log(log)
+    t, pe = run["t"], run["pos_err"]
+    k = int(np.argmax(pe))
+    assert t[k] < 0.6, "the error must peak early"
+    assert 0.005 < pe[k] < 0.02
+    assert pe[t >= 1.0].max() < 0.005, "and converge"
+    assert pe[-1] < 0.003
+    i4 = int(np.searchsorted(t, 4.0))
+    q1 = run["q1"][i4]
+    assert abs(0.05 * math.cos(q1) + 0.2 * math.sin(q1)) < 1e-3  # Fig. 4: z1 . xp = 0
+    assert r.summary["regions_seen"] and all(m & 4 for m in r.summary["regions_seen"])
+
+
+def test_plant_options_servo_lag_encoder_and_contact(tmp_path):
+    log = tmp_path / "run.csv"
+    r = sim(
+        "--servo-tau",
+        "0.02",
+        "--encoder-counts",
+        "65536",
+        "--contact-z",
+        "2.4",
+        "--duration",
+        "2",
+        "--log",
+        str(log),
+        "--quiet",
+    )
+    assert r.code == 0
+    run = read_log(log)
+    quantum = 2 * math.pi / 65536
+    steps = run["q2"] / quantum
+    assert np.allclose(steps, np.round(steps), atol=1e-3)  # the encoder reading is quantised
+    # the tool starts at z = 2.31 m, below the contact plane at 2.4 m: the spring pushes up
+    # (the force uses the true joints, z the quantised reading: one encoder step apart)
+    assert run["fz"][0] == pytest.approx(10000 * (2.4 - run["z"][0]), rel=1e-3)
+    assert r.summary["pos_err_max"] < 0.05
+
+
+@pytest.mark.parametrize(
+    ("args", "message"),
+    [
+        (["--robot", "ur5"], "unknown --robot 'ur5'"),
+        (["--method", "svd"], "unknown --method"),
+        (["--clock", "slow"], "unknown --clock"),
+        (["--scenario", "circle"], "unknown --scenario"),
+        (["--duration", "abc"], "finite number"),
+        (["--duration", "-1"], "--duration must be > 0"),
+        (["--q0-deg", "1,2,3"], "six comma-separated numbers"),
+        (["--q0-deg", "0,0,0,0,0,0"], "outside its limits"),
+        (["--bogus"], "unknown option"),
+        (["--log", "/nonexistent/dir/x.csv"], "cannot write the log"),
+    ],
+)
+def test_bad_arguments_are_reported(args, message):
+    r = sim(*args)
+    assert r.code in (2, 4)
+    assert message in r.stderr
+
+
+def test_help():
+    r = sim("--help")
+    assert r.code == 0 and "--inject-overrun-at" in r.stdout and "exit status" in r.stdout
+
+
+def test_stream_scenario_without_targets_holds():
+    r = sim("--scenario", "stream", "--duration", "1", "--quiet")
+    assert r.code == 0
+    assert r.summary["faults"] == {"4": 140}  # target timeout, every cycle
+    np.testing.assert_allclose(r.summary["final_q"], np.radians(PAPER_Q0_DEG), atol=1e-7)
