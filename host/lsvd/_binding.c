@@ -8,6 +8,7 @@
 
 #include <string.h>
 
+#include "lsvd/codec.h"
 #include "lsvd/controller.h"
 #include "lsvd/kinematics.h"
 #include "lsvd/lsvd.h"
@@ -240,3 +241,73 @@ int lsvdpy_controller_set_target(lsvd_controller *ctrl, const double *position,
 }
 
 const char *lsvdpy_controller_fault_text(int code) { return lsvd_controller_fault_text(code); }
+
+/* CAN codec */
+int lsvdpy_codec_pack(int kind, int node, const double *values, uint32_t *id, uint8_t *len,
+                      uint8_t *data)
+{
+    real_t v[LSVD_CODEC_MAX_SIGNALS];
+    lsvd_can_frame f;
+    int n = lsvd_codec_signal_count((lsvd_msg_kind)kind);
+    int rc;
+    if (n < 0) {
+        return n;
+    }
+    to_real(values, v, (size_t)n);
+    rc = lsvd_codec_pack((lsvd_msg_kind)kind, (uint8_t)node, v, &f);
+    *id = f.id;
+    *len = f.len;
+    memcpy(data, f.data, 8);
+    return rc;
+}
+
+int lsvdpy_codec_unpack(int kind, uint32_t id, uint8_t len, const uint8_t *data, double *values)
+{
+    real_t v[LSVD_CODEC_MAX_SIGNALS];
+    lsvd_can_frame f;
+    int n = lsvd_codec_signal_count((lsvd_msg_kind)kind);
+    int rc;
+    if (n < 0) {
+        return n;
+    }
+    f.id = id;
+    f.len = len;
+    memcpy(f.data, data, 8);
+    rc = lsvd_codec_unpack((lsvd_msg_kind)kind, &f, v);
+    if (rc == 0) {
+        to_double(v, values, (size_t)n);
+    }
+    return rc;
+}
+
+int lsvdpy_codec_classify(int node, uint32_t id, uint8_t len)
+{
+    lsvd_can_frame f;
+    memset(&f, 0, sizeof f);
+    f.id = id;
+    f.len = len;
+    return (int)lsvd_codec_classify((uint8_t)node, &f);
+}
+
+int lsvdpy_codec_signal_count(int kind) { return lsvd_codec_signal_count((lsvd_msg_kind)kind); }
+
+void lsvdpy_assembler_init(lsvd_target_assembler *a) { lsvd_target_assembler_init(a); }
+
+/* out: position 3, rotation 9 (row-major), velocity 6 */
+int lsvdpy_assembler_feed(lsvd_target_assembler *a, int kind, const double *values, double *out)
+{
+    real_t v[4];
+    lsvd_target t;
+    int rc;
+    int r;
+    to_real(values, v, 4);
+    rc = lsvd_target_assembler_feed(a, (lsvd_msg_kind)kind, v, &t);
+    if (rc == 1) {
+        to_double(t.position, out, 3);
+        for (r = 0; r < 3; ++r) {
+            to_double(t.rotation[r], out + 3 + 3 * r, 3);
+        }
+        to_double(t.velocity, out + 12, 6);
+    }
+    return rc;
+}

@@ -19,6 +19,14 @@ HERE = Path(__file__).resolve().parent
 CDEF = """
 typedef struct { ...; } lsvd_robot;
 typedef struct { ...; } lsvd_controller;
+typedef struct { ...; } lsvd_target_assembler;
+int lsvdpy_codec_pack(int kind, int node, const double *values, uint32_t *id, uint8_t *len,
+                      uint8_t *data);
+int lsvdpy_codec_unpack(int kind, uint32_t id, uint8_t len, const uint8_t *data, double *values);
+int lsvdpy_codec_classify(int node, uint32_t id, uint8_t len);
+int lsvdpy_codec_signal_count(int kind);
+void lsvdpy_assembler_init(lsvd_target_assembler *a);
+int lsvdpy_assembler_feed(lsvd_target_assembler *a, int kind, const double *values, double *out);
 int lsvdpy_controller_init(lsvd_controller *ctrl, const lsvd_robot *robot, const char *preset,
                            int method, double eps, double gain, double rate_hz, double step_max,
                            int scenario, int timeout_cycles);

@@ -1,0 +1,187 @@
+"""The CAN protocol: the project's DBC (``firmware/lsvd.dbc``, the single source of truth) read with
+cantools, the CANopen identifiers for a node id, and the firmware's own codec through cffi (used
+by the tests and as the in-process reference of what the firmware decodes)."""
+
+from __future__ import annotations
+
+import functools
+import os
+from collections.abc import Sequence
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import numpy.typing as npt
+
+from . import kernel
+
+# In the order of lsvd_msg_kind (firmware/include/lsvd/codec.h).
+MESSAGES = (
+    "NMT",
+    "SYNC",
+    "EMCY",
+    "Heartbeat",
+    "Target1",
+    "Target2",
+    "Target3",
+    "Target4",
+    "JointCommand1",
+    "JointCommand2",
+    "JointCommand3",
+    "Status",
+)
+KIND = {name: i for i, name in enumerate(MESSAGES)}
+PER_NODE = {
+    "EMCY",
+    "Heartbeat",
+    "Target1",
+    "Target2",
+    "Target3",
+    "Target4",
+    "JointCommand1",
+    "JointCommand2",
+    "JointCommand3",
+    "Status",
+}
+
+NMT_START, NMT_STOP, NMT_PREOPERATIONAL, NMT_RESET_NODE = 0x01, 0x02, 0x80, 0x81
+HEARTBEAT_STATES = {0x00: "boot-up", 0x04: "stopped", 0x05: "operational", 0x7F: "pre-operational"}
+EMCY_CODES = {
+    0x0000: "error reset",
+    0x6100: "deadline overrun",
+    0x8130: "target timeout",
+    0x8210: "invalid target",
+    0xFF02: "invalid input",
+    0xFF03: "joint limit",
+    0xFF05: "solver refused",
+    0xFF06: "numeric fault",
+}
+EMCY_DEADLINE = 0x6100
+STATUS_STATES = {0: "waiting", 1: "tracking", 2: "holding", 3: "stopped", 4: "aborted"}
+
+
+def dbc_path() -> Path:
+    """The DBC: $LSVD_DBC, else firmware/lsvd.dbc of this checkout."""
+    env = os.environ.get("LSVD_DBC")
+    if env:
+        return Path(env)
+    return Path(__file__).resolve().parents[2] / "firmware" / "lsvd.dbc"
+
+
+@functools.cache
+def database() -> Any:
+    import cantools
+
+    path = dbc_path()
+    if not path.exists():
+        raise FileNotFoundError(f"the CAN database {path} is missing (set LSVD_DBC to its path)")
+    return cantools.database.load_file(str(path))
+
+
+def frame_id(name: str, node: int = 1) -> int:
+    """The identifier of a message for a node id (the DBC is written for node 1)."""
+    base = database().get_message_by_name(name).frame_id
+    return base - 1 + node if name in PER_NODE else base
+
+
+class FirmwareCodec:
+    """lsvd_codec_pack/unpack and the target assembler of the firmware (cffi)."""
+
+    def __init__(self, precision: str = "float64") -> None:
+        self._mod = kernel._module(precision)
+
+    def pack(self, name: str, values: Sequence[float], node: int = 1) -> tuple[int, bytes]:
+        ffi, lib = self._mod.ffi, self._mod.lib
+        n = lib.lsvdpy_codec_signal_count(KIND[name])
+        vals = np.zeros(max(n, 1))
+        vals[:n] = values
+        ident = ffi.new("uint32_t *")
+        length = ffi.new("uint8_t *")
+        data = ffi.new("uint8_t[8]")
+        rc = lib.lsvdpy_codec_pack(
+            KIND[name], node, ffi.from_buffer("double[]", vals), ident, length, data
+        )
+        if rc != 0:
+            raise ValueError(f"the firmware codec refused {name} {list(values)}: code {rc}")
+        return int(ident[0]), bytes(ffi.buffer(data, length[0]))
+
+    def unpack(self, name: str, ident: int, data: bytes) -> npt.NDArray[np.float64] | int:
+        """The signal values, or the negative error code."""
+        ffi, lib = self._mod.ffi, self._mod.lib
+        n = lib.lsvdpy_codec_signal_count(KIND[name])
+        out = np.zeros(max(n, 1))
+        buf = ffi.new("uint8_t[8]", bytes(data[:8]).ljust(8, b"\0"))
+        rc = lib.lsvdpy_codec_unpack(
+            KIND[name], ident, len(data), buf, ffi.from_buffer("double[]", out)
+        )
+        return int(rc) if rc != 0 else out[:n]
+
+    def classify(self, ident: int, node: int = 1) -> str | None:
+        k = self._mod.lib.lsvdpy_codec_classify(node, ident, 8)
+        return MESSAGES[k] if k >= 0 else None
+
+    def assembler(self) -> FirmwareAssembler:
+        return FirmwareAssembler(self._mod)
+
+
+class FirmwareAssembler:
+    """lsvd_target_assembler: joins Target1..4 of one counter."""
+
+    def __init__(self, mod: Any) -> None:
+        self._mod = mod
+        self._a = mod.ffi.new("lsvd_target_assembler *")
+        mod.lib.lsvdpy_assembler_init(self._a)
+
+    def feed(self, name: str, values: Sequence[float]) -> tuple[int, dict[str, Any] | None]:
+        ffi = self._mod.ffi
+        vals = np.ascontiguousarray(np.asarray(values, dtype=np.float64)[:4])
+        out = np.zeros(18)
+        rc = int(
+            self._mod.lib.lsvdpy_assembler_feed(
+                self._a,
+                KIND[name],
+                ffi.from_buffer("double[]", vals),
+                ffi.from_buffer("double[]", out),
+            )
+        )
+        if rc != 1:
+            return rc, None
+        return rc, {"position": out[:3], "rotation": out[3:12].reshape(3, 3), "velocity": out[12:]}
+
+
+def quaternion_from_rotation(R: npt.ArrayLike) -> npt.NDArray[np.float64]:
+    """(w, x, y, z) with w >= 0 of a rotation matrix (Shepperd's method)."""
+    m = np.asarray(R, dtype=np.float64)
+    tr = np.trace(m)
+    if tr > 0:
+        s = 2.0 * np.sqrt(1.0 + tr)
+        q = np.array(
+            [0.25 * s, (m[2, 1] - m[1, 2]) / s, (m[0, 2] - m[2, 0]) / s, (m[1, 0] - m[0, 1]) / s]
+        )
+    else:
+        i = int(np.argmax(np.diag(m)))
+        j, k = (i + 1) % 3, (i + 2) % 3
+        s = 2.0 * np.sqrt(1.0 + m[i, i] - m[j, j] - m[k, k])
+        q = np.zeros(4)
+        q[0] = (m[k, j] - m[j, k]) / s
+        q[1 + i] = 0.25 * s
+        q[1 + j] = (m[j, i] + m[i, j]) / s
+        q[1 + k] = (m[k, i] + m[i, k]) / s
+    q /= np.linalg.norm(q)
+    return q if q[0] >= 0 else -q
+
+
+def target_messages(
+    counter: int, position: npt.ArrayLike, rotation: npt.ArrayLike, velocity: npt.ArrayLike
+) -> list[tuple[str, dict[str, float]]]:
+    """The four Target messages (name, signals) of one target."""
+    p = np.asarray(position, dtype=np.float64)
+    v = np.asarray(velocity, dtype=np.float64)
+    _, qx, qy, qz = quaternion_from_rotation(rotation)
+    c = counter & 0xFF
+    return [
+        ("Target1", {"counter": c, "x": p[0], "y": p[1], "qx": qx}),
+        ("Target2", {"counter": c, "z": p[2], "qy": qy, "qz": qz}),
+        ("Target3", {"counter": c, "vx": v[0], "vy": v[1], "vz": v[2]}),
+        ("Target4", {"counter": c, "wx": v[3], "wy": v[4], "wz": v[5]}),
+    ]
