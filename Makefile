@@ -86,10 +86,11 @@ lint: venv
 	$(VENV)/bin/ruff check host tests
 	$(VENV)/bin/ruff format --check host tests
 
+# The main job: simulator (socketcand on a free loopback port) + lsvd-host streaming the paper's
+# path for 8 s in realtime. SOCKETCAN=vcan0 uses SocketCAN instead, where the kernel has it.
 run: build
-	@echo "== the paper's Section 3 scenario in the simulator (irb2000, lsvd, 8 s, 140 Hz)"
-	@mkdir -p out
-	./$(BUILD)/lsvd-sim --robot irb2000 --method lsvd --scenario paper --duration 8 --log out/run-sim.csv
+	@echo "== lsvd-sim + lsvd-host over CAN: the paper's path, 8 s, 140 Hz"
+	$(VENV)/bin/lsvd-run --sim $(BUILD)/lsvd-sim --out out $(if $(SOCKETCAN),--socketcan $(SOCKETCAN),)
 
 # The paper's Section 3 (lsvd and dlsi, Fig. 5) and the Zebra-0 experiment in realtime mode.
 paper: build

@@ -8,18 +8,31 @@
 #define _POSIX_C_SOURCE 200809L
 #include <errno.h>
 #include <getopt.h>
+#include <signal.h>
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 #include <unistd.h>
 
+#include "bus.h"
+#include "can_node.h"
 #include "csvlog.h"
 #include "cycles.h"
 #include "lsvd/controller.h"
 #include "lsvd/next_path_point.h"
 #include "plant.h"
 #include "scheduler.h"
+#include "socketcan.h"
+#include "socketcand.h"
+
+static volatile sig_atomic_t stop_requested = 0;
+
+static void on_signal(int sig)
+{
+    (void)sig;
+    stop_requested = 1;
+}
 
 #define EXIT_USAGE 2
 #define EXIT_OVERRUN 3
@@ -39,18 +52,29 @@ static void usage(FILE *out)
             "robot and controller:\n"
             "  --robot NAME           irb2000 (default), zebra0, scara, puma560, irb140, kr5\n"
             "  --method NAME          lsvd (default), lsvd-elbow-restricted, dlsi, pinv\n"
-            "  --scenario NAME        paper (default; zebra for zebra0): the paper's Section 3\n"
-            "                         path; zebra: the Zebra-0 path; stream: targets from the\n"
-            "                         CAN link (without one the robot holds on target timeout)\n"
+            "  --scenario NAME        paper (default; zebra for zebra0; stream with --can): the\n"
+            "                         paper's Section 3 path; zebra: the Zebra-0 path; stream:\n"
+            "                         targets from the CAN link (without one the robot holds)\n"
+            "  --target-timeout N     stream: hold after N cycles without a new target (3)\n"
             "  --eps E                singular-region bound (0.04)\n"
             "  --gain K               feedback gain, K = k I (20)\n"
             "  --step-max-deg D       per-step joint limit in degrees (1 for zebra0, else off)\n"
             "  --q0-deg A,B,C,D,E,F   initial joint angles in degrees (metres for a prismatic\n"
             "                         joint); default: the paper's (0,120,-60,0,0,0) for the\n"
             "                         skeletons, a regular pose for the others\n"
+            "CAN (CANopen node, firmware/lsvd.dbc):\n"
+            "  --can socketcand:HOST:PORT[:BUS]  serve socketcand on HOST:PORT (PORT 0: any free\n"
+            "                         port, printed on stderr) for python-can's socketcand\n"
+            "                         interface; BUS is the bus name clients open (vcan0)\n"
+            "  --can socketcan:IFNAME a SocketCAN interface (vcan0, can0) where the kernel has it\n"
+            "  --node-id N            CANopen node id (1)\n"
+            "  --heartbeat-ms MS      heartbeat period (100; 0: none)\n"
+            "  --max-clients N        socketcand clients at most (8; more are refused)\n"
+            "  --sync-timeout S       sync mode: end after S seconds without a SYNC (0: never)\n"
             "loop:\n"
-            "  --clock MODE           fast (default), realtime, sync (one cycle per line on stdin)\n"
-            "  --duration SECONDS     simulated time (8)\n"
+            "  --clock MODE           fast (default), realtime, sync (one cycle per SYNC: a CAN\n"
+            "                         SYNC with --can, else a line on stdin)\n"
+            "  --duration SECONDS     simulated time (8; 0: until SIGINT/SIGTERM)\n"
             "  --rate-hz HZ           sampling rate (140)\n"
             "  --deadline-us US       deadline per call (1500)\n"
             "  --inject-overrun-at N  make call N (0-based) overrun the deadline for real\n"
@@ -153,6 +177,13 @@ int main(int argc, char **argv)
     int quiet = 0;
     int method = -1;
     int i;
+    const char *can_specs[BUS_MAX_TRANSPORTS];
+    int n_can = 0;
+    long node_id = 1;
+    double heartbeat_ms = 100.0;
+    long max_clients = 8;
+    long target_timeout = 3;
+    double sync_timeout = 0.0;
     static const struct option options[] = {
         {"robot", required_argument, NULL, 'r'},     {"method", required_argument, NULL, 'm'},
         {"scenario", required_argument, NULL, 's'},  {"clock", required_argument, NULL, 'c'},
@@ -164,6 +195,11 @@ int main(int argc, char **argv)
         {"step-max-deg", required_argument, NULL, 'S'}, {"q0-deg", required_argument, NULL, 'q'},
         {"servo-tau", required_argument, NULL, 't'}, {"encoder-counts", required_argument, NULL, 'E'},
         {"contact-z", required_argument, NULL, 'z'}, {"contact-k", required_argument, NULL, 'k'},
+        {"can", required_argument, NULL, 'C'},       {"node-id", required_argument, NULL, 'N'},
+        {"heartbeat-ms", required_argument, NULL, 'H'},
+        {"max-clients", required_argument, NULL, 'M'},
+        {"target-timeout", required_argument, NULL, 'T'},
+        {"sync-timeout", required_argument, NULL, 'Y'},
         {"progress", no_argument, NULL, 'p'},        {"quiet", no_argument, NULL, 'Q'},
         {"help", no_argument, NULL, 'h'},            {NULL, 0, NULL, 0}};
     int opt;
@@ -178,6 +214,12 @@ int main(int argc, char **argv)
         case 'p': progress = 1; break;
         case 'Q': quiet = 1; progress = 0; break;
         case 'h': usage(stdout); return 0;
+        case 'C':
+            if (n_can >= BUS_MAX_TRANSPORTS) {
+                return fail_usage("at most %s --can transports", "2");
+            }
+            can_specs[n_can++] = optarg;
+            break;
         case 'q': {
             char *p = optarg;
             for (i = 0; i < 6; ++i) {
@@ -212,6 +254,11 @@ int main(int argc, char **argv)
             case 'E': encoder_counts = v; break;
             case 'z': contact_z = v; break;
             case 'k': contact_k = v; break;
+            case 'N': node_id = (long)v; break;
+            case 'H': heartbeat_ms = v; break;
+            case 'M': max_clients = (long)v; break;
+            case 'T': target_timeout = (long)v; break;
+            case 'Y': sync_timeout = v; break;
             default: return fail_usage("%s", "unknown option");
             }
         }
@@ -228,7 +275,13 @@ int main(int argc, char **argv)
         return fail_usage("unknown --method '%s' (lsvd, lsvd-elbow-restricted, dlsi, pinv)",
                           method_name);
     }
-    if (!(duration > 0.0)) return fail_usage("%s", "--duration must be > 0");
+    if (!(duration >= 0.0)) return fail_usage("%s", "--duration must be >= 0");
+    if (node_id < 1 || node_id > 127) return fail_usage("%s", "--node-id must be 1..127");
+    if (heartbeat_ms < 0.0) return fail_usage("%s", "--heartbeat-ms must be >= 0");
+    if (max_clients < 1 || max_clients > SOCKETCAND_MAX_CLIENTS) {
+        return fail_usage("%s", "--max-clients must be 1..16");
+    }
+    if (target_timeout < 1) return fail_usage("%s", "--target-timeout must be >= 1");
     if (!(rate > 0.0 && rate <= 100000.0)) return fail_usage("%s", "--rate-hz must be in (0, 1e5]");
     if (!(deadline > 0.0)) return fail_usage("%s", "--deadline-us must be > 0");
     if (!(eps > 0.0)) return fail_usage("%s", "--eps must be > 0");
@@ -253,8 +306,9 @@ int main(int argc, char **argv)
         config.step_max = (real_t)(step_deg * 0.017453292519943295);
     }
     if (scenario == NULL) {
-        scenario = strcmp(robot_name, "zebra0") == 0 ? "zebra" : "paper";
+        scenario = n_can > 0 ? "stream" : (strcmp(robot_name, "zebra0") == 0 ? "zebra" : "paper");
     }
+    config.target_timeout_cycles = (uint32_t)target_timeout;
     if (strcmp(scenario, "paper") == 0) {
         lsvd_path_paper(&config.path);
     } else if (strcmp(scenario, "zebra") == 0) {
@@ -277,13 +331,17 @@ int main(int argc, char **argv)
         sched.mode = SIM_CLOCK_REALTIME;
     } else if (strcmp(clock_name, "sync") == 0) {
         sched.mode = SIM_CLOCK_SYNC;
-        sched.sync_wait = stdin_sync;
+        sched.sync_wait = stdin_sync; /* replaced by the CAN SYNC below with --can */
     } else {
         return fail_usage("unknown --clock '%s' (fast, realtime, sync)", clock_name);
     }
     sched.rate_hz = rate;
     sched.deadline_us = deadline;
-    sched.cycles = (uint64_t)llround(duration * rate);
+    sched.cycles = duration > 0.0 ? (uint64_t)llround(duration * rate) : UINT64_MAX;
+    sched.stop = &stop_requested;
+    signal(SIGINT, on_signal);
+    signal(SIGTERM, on_signal);
+    signal(SIGPIPE, SIG_IGN);
     sched.inject_overrun_at = inject;
     sched.post_abort_cycles = (uint32_t)post_abort;
     sched.progress = progress != 0;
@@ -321,10 +379,64 @@ int main(int argc, char **argv)
         sched.log = &log;
     }
 
+    static sim_bus bus;
+    static can_node node;
+    bus_init(&bus);
+    for (i = 0; i < n_can; ++i) {
+        bus_transport t;
+        char err[256];
+        int port = 0;
+        char host[64];
+        char channel[64] = "vcan0";
+        if (strncmp(can_specs[i], "socketcand:", 11) == 0) {
+            if (sscanf(can_specs[i] + 11, "%63[^:]:%d:%63s", host, &port, channel) < 2 ||
+                port < 0 || port > 65535) {
+                return fail_usage("--can socketcand:HOST:PORT[:BUS], got '%s'", can_specs[i]);
+            }
+            if (socketcand_open(&t, host, port, channel, (int)max_clients, &port, err,
+                                sizeof err) != 0) {
+                fprintf(stderr, "lsvd-sim: %s\n", err);
+                return EXIT_RUNTIME;
+            }
+            fprintf(stderr, "lsvd-sim: socketcand serving bus '%s' on %s:%d (node %ld)\n", channel,
+                    host, port, node_id);
+        } else if (strncmp(can_specs[i], "socketcan:", 10) == 0) {
+            if (socketcan_open(&t, can_specs[i] + 10, err, sizeof err) != 0) {
+                fprintf(stderr, "lsvd-sim: %s\n", err);
+                return EXIT_RUNTIME;
+            }
+            fprintf(stderr, "lsvd-sim: SocketCAN on %s (node %ld)\n", can_specs[i] + 10, node_id);
+        } else {
+            return fail_usage("--can needs socketcand:HOST:PORT or socketcan:IFNAME, got '%s'",
+                              can_specs[i]);
+        }
+        bus_add(&bus, &t);
+    }
+    fflush(stderr);
+    if (n_can > 0) {
+        can_node_init(&node, &bus, &ctrl, (uint8_t)node_id, heartbeat_ms);
+        node.stop = &stop_requested;
+        node.sync_timeout_s = sync_timeout;
+        sched.before_call = can_node_before_call;
+        sched.after_call = can_node_after_call;
+        sched.hook_ctx = &node;
+        if (sched.mode == SIM_CLOCK_SYNC) {
+            sched.sync_wait = can_node_sync_wait;
+            sched.sync_ctx = &node;
+        }
+    }
+
     sim_result res;
     if (sim_run(&sched, &ctrl, &plant, &res) != 0) {
         fprintf(stderr, "lsvd-sim: out of memory for the timing statistics\n");
         return EXIT_RUNTIME;
+    }
+    if (n_can > 0) {
+        /* let the clients read the last frames (an abort's EMCY) before the bus goes away */
+        const double until = monotonic_seconds() + (res.aborted ? 0.5 : 0.05);
+        while (monotonic_seconds() < until) {
+            can_node_idle(&node, 10);
+        }
     }
     if (log_path != NULL && !csvlog_close(&log)) {
         fprintf(stderr, "lsvd-sim: writing the log '%s' failed\n", log_path);
@@ -387,7 +499,30 @@ int main(int argc, char **argv)
             }
         }
     }
-    printf("}, \"final_q\": [%.9g, %.9g, %.9g, %.9g, %.9g, %.9g]}\n", res.final_q[0],
+    printf("}, \"final_q\": [%.9g, %.9g, %.9g, %.9g, %.9g, %.9g]", res.final_q[0],
            res.final_q[1], res.final_q[2], res.final_q[3], res.final_q[4], res.final_q[5]);
+    if (n_can > 0) {
+        printf(", \"can\": {\"rx_frames\": %llu, \"rx_dropped\": %llu, \"tx_frames\": %llu, "
+               "\"targets\": %llu, \"invalid_targets\": %llu, \"syncs\": %llu, "
+               "\"nmt_commands\": %llu, \"emcy_sent\": %llu, \"unknown_frames\": %llu, "
+               "\"bad_length\": %llu",
+               (unsigned long long)bus.rx_frames, (unsigned long long)bus.rx_dropped,
+               (unsigned long long)bus.tx_frames, (unsigned long long)node.targets,
+               (unsigned long long)node.invalid_targets, (unsigned long long)node.syncs,
+               (unsigned long long)node.nmt_commands, (unsigned long long)node.emcy_sent,
+               (unsigned long long)node.unknown_frames, (unsigned long long)node.bad_length);
+        for (i = 0; i < bus.n_transports; ++i) {
+            if (strcmp(bus.transports[i].name, "socketcand") == 0) {
+                const socketcand_stats *st = socketcand_get_stats(&bus.transports[i]);
+                printf(", \"clients_accepted\": %llu, \"clients_refused\": %llu, "
+                       "\"bad_lines\": %llu, \"client_tx_dropped\": %llu",
+                       (unsigned long long)st->accepted, (unsigned long long)st->refused,
+                       (unsigned long long)st->bad_lines, (unsigned long long)st->tx_dropped);
+            }
+        }
+        printf("}");
+    }
+    printf("}\n");
+    bus_close(&bus);
     return res.aborted ? EXIT_OVERRUN : 0;
 }

@@ -76,6 +76,10 @@ int sim_run(const sim_schedule *s, lsvd_controller *ctrl, sim_plant *plant, sim_
         uint64_t exec;
         int code;
         int i;
+        if (s->stop != NULL && *s->stop) {
+            r->exit_reason = "stopped";
+            break;
+        }
         if (s->mode == SIM_CLOCK_REALTIME) {
             double wake;
             double late;
@@ -102,7 +106,7 @@ int sim_run(const sim_schedule *s, lsvd_controller *ctrl, sim_plant *plant, sim_
             }
         } else if (s->mode == SIM_CLOCK_SYNC) {
             if (s->sync_wait == NULL || !s->sync_wait(s->sync_ctx)) {
-                r->exit_reason = "sync_ended";
+                r->exit_reason = (s->stop != NULL && *s->stop) ? "stopped" : "sync_ended";
                 break;
             }
         }

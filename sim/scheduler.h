@@ -18,6 +18,7 @@
 #ifndef SIM_SCHEDULER_H
 #define SIM_SCHEDULER_H
 
+#include <signal.h>
 #include <stdbool.h>
 #include <stdint.h>
 
@@ -46,6 +47,7 @@ typedef struct {
     void *hook_ctx;
     csvlog *log;                 /* NULL: no log */
     bool progress;               /* a progress line on stderr about once a second */
+    volatile sig_atomic_t *stop; /* set (e.g. by SIGTERM) to end the run after this cycle */
 } sim_schedule;
 
 typedef struct {
@@ -54,7 +56,7 @@ typedef struct {
     int64_t abort_cycle;         /* -1 unless aborted */
     double abort_time;           /* simulated time of the overrunning call, s */
     uint64_t abort_exec_cycles;
-    const char *exit_reason;     /* "completed", "deadline_overrun", "sync_ended" */
+    const char *exit_reason;     /* "completed", "deadline_overrun", "sync_ended", "stopped" */
     double counter_hz;
     uint64_t exec_cycles_max;
     double exec_us_p50, exec_us_p99, exec_us_max, exec_us_mean;

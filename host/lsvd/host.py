@@ -1,0 +1,308 @@
+"""``lsvd.host``: the python-can host that streams Cartesian targets to the controller and
+receives its joint commands, status, EMCY and heartbeat (firmware/lsvd.dbc, CANopen node 1).
+
+    with open_bus("socketcand", "vcan0", host="127.0.0.1", port=29536) as bus:
+        with Host(bus) as host:
+            host.start()                          # NMT start
+            q0 = host.wait_first_command().q      # where the robot is
+            host.send_target(k, p, R, xdot)       # Target1..4 with counter k
+            host.send_sync()                      # sync mode: one control cycle
+            for cycle in host.poll(0.01): ...     # complete cycles (JointCommand1..3 + Status)
+
+Exceptions: ``SimulatorUnreachable`` (nothing answers at the bus address), ``HeartbeatLost`` (no
+heartbeat for three periods), ``DeadlineOverrun`` (EMCY 0x6100: the controller aborted).
+"""
+
+from __future__ import annotations
+
+import socket
+import time
+from collections.abc import Callable
+from dataclasses import dataclass, field
+from typing import Any
+
+import can
+import numpy as np
+import numpy.typing as npt
+
+from . import protocol
+
+
+class HostError(Exception):
+    """Base of the host's expected errors; ``exit_code`` is what lsvd-host exits with."""
+
+    exit_code = 1
+
+
+class SimulatorUnreachable(HostError):
+    exit_code = 3
+
+
+class HeartbeatLost(HostError):
+    exit_code = 4
+
+
+class DeadlineOverrun(HostError):
+    exit_code = 5
+
+
+@dataclass
+class Cycle:
+    """One control cycle as received: the joint command and the status of one counter."""
+
+    counter: int
+    cycle: int
+    q: npt.NDArray[np.float64]
+    exec_us: float
+    fault: int
+    regions: int
+    state: int
+    limited: int
+    received: float  # host time.monotonic()
+
+
+@dataclass
+class Emcy:
+    code: int
+    register: int
+    fault: int
+    cycle: int
+    detail: int
+    received: float
+
+    @property
+    def text(self) -> str:
+        return protocol.EMCY_CODES.get(self.code, f"0x{self.code:04X}")
+
+
+@dataclass
+class Counters:
+    frames_sent: int = 0
+    frames_received: int = 0
+    cycles: int = 0
+    lost_cycles: int = 0  # gaps in the controller's cycle counter
+    incomplete: int = 0  # a cycle whose frames did not all arrive
+    unknown_frames: int = 0
+    emcy: list[Emcy] = field(default_factory=list)
+
+
+def probe(host: str, port: int, timeout: float = 3.0) -> None:
+    """Fail fast when nothing listens at host:port (python-can itself retries for 10 s)."""
+    try:
+        with socket.create_connection((host, int(port)), timeout=timeout):
+            pass
+    except OSError as exc:
+        raise SimulatorUnreachable(
+            f"the simulator is not reachable at {host}:{port} ({exc.strerror or exc}); start it "
+            f"with: build/lsvd-sim --can socketcand:{host}:{port} --clock realtime --duration 0"
+        ) from exc
+
+
+def open_bus(interface: str | None = None, channel: str | None = None, **kwargs: Any) -> can.BusABC:
+    """``can.Bus(interface=..., channel=..., **kwargs)`` by python-can's conventions (with neither,
+    the CAN_INTERFACE / CAN_CHANNEL / CAN_CONFIG variables and ~/.canrc decide); a socketcand
+    address is probed first so that an absent simulator is reported within seconds."""
+    config = can.util.load_config(
+        config={
+            k: v
+            for k, v in {"interface": interface, "channel": channel, **kwargs}.items()
+            if v is not None
+        }
+    )
+    if config.get("interface") == "socketcand":
+        probe(str(config.get("host", "127.0.0.1")), int(config.get("port", 29536)))
+        config.setdefault("channel", "vcan0")
+    try:
+        return can.Bus(**config)
+    except (can.CanError, OSError, TimeoutError) as exc:
+        raise SimulatorUnreachable(f"cannot open the CAN bus {config}: {exc}") from exc
+
+
+class Host:
+    """The CANopen master side of the link, on a python-can bus."""
+
+    def __init__(
+        self,
+        bus: can.BusABC,
+        node: int = 1,
+        heartbeat_timeout: float = 0.3,
+        on_message: Callable[[can.Message], None] | None = None,
+    ) -> None:
+        self.bus = bus
+        self.node = node
+        self.db = protocol.database()
+        self.heartbeat_timeout = heartbeat_timeout
+        self.on_message = on_message
+        self.counters = Counters()
+        self.heartbeat_state: int | None = None
+        self.last_heartbeat: float | None = None
+        self._ids = {protocol.frame_id(name, node): name for name in protocol.MESSAGES}
+        self._partial: dict[int, dict[str, Any]] = {}
+        self._last_cycle: int | None = None
+
+    def __enter__(self) -> Host:
+        return self
+
+    def __exit__(self, *exc: object) -> None:
+        self._partial.clear()
+
+    # sending
+    def _send(self, name: str, signals: dict[str, float] | None = None) -> None:
+        msg = self.db.get_message_by_name(name)
+        data = msg.encode(signals or {}, scaling=True, strict=True) if msg.signals else b""
+        frame = can.Message(
+            arbitration_id=protocol.frame_id(name, self.node),
+            data=data,
+            is_extended_id=False,
+            timestamp=time.time(),
+            is_rx=False,
+        )
+        try:
+            self.bus.send(frame)
+        except (can.CanError, OSError) as exc:
+            raise HeartbeatLost(f"the bus is gone: sending {name} failed ({exc})") from exc
+        self.counters.frames_sent += 1
+        if self.on_message is not None:
+            self.on_message(frame)
+
+    def nmt(self, command: int) -> None:
+        self._send("NMT", {"command": command, "node": self.node})
+
+    def start(self) -> None:
+        self.nmt(protocol.NMT_START)
+
+    def send_sync(self) -> None:
+        self._send("SYNC")
+
+    def send_target(
+        self,
+        counter: int,
+        position: npt.ArrayLike,
+        rotation: npt.ArrayLike,
+        velocity: npt.ArrayLike,
+    ) -> None:
+        for name, signals in protocol.target_messages(counter, position, rotation, velocity):
+            self._send(name, signals)
+
+    # receiving
+    def poll(self, timeout: float = 0.0) -> list[Cycle]:
+        """Read what has arrived (waiting up to ``timeout`` for the first frame); return the
+        cycles completed. Raises DeadlineOverrun on EMCY 0x6100, HeartbeatLost on silence."""
+        done: list[Cycle] = []
+        deadline = time.monotonic() + timeout
+        while True:
+            remaining = max(0.0, deadline - time.monotonic())
+            msg = self.bus.recv(remaining if not done else 0.0)
+            if msg is None:
+                break
+            cycle = self._handle(msg)
+            if cycle is not None:
+                done.append(cycle)
+        self.check_heartbeat()
+        return done
+
+    def check_heartbeat(self) -> None:
+        if self.last_heartbeat is None:
+            return
+        silent = time.monotonic() - self.last_heartbeat
+        if silent > self.heartbeat_timeout:
+            raise HeartbeatLost(
+                f"heartbeat lost: none from node {self.node} for {silent * 1e3:.0f} ms "
+                f"(3 periods = {self.heartbeat_timeout * 1e3:.0f} ms)"
+            )
+
+    def _handle(self, msg: can.Message) -> Cycle | None:
+        now = time.monotonic()
+        if self.on_message is not None:
+            self.on_message(msg)
+        if msg.is_error_frame or msg.is_extended_id:
+            return None
+        self.counters.frames_received += 1
+        name = self._ids.get(msg.arbitration_id)
+        if name is None or name not in (
+            "JointCommand1",
+            "JointCommand2",
+            "JointCommand3",
+            "Status",
+            "EMCY",
+            "Heartbeat",
+        ):
+            self.counters.unknown_frames += 1
+            return None
+        try:
+            sig = self.db.decode_message(msg.arbitration_id, msg.data, decode_choices=False)
+        except Exception:  # malformed: counted, never fatal
+            self.counters.unknown_frames += 1
+            return None
+        if name == "Heartbeat":
+            self.heartbeat_state = int(sig["state"])
+            self.last_heartbeat = now
+            return None
+        if name == "EMCY":
+            emcy = Emcy(
+                int(sig["error_code"]),
+                int(sig["error_register"]),
+                int(sig["fault"]),
+                int(sig["cycle"]),
+                int(sig["detail"]),
+                now,
+            )
+            self.counters.emcy.append(emcy)
+            if emcy.code == protocol.EMCY_DEADLINE:
+                raise DeadlineOverrun(
+                    f"EMCY 0x6100 deadline overrun at controller cycle {emcy.cycle}: the call took "
+                    f"{emcy.detail} us; the controller aborted and the robot is stopped"
+                )
+            return None
+        counter = int(sig["counter"])
+        part = self._partial.setdefault(counter, {})
+        part[name] = sig
+        if len(self._partial) > 4:  # parts of an old counter that never completed
+            for old in sorted(self._partial, key=lambda c: (c - counter) % 256)[:-4]:
+                if old != counter:
+                    self._partial.pop(old, None)
+                    self.counters.incomplete += 1
+        if len(part) < 4:
+            return None
+        del self._partial[counter]
+        st = part["Status"]
+        q = np.array(
+            [
+                part["JointCommand1"]["q1"],
+                part["JointCommand1"]["q2"],
+                part["JointCommand2"]["q3"],
+                part["JointCommand2"]["q4"],
+                part["JointCommand3"]["q5"],
+                part["JointCommand3"]["q6"],
+            ]
+        )
+        cyc = int(st["cycle"])
+        if self._last_cycle is not None:
+            gap = (cyc - self._last_cycle) % 65536
+            if gap > 1:
+                self.counters.lost_cycles += gap - 1
+        self._last_cycle = cyc
+        self.counters.cycles += 1
+        return Cycle(
+            counter,
+            cyc,
+            q,
+            float(st["exec_time"]),
+            int(st["fault"]),
+            int(st["regions"]),
+            int(st["state"]),
+            int(st["limited"]),
+            now,
+        )
+
+    def wait_first_command(self, timeout: float = 3.0) -> Cycle:
+        """The first complete cycle (the robot's position), or SimulatorUnreachable."""
+        end = time.monotonic() + timeout
+        while time.monotonic() < end:
+            cycles = self.poll(0.05)
+            if cycles:
+                return cycles[-1]
+        raise SimulatorUnreachable(
+            f"no joint command from node {self.node} within {timeout:g} s: is the simulator "
+            "running with --can, and is the node id right?"
+        )

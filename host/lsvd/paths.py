@@ -1,0 +1,127 @@
+"""Target paths for the host: the paper's, the Zebra-0's, or poses from a CSV file."""
+
+from __future__ import annotations
+
+import csv
+import math
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+import numpy.typing as npt
+
+ArrayF = npt.NDArray[np.float64]
+
+
+class PathError(ValueError):
+    """A path file that cannot be used (the message says which line and why)."""
+
+
+@dataclass
+class Target:
+    position: ArrayF
+    rotation: ArrayF
+    velocity: ArrayF  # [v; w]
+
+
+class LinePath:
+    """p(t) = p0 + xdot_p sin(omega t) / omega, orientation held (SPEC section 4)."""
+
+    def __init__(self, velocity: tuple[float, float, float], omega: float) -> None:
+        self.velocity = np.asarray(velocity, dtype=np.float64)
+        self.omega = omega
+
+    def target(self, t: float, p0: ArrayF, R0: ArrayF) -> Target:
+        s = math.sin(self.omega * t) / self.omega
+        c = math.cos(self.omega * t)
+        return Target(p0 + self.velocity * s, R0, np.concatenate([self.velocity * c, np.zeros(3)]))
+
+
+PAPER = LinePath((0.05, 0.2, 0.2), math.pi / 2)
+ZEBRA = LinePath((0.01, 0.05, 0.05), math.pi / 5)
+
+
+def _rotation(qw: float, qx: float, qy: float, qz: float) -> ArrayF:
+    n = math.sqrt(qw * qw + qx * qx + qy * qy + qz * qz)
+    if not n > 0:
+        raise ValueError("zero quaternion")
+    w, x, y, z = qw / n, qx / n, qy / n, qz / n
+    return np.array(
+        [
+            [1 - 2 * (y * y + z * z), 2 * (x * y - w * z), 2 * (x * z + w * y)],
+            [2 * (x * y + w * z), 1 - 2 * (x * x + z * z), 2 * (y * z - w * x)],
+            [2 * (x * z - w * y), 2 * (y * z + w * x), 1 - 2 * (x * x + y * y)],
+        ]
+    )
+
+
+class CsvPath:
+    """Poses from a CSV with the header ``t,x,y,z,qw,qx,qy,qz`` (seconds, metres, a quaternion in
+    the base frame) and optionally ``vx,vy,vz,wx,wy,wz``; linear interpolation in between, the
+    velocity from finite differences when not given. Absolute poses: p0 and R0 are ignored."""
+
+    REQUIRED = ("t", "x", "y", "z", "qw", "qx", "qy", "qz")
+    VELOCITY = ("vx", "vy", "vz", "wx", "wy", "wz")
+
+    def __init__(self, path: str | Path) -> None:
+        try:
+            with open(path, newline="") as f:
+                reader = csv.DictReader(f)
+                header = reader.fieldnames or []
+                missing = [c for c in self.REQUIRED if c not in header]
+                if missing:
+                    raise PathError(
+                        f"{path}: the header lacks {', '.join(missing)} "
+                        f"(need {','.join(self.REQUIRED)})"
+                    )
+                has_v = all(c in header for c in self.VELOCITY)
+                rows = []
+                for line, row in enumerate(reader, start=2):
+                    try:
+                        vals = [float(row[c]) for c in self.REQUIRED]
+                        vel = [float(row[c]) for c in self.VELOCITY] if has_v else []
+                    except (TypeError, ValueError) as exc:
+                        raise PathError(f"{path}:{line}: not a number ({exc})") from None
+                    if not all(math.isfinite(v) for v in vals + vel):
+                        raise PathError(f"{path}:{line}: values must be finite")
+                    rows.append((vals, vel))
+        except OSError as exc:
+            raise PathError(f"cannot read the path file {path}: {exc.strerror or exc}") from None
+        except UnicodeDecodeError as exc:
+            raise PathError(f"{path}: not a text CSV file ({exc.reason})") from None
+        if len(rows) < 2:
+            raise PathError(f"{path}: needs at least two poses")
+        self.t = np.array([r[0][0] for r in rows])
+        if np.any(np.diff(self.t) <= 0):
+            raise PathError(f"{path}: the times in column t must increase")
+        self.p = np.array([r[0][1:4] for r in rows])
+        try:
+            self.R = np.array([_rotation(*r[0][4:8]) for r in rows])
+        except ValueError as exc:
+            raise PathError(f"{path}: a quaternion is zero ({exc})") from None
+        self.v = np.array([r[1] for r in rows]) if has_v else None
+
+    @property
+    def duration(self) -> float:
+        return float(self.t[-1])
+
+    def target(self, t: float, p0: ArrayF, R0: ArrayF) -> Target:
+        i = int(np.clip(np.searchsorted(self.t, t) - 1, 0, len(self.t) - 2))
+        a = float(np.clip((t - self.t[i]) / (self.t[i + 1] - self.t[i]), 0.0, 1.0))
+        p = (1 - a) * self.p[i] + a * self.p[i + 1]
+        R = self.R[i] if a < 0.5 else self.R[i + 1]
+        if self.v is not None:
+            v = (1 - a) * self.v[i] + a * self.v[i + 1]
+        else:
+            inside = self.t[0] <= t <= self.t[-1]
+            lin = (self.p[i + 1] - self.p[i]) / (self.t[i + 1] - self.t[i]) if inside else 0 * p
+            v = np.concatenate([lin, np.zeros(3)])
+        return Target(p, R, v)
+
+
+def load(spec: str) -> LinePath | CsvPath:
+    if spec == "paper":
+        return PAPER
+    if spec == "zebra":
+        return ZEBRA
+    return CsvPath(spec)
