@@ -165,10 +165,13 @@ void can_node_before_call(void *ctx, lsvd_controller *ctrl, uint32_t cycle)
     struct can_frame f;
     (void)ctrl;
     n->cycle = cycle;
-    bus_poll(n->bus, 0);
-    /* realtime and fast modes: every frame that arrived; sync mode: sync_wait already did */
-    while (bus_next(n->bus, &f)) {
-        (void)handle_frame(n, &f);
+    /* realtime and fast modes: every frame that arrived. Sync mode: sync_wait has handled the
+     * frames up to this cycle's SYNC; what follows belongs to the next cycle. */
+    if (!n->sync_mode) {
+        bus_poll(n->bus, 0);
+        while (bus_next(n->bus, &f)) {
+            (void)handle_frame(n, &f);
+        }
     }
     heartbeat_tick(n);
 }

@@ -35,6 +35,7 @@ typedef struct {
     uint32_t cycle;
     volatile sig_atomic_t *stop;
     double sync_timeout_s; /* sync mode: give up after this long without a SYNC (0: never) */
+    bool sync_mode;        /* frames are consumed by can_node_sync_wait, up to each SYNC */
     /* counters for the summary */
     uint64_t targets;      /* complete targets handed to the controller */
     uint64_t invalid_targets;

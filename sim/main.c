@@ -423,6 +423,7 @@ int main(int argc, char **argv)
         if (sched.mode == SIM_CLOCK_SYNC) {
             sched.sync_wait = can_node_sync_wait;
             sched.sync_ctx = &node;
+            node.sync_mode = true;
         }
     }
 

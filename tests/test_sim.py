@@ -200,7 +200,7 @@ def test_plant_options_servo_lag_encoder_and_contact(tmp_path):
         (["--clock", "slow"], "unknown --clock"),
         (["--scenario", "circle"], "unknown --scenario"),
         (["--duration", "abc"], "finite number"),
-        (["--duration", "-1"], "--duration must be > 0"),
+        (["--duration", "-1"], "--duration must be >= 0"),
         (["--q0-deg", "1,2,3"], "six comma-separated numbers"),
         (["--q0-deg", "0,0,0,0,0,0"], "outside its limits"),
         (["--bogus"], "unknown option"),

@@ -139,6 +139,7 @@ class Host:
         self._ids = {protocol.frame_id(name, node): name for name in protocol.MESSAGES}
         self._partial: dict[int, dict[str, Any]] = {}
         self._last_cycle: int | None = None
+        self.link_error: Exception | None = None
 
     def __enter__(self) -> Host:
         return self
@@ -160,7 +161,9 @@ class Host:
         try:
             self.bus.send(frame)
         except (can.CanError, OSError) as exc:
-            raise HeartbeatLost(f"the bus is gone: sending {name} failed ({exc})") from exc
+            # a dead link is detected by the missing heartbeat (SPEC 5), not by this exception
+            self.link_error = exc
+            return
         self.counters.frames_sent += 1
         if self.on_message is not None:
             self.on_message(frame)
@@ -192,7 +195,12 @@ class Host:
         deadline = time.monotonic() + timeout
         while True:
             remaining = max(0.0, deadline - time.monotonic())
-            msg = self.bus.recv(remaining if not done else 0.0)
+            try:
+                msg = self.bus.recv(remaining if not done else 0.0)
+            except (can.CanError, OSError) as exc:
+                self.link_error = exc
+                time.sleep(remaining)  # nothing to read from a dead link; the heartbeat decides
+                msg = None
             if msg is None:
                 break
             cycle = self._handle(msg)
@@ -206,9 +214,10 @@ class Host:
             return
         silent = time.monotonic() - self.last_heartbeat
         if silent > self.heartbeat_timeout:
+            link = f"; the link reports: {self.link_error}" if self.link_error else ""
             raise HeartbeatLost(
                 f"heartbeat lost: none from node {self.node} for {silent * 1e3:.0f} ms "
-                f"(3 periods = {self.heartbeat_timeout * 1e3:.0f} ms)"
+                f"(3 periods = {self.heartbeat_timeout * 1e3:.0f} ms){link}"
             )
 
     def _handle(self, msg: can.Message) -> Cycle | None:

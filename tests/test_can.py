@@ -1,0 +1,383 @@
+"""The CAN link with real processes: lsvd-sim's socketcand server, python-can clients, the host."""
+
+from __future__ import annotations
+
+import errno
+import re
+import signal
+import socket
+import subprocess
+import sys
+import time
+
+import can
+import numpy as np
+import pytest
+from cansim import ROOT, RawClient, SimProcess
+from lsvd import kernel, protocol
+from lsvd.controller import PAPER_Q0_DEG, Controller
+from lsvd.host import Host, open_bus
+
+HOST_CLI = [sys.executable, "-m", "lsvd.cli"]
+
+
+def paper_targets(n: int):
+    q0 = np.radians(PAPER_Q0_DEG)
+    T = kernel.forward("irb2000", q0, precision="float32")
+    p0, R0 = T[:3, 3], T[:3, :3]
+    for k in range(n):
+        t = k / 140
+        v = np.array([0.05, 0.2, 0.2]) * np.cos(np.pi * t / 2)
+        p = p0 + np.array([0.05, 0.2, 0.2]) * np.sin(np.pi * t / 2) / (np.pi / 2)
+        yield k, p, R0, np.concatenate([v, np.zeros(3)])
+
+
+def run_sync(n: int, targets=None, gaps=()):
+    """Sync mode: target k then SYNC k; returns the cycles received and the EMCYs."""
+    targets = list(targets or paper_targets(n))
+    with SimProcess("--clock", "sync", "--duration", "0") as sim:
+        with can.Bus(**sim.bus_kwargs()) as bus, Host(bus) as host:
+            host.start()
+            cycles = []
+            for k, p, R, v in targets:
+                if k not in gaps:
+                    host.send_target(k, p, R, v)
+                host.send_sync()
+                got = []
+                end = time.monotonic() + 2.0
+                while not got and time.monotonic() < end:
+                    got = host.poll(0.05)
+                assert got, f"no joint command for cycle {k}"
+                cycles.extend(got)
+            emcy = list(host.counters.emcy)
+        sim.stop()
+    return cycles, emcy, targets
+
+
+def reference(targets, gaps=()):
+    """The same targets through the firmware's own codec and controller, in-process (cffi)."""
+    db = protocol.database()
+    asm = protocol.FirmwareCodec("float32").assembler()
+    ctrl = Controller("irb2000", scenario="stream", precision="float32")
+    q = np.radians(PAPER_Q0_DEG).astype(np.float32).astype(np.float64)
+    out = []
+    for k, p, R, v in targets:
+        if k not in gaps:
+            for name, signals in protocol.target_messages(k, p, R, v):
+                msg = db.get_message_by_name(name)
+                values = db.decode_message(msg.frame_id, msg.encode(signals), decode_choices=False)
+                rc, t = asm.feed(name, [values[s.name] for s in msg.signals])
+            assert rc == 1
+            ctrl.set_target(t["position"], t["rotation"], t["velocity"])
+        code, q = ctrl.step(q)
+        out.append((code, q.copy()))
+    return out
+
+
+def test_joint_commands_over_can_equal_the_in_process_controller():
+    cycles, emcy, targets = run_sync(300)
+    ref = reference(targets)
+    assert len(cycles) == 300
+    got = np.array([c.q for c in cycles])
+    want = np.array([q for _, q in ref])
+    # the joint command travels as 28-bit integers of 2^-24 rad: 3e-8 rad of rounding
+    np.testing.assert_allclose(got, want, rtol=0, atol=2**-24)
+    assert [c.fault for c in cycles] == [code for code, _ in ref]
+    assert [c.cycle for c in cycles] == list(range(300))
+    assert emcy == []
+
+
+def test_sync_mode_is_deterministic():
+    a, _, _ = run_sync(150)
+    b, _, _ = run_sync(150)
+    np.testing.assert_array_equal(np.array([c.q for c in a]), np.array([c.q for c in b]))
+
+
+def test_target_timeout_holds_sends_emcy_and_recovers():
+    gaps = set(range(40, 50))
+    cycles, emcy, targets = run_sync(80, gaps=gaps)
+    faults = [c.fault for c in cycles]
+    # the last target came with cycle 39; the third cycle without a new one (42) holds, until
+    # targets return at 50
+    assert faults[:42] == [0] * 42 and faults[42:50] == [4] * 8 and faults[50:] == [0] * 30
+    held = np.array([c.q for c in cycles[42:50]])
+    assert np.all(held == held[0])
+    assert [e.code for e in emcy] == [0x8130, 0x0000]
+    assert emcy[0].fault == 4 and emcy[0].cycle == 42
+    ref = reference(targets, gaps)
+    np.testing.assert_allclose(
+        np.array([c.q for c in cycles]), np.array([q for _, q in ref]), rtol=0, atol=2**-24
+    )
+
+
+def test_a_second_client_sees_and_decodes_the_traffic():
+    db = protocol.database()
+    with SimProcess("--clock", "realtime", "--duration", "0") as sim:
+        with can.Bus(**sim.bus_kwargs()) as watcher, can.Bus(**sim.bus_kwargs()) as bus:
+            with Host(bus) as host:
+                host.start()
+                for k, p, R, v in paper_targets(70):
+                    host.send_target(k, p, R, v)
+                    host.poll(1 / 140)
+            seen: dict[str, int] = {}
+            end = time.monotonic() + 1.0
+            while time.monotonic() < end:
+                msg = watcher.recv(0.05)
+                if msg is None:
+                    continue
+                decoded = db.decode_message(msg.arbitration_id, msg.data)
+                name = db.get_message_by_frame_id(msg.arbitration_id).name
+                seen[name] = seen.get(name, 0) + 1
+                assert isinstance(decoded, dict)
+        sim.stop()
+    for name in (
+        "NMT",
+        "Target1",
+        "Target4",
+        "JointCommand1",
+        "JointCommand3",
+        "Status",
+        "Heartbeat",
+    ):
+        assert seen.get(name, 0) > 0, (name, seen)
+
+
+def test_handshake_works_every_time():
+    """python-can reads each handshake reply with one recv(): 30 connections in a row."""
+    with SimProcess("--clock", "realtime", "--duration", "0") as sim:
+        for _ in range(30):
+            with can.Bus(**sim.bus_kwargs()) as bus:
+                msg = bus.recv(1.0)  # frames flow only after the handshake
+                assert msg is not None and not msg.is_error_frame
+        summary = sim.stop()
+    assert summary["can"]["clients_accepted"] == 30
+
+
+def test_zero_length_frames_lenient_parsing_echo_and_fan_out():
+    with SimProcess("--clock", "sync", "--duration", "0", "--heartbeat-ms", "0") as sim:
+        a, b = RawClient(sim.port), RawClient(sim.port)
+        time.sleep(0.1)  # past the hold after raw mode
+        a.send("< send 080 0  >")  # python-can's SYNC
+        a.send("< send 7ff 3 a B 0c >")  # lower case, unpadded bytes
+        a.send("< echo >")
+        seen_b = b.lines(0.5)
+        seen_a = a.lines(0.2)
+        sim.stop()
+    sync = [ln for ln in seen_b if ln.startswith("< frame 080 ")]
+    assert sync and re.fullmatch(r"< frame 080 \d+\.\d{6}  >", sync[0]), sync
+    assert any(re.fullmatch(r"< frame 7FF \d+\.\d{6} 0A0B0C >", ln) for ln in seen_b), seen_b
+    assert "< echo >" in seen_a
+    # a client does not get its own frames back
+    assert not any(ln.startswith("< frame 080 ") or ln.startswith("< frame 7FF ") for ln in seen_a)
+
+
+def test_several_python_can_clients_share_the_bus():
+    with SimProcess("--clock", "sync", "--duration", "0", "--heartbeat-ms", "0") as sim:
+        buses = [can.Bus(**sim.bus_kwargs()) for _ in range(3)]
+        time.sleep(0.1)
+        buses[0].send(can.Message(arbitration_id=0x7AB, data=[1, 2, 3], is_extended_id=False))
+        got = []
+        for bus in buses:
+            msgs = []
+            end = time.monotonic() + 0.5
+            while time.monotonic() < end:
+                m = bus.recv(0.05)
+                if m is not None and m.arbitration_id == 0x7AB:
+                    msgs.append(bytes(m.data))
+            got.append(msgs)
+        for bus in buses:
+            bus.shutdown()
+        sim.stop()
+    assert got == [[], [b"\x01\x02\x03"], [b"\x01\x02\x03"]]
+
+
+def _host_cli(*args, timeout=60):
+    return subprocess.run(
+        [*HOST_CLI, *args], capture_output=True, text=True, timeout=timeout, cwd=ROOT
+    )
+
+
+def test_host_reports_an_injected_overrun_and_exits_non_zero(tmp_path):
+    with SimProcess("--clock", "realtime", "--duration", "0", "--inject-overrun-at", "150") as sim:
+        r = _host_cli(
+            "run",
+            "-i",
+            "socketcand",
+            "-c",
+            "vcan0",
+            "--bus-kwargs",
+            "host=127.0.0.1",
+            f"port={sim.port}",
+            "--duration",
+            "5",
+            "--quiet",
+        )
+        summary = sim.stop()
+    assert r.returncode == 5, r.stdout + r.stderr
+    assert "deadline overrun" in r.stderr and "Traceback" not in r.stderr
+    assert summary["aborted"] and sim.returncode == 3
+
+
+def test_host_detects_heartbeat_loss_when_the_simulator_dies(tmp_path):
+    with SimProcess("--clock", "realtime", "--duration", "0") as sim:
+        host = subprocess.Popen(
+            [
+                *HOST_CLI,
+                "run",
+                "-i",
+                "socketcand",
+                "-c",
+                "vcan0",
+                "--bus-kwargs",
+                "host=127.0.0.1",
+                f"port={sim.port}",
+                "--duration",
+                "20",
+                "--quiet",
+            ],
+            cwd=ROOT,
+            stdout=subprocess.PIPE,
+            stderr=subprocess.PIPE,
+            text=True,
+        )
+        time.sleep(2.0)
+        sim.proc.send_signal(signal.SIGKILL)
+        killed = time.monotonic()
+        out, err = host.communicate(timeout=20)
+        took = time.monotonic() - killed
+    assert host.returncode == 4, out + err
+    assert "heartbeat lost" in err and "Traceback" not in err
+    assert took < 3.0  # three 100 ms periods, plus the process exit
+
+
+def test_host_full_run_writes_its_outputs(tmp_path):
+    with SimProcess("--clock", "sync", "--duration", "0") as sim:
+        r = _host_cli(
+            "run",
+            "-i",
+            "socketcand",
+            "-c",
+            "vcan0",
+            "--bus-kwargs",
+            "host=127.0.0.1",
+            f"port={sim.port}",
+            "--duration",
+            "2",
+            "--sync",
+            "--log",
+            str(tmp_path / "run.csv"),
+            "--can-log",
+            str(tmp_path / "run.log"),
+            "--plot",
+            str(tmp_path / "run.png"),
+            "--quiet",
+        )
+        sim.stop()
+    assert r.returncode == 0, r.stdout + r.stderr
+    assert "280 targets streamed" in r.stdout and "0 lost" in r.stdout
+    assert (tmp_path / "run.png").stat().st_size > 10_000
+    rows = (tmp_path / "run.csv").read_text().splitlines()
+    assert len(rows) >= 281
+    # python-can's own reader and cantools read the log
+    frames = list(can.LogReader(str(tmp_path / "run.log")))
+    assert len(frames) > 280 * 8
+    dec = subprocess.run(
+        [str(ROOT / ".venv" / "bin" / "cantools"), "decode", str(ROOT / "firmware" / "lsvd.dbc")],
+        input="\n".join((tmp_path / "run.log").read_text().splitlines()[:40]),
+        capture_output=True,
+        text=True,
+    )
+    assert "JointCommand1(" in dec.stdout and "Target1(" in dec.stdout
+
+
+def test_host_unreachable_simulator_fails_fast():
+    s = socket.socket()
+    s.bind(("127.0.0.1", 0))
+    port = s.getsockname()[1]
+    s.close()  # nothing listens there now
+    t0 = time.monotonic()
+    r = _host_cli(
+        "run",
+        "-i",
+        "socketcand",
+        "-c",
+        "vcan0",
+        "--bus-kwargs",
+        "host=127.0.0.1",
+        f"port={port}",
+        "--duration",
+        "1",
+    )
+    assert r.returncode == 3
+    assert "not reachable" in r.stderr and "Traceback" not in r.stderr
+    assert time.monotonic() - t0 < 8
+
+
+@pytest.mark.parametrize(
+    ("args", "message"),
+    [
+        (["--path", "/nonexistent.csv"], "cannot read the path file"),
+        (["--robot", "ur5"], "unknown robot preset"),
+        (["--duration", "-1"], "--duration must be"),
+    ],
+)
+def test_host_bad_arguments(args, message):
+    r = _host_cli("run", "-i", "socketcand", "--bus-kwargs", "host=127.0.0.1", "port=1", *args)
+    assert r.returncode == 1 and message in r.stderr and "Traceback" not in r.stderr
+
+
+def test_host_help():
+    r = _host_cli("run", "--help")
+    assert r.returncode == 0 and "--bus-kwargs" in r.stdout and "--can-log" in r.stdout
+
+
+def _has_socketcan() -> tuple[bool, str]:
+    try:
+        s = socket.socket(socket.AF_CAN, socket.SOCK_RAW, socket.CAN_RAW)
+    except OSError as exc:
+        return False, f"this kernel has no SocketCAN (socket(AF_CAN): errno {exc.errno})"
+    s.close()
+    try:
+        socket.if_nametoindex("vcan0")
+    except OSError:
+        return False, "SocketCAN exists but there is no vcan0 (ip link add dev vcan0 type vcan)"
+    return True, ""
+
+
+def test_socketcan_transport():
+    ok, why = _has_socketcan()
+    if not ok:
+        # the transport is compiled in and says clearly why it cannot run here
+        r = subprocess.run(
+            [str(ROOT / "build" / "lsvd-sim"), "--can", "socketcan:vcan0", "--duration", "0.1"],
+            capture_output=True,
+            text=True,
+        )
+        assert r.returncode == 4
+        assert (
+            "SocketCAN is not available" in r.stderr and "errno 97" in r.stderr
+        ) or "no CAN interface" in r.stderr
+        pytest.skip(why)
+    sim = subprocess.Popen(
+        [
+            str(ROOT / "build" / "lsvd-sim"),
+            "--can",
+            "socketcan:vcan0",
+            "--clock",
+            "realtime",
+            "--duration",
+            "0",
+            "--quiet",
+        ],
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
+    )
+    try:
+        with open_bus("socketcan", "vcan0") as bus, Host(bus) as host:
+            host.start()
+            assert host.wait_first_command().q.shape == (6,)
+    finally:
+        sim.send_signal(signal.SIGTERM)
+        sim.communicate(timeout=10)
+    assert errno.EAFNOSUPPORT == 97
