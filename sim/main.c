@@ -12,7 +12,9 @@
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
+#include <sched.h>
 #include <string.h>
+#include <sys/mman.h>
 #include <unistd.h>
 
 #include "bus.h"
@@ -78,7 +80,13 @@ static void usage(FILE *out)
             "  --rate-hz HZ           sampling rate (140)\n"
             "  --deadline-us US       deadline per call (1500)\n"
             "  --inject-overrun-at N  make call N (0-based) overrun the deadline for real\n"
+            "  --inject-preemption-at N  make call N sleep past the deadline (wall time only)\n"
             "  --post-abort-cycles N  after an abort, log N more plant cycles (robot stopped)\n"
+            "  --deadline-clock C     cpu (default): a call over the deadline aborts unless the\n"
+            "                         thread's CPU time shows the host preempted it (counted as\n"
+            "                         preempted_calls); wall: abort on wall time alone\n"
+            "  --rt-priority P        lock memory and run SCHED_FIFO at priority P (needs the\n"
+            "                         privilege; a warning if refused)\n"
             "plant:\n"
             "  --servo-tau SECONDS    first-order servo lag (0: joints follow exactly)\n"
             "  --encoder-counts N     encoder counts per revolution (0: exact)\n"
@@ -172,6 +180,7 @@ int main(int argc, char **argv)
     double q0[6];
     int have_q0 = 0;
     long long inject = -1;
+    long long inject_preempt = -1;
     long long post_abort = 0;
     int progress = isatty(STDERR_FILENO);
     int quiet = 0;
@@ -184,6 +193,8 @@ int main(int argc, char **argv)
     long max_clients = 8;
     long target_timeout = 3;
     double sync_timeout = 0.0;
+    const char *deadline_clock = "cpu";
+    double rt_priority = 0.0;
     static const struct option options[] = {
         {"robot", required_argument, NULL, 'r'},     {"method", required_argument, NULL, 'm'},
         {"scenario", required_argument, NULL, 's'},  {"clock", required_argument, NULL, 'c'},
@@ -200,6 +211,9 @@ int main(int argc, char **argv)
         {"max-clients", required_argument, NULL, 'M'},
         {"target-timeout", required_argument, NULL, 'T'},
         {"sync-timeout", required_argument, NULL, 'Y'},
+        {"deadline-clock", required_argument, NULL, 'K'},
+        {"rt-priority", required_argument, NULL, 'X'},
+        {"inject-preemption-at", required_argument, NULL, 'I'},
         {"progress", no_argument, NULL, 'p'},        {"quiet", no_argument, NULL, 'Q'},
         {"help", no_argument, NULL, 'h'},            {NULL, 0, NULL, 0}};
     int opt;
@@ -214,6 +228,7 @@ int main(int argc, char **argv)
         case 'p': progress = 1; break;
         case 'Q': quiet = 1; progress = 0; break;
         case 'h': usage(stdout); return 0;
+        case 'K': deadline_clock = optarg; break;
         case 'C':
             if (n_can >= BUS_MAX_TRANSPORTS) {
                 return fail_usage("at most %s --can transports", "2");
@@ -259,6 +274,8 @@ int main(int argc, char **argv)
             case 'M': max_clients = (long)v; break;
             case 'T': target_timeout = (long)v; break;
             case 'Y': sync_timeout = v; break;
+            case 'X': rt_priority = v; break;
+            case 'I': inject_preempt = (long long)v; break;
             default: return fail_usage("%s", "unknown option");
             }
         }
@@ -282,6 +299,19 @@ int main(int argc, char **argv)
         return fail_usage("%s", "--max-clients must be 1..16");
     }
     if (target_timeout < 1) return fail_usage("%s", "--target-timeout must be >= 1");
+    if (strcmp(deadline_clock, "cpu") != 0 && strcmp(deadline_clock, "wall") != 0) {
+        return fail_usage("unknown --deadline-clock '%s' (cpu, wall)", deadline_clock);
+    }
+    if (rt_priority > 0.0) {
+        struct sched_param sp;
+        memset(&sp, 0, sizeof sp);
+        sp.sched_priority = (int)rt_priority;
+        if (mlockall(MCL_CURRENT | MCL_FUTURE) != 0 ||
+            sched_setscheduler(0, SCHED_FIFO, &sp) != 0) {
+            fprintf(stderr, "lsvd-sim: warning: --rt-priority refused (%s); running as a normal "
+                            "process\n", strerror(errno));
+        }
+    }
     if (!(rate > 0.0 && rate <= 100000.0)) return fail_usage("%s", "--rate-hz must be in (0, 1e5]");
     if (!(deadline > 0.0)) return fail_usage("%s", "--deadline-us must be > 0");
     if (!(eps > 0.0)) return fail_usage("%s", "--eps must be > 0");
@@ -339,10 +369,12 @@ int main(int argc, char **argv)
     sched.deadline_us = deadline;
     sched.cycles = duration > 0.0 ? (uint64_t)llround(duration * rate) : UINT64_MAX;
     sched.stop = &stop_requested;
+    sched.wall_deadline = strcmp(deadline_clock, "wall") == 0;
     signal(SIGINT, on_signal);
     signal(SIGTERM, on_signal);
     signal(SIGPIPE, SIG_IGN);
     sched.inject_overrun_at = inject;
+    sched.inject_preemption_at = inject_preempt;
     sched.post_abort_cycles = (uint32_t)post_abort;
     sched.progress = progress != 0;
 
@@ -453,6 +485,10 @@ int main(int argc, char **argv)
                (unsigned long long)res.exec_cycles_max, cycles_source(), res.counter_hz * 1e-9);
         printf("  tracking: pos_err max %.4f m, final %.6f m; ori_err max %.4f\n", res.pos_err_max,
                res.pos_err_final, res.ori_err_max);
+        if (res.preempted_calls > 0) {
+            printf("  %llu calls over the deadline in wall time were preempted by the host "
+                   "(their CPU time was within it)\n", (unsigned long long)res.preempted_calls);
+        }
         if (sched.mode == SIM_CLOCK_REALTIME) {
             printf("  period mean %.2f us, min %.2f us, max %.2f us, missed %llu\n",
                    res.period_us_mean, res.period_us_min, res.period_us_max,
@@ -478,13 +514,13 @@ int main(int argc, char **argv)
            "\"exec_us_mean\": %.3f, \"exec_cycles_max\": %llu, \"counter\": \"%s\", "
            "\"counter_hz\": %.0f, \"deadline_us\": %.1f, \"rate_hz\": %.3f, "
            "\"period_us_mean\": %.3f, \"period_us_min\": %.3f, \"period_us_max\": %.3f, "
-           "\"missed_periods\": %llu, \"regions_seen\": ",
+           "\"missed_periods\": %llu, \"preempted_calls\": %llu, \"regions_seen\": ",
            robot_name, method_name, scenario, clock_name, (unsigned long long)res.cycles,
            res.aborted ? "true" : "false", (long long)res.abort_cycle, res.exit_reason,
            res.exec_us_p50, res.exec_us_p99, res.exec_us_max, res.exec_us_mean,
            (unsigned long long)res.exec_cycles_max, cycles_source(), res.counter_hz, deadline,
            rate, res.period_us_mean, res.period_us_min, res.period_us_max,
-           (unsigned long long)res.missed_periods);
+           (unsigned long long)res.missed_periods, (unsigned long long)res.preempted_calls);
     print_regions(stdout, res.regions_seen);
     printf(", \"pos_err_max\": %.6g, \"pos_err_final\": %.6g, \"ori_err_max\": %.6g, "
            "\"ori_err_final\": %.6g, \"step_max_deg\": %.6g, \"limited_cycles\": %llu, "

@@ -40,6 +40,13 @@ static void timespec_add_ns(struct timespec *t, long long ns)
     }
 }
 
+static double thread_cpu_seconds(void)
+{
+    struct timespec ts;
+    clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
+    return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
+}
+
 static double ts_seconds(const struct timespec *t)
 {
     return (double)t->tv_sec + 1e-9 * (double)t->tv_nsec;
@@ -74,6 +81,8 @@ int sim_run(const sim_schedule *s, lsvd_controller *ctrl, sim_plant *plant, sim_
         uint64_t c0;
         uint64_t c1;
         uint64_t exec;
+        double cpu0;
+        double cpu_us;
         int code;
         int i;
         if (s->stop != NULL && *s->stop) {
@@ -115,6 +124,7 @@ int sim_run(const sim_schedule *s, lsvd_controller *ctrl, sim_plant *plant, sim_
         if (s->before_call != NULL) {
             s->before_call(s->hook_ctx, ctrl, (uint32_t)cycle);
         }
+        cpu0 = thread_cpu_seconds();
         c0 = cycles_now();
         code = next_path_point(angle, next, force);
         if ((int64_t)cycle == s->inject_overrun_at) {
@@ -122,7 +132,13 @@ int sim_run(const sim_schedule *s, lsvd_controller *ctrl, sim_plant *plant, sim_
             while (cycles_now() - c0 <= deadline_cycles + deadline_cycles / 5u) {
             }
         }
+        if ((int64_t)cycle == s->inject_preemption_at) {
+            /* test hook: wall time passes inside the timed region, CPU time does not */
+            struct timespec nap = {0, (long)(1.5e3 * s->deadline_us)};
+            nanosleep(&nap, NULL);
+        }
         c1 = cycles_now();
+        cpu_us = 1e6 * (thread_cpu_seconds() - cpu0);
         exec = c1 - c0;
 
         if (cap == r->cycles) {
@@ -139,7 +155,10 @@ int sim_run(const sim_schedule *s, lsvd_controller *ctrl, sim_plant *plant, sim_
         r->cycles += 1;
         r->exec_cycles_max = exec > r->exec_cycles_max ? exec : r->exec_cycles_max;
 
-        if (exec > deadline_cycles) {
+        if (exec > deadline_cycles && !s->wall_deadline && cpu_us <= s->deadline_us) {
+            /* the host took the CPU away during the call: counted, not the controller's doing */
+            r->preempted_calls += 1;
+        } else if (exec > deadline_cycles) {
             /* the manufacturer's loop: abort, leave the robot stopped where it is */
             r->aborted = true;
             r->abort_cycle = (int64_t)cycle;

@@ -12,8 +12,11 @@
  *   SIM_CLOCK_FAST      simulated time, as fast as possible;
  *   SIM_CLOCK_SYNC      one cycle per external SYNC (sync_wait), e.g. a CAN SYNC frame.
  *
- * The deadline is enforced in every mode. Hooks let a transport feed targets in before each call
- * and publish the result after it (the CAN link).
+ * The deadline is enforced in every mode. Each call is also bracketed by the thread's CPU clock:
+ * a call whose cycle count exceeds the deadline while the thread's CPU time does not was
+ * preempted by the host operating system (which a controller's dedicated CPU does not do); it is
+ * counted (preempted_calls) and does not abort unless wall_deadline is set. Hooks let a transport
+ * feed targets in before each call and publish the result after it (the CAN link).
  */
 #ifndef SIM_SCHEDULER_H
 #define SIM_SCHEDULER_H
@@ -38,6 +41,7 @@ typedef struct {
     double deadline_us;
     uint64_t cycles;             /* cycles to run (duration x rate); sync mode: at most this many */
     int64_t inject_overrun_at;   /* 0-based cycle whose call is made to overrun; -1: none */
+    int64_t inject_preemption_at; /* cycle whose call sleeps past the deadline (a preemption) */
     uint32_t post_abort_cycles;  /* plant cycles logged after an abort (robot stopped) */
     int (*sync_wait)(void *ctx); /* sync mode: 1 when a SYNC arrived, 0 when there are no more */
     void *sync_ctx;
@@ -48,6 +52,7 @@ typedef struct {
     csvlog *log;                 /* NULL: no log */
     bool progress;               /* a progress line on stderr about once a second */
     volatile sig_atomic_t *stop; /* set (e.g. by SIGTERM) to end the run after this cycle */
+    bool wall_deadline;          /* abort on wall time alone, even when the host preempted us */
 } sim_schedule;
 
 typedef struct {
@@ -62,6 +67,7 @@ typedef struct {
     double exec_us_p50, exec_us_p99, exec_us_max, exec_us_mean;
     double period_us_mean, period_us_max, period_us_min; /* realtime only, else 0 */
     uint64_t missed_periods;
+    uint64_t preempted_calls;    /* over the deadline in wall time, not in the thread's CPU time */
     uint8_t regions_seen;        /* bit m set: region mask m was seen */
     double pos_err_max, pos_err_final, ori_err_max, ori_err_final;
     uint64_t faults[8];          /* cycles per return code 1..7 (index 0 unused) */

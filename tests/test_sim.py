@@ -41,6 +41,8 @@ def test_fast_mode_100k_cycles_no_overrun_consistent_statistics():
     # the max in microseconds is the max in cycles at the calibrated counter rate
     assert s["exec_us_max"] == pytest.approx(1e6 * s["exec_cycles_max"] / s["counter_hz"], rel=1e-3)
     assert s["faults"] == {}
+    # on a shared machine the host may preempt a call: counted and reported, never hidden
+    assert s["preempted_calls"] >= 0
 
 
 @pytest.mark.parametrize("k", [0, 57, 500])
@@ -62,6 +64,18 @@ def test_injected_overrun_aborts_at_that_cycle_and_the_robot_stays(tmp_path, k):
     # and before the abort they were moving
     if k > 10:
         assert rows[k - 10]["q1"] != rows[k]["q1"] or rows[k - 10]["q2"] != rows[k]["q2"]
+
+
+def test_a_host_preemption_is_counted_not_aborted_unless_wall_clock_is_asked_for():
+    """A call that overruns in wall time but not in the thread's CPU time was preempted by the
+    host operating system: counted; --deadline-clock wall aborts on it like strict hardware."""
+    r = sim("--duration", "1", "--inject-preemption-at", "30", "--quiet")
+    assert r.code == 0 and not r.summary["aborted"]
+    assert r.summary["preempted_calls"] == 1
+    assert r.summary["exec_us_max"] > r.summary["deadline_us"]
+    r = sim("--duration", "1", "--inject-preemption-at", "30", "--deadline-clock", "wall",
+            "--quiet")
+    assert r.code == 3 and r.summary["abort_cycle"] == 30
 
 
 def test_a_tighter_deadline_is_honoured():
