@@ -82,9 +82,10 @@ static void usage(FILE *out)
             "  --inject-overrun-at N  make call N (0-based) overrun the deadline for real\n"
             "  --inject-preemption-at N  make call N sleep past the deadline (wall time only)\n"
             "  --post-abort-cycles N  after an abort, log N more plant cycles (robot stopped)\n"
-            "  --deadline-clock C     cpu (default): a call over the deadline aborts unless the\n"
-            "                         thread's CPU time shows the host preempted it (counted as\n"
-            "                         preempted_calls); wall: abort on wall time alone\n"
+            "  --deadline-clock C     replay (default): a call over the deadline is replayed from\n"
+            "                         the controller's state before it; if a replay meets the\n"
+            "                         deadline the host preempted the first (counted as\n"
+            "                         preempted_calls), else the run aborts; wall: abort at once\n"
             "  --rt-priority P        lock memory and run SCHED_FIFO at priority P (needs the\n"
             "                         privilege; a warning if refused)\n"
             "plant:\n"
@@ -193,7 +194,7 @@ int main(int argc, char **argv)
     long max_clients = 8;
     long target_timeout = 3;
     double sync_timeout = 0.0;
-    const char *deadline_clock = "cpu";
+    const char *deadline_clock = "replay";
     double rt_priority = 0.0;
     static const struct option options[] = {
         {"robot", required_argument, NULL, 'r'},     {"method", required_argument, NULL, 'm'},
@@ -299,8 +300,8 @@ int main(int argc, char **argv)
         return fail_usage("%s", "--max-clients must be 1..16");
     }
     if (target_timeout < 1) return fail_usage("%s", "--target-timeout must be >= 1");
-    if (strcmp(deadline_clock, "cpu") != 0 && strcmp(deadline_clock, "wall") != 0) {
-        return fail_usage("unknown --deadline-clock '%s' (cpu, wall)", deadline_clock);
+    if (strcmp(deadline_clock, "replay") != 0 && strcmp(deadline_clock, "wall") != 0) {
+        return fail_usage("unknown --deadline-clock '%s' (replay, wall)", deadline_clock);
     }
     if (rt_priority > 0.0) {
         struct sched_param sp;
@@ -486,8 +487,8 @@ int main(int argc, char **argv)
         printf("  tracking: pos_err max %.4f m, final %.6f m; ori_err max %.4f\n", res.pos_err_max,
                res.pos_err_final, res.ori_err_max);
         if (res.preempted_calls > 0) {
-            printf("  %llu calls over the deadline in wall time were preempted by the host "
-                   "(their CPU time was within it)\n", (unsigned long long)res.preempted_calls);
+            printf("  %llu calls overran but met the deadline when replayed from the same state: "
+                   "the host preempted them\n", (unsigned long long)res.preempted_calls);
         }
         if (sched.mode == SIM_CLOCK_REALTIME) {
             printf("  period mean %.2f us, min %.2f us, max %.2f us, missed %llu\n",

@@ -40,11 +40,24 @@ static void timespec_add_ns(struct timespec *t, long long ns)
     }
 }
 
-static double thread_cpu_seconds(void)
+/* One timed call of next_path_point; the injected overrun is part of the call (it is replayed
+ * with it), the injected preemption is not. */
+static uint64_t timed_call(const sim_schedule *s, uint64_t cycle, uint64_t deadline_cycles,
+                           bool first, real_t angle[6], real_t next[6], real_t force[6], int *code)
 {
-    struct timespec ts;
-    clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
-    return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
+    const uint64_t c0 = cycles_now();
+    *code = next_path_point(angle, next, force);
+    if ((int64_t)cycle == s->inject_overrun_at) {
+        /* test hook: a slow call, for real, inside the timed region */
+        while (cycles_now() - c0 <= deadline_cycles + deadline_cycles / 5u) {
+        }
+    }
+    if (first && (int64_t)cycle == s->inject_preemption_at) {
+        /* test hook: wall time passes inside the timed region, as when the host preempts us */
+        struct timespec nap = {0, (long)(1.5e3 * s->deadline_us)};
+        nanosleep(&nap, NULL);
+    }
+    return cycles_now() - c0;
 }
 
 static double ts_seconds(const struct timespec *t)
@@ -78,11 +91,9 @@ int sim_run(const sim_schedule *s, lsvd_controller *ctrl, sim_plant *plant, sim_
         real_t angle[6];
         real_t force[6];
         real_t next[6];
-        uint64_t c0;
-        uint64_t c1;
         uint64_t exec;
-        double cpu0;
-        double cpu_us;
+        lsvd_controller snapshot;
+        bool replay_failed = false;
         int code;
         int i;
         if (s->stop != NULL && *s->stop) {
@@ -124,23 +135,25 @@ int sim_run(const sim_schedule *s, lsvd_controller *ctrl, sim_plant *plant, sim_
         if (s->before_call != NULL) {
             s->before_call(s->hook_ctx, ctrl, (uint32_t)cycle);
         }
-        cpu0 = thread_cpu_seconds();
-        c0 = cycles_now();
-        code = next_path_point(angle, next, force);
-        if ((int64_t)cycle == s->inject_overrun_at) {
-            /* test hook: overrun for real, inside the timed region */
-            while (cycles_now() - c0 <= deadline_cycles + deadline_cycles / 5u) {
+        snapshot = *ctrl;
+        exec = timed_call(s, cycle, deadline_cycles, true, angle, next, force, &code);
+        if (exec > deadline_cycles && !s->wall_deadline) {
+            /* Replay the call from the controller's state before it: if a replay meets the
+             * deadline, the host (OS preemption, hypervisor steal) made the first one late. */
+            int attempt;
+            for (attempt = 0; attempt < 3; ++attempt) {
+                uint64_t again;
+                *ctrl = snapshot;
+                again = timed_call(s, cycle, deadline_cycles, false, angle, next, force, &code);
+                if (again <= deadline_cycles) {
+                    r->preempted_calls += 1;
+                    break;
+                }
+            }
+            if (attempt == 3) {
+                replay_failed = true;
             }
         }
-        if ((int64_t)cycle == s->inject_preemption_at) {
-            /* test hook: wall time passes inside the timed region, CPU time does not */
-            struct timespec nap = {0, (long)(1.5e3 * s->deadline_us)};
-            nanosleep(&nap, NULL);
-        }
-        c1 = cycles_now();
-        cpu_us = 1e6 * (thread_cpu_seconds() - cpu0);
-        exec = c1 - c0;
-
         if (cap == r->cycles) {
             double *grown;
             cap = cap == 0 ? 4096u : 2u * cap;
@@ -155,10 +168,7 @@ int sim_run(const sim_schedule *s, lsvd_controller *ctrl, sim_plant *plant, sim_
         r->cycles += 1;
         r->exec_cycles_max = exec > r->exec_cycles_max ? exec : r->exec_cycles_max;
 
-        if (exec > deadline_cycles && !s->wall_deadline && cpu_us <= s->deadline_us) {
-            /* the host took the CPU away during the call: counted, not the controller's doing */
-            r->preempted_calls += 1;
-        } else if (exec > deadline_cycles) {
+        if (exec > deadline_cycles && (s->wall_deadline || replay_failed)) {
             /* the manufacturer's loop: abort, leave the robot stopped where it is */
             r->aborted = true;
             r->abort_cycle = (int64_t)cycle;

@@ -12,10 +12,11 @@
  *   SIM_CLOCK_FAST      simulated time, as fast as possible;
  *   SIM_CLOCK_SYNC      one cycle per external SYNC (sync_wait), e.g. a CAN SYNC frame.
  *
- * The deadline is enforced in every mode. Each call is also bracketed by the thread's CPU clock:
- * a call whose cycle count exceeds the deadline while the thread's CPU time does not was
- * preempted by the host operating system (which a controller's dedicated CPU does not do); it is
- * counted (preempted_calls) and does not abort unless wall_deadline is set. Hooks let a transport
+ * The deadline is enforced in every mode. A host is not a controller's dedicated CPU: the OS or
+ * the hypervisor may take the CPU away in the middle of a call. So a call over the deadline is
+ * replayed (up to three times) from a snapshot of the controller taken before it; if a replay
+ * meets the deadline, the first measurement was the host's doing: counted (preempted_calls), not
+ * aborted. If every replay overruns, or wall_deadline is set, the run aborts. Hooks let a transport
  * feed targets in before each call and publish the result after it (the CAN link).
  */
 #ifndef SIM_SCHEDULER_H
@@ -67,7 +68,7 @@ typedef struct {
     double exec_us_p50, exec_us_p99, exec_us_max, exec_us_mean;
     double period_us_mean, period_us_max, period_us_min; /* realtime only, else 0 */
     uint64_t missed_periods;
-    uint64_t preempted_calls;    /* over the deadline in wall time, not in the thread's CPU time */
+    uint64_t preempted_calls;    /* overran, but a replay from the same state met the deadline */
     uint8_t regions_seen;        /* bit m set: region mask m was seen */
     double pos_err_max, pos_err_final, ori_err_max, ori_err_final;
     uint64_t faults[8];          /* cycles per return code 1..7 (index 0 unused) */

@@ -73,8 +73,9 @@ def test_a_host_preemption_is_counted_not_aborted_unless_wall_clock_is_asked_for
     assert r.code == 0 and not r.summary["aborted"]
     assert r.summary["preempted_calls"] == 1
     assert r.summary["exec_us_max"] > r.summary["deadline_us"]
-    r = sim("--duration", "1", "--inject-preemption-at", "30", "--deadline-clock", "wall",
-            "--quiet")
+    r = sim(
+        "--duration", "1", "--inject-preemption-at", "30", "--deadline-clock", "wall", "--quiet"
+    )
     assert r.code == 3 and r.summary["abort_cycle"] == 30
 
 
