@@ -134,10 +134,11 @@ def run(args: argparse.Namespace) -> int:
                 if not args.quiet and time.monotonic() - last_progress > 1.0:
                     last_progress = time.monotonic()
                     err = rows[-1]["pos_err"] if rows else float("nan")
+                    tty = sys.stderr.isatty()
                     print(
-                        f"\rlsvd-host: {k + 1}/{cycles} cycles, {host.counters.cycles} "
-                        f"received, pos_err {err * 1e3:.2f} mm   ",
-                        end="",
+                        f"{chr(13) if tty else ''}lsvd-host: {k + 1}/{cycles} cycles, "
+                        f"{host.counters.cycles} received, pos_err {err * 1e3:.2f} mm   ",
+                        end="" if tty else "\n",
                         file=sys.stderr,
                         flush=True,
                     )
