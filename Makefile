@@ -15,13 +15,58 @@ FW_SRC := $(wildcard firmware/src/*.c)
 FW_HDR := $(wildcard firmware/include/lsvd/*.h)
 FW_OBJ_F32 := $(patsubst firmware/src/%.c,$(BUILD)/f32/%.o,$(FW_SRC))
 FW_OBJ_F64 := $(patsubst firmware/src/%.c,$(BUILD)/f64/%.o,$(FW_SRC))
-FLOP_SRC := firmware/src/robot.c firmware/src/kinematics.c firmware/src/lsvd.c
+FLOP_SRC := firmware/src/robot.c firmware/src/kinematics.c firmware/src/lsvd.c \
+            firmware/src/controller.c firmware/src/path.c firmware/src/reference.c
 
 SIM_SRC := $(wildcard sim/*.c)
 SIM_HDR := $(wildcard sim/*.h)
 CFLAGS_SIM := $(WARN) -O2 -D_POSIX_C_SOURCE=200809L -Ifirmware/include -Isim
 
-.PHONY: all build firmware venv test run flops clean lint ctest paper
+.PHONY: all build firmware venv test run flops clean lint ctest paper bench bench-deps cross
+
+# Optional extras, installed by the targets that need them (not by make test).
+APT_INSTALL = DEBIAN_FRONTEND=noninteractive apt-get install -y -qq
+bench-deps:
+	@if [ ! -f /usr/include/kdl/chainiksolvervel_pinv.hpp ] || [ ! -f /usr/include/lapacke.h ]; then \
+	    echo "== installing liborocos-kdl-dev liblapacke-dev (apt-get)"; \
+	    apt-get update -qq && $(APT_INSTALL) liborocos-kdl-dev liblapacke-dev; fi
+
+BENCH_CFLAGS := -std=c99 -O2 -Wall -Wextra -Werror -D_POSIX_C_SOURCE=200809L -Ifirmware/include -Isim
+$(BUILD)/bench/bench-f32: bench/bench.c sim/cycles.c $(BUILD)/f32/libfirmware.a
+	@mkdir -p $(@D)
+	$(CC) $(BENCH_CFLAGS) bench/bench.c sim/cycles.c $(BUILD)/f32/libfirmware.a -lm -o $@
+$(BUILD)/bench/bench-f64: bench/bench.c sim/cycles.c $(BUILD)/f64/libfirmware.a bench-deps
+	@mkdir -p $(@D)
+	$(CC) $(BENCH_CFLAGS) -DLSVD_REAL_DOUBLE -DWITH_LAPACKE bench/bench.c sim/cycles.c \
+	    $(BUILD)/f64/libfirmware.a -llapacke -lm -o $@
+$(BUILD)/bench/kdl-bench: bench/kdl_bench.cpp sim/cycles.c $(BUILD)/f64/libfirmware.a bench-deps
+	@mkdir -p $(@D)
+	$(CXX) -std=c++17 -O2 -Wall -Wextra -DLSVD_REAL_DOUBLE -Ifirmware/include -Isim \
+	    -I/usr/include/eigen3 bench/kdl_bench.cpp -x c sim/cycles.c -x none \
+	    $(BUILD)/f64/libfirmware.a -lorocos-kdl -lm -o $@
+
+# The firmware for a Cortex-M4F: static library, code size, stack usage, no heap or stdio.
+ARM_CC ?= arm-none-eabi-gcc
+ARM_FLAGS := -mcpu=cortex-m4 -mfpu=fpv4-sp-d16 -mfloat-abi=hard -mthumb -std=c99 -ffreestanding \
+             $(filter-out -std=c99,$(FW_WARN)) -O2 -ffunction-sections -fdata-sections \
+             -fno-math-errno -fstack-usage -fcallgraph-info=su -Ifirmware/include
+cross:
+	@command -v $(ARM_CC) >/dev/null || { echo "== installing gcc-arm-none-eabi (apt-get)"; \
+	    apt-get update -qq && $(APT_INSTALL) gcc-arm-none-eabi libnewlib-arm-none-eabi; }
+	@rm -rf $(BUILD)/cortex-m4 && mkdir -p $(BUILD)/cortex-m4
+	cd $(BUILD)/cortex-m4 && for f in $(FW_SRC); do \
+	    $(ARM_CC) $(subst -Ifirmware,-I$(CURDIR)/firmware,$(ARM_FLAGS)) -c $(CURDIR)/$$f || exit 1; done
+	arm-none-eabi-ar rcs $(BUILD)/cortex-m4/libfirmware.a $(BUILD)/cortex-m4/*.o
+	cd $(BUILD)/cortex-m4 && $(ARM_CC) $(subst -Ifirmware,-I$(CURDIR)/firmware,$(ARM_FLAGS)) \
+	    -o link-check.elf $(CURDIR)/firmware/tools/link_check.c -Wl,--gc-sections libfirmware.a \
+	    -specs=nano.specs -specs=nosys.specs -lm
+	@rm -f $(BUILD)/cortex-m4/link_check.su $(BUILD)/cortex-m4/link_check.ci
+	$(PYTHON) firmware/tools/cross_report.py $(BUILD)/cortex-m4
+
+
+# Every solver side by side on the same inputs; the control cycle; the realtime scheduler.
+bench: build $(BUILD)/bench/bench-f32 $(BUILD)/bench/bench-f64 $(BUILD)/bench/kdl-bench
+	$(VENV)/bin/lsvd-bench --out bench
 
 all: build
 
@@ -74,7 +119,7 @@ host/lsvd/.built: $(BUILD)/f32/libfirmware.a $(BUILD)/f64/libfirmware.a host/lsv
 	$(PY) host/lsvd/_build.py
 	touch $@
 
-build: firmware $(BUILD)/lsvd-sim $(BUILD)/lsvd-flops ctest host/lsvd/.built
+build: firmware $(BUILD)/lsvd-sim $(BUILD)/lsvd-flops $(BUILD)/bench/bench-f32 ctest host/lsvd/.built
 
 flops: $(BUILD)/lsvd-flops
 	./$(BUILD)/lsvd-flops

@@ -515,13 +515,16 @@ int main(int argc, char **argv)
            "\"exec_us_mean\": %.3f, \"exec_cycles_max\": %llu, \"counter\": \"%s\", "
            "\"counter_hz\": %.0f, \"deadline_us\": %.1f, \"rate_hz\": %.3f, "
            "\"period_us_mean\": %.3f, \"period_us_min\": %.3f, \"period_us_max\": %.3f, "
+           "\"period_err_us_p50\": %.3f, \"period_err_us_p99\": %.3f, "
+           "\"period_err_us_max\": %.3f, "
            "\"missed_periods\": %llu, \"preempted_calls\": %llu, \"regions_seen\": ",
            robot_name, method_name, scenario, clock_name, (unsigned long long)res.cycles,
            res.aborted ? "true" : "false", (long long)res.abort_cycle, res.exit_reason,
            res.exec_us_p50, res.exec_us_p99, res.exec_us_max, res.exec_us_mean,
            (unsigned long long)res.exec_cycles_max, cycles_source(), res.counter_hz, deadline,
-           rate, res.period_us_mean, res.period_us_min, res.period_us_max,
-           (unsigned long long)res.missed_periods, (unsigned long long)res.preempted_calls);
+           rate, res.period_us_mean, res.period_us_min, res.period_us_max, res.period_err_us_p50,
+           res.period_err_us_p99, res.period_err_us_max, (unsigned long long)res.missed_periods,
+           (unsigned long long)res.preempted_calls);
     print_regions(stdout, res.regions_seen);
     printf(", \"pos_err_max\": %.6g, \"pos_err_final\": %.6g, \"ori_err_max\": %.6g, "
            "\"ori_err_final\": %.6g, \"step_max_deg\": %.6g, \"limited_cycles\": %llu, "

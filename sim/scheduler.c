@@ -70,6 +70,7 @@ int sim_run(const sim_schedule *s, lsvd_controller *ctrl, sim_plant *plant, sim_
     const double dt = 1.0 / s->rate_hz;
     const long long period_ns = (long long)llround(1e9 / s->rate_hz);
     double *exec_us = NULL;
+    double *period_err = NULL;
     uint64_t cap = 0;
     uint64_t cycle;
     uint64_t deadline_cycles;
@@ -109,6 +110,9 @@ int sim_run(const sim_schedule *s, lsvd_controller *ctrl, sim_plant *plant, sim_
             wake = monotonic_seconds();
             if (cycle > 0) {
                 const double p = wake - last_wake;
+                if (periods < cap) {
+                    period_err[periods] = fabs(p - dt) * 1e6;
+                }
                 period_sum += p;
                 periods += 1;
                 r->period_us_max = p * 1e6 > r->period_us_max ? p * 1e6 : r->period_us_max;
@@ -156,13 +160,17 @@ int sim_run(const sim_schedule *s, lsvd_controller *ctrl, sim_plant *plant, sim_
         }
         if (cap == r->cycles) {
             double *grown;
+            double *grown_p;
             cap = cap == 0 ? 4096u : 2u * cap;
             grown = (double *)realloc(exec_us, cap * sizeof *exec_us);
-            if (grown == NULL) {
-                free(exec_us);
+            grown_p = grown == NULL ? NULL : (double *)realloc(period_err, cap * sizeof *period_err);
+            if (grown == NULL || grown_p == NULL) {
+                free(grown != NULL ? grown : exec_us);
+                free(period_err);
                 return -1;
             }
             exec_us = grown;
+            period_err = grown_p;
         }
         exec_us[r->cycles] = 1e6 * (double)exec / r->counter_hz;
         r->cycles += 1;
@@ -257,8 +265,14 @@ int sim_run(const sim_schedule *s, lsvd_controller *ctrl, sim_plant *plant, sim_
         r->exec_us_max = exec_us[r->cycles - 1];
     }
     if (periods > 0) {
+        const uint64_t np = periods < cap ? periods : cap;
         r->period_us_mean = 1e6 * period_sum / (double)periods;
+        qsort(period_err, (size_t)np, sizeof *period_err, compare_double);
+        r->period_err_us_p50 = percentile(period_err, np, 0.50);
+        r->period_err_us_p99 = percentile(period_err, np, 0.99);
+        r->period_err_us_max = period_err[np - 1];
     }
     free(exec_us);
+    free(period_err);
     return 0;
 }

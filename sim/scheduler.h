@@ -67,6 +67,7 @@ typedef struct {
     uint64_t exec_cycles_max;
     double exec_us_p50, exec_us_p99, exec_us_max, exec_us_mean;
     double period_us_mean, period_us_max, period_us_min; /* realtime only, else 0 */
+    double period_err_us_p50, period_err_us_p99, period_err_us_max; /* |period - 1/rate| */
     uint64_t missed_periods;
     uint64_t preempted_calls;    /* overran, but a replay from the same state met the deadline */
     uint8_t regions_seen;        /* bit m set: region mask m was seen */

@@ -45,7 +45,7 @@ int lsvd_controller_init(lsvd_controller *ctrl, const lsvd_controller_config *co
 {
     if (ctrl == NULL || config == NULL || !positive(config->gain) || !positive(config->rate_hz) ||
         !lsvd_isfinite(config->step_max) || config->step_max < LSVD_R(0.0) ||
-        (int)config->method < 0 || (int)config->method > (int)LSVD_CTRL_PINV ||
+        (unsigned)config->method > (unsigned)LSVD_CTRL_PINV ||
         (config->source == LSVD_TARGET_PATH && !positive(config->path.omega))) {
         return LSVD_CTRL_CONFIG_ERR_ARGUMENT;
     }

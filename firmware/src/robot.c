@@ -392,81 +392,81 @@ int lsvd_robot_from_dh(lsvd_robot *robot, const lsvd_dh_joint dh[LSVD_JOINTS],
     return lsvd_robot_finish(robot);
 }
 
-#define DEG(x) ((real_t)((x) * 0.017453292519943295))
+#define DEG(x) ((x) * LSVD_R(0.017453292519943295))
 
 /* Table III of the paper (ABB IRb 2000 joint speed ranges), rad/s. */
-static const double table_iii[LSVD_JOINTS] = {2.01, 2.01, 2.01, 4.89, 5.24, 5.24};
+static const real_t table_iii[LSVD_JOINTS] = {LSVD_R(2.01), LSVD_R(2.01), LSVD_R(2.01), LSVD_R(4.89), LSVD_R(5.24), LSVD_R(5.24)};
 
-static void set_limits(lsvd_robot *robot, const double qmin[LSVD_JOINTS],
-                       const double qmax[LSVD_JOINTS], const double qdot[LSVD_JOINTS])
+static void set_limits(lsvd_robot *robot, const real_t qmin[LSVD_JOINTS],
+                       const real_t qmax[LSVD_JOINTS], const real_t qdot[LSVD_JOINTS])
 {
     int i;
     for (i = 0; i < LSVD_JOINTS; ++i) {
-        robot->q_min[i] = (real_t)qmin[i];
-        robot->q_max[i] = (real_t)qmax[i];
-        robot->qdot_max[i] = (real_t)qdot[i];
+        robot->q_min[i] = qmin[i];
+        robot->q_max[i] = qmax[i];
+        robot->qdot_max[i] = qdot[i];
     }
 }
 
 /* Position limits of the skeletons, chosen (the paper gives none): q3 excludes the elbow region
  * (the IRb-2000 restriction) and both skeletons keep the paper's start q0 = (0 120 -60 0 0 0) deg. */
-static const double pks_qmin[LSVD_JOINTS] = {-3.14159265, -0.6981317, -2.8448866, -3.49065850,
-                                             -2.0943951, -3.49065850};
-static const double pks_qmax[LSVD_JOINTS] = {3.14159265, 3.3161256, -0.2967060, 3.49065850,
-                                             2.0943951, 3.49065850};
+static const real_t pks_qmin[LSVD_JOINTS] = {LSVD_R(-3.14159265), LSVD_R(-0.6981317), LSVD_R(-2.8448866), LSVD_R(-3.49065850),
+                                             LSVD_R(-2.0943951), LSVD_R(-3.49065850)};
+static const real_t pks_qmax[LSVD_JOINTS] = {LSVD_R(3.14159265), LSVD_R(3.3161256), LSVD_R(-0.2967060), LSVD_R(3.49065850),
+                                             LSVD_R(2.0943951), LSVD_R(3.49065850)};
 /* The Zebra-0 is not elbow-restricted: q3 +-170 deg (chosen), so its path may cross the elbow
  * region, which the local inverse handles. */
-static const double zebra_qmin[LSVD_JOINTS] = {-3.14159265, -0.6981317, -2.9670597, -3.49065850,
-                                               -2.0943951, -3.49065850};
-static const double zebra_qmax[LSVD_JOINTS] = {3.14159265, 3.3161256, 2.9670597, 3.49065850,
-                                               2.0943951, 3.49065850};
+static const real_t zebra_qmin[LSVD_JOINTS] = {LSVD_R(-3.14159265), LSVD_R(-0.6981317), LSVD_R(-2.9670597), LSVD_R(-3.49065850),
+                                               LSVD_R(-2.0943951), LSVD_R(-3.49065850)};
+static const real_t zebra_qmax[LSVD_JOINTS] = {LSVD_R(3.14159265), LSVD_R(3.3161256), LSVD_R(2.9670597), LSVD_R(3.49065850),
+                                               LSVD_R(2.0943951), LSVD_R(3.49065850)};
 /* SCARA, chosen (Cobra s600-like): links 0.325 / 0.275 m, 0.21 m quill stroke. */
-static const double scara_qmin[LSVD_JOINTS] = {-2.5307, -2.6180, -0.21, -6.2832, -2.0944, -6.2832};
-static const double scara_qmax[LSVD_JOINTS] = {2.5307, 2.6180, 0.0, 6.2832, 2.0944, 6.2832};
-static const double scara_qdot[LSVD_JOINTS] = {6.73, 12.57, 1.1, 20.9, 5.24, 5.24};
+static const real_t scara_qmin[LSVD_JOINTS] = {LSVD_R(-2.5307), LSVD_R(-2.6180), LSVD_R(-0.21), LSVD_R(-6.2832), LSVD_R(-2.0944), LSVD_R(-6.2832)};
+static const real_t scara_qmax[LSVD_JOINTS] = {LSVD_R(2.5307), LSVD_R(2.6180), LSVD_R(0.0), LSVD_R(6.2832), LSVD_R(2.0944), LSVD_R(6.2832)};
+static const real_t scara_qdot[LSVD_JOINTS] = {LSVD_R(6.73), LSVD_R(12.57), LSVD_R(1.1), LSVD_R(20.9), LSVD_R(5.24), LSVD_R(5.24)};
 
 /* The industrial 6R family, standard DH from the table (d, a, alpha; offsets 0). */
-static const double puma560_dh[3][LSVD_JOINTS] = {
-    {0.67183, 0.0, 0.15005, 0.4318, 0.0, 0.0}, {0.0, 0.4318, 0.0203, 0.0, 0.0, 0.0},
-    {90.0, 0.0, -90.0, 90.0, -90.0, 0.0}};
-static const double irb140_dh[3][LSVD_JOINTS] = {
-    {0.352, 0.0, 0.0, 0.38, 0.0, 0.065}, {0.07, 0.36, 0.0, 0.0, 0.0, 0.0},
-    {-90.0, 0.0, -90.0, 90.0, -90.0, 0.0}};
-static const double kr5_dh[3][LSVD_JOINTS] = {
-    {0.4, 0.0, 0.0, -0.62, 0.0, -0.115}, {0.18, 0.6, 0.12, 0.0, 0.0, 0.0},
-    {-90.0, 0.0, 90.0, -90.0, 90.0, 180.0}};
+static const real_t puma560_dh[3][LSVD_JOINTS] = {
+    {LSVD_R(0.67183), LSVD_R(0.0), LSVD_R(0.15005), LSVD_R(0.4318), LSVD_R(0.0), LSVD_R(0.0)}, {LSVD_R(0.0), LSVD_R(0.4318), LSVD_R(0.0203), LSVD_R(0.0), LSVD_R(0.0), LSVD_R(0.0)},
+    {LSVD_R(90.0), LSVD_R(0.0), LSVD_R(-90.0), LSVD_R(90.0), LSVD_R(-90.0), LSVD_R(0.0)}};
+static const real_t irb140_dh[3][LSVD_JOINTS] = {
+    {LSVD_R(0.352), LSVD_R(0.0), LSVD_R(0.0), LSVD_R(0.38), LSVD_R(0.0), LSVD_R(0.065)}, {LSVD_R(0.07), LSVD_R(0.36), LSVD_R(0.0), LSVD_R(0.0), LSVD_R(0.0), LSVD_R(0.0)},
+    {LSVD_R(-90.0), LSVD_R(0.0), LSVD_R(-90.0), LSVD_R(90.0), LSVD_R(-90.0), LSVD_R(0.0)}};
+static const real_t kr5_dh[3][LSVD_JOINTS] = {
+    {LSVD_R(0.4), LSVD_R(0.0), LSVD_R(0.0), LSVD_R(-0.62), LSVD_R(0.0), LSVD_R(-0.115)}, {LSVD_R(0.18), LSVD_R(0.6), LSVD_R(0.12), LSVD_R(0.0), LSVD_R(0.0), LSVD_R(0.0)},
+    {LSVD_R(-90.0), LSVD_R(0.0), LSVD_R(90.0), LSVD_R(-90.0), LSVD_R(90.0), LSVD_R(180.0)}};
 /* PUMA 560 joint ranges (deg) in this DH convention: Wang & Chen (IEEE T-RA 7(4), 1991), as used
  * by P. Corke's Robotics Toolbox (mdl_puma560); speeds chosen (no source at hand). */
-static const double puma560_qmin[LSVD_JOINTS] = {-160.0, -45.0, -225.0, -110.0, -100.0, -266.0};
-static const double puma560_qmax[LSVD_JOINTS] = {160.0, 225.0, 45.0, 170.0, 100.0, 266.0};
-static const double puma560_qdot[LSVD_JOINTS] = {1.4, 1.3, 2.1, 4.0, 4.2, 4.0};
+static const real_t puma560_qmin[LSVD_JOINTS] = {LSVD_R(-160.0), LSVD_R(-45.0), LSVD_R(-225.0), LSVD_R(-110.0), LSVD_R(-100.0), LSVD_R(-266.0)};
+static const real_t puma560_qmax[LSVD_JOINTS] = {LSVD_R(160.0), LSVD_R(225.0), LSVD_R(45.0), LSVD_R(170.0), LSVD_R(100.0), LSVD_R(266.0)};
+static const real_t puma560_qdot[LSVD_JOINTS] = {LSVD_R(1.4), LSVD_R(1.3), LSVD_R(2.1), LSVD_R(4.0), LSVD_R(4.2), LSVD_R(4.0)};
 /* IRB 140 and KR 5: ranges and speeds chosen, of the order of the manufacturers' published
  * figures but not checked against a data sheet; the DH zero of joints 2 and 3 differs from the
  * controllers' zero, so joints 2 and 3 get +-180 deg. */
-static const double irb140_qmin[LSVD_JOINTS] = {-180.0, -180.0, -180.0, -200.0, -115.0, -400.0};
-static const double irb140_qmax[LSVD_JOINTS] = {180.0, 180.0, 180.0, 200.0, 115.0, 400.0};
-static const double irb140_qdot[LSVD_JOINTS] = {3.49, 3.49, 4.54, 6.28, 6.28, 7.85};
-static const double kr5_qmin[LSVD_JOINTS] = {-155.0, -180.0, -180.0, -350.0, -130.0, -350.0};
-static const double kr5_qmax[LSVD_JOINTS] = {155.0, 180.0, 180.0, 350.0, 130.0, 350.0};
-static const double kr5_qdot[LSVD_JOINTS] = {2.69, 2.69, 3.98, 5.99, 6.70, 12.58};
+static const real_t irb140_qmin[LSVD_JOINTS] = {LSVD_R(-180.0), LSVD_R(-180.0), LSVD_R(-180.0), LSVD_R(-200.0), LSVD_R(-115.0), LSVD_R(-400.0)};
+static const real_t irb140_qmax[LSVD_JOINTS] = {LSVD_R(180.0), LSVD_R(180.0), LSVD_R(180.0), LSVD_R(200.0), LSVD_R(115.0), LSVD_R(400.0)};
+static const real_t irb140_qdot[LSVD_JOINTS] = {LSVD_R(3.49), LSVD_R(3.49), LSVD_R(4.54), LSVD_R(6.28), LSVD_R(6.28), LSVD_R(7.85)};
+static const real_t kr5_qmin[LSVD_JOINTS] = {LSVD_R(-155.0), LSVD_R(-180.0), LSVD_R(-180.0), LSVD_R(-350.0), LSVD_R(-130.0), LSVD_R(-350.0)};
+static const real_t kr5_qmax[LSVD_JOINTS] = {LSVD_R(155.0), LSVD_R(180.0), LSVD_R(180.0), LSVD_R(350.0), LSVD_R(130.0), LSVD_R(350.0)};
+static const real_t kr5_qdot[LSVD_JOINTS] = {LSVD_R(2.69), LSVD_R(2.69), LSVD_R(3.98), LSVD_R(5.99), LSVD_R(6.70), LSVD_R(12.58)};
 
-static int preset_dh(lsvd_robot *robot, const double table[3][LSVD_JOINTS],
-                     const double qmin_deg[LSVD_JOINTS], const double qmax_deg[LSVD_JOINTS],
-                     const double qdot[LSVD_JOINTS])
+static int preset_dh(lsvd_robot *robot, const real_t table[3][LSVD_JOINTS],
+                     const real_t qmin_deg[LSVD_JOINTS], const real_t qmax_deg[LSVD_JOINTS],
+                     const real_t qdot[LSVD_JOINTS])
 {
     lsvd_dh_joint dh[LSVD_JOINTS];
-    double qmin[LSVD_JOINTS];
-    double qmax[LSVD_JOINTS];
+    real_t qmin[LSVD_JOINTS];
+    real_t qmax[LSVD_JOINTS];
     int i;
     int rc;
     for (i = 0; i < LSVD_JOINTS; ++i) {
-        dh[i].d = (real_t)table[0][i];
-        dh[i].a = (real_t)table[1][i];
+        dh[i].d = table[0][i];
+        dh[i].a = table[1][i];
         dh[i].alpha = DEG(table[2][i]);
         dh[i].offset = LSVD_R(0.0);
         dh[i].prismatic = false;
-        qmin[i] = qmin_deg[i] * 0.017453292519943295;
-        qmax[i] = qmax_deg[i] * 0.017453292519943295;
+        qmin[i] = DEG(qmin_deg[i]);
+        qmax[i] = DEG(qmax_deg[i]);
     }
     rc = lsvd_robot_from_dh(robot, dh, NULL, NULL);
     if (rc == LSVD_ROBOT_OK) {

@@ -14,6 +14,7 @@
 #include <map>
 #include <string>
 
+#include "lsvd/controller.h"
 #include "lsvd/kinematics.h"
 #include "lsvd/lsvd.h"
 #include "lsvd/robot.h"
@@ -86,6 +87,42 @@ Paper paper_figure(const lsvd_robot &robot, int mask)
 }
 
 } // namespace
+
+/* Flops of one whole control cycle (lsvd_controller_step: kinematics, Jacobian factors, error,
+ * inverse, limits) on the paper's scenario, for each method: max and mean over 8 s. */
+static void cycle_flops(std::string &json)
+{
+    const char *methods[4] = {"lsvd", "lsvd-elbow-restricted", "dlsi", "pinv"};
+    std::printf("\nwhole control cycle (lsvd_controller_step), irb2000, paper scenario, 1120 cycles:\n");
+    std::printf("%-22s %10s %10s\n", "method", "max", "mean");
+    for (int m = 0; m < 4; ++m) {
+        lsvd_controller_config cfg;
+        static lsvd_controller ctrl;
+        lsvd_controller_config_init(&cfg, "irb2000");
+        cfg.method = (lsvd_ctrl_method)m;
+        lsvd_controller_init(&ctrl, &cfg);
+        real_t q[6] = {real_t(0.0), real_t(2.0943951023931953), real_t(-1.0471975511965976),
+                       real_t(0.0), real_t(0.0), real_t(0.0)};
+        real_t force[6] = {real_t(0.0), real_t(0.0), real_t(0.0), real_t(0.0), real_t(0.0),
+                           real_t(0.0)};
+        unsigned long long worst = 0, sum = 0;
+        const int n = 1120;
+        for (int k = 0; k < n; ++k) {
+            real_t next[6];
+            lsvd_flops = 0;
+            lsvd_controller_step(&ctrl, q, next, force);
+            worst = lsvd_flops > worst ? lsvd_flops : worst;
+            sum += lsvd_flops;
+            for (int j = 0; j < 6; ++j) q[j] = next[j];
+        }
+        std::printf("%-22s %10llu %10.0f\n", methods[m], worst, (double)sum / n);
+        char buf[96];
+        std::snprintf(buf, sizeof buf, ", \"cycle_%s_max\": %llu", methods[m], worst);
+        std::string key(buf);
+        for (char &ch : key) if (ch == '-') ch = '_';
+        json += key;
+    }
+}
 
 int main(int argc, char **argv)
 {
@@ -216,6 +253,7 @@ int main(int argc, char **argv)
         std::snprintf(buf, sizeof buf, ", \"%s\": %llu", kv.first.c_str(), kv.second);
         json += buf;
     }
+    cycle_flops(json);
     std::snprintf(buf, sizeof buf, ", \"exceeds_paper\": %s}", exceeded ? "true" : "false");
     json += buf;
     std::printf("%s\n", json.c_str());

@@ -1,0 +1,275 @@
+/*
+ * bench.c: timings of the firmware's solvers per call, LAPACK's dgesvd pseudo-inverse, and the
+ * whole control cycle. Built twice (float and double firmware) by `make bench`; driven by
+ * host/lsvd/bench.py, which gives it the inputs and compares the outputs.
+ *
+ *   bench-f32|bench-f64 solvers ROBOT IN.bin OUT_PREFIX   -> one JSON line of timings; OUT_PREFIX.
+ *                                                             NAME.bin with every solver's qdot
+ *   bench-f32 cycle CYCLES                                -> JSON line: the control cycle
+ *
+ * IN.bin: N records of 12 doubles (q, xdot). Every call is timed alone with the cycle counter;
+ * the counter's own overhead (median of empty measurements) is subtracted.
+ */
+#define _POSIX_C_SOURCE 200809L
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "cycles.h"
+#include "lsvd/controller.h"
+#include "lsvd/kinematics.h"
+#include "lsvd/lsvd.h"
+#include "lsvd/reference.h"
+#include "lsvd/solve.h"
+#if defined(LSVD_REAL_DOUBLE) && defined(WITH_LAPACKE)
+#include <lapacke.h>
+#endif
+
+static double hz;
+static double overhead_cycles;
+
+static int cmp(const void *a, const void *b)
+{
+    const double x = *(const double *)a;
+    const double y = *(const double *)b;
+    return (x > y) - (x < y);
+}
+
+static double pct(double *v, size_t n, double p)
+{
+    size_t k = (size_t)ceil(p * (double)n);
+    return v[(k == 0 ? 1 : k) - 1 < n ? (k == 0 ? 1 : k) - 1 : n - 1];
+}
+
+static void report(const char *name, double *ns, size_t n, int first)
+{
+    double sum = 0.0;
+    size_t i;
+    for (i = 0; i < n; ++i) {
+        sum += ns[i];
+    }
+    qsort(ns, n, sizeof *ns, cmp);
+    printf("%s\"%s\": {\"ns_median\": %.2f, \"ns_p99\": %.2f, \"ns_p9999\": %.2f, \"ns_max\": %.2f,"
+           " \"ns_mean\": %.2f, \"n\": %zu}",
+           first ? "" : ", ", name, pct(ns, n, 0.5), pct(ns, n, 0.99), pct(ns, n, 0.9999),
+           ns[n - 1], sum / (double)n, n);
+}
+
+static void calibrate(void)
+{
+    double e[2001];
+    int i;
+    hz = cycles_calibrate();
+    for (i = 0; i < 2001; ++i) {
+        const uint64_t a = cycles_now();
+        const uint64_t b = cycles_now();
+        e[i] = (double)(b - a);
+    }
+    qsort(e, 2001, sizeof e[0], cmp);
+    overhead_cycles = e[1000];
+}
+
+static double ns_of(uint64_t c)
+{
+    const double d = (double)c - overhead_cycles;
+    return (d > 0.0 ? d : 0.0) * 1e9 / hz;
+}
+
+static void to_real6(const double *in, real_t *out)
+{
+    int i;
+    for (i = 0; i < 6; ++i) {
+        out[i] = (real_t)in[i];
+    }
+}
+
+static int write_out(const char *prefix, const char *name, const double *q, size_t n)
+{
+    char path[512];
+    FILE *f;
+    snprintf(path, sizeof path, "%s.%s.bin", prefix, name);
+    f = fopen(path, "wb");
+    if (f == NULL || fwrite(q, sizeof(double), 6 * n, f) != 6 * n) {
+        fprintf(stderr, "bench: cannot write %s\n", path);
+        return -1;
+    }
+    fclose(f);
+    return 0;
+}
+
+enum { S_KERNEL, S_KERNEL_RESTRICTED, S_FROM_Q, S_DLSI, S_PINV, S_LAPACK, S_COUNT };
+
+static int solvers(const char *robot_name, const char *in_path, const char *prefix)
+{
+    lsvd_robot robot;
+    lsvd_params params;
+    FILE *f = fopen(in_path, "rb");
+    long size;
+    size_t n;
+    size_t k;
+    int s;
+    double *in;
+    double *out;
+    double *ns;
+    const char *names[S_COUNT] = {"lsvd_kernel", "lsvd_kernel_elbow_restricted", "lsvd_from_q",
+                                  "dlsi", "pinv_jacobi", "lapack_dgesvd_pinv"};
+    if (f == NULL || lsvd_robot_preset(&robot, robot_name) != 0) {
+        fprintf(stderr, "bench: cannot read %s or unknown robot %s\n", in_path, robot_name);
+        return 2;
+    }
+    fseek(f, 0, SEEK_END);
+    size = ftell(f);
+    fseek(f, 0, SEEK_SET);
+    n = (size_t)size / (12 * sizeof(double));
+    in = malloc((size_t)size);
+    out = malloc(6 * n * sizeof(double));
+    ns = malloc(n * sizeof(double));
+    if (in == NULL || out == NULL || ns == NULL || fread(in, 1, (size_t)size, f) != (size_t)size) {
+        fprintf(stderr, "bench: out of memory or short read\n");
+        return 2;
+    }
+    fclose(f);
+    lsvd_params_init(&params, (real_t)0.04);
+    calibrate();
+    printf("{\"real_bytes\": %d, \"counter_hz\": %.0f, \"overhead_cycles\": %.1f, \"n\": %zu, "
+           "\"solvers\": {",
+           (int)sizeof(real_t), hz, overhead_cycles, n);
+    for (s = 0; s < S_COUNT; ++s) {
+#if !(defined(LSVD_REAL_DOUBLE) && defined(WITH_LAPACKE))
+        if (s == S_LAPACK) {
+            continue;
+        }
+#endif
+        if ((s == S_DLSI || s == S_PINV || s == S_LAPACK) && sizeof(real_t) == 4) {
+            continue; /* the references run in double */
+        }
+        for (k = 0; k < n; ++k) {
+            real_t q[6];
+            real_t x[6];
+            real_t qd[6];
+            lsvd_frames fr;
+            lsvd_factors fa;
+            real_t J[36];
+            uint64_t c0;
+            uint64_t c1;
+            int i;
+            to_real6(in + 12 * k, q);
+            to_real6(in + 12 * k + 6, x);
+            lsvd_frames_eval(&robot, q, &fr);
+            lsvd_factorise(&robot, &fr, params.eps, &fa);
+            lsvd_jacobian(&robot, &fr, J);
+            c0 = cycles_now();
+            switch (s) {
+            case S_KERNEL:
+                lsvd_inverse(&robot, &params, LSVD_METHOD_LSVD, &fa, x, qd);
+                break;
+            case S_KERNEL_RESTRICTED:
+                lsvd_inverse(&robot, &params, LSVD_METHOD_ELBOW_RESTRICTED, &fa, x, qd);
+                break;
+            case S_FROM_Q:
+                lsvd_solve(&robot, q, x, params.eps, LSVD_METHOD_LSVD, qd);
+                break;
+            case S_DLSI:
+                lsvd_dlsi_inverse(J, params.eps, x, qd);
+                break;
+            case S_PINV:
+                lsvd_pinv_inverse(J, x, qd);
+                break;
+            default:
+#if defined(LSVD_REAL_DOUBLE) && defined(WITH_LAPACKE)
+            {
+                /* pinv(J) x with U, S, V^T from dgesvd, cut-off as numpy's */
+                double A[36];
+                double S[6];
+                double U[36];
+                double VT[36];
+                double superb[5];
+                double tmp[6];
+                int r;
+                int c;
+                memcpy(A, J, sizeof A);
+                LAPACKE_dgesvd(LAPACK_ROW_MAJOR, 'A', 'A', 6, 6, A, 6, S, U, 6, VT, 6, superb);
+                for (c = 0; c < 6; ++c) {
+                    double d = 0.0;
+                    for (r = 0; r < 6; ++r) {
+                        d += U[6 * r + c] * x[r];
+                    }
+                    tmp[c] = S[c] > 6.0 * 2.220446049250313e-16 * S[0] ? d / S[c] : 0.0;
+                }
+                for (r = 0; r < 6; ++r) {
+                    double d = 0.0;
+                    for (c = 0; c < 6; ++c) {
+                        d += VT[6 * c + r] * tmp[c];
+                    }
+                    qd[r] = d;
+                }
+            }
+#endif
+                break;
+            }
+            c1 = cycles_now();
+            ns[k] = ns_of(c1 - c0);
+            for (i = 0; i < 6; ++i) {
+                out[6 * k + i] = (double)qd[i];
+            }
+        }
+        report(names[s], ns, n, s == 0);
+        if (write_out(prefix, names[s], out, n) != 0) {
+            return 2;
+        }
+    }
+    printf("}}\n");
+    return 0;
+}
+
+static int cycle(long cycles)
+{
+    static lsvd_controller ctrl;
+    lsvd_controller_config cfg;
+    real_t q[6] = {0, (real_t)2.0943951023931953, (real_t)-1.0471975511965976, 0, 0, 0};
+    real_t force[6] = {0, 0, 0, 0, 0, 0};
+    double *ns = malloc((size_t)cycles * sizeof(double));
+    double *cyc = malloc((size_t)cycles * sizeof(double));
+    long k;
+    lsvd_controller_config_init(&cfg, "irb2000");
+    lsvd_controller_init(&ctrl, &cfg);
+    if (ns == NULL || cyc == NULL) {
+        return 2;
+    }
+    calibrate();
+    for (k = 0; k < cycles; ++k) {
+        real_t next[6];
+        const uint64_t c0 = cycles_now();
+        lsvd_controller_step(&ctrl, q, next, force);
+        const uint64_t c1 = cycles_now();
+        const double d = (double)(c1 - c0) - overhead_cycles;
+        cyc[k] = d > 0 ? d : 0;
+        ns[k] = cyc[k] * 1e9 / hz;
+        memcpy(q, next, sizeof q);
+    }
+    qsort(ns, (size_t)cycles, sizeof *ns, cmp);
+    qsort(cyc, (size_t)cycles, sizeof *cyc, cmp);
+    printf("{\"cycles\": %ld, \"counter_hz\": %.0f, \"ns_p50\": %.2f, \"ns_p99\": %.2f, "
+           "\"ns_p9999\": %.2f, \"ns_max\": %.2f, \"cycles_p50\": %.0f, \"cycles_p99\": %.0f, "
+           "\"cycles_p9999\": %.0f, \"cycles_max\": %.0f, \"budget_fraction_max\": %.6f, "
+           "\"pos_err_final\": %.6g}\n",
+           cycles, hz, pct(ns, (size_t)cycles, 0.5), pct(ns, (size_t)cycles, 0.99),
+           pct(ns, (size_t)cycles, 0.9999), ns[cycles - 1], pct(cyc, (size_t)cycles, 0.5),
+           pct(cyc, (size_t)cycles, 0.99), pct(cyc, (size_t)cycles, 0.9999), cyc[cycles - 1],
+           ns[cycles - 1] / 1.5e6, (double)ctrl.status.pos_err);
+    return 0;
+}
+
+int main(int argc, char **argv)
+{
+    if (argc == 5 && strcmp(argv[1], "solvers") == 0) {
+        return solvers(argv[2], argv[3], argv[4]);
+    }
+    if (argc == 3 && strcmp(argv[1], "cycle") == 0) {
+        return cycle(atol(argv[2]));
+    }
+    fprintf(stderr, "usage: bench solvers ROBOT IN.bin OUT_PREFIX | bench cycle CYCLES\n"
+                    "(run by `make bench`; see host/lsvd/bench.py)\n");
+    return 2;
+}

@@ -1,0 +1,273 @@
+"""``lsvd-bench`` (``make bench``): every solver on the same inputs, measured side by side in one
+run; the whole control cycle; the realtime scheduler's period error. Writes bench/results.json and
+bench/results.png and prints a table. Figures are measurements of this run on this machine."""
+
+from __future__ import annotations
+
+import argparse
+import json
+import platform
+import subprocess
+import sys
+import time
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from . import kernel
+
+ROOT = Path(__file__).resolve().parents[2]
+BIN = ROOT / "build" / "bench"
+
+
+def inputs(robot: str, n: int, seed: int = 7) -> tuple[np.ndarray, np.ndarray]:
+    """n configurations, half of them pushed into or near the elbow and wrist regions, and a
+    sixth put on the shoulder singularity (l2 = l3bar: q3 = pi - 2 q2); random velocities."""
+    rng = np.random.default_rng(seed)
+    q = rng.uniform(-np.pi, np.pi, (n, 6))
+    near = rng.random(n) < 0.5
+    q[near, 2] = rng.choice([0.0, np.pi], near.sum()) + rng.uniform(-0.35, 0.35, near.sum())
+    q[near, 4] = rng.choice([0.0, np.pi], near.sum()) + rng.uniform(-0.35, 0.35, near.sum())
+    shoulder = rng.random(n) < 1 / 6
+    q[shoulder, 2] = np.pi - 2 * q[shoulder, 1] + rng.uniform(-0.03, 0.03, shoulder.sum())
+    return q, rng.normal(size=(n, 6))
+
+
+def _run(cmd: list[str]) -> dict[str, Any]:
+    out = subprocess.run(cmd, capture_output=True, text=True, check=True).stdout
+    return dict(json.loads(out.strip().splitlines()[-1]))
+
+
+def _time_per_call(fn: Any, args: list[tuple[Any, ...]]) -> np.ndarray:
+    ns = np.empty(len(args))
+    clock = time.perf_counter_ns
+    for k, a in enumerate(args):
+        t0 = clock()
+        fn(*a)
+        ns[k] = clock() - t0
+    return ns
+
+
+def _stats(ns: np.ndarray) -> dict[str, float]:
+    return {
+        "ns_median": float(np.median(ns)),
+        "ns_p99": float(np.percentile(ns, 99)),
+        "ns_max": float(ns.max()),
+        "ns_mean": float(ns.mean()),
+        "n": len(ns),
+    }
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = argparse.ArgumentParser(prog="lsvd-bench", description=__doc__)
+    parser.add_argument(
+        "--robot", default="irb2000", choices=["irb2000", "zebra0", "puma560", "irb140", "kr5"]
+    )
+    parser.add_argument("--n", type=int, default=100_000, help="configurations (100000)")
+    parser.add_argument("--cycles", type=int, default=1_000_000, help="control cycles (1e6)")
+    parser.add_argument("--realtime-s", type=float, default=10.0, help="scheduler run, s (10)")
+    parser.add_argument(
+        "--numpy-per-call", type=int, default=100_000, help="numpy per-call samples (100000)"
+    )
+    parser.add_argument("--out", type=Path, default=ROOT / "bench")
+    args = parser.parse_args(argv)
+    if args.n < 100:
+        parser.error("--n must be at least 100")
+    args.out.mkdir(parents=True, exist_ok=True)
+    tmp = ROOT / "build" / "bench" / "data"
+    tmp.mkdir(parents=True, exist_ok=True)
+
+    def say(msg: str) -> None:
+        print(f"lsvd-bench: {msg}", file=sys.stderr, flush=True)
+
+    q, x = inputs(args.robot, args.n)
+    np.concatenate([q, x], axis=1).astype(np.float64).tofile(tmp / "in.bin")
+    J = kernel.jacobian(args.robot, q)
+    _, regions = kernel.lsvd_solve(args.robot, q, x)
+    outside = regions == 0
+    exact = np.linalg.solve(J[outside], x[outside][..., None])[..., 0]
+    say(f"{args.n} configurations of {args.robot}: {outside.mean():.0%} outside every region")
+
+    solvers: dict[str, dict[str, Any]] = {}
+    results: dict[str, np.ndarray] = {}
+    for build, label in (("bench-f32", "f32"), ("bench-f64", "f64")):
+        say(f"C solvers, {label} firmware ...")
+        r = _run([str(BIN / build), "solvers", args.robot, str(tmp / "in.bin"), str(tmp / label)])
+        for name, st in r["solvers"].items():
+            key = f"{name}_{label}" if name.startswith("lsvd") else name
+            solvers[key] = st
+            results[key] = np.fromfile(tmp / f"{label}.{name}.bin").reshape(-1, 6)
+    say("Orocos KDL ...")
+    r = _run([str(BIN / "kdl-bench"), args.robot, str(tmp / "in.bin"), str(tmp / "kdl")])
+    for name, st in r["solvers"].items():
+        solvers[name] = st
+        results[name] = np.fromfile(tmp / f"kdl.{name}.bin").reshape(-1, 6)
+
+    say("numpy ...")
+    m = min(args.numpy_per_call, args.n)
+    pinv_args = [(J[k], x[k]) for k in range(m)]
+    solvers["numpy_pinv_per_call"] = _stats(
+        _time_per_call(lambda a, b: np.linalg.pinv(a) @ b, pinv_args)
+    )
+    solvers["numpy_solve_per_call"] = _stats(_time_per_call(np.linalg.solve, pinv_args))
+    t0 = time.perf_counter_ns()
+    results["numpy_pinv_batched"] = np.einsum("nij,nj->ni", np.linalg.pinv(J), x)
+    solvers["numpy_pinv_batched"] = {"ns_mean": (time.perf_counter_ns() - t0) / args.n}
+    t0 = time.perf_counter_ns()
+    results["numpy_solve_batched"] = np.linalg.solve(J, x[..., None])[..., 0]
+    solvers["numpy_solve_batched"] = {"ns_mean": (time.perf_counter_ns() - t0) / args.n}
+    for prec in ("float32", "float64"):
+        t0 = time.perf_counter_ns()
+        results[f"cffi_batched_{prec}"] = kernel.lsvd_solve(args.robot, q, x, precision=prec)[0]
+        solvers[f"cffi_batched_{prec}"] = {"ns_mean": (time.perf_counter_ns() - t0) / args.n}
+    for st in solvers.values():
+        st.setdefault("ns_median", st["ns_mean"])
+
+    base = solvers["lsvd_kernel_f32"]["ns_median"]
+    table = []
+    for name, st in solvers.items():
+        qd = results.get(name)
+        row: dict[str, Any] = {"name": name, **st, "ratio_to_lsvd": st["ns_median"] / base}
+        if qd is not None:
+            err = np.linalg.norm(qd[outside] - exact, axis=1) / np.linalg.norm(exact, axis=1)
+            res = np.linalg.norm(
+                np.einsum("nij,nj->ni", J[~outside], qd[~outside]) - x[~outside], axis=1
+            ) / np.linalg.norm(x[~outside], axis=1)
+            row["max_rel_err"] = float(err.max())
+            row["median_rel_err"] = float(np.median(err))
+            row["residual_inside_median"] = float(np.median(res))
+            row["residual_inside_max"] = float(res.max())
+            row["qdot_max_inside"] = float(np.abs(qd[~outside]).max())
+        table.append(row)
+
+    say(f"control cycle, {args.cycles} cycles ...")
+    cycle = _run([str(BIN / "bench-f32"), "cycle", str(args.cycles)])
+    flops = _run([str(ROOT / "build" / "lsvd-flops"), "--samples", "20000"])
+    cycle["flops_lsvd_kernel_worst"] = flops["pks_worst"]
+    cycle["flops_cycle_max"] = flops["cycle_lsvd_max"]
+    say(f"realtime scheduler, {args.realtime_s:g} s at 140 Hz ...")
+    rt = _run(
+        [
+            str(ROOT / "build" / "lsvd-sim"),
+            "--clock",
+            "realtime",
+            "--duration",
+            str(args.realtime_s),
+            "--quiet",
+        ]
+    )
+    scheduler = {
+        k: rt[k]
+        for k in (
+            "cycles",
+            "period_us_mean",
+            "period_err_us_p50",
+            "period_err_us_p99",
+            "period_err_us_max",
+            "missed_periods",
+            "exec_us_p50",
+            "exec_us_max",
+            "preempted_calls",
+        )
+    }
+    machine = {
+        "cpu": _cpu(),
+        "cores": _cores(),
+        "python": platform.python_version(),
+        "numpy": np.__version__,
+        "date": time.strftime("%Y-%m-%d"),
+    }
+    out = {
+        "machine": machine,
+        "robot": args.robot,
+        "n": args.n,
+        "outside_fraction": float(outside.mean()),
+        "solvers": table,
+        "cycle": cycle,
+        "scheduler": scheduler,
+    }
+    (args.out / "results.json").write_text(json.dumps(out, indent=2) + "\n")
+    _print(out)
+    _chart(table, args.out / "results.png")
+    say(f"wrote {args.out / 'results.json'} and {args.out / 'results.png'}")
+    return 0
+
+
+def _cpu() -> str:
+    try:
+        for line in Path("/proc/cpuinfo").read_text().splitlines():
+            if line.startswith("model name"):
+                return line.split(":", 1)[1].strip()
+    except OSError:
+        pass
+    return platform.processor() or "unknown"
+
+
+def _cores() -> int:
+    import os
+
+    return os.cpu_count() or 0
+
+
+def _print(out: dict[str, Any]) -> None:
+    print(
+        f"machine: {out['machine']['cpu']}, {out['machine']['cores']} cores; robot "
+        f"{out['robot']}, {out['n']} configurations ({out['outside_fraction']:.0%} outside the "
+        "regions)"
+    )
+    print(
+        f"{'solver':32} {'median ns':>10} {'p99 ns':>10} {'max ns':>10} {'x lsvd':>8} "
+        f"{'max rel err':>12} {'resid. inside':>14}"
+    )
+    for r in out["solvers"]:
+        p99 = f"{r['ns_p99']:10.0f}" if "ns_p99" in r else f"{'-':>10}"
+        mx = f"{r['ns_max']:10.0f}" if "ns_max" in r else f"{'-':>10}"
+        err = f"{r['max_rel_err']:12.2e}" if "max_rel_err" in r else f"{'-':>12}"
+        res = (
+            f"{r['residual_inside_median']:14.2e}"
+            if "residual_inside_median" in r
+            else f"{'-':>14}"
+        )
+        print(
+            f"{r['name']:32} {r['ns_median']:10.1f} {p99} {mx} {r['ratio_to_lsvd']:8.1f} "
+            f"{err} {res}"
+        )
+    c = out["cycle"]
+    print(
+        f"control cycle (next_path_point, float firmware, {c['cycles']} cycles): p50 "
+        f"{c['ns_p50']:.0f} ns, p99 {c['ns_p99']:.0f} ns, p99.99 {c['ns_p9999']:.0f} ns, max "
+        f"{c['ns_max']:.0f} ns ({c['cycles_p50']:.0f} / {c['cycles_max']:.0f} cycles); "
+        f"max {100 * c['budget_fraction_max']:.3f}% of 1.5 ms; flops {c['flops_cycle_max']} "
+        f"(kernel {c['flops_lsvd_kernel_worst']})"
+    )
+    s = out["scheduler"]
+    print(
+        f"realtime scheduler ({s['cycles']} cycles at 140 Hz): period error median "
+        f"{s['period_err_us_p50']:.1f} us, p99 {s['period_err_us_p99']:.1f} us, max "
+        f"{s['period_err_us_max']:.1f} us; missed periods {s['missed_periods']}"
+    )
+
+
+def _chart(table: list[dict[str, Any]], path: Path) -> None:
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    names = [r["name"] for r in table]
+    med = [r["ns_median"] for r in table]
+    fig, ax = plt.subplots(figsize=(9, 0.35 * len(names) + 1.2))
+    ax.barh(names, med, color=["tab:green" if n.startswith("lsvd") else "tab:gray" for n in names])
+    ax.set_xscale("log")
+    ax.invert_yaxis()
+    ax.set_xlabel("ns per inverse (median; batched rows: mean)")
+    ax.set_title("one 6x6 velocity inverse, same inputs, one run")
+    ax.grid(axis="x", alpha=0.3)
+    fig.tight_layout()
+    fig.savefig(path, dpi=100)
+    plt.close(fig)
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,45 @@
+"""The benchmark harness on a small input (the float build; `make bench` runs the full one with
+LAPACK and KDL): its inputs cover the regions, and what it measures is also right."""
+
+from __future__ import annotations
+
+import json
+import subprocess
+
+import numpy as np
+from lsvd import bench, kernel
+
+
+def test_inputs_cover_the_regions():
+    q, x = bench.inputs("irb2000", 20_000)
+    _, regions = kernel.lsvd_solve("irb2000", q, x)
+    seen = set(np.unique(regions).tolist())
+    assert {0, 1, 2, 4, 6, 7} <= seen
+    assert 0.15 < np.mean(regions == 0) < 0.6
+
+
+def test_bench_f32_times_and_solves(root, tmp_path):
+    q, x = bench.inputs("irb2000", 2000)
+    np.concatenate([q, x], axis=1).tofile(tmp_path / "in.bin")
+    exe = root / "build" / "bench" / "bench-f32"
+    out = subprocess.run(
+        [str(exe), "solvers", "irb2000", str(tmp_path / "in.bin"), str(tmp_path / "f32")],
+        capture_output=True,
+        text=True,
+        check=True,
+    )
+    r = json.loads(out.stdout)
+    assert r["real_bytes"] == 4 and r["n"] == 2000
+    for name in ("lsvd_kernel", "lsvd_kernel_elbow_restricted", "lsvd_from_q"):
+        st = r["solvers"][name]
+        assert 0 <= st["ns_median"] <= st["ns_p99"] <= st["ns_max"]
+    qd = np.fromfile(tmp_path / "f32.lsvd_kernel.bin").reshape(-1, 6)
+    want, _ = kernel.lsvd_solve("irb2000", q, x, precision="float32")
+    np.testing.assert_allclose(qd, want, rtol=1e-6, atol=1e-6)
+    cyc = json.loads(
+        subprocess.run(
+            [str(exe), "cycle", "5000"], capture_output=True, text=True, check=True
+        ).stdout
+    )
+    assert cyc["cycles"] == 5000 and cyc["ns_p50"] <= cyc["ns_p99"] <= cyc["ns_max"]
+    assert 0 < cyc["budget_fraction_max"] and cyc["pos_err_final"] < 0.01
