@@ -55,6 +55,10 @@ def test_counter_detects_an_excess(root, tmp_path):
     (tmp_path / "lsvd.c").write_text(patched)
     exe = tmp_path / "flops"
     fw = root / "firmware"
+    # the same sources as the Makefile's FLOP_SRC, with the patched kernel
+    sources = [
+        fw / "src" / f for f in ("robot.c", "kinematics.c", "controller.c", "path.c", "reference.c")
+    ] + [tmp_path / "lsvd.c"]
     subprocess.run(
         [
             "g++",
@@ -66,9 +70,7 @@ def test_counter_detects_an_excess(root, tmp_path):
             str(fw / "tools" / "flops.cpp"),
             "-x",
             "c++",
-            str(fw / "src" / "robot.c"),
-            str(fw / "src" / "kinematics.c"),
-            str(tmp_path / "lsvd.c"),
+            *map(str, sources),
             "-o",
             str(exe),
         ],
