@@ -66,7 +66,8 @@ cross:
 
 # Every solver side by side on the same inputs; the control cycle; the realtime scheduler.
 bench: build $(BUILD)/bench/bench-f32 $(BUILD)/bench/bench-f64 $(BUILD)/bench/kdl-bench
-	$(VENV)/bin/lsvd-bench --out bench
+	$(VENV)/bin/lsvd-bench --robot irb2000 --out bench
+	$(VENV)/bin/lsvd-bench --robot puma560 --out bench/puma560
 
 all: build
 

@@ -5,7 +5,7 @@
  *
  *   bench-f32|bench-f64 solvers ROBOT IN.bin OUT_PREFIX   -> one JSON line of timings; OUT_PREFIX.
  *                                                             NAME.bin with every solver's qdot
- *   bench-f32 cycle CYCLES                                -> JSON line: the control cycle
+ *   bench-f32 cycle CYCLES [ROBOT]                        -> JSON line: the control cycle
  *
  * IN.bin: N records of 12 doubles (q, xdot). Every call is timed alone with the cycle counter;
  * the counter's own overhead (median of empty measurements) is subtracted.
@@ -223,7 +223,7 @@ static int solvers(const char *robot_name, const char *in_path, const char *pref
     return 0;
 }
 
-static int cycle(long cycles)
+static int cycle(long cycles, const char *robot)
 {
     static lsvd_controller ctrl;
     lsvd_controller_config cfg;
@@ -232,8 +232,10 @@ static int cycle(long cycles)
     double *ns = malloc((size_t)cycles * sizeof(double));
     double *cyc = malloc((size_t)cycles * sizeof(double));
     long k;
-    lsvd_controller_config_init(&cfg, "irb2000");
-    lsvd_controller_init(&ctrl, &cfg);
+    if (lsvd_controller_config_init(&cfg, robot) != 0 || lsvd_controller_init(&ctrl, &cfg) != 0) {
+        fprintf(stderr, "bench: unknown robot %s\n", robot);
+        return 2;
+    }
     if (ns == NULL || cyc == NULL) {
         return 2;
     }
@@ -266,10 +268,10 @@ int main(int argc, char **argv)
     if (argc == 5 && strcmp(argv[1], "solvers") == 0) {
         return solvers(argv[2], argv[3], argv[4]);
     }
-    if (argc == 3 && strcmp(argv[1], "cycle") == 0) {
-        return cycle(atol(argv[2]));
+    if ((argc == 3 || argc == 4) && strcmp(argv[1], "cycle") == 0) {
+        return cycle(atol(argv[2]), argc == 4 ? argv[3] : "irb2000");
     }
-    fprintf(stderr, "usage: bench solvers ROBOT IN.bin OUT_PREFIX | bench cycle CYCLES\n"
+    fprintf(stderr, "usage: bench solvers ROBOT IN.bin OUT_PREFIX | bench cycle CYCLES [ROBOT]\n"
                     "(run by `make bench`; see host/lsvd/bench.py)\n");
     return 2;
 }

@@ -107,10 +107,16 @@ def main(argv: list[str] | None = None) -> int:
     say("numpy ...")
     m = min(args.numpy_per_call, args.n)
     pinv_args = [(J[k], x[k]) for k in range(m)]
-    solvers["numpy_pinv_per_call"] = _stats(
-        _time_per_call(lambda a, b: np.linalg.pinv(a) @ b, pinv_args)
-    )
-    solvers["numpy_solve_per_call"] = _stats(_time_per_call(np.linalg.solve, pinv_args))
+    kept: dict[str, list[np.ndarray]] = {"numpy_pinv_per_call": [], "numpy_solve_per_call": []}
+
+    def pinv_call(a: np.ndarray, b: np.ndarray) -> None:
+        kept["numpy_pinv_per_call"].append(np.linalg.pinv(a) @ b)
+
+    def solve_call(a: np.ndarray, b: np.ndarray) -> None:
+        kept["numpy_solve_per_call"].append(np.linalg.solve(a, b))
+
+    solvers["numpy_pinv_per_call"] = _stats(_time_per_call(pinv_call, pinv_args))
+    solvers["numpy_solve_per_call"] = _stats(_time_per_call(solve_call, pinv_args))
     t0 = time.perf_counter_ns()
     results["numpy_pinv_batched"] = np.einsum("nij,nj->ni", np.linalg.pinv(J), x)
     solvers["numpy_pinv_batched"] = {"ns_mean": (time.perf_counter_ns() - t0) / args.n}
@@ -121,14 +127,27 @@ def main(argv: list[str] | None = None) -> int:
         t0 = time.perf_counter_ns()
         results[f"cffi_batched_{prec}"] = kernel.lsvd_solve(args.robot, q, x, precision=prec)[0]
         solvers[f"cffi_batched_{prec}"] = {"ns_mean": (time.perf_counter_ns() - t0) / args.n}
-    for st in solvers.values():
+    for st in solvers.values():  # batched rows: one total over N, no per-call distribution
         st.setdefault("ns_median", st["ns_mean"])
+        st.setdefault("ns_p99", None)
+        st.setdefault("ns_max", None)
 
     base = solvers["lsvd_kernel_f32"]["ns_median"]
     table = []
     for name, st in solvers.items():
         qd = results.get(name)
-        row: dict[str, Any] = {"name": name, **st, "ratio_to_lsvd": st["ns_median"] / base}
+        row: dict[str, Any] = {
+            "name": name,
+            **st,
+            "ratio_to_lsvd": st["ns_median"] / base,
+            "max_rel_err": None,
+        }
+        if name in kept:  # per call on the first m inputs
+            sub = outside[:m]
+            got = np.array(kept[name])[sub]
+            want = np.linalg.solve(J[:m][sub], x[:m][sub][..., None])[..., 0]
+            err = np.linalg.norm(got - want, axis=1) / np.linalg.norm(want, axis=1)
+            row["max_rel_err"] = float(err.max())
         if qd is not None:
             err = np.linalg.norm(qd[outside] - exact, axis=1) / np.linalg.norm(exact, axis=1)
             res = np.linalg.norm(
@@ -142,7 +161,7 @@ def main(argv: list[str] | None = None) -> int:
         table.append(row)
 
     say(f"control cycle, {args.cycles} cycles ...")
-    cycle = _run([str(BIN / "bench-f32"), "cycle", str(args.cycles)])
+    cycle = _run([str(BIN / "bench-f32"), "cycle", str(args.cycles), args.robot])
     flops = _run([str(ROOT / "build" / "lsvd-flops"), "--samples", "20000"])
     cycle["flops_lsvd_kernel_worst"] = flops["pks_worst"]
     cycle["flops_cycle_max"] = flops["cycle_lsvd_max"]
@@ -221,9 +240,9 @@ def _print(out: dict[str, Any]) -> None:
         f"{'max rel err':>12} {'resid. inside':>14}"
     )
     for r in out["solvers"]:
-        p99 = f"{r['ns_p99']:10.0f}" if "ns_p99" in r else f"{'-':>10}"
-        mx = f"{r['ns_max']:10.0f}" if "ns_max" in r else f"{'-':>10}"
-        err = f"{r['max_rel_err']:12.2e}" if "max_rel_err" in r else f"{'-':>12}"
+        p99 = f"{r['ns_p99']:10.0f}" if r.get("ns_p99") is not None else f"{'-':>10}"
+        mx = f"{r['ns_max']:10.0f}" if r.get("ns_max") is not None else f"{'-':>10}"
+        err = f"{r['max_rel_err']:12.2e}" if r.get("max_rel_err") is not None else f"{'-':>12}"
         res = (
             f"{r['residual_inside_median']:14.2e}"
             if "residual_inside_median" in r
