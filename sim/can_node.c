@@ -6,6 +6,32 @@
 #include "cycles.h"
 #include "scheduler.h"
 
+static const char *const reject_names[LSVD_REJECT_COUNT] = {
+    "none",           "wrong_length",       "not_operational", "stale_counter",
+    "duplicate_counter", "incomplete_target", "invalid_quaternion", "invalid_target",
+    "unreachable",    "jump",               "nmt_other_node",  "unknown_identifier",
+    "not_classic"};
+
+const char *can_node_reject_name(unsigned reason)
+{
+    return reason < LSVD_REJECT_COUNT ? reject_names[reason] : "?";
+}
+
+static void send_kind(can_node *n, lsvd_msg_kind kind, const real_t *values);
+static void send_emcy(can_node *n, uint16_t code, int fault, uint16_t detail);
+
+static void reject(can_node *n, unsigned reason)
+{
+    n->rejected[reason] += 1;
+    n->last_reject = (uint8_t)reason;
+    /* an operator must know about a rejected target; once a second per reason at most */
+    if (reason >= LSVD_REJECT_STALE && reason <= LSVD_REJECT_JUMP &&
+        n->cycle >= n->emcy_quiet_until[reason]) {
+        send_emcy(n, LSVD_EMCY_INVALID_TARGET, LSVD_CTRL_ERR_INVALID_TARGET, (uint16_t)reason);
+        n->emcy_quiet_until[reason] = n->cycle + 140u;
+    }
+}
+
 static void send_kind(can_node *n, lsvd_msg_kind kind, const real_t *values)
 {
     lsvd_can_frame f;
@@ -65,6 +91,7 @@ static void handle_nmt(can_node *n, const real_t *v)
     const unsigned cs = (unsigned)v[0];
     const unsigned target = (unsigned)v[1];
     if (target != 0u && target != n->node) {
+        reject(n, LSVD_REJECT_OTHER_NODE);
         return;
     }
     n->nmt_commands += 1;
@@ -81,6 +108,7 @@ static void handle_nmt(can_node *n, const real_t *v)
     case LSVD_NMT_RESET_NODE:
         lsvd_target_assembler_init(&n->assembler);
         n->target_seen = false;
+        n->have_counter = false;
         n->last_fault = 0;
         n->nmt_state = LSVD_NMT_STATE_BOOTUP;
         send_heartbeat(n);
@@ -101,6 +129,7 @@ static bool handle_frame(can_node *n, const struct can_frame *in)
     bus_to_codec(in, &f);
     if (in->can_id & (CAN_EFF_FLAG | CAN_RTR_FLAG | CAN_ERR_FLAG)) {
         n->unknown_frames += 1;
+        reject(n, LSVD_REJECT_NOT_CLASSIC);
         return false;
     }
     kind = lsvd_codec_classify(n->node, &f);
@@ -108,6 +137,7 @@ static bool handle_frame(can_node *n, const struct can_frame *in)
     case LSVD_MSG_SYNC:
         if (f.len != 0u) {
             n->bad_length += 1;
+            reject(n, LSVD_REJECT_LENGTH);
             return false;
         }
         n->syncs += 1;
@@ -117,6 +147,7 @@ static bool handle_frame(can_node *n, const struct can_frame *in)
             handle_nmt(n, v);
         } else {
             n->bad_length += 1;
+            reject(n, LSVD_REJECT_LENGTH);
         }
         return false;
     case LSVD_MSG_TARGET1:
@@ -125,30 +156,55 @@ static bool handle_frame(can_node *n, const struct can_frame *in)
     case LSVD_MSG_TARGET4: {
         lsvd_target t;
         int rc;
+        uint32_t dropped;
         if (n->nmt_state != LSVD_NMT_STATE_OPERATIONAL) {
-            return false; /* PDOs only when operational (CiA 301) */
+            reject(n, LSVD_REJECT_NOT_OPERATIONAL); /* PDOs only when operational (CiA 301) */
+            return false;
         }
         if (lsvd_codec_unpack(kind, &f, v) != 0) {
             n->bad_length += 1;
+            reject(n, LSVD_REJECT_LENGTH);
             return false;
         }
+        dropped = n->assembler.dropped;
         rc = lsvd_target_assembler_feed(&n->assembler, kind, v, &t);
-        if (rc == 1) {
-            if (lsvd_controller_set_target(n->ctrl, &t) == 0) {
-                n->targets += 1;
-                n->target_seen = true;
-            } else {
-                rc = -1;
-            }
+        if (n->assembler.dropped != dropped) {
+            reject(n, LSVD_REJECT_INCOMPLETE);
         }
         if (rc < 0) {
             n->invalid_targets += 1;
-            send_emcy(n, LSVD_EMCY_INVALID_TARGET, LSVD_CTRL_ERR_INVALID_TARGET, 0u);
+            reject(n, LSVD_REJECT_QUATERNION);
+        } else if (rc == 1) {
+            const uint8_t counter = (uint8_t)v[0];
+            const uint8_t ahead = (uint8_t)(counter - n->last_counter);
+            int set;
+            if (n->have_counter && ahead == 0u) {
+                reject(n, LSVD_REJECT_DUPLICATE);
+                return false;
+            }
+            if (n->have_counter && ahead >= 128u) {
+                reject(n, LSVD_REJECT_STALE);
+                return false;
+            }
+            set = lsvd_controller_set_target(n->ctrl, &t);
+            if (set == 0) {
+                n->targets += 1;
+                n->target_seen = true;
+                n->have_counter = true;
+                n->last_counter = counter;
+            } else {
+                n->invalid_targets += 1;
+                reject(n, set == LSVD_CTRL_ERR_TARGET_UNREACHABLE ? LSVD_REJECT_UNREACHABLE
+                          : set == LSVD_CTRL_ERR_TARGET_JUMP      ? LSVD_REJECT_JUMP
+                                                                  : LSVD_REJECT_INVALID);
+            }
         }
         return false;
     }
     default:
-        n->unknown_frames += 1; /* including our own kinds echoed by another client */
+        /* not ours: another node's traffic, or our own kinds sent by someone else */
+        n->unknown_frames += 1;
+        reject(n, LSVD_REJECT_UNKNOWN_ID);
         return false;
     }
 }
@@ -233,13 +289,15 @@ void can_node_after_call(void *ctx, const lsvd_controller *ctrl, const real_t ne
         const real_t j2[3] = {counter, next[2], next[3]};
         const real_t j3[3] = {counter, next[4], next[5]};
         const double e = exec_us < 0.0 ? 0.0 : (exec_us > 8191.875 ? 8191.875 : exec_us);
-        const real_t status[7] = {counter,
+        const real_t status[8] = {counter,
                                   (real_t)(n->cycle & 0xFFFFu),
                                   (real_t)e,
                                   (real_t)(code < 0 ? 0 : code),
                                   (real_t)(ctrl->status.regions & 7),
+                                  (real_t)n->last_reject,
                                   (real_t)state_of(n, code),
                                   (real_t)(ctrl->status.limited & 7u)};
+        n->last_reject = 0u;
         send_kind(n, LSVD_MSG_JOINT1, j1);
         send_kind(n, LSVD_MSG_JOINT2, j2);
         send_kind(n, LSVD_MSG_JOINT3, j3);

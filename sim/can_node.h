@@ -9,7 +9,11 @@
  * joint command (JointCommand1..3) and Status of the cycle, with the cycle counter; an EMCY when the
  * controller's fault changes (target timeout only after a first target), an EMCY error reset
  * when it clears, and EMCY 0x6100 on a deadline overrun. The heartbeat goes out every
- * heartbeat_ms with the NMT state.
+ * heartbeat_ms with the NMT state. Every frame that is not used is counted by reason
+ * (LSVD_REJECT_*), the last reason goes out in the next Status, and a rejected target raises an
+ * EMCY 0x8210 (invalid target, detail = the reason), at most once a second per reason so that a
+ * flood cannot crowd the joint commands off the bus. The target counter must advance: a repeated
+ * counter is a duplicate, one behind the last accepted (mod 256, by up to 127) is stale.
  */
 #ifndef SIM_CAN_NODE_H
 #define SIM_CAN_NODE_H
@@ -44,7 +48,15 @@ typedef struct {
     uint64_t emcy_sent;
     uint64_t unknown_frames;
     uint64_t bad_length;
+    uint64_t rejected[LSVD_REJECT_COUNT]; /* per LSVD_REJECT_* reason */
+    uint8_t last_reject;                  /* reported in the next Status */
+    bool have_counter;                    /* a target counter has been accepted */
+    uint8_t last_counter;
+    uint32_t emcy_quiet_until[LSVD_REJECT_COUNT]; /* rate limit: one EMCY per reason a second */
 } can_node;
+
+/* Names of the LSVD_REJECT_* reasons, for the summary. */
+const char *can_node_reject_name(unsigned reason);
 
 void can_node_init(can_node *n, sim_bus *bus, lsvd_controller *ctrl, uint8_t node,
                    double heartbeat_ms);

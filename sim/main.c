@@ -552,6 +552,19 @@ int main(int argc, char **argv)
                (unsigned long long)node.invalid_targets, (unsigned long long)node.syncs,
                (unsigned long long)node.nmt_commands, (unsigned long long)node.emcy_sent,
                (unsigned long long)node.unknown_frames, (unsigned long long)node.bad_length);
+        printf(", \"rejected\": {");
+        {
+            unsigned k;
+            int first = 1;
+            for (k = 1; k < LSVD_REJECT_COUNT; ++k) {
+                if (node.rejected[k] > 0) {
+                    printf("%s\"%s\": %llu", first ? "" : ", ", can_node_reject_name(k),
+                           (unsigned long long)node.rejected[k]);
+                    first = 0;
+                }
+            }
+        }
+        printf("}");
         for (i = 0; i < bus.n_transports; ++i) {
             if (strcmp(bus.transports[i].name, "socketcand") == 0) {
                 const socketcand_stats *st = socketcand_get_stats(&bus.transports[i]);

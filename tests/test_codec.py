@@ -78,7 +78,7 @@ def test_errors_length_range_not_finite():
     with pytest.raises(ValueError, match="code -3"):
         codec.pack("Target3", [1, float("nan"), 0, 0])
     with pytest.raises(ValueError, match="code -2"):
-        codec.pack("Status", [256, 0, 0, 0, 0, 0, 0])  # counter is 8 bits
+        codec.pack("Status", [256, 0, 0, 0, 0, 0, 0, 0])  # counter is 8 bits
 
 
 def test_assembler_joins_one_counter_and_never_two():

@@ -18,8 +18,8 @@ def stream_controller(**kw) -> Controller:
     return Controller("irb2000", scenario="stream", **kw)
 
 
-def target_at(q, offset=(0.0, 0.0, 0.0)):
-    T = kernel.forward("irb2000", q)
+def target_at(q, offset=(0.0, 0.0, 0.0), robot="irb2000"):
+    T = kernel.forward(robot, q)
     return T[:3, 3] + np.asarray(offset), T[:3, :3], np.zeros(6)
 
 
@@ -80,8 +80,8 @@ def test_speed_and_step_limits_bound_every_joint():
     c = Controller("zebra0", scenario="stream", gain=500.0)
     vmax = kernel.limits("zebra0", precision="float32")["qdot_max"]
     q = Q0.copy()
-    p, R, _ = target_at(q)
-    c.set_target(p + np.array([0.1, -0.1, 0.05]), R, np.zeros(6))  # far away: huge rates requested
+    p, R, _ = target_at(q, robot="zebra0")
+    assert c.set_target(p + np.array([0.05, -0.05, 0.0]), R, np.zeros(6)) == 0  # huge rates
     code, nxt = c.step(q)
     assert code == C.OK
     step = np.abs(nxt - q)
@@ -153,3 +153,19 @@ def test_fault_texts_and_bad_configuration():
         Controller(scenario="circle")
     with pytest.raises(ValueError, match="refused"):
         Controller(gain=-1.0)
+
+
+def test_unreachable_and_jumping_targets_are_refused():
+    c = stream_controller()
+    p, R, v = target_at(Q0)
+    assert c.set_target(p + np.array([5.0, 0.0, 0.0]), R, v) == C.ERR_TARGET_UNREACHABLE
+    code, q = c.step(Q0)
+    assert code == C.ERR_TARGET_TIMEOUT  # the refused target was never used
+    np.testing.assert_array_equal(q, Q0.astype(np.float32))
+    # after a sample the tool is known: a first target 0.2 m away is a jump
+    assert c.set_target(p + np.array([0.2, 0.0, 0.0]), R, v) == C.ERR_TARGET_JUMP
+    assert c.set_target(p + np.array([0.01, 0.0, 0.0]), R, v) == 0
+    assert c.set_target(p + np.array([0.09, 0.0, 0.0]), R, v) == C.ERR_TARGET_JUMP
+    assert c.set_target(p + np.array([0.05, 0.0, 0.0]), R, v) == 0
+    code, _ = c.step(q)
+    assert code == C.OK

@@ -40,8 +40,9 @@ static const message_def messages[LSVD_MSG_COUNT] = {
     {0x180u, true, 8u, 3u, {U(0, 8), {8, 28, true, JOINT}, {36, 28, true, JOINT}}},
     {0x280u, true, 8u, 3u, {U(0, 8), {8, 28, true, JOINT}, {36, 28, true, JOINT}}},
     {0x380u, true, 8u, 3u, {U(0, 8), {8, 28, true, JOINT}, {36, 28, true, JOINT}}},
-    {0x480u, true, 8u, 7u,
-     {U(0, 8), U(8, 16), {24, 16, false, LSVD_R(0.125)}, U(40, 8), U(48, 8), U(56, 4), U(60, 4)}},
+    {0x480u, true, 8u, 8u,
+     {U(0, 8), U(8, 16), {24, 16, false, LSVD_R(0.125)}, U(40, 8), U(48, 3), U(51, 5), U(56, 4),
+      U(60, 4)}},
 };
 
 static uint32_t identifier(const message_def *m, uint8_t node)
@@ -195,6 +196,7 @@ int lsvd_target_assembler_feed(lsvd_target_assembler *a, lsvd_msg_kind kind, con
     counter = (uint8_t)values[0];
     if (a->parts != 0u && counter != a->counter) {
         a->parts = 0u; /* a new target: drop the incomplete one */
+        a->dropped = a->dropped + 1u;
     }
     a->counter = counter;
     a->parts = (uint8_t)(a->parts | (1u << part));

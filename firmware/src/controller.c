@@ -26,6 +26,7 @@ int lsvd_controller_config_init(lsvd_controller_config *config, const char *pres
     config->rate_hz = LSVD_R(140.0);
     config->source = LSVD_TARGET_PATH;
     config->target_timeout_cycles = 3u;
+    config->target_jump_max = LSVD_R(0.05);
     if (strcmp(preset, "zebra0") == 0) {
         lsvd_path_zebra(&config->path);
         config->step_max = DEG_R; /* the Zebra-0's 1 degree per sample */
@@ -45,6 +46,7 @@ int lsvd_controller_init(lsvd_controller *ctrl, const lsvd_controller_config *co
 {
     if (ctrl == NULL || config == NULL || !positive(config->gain) || !positive(config->rate_hz) ||
         !lsvd_isfinite(config->step_max) || config->step_max < LSVD_R(0.0) ||
+        !lsvd_isfinite(config->target_jump_max) || config->target_jump_max < LSVD_R(0.0) ||
         (unsigned)config->method > (unsigned)LSVD_CTRL_PINV ||
         (config->source == LSVD_TARGET_PATH && !positive(config->path.omega))) {
         return LSVD_CTRL_CONFIG_ERR_ARGUMENT;
@@ -89,6 +91,26 @@ int lsvd_controller_set_target(lsvd_controller *ctrl, const lsvd_target *target)
     }
     if (!finite6(target->velocity)) {
         return LSVD_CTRL_ERR_INVALID_TARGET;
+    }
+    {
+        const lsvd_robot *robot = &ctrl->config.robot;
+        real_t d2 = LSVD_R(0.0);
+        real_t j2 = LSVD_R(0.0);
+        const real_t *from = ctrl->have_target ? ctrl->target.position : ctrl->status.position;
+        for (r = 0; r < 3; ++r) {
+            const real_t d = target->position[r] - robot->reach_centre[r];
+            const real_t j = target->position[r] - from[r];
+            d2 = d2 + d * d;
+            j2 = j2 + j * j;
+        }
+        if (d2 > robot->reach_radius * robot->reach_radius) {
+            return LSVD_CTRL_ERR_TARGET_UNREACHABLE;
+        }
+        /* the first target is checked against the tool once a sample has measured it */
+        if (ctrl->config.target_jump_max > LSVD_R(0.0) && (ctrl->have_target || ctrl->have_last) &&
+            j2 > ctrl->config.target_jump_max * ctrl->config.target_jump_max) {
+            return LSVD_CTRL_ERR_TARGET_JUMP;
+        }
     }
     ctrl->target = *target;
     ctrl->have_target = true;
@@ -308,6 +330,10 @@ const char *lsvd_controller_fault_text(int code)
         return "a non-finite joint rate was computed";
     case LSVD_CTRL_ERR_INVALID_TARGET:
         return "invalid target (NaN or Inf)";
+    case LSVD_CTRL_ERR_TARGET_UNREACHABLE:
+        return "target outside the robot's reach";
+    case LSVD_CTRL_ERR_TARGET_JUMP:
+        return "target jumps farther than target_jump_max";
     default:
         return "unknown fault";
     }

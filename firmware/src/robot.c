@@ -185,6 +185,32 @@ static int finish_scara(lsvd_robot *robot)
     return finish_arm_plane(robot, upper, fore);
 }
 
+/* A sphere that holds every reachable tool point: centred on joint 1's axis at the height of
+ * joint 2 (SCARA: of the quill's middle), radius upper + fore + |o6 - o4| (+ the lateral offset,
+ * + half the quill's stroke). A bound for rejecting targets, not the exact workspace. */
+static void finish_reach(lsvd_robot *robot)
+{
+    real_t d[3];
+    real_t tool;
+    int k;
+    sub(robot->tool_position, robot->wrist_centre, d);
+    tool = lsvd_sqrt(dot(d, d));
+    for (k = 0; k < 3; ++k) {
+        robot->reach_centre[k] = robot->point[0][k];
+    }
+    if (robot->structure == LSVD_PKS) {
+        robot->reach_centre[2] = robot->point[1][2];
+        robot->reach_radius = LSVD_R(1.0) / robot->inv_upper + LSVD_R(1.0) / robot->inv_fore +
+                              tool + lsvd_fabs(robot->lateral_offset);
+    } else {
+        const real_t stroke = robot->q_max[2] - robot->q_min[2];
+        robot->reach_centre[2] =
+            robot->wrist_centre[2] + LSVD_R(0.5) * (robot->q_max[2] + robot->q_min[2]);
+        robot->reach_radius = LSVD_R(1.0) / robot->inv_upper + LSVD_R(1.0) / robot->inv_fore +
+                              tool + LSVD_R(0.5) * stroke;
+    }
+}
+
 int lsvd_robot_finish(lsvd_robot *robot)
 {
     int i;
@@ -215,7 +241,11 @@ int lsvd_robot_finish(lsvd_robot *robot)
     if (rc != LSVD_ROBOT_OK) {
         return rc;
     }
-    return robot->structure == LSVD_PKS ? finish_pks(robot) : finish_scara(robot);
+    rc = robot->structure == LSVD_PKS ? finish_pks(robot) : finish_scara(robot);
+    if (rc == LSVD_ROBOT_OK) {
+        finish_reach(robot);
+    }
+    return rc;
 }
 
 static void default_limits(lsvd_robot *robot)

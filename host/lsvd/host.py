@@ -59,6 +59,7 @@ class Cycle:
     state: int
     limited: int
     received: float  # host time.monotonic()
+    reject: int = 0  # the controller's last rejected frame, by reason (protocol.REJECT_REASONS)
 
 
 @dataclass

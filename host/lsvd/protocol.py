@@ -58,6 +58,21 @@ EMCY_CODES = {
 }
 EMCY_DEADLINE = 0x6100
 STATUS_STATES = {0: "waiting", 1: "tracking", 2: "holding", 3: "stopped", 4: "aborted"}
+REJECT_REASONS = (
+    "none",
+    "wrong_length",
+    "not_operational",
+    "stale_counter",
+    "duplicate_counter",
+    "incomplete_target",
+    "invalid_quaternion",
+    "invalid_target",
+    "unreachable",
+    "jump",
+    "nmt_other_node",
+    "unknown_identifier",
+    "not_classic",
+)
 
 
 def dbc_path() -> Path:

@@ -36,7 +36,7 @@ typedef struct {
 } lsvd_can_frame;
 
 #define LSVD_CAN_NODE_DEFAULT 1u
-#define LSVD_CODEC_MAX_SIGNALS 7
+#define LSVD_CODEC_MAX_SIGNALS 8
 
 typedef enum {
     LSVD_MSG_NMT = 0,       /* command, node */
@@ -50,7 +50,8 @@ typedef enum {
     LSVD_MSG_JOINT1,        /* counter, q1, q2 */
     LSVD_MSG_JOINT2,        /* counter, q3, q4 */
     LSVD_MSG_JOINT3,        /* counter, q5, q6 */
-    LSVD_MSG_STATUS,        /* counter, cycle, exec_time (us), fault, regions, state, limited */
+    LSVD_MSG_STATUS,        /* counter, cycle, exec_time (us), fault, regions, reject, state,
+                               limited */
     LSVD_MSG_COUNT,
     LSVD_MSG_UNKNOWN = -1
 } lsvd_msg_kind;
@@ -81,6 +82,22 @@ typedef enum {
 #define LSVD_EMCY_SOLVER 0xFF05u
 #define LSVD_EMCY_NUMERIC 0xFF06u
 
+/* Status.reject: why the last rejected frame was rejected */
+#define LSVD_REJECT_NONE 0u
+#define LSVD_REJECT_LENGTH 1u          /* one of our identifiers with a wrong length */
+#define LSVD_REJECT_NOT_OPERATIONAL 2u /* a target while not operational */
+#define LSVD_REJECT_STALE 3u           /* a target counter behind the last accepted one */
+#define LSVD_REJECT_DUPLICATE 4u       /* the last accepted counter again */
+#define LSVD_REJECT_INCOMPLETE 5u      /* parts of a target superseded before completion */
+#define LSVD_REJECT_QUATERNION 6u      /* x^2 + y^2 + z^2 > 1 */
+#define LSVD_REJECT_INVALID 7u         /* non-finite target values */
+#define LSVD_REJECT_UNREACHABLE 8u     /* target outside the robot's reach */
+#define LSVD_REJECT_JUMP 9u            /* target farther than the jump bound */
+#define LSVD_REJECT_OTHER_NODE 10u     /* NMT for another node (ignored) */
+#define LSVD_REJECT_UNKNOWN_ID 11u     /* an identifier not of this protocol and node */
+#define LSVD_REJECT_NOT_CLASSIC 12u    /* extended, remote or error frame */
+#define LSVD_REJECT_COUNT 13u
+
 /* Status.state */
 #define LSVD_STATE_WAITING 0u  /* no target yet */
 #define LSVD_STATE_TRACKING 1u
@@ -103,6 +120,7 @@ typedef struct {
     uint8_t counter;        /* counter of the parts held */
     uint8_t parts;          /* bit k: Target(k+1) held */
     real_t values[4][4];    /* their signal values */
+    uint32_t dropped;       /* incomplete targets dropped because a newer counter arrived */
 } lsvd_target_assembler;
 
 void lsvd_target_assembler_init(lsvd_target_assembler *a);

@@ -52,6 +52,9 @@ typedef real_t vect6[6];
 #define LSVD_CTRL_ERR_SOLVER 5         /* the solver refused (elbow-restricted in the elbow region) */
 #define LSVD_CTRL_ERR_NUMERIC 6        /* a non-finite joint rate was computed */
 #define LSVD_CTRL_ERR_INVALID_TARGET 7 /* lsvd_controller_set_target: non-finite values */
+#define LSVD_CTRL_ERR_TARGET_UNREACHABLE 8 /* set_target: outside the robot's reach */
+#define LSVD_CTRL_ERR_TARGET_JUMP 9        /* set_target: farther than target_jump_max from the
+                                              previous target (or the tool, for the first) */
 
 /* lsvd_controller_init() errors (negative) */
 #define LSVD_CTRL_CONFIG_ERR_ARGUMENT (-1) /* NULL, eps/gain/rate not finite and > 0, bad method */
@@ -84,6 +87,7 @@ typedef struct {
     lsvd_target_source source;
     lsvd_path path;                 /* for LSVD_TARGET_PATH */
     uint32_t target_timeout_cycles; /* for LSVD_TARGET_STREAM: default 3 */
+    real_t target_jump_max;         /* m: largest accepted step between targets, 0.05; 0: none */
 } lsvd_controller_config;
 
 /* Bits of lsvd_controller_status.limited */
@@ -129,8 +133,10 @@ int lsvd_controller_init(lsvd_controller *ctrl, const lsvd_controller_config *co
 int lsvd_controller_step(lsvd_controller *ctrl, const real_t current_angle[6], real_t next_angle[6],
                          const real_t current_force[6]);
 
-/* Streaming: the newest complete target (returns LSVD_CTRL_ERR_INVALID_TARGET for non-finite
- * values, and keeps the previous one). */
+/* Streaming: the newest complete target. A target with non-finite values
+ * (LSVD_CTRL_ERR_INVALID_TARGET), outside the robot's reach (_TARGET_UNREACHABLE) or farther than
+ * target_jump_max from the previous target, or from the tool when it is the first
+ * (_TARGET_JUMP), is refused and the previous one kept: the robot is never commanded from it. */
 int lsvd_controller_set_target(lsvd_controller *ctrl, const lsvd_target *target);
 
 const char *lsvd_controller_fault_text(int code);

@@ -74,6 +74,8 @@ typedef struct {
     int8_t lift_sign;                  /* SCARA: +1 when joint 3 moves along +z, -1 along -z */
     real_t wrist_cos_a;                /* z3 . z5 = wrist_cos_a cos q5 + wrist_cos_b sin q5 */
     real_t wrist_cos_b;
+    real_t reach_centre[3];            /* the tool point is always within reach_radius of */
+    real_t reach_radius;               /* this point (a bound, for rejecting targets) */
 } lsvd_robot;
 
 /* Finish a robot whose structure, prismatic, axis, point, tool and limit fields are set. */
