@@ -569,9 +569,14 @@ int main(int argc, char **argv)
             if (strcmp(bus.transports[i].name, "socketcand") == 0) {
                 const socketcand_stats *st = socketcand_get_stats(&bus.transports[i]);
                 printf(", \"clients_accepted\": %llu, \"clients_refused\": %llu, "
-                       "\"bad_lines\": %llu, \"client_tx_dropped\": %llu",
+                       "\"clients_disconnected\": %llu, \"handshake_timeouts\": %llu, "
+                       "\"bad_lines\": %llu, \"client_tx_dropped\": %llu, "
+                       "\"socketcand_frames_in\": %llu",
                        (unsigned long long)st->accepted, (unsigned long long)st->refused,
-                       (unsigned long long)st->bad_lines, (unsigned long long)st->tx_dropped);
+                       (unsigned long long)st->disconnected,
+                       (unsigned long long)st->handshake_timeouts,
+                       (unsigned long long)st->bad_lines, (unsigned long long)st->tx_dropped,
+                       (unsigned long long)st->frames_in);
             }
         }
         printf("}");

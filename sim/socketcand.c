@@ -24,6 +24,7 @@ typedef struct {
     int fd;
     enum stage stage;
     double hold_until;   /* monotonic seconds: frames wait until then */
+    double connected_at; /* for the handshake timeout */
     char rx[LINE_MAX_CHARS + 1];
     size_t rx_len;
     int discarding;      /* inside an overlong line */
@@ -282,7 +283,9 @@ static void accept_clients(server *s)
         {
             const int one = 1;
             setsockopt(fd, IPPROTO_TCP, TCP_NODELAY, &one, sizeof one);
+            setsockopt(fd, SOL_SOCKET, SO_KEEPALIVE, &one, sizeof one);
         }
+        s->clients[slot].connected_at = monotonic_seconds();
         s->stats.accepted += 1;
         s->clients[slot].fd = fd;
         s->clients[slot].stage = STAGE_HI;
@@ -335,6 +338,11 @@ static void scd_poll(bus_transport *t, sim_bus *bus, int timeout_ms)
     }
     for (i = 0; i < s->max_clients; ++i) {
         client *c = &s->clients[i];
+        if (c->fd >= 0 && c->stage != STAGE_RAW && now - c->connected_at > HANDSHAKE_TIMEOUT_S) {
+            s->stats.handshake_timeouts += 1;
+            drop_client(s, c);
+            continue;
+        }
         if (c->fd >= 0 && (c->stage != STAGE_RAW || now >= c->hold_until)) {
             flush_client(s, c);
         }

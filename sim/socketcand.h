@@ -12,7 +12,9 @@
  * "< echo >" is echoed; no "< error >" is ever sent in raw mode. Several clients share the bus:
  * each sees every frame but its own.
  *
- * Bounds: at most max_clients clients (others are accepted and closed at once, counted); a line
+ * Bounds: at most max_clients clients (others are accepted and closed at once, counted); a client
+ * that has not finished the handshake within HANDSHAKE_TIMEOUT_S is closed (half-open or mute
+ * connections), and TCP keep-alive finds peers that vanished; a line
  * longer than LINE_MAX_CHARS is dropped and counted; each client's send queue holds at most
  * TX_QUEUE_BYTES, beyond which frames for that client only are dropped and counted. Nothing
  * blocks: every socket is non-blocking and polled.
@@ -29,11 +31,13 @@
 #define LINE_MAX_CHARS 256
 #define TX_QUEUE_BYTES 65536
 #define HOLD_AFTER_RAWMODE_S 0.05
+#define HANDSHAKE_TIMEOUT_S 5.0 /* a client that has not reached raw mode by then is closed */
 
 typedef struct {
     uint64_t accepted;
     uint64_t refused;       /* over max_clients */
     uint64_t disconnected;
+    uint64_t handshake_timeouts;
     uint64_t bad_lines;     /* malformed or unknown commands, overlong lines */
     uint64_t tx_dropped;    /* frames not queued for a client whose queue was full */
     uint64_t frames_in;

@@ -73,7 +73,7 @@ class RawClient:
         return self.sock.recv(1024).decode("ascii")
 
     def send(self, text: str) -> None:
-        self.sock.sendall(text.encode("ascii"))
+        self.sock.sendall(text.encode("latin-1"))  # any byte, garbage included
 
     def lines(self, seconds: float) -> list[str]:
         """Every "< ... >" received within the time."""

@@ -6,6 +6,7 @@ from __future__ import annotations
 
 import argparse
 import csv
+import logging
 import math
 import sys
 import time
@@ -85,6 +86,12 @@ def build_parser() -> argparse.ArgumentParser:
         help="the node's heartbeat period; lost after three (100)",
     )
     run.add_argument("--quiet", action="store_true", help="no progress line")
+    run.add_argument(
+        "-v",
+        "--verbose",
+        action="store_true",
+        help="show python-can's own log messages (they include tracebacks)",
+    )
     return parser
 
 
@@ -243,6 +250,8 @@ def _summary(c: Any, rows: list[dict[str, float]], cycles: int, late: int) -> No
 def main(argv: list[str] | None = None) -> int:
     parser = build_parser()
     args = parser.parse_args(argv)
+    # python-can logs its receive errors with tracebacks; the host reports them its own way
+    logging.getLogger("can").setLevel(logging.DEBUG if args.verbose else logging.CRITICAL)
     try:
         return run(args)
     except (HostError, paths.PathError, ValueError) as exc:

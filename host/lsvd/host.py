@@ -113,10 +113,20 @@ def open_bus(interface: str | None = None, channel: str | None = None, **kwargs:
     if config.get("interface") == "socketcand":
         probe(str(config.get("host", "127.0.0.1")), int(config.get("port", 29536)))
         config.setdefault("channel", "vcan0")
+    # python-can's socketcand handshake waits on recv() without a timeout: bound it
+    previous = socket.getdefaulttimeout()
+    socket.setdefaulttimeout(5.0)
     try:
         return can.Bus(**config)
-    except (can.CanError, OSError, TimeoutError) as exc:
+    except TimeoutError as exc:
+        raise SimulatorUnreachable(
+            f"the CAN bus {config} accepted the connection but did not complete the socketcand "
+            "handshake within 5 s: is it a socketcand server?"
+        ) from exc
+    except (can.CanError, OSError) as exc:
         raise SimulatorUnreachable(f"cannot open the CAN bus {config}: {exc}") from exc
+    finally:
+        socket.setdefaulttimeout(previous)
 
 
 class Host:
@@ -193,9 +203,14 @@ class Host:
         """Read what has arrived (waiting up to ``timeout`` for the first frame); return the
         cycles completed. Raises DeadlineOverrun on EMCY 0x6100, HeartbeatLost on silence."""
         done: list[Cycle] = []
-        deadline = time.monotonic() + timeout
+        start = time.monotonic()
+        deadline = start + timeout
+        drain_until = deadline + 0.005  # a peer that never stops sending cannot hold us here
         while True:
-            remaining = max(0.0, deadline - time.monotonic())
+            now = time.monotonic()
+            if now > drain_until:
+                break
+            remaining = max(0.0, deadline - now)
             try:
                 msg = self.bus.recv(remaining if not done else 0.0)
             except (can.CanError, OSError) as exc:
@@ -303,6 +318,7 @@ class Host:
             int(st["state"]),
             int(st["limited"]),
             now,
+            int(st.get("reject", 0)),
         )
 
     def wait_first_command(self, timeout: float = 3.0) -> Cycle:
