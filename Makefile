@@ -22,7 +22,8 @@ SIM_SRC := $(wildcard sim/*.c)
 SIM_HDR := $(wildcard sim/*.h)
 CFLAGS_SIM := $(WARN) -O2 -D_POSIX_C_SOURCE=200809L -Ifirmware/include -Isim
 
-.PHONY: all build firmware venv test run flops clean lint ctest paper bench bench-deps cross
+.PHONY: all build firmware venv test run flops clean lint ctest paper bench bench-deps cross \
+        fuzz sanitize
 
 # Optional extras, installed by the targets that need them (not by make test).
 APT_INSTALL = DEBIAN_FRONTEND=noninteractive apt-get install -y -qq
@@ -63,6 +64,42 @@ cross:
 	@rm -f $(BUILD)/cortex-m4/link_check.su $(BUILD)/cortex-m4/link_check.ci
 	$(PYTHON) firmware/tools/cross_report.py $(BUILD)/cortex-m4
 
+
+# libFuzzer harnesses (clang, installed with apt-get when missing), FUZZ_SECONDS each; the
+# corpora in fuzz/corpus grow with what the fuzzer finds.
+FUZZ_SECONDS ?= 20
+CLANG ?= clang
+FUZZ_FLAGS := -g -O1 -fsanitize=fuzzer,address,undefined -fno-sanitize-recover=all \
+              -D_POSIX_C_SOURCE=200809L -Ifirmware/include -Isim
+fuzz:
+	@command -v $(CLANG) >/dev/null || { echo "== installing clang (apt-get)"; \
+	    apt-get update -qq && $(APT_INSTALL) clang; }
+	@mkdir -p $(BUILD)/fuzz
+	$(CLANG) $(FUZZ_FLAGS) fuzz/fuzz_codec.c $(FW_SRC) -lm -o $(BUILD)/fuzz/fuzz_codec
+	$(CLANG) $(FUZZ_FLAGS) fuzz/fuzz_controller.c $(FW_SRC) -lm -o $(BUILD)/fuzz/fuzz_controller
+	$(CLANG) $(FUZZ_FLAGS) -DSOCKETCAND_FUZZ fuzz/fuzz_socketcand.c sim/socketcand.c sim/bus.c \
+	    sim/cycles.c $(FW_SRC) -lm \
+	    -o $(BUILD)/fuzz/fuzz_socketcand
+	set -o pipefail; for h in codec controller socketcand; do \
+	    echo "== fuzz_$$h for $(FUZZ_SECONDS) s"; \
+	    $(BUILD)/fuzz/fuzz_$$h -max_total_time=$(FUZZ_SECONDS) -max_len=512 -print_final_stats=1 \
+	        fuzz/corpus/$$h 2>&1 | grep -E "^(#[0-9]+ +DONE|stat::number_of_executed_units|==|SUMMARY)" \
+	        || exit 1; done
+
+# Firmware and simulator under AddressSanitizer + UndefinedBehaviorSanitizer; the C tests and the
+# simulator's end-to-end tests run against that build.
+SAN_FLAGS := -g -O1 -fsanitize=address,undefined -fno-sanitize-recover=all -fno-omit-frame-pointer
+sanitize: build
+	@mkdir -p $(BUILD)/sanitize
+	$(CC) $(FW_WARN) $(SAN_FLAGS) -Ifirmware/include tests/c/test_kernel.c $(FW_SRC) -lm \
+	    -o $(BUILD)/sanitize/test_kernel
+	$(CC) $(FW_WARN) $(SAN_FLAGS) -DLSVD_REAL_DOUBLE -Ifirmware/include tests/c/test_kernel.c \
+	    $(FW_SRC) -lm -o $(BUILD)/sanitize/test_kernel_f64
+	$(CC) $(CFLAGS_SIM) $(SAN_FLAGS) $(SIM_SRC) $(FW_SRC) -lm -o $(BUILD)/sanitize/lsvd-sim
+	$(BUILD)/sanitize/test_kernel | tail -1
+	$(BUILD)/sanitize/test_kernel_f64 | tail -1
+	LSVD_SIM=$(CURDIR)/$(BUILD)/sanitize/lsvd-sim $(PY) -m pytest -q tests/test_sim.py \
+	    tests/test_can.py tests/test_hardening.py
 
 # Every solver side by side on the same inputs; the control cycle; the realtime scheduler.
 bench: build $(BUILD)/bench/bench-f32 $(BUILD)/bench/bench-f64 $(BUILD)/bench/kdl-bench

@@ -582,6 +582,7 @@ int main(int argc, char **argv)
         printf("}");
     }
     printf("}\n");
+    fflush(stdout);
     bus_close(&bus);
     return res.aborted ? EXIT_OVERRUN : 0;
 }

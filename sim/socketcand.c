@@ -325,7 +325,7 @@ static void scd_poll(bus_transport *t, sim_bus *bus, int timeout_ms)
             if (fds[i].revents & (POLLIN | POLLHUP | POLLERR)) {
                 client *c = &s->clients[map[i]];
                 char buf[4096];
-                ssize_t got;
+                ssize_t got = 0;
                 while (c->fd >= 0 && (got = recv(c->fd, buf, sizeof buf, MSG_DONTWAIT)) > 0) {
                     consume(s, c, buf, (size_t)got, bus);
                 }
@@ -369,7 +369,7 @@ static void scd_close(bus_transport *t)
     if (s == NULL) {
         return;
     }
-    for (i = 0; i < s->max_clients; ++i) {
+    for (i = 0; i < SOCKETCAND_MAX_CLIENTS; ++i) {
         if (s->clients[i].fd >= 0) {
             flush_client(s, &s->clients[i]);
             close(s->clients[i].fd);
@@ -453,3 +453,37 @@ int socketcand_clients(const bus_transport *t)
     }
     return n;
 }
+
+#ifdef SOCKETCAND_FUZZ
+/* Fuzzing entry (fuzz/fuzz_socketcand.c): feed bytes to a client at each handshake stage over a
+ * socketpair, and let the server parse them. */
+int socketcand_fuzz_input(const uint8_t *data, size_t size, sim_bus *bus)
+{
+    static server s;
+    static char tx[TX_QUEUE_BYTES];
+    int pair[2];
+    int stage;
+    if (socketpair(AF_UNIX, SOCK_STREAM, 0, pair) != 0) {
+        return 0;
+    }
+    set_nonblocking(pair[0]);
+    set_nonblocking(pair[1]);
+    memset(&s, 0, sizeof s);
+    s.max_clients = 1;
+    snprintf(s.channel, sizeof s.channel, "vcan0");
+    for (stage = STAGE_HI; stage <= STAGE_RAW; ++stage) {
+        client *c = &s.clients[0];
+        memset(c, 0, sizeof *c);
+        c->fd = pair[0];
+        c->tx = tx;
+        c->stage = (enum stage)stage;
+        consume(&s, c, (const char *)data, size, bus);
+        if (c->fd < 0) {
+            pair[0] = socket(AF_UNIX, SOCK_STREAM, 0); /* dropped: a fresh descriptor */
+        }
+    }
+    close(pair[0]);
+    close(pair[1]);
+    return 0;
+}
+#endif

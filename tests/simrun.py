@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import json
+import os
 import subprocess
 from dataclasses import dataclass
 from pathlib import Path
@@ -10,7 +11,7 @@ from pathlib import Path
 from lsvd.plot import read_log
 
 ROOT = Path(__file__).resolve().parents[1]
-SIM = ROOT / "build" / "lsvd-sim"
+SIM = Path(os.environ.get("LSVD_SIM", ROOT / "build" / "lsvd-sim"))  # make sanitize
 
 
 @dataclass

@@ -159,6 +159,7 @@ def _flood(port, seconds, rate, stop):
 
 def test_a_flood_neither_overruns_nor_costs_the_host_a_joint_command():
     with SimProcess("--clock", "realtime", "--duration", "0") as sim:
+        sink = RawClient(sim.port)  # receives the flood and never reads
         stop = threading.Event()
         result = {}
         flooder = threading.Thread(
@@ -197,8 +198,10 @@ def test_a_flood_neither_overruns_nor_costs_the_host_a_joint_command():
     can_s = summary["can"]
     # every flood frame was counted by its reason (the valid 0x7AB frames are unknown to us)
     assert sum(can_s["rejected"].values()) >= 0.99 * result["sent"], can_s["rejected"]
-    # the flooder never read: its own queue filled and only its frames were dropped
+    # the client that never reads: its queue filled and frames were dropped for it alone, while
+    # the host above lost none
     assert can_s["client_tx_dropped"] > 0
+    sink.close()
     print(json.dumps(can_s))
 
 
