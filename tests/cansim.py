@@ -32,6 +32,19 @@ class SimProcess:
         self.summary: dict | None = None
         self.returncode: int | None = None
 
+    def host_args(self) -> list[str]:
+        """`lsvd-host run` on this simulator's bus, as python-can's tools take it."""
+        return [
+            "run",
+            "-i",
+            "socketcand",
+            "-c",
+            "vcan0",
+            "--bus-kwargs",
+            "host=127.0.0.1",
+            f"port={self.port}",
+        ]
+
     def bus_kwargs(self) -> dict:
         return {
             "interface": "socketcand",

@@ -200,14 +200,7 @@ def _host_cli(*args, timeout=60):
 def test_host_reports_an_injected_overrun_and_exits_non_zero(tmp_path):
     with SimProcess("--clock", "realtime", "--duration", "0", "--inject-overrun-at", "150") as sim:
         r = _host_cli(
-            "run",
-            "-i",
-            "socketcand",
-            "-c",
-            "vcan0",
-            "--bus-kwargs",
-            "host=127.0.0.1",
-            f"port={sim.port}",
+            *sim.host_args(),
             "--duration",
             "5",
             "--quiet",
@@ -223,14 +216,7 @@ def test_host_detects_heartbeat_loss_when_the_simulator_dies(tmp_path):
         host = subprocess.Popen(
             [
                 *HOST_CLI,
-                "run",
-                "-i",
-                "socketcand",
-                "-c",
-                "vcan0",
-                "--bus-kwargs",
-                "host=127.0.0.1",
-                f"port={sim.port}",
+                *sim.host_args(),
                 "--duration",
                 "20",
                 "--quiet",
@@ -253,14 +239,7 @@ def test_host_detects_heartbeat_loss_when_the_simulator_dies(tmp_path):
 def test_host_full_run_writes_its_outputs(tmp_path):
     with SimProcess("--clock", "sync", "--duration", "0") as sim:
         r = _host_cli(
-            "run",
-            "-i",
-            "socketcand",
-            "-c",
-            "vcan0",
-            "--bus-kwargs",
-            "host=127.0.0.1",
-            f"port={sim.port}",
+            *sim.host_args(),
             "--duration",
             "2",
             "--sync",

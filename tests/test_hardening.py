@@ -168,14 +168,7 @@ def test_a_flood_neither_overruns_nor_costs_the_host_a_joint_command():
         host = subprocess.Popen(
             [
                 *HOST_CLI,
-                "run",
-                "-i",
-                "socketcand",
-                "-c",
-                "vcan0",
-                "--bus-kwargs",
-                "host=127.0.0.1",
-                f"port={sim.port}",
+                *sim.host_args(),
                 "--duration",
                 "10",
                 "--quiet",
@@ -210,14 +203,7 @@ def test_a_killed_host_makes_the_robot_hold_and_a_new_host_takes_over():
         first = subprocess.Popen(
             [
                 *HOST_CLI,
-                "run",
-                "-i",
-                "socketcand",
-                "-c",
-                "vcan0",
-                "--bus-kwargs",
-                "host=127.0.0.1",
-                f"port={sim.port}",
+                *sim.host_args(),
                 "--duration",
                 "10",
                 "--quiet",

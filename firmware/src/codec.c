@@ -100,15 +100,23 @@ static int64_t round_to_int(real_t x)
     return (int64_t)(x >= LSVD_R(0.0) ? x + LSVD_R(0.5) : x - LSVD_R(0.5));
 }
 
-int lsvd_codec_pack(lsvd_msg_kind kind, uint8_t node, const real_t *values, lsvd_can_frame *frame)
+/* The message of a kind, or NULL when the arguments do not fit it. */
+static const message_def *message_of(lsvd_msg_kind kind, const void *values, const void *frame)
 {
-    const message_def *m;
-    int s;
     if (frame == NULL || (int)kind < 0 || (int)kind >= (int)LSVD_MSG_COUNT ||
         (values == NULL && messages[kind].count > 0u)) {
+        return NULL;
+    }
+    return &messages[kind];
+}
+
+int lsvd_codec_pack(lsvd_msg_kind kind, uint8_t node, const real_t *values, lsvd_can_frame *frame)
+{
+    const message_def *m = message_of(kind, values, frame);
+    int s;
+    if (m == NULL) {
         return LSVD_CODEC_ERR_ARGUMENT;
     }
-    m = &messages[kind];
     memset(frame, 0, sizeof *frame);
     frame->id = identifier(m, node);
     frame->len = m->dlc;
@@ -137,13 +145,11 @@ int lsvd_codec_pack(lsvd_msg_kind kind, uint8_t node, const real_t *values, lsvd
 
 int lsvd_codec_unpack(lsvd_msg_kind kind, const lsvd_can_frame *frame, real_t *values)
 {
-    const message_def *m;
+    const message_def *m = message_of(kind, values, frame);
     int s;
-    if (frame == NULL || (int)kind < 0 || (int)kind >= (int)LSVD_MSG_COUNT ||
-        (values == NULL && messages[kind].count > 0u)) {
+    if (m == NULL) {
         return LSVD_CODEC_ERR_ARGUMENT;
     }
-    m = &messages[kind];
     if (frame->len != m->dlc) {
         return LSVD_CODEC_ERR_LENGTH;
     }

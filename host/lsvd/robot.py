@@ -47,6 +47,25 @@ class Robot:
         return cls(kind="preset", name=name)
 
     @classmethod
+    def _custom(
+        cls,
+        kind: str,
+        params: Sequence[float],
+        q_min: Sequence[float] | None,
+        q_max: Sequence[float] | None,
+        qdot_max: Sequence[float] | None,
+    ) -> Robot:
+        values = tuple(float(v) for v in params)
+        return cls(
+            kind=kind,
+            name=f"{kind}{values}",
+            params=values,
+            q_min=_six("q_min", q_min),
+            q_max=_six("q_max", q_max),
+            qdot_max=_six("qdot_max", qdot_max),
+        )
+
+    @classmethod
     def pks(
         cls,
         l1: float,
@@ -59,15 +78,7 @@ class Robot:
         qdot_max: Sequence[float] | None = None,
     ) -> Robot:
         """The paper's PUMA-type skeleton with custom lengths (metres)."""
-        params = tuple(float(v) for v in (l1, l2, l3bar, l5))
-        return cls(
-            kind="pks",
-            name=f"pks{params}",
-            params=params,
-            q_min=_six("q_min", q_min),
-            q_max=_six("q_max", q_max),
-            qdot_max=_six("qdot_max", qdot_max),
-        )
+        return cls._custom("pks", (l1, l2, l3bar, l5), q_min, q_max, qdot_max)
 
     @classmethod
     def scara(
@@ -82,15 +93,7 @@ class Robot:
         qdot_max: Sequence[float] | None = None,
     ) -> Robot:
         """A SCARA with a spherical wrist (paper section 2.5) with custom lengths (metres)."""
-        params = tuple(float(v) for v in (d1, l1, l2, l5))
-        return cls(
-            kind="scara",
-            name=f"scara{params}",
-            params=params,
-            q_min=_six("q_min", q_min),
-            q_max=_six("q_max", q_max),
-            qdot_max=_six("qdot_max", qdot_max),
-        )
+        return cls._custom("scara", (d1, l1, l2, l5), q_min, q_max, qdot_max)
 
     @classmethod
     def from_dh(
