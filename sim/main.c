@@ -58,6 +58,8 @@ static void usage(FILE *out)
             "                         paper's Section 3 path; zebra: the Zebra-0 path; stream:\n"
             "                         targets from the CAN link (without one the robot holds)\n"
             "  --target-timeout N     stream: hold after N cycles without a new target (3)\n"
+            "  --target-jump-max M    stream: refuse a target more than M metres from the\n"
+            "                         previous one, or from the tool for the first (0.05; 0: off)\n"
             "  --eps E                singular-region bound (0.04)\n"
             "  --gain K               feedback gain, K = k I (20)\n"
             "  --step-max-deg D       per-step joint limit in degrees (1 for zebra0, else off)\n"
@@ -194,6 +196,7 @@ int main(int argc, char **argv)
     long max_clients = 8;
     long target_timeout = 3;
     double sync_timeout = 0.0;
+    double target_jump = 0.05;
     const char *deadline_clock = "replay";
     double rt_priority = 0.0;
     static const struct option options[] = {
@@ -215,6 +218,7 @@ int main(int argc, char **argv)
         {"deadline-clock", required_argument, NULL, 'K'},
         {"rt-priority", required_argument, NULL, 'X'},
         {"inject-preemption-at", required_argument, NULL, 'I'},
+        {"target-jump-max", required_argument, NULL, 'J'},
         {"progress", no_argument, NULL, 'p'},        {"quiet", no_argument, NULL, 'Q'},
         {"help", no_argument, NULL, 'h'},            {NULL, 0, NULL, 0}};
     int opt;
@@ -277,6 +281,7 @@ int main(int argc, char **argv)
             case 'Y': sync_timeout = v; break;
             case 'X': rt_priority = v; break;
             case 'I': inject_preempt = (long long)v; break;
+            case 'J': target_jump = v; break;
             default: return fail_usage("%s", "unknown option");
             }
         }
@@ -300,6 +305,7 @@ int main(int argc, char **argv)
         return fail_usage("%s", "--max-clients must be 1..16");
     }
     if (target_timeout < 1) return fail_usage("%s", "--target-timeout must be >= 1");
+    if (target_jump < 0.0) return fail_usage("%s", "--target-jump-max must be >= 0");
     if (strcmp(deadline_clock, "replay") != 0 && strcmp(deadline_clock, "wall") != 0) {
         return fail_usage("unknown --deadline-clock '%s' (replay, wall)", deadline_clock);
     }
@@ -340,6 +346,7 @@ int main(int argc, char **argv)
         scenario = n_can > 0 ? "stream" : (strcmp(robot_name, "zebra0") == 0 ? "zebra" : "paper");
     }
     config.target_timeout_cycles = (uint32_t)target_timeout;
+    config.target_jump_max = (real_t)target_jump;
     if (strcmp(scenario, "paper") == 0) {
         lsvd_path_paper(&config.path);
     } else if (strcmp(scenario, "zebra") == 0) {

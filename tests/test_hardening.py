@@ -327,3 +327,19 @@ def test_host_against_a_server_that_never_completes_the_handshake():
     srv.close()
     assert r.returncode == 3 and "handshake" in r.stderr and "Traceback" not in r.stderr
     assert time.monotonic() - t0 < 15
+
+
+def test_the_jump_bound_is_configurable():
+    """--target-jump-max 0 lets a target 0.3 m away through (it is reachable)."""
+    with SimProcess("--clock", "sync", "--duration", "0", "--target-jump-max", "0") as sim:
+        with can.Bus(**sim.bus_kwargs()) as bus, Host(bus) as host:
+            host.start()
+            host.send_sync()
+            host.poll(1.0)
+            for m in target(1, offset=(0.0, 0.3, -0.3)):
+                bus.send(m)
+            host.send_sync()
+            got = host.poll(1.0)
+        summary = sim.stop()
+    assert got[-1].fault == 0 and got[-1].reject == 0
+    assert "jump" not in summary["can"]["rejected"]
