@@ -254,7 +254,8 @@ def _print(out: dict[str, Any]) -> None:
         )
     c = out["cycle"]
     print(
-        f"control cycle (next_path_point, float firmware, {c['cycles']} cycles): p50 "
+        f"control cycle (next_path_point, float firmware, {out['robot']}, {c['cycles']} cycles): "
+        f"p50 "
         f"{c['ns_p50']:.0f} ns, p99 {c['ns_p99']:.0f} ns, p99.99 {c['ns_p9999']:.0f} ns, max "
         f"{c['ns_max']:.0f} ns ({c['cycles_p50']:.0f} / {c['cycles_max']:.0f} cycles); "
         f"max {100 * c['budget_fraction_max']:.3f}% of 1.5 ms; flops {c['flops_cycle_max']} "
