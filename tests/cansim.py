@@ -8,11 +8,40 @@ import re
 import signal
 import socket
 import subprocess
+import sys
 import time
 from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[1]
 SIM = Path(os.environ.get("LSVD_SIM", ROOT / "build" / "lsvd-sim"))  # make sanitize
+
+
+HOST_CLI = [sys.executable, "-m", "lsvd.cli"]
+
+
+def host_args(port: int) -> list[str]:
+    """`lsvd-host run` on the socketcand bus at 127.0.0.1:port, as python-can's tools take it."""
+    return [
+        "run",
+        "-i",
+        "socketcand",
+        "-c",
+        "vcan0",
+        "--bus-kwargs",
+        "host=127.0.0.1",
+        f"port={port}",
+    ]
+
+
+def start_host(port: int, *args: str) -> subprocess.Popen:
+    """lsvd-host as a background process (text pipes)."""
+    return subprocess.Popen(
+        [*HOST_CLI, *host_args(port), *args],
+        cwd=ROOT,
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
+    )
 
 
 class SimProcess:
@@ -33,17 +62,7 @@ class SimProcess:
         self.returncode: int | None = None
 
     def host_args(self) -> list[str]:
-        """`lsvd-host run` on this simulator's bus, as python-can's tools take it."""
-        return [
-            "run",
-            "-i",
-            "socketcand",
-            "-c",
-            "vcan0",
-            "--bus-kwargs",
-            "host=127.0.0.1",
-            f"port={self.port}",
-        ]
+        return host_args(self.port)
 
     def bus_kwargs(self) -> dict:
         return {

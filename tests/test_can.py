@@ -7,18 +7,15 @@ import re
 import signal
 import socket
 import subprocess
-import sys
 import time
 
 import can
 import numpy as np
 import pytest
-from cansim import ROOT, RawClient, SimProcess
+from cansim import HOST_CLI, ROOT, RawClient, SimProcess, start_host
 from lsvd import kernel, protocol
 from lsvd.controller import PAPER_Q0_DEG, Controller
 from lsvd.host import Host, open_bus
-
-HOST_CLI = [sys.executable, "-m", "lsvd.cli"]
 
 
 def paper_targets(n: int):
@@ -213,19 +210,7 @@ def test_host_reports_an_injected_overrun_and_exits_non_zero(tmp_path):
 
 def test_host_detects_heartbeat_loss_when_the_simulator_dies(tmp_path):
     with SimProcess("--clock", "realtime", "--duration", "0") as sim:
-        host = subprocess.Popen(
-            [
-                *HOST_CLI,
-                *sim.host_args(),
-                "--duration",
-                "20",
-                "--quiet",
-            ],
-            cwd=ROOT,
-            stdout=subprocess.PIPE,
-            stderr=subprocess.PIPE,
-            text=True,
-        )
+        host = start_host(sim.port, "--duration", "20", "--quiet")
         time.sleep(2.0)
         sim.proc.send_signal(signal.SIGKILL)
         killed = time.monotonic()

@@ -7,18 +7,16 @@ import os
 import signal
 import socket
 import subprocess
-import sys
 import threading
 import time
 
 import can
 import numpy as np
-from cansim import ROOT, RawClient, SimProcess
+from cansim import HOST_CLI, ROOT, RawClient, SimProcess, host_args, start_host
 from lsvd import kernel, protocol
 from lsvd.controller import PAPER_Q0_DEG
 from lsvd.host import Host
 
-HOST_CLI = [sys.executable, "-m", "lsvd.cli"]
 DB = protocol.database()
 Q0 = np.radians(PAPER_Q0_DEG)
 T0 = kernel.forward("irb2000", Q0, precision="float32")
@@ -165,19 +163,7 @@ def test_a_flood_neither_overruns_nor_costs_the_host_a_joint_command():
         flooder = threading.Thread(
             target=lambda: result.setdefault("sent", _flood(sim.port, 10.0, 20_000, stop))
         )
-        host = subprocess.Popen(
-            [
-                *HOST_CLI,
-                *sim.host_args(),
-                "--duration",
-                "10",
-                "--quiet",
-            ],
-            cwd=ROOT,
-            stdout=subprocess.PIPE,
-            stderr=subprocess.PIPE,
-            text=True,
-        )
+        host = start_host(sim.port, "--duration", "10", "--quiet")
         time.sleep(0.5)
         flooder.start()
         out, err = host.communicate(timeout=60)
@@ -200,18 +186,7 @@ def test_a_flood_neither_overruns_nor_costs_the_host_a_joint_command():
 
 def test_a_killed_host_makes_the_robot_hold_and_a_new_host_takes_over():
     with SimProcess("--clock", "realtime", "--duration", "0") as sim:
-        first = subprocess.Popen(
-            [
-                *HOST_CLI,
-                *sim.host_args(),
-                "--duration",
-                "10",
-                "--quiet",
-            ],
-            cwd=ROOT,
-            stdout=subprocess.PIPE,
-            stderr=subprocess.PIPE,
-        )
+        first = start_host(sim.port, "--duration", "10", "--quiet")
         time.sleep(2.0)
         first.send_signal(signal.SIGKILL)
         first.wait()
@@ -274,14 +249,7 @@ def test_host_against_a_peer_that_sends_garbage():
     r = subprocess.run(
         [
             *HOST_CLI,
-            "run",
-            "-i",
-            "socketcand",
-            "-c",
-            "vcan0",
-            "--bus-kwargs",
-            "host=127.0.0.1",
-            f"port={port[0]}",
+            *host_args(port[0]),
             "--duration",
             "2",
             "--quiet",
@@ -308,14 +276,7 @@ def test_host_against_a_server_that_never_completes_the_handshake():
     r = subprocess.run(
         [
             *HOST_CLI,
-            "run",
-            "-i",
-            "socketcand",
-            "-c",
-            "vcan0",
-            "--bus-kwargs",
-            "host=127.0.0.1",
-            f"port={port}",
+            *host_args(port),
             "--duration",
             "1",
         ],
