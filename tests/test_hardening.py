@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import itertools
 import json
 import os
 import signal
@@ -114,11 +115,12 @@ def test_socketcand_survives_garbage_overlong_lines_and_mute_or_surplus_clients(
         extra = socket.create_connection(("127.0.0.1", sim.port))  # over --max-clients
         extra.settimeout(2.0)
         refused = extra.recv(100) == b""
-        seen = 0
+        status_cycles = []
         end = time.monotonic() + 6.0  # past the 5 s handshake timeout
         while time.monotonic() < end:
-            if good.recv(0.1) is not None:
-                seen += 1
+            m = good.recv(0.1)
+            if m is not None and m.arbitration_id == 0x481:
+                status_cycles.append(int.from_bytes(m.data[1:3], "little"))
         mute.settimeout(1.0)
         try:
             mute_closed = mute.recv(100) in (b"< hi >", b"") and mute.recv(100) == b""
@@ -130,7 +132,9 @@ def test_socketcand_survives_garbage_overlong_lines_and_mute_or_surplus_clients(
     assert refused and can_s["clients_refused"] >= 1
     assert mute_closed and can_s["handshake_timeouts"] >= 1
     assert can_s["bad_lines"] >= 4
-    assert seen > 6 * 140 * 4 * 0.9  # the well-behaved client got (nearly) every cycle's PDOs
+    # the well-behaved client got every cycle's Status, without a gap, the whole time
+    assert len(status_cycles) > 3 * 140
+    assert all((b - a) % 65536 == 1 for a, b in itertools.pairwise(status_cycles))
     assert not summary["aborted"] and summary["missed_periods"] <= 2
 
 
