@@ -14,6 +14,20 @@ Q0 = np.radians(PAPER_Q0_DEG)
 DT = 1 / 140
 
 
+# the Cartesian limits and target checks off: what the joint limits alone do
+NO_TOOL_LIMITS = dict.fromkeys(
+    (
+        "target_jump_max",
+        "target_turn_max",
+        "tool_speed_max",
+        "tool_angular_speed_max",
+        "tool_accel_max",
+        "tool_angular_accel_max",
+    ),
+    0.0,
+)
+
+
 def stream_controller(**kw) -> Controller:
     return Controller("irb2000", scenario="stream", **kw)
 
@@ -77,7 +91,7 @@ def test_commands_are_clipped_to_the_position_limits():
 
 
 def test_speed_and_step_limits_bound_every_joint():
-    c = Controller("zebra0", scenario="stream", gain=500.0)
+    c = Controller("zebra0", scenario="stream", gain=500.0, **NO_TOOL_LIMITS)
     vmax = kernel.limits("zebra0", precision="float32")["qdot_max"]
     q = Q0.copy()
     p, R, _ = target_at(q, robot="zebra0")
@@ -92,7 +106,9 @@ def test_speed_and_step_limits_bound_every_joint():
 def test_step_limit_alone():
     """With speed limits far above 1 degree per step, the step limit is what binds."""
     fast = Robot.pks(0.1875, 0.2125, 0.2125, 0.025, qdot_max=[50.0] * 6)
-    c = Controller(fast, scenario="stream", gain=500.0, step_max=math.radians(1.0))
+    c = Controller(
+        fast, scenario="stream", gain=500.0, step_max=math.radians(1.0), **NO_TOOL_LIMITS
+    )
     T = kernel.forward(fast, Q0)
     c.set_target(T[:3, 3] + np.array([0.05, -0.05, 0.0]), T[:3, :3], np.zeros(6))
     code, nxt = c.step(Q0)
@@ -162,10 +178,191 @@ def test_unreachable_and_jumping_targets_are_refused():
     code, q = c.step(Q0)
     assert code == C.ERR_TARGET_TIMEOUT  # the refused target was never used
     np.testing.assert_array_equal(q, Q0.astype(np.float32))
-    # after a sample the tool is known: a first target 0.2 m away is a jump
+    # after a sample the tool is known: a target 0.2 m from it is a jump
     assert c.set_target(p + np.array([0.2, 0.0, 0.0]), R, v) == C.ERR_TARGET_JUMP
     assert c.set_target(p + np.array([0.01, 0.0, 0.0]), R, v) == 0
-    assert c.set_target(p + np.array([0.09, 0.0, 0.0]), R, v) == C.ERR_TARGET_JUMP
-    assert c.set_target(p + np.array([0.05, 0.0, 0.0]), R, v) == 0
+    # measured against the tool, not the previous target: 0.045 m from the tool is accepted,
+    # though 0.035 m from the previous target, and 0.055 m is not, whatever came before
+    assert c.set_target(p + np.array([0.045, 0.0, 0.0]), R, v) == 0
+    assert c.set_target(p + np.array([0.055, 0.0, 0.0]), R, v) == C.ERR_TARGET_JUMP
     code, _ = c.step(q)
     assert code == C.OK
+
+
+# The Cartesian limits (controller.h): what bounds the motion, whatever the targets say.
+REGULAR_Q = np.array([0.3, 1.0, -1.2, 0.3, 0.8, 0.2])  # irb2000, outside every region
+
+
+def tool_speeds(robot, qs):
+    """Linear and angular tool speeds of successive joint positions (the commanded motion)."""
+    T = kernel.forward(robot, qs)
+    v = np.linalg.norm(np.diff(T[:, :3, 3], axis=0), axis=1) / DT
+    R = T[:, :3, :3]
+    rel = np.einsum("nji,njk->nik", R[:-1], R[1:])
+    angle = np.arccos(np.clip((np.trace(rel, axis1=1, axis2=2) - 1) / 2, -1, 1))
+    return v, angle / DT
+
+
+def run_stream(c, q0, targets_of, cycles):
+    """Closed loop on the ideal plant; targets_of(k, q) gives the target to set before step k,
+    from the joint angles the controller measured last (as a host reading its commands would)."""
+    q = np.asarray(q0, dtype=np.float64)
+    measured = q
+    qs, codes, twists = [q.copy()], [], []
+    for k in range(cycles):
+        t = targets_of(k, measured)
+        measured = q
+        if t is not None:
+            c.set_target(*t)
+        code, q = c.step(q)
+        qs.append(q.copy())
+        codes.append(code)
+        twists.append(c.status.twist.copy())
+    return np.array(qs), codes, np.array(twists)
+
+
+def test_defaults_fit_each_preset():
+    # a_max = K v_max / 2 (no overshoot); the zebra0 is a quarter of the irb2000
+    c = Controller("irb2000", scenario="stream")
+    assert c.set_target(*target_at(Q0, (0.0, 0.0, 0.0))) == 0
+    for robot, vmax in (("irb2000", 1.0), ("zebra0", 0.25), ("puma560", 1.0)):
+        # a target that asks 2 m/s of feed-forward is refused as above the speed limit
+        c = Controller(robot, scenario="stream")
+        q = Q0 if robot != "puma560" else np.radians([0, 30, 30, 0, 45, 0])
+        c.step(q)
+        p, R, _ = target_at(q, robot=robot)
+        assert c.set_target(p, R, [1.01 * vmax, 0, 0, 0, 0, 0]) == C.ERR_TARGET_FEEDFORWARD
+        assert c.set_target(p, R, [0.99 * vmax, 0, 0, 0, 0, 0]) == 0
+        assert c.set_target(p, R, [0, 0, 0, 0, 3.1, 0]) == C.ERR_TARGET_FEEDFORWARD
+
+
+def test_a_ratcheting_target_cannot_drive_the_tool_faster_than_the_limit():
+    """A target 4.9 cm ahead of the measured tool every cycle (each within the 5 cm jump bound):
+    the tool moves at the speed limit, not at K * 4.3 cm = 0.86 m/s (what it does unlimited)."""
+    for vmax in (0.5, 0.3, 0.0):
+        c = stream_controller(tool_speed_max=vmax, tool_accel_max=10.0 * vmax)
+        direction = np.array([0.6, 0.0, 0.8])
+
+        def ratchet(k, q):
+            p, R, _ = target_at(q)
+            return p + 0.049 * direction, R, np.zeros(6)
+
+        qs, codes, twists = run_stream(c, REGULAR_Q, ratchet, 70)
+        assert all(code == C.OK for code in codes)
+        v, _ = tool_speeds("irb2000", qs)
+        if vmax == 0.0:
+            assert v[-20:].min() > 0.8  # no limit: the ratchet drives the tool fast
+            continue
+        assert v.max() <= vmax * 1.02, v.max()  # the first-order guarantee, plus 2% curvature
+        assert v[-20:].min() > 0.98 * vmax  # and it does move, at the limit
+        assert np.linalg.norm(twists[:, :3], axis=1).max() <= vmax * (1 + 1e-5)
+
+
+def test_the_speed_limit_holds_inside_the_singular_regions():
+    """From the paper's singular start (shoulder and wrist), hostile targets in every direction:
+    the tool twist of every step stays within the limits although the inverse is clamped."""
+    rng = np.random.default_rng(7)
+    c = stream_controller(tool_speed_max=0.2, tool_angular_speed_max=0.5)
+
+    def hostile(k, q):
+        p, R, _ = target_at(q)
+        axis = rng.normal(size=3)
+        turn = Robot  # noqa: F841 - keep the names short below
+        angle = rng.uniform(0, 0.45)
+        axis /= np.linalg.norm(axis)
+        K = np.array([[0, -axis[2], axis[1]], [axis[2], 0, -axis[0]], [-axis[1], axis[0], 0]])
+        Rt = (np.eye(3) + np.sin(angle) * K + (1 - np.cos(angle)) * K @ K) @ R
+        ff = np.concatenate([rng.normal(size=3) * 0.1, rng.normal(size=3) * 0.25])
+        ff[:3] *= min(1.0, 0.19 / np.linalg.norm(ff[:3]))
+        ff[3:] *= min(1.0, 0.49 / np.linalg.norm(ff[3:]))
+        return p + rng.uniform(-0.049, 0.049, 3) / np.sqrt(3), Rt, ff
+
+    qs, codes, twists = run_stream(c, Q0, hostile, 420)
+    assert all(code == C.OK for code in codes)
+    assert np.linalg.norm(twists[:, :3], axis=1).max() <= 0.2 * (1 + 1e-5)
+    assert np.linalg.norm(twists[:, 3:], axis=1).max() <= 0.5 * (1 + 1e-5)
+    v, w = tool_speeds("irb2000", qs)
+    assert v.max() <= 0.2 * 1.05 and w.max() <= 0.5 * 1.05, (v.max(), w.max())
+
+
+@pytest.mark.parametrize("amax", [3.0, 1.0])
+def test_the_acceleration_limit_ramps_the_command(amax):
+    """From rest, a still target 4 cm away: outside the regions the commanded tool velocity
+    grows by at most a_max dt per cycle and reaches the speed limit; with a_max >= K v_max / 2
+    (3 here, the default's ratio) it does not overshoot, below that it does (controller.h)."""
+    c = stream_controller(tool_speed_max=0.3, tool_accel_max=amax)
+    p, R, _ = target_at(REGULAR_Q)
+    goal = p + np.array([0.0, 0.045, 0.0])
+    qs, codes, twists = run_stream(c, REGULAR_Q, lambda k, q: (goal, R, np.zeros(6)), 280)
+    dv = np.linalg.norm(np.diff(np.vstack([np.zeros(6), twists])[:, :3], axis=0), axis=1)
+    assert dv.max() <= amax * DT * (1 + 1e-3), dv.max() / DT  # float32 J qdot vs the command
+    assert c.status.pos_err < 1e-4  # it arrives
+    T = kernel.forward("irb2000", qs)
+    overshoot = ((T[:, :3, 3] - p) @ np.array([0.0, 1.0, 0.0]) - 0.045).max()
+    if amax >= 20.0 * 0.3 / 2:
+        assert np.linalg.norm(twists[:, :3], axis=1).max() == pytest.approx(0.3, rel=1e-3)
+        assert overshoot < 2e-4, overshoot
+    else:
+        assert overshoot > 1e-3, overshoot
+
+
+def test_a_gap_restarts_the_command_from_zero():
+    c = stream_controller(tool_speed_max=0.5, tool_accel_max=2.0)
+    p, R, _ = target_at(REGULAR_Q)
+    goal = p + np.array([0.0, 0.04, 0.0])
+    q = REGULAR_Q
+    for _ in range(30):
+        c.set_target(goal, R, np.zeros(6))
+        _, q = c.step(q)
+    moving = np.linalg.norm(c.status.twist[:3])
+    assert moving > 0.1
+    c.missed(10)  # the loop stalled: the robot stood still at its last command
+    c.set_target(goal, R, np.zeros(6))
+    _, q = c.step(q)
+    assert np.linalg.norm(c.status.twist[:3]) <= 2.0 * DT * (1 + 1e-4)
+
+
+def test_a_gap_ages_the_streamed_target():
+    c = stream_controller(target_timeout_cycles=3)
+    c.step(Q0)
+    assert c.set_target(*target_at(Q0)) == 0
+    c.missed(5)
+    code, _ = c.step(Q0)
+    assert code == C.ERR_TARGET_TIMEOUT
+
+
+def test_an_orientation_flip_and_a_non_rotation_are_refused():
+    c = stream_controller()
+    c.step(REGULAR_Q)
+    p, R, v = target_at(REGULAR_Q)
+    flip = np.array([[1, 0, 0], [0, np.cos(1.5), -np.sin(1.5)], [0, np.sin(1.5), np.cos(1.5)]])
+    assert c.set_target(p, flip @ R, v) == C.ERR_TARGET_TURN
+    small = np.array([[1, 0, 0], [0, np.cos(0.3), -np.sin(0.3)], [0, np.sin(0.3), np.cos(0.3)]])
+    assert c.set_target(p, small @ R, v) == 0
+    assert c.set_target(p, 1.1 * R, v) == C.ERR_INVALID_TARGET
+    assert c.set_target(p, np.zeros((3, 3)), v) == C.ERR_INVALID_TARGET
+
+
+def test_a_target_set_before_any_sample_is_checked_at_its_first_use():
+    c = stream_controller()
+    p, R, v = target_at(REGULAR_Q)
+    assert c.set_target(p + np.array([0.2, 0.0, 0.0]), R, v) == 0  # no tool measured yet
+    code, q = c.step(REGULAR_Q)
+    assert code == C.ERR_TARGET_JUMP
+    np.testing.assert_array_equal(q, REGULAR_Q.astype(np.float32))
+    code, _ = c.step(REGULAR_Q)
+    assert code == C.ERR_TARGET_TIMEOUT  # dropped, not used later
+
+
+def test_the_limit_tolerance_covers_quantised_readings():
+    """A reading 0.28 degrees outside q3's limit (an encoder of 1000 counts quantises to 0.36
+    degrees) is a fault with the default tolerance and a valid sample with the encoder's."""
+    q = REGULAR_Q.copy()
+    lim = kernel.limits("irb2000", precision="float32")
+    q[2] = lim["q_max"][2] + math.radians(0.28)
+    assert Controller().step(q)[0] == C.ERR_JOINT_LIMIT
+    c = Controller(limit_tolerance=2 * math.pi / 1000)
+    code, nxt = c.step(q)
+    assert code == C.OK and nxt[2] <= np.float32(lim["q_max"][2])
+    with pytest.raises(TypeError, match="unknown limits"):
+        Controller(tool_speed=1.0)

@@ -9,9 +9,22 @@
 #define DEG_R LSVD_R(0.017453292519943295)
 #define LIMIT_TOL LSVD_R(1e-4) /* rad: current_angle may sit this far outside a limit */
 
+/* Preset-specific defaults; every other preset takes the first row's. */
+static const struct {
+    const char *preset;
+    bool zebra_path;
+    real_t step_max;       /* rad per sample */
+    real_t tool_speed_max; /* m/s */
+} preset_defaults[] = {
+    {"irb2000", false, LSVD_R(0.0), LSVD_R(1.0)},
+    {"zebra0", true, DEG_R, LSVD_R(0.25)}, /* the Zebra-0's 1 degree per sample, 1/4 scale */
+};
+
 int lsvd_controller_config_init(lsvd_controller_config *config, const char *preset)
 {
     int rc;
+    size_t k;
+    size_t row = 0u;
     if (config == NULL || preset == NULL) {
         return LSVD_CTRL_CONFIG_ERR_ARGUMENT;
     }
@@ -20,6 +33,11 @@ int lsvd_controller_config_init(lsvd_controller_config *config, const char *pres
     if (rc != LSVD_ROBOT_OK) {
         return rc;
     }
+    for (k = 0u; k < sizeof preset_defaults / sizeof preset_defaults[0]; ++k) {
+        if (strcmp(preset, preset_defaults[k].preset) == 0) {
+            row = k;
+        }
+    }
     config->method = LSVD_CTRL_LSVD;
     config->eps = LSVD_R(0.04);
     config->gain = LSVD_R(20.0);
@@ -27,12 +45,18 @@ int lsvd_controller_config_init(lsvd_controller_config *config, const char *pres
     config->source = LSVD_TARGET_PATH;
     config->target_timeout_cycles = 3u;
     config->target_jump_max = LSVD_R(0.05);
-    if (strcmp(preset, "zebra0") == 0) {
+    config->target_turn_max = LSVD_R(0.5);
+    config->tool_speed_max = preset_defaults[row].tool_speed_max;
+    config->tool_angular_speed_max = LSVD_R(3.0);
+    /* a_max = K v_max / 2: the clipped feedback then never overshoots a still target */
+    config->tool_accel_max = LSVD_R(0.5) * config->gain * config->tool_speed_max;
+    config->tool_angular_accel_max = LSVD_R(0.5) * config->gain * config->tool_angular_speed_max;
+    config->limit_tolerance = LIMIT_TOL;
+    config->step_max = preset_defaults[row].step_max;
+    if (preset_defaults[row].zebra_path) {
         lsvd_path_zebra(&config->path);
-        config->step_max = DEG_R; /* the Zebra-0's 1 degree per sample */
     } else {
         lsvd_path_paper(&config->path);
-        config->step_max = LSVD_R(0.0);
     }
     return 0;
 }
@@ -42,11 +66,18 @@ static bool positive(real_t x)
     return lsvd_isfinite(x) && x > LSVD_R(0.0);
 }
 
+static bool non_negative(real_t x)
+{
+    return lsvd_isfinite(x) && x >= LSVD_R(0.0);
+}
+
 int lsvd_controller_init(lsvd_controller *ctrl, const lsvd_controller_config *config)
 {
     if (ctrl == NULL || config == NULL || !positive(config->gain) || !positive(config->rate_hz) ||
-        !lsvd_isfinite(config->step_max) || config->step_max < LSVD_R(0.0) ||
-        !lsvd_isfinite(config->target_jump_max) || config->target_jump_max < LSVD_R(0.0) ||
+        !non_negative(config->step_max) || !non_negative(config->target_jump_max) ||
+        !non_negative(config->target_turn_max) || !non_negative(config->tool_speed_max) ||
+        !non_negative(config->tool_angular_speed_max) || !non_negative(config->tool_accel_max) ||
+        !non_negative(config->tool_angular_accel_max) || !non_negative(config->limit_tolerance) ||
         (unsigned)config->method > (unsigned)LSVD_CTRL_PINV ||
         (config->source == LSVD_TARGET_PATH && !positive(config->path.omega))) {
         return LSVD_CTRL_CONFIG_ERR_ARGUMENT;
@@ -72,8 +103,46 @@ static bool finite6(const real_t v[6])
     return true;
 }
 
+static real_t dot3(const real_t a[3], const real_t b[3])
+{
+    return a[0] * b[0] + a[1] * b[1] + a[2] * b[2];
+}
+
+/* |v| > limit, for a limit of 0 meaning none */
+static bool above(const real_t v[3], real_t limit)
+{
+    return limit > LSVD_R(0.0) && dot3(v, v) > limit * limit;
+}
+
+/* Jump and turn checks of a target against the measured tool pose. */
+static int check_against_tool(const lsvd_controller *ctrl, const lsvd_target *target)
+{
+    const lsvd_controller_config *cfg = &ctrl->config;
+    real_t d[3];
+    real_t trace = LSVD_R(0.0);
+    int r;
+    int c;
+    for (r = 0; r < 3; ++r) {
+        d[r] = target->position[r] - ctrl->status.position[r];
+        for (c = 0; c < 3; ++c) {
+            trace = trace + target->rotation[r][c] * ctrl->tool_rotation[r][c];
+        }
+    }
+    if (above(d, cfg->target_jump_max)) {
+        return LSVD_CTRL_ERR_TARGET_JUMP;
+    }
+    /* the angle between R_d and R: trace(R_d^T R) = 1 + 2 cos(angle) */
+    if (cfg->target_turn_max > LSVD_R(0.0) &&
+        trace < LSVD_R(1.0) + LSVD_R(2.0) * lsvd_cos(cfg->target_turn_max)) {
+        return LSVD_CTRL_ERR_TARGET_TURN;
+    }
+    return 0;
+}
+
 int lsvd_controller_set_target(lsvd_controller *ctrl, const lsvd_target *target)
 {
+    const lsvd_robot *robot;
+    real_t d[3];
     int r;
     int c;
     if (ctrl == NULL || target == NULL) {
@@ -92,30 +161,54 @@ int lsvd_controller_set_target(lsvd_controller *ctrl, const lsvd_target *target)
     if (!finite6(target->velocity)) {
         return LSVD_CTRL_ERR_INVALID_TARGET;
     }
-    {
-        const lsvd_robot *robot = &ctrl->config.robot;
-        real_t d2 = LSVD_R(0.0);
-        real_t j2 = LSVD_R(0.0);
-        const real_t *from = ctrl->have_target ? ctrl->target.position : ctrl->status.position;
-        for (r = 0; r < 3; ++r) {
-            const real_t d = target->position[r] - robot->reach_centre[r];
-            const real_t j = target->position[r] - from[r];
-            d2 = d2 + d * d;
-            j2 = j2 + j * j;
+    /* a rotation: orthonormal columns (to float rounding of a quaternion's matrix) */
+    for (r = 0; r < 3; ++r) {
+        for (c = r; c < 3; ++c) {
+            const real_t col_r[3] = {target->rotation[0][r], target->rotation[1][r],
+                                     target->rotation[2][r]};
+            const real_t col_c[3] = {target->rotation[0][c], target->rotation[1][c],
+                                     target->rotation[2][c]};
+            const real_t want = r == c ? LSVD_R(1.0) : LSVD_R(0.0);
+            if (lsvd_fabs(dot3(col_r, col_c) - want) > LSVD_R(1e-3)) {
+                return LSVD_CTRL_ERR_INVALID_TARGET;
+            }
         }
-        if (d2 > robot->reach_radius * robot->reach_radius) {
-            return LSVD_CTRL_ERR_TARGET_UNREACHABLE;
-        }
-        /* the first target is checked against the tool once a sample has measured it */
-        if (ctrl->config.target_jump_max > LSVD_R(0.0) && (ctrl->have_target || ctrl->have_last) &&
-            j2 > ctrl->config.target_jump_max * ctrl->config.target_jump_max) {
-            return LSVD_CTRL_ERR_TARGET_JUMP;
+    }
+    robot = &ctrl->config.robot;
+    for (r = 0; r < 3; ++r) {
+        d[r] = target->position[r] - robot->reach_centre[r];
+    }
+    if (dot3(d, d) > robot->reach_radius * robot->reach_radius) {
+        return LSVD_CTRL_ERR_TARGET_UNREACHABLE;
+    }
+    if (above(&target->velocity[0], ctrl->config.tool_speed_max) ||
+        above(&target->velocity[3], ctrl->config.tool_angular_speed_max)) {
+        return LSVD_CTRL_ERR_TARGET_FEEDFORWARD;
+    }
+    if (ctrl->have_pose) {
+        const int rc = check_against_tool(ctrl, target);
+        if (rc != 0) {
+            return rc;
         }
     }
     ctrl->target = *target;
     ctrl->have_target = true;
+    ctrl->target_checked = ctrl->have_pose;
     ctrl->target_age = 0u;
     return 0;
+}
+
+void lsvd_controller_missed(lsvd_controller *ctrl, uint32_t periods)
+{
+    int i;
+    if (ctrl == NULL || periods == 0u) {
+        return;
+    }
+    for (i = 0; i < 6; ++i) {
+        ctrl->twist[i] = LSVD_R(0.0);
+    }
+    ctrl->target_age = ctrl->target_age > UINT32_MAX - periods ? UINT32_MAX
+                                                               : ctrl->target_age + periods;
 }
 
 static void cross_add(const real_t a[3], const real_t b[3], real_t acc[3])
@@ -139,6 +232,8 @@ static int hold(lsvd_controller *ctrl, const real_t current_angle[6], real_t nex
         }
         ctrl->last[i] = next_angle[i];
         ctrl->status.qdot[i] = LSVD_R(0.0);
+        ctrl->status.twist[i] = LSVD_R(0.0);
+        ctrl->twist[i] = LSVD_R(0.0);
     }
     ctrl->have_last = true;
     ctrl->status.fault = fault;
@@ -178,6 +273,79 @@ static int solve(const lsvd_controller *ctrl, const lsvd_frames *fr, const real_
     return regions;
 }
 
+/* Clip v to |v| <= limit (0: none); true when it clipped. */
+static bool clip_norm(real_t v[3], real_t limit)
+{
+    real_t scale;
+    int k;
+    if (!above(v, limit)) {
+        return false;
+    }
+    scale = limit / lsvd_sqrt(dot3(v, v));
+    for (k = 0; k < 3; ++k) {
+        v[k] = v[k] * scale;
+    }
+    return true;
+}
+
+/* Move v at most `step` away from prev (0: no limit); true when it limited. */
+static bool limit_change(real_t v[3], const real_t prev[3], real_t step)
+{
+    real_t d[3];
+    int k;
+    for (k = 0; k < 3; ++k) {
+        d[k] = v[k] - prev[k];
+    }
+    if (!clip_norm(d, step)) {
+        return false;
+    }
+    for (k = 0; k < 3; ++k) {
+        v[k] = prev[k] + d[k];
+    }
+    return true;
+}
+
+/* Step 1 of the Cartesian limits (controller.h): speed, then acceleration against the twist
+ * commanded (after this shaping) in the previous sample. Both hold after it: the result lies between the previous
+ * twist and the speed-clipped one, inside the speed ball. */
+static bool shape_twist(const lsvd_controller *ctrl, real_t xdot[6])
+{
+    const lsvd_controller_config *cfg = &ctrl->config;
+    bool limited = clip_norm(&xdot[0], cfg->tool_speed_max);
+    limited = clip_norm(&xdot[3], cfg->tool_angular_speed_max) || limited;
+    limited = limit_change(&xdot[0], &ctrl->twist[0], cfg->tool_accel_max * ctrl->dt) || limited;
+    limited = limit_change(&xdot[3], &ctrl->twist[3], cfg->tool_angular_accel_max * ctrl->dt) ||
+              limited;
+    return limited;
+}
+
+/* Step 2: twist = J qdot of the step actually commanded; returns the factor (<= 1) that brings
+ * its linear and angular speeds within the limits. */
+static real_t speed_scale(const lsvd_controller *ctrl, const lsvd_frames *fr,
+                          const real_t qdot[6], real_t twist[6])
+{
+    const lsvd_controller_config *cfg = &ctrl->config;
+    real_t J[36];
+    real_t scale = LSVD_R(1.0);
+    int r;
+    int c;
+    lsvd_jacobian(&cfg->robot, fr, J);
+    for (r = 0; r < 6; ++r) {
+        twist[r] = LSVD_R(0.0);
+        for (c = 0; c < 6; ++c) {
+            twist[r] = twist[r] + J[6 * r + c] * qdot[c];
+        }
+    }
+    if (above(&twist[0], cfg->tool_speed_max)) {
+        scale = cfg->tool_speed_max / lsvd_sqrt(dot3(&twist[0], &twist[0]));
+    }
+    if (above(&twist[3], cfg->tool_angular_speed_max)) {
+        const real_t s = cfg->tool_angular_speed_max / lsvd_sqrt(dot3(&twist[3], &twist[3]));
+        scale = s < scale ? s : scale;
+    }
+    return scale;
+}
+
 int lsvd_controller_step(lsvd_controller *ctrl, const real_t current_angle[6], real_t next_angle[6],
                          const real_t current_force[6])
 {
@@ -186,7 +354,10 @@ int lsvd_controller_step(lsvd_controller *ctrl, const real_t current_angle[6], r
     real_t pd[3];
     real_t xdot[6];
     real_t qdot[6];
+    real_t twist[6];
     real_t (*Rd)[3];
+    real_t q[6];
+    real_t scale;
     int i;
     int k;
     if (next_angle == NULL) {
@@ -211,16 +382,21 @@ int lsvd_controller_step(lsvd_controller *ctrl, const real_t current_angle[6], r
         return hold(ctrl, current_angle, next_angle, LSVD_CTRL_ERR_INVALID_INPUT);
     }
     for (i = 0; i < 6; ++i) {
-        if (current_angle[i] < cfg->robot.q_min[i] - LIMIT_TOL ||
-            current_angle[i] > cfg->robot.q_max[i] + LIMIT_TOL) {
+        if (current_angle[i] < cfg->robot.q_min[i] - cfg->limit_tolerance ||
+            current_angle[i] > cfg->robot.q_max[i] + cfg->limit_tolerance) {
             return hold(ctrl, current_angle, next_angle, LSVD_CTRL_ERR_JOINT_LIMIT);
         }
+        /* a reading within the tolerance outside a limit is taken as at the limit, so that
+         * every command below lies within the limits */
+        q[i] = current_angle[i] < cfg->robot.q_min[i]   ? cfg->robot.q_min[i]
+               : current_angle[i] > cfg->robot.q_max[i] ? cfg->robot.q_max[i]
+                                                        : current_angle[i];
     }
 
-    lsvd_frames_eval(&cfg->robot, current_angle, &fr);
-    for (k = 0; k < 3; ++k) {
-        ctrl->status.position[k] = fr.o6[k];
-    }
+    lsvd_frames_eval(&cfg->robot, q, &fr);
+    memcpy(ctrl->status.position, fr.o6, sizeof ctrl->status.position);
+    memcpy(ctrl->tool_rotation, fr.tool, sizeof ctrl->tool_rotation);
+    ctrl->have_pose = true;
 
     /* the target: desired pose p_d, R_d and feed-forward velocity xdot_d */
     if (cfg->source == LSVD_TARGET_PATH) {
@@ -233,9 +409,18 @@ int lsvd_controller_step(lsvd_controller *ctrl, const real_t current_angle[6], r
         xdot[3] = xdot[4] = xdot[5] = LSVD_R(0.0);
         Rd = ctrl->R0;
     } else {
+        if (ctrl->have_target && !ctrl->target_checked) {
+            /* set before any sample had measured the tool: checked now, at its first use */
+            const int rc = check_against_tool(ctrl, &ctrl->target);
+            ctrl->target_checked = true;
+            if (rc != 0) {
+                ctrl->have_target = false;
+                return hold(ctrl, q, next_angle, rc);
+            }
+        }
         if (!ctrl->have_target || ctrl->target_age >= cfg->target_timeout_cycles) {
             ctrl->target_age = ctrl->have_target ? ctrl->target_age + 1u : 0u;
-            return hold(ctrl, current_angle, next_angle, LSVD_CTRL_ERR_TARGET_TIMEOUT);
+            return hold(ctrl, q, next_angle, LSVD_CTRL_ERR_TARGET_TIMEOUT);
         }
         ctrl->target_age = ctrl->target_age + 1u;
         memcpy(pd, ctrl->target.position, sizeof pd);
@@ -259,19 +444,23 @@ int lsvd_controller_step(lsvd_controller *ctrl, const real_t current_angle[6], r
             xdot[k] = xdot[k] + cfg->gain * ep[k];
             xdot[k + 3] = xdot[k + 3] + cfg->gain * eo[k];
         }
-        ctrl->status.pos_err = lsvd_sqrt(ep[0] * ep[0] + ep[1] * ep[1] + ep[2] * ep[2]);
-        ctrl->status.ori_err = lsvd_sqrt(eo[0] * eo[0] + eo[1] * eo[1] + eo[2] * eo[2]);
+        ctrl->status.pos_err = lsvd_sqrt(dot3(ep, ep));
+        ctrl->status.ori_err = lsvd_sqrt(dot3(eo, eo));
     }
+    if (shape_twist(ctrl, xdot)) {
+        ctrl->status.limited |= LSVD_LIMIT_TOOL;
+    }
+    memcpy(ctrl->twist, xdot, sizeof ctrl->twist);
 
     {
         const int regions = solve(ctrl, &fr, xdot, qdot);
         if (regions < 0) {
-            return hold(ctrl, current_angle, next_angle, LSVD_CTRL_ERR_SOLVER);
+            return hold(ctrl, q, next_angle, LSVD_CTRL_ERR_SOLVER);
         }
         ctrl->status.regions = regions;
     }
     if (!finite6(qdot)) {
-        return hold(ctrl, current_angle, next_angle, LSVD_CTRL_ERR_NUMERIC);
+        return hold(ctrl, q, next_angle, LSVD_CTRL_ERR_NUMERIC);
     }
 
     /* limits: speed (Table III), step, position; then next = current + qdot dt */
@@ -295,7 +484,7 @@ int lsvd_controller_step(lsvd_controller *ctrl, const real_t current_angle[6], r
                 ctrl->status.limited |= LSVD_LIMIT_STEP;
             }
         }
-        next_angle[i] = current_angle[i] + step;
+        next_angle[i] = q[i] + step;
         if (next_angle[i] > cfg->robot.q_max[i]) {
             next_angle[i] = cfg->robot.q_max[i];
             ctrl->status.limited |= LSVD_LIMIT_POSITION;
@@ -303,7 +492,23 @@ int lsvd_controller_step(lsvd_controller *ctrl, const real_t current_angle[6], r
             next_angle[i] = cfg->robot.q_min[i];
             ctrl->status.limited |= LSVD_LIMIT_POSITION;
         }
-        ctrl->status.qdot[i] = (next_angle[i] - current_angle[i]) / ctrl->dt;
+        qdot[i] = (next_angle[i] - q[i]) / ctrl->dt;
+    }
+
+    /* the tool speed of the step itself, within the limits even where the inverse is not exact;
+     * the scaled step lies between the (clamped) reading and the position-limited command */
+    scale = speed_scale(ctrl, &fr, qdot, twist);
+    if (scale < LSVD_R(1.0)) {
+        ctrl->status.limited |= LSVD_LIMIT_TOOL;
+        for (i = 0; i < 6; ++i) {
+            qdot[i] = qdot[i] * scale;
+            twist[i] = twist[i] * scale;
+            next_angle[i] = q[i] + qdot[i] * ctrl->dt;
+        }
+    }
+    for (i = 0; i < 6; ++i) {
+        ctrl->status.qdot[i] = qdot[i];
+        ctrl->status.twist[i] = twist[i];
     }
     memcpy(ctrl->last, next_angle, sizeof ctrl->last);
     ctrl->have_last = true;
@@ -329,11 +534,15 @@ const char *lsvd_controller_fault_text(int code)
     case LSVD_CTRL_ERR_NUMERIC:
         return "a non-finite joint rate was computed";
     case LSVD_CTRL_ERR_INVALID_TARGET:
-        return "invalid target (NaN or Inf)";
+        return "invalid target (NaN or Inf, or not a rotation)";
     case LSVD_CTRL_ERR_TARGET_UNREACHABLE:
         return "target outside the robot's reach";
     case LSVD_CTRL_ERR_TARGET_JUMP:
-        return "target jumps farther than target_jump_max";
+        return "target farther than target_jump_max from the tool";
+    case LSVD_CTRL_ERR_TARGET_FEEDFORWARD:
+        return "target feed-forward above the tool speed limits";
+    case LSVD_CTRL_ERR_TARGET_TURN:
+        return "target turned more than target_turn_max from the tool";
     default:
         return "unknown fault";
     }

@@ -156,11 +156,15 @@ void lsvdpy_solve(const lsvd_robot *robot, size_t n, const double *q, const doub
 }
 
 /* Controller: scenario 0 paper path, 1 Zebra-0 path, 2 streamed targets; step_max < 0 keeps the
- * preset's default (1 degree for zebra0). */
+ * preset's default (1 degree for zebra0). limits (NaN: the preset's default): target_jump_max,
+ * target_turn_max, tool_speed_max, tool_angular_speed_max, tool_accel_max,
+ * tool_angular_accel_max, limit_tolerance. */
 int lsvdpy_controller_init(lsvd_controller *ctrl, const lsvd_robot *robot, const char *preset,
                            int method, double eps, double gain, double rate_hz, double step_max,
-                           int scenario, int timeout_cycles)
+                           int scenario, int timeout_cycles, const double *limits)
 {
+    real_t *fields[7];
+    int k;
     lsvd_controller_config cfg;
     int rc = lsvd_controller_config_init(&cfg, preset);
     if (rc != 0) {
@@ -187,7 +191,24 @@ int lsvdpy_controller_init(lsvd_controller *ctrl, const lsvd_robot *robot, const
     if (timeout_cycles > 0) {
         cfg.target_timeout_cycles = (uint32_t)timeout_cycles;
     }
+    fields[0] = &cfg.target_jump_max;
+    fields[1] = &cfg.target_turn_max;
+    fields[2] = &cfg.tool_speed_max;
+    fields[3] = &cfg.tool_angular_speed_max;
+    fields[4] = &cfg.tool_accel_max;
+    fields[5] = &cfg.tool_angular_accel_max;
+    fields[6] = &cfg.limit_tolerance;
+    for (k = 0; k < 7; ++k) {
+        if (!isnan(limits[k])) {
+            *fields[k] = (real_t)limits[k];
+        }
+    }
     return lsvd_controller_init(ctrl, &cfg);
+}
+
+void lsvdpy_controller_missed(lsvd_controller *ctrl, uint32_t periods)
+{
+    lsvd_controller_missed(ctrl, periods);
 }
 
 int lsvdpy_controller_step(lsvd_controller *ctrl, const double *current, double *next,
@@ -204,7 +225,7 @@ int lsvdpy_controller_step(lsvd_controller *ctrl, const double *current, double 
     return rc;
 }
 
-/* out: cycle, fault, regions, limited, t, pos_err, ori_err, x, y, z, qd1..qd6 (16 values) */
+/* out: cycle, fault, regions, limited, t, pos_err, ori_err, x, y, z, qd1..qd6, twist (22) */
 void lsvdpy_controller_status(const lsvd_controller *ctrl, double *out)
 {
     const lsvd_controller_status *s = &ctrl->status;
@@ -221,6 +242,7 @@ void lsvdpy_controller_status(const lsvd_controller *ctrl, double *out)
     }
     for (i = 0; i < 6; ++i) {
         out[10 + i] = (double)s->qdot[i];
+        out[16 + i] = (double)s->twist[i];
     }
 }
 

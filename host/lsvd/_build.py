@@ -29,7 +29,8 @@ void lsvdpy_assembler_init(lsvd_target_assembler *a);
 int lsvdpy_assembler_feed(lsvd_target_assembler *a, int kind, const double *values, double *out);
 int lsvdpy_controller_init(lsvd_controller *ctrl, const lsvd_robot *robot, const char *preset,
                            int method, double eps, double gain, double rate_hz, double step_max,
-                           int scenario, int timeout_cycles);
+                           int scenario, int timeout_cycles, const double *limits);
+void lsvdpy_controller_missed(lsvd_controller *ctrl, uint32_t periods);
 int lsvdpy_controller_step(lsvd_controller *ctrl, const double *current, double *next,
                            const double *force);
 void lsvdpy_controller_status(const lsvd_controller *ctrl, double *out);

@@ -7,6 +7,7 @@ with one from ``lsvd-sim`` or received over CAN.
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 from typing import Any
 
@@ -26,10 +27,25 @@ ERR_NUMERIC = 6
 ERR_INVALID_TARGET = 7
 ERR_TARGET_UNREACHABLE = 8
 ERR_TARGET_JUMP = 9
+ERR_TARGET_FEEDFORWARD = 10
+ERR_TARGET_TURN = 11
 
 LIMIT_SPEED = 1
 LIMIT_STEP = 2
 LIMIT_POSITION = 4
+LIMIT_TOOL = 8
+
+# lsvd_controller_config fields that bound the motion, in the binding's order; None keeps the
+# preset's default (controller.h).
+LIMIT_FIELDS = (
+    "target_jump_max",
+    "target_turn_max",
+    "tool_speed_max",
+    "tool_angular_speed_max",
+    "tool_accel_max",
+    "tool_angular_accel_max",
+    "limit_tolerance",
+)
 
 SCENARIOS = {"paper": 0, "zebra": 1, "stream": 2}
 PAPER_Q0_DEG = (0.0, 120.0, -60.0, 0.0, 0.0, 0.0)
@@ -48,10 +64,14 @@ class Status:
     ori_err: float
     position: npt.NDArray[np.float64]
     qdot: npt.NDArray[np.float64]
+    twist: npt.NDArray[np.float64]  # J(current_angle) qdot, the tool twist [v; w] commanded
 
 
 class Controller:
-    """One controller instance; ``step`` is one call of next_path_point."""
+    """One controller instance; ``step`` is one call of next_path_point.
+
+    The keyword arguments of ``LIMIT_FIELDS`` (metres, radians, seconds) override the preset's
+    Cartesian limits and target checks; 0 turns one off."""
 
     def __init__(
         self,
@@ -65,7 +85,11 @@ class Controller:
         step_max: float | None = None,
         target_timeout_cycles: int = 3,
         precision: str = "float32",
+        **limits: float,
     ) -> None:
+        unknown = set(limits) - set(LIMIT_FIELDS)
+        if unknown:
+            raise TypeError(f"unknown limits {sorted(unknown)}; known: {', '.join(LIMIT_FIELDS)}")
         if method not in kernel.METHODS:
             raise ValueError(f"method must be one of {tuple(kernel.METHODS)}, got {method!r}")
         model = Robot.of(robot)
@@ -88,6 +112,10 @@ class Controller:
             -1.0 if step_max is None else float(step_max),
             SCENARIOS[scenario],
             int(target_timeout_cycles),
+            ffi.from_buffer(
+                "double[]",
+                np.array([float(limits.get(k, math.nan)) for k in LIMIT_FIELDS]),
+            ),
         )
         if rc != 0:
             raise ValueError(f"the controller refused the configuration (code {rc})")
@@ -113,7 +141,7 @@ class Controller:
 
     @property
     def status(self) -> Status:
-        out = np.empty(16)
+        out = np.empty(22)
         self._mod.lib.lsvdpy_controller_status(
             self._ctrl, self._mod.ffi.from_buffer("double[]", out)
         )
@@ -127,13 +155,18 @@ class Controller:
             ori_err=float(out[6]),
             position=out[7:10].copy(),
             qdot=out[10:16].copy(),
+            twist=out[16:22].copy(),
         )
+
+    def missed(self, periods: int) -> None:
+        """The caller skipped ``periods`` samples (lsvd_controller_missed)."""
+        self._mod.lib.lsvdpy_controller_missed(self._ctrl, int(periods))
 
     def set_target(
         self, position: npt.ArrayLike, rotation: npt.ArrayLike, velocity: npt.ArrayLike
     ) -> int:
-        """Streaming: the newest complete target (p_d, R_d, xdot_d). Returns 0 or
-        ERR_INVALID_TARGET."""
+        """Streaming: the newest complete target (p_d, R_d, xdot_d). Returns 0 or the ERR_*
+        code of the check that refused it (the previous target is kept)."""
         ffi = self._mod.ffi
         p = np.ascontiguousarray(np.asarray(position, dtype=np.float64).reshape(3))
         r = np.ascontiguousarray(np.asarray(rotation, dtype=np.float64).reshape(9))

@@ -1,14 +1,36 @@
 /*
  * lsvd/controller.h: the Cartesian controller behind the paper's next_path_point().
  *
- * Every sample (SPEC section 4): forward kinematics at current_angle; the tracking error
+ * Every sample: forward kinematics at current_angle; the tracking error
  * e = [p_d - p; e_o], e_o = 1/2 (n x n_d + s x s_d + a x a_d) (Chiaverini et al.); the commanded
- * tool velocity xdot = xdot_d + K e; qdot from the selected method (local SVD inverse, its
- * elbow-restricted variant, DLSI or the SVD pseudo-inverse); the per-joint speed limits (Table
- * III), the per-step limit (1 degree for the Zebra-0) and the joint position limits; then
- * next_angle = current_angle + qdot dt. The desired pose and velocity come from a target source:
- * a path of path.h started at the pose of the first call, or streamed targets
- * (lsvd_controller_set_target, fed by the CAN codec), which time out after a number of cycles.
+ * tool velocity xdot = xdot_d + K e, shaped by the Cartesian limits (below); qdot from the
+ * selected method (local SVD inverse, its elbow-restricted variant, DLSI or the SVD
+ * pseudo-inverse); the per-joint speed limits (Table III), the per-step limit (1 degree for the
+ * Zebra-0) and the joint position limits; then next_angle = current_angle + qdot dt. The desired
+ * pose and velocity come from a target source: a path of path.h started at the pose of the first
+ * call, or streamed targets (lsvd_controller_set_target, fed by the CAN link), which time out
+ * after a number of cycles.
+ *
+ * Cartesian limits (what bounds the motion, whatever the targets say). With v_max, w_max the
+ * tool speed limits and a_max, alpha_max the tool acceleration limits of the configuration:
+ *   1. the commanded twist xdot is clipped to |v| <= v_max, |w| <= w_max, and then moved at most
+ *      a_max dt (alpha_max dt) away from the (shaped) twist commanded in the previous sample,
+ *      which is zero after a hold, a fault or a gap in the samples (lsvd_controller_missed).
+ *      The reference is the command, not the motion it produced: inside a singular region the
+ *      clamped inverse realises little of the command along the lost direction, and limiting
+ *      the command by that motion would stall the escape from the region;
+ *   2. after the inverse and the joint limits, the tool twist of the joint step itself,
+ *      J(current_angle) qdot, is computed, and the whole step is scaled down when its linear or
+ *      angular speed exceeds v_max or w_max. This holds inside the singular regions too, where
+ *      the clamped inverse does not reproduce xdot exactly.
+ * So |J qdot| never exceeds the speed limits, and outside the singular regions (where the inverse
+ * is exact and no joint limit clips) the commanded tool velocity changes by at most a_max dt per
+ * sample. With a_max >= K v_max / 2 the clipped feedback never overshoots a still target
+ * (the defaults are a_max = K v_max / 2).
+ * Targets are checked when set: finite values, a proper rotation, within reach, a feed-forward
+ * twist within the speed limits, within target_jump_max of the measured tool position and within
+ * target_turn_max of the measured tool orientation (a target set before any sample has measured
+ * the tool is checked at its first use).
  *
  * Integration: fill an lsvd_controller_config (lsvd_controller_config_init gives the paper's
  * defaults for a preset), lsvd_controller_init() it, then call lsvd_controller_step() once per
@@ -51,10 +73,15 @@ typedef real_t vect6[6];
 #define LSVD_CTRL_ERR_TARGET_TIMEOUT 4 /* streaming: no target yet, or none for too many cycles */
 #define LSVD_CTRL_ERR_SOLVER 5         /* the solver refused (elbow-restricted in the elbow region) */
 #define LSVD_CTRL_ERR_NUMERIC 6        /* a non-finite joint rate was computed */
-#define LSVD_CTRL_ERR_INVALID_TARGET 7 /* lsvd_controller_set_target: non-finite values */
+#define LSVD_CTRL_ERR_INVALID_TARGET 7 /* set_target: non-finite values, or not a rotation */
 #define LSVD_CTRL_ERR_TARGET_UNREACHABLE 8 /* set_target: outside the robot's reach */
 #define LSVD_CTRL_ERR_TARGET_JUMP 9        /* set_target: farther than target_jump_max from the
-                                              previous target (or the tool, for the first) */
+                                              measured tool position */
+#define LSVD_CTRL_ERR_TARGET_FEEDFORWARD 10 /* set_target: feed-forward twist above the tool
+                                               speed limits */
+#define LSVD_CTRL_ERR_TARGET_TURN 11        /* set_target: turned more than target_turn_max from
+                                               the measured tool orientation */
+#define LSVD_CTRL_FAULT_COUNT 12            /* codes are 0 .. LSVD_CTRL_FAULT_COUNT - 1 */
 
 /* lsvd_controller_init() errors (negative) */
 #define LSVD_CTRL_CONFIG_ERR_ARGUMENT (-1) /* NULL, eps/gain/rate not finite and > 0, bad method */
@@ -87,13 +114,24 @@ typedef struct {
     lsvd_target_source source;
     lsvd_path path;                 /* for LSVD_TARGET_PATH */
     uint32_t target_timeout_cycles; /* for LSVD_TARGET_STREAM: default 3 */
-    real_t target_jump_max;         /* m: largest accepted step between targets, 0.05; 0: none */
+    real_t target_jump_max;         /* m: largest accepted distance between a target and the
+                                       measured tool position, 0.05; 0: none */
+    real_t target_turn_max;         /* rad: largest accepted angle between a target's and the
+                                       measured tool's orientation, 0.5; 0: none */
+    real_t tool_speed_max;          /* m/s: v_max of the tool point (1, zebra0 0.25); 0: none */
+    real_t tool_angular_speed_max;  /* rad/s: w_max of the tool (3); 0: none */
+    real_t tool_accel_max;          /* m/s^2: a_max (K v_max / 2); 0: none */
+    real_t tool_angular_accel_max;  /* rad/s^2: alpha_max (K w_max / 2); 0: none */
+    real_t limit_tolerance;         /* rad (m): how far current_angle may read outside a joint
+                                       limit before it is a fault; 1e-4, at least the encoder's
+                                       quantum when the readings are quantised */
 } lsvd_controller_config;
 
 /* Bits of lsvd_controller_status.limited */
 #define LSVD_LIMIT_SPEED 1u    /* a joint rate was clipped to qdot_max */
 #define LSVD_LIMIT_STEP 2u     /* a step was clipped to step_max */
 #define LSVD_LIMIT_POSITION 4u /* a command was clipped to the position limits */
+#define LSVD_LIMIT_TOOL 8u     /* the Cartesian speed or acceleration limits shaped the command */
 
 typedef struct {
     uint32_t cycle;       /* calls so far, this one included */
@@ -105,6 +143,7 @@ typedef struct {
     real_t ori_err;       /* |e_o| */
     real_t position[3];   /* tool position p at current_angle */
     real_t qdot[6];       /* the joint rates commanded (after limits) */
+    real_t twist[6];      /* J(current_angle) qdot: the tool twist [v; w] commanded */
 } lsvd_controller_status;
 
 typedef struct {
@@ -116,28 +155,44 @@ typedef struct {
     real_t p0[3];
     real_t R0[3][3];
     bool have_target;       /* stream: a target has arrived */
+    bool target_checked;    /* it was checked against a measured tool pose */
     uint32_t target_age;    /* cycles since the newest target */
     lsvd_target target;
+    bool have_pose;         /* a sample has measured the tool: */
+    real_t tool_rotation[3][3]; /* its orientation (position in status.position) */
+    real_t twist[6];        /* the shaped xdot of the last sample (0 after a hold or a gap) */
     bool have_last;         /* last commanded angles, for a stop when current_angle is invalid */
     real_t last[6];
     lsvd_controller_status status;
 } lsvd_controller;
 
-/* Defaults of SPEC section 4 for a preset: lsvd, eps 0.04, K = 20, 140 Hz, the paper's path
- * (the Zebra-0 path and the 1 degree step limit for "zebra0"), stream timeout 3 cycles. */
+/* The defaults for a preset: lsvd, eps 0.04, K = 20, 140 Hz, the paper's path (the Zebra-0 path
+ * and the 1 degree step limit for "zebra0"), stream timeout 3 cycles, the Cartesian limits of the
+ * fields above. Returns 0, LSVD_CTRL_CONFIG_ERR_ARGUMENT for NULL, or the robot's error code
+ * (robot.h) for an unknown preset. */
 int lsvd_controller_config_init(lsvd_controller_config *config, const char *preset);
 
+/* Check the configuration and start a controller from it (no target, no motion yet).
+ * Returns 0 or LSVD_CTRL_CONFIG_ERR_ARGUMENT (NULL; eps, gain, rate not finite and > 0; a limit
+ * negative or not finite; an unknown method; a path source without a path). */
 int lsvd_controller_init(lsvd_controller *ctrl, const lsvd_controller_config *config);
 
 /* One sample. See the contract above. */
 int lsvd_controller_step(lsvd_controller *ctrl, const real_t current_angle[6], real_t next_angle[6],
                          const real_t current_force[6]);
 
-/* Streaming: the newest complete target. A target with non-finite values
- * (LSVD_CTRL_ERR_INVALID_TARGET), outside the robot's reach (_TARGET_UNREACHABLE) or farther than
- * target_jump_max from the previous target, or from the tool when it is the first
- * (_TARGET_JUMP), is refused and the previous one kept: the robot is never commanded from it. */
+/* Streaming: the newest complete target. Refused, with the previous one kept so that the robot
+ * is never commanded from it: non-finite values or a rotation that is not one
+ * (LSVD_CTRL_ERR_INVALID_TARGET), outside the robot's reach (_TARGET_UNREACHABLE), a
+ * feed-forward twist above the tool speed limits (_TARGET_FEEDFORWARD), farther than
+ * target_jump_max from the measured tool position (_TARGET_JUMP) or turned more than
+ * target_turn_max from its orientation (_TARGET_TURN). Returns 0 when accepted. */
 int lsvd_controller_set_target(lsvd_controller *ctrl, const lsvd_target *target);
+
+/* The caller skipped `periods` samples (a stalled loop): the robot held its last command
+ * meanwhile, so the commanded tool twist restarts from zero (the acceleration limit ramps it up
+ * again) and a streamed target ages by `periods` cycles. No effect on NULL. */
+void lsvd_controller_missed(lsvd_controller *ctrl, uint32_t periods);
 
 const char *lsvd_controller_fault_text(int code);
 
