@@ -4,8 +4,9 @@
  * for every transport; the firmware's codec has its own frame type, converted at the boundary
  * (bus_to_codec, bus_from_codec).
  *
- * Nothing here blocks: transports are polled with non-blocking sockets. A full receive queue
- * drops the newest frame and counts it (rx_dropped).
+ * Nothing here blocks: transports are polled with non-blocking sockets, and each takes at most
+ * BUS_POLL_FRAMES frames per poll. A full receive queue drops the newest frame and counts it
+ * (rx_dropped).
  */
 #ifndef SIM_BUS_H
 #define SIM_BUS_H
@@ -18,6 +19,7 @@
 #include "lsvd/codec.h"
 
 #define BUS_QUEUE 4096
+#define BUS_POLL_FRAMES 512 /* frames a transport takes per poll at most */
 #define BUS_MAX_TRANSPORTS 2
 
 struct bus_transport;

@@ -10,7 +10,7 @@ static const char *const reject_names[LSVD_REJECT_COUNT] = {
     "none",           "wrong_length",       "not_operational", "stale_counter",
     "duplicate_counter", "incomplete_target", "invalid_quaternion", "invalid_target",
     "unreachable",    "jump",               "nmt_other_node",  "unknown_identifier",
-    "not_classic"};
+    "not_classic",    "identifier_conflict", "feedforward",    "turn"};
 
 const char *can_node_reject_name(unsigned reason)
 {
@@ -20,16 +20,43 @@ const char *can_node_reject_name(unsigned reason)
 static void send_kind(can_node *n, lsvd_msg_kind kind, const real_t *values);
 static void send_emcy(can_node *n, uint16_t code, int fault, uint16_t detail);
 
+static bool target_reason(unsigned reason)
+{
+    return (reason >= LSVD_REJECT_STALE && reason <= LSVD_REJECT_JUMP) ||
+           reason == LSVD_REJECT_FEEDFORWARD || reason == LSVD_REJECT_TURN;
+}
+
 static void reject(can_node *n, unsigned reason)
 {
     n->rejected[reason] += 1;
     n->last_reject = (uint8_t)reason;
-    /* an operator must know about a rejected target; once a second per reason at most */
-    if (reason >= LSVD_REJECT_STALE && reason <= LSVD_REJECT_JUMP &&
+    /* an operator must know about a rejected target or a second transmitter of our identifiers;
+     * once a second per reason at most */
+    if ((target_reason(reason) || reason == LSVD_REJECT_ID_CONFLICT) &&
         n->cycle >= n->emcy_quiet_until[reason]) {
-        send_emcy(n, LSVD_EMCY_INVALID_TARGET, LSVD_CTRL_ERR_INVALID_TARGET, (uint16_t)reason);
+        if (reason == LSVD_REJECT_ID_CONFLICT) {
+            send_emcy(n, LSVD_EMCY_ID_COLLISION, 0, (uint16_t)reason);
+        } else {
+            send_emcy(n, LSVD_EMCY_INVALID_TARGET, LSVD_CTRL_ERR_INVALID_TARGET, (uint16_t)reason);
+        }
         n->emcy_quiet_until[reason] = n->cycle + 140u;
     }
+}
+
+size_t can_node_transmit_ids(uint8_t node, uint32_t *ids, size_t cap)
+{
+    static const lsvd_msg_kind kinds[] = {LSVD_MSG_EMCY,   LSVD_MSG_HEARTBEAT, LSVD_MSG_JOINT1,
+                                          LSVD_MSG_JOINT2, LSVD_MSG_JOINT3,    LSVD_MSG_STATUS};
+    const real_t zeros[LSVD_CODEC_MAX_SIGNALS] = {LSVD_R(0.0)};
+    size_t k;
+    size_t n = 0;
+    for (k = 0; k < sizeof kinds / sizeof kinds[0] && n < cap; ++k) {
+        lsvd_can_frame f;
+        if (lsvd_codec_pack(kinds[k], node, zeros, &f) == 0) {
+            ids[n++] = f.id;
+        }
+    }
+    return n;
 }
 
 static void send_kind(can_node *n, lsvd_msg_kind kind, const real_t *values)
@@ -95,6 +122,7 @@ static void handle_nmt(can_node *n, const real_t *v)
         return;
     }
     n->nmt_commands += 1;
+    n->have_counter = false; /* whatever the command: the next target starts a new stream */
     switch (cs) {
     case LSVD_NMT_START:
         n->nmt_state = LSVD_NMT_STATE_OPERATIONAL;
@@ -177,32 +205,48 @@ static bool handle_frame(can_node *n, const struct can_frame *in)
         } else if (rc == 1) {
             const uint8_t counter = (uint8_t)v[0];
             const uint8_t ahead = (uint8_t)(counter - n->last_counter);
+            const bool new_stream =
+                !n->have_counter || n->counter_age >= n->ctrl->config.target_timeout_cycles;
             int set;
-            if (n->have_counter && ahead == 0u) {
+            if (!new_stream && ahead == 0u) {
                 reject(n, LSVD_REJECT_DUPLICATE);
                 return false;
             }
-            if (n->have_counter && ahead >= 128u) {
+            if (!new_stream && ahead >= 128u) {
                 reject(n, LSVD_REJECT_STALE);
                 return false;
             }
+            /* in sequence: the stream advances, whatever the controller makes of the target */
+            n->streams += new_stream ? 1u : 0u;
+            n->have_counter = true;
+            n->last_counter = counter;
+            n->counter_age = 0u;
             set = lsvd_controller_set_target(n->ctrl, &t);
             if (set == 0) {
                 n->targets += 1;
                 n->target_seen = true;
-                n->have_counter = true;
-                n->last_counter = counter;
             } else {
                 n->invalid_targets += 1;
-                reject(n, set == LSVD_CTRL_ERR_TARGET_UNREACHABLE ? LSVD_REJECT_UNREACHABLE
-                          : set == LSVD_CTRL_ERR_TARGET_JUMP      ? LSVD_REJECT_JUMP
-                                                                  : LSVD_REJECT_INVALID);
+                reject(n, set == LSVD_CTRL_ERR_TARGET_UNREACHABLE    ? LSVD_REJECT_UNREACHABLE
+                          : set == LSVD_CTRL_ERR_TARGET_JUMP        ? LSVD_REJECT_JUMP
+                          : set == LSVD_CTRL_ERR_TARGET_FEEDFORWARD ? LSVD_REJECT_FEEDFORWARD
+                          : set == LSVD_CTRL_ERR_TARGET_TURN        ? LSVD_REJECT_TURN
+                                                                    : LSVD_REJECT_INVALID);
             }
         }
         return false;
     }
+    case LSVD_MSG_EMCY:
+    case LSVD_MSG_HEARTBEAT:
+    case LSVD_MSG_JOINT1:
+    case LSVD_MSG_JOINT2:
+    case LSVD_MSG_JOINT3:
+    case LSVD_MSG_STATUS:
+        /* our own transmit identifiers, sent by someone else */
+        reject(n, LSVD_REJECT_ID_CONFLICT);
+        return false;
     default:
-        /* not ours: another node's traffic, or our own kinds sent by someone else */
+        /* not ours: another node's traffic */
         n->unknown_frames += 1;
         reject(n, LSVD_REJECT_UNKNOWN_ID);
         return false;
@@ -219,17 +263,32 @@ void can_node_before_call(void *ctx, lsvd_controller *ctrl, uint32_t cycle)
 {
     can_node *n = (can_node *)ctx;
     struct can_frame f;
+    int handled = 0;
     (void)ctrl;
+    /* the stream ages with every cycle since the last (a stall included) */
+    if (n->have_counter) {
+        const uint32_t passed = cycle - n->cycle;
+        n->counter_age = n->counter_age > UINT32_MAX - passed ? UINT32_MAX : n->counter_age + passed;
+    }
     n->cycle = cycle;
-    /* realtime and fast modes: every frame that arrived. Sync mode: sync_wait has handled the
-     * frames up to this cycle's SYNC; what follows belongs to the next cycle. */
+    /* realtime and fast modes: what arrived, up to the budget. Sync mode: sync_wait has handled
+     * the frames up to this cycle's SYNC; what follows belongs to the next cycle. */
     if (!n->sync_mode) {
         bus_poll(n->bus, 0);
-        while (bus_next(n->bus, &f)) {
+        while (handled < NODE_FRAMES_PER_CYCLE && bus_next(n->bus, &f)) {
             (void)handle_frame(n, &f);
+            handled += 1;
         }
     }
     heartbeat_tick(n);
+}
+
+void can_node_stall(void *ctx, uint64_t periods)
+{
+    can_node *n = (can_node *)ctx;
+    n->stalls += 1;
+    send_emcy(n, LSVD_EMCY_STALL, 0, (uint16_t)(periods > 65535u ? 65535u : periods));
+    bus_poll(n->bus, 0);
 }
 
 int can_node_sync_wait(void *ctx)
@@ -238,7 +297,9 @@ int can_node_sync_wait(void *ctx)
     struct can_frame f;
     const double start = monotonic_seconds();
     for (;;) {
-        while (bus_next(n->bus, &f)) {
+        int handled = 0;
+        while (handled < NODE_FRAMES_PER_CYCLE && bus_next(n->bus, &f)) {
+            handled += 1;
             if (handle_frame(n, &f)) {
                 return 1; /* frames after this SYNC belong to the next cycle */
             }
@@ -249,7 +310,7 @@ int can_node_sync_wait(void *ctx)
         if (n->sync_timeout_s > 0.0 && monotonic_seconds() - start > n->sync_timeout_s) {
             return 0;
         }
-        can_node_idle(n, 5);
+        can_node_idle(n, n->bus->count > 0 ? 0 : 5);
     }
 }
 
@@ -296,7 +357,7 @@ void can_node_after_call(void *ctx, const lsvd_controller *ctrl, const real_t ne
                                   (real_t)(ctrl->status.regions & 7),
                                   (real_t)n->last_reject,
                                   (real_t)state_of(n, code),
-                                  (real_t)(ctrl->status.limited & 7u)};
+                                  (real_t)(ctrl->status.limited & 15u)};
         n->last_reject = 0u;
         send_kind(n, LSVD_MSG_JOINT1, j1);
         send_kind(n, LSVD_MSG_JOINT2, j2);

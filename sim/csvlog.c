@@ -1,16 +1,27 @@
 /* csvlog.c: see csvlog.h. */
 #include "csvlog.h"
 
+#include <errno.h>
+
+static void failed(csvlog *log)
+{
+    if (!log->failed) {
+        log->failed = true;
+        log->error = errno;
+    }
+}
+
 bool csvlog_open(csvlog *log, const char *path)
 {
     log->failed = false;
+    log->error = 0;
     log->file = fopen(path, "w");
     if (log->file == NULL) {
         return false;
     }
     if (fprintf(log->file, "cycle,t,q1,q2,q3,q4,q5,q6,qd1,qd2,qd3,qd4,qd5,qd6,x,y,z,pos_err,"
                            "ori_err,fz,exec_ns,exec_cycles,regions,limited,status\n") < 0) {
-        log->failed = true;
+        failed(log);
     }
     return true;
 }
@@ -20,11 +31,11 @@ void csvlog_row(csvlog *log, uint32_t cycle, double t, const real_t q[6],
                 uint64_t exec_cycles, int code)
 {
     int i;
-    if (log->file == NULL) {
-        return;
+    if (log->file == NULL || log->failed) {
+        return; /* after a failure (a full disk): the run goes on, the summary reports it */
     }
     if (fprintf(log->file, "%u,%.9f", (unsigned)cycle, t) < 0) {
-        log->failed = true;
+        failed(log);
     }
     for (i = 0; i < 6; ++i) {
         fprintf(log->file, ",%.9g", (double)q[i]);
@@ -36,17 +47,20 @@ void csvlog_row(csvlog *log, uint32_t cycle, double t, const real_t q[6],
                 (double)s->position[0], (double)s->position[1], (double)s->position[2],
                 (double)s->pos_err, (double)s->ori_err, force_z, exec_ns, (unsigned long long)exec_cycles,
                 s->regions, (unsigned)s->limited, code) < 0) {
-        log->failed = true;
+        failed(log);
     }
 }
 
 bool csvlog_close(csvlog *log)
 {
-    bool ok = !log->failed;
     if (log->file != NULL) {
-        ok = (fflush(log->file) == 0) && ok;
-        ok = (fclose(log->file) == 0) && ok;
+        if (fflush(log->file) != 0) {
+            failed(log);
+        }
+        if (fclose(log->file) != 0) {
+            failed(log);
+        }
         log->file = NULL;
     }
-    return ok;
+    return !log->failed;
 }

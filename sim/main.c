@@ -1,18 +1,20 @@
 /*
  * main.c: lsvd-sim, the host-side simulator of a robot controller running next_path_point().
  *
- * Exit status: 0 the run completed (or the SYNC source ended), 2 bad arguments, 3 deadline
- * overrun (the run was aborted and the robot left stopped), 4 a runtime error (log file, memory).
- * The last line of standard output is one JSON object with the run's summary.
+ * Exit status: 0 the run completed (or the SYNC source ended, or it was stopped by a signal),
+ * 2 bad arguments, 3 deadline overrun (the run was aborted and the robot left stopped), 4 a
+ * runtime error (a transport, the log file), 5 the loop stalled (a gap of more missed periods
+ * than --stall-max). The last line of standard output is always one JSON object with the run's
+ * summary, whatever the exit status after argument checking.
  */
 #define _POSIX_C_SOURCE 200809L
 #include <errno.h>
-#include <getopt.h>
-#include <signal.h>
 #include <math.h>
+#include <net/if.h>
+#include <sched.h>
+#include <signal.h>
 #include <stdio.h>
 #include <stdlib.h>
-#include <sched.h>
 #include <string.h>
 #include <sys/mman.h>
 #include <unistd.h>
@@ -21,12 +23,21 @@
 #include "can_node.h"
 #include "csvlog.h"
 #include "cycles.h"
+#include "json.h"
 #include "lsvd/controller.h"
 #include "lsvd/next_path_point.h"
+#include "options.h"
 #include "plant.h"
 #include "scheduler.h"
 #include "socketcan.h"
 #include "socketcand.h"
+#include "stats.h"
+
+#define EXIT_USAGE 2
+#define EXIT_OVERRUN 3
+#define EXIT_RUNTIME 4
+#define EXIT_STALL 5
+#define DEG (3.14159265358979323846 / 180.0)
 
 static volatile sig_atomic_t stop_requested = 0;
 
@@ -36,72 +47,72 @@ static void on_signal(int sig)
     stop_requested = 1;
 }
 
-#define EXIT_USAGE 2
-#define EXIT_OVERRUN 3
-#define EXIT_RUNTIME 4
-
 static const char *const METHODS[] = {"lsvd", "lsvd-elbow-restricted", "dlsi", "pinv"};
+static const char *const CLOCKS[] = {"realtime", "fast", "sync"}; /* sim_clock_mode order */
+static const char *const SCENARIOS[] = {"paper", "zebra", "stream"};
 
-static void usage(FILE *out)
+/* Everything the command line sets; NAN: the preset's default. */
+typedef struct {
+    const char *robot, *method, *scenario, *clock, *log, *deadline_clock, *q0;
+    const char *can[BUS_MAX_TRANSPORTS + 1];
+    double duration, rate, deadline, eps, gain, step_deg, servo_tau, encoder_counts;
+    double contact_z, contact_k, heartbeat_ms, sync_timeout, target_jump, target_turn_deg;
+    double tool_speed, tool_angular_speed, tool_accel, tool_angular_accel, rt_priority;
+    double client_rate;
+    long long inject, inject_preempt, post_abort, node_id, max_clients, target_timeout;
+    long long stall_max;
+    int progress, quiet;
+} settings;
+
+static int n_can_specs(const settings *s)
 {
+    int n = 0;
+    while (n < BUS_MAX_TRANSPORTS && s->can[n] != NULL) {
+        ++n;
+    }
+    return n;
+}
+
+static int index_of(const char *const *names, int n, const char *name)
+{
+    int i;
+    for (i = 0; i < n; ++i) {
+        if (strcmp(names[i], name) == 0) {
+            return i;
+        }
+    }
+    return -1;
+}
+
+static void robot_list(char *out, size_t cap)
+{
+    int i;
+    size_t len = 0;
+    out[0] = '\0';
+    for (i = 0; lsvd_robot_preset_name(i) != NULL && len < cap; ++i) {
+        len += (size_t)snprintf(out + len, cap - len, "%s%s", i > 0 ? ", " : "",
+                                lsvd_robot_preset_name(i));
+    }
+}
+
+static void usage(FILE *out, const sim_option *opts, int n)
+{
+    char robots[128];
+    robot_list(robots, sizeof robots);
     fprintf(out,
             "usage: lsvd-sim [options]\n"
             "\n"
             "Runs next_path_point() of the lsvd firmware in a fixed-rate loop against a simulated\n"
             "robot, times every call in CPU cycles and aborts on a deadline overrun, like the\n"
             "Zebra-0's run_user_path(). The last line of output is a JSON summary.\n"
-            "\n"
-            "robot and controller:\n"
-            "  --robot NAME           irb2000 (default), zebra0, scara, puma560, irb140, kr5\n"
-            "  --method NAME          lsvd (default), lsvd-elbow-restricted, dlsi, pinv\n"
-            "  --scenario NAME        paper (default; zebra for zebra0; stream with --can): the\n"
-            "                         paper's Section 3 path; zebra: the Zebra-0 path; stream:\n"
-            "                         targets from the CAN link (without one the robot holds)\n"
-            "  --target-timeout N     stream: hold after N cycles without a new target (3)\n"
-            "  --target-jump-max M    stream: refuse a target more than M metres from the\n"
-            "                         previous one, or from the tool for the first (0.05; 0: off)\n"
-            "  --eps E                singular-region bound (0.04)\n"
-            "  --gain K               feedback gain, K = k I (20)\n"
-            "  --step-max-deg D       per-step joint limit in degrees (1 for zebra0, else off)\n"
-            "  --q0-deg A,B,C,D,E,F   initial joint angles in degrees (metres for a prismatic\n"
-            "                         joint); default: the paper's (0,120,-60,0,0,0) for the\n"
-            "                         skeletons, a regular pose for the others\n"
-            "CAN (CANopen node, firmware/lsvd.dbc):\n"
-            "  --can socketcand:HOST:PORT[:BUS]  serve socketcand on HOST:PORT (PORT 0: any free\n"
-            "                         port, printed on stderr) for python-can's socketcand\n"
-            "                         interface; BUS is the bus name clients open (vcan0)\n"
-            "  --can socketcan:IFNAME a SocketCAN interface (vcan0, can0) where the kernel has it\n"
-            "  --node-id N            CANopen node id (1)\n"
-            "  --heartbeat-ms MS      heartbeat period (100; 0: none)\n"
-            "  --max-clients N        socketcand clients at most (8; more are refused)\n"
-            "  --sync-timeout S       sync mode: end after S seconds without a SYNC (0: never)\n"
-            "loop:\n"
-            "  --clock MODE           fast (default), realtime, sync (one cycle per SYNC: a CAN\n"
-            "                         SYNC with --can, else a line on stdin)\n"
-            "  --duration SECONDS     simulated time (8; 0: until SIGINT/SIGTERM)\n"
-            "  --rate-hz HZ           sampling rate (140)\n"
-            "  --deadline-us US       deadline per call (1500)\n"
-            "  --inject-overrun-at N  make call N (0-based) overrun the deadline for real\n"
-            "  --inject-preemption-at N  make call N sleep past the deadline (wall time only)\n"
-            "  --post-abort-cycles N  after an abort, log N more plant cycles (robot stopped)\n"
-            "  --deadline-clock C     replay (default): a call over the deadline is replayed from\n"
-            "                         the controller's state before it; if a replay meets the\n"
-            "                         deadline the host preempted the first (counted as\n"
-            "                         preempted_calls), else the run aborts; wall: abort at once\n"
-            "  --rt-priority P        lock memory and run SCHED_FIFO at priority P (needs the\n"
-            "                         privilege; a warning if refused)\n"
-            "plant:\n"
-            "  --servo-tau SECONDS    first-order servo lag (0: joints follow exactly)\n"
-            "  --encoder-counts N     encoder counts per revolution (0: exact)\n"
-            "  --contact-z Z          spring contact plane at height Z (m), off by default\n"
-            "  --contact-k K          contact stiffness, N/m (10000)\n"
-            "output:\n"
-            "  --log FILE.csv         per-cycle CSV log\n"
-            "  --progress             a progress line on stderr (default when stderr is a tty)\n"
-            "  --quiet                only the JSON line\n"
-            "  -h, --help             this text\n"
-            "\n"
-            "exit status: 0 completed, 2 bad arguments, 3 deadline overrun, 4 runtime error\n");
+            "robots: %s\n\n",
+            robots);
+    options_usage(out, opts, n);
+    fprintf(out, "  -h, --help               this text\n"
+                 "\n"
+                 "exit status: 0 completed (or stopped by SIGINT/SIGTERM), 2 bad arguments,\n"
+                 "3 deadline overrun (aborted, robot stopped), 4 runtime error (transport, log),\n"
+                 "5 the loop stalled (more consecutive missed periods than --stall-max)\n");
 }
 
 static int fail_usage(const char *fmt, const char *arg)
@@ -112,12 +123,21 @@ static int fail_usage(const char *fmt, const char *arg)
     return EXIT_USAGE;
 }
 
-static int parse_double(const char *s, double *out)
+static int parse_q0(const char *text, double q0[6])
 {
-    char *end = NULL;
-    errno = 0;
-    *out = strtod(s, &end);
-    return errno == 0 && end != s && *end == '\0' && isfinite(*out);
+    const char *p = text;
+    int i;
+    for (i = 0; i < 6; ++i) {
+        char *end = NULL;
+        errno = 0;
+        q0[i] = strtod(p, &end);
+        if (end == p || errno != 0 || !isfinite(q0[i]) || (i < 5 && *end != ',') ||
+            (i == 5 && *end != '\0')) {
+            return -1;
+        }
+        p = end + 1;
+    }
+    return 0;
 }
 
 static int stdin_sync(void *ctx)
@@ -138,327 +158,561 @@ static void default_q0(const char *robot, double q0[6])
     static const double scara[6] = {0.0, 60.0, -0.1, 0.0, 30.0, 0.0};
     static const double arm[6] = {0.0, 30.0, 30.0, 0.0, 45.0, 0.0};
     const double *src = arm;
-    int i;
     if (strcmp(robot, "irb2000") == 0 || strcmp(robot, "zebra0") == 0) {
         src = paper;
     } else if (strcmp(robot, "scara") == 0) {
         src = scara;
     }
-    for (i = 0; i < 6; ++i) {
-        q0[i] = src[i];
+    memcpy(q0, src, 6 * sizeof q0[0]);
+}
+
+/* "socketcand:HOST:PORT[:BUS]": 0, or a usage message. */
+static int parse_socketcand(const char *spec, char host[64], int *port, char channel[64])
+{
+    const char *h = spec + strlen("socketcand:");
+    const char *colon = strchr(h, ':');
+    const char *bus;
+    char digits[8];
+    size_t hl;
+    size_t pl;
+    size_t i;
+    if (colon == NULL) {
+        return -1;
+    }
+    hl = (size_t)(colon - h);
+    bus = strchr(colon + 1, ':');
+    pl = bus != NULL ? (size_t)(bus - colon - 1) : strlen(colon + 1);
+    if (hl == 0 || hl >= 64 || pl == 0 || pl > 5) {
+        return -1;
+    }
+    memcpy(host, h, hl);
+    host[hl] = '\0';
+    memcpy(digits, colon + 1, pl);
+    digits[pl] = '\0';
+    for (i = 0; i < pl; ++i) {
+        if (digits[i] < '0' || digits[i] > '9') {
+            return -1;
+        }
+    }
+    *port = atoi(digits);
+    if (*port > 65535) {
+        return -1;
+    }
+    if (bus != NULL) {
+        if (strlen(bus + 1) == 0 || strlen(bus + 1) >= 64) {
+            return -1;
+        }
+        snprintf(channel, 64, "%s", bus + 1);
+    } else {
+        snprintf(channel, 64, "vcan0");
+    }
+    return 0;
+}
+
+static void set_if(real_t *field, double value, double scale)
+{
+    if (!isnan(value)) {
+        *field = (real_t)(value * scale);
     }
 }
 
-static void print_regions(FILE *out, uint8_t seen)
+static void print_text_summary(const settings *st, const sim_schedule *sched, const sim_result *r)
 {
-    int m;
-    int first = 1;
-    fputc('[', out);
-    for (m = 0; m < 8; ++m) {
-        if (seen & (1u << m)) {
-            fprintf(out, "%s%d", first ? "" : ", ", m);
-            first = 0;
+    int i;
+    printf("lsvd-sim: %s, %s, %s path, %s clock, %.0f Hz, deadline %.0f us\n", st->robot,
+           st->method, st->scenario, st->clock, st->rate, st->deadline);
+    printf("  cycles %llu, exec p50 %.2f us, p99 %.2f us, max %.2f us (%llu %s cycles at "
+           "%.3f GHz)\n",
+           (unsigned long long)r->cycles, stats_percentile(&r->exec, 0.5),
+           stats_percentile(&r->exec, 0.99), r->exec.max, (unsigned long long)r->exec_cycles_max,
+           cycles_source(), r->counter_hz * 1e-9);
+    printf("  tracking: pos_err max %.4f m, final %.6f m; ori_err max %.4f; commanded tool "
+           "speed max %.3f m/s, %.3f rad/s\n",
+           r->pos_err_max, r->pos_err_final, r->ori_err_max, r->tool_speed_max_seen,
+           r->tool_angular_speed_max_seen);
+    if (r->preempted_calls > 0) {
+        printf("  %llu calls overran but met the deadline when replayed from the same state: "
+               "the host preempted them\n",
+               (unsigned long long)r->preempted_calls);
+    }
+    if (sched->mode == SIM_CLOCK_REALTIME) {
+        printf("  period mean %.2f us, min %.2f us, max %.2f us, missed %llu (longest gap %llu, "
+               "%llu stalls over %u)\n",
+               stats_mean(&r->period), r->period.min, r->period.max,
+               (unsigned long long)r->missed_periods, (unsigned long long)r->longest_gap_periods,
+               (unsigned long long)r->stalls, (unsigned)sched->stall_periods_max);
+    }
+    if (r->aborted) {
+        printf("  ABORTED: call %lld at t = %.4f s took %llu cycles (%.1f us) > %.0f us; "
+               "robot stopped\n",
+               (long long)r->abort_cycle, r->abort_time, (unsigned long long)r->abort_exec_cycles,
+               1e6 * (double)r->abort_exec_cycles / r->counter_hz, st->deadline);
+    }
+    for (i = 1; i < (int)LSVD_CTRL_FAULT_COUNT; ++i) {
+        if (r->faults[i] > 0) {
+            printf("  fault %d (%s): %llu cycles\n", i, lsvd_controller_fault_text(i),
+                   (unsigned long long)r->faults[i]);
         }
     }
-    fputc(']', out);
+}
+
+static void json_can(json_writer *w, const sim_bus *bus, const can_node *node)
+{
+    unsigned k;
+    int i;
+    json_object(w, "can");
+    json_uint(w, "rx_frames", bus->rx_frames);
+    json_uint(w, "rx_dropped", bus->rx_dropped);
+    json_uint(w, "tx_frames", bus->tx_frames);
+    json_uint(w, "targets", node->targets);
+    json_uint(w, "invalid_targets", node->invalid_targets);
+    json_uint(w, "streams", node->streams);
+    json_uint(w, "syncs", node->syncs);
+    json_uint(w, "nmt_commands", node->nmt_commands);
+    json_uint(w, "emcy_sent", node->emcy_sent);
+    json_uint(w, "unknown_frames", node->unknown_frames);
+    json_uint(w, "bad_length", node->bad_length);
+    json_object(w, "rejected");
+    for (k = 1; k < LSVD_REJECT_COUNT; ++k) {
+        if (node->rejected[k] > 0) {
+            json_uint(w, can_node_reject_name(k), node->rejected[k]);
+        }
+    }
+    json_close(w);
+    for (i = 0; i < bus->n_transports; ++i) {
+        if (strcmp(bus->transports[i].name, "socketcand") == 0) {
+            const socketcand_stats *st = socketcand_get_stats(&bus->transports[i]);
+            json_uint(w, "clients_accepted", st->accepted);
+            json_uint(w, "clients_refused", st->refused);
+            json_uint(w, "clients_disconnected", st->disconnected);
+            json_uint(w, "handshake_timeouts", st->handshake_timeouts);
+            json_uint(w, "line_timeouts", st->line_timeouts);
+            json_uint(w, "slow_readers", st->slow_readers);
+            json_uint(w, "bad_lines", st->bad_lines);
+            json_uint(w, "client_tx_dropped", st->tx_dropped);
+            json_uint(w, "id_conflicts", st->id_conflicts);
+            json_uint(w, "throttled_polls", st->throttled);
+            json_uint(w, "socketcand_frames_in", st->frames_in);
+        }
+    }
+    json_close(w);
+}
+
+static void print_json_summary(const settings *st, const sim_schedule *sched, const sim_result *r,
+                               const sim_bus *bus, const can_node *node, const char *error,
+                               int exit_status)
+{
+    json_writer w;
+    int m;
+    int i;
+    json_begin(&w, stdout);
+    json_str(&w, "robot", st->robot);
+    json_str(&w, "method", st->method);
+    json_str(&w, "scenario", st->scenario);
+    json_str(&w, "clock", st->clock);
+    json_uint(&w, "cycles", r->cycles);
+    json_bool(&w, "aborted", r->aborted);
+    json_int(&w, "abort_cycle", (long long)r->abort_cycle);
+    json_str(&w, "exit_reason", r->exit_reason);
+    json_int(&w, "exit_status", exit_status);
+    json_str(&w, "error", error != NULL ? error : "");
+    json_fixed(&w, "exec_us_p50", stats_percentile(&r->exec, 0.5), 3);
+    json_fixed(&w, "exec_us_p99", stats_percentile(&r->exec, 0.99), 3);
+    json_fixed(&w, "exec_us_max", r->exec.max, 3);
+    json_fixed(&w, "exec_us_mean", stats_mean(&r->exec), 3);
+    json_uint(&w, "exec_cycles_max", r->exec_cycles_max);
+    json_str(&w, "counter", cycles_source());
+    json_fixed(&w, "counter_hz", r->counter_hz, 0);
+    json_fixed(&w, "deadline_us", st->deadline, 1);
+    json_fixed(&w, "rate_hz", st->rate, 3);
+    json_fixed(&w, "period_us_mean", stats_mean(&r->period), 3);
+    json_fixed(&w, "period_us_min", r->period.min, 3);
+    json_fixed(&w, "period_us_max", r->period.max, 3);
+    json_fixed(&w, "period_err_us_p50", stats_percentile(&r->period_err, 0.5), 3);
+    json_fixed(&w, "period_err_us_p99", stats_percentile(&r->period_err, 0.99), 3);
+    json_fixed(&w, "period_err_us_max", r->period_err.max, 3);
+    json_uint(&w, "missed_periods", r->missed_periods);
+    json_uint(&w, "longest_gap_periods", r->longest_gap_periods);
+    json_uint(&w, "stalls", r->stalls);
+    json_uint(&w, "stall_periods_max", sched->stall_periods_max);
+    json_uint(&w, "preempted_calls", r->preempted_calls);
+    json_array(&w, "regions_seen");
+    for (m = 0; m < 8; ++m) {
+        if (r->regions_seen & (1u << m)) {
+            json_int(&w, NULL, m);
+        }
+    }
+    json_close_array(&w);
+    json_num(&w, "pos_err_max", r->pos_err_max);
+    json_num(&w, "pos_err_final", r->pos_err_final);
+    json_num(&w, "ori_err_max", r->ori_err_max);
+    json_num(&w, "ori_err_final", r->ori_err_final);
+    json_num(&w, "step_max_deg", r->step_max_seen / DEG);
+    json_num(&w, "tool_speed_max_seen", r->tool_speed_max_seen);
+    json_num(&w, "tool_angular_speed_max_seen", r->tool_angular_speed_max_seen);
+    json_uint(&w, "limited_cycles", r->limited_cycles);
+    json_object(&w, "faults");
+    for (i = 1; i < (int)LSVD_CTRL_FAULT_COUNT; ++i) {
+        if (r->faults[i] > 0) {
+            char k[8];
+            snprintf(k, sizeof k, "%d", i);
+            json_uint(&w, k, r->faults[i]);
+        }
+    }
+    json_close(&w);
+    json_array(&w, "final_q");
+    for (i = 0; i < 6; ++i) {
+        json_num(&w, NULL, r->final_q[i]);
+    }
+    json_close_array(&w);
+    if (n_can_specs(st) > 0) {
+        json_can(&w, bus, node);
+    }
+    json_end(&w);
 }
 
 int main(int argc, char **argv)
 {
-    const char *robot_name = "irb2000";
-    const char *method_name = "lsvd";
-    const char *scenario = NULL;
-    const char *clock_name = "fast";
-    const char *log_path = NULL;
-    double duration = 8.0;
-    double rate = 140.0;
-    double deadline = 1500.0;
-    double eps = 0.04;
-    double gain = 20.0;
-    double step_deg = -1.0;
-    double servo_tau = 0.0;
-    double encoder_counts = 0.0;
-    double contact_z = NAN;
-    double contact_k = 10000.0;
+    static settings st;
+    static lsvd_controller ctrl;
+    static sim_bus bus;
+    static can_node node;
+    static sim_result res;
+    char errbuf[320] = "";
+    const char *error = NULL;
+    lsvd_controller_config config;
+    sim_schedule sched;
+    sim_plant plant;
+    csvlog log;
     double q0[6];
-    int have_q0 = 0;
-    long long inject = -1;
-    long long inject_preempt = -1;
-    long long post_abort = 0;
-    int progress = isatty(STDERR_FILENO);
-    int quiet = 0;
-    int method = -1;
+    int method;
+    int mode;
+    int n_can;
+    int status;
     int i;
-    const char *can_specs[BUS_MAX_TRANSPORTS];
-    int n_can = 0;
-    long node_id = 1;
-    double heartbeat_ms = 100.0;
-    long max_clients = 8;
-    long target_timeout = 3;
-    double sync_timeout = 0.0;
-    double target_jump = 0.05;
-    const char *deadline_clock = "replay";
-    double rt_priority = 0.0;
-    static const struct option options[] = {
-        {"robot", required_argument, NULL, 'r'},     {"method", required_argument, NULL, 'm'},
-        {"scenario", required_argument, NULL, 's'},  {"clock", required_argument, NULL, 'c'},
-        {"duration", required_argument, NULL, 'd'},  {"rate-hz", required_argument, NULL, 'R'},
-        {"deadline-us", required_argument, NULL, 'D'}, {"eps", required_argument, NULL, 'e'},
-        {"gain", required_argument, NULL, 'g'},      {"log", required_argument, NULL, 'l'},
-        {"inject-overrun-at", required_argument, NULL, 'i'},
-        {"post-abort-cycles", required_argument, NULL, 'P'},
-        {"step-max-deg", required_argument, NULL, 'S'}, {"q0-deg", required_argument, NULL, 'q'},
-        {"servo-tau", required_argument, NULL, 't'}, {"encoder-counts", required_argument, NULL, 'E'},
-        {"contact-z", required_argument, NULL, 'z'}, {"contact-k", required_argument, NULL, 'k'},
-        {"can", required_argument, NULL, 'C'},       {"node-id", required_argument, NULL, 'N'},
-        {"heartbeat-ms", required_argument, NULL, 'H'},
-        {"max-clients", required_argument, NULL, 'M'},
-        {"target-timeout", required_argument, NULL, 'T'},
-        {"sync-timeout", required_argument, NULL, 'Y'},
-        {"deadline-clock", required_argument, NULL, 'K'},
-        {"rt-priority", required_argument, NULL, 'X'},
-        {"inject-preemption-at", required_argument, NULL, 'I'},
-        {"target-jump-max", required_argument, NULL, 'J'},
-        {"progress", no_argument, NULL, 'p'},        {"quiet", no_argument, NULL, 'Q'},
-        {"help", no_argument, NULL, 'h'},            {NULL, 0, NULL, 0}};
-    int opt;
-    while ((opt = getopt_long(argc, argv, "h", options, NULL)) != -1) {
-        double v;
-        switch (opt) {
-        case 'r': robot_name = optarg; break;
-        case 'm': method_name = optarg; break;
-        case 's': scenario = optarg; break;
-        case 'c': clock_name = optarg; break;
-        case 'l': log_path = optarg; break;
-        case 'p': progress = 1; break;
-        case 'Q': quiet = 1; progress = 0; break;
-        case 'h': usage(stdout); return 0;
-        case 'K': deadline_clock = optarg; break;
-        case 'C':
-            if (n_can >= BUS_MAX_TRANSPORTS) {
-                return fail_usage("at most %s --can transports", "2");
-            }
-            can_specs[n_can++] = optarg;
-            break;
-        case 'q': {
-            char *p = optarg;
-            for (i = 0; i < 6; ++i) {
-                char *end = NULL;
-                q0[i] = strtod(p, &end);
-                if (end == p || !isfinite(q0[i]) || (i < 5 && *end != ',') || (i == 5 && *end)) {
-                    return fail_usage("--q0-deg needs six comma-separated numbers, got '%s'",
-                                      optarg);
-                }
-                p = end + 1;
-            }
-            have_q0 = 1;
-            break;
-        }
-        default:
-            if (opt == '?') {
-                return fail_usage("%s", "unknown option or missing value");
-            }
-            if (!parse_double(optarg, &v)) {
-                return fail_usage("option needs a finite number, got '%s'", optarg);
-            }
-            switch (opt) {
-            case 'd': duration = v; break;
-            case 'R': rate = v; break;
-            case 'D': deadline = v; break;
-            case 'e': eps = v; break;
-            case 'g': gain = v; break;
-            case 'i': inject = (long long)v; break;
-            case 'P': post_abort = (long long)v; break;
-            case 'S': step_deg = v; break;
-            case 't': servo_tau = v; break;
-            case 'E': encoder_counts = v; break;
-            case 'z': contact_z = v; break;
-            case 'k': contact_k = v; break;
-            case 'N': node_id = (long)v; break;
-            case 'H': heartbeat_ms = v; break;
-            case 'M': max_clients = (long)v; break;
-            case 'T': target_timeout = (long)v; break;
-            case 'Y': sync_timeout = v; break;
-            case 'X': rt_priority = v; break;
-            case 'I': inject_preempt = (long long)v; break;
-            case 'J': target_jump = v; break;
-            default: return fail_usage("%s", "unknown option");
-            }
-        }
+    int rc;
+    struct sigaction sa;
+    const sim_option opts[] = {
+        {"robot and controller", "robot", "NAME", OPT_STRING, &st.robot, 0, 0, false,
+         "the robot preset (irb2000)"},
+        {NULL, "method", "NAME", OPT_STRING, &st.method, 0, 0, false,
+         "lsvd (default), lsvd-elbow-restricted, dlsi, pinv"},
+        {NULL, "scenario", "NAME", OPT_STRING, &st.scenario, 0, 0, false,
+         "paper (default; zebra for zebra0; stream with --can): the\n"
+         "paper's Section 3 path; zebra: the Zebra-0 path; stream:\n"
+         "targets from the CAN link (without one the robot holds)"},
+        {NULL, "target-timeout", "N", OPT_COUNT, &st.target_timeout, 1, 1e6, false,
+         "stream: hold after N cycles without a new target (3)"},
+        {NULL, "target-jump-max", "M", OPT_NUMBER, &st.target_jump, 0, 10, false,
+         "stream: refuse a target more than M metres from the\nmeasured tool (0.05; 0: off)"},
+        {NULL, "target-turn-max-deg", "D", OPT_NUMBER, &st.target_turn_deg, 0, 180, false,
+         "stream: refuse a target turned more than D degrees from\nthe measured tool (28.6; 0: "
+         "off)"},
+        {NULL, "tool-speed-max", "V", OPT_NUMBER, &st.tool_speed, 0, 100, false,
+         "largest commanded tool speed, m/s (1; zebra0 0.25; 0: off)"},
+        {NULL, "tool-angular-speed-max", "W", OPT_NUMBER, &st.tool_angular_speed, 0, 1000, false,
+         "largest commanded tool angular speed, rad/s (3; 0: off)"},
+        {NULL, "tool-accel-max", "A", OPT_NUMBER, &st.tool_accel, 0, 1e4, false,
+         "largest change of the commanded tool velocity, m/s^2\n(K v_max / 2; 0: off)"},
+        {NULL, "tool-angular-accel-max", "A", OPT_NUMBER, &st.tool_angular_accel, 0, 1e5, false,
+         "the same for the angular velocity, rad/s^2 (K w_max / 2)"},
+        {NULL, "eps", "E", OPT_NUMBER, &st.eps, 0, 1, true, "singular-region bound (0.04)"},
+        {NULL, "gain", "K", OPT_NUMBER, &st.gain, 0, 1e4, true, "feedback gain, K = k I (20)"},
+        {NULL, "step-max-deg", "D", OPT_NUMBER, &st.step_deg, 0, 180, false,
+         "per-step joint limit in degrees (1 for zebra0, else off)"},
+        {NULL, "q0-deg", "A,B,C,D,E,F", OPT_STRING, &st.q0, 0, 0, false,
+         "initial joint angles in degrees (metres for a prismatic\njoint); default: the "
+         "paper's (0,120,-60,0,0,0) for the\nskeletons, a regular pose for the others"},
+        {"CAN (CANopen node, firmware/lsvd.dbc)", "can", "SPEC", OPT_LIST, st.can, 0,
+         BUS_MAX_TRANSPORTS, false,
+         "socketcand:HOST:PORT[:BUS] serves socketcand on HOST:PORT\n(PORT 0: any free port, "
+         "printed on stderr) for python-can's\nsocketcand interface; BUS is the bus name "
+         "(vcan0).\nsocketcan:IFNAME: a SocketCAN interface (vcan0, can0).\nGiven twice: "
+         "both transports serve the same bus"},
+        {NULL, "node-id", "N", OPT_COUNT, &st.node_id, 1, 127, false, "CANopen node id (1)"},
+        {NULL, "heartbeat-ms", "MS", OPT_NUMBER, &st.heartbeat_ms, 0, 65535, false,
+         "heartbeat period (100; 0: none)"},
+        {NULL, "max-clients", "N", OPT_COUNT, &st.max_clients, 1, SOCKETCAND_MAX_CLIENTS, false,
+         "socketcand clients at most (8; more are refused)"},
+        {NULL, "client-rate", "F", OPT_NUMBER, &st.client_rate, 0, 1e6, true,
+         "frames per second one socketcand client may send\n(10000; a faster one is slowed "
+         "down)"},
+        {NULL, "sync-timeout", "S", OPT_NUMBER, &st.sync_timeout, 0, 1e6, false,
+         "sync mode: end after S seconds without a SYNC (0: never)"},
+        {"loop", "clock", "MODE", OPT_STRING, &st.clock, 0, 0, false,
+         "fast (default), realtime, sync (one cycle per SYNC: a CAN\nSYNC with --can, else a "
+         "line on stdin)"},
+        {NULL, "duration", "SECONDS", OPT_NUMBER, &st.duration, 0, 1e9, false,
+         "simulated time (8; 0: until SIGINT/SIGTERM)"},
+        {NULL, "rate-hz", "HZ", OPT_NUMBER, &st.rate, 0, 1e5, true, "sampling rate (140)"},
+        {NULL, "deadline-us", "US", OPT_NUMBER, &st.deadline, 0, 1e6, true,
+         "deadline per call (1500)"},
+        {NULL, "stall-max", "N", OPT_COUNT, &st.stall_max, 0, 1e6, false,
+         "realtime: a gap of more than N missed periods is a stall:\nEMCY 0x6110, counted, "
+         "exit status 5 at the end (20; 0: off)"},
+        {NULL, "inject-overrun-at", "N", OPT_COUNT, &st.inject, -1, 1e15, false,
+         "make call N (0-based) overrun the deadline for real"},
+        {NULL, "inject-preemption-at", "N", OPT_COUNT, &st.inject_preempt, -1, 1e15, false,
+         "make call N sleep past the deadline (wall time only)"},
+        {NULL, "post-abort-cycles", "N", OPT_COUNT, &st.post_abort, 0, 1e7, false,
+         "after an abort, log N more plant cycles (robot stopped)"},
+        {NULL, "deadline-clock", "C", OPT_STRING, &st.deadline_clock, 0, 0, false,
+         "replay (default): a call over the deadline is replayed from\nthe controller's state "
+         "before it; if a replay meets the\ndeadline the host preempted the first (counted as\n"
+         "preempted_calls), else the run aborts; wall: abort at once"},
+        {NULL, "rt-priority", "P", OPT_NUMBER, &st.rt_priority, 0, 99, false,
+         "lock memory and run SCHED_FIFO at priority P (needs the\nprivilege; a warning if "
+         "refused)"},
+        {"plant", "servo-tau", "SECONDS", OPT_NUMBER, &st.servo_tau, 0, 100, false,
+         "first-order servo lag (0: joints follow exactly)"},
+        {NULL, "encoder-counts", "N", OPT_NUMBER, &st.encoder_counts, 0, 1e9, false,
+         "encoder counts per revolution (0: exact); the joint-limit\ntolerance becomes one count"},
+        {NULL, "contact-z", "Z", OPT_NUMBER, &st.contact_z, -100, 100, false,
+         "spring contact plane at height Z (m), off by default"},
+        {NULL, "contact-k", "K", OPT_NUMBER, &st.contact_k, 0, 1e9, false,
+         "contact stiffness, N/m (10000)"},
+        {"output", "log", "FILE.csv", OPT_STRING, &st.log, 0, 0, false, "per-cycle CSV log"},
+        {NULL, "progress", NULL, OPT_FLAG, &st.progress, 0, 0, false,
+         "a progress line on stderr (default when stderr is a tty)"},
+        {NULL, "quiet", NULL, OPT_FLAG, &st.quiet, 0, 0, false, "only the JSON line"},
+    };
+    const int n_opts = (int)(sizeof opts / sizeof opts[0]);
+
+    st.robot = "irb2000";
+    st.method = "lsvd";
+    st.clock = "fast";
+    st.deadline_clock = "replay";
+    st.duration = 8.0;
+    st.rate = 140.0;
+    st.deadline = 1500.0;
+    st.eps = 0.04;
+    st.gain = 20.0;
+    st.step_deg = NAN;
+    st.contact_z = NAN;
+    st.contact_k = 10000.0;
+    st.heartbeat_ms = 100.0;
+    st.target_jump = NAN;
+    st.target_turn_deg = NAN;
+    st.tool_speed = NAN;
+    st.tool_angular_speed = NAN;
+    st.tool_accel = NAN;
+    st.tool_angular_accel = NAN;
+    st.client_rate = SOCKETCAND_CLIENT_RATE;
+    st.inject = -1;
+    st.inject_preempt = -1;
+    st.node_id = 1;
+    st.max_clients = 8;
+    st.target_timeout = 3;
+    st.stall_max = 20;
+    st.progress = -1;
+
+    rc = options_parse("lsvd-sim", opts, n_opts, argc, argv);
+    if (rc == 1) {
+        usage(stdout, opts, n_opts);
+        return 0;
     }
-    if (optind < argc) {
-        return fail_usage("unexpected argument '%s'", argv[optind]);
+    if (rc != 0) {
+        return EXIT_USAGE;
     }
-    for (i = 0; i < 4; ++i) {
-        if (strcmp(method_name, METHODS[i]) == 0) {
-            method = i;
-        }
+    if (st.quiet) {
+        st.progress = 0;
+    } else if (st.progress != 1) {
+        st.progress = isatty(STDERR_FILENO);
     }
+    method = index_of(METHODS, 4, st.method);
     if (method < 0) {
         return fail_usage("unknown --method '%s' (lsvd, lsvd-elbow-restricted, dlsi, pinv)",
-                          method_name);
+                          st.method);
     }
-    if (!(duration >= 0.0)) return fail_usage("%s", "--duration must be >= 0");
-    if (node_id < 1 || node_id > 127) return fail_usage("%s", "--node-id must be 1..127");
-    if (heartbeat_ms < 0.0) return fail_usage("%s", "--heartbeat-ms must be >= 0");
-    if (max_clients < 1 || max_clients > SOCKETCAND_MAX_CLIENTS) {
-        return fail_usage("%s", "--max-clients must be 1..16");
+    mode = index_of(CLOCKS, 3, st.clock);
+    if (mode < 0) {
+        return fail_usage("unknown --clock '%s' (fast, realtime, sync)", st.clock);
     }
-    if (target_timeout < 1) return fail_usage("%s", "--target-timeout must be >= 1");
-    if (target_jump < 0.0) return fail_usage("%s", "--target-jump-max must be >= 0");
-    if (strcmp(deadline_clock, "replay") != 0 && strcmp(deadline_clock, "wall") != 0) {
-        return fail_usage("unknown --deadline-clock '%s' (replay, wall)", deadline_clock);
+    if (index_of((const char *const[]){"replay", "wall"}, 2, st.deadline_clock) < 0) {
+        return fail_usage("unknown --deadline-clock '%s' (replay, wall)", st.deadline_clock);
     }
-    if (rt_priority > 0.0) {
-        struct sched_param sp;
-        memset(&sp, 0, sizeof sp);
-        sp.sched_priority = (int)rt_priority;
-        if (mlockall(MCL_CURRENT | MCL_FUTURE) != 0 ||
-            sched_setscheduler(0, SCHED_FIFO, &sp) != 0) {
-            fprintf(stderr, "lsvd-sim: warning: --rt-priority refused (%s); running as a normal "
-                            "process\n", strerror(errno));
-        }
-    }
-    if (!(rate > 0.0 && rate <= 100000.0)) return fail_usage("%s", "--rate-hz must be in (0, 1e5]");
-    if (!(deadline > 0.0)) return fail_usage("%s", "--deadline-us must be > 0");
-    if (!(eps > 0.0)) return fail_usage("%s", "--eps must be > 0");
-    if (!(gain > 0.0)) return fail_usage("%s", "--gain must be > 0");
-    if (servo_tau < 0.0 || encoder_counts < 0.0 || contact_k < 0.0 || post_abort < 0) {
-        return fail_usage("%s", "--servo-tau, --encoder-counts, --contact-k and "
-                                "--post-abort-cycles must not be negative");
-    }
-
-    lsvd_controller_config config;
-    static lsvd_controller ctrl;
-    int rc = lsvd_controller_config_init(&config, robot_name);
+    n_can = n_can_specs(&st);
+    rc = lsvd_controller_config_init(&config, st.robot);
     if (rc != 0) {
-        return fail_usage("unknown --robot '%s' (irb2000, zebra0, scara, puma560, irb140, kr5)",
-                          robot_name);
+        char robots[128];
+        robot_list(robots, sizeof robots);
+        fprintf(stderr, "lsvd-sim: unknown --robot '%s' (%s)\n(try lsvd-sim --help)\n",
+                st.robot, robots);
+        return EXIT_USAGE;
+    }
+    if (st.scenario == NULL) {
+        st.scenario = n_can > 0 ? "stream" : (strcmp(st.robot, "zebra0") == 0 ? "zebra" : "paper");
+    }
+    switch (index_of(SCENARIOS, 3, st.scenario)) {
+    case 0:
+        lsvd_path_paper(&config.path);
+        break;
+    case 1:
+        lsvd_path_zebra(&config.path);
+        break;
+    case 2:
+        config.source = LSVD_TARGET_STREAM;
+        break;
+    default:
+        return fail_usage("unknown --scenario '%s' (paper, zebra, stream)", st.scenario);
     }
     config.method = (lsvd_ctrl_method)method;
-    config.eps = (real_t)eps;
-    config.gain = (real_t)gain;
-    config.rate_hz = (real_t)rate;
-    if (step_deg >= 0.0) {
-        config.step_max = (real_t)(step_deg * 0.017453292519943295);
-    }
-    if (scenario == NULL) {
-        scenario = n_can > 0 ? "stream" : (strcmp(robot_name, "zebra0") == 0 ? "zebra" : "paper");
-    }
-    config.target_timeout_cycles = (uint32_t)target_timeout;
-    config.target_jump_max = (real_t)target_jump;
-    if (strcmp(scenario, "paper") == 0) {
-        lsvd_path_paper(&config.path);
-    } else if (strcmp(scenario, "zebra") == 0) {
-        lsvd_path_zebra(&config.path);
-    } else if (strcmp(scenario, "stream") == 0) {
-        config.source = LSVD_TARGET_STREAM;
-    } else {
-        return fail_usage("unknown --scenario '%s' (paper, zebra, stream)", scenario);
+    config.eps = (real_t)st.eps;
+    config.gain = (real_t)st.gain;
+    config.rate_hz = (real_t)st.rate;
+    config.target_timeout_cycles = (uint32_t)st.target_timeout;
+    set_if(&config.step_max, st.step_deg, DEG);
+    set_if(&config.target_jump_max, st.target_jump, 1.0);
+    set_if(&config.target_turn_max, st.target_turn_deg, DEG);
+    set_if(&config.tool_speed_max, st.tool_speed, 1.0);
+    set_if(&config.tool_angular_speed_max, st.tool_angular_speed, 1.0);
+    /* a_max = K v_max / 2 unless given (controller.h) */
+    config.tool_accel_max = (real_t)(0.5 * st.gain * (double)config.tool_speed_max);
+    config.tool_angular_accel_max = (real_t)(0.5 * st.gain * (double)config.tool_angular_speed_max);
+    set_if(&config.tool_accel_max, st.tool_accel, 1.0);
+    set_if(&config.tool_angular_accel_max, st.tool_angular_accel, 1.0);
+    if (st.encoder_counts > 0.0) {
+        /* a quantised reading may sit up to a count outside a limit the joint is within */
+        const double quantum = 2.0 * 3.14159265358979323846 / st.encoder_counts;
+        config.limit_tolerance =
+            (real_t)(quantum > (double)config.limit_tolerance ? quantum
+                                                              : (double)config.limit_tolerance);
     }
     if (lsvd_controller_init(&ctrl, &config) != 0) {
         return fail_usage("%s", "the controller refused the configuration");
     }
     lsvd_controller_bind(&ctrl);
 
-    sim_schedule sched;
-    memset(&sched, 0, sizeof sched);
-    if (strcmp(clock_name, "fast") == 0) {
-        sched.mode = SIM_CLOCK_FAST;
-    } else if (strcmp(clock_name, "realtime") == 0) {
-        sched.mode = SIM_CLOCK_REALTIME;
-    } else if (strcmp(clock_name, "sync") == 0) {
-        sched.mode = SIM_CLOCK_SYNC;
-        sched.sync_wait = stdin_sync; /* replaced by the CAN SYNC below with --can */
+    if (st.q0 != NULL) {
+        if (parse_q0(st.q0, q0) != 0) {
+            return fail_usage("--q0-deg needs six comma-separated numbers, got '%s'", st.q0);
+        }
     } else {
-        return fail_usage("unknown --clock '%s' (fast, realtime, sync)", clock_name);
-    }
-    sched.rate_hz = rate;
-    sched.deadline_us = deadline;
-    sched.cycles = duration > 0.0 ? (uint64_t)llround(duration * rate) : UINT64_MAX;
-    sched.stop = &stop_requested;
-    sched.wall_deadline = strcmp(deadline_clock, "wall") == 0;
-    signal(SIGINT, on_signal);
-    signal(SIGTERM, on_signal);
-    signal(SIGPIPE, SIG_IGN);
-    sched.inject_overrun_at = inject;
-    sched.inject_preemption_at = inject_preempt;
-    sched.post_abort_cycles = (uint32_t)post_abort;
-    sched.progress = progress != 0;
-
-    if (!have_q0) {
-        default_q0(robot_name, q0);
+        default_q0(st.robot, q0);
     }
     for (i = 0; i < 6; ++i) {
         if (!((config.robot.prismatic >> i) & 1u)) {
-            q0[i] *= 0.017453292519943295;
+            q0[i] *= DEG;
         }
         if (q0[i] < (double)config.robot.q_min[i] || q0[i] > (double)config.robot.q_max[i]) {
-            fprintf(stderr, "lsvd-sim: --q0-deg: joint %d is outside its limits [%g, %g]\n", i + 1,
-                    (double)config.robot.q_min[i], (double)config.robot.q_max[i]);
+            fprintf(stderr,
+                    "lsvd-sim: --q0-deg: joint %d is outside its limits [%g, %g]\n(try lsvd-sim "
+                    "--help)\n",
+                    i + 1, (double)config.robot.q_min[i], (double)config.robot.q_max[i]);
             return EXIT_USAGE;
         }
     }
-    sim_plant plant;
-    plant_init(&plant, &config.robot, q0);
-    plant.tau = servo_tau;
-    plant.quantum = encoder_counts > 0.0 ? 2.0 * 3.14159265358979323846 / encoder_counts : 0.0;
-    if (!isnan(contact_z)) {
-        plant.contact = true;
-        plant.contact_z = contact_z;
-        plant.contact_k = contact_k;
-    }
 
-    csvlog log;
-    if (log_path != NULL) {
-        if (!csvlog_open(&log, log_path)) {
-            fprintf(stderr, "lsvd-sim: cannot write the log '%s': %s\n", log_path,
-                    strerror(errno));
-            return EXIT_RUNTIME;
-        }
-        sched.log = &log;
+    memset(&sched, 0, sizeof sched);
+    sched.mode = (sim_clock_mode)mode;
+    if (sched.mode == SIM_CLOCK_SYNC) {
+        sched.sync_wait = stdin_sync; /* replaced by the CAN SYNC below with --can */
     }
+    sched.rate_hz = st.rate;
+    sched.deadline_us = st.deadline;
+    sched.cycles = st.duration > 0.0 ? (uint64_t)llround(st.duration * st.rate) : UINT64_MAX;
+    sched.stop = &stop_requested;
+    sched.wall_deadline = strcmp(st.deadline_clock, "wall") == 0;
+    sched.inject_overrun_at = st.inject;
+    sched.inject_preemption_at = st.inject_preempt;
+    sched.post_abort_cycles = (uint32_t)st.post_abort;
+    sched.progress = st.progress != 0;
+    sched.stall_periods_max = (uint32_t)st.stall_max;
 
-    static sim_bus bus;
-    static can_node node;
+    /* the CAN link: every transport is checked before anything runs */
     bus_init(&bus);
     for (i = 0; i < n_can; ++i) {
         bus_transport t;
         char err[256];
-        int port = 0;
-        char host[64];
-        char channel[64] = "vcan0";
-        if (strncmp(can_specs[i], "socketcand:", 11) == 0) {
-            if (sscanf(can_specs[i] + 11, "%63[^:]:%d:%63s", host, &port, channel) < 2 ||
-                port < 0 || port > 65535) {
-                return fail_usage("--can socketcand:HOST:PORT[:BUS], got '%s'", can_specs[i]);
+        if (strncmp(st.can[i], "socketcand:", 11) == 0) {
+            char host[64];
+            char channel[64];
+            uint32_t ids[SOCKETCAND_MAX_RESERVED];
+            int port = 0;
+            socketcand_config sc;
+            if (parse_socketcand(st.can[i], host, &port, channel) != 0) {
+                return fail_usage("--can socketcand:HOST:PORT[:BUS] (PORT 0..65535, HOST and "
+                                  "BUS at most 63 characters), got '%s'",
+                                  st.can[i]);
             }
-            if (socketcand_open(&t, host, port, channel, (int)max_clients, &port, err,
-                                sizeof err) != 0) {
+            sc.host = host;
+            sc.port = port;
+            sc.channel = channel;
+            sc.max_clients = (int)st.max_clients;
+            sc.client_rate = st.client_rate;
+            sc.reserved_ids = ids;
+            sc.n_reserved = can_node_transmit_ids((uint8_t)st.node_id, ids, SOCKETCAND_MAX_RESERVED);
+            if (socketcand_open(&t, &sc, &port, err, sizeof err) != 0) {
+                if (strstr(err, "resolve") != NULL) {
+                    return fail_usage("%s", err); /* a bad HOST: an argument error */
+                }
                 fprintf(stderr, "lsvd-sim: %s\n", err);
                 return EXIT_RUNTIME;
             }
-            fprintf(stderr, "lsvd-sim: socketcand serving bus '%s' on %s:%d (node %ld)\n", channel,
-                    host, port, node_id);
-        } else if (strncmp(can_specs[i], "socketcan:", 10) == 0) {
-            if (socketcan_open(&t, can_specs[i] + 10, err, sizeof err) != 0) {
+            fprintf(stderr, "lsvd-sim: socketcand serving bus '%s' on %s:%d (node %lld)\n",
+                    channel, host, port, st.node_id);
+        } else if (strncmp(st.can[i], "socketcan:", 10) == 0) {
+            const char *ifname = st.can[i] + 10;
+            if (*ifname == '\0' || strlen(ifname) >= IF_NAMESIZE) {
+                return fail_usage("--can socketcan:IFNAME (1..15 characters), got '%s'",
+                                  st.can[i]);
+            }
+            if (socketcan_open(&t, ifname, err, sizeof err) != 0) {
                 fprintf(stderr, "lsvd-sim: %s\n", err);
                 return EXIT_RUNTIME;
             }
-            fprintf(stderr, "lsvd-sim: SocketCAN on %s (node %ld)\n", can_specs[i] + 10, node_id);
+            fprintf(stderr, "lsvd-sim: SocketCAN on %s (node %lld)\n", ifname, st.node_id);
         } else {
             return fail_usage("--can needs socketcand:HOST:PORT or socketcan:IFNAME, got '%s'",
-                              can_specs[i]);
+                              st.can[i]);
         }
         bus_add(&bus, &t);
     }
     fflush(stderr);
+
+    if (st.rt_priority > 0.0) {
+        struct sched_param sp;
+        memset(&sp, 0, sizeof sp);
+        sp.sched_priority = (int)st.rt_priority;
+        if (mlockall(MCL_CURRENT | MCL_FUTURE) != 0 ||
+            sched_setscheduler(0, SCHED_FIFO, &sp) != 0) {
+            fprintf(stderr,
+                    "lsvd-sim: warning: --rt-priority refused (%s); running as a normal process\n",
+                    strerror(errno));
+        }
+    }
+    /* persistent handlers: a second SIGTERM still ends the run with its summary */
+    memset(&sa, 0, sizeof sa);
+    sa.sa_handler = on_signal;
+    sigemptyset(&sa.sa_mask);
+    sigaction(SIGINT, &sa, NULL);
+    sigaction(SIGTERM, &sa, NULL);
+    sa.sa_handler = SIG_IGN;
+    sigaction(SIGPIPE, &sa, NULL);
+
+    plant_init(&plant, &config.robot, q0);
+    plant.tau = st.servo_tau;
+    plant.quantum = st.encoder_counts > 0.0 ? 2.0 * 3.14159265358979323846 / st.encoder_counts
+                                            : 0.0;
+    if (!isnan(st.contact_z)) {
+        plant.contact = true;
+        plant.contact_z = st.contact_z;
+        plant.contact_k = st.contact_k;
+    }
+    if (st.log != NULL) {
+        if (!csvlog_open(&log, st.log)) {
+            fprintf(stderr, "lsvd-sim: cannot write the log '%s': %s\n", st.log, strerror(errno));
+            return EXIT_RUNTIME;
+        }
+        sched.log = &log;
+    }
     if (n_can > 0) {
-        can_node_init(&node, &bus, &ctrl, (uint8_t)node_id, heartbeat_ms);
+        can_node_init(&node, &bus, &ctrl, (uint8_t)st.node_id, st.heartbeat_ms);
         node.stop = &stop_requested;
-        node.sync_timeout_s = sync_timeout;
+        node.sync_timeout_s = st.sync_timeout;
         sched.before_call = can_node_before_call;
         sched.after_call = can_node_after_call;
+        sched.on_stall = can_node_stall;
         sched.hook_ctx = &node;
         if (sched.mode == SIM_CLOCK_SYNC) {
             sched.sync_wait = can_node_sync_wait;
@@ -467,11 +721,7 @@ int main(int argc, char **argv)
         }
     }
 
-    sim_result res;
-    if (sim_run(&sched, &ctrl, &plant, &res) != 0) {
-        fprintf(stderr, "lsvd-sim: out of memory for the timing statistics\n");
-        return EXIT_RUNTIME;
-    }
+    sim_run(&sched, &ctrl, &plant, &res);
     if (n_can > 0) {
         /* let the clients read the last frames (an abort's EMCY) before the bus goes away */
         const double until = monotonic_seconds() + (res.aborted ? 0.5 : 0.05);
@@ -479,117 +729,18 @@ int main(int argc, char **argv)
             can_node_idle(&node, 10);
         }
     }
-    if (log_path != NULL && !csvlog_close(&log)) {
-        fprintf(stderr, "lsvd-sim: writing the log '%s' failed\n", log_path);
-        return EXIT_RUNTIME;
+    status = res.aborted ? EXIT_OVERRUN : (res.stalls > 0 ? EXIT_STALL : 0);
+    if (st.log != NULL && !csvlog_close(&log)) {
+        snprintf(errbuf, sizeof errbuf, "writing the log '%s' failed: %s", st.log,
+                 strerror(log.error != 0 ? log.error : EIO));
+        error = errbuf;
+        fprintf(stderr, "lsvd-sim: %s\n", errbuf);
+        status = status != 0 ? status : EXIT_RUNTIME;
     }
-
-    if (!quiet) {
-        printf("lsvd-sim: %s, %s, %s path, %s clock, %.0f Hz, deadline %.0f us\n", robot_name,
-               method_name, scenario, clock_name, rate, deadline);
-        printf("  cycles %llu, exec p50 %.2f us, p99 %.2f us, max %.2f us (%llu %s cycles at "
-               "%.3f GHz)\n",
-               (unsigned long long)res.cycles, res.exec_us_p50, res.exec_us_p99, res.exec_us_max,
-               (unsigned long long)res.exec_cycles_max, cycles_source(), res.counter_hz * 1e-9);
-        printf("  tracking: pos_err max %.4f m, final %.6f m; ori_err max %.4f\n", res.pos_err_max,
-               res.pos_err_final, res.ori_err_max);
-        if (res.preempted_calls > 0) {
-            printf("  %llu calls overran but met the deadline when replayed from the same state: "
-                   "the host preempted them\n", (unsigned long long)res.preempted_calls);
-        }
-        if (sched.mode == SIM_CLOCK_REALTIME) {
-            printf("  period mean %.2f us, min %.2f us, max %.2f us, missed %llu\n",
-                   res.period_us_mean, res.period_us_min, res.period_us_max,
-                   (unsigned long long)res.missed_periods);
-        }
-        if (res.aborted) {
-            printf("  ABORTED: call %lld at t = %.4f s took %llu cycles (%.1f us) > %.0f us; "
-                   "robot stopped\n",
-                   (long long)res.abort_cycle, res.abort_time,
-                   (unsigned long long)res.abort_exec_cycles,
-                   1e6 * (double)res.abort_exec_cycles / res.counter_hz, deadline);
-        }
-        for (i = 1; i < 8; ++i) {
-            if (res.faults[i] > 0) {
-                printf("  fault %d (%s): %llu cycles\n", i, lsvd_controller_fault_text(i),
-                       (unsigned long long)res.faults[i]);
-            }
-        }
+    if (!st.quiet) {
+        print_text_summary(&st, &sched, &res);
     }
-    printf("{\"robot\": \"%s\", \"method\": \"%s\", \"scenario\": \"%s\", \"clock\": \"%s\", "
-           "\"cycles\": %llu, \"aborted\": %s, \"abort_cycle\": %lld, \"exit_reason\": \"%s\", "
-           "\"exec_us_p50\": %.3f, \"exec_us_p99\": %.3f, \"exec_us_max\": %.3f, "
-           "\"exec_us_mean\": %.3f, \"exec_cycles_max\": %llu, \"counter\": \"%s\", "
-           "\"counter_hz\": %.0f, \"deadline_us\": %.1f, \"rate_hz\": %.3f, "
-           "\"period_us_mean\": %.3f, \"period_us_min\": %.3f, \"period_us_max\": %.3f, "
-           "\"period_err_us_p50\": %.3f, \"period_err_us_p99\": %.3f, "
-           "\"period_err_us_max\": %.3f, "
-           "\"missed_periods\": %llu, \"preempted_calls\": %llu, \"regions_seen\": ",
-           robot_name, method_name, scenario, clock_name, (unsigned long long)res.cycles,
-           res.aborted ? "true" : "false", (long long)res.abort_cycle, res.exit_reason,
-           res.exec_us_p50, res.exec_us_p99, res.exec_us_max, res.exec_us_mean,
-           (unsigned long long)res.exec_cycles_max, cycles_source(), res.counter_hz, deadline,
-           rate, res.period_us_mean, res.period_us_min, res.period_us_max, res.period_err_us_p50,
-           res.period_err_us_p99, res.period_err_us_max, (unsigned long long)res.missed_periods,
-           (unsigned long long)res.preempted_calls);
-    print_regions(stdout, res.regions_seen);
-    printf(", \"pos_err_max\": %.6g, \"pos_err_final\": %.6g, \"ori_err_max\": %.6g, "
-           "\"ori_err_final\": %.6g, \"step_max_deg\": %.6g, \"limited_cycles\": %llu, "
-           "\"faults\": {",
-           res.pos_err_max, res.pos_err_final, res.ori_err_max, res.ori_err_final,
-           res.step_max_seen * 57.29577951308232, (unsigned long long)res.limited_cycles);
-    {
-        int first = 1;
-        for (i = 1; i < 8; ++i) {
-            if (res.faults[i] > 0) {
-                printf("%s\"%d\": %llu", first ? "" : ", ", i, (unsigned long long)res.faults[i]);
-                first = 0;
-            }
-        }
-    }
-    printf("}, \"final_q\": [%.9g, %.9g, %.9g, %.9g, %.9g, %.9g]", res.final_q[0],
-           res.final_q[1], res.final_q[2], res.final_q[3], res.final_q[4], res.final_q[5]);
-    if (n_can > 0) {
-        printf(", \"can\": {\"rx_frames\": %llu, \"rx_dropped\": %llu, \"tx_frames\": %llu, "
-               "\"targets\": %llu, \"invalid_targets\": %llu, \"syncs\": %llu, "
-               "\"nmt_commands\": %llu, \"emcy_sent\": %llu, \"unknown_frames\": %llu, "
-               "\"bad_length\": %llu",
-               (unsigned long long)bus.rx_frames, (unsigned long long)bus.rx_dropped,
-               (unsigned long long)bus.tx_frames, (unsigned long long)node.targets,
-               (unsigned long long)node.invalid_targets, (unsigned long long)node.syncs,
-               (unsigned long long)node.nmt_commands, (unsigned long long)node.emcy_sent,
-               (unsigned long long)node.unknown_frames, (unsigned long long)node.bad_length);
-        printf(", \"rejected\": {");
-        {
-            unsigned k;
-            int first = 1;
-            for (k = 1; k < LSVD_REJECT_COUNT; ++k) {
-                if (node.rejected[k] > 0) {
-                    printf("%s\"%s\": %llu", first ? "" : ", ", can_node_reject_name(k),
-                           (unsigned long long)node.rejected[k]);
-                    first = 0;
-                }
-            }
-        }
-        printf("}");
-        for (i = 0; i < bus.n_transports; ++i) {
-            if (strcmp(bus.transports[i].name, "socketcand") == 0) {
-                const socketcand_stats *st = socketcand_get_stats(&bus.transports[i]);
-                printf(", \"clients_accepted\": %llu, \"clients_refused\": %llu, "
-                       "\"clients_disconnected\": %llu, \"handshake_timeouts\": %llu, "
-                       "\"bad_lines\": %llu, \"client_tx_dropped\": %llu, "
-                       "\"socketcand_frames_in\": %llu",
-                       (unsigned long long)st->accepted, (unsigned long long)st->refused,
-                       (unsigned long long)st->disconnected,
-                       (unsigned long long)st->handshake_timeouts,
-                       (unsigned long long)st->bad_lines, (unsigned long long)st->tx_dropped,
-                       (unsigned long long)st->frames_in);
-            }
-        }
-        printf("}");
-    }
-    printf("}\n");
-    fflush(stdout);
+    print_json_summary(&st, &sched, &res, &bus, &node, error, status);
     bus_close(&bus);
-    return res.aborted ? EXIT_OVERRUN : 0;
+    return status;
 }

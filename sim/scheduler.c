@@ -11,23 +11,7 @@
 
 #include "cycles.h"
 #include "lsvd/next_path_point.h"
-
-static int compare_double(const void *a, const void *b)
-{
-    const double x = *(const double *)a;
-    const double y = *(const double *)b;
-    return (x > y) - (x < y);
-}
-
-static double percentile(const double *sorted, uint64_t n, double p)
-{
-    uint64_t k;
-    if (n == 0) {
-        return 0.0;
-    }
-    k = (uint64_t)ceil(p * (double)n) - 1u;
-    return sorted[k < n ? k : n - 1];
-}
+#include "stats.h"
 
 static void timespec_add_ns(struct timespec *t, long long ns)
 {
@@ -65,24 +49,57 @@ static double ts_seconds(const struct timespec *t)
     return (double)t->tv_sec + 1e-9 * (double)t->tv_nsec;
 }
 
-int sim_run(const sim_schedule *s, lsvd_controller *ctrl, sim_plant *plant, sim_result *r)
+/* Realtime mode: sleep to the next slot of the grid; count the slots lost when the loop woke
+ * after the next one had begun, tell the controller and report a stall. */
+static void wait_for_slot(const sim_schedule *s, lsvd_controller *ctrl, sim_result *r,
+                          struct timespec *next_wake, double *last_wake, uint64_t cycle)
 {
     const double dt = 1.0 / s->rate_hz;
     const long long period_ns = (long long)llround(1e9 / s->rate_hz);
-    double *exec_us = NULL;
-    double *period_err = NULL;
-    uint64_t cap = 0;
+    double wake;
+    double late;
+    timespec_add_ns(next_wake, period_ns);
+    while (clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME, next_wake, NULL) == EINTR) {
+    }
+    wake = monotonic_seconds();
+    if (cycle > 0) {
+        const double p = wake - *last_wake;
+        stats_add(&r->period, p * 1e6);
+        stats_add(&r->period_err, fabs(p - dt) * 1e6);
+    }
+    *last_wake = wake;
+    late = wake - ts_seconds(next_wake);
+    if (late > dt) {
+        /* woke after the next slot: count the slots lost and keep the grid */
+        const uint64_t lost = (uint64_t)(late / dt);
+        r->missed_periods += lost;
+        r->longest_gap_periods = lost > r->longest_gap_periods ? lost : r->longest_gap_periods;
+        timespec_add_ns(next_wake, (long long)lost * period_ns);
+        /* the robot held its last command meanwhile */
+        lsvd_controller_missed(ctrl, lost > UINT32_MAX ? UINT32_MAX : (uint32_t)lost);
+        if (s->stall_periods_max > 0 && lost > s->stall_periods_max) {
+            r->stalls += 1;
+            if (s->on_stall != NULL) {
+                s->on_stall(s->hook_ctx, lost);
+            }
+        }
+    }
+}
+
+int sim_run(const sim_schedule *s, lsvd_controller *ctrl, sim_plant *plant, sim_result *r)
+{
+    const double dt = 1.0 / s->rate_hz;
     uint64_t cycle;
     uint64_t deadline_cycles;
     struct timespec next_wake;
     double last_wake = 0.0;
-    double period_sum = 0.0;
-    uint64_t periods = 0;
     double progress_at;
     memset(r, 0, sizeof *r);
+    stats_init(&r->exec);
+    stats_init(&r->period);
+    stats_init(&r->period_err);
     r->abort_cycle = -1;
     r->exit_reason = "completed";
-    r->period_us_min = 0.0;
     r->counter_hz = cycles_calibrate();
     deadline_cycles = (uint64_t)(s->deadline_us * 1e-6 * r->counter_hz);
     clock_gettime(CLOCK_MONOTONIC, &next_wake);
@@ -93,6 +110,7 @@ int sim_run(const sim_schedule *s, lsvd_controller *ctrl, sim_plant *plant, sim_
         real_t force[6];
         real_t next[6];
         uint64_t exec;
+        double exec_us;
         lsvd_controller snapshot;
         bool replay_failed = false;
         int code;
@@ -102,32 +120,7 @@ int sim_run(const sim_schedule *s, lsvd_controller *ctrl, sim_plant *plant, sim_
             break;
         }
         if (s->mode == SIM_CLOCK_REALTIME) {
-            double wake;
-            double late;
-            timespec_add_ns(&next_wake, period_ns);
-            while (clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME, &next_wake, NULL) == EINTR) {
-            }
-            wake = monotonic_seconds();
-            if (cycle > 0) {
-                const double p = wake - last_wake;
-                if (periods < cap) {
-                    period_err[periods] = fabs(p - dt) * 1e6;
-                }
-                period_sum += p;
-                periods += 1;
-                r->period_us_max = p * 1e6 > r->period_us_max ? p * 1e6 : r->period_us_max;
-                r->period_us_min = (r->period_us_min == 0.0 || p * 1e6 < r->period_us_min)
-                                       ? p * 1e6
-                                       : r->period_us_min;
-            }
-            last_wake = wake;
-            late = wake - ts_seconds(&next_wake);
-            if (late > dt) {
-                /* woke after the next slot: count the slots lost and keep the grid */
-                const uint64_t lost = (uint64_t)(late / dt);
-                r->missed_periods += lost;
-                timespec_add_ns(&next_wake, (long long)lost * period_ns);
-            }
+            wait_for_slot(s, ctrl, r, &next_wake, &last_wake, cycle);
         } else if (s->mode == SIM_CLOCK_SYNC) {
             if (s->sync_wait == NULL || !s->sync_wait(s->sync_ctx)) {
                 r->exit_reason = (s->stop != NULL && *s->stop) ? "stopped" : "sync_ended";
@@ -158,21 +151,8 @@ int sim_run(const sim_schedule *s, lsvd_controller *ctrl, sim_plant *plant, sim_
                 replay_failed = true;
             }
         }
-        if (cap == r->cycles) {
-            double *grown;
-            double *grown_p;
-            cap = cap == 0 ? 4096u : 2u * cap;
-            grown = (double *)realloc(exec_us, cap * sizeof *exec_us);
-            grown_p = grown == NULL ? NULL : (double *)realloc(period_err, cap * sizeof *period_err);
-            if (grown == NULL || grown_p == NULL) {
-                free(grown != NULL ? grown : exec_us);
-                free(period_err);
-                return -1;
-            }
-            exec_us = grown;
-            period_err = grown_p;
-        }
-        exec_us[r->cycles] = 1e6 * (double)exec / r->counter_hz;
+        exec_us = 1e6 * (double)exec / r->counter_hz;
+        stats_add(&r->exec, exec_us);
         r->cycles += 1;
         r->exec_cycles_max = exec > r->exec_cycles_max ? exec : r->exec_cycles_max;
 
@@ -186,11 +166,10 @@ int sim_run(const sim_schedule *s, lsvd_controller *ctrl, sim_plant *plant, sim_
             plant_stop(plant);
             if (s->log != NULL) {
                 csvlog_row(s->log, (uint32_t)cycle, (double)cycle * dt, angle, &ctrl->status,
-                           (double)force[2], exec_us[r->cycles - 1] * 1e3, exec, SIM_STATUS_OVERRUN);
+                           (double)force[2], exec_us * 1e3, exec, SIM_STATUS_OVERRUN);
             }
             if (s->after_call != NULL) {
-                s->after_call(s->hook_ctx, ctrl, angle, SIM_STATUS_OVERRUN,
-                              exec_us[r->cycles - 1]);
+                s->after_call(s->hook_ctx, ctrl, angle, SIM_STATUS_OVERRUN, exec_us);
             }
             break;
         }
@@ -200,7 +179,18 @@ int sim_run(const sim_schedule *s, lsvd_controller *ctrl, sim_plant *plant, sim_
             const double step = fabs((double)next[i] - (double)angle[i]);
             r->step_max_seen = step > r->step_max_seen ? step : r->step_max_seen;
         }
-        if (code > 0 && code < 8) {
+        {
+            const double v = sqrt((double)ctrl->status.twist[0] * (double)ctrl->status.twist[0] +
+                                  (double)ctrl->status.twist[1] * (double)ctrl->status.twist[1] +
+                                  (double)ctrl->status.twist[2] * (double)ctrl->status.twist[2]);
+            const double w = sqrt((double)ctrl->status.twist[3] * (double)ctrl->status.twist[3] +
+                                  (double)ctrl->status.twist[4] * (double)ctrl->status.twist[4] +
+                                  (double)ctrl->status.twist[5] * (double)ctrl->status.twist[5]);
+            r->tool_speed_max_seen = v > r->tool_speed_max_seen ? v : r->tool_speed_max_seen;
+            r->tool_angular_speed_max_seen =
+                w > r->tool_angular_speed_max_seen ? w : r->tool_angular_speed_max_seen;
+        }
+        if (code > 0 && code < LSVD_CTRL_FAULT_COUNT) {
             r->faults[code] += 1;
         }
         if (code == LSVD_CTRL_OK) {
@@ -217,10 +207,10 @@ int sim_run(const sim_schedule *s, lsvd_controller *ctrl, sim_plant *plant, sim_
         }
         if (s->log != NULL) {
             csvlog_row(s->log, (uint32_t)cycle, (double)cycle * dt, angle, &ctrl->status,
-                       (double)force[2], exec_us[r->cycles - 1] * 1e3, exec, code);
+                       (double)force[2], exec_us * 1e3, exec, code);
         }
         if (s->after_call != NULL) {
-            s->after_call(s->hook_ctx, ctrl, next, code, exec_us[r->cycles - 1]);
+            s->after_call(s->hook_ctx, ctrl, next, code, exec_us);
         }
         plant_advance(plant, dt);
 
@@ -251,28 +241,5 @@ int sim_run(const sim_schedule *s, lsvd_controller *ctrl, sim_plant *plant, sim_
         }
     }
     memcpy(r->final_q, plant->q, sizeof r->final_q);
-
-    if (r->cycles > 0) {
-        uint64_t i;
-        double sum = 0.0;
-        for (i = 0; i < r->cycles; ++i) {
-            sum += exec_us[i];
-        }
-        r->exec_us_mean = sum / (double)r->cycles;
-        qsort(exec_us, (size_t)r->cycles, sizeof *exec_us, compare_double);
-        r->exec_us_p50 = percentile(exec_us, r->cycles, 0.50);
-        r->exec_us_p99 = percentile(exec_us, r->cycles, 0.99);
-        r->exec_us_max = exec_us[r->cycles - 1];
-    }
-    if (periods > 0) {
-        const uint64_t np = periods < cap ? periods : cap;
-        r->period_us_mean = 1e6 * period_sum / (double)periods;
-        qsort(period_err, (size_t)np, sizeof *period_err, compare_double);
-        r->period_err_us_p50 = percentile(period_err, np, 0.50);
-        r->period_err_us_p99 = percentile(period_err, np, 0.99);
-        r->period_err_us_max = period_err[np - 1];
-    }
-    free(exec_us);
-    free(period_err);
     return 0;
 }

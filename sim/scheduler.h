@@ -18,6 +18,16 @@
  * meets the deadline, the first measurement was the host's doing: counted (preempted_calls), not
  * aborted. If every replay overruns, or wall_deadline is set, the run aborts. Hooks let a transport
  * feed targets in before each call and publish the result after it (the CAN link).
+ *
+ * Missed periods (realtime): a loop that wakes after the next slot has begun counts the slots
+ * lost, keeps the grid and tells the controller (lsvd_controller_missed: the robot held its last
+ * command, so the commanded velocity ramps up again from zero). A gap of more than
+ * stall_periods_max slots is a stall: counted, reported through on_stall (an EMCY on the CAN
+ * link), and the run goes on; lsvd-sim exits non-zero at its end. The I/O of the hooks is
+ * bounded per cycle (can_node.h, socketcand.h), so no peer can cause a stall; the host (OS,
+ * hypervisor) still can.
+ *
+ * Memory: constant, whatever the length of the run (statistics in stats.h histograms).
  */
 #ifndef SIM_SCHEDULER_H
 #define SIM_SCHEDULER_H
@@ -29,6 +39,7 @@
 #include "csvlog.h"
 #include "lsvd/controller.h"
 #include "plant.h"
+#include "stats.h"
 
 typedef enum { SIM_CLOCK_REALTIME = 0, SIM_CLOCK_FAST = 1, SIM_CLOCK_SYNC = 2 } sim_clock_mode;
 
@@ -54,6 +65,8 @@ typedef struct {
     bool progress;               /* a progress line on stderr about once a second */
     volatile sig_atomic_t *stop; /* set (e.g. by SIGTERM) to end the run after this cycle */
     bool wall_deadline;          /* abort on wall time alone, even when the host preempted us */
+    uint32_t stall_periods_max;  /* realtime: a longer gap of missed periods is a stall; 0: none */
+    void (*on_stall)(void *ctx, uint64_t periods); /* hook_ctx; called once per stall */
 } sim_schedule;
 
 typedef struct {
@@ -65,21 +78,24 @@ typedef struct {
     const char *exit_reason;     /* "completed", "deadline_overrun", "sync_ended", "stopped" */
     double counter_hz;
     uint64_t exec_cycles_max;
-    double exec_us_p50, exec_us_p99, exec_us_max, exec_us_mean;
-    double period_us_mean, period_us_max, period_us_min; /* realtime only, else 0 */
-    double period_err_us_p50, period_err_us_p99, period_err_us_max; /* |period - 1/rate| */
+    stats exec;                  /* execution time of each call, us */
+    stats period;                /* realtime: wake-to-wake period, us */
+    stats period_err;            /* realtime: |period - 1/rate|, us */
     uint64_t missed_periods;
+    uint64_t longest_gap_periods; /* the most periods missed in one gap */
+    uint64_t stalls;             /* gaps longer than stall_periods_max */
     uint64_t preempted_calls;    /* overran, but a replay from the same state met the deadline */
     uint8_t regions_seen;        /* bit m set: region mask m was seen */
     double pos_err_max, pos_err_final, ori_err_max, ori_err_final;
-    uint64_t faults[8];          /* cycles per return code 1..7 (index 0 unused) */
+    uint64_t faults[LSVD_CTRL_FAULT_COUNT]; /* cycles per return code (index 0 unused) */
     uint64_t limited_cycles;
     double step_max_seen;        /* largest |next - current| of any joint, rad */
+    double tool_speed_max_seen;  /* largest |v| of the commanded tool twist, m/s */
+    double tool_angular_speed_max_seen; /* largest |w|, rad/s */
     double final_q[6];           /* plant joint positions at the end */
 } sim_result;
 
-/* Runs the loop on the controller bound to next_path_point(). Returns 0, or -1 when memory for
- * the timing statistics could not be allocated. */
+/* Runs the loop on the controller bound to next_path_point(). Returns 0. */
 int sim_run(const sim_schedule *s, lsvd_controller *ctrl, sim_plant *plant, sim_result *r);
 
 #endif

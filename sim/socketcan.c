@@ -23,13 +23,13 @@ static void sc_poll(bus_transport *t, sim_bus *bus, int timeout_ms)
     socketcan_state *s = (socketcan_state *)t->state;
     struct pollfd p = {s->fd, POLLIN, 0};
     struct can_frame f;
+    int n;
     if (poll(&p, 1, timeout_ms) <= 0) {
         return;
     }
-    while (read(s->fd, &f, sizeof f) == (ssize_t)sizeof f) {
-        if (!(f.can_id & (CAN_EFF_FLAG | CAN_RTR_FLAG | CAN_ERR_FLAG))) {
-            bus_receive(bus, &f);
-        }
+    /* at most BUS_POLL_FRAMES per poll: the rest waits in the socket's queue */
+    for (n = 0; n < BUS_POLL_FRAMES && read(s->fd, &f, sizeof f) == (ssize_t)sizeof f; ++n) {
+        bus_receive(bus, &f); /* extended, remote and error frames are counted by the node */
     }
 }
 

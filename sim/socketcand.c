@@ -5,6 +5,7 @@
 #include <arpa/inet.h>
 #include <errno.h>
 #include <fcntl.h>
+#include <netdb.h>
 #include <netinet/in.h>
 #include <netinet/tcp.h>
 #include <poll.h>
@@ -23,11 +24,19 @@ enum stage { STAGE_HI = 0, STAGE_OPEN = 1, STAGE_RAW = 2 };
 typedef struct {
     int fd;
     enum stage stage;
-    double hold_until;   /* monotonic seconds: frames wait until then */
-    double connected_at; /* for the handshake timeout */
-    char rx[LINE_MAX_CHARS + 1];
+    double hold_until;     /* monotonic seconds: frames wait until then */
+    double connected_at;   /* for the handshake timeout */
+    double pending_since;  /* a command (or non-blank noise) begun and not finished; 0: none */
+    double full_since;     /* the send queue has been full since; 0: it is not */
+    double tokens;         /* frames this client may still send now */
+    double refilled_at;
+    char in[RX_BUFFER_BYTES]; /* received, not yet parsed */
+    size_t in_len;
+    size_t in_pos;
+    char rx[LINE_MAX_CHARS + 1]; /* the command being assembled */
     size_t rx_len;
-    int discarding;      /* inside an overlong line */
+    int discarding;        /* inside an overlong line */
+    int eof;               /* the peer closed: drop once its buffered commands are taken */
     char *tx;
     size_t tx_len;
 } client;
@@ -35,7 +44,11 @@ typedef struct {
 typedef struct {
     int listen_fd;
     int max_clients;
+    int next_client;       /* round robin: who reads first in the next poll */
+    double client_rate;
     char channel[64];
+    uint32_t reserved[SOCKETCAND_MAX_RESERVED];
+    size_t n_reserved;
     client clients[SOCKETCAND_MAX_CLIENTS];
     socketcand_stats stats;
 } server;
@@ -54,6 +67,8 @@ static void drop_client(server *s, client *c)
     c->fd = -1;
     c->tx_len = 0;
     c->rx_len = 0;
+    c->in_len = 0;
+    c->in_pos = 0;
 }
 
 /* Write what the socket takes now; keep the rest. */
@@ -83,9 +98,10 @@ static void reply(server *s, client *c, const char *text)
     flush_client(s, c);
 }
 
-static int queue_line(server *s, client *c, const char *line, size_t len)
+/* Queue a line for a client, within `room` bytes of its queue. */
+static int queue_line(server *s, client *c, const char *line, size_t len, size_t room)
 {
-    if (c->tx_len + len > TX_QUEUE_BYTES) {
+    if (c->tx_len + len > room) {
         s->stats.tx_dropped += 1;
         return -1;
     }
@@ -112,16 +128,18 @@ static int format_frame(const struct can_frame *f, char *out, size_t cap)
                     (long)tv.tv_sec, (long)tv.tv_usec, hex);
 }
 
-/* To every raw-mode client except `except` (NULL: all). */
-static void broadcast(server *s, const struct can_frame *f, const client *except)
+/* To every raw-mode client except `from` (NULL: the node's own frame, which may use the whole
+ * queue; a frame relayed from a client may use half of it). */
+static void broadcast(server *s, const struct can_frame *f, const client *from)
 {
     char line[96];
     const int len = format_frame(f, line, sizeof line);
+    const size_t room = from == NULL ? TX_QUEUE_BYTES : TX_QUEUE_BYTES / 2;
     int i;
     for (i = 0; i < s->max_clients; ++i) {
         client *c = &s->clients[i];
-        if (c->fd >= 0 && c->stage == STAGE_RAW && c != except) {
-            if (queue_line(s, c, line, (size_t)len) == 0) {
+        if (c->fd >= 0 && c->stage == STAGE_RAW && c != from) {
+            if (queue_line(s, c, line, (size_t)len, room) == 0) {
                 s->stats.frames_out += 1;
             }
         }
@@ -185,7 +203,22 @@ static int parse_send(char *body, struct can_frame *f)
     return strtok_r(NULL, " \t", &save) == NULL;
 }
 
-static void handle_command(server *s, client *c, char *body, sim_bus *bus)
+static int reserved(const server *s, const struct can_frame *f)
+{
+    size_t k;
+    if (f->can_id & CAN_EFF_FLAG) {
+        return 0;
+    }
+    for (k = 0; k < s->n_reserved; ++k) {
+        if ((f->can_id & CAN_SFF_MASK) == s->reserved[k]) {
+            return 1;
+        }
+    }
+    return 0;
+}
+
+/* One command; returns 1 when it was a frame (it used a token). */
+static int handle_command(server *s, client *c, char *body, sim_bus *bus)
 {
     char name[96];
     struct can_frame f;
@@ -202,45 +235,69 @@ static void handle_command(server *s, client *c, char *body, sim_bus *bus)
                 reply(s, c, "< error could not open bus >");
                 drop_client(s, c);
             }
-            return;
+            return 0;
         }
     } else if (c->stage == STAGE_OPEN) {
         if (strncmp(body, "rawmode", 7) == 0) {
             c->stage = STAGE_RAW;
             reply(s, c, "< ok >");
             c->hold_until = monotonic_seconds() + HOLD_AFTER_RAWMODE_S;
-            return;
+            return 0;
         }
     } else {
         if (strncmp(body, "echo", 4) == 0 && (body[4] == '\0' || body[4] == ' ')) {
-            queue_line(s, c, "< echo >", 8);
-            return;
+            queue_line(s, c, "< echo >", 8, TX_QUEUE_BYTES);
+            return 0;
         }
         if (parse_send(body, &f)) {
             s->stats.frames_in += 1;
+            if (reserved(s, &f)) {
+                s->stats.id_conflicts += 1; /* the node's identifier: not on this bus */
+                return 1;
+            }
             broadcast(s, &f, c);
             bus_receive(bus, &f);
-            return;
+            return 1;
         }
     }
     s->stats.bad_lines += 1;
+    return 0;
 }
 
-/* Split the received bytes into "< ... >" commands; everything else is noise. */
-static void consume(server *s, client *c, const char *data, size_t n, sim_bus *bus)
+static int blank(char ch)
 {
-    size_t i;
-    for (i = 0; i < n && c->fd >= 0; ++i) {
-        const char ch = data[i];
+    return ch == ' ' || ch == '\n' || ch == '\r' || ch == '\t';
+}
+
+/* Split the buffered bytes into "< ... >" commands (everything else is noise) until the buffer
+ * is empty or `frames` frames were taken; returns the frames taken. */
+static int consume(server *s, client *c, sim_bus *bus, int frames, double now)
+{
+    int taken = 0;
+    while (c->in_pos < c->in_len && c->fd >= 0 && taken < frames) {
+        const char ch = c->in[c->in_pos++];
+        if (ch == '<') {
+            /* a '<' always begins a command: whatever was pending before it is dropped */
+            if (c->rx_len > 0 || c->discarding) {
+                s->stats.bad_lines += c->discarding ? 0u : 1u;
+            }
+            c->discarding = 0;
+            c->rx_len = 0;
+            c->rx[c->rx_len++] = ch;
+            c->pending_since = c->pending_since > 0.0 ? c->pending_since : now;
+            continue;
+        }
         if (c->discarding) {
-            if (ch == '>') {
-                c->discarding = 0;
+            c->discarding = ch != '>';
+            if (!c->discarding) {
+                c->pending_since = 0.0;
             }
             continue;
         }
-        if (c->rx_len == 0 && ch != '<') {
-            if (ch != ' ' && ch != '\n' && ch != '\r' && ch != '\t') {
+        if (c->rx_len == 0) {
+            if (!blank(ch)) {
                 s->stats.bad_lines += (ch == '>') ? 1u : 0u;
+                c->pending_since = c->pending_since > 0.0 ? c->pending_since : now;
             }
             continue;
         }
@@ -253,17 +310,25 @@ static void consume(server *s, client *c, const char *data, size_t n, sim_bus *b
         c->rx[c->rx_len++] = ch;
         if (ch == '>') {
             c->rx[c->rx_len - 1] = '\0';
-            handle_command(s, c, c->rx + 1, bus);
             c->rx_len = 0;
+            c->pending_since = 0.0;
+            taken += handle_command(s, c, c->rx + 1, bus);
         }
     }
+    if (c->in_pos == c->in_len) {
+        c->in_pos = 0;
+        c->in_len = 0;
+    }
+    return taken;
 }
 
 static void accept_clients(server *s)
 {
-    for (;;) {
+    int n;
+    for (n = 0; n < ACCEPTS_PER_POLL; ++n) {
         int i;
         int slot = -1;
+        client *c;
         const int fd = accept(s->listen_fd, NULL, NULL);
         if (fd < 0) {
             return;
@@ -282,17 +347,98 @@ static void accept_clients(server *s)
         set_nonblocking(fd);
         {
             const int one = 1;
+            const int sndbuf = 32768; /* frames wait in our bounded queue, not the kernel's */
             setsockopt(fd, IPPROTO_TCP, TCP_NODELAY, &one, sizeof one);
             setsockopt(fd, SOL_SOCKET, SO_KEEPALIVE, &one, sizeof one);
+            setsockopt(fd, SOL_SOCKET, SO_SNDBUF, &sndbuf, sizeof sndbuf);
         }
-        s->clients[slot].connected_at = monotonic_seconds();
+        c = &s->clients[slot];
+        c->fd = fd;
+        c->stage = STAGE_HI;
+        c->connected_at = monotonic_seconds();
+        c->pending_since = 0.0;
+        c->full_since = 0.0;
+        c->tokens = CLIENT_BURST;
+        c->refilled_at = c->connected_at;
+        c->in_len = 0;
+        c->in_pos = 0;
+        c->rx_len = 0;
+        c->discarding = 0;
+        c->eof = 0;
+        c->tx_len = 0;
         s->stats.accepted += 1;
-        s->clients[slot].fd = fd;
-        s->clients[slot].stage = STAGE_HI;
-        s->clients[slot].rx_len = 0;
-        s->clients[slot].discarding = 0;
-        s->clients[slot].tx_len = 0;
-        reply(s, &s->clients[slot], "< hi >");
+        reply(s, c, "< hi >");
+    }
+}
+
+/* Read what fits in the client's buffer and take frames within its tokens and `budget`. */
+static int serve_client(server *s, client *c, sim_bus *bus, int budget, double now)
+{
+    int allowed;
+    int taken;
+    ssize_t got = 0;
+    c->tokens += (now - c->refilled_at) * s->client_rate;
+    c->tokens = c->tokens > CLIENT_BURST ? CLIENT_BURST : c->tokens;
+    c->refilled_at = now;
+    if (c->in_pos > 0) {
+        memmove(c->in, c->in + c->in_pos, c->in_len - c->in_pos);
+        c->in_len -= c->in_pos;
+        c->in_pos = 0;
+    }
+    if (c->in_len < sizeof c->in && !c->eof) {
+        got = recv(c->fd, c->in + c->in_len, sizeof c->in - c->in_len, MSG_DONTWAIT);
+        if (got > 0) {
+            c->in_len += (size_t)got;
+        } else if (got == 0) {
+            c->eof = 1;
+        } else if (errno != EAGAIN && errno != EWOULDBLOCK && errno != EINTR) {
+            drop_client(s, c);
+            return 0;
+        }
+    }
+    allowed = (int)c->tokens < budget ? (int)c->tokens : budget;
+    taken = consume(s, c, bus, allowed, now);
+    c->tokens -= taken;
+    if (c->in_pos < c->in_len) {
+        s->stats.throttled += 1; /* more waits than its rate allows: it waits */
+    }
+    return taken;
+}
+
+/* The per-client timeouts of socketcand.h. */
+static void check_client(server *s, client *c, double now)
+{
+    if (c->fd < 0) {
+        return;
+    }
+    if (c->eof && c->in_pos == c->in_len) {
+        flush_client(s, c);
+        drop_client(s, c);
+        return;
+    }
+    if (c->stage != STAGE_RAW && now - c->connected_at > HANDSHAKE_TIMEOUT_S) {
+        s->stats.handshake_timeouts += 1;
+        drop_client(s, c);
+        return;
+    }
+    /* a begun command with nothing left unread: the client itself has not finished it */
+    if (c->pending_since > 0.0 && c->in_pos == c->in_len && now - c->pending_since > LINE_TIMEOUT_S) {
+        s->stats.line_timeouts += 1;
+        drop_client(s, c);
+        return;
+    }
+    if (c->tx_len + 128u > TX_QUEUE_BYTES / 2) {
+        c->full_since = c->full_since > 0.0 ? c->full_since : now;
+        if (now - c->full_since > SLOW_READER_S) {
+            s->stats.slow_readers += 1;
+            drop_client(s, c);
+            return;
+        }
+    } else {
+        c->full_since = 0.0;
+    }
+    if (c->stage != STAGE_RAW || now >= c->hold_until) {
+        flush_client(s, c);
     }
 }
 
@@ -300,63 +446,55 @@ static void scd_poll(bus_transport *t, sim_bus *bus, int timeout_ms)
 {
     server *s = (server *)t->state;
     struct pollfd fds[SOCKETCAND_MAX_CLIENTS + 1];
-    int map[SOCKETCAND_MAX_CLIENTS + 1];
     int n = 0;
     int i;
-    const double now = monotonic_seconds();
+    int budget = POLL_FRAMES;
+    int ready = 0;
+    double now = monotonic_seconds();
     fds[n].fd = s->listen_fd;
     fds[n].events = POLLIN;
-    map[n++] = -1;
+    n++;
     for (i = 0; i < s->max_clients; ++i) {
-        if (s->clients[i].fd >= 0) {
-            fds[n].fd = s->clients[i].fd;
-            fds[n].events = POLLIN;
-            map[n++] = i;
-        }
-    }
-    if (poll(fds, (nfds_t)n, timeout_ms) > 0) {
-        for (i = 0; i < n; ++i) {
-            if (map[i] < 0) {
-                if (fds[i].revents & POLLIN) {
-                    accept_clients(s);
-                }
-                continue;
-            }
-            if (fds[i].revents & (POLLIN | POLLHUP | POLLERR)) {
-                client *c = &s->clients[map[i]];
-                char buf[4096];
-                ssize_t got = 0;
-                while (c->fd >= 0 && (got = recv(c->fd, buf, sizeof buf, MSG_DONTWAIT)) > 0) {
-                    consume(s, c, buf, (size_t)got, bus);
-                }
-                if (c->fd >= 0 && (got == 0 || (got < 0 && errno != EAGAIN &&
-                                                errno != EWOULDBLOCK && errno != EINTR))) {
-                    drop_client(s, c);
-                }
-            }
-        }
-    }
-    for (i = 0; i < s->max_clients; ++i) {
-        client *c = &s->clients[i];
-        if (c->fd >= 0 && c->stage != STAGE_RAW && now - c->connected_at > HANDSHAKE_TIMEOUT_S) {
-            s->stats.handshake_timeouts += 1;
-            drop_client(s, c);
+        const client *c = &s->clients[i];
+        const double tokens = c->tokens + (now - c->refilled_at) * s->client_rate;
+        if (c->fd < 0) {
             continue;
         }
-        if (c->fd >= 0 && (c->stage != STAGE_RAW || now >= c->hold_until)) {
-            flush_client(s, c);
+        if (c->in_pos < c->in_len && tokens >= 1.0) {
+            ready = 1; /* buffered commands it may send now: do not sleep */
         }
+        if (c->in_len < sizeof c->in && !c->eof) {
+            fds[n].fd = c->fd; /* room in its buffer: wake up when it sends */
+            fds[n].events = POLLIN;
+            n++;
+        }
+    }
+    if (poll(fds, (nfds_t)n, ready ? 0 : timeout_ms) > 0 && (fds[0].revents & POLLIN)) {
+        accept_clients(s);
+    }
+    now = monotonic_seconds();
+    /* round robin, so that no client is always served first */
+    for (i = 0; i < s->max_clients && budget > 0; ++i) {
+        client *c = &s->clients[(s->next_client + i) % s->max_clients];
+        if (c->fd >= 0) {
+            budget -= serve_client(s, c, bus, budget, now);
+        }
+    }
+    s->next_client = (s->next_client + 1) % s->max_clients;
+    for (i = 0; i < s->max_clients; ++i) {
+        check_client(s, &s->clients[i], now);
     }
 }
 
 static void scd_send(bus_transport *t, const struct can_frame *frame)
 {
     server *s = (server *)t->state;
+    const double now = monotonic_seconds();
     int i;
     broadcast(s, frame, NULL);
     for (i = 0; i < s->max_clients; ++i) {
         client *c = &s->clients[i];
-        if (c->fd >= 0 && c->stage == STAGE_RAW && monotonic_seconds() >= c->hold_until) {
+        if (c->fd >= 0 && c->stage == STAGE_RAW && now >= c->hold_until) {
             flush_client(s, c);
         }
     }
@@ -381,50 +519,80 @@ static void scd_close(bus_transport *t)
     t->state = NULL;
 }
 
-int socketcand_open(bus_transport *t, const char *host, int port, const char *channel,
-                    int max_clients, int *bound_port, char *err, size_t err_len)
+static void free_server(server *s)
+{
+    int i;
+    for (i = 0; i < SOCKETCAND_MAX_CLIENTS; ++i) {
+        free(s->clients[i].tx);
+    }
+    free(s);
+}
+
+int socketcand_open(bus_transport *t, const socketcand_config *cfg, int *bound_port, char *err,
+                    size_t err_len)
 {
     struct sockaddr_in addr;
+    struct addrinfo hints;
+    struct addrinfo *found = NULL;
     socklen_t alen = sizeof addr;
     server *s;
     int i;
+    int rc;
     const int one = 1;
-    if (max_clients < 1 || max_clients > SOCKETCAND_MAX_CLIENTS) {
+    if (cfg->max_clients < 1 || cfg->max_clients > SOCKETCAND_MAX_CLIENTS) {
         snprintf(err, err_len, "the number of clients must be 1..%d", SOCKETCAND_MAX_CLIENTS);
         return -1;
     }
-    memset(&addr, 0, sizeof addr);
-    addr.sin_family = AF_INET;
-    addr.sin_port = htons((uint16_t)port);
-    if (inet_pton(AF_INET, host, &addr.sin_addr) != 1) {
-        snprintf(err, err_len, "'%s' is not an IPv4 address (e.g. 127.0.0.1)", host);
+    if (cfg->port < 0 || cfg->port > 65535 || !(cfg->client_rate > 0.0) ||
+        cfg->n_reserved > SOCKETCAND_MAX_RESERVED || strlen(cfg->channel) >= 64) {
+        snprintf(err, err_len, "socketcand: port 0..65535, a client rate > 0, a bus name of at "
+                               "most 63 characters");
         return -1;
     }
+    memset(&hints, 0, sizeof hints);
+    hints.ai_family = AF_INET;
+    hints.ai_socktype = SOCK_STREAM;
+    rc = getaddrinfo(cfg->host, NULL, &hints, &found);
+    if (rc != 0 || found == NULL) {
+        snprintf(err, err_len, "cannot resolve '%s' as an IPv4 address (%s); e.g. 127.0.0.1",
+                 cfg->host, gai_strerror(rc));
+        return -1;
+    }
+    memcpy(&addr, found->ai_addr, sizeof addr);
+    freeaddrinfo(found);
+    addr.sin_port = htons((uint16_t)cfg->port);
     s = (server *)calloc(1, sizeof *s);
     if (s == NULL) {
         snprintf(err, err_len, "out of memory");
         return -1;
     }
-    s->max_clients = max_clients;
-    snprintf(s->channel, sizeof s->channel, "%s", channel);
+    s->max_clients = cfg->max_clients;
+    s->client_rate = cfg->client_rate;
+    snprintf(s->channel, sizeof s->channel, "%s", cfg->channel);
+    memcpy(s->reserved, cfg->reserved_ids, cfg->n_reserved * sizeof s->reserved[0]);
+    s->n_reserved = cfg->n_reserved;
     for (i = 0; i < SOCKETCAND_MAX_CLIENTS; ++i) {
         s->clients[i].fd = -1;
         s->clients[i].tx = (char *)malloc(TX_QUEUE_BYTES);
         if (s->clients[i].tx == NULL) {
             snprintf(err, err_len, "out of memory");
+            free_server(s);
             return -1;
         }
     }
     s->listen_fd = socket(AF_INET, SOCK_STREAM, 0);
     if (s->listen_fd < 0) {
         snprintf(err, err_len, "socket: %s", strerror(errno));
+        free_server(s);
         return -1;
     }
     setsockopt(s->listen_fd, SOL_SOCKET, SO_REUSEADDR, &one, sizeof one);
     if (bind(s->listen_fd, (struct sockaddr *)&addr, sizeof addr) < 0 ||
-        listen(s->listen_fd, 16) < 0) {
-        snprintf(err, err_len, "cannot listen on %s:%d: %s", host, port, strerror(errno));
+        listen(s->listen_fd, SOMAXCONN) < 0) {
+        snprintf(err, err_len, "cannot listen on %s:%d: %s", cfg->host, cfg->port,
+                 strerror(errno));
         close(s->listen_fd);
+        free_server(s);
         return -1;
     }
     set_nonblocking(s->listen_fd);
@@ -470,14 +638,26 @@ int socketcand_fuzz_input(const uint8_t *data, size_t size, sim_bus *bus)
     set_nonblocking(pair[1]);
     memset(&s, 0, sizeof s);
     s.max_clients = 1;
+    s.reserved[0] = 0x181u;
+    s.n_reserved = 1u;
     snprintf(s.channel, sizeof s.channel, "vcan0");
     for (stage = STAGE_HI; stage <= STAGE_RAW; ++stage) {
         client *c = &s.clients[0];
+        size_t off = 0;
         memset(c, 0, sizeof *c);
         c->fd = pair[0];
         c->tx = tx;
         c->stage = (enum stage)stage;
-        consume(&s, c, (const char *)data, size, bus);
+        while (off < size && c->fd >= 0) {
+            const size_t chunk = size - off < sizeof c->in ? size - off : sizeof c->in;
+            memcpy(c->in, data + off, chunk);
+            c->in_len = chunk;
+            c->in_pos = 0;
+            off += chunk;
+            while (c->fd >= 0 && c->in_len > 0) {
+                (void)consume(&s, c, bus, POLL_FRAMES, 1.0);
+            }
+        }
         if (c->fd < 0) {
             pair[0] = socket(AF_UNIX, SOCK_STREAM, 0); /* dropped: a fresh descriptor */
         }

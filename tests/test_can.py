@@ -277,22 +277,90 @@ def test_host_unreachable_simulator_fails_fast():
     assert time.monotonic() - t0 < 8
 
 
+def _path_csv(tmp_path, rows, velocity=False):
+    f = tmp_path / "path.csv"
+    head = "t,x,y,z,qw,qx,qy,qz" + (",vx,vy,vz,wx,wy,wz" if velocity else "")
+    f.write_text(head + "\n" + "\n".join(",".join(map(str, r)) for r in rows) + "\n")
+    return str(f)
+
+
 @pytest.mark.parametrize(
     ("args", "message"),
     [
         (["--path", "/nonexistent.csv"], "cannot read the path file"),
         (["--robot", "ur5"], "unknown robot preset"),
-        (["--duration", "-1"], "--duration must be"),
+        (["--duration", "-1"], "--duration: must be a finite number > 0"),
+        (["--heartbeat-ms", "nan"], "--heartbeat-ms: must be a finite number > 0"),
+        (["--node-id", "200"], "a CANopen node id is 1..127"),
+        (["--max-error", "-1"], "--max-error: must be a finite number >= 0"),
     ],
 )
 def test_host_bad_arguments(args, message):
     r = _host_cli("run", "-i", "socketcand", "--bus-kwargs", "host=127.0.0.1", "port=1", *args)
-    assert r.returncode == 1 and message in r.stderr and "Traceback" not in r.stderr
+    assert r.returncode == 2 and message in r.stderr and "Traceback" not in r.stderr
 
 
-def test_host_help():
+@pytest.mark.parametrize(
+    ("rows", "velocity", "message"),
+    [
+        # 5 m/s of feed-forward: more than the wire's 4 m/s
+        (
+            [(0, 0.5, 0.5, 1.2, 1, 0, 0, 0, 5, 0, 0, 0, 0, 0), (1, 0.5, 0.5, 1.2, 1, 0, 0, 0)],
+            True,
+            "linear velocity at t = 0.0000 s is 5 m/s",
+        ),
+        # 1 cm in 1 ms: 10 m/s from the finite differences
+        (
+            [(0, 0.5, 0.5, 1.2, 1, 0, 0, 0), (0.001, 0.51, 0.5, 1.2, 1, 0, 0, 0)],
+            False,
+            "are two poses too close in time?",
+        ),
+        (
+            [(0, 4.5, 0.5, 1.2, 1, 0, 0, 0), (1, 0.5, 0.5, 1.2, 1, 0, 0, 0)],
+            False,
+            "position at t = 0.0000 s is 4.5 m",
+        ),
+    ],
+)
+def test_host_checks_the_path_against_the_wire_before_sending(tmp_path, rows, velocity, message):
+    if velocity:
+        rows = [r if len(r) == 14 else (*r, 0, 0, 0, 0, 0, 0) for r in rows]
+    path = _path_csv(tmp_path, rows, velocity)
+    r = _host_cli(
+        "run", "-i", "socketcand", "--bus-kwargs", "host=127.0.0.1", "port=1", "--path", path
+    )
+    assert r.returncode == 2, r.stderr
+    assert message in r.stderr and "Traceback" not in r.stderr
+
+
+def test_a_tool_down_quaternion_fits_the_wire():
+    """qw = 0, qx = 1 (a half turn about x: the tool pointing down) encodes as (-1, 0, 0) with
+    w = 0 implied, the same rotation; no EncodeError."""
+    R = np.diag([1.0, -1.0, -1.0])
+    assert protocol.wire_quaternion(R) == (-1.0, 0.0, 0.0)
+    db = protocol.database()
+    frames = protocol.target_messages(1, [0.5, 0.5, 1.2], R, np.zeros(6))
+    data = {name: db.get_message_by_name(name).encode(sig, strict=True) for name, sig in frames}
+    assert len(data) == 4
+    # and near a half turn, where +1 does not fit, the rotation sent is within 0.7 degree
+    worst = 0.0
+    for angle in np.pi - np.linspace(0.0, 0.05, 501):
+        c, s_ = np.cos(angle), np.sin(angle)
+        Rx = np.array([[1, 0, 0], [0, c, -s_], [0, s_, c]])
+        q = protocol.quaternion_from_rotation(Rx)
+        x, y, z = protocol.wire_quaternion(Rx)
+        sent = np.array([np.sqrt(max(0.0, 1 - x * x - y * y - z * z)), x, y, z])
+        worst = max(worst, 2 * np.arccos(min(1.0, abs(sent @ q) / np.linalg.norm(sent))))
+    assert worst < np.radians(0.7), np.degrees(worst)
+
+
+def test_host_help_states_every_exit_code():
     r = _host_cli("run", "--help")
     assert r.returncode == 0 and "--bus-kwargs" in r.stdout and "--can-log" in r.stdout
+    text = " ".join(r.stdout.split())
+    for code in range(8):
+        assert f"{code} " in text.split("Exit status:")[1]
+    assert "did not follow the stream" in text and "conflicting frames" in text
 
 
 def _has_socketcan() -> tuple[bool, str]:

@@ -243,7 +243,7 @@ def test_a_ratcheting_target_cannot_drive_the_tool_faster_than_the_limit():
         c = stream_controller(tool_speed_max=vmax, tool_accel_max=10.0 * vmax)
         direction = np.array([0.6, 0.0, 0.8])
 
-        def ratchet(k, q):
+        def ratchet(k, q, direction=direction):
             p, R, _ = target_at(q)
             return p + 0.049 * direction, R, np.zeros(6)
 
@@ -267,7 +267,6 @@ def test_the_speed_limit_holds_inside_the_singular_regions():
     def hostile(k, q):
         p, R, _ = target_at(q)
         axis = rng.normal(size=3)
-        turn = Robot  # noqa: F841 - keep the names short below
         angle = rng.uniform(0, 0.45)
         axis /= np.linalg.norm(axis)
         K = np.array([[0, -axis[2], axis[1]], [axis[2], 0, -axis[0]], [-axis[1], axis[0], 0]])
@@ -293,7 +292,7 @@ def test_the_acceleration_limit_ramps_the_command(amax):
     c = stream_controller(tool_speed_max=0.3, tool_accel_max=amax)
     p, R, _ = target_at(REGULAR_Q)
     goal = p + np.array([0.0, 0.045, 0.0])
-    qs, codes, twists = run_stream(c, REGULAR_Q, lambda k, q: (goal, R, np.zeros(6)), 280)
+    qs, _, twists = run_stream(c, REGULAR_Q, lambda k, q: (goal, R, np.zeros(6)), 280)
     dv = np.linalg.norm(np.diff(np.vstack([np.zeros(6), twists])[:, :3], axis=0), axis=1)
     assert dv.max() <= amax * DT * (1 + 1e-3), dv.max() / DT  # float32 J qdot vs the command
     assert c.status.pos_err < 1e-4  # it arrives

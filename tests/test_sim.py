@@ -91,13 +91,21 @@ def test_a_tighter_deadline_is_honoured():
     assert r.summary["cycles"] == r.summary["abort_cycle"] + 1
 
 
-def test_realtime_mode_holds_140_hz():
-    r = sim("--clock", "realtime", "--duration", "2.5", "--quiet", timeout=30)
+def test_realtime_mode_keeps_the_140_hz_grid():
+    """Absolute-time sleeps on a fixed grid: however late the host wakes the loop (this shared
+    machine's hypervisor takes tens of milliseconds at times), every cycle starts on a slot of the
+    1/140 s grid, and slots the loop woke too late for are counted as missed, not shifted. So
+    the time from the first to the last cycle is (cycles - 1 + missed) periods, up to the lateness
+    of those two wake-ups (under a period each unless they were counted as missed)."""
+    r = sim("--clock", "realtime", "--duration", "2.5", "--quiet", "--stall-max", "0", timeout=30)
     assert r.code == 0, r.stderr
     s = r.summary
     assert s["cycles"] == 350
-    assert abs(s["period_us_mean"] - PERIOD_US) / PERIOD_US < 0.01
+    span = s["period_us_mean"] * (s["cycles"] - 1)
+    slots = (s["cycles"] - 1 + s["missed_periods"]) * PERIOD_US
+    assert abs(span - slots) < 2 * PERIOD_US, (span, slots, s["missed_periods"])
     assert s["period_us_max"] >= s["period_us_mean"] >= s["period_us_min"] > 0
+    assert s["longest_gap_periods"] <= s["missed_periods"]
 
 
 def test_sync_mode_runs_one_cycle_per_sync():
@@ -215,7 +223,19 @@ def test_plant_options_servo_lag_encoder_and_contact(tmp_path):
         (["--clock", "slow"], "unknown --clock"),
         (["--scenario", "circle"], "unknown --scenario"),
         (["--duration", "abc"], "finite number"),
-        (["--duration", "-1"], "--duration must be >= 0"),
+        (["--duration", "-1"], "--duration -1: must be in [0, 1e+09]"),
+        (["--heartbeat-ms", "nan"], "--heartbeat-ms nan: not a finite number"),
+        (["--deadline-us", "9.3e15"], "--deadline-us 9.3e15: must be in (0, 1e+06]"),
+        (["--node-id", "0"], "--node-id 0: must be in [1, 127]"),
+        (["--node-id", "200"], "--node-id 200: must be in [1, 127]"),
+        (["--target-timeout", "2.5"], "not a whole number"),
+        (["--can", "socketcand:127.0.0.1:29631abc"], "PORT 0..65535"),
+        (["--can", "socketcand:127.0.0.1:99999"], "PORT 0..65535"),
+        (["--can", "socketcand:127.0.0.1:0:" + "b" * 64], "at most 63 characters"),
+        (["--can", "socketcand:no-such-host.invalid:0"], "cannot resolve"),
+        (["--can", "socketcan:" + "x" * 16], "1..15 characters"),
+        (["--can", "a:1", "--can", "b:2", "--can", "c:3"], "given more than 2 times"),
+        (["--encoder-counts"], "a value is missing"),
         (["--q0-deg", "1,2,3"], "six comma-separated numbers"),
         (["--q0-deg", "0,0,0,0,0,0"], "outside its limits"),
         (["--bogus"], "unknown option"),
@@ -226,6 +246,7 @@ def test_bad_arguments_are_reported(args, message):
     r = sim(*args)
     assert r.code in (2, 4)
     assert message in r.stderr
+    assert r.code == 4 or "(try lsvd-sim --help)" in r.stderr
 
 
 def test_help():

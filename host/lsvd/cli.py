@@ -1,6 +1,17 @@
 """``lsvd-host``: stream Cartesian targets to the lsvd controller over CAN and record what it
 does. Bus configuration follows python-can's tools: ``-i/--interface``, ``-c/--channel``,
-``--bus-kwargs KEY=VALUE ...``, or python-can's config file and CAN_* environment variables."""
+``--bus-kwargs KEY=VALUE ...``, or python-can's config file and CAN_* environment variables.
+
+The host never bursts: a target is due every 1/140 s, and when the host falls behind by more than
+``STALL_PERIODS`` periods (it was stopped, or starved of CPU) it does not send the overdue targets.
+The path's time is the time of the targets sent, so the stream resumes where it stopped, which
+is where the robot held (the controller holds once targets stop); if the robot is farther than
+``--resume-max`` from the next target, a paper or Zebra-0 path is moved to start from where the
+robot is, and an absolute path (a CSV) stops with exit status 6.
+
+Memory is bounded, however long the run: rows go to the CSV as they arrive, statistics are
+running ones, and the plot keeps at most ``PLOT_POINTS`` rows (every other one is dropped when
+full)."""
 
 from __future__ import annotations
 
@@ -10,17 +21,35 @@ import logging
 import math
 import sys
 import time
+from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any
+from typing import IO, Any
 
 import can
 import numpy as np
+import numpy.typing as npt
 
-from . import kernel, paths
-from .host import Cycle, HostError, open_bus
+from . import kernel, paths, protocol
+from .host import Counters, Cycle, HostError, UsageError, open_bus
 from .host import Host as CanHost
 
 RATE_HZ = 140.0
+STALL_PERIODS = 5  # behind by more than this: a stall, the overdue targets are not sent
+PLOT_POINTS = 20_000
+
+EXIT_CODES = {
+    0: "the robot followed the stream",
+    1: "an error (a file could not be written, ...)",
+    2: "bad arguments or path file",
+    3: "the simulator is not reachable",
+    4: "heartbeat lost (the link or the simulator died)",
+    5: "deadline overrun (EMCY 0x6100 confirmed: the controller aborted)",
+    6: "the robot did not follow the stream: targets rejected, the node not operational, "
+    "cycles missing, the tracking error above --max-error, or no resume after a stall",
+    7: "conflicting frames on the bus: another transmitter of the node's identifiers",
+}
+EXIT_NOT_FOLLOWED = 6
+EXIT_CONFLICT = 7
 
 
 def _bus_kwargs(items: list[str]) -> dict[str, Any]:
@@ -38,6 +67,36 @@ def _bus_kwargs(items: list[str]) -> dict[str, Any]:
     return out
 
 
+def _positive(text: str) -> float:
+    try:
+        value = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"not a number: {text!r}") from None
+    if not (math.isfinite(value) and value > 0):
+        raise argparse.ArgumentTypeError(f"must be a finite number > 0, got {text!r}")
+    return value
+
+
+def _non_negative(text: str) -> float:
+    try:
+        value = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"not a number: {text!r}") from None
+    if not (math.isfinite(value) and value >= 0):
+        raise argparse.ArgumentTypeError(f"must be a finite number >= 0, got {text!r}")
+    return value
+
+
+def _node_id(text: str) -> int:
+    try:
+        value = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"not a whole number: {text!r}") from None
+    if not 1 <= value <= 127:
+        raise argparse.ArgumentTypeError(f"a CANopen node id is 1..127, got {value}")
+    return value
+
+
 def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(
         prog="lsvd-host",
@@ -45,12 +104,12 @@ def build_parser() -> argparse.ArgumentParser:
         "at 140 Hz, receives joint commands, status, EMCY and heartbeat.",
     )
     sub = parser.add_subparsers(dest="command", required=True)
+    exit_text = "; ".join(f"{code} {text}" for code, text in EXIT_CODES.items())
     run = sub.add_parser(
         "run",
         help="stream a path and record the controller's answers",
-        description="Stream a path to the controller and record its answers. "
-        "Exit status: 0 ok, 1 error, 2 bad arguments, 3 simulator not "
-        "reachable, 4 heartbeat lost, 5 deadline overrun (EMCY 0x6100).",
+        description="Stream a path to the controller and record its answers. The summary is "
+        f"printed whatever happens. Exit status: {exit_text}.",
     )
     run.add_argument("-i", "--interface", help="python-can interface (socketcand, socketcan, ...)")
     run.add_argument("-c", "--channel", help="python-can channel (the bus name, e.g. vcan0)")
@@ -61,14 +120,14 @@ def build_parser() -> argparse.ArgumentParser:
         metavar="KEY=VALUE",
         help="more can.Bus arguments, e.g. host=127.0.0.1 port=29536",
     )
-    run.add_argument("--node-id", type=int, default=1, help="CANopen node id (1)")
+    run.add_argument("--node-id", type=_node_id, default=1, help="CANopen node id (1)")
     run.add_argument("--robot", default="irb2000", help="robot preset, for the tracking error")
     run.add_argument(
         "--path",
         default="paper",
         help="paper, zebra, or a CSV of poses (t,x,y,z,qw,qx,qy,qz[,vx..wz])",
     )
-    run.add_argument("--duration", type=float, default=8.0, help="seconds (8)")
+    run.add_argument("--duration", type=_positive, default=8.0, help="seconds (8)")
     run.add_argument(
         "--sync",
         action="store_true",
@@ -81,9 +140,25 @@ def build_parser() -> argparse.ArgumentParser:
     run.add_argument("--plot", type=Path, help="PNG of the joint commands and tracking error")
     run.add_argument(
         "--heartbeat-ms",
-        type=float,
+        type=_positive,
         default=100.0,
         help="the node's heartbeat period; lost after three (100)",
+    )
+    run.add_argument(
+        "--max-error",
+        type=_non_negative,
+        default=0.03,
+        metavar="M",
+        help="tracking error |p_d - p(q_cmd)| above which the run did not follow the stream "
+        "(exit 6); 0: no bound (0.03 m)",
+    )
+    run.add_argument(
+        "--resume-max",
+        type=_positive,
+        default=0.05,
+        metavar="M",
+        help="after a stall, the farthest the robot may be from the next target for the stream "
+        "to resume as it was (0.05 m, the controller's jump bound)",
     )
     run.add_argument("--quiet", action="store_true", help="no progress line")
     run.add_argument(
@@ -95,103 +170,256 @@ def build_parser() -> argparse.ArgumentParser:
     return parser
 
 
+class Decimated:
+    """At most `cap` rows, evenly spread over the run: when full, every other row is dropped and
+    from then on only every second (fourth, ...) row is kept."""
+
+    def __init__(self, cap: int = PLOT_POINTS) -> None:
+        self.cap = cap
+        self.stride = 1
+        self.seen = 0
+        self.rows: list[dict[str, float]] = []
+
+    def add(self, row: dict[str, float]) -> None:
+        if self.seen % self.stride == 0:
+            self.rows.append(row)
+            if len(self.rows) >= self.cap:
+                self.rows = self.rows[::2]
+                self.stride *= 2
+        self.seen += 1
+
+
+@dataclass
+class Record:
+    """The received cycles: streamed to the CSV, summarised in bounded memory."""
+
+    robot: str
+    start: float
+    csv_file: IO[str] | None = None
+    writer: csv.DictWriter[str] | None = None
+    count: int = 0
+    err_max: float = 0.0
+    err_final: float = float("nan")
+    exec_hist: npt.NDArray[np.int64] = field(default_factory=lambda: np.zeros(65537, np.int64))
+    plot: Decimated = field(default_factory=Decimated)
+
+    def add(self, c: Cycle, target: paths.Target) -> None:
+        T = kernel.forward(self.robot, c.q)
+        err = float(np.linalg.norm(T[:3, 3] - target.position))
+        row = {"t": c.received - self.start, "cycle": c.cycle, "counter": c.counter}
+        row.update({f"q{j + 1}": float(c.q[j]) for j in range(6)})
+        row.update(
+            {
+                "exec_us": c.exec_us,
+                "fault": c.fault,
+                "regions": c.regions,
+                "state": c.state,
+                "limited": c.limited,
+                "reject": c.reject,
+                "pos_err": err,
+            }
+        )
+        self.count += 1
+        self.err_max = max(self.err_max, err)
+        self.err_final = err
+        self.exec_hist[min(round(c.exec_us * 8), 65536)] += 1  # the wire's 0.125 us
+        self.plot.add(row)
+        if self.csv_file is not None:
+            if self.writer is None:
+                self.writer = csv.DictWriter(self.csv_file, fieldnames=list(row))
+                self.writer.writeheader()
+            self.writer.writerow(row)
+
+    def exec_percentile(self, p: float) -> float:
+        if self.count == 0:
+            return float("nan")
+        rank = max(1, math.ceil(p * self.count))
+        return float(np.searchsorted(np.cumsum(self.exec_hist), rank)) / 8
+
+    def exec_max(self) -> float:
+        nz = np.nonzero(self.exec_hist)[0]
+        return float(nz[-1]) / 8 if len(nz) else float("nan")
+
+
+@dataclass
+class Outcome:
+    """How the run went, for the summary and the exit status."""
+
+    streamed: int = 0
+    late: int = 0
+    stalls: int = 0
+    overdue_skipped: int = 0
+    rebased: int = 0
+    status: int = 0
+    error: str = ""
+    problems: list[str] = field(default_factory=list)
+
+
+def _tool_position(robot: str, q: npt.NDArray[np.float64]) -> npt.NDArray[np.float64]:
+    return kernel.forward(robot, q)[:3, 3]
+
+
 def run(args: argparse.Namespace) -> int:
     path = paths.load(args.path)  # PathError before touching the bus
-    if not (args.duration > 0 and math.isfinite(args.duration)):
-        raise HostError("--duration must be a finite number > 0")
-    kernel.c_robot(args.robot)  # an unknown robot fails here, with the list of presets
-    logger = can.Logger(str(args.can_log)) if args.can_log else None
-    rows: list[dict[str, float]] = []
-    cycles = round(args.duration * RATE_HZ)
-    dt = 1.0 / RATE_HZ
-    late = 0
-    status = 0
-    bus = open_bus(args.interface, args.channel, **_bus_kwargs(args.bus_kwargs))
     try:
+        kernel.c_robot(args.robot)  # an unknown robot fails here, with the list of presets
+    except ValueError as exc:
+        raise UsageError(str(exc)) from None
+    dt = 1.0 / RATE_HZ
+    cycles = round(args.duration * RATE_HZ)
+    paths.check_wire(path, args.duration)  # every target fits the wire, before the first
+    logger = can.Logger(str(args.can_log)) if args.can_log else None
+    csv_file = None
+    if args.log:
+        args.log.parent.mkdir(parents=True, exist_ok=True)
+        csv_file = open(args.log, "w", newline="")  # closed in the finally below
+    record = Record(args.robot, time.monotonic(), csv_file)
+    out = Outcome()
+    counters: Counters | None = None
+    try:
+        bus = open_bus(args.interface, args.channel, **_bus_kwargs(args.bus_kwargs))
         with (
             bus,
             CanHost(
                 bus, args.node_id, heartbeat_timeout=3 * args.heartbeat_ms / 1e3, on_message=logger
             ) as host,
         ):
-            host.start()
-            if args.sync:
-                host.send_sync()  # one cycle, so that the controller reports where it is
-            first = host.wait_first_command()
-            T0 = kernel.forward(args.robot, first.q)
-            p0, R0 = T0[:3, 3], T0[:3, :3]
-            start = time.monotonic()
-            last_progress = start
-            sent_target = paths.Target(p0, R0, np.zeros(6))
-            for k in range(cycles):
-                wake = start + k * dt
-                pause = wake - time.monotonic()
-                if pause > 0:
-                    time.sleep(pause)
-                sent_target = path.target(k * dt, p0, R0)
-                host.send_target(
-                    k, sent_target.position, sent_target.rotation, sent_target.velocity
-                )
-                if args.sync:
-                    host.send_sync()
-                got = host.poll(dt * 0.5 if args.sync else 0.0)
-                if args.sync and not got:
-                    late += 1
-                rows.extend(_row(c, start, sent_target, args.robot) for c in got)
-                if not args.quiet and time.monotonic() - last_progress > 1.0:
-                    last_progress = time.monotonic()
-                    err = rows[-1]["pos_err"] if rows else float("nan")
-                    tty = sys.stderr.isatty()
-                    print(
-                        f"{chr(13) if tty else ''}lsvd-host: {k + 1}/{cycles} cycles, "
-                        f"{host.counters.cycles} received, pos_err {err * 1e3:.2f} mm   ",
-                        end="" if tty else "\n",
-                        file=sys.stderr,
-                        flush=True,
-                    )
-            rows.extend(_row(c, start, sent_target, args.robot) for c in host.poll(0.2))
             counters = host.counters
+            _stream(args, host, path, record, out, cycles, dt)
     except HostError as exc:
+        out.status = exc.exit_code
+        out.error = str(exc)
         print(f"\nlsvd-host: {exc}", file=sys.stderr)
-        status = exc.exit_code
-        counters = None
+    except OSError as exc:
+        out.status = 1
+        out.error = f"cannot write {args.log}: {exc.strerror or exc}"
+        print(f"\nlsvd-host: {out.error}", file=sys.stderr)
     finally:
         if logger is not None:
             logger.stop()
+        if csv_file is not None:
+            csv_file.close()
     if not args.quiet and sys.stderr.isatty():
         print(file=sys.stderr)
-    if args.log and rows:
-        _write_csv(args.log, rows)
-    if args.plot and rows:
-        _plot(args.plot, rows)
-    if counters is not None:
-        _summary(counters, rows, cycles, late)
-    return status
+    if args.plot and record.plot.rows:
+        _plot(args.plot, record.plot.rows)
+    _judge(args, out, counters, record, cycles)
+    _summary(out, counters or Counters(), record, cycles)
+    return out.status
 
 
-def _row(c: Cycle, start: float, target: paths.Target, robot: str) -> dict[str, float]:
-    T = kernel.forward(robot, c.q)
-    row = {"t": c.received - start, "cycle": c.cycle, "counter": c.counter}
-    row.update({f"q{j + 1}": float(c.q[j]) for j in range(6)})
-    row.update(
-        {
-            "exec_us": c.exec_us,
-            "fault": c.fault,
-            "regions": c.regions,
-            "state": c.state,
-            "limited": c.limited,
-            "pos_err": float(np.linalg.norm(T[:3, 3] - target.position)),
-        }
-    )
-    return row
+def _stream(
+    args: argparse.Namespace,
+    host: CanHost,
+    path: paths.LinePath | paths.CsvPath,
+    record: Record,
+    out: Outcome,
+    cycles: int,
+    dt: float,
+) -> None:
+    host.start()
+    if args.sync:
+        host.send_sync()  # one cycle, so that the controller reports where it is
+    first = host.wait_first_command()
+    T0 = kernel.forward(args.robot, first.q)
+    p0, R0 = T0[:3, 3].copy(), T0[:3, :3]
+    latest = first
+    record.start = slot = time.monotonic()
+    last_progress = record.start
+    target = paths.Target(p0, R0, np.zeros(6))
+    for k in range(cycles):
+        slot += dt
+        behind = time.monotonic() - slot
+        if behind > 0:
+            if behind > STALL_PERIODS * dt:
+                # stalled: the overdue targets are not sent; resume from where the robot is
+                out.stalls += 1
+                out.overdue_skipped += int(behind / dt)
+                slot = time.monotonic()
+                got = host.poll(2 * dt)
+                for c in got:
+                    record.add(c, target)
+                latest = got[-1] if got else latest
+                nxt = path.target(k * dt, p0, R0)
+                gap = float(np.linalg.norm(_tool_position(args.robot, latest.q) - nxt.position))
+                print(
+                    f"\nlsvd-host: stalled for {behind:.2f} s; {int(behind / dt)} overdue targets "
+                    f"not sent; the robot is {gap * 1e3:.1f} mm from the next target",
+                    file=sys.stderr,
+                )
+                if gap > args.resume_max:
+                    if isinstance(path, paths.CsvPath):
+                        out.problems.append(
+                            f"after a stall the robot was {gap * 1e3:.1f} mm from the absolute "
+                            f"path (more than --resume-max): the stream stopped"
+                        )
+                        out.status = EXIT_NOT_FOLLOWED
+                        return
+                    p0 = p0 + _tool_position(args.robot, latest.q) - nxt.position
+                    out.rebased += 1
+        else:
+            time.sleep(-behind)
+        target = path.target(k * dt, p0, R0)
+        host.send_target(k, target.position, target.rotation, target.velocity)
+        out.streamed += 1
+        if args.sync:
+            host.send_sync()
+        got = host.poll(dt * 0.5 if args.sync else 0.0)
+        if args.sync and not got:
+            out.late += 1
+        for c in got:
+            record.add(c, target)
+        latest = got[-1] if got else latest
+        if not args.quiet and time.monotonic() - last_progress > 1.0:
+            last_progress = time.monotonic()
+            tty = sys.stderr.isatty()
+            print(
+                f"{chr(13) if tty else ''}lsvd-host: {k + 1}/{cycles} cycles, "
+                f"{host.counters.cycles} received, pos_err {record.err_final * 1e3:.2f} mm   ",
+                end="" if tty else "\n",
+                file=sys.stderr,
+                flush=True,
+            )
+    for c in host.poll(0.2):
+        record.add(c, target)
 
 
-def _write_csv(path: Path, rows: list[dict[str, float]]) -> None:
-    path.parent.mkdir(parents=True, exist_ok=True)
-    with open(path, "w", newline="") as f:
-        w = csv.DictWriter(f, fieldnames=list(rows[0]))
-        w.writeheader()
-        w.writerows(rows)
+def _judge(
+    args: argparse.Namespace, out: Outcome, c: Counters | None, record: Record, cycles: int
+) -> None:
+    """The exit status: did the robot follow the stream?"""
+    if c is None:
+        return
+    rejected = {r: n for r, n in c.rejects.items() if r in protocol.TARGET_REJECTS}
+    invalid = c.emcy_by_code.get(protocol.EMCY_INVALID_TARGET, 0)
+    if rejected or invalid:
+        names = ", ".join(f"{protocol.REJECT_REASONS[r]} {n}" for r, n in sorted(rejected.items()))
+        out.problems.append(
+            f"targets rejected by the controller ({names or f'{invalid} EMCY 0x8210'})"
+        )
+    if c.not_operational:
+        out.problems.append(
+            f"the node was not operational ({c.not_operational} heartbeats or cycles said so)"
+        )
+    missing = out.streamed - record.count if out.status == 0 else 0
+    if c.lost_cycles or c.incomplete or missing > max(5, out.stalls * STALL_PERIODS):
+        out.problems.append(
+            f"cycles missing ({c.lost_cycles} lost, {c.incomplete} incomplete, "
+            f"{max(missing, 0)} fewer received than streamed)"
+        )
+    if args.max_error > 0 and record.err_max > args.max_error:
+        out.problems.append(
+            f"tracking error {record.err_max * 1e3:.1f} mm above --max-error "
+            f"{args.max_error * 1e3:.1f} mm"
+        )
+    if c.conflicts:
+        out.problems.append(
+            f"{c.conflicts} conflicting frames (not used): " + "; ".join(c.conflict_texts[:3])
+        )
+    if out.status == 0 and c.conflicts:
+        out.status = EXIT_CONFLICT
+    elif out.status == 0 and out.problems:
+        out.status = EXIT_NOT_FOLLOWED
 
 
 def _plot(path: Path, rows: list[dict[str, float]]) -> None:
@@ -218,33 +446,45 @@ def _plot(path: Path, rows: list[dict[str, float]]) -> None:
     plt.close(fig)
 
 
-def _summary(c: Any, rows: list[dict[str, float]], cycles: int, late: int) -> None:
-    exec_us = np.array([r["exec_us"] for r in rows]) if rows else np.zeros(1)
-    err = np.array([r["pos_err"] for r in rows]) if rows else np.zeros(1)
+def _summary(out: Outcome, c: Counters, record: Record, cycles: int) -> None:
     print(
-        f"lsvd-host: {cycles} targets streamed, {c.cycles} cycles received "
-        f"({c.lost_cycles} lost, {c.incomplete} incomplete, {late} late)"
+        f"lsvd-host: {out.streamed} of {cycles} targets streamed, {c.cycles} cycles received "
+        f"({c.lost_cycles} lost, {c.incomplete} incomplete, {out.late} late)"
     )
     print(
         f"  frames sent {c.frames_sent}, received {c.frames_received} "
-        f"({c.unknown_frames} not for us)"
+        f"({c.unknown_frames} not for us, {c.conflicts} conflicting)"
+    )
+    if out.stalls:
+        print(
+            f"  host stalls: {out.stalls} ({out.overdue_skipped} overdue targets not sent, "
+            f"the path moved to the robot {out.rebased} times)"
+        )
+    print(
+        f"  tracking error |p_d - p(q_cmd)|: max {record.err_max * 1e3:.2f} mm, "
+        f"final {record.err_final * 1e3:.2f} mm"
     )
     print(
-        f"  tracking error |p_d - p(q_cmd)|: max {err.max() * 1e3:.2f} mm, "
-        f"final {err[-1] * 1e3:.2f} mm"
+        f"  next_path_point: p50 {record.exec_percentile(0.5):.2f} us, max "
+        f"{record.exec_max():.2f} us of the 1500 us deadline"
     )
-    print(
-        f"  next_path_point: p50 {np.median(exec_us):.2f} us, max {exec_us.max():.2f} us "
-        f"of the 1500 us deadline"
-    )
-    if c.emcy:
+    if c.emcy_by_code:
         print(
             "  EMCY: "
-            + ", ".join(f"{e.text} (cycle {e.cycle})" for e in c.emcy[:8])
-            + (" ..." if len(c.emcy) > 8 else "")
+            + ", ".join(
+                f"{protocol.EMCY_CODES.get(code, f'0x{code:04X}')} x{n}"
+                for code, n in sorted(c.emcy_by_code.items())
+            )
+            + " (first: "
+            + ", ".join(f"{e.text} at cycle {e.cycle}" for e in c.emcy[:4])
+            + ")"
         )
     else:
         print("  EMCY: none")
+    verdict = EXIT_CODES.get(out.status, "error")
+    print(f"  exit {out.status}: {verdict}" + (f" ({out.error})" if out.error else ""))
+    for problem in out.problems:
+        print(f"  - {problem}")
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -254,9 +494,15 @@ def main(argv: list[str] | None = None) -> int:
     logging.getLogger("can").setLevel(logging.DEBUG if args.verbose else logging.CRITICAL)
     try:
         return run(args)
-    except (HostError, paths.PathError, ValueError) as exc:
+    except paths.PathError as exc:
+        print(f"lsvd-host: {exc}", file=sys.stderr)
+        return 2
+    except (HostError, ValueError) as exc:
         print(f"lsvd-host: {exc}", file=sys.stderr)
         return getattr(exc, "exit_code", 1)
+    except OSError as exc:
+        print(f"lsvd-host: {exc.filename or ''}: {exc.strerror or exc}", file=sys.stderr)
+        return 1
     except KeyboardInterrupt:
         print("\nlsvd-host: interrupted", file=sys.stderr)
         return 130

@@ -10,7 +10,14 @@ receives its joint commands, status, EMCY and heartbeat (firmware/lsvd.dbc, CANo
             for cycle in host.poll(0.01): ...     # complete cycles (JointCommand1..3 + Status)
 
 Exceptions: ``SimulatorUnreachable`` (nothing answers at the bus address), ``HeartbeatLost`` (no
-heartbeat for three periods), ``DeadlineOverrun`` (EMCY 0x6100: the controller aborted).
+heartbeat for three periods), ``DeadlineOverrun`` (EMCY 0x6100 confirmed by the node's Status:
+the controller aborted).
+
+The host does not believe everything on the bus. On a CAN bus two transmitters of one identifier
+are an error, so frames that cannot come from one well-behaved node are counted as conflicts
+(``Counters.conflicts``) and not used: a part of a cycle that arrives twice for one counter, a
+cycle whose number does not advance, a heartbeat between two regular ones with no NMT command
+to explain it, an EMCY 0x6100 that the node's own Status does not confirm.
 """
 
 from __future__ import annotations
@@ -34,6 +41,10 @@ class HostError(Exception):
     exit_code = 1
 
 
+class UsageError(HostError):
+    exit_code = 2
+
+
 class SimulatorUnreachable(HostError):
     exit_code = 3
 
@@ -44,6 +55,10 @@ class HeartbeatLost(HostError):
 
 class DeadlineOverrun(HostError):
     exit_code = 5
+
+
+EMCY_KEPT = 32  # EMCY frames kept in full; beyond, only counted by code
+CONFLICTS_KEPT = 16
 
 
 @dataclass
@@ -78,6 +93,9 @@ class Emcy:
 
 @dataclass
 class Counters:
+    """What the host saw, in bounded memory (the first EMCY_KEPT EMCY frames and
+    CONFLICTS_KEPT conflict descriptions are kept; the rest are counted)."""
+
     frames_sent: int = 0
     frames_received: int = 0
     cycles: int = 0
@@ -85,6 +103,21 @@ class Counters:
     incomplete: int = 0  # a cycle whose frames did not all arrive
     unknown_frames: int = 0
     emcy: list[Emcy] = field(default_factory=list)
+    emcy_by_code: dict[int, int] = field(default_factory=dict)
+    conflicts: int = 0
+    conflict_texts: list[str] = field(default_factory=list)
+    not_operational: int = 0  # heartbeats or Status frames saying the node is not operational
+    rejects: dict[int, int] = field(default_factory=dict)  # Status.reject reasons seen
+
+    def add_emcy(self, emcy: Emcy) -> None:
+        self.emcy_by_code[emcy.code] = self.emcy_by_code.get(emcy.code, 0) + 1
+        if len(self.emcy) < EMCY_KEPT:
+            self.emcy.append(emcy)
+
+    def add_conflict(self, text: str) -> None:
+        self.conflicts += 1
+        if len(self.conflict_texts) < CONFLICTS_KEPT:
+            self.conflict_texts.append(text)
 
 
 def probe(host: str, port: int, timeout: float = 3.0) -> None:
@@ -150,6 +183,8 @@ class Host:
         self._ids = {protocol.frame_id(name, node): name for name in protocol.MESSAGES}
         self._partial: dict[int, dict[str, Any]] = {}
         self._last_cycle: int | None = None
+        self._nmt_at = -1.0  # when an NMT command was last sent or seen
+        self._overrun: Emcy | None = None  # an EMCY 0x6100 waiting for the node's Status
         self.link_error: Exception | None = None
 
     def __enter__(self) -> Host:
@@ -180,6 +215,7 @@ class Host:
             self.on_message(frame)
 
     def nmt(self, command: int) -> None:
+        self._nmt_at = time.monotonic()
         self._send("NMT", {"command": command, "node": self.node})
 
     def start(self) -> None:
@@ -226,6 +262,15 @@ class Host:
         return done
 
     def check_heartbeat(self) -> None:
+        if self._overrun is not None and time.monotonic() - self._overrun.received > 0.5:
+            # no Status of that cycle: the node's heartbeat decides
+            emcy, self._overrun = self._overrun, None
+            if self.heartbeat_state == protocol.NMT_STATE_STOPPED:
+                self._raise_overrun(emcy)
+            self.counters.add_conflict(
+                f"EMCY 0x6100 (cycle {emcy.cycle}) not confirmed by the node (heartbeat "
+                f"{self.heartbeat_state}): another transmitter of 0x{0x80 + self.node:03X}?"
+            )
         if self.last_heartbeat is None:
             return
         silent = time.monotonic() - self.last_heartbeat
@@ -236,6 +281,12 @@ class Host:
                 f"(3 periods = {self.heartbeat_timeout * 1e3:.0f} ms){link}"
             )
 
+    def _raise_overrun(self, emcy: Emcy) -> None:
+        raise DeadlineOverrun(
+            f"EMCY 0x6100 deadline overrun at controller cycle {emcy.cycle}: the call took "
+            f"{emcy.detail} us; the controller aborted and the robot is stopped"
+        )
+
     def _handle(self, msg: can.Message) -> Cycle | None:
         now = time.monotonic()
         if self.on_message is not None:
@@ -244,7 +295,9 @@ class Host:
             return None
         self.counters.frames_received += 1
         name = self._ids.get(msg.arbitration_id)
-        if name is None or name not in (
+        if name == "NMT":  # another master's command: the node answers with a heartbeat
+            self._nmt_at = now
+        if name not in (
             "JointCommand1",
             "JointCommand2",
             "JointCommand3",
@@ -260,9 +313,7 @@ class Host:
             self.counters.unknown_frames += 1
             return None
         if name == "Heartbeat":
-            self.heartbeat_state = int(sig["state"])
-            self.last_heartbeat = now
-            return None
+            return self._heartbeat(int(sig["state"]), now)
         if name == "EMCY":
             emcy = Emcy(
                 int(sig["error_code"]),
@@ -272,15 +323,43 @@ class Host:
                 int(sig["detail"]),
                 now,
             )
-            self.counters.emcy.append(emcy)
+            self.counters.add_emcy(emcy)
             if emcy.code == protocol.EMCY_DEADLINE:
-                raise DeadlineOverrun(
-                    f"EMCY 0x6100 deadline overrun at controller cycle {emcy.cycle}: the call took "
-                    f"{emcy.detail} us; the controller aborted and the robot is stopped"
-                )
+                self._overrun = emcy  # confirmed by the Status of that cycle, or the heartbeat
             return None
+        return self._cycle_part(name, sig, now)
+
+    def _heartbeat(self, state: int, now: float) -> None:
+        period = self.heartbeat_timeout / 3
+        if (
+            self.last_heartbeat is not None
+            and now - self.last_heartbeat < period / 4
+            and now - self._nmt_at > period
+            and state != self.heartbeat_state
+        ):
+            # a second heartbeat too soon, with another state and no NMT command to explain it
+            self.counters.add_conflict(
+                f"heartbeat {state} {1e3 * (now - self.last_heartbeat):.1f} ms after "
+                f"heartbeat {self.heartbeat_state}: another transmitter of "
+                f"0x{0x700 + self.node:03X}?"
+            )
+            return
+        if state != protocol.NMT_STATE_OPERATIONAL and self.heartbeat_state is not None:
+            self.counters.not_operational += 1
+        self.heartbeat_state = state
+        self.last_heartbeat = now
+
+    def _cycle_part(self, name: str, sig: dict[str, Any], now: float) -> Cycle | None:
         counter = int(sig["counter"])
         part = self._partial.setdefault(counter, {})
+        if name in part:
+            # one node sends each part once per counter: a second copy is another transmitter
+            self.counters.add_conflict(
+                f"{name} twice for counter {counter}"
+                + ("" if part[name] == sig else " with different values")
+            )
+            self._partial.pop(counter, None)
+            return None
         part[name] = sig
         if len(self._partial) > 4:  # parts of an old counter that never completed
             for old in sorted(self._partial, key=lambda c: (c - counter) % 256)[:-4]:
@@ -291,6 +370,16 @@ class Host:
             return None
         del self._partial[counter]
         st = part["Status"]
+        cyc = int(st["cycle"])
+        if self._last_cycle is not None:
+            gap = (cyc - self._last_cycle) % 65536
+            if gap == 0 or gap >= 32768:
+                self.counters.add_conflict(
+                    f"cycle {cyc} after cycle {self._last_cycle}: the cycle counter went back"
+                )
+                return None
+            self.counters.lost_cycles += gap - 1
+        self._last_cycle = cyc
         q = np.array(
             [
                 part["JointCommand1"]["q1"],
@@ -301,14 +390,8 @@ class Host:
                 part["JointCommand3"]["q6"],
             ]
         )
-        cyc = int(st["cycle"])
-        if self._last_cycle is not None:
-            gap = (cyc - self._last_cycle) % 65536
-            if gap > 1:
-                self.counters.lost_cycles += gap - 1
-        self._last_cycle = cyc
         self.counters.cycles += 1
-        return Cycle(
+        cycle = Cycle(
             counter,
             cyc,
             q,
@@ -320,6 +403,20 @@ class Host:
             now,
             int(st.get("reject", 0)),
         )
+        if cycle.reject:
+            self.counters.rejects[cycle.reject] = self.counters.rejects.get(cycle.reject, 0) + 1
+        if cycle.state == protocol.STATE_STOPPED:
+            self.counters.not_operational += 1
+        if self._overrun is not None and (cyc - self._overrun.cycle) % 65536 < 32768:
+            emcy, self._overrun = self._overrun, None
+            if cycle.state == protocol.STATE_ABORTED:
+                self._raise_overrun(emcy)
+            self.counters.add_conflict(
+                f"EMCY 0x6100 for cycle {emcy.cycle}, but the node reports cycle {cyc} "
+                f"{protocol.STATUS_STATES.get(cycle.state, cycle.state)}: another transmitter "
+                f"of 0x{0x80 + self.node:03X}?"
+            )
+        return cycle
 
     def wait_first_command(self, timeout: float = 3.0) -> Cycle:
         """The first complete cycle (the robot's position), or SimulatorUnreachable."""

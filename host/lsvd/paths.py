@@ -119,6 +119,43 @@ class CsvPath:
         return Target(p, R, v)
 
 
+def check_wire(path: LinePath | CsvPath, duration: float, rate_hz: float = 140.0) -> None:
+    """Every target the path gives within `duration` fits the wire (the DBC's ranges of the
+    Target signals): the position within +-4 m, the feed-forward within +-4 m/s and +-32 rad/s.
+    Raises PathError naming the first pose that does not, before anything is sent."""
+    from . import protocol  # the DBC, read with cantools
+
+    ranges = [
+        protocol.signal_range(m, s)
+        for m, s in (("Target1", "x"), ("Target3", "vx"), ("Target4", "wx"))
+    ]
+    (p_lo, p_hi), (v_lo, v_hi), (w_lo, w_hi) = ranges
+    p0 = np.zeros(3)
+    R0 = np.eye(3)
+    times = path.t if isinstance(path, CsvPath) else np.arange(0.0, duration, 1.0 / rate_hz)
+    for t in times:
+        if t > duration + 1.0 / rate_hz:
+            break
+        tg = path.target(float(t), p0, R0)
+        for what, values, lo, hi, unit in (
+            ("position", tg.position, p_lo, p_hi, "m"),
+            ("linear velocity", tg.velocity[:3], v_lo, v_hi, "m/s"),
+            ("angular velocity", tg.velocity[3:], w_lo, w_hi, "rad/s"),
+        ):
+            if np.any(values < lo) or np.any(values > hi):
+                worst = float(values[np.argmax(np.abs(values))])
+                raise PathError(
+                    f"the path's {what} at t = {t:.4f} s is {worst:.6g} {unit}, outside what the "
+                    f"CAN target carries ([{lo:g}, {hi:g}] {unit} per axis)"
+                    + (
+                        "; with no velocity columns it comes from the times and positions: "
+                        "are two poses too close in time?"
+                        if isinstance(path, CsvPath) and path.v is None and what != "position"
+                        else ""
+                    )
+                )
+
+
 def load(spec: str) -> LinePath | CsvPath:
     if spec == "paper":
         return PAPER

@@ -45,11 +45,14 @@ PER_NODE = {
 }
 
 NMT_START, NMT_STOP, NMT_PREOPERATIONAL, NMT_RESET_NODE = 0x01, 0x02, 0x80, 0x81
+NMT_STATE_BOOTUP, NMT_STATE_STOPPED, NMT_STATE_OPERATIONAL = 0x00, 0x04, 0x05
 HEARTBEAT_STATES = {0x00: "boot-up", 0x04: "stopped", 0x05: "operational", 0x7F: "pre-operational"}
 EMCY_CODES = {
     0x0000: "error reset",
     0x6100: "deadline overrun",
+    0x6110: "control loop stalled",
     0x8130: "target timeout",
+    0x8150: "identifier collision",
     0x8210: "invalid target",
     0xFF02: "invalid input",
     0xFF03: "joint limit",
@@ -57,7 +60,9 @@ EMCY_CODES = {
     0xFF06: "numeric fault",
 }
 EMCY_DEADLINE = 0x6100
+EMCY_INVALID_TARGET = 0x8210
 STATUS_STATES = {0: "waiting", 1: "tracking", 2: "holding", 3: "stopped", 4: "aborted"}
+STATE_WAITING, STATE_TRACKING, STATE_HOLDING, STATE_STOPPED, STATE_ABORTED = range(5)
 REJECT_REASONS = (
     "none",
     "wrong_length",
@@ -72,7 +77,12 @@ REJECT_REASONS = (
     "nmt_other_node",
     "unknown_identifier",
     "not_classic",
+    "identifier_conflict",
+    "feedforward",
+    "turn",
 )
+# reasons that mean a target of the stream was refused
+TARGET_REJECTS = frozenset({3, 4, 5, 6, 7, 8, 9, 14, 15})
 
 
 def dbc_path() -> Path:
@@ -186,13 +196,41 @@ def quaternion_from_rotation(R: npt.ArrayLike) -> npt.NDArray[np.float64]:
     return q if q[0] >= 0 else -q
 
 
+@functools.cache
+def signal_range(message: str, signal: str) -> tuple[float, float]:
+    """The (minimum, maximum) the DBC gives a signal: what the wire can carry."""
+    sig = database().get_message_by_name(message).get_signal_by_name(signal)
+    return float(sig.minimum), float(sig.maximum)
+
+
+def wire_quaternion(R: npt.ArrayLike) -> tuple[float, float, float]:
+    """(x, y, z) of R's quaternion as the wire carries it: w = sqrt(1 - x^2 - y^2 - z^2) >= 0 is
+    implied and each of x, y, z fits [-1, 1 - 2^-15]. Near a half turn (w close to 0: the tool
+    pointing down, say) +1 does not fit; of the two encodings, (x, y, z) clipped and
+    (-x, -y, -z) clipped, the one whose rotation is closer to R is sent: at w = 0 exactly the
+    second is the same rotation, and elsewhere the difference stays below 0.7 degree (the
+    resolution of an implied w near 0)."""
+    q = quaternion_from_rotation(R)
+    low, high = signal_range("Target1", "qx")
+    best: tuple[float, npt.NDArray[np.float64]] | None = None
+    for xyz in (q[1:], -q[1:]):
+        c = np.clip(xyz, low, high)
+        w = np.sqrt(max(0.0, 1.0 - float(c @ c)))
+        sent = np.concatenate([[w], c])
+        closeness = abs(float(sent @ q)) / float(np.linalg.norm(sent))
+        if best is None or closeness > best[0] + 1e-15:
+            best = (closeness, c)
+    assert best is not None
+    return float(best[1][0]), float(best[1][1]), float(best[1][2])
+
+
 def target_messages(
     counter: int, position: npt.ArrayLike, rotation: npt.ArrayLike, velocity: npt.ArrayLike
 ) -> list[tuple[str, dict[str, float]]]:
     """The four Target messages (name, signals) of one target."""
     p = np.asarray(position, dtype=np.float64)
     v = np.asarray(velocity, dtype=np.float64)
-    _, qx, qy, qz = quaternion_from_rotation(rotation)
+    qx, qy, qz = wire_quaternion(rotation)
     c = counter & 0xFF
     return [
         ("Target1", {"counter": c, "x": p[0], "y": p[1], "qx": qx}),

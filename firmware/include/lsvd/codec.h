@@ -75,6 +75,8 @@ typedef enum {
 /* EMCY error codes */
 #define LSVD_EMCY_RESET 0x0000u
 #define LSVD_EMCY_DEADLINE 0x6100u
+#define LSVD_EMCY_STALL 0x6110u          /* the control loop missed more periods than allowed */
+#define LSVD_EMCY_ID_COLLISION 0x8150u   /* another transmitter uses one of the node's identifiers */
 #define LSVD_EMCY_TARGET_TIMEOUT 0x8130u
 #define LSVD_EMCY_INVALID_TARGET 0x8210u
 #define LSVD_EMCY_INVALID_INPUT 0xFF02u
@@ -86,17 +88,20 @@ typedef enum {
 #define LSVD_REJECT_NONE 0u
 #define LSVD_REJECT_LENGTH 1u          /* one of our identifiers with a wrong length */
 #define LSVD_REJECT_NOT_OPERATIONAL 2u /* a target while not operational */
-#define LSVD_REJECT_STALE 3u           /* a target counter behind the last accepted one */
-#define LSVD_REJECT_DUPLICATE 4u       /* the last accepted counter again */
+#define LSVD_REJECT_STALE 3u           /* a target counter behind the stream's (see can_node) */
+#define LSVD_REJECT_DUPLICATE 4u       /* the stream's last counter again */
 #define LSVD_REJECT_INCOMPLETE 5u      /* parts of a target superseded before completion */
 #define LSVD_REJECT_QUATERNION 6u      /* x^2 + y^2 + z^2 > 1 */
 #define LSVD_REJECT_INVALID 7u         /* non-finite target values */
 #define LSVD_REJECT_UNREACHABLE 8u     /* target outside the robot's reach */
-#define LSVD_REJECT_JUMP 9u            /* target farther than the jump bound */
+#define LSVD_REJECT_JUMP 9u            /* target farther than the jump bound from the tool */
 #define LSVD_REJECT_OTHER_NODE 10u     /* NMT for another node (ignored) */
 #define LSVD_REJECT_UNKNOWN_ID 11u     /* an identifier not of this protocol and node */
 #define LSVD_REJECT_NOT_CLASSIC 12u    /* extended, remote or error frame */
-#define LSVD_REJECT_COUNT 13u
+#define LSVD_REJECT_ID_CONFLICT 13u    /* a frame with one of the node's own transmit identifiers */
+#define LSVD_REJECT_FEEDFORWARD 14u    /* target feed-forward above the tool speed limits */
+#define LSVD_REJECT_TURN 15u           /* target turned too far from the tool's orientation */
+#define LSVD_REJECT_COUNT 16u
 
 /* Status.state */
 #define LSVD_STATE_WAITING 0u  /* no target yet */

@@ -1,0 +1,38 @@
+/*
+ * options.h: a command line described once, by a table: the usage text, the getopt_long table
+ * and the range checks all come from it.
+ *
+ * Each option has a kind: a flag (int set to 1), a string, a list (a string that may be given up
+ * to `max` times, into a NULL-terminated array of max + 1), a number (a finite double within
+ * [min, max], or (min, max] with min_open) or a count (an integer within [min, max]). Values are
+ * parsed strictly: "12abc", "nan", "1e400" and out-of-range values are refused with a message
+ * that names the option, the value and the range.
+ */
+#ifndef SIM_OPTIONS_H
+#define SIM_OPTIONS_H
+
+#include <stdbool.h>
+#include <stdio.h>
+
+typedef enum { OPT_FLAG, OPT_STRING, OPT_LIST, OPT_NUMBER, OPT_COUNT } opt_kind;
+
+typedef struct {
+    const char *section; /* a heading printed before this option, or NULL */
+    const char *name;    /* the long name, without "--" */
+    const char *arg;     /* the value's name in the usage text (NULL for a flag) */
+    opt_kind kind;
+    void *value;         /* int * (flag), const char ** (string), const char *[max + 1]
+                            (list), double * (number), long long * (count) */
+    double min, max;     /* range of a number or count */
+    bool min_open;       /* a number must be > min */
+    const char *help;    /* '\n' continues on the next line */
+} sim_option;
+
+/* Print the options' part of the usage text. */
+void options_usage(FILE *out, const sim_option *opts, int n);
+
+/* Parse argv. Returns 0, 1 when --help was given (the caller prints the usage), or -1 after
+ * printing "PROG: what was wrong" on stderr. */
+int options_parse(const char *prog, const sim_option *opts, int n, int argc, char **argv);
+
+#endif
