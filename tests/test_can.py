@@ -206,6 +206,8 @@ def test_host_reports_an_injected_overrun_and_exits_non_zero(tmp_path):
     assert r.returncode == 5, r.stdout + r.stderr
     assert "deadline overrun" in r.stderr and "Traceback" not in r.stderr
     assert summary["aborted"] and sim.returncode == 3
+    # the summary is printed on this exit too, and says why
+    assert "targets streamed" in r.stdout and "exit 5: deadline overrun" in r.stdout
 
 
 def test_host_detects_heartbeat_loss_when_the_simulator_dies(tmp_path):
@@ -219,6 +221,7 @@ def test_host_detects_heartbeat_loss_when_the_simulator_dies(tmp_path):
     assert host.returncode == 4, out + err
     assert "heartbeat lost" in err and "Traceback" not in err
     assert took < 3.0  # three 100 ms periods, plus the process exit
+    assert "targets streamed" in out and "exit 4: heartbeat lost" in out
 
 
 def test_host_full_run_writes_its_outputs(tmp_path):
@@ -238,7 +241,8 @@ def test_host_full_run_writes_its_outputs(tmp_path):
         )
         sim.stop()
     assert r.returncode == 0, r.stdout + r.stderr
-    assert "280 targets streamed" in r.stdout and "0 lost" in r.stdout
+    assert "280 of 280 targets streamed" in r.stdout and "0 lost" in r.stdout
+    assert "exit 0: the robot followed the stream" in r.stdout
     assert (tmp_path / "run.png").stat().st_size > 10_000
     rows = (tmp_path / "run.csv").read_text().splitlines()
     assert len(rows) >= 281

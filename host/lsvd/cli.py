@@ -147,10 +147,10 @@ def build_parser() -> argparse.ArgumentParser:
     run.add_argument(
         "--max-error",
         type=_non_negative,
-        default=0.03,
+        default=0.05,
         metavar="M",
         help="tracking error |p_d - p(q_cmd)| above which the run did not follow the stream "
-        "(exit 6); 0: no bound (0.03 m)",
+        "(exit 6); 0: no bound (0.05 m, the controller's jump bound)",
     )
     run.add_argument(
         "--resume-max",
@@ -281,7 +281,11 @@ def run(args: argparse.Namespace) -> int:
         with (
             bus,
             CanHost(
-                bus, args.node_id, heartbeat_timeout=3 * args.heartbeat_ms / 1e3, on_message=logger
+                bus,
+                args.node_id,
+                heartbeat_timeout=3 * args.heartbeat_ms / 1e3,
+                on_message=logger,
+                rate_hz=RATE_HZ,
             ) as host,
         ):
             counters = host.counters
@@ -380,8 +384,14 @@ def _stream(
                 file=sys.stderr,
                 flush=True,
             )
-    for c in host.poll(0.2):
-        record.add(c, target)
+    # the cycles still on their way: until the bus has been quiet for 0.2 s (2 s at most)
+    end = time.monotonic() + 2.0
+    while time.monotonic() < end:
+        got = host.poll(0.2)
+        if not got:
+            break
+        for c in got:
+            record.add(c, target)
 
 
 def _judge(
@@ -401,8 +411,10 @@ def _judge(
         out.problems.append(
             f"the node was not operational ({c.not_operational} heartbeats or cycles said so)"
         )
-    missing = out.streamed - record.count if out.status == 0 else 0
-    if c.lost_cycles or c.incomplete or missing > max(5, out.stalls * STALL_PERIODS):
+    # sync mode: one cycle per SYNC, each must come back; realtime: the node's cycle counter
+    # tells the gaps (the two clocks are not locked, so the counts differ by a few)
+    missing = out.streamed - record.count if args.sync and out.status == 0 else 0
+    if c.lost_cycles or c.incomplete or missing > 0:
         out.problems.append(
             f"cycles missing ({c.lost_cycles} lost, {c.incomplete} incomplete, "
             f"{max(missing, 0)} fewer received than streamed)"

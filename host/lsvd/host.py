@@ -171,8 +171,10 @@ class Host:
         node: int = 1,
         heartbeat_timeout: float = 0.3,
         on_message: Callable[[can.Message], None] | None = None,
+        rate_hz: float = 140.0,
     ) -> None:
         self.bus = bus
+        self.rate_hz = rate_hz
         self.node = node
         self.db = protocol.database()
         self.heartbeat_timeout = heartbeat_timeout
@@ -182,7 +184,13 @@ class Host:
         self.last_heartbeat: float | None = None
         self._ids = {protocol.frame_id(name, node): name for name in protocol.MESSAGES}
         self._partial: dict[int, dict[str, Any]] = {}
+        self._partial_at: dict[int, float] = {}
         self._last_cycle: int | None = None
+        self._last_cycle_at = 0.0
+        self._heartbeat_stamp: float | None = None
+        self._nmt_stamp = -1e300
+        self._operational_seen = False
+        self._stopped_heartbeats = 0
         self._nmt_at = -1.0  # when an NMT command was last sent or seen
         self._overrun: Emcy | None = None  # an EMCY 0x6100 waiting for the node's Status
         self.link_error: Exception | None = None
@@ -296,7 +304,7 @@ class Host:
         self.counters.frames_received += 1
         name = self._ids.get(msg.arbitration_id)
         if name == "NMT":  # another master's command: the node answers with a heartbeat
-            self._nmt_at = now
+            self._nmt_stamp = msg.timestamp
         if name not in (
             "JointCommand1",
             "JointCommand2",
@@ -313,7 +321,7 @@ class Host:
             self.counters.unknown_frames += 1
             return None
         if name == "Heartbeat":
-            return self._heartbeat(int(sig["state"]), now)
+            return self._heartbeat(int(sig["state"]), now, msg.timestamp)
         if name == "EMCY":
             emcy = Emcy(
                 int(sig["error_code"]),
@@ -327,31 +335,46 @@ class Host:
             if emcy.code == protocol.EMCY_DEADLINE:
                 self._overrun = emcy  # confirmed by the Status of that cycle, or the heartbeat
             return None
-        return self._cycle_part(name, sig, now)
+        return self._cycle_part(name, sig, now, msg.timestamp)
 
-    def _heartbeat(self, state: int, now: float) -> None:
+    def _heartbeat(self, state: int, now: float, stamp: float) -> None:
+        """`now`: when it arrived (liveness); `stamp`: when the bus carried it (the order of
+        events, even when this process was stopped and reads a backlog)."""
         period = self.heartbeat_timeout / 3
         if (
-            self.last_heartbeat is not None
-            and now - self.last_heartbeat < period / 4
+            self._heartbeat_stamp is not None
+            and stamp - self._heartbeat_stamp < period / 2
             and now - self._nmt_at > period
-            and state != self.heartbeat_state
+            and stamp - self._nmt_stamp > period
         ):
-            # a second heartbeat too soon, with another state and no NMT command to explain it
+            # one node sends one heartbeat a period (and one at once after an NMT command)
             self.counters.add_conflict(
-                f"heartbeat {state} {1e3 * (now - self.last_heartbeat):.1f} ms after "
-                f"heartbeat {self.heartbeat_state}: another transmitter of "
+                f"heartbeat {state} {1e3 * (stamp - self._heartbeat_stamp):.1f} ms after the "
+                f"previous one, with no NMT command: another transmitter of "
                 f"0x{0x700 + self.node:03X}?"
             )
             return
-        if state != protocol.NMT_STATE_OPERATIONAL and self.heartbeat_state is not None:
-            self.counters.not_operational += 1
+        self._heartbeat_stamp = stamp
+        if state == protocol.NMT_STATE_OPERATIONAL:
+            self._operational_seen = True
+            self._stopped_heartbeats = 0
+        elif self._operational_seen:
+            # a real stop lasts: counted from the second heartbeat that says so
+            self._stopped_heartbeats += 1
+            if self._stopped_heartbeats >= 2:
+                self.counters.not_operational += 1
         self.heartbeat_state = state
         self.last_heartbeat = now
 
-    def _cycle_part(self, name: str, sig: dict[str, Any], now: float) -> Cycle | None:
+    def _cycle_part(self, name: str, sig: dict[str, Any], now: float, stamp: float) -> Cycle | None:
         counter = int(sig["counter"])
+        for old in [c for c, t in self._partial_at.items() if now - t > 1.0]:
+            # parts of a cycle that never completed (the counter wraps after 1.8 s)
+            self._partial.pop(old, None)
+            self._partial_at.pop(old, None)
+            self.counters.incomplete += 1
         part = self._partial.setdefault(counter, {})
+        self._partial_at.setdefault(counter, now)
         if name in part:
             # one node sends each part once per counter: a second copy is another transmitter
             self.counters.add_conflict(
@@ -359,27 +382,28 @@ class Host:
                 + ("" if part[name] == sig else " with different values")
             )
             self._partial.pop(counter, None)
+            self._partial_at.pop(counter, None)
             return None
         part[name] = sig
-        if len(self._partial) > 4:  # parts of an old counter that never completed
-            for old in sorted(self._partial, key=lambda c: (c - counter) % 256)[:-4]:
-                if old != counter:
-                    self._partial.pop(old, None)
-                    self.counters.incomplete += 1
         if len(part) < 4:
             return None
         del self._partial[counter]
+        self._partial_at.pop(counter, None)
         st = part["Status"]
         cyc = int(st["cycle"])
         if self._last_cycle is not None:
             gap = (cyc - self._last_cycle) % 65536
-            if gap == 0 or gap >= 32768:
+            # the node's cycles advance with time: at most a few more than the rate allows
+            most = 3 + 2 * (stamp - self._last_cycle_at) * self.rate_hz
+            if gap == 0 or gap > most:
                 self.counters.add_conflict(
-                    f"cycle {cyc} after cycle {self._last_cycle}: the cycle counter went back"
+                    f"cycle {cyc} after cycle {self._last_cycle} "
+                    f"{1e3 * (stamp - self._last_cycle_at):.0f} ms earlier: not the node's counter"
                 )
                 return None
             self.counters.lost_cycles += gap - 1
         self._last_cycle = cyc
+        self._last_cycle_at = stamp
         q = np.array(
             [
                 part["JointCommand1"]["q1"],
@@ -405,8 +429,6 @@ class Host:
         )
         if cycle.reject:
             self.counters.rejects[cycle.reject] = self.counters.rejects.get(cycle.reject, 0) + 1
-        if cycle.state == protocol.STATE_STOPPED:
-            self.counters.not_operational += 1
         if self._overrun is not None and (cyc - self._overrun.cycle) % 65536 < 32768:
             emcy, self._overrun = self._overrun, None
             if cycle.state == protocol.STATE_ABORTED:
