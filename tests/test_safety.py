@@ -211,12 +211,13 @@ def test_rejected_targets_do_not_lock_out_the_valid_ones(tmp_path):
 
 def test_a_second_host_run_starts_a_new_stream(tmp_path):
     """Two lsvd-host runs, one after the other, against one simulator: the second one's
-    counters restart at 0 and are accepted (its NMT start begins a new stream). (Short runs:
-    the paper's path, started twice in a row, leads q3 to its limit after 1.8 s.)"""
+    counters restart at 0 and are accepted (its NMT start begins a new stream). (The second
+    follows the slower Zebra-0 path: the paper's path, started twice in a row from its singular
+    pose, leads the tool out of reach.)"""
     with SimProcess("--clock", "realtime", "--duration", "0") as sim:
         runs = []
-        for _ in range(2):
-            host = start_host(sim.port, "--duration", "0.7", "--quiet")
+        for path in ("paper", "zebra"):
+            host = start_host(sim.port, "--duration", "0.7", "--quiet", "--path", path)
             out, err = host.communicate(timeout=60)
             runs.append((host.returncode, out, err))
         summary = sim.stop()
