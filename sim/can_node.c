@@ -221,6 +221,10 @@ static bool handle_frame(can_node *n, const struct can_frame *in)
             n->have_counter = true;
             n->last_counter = counter;
             n->counter_age = 0u;
+            n->targets_this_cycle += 1u;
+            if (n->targets_this_cycle > n->targets_per_cycle_max) {
+                n->targets_per_cycle_max = n->targets_this_cycle;
+            }
             set = lsvd_controller_set_target(n->ctrl, &t);
             if (set == 0) {
                 n->targets += 1;
@@ -271,6 +275,7 @@ void can_node_before_call(void *ctx, lsvd_controller *ctrl, uint32_t cycle)
         n->counter_age = n->counter_age > UINT32_MAX - passed ? UINT32_MAX : n->counter_age + passed;
     }
     n->cycle = cycle;
+    n->targets_this_cycle = 0u;
     /* realtime and fast modes: what arrived, up to the budget. Sync mode: sync_wait has handled
      * the frames up to this cycle's SYNC; what follows belongs to the next cycle. */
     if (!n->sync_mode) {

@@ -71,6 +71,8 @@ typedef struct {
     uint32_t counter_age;                 /* cycles since a target advanced it */
     uint32_t emcy_quiet_until[LSVD_REJECT_COUNT]; /* rate limit: one EMCY per reason a second */
     uint64_t streams;                     /* streams started */
+    uint32_t targets_this_cycle;          /* complete targets received since the last cycle */
+    uint32_t targets_per_cycle_max;       /* the most in one cycle (a host that bursts) */
     uint64_t stalls;                      /* stalls reported */
 } can_node;
 

@@ -267,6 +267,7 @@ static void json_can(json_writer *w, const sim_bus *bus, const can_node *node)
     json_uint(w, "targets", node->targets);
     json_uint(w, "invalid_targets", node->invalid_targets);
     json_uint(w, "streams", node->streams);
+    json_uint(w, "targets_per_cycle_max", node->targets_per_cycle_max);
     json_uint(w, "syncs", node->syncs);
     json_uint(w, "nmt_commands", node->nmt_commands);
     json_uint(w, "emcy_sent", node->emcy_sent);
@@ -354,7 +355,7 @@ static void print_json_summary(const settings *st, const sim_schedule *sched, co
     json_object(&w, "faults");
     for (i = 1; i < (int)LSVD_CTRL_FAULT_COUNT; ++i) {
         if (r->faults[i] > 0) {
-            char k[8];
+            char k[12];
             snprintf(k, sizeof k, "%d", i);
             json_uint(&w, k, r->faults[i]);
         }

@@ -166,7 +166,8 @@ def test_hostile_targets_in_every_direction_stay_within_the_limits(tmp_path):
 
 def test_a_stalled_host_resumes_without_a_burst(tmp_path):
     """lsvd-host stopped for 2 s (SIGSTOP) mid-path: it does not send the 280 overdue targets at
-    once; the robot holds meanwhile and the path resumes where it stopped, at the path's speed."""
+    once (before, all were accepted and the robot lunged: 249 mm of error, 1.7 m/s); the robot
+    holds meanwhile and the path resumes where it stopped."""
     log = tmp_path / "sim.csv"
     with SimProcess("--clock", "realtime", "--duration", "0", "--log", str(log)) as sim:
         host = start_host(sim.port, "--duration", "4", "--quiet")
@@ -180,9 +181,12 @@ def test_a_stalled_host_resumes_without_a_burst(tmp_path):
     assert "host stalls:" in out and re.search(
         r"stalled for 2\.\d\d s; 2[6-9]\d overdue targets", err
     )
-    v, _ = tool_speeds(logged_q(log))
-    assert v.max() < 0.5, v.max()  # the path's own maximum is 0.31 m/s (it lunged at 1.7)
+    # no burst: at most the few targets of a short catch-up (5 periods) reach one cycle
+    assert summary["can"]["targets_per_cycle_max"] <= 7, summary["can"]
     assert summary["faults"].get("4", 0) > 100  # it held while the host was stopped
+    assert summary["pos_err_max"] < 0.03
+    v, _ = tool_speeds(logged_q(log))
+    assert v.max() <= 1.0 * 1.03, v.max()  # and the controller's limit holds in any case
 
 
 # 3. Rejected targets do not lock out valid ones; a new stream is accepted.

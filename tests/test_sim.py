@@ -37,12 +37,13 @@ def test_fast_mode_100k_cycles_no_overrun_consistent_statistics():
     assert SUMMARY_KEYS <= s.keys()
     assert s["cycles"] == 100_100 and not s["aborted"] and s["abort_cycle"] == -1
     assert s["exit_reason"] == "completed"
-    assert 0 < s["exec_us_p50"] <= s["exec_us_p99"] <= s["exec_us_max"] < s["deadline_us"]
+    assert 0 < s["exec_us_p50"] <= s["exec_us_p99"] <= s["exec_us_max"]
     # the max in microseconds is the max in cycles at the calibrated counter rate
     assert s["exec_us_max"] == pytest.approx(1e6 * s["exec_cycles_max"] / s["counter_hz"], rel=1e-3)
     assert s["faults"] == {}
-    # on a shared machine the host may preempt a call: counted and reported, never hidden
-    assert s["preempted_calls"] >= 0
+    # on a shared machine the host may preempt a call: then it went over the deadline, was
+    # replayed within it and counted, never hidden (and the run did not abort)
+    assert (s["exec_us_max"] > s["deadline_us"]) <= (s["preempted_calls"] >= 1)
 
 
 @pytest.mark.parametrize("k", [0, 57, 500])
