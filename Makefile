@@ -23,7 +23,7 @@ SIM_HDR := $(wildcard sim/*.h)
 CFLAGS_SIM := $(WARN) -O2 -D_POSIX_C_SOURCE=200809L -Ifirmware/include -Isim
 
 .PHONY: all build firmware venv test run flops clean lint ctest paper bench bench-deps cross \
-        fuzz sanitize
+        fuzz sanitize soak
 
 # Optional extras, installed by the targets that need them (not by make test).
 APT_INSTALL = DEBIAN_FRONTEND=noninteractive apt-get install -y -qq
@@ -181,3 +181,9 @@ paper: build
 
 clean:
 	rm -rf $(BUILD) out host/lsvd/_kernel_* host/lsvd/.built .pytest_cache
+
+# Ten minutes (SOAK_SECONDS) of the simulator and lsvd-host over socketcand in realtime: fails
+# when the resident memory or the open descriptors of either grow (tests/soak.py).
+SOAK_SECONDS ?= 600
+soak: build
+	$(PY) tests/soak.py --seconds $(SOAK_SECONDS) --out out/soak.json

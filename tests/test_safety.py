@@ -578,3 +578,17 @@ def _rss_kib(pid: int) -> int:
         if line.startswith("VmRSS:"):
             return int(line.split()[1])
     raise AssertionError("no VmRSS")
+
+
+def test_both_processes_run_in_bounded_memory():
+    """The short form of `make soak`: 20 s of the simulator and lsvd-host in realtime. The host
+    kept every cycle in memory (44 MB to 142 MB in ten minutes, 160 KiB/s); now neither its
+    resident size nor the simulator's grows after the warm-up, nor do their descriptors."""
+    from soak import run_soak
+
+    samples, result = run_soak(20.0, every=1.0)
+    assert result["host_exit"] == 0, result
+    assert result["host_rss_growth_kib"] < 512, samples.rss_kib["host"]
+    assert result["sim_rss_growth_kib"] < 128, samples.rss_kib["sim"]
+    assert result["host_fds"][0] == result["host_fds"][1]
+    assert result["sim_fds"][0] == result["sim_fds"][1]

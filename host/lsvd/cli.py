@@ -171,22 +171,35 @@ def build_parser() -> argparse.ArgumentParser:
 
 
 class Decimated:
-    """At most `cap` rows, evenly spread over the run: when full, every other row is dropped and
-    from then on only every second (fourth, ...) row is kept."""
+    """At most `cap` points (t, q1..q6, pos_err) for the plot, evenly spread over the run: when
+    full, every other point is dropped and from then on only every second (fourth, ...) one is
+    kept. 64 bytes a point; nothing is kept when there is no plot to draw."""
 
-    def __init__(self, cap: int = PLOT_POINTS) -> None:
-        self.cap = cap
+    def __init__(self, cap: int = PLOT_POINTS, enabled: bool = True) -> None:
+        self.enabled = enabled
         self.stride = 1
         self.seen = 0
-        self.rows: list[dict[str, float]] = []
+        self.n = 0
+        self.points = np.empty((cap if enabled else 0, 8))
 
-    def add(self, row: dict[str, float]) -> None:
+    def add(self, t: float, q: npt.NDArray[np.float64], err: float) -> None:
+        if not self.enabled:
+            return
         if self.seen % self.stride == 0:
-            self.rows.append(row)
-            if len(self.rows) >= self.cap:
-                self.rows = self.rows[::2]
+            self.points[self.n, 0] = t
+            self.points[self.n, 1:7] = q
+            self.points[self.n, 7] = err
+            self.n += 1
+            if self.n == len(self.points):
+                half = self.points[::2].copy()
+                self.n = len(half)
+                self.points[: self.n] = half
                 self.stride *= 2
         self.seen += 1
+
+    @property
+    def rows(self) -> npt.NDArray[np.float64]:
+        return self.points[: self.n]
 
 
 @dataclass
@@ -223,7 +236,7 @@ class Record:
         self.err_max = max(self.err_max, err)
         self.err_final = err
         self.exec_hist[min(round(c.exec_us * 8), 65536)] += 1  # the wire's 0.125 us
-        self.plot.add(row)
+        self.plot.add(row["t"], c.q, err)
         if self.csv_file is not None:
             if self.writer is None:
                 self.writer = csv.DictWriter(self.csv_file, fieldnames=list(row))
@@ -273,7 +286,7 @@ def run(args: argparse.Namespace) -> int:
     if args.log:
         args.log.parent.mkdir(parents=True, exist_ok=True)
         csv_file = open(args.log, "w", newline="")  # closed in the finally below
-    record = Record(args.robot, time.monotonic(), csv_file)
+    record = Record(args.robot, time.monotonic(), csv_file, plot=Decimated(enabled=bool(args.plot)))
     out = Outcome()
     counters: Counters | None = None
     try:
@@ -305,7 +318,7 @@ def run(args: argparse.Namespace) -> int:
             csv_file.close()
     if not args.quiet and sys.stderr.isatty():
         print(file=sys.stderr)
-    if args.plot and record.plot.rows:
+    if args.plot and record.plot.n:
         _plot(args.plot, record.plot.rows)
     _judge(args, out, counters, record, cycles)
     _summary(out, counters or Counters(), record, cycles)
@@ -434,20 +447,21 @@ def _judge(
         out.status = EXIT_NOT_FOLLOWED
 
 
-def _plot(path: Path, rows: list[dict[str, float]]) -> None:
+def _plot(path: Path, rows: npt.NDArray[np.float64]) -> None:
+    """rows: (t, q1..q6, pos_err) per point."""
     import matplotlib
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    t = np.array([r["t"] for r in rows])
+    t = rows[:, 0]
     fig, (a, b) = plt.subplots(2, 1, figsize=(9, 6), sharex=True)
     for j in range(6):
-        a.plot(t, [r[f"q{j + 1}"] for r in rows], label=f"q{j + 1}")
+        a.plot(t, rows[:, 1 + j], label=f"q{j + 1}")
     a.set_ylabel("joint command (rad)")
     a.legend(ncol=6, fontsize=8)
     a.set_title("lsvd-host: joint commands received over CAN")
-    b.plot(t, 1e3 * np.array([r["pos_err"] for r in rows]), "k")
+    b.plot(t, 1e3 * rows[:, 7], "k")
     b.set_ylabel("|p_d - p(q_cmd)| (mm)")
     b.set_xlabel("t (s)")
     for ax in (a, b):
