@@ -17,7 +17,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
-from cansim import SimProcess, start_host  # noqa: E402
+from cansim import SimProcess, start_host
 
 # growth allowed from the end of the warm-up (a fifth of the run) to the end
 RSS_GROWTH_KIB = {"sim": 256, "host": 2048}
@@ -44,9 +44,10 @@ def open_fds(pid: int) -> int:
 def run_soak(seconds: float, every: float = 5.0, progress: bool = False) -> tuple[Samples, dict]:
     """Both processes for `seconds`; returns the samples and the verdict."""
     samples = Samples()
-    with tempfile.TemporaryDirectory() as tmp, SimProcess(
-        "--clock", "realtime", "--duration", "0", "--log", "/dev/null"
-    ) as sim:
+    with (
+        tempfile.TemporaryDirectory() as tmp,
+        SimProcess("--clock", "realtime", "--duration", "0", "--log", "/dev/null") as sim,
+    ):
         host = start_host(
             sim.port,
             "--duration",
