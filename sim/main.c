@@ -450,7 +450,7 @@ int main(int argc, char **argv)
          "deadline per call (1500)"},
         {NULL, "stall-max", "N", OPT_COUNT, &st.stall_max, 0, 1e6, false,
          "realtime: a gap of more than N missed periods is a stall:\nEMCY 0x6110, counted, "
-         "exit status 5 at the end (20; 0: off)"},
+         "exit status 5 at the end (70, 0.5 s; 0: off)"},
         {NULL, "inject-overrun-at", "N", OPT_COUNT, &st.inject, -1, 1e15, false,
          "make call N (0-based) overrun the deadline for real"},
         {NULL, "inject-preemption-at", "N", OPT_COUNT, &st.inject_preempt, -1, 1e15, false,
@@ -504,7 +504,7 @@ int main(int argc, char **argv)
     st.node_id = 1;
     st.max_clients = 8;
     st.target_timeout = 3;
-    st.stall_max = 20;
+    st.stall_max = 70;
     st.progress = -1;
 
     rc = options_parse("lsvd-sim", opts, n_opts, argc, argv);

@@ -69,19 +69,20 @@ def run_soak(seconds: float, every: float = 5.0, progress: bool = False) -> tupl
                 samples.t.append(t)
             except (OSError, RuntimeError):
                 break  # a process ended between the checks
-            if progress:
+            if progress and (sys.stderr.isatty() or len(samples.t) % 6 == 1):
+                tty = sys.stderr.isatty()
                 print(
-                    f"\rsoak: {t:6.0f}/{seconds:.0f} s  sim {samples.rss_kib['sim'][-1]} KiB "
-                    f"{samples.fds['sim'][-1]} fds  host {samples.rss_kib['host'][-1]} KiB "
-                    f"{samples.fds['host'][-1]} fds   ",
-                    end="",
+                    f"{chr(13) if tty else ''}soak: {t:6.0f}/{seconds:.0f} s  sim "
+                    f"{samples.rss_kib['sim'][-1]} KiB {samples.fds['sim'][-1]} fds  host "
+                    f"{samples.rss_kib['host'][-1]} KiB {samples.fds['host'][-1]} fds   ",
+                    end="" if tty else "\n",
                     file=sys.stderr,
                     flush=True,
                 )
             time.sleep(every)
         out, err = host.communicate(timeout=60)
         summary = sim.stop()
-    if progress:
+    if progress and sys.stderr.isatty():
         print(file=sys.stderr)
     return samples, verdict(samples, host.returncode, out + err, summary)
 
@@ -114,6 +115,7 @@ def verdict(s: Samples, host_code: int, host_text: str, sim_summary: dict | None
         result["sim_cycles"] = sim_summary["cycles"]
         result["sim_stalls"] = sim_summary["stalls"]
         result["sim_missed_periods"] = sim_summary["missed_periods"]
+        result["sim_longest_gap_periods"] = sim_summary["longest_gap_periods"]
     return result
 
 

@@ -431,13 +431,13 @@ def test_peers_that_never_stop_writing_cannot_freeze_the_loop():
 
 
 def test_a_stalled_loop_is_reported_and_the_run_exits_non_zero():
-    """The simulator itself stopped for 0.6 s (84 periods, more than --stall-max 20): EMCY
-    0x6110 with the periods in detail, counted, exit status 5 with the summary."""
+    """The simulator itself stopped for 1 s (140 periods, more than the default --stall-max of
+    70): EMCY 0x6110 with the periods in detail, counted, exit status 5 with the summary."""
     with SimProcess("--clock", "realtime", "--duration", "0") as sim:
         with can.Bus(**sim.bus_kwargs()) as bus:
             time.sleep(0.5)
             os.kill(sim.proc.pid, signal.SIGSTOP)
-            time.sleep(0.6)
+            time.sleep(1.0)
             os.kill(sim.proc.pid, signal.SIGCONT)
             emcy = []
             end = time.monotonic() + 1.5
@@ -447,9 +447,9 @@ def test_a_stalled_loop_is_reported_and_the_run_exits_non_zero():
                     emcy.append(DB.decode_message(0x81, m.data))
         summary = sim.stop()
     assert sim.returncode == 5 and summary["exit_status"] == 5
-    assert summary["stalls"] >= 1 and summary["longest_gap_periods"] >= 60
+    assert summary["stalls"] >= 1 and summary["longest_gap_periods"] >= 120
     stall = [e for e in emcy if e["error_code"] == 0x6110]
-    assert stall and stall[0]["detail"] >= 60
+    assert stall and stall[0]["detail"] >= 120
 
 
 # 6. Everything else the probe found.
