@@ -48,6 +48,7 @@ EXIT_CODES = {
     "cycles missing, the tracking error above --max-error, or no resume after a stall",
     7: "conflicting frames on the bus: another transmitter of the node's identifiers",
 }
+ERR_TARGET_TIMEOUT = 4  # the controller's code: no target for too many cycles
 EXIT_NOT_FOLLOWED = 6
 EXIT_CONFLICT = 7
 
@@ -397,14 +398,15 @@ def _stream(
                 file=sys.stderr,
                 flush=True,
             )
-    # the cycles still on their way: until the bus has been quiet for 0.2 s (2 s at most)
+    # the cycles still on their way: until the node holds for want of targets (the stream has
+    # reached it), or the bus has been quiet for 0.2 s; 2 s at most
     end = time.monotonic() + 2.0
     while time.monotonic() < end:
         got = host.poll(0.2)
-        if not got:
-            break
         for c in got:
             record.add(c, target)
+        if not got or any(c.fault == ERR_TARGET_TIMEOUT for c in got):
+            break
 
 
 def _judge(
