@@ -417,15 +417,124 @@ static void test_controller(void)
     CHECK(ctrl.status.cycle == 140u && ctrl.status.pos_err < LSVD_R(0.02), "tracks: %g",
           (double)ctrl.status.pos_err);
     CHECK(lsvd_controller_set_target(NULL, NULL) == LSVD_CTRL_ERR_INVALID_INPUT, "target NULL");
-    for (i = -1; i <= 8; ++i) {
+    for (i = -1; i <= (int)LSVD_CTRL_FAULT_COUNT; ++i) {
         CHECK(strlen(lsvd_controller_fault_text(i)) > 0, "fault text %d", i);
     }
     lsvd_controller_bind(NULL);
 }
 
+/* The target checks and the Cartesian limits of a streaming controller (controller.h). */
+static void test_stream_limits(void)
+{
+    static lsvd_controller ctrl;
+    lsvd_controller_config cfg;
+    lsvd_target t;
+    /* a regular pose of the irb2000, outside every region */
+    vect6 q = {LSVD_R(0.3), LSVD_R(1.0), LSVD_R(-1.2), LSVD_R(0.3), LSVD_R(0.8), LSVD_R(0.2)};
+    vect6 next;
+    vect6 force = {LSVD_R(0.0), LSVD_R(0.0), LSVD_R(0.0), LSVD_R(0.0), LSVD_R(0.0), LSVD_R(0.0)};
+    real_t v2 = LSVD_R(0.0);
+    int i;
+    int r;
+    CHECK(lsvd_controller_config_init(&cfg, "irb2000") == 0, "config");
+    CHECK(fabs((double)cfg.tool_accel_max - 10.0) < 1e-6 && cfg.tool_speed_max == LSVD_R(1.0),
+          "defaults: 1 m/s, a_max = K v_max / 2");
+    cfg.source = LSVD_TARGET_STREAM;
+    cfg.tool_speed_max = LSVD_R(-1.0);
+    CHECK(lsvd_controller_init(&ctrl, &cfg) == LSVD_CTRL_CONFIG_ERR_ARGUMENT, "negative limit");
+    cfg.tool_speed_max = LSVD_R(0.2);
+    cfg.tool_accel_max = LSVD_R(2.0);
+    CHECK(lsvd_controller_init(&ctrl, &cfg) == 0, "init");
+    lsvd_controller_missed(NULL, 3u);
+    lsvd_controller_missed(&ctrl, 0u);
+    /* a target before any sample: checked at its first use; 0.2 m away, it is dropped there */
+    CHECK(lsvd_controller_step(&ctrl, q, next, force) == LSVD_CTRL_ERR_TARGET_TIMEOUT, "no target");
+    memset(&t, 0, sizeof t);
+    for (r = 0; r < 3; ++r) {
+        t.position[r] = ctrl.status.position[r];
+        t.rotation[r][0] = ctrl.tool_rotation[r][0];
+        t.rotation[r][1] = ctrl.tool_rotation[r][1];
+        t.rotation[r][2] = ctrl.tool_rotation[r][2];
+    }
+    t.velocity[0] = LSVD_R(0.3);
+    CHECK(lsvd_controller_set_target(&ctrl, &t) == LSVD_CTRL_ERR_TARGET_FEEDFORWARD, "ff");
+    t.velocity[0] = LSVD_R(0.0);
+    t.velocity[4] = LSVD_R(3.5);
+    CHECK(lsvd_controller_set_target(&ctrl, &t) == LSVD_CTRL_ERR_TARGET_FEEDFORWARD, "ff w");
+    t.velocity[4] = LSVD_R(0.0);
+    t.rotation[0][0] = t.rotation[0][0] * LSVD_R(1.1);
+    CHECK(lsvd_controller_set_target(&ctrl, &t) == LSVD_CTRL_ERR_INVALID_TARGET, "not a rotation");
+    t.rotation[0][0] = ctrl.tool_rotation[0][0];
+    for (r = 0; r < 3; ++r) { /* a half turn about z: orthonormal, 180 degrees from the tool */
+        t.rotation[r][0] = -ctrl.tool_rotation[r][0];
+        t.rotation[r][1] = -ctrl.tool_rotation[r][1];
+    }
+    CHECK(lsvd_controller_set_target(&ctrl, &t) == LSVD_CTRL_ERR_TARGET_TURN, "turn");
+    for (r = 0; r < 3; ++r) {
+        t.rotation[r][0] = ctrl.tool_rotation[r][0];
+        t.rotation[r][1] = ctrl.tool_rotation[r][1];
+    }
+    t.position[1] = t.position[1] + LSVD_R(0.06);
+    CHECK(lsvd_controller_set_target(&ctrl, &t) == LSVD_CTRL_ERR_TARGET_JUMP, "jump");
+    t.position[1] = t.position[1] - LSVD_R(0.02); /* 4 cm: accepted */
+    CHECK(lsvd_controller_set_target(&ctrl, &t) == 0, "accepted");
+    /* from rest: the command ramps up at a_max, never above v_max */
+    for (i = 0; i < 40; ++i) {
+        const real_t *tw = ctrl.status.twist;
+        (void)lsvd_controller_set_target(&ctrl, &t);
+        CHECK(lsvd_controller_step(&ctrl, q, next, force) == LSVD_CTRL_OK, "step %d", i);
+        v2 = tw[0] * tw[0] + tw[1] * tw[1] + tw[2] * tw[2];
+        if (i == 0) {
+            CHECK(fabs(sqrt((double)v2) - 2.0 / 140.0) < 1e-4, "first step a_max dt: %g",
+                  sqrt((double)v2));
+        }
+        CHECK(v2 <= LSVD_R(0.2) * LSVD_R(0.2) * LSVD_R(1.0001), "within v_max: %g",
+              sqrt((double)v2));
+        memcpy(q, next, sizeof q);
+    }
+    CHECK(ctrl.status.limited & LSVD_LIMIT_TOOL, "the tool limits shaped the command");
+    /* a gap: the command restarts from zero */
+    lsvd_controller_missed(&ctrl, 2u);
+    (void)lsvd_controller_set_target(&ctrl, &t);
+    CHECK(lsvd_controller_step(&ctrl, q, next, force) == LSVD_CTRL_OK, "after the gap");
+    CHECK((double)ctrl.status.twist[1] < 2.0 / 140.0 * 1.001, "ramps again from zero");
+    /* the clamped inverse at the shoulder and wrist singularity: J qdot still within v_max */
+    {
+        vect6 sing = {LSVD_R(0.0), LSVD_R(2.0943951), LSVD_R(-1.0471976), LSVD_R(0.0),
+                      LSVD_R(0.0), LSVD_R(0.0)};
+        cfg.tool_accel_max = LSVD_R(0.0);
+        cfg.tool_speed_max = LSVD_R(0.05);
+        CHECK(lsvd_controller_init(&ctrl, &cfg) == 0, "init 2");
+        (void)lsvd_controller_step(&ctrl, sing, next, force);
+        for (r = 0; r < 3; ++r) {
+            t.position[r] = ctrl.status.position[r];
+            memcpy(t.rotation[r], ctrl.tool_rotation[r], sizeof t.rotation[r]);
+        }
+        t.position[0] = t.position[0] + LSVD_R(0.04); /* along z1: the shoulder's lost direction */
+        CHECK(lsvd_controller_set_target(&ctrl, &t) == 0, "singular target");
+        CHECK(lsvd_controller_step(&ctrl, sing, next, force) == LSVD_CTRL_OK, "singular step");
+        v2 = ctrl.status.twist[0] * ctrl.status.twist[0] +
+             ctrl.status.twist[1] * ctrl.status.twist[1] +
+             ctrl.status.twist[2] * ctrl.status.twist[2];
+        CHECK(v2 <= LSVD_R(0.05) * LSVD_R(0.05) * LSVD_R(1.0001) &&
+                  (ctrl.status.limited & LSVD_LIMIT_TOOL),
+              "scaled inside the regions: %g", sqrt((double)v2));
+    }
+    /* a reading within the tolerance outside a limit is at the limit */
+    cfg.limit_tolerance = LSVD_R(0.01);
+    CHECK(lsvd_controller_init(&ctrl, &cfg) == 0, "init 3");
+    q[2] = cfg.robot.q_max[2] + LSVD_R(0.005);
+    CHECK(lsvd_controller_step(&ctrl, q, next, force) == LSVD_CTRL_ERR_TARGET_TIMEOUT &&
+              next[2] == cfg.robot.q_max[2],
+          "clamped to the limit");
+    q[2] = cfg.robot.q_max[2] + LSVD_R(0.02);
+    CHECK(lsvd_controller_step(&ctrl, q, next, force) == LSVD_CTRL_ERR_JOINT_LIMIT, "beyond");
+}
+
 int main(void)
 {
     test_controller();
+    test_stream_limits();
     test_branches();
     test_arguments();
     test_reference();
