@@ -15,17 +15,7 @@ DT = 1 / 140
 
 
 # the Cartesian limits and target checks off: what the joint limits alone do
-NO_TOOL_LIMITS = dict.fromkeys(
-    (
-        "target_jump_max",
-        "target_turn_max",
-        "tool_speed_max",
-        "tool_angular_speed_max",
-        "tool_accel_max",
-        "tool_angular_accel_max",
-    ),
-    0.0,
-)
+NO_TOOL_LIMITS = {k: 0.0 for k in C.LIMIT_FIELDS if k != "limit_tolerance"}
 
 
 def stream_controller(**kw) -> Controller:

@@ -272,12 +272,9 @@ class Host:
     def check_heartbeat(self) -> None:
         if self._overrun is not None and time.monotonic() - self._overrun.received > 0.5:
             # no Status of that cycle: the node's heartbeat decides
-            emcy, self._overrun = self._overrun, None
-            if self.heartbeat_state == protocol.NMT_STATE_STOPPED:
-                self._raise_overrun(emcy)
-            self.counters.add_conflict(
-                f"EMCY 0x6100 (cycle {emcy.cycle}) not confirmed by the node (heartbeat "
-                f"{self.heartbeat_state}): another transmitter of 0x{0x80 + self.node:03X}?"
+            self._settle_overrun(
+                self.heartbeat_state == protocol.NMT_STATE_STOPPED,
+                f"its heartbeat says {self.heartbeat_state}",
             )
         if self.last_heartbeat is None:
             return
@@ -289,10 +286,18 @@ class Host:
                 f"(3 periods = {self.heartbeat_timeout * 1e3:.0f} ms){link}"
             )
 
-    def _raise_overrun(self, emcy: Emcy) -> None:
-        raise DeadlineOverrun(
-            f"EMCY 0x6100 deadline overrun at controller cycle {emcy.cycle}: the call took "
-            f"{emcy.detail} us; the controller aborted and the robot is stopped"
+    def _settle_overrun(self, confirmed: bool, node_says: str) -> None:
+        """The pending EMCY 0x6100: raised when the node confirms it, else a conflict."""
+        emcy, self._overrun = self._overrun, None
+        assert emcy is not None
+        if confirmed:
+            raise DeadlineOverrun(
+                f"EMCY 0x6100 deadline overrun at controller cycle {emcy.cycle}: the call took "
+                f"{emcy.detail} us; the controller aborted and the robot is stopped"
+            )
+        self.counters.add_conflict(
+            f"EMCY 0x6100 for cycle {emcy.cycle}, but {node_says}: another transmitter of "
+            f"0x{0x80 + self.node:03X}?"
         )
 
     def _handle(self, msg: can.Message) -> Cycle | None:
@@ -430,13 +435,10 @@ class Host:
         if cycle.reject:
             self.counters.rejects[cycle.reject] = self.counters.rejects.get(cycle.reject, 0) + 1
         if self._overrun is not None and (cyc - self._overrun.cycle) % 65536 < 32768:
-            emcy, self._overrun = self._overrun, None
-            if cycle.state == protocol.STATE_ABORTED:
-                self._raise_overrun(emcy)
-            self.counters.add_conflict(
-                f"EMCY 0x6100 for cycle {emcy.cycle}, but the node reports cycle {cyc} "
-                f"{protocol.STATUS_STATES.get(cycle.state, cycle.state)}: another transmitter "
-                f"of 0x{0x80 + self.node:03X}?"
+            self._settle_overrun(
+                cycle.state == protocol.STATE_ABORTED,
+                f"the node reports cycle {cyc} "
+                f"{protocol.STATUS_STATES.get(cycle.state, cycle.state)}",
             )
         return cycle
 
