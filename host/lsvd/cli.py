@@ -354,8 +354,8 @@ def _stream(
                 # stalled: the overdue targets are not sent; resume from where the robot is
                 out.stalls += 1
                 out.overdue_skipped += int(behind / dt)
+                got = host.drain(1.0)  # what the node said meanwhile, up to now
                 slot = time.monotonic()
-                got = host.poll(2 * dt)
                 for c in got:
                     record.add(c, target)
                 latest = got[-1] if got else latest

@@ -188,6 +188,8 @@ class Host:
         self._last_cycle: int | None = None
         self._last_cycle_at = 0.0
         self._heartbeat_stamp: float | None = None
+        self._read_stamp = 0.0  # bus timestamp of the last frame read
+        self._backlog = False  # the last poll stopped with frames possibly still waiting
         self._nmt_stamp = -1e300
         self._operational_seen = False
         self._stopped_heartbeats = 0
@@ -250,9 +252,11 @@ class Host:
         start = time.monotonic()
         deadline = start + timeout
         drain_until = deadline + 0.005  # a peer that never stops sending cannot hold us here
+        self._backlog = False
         while True:
             now = time.monotonic()
             if now > drain_until:
+                self._backlog = True  # more may be waiting: judge liveness in bus time
                 break
             remaining = max(0.0, deadline - now)
             try:
@@ -263,11 +267,22 @@ class Host:
                 msg = None
             if msg is None:
                 break
+            self._read_stamp = msg.timestamp
             cycle = self._handle(msg)
             if cycle is not None:
                 done.append(cycle)
         self.check_heartbeat()
         return done
+
+    def drain(self, seconds: float) -> list[Cycle]:
+        """poll() until nothing more is waiting (a backlog read after this process was stopped),
+        for at most `seconds`."""
+        done: list[Cycle] = []
+        end = time.monotonic() + seconds
+        while True:
+            done.extend(self.poll(0.0))
+            if not self._backlog or time.monotonic() > end:
+                return done
 
     def check_heartbeat(self) -> None:
         if self._overrun is not None and time.monotonic() - self._overrun.received > 0.5:
@@ -278,7 +293,12 @@ class Host:
             )
         if self.last_heartbeat is None:
             return
-        silent = time.monotonic() - self.last_heartbeat
+        if self._backlog and self._heartbeat_stamp is not None:
+            # frames are still waiting (this process fell behind, or was stopped): what counts is
+            # whether the node went silent on the bus, by the bus's own timestamps
+            silent = self._read_stamp - self._heartbeat_stamp
+        else:
+            silent = time.monotonic() - self.last_heartbeat
         if silent > self.heartbeat_timeout:
             link = f"; the link reports: {self.link_error}" if self.link_error else ""
             raise HeartbeatLost(
