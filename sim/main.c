@@ -56,11 +56,11 @@ typedef struct {
     const char *robot, *method, *scenario, *clock, *log, *deadline_clock, *q0;
     const char *can[BUS_MAX_TRANSPORTS + 1];
     double duration, rate, deadline, eps, gain, step_deg, servo_tau, encoder_counts;
-    double contact_z, contact_k, heartbeat_ms, sync_timeout, target_jump, target_turn_deg;
+    double contact_z, contact_k, sync_timeout, target_jump, target_turn_deg;
     double tool_speed, tool_angular_speed, tool_accel, tool_angular_accel, rt_priority;
     double client_rate;
     long long inject, inject_preempt, post_abort, node_id, max_clients, target_timeout;
-    long long stall_max;
+    long long stall_max, heartbeat_ms;
     int progress, quiet;
 } settings;
 
@@ -256,11 +256,13 @@ static void print_text_summary(const settings *st, const sim_schedule *sched, co
     }
 }
 
-static void json_can(json_writer *w, const sim_bus *bus, const can_node *node)
+static void json_can(json_writer *w, const sim_bus *bus, const can_node *cn)
 {
+    const lsvd_node *node = &cn->node;
     unsigned k;
     int i;
     json_object(w, "can");
+    json_uint(w, "node_id", node->node_id);
     json_uint(w, "rx_frames", bus->rx_frames);
     json_uint(w, "rx_dropped", bus->rx_dropped);
     json_uint(w, "tx_frames", bus->tx_frames);
@@ -273,10 +275,13 @@ static void json_can(json_writer *w, const sim_bus *bus, const can_node *node)
     json_uint(w, "emcy_sent", node->emcy_sent);
     json_uint(w, "unknown_frames", node->unknown_frames);
     json_uint(w, "bad_length", node->bad_length);
+    json_uint(w, "sdo_requests", node->sdo_requests);
+    json_uint(w, "sdo_aborts", node->sdo_aborts);
+    json_uint(w, "node_out_dropped", node->out_dropped);
     json_object(w, "rejected");
     for (k = 1; k < LSVD_REJECT_COUNT; ++k) {
         if (node->rejected[k] > 0) {
-            json_uint(w, can_node_reject_name(k), node->rejected[k]);
+            json_uint(w, lsvd_node_reject_name(k), node->rejected[k]);
         }
     }
     json_close(w);
@@ -431,8 +436,8 @@ int main(int argc, char **argv)
          "(vcan0).\nsocketcan:IFNAME: a SocketCAN interface (vcan0, can0).\nGiven twice: "
          "both transports serve the same bus"},
         {NULL, "node-id", "N", OPT_COUNT, &st.node_id, 1, 127, false, "CANopen node id (1)"},
-        {NULL, "heartbeat-ms", "MS", OPT_NUMBER, &st.heartbeat_ms, 0, 65535, false,
-         "heartbeat period (100; 0: none)"},
+        {NULL, "heartbeat-ms", "MS", OPT_COUNT, &st.heartbeat_ms, 0, 65535, false,
+         "heartbeat period, the power-on value of 0x1017 (100; 0: none)"},
         {NULL, "max-clients", "N", OPT_COUNT, &st.max_clients, 1, SOCKETCAND_MAX_CLIENTS, false,
          "socketcand clients at most (8; more are refused)"},
         {NULL, "client-rate", "F", OPT_NUMBER, &st.client_rate, 0, 1e6, true,
@@ -491,7 +496,7 @@ int main(int argc, char **argv)
     st.step_deg = NAN;
     st.contact_z = NAN;
     st.contact_k = 10000.0;
-    st.heartbeat_ms = 100.0;
+    st.heartbeat_ms = 100;
     st.target_jump = NAN;
     st.target_turn_deg = NAN;
     st.tool_speed = NAN;
@@ -642,7 +647,8 @@ int main(int argc, char **argv)
             sc.max_clients = (int)st.max_clients;
             sc.client_rate = st.client_rate;
             sc.reserved_ids = ids;
-            sc.n_reserved = can_node_transmit_ids((uint8_t)st.node_id, ids, SOCKETCAND_MAX_RESERVED);
+            sc.n_reserved =
+                lsvd_node_transmit_ids((uint8_t)st.node_id, ids, SOCKETCAND_MAX_RESERVED);
             if (socketcand_open(&t, &sc, &port, err, sizeof err) != 0) {
                 if (strstr(err, "resolve") != NULL) {
                     return fail_usage("%s", err); /* a bad HOST: an argument error */
@@ -708,7 +714,11 @@ int main(int argc, char **argv)
         sched.log = &log;
     }
     if (n_can > 0) {
-        can_node_init(&node, &bus, &ctrl, (uint8_t)st.node_id, st.heartbeat_ms);
+        lsvd_node_identity identity;
+        lsvd_node_identity_init(&identity);
+        identity.hardware_version = "lsvd-sim (host simulator)";
+        identity.heartbeat_ms = (uint16_t)st.heartbeat_ms;
+        (void)can_node_init(&node, &bus, &ctrl, (uint8_t)st.node_id, &identity);
         node.stop = &stop_requested;
         node.sync_timeout_s = st.sync_timeout;
         sched.before_call = can_node_before_call;

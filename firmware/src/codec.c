@@ -165,6 +165,37 @@ int lsvd_codec_unpack(lsvd_msg_kind kind, const lsvd_can_frame *frame, real_t *v
     return 0;
 }
 
+int lsvd_codec_signal_bits(lsvd_msg_kind kind, int s, uint8_t *start, uint8_t *length,
+                           bool *is_signed)
+{
+    if ((int)kind < 0 || (int)kind >= (int)LSVD_MSG_COUNT || s < 0 ||
+        s >= (int)messages[kind].count || start == NULL || length == NULL || is_signed == NULL) {
+        return LSVD_CODEC_ERR_ARGUMENT;
+    }
+    *start = messages[kind].sig[s].start;
+    *length = messages[kind].sig[s].length;
+    *is_signed = messages[kind].sig[s].is_signed;
+    return 0;
+}
+
+int lsvd_codec_raw(lsvd_msg_kind kind, const lsvd_can_frame *frame, int s, int32_t *raw)
+{
+    uint8_t start;
+    uint8_t length;
+    bool is_signed;
+    uint32_t bits;
+    if (frame == NULL || raw == NULL ||
+        lsvd_codec_signal_bits(kind, s, &start, &length, &is_signed) != 0) {
+        return LSVD_CODEC_ERR_ARGUMENT;
+    }
+    bits = get_bits(frame->data, start, length);
+    if (is_signed && length < 32u && ((bits >> (length - 1u)) & 1u)) {
+        bits |= ~((1u << length) - 1u); /* two's complement */
+    }
+    memcpy(raw, &bits, sizeof *raw);
+    return 0;
+}
+
 uint16_t lsvd_codec_emcy_for_fault(int fault)
 {
     switch (fault) {

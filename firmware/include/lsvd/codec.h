@@ -24,6 +24,8 @@
 #include "controller.h"
 #include "real.h"
 
+/* The node of the CAN link (node.h) uses this codec; the codec knows nothing of the node. */
+
 #ifdef __cplusplus
 extern "C" {
 #endif
@@ -117,6 +119,13 @@ int lsvd_codec_signal_count(lsvd_msg_kind kind);
 
 int lsvd_codec_pack(lsvd_msg_kind kind, uint8_t node, const real_t *values, lsvd_can_frame *frame);
 int lsvd_codec_unpack(lsvd_msg_kind kind, const lsvd_can_frame *frame, real_t *values);
+
+/* Where signal s of a kind sits: its first bit (Intel order), its length, whether it is signed.
+ * Returns 0 or LSVD_CODEC_ERR_ARGUMENT. */
+int lsvd_codec_signal_bits(lsvd_msg_kind kind, int s, uint8_t *start, uint8_t *length,
+                           bool *is_signed);
+/* The raw integer of signal s in a frame (sign-extended), as a PDO-mapped object holds it. */
+int lsvd_codec_raw(lsvd_msg_kind kind, const lsvd_can_frame *frame, int s, int32_t *raw);
 
 /* The EMCY code that reports a controller fault (LSVD_EMCY_RESET for LSVD_CTRL_OK). */
 uint16_t lsvd_codec_emcy_for_fault(int fault);

@@ -1,0 +1,186 @@
+/*
+ * lsvd/node.h: the controller's CANopen node (CiA 301), as a controller would ship it: NMT state
+ * machine, heartbeat, EMCY, SYNC, the target stream (RPDO1-4), the joint command and status
+ * (TPDO1-4), an object dictionary (od.h) with an SDO server, and the counters of every frame it
+ * did not use. No I/O and no clock of its own: frames come in through lsvd_node_receive(), go out
+ * through a bounded queue read with lsvd_node_pop(), and time is passed in (microseconds of any
+ * monotonic clock), as CANopenNode's *_process(..., time_us) and libcanard do. All state is in
+ * one lsvd_node; no allocation.
+ *
+ * Integration, once per control cycle:
+ *     while (a frame arrived)  if (lsvd_node_receive(&node, &f, flags, now_us) == LSVD_NODE_SYNC) ...
+ *     lsvd_node_cycle_begin(&node, cycle);
+ *     code = next_path_point(...);               (the controller the node was given)
+ *     lsvd_node_cycle_end(&node, next_angle, code, exec_ns);   or lsvd_node_overrun(...)
+ *     lsvd_node_process(&node, now_us);           (heartbeat, SDO timeout; also when idle)
+ *     while (lsvd_node_pop(&node, &f)) send f;
+ *
+ * Behaviour (identifiers of the CiA 301 predefined connection set for node id N, 1..127):
+ *   - boot-up: lsvd_node_init, NMT reset node (0x81) and reset communication (0x82) send the
+ *     boot-up heartbeat (0x700+N, one byte 0), enter pre-operational, and send the next heartbeat
+ *     one period later (0x1017). Reset communication restores 0x1017 and 0x1019; reset node also
+ *     restores the controller's settings and clears the error history. NMT start, stop and
+ *     pre-operational answer at once with a heartbeat. NMT addressed to another node is ignored.
+ *   - PDOs only when operational: targets (RPDO1-4) are taken then, joint command and status
+ *     (TPDO1-4) sent each cycle. SDO in pre-operational and operational.
+ *   - SYNC (0x080) with no data or one byte (the counter, CiA 301 with 0x1019): both run a cycle
+ *     in sync mode (LSVD_NODE_SYNC).
+ *   - the target stream's counter rule, the EMCY codes and their rate limit: as documented in
+ *     docs/safety.md and codec.h. A frame with one of the node's own transmit identifiers comes
+ *     from another transmitter: refused (identifier_conflict), EMCY 0x8150.
+ *
+ * Memory: about 1 KiB plus the controller's. Time: each call is bounded by its frame (the SDO
+ * server handles one request at a time) and the table searches of od.h.
+ */
+#ifndef LSVD_NODE_H
+#define LSVD_NODE_H
+
+#include <stdbool.h>
+#include <stdint.h>
+
+#include "codec.h"
+#include "controller.h"
+#include "od.h"
+
+#ifdef __cplusplus
+extern "C" {
+#endif
+
+#define LSVD_NODE_SYNC 1        /* lsvd_node_receive: the frame was a SYNC */
+#define LSVD_NODE_ERR_ARGUMENT (-1) /* lsvd_node_init: NULL, or a node id outside 1..127 */
+
+/* Flags of a received frame (what lsvd_can_frame does not carry) */
+#define LSVD_FRAME_EXTENDED 1u
+#define LSVD_FRAME_REMOTE 2u
+#define LSVD_FRAME_ERROR 4u
+#define LSVD_FRAME_FD 8u
+
+#define LSVD_NODE_OUT_QUEUE 32u    /* frames waiting to be sent */
+#define LSVD_NODE_ERROR_HISTORY 8u /* entries of 0x1003 */
+#define LSVD_SDO_TIMEOUT_US 1000000u /* a segmented transfer idle for 1 s is aborted */
+
+#define LSVD_NMT_RESET_COMMUNICATION 0x82u
+
+typedef struct {
+    const char *device_name;      /* 0x1008, at most 31 characters */
+    const char *hardware_version; /* 0x1009 */
+    const char *software_version; /* 0x100A */
+    uint32_t vendor_id;           /* 0x1018 */
+    uint32_t product_code;
+    uint32_t revision;
+    uint32_t serial;
+    uint16_t heartbeat_ms;        /* the power-on value of 0x1017 */
+} lsvd_node_identity;
+
+/* The defaults: "lsvd controller", 100 ms of heartbeat, product code 'LSVD'. */
+void lsvd_node_identity_init(lsvd_node_identity *id);
+
+typedef struct {
+    uint8_t state;       /* idle, downloading or uploading segments */
+    uint8_t toggle;
+    uint16_t index;
+    uint8_t sub;
+    uint8_t buffer[LSVD_OD_MAX_BYTES];
+    uint32_t size;
+    uint32_t offset;
+    uint64_t deadline_us;
+} lsvd_sdo_server;
+
+typedef struct {
+    lsvd_controller *ctrl;
+    lsvd_controller_config defaults;  /* restored by NMT reset node */
+    lsvd_node_identity identity;
+    uint8_t node_id;
+    uint8_t nmt_state;
+    uint16_t heartbeat_ms;            /* 0x1017 */
+    uint8_t sync_overflow;            /* 0x1019 */
+    uint8_t sync_counter;             /* of the last SYNC that carried one */
+    uint64_t now_us;
+    uint64_t next_heartbeat_us;
+    lsvd_target_assembler assembler;
+    bool target_seen;
+    int last_fault;                   /* the fault last reported by EMCY (0: none) */
+    uint32_t cycle;
+    /* the target stream (docs/safety.md) */
+    bool have_counter;
+    uint8_t last_counter;
+    uint32_t counter_age;
+    uint32_t targets_this_cycle;
+    uint32_t targets_per_cycle_max;
+    /* counters, since power-on */
+    uint32_t targets;
+    uint32_t invalid_targets;
+    uint32_t streams;
+    uint32_t syncs;
+    uint32_t nmt_commands;
+    uint32_t emcy_sent;
+    uint32_t unknown_frames;
+    uint32_t bad_length;
+    uint32_t stalls;
+    uint32_t sdo_requests;
+    uint32_t sdo_aborts;
+    uint32_t out_dropped;             /* frames the out-queue had no room for */
+    uint32_t rejected[LSVD_REJECT_COUNT];
+    uint8_t last_reject;              /* reported in the next Status */
+    uint32_t emcy_quiet_until[LSVD_REJECT_COUNT];
+    /* diagnostics */
+    uint32_t exec_ns_last;
+    uint32_t exec_ns_max;
+    uint8_t error_register;           /* 0x1001 */
+    uint8_t error_count;              /* 0x1003 sub 0 */
+    uint32_t error_history[LSVD_NODE_ERROR_HISTORY]; /* newest first */
+    lsvd_sdo_server sdo;
+    lsvd_can_frame pending_rpdo[4];   /* the parts of the target being assembled */
+    lsvd_can_frame last_rpdo[4];      /* the last complete target's frames (0x2003) */
+    lsvd_can_frame last_tpdo[4];      /* the last joint command and Status (0x2001, 0x2002) */
+    lsvd_can_frame out[LSVD_NODE_OUT_QUEUE];
+    uint8_t out_head;
+    uint8_t out_count;
+} lsvd_node;
+
+/* Start the node for `ctrl` (whose configuration becomes the one NMT reset node restores) and
+ * queue its boot-up. identity NULL: lsvd_node_identity_init's. Returns 0 or
+ * LSVD_NODE_ERR_ARGUMENT. */
+int lsvd_node_init(lsvd_node *node, lsvd_controller *ctrl, uint8_t node_id,
+                   const lsvd_node_identity *identity, uint64_t now_us);
+
+/* One received frame (flags: LSVD_FRAME_*). Returns LSVD_NODE_SYNC for a SYNC, else 0. */
+int lsvd_node_receive(lsvd_node *node, const lsvd_can_frame *frame, uint32_t flags,
+                      uint64_t now_us);
+
+/* Before the controller's call of cycle `cycle` (counted from 0): ages the target stream. */
+void lsvd_node_cycle_begin(lsvd_node *node, uint32_t cycle);
+/* After it: EMCY when the fault changed, and when operational the joint command and Status. */
+void lsvd_node_cycle_end(lsvd_node *node, const real_t next_angle[6], int code, uint32_t exec_ns);
+/* Instead of cycle_end when the call overran its deadline and the loop aborts: EMCY 0x6100,
+ * Status "aborted" with the angles the robot holds, then stopped. */
+void lsvd_node_overrun(lsvd_node *node, const real_t held_angle[6], uint32_t exec_ns);
+/* The loop missed `periods` periods in a row (a stall): EMCY 0x6110. */
+void lsvd_node_stall(lsvd_node *node, uint64_t periods);
+/* Heartbeat and SDO timeout; call every cycle and while idle. */
+void lsvd_node_process(lsvd_node *node, uint64_t now_us);
+
+/* The next frame to send; false when there is none. */
+bool lsvd_node_pop(lsvd_node *node, lsvd_can_frame *frame);
+
+/* The Status state of a return code (LSVD_STATE_*). */
+uint8_t lsvd_node_status_state(const lsvd_node *node, int code);
+
+/* SDO-level access to the dictionary, as the server does it (for integration and tests):
+ * read into data (at most cap bytes, *len set) or write len bytes. 0 or an abort code. */
+uint32_t lsvd_node_od_read(lsvd_node *node, uint16_t index, uint8_t sub, uint8_t *data,
+                           size_t cap, size_t *len);
+uint32_t lsvd_node_od_write(lsvd_node *node, uint16_t index, uint8_t sub, const uint8_t *data,
+                            size_t len);
+
+/* Names of the LSVD_REJECT_* reasons (the DBC's value table of Status.reject, in snake case). */
+const char *lsvd_node_reject_name(unsigned reason);
+/* The identifiers the node transmits (EMCY, TPDO1-4, heartbeat, SDO response); returns how
+ * many were written (at most cap). */
+size_t lsvd_node_transmit_ids(uint8_t node_id, uint32_t *ids, size_t cap);
+
+#ifdef __cplusplus
+}
+#endif
+
+#endif /* LSVD_NODE_H */

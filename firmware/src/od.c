@@ -1,0 +1,572 @@
+/* od.c: the object dictionary of the node and the access to its values. See lsvd/od.h. */
+#include "lsvd/od.h"
+
+#include <string.h>
+
+#include "node_internal.h"
+
+/* Which value an entry is (the entry's subindex selects within the ranges marked "+ sub"). */
+enum {
+    F_CONST_ZERO,       /* 0x1000 device type: no standard profile */
+    F_ERROR_REGISTER,   /* 0x1001 */
+    F_ERROR_COUNT,      /* 0x1003 sub 0: write 0 to clear */
+    F_ERROR_ENTRY,      /* 0x1003 + sub */
+    F_COB_SYNC,         /* 0x1005 */
+    F_DEVICE_NAME,
+    F_HARDWARE,
+    F_SOFTWARE,
+    F_HEARTBEAT,        /* 0x1017 */
+    F_IDENTITY_COUNT,
+    F_VENDOR,
+    F_PRODUCT,
+    F_REVISION,
+    F_SERIAL,
+    F_SYNC_OVERFLOW,    /* 0x1019 */
+    F_PDO_COM_COUNT,    /* 0x14xx/0x18xx sub 0 */
+    F_PDO_COB,          /* sub 1: + the PDO's message kind in the entry's `low` */
+    F_PDO_TYPE,         /* sub 2 */
+    F_PDO_MAP_COUNT,    /* 0x16xx/0x1Axx sub 0 */
+    F_PDO_MAP,          /* + sub */
+    F_ARRAY_COUNT,      /* sub 0 of a manufacturer array or record: `high` */
+    F_JOINT,            /* 0x2001 + sub: from the last joint command frames */
+    F_STATUS,           /* 0x2002 + sub: from the last Status frame */
+    F_TARGET,           /* 0x2003 + sub: from the last complete target's frames */
+    F_METHOD,           /* 0x2100 settings */
+    F_EPS,
+    F_GAIN,
+    F_TIMEOUT,
+    F_JUMP,
+    F_TURN,
+    F_STEP,
+    F_TOOL_SPEED,
+    F_TOOL_ANGULAR_SPEED,
+    F_TOOL_ACCEL,
+    F_TOOL_ANGULAR_ACCEL,
+    F_JOINT_SPEED,      /* 0x2101 + sub */
+    F_DIAG_CYCLES,      /* 0x2200 diagnostics */
+    F_DIAG_EXEC_LAST,
+    F_DIAG_EXEC_MAX,
+    F_DIAG_REGIONS,
+    F_DIAG_FAULT,
+    F_DIAG_TARGETS,
+    F_DIAG_INVALID,
+    F_DIAG_STREAMS,
+    F_DIAG_STALLS,
+    F_DIAG_EMCY,
+    F_DIAG_SDO_ABORTS,
+    F_DIAG_OUT_DROPPED,
+    F_REJECTED          /* 0x2201 + sub: the reject counter of that reason */
+};
+
+#define R LSVD_OD_READ
+#define RW (LSVD_OD_READ | LSVD_OD_WRITE)
+#define RO_CONST (LSVD_OD_READ | LSVD_OD_CONST)
+#define SET (LSVD_OD_READ | LSVD_OD_WRITE | LSVD_OD_PREOP)
+#define MAP (LSVD_OD_READ | LSVD_OD_PDO)
+#define V LSVD_OD_VAR
+#define A LSVD_OD_ARRAY
+#define REC LSVD_OD_RECORD
+#define U8 LSVD_OD_UNSIGNED8
+#define U16 LSVD_OD_UNSIGNED16
+#define U32 LSVD_OD_UNSIGNED32
+#define I16 LSVD_OD_INTEGER16
+#define I32 LSVD_OD_INTEGER32
+#define F32 LSVD_OD_REAL32
+#define STR LSVD_OD_VISIBLE_STRING
+#define ALL 0, 0xFFFFFFFFu
+
+#define COM(index, kind, what)                                                                 \
+    {index, 0u, REC, U8, RO_CONST, F_PDO_COM_COUNT, 0, 2u, what, "Highest sub-index supported"}, \
+    {index, 1u, REC, U32, LSVD_OD_READ | LSVD_OD_NODE_ID, F_PDO_COB, kind, 0u, what, "COB-ID"},   \
+    {index, 2u, REC, U8, RO_CONST, F_PDO_TYPE, kind, 0u, what, "Transmission type"}
+#define MAPPING(index, kind, what, n)                                                            \
+    {index, 0u, A, U8, RO_CONST, F_PDO_MAP_COUNT, kind, n, what, "Number of mapped objects"}
+#define MAPPED(index, kind, what, sub) {index, sub, A, U32, RO_CONST, F_PDO_MAP, kind, 0u, what, \
+                                        "Mapped object " #sub}
+
+static const lsvd_od_entry table[] = {
+    {0x1000u, 0u, V, U32, RO_CONST, F_CONST_ZERO, ALL, "Device type", "Device type"},
+    {0x1001u, 0u, V, U8, R, F_ERROR_REGISTER, ALL, "Error register", "Error register"},
+    {0x1003u, 0u, A, U8, RW, F_ERROR_COUNT, 0, 0u, "Pre-defined error field",
+     "Number of errors"},
+    {0x1003u, 1u, A, U32, R, F_ERROR_ENTRY, ALL, "Pre-defined error field", "Standard error 1"},
+    {0x1003u, 2u, A, U32, R, F_ERROR_ENTRY, ALL, "Pre-defined error field", "Standard error 2"},
+    {0x1003u, 3u, A, U32, R, F_ERROR_ENTRY, ALL, "Pre-defined error field", "Standard error 3"},
+    {0x1003u, 4u, A, U32, R, F_ERROR_ENTRY, ALL, "Pre-defined error field", "Standard error 4"},
+    {0x1003u, 5u, A, U32, R, F_ERROR_ENTRY, ALL, "Pre-defined error field", "Standard error 5"},
+    {0x1003u, 6u, A, U32, R, F_ERROR_ENTRY, ALL, "Pre-defined error field", "Standard error 6"},
+    {0x1003u, 7u, A, U32, R, F_ERROR_ENTRY, ALL, "Pre-defined error field", "Standard error 7"},
+    {0x1003u, 8u, A, U32, R, F_ERROR_ENTRY, ALL, "Pre-defined error field", "Standard error 8"},
+    {0x1005u, 0u, V, U32, RO_CONST, F_COB_SYNC, ALL, "COB-ID SYNC message", "COB-ID SYNC message"},
+    {0x1008u, 0u, V, STR, RO_CONST, F_DEVICE_NAME, ALL, "Manufacturer device name",
+     "Manufacturer device name"},
+    {0x1009u, 0u, V, STR, RO_CONST, F_HARDWARE, ALL, "Manufacturer hardware version",
+     "Manufacturer hardware version"},
+    {0x100Au, 0u, V, STR, RO_CONST, F_SOFTWARE, ALL, "Manufacturer software version",
+     "Manufacturer software version"},
+    {0x1017u, 0u, V, U16, RW, F_HEARTBEAT, 0, 65535u, "Producer heartbeat time",
+     "Producer heartbeat time"},
+    {0x1018u, 0u, REC, U8, RO_CONST, F_IDENTITY_COUNT, 0, 4u, "Identity object",
+     "Highest sub-index supported"},
+    {0x1018u, 1u, REC, U32, RO_CONST, F_VENDOR, ALL, "Identity object", "Vendor-ID"},
+    {0x1018u, 2u, REC, U32, RO_CONST, F_PRODUCT, ALL, "Identity object", "Product code"},
+    {0x1018u, 3u, REC, U32, RO_CONST, F_REVISION, ALL, "Identity object", "Revision number"},
+    {0x1018u, 4u, REC, U32, RO_CONST, F_SERIAL, ALL, "Identity object", "Serial number"},
+    {0x1019u, 0u, V, U8, SET, F_SYNC_OVERFLOW, 0, 240u, "Synchronous counter overflow value",
+     "Synchronous counter overflow value"},
+    COM(0x1400u, LSVD_MSG_TARGET1, "RPDO1 communication parameter"),
+    COM(0x1401u, LSVD_MSG_TARGET2, "RPDO2 communication parameter"),
+    COM(0x1402u, LSVD_MSG_TARGET3, "RPDO3 communication parameter"),
+    COM(0x1403u, LSVD_MSG_TARGET4, "RPDO4 communication parameter"),
+    MAPPING(0x1600u, LSVD_MSG_TARGET1, "RPDO1 mapping parameter", 4u),
+    MAPPED(0x1600u, LSVD_MSG_TARGET1, "RPDO1 mapping parameter", 1u),
+    MAPPED(0x1600u, LSVD_MSG_TARGET1, "RPDO1 mapping parameter", 2u),
+    MAPPED(0x1600u, LSVD_MSG_TARGET1, "RPDO1 mapping parameter", 3u),
+    MAPPED(0x1600u, LSVD_MSG_TARGET1, "RPDO1 mapping parameter", 4u),
+    MAPPING(0x1601u, LSVD_MSG_TARGET2, "RPDO2 mapping parameter", 4u),
+    MAPPED(0x1601u, LSVD_MSG_TARGET2, "RPDO2 mapping parameter", 1u),
+    MAPPED(0x1601u, LSVD_MSG_TARGET2, "RPDO2 mapping parameter", 2u),
+    MAPPED(0x1601u, LSVD_MSG_TARGET2, "RPDO2 mapping parameter", 3u),
+    MAPPED(0x1601u, LSVD_MSG_TARGET2, "RPDO2 mapping parameter", 4u),
+    MAPPING(0x1602u, LSVD_MSG_TARGET3, "RPDO3 mapping parameter", 4u),
+    MAPPED(0x1602u, LSVD_MSG_TARGET3, "RPDO3 mapping parameter", 1u),
+    MAPPED(0x1602u, LSVD_MSG_TARGET3, "RPDO3 mapping parameter", 2u),
+    MAPPED(0x1602u, LSVD_MSG_TARGET3, "RPDO3 mapping parameter", 3u),
+    MAPPED(0x1602u, LSVD_MSG_TARGET3, "RPDO3 mapping parameter", 4u),
+    MAPPING(0x1603u, LSVD_MSG_TARGET4, "RPDO4 mapping parameter", 4u),
+    MAPPED(0x1603u, LSVD_MSG_TARGET4, "RPDO4 mapping parameter", 1u),
+    MAPPED(0x1603u, LSVD_MSG_TARGET4, "RPDO4 mapping parameter", 2u),
+    MAPPED(0x1603u, LSVD_MSG_TARGET4, "RPDO4 mapping parameter", 3u),
+    MAPPED(0x1603u, LSVD_MSG_TARGET4, "RPDO4 mapping parameter", 4u),
+    COM(0x1800u, LSVD_MSG_JOINT1, "TPDO1 communication parameter"),
+    COM(0x1801u, LSVD_MSG_JOINT2, "TPDO2 communication parameter"),
+    COM(0x1802u, LSVD_MSG_JOINT3, "TPDO3 communication parameter"),
+    COM(0x1803u, LSVD_MSG_STATUS, "TPDO4 communication parameter"),
+    MAPPING(0x1A00u, LSVD_MSG_JOINT1, "TPDO1 mapping parameter", 3u),
+    MAPPED(0x1A00u, LSVD_MSG_JOINT1, "TPDO1 mapping parameter", 1u),
+    MAPPED(0x1A00u, LSVD_MSG_JOINT1, "TPDO1 mapping parameter", 2u),
+    MAPPED(0x1A00u, LSVD_MSG_JOINT1, "TPDO1 mapping parameter", 3u),
+    MAPPING(0x1A01u, LSVD_MSG_JOINT2, "TPDO2 mapping parameter", 3u),
+    MAPPED(0x1A01u, LSVD_MSG_JOINT2, "TPDO2 mapping parameter", 1u),
+    MAPPED(0x1A01u, LSVD_MSG_JOINT2, "TPDO2 mapping parameter", 2u),
+    MAPPED(0x1A01u, LSVD_MSG_JOINT2, "TPDO2 mapping parameter", 3u),
+    MAPPING(0x1A02u, LSVD_MSG_JOINT3, "TPDO3 mapping parameter", 3u),
+    MAPPED(0x1A02u, LSVD_MSG_JOINT3, "TPDO3 mapping parameter", 1u),
+    MAPPED(0x1A02u, LSVD_MSG_JOINT3, "TPDO3 mapping parameter", 2u),
+    MAPPED(0x1A02u, LSVD_MSG_JOINT3, "TPDO3 mapping parameter", 3u),
+    MAPPING(0x1A03u, LSVD_MSG_STATUS, "TPDO4 mapping parameter", 8u),
+    MAPPED(0x1A03u, LSVD_MSG_STATUS, "TPDO4 mapping parameter", 1u),
+    MAPPED(0x1A03u, LSVD_MSG_STATUS, "TPDO4 mapping parameter", 2u),
+    MAPPED(0x1A03u, LSVD_MSG_STATUS, "TPDO4 mapping parameter", 3u),
+    MAPPED(0x1A03u, LSVD_MSG_STATUS, "TPDO4 mapping parameter", 4u),
+    MAPPED(0x1A03u, LSVD_MSG_STATUS, "TPDO4 mapping parameter", 5u),
+    MAPPED(0x1A03u, LSVD_MSG_STATUS, "TPDO4 mapping parameter", 6u),
+    MAPPED(0x1A03u, LSVD_MSG_STATUS, "TPDO4 mapping parameter", 7u),
+    MAPPED(0x1A03u, LSVD_MSG_STATUS, "TPDO4 mapping parameter", 8u),
+    /* manufacturer objects: what the PDOs carry, as the frames hold them (raw units) */
+    {0x2001u, 0u, A, U8, RO_CONST, F_ARRAY_COUNT, 0, 6u, "Joint command", "Number of joints"},
+    {0x2001u, 1u, A, I32, MAP, F_JOINT, ALL, "Joint command", "q1 (2^-24 rad)"},
+    {0x2001u, 2u, A, I32, MAP, F_JOINT, ALL, "Joint command", "q2 (2^-24 rad)"},
+    {0x2001u, 3u, A, I32, MAP, F_JOINT, ALL, "Joint command", "q3 (2^-24 rad)"},
+    {0x2001u, 4u, A, I32, MAP, F_JOINT, ALL, "Joint command", "q4 (2^-24 rad)"},
+    {0x2001u, 5u, A, I32, MAP, F_JOINT, ALL, "Joint command", "q5 (2^-24 rad)"},
+    {0x2001u, 6u, A, I32, MAP, F_JOINT, ALL, "Joint command", "q6 (2^-24 rad)"},
+    {0x2002u, 0u, REC, U8, RO_CONST, F_ARRAY_COUNT, 0, 8u, "Status",
+     "Highest sub-index supported"},
+    {0x2002u, 1u, REC, U8, MAP, F_STATUS, ALL, "Status", "Counter (cycle mod 256)"},
+    {0x2002u, 2u, REC, U16, MAP, F_STATUS, ALL, "Status", "Cycle (mod 65536)"},
+    {0x2002u, 3u, REC, U16, MAP, F_STATUS, ALL, "Status", "Execution time (0.125 us)"},
+    {0x2002u, 4u, REC, U8, MAP, F_STATUS, ALL, "Status", "Fault"},
+    {0x2002u, 5u, REC, U8, MAP, F_STATUS, ALL, "Status", "Regions"},
+    {0x2002u, 6u, REC, U8, MAP, F_STATUS, ALL, "Status", "Reject"},
+    {0x2002u, 7u, REC, U8, MAP, F_STATUS, ALL, "Status", "State"},
+    {0x2002u, 8u, REC, U8, MAP, F_STATUS, ALL, "Status", "Limited"},
+    {0x2003u, 0u, REC, U8, RO_CONST, F_ARRAY_COUNT, 0, 13u, "Target",
+     "Highest sub-index supported"},
+    {0x2003u, 1u, REC, U8, MAP, F_TARGET, ALL, "Target", "Counter"},
+    {0x2003u, 2u, REC, I32, MAP, F_TARGET, ALL, "Target", "x (2^-17 m)"},
+    {0x2003u, 3u, REC, I32, MAP, F_TARGET, ALL, "Target", "y (2^-17 m)"},
+    {0x2003u, 4u, REC, I32, MAP, F_TARGET, ALL, "Target", "z (2^-17 m)"},
+    {0x2003u, 5u, REC, I16, MAP, F_TARGET, ALL, "Target", "qx (2^-15)"},
+    {0x2003u, 6u, REC, I16, MAP, F_TARGET, ALL, "Target", "qy (2^-15)"},
+    {0x2003u, 7u, REC, I16, MAP, F_TARGET, ALL, "Target", "qz (2^-15)"},
+    {0x2003u, 8u, REC, I16, MAP, F_TARGET, ALL, "Target", "vx (2^-13 m/s)"},
+    {0x2003u, 9u, REC, I16, MAP, F_TARGET, ALL, "Target", "vy (2^-13 m/s)"},
+    {0x2003u, 10u, REC, I16, MAP, F_TARGET, ALL, "Target", "vz (2^-13 m/s)"},
+    {0x2003u, 11u, REC, I16, MAP, F_TARGET, ALL, "Target", "wx (2^-10 rad/s)"},
+    {0x2003u, 12u, REC, I16, MAP, F_TARGET, ALL, "Target", "wy (2^-10 rad/s)"},
+    {0x2003u, 13u, REC, I16, MAP, F_TARGET, ALL, "Target", "wz (2^-10 rad/s)"},
+    /* the controller's settings: written when not operational */
+    {0x2100u, 0u, REC, U8, RO_CONST, F_ARRAY_COUNT, 0, 11u, "Controller settings",
+     "Highest sub-index supported"},
+    {0x2100u, 1u, REC, U8, SET, F_METHOD, 0, 3u, "Controller settings",
+     "Method (0 lsvd, 1 lsvd elbow-restricted, 2 dlsi, 3 pinv)"},
+    {0x2100u, 2u, REC, F32, SET, F_EPS, ALL, "Controller settings", "Singular-region bound eps"},
+    {0x2100u, 3u, REC, F32, SET, F_GAIN, ALL, "Controller settings", "Feedback gain K"},
+    {0x2100u, 4u, REC, U32, SET, F_TIMEOUT, 1, 1000000u, "Controller settings",
+     "Target timeout (cycles)"},
+    {0x2100u, 5u, REC, F32, SET, F_JUMP, ALL, "Controller settings", "Target jump bound (m)"},
+    {0x2100u, 6u, REC, F32, SET, F_TURN, ALL, "Controller settings", "Target turn bound (rad)"},
+    {0x2100u, 7u, REC, F32, SET, F_STEP, ALL, "Controller settings", "Step limit (rad)"},
+    {0x2100u, 8u, REC, F32, SET, F_TOOL_SPEED, ALL, "Controller settings",
+     "Tool speed limit (m/s)"},
+    {0x2100u, 9u, REC, F32, SET, F_TOOL_ANGULAR_SPEED, ALL, "Controller settings",
+     "Tool angular speed limit (rad/s)"},
+    {0x2100u, 10u, REC, F32, SET, F_TOOL_ACCEL, ALL, "Controller settings",
+     "Tool acceleration limit (m/s2)"},
+    {0x2100u, 11u, REC, F32, SET, F_TOOL_ANGULAR_ACCEL, ALL, "Controller settings",
+     "Tool angular acceleration limit (rad/s2)"},
+    {0x2101u, 0u, A, U8, RO_CONST, F_ARRAY_COUNT, 0, 6u, "Joint speed limits", "Number of joints"},
+    {0x2101u, 1u, A, F32, SET, F_JOINT_SPEED, ALL, "Joint speed limits", "Joint 1 (rad/s)"},
+    {0x2101u, 2u, A, F32, SET, F_JOINT_SPEED, ALL, "Joint speed limits", "Joint 2 (rad/s)"},
+    {0x2101u, 3u, A, F32, SET, F_JOINT_SPEED, ALL, "Joint speed limits", "Joint 3 (rad/s, m/s)"},
+    {0x2101u, 4u, A, F32, SET, F_JOINT_SPEED, ALL, "Joint speed limits", "Joint 4 (rad/s)"},
+    {0x2101u, 5u, A, F32, SET, F_JOINT_SPEED, ALL, "Joint speed limits", "Joint 5 (rad/s)"},
+    {0x2101u, 6u, A, F32, SET, F_JOINT_SPEED, ALL, "Joint speed limits", "Joint 6 (rad/s)"},
+    /* diagnostics */
+    {0x2200u, 0u, REC, U8, RO_CONST, F_ARRAY_COUNT, 0, 12u, "Diagnostics",
+     "Highest sub-index supported"},
+    {0x2200u, 1u, REC, U32, R, F_DIAG_CYCLES, ALL, "Diagnostics", "Cycles"},
+    {0x2200u, 2u, REC, U32, R, F_DIAG_EXEC_LAST, ALL, "Diagnostics", "Last execution time (ns)"},
+    {0x2200u, 3u, REC, U32, R, F_DIAG_EXEC_MAX, ALL, "Diagnostics", "Worst execution time (ns)"},
+    {0x2200u, 4u, REC, U8, R, F_DIAG_REGIONS, ALL, "Diagnostics", "Active regions"},
+    {0x2200u, 5u, REC, U8, R, F_DIAG_FAULT, ALL, "Diagnostics", "Fault"},
+    {0x2200u, 6u, REC, U32, R, F_DIAG_TARGETS, ALL, "Diagnostics", "Targets accepted"},
+    {0x2200u, 7u, REC, U32, R, F_DIAG_INVALID, ALL, "Diagnostics", "Targets refused"},
+    {0x2200u, 8u, REC, U32, R, F_DIAG_STREAMS, ALL, "Diagnostics", "Target streams"},
+    {0x2200u, 9u, REC, U32, R, F_DIAG_STALLS, ALL, "Diagnostics", "Stalls of the loop"},
+    {0x2200u, 10u, REC, U32, R, F_DIAG_EMCY, ALL, "Diagnostics", "EMCY sent"},
+    {0x2200u, 11u, REC, U32, R, F_DIAG_SDO_ABORTS, ALL, "Diagnostics", "SDO aborts"},
+    {0x2200u, 12u, REC, U32, R, F_DIAG_OUT_DROPPED, ALL, "Diagnostics", "Frames not sent"},
+    {0x2201u, 0u, A, U8, RO_CONST, F_ARRAY_COUNT, 0, 15u, "Rejected frames",
+     "Number of reasons"},
+    {0x2201u, 1u, A, U32, R, F_REJECTED, ALL, "Rejected frames", "wrong_length"},
+    {0x2201u, 2u, A, U32, R, F_REJECTED, ALL, "Rejected frames", "not_operational"},
+    {0x2201u, 3u, A, U32, R, F_REJECTED, ALL, "Rejected frames", "stale_counter"},
+    {0x2201u, 4u, A, U32, R, F_REJECTED, ALL, "Rejected frames", "duplicate_counter"},
+    {0x2201u, 5u, A, U32, R, F_REJECTED, ALL, "Rejected frames", "incomplete_target"},
+    {0x2201u, 6u, A, U32, R, F_REJECTED, ALL, "Rejected frames", "invalid_quaternion"},
+    {0x2201u, 7u, A, U32, R, F_REJECTED, ALL, "Rejected frames", "invalid_target"},
+    {0x2201u, 8u, A, U32, R, F_REJECTED, ALL, "Rejected frames", "unreachable"},
+    {0x2201u, 9u, A, U32, R, F_REJECTED, ALL, "Rejected frames", "jump"},
+    {0x2201u, 10u, A, U32, R, F_REJECTED, ALL, "Rejected frames", "nmt_other_node"},
+    {0x2201u, 11u, A, U32, R, F_REJECTED, ALL, "Rejected frames", "unknown_identifier"},
+    {0x2201u, 12u, A, U32, R, F_REJECTED, ALL, "Rejected frames", "not_classic"},
+    {0x2201u, 13u, A, U32, R, F_REJECTED, ALL, "Rejected frames", "identifier_conflict"},
+    {0x2201u, 14u, A, U32, R, F_REJECTED, ALL, "Rejected frames", "feedforward"},
+    {0x2201u, 15u, A, U32, R, F_REJECTED, ALL, "Rejected frames", "turn"},
+};
+
+/* Which object each signal of the PDO messages is, (index, sub) in signal order. */
+static const struct {
+    uint8_t kind;
+    uint8_t count;
+    uint16_t index[LSVD_CODEC_MAX_SIGNALS];
+    uint8_t sub[LSVD_CODEC_MAX_SIGNALS];
+} pdo_objects[] = {
+    {LSVD_MSG_TARGET1, 4u, {0x2003u, 0x2003u, 0x2003u, 0x2003u}, {1u, 2u, 3u, 5u}},
+    {LSVD_MSG_TARGET2, 4u, {0x2003u, 0x2003u, 0x2003u, 0x2003u}, {1u, 4u, 6u, 7u}},
+    {LSVD_MSG_TARGET3, 4u, {0x2003u, 0x2003u, 0x2003u, 0x2003u}, {1u, 8u, 9u, 10u}},
+    {LSVD_MSG_TARGET4, 4u, {0x2003u, 0x2003u, 0x2003u, 0x2003u}, {1u, 11u, 12u, 13u}},
+    {LSVD_MSG_JOINT1, 3u, {0x2002u, 0x2001u, 0x2001u}, {1u, 1u, 2u}},
+    {LSVD_MSG_JOINT2, 3u, {0x2002u, 0x2001u, 0x2001u}, {1u, 3u, 4u}},
+    {LSVD_MSG_JOINT3, 3u, {0x2002u, 0x2001u, 0x2001u}, {1u, 5u, 6u}},
+    {LSVD_MSG_STATUS,
+     8u,
+     {0x2002u, 0x2002u, 0x2002u, 0x2002u, 0x2002u, 0x2002u, 0x2002u, 0x2002u},
+     {1u, 2u, 3u, 4u, 5u, 6u, 7u, 8u}},
+};
+
+#define N_PDO (sizeof pdo_objects / sizeof pdo_objects[0])
+
+size_t lsvd_od_count(void)
+{
+    return sizeof table / sizeof table[0];
+}
+
+const lsvd_od_entry *lsvd_od_at(size_t i)
+{
+    return i < lsvd_od_count() ? &table[i] : NULL;
+}
+
+const lsvd_od_entry *lsvd_od_find(uint16_t index, uint8_t sub, uint32_t *abort)
+{
+    size_t i;
+    bool index_seen = false;
+    for (i = 0; i < lsvd_od_count(); ++i) {
+        if (table[i].index == index) {
+            index_seen = true;
+            if (table[i].sub == sub) {
+                return &table[i];
+            }
+        }
+    }
+    if (abort != NULL) {
+        *abort = index_seen ? LSVD_SDO_ABORT_NO_SUBINDEX : LSVD_SDO_ABORT_NO_OBJECT;
+    }
+    return NULL;
+}
+
+size_t lsvd_od_type_size(uint16_t type)
+{
+    switch (type) {
+    case LSVD_OD_BOOLEAN:
+    case LSVD_OD_INTEGER8:
+    case LSVD_OD_UNSIGNED8:
+        return 1u;
+    case LSVD_OD_INTEGER16:
+    case LSVD_OD_UNSIGNED16:
+        return 2u;
+    case LSVD_OD_INTEGER32:
+    case LSVD_OD_UNSIGNED32:
+    case LSVD_OD_REAL32:
+        return 4u;
+    default:
+        return 0u; /* strings: their length */
+    }
+}
+
+uint32_t lsvd_od_pdo_mapping(lsvd_msg_kind kind, int s)
+{
+    size_t k;
+    for (k = 0; k < N_PDO; ++k) {
+        uint8_t start;
+        uint8_t length;
+        bool is_signed;
+        if (pdo_objects[k].kind == (uint8_t)kind && s >= 0 && s < (int)pdo_objects[k].count &&
+            lsvd_codec_signal_bits(kind, s, &start, &length, &is_signed) == 0) {
+            return (uint32_t)pdo_objects[k].index[s] << 16 | (uint32_t)pdo_objects[k].sub[s] << 8 |
+                   length;
+        }
+    }
+    return 0u;
+}
+
+/* The raw value of a PDO-mapped object, from the last frame of a message that carries it. */
+static int32_t pdo_value(const lsvd_node *n, uint16_t index, uint8_t sub)
+{
+    size_t k;
+    int s;
+    for (k = 0; k < N_PDO; ++k) {
+        for (s = 0; s < (int)pdo_objects[k].count; ++s) {
+            if (pdo_objects[k].index[s] == index && pdo_objects[k].sub[s] == sub) {
+                const lsvd_msg_kind kind = (lsvd_msg_kind)pdo_objects[k].kind;
+                int32_t raw = 0;
+                const lsvd_can_frame *f = kind >= LSVD_MSG_JOINT1
+                                              ? &n->last_tpdo[kind - LSVD_MSG_JOINT1]
+                                              : &n->last_rpdo[kind - LSVD_MSG_TARGET1];
+                (void)lsvd_codec_raw(kind, f, s, &raw);
+                return raw;
+            }
+        }
+    }
+    return 0;
+}
+
+static void put_le(uint8_t *data, uint32_t v, size_t n)
+{
+    size_t i;
+    for (i = 0; i < n; ++i) {
+        data[i] = (uint8_t)(v >> (8u * i));
+    }
+}
+
+static uint32_t get_le(const uint8_t *data, size_t n)
+{
+    uint32_t v = 0u;
+    size_t i;
+    for (i = 0; i < n; ++i) {
+        v |= (uint32_t)data[i] << (8u * i);
+    }
+    return v;
+}
+
+static uint32_t real32_bits(real_t x)
+{
+    const float f = (float)x;
+    uint32_t u;
+    memcpy(&u, &f, sizeof u);
+    return u;
+}
+
+static real_t real32_value(uint32_t u)
+{
+    float f;
+    memcpy(&f, &u, sizeof f);
+    return (real_t)f;
+}
+
+static real_t *setting(lsvd_controller_config *cfg, unsigned field, uint8_t sub)
+{
+    switch (field) {
+    case F_EPS: return &cfg->eps;
+    case F_GAIN: return &cfg->gain;
+    case F_JUMP: return &cfg->target_jump_max;
+    case F_TURN: return &cfg->target_turn_max;
+    case F_STEP: return &cfg->step_max;
+    case F_TOOL_SPEED: return &cfg->tool_speed_max;
+    case F_TOOL_ANGULAR_SPEED: return &cfg->tool_angular_speed_max;
+    case F_TOOL_ACCEL: return &cfg->tool_accel_max;
+    case F_TOOL_ANGULAR_ACCEL: return &cfg->tool_angular_accel_max;
+    case F_JOINT_SPEED: return &cfg->robot.qdot_max[sub - 1u];
+    default: return NULL;
+    }
+}
+
+static const char *text_of(const lsvd_node *n, unsigned field)
+{
+    const char *s = field == F_DEVICE_NAME ? n->identity.device_name
+                    : field == F_HARDWARE  ? n->identity.hardware_version
+                                           : n->identity.software_version;
+    return s != NULL ? s : "";
+}
+
+/* The value of an integer or real entry, as the bits of its type. */
+static uint32_t value_of(const lsvd_node *n, const lsvd_od_entry *e)
+{
+    const lsvd_controller_config *cfg = &n->ctrl->config;
+    const real_t *r = setting((lsvd_controller_config *)(uintptr_t)cfg, e->field, e->sub);
+    if (r != NULL) {
+        return real32_bits(*r);
+    }
+    switch (e->field) {
+    case F_ERROR_REGISTER: return n->error_register;
+    case F_ERROR_COUNT: return n->error_count;
+    case F_ERROR_ENTRY: return e->sub <= n->error_count ? n->error_history[e->sub - 1u] : 0u;
+    case F_COB_SYNC: return 0x80u;
+    case F_HEARTBEAT: return n->heartbeat_ms;
+    case F_IDENTITY_COUNT:
+    case F_ARRAY_COUNT:
+    case F_PDO_COM_COUNT: return e->high;
+    case F_VENDOR: return n->identity.vendor_id;
+    case F_PRODUCT: return n->identity.product_code;
+    case F_REVISION: return n->identity.revision;
+    case F_SERIAL: return n->identity.serial;
+    case F_SYNC_OVERFLOW: return n->sync_overflow;
+    case F_PDO_COB: {
+        lsvd_can_frame f;
+        const real_t zeros[LSVD_CODEC_MAX_SIGNALS] = {LSVD_R(0.0)};
+        (void)lsvd_codec_pack((lsvd_msg_kind)e->low, n->node_id, zeros, &f);
+        return f.id;
+    }
+    case F_PDO_TYPE: return 0xFEu; /* event-driven: each control cycle (manufacturer-specific) */
+    case F_PDO_MAP_COUNT: return e->high;
+    case F_PDO_MAP: return lsvd_od_pdo_mapping((lsvd_msg_kind)e->low, (int)e->sub - 1);
+    case F_JOINT:
+    case F_STATUS:
+    case F_TARGET: {
+        const int32_t raw = pdo_value(n, e->index, e->sub);
+        uint32_t u;
+        memcpy(&u, &raw, sizeof u);
+        return u;
+    }
+    case F_METHOD: return (uint32_t)cfg->method;
+    case F_TIMEOUT: return cfg->target_timeout_cycles;
+    case F_DIAG_CYCLES: return n->ctrl->status.cycle;
+    case F_DIAG_EXEC_LAST: return n->exec_ns_last;
+    case F_DIAG_EXEC_MAX: return n->exec_ns_max;
+    case F_DIAG_REGIONS: return (uint32_t)n->ctrl->status.regions;
+    case F_DIAG_FAULT: return (uint32_t)n->ctrl->status.fault;
+    case F_DIAG_TARGETS: return n->targets;
+    case F_DIAG_INVALID: return n->invalid_targets;
+    case F_DIAG_STREAMS: return n->streams;
+    case F_DIAG_STALLS: return n->stalls;
+    case F_DIAG_EMCY: return n->emcy_sent;
+    case F_DIAG_SDO_ABORTS: return n->sdo_aborts;
+    case F_DIAG_OUT_DROPPED: return n->out_dropped;
+    case F_REJECTED: return n->rejected[e->sub];
+    default: return 0u; /* F_CONST_ZERO */
+    }
+}
+
+uint32_t lsvd_node_od_read(lsvd_node *n, uint16_t index, uint8_t sub, uint8_t *data, size_t cap,
+                           size_t *len)
+{
+    uint32_t abort = 0u;
+    const lsvd_od_entry *e = lsvd_od_find(index, sub, &abort);
+    size_t size;
+    if (e == NULL) {
+        return abort;
+    }
+    if (!(e->flags & LSVD_OD_READ)) {
+        return LSVD_SDO_ABORT_WRITE_ONLY;
+    }
+    if (e->type == LSVD_OD_VISIBLE_STRING) {
+        const char *text = text_of(n, e->field);
+        size = strlen(text);
+        size = size > LSVD_OD_MAX_BYTES ? LSVD_OD_MAX_BYTES : size;
+        if (size > cap) {
+            return LSVD_SDO_ABORT_GENERAL;
+        }
+        memcpy(data, text, size);
+    } else {
+        size = lsvd_od_type_size(e->type);
+        if (size > cap) {
+            return LSVD_SDO_ABORT_GENERAL;
+        }
+        put_le(data, value_of(n, e), size);
+    }
+    *len = size;
+    return 0u;
+}
+
+uint32_t lsvd_node_od_write(lsvd_node *n, uint16_t index, uint8_t sub, const uint8_t *data,
+                            size_t len)
+{
+    uint32_t abort = 0u;
+    const lsvd_od_entry *e = lsvd_od_find(index, sub, &abort);
+    uint32_t raw;
+    if (e == NULL) {
+        return abort;
+    }
+    if (!(e->flags & LSVD_OD_WRITE)) {
+        return LSVD_SDO_ABORT_READ_ONLY;
+    }
+    if (len != lsvd_od_type_size(e->type)) {
+        return LSVD_SDO_ABORT_LENGTH;
+    }
+    if ((e->flags & LSVD_OD_PREOP) && n->nmt_state == LSVD_NMT_STATE_OPERATIONAL) {
+        return LSVD_SDO_ABORT_STATE;
+    }
+    raw = get_le(data, len);
+    if (e->type != LSVD_OD_REAL32 && ((int64_t)raw < (int64_t)e->low || raw > e->high)) {
+        return LSVD_SDO_ABORT_RANGE;
+    }
+    switch (e->field) {
+    case F_ERROR_COUNT: /* only 0: clear the history */
+        n->error_count = 0u;
+        return 0u;
+    case F_HEARTBEAT:
+        n->heartbeat_ms = (uint16_t)raw;
+        lsvd_node_heartbeat_changed(n);
+        return 0u;
+    case F_SYNC_OVERFLOW:
+        if (raw == 1u) {
+            return LSVD_SDO_ABORT_RANGE; /* CiA 301: 0 (no counter) or 2 .. 240 */
+        }
+        n->sync_overflow = (uint8_t)raw;
+        return 0u;
+    default:
+        break;
+    }
+    {
+        /* a controller setting: the new configuration is checked by lsvd_controller_init */
+        lsvd_controller_config cfg = n->ctrl->config;
+        real_t *r = setting(&cfg, e->field, e->sub);
+        if (r != NULL) {
+            const real_t v = real32_value(raw);
+            if (!lsvd_isfinite(v)) {
+                return LSVD_SDO_ABORT_RANGE;
+            }
+            *r = v;
+        } else if (e->field == F_METHOD) {
+            cfg.method = (lsvd_ctrl_method)raw;
+        } else {
+            cfg.target_timeout_cycles = raw;
+        }
+        if (lsvd_controller_init(n->ctrl, &cfg) != 0) {
+            return LSVD_SDO_ABORT_RANGE;
+        }
+        return 0u;
+    }
+}
