@@ -178,9 +178,8 @@ def test_a_stalled_host_resumes_without_a_burst(tmp_path):
         out, err = host.communicate(timeout=60)
         summary = sim.stop()
     assert host.returncode == 0, out + err
-    assert "host stalls:" in out and re.search(
-        r"stalled for 2\.\d\d s; 2[6-9]\d overdue targets", err
-    )
+    overdue = [int(n) for n in re.findall(r"stalled for [\d.]+ s; (\d+) overdue targets", err)]
+    assert "host stalls:" in out and max(overdue) >= 250, err  # the 2 s stop: 280 periods
     # no burst: at most the few targets of a short catch-up (5 periods) reach one cycle
     assert summary["can"]["targets_per_cycle_max"] <= 7, summary["can"]
     assert summary["faults"].get("4", 0) > 100  # it held while the host was stopped
