@@ -23,7 +23,7 @@ SIM_HDR := $(wildcard sim/*.h)
 CFLAGS_SIM := $(WARN) -O2 -D_POSIX_C_SOURCE=200809L -Ifirmware/include -Isim
 
 .PHONY: all build firmware venv test run flops clean lint ctest paper bench bench-deps cross \
-        fuzz sanitize soak
+        fuzz sanitize soak eds
 
 # Optional extras, installed by the targets that need them (not by make test).
 APT_INSTALL = DEBIAN_FRONTEND=noninteractive apt-get install -y -qq
@@ -187,3 +187,8 @@ clean:
 SOAK_SECONDS ?= 600
 soak: build
 	$(PY) tests/soak.py --seconds $(SOAK_SECONDS) --out out/soak.json
+
+# The node's EDS, generated from the firmware's object dictionary (tests/test_canopen.py checks
+# that the shipped file is what this writes).
+eds: build
+	$(VENV)/bin/lsvd-host eds -o firmware/lsvd.eds

@@ -12,6 +12,8 @@
 #include "lsvd/controller.h"
 #include "lsvd/kinematics.h"
 #include "lsvd/lsvd.h"
+#include "lsvd/node.h"
+#include "lsvd/od.h"
 #include "lsvd/reference.h"
 #include "lsvd/robot.h"
 #include "lsvd/solve.h"
@@ -263,6 +265,54 @@ int lsvdpy_controller_set_target(lsvd_controller *ctrl, const double *position,
 }
 
 const char *lsvdpy_controller_fault_text(int code) { return lsvd_controller_fault_text(code); }
+
+/* The object dictionary (for the EDS generator, lsvd.eds) */
+size_t lsvdpy_od_count(void) { return lsvd_od_count(); }
+
+int lsvdpy_od_entry(size_t i, uint16_t *index, uint8_t *sub, uint8_t *object_type, uint16_t *type,
+                    uint8_t *flags, int32_t *low, uint32_t *high, const char **object,
+                    const char **name)
+{
+    const lsvd_od_entry *e = lsvd_od_at(i);
+    if (e == NULL) {
+        return -1;
+    }
+    *index = e->index;
+    *sub = e->sub;
+    *object_type = e->object_type;
+    *type = e->type;
+    *flags = e->flags;
+    *low = e->low;
+    *high = e->high;
+    *object = e->object;
+    *name = e->name;
+    return 0;
+}
+
+/* The value of entry i on a node just started (node id 1, the irb2000's controller defaults,
+ * the default identity): the EDS's DefaultValue. Returns its length, or -1. */
+int lsvdpy_od_default(size_t i, uint8_t *data, size_t cap)
+{
+    static lsvd_controller ctrl;
+    static lsvd_node node;
+    lsvd_controller_config cfg;
+    const lsvd_od_entry *e = lsvd_od_at(i);
+    size_t len = 0;
+    if (e == NULL || lsvd_controller_config_init(&cfg, "irb2000") != 0) {
+        return -1;
+    }
+    cfg.source = LSVD_TARGET_STREAM;
+    if (lsvd_controller_init(&ctrl, &cfg) != 0 || lsvd_node_init(&node, &ctrl, 1u, NULL, 0u) != 0) {
+        return -1;
+    }
+    if (lsvd_node_od_read(&node, e->index, e->sub, data, cap, &len) != 0) {
+        return -1;
+    }
+    return (int)len;
+}
+
+const char *lsvdpy_node_reject_name(unsigned reason) { return lsvd_node_reject_name(reason); }
+unsigned lsvdpy_reject_count(void) { return LSVD_REJECT_COUNT; }
 
 /* CAN codec */
 int lsvdpy_codec_pack(int kind, int node, const double *values, uint32_t *id, uint8_t *len,

@@ -37,6 +37,13 @@ void lsvdpy_controller_status(const lsvd_controller *ctrl, double *out);
 int lsvdpy_controller_set_target(lsvd_controller *ctrl, const double *position,
                                  const double *rotation, const double *velocity);
 const char *lsvdpy_controller_fault_text(int code);
+size_t lsvdpy_od_count(void);
+int lsvdpy_od_entry(size_t i, uint16_t *index, uint8_t *sub, uint8_t *object_type, uint16_t *type,
+                    uint8_t *flags, int32_t *low, uint32_t *high, const char **object,
+                    const char **name);
+int lsvdpy_od_default(size_t i, uint8_t *data, size_t cap);
+const char *lsvdpy_node_reject_name(unsigned reason);
+unsigned lsvdpy_reject_count(void);
 int lsvdpy_real_size(void);
 int lsvdpy_robot_preset(lsvd_robot *robot, const char *name);
 int lsvdpy_robot_pks(lsvd_robot *robot, double l1, double l2, double l3bar, double l5);

@@ -163,6 +163,23 @@ def build_parser() -> argparse.ArgumentParser:
         "to resume as it was (0.05 m, the controller's jump bound)",
     )
     run.add_argument("--quiet", action="store_true", help="no progress line")
+    dbc = sub.add_parser(
+        "dbc",
+        help="write the DBC for a node id (to decode its logs with cantools)",
+        description="Write the CAN database for a node id: the node's identifiers are those of "
+        "firmware/lsvd.dbc (node 1) moved to the node's, e.g. `lsvd-host dbc --node-id 5 -o "
+        "node5.dbc; cantools decode node5.dbc < candump.log`.",
+    )
+    dbc.add_argument("--node-id", type=_node_id, default=1, help="CANopen node id (1)")
+    dbc.add_argument("-o", "--output", type=Path, help="file to write (standard output)")
+    eds = sub.add_parser(
+        "eds",
+        help="write the node's EDS (CiA 306), generated from the firmware's object dictionary",
+        description="Write the EDS of the node, generated from the firmware's object dictionary "
+        "(what firmware/lsvd.eds holds). Load it with canopen: "
+        "network.add_node(canopen.RemoteNode(node_id, 'lsvd.eds')).",
+    )
+    eds.add_argument("-o", "--output", type=Path, help="file to write (standard output)")
     run.add_argument(
         "-v",
         "--verbose",
@@ -516,12 +533,27 @@ def _summary(out: Outcome, c: Counters, record: Record, cycles: int) -> None:
         print(f"  - {problem}")
 
 
+def _write(path: Path | None, text: str) -> int:
+    if path is None:
+        sys.stdout.write(text)
+    else:
+        path.write_text(text)
+    return 0
+
+
 def main(argv: list[str] | None = None) -> int:
     parser = build_parser()
     args = parser.parse_args(argv)
     # python-can logs its receive errors with tracebacks; the host reports them its own way
-    logging.getLogger("can").setLevel(logging.DEBUG if args.verbose else logging.CRITICAL)
+    verbose = getattr(args, "verbose", False)
+    logging.getLogger("can").setLevel(logging.DEBUG if verbose else logging.CRITICAL)
     try:
+        if args.command == "dbc":
+            return _write(args.output, protocol.database(args.node_id).as_dbc_string())
+        if args.command == "eds":
+            from . import eds
+
+            return _write(args.output, eds.generate())
         return run(args)
     except paths.PathError as exc:
         print(f"lsvd-host: {exc}", file=sys.stderr)

@@ -176,7 +176,7 @@ class Host:
         self.bus = bus
         self.rate_hz = rate_hz
         self.node = node
-        self.db = protocol.database()
+        self.db = protocol.database(node)
         self.heartbeat_timeout = heartbeat_timeout
         self.on_message = on_message
         self.counters = Counters()

@@ -15,7 +15,61 @@ import numpy.typing as npt
 
 from . import kernel
 
-# In the order of lsvd_msg_kind (firmware/include/lsvd/codec.h).
+
+def dbc_path() -> Path:
+    """The DBC: $LSVD_DBC, else firmware/lsvd.dbc of this checkout."""
+    env = os.environ.get("LSVD_DBC")
+    if env:
+        return Path(env)
+    return Path(__file__).resolve().parents[2] / "firmware" / "lsvd.dbc"
+
+
+def eds_path() -> Path:
+    """The EDS (CiA 306) of the node: $LSVD_EDS, else firmware/lsvd.eds of this checkout."""
+    env = os.environ.get("LSVD_EDS")
+    if env:
+        return Path(env)
+    return Path(__file__).resolve().parents[2] / "firmware" / "lsvd.eds"
+
+
+def _per_node(frame_id: int) -> bool:
+    """The DBC is written for node 1: an identifier of the form base + 1 belongs to the node,
+    0x000 (NMT) and 0x080 (SYNC) are broadcasts."""
+    return frame_id % 0x80 == 1
+
+
+@functools.cache
+def database(node: int = 1) -> Any:
+    """The DBC for a node id 1..127: the node's identifiers are those of node 1 moved to the
+    node's (the predefined connection set's base + node id)."""
+    import cantools
+
+    if not 1 <= int(node) <= 127:
+        raise ValueError(f"a CANopen node id is 1..127, got {node}")
+    path = dbc_path()
+    if not path.exists():
+        raise FileNotFoundError(f"the CAN database {path} is missing (set LSVD_DBC to its path)")
+    db = cantools.database.load_file(str(path))
+    if node != 1:
+        for msg in db.messages:
+            if _per_node(msg.frame_id):
+                msg.frame_id = msg.frame_id - 1 + int(node)
+        db.refresh()
+    return db
+
+
+def frame_id(name: str, node: int = 1) -> int:
+    """The identifier of a message for a node id."""
+    return int(database(node).get_message_by_name(name).frame_id)
+
+
+def _choices(message: str, signal: str) -> dict[int, str]:
+    sig = database().get_message_by_name(message).get_signal_by_name(signal)
+    return {int(k): str(v) for k, v in sig.choices.items()}
+
+
+# In the order of lsvd_msg_kind (firmware/include/lsvd/codec.h; tests/test_codec.py checks the
+# firmware's classification of each against it).
 MESSAGES = (
     "NMT",
     "SYNC",
@@ -31,82 +85,49 @@ MESSAGES = (
     "Status",
 )
 KIND = {name: i for i, name in enumerate(MESSAGES)}
-PER_NODE = {
-    "EMCY",
-    "Heartbeat",
-    "Target1",
-    "Target2",
-    "Target3",
-    "Target4",
-    "JointCommand1",
-    "JointCommand2",
-    "JointCommand3",
-    "Status",
-}
 
-NMT_START, NMT_STOP, NMT_PREOPERATIONAL, NMT_RESET_NODE = 0x01, 0x02, 0x80, 0x81
-NMT_STATE_BOOTUP, NMT_STATE_STOPPED, NMT_STATE_OPERATIONAL = 0x00, 0x04, 0x05
-HEARTBEAT_STATES = {0x00: "boot-up", 0x04: "stopped", 0x05: "operational", 0x7F: "pre-operational"}
-EMCY_CODES = {
-    0x0000: "error reset",
-    0x6100: "deadline overrun",
-    0x6110: "control loop stalled",
-    0x8130: "target timeout",
-    0x8150: "identifier collision",
-    0x8210: "invalid target",
-    0xFF02: "invalid input",
-    0xFF03: "joint limit",
-    0xFF05: "solver refused",
-    0xFF06: "numeric fault",
-}
-EMCY_DEADLINE = 0x6100
-EMCY_INVALID_TARGET = 0x8210
-STATUS_STATES = {0: "waiting", 1: "tracking", 2: "holding", 3: "stopped", 4: "aborted"}
-STATE_WAITING, STATE_TRACKING, STATE_HOLDING, STATE_STOPPED, STATE_ABORTED = range(5)
-REJECT_REASONS = (
-    "none",
-    "wrong_length",
-    "not_operational",
-    "stale_counter",
-    "duplicate_counter",
-    "incomplete_target",
-    "invalid_quaternion",
-    "invalid_target",
-    "unreachable",
-    "jump",
-    "nmt_other_node",
-    "unknown_identifier",
-    "not_classic",
-    "identifier_conflict",
-    "feedforward",
-    "turn",
-)
+# The protocol's names, all read from the DBC's value tables: the one source. The firmware's
+# constants, the simulator's summary, the object dictionary and the docs are checked against
+# them (tests/test_protocol_names.py).
+NMT_COMMANDS = {v: k for k, v in _choices("NMT", "command").items()}
+NMT_START = NMT_COMMANDS["start"]
+NMT_STOP = NMT_COMMANDS["stop"]
+NMT_PREOPERATIONAL = NMT_COMMANDS["pre_operational"]
+NMT_RESET_NODE = NMT_COMMANDS["reset_node"]
+NMT_RESET_COMMUNICATION = NMT_COMMANDS["reset_communication"]
+HEARTBEAT_STATES = _choices("Heartbeat", "state")
+_HB = {v: k for k, v in HEARTBEAT_STATES.items()}
+NMT_STATE_BOOTUP = _HB["boot_up"]
+NMT_STATE_STOPPED = _HB["stopped"]
+NMT_STATE_OPERATIONAL = _HB["operational"]
+EMCY_CODES = _choices("EMCY", "error_code")
+_EMCY = {v: k for k, v in EMCY_CODES.items()}
+EMCY_DEADLINE = _EMCY["deadline_overrun"]
+EMCY_INVALID_TARGET = _EMCY["invalid_target"]
+STATUS_STATES = _choices("Status", "state")
+_ST = {v: k for k, v in STATUS_STATES.items()}
+STATE_WAITING = _ST["waiting"]
+STATE_TRACKING = _ST["tracking"]
+STATE_HOLDING = _ST["holding"]
+STATE_STOPPED = _ST["stopped"]
+STATE_ABORTED = _ST["aborted"]
+FAULTS = _choices("Status", "fault")
+REJECT_REASONS = tuple(name for _, name in sorted(_choices("Status", "reject").items()))
 # reasons that mean a target of the stream was refused
-TARGET_REJECTS = frozenset({3, 4, 5, 6, 7, 8, 9, 14, 15})
-
-
-def dbc_path() -> Path:
-    """The DBC: $LSVD_DBC, else firmware/lsvd.dbc of this checkout."""
-    env = os.environ.get("LSVD_DBC")
-    if env:
-        return Path(env)
-    return Path(__file__).resolve().parents[2] / "firmware" / "lsvd.dbc"
-
-
-@functools.cache
-def database() -> Any:
-    import cantools
-
-    path = dbc_path()
-    if not path.exists():
-        raise FileNotFoundError(f"the CAN database {path} is missing (set LSVD_DBC to its path)")
-    return cantools.database.load_file(str(path))
-
-
-def frame_id(name: str, node: int = 1) -> int:
-    """The identifier of a message for a node id (the DBC is written for node 1)."""
-    base = database().get_message_by_name(name).frame_id
-    return base - 1 + node if name in PER_NODE else base
+TARGET_REJECTS = frozenset(
+    REJECT_REASONS.index(name)
+    for name in (
+        "stale_counter",
+        "duplicate_counter",
+        "incomplete_target",
+        "invalid_quaternion",
+        "invalid_target",
+        "unreachable",
+        "jump",
+        "feedforward",
+        "turn",
+    )
+)
 
 
 class FirmwareCodec:

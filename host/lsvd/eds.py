@@ -1,0 +1,189 @@
+"""The node's EDS (CiA 306), generated from the firmware's object dictionary (firmware/src/od.c,
+read through cffi): the shipped ``firmware/lsvd.eds`` is this text, and a test checks that it
+still is. DefaultValue is the value of a node just started with the irb2000's defaults; the
+COB-IDs are written ``$NODEID+0x...`` so that a master loads the file for any node id.
+
+    canopen.RemoteNode(5, str(lsvd.protocol.eds_path()))
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Any
+
+from . import kernel
+
+OD_READ, OD_WRITE, OD_PDO, OD_PREOP, OD_NODE_ID, OD_CONST = 0x01, 0x02, 0x04, 0x08, 0x10, 0x20
+REAL32, VISIBLE_STRING = 0x0008, 0x0009
+SIGNED = {0x0002, 0x0003, 0x0004}
+
+
+@dataclass(frozen=True)
+class Entry:
+    index: int
+    sub: int
+    object_type: int
+    data_type: int
+    flags: int
+    low: int
+    high: int
+    object: str
+    name: str
+    default: bytes
+
+
+def entries() -> list[Entry]:
+    """The firmware's dictionary, in its order (index, then subindex)."""
+    mod: Any = kernel._module("float32")
+    ffi, lib = mod.ffi, mod.lib
+    out = []
+    buf = ffi.new("uint8_t[64]")
+    for i in range(lib.lsvdpy_od_count()):
+        fields = [
+            ffi.new(t)
+            for t in (
+                "uint16_t *",
+                "uint8_t *",
+                "uint8_t *",
+                "uint16_t *",
+                "uint8_t *",
+                "int32_t *",
+                "uint32_t *",
+                "char **",
+                "char **",
+            )
+        ]
+        if lib.lsvdpy_od_entry(i, *fields) != 0:
+            raise RuntimeError(f"object dictionary entry {i} is missing")
+        n = lib.lsvdpy_od_default(i, buf, 64)
+        default = bytes(ffi.buffer(buf, n)) if n >= 0 else b""
+        index, sub, otype, dtype, flags, low, high, obj, name = (f[0] for f in fields)
+        out.append(
+            Entry(
+                int(index),
+                int(sub),
+                int(otype),
+                int(dtype),
+                int(flags),
+                int(low),
+                int(high),
+                ffi.string(obj).decode(),
+                ffi.string(name).decode(),
+                default,
+            )
+        )
+    return out
+
+
+def _access(e: Entry) -> str:
+    if e.flags & OD_CONST:
+        return "const"
+    if e.flags & OD_WRITE:
+        return "rw"
+    return "ro"
+
+
+def _default(e: Entry) -> str:
+    if e.data_type == VISIBLE_STRING:
+        return e.default.decode("ascii")
+    if e.data_type == REAL32:
+        import struct
+
+        return repr(struct.unpack("<f", e.default)[0])
+    value = int.from_bytes(e.default, "little", signed=e.data_type in SIGNED)
+    if e.flags & OD_NODE_ID:
+        return f"$NODEID+0x{value - 1:X}"  # written for node 1
+    return f"0x{value:X}" if value >= 0 and e.data_type not in SIGNED else str(value)
+
+
+def _variable(lines: list[str], section: str, e: Entry, name: str) -> None:
+    lines.append(f"[{section}]")
+    lines.append(f"ParameterName={name}")
+    lines.append("ObjectType=0x7")
+    lines.append(f"DataType=0x{e.data_type:04X}")
+    lines.append(f"AccessType={_access(e)}")
+    lines.append(f"DefaultValue={_default(e)}")
+    if e.flags & OD_WRITE and e.data_type not in (REAL32, VISIBLE_STRING) and e.high:
+        lines.append(f"LowLimit={e.low}")
+        lines.append(f"HighLimit={e.high}")
+    lines.append(f"PDOMapping={1 if e.flags & OD_PDO else 0}")
+    lines.append("")
+
+
+def generate() -> str:
+    """The EDS text."""
+    es = entries()
+    by_index: dict[int, list[Entry]] = {}
+    for e in es:
+        by_index.setdefault(e.index, []).append(e)
+    mandatory = [i for i in (0x1000, 0x1001, 0x1018) if i in by_index]
+    optional = [i for i in by_index if i < 0x2000 and i not in mandatory]
+    manufacturer = [i for i in by_index if i >= 0x2000]
+    ident = {e.sub: int.from_bytes(e.default, "little") for e in by_index[0x1018]}
+    name = next(e for e in es if e.index == 0x1008).default.decode("ascii")
+    lines = [
+        "[FileInfo]",
+        "FileName=lsvd.eds",
+        "FileVersion=1",
+        "FileRevision=0",
+        "EDSVersion=4.0",
+        f"Description={name}: the local SVD inverse Cartesian controller (generated from "
+        "firmware/src/od.c by lsvd.eds)",
+        "CreatedBy=lsvd",
+        "",
+        "[DeviceInfo]",
+        "VendorName=lsvd",
+        f"VendorNumber=0x{ident[1]:08X}",
+        f"ProductName={name}",
+        f"ProductNumber=0x{ident[2]:08X}",
+        f"RevisionNumber=0x{ident[3]:08X}",
+        "BaudRate_10=0",
+        "BaudRate_20=0",
+        "BaudRate_50=0",
+        "BaudRate_125=1",
+        "BaudRate_250=1",
+        "BaudRate_500=1",
+        "BaudRate_800=0",
+        "BaudRate_1000=1",
+        "SimpleBootUpMaster=0",
+        "SimpleBootUpSlave=1",
+        "Granularity=8",
+        "DynamicChannelsSupported=0",
+        "GroupMessaging=0",
+        "NrOfRXPDO=4",
+        "NrOfTXPDO=4",
+        "LSS_Supported=0",
+        "",
+        "[DummyUsage]",
+        *(f"Dummy{t:04X}=0" for t in range(1, 8)),
+        "",
+        "[Comments]",
+        "Lines=3",
+        "Line1=Settings (0x2100, 0x2101) are written when the node is not operational.",
+        "Line2=PDO-mapped objects hold the frames' raw integers: the units are in their names.",
+        "Line3=TPDOs go out each control cycle (transmission type 0xFE).",
+        "",
+    ]
+    for title, group in (
+        ("MandatoryObjects", mandatory),
+        ("OptionalObjects", optional),
+        ("ManufacturerObjects", manufacturer),
+    ):
+        lines.append(f"[{title}]")
+        lines.append(f"SupportedObjects={len(group)}")
+        lines.extend(f"{k + 1}=0x{index:04X}" for k, index in enumerate(group))
+        lines.append("")
+    for index in [*mandatory, *optional, *manufacturer]:
+        subs = by_index[index]
+        first = subs[0]
+        if first.object_type == 0x7:
+            _variable(lines, f"{index:04X}", first, first.object)
+            continue
+        lines.append(f"[{index:04X}]")
+        lines.append(f"ParameterName={first.object}")
+        lines.append(f"ObjectType=0x{first.object_type:X}")
+        lines.append(f"SubNumber={len(subs)}")
+        lines.append("")
+        for e in subs:
+            _variable(lines, f"{index:04X}sub{e.sub:X}", e, e.name)
+    return "\n".join(lines)
