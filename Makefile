@@ -77,10 +77,11 @@ fuzz:
 	@mkdir -p $(BUILD)/fuzz
 	$(CLANG) $(FUZZ_FLAGS) fuzz/fuzz_codec.c $(FW_SRC) -lm -o $(BUILD)/fuzz/fuzz_codec
 	$(CLANG) $(FUZZ_FLAGS) fuzz/fuzz_controller.c $(FW_SRC) -lm -o $(BUILD)/fuzz/fuzz_controller
+	$(CLANG) $(FUZZ_FLAGS) fuzz/fuzz_node.c $(FW_SRC) -lm -o $(BUILD)/fuzz/fuzz_node
 	$(CLANG) $(FUZZ_FLAGS) -DSOCKETCAND_FUZZ fuzz/fuzz_socketcand.c sim/socketcand.c sim/bus.c \
 	    sim/cycles.c $(FW_SRC) -lm \
 	    -o $(BUILD)/fuzz/fuzz_socketcand
-	set -o pipefail; for h in codec controller socketcand; do \
+	set -o pipefail; for h in codec controller socketcand node; do \
 	    echo "== fuzz_$$h for $(FUZZ_SECONDS) s"; \
 	    $(BUILD)/fuzz/fuzz_$$h -max_total_time=$(FUZZ_SECONDS) -max_len=512 -print_final_stats=1 \
 	        fuzz/corpus/$$h 2>&1 | grep -E "^(#[0-9]+ +DONE|stat::number_of_executed_units|==|SUMMARY)" \

@@ -1,0 +1,85 @@
+/* fuzz_node.c: libFuzzer harness for the firmware's CANopen node (lsvd/node.h), driven directly,
+ * without sockets. The input is a sequence of events: a frame (a selector that favours the
+ * node's own identifiers: NMT, SYNC, RPDOs, SDO requests, and any other), its flags, length and
+ * data, or the end of a control cycle, or time passing. Nothing may crash or hang, the out queue
+ * stays bounded, every command stays finite, and the node's state stays a CiA 301 state. */
+#include <math.h>
+#include <stddef.h>
+#include <stdint.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "lsvd/controller.h"
+#include "lsvd/node.h"
+
+static const uint32_t ids[] = {0x000u, 0x080u, 0x201u, 0x301u, 0x401u, 0x501u, 0x601u,
+                               0x581u, 0x181u, 0x701u, 0x081u, 0x602u};
+
+int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
+{
+    static lsvd_controller ctrl;
+    static lsvd_node node;
+    lsvd_controller_config cfg;
+    real_t q[6] = {0.3F, 1.0F, -1.2F, 0.3F, 0.8F, 0.2F};
+    real_t force[6] = {0, 0, 0, 0, 0, 0};
+    uint64_t now = 0u;
+    uint32_t cycle = 0u;
+    size_t i = 0;
+    lsvd_controller_config_init(&cfg, "irb2000");
+    cfg.source = LSVD_TARGET_STREAM;
+    lsvd_controller_init(&ctrl, &cfg);
+    lsvd_node_init(&node, &ctrl, 1u, NULL, now);
+    while (i + 2 <= size) {
+        const uint8_t op = data[i];
+        const uint8_t arg = data[i + 1];
+        i += 2;
+        if (op < 0xE0u) {
+            lsvd_can_frame f;
+            memset(&f, 0, sizeof f);
+            f.id = op < 0xC0u ? ids[op % (sizeof ids / sizeof ids[0])]
+                              : ((uint32_t)op << 3 | arg) & 0x7FFu;
+            f.len = (uint8_t)(arg % 10u); /* lengths past 8 too */
+            memcpy(f.data, data + i, (size - i) < 8 ? (size - i) : 8);
+            i += f.len > 8 ? 8 : f.len;
+            (void)lsvd_node_receive(&node, &f, (arg >> 4) & 0x0Fu, now);
+        } else if (op < 0xF0u) {
+            real_t next[6];
+            int k;
+            int code;
+            lsvd_node_cycle_begin(&node, cycle);
+            code = lsvd_controller_step(&ctrl, q, next, force);
+            for (k = 0; k < 6; ++k) {
+                if (!isfinite(next[k])) {
+                    abort();
+                }
+            }
+            if (op == 0xEFu) {
+                lsvd_node_overrun(&node, q, arg * 1000u);
+            } else {
+                lsvd_node_cycle_end(&node, next, code, arg * 100u);
+                memcpy(q, next, sizeof q);
+            }
+            cycle += 1u;
+        } else if (op == 0xF0u) {
+            lsvd_node_stall(&node, arg);
+        } else {
+            now += (uint64_t)arg * 20000u; /* up to 5 s: heartbeats and SDO timeouts */
+            lsvd_node_process(&node, now);
+        }
+        if (node.out_count > LSVD_NODE_OUT_QUEUE ||
+            (node.nmt_state != LSVD_NMT_STATE_OPERATIONAL &&
+             node.nmt_state != LSVD_NMT_STATE_STOPPED &&
+             node.nmt_state != LSVD_NMT_STATE_PREOPERATIONAL)) {
+            abort();
+        }
+        if ((op & 7u) == 0u) { /* the integration drains the queue now and then */
+            lsvd_can_frame f;
+            while (lsvd_node_pop(&node, &f)) {
+                if (f.len > 8u) {
+                    abort();
+                }
+            }
+        }
+    }
+    return 0;
+}

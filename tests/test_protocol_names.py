@@ -1,0 +1,56 @@
+"""One source for the protocol's names: the DBC's value tables. Every other place that names a
+reject reason, an EMCY code, a state, a fault or an NMT command is checked against them: the
+firmware's constants and names, the object dictionary, the simulator's summary and the docs."""
+
+from __future__ import annotations
+
+import re
+
+from lsvd import eds, kernel, protocol
+
+
+def _defines(root, header, prefix):
+    text = (root / "firmware" / "include" / "lsvd" / header).read_text()
+    found = re.findall(rf"#define {prefix}(\w+) \(?(-?0x[0-9A-Fa-f]+|-?\d+)u?\)?", text)
+    return {name: int(value, 0) for name, value in found}
+
+
+def test_the_firmwares_reject_names_are_the_dbcs():
+    mod = kernel._module("float32")
+    lib, ffi = mod.lib, mod.ffi
+    names = tuple(
+        ffi.string(lib.lsvdpy_node_reject_name(i)).decode()
+        for i in range(lib.lsvdpy_reject_count())
+    )
+    assert names == protocol.REJECT_REASONS
+
+
+def test_the_object_dictionarys_reject_counters_are_the_dbcs_reasons():
+    subs = [e for e in eds.entries() if e.index == 0x2201 and e.sub > 0]
+    assert [e.name for e in subs] == list(protocol.REJECT_REASONS[1:])
+
+
+def test_the_firmwares_constants_are_the_dbcs_values(root):
+    rejects = _defines(root, "codec.h", "LSVD_REJECT_")
+    assert rejects.pop("COUNT") == len(protocol.REJECT_REASONS)
+    assert sorted(rejects.values()) == list(range(len(protocol.REJECT_REASONS)))
+    assert set(_defines(root, "codec.h", "LSVD_EMCY_").values()) == set(protocol.EMCY_CODES)
+    assert set(_defines(root, "codec.h", "LSVD_STATE_").values()) == set(protocol.STATUS_STATES)
+    assert set(_defines(root, "codec.h", "LSVD_NMT_STATE_").values()) == set(
+        protocol.HEARTBEAT_STATES
+    )
+    commands = {
+        v for k, v in _defines(root, "codec.h", "LSVD_NMT_").items() if not k.startswith("STATE")
+    } | set(_defines(root, "node.h", "LSVD_NMT_").values())
+    assert commands == set(protocol.NMT_COMMANDS.values())
+    faults = _defines(root, "controller.h", "LSVD_CTRL_")
+    codes = {v for k, v in faults.items() if k == "OK" or k.startswith("ERR_")}
+    assert codes == set(protocol.FAULTS) and faults["FAULT_COUNT"] == len(protocol.FAULTS)
+
+
+def test_the_docs_name_every_reason_and_code(root):
+    text = (root / "README.md").read_text() + (root / "docs" / "safety.md").read_text()
+    for name in protocol.REJECT_REASONS[1:]:
+        assert f"`{name}`" in text or name in text, name
+    for code in protocol.EMCY_CODES:
+        assert f"0x{code:04X}" in text, hex(code)
