@@ -12,7 +12,7 @@ FW_WARN := $(WARN) -Wdouble-promotion -Wfloat-conversion
 CFLAGS_FW := $(FW_WARN) -O2 -fPIC -Ifirmware/include
 
 FW_SRC := $(wildcard firmware/src/*.c)
-FW_HDR := $(wildcard firmware/include/lsvd/*.h)
+FW_HDR := $(wildcard firmware/include/lsvd/*.h) $(wildcard firmware/src/*.h)
 FW_OBJ_F32 := $(patsubst firmware/src/%.c,$(BUILD)/f32/%.o,$(FW_SRC))
 FW_OBJ_F64 := $(patsubst firmware/src/%.c,$(BUILD)/f64/%.o,$(FW_SRC))
 FLOP_SRC := firmware/src/robot.c firmware/src/kinematics.c firmware/src/lsvd.c \
@@ -92,9 +92,9 @@ fuzz:
 SAN_FLAGS := -g -O1 -fsanitize=address,undefined -fno-sanitize-recover=all -fno-omit-frame-pointer
 sanitize: build
 	@mkdir -p $(BUILD)/sanitize
-	$(CC) $(FW_WARN) $(SAN_FLAGS) -Ifirmware/include tests/c/test_kernel.c $(FW_SRC) -lm \
+	$(CC) $(FW_WARN) $(SAN_FLAGS) -Ifirmware/include $(C_TESTS) $(FW_SRC) -lm \
 	    -o $(BUILD)/sanitize/test_kernel
-	$(CC) $(FW_WARN) $(SAN_FLAGS) -DLSVD_REAL_DOUBLE -Ifirmware/include tests/c/test_kernel.c \
+	$(CC) $(FW_WARN) $(SAN_FLAGS) -DLSVD_REAL_DOUBLE -Ifirmware/include $(C_TESTS) \
 	    $(FW_SRC) -lm -o $(BUILD)/sanitize/test_kernel_f64
 	$(CC) $(CFLAGS_SIM) $(SAN_FLAGS) $(SIM_SRC) $(FW_SRC) -lm -o $(BUILD)/sanitize/lsvd-sim
 	$(BUILD)/sanitize/test_kernel | tail -1
@@ -144,10 +144,11 @@ $(BUILD)/lsvd-flops: firmware/tools/flops.cpp firmware/tools/flop_count.hpp $(FL
 	    firmware/tools/flops.cpp -x c++ $(FLOP_SRC) -o $@
 
 # C-level tests of every kernel branch, built with coverage instrumentation (both precisions).
-$(BUILD)/cov/%/test_kernel: tests/c/test_kernel.c $(FW_SRC) $(FW_HDR)
+C_TESTS := tests/c/test_kernel.c tests/c/test_node.c
+$(BUILD)/cov/%/test_kernel: $(C_TESTS) tests/c/check.h $(FW_SRC) $(FW_HDR)
 	@mkdir -p $(@D)
 	cd $(@D) && $(CC) $(FW_WARN) -O0 --coverage $(if $(filter f64,$*),-DLSVD_REAL_DOUBLE,) \
-	    -I$(CURDIR)/firmware/include $(CURDIR)/tests/c/test_kernel.c \
+	    -I$(CURDIR)/firmware/include $(addprefix $(CURDIR)/,$(C_TESTS)) \
 	    $(addprefix $(CURDIR)/,$(FW_SRC)) -lm -o test_kernel
 
 ctest: $(BUILD)/cov/f32/test_kernel $(BUILD)/cov/f64/test_kernel

@@ -17,8 +17,14 @@ FILES = (
     "controller.c",
     "next_path_point.c",
     "path.c",
+    "node.c",
+    "sdo.c",
+    "od.c",
 )
-FULL_BRANCH_COVERAGE = ("lsvd.c", "kinematics.c")
+FULL_BRANCH_COVERAGE = ("lsvd.c", "kinematics.c", "sdo.c")
+# the CANopen node: every line, and every branch but the defensive ones no frame can reach (a
+# controller refusal of a target whose rotation the wire's quaternion always makes valid)
+NODE_BRANCH_COVERAGE = {"node.c": 98.0, "od.c": 99.0}
 
 
 @pytest.mark.parametrize("precision", ["f32", "f64"])
@@ -54,6 +60,8 @@ def test_c_kernel(root, precision, tmp_path):
         print(f"coverage {precision} {name}: lines {lines:.1f}%, branches taken {branches:.1f}%")
     for name in FULL_BRANCH_COVERAGE:
         assert report[name][1] == 100.0, f"{name}: a branch of the kernel is not tested"
+    for name, least in NODE_BRANCH_COVERAGE.items():
+        assert report[name][0] == 100.0 and report[name][1] >= least, (name, report[name])
     for name in FILES:
         # the controller's branches are exercised through cffi (tests/test_controller.py)
         assert report[name][0] >= (60.0 if name == "controller.c" else 95.0), name

@@ -55,9 +55,9 @@ bool lsvd_node_pop(lsvd_node *n, lsvd_can_frame *f)
 static void send_kind(lsvd_node *n, lsvd_msg_kind kind, const real_t *values)
 {
     lsvd_can_frame f;
-    if (lsvd_codec_pack(kind, n->node_id, values, &f) == 0) {
+    if (lsvd_codec_pack(kind, n->node_id, values, &f) == 0) { /* a value off the wire: not sent */
         lsvd_node_send(n, &f);
-        if (kind >= LSVD_MSG_JOINT1 && kind <= LSVD_MSG_STATUS) {
+        if (kind >= LSVD_MSG_JOINT1) { /* the TPDOs, the last kinds */
             n->last_tpdo[kind - LSVD_MSG_JOINT1] = f;
         }
     }
@@ -131,9 +131,8 @@ size_t lsvd_node_transmit_ids(uint8_t node_id, uint32_t *ids, size_t cap)
     }
     for (k = 0u; k < sizeof kinds / sizeof kinds[0] && n < cap; ++k) {
         lsvd_can_frame f;
-        if (lsvd_codec_pack(kinds[k], node_id, zeros, &f) == 0) {
-            ids[n++] = f.id;
-        }
+        (void)lsvd_codec_pack(kinds[k], node_id, zeros, &f); /* zeros fit every message */
+        ids[n++] = f.id;
     }
     if (n < cap) {
         ids[n++] = 0x580u + node_id; /* SDO responses */
@@ -411,10 +410,10 @@ void lsvd_node_cycle_end(lsvd_node *n, const real_t next_angle[6], int code, uin
     if (code != n->last_fault) {
         /* a target timeout is news only once there was a target */
         const bool report = code != LSVD_CTRL_ERR_TARGET_TIMEOUT || n->target_seen;
-        if (code == LSVD_CTRL_OK && n->last_fault != 0) {
+        if (code == LSVD_CTRL_OK) { /* the fault cleared */
             send_emcy(n, LSVD_EMCY_RESET, 0, 0u);
             n->last_fault = 0;
-        } else if (code != LSVD_CTRL_OK && report) {
+        } else if (report) {
             send_emcy(n, lsvd_codec_emcy_for_fault(code), code, 0u);
             n->last_fault = code;
         }

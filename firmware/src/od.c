@@ -165,37 +165,37 @@ static const lsvd_od_entry table[] = {
     MAPPED(0x1A03u, LSVD_MSG_STATUS, "TPDO4 mapping parameter", 8u),
     /* manufacturer objects: what the PDOs carry, as the frames hold them (raw units) */
     {0x2001u, 0u, A, U8, RO_CONST, F_ARRAY_COUNT, 0, 6u, "Joint command", "Number of joints"},
-    {0x2001u, 1u, A, I32, MAP, F_JOINT, ALL, "Joint command", "q1 (2^-24 rad)"},
-    {0x2001u, 2u, A, I32, MAP, F_JOINT, ALL, "Joint command", "q2 (2^-24 rad)"},
-    {0x2001u, 3u, A, I32, MAP, F_JOINT, ALL, "Joint command", "q3 (2^-24 rad)"},
-    {0x2001u, 4u, A, I32, MAP, F_JOINT, ALL, "Joint command", "q4 (2^-24 rad)"},
-    {0x2001u, 5u, A, I32, MAP, F_JOINT, ALL, "Joint command", "q5 (2^-24 rad)"},
-    {0x2001u, 6u, A, I32, MAP, F_JOINT, ALL, "Joint command", "q6 (2^-24 rad)"},
+    {0x2001u, 1u, A, I32, MAP, F_JOINT, LSVD_MSG_JOINT1, 1u, "Joint command", "q1 (2^-24 rad)"},
+    {0x2001u, 2u, A, I32, MAP, F_JOINT, LSVD_MSG_JOINT1, 2u, "Joint command", "q2 (2^-24 rad)"},
+    {0x2001u, 3u, A, I32, MAP, F_JOINT, LSVD_MSG_JOINT2, 1u, "Joint command", "q3 (2^-24 rad)"},
+    {0x2001u, 4u, A, I32, MAP, F_JOINT, LSVD_MSG_JOINT2, 2u, "Joint command", "q4 (2^-24 rad)"},
+    {0x2001u, 5u, A, I32, MAP, F_JOINT, LSVD_MSG_JOINT3, 1u, "Joint command", "q5 (2^-24 rad)"},
+    {0x2001u, 6u, A, I32, MAP, F_JOINT, LSVD_MSG_JOINT3, 2u, "Joint command", "q6 (2^-24 rad)"},
     {0x2002u, 0u, REC, U8, RO_CONST, F_ARRAY_COUNT, 0, 8u, "Status",
      "Highest sub-index supported"},
-    {0x2002u, 1u, REC, U8, MAP, F_STATUS, ALL, "Status", "Counter (cycle mod 256)"},
-    {0x2002u, 2u, REC, U16, MAP, F_STATUS, ALL, "Status", "Cycle (mod 65536)"},
-    {0x2002u, 3u, REC, U16, MAP, F_STATUS, ALL, "Status", "Execution time (0.125 us)"},
-    {0x2002u, 4u, REC, U8, MAP, F_STATUS, ALL, "Status", "Fault"},
-    {0x2002u, 5u, REC, U8, MAP, F_STATUS, ALL, "Status", "Regions"},
-    {0x2002u, 6u, REC, U8, MAP, F_STATUS, ALL, "Status", "Reject"},
-    {0x2002u, 7u, REC, U8, MAP, F_STATUS, ALL, "Status", "State"},
-    {0x2002u, 8u, REC, U8, MAP, F_STATUS, ALL, "Status", "Limited"},
+    {0x2002u, 1u, REC, U8, MAP, F_STATUS, LSVD_MSG_STATUS, 0u, "Status", "Counter (cycle mod 256)"},
+    {0x2002u, 2u, REC, U16, MAP, F_STATUS, LSVD_MSG_STATUS, 1u, "Status", "Cycle (mod 65536)"},
+    {0x2002u, 3u, REC, U16, MAP, F_STATUS, LSVD_MSG_STATUS, 2u, "Status", "Execution time (0.125 us)"},
+    {0x2002u, 4u, REC, U8, MAP, F_STATUS, LSVD_MSG_STATUS, 3u, "Status", "Fault"},
+    {0x2002u, 5u, REC, U8, MAP, F_STATUS, LSVD_MSG_STATUS, 4u, "Status", "Regions"},
+    {0x2002u, 6u, REC, U8, MAP, F_STATUS, LSVD_MSG_STATUS, 5u, "Status", "Reject"},
+    {0x2002u, 7u, REC, U8, MAP, F_STATUS, LSVD_MSG_STATUS, 6u, "Status", "State"},
+    {0x2002u, 8u, REC, U8, MAP, F_STATUS, LSVD_MSG_STATUS, 7u, "Status", "Limited"},
     {0x2003u, 0u, REC, U8, RO_CONST, F_ARRAY_COUNT, 0, 13u, "Target",
      "Highest sub-index supported"},
-    {0x2003u, 1u, REC, U8, MAP, F_TARGET, ALL, "Target", "Counter"},
-    {0x2003u, 2u, REC, I32, MAP, F_TARGET, ALL, "Target", "x (2^-17 m)"},
-    {0x2003u, 3u, REC, I32, MAP, F_TARGET, ALL, "Target", "y (2^-17 m)"},
-    {0x2003u, 4u, REC, I32, MAP, F_TARGET, ALL, "Target", "z (2^-17 m)"},
-    {0x2003u, 5u, REC, I16, MAP, F_TARGET, ALL, "Target", "qx (2^-15)"},
-    {0x2003u, 6u, REC, I16, MAP, F_TARGET, ALL, "Target", "qy (2^-15)"},
-    {0x2003u, 7u, REC, I16, MAP, F_TARGET, ALL, "Target", "qz (2^-15)"},
-    {0x2003u, 8u, REC, I16, MAP, F_TARGET, ALL, "Target", "vx (2^-13 m/s)"},
-    {0x2003u, 9u, REC, I16, MAP, F_TARGET, ALL, "Target", "vy (2^-13 m/s)"},
-    {0x2003u, 10u, REC, I16, MAP, F_TARGET, ALL, "Target", "vz (2^-13 m/s)"},
-    {0x2003u, 11u, REC, I16, MAP, F_TARGET, ALL, "Target", "wx (2^-10 rad/s)"},
-    {0x2003u, 12u, REC, I16, MAP, F_TARGET, ALL, "Target", "wy (2^-10 rad/s)"},
-    {0x2003u, 13u, REC, I16, MAP, F_TARGET, ALL, "Target", "wz (2^-10 rad/s)"},
+    {0x2003u, 1u, REC, U8, MAP, F_TARGET, LSVD_MSG_TARGET1, 0u, "Target", "Counter"},
+    {0x2003u, 2u, REC, I32, MAP, F_TARGET, LSVD_MSG_TARGET1, 1u, "Target", "x (2^-17 m)"},
+    {0x2003u, 3u, REC, I32, MAP, F_TARGET, LSVD_MSG_TARGET1, 2u, "Target", "y (2^-17 m)"},
+    {0x2003u, 4u, REC, I32, MAP, F_TARGET, LSVD_MSG_TARGET2, 1u, "Target", "z (2^-17 m)"},
+    {0x2003u, 5u, REC, I16, MAP, F_TARGET, LSVD_MSG_TARGET1, 3u, "Target", "qx (2^-15)"},
+    {0x2003u, 6u, REC, I16, MAP, F_TARGET, LSVD_MSG_TARGET2, 2u, "Target", "qy (2^-15)"},
+    {0x2003u, 7u, REC, I16, MAP, F_TARGET, LSVD_MSG_TARGET2, 3u, "Target", "qz (2^-15)"},
+    {0x2003u, 8u, REC, I16, MAP, F_TARGET, LSVD_MSG_TARGET3, 1u, "Target", "vx (2^-13 m/s)"},
+    {0x2003u, 9u, REC, I16, MAP, F_TARGET, LSVD_MSG_TARGET3, 2u, "Target", "vy (2^-13 m/s)"},
+    {0x2003u, 10u, REC, I16, MAP, F_TARGET, LSVD_MSG_TARGET3, 3u, "Target", "vz (2^-13 m/s)"},
+    {0x2003u, 11u, REC, I16, MAP, F_TARGET, LSVD_MSG_TARGET4, 1u, "Target", "wx (2^-10 rad/s)"},
+    {0x2003u, 12u, REC, I16, MAP, F_TARGET, LSVD_MSG_TARGET4, 2u, "Target", "wy (2^-10 rad/s)"},
+    {0x2003u, 13u, REC, I16, MAP, F_TARGET, LSVD_MSG_TARGET4, 3u, "Target", "wz (2^-10 rad/s)"},
     /* the controller's settings: written when not operational */
     {0x2100u, 0u, REC, U8, RO_CONST, F_ARRAY_COUNT, 0, 11u, "Controller settings",
      "Highest sub-index supported"},
@@ -257,7 +257,9 @@ static const lsvd_od_entry table[] = {
     {0x2201u, 15u, A, U32, R, F_REJECTED, ALL, "Rejected frames", "turn"},
 };
 
-/* Which object each signal of the PDO messages is, (index, sub) in signal order. */
+/* Which object each signal of the PDO messages is, (index, sub) in signal order; in
+ * lsvd_msg_kind order from Target1 on. A mapped entry of the table names, the other way, the
+ * (kind, signal) it is read from (in its low and high fields). */
 static const struct {
     uint8_t kind;
     uint8_t count;
@@ -277,7 +279,6 @@ static const struct {
      {1u, 2u, 3u, 4u, 5u, 6u, 7u, 8u}},
 };
 
-#define N_PDO (sizeof pdo_objects / sizeof pdo_objects[0])
 
 size_t lsvd_od_count(void)
 {
@@ -326,41 +327,27 @@ size_t lsvd_od_type_size(uint16_t type)
     }
 }
 
+/* pdo_objects is in lsvd_msg_kind order from Target1 on */
 uint32_t lsvd_od_pdo_mapping(lsvd_msg_kind kind, int s)
 {
-    size_t k;
-    for (k = 0; k < N_PDO; ++k) {
-        uint8_t start;
-        uint8_t length;
-        bool is_signed;
-        if (pdo_objects[k].kind == (uint8_t)kind && s >= 0 && s < (int)pdo_objects[k].count &&
-            lsvd_codec_signal_bits(kind, s, &start, &length, &is_signed) == 0) {
-            return (uint32_t)pdo_objects[k].index[s] << 16 | (uint32_t)pdo_objects[k].sub[s] << 8 |
-                   length;
-        }
-    }
-    return 0u;
+    const size_t k = (size_t)(kind - LSVD_MSG_TARGET1);
+    uint8_t start = 0u;
+    uint8_t length = 0u;
+    bool is_signed = false;
+    (void)lsvd_codec_signal_bits(kind, s, &start, &length, &is_signed); /* the table's own */
+    return (uint32_t)pdo_objects[k].index[s] << 16 | (uint32_t)pdo_objects[k].sub[s] << 8 | length;
 }
 
-/* The raw value of a PDO-mapped object, from the last frame of a message that carries it. */
-static int32_t pdo_value(const lsvd_node *n, uint16_t index, uint8_t sub)
+/* The raw value of a PDO-mapped object, from the last frame of the message the entry names
+ * (low: its kind, high: the signal). */
+static int32_t pdo_value(const lsvd_node *n, const lsvd_od_entry *e)
 {
-    size_t k;
-    int s;
-    for (k = 0; k < N_PDO; ++k) {
-        for (s = 0; s < (int)pdo_objects[k].count; ++s) {
-            if (pdo_objects[k].index[s] == index && pdo_objects[k].sub[s] == sub) {
-                const lsvd_msg_kind kind = (lsvd_msg_kind)pdo_objects[k].kind;
-                int32_t raw = 0;
-                const lsvd_can_frame *f = kind >= LSVD_MSG_JOINT1
-                                              ? &n->last_tpdo[kind - LSVD_MSG_JOINT1]
-                                              : &n->last_rpdo[kind - LSVD_MSG_TARGET1];
-                (void)lsvd_codec_raw(kind, f, s, &raw);
-                return raw;
-            }
-        }
-    }
-    return 0;
+    const lsvd_msg_kind kind = (lsvd_msg_kind)e->low;
+    int32_t raw = 0;
+    const lsvd_can_frame *f = kind >= LSVD_MSG_JOINT1 ? &n->last_tpdo[kind - LSVD_MSG_JOINT1]
+                                                      : &n->last_rpdo[kind - LSVD_MSG_TARGET1];
+    (void)lsvd_codec_raw(kind, f, (int)e->high, &raw);
+    return raw;
 }
 
 static void put_le(uint8_t *data, uint32_t v, size_t n)
@@ -455,7 +442,7 @@ static uint32_t value_of(const lsvd_node *n, const lsvd_od_entry *e)
     case F_JOINT:
     case F_STATUS:
     case F_TARGET: {
-        const int32_t raw = pdo_value(n, e->index, e->sub);
+        const int32_t raw = pdo_value(n, e);
         uint32_t u;
         memcpy(&u, &raw, sizeof u);
         return u;
@@ -486,10 +473,7 @@ uint32_t lsvd_node_od_read(lsvd_node *n, uint16_t index, uint8_t sub, uint8_t *d
     const lsvd_od_entry *e = lsvd_od_find(index, sub, &abort);
     size_t size;
     if (e == NULL) {
-        return abort;
-    }
-    if (!(e->flags & LSVD_OD_READ)) {
-        return LSVD_SDO_ABORT_WRITE_ONLY;
+        return abort; /* every entry may be read: none is write-only */
     }
     if (e->type == LSVD_OD_VISIBLE_STRING) {
         const char *text = text_of(n, e->field);

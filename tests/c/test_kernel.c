@@ -15,20 +15,10 @@
 #include "lsvd/robot.h"
 #include "lsvd/solve.h"
 
-static int passed;
-static int failed;
+#include "check.h"
 
-#define CHECK(cond, ...)                                                                           \
-    do {                                                                                           \
-        if (cond) {                                                                                \
-            ++passed;                                                                              \
-        } else {                                                                                   \
-            ++failed;                                                                              \
-            printf("FAIL %s:%d: ", __FILE__, __LINE__);                                            \
-            printf(__VA_ARGS__);                                                                   \
-            printf("\n");                                                                          \
-        }                                                                                          \
-    } while (0)
+int passed;
+int failed;
 
 #if defined(LSVD_REAL_DOUBLE)
 #define TOL 1e-9
@@ -535,6 +525,7 @@ int main(void)
 {
     test_controller();
     test_stream_limits();
+    test_node();
     test_branches();
     test_arguments();
     test_reference();

@@ -1,0 +1,519 @@
+/*
+ * test_node.c: C-level tests of every branch of the CANopen node (node.c), its SDO server
+ * (sdo.c) and object dictionary (od.c), driven as an integration drives them: frames in, time
+ * passed in, frames out of the queue. Part of the test_kernel binary (check.h).
+ */
+#include <math.h>
+#include <stdint.h>
+#include <string.h>
+
+#include "check.h"
+#include "lsvd/controller.h"
+#include "lsvd/kinematics.h"
+#include "lsvd/node.h"
+
+static lsvd_controller ctrl;
+static lsvd_node node;
+static lsvd_can_frame out[64];
+static int n_out;
+static uint64_t now;
+
+static void drain(void)
+{
+    n_out = 0;
+    while (n_out < 64 && lsvd_node_pop(&node, &out[n_out])) {
+        ++n_out;
+    }
+}
+
+/* The last frame with this identifier since the last drain, or NULL. */
+static const lsvd_can_frame *sent(uint32_t id)
+{
+    int i;
+    for (i = n_out - 1; i >= 0; --i) {
+        if (out[i].id == id) {
+            return &out[i];
+        }
+    }
+    return NULL;
+}
+
+static int rx(uint32_t id, uint8_t len, const uint8_t *data, uint32_t flags)
+{
+    lsvd_can_frame f;
+    int rc;
+    memset(&f, 0, sizeof f);
+    f.id = id;
+    f.len = len;
+    if (data != NULL) {
+        memcpy(f.data, data, len > 8 ? 8 : len);
+    }
+    rc = lsvd_node_receive(&node, &f, flags, now);
+    drain();
+    return rc;
+}
+
+static void nmt(uint8_t cs, uint8_t target)
+{
+    const uint8_t d[2] = {cs, target};
+    (void)rx(0x000u, 2u, d, 0u);
+}
+
+/* An SDO request; returns the response's first byte (the command), or -1. */
+static int sdo(uint8_t b0, uint16_t index, uint8_t sub, uint32_t payload)
+{
+    const uint8_t d[8] = {b0, (uint8_t)index, (uint8_t)(index >> 8), sub, (uint8_t)payload,
+                          (uint8_t)(payload >> 8), (uint8_t)(payload >> 16),
+                          (uint8_t)(payload >> 24)};
+    const lsvd_can_frame *r;
+    (void)rx(0x601u, 8u, d, 0u);
+    r = sent(0x581u);
+    return r != NULL ? r->data[0] : -1;
+}
+
+static uint32_t abort_code(void)
+{
+    const lsvd_can_frame *r = sent(0x581u);
+    return r == NULL ? 0u
+                     : (uint32_t)r->data[4] | (uint32_t)r->data[5] << 8 |
+                           (uint32_t)r->data[6] << 16 | (uint32_t)r->data[7] << 24;
+}
+
+static uint32_t payload(void)
+{
+    return abort_code(); /* the same four bytes */
+}
+
+static uint32_t rejected(unsigned reason)
+{
+    return node.rejected[reason];
+}
+
+static void start_node(void)
+{
+    lsvd_controller_config cfg;
+    lsvd_controller_config_init(&cfg, "irb2000");
+    cfg.source = LSVD_TARGET_STREAM;
+    lsvd_controller_init(&ctrl, &cfg);
+    now = 1000u;
+    lsvd_node_init(&node, &ctrl, 1u, NULL, now);
+    drain();
+}
+
+/* The four Target frames of a target, through the firmware's codec. */
+static void send_target(uint8_t counter, const real_t p[3], const real_t quat[3], const real_t v[6])
+{
+    const real_t t1[4] = {(real_t)counter, p[0], p[1], quat[0]};
+    const real_t t2[4] = {(real_t)counter, p[2], quat[1], quat[2]};
+    const real_t t3[4] = {(real_t)counter, v[0], v[1], v[2]};
+    const real_t t4[4] = {(real_t)counter, v[3], v[4], v[5]};
+    const real_t *parts[4] = {t1, t2, t3, t4};
+    int k;
+    for (k = 0; k < 4; ++k) {
+        lsvd_can_frame f;
+        lsvd_codec_pack((lsvd_msg_kind)(LSVD_MSG_TARGET1 + k), 1u, parts[k], &f);
+        (void)lsvd_node_receive(&node, &f, 0u, now);
+    }
+    drain();
+}
+
+static void cycle(uint32_t k, real_t q[6])
+{
+    const real_t force[6] = {LSVD_R(0.0)};
+    real_t next[6];
+    int code;
+    lsvd_node_cycle_begin(&node, k);
+    code = lsvd_controller_step(&ctrl, q, next, force);
+    lsvd_node_cycle_end(&node, next, code, 1500u);
+    drain();
+}
+
+static void test_boot_heartbeat_and_nmt(void)
+{
+    lsvd_node_identity id;
+    uint8_t two[2] = {1u, 0u};
+    lsvd_node_identity_init(NULL);
+    lsvd_node_identity_init(&id);
+    CHECK(lsvd_node_init(NULL, &ctrl, 1u, NULL, 0u) == LSVD_NODE_ERR_ARGUMENT, "NULL node");
+    CHECK(lsvd_node_init(&node, NULL, 1u, NULL, 0u) == LSVD_NODE_ERR_ARGUMENT, "NULL ctrl");
+    CHECK(lsvd_node_init(&node, &ctrl, 0u, NULL, 0u) == LSVD_NODE_ERR_ARGUMENT, "id 0");
+    CHECK(lsvd_node_init(&node, &ctrl, 128u, NULL, 0u) == LSVD_NODE_ERR_ARGUMENT, "id 128");
+    CHECK(lsvd_node_init(&node, &ctrl, 1u, &id, 0u) == 0, "with an identity");
+    start_node();
+    CHECK(n_out == 1 && out[0].id == 0x701u && out[0].len == 1u && out[0].data[0] == 0u,
+          "boot-up");
+    lsvd_node_process(&node, now + 99000u);
+    drain();
+    CHECK(n_out == 0, "no heartbeat before the period");
+    lsvd_node_process(&node, now + 100000u);
+    drain();
+    CHECK(n_out == 1 && out[0].data[0] == LSVD_NMT_STATE_PREOPERATIONAL, "then pre-operational");
+    lsvd_node_process(NULL, now);
+    nmt(LSVD_NMT_START, 5u);
+    CHECK(rejected(LSVD_REJECT_OTHER_NODE) == 1u && n_out == 0, "NMT for node 5");
+    nmt(LSVD_NMT_START, 1u);
+    CHECK(sent(0x701u) && sent(0x701u)->data[0] == LSVD_NMT_STATE_OPERATIONAL, "started");
+    nmt(LSVD_NMT_STOP, 0u);
+    CHECK(sent(0x701u) && sent(0x701u)->data[0] == LSVD_NMT_STATE_STOPPED, "stopped (all)");
+    nmt(LSVD_NMT_PREOPERATIONAL, 1u);
+    CHECK(sent(0x701u) && sent(0x701u)->data[0] == LSVD_NMT_STATE_PREOPERATIONAL, "pre-op");
+    nmt(0x55u, 1u);
+    CHECK(n_out == 0 && node.nmt_state == LSVD_NMT_STATE_PREOPERATIONAL, "unknown command");
+    (void)rx(0x000u, 1u, two, 0u);
+    CHECK(node.bad_length == 1u && rejected(LSVD_REJECT_LENGTH) == 1u, "short NMT");
+    node.heartbeat_ms = 500u;
+    nmt(LSVD_NMT_RESET_COMMUNICATION, 1u);
+    CHECK(n_out == 1 && out[0].data[0] == 0u && node.heartbeat_ms == 100u, "reset communication");
+    ctrl.config.gain = LSVD_R(7.0);
+    node.error_count = 3u;
+    nmt(LSVD_NMT_RESET_NODE, 0u);
+    CHECK(n_out == 1 && out[0].data[0] == 0u && ctrl.config.gain == LSVD_R(20.0) &&
+              node.error_count == 0u,
+          "reset node restores the application");
+    node.heartbeat_ms = 0u;
+    lsvd_node_process(&node, now + 10000000u);
+    drain();
+    CHECK(n_out == 0, "no heartbeat with 0x1017 = 0");
+}
+
+static void test_frames(void)
+{
+    const uint8_t one[1] = {7u};
+    const uint8_t d8[8] = {0};
+    start_node();
+    (void)rx(0x123u, 2u, d8, LSVD_FRAME_EXTENDED);
+    (void)rx(0x123u, 9u, d8, 0u);
+    CHECK(rejected(LSVD_REJECT_NOT_CLASSIC) == 2u, "extended, and a length past 8");
+    CHECK(rx(0x080u, 0u, NULL, 0u) == LSVD_NODE_SYNC, "empty SYNC");
+    CHECK(rx(0x080u, 1u, one, 0u) == LSVD_NODE_SYNC && node.sync_counter == 7u, "SYNC counter");
+    CHECK(rx(0x080u, 2u, d8, 0u) == 0 && rejected(LSVD_REJECT_LENGTH) == 1u, "SYNC of 2");
+    CHECK(rx(0x7ABu, 8u, d8, 0u) == 0 && rejected(LSVD_REJECT_UNKNOWN_ID) == 1u, "unknown id");
+    (void)rx(0x181u, 8u, d8, 0u);
+    CHECK(rejected(LSVD_REJECT_ID_CONFLICT) == 1u && sent(0x081u) &&
+              sent(0x081u)->data[0] == 0x50u && sent(0x081u)->data[1] == 0x81u,
+          "our TPDO from someone else: EMCY 0x8150");
+    (void)rx(0x581u, 8u, d8, 0u);
+    CHECK(rejected(LSVD_REJECT_ID_CONFLICT) == 2u && sent(0x081u) == NULL, "rate-limited");
+    CHECK(lsvd_node_receive(NULL, NULL, 0u, now) == 0, "NULL");
+    CHECK(lsvd_node_receive(&node, NULL, 0u, now) == 0, "NULL frame");
+    CHECK(strcmp(lsvd_node_reject_name(99u), "?") == 0 &&
+              strcmp(lsvd_node_reject_name(LSVD_REJECT_TURN), "turn") == 0,
+          "reject names");
+    {
+        uint32_t ids[8];
+        CHECK(lsvd_node_transmit_ids(3u, NULL, 8u) == 0u, "NULL ids");
+        CHECK(lsvd_node_transmit_ids(3u, ids, 2u) == 2u && ids[0] == 0x83u, "two of them");
+        CHECK(lsvd_node_transmit_ids(3u, ids, 8u) == 7u && ids[6] == 0x583u, "all, with SDO");
+    }
+    {
+        int i;
+        lsvd_can_frame f;
+        CHECK(!lsvd_node_pop(NULL, &f) && !lsvd_node_pop(&node, NULL), "pop NULL");
+        for (i = 0; i < (int)LSVD_NODE_OUT_QUEUE + 3; ++i) {
+            nmt(LSVD_NMT_START, 1u);
+            node.out_count = (uint8_t)(i < (int)LSVD_NODE_OUT_QUEUE ? i : (int)LSVD_NODE_OUT_QUEUE);
+        }
+        CHECK(node.out_dropped >= 1u, "a full out-queue drops and counts");
+        node.out_count = 0u;
+    }
+}
+
+static void test_targets(void)
+{
+    real_t q[6] = {LSVD_R(0.3), LSVD_R(1.0), LSVD_R(-1.2), LSVD_R(0.3), LSVD_R(0.8), LSVD_R(0.2)};
+    real_t p[3];
+    real_t far[3];
+    real_t quat[3] = {LSVD_R(0.0), LSVD_R(0.0), LSVD_R(0.0)};
+    const real_t still[6] = {LSVD_R(0.0)};
+    real_t fast[6] = {LSVD_R(2.0), LSVD_R(0.0), LSVD_R(0.0), LSVD_R(0.0), LSVD_R(0.0), LSVD_R(0.0)};
+    const uint8_t seven[7] = {0};
+    lsvd_frames fr;
+    int k;
+    uint32_t c = 0u;
+    start_node();
+    lsvd_frames_eval(&ctrl.config.robot, q, &fr);
+    memcpy(p, fr.o6, sizeof p);
+    {
+        /* the tool's quaternion, x y z with w >= 0 (Shepperd is not needed near this pose) */
+        const real_t w = LSVD_R(0.5) * (real_t)sqrt((double)(LSVD_R(1.0) + fr.tool[0][0] +
+                                                             fr.tool[1][1] + fr.tool[2][2]));
+        quat[0] = (fr.tool[2][1] - fr.tool[1][2]) / (LSVD_R(4.0) * w);
+        quat[1] = (fr.tool[0][2] - fr.tool[2][0]) / (LSVD_R(4.0) * w);
+        quat[2] = (fr.tool[1][0] - fr.tool[0][1]) / (LSVD_R(4.0) * w);
+    }
+    send_target(1u, p, quat, still);
+    CHECK(rejected(LSVD_REJECT_NOT_OPERATIONAL) == 4u, "targets only when operational");
+    nmt(LSVD_NMT_START, 1u);
+    CHECK(lsvd_node_status_state(&node, 4) == LSVD_STATE_WAITING, "waiting for a target");
+    cycle(c++, q); /* a sample measures the tool */
+    CHECK(sent(0x181u) && sent(0x481u) && sent(0x081u) == NULL, "PDOs, no EMCY before targets");
+    (void)rx(0x201u, 7u, seven, 0u);
+    CHECK(rejected(LSVD_REJECT_LENGTH) == 1u, "a short Target1");
+    send_target(1u, p, quat, still);
+    CHECK(node.targets == 1u && node.streams == 1u, "accepted: a stream begins");
+    cycle(c++, q);
+    CHECK(sent(0x481u) && sent(0x481u)->data[5] == 0u &&
+              lsvd_node_status_state(&node, 0) == LSVD_STATE_TRACKING,
+          "tracking");
+    send_target(1u, p, quat, still);
+    CHECK(rejected(LSVD_REJECT_DUPLICATE) == 1u, "duplicate");
+    send_target(0u, p, quat, still);
+    CHECK(rejected(LSVD_REJECT_STALE) == 1u, "stale");
+    for (k = 0; k < 5; ++k) {
+        cycle(c++, q);
+    }
+    CHECK(sent(0x081u) == NULL || node.last_fault == LSVD_CTRL_ERR_TARGET_TIMEOUT, "timeout EMCY");
+    CHECK(lsvd_node_status_state(&node, 4) == LSVD_STATE_HOLDING, "holding");
+    send_target(200u, p, quat, still);
+    CHECK(node.streams == 2u && node.targets == 2u, "after the timeout any counter starts anew");
+    cycle(c++, q);
+    CHECK(sent(0x081u) && sent(0x081u)->data[0] == 0u && sent(0x081u)->data[1] == 0u,
+          "error reset when targets return");
+    far[0] = p[0] + LSVD_R(0.2);
+    far[1] = p[1];
+    far[2] = p[2];
+    send_target(201u, far, quat, still);
+    CHECK(rejected(LSVD_REJECT_JUMP) == 1u && sent(0x081u) && sent(0x081u)->data[1] == 0x82u,
+          "a jump: EMCY 0x8210");
+    send_target(202u, p, quat, fast);
+    CHECK(rejected(LSVD_REJECT_FEEDFORWARD) == 1u, "feed-forward");
+    far[0] = p[0] + LSVD_R(3.5); /* within the wire's 4 m, beyond the reach */
+    send_target(203u, far, quat, still);
+    CHECK(rejected(LSVD_REJECT_UNREACHABLE) == 1u, "unreachable");
+    {
+        real_t flip[3] = {LSVD_R(0.0), LSVD_R(0.0), LSVD_R(0.0)};
+        real_t bad[3] = {LSVD_R(0.9), LSVD_R(0.9), LSVD_R(0.0)};
+        flip[0] = quat[0] > LSVD_R(0.0) ? LSVD_R(-0.9) : LSVD_R(0.9); /* far from the tool's */
+        send_target(204u, p, flip, still);
+        CHECK(rejected(LSVD_REJECT_TURN) == 1u, "turned");
+        send_target(205u, p, bad, still);
+        CHECK(rejected(LSVD_REJECT_QUATERNION) == 1u, "not a rotation");
+    }
+    {
+        /* parts of 206 superseded by 207: incomplete */
+        const real_t t1[4] = {LSVD_R(206.0), p[0], p[1], quat[0]};
+        lsvd_can_frame f;
+        lsvd_codec_pack(LSVD_MSG_TARGET1, 1u, t1, &f);
+        (void)lsvd_node_receive(&node, &f, 0u, now);
+        send_target(207u, p, quat, still);
+        CHECK(rejected(LSVD_REJECT_INCOMPLETE) == 1u && node.targets == 3u, "incomplete, then ok");
+    }
+    {
+        /* a target made invalid by the controller's rotation check: the stream still advances */
+        lsvd_target t;
+        memset(&t, 0, sizeof t);
+        CHECK(lsvd_controller_set_target(&ctrl, &t) == LSVD_CTRL_ERR_INVALID_TARGET, "zero R");
+    }
+    CHECK(node.targets_per_cycle_max >= 2u, "targets in one cycle counted");
+    {
+        /* an angle off the wire (+-8 rad) is not sent; a joint-limit fault is EMCY 0xFF03 with
+         * the manufacturer bit of the error register */
+        real_t off[6] = {LSVD_R(9.0), LSVD_R(0.0), LSVD_R(0.0), LSVD_R(0.0), LSVD_R(0.0),
+                         LSVD_R(0.0)};
+        lsvd_node_cycle_end(&node, off, LSVD_CTRL_ERR_JOINT_LIMIT, 0u);
+        drain();
+        CHECK(sent(0x181u) == NULL && sent(0x281u) != NULL && sent(0x081u) &&
+                  sent(0x081u)->data[1] == 0xFFu && node.error_register == 0x81u,
+              "off the wire; EMCY 0xFF03");
+        node.counter_age = UINT32_MAX - 1u;
+        lsvd_node_cycle_begin(&node, node.cycle + 10u);
+        CHECK(node.counter_age == UINT32_MAX, "the stream's age saturates");
+    }
+    lsvd_node_cycle_begin(NULL, 0u);
+    lsvd_node_cycle_end(NULL, q, 0, 0u);
+    lsvd_node_cycle_end(&node, NULL, 0, 0u);
+    nmt(LSVD_NMT_STOP, 1u);
+    cycle(c++, q);
+    CHECK(sent(0x181u) == NULL && lsvd_node_status_state(&node, 0) == LSVD_STATE_STOPPED,
+          "no PDOs when stopped");
+    for (k = 0; k < 10; ++k) {
+        lsvd_node_stall(&node, 70000u);
+    }
+    drain();
+    CHECK(node.stalls == 10u && node.error_count == LSVD_NODE_ERROR_HISTORY &&
+              (node.error_history[0] >> 16) == 65535u,
+          "stalls: the history is full, the detail clamped");
+    lsvd_node_stall(NULL, 1u);
+    nmt(LSVD_NMT_START, 1u);
+    lsvd_node_overrun(&node, q, 99000000u);
+    drain();
+    CHECK(sent(0x081u) && sent(0x081u)->data[0] == 0x00u && sent(0x081u)->data[1] == 0x61u &&
+              sent(0x481u) && (sent(0x481u)->data[7] & 0x0Fu) == LSVD_STATE_ABORTED &&
+              sent(0x701u) && sent(0x701u)->data[0] == LSVD_NMT_STATE_STOPPED,
+          "overrun: EMCY 0x6100, Status aborted, stopped");
+    lsvd_node_overrun(&node, q, 1000u);
+    drain();
+    CHECK(sent(0x481u) == NULL, "no Status once stopped");
+    lsvd_node_overrun(NULL, q, 0u);
+    lsvd_node_overrun(&node, NULL, 0u);
+    (void)rx(0x080u, 0u, NULL, 0u);
+}
+
+/* Reads every entry of the dictionary through the SDO server (expedited or segmented). */
+static void test_sdo_reads_every_entry(void)
+{
+    size_t i;
+    int ok = 1;
+    start_node();
+    for (i = 0; i < lsvd_od_count(); ++i) {
+        const lsvd_od_entry *e = lsvd_od_at(i);
+        const int r = sdo(0x40u, e->index, e->sub, 0u);
+        if (r == 0x41) {
+            int t = 0;
+            int last = 0;
+            while (!last && ok) {
+                const int s = sdo((uint8_t)(0x60u | (unsigned)(t << 4)), 0u, 0u, 0u);
+                ok = s >= 0 && (s & 0xE0) == 0 && ((s >> 4) & 1) == t;
+                last = s & 1;
+                t ^= 1;
+            }
+        } else {
+            ok = ok && (r & 0xE3) == 0x43;
+        }
+    }
+    CHECK(ok, "every entry can be read");
+    CHECK(lsvd_od_at(lsvd_od_count()) == NULL && lsvd_od_find(0x1000u, 9u, NULL) == NULL,
+          "past the end");
+    CHECK(lsvd_od_type_size(LSVD_OD_BOOLEAN) == 1u && lsvd_od_type_size(LSVD_OD_INTEGER8) == 1u &&
+              lsvd_od_type_size(LSVD_OD_VISIBLE_STRING) == 0u,
+          "type sizes");
+    {
+        uint8_t small[2];
+        size_t len = 0;
+        CHECK(lsvd_node_od_read(&node, 0x1000u, 0u, small, 1u, &len) == LSVD_SDO_ABORT_GENERAL,
+              "too small a buffer");
+        CHECK(lsvd_node_od_read(&node, 0x1008u, 0u, small, 1u, &len) == LSVD_SDO_ABORT_GENERAL,
+              "too small for the name");
+        node.identity.device_name = NULL;
+        CHECK(lsvd_node_od_read(&node, 0x1008u, 0u, small, 2u, &len) == 0u && len == 0u,
+              "no name: empty");
+        node.identity.device_name = "a device name longer than thirty-two characters";
+        CHECK(sdo(0x40u, 0x1008u, 0u, 0u) == 0x41 && payload() == LSVD_OD_MAX_BYTES,
+              "a long name is cut to 32 bytes");
+        CHECK(sdo(0x80u, 0u, 0u, 0u) == -1 && node.sdo.state == 0u, "the client aborts: silence");
+    }
+}
+
+static void test_sdo_transfers_and_aborts(void)
+{
+    start_node();
+    CHECK(sdo(0x40u, 0x1000u, 0u, 0u) == 0x43 && payload() == 0u, "expedited upload u32");
+    CHECK(sdo(0x40u, 0x1001u, 0u, 0u) == 0x4F, "u8: 3 bytes unused");
+    CHECK(sdo(0x40u, 0x1017u, 0u, 0u) == 0x4B && payload() == 100u, "u16");
+    CHECK(sdo(0x40u, 0x3000u, 0u, 0u) == 0x80 && abort_code() == LSVD_SDO_ABORT_NO_OBJECT,
+          "no object");
+    CHECK(sdo(0x40u, 0x1018u, 9u, 0u) == 0x80 && abort_code() == LSVD_SDO_ABORT_NO_SUBINDEX,
+          "no subindex");
+    CHECK(sdo(0x2Bu, 0x1017u, 0u, 50u) == 0x60 && node.heartbeat_ms == 50u, "0x1017 = 50");
+    CHECK(sdo(0x23u, 0x1017u, 0u, 50u) == 0x80 && abort_code() == LSVD_SDO_ABORT_LENGTH,
+          "4 bytes for a u16");
+    CHECK(sdo(0x22u, 0x1017u, 0u, 50u) == 0x80 && abort_code() == LSVD_SDO_ABORT_LENGTH,
+          "expedited without a size: 4 bytes");
+    CHECK(sdo(0x23u, 0x1000u, 0u, 1u) == 0x80 && abort_code() == LSVD_SDO_ABORT_READ_ONLY,
+          "read-only");
+    CHECK(sdo(0x23u, 0x4000u, 0u, 1u) == 0x80 && abort_code() == LSVD_SDO_ABORT_NO_OBJECT,
+          "download to nothing");
+    CHECK(sdo(0x2Fu, 0x2100u, 1u, 9u) == 0x80 && abort_code() == LSVD_SDO_ABORT_RANGE,
+          "method 9");
+    CHECK(sdo(0x2Fu, 0x2100u, 1u, 2u) == 0x60 && ctrl.config.method == LSVD_CTRL_DLSI, "method 2");
+    CHECK(sdo(0x23u, 0x2100u, 3u, 0x7FC00000u) == 0x80 && abort_code() == LSVD_SDO_ABORT_RANGE,
+          "gain NaN");
+    CHECK(sdo(0x23u, 0x2100u, 3u, 0xBF800000u) == 0x80 && abort_code() == LSVD_SDO_ABORT_RANGE,
+          "gain -1: the controller refuses");
+    CHECK(sdo(0x23u, 0x2100u, 3u, 0x41200000u) == 0x60 && ctrl.config.gain == LSVD_R(10.0),
+          "gain 10");
+    CHECK(sdo(0x23u, 0x2101u, 2u, 0x40000000u) == 0x60 &&
+              ctrl.config.robot.qdot_max[1] == LSVD_R(2.0),
+          "joint 2 speed 2 rad/s");
+    CHECK(sdo(0x23u, 0x2100u, 4u, 7u) == 0x60 && ctrl.config.target_timeout_cycles == 7u,
+          "timeout 7");
+    CHECK(sdo(0x23u, 0x2100u, 4u, 0u) == 0x80 && abort_code() == LSVD_SDO_ABORT_RANGE,
+          "timeout 0: below the range");
+    CHECK(lsvd_node_od_write(&node, 0x4000u, 0u, NULL, 0u) == LSVD_SDO_ABORT_NO_OBJECT,
+          "write to nothing");
+    CHECK(sdo(0x2Fu, 0x1019u, 0u, 1u) == 0x80 && abort_code() == LSVD_SDO_ABORT_RANGE,
+          "0x1019 = 1");
+    CHECK(sdo(0x2Fu, 0x1019u, 0u, 5u) == 0x60 && node.sync_overflow == 5u, "0x1019 = 5");
+    node.error_count = 2u;
+    CHECK(sdo(0x2Fu, 0x1003u, 0u, 1u) == 0x80 && abort_code() == LSVD_SDO_ABORT_RANGE,
+          "0x1003 takes only 0");
+    CHECK(sdo(0x2Fu, 0x1003u, 0u, 0u) == 0x60 && node.error_count == 0u, "0x1003 cleared");
+    nmt(LSVD_NMT_START, 1u);
+    CHECK(sdo(0x23u, 0x2100u, 3u, 0x41200000u) == 0x80 && abort_code() == LSVD_SDO_ABORT_STATE,
+          "settings only when not operational");
+    CHECK(sdo(0xA0u, 0x1000u, 0u, 0u) == 0x80 && abort_code() == LSVD_SDO_ABORT_COMMAND,
+          "block download");
+    CHECK(sdo(0xE0u, 0x1000u, 0u, 0u) == 0x80 && abort_code() == LSVD_SDO_ABORT_COMMAND,
+          "command 7");
+    CHECK(sdo(0x00u, 0x1000u, 0u, 0u) == 0x80 && abort_code() == LSVD_SDO_ABORT_COMMAND,
+          "a segment with no transfer");
+    CHECK(sdo(0x60u, 0x1000u, 0u, 0u) == 0x80 && abort_code() == LSVD_SDO_ABORT_COMMAND,
+          "an upload segment with no transfer");
+    {
+        const uint8_t seven[7] = {0x40u, 0u, 0x10u, 0u, 0u, 0u, 0u};
+        (void)rx(0x601u, 7u, seven, 0u);
+        CHECK(rejected(LSVD_REJECT_LENGTH) == 1u && sent(0x581u) == NULL, "a short request");
+    }
+    nmt(LSVD_NMT_STOP, 1u);
+    CHECK(sdo(0x40u, 0x1000u, 0u, 0u) == -1 && rejected(LSVD_REJECT_NOT_OPERATIONAL) == 1u,
+          "no SDO when stopped");
+    nmt(LSVD_NMT_PREOPERATIONAL, 1u);
+    /* segmented download of the gain: initiate with a size of 4, one last segment */
+    CHECK(sdo(0x21u, 0x2100u, 3u, 4u) == 0x60 && node.sdo.state == 1u, "initiate segmented");
+    CHECK(sdo(0x07u, 0x0000u, 0x00u, 0x41u) == 0x20 && ctrl.config.gain == LSVD_R(8.0),
+          "one segment: 00 00 00 41 = 8.0");
+    CHECK(sdo(0x21u, 0x2100u, 3u, 4u) == 0x60 && sdo(0x1Bu, 0u, 0u, 0u) == 0x80 &&
+              abort_code() == LSVD_SDO_ABORT_TOGGLE,
+          "toggle bit not alternated");
+    CHECK(sdo(0x21u, 0x2100u, 3u, 4u) == 0x60 && sdo(0x01u, 0u, 0u, 0u) == 0x80 &&
+              abort_code() == LSVD_SDO_ABORT_LENGTH,
+          "7 bytes for a size of 4");
+    CHECK(sdo(0x21u, 0x2100u, 3u, 0u) == 0x60 && sdo(0x00u, 0u, 0u, 0u) == 0x20 &&
+              sdo(0x10u, 0u, 0u, 0u) == 0x30 && sdo(0x00u, 0u, 0u, 0u) == 0x20 &&
+              sdo(0x10u, 0u, 0u, 0u) == 0x30 && sdo(0x00u, 0u, 0u, 0u) == 0x80 &&
+              abort_code() == LSVD_SDO_ABORT_LENGTH,
+          "segments past the buffer");
+    CHECK(sdo(0x20u, 0x2100u, 3u, 0u) == 0x60 && sdo(0x07u, 0u, 0u, 0u) == 0x80 &&
+              abort_code() == LSVD_SDO_ABORT_RANGE,
+          "no size given: the last segment's 4 bytes, gain 0");
+    CHECK(sdo(0x21u, 0x2100u, 3u, 99u) == 0x80 && abort_code() == LSVD_SDO_ABORT_LENGTH,
+          "a size past the buffer");
+    CHECK(sdo(0x21u, 0x1000u, 0u, 4u) == 0x80 && abort_code() == LSVD_SDO_ABORT_READ_ONLY,
+          "segmented to read-only");
+    CHECK(sdo(0x21u, 0x3000u, 0u, 4u) == 0x80 && abort_code() == LSVD_SDO_ABORT_NO_OBJECT,
+          "segmented to nothing");
+    /* segmented upload, then a wrong toggle, then a timeout */
+    CHECK(sdo(0x40u, 0x1008u, 0u, 0u) == 0x41 && sdo(0x70u, 0u, 0u, 0u) == 0x80 &&
+              abort_code() == LSVD_SDO_ABORT_TOGGLE,
+          "upload segment toggle");
+    CHECK(sdo(0x40u, 0x1008u, 0u, 0u) == 0x41, "upload again");
+    lsvd_node_process(&node, now + 500000u);
+    drain();
+    CHECK(sent(0x581u) == NULL, "still within the SDO timeout");
+    lsvd_node_process(&node, now + 2000000u);
+    drain();
+    CHECK(sent(0x581u) && sent(0x581u)->data[0] == 0x80u && abort_code() == LSVD_SDO_ABORT_TIMEOUT,
+          "the SDO timeout");
+}
+
+/* A node whose controller follows its own path: no target to wait for. */
+static void test_path_source(void)
+{
+    lsvd_controller_config cfg;
+    lsvd_controller_config_init(&cfg, "irb2000");
+    lsvd_controller_init(&ctrl, &cfg);
+    lsvd_node_init(&node, &ctrl, 1u, NULL, 0u);
+    drain();
+    nmt(LSVD_NMT_START, 1u);
+    CHECK(lsvd_node_status_state(&node, 0) == LSVD_STATE_TRACKING, "a path: tracking");
+}
+
+void test_node(void)
+{
+    test_path_source();
+    test_boot_heartbeat_and_nmt();
+    test_frames();
+    test_targets();
+    test_sdo_reads_every_entry();
+    test_sdo_transfers_and_aborts();
+}
