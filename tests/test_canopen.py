@@ -297,3 +297,27 @@ def test_a_dbc_for_node_5_decodes_its_frames(tmp_path):
     assert db.get_message_by_name("Status").frame_id == 0x485
     assert db.get_message_by_name("SYNC").frame_id == 0x080
     assert db.get_message_by_name("NMT").frame_id == 0x000
+
+
+@pytest.mark.parametrize("doc", ["docs/canopen.md", "README.md"])
+def test_the_documented_session_runs(doc):
+    """The canopen session shown in the docs, run as it is written (against node 5)."""
+    import re
+
+    from cansim import ROOT
+
+    text = (ROOT / doc).read_text()
+    code = next(b for b in re.findall(r"```python\n(.*?)```", text, re.S) if "canopen" in b)
+    with SimProcess("--clock", "sync", "--duration", "0", "--node-id", "5") as sim:
+        scope: dict = {}
+        import os
+
+        cwd = os.getcwd()
+        os.chdir(ROOT)
+        try:
+            exec(code.replace("port=29536", f"port={sim.port}"), scope)
+        finally:
+            os.chdir(cwd)
+            scope["network"].disconnect()
+        summary = sim.stop()
+    assert summary["can"]["sdo_requests"] > 10 and summary["can"]["node_id"] == 5
