@@ -443,7 +443,7 @@ def test_a_stalled_loop_is_reported_and_the_run_exits_non_zero():
             while time.monotonic() < end:
                 m = bus.recv(0.1)
                 if m is not None and m.arbitration_id == 0x81:
-                    emcy.append(DB.decode_message(0x81, m.data))
+                    emcy.append(DB.decode_message(0x81, m.data, decode_choices=False))
         summary = sim.stop()
     assert sim.returncode == 5 and summary["exit_status"] == 5
     assert summary["stalls"] >= 1 and summary["longest_gap_periods"] >= 120
