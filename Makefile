@@ -100,7 +100,7 @@ sanitize: build
 	$(BUILD)/sanitize/test_kernel | tail -1
 	$(BUILD)/sanitize/test_kernel_f64 | tail -1
 	LSVD_SIM=$(CURDIR)/$(BUILD)/sanitize/lsvd-sim $(PY) -m pytest -q tests/test_sim.py \
-	    tests/test_can.py tests/test_hardening.py tests/test_safety.py
+	    tests/test_can.py tests/test_hardening.py tests/test_safety.py tests/test_canopen.py
 
 # Every solver side by side on the same inputs; the control cycle; the realtime scheduler.
 bench: build $(BUILD)/bench/bench-f32 $(BUILD)/bench/bench-f64 $(BUILD)/bench/kdl-bench

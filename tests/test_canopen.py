@@ -321,3 +321,42 @@ def test_the_documented_session_runs(doc):
             scope["network"].disconnect()
         summary = sim.stop()
     assert summary["can"]["sdo_requests"] > 10 and summary["can"]["node_id"] == 5
+
+
+def test_the_package_carries_the_dbc_and_the_eds(tmp_path):
+    """setup.py's build step copies firmware/lsvd.dbc and lsvd.eds into the package (lsvd/data),
+    where lsvd.protocol looks first once installed."""
+    import subprocess
+    import sys
+
+    from cansim import ROOT
+
+    r = subprocess.run(
+        [sys.executable, "setup.py", "-q", "build_py", "--build-lib", str(tmp_path)],
+        cwd=ROOT,
+        capture_output=True,
+        text=True,
+        timeout=120,
+    )
+    assert r.returncode == 0, r.stderr
+    for name in ("lsvd.dbc", "lsvd.eds"):
+        assert (tmp_path / "lsvd" / "data" / name).read_bytes() == (
+            ROOT / "firmware" / name
+        ).read_bytes()
+    probe = subprocess.run(
+        [
+            sys.executable,
+            "-c",
+            "import lsvd.protocol as p; print(p.eds_path()); print(p.dbc_path())",
+        ],
+        cwd=tmp_path,
+        capture_output=True,
+        text=True,
+        timeout=60,
+        env={"PYTHONPATH": str(tmp_path), "PATH": "/usr/bin:/bin"},
+    )
+    assert probe.returncode == 0, probe.stderr
+    assert probe.stdout.split() == [
+        str(tmp_path / "lsvd" / "data" / "lsvd.eds"),
+        str(tmp_path / "lsvd" / "data" / "lsvd.dbc"),
+    ]

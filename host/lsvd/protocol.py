@@ -16,20 +16,26 @@ import numpy.typing as npt
 from . import kernel
 
 
-def dbc_path() -> Path:
-    """The DBC: $LSVD_DBC, else firmware/lsvd.dbc of this checkout."""
-    env = os.environ.get("LSVD_DBC")
+def _protocol_file(name: str, variable: str) -> Path:
+    """$variable, else the copy installed with the package (lsvd/data/, put there by setup.py),
+    else the firmware's own in this checkout."""
+    env = os.environ.get(variable)
     if env:
         return Path(env)
-    return Path(__file__).resolve().parents[2] / "firmware" / "lsvd.dbc"
+    installed = Path(__file__).resolve().parent / "data" / name
+    if installed.exists():
+        return installed
+    return Path(__file__).resolve().parents[2] / "firmware" / name
+
+
+def dbc_path() -> Path:
+    """The DBC: $LSVD_DBC, else the package's copy, else firmware/lsvd.dbc of this checkout."""
+    return _protocol_file("lsvd.dbc", "LSVD_DBC")
 
 
 def eds_path() -> Path:
-    """The EDS (CiA 306) of the node: $LSVD_EDS, else firmware/lsvd.eds of this checkout."""
-    env = os.environ.get("LSVD_EDS")
-    if env:
-        return Path(env)
-    return Path(__file__).resolve().parents[2] / "firmware" / "lsvd.eds"
+    """The EDS (CiA 306) of the node: $LSVD_EDS, else the package's, else firmware/lsvd.eds."""
+    return _protocol_file("lsvd.eds", "LSVD_EDS")
 
 
 def _per_node(frame_id: int) -> bool:
