@@ -23,7 +23,7 @@ SIM_HDR := $(wildcard sim/*.h)
 CFLAGS_SIM := $(WARN) -O2 -D_POSIX_C_SOURCE=200809L -Ifirmware/include -Isim
 
 .PHONY: all build firmware venv test run flops clean lint ctest paper bench bench-deps cross \
-        fuzz sanitize soak eds
+        fuzz sanitize soak eds m4-deps m4-test
 
 # Optional extras, installed by the targets that need them (not by make test).
 APT_INSTALL = DEBIAN_FRONTEND=noninteractive apt-get install -y -qq
@@ -64,6 +64,28 @@ cross:
 	@rm -f $(BUILD)/cortex-m4/link_check.su $(BUILD)/cortex-m4/link_check.ci
 	$(PYTHON) firmware/tools/cross_report.py $(BUILD)/cortex-m4
 
+
+# The firmware on an emulated Cortex-M4F (QEMU's mps2-an386): the paper's and the Zebra-0's
+# scenarios compared with the host's float build, instructions per call, stack high-water marks
+# (firmware/tools/m4/). Installs gcc-arm-none-eabi, libnewlib-arm-none-eabi and qemu-system-arm
+# with apt-get when they are missing.
+M4 := $(BUILD)/m4
+M4_FLAGS := $(filter-out -ffreestanding -fstack-usage -fcallgraph-info=su,$(ARM_FLAGS))
+m4-deps:
+	@command -v $(ARM_CC) >/dev/null && command -v qemu-system-arm >/dev/null || { \
+	    echo "== installing gcc-arm-none-eabi libnewlib-arm-none-eabi qemu-system-arm (apt-get)"; \
+	    apt-get update -qq && $(APT_INSTALL) gcc-arm-none-eabi libnewlib-arm-none-eabi \
+	    qemu-system-arm; }
+$(M4)/lsvd-m4.elf: firmware/tools/m4/main.c firmware/tools/m4/startup.c firmware/tools/m4/link.ld \
+                   $(FW_SRC) $(FW_HDR) | m4-deps
+	@mkdir -p $(@D)
+	$(ARM_CC) $(subst -Ifirmware,-I$(CURDIR)/firmware,$(M4_FLAGS)) -nostartfiles \
+	    --specs=rdimon.specs -T firmware/tools/m4/link.ld -Wl,--gc-sections \
+	    firmware/tools/m4/startup.c firmware/tools/m4/main.c $(FW_SRC) -lm -o $@
+m4-test: venv host/lsvd/.built $(M4)/lsvd-m4.elf
+	timeout 300 qemu-system-arm -M mps2-an386 -nographic -semihosting -icount shift=3 \
+	    -kernel $(M4)/lsvd-m4.elf > $(M4)/output.txt
+	$(PY) firmware/tools/m4/report.py $(M4)
 
 # libFuzzer harnesses (clang, installed with apt-get when missing), FUZZ_SECONDS each; the
 # corpora in fuzz/corpus grow with what the fuzzer finds.

@@ -1,0 +1,242 @@
+/*
+ * main.c: the firmware on an emulated Cortex-M4F (QEMU's mps2-an386), run by `make m4-test`.
+ *
+ * Runs the paper's Section 3 scenario (irb2000, 1120 calls of next_path_point) and the Zebra-0
+ * scenario (zebra0, 1400 calls) with an ideal plant (the joints follow each command exactly),
+ * prints every command as the bits of its floats, and measures on the emulated core:
+ *   - the instructions of each call, from SysTick under QEMU's -icount (virtual time advances by
+ *     a fixed step per instruction, and SysTick counts virtual time: its ticks are proportional
+ *     to instructions; the ratio is calibrated here on a loop of known length);
+ *   - where they go on the paper's configurations: lsvd_frames_eval (with its sin/cos),
+ *     sinf/cosf alone, lsvd_factorise, lsvd_inverse, lsvd_jacobian;
+ *   - the stack high-water mark of next_path_point and of lsvd_inverse, by painting the stack.
+ * Output lines: "Q scenario k h1..h6", "T name count median max" (ticks), "CAL ticks
+ * instructions", "STACK name bytes", "DONE".
+ */
+#include <math.h>
+#include <stdint.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "lsvd/controller.h"
+#include "lsvd/kinematics.h"
+#include "lsvd/lsvd.h"
+#include "lsvd/next_path_point.h"
+
+#define SYST_CSR (*(volatile uint32_t *)0xE000E010u)
+#define SYST_RVR (*(volatile uint32_t *)0xE000E014u)
+#define SYST_CVR (*(volatile uint32_t *)0xE000E018u)
+#define PAINT 0xA5A5A5A5u
+#define MAX_CALLS 1400
+
+extern uint32_t __stack_limit;
+
+static uint32_t ticks[MAX_CALLS];
+static real_t configurations[MAX_CALLS][6];
+static real_t commands[MAX_CALLS][6];
+static volatile real_t sink;
+
+static inline uint32_t now(void)
+{
+    return SYST_CVR; /* counts down */
+}
+
+static inline uint32_t elapsed(uint32_t start, uint32_t end)
+{
+    return (start - end) & 0x00FFFFFFu;
+}
+
+static void spin(uint32_t n)
+{
+    __asm volatile("1: subs %0, %0, #1\n\tbne 1b" : "+r"(n) : : "cc");
+}
+
+static int compare_u32(const void *a, const void *b)
+{
+    const uint32_t x = *(const uint32_t *)a;
+    const uint32_t y = *(const uint32_t *)b;
+    return (x > y) - (x < y);
+}
+
+static void report(const char *name, uint32_t *t, int n)
+{
+    qsort(t, (size_t)n, sizeof t[0], compare_u32);
+    printf("T %s %d %lu %lu\n", name, n, (unsigned long)t[n / 2], (unsigned long)t[n - 1]);
+}
+
+static inline __attribute__((always_inline)) uint32_t *sp(void)
+{
+    uint32_t *p;
+    __asm volatile("mov %0, sp" : "=r"(p));
+    return p;
+}
+
+/* Inlined, so that painting does not write over its own frame: the paint ends at the caller's
+ * stack pointer, and what lies below it after the calls is what they used. */
+static inline __attribute__((always_inline)) void paint(uint32_t *below)
+{
+    volatile uint32_t *p; /* volatile: not turned into a call of memset, which has a frame */
+    for (p = &__stack_limit; p < below; ++p) {
+        *p = PAINT;
+    }
+}
+
+static inline __attribute__((always_inline)) unsigned long used(const uint32_t *below)
+{
+    const uint32_t *p = &__stack_limit;
+    while (p < below && *p == PAINT) {
+        ++p;
+    }
+    return (unsigned long)((const char *)below - (const char *)p);
+}
+
+static void print_bits(const real_t v[6])
+{
+    int i;
+    for (i = 0; i < 6; ++i) {
+        uint32_t u;
+        const float f = (float)v[i];
+        memcpy(&u, &f, sizeof u);
+        printf(" %08lx", (unsigned long)u);
+    }
+    printf("\n");
+}
+
+/* A scenario: the preset's path from the paper's singular start, `calls` samples. */
+static int run(const char *preset, int calls, int record)
+{
+    static lsvd_controller ctrl;
+    lsvd_controller_config cfg;
+    real_t q[6] = {LSVD_R(0.0), LSVD_R(2.0943951), LSVD_R(-1.0471976), LSVD_R(0.0), LSVD_R(0.0),
+                   LSVD_R(0.0)};
+    real_t force[6] = {LSVD_R(0.0), LSVD_R(0.0), LSVD_R(0.0), LSVD_R(0.0), LSVD_R(0.0),
+                       LSVD_R(0.0)};
+    real_t next[6];
+    uint32_t *top;
+    int k;
+    if (lsvd_controller_config_init(&cfg, preset) != 0 || lsvd_controller_init(&ctrl, &cfg) != 0) {
+        printf("ERROR %s\n", preset);
+        return 1;
+    }
+    lsvd_controller_bind(&ctrl);
+    top = sp();
+    paint(top);
+    for (k = 0; k < calls; ++k) {
+        uint32_t t0;
+        uint32_t t1;
+        if (record) {
+            memcpy(configurations[k], q, sizeof q);
+        }
+        t0 = now();
+        (void)next_path_point(q, next, force);
+        t1 = now();
+        ticks[k] = elapsed(t0, t1);
+        memcpy(commands[k], next, sizeof next);
+        memcpy(q, next, sizeof q);
+    }
+    printf("STACK next_path_point_%s %lu\n", preset, used(top));
+    for (k = 0; k < calls; ++k) {
+        printf("Q %s %d", preset, k);
+        print_bits(commands[k]);
+    }
+    report(preset, ticks, calls);
+    return 0;
+}
+
+/* The parts of a cycle, each on the paper's configurations. */
+static void components(int calls)
+{
+    lsvd_robot robot;
+    lsvd_params params;
+    lsvd_frames fr;
+    lsvd_factors f;
+    real_t J[36];
+    real_t qdot[6];
+    const real_t xdot[6] = {LSVD_R(0.05), LSVD_R(0.2), LSVD_R(0.2), LSVD_R(0.0), LSVD_R(0.0),
+                            LSVD_R(0.0)};
+    uint32_t *top;
+    int k;
+    int i;
+    lsvd_robot_preset(&robot, "irb2000");
+    lsvd_params_init(&params, LSVD_R(0.04));
+    for (k = 0; k < calls; ++k) {
+        const uint32_t t0 = now();
+        lsvd_frames_eval(&robot, configurations[k], &fr);
+        ticks[k] = elapsed(t0, now());
+    }
+    report("frames_eval", ticks, calls);
+    for (k = 0; k < calls; ++k) {
+        const uint32_t t0 = now();
+        for (i = 0; i < 6; ++i) {
+            sink = lsvd_sin(configurations[k][i]);
+            sink = lsvd_cos(configurations[k][i]);
+        }
+        ticks[k] = elapsed(t0, now());
+    }
+    report("sin_cos_6", ticks, calls);
+    for (k = 0; k < calls; ++k) {
+        uint32_t t0;
+        lsvd_frames_eval(&robot, configurations[k], &fr);
+        t0 = now();
+        lsvd_factorise(&robot, &fr, params.eps, &f);
+        ticks[k] = elapsed(t0, now());
+    }
+    report("factorise", ticks, calls);
+    for (k = 0; k < calls; ++k) {
+        uint32_t t0;
+        lsvd_frames_eval(&robot, configurations[k], &fr);
+        t0 = now();
+        lsvd_jacobian(&robot, &fr, J);
+        ticks[k] = elapsed(t0, now());
+    }
+    report("jacobian", ticks, calls);
+    for (k = 0; k < calls; ++k) {
+        uint32_t t0;
+        lsvd_frames_eval(&robot, configurations[k], &fr);
+        lsvd_factorise(&robot, &fr, params.eps, &f);
+        t0 = now();
+        (void)lsvd_inverse(&robot, &params, LSVD_METHOD_LSVD, &f, xdot, qdot);
+        ticks[k] = elapsed(t0, now());
+    }
+    report("lsvd_inverse", ticks, calls);
+    {
+        /* lsvd_inverse's own stack: painted right around the call */
+        lsvd_frames_eval(&robot, configurations[0], &fr);
+        lsvd_factorise(&robot, &fr, params.eps, &f);
+        top = sp();
+        paint(top);
+        (void)lsvd_inverse(&robot, &params, LSVD_METHOD_LSVD, &f, xdot, qdot);
+        printf("STACK lsvd_inverse %lu\n", used(top));
+    }
+}
+
+int main(void)
+{
+    static char buffer[4096];
+    uint32_t empty[32];
+    int k;
+    setvbuf(stdout, buffer, _IOFBF, sizeof buffer);
+    SYST_RVR = 0x00FFFFFFu;
+    SYST_CVR = 0u;
+    SYST_CSR = 5u; /* enabled, the processor clock, no interrupt */
+    /* calibration: a loop of exactly 2 instructions per turn, minus the empty measurement */
+    for (k = 0; k < 32; ++k) {
+        const uint32_t t0 = now();
+        empty[k] = elapsed(t0, now());
+    }
+    qsort(empty, 32, sizeof empty[0], compare_u32);
+    {
+        const uint32_t t0 = now();
+        spin(100000u);
+        printf("CAL %lu 200000\n", (unsigned long)elapsed(t0, now()));
+    }
+    printf("EMPTY %lu\n", (unsigned long)empty[16]);
+    if (run("irb2000", 1120, 1) != 0 || run("zebra0", 1400, 0) != 0) {
+        return 1;
+    }
+    components(1120);
+    printf("DONE\n");
+    fflush(stdout);
+    return 0;
+}
