@@ -23,7 +23,7 @@ SIM_HDR := $(wildcard sim/*.h)
 CFLAGS_SIM := $(WARN) -O2 -D_POSIX_C_SOURCE=200809L -Ifirmware/include -Isim
 
 .PHONY: all build firmware venv test run flops clean lint ctest paper bench bench-deps cross \
-        fuzz sanitize soak eds m4-deps m4-test
+        fuzz sanitize soak eds m4-deps m4-test vcan-deps vcan-test
 
 # Optional extras, installed by the targets that need them (not by make test).
 APT_INSTALL = DEBIAN_FRONTEND=noninteractive apt-get install -y -qq
@@ -216,3 +216,14 @@ soak: build
 # that the shipped file is what this writes).
 eds: build
 	$(VENV)/bin/lsvd-host eds -o firmware/lsvd.eds
+
+# The CAN link on a real Linux SocketCAN bus, in a virtual machine (tests/vcan/run.py): QEMU with
+# Debian's stock kernel (apt-get download) and a busybox initramfs. Installs qemu-system-x86,
+# busybox-static and can-utils with apt-get when they are missing.
+vcan-deps:
+	@command -v qemu-system-x86_64 >/dev/null && command -v candump >/dev/null && \
+	    dpkg -s busybox-static >/dev/null 2>&1 || { \
+	    echo "== installing qemu-system-x86 busybox-static can-utils (apt-get)"; \
+	    apt-get update -qq && $(APT_INSTALL) qemu-system-x86 busybox-static can-utils; }
+vcan-test: build vcan-deps
+	$(PY) tests/vcan/run.py

@@ -30,6 +30,7 @@ static bool receive(can_node *n, const struct can_frame *in)
     flags |= (in->can_id & CAN_EFF_FLAG) ? LSVD_FRAME_EXTENDED : 0u;
     flags |= (in->can_id & CAN_RTR_FLAG) ? LSVD_FRAME_REMOTE : 0u;
     flags |= (in->can_id & CAN_ERR_FLAG) ? LSVD_FRAME_ERROR : 0u;
+    flags |= in->__res0 == BUS_FRAME_FD ? LSVD_FRAME_FD : 0u;
     bus_to_codec(in, &f);
     return lsvd_node_receive(&n->node, &f, flags, now_us()) == LSVD_NODE_SYNC;
 }

@@ -22,14 +22,27 @@ static void sc_poll(bus_transport *t, sim_bus *bus, int timeout_ms)
 {
     socketcan_state *s = (socketcan_state *)t->state;
     struct pollfd p = {s->fd, POLLIN, 0};
-    struct can_frame f;
+    struct canfd_frame fd;
     int n;
     if (poll(&p, 1, timeout_ms) <= 0) {
         return;
     }
-    /* at most BUS_POLL_FRAMES per poll: the rest waits in the socket's queue */
-    for (n = 0; n < BUS_POLL_FRAMES && read(s->fd, &f, sizeof f) == (ssize_t)sizeof f; ++n) {
-        bus_receive(bus, &f); /* extended, remote and error frames are counted by the node */
+    /* at most BUS_POLL_FRAMES per poll: the rest waits in the socket's queue. Extended, remote,
+     * error and CAN FD frames go on to the node, which counts and refuses them. */
+    for (n = 0; n < BUS_POLL_FRAMES; ++n) {
+        struct can_frame f;
+        const ssize_t got = read(s->fd, &fd, sizeof fd);
+        if (got != (ssize_t)CAN_MTU && got != (ssize_t)CANFD_MTU) {
+            break;
+        }
+        memset(&f, 0, sizeof f);
+        f.can_id = fd.can_id;
+        f.can_dlc = fd.len > CAN_MAX_DLEN ? CAN_MAX_DLEN : fd.len;
+        memcpy(f.data, fd.data, f.can_dlc);
+        if (got == (ssize_t)CANFD_MTU) {
+            f.__res0 = BUS_FRAME_FD;
+        }
+        bus_receive(bus, &f);
     }
 }
 
@@ -79,6 +92,14 @@ int socketcan_open(bus_transport *t, const char *ifname, char *err, size_t err_l
         snprintf(err, err_len, "cannot bind to '%s': %s", ifname, strerror(errno));
         close(fd);
         return -1;
+    }
+    {
+        /* see what others put on the bus, to count it: CAN FD frames (on an interface whose MTU
+         * allows them) and error frames */
+        const int one = 1;
+        const can_err_mask_t errors = CAN_ERR_MASK;
+        (void)setsockopt(fd, SOL_CAN_RAW, CAN_RAW_FD_FRAMES, &one, sizeof one);
+        (void)setsockopt(fd, SOL_CAN_RAW, CAN_RAW_ERR_FILTER, &errors, sizeof errors);
     }
     fcntl(fd, F_SETFL, fcntl(fd, F_GETFL) | O_NONBLOCK);
     s = (socketcan_state *)malloc(sizeof *s);

@@ -190,10 +190,9 @@ class Host:
         self._heartbeat_stamp: float | None = None
         self._read_stamp = 0.0  # bus timestamp of the last frame read
         self._backlog = False  # the last poll stopped with frames possibly still waiting
-        self._nmt_stamp = -1e300
+        self._nmt_stamp = -1e300  # bus time of the last NMT command, ours or another master's
         self._operational_seen = False
         self._stopped_heartbeats = 0
-        self._nmt_at = -1.0  # when an NMT command was last sent or seen
         self._overrun: Emcy | None = None  # an EMCY 0x6100 waiting for the node's Status
         self.link_error: Exception | None = None
 
@@ -225,7 +224,7 @@ class Host:
             self.on_message(frame)
 
     def nmt(self, command: int) -> None:
-        self._nmt_at = time.monotonic()
+        self._nmt_stamp = time.time()  # the bus's clock: SocketCAN's and socketcand's are wall time
         self._send("NMT", {"command": command, "node": self.node})
 
     def start(self) -> None:
@@ -369,8 +368,7 @@ class Host:
         if (
             self._heartbeat_stamp is not None
             and stamp - self._heartbeat_stamp < period / 2
-            and now - self._nmt_at > period
-            and stamp - self._nmt_stamp > period
+            and not 0.0 <= stamp - self._nmt_stamp <= period
         ):
             # one node sends one heartbeat a period (and one at once after an NMT command)
             self.counters.add_conflict(

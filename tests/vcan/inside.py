@@ -1,0 +1,191 @@
+"""Runs inside the test machine (tests/vcan/run.py boots it), chrooted in this machine's file
+system, on a real Linux SocketCAN bus: vcan0 (classic CAN) and vcan1 (CAN FD, MTU 72). Writes
+what happened to build/vm/inside.json and the logs beside it; run.py judges. Timing inside an
+emulated machine means nothing: everything here runs in `--clock sync` except `make run`, and
+only behaviour is recorded.
+
+    .venv/bin/python tests/vcan/inside.py
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import signal
+import subprocess
+import sys
+import time
+import traceback
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parents[2]
+OUT = ROOT / "build" / "vm"
+SIM = str(ROOT / "build" / "lsvd-sim")
+HOST = [str(ROOT / ".venv" / "bin" / "python"), "-m", "lsvd.cli"]
+RESULT: dict = {}
+
+
+def sh(*cmd: str) -> str:
+    return subprocess.run(cmd, capture_output=True, text=True, check=True).stdout
+
+
+def start_sim(*args: str) -> subprocess.Popen:
+    p = subprocess.Popen(
+        [SIM, "--quiet", *args], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True
+    )
+    line = p.stderr.readline()
+    if "SocketCAN on" not in line:
+        raise RuntimeError(f"lsvd-sim did not start: {line}")
+    return p
+
+
+def stop(p: subprocess.Popen) -> dict:
+    if p.poll() is None:
+        p.send_signal(signal.SIGTERM)
+    out, err = p.communicate(timeout=120)
+    last = out.strip().splitlines()[-1] if out.strip() else "{}"
+    summary = json.loads(last) if last.startswith("{") else {}
+    summary["_exit"] = p.returncode
+    return summary
+
+
+def host(*args: str, timeout: float = 600) -> dict:
+    r = subprocess.run(
+        [*HOST, "run", "-i", "socketcan", "-c", "vcan0", "--quiet", *args],
+        capture_output=True,
+        text=True,
+        timeout=timeout,
+        cwd=ROOT,
+    )
+    return {"exit": r.returncode, "stdout": r.stdout, "stderr": r.stderr[-2000:]}
+
+
+def step(name, fn) -> None:
+    t0 = time.monotonic()
+    try:
+        RESULT[name] = fn()
+    except Exception:  # recorded for run.py, which fails the run on it
+        RESULT[name] = {"error": traceback.format_exc()}
+    RESULT[name + "_seconds"] = round(time.monotonic() - t0, 1)
+    print(f"inside: {name} done in {RESULT[name + '_seconds']} s", flush=True)
+
+
+def setup() -> dict:
+    sh("ip", "link", "add", "dev", "vcan0", "type", "vcan")
+    sh("ip", "link", "set", "vcan0", "mtu", "16")  # classic CAN
+    sh("ip", "link", "set", "up", "vcan0")
+    sh("ip", "link", "add", "dev", "vcan1", "type", "vcan")
+    sh("ip", "link", "set", "vcan1", "mtu", "72")  # CAN FD
+    sh("ip", "link", "set", "up", "vcan1")
+    return {"links": sh("ip", "-details", "link", "show", "type", "vcan")}
+
+
+def main_job() -> dict:
+    """The main job over SocketCAN, SYNC-driven, with candump logging the bus."""
+    dump = open(OUT / "candump.log", "w")
+    candump = subprocess.Popen(["candump", "-L", "vcan0"], stdout=dump)
+    sim = start_sim(
+        "--can",
+        "socketcan:vcan0",
+        "--clock",
+        "sync",
+        "--duration",
+        "0",
+        "--log",
+        str(OUT / "sync-sim.csv"),
+    )
+    h = host("--sync", "--duration", "2", "--log", str(OUT / "sync-host.csv"))
+    summary = stop(sim)
+    time.sleep(0.5)
+    candump.send_signal(signal.SIGINT)
+    candump.wait(timeout=30)
+    dump.close()
+    return {"host": h, "sim": summary}
+
+
+def bad_frames() -> dict:
+    """cansend's bad frames on both buses, the simulator listening on both."""
+    sim = start_sim(
+        "--can", "socketcan:vcan0", "--can", "socketcan:vcan1", "--clock", "sync", "--duration", "0"
+    )
+    sent = {}
+    for name, bus, frame in (
+        ("nmt_start", "vcan0", "000#0101"),
+        ("remote", "vcan0", "201#R"),
+        ("extended", "vcan0", "12345678#00"),
+        ("wrong_length", "vcan0", "201#0102"),
+        ("error_frame", "vcan0", "20000004#0000000000000000"),
+        ("fd", "vcan1", "201##1.0102030405060708090A"),
+        ("fd_sync", "vcan1", "080##0"),
+    ):
+        r = subprocess.run(["cansend", bus, frame], capture_output=True, text=True)
+        sent[name] = {"exit": r.returncode, "stderr": r.stderr.strip()}
+        time.sleep(0.2)
+    time.sleep(1.0)
+    return {"sent": sent, "sim": stop(sim)}
+
+
+def two_nodes() -> dict:
+    """Nodes 1 and 2 on vcan0, each with its own host; every SYNC runs a cycle of both."""
+    sims = [
+        start_sim(
+            "--can", "socketcan:vcan0", "--node-id", str(n), "--clock", "sync", "--duration", "0"
+        )
+        for n in (1, 2)
+    ]
+    hosts = [
+        subprocess.Popen(
+            [
+                *HOST,
+                "run",
+                "-i",
+                "socketcan",
+                "-c",
+                "vcan0",
+                "--quiet",
+                "--sync",
+                "--node-id",
+                str(n),
+                "--duration",
+                "1",
+                "--path",
+                path,
+                "--log",
+                str(OUT / f"node{n}-host.csv"),
+            ],
+            stdout=subprocess.PIPE,
+            stderr=subprocess.PIPE,
+            text=True,
+            cwd=ROOT,
+        )
+        for n, path in ((1, "paper"), (2, "zebra"))
+    ]
+    results = []
+    for h in hosts:
+        out, err = h.communicate(timeout=900)
+        results.append({"exit": h.returncode, "stdout": out, "stderr": err[-2000:]})
+    return {"hosts": results, "sims": [stop(s) for s in sims]}
+
+
+def make_run() -> dict:
+    r = subprocess.run(
+        ["make", "run", "SOCKETCAN=vcan0"], capture_output=True, text=True, timeout=900, cwd=ROOT
+    )
+    return {"exit": r.returncode, "stdout": r.stdout[-4000:], "stderr": r.stderr[-4000:]}
+
+
+def main() -> int:
+    OUT.mkdir(parents=True, exist_ok=True)
+    os.environ["PYTHONWARNINGS"] = "ignore"
+    step("setup", setup)
+    step("main_job", main_job)
+    step("bad_frames", bad_frames)
+    step("two_nodes", two_nodes)
+    step("make_run", make_run)
+    (OUT / "inside.json").write_text(json.dumps(RESULT, indent=1))
+    print("inside: wrote build/vm/inside.json", flush=True)
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
