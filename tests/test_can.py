@@ -371,7 +371,10 @@ def _has_socketcan() -> tuple[bool, str]:
     try:
         s = socket.socket(socket.AF_CAN, socket.SOCK_RAW, socket.CAN_RAW)
     except OSError as exc:
-        return False, f"this kernel has no SocketCAN (socket(AF_CAN): errno {exc.errno})"
+        return False, (
+            f"this kernel has no SocketCAN (socket(AF_CAN): errno {exc.errno}); `make vcan-test` "
+            "runs the SocketCAN tests in a virtual machine with Debian's kernel"
+        )
     s.close()
     try:
         socket.if_nametoindex("vcan0")

@@ -257,8 +257,8 @@ def main() -> int:
         "bad_frames_rejected": inside["bad_frames"]["sim"].get("can", {}).get("rejected", {}),
         "two_nodes_targets": [s.get("can", {}).get("targets") for s in inside["two_nodes"]["sims"]],
     }
-    (VM / "report.json").write_text(json.dumps(report, indent=1))
     report["candump_frames"] = len(list(can.LogReader(str(VM / "candump.log"))))
+    (VM / "report.json").write_text(json.dumps(report, indent=1))
     failed = {k: v for k, v in checks.items() if v is not True}
     for name, value in checks.items():
         mark = "ok" if name not in failed else "FAILED"
