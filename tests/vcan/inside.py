@@ -42,7 +42,7 @@ def start_sim(*args: str) -> subprocess.Popen:
 def stop(p: subprocess.Popen) -> dict:
     if p.poll() is None:
         p.send_signal(signal.SIGTERM)
-    out, err = p.communicate(timeout=120)
+    out, _ = p.communicate(timeout=120)
     last = out.strip().splitlines()[-1] if out.strip() else "{}"
     summary = json.loads(last) if last.startswith("{") else {}
     summary["_exit"] = p.returncode
