@@ -201,10 +201,12 @@ static void handle_nmt(lsvd_node *n, const real_t *v)
         (void)lsvd_controller_init(n->ctrl, &n->defaults);
         n->error_count = 0u;
         n->error_register = 0u;
-        boot(n);
+        n->nmt_state = LSVD_NMT_STATE_BOOTUP;
+        n->boot_at_us = n->now_us + LSVD_NODE_RESET_US;
         return;
     case LSVD_NMT_RESET_COMMUNICATION:
-        boot(n);
+        n->nmt_state = LSVD_NMT_STATE_BOOTUP;
+        n->boot_at_us = n->now_us + LSVD_NODE_RESET_US;
         return;
     default:
         return;
@@ -286,6 +288,10 @@ int lsvd_node_receive(lsvd_node *n, const lsvd_can_frame *f, uint32_t flags, uin
         return 0;
     }
     n->now_us = now_us;
+    if (n->boot_at_us != 0u) {
+        reject(n, LSVD_REJECT_NOT_OPERATIONAL); /* resetting: off the bus */
+        return 0;
+    }
     if (flags != 0u || f->len > 8u) {
         n->unknown_frames += 1u;
         reject(n, LSVD_REJECT_NOT_CLASSIC);
@@ -453,6 +459,13 @@ void lsvd_node_process(lsvd_node *n, uint64_t now_us)
         return;
     }
     n->now_us = now_us;
+    if (n->boot_at_us != 0u) {
+        if (now_us >= n->boot_at_us) {
+            n->boot_at_us = 0u;
+            boot(n);
+        }
+        return;
+    }
     if (n->heartbeat_ms > 0u && now_us >= n->next_heartbeat_us) {
         send_heartbeat(n);
         lsvd_node_heartbeat_changed(n);

@@ -163,10 +163,21 @@ static void test_boot_heartbeat_and_nmt(void)
     CHECK(node.bad_length == 1u && rejected(LSVD_REJECT_LENGTH) == 1u, "short NMT");
     node.heartbeat_ms = 500u;
     nmt(LSVD_NMT_RESET_COMMUNICATION, 1u);
+    CHECK(n_out == 0 && node.nmt_state == LSVD_NMT_STATE_BOOTUP, "resetting: silent");
+    nmt(LSVD_NMT_START, 1u);
+    CHECK(n_out == 0 && rejected(LSVD_REJECT_NOT_OPERATIONAL) == 1u, "off the bus while resetting");
+    lsvd_node_process(&node, now + LSVD_NODE_RESET_US - 1u);
+    drain();
+    CHECK(n_out == 0, "not yet");
+    lsvd_node_process(&node, now + LSVD_NODE_RESET_US);
+    drain();
     CHECK(n_out == 1 && out[0].data[0] == 0u && node.heartbeat_ms == 100u, "reset communication");
+    now += LSVD_NODE_RESET_US;
     ctrl.config.gain = LSVD_R(7.0);
     node.error_count = 3u;
     nmt(LSVD_NMT_RESET_NODE, 0u);
+    lsvd_node_process(&node, now + LSVD_NODE_RESET_US);
+    drain();
     CHECK(n_out == 1 && out[0].data[0] == 0u && ctrl.config.gain == LSVD_R(20.0) &&
               node.error_count == 0u,
           "reset node restores the application");

@@ -18,7 +18,10 @@
  * Behaviour (identifiers of the CiA 301 predefined connection set for node id N, 1..127):
  *   - boot-up: lsvd_node_init, NMT reset node (0x81) and reset communication (0x82) send the
  *     boot-up heartbeat (0x700+N, one byte 0), enter pre-operational, and send the next heartbeat
- *     one period later (0x1017). Reset communication restores 0x1017 and 0x1019; reset node also
+ *     one period later (0x1017). A reset takes LSVD_NODE_RESET_US, during which the node is off
+ *     the bus (frames are refused as not_operational), as a device that reboots is; then
+ *     lsvd_node_process sends the boot-up. (A master that listens for the boot-up only after
+ *     sending the reset, as the canopen library does, would otherwise miss it.) Reset communication restores 0x1017 and 0x1019; reset node also
  *     restores the controller's settings and clears the error history. NMT start, stop and
  *     pre-operational answer at once with a heartbeat. NMT addressed to another node is ignored.
  *   - PDOs only when operational: targets (RPDO1-4) are taken then, joint command and status
@@ -58,6 +61,7 @@ extern "C" {
 #define LSVD_NODE_OUT_QUEUE 32u    /* frames waiting to be sent */
 #define LSVD_NODE_ERROR_HISTORY 8u /* entries of 0x1003 */
 #define LSVD_SDO_TIMEOUT_US 1000000u /* a segmented transfer idle for 1 s is aborted */
+#define LSVD_NODE_RESET_US 20000u    /* a reset takes this long before the boot-up */
 
 #define LSVD_NMT_RESET_COMMUNICATION 0x82u
 
@@ -97,6 +101,7 @@ typedef struct {
     uint8_t sync_counter;             /* of the last SYNC that carried one */
     uint64_t now_us;
     uint64_t next_heartbeat_us;
+    uint64_t boot_at_us;              /* a reset is under way: the boot-up then (0: none) */
     lsvd_target_assembler assembler;
     bool target_seen;
     int last_fault;                   /* the fault last reported by EMCY (0: none) */
