@@ -2,7 +2,8 @@
  * without sockets. The input is a sequence of events: a frame (a selector that favours the
  * node's own identifiers: NMT, SYNC, RPDOs, SDO requests, and any other), its flags, length and
  * data, or the end of a control cycle, or time passing. Nothing may crash or hang, the out queue
- * stays bounded, every command stays finite, and the node's state stays a CiA 301 state. */
+ * stays bounded, every command stays finite, and the node's state stays a CiA 301 state (boot-up
+ * only while a reset is under way). */
 #include <math.h>
 #include <stddef.h>
 #include <stdint.h>
@@ -69,7 +70,8 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
         if (node.out_count > LSVD_NODE_OUT_QUEUE ||
             (node.nmt_state != LSVD_NMT_STATE_OPERATIONAL &&
              node.nmt_state != LSVD_NMT_STATE_STOPPED &&
-             node.nmt_state != LSVD_NMT_STATE_PREOPERATIONAL)) {
+             node.nmt_state != LSVD_NMT_STATE_PREOPERATIONAL &&
+             !(node.nmt_state == LSVD_NMT_STATE_BOOTUP && node.boot_at_us != 0u))) {
             abort();
         }
         if ((op & 7u) == 0u) { /* the integration drains the queue now and then */
