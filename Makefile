@@ -22,6 +22,9 @@ SIM_SRC := $(wildcard sim/*.c)
 SIM_HDR := $(wildcard sim/*.h)
 CFLAGS_SIM := $(WARN) -O2 -D_POSIX_C_SOURCE=200809L -Ifirmware/include -Isim
 
+# `make` alone builds; it never installs anything.
+all: build
+
 .PHONY: all build firmware venv test run flops clean lint ctest paper bench bench-deps cross \
         fuzz sanitize soak eds m4-deps m4-test vcan-deps vcan-test
 
@@ -129,8 +132,6 @@ bench: build $(BUILD)/bench/bench-f32 $(BUILD)/bench/bench-f64 $(BUILD)/bench/kd
 	$(VENV)/bin/lsvd-bench --robot irb2000 --out bench
 	$(VENV)/bin/lsvd-bench --robot puma560 --out bench/puma560
 
-all: build
-
 $(VENV)/.installed: pyproject.toml
 	@echo "== creating $(VENV) and installing the project (pyproject.toml)"
 	$(PYTHON) -m venv $(VENV)
@@ -176,7 +177,7 @@ $(BUILD)/cov/%/test_kernel: $(C_TESTS) tests/c/check.h $(FW_SRC) $(FW_HDR)
 ctest: $(BUILD)/cov/f32/test_kernel $(BUILD)/cov/f64/test_kernel
 
 # The Python extension modules (cffi, API mode) link the firmware libraries built above.
-host/lsvd/.built: $(BUILD)/f32/libfirmware.a $(BUILD)/f64/libfirmware.a host/lsvd/_build.py \
+host/lsvd/.built: $(FW_SRC) $(FW_HDR) host/lsvd/_build.py \
                   host/lsvd/_binding.c $(VENV)/.installed
 	$(PY) host/lsvd/_build.py
 	touch $@

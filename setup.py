@@ -1,6 +1,7 @@
-"""setuptools hook: the package carries the protocol's files (firmware/lsvd.dbc, firmware/lsvd.eds)
-as package data, copied from the firmware at build time so that there is one copy in the
-repository. Everything else is in pyproject.toml."""
+"""setuptools hooks (everything else is in pyproject.toml): the cffi extension modules, compiled
+from the firmware's sources at install time (host/lsvd/_build.py), and the protocol's files
+(firmware/lsvd.dbc, firmware/lsvd.eds) as package data, copied from the firmware at build time so
+that the repository holds one copy."""
 
 from __future__ import annotations
 
@@ -23,4 +24,7 @@ class BuildWithProtocolFiles(build_py):
             shutil.copyfile(ROOT / "firmware" / name, target / name)
 
 
-setup(cmdclass={"build_py": BuildWithProtocolFiles})
+setup(
+    cmdclass={"build_py": BuildWithProtocolFiles},
+    cffi_modules=["host/lsvd/_build.py:ffi_f32", "host/lsvd/_build.py:ffi_f64"],
+)

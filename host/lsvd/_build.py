@@ -1,8 +1,10 @@
-"""Build the cffi extension modules ``lsvd._kernel_f32`` and ``lsvd._kernel_f64``.
+"""The cffi extension modules ``lsvd._kernel_f32`` and ``lsvd._kernel_f64``: the firmware's C
+sources (firmware/src) compiled at each precision with the binding (_binding.c), so the Python
+API runs exactly the code a microcontroller would.
 
-Run by ``make build`` after the firmware libraries are built (``build/f32/libfirmware.a`` and
-``build/f64/libfirmware.a``); each module links the firmware compiled at its precision, so the
-Python API runs exactly the code a microcontroller would.
+Two ways in: ``make build`` runs this file, which builds both in place (host/lsvd/); and
+``pip install .`` builds them through setuptools' cffi integration (``cffi_modules`` in
+setup.py names ``ffi_f32`` and ``ffi_f64`` below).
 """
 
 from __future__ import annotations
@@ -62,20 +64,34 @@ void lsvdpy_solve(const lsvd_robot *robot, size_t n, const double *q, const doub
 """
 
 
-def build(precision: str) -> Path:
-    """Compile one module; returns the path of the shared object placed in host/lsvd/."""
+def builder(precision: str, relative: bool = False) -> cffi.FFI:
+    """The FFI of one precision; `relative`: paths relative to the checkout (what setuptools
+    wants in setup.py's directory), else absolute."""
+    base = Path(".") if relative else ROOT
     define = [("LSVD_REAL_DOUBLE", "1")] if precision == "f64" else []
+    sources = sorted((ROOT / "firmware" / "src").glob("*.c"))
     ffi = cffi.FFI()
     ffi.cdef(CDEF)
     ffi.set_source(
         f"lsvd._kernel_{precision}",
         '#include "_binding.c"',
-        include_dirs=[str(ROOT / "firmware" / "include"), str(HERE)],
+        sources=[str(base / p.relative_to(ROOT)) for p in sources],
+        include_dirs=[str(base / "firmware" / "include"), str(base / "host" / "lsvd")],
         define_macros=define,
-        extra_objects=[str(ROOT / "build" / precision / "libfirmware.a")],
         extra_compile_args=["-O2", "-std=c99"],
         libraries=["m"],
     )
+    return ffi
+
+
+# for setuptools (setup.py: cffi_modules)
+ffi_f32 = builder("f32", relative=True)
+ffi_f64 = builder("f64", relative=True)
+
+
+def build(precision: str) -> Path:
+    """Compile one module; returns the path of the shared object placed in host/lsvd/."""
+    ffi = builder(precision)
     tmp = ROOT / "build" / f"cffi-{precision}"
     built = Path(ffi.compile(tmpdir=str(tmp), verbose=False))
     target = HERE / built.name
