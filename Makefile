@@ -70,10 +70,12 @@ cross:
 
 # The firmware on an emulated Cortex-M4F (QEMU's mps2-an386): the paper's and the Zebra-0's
 # scenarios compared with the host's float build, instructions per call, stack high-water marks
-# (firmware/tools/m4/). Installs gcc-arm-none-eabi, libnewlib-arm-none-eabi and qemu-system-arm
-# with apt-get when they are missing.
+# (firmware/tools/m4/). The firmware's objects are compiled exactly as `make cross` compiles them.
+# Installs gcc-arm-none-eabi, libnewlib-arm-none-eabi and qemu-system-arm with apt-get when they
+# are missing.
 M4 := $(BUILD)/m4
-M4_FLAGS := $(filter-out -ffreestanding -fstack-usage -fcallgraph-info=su,$(ARM_FLAGS))
+M4_FW_FLAGS := $(filter-out -fstack-usage -fcallgraph-info=su,$(ARM_FLAGS))
+M4_FLAGS := $(filter-out -ffreestanding,$(M4_FW_FLAGS))
 m4-deps:
 	@command -v $(ARM_CC) >/dev/null && command -v qemu-system-arm >/dev/null || { \
 	    echo "== installing gcc-arm-none-eabi libnewlib-arm-none-eabi qemu-system-arm (apt-get)"; \
@@ -81,10 +83,13 @@ m4-deps:
 	    qemu-system-arm; }
 $(M4)/lsvd-m4.elf: firmware/tools/m4/main.c firmware/tools/m4/startup.c firmware/tools/m4/link.ld \
                    $(FW_SRC) $(FW_HDR) | m4-deps
-	@mkdir -p $(@D)
+	@rm -rf $(M4)/fw && mkdir -p $(M4)/fw
+	cd $(M4)/fw && for f in $(FW_SRC); do \
+	    $(ARM_CC) $(subst -Ifirmware,-I$(CURDIR)/firmware,$(M4_FW_FLAGS)) -c $(CURDIR)/$$f \
+	    || exit 1; done
 	$(ARM_CC) $(subst -Ifirmware,-I$(CURDIR)/firmware,$(M4_FLAGS)) -nostartfiles \
 	    --specs=rdimon.specs -T firmware/tools/m4/link.ld -Wl,--gc-sections \
-	    firmware/tools/m4/startup.c firmware/tools/m4/main.c $(FW_SRC) -lm -o $@
+	    firmware/tools/m4/startup.c firmware/tools/m4/main.c $(M4)/fw/*.o -lm -o $@
 m4-test: venv host/lsvd/.built $(M4)/lsvd-m4.elf
 	timeout 300 qemu-system-arm -M mps2-an386 -nographic -semihosting -icount shift=3 \
 	    -kernel $(M4)/lsvd-m4.elf > $(M4)/output.txt

@@ -167,9 +167,9 @@ static void default_q0(const char *robot, double q0[6])
 }
 
 /* "socketcand:HOST:PORT[:BUS]": 0, or a usage message. */
-static int parse_socketcand(const char *spec, char host[64], int *port, char channel[64])
+static int parse_socketcand(const char *arg, char host[64], int *port, char channel[64])
 {
-    const char *h = spec + strlen("socketcand:");
+    const char *h = arg + strlen("socketcand:");
     const char *colon = strchr(h, ':');
     const char *bus;
     char digits[8];
@@ -429,7 +429,7 @@ int main(int argc, char **argv)
         {NULL, "q0-deg", "A,B,C,D,E,F", OPT_STRING, &st.q0, 0, 0, false,
          "initial joint angles in degrees (metres for a prismatic\njoint); default: the "
          "paper's (0,120,-60,0,0,0) for the\nskeletons, a regular pose for the others"},
-        {"CAN (CANopen node, firmware/lsvd.dbc)", "can", "SPEC", OPT_LIST, st.can, 0,
+        {"CAN (CANopen node, firmware/lsvd.dbc)", "can", "TRANSPORT", OPT_LIST, st.can, 0,
          BUS_MAX_TRANSPORTS, false,
          "socketcand:HOST:PORT[:BUS] serves socketcand on HOST:PORT\n(PORT 0: any free port, "
          "printed on stderr) for python-can's\nsocketcand interface; BUS is the bus name "

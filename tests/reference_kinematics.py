@@ -1,5 +1,6 @@
-"""Independent numpy kinematics of the presets, written from SPEC section 1 and README's SCARA
-description (not from the firmware's product-of-exponentials form), used as the test reference."""
+"""Independent numpy kinematics of the presets, written from docs/paper.md (frame conventions
+and the SCARA skeleton), not from the firmware's product-of-exponentials form; used as the
+test reference."""
 
 from __future__ import annotations
 
@@ -11,7 +12,7 @@ PRESET_LENGTHS = {
     "zebra0": (0.1875, 0.2125, 0.2125, 0.025),
 }
 SCARA = (0.3, 0.325, 0.275, 0.1)  # d1, l1, l2, l5
-# The issue's table (standard DH, metres, degrees): d, a, alpha
+# The presets' standard DH tables (metres, degrees): d, a, alpha
 DH_TABLES = {
     "puma560": (
         [0.67183, 0, 0.15005, 0.4318, 0, 0],
@@ -61,7 +62,7 @@ def dh_chain(table: tuple, q: np.ndarray, offsets: np.ndarray | None = None) -> 
 
 
 def skeleton(name: str, q: np.ndarray) -> dict[str, np.ndarray]:
-    """SPEC section 1 verbatim: axes z0..z5, points o0..o5, o4, o6 and the tool rotation."""
+    """docs/paper.md, frame conventions: axes z0..z5, points o0..o5, o4, o6, tool rotation."""
     l1, l2, l3, l5 = PRESET_LENGTHS[name]
     c = np.cos(q)
     s = np.sin(q)

@@ -1,4 +1,4 @@
-"""The firmware's portability rules (issue: firmware kernel): headers, heap, I/O, globals."""
+"""The firmware's portability rules: headers, heap, I/O, globals."""
 
 from __future__ import annotations
 

@@ -7,8 +7,8 @@ import subprocess
 
 import pytest
 
-# The paper's figures (SPEC section 3); the SCARA outside-the-regions case has no printed figure
-# and is bounded by its worst case.
+# The paper's figures (docs/paper.md, flop rules); the SCARA outside-the-regions case has no
+# printed figure and is bounded by its worst case.
 PAPER = {
     "pks_worst": 54,
     "pks_elbow_restricted": 48,
@@ -38,13 +38,31 @@ def test_no_count_exceeds_the_paper(flops):
 
 
 def test_counts_are_the_expected_branches(flops):
-    """The PKS meets the paper exactly; the SCARA's C2 is 2, not the printed 3 (README)."""
+    """The PKS meets the paper exactly; the SCARA's C2 is 2, not the printed 3 (errata.md#e5)."""
     result = json.loads(flops.stdout.strip().splitlines()[-1])
     assert result["pks_worst"] == 54
     assert result["pks_elbow_restricted"] == 48
     lines = [ln.split() for ln in flops.stdout.splitlines() if ln.startswith("scara ")]
     c2 = {int(cols[4]) for cols in lines}
     assert c2 == {2}
+
+
+def test_the_docs_table_is_what_the_tool_counts(root, flops):
+    """Every row of the flop table in docs/algorithm.md is a row the tool printed."""
+    counted = {}
+    for ln in flops.stdout.splitlines():
+        cols = ln.split()
+        if len(cols) >= 7 and cols[3:7] and all(c.isdigit() for c in cols[3:7]):
+            counted[(cols[0], cols[1], cols[2])] = tuple(int(c) for c in cols[3:7])
+    text = (root / "docs" / "algorithm.md").read_text()
+    table = text[text.index('<a id="flops">') :].split("\n\n|", 1)[1].split("\n\n", 1)[0]
+    rows = [r.strip("|").split("|") for r in ("|" + table).splitlines()[2:]]
+    assert len(rows) >= 10
+    for cells in rows:
+        robot, method, regions = (c.strip() for c in cells[:3])
+        key = regions.replace("(worst)", "").replace(" ", "")
+        shown = tuple(int(c.strip().strip("*")) for c in cells[3:7])
+        assert counted[(robot, method, key)] == shown, (robot, method, regions)
 
 
 def test_counter_detects_an_excess(root, tmp_path):

@@ -23,7 +23,7 @@ def test_forward_matches_reference(robot):
 
 
 def test_home_pose_of_spec_section_1():
-    """q = 0: the arm lies horizontal along +y (SPEC section 1)."""
+    """q = 0: the arm lies horizontal along +y (docs/paper.md, frame conventions)."""
     T = kernel.forward("irb2000", np.zeros(6))
     np.testing.assert_allclose(T[:3, 3], [0.0, 0.85 + 0.85 + 0.10, 0.75], atol=1e-15)
     np.testing.assert_allclose(T[:3, 2], [0.0, 1.0, 0.0], atol=1e-15)
@@ -66,7 +66,7 @@ def test_wrist_jacobian_relates_to_jacobian_by_eq_3(robot):
 
 
 def test_eq_11_with_errata():
-    """J11 of the skeleton is eq. (11) with SPEC errata 1 and 2."""
+    """J11 of the skeleton is eq. (11) with docs/errata.md#e1 and #e2."""
     rng = np.random.default_rng(4)
     _, l2, l3, _ = ref.PRESET_LENGTHS["irb2000"]
     for q in ref.random_q("irb2000", rng, 100):

@@ -49,7 +49,9 @@ def test_the_firmwares_constants_are_the_dbcs_values(root):
 
 
 def test_the_docs_name_every_reason_and_code(root):
-    text = (root / "README.md").read_text() + (root / "docs" / "safety.md").read_text()
+    text = (root / "README.md").read_text() + "".join(
+        p.read_text() for p in sorted((root / "docs").glob("*.md"))
+    )
     for name in protocol.REJECT_REASONS[1:]:
         assert f"`{name}`" in text or name in text, name
     for code in protocol.EMCY_CODES:

@@ -1,7 +1,7 @@
 """Inside the singular regions: finite, bounded and continuous across the region boundaries,
 for every preset.
 
-The bound tested (README, "Behaviour inside the singular regions"): with n_w = |v| + |h| |w|,
+The bound tested (docs/algorithm.md, "Behaviour inside the singular regions"): with n_w = |v| + |h| |w|,
 every 3x3 step is bounded by its clamped singular values, so
 
   PKS:   |f11| <= n_w / eps
@@ -26,7 +26,7 @@ from conftest import PRECISIONS, ROBOTS
 from lsvd import kernel
 
 EPS = ref.EPS
-DELTA = np.arccos(1.0 - EPS)  # the region half-width in angle (SPEC erratum 4), 16.26 deg
+DELTA = np.arccos(1.0 - EPS)  # the region half-width in angle (docs/errata.md#e4), 16.26 deg
 PKS = tuple(r for r in ROBOTS if r != "scara")
 
 

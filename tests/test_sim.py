@@ -172,7 +172,7 @@ def test_every_step_respects_the_speed_limits(tmp_path, robot):
 
 
 def test_section_3_tracks_the_path(tmp_path):
-    """The bounds stated in README (measured 11.2 mm at 0.25 s, 2.5 mm after 1 s, 1.2 mm at the
+    """The bounds in docs/simulator.md (measured 11.2 mm at 0.25 s, 2.5 mm after 1 s, 1.2 mm at the
     end, z1.xp = 0 after one period), with margin."""
     log = tmp_path / "paper.csv"
     r = sim("--duration", "8", "--log", str(log), "--quiet")

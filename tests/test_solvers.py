@@ -52,7 +52,7 @@ def test_lsvd_equals_numpy_solve_outside_regions(robot, precision, method):
 
 
 def eq17(J: np.ndarray, xdot: np.ndarray, eps: float) -> np.ndarray:
-    """Eq. (17) with numpy's SVD; lambda^2 from eq. (16) and SPEC erratum 6."""
+    """Eq. (17) with numpy's SVD; lambda^2 from eq. (16) and docs/errata.md#e6."""
     U, s, Vt = np.linalg.svd(J)
     smin = s.min()
     lam2 = 0.0 if smin >= eps else eps**2 - smin**2

@@ -140,7 +140,7 @@ void lsvd_wrist_jacobian(const lsvd_robot *robot, const lsvd_frames *fr, real_t 
     jacobian_about(robot, fr, fr->o4, 3, Jw);
 }
 
-/* Encoder-level region test of paper 2.1 / 2.3 (SPEC erratum 4). */
+/* Encoder-level region test of paper 2.1 / 2.3 (docs/errata.md#e4). */
 static uint8_t region_of(real_t c, real_t eps)
 {
     if (c >= LSVD_R(0.0)) {

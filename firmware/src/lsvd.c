@@ -122,7 +122,7 @@ int lsvd_inverse(const lsvd_robot *robot, const lsvd_params *params, lsvd_method
         arm_plane_inverse(robot, params, f, elbow_region, vwx, vwy, &f11, &f12);
         f13 = robot->lift_sign > 0 ? vwz : -vwz;
         LSVD_FLOP_STEP(LSVD_STEP_C1);
-        /* (9): J21 = [[0 0 0], [0 0 0], [1 1 0]] (SPEC erratum 5) */
+        /* (9): J21 = [[0 0 0], [0 0 0], [1 1 0]] (docs/errata.md#e5) */
         f2x = w[0];
         f2y = w[1];
         f2z = w[2] - f11 - f12;
@@ -152,7 +152,7 @@ int lsvd_inverse(const lsvd_robot *robot, const lsvd_params *params, lsvd_method
         f33 = p + m;
         regions |= LSVD_REGION_WRIST;
     } else {
-        /* perfect inverse (1/s5^2) [[1 0 -c5], [0 s5^2 0], [-c5 0 1]] (SPEC erratum 3), 7 flops */
+        /* perfect inverse (1/s5^2) [[1 0 -c5], [0 s5^2 0], [-c5 0 1]] (docs/errata.md#e3), 7 flops */
         const real_t s5sq = f->s5 * f->s5;
         f31 = (g1 - f->c5 * g3) / s5sq;
         f33 = (g3 - f->c5 * g1) / s5sq;

@@ -271,7 +271,7 @@ int lsvd_robot_pks(lsvd_robot *robot, real_t l1, real_t l2, real_t l3bar, real_t
     }
     memset(robot, 0, sizeof *robot);
     robot->structure = LSVD_PKS;
-    /* SPEC section 1 at q = 0: the arm horizontal along +y, z1 = z2 = +x, z3 = z5 = +y, z4 = +x */
+    /* docs/paper.md, frame conventions at q = 0: the arm horizontal along +y, z1 = z2 = +x, z3 = z5 = +y, z4 = +x */
     set3(robot->axis[0], LSVD_R(0.0), LSVD_R(0.0), LSVD_R(1.0));
     set3(robot->axis[1], LSVD_R(1.0), LSVD_R(0.0), LSVD_R(0.0));
     set3(robot->axis[2], LSVD_R(1.0), LSVD_R(0.0), LSVD_R(0.0));
@@ -455,7 +455,7 @@ static const real_t scara_qmin[LSVD_JOINTS] = {LSVD_R(-2.5307), LSVD_R(-2.6180),
 static const real_t scara_qmax[LSVD_JOINTS] = {LSVD_R(2.5307), LSVD_R(2.6180), LSVD_R(0.0), LSVD_R(6.2832), LSVD_R(2.0944), LSVD_R(6.2832)};
 static const real_t scara_qdot[LSVD_JOINTS] = {LSVD_R(6.73), LSVD_R(12.57), LSVD_R(1.1), LSVD_R(20.9), LSVD_R(5.24), LSVD_R(5.24)};
 
-/* The industrial 6R family, standard DH from the table (d, a, alpha; offsets 0). */
+/* The industrial 6R family, from standard DH tables (d, a, alpha; offsets 0); docs/algorithm.md. */
 static const real_t puma560_dh[3][LSVD_JOINTS] = {
     {LSVD_R(0.67183), LSVD_R(0.0), LSVD_R(0.15005), LSVD_R(0.4318), LSVD_R(0.0), LSVD_R(0.0)}, {LSVD_R(0.0), LSVD_R(0.4318), LSVD_R(0.0203), LSVD_R(0.0), LSVD_R(0.0), LSVD_R(0.0)},
     {LSVD_R(90.0), LSVD_R(0.0), LSVD_R(-90.0), LSVD_R(90.0), LSVD_R(-90.0), LSVD_R(0.0)}};

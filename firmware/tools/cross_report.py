@@ -10,13 +10,31 @@ import subprocess
 import sys
 from pathlib import Path
 
-FORBIDDEN = ("malloc", "calloc", "realloc", "free", "_malloc_r", "_free_r", "printf", "fprintf",
-             "sprintf", "puts", "fopen", "fwrite", "_write", "_sbrk")
+FORBIDDEN = (
+    "malloc",
+    "calloc",
+    "realloc",
+    "free",
+    "_malloc_r",
+    "_free_r",
+    "printf",
+    "fprintf",
+    "sprintf",
+    "puts",
+    "fopen",
+    "fwrite",
+    "_write",
+    "_sbrk",
+)
 
 
 def sizes(build: Path) -> dict[str, dict[str, int]]:
-    out = subprocess.run(["arm-none-eabi-size", *sorted(str(p) for p in build.glob("*.o"))],
-                         capture_output=True, text=True, check=True).stdout
+    out = subprocess.run(
+        ["arm-none-eabi-size", *sorted(str(p) for p in build.glob("*.o"))],
+        capture_output=True,
+        text=True,
+        check=True,
+    ).stdout
     result = {}
     for line in out.splitlines()[1:]:
         text, data, bss, _, _, name = line.split()
@@ -41,8 +59,9 @@ def call_graph(build: Path) -> tuple[dict[str, int], dict[str, set[str]]]:
     return frames, calls
 
 
-def worst_stack(fn: str, frames: dict[str, int], calls: dict[str, set[str]],
-                seen: tuple[str, ...] = ()) -> tuple[int, list[str], set[str]]:
+def worst_stack(
+    fn: str, frames: dict[str, int], calls: dict[str, set[str]], seen: tuple[str, ...] = ()
+) -> tuple[int, list[str], set[str]]:
     """Deepest path from fn; library functions (no frame known) are listed apart."""
     if fn in seen:
         raise ValueError(f"recursion through {fn}")
@@ -59,6 +78,30 @@ def worst_stack(fn: str, frames: dict[str, int], calls: dict[str, set[str]],
     return frames.get(fn, 0) + best, [fn, *path], unknown
 
 
+def markdown(report: dict, total: dict[str, int]) -> str:
+    """The sizes and stacks for docs/benchmarks.md (block "cross")."""
+    rows = ["| module | text (bytes) | data | bss |", "|---|---|---|---|"]
+    for name, s in sorted(report["sizes"].items()):
+        rows.append(f"| {name} | {s['text']} | {s['data']} | {s['bss']} |")
+    rows.append(f"| **total** | **{total['text']}** | {total['data']} | {total['bss']} |")
+    for fn in ("lsvd_inverse", "next_path_point"):
+        st = report[f"stack_{fn}"]
+        lib = ", ".join(f"`{x}`" for x in st["plus_library"])
+        rows.append("")
+        rows.append(
+            f"Stack of `{fn}`, from GCC's call graph: {st['bytes']} bytes worst case "
+            f"({' → '.join(st['path'])}), plus the library's {lib}."
+        )
+    return "\n".join(rows) + "\n"
+
+
+def write_docs(report: dict, total: dict[str, int]) -> None:
+    sys.path.insert(0, str(Path(__file__).resolve().parents[2] / "host"))
+    from lsvd import docblock
+
+    docblock.replace(docblock.DOCS / "benchmarks.md", "cross", markdown(report, total))
+
+
 def main() -> int:
     build = Path(sys.argv[1])
     frames, calls = call_graph(build)
@@ -67,25 +110,31 @@ def main() -> int:
         depth, path, lib = worst_stack(fn, frames, calls)
         report[f"stack_{fn}"] = {"bytes": depth, "path": path, "plus_library": sorted(lib)}
     elf = build / "link-check.elf"
-    nm = subprocess.run(["arm-none-eabi-nm", str(elf)], capture_output=True, text=True,
-                        check=True).stdout
+    nm = subprocess.run(
+        ["arm-none-eabi-nm", str(elf)], capture_output=True, text=True, check=True
+    ).stdout
     symbols = {line.split()[-1] for line in nm.splitlines() if line.strip()}
     report["forbidden_linked"] = sorted(s for s in FORBIDDEN if s in symbols)
     report["soft_double_helpers"] = sorted(s for s in symbols if re.match(r"__aeabi_d", s))
     report["libm_errno"] = "__errno" in symbols
     (build / "report.json").write_text(json.dumps(report, indent=2) + "\n")
     total = {k: sum(v[k] for v in report["sizes"].values()) for k in ("text", "data", "bss")}
+    write_docs(report, total)
     print(f"{'module':20} {'text':>7} {'data':>6} {'bss':>6}")
     for name, s in sorted(report["sizes"].items()):
         print(f"{name:20} {s['text']:7} {s['data']:6} {s['bss']:6}")
     print(f"{'total':20} {total['text']:7} {total['data']:6} {total['bss']:6}")
     for fn in ("next_path_point", "lsvd_inverse"):
         st = report[f"stack_{fn}"]
-        print(f"stack of {fn}: {st['bytes']} bytes worst case ({' -> '.join(st['path'])}), plus "
-              f"the library's {', '.join(st['plus_library']) or 'nothing'}")
+        print(
+            f"stack of {fn}: {st['bytes']} bytes worst case ({' -> '.join(st['path'])}), plus "
+            f"the library's {', '.join(st['plus_library']) or 'nothing'}"
+        )
     print("heap or stdio symbols linked: " + (", ".join(report["forbidden_linked"]) or "none"))
-    print("software double-precision helpers linked: " +
-          (", ".join(report["soft_double_helpers"]) or "none"))
+    print(
+        "software double-precision helpers linked: "
+        + (", ".join(report["soft_double_helpers"]) or "none")
+    )
     print(f"errno from libm: {'yes' if report['libm_errno'] else 'no'}")
     return 1 if report["forbidden_linked"] else 0
 

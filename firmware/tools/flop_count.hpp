@@ -2,7 +2,7 @@
  * flop_count.hpp: a counting real_t for executing the firmware source and counting its flops.
  *
  * Included by lsvd/real.h when LSVD_FLOP_COUNT is defined (C++ only; see firmware/tools/flops.cpp).
- * Counted, one each (the paper's rules, SPEC section 3): binary + - * /, unary minus, the compound
+ * Counted, one each (the paper's rules, docs/paper.md, flop rules): binary + - * /, unary minus, the compound
  * assignments, every comparison, sqrt. Not counted: sin and cos (the encoders' trigonometry), fabs
  * and copysign (sign-bit operations), isfinite. LSVD_FLOP_STEP(n) records the running count at
  * the end of step n so that a tool can split the total into the paper's C1, C2 and C3.

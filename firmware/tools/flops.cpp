@@ -5,7 +5,7 @@
  * real_t the counting type of flop_count.hpp. For every preset and method the kernel is run on
  * random configurations, biased towards the singular regions so that every branch is taken, and
  * the counts of each step (the paper's C1, C2, C3) are recorded per branch. The table is printed
- * beside the paper's figures (SPEC section 3); the exit status is 1 if any count exceeds them.
+ * beside the paper's figures (docs/paper.md, flop rules); the exit status is 1 if any count exceeds them.
  * The last line of output is one JSON object.
  */
 #include <cstdint>
@@ -66,7 +66,7 @@ struct Paper {
     bool given; /* printed by the paper for this branch, or only bounded by its worst case */
 };
 
-/* The paper's figure for a branch (SPEC section 3); lateral: +2 allowed for the coupling. */
+/* The paper's figure for a branch (docs/paper.md, flop rules); lateral: +2 allowed for the coupling. */
 Paper paper_figure(const lsvd_robot &robot, int mask)
 {
     const bool elbow = mask & LSVD_REGION_ELBOW;
@@ -237,7 +237,7 @@ int main(int argc, char **argv)
         }
     }
     std::printf("\n* v_w = v - w x h and the construction of the factors (kinematics, encoder-level\n"
-                "  elbow/wrist tests) are excluded from the paper's count (SPEC section 3).\n"
+                "  elbow/wrist tests) are excluded from the paper's count (docs/paper.md, flop rules).\n"
                 "  A '<=' paper figure is bounded by the paper's worst case only; '+2' is the allowance\n"
                 "  for the lateral-offset coupling (industrial 6R arms such as the PUMA 560).\n");
     if (exceeded) std::printf("FAIL: a count exceeds the paper's figure\n");

@@ -207,6 +207,9 @@ def main(argv: list[str] | None = None) -> int:
         "scheduler": scheduler,
     }
     (args.out / "results.json").write_text(json.dumps(out, indent=2) + "\n")
+    from . import docblock
+
+    docblock.replace(docblock.DOCS / "benchmarks.md", f"bench-{args.robot}", markdown(out))
     _print(out)
     _chart(table, args.out / "results.png")
     say(f"wrote {args.out / 'results.json'} and {args.out / 'results.png'}")
@@ -227,6 +230,44 @@ def _cores() -> int:
     import os
 
     return os.cpu_count() or 0
+
+
+def markdown(out: dict[str, Any]) -> str:
+    """The benchmark's table and findings for docs/benchmarks.md (block "bench-ROBOT")."""
+    rows = [
+        f"Run of {out['machine']['date']} on {out['machine']['cpu']}, {out['machine']['cores']} "
+        f"cores (shared); robot {out['robot']}, {out['n']} configurations "
+        f"({out['outside_fraction']:.0%} outside every region).",
+        "",
+        "| solver | median ns | p99 ns | max ns | x lsvd | max rel. error outside | "
+        "median residual inside |",
+        "|---|---|---|---|---|---|---|",
+    ]
+
+    def num(r: dict[str, Any], key: str, fmt: str) -> str:
+        return format(r[key], fmt) if r.get(key) is not None else "-"
+
+    for r in out["solvers"]:
+        rows.append(
+            f"| `{r['name']}` | {r['ns_median']:.1f} | {num(r, 'ns_p99', '.0f')} | "
+            f"{num(r, 'ns_max', '.0f')} | {r['ratio_to_lsvd']:.1f} | "
+            f"{num(r, 'max_rel_err', '.1e')} | {num(r, 'residual_inside_median', '.2f')} |"
+        )
+    c = out["cycle"]
+    s = out["scheduler"]
+    rows += [
+        "",
+        f"Control cycle (`lsvd_controller_step`, float firmware, {c['cycles']} cycles of the "
+        f"paper's scenario): p50 {c['ns_p50']:.0f} ns, p99 {c['ns_p99']:.0f} ns, p99.99 "
+        f"{c['ns_p9999']:.0f} ns, max {c['ns_max']:.0f} ns ({100 * c['budget_fraction_max']:.2f}% "
+        f"of the 1.5 ms budget); counted flops per cycle {c['flops_cycle_max']}, of which the "
+        f"inverse {c['flops_lsvd_kernel_worst']}.",
+        "",
+        f"Realtime scheduler at 140 Hz ({s['cycles']} cycles): period error median "
+        f"{s['period_err_us_p50']:.1f} µs, p99 {s['period_err_us_p99']:.1f} µs, max "
+        f"{s['period_err_us_max']:.1f} µs; {s['missed_periods']} missed periods.",
+    ]
+    return "\n".join(rows) + "\n"
 
 
 def _print(out: dict[str, Any]) -> None:

@@ -216,7 +216,7 @@ class Host:
         try:
             self.bus.send(frame)
         except (can.CanError, OSError) as exc:
-            # a dead link is detected by the missing heartbeat (SPEC 5), not by this exception
+            # a dead link is detected by the missing heartbeat (docs/can.md), not by this exception
             self.link_error = exc
             return
         self.counters.frames_sent += 1

@@ -1,8 +1,9 @@
 """``lsvd-paper``: the paper's Section 3 simulation and the Zebra-0 experiment, in the simulator.
 
-Runs ``lsvd-sim`` on the paper's scenario (SPEC section 4) with ``lsvd`` and with ``dlsi`` for 8 s
-in fast mode, and the Zebra-0 experiment in realtime mode; writes the logs, a Fig. 5-style PNG and
-``paper.json``, and prints the measured figures beside the paper's words.
+Runs ``lsvd-sim`` on the paper's scenario (docs/paper.md, scenarios) with ``lsvd`` and with
+``dlsi`` for 8 s in fast mode, and the Zebra-0 experiment in realtime mode; writes the logs, a
+Fig. 5-style PNG and ``paper.json``, prints the measured figures beside the paper's words, and
+writes them into docs/simulator.md.
 """
 
 from __future__ import annotations
@@ -12,6 +13,7 @@ import json
 import math
 import subprocess
 import sys
+import time
 from pathlib import Path
 from typing import Any
 
@@ -169,19 +171,28 @@ def main(argv: list[str] | None = None) -> int:
         ),
         ("q5 after one period", "wrist singularity left", "q5_deg_after_period", "{:.1f} deg", 1.0),
     ]
-    print("\n| quantity | paper | lsvd | dlsi |\n|---|---|---|---|")
+    table = ["| quantity | paper | lsvd | dlsi |", "|---|---|---|---|"]
     for label, paper, key, fmt, scale in rows:
-        print(
+        table.append(
             f"| {label} | {paper} | {fmt.format(s3['lsvd'][key] * scale)} | "
             f"{fmt.format(s3['dlsi'][key] * scale)} |"
         )
     zb = summary["zebra0"]
-    print(
-        f"\nZebra-0 realtime: {zb['cycles']} cycles, overrun: {zb['aborted']}, largest step "
-        f"{zb['step_max_deg']:.3f} deg, next_path_point p50 {zb['exec_us_p50']:.2f} us, "
-        f"p99 {zb['exec_us_p99']:.2f} us, max {zb['exec_us_max']:.2f} us of "
-        f"{zb['deadline_us']:.0f} us, period mean {zb['period_us_mean']:.1f} us "
-        f"(max {zb['period_us_max']:.1f} us, missed {zb['missed_periods']})"
+    zebra = (
+        f"Zebra-0 realtime: {zb['cycles']} cycles, overrun: {zb['aborted']}, largest step "
+        f"{zb['step_max_deg']:.3f} deg, largest tracking error {zb['pos_err_max'] * 1e3:.1f} mm, "
+        f"next_path_point p50 {zb['exec_us_p50']:.2f} us, p99 {zb['exec_us_p99']:.2f} us, max "
+        f"{zb['exec_us_max']:.2f} us of {zb['deadline_us']:.0f} us, period mean "
+        f"{zb['period_us_mean']:.1f} us (max {zb['period_us_max']:.1f} us, missed "
+        f"{zb['missed_periods']})"
+    )
+    print("\n" + "\n".join(table) + "\n\n" + zebra)
+    from . import docblock
+
+    docblock.replace(
+        docblock.DOCS / "simulator.md",
+        "paper",
+        f"Run of {time.strftime('%Y-%m-%d')}:\n\n" + "\n".join(table) + "\n\n" + zebra + ".\n",
     )
     print(f"\nwrote {png}, {args.out / 'paper.json'}, and the logs in {args.out}/")
     return 1 if zb["aborted"] else 0

@@ -25,7 +25,7 @@ class Target:
 
 
 class LinePath:
-    """p(t) = p0 + xdot_p sin(omega t) / omega, orientation held (SPEC section 4)."""
+    """p(t) = p0 + xdot_p sin(omega t) / omega, orientation held (docs/paper.md, scenarios)."""
 
     def __init__(self, velocity: tuple[float, float, float], omega: float) -> None:
         self.velocity = np.asarray(velocity, dtype=np.float64)
@@ -156,9 +156,9 @@ def check_wire(path: LinePath | CsvPath, duration: float, rate_hz: float = 140.0
                 )
 
 
-def load(spec: str) -> LinePath | CsvPath:
-    if spec == "paper":
+def load(source: str) -> LinePath | CsvPath:
+    if source == "paper":
         return PAPER
-    if spec == "zebra":
+    if source == "zebra":
         return ZEBRA
-    return CsvPath(spec)
+    return CsvPath(source)

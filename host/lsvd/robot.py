@@ -28,7 +28,7 @@ class Robot:
     """A robot model the firmware can build.
 
     ``kind`` is ``"preset"`` (``params`` empty, ``name`` the preset), ``"pks"`` (the paper's
-    skeleton, SPEC section 1: ``params = (l1, l2, l3bar, l5)``) or ``"scara"``
+    skeleton, docs/paper.md, frame conventions: ``params = (l1, l2, l3bar, l5)``) or ``"scara"``
     (``params = (d1, l1, l2, l5)``). Limits left as ``None`` keep the firmware's.
     """
 

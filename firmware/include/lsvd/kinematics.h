@@ -35,7 +35,7 @@ typedef struct {
     real_t o[LSVD_JOINTS][3];  /* current point on each axis */
     real_t o4[3];              /* wrist centre */
     real_t o6[3];              /* tool point */
-    real_t tool[3][3];         /* tool rotation, columns x6 y6 z6 (n s a of SPEC section 4) */
+    real_t tool[3][3];         /* tool rotation, columns x6 y6 z6 (n s a of docs/paper.md, scenarios) */
     real_t s[LSVD_JOINTS];     /* sin q_i (0 for prismatic joints) */
     real_t c[LSVD_JOINTS];     /* cos q_i (1 for prismatic joints) */
 } lsvd_frames;
@@ -63,7 +63,7 @@ typedef struct {
 void lsvd_frames_eval(const lsvd_robot *robot, const real_t q[LSVD_JOINTS], lsvd_frames *frames);
 void lsvd_jacobian(const lsvd_robot *robot, const lsvd_frames *frames, real_t J[36]);
 void lsvd_wrist_jacobian(const lsvd_robot *robot, const lsvd_frames *frames, real_t Jw[36]);
-/* eps: the singular-region bound (SPEC errata 4); the region tests are 1 -+ c < eps. */
+/* eps: the singular-region bound (docs/errata.md#e4); the region tests are 1 -+ c < eps. */
 void lsvd_factorise(const lsvd_robot *robot, const lsvd_frames *frames, real_t eps,
                     lsvd_factors *factors);
 

@@ -10,9 +10,9 @@
  *                           SCARA: the cascade form of section 2.5.
  *   (9)  f2 = w - J21 f1
  *   (10) f3 = J22^+ f2      the SVD form inside the wrist region, the perfect inverse outside
- *                           (SPEC erratum 3).
+ *                           (docs/errata.md#e3).
  *
- * Inside a region the clamped singular value is replaced by eps (SPEC erratum 4), so the result
+ * Inside a region the clamped singular value is replaced by eps (docs/errata.md#e4), so the result
  * is exact outside all regions and bounded inside them: |f11| <= |x1| / eps for the shoulder and
  * every clamped eigenvalue of the 2x2 blocks is at most 0.5 / eps.
  *

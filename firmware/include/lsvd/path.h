@@ -1,5 +1,5 @@
 /*
- * lsvd/path.h: the target paths of the paper's experiments (SPEC section 4).
+ * lsvd/path.h: the target paths of the paper's experiments (docs/paper.md, scenarios).
  *
  * A line path with a cosine velocity profile: pdot(t) = xdot_p cos(omega t), w = 0, orientation
  * held, so p(t) = p0 + xdot_p sin(omega t) / omega. The paper's Section 3 path is

@@ -4,7 +4,7 @@
  *   lsvd_svd6()         one-sided (Hestenes) Jacobi SVD, at most LSVD_SVD_MAX_SWEEPS sweeps;
  *   lsvd_dlsi_inverse() the paper's DLSI with the exact sigma_min, eqs. (16)/(17):
  *                       qdot = sum_i sigma_i / (sigma_i^2 + lambda^2) v_i u_i^T xdot,
- *                       lambda^2 = 0 if sigma_min >= eps else eps^2 - sigma_min^2 (SPEC erratum 6);
+ *                       lambda^2 = 0 if sigma_min >= eps else eps^2 - sigma_min^2 (docs/errata.md#e6);
  *   lsvd_pinv_inverse() the SVD pseudo-inverse, singular values below 6 * machine eps * sigma_max
  *                       treated as zero (numpy.linalg.pinv's default tolerance).
  *

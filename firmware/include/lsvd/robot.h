@@ -3,12 +3,12 @@
  *
  * A robot is stored as a product of exponentials: for every joint, its axis direction and one point
  * on the axis with all joints at zero, plus the tool frame at zero. Everything is expressed in the
- * robot's base frame 0, whose z axis is joint 1 (z0 = [0 0 1], SPEC section 1). Two structures are
+ * robot's base frame 0, whose z axis is joint 1 (z0 = [0 0 1], docs/paper.md, frame conventions). Two structures are
  * accepted, the two of the paper:
  *
  *   LSVD_PKS    PUMA-type: joint 1 vertical, joint 2 perpendicular to it, joint 3 parallel to
  *               joint 2 (same or opposite sense), joints 4, 5, 6 a spherical wrist with
- *               z3 . z4 = z4 . z5 = 0. Lateral and elbow offsets are allowed (issue: industrial 6R).
+ *               z3 . z4 = z4 . z5 = 0. Lateral and elbow offsets are allowed (the industrial 6R arms).
  *   LSVD_SCARA  joints 1 and 2 vertical (+z), joint 3 prismatic along +z or -z, spherical wrist
  *               (paper, section 2.5).
  *
@@ -81,7 +81,7 @@ typedef struct {
 /* Finish a robot whose structure, prismatic, axis, point, tool and limit fields are set. */
 int lsvd_robot_finish(lsvd_robot *robot);
 
-/* The paper's PUMA-type skeleton of SPEC section 1: shoulder height l1, upper arm l2, forearm
+/* The paper's PUMA-type skeleton of docs/paper.md, frame conventions: shoulder height l1, upper arm l2, forearm
  * l3bar = l3 + l4, wrist-to-tool l5. Limits are set to +-pi and 5 rad/s; adjust and re-finish. */
 int lsvd_robot_pks(lsvd_robot *robot, real_t l1, real_t l2, real_t l3bar, real_t l5);
 

@@ -127,10 +127,55 @@ def report(build: Path) -> dict:
     return result
 
 
+def markdown(r: dict) -> str:
+    """The measured figures for docs/platforms.md (block "m4")."""
+    names = {
+        "irb2000": "`next_path_point`, paper scenario (lsvd)",
+        "zebra0": "`next_path_point`, Zebra-0 scenario",
+        "frames_eval": "`lsvd_frames_eval` (kinematics, with its 6 sin/cos)",
+        "sin_cos_6": "of which 6 x `sinf` + `cosf` (newlib)",
+        "jacobian": "`lsvd_jacobian` (the check of the step's tool speed)",
+        "factorise": "`lsvd_factorise`",
+        "lsvd_inverse": "`lsvd_inverse` (the paper's 54 flops)",
+    }
+    rows = [
+        f"| what | median instructions | worst instructions | worst us at 168 MHz, "
+        f"{r['cpi_assumed']} CPI |",
+        "|---|---|---|---|",
+    ]
+    for key, label in names.items():
+        v = r["instructions"][key]
+        rows.append(
+            f"| {label} | {v['median_instructions']:.0f} | "
+            f"{v['worst_instructions']:.0f} | {v['worst_us_at_168mhz']:.1f} |"
+        )
+    t = r["trajectories"]
+    st = r["stack_bytes"]
+    rows += [
+        "",
+        f"Trajectories against the host's float build: paper scenario "
+        f"{t['irb2000']['largest_difference_rad']:.2g} rad at most; Zebra-0 "
+        f"{t['zebra0']['largest_difference_before_it_rad']:.2g} rad before the elbow singularity "
+        f"(cycle {t['zebra0']['first_elbow_singular_cycle']}), "
+        f"{t['zebra0']['final_difference_rad']:.2g} rad at the end "
+        f"({t['zebra0']['largest_difference_rad']:.2g} rad in between). Stack high-water marks: "
+        f"`next_path_point` {st['next_path_point_irb2000']} bytes, `lsvd_inverse` "
+        f"{st['lsvd_inverse']} bytes. Worst call "
+        f"{100 * r['next_path_point_worst_budget_fraction']:.1f}%"
+        f" of the 1.5 ms budget; goal of {r['goal_instructions']} instructions "
+        f"{'met' if r['goal_met'] else 'not met'}.",
+    ]
+    return "\n".join(rows) + "\n"
+
+
 def main() -> int:
     build = Path(sys.argv[1] if len(sys.argv) > 1 else "build/m4")
     r = report(build)
     (build / "report.json").write_text(json.dumps(r, indent=1))
+    sys.path.insert(0, str(Path(__file__).resolve().parents[3] / "host"))
+    from lsvd import docblock
+
+    docblock.replace(docblock.DOCS / "platforms.md", "m4", markdown(r))
     print(
         f"{'measured':26s} {'median instr.':>14s} {'worst instr.':>13s} {'worst us @168MHz':>17s}"
     )

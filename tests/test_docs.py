@@ -1,0 +1,120 @@
+"""The documents stand on their own and cannot go stale: links and anchors resolve, every test
+they name exists, the figures a make target measured are the ones in its JSON, and nothing
+points at a document outside the repository."""
+
+from __future__ import annotations
+
+import json
+import re
+import subprocess
+from pathlib import Path
+
+import pytest
+
+from lsvd import bench, docblock
+
+ROOT = Path(__file__).resolve().parents[1]
+DOCS = sorted((ROOT / "docs").glob("*.md")) + [ROOT / "README.md"]
+
+
+def _tracked() -> list[Path]:
+    out = subprocess.run(
+        ["git", "ls-files"], cwd=ROOT, capture_output=True, text=True, check=False
+    )
+    if out.returncode != 0:
+        pytest.skip("not a git checkout (an unpacked source archive): nothing is tracked")
+    return [ROOT / p for p in out.stdout.splitlines() if (ROOT / p).is_file()]
+
+
+def _anchors(path: Path) -> set[str]:
+    """Explicit `<a id>` anchors and GitHub's slugs of the headings."""
+    text = path.read_text()
+    ids = set(re.findall(r'<a id="([^"]+)">', text))
+    for heading in re.findall(r"^#+ (.+)$", text, re.M):
+        slug = re.sub(r"[^\w\- ]", "", heading.lower()).replace(" ", "-")
+        ids.add(slug)
+    return ids
+
+
+@pytest.mark.parametrize("doc", DOCS, ids=lambda p: p.name)
+def test_links_resolve(doc: Path):
+    for target in re.findall(r"\]\(([^)\s]+)\)", doc.read_text()):
+        if re.match(r"[a-z]+://", target):
+            continue
+        path, _, anchor = target.partition("#")
+        dest = (doc.parent / path).resolve() if path else doc
+        assert dest.exists(), f"{doc.name}: link to missing {target}"
+        if anchor:
+            assert anchor in _anchors(dest), f"{doc.name}: no anchor #{anchor} in {path}"
+
+
+def test_errata_references_resolve():
+    """Every `errata.md#eN` in the code, tests and docs names a correction that is written."""
+    anchors = _anchors(ROOT / "docs" / "errata.md")
+    seen = 0
+    for path in _tracked():
+        if path.suffix not in {".c", ".h", ".py", ".md", ".cpp", ".hpp"}:
+            continue
+        for anchor in re.findall(r"errata(?:\.md)?#(e\d+)", path.read_text(errors="replace")):
+            assert anchor in anchors, f"{path.relative_to(ROOT)}: errata #{anchor} is not written"
+            seen += 1
+    assert seen >= 6
+
+
+def test_named_tests_exist():
+    """`test_x.py::test_name` (or `test_x::test_prefix…`) in the docs names a real test."""
+    pattern = re.compile(r"(?:tests/)?(test_\w+)(?:\.py)?::(test_\w+)(…|\.\.\.)?")
+    found = 0
+    for doc in DOCS:
+        for module, name, ellipsis in pattern.findall(doc.read_text()):
+            source = (ROOT / "tests" / f"{module}.py").read_text()
+            defined = re.findall(r"^\s*def (test_\w+)", source, re.M)
+            ok = any(d.startswith(name) for d in defined) if ellipsis else name in defined
+            assert ok, f"{doc.name}: {module}::{name} does not exist"
+            found += 1
+    assert found >= 10
+
+
+def test_no_reference_outside_the_repository():
+    """The brief the project was written from is not part of it: nothing cites it."""
+    word = "S" + "PEC"
+    for path in _tracked():
+        if path.suffix in {".png", ".elf", ".bin"}:
+            continue
+        text = path.read_text(errors="replace")
+        hits = [ln for ln in text.splitlines() if re.search(rf"\b{word}\b", ln)]
+        assert not hits, f"{path.relative_to(ROOT)}: {hits[:2]}"
+        assert "../" + "shared" not in text, path
+
+
+@pytest.mark.parametrize(
+    ("robot", "results"),
+    [("irb2000", "bench/results.json"), ("puma560", "bench/puma560/results.json")],
+)
+def test_benchmark_tables_are_the_measured_ones(robot: str, results: str):
+    out = json.loads((ROOT / results).read_text())
+    block = docblock.extract(ROOT / "docs" / "benchmarks.md", f"bench-{robot}")
+    assert block == bench.markdown(out)
+
+
+def test_docblock_replaces_only_its_block(tmp_path: Path):
+    doc = tmp_path / "d.md"
+    doc.write_text(
+        "a\n<!-- begin x: written by `make x`, do not edit -->\nold\n<!-- end x -->\nb\n"
+        "<!-- begin y: written by `make y`, do not edit -->\nkeep\n<!-- end y -->\n"
+    )
+    assert docblock.replace(doc, "x", "new")
+    assert docblock.extract(doc, "x") == "new\n"
+    assert docblock.extract(doc, "y") == "keep\n"
+    assert doc.read_text().startswith("a\n") and "\nb\n" in doc.read_text()
+    assert not docblock.replace(doc, "z", "nothing")
+    assert not docblock.replace(tmp_path / "missing.md", "x", "nothing")
+    with pytest.raises(ValueError):
+        docblock.extract(doc, "z")
+
+
+def test_readme_is_short_and_points_to_every_document():
+    readme = (ROOT / "README.md").read_text()
+    assert 100 <= len(readme.splitlines()) <= 220
+    for doc in (ROOT / "docs").glob("*.md"):
+        assert f"docs/{doc.name}" in readme, doc.name
