@@ -27,7 +27,7 @@ typedef struct {
     bool sync_mode;        /* frames are consumed by can_node_sync_wait, up to each SYNC */
 } can_node;
 
-/* Returns 0, or LSVD_NODE_ERR_ARGUMENT for a node id outside 1..127. */
+/* Returns 0, or LSVD_ERR_ARGUMENT for a node id outside 1..127. */
 int can_node_init(can_node *n, sim_bus *bus, lsvd_controller *ctrl, uint8_t node_id,
                   const lsvd_node_identity *identity);
 /* Scheduler hooks (sim_schedule.before_call / after_call / sync_wait / on_stall). */

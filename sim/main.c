@@ -250,7 +250,7 @@ static void print_text_summary(const settings *st, const sim_schedule *sched, co
     }
     for (i = 1; i < (int)LSVD_CTRL_FAULT_COUNT; ++i) {
         if (r->faults[i] > 0) {
-            printf("  fault %d (%s): %llu cycles\n", i, lsvd_controller_fault_text(i),
+            printf("  fault %d (%s): %llu cycles\n", i, lsvd_error_text(i),
                    (unsigned long long)r->faults[i]);
         }
     }

@@ -20,11 +20,13 @@ FILES = (
     "node.c",
     "sdo.c",
     "od.c",
+    "error.c",
 )
-FULL_BRANCH_COVERAGE = ("lsvd.c", "kinematics.c", "sdo.c")
+FULL_BRANCH_COVERAGE = ("lsvd.c", "kinematics.c", "sdo.c", "error.c")
 # the CANopen node: every line, and every branch but the defensive ones no frame can reach (a
-# controller refusal of a target whose rotation the wire's quaternion always makes valid)
-NODE_BRANCH_COVERAGE = {"node.c": 98.0, "od.c": 99.0}
+# controller refusal of a target whose rotation the wire's quaternion always makes valid, a
+# fault code outside the controller's range, a negative step result in the Status frame)
+NODE_BRANCH_COVERAGE = {"node.c": 97.5, "od.c": 99.0}
 
 
 @pytest.mark.parametrize("precision", ["f32", "f64"])

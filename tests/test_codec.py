@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+from lsvd import kernel
 from lsvd.protocol import MESSAGES, FirmwareCodec, database, frame_id, target_messages
 
 
@@ -72,12 +73,12 @@ def test_identifiers_follow_canopen_for_other_nodes():
 def test_errors_length_range_not_finite():
     codec = FirmwareCodec()
     ident, data = codec.pack("Target3", [1, 0.1, 0.2, 0.3])
-    assert codec.unpack("Target3", ident, data[:7]) == -4  # wrong length
-    with pytest.raises(ValueError, match="code -2"):
+    assert codec.unpack("Target3", ident, data[:7]) == kernel.ERR_LENGTH
+    with pytest.raises(ValueError, match=f"code {kernel.ERR_RANGE}"):
         codec.pack("Target3", [1, 5.0, 0, 0])  # 5 m/s does not fit +-4 m/s
-    with pytest.raises(ValueError, match="code -3"):
+    with pytest.raises(ValueError, match=f"code {kernel.ERR_NOT_FINITE}"):
         codec.pack("Target3", [1, float("nan"), 0, 0])
-    with pytest.raises(ValueError, match="code -2"):
+    with pytest.raises(ValueError, match=f"code {kernel.ERR_RANGE}"):
         codec.pack("Status", [256, 0, 0, 0, 0, 0, 0, 0])  # counter is 8 bits
 
 
@@ -121,4 +122,4 @@ def test_assembler_refuses_an_impossible_quaternion():
     asm.feed("Target2", [1, 0, 0.9, 0.0])
     asm.feed("Target3", [1, 0, 0, 0])
     rc, _ = asm.feed("Target4", [1, 0, 0, 0])
-    assert rc == -5
+    assert rc == kernel.ERR_QUATERNION

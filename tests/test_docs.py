@@ -10,17 +10,14 @@ import subprocess
 from pathlib import Path
 
 import pytest
-
 from lsvd import bench, docblock
 
 ROOT = Path(__file__).resolve().parents[1]
-DOCS = sorted((ROOT / "docs").glob("*.md")) + [ROOT / "README.md"]
+DOCS = [*sorted((ROOT / "docs").glob("*.md")), ROOT / "README.md"]
 
 
 def _tracked() -> list[Path]:
-    out = subprocess.run(
-        ["git", "ls-files"], cwd=ROOT, capture_output=True, text=True, check=False
-    )
+    out = subprocess.run(["git", "ls-files"], cwd=ROOT, capture_output=True, text=True, check=False)
     if out.returncode != 0:
         pytest.skip("not a git checkout (an unpacked source archive): nothing is tracked")
     return [ROOT / p for p in out.stdout.splitlines() if (ROOT / p).is_file()]

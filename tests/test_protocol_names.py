@@ -6,7 +6,7 @@ from __future__ import annotations
 
 import re
 
-from lsvd import eds, kernel, protocol
+from lsvd import controller, eds, kernel, protocol
 
 
 def _defines(root, header, prefix):
@@ -56,3 +56,15 @@ def test_the_docs_name_every_reason_and_code(root):
         assert f"`{name}`" in text or name in text, name
     for code in protocol.EMCY_CODES:
         assert f"0x{code:04X}" in text, hex(code)
+
+
+def test_the_python_error_constants_are_the_firmwares(root):
+    errors = _defines(root, "error.h", "LSVD_")
+    mirrored = {k: v for k, v in vars(kernel).items() if k == "OK" or k.startswith("ERR_")}
+    assert mirrored == errors and len(errors) == 17
+    faults = _defines(root, "controller.h", "LSVD_CTRL_")
+    assert faults.pop("FAULT_COUNT") == len(faults)
+    mirrored = {k: v for k, v in vars(controller).items() if k == "OK" or k.startswith("ERR_")}
+    assert mirrored == faults
+    for code in [*errors.values(), *faults.values()]:
+        assert kernel.error_text(code) != "unknown code", code

@@ -1,8 +1,8 @@
 """Inside the singular regions: finite, bounded and continuous across the region boundaries,
 for every preset.
 
-The bound tested (docs/algorithm.md, "Behaviour inside the singular regions"): with n_w = |v| + |h| |w|,
-every 3x3 step is bounded by its clamped singular values, so
+The bound tested (docs/algorithm.md, "Behaviour inside the singular regions"):
+with n_w = |v| + |h| |w|, every 3x3 step is bounded by its clamped singular values, so
 
   PKS:   |f11| <= n_w / eps
          |(f12, f13)| <= |L^-1| (sqrt 2 / eps) (n_w + |d| |f11|)

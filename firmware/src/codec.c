@@ -67,7 +67,7 @@ lsvd_msg_kind lsvd_codec_classify(uint8_t node, const lsvd_can_frame *frame)
 int lsvd_codec_signal_count(lsvd_msg_kind kind)
 {
     if ((int)kind < 0 || (int)kind >= (int)LSVD_MSG_COUNT) {
-        return LSVD_CODEC_ERR_ARGUMENT;
+        return LSVD_ERR_ARGUMENT;
     }
     return messages[kind].count;
 }
@@ -115,7 +115,7 @@ int lsvd_codec_pack(lsvd_msg_kind kind, uint8_t node, const real_t *values, lsvd
     const message_def *m = message_of(kind, values, frame);
     int s;
     if (m == NULL) {
-        return LSVD_CODEC_ERR_ARGUMENT;
+        return LSVD_ERR_ARGUMENT;
     }
     memset(frame, 0, sizeof *frame);
     frame->id = identifier(m, node);
@@ -128,11 +128,11 @@ int lsvd_codec_pack(lsvd_msg_kind kind, uint8_t node, const real_t *values, lsvd
                                           : ((int64_t)1 << sig->length) - 1;
         int64_t raw;
         if (!lsvd_isfinite(values[s])) {
-            return LSVD_CODEC_ERR_NOT_FINITE;
+            return LSVD_ERR_NOT_FINITE;
         }
         /* compare as reals first (a huge value must not overflow the conversion) */
         if (scaled < (real_t)lo - LSVD_R(0.5) || scaled > (real_t)hi + LSVD_R(0.5)) {
-            return LSVD_CODEC_ERR_RANGE;
+            return LSVD_ERR_RANGE;
         }
         raw = round_to_int(scaled);
         raw = raw < lo ? lo : (raw > hi ? hi : raw);
@@ -148,10 +148,10 @@ int lsvd_codec_unpack(lsvd_msg_kind kind, const lsvd_can_frame *frame, real_t *v
     const message_def *m = message_of(kind, values, frame);
     int s;
     if (m == NULL) {
-        return LSVD_CODEC_ERR_ARGUMENT;
+        return LSVD_ERR_ARGUMENT;
     }
     if (frame->len != m->dlc) {
-        return LSVD_CODEC_ERR_LENGTH;
+        return LSVD_ERR_LENGTH;
     }
     for (s = 0; s < (int)m->count; ++s) {
         const signal_def *sig = &m->sig[s];
@@ -170,7 +170,7 @@ int lsvd_codec_signal_bits(lsvd_msg_kind kind, int s, uint8_t *start, uint8_t *l
 {
     if ((int)kind < 0 || (int)kind >= (int)LSVD_MSG_COUNT || s < 0 ||
         s >= (int)messages[kind].count || start == NULL || length == NULL || is_signed == NULL) {
-        return LSVD_CODEC_ERR_ARGUMENT;
+        return LSVD_ERR_ARGUMENT;
     }
     *start = messages[kind].sig[s].start;
     *length = messages[kind].sig[s].length;
@@ -186,7 +186,7 @@ int lsvd_codec_raw(lsvd_msg_kind kind, const lsvd_can_frame *frame, int s, int32
     uint32_t bits;
     if (frame == NULL || raw == NULL ||
         lsvd_codec_signal_bits(kind, s, &start, &length, &is_signed) != 0) {
-        return LSVD_CODEC_ERR_ARGUMENT;
+        return LSVD_ERR_ARGUMENT;
     }
     bits = get_bits(frame->data, start, length);
     if (is_signed && length < 32u && ((bits >> (length - 1u)) & 1u)) {
@@ -194,30 +194,6 @@ int lsvd_codec_raw(lsvd_msg_kind kind, const lsvd_can_frame *frame, int s, int32
     }
     memcpy(raw, &bits, sizeof *raw);
     return 0;
-}
-
-uint16_t lsvd_codec_emcy_for_fault(int fault)
-{
-    switch (fault) {
-    case LSVD_CTRL_OK:
-        return LSVD_EMCY_RESET;
-    case LSVD_CTRL_ERR_TARGET_TIMEOUT:
-        return LSVD_EMCY_TARGET_TIMEOUT;
-    case LSVD_CTRL_ERR_INVALID_TARGET:
-    case LSVD_CTRL_ERR_TARGET_UNREACHABLE:
-    case LSVD_CTRL_ERR_TARGET_JUMP:
-    case LSVD_CTRL_ERR_TARGET_FEEDFORWARD:
-    case LSVD_CTRL_ERR_TARGET_TURN:
-        return LSVD_EMCY_INVALID_TARGET;
-    case LSVD_CTRL_ERR_JOINT_LIMIT:
-        return LSVD_EMCY_JOINT_LIMIT;
-    case LSVD_CTRL_ERR_SOLVER:
-        return LSVD_EMCY_SOLVER;
-    case LSVD_CTRL_ERR_NUMERIC:
-        return LSVD_EMCY_NUMERIC;
-    default:
-        return LSVD_EMCY_INVALID_INPUT;
-    }
 }
 
 void lsvd_target_assembler_init(lsvd_target_assembler *a)
@@ -232,7 +208,7 @@ int lsvd_target_assembler_feed(lsvd_target_assembler *a, lsvd_msg_kind kind, con
     uint8_t counter;
     int i;
     if (a == NULL || values == NULL || target == NULL || part < 0 || part > 3) {
-        return LSVD_CODEC_ERR_ARGUMENT;
+        return LSVD_ERR_ARGUMENT;
     }
     counter = (uint8_t)values[0];
     if (a->parts != 0u && counter != a->counter) {
@@ -257,7 +233,7 @@ int lsvd_target_assembler_feed(lsvd_target_assembler *a, lsvd_msg_kind kind, con
         const real_t n = x * x + y * y + z * z;
         real_t w;
         if (n > LSVD_R(1.0) + LSVD_R(4.0) * QUAT) {
-            return LSVD_CODEC_ERR_QUATERNION;
+            return LSVD_ERR_QUATERNION;
         }
         w = n < LSVD_R(1.0) ? lsvd_sqrt(LSVD_R(1.0) - n) : LSVD_R(0.0);
         target->position[0] = p1[1];

@@ -26,11 +26,11 @@ int lsvd_controller_config_init(lsvd_controller_config *config, const char *pres
     size_t k;
     size_t row = 0u;
     if (config == NULL || preset == NULL) {
-        return LSVD_CTRL_CONFIG_ERR_ARGUMENT;
+        return LSVD_ERR_ARGUMENT;
     }
     memset(config, 0, sizeof *config);
     rc = lsvd_robot_preset(&config->robot, preset);
-    if (rc != LSVD_ROBOT_OK) {
+    if (rc != LSVD_OK) {
         return rc;
     }
     for (k = 0u; k < sizeof preset_defaults / sizeof preset_defaults[0]; ++k) {
@@ -80,11 +80,11 @@ int lsvd_controller_init(lsvd_controller *ctrl, const lsvd_controller_config *co
         !non_negative(config->tool_angular_accel_max) || !non_negative(config->limit_tolerance) ||
         (unsigned)config->method > (unsigned)LSVD_CTRL_PINV ||
         (config->source == LSVD_TARGET_PATH && !positive(config->path.omega))) {
-        return LSVD_CTRL_CONFIG_ERR_ARGUMENT;
+        return LSVD_ERR_ARGUMENT;
     }
     memset(ctrl, 0, sizeof *ctrl);
     if (lsvd_params_init(&ctrl->params, config->eps) != 0) {
-        return LSVD_CTRL_CONFIG_ERR_ARGUMENT;
+        return LSVD_ERR_ARGUMENT;
     }
     ctrl->config = *config;
     ctrl->dt = LSVD_R(1.0) / config->rate_hz;
@@ -514,36 +514,4 @@ int lsvd_controller_step(lsvd_controller *ctrl, const real_t current_angle[6], r
     ctrl->have_last = true;
     ctrl->status.fault = LSVD_CTRL_OK;
     return LSVD_CTRL_OK;
-}
-
-const char *lsvd_controller_fault_text(int code)
-{
-    switch (code) {
-    case LSVD_CTRL_OK:
-        return "ok";
-    case LSVD_CTRL_ERR_NOT_CONFIGURED:
-        return "controller not configured";
-    case LSVD_CTRL_ERR_INVALID_INPUT:
-        return "invalid input (NULL, NaN or Inf in current_angle or current_force)";
-    case LSVD_CTRL_ERR_JOINT_LIMIT:
-        return "current_angle outside the joint position limits";
-    case LSVD_CTRL_ERR_TARGET_TIMEOUT:
-        return "no streamed target (none yet, or timed out)";
-    case LSVD_CTRL_ERR_SOLVER:
-        return "the inverse kinematics refused the configuration";
-    case LSVD_CTRL_ERR_NUMERIC:
-        return "a non-finite joint rate was computed";
-    case LSVD_CTRL_ERR_INVALID_TARGET:
-        return "invalid target (NaN or Inf, or not a rotation)";
-    case LSVD_CTRL_ERR_TARGET_UNREACHABLE:
-        return "target outside the robot's reach";
-    case LSVD_CTRL_ERR_TARGET_JUMP:
-        return "target farther than target_jump_max from the tool";
-    case LSVD_CTRL_ERR_TARGET_FEEDFORWARD:
-        return "target feed-forward above the tool speed limits";
-    case LSVD_CTRL_ERR_TARGET_TURN:
-        return "target turned more than target_turn_max from the tool";
-    default:
-        return "unknown fault";
-    }
 }

@@ -74,6 +74,29 @@ void lsvd_node_heartbeat_changed(lsvd_node *n)
     n->next_heartbeat_us = n->now_us + 1000u * (uint64_t)n->heartbeat_ms;
 }
 
+/* The EMCY code that reports a controller fault (LSVD_EMCY_RESET for LSVD_CTRL_OK). */
+/* the EMCY error code of each controller fault, indexed by the fault (controller.h) */
+static const uint16_t emcy_of_fault[LSVD_CTRL_FAULT_COUNT] = {
+    [LSVD_CTRL_OK] = LSVD_EMCY_RESET,
+    [LSVD_CTRL_ERR_NOT_CONFIGURED] = LSVD_EMCY_INVALID_INPUT,
+    [LSVD_CTRL_ERR_INVALID_INPUT] = LSVD_EMCY_INVALID_INPUT,
+    [LSVD_CTRL_ERR_JOINT_LIMIT] = LSVD_EMCY_JOINT_LIMIT,
+    [LSVD_CTRL_ERR_TARGET_TIMEOUT] = LSVD_EMCY_TARGET_TIMEOUT,
+    [LSVD_CTRL_ERR_SOLVER] = LSVD_EMCY_SOLVER,
+    [LSVD_CTRL_ERR_NUMERIC] = LSVD_EMCY_NUMERIC,
+    [LSVD_CTRL_ERR_INVALID_TARGET] = LSVD_EMCY_INVALID_TARGET,
+    [LSVD_CTRL_ERR_TARGET_UNREACHABLE] = LSVD_EMCY_INVALID_TARGET,
+    [LSVD_CTRL_ERR_TARGET_JUMP] = LSVD_EMCY_INVALID_TARGET,
+    [LSVD_CTRL_ERR_TARGET_FEEDFORWARD] = LSVD_EMCY_INVALID_TARGET,
+    [LSVD_CTRL_ERR_TARGET_TURN] = LSVD_EMCY_INVALID_TARGET,
+};
+
+static uint16_t emcy_for_fault(int fault)
+{
+    return fault >= 0 && fault < LSVD_CTRL_FAULT_COUNT ? emcy_of_fault[fault]
+                                                       : LSVD_EMCY_INVALID_INPUT;
+}
+
 static void send_emcy(lsvd_node *n, uint16_t code, int fault, uint16_t detail)
 {
     /* error register: bit 0 generic, bit 4 communication, bit 7 manufacturer specific */
@@ -160,7 +183,7 @@ int lsvd_node_init(lsvd_node *n, lsvd_controller *ctrl, uint8_t node_id,
                    const lsvd_node_identity *identity, uint64_t now_us)
 {
     if (n == NULL || ctrl == NULL || node_id < 1u || node_id > 127u) {
-        return LSVD_NODE_ERR_ARGUMENT;
+        return LSVD_ERR_ARGUMENT;
     }
     memset(n, 0, sizeof *n);
     n->ctrl = ctrl;
@@ -420,7 +443,7 @@ void lsvd_node_cycle_end(lsvd_node *n, const real_t next_angle[6], int code, uin
             send_emcy(n, LSVD_EMCY_RESET, 0, 0u);
             n->last_fault = 0;
         } else if (report) {
-            send_emcy(n, lsvd_codec_emcy_for_fault(code), code, 0u);
+            send_emcy(n, emcy_for_fault(code), code, 0u);
             n->last_fault = code;
         }
     }

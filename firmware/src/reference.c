@@ -118,7 +118,7 @@ int lsvd_dlsi_inverse(const real_t J[36], real_t eps, const real_t xdot[6], real
     real_t V[36];
     real_t sigma[6];
     if (J == NULL || xdot == NULL || qdot == NULL || !(eps > LSVD_R(0.0))) {
-        return LSVD_REF_ERR_ARGUMENT;
+        return LSVD_ERR_ARGUMENT;
     }
     const int rc = lsvd_svd6(J, W, V, sigma);
     const real_t smin = smallest(sigma);
@@ -135,7 +135,7 @@ int lsvd_pinv_inverse(const real_t J[36], const real_t xdot[6], real_t qdot[6])
     real_t V[36];
     real_t sigma[6];
     if (J == NULL || xdot == NULL || qdot == NULL) {
-        return LSVD_REF_ERR_ARGUMENT;
+        return LSVD_ERR_ARGUMENT;
     }
     const int rc = lsvd_svd6(J, W, V, sigma);
     const real_t cutoff = LSVD_R(6.0) * LSVD_EPSILON * largest(sigma);

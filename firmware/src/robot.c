@@ -80,11 +80,11 @@ static int finish_wrist(lsvd_robot *robot)
     real_t v_x_w[3];
     int k;
     if ((robot->prismatic & 0x38u) != 0u) {
-        return LSVD_ROBOT_ERR_PRISMATIC;
+        return LSVD_ERR_PRISMATIC;
     }
     if (lsvd_fabs(dot(robot->axis[3], robot->axis[4])) > DIRECTION_TOL ||
         lsvd_fabs(dot(robot->axis[4], robot->axis[5])) > DIRECTION_TOL) {
-        return LSVD_ROBOT_ERR_WRIST_ORTHO;
+        return LSVD_ERR_WRIST_ORTHO;
     }
     /* closest points of the lines of axes 4 and 5 (not parallel: they are perpendicular) */
     sub(robot->point[3], robot->point[4], w0);
@@ -100,30 +100,30 @@ static int finish_wrist(lsvd_robot *robot)
     }
     sub(on4, on5, w0);
     if (lsvd_sqrt(dot(w0, w0)) > POINT_TOL) {
-        return LSVD_ROBOT_ERR_WRIST_POINT;
+        return LSVD_ERR_WRIST_POINT;
     }
     for (k = 0; k < 3; ++k) {
         robot->wrist_centre[k] = on4[k];
     }
     if (distance_to_line(robot->wrist_centre, robot->point[5], robot->axis[5]) > POINT_TOL) {
-        return LSVD_ROBOT_ERR_WRIST_POINT;
+        return LSVD_ERR_WRIST_POINT;
     }
     /* z3 . z5 as a function of q5 (the wrist cosine c5 of paper 2.3) */
     robot->wrist_cos_a = dot(robot->axis[3], robot->axis[5]);
     cross(robot->axis[4], robot->axis[5], v_x_w);
     robot->wrist_cos_b = dot(robot->axis[3], v_x_w);
-    return LSVD_ROBOT_OK;
+    return LSVD_OK;
 }
 
 static int finish_arm_plane(lsvd_robot *robot, real_t upper, real_t fore)
 {
     if (!(upper > POINT_TOL) || !(fore > POINT_TOL)) {
-        return LSVD_ROBOT_ERR_LINK_LENGTH;
+        return LSVD_ERR_LINK_LENGTH;
     }
     robot->inv_upper = LSVD_R(1.0) / upper;
     robot->inv_fore = LSVD_R(1.0) / fore;
     robot->neg_inv_fore = -robot->inv_fore;
-    return LSVD_ROBOT_OK;
+    return LSVD_OK;
 }
 
 static int finish_pks(lsvd_robot *robot)
@@ -133,14 +133,14 @@ static int finish_pks(lsvd_robot *robot)
     real_t fore;
     real_t along;
     if ((robot->prismatic & 0x07u) != 0u) {
-        return LSVD_ROBOT_ERR_PRISMATIC;
+        return LSVD_ERR_PRISMATIC;
     }
     if (lsvd_fabs(dot(robot->axis[0], robot->axis[1])) > DIRECTION_TOL) {
-        return LSVD_ROBOT_ERR_SHOULDER;
+        return LSVD_ERR_SHOULDER;
     }
     along = dot(robot->axis[1], robot->axis[2]);
     if (LSVD_R(1.0) - lsvd_fabs(along) > DIRECTION_TOL) {
-        return LSVD_ROBOT_ERR_ELBOW_PARALLEL;
+        return LSVD_ERR_ELBOW_PARALLEL;
     }
     robot->fore_sign = along > LSVD_R(0.0) ? 1 : -1;
     robot->lift_sign = 1;
@@ -163,17 +163,17 @@ static int finish_scara(lsvd_robot *robot)
     real_t upper;
     real_t fore;
     if ((robot->prismatic & 0x07u) != 0x04u) {
-        return LSVD_ROBOT_ERR_PRISMATIC;
+        return LSVD_ERR_PRISMATIC;
     }
     if (!is_vertical(robot->axis[1], LSVD_R(1.0))) {
-        return LSVD_ROBOT_ERR_SCARA_AXES;
+        return LSVD_ERR_SCARA_AXES;
     }
     if (is_vertical(robot->axis[2], LSVD_R(1.0))) {
         robot->lift_sign = 1;
     } else if (is_vertical(robot->axis[2], LSVD_R(-1.0))) {
         robot->lift_sign = -1;
     } else {
-        return LSVD_ROBOT_ERR_SCARA_AXES;
+        return LSVD_ERR_SCARA_AXES;
     }
     robot->fore_sign = 1;
     robot->lateral_offset = LSVD_R(0.0);
@@ -216,33 +216,33 @@ int lsvd_robot_finish(lsvd_robot *robot)
     int i;
     int rc;
     if (robot == NULL || (robot->structure != LSVD_PKS && robot->structure != LSVD_SCARA)) {
-        return LSVD_ROBOT_ERR_ARGUMENT;
+        return LSVD_ERR_ARGUMENT;
     }
     for (i = 0; i < LSVD_JOINTS; ++i) {
         if (!finite3(robot->axis[i]) || !finite3(robot->point[i])) {
-            return LSVD_ROBOT_ERR_ARGUMENT;
+            return LSVD_ERR_ARGUMENT;
         }
         if (lsvd_fabs(dot(robot->axis[i], robot->axis[i]) - LSVD_R(1.0)) > DIRECTION_TOL) {
-            return LSVD_ROBOT_ERR_AXIS;
+            return LSVD_ERR_AXIS;
         }
         if (!lsvd_isfinite(robot->q_min[i]) || !lsvd_isfinite(robot->q_max[i]) ||
             !(robot->q_min[i] <= robot->q_max[i]) || !lsvd_isfinite(robot->qdot_max[i]) ||
             !(robot->qdot_max[i] > LSVD_R(0.0))) {
-            return LSVD_ROBOT_ERR_LIMITS;
+            return LSVD_ERR_LIMITS;
         }
     }
     if (!finite3(robot->tool_position)) {
-        return LSVD_ROBOT_ERR_ARGUMENT;
+        return LSVD_ERR_ARGUMENT;
     }
     if (!is_vertical(robot->axis[0], LSVD_R(1.0))) {
-        return LSVD_ROBOT_ERR_BASE_AXIS;
+        return LSVD_ERR_BASE_AXIS;
     }
     rc = finish_wrist(robot);
-    if (rc != LSVD_ROBOT_OK) {
+    if (rc != LSVD_OK) {
         return rc;
     }
     rc = robot->structure == LSVD_PKS ? finish_pks(robot) : finish_scara(robot);
-    if (rc == LSVD_ROBOT_OK) {
+    if (rc == LSVD_OK) {
         finish_reach(robot);
     }
     return rc;
@@ -267,7 +267,7 @@ int lsvd_robot_pks(lsvd_robot *robot, real_t l1, real_t l2, real_t l3bar, real_t
 {
     if (robot == NULL || !lsvd_isfinite(l1) || !positive_finite(l2) || !positive_finite(l3bar) ||
         !lsvd_isfinite(l5) || l5 < LSVD_R(0.0)) {
-        return LSVD_ROBOT_ERR_ARGUMENT;
+        return LSVD_ERR_ARGUMENT;
     }
     memset(robot, 0, sizeof *robot);
     robot->structure = LSVD_PKS;
@@ -297,7 +297,7 @@ int lsvd_robot_scara(lsvd_robot *robot, real_t d1, real_t l1, real_t l2, real_t 
 {
     if (robot == NULL || !lsvd_isfinite(d1) || !positive_finite(l1) || !positive_finite(l2) ||
         !lsvd_isfinite(l5) || l5 < LSVD_R(0.0)) {
-        return LSVD_ROBOT_ERR_ARGUMENT;
+        return LSVD_ERR_ARGUMENT;
     }
     memset(robot, 0, sizeof *robot);
     robot->structure = LSVD_SCARA;
@@ -365,7 +365,7 @@ int lsvd_robot_from_dh(lsvd_robot *robot, const lsvd_dh_joint dh[LSVD_JOINTS],
     int k;
     if (robot == NULL || dh == NULL || (base != NULL && !finite16(base)) ||
         (tool != NULL && !finite16(tool))) {
-        return LSVD_ROBOT_ERR_ARGUMENT;
+        return LSVD_ERR_ARGUMENT;
     }
     memset(robot, 0, sizeof *robot);
     if (base != NULL) {
@@ -380,7 +380,7 @@ int lsvd_robot_from_dh(lsvd_robot *robot, const lsvd_dh_joint dh[LSVD_JOINTS],
         const real_t sa = lsvd_sin(dh[i].alpha);
         if (!lsvd_isfinite(dh[i].d) || !lsvd_isfinite(dh[i].a) || !lsvd_isfinite(dh[i].alpha) ||
             !lsvd_isfinite(dh[i].offset)) {
-            return LSVD_ROBOT_ERR_ARGUMENT;
+            return LSVD_ERR_ARGUMENT;
         }
         /* joint i+1 turns about (or slides along) z of frame i, through its origin */
         for (k = 0; k < 3; ++k) {
@@ -499,7 +499,7 @@ static int preset_dh(lsvd_robot *robot, const real_t table[3][LSVD_JOINTS],
         qmax[i] = DEG(qmax_deg[i]);
     }
     rc = lsvd_robot_from_dh(robot, dh, NULL, NULL);
-    if (rc == LSVD_ROBOT_OK) {
+    if (rc == LSVD_OK) {
         set_limits(robot, qmin, qmax, qdot);
     }
     return rc;
@@ -519,7 +519,7 @@ int lsvd_robot_preset(lsvd_robot *robot, const char *name)
 {
     int rc;
     if (robot == NULL || name == NULL) {
-        return LSVD_ROBOT_ERR_ARGUMENT;
+        return LSVD_ERR_ARGUMENT;
     }
     if (strcmp(name, "irb2000") == 0) {
         /* paper section 3: l2 = l3bar = 0.85 m, l5 = 0.10 m; shoulder height 0.75 m chosen */
@@ -539,42 +539,10 @@ int lsvd_robot_preset(lsvd_robot *robot, const char *name)
     } else if (strcmp(name, "kr5") == 0) {
         rc = preset_dh(robot, kr5_dh, kr5_qmin, kr5_qmax, kr5_qdot);
     } else {
-        return LSVD_ROBOT_ERR_ARGUMENT;
+        return LSVD_ERR_ARGUMENT;
     }
-    if (rc != LSVD_ROBOT_OK) {
+    if (rc != LSVD_OK) {
         return rc;
     }
     return lsvd_robot_finish(robot);
-}
-
-const char *lsvd_robot_error_text(int code)
-{
-    switch (code) {
-    case LSVD_ROBOT_OK:
-        return "ok";
-    case LSVD_ROBOT_ERR_ARGUMENT:
-        return "invalid argument (NULL, unknown name, or a length that is not finite and positive)";
-    case LSVD_ROBOT_ERR_AXIS:
-        return "a joint axis direction is not a unit vector";
-    case LSVD_ROBOT_ERR_BASE_AXIS:
-        return "joint 1 is not the base z axis (z0 = [0 0 1])";
-    case LSVD_ROBOT_ERR_SHOULDER:
-        return "joint 2 is not perpendicular to joint 1";
-    case LSVD_ROBOT_ERR_ELBOW_PARALLEL:
-        return "joint 3 is not parallel to joint 2";
-    case LSVD_ROBOT_ERR_WRIST_POINT:
-        return "wrist axes 4, 5 and 6 do not meet in one point";
-    case LSVD_ROBOT_ERR_WRIST_ORTHO:
-        return "wrist axes are not 4 perpendicular to 5 perpendicular to 6";
-    case LSVD_ROBOT_ERR_SCARA_AXES:
-        return "SCARA: joints 1 and 2 must be +z and joint 3 must move along z";
-    case LSVD_ROBOT_ERR_LINK_LENGTH:
-        return "a link of the arm plane has zero length";
-    case LSVD_ROBOT_ERR_PRISMATIC:
-        return "a prismatic joint where the structure needs a revolute one (or the reverse)";
-    case LSVD_ROBOT_ERR_LIMITS:
-        return "a joint limit is not finite, min > max, or a speed limit is not positive";
-    default:
-        return "unknown error";
-    }
 }

@@ -23,7 +23,7 @@ int lsvd_dlsi_solve(const lsvd_robot *robot, const real_t q[6], const real_t xdo
     lsvd_frames frames;
     real_t J[36];
     if (robot == NULL || q == NULL) {
-        return LSVD_REF_ERR_ARGUMENT;
+        return LSVD_ERR_ARGUMENT;
     }
     lsvd_frames_eval(robot, q, &frames);
     lsvd_jacobian(robot, &frames, J);
@@ -36,7 +36,7 @@ int lsvd_pinv_solve(const lsvd_robot *robot, const real_t q[6], const real_t xdo
     lsvd_frames frames;
     real_t J[36];
     if (robot == NULL || q == NULL) {
-        return LSVD_REF_ERR_ARGUMENT;
+        return LSVD_ERR_ARGUMENT;
     }
     lsvd_frames_eval(robot, q, &frames);
     lsvd_jacobian(robot, &frames, J);

@@ -159,7 +159,7 @@ int main(int argc, char **argv)
     for (int r = 0; lsvd_robot_preset_name(r) != nullptr; ++r) {
         const char *name = lsvd_robot_preset_name(r);
         lsvd_robot robot;
-        if (lsvd_robot_preset(&robot, name) != LSVD_ROBOT_OK) {
+        if (lsvd_robot_preset(&robot, name) != LSVD_OK) {
             std::fprintf(stderr, "lsvd-flops: preset %s failed to build\n", name);
             return 2;
         }

@@ -10,6 +10,7 @@
 
 #include "lsvd/codec.h"
 #include "lsvd/controller.h"
+#include "lsvd/error.h"
 #include "lsvd/kinematics.h"
 #include "lsvd/lsvd.h"
 #include "lsvd/node.h"
@@ -91,7 +92,7 @@ void lsvdpy_robot_limits(const lsvd_robot *robot, double *q_min, double *q_max, 
     to_double(robot->qdot_max, qdot_max, LSVD_JOINTS);
 }
 
-const char *lsvdpy_robot_error_text(int code) { return lsvd_robot_error_text(code); }
+const char *lsvdpy_error_text(int code) { return lsvd_error_text(code); }
 
 /* T: n x 4 x 4 homogeneous tool poses */
 void lsvdpy_forward(const lsvd_robot *robot, size_t n, const double *q, double *T)
@@ -263,8 +264,6 @@ int lsvdpy_controller_set_target(lsvd_controller *ctrl, const double *position,
     to_real(velocity, t.velocity, 6);
     return lsvd_controller_set_target(ctrl, &t);
 }
-
-const char *lsvdpy_controller_fault_text(int code) { return lsvd_controller_fault_text(code); }
 
 /* The object dictionary (for the EDS generator, lsvd.eds) */
 size_t lsvdpy_od_count(void) { return lsvd_od_count(); }

@@ -38,7 +38,6 @@ int lsvdpy_controller_step(lsvd_controller *ctrl, const double *current, double 
 void lsvdpy_controller_status(const lsvd_controller *ctrl, double *out);
 int lsvdpy_controller_set_target(lsvd_controller *ctrl, const double *position,
                                  const double *rotation, const double *velocity);
-const char *lsvdpy_controller_fault_text(int code);
 size_t lsvdpy_od_count(void);
 int lsvdpy_od_entry(size_t i, uint16_t *index, uint8_t *sub, uint8_t *object_type, uint16_t *type,
                     uint8_t *flags, int32_t *low, uint32_t *high, const char **object,
@@ -56,7 +55,7 @@ int lsvdpy_robot_from_dh(lsvd_robot *robot, const double *d, const double *a, co
 int lsvdpy_robot_set_limits(lsvd_robot *robot, const double *q_min, const double *q_max,
                             const double *qdot_max);
 void lsvdpy_robot_limits(const lsvd_robot *robot, double *q_min, double *q_max, double *qdot_max);
-const char *lsvdpy_robot_error_text(int code);
+const char *lsvdpy_error_text(int code);
 void lsvdpy_forward(const lsvd_robot *robot, size_t n, const double *q, double *T);
 void lsvdpy_jacobian(const lsvd_robot *robot, size_t n, const double *q, int which, double *out);
 void lsvdpy_solve(const lsvd_robot *robot, size_t n, const double *q, const double *xdot,

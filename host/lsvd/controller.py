@@ -9,7 +9,6 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
-from typing import Any
 
 import numpy as np
 import numpy.typing as npt
@@ -182,8 +181,8 @@ class Controller:
 
 
 def fault_text(code: int) -> str:
-    mod: Any = kernel._module("float32")
-    return str(mod.ffi.string(mod.lib.lsvdpy_controller_fault_text(code)).decode())
+    """The firmware's description of a step fault (ERR_*) or of a negative error code."""
+    return kernel.error_text(code)
 
 
 def closed_loop(

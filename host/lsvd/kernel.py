@@ -19,8 +19,26 @@ from .robot import Robot
 REGION_SHOULDER = 1
 REGION_ELBOW = 2
 REGION_WRIST = 4
+# the firmware's error codes (firmware/include/lsvd/error.h; tests/test_protocol_names.py checks
+# that these are its values); error_text() names any of them
+OK = 0
+ERR_ARGUMENT = -1
 ERR_ELBOW_RESTRICTED = -2
 """Status of ``lsvd-elbow-restricted`` called inside the elbow region (qdot is zero)."""
+ERR_RANGE = -3
+ERR_NOT_FINITE = -4
+ERR_LENGTH = -5
+ERR_QUATERNION = -6
+ERR_AXIS = -7
+ERR_BASE_AXIS = -8
+ERR_SHOULDER = -9
+ERR_ELBOW_PARALLEL = -10
+ERR_WRIST_POINT = -11
+ERR_WRIST_ORTHO = -12
+ERR_SCARA_AXES = -13
+ERR_LINK_LENGTH = -14
+ERR_PRISMATIC = -15
+ERR_LIMITS = -16
 
 METHODS = {"lsvd": 0, "lsvd-elbow-restricted": 1, "dlsi": 2, "pinv": 3}
 PRECISIONS = ("float64", "float32")
@@ -46,6 +64,13 @@ def _module(precision: str) -> ModuleType:
             ) from exc
         _modules[precision] = mod
     return _modules[precision]
+
+
+def error_text(code: int) -> str:
+    """The firmware's description of any code it returns: 0, a negative error (error.h) or a
+    positive controller fault (``lsvd.controller.ERR_*``); ``"unknown code"`` otherwise."""
+    mod: Any = _module("float64")
+    return str(mod.ffi.string(mod.lib.lsvdpy_error_text(code)).decode())
 
 
 def c_robot(robot: str | Robot, precision: str = "float64") -> Any:
@@ -74,7 +99,7 @@ def c_robot(robot: str | Robot, precision: str = "float64") -> Any:
             ffi.from_buffer("double[]", np.ascontiguousarray(model.qdot_max or qdot_max)),
         )
     if rc != 0:
-        text = ffi.string(lib.lsvdpy_robot_error_text(rc)).decode()
+        text = ffi.string(lib.lsvdpy_error_text(rc)).decode()
         raise ValueError(f"robot {model.name!r} is refused: {text} (code {rc})")
     _robots[key] = r
     return r

@@ -82,8 +82,8 @@ static void test_branches(void)
     real_t q[6];
     real_t qdot[6];
     int rc;
-    CHECK(lsvd_robot_preset(&pks, "irb2000") == LSVD_ROBOT_OK, "irb2000 preset");
-    CHECK(lsvd_robot_preset(&scara, "scara") == LSVD_ROBOT_OK, "scara preset");
+    CHECK(lsvd_robot_preset(&pks, "irb2000") == LSVD_OK, "irb2000 preset");
+    CHECK(lsvd_robot_preset(&scara, "scara") == LSVD_OK, "scara preset");
 
     /* outside every region: exact */
     set_q(q, 0.3, 0.7, -1.2, 0.4, 1.1, -0.5);
@@ -152,7 +152,7 @@ static void test_branches(void)
     {
         lsvd_robot down = scara;
         down.axis[2][2] = LSVD_R(-1.0);
-        CHECK(lsvd_robot_finish(&down) == LSVD_ROBOT_OK && down.lift_sign == -1, "quill down");
+        CHECK(lsvd_robot_finish(&down) == LSVD_OK && down.lift_sign == -1, "quill down");
         set_q(q, 0.3, 1.0, 0.1, 0.4, 1.0, 0.2);
         rc = lsvd_solve(&down, q, xdot, LSVD_R(0.04), LSVD_METHOD_LSVD, qdot);
         CHECK(rc == 0 && residual(&down, q, xdot, qdot) < TOL, "quill down exact");
@@ -161,7 +161,7 @@ static void test_branches(void)
     {
         lsvd_robot flip = pks;
         flip.axis[2][0] = LSVD_R(-1.0);
-        CHECK(lsvd_robot_finish(&flip) == LSVD_ROBOT_OK && flip.fore_sign == -1, "flipped elbow");
+        CHECK(lsvd_robot_finish(&flip) == LSVD_OK && flip.fore_sign == -1, "flipped elbow");
         set_q(q, 0.3, 0.7, 1.2, 0.4, 1.1, -0.5);
         rc = lsvd_solve(&flip, q, xdot, LSVD_R(0.04), LSVD_METHOD_LSVD, qdot);
         CHECK(rc == 0 && residual(&flip, q, xdot, qdot) < TOL, "flipped exact %g",
@@ -178,7 +178,7 @@ static void test_branches(void)
             side.point[i][0] = LSVD_R(0.15);
         }
         side.tool_position[0] = LSVD_R(0.15);
-        CHECK(lsvd_robot_finish(&side) == LSVD_ROBOT_OK && side.has_lateral_offset,
+        CHECK(lsvd_robot_finish(&side) == LSVD_OK && side.has_lateral_offset,
               "lateral offset");
         set_q(q, 0.3, 0.7, -1.2, 0.4, 1.1, -0.5);
         rc = lsvd_solve(&side, q, xdot, LSVD_R(0.04), LSVD_METHOD_LSVD, qdot);
@@ -213,11 +213,11 @@ static void test_arguments(void)
     CHECK(lsvd_robot_preset(&r, "irb2000") == 0, "preset");
     CHECK(lsvd_solve(&r, q, xdot, LSVD_R(-1.0), LSVD_METHOD_LSVD, qdot) == LSVD_ERR_ARGUMENT,
           "solve bad eps");
-    CHECK(lsvd_dlsi_solve(NULL, q, xdot, LSVD_R(0.04), qdot) == LSVD_REF_ERR_ARGUMENT, "dlsi NULL");
-    CHECK(lsvd_pinv_solve(NULL, q, xdot, qdot) == LSVD_REF_ERR_ARGUMENT, "pinv NULL");
-    CHECK(lsvd_dlsi_inverse(NULL, LSVD_R(0.04), xdot, qdot) == LSVD_REF_ERR_ARGUMENT, "dlsi J");
-    CHECK(lsvd_pinv_inverse(NULL, xdot, qdot) == LSVD_REF_ERR_ARGUMENT, "pinv J");
-    CHECK(lsvd_dlsi_solve(&r, q, xdot, LSVD_R(0.0), qdot) == LSVD_REF_ERR_ARGUMENT, "dlsi eps");
+    CHECK(lsvd_dlsi_solve(NULL, q, xdot, LSVD_R(0.04), qdot) == LSVD_ERR_ARGUMENT, "dlsi NULL");
+    CHECK(lsvd_pinv_solve(NULL, q, xdot, qdot) == LSVD_ERR_ARGUMENT, "pinv NULL");
+    CHECK(lsvd_dlsi_inverse(NULL, LSVD_R(0.04), xdot, qdot) == LSVD_ERR_ARGUMENT, "dlsi J");
+    CHECK(lsvd_pinv_inverse(NULL, xdot, qdot) == LSVD_ERR_ARGUMENT, "pinv J");
+    CHECK(lsvd_dlsi_solve(&r, q, xdot, LSVD_R(0.0), qdot) == LSVD_ERR_ARGUMENT, "dlsi eps");
 }
 
 /* Reference solvers: exact where J is regular, bounded where it is singular. */
@@ -263,102 +263,99 @@ static void test_robot_checks(void)
     const char *name;
     int i;
     for (i = 0; (name = lsvd_robot_preset_name(i)) != NULL; ++i) {
-        CHECK(lsvd_robot_preset(&r, name) == LSVD_ROBOT_OK, "preset %s", name);
+        CHECK(lsvd_robot_preset(&r, name) == LSVD_OK, "preset %s", name);
     }
     CHECK(lsvd_robot_preset_name(-1) == NULL, "preset index -1");
-    CHECK(lsvd_robot_preset(&r, "nope") == LSVD_ROBOT_ERR_ARGUMENT, "unknown preset");
-    CHECK(lsvd_robot_preset(NULL, "irb2000") == LSVD_ROBOT_ERR_ARGUMENT, "NULL preset");
-    CHECK(lsvd_robot_finish(NULL) == LSVD_ROBOT_ERR_ARGUMENT, "finish NULL");
+    CHECK(lsvd_robot_preset(&r, "nope") == LSVD_ERR_ARGUMENT, "unknown preset");
+    CHECK(lsvd_robot_preset(NULL, "irb2000") == LSVD_ERR_ARGUMENT, "NULL preset");
+    CHECK(lsvd_robot_finish(NULL) == LSVD_ERR_ARGUMENT, "finish NULL");
     CHECK(lsvd_robot_pks(&r, LSVD_R(0.5), LSVD_R(-1.0), LSVD_R(1.0), LSVD_R(0.1)) ==
-              LSVD_ROBOT_ERR_ARGUMENT,
+              LSVD_ERR_ARGUMENT,
           "negative length");
     CHECK(lsvd_robot_scara(&r, LSVD_R(0.5), LSVD_R(0.3), LSVD_R(0.0), LSVD_R(0.1)) ==
-              LSVD_ROBOT_ERR_ARGUMENT,
+              LSVD_ERR_ARGUMENT,
           "zero scara link");
     lsvd_robot_preset(&base, "irb2000");
 
     r = base;
     r.structure = (lsvd_structure)7;
-    CHECK(lsvd_robot_finish(&r) == LSVD_ROBOT_ERR_ARGUMENT, "bad structure");
+    CHECK(lsvd_robot_finish(&r) == LSVD_ERR_ARGUMENT, "bad structure");
     r = base;
     r.axis[1][0] = LSVD_R(2.0);
-    CHECK(lsvd_robot_finish(&r) == LSVD_ROBOT_ERR_AXIS, "non-unit axis");
+    CHECK(lsvd_robot_finish(&r) == LSVD_ERR_AXIS, "non-unit axis");
     r = base;
     r.point[3][0] = (real_t)NAN;
-    CHECK(lsvd_robot_finish(&r) == LSVD_ROBOT_ERR_ARGUMENT, "NaN point");
+    CHECK(lsvd_robot_finish(&r) == LSVD_ERR_ARGUMENT, "NaN point");
     r = base;
     r.tool_position[1] = (real_t)INFINITY;
-    CHECK(lsvd_robot_finish(&r) == LSVD_ROBOT_ERR_ARGUMENT, "Inf tool");
+    CHECK(lsvd_robot_finish(&r) == LSVD_ERR_ARGUMENT, "Inf tool");
     r = base;
     r.q_min[2] = LSVD_R(1.0);
     r.q_max[2] = LSVD_R(0.0);
-    CHECK(lsvd_robot_finish(&r) == LSVD_ROBOT_ERR_LIMITS, "min > max");
+    CHECK(lsvd_robot_finish(&r) == LSVD_ERR_LIMITS, "min > max");
     r = base;
     r.qdot_max[0] = LSVD_R(0.0);
-    CHECK(lsvd_robot_finish(&r) == LSVD_ROBOT_ERR_LIMITS, "zero speed");
+    CHECK(lsvd_robot_finish(&r) == LSVD_ERR_LIMITS, "zero speed");
     r = base;
     r.axis[0][0] = LSVD_R(1.0);
     r.axis[0][2] = LSVD_R(0.0);
-    CHECK(lsvd_robot_finish(&r) == LSVD_ROBOT_ERR_BASE_AXIS, "base axis");
+    CHECK(lsvd_robot_finish(&r) == LSVD_ERR_BASE_AXIS, "base axis");
     r = base;
     r.axis[1][0] = LSVD_R(0.0);
     r.axis[1][2] = LSVD_R(1.0);
-    CHECK(lsvd_robot_finish(&r) == LSVD_ROBOT_ERR_SHOULDER, "shoulder");
+    CHECK(lsvd_robot_finish(&r) == LSVD_ERR_SHOULDER, "shoulder");
     r = base;
     r.axis[2][0] = LSVD_R(0.0);
     r.axis[2][1] = LSVD_R(1.0);
-    CHECK(lsvd_robot_finish(&r) == LSVD_ROBOT_ERR_ELBOW_PARALLEL, "elbow parallel");
+    CHECK(lsvd_robot_finish(&r) == LSVD_ERR_ELBOW_PARALLEL, "elbow parallel");
     r = base;
     r.point[4][2] = r.point[4][2] + LSVD_R(0.1);
-    CHECK(lsvd_robot_finish(&r) == LSVD_ROBOT_ERR_WRIST_POINT, "wrist 4/5 miss");
+    CHECK(lsvd_robot_finish(&r) == LSVD_ERR_WRIST_POINT, "wrist 4/5 miss");
     r = base;
     r.point[5][0] = r.point[5][0] + LSVD_R(0.1);
-    CHECK(lsvd_robot_finish(&r) == LSVD_ROBOT_ERR_WRIST_POINT, "wrist 6 miss");
+    CHECK(lsvd_robot_finish(&r) == LSVD_ERR_WRIST_POINT, "wrist 6 miss");
     r = base;
     r.axis[4][0] = LSVD_R(0.0);
     r.axis[4][1] = LSVD_R(1.0);
-    CHECK(lsvd_robot_finish(&r) == LSVD_ROBOT_ERR_WRIST_ORTHO, "wrist ortho");
+    CHECK(lsvd_robot_finish(&r) == LSVD_ERR_WRIST_ORTHO, "wrist ortho");
     r = base;
     r.prismatic = 0x08u;
-    CHECK(lsvd_robot_finish(&r) == LSVD_ROBOT_ERR_PRISMATIC, "prismatic wrist");
+    CHECK(lsvd_robot_finish(&r) == LSVD_ERR_PRISMATIC, "prismatic wrist");
     r = base;
     r.prismatic = 0x02u;
-    CHECK(lsvd_robot_finish(&r) == LSVD_ROBOT_ERR_PRISMATIC, "prismatic pks arm");
+    CHECK(lsvd_robot_finish(&r) == LSVD_ERR_PRISMATIC, "prismatic pks arm");
     r = base;
     r.point[2][1] = r.point[1][1];
     r.point[2][2] = r.point[1][2];
-    CHECK(lsvd_robot_finish(&r) == LSVD_ROBOT_ERR_LINK_LENGTH, "zero upper arm");
+    CHECK(lsvd_robot_finish(&r) == LSVD_ERR_LINK_LENGTH, "zero upper arm");
 
     lsvd_robot_preset(&base, "scara");
     r = base;
     r.prismatic = 0x00u;
-    CHECK(lsvd_robot_finish(&r) == LSVD_ROBOT_ERR_PRISMATIC, "scara without prismatic");
+    CHECK(lsvd_robot_finish(&r) == LSVD_ERR_PRISMATIC, "scara without prismatic");
     r = base;
     r.axis[1][2] = LSVD_R(-1.0);
-    CHECK(lsvd_robot_finish(&r) == LSVD_ROBOT_ERR_SCARA_AXES, "scara joint 2 down");
+    CHECK(lsvd_robot_finish(&r) == LSVD_ERR_SCARA_AXES, "scara joint 2 down");
     r = base;
     r.axis[2][2] = LSVD_R(0.0);
     r.axis[2][0] = LSVD_R(1.0);
-    CHECK(lsvd_robot_finish(&r) == LSVD_ROBOT_ERR_SCARA_AXES, "scara quill sideways");
+    CHECK(lsvd_robot_finish(&r) == LSVD_ERR_SCARA_AXES, "scara quill sideways");
     /* DH: NULL table, non-finite entries and transforms, and a base that keeps z vertical */
     {
         lsvd_dh_joint dh[6];
         real_t T[16];
         memset(dh, 0, sizeof dh);
-        CHECK(lsvd_robot_from_dh(&r, NULL, NULL, NULL) == LSVD_ROBOT_ERR_ARGUMENT, "NULL dh");
+        CHECK(lsvd_robot_from_dh(&r, NULL, NULL, NULL) == LSVD_ERR_ARGUMENT, "NULL dh");
         dh[3].d = (real_t)NAN;
-        CHECK(lsvd_robot_from_dh(&r, dh, NULL, NULL) == LSVD_ROBOT_ERR_ARGUMENT, "NaN dh");
+        CHECK(lsvd_robot_from_dh(&r, dh, NULL, NULL) == LSVD_ERR_ARGUMENT, "NaN dh");
         memset(T, 0, sizeof T);
         T[0] = T[5] = T[10] = T[15] = LSVD_R(1.0);
         T[3] = (real_t)INFINITY;
-        CHECK(lsvd_robot_from_dh(&r, dh, T, NULL) == LSVD_ROBOT_ERR_ARGUMENT, "Inf base");
-        CHECK(lsvd_robot_from_dh(&r, dh, NULL, T) == LSVD_ROBOT_ERR_ARGUMENT, "Inf tool");
-        CHECK(lsvd_robot_preset(&r, "puma560") == LSVD_ROBOT_OK && r.has_lateral_offset,
+        CHECK(lsvd_robot_from_dh(&r, dh, T, NULL) == LSVD_ERR_ARGUMENT, "Inf base");
+        CHECK(lsvd_robot_from_dh(&r, dh, NULL, T) == LSVD_ERR_ARGUMENT, "Inf tool");
+        CHECK(lsvd_robot_preset(&r, "puma560") == LSVD_OK && r.has_lateral_offset,
               "puma560 lateral");
-        CHECK(lsvd_robot_preset(&r, "kr5") == LSVD_ROBOT_OK && !r.has_lateral_offset, "kr5");
-    }
-    for (i = 0; i >= -12; --i) {
-        CHECK(strlen(lsvd_robot_error_text(i)) > 0, "error text %d", i);
+        CHECK(lsvd_robot_preset(&r, "kr5") == LSVD_OK && !r.has_lateral_offset, "kr5");
     }
 }
 
@@ -388,13 +385,13 @@ static void test_controller(void)
           "zebra0: 1 degree per step, the Zebra-0 path");
     CHECK(lsvd_controller_config_init(&cfg, "irb2000") == 0, "config");
     cfg.gain = LSVD_R(-1.0);
-    CHECK(lsvd_controller_init(&ctrl, &cfg) == LSVD_CTRL_CONFIG_ERR_ARGUMENT, "bad gain");
+    CHECK(lsvd_controller_init(&ctrl, &cfg) == LSVD_ERR_ARGUMENT, "bad gain");
     cfg.gain = LSVD_R(20.0);
     cfg.eps = LSVD_R(0.0);
-    CHECK(lsvd_controller_init(&ctrl, &cfg) == LSVD_CTRL_CONFIG_ERR_ARGUMENT, "bad eps");
+    CHECK(lsvd_controller_init(&ctrl, &cfg) == LSVD_ERR_ARGUMENT, "bad eps");
     cfg.eps = LSVD_R(0.04);
     cfg.method = (lsvd_ctrl_method)9;
-    CHECK(lsvd_controller_init(&ctrl, &cfg) == LSVD_CTRL_CONFIG_ERR_ARGUMENT, "bad method");
+    CHECK(lsvd_controller_init(&ctrl, &cfg) == LSVD_ERR_ARGUMENT, "bad method");
     cfg.method = LSVD_CTRL_LSVD;
     CHECK(lsvd_controller_init(&ctrl, &cfg) == 0, "init");
     lsvd_controller_bind(&ctrl);
@@ -407,9 +404,17 @@ static void test_controller(void)
     CHECK(ctrl.status.cycle == 140u && ctrl.status.pos_err < LSVD_R(0.02), "tracks: %g",
           (double)ctrl.status.pos_err);
     CHECK(lsvd_controller_set_target(NULL, NULL) == LSVD_CTRL_ERR_INVALID_INPUT, "target NULL");
-    for (i = -1; i <= (int)LSVD_CTRL_FAULT_COUNT; ++i) {
-        CHECK(strlen(lsvd_controller_fault_text(i)) > 0, "fault text %d", i);
+    /* one code space: every code from the most negative error to the last fault has a text of
+     * its own, and nothing outside it is named */
+    for (i = LSVD_ERR_LAST; i < (int)LSVD_CTRL_FAULT_COUNT; ++i) {
+        int j;
+        CHECK(strcmp(lsvd_error_text(i), "unknown code") != 0, "text of code %d", i);
+        for (j = LSVD_ERR_LAST; j < i; ++j) {
+            CHECK(strcmp(lsvd_error_text(i), lsvd_error_text(j)) != 0, "codes %d, %d", i, j);
+        }
     }
+    CHECK(strcmp(lsvd_error_text(LSVD_ERR_LAST - 1), "unknown code") == 0, "below the last");
+    CHECK(strcmp(lsvd_error_text((int)LSVD_CTRL_FAULT_COUNT), "unknown code") == 0, "above");
     lsvd_controller_bind(NULL);
 }
 
@@ -431,7 +436,7 @@ static void test_stream_limits(void)
           "defaults: 1 m/s, a_max = K v_max / 2");
     cfg.source = LSVD_TARGET_STREAM;
     cfg.tool_speed_max = LSVD_R(-1.0);
-    CHECK(lsvd_controller_init(&ctrl, &cfg) == LSVD_CTRL_CONFIG_ERR_ARGUMENT, "negative limit");
+    CHECK(lsvd_controller_init(&ctrl, &cfg) == LSVD_ERR_ARGUMENT, "negative limit");
     cfg.tool_speed_max = LSVD_R(0.2);
     cfg.tool_accel_max = LSVD_R(2.0);
     CHECK(lsvd_controller_init(&ctrl, &cfg) == 0, "init");

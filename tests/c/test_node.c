@@ -134,10 +134,10 @@ static void test_boot_heartbeat_and_nmt(void)
     uint8_t two[2] = {1u, 0u};
     lsvd_node_identity_init(NULL);
     lsvd_node_identity_init(&id);
-    CHECK(lsvd_node_init(NULL, &ctrl, 1u, NULL, 0u) == LSVD_NODE_ERR_ARGUMENT, "NULL node");
-    CHECK(lsvd_node_init(&node, NULL, 1u, NULL, 0u) == LSVD_NODE_ERR_ARGUMENT, "NULL ctrl");
-    CHECK(lsvd_node_init(&node, &ctrl, 0u, NULL, 0u) == LSVD_NODE_ERR_ARGUMENT, "id 0");
-    CHECK(lsvd_node_init(&node, &ctrl, 128u, NULL, 0u) == LSVD_NODE_ERR_ARGUMENT, "id 128");
+    CHECK(lsvd_node_init(NULL, &ctrl, 1u, NULL, 0u) == LSVD_ERR_ARGUMENT, "NULL node");
+    CHECK(lsvd_node_init(&node, NULL, 1u, NULL, 0u) == LSVD_ERR_ARGUMENT, "NULL ctrl");
+    CHECK(lsvd_node_init(&node, &ctrl, 0u, NULL, 0u) == LSVD_ERR_ARGUMENT, "id 0");
+    CHECK(lsvd_node_init(&node, &ctrl, 128u, NULL, 0u) == LSVD_ERR_ARGUMENT, "id 128");
     CHECK(lsvd_node_init(&node, &ctrl, 1u, &id, 0u) == 0, "with an identity");
     start_node();
     CHECK(n_out == 1 && out[0].id == 0x701u && out[0].len == 1u && out[0].data[0] == 0u,
@@ -344,6 +344,10 @@ static void test_targets(void)
     CHECK(node.stalls == 10u && node.error_count == LSVD_NODE_ERROR_HISTORY &&
               (node.error_history[0] >> 16) == 65535u,
           "stalls: the history is full, the detail clamped");
+    lsvd_node_stall(&node, 70u);
+    drain();
+    CHECK(node.stalls == 11u && (node.error_history[0] >> 16) == 70u,
+          "a short stall: its periods are the detail");
     lsvd_node_stall(NULL, 1u);
     nmt(LSVD_NMT_START, 1u);
     lsvd_node_overrun(&node, q, 99000000u);

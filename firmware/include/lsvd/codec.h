@@ -9,7 +9,7 @@
  * message's signal values in DBC order; the target assembler joins Target1..4 of one counter into
  * an lsvd_target, never parts of two targets.
  *
- * Error codes (negative): LSVD_CODEC_ERR_ARGUMENT (NULL, unknown kind), _ERR_RANGE (a value does not
+ * Error codes (negative): LSVD_ERR_ARGUMENT (NULL, unknown kind), _ERR_RANGE (a value does not
  * fit its signal), _ERR_NOT_FINITE, _ERR_LENGTH (a frame whose length is not the message's),
  * _ERR_QUATERNION (x^2 + y^2 + z^2 > 1 beyond rounding).
  *
@@ -21,8 +21,9 @@
 #include <stdbool.h>
 #include <stdint.h>
 
-#include "controller.h"
+#include "error.h"
 #include "real.h"
+#include "target.h"
 
 /* The node of the CAN link (node.h) uses this codec; the codec knows nothing of the node. */
 
@@ -58,11 +59,7 @@ typedef enum {
     LSVD_MSG_UNKNOWN = -1
 } lsvd_msg_kind;
 
-#define LSVD_CODEC_ERR_ARGUMENT (-1)
-#define LSVD_CODEC_ERR_RANGE (-2)
-#define LSVD_CODEC_ERR_NOT_FINITE (-3)
-#define LSVD_CODEC_ERR_LENGTH (-4)
-#define LSVD_CODEC_ERR_QUATERNION (-5)
+/* Errors: the negative LSVD_ERR_* of error.h (ARGUMENT, RANGE, NOT_FINITE, LENGTH, QUATERNION). */
 
 /* NMT commands and states (CiA 301) */
 #define LSVD_NMT_START 0x01u
@@ -121,14 +118,11 @@ int lsvd_codec_pack(lsvd_msg_kind kind, uint8_t node, const real_t *values, lsvd
 int lsvd_codec_unpack(lsvd_msg_kind kind, const lsvd_can_frame *frame, real_t *values);
 
 /* Where signal s of a kind sits: its first bit (Intel order), its length, whether it is signed.
- * Returns 0 or LSVD_CODEC_ERR_ARGUMENT. */
+ * Returns 0 or LSVD_ERR_ARGUMENT. */
 int lsvd_codec_signal_bits(lsvd_msg_kind kind, int s, uint8_t *start, uint8_t *length,
                            bool *is_signed);
 /* The raw integer of signal s in a frame (sign-extended), as a PDO-mapped object holds it. */
 int lsvd_codec_raw(lsvd_msg_kind kind, const lsvd_can_frame *frame, int s, int32_t *raw);
-
-/* The EMCY code that reports a controller fault (LSVD_EMCY_RESET for LSVD_CTRL_OK). */
-uint16_t lsvd_codec_emcy_for_fault(int fault);
 
 typedef struct {
     uint8_t counter;        /* counter of the parts held */

@@ -58,6 +58,7 @@
 #include "path.h"
 #include "real.h"
 #include "robot.h"
+#include "target.h"
 
 #ifdef __cplusplus
 extern "C" {
@@ -84,7 +85,8 @@ typedef real_t vect6[6];
 #define LSVD_CTRL_FAULT_COUNT 12            /* codes are 0 .. LSVD_CTRL_FAULT_COUNT - 1 */
 
 /* lsvd_controller_init() errors (negative) */
-#define LSVD_CTRL_CONFIG_ERR_ARGUMENT (-1) /* NULL, eps/gain/rate not finite and > 0, bad method */
+/* Configuration errors (lsvd_controller_config_init, lsvd_controller_init): LSVD_ERR_ARGUMENT
+ * (NULL, eps/gain/rate not finite and > 0, bad method) or a robot code of error.h. */
 
 typedef enum {
     LSVD_CTRL_LSVD = 0,                  /* local SVD inverse, eq. (13)/(14) */
@@ -97,12 +99,6 @@ typedef enum {
     LSVD_TARGET_PATH = 0,  /* the path of config.path, from the pose of the first call */
     LSVD_TARGET_STREAM = 1 /* targets set by lsvd_controller_set_target() */
 } lsvd_target_source;
-
-typedef struct {
-    real_t position[3];    /* p_d, m, base frame */
-    real_t rotation[3][3]; /* R_d = [n_d s_d a_d] */
-    real_t velocity[6];    /* feed-forward xdot_d = [v; w] */
-} lsvd_target;
 
 typedef struct {
     lsvd_robot robot;
@@ -168,12 +164,12 @@ typedef struct {
 
 /* The defaults for a preset: lsvd, eps 0.04, K = 20, 140 Hz, the paper's path (the Zebra-0 path
  * and the 1 degree step limit for "zebra0"), stream timeout 3 cycles, the Cartesian limits of the
- * fields above. Returns 0, LSVD_CTRL_CONFIG_ERR_ARGUMENT for NULL, or the robot's error code
+ * fields above. Returns 0, LSVD_ERR_ARGUMENT for NULL, or the robot's error code
  * (robot.h) for an unknown preset. */
 int lsvd_controller_config_init(lsvd_controller_config *config, const char *preset);
 
 /* Check the configuration and start a controller from it (no target, no motion yet).
- * Returns 0 or LSVD_CTRL_CONFIG_ERR_ARGUMENT (NULL; eps, gain, rate not finite and > 0; a limit
+ * Returns 0 or LSVD_ERR_ARGUMENT (NULL; eps, gain, rate not finite and > 0; a limit
  * negative or not finite; an unknown method; a path source without a path). */
 int lsvd_controller_init(lsvd_controller *ctrl, const lsvd_controller_config *config);
 
@@ -193,8 +189,6 @@ int lsvd_controller_set_target(lsvd_controller *ctrl, const lsvd_target *target)
  * meanwhile, so the commanded tool twist restarts from zero (the acceleration limit ramps it up
  * again) and a streamed target ages by `periods` cycles. No effect on NULL. */
 void lsvd_controller_missed(lsvd_controller *ctrl, uint32_t periods);
-
-const char *lsvd_controller_fault_text(int code);
 
 #ifdef __cplusplus
 }

@@ -26,6 +26,7 @@
 #define LSVD_LSVD_H
 
 #include "kinematics.h"
+#include "error.h"
 #include "real.h"
 #include "robot.h"
 
@@ -37,8 +38,8 @@ extern "C" {
 #define LSVD_REGION_ELBOW 2    /* 1 - c3 < eps or 1 + c3 < eps (SCARA: c2) */
 #define LSVD_REGION_WRIST 4    /* 1 - c5 < eps or 1 + c5 < eps */
 
-#define LSVD_ERR_ARGUMENT (-1)         /* NULL pointer or eps not > 0 */
-#define LSVD_ERR_ELBOW_RESTRICTED (-2) /* elbow-restricted variant called inside the elbow region */
+/* Errors (error.h): LSVD_ERR_ARGUMENT (NULL pointer or eps not > 0), LSVD_ERR_ELBOW_RESTRICTED
+ * (the elbow-restricted variant called inside the elbow region). */
 
 typedef enum {
     LSVD_METHOD_LSVD = 0,            /* eq. (13) in the elbow region, (14) outside */

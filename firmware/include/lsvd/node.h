@@ -41,6 +41,7 @@
 #include <stdbool.h>
 #include <stdint.h>
 
+#include "error.h"
 #include "codec.h"
 #include "controller.h"
 #include "od.h"
@@ -50,7 +51,7 @@ extern "C" {
 #endif
 
 #define LSVD_NODE_SYNC 1        /* lsvd_node_receive: the frame was a SYNC */
-#define LSVD_NODE_ERR_ARGUMENT (-1) /* lsvd_node_init: NULL, or a node id outside 1..127 */
+/* Errors (error.h): LSVD_ERR_ARGUMENT from lsvd_node_init (NULL, or a node id outside 1..127). */
 
 /* Flags of a received frame (what lsvd_can_frame does not carry) */
 #define LSVD_FRAME_EXTENDED 1u
@@ -145,7 +146,7 @@ typedef struct {
 
 /* Start the node for `ctrl` (whose configuration becomes the one NMT reset node restores) and
  * queue its boot-up. identity NULL: lsvd_node_identity_init's. Returns 0 or
- * LSVD_NODE_ERR_ARGUMENT. */
+ * LSVD_ERR_ARGUMENT. */
 int lsvd_node_init(lsvd_node *node, lsvd_controller *ctrl, uint8_t node_id,
                    const lsvd_node_identity *identity, uint64_t now_us);
 

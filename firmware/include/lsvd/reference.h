@@ -8,7 +8,7 @@
  *   lsvd_pinv_inverse() the SVD pseudo-inverse, singular values below 6 * machine eps * sigma_max
  *                       treated as zero (numpy.linalg.pinv's default tolerance).
  *
- * Return: 0, or LSVD_REF_ERR_ARGUMENT for a NULL pointer or eps <= 0, or LSVD_REF_NOT_CONVERGED
+ * Return: 0, or LSVD_ERR_ARGUMENT for a NULL pointer or eps <= 0, or LSVD_REF_NOT_CONVERGED
  * when the sweep bound was reached (the result is still computed from the last sweep).
  *
  * Time: fixed bound of LSVD_SVD_MAX_SWEEPS x 15 rotations of 12-vectors (about 25,000 flops worst
@@ -17,6 +17,7 @@
 #ifndef LSVD_REFERENCE_H
 #define LSVD_REFERENCE_H
 
+#include "error.h"
 #include "real.h"
 
 #ifdef __cplusplus
@@ -24,7 +25,7 @@ extern "C" {
 #endif
 
 #define LSVD_SVD_MAX_SWEEPS 30
-#define LSVD_REF_ERR_ARGUMENT (-1)
+/* Errors (error.h): LSVD_ERR_ARGUMENT (NULL pointer, eps or lambda not > 0). */
 #define LSVD_REF_NOT_CONVERGED (-3)
 
 /* Matrices are flat row-major 6x6. A = W V^T with W = U diag(sigma): on return W holds the columns sigma_i u_i, V the right

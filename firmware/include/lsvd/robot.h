@@ -25,6 +25,7 @@
 #include <stdbool.h>
 #include <stdint.h>
 
+#include "error.h"
 #include "real.h"
 
 #ifdef __cplusplus
@@ -38,19 +39,8 @@ typedef enum {
     LSVD_SCARA = 1 /* SCARA with a spherical wrist, paper section 2.5 */
 } lsvd_structure;
 
-/* Error codes of the constructors (0 is success). */
-#define LSVD_ROBOT_OK 0
-#define LSVD_ROBOT_ERR_ARGUMENT (-1)       /* NULL pointer, non-finite or non-positive length */
-#define LSVD_ROBOT_ERR_AXIS (-2)           /* an axis direction is not a unit vector */
-#define LSVD_ROBOT_ERR_BASE_AXIS (-3)      /* joint 1 is not the base z axis */
-#define LSVD_ROBOT_ERR_SHOULDER (-4)       /* PKS: joint 2 not perpendicular to joint 1 */
-#define LSVD_ROBOT_ERR_ELBOW_PARALLEL (-5) /* PKS: joint 3 not parallel to joint 2 */
-#define LSVD_ROBOT_ERR_WRIST_POINT (-6)    /* axes 4, 5, 6 do not meet in one point */
-#define LSVD_ROBOT_ERR_WRIST_ORTHO (-7)    /* wrist axes not 4 perp. 5 perp. 6 */
-#define LSVD_ROBOT_ERR_SCARA_AXES (-8)     /* SCARA: joints 1, 2 not +z or joint 3 not prismatic along z */
-#define LSVD_ROBOT_ERR_LINK_LENGTH (-9)    /* a link of the arm plane has zero length */
-#define LSVD_ROBOT_ERR_PRISMATIC (-10)     /* a prismatic joint where the structure has a revolute one */
-#define LSVD_ROBOT_ERR_LIMITS (-11)        /* a joint limit is not finite or min > max or speed <= 0 */
+/* Errors: LSVD_OK or the negative LSVD_ERR_* of error.h: ARGUMENT (NULL, unknown preset name,
+ * non-finite or non-positive length) and the structure checks AXIS .. LIMITS. */
 
 typedef struct {
     lsvd_structure structure;
@@ -111,14 +101,11 @@ int lsvd_robot_from_dh(lsvd_robot *robot, const lsvd_dh_joint dh[LSVD_JOINTS],
 
 /* Presets by name: "irb2000", "zebra0", "scara", "puma560", "irb140", "kr5" (see README for the
  * figures and their sources).
- * Returns LSVD_ROBOT_ERR_ARGUMENT for an unknown name. */
+ * Returns LSVD_ERR_ARGUMENT for an unknown name. */
 int lsvd_robot_preset(lsvd_robot *robot, const char *name);
 
 /* Name of a preset by index, NULL past the last one (for listing). */
 const char *lsvd_robot_preset_name(int index);
-
-/* Human-readable text for a constructor error code. */
-const char *lsvd_robot_error_text(int code);
 
 #ifdef __cplusplus
 }

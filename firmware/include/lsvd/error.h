@@ -1,0 +1,58 @@
+/*
+ * lsvd/error.h: the error codes of the whole firmware, in one space.
+ *
+ * Every function of the firmware that can refuse its arguments returns LSVD_OK (0) or one of the
+ * negative codes below; no two modules give a code two meanings, so a code can be passed up
+ * through any number of layers and still be named by lsvd_error_text().
+ *
+ * Positive values are not errors of a call: they are the outcome of one control step, the
+ * controller's faults (LSVD_CTRL_ERR_* in controller.h, 1..LSVD_CTRL_FAULT_COUNT-1), returned only
+ * by lsvd_controller_step(), lsvd_controller_set_target() and next_path_point(), and sent on the
+ * bus in the Status frame's fault byte. A fault holds the robot; it does not mean the call was
+ * misused. lsvd_inverse() alone returns a non-negative region mask on success (lsvd.h).
+ *
+ * Time: lsvd_error_text() is a switch, O(1). Memory: static strings, no state.
+ */
+#ifndef LSVD_ERROR_H
+#define LSVD_ERROR_H
+
+#ifdef __cplusplus
+extern "C" {
+#endif
+
+#define LSVD_OK 0
+
+/* any module */
+#define LSVD_ERR_ARGUMENT (-1) /* NULL pointer, unknown name, or a value outside its domain */
+/* lsvd.h */
+#define LSVD_ERR_ELBOW_RESTRICTED (-2) /* elbow-restricted variant called inside the elbow region */
+/* codec.h */
+#define LSVD_ERR_RANGE (-3)      /* a value does not fit its field on the wire */
+#define LSVD_ERR_NOT_FINITE (-4) /* NaN or infinity where a number is encoded */
+#define LSVD_ERR_LENGTH (-5)     /* a frame's length is not its message's */
+#define LSVD_ERR_QUATERNION (-6) /* the rotation is not a unit quaternion / rotation matrix */
+/* robot.h: the structure checks of lsvd_robot_finish() */
+#define LSVD_ERR_AXIS (-7)            /* an axis direction is not a unit vector */
+#define LSVD_ERR_BASE_AXIS (-8)       /* joint 1 is not the base z axis */
+#define LSVD_ERR_SHOULDER (-9)        /* PKS: joint 2 not perpendicular to joint 1 */
+#define LSVD_ERR_ELBOW_PARALLEL (-10) /* PKS: joint 3 not parallel to joint 2 */
+#define LSVD_ERR_WRIST_POINT (-11)    /* axes 4, 5, 6 do not meet in one point */
+#define LSVD_ERR_WRIST_ORTHO (-12)    /* wrist axes not 4 perp. 5 perp. 6 */
+#define LSVD_ERR_SCARA_AXES (-13)     /* SCARA: joints 1, 2 not +z or joint 3 not along z */
+#define LSVD_ERR_LINK_LENGTH (-14)    /* a link of the arm plane has zero length */
+#define LSVD_ERR_PRISMATIC (-15)      /* a prismatic joint where the structure has a revolute one */
+#define LSVD_ERR_LIMITS (-16)         /* a joint limit not finite, min > max, or speed <= 0 */
+
+#define LSVD_ERR_LAST LSVD_ERR_LIMITS /* the most negative code */
+
+/*
+ * A short English description of any code: LSVD_OK, a negative LSVD_ERR_*, or a positive
+ * controller fault. Never NULL; "unknown code" for anything else.
+ */
+const char *lsvd_error_text(int code);
+
+#ifdef __cplusplus
+}
+#endif
+
+#endif

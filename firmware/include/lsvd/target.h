@@ -1,0 +1,26 @@
+/*
+ * lsvd/target.h: a Cartesian target of the controller, as the bus delivers it (codec.h assembles
+ * it from Target1..4) and the controller follows it (controller.h, lsvd_controller_set_target).
+ *
+ * Plain data, no functions. Memory: 18 reals.
+ */
+#ifndef LSVD_TARGET_H
+#define LSVD_TARGET_H
+
+#include "real.h"
+
+#ifdef __cplusplus
+extern "C" {
+#endif
+
+typedef struct {
+    real_t position[3];    /* p_d, m, base frame */
+    real_t rotation[3][3]; /* R_d = [n_d s_d a_d], a rotation matrix */
+    real_t velocity[6];    /* feed-forward xdot_d = [v; w], m/s and rad/s, base frame */
+} lsvd_target;
+
+#ifdef __cplusplus
+}
+#endif
+
+#endif /* LSVD_TARGET_H */
