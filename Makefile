@@ -168,7 +168,7 @@ $(BUILD)/lsvd-sim: $(SIM_SRC) $(SIM_HDR) $(BUILD)/f32/libfirmware.a
 
 $(BUILD)/lsvd-flops: firmware/tools/flops.cpp firmware/tools/flop_count.hpp $(FLOP_SRC) $(FW_HDR)
 	@mkdir -p $(@D)
-	$(CXX) -std=c++17 -O1 -Wall -Wextra -Werror -DLSVD_FLOP_COUNT -Ifirmware/include -Ifirmware/tools \
+	$(CXX) -std=c++17 -O1 -Wall -Wextra -Werror -include flop_count.hpp -Ifirmware/include -Ifirmware/tools \
 	    firmware/tools/flops.cpp -x c++ $(FLOP_SRC) -o $@
 
 # C-level tests of every kernel branch, built with coverage instrumentation (both precisions).

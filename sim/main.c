@@ -152,20 +152,6 @@ static int stdin_sync(void *ctx)
     return 0;
 }
 
-static void default_q0(const char *robot, double q0[6])
-{
-    static const double paper[6] = {0.0, 120.0, -60.0, 0.0, 0.0, 0.0};
-    static const double scara[6] = {0.0, 60.0, -0.1, 0.0, 30.0, 0.0};
-    static const double arm[6] = {0.0, 30.0, 30.0, 0.0, 45.0, 0.0};
-    const double *src = arm;
-    if (strcmp(robot, "irb2000") == 0 || strcmp(robot, "zebra0") == 0) {
-        src = paper;
-    } else if (strcmp(robot, "scara") == 0) {
-        src = scara;
-    }
-    memcpy(q0, src, 6 * sizeof q0[0]);
-}
-
 /* "socketcand:HOST:PORT[:BUS]": 0, or a usage message. */
 static int parse_socketcand(const char *arg, char host[64], int *port, char channel[64])
 {
@@ -594,7 +580,11 @@ int main(int argc, char **argv)
             return fail_usage("--q0-deg needs six comma-separated numbers, got '%s'", st.q0);
         }
     } else {
-        default_q0(st.robot, q0);
+        real_t home[6];
+        (void)lsvd_robot_preset_home(st.robot, home); /* the preset is known: config_init took it */
+        for (i = 0; i < 6; ++i) {
+            q0[i] = (double)home[i];
+        }
     }
     for (i = 0; i < 6; ++i) {
         if (!((config.robot.prismatic >> i) & 1u)) {

@@ -10,13 +10,12 @@ FORBIDDEN_CALLS = ("malloc", "calloc", "realloc", "free", "printf", "fprintf", "
 
 def _sources(root):
     fw = root / "firmware"
-    return sorted([*fw.glob("src/*.c"), *fw.glob("include/lsvd/*.h")])
+    return sorted([*fw.glob("src/*.[ch]"), *fw.glob("include/lsvd/*.h")])
 
 
 def test_only_the_allowed_system_headers(root):
     for path in _sources(root):
         text = path.read_text()
-        # the counting build's C++ header is only reachable with LSVD_FLOP_COUNT
         for header in re.findall(r"#include <([^>]+)>", text):
             assert header in ALLOWED, f"{path.name} includes <{header}>"
 
@@ -53,3 +52,10 @@ def test_no_mutable_globals(root):
                     continue
                 if section.startswith((".data", ".bss")) and not section.startswith(".data.rel.ro"):
                     raise AssertionError(f"{obj.name}: writable object {parts[-1]} in {section}")
+
+
+def test_the_scalar_header_names_no_tool(root):
+    """real.h is the firmware's ground floor: a counting type comes in from the tool's build."""
+    text = (root / "firmware" / "include" / "lsvd" / "real.h").read_text()
+    assert re.findall(r"#include [<\"]([^>\"]+)", text) == ["math.h", "math.h"]
+    assert "tools" not in text and "flop_count" not in text

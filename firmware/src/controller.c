@@ -5,6 +5,7 @@
 #include <string.h>
 
 #include "lsvd/reference.h"
+#include "vec3.h"
 
 #define DEG_R LSVD_R(0.017453292519943295)
 #define LIMIT_TOL LSVD_R(1e-4) /* rad: current_angle may sit this far outside a limit */
@@ -92,26 +93,10 @@ int lsvd_controller_init(lsvd_controller *ctrl, const lsvd_controller_config *co
     return 0;
 }
 
-static bool finite6(const real_t v[6])
-{
-    int i;
-    for (i = 0; i < 6; ++i) {
-        if (!lsvd_isfinite(v[i])) {
-            return false;
-        }
-    }
-    return true;
-}
-
-static real_t dot3(const real_t a[3], const real_t b[3])
-{
-    return a[0] * b[0] + a[1] * b[1] + a[2] * b[2];
-}
-
 /* |v| > limit, for a limit of 0 meaning none */
 static bool above(const real_t v[3], real_t limit)
 {
-    return limit > LSVD_R(0.0) && dot3(v, v) > limit * limit;
+    return limit > LSVD_R(0.0) && vec3_dot(v, v) > limit * limit;
 }
 
 /* Jump and turn checks of a target against the measured tool pose. */
@@ -148,17 +133,8 @@ int lsvd_controller_set_target(lsvd_controller *ctrl, const lsvd_target *target)
     if (ctrl == NULL || target == NULL) {
         return LSVD_CTRL_ERR_INVALID_INPUT;
     }
-    for (r = 0; r < 3; ++r) {
-        if (!lsvd_isfinite(target->position[r])) {
-            return LSVD_CTRL_ERR_INVALID_TARGET;
-        }
-        for (c = 0; c < 3; ++c) {
-            if (!lsvd_isfinite(target->rotation[r][c])) {
-                return LSVD_CTRL_ERR_INVALID_TARGET;
-            }
-        }
-    }
-    if (!finite6(target->velocity)) {
+    if (!all_finite(target->position, 3) || !all_finite(&target->rotation[0][0], 9) ||
+        !all_finite(target->velocity, 6)) {
         return LSVD_CTRL_ERR_INVALID_TARGET;
     }
     /* a rotation: orthonormal columns (to float rounding of a quaternion's matrix) */
@@ -169,7 +145,7 @@ int lsvd_controller_set_target(lsvd_controller *ctrl, const lsvd_target *target)
             const real_t col_c[3] = {target->rotation[0][c], target->rotation[1][c],
                                      target->rotation[2][c]};
             const real_t want = r == c ? LSVD_R(1.0) : LSVD_R(0.0);
-            if (lsvd_fabs(dot3(col_r, col_c) - want) > LSVD_R(1e-3)) {
+            if (lsvd_fabs(vec3_dot(col_r, col_c) - want) > LSVD_R(1e-3)) {
                 return LSVD_CTRL_ERR_INVALID_TARGET;
             }
         }
@@ -178,7 +154,7 @@ int lsvd_controller_set_target(lsvd_controller *ctrl, const lsvd_target *target)
     for (r = 0; r < 3; ++r) {
         d[r] = target->position[r] - robot->reach_centre[r];
     }
-    if (dot3(d, d) > robot->reach_radius * robot->reach_radius) {
+    if (vec3_dot(d, d) > robot->reach_radius * robot->reach_radius) {
         return LSVD_CTRL_ERR_TARGET_UNREACHABLE;
     }
     if (above(&target->velocity[0], ctrl->config.tool_speed_max) ||
@@ -209,13 +185,6 @@ void lsvd_controller_missed(lsvd_controller *ctrl, uint32_t periods)
     }
     ctrl->target_age = ctrl->target_age > UINT32_MAX - periods ? UINT32_MAX
                                                                : ctrl->target_age + periods;
-}
-
-static void cross_add(const real_t a[3], const real_t b[3], real_t acc[3])
-{
-    acc[0] = acc[0] + (a[1] * b[2] - a[2] * b[1]);
-    acc[1] = acc[1] + (a[2] * b[0] - a[0] * b[2]);
-    acc[2] = acc[2] + (a[0] * b[1] - a[1] * b[0]);
 }
 
 /* Stop: next_angle holds current_angle, joint by joint; a joint whose reading is not finite holds
@@ -281,7 +250,7 @@ static bool clip_norm(real_t v[3], real_t limit)
     if (!above(v, limit)) {
         return false;
     }
-    scale = limit / lsvd_sqrt(dot3(v, v));
+    scale = limit / lsvd_sqrt(vec3_dot(v, v));
     for (k = 0; k < 3; ++k) {
         v[k] = v[k] * scale;
     }
@@ -337,10 +306,10 @@ static real_t speed_scale(const lsvd_controller *ctrl, const lsvd_frames *fr,
         }
     }
     if (above(&twist[0], cfg->tool_speed_max)) {
-        scale = cfg->tool_speed_max / lsvd_sqrt(dot3(&twist[0], &twist[0]));
+        scale = cfg->tool_speed_max / lsvd_sqrt(vec3_dot(&twist[0], &twist[0]));
     }
     if (above(&twist[3], cfg->tool_angular_speed_max)) {
-        const real_t s = cfg->tool_angular_speed_max / lsvd_sqrt(dot3(&twist[3], &twist[3]));
+        const real_t s = cfg->tool_angular_speed_max / lsvd_sqrt(vec3_dot(&twist[3], &twist[3]));
         scale = s < scale ? s : scale;
     }
     return scale;
@@ -364,7 +333,7 @@ int lsvd_controller_step(lsvd_controller *ctrl, const real_t current_angle[6], r
         return LSVD_CTRL_ERR_INVALID_INPUT;
     }
     if (ctrl == NULL || !ctrl->initialised) {
-        if (current_angle != NULL && finite6(current_angle)) {
+        if (current_angle != NULL && all_finite(current_angle, 6)) {
             memcpy(next_angle, current_angle, 6 * sizeof next_angle[0]);
         } else {
             for (i = 0; i < 6; ++i) {
@@ -377,8 +346,8 @@ int lsvd_controller_step(lsvd_controller *ctrl, const real_t current_angle[6], r
     ctrl->status.cycle = ctrl->status.cycle + 1u;
     ctrl->status.limited = 0u;
     ctrl->status.t = (real_t)(ctrl->status.cycle - 1u) * ctrl->dt;
-    if (current_angle == NULL || current_force == NULL || !finite6(current_angle) ||
-        !finite6(current_force)) {
+    if (current_angle == NULL || current_force == NULL || !all_finite(current_angle, 6) ||
+        !all_finite(current_force, 6)) {
         return hold(ctrl, current_angle, next_angle, LSVD_CTRL_ERR_INVALID_INPUT);
     }
     for (i = 0; i < 6; ++i) {
@@ -435,7 +404,7 @@ int lsvd_controller_step(lsvd_controller *ctrl, const real_t current_angle[6], r
         for (k = 0; k < 3; ++k) {
             const real_t col[3] = {fr.tool[0][k], fr.tool[1][k], fr.tool[2][k]};
             const real_t cold[3] = {Rd[0][k], Rd[1][k], Rd[2][k]};
-            cross_add(col, cold, eo);
+            vec3_cross_add(col, cold, eo);
         }
         for (k = 0; k < 3; ++k) {
             eo[k] = LSVD_R(0.5) * eo[k];
@@ -444,8 +413,8 @@ int lsvd_controller_step(lsvd_controller *ctrl, const real_t current_angle[6], r
             xdot[k] = xdot[k] + cfg->gain * ep[k];
             xdot[k + 3] = xdot[k + 3] + cfg->gain * eo[k];
         }
-        ctrl->status.pos_err = lsvd_sqrt(dot3(ep, ep));
-        ctrl->status.ori_err = lsvd_sqrt(dot3(eo, eo));
+        ctrl->status.pos_err = lsvd_sqrt(vec3_dot(ep, ep));
+        ctrl->status.ori_err = lsvd_sqrt(vec3_dot(eo, eo));
     }
     if (shape_twist(ctrl, xdot)) {
         ctrl->status.limited |= LSVD_LIMIT_TOOL;
@@ -459,7 +428,7 @@ int lsvd_controller_step(lsvd_controller *ctrl, const real_t current_angle[6], r
         }
         ctrl->status.regions = regions;
     }
-    if (!finite6(qdot)) {
+    if (!all_finite(qdot, 6)) {
         return hold(ctrl, q, next_angle, LSVD_CTRL_ERR_NUMERIC);
     }
 

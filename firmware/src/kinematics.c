@@ -2,12 +2,7 @@
  * lsvd/kinematics.h. */
 #include "lsvd/kinematics.h"
 
-static void cross(const real_t a[3], const real_t b[3], real_t out[3])
-{
-    out[0] = a[1] * b[2] - a[2] * b[1];
-    out[1] = a[2] * b[0] - a[0] * b[2];
-    out[2] = a[0] * b[1] - a[1] * b[0];
-}
+#include "vec3.h"
 
 /* out = R v */
 static void rotate(real_t R[3][3], const real_t v[3], real_t out[3])
@@ -119,7 +114,7 @@ static void jacobian_about(const lsvd_robot *robot, const lsvd_frames *fr, const
             for (k = 0; k < 3; ++k) {
                 d[k] = target[k] - fr->o[i][k];
             }
-            cross(fr->z[i], d, lin);
+            vec3_cross(fr->z[i], d, lin);
         } else {
             lin[0] = lin[1] = lin[2] = LSVD_R(0.0);
         }

@@ -4,28 +4,11 @@
 #include <stddef.h>
 #include <string.h>
 
+#include "vec3.h"
+
 #define DIRECTION_TOL LSVD_R(1e-4) /* unit length, perpendicular, parallel */
 #define POINT_TOL LSVD_R(1e-5)     /* metres: axes meeting, link lengths */
 #define PI_R LSVD_R(3.14159265358979323846)
-
-static real_t dot(const real_t a[3], const real_t b[3])
-{
-    return a[0] * b[0] + a[1] * b[1] + a[2] * b[2];
-}
-
-static void cross(const real_t a[3], const real_t b[3], real_t out[3])
-{
-    out[0] = a[1] * b[2] - a[2] * b[1];
-    out[1] = a[2] * b[0] - a[0] * b[2];
-    out[2] = a[0] * b[1] - a[1] * b[0];
-}
-
-static void sub(const real_t a[3], const real_t b[3], real_t out[3])
-{
-    out[0] = a[0] - b[0];
-    out[1] = a[1] - b[1];
-    out[2] = a[2] - b[2];
-}
 
 static void set3(real_t v[3], real_t x, real_t y, real_t z)
 {
@@ -34,27 +17,22 @@ static void set3(real_t v[3], real_t x, real_t y, real_t z)
     v[2] = z;
 }
 
-static bool finite3(const real_t v[3])
-{
-    return lsvd_isfinite(v[0]) && lsvd_isfinite(v[1]) && lsvd_isfinite(v[2]);
-}
-
 /* Length of v with its component along the unit axis n removed. */
 static real_t length_across(const real_t v[3], const real_t n[3])
 {
-    const real_t along = dot(v, n);
+    const real_t along = vec3_dot(v, n);
     real_t p[3];
     p[0] = v[0] - along * n[0];
     p[1] = v[1] - along * n[1];
     p[2] = v[2] - along * n[2];
-    return lsvd_sqrt(dot(p, p));
+    return lsvd_sqrt(vec3_dot(p, p));
 }
 
 /* Distance of point x from the line through p along the unit u. */
 static real_t distance_to_line(const real_t x[3], const real_t p[3], const real_t u[3])
 {
     real_t d[3];
-    sub(x, p, d);
+    vec3_sub(x, p, d);
     return length_across(d, u);
 }
 
@@ -82,15 +60,15 @@ static int finish_wrist(lsvd_robot *robot)
     if ((robot->prismatic & 0x38u) != 0u) {
         return LSVD_ERR_PRISMATIC;
     }
-    if (lsvd_fabs(dot(robot->axis[3], robot->axis[4])) > DIRECTION_TOL ||
-        lsvd_fabs(dot(robot->axis[4], robot->axis[5])) > DIRECTION_TOL) {
+    if (lsvd_fabs(vec3_dot(robot->axis[3], robot->axis[4])) > DIRECTION_TOL ||
+        lsvd_fabs(vec3_dot(robot->axis[4], robot->axis[5])) > DIRECTION_TOL) {
         return LSVD_ERR_WRIST_ORTHO;
     }
     /* closest points of the lines of axes 4 and 5 (not parallel: they are perpendicular) */
-    sub(robot->point[3], robot->point[4], w0);
-    uv = dot(u, v);
-    d = dot(u, w0);
-    e = dot(v, w0);
+    vec3_sub(robot->point[3], robot->point[4], w0);
+    uv = vec3_dot(u, v);
+    d = vec3_dot(u, w0);
+    e = vec3_dot(v, w0);
     denom = LSVD_R(1.0) - uv * uv;
     s = (uv * e - d) / denom;
     t = (e - uv * d) / denom;
@@ -98,8 +76,8 @@ static int finish_wrist(lsvd_robot *robot)
         on4[k] = robot->point[3][k] + s * u[k];
         on5[k] = robot->point[4][k] + t * v[k];
     }
-    sub(on4, on5, w0);
-    if (lsvd_sqrt(dot(w0, w0)) > POINT_TOL) {
+    vec3_sub(on4, on5, w0);
+    if (lsvd_sqrt(vec3_dot(w0, w0)) > POINT_TOL) {
         return LSVD_ERR_WRIST_POINT;
     }
     for (k = 0; k < 3; ++k) {
@@ -109,9 +87,9 @@ static int finish_wrist(lsvd_robot *robot)
         return LSVD_ERR_WRIST_POINT;
     }
     /* z3 . z5 as a function of q5 (the wrist cosine c5 of paper 2.3) */
-    robot->wrist_cos_a = dot(robot->axis[3], robot->axis[5]);
-    cross(robot->axis[4], robot->axis[5], v_x_w);
-    robot->wrist_cos_b = dot(robot->axis[3], v_x_w);
+    robot->wrist_cos_a = vec3_dot(robot->axis[3], robot->axis[5]);
+    vec3_cross(robot->axis[4], robot->axis[5], v_x_w);
+    robot->wrist_cos_b = vec3_dot(robot->axis[3], v_x_w);
     return LSVD_OK;
 }
 
@@ -135,21 +113,21 @@ static int finish_pks(lsvd_robot *robot)
     if ((robot->prismatic & 0x07u) != 0u) {
         return LSVD_ERR_PRISMATIC;
     }
-    if (lsvd_fabs(dot(robot->axis[0], robot->axis[1])) > DIRECTION_TOL) {
+    if (lsvd_fabs(vec3_dot(robot->axis[0], robot->axis[1])) > DIRECTION_TOL) {
         return LSVD_ERR_SHOULDER;
     }
-    along = dot(robot->axis[1], robot->axis[2]);
+    along = vec3_dot(robot->axis[1], robot->axis[2]);
     if (LSVD_R(1.0) - lsvd_fabs(along) > DIRECTION_TOL) {
         return LSVD_ERR_ELBOW_PARALLEL;
     }
     robot->fore_sign = along > LSVD_R(0.0) ? 1 : -1;
     robot->lift_sign = 1;
-    sub(robot->point[2], robot->point[1], link);
+    vec3_sub(robot->point[2], robot->point[1], link);
     upper = length_across(link, robot->axis[1]);
-    sub(robot->wrist_centre, robot->point[2], link);
+    vec3_sub(robot->wrist_centre, robot->point[2], link);
     fore = length_across(link, robot->axis[1]);
-    sub(robot->wrist_centre, robot->point[0], link);
-    robot->lateral_offset = dot(robot->axis[1], link);
+    vec3_sub(robot->wrist_centre, robot->point[0], link);
+    robot->lateral_offset = vec3_dot(robot->axis[1], link);
     robot->has_lateral_offset = lsvd_fabs(robot->lateral_offset) > POINT_TOL;
     if (!robot->has_lateral_offset) {
         robot->lateral_offset = LSVD_R(0.0);
@@ -178,9 +156,9 @@ static int finish_scara(lsvd_robot *robot)
     robot->fore_sign = 1;
     robot->lateral_offset = LSVD_R(0.0);
     robot->has_lateral_offset = false;
-    sub(robot->point[1], robot->point[0], link);
+    vec3_sub(robot->point[1], robot->point[0], link);
     upper = length_across(link, robot->axis[0]);
-    sub(robot->wrist_centre, robot->point[1], link);
+    vec3_sub(robot->wrist_centre, robot->point[1], link);
     fore = length_across(link, robot->axis[0]);
     return finish_arm_plane(robot, upper, fore);
 }
@@ -193,8 +171,8 @@ static void finish_reach(lsvd_robot *robot)
     real_t d[3];
     real_t tool;
     int k;
-    sub(robot->tool_position, robot->wrist_centre, d);
-    tool = lsvd_sqrt(dot(d, d));
+    vec3_sub(robot->tool_position, robot->wrist_centre, d);
+    tool = lsvd_sqrt(vec3_dot(d, d));
     for (k = 0; k < 3; ++k) {
         robot->reach_centre[k] = robot->point[0][k];
     }
@@ -219,10 +197,10 @@ int lsvd_robot_finish(lsvd_robot *robot)
         return LSVD_ERR_ARGUMENT;
     }
     for (i = 0; i < LSVD_JOINTS; ++i) {
-        if (!finite3(robot->axis[i]) || !finite3(robot->point[i])) {
+        if (!all_finite(robot->axis[i], 3) || !all_finite(robot->point[i], 3)) {
             return LSVD_ERR_ARGUMENT;
         }
-        if (lsvd_fabs(dot(robot->axis[i], robot->axis[i]) - LSVD_R(1.0)) > DIRECTION_TOL) {
+        if (lsvd_fabs(vec3_dot(robot->axis[i], robot->axis[i]) - LSVD_R(1.0)) > DIRECTION_TOL) {
             return LSVD_ERR_AXIS;
         }
         if (!lsvd_isfinite(robot->q_min[i]) || !lsvd_isfinite(robot->q_max[i]) ||
@@ -231,7 +209,7 @@ int lsvd_robot_finish(lsvd_robot *robot)
             return LSVD_ERR_LIMITS;
         }
     }
-    if (!finite3(robot->tool_position)) {
+    if (!all_finite(robot->tool_position, 3)) {
         return LSVD_ERR_ARGUMENT;
     }
     if (!is_vertical(robot->axis[0], LSVD_R(1.0))) {
@@ -344,17 +322,6 @@ static void identity4(real_t T[16])
     }
 }
 
-static bool finite16(const real_t T[16])
-{
-    int i;
-    for (i = 0; i < 16; ++i) {
-        if (!lsvd_isfinite(T[i])) {
-            return false;
-        }
-    }
-    return true;
-}
-
 int lsvd_robot_from_dh(lsvd_robot *robot, const lsvd_dh_joint dh[LSVD_JOINTS],
                        const real_t base[16], const real_t tool[16])
 {
@@ -363,8 +330,8 @@ int lsvd_robot_from_dh(lsvd_robot *robot, const lsvd_dh_joint dh[LSVD_JOINTS],
     real_t A[16];
     int i;
     int k;
-    if (robot == NULL || dh == NULL || (base != NULL && !finite16(base)) ||
-        (tool != NULL && !finite16(tool))) {
+    if (robot == NULL || dh == NULL || (base != NULL && !all_finite(base, 16)) ||
+        (tool != NULL && !all_finite(tool, 16))) {
         return LSVD_ERR_ARGUMENT;
     }
     memset(robot, 0, sizeof *robot);
@@ -505,44 +472,97 @@ static int preset_dh(lsvd_robot *robot, const real_t table[3][LSVD_JOINTS],
     return rc;
 }
 
-static const char *const preset_names[] = {"irb2000", "zebra0", "scara", "puma560", "irb140", "kr5"};
+static int preset_irb2000(lsvd_robot *robot)
+{
+    /* paper section 3: l2 = l3bar = 0.85 m, l5 = 0.10 m; shoulder height 0.75 m chosen */
+    const int rc = lsvd_robot_pks(robot, LSVD_R(0.75), LSVD_R(0.85), LSVD_R(0.85), LSVD_R(0.10));
+    set_limits(robot, pks_qmin, pks_qmax, table_iii);
+    return rc;
+}
+
+static int preset_zebra0(lsvd_robot *robot)
+{
+    /* a quarter of irb2000 (IMI Zebra-0, paper section 3) */
+    const int rc =
+        lsvd_robot_pks(robot, LSVD_R(0.1875), LSVD_R(0.2125), LSVD_R(0.2125), LSVD_R(0.025));
+    set_limits(robot, zebra_qmin, zebra_qmax, table_iii);
+    return rc;
+}
+
+static int preset_scara(lsvd_robot *robot)
+{
+    const int rc = lsvd_robot_scara(robot, LSVD_R(0.3), LSVD_R(0.325), LSVD_R(0.275), LSVD_R(0.1));
+    set_limits(robot, scara_qmin, scara_qmax, scara_qdot);
+    return rc;
+}
+
+static int preset_puma560(lsvd_robot *robot)
+{
+    return preset_dh(robot, puma560_dh, puma560_qmin, puma560_qmax, puma560_qdot);
+}
+
+static int preset_irb140(lsvd_robot *robot)
+{
+    return preset_dh(robot, irb140_dh, irb140_qmin, irb140_qmax, irb140_qdot);
+}
+
+static int preset_kr5(lsvd_robot *robot)
+{
+    return preset_dh(robot, kr5_dh, kr5_qmin, kr5_qmax, kr5_qdot);
+}
+
+/* The presets, one row each: name, model, home pose (degrees; metres for a prismatic joint). The
+ * skeletons start at the paper's q0 = (0 120 -60 0 0 0) deg, the others at a regular pose. */
+static const struct {
+    const char *name;
+    int (*build)(lsvd_robot *robot);
+    real_t home[LSVD_JOINTS];
+} presets[] = {
+    {"irb2000", preset_irb2000, {LSVD_R(0.0), LSVD_R(120.0), LSVD_R(-60.0), 0, 0, 0}},
+    {"zebra0", preset_zebra0, {LSVD_R(0.0), LSVD_R(120.0), LSVD_R(-60.0), 0, 0, 0}},
+    {"scara", preset_scara, {LSVD_R(0.0), LSVD_R(60.0), LSVD_R(-0.1), 0, LSVD_R(30.0), 0}},
+    {"puma560", preset_puma560, {LSVD_R(0.0), LSVD_R(30.0), LSVD_R(30.0), 0, LSVD_R(45.0), 0}},
+    {"irb140", preset_irb140, {LSVD_R(0.0), LSVD_R(30.0), LSVD_R(30.0), 0, LSVD_R(45.0), 0}},
+    {"kr5", preset_kr5, {LSVD_R(0.0), LSVD_R(30.0), LSVD_R(30.0), 0, LSVD_R(45.0), 0}},
+};
+#define N_PRESETS ((int)(sizeof presets / sizeof presets[0]))
+
+static int preset_index(const char *name)
+{
+    int i;
+    for (i = 0; name != NULL && i < N_PRESETS; ++i) {
+        if (strcmp(name, presets[i].name) == 0) {
+            return i;
+        }
+    }
+    return -1;
+}
 
 const char *lsvd_robot_preset_name(int index)
 {
-    if (index < 0 || index >= (int)(sizeof preset_names / sizeof preset_names[0])) {
-        return NULL;
-    }
-    return preset_names[index];
+    return index >= 0 && index < N_PRESETS ? presets[index].name : NULL;
 }
 
 int lsvd_robot_preset(lsvd_robot *robot, const char *name)
 {
+    const int i = preset_index(name);
     int rc;
-    if (robot == NULL || name == NULL) {
+    if (robot == NULL || i < 0) {
         return LSVD_ERR_ARGUMENT;
     }
-    if (strcmp(name, "irb2000") == 0) {
-        /* paper section 3: l2 = l3bar = 0.85 m, l5 = 0.10 m; shoulder height 0.75 m chosen */
-        rc = lsvd_robot_pks(robot, LSVD_R(0.75), LSVD_R(0.85), LSVD_R(0.85), LSVD_R(0.10));
-        set_limits(robot, pks_qmin, pks_qmax, table_iii);
-    } else if (strcmp(name, "zebra0") == 0) {
-        /* a quarter of irb2000 (IMI Zebra-0, paper section 3) */
-        rc = lsvd_robot_pks(robot, LSVD_R(0.1875), LSVD_R(0.2125), LSVD_R(0.2125), LSVD_R(0.025));
-        set_limits(robot, zebra_qmin, zebra_qmax, table_iii);
-    } else if (strcmp(name, "scara") == 0) {
-        rc = lsvd_robot_scara(robot, LSVD_R(0.3), LSVD_R(0.325), LSVD_R(0.275), LSVD_R(0.1));
-        set_limits(robot, scara_qmin, scara_qmax, scara_qdot);
-    } else if (strcmp(name, "puma560") == 0) {
-        rc = preset_dh(robot, puma560_dh, puma560_qmin, puma560_qmax, puma560_qdot);
-    } else if (strcmp(name, "irb140") == 0) {
-        rc = preset_dh(robot, irb140_dh, irb140_qmin, irb140_qmax, irb140_qdot);
-    } else if (strcmp(name, "kr5") == 0) {
-        rc = preset_dh(robot, kr5_dh, kr5_qmin, kr5_qmax, kr5_qdot);
-    } else {
+    rc = presets[i].build(robot);
+    return rc != LSVD_OK ? rc : lsvd_robot_finish(robot);
+}
+
+int lsvd_robot_preset_home(const char *name, real_t q_home[LSVD_JOINTS])
+{
+    const int i = preset_index(name);
+    int k;
+    if (q_home == NULL || i < 0) {
         return LSVD_ERR_ARGUMENT;
     }
-    if (rc != LSVD_OK) {
-        return rc;
+    for (k = 0; k < LSVD_JOINTS; ++k) {
+        q_home[k] = presets[i].home[k];
     }
-    return lsvd_robot_finish(robot);
+    return LSVD_OK;
 }

@@ -1,7 +1,8 @@
 /*
  * flop_count.hpp: a counting real_t for executing the firmware source and counting its flops.
  *
- * Included by lsvd/real.h when LSVD_FLOP_COUNT is defined (C++ only; see firmware/tools/flops.cpp).
+ * Force-included (g++ -include flop_count.hpp) before the firmware's sources, so that lsvd/real.h
+ * finds LSVD_REAL_PROVIDED and uses this real_t (C++ only; see firmware/tools/flops.cpp).
  * Counted, one each (the paper's rules, docs/paper.md, flop rules): binary + - * /, unary minus, the compound
  * assignments, every comparison, sqrt. Not counted: sin and cos (the encoders' trigonometry), fabs
  * and copysign (sign-bit operations), isfinite. LSVD_FLOP_STEP(n) records the running count at
@@ -9,6 +10,7 @@
  */
 #ifndef LSVD_FLOP_COUNT_HPP
 #define LSVD_FLOP_COUNT_HPP
+#define LSVD_REAL_PROVIDED 1
 
 #include <cfloat>
 #include <cmath>

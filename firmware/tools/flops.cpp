@@ -1,8 +1,8 @@
 /*
  * flops.cpp: counts the flops of the shipped kernel by executing it (`make flops`).
  *
- * firmware/src/{robot,kinematics,lsvd}.c are compiled as C++ with LSVD_FLOP_COUNT, which makes
- * real_t the counting type of flop_count.hpp. For every preset and method the kernel is run on
+ * The firmware's sources are compiled as C++ with flop_count.hpp force-included (-include), which
+ * makes real_t its counting type. For every preset and method the kernel is run on
  * random configurations, biased towards the singular regions so that every branch is taken, and
  * the counts of each step (the paper's C1, C2, C3) are recorded per branch. The table is printed
  * beside the paper's figures (docs/paper.md, flop rules); the exit status is 1 if any count exceeds them.

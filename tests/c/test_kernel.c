@@ -262,9 +262,22 @@ static void test_robot_checks(void)
     lsvd_robot r;
     const char *name;
     int i;
+    real_t home[LSVD_JOINTS];
+    int k;
     for (i = 0; (name = lsvd_robot_preset_name(i)) != NULL; ++i) {
         CHECK(lsvd_robot_preset(&r, name) == LSVD_OK, "preset %s", name);
+        CHECK(lsvd_robot_preset_home(name, home) == LSVD_OK, "home of %s", name);
+        for (k = 0; k < LSVD_JOINTS; ++k) {
+            /* the home pose is inside the preset's limits */
+            const real_t q = (r.prismatic >> k) & 1u ? home[k] : home[k] * LSVD_R(0.0174532925);
+            CHECK(q >= r.q_min[k] && q <= r.q_max[k], "home of %s, joint %d", name, k + 1);
+        }
     }
+    CHECK(lsvd_robot_preset_home("irb2000", home) == LSVD_OK && home[1] == LSVD_R(120.0) &&
+              home[2] == LSVD_R(-60.0),
+          "the skeleton starts at the paper's q0");
+    CHECK(lsvd_robot_preset_home("nope", home) == LSVD_ERR_ARGUMENT, "home: unknown preset");
+    CHECK(lsvd_robot_preset_home("irb2000", NULL) == LSVD_ERR_ARGUMENT, "home: NULL");
     CHECK(lsvd_robot_preset_name(-1) == NULL, "preset index -1");
     CHECK(lsvd_robot_preset(&r, "nope") == LSVD_ERR_ARGUMENT, "unknown preset");
     CHECK(lsvd_robot_preset(NULL, "irb2000") == LSVD_ERR_ARGUMENT, "NULL preset");

@@ -2,9 +2,10 @@
  * lsvd/real.h: the scalar type of the firmware and the few maths primitives it uses.
  *
  * real_t is float by default (a single-precision FPU, as on a Cortex-M4F). Define LSVD_REAL_DOUBLE
- * to make it double. Define LSVD_FLOP_COUNT (C++ only, used by firmware/tools/flops.cpp) to make it a
- * counting type: the same kernel source is then executed and every +, -, *, / and comparison on a
- * real_t is counted, which is how `make flops` counts the shipped code instead of tallying by hand.
+ * to make it double. A build may also bring its own scalar type: a header it force-includes
+ * (the compiler's -include) defines real_t, LSVD_R, LSVD_EPSILON, the primitives below and
+ * LSVD_REAL_PROVIDED, and this header then defines none of them. That is how `make flops` runs the
+ * shipped kernel with a counting type (C++) and counts its +, -, *, / and comparisons.
  *
  * Rules for code written against this header:
  *   - write literals as LSVD_R(0.5), never bare 0.5 (no double promotion in the float build);
@@ -17,8 +18,8 @@
 #ifndef LSVD_REAL_H
 #define LSVD_REAL_H
 
-#if defined(LSVD_FLOP_COUNT)
-#include "flop_count.hpp"
+#if defined(LSVD_REAL_PROVIDED)
+/* real_t and its primitives come from the force-included header */
 #elif defined(LSVD_REAL_DOUBLE)
 #include <math.h>
 typedef double real_t;

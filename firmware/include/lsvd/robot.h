@@ -99,13 +99,19 @@ typedef struct {
 int lsvd_robot_from_dh(lsvd_robot *robot, const lsvd_dh_joint dh[LSVD_JOINTS],
                        const real_t base[16], const real_t tool[16]);
 
-/* Presets by name: "irb2000", "zebra0", "scara", "puma560", "irb140", "kr5" (see README for the
- * figures and their sources).
+/* Presets by name: "irb2000", "zebra0", "scara", "puma560", "irb140", "kr5" (docs/algorithm.md
+ * gives the figures and their sources).
  * Returns LSVD_ERR_ARGUMENT for an unknown name. */
 int lsvd_robot_preset(lsvd_robot *robot, const char *name);
 
 /* Name of a preset by index, NULL past the last one (for listing). */
 const char *lsvd_robot_preset_name(int index);
+
+/* The home pose of a preset, where a simulated robot starts: degrees for revolute joints, metres
+ * for a prismatic one (the caller converts; lsvd_robot.prismatic says which). The skeletons'
+ * home is the paper's q0 = (0, 120, -60, 0, 0, 0) deg. Returns LSVD_OK, or LSVD_ERR_ARGUMENT for
+ * a NULL q_home or an unknown name (q_home untouched). O(number of presets), no state. */
+int lsvd_robot_preset_home(const char *name, real_t q_home[LSVD_JOINTS]);
 
 #ifdef __cplusplus
 }

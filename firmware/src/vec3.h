@@ -1,0 +1,58 @@
+/*
+ * vec3.h: the 3-vector helpers the firmware's modules share (internal, not installed).
+ *
+ * Plain functions on real_t[3] (and a finiteness check on any length); static inline, so each
+ * module gets its own copy and no call overhead. Time: a fixed handful of flops each, as
+ * counted beside each function (the flop tool counts them where the kernel uses them). Memory:
+ * no state.
+ */
+#ifndef LSVD_VEC3_H
+#define LSVD_VEC3_H
+
+#include <stdbool.h>
+
+#include "lsvd/real.h"
+
+/* a . b: 3 *, 2 + */
+static inline real_t vec3_dot(const real_t a[3], const real_t b[3])
+{
+    return a[0] * b[0] + a[1] * b[1] + a[2] * b[2];
+}
+
+/* out = a x b (out must not alias a or b): 6 *, 3 - */
+static inline void vec3_cross(const real_t a[3], const real_t b[3], real_t out[3])
+{
+    out[0] = a[1] * b[2] - a[2] * b[1];
+    out[1] = a[2] * b[0] - a[0] * b[2];
+    out[2] = a[0] * b[1] - a[1] * b[0];
+}
+
+/* acc = acc + a x b (acc must not alias a or b): 6 *, 3 -, 3 + */
+static inline void vec3_cross_add(const real_t a[3], const real_t b[3], real_t acc[3])
+{
+    acc[0] = acc[0] + (a[1] * b[2] - a[2] * b[1]);
+    acc[1] = acc[1] + (a[2] * b[0] - a[0] * b[2]);
+    acc[2] = acc[2] + (a[0] * b[1] - a[1] * b[0]);
+}
+
+/* out = a - b: 3 - */
+static inline void vec3_sub(const real_t a[3], const real_t b[3], real_t out[3])
+{
+    out[0] = a[0] - b[0];
+    out[1] = a[1] - b[1];
+    out[2] = a[2] - b[2];
+}
+
+/* every one of the n values is finite (no NaN, no infinity); no flops */
+static inline bool all_finite(const real_t *v, int n)
+{
+    int i;
+    for (i = 0; i < n; ++i) {
+        if (!lsvd_isfinite(v[i])) {
+            return false;
+        }
+    }
+    return true;
+}
+
+#endif /* LSVD_VEC3_H */
