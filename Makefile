@@ -25,7 +25,7 @@ CFLAGS_SIM := $(WARN) -O2 -D_POSIX_C_SOURCE=200809L -Ifirmware/include -Isim
 # `make` alone builds; it never installs anything.
 all: build
 
-.PHONY: all build firmware venv test run flops clean lint ctest paper bench bench-deps cross \
+.PHONY: all build firmware venv test run flops clean lint format ctest paper bench bench-deps cross \
         fuzz sanitize soak eds m4-deps m4-test vcan-deps vcan-test
 
 # Optional extras, installed by the targets that need them (not by make test).
@@ -195,9 +195,19 @@ flops: $(BUILD)/lsvd-flops
 test: build
 	$(PY) -m pytest -q
 
+# Every C and C++ source of the project, in the style of .clang-format.
+C_FORMAT := $(wildcard firmware/src/*.[ch] firmware/include/lsvd/*.h firmware/tools/*.[ch]pp \
+    firmware/tools/*.c firmware/tools/m4/*.c sim/*.[ch] tests/c/*.[ch] fuzz/*.c bench/*.c \
+    bench/*.cpp host/lsvd/_binding.c)
+
 lint: venv
 	$(VENV)/bin/ruff check host tests
 	$(VENV)/bin/ruff format --check host tests
+	$(VENV)/bin/clang-format --dry-run --Werror $(C_FORMAT)
+
+format: venv
+	$(VENV)/bin/ruff format host tests
+	$(VENV)/bin/clang-format -i $(C_FORMAT)
 
 # The main job: simulator (socketcand on a free loopback port) + lsvd-host streaming the paper's
 # path for 8 s in realtime. SOCKETCAN=vcan0 uses SocketCAN instead, where the kernel has it.

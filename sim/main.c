@@ -10,7 +10,6 @@
 #define _POSIX_C_SOURCE 200809L
 #include <errno.h>
 #include <math.h>
-#include <net/if.h>
 #include <sched.h>
 #include <signal.h>
 #include <stdio.h>
@@ -23,15 +22,15 @@
 #include "can_node.h"
 #include "csvlog.h"
 #include "cycles.h"
-#include "json.h"
 #include "lsvd/controller.h"
 #include "lsvd/next_path_point.h"
 #include "options.h"
 #include "plant.h"
 #include "scheduler.h"
-#include "socketcan.h"
+#include "settings.h"
+#include "summary.h"
+#include "transports.h"
 #include "socketcand.h"
-#include "stats.h"
 
 #define EXIT_USAGE 2
 #define EXIT_OVERRUN 3
@@ -50,28 +49,6 @@ static void on_signal(int sig)
 static const char *const METHODS[] = {"lsvd", "lsvd-elbow-restricted", "dlsi", "pinv"};
 static const char *const CLOCKS[] = {"realtime", "fast", "sync"}; /* sim_clock_mode order */
 static const char *const SCENARIOS[] = {"paper", "zebra", "stream"};
-
-/* Everything the command line sets; NAN: the preset's default. */
-typedef struct {
-    const char *robot, *method, *scenario, *clock, *log, *deadline_clock, *q0;
-    const char *can[BUS_MAX_TRANSPORTS + 1];
-    double duration, rate, deadline, eps, gain, step_deg, servo_tau, encoder_counts;
-    double contact_z, contact_k, sync_timeout, target_jump, target_turn_deg;
-    double tool_speed, tool_angular_speed, tool_accel, tool_angular_accel, rt_priority;
-    double client_rate;
-    long long inject, inject_preempt, post_abort, node_id, max_clients, target_timeout;
-    long long stall_max, heartbeat_ms;
-    int progress, quiet;
-} settings;
-
-static int n_can_specs(const settings *s)
-{
-    int n = 0;
-    while (n < BUS_MAX_TRANSPORTS && s->can[n] != NULL) {
-        ++n;
-    }
-    return n;
-}
 
 static int index_of(const char *const *names, int n, const char *name)
 {
@@ -152,49 +129,6 @@ static int stdin_sync(void *ctx)
     return 0;
 }
 
-/* "socketcand:HOST:PORT[:BUS]": 0, or a usage message. */
-static int parse_socketcand(const char *arg, char host[64], int *port, char channel[64])
-{
-    const char *h = arg + strlen("socketcand:");
-    const char *colon = strchr(h, ':');
-    const char *bus;
-    char digits[8];
-    size_t hl;
-    size_t pl;
-    size_t i;
-    if (colon == NULL) {
-        return -1;
-    }
-    hl = (size_t)(colon - h);
-    bus = strchr(colon + 1, ':');
-    pl = bus != NULL ? (size_t)(bus - colon - 1) : strlen(colon + 1);
-    if (hl == 0 || hl >= 64 || pl == 0 || pl > 5) {
-        return -1;
-    }
-    memcpy(host, h, hl);
-    host[hl] = '\0';
-    memcpy(digits, colon + 1, pl);
-    digits[pl] = '\0';
-    for (i = 0; i < pl; ++i) {
-        if (digits[i] < '0' || digits[i] > '9') {
-            return -1;
-        }
-    }
-    *port = atoi(digits);
-    if (*port > 65535) {
-        return -1;
-    }
-    if (bus != NULL) {
-        if (strlen(bus + 1) == 0 || strlen(bus + 1) >= 64) {
-            return -1;
-        }
-        snprintf(channel, 64, "%s", bus + 1);
-    } else {
-        snprintf(channel, 64, "vcan0");
-    }
-    return 0;
-}
-
 static void set_if(real_t *field, double value, double scale)
 {
     if (!isnan(value)) {
@@ -202,165 +136,88 @@ static void set_if(real_t *field, double value, double scale)
     }
 }
 
-static void print_text_summary(const settings *st, const sim_schedule *sched, const sim_result *r)
+/* The controller's configuration from the command line: the preset's defaults, then what was
+ * given. 0, or EXIT_USAGE after saying what was wrong. */
+static int configure(settings *st, int method, lsvd_controller_config *config)
 {
-    int i;
-    printf("lsvd-sim: %s, %s, %s path, %s clock, %.0f Hz, deadline %.0f us\n", st->robot,
-           st->method, st->scenario, st->clock, st->rate, st->deadline);
-    printf("  cycles %llu, exec p50 %.2f us, p99 %.2f us, max %.2f us (%llu %s cycles at "
-           "%.3f GHz)\n",
-           (unsigned long long)r->cycles, stats_percentile(&r->exec, 0.5),
-           stats_percentile(&r->exec, 0.99), r->exec.max, (unsigned long long)r->exec_cycles_max,
-           cycles_source(), r->counter_hz * 1e-9);
-    printf("  tracking: pos_err max %.4f m, final %.6f m; ori_err max %.4f; commanded tool "
-           "speed max %.3f m/s, %.3f rad/s\n",
-           r->pos_err_max, r->pos_err_final, r->ori_err_max, r->tool_speed_max_seen,
-           r->tool_angular_speed_max_seen);
-    if (r->preempted_calls > 0) {
-        printf("  %llu calls overran but met the deadline when replayed from the same state: "
-               "the host preempted them\n",
-               (unsigned long long)r->preempted_calls);
+    if (lsvd_controller_config_init(config, st->robot) != LSVD_OK) {
+        char robots[128];
+        robot_list(robots, sizeof robots);
+        fprintf(stderr, "lsvd-sim: unknown --robot '%s' (%s)\n(try lsvd-sim --help)\n",
+                st->robot, robots);
+        return EXIT_USAGE;
     }
-    if (sched->mode == SIM_CLOCK_REALTIME) {
-        printf("  period mean %.2f us, min %.2f us, max %.2f us, missed %llu (longest gap %llu, "
-               "%llu stalls over %u)\n",
-               stats_mean(&r->period), r->period.min, r->period.max,
-               (unsigned long long)r->missed_periods, (unsigned long long)r->longest_gap_periods,
-               (unsigned long long)r->stalls, (unsigned)sched->stall_periods_max);
+    if (st->scenario == NULL) {
+        st->scenario = st->n_can > 0 ? "stream" : (strcmp(st->robot, "zebra0") == 0 ? "zebra" : "paper");
     }
-    if (r->aborted) {
-        printf("  ABORTED: call %lld at t = %.4f s took %llu cycles (%.1f us) > %.0f us; "
-               "robot stopped\n",
-               (long long)r->abort_cycle, r->abort_time, (unsigned long long)r->abort_exec_cycles,
-               1e6 * (double)r->abort_exec_cycles / r->counter_hz, st->deadline);
+    switch (index_of(SCENARIOS, 3, st->scenario)) {
+    case 0:
+        lsvd_path_paper(&config->path);
+        break;
+    case 1:
+        lsvd_path_zebra(&config->path);
+        break;
+    case 2:
+        config->source = LSVD_TARGET_STREAM;
+        break;
+    default:
+        return fail_usage("unknown --scenario '%s' (paper, zebra, stream)", st->scenario);
     }
-    for (i = 1; i < (int)LSVD_CTRL_FAULT_COUNT; ++i) {
-        if (r->faults[i] > 0) {
-            printf("  fault %d (%s): %llu cycles\n", i, lsvd_error_text(i),
-                   (unsigned long long)r->faults[i]);
-        }
+    config->method = (lsvd_ctrl_method)method;
+    config->eps = (real_t)st->eps;
+    config->gain = (real_t)st->gain;
+    config->rate_hz = (real_t)st->rate;
+    config->target_timeout_cycles = (uint32_t)st->target_timeout;
+    set_if(&config->step_max, st->step_deg, DEG);
+    set_if(&config->target_jump_max, st->target_jump, 1.0);
+    set_if(&config->target_turn_max, st->target_turn_deg, DEG);
+    set_if(&config->tool_speed_max, st->tool_speed, 1.0);
+    set_if(&config->tool_angular_speed_max, st->tool_angular_speed, 1.0);
+    /* a_max = K v_max / 2 unless given (controller.h) */
+    config->tool_accel_max = (real_t)(0.5 * st->gain * (double)config->tool_speed_max);
+    config->tool_angular_accel_max = (real_t)(0.5 * st->gain * (double)config->tool_angular_speed_max);
+    set_if(&config->tool_accel_max, st->tool_accel, 1.0);
+    set_if(&config->tool_angular_accel_max, st->tool_angular_accel, 1.0);
+    if (st->encoder_counts > 0.0) {
+        /* a quantised reading may sit up to a count outside a limit the joint is within */
+        const double quantum = 2.0 * 3.14159265358979323846 / st->encoder_counts;
+        config->limit_tolerance =
+            (real_t)(quantum > (double)config->limit_tolerance ? quantum
+                                                              : (double)config->limit_tolerance);
     }
+    return 0;
 }
 
-static void json_can(json_writer *w, const sim_bus *bus, const can_node *cn)
+/* Where the robot starts, in radians (metres for a prismatic joint): --q0-deg or the preset's
+ * home pose, inside the joint limits. 0, or EXIT_USAGE after saying what was wrong. */
+static int initial_pose(const settings *st, const lsvd_robot *robot, double q0[6])
 {
-    const lsvd_node *node = &cn->node;
-    unsigned k;
     int i;
-    json_object(w, "can");
-    json_uint(w, "node_id", node->node_id);
-    json_uint(w, "rx_frames", bus->rx_frames);
-    json_uint(w, "rx_dropped", bus->rx_dropped);
-    json_uint(w, "tx_frames", bus->tx_frames);
-    json_uint(w, "targets", node->targets);
-    json_uint(w, "invalid_targets", node->invalid_targets);
-    json_uint(w, "streams", node->streams);
-    json_uint(w, "targets_per_cycle_max", node->targets_per_cycle_max);
-    json_uint(w, "syncs", node->syncs);
-    json_uint(w, "nmt_commands", node->nmt_commands);
-    json_uint(w, "emcy_sent", node->emcy_sent);
-    json_uint(w, "unknown_frames", node->unknown_frames);
-    json_uint(w, "bad_length", node->bad_length);
-    json_uint(w, "sdo_requests", node->sdo_requests);
-    json_uint(w, "sdo_aborts", node->sdo_aborts);
-    json_uint(w, "node_out_dropped", node->out_dropped);
-    json_object(w, "rejected");
-    for (k = 1; k < LSVD_REJECT_COUNT; ++k) {
-        if (node->rejected[k] > 0) {
-            json_uint(w, lsvd_node_reject_name(k), node->rejected[k]);
+    if (st->q0 != NULL) {
+        if (parse_q0(st->q0, q0) != 0) {
+            return fail_usage("--q0-deg needs six comma-separated numbers, got '%s'", st->q0);
+        }
+    } else {
+        real_t home[6];
+        (void)lsvd_robot_preset_home(st->robot, home); /* the preset is known: config_init took it */
+        for (i = 0; i < 6; ++i) {
+            q0[i] = (double)home[i];
         }
     }
-    json_close(w);
-    for (i = 0; i < bus->n_transports; ++i) {
-        if (strcmp(bus->transports[i].name, "socketcand") == 0) {
-            const socketcand_stats *st = socketcand_get_stats(&bus->transports[i]);
-            json_uint(w, "clients_accepted", st->accepted);
-            json_uint(w, "clients_refused", st->refused);
-            json_uint(w, "clients_disconnected", st->disconnected);
-            json_uint(w, "handshake_timeouts", st->handshake_timeouts);
-            json_uint(w, "line_timeouts", st->line_timeouts);
-            json_uint(w, "slow_readers", st->slow_readers);
-            json_uint(w, "bad_lines", st->bad_lines);
-            json_uint(w, "client_tx_dropped", st->tx_dropped);
-            json_uint(w, "id_conflicts", st->id_conflicts);
-            json_uint(w, "throttled_polls", st->throttled);
-            json_uint(w, "socketcand_frames_in", st->frames_in);
-        }
-    }
-    json_close(w);
-}
-
-static void print_json_summary(const settings *st, const sim_schedule *sched, const sim_result *r,
-                               const sim_bus *bus, const can_node *node, const char *error,
-                               int exit_status)
-{
-    json_writer w;
-    int m;
-    int i;
-    json_begin(&w, stdout);
-    json_str(&w, "robot", st->robot);
-    json_str(&w, "method", st->method);
-    json_str(&w, "scenario", st->scenario);
-    json_str(&w, "clock", st->clock);
-    json_uint(&w, "cycles", r->cycles);
-    json_bool(&w, "aborted", r->aborted);
-    json_int(&w, "abort_cycle", (long long)r->abort_cycle);
-    json_str(&w, "exit_reason", r->exit_reason);
-    json_int(&w, "exit_status", exit_status);
-    json_str(&w, "error", error != NULL ? error : "");
-    json_fixed(&w, "exec_us_p50", stats_percentile(&r->exec, 0.5), 3);
-    json_fixed(&w, "exec_us_p99", stats_percentile(&r->exec, 0.99), 3);
-    json_fixed(&w, "exec_us_max", r->exec.max, 3);
-    json_fixed(&w, "exec_us_mean", stats_mean(&r->exec), 3);
-    json_uint(&w, "exec_cycles_max", r->exec_cycles_max);
-    json_str(&w, "counter", cycles_source());
-    json_fixed(&w, "counter_hz", r->counter_hz, 0);
-    json_fixed(&w, "deadline_us", st->deadline, 1);
-    json_fixed(&w, "rate_hz", st->rate, 3);
-    json_fixed(&w, "period_us_mean", stats_mean(&r->period), 3);
-    json_fixed(&w, "period_us_min", r->period.min, 3);
-    json_fixed(&w, "period_us_max", r->period.max, 3);
-    json_fixed(&w, "period_err_us_p50", stats_percentile(&r->period_err, 0.5), 3);
-    json_fixed(&w, "period_err_us_p99", stats_percentile(&r->period_err, 0.99), 3);
-    json_fixed(&w, "period_err_us_max", r->period_err.max, 3);
-    json_uint(&w, "missed_periods", r->missed_periods);
-    json_uint(&w, "longest_gap_periods", r->longest_gap_periods);
-    json_uint(&w, "stalls", r->stalls);
-    json_uint(&w, "stall_periods_max", sched->stall_periods_max);
-    json_uint(&w, "preempted_calls", r->preempted_calls);
-    json_array(&w, "regions_seen");
-    for (m = 0; m < 8; ++m) {
-        if (r->regions_seen & (1u << m)) {
-            json_int(&w, NULL, m);
-        }
-    }
-    json_close_array(&w);
-    json_num(&w, "pos_err_max", r->pos_err_max);
-    json_num(&w, "pos_err_final", r->pos_err_final);
-    json_num(&w, "ori_err_max", r->ori_err_max);
-    json_num(&w, "ori_err_final", r->ori_err_final);
-    json_num(&w, "step_max_deg", r->step_max_seen / DEG);
-    json_num(&w, "tool_speed_max_seen", r->tool_speed_max_seen);
-    json_num(&w, "tool_angular_speed_max_seen", r->tool_angular_speed_max_seen);
-    json_uint(&w, "limited_cycles", r->limited_cycles);
-    json_object(&w, "faults");
-    for (i = 1; i < (int)LSVD_CTRL_FAULT_COUNT; ++i) {
-        if (r->faults[i] > 0) {
-            char k[12];
-            snprintf(k, sizeof k, "%d", i);
-            json_uint(&w, k, r->faults[i]);
-        }
-    }
-    json_close(&w);
-    json_array(&w, "final_q");
     for (i = 0; i < 6; ++i) {
-        json_num(&w, NULL, r->final_q[i]);
+        if (!((robot->prismatic >> i) & 1u)) {
+            q0[i] *= DEG;
+        }
+        if (q0[i] < (double)robot->q_min[i] || q0[i] > (double)robot->q_max[i]) {
+            fprintf(stderr,
+                    "lsvd-sim: --q0-deg: joint %d is outside its limits [%g, %g]\n(try lsvd-sim "
+                    "--help)\n",
+                    i + 1, (double)robot->q_min[i], (double)robot->q_max[i]);
+            return EXIT_USAGE;
+        }
     }
-    json_close_array(&w);
-    if (n_can_specs(st) > 0) {
-        json_can(&w, bus, node);
-    }
-    json_end(&w);
+
+    return 0;
 }
 
 int main(int argc, char **argv)
@@ -379,9 +236,7 @@ int main(int argc, char **argv)
     double q0[6];
     int method;
     int mode;
-    int n_can;
     int status;
-    int i;
     int rc;
     struct sigaction sa;
     const sim_option opts[] = {
@@ -523,80 +378,20 @@ int main(int argc, char **argv)
     if (index_of((const char *const[]){"replay", "wall"}, 2, st.deadline_clock) < 0) {
         return fail_usage("unknown --deadline-clock '%s' (replay, wall)", st.deadline_clock);
     }
-    n_can = n_can_specs(&st);
-    rc = lsvd_controller_config_init(&config, st.robot);
+    while (st.n_can < BUS_MAX_TRANSPORTS && st.can[st.n_can] != NULL) {
+        ++st.n_can;
+    }
+    rc = configure(&st, method, &config);
     if (rc != 0) {
-        char robots[128];
-        robot_list(robots, sizeof robots);
-        fprintf(stderr, "lsvd-sim: unknown --robot '%s' (%s)\n(try lsvd-sim --help)\n",
-                st.robot, robots);
-        return EXIT_USAGE;
-    }
-    if (st.scenario == NULL) {
-        st.scenario = n_can > 0 ? "stream" : (strcmp(st.robot, "zebra0") == 0 ? "zebra" : "paper");
-    }
-    switch (index_of(SCENARIOS, 3, st.scenario)) {
-    case 0:
-        lsvd_path_paper(&config.path);
-        break;
-    case 1:
-        lsvd_path_zebra(&config.path);
-        break;
-    case 2:
-        config.source = LSVD_TARGET_STREAM;
-        break;
-    default:
-        return fail_usage("unknown --scenario '%s' (paper, zebra, stream)", st.scenario);
-    }
-    config.method = (lsvd_ctrl_method)method;
-    config.eps = (real_t)st.eps;
-    config.gain = (real_t)st.gain;
-    config.rate_hz = (real_t)st.rate;
-    config.target_timeout_cycles = (uint32_t)st.target_timeout;
-    set_if(&config.step_max, st.step_deg, DEG);
-    set_if(&config.target_jump_max, st.target_jump, 1.0);
-    set_if(&config.target_turn_max, st.target_turn_deg, DEG);
-    set_if(&config.tool_speed_max, st.tool_speed, 1.0);
-    set_if(&config.tool_angular_speed_max, st.tool_angular_speed, 1.0);
-    /* a_max = K v_max / 2 unless given (controller.h) */
-    config.tool_accel_max = (real_t)(0.5 * st.gain * (double)config.tool_speed_max);
-    config.tool_angular_accel_max = (real_t)(0.5 * st.gain * (double)config.tool_angular_speed_max);
-    set_if(&config.tool_accel_max, st.tool_accel, 1.0);
-    set_if(&config.tool_angular_accel_max, st.tool_angular_accel, 1.0);
-    if (st.encoder_counts > 0.0) {
-        /* a quantised reading may sit up to a count outside a limit the joint is within */
-        const double quantum = 2.0 * 3.14159265358979323846 / st.encoder_counts;
-        config.limit_tolerance =
-            (real_t)(quantum > (double)config.limit_tolerance ? quantum
-                                                              : (double)config.limit_tolerance);
+        return rc;
     }
     if (lsvd_controller_init(&ctrl, &config) != 0) {
         return fail_usage("%s", "the controller refused the configuration");
     }
     lsvd_controller_bind(&ctrl);
-
-    if (st.q0 != NULL) {
-        if (parse_q0(st.q0, q0) != 0) {
-            return fail_usage("--q0-deg needs six comma-separated numbers, got '%s'", st.q0);
-        }
-    } else {
-        real_t home[6];
-        (void)lsvd_robot_preset_home(st.robot, home); /* the preset is known: config_init took it */
-        for (i = 0; i < 6; ++i) {
-            q0[i] = (double)home[i];
-        }
-    }
-    for (i = 0; i < 6; ++i) {
-        if (!((config.robot.prismatic >> i) & 1u)) {
-            q0[i] *= DEG;
-        }
-        if (q0[i] < (double)config.robot.q_min[i] || q0[i] > (double)config.robot.q_max[i]) {
-            fprintf(stderr,
-                    "lsvd-sim: --q0-deg: joint %d is outside its limits [%g, %g]\n(try lsvd-sim "
-                    "--help)\n",
-                    i + 1, (double)config.robot.q_min[i], (double)config.robot.q_max[i]);
-            return EXIT_USAGE;
-        }
+    rc = initial_pose(&st, &config.robot, q0);
+    if (rc != 0) {
+        return rc;
     }
 
     memset(&sched, 0, sizeof sched);
@@ -615,57 +410,17 @@ int main(int argc, char **argv)
     sched.progress = st.progress != 0;
     sched.stall_periods_max = (uint32_t)st.stall_max;
 
-    /* the CAN link: every transport is checked before anything runs */
+    /* the CAN link: every transport is opened before anything runs */
     bus_init(&bus);
-    for (i = 0; i < n_can; ++i) {
-        bus_transport t;
-        char err[256];
-        if (strncmp(st.can[i], "socketcand:", 11) == 0) {
-            char host[64];
-            char channel[64];
-            uint32_t ids[SOCKETCAND_MAX_RESERVED];
-            int port = 0;
-            socketcand_config sc;
-            if (parse_socketcand(st.can[i], host, &port, channel) != 0) {
-                return fail_usage("--can socketcand:HOST:PORT[:BUS] (PORT 0..65535, HOST and "
-                                  "BUS at most 63 characters), got '%s'",
-                                  st.can[i]);
-            }
-            sc.host = host;
-            sc.port = port;
-            sc.channel = channel;
-            sc.max_clients = (int)st.max_clients;
-            sc.client_rate = st.client_rate;
-            sc.reserved_ids = ids;
-            sc.n_reserved =
-                lsvd_node_transmit_ids((uint8_t)st.node_id, ids, SOCKETCAND_MAX_RESERVED);
-            if (socketcand_open(&t, &sc, &port, err, sizeof err) != 0) {
-                if (strstr(err, "resolve") != NULL) {
-                    return fail_usage("%s", err); /* a bad HOST: an argument error */
-                }
-                fprintf(stderr, "lsvd-sim: %s\n", err);
-                return EXIT_RUNTIME;
-            }
-            fprintf(stderr, "lsvd-sim: socketcand serving bus '%s' on %s:%d (node %lld)\n",
-                    channel, host, port, st.node_id);
-        } else if (strncmp(st.can[i], "socketcan:", 10) == 0) {
-            const char *ifname = st.can[i] + 10;
-            if (*ifname == '\0' || strlen(ifname) >= IF_NAMESIZE) {
-                return fail_usage("--can socketcan:IFNAME (1..15 characters), got '%s'",
-                                  st.can[i]);
-            }
-            if (socketcan_open(&t, ifname, err, sizeof err) != 0) {
-                fprintf(stderr, "lsvd-sim: %s\n", err);
-                return EXIT_RUNTIME;
-            }
-            fprintf(stderr, "lsvd-sim: SocketCAN on %s (node %lld)\n", ifname, st.node_id);
-        } else {
-            return fail_usage("--can needs socketcand:HOST:PORT or socketcan:IFNAME, got '%s'",
-                              st.can[i]);
+    rc = transports_open(&st, &bus, errbuf, sizeof errbuf);
+    if (rc != TRANSPORTS_OK) {
+        bus_close(&bus);
+        if (rc == TRANSPORTS_USAGE) {
+            return fail_usage("%s", errbuf);
         }
-        bus_add(&bus, &t);
+        fprintf(stderr, "lsvd-sim: %s\n", errbuf);
+        return EXIT_RUNTIME;
     }
-    fflush(stderr);
 
     if (st.rt_priority > 0.0) {
         struct sched_param sp;
@@ -703,7 +458,7 @@ int main(int argc, char **argv)
         }
         sched.log = &log;
     }
-    if (n_can > 0) {
+    if (st.n_can > 0) {
         lsvd_node_identity identity;
         lsvd_node_identity_init(&identity);
         identity.hardware_version = "lsvd-sim (host simulator)";
@@ -723,7 +478,7 @@ int main(int argc, char **argv)
     }
 
     sim_run(&sched, &ctrl, &plant, &res);
-    if (n_can > 0) {
+    if (st.n_can > 0) {
         /* let the clients read the last frames (an abort's EMCY) before the bus goes away */
         const double until = monotonic_seconds() + (res.aborted ? 0.5 : 0.05);
         while (monotonic_seconds() < until) {
@@ -739,9 +494,9 @@ int main(int argc, char **argv)
         status = status != 0 ? status : EXIT_RUNTIME;
     }
     if (!st.quiet) {
-        print_text_summary(&st, &sched, &res);
+        summary_text(&st, &sched, &res);
     }
-    print_json_summary(&st, &sched, &res, &bus, &node, error, status);
+    summary_json(&st, &sched, &res, &bus, &node, error, status);
     bus_close(&bus);
     return status;
 }

@@ -2,15 +2,15 @@
 
 from __future__ import annotations
 
-import json
 import os
 import re
-import signal
 import socket
 import subprocess
 import sys
 import time
 from pathlib import Path
+
+from lsvd.simulator import Simulator, SimulatorError, bus_args
 
 ROOT = Path(__file__).resolve().parents[1]
 SIM = Path(os.environ.get("LSVD_SIM", ROOT / "build" / "lsvd-sim"))  # make sanitize
@@ -21,16 +21,11 @@ HOST_CLI = [sys.executable, "-m", "lsvd.cli"]
 
 def host_args(port: int) -> list[str]:
     """`lsvd-host run` on the socketcand bus at 127.0.0.1:port, as python-can's tools take it."""
-    return [
-        "run",
-        "-i",
-        "socketcand",
-        "-c",
-        "vcan0",
-        "--bus-kwargs",
-        "host=127.0.0.1",
-        f"port={port}",
-    ]
+    return ["run", *bus_args(socketcand_config(port))]
+
+
+def socketcand_config(port: int) -> dict:
+    return {"interface": "socketcand", "channel": "vcan0", "host": "127.0.0.1", "port": port}
 
 
 def start_host(port: int, *args: str) -> subprocess.Popen:
@@ -44,49 +39,20 @@ def start_host(port: int, *args: str) -> subprocess.Popen:
     )
 
 
-class SimProcess:
+class SimProcess(Simulator):
+    """build/lsvd-sim (or $LSVD_SIM) serving socketcand on a free loopback port."""
+
     def __init__(self, *args: str) -> None:
-        self.proc = subprocess.Popen(
-            [str(SIM), "--can", "socketcand:127.0.0.1:0", "--quiet", *args],
-            stdout=subprocess.PIPE,
-            stderr=subprocess.PIPE,
-            text=True,
-        )
-        line = self.proc.stderr.readline()
-        m = re.search(r"on 127\.0\.0\.1:(\d+)", line)
-        if not m:
-            self.proc.kill()
-            raise RuntimeError(f"lsvd-sim did not start: {line}{self.proc.stderr.read()}")
-        self.port = int(m.group(1))
-        self.summary: dict | None = None
-        self.returncode: int | None = None
+        try:
+            super().__init__(["--can", "socketcand:127.0.0.1:0", *args], sim=SIM)
+        except SimulatorError as exc:
+            raise RuntimeError(str(exc)) from None
 
     def host_args(self) -> list[str]:
-        return host_args(self.port)
+        return ["run", *self.bus_args()]
 
     def bus_kwargs(self) -> dict:
-        return {
-            "interface": "socketcand",
-            "channel": "vcan0",
-            "host": "127.0.0.1",
-            "port": self.port,
-        }
-
-    def stop(self, sig: int = signal.SIGTERM) -> dict | None:
-        if self.proc.poll() is None:
-            self.proc.send_signal(sig)
-        out, _ = self.proc.communicate(timeout=20)
-        self.returncode = self.proc.returncode
-        lines = out.strip().splitlines()
-        self.summary = json.loads(lines[-1]) if lines and lines[-1].startswith("{") else None
-        return self.summary
-
-    def __enter__(self) -> SimProcess:
-        return self
-
-    def __exit__(self, *exc: object) -> None:
-        if self.proc.poll() is None:
-            self.stop()
+        return self.bus_config()
 
 
 class RawClient:

@@ -4,6 +4,7 @@ motion whatever the bus says, a loop that no peer can starve, a host that tells 
 from __future__ import annotations
 
 import csv
+import json
 import os
 import re
 import signal
@@ -552,7 +553,9 @@ def test_localhost_is_a_host_name_the_server_accepts():
         timeout=30,
     )
     assert r.returncode == 0, r.stderr
-    assert "socketcand serving bus 'vcan0' on localhost:" in r.stderr
+    ready = json.loads(r.stderr.splitlines()[0])
+    transport = ready["transports"][0]
+    assert ready["ready"] and transport["host"] == "localhost" and transport["port"] > 0
 
 
 @pytest.mark.parametrize("seconds", [3.0])

@@ -74,19 +74,24 @@ static bool non_negative(real_t x)
 
 int lsvd_controller_init(lsvd_controller *ctrl, const lsvd_controller_config *config)
 {
+    lsvd_params params;
     if (ctrl == NULL || config == NULL || !positive(config->gain) || !positive(config->rate_hz) ||
         !non_negative(config->step_max) || !non_negative(config->target_jump_max) ||
         !non_negative(config->target_turn_max) || !non_negative(config->tool_speed_max) ||
         !non_negative(config->tool_angular_speed_max) || !non_negative(config->tool_accel_max) ||
         !non_negative(config->tool_angular_accel_max) || !non_negative(config->limit_tolerance) ||
         (unsigned)config->method > (unsigned)LSVD_CTRL_PINV ||
+        config->target_timeout_cycles == 0u ||
         (config->source == LSVD_TARGET_PATH && !positive(config->path.omega))) {
         return LSVD_ERR_ARGUMENT;
     }
-    memset(ctrl, 0, sizeof *ctrl);
-    if (lsvd_params_init(&ctrl->params, config->eps) != 0) {
+    /* eps is checked before anything is written: a refused configuration leaves a running
+     * controller as it was */
+    if (lsvd_params_init(&params, config->eps) != LSVD_OK) {
         return LSVD_ERR_ARGUMENT;
     }
+    memset(ctrl, 0, sizeof *ctrl);
+    ctrl->params = params;
     ctrl->config = *config;
     ctrl->dt = LSVD_R(1.0) / config->rate_hz;
     ctrl->initialised = true;
@@ -127,28 +132,38 @@ static int check_against_tool(const lsvd_controller *ctrl, const lsvd_target *ta
 int lsvd_controller_set_target(lsvd_controller *ctrl, const lsvd_target *target)
 {
     const lsvd_robot *robot;
+    real_t cols[3][3];
     real_t d[3];
     int r;
     int c;
-    if (ctrl == NULL || target == NULL) {
+    if (ctrl == NULL || !ctrl->initialised) {
+        return LSVD_CTRL_ERR_NOT_CONFIGURED;
+    }
+    if (target == NULL) {
         return LSVD_CTRL_ERR_INVALID_INPUT;
     }
     if (!all_finite(target->position, 3) || !all_finite(&target->rotation[0][0], 9) ||
         !all_finite(target->velocity, 6)) {
         return LSVD_CTRL_ERR_INVALID_TARGET;
     }
-    /* a rotation: orthonormal columns (to float rounding of a quaternion's matrix) */
+    /* a proper rotation: orthonormal columns (to float rounding of a quaternion's matrix) and
+     * det R = (c0 x c1) . c2 = +1, not a reflection */
+    for (c = 0; c < 3; ++c) {
+        for (r = 0; r < 3; ++r) {
+            cols[c][r] = target->rotation[r][c];
+        }
+    }
     for (r = 0; r < 3; ++r) {
         for (c = r; c < 3; ++c) {
-            const real_t col_r[3] = {target->rotation[0][r], target->rotation[1][r],
-                                     target->rotation[2][r]};
-            const real_t col_c[3] = {target->rotation[0][c], target->rotation[1][c],
-                                     target->rotation[2][c]};
             const real_t want = r == c ? LSVD_R(1.0) : LSVD_R(0.0);
-            if (lsvd_fabs(vec3_dot(col_r, col_c) - want) > LSVD_R(1e-3)) {
+            if (lsvd_fabs(vec3_dot(cols[r], cols[c]) - want) > LSVD_R(1e-3)) {
                 return LSVD_CTRL_ERR_INVALID_TARGET;
             }
         }
+    }
+    vec3_cross(cols[0], cols[1], d);
+    if (vec3_dot(d, cols[2]) < LSVD_R(0.0)) {
+        return LSVD_CTRL_ERR_INVALID_TARGET;
     }
     robot = &ctrl->config.robot;
     for (r = 0; r < 3; ++r) {

@@ -41,6 +41,8 @@ const char *lsvd_error_text(int code)
         return "a prismatic joint where the structure needs a revolute one (or the reverse)";
     case LSVD_ERR_LIMITS:
         return "a joint limit is not finite, min > max, or a speed limit is not positive";
+    case LSVD_ERR_NOT_CONVERGED:
+        return "the reference SVD reached its sweep bound before it converged";
     /* the controller's step faults (positive) */
 
     case LSVD_CTRL_ERR_NOT_CONFIGURED:

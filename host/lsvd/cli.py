@@ -1,6 +1,7 @@
 """``lsvd-host``: stream Cartesian targets to the lsvd controller over CAN and record what it
-does. Bus configuration follows python-can's tools: ``-i/--interface``, ``-c/--channel``,
-``--bus-kwargs KEY=VALUE ...``, or python-can's config file and CAN_* environment variables.
+does. The bus options are python-can's own (``can.cli.add_bus_arguments``): ``-i/--interface``,
+``-c/--channel``, ``--bus-kwargs KEY=VALUE ...`` and the rest, or python-can's config file and
+CAN_* environment variables. :func:`run` is the same job as a library call.
 
 The host never bursts: a target is due every 1/140 s, and when the host falls behind by more than
 ``STALL_PERIODS`` periods (it was stopped, or starved of CPU) it does not send the overdue targets.
@@ -22,16 +23,17 @@ import math
 import sys
 import time
 from collections.abc import Callable
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, fields
 from pathlib import Path
-from typing import IO, Any
+from typing import IO
 
 import can
+import can.cli
 import numpy as np
 import numpy.typing as npt
 
 from . import kernel, paths, protocol
-from .host import Counters, Cycle, HostError, UsageError, open_bus
+from .host import Counters, Cycle, HostError, UsageError, open_bus_from_namespace
 from .host import Host as CanHost
 
 RATE_HZ = 140.0
@@ -54,19 +56,26 @@ EXIT_NOT_FOLLOWED = 6
 EXIT_CONFLICT = 7
 
 
-def _bus_kwargs(items: list[str]) -> dict[str, Any]:
-    out: dict[str, Any] = {}
-    for item in items:
-        if "=" not in item:
-            raise argparse.ArgumentTypeError(f"--bus-kwargs takes KEY=VALUE, got {item!r}")
-        key, value = item.split("=", 1)
-        if value.isdigit():
-            out[key] = int(value)
-        elif value.lower() in ("true", "false"):
-            out[key] = value.lower() == "true"
-        else:
-            out[key] = value
-    return out
+@dataclass
+class RunOptions:
+    """What ``lsvd-host run`` does, apart from the bus: the defaults are the command's."""
+
+    robot: str = "irb2000"  # preset, for the tracking error
+    path: str = "paper"  # paper, zebra, or a CSV of poses
+    duration: float = 8.0  # s
+    sync: bool = False  # a SYNC per cycle (the simulator runs with --clock sync)
+    node_id: int = 1
+    log: Path | None = None  # CSV of the received cycles
+    can_log: Path | None = None  # python-can log of every frame
+    plot: Path | None = None  # PNG of the joint commands and tracking error
+    heartbeat_ms: float = 100.0  # the node's heartbeat period; lost after three
+    max_error: float = 0.05  # m; 0: no bound
+    resume_max: float = 0.05  # m
+    quiet: bool = False  # no progress line
+
+    @classmethod
+    def from_namespace(cls, args: argparse.Namespace) -> RunOptions:
+        return cls(**{f.name: getattr(args, f.name) for f in fields(cls)})
 
 
 def _number(low: float, inclusive: bool) -> Callable[[str], float]:
@@ -85,7 +94,7 @@ def _number(low: float, inclusive: bool) -> Callable[[str], float]:
     return parse
 
 
-_positive = _number(0.0, inclusive=False)
+positive = _number(0.0, inclusive=False)
 _non_negative = _number(0.0, inclusive=True)
 
 
@@ -113,23 +122,19 @@ def build_parser() -> argparse.ArgumentParser:
         description="Stream a path to the controller and record its answers. The summary is "
         f"printed whatever happens. Exit status: {exit_text}.",
     )
-    run.add_argument("-i", "--interface", help="python-can interface (socketcand, socketcan, ...)")
-    run.add_argument("-c", "--channel", help="python-can channel (the bus name, e.g. vcan0)")
+    can.cli.add_bus_arguments(run, group_title="bus (python-can's options)")
     run.add_argument(
-        "--bus-kwargs",
-        nargs="*",
-        default=[],
-        metavar="KEY=VALUE",
-        help="more can.Bus arguments, e.g. host=127.0.0.1 port=29536",
+        "--node-id", type=_node_id, default=RunOptions.node_id, help="CANopen node id (1)"
     )
-    run.add_argument("--node-id", type=_node_id, default=1, help="CANopen node id (1)")
-    run.add_argument("--robot", default="irb2000", help="robot preset, for the tracking error")
+    run.add_argument(
+        "--robot", default=RunOptions.robot, help="robot preset, for the tracking error"
+    )
     run.add_argument(
         "--path",
-        default="paper",
+        default=RunOptions.path,
         help="paper, zebra, or a CSV of poses (t,x,y,z,qw,qx,qy,qz[,vx..wz])",
     )
-    run.add_argument("--duration", type=_positive, default=8.0, help="seconds (8)")
+    run.add_argument("--duration", type=positive, default=RunOptions.duration, help="seconds (8)")
     run.add_argument(
         "--sync",
         action="store_true",
@@ -142,22 +147,22 @@ def build_parser() -> argparse.ArgumentParser:
     run.add_argument("--plot", type=Path, help="PNG of the joint commands and tracking error")
     run.add_argument(
         "--heartbeat-ms",
-        type=_positive,
-        default=100.0,
+        type=positive,
+        default=RunOptions.heartbeat_ms,
         help="the node's heartbeat period; lost after three (100)",
     )
     run.add_argument(
         "--max-error",
         type=_non_negative,
-        default=0.05,
+        default=RunOptions.max_error,
         metavar="M",
         help="tracking error |p_d - p(q_cmd)| above which the run did not follow the stream "
         "(exit 6); 0: no bound (0.05 m, the controller's jump bound)",
     )
     run.add_argument(
         "--resume-max",
-        type=_positive,
-        default=0.05,
+        type=positive,
+        default=RunOptions.resume_max,
         metavar="M",
         help="after a stall, the farthest the robot may be from the next target for the stream "
         "to resume as it was (0.05 m, the controller's jump bound)",
@@ -291,7 +296,12 @@ def _tool_position(robot: str, q: npt.NDArray[np.float64]) -> npt.NDArray[np.flo
     return kernel.forward(robot, q)[:3, 3]
 
 
-def run(args: argparse.Namespace) -> int:
+def run(options: RunOptions, open_bus: Callable[[], can.BusABC]) -> int:
+    """Stream ``options.path`` to the controller on the bus ``open_bus()`` returns (opened once,
+    after the path and the robot were checked, and closed at the end), record its answers and
+    print the summary. Returns the exit status (``EXIT_CODES``); raises ``paths.PathError`` or
+    ``UsageError`` for a bad path or robot, before the bus is opened."""
+    args = options
     path = paths.load(args.path)  # PathError before touching the bus
     try:
         kernel.c_robot(args.robot)  # an unknown robot fails here, with the list of presets
@@ -309,7 +319,7 @@ def run(args: argparse.Namespace) -> int:
     out = Outcome()
     counters: Counters | None = None
     try:
-        bus = open_bus(args.interface, args.channel, **_bus_kwargs(args.bus_kwargs))
+        bus = open_bus()
         with (
             bus,
             CanHost(
@@ -345,7 +355,7 @@ def run(args: argparse.Namespace) -> int:
 
 
 def _stream(
-    args: argparse.Namespace,
+    args: RunOptions,
     host: CanHost,
     path: paths.LinePath | paths.CsvPath,
     record: Record,
@@ -427,9 +437,7 @@ def _stream(
             break
 
 
-def _judge(
-    args: argparse.Namespace, out: Outcome, c: Counters | None, record: Record, cycles: int
-) -> None:
+def _judge(args: RunOptions, out: Outcome, c: Counters | None, record: Record, cycles: int) -> None:
     """The exit status: did the robot follow the stream?"""
     if c is None:
         return
@@ -533,6 +541,12 @@ def _summary(out: Outcome, c: Counters, record: Record, cycles: int) -> None:
         print(f"  - {problem}")
 
 
+def quiet_python_can(verbose: bool = False) -> None:
+    """python-can logs its receive errors (with tracebacks) and the socketcand interface's
+    partial reads; the host reports what matters its own way, so only ``verbose`` shows them."""
+    logging.getLogger("can").setLevel(logging.DEBUG if verbose else logging.CRITICAL)
+
+
 def _write(path: Path | None, text: str) -> int:
     if path is None:
         sys.stdout.write(text)
@@ -544,9 +558,7 @@ def _write(path: Path | None, text: str) -> int:
 def main(argv: list[str] | None = None) -> int:
     parser = build_parser()
     args = parser.parse_args(argv)
-    # python-can logs its receive errors with tracebacks; the host reports them its own way
-    verbose = getattr(args, "verbose", False)
-    logging.getLogger("can").setLevel(logging.DEBUG if verbose else logging.CRITICAL)
+    quiet_python_can(getattr(args, "verbose", False))
     try:
         if args.command == "dbc":
             return _write(args.output, protocol.database(args.node_id).as_dbc_string())
@@ -554,7 +566,7 @@ def main(argv: list[str] | None = None) -> int:
             from . import eds
 
             return _write(args.output, eds.generate())
-        return run(args)
+        return run(RunOptions.from_namespace(args), lambda: open_bus_from_namespace(args))
     except paths.PathError as exc:
         print(f"lsvd-host: {exc}", file=sys.stderr)
         return 2

@@ -52,7 +52,19 @@ PAPER_Q0_DEG = (0.0, 120.0, -60.0, 0.0, 0.0, 0.0)
 
 @dataclass(frozen=True)
 class Status:
-    """What the controller reports after a step (lsvd_controller_status)."""
+    """What the controller reports after a step (lsvd_controller_status).
+
+    ``cycle``: steps so far, the last one included. ``fault``: the last step's return code (OK or
+    an ERR_*). ``regions``: the singular regions of the last solved sample (``kernel.REGION_*``
+    bits). ``limited``: the LIMIT_* bits of the limits that shaped the last command. ``t``: path
+    time of the last sample, (cycle - 1) / rate_hz, s. ``pos_err``: |p_d - p|, m. ``ori_err``:
+    |e_o| with e_o = 1/2 (n x n_d + s x s_d + a x a_d), the sine of the orientation error (about
+    rad when small). ``position``: ``(3,)`` tool point p at current_angle, m, base frame.
+    ``qdot``: ``(6,)`` joint rates commanded after the limits, rad/s (m/s for a prismatic
+    joint). ``twist``: ``(6,)`` J(current_angle) qdot, the tool twist ``[v; w]`` commanded, m/s
+    and rad/s. After a fault ``qdot`` and ``twist`` are zero; the fields the step did not reach
+    keep their earlier values.
+    """
 
     cycle: int
     fault: int
@@ -69,8 +81,35 @@ class Status:
 class Controller:
     """One controller instance; ``step`` is one call of next_path_point.
 
-    The keyword arguments of ``LIMIT_FIELDS`` (metres, radians, seconds) override the preset's
-    Cartesian limits and target checks; 0 turns one off."""
+    ``robot`` is a preset name or an ``lsvd.Robot``; its name also picks the defaults of the
+    configuration (lsvd_controller_config_init): a preset's own (zebra0: 1 degree per step,
+    0.25 m/s), irb2000's for a name that is not a preset. ``method`` is one of
+    ``kernel.METHODS``. ``scenario`` is ``"paper"`` or ``"zebra"`` (that line path,
+    docs/paper.md, scenarios, started at the tool pose of the first step) or ``"stream"``
+    (targets from ``set_target``); ``None`` picks ``"zebra"`` for a robot named zebra0 and
+    ``"paper"`` otherwise. ``eps`` is the singular-region bound (as in
+    ``kernel.lsvd_solve``), ``gain`` the K of xdot = xdot_d + K e (1/s), ``rate_hz`` the sample
+    rate (Hz; dt = 1 / rate_hz), all three finite and > 0. ``step_max`` is the largest
+    |next - current| per joint and step (rad, m for a prismatic joint); 0 turns it off and
+    ``None`` (or a negative value) keeps the default. ``target_timeout_cycles`` is how many
+    steps a streamed target stays valid (a value <= 0 keeps the default, 3). ``precision`` is
+    the firmware build, ``"float32"`` (the MCU's) by default.
+
+    The keyword arguments of ``LIMIT_FIELDS`` override the default Cartesian limits and target
+    checks: ``target_jump_max`` (m), ``target_turn_max`` (rad), ``tool_speed_max`` (m/s),
+    ``tool_angular_speed_max`` (rad/s), ``tool_accel_max`` (m/s^2), ``tool_angular_accel_max``
+    (rad/s^2) and ``limit_tolerance`` (rad, m for a prismatic joint: how far a reading may lie
+    outside a joint limit). Each must be finite and >= 0; 0 turns a limit or check off (for
+    ``limit_tolerance``: no tolerance); NaN keeps the default. The default accelerations are
+    computed from the default gain and speeds (20 / 2 * v_max), not from the ones given here.
+
+    Raises TypeError for an unknown limit keyword, and ValueError for an unknown method,
+    scenario or precision, an unknown preset name or a refused robot, and a configuration the
+    firmware refuses (eps, gain or rate_hz not finite and > 0, a limit or ``step_max`` negative
+    or not finite: ``"the controller refused the configuration (code ...)"``).
+
+    Attribute ``rate_hz``: the sample rate, Hz.
+    """
 
     def __init__(
         self,
@@ -124,7 +163,18 @@ class Controller:
         self, current_angle: npt.ArrayLike, current_force: npt.ArrayLike | None = None
     ) -> tuple[int, npt.NDArray[np.float64]]:
         """One sample: ``(return code, next_angle)``. NaN inputs are passed on as they are (the
-        firmware answers them with a safe stop)."""
+        firmware answers them with a safe stop).
+
+        ``current_angle`` is the ``(6,)`` joint reading (rad; m for a prismatic joint);
+        ``current_force`` ``(6,)`` is only checked to be finite (zeros when ``None``). Returns
+        OK or a fault (ERR_INVALID_INPUT, ERR_JOINT_LIMIT, ERR_TARGET_TIMEOUT, ERR_SOLVER,
+        ERR_NUMERIC, or ERR_TARGET_JUMP / ERR_TARGET_TURN for a streamed target set before the
+        first step), and ``next_angle`` ``(6,)`` float64, the command for the next sample (rad,
+        m). On a fault it holds ``current_angle`` joint by joint (clamped into the joint limits
+        when it reads within ``limit_tolerance`` outside them); a joint whose reading is not
+        finite holds the last command (0 before any). Raises ValueError when an argument is not
+        6 numbers.
+        """
         ffi, lib = self._mod.ffi, self._mod.lib
         cur = np.ascontiguousarray(np.asarray(current_angle, dtype=np.float64).reshape(6))
         force = np.zeros(6) if current_force is None else current_force
@@ -140,6 +190,8 @@ class Controller:
 
     @property
     def status(self) -> Status:
+        """A snapshot of the controller's ``Status`` after the last step (all zero before the
+        first). Raises nothing."""
         out = np.empty(22)
         self._mod.lib.lsvdpy_controller_status(
             self._ctrl, self._mod.ffi.from_buffer("double[]", out)
@@ -158,14 +210,28 @@ class Controller:
         )
 
     def missed(self, periods: int) -> None:
-        """The caller skipped ``periods`` samples (lsvd_controller_missed)."""
+        """The caller skipped ``periods`` samples (lsvd_controller_missed): the commanded tool
+        twist restarts from zero (the acceleration limit ramps it up again) and a streamed target
+        ages by ``periods`` cycles; 0 has no effect. Raises OverflowError for a negative value or
+        one that does not fit 32 bits.
+        """
         self._mod.lib.lsvdpy_controller_missed(self._ctrl, int(periods))
 
     def set_target(
         self, position: npt.ArrayLike, rotation: npt.ArrayLike, velocity: npt.ArrayLike
     ) -> int:
         """Streaming: the newest complete target (p_d, R_d, xdot_d). Returns 0 or the ERR_*
-        code of the check that refused it (the previous target is kept)."""
+        code of the check that refused it (the previous target is kept).
+
+        ``position`` ``(3,)`` is p_d (m), ``rotation`` ``(3, 3)`` (or 9 values, row-major) R_d,
+        ``velocity`` ``(6,)`` the feed-forward twist ``[v; w]`` (m/s, rad/s), in the base frame.
+        Refusals: ERR_INVALID_TARGET (a value not finite, or R_d not a rotation to 1e-3),
+        ERR_TARGET_UNREACHABLE, ERR_TARGET_FEEDFORWARD (above the tool speed limits),
+        ERR_TARGET_JUMP, ERR_TARGET_TURN (against the measured tool pose; before the first step
+        these two are checked at the first step instead). Only a ``"stream"`` controller uses the
+        target; a path controller accepts it and ignores it. Raises ValueError when an argument
+        does not have 3, 9 or 6 numbers.
+        """
         ffi = self._mod.ffi
         p = np.ascontiguousarray(np.asarray(position, dtype=np.float64).reshape(3))
         r = np.ascontiguousarray(np.asarray(rotation, dtype=np.float64).reshape(9))
@@ -181,7 +247,8 @@ class Controller:
 
 
 def fault_text(code: int) -> str:
-    """The firmware's description of a step fault (ERR_*) or of a negative error code."""
+    """The firmware's description of a step fault (ERR_*) or of a negative error code
+    (``kernel.error_text``); ``"unknown code"`` for anything else."""
     return kernel.error_text(code)
 
 
@@ -189,7 +256,14 @@ def closed_loop(
     controller: Controller, q0: npt.ArrayLike, cycles: int
 ) -> tuple[npt.NDArray[np.float64], npt.NDArray[np.int32]]:
     """The simulator's ideal plant in Python: the joints follow every command exactly.
-    Returns the joint angles sampled at each cycle ``(cycles, 6)`` and the return codes."""
+    Returns the joint angles sampled at each cycle ``(cycles, 6)`` and the return codes.
+
+    Starting from ``q0`` ``(6,)`` (rad; m for a prismatic joint), calls ``controller.step``
+    ``cycles`` times, feeding back each command. Row k of the angles (float64) is the reading
+    given to step k (row 0 is ``q0``; the last command is not included); the codes are an int32
+    array ``(cycles,)``. Raises ValueError when ``cycles`` < 0, or (cycles > 0) when ``q0`` is
+    not 6 numbers.
+    """
     q = np.asarray(q0, dtype=np.float64).copy()
     qs = np.empty((cycles, 6))
     codes = np.empty(cycles, dtype=np.int32)

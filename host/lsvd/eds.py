@@ -20,6 +20,16 @@ SIGNED = {0x0002, 0x0003, 0x0004}
 
 @dataclass(frozen=True)
 class Entry:
+    """One (index, subindex) of the firmware's object dictionary (lsvd_od_entry, od.h).
+
+    ``object_type``: 0x7 VAR, 0x8 ARRAY or 0x9 RECORD, of the object the entry belongs to.
+    ``data_type``: the CiA 301 data type (e.g. ``REAL32``, ``VISIBLE_STRING``). ``flags``: the
+    ``OD_*`` bits. ``low``, ``high``: the accepted range of an integer write. ``object``,
+    ``name``: the object's and the entry's names. ``default``: the little-endian bytes of its
+    value on a node just started (node id 1, the irb2000's defaults); empty when the firmware
+    cannot read it.
+    """
+
     index: int
     sub: int
     object_type: int
@@ -33,7 +43,8 @@ class Entry:
 
 
 def entries() -> list[Entry]:
-    """The firmware's dictionary, in its order (index, then subindex)."""
+    """The firmware's dictionary, in its order (index, then subindex), read from the float32
+    build. Raises RuntimeError when an entry cannot be read, ImportError when unbuilt."""
     mod: Any = kernel._module("float32")
     ffi, lib = mod.ffi, mod.lib
     out = []
@@ -111,7 +122,10 @@ def _variable(lines: list[str], section: str, e: Entry, name: str) -> None:
 
 
 def generate() -> str:
-    """The EDS text."""
+    """The EDS text (CiA 306, ``\n`` line ends, ending with a newline): the file info, device
+    info from the identity object 0x1018 and the name 0x1008, then the mandatory, optional and
+    manufacturer objects with their subindices. Raises RuntimeError as ``entries`` does (and
+    KeyError or StopIteration if the dictionary lacked 0x1018 or 0x1008)."""
     es = entries()
     by_index: dict[int, list[Entry]] = {}
     for e in es:

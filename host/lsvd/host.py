@@ -22,6 +22,7 @@ to explain it, an EMCY 0x6100 that the node's own Status does not confirm.
 
 from __future__ import annotations
 
+import argparse
 import socket
 import time
 from collections.abc import Callable
@@ -29,6 +30,7 @@ from dataclasses import dataclass, field
 from typing import Any
 
 import can
+import can.cli
 import numpy as np
 import numpy.typing as npt
 
@@ -135,28 +137,48 @@ def probe(host: str, port: int, timeout: float = 3.0) -> None:
 def open_bus(interface: str | None = None, channel: str | None = None, **kwargs: Any) -> can.BusABC:
     """``can.Bus(interface=..., channel=..., **kwargs)`` by python-can's conventions (with neither,
     the CAN_INTERFACE / CAN_CHANNEL / CAN_CONFIG variables and ~/.canrc decide); a socketcand
-    address is probed first so that an absent simulator is reported within seconds."""
-    config = can.util.load_config(
-        config={
-            k: v
-            for k, v in {"interface": interface, "channel": channel, **kwargs}.items()
-            if v is not None
-        }
-    )
+    address is probed first so that an absent simulator is reported within seconds. Raises
+    :class:`SimulatorUnreachable` (exit status 3) when the bus cannot be opened."""
+    given = {"interface": interface, "channel": channel, **kwargs}
+    config = {k: v for k, v in given.items() if v is not None}
+    return _opened(config, lambda extra: can.Bus(**config, **extra))
+
+
+def open_bus_from_namespace(args: argparse.Namespace) -> can.BusABC:
+    """The bus of the options ``can.cli.add_bus_arguments`` added to a parser, opened by
+    ``can.cli.create_bus_from_namespace`` (python-can's own tools do the same), with the checks
+    of :func:`open_bus`."""
+    config = {k: getattr(args, k) for k in ("interface", "channel", "bitrate", "fd") if k in args}
+    config.update(getattr(args, "bus_kwargs", {}))
+
+    def create(extra: dict[str, Any]) -> can.BusABC:
+        try:
+            return can.cli.create_bus_from_namespace(args, **extra)
+        except argparse.ArgumentError as exc:  # python-can wraps what the interface raised
+            raise exc.__cause__ or exc from None
+
+    return _opened(config, create)
+
+
+def _opened(given: dict[str, Any], create: Callable[[dict[str, Any]], can.BusABC]) -> can.BusABC:
+    """create(extra): the bus, with `extra` keyword arguments added to what was given."""
+    config = can.util.load_config(config=given)
+    extra: dict[str, Any] = {}
     if config.get("interface") == "socketcand":
         probe(str(config.get("host", "127.0.0.1")), int(config.get("port", 29536)))
-        config.setdefault("channel", "vcan0")
+        if not config.get("channel"):
+            extra["channel"] = config["channel"] = "vcan0"  # socketcand's usual bus name
     # python-can's socketcand handshake waits on recv() without a timeout: bound it
     previous = socket.getdefaulttimeout()
     socket.setdefaulttimeout(5.0)
     try:
-        return can.Bus(**config)
+        return create(extra)
     except TimeoutError as exc:
         raise SimulatorUnreachable(
             f"the CAN bus {config} accepted the connection but did not complete the socketcand "
             "handshake within 5 s: is it a socketcand server?"
         ) from exc
-    except (can.CanError, OSError) as exc:
+    except (can.CanError, OSError, ValueError, TypeError) as exc:
         raise SimulatorUnreachable(f"cannot open the CAN bus {config}: {exc}") from exc
     finally:
         socket.setdefaulttimeout(previous)

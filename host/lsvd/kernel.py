@@ -3,7 +3,12 @@
 Every function takes one configuration ``q`` of shape ``(6,)`` or a batch of shape ``(N, 6)``
 (looped in C) and returns float64 arrays. ``precision`` picks the firmware build: ``"float64"``
 (``real_t`` = double) or ``"float32"`` (``real_t`` = float, what a Cortex-M4F runs).
-Velocities ``xdot`` are ``[v; w]`` of the tool point in the base frame, linear part first.
+Velocities ``xdot`` are ``[v; w]`` of the tool point in the base frame, linear part first
+(m/s, rad/s); joint angles are in rad and joint rates in rad/s (m and m/s for a prismatic joint,
+the SCARA's joint 3). ``robot`` is a preset name (``lsvd.PRESETS``) or an ``lsvd.Robot``.
+
+Every function raises ValueError for a bad argument (the message names it), and ImportError when
+the extension modules are not built (``make build``).
 """
 
 from __future__ import annotations
@@ -39,6 +44,7 @@ ERR_SCARA_AXES = -13
 ERR_LINK_LENGTH = -14
 ERR_PRISMATIC = -15
 ERR_LIMITS = -16
+ERR_NOT_CONVERGED = -17
 
 METHODS = {"lsvd": 0, "lsvd-elbow-restricted": 1, "dlsi": 2, "pinv": 3}
 PRECISIONS = ("float64", "float32")
@@ -68,13 +74,28 @@ def _module(precision: str) -> ModuleType:
 
 def error_text(code: int) -> str:
     """The firmware's description of any code it returns: 0, a negative error (error.h) or a
-    positive controller fault (``lsvd.controller.ERR_*``); ``"unknown code"`` otherwise."""
+    positive controller fault (``lsvd.controller.ERR_*``); ``"unknown code"`` otherwise.
+
+    ``code`` is any C int; an unknown one is not an error (OverflowError only outside the C int
+    range, ImportError when unbuilt).
+    """
     mod: Any = _module("float64")
     return str(mod.ffi.string(mod.lib.lsvdpy_error_text(code)).decode())
 
 
 def c_robot(robot: str | Robot, precision: str = "float64") -> Any:
-    """The firmware's ``lsvd_robot`` for ``robot`` (built once and cached)."""
+    """The firmware's ``lsvd_robot`` for ``robot``, built once per (precision, robot) and cached.
+
+    Builds the preset, the custom PKS or SCARA, or the DH robot, then applies the limits the
+    ``Robot`` sets (the others keep the firmware's) and lets the firmware check the structure.
+    ``precision`` is ``"float64"`` or ``"float32"``. Returns a cffi ``lsvd_robot *`` of that
+    build's module (owned by the cache; do not free it).
+
+    Raises ValueError for an unknown precision, a ``robot`` that is neither a known preset name
+    nor a ``Robot``, an unknown ``Robot.kind``, or a robot the firmware refuses (``"robot ... is
+    refused: <reason> (code <error code>)"``: a bad length, a structure outside the family, or
+    limits that are not finite, with min > max or a speed limit <= 0).
+    """
     model = Robot.of(robot)
     key = (precision, model)
     if key in _robots:
@@ -125,6 +146,12 @@ def _build_other(model: Robot, r: Any, lib: Any, ffi: Any) -> int:
 
 
 def robot_limits_of(r: Any, lib: Any, ffi: Any) -> tuple[ArrayF, ArrayF, ArrayF]:
+    """The limits held by a built robot: ``(q_min, q_max, qdot_max)``, each ``(6,)`` float64.
+
+    ``r`` is an ``lsvd_robot *`` from ``c_robot`` and ``lib``, ``ffi`` the cffi module's parts of
+    the same precision. Positions in rad (m for a prismatic joint), speeds in rad/s (m/s).
+    Raises nothing of its own.
+    """
     q_min = np.zeros(6)
     q_max = np.zeros(6)
     qdot_max = np.zeros(6)
@@ -138,7 +165,12 @@ def robot_limits_of(r: Any, lib: Any, ffi: Any) -> tuple[ArrayF, ArrayF, ArrayF]
 
 
 def limits(robot: str | Robot, precision: str = "float64") -> dict[str, ArrayF]:
-    """The robot's joint limits as the firmware holds them: q_min, q_max, qdot_max."""
+    """The robot's joint limits as the firmware holds them (after rounding to ``precision``).
+
+    Returns a dict with ``"q_min"``, ``"q_max"`` (rad, m for a prismatic joint) and
+    ``"qdot_max"`` (rad/s, m/s), each a ``(6,)`` float64 array. Raises ValueError as
+    ``c_robot`` does (unknown precision or preset, a refused robot, e.g. a speed limit <= 0).
+    """
     mod = _module(precision)
     q_min, q_max, qdot_max = robot_limits_of(c_robot(robot, precision), mod.lib, mod.ffi)
     return {"q_min": q_min, "q_max": q_max, "qdot_max": qdot_max}
@@ -168,7 +200,16 @@ def _eps(eps: float) -> float:
 
 
 def forward(robot: str | Robot, q: npt.ArrayLike, *, precision: str = "float64") -> ArrayF:
-    """Homogeneous tool pose, ``(4, 4)`` or ``(N, 4, 4)``: columns x6 y6 z6 and o6."""
+    """Homogeneous tool pose at ``q``: ``(4, 4)`` for ``q`` of shape ``(6,)``, ``(N, 4, 4)`` for
+    ``(N, 6)``.
+
+    ``q`` holds joint angles (rad; m for a prismatic joint). The columns are x6, y6, z6 (the tool
+    frame's axes) and o6 (the tool point, m) in the base frame (the world frame of ``base`` for a
+    DH robot); the last row is ``[0, 0, 0, 1]``.
+
+    Raises ValueError for an unknown robot or precision, a refused robot, or a ``q`` that is not
+    numeric, not finite, or not of shape ``(6,)`` or ``(N, 6)``.
+    """
     mod = _module(precision)
     r = c_robot(robot, precision)
     qs, single = _rows("q", q)
@@ -195,12 +236,26 @@ def _jac(robot: str | Robot, q: npt.ArrayLike, which: int, precision: str) -> Ar
 
 
 def jacobian(robot: str | Robot, q: npt.ArrayLike, *, precision: str = "float64") -> ArrayF:
-    """End-effector Jacobian of the tool point, eq. (2): base frame, linear rows first."""
+    """End-effector Jacobian of the tool point o6 at ``q``, eq. (2): ``(6, 6)`` for ``q`` of
+    shape ``(6,)``, ``(N, 6, 6)`` for ``(N, 6)``.
+
+    Column i is ``[z_i x (o6 - o_i); z_i]`` (``[z_i; 0]`` for a prismatic joint): it maps joint
+    rates (rad/s, m/s) to the tool twist ``[v; w]`` (m/s, rad/s) in the base frame, linear rows
+    first. ``q`` in rad (m for a prismatic joint).
+
+    Raises ValueError as ``forward`` does (robot, precision, shape or values of ``q``).
+    """
     return _jac(robot, q, 0, precision)
 
 
 def wrist_jacobian(robot: str | Robot, q: npt.ArrayLike, *, precision: str = "float64") -> ArrayF:
-    """Wrist Jacobian J_w of eq. (4) (velocities of the wrist centre o4)."""
+    """Wrist Jacobian J_w of eq. (4) at ``q``: ``(6, 6)`` or ``(N, 6, 6)`` like ``jacobian``.
+
+    Column i is ``[z_i x (o4 - o_i); z_i]`` (``[0; z_i]`` for the wrist joints 4..6, whose axes
+    pass through o4; ``[z_i; 0]`` for a prismatic joint): the twist of the wrist centre o4
+    instead of the tool point (base frame, linear rows first). Raises ValueError as ``forward``
+    does.
+    """
     return _jac(robot, q, 1, precision)
 
 
@@ -248,12 +303,25 @@ def lsvd_solve(
     method: str = "lsvd",
     precision: str = "float64",
 ) -> tuple[ArrayF, Any]:
-    """Local SVD inverse (paper section 2): ``(qdot, regions)``.
+    """Local SVD inverse (paper section 2): joint rates ``qdot`` that realise the tool twist
+    ``xdot``, and the singular regions met, ``(qdot, regions)``.
 
-    ``regions`` is the bit mask of active singular regions (REGION_SHOULDER | REGION_ELBOW |
-    REGION_WRIST), an int for one configuration or an int array for a batch. A negative value is
-    an error code (ERR_ELBOW_RESTRICTED), with qdot zero. ``method`` is ``"lsvd"`` or
-    ``"lsvd-elbow-restricted"`` (eq. 14 only).
+    ``q`` is ``(6,)`` or ``(N, 6)`` (rad; m for a prismatic joint). ``xdot`` is ``[v; w]`` of the
+    tool point (m/s, rad/s), ``(6,)`` or ``(N, 6)``: one row is used for every ``q``, otherwise
+    one row per ``q``. ``eps`` is the singular-region bound (docs/errata.md#e4): a region is
+    active when ``|alpha| < eps`` (m, the shoulder) or ``1 - c < eps`` or ``1 + c < eps`` (c = c3
+    for the elbow, c5 for the wrist); inside, the clamped value is replaced by ``eps``.
+    ``method`` is ``"lsvd"`` or ``"lsvd-elbow-restricted"`` (eq. 14 only).
+
+    Returns ``qdot`` (rad/s, m/s), ``(6,)`` when both ``q`` and ``xdot`` are single rows and
+    ``(N, 6)`` otherwise, and ``regions``: the bit mask of the active regions (REGION_SHOULDER |
+    REGION_ELBOW | REGION_WRIST), an int for one configuration or an int32 array ``(N,)`` for a
+    batch. A negative value is an error code (ERR_ELBOW_RESTRICTED, the elbow-restricted method
+    inside the elbow region), with that row of ``qdot`` zero.
+
+    Raises ValueError for a ``method`` other than these two, ``eps`` not finite and > 0, ``q``
+    and ``xdot`` with different numbers of rows (other than one ``xdot``), and the errors of
+    ``forward`` (robot, precision, shape or values of ``q`` and ``xdot``).
     """
     if method not in ("lsvd", "lsvd-elbow-restricted"):
         raise ValueError(f"method must be 'lsvd' or 'lsvd-elbow-restricted', got {method!r}")
@@ -271,7 +339,16 @@ def dlsi_solve(
     *,
     precision: str = "float64",
 ) -> ArrayF:
-    """DLSI with the exact sigma_min, eqs. (16)/(17)."""
+    """DLSI with the exact sigma_min, eqs. (16)/(17), on the full Jacobian (Jacobi SVD).
+
+    ``q``, ``xdot`` and the shapes are those of ``lsvd_solve``. ``eps`` is the damping
+    threshold: lambda^2 = eps^2 - sigma_min^2 when sigma_min < eps, 0 otherwise
+    (docs/errata.md#e6). Returns ``qdot`` (rad/s, m/s), ``(6,)`` for single rows, ``(N, 6)``
+    otherwise; the firmware's status (e.g. the SVD's sweep bound reached) is discarded.
+
+    Raises ValueError for ``eps`` not finite and > 0, mismatched rows, and the errors of
+    ``forward``.
+    """
     qdot, _, single = _solve(robot, q, xdot, eps, "dlsi", precision)
     return qdot[0] if single else qdot
 
@@ -279,6 +356,14 @@ def dlsi_solve(
 def pinv_solve(
     robot: str | Robot, q: npt.ArrayLike, xdot: npt.ArrayLike, *, precision: str = "float64"
 ) -> ArrayF:
-    """SVD pseudo-inverse (one-sided Jacobi in the firmware)."""
+    """SVD pseudo-inverse (one-sided Jacobi in the firmware) of the full Jacobian.
+
+    Singular values below 6 * machine epsilon * sigma_max count as zero (numpy.linalg.pinv's
+    tolerance, in the build's precision). ``q``, ``xdot`` and the shapes are those of
+    ``lsvd_solve``. Returns ``qdot`` (rad/s, m/s), ``(6,)`` for single rows, ``(N, 6)``
+    otherwise; the firmware's status is discarded.
+
+    Raises ValueError for mismatched rows and the errors of ``forward``.
+    """
     qdot, _, single = _solve(robot, q, xdot, 1.0, "pinv", precision)
     return qdot[0] if single else qdot

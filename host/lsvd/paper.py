@@ -26,6 +26,10 @@ WRIST_BAND_DEG = math.degrees(math.acos(1.0 - 0.04))  # 16.26 degrees
 
 
 def run_sim(sim: Path, args: list[str]) -> dict[str, Any]:
+    """Run the simulator binary ``sim`` with ``--quiet`` and ``args``; returns the JSON summary
+    it prints as its last line of stdout. Raises RuntimeError when it exits non-zero (which
+    includes a deadline overrun, exit 3, and a stall, exit 5), OSError when it cannot be
+    started, and ValueError or IndexError when stdout holds no JSON line."""
     proc = subprocess.run([str(sim), "--quiet", *args], capture_output=True, text=True)
     if proc.returncode not in (0,):
         raise RuntimeError(f"lsvd-sim {' '.join(args)} failed ({proc.returncode}): {proc.stderr}")
@@ -34,7 +38,17 @@ def run_sim(sim: Path, args: list[str]) -> dict[str, Any]:
 
 def metrics(run: Run, period: float = 4.0) -> dict[str, float | bool]:
     """What the paper reports, measured: the initial error peak and when, the error after
-    convergence, and the configuration after one period."""
+    convergence, and the configuration after one period.
+
+    ``run`` is a log of the paper's scenario (``read_log``: t, pos_err, ori_err, q1, q5,
+    qd1..qd6); ``period`` is the path's period, s. Returns the peak |e_p| (m) and its time (s),
+    the largest |e_p| from t = 1 s on and the last one (m), the largest |e_o| overall and from
+    1 s on, z1 . xdot_p at the start (the value at the paper's q1 = 0, not read from the log)
+    and at the first sample at or after ``period``, q5 there (degrees) and whether it left the
+    exact wrist singularity (|q5| > 1 degree) and the wrist region for eps = 0.04, and the
+    largest |qdot_i| (rad/s). Raises IndexError when no sample is at or after ``period``,
+    ValueError when none is at or after 1 s, KeyError for a missing column.
+    """
     t, pe = run["t"], run["pos_err"]
     k = int(np.argmax(pe))
     after = t >= 1.0
@@ -58,6 +72,11 @@ def metrics(run: Run, period: float = 4.0) -> dict[str, float | bool]:
 
 
 def main(argv: list[str] | None = None) -> int:
+    """The ``lsvd-paper`` command (see the module docstring); ``argv`` defaults to
+    ``sys.argv[1:]``. Returns 0, or 1 when the Zebra-0 summary says ``aborted``; but an overrun
+    makes lsvd-sim exit 3, so ``run_sim`` raises RuntimeError first, as for any failing run. Bad
+    options (a missing simulator, ``--duration`` below 4 s) exit through argparse (SystemExit
+    2)."""
     parser = argparse.ArgumentParser(
         prog="lsvd-paper",
         description="Reproduce the paper's Section 3 simulation (lsvd and dlsi, Fig. 5) and the "

@@ -19,19 +19,31 @@ class PathError(ValueError):
 
 @dataclass
 class Target:
+    """One desired pose and velocity in the base frame: ``position`` ``(3,)`` p_d (m),
+    ``rotation`` ``(3, 3)`` R_d (columns n, s, a of the tool), ``velocity`` ``(6,)`` the
+    feed-forward twist ``[v; w]`` (m/s, rad/s)."""
+
     position: ArrayF
     rotation: ArrayF
     velocity: ArrayF  # [v; w]
 
 
 class LinePath:
-    """p(t) = p0 + xdot_p sin(omega t) / omega, orientation held (docs/paper.md, scenarios)."""
+    """p(t) = p0 + xdot_p sin(omega t) / omega, orientation held (docs/paper.md, scenarios).
+
+    ``velocity`` is xdot_p ``(3,)`` (m/s, the linear velocity at t = 0), ``omega`` the angular
+    frequency (rad/s, non-zero; the period is 2 pi / omega s). Kept as the attributes
+    ``velocity`` (a float64 array) and ``omega``. ``PAPER`` and ``ZEBRA`` are the two scenarios.
+    """
 
     def __init__(self, velocity: tuple[float, float, float], omega: float) -> None:
         self.velocity = np.asarray(velocity, dtype=np.float64)
         self.omega = omega
 
     def target(self, t: float, p0: ArrayF, R0: ArrayF) -> Target:
+        """The target at time ``t`` (s) of a path started at ``p0`` ``(3,)`` (m) with orientation
+        ``R0`` ``(3, 3)``: position p(t), rotation ``R0`` itself (not copied) and velocity
+        ``[xdot_p cos(omega t); 0]``. Raises ZeroDivisionError when ``omega`` is 0."""
         s = math.sin(self.omega * t) / self.omega
         c = math.cos(self.omega * t)
         return Target(p0 + self.velocity * s, R0, np.concatenate([self.velocity * c, np.zeros(3)]))
@@ -58,7 +70,19 @@ def _rotation(qw: float, qx: float, qy: float, qz: float) -> ArrayF:
 class CsvPath:
     """Poses from a CSV with the header ``t,x,y,z,qw,qx,qy,qz`` (seconds, metres, a quaternion in
     the base frame) and optionally ``vx,vy,vz,wx,wy,wz``; linear interpolation in between, the
-    velocity from finite differences when not given. Absolute poses: p0 and R0 are ignored."""
+    velocity from finite differences when not given. Absolute poses: p0 and R0 are ignored.
+
+    ``path`` is the CSV file. Quaternions (qw first) are normalised. The velocity columns are
+    used only when all six are present. Attributes: ``t`` ``(M,)`` (s), ``p`` ``(M, 3)`` (m),
+    ``R`` ``(M, 3, 3)`` and ``v`` ``(M, 6)`` (m/s, rad/s) or ``None``, for the M >= 2 poses.
+    The interpolation is linear for the position and the given velocity only: the rotation is
+    the nearer pose's, and without velocity columns the angular velocity is zero (see
+    ``target``).
+
+    Raises PathError (a ValueError) when the file cannot be read or is not text, the header
+    lacks a required column, a value is not a number or not finite (the line is named), there
+    are fewer than two poses, the times do not strictly increase, or a quaternion is zero.
+    """
 
     REQUIRED = ("t", "x", "y", "z", "qw", "qx", "qy", "qz")
     VELOCITY = ("vx", "vy", "vz", "wx", "wy", "wz")
@@ -103,9 +127,18 @@ class CsvPath:
 
     @property
     def duration(self) -> float:
+        """The time of the last pose, s (``t[-1]``, measured from t = 0, not from ``t[0]``)."""
         return float(self.t[-1])
 
     def target(self, t: float, p0: ArrayF, R0: ArrayF) -> Target:
+        """The target at time ``t`` (s); ``p0`` and ``R0`` are ignored (absolute poses).
+
+        Position: linear between the poses around ``t``, held at the first and last pose
+        outside ``t[0] .. t[-1]``. Rotation: the nearer of the two poses (no interpolation).
+        Velocity: the given columns interpolated the same way, or else the finite difference of
+        the two positions (m/s) with zero angular velocity, zero outside ``t[0] .. t[-1]``.
+        Raises nothing.
+        """
         i = int(np.clip(np.searchsorted(self.t, t) - 1, 0, len(self.t) - 2))
         a = float(np.clip((t - self.t[i]) / (self.t[i + 1] - self.t[i]), 0.0, 1.0))
         p = (1 - a) * self.p[i] + a * self.p[i + 1]
@@ -122,7 +155,15 @@ class CsvPath:
 def check_wire(path: LinePath | CsvPath, duration: float, rate_hz: float = 140.0) -> None:
     """Every target the path gives within `duration` fits the wire (the DBC's ranges of the
     Target signals): the position within +-4 m, the feed-forward within +-4 m/s and +-32 rad/s.
-    Raises PathError naming the first pose that does not, before anything is sent."""
+    Raises PathError naming the first pose that does not, before anything is sent.
+
+    ``duration`` (s) and ``rate_hz`` (Hz) set the times checked: a ``LinePath`` at every sample
+    k / rate_hz below ``duration``, a ``CsvPath`` at its pose times up to ``duration`` + one
+    sample. The ranges are those of the x, vx and wx signals, applied to every axis. A
+    ``LinePath`` is evaluated from p0 = 0, so its position check bounds the displacement from
+    the start, not the absolute position. Raises ImportError when cantools (the DBC reader) is
+    missing.
+    """
     from . import protocol  # the DBC, read with cantools
 
     ranges = [
@@ -157,6 +198,8 @@ def check_wire(path: LinePath | CsvPath, duration: float, rate_hz: float = 140.0
 
 
 def load(source: str) -> LinePath | CsvPath:
+    """The path named by ``source``: ``"paper"`` (``PAPER``), ``"zebra"`` (``ZEBRA``), or else
+    the CSV file at that path (``CsvPath``). Raises PathError as ``CsvPath`` does."""
     if source == "paper":
         return PAPER
     if source == "zebra":

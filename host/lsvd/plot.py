@@ -13,7 +13,13 @@ Run = dict[str, npt.NDArray[np.float64]]
 
 
 def read_log(path: str | Path) -> Run:
-    """A CSV log of lsvd-sim or lsvd-host as columns of floats (rows of status < 0 dropped)."""
+    """A CSV log of lsvd-sim or lsvd-host as columns of floats (rows of status < 0 dropped).
+
+    Returns a dict from column name to a float64 array ``(M,)`` of the M rows kept, in the log's
+    units (t in s, angles in rad, qd1..qd6 in rad/s, pos_err in m). A log without a ``status``
+    column keeps every row. Raises ValueError when no row is left or a value is not a number
+    (TypeError for a short row), OSError when the file cannot be read.
+    """
     with open(path, newline="") as f:
         reader = csv.DictReader(f)
         rows = [r for r in reader if int(float(r.get("status", "0"))) >= 0]
@@ -24,7 +30,15 @@ def read_log(path: str | Path) -> Run:
 
 def plot_runs(runs: Sequence[tuple[str, Run]], out: str | Path, title: str = "") -> Path:
     """Joint velocities (solid for the first run, dashed for the second), tracking-error norms and
-    the singular regions over time, one PNG."""
+    the singular regions over time, one PNG.
+
+    ``runs`` is a non-empty sequence of ``(name, run)`` with ``run`` as ``read_log`` gives it
+    (columns t, qd1..qd6, pos_err, ori_err and regions); runs after the second are dotted, then
+    dash-dotted, then the styles repeat. The errors are drawn in mm and mrad (1e3 times the
+    logged values). ``out`` is the PNG's path (its folder is created); ``title`` replaces the
+    default title of the top panel. Returns ``out`` as a Path. Raises IndexError for no runs and
+    KeyError for a missing column.
+    """
     import matplotlib
 
     matplotlib.use("Agg")

@@ -25,11 +25,16 @@ def _six(name: str, values: Sequence[float] | None) -> Limits | None:
 
 @dataclass(frozen=True)
 class Robot:
-    """A robot model the firmware can build.
+    """A robot model the firmware can build: a frozen, hashable value (``lsvd.kernel`` caches
+    the firmware's robot per value). Build one with ``preset``, ``pks``, ``scara``, ``from_dh``
+    or ``of``; the firmware checks it when it is first used (``lsvd.kernel.c_robot``).
 
     ``kind`` is ``"preset"`` (``params`` empty, ``name`` the preset), ``"pks"`` (the paper's
-    skeleton, docs/paper.md, frame conventions: ``params = (l1, l2, l3bar, l5)``) or ``"scara"``
-    (``params = (d1, l1, l2, l5)``). Limits left as ``None`` keep the firmware's.
+    skeleton, docs/paper.md, frame conventions: ``params = (l1, l2, l3bar, l5)``, m),
+    ``"scara"`` (``params = (d1, l1, l2, l5)``, m) or ``"dh"`` (``params`` the 24 values of the
+    columns d, a, alpha, offset of a DH table, m and rad; ``extra`` the prismatic mask and the
+    base and tool transforms). ``q_min``, ``q_max`` (rad, m for a prismatic joint) and
+    ``qdot_max`` (rad/s, m/s) are 6 values each; limits left as ``None`` keep the firmware's.
     """
 
     kind: str
@@ -42,6 +47,10 @@ class Robot:
 
     @classmethod
     def preset(cls, name: str) -> Robot:
+        """The firmware's preset ``name`` (one of ``PRESETS``), with its own limits.
+
+        Raises ValueError for a name that is not a preset.
+        """
         if name not in PRESETS:
             raise ValueError(f"unknown robot preset {name!r}; known presets: {', '.join(PRESETS)}")
         return cls(kind="preset", name=name)
@@ -77,7 +86,15 @@ class Robot:
         q_max: Sequence[float] | None = None,
         qdot_max: Sequence[float] | None = None,
     ) -> Robot:
-        """The paper's PUMA-type skeleton with custom lengths (metres)."""
+        """The paper's PUMA-type skeleton with custom lengths: shoulder height ``l1``, upper arm
+        ``l2``, forearm ``l3bar`` = l3 + l4 and wrist-to-tool ``l5``, all in m.
+
+        ``q_min``, ``q_max`` (rad) and ``qdot_max`` (rad/s), 6 values each, replace the
+        firmware's defaults (+-pi rad, 5 rad/s). Raises ValueError when a limit does not have 6
+        finite values. The lengths (finite; ``l2``, ``l3bar`` > 0, ``l5`` >= 0) and the limits
+        (min <= max, speeds > 0) are checked by the firmware at first use, which raises
+        ValueError then.
+        """
         return cls._custom("pks", (l1, l2, l3bar, l5), q_min, q_max, qdot_max)
 
     @classmethod
@@ -92,7 +109,13 @@ class Robot:
         q_max: Sequence[float] | None = None,
         qdot_max: Sequence[float] | None = None,
     ) -> Robot:
-        """A SCARA with a spherical wrist (paper section 2.5) with custom lengths (metres)."""
+        """A SCARA with a spherical wrist (paper section 2.5) with custom lengths: base height
+        ``d1``, links ``l1`` and ``l2``, wrist-to-tool ``l5`` (tool pointing down), all in m.
+
+        Joint 3 is prismatic along +z (its limits in m and m/s; the firmware's defaults are the
+        same numbers as ``pks``'s). The firmware wants ``l1``, ``l2`` > 0, ``d1`` finite and
+        ``l5`` >= 0. Limits and errors as ``pks``.
+        """
         return cls._custom("scara", (d1, l1, l2, l5), q_min, q_max, qdot_max)
 
     @classmethod
@@ -114,12 +137,21 @@ class Robot:
     ) -> Robot:
         """A robot from a standard DH table (per joint ``d``, ``a``, ``alpha``, joint ``offset``).
 
-        Frame i-1 -> i is Rz(q + offset) Tz(d) Tx(a) Rx(alpha). Angles are radians unless
-        ``degrees``. ``base`` (world <- frame 0) and ``tool`` (frame 6 <- tool) are 4x4
-        homogeneous transforms; the tool point is the tool frame's origin (frame 6 by default).
+        Frame i-1 -> i is Rz(q + offset) Tz(d) Tx(a) Rx(alpha), or Rz(offset) Tz(d + q) Tx(a)
+        Rx(alpha) for a prismatic joint.
+        ``d``, ``a`` (m), ``alpha`` and ``offset`` (rad unless ``degrees``; offset defaults to
+        zeros) have 6 values each; ``degrees`` converts ``alpha`` and ``offset`` only.
+        ``prismatic`` is 6 flags (default: all revolute). ``base`` (world <- frame 0) and ``tool``
+        (frame 6 <- tool) are 4x4 homogeneous transforms (nested rows); the tool point is the tool
+        frame's origin (frame 6 by default). ``name`` names the model; ``q_min``, ``q_max``,
+        ``qdot_max`` as for ``pks`` (firmware default +-pi and 5 rad/s).
         The firmware checks that the arm belongs to the family (joint 1 perpendicular to joint 2,
         joints 2 and 3 parallel, a spherical wrist with 4 perpendicular to 5 perpendicular to 6;
-        SCARA when joint 3 is prismatic) and refuses it with the violated condition otherwise.
+        SCARA when joint 3 is prismatic) and refuses it with the violated condition otherwise,
+        at first use (ValueError then).
+
+        Raises ValueError here when a column, ``prismatic`` or a limit does not have 6 values, a
+        value is not finite, or ``base``/``tool`` is not a finite 4x4 transform.
         """
         k = math.pi / 180.0 if degrees else 1.0
         cols = {
@@ -156,13 +188,19 @@ class Robot:
         )
 
     def transform(self, label: str) -> tuple[float, ...] | None:
-        """The 16 row-major values of the ``base`` or ``tool`` transform of a DH robot."""
+        """The 16 row-major values of the ``base`` or ``tool`` transform of a DH robot (``label``
+        ``"base"`` or ``"tool"``); ``None`` when it was not given (the identity) or the robot is
+        not a DH robot. Raises nothing.
+        """
         values = tuple(v for key, v in self.extra if key.startswith(label) and key != label)
         return values if len(values) == 16 else None
 
     @classmethod
     def of(cls, robot: str | Robot) -> Robot:
-        """A Robot from a preset name or a Robot."""
+        """A Robot from a preset name (``Robot.preset``) or a Robot (returned as it is).
+
+        Raises ValueError for an unknown preset name or a value of any other type.
+        """
         if isinstance(robot, Robot):
             return robot
         if isinstance(robot, str):

@@ -20,6 +20,19 @@ REGION_NAMES = {0: "none", 1: "S", 2: "E", 3: "S+E", 4: "W", 5: "S+W", 6: "E+W",
 
 
 def sweep(robot: str, n: int, precision: str, eps: float, seed: int) -> list[dict[str, object]]:
+    """One robot's rows of the sweep, one per set of regions met, in mask order.
+
+    ``robot`` is a preset name; ``n`` configurations are drawn from ``seed``: q uniform in
+    [-pi, pi) rad (the SCARA's prismatic q3 in [-0.21, 0) m), half of them with the elbow joint
+    (q3; the SCARA's q2) and q5 within 0.3 rad of 0 or pi, and xdot standard normal. The
+    solvers run in ``precision`` with the bound ``eps``; the reference J and the region masks
+    come from the float64 build. Each row holds ``robot``, ``regions`` (a name of
+    ``REGION_NAMES``), ``n`` (its count) and, for ``lsvd``, ``dlsi`` and ``pinv``, the largest
+    relative error against numpy.linalg.solve (no region) or relative residual
+    |J qdot - xdot| / |xdot| (inside), and ``<solver>_rate``, the largest |qdot_i| (rad/s; m/s
+    for the SCARA's prismatic joint).
+    Raises ValueError for an unknown robot or precision, or ``eps`` not finite and > 0.
+    """
     rng = np.random.default_rng(seed)
     q = rng.uniform(-np.pi, np.pi, (n, 6))
     if robot == "scara":
@@ -59,6 +72,9 @@ def sweep(robot: str, n: int, precision: str, eps: float, seed: int) -> list[dic
 
 
 def main(argv: list[str] | None = None) -> int:
+    """The ``lsvd-sweep`` command: prints the table of ``sweep`` for each ``--robot`` (all
+    presets by default). ``argv`` defaults to ``sys.argv[1:]``. Returns 0; bad options exit
+    through argparse (SystemExit 2)."""
     parser = argparse.ArgumentParser(
         prog="lsvd-sweep",
         description=(

@@ -416,7 +416,18 @@ static void test_controller(void)
     CHECK(ok, "140 steps succeed");
     CHECK(ctrl.status.cycle == 140u && ctrl.status.pos_err < LSVD_R(0.02), "tracks: %g",
           (double)ctrl.status.pos_err);
-    CHECK(lsvd_controller_set_target(NULL, NULL) == LSVD_CTRL_ERR_INVALID_INPUT, "target NULL");
+    CHECK(lsvd_controller_set_target(NULL, NULL) == LSVD_CTRL_ERR_NOT_CONFIGURED, "ctrl NULL");
+    CHECK(lsvd_controller_set_target(&ctrl, NULL) == LSVD_CTRL_ERR_INVALID_INPUT, "target NULL");
+    /* a refused configuration leaves the running controller as it was */
+    cfg.eps = LSVD_R(0.0);
+    CHECK(lsvd_controller_init(&ctrl, &cfg) == LSVD_ERR_ARGUMENT && ctrl.initialised &&
+              ctrl.status.cycle == 140u && next_path_point(cur, next, force) == LSVD_CTRL_OK,
+          "a refused eps keeps the controller running");
+    cfg.eps = LSVD_R(0.04);
+    cfg.target_timeout_cycles = 0u;
+    CHECK(lsvd_controller_init(&ctrl, &cfg) == LSVD_ERR_ARGUMENT && ctrl.status.cycle == 141u,
+          "a zero target timeout is refused");
+    cfg.target_timeout_cycles = 3u;
     /* one code space: every code from the most negative error to the last fault has a text of
      * its own, and nothing outside it is named */
     for (i = LSVD_ERR_LAST; i < (int)LSVD_CTRL_FAULT_COUNT; ++i) {
@@ -473,6 +484,16 @@ static void test_stream_limits(void)
     t.rotation[0][0] = t.rotation[0][0] * LSVD_R(1.1);
     CHECK(lsvd_controller_set_target(&ctrl, &t) == LSVD_CTRL_ERR_INVALID_TARGET, "not a rotation");
     t.rotation[0][0] = ctrl.tool_rotation[0][0];
+    for (r = 0; r < 3; ++r) { /* a mirror image: orthonormal columns, det -1 */
+        t.rotation[r][2] = -ctrl.tool_rotation[r][2];
+    }
+    cfg.target_turn_max = ctrl.config.target_turn_max;
+    ctrl.config.target_turn_max = LSVD_R(0.0); /* not caught by the turn check either */
+    CHECK(lsvd_controller_set_target(&ctrl, &t) == LSVD_CTRL_ERR_INVALID_TARGET, "a reflection");
+    ctrl.config.target_turn_max = cfg.target_turn_max;
+    for (r = 0; r < 3; ++r) {
+        t.rotation[r][2] = ctrl.tool_rotation[r][2];
+    }
     for (r = 0; r < 3; ++r) { /* a half turn about z: orthonormal, 180 degrees from the tool */
         t.rotation[r][0] = -ctrl.tool_rotation[r][0];
         t.rotation[r][1] = -ctrl.tool_rotation[r][1];

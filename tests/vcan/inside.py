@@ -18,6 +18,8 @@ import time
 import traceback
 from pathlib import Path
 
+from lsvd.simulator import Simulator
+
 ROOT = Path(__file__).resolve().parents[2]
 OUT = ROOT / "build" / "vm"
 SIM = str(ROOT / "build" / "lsvd-sim")
@@ -29,23 +31,13 @@ def sh(*cmd: str) -> str:
     return subprocess.run(cmd, capture_output=True, text=True, check=True).stdout
 
 
-def start_sim(*args: str) -> subprocess.Popen:
-    p = subprocess.Popen(
-        [SIM, "--quiet", *args], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True
-    )
-    line = p.stderr.readline()
-    if "SocketCAN on" not in line:
-        raise RuntimeError(f"lsvd-sim did not start: {line}")
-    return p
+def start_sim(*args: str) -> Simulator:
+    return Simulator(list(args), sim=SIM)
 
 
-def stop(p: subprocess.Popen) -> dict:
-    if p.poll() is None:
-        p.send_signal(signal.SIGTERM)
-    out, _ = p.communicate(timeout=120)
-    last = out.strip().splitlines()[-1] if out.strip() else "{}"
-    summary = json.loads(last) if last.startswith("{") else {}
-    summary["_exit"] = p.returncode
+def stop(sim: Simulator) -> dict:
+    summary = dict(sim.stop(timeout=120) or {})
+    summary["_exit"] = sim.returncode
     return summary
 
 

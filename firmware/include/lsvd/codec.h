@@ -13,7 +13,9 @@
  * fit its signal), _ERR_NOT_FINITE, _ERR_LENGTH (a frame whose length is not the message's),
  * _ERR_QUATERNION (x^2 + y^2 + z^2 > 1 beyond rounding).
  *
- * Time: O(signals) bit operations per frame; no allocation, no state but the assembler's.
+ * Time: O(signals) bit operations per frame (at most 64 bits); no allocation, no state but the
+ * assembler's (in the lsvd_target_assembler passed). Nothing here checks a frame's identifier
+ * against its kind: classify first, then unpack with the kind found.
  */
 #ifndef LSVD_CODEC_H
 #define LSVD_CODEC_H
@@ -41,6 +43,9 @@ typedef struct {
 #define LSVD_CAN_NODE_DEFAULT 1u
 #define LSVD_CODEC_MAX_SIGNALS 8
 
+/* The messages of firmware/lsvd.dbc, in its order, each with its signals in DBC order (the order
+ * of values[] below). Physical units: x, y, z m; qx, qy, qz the unit quaternion's vector part;
+ * vx, vy, vz m/s; wx, wy, wz rad/s; q1..q6 rad; exec_time us; the others plain integers. */
 typedef enum {
     LSVD_MSG_NMT = 0,       /* command, node */
     LSVD_MSG_SYNC,          /* (no signals) */
@@ -59,8 +64,6 @@ typedef enum {
     LSVD_MSG_UNKNOWN = -1
 } lsvd_msg_kind;
 
-/* Errors: the negative LSVD_ERR_* of error.h (ARGUMENT, RANGE, NOT_FINITE, LENGTH, QUATERNION). */
-
 /* NMT commands and states (CiA 301) */
 #define LSVD_NMT_START 0x01u
 #define LSVD_NMT_STOP 0x02u
@@ -75,7 +78,7 @@ typedef enum {
 #define LSVD_EMCY_RESET 0x0000u
 #define LSVD_EMCY_DEADLINE 0x6100u
 #define LSVD_EMCY_STALL 0x6110u          /* the control loop missed more periods than allowed */
-#define LSVD_EMCY_ID_COLLISION 0x8150u   /* another transmitter uses one of the node's identifiers */
+#define LSVD_EMCY_ID_COLLISION 0x8150u   /* another transmitter uses one of our identifiers */
 #define LSVD_EMCY_TARGET_TIMEOUT 0x8130u
 #define LSVD_EMCY_INVALID_TARGET 0x8210u
 #define LSVD_EMCY_INVALID_INPUT 0xFF02u
@@ -109,21 +112,46 @@ typedef enum {
 #define LSVD_STATE_STOPPED 3u  /* NMT not operational */
 #define LSVD_STATE_ABORTED 4u  /* deadline overrun */
 
-/* The kind of a frame for this node (LSVD_MSG_UNKNOWN for anything else). */
+/* The kind of a frame for node id `node` (1..127; with 0 the EMCY identifier is SYNC's), by its
+ * identifier alone (length and data are not looked at): LSVD_MSG_UNKNOWN for any other
+ * identifier or a NULL frame. O(LSVD_MSG_COUNT) compares, no state. */
 lsvd_msg_kind lsvd_codec_classify(uint8_t node, const lsvd_can_frame *frame);
-/* Number of signals of a kind, or a negative error. */
+/* Number of signals of a kind (0..LSVD_CODEC_MAX_SIGNALS), or LSVD_ERR_ARGUMENT for a kind
+ * outside LSVD_MSG_NMT..LSVD_MSG_STATUS. O(1). */
 int lsvd_codec_signal_count(lsvd_msg_kind kind);
 
+/*
+ * Pack a message: the identifier (plus node for the per-node messages), the length and data.
+ *   kind    in: LSVD_MSG_NMT .. LSVD_MSG_STATUS.       node  in: node id (unused by NMT, SYNC).
+ *   values  in: lsvd_codec_signal_count(kind) physical values, DBC order (units above), finite;
+ *           may be NULL for SYNC.                        frame out: cleared, then filled.
+ * Values are rounded to the nearest step (half away from zero); within half a step outside the
+ * signal's range they saturate. Returns 0, LSVD_ERR_ARGUMENT (NULL, unknown kind; frame
+ * untouched), LSVD_ERR_NOT_FINITE or LSVD_ERR_RANGE (frame then partly written: do not send).
+ * Time: O(bits of the message). Memory: stack only, no state.
+ */
 int lsvd_codec_pack(lsvd_msg_kind kind, uint8_t node, const real_t *values, lsvd_can_frame *frame);
+/*
+ * Unpack a frame of kind `kind` (its identifier is not checked) into values (out,
+ * lsvd_codec_signal_count(kind) reals, physical units, DBC order; may be NULL for SYNC).
+ * Every bit pattern decodes. Returns 0, LSVD_ERR_ARGUMENT (NULL, unknown kind) or
+ * LSVD_ERR_LENGTH (frame->len is not the message's); values untouched on error.
+ * Time: O(bits of the message). Memory: stack only, no state.
+ */
 int lsvd_codec_unpack(lsvd_msg_kind kind, const lsvd_can_frame *frame, real_t *values);
 
-/* Where signal s of a kind sits: its first bit (Intel order), its length, whether it is signed.
- * Returns 0 or LSVD_ERR_ARGUMENT. */
+/* Where signal s (0 .. count - 1) of a kind sits: its first bit (Intel order), its length in
+ * bits, whether it is signed. Returns 0 or LSVD_ERR_ARGUMENT (a bad kind or s, a NULL output;
+ * outputs untouched). O(1), no state. */
 int lsvd_codec_signal_bits(lsvd_msg_kind kind, int s, uint8_t *start, uint8_t *length,
                            bool *is_signed);
-/* The raw integer of signal s in a frame (sign-extended), as a PDO-mapped object holds it. */
+/* The raw integer of signal s in a frame (sign-extended), as a PDO-mapped object holds it;
+ * frame->len is not checked. Returns 0 or LSVD_ERR_ARGUMENT (NULL, a bad kind or s; *raw
+ * untouched). O(bits of the signal), no state. */
 int lsvd_codec_raw(lsvd_msg_kind kind, const lsvd_can_frame *frame, int s, int32_t *raw);
 
+/* Joins Target1..4 of one counter into an lsvd_target. All its state is here: clear it with
+ * lsvd_target_assembler_init() before the first feed. */
 typedef struct {
     uint8_t counter;        /* counter of the parts held */
     uint8_t parts;          /* bit k: Target(k+1) held */
@@ -131,10 +159,19 @@ typedef struct {
     uint32_t dropped;       /* incomplete targets dropped because a newer counter arrived */
 } lsvd_target_assembler;
 
+/* Clear *a (not NULL: not checked): no part held, dropped = 0. O(1). */
 void lsvd_target_assembler_init(lsvd_target_assembler *a);
-/* Feed the unpacked values of a Target1..4 frame. A part with a new counter starts a new target
- * (the incomplete one is dropped). Returns 1 with *target filled when all four parts of one
- * counter are in, 0 while incomplete, or a negative error (the assembly is reset). */
+/*
+ * Feed the unpacked values of a Target1..4 frame.
+ *   a       in/out: initialised.    kind  in: LSVD_MSG_TARGET1 .. LSVD_MSG_TARGET4.
+ *   values  in: the 4 values lsvd_codec_unpack() gave for kind, counter first.
+ *   target  out: written only when 1 is returned (rotation from the normalised quaternion).
+ * A part with a new counter starts a new target (the incomplete one is dropped and counted); a
+ * part again with the same counter replaces the one held. Returns 1 when all four parts of one
+ * counter are in, 0 while incomplete, LSVD_ERR_QUATERNION (qx^2 + qy^2 + qz^2 > 1 beyond 4
+ * steps; the assembly is reset) or LSVD_ERR_ARGUMENT (NULL, another kind; *a untouched).
+ * Time: O(1), about 40 flops and a sqrt. Memory: state in *a only.
+ */
 int lsvd_target_assembler_feed(lsvd_target_assembler *a, lsvd_msg_kind kind, const real_t *values,
                                lsvd_target *target);
 

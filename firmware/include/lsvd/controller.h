@@ -27,10 +27,11 @@
  * is exact and no joint limit clips) the commanded tool velocity changes by at most a_max dt per
  * sample. With a_max >= K v_max / 2 the clipped feedback never overshoots a still target
  * (the defaults are a_max = K v_max / 2).
- * Targets are checked when set: finite values, a proper rotation, within reach, a feed-forward
- * twist within the speed limits, within target_jump_max of the measured tool position and within
- * target_turn_max of the measured tool orientation (a target set before any sample has measured
- * the tool is checked at its first use).
+ * Targets are checked when set: finite values, a rotation (orthonormal columns to 1e-3; the sign
+ * of the determinant is not checked), within reach, a feed-forward twist within the speed
+ * limits, within target_jump_max of the measured tool position and within target_turn_max of the
+ * measured tool orientation (a target set before any sample has measured the tool is checked at
+ * its first use).
  *
  * Integration: fill an lsvd_controller_config (lsvd_controller_config_init gives the paper's
  * defaults for a preset), lsvd_controller_init() it, then call lsvd_controller_step() once per
@@ -38,14 +39,18 @@
  * next_path_point() (next_path_point.h). All state is in the lsvd_controller; no allocation.
  *
  * Contract of a step: returns LSVD_CTRL_OK or one of the fault codes below. On any fault the
- * robot stops: next_angle holds current_angle, joint by joint; a joint whose reading is not
- * finite holds the last command (0 before any, when the fault says not to move); next_angle is
- * never NaN. A fault does not latch: the next valid call
- * resumes (a streamed target that arrives again ends a timeout).
+ * robot stops: next_angle holds current_angle, joint by joint (clamped into the joint limits
+ * when it reads at most limit_tolerance outside them); a joint whose reading is not finite holds
+ * the last command (0 before any, when the fault says not to move; without an initialised
+ * controller all six are 0 then); next_angle is never NaN. A fault does not latch: the next
+ * valid call resumes (a streamed target that arrives again ends a timeout).
  *
- * Time: one lsvd_frames_eval, one factorisation and one inverse per call; bounded, no loops that
- * depend on data except the DLSI/pinv reference solvers' fixed sweep bound. Memory: the
- * controller is about 300 reals; a few hundred bytes of stack.
+ * Time: one lsvd_frames_eval, one factorisation, one inverse and one lsvd_jacobian (the step's
+ * tool twist; a second one for DLSI and pinv) per call; bounded, no loops that depend on data
+ * except the DLSI/pinv reference solvers' fixed sweep bound. `make flops` counts 1,461 flops per
+ * call with the local inverse, about 11,500 with DLSI or pinv. Memory: the controller is 728
+ * bytes in the float build (1,424 in double); about 1.1 KiB of stack at most on a Cortex-M4F,
+ * through DLSI (docs/platforms.md).
  */
 #ifndef LSVD_CONTROLLER_H
 #define LSVD_CONTROLLER_H
@@ -64,6 +69,7 @@
 extern "C" {
 #endif
 
+/* The paper's joint vector (next_path_point): six reals, rad (m for a prismatic joint). */
 typedef real_t vect6[6];
 
 /* Return codes of a step (and of next_path_point). */
@@ -72,9 +78,9 @@ typedef real_t vect6[6];
 #define LSVD_CTRL_ERR_INVALID_INPUT 2  /* NULL, or NaN/Inf in current_angle or current_force */
 #define LSVD_CTRL_ERR_JOINT_LIMIT 3    /* current_angle outside the joint position limits */
 #define LSVD_CTRL_ERR_TARGET_TIMEOUT 4 /* streaming: no target yet, or none for too many cycles */
-#define LSVD_CTRL_ERR_SOLVER 5         /* the solver refused (elbow-restricted in the elbow region) */
+#define LSVD_CTRL_ERR_SOLVER 5         /* solver refused: elbow-restricted in the elbow region */
 #define LSVD_CTRL_ERR_NUMERIC 6        /* a non-finite joint rate was computed */
-#define LSVD_CTRL_ERR_INVALID_TARGET 7 /* set_target: non-finite values, or not a rotation */
+#define LSVD_CTRL_ERR_INVALID_TARGET 7 /* set_target: non-finite, or not a proper rotation */
 #define LSVD_CTRL_ERR_TARGET_UNREACHABLE 8 /* set_target: outside the robot's reach */
 #define LSVD_CTRL_ERR_TARGET_JUMP 9        /* set_target: farther than target_jump_max from the
                                               measured tool position */
@@ -84,10 +90,10 @@ typedef real_t vect6[6];
                                                the measured tool orientation */
 #define LSVD_CTRL_FAULT_COUNT 12            /* codes are 0 .. LSVD_CTRL_FAULT_COUNT - 1 */
 
-/* lsvd_controller_init() errors (negative) */
-/* Configuration errors (lsvd_controller_config_init, lsvd_controller_init): LSVD_ERR_ARGUMENT
- * (NULL, eps/gain/rate not finite and > 0, bad method) or a robot code of error.h. */
+/* Configuration errors are negative (error.h): see lsvd_controller_config_init() and
+ * lsvd_controller_init() below. */
 
+/* The inverse a step uses (config.method); lsvd_controller_init() refuses any other value. */
 typedef enum {
     LSVD_CTRL_LSVD = 0,                  /* local SVD inverse, eq. (13)/(14) */
     LSVD_CTRL_LSVD_ELBOW_RESTRICTED = 1, /* eq. (14) only */
@@ -95,21 +101,25 @@ typedef enum {
     LSVD_CTRL_PINV = 3                   /* SVD pseudo-inverse */
 } lsvd_ctrl_method;
 
+/* Where the desired pose comes from (config.source); a step takes any value other than
+ * LSVD_TARGET_PATH as LSVD_TARGET_STREAM. */
 typedef enum {
     LSVD_TARGET_PATH = 0,  /* the path of config.path, from the pose of the first call */
     LSVD_TARGET_STREAM = 1 /* targets set by lsvd_controller_set_target() */
 } lsvd_target_source;
 
+/* What lsvd_controller_init() checks and copies; lsvd_controller_config_init() fills the
+ * defaults given below. A limit of 0 means none. */
 typedef struct {
-    lsvd_robot robot;
+    lsvd_robot robot;               /* finished (robot.h); not re-checked by the controller */
     lsvd_ctrl_method method;
-    real_t eps;                     /* singular-region bound, 0.04 */
-    real_t gain;                    /* K = gain I, 20 */
-    real_t rate_hz;                 /* 140 */
+    real_t eps;                     /* singular-region bound (lsvd.h), 0.04 */
+    real_t gain;                    /* K = gain I, 1/s, 20 */
+    real_t rate_hz;                 /* sample rate, Hz (dt = 1 / rate_hz), 140 */
     real_t step_max;                /* largest |next - current| per joint and step, rad; 0: none */
     lsvd_target_source source;
     lsvd_path path;                 /* for LSVD_TARGET_PATH */
-    uint32_t target_timeout_cycles; /* for LSVD_TARGET_STREAM: default 3 */
+    uint32_t target_timeout_cycles; /* for LSVD_TARGET_STREAM: default 3; at least 1 */
     real_t target_jump_max;         /* m: largest accepted distance between a target and the
                                        measured tool position, 0.05; 0: none */
     real_t target_turn_max;         /* rad: largest accepted angle between a target's and the
@@ -129,6 +139,7 @@ typedef struct {
 #define LSVD_LIMIT_POSITION 4u /* a command was clipped to the position limits */
 #define LSVD_LIMIT_TOOL 8u     /* the Cartesian speed or acceleration limits shaped the command */
 
+/* What the last step measured and commanded (lsvd_controller.status, read-only for callers). */
 typedef struct {
     uint32_t cycle;       /* calls so far, this one included */
     int fault;            /* the last return code */
@@ -136,12 +147,14 @@ typedef struct {
     uint8_t limited;      /* LSVD_LIMIT_* of this sample */
     real_t t;             /* path time of this sample, s */
     real_t pos_err;       /* |p_d - p|, m */
-    real_t ori_err;       /* |e_o| */
-    real_t position[3];   /* tool position p at current_angle */
-    real_t qdot[6];       /* the joint rates commanded (after limits) */
-    real_t twist[6];      /* J(current_angle) qdot: the tool twist [v; w] commanded */
+    real_t ori_err;       /* |e_o| (dimensionless) */
+    real_t position[3];   /* tool position p at current_angle, m */
+    real_t qdot[6];       /* the joint rates commanded (after limits), rad/s (m/s) */
+    real_t twist[6];      /* J(current_angle) qdot: the tool twist [v; w] commanded, m/s, rad/s */
 } lsvd_controller_status;
 
+/* A controller: all of its state, no pointers. Start it with lsvd_controller_init(); callers
+ * read status and change nothing but through the functions below. */
 typedef struct {
     lsvd_controller_config config;
     lsvd_params params;
@@ -162,32 +175,54 @@ typedef struct {
     lsvd_controller_status status;
 } lsvd_controller;
 
-/* The defaults for a preset: lsvd, eps 0.04, K = 20, 140 Hz, the paper's path (the Zebra-0 path
- * and the 1 degree step limit for "zebra0"), stream timeout 3 cycles, the Cartesian limits of the
- * fields above. Returns 0, LSVD_ERR_ARGUMENT for NULL, or the robot's error code
- * (robot.h) for an unknown preset. */
+/* The defaults for a preset (robot.h): lsvd, eps 0.04, K = 20, 140 Hz, the paper's path (the
+ * Zebra-0 path and the 1 degree step limit for "zebra0"), stream timeout 3 cycles, the Cartesian
+ * limits of the fields above. config out (cleared, then filled); preset in, a preset's name.
+ * Returns LSVD_OK, or LSVD_ERR_ARGUMENT for a NULL argument (config untouched) or an unknown
+ * preset (config left cleared). O(number of presets), stack only. */
 int lsvd_controller_config_init(lsvd_controller_config *config, const char *preset);
 
-/* Check the configuration and start a controller from it (no target, no motion yet).
- * Returns 0 or LSVD_ERR_ARGUMENT (NULL; eps, gain, rate not finite and > 0; a limit
- * negative or not finite; an unknown method; a path source without a path). */
+/*
+ * Check the configuration and start a controller from it (no target, no motion yet).
+ *   ctrl    out: on success cleared, then set (all its previous state is lost).
+ *   config  in: copied; its robot finished.
+ * Returns LSVD_OK or LSVD_ERR_ARGUMENT: NULL; eps, gain or rate_hz (for a path source also
+ * path.omega) not finite and > 0; a limit negative or not finite; target_timeout_cycles 0; a
+ * method beyond LSVD_CTRL_PINV. A refused configuration leaves ctrl untouched (a running
+ * controller keeps running as it was). O(1). Memory: state in *ctrl only.
+ */
 int lsvd_controller_init(lsvd_controller *ctrl, const lsvd_controller_config *config);
 
-/* One sample. See the contract above. */
+/*
+ * One sample (the contract of a step is above).
+ *   ctrl           in/out: initialised by lsvd_controller_init(); status is updated.
+ *   current_angle  in: joint readings, rad (m for a prismatic joint).
+ *   next_angle     out: the command for the next sample, rad (m); written on every call.
+ *   current_force  in: six values, only checked to be finite.
+ * Returns LSVD_CTRL_OK or a fault: NOT_CONFIGURED (ctrl NULL or not initialised), INVALID_INPUT
+ * (a NULL or non-finite input; with next_angle NULL nothing is written or changed), JOINT_LIMIT,
+ * TARGET_TIMEOUT, TARGET_JUMP or TARGET_TURN (a streamed target set before the first sample,
+ * refused at its first use), SOLVER or NUMERIC. Time and memory: as above, state in *ctrl only.
+ */
 int lsvd_controller_step(lsvd_controller *ctrl, const real_t current_angle[6], real_t next_angle[6],
                          const real_t current_force[6]);
 
-/* Streaming: the newest complete target. Refused, with the previous one kept so that the robot
- * is never commanded from it: non-finite values or a rotation that is not one
- * (LSVD_CTRL_ERR_INVALID_TARGET), outside the robot's reach (_TARGET_UNREACHABLE), a
+/* Streaming: the newest complete target (ctrl in/out, initialised; target in, copied when
+ * accepted). Refused, with the previous one kept so that the robot is never commanded from it:
+ * ctrl NULL or not initialised (LSVD_CTRL_ERR_NOT_CONFIGURED), target NULL (_INVALID_INPUT),
+ * non-finite values, or a rotation that is not proper (columns not orthonormal to 1e-3, or a
+ * reflection: det R < 0) (_INVALID_TARGET), outside the robot's reach (_TARGET_UNREACHABLE), a
  * feed-forward twist above the tool speed limits (_TARGET_FEEDFORWARD), farther than
  * target_jump_max from the measured tool position (_TARGET_JUMP) or turned more than
- * target_turn_max from its orientation (_TARGET_TURN). Returns 0 when accepted. */
+ * target_turn_max from its orientation (_TARGET_TURN); the last two only once a step has measured
+ * the tool. Returns 0 when accepted (the target's age restarts). Accepted whatever the source, but
+ * only LSVD_TARGET_STREAM follows it. O(1), one cos. Memory: state in *ctrl only. */
 int lsvd_controller_set_target(lsvd_controller *ctrl, const lsvd_target *target);
 
 /* The caller skipped `periods` samples (a stalled loop): the robot held its last command
  * meanwhile, so the commanded tool twist restarts from zero (the acceleration limit ramps it up
- * again) and a streamed target ages by `periods` cycles. No effect on NULL. */
+ * again) and a streamed target ages by `periods` cycles (saturating). No effect on NULL or for
+ * periods = 0. Call it before the next step. O(1). Memory: state in *ctrl only. */
 void lsvd_controller_missed(lsvd_controller *ctrl, uint32_t periods);
 
 #ifdef __cplusplus

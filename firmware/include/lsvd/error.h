@@ -9,7 +9,8 @@
  * controller's faults (LSVD_CTRL_ERR_* in controller.h, 1..LSVD_CTRL_FAULT_COUNT-1), returned only
  * by lsvd_controller_step(), lsvd_controller_set_target() and next_path_point(), and sent on the
  * bus in the Status frame's fault byte. A fault holds the robot; it does not mean the call was
- * misused. lsvd_inverse() alone returns a non-negative region mask on success (lsvd.h).
+ * misused. lsvd_inverse() and lsvd_solve() return a non-negative region mask on success (lsvd.h);
+ * the few functions that return a count or a flag say so in their contracts.
  *
  * Time: lsvd_error_text() is a switch, O(1). Memory: static strings, no state.
  */
@@ -42,12 +43,17 @@ extern "C" {
 #define LSVD_ERR_LINK_LENGTH (-14)    /* a link of the arm plane has zero length */
 #define LSVD_ERR_PRISMATIC (-15)      /* a prismatic joint where the structure has a revolute one */
 #define LSVD_ERR_LIMITS (-16)         /* a joint limit not finite, min > max, or speed <= 0 */
+/* reference.h */
+#define LSVD_ERR_NOT_CONVERGED (-17) /* the Jacobi SVD reached its sweep bound (result still used) */
 
-#define LSVD_ERR_LAST LSVD_ERR_LIMITS /* the most negative code */
+#define LSVD_ERR_LAST LSVD_ERR_NOT_CONVERGED /* the most negative code */
 
 /*
- * A short English description of any code: LSVD_OK, a negative LSVD_ERR_*, or a positive
- * controller fault. Never NULL; "unknown code" for anything else.
+ * A short English description of a code.
+ *   code  in: LSVD_OK, a negative LSVD_ERR_* or a positive LSVD_CTRL_ERR_* (controller.h); any
+ *         other int is accepted too.
+ * Returns a static, NUL-terminated string, never NULL: "unknown code" for anything else.
+ * Time: one switch, O(1). Memory: no state, reentrant.
  */
 const char *lsvd_error_text(int code);
 

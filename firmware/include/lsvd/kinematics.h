@@ -15,8 +15,14 @@
  * Prismatic joints contribute [z_i; 0]. All results are in the base frame 0, linear rows first;
  * 6x6 matrices are flat row-major arrays (J[6 * row + column]).
  *
- * Time: lsvd_frames_eval() is a fixed sequence of six Rodrigues rotations (12 sin/cos and about
- * 330 flops); the others are straight-line code. No allocation, no state.
+ * Time: lsvd_frames_eval() is a fixed sequence of six Rodrigues rotations (a sin and a cos per
+ * revolute joint; about 1,000 flops together with lsvd_factorise(), as `make flops` counts them);
+ * the others are straight-line code. Memory: no allocation, no state; the caller owns the
+ * lsvd_frames (63 reals) and lsvd_factors (23 reals and two bytes).
+ *
+ * Integration: once per sample, lsvd_frames_eval() -> lsvd_factorise() -> lsvd_inverse()
+ * (lsvd.h). None of these functions checks its pointers: each must be non-NULL, and robot the
+ * one the frames were evaluated for, finished by lsvd_robot_finish() (robot.h).
  */
 #ifndef LSVD_KINEMATICS_H
 #define LSVD_KINEMATICS_H
@@ -30,12 +36,14 @@
 extern "C" {
 #endif
 
+/* The frames of one configuration, in the base frame 0 (lengths in m): written by
+ * lsvd_frames_eval(), read by the other functions of this header. */
 typedef struct {
     real_t z[LSVD_JOINTS][3];  /* current joint axes z0..z5 */
     real_t o[LSVD_JOINTS][3];  /* current point on each axis */
     real_t o4[3];              /* wrist centre */
     real_t o6[3];              /* tool point */
-    real_t tool[3][3];         /* tool rotation, columns x6 y6 z6 (n s a of docs/paper.md, scenarios) */
+    real_t tool[3][3];         /* tool rotation, columns x6 y6 z6 (n s a, docs/paper.md) */
     real_t s[LSVD_JOINTS];     /* sin q_i (0 for prismatic joints) */
     real_t c[LSVD_JOINTS];     /* cos q_i (1 for prismatic joints) */
 } lsvd_frames;
@@ -45,8 +53,9 @@ typedef struct {
 #define LSVD_NEAR_ZERO 1u /* 1 - c < eps: angle near 0, clamp 0.5/(1 - c) */
 #define LSVD_NEAR_PI 2u   /* 1 + c < eps: angle near pi, clamp 0.5/(1 + c) */
 
-/* What the kernel of lsvd.h reads, eqs. (11)-(15). For the PKS the arm-plane pair (a, b) is
- * (q2, q2 + q3) of eq. (12); for the SCARA it is (q1, q1 + q2). */
+/* What the kernel of lsvd.h reads, eqs. (11)-(15): written by lsvd_factorise(). For the PKS the
+ * arm-plane pair (a, b) is (q2, q2 + q3) of eq. (12); for the SCARA it is (q1, q1 + q2). Lengths
+ * (J11_11, h) in m, the rest dimensionless. */
 typedef struct {
     real_t c1, s1;          /* PKS: z1 = [c1 s1 0] (Omega_1) */
     real_t J11_11;          /* PKS: -alpha, the shoulder term (eq. 11 with erratum 1) */
@@ -60,10 +69,47 @@ typedef struct {
     uint8_t wrist;          /* same, for c5 */
 } lsvd_factors;
 
+/*
+ * Forward kinematics at q by the product of exponentials: fills every field of *frames.
+ *   robot   in: finished (lsvd_robot_finish() or a constructor returned LSVD_OK).
+ *   q       in: joint positions q1..q6, rad (m for a prismatic joint); finite. Not checked
+ *           against the joint limits.
+ *   frames  out: axes z_i and points o_i, o4, o6 (m), the tool rotation, sin and cos of each q_i.
+ * No return value, no checks. Time: fixed, a sin and a cos per revolute joint and about 970
+ * flops. Memory: stack only (about 220 bytes on a Cortex-M4F), no state.
+ */
 void lsvd_frames_eval(const lsvd_robot *robot, const real_t q[LSVD_JOINTS], lsvd_frames *frames);
+
+/*
+ * End-effector Jacobian J of eq. (2) at the frames' configuration: [v; w] of o6 = J qdot.
+ *   robot   in: the robot the frames were evaluated for.   frames  in: from lsvd_frames_eval().
+ *   J       out: 6x6 row-major, all 36 entries written: the linear rows (m/rad; dimensionless
+ *           in a prismatic column), then the angular ones (dimensionless; 0 in a prismatic one).
+ * No checks. Time: fixed, 72 flops. Memory: stack only, no state.
+ */
 void lsvd_jacobian(const lsvd_robot *robot, const lsvd_frames *frames, real_t J[36]);
+
+/*
+ * Wrist Jacobian J_w of eq. (4), the Jacobian of the wrist centre o4: column i is
+ * [z_i x (o4 - o_i); z_i] for joints 1..3 and [0; z_i] for the wrist joints 4..6 (their axes
+ * pass through o4), so J_w = [[J11, 0], [J21, J22]] is block lower-triangular. A prismatic
+ * column is [z_i; 0]. Arguments, units and checks as lsvd_jacobian(); Jw out, all 36 written.
+ * Time: fixed, 36 flops. Memory: stack only, no state.
+ */
 void lsvd_wrist_jacobian(const lsvd_robot *robot, const lsvd_frames *frames, real_t Jw[36]);
-/* eps: the singular-region bound (docs/errata.md#e4); the region tests are 1 -+ c < eps. */
+
+/*
+ * The factors of J_w: J11 in the basis (z1, z0 x z1, z0) of eq. (12) with J11_11 = -alpha
+ * (eq. 11, docs/errata.md#e1) for the PKS, the horizontal plane for the SCARA; J22 = [z3 z4 z5],
+ * c5 = z3 . z5 and s5, h = o6 - o4; and the encoder-level elbow (c3; SCARA c2) and wrist (c5)
+ * region codes, LSVD_NEAR_ZERO when 1 - c < eps, LSVD_NEAR_PI when 1 + c < eps.
+ *   robot, frames  in: as lsvd_jacobian().
+ *   eps            in: the singular-region bound (docs/errata.md#e4), finite and > 0, 0.04 by
+ *                  default (from 1 on every configuration is in both regions); the same eps as
+ *                  the lsvd_params passed to lsvd_inverse().
+ *   factors        out: every field written (SCARA: c1 = 1, s1 = 0, J11_11 = 0).
+ * No checks. Time: fixed, about 45 flops. Memory: stack only, no state.
+ */
 void lsvd_factorise(const lsvd_robot *robot, const lsvd_frames *frames, real_t eps,
                     lsvd_factors *factors);
 

@@ -17,10 +17,11 @@
  * every clamped eigenvalue of the 2x2 blocks is at most 0.5 / eps.
  *
  * Return: a non-negative bit mask of the regions that were active (LSVD_REGION_*), or a negative
- * error code. On error qdot is set to zero (the robot holds).
+ * error code. On error qdot is set to zero (the robot holds), unless qdot itself is NULL.
  *
- * Time: straight-line code with one branch per region; 54 flops worst case for the PKS and 42
- * for the SCARA, counted by `make flops` from this source. Memory: a few reals of stack.
+ * Time: straight-line code with one branch per region; 54 flops worst case for the PKS (56 for
+ * an arm with a lateral offset, the PUMA 560) and 42 for the SCARA, counted by `make flops` from
+ * this source. Memory: a few reals of stack (72 bytes on a Cortex-M4F), no state.
  */
 #ifndef LSVD_LSVD_H
 #define LSVD_LSVD_H
@@ -38,24 +39,45 @@ extern "C" {
 #define LSVD_REGION_ELBOW 2    /* 1 - c3 < eps or 1 + c3 < eps (SCARA: c2) */
 #define LSVD_REGION_WRIST 4    /* 1 - c5 < eps or 1 + c5 < eps */
 
-/* Errors (error.h): LSVD_ERR_ARGUMENT (NULL pointer or eps not > 0), LSVD_ERR_ELBOW_RESTRICTED
- * (the elbow-restricted variant called inside the elbow region). */
-
+/* Which inverse of J11 step (8) uses. lsvd_inverse() treats any value other than
+ * LSVD_METHOD_ELBOW_RESTRICTED as LSVD_METHOD_LSVD. */
 typedef enum {
     LSVD_METHOD_LSVD = 0,            /* eq. (13) in the elbow region, (14) outside */
     LSVD_METHOD_ELBOW_RESTRICTED = 1 /* eq. (14) only: arms whose q3 range excludes the region */
 } lsvd_method;
 
-/* The region bound and the constants computed from it once (not counted: paper 2.1). */
+/* The region bound and the constants computed from it once (not counted: paper 2.1). Filled by
+ * lsvd_params_init(); eps is in m for the shoulder test |alpha| < eps and dimensionless for the
+ * cosine tests 1 -+ c < eps (docs/errata.md#e4). */
 typedef struct {
     real_t eps;          /* region bound (default 0.04) */
     real_t inv_eps;      /* 1 / eps */
     real_t half_inv_eps; /* 0.5 / eps */
 } lsvd_params;
 
-/* Fill params for the bound eps; returns LSVD_ERR_ARGUMENT unless eps is finite and > 0. */
+/*
+ * Fill params for the region bound eps: eps, 1/eps and 0.5/eps.
+ *   params  out: written only on success.
+ *   eps     in: finite and > 0 (the paper's 0.04).
+ * Returns LSVD_OK, or LSVD_ERR_ARGUMENT for a NULL params or an eps that is not finite and > 0
+ * (params untouched). Time: O(1), two divisions. Memory: no state.
+ */
 int lsvd_params_init(lsvd_params *params, real_t eps);
 
+/*
+ * The local SVD inverse qdot = J_w^+ [v - w x h; w], steps (8)-(10) above.
+ *   robot    in: the finished robot the factors were computed for.
+ *   params   in: from lsvd_params_init(), with the eps that was given to lsvd_factorise().
+ *   method   in: LSVD_METHOD_LSVD, or LSVD_METHOD_ELBOW_RESTRICTED (eq. 14 only).
+ *   factors  in: from lsvd_factorise() for this sample.
+ *   xdot     in: [v; w] of the tool point o6, base frame, m/s and rad/s; finite (not checked:
+ *            a NaN comes out in qdot).
+ *   qdot     out: joint rates q1..q6, rad/s (m/s for a prismatic joint); written on every call.
+ * Returns the mask of active regions (LSVD_REGION_*, >= 0; never SHOULDER for the SCARA), or,
+ * with qdot zeroed: LSVD_ERR_ARGUMENT for a NULL pointer (qdot NULL: nothing written), or
+ * LSVD_ERR_ELBOW_RESTRICTED for the restricted method inside the elbow region.
+ * Time: straight-line, at most 56 flops (see above). Memory: stack only, no state.
+ */
 int lsvd_inverse(const lsvd_robot *robot, const lsvd_params *params, lsvd_method method,
                  const lsvd_factors *factors, const real_t xdot[6], real_t qdot[6]);
 

@@ -5,8 +5,9 @@
  *
  * runs lsvd_controller_step() on the controller bound with lsvd_controller_bind(). This pointer is
  * the firmware's only mutable global: the paper's signature has no context argument. Without a
- * bound controller the call returns LSVD_CTRL_ERR_NOT_CONFIGURED and next_angle = current_angle.
- * Return codes, time and memory: those of lsvd_controller_step() (controller.h).
+ * bound controller the call returns LSVD_CTRL_ERR_NOT_CONFIGURED and next_angle = current_angle
+ * (all six zero when a reading is not finite). Return codes, time and memory: those of
+ * lsvd_controller_step() (controller.h).
  */
 #ifndef LSVD_NEXT_PATH_POINT_H
 #define LSVD_NEXT_PATH_POINT_H
@@ -17,11 +18,19 @@
 extern "C" {
 #endif
 
-/* Bind the controller that next_path_point() drives (NULL unbinds). Not thread-safe: bind
- * before the first sample. */
+/* Bind the controller that next_path_point() drives (NULL unbinds). ctrl (in, kept) should be
+ * initialised by lsvd_controller_init() and outlive the binding; it is not checked here. Not
+ * thread-safe: bind before the first sample. O(1): one pointer store. */
 void lsvd_controller_bind(lsvd_controller *ctrl);
+/* The bound controller, or NULL. O(1), no side effect. */
 lsvd_controller *lsvd_controller_bound(void);
 
+/*
+ * One sample of the bound controller: lsvd_controller_step(bound, current_angle, next_angle,
+ * current_force), with its arguments (rad, m for a prismatic joint; current_force is only
+ * checked to be finite), return codes (LSVD_CTRL_OK or a positive LSVD_CTRL_ERR_*), time and
+ * memory.
+ */
 int next_path_point(vect6 current_angle, vect6 next_angle, vect6 current_force);
 
 #ifdef __cplusplus

@@ -8,12 +8,15 @@
  * one lsvd_node; no allocation.
  *
  * Integration, once per control cycle:
- *     while (a frame arrived)  if (lsvd_node_receive(&node, &f, flags, now_us) == LSVD_NODE_SYNC) ...
+ *     while (a frame arrived)
+ *         if (lsvd_node_receive(&node, &f, flags, now_us) == LSVD_NODE_SYNC) ...
  *     lsvd_node_cycle_begin(&node, cycle);
  *     code = next_path_point(...);               (the controller the node was given)
  *     lsvd_node_cycle_end(&node, next_angle, code, exec_ns);   or lsvd_node_overrun(...)
  *     lsvd_node_process(&node, now_us);           (heartbeat, SDO timeout; also when idle)
  *     while (lsvd_node_pop(&node, &f)) send f;
+ * and after a stall of the loop: lsvd_node_stall(&node, periods) and
+ * lsvd_controller_missed(ctrl, periods). Not thread-safe: one thread drives the node.
  *
  * Behaviour (identifiers of the CiA 301 predefined connection set for node id N, 1..127):
  *   - boot-up: lsvd_node_init, NMT reset node (0x81) and reset communication (0x82) send the
@@ -21,8 +24,9 @@
  *     one period later (0x1017). A reset takes LSVD_NODE_RESET_US, during which the node is off
  *     the bus (frames are refused as not_operational), as a device that reboots is; then
  *     lsvd_node_process sends the boot-up. (A master that listens for the boot-up only after
- *     sending the reset, as the canopen library does, would otherwise miss it.) Reset communication restores 0x1017 and 0x1019; reset node also
- *     restores the controller's settings and clears the error history. NMT start, stop and
+ *     sending the reset, as the canopen library does, would otherwise miss it.) Reset
+ *     communication restores 0x1017 and 0x1019; reset node also restores the controller's
+ *     settings (re-initialising it at once) and clears the error history. NMT start, stop and
  *     pre-operational answer at once with a heartbeat. NMT addressed to another node is ignored.
  *   - PDOs only when operational: targets (RPDO1-4) are taken then, joint command and status
  *     (TPDO1-4) sent each cycle. SDO in pre-operational and operational.
@@ -32,8 +36,9 @@
  *     docs/safety.md and codec.h. A frame with one of the node's own transmit identifiers comes
  *     from another transmitter: refused (identifier_conflict), EMCY 0x8150.
  *
- * Memory: about 1 KiB plus the controller's. Time: each call is bounded by its frame (the SDO
- * server handles one request at a time) and the table searches of od.h.
+ * Memory: all state in one lsvd_node, about 1.6 KiB (1,584 bytes in the float build on a 64-bit
+ * host), plus the controller's. Time: each call is bounded by its frame (the SDO server handles
+ * one request at a time) and the table searches of od.h; no call loops on data otherwise.
  */
 #ifndef LSVD_NODE_H
 #define LSVD_NODE_H
@@ -51,7 +56,6 @@ extern "C" {
 #endif
 
 #define LSVD_NODE_SYNC 1        /* lsvd_node_receive: the frame was a SYNC */
-/* Errors (error.h): LSVD_ERR_ARGUMENT from lsvd_node_init (NULL, or a node id outside 1..127). */
 
 /* Flags of a received frame (what lsvd_can_frame does not carry) */
 #define LSVD_FRAME_EXTENDED 1u
@@ -66,6 +70,8 @@ extern "C" {
 
 #define LSVD_NMT_RESET_COMMUNICATION 0x82u
 
+/* The identity objects and the power-on heartbeat of a node. The strings are kept by pointer:
+ * they must outlive the node (NULL reads as an empty string). */
 typedef struct {
     const char *device_name;      /* 0x1008, at most 31 characters */
     const char *hardware_version; /* 0x1009 */
@@ -77,9 +83,11 @@ typedef struct {
     uint16_t heartbeat_ms;        /* the power-on value of 0x1017 */
 } lsvd_node_identity;
 
-/* The defaults: "lsvd controller", 100 ms of heartbeat, product code 'LSVD'. */
+/* Fill *id with the defaults: "lsvd controller", software "lsvd 0.1.0", 100 ms of heartbeat,
+ * product code 'LSVD', revision 0x00010000, vendor id and serial 0. No effect on NULL. O(1). */
 void lsvd_node_identity_init(lsvd_node_identity *id);
 
+/* The SDO server's one transfer, inside lsvd_node (not for callers). */
 typedef struct {
     uint8_t state;       /* idle, downloading or uploading segments */
     uint8_t toggle;
@@ -91,6 +99,9 @@ typedef struct {
     uint64_t deadline_us;
 } lsvd_sdo_server;
 
+/* A CANopen node: all of its state, and the controller it drives. Start it with
+ * lsvd_node_init(); callers may read the counters and change nothing but through the functions
+ * below. */
 typedef struct {
     lsvd_controller *ctrl;
     lsvd_controller_config defaults;  /* restored by NMT reset node */
@@ -144,45 +155,88 @@ typedef struct {
     uint8_t out_count;
 } lsvd_node;
 
-/* Start the node for `ctrl` (whose configuration becomes the one NMT reset node restores) and
- * queue its boot-up. identity NULL: lsvd_node_identity_init's. Returns 0 or
- * LSVD_ERR_ARGUMENT. */
+/*
+ * Start the node and queue its boot-up heartbeat (0x700 + node_id, one byte 0); the node is
+ * then pre-operational and sends the next heartbeat one period later.
+ *   node      out: cleared, then set.
+ *   ctrl      in, kept: initialised and outliving the node; its configuration becomes the one
+ *             NMT reset node restores.
+ *   node_id   in: 1..127.
+ *   identity  in, copied (its strings by pointer), or NULL for lsvd_node_identity_init's.
+ *   now_us    in: the monotonic clock, us.
+ * Returns LSVD_OK, or LSVD_ERR_ARGUMENT (node or ctrl NULL, node_id outside 1..127; node
+ * untouched). O(1).
+ */
 int lsvd_node_init(lsvd_node *node, lsvd_controller *ctrl, uint8_t node_id,
                    const lsvd_node_identity *identity, uint64_t now_us);
 
-/* One received frame (flags: LSVD_FRAME_*). Returns LSVD_NODE_SYNC for a SYNC, else 0. */
+/*
+ * One received frame, at now_us (us, monotonic). flags: LSVD_FRAME_*; any flag set, or a length
+ * above 8, refuses the frame as not_classic. A frame not used is counted by reason (rejected[],
+ * the next Status's reject); a refused target or an identifier conflict also raises an EMCY, at
+ * most one per reason every 140 cycles.
+ * Returns LSVD_NODE_SYNC for a SYNC of length 0 or 1 (run a cycle in sync mode), else 0;
+ * node or frame NULL: 0, nothing done. Time: bounded by the frame (one SDO request; a complete
+ * target runs lsvd_controller_set_target()). Memory: state in *node and the controller.
+ */
 int lsvd_node_receive(lsvd_node *node, const lsvd_can_frame *frame, uint32_t flags,
                       uint64_t now_us);
 
-/* Before the controller's call of cycle `cycle` (counted from 0): ages the target stream. */
+/* Before the controller's call of cycle `cycle` (counted from 0, the loop's own count): the
+ * target stream ages by the cycles since the previous call, a stall included. No effect on
+ * NULL. O(1). */
 void lsvd_node_cycle_begin(lsvd_node *node, uint32_t cycle);
-/* After it: EMCY when the fault changed, and when operational the joint command and Status. */
+/* After it, with the command next_angle (rad) and the return code the controller gave and the
+ * call's execution time exec_ns (ns): an EMCY when the fault changed (0x0000 when it cleared; a
+ * target timeout only once a target was seen) and, when operational, TPDO1-3 (joint command)
+ * and TPDO4 (Status, exec_time saturating at 8191.875 us). No effect if node or next_angle is
+ * NULL. O(1): at most 5 frames queued. */
 void lsvd_node_cycle_end(lsvd_node *node, const real_t next_angle[6], int code, uint32_t exec_ns);
-/* Instead of cycle_end when the call overran its deadline and the loop aborts: EMCY 0x6100,
- * Status "aborted" with the angles the robot holds, then stopped. */
+/* Instead of cycle_end when the call overran its deadline and the loop aborts: EMCY 0x6100
+ * (detail: exec_ns in us, saturating), Status "aborted" with the angles the robot holds (rad)
+ * when operational, then NMT stopped and a heartbeat; the node stays stopped until an NMT
+ * command. No effect if node or held_angle is NULL. O(1): at most 6 frames queued. */
 void lsvd_node_overrun(lsvd_node *node, const real_t held_angle[6], uint32_t exec_ns);
-/* The loop missed `periods` periods in a row (a stall): EMCY 0x6110. */
+/* The loop missed `periods` periods in a row (a stall): EMCY 0x6110 (detail: periods, saturating
+ * at 65535), counted in stalls; not rate-limited. No effect on NULL. O(1). */
 void lsvd_node_stall(lsvd_node *node, uint64_t periods);
-/* Heartbeat and SDO timeout; call every cycle and while idle. */
+/* Heartbeat (every 0x1017 ms, none for 0), the SDO timeout (LSVD_SDO_TIMEOUT_US) and the end of
+ * a reset (then the boot-up), at now_us (us, monotonic); call every cycle and while idle. No
+ * effect on NULL. O(1). */
 void lsvd_node_process(lsvd_node *node, uint64_t now_us);
 
-/* The next frame to send; false when there is none. */
+/* The oldest queued frame, copied to *frame; false when there is none or an argument is NULL.
+ * The queue holds LSVD_NODE_OUT_QUEUE frames; one that found it full was dropped and counted in
+ * out_dropped. O(1). */
 bool lsvd_node_pop(lsvd_node *node, lsvd_can_frame *frame);
 
-/* The Status state of a return code (LSVD_STATE_*). */
+/* The Status state (LSVD_STATE_*) of a step's return code: STOPPED when not operational,
+ * WAITING before a streaming controller's first accepted target, else TRACKING for
+ * LSVD_CTRL_OK and HOLDING for a fault (never ABORTED: lsvd_node_overrun sends that). node not
+ * NULL (not checked). O(1), no side effect. */
 uint8_t lsvd_node_status_state(const lsvd_node *node, int code);
 
-/* SDO-level access to the dictionary, as the server does it (for integration and tests):
- * read into data (at most cap bytes, *len set) or write len bytes. 0 or an abort code. */
+/* SDO-level access to the dictionary, as the server does it (for integration and tests); node
+ * and the buffers not NULL (not checked). Both return 0 or a CiA 301 abort code
+ * (LSVD_SDO_ABORT_*, od.h) and take O(entries) for the table search.
+ * Read: the value's little-endian bytes into data (at most cap; strings cut at
+ * LSVD_OD_MAX_BYTES), its size in *len. Aborts NO_OBJECT, NO_SUBINDEX or GENERAL (cap too
+ * small); data and *len untouched then. */
 uint32_t lsvd_node_od_read(lsvd_node *node, uint16_t index, uint8_t sub, uint8_t *data,
                            size_t cap, size_t *len);
+/* Write: len bytes, exactly the type's size. Aborts NO_OBJECT, NO_SUBINDEX, READ_ONLY, LENGTH,
+ * STATE (a controller setting or 0x1019 while operational) or RANGE (an integer out of range,
+ * 1 for 0x1019, a non-finite REAL32, a configuration lsvd_controller_init() refuses). A setting
+ * re-initialises the controller (od.h: a refused eps leaves it uninitialised). */
 uint32_t lsvd_node_od_write(lsvd_node *node, uint16_t index, uint8_t sub, const uint8_t *data,
                             size_t len);
 
-/* Names of the LSVD_REJECT_* reasons (the DBC's value table of Status.reject, in snake case). */
+/* Name of an LSVD_REJECT_* reason (the DBC's value table of Status.reject, in snake case): a
+ * static string, "?" for reason >= LSVD_REJECT_COUNT, never NULL. O(1). */
 const char *lsvd_node_reject_name(unsigned reason);
-/* The identifiers the node transmits (EMCY, TPDO1-4, heartbeat, SDO response); returns how
- * many were written (at most cap). */
+/* The identifiers the node node_id transmits, in this order: EMCY, heartbeat, TPDO1-3, TPDO4
+ * and the SDO response (7 in all). Writes at most cap of them to ids; returns how many were
+ * written (0 for a NULL ids). O(1), no state. */
 size_t lsvd_node_transmit_ids(uint8_t node_id, uint32_t *ids, size_t cap);
 
 #ifdef __cplusplus

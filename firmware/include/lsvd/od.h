@@ -9,9 +9,12 @@
  * controller it drives; lsvd_od_read/lsvd_od_write convert between them and the little-endian
  * bytes of an SDO transfer. Writes to the controller's settings re-initialise the controller with
  * the new configuration, which lsvd_controller_init checks (a refused value is "out of range").
+ * A re-initialisation restarts the controller (path start, target and status are lost), and a
+ * refused eps leaves it uninitialised: lsvd_controller_init clears it before checking eps.
  *
  * Error codes are the CiA 301 SDO abort codes (LSVD_SDO_ABORT_*), 0 on success.
- * Time: a linear search of the table (about 150 entries) per access; no allocation.
+ * Time: a linear search of the table (165 entries) per access; no allocation. Memory: the table
+ * is static const; every value lives in the lsvd_node and its controller.
  */
 #ifndef LSVD_OD_H
 #define LSVD_OD_H
@@ -63,6 +66,7 @@ extern "C" {
 
 #define LSVD_OD_MAX_BYTES 32u /* the longest value (a VISIBLE_STRING) */
 
+/* One (index, subindex) of the dictionary: an entry of the static const table of od.c. */
 typedef struct {
     uint16_t index;
     uint8_t sub;
@@ -70,18 +74,23 @@ typedef struct {
     uint16_t type;       /* LSVD_OD_* data type */
     uint8_t flags;       /* LSVD_OD_READ | ... */
     uint8_t field;       /* which value (od.c) */
-    int32_t low;         /* integers: the accepted range of a write */
+    int32_t low;         /* integers: the accepted range of a write, low .. high */
     uint32_t high;
     const char *object;  /* the object's name (ParameterName of the index) */
     const char *name;    /* the entry's name (of the subindex; the object's for a VAR) */
 } lsvd_od_entry;
 
-/* The table, in index order; lsvd_od_count() entries. */
+/* The table, in index order: the number of its entries. O(1), no state. */
 size_t lsvd_od_count(void);
+/* Entry i (0 .. lsvd_od_count() - 1), static storage; NULL past the end. O(1), no state. */
 const lsvd_od_entry *lsvd_od_at(size_t i);
-/* The entry of (index, sub), or NULL; *abort (if not NULL) tells which of the two is missing. */
+/* The entry of (index, sub), or NULL; then *abort (if abort is not NULL) is
+ * LSVD_SDO_ABORT_NO_SUBINDEX when the index exists, else LSVD_SDO_ABORT_NO_OBJECT; on success
+ * *abort is untouched. O(entries): a linear search, no state. */
 const lsvd_od_entry *lsvd_od_find(uint16_t index, uint8_t sub, uint32_t *abort);
-/* The size in bytes of a value of the entry's type (strings: their current length). */
+/* The size in bytes of a value of a CiA 301 data type (LSVD_OD_BOOLEAN .. LSVD_OD_REAL32): 1, 2
+ * or 4; 0 for LSVD_OD_VISIBLE_STRING (a string's size is its current length, which only the
+ * value knows) and any other type. O(1), no state. */
 size_t lsvd_od_type_size(uint16_t type);
 
 #ifdef __cplusplus

@@ -15,15 +15,28 @@
 extern "C" {
 #endif
 
+/* A line path with a cosine velocity profile (above), in the base frame. Filled by
+ * lsvd_path_paper(), lsvd_path_zebra() or by hand; lsvd_controller_init() requires a finite
+ * omega > 0 for a path source. */
 typedef struct {
     real_t velocity[3]; /* xdot_p, m/s */
     real_t omega;       /* rad/s */
 } lsvd_path;
 
-void lsvd_path_paper(lsvd_path *path); /* paper, Section 3 (irb2000) */
-void lsvd_path_zebra(lsvd_path *path); /* Zebra-0 experiment */
+/* Fill *path (out, non-NULL: not checked) with the path of the paper's Section 3 (irb2000):
+ * xdot_p = [0.05 0.2 0.2] m/s, omega = pi/2 rad/s. O(1), no state. */
+void lsvd_path_paper(lsvd_path *path);
+/* As lsvd_path_paper(), the Zebra-0 experiment's: [0.01 0.05 0.05] m/s, omega = pi/5 rad/s. */
+void lsvd_path_zebra(lsvd_path *path);
 
-/* Desired position p and velocity v at time t from the start position p0. */
+/*
+ * The desired position and velocity at time t: p = p0 + xdot_p sin(omega t) / omega and
+ * v = xdot_p cos(omega t) (the angular velocity is zero, the orientation the caller's).
+ *   path  in: omega finite and != 0.     t   in: time since the start, s.
+ *   p0    in: start position, m.         p   out: position, m (may be p0).
+ *   v     out: linear velocity, m/s.
+ * No checks; pointers non-NULL. Time: a sin, a cos and 12 flops. Memory: no state.
+ */
 void lsvd_path_eval(const lsvd_path *path, real_t t, const real_t p0[3], real_t p[3], real_t v[3]);
 
 #ifdef __cplusplus

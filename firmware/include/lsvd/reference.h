@@ -4,15 +4,19 @@
  *   lsvd_svd6()         one-sided (Hestenes) Jacobi SVD, at most LSVD_SVD_MAX_SWEEPS sweeps;
  *   lsvd_dlsi_inverse() the paper's DLSI with the exact sigma_min, eqs. (16)/(17):
  *                       qdot = sum_i sigma_i / (sigma_i^2 + lambda^2) v_i u_i^T xdot,
- *                       lambda^2 = 0 if sigma_min >= eps else eps^2 - sigma_min^2 (docs/errata.md#e6);
+ *                       lambda^2 = 0 if sigma_min >= eps else eps^2 - sigma_min^2
+ *                       (docs/errata.md#e6);
  *   lsvd_pinv_inverse() the SVD pseudo-inverse, singular values below 6 * machine eps * sigma_max
  *                       treated as zero (numpy.linalg.pinv's default tolerance).
  *
- * Return: 0, or LSVD_ERR_ARGUMENT for a NULL pointer or eps <= 0, or LSVD_REF_NOT_CONVERGED
- * when the sweep bound was reached (the result is still computed from the last sweep).
+ * Return: 0, or LSVD_ERR_NOT_CONVERGED when the sweep bound was reached (the result is still
+ * computed from the last sweep); the two inverses also LSVD_ERR_ARGUMENT for a NULL pointer or
+ * eps not > 0. lsvd_svd6() checks no pointer.
  *
- * Time: fixed bound of LSVD_SVD_MAX_SWEEPS x 15 rotations of 12-vectors (about 25,000 flops worst
- * case); typically 6 to 8 sweeps. Memory: two 6x6 matrices of stack.
+ * Time: fixed bound of LSVD_SVD_MAX_SWEEPS x 15 rotations of 12-vectors (about 1,850 flops a
+ * sweep, so about 56,000 flops worst case); typically 4 to 7 sweeps, the last one rotating
+ * nothing, and the bound is reached in a few of 10^5 random configurations (`make flops` counts
+ * about 11,500 flops per control cycle with DLSI). Memory: two 6x6 matrices of stack.
  */
 #ifndef LSVD_REFERENCE_H
 #define LSVD_REFERENCE_H
@@ -25,14 +29,39 @@ extern "C" {
 #endif
 
 #define LSVD_SVD_MAX_SWEEPS 30
-/* Errors (error.h): LSVD_ERR_ARGUMENT (NULL pointer, eps or lambda not > 0). */
-#define LSVD_REF_NOT_CONVERGED (-3)
+/* The sweep bound: reaching it returns LSVD_ERR_NOT_CONVERGED (error.h). */
 
-/* Matrices are flat row-major 6x6. A = W V^T with W = U diag(sigma): on return W holds the columns sigma_i u_i, V the right
- * singular vectors and sigma their norms (unsorted). */
+/*
+ * One-sided Jacobi SVD of a 6x6 matrix: A = W V^T with W = U diag(sigma).
+ *   A      in: flat row-major 6x6, finite; not modified.
+ *   W      out: the columns sigma_i u_i.
+ *   V      out: the right singular vectors v_i (columns, orthonormal).
+ *   sigma  out: the norms of W's columns, the singular values (>= 0, unsorted).
+ * Returns 0 when a sweep rotated no column pair (each |w_p . w_q| <= LSVD_EPSILON |w_p| |w_q|),
+ * or LSVD_ERR_NOT_CONVERGED after LSVD_SVD_MAX_SWEEPS sweeps. No NULL checks.
+ * Time: at most 30 sweeps of 15 rotations (see above). Memory: stack only, no state.
+ */
 int lsvd_svd6(const real_t A[36], real_t W[36], real_t V[36], real_t sigma[6]);
 
+/*
+ * DLSI with the exact sigma_min, eqs. (16)/(17) (see above).
+ *   J     in: end-effector Jacobian (lsvd_jacobian()), flat row-major 6x6, finite.
+ *   eps   in: bound on sigma_min, > 0 (the region bound, 0.04).
+ *   xdot  in: [v; w] of the tool point, base frame, m/s and rad/s.
+ *   qdot  out: joint rates, rad/s (m/s for a prismatic joint).
+ * Returns 0, LSVD_ERR_NOT_CONVERGED (qdot computed from the last sweep all the same), or
+ * LSVD_ERR_ARGUMENT for a NULL pointer or eps not > 0 (NaN included), qdot untouched.
+ * Time: lsvd_svd6() plus about 180 flops. Memory: W, V, sigma on the stack (about 350 bytes
+ * on a Cortex-M4F), no state.
+ */
 int lsvd_dlsi_inverse(const real_t J[36], real_t eps, const real_t xdot[6], real_t qdot[6]);
+
+/*
+ * SVD pseudo-inverse qdot = J^+ xdot: singular values at or below 6 LSVD_EPSILON sigma_max
+ * contribute nothing. Arguments and units as lsvd_dlsi_inverse() (no eps). Returns 0,
+ * LSVD_ERR_NOT_CONVERGED (qdot computed all the same) or LSVD_ERR_ARGUMENT for a NULL pointer
+ * (qdot untouched). Time and memory as lsvd_dlsi_inverse().
+ */
 int lsvd_pinv_inverse(const real_t J[36], const real_t xdot[6], real_t qdot[6]);
 
 #ifdef __cplusplus

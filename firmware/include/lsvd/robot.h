@@ -3,12 +3,13 @@
  *
  * A robot is stored as a product of exponentials: for every joint, its axis direction and one point
  * on the axis with all joints at zero, plus the tool frame at zero. Everything is expressed in the
- * robot's base frame 0, whose z axis is joint 1 (z0 = [0 0 1], docs/paper.md, frame conventions). Two structures are
- * accepted, the two of the paper:
+ * robot's base frame 0, whose z axis is joint 1 (z0 = [0 0 1], docs/paper.md, frame conventions).
+ * Lengths are in m, angles in rad. Two structures are accepted, the two of the paper:
  *
  *   LSVD_PKS    PUMA-type: joint 1 vertical, joint 2 perpendicular to it, joint 3 parallel to
  *               joint 2 (same or opposite sense), joints 4, 5, 6 a spherical wrist with
- *               z3 . z4 = z4 . z5 = 0. Lateral and elbow offsets are allowed (the industrial 6R arms).
+ *               z3 . z4 = z4 . z5 = 0. Lateral and elbow offsets are allowed (the industrial
+ *               6R arms).
  *   LSVD_SCARA  joints 1 and 2 vertical (+z), joint 3 prismatic along +z or -z, spherical wrist
  *               (paper, section 2.5).
  *
@@ -16,8 +17,9 @@
  * (inverse link lengths, the wrist-cosine relation, the lateral offset), so the 140 Hz path never
  * recomputes them. A robot that fails the check is refused with a code that names the condition.
  *
- * Memory: one lsvd_robot is about 200 reals (800 bytes in the float build); no allocation.
- * Time: the constructors are O(1) and not meant for the control loop.
+ * Memory: one lsvd_robot is 80 reals and a few bytes (328 bytes in the float build, 648 in the
+ * double one); no allocation, no state outside it. Time: the constructors are O(1) (no loop that
+ * depends on data; the presets compare at most six names) and not meant for the control loop.
  */
 #ifndef LSVD_ROBOT_H
 #define LSVD_ROBOT_H
@@ -39,16 +41,20 @@ typedef enum {
     LSVD_SCARA = 1 /* SCARA with a spherical wrist, paper section 2.5 */
 } lsvd_structure;
 
-/* Errors: LSVD_OK or the negative LSVD_ERR_* of error.h: ARGUMENT (NULL, unknown preset name,
- * non-finite or non-positive length) and the structure checks AXIS .. LIMITS. */
+/* Errors: LSVD_OK or the negative LSVD_ERR_* of error.h: ARGUMENT (NULL, unknown preset name or
+ * structure, a non-finite value, a length out of its range) and the structure checks
+ * AXIS .. LIMITS. */
 
+/* A robot model. Set the first block (or use a constructor below), then lsvd_robot_finish(): the
+ * derived block is valid only after it returned LSVD_OK, and every other module expects a robot
+ * that passed it. Plain data, no pointers: copy it freely. */
 typedef struct {
     lsvd_structure structure;
     uint8_t prismatic;                 /* bit i set: joint i+1 is prismatic (SCARA joint 3) */
     real_t axis[LSVD_JOINTS][3];       /* joint i+1 axis direction at q = 0 (z_i of the paper) */
-    real_t point[LSVD_JOINTS][3];      /* a point on that axis at q = 0 */
+    real_t point[LSVD_JOINTS][3];      /* a point on that axis at q = 0, m */
     real_t tool_rotation[3][3];        /* tool frame at q = 0: columns x6, y6, z6 */
-    real_t tool_position[3];           /* tool point o6 at q = 0 */
+    real_t tool_position[3];           /* tool point o6 at q = 0, m */
     real_t q_min[LSVD_JOINTS];         /* joint position limits (rad or m) */
     real_t q_max[LSVD_JOINTS];
     real_t qdot_max[LSVD_JOINTS];      /* joint speed limits (rad/s or m/s), Table III */
@@ -68,19 +74,40 @@ typedef struct {
     real_t reach_radius;               /* this point (a bound, for rejecting targets) */
 } lsvd_robot;
 
-/* Finish a robot whose structure, prismatic, axis, point, tool and limit fields are set. */
+/*
+ * Check the structure of a robot whose structure, prismatic, axis, point, tool and limit fields
+ * are set, and compute the derived fields. May be called again after the limits are changed.
+ *   robot  in/out: not NULL.
+ * Returns LSVD_OK, or the code of the first failed check: LSVD_ERR_ARGUMENT (NULL, an unknown
+ * structure, a non-finite axis, point or tool position), _AXIS, _LIMITS, _BASE_AXIS, _PRISMATIC,
+ * _WRIST_ORTHO, _WRIST_POINT, _SHOULDER, _ELBOW_PARALLEL, _SCARA_AXES or _LINK_LENGTH. Tolerances:
+ * 1e-4 on directions, 1e-5 m on points and lengths; the tool rotation is not checked. On error
+ * the derived fields may be partly written: do not use the robot. O(1), stack only.
+ */
 int lsvd_robot_finish(lsvd_robot *robot);
 
-/* The paper's PUMA-type skeleton of docs/paper.md, frame conventions: shoulder height l1, upper arm l2, forearm
- * l3bar = l3 + l4, wrist-to-tool l5. Limits are set to +-pi and 5 rad/s; adjust and re-finish. */
+/*
+ * The paper's PUMA-type skeleton (docs/paper.md, frame conventions), arm horizontal along +y at
+ * q = 0: shoulder height l1, upper arm l2, forearm l3bar = l3 + l4, wrist-to-tool l5, all m.
+ *   robot  out: overwritten and finished.
+ *   l1 finite; l2 and l3bar finite and > 0; l5 finite and >= 0.
+ * Limits: +-pi rad and 5 rad/s on every joint; adjust and re-finish. Returns LSVD_OK,
+ * LSVD_ERR_ARGUMENT (NULL, a length out of its range; robot untouched) or a code of
+ * lsvd_robot_finish() (LSVD_ERR_LINK_LENGTH for l2 or l3bar below 1e-5 m). O(1), stack only.
+ */
 int lsvd_robot_pks(lsvd_robot *robot, real_t l1, real_t l2, real_t l3bar, real_t l5);
 
-/* SCARA of paper section 2.5: base height d1, links l1 and l2, wrist-to-tool l5 (tool pointing
- * down), joint 3 prismatic along +z. Limits as lsvd_robot_pks. */
+/*
+ * SCARA of paper section 2.5, both links along +x at q = 0: height d1 of the wrist centre at
+ * q3 = 0, links l1 and l2, wrist-to-tool l5 (tool pointing down), all m; joint 3 prismatic
+ * along +z. d1 finite; l1, l2 finite and > 0; l5 finite and >= 0. Limits, results and bounds as
+ * lsvd_robot_pks() (joint 3 too: +-pi m and 5 m/s).
+ */
 int lsvd_robot_scara(lsvd_robot *robot, real_t d1, real_t l1, real_t l2, real_t l5);
 
 /* One joint of a standard Denavit-Hartenberg table: frame i-1 -> i is
- * Rz(theta) Tz(d) Tx(a) Rx(alpha) with theta = q + offset (revolute) or d = d + q (prismatic). */
+ * Rz(theta) Tz(d) Tx(a) Rx(alpha) with theta = q + offset (revolute) or d = d + q (prismatic).
+ * All four reals must be finite. */
 typedef struct {
     real_t d;      /* m */
     real_t a;      /* m */
@@ -95,16 +122,23 @@ typedef struct {
  * LSVD_PKS otherwise, and lsvd_robot_finish() checks the family: the base must keep joint 1 along
  * its z axis (translations and rotations about z only), joint 1 perp. joint 2, joint 2 parallel
  * to joint 3, axes 4, 5, 6 meeting in one point with 4 perp. 5 perp. 6. Limits default to
- * +-pi and 5 rad/s. */
+ * +-pi and 5 rad/s. Translations of base and tool in m.
+ * Returns LSVD_OK, LSVD_ERR_ARGUMENT (robot or dh NULL, a non-finite value in base or tool:
+ * robot untouched; a non-finite DH value: robot already cleared) or a code of
+ * lsvd_robot_finish(). O(1): seven 4x4 products; stack only (three 4x4 matrices).
+ */
 int lsvd_robot_from_dh(lsvd_robot *robot, const lsvd_dh_joint dh[LSVD_JOINTS],
                        const real_t base[16], const real_t tool[16]);
 
 /* Presets by name: "irb2000", "zebra0", "scara", "puma560", "irb140", "kr5" (docs/algorithm.md
- * gives the figures and their sources).
- * Returns LSVD_ERR_ARGUMENT for an unknown name. */
+ * gives the figures and their sources), with their own joint limits (Table III speeds for the
+ * skeletons irb2000 and zebra0). robot out, finished; name in, NUL-terminated.
+ * Returns LSVD_OK, or LSVD_ERR_ARGUMENT for a NULL robot or name or an unknown name (robot
+ * untouched); the shipped tables pass every check. O(number of presets), stack only. */
 int lsvd_robot_preset(lsvd_robot *robot, const char *name);
 
-/* Name of a preset by index, NULL past the last one (for listing). */
+/* Name of a preset by index (0, 1, ...): a static string, or NULL for a negative index or one
+ * past the last preset (for listing). O(1), no state. */
 const char *lsvd_robot_preset_name(int index);
 
 /* The home pose of a preset, where a simulated robot starts: degrees for revolute joints, metres

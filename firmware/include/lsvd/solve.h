@@ -8,6 +8,11 @@
  *
  * xdot = [v; w] of the tool point o6 in the base frame. Each call evaluates the kinematics at q
  * (kinematics.h) and then the method; nothing is kept between calls.
+ *
+ * For a control loop prefer the steps of kinematics.h with lsvd_params prepared once: these
+ * recompute everything per call. Time: the kinematics (about 1,000 flops, 6 sin/cos) plus the
+ * method (lsvd.h, reference.h). Memory: stack only, under 1 KiB on a Cortex-M4F with the
+ * reference solvers.
  */
 #ifndef LSVD_SOLVE_H
 #define LSVD_SOLVE_H
@@ -22,10 +27,30 @@
 extern "C" {
 #endif
 
+/*
+ * Local SVD inverse at q: lsvd_params_init(), lsvd_frames_eval(), lsvd_factorise(),
+ * lsvd_inverse().
+ *   robot   in: finished (robot.h).      q     in: rad (m for a prismatic joint), finite.
+ *   xdot    in: m/s and rad/s.           eps   in: region bound, finite and > 0 (0.04).
+ *   method  in: as lsvd_inverse().       qdot  out: rad/s (m/s), written on every call.
+ * Returns the region mask (LSVD_REGION_*, >= 0), or with qdot zeroed (unless NULL)
+ * LSVD_ERR_ARGUMENT (a NULL pointer, a bad eps) or LSVD_ERR_ELBOW_RESTRICTED.
+ * Time: fixed, about 1,100 flops. Memory: stack only, no state.
+ */
 int lsvd_solve(const lsvd_robot *robot, const real_t q[6], const real_t xdot[6], real_t eps,
                lsvd_method method, real_t qdot[6]);
+
+/*
+ * DLSI at q: lsvd_frames_eval(), lsvd_jacobian(), lsvd_dlsi_inverse(); arguments as
+ * lsvd_solve(). Returns 0, LSVD_ERR_NOT_CONVERGED (qdot computed all the same) or
+ * LSVD_ERR_ARGUMENT (a NULL pointer, eps not > 0), qdot then untouched.
+ * Time: bounded by the sweep bound of reference.h. Memory: stack only, no state.
+ */
 int lsvd_dlsi_solve(const lsvd_robot *robot, const real_t q[6], const real_t xdot[6], real_t eps,
                     real_t qdot[6]);
+
+/* SVD pseudo-inverse at q: as lsvd_dlsi_solve() with lsvd_pinv_inverse() and no eps. Returns 0,
+ * LSVD_ERR_NOT_CONVERGED or LSVD_ERR_ARGUMENT (a NULL pointer; qdot untouched). */
 int lsvd_pinv_solve(const lsvd_robot *robot, const real_t q[6], const real_t xdot[6],
                     real_t qdot[6]);
 

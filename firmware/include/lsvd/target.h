@@ -13,6 +13,12 @@
 extern "C" {
 #endif
 
+/*
+ * One desired tool pose and twist, all in the base frame 0. lsvd_target_assembler_feed() fills
+ * every field; lsvd_controller_set_target() accepts it only when all 18 values are finite, the
+ * columns of rotation are orthonormal (to 1e-3), position is within the robot's reach, the twist
+ * within the tool speed limits and the pose near the measured tool's (controller.h).
+ */
 typedef struct {
     real_t position[3];    /* p_d, m, base frame */
     real_t rotation[3][3]; /* R_d = [n_d s_d a_d], a rotation matrix */

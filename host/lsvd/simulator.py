@@ -1,0 +1,143 @@
+"""``lsvd-sim`` as a child process: started, waited for until it is ready, stopped.
+
+The simulator opens its CAN transports, then writes one JSON line on standard error:
+
+    {"ready": true, "node_id": 1, "transports": [{"kind": "socketcand", "host": "127.0.0.1",
+     "port": 40123, "channel": "vcan0"}]}
+
+:class:`Simulator` reads that line (never a human-readable one), so a caller knows the port a
+``socketcand:HOST:0`` server was given and can open the bus the python-can way::
+
+    with Simulator(["--can", "socketcand:127.0.0.1:0", "--clock", "realtime"]) as sim:
+        with can.Bus(**sim.bus_config()) as bus:
+            ...
+    print(sim.summary["cycles"])
+"""
+
+from __future__ import annotations
+
+import json
+import signal
+import subprocess
+from pathlib import Path
+from typing import Any
+
+DEFAULT_SIM = Path("build/lsvd-sim")
+
+
+def bus_args(config: dict[str, Any]) -> list[str]:
+    """``can.Bus`` keyword arguments as python-can's command-line tools take them: ``-i``, ``-c``
+    and ``--bus-kwargs KEY=VALUE ...`` for the rest (socketcand's host and port)."""
+    rest = [f"{k}={v}" for k, v in config.items() if k not in ("interface", "channel")]
+    return [
+        "-i",
+        str(config["interface"]),
+        "-c",
+        str(config["channel"]),
+        *(["--bus-kwargs", *rest] if rest else []),
+    ]
+
+
+class SimulatorError(RuntimeError):
+    """The simulator exited, or said something else, before its ready line."""
+
+
+class Simulator:
+    """``lsvd-sim ARGS`` in the background (text pipes), ready once constructed.
+
+    ``args``: the simulator's options (at least one ``--can``); ``sim``: its executable;
+    ``quiet``: pass ``--quiet`` (only the ready and the JSON summary lines). Raises
+    :class:`SimulatorError` with everything the simulator printed if it did not get ready.
+    """
+
+    def __init__(
+        self,
+        args: list[str],
+        sim: Path | str = DEFAULT_SIM,
+        quiet: bool = True,
+        stdin: int | None = None,
+    ) -> None:
+        self.command = [str(sim), *(["--quiet"] if quiet else []), *args]
+        self.proc = subprocess.Popen(
+            self.command,
+            stdin=stdin,
+            stdout=subprocess.PIPE,
+            stderr=subprocess.PIPE,
+            text=True,
+        )
+        self.stderr_lines: list[str] = []
+        self.ready: dict[str, Any] = self._wait_ready()
+        self.summary: dict[str, Any] | None = None
+        self.returncode: int | None = None
+
+    def _wait_ready(self) -> dict[str, Any]:
+        assert self.proc.stderr is not None
+        for line in self.proc.stderr:
+            if line.startswith("{"):
+                try:
+                    ready = json.loads(line)
+                except json.JSONDecodeError:
+                    ready = None
+                if isinstance(ready, dict) and ready.get("ready") is True:
+                    return ready
+            self.stderr_lines.append(line)
+        self.proc.wait()
+        said = "".join(self.stderr_lines).strip() or "nothing"
+        raise SimulatorError(
+            f"lsvd-sim exited with status {self.proc.returncode} before it was ready: {said}"
+        )
+
+    @property
+    def transport(self) -> dict[str, Any]:
+        """The first transport of the ready line (kind, channel; host and port for socketcand)."""
+        return dict(self.ready["transports"][0])
+
+    @property
+    def port(self) -> int:
+        """The socketcand server's port (the first transport must be socketcand)."""
+        return int(self.transport["port"])
+
+    def bus_config(self) -> dict[str, Any]:
+        """Keyword arguments of ``can.Bus`` for the first transport."""
+        t = self.transport
+        if t["kind"] == "socketcand":
+            return {
+                "interface": "socketcand",
+                "channel": t["channel"],
+                "host": t["host"],
+                "port": int(t["port"]),
+            }
+        return {"interface": "socketcan", "channel": t["channel"]}
+
+    def bus_args(self) -> list[str]:
+        """The same, as python-can's command-line tools (and ``lsvd-host run``) take it."""
+        return bus_args(self.bus_config())
+
+    def stop(self, sig: int = signal.SIGTERM, timeout: float = 20.0) -> dict[str, Any] | None:
+        """Send ``sig`` (if still running), wait, and return the JSON summary (None if the last
+        line of standard output is not one); ``returncode`` is then set."""
+        if self.proc.poll() is None:
+            self.proc.send_signal(sig)
+        try:
+            out, err = self.proc.communicate(timeout=timeout)
+        except subprocess.TimeoutExpired:
+            self.proc.kill()
+            out, err = self.proc.communicate()
+        self.stderr_lines.append(err)
+        self.returncode = self.proc.returncode
+        lines = out.strip().splitlines()
+        self.summary = json.loads(lines[-1]) if lines and lines[-1].startswith("{") else None
+        return self.summary
+
+    @property
+    def stderr(self) -> str:
+        """What the simulator wrote on standard error, apart from the ready line (complete
+        after :meth:`stop`)."""
+        return "".join(self.stderr_lines)
+
+    def __enter__(self) -> Simulator:
+        return self
+
+    def __exit__(self, *exc: object) -> None:
+        if self.proc.poll() is None:
+            self.stop()

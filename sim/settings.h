@@ -1,0 +1,23 @@
+/*
+ * settings.h: everything the simulator's command line sets (main.c parses it; summary.c reports
+ * it). A NAN number means "the preset's default".
+ */
+#ifndef SIM_SETTINGS_H
+#define SIM_SETTINGS_H
+
+#include "bus.h"
+
+typedef struct {
+    const char *robot, *method, *scenario, *clock, *log, *deadline_clock, *q0;
+    const char *can[BUS_MAX_TRANSPORTS + 1]; /* NULL-terminated */
+    double duration, rate, deadline, eps, gain, step_deg, servo_tau, encoder_counts;
+    double contact_z, contact_k, sync_timeout, target_jump, target_turn_deg;
+    double tool_speed, tool_angular_speed, tool_accel, tool_angular_accel, rt_priority;
+    double client_rate;
+    long long inject, inject_preempt, post_abort, node_id, max_clients, target_timeout;
+    long long stall_max, heartbeat_ms;
+    int progress, quiet;
+    int n_can; /* transports given with --can */
+} settings;
+
+#endif
