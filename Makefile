@@ -95,8 +95,9 @@ m4-test: venv host/lsvd/.built $(M4)/lsvd-m4.elf
 	    -kernel $(M4)/lsvd-m4.elf > $(M4)/output.txt
 	$(PY) firmware/tools/m4/report.py $(M4)
 
-# libFuzzer harnesses (clang, installed with apt-get when missing), FUZZ_SECONDS each; the
-# corpora in fuzz/corpus grow with what the fuzzer finds.
+# libFuzzer harnesses (clang, installed with apt-get when missing), FUZZ_SECONDS each. The seeds
+# in fuzz/corpus are read; what the fuzzer finds goes to build/fuzz/corpus (the first directory),
+# so a run leaves the checkout as it was.
 FUZZ_SECONDS ?= 20
 CLANG ?= clang
 FUZZ_FLAGS := -g -O1 -fsanitize=fuzzer,address,undefined -fno-sanitize-recover=all \
@@ -104,7 +105,7 @@ FUZZ_FLAGS := -g -O1 -fsanitize=fuzzer,address,undefined -fno-sanitize-recover=a
 fuzz:
 	@command -v $(CLANG) >/dev/null || { echo "== installing clang (apt-get)"; \
 	    apt-get update -qq && $(APT_INSTALL) clang; }
-	@mkdir -p $(BUILD)/fuzz
+	@mkdir -p $(BUILD)/fuzz $(addprefix $(BUILD)/fuzz/corpus/,codec controller socketcand node)
 	$(CLANG) $(FUZZ_FLAGS) fuzz/fuzz_codec.c $(FW_SRC) -lm -o $(BUILD)/fuzz/fuzz_codec
 	$(CLANG) $(FUZZ_FLAGS) fuzz/fuzz_controller.c $(FW_SRC) -lm -o $(BUILD)/fuzz/fuzz_controller
 	$(CLANG) $(FUZZ_FLAGS) fuzz/fuzz_node.c $(FW_SRC) -lm -o $(BUILD)/fuzz/fuzz_node
@@ -114,7 +115,7 @@ fuzz:
 	set -o pipefail; for h in codec controller socketcand node; do \
 	    echo "== fuzz_$$h for $(FUZZ_SECONDS) s"; \
 	    $(BUILD)/fuzz/fuzz_$$h -max_total_time=$(FUZZ_SECONDS) -max_len=512 -print_final_stats=1 \
-	        fuzz/corpus/$$h 2>&1 | grep -E "^(#[0-9]+ +DONE|stat::number_of_executed_units|==|SUMMARY)" \
+	        $(BUILD)/fuzz/corpus/$$h fuzz/corpus/$$h 2>&1 | grep -E "^(#[0-9]+ +DONE|stat::number_of_executed_units|==|SUMMARY)" \
 	        || exit 1; done
 
 # Firmware and simulator under AddressSanitizer + UndefinedBehaviorSanitizer; the C tests and the

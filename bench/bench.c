@@ -112,8 +112,9 @@ static int solvers(const char *robot_name, const char *in_path, const char *pref
     double *in;
     double *out;
     double *ns;
-    const char *names[S_COUNT] = {"lsvd_kernel", "lsvd_kernel_elbow_restricted", "lsvd_from_q",
-                                  "dlsi", "pinv_jacobi", "lapack_dgesvd_pinv"};
+    const char *names[S_COUNT] = {"lsvd_kernel", "lsvd_kernel_elbow_restricted",
+                                  "lsvd_from_q", "dlsi",
+                                  "pinv_jacobi", "lapack_dgesvd_pinv"};
     if (f == NULL || lsvd_robot_preset(&robot, robot_name) != 0) {
         fprintf(stderr, "bench: cannot read %s or unknown robot %s\n", in_path, robot_name);
         return 2;
@@ -206,7 +207,7 @@ static int solvers(const char *robot_name, const char *in_path, const char *pref
                 }
             }
 #endif
-                break;
+            break;
             }
             c1 = cycles_now();
             ns[k] = ns_of(c1 - c0);

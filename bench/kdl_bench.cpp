@@ -29,13 +29,11 @@ static KDL::Chain chain_of(const lsvd_robot &r)
         KDL::Joint j("j", origin, axis, prismatic ? KDL::Joint::TransAxis : KDL::Joint::RotAxis);
         KDL::Frame tip = KDL::Frame::Identity();
         if (i == 5) {
-            tip = KDL::Frame(KDL::Rotation(r.tool_rotation[0][0], r.tool_rotation[0][1],
-                                           r.tool_rotation[0][2], r.tool_rotation[1][0],
-                                           r.tool_rotation[1][1], r.tool_rotation[1][2],
-                                           r.tool_rotation[2][0], r.tool_rotation[2][1],
-                                           r.tool_rotation[2][2]),
-                             KDL::Vector(r.tool_position[0], r.tool_position[1],
-                                         r.tool_position[2]));
+            tip = KDL::Frame(
+                KDL::Rotation(r.tool_rotation[0][0], r.tool_rotation[0][1], r.tool_rotation[0][2],
+                              r.tool_rotation[1][0], r.tool_rotation[1][1], r.tool_rotation[1][2],
+                              r.tool_rotation[2][0], r.tool_rotation[2][1], r.tool_rotation[2][2]),
+                KDL::Vector(r.tool_position[0], r.tool_position[1], r.tool_position[2]));
         }
         chain.addSegment(KDL::Segment(j, tip));
     }
@@ -49,14 +47,16 @@ static void run(const char *name, Solver &solver, const std::vector<double> &in,
     std::vector<double> ns(n), out(6 * n);
     KDL::JntArray q(6), qd(6);
     for (size_t k = 0; k < n; ++k) {
-        for (int i = 0; i < 6; ++i) q(i) = in[12 * k + i];
+        for (int i = 0; i < 6; ++i)
+            q(i) = in[12 * k + i];
         const double *x = &in[12 * k + 6];
         const KDL::Twist tw(KDL::Vector(x[0], x[1], x[2]), KDL::Vector(x[3], x[4], x[5]));
         const uint64_t c0 = cycles_now();
         solver.CartToJnt(q, tw, qd);
         const uint64_t c1 = cycles_now();
         ns[k] = std::max(0.0, double(c1 - c0) - overhead) * 1e9 / hz;
-        for (int i = 0; i < 6; ++i) out[6 * k + i] = qd(i);
+        for (int i = 0; i < 6; ++i)
+            out[6 * k + i] = qd(i);
     }
     char path[512];
     std::snprintf(path, sizeof path, "%s.%s.bin", prefix, name);
@@ -64,7 +64,8 @@ static void run(const char *name, Solver &solver, const std::vector<double> &in,
     std::fwrite(out.data(), sizeof(double), out.size(), f);
     std::fclose(f);
     double sum = 0;
-    for (double v : ns) sum += v;
+    for (double v : ns)
+        sum += v;
     std::sort(ns.begin(), ns.end());
     std::printf("%s\"%s\": {\"ns_median\": %.2f, \"ns_p99\": %.2f, \"ns_max\": %.2f, "
                 "\"ns_mean\": %.2f, \"n\": %zu}",
@@ -80,12 +81,14 @@ int main(int argc, char **argv)
         return 2;
     }
     FILE *f = std::fopen(argv[2], "rb");
-    if (!f) return 2;
+    if (!f)
+        return 2;
     std::fseek(f, 0, SEEK_END);
     const long size = std::ftell(f);
     std::fseek(f, 0, SEEK_SET);
     std::vector<double> in(size_t(size) / sizeof(double));
-    if (std::fread(in.data(), 1, size_t(size), f) != size_t(size)) return 2;
+    if (std::fread(in.data(), 1, size_t(size), f) != size_t(size))
+        return 2;
     std::fclose(f);
     const size_t n = in.size() / 12;
     const double hz = cycles_calibrate();

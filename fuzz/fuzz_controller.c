@@ -39,7 +39,8 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
         for (k = 0; k < 6; ++k) {
             const real_t step = next[k] - q[k];
             if (step > ctrl[m].config.robot.qdot_max[k] * ctrl[m].dt * 1.0001F + 1e-6F ||
-                next[k] > ctrl[m].config.robot.q_max[k] || next[k] < ctrl[m].config.robot.q_min[k]) {
+                next[k] > ctrl[m].config.robot.q_max[k] ||
+                next[k] < ctrl[m].config.robot.q_min[k]) {
                 abort();
             }
         }

@@ -18,9 +18,9 @@
 
 #include "lsvd/codec.h"
 
-#define BUS_QUEUE 4096
-#define BUS_POLL_FRAMES 512 /* frames a transport takes per poll at most */
-#define BUS_FRAME_FD 1      /* in struct can_frame's __res0: it arrived as a CAN FD frame */
+#define BUS_QUEUE          4096
+#define BUS_POLL_FRAMES    512 /* frames a transport takes per poll at most */
+#define BUS_FRAME_FD       1   /* in struct can_frame's __res0: it arrived as a CAN FD frame */
 #define BUS_MAX_TRANSPORTS 2
 
 struct bus_transport;

@@ -45,8 +45,8 @@ void csvlog_row(csvlog *log, uint32_t cycle, double t, const real_t q[6],
     }
     if (fprintf(log->file, ",%.9g,%.9g,%.9g,%.9g,%.9g,%.6g,%.0f,%llu,%d,%u,%d\n",
                 (double)s->position[0], (double)s->position[1], (double)s->position[2],
-                (double)s->pos_err, (double)s->ori_err, force_z, exec_ns, (unsigned long long)exec_cycles,
-                s->regions, (unsigned)s->limited, code) < 0) {
+                (double)s->pos_err, (double)s->ori_err, force_z, exec_ns,
+                (unsigned long long)exec_cycles, s->regions, (unsigned)s->limited, code) < 0) {
         failed(log);
     }
 }

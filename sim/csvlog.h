@@ -16,8 +16,8 @@
 
 typedef struct {
     FILE *file;
-    bool failed;  /* a write failed: nothing more is written */
-    int error;    /* errno of the first failure */
+    bool failed; /* a write failed: nothing more is written */
+    int error;   /* errno of the first failure */
 } csvlog;
 
 /* Returns false (errno set) when the file cannot be opened. */

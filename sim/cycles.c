@@ -19,7 +19,10 @@ uint64_t cycles_now(void)
     __asm__ __volatile__("lfence\n\trdtsc\n\tlfence" : "=a"(lo), "=d"(hi)::"memory");
     return ((uint64_t)hi << 32) | lo;
 }
-const char *cycles_source(void) { return "tsc"; }
+const char *cycles_source(void)
+{
+    return "tsc";
+}
 #elif defined(__aarch64__)
 uint64_t cycles_now(void)
 {
@@ -27,7 +30,10 @@ uint64_t cycles_now(void)
     __asm__ __volatile__("isb\n\tmrs %0, cntvct_el0" : "=r"(v)::"memory");
     return v;
 }
-const char *cycles_source(void) { return "cntvct"; }
+const char *cycles_source(void)
+{
+    return "cntvct";
+}
 #else
 uint64_t cycles_now(void)
 {
@@ -35,7 +41,10 @@ uint64_t cycles_now(void)
     clock_gettime(CLOCK_MONOTONIC, &ts);
     return (uint64_t)ts.tv_sec * 1000000000u + (uint64_t)ts.tv_nsec;
 }
-const char *cycles_source(void) { return "monotonic"; }
+const char *cycles_source(void)
+{
+    return "monotonic";
+}
 #endif
 
 double cycles_calibrate(void)

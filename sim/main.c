@@ -32,11 +32,11 @@
 #include "transports.h"
 #include "socketcand.h"
 
-#define EXIT_USAGE 2
+#define EXIT_USAGE   2
 #define EXIT_OVERRUN 3
 #define EXIT_RUNTIME 4
-#define EXIT_STALL 5
-#define DEG (3.14159265358979323846 / 180.0)
+#define EXIT_STALL   5
+#define DEG          (3.14159265358979323846 / 180.0)
 
 static volatile sig_atomic_t stop_requested = 0;
 
@@ -143,12 +143,13 @@ static int configure(settings *st, int method, lsvd_controller_config *config)
     if (lsvd_controller_config_init(config, st->robot) != LSVD_OK) {
         char robots[128];
         robot_list(robots, sizeof robots);
-        fprintf(stderr, "lsvd-sim: unknown --robot '%s' (%s)\n(try lsvd-sim --help)\n",
-                st->robot, robots);
+        fprintf(stderr, "lsvd-sim: unknown --robot '%s' (%s)\n(try lsvd-sim --help)\n", st->robot,
+                robots);
         return EXIT_USAGE;
     }
     if (st->scenario == NULL) {
-        st->scenario = st->n_can > 0 ? "stream" : (strcmp(st->robot, "zebra0") == 0 ? "zebra" : "paper");
+        st->scenario =
+            st->n_can > 0 ? "stream" : (strcmp(st->robot, "zebra0") == 0 ? "zebra" : "paper");
     }
     switch (index_of(SCENARIOS, 3, st->scenario)) {
     case 0:
@@ -175,7 +176,8 @@ static int configure(settings *st, int method, lsvd_controller_config *config)
     set_if(&config->tool_angular_speed_max, st->tool_angular_speed, 1.0);
     /* a_max = K v_max / 2 unless given (controller.h) */
     config->tool_accel_max = (real_t)(0.5 * st->gain * (double)config->tool_speed_max);
-    config->tool_angular_accel_max = (real_t)(0.5 * st->gain * (double)config->tool_angular_speed_max);
+    config->tool_angular_accel_max =
+        (real_t)(0.5 * st->gain * (double)config->tool_angular_speed_max);
     set_if(&config->tool_accel_max, st->tool_accel, 1.0);
     set_if(&config->tool_angular_accel_max, st->tool_angular_accel, 1.0);
     if (st->encoder_counts > 0.0) {
@@ -183,7 +185,7 @@ static int configure(settings *st, int method, lsvd_controller_config *config)
         const double quantum = 2.0 * 3.14159265358979323846 / st->encoder_counts;
         config->limit_tolerance =
             (real_t)(quantum > (double)config->limit_tolerance ? quantum
-                                                              : (double)config->limit_tolerance);
+                                                               : (double)config->limit_tolerance);
     }
     return 0;
 }
@@ -199,7 +201,8 @@ static int initial_pose(const settings *st, const lsvd_robot *robot, double q0[6
         }
     } else {
         real_t home[6];
-        (void)lsvd_robot_preset_home(st->robot, home); /* the preset is known: config_init took it */
+        (void)lsvd_robot_preset_home(st->robot,
+                                     home); /* the preset is known: config_init took it */
         for (i = 0; i < 6; ++i) {
             q0[i] = (double)home[i];
         }
@@ -313,7 +316,8 @@ int main(int argc, char **argv)
         {"plant", "servo-tau", "SECONDS", OPT_NUMBER, &st.servo_tau, 0, 100, false,
          "first-order servo lag (0: joints follow exactly)"},
         {NULL, "encoder-counts", "N", OPT_NUMBER, &st.encoder_counts, 0, 1e9, false,
-         "encoder counts per revolution (0: exact); the joint-limit\ntolerance becomes one count"},
+         "encoder counts per revolution (0: exact); the joint-limit\ntolerance becomes one "
+         "count"},
         {NULL, "contact-z", "Z", OPT_NUMBER, &st.contact_z, -100, 100, false,
          "spring contact plane at height Z (m), off by default"},
         {NULL, "contact-k", "K", OPT_NUMBER, &st.contact_k, 0, 1e9, false,
@@ -444,8 +448,8 @@ int main(int argc, char **argv)
 
     plant_init(&plant, &config.robot, q0);
     plant.tau = st.servo_tau;
-    plant.quantum = st.encoder_counts > 0.0 ? 2.0 * 3.14159265358979323846 / st.encoder_counts
-                                            : 0.0;
+    plant.quantum =
+        st.encoder_counts > 0.0 ? 2.0 * 3.14159265358979323846 / st.encoder_counts : 0.0;
     if (!isnan(st.contact_z)) {
         plant.contact = true;
         plant.contact_z = st.contact_z;

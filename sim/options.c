@@ -79,8 +79,7 @@ static int parse_value(const char *prog, const sim_option *o, const char *arg)
         return fail(prog, o->name, arg, "not a whole number");
     }
     if ((o->min_open ? !(v > o->min) : !(v >= o->min)) || !(v <= o->max)) {
-        snprintf(why, sizeof why, "must be in %s%g, %g]", o->min_open ? "(" : "[", o->min,
-                 o->max);
+        snprintf(why, sizeof why, "must be in %s%g, %g]", o->min_open ? "(" : "[", o->min, o->max);
         return fail(prog, o->name, arg, why);
     }
     if (o->kind == OPT_COUNT) {

@@ -21,11 +21,11 @@ typedef struct {
     const char *name;    /* the long name, without "--" */
     const char *arg;     /* the value's name in the usage text (NULL for a flag) */
     opt_kind kind;
-    void *value;         /* int * (flag), const char ** (string), const char *[max + 1]
+    void *value;      /* int * (flag), const char ** (string), const char *[max + 1]
                             (list), double * (number), long long * (count) */
-    double min, max;     /* range of a number or count */
-    bool min_open;       /* a number must be > min */
-    const char *help;    /* '\n' continues on the next line */
+    double min, max;  /* range of a number or count */
+    bool min_open;    /* a number must be > min */
+    const char *help; /* '\n' continues on the next line */
 } sim_option;
 
 /* Print the options' part of the usage text. */

@@ -65,7 +65,8 @@ void plant_advance(sim_plant *plant, double dt)
     const double k = plant->tau > 0.0 ? 1.0 - exp(-dt / plant->tau) : 1.0;
     int i;
     for (i = 0; i < 6; ++i) {
-        double q = plant->tau > 0.0 ? plant->q[i] + k * (plant->cmd[i] - plant->q[i]) : plant->cmd[i];
+        double q =
+            plant->tau > 0.0 ? plant->q[i] + k * (plant->cmd[i] - plant->q[i]) : plant->cmd[i];
         const double lo = (double)plant->robot->q_min[i];
         const double hi = (double)plant->robot->q_max[i];
         plant->q[i] = q < lo ? lo : (q > hi ? hi : q);

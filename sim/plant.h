@@ -15,13 +15,13 @@
 
 typedef struct {
     const lsvd_robot *robot;
-    double q[6];       /* joint positions */
-    double cmd[6];     /* commanded positions */
-    double tau;        /* servo lag time constant, s; 0: ideal */
-    double quantum;    /* encoder resolution, rad (m for prismatic); 0: exact */
-    bool contact;      /* spring contact on */
-    double contact_z;  /* m */
-    double contact_k;  /* N/m */
+    double q[6];      /* joint positions */
+    double cmd[6];    /* commanded positions */
+    double tau;       /* servo lag time constant, s; 0: ideal */
+    double quantum;   /* encoder resolution, rad (m for prismatic); 0: exact */
+    bool contact;     /* spring contact on */
+    double contact_z; /* m */
+    double contact_k; /* N/m */
 } sim_plant;
 
 void plant_init(sim_plant *plant, const lsvd_robot *robot, const double q0[6]);

@@ -45,17 +45,17 @@ typedef enum { SIM_CLOCK_REALTIME = 0, SIM_CLOCK_FAST = 1, SIM_CLOCK_SYNC = 2 } 
 
 /* Status column values besides next_path_point's return codes. */
 #define SIM_STATUS_NOT_CALLED (-1) /* after an abort */
-#define SIM_STATUS_OVERRUN (-2)    /* the call overran the deadline; its command was discarded */
+#define SIM_STATUS_OVERRUN    (-2) /* the call overran the deadline; its command was discarded */
 
 typedef struct {
     sim_clock_mode mode;
     double rate_hz;
     double deadline_us;
-    uint64_t cycles;             /* cycles to run (duration x rate); sync mode: at most this many */
-    int64_t inject_overrun_at;   /* 0-based cycle whose call is made to overrun; -1: none */
+    uint64_t cycles;           /* cycles to run (duration x rate); sync mode: at most this many */
+    int64_t inject_overrun_at; /* 0-based cycle whose call is made to overrun; -1: none */
     int64_t inject_preemption_at; /* cycle whose call sleeps past the deadline (a preemption) */
-    uint32_t post_abort_cycles;  /* plant cycles logged after an abort (robot stopped) */
-    int (*sync_wait)(void *ctx); /* sync mode: 1 when a SYNC arrived, 0 when there are no more */
+    uint32_t post_abort_cycles;   /* plant cycles logged after an abort (robot stopped) */
+    int (*sync_wait)(void *ctx);  /* sync mode: 1 when a SYNC arrived, 0 when there are no more */
     void *sync_ctx;
     void (*before_call)(void *ctx, lsvd_controller *ctrl, uint32_t cycle);
     void (*after_call)(void *ctx, const lsvd_controller *ctrl, const real_t next[6], int code,
@@ -70,29 +70,29 @@ typedef struct {
 } sim_schedule;
 
 typedef struct {
-    uint64_t cycles;             /* calls of next_path_point */
+    uint64_t cycles; /* calls of next_path_point */
     bool aborted;
-    int64_t abort_cycle;         /* -1 unless aborted */
-    double abort_time;           /* simulated time of the overrunning call, s */
+    int64_t abort_cycle; /* -1 unless aborted */
+    double abort_time;   /* simulated time of the overrunning call, s */
     uint64_t abort_exec_cycles;
-    const char *exit_reason;     /* "completed", "deadline_overrun", "sync_ended", "stopped" */
+    const char *exit_reason; /* "completed", "deadline_overrun", "sync_ended", "stopped" */
     double counter_hz;
     uint64_t exec_cycles_max;
-    stats exec;                  /* execution time of each call, us */
-    stats period;                /* realtime: wake-to-wake period, us */
-    stats period_err;            /* realtime: |period - 1/rate|, us */
+    stats exec;       /* execution time of each call, us */
+    stats period;     /* realtime: wake-to-wake period, us */
+    stats period_err; /* realtime: |period - 1/rate|, us */
     uint64_t missed_periods;
     uint64_t longest_gap_periods; /* the most periods missed in one gap */
-    uint64_t stalls;             /* gaps longer than stall_periods_max */
-    uint64_t preempted_calls;    /* overran, but a replay from the same state met the deadline */
-    uint8_t regions_seen;        /* bit m set: region mask m was seen */
+    uint64_t stalls;              /* gaps longer than stall_periods_max */
+    uint64_t preempted_calls;     /* overran, but a replay from the same state met the deadline */
+    uint8_t regions_seen;         /* bit m set: region mask m was seen */
     double pos_err_max, pos_err_final, ori_err_max, ori_err_final;
     uint64_t faults[LSVD_CTRL_FAULT_COUNT]; /* cycles per return code (index 0 unused) */
     uint64_t limited_cycles;
-    double step_max_seen;        /* largest |next - current| of any joint, rad */
-    double tool_speed_max_seen;  /* largest |v| of the commanded tool twist, m/s */
+    double step_max_seen;               /* largest |next - current| of any joint, rad */
+    double tool_speed_max_seen;         /* largest |v| of the commanded tool twist, m/s */
     double tool_angular_speed_max_seen; /* largest |w|, rad/s */
-    double final_q[6];           /* plant joint positions at the end */
+    double final_q[6];                  /* plant joint positions at the end */
 } sim_result;
 
 /* Runs the loop on the controller bound to next_path_point(). Returns 0. */

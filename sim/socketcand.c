@@ -24,19 +24,19 @@ enum stage { STAGE_HI = 0, STAGE_OPEN = 1, STAGE_RAW = 2 };
 typedef struct {
     int fd;
     enum stage stage;
-    double hold_until;     /* monotonic seconds: frames wait until then */
-    double connected_at;   /* for the handshake timeout */
-    double pending_since;  /* a command (or non-blank noise) begun and not finished; 0: none */
-    double full_since;     /* the send queue has been full since; 0: it is not */
-    double tokens;         /* frames this client may still send now */
+    double hold_until;    /* monotonic seconds: frames wait until then */
+    double connected_at;  /* for the handshake timeout */
+    double pending_since; /* a command (or non-blank noise) begun and not finished; 0: none */
+    double full_since;    /* the send queue has been full since; 0: it is not */
+    double tokens;        /* frames this client may still send now */
     double refilled_at;
     char in[RX_BUFFER_BYTES]; /* received, not yet parsed */
     size_t in_len;
     size_t in_pos;
     char rx[LINE_MAX_CHARS + 1]; /* the command being assembled */
     size_t rx_len;
-    int discarding;        /* inside an overlong line */
-    int eof;               /* the peer closed: drop once its buffered commands are taken */
+    int discarding; /* inside an overlong line */
+    int eof;        /* the peer closed: drop once its buffered commands are taken */
     char *tx;
     size_t tx_len;
 } client;
@@ -44,7 +44,7 @@ typedef struct {
 typedef struct {
     int listen_fd;
     int max_clients;
-    int next_client;       /* round robin: who reads first in the next poll */
+    int next_client; /* round robin: who reads first in the next poll */
     double client_rate;
     char channel[64];
     uint32_t reserved[SOCKETCAND_MAX_RESERVED];
@@ -422,7 +422,8 @@ static void check_client(server *s, client *c, double now)
         return;
     }
     /* a begun command with nothing left unread: the client itself has not finished it */
-    if (c->pending_since > 0.0 && c->in_pos == c->in_len && now - c->pending_since > LINE_TIMEOUT_S) {
+    if (c->pending_since > 0.0 && c->in_pos == c->in_len &&
+        now - c->pending_since > LINE_TIMEOUT_S) {
         s->stats.line_timeouts += 1;
         drop_client(s, c);
         return;
@@ -545,8 +546,9 @@ int socketcand_open(bus_transport *t, const socketcand_config *cfg, int *bound_p
     }
     if (cfg->port < 0 || cfg->port > 65535 || !(cfg->client_rate > 0.0) ||
         cfg->n_reserved > SOCKETCAND_MAX_RESERVED || strlen(cfg->channel) >= 64) {
-        snprintf(err, err_len, "socketcand: port 0..65535, a client rate > 0, a bus name of at "
-                               "most 63 characters");
+        snprintf(err, err_len,
+                 "socketcand: port 0..65535, a client rate > 0, a bus name of at "
+                 "most 63 characters");
         return -1;
     }
     memset(&hints, 0, sizeof hints);
@@ -589,8 +591,7 @@ int socketcand_open(bus_transport *t, const socketcand_config *cfg, int *bound_p
     setsockopt(s->listen_fd, SOL_SOCKET, SO_REUSEADDR, &one, sizeof one);
     if (bind(s->listen_fd, (struct sockaddr *)&addr, sizeof addr) < 0 ||
         listen(s->listen_fd, SOMAXCONN) < 0) {
-        snprintf(err, err_len, "cannot listen on %s:%d: %s", cfg->host, cfg->port,
-                 strerror(errno));
+        snprintf(err, err_len, "cannot listen on %s:%d: %s", cfg->host, cfg->port, strerror(errno));
         close(s->listen_fd);
         free_server(s);
         return -1;

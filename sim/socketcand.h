@@ -40,19 +40,19 @@
 
 #include "bus.h"
 
-#define SOCKETCAND_MAX_CLIENTS 16
+#define SOCKETCAND_MAX_CLIENTS  16
 #define SOCKETCAND_DEFAULT_PORT 29536
-#define SOCKETCAND_CLIENT_RATE 10000.0 /* frames per second per client, by default */
-#define LINE_MAX_CHARS 256
-#define RX_BUFFER_BYTES 4096
-#define TX_QUEUE_BYTES 65536
-#define POLL_FRAMES 512
-#define ACCEPTS_PER_POLL 64
-#define CLIENT_BURST 64.0
-#define HOLD_AFTER_RAWMODE_S 0.05
-#define HANDSHAKE_TIMEOUT_S 5.0 /* a client that has not reached raw mode by then is closed */
-#define LINE_TIMEOUT_S 2.0      /* a command begun and not finished by then: closed */
-#define SLOW_READER_S 5.0       /* a send queue full for that long: closed */
+#define SOCKETCAND_CLIENT_RATE  10000.0 /* frames per second per client, by default */
+#define LINE_MAX_CHARS          256
+#define RX_BUFFER_BYTES         4096
+#define TX_QUEUE_BYTES          65536
+#define POLL_FRAMES             512
+#define ACCEPTS_PER_POLL        64
+#define CLIENT_BURST            64.0
+#define HOLD_AFTER_RAWMODE_S    0.05
+#define HANDSHAKE_TIMEOUT_S     5.0 /* a client that has not reached raw mode by then is closed */
+#define LINE_TIMEOUT_S          2.0 /* a command begun and not finished by then: closed */
+#define SLOW_READER_S           5.0 /* a send queue full for that long: closed */
 #define SOCKETCAND_MAX_RESERVED 16
 
 typedef struct {
@@ -67,7 +67,7 @@ typedef struct {
 
 typedef struct {
     uint64_t accepted;
-    uint64_t refused;       /* over max_clients */
+    uint64_t refused; /* over max_clients */
     uint64_t disconnected;
     uint64_t handshake_timeouts;
     uint64_t line_timeouts; /* a command begun and never finished (a trickle) */
@@ -82,8 +82,8 @@ typedef struct {
 
 /* Listen as configured. Returns 0 and fills *t, or -1 with a message in err; *bound_port
  * receives the port. */
-int socketcand_open(bus_transport *t, const socketcand_config *config, int *bound_port,
-                    char *err, size_t err_len);
+int socketcand_open(bus_transport *t, const socketcand_config *config, int *bound_port, char *err,
+                    size_t err_len);
 const socketcand_stats *socketcand_get_stats(const bus_transport *t);
 int socketcand_clients(const bus_transport *t);
 

@@ -12,9 +12,9 @@
 
 #include <stdint.h>
 
-#define STATS_LOW 1e-3   /* smallest resolved value (1 ns, in microseconds) */
-#define STATS_HIGH 1e8   /* largest resolved value (100 s, in microseconds) */
-#define STATS_BINS 2546  /* ceil(log(STATS_HIGH / STATS_LOW) / log(1.01)) */
+#define STATS_LOW  1e-3 /* smallest resolved value (1 ns, in microseconds) */
+#define STATS_HIGH 1e8  /* largest resolved value (100 s, in microseconds) */
+#define STATS_BINS 2546 /* ceil(log(STATS_HIGH / STATS_LOW) / log(1.01)) */
 
 typedef struct {
     uint64_t count;

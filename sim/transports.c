@@ -87,8 +87,8 @@ static int open_socketcand(const settings *st, const char *arg, bus_transport *t
     }
     o->kind = "socketcand";
     if (!st->quiet) {
-        fprintf(stderr, "lsvd-sim: socketcand serving bus '%s' on %s:%d (node %lld)\n",
-                o->channel, o->host, o->port, st->node_id);
+        fprintf(stderr, "lsvd-sim: socketcand serving bus '%s' on %s:%d (node %lld)\n", o->channel,
+                o->host, o->port, st->node_id);
     }
     return TRANSPORTS_OK;
 }
@@ -149,8 +149,8 @@ int transports_open(const settings *st, sim_bus *bus, char *err, size_t err_len)
         } else if (strncmp(arg, "socketcan:", 10) == 0) {
             rc = open_socketcan(st, arg, &t, &o[i], err, err_len);
         } else {
-            snprintf(err, err_len,
-                     "--can needs socketcand:HOST:PORT or socketcan:IFNAME, got '%s'", arg);
+            snprintf(err, err_len, "--can needs socketcand:HOST:PORT or socketcan:IFNAME, got '%s'",
+                     arg);
             rc = TRANSPORTS_USAGE;
         }
         if (rc != TRANSPORTS_OK) {

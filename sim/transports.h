@@ -16,8 +16,8 @@
 #include "bus.h"
 #include "settings.h"
 
-#define TRANSPORTS_OK 0
-#define TRANSPORTS_USAGE 2   /* a malformed --can argument or an unknown host: message in err */
+#define TRANSPORTS_OK      0
+#define TRANSPORTS_USAGE   2 /* a malformed --can argument or an unknown host: message in err */
 #define TRANSPORTS_RUNTIME 4 /* the transport could not be opened: message in err */
 
 /* Opens st->can[0 .. st->n_can - 1] into bus (bus_init() done); prints a line per transport

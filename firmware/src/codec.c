@@ -8,11 +8,11 @@ typedef struct {
     uint8_t start;  /* bit position of the least significant bit (Intel order) */
     uint8_t length; /* bits */
     bool is_signed;
-    real_t scale;   /* physical = raw * scale (a power of two) */
+    real_t scale; /* physical = raw * scale (a power of two) */
 } signal_def;
 
 typedef struct {
-    uint16_t base;  /* identifier; + node id unless it is a broadcast */
+    uint16_t base; /* identifier; + node id unless it is a broadcast */
     bool per_node;
     uint8_t dlc;
     uint8_t count;
@@ -20,11 +20,11 @@ typedef struct {
 } message_def;
 
 #define U(start, len) {start, len, false, LSVD_R(1.0)}
-#define POS LSVD_R(7.62939453125e-06) /* 2^-17 m */
-#define QUAT LSVD_R(3.0517578125e-05) /* 2^-15 */
-#define VEL LSVD_R(0.0001220703125)   /* 2^-13 m/s */
-#define OMEGA LSVD_R(0.0009765625)    /* 2^-10 rad/s */
-#define JOINT LSVD_R(5.9604644775390625e-08) /* 2^-24 rad */
+#define POS           LSVD_R(7.62939453125e-06)      /* 2^-17 m */
+#define QUAT          LSVD_R(3.0517578125e-05)       /* 2^-15 */
+#define VEL           LSVD_R(0.0001220703125)        /* 2^-13 m/s */
+#define OMEGA         LSVD_R(0.0009765625)           /* 2^-10 rad/s */
+#define JOINT         LSVD_R(5.9604644775390625e-08) /* 2^-24 rad */
 
 /* In LSVD_MSG_* order; must match firmware/lsvd.dbc (tests/test_codec.py checks with cantools). */
 static const message_def messages[LSVD_MSG_COUNT] = {
@@ -32,16 +32,36 @@ static const message_def messages[LSVD_MSG_COUNT] = {
     {0x080u, false, 0u, 0u, {U(0, 0)}},
     {0x080u, true, 8u, 5u, {U(0, 16), U(16, 8), U(24, 8), U(32, 16), U(48, 16)}},
     {0x700u, true, 1u, 1u, {U(0, 8)}},
-    {0x200u, true, 8u, 4u, {U(0, 8), {8, 20, true, POS}, {28, 20, true, POS}, {48, 16, true, QUAT}}},
-    {0x300u, true, 8u, 4u, {U(0, 8), {8, 20, true, POS}, {28, 16, true, QUAT}, {44, 16, true, QUAT}}},
+    {0x200u,
+     true,
+     8u,
+     4u,
+     {U(0, 8), {8, 20, true, POS}, {28, 20, true, POS}, {48, 16, true, QUAT}}},
+    {0x300u,
+     true,
+     8u,
+     4u,
+     {U(0, 8), {8, 20, true, POS}, {28, 16, true, QUAT}, {44, 16, true, QUAT}}},
     {0x400u, true, 8u, 4u, {U(0, 8), {8, 16, true, VEL}, {24, 16, true, VEL}, {40, 16, true, VEL}}},
-    {0x500u, true, 8u, 4u,
+    {0x500u,
+     true,
+     8u,
+     4u,
      {U(0, 8), {8, 16, true, OMEGA}, {24, 16, true, OMEGA}, {40, 16, true, OMEGA}}},
     {0x180u, true, 8u, 3u, {U(0, 8), {8, 28, true, JOINT}, {36, 28, true, JOINT}}},
     {0x280u, true, 8u, 3u, {U(0, 8), {8, 28, true, JOINT}, {36, 28, true, JOINT}}},
     {0x380u, true, 8u, 3u, {U(0, 8), {8, 28, true, JOINT}, {36, 28, true, JOINT}}},
-    {0x480u, true, 8u, 8u,
-     {U(0, 8), U(8, 16), {24, 16, false, LSVD_R(0.125)}, U(40, 8), U(48, 3), U(51, 5), U(56, 4),
+    {0x480u,
+     true,
+     8u,
+     8u,
+     {U(0, 8),
+      U(8, 16),
+      {24, 16, false, LSVD_R(0.125)},
+      U(40, 8),
+      U(48, 3),
+      U(51, 5),
+      U(56, 4),
       U(60, 4)}},
 };
 

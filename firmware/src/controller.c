@@ -7,7 +7,7 @@
 #include "lsvd/reference.h"
 #include "vec3.h"
 
-#define DEG_R LSVD_R(0.017453292519943295)
+#define DEG_R     LSVD_R(0.017453292519943295)
 #define LIMIT_TOL LSVD_R(1e-4) /* rad: current_angle may sit this far outside a limit */
 
 /* Preset-specific defaults; every other preset takes the first row's. */
@@ -198,8 +198,8 @@ void lsvd_controller_missed(lsvd_controller *ctrl, uint32_t periods)
     for (i = 0; i < 6; ++i) {
         ctrl->twist[i] = LSVD_R(0.0);
     }
-    ctrl->target_age = ctrl->target_age > UINT32_MAX - periods ? UINT32_MAX
-                                                               : ctrl->target_age + periods;
+    ctrl->target_age =
+        ctrl->target_age > UINT32_MAX - periods ? UINT32_MAX : ctrl->target_age + periods;
 }
 
 /* Stop: next_angle holds current_angle, joint by joint; a joint whose reading is not finite holds
@@ -298,15 +298,15 @@ static bool shape_twist(const lsvd_controller *ctrl, real_t xdot[6])
     bool limited = clip_norm(&xdot[0], cfg->tool_speed_max);
     limited = clip_norm(&xdot[3], cfg->tool_angular_speed_max) || limited;
     limited = limit_change(&xdot[0], &ctrl->twist[0], cfg->tool_accel_max * ctrl->dt) || limited;
-    limited = limit_change(&xdot[3], &ctrl->twist[3], cfg->tool_angular_accel_max * ctrl->dt) ||
-              limited;
+    limited =
+        limit_change(&xdot[3], &ctrl->twist[3], cfg->tool_angular_accel_max * ctrl->dt) || limited;
     return limited;
 }
 
 /* Step 2: twist = J qdot of the step actually commanded; returns the factor (<= 1) that brings
  * its linear and angular speeds within the limits. */
-static real_t speed_scale(const lsvd_controller *ctrl, const lsvd_frames *fr,
-                          const real_t qdot[6], real_t twist[6])
+static real_t speed_scale(const lsvd_controller *ctrl, const lsvd_frames *fr, const real_t qdot[6],
+                          real_t twist[6])
 {
     const lsvd_controller_config *cfg = &ctrl->config;
     real_t J[36];
@@ -339,7 +339,7 @@ int lsvd_controller_step(lsvd_controller *ctrl, const real_t current_angle[6], r
     real_t xdot[6];
     real_t qdot[6];
     real_t twist[6];
-    real_t (*Rd)[3];
+    real_t(*Rd)[3];
     real_t q[6];
     real_t scale;
     int i;

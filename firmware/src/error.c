@@ -43,7 +43,7 @@ const char *lsvd_error_text(int code)
         return "a joint limit is not finite, min > max, or a speed limit is not positive";
     case LSVD_ERR_NOT_CONVERGED:
         return "the reference SVD reached its sweep bound before it converged";
-    /* the controller's step faults (positive) */
+        /* the controller's step faults (positive) */
 
     case LSVD_CTRL_ERR_NOT_CONFIGURED:
         return "controller not configured";

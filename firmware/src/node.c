@@ -6,11 +6,22 @@
 
 #include "node_internal.h"
 
-static const char *const reject_names[LSVD_REJECT_COUNT] = {
-    "none",          "wrong_length",     "not_operational",    "stale_counter",
-    "duplicate_counter", "incomplete_target", "invalid_quaternion", "invalid_target",
-    "unreachable",   "jump",             "nmt_other_node",     "unknown_identifier",
-    "not_classic",   "identifier_conflict", "feedforward",     "turn"};
+static const char *const reject_names[LSVD_REJECT_COUNT] = {"none",
+                                                            "wrong_length",
+                                                            "not_operational",
+                                                            "stale_counter",
+                                                            "duplicate_counter",
+                                                            "incomplete_target",
+                                                            "invalid_quaternion",
+                                                            "invalid_target",
+                                                            "unreachable",
+                                                            "jump",
+                                                            "nmt_other_node",
+                                                            "unknown_identifier",
+                                                            "not_classic",
+                                                            "identifier_conflict",
+                                                            "feedforward",
+                                                            "turn"};
 
 const char *lsvd_node_reject_name(unsigned reason)
 {
@@ -100,7 +111,7 @@ static uint16_t emcy_for_fault(int fault)
 static void send_emcy(lsvd_node *n, uint16_t code, int fault, uint16_t detail)
 {
     /* error register: bit 0 generic, bit 4 communication, bit 7 manufacturer specific */
-    const uint8_t reg = code == LSVD_EMCY_RESET              ? 0u
+    const uint8_t reg = code == LSVD_EMCY_RESET       ? 0u
                         : (code & 0xF000u) == 0x8000u ? 0x11u
                         : code >= 0xFF00u             ? 0x81u
                                                       : 0x01u;
@@ -294,7 +305,7 @@ static void handle_target(lsvd_node *n, lsvd_msg_kind kind, const lsvd_can_frame
             n->target_seen = true;
         } else {
             n->invalid_targets += 1u;
-            reject(n, set == LSVD_CTRL_ERR_TARGET_UNREACHABLE    ? LSVD_REJECT_UNREACHABLE
+            reject(n, set == LSVD_CTRL_ERR_TARGET_UNREACHABLE   ? LSVD_REJECT_UNREACHABLE
                       : set == LSVD_CTRL_ERR_TARGET_JUMP        ? LSVD_REJECT_JUMP
                       : set == LSVD_CTRL_ERR_TARGET_FEEDFORWARD ? LSVD_REJECT_FEEDFORWARD
                       : set == LSVD_CTRL_ERR_TARGET_TURN        ? LSVD_REJECT_TURN
@@ -384,7 +395,8 @@ void lsvd_node_cycle_begin(lsvd_node *n, uint32_t cycle)
     /* the stream ages with every cycle since the last (a stall included) */
     if (n->have_counter) {
         const uint32_t passed = cycle - n->cycle;
-        n->counter_age = n->counter_age > UINT32_MAX - passed ? UINT32_MAX : n->counter_age + passed;
+        n->counter_age =
+            n->counter_age > UINT32_MAX - passed ? UINT32_MAX : n->counter_age + passed;
     }
     n->cycle = cycle;
     n->targets_this_cycle = 0u;

@@ -7,31 +7,31 @@
 
 /* Which value an entry is (the entry's subindex selects within the ranges marked "+ sub"). */
 enum {
-    F_CONST_ZERO,       /* 0x1000 device type: no standard profile */
-    F_ERROR_REGISTER,   /* 0x1001 */
-    F_ERROR_COUNT,      /* 0x1003 sub 0: write 0 to clear */
-    F_ERROR_ENTRY,      /* 0x1003 + sub */
-    F_COB_SYNC,         /* 0x1005 */
+    F_CONST_ZERO,     /* 0x1000 device type: no standard profile */
+    F_ERROR_REGISTER, /* 0x1001 */
+    F_ERROR_COUNT,    /* 0x1003 sub 0: write 0 to clear */
+    F_ERROR_ENTRY,    /* 0x1003 + sub */
+    F_COB_SYNC,       /* 0x1005 */
     F_DEVICE_NAME,
     F_HARDWARE,
     F_SOFTWARE,
-    F_HEARTBEAT,        /* 0x1017 */
+    F_HEARTBEAT, /* 0x1017 */
     F_IDENTITY_COUNT,
     F_VENDOR,
     F_PRODUCT,
     F_REVISION,
     F_SERIAL,
-    F_SYNC_OVERFLOW,    /* 0x1019 */
-    F_PDO_COM_COUNT,    /* 0x14xx/0x18xx sub 0 */
-    F_PDO_COB,          /* sub 1: + the PDO's message kind in the entry's `low` */
-    F_PDO_TYPE,         /* sub 2 */
-    F_PDO_MAP_COUNT,    /* 0x16xx/0x1Axx sub 0 */
-    F_PDO_MAP,          /* + sub */
-    F_ARRAY_COUNT,      /* sub 0 of a manufacturer array or record: `high` */
-    F_JOINT,            /* 0x2001 + sub: from the last joint command frames */
-    F_STATUS,           /* 0x2002 + sub: from the last Status frame */
-    F_TARGET,           /* 0x2003 + sub: from the last complete target's frames */
-    F_METHOD,           /* 0x2100 settings */
+    F_SYNC_OVERFLOW, /* 0x1019 */
+    F_PDO_COM_COUNT, /* 0x14xx/0x18xx sub 0 */
+    F_PDO_COB,       /* sub 1: + the PDO's message kind in the entry's `low` */
+    F_PDO_TYPE,      /* sub 2 */
+    F_PDO_MAP_COUNT, /* 0x16xx/0x1Axx sub 0 */
+    F_PDO_MAP,       /* + sub */
+    F_ARRAY_COUNT,   /* sub 0 of a manufacturer array or record: `high` */
+    F_JOINT,         /* 0x2001 + sub: from the last joint command frames */
+    F_STATUS,        /* 0x2002 + sub: from the last Status frame */
+    F_TARGET,        /* 0x2003 + sub: from the last complete target's frames */
+    F_METHOD,        /* 0x2100 settings */
     F_EPS,
     F_GAIN,
     F_TIMEOUT,
@@ -42,8 +42,8 @@ enum {
     F_TOOL_ANGULAR_SPEED,
     F_TOOL_ACCEL,
     F_TOOL_ANGULAR_ACCEL,
-    F_JOINT_SPEED,      /* 0x2101 + sub */
-    F_DIAG_CYCLES,      /* 0x2200 diagnostics */
+    F_JOINT_SPEED, /* 0x2101 + sub */
+    F_DIAG_CYCLES, /* 0x2200 diagnostics */
     F_DIAG_EXEC_LAST,
     F_DIAG_EXEC_MAX,
     F_DIAG_REGIONS,
@@ -55,40 +55,41 @@ enum {
     F_DIAG_EMCY,
     F_DIAG_SDO_ABORTS,
     F_DIAG_OUT_DROPPED,
-    F_REJECTED          /* 0x2201 + sub: the reject counter of that reason */
+    F_REJECTED /* 0x2201 + sub: the reject counter of that reason */
 };
 
-#define R LSVD_OD_READ
-#define RW (LSVD_OD_READ | LSVD_OD_WRITE)
+#define R        LSVD_OD_READ
+#define RW       (LSVD_OD_READ | LSVD_OD_WRITE)
 #define RO_CONST (LSVD_OD_READ | LSVD_OD_CONST)
-#define SET (LSVD_OD_READ | LSVD_OD_WRITE | LSVD_OD_PREOP)
-#define MAP (LSVD_OD_READ | LSVD_OD_PDO)
-#define V LSVD_OD_VAR
-#define A LSVD_OD_ARRAY
-#define REC LSVD_OD_RECORD
-#define U8 LSVD_OD_UNSIGNED8
-#define U16 LSVD_OD_UNSIGNED16
-#define U32 LSVD_OD_UNSIGNED32
-#define I16 LSVD_OD_INTEGER16
-#define I32 LSVD_OD_INTEGER32
-#define F32 LSVD_OD_REAL32
-#define STR LSVD_OD_VISIBLE_STRING
-#define ALL 0, 0xFFFFFFFFu
+#define SET      (LSVD_OD_READ | LSVD_OD_WRITE | LSVD_OD_PREOP)
+#define MAP      (LSVD_OD_READ | LSVD_OD_PDO)
+#define V        LSVD_OD_VAR
+#define A        LSVD_OD_ARRAY
+#define REC      LSVD_OD_RECORD
+#define U8       LSVD_OD_UNSIGNED8
+#define U16      LSVD_OD_UNSIGNED16
+#define U32      LSVD_OD_UNSIGNED32
+#define I16      LSVD_OD_INTEGER16
+#define I32      LSVD_OD_INTEGER32
+#define F32      LSVD_OD_REAL32
+#define STR      LSVD_OD_VISIBLE_STRING
+#define ALL      0, 0xFFFFFFFFu
 
-#define COM(index, kind, what)                                                                 \
-    {index, 0u, REC, U8, RO_CONST, F_PDO_COM_COUNT, 0, 2u, what, "Highest sub-index supported"}, \
-    {index, 1u, REC, U32, LSVD_OD_READ | LSVD_OD_NODE_ID, F_PDO_COB, kind, 0u, what, "COB-ID"},   \
-    {index, 2u, REC, U8, RO_CONST, F_PDO_TYPE, kind, 0u, what, "Transmission type"}
-#define MAPPING(index, kind, what, n)                                                            \
+#define COM(index, kind, what)                                                                      \
+    {index, 0u, REC, U8, RO_CONST, F_PDO_COM_COUNT, 0, 2u, what, "Highest sub-index supported"},    \
+        {index, 1u, REC, U32, LSVD_OD_READ | LSVD_OD_NODE_ID, F_PDO_COB, kind, 0u, what, "COB-ID"}, \
+    {                                                                                               \
+        index, 2u, REC, U8, RO_CONST, F_PDO_TYPE, kind, 0u, what, "Transmission type"               \
+    }
+#define MAPPING(index, kind, what, n)                                                              \
     {index, 0u, A, U8, RO_CONST, F_PDO_MAP_COUNT, kind, n, what, "Number of mapped objects"}
-#define MAPPED(index, kind, what, sub) {index, sub, A, U32, RO_CONST, F_PDO_MAP, kind, 0u, what, \
-                                        "Mapped object " #sub}
+#define MAPPED(index, kind, what, sub)                                                             \
+    {index, sub, A, U32, RO_CONST, F_PDO_MAP, kind, 0u, what, "Mapped object " #sub}
 
 static const lsvd_od_entry table[] = {
     {0x1000u, 0u, V, U32, RO_CONST, F_CONST_ZERO, ALL, "Device type", "Device type"},
     {0x1001u, 0u, V, U8, R, F_ERROR_REGISTER, ALL, "Error register", "Error register"},
-    {0x1003u, 0u, A, U8, RW, F_ERROR_COUNT, 0, 0u, "Pre-defined error field",
-     "Number of errors"},
+    {0x1003u, 0u, A, U8, RW, F_ERROR_COUNT, 0, 0u, "Pre-defined error field", "Number of errors"},
     {0x1003u, 1u, A, U32, R, F_ERROR_ENTRY, ALL, "Pre-defined error field", "Standard error 1"},
     {0x1003u, 2u, A, U32, R, F_ERROR_ENTRY, ALL, "Pre-defined error field", "Standard error 2"},
     {0x1003u, 3u, A, U32, R, F_ERROR_ENTRY, ALL, "Pre-defined error field", "Standard error 3"},
@@ -171,11 +172,11 @@ static const lsvd_od_entry table[] = {
     {0x2001u, 4u, A, I32, MAP, F_JOINT, LSVD_MSG_JOINT2, 2u, "Joint command", "q4 (2^-24 rad)"},
     {0x2001u, 5u, A, I32, MAP, F_JOINT, LSVD_MSG_JOINT3, 1u, "Joint command", "q5 (2^-24 rad)"},
     {0x2001u, 6u, A, I32, MAP, F_JOINT, LSVD_MSG_JOINT3, 2u, "Joint command", "q6 (2^-24 rad)"},
-    {0x2002u, 0u, REC, U8, RO_CONST, F_ARRAY_COUNT, 0, 8u, "Status",
-     "Highest sub-index supported"},
+    {0x2002u, 0u, REC, U8, RO_CONST, F_ARRAY_COUNT, 0, 8u, "Status", "Highest sub-index supported"},
     {0x2002u, 1u, REC, U8, MAP, F_STATUS, LSVD_MSG_STATUS, 0u, "Status", "Counter (cycle mod 256)"},
     {0x2002u, 2u, REC, U16, MAP, F_STATUS, LSVD_MSG_STATUS, 1u, "Status", "Cycle (mod 65536)"},
-    {0x2002u, 3u, REC, U16, MAP, F_STATUS, LSVD_MSG_STATUS, 2u, "Status", "Execution time (0.125 us)"},
+    {0x2002u, 3u, REC, U16, MAP, F_STATUS, LSVD_MSG_STATUS, 2u, "Status",
+     "Execution time (0.125 us)"},
     {0x2002u, 4u, REC, U8, MAP, F_STATUS, LSVD_MSG_STATUS, 3u, "Status", "Fault"},
     {0x2002u, 5u, REC, U8, MAP, F_STATUS, LSVD_MSG_STATUS, 4u, "Status", "Regions"},
     {0x2002u, 6u, REC, U8, MAP, F_STATUS, LSVD_MSG_STATUS, 5u, "Status", "Reject"},
@@ -238,8 +239,7 @@ static const lsvd_od_entry table[] = {
     {0x2200u, 10u, REC, U32, R, F_DIAG_EMCY, ALL, "Diagnostics", "EMCY sent"},
     {0x2200u, 11u, REC, U32, R, F_DIAG_SDO_ABORTS, ALL, "Diagnostics", "SDO aborts"},
     {0x2200u, 12u, REC, U32, R, F_DIAG_OUT_DROPPED, ALL, "Diagnostics", "Frames not sent"},
-    {0x2201u, 0u, A, U8, RO_CONST, F_ARRAY_COUNT, 0, 15u, "Rejected frames",
-     "Number of reasons"},
+    {0x2201u, 0u, A, U8, RO_CONST, F_ARRAY_COUNT, 0, 15u, "Rejected frames", "Number of reasons"},
     {0x2201u, 1u, A, U32, R, F_REJECTED, ALL, "Rejected frames", "wrong_length"},
     {0x2201u, 2u, A, U32, R, F_REJECTED, ALL, "Rejected frames", "not_operational"},
     {0x2201u, 3u, A, U32, R, F_REJECTED, ALL, "Rejected frames", "stale_counter"},
@@ -278,7 +278,6 @@ static const struct {
      {0x2002u, 0x2002u, 0x2002u, 0x2002u, 0x2002u, 0x2002u, 0x2002u, 0x2002u},
      {1u, 2u, 3u, 4u, 5u, 6u, 7u, 8u}},
 };
-
 
 size_t lsvd_od_count(void)
 {
@@ -386,17 +385,28 @@ static real_t real32_value(uint32_t u)
 static real_t *setting(lsvd_controller_config *cfg, unsigned field, uint8_t sub)
 {
     switch (field) {
-    case F_EPS: return &cfg->eps;
-    case F_GAIN: return &cfg->gain;
-    case F_JUMP: return &cfg->target_jump_max;
-    case F_TURN: return &cfg->target_turn_max;
-    case F_STEP: return &cfg->step_max;
-    case F_TOOL_SPEED: return &cfg->tool_speed_max;
-    case F_TOOL_ANGULAR_SPEED: return &cfg->tool_angular_speed_max;
-    case F_TOOL_ACCEL: return &cfg->tool_accel_max;
-    case F_TOOL_ANGULAR_ACCEL: return &cfg->tool_angular_accel_max;
-    case F_JOINT_SPEED: return &cfg->robot.qdot_max[sub - 1u];
-    default: return NULL;
+    case F_EPS:
+        return &cfg->eps;
+    case F_GAIN:
+        return &cfg->gain;
+    case F_JUMP:
+        return &cfg->target_jump_max;
+    case F_TURN:
+        return &cfg->target_turn_max;
+    case F_STEP:
+        return &cfg->step_max;
+    case F_TOOL_SPEED:
+        return &cfg->tool_speed_max;
+    case F_TOOL_ANGULAR_SPEED:
+        return &cfg->tool_angular_speed_max;
+    case F_TOOL_ACCEL:
+        return &cfg->tool_accel_max;
+    case F_TOOL_ANGULAR_ACCEL:
+        return &cfg->tool_angular_accel_max;
+    case F_JOINT_SPEED:
+        return &cfg->robot.qdot_max[sub - 1u];
+    default:
+        return NULL;
     }
 }
 
@@ -417,28 +427,42 @@ static uint32_t value_of(const lsvd_node *n, const lsvd_od_entry *e)
         return real32_bits(*r);
     }
     switch (e->field) {
-    case F_ERROR_REGISTER: return n->error_register;
-    case F_ERROR_COUNT: return n->error_count;
-    case F_ERROR_ENTRY: return e->sub <= n->error_count ? n->error_history[e->sub - 1u] : 0u;
-    case F_COB_SYNC: return 0x80u;
-    case F_HEARTBEAT: return n->heartbeat_ms;
+    case F_ERROR_REGISTER:
+        return n->error_register;
+    case F_ERROR_COUNT:
+        return n->error_count;
+    case F_ERROR_ENTRY:
+        return e->sub <= n->error_count ? n->error_history[e->sub - 1u] : 0u;
+    case F_COB_SYNC:
+        return 0x80u;
+    case F_HEARTBEAT:
+        return n->heartbeat_ms;
     case F_IDENTITY_COUNT:
     case F_ARRAY_COUNT:
-    case F_PDO_COM_COUNT: return e->high;
-    case F_VENDOR: return n->identity.vendor_id;
-    case F_PRODUCT: return n->identity.product_code;
-    case F_REVISION: return n->identity.revision;
-    case F_SERIAL: return n->identity.serial;
-    case F_SYNC_OVERFLOW: return n->sync_overflow;
+    case F_PDO_COM_COUNT:
+        return e->high;
+    case F_VENDOR:
+        return n->identity.vendor_id;
+    case F_PRODUCT:
+        return n->identity.product_code;
+    case F_REVISION:
+        return n->identity.revision;
+    case F_SERIAL:
+        return n->identity.serial;
+    case F_SYNC_OVERFLOW:
+        return n->sync_overflow;
     case F_PDO_COB: {
         lsvd_can_frame f;
         const real_t zeros[LSVD_CODEC_MAX_SIGNALS] = {LSVD_R(0.0)};
         (void)lsvd_codec_pack((lsvd_msg_kind)e->low, n->node_id, zeros, &f);
         return f.id;
     }
-    case F_PDO_TYPE: return 0xFEu; /* event-driven: each control cycle (manufacturer-specific) */
-    case F_PDO_MAP_COUNT: return e->high;
-    case F_PDO_MAP: return lsvd_od_pdo_mapping((lsvd_msg_kind)e->low, (int)e->sub - 1);
+    case F_PDO_TYPE:
+        return 0xFEu; /* event-driven: each control cycle (manufacturer-specific) */
+    case F_PDO_MAP_COUNT:
+        return e->high;
+    case F_PDO_MAP:
+        return lsvd_od_pdo_mapping((lsvd_msg_kind)e->low, (int)e->sub - 1);
     case F_JOINT:
     case F_STATUS:
     case F_TARGET: {
@@ -447,22 +471,38 @@ static uint32_t value_of(const lsvd_node *n, const lsvd_od_entry *e)
         memcpy(&u, &raw, sizeof u);
         return u;
     }
-    case F_METHOD: return (uint32_t)cfg->method;
-    case F_TIMEOUT: return cfg->target_timeout_cycles;
-    case F_DIAG_CYCLES: return n->ctrl->status.cycle;
-    case F_DIAG_EXEC_LAST: return n->exec_ns_last;
-    case F_DIAG_EXEC_MAX: return n->exec_ns_max;
-    case F_DIAG_REGIONS: return (uint32_t)n->ctrl->status.regions;
-    case F_DIAG_FAULT: return (uint32_t)n->ctrl->status.fault;
-    case F_DIAG_TARGETS: return n->targets;
-    case F_DIAG_INVALID: return n->invalid_targets;
-    case F_DIAG_STREAMS: return n->streams;
-    case F_DIAG_STALLS: return n->stalls;
-    case F_DIAG_EMCY: return n->emcy_sent;
-    case F_DIAG_SDO_ABORTS: return n->sdo_aborts;
-    case F_DIAG_OUT_DROPPED: return n->out_dropped;
-    case F_REJECTED: return n->rejected[e->sub];
-    default: return 0u; /* F_CONST_ZERO */
+    case F_METHOD:
+        return (uint32_t)cfg->method;
+    case F_TIMEOUT:
+        return cfg->target_timeout_cycles;
+    case F_DIAG_CYCLES:
+        return n->ctrl->status.cycle;
+    case F_DIAG_EXEC_LAST:
+        return n->exec_ns_last;
+    case F_DIAG_EXEC_MAX:
+        return n->exec_ns_max;
+    case F_DIAG_REGIONS:
+        return (uint32_t)n->ctrl->status.regions;
+    case F_DIAG_FAULT:
+        return (uint32_t)n->ctrl->status.fault;
+    case F_DIAG_TARGETS:
+        return n->targets;
+    case F_DIAG_INVALID:
+        return n->invalid_targets;
+    case F_DIAG_STREAMS:
+        return n->streams;
+    case F_DIAG_STALLS:
+        return n->stalls;
+    case F_DIAG_EMCY:
+        return n->emcy_sent;
+    case F_DIAG_SDO_ABORTS:
+        return n->sdo_aborts;
+    case F_DIAG_OUT_DROPPED:
+        return n->out_dropped;
+    case F_REJECTED:
+        return n->rejected[e->sub];
+    default:
+        return 0u; /* F_CONST_ZERO */
     }
 }
 

@@ -65,8 +65,8 @@ int lsvd_svd6(const real_t A[36], real_t W[36], real_t V[36], real_t sigma[6])
 
 /* qdot = sum_j V_j (W_j^T xdot) / (sigma_j^2 + lambda^2) over the kept columns; with W_j =
  * sigma_j u_j this is sum_j sigma_j / (sigma_j^2 + lambda^2) v_j u_j^T xdot, eq. (17). */
-static void combine(const real_t W[36], const real_t V[36], const real_t sigma[6],
-                    real_t lambda_sq, real_t cutoff, const real_t xdot[6], real_t qdot[6])
+static void combine(const real_t W[36], const real_t V[36], const real_t sigma[6], real_t lambda_sq,
+                    real_t cutoff, const real_t xdot[6], real_t qdot[6])
 {
     int i;
     int j;

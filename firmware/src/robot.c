@@ -7,8 +7,8 @@
 #include "vec3.h"
 
 #define DIRECTION_TOL LSVD_R(1e-4) /* unit length, perpendicular, parallel */
-#define POINT_TOL LSVD_R(1e-5)     /* metres: axes meeting, link lengths */
-#define PI_R LSVD_R(3.14159265358979323846)
+#define POINT_TOL     LSVD_R(1e-5) /* metres: axes meeting, link lengths */
+#define PI_R          LSVD_R(3.14159265358979323846)
 
 static void set3(real_t v[3], real_t x, real_t y, real_t z)
 {
@@ -264,9 +264,9 @@ int lsvd_robot_pks(lsvd_robot *robot, real_t l1, real_t l2, real_t l3bar, real_t
     set3(robot->point[5], LSVD_R(0.0), l2 + l3bar, l1);
     /* tool: z6 = z5, x6 = z4, y6 = z6 x x6 */
     set3(robot->tool_position, LSVD_R(0.0), l2 + l3bar + l5, l1);
-    robot->tool_rotation[0][0] = LSVD_R(1.0); /* x6 = +x */
+    robot->tool_rotation[0][0] = LSVD_R(1.0);  /* x6 = +x */
     robot->tool_rotation[2][1] = LSVD_R(-1.0); /* y6 = -z */
-    robot->tool_rotation[1][2] = LSVD_R(1.0); /* z6 = +y */
+    robot->tool_rotation[1][2] = LSVD_R(1.0);  /* z6 = +y */
     default_limits(robot);
     return lsvd_robot_finish(robot);
 }
@@ -392,7 +392,8 @@ int lsvd_robot_from_dh(lsvd_robot *robot, const lsvd_dh_joint dh[LSVD_JOINTS],
 #define DEG(x) ((x) * LSVD_R(0.017453292519943295))
 
 /* Table III of the paper (ABB IRb 2000 joint speed ranges), rad/s. */
-static const real_t table_iii[LSVD_JOINTS] = {LSVD_R(2.01), LSVD_R(2.01), LSVD_R(2.01), LSVD_R(4.89), LSVD_R(5.24), LSVD_R(5.24)};
+static const real_t table_iii[LSVD_JOINTS] = {LSVD_R(2.01), LSVD_R(2.01), LSVD_R(2.01),
+                                              LSVD_R(4.89), LSVD_R(5.24), LSVD_R(5.24)};
 
 static void set_limits(lsvd_robot *robot, const real_t qmin[LSVD_JOINTS],
                        const real_t qmax[LSVD_JOINTS], const real_t qdot[LSVD_JOINTS])
@@ -407,45 +408,64 @@ static void set_limits(lsvd_robot *robot, const real_t qmin[LSVD_JOINTS],
 
 /* Position limits of the skeletons, chosen (the paper gives none): q3 excludes the elbow region
  * (the IRb-2000 restriction) and both skeletons keep the paper's start q0 = (0 120 -60 0 0 0) deg. */
-static const real_t pks_qmin[LSVD_JOINTS] = {LSVD_R(-3.14159265), LSVD_R(-0.6981317), LSVD_R(-2.8448866), LSVD_R(-3.49065850),
-                                             LSVD_R(-2.0943951), LSVD_R(-3.49065850)};
-static const real_t pks_qmax[LSVD_JOINTS] = {LSVD_R(3.14159265), LSVD_R(3.3161256), LSVD_R(-0.2967060), LSVD_R(3.49065850),
-                                             LSVD_R(2.0943951), LSVD_R(3.49065850)};
+static const real_t pks_qmin[LSVD_JOINTS] = {LSVD_R(-3.14159265), LSVD_R(-0.6981317),
+                                             LSVD_R(-2.8448866),  LSVD_R(-3.49065850),
+                                             LSVD_R(-2.0943951),  LSVD_R(-3.49065850)};
+static const real_t pks_qmax[LSVD_JOINTS] = {LSVD_R(3.14159265), LSVD_R(3.3161256),
+                                             LSVD_R(-0.2967060), LSVD_R(3.49065850),
+                                             LSVD_R(2.0943951),  LSVD_R(3.49065850)};
 /* The Zebra-0 is not elbow-restricted: q3 +-170 deg (chosen), so its path may cross the elbow
  * region, which the local inverse handles. */
-static const real_t zebra_qmin[LSVD_JOINTS] = {LSVD_R(-3.14159265), LSVD_R(-0.6981317), LSVD_R(-2.9670597), LSVD_R(-3.49065850),
-                                               LSVD_R(-2.0943951), LSVD_R(-3.49065850)};
-static const real_t zebra_qmax[LSVD_JOINTS] = {LSVD_R(3.14159265), LSVD_R(3.3161256), LSVD_R(2.9670597), LSVD_R(3.49065850),
-                                               LSVD_R(2.0943951), LSVD_R(3.49065850)};
+static const real_t zebra_qmin[LSVD_JOINTS] = {LSVD_R(-3.14159265), LSVD_R(-0.6981317),
+                                               LSVD_R(-2.9670597),  LSVD_R(-3.49065850),
+                                               LSVD_R(-2.0943951),  LSVD_R(-3.49065850)};
+static const real_t zebra_qmax[LSVD_JOINTS] = {LSVD_R(3.14159265), LSVD_R(3.3161256),
+                                               LSVD_R(2.9670597),  LSVD_R(3.49065850),
+                                               LSVD_R(2.0943951),  LSVD_R(3.49065850)};
 /* SCARA, chosen (Cobra s600-like): links 0.325 / 0.275 m, 0.21 m quill stroke. */
-static const real_t scara_qmin[LSVD_JOINTS] = {LSVD_R(-2.5307), LSVD_R(-2.6180), LSVD_R(-0.21), LSVD_R(-6.2832), LSVD_R(-2.0944), LSVD_R(-6.2832)};
-static const real_t scara_qmax[LSVD_JOINTS] = {LSVD_R(2.5307), LSVD_R(2.6180), LSVD_R(0.0), LSVD_R(6.2832), LSVD_R(2.0944), LSVD_R(6.2832)};
-static const real_t scara_qdot[LSVD_JOINTS] = {LSVD_R(6.73), LSVD_R(12.57), LSVD_R(1.1), LSVD_R(20.9), LSVD_R(5.24), LSVD_R(5.24)};
+static const real_t scara_qmin[LSVD_JOINTS] = {LSVD_R(-2.5307), LSVD_R(-2.6180), LSVD_R(-0.21),
+                                               LSVD_R(-6.2832), LSVD_R(-2.0944), LSVD_R(-6.2832)};
+static const real_t scara_qmax[LSVD_JOINTS] = {LSVD_R(2.5307), LSVD_R(2.6180), LSVD_R(0.0),
+                                               LSVD_R(6.2832), LSVD_R(2.0944), LSVD_R(6.2832)};
+static const real_t scara_qdot[LSVD_JOINTS] = {LSVD_R(6.73), LSVD_R(12.57), LSVD_R(1.1),
+                                               LSVD_R(20.9), LSVD_R(5.24),  LSVD_R(5.24)};
 
 /* The industrial 6R family, from standard DH tables (d, a, alpha; offsets 0); docs/algorithm.md. */
 static const real_t puma560_dh[3][LSVD_JOINTS] = {
-    {LSVD_R(0.67183), LSVD_R(0.0), LSVD_R(0.15005), LSVD_R(0.4318), LSVD_R(0.0), LSVD_R(0.0)}, {LSVD_R(0.0), LSVD_R(0.4318), LSVD_R(0.0203), LSVD_R(0.0), LSVD_R(0.0), LSVD_R(0.0)},
+    {LSVD_R(0.67183), LSVD_R(0.0), LSVD_R(0.15005), LSVD_R(0.4318), LSVD_R(0.0), LSVD_R(0.0)},
+    {LSVD_R(0.0), LSVD_R(0.4318), LSVD_R(0.0203), LSVD_R(0.0), LSVD_R(0.0), LSVD_R(0.0)},
     {LSVD_R(90.0), LSVD_R(0.0), LSVD_R(-90.0), LSVD_R(90.0), LSVD_R(-90.0), LSVD_R(0.0)}};
 static const real_t irb140_dh[3][LSVD_JOINTS] = {
-    {LSVD_R(0.352), LSVD_R(0.0), LSVD_R(0.0), LSVD_R(0.38), LSVD_R(0.0), LSVD_R(0.065)}, {LSVD_R(0.07), LSVD_R(0.36), LSVD_R(0.0), LSVD_R(0.0), LSVD_R(0.0), LSVD_R(0.0)},
+    {LSVD_R(0.352), LSVD_R(0.0), LSVD_R(0.0), LSVD_R(0.38), LSVD_R(0.0), LSVD_R(0.065)},
+    {LSVD_R(0.07), LSVD_R(0.36), LSVD_R(0.0), LSVD_R(0.0), LSVD_R(0.0), LSVD_R(0.0)},
     {LSVD_R(-90.0), LSVD_R(0.0), LSVD_R(-90.0), LSVD_R(90.0), LSVD_R(-90.0), LSVD_R(0.0)}};
 static const real_t kr5_dh[3][LSVD_JOINTS] = {
-    {LSVD_R(0.4), LSVD_R(0.0), LSVD_R(0.0), LSVD_R(-0.62), LSVD_R(0.0), LSVD_R(-0.115)}, {LSVD_R(0.18), LSVD_R(0.6), LSVD_R(0.12), LSVD_R(0.0), LSVD_R(0.0), LSVD_R(0.0)},
+    {LSVD_R(0.4), LSVD_R(0.0), LSVD_R(0.0), LSVD_R(-0.62), LSVD_R(0.0), LSVD_R(-0.115)},
+    {LSVD_R(0.18), LSVD_R(0.6), LSVD_R(0.12), LSVD_R(0.0), LSVD_R(0.0), LSVD_R(0.0)},
     {LSVD_R(-90.0), LSVD_R(0.0), LSVD_R(90.0), LSVD_R(-90.0), LSVD_R(90.0), LSVD_R(180.0)}};
 /* PUMA 560 joint ranges (deg) in this DH convention: Wang & Chen (IEEE T-RA 7(4), 1991), as used
  * by P. Corke's Robotics Toolbox (mdl_puma560); speeds chosen (no source at hand). */
-static const real_t puma560_qmin[LSVD_JOINTS] = {LSVD_R(-160.0), LSVD_R(-45.0), LSVD_R(-225.0), LSVD_R(-110.0), LSVD_R(-100.0), LSVD_R(-266.0)};
-static const real_t puma560_qmax[LSVD_JOINTS] = {LSVD_R(160.0), LSVD_R(225.0), LSVD_R(45.0), LSVD_R(170.0), LSVD_R(100.0), LSVD_R(266.0)};
-static const real_t puma560_qdot[LSVD_JOINTS] = {LSVD_R(1.4), LSVD_R(1.3), LSVD_R(2.1), LSVD_R(4.0), LSVD_R(4.2), LSVD_R(4.0)};
+static const real_t puma560_qmin[LSVD_JOINTS] = {LSVD_R(-160.0), LSVD_R(-45.0),  LSVD_R(-225.0),
+                                                 LSVD_R(-110.0), LSVD_R(-100.0), LSVD_R(-266.0)};
+static const real_t puma560_qmax[LSVD_JOINTS] = {LSVD_R(160.0), LSVD_R(225.0), LSVD_R(45.0),
+                                                 LSVD_R(170.0), LSVD_R(100.0), LSVD_R(266.0)};
+static const real_t puma560_qdot[LSVD_JOINTS] = {LSVD_R(1.4), LSVD_R(1.3), LSVD_R(2.1),
+                                                 LSVD_R(4.0), LSVD_R(4.2), LSVD_R(4.0)};
 /* IRB 140 and KR 5: ranges and speeds chosen, of the order of the manufacturers' published
  * figures but not checked against a data sheet; the DH zero of joints 2 and 3 differs from the
  * controllers' zero, so joints 2 and 3 get +-180 deg. */
-static const real_t irb140_qmin[LSVD_JOINTS] = {LSVD_R(-180.0), LSVD_R(-180.0), LSVD_R(-180.0), LSVD_R(-200.0), LSVD_R(-115.0), LSVD_R(-400.0)};
-static const real_t irb140_qmax[LSVD_JOINTS] = {LSVD_R(180.0), LSVD_R(180.0), LSVD_R(180.0), LSVD_R(200.0), LSVD_R(115.0), LSVD_R(400.0)};
-static const real_t irb140_qdot[LSVD_JOINTS] = {LSVD_R(3.49), LSVD_R(3.49), LSVD_R(4.54), LSVD_R(6.28), LSVD_R(6.28), LSVD_R(7.85)};
-static const real_t kr5_qmin[LSVD_JOINTS] = {LSVD_R(-155.0), LSVD_R(-180.0), LSVD_R(-180.0), LSVD_R(-350.0), LSVD_R(-130.0), LSVD_R(-350.0)};
-static const real_t kr5_qmax[LSVD_JOINTS] = {LSVD_R(155.0), LSVD_R(180.0), LSVD_R(180.0), LSVD_R(350.0), LSVD_R(130.0), LSVD_R(350.0)};
-static const real_t kr5_qdot[LSVD_JOINTS] = {LSVD_R(2.69), LSVD_R(2.69), LSVD_R(3.98), LSVD_R(5.99), LSVD_R(6.70), LSVD_R(12.58)};
+static const real_t irb140_qmin[LSVD_JOINTS] = {LSVD_R(-180.0), LSVD_R(-180.0), LSVD_R(-180.0),
+                                                LSVD_R(-200.0), LSVD_R(-115.0), LSVD_R(-400.0)};
+static const real_t irb140_qmax[LSVD_JOINTS] = {LSVD_R(180.0), LSVD_R(180.0), LSVD_R(180.0),
+                                                LSVD_R(200.0), LSVD_R(115.0), LSVD_R(400.0)};
+static const real_t irb140_qdot[LSVD_JOINTS] = {LSVD_R(3.49), LSVD_R(3.49), LSVD_R(4.54),
+                                                LSVD_R(6.28), LSVD_R(6.28), LSVD_R(7.85)};
+static const real_t kr5_qmin[LSVD_JOINTS] = {LSVD_R(-155.0), LSVD_R(-180.0), LSVD_R(-180.0),
+                                             LSVD_R(-350.0), LSVD_R(-130.0), LSVD_R(-350.0)};
+static const real_t kr5_qmax[LSVD_JOINTS] = {LSVD_R(155.0), LSVD_R(180.0), LSVD_R(180.0),
+                                             LSVD_R(350.0), LSVD_R(130.0), LSVD_R(350.0)};
+static const real_t kr5_qdot[LSVD_JOINTS] = {LSVD_R(2.69), LSVD_R(2.69), LSVD_R(3.98),
+                                             LSVD_R(5.99), LSVD_R(6.70), LSVD_R(12.58)};
 
 static int preset_dh(lsvd_robot *robot, const real_t table[3][LSVD_JOINTS],
                      const real_t qmin_deg[LSVD_JOINTS], const real_t qmax_deg[LSVD_JOINTS],

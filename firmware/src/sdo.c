@@ -18,14 +18,9 @@ static void respond(lsvd_node *n, const uint8_t data[8])
 
 static void respond_abort(lsvd_node *n, uint16_t index, uint8_t sub, uint32_t code)
 {
-    const uint8_t d[8] = {0x80u,
-                          (uint8_t)index,
-                          (uint8_t)(index >> 8),
-                          sub,
-                          (uint8_t)code,
-                          (uint8_t)(code >> 8),
-                          (uint8_t)(code >> 16),
-                          (uint8_t)(code >> 24)};
+    const uint8_t d[8] = {
+        0x80u,         (uint8_t)index,       (uint8_t)(index >> 8), sub,
+        (uint8_t)code, (uint8_t)(code >> 8), (uint8_t)(code >> 16), (uint8_t)(code >> 24)};
     n->sdo.state = SDO_IDLE;
     n->sdo_aborts += 1u;
     respond(n, d);
@@ -66,9 +61,9 @@ static void initiate_download(lsvd_node *n, const uint8_t *d, uint16_t index, ui
         respond_abort(n, index, sub, LSVD_SDO_ABORT_READ_ONLY);
         return;
     }
-    n->sdo.size = sized ? (uint32_t)d[4] | (uint32_t)d[5] << 8 | (uint32_t)d[6] << 16 |
-                              (uint32_t)d[7] << 24
-                        : 0u;
+    n->sdo.size =
+        sized ? (uint32_t)d[4] | (uint32_t)d[5] << 8 | (uint32_t)d[6] << 16 | (uint32_t)d[7] << 24
+              : 0u;
     if (n->sdo.size > LSVD_OD_MAX_BYTES) {
         respond_abort(n, index, sub, LSVD_SDO_ABORT_LENGTH);
         return;
@@ -113,7 +108,8 @@ static void download_segment(lsvd_node *n, const uint8_t *d)
         n->sdo.state = SDO_IDLE;
     }
     {
-        const uint8_t r[8] = {(uint8_t)(0x20u | (uint8_t)(toggle << 4)), 0u, 0u, 0u, 0u, 0u, 0u, 0u};
+        const uint8_t r[8] = {
+            (uint8_t)(0x20u | (uint8_t)(toggle << 4)), 0u, 0u, 0u, 0u, 0u, 0u, 0u};
         respond(n, r);
     }
 }

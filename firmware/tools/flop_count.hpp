@@ -15,41 +15,122 @@
 #include <cfloat>
 #include <cmath>
 
-extern unsigned long long lsvd_flops;          /* running count */
-extern unsigned long long lsvd_flop_marks[4];  /* count at each LSVD_FLOP_STEP */
+extern unsigned long long lsvd_flops;         /* running count */
+extern unsigned long long lsvd_flop_marks[4]; /* count at each LSVD_FLOP_STEP */
 
 struct lsvd_counted {
     double v;
     lsvd_counted() = default;
-    lsvd_counted(double x) : v(x) {} /* NOLINT: implicit, like a literal */
+    lsvd_counted(double x) : v(x)
+    {
+    } /* NOLINT: implicit, like a literal */
 };
 typedef lsvd_counted real_t;
 
-inline real_t operator+(real_t a, real_t b) { ++lsvd_flops; return real_t(a.v + b.v); }
-inline real_t operator-(real_t a, real_t b) { ++lsvd_flops; return real_t(a.v - b.v); }
-inline real_t operator*(real_t a, real_t b) { ++lsvd_flops; return real_t(a.v * b.v); }
-inline real_t operator/(real_t a, real_t b) { ++lsvd_flops; return real_t(a.v / b.v); }
-inline real_t operator-(real_t a) { ++lsvd_flops; return real_t(-a.v); }
-inline real_t &operator+=(real_t &a, real_t b) { a = a + b; return a; }
-inline real_t &operator-=(real_t &a, real_t b) { a = a - b; return a; }
-inline real_t &operator*=(real_t &a, real_t b) { a = a * b; return a; }
-inline real_t &operator/=(real_t &a, real_t b) { a = a / b; return a; }
-inline bool operator<(real_t a, real_t b) { ++lsvd_flops; return a.v < b.v; }
-inline bool operator>(real_t a, real_t b) { ++lsvd_flops; return a.v > b.v; }
-inline bool operator<=(real_t a, real_t b) { ++lsvd_flops; return a.v <= b.v; }
-inline bool operator>=(real_t a, real_t b) { ++lsvd_flops; return a.v >= b.v; }
-inline bool operator==(real_t a, real_t b) { ++lsvd_flops; return a.v == b.v; }
-inline bool operator!=(real_t a, real_t b) { ++lsvd_flops; return a.v != b.v; }
+inline real_t operator+(real_t a, real_t b)
+{
+    ++lsvd_flops;
+    return real_t(a.v + b.v);
+}
+inline real_t operator-(real_t a, real_t b)
+{
+    ++lsvd_flops;
+    return real_t(a.v - b.v);
+}
+inline real_t operator*(real_t a, real_t b)
+{
+    ++lsvd_flops;
+    return real_t(a.v * b.v);
+}
+inline real_t operator/(real_t a, real_t b)
+{
+    ++lsvd_flops;
+    return real_t(a.v / b.v);
+}
+inline real_t operator-(real_t a)
+{
+    ++lsvd_flops;
+    return real_t(-a.v);
+}
+inline real_t &operator+=(real_t &a, real_t b)
+{
+    a = a + b;
+    return a;
+}
+inline real_t &operator-=(real_t &a, real_t b)
+{
+    a = a - b;
+    return a;
+}
+inline real_t &operator*=(real_t &a, real_t b)
+{
+    a = a * b;
+    return a;
+}
+inline real_t &operator/=(real_t &a, real_t b)
+{
+    a = a / b;
+    return a;
+}
+inline bool operator<(real_t a, real_t b)
+{
+    ++lsvd_flops;
+    return a.v < b.v;
+}
+inline bool operator>(real_t a, real_t b)
+{
+    ++lsvd_flops;
+    return a.v > b.v;
+}
+inline bool operator<=(real_t a, real_t b)
+{
+    ++lsvd_flops;
+    return a.v <= b.v;
+}
+inline bool operator>=(real_t a, real_t b)
+{
+    ++lsvd_flops;
+    return a.v >= b.v;
+}
+inline bool operator==(real_t a, real_t b)
+{
+    ++lsvd_flops;
+    return a.v == b.v;
+}
+inline bool operator!=(real_t a, real_t b)
+{
+    ++lsvd_flops;
+    return a.v != b.v;
+}
 
-inline real_t lsvd_sqrt(real_t a) { ++lsvd_flops; return real_t(std::sqrt(a.v)); }
-inline real_t lsvd_sin(real_t a) { return real_t(std::sin(a.v)); }
-inline real_t lsvd_cos(real_t a) { return real_t(std::cos(a.v)); }
-inline real_t lsvd_fabs(real_t a) { return real_t(std::fabs(a.v)); }
-inline real_t lsvd_copysign(real_t a, real_t b) { return real_t(std::copysign(a.v, b.v)); }
-inline bool lsvd_isfinite(real_t a) { return std::isfinite(a.v); }
+inline real_t lsvd_sqrt(real_t a)
+{
+    ++lsvd_flops;
+    return real_t(std::sqrt(a.v));
+}
+inline real_t lsvd_sin(real_t a)
+{
+    return real_t(std::sin(a.v));
+}
+inline real_t lsvd_cos(real_t a)
+{
+    return real_t(std::cos(a.v));
+}
+inline real_t lsvd_fabs(real_t a)
+{
+    return real_t(std::fabs(a.v));
+}
+inline real_t lsvd_copysign(real_t a, real_t b)
+{
+    return real_t(std::copysign(a.v, b.v));
+}
+inline bool lsvd_isfinite(real_t a)
+{
+    return std::isfinite(a.v);
+}
 
-#define LSVD_R(x) (real_t(x))
-#define LSVD_EPSILON DBL_EPSILON
+#define LSVD_R(x)            (real_t(x))
+#define LSVD_EPSILON         DBL_EPSILON
 #define LSVD_FLOP_STEP(step) (lsvd_flop_marks[(step)] = lsvd_flops)
 
 #endif /* LSVD_FLOP_COUNT_HPP */

@@ -22,12 +22,16 @@
 unsigned long long lsvd_flops = 0;
 unsigned long long lsvd_flop_marks[4] = {0, 0, 0, 0};
 
-namespace {
+namespace
+{
 
 struct Counts {
     unsigned long long vw = 0, c1 = 0, c2 = 0, c3 = 0, construction = 0, samples = 0;
     bool varies = false;
-    unsigned long long total() const { return c1 + c2 + c3; }
+    unsigned long long total() const
+    {
+        return c1 + c2 + c3;
+    }
 };
 
 uint64_t rng_state = 0x9E3779B97F4A7C15ull;
@@ -45,18 +49,24 @@ const double PI = 3.14159265358979323846;
 double biased_angle()
 {
     const double pick = uniform(0.0, 3.0);
-    if (pick < 1.0) return uniform(-0.35, 0.35);
-    if (pick < 2.0) return PI + uniform(-0.35, 0.35);
+    if (pick < 1.0)
+        return uniform(-0.35, 0.35);
+    if (pick < 2.0)
+        return PI + uniform(-0.35, 0.35);
     return uniform(-PI, PI);
 }
 
 std::string region_label(int mask)
 {
-    if (mask == 0) return "none";
+    if (mask == 0)
+        return "none";
     std::string s;
-    if (mask & LSVD_REGION_SHOULDER) s += "shoulder+";
-    if (mask & LSVD_REGION_ELBOW) s += "elbow+";
-    if (mask & LSVD_REGION_WRIST) s += "wrist+";
+    if (mask & LSVD_REGION_SHOULDER)
+        s += "shoulder+";
+    if (mask & LSVD_REGION_ELBOW)
+        s += "elbow+";
+    if (mask & LSVD_REGION_WRIST)
+        s += "wrist+";
     s.pop_back();
     return s;
 }
@@ -93,7 +103,8 @@ Paper paper_figure(const lsvd_robot &robot, int mask)
 static void cycle_flops(std::string &json)
 {
     const char *methods[4] = {"lsvd", "lsvd-elbow-restricted", "dlsi", "pinv"};
-    std::printf("\nwhole control cycle (lsvd_controller_step), irb2000, paper scenario, 1120 cycles:\n");
+    std::printf(
+        "\nwhole control cycle (lsvd_controller_step), irb2000, paper scenario, 1120 cycles:\n");
     std::printf("%-22s %10s %10s\n", "method", "max", "mean");
     for (int m = 0; m < 4; ++m) {
         lsvd_controller_config cfg;
@@ -101,10 +112,14 @@ static void cycle_flops(std::string &json)
         lsvd_controller_config_init(&cfg, "irb2000");
         cfg.method = (lsvd_ctrl_method)m;
         lsvd_controller_init(&ctrl, &cfg);
-        real_t q[6] = {real_t(0.0), real_t(2.0943951023931953), real_t(-1.0471975511965976),
-                       real_t(0.0), real_t(0.0), real_t(0.0)};
-        real_t force[6] = {real_t(0.0), real_t(0.0), real_t(0.0), real_t(0.0), real_t(0.0),
-                           real_t(0.0)};
+        real_t q[6] = {real_t(0.0),
+                       real_t(2.0943951023931953),
+                       real_t(-1.0471975511965976),
+                       real_t(0.0),
+                       real_t(0.0),
+                       real_t(0.0)};
+        real_t force[6] = {real_t(0.0), real_t(0.0), real_t(0.0),
+                           real_t(0.0), real_t(0.0), real_t(0.0)};
         unsigned long long worst = 0, sum = 0;
         const int n = 1120;
         for (int k = 0; k < n; ++k) {
@@ -113,13 +128,16 @@ static void cycle_flops(std::string &json)
             lsvd_controller_step(&ctrl, q, next, force);
             worst = lsvd_flops > worst ? lsvd_flops : worst;
             sum += lsvd_flops;
-            for (int j = 0; j < 6; ++j) q[j] = next[j];
+            for (int j = 0; j < 6; ++j)
+                q[j] = next[j];
         }
         std::printf("%-22s %10llu %10.0f\n", methods[m], worst, (double)sum / n);
         char buf[96];
         std::snprintf(buf, sizeof buf, ", \"cycle_%s_max\": %llu", methods[m], worst);
         std::string key(buf);
-        for (char &ch : key) if (ch == '-') ch = '_';
+        for (char &ch : key)
+            if (ch == '-')
+                ch = '_';
         json += key;
     }
 }
@@ -129,11 +147,12 @@ int main(int argc, char **argv)
     long samples = 200000;
     for (int i = 1; i < argc; ++i) {
         if (std::strcmp(argv[i], "--help") == 0 || std::strcmp(argv[i], "-h") == 0) {
-            std::printf("usage: lsvd-flops [--samples N]\n\n"
-                        "Counts the flops of the local SVD inverse by executing the firmware source\n"
-                        "with a counting real_t, per preset, method and singular-region branch, and\n"
-                        "prints them beside the paper's figures. Exit status 1 if any count exceeds\n"
-                        "the paper's. The last line is a JSON object.\n");
+            std::printf(
+                "usage: lsvd-flops [--samples N]\n\n"
+                "Counts the flops of the local SVD inverse by executing the firmware source\n"
+                "with a counting real_t, per preset, method and singular-region branch, and\n"
+                "prints them beside the paper's figures. Exit status 1 if any count exceeds\n"
+                "the paper's. The last line is a JSON object.\n");
             return 0;
         }
         if (std::strcmp(argv[i], "--samples") == 0 && i + 1 < argc) {
@@ -152,8 +171,7 @@ int main(int argc, char **argv)
     bool exceeded = false;
     std::string json = "{";
     std::printf("%-10s %-22s %-22s %4s %4s %4s %6s   %-13s %5s %6s %8s\n", "robot", "method",
-                "regions", "C1", "C2", "C3", "total", "paper C1/C2/C3", "total", "v_w*",
-                "constr*");
+                "regions", "C1", "C2", "C3", "total", "paper C1/C2/C3", "total", "v_w*", "constr*");
     std::map<std::string, unsigned long long> worst;
     unsigned long long pks_outside = 0, scara_outside = 0;
     for (int r = 0; lsvd_robot_preset_name(r) != nullptr; ++r) {
@@ -169,7 +187,8 @@ int main(int argc, char **argv)
             std::map<int, Counts> table;
             for (long n = 0; n < samples; ++n) {
                 real_t q[6];
-                for (int j = 0; j < 6; ++j) q[j] = real_t(uniform(-PI, PI));
+                for (int j = 0; j < 6; ++j)
+                    q[j] = real_t(uniform(-PI, PI));
                 q[2] = real_t(biased_angle());
                 q[4] = real_t(biased_angle());
                 if (robot.structure == LSVD_SCARA) {
@@ -177,7 +196,8 @@ int main(int argc, char **argv)
                     q[2] = real_t(uniform(-0.2, 0.0));
                 }
                 real_t xdot[6];
-                for (int j = 0; j < 6; ++j) xdot[j] = real_t(uniform(-1.0, 1.0));
+                for (int j = 0; j < 6; ++j)
+                    xdot[j] = real_t(uniform(-1.0, 1.0));
                 lsvd_frames frames;
                 lsvd_factors factors;
                 lsvd_flops = 0;
@@ -188,7 +208,8 @@ int main(int argc, char **argv)
                 lsvd_flops = 0;
                 const int mask =
                     lsvd_inverse(&robot, &params, (lsvd_method)m, &factors, xdot, qdot);
-                if (mask < 0) continue; /* restricted variant inside the elbow region */
+                if (mask < 0)
+                    continue; /* restricted variant inside the elbow region */
                 Counts now;
                 now.vw = lsvd_flop_marks[LSVD_STEP_VW];
                 now.c1 = lsvd_flop_marks[LSVD_STEP_C1] - lsvd_flop_marks[LSVD_STEP_VW];
@@ -222,34 +243,41 @@ int main(int argc, char **argv)
                     std::snprintf(paper, sizeof paper, "%s%d/%d/%d", p.given ? "" : "<=", p.c1,
                                   p.c2, p.c3);
                 }
-                std::printf("%-10s %-22s %-22s %4llu %4llu %4llu %6llu   %-13s %5d %6llu %8llu%s%s\n",
-                            name, methods[m], region_label(row.first).c_str(), c.c1, c.c2, c.c3,
-                            c.total(), paper, ptotal, c.vw, c.construction,
-                            over ? "  EXCEEDS THE PAPER" : "",
-                            c.varies ? "  (count varies within branch)" : "");
-                if (c.total() > w) w = c.total();
+                std::printf(
+                    "%-10s %-22s %-22s %4llu %4llu %4llu %6llu   %-13s %5d %6llu %8llu%s%s\n", name,
+                    methods[m], region_label(row.first).c_str(), c.c1, c.c2, c.c3, c.total(), paper,
+                    ptotal, c.vw, c.construction, over ? "  EXCEEDS THE PAPER" : "",
+                    c.varies ? "  (count varies within branch)" : "");
+                if (c.total() > w)
+                    w = c.total();
                 if (m == 0 && row.first == 0) {
-                    if (std::strcmp(name, "irb2000") == 0) pks_outside = c.total();
-                    if (std::strcmp(name, "scara") == 0) scara_outside = c.total();
+                    if (std::strcmp(name, "irb2000") == 0)
+                        pks_outside = c.total();
+                    if (std::strcmp(name, "scara") == 0)
+                        scara_outside = c.total();
                 }
             }
             worst[std::string(name) + (m == 0 ? "_worst" : "_elbow_restricted")] = w;
         }
     }
-    std::printf("\n* v_w = v - w x h and the construction of the factors (kinematics, encoder-level\n"
-                "  elbow/wrist tests) are excluded from the paper's count (docs/paper.md, flop rules).\n"
-                "  A '<=' paper figure is bounded by the paper's worst case only; '+2' is the allowance\n"
-                "  for the lateral-offset coupling (industrial 6R arms such as the PUMA 560).\n");
-    if (exceeded) std::printf("FAIL: a count exceeds the paper's figure\n");
+    std::printf(
+        "\n* v_w = v - w x h and the construction of the factors (kinematics, encoder-level\n"
+        "  elbow/wrist tests) are excluded from the paper's count (docs/paper.md, flop rules).\n"
+        "  A '<=' paper figure is bounded by the paper's worst case only; '+2' is the allowance\n"
+        "  for the lateral-offset coupling (industrial 6R arms such as the PUMA 560).\n");
+    if (exceeded)
+        std::printf("FAIL: a count exceeds the paper's figure\n");
     char buf[128];
-    std::snprintf(buf, sizeof buf,
-                  "\"pks_worst\": %llu, \"pks_elbow_restricted\": %llu, \"pks_outside_regions\": %llu, "
-                  "\"scara_worst\": %llu, \"scara_outside_regions\": %llu",
-                  worst["irb2000_worst"], worst["irb2000_elbow_restricted"], pks_outside,
-                  worst["scara_worst"], scara_outside);
+    std::snprintf(
+        buf, sizeof buf,
+        "\"pks_worst\": %llu, \"pks_elbow_restricted\": %llu, \"pks_outside_regions\": %llu, "
+        "\"scara_worst\": %llu, \"scara_outside_regions\": %llu",
+        worst["irb2000_worst"], worst["irb2000_elbow_restricted"], pks_outside,
+        worst["scara_worst"], scara_outside);
     json += buf;
     for (const auto &kv : worst) {
-        if (json.find("\"" + kv.first + "\"") != std::string::npos) continue;
+        if (json.find("\"" + kv.first + "\"") != std::string::npos)
+            continue;
         std::snprintf(buf, sizeof buf, ", \"%s\": %llu", kv.first.c_str(), kv.second);
         json += buf;
     }

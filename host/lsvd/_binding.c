@@ -35,7 +35,10 @@ static void to_double(const real_t *in, double *out, size_t n)
     }
 }
 
-int lsvdpy_real_size(void) { return (int)sizeof(real_t); }
+int lsvdpy_real_size(void)
+{
+    return (int)sizeof(real_t);
+}
 
 int lsvdpy_robot_preset(lsvd_robot *robot, const char *name)
 {
@@ -92,7 +95,10 @@ void lsvdpy_robot_limits(const lsvd_robot *robot, double *q_min, double *q_max, 
     to_double(robot->qdot_max, qdot_max, LSVD_JOINTS);
 }
 
-const char *lsvdpy_error_text(int code) { return lsvd_error_text(code); }
+const char *lsvdpy_error_text(int code)
+{
+    return lsvd_error_text(code);
+}
 
 /* T: n x 4 x 4 homogeneous tool poses */
 void lsvdpy_forward(const lsvd_robot *robot, size_t n, const double *q, double *T)
@@ -266,7 +272,10 @@ int lsvdpy_controller_set_target(lsvd_controller *ctrl, const double *position,
 }
 
 /* The object dictionary (for the EDS generator, lsvd.eds) */
-size_t lsvdpy_od_count(void) { return lsvd_od_count(); }
+size_t lsvdpy_od_count(void)
+{
+    return lsvd_od_count();
+}
 
 int lsvdpy_od_entry(size_t i, uint16_t *index, uint8_t *sub, uint8_t *object_type, uint16_t *type,
                     uint8_t *flags, int32_t *low, uint32_t *high, const char **object,
@@ -310,8 +319,14 @@ int lsvdpy_od_default(size_t i, uint8_t *data, size_t cap)
     return (int)len;
 }
 
-const char *lsvdpy_node_reject_name(unsigned reason) { return lsvd_node_reject_name(reason); }
-unsigned lsvdpy_reject_count(void) { return LSVD_REJECT_COUNT; }
+const char *lsvdpy_node_reject_name(unsigned reason)
+{
+    return lsvd_node_reject_name(reason);
+}
+unsigned lsvdpy_reject_count(void)
+{
+    return LSVD_REJECT_COUNT;
+}
 
 /* CAN codec */
 int lsvdpy_codec_pack(int kind, int node, const double *values, uint32_t *id, uint8_t *len,
@@ -360,9 +375,15 @@ int lsvdpy_codec_classify(int node, uint32_t id, uint8_t len)
     return (int)lsvd_codec_classify((uint8_t)node, &f);
 }
 
-int lsvdpy_codec_signal_count(int kind) { return lsvd_codec_signal_count((lsvd_msg_kind)kind); }
+int lsvdpy_codec_signal_count(int kind)
+{
+    return lsvd_codec_signal_count((lsvd_msg_kind)kind);
+}
 
-void lsvdpy_assembler_init(lsvd_target_assembler *a) { lsvd_target_assembler_init(a); }
+void lsvdpy_assembler_init(lsvd_target_assembler *a)
+{
+    lsvd_target_assembler_init(a);
+}
 
 /* out: position 3, rotation 9 (row-major), velocity 6 */
 int lsvdpy_assembler_feed(lsvd_target_assembler *a, int kind, const double *values, double *out)

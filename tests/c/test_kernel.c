@@ -75,8 +75,8 @@ static void set_q(real_t q[6], double a, double b, double c, double d, double e,
 /* Every region branch of both structures and both methods. */
 static void test_branches(void)
 {
-    const real_t xdot[6] = {LSVD_R(0.05), LSVD_R(0.2), LSVD_R(0.2), LSVD_R(0.1), LSVD_R(-0.3),
-                            LSVD_R(0.2)};
+    const real_t xdot[6] = {LSVD_R(0.05), LSVD_R(0.2),  LSVD_R(0.2),
+                            LSVD_R(0.1),  LSVD_R(-0.3), LSVD_R(0.2)};
     lsvd_robot pks;
     lsvd_robot scara;
     real_t q[6];
@@ -178,8 +178,7 @@ static void test_branches(void)
             side.point[i][0] = LSVD_R(0.15);
         }
         side.tool_position[0] = LSVD_R(0.15);
-        CHECK(lsvd_robot_finish(&side) == LSVD_OK && side.has_lateral_offset,
-              "lateral offset");
+        CHECK(lsvd_robot_finish(&side) == LSVD_OK && side.has_lateral_offset, "lateral offset");
         set_q(q, 0.3, 0.7, -1.2, 0.4, 1.1, -0.5);
         rc = lsvd_solve(&side, q, xdot, LSVD_R(0.04), LSVD_METHOD_LSVD, qdot);
         CHECK(rc == 0 && residual(&side, q, xdot, qdot) < TOL, "lateral exact %g",
@@ -193,10 +192,10 @@ static void test_arguments(void)
     lsvd_params p;
     lsvd_factors f;
     real_t qdot[6];
-    const real_t xdot[6] = {LSVD_R(1.0), LSVD_R(0.0), LSVD_R(0.0), LSVD_R(0.0), LSVD_R(0.0),
-                            LSVD_R(0.0)};
-    const real_t q[6] = {LSVD_R(0.0), LSVD_R(0.0), LSVD_R(0.0), LSVD_R(0.0), LSVD_R(0.0),
-                         LSVD_R(0.0)};
+    const real_t xdot[6] = {LSVD_R(1.0), LSVD_R(0.0), LSVD_R(0.0),
+                            LSVD_R(0.0), LSVD_R(0.0), LSVD_R(0.0)};
+    const real_t q[6] = {LSVD_R(0.0), LSVD_R(0.0), LSVD_R(0.0),
+                         LSVD_R(0.0), LSVD_R(0.0), LSVD_R(0.0)};
     memset(&f, 0, sizeof f);
     CHECK(lsvd_params_init(&p, LSVD_R(0.0)) == LSVD_ERR_ARGUMENT, "eps 0");
     CHECK(lsvd_params_init(NULL, LSVD_R(0.04)) == LSVD_ERR_ARGUMENT, "params NULL");
@@ -227,8 +226,8 @@ static void test_reference(void)
     real_t q[6];
     real_t qdot[6];
     real_t qlsvd[6];
-    const real_t xdot[6] = {LSVD_R(0.05), LSVD_R(0.2), LSVD_R(0.2), LSVD_R(0.1), LSVD_R(-0.3),
-                            LSVD_R(0.2)};
+    const real_t xdot[6] = {LSVD_R(0.05), LSVD_R(0.2),  LSVD_R(0.2),
+                            LSVD_R(0.1),  LSVD_R(-0.3), LSVD_R(0.2)};
     int i;
     lsvd_robot_preset(&r, "irb2000");
     set_q(q, 0.3, 0.7, -1.2, 0.4, 1.1, -0.5);
@@ -377,8 +376,8 @@ static void test_controller(void)
 {
     static lsvd_controller ctrl;
     lsvd_controller_config cfg;
-    vect6 cur = {LSVD_R(0.0), LSVD_R(2.0943951), LSVD_R(-1.0471976), LSVD_R(0.0), LSVD_R(0.0),
-                 LSVD_R(0.0)};
+    vect6 cur = {LSVD_R(0.0), LSVD_R(2.0943951), LSVD_R(-1.0471976),
+                 LSVD_R(0.0), LSVD_R(0.0),       LSVD_R(0.0)};
     vect6 next;
     vect6 force = {LSVD_R(0.0), LSVD_R(0.0), LSVD_R(0.0), LSVD_R(0.0), LSVD_R(0.0), LSVD_R(0.0)};
     int i;
@@ -529,8 +528,8 @@ static void test_stream_limits(void)
     CHECK((double)ctrl.status.twist[1] < 2.0 / 140.0 * 1.001, "ramps again from zero");
     /* the clamped inverse at the shoulder and wrist singularity: J qdot still within v_max */
     {
-        vect6 sing = {LSVD_R(0.0), LSVD_R(2.0943951), LSVD_R(-1.0471976), LSVD_R(0.0),
-                      LSVD_R(0.0), LSVD_R(0.0)};
+        vect6 sing = {LSVD_R(0.0), LSVD_R(2.0943951), LSVD_R(-1.0471976),
+                      LSVD_R(0.0), LSVD_R(0.0),       LSVD_R(0.0)};
         cfg.tool_accel_max = LSVD_R(0.0);
         cfg.tool_speed_max = LSVD_R(0.05);
         CHECK(lsvd_controller_init(&ctrl, &cfg) == 0, "init 2");

@@ -62,8 +62,13 @@ static void nmt(uint8_t cs, uint8_t target)
 /* An SDO request; returns the response's first byte (the command), or -1. */
 static int sdo(uint8_t b0, uint16_t index, uint8_t sub, uint32_t payload)
 {
-    const uint8_t d[8] = {b0, (uint8_t)index, (uint8_t)(index >> 8), sub, (uint8_t)payload,
-                          (uint8_t)(payload >> 8), (uint8_t)(payload >> 16),
+    const uint8_t d[8] = {b0,
+                          (uint8_t)index,
+                          (uint8_t)(index >> 8),
+                          sub,
+                          (uint8_t)payload,
+                          (uint8_t)(payload >> 8),
+                          (uint8_t)(payload >> 16),
                           (uint8_t)(payload >> 24)};
     const lsvd_can_frame *r;
     (void)rx(0x601u, 8u, d, 0u);
@@ -140,8 +145,7 @@ static void test_boot_heartbeat_and_nmt(void)
     CHECK(lsvd_node_init(&node, &ctrl, 128u, NULL, 0u) == LSVD_ERR_ARGUMENT, "id 128");
     CHECK(lsvd_node_init(&node, &ctrl, 1u, &id, 0u) == 0, "with an identity");
     start_node();
-    CHECK(n_out == 1 && out[0].id == 0x701u && out[0].len == 1u && out[0].data[0] == 0u,
-          "boot-up");
+    CHECK(n_out == 1 && out[0].id == 0x701u && out[0].len == 1u && out[0].data[0] == 0u, "boot-up");
     lsvd_node_process(&node, now + 99000u);
     drain();
     CHECK(n_out == 0, "no heartbeat before the period");
@@ -246,8 +250,9 @@ static void test_targets(void)
     memcpy(p, fr.o6, sizeof p);
     {
         /* the tool's quaternion, x y z with w >= 0 (Shepperd is not needed near this pose) */
-        const real_t w = LSVD_R(0.5) * (real_t)sqrt((double)(LSVD_R(1.0) + fr.tool[0][0] +
-                                                             fr.tool[1][1] + fr.tool[2][2]));
+        const real_t w =
+            LSVD_R(0.5) *
+            (real_t)sqrt((double)(LSVD_R(1.0) + fr.tool[0][0] + fr.tool[1][1] + fr.tool[2][2]));
         quat[0] = (fr.tool[2][1] - fr.tool[1][2]) / (LSVD_R(4.0) * w);
         quat[1] = (fr.tool[0][2] - fr.tool[2][0]) / (LSVD_R(4.0) * w);
         quat[2] = (fr.tool[1][0] - fr.tool[0][1]) / (LSVD_R(4.0) * w);
@@ -319,8 +324,8 @@ static void test_targets(void)
     {
         /* an angle off the wire (+-8 rad) is not sent; a joint-limit fault is EMCY 0xFF03 with
          * the manufacturer bit of the error register */
-        real_t off[6] = {LSVD_R(9.0), LSVD_R(0.0), LSVD_R(0.0), LSVD_R(0.0), LSVD_R(0.0),
-                         LSVD_R(0.0)};
+        real_t off[6] = {LSVD_R(9.0), LSVD_R(0.0), LSVD_R(0.0),
+                         LSVD_R(0.0), LSVD_R(0.0), LSVD_R(0.0)};
         lsvd_node_cycle_end(&node, off, LSVD_CTRL_ERR_JOINT_LIMIT, 0u);
         drain();
         CHECK(sent(0x181u) == NULL && sent(0x281u) != NULL && sent(0x081u) &&
@@ -428,8 +433,7 @@ static void test_sdo_transfers_and_aborts(void)
           "read-only");
     CHECK(sdo(0x23u, 0x4000u, 0u, 1u) == 0x80 && abort_code() == LSVD_SDO_ABORT_NO_OBJECT,
           "download to nothing");
-    CHECK(sdo(0x2Fu, 0x2100u, 1u, 9u) == 0x80 && abort_code() == LSVD_SDO_ABORT_RANGE,
-          "method 9");
+    CHECK(sdo(0x2Fu, 0x2100u, 1u, 9u) == 0x80 && abort_code() == LSVD_SDO_ABORT_RANGE, "method 9");
     CHECK(sdo(0x2Fu, 0x2100u, 1u, 2u) == 0x60 && ctrl.config.method == LSVD_CTRL_DLSI, "method 2");
     CHECK(sdo(0x23u, 0x2100u, 3u, 0x7FC00000u) == 0x80 && abort_code() == LSVD_SDO_ABORT_RANGE,
           "gain NaN");

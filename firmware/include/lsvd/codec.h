@@ -35,82 +35,82 @@ extern "C" {
 
 /* A classic CAN frame, independent of any driver's frame type. */
 typedef struct {
-    uint32_t id;      /* 11-bit identifier */
-    uint8_t len;      /* 0..8 */
+    uint32_t id; /* 11-bit identifier */
+    uint8_t len; /* 0..8 */
     uint8_t data[8];
 } lsvd_can_frame;
 
-#define LSVD_CAN_NODE_DEFAULT 1u
+#define LSVD_CAN_NODE_DEFAULT  1u
 #define LSVD_CODEC_MAX_SIGNALS 8
 
 /* The messages of firmware/lsvd.dbc, in its order, each with its signals in DBC order (the order
  * of values[] below). Physical units: x, y, z m; qx, qy, qz the unit quaternion's vector part;
  * vx, vy, vz m/s; wx, wy, wz rad/s; q1..q6 rad; exec_time us; the others plain integers. */
 typedef enum {
-    LSVD_MSG_NMT = 0,       /* command, node */
-    LSVD_MSG_SYNC,          /* (no signals) */
-    LSVD_MSG_EMCY,          /* error_code, error_register, fault, cycle, detail */
-    LSVD_MSG_HEARTBEAT,     /* state */
-    LSVD_MSG_TARGET1,       /* counter, x, y, qx */
-    LSVD_MSG_TARGET2,       /* counter, z, qy, qz */
-    LSVD_MSG_TARGET3,       /* counter, vx, vy, vz */
-    LSVD_MSG_TARGET4,       /* counter, wx, wy, wz */
-    LSVD_MSG_JOINT1,        /* counter, q1, q2 */
-    LSVD_MSG_JOINT2,        /* counter, q3, q4 */
-    LSVD_MSG_JOINT3,        /* counter, q5, q6 */
-    LSVD_MSG_STATUS,        /* counter, cycle, exec_time (us), fault, regions, reject, state,
+    LSVD_MSG_NMT = 0,   /* command, node */
+    LSVD_MSG_SYNC,      /* (no signals) */
+    LSVD_MSG_EMCY,      /* error_code, error_register, fault, cycle, detail */
+    LSVD_MSG_HEARTBEAT, /* state */
+    LSVD_MSG_TARGET1,   /* counter, x, y, qx */
+    LSVD_MSG_TARGET2,   /* counter, z, qy, qz */
+    LSVD_MSG_TARGET3,   /* counter, vx, vy, vz */
+    LSVD_MSG_TARGET4,   /* counter, wx, wy, wz */
+    LSVD_MSG_JOINT1,    /* counter, q1, q2 */
+    LSVD_MSG_JOINT2,    /* counter, q3, q4 */
+    LSVD_MSG_JOINT3,    /* counter, q5, q6 */
+    LSVD_MSG_STATUS,    /* counter, cycle, exec_time (us), fault, regions, reject, state,
                                limited */
     LSVD_MSG_COUNT,
     LSVD_MSG_UNKNOWN = -1
 } lsvd_msg_kind;
 
 /* NMT commands and states (CiA 301) */
-#define LSVD_NMT_START 0x01u
-#define LSVD_NMT_STOP 0x02u
-#define LSVD_NMT_PREOPERATIONAL 0x80u
-#define LSVD_NMT_RESET_NODE 0x81u
-#define LSVD_NMT_STATE_BOOTUP 0x00u
-#define LSVD_NMT_STATE_STOPPED 0x04u
-#define LSVD_NMT_STATE_OPERATIONAL 0x05u
+#define LSVD_NMT_START                0x01u
+#define LSVD_NMT_STOP                 0x02u
+#define LSVD_NMT_PREOPERATIONAL       0x80u
+#define LSVD_NMT_RESET_NODE           0x81u
+#define LSVD_NMT_STATE_BOOTUP         0x00u
+#define LSVD_NMT_STATE_STOPPED        0x04u
+#define LSVD_NMT_STATE_OPERATIONAL    0x05u
 #define LSVD_NMT_STATE_PREOPERATIONAL 0x7Fu
 
 /* EMCY error codes */
-#define LSVD_EMCY_RESET 0x0000u
-#define LSVD_EMCY_DEADLINE 0x6100u
-#define LSVD_EMCY_STALL 0x6110u          /* the control loop missed more periods than allowed */
-#define LSVD_EMCY_ID_COLLISION 0x8150u   /* another transmitter uses one of our identifiers */
+#define LSVD_EMCY_RESET          0x0000u
+#define LSVD_EMCY_DEADLINE       0x6100u
+#define LSVD_EMCY_STALL          0x6110u /* the control loop missed more periods than allowed */
+#define LSVD_EMCY_ID_COLLISION   0x8150u /* another transmitter uses one of our identifiers */
 #define LSVD_EMCY_TARGET_TIMEOUT 0x8130u
 #define LSVD_EMCY_INVALID_TARGET 0x8210u
-#define LSVD_EMCY_INVALID_INPUT 0xFF02u
-#define LSVD_EMCY_JOINT_LIMIT 0xFF03u
-#define LSVD_EMCY_SOLVER 0xFF05u
-#define LSVD_EMCY_NUMERIC 0xFF06u
+#define LSVD_EMCY_INVALID_INPUT  0xFF02u
+#define LSVD_EMCY_JOINT_LIMIT    0xFF03u
+#define LSVD_EMCY_SOLVER         0xFF05u
+#define LSVD_EMCY_NUMERIC        0xFF06u
 
 /* Status.reject: why the last rejected frame was rejected */
-#define LSVD_REJECT_NONE 0u
-#define LSVD_REJECT_LENGTH 1u          /* one of our identifiers with a wrong length */
-#define LSVD_REJECT_NOT_OPERATIONAL 2u /* a target while not operational */
-#define LSVD_REJECT_STALE 3u           /* a target counter behind the stream's (see can_node) */
-#define LSVD_REJECT_DUPLICATE 4u       /* the stream's last counter again */
-#define LSVD_REJECT_INCOMPLETE 5u      /* parts of a target superseded before completion */
-#define LSVD_REJECT_QUATERNION 6u      /* x^2 + y^2 + z^2 > 1 */
-#define LSVD_REJECT_INVALID 7u         /* non-finite target values */
-#define LSVD_REJECT_UNREACHABLE 8u     /* target outside the robot's reach */
-#define LSVD_REJECT_JUMP 9u            /* target farther than the jump bound from the tool */
-#define LSVD_REJECT_OTHER_NODE 10u     /* NMT for another node (ignored) */
-#define LSVD_REJECT_UNKNOWN_ID 11u     /* an identifier not of this protocol and node */
-#define LSVD_REJECT_NOT_CLASSIC 12u    /* extended, remote or error frame */
-#define LSVD_REJECT_ID_CONFLICT 13u    /* a frame with one of the node's own transmit identifiers */
-#define LSVD_REJECT_FEEDFORWARD 14u    /* target feed-forward above the tool speed limits */
-#define LSVD_REJECT_TURN 15u           /* target turned too far from the tool's orientation */
-#define LSVD_REJECT_COUNT 16u
+#define LSVD_REJECT_NONE            0u
+#define LSVD_REJECT_LENGTH          1u  /* one of our identifiers with a wrong length */
+#define LSVD_REJECT_NOT_OPERATIONAL 2u  /* a target while not operational */
+#define LSVD_REJECT_STALE           3u  /* a target counter behind the stream's (see can_node) */
+#define LSVD_REJECT_DUPLICATE       4u  /* the stream's last counter again */
+#define LSVD_REJECT_INCOMPLETE      5u  /* parts of a target superseded before completion */
+#define LSVD_REJECT_QUATERNION      6u  /* x^2 + y^2 + z^2 > 1 */
+#define LSVD_REJECT_INVALID         7u  /* non-finite target values */
+#define LSVD_REJECT_UNREACHABLE     8u  /* target outside the robot's reach */
+#define LSVD_REJECT_JUMP            9u  /* target farther than the jump bound from the tool */
+#define LSVD_REJECT_OTHER_NODE      10u /* NMT for another node (ignored) */
+#define LSVD_REJECT_UNKNOWN_ID      11u /* an identifier not of this protocol and node */
+#define LSVD_REJECT_NOT_CLASSIC     12u /* extended, remote or error frame */
+#define LSVD_REJECT_ID_CONFLICT     13u /* a frame with one of the node's own transmit identifiers */
+#define LSVD_REJECT_FEEDFORWARD     14u /* target feed-forward above the tool speed limits */
+#define LSVD_REJECT_TURN            15u /* target turned too far from the tool's orientation */
+#define LSVD_REJECT_COUNT           16u
 
 /* Status.state */
-#define LSVD_STATE_WAITING 0u  /* no target yet */
+#define LSVD_STATE_WAITING  0u /* no target yet */
 #define LSVD_STATE_TRACKING 1u
-#define LSVD_STATE_HOLDING 2u  /* a fault holds the robot */
-#define LSVD_STATE_STOPPED 3u  /* NMT not operational */
-#define LSVD_STATE_ABORTED 4u  /* deadline overrun */
+#define LSVD_STATE_HOLDING  2u /* a fault holds the robot */
+#define LSVD_STATE_STOPPED  3u /* NMT not operational */
+#define LSVD_STATE_ABORTED  4u /* deadline overrun */
 
 /* The kind of a frame for node id `node` (1..127; with 0 the EMCY identifier is SYNC's), by its
  * identifier alone (length and data are not looked at): LSVD_MSG_UNKNOWN for any other
@@ -153,10 +153,10 @@ int lsvd_codec_raw(lsvd_msg_kind kind, const lsvd_can_frame *frame, int s, int32
 /* Joins Target1..4 of one counter into an lsvd_target. All its state is here: clear it with
  * lsvd_target_assembler_init() before the first feed. */
 typedef struct {
-    uint8_t counter;        /* counter of the parts held */
-    uint8_t parts;          /* bit k: Target(k+1) held */
-    real_t values[4][4];    /* their signal values */
-    uint32_t dropped;       /* incomplete targets dropped because a newer counter arrived */
+    uint8_t counter;     /* counter of the parts held */
+    uint8_t parts;       /* bit k: Target(k+1) held */
+    real_t values[4][4]; /* their signal values */
+    uint32_t dropped;    /* incomplete targets dropped because a newer counter arrived */
 } lsvd_target_assembler;
 
 /* Clear *a (not NULL: not checked): no part held, dropped = 0. O(1). */

@@ -73,22 +73,25 @@ extern "C" {
 typedef real_t vect6[6];
 
 /* Return codes of a step (and of next_path_point). */
-#define LSVD_CTRL_OK 0
-#define LSVD_CTRL_ERR_NOT_CONFIGURED 1 /* no controller bound, or it was not initialised */
-#define LSVD_CTRL_ERR_INVALID_INPUT 2  /* NULL, or NaN/Inf in current_angle or current_force */
-#define LSVD_CTRL_ERR_JOINT_LIMIT 3    /* current_angle outside the joint position limits */
-#define LSVD_CTRL_ERR_TARGET_TIMEOUT 4 /* streaming: no target yet, or none for too many cycles */
-#define LSVD_CTRL_ERR_SOLVER 5         /* solver refused: elbow-restricted in the elbow region */
-#define LSVD_CTRL_ERR_NUMERIC 6        /* a non-finite joint rate was computed */
-#define LSVD_CTRL_ERR_INVALID_TARGET 7 /* set_target: non-finite, or not a proper rotation */
+#define LSVD_CTRL_OK                     0
+#define LSVD_CTRL_ERR_NOT_CONFIGURED     1 /* no controller bound, or it was not initialised */
+#define LSVD_CTRL_ERR_INVALID_INPUT      2 /* NULL, or NaN/Inf in current_angle or current_force */
+#define LSVD_CTRL_ERR_JOINT_LIMIT        3 /* current_angle outside the joint position limits */
+#define LSVD_CTRL_ERR_TARGET_TIMEOUT     4 /* streaming: no target yet, or none for too many cycles */
+#define LSVD_CTRL_ERR_SOLVER             5 /* solver refused: elbow-restricted in the elbow region */
+#define LSVD_CTRL_ERR_NUMERIC            6 /* a non-finite joint rate was computed */
+#define LSVD_CTRL_ERR_INVALID_TARGET     7 /* set_target: non-finite, or not a proper rotation */
 #define LSVD_CTRL_ERR_TARGET_UNREACHABLE 8 /* set_target: outside the robot's reach */
-#define LSVD_CTRL_ERR_TARGET_JUMP 9        /* set_target: farther than target_jump_max from the
+#define LSVD_CTRL_ERR_TARGET_JUMP                                                                  \
+    9 /* set_target: farther than target_jump_max from the
                                               measured tool position */
-#define LSVD_CTRL_ERR_TARGET_FEEDFORWARD 10 /* set_target: feed-forward twist above the tool
+#define LSVD_CTRL_ERR_TARGET_FEEDFORWARD                                                           \
+    10 /* set_target: feed-forward twist above the tool
                                                speed limits */
-#define LSVD_CTRL_ERR_TARGET_TURN 11        /* set_target: turned more than target_turn_max from
+#define LSVD_CTRL_ERR_TARGET_TURN                                                                  \
+    11                           /* set_target: turned more than target_turn_max from
                                                the measured tool orientation */
-#define LSVD_CTRL_FAULT_COUNT 12            /* codes are 0 .. LSVD_CTRL_FAULT_COUNT - 1 */
+#define LSVD_CTRL_FAULT_COUNT 12 /* codes are 0 .. LSVD_CTRL_FAULT_COUNT - 1 */
 
 /* Configuration errors are negative (error.h): see lsvd_controller_config_init() and
  * lsvd_controller_init() below. */
@@ -111,12 +114,12 @@ typedef enum {
 /* What lsvd_controller_init() checks and copies; lsvd_controller_config_init() fills the
  * defaults given below. A limit of 0 means none. */
 typedef struct {
-    lsvd_robot robot;               /* finished (robot.h); not re-checked by the controller */
+    lsvd_robot robot; /* finished (robot.h); not re-checked by the controller */
     lsvd_ctrl_method method;
-    real_t eps;                     /* singular-region bound (lsvd.h), 0.04 */
-    real_t gain;                    /* K = gain I, 1/s, 20 */
-    real_t rate_hz;                 /* sample rate, Hz (dt = 1 / rate_hz), 140 */
-    real_t step_max;                /* largest |next - current| per joint and step, rad; 0: none */
+    real_t eps;      /* singular-region bound (lsvd.h), 0.04 */
+    real_t gain;     /* K = gain I, 1/s, 20 */
+    real_t rate_hz;  /* sample rate, Hz (dt = 1 / rate_hz), 140 */
+    real_t step_max; /* largest |next - current| per joint and step, rad; 0: none */
     lsvd_target_source source;
     lsvd_path path;                 /* for LSVD_TARGET_PATH */
     uint32_t target_timeout_cycles; /* for LSVD_TARGET_STREAM: default 3; at least 1 */
@@ -134,23 +137,23 @@ typedef struct {
 } lsvd_controller_config;
 
 /* Bits of lsvd_controller_status.limited */
-#define LSVD_LIMIT_SPEED 1u    /* a joint rate was clipped to qdot_max */
-#define LSVD_LIMIT_STEP 2u     /* a step was clipped to step_max */
+#define LSVD_LIMIT_SPEED    1u /* a joint rate was clipped to qdot_max */
+#define LSVD_LIMIT_STEP     2u /* a step was clipped to step_max */
 #define LSVD_LIMIT_POSITION 4u /* a command was clipped to the position limits */
-#define LSVD_LIMIT_TOOL 8u     /* the Cartesian speed or acceleration limits shaped the command */
+#define LSVD_LIMIT_TOOL     8u /* the Cartesian speed or acceleration limits shaped the command */
 
 /* What the last step measured and commanded (lsvd_controller.status, read-only for callers). */
 typedef struct {
-    uint32_t cycle;       /* calls so far, this one included */
-    int fault;            /* the last return code */
-    int regions;          /* LSVD_REGION_* of this sample */
-    uint8_t limited;      /* LSVD_LIMIT_* of this sample */
-    real_t t;             /* path time of this sample, s */
-    real_t pos_err;       /* |p_d - p|, m */
-    real_t ori_err;       /* |e_o| (dimensionless) */
-    real_t position[3];   /* tool position p at current_angle, m */
-    real_t qdot[6];       /* the joint rates commanded (after limits), rad/s (m/s) */
-    real_t twist[6];      /* J(current_angle) qdot: the tool twist [v; w] commanded, m/s, rad/s */
+    uint32_t cycle;     /* calls so far, this one included */
+    int fault;          /* the last return code */
+    int regions;        /* LSVD_REGION_* of this sample */
+    uint8_t limited;    /* LSVD_LIMIT_* of this sample */
+    real_t t;           /* path time of this sample, s */
+    real_t pos_err;     /* |p_d - p|, m */
+    real_t ori_err;     /* |e_o| (dimensionless) */
+    real_t position[3]; /* tool position p at current_angle, m */
+    real_t qdot[6];     /* the joint rates commanded (after limits), rad/s (m/s) */
+    real_t twist[6];    /* J(current_angle) qdot: the tool twist [v; w] commanded, m/s, rad/s */
 } lsvd_controller_status;
 
 /* A controller: all of its state, no pointers. Start it with lsvd_controller_init(); callers
@@ -160,17 +163,17 @@ typedef struct {
     lsvd_params params;
     real_t dt;
     bool initialised;
-    bool started;           /* path: p0/R0 taken at the first call */
+    bool started; /* path: p0/R0 taken at the first call */
     real_t p0[3];
     real_t R0[3][3];
-    bool have_target;       /* stream: a target has arrived */
-    bool target_checked;    /* it was checked against a measured tool pose */
-    uint32_t target_age;    /* cycles since the newest target */
+    bool have_target;    /* stream: a target has arrived */
+    bool target_checked; /* it was checked against a measured tool pose */
+    uint32_t target_age; /* cycles since the newest target */
     lsvd_target target;
-    bool have_pose;         /* a sample has measured the tool: */
+    bool have_pose;             /* a sample has measured the tool: */
     real_t tool_rotation[3][3]; /* its orientation (position in status.position) */
-    real_t twist[6];        /* the shaped xdot of the last sample (0 after a hold or a gap) */
-    bool have_last;         /* last commanded angles, for a stop when current_angle is invalid */
+    real_t twist[6];            /* the shaped xdot of the last sample (0 after a hold or a gap) */
+    bool have_last; /* last commanded angles, for a stop when current_angle is invalid */
     real_t last[6];
     lsvd_controller_status status;
 } lsvd_controller;

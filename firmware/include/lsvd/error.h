@@ -28,23 +28,24 @@ extern "C" {
 /* lsvd.h */
 #define LSVD_ERR_ELBOW_RESTRICTED (-2) /* elbow-restricted variant called inside the elbow region */
 /* codec.h */
-#define LSVD_ERR_RANGE (-3)      /* a value does not fit its field on the wire */
+#define LSVD_ERR_RANGE      (-3) /* a value does not fit its field on the wire */
 #define LSVD_ERR_NOT_FINITE (-4) /* NaN or infinity where a number is encoded */
-#define LSVD_ERR_LENGTH (-5)     /* a frame's length is not its message's */
+#define LSVD_ERR_LENGTH     (-5) /* a frame's length is not its message's */
 #define LSVD_ERR_QUATERNION (-6) /* the rotation is not a unit quaternion / rotation matrix */
 /* robot.h: the structure checks of lsvd_robot_finish() */
-#define LSVD_ERR_AXIS (-7)            /* an axis direction is not a unit vector */
-#define LSVD_ERR_BASE_AXIS (-8)       /* joint 1 is not the base z axis */
-#define LSVD_ERR_SHOULDER (-9)        /* PKS: joint 2 not perpendicular to joint 1 */
+#define LSVD_ERR_AXIS           (-7)  /* an axis direction is not a unit vector */
+#define LSVD_ERR_BASE_AXIS      (-8)  /* joint 1 is not the base z axis */
+#define LSVD_ERR_SHOULDER       (-9)  /* PKS: joint 2 not perpendicular to joint 1 */
 #define LSVD_ERR_ELBOW_PARALLEL (-10) /* PKS: joint 3 not parallel to joint 2 */
-#define LSVD_ERR_WRIST_POINT (-11)    /* axes 4, 5, 6 do not meet in one point */
-#define LSVD_ERR_WRIST_ORTHO (-12)    /* wrist axes not 4 perp. 5 perp. 6 */
-#define LSVD_ERR_SCARA_AXES (-13)     /* SCARA: joints 1, 2 not +z or joint 3 not along z */
-#define LSVD_ERR_LINK_LENGTH (-14)    /* a link of the arm plane has zero length */
-#define LSVD_ERR_PRISMATIC (-15)      /* a prismatic joint where the structure has a revolute one */
-#define LSVD_ERR_LIMITS (-16)         /* a joint limit not finite, min > max, or speed <= 0 */
+#define LSVD_ERR_WRIST_POINT    (-11) /* axes 4, 5, 6 do not meet in one point */
+#define LSVD_ERR_WRIST_ORTHO    (-12) /* wrist axes not 4 perp. 5 perp. 6 */
+#define LSVD_ERR_SCARA_AXES     (-13) /* SCARA: joints 1, 2 not +z or joint 3 not along z */
+#define LSVD_ERR_LINK_LENGTH    (-14) /* a link of the arm plane has zero length */
+#define LSVD_ERR_PRISMATIC      (-15) /* a prismatic joint where the structure has a revolute one */
+#define LSVD_ERR_LIMITS         (-16) /* a joint limit not finite, min > max, or speed <= 0 */
 /* reference.h */
-#define LSVD_ERR_NOT_CONVERGED (-17) /* the Jacobi SVD reached its sweep bound (result still used) */
+#define LSVD_ERR_NOT_CONVERGED                                                                     \
+    (-17) /* the Jacobi SVD reached its sweep bound (result still used) */
 
 #define LSVD_ERR_LAST LSVD_ERR_NOT_CONVERGED /* the most negative code */
 

@@ -39,34 +39,34 @@ extern "C" {
 /* The frames of one configuration, in the base frame 0 (lengths in m): written by
  * lsvd_frames_eval(), read by the other functions of this header. */
 typedef struct {
-    real_t z[LSVD_JOINTS][3];  /* current joint axes z0..z5 */
-    real_t o[LSVD_JOINTS][3];  /* current point on each axis */
-    real_t o4[3];              /* wrist centre */
-    real_t o6[3];              /* tool point */
-    real_t tool[3][3];         /* tool rotation, columns x6 y6 z6 (n s a, docs/paper.md) */
-    real_t s[LSVD_JOINTS];     /* sin q_i (0 for prismatic joints) */
-    real_t c[LSVD_JOINTS];     /* cos q_i (1 for prismatic joints) */
+    real_t z[LSVD_JOINTS][3]; /* current joint axes z0..z5 */
+    real_t o[LSVD_JOINTS][3]; /* current point on each axis */
+    real_t o4[3];             /* wrist centre */
+    real_t o6[3];             /* tool point */
+    real_t tool[3][3];        /* tool rotation, columns x6 y6 z6 (n s a, docs/paper.md) */
+    real_t s[LSVD_JOINTS];    /* sin q_i (0 for prismatic joints) */
+    real_t c[LSVD_JOINTS];    /* cos q_i (1 for prismatic joints) */
 } lsvd_frames;
 
 /* Region codes of the encoder-level tests: where the clamped eigenvalue is. */
-#define LSVD_OUTSIDE 0u  /* both 1 - c and 1 + c at least eps */
+#define LSVD_OUTSIDE   0u /* both 1 - c and 1 + c at least eps */
 #define LSVD_NEAR_ZERO 1u /* 1 - c < eps: angle near 0, clamp 0.5/(1 - c) */
-#define LSVD_NEAR_PI 2u   /* 1 + c < eps: angle near pi, clamp 0.5/(1 + c) */
+#define LSVD_NEAR_PI   2u /* 1 + c < eps: angle near pi, clamp 0.5/(1 + c) */
 
 /* What the kernel of lsvd.h reads, eqs. (11)-(15): written by lsvd_factorise(). For the PKS the
  * arm-plane pair (a, b) is (q2, q2 + q3) of eq. (12); for the SCARA it is (q1, q1 + q2). Lengths
  * (J11_11, h) in m, the rest dimensionless. */
 typedef struct {
-    real_t c1, s1;          /* PKS: z1 = [c1 s1 0] (Omega_1) */
-    real_t J11_11;          /* PKS: -alpha, the shoulder term (eq. 11 with erratum 1) */
-    real_t ca, sa;          /* direction of the upper arm in the arm plane: c2, s2 */
-    real_t cb, sb;          /* direction of elbow -> wrist centre: c23, s23 */
-    real_t ce, se;          /* elbow angle between them: c3, s3 */
+    real_t c1, s1;              /* PKS: z1 = [c1 s1 0] (Omega_1) */
+    real_t J11_11;              /* PKS: -alpha, the shoulder term (eq. 11 with erratum 1) */
+    real_t ca, sa;              /* direction of the upper arm in the arm plane: c2, s2 */
+    real_t cb, sb;              /* direction of elbow -> wrist centre: c23, s23 */
+    real_t ce, se;              /* elbow angle between them: c3, s3 */
     real_t z3[3], z4[3], z5[3]; /* J22 */
-    real_t c5, s5;          /* z3 . z5 and the matching sine */
-    real_t h[3];            /* o6 - o4 */
-    uint8_t elbow;          /* LSVD_OUTSIDE, LSVD_NEAR_ZERO or LSVD_NEAR_PI */
-    uint8_t wrist;          /* same, for c5 */
+    real_t c5, s5;              /* z3 . z5 and the matching sine */
+    real_t h[3];                /* o6 - o4 */
+    uint8_t elbow;              /* LSVD_OUTSIDE, LSVD_NEAR_ZERO or LSVD_NEAR_PI */
+    uint8_t wrist;              /* same, for c5 */
 } lsvd_factors;
 
 /*

@@ -36,8 +36,8 @@ extern "C" {
 #endif
 
 #define LSVD_REGION_SHOULDER 1 /* |alpha| < eps */
-#define LSVD_REGION_ELBOW 2    /* 1 - c3 < eps or 1 + c3 < eps (SCARA: c2) */
-#define LSVD_REGION_WRIST 4    /* 1 - c5 < eps or 1 + c5 < eps */
+#define LSVD_REGION_ELBOW    2 /* 1 - c3 < eps or 1 + c3 < eps (SCARA: c2) */
+#define LSVD_REGION_WRIST    4 /* 1 - c5 < eps or 1 + c5 < eps */
 
 /* Which inverse of J11 step (8) uses. lsvd_inverse() treats any value other than
  * LSVD_METHOD_ELBOW_RESTRICTED as LSVD_METHOD_LSVD. */

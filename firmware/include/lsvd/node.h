@@ -55,18 +55,18 @@
 extern "C" {
 #endif
 
-#define LSVD_NODE_SYNC 1        /* lsvd_node_receive: the frame was a SYNC */
+#define LSVD_NODE_SYNC 1 /* lsvd_node_receive: the frame was a SYNC */
 
 /* Flags of a received frame (what lsvd_can_frame does not carry) */
 #define LSVD_FRAME_EXTENDED 1u
-#define LSVD_FRAME_REMOTE 2u
-#define LSVD_FRAME_ERROR 4u
-#define LSVD_FRAME_FD 8u
+#define LSVD_FRAME_REMOTE   2u
+#define LSVD_FRAME_ERROR    4u
+#define LSVD_FRAME_FD       8u
 
-#define LSVD_NODE_OUT_QUEUE 32u    /* frames waiting to be sent */
-#define LSVD_NODE_ERROR_HISTORY 8u /* entries of 0x1003 */
-#define LSVD_SDO_TIMEOUT_US 1000000u /* a segmented transfer idle for 1 s is aborted */
-#define LSVD_NODE_RESET_US 20000u    /* a reset takes this long before the boot-up */
+#define LSVD_NODE_OUT_QUEUE     32u      /* frames waiting to be sent */
+#define LSVD_NODE_ERROR_HISTORY 8u       /* entries of 0x1003 */
+#define LSVD_SDO_TIMEOUT_US     1000000u /* a segmented transfer idle for 1 s is aborted */
+#define LSVD_NODE_RESET_US      20000u   /* a reset takes this long before the boot-up */
 
 #define LSVD_NMT_RESET_COMMUNICATION 0x82u
 
@@ -80,7 +80,7 @@ typedef struct {
     uint32_t product_code;
     uint32_t revision;
     uint32_t serial;
-    uint16_t heartbeat_ms;        /* the power-on value of 0x1017 */
+    uint16_t heartbeat_ms; /* the power-on value of 0x1017 */
 } lsvd_node_identity;
 
 /* Fill *id with the defaults: "lsvd controller", software "lsvd 0.1.0", 100 ms of heartbeat,
@@ -89,7 +89,7 @@ void lsvd_node_identity_init(lsvd_node_identity *id);
 
 /* The SDO server's one transfer, inside lsvd_node (not for callers). */
 typedef struct {
-    uint8_t state;       /* idle, downloading or uploading segments */
+    uint8_t state; /* idle, downloading or uploading segments */
     uint8_t toggle;
     uint16_t index;
     uint8_t sub;
@@ -104,19 +104,19 @@ typedef struct {
  * below. */
 typedef struct {
     lsvd_controller *ctrl;
-    lsvd_controller_config defaults;  /* restored by NMT reset node */
+    lsvd_controller_config defaults; /* restored by NMT reset node */
     lsvd_node_identity identity;
     uint8_t node_id;
     uint8_t nmt_state;
-    uint16_t heartbeat_ms;            /* 0x1017 */
-    uint8_t sync_overflow;            /* 0x1019 */
-    uint8_t sync_counter;             /* of the last SYNC that carried one */
+    uint16_t heartbeat_ms; /* 0x1017 */
+    uint8_t sync_overflow; /* 0x1019 */
+    uint8_t sync_counter;  /* of the last SYNC that carried one */
     uint64_t now_us;
     uint64_t next_heartbeat_us;
-    uint64_t boot_at_us;              /* a reset is under way: the boot-up then (0: none) */
+    uint64_t boot_at_us; /* a reset is under way: the boot-up then (0: none) */
     lsvd_target_assembler assembler;
     bool target_seen;
-    int last_fault;                   /* the fault last reported by EMCY (0: none) */
+    int last_fault; /* the fault last reported by EMCY (0: none) */
     uint32_t cycle;
     /* the target stream (docs/safety.md) */
     bool have_counter;
@@ -136,20 +136,20 @@ typedef struct {
     uint32_t stalls;
     uint32_t sdo_requests;
     uint32_t sdo_aborts;
-    uint32_t out_dropped;             /* frames the out-queue had no room for */
+    uint32_t out_dropped; /* frames the out-queue had no room for */
     uint32_t rejected[LSVD_REJECT_COUNT];
-    uint8_t last_reject;              /* reported in the next Status */
+    uint8_t last_reject; /* reported in the next Status */
     uint32_t emcy_quiet_until[LSVD_REJECT_COUNT];
     /* diagnostics */
     uint32_t exec_ns_last;
     uint32_t exec_ns_max;
-    uint8_t error_register;           /* 0x1001 */
-    uint8_t error_count;              /* 0x1003 sub 0 */
+    uint8_t error_register;                          /* 0x1001 */
+    uint8_t error_count;                             /* 0x1003 sub 0 */
     uint32_t error_history[LSVD_NODE_ERROR_HISTORY]; /* newest first */
     lsvd_sdo_server sdo;
-    lsvd_can_frame pending_rpdo[4];   /* the parts of the target being assembled */
-    lsvd_can_frame last_rpdo[4];      /* the last complete target's frames (0x2003) */
-    lsvd_can_frame last_tpdo[4];      /* the last joint command and Status (0x2001, 0x2002) */
+    lsvd_can_frame pending_rpdo[4]; /* the parts of the target being assembled */
+    lsvd_can_frame last_rpdo[4];    /* the last complete target's frames (0x2003) */
+    lsvd_can_frame last_tpdo[4];    /* the last joint command and Status (0x2001, 0x2002) */
     lsvd_can_frame out[LSVD_NODE_OUT_QUEUE];
     uint8_t out_head;
     uint8_t out_count;
@@ -222,8 +222,8 @@ uint8_t lsvd_node_status_state(const lsvd_node *node, int code);
  * Read: the value's little-endian bytes into data (at most cap; strings cut at
  * LSVD_OD_MAX_BYTES), its size in *len. Aborts NO_OBJECT, NO_SUBINDEX or GENERAL (cap too
  * small); data and *len untouched then. */
-uint32_t lsvd_node_od_read(lsvd_node *node, uint16_t index, uint8_t sub, uint8_t *data,
-                           size_t cap, size_t *len);
+uint32_t lsvd_node_od_read(lsvd_node *node, uint16_t index, uint8_t sub, uint8_t *data, size_t cap,
+                           size_t *len);
 /* Write: len bytes, exactly the type's size. Aborts NO_OBJECT, NO_SUBINDEX, READ_ONLY, LENGTH,
  * STATE (a controller setting or 0x1019 while operational) or RANGE (an integer out of range,
  * 1 for 0x1019, a non-finite REAL32, a configuration lsvd_controller_init() refuses). A setting

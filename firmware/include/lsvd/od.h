@@ -27,42 +27,42 @@ extern "C" {
 #endif
 
 /* CiA 301 data types */
-#define LSVD_OD_BOOLEAN 0x0001u
-#define LSVD_OD_INTEGER8 0x0002u
-#define LSVD_OD_INTEGER16 0x0003u
-#define LSVD_OD_INTEGER32 0x0004u
-#define LSVD_OD_UNSIGNED8 0x0005u
-#define LSVD_OD_UNSIGNED16 0x0006u
-#define LSVD_OD_UNSIGNED32 0x0007u
-#define LSVD_OD_REAL32 0x0008u
+#define LSVD_OD_BOOLEAN        0x0001u
+#define LSVD_OD_INTEGER8       0x0002u
+#define LSVD_OD_INTEGER16      0x0003u
+#define LSVD_OD_INTEGER32      0x0004u
+#define LSVD_OD_UNSIGNED8      0x0005u
+#define LSVD_OD_UNSIGNED16     0x0006u
+#define LSVD_OD_UNSIGNED32     0x0007u
+#define LSVD_OD_REAL32         0x0008u
 #define LSVD_OD_VISIBLE_STRING 0x0009u
 
 /* Entry flags */
-#define LSVD_OD_READ 0x01u      /* may be read */
-#define LSVD_OD_WRITE 0x02u     /* may be written */
-#define LSVD_OD_PDO 0x04u       /* may be mapped into a PDO */
-#define LSVD_OD_PREOP 0x08u     /* written only when not operational */
-#define LSVD_OD_NODE_ID 0x10u   /* its default is $NODEID + the value (a COB-ID) */
-#define LSVD_OD_CONST 0x20u     /* never changes */
+#define LSVD_OD_READ    0x01u /* may be read */
+#define LSVD_OD_WRITE   0x02u /* may be written */
+#define LSVD_OD_PDO     0x04u /* may be mapped into a PDO */
+#define LSVD_OD_PREOP   0x08u /* written only when not operational */
+#define LSVD_OD_NODE_ID 0x10u /* its default is $NODEID + the value (a COB-ID) */
+#define LSVD_OD_CONST   0x20u /* never changes */
 
 /* Object types of the EDS */
-#define LSVD_OD_VAR 0x7u
-#define LSVD_OD_ARRAY 0x8u
+#define LSVD_OD_VAR    0x7u
+#define LSVD_OD_ARRAY  0x8u
 #define LSVD_OD_RECORD 0x9u
 
 /* SDO abort codes (CiA 301) */
-#define LSVD_SDO_ABORT_TOGGLE 0x05030000u       /* toggle bit not alternated */
-#define LSVD_SDO_ABORT_TIMEOUT 0x05040000u      /* SDO protocol timed out */
-#define LSVD_SDO_ABORT_COMMAND 0x05040001u      /* command specifier not valid or unknown */
-#define LSVD_SDO_ABORT_ACCESS 0x06010000u       /* unsupported access to an object */
-#define LSVD_SDO_ABORT_WRITE_ONLY 0x06010001u   /* attempt to read a write-only object */
-#define LSVD_SDO_ABORT_READ_ONLY 0x06010002u    /* attempt to write a read-only object */
-#define LSVD_SDO_ABORT_NO_OBJECT 0x06020000u    /* object does not exist */
-#define LSVD_SDO_ABORT_LENGTH 0x06070010u       /* data type does not match, length mismatch */
-#define LSVD_SDO_ABORT_NO_SUBINDEX 0x06090011u  /* subindex does not exist */
-#define LSVD_SDO_ABORT_RANGE 0x06090030u        /* value range of parameter exceeded */
-#define LSVD_SDO_ABORT_GENERAL 0x08000000u      /* general error */
-#define LSVD_SDO_ABORT_STATE 0x08000022u        /* not in the present device state */
+#define LSVD_SDO_ABORT_TOGGLE      0x05030000u /* toggle bit not alternated */
+#define LSVD_SDO_ABORT_TIMEOUT     0x05040000u /* SDO protocol timed out */
+#define LSVD_SDO_ABORT_COMMAND     0x05040001u /* command specifier not valid or unknown */
+#define LSVD_SDO_ABORT_ACCESS      0x06010000u /* unsupported access to an object */
+#define LSVD_SDO_ABORT_WRITE_ONLY  0x06010001u /* attempt to read a write-only object */
+#define LSVD_SDO_ABORT_READ_ONLY   0x06010002u /* attempt to write a read-only object */
+#define LSVD_SDO_ABORT_NO_OBJECT   0x06020000u /* object does not exist */
+#define LSVD_SDO_ABORT_LENGTH      0x06070010u /* data type does not match, length mismatch */
+#define LSVD_SDO_ABORT_NO_SUBINDEX 0x06090011u /* subindex does not exist */
+#define LSVD_SDO_ABORT_RANGE       0x06090030u /* value range of parameter exceeded */
+#define LSVD_SDO_ABORT_GENERAL     0x08000000u /* general error */
+#define LSVD_SDO_ABORT_STATE       0x08000022u /* not in the present device state */
 
 #define LSVD_OD_MAX_BYTES 32u /* the longest value (a VISIBLE_STRING) */
 
@@ -76,8 +76,8 @@ typedef struct {
     uint8_t field;       /* which value (od.c) */
     int32_t low;         /* integers: the accepted range of a write, low .. high */
     uint32_t high;
-    const char *object;  /* the object's name (ParameterName of the index) */
-    const char *name;    /* the entry's name (of the subindex; the object's for a VAR) */
+    const char *object; /* the object's name (ParameterName of the index) */
+    const char *name;   /* the entry's name (of the subindex; the object's for a VAR) */
 } lsvd_od_entry;
 
 /* The table, in index order: the number of its entries. O(1), no state. */

@@ -23,24 +23,24 @@
 #elif defined(LSVD_REAL_DOUBLE)
 #include <math.h>
 typedef double real_t;
-#define LSVD_R(x) (x)
-#define LSVD_EPSILON 2.220446049250313e-16 /* DBL_EPSILON */
-#define lsvd_sqrt sqrt
-#define lsvd_sin sin
-#define lsvd_cos cos
-#define lsvd_fabs fabs
-#define lsvd_copysign copysign
+#define LSVD_R(x)        (x)
+#define LSVD_EPSILON     2.220446049250313e-16 /* DBL_EPSILON */
+#define lsvd_sqrt        sqrt
+#define lsvd_sin         sin
+#define lsvd_cos         cos
+#define lsvd_fabs        fabs
+#define lsvd_copysign    copysign
 #define lsvd_isfinite(x) (isfinite(x))
 #else
 #include <math.h>
 typedef float real_t;
-#define LSVD_R(x) (x##F)
-#define LSVD_EPSILON 1.1920929e-07F /* FLT_EPSILON */
-#define lsvd_sqrt sqrtf
-#define lsvd_sin sinf
-#define lsvd_cos cosf
-#define lsvd_fabs fabsf
-#define lsvd_copysign copysignf
+#define LSVD_R(x)        (x##F)
+#define LSVD_EPSILON     1.1920929e-07F /* FLT_EPSILON */
+#define lsvd_sqrt        sqrtf
+#define lsvd_sin         sinf
+#define lsvd_cos         cosf
+#define lsvd_fabs        fabsf
+#define lsvd_copysign    copysignf
 #define lsvd_isfinite(x) (isfinite(x))
 #endif
 

@@ -50,28 +50,28 @@ typedef enum {
  * that passed it. Plain data, no pointers: copy it freely. */
 typedef struct {
     lsvd_structure structure;
-    uint8_t prismatic;                 /* bit i set: joint i+1 is prismatic (SCARA joint 3) */
-    real_t axis[LSVD_JOINTS][3];       /* joint i+1 axis direction at q = 0 (z_i of the paper) */
-    real_t point[LSVD_JOINTS][3];      /* a point on that axis at q = 0, m */
-    real_t tool_rotation[3][3];        /* tool frame at q = 0: columns x6, y6, z6 */
-    real_t tool_position[3];           /* tool point o6 at q = 0, m */
-    real_t q_min[LSVD_JOINTS];         /* joint position limits (rad or m) */
+    uint8_t prismatic;            /* bit i set: joint i+1 is prismatic (SCARA joint 3) */
+    real_t axis[LSVD_JOINTS][3];  /* joint i+1 axis direction at q = 0 (z_i of the paper) */
+    real_t point[LSVD_JOINTS][3]; /* a point on that axis at q = 0, m */
+    real_t tool_rotation[3][3];   /* tool frame at q = 0: columns x6, y6, z6 */
+    real_t tool_position[3];      /* tool point o6 at q = 0, m */
+    real_t q_min[LSVD_JOINTS];    /* joint position limits (rad or m) */
     real_t q_max[LSVD_JOINTS];
-    real_t qdot_max[LSVD_JOINTS];      /* joint speed limits (rad/s or m/s), Table III */
+    real_t qdot_max[LSVD_JOINTS]; /* joint speed limits (rad/s or m/s), Table III */
 
     /* Derived by lsvd_robot_finish(); the kernel reads only these and the factors. */
-    real_t wrist_centre[3];            /* o4 at q = 0 */
-    real_t inv_upper;                  /* 1 / upper-arm length in the arm plane (Omega_4) */
-    real_t inv_fore;                   /* 1 / elbow-to-wrist-centre length */
-    real_t neg_inv_fore;               /* -1 / elbow-to-wrist-centre length */
-    real_t lateral_offset;             /* PKS: z1 . (o4 - o0); 0 on the paper's skeleton */
-    bool has_lateral_offset;           /* true when |lateral_offset| is not negligible */
-    int8_t fore_sign;                  /* PKS: +1 when z2 = z1, -1 when z2 = -z1 */
-    int8_t lift_sign;                  /* SCARA: +1 when joint 3 moves along +z, -1 along -z */
-    real_t wrist_cos_a;                /* z3 . z5 = wrist_cos_a cos q5 + wrist_cos_b sin q5 */
+    real_t wrist_centre[3];  /* o4 at q = 0 */
+    real_t inv_upper;        /* 1 / upper-arm length in the arm plane (Omega_4) */
+    real_t inv_fore;         /* 1 / elbow-to-wrist-centre length */
+    real_t neg_inv_fore;     /* -1 / elbow-to-wrist-centre length */
+    real_t lateral_offset;   /* PKS: z1 . (o4 - o0); 0 on the paper's skeleton */
+    bool has_lateral_offset; /* true when |lateral_offset| is not negligible */
+    int8_t fore_sign;        /* PKS: +1 when z2 = z1, -1 when z2 = -z1 */
+    int8_t lift_sign;        /* SCARA: +1 when joint 3 moves along +z, -1 along -z */
+    real_t wrist_cos_a;      /* z3 . z5 = wrist_cos_a cos q5 + wrist_cos_b sin q5 */
     real_t wrist_cos_b;
-    real_t reach_centre[3];            /* the tool point is always within reach_radius of */
-    real_t reach_radius;               /* this point (a bound, for rejecting targets) */
+    real_t reach_centre[3]; /* the tool point is always within reach_radius of */
+    real_t reach_radius;    /* this point (a bound, for rejecting targets) */
 } lsvd_robot;
 
 /*

@@ -24,10 +24,10 @@
 #include "lsvd/lsvd.h"
 #include "lsvd/next_path_point.h"
 
-#define SYST_CSR (*(volatile uint32_t *)0xE000E010u)
-#define SYST_RVR (*(volatile uint32_t *)0xE000E014u)
-#define SYST_CVR (*(volatile uint32_t *)0xE000E018u)
-#define PAINT 0xA5A5A5A5u
+#define SYST_CSR  (*(volatile uint32_t *)0xE000E010u)
+#define SYST_RVR  (*(volatile uint32_t *)0xE000E014u)
+#define SYST_CVR  (*(volatile uint32_t *)0xE000E018u)
+#define PAINT     0xA5A5A5A5u
 #define MAX_CALLS 1400
 
 extern uint32_t __stack_limit;
@@ -108,10 +108,10 @@ static int run(const char *preset, int calls, int record)
 {
     static lsvd_controller ctrl;
     lsvd_controller_config cfg;
-    real_t q[6] = {LSVD_R(0.0), LSVD_R(2.0943951), LSVD_R(-1.0471976), LSVD_R(0.0), LSVD_R(0.0),
-                   LSVD_R(0.0)};
-    real_t force[6] = {LSVD_R(0.0), LSVD_R(0.0), LSVD_R(0.0), LSVD_R(0.0), LSVD_R(0.0),
-                       LSVD_R(0.0)};
+    real_t q[6] = {LSVD_R(0.0), LSVD_R(2.0943951), LSVD_R(-1.0471976),
+                   LSVD_R(0.0), LSVD_R(0.0),       LSVD_R(0.0)};
+    real_t force[6] = {LSVD_R(0.0), LSVD_R(0.0), LSVD_R(0.0),
+                       LSVD_R(0.0), LSVD_R(0.0), LSVD_R(0.0)};
     real_t next[6];
     uint32_t *top;
     int k;
@@ -153,8 +153,8 @@ static void components(int calls)
     lsvd_factors f;
     real_t J[36];
     real_t qdot[6];
-    const real_t xdot[6] = {LSVD_R(0.05), LSVD_R(0.2), LSVD_R(0.2), LSVD_R(0.0), LSVD_R(0.0),
-                            LSVD_R(0.0)};
+    const real_t xdot[6] = {LSVD_R(0.05), LSVD_R(0.2), LSVD_R(0.2),
+                            LSVD_R(0.0),  LSVD_R(0.0), LSVD_R(0.0)};
     uint32_t *top;
     int k;
     int i;

@@ -17,8 +17,22 @@ static void halt(void)
 }
 
 __attribute__((section(".vectors"), used)) static void (*const vectors[16])(void) = {
-    (void (*)(void))(uintptr_t)&__stack_top, reset_handler, halt, halt, halt, halt, halt, 0, 0,
-    0, 0, halt, halt, 0, halt, halt};
+    (void (*)(void))(uintptr_t)&__stack_top,
+    reset_handler,
+    halt,
+    halt,
+    halt,
+    halt,
+    halt,
+    0,
+    0,
+    0,
+    0,
+    halt,
+    halt,
+    0,
+    halt,
+    halt};
 
 void reset_handler(void)
 {
@@ -37,5 +51,9 @@ void reset_handler(void)
     exit(main());
 }
 
-void _init(void) {}
-void _fini(void) {}
+void _init(void)
+{
+}
+void _fini(void)
+{
+}
