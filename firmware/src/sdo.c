@@ -36,6 +36,17 @@ static void respond_header(lsvd_node *n, uint8_t command, uint16_t index, uint8_
     respond(n, d);
 }
 
+/* A segmented transfer begins: its object, toggle 0, nothing moved yet, the timeout running. */
+static void begin_transfer(lsvd_node *n, uint8_t state, uint16_t index, uint8_t sub)
+{
+    n->sdo.state = state;
+    n->sdo.index = index;
+    n->sdo.sub = sub;
+    n->sdo.toggle = 0u;
+    n->sdo.offset = 0u;
+    n->sdo.deadline_us = n->now_us + LSVD_SDO_TIMEOUT_US;
+}
+
 static void initiate_download(lsvd_node *n, const uint8_t *d, uint16_t index, uint8_t sub)
 {
     const bool expedited = (d[0] & 0x02u) != 0u;
@@ -68,12 +79,7 @@ static void initiate_download(lsvd_node *n, const uint8_t *d, uint16_t index, ui
         respond_abort(n, index, sub, LSVD_SDO_ABORT_LENGTH);
         return;
     }
-    n->sdo.state = SDO_DOWNLOAD;
-    n->sdo.index = index;
-    n->sdo.sub = sub;
-    n->sdo.toggle = 0u;
-    n->sdo.offset = 0u;
-    n->sdo.deadline_us = n->now_us + LSVD_SDO_TIMEOUT_US;
+    begin_transfer(n, SDO_DOWNLOAD, index, sub);
     respond_header(n, 0x60u, index, sub, NULL);
 }
 
@@ -132,13 +138,8 @@ static void initiate_upload(lsvd_node *n, uint16_t index, uint8_t sub)
     }
     {
         const uint8_t size[4] = {(uint8_t)len, (uint8_t)(len >> 8), 0u, 0u};
-        n->sdo.state = SDO_UPLOAD;
-        n->sdo.index = index;
-        n->sdo.sub = sub;
         n->sdo.size = (uint32_t)len;
-        n->sdo.offset = 0u;
-        n->sdo.toggle = 0u;
-        n->sdo.deadline_us = n->now_us + LSVD_SDO_TIMEOUT_US;
+        begin_transfer(n, SDO_UPLOAD, index, sub);
         respond_header(n, 0x41u, index, sub, size);
     }
 }
