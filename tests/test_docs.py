@@ -79,7 +79,7 @@ def test_no_reference_outside_the_repository():
         if path.suffix in {".png", ".elf", ".bin"}:
             continue
         text = path.read_text(errors="replace")
-        hits = [ln for ln in text.splitlines() if re.search(rf"\b{word}\b", ln)]
+        hits = [ln for ln in text.splitlines() if re.search(rf"\b{word}(\b|_)", ln, re.I)]
         assert not hits, f"{path.relative_to(ROOT)}: {hits[:2]}"
         assert "../" + "shared" not in text, path
 

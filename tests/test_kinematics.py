@@ -22,7 +22,7 @@ def test_forward_matches_reference(robot):
         np.testing.assert_array_equal(t[3], [0, 0, 0, 1])
 
 
-def test_home_pose_of_spec_section_1():
+def test_home_pose_of_the_frame_conventions():
     """q = 0: the arm lies horizontal along +y (docs/paper.md, frame conventions)."""
     T = kernel.forward("irb2000", np.zeros(6))
     np.testing.assert_allclose(T[:3, 3], [0.0, 0.85 + 0.85 + 0.10, 0.75], atol=1e-15)
