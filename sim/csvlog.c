@@ -20,7 +20,7 @@ bool csvlog_open(csvlog *log, const char *path)
         return false;
     }
     if (fprintf(log->file, "cycle,t,q1,q2,q3,q4,q5,q6,qd1,qd2,qd3,qd4,qd5,qd6,x,y,z,pos_err,"
-                           "ori_err,fz,exec_ns,exec_cycles,regions,limited,status\n") < 0) {
+                           "ori_err,fz,exec_ns,exec_cycles,regions,limited,status,scale\n") < 0) {
         failed(log);
     }
     return true;
@@ -43,10 +43,11 @@ void csvlog_row(csvlog *log, uint32_t cycle, double t, const real_t q[6],
     for (i = 0; i < 6; ++i) {
         fprintf(log->file, ",%.9g", (double)s->qdot[i]);
     }
-    if (fprintf(log->file, ",%.9g,%.9g,%.9g,%.9g,%.9g,%.6g,%.0f,%llu,%d,%u,%d\n",
+    if (fprintf(log->file, ",%.9g,%.9g,%.9g,%.9g,%.9g,%.6g,%.0f,%llu,%d,%u,%d,%.6g\n",
                 (double)s->position[0], (double)s->position[1], (double)s->position[2],
                 (double)s->pos_err, (double)s->ori_err, force_z, exec_ns,
-                (unsigned long long)exec_cycles, s->regions, (unsigned)s->limited, code) < 0) {
+                (unsigned long long)exec_cycles, s->regions, (unsigned)s->limited, code,
+                (double)s->scale) < 0) {
         failed(log);
     }
 }

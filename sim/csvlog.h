@@ -3,7 +3,8 @@
  *
  * Columns: cycle, t, q1..q6 (plant joint positions sampled this cycle), qd1..qd6 (commanded joint
  * rates), x, y, z (tool position), pos_err, ori_err, fz (force sensor z, N), exec_ns, exec_cycles, regions,
- * limited, status (next_path_point's return code; -1 after an abort, when it is no longer called).
+ * limited, status (next_path_point's return code; -1 after an abort, when it is no longer called),
+ * scale (the servo method's singularity scale, 0 halted .. 1; 1 for the other methods).
  */
 #ifndef SIM_CSVLOG_H
 #define SIM_CSVLOG_H

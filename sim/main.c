@@ -46,9 +46,10 @@ static void on_signal(int sig)
     stop_requested = 1;
 }
 
-static const char *const METHODS[] = {"lsvd", "lsvd-elbow-restricted", "dlsi", "pinv"};
+static const char *const METHODS[] = {"lsvd", "lsvd-elbow-restricted", "dlsi", "pinv", "wdls",
+                                      "servo"};                   /* lsvd_ctrl_method order */
 static const char *const CLOCKS[] = {"realtime", "fast", "sync"}; /* sim_clock_mode order */
-static const char *const SCENARIOS[] = {"paper", "zebra", "stream"};
+static const char *const SCENARIOS[] = {"paper", "zebra", "stream", "line"};
 
 static int index_of(const char *const *names, int n, const char *name)
 {
@@ -100,16 +101,17 @@ static int fail_usage(const char *fmt, const char *arg)
     return EXIT_USAGE;
 }
 
-static int parse_q0(const char *text, double q0[6])
+/* n comma-separated finite numbers: 0, or -1 */
+static int parse_numbers(const char *text, double *out, int n)
 {
     const char *p = text;
     int i;
-    for (i = 0; i < 6; ++i) {
+    for (i = 0; i < n; ++i) {
         char *end = NULL;
         errno = 0;
-        q0[i] = strtod(p, &end);
-        if (end == p || errno != 0 || !isfinite(q0[i]) || (i < 5 && *end != ',') ||
-            (i == 5 && *end != '\0')) {
+        out[i] = strtod(p, &end);
+        if (end == p || errno != 0 || !isfinite(out[i]) || (i < n - 1 && *end != ',') ||
+            (i == n - 1 && *end != '\0')) {
             return -1;
         }
         p = end + 1;
@@ -151,7 +153,7 @@ static int configure(settings *st, int method, lsvd_controller_config *config)
         st->scenario =
             st->n_can > 0 ? "stream" : (strcmp(st->robot, "zebra0") == 0 ? "zebra" : "paper");
     }
-    switch (index_of(SCENARIOS, 3, st->scenario)) {
+    switch (index_of(SCENARIOS, 4, st->scenario)) {
     case 0:
         lsvd_path_paper(&config->path);
         break;
@@ -161,9 +163,28 @@ static int configure(settings *st, int method, lsvd_controller_config *config)
     case 2:
         config->source = LSVD_TARGET_STREAM;
         break;
-    default:
-        return fail_usage("unknown --scenario '%s' (paper, zebra, stream)", st->scenario);
+    case 3: {
+        double v[3];
+        int k;
+        if (st->path_velocity == NULL || parse_numbers(st->path_velocity, v, 3) != 0) {
+            return fail_usage("--scenario line needs --path-velocity VX,VY,VZ (m/s), got '%s'",
+                              st->path_velocity != NULL ? st->path_velocity : "nothing");
+        }
+        for (k = 0; k < 3; ++k) {
+            config->path.velocity[k] = (real_t)v[k];
+        }
+        config->path.omega = (real_t)st->path_omega;
+        break;
     }
+    default:
+        return fail_usage("unknown --scenario '%s' (paper, zebra, stream, line)", st->scenario);
+    }
+    if (st->path_velocity != NULL && index_of(SCENARIOS, 4, st->scenario) != 3) {
+        return fail_usage("--path-velocity is for --scenario line, not '%s'", st->scenario);
+    }
+    config->wdls_lambda = (real_t)st->wdls_lambda;
+    config->servo_lower = (real_t)st->servo_lower;
+    config->servo_hard_stop = (real_t)st->servo_hard_stop;
     config->method = (lsvd_ctrl_method)method;
     config->eps = (real_t)st->eps;
     config->gain = (real_t)st->gain;
@@ -196,7 +217,7 @@ static int initial_pose(const settings *st, const lsvd_robot *robot, double q0[6
 {
     int i;
     if (st->q0 != NULL) {
-        if (parse_q0(st->q0, q0) != 0) {
+        if (parse_numbers(st->q0, q0, 6) != 0) {
             return fail_usage("--q0-deg needs six comma-separated numbers, got '%s'", st->q0);
         }
     } else {
@@ -246,11 +267,25 @@ int main(int argc, char **argv)
         {"robot and controller", "robot", "NAME", OPT_STRING, &st.robot, 0, 0, false,
          "the robot preset (irb2000)"},
         {NULL, "method", "NAME", OPT_STRING, &st.method, 0, 0, false,
-         "lsvd (default), lsvd-elbow-restricted, dlsi, pinv"},
+         "lsvd (default), lsvd-elbow-restricted, dlsi, pinv, wdls\n(fixed-lambda damped least "
+         "squares, KDL's wdls), servo\n(pseudo-inverse scaled by the condition number, MoveIt\n"
+         "Servo's singularity handling)"},
+        {NULL, "wdls-lambda", "L", OPT_NUMBER, &st.wdls_lambda, 0, 10, true,
+         "wdls: the damping factor lambda (0.04)"},
+        {NULL, "servo-lower", "K", OPT_NUMBER, &st.servo_lower, 0, 1e9, true,
+         "servo: condition number where scaling starts (17)"},
+        {NULL, "servo-hard-stop", "K", OPT_NUMBER, &st.servo_hard_stop, 0, 1e9, true,
+         "servo: condition number where it halts (30)"},
         {NULL, "scenario", "NAME", OPT_STRING, &st.scenario, 0, 0, false,
          "paper (default; zebra for zebra0; stream with --can): the\n"
-         "paper's Section 3 path; zebra: the Zebra-0 path; stream:\n"
-         "targets from the CAN link (without one the robot holds)"},
+         "paper's Section 3 path; zebra: the Zebra-0 path; line: the\n"
+         "line of --path-velocity and --path-omega; stream: targets\n"
+         "from the CAN link (without one the robot holds)"},
+        {NULL, "path-velocity", "VX,VY,VZ", OPT_STRING, &st.path_velocity, 0, 0, false,
+         "line: p(t) = p0 + v sin(omega t) / omega, v in m/s, orientation\nheld (the paper's "
+         "path is 0.05,0.2,0.2 with omega pi/2)"},
+        {NULL, "path-omega", "W", OPT_NUMBER, &st.path_omega, 0, 1e3, true,
+         "line: omega, rad/s (1.5707963: out and back in 2 s)"},
         {NULL, "target-timeout", "N", OPT_COUNT, &st.target_timeout, 1, 1e6, false,
          "stream: hold after N cycles without a new target (3)"},
         {NULL, "target-jump-max", "M", OPT_NUMBER, &st.target_jump, 0, 10, false,
@@ -349,6 +384,10 @@ int main(int argc, char **argv)
     st.tool_accel = NAN;
     st.tool_angular_accel = NAN;
     st.client_rate = SOCKETCAND_CLIENT_RATE;
+    st.wdls_lambda = 0.04;
+    st.servo_lower = 17.0;
+    st.servo_hard_stop = 30.0;
+    st.path_omega = 1.5707963267948966;
     st.inject = -1;
     st.inject_preempt = -1;
     st.node_id = 1;
@@ -370,9 +409,10 @@ int main(int argc, char **argv)
     } else if (st.progress != 1) {
         st.progress = isatty(STDERR_FILENO);
     }
-    method = index_of(METHODS, 4, st.method);
+    method = index_of(METHODS, LSVD_CTRL_METHOD_COUNT, st.method);
     if (method < 0) {
-        return fail_usage("unknown --method '%s' (lsvd, lsvd-elbow-restricted, dlsi, pinv)",
+        return fail_usage("unknown --method '%s' (lsvd, lsvd-elbow-restricted, dlsi, pinv, wdls, "
+                          "servo)",
                           st.method);
     }
     mode = index_of(CLOCKS, 3, st.clock);
@@ -390,7 +430,8 @@ int main(int argc, char **argv)
         return rc;
     }
     if (lsvd_controller_init(&ctrl, &config) != 0) {
-        return fail_usage("%s", "the controller refused the configuration");
+        return fail_usage("%s", "the controller refused the configuration (--servo-hard-stop must "
+                                "be above --servo-lower)");
     }
     lsvd_controller_bind(&ctrl);
     rc = initial_pose(&st, &config.robot, q0);

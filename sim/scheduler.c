@@ -204,6 +204,10 @@ int sim_run(const sim_schedule *s, lsvd_controller *ctrl, sim_plant *plant, sim_
             if (ctrl->status.limited != 0u) {
                 r->limited_cycles += 1;
             }
+            if (ctrl->status.scale < LSVD_R(1.0)) {
+                r->scaled_cycles += 1;
+                r->halted_cycles += ctrl->status.scale <= LSVD_R(0.0) ? 1u : 0u;
+            }
         }
         if (s->log != NULL) {
             csvlog_row(s->log, (uint32_t)cycle, (double)cycle * dt, angle, &ctrl->status,

@@ -89,7 +89,9 @@ typedef struct {
     double pos_err_max, pos_err_final, ori_err_max, ori_err_final;
     uint64_t faults[LSVD_CTRL_FAULT_COUNT]; /* cycles per return code (index 0 unused) */
     uint64_t limited_cycles;
-    double step_max_seen;               /* largest |next - current| of any joint, rad */
+    uint64_t scaled_cycles; /* servo: cycles with a singularity scale below 1 (halts included) */
+    uint64_t halted_cycles; /* servo: cycles with the scale 0 */
+    double step_max_seen;   /* largest |next - current| of any joint, rad */
     double tool_speed_max_seen;         /* largest |v| of the commanded tool twist, m/s */
     double tool_angular_speed_max_seen; /* largest |w|, rad/s */
     double final_q[6];                  /* plant joint positions at the end */

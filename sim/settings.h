@@ -8,12 +8,12 @@
 #include "bus.h"
 
 typedef struct {
-    const char *robot, *method, *scenario, *clock, *log, *deadline_clock, *q0;
+    const char *robot, *method, *scenario, *clock, *log, *deadline_clock, *q0, *path_velocity;
     const char *can[BUS_MAX_TRANSPORTS + 1]; /* NULL-terminated */
     double duration, rate, deadline, eps, gain, step_deg, servo_tau, encoder_counts;
     double contact_z, contact_k, sync_timeout, target_jump, target_turn_deg;
     double tool_speed, tool_angular_speed, tool_accel, tool_angular_accel, rt_priority;
-    double client_rate;
+    double client_rate, wdls_lambda, servo_lower, servo_hard_stop, path_omega;
     long long inject, inject_preempt, post_abort, node_id, max_clients, target_timeout;
     long long stall_max, heartbeat_ms;
     int progress, quiet;

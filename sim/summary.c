@@ -153,6 +153,8 @@ void summary_json(const settings *st, const sim_schedule *sched, const sim_resul
     json_num(&w, "tool_speed_max_seen", r->tool_speed_max_seen);
     json_num(&w, "tool_angular_speed_max_seen", r->tool_angular_speed_max_seen);
     json_uint(&w, "limited_cycles", r->limited_cycles);
+    json_uint(&w, "scaled_cycles", r->scaled_cycles);
+    json_uint(&w, "halted_cycles", r->halted_cycles);
     json_object(&w, "faults");
     for (i = 1; i < (int)LSVD_CTRL_FAULT_COUNT; ++i) {
         if (r->faults[i] > 0) {

@@ -158,6 +158,8 @@ int transports_open(const settings *st, sim_bus *bus, char *err, size_t err_len)
         }
         bus_add(bus, &t);
     }
-    ready_line(st, o, st->n_can);
+    if (st->n_can > 0) {
+        ready_line(st, o, st->n_can);
+    }
     return TRANSPORTS_OK;
 }

@@ -21,7 +21,7 @@
 #define TRANSPORTS_RUNTIME 4 /* the transport could not be opened: message in err */
 
 /* Opens st->can[0 .. st->n_can - 1] into bus (bus_init() done); prints a line per transport
- * unless st->quiet, then the ready line. On failure the transports opened so far stay in bus
+ * unless st->quiet, then (with any) the ready line. On failure the transports opened so far stay in bus
  * (bus_close() closes them). */
 int transports_open(const settings *st, sim_bus *bus, char *err, size_t err_len);
 

@@ -11,7 +11,7 @@ from lsvd import controller, eds, kernel, protocol
 
 def _defines(root, header, prefix):
     text = (root / "firmware" / "include" / "lsvd" / header).read_text()
-    found = re.findall(rf"#define {prefix}(\w+) \(?(-?0x[0-9A-Fa-f]+|-?\d+)u?\)?", text)
+    found = re.findall(rf"#define {prefix}(\w+)\s+\(?(-?0x[0-9A-Fa-f]+|-?\d+)u?\)?", text)
     return {name: int(value, 0) for name, value in found}
 
 
@@ -63,6 +63,7 @@ def test_the_python_error_constants_are_the_firmwares(root):
     mirrored = {k: v for k, v in vars(kernel).items() if k == "OK" or k.startswith("ERR_")}
     assert mirrored == errors and len(errors) == 18
     faults = _defines(root, "controller.h", "LSVD_CTRL_")
+    faults.pop("METHOD_COUNT")
     assert faults.pop("FAULT_COUNT") == len(faults)
     mirrored = {k: v for k, v in vars(controller).items() if k == "OK" or k.startswith("ERR_")}
     assert mirrored == faults

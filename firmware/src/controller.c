@@ -5,6 +5,7 @@
 #include <string.h>
 
 #include "lsvd/reference.h"
+#include "lsvd/servo.h"
 #include "vec3.h"
 
 #define DEG_R     LSVD_R(0.017453292519943295)
@@ -53,6 +54,9 @@ int lsvd_controller_config_init(lsvd_controller_config *config, const char *pres
     config->tool_accel_max = LSVD_R(0.5) * config->gain * config->tool_speed_max;
     config->tool_angular_accel_max = LSVD_R(0.5) * config->gain * config->tool_angular_speed_max;
     config->limit_tolerance = LIMIT_TOL;
+    config->wdls_lambda = LSVD_R(0.04);
+    config->servo_lower = LSVD_SERVO_LOWER;
+    config->servo_hard_stop = LSVD_SERVO_HARD_STOP;
     config->step_max = preset_defaults[row].step_max;
     if (preset_defaults[row].zebra_path) {
         lsvd_path_zebra(&config->path);
@@ -80,7 +84,9 @@ int lsvd_controller_init(lsvd_controller *ctrl, const lsvd_controller_config *co
         !non_negative(config->target_turn_max) || !non_negative(config->tool_speed_max) ||
         !non_negative(config->tool_angular_speed_max) || !non_negative(config->tool_accel_max) ||
         !non_negative(config->tool_angular_accel_max) || !non_negative(config->limit_tolerance) ||
-        (unsigned)config->method > (unsigned)LSVD_CTRL_PINV ||
+        (unsigned)config->method >= (unsigned)LSVD_CTRL_METHOD_COUNT ||
+        !positive(config->wdls_lambda) || !positive(config->servo_lower) ||
+        !positive(config->servo_hard_stop) || !(config->servo_hard_stop > config->servo_lower) ||
         config->target_timeout_cycles == 0u ||
         (config->source == LSVD_TARGET_PATH && !positive(config->path.omega))) {
         return LSVD_ERR_ARGUMENT;
@@ -224,16 +230,19 @@ static int hold(lsvd_controller *ctrl, const real_t current_angle[6], real_t nex
     return fault;
 }
 
-/* qdot from the configured method; returns the region mask (>= 0) or a fault code (< 0). */
-static int solve(const lsvd_controller *ctrl, const lsvd_frames *fr, const real_t xdot[6],
-                 real_t qdot[6])
+/* qdot from the configured method; returns the region mask (>= 0) or a fault code (< 0). The
+ * Servo-style method writes its scale into ctrl->status.scale (1 for the others). */
+static int solve(lsvd_controller *ctrl, const lsvd_frames *fr, const real_t q[6],
+                 const real_t xdot[6], real_t qdot[6])
 {
     const lsvd_robot *robot = &ctrl->config.robot;
+    const lsvd_controller_config *cfg = &ctrl->config;
     lsvd_factors factors;
     real_t J[36];
     int regions;
+    ctrl->status.scale = LSVD_R(1.0);
     lsvd_factorise(robot, fr, ctrl->params.eps, &factors);
-    switch (ctrl->config.method) {
+    switch (cfg->method) {
     case LSVD_CTRL_LSVD:
         return lsvd_inverse(robot, &ctrl->params, LSVD_METHOD_LSVD, &factors, xdot, qdot);
     case LSVD_CTRL_LSVD_ELBOW_RESTRICTED:
@@ -243,10 +252,20 @@ static int solve(const lsvd_controller *ctrl, const lsvd_frames *fr, const real_
         break;
     }
     lsvd_jacobian(robot, fr, J);
-    if (ctrl->config.method == LSVD_CTRL_DLSI) {
+    switch (cfg->method) {
+    case LSVD_CTRL_DLSI:
         (void)lsvd_dlsi_inverse(J, ctrl->params.eps, xdot, qdot);
-    } else {
+        break;
+    case LSVD_CTRL_WDLS:
+        (void)lsvd_wdls_inverse(J, cfg->wdls_lambda, xdot, qdot);
+        break;
+    case LSVD_CTRL_SERVO:
+        (void)lsvd_servo_inverse(robot, q, J, xdot, cfg->servo_lower, cfg->servo_hard_stop, qdot,
+                                 &ctrl->status.scale);
+        break;
+    default:
         (void)lsvd_pinv_inverse(J, xdot, qdot);
+        break;
     }
     /* the same region report as the local inverse gives */
     regions = factors.elbow != LSVD_OUTSIDE ? LSVD_REGION_ELBOW : 0;
@@ -437,7 +456,7 @@ int lsvd_controller_step(lsvd_controller *ctrl, const real_t current_angle[6], r
     memcpy(ctrl->twist, xdot, sizeof ctrl->twist);
 
     {
-        const int regions = solve(ctrl, &fr, xdot, qdot);
+        const int regions = solve(ctrl, &fr, q, xdot, qdot);
         if (regions < 0) {
             return hold(ctrl, q, next_angle, LSVD_CTRL_ERR_SOLVER);
         }

@@ -138,7 +138,31 @@ int lsvd_pinv_inverse(const real_t J[36], const real_t xdot[6], real_t qdot[6])
         return LSVD_ERR_ARGUMENT;
     }
     const int rc = lsvd_svd6(J, W, V, sigma);
-    const real_t cutoff = LSVD_R(6.0) * LSVD_EPSILON * largest(sigma);
-    combine(W, V, sigma, LSVD_R(0.0), cutoff, xdot, qdot);
+    (void)lsvd_pinv_svd(W, V, sigma, xdot, qdot);
     return rc;
+}
+
+int lsvd_wdls_inverse(const real_t J[36], real_t lambda, const real_t xdot[6], real_t qdot[6])
+{
+    real_t W[36];
+    real_t V[36];
+    real_t sigma[6];
+    if (J == NULL || xdot == NULL || qdot == NULL || !(lambda > LSVD_R(0.0)) ||
+        !lsvd_isfinite(lambda)) {
+        return LSVD_ERR_ARGUMENT;
+    }
+    const int rc = lsvd_svd6(J, W, V, sigma);
+    /* lambda > 0: every singular value contributes sigma / (sigma^2 + lambda^2), bounded */
+    combine(W, V, sigma, lambda * lambda, LSVD_R(0.0), xdot, qdot);
+    return rc;
+}
+
+int lsvd_pinv_svd(const real_t W[36], const real_t V[36], const real_t sigma[6],
+                  const real_t xdot[6], real_t qdot[6])
+{
+    if (W == NULL || V == NULL || sigma == NULL || xdot == NULL || qdot == NULL) {
+        return LSVD_ERR_ARGUMENT;
+    }
+    combine(W, V, sigma, LSVD_R(0.0), LSVD_R(6.0) * LSVD_EPSILON * largest(sigma), xdot, qdot);
+    return LSVD_OK;
 }

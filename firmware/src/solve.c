@@ -42,3 +42,29 @@ int lsvd_pinv_solve(const lsvd_robot *robot, const real_t q[6], const real_t xdo
     lsvd_jacobian(robot, &frames, J);
     return lsvd_pinv_inverse(J, xdot, qdot);
 }
+
+int lsvd_wdls_solve(const lsvd_robot *robot, const real_t q[6], const real_t xdot[6], real_t lambda,
+                    real_t qdot[6])
+{
+    lsvd_frames frames;
+    real_t J[36];
+    if (robot == NULL || q == NULL) {
+        return LSVD_ERR_ARGUMENT;
+    }
+    lsvd_frames_eval(robot, q, &frames);
+    lsvd_jacobian(robot, &frames, J);
+    return lsvd_wdls_inverse(J, lambda, xdot, qdot);
+}
+
+int lsvd_servo_solve(const lsvd_robot *robot, const real_t q[6], const real_t xdot[6], real_t lower,
+                     real_t hard_stop, real_t qdot[6], real_t *scale)
+{
+    lsvd_frames frames;
+    real_t J[36];
+    if (robot == NULL || q == NULL) {
+        return LSVD_ERR_ARGUMENT;
+    }
+    lsvd_frames_eval(robot, q, &frames);
+    lsvd_jacobian(robot, &frames, J);
+    return lsvd_servo_inverse(robot, q, J, xdot, lower, hard_stop, qdot, scale);
+}

@@ -44,6 +44,9 @@ LIMIT_FIELDS = (
     "tool_accel_max",
     "tool_angular_accel_max",
     "limit_tolerance",
+    "wdls_lambda",
+    "servo_lower",
+    "servo_hard_stop",
 )
 
 SCENARIOS = {"paper": 0, "zebra": 1, "stream": 2}
@@ -76,6 +79,7 @@ class Status:
     position: npt.NDArray[np.float64]
     qdot: npt.NDArray[np.float64]
     twist: npt.NDArray[np.float64]  # J(current_angle) qdot, the tool twist [v; w] commanded
+    scale: float = 1.0  # servo: the singularity scale applied, 0 (halted) .. 1; else 1
 
 
 class Controller:
@@ -102,6 +106,9 @@ class Controller:
     outside a joint limit). Each must be finite and >= 0; 0 turns a limit or check off (for
     ``limit_tolerance``: no tolerance); NaN keeps the default. The default accelerations are
     computed from the default gain and speeds (20 / 2 * v_max), not from the ones given here.
+    The method parameters go the same way: ``wdls_lambda`` (the damping of ``"wdls"``, > 0,
+    0.04) and ``servo_lower`` / ``servo_hard_stop`` (the condition numbers where ``"servo"``
+    starts scaling and halts, 0 < lower < hard stop; MoveIt Servo's 17 and 30).
 
     Raises TypeError for an unknown limit keyword, and ValueError for an unknown method,
     scenario or precision, an unknown preset name or a refused robot, and a configuration the
@@ -192,7 +199,7 @@ class Controller:
     def status(self) -> Status:
         """A snapshot of the controller's ``Status`` after the last step (all zero before the
         first). Raises nothing."""
-        out = np.empty(22)
+        out = np.empty(23)
         self._mod.lib.lsvdpy_controller_status(
             self._ctrl, self._mod.ffi.from_buffer("double[]", out)
         )
@@ -207,6 +214,7 @@ class Controller:
             position=out[7:10].copy(),
             qdot=out[10:16].copy(),
             twist=out[16:22].copy(),
+            scale=float(out[22]),
         )
 
     def missed(self, periods: int) -> None:

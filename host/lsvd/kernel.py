@@ -46,7 +46,21 @@ ERR_PRISMATIC = -15
 ERR_LIMITS = -16
 ERR_NOT_CONVERGED = -17
 
-METHODS = {"lsvd": 0, "lsvd-elbow-restricted": 1, "dlsi": 2, "pinv": 3}
+METHODS = {
+    "lsvd": 0,
+    "lsvd-elbow-restricted": 1,
+    "dlsi": 2,
+    "pinv": 3,
+    "wdls": 4,
+    "servo": 5,
+}
+"""The controller's methods, by name (firmware/include/lsvd/controller.h, lsvd_ctrl_method)."""
+SERVO_LOWER = 17.0
+"""MoveIt Servo's lower_singularity_threshold, the firmware's default (servo.h)."""
+SERVO_HARD_STOP = 30.0
+"""MoveIt Servo's hard_stop_singularity_threshold (servo.h)."""
+WDLS_LAMBDA = 0.04
+"""The controller's default damping factor of ``wdls``."""
 PRECISIONS = ("float64", "float32")
 
 ArrayF = npt.NDArray[np.float64]
@@ -266,6 +280,7 @@ def _solve(
     eps: float,
     method: str,
     precision: str,
+    scales: ArrayF | None = None,
 ) -> tuple[ArrayF, npt.NDArray[np.int32], bool]:
     if method not in METHODS:
         raise ValueError(f"method must be one of {tuple(METHODS)}, got {method!r}")
@@ -279,6 +294,9 @@ def _solve(
     stride = 0 if xs.shape[0] == 1 else 6
     qdot = np.empty((n, 6))
     status = np.empty(n, dtype=np.int32)
+    scale = np.ones(n) if scales is None else scales
+    if len(scale) != n:
+        scale = np.resize(scales, n)
     ffi = mod.ffi
     mod.lib.lsvdpy_solve(
         r,
@@ -290,7 +308,10 @@ def _solve(
         METHODS[method],
         ffi.from_buffer("double[]", qdot),
         ffi.from_buffer("int[]", status),
+        ffi.from_buffer("double[]", scale),
     )
+    if scales is not None:
+        scales[:] = scale
     return qdot, status, single_q and single_x
 
 
@@ -367,3 +388,47 @@ def pinv_solve(
     """
     qdot, _, single = _solve(robot, q, xdot, 1.0, "pinv", precision)
     return qdot[0] if single else qdot
+
+
+def wdls_solve(
+    robot: str | Robot,
+    q: npt.ArrayLike,
+    xdot: npt.ArrayLike,
+    damping: float = WDLS_LAMBDA,
+    *,
+    precision: str = "float64",
+) -> ArrayF:
+    """Damped least squares with a fixed damping factor (KDL's ``ChainIkSolverVel_wdls`` with
+    identity weights): qdot = (J^T J + lambda^2 I)^-1 J^T xdot, on the full Jacobian.
+
+    ``damping`` is lambda, finite and > 0 (0.04 by default, the region bound). ``q``, ``xdot``
+    and the shapes are those of ``lsvd_solve``. Returns ``qdot`` (rad/s, m/s), ``(6,)`` for
+    single rows, ``(N, 6)`` otherwise. Raises ValueError for ``damping`` not finite and > 0,
+    mismatched rows, and the errors of ``forward``.
+    """
+    qdot, _, single = _solve(robot, q, xdot, damping, "wdls", precision)
+    return qdot[0] if single else qdot
+
+
+def servo_solve(
+    robot: str | Robot,
+    q: npt.ArrayLike,
+    xdot: npt.ArrayLike,
+    *,
+    precision: str = "float64",
+) -> tuple[ArrayF, Any]:
+    """MoveIt Servo's singularity handling (firmware/include/lsvd/servo.h): the pseudo-inverse,
+    scaled down linearly as the Jacobian's condition number goes from ``SERVO_LOWER`` (17) to
+    ``SERVO_HARD_STOP`` (30) while ``xdot`` moves towards the singularity, and zero (a halt)
+    beyond. Returns ``(qdot, scale)``: ``qdot`` as ``pinv_solve`` gives it times ``scale``, and
+    ``scale`` in [0, 1], a float for single rows or an array ``(N,)``. Raises ValueError as
+    ``pinv_solve``. (The controller's thresholds are settable: ``Controller(servo_lower=...,
+    servo_hard_stop=...)``.)
+    """
+    qs, _ = _rows("q", q)
+    xs, _ = _rows("xdot", xdot)
+    scales = np.ones(max(qs.shape[0], xs.shape[0]))
+    qdot, _, single = _solve(robot, q, xdot, 1.0, "servo", precision, scales)
+    if single:
+        return qdot[0], float(scales[0])
+    return qdot, scales

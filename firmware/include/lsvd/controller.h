@@ -72,26 +72,21 @@ extern "C" {
 /* The paper's joint vector (next_path_point): six reals, rad (m for a prismatic joint). */
 typedef real_t vect6[6];
 
-/* Return codes of a step (and of next_path_point). */
+/* Return codes of a step (and of next_path_point). The target checks measure from the tool
+ * pose of the last sample (lsvd_controller_set_target()). */
 #define LSVD_CTRL_OK                     0
 #define LSVD_CTRL_ERR_NOT_CONFIGURED     1 /* no controller bound, or it was not initialised */
 #define LSVD_CTRL_ERR_INVALID_INPUT      2 /* NULL, or NaN/Inf in current_angle or current_force */
 #define LSVD_CTRL_ERR_JOINT_LIMIT        3 /* current_angle outside the joint position limits */
 #define LSVD_CTRL_ERR_TARGET_TIMEOUT     4 /* streaming: no target yet, or none for too many cycles */
 #define LSVD_CTRL_ERR_SOLVER             5 /* solver refused: elbow-restricted in the elbow region */
-#define LSVD_CTRL_ERR_NUMERIC            6 /* a non-finite joint rate was computed */
-#define LSVD_CTRL_ERR_INVALID_TARGET     7 /* set_target: non-finite, or not a proper rotation */
-#define LSVD_CTRL_ERR_TARGET_UNREACHABLE 8 /* set_target: outside the robot's reach */
-#define LSVD_CTRL_ERR_TARGET_JUMP                                                                  \
-    9 /* set_target: farther than target_jump_max from the
-                                              measured tool position */
-#define LSVD_CTRL_ERR_TARGET_FEEDFORWARD                                                           \
-    10 /* set_target: feed-forward twist above the tool
-                                               speed limits */
-#define LSVD_CTRL_ERR_TARGET_TURN                                                                  \
-    11                           /* set_target: turned more than target_turn_max from
-                                               the measured tool orientation */
-#define LSVD_CTRL_FAULT_COUNT 12 /* codes are 0 .. LSVD_CTRL_FAULT_COUNT - 1 */
+#define LSVD_CTRL_ERR_NUMERIC            6  /* a non-finite joint rate was computed */
+#define LSVD_CTRL_ERR_INVALID_TARGET     7  /* set_target: non-finite, or not a proper rotation */
+#define LSVD_CTRL_ERR_TARGET_UNREACHABLE 8  /* set_target: outside the robot's reach */
+#define LSVD_CTRL_ERR_TARGET_JUMP        9  /* set_target: farther than target_jump_max */
+#define LSVD_CTRL_ERR_TARGET_FEEDFORWARD 10 /* set_target: feed-forward above the speed limits */
+#define LSVD_CTRL_ERR_TARGET_TURN        11 /* set_target: turned more than target_turn_max */
+#define LSVD_CTRL_FAULT_COUNT            12 /* codes are 0 .. LSVD_CTRL_FAULT_COUNT - 1 */
 
 /* Configuration errors are negative (error.h): see lsvd_controller_config_init() and
  * lsvd_controller_init() below. */
@@ -101,8 +96,12 @@ typedef enum {
     LSVD_CTRL_LSVD = 0,                  /* local SVD inverse, eq. (13)/(14) */
     LSVD_CTRL_LSVD_ELBOW_RESTRICTED = 1, /* eq. (14) only */
     LSVD_CTRL_DLSI = 2,                  /* eq. (16)/(17) */
-    LSVD_CTRL_PINV = 3                   /* SVD pseudo-inverse */
+    LSVD_CTRL_PINV = 3,                  /* SVD pseudo-inverse */
+    LSVD_CTRL_WDLS = 4, /* fixed-lambda damped least squares, KDL's wdls (reference.h) */
+    LSVD_CTRL_SERVO = 5 /* pseudo-inverse scaled and halted by the condition number, MoveIt
+                            Servo's singularity handling (servo.h) */
 } lsvd_ctrl_method;
+#define LSVD_CTRL_METHOD_COUNT 6
 
 /* Where the desired pose comes from (config.source); a step takes any value other than
  * LSVD_TARGET_PATH as LSVD_TARGET_STREAM. */
@@ -134,6 +133,11 @@ typedef struct {
     real_t limit_tolerance;         /* rad (m): how far current_angle may read outside a joint
                                        limit before it is a fault; 1e-4, at least the encoder's
                                        quantum when the readings are quantised */
+    real_t wdls_lambda;             /* LSVD_CTRL_WDLS: the damping factor, > 0; 0.04 (eps) */
+    real_t servo_lower;             /* LSVD_CTRL_SERVO: condition number where scaling starts,
+                                       > 0; 17 (LSVD_SERVO_LOWER) */
+    real_t servo_hard_stop;         /* LSVD_CTRL_SERVO: condition number where it halts, above
+                                       servo_lower; 30 (LSVD_SERVO_HARD_STOP) */
 } lsvd_controller_config;
 
 /* Bits of lsvd_controller_status.limited */
@@ -154,6 +158,8 @@ typedef struct {
     real_t position[3]; /* tool position p at current_angle, m */
     real_t qdot[6];     /* the joint rates commanded (after limits), rad/s (m/s) */
     real_t twist[6];    /* J(current_angle) qdot: the tool twist [v; w] commanded, m/s, rad/s */
+    real_t scale;       /* LSVD_CTRL_SERVO: the singularity scale applied, 0 (halted) .. 1;
+                           1 for every other method */
 } lsvd_controller_status;
 
 /* A controller: all of its state, no pointers. Start it with lsvd_controller_init(); callers
@@ -191,7 +197,8 @@ int lsvd_controller_config_init(lsvd_controller_config *config, const char *pres
  *   config  in: copied; its robot finished.
  * Returns LSVD_OK or LSVD_ERR_ARGUMENT: NULL; eps, gain or rate_hz (for a path source also
  * path.omega) not finite and > 0; a limit negative or not finite; target_timeout_cycles 0; a
- * method beyond LSVD_CTRL_PINV. A refused configuration leaves ctrl untouched (a running
+ * method beyond LSVD_CTRL_SERVO; wdls_lambda not finite and > 0; servo thresholds not finite
+ * with 0 < servo_lower < servo_hard_stop. A refused configuration leaves ctrl untouched (a running
  * controller keeps running as it was). O(1). Memory: state in *ctrl only.
  */
 int lsvd_controller_init(lsvd_controller *ctrl, const lsvd_controller_config *config);

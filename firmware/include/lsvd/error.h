@@ -44,8 +44,7 @@ extern "C" {
 #define LSVD_ERR_PRISMATIC      (-15) /* a prismatic joint where the structure has a revolute one */
 #define LSVD_ERR_LIMITS         (-16) /* a joint limit not finite, min > max, or speed <= 0 */
 /* reference.h */
-#define LSVD_ERR_NOT_CONVERGED                                                                     \
-    (-17) /* the Jacobi SVD reached its sweep bound (result still used) */
+#define LSVD_ERR_NOT_CONVERGED (-17) /* the Jacobi SVD reached its sweep bound (result used) */
 
 #define LSVD_ERR_LAST LSVD_ERR_NOT_CONVERGED /* the most negative code */
 

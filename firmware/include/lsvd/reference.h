@@ -7,7 +7,11 @@
  *                       lambda^2 = 0 if sigma_min >= eps else eps^2 - sigma_min^2
  *                       (docs/errata.md#e6);
  *   lsvd_pinv_inverse() the SVD pseudo-inverse, singular values below 6 * machine eps * sigma_max
- *                       treated as zero (numpy.linalg.pinv's default tolerance).
+ *                       treated as zero (numpy.linalg.pinv's default tolerance);
+ *   lsvd_wdls_inverse() damped least squares with a fixed damping factor lambda, the method of
+ *                       KDL's ChainIkSolverVel_wdls with identity weights:
+ *                       qdot = (J^T J + lambda^2 I)^-1 J^T xdot
+ *                            = sum_i sigma_i / (sigma_i^2 + lambda^2) v_i u_i^T xdot.
  *
  * Return: 0, or LSVD_ERR_NOT_CONVERGED when the sweep bound was reached (the result is still
  * computed from the last sweep); the two inverses also LSVD_ERR_ARGUMENT for a NULL pointer or
@@ -63,6 +67,25 @@ int lsvd_dlsi_inverse(const real_t J[36], real_t eps, const real_t xdot[6], real
  * (qdot untouched). Time and memory as lsvd_dlsi_inverse().
  */
 int lsvd_pinv_inverse(const real_t J[36], const real_t xdot[6], real_t qdot[6]);
+
+/*
+ * The pseudo-inverse of lsvd_pinv_inverse() from an SVD already computed by lsvd_svd6() (W, V,
+ * sigma in), for a caller that also needs the singular values. Returns LSVD_OK, or
+ * LSVD_ERR_ARGUMENT for a NULL pointer (qdot untouched). Time: about 180 flops. Memory: no state.
+ */
+int lsvd_pinv_svd(const real_t W[36], const real_t V[36], const real_t sigma[6],
+                  const real_t xdot[6], real_t qdot[6]);
+
+/*
+ * Fixed-lambda damped least squares (see above): the damping acts at every configuration, so
+ * it tracks with an error outside the singular regions too (unlike DLSI's, which is 0 there).
+ *   lambda  in: the damping factor, finite and > 0 (the controller's default is 0.04, the
+ *           region bound eps, so that both damp alike at the singularity).
+ * Other arguments as lsvd_dlsi_inverse(). Returns 0, LSVD_ERR_NOT_CONVERGED (qdot computed all
+ * the same) or LSVD_ERR_ARGUMENT (a NULL pointer, lambda not finite and > 0; qdot untouched).
+ * Time and memory as lsvd_dlsi_inverse().
+ */
+int lsvd_wdls_inverse(const real_t J[36], real_t lambda, const real_t xdot[6], real_t qdot[6]);
 
 #ifdef __cplusplus
 }

@@ -5,6 +5,9 @@
  *                                                       region mask (>= 0) or a negative error
  *   int lsvd_dlsi_solve(robot, q, xdot, eps, qdot)      DLSI with exact sigma_min (reference.h)
  *   int lsvd_pinv_solve(robot, q, xdot, qdot)           SVD pseudo-inverse (reference.h)
+ *   int lsvd_wdls_solve(robot, q, xdot, lambda, qdot)   fixed-lambda damped least squares
+ *   int lsvd_servo_solve(robot, q, xdot, lower, hard_stop, qdot, scale)
+ *                                                       MoveIt Servo-style scaling (servo.h)
  *
  * xdot = [v; w] of the tool point o6 in the base frame. Each call evaluates the kinematics at q
  * (kinematics.h) and then the method; nothing is kept between calls.
@@ -22,6 +25,7 @@
 #include "real.h"
 #include "reference.h"
 #include "robot.h"
+#include "servo.h"
 
 #ifdef __cplusplus
 extern "C" {
@@ -53,6 +57,15 @@ int lsvd_dlsi_solve(const lsvd_robot *robot, const real_t q[6], const real_t xdo
  * LSVD_ERR_NOT_CONVERGED or LSVD_ERR_ARGUMENT (a NULL pointer; qdot untouched). */
 int lsvd_pinv_solve(const lsvd_robot *robot, const real_t q[6], const real_t xdot[6],
                     real_t qdot[6]);
+
+/* Fixed-lambda damped least squares at q (lsvd_wdls_inverse(), lambda > 0); otherwise as
+ * lsvd_dlsi_solve(). */
+int lsvd_wdls_solve(const lsvd_robot *robot, const real_t q[6], const real_t xdot[6], real_t lambda,
+                    real_t qdot[6]);
+
+/* The Servo-style rates at q (lsvd_servo_inverse(): thresholds, scale out); returns as it. */
+int lsvd_servo_solve(const lsvd_robot *robot, const real_t q[6], const real_t xdot[6], real_t lower,
+                     real_t hard_stop, real_t qdot[6], real_t *scale);
 
 #ifdef __cplusplus
 }

@@ -1,0 +1,62 @@
+/*
+ * lsvd/servo.h: MoveIt Servo's singularity handling, for comparison with the local SVD inverse.
+ *
+ * The command is solved with the SVD pseudo-inverse and then scaled by a factor that falls as
+ * the Jacobian's condition number kappa = sigma_max / sigma_min grows, but only while the command
+ * moves towards the singularity (Servo's velocityScalingFactorForSingularity()):
+ *
+ *   u      the left singular vector of sigma_min, "the vector towards the singularity"; its sign
+ *          is settled by a look-ahead: q' = q + J^+ u / 100, and if kappa(J(q')) <= kappa the
+ *          vector is flipped;
+ *   scale  1 when u . xdot <= 0 (moving away) or kappa <= lower;
+ *          1 - (kappa - lower) / (hard_stop - lower) for lower < kappa < hard_stop;
+ *          0 (a halt) for kappa >= hard_stop.
+ *
+ * MoveIt Servo's defaults are lower = 17 (lower_singularity_threshold) and hard_stop = 30
+ * (hard_stop_singularity_threshold): LSVD_SERVO_LOWER, LSVD_SERVO_HARD_STOP. A zero sigma_min
+ * (an exact singularity) has kappa = infinity. Servo also halts when commands stop coming; the
+ * controller's target timeout does that here.
+ *
+ * Time: two SVDs (lsvd_svd6, reference.h) and one kinematics evaluation more than the
+ * pseudo-inverse: about 2 x 11,000 flops + 1,000, bounded by the SVD's sweep bound.
+ * Memory: stack only (about 1.3 KiB on a Cortex-M4F), no state.
+ */
+#ifndef LSVD_SERVO_H
+#define LSVD_SERVO_H
+
+#include "error.h"
+#include "real.h"
+#include "robot.h"
+
+#ifdef __cplusplus
+extern "C" {
+#endif
+
+#define LSVD_SERVO_LOWER     LSVD_R(17.0) /* MoveIt Servo's lower_singularity_threshold */
+#define LSVD_SERVO_HARD_STOP LSVD_R(30.0) /* MoveIt Servo's hard_stop_singularity_threshold */
+
+/*
+ * The Servo-style joint rates at q.
+ *   robot      in: finished (robot.h).       q      in: rad (m for a prismatic joint), finite.
+ *   J          in: lsvd_jacobian() at q.     xdot   in: [v; w], m/s and rad/s.
+ *   lower      in: the condition number where scaling starts, finite, > 0.
+ *   hard_stop  in: the condition number where the command halts, finite, > lower.
+ *   qdot       out: scale * J^+ xdot, rad/s.
+ *   scale      out: the factor applied, in [0, 1] (0: halted).
+ * Returns LSVD_OK, LSVD_ERR_NOT_CONVERGED (an SVD reached its sweep bound; the result is
+ * computed all the same) or LSVD_ERR_ARGUMENT (a NULL pointer, bad thresholds; nothing
+ * written). Time and memory: above.
+ */
+int lsvd_servo_inverse(const lsvd_robot *robot, const real_t q[6], const real_t J[36],
+                       const real_t xdot[6], real_t lower, real_t hard_stop, real_t qdot[6],
+                       real_t *scale);
+
+/* The condition number sigma_max / sigma_min of singular values (in; any order, >= 0); a
+ * huge value (1e30) for a zero sigma_min. O(1), no state. */
+real_t lsvd_condition_number(const real_t sigma[6]);
+
+#ifdef __cplusplus
+}
+#endif
+
+#endif /* LSVD_SERVO_H */

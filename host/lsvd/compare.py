@@ -1,0 +1,508 @@
+"""``lsvd-compare`` (``make compare``): every method of the controller through the shoulder,
+elbow and wrist singularities of the same arms on the same paths, side by side.
+
+Each scenario is one ``lsvd-sim`` run per method (fast clock, the same controller, gain, limits
+and plant; only ``--method`` differs), logged per cycle. The scenarios are lines at constant
+orientation, ``p(t) = p0 + v sin(omega t) / omega`` (out and back, then the other way and back),
+whose start pose and velocity are computed here from the robot's own kinematics so that the
+path meets the singularity it is named for:
+
+- ``wrist``: the tool's line passes through a configuration with q5 = 0 at the start's
+  orientation (found by Newton's method on the orientation with q5 held at 0), twice;
+- ``shoulder``: the wrist centre's line crosses the base axis (a skeleton), or, with a lateral
+  offset d (the PUMA 560), runs radially in until it touches the cylinder of radius d about it;
+- ``elbow``: the wrist centre runs radially out from the shoulder until 5 mm past the arm's
+  reach (the target is briefly unreachable) and back;
+
+plus the paper's Section 3 path (a shoulder- and wrist-singular start) and the Zebra-0's.
+Every run's command line is in the JSON, so each can be repeated by hand.
+
+Writes ``OUT/compare.json`` (every figure), ``OUT/compare-SCENARIO.png`` (the position error
+over time, one line per method, the lsvd run's singular regions shaded) and the table of
+docs/compare.md.
+"""
+
+from __future__ import annotations
+
+import argparse
+import csv
+import json
+import math
+import subprocess
+import sys
+import tempfile
+import time
+from dataclasses import asdict, dataclass, field
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import numpy.typing as npt
+
+from . import docblock, kernel
+
+ArrayF = npt.NDArray[np.float64]
+
+METHODS = ("lsvd", "lsvd-elbow-restricted", "dlsi", "pinv", "wdls", "servo")
+RATE_HZ = 140.0
+OMEGA = math.pi / 4.0  # out and back in 4 s, then the other way and back: 8 s a period
+REACHED_M = 0.005  # the run reached its end: the final position error below this
+BEYOND_M = 0.005  # the elbow scenarios go this far past the reach
+DOCS = docblock.DOCS / "compare.md"
+
+
+@dataclass
+class Scenario:
+    """One path on one robot: where it starts, how it moves, what it meets."""
+
+    name: str
+    robot: str
+    singularity: str  # what the path meets, in words
+    q0_deg: list[float]  # start (degrees; metres for a prismatic joint)
+    velocity: list[float] | None  # the line's v, m/s (None: the named path)
+    path: str = "line"  # "line", "paper" or "zebra"
+    omega: float = OMEGA
+    duration: float = 8.0
+
+    def sim_args(self, method: str) -> list[str]:
+        args = ["--robot", self.robot, "--method", method, "--duration", f"{self.duration:g}"]
+        args += ["--q0-deg", ",".join(f"{v:.6f}" for v in self.q0_deg)]
+        if self.path == "line":
+            assert self.velocity is not None
+            args += ["--scenario", "line", "--path-omega", f"{self.omega:.9g}"]
+            args += ["--path-velocity", ",".join(f"{v:.9g}" for v in self.velocity)]
+        else:
+            args += ["--scenario", self.path]
+        return args
+
+
+def _prismatic(robot: str) -> list[bool]:
+    return [robot == "scara" and j == 2 for j in range(6)]
+
+
+def _to_rad(robot: str, q_deg: npt.ArrayLike) -> ArrayF:
+    q = np.asarray(q_deg, dtype=np.float64).copy()
+    for j, p in enumerate(_prismatic(robot)):
+        if not p:
+            q[j] = math.radians(q[j])
+    return q
+
+
+def _to_deg(robot: str, q: ArrayF) -> list[float]:
+    return [float(v if p else math.degrees(v)) for v, p in zip(q, _prismatic(robot), strict=True)]
+
+
+def wrist_centre(robot: str, q: ArrayF) -> ArrayF:
+    """The point the wrist axes 4, 5, 6 meet: from the tool Jacobian's columns 4..6, which are
+    z_i x (p - c) for the wrist centre c (a least-squares solve of [z_i]x (p - c) = J_i)."""
+    J = kernel.jacobian(robot, q)
+    p = kernel.forward(robot, q)[:3, 3]
+    rows, rhs = [], []
+    for i in (3, 4, 5):
+        z = J[3:, i]
+        rows.append(np.array([[0, -z[2], z[1]], [z[2], 0, -z[0]], [-z[1], z[0], 0]]))
+        rhs.append(J[:3, i])
+    r, *_ = np.linalg.lstsq(np.vstack(rows), np.concatenate(rhs), rcond=None)
+    return np.asarray(p - r)
+
+
+def _axis_point(robot: str, q: ArrayF, i: int) -> tuple[ArrayF, ArrayF]:
+    """A point on joint i's axis and its direction, from the Jacobian (revolute joints)."""
+    J = kernel.jacobian(robot, q)
+    p = kernel.forward(robot, q)[:3, 3]
+    z = J[3:, i] / np.linalg.norm(J[3:, i])
+    return p - np.cross(J[:3, i], z), z
+
+
+def shoulder_point(robot: str, q: ArrayF) -> ArrayF:
+    """Where the arm's reach is measured from: the meeting point of axes 1 and 2 (the closest
+    point between them), or for the SCARA the point of axis 1 level with the wrist centre."""
+    a1, z1 = _axis_point(robot, q, 0)
+    if robot == "scara":
+        c = wrist_centre(robot, q)
+        return np.asarray(a1 + z1 * float(np.dot(c - a1, z1)))
+    a2, z2 = _axis_point(robot, q, 1)
+    # closest points of the two lines a1 + s z1, a2 + t z2
+    w = a1 - a2
+    b = float(np.dot(z1, z2))
+    d, e = float(np.dot(z1, w)), float(np.dot(z2, w))
+    den = 1.0 - b * b
+    s = (b * e - d) / den if den > 1e-12 else 0.0
+    t = (e - b * d) / den if den > 1e-12 else e
+    return np.asarray(0.5 * (a1 + s * z1 + a2 + t * z2))
+
+
+def _orientation_error(R: ArrayF, Rd: ArrayF) -> ArrayF:
+    return 0.5 * sum(np.cross(R[:, k], Rd[:, k]) for k in range(3))
+
+
+def wrist_singular_point(robot: str, q0: ArrayF) -> ArrayF:
+    """A configuration with q5 = 0 and the orientation of q0 (Newton on the orientation, q5
+    held at 0, minimum-norm steps from q0)."""
+    Rd = kernel.forward(robot, q0)[:3, :3]
+    q = q0.copy()
+    q[4] = 0.0
+    cols = [0, 1, 2, 3, 5]
+    for _ in range(50):
+        e = _orientation_error(kernel.forward(robot, q)[:3, :3], Rd)
+        if np.linalg.norm(e) < 1e-12:
+            break
+        Jw = kernel.jacobian(robot, q)[3:, cols]
+        q[cols] += np.linalg.pinv(Jw) @ e
+    return q
+
+
+def _line(robot: str, q0: ArrayF, amplitude: ArrayF) -> list[float]:
+    """The line's v for a largest displacement `amplitude` (m, a 3-vector): |p - p0| <= |v| / w."""
+    return [float(v) for v in amplitude * OMEGA]
+
+
+def scenarios() -> list[Scenario]:
+    """The scenarios of the comparison, computed from the robots' kinematics."""
+    out = [
+        Scenario(
+            "paper",
+            "irb2000",
+            "shoulder and wrist (singular start)",
+            [0, 120, -60, 0, 0, 0],
+            None,
+            path="paper",
+        ),
+        Scenario(
+            "zebra",
+            "zebra0",
+            "shoulder and wrist (singular start)",
+            [0, 120, -60, 0, 0, 0],
+            None,
+            path="zebra",
+        ),
+    ]
+    # start poses (degrees), chosen so that each line is a few tens of centimetres long
+    starts: dict[str, dict[str, list[float]]] = {
+        "irb2000": {"wrist": [10, 100, -70, 20, 8, 0], "shoulder": [0, 110, -32, 0, 45, 0]},
+        "zebra0": {"elbow": [0, 100, -60, 0, 45, 0]},
+        "puma560": {
+            "wrist": [10, 40, -160, 20, 10, 0],
+            "shoulder": [0, 0, 30, 0, 45, 0],
+            "elbow": [0, 30, -150, 0, 45, 0],
+        },
+        "scara": {"elbow": [0, 60, -0.1, 0, 30, 0]},
+    }
+    for robot, kinds in starts.items():
+        for kind, start in kinds.items():
+            q0 = _to_rad(robot, start)
+            out.append(_design(robot, kind, q0))
+    return out
+
+
+def _design(robot: str, kind: str, q0: ArrayF) -> Scenario:
+    c0 = wrist_centre(robot, q0)
+    if kind == "wrist":
+        qs = wrist_singular_point(robot, q0)
+        d = kernel.forward(robot, qs)[:3, 3] - kernel.forward(robot, q0)[:3, 3]
+        # |displacement| reaches 2 d: the singular point is crossed at sin(w t) = 1/2, twice
+        return Scenario(
+            f"{robot}-wrist",
+            robot,
+            "wrist (q5 crosses 0)",
+            _to_deg(robot, q0),
+            _line(robot, q0, 2.0 * d),
+        )
+    if kind == "shoulder":
+        a1, z1 = _axis_point(robot, q0, 0)
+        radial = (c0 - a1) - z1 * float(np.dot(c0 - a1, z1))
+        r0 = float(np.linalg.norm(radial))
+        offset = _lateral_offset(robot, q0)
+        if offset < 1e-6:
+            amp, what = 2.0 * r0, "shoulder (the wrist centre crosses the base axis)"
+        else:
+            amp = r0 - offset
+            what = f"shoulder (the wrist centre touches the {offset * 1e3:.0f} mm offset cylinder)"
+        return Scenario(
+            f"{robot}-shoulder",
+            robot,
+            what,
+            _to_deg(robot, q0),
+            _line(robot, q0, -radial / r0 * amp),
+        )
+    s = shoulder_point(robot, q0)
+    u = (c0 - s) / np.linalg.norm(c0 - s)
+    reach = _reach(robot, q0, s)
+    amp = reach - float(np.linalg.norm(c0 - s)) + BEYOND_M
+    return Scenario(
+        f"{robot}-elbow",
+        robot,
+        f"elbow (reach {reach:.3f} m, {BEYOND_M * 1e3:.0f} mm past it and back)",
+        _to_deg(robot, q0),
+        _line(robot, q0, u * amp),
+    )
+
+
+def _lateral_offset(robot: str, q0: ArrayF) -> float:
+    """The wrist centre's smallest distance from the base axis over joint 2 and 3 (0 for a
+    skeleton): the offset of the shoulder singularity's cylinder."""
+    a1, z1 = _axis_point(robot, q0, 0)
+    best = math.inf
+    lim = kernel.limits(robot)
+    for q2 in np.linspace(lim["q_min"][1], lim["q_max"][1], 61):
+        for q3 in np.linspace(lim["q_min"][2], lim["q_max"][2], 61):
+            q = q0.copy()
+            q[1], q[2] = q2, q3
+            c = wrist_centre(robot, q) - a1
+            best = min(best, float(np.linalg.norm(c - z1 * np.dot(c, z1))))
+    return 0.0 if best < 0.01 else best
+
+
+def _reach(robot: str, q0: ArrayF, s: ArrayF) -> float:
+    """The largest distance from s of the wrist centre over the elbow joint's range."""
+    j = 1 if robot == "scara" else 2
+    lim = kernel.limits(robot)
+    best = 0.0
+    for v in np.linspace(lim["q_min"][j], lim["q_max"][j], 2001):
+        q = q0.copy()
+        q[j] = v
+        c = wrist_centre(robot, q) - s
+        if robot == "scara":
+            c[2] = 0.0
+        best = max(best, float(np.linalg.norm(c)))
+    return best
+
+
+@dataclass
+class Metrics:
+    """The figures of one run (SI units; degrees only where named)."""
+
+    completed: bool  # no abort, no fault after the start
+    reached_end: bool  # the final position error below REACHED_M
+    pos_err_max: float
+    pos_err_rms: float
+    pos_err_final: float
+    ori_err_max: float
+    ori_err_rms: float
+    ori_err_final: float
+    qdot_max: float  # rad/s (m/s)
+    qddot_max: float  # rad/s^2, from the commanded rates
+    speed_limited_cycles: int
+    scaled_cycles: int  # servo: scale < 1
+    halted_cycles: int  # servo: scale 0
+    region_cycles: int  # cycles inside any singular region
+    leave_s: float  # from the first cycle in a region to the first one out of all again
+    faults: dict[str, int] = field(default_factory=dict)
+    within_limits: bool = (
+        True  # every sampled q within the joint limits, every rate within qdot_max
+    )
+    finite: bool = True
+    exec_us_p50: float = math.nan
+    exec_us_max: float = math.nan
+    command: str = ""
+
+
+def read_csv(path: Path) -> dict[str, ArrayF]:
+    """The simulator's --log CSV as columns of float64."""
+    with open(path, newline="") as f:
+        rows = list(csv.reader(f))
+    head, body = rows[0], np.array(rows[1:], dtype=np.float64)
+    return {name: body[:, i] for i, name in enumerate(head)}
+
+
+def measure(robot: str, log: dict[str, ArrayF], summary: dict[str, Any]) -> Metrics:
+    """The metrics of one run from its CSV log and JSON summary."""
+    dt = 1.0 / RATE_HZ
+    ok = log["status"] >= 0
+    pe, oe = log["pos_err"][ok], log["ori_err"][ok]
+    qd = np.stack([log[f"qd{j}"] for j in range(1, 7)], axis=1)[ok]
+    q = np.stack([log[f"q{j}"] for j in range(1, 7)], axis=1)
+    lim = kernel.limits(robot, "float32")
+    tol = 1e-4
+    inside = log["regions"][ok] != 0
+    leave = math.nan
+    if inside.any():
+        first = int(np.argmax(inside))
+        out = np.nonzero(~inside[first:])[0]
+        leave = float(out[0]) * dt if len(out) else math.inf
+    finite = bool(np.isfinite(q).all() and np.isfinite(qd).all())
+    within = bool(
+        (q >= lim["q_min"] - tol).all()
+        and (q <= lim["q_max"] + tol).all()
+        and (np.abs(qd) <= lim["qdot_max"] * (1 + 1e-6)).all()
+    )
+    return Metrics(
+        completed=not summary["aborted"] and bool((log["status"][1:] == 0).all()),
+        reached_end=float(pe[-1]) < REACHED_M,
+        pos_err_max=float(pe.max()),
+        pos_err_rms=float(np.sqrt(np.mean(pe**2))),
+        pos_err_final=float(pe[-1]),
+        ori_err_max=float(oe.max()),
+        ori_err_rms=float(np.sqrt(np.mean(oe**2))),
+        ori_err_final=float(oe[-1]),
+        qdot_max=float(np.abs(qd).max()),
+        qddot_max=float(np.abs(np.diff(qd, axis=0)).max() / dt) if len(qd) > 1 else 0.0,
+        speed_limited_cycles=int(((log["limited"][ok].astype(int) & 1) != 0).sum()),
+        scaled_cycles=int((log["scale"][ok] < 1.0).sum()),
+        halted_cycles=int((log["scale"][ok] <= 0.0).sum()),
+        region_cycles=int(inside.sum()),
+        leave_s=leave,
+        faults={str(k): int(v) for k, v in summary["faults"].items()},
+        within_limits=within,
+        finite=finite,
+        exec_us_p50=float(summary["exec_us_p50"]),
+        exec_us_max=float(summary["exec_us_max"]),
+    )
+
+
+def run_one(sim: Path, sc: Scenario, method: str, work: Path) -> tuple[Metrics, dict[str, ArrayF]]:
+    """One simulator run; raises RuntimeError when it does not exit 0."""
+    log = work / f"{sc.name}-{method}.csv"
+    args = [*sc.sim_args(method), "--log", str(log), "--quiet"]
+    proc = subprocess.run([str(sim), *args], capture_output=True, text=True)
+    if proc.returncode != 0:
+        raise RuntimeError(f"lsvd-sim {' '.join(args)} exited {proc.returncode}: {proc.stderr}")
+    summary = json.loads(proc.stdout.strip().splitlines()[-1])
+    data = read_csv(log)
+    m = measure(sc.robot, data, summary)
+    m.command = "build/lsvd-sim " + " ".join(a for a in sc.sim_args(method))
+    return m, data
+
+
+def plot(path: Path, sc: Scenario, logs: dict[str, dict[str, ArrayF]]) -> None:
+    """The position error over time, one line per method, the lsvd run's regions shaded."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    fig, ax = plt.subplots(figsize=(9, 4.5))
+    ref = logs.get("lsvd")
+    if ref is not None:
+        t, inside = ref["t"], ref["regions"] != 0
+        ax.fill_between(
+            t,
+            0,
+            1,
+            where=inside,
+            transform=ax.get_xaxis_transform(),
+            color="0.85",
+            label="singular region (lsvd's run)",
+        )
+    for method, log in logs.items():
+        ax.semilogy(log["t"], np.maximum(log["pos_err"], 1e-7) * 1e3, label=method, lw=1.2)
+    ax.set_xlabel("t (s)")
+    ax.set_ylabel("|p_d - p| (mm)")
+    ax.set_title(f"{sc.name}: {sc.robot}, {sc.singularity}")
+    ax.grid(alpha=0.3, which="both")
+    ax.legend(fontsize=8, ncol=4)
+    fig.tight_layout()
+    fig.savefig(path, dpi=90)
+    plt.close(fig)
+
+
+def _seconds(s: float) -> str:
+    return "-" if math.isnan(s) else ("never" if math.isinf(s) else f"{s:.2f}")
+
+
+def table(results: dict[str, Any]) -> str:
+    """The Markdown table of the docs: one row per scenario and method."""
+    lines = [
+        "| scenario | method | max / RMS / final position error (mm) | max orientation error | "
+        "max joint rate (rad/s) | speed-limited / scaled / halted cycles | leaves the region (s) "
+        "| reached the end | next_path_point p50 / max (µs) |",
+        "|---|---|---|---|---|---|---|---|---|",
+    ]
+    for name, sc in results["scenarios"].items():
+        for method, m in sc["methods"].items():
+            leave = m["leave_s"]
+            lines.append(
+                f"| {name} | {method} | {m['pos_err_max'] * 1e3:.2f} / {m['pos_err_rms'] * 1e3:.2f}"
+                f" / {m['pos_err_final'] * 1e3:.2f} | {m['ori_err_max']:.3f} | {m['qdot_max']:.2f} "
+                f"| {m['speed_limited_cycles']} / {m['scaled_cycles']} / {m['halted_cycles']} | "
+                f"{_seconds(leave)} | "
+                f"{'yes' if m['reached_end'] else 'no'} | {m['exec_us_p50']:.1f} / "
+                f"{m['exec_us_max']:.1f} |"
+            )
+    return "\n".join(lines) + "\n"
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = argparse.ArgumentParser(
+        prog="lsvd-compare",
+        description=__doc__,
+        formatter_class=argparse.RawDescriptionHelpFormatter,
+    )
+    parser.add_argument(
+        "--sim", type=Path, default=Path("build/lsvd-sim"), help="the simulator (build/lsvd-sim)"
+    )
+    parser.add_argument(
+        "--out",
+        type=Path,
+        default=Path("out/compare"),
+        help="where the JSON and the PNGs go (out/compare)",
+    )
+    parser.add_argument(
+        "--scenario",
+        action="append",
+        metavar="NAME",
+        help="only this scenario (repeatable); --list names them",
+    )
+    parser.add_argument(
+        "--method",
+        action="append",
+        choices=METHODS,
+        help="only this method (repeatable; all by default)",
+    )
+    parser.add_argument("--duration", type=float, help="seconds per run (each scenario's own)")
+    parser.add_argument("--list", action="store_true", help="list the scenarios and exit")
+    parser.add_argument(
+        "--docs",
+        action="store_true",
+        help="write the table into docs/compare.md (make compare does)",
+    )
+    args = parser.parse_args(argv)
+    all_sc = scenarios()
+    if args.list:
+        for sc in all_sc:
+            print(f"{sc.name:18s} {sc.robot:8s} {sc.singularity}")
+        return 0
+    chosen = [sc for sc in all_sc if not args.scenario or sc.name in args.scenario]
+    unknown = set(args.scenario or []) - {sc.name for sc in all_sc}
+    if unknown:
+        parser.error(f"unknown scenario {sorted(unknown)}; --list names them")
+    if not args.sim.exists():
+        parser.error(f"{args.sim} not found: run `make build` first")
+    methods = tuple(args.method or METHODS)
+    args.out.mkdir(parents=True, exist_ok=True)
+    results: dict[str, Any] = {
+        "rate_hz": RATE_HZ,
+        "methods": methods,
+        "scenarios": {},
+        "date": time.strftime("%Y-%m-%d"),
+    }
+    status = 0
+    with tempfile.TemporaryDirectory() as tmp:
+        for sc in chosen:
+            if args.duration is not None:
+                sc.duration = args.duration
+            logs: dict[str, dict[str, ArrayF]] = {}
+            entry: dict[str, Any] = {**asdict(sc), "methods": {}}
+            for method in methods:
+                print(f"lsvd-compare: {sc.name} with {method}", file=sys.stderr, flush=True)
+                try:
+                    m, log = run_one(args.sim, sc, method, Path(tmp))
+                except RuntimeError as exc:
+                    print(f"lsvd-compare: {exc}", file=sys.stderr)
+                    status = 1
+                    continue
+                logs[method] = log
+                entry["methods"][method] = asdict(m)
+            results["scenarios"][sc.name] = entry
+            plot(args.out / f"compare-{sc.name}.png", sc, logs)
+    (args.out / "compare.json").write_text(json.dumps(results, indent=1, default=float) + "\n")
+    text = table(results)
+    print(text)
+    if args.docs:
+        docblock.replace(DOCS, "compare", text)
+    print(f"lsvd-compare: wrote {args.out}/compare.json and {len(chosen)} PNGs", file=sys.stderr)
+    return status
+
+
+if __name__ == "__main__":
+    sys.exit(main())
