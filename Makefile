@@ -26,7 +26,7 @@ CFLAGS_SIM := $(WARN) -O2 -D_POSIX_C_SOURCE=200809L -Ifirmware/include -Isim
 # `make` alone builds; it never installs anything.
 all: build
 
-.PHONY: all build firmware venv test run flops clean lint format ctest paper bench bench-deps cross \
+.PHONY: all build firmware venv test run flops clean lint format compare ctest paper bench bench-deps cross \
         fuzz sanitize soak eds m4-deps m4-test vcan-deps vcan-test
 
 # Optional extras, installed by the targets that need them (not by make test).
@@ -220,6 +220,11 @@ run: build
 # The paper's Section 3 (lsvd and dlsi, Fig. 5) and the Zebra-0 experiment in realtime mode.
 paper: build
 	$(VENV)/bin/lsvd-paper --sim $(BUILD)/lsvd-sim --out out
+
+# Every method through the shoulder, elbow and wrist singularities of four arms (lsvd-compare):
+# bench/compare/compare.json, a PNG per scenario, the table of docs/compare.md.
+compare: build
+	$(VENV)/bin/lsvd-compare --sim $(BUILD)/lsvd-sim --out bench/compare --docs
 
 clean:
 	rm -rf $(BUILD) out host/lsvd/_kernel_* host/lsvd/.built .pytest_cache

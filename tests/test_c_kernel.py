@@ -21,6 +21,7 @@ FILES = (
     "sdo.c",
     "od.c",
     "error.c",
+    "servo.c",
 )
 FULL_BRANCH_COVERAGE = ("lsvd.c", "kinematics.c", "sdo.c", "error.c")
 # the CANopen node: every line, and every branch but the defensive ones no frame can reach (a

@@ -112,3 +112,62 @@ def test_lsvd_equals_dlsi_outside_regions():
     undamped = s_min >= ref.EPS
     assert undamped.sum() > 100
     np.testing.assert_allclose(a[undamped], b[undamped], rtol=1e-9, atol=1e-9)
+
+
+@pytest.mark.parametrize("robot", ROBOTS)
+def test_wdls_equals_the_damped_normal_equations_everywhere(robot):
+    """KDL's wdls with identity weights: (J^T J + lambda^2 I)^-1 J^T xdot, numpy's solve."""
+    rng = np.random.default_rng(14)
+    qs = ref.random_q(robot, rng, 1000)
+    qs[:10] = np.radians([0, 120, -60, 0, 0, 0]) if robot != "scara" else 0.0
+    xdot = rng.normal(size=(1000, 6))
+    lam = 0.04
+    qdot = kernel.wdls_solve(robot, qs, xdot, lam)
+    for q, x, got in zip(qs, xdot, qdot, strict=True):
+        J = ref.jacobian(robot, q)
+        want = np.linalg.solve(J.T @ J + lam**2 * np.eye(6), J.T @ x)
+        np.testing.assert_allclose(got, want, rtol=1e-8, atol=1e-9 * np.linalg.norm(want))
+
+
+def _servo_reference(robot: str, q: np.ndarray, x: np.ndarray, lower=17.0, hard=30.0):
+    """MoveIt Servo's velocityScalingFactorForSingularity, written again with numpy's SVD."""
+    J = ref.jacobian(robot, q)
+    U, s, _ = np.linalg.svd(J)
+    kappa = s[0] / s[-1]
+    u = U[:, -1] / 100.0
+
+    def ahead(v: np.ndarray) -> float:
+        return float(np.linalg.cond(ref.jacobian(robot, q + np.linalg.pinv(J) @ v)))
+
+    if kappa >= ahead(u):
+        u = -u
+    if (ahead(u) > kappa) == (ahead(-u) > kappa) or abs(u @ x) < 1e-9 * np.linalg.norm(x):
+        return None, None  # both ways alike, or a command across u: the sign is arbitrary
+    scale = 1.0
+    if u @ x > 0:
+        if kappa >= hard:
+            scale = 0.0
+        elif kappa > lower:
+            scale = 1.0 - (kappa - lower) / (hard - lower)
+    return scale * (np.linalg.pinv(J) @ x), scale
+
+
+@pytest.mark.parametrize("robot", ROBOTS)
+def test_servo_scaling_is_moveit_servos(robot):
+    """Away from exact singularities (where the sign of the singular vector is arbitrary in
+    both implementations), the scale and the rates are those of a numpy rewrite of Servo's."""
+    rng = np.random.default_rng(15)
+    qs = ref.random_q(robot, rng, 600)
+    xdot = rng.normal(size=(600, 6))
+    qdot, scale = kernel.servo_solve(robot, qs, xdot)
+    kinds = set()
+    for q, x, got, sc in zip(qs, xdot, qdot, scale, strict=True):
+        if np.linalg.cond(ref.jacobian(robot, q)) > 1e6:
+            continue
+        want, want_scale = _servo_reference(robot, q, x)
+        if want is None:
+            continue
+        assert sc == pytest.approx(want_scale, abs=1e-6)
+        np.testing.assert_allclose(got, want, rtol=1e-6, atol=1e-8 * (1 + np.linalg.norm(want)))
+        kinds.add("halted" if sc == 0 else ("scaled" if sc < 1 else "free"))
+    assert kinds == {"halted", "scaled", "free"}  # every branch was met

@@ -110,7 +110,8 @@ int lsvd_servo_inverse(const lsvd_robot *robot, const real_t q[6], const real_t 
     rc = lsvd_svd6(J, W, V, sigma);
     kappa = lsvd_condition_number(sigma);
     towards_singularity(W, sigma, u);
-    /* the look-ahead settles the singular vector's sign */
+    (void)lsvd_pinv_svd(W, V, sigma, xdot, qdot); /* J^+ xdot, scaled below */
+    /* the look-ahead settles the singular vector's sign: q' = q + J^+ u / 100 */
     for (i = 0; i < 6; ++i) {
         u[i] = u[i] / LOOK_AHEAD;
     }
@@ -120,15 +121,11 @@ int lsvd_servo_inverse(const lsvd_robot *robot, const real_t q[6], const real_t 
     }
     lsvd_frames_eval(robot, q_ahead, &frames);
     lsvd_jacobian(robot, &frames, J_ahead);
-    {
-        real_t W2[36];
-        real_t V2[36];
-        real_t sigma2[6];
-        rc_ahead = lsvd_svd6(J_ahead, W2, V2, sigma2);
-        if (kappa >= lsvd_condition_number(sigma2)) {
-            for (i = 0; i < 6; ++i) {
-                u[i] = -u[i];
-            }
+    /* W, V and sigma are free again: the look-ahead's SVD goes there (a smaller stack) */
+    rc_ahead = lsvd_svd6(J_ahead, W, V, sigma);
+    if (kappa >= lsvd_condition_number(sigma)) {
+        for (i = 0; i < 6; ++i) {
+            u[i] = -u[i];
         }
     }
     for (i = 0; i < 6; ++i) {
@@ -141,7 +138,6 @@ int lsvd_servo_inverse(const lsvd_robot *robot, const real_t q[6], const real_t 
             s = LSVD_R(1.0) - (kappa - lower) / (hard_stop - lower);
         }
     }
-    (void)lsvd_pinv_svd(W, V, sigma, xdot, qdot);
     for (i = 0; i < 6; ++i) {
         qdot[i] = s * qdot[i];
     }

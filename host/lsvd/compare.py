@@ -48,6 +48,7 @@ RATE_HZ = 140.0
 OMEGA = math.pi / 4.0  # out and back in 4 s, then the other way and back: 8 s a period
 REACHED_M = 0.005  # the run reached its end: the final position error below this
 BEYOND_M = 0.005  # the elbow scenarios go this far past the reach
+NEAR_M = 0.01  # the wrist-near scenarios miss the singular pose by this much
 DOCS = docblock.DOCS / "compare.md"
 
 
@@ -179,10 +180,15 @@ def scenarios() -> list[Scenario]:
     ]
     # start poses (degrees), chosen so that each line is a few tens of centimetres long
     starts: dict[str, dict[str, list[float]]] = {
-        "irb2000": {"wrist": [10, 100, -70, 20, 8, 0], "shoulder": [0, 110, -32, 0, 45, 0]},
+        "irb2000": {
+            "wrist": [10, 100, -70, 20, 8, 0],
+            "wrist-near": [10, 100, -70, 20, 8, 0],
+            "shoulder": [0, 110, -32, 0, 45, 0],
+        },
         "zebra0": {"elbow": [0, 100, -60, 0, 45, 0]},
         "puma560": {
             "wrist": [10, 40, -160, 20, 10, 0],
+            "wrist-near": [10, 40, -160, 20, 10, 0],
             "shoulder": [0, 0, 30, 0, 45, 0],
             "elbow": [0, 30, -150, 0, 45, 0],
         },
@@ -197,17 +203,17 @@ def scenarios() -> list[Scenario]:
 
 def _design(robot: str, kind: str, q0: ArrayF) -> Scenario:
     c0 = wrist_centre(robot, q0)
-    if kind == "wrist":
+    if kind in ("wrist", "wrist-near"):
         qs = wrist_singular_point(robot, q0)
         d = kernel.forward(robot, qs)[:3, 3] - kernel.forward(robot, q0)[:3, 3]
-        # |displacement| reaches 2 d: the singular point is crossed at sin(w t) = 1/2, twice
-        return Scenario(
-            f"{robot}-wrist",
-            robot,
-            "wrist (q5 crosses 0)",
-            _to_deg(robot, q0),
-            _line(robot, q0, 2.0 * d),
-        )
+        what = "wrist (the line passes through a q5 = 0 pose)"
+        if kind == "wrist-near":
+            # miss the singular pose by NEAR_M, sideways: q4 and q6 must turn fast past it
+            side = np.cross(d, [0.0, 0.0, 1.0])
+            d = d + side / np.linalg.norm(side) * NEAR_M
+            what = f"wrist (the line passes {NEAR_M * 1e3:.0f} mm from a q5 = 0 pose)"
+        # |displacement| reaches 2 d: the singular pose is passed at sin(w t) = 1/2, twice
+        return Scenario(f"{robot}-{kind}", robot, what, _to_deg(robot, q0), _line(robot, q0, 2 * d))
     if kind == "shoulder":
         a1, z1 = _axis_point(robot, q0, 0)
         radial = (c0 - a1) - z1 * float(np.dot(c0 - a1, z1))
@@ -285,8 +291,8 @@ class Metrics:
     speed_limited_cycles: int
     scaled_cycles: int  # servo: scale < 1
     halted_cycles: int  # servo: scale 0
-    region_cycles: int  # cycles inside any singular region
-    leave_s: float  # from the first cycle in a region to the first one out of all again
+    region_s: float  # time inside any singular region (the controller's eps regions)
+    leave_s: float  # a start at q5 = 0: when |q5| first exceeds 1 degree (NaN otherwise)
     faults: dict[str, int] = field(default_factory=dict)
     within_limits: bool = (
         True  # every sampled q within the joint limits, every rate within qdot_max
@@ -316,15 +322,15 @@ def measure(robot: str, log: dict[str, ArrayF], summary: dict[str, Any]) -> Metr
     tol = 1e-4
     inside = log["regions"][ok] != 0
     leave = math.nan
-    if inside.any():
-        first = int(np.argmax(inside))
-        out = np.nonzero(~inside[first:])[0]
-        leave = float(out[0]) * dt if len(out) else math.inf
+    q5 = np.abs(log["q5"])
+    if robot != "scara" and q5[0] < math.radians(0.01):
+        out = np.nonzero(q5 > math.radians(1.0))[0]
+        leave = float(log["t"][out[0]]) if len(out) else math.inf
     finite = bool(np.isfinite(q).all() and np.isfinite(qd).all())
     within = bool(
         (q >= lim["q_min"] - tol).all()
         and (q <= lim["q_max"] + tol).all()
-        and (np.abs(qd) <= lim["qdot_max"] * (1 + 1e-6)).all()
+        and (np.abs(qd) <= lim["qdot_max"] * (1 + 1e-5)).all()  # float32 rounding
     )
     return Metrics(
         completed=not summary["aborted"] and bool((log["status"][1:] == 0).all()),
@@ -340,7 +346,7 @@ def measure(robot: str, log: dict[str, ArrayF], summary: dict[str, Any]) -> Metr
         speed_limited_cycles=int(((log["limited"][ok].astype(int) & 1) != 0).sum()),
         scaled_cycles=int((log["scale"][ok] < 1.0).sum()),
         halted_cycles=int((log["scale"][ok] <= 0.0).sum()),
-        region_cycles=int(inside.sum()),
+        region_s=float(inside.sum()) * dt,
         leave_s=leave,
         faults={str(k): int(v) for k, v in summary["faults"].items()},
         within_limits=within,
@@ -392,7 +398,7 @@ def plot(path: Path, sc: Scenario, logs: dict[str, dict[str, ArrayF]]) -> None:
     ax.grid(alpha=0.3, which="both")
     ax.legend(fontsize=8, ncol=4)
     fig.tight_layout()
-    fig.savefig(path, dpi=90)
+    fig.savefig(path, dpi=72)
     plt.close(fig)
 
 
@@ -404,9 +410,9 @@ def table(results: dict[str, Any]) -> str:
     """The Markdown table of the docs: one row per scenario and method."""
     lines = [
         "| scenario | method | max / RMS / final position error (mm) | max orientation error | "
-        "max joint rate (rad/s) | speed-limited / scaled / halted cycles | leaves the region (s) "
-        "| reached the end | next_path_point p50 / max (µs) |",
-        "|---|---|---|---|---|---|---|---|---|",
+        "max joint rate (rad/s) | speed-limited / scaled / halted cycles | in a region (s) | "
+        "leaves q5 = 0 (s) | reached the end | next_path_point p50 / max (µs) |",
+        "|---|---|---|---|---|---|---|---|---|---|",
     ]
     for name, sc in results["scenarios"].items():
         for method, m in sc["methods"].items():
@@ -415,7 +421,7 @@ def table(results: dict[str, Any]) -> str:
                 f"| {name} | {method} | {m['pos_err_max'] * 1e3:.2f} / {m['pos_err_rms'] * 1e3:.2f}"
                 f" / {m['pos_err_final'] * 1e3:.2f} | {m['ori_err_max']:.3f} | {m['qdot_max']:.2f} "
                 f"| {m['speed_limited_cycles']} / {m['scaled_cycles']} / {m['halted_cycles']} | "
-                f"{_seconds(leave)} | "
+                f"{m['region_s']:.2f} | {_seconds(leave)} | "
                 f"{'yes' if m['reached_end'] else 'no'} | {m['exec_us_p50']:.1f} / "
                 f"{m['exec_us_max']:.1f} |"
             )

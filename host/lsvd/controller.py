@@ -44,10 +44,9 @@ LIMIT_FIELDS = (
     "tool_accel_max",
     "tool_angular_accel_max",
     "limit_tolerance",
-    "wdls_lambda",
-    "servo_lower",
-    "servo_hard_stop",
 )
+METHOD_PARAMETERS = ("wdls_lambda", "servo_lower", "servo_hard_stop")
+"""The methods' own parameters, keyword arguments of ``Controller`` as the limits are."""
 
 SCENARIOS = {"paper": 0, "zebra": 1, "stream": 2}
 PAPER_Q0_DEG = (0.0, 120.0, -60.0, 0.0, 0.0, 0.0)
@@ -132,9 +131,10 @@ class Controller:
         precision: str = "float32",
         **limits: float,
     ) -> None:
-        unknown = set(limits) - set(LIMIT_FIELDS)
+        known = LIMIT_FIELDS + METHOD_PARAMETERS
+        unknown = set(limits) - set(known)
         if unknown:
-            raise TypeError(f"unknown limits {sorted(unknown)}; known: {', '.join(LIMIT_FIELDS)}")
+            raise TypeError(f"unknown limits {sorted(unknown)}; known: {', '.join(known)}")
         if method not in kernel.METHODS:
             raise ValueError(f"method must be one of {tuple(kernel.METHODS)}, got {method!r}")
         model = Robot.of(robot)
@@ -159,7 +159,7 @@ class Controller:
             int(target_timeout_cycles),
             ffi.from_buffer(
                 "double[]",
-                np.array([float(limits.get(k, math.nan)) for k in LIMIT_FIELDS]),
+                np.array([float(limits.get(k, math.nan)) for k in known]),
             ),
         )
         if rc != 0:

@@ -14,6 +14,7 @@
 #include "lsvd/reference.h"
 #include "lsvd/robot.h"
 #include "lsvd/solve.h"
+#include "lsvd/servo.h"
 
 #include "check.h"
 
@@ -559,8 +560,100 @@ static void test_stream_limits(void)
     CHECK(lsvd_controller_step(&ctrl, q, next, force) == LSVD_CTRL_ERR_JOINT_LIMIT, "beyond");
 }
 
+/* The comparison methods: fixed-lambda DLS and the Servo-style scaling (reference.h, servo.h). */
+static void test_comparison_methods(void)
+{
+    lsvd_robot r;
+    real_t q[6];
+    real_t qdot[6];
+    real_t qpinv[6];
+    real_t J[36];
+    lsvd_frames fr;
+    real_t scale = LSVD_R(-1.0);
+    const real_t xdot[6] = {LSVD_R(0.05), LSVD_R(0.2),  LSVD_R(0.2),
+                            LSVD_R(0.1),  LSVD_R(-0.3), LSVD_R(0.2)};
+    real_t back[6];
+    const real_t sigma_ramp[6] = {LSVD_R(1.0), LSVD_R(6.0), LSVD_R(2.0),
+                                  LSVD_R(3.0), LSVD_R(4.0), LSVD_R(5.0)};
+    const real_t sigma_zero[6] = {LSVD_R(1.0), LSVD_R(0.0), LSVD_R(2.0),
+                                  LSVD_R(3.0), LSVD_R(4.0), LSVD_R(5.0)};
+    double norm_x = 0.0;
+    double norm_q = 0.0;
+    real_t kappa;
+    int i;
+    lsvd_robot_preset(&r, "irb2000");
+    for (i = 0; i < 6; ++i) {
+        back[i] = -xdot[i];
+        norm_x += (double)(xdot[i] * xdot[i]);
+    }
+    set_q(q, 0.3, 0.7, -1.2, 0.4, 1.1, -0.5);
+    CHECK(lsvd_wdls_solve(&r, q, xdot, LSVD_R(1e-4), qdot) == 0 &&
+              residual(&r, q, xdot, qdot) < 1e3 * TOL,
+          "wdls with a tiny lambda: exact outside the regions");
+    CHECK(lsvd_wdls_solve(NULL, q, xdot, LSVD_R(0.04), qdot) == LSVD_ERR_ARGUMENT, "wdls NULL");
+    CHECK(lsvd_wdls_inverse(NULL, LSVD_R(0.04), xdot, qdot) == LSVD_ERR_ARGUMENT, "wdls J");
+    CHECK(lsvd_wdls_solve(&r, q, xdot, LSVD_R(0.0), qdot) == LSVD_ERR_ARGUMENT, "wdls lambda 0");
+    CHECK(lsvd_wdls_solve(&r, q, xdot, (real_t)INFINITY, qdot) == LSVD_ERR_ARGUMENT,
+          "wdls lambda inf");
+    CHECK(lsvd_pinv_svd(NULL, NULL, NULL, xdot, qdot) == LSVD_ERR_ARGUMENT, "pinv_svd NULL");
+    /* at the paper's singular start: sigma / (sigma^2 + lambda^2) <= 1 / (2 lambda) */
+    set_q(q, 0.0, 120.0 * PI / 180.0, -60.0 * PI / 180.0, 0.0, 0.0, 0.0);
+    lsvd_wdls_solve(&r, q, xdot, LSVD_R(0.04), qdot);
+    for (i = 0; i < 6; ++i) {
+        norm_q += (double)(qdot[i] * qdot[i]);
+    }
+    CHECK(sqrt(norm_q) <= sqrt(norm_x) / (2.0 * 0.04) * 1.001, "wdls bounded by |x| / 2 lambda");
+    CHECK(lsvd_servo_solve(&r, q, xdot, LSVD_SERVO_LOWER, LSVD_SERVO_HARD_STOP, qdot, &scale) ==
+                  0 &&
+              (scale == LSVD_R(0.0) || scale == LSVD_R(1.0)) && all_finite(qdot, 1e6),
+          "servo at an exact singularity: halted or moving away");
+    /* a regular pose: with thresholds around its condition number the two directions of a
+     * command differ, one scaled (or halted), the other not */
+    set_q(q, 0.3, 0.7, -1.2, 0.4, 1.1, -0.5);
+    lsvd_frames_eval(&r, q, &fr);
+    lsvd_jacobian(&r, &fr, J);
+    {
+        real_t W[36];
+        real_t V[36];
+        real_t sigma[6];
+        real_t s1 = LSVD_R(-1.0);
+        real_t s2 = LSVD_R(-1.0);
+        lsvd_svd6(J, W, V, sigma);
+        kappa = lsvd_condition_number(sigma);
+        CHECK(lsvd_servo_inverse(&r, q, J, xdot, kappa + LSVD_R(1.0), kappa + LSVD_R(2.0), qdot,
+                                 &s1) == 0 &&
+                  s1 == LSVD_R(1.0),
+              "servo below the lower threshold: unscaled");
+        lsvd_pinv_inverse(J, xdot, qpinv);
+        for (i = 0; i < 6; ++i) {
+            CHECK(qdot[i] == qpinv[i], "servo unscaled = pinv, joint %d", i);
+        }
+        lsvd_servo_inverse(&r, q, J, xdot, LSVD_R(0.5) * kappa, LSVD_R(2.0) * kappa, qdot, &s1);
+        lsvd_servo_inverse(&r, q, J, back, LSVD_R(0.5) * kappa, LSVD_R(2.0) * kappa, qdot, &s2);
+        CHECK((s1 == LSVD_R(1.0)) != (s2 == LSVD_R(1.0)) &&
+                  fabs((double)(s1 * s2) - 2.0 / 3.0) < 1e-4,
+              "servo: scaled towards the singularity (2/3), not away: %g %g", (double)s1,
+              (double)s2);
+        lsvd_servo_inverse(&r, q, J, xdot, LSVD_R(0.25) * kappa, LSVD_R(0.5) * kappa, qdot, &s1);
+        lsvd_servo_inverse(&r, q, J, back, LSVD_R(0.25) * kappa, LSVD_R(0.5) * kappa, qdot, &s2);
+        CHECK(s1 * s2 == LSVD_R(0.0) && s1 + s2 == LSVD_R(1.0), "servo: halted towards it");
+    }
+    CHECK(lsvd_servo_inverse(&r, q, J, xdot, LSVD_R(30.0), LSVD_R(17.0), qdot, &scale) ==
+              LSVD_ERR_ARGUMENT,
+          "servo: hard stop below the lower threshold");
+    CHECK(lsvd_servo_inverse(NULL, q, J, xdot, LSVD_R(17.0), LSVD_R(30.0), qdot, &scale) ==
+              LSVD_ERR_ARGUMENT,
+          "servo NULL");
+    CHECK(lsvd_servo_solve(NULL, q, xdot, LSVD_R(17.0), LSVD_R(30.0), qdot, &scale) ==
+              LSVD_ERR_ARGUMENT,
+          "servo_solve NULL");
+    CHECK(lsvd_condition_number(sigma_ramp) == LSVD_R(6.0), "condition number");
+    CHECK(lsvd_condition_number(sigma_zero) >= LSVD_R(1e30), "condition number of a zero sigma");
+}
+
 int main(void)
 {
+    test_comparison_methods();
     test_controller();
     test_stream_limits();
     test_node();
