@@ -73,12 +73,12 @@ def test_pinv_needs_the_joint_speed_limit_near_the_wrist_and_lsvd_does_not(resul
 def test_where_lsvd_is_worse(results):
     # the paper's start: the pseudo-inverse tracks the position closer (at the speed limit)
     assert _m(results, "paper", "pinv")["pos_err_max"] < _m(results, "paper", "lsvd")["pos_err_max"]
-    # reaching past the Zebra-0's boundary: both damped methods track closer than lsvd
+    # reaching past the Zebra-0's boundary: both damped methods track closer than lsvd, whose
+    # peak comes as the target returns inwards (the path is farthest out at t = 2 s)
+    lsvd = _m(results, "zebra0-elbow", "lsvd")
     for damped in ("dlsi", "wdls"):
-        assert (
-            _m(results, "zebra0-elbow", damped)["pos_err_max"]
-            < _m(results, "zebra0-elbow", "lsvd")["pos_err_max"]
-        )
+        assert _m(results, "zebra0-elbow", damped)["pos_err_max"] < lsvd["pos_err_max"]
+    assert 2.5 < lsvd["pos_err_max_t"] < 4.0
 
 
 def test_the_elbow_restricted_variant_stops_in_the_elbow_region(results):

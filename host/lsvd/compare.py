@@ -281,6 +281,7 @@ class Metrics:
     completed: bool  # no abort, no fault after the start
     reached_end: bool  # the final position error below REACHED_M
     pos_err_max: float
+    pos_err_max_t: float  # s: when it was largest
     pos_err_rms: float
     pos_err_final: float
     ori_err_max: float
@@ -336,6 +337,7 @@ def measure(robot: str, log: dict[str, ArrayF], summary: dict[str, Any]) -> Metr
         completed=not summary["aborted"] and bool((log["status"][1:] == 0).all()),
         reached_end=float(pe[-1]) < REACHED_M,
         pos_err_max=float(pe.max()),
+        pos_err_max_t=float(log["t"][ok][int(np.argmax(pe))]),
         pos_err_rms=float(np.sqrt(np.mean(pe**2))),
         pos_err_final=float(pe[-1]),
         ori_err_max=float(oe.max()),
