@@ -174,6 +174,7 @@ static int configure(settings *st, int method, lsvd_controller_config *config)
             config->path.velocity[k] = (real_t)v[k];
         }
         config->path.omega = (real_t)st->path_omega;
+        config->path.from_rest = st->path_from_rest != 0;
         break;
     }
     default:
@@ -185,6 +186,7 @@ static int configure(settings *st, int method, lsvd_controller_config *config)
     config->wdls_lambda = (real_t)st->wdls_lambda;
     config->servo_lower = (real_t)st->servo_lower;
     config->servo_hard_stop = (real_t)st->servo_hard_stop;
+    config->servo_leaving = (real_t)st->servo_leaving;
     config->method = (lsvd_ctrl_method)method;
     config->eps = (real_t)st->eps;
     config->gain = (real_t)st->gain;
@@ -268,7 +270,7 @@ int main(int argc, char **argv)
          "the robot preset (irb2000)"},
         {NULL, "method", "NAME", OPT_STRING, &st.method, 0, 0, false,
          "lsvd (default), lsvd-elbow-restricted, dlsi, pinv, wdls\n(fixed-lambda damped least "
-         "squares, KDL's wdls), servo\n(pseudo-inverse scaled by the condition number, MoveIt\n"
+         "squares), servo\n(pseudo-inverse scaled by the condition number, MoveIt\n"
          "Servo's singularity handling)"},
         {NULL, "wdls-lambda", "L", OPT_NUMBER, &st.wdls_lambda, 0, 10, true,
          "wdls: the damping factor lambda (0.04)"},
@@ -276,6 +278,8 @@ int main(int argc, char **argv)
          "servo: condition number where scaling starts (17)"},
         {NULL, "servo-hard-stop", "K", OPT_NUMBER, &st.servo_hard_stop, 0, 1e9, true,
          "servo: condition number where it halts (30)"},
+        {NULL, "servo-leaving", "M", OPT_NUMBER, &st.servo_leaving, 1, 1e6, false,
+         "servo: the leaving ramp's length over the approaching one (2)"},
         {NULL, "scenario", "NAME", OPT_STRING, &st.scenario, 0, 0, false,
          "paper (default; zebra for zebra0; stream with --can): the\n"
          "paper's Section 3 path; zebra: the Zebra-0 path; line: the\n"
@@ -286,6 +290,8 @@ int main(int argc, char **argv)
          "path is 0.05,0.2,0.2 with omega pi/2)"},
         {NULL, "path-omega", "W", OPT_NUMBER, &st.path_omega, 0, 1e3, true,
          "line: omega, rad/s (1.5707963: out and back in 2 s)"},
+        {NULL, "path-from-rest", NULL, OPT_FLAG, &st.path_from_rest, 0, 0, false,
+         "line: start at rest, p0 + v (1 - cos(omega t)) / omega"},
         {NULL, "target-timeout", "N", OPT_COUNT, &st.target_timeout, 1, 1e6, false,
          "stream: hold after N cycles without a new target (3)"},
         {NULL, "target-jump-max", "M", OPT_NUMBER, &st.target_jump, 0, 10, false,
@@ -387,6 +393,7 @@ int main(int argc, char **argv)
     st.wdls_lambda = 0.04;
     st.servo_lower = 17.0;
     st.servo_hard_stop = 30.0;
+    st.servo_leaving = 2.0;
     st.path_omega = 1.5707963267948966;
     st.inject = -1;
     st.inject_preempt = -1;

@@ -40,17 +40,24 @@ def test_every_method_stays_finite_and_within_the_limits(results):
             assert m["finite"] and m["within_limits"], (name, method)
 
 
-def test_lsvd_never_halts_and_reaches_every_end(results):
+def test_lsvd_never_halts_and_reaches_every_end_but_one(results):
     for name in results:
         m = _m(results, name, "lsvd")
-        assert m["completed"] and m["reached_end"] and m["halted_cycles"] == 0, name
+        assert m["completed"] and m["halted_cycles"] == 0, name
+        # grazing the PUMA 560's offset cylinder, lsvd, DLSI and wdls end off the orientation
+        assert m["reached_end"] == (name != "puma560-shoulder"), name
+    for method in ("lsvd", "dlsi", "wdls"):
+        assert _m(results, "puma560-shoulder", method)["ori_err_final"] > 10.0, method
 
 
 def test_servo_halts_at_the_wrist_and_lsvd_does_not(results):
     for name in ("irb2000-wrist", "irb2000-wrist-near", "puma560-wrist", "puma560-wrist-near"):
         servo = _m(results, name, "servo")
-        assert servo["halted_cycles"] > 100 and not servo["reached_end"], name
-        assert servo["pos_err_max"] > 10 * _m(results, name, "lsvd")["pos_err_max"], name
+        assert servo["halted_cycles"] > 900 and not servo["reached_end"], name
+        assert servo["pos_err_max"] > 0.15, name
+    # an exact singularity halts it for good
+    for name in ("paper", "zebra"):
+        assert _m(results, name, "servo")["halted_cycles"] == 1120, name
 
 
 def test_at_the_singular_start_lsvd_leaves_and_servo_stays(results):
@@ -58,27 +65,45 @@ def test_at_the_singular_start_lsvd_leaves_and_servo_stays(results):
     assert math.isinf(_m(results, "paper", "servo")["leave_s"])
 
 
-def test_pinv_needs_the_joint_speed_limit_near_the_wrist_and_lsvd_does_not(results):
+def test_through_the_wrist_every_moving_method_tracks(results):
+    for name in ("irb2000-wrist", "puma560-wrist"):
+        for method in ("lsvd", "dlsi", "pinv", "wdls"):
+            assert _m(results, name, method)["pos_err_max"] < 0.0005, (name, method)
+
+
+def test_beside_the_wrist_pinv_turns_round_it_and_lsvd_cuts_through(results):
     for name in ("irb2000-wrist-near", "puma560-wrist-near"):
-        assert _m(results, name, "pinv")["speed_limited_cycles"] > 20, name
-        assert _m(results, name, "lsvd")["speed_limited_cycles"] == 0, name
-        # and the damped methods trade that for a larger position error than lsvd's
+        pinv, lsvd = _m(results, name, "pinv"), _m(results, name, "lsvd")
+        assert pinv["q5_min_deg"] > 0.3  # the exact solution misses q5 = 0
+        assert pinv["speed_limited_cycles"] > 50 and pinv["ori_err_max"] > 4.0, name
+        assert lsvd["q5_min_deg"] < 0.1 and lsvd["speed_limited_cycles"] == 0, name
+        assert lsvd["qdot_max"] < 0.6 and lsvd["ori_err_max"] < 1.6, name
+        # the damped methods trade the joint rates for a larger position error than lsvd's
         for damped in ("dlsi", "wdls"):
-            assert (
-                _m(results, name, damped)["pos_err_max"]
-                > 2 * _m(results, name, "lsvd")["pos_err_max"]
-            ), (name, damped)
+            assert _m(results, name, damped)["pos_err_max"] > 0.01, (name, damped)
+            assert _m(results, name, damped)["pos_err_max"] > 3 * lsvd["pos_err_max"]
 
 
 def test_where_lsvd_is_worse(results):
     # the paper's start: the pseudo-inverse tracks the position closer (at the speed limit)
     assert _m(results, "paper", "pinv")["pos_err_max"] < _m(results, "paper", "lsvd")["pos_err_max"]
-    # reaching past the Zebra-0's boundary: both damped methods track closer than lsvd, whose
-    # peak comes as the target returns inwards (the path is farthest out at t = 2 s)
+    assert _m(results, "paper", "pinv")["speed_limited_cycles"] > 0
+    # past the Zebra-0's reach: lsvd is the worst of those that reach the end, and its peak
+    # comes on the way back (the path is farthest out at t = 4 s)
     lsvd = _m(results, "zebra0-elbow", "lsvd")
+    for name, m in results["zebra0-elbow"]["methods"].items():
+        if m["reached_end"] and name != "lsvd":
+            assert m["pos_err_max"] < lsvd["pos_err_max"], name
+    assert 4.5 < lsvd["pos_err_max_t"] < 7.0
+    # grazing the PUMA 560's offset cylinder: both damped methods peak lower
     for damped in ("dlsi", "wdls"):
-        assert _m(results, "zebra0-elbow", damped)["pos_err_max"] < lsvd["pos_err_max"]
-    assert 2.5 < lsvd["pos_err_max_t"] < 4.0
+        assert (
+            _m(results, "puma560-shoulder", damped)["pos_err_max"]
+            < _m(results, "puma560-shoulder", "lsvd")["pos_err_max"]
+        )
+    # near the irb2000's base axis the pseudo-inverse is exact, lsvd within a millimetre
+    assert _m(results, "irb2000-shoulder", "pinv")["pos_err_max"] < 1e-4
+    assert _m(results, "irb2000-shoulder", "lsvd")["pos_err_max"] < 0.001
 
 
 def test_the_elbow_restricted_variant_stops_in_the_elbow_region(results):

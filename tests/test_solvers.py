@@ -129,8 +129,8 @@ def test_wdls_equals_the_damped_normal_equations_everywhere(robot):
         np.testing.assert_allclose(got, want, rtol=1e-8, atol=1e-9 * np.linalg.norm(want))
 
 
-def _servo_reference(robot: str, q: np.ndarray, x: np.ndarray, lower=17.0, hard=30.0):
-    """MoveIt Servo's velocityScalingFactorForSingularity, written again with numpy's SVD."""
+def _servo_reference(robot: str, q: np.ndarray, x: np.ndarray, lower=17.0, hard=30.0, leave=2.0):
+    """MoveIt 2 Servo's velocityScalingFactorForSingularity, written again with numpy's SVD."""
     J = ref.jacobian(robot, q)
     U, s, _ = np.linalg.svd(J)
     kappa = s[0] / s[-1]
@@ -139,16 +139,16 @@ def _servo_reference(robot: str, q: np.ndarray, x: np.ndarray, lower=17.0, hard=
     def ahead(v: np.ndarray) -> float:
         return float(np.linalg.cond(ref.jacobian(robot, q + np.linalg.pinv(J) @ v)))
 
-    if kappa >= ahead(u):
+    if ahead(u) <= kappa:
         u = -u
     if (ahead(u) > kappa) == (ahead(-u) > kappa) or abs(u @ x) < 1e-9 * np.linalg.norm(x):
         return None, None  # both ways alike, or a command across u: the sign is arbitrary
+    upper = hard if u @ x > 0 else lower + (hard - lower) * leave
     scale = 1.0
-    if u @ x > 0:
-        if kappa >= hard:
-            scale = 0.0
-        elif kappa > lower:
-            scale = 1.0 - (kappa - lower) / (hard - lower)
+    if kappa >= hard:
+        scale = 0.0
+    elif kappa > lower:
+        scale = 1.0 - (kappa - lower) / (upper - lower)
     return scale * (np.linalg.pinv(J) @ x), scale
 
 
@@ -171,3 +171,8 @@ def test_servo_scaling_is_moveit_servos(robot):
         np.testing.assert_allclose(got, want, rtol=1e-6, atol=1e-8 * (1 + np.linalg.norm(want)))
         kinds.add("halted" if sc == 0 else ("scaled" if sc < 1 else "free"))
     assert kinds == {"halted", "scaled", "free"}  # every branch was met
+    # an exact singularity (the paper's start) halts whatever the command
+    if robot != "scara":
+        q0 = np.tile(np.radians([0, 120, -60, 0, 0, 0]), (50, 1))
+        _, sc = kernel.servo_solve(robot, q0, xdot[:50])
+        assert np.all(sc == 0.0)

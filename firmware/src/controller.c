@@ -57,6 +57,7 @@ int lsvd_controller_config_init(lsvd_controller_config *config, const char *pres
     config->wdls_lambda = LSVD_R(0.04);
     config->servo_lower = LSVD_SERVO_LOWER;
     config->servo_hard_stop = LSVD_SERVO_HARD_STOP;
+    config->servo_leaving = LSVD_SERVO_LEAVING;
     config->step_max = preset_defaults[row].step_max;
     if (preset_defaults[row].zebra_path) {
         lsvd_path_zebra(&config->path);
@@ -87,6 +88,7 @@ int lsvd_controller_init(lsvd_controller *ctrl, const lsvd_controller_config *co
         (unsigned)config->method >= (unsigned)LSVD_CTRL_METHOD_COUNT ||
         !positive(config->wdls_lambda) || !positive(config->servo_lower) ||
         !positive(config->servo_hard_stop) || !(config->servo_hard_stop > config->servo_lower) ||
+        !(config->servo_leaving >= LSVD_R(1.0)) || !lsvd_isfinite(config->servo_leaving) ||
         config->target_timeout_cycles == 0u ||
         (config->source == LSVD_TARGET_PATH && !positive(config->path.omega))) {
         return LSVD_ERR_ARGUMENT;
@@ -260,8 +262,8 @@ static int solve(lsvd_controller *ctrl, const lsvd_frames *fr, const real_t q[6]
         (void)lsvd_wdls_inverse(J, cfg->wdls_lambda, xdot, qdot);
         break;
     case LSVD_CTRL_SERVO:
-        (void)lsvd_servo_inverse(robot, q, J, xdot, cfg->servo_lower, cfg->servo_hard_stop, qdot,
-                                 &ctrl->status.scale);
+        (void)lsvd_servo_inverse(robot, q, J, xdot, cfg->servo_lower, cfg->servo_hard_stop,
+                                 cfg->servo_leaving, qdot, &ctrl->status.scale);
         break;
     default:
         (void)lsvd_pinv_inverse(J, xdot, qdot);

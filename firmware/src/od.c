@@ -45,6 +45,7 @@ enum {
     F_WDLS_LAMBDA,
     F_SERVO_LOWER,
     F_SERVO_HARD_STOP,
+    F_SERVO_LEAVING,
     F_JOINT_SPEED, /* 0x2101 + sub */
     F_DIAG_CYCLES, /* 0x2200 diagnostics */
     F_DIAG_EXEC_LAST,
@@ -201,7 +202,7 @@ static const lsvd_od_entry table[] = {
     {0x2003u, 12u, REC, I16, MAP, F_TARGET, LSVD_MSG_TARGET4, 2u, "Target", "wy (2^-10 rad/s)"},
     {0x2003u, 13u, REC, I16, MAP, F_TARGET, LSVD_MSG_TARGET4, 3u, "Target", "wz (2^-10 rad/s)"},
     /* the controller's settings: written when not operational */
-    {0x2100u, 0u, REC, U8, RO_CONST, F_ARRAY_COUNT, 0, 14u, "Controller settings",
+    {0x2100u, 0u, REC, U8, RO_CONST, F_ARRAY_COUNT, 0, 15u, "Controller settings",
      "Highest sub-index supported"},
     {0x2100u, 1u, REC, U8, SET, F_METHOD, 0, 5u, "Controller settings",
      "Method (0 lsvd, 1 lsvd elbow-restricted, 2 dlsi, 3 pinv, 4 wdls, 5 servo)"},
@@ -226,6 +227,8 @@ static const lsvd_od_entry table[] = {
      "servo: condition number where scaling starts"},
     {0x2100u, 14u, REC, F32, SET, F_SERVO_HARD_STOP, ALL, "Controller settings",
      "servo: condition number where it halts"},
+    {0x2100u, 15u, REC, F32, SET, F_SERVO_LEAVING, ALL, "Controller settings",
+     "servo: leaving ramp over approaching ramp"},
     {0x2101u, 0u, A, U8, RO_CONST, F_ARRAY_COUNT, 0, 6u, "Joint speed limits", "Number of joints"},
     {0x2101u, 1u, A, F32, SET, F_JOINT_SPEED, ALL, "Joint speed limits", "Joint 1 (rad/s)"},
     {0x2101u, 2u, A, F32, SET, F_JOINT_SPEED, ALL, "Joint speed limits", "Joint 2 (rad/s)"},
@@ -418,6 +421,8 @@ static real_t *setting(lsvd_controller_config *cfg, unsigned field, uint8_t sub)
         return &cfg->servo_lower;
     case F_SERVO_HARD_STOP:
         return &cfg->servo_hard_stop;
+    case F_SERVO_LEAVING:
+        return &cfg->servo_leaving;
     case F_JOINT_SPEED:
         return &cfg->robot.qdot_max[sub - 1u];
     default:

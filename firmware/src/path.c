@@ -9,6 +9,7 @@ void lsvd_path_paper(lsvd_path *path)
     path->velocity[1] = LSVD_R(0.2);
     path->velocity[2] = LSVD_R(0.2);
     path->omega = PI_R / LSVD_R(2.0);
+    path->from_rest = false;
 }
 
 void lsvd_path_zebra(lsvd_path *path)
@@ -17,12 +18,15 @@ void lsvd_path_zebra(lsvd_path *path)
     path->velocity[1] = LSVD_R(0.05);
     path->velocity[2] = LSVD_R(0.05);
     path->omega = PI_R / LSVD_R(5.0);
+    path->from_rest = false;
 }
 
 void lsvd_path_eval(const lsvd_path *path, real_t t, const real_t p0[3], real_t p[3], real_t v[3])
 {
-    const real_t s = lsvd_sin(path->omega * t) / path->omega;
-    const real_t c = lsvd_cos(path->omega * t);
+    const real_t sn = lsvd_sin(path->omega * t);
+    const real_t cs = lsvd_cos(path->omega * t);
+    const real_t s = (path->from_rest ? LSVD_R(1.0) - cs : sn) / path->omega;
+    const real_t c = path->from_rest ? sn : cs;
     int k;
     for (k = 0; k < 3; ++k) {
         p[k] = p0[k] + path->velocity[k] * s;

@@ -85,8 +85,8 @@ static void towards_singularity(const real_t W[36], const real_t sigma[6], real_
 }
 
 int lsvd_servo_inverse(const lsvd_robot *robot, const real_t q[6], const real_t J[36],
-                       const real_t xdot[6], real_t lower, real_t hard_stop, real_t qdot[6],
-                       real_t *scale)
+                       const real_t xdot[6], real_t lower, real_t hard_stop,
+                       real_t leaving_multiplier, real_t qdot[6], real_t *scale)
 {
     real_t W[36];
     real_t V[36];
@@ -104,7 +104,8 @@ int lsvd_servo_inverse(const lsvd_robot *robot, const real_t q[6], const real_t 
     int i;
     if (robot == NULL || q == NULL || J == NULL || xdot == NULL || qdot == NULL || scale == NULL ||
         !lsvd_isfinite(lower) || !lsvd_isfinite(hard_stop) || !(lower > LSVD_R(0.0)) ||
-        !(hard_stop > lower)) {
+        !(hard_stop > lower) || !lsvd_isfinite(leaving_multiplier) ||
+        !(leaving_multiplier >= LSVD_R(1.0))) {
         return LSVD_ERR_ARGUMENT;
     }
     rc = lsvd_svd6(J, W, V, sigma);
@@ -131,12 +132,14 @@ int lsvd_servo_inverse(const lsvd_robot *robot, const real_t q[6], const real_t 
     for (i = 0; i < 6; ++i) {
         dot += u[i] * xdot[i];
     }
-    if (dot > LSVD_R(0.0)) {
-        if (kappa >= hard_stop) {
-            s = LSVD_R(0.0);
-        } else if (kappa > lower) {
-            s = LSVD_R(1.0) - (kappa - lower) / (hard_stop - lower);
-        }
+    /* the ramp ends at hard_stop towards the singularity, further out (by the leaving
+     * multiplier) away from it; at or above hard_stop the command halts either way */
+    if (kappa >= hard_stop) {
+        s = LSVD_R(0.0);
+    } else if (kappa > lower) {
+        const real_t upper =
+            dot > LSVD_R(0.0) ? hard_stop : lower + (hard_stop - lower) * leaving_multiplier;
+        s = LSVD_R(1.0) - (kappa - lower) / (upper - lower);
     }
     for (i = 0; i < 6; ++i) {
         qdot[i] = s * qdot[i];

@@ -57,7 +57,7 @@ int lsvd_wdls_solve(const lsvd_robot *robot, const real_t q[6], const real_t xdo
 }
 
 int lsvd_servo_solve(const lsvd_robot *robot, const real_t q[6], const real_t xdot[6], real_t lower,
-                     real_t hard_stop, real_t qdot[6], real_t *scale)
+                     real_t hard_stop, real_t leaving_multiplier, real_t qdot[6], real_t *scale)
 {
     lsvd_frames frames;
     real_t J[36];
@@ -66,5 +66,5 @@ int lsvd_servo_solve(const lsvd_robot *robot, const real_t q[6], const real_t xd
     }
     lsvd_frames_eval(robot, q, &frames);
     lsvd_jacobian(robot, &frames, J);
-    return lsvd_servo_inverse(robot, q, J, xdot, lower, hard_stop, qdot, scale);
+    return lsvd_servo_inverse(robot, q, J, xdot, lower, hard_stop, leaving_multiplier, qdot, scale);
 }

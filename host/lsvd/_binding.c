@@ -145,7 +145,7 @@ void lsvdpy_jacobian(const lsvd_robot *robot, size_t n, const double *q, int whi
 /* method: 0 lsvd, 1 lsvd-elbow-restricted, 2 dlsi, 3 pinv. status: region mask or error code. */
 void lsvdpy_solve(const lsvd_robot *robot, size_t n, const double *q, const double *xdot,
                   size_t xdot_stride, double eps, int method, double *qdot, int *status,
-                  double *scales)
+                  double *servo)
 {
     size_t k;
     for (k = 0; k < n; ++k) {
@@ -162,9 +162,9 @@ void lsvdpy_solve(const lsvd_robot *robot, size_t n, const double *q, const doub
             status[k] = lsvd_wdls_solve(robot, qr, xr, (real_t)eps, out); /* eps: lambda */
         } else if (method == 5) {
             real_t scale = LSVD_R(1.0);
-            status[k] = lsvd_servo_solve(robot, qr, xr, LSVD_SERVO_LOWER, LSVD_SERVO_HARD_STOP, out,
-                                         &scale);
-            scales[k] = (double)scale;
+            status[k] = lsvd_servo_solve(robot, qr, xr, (real_t)servo[0], (real_t)servo[1],
+                                         (real_t)servo[2], out, &scale);
+            servo[3 + k] = (double)scale;
         } else {
             status[k] = lsvd_solve(robot, qr, xr, (real_t)eps, (lsvd_method)method, out);
         }
@@ -175,12 +175,13 @@ void lsvdpy_solve(const lsvd_robot *robot, size_t n, const double *q, const doub
 /* Controller: scenario 0 paper path, 1 Zebra-0 path, 2 streamed targets; step_max < 0 keeps the
  * preset's default (1 degree for zebra0). limits (NaN: the preset's default): target_jump_max,
  * target_turn_max, tool_speed_max, tool_angular_speed_max, tool_accel_max,
- * tool_angular_accel_max, limit_tolerance, wdls_lambda, servo_lower, servo_hard_stop. */
+ * tool_angular_accel_max, limit_tolerance, wdls_lambda, servo_lower, servo_hard_stop,
+ * servo_leaving. */
 int lsvdpy_controller_init(lsvd_controller *ctrl, const lsvd_robot *robot, const char *preset,
                            int method, double eps, double gain, double rate_hz, double step_max,
                            int scenario, int timeout_cycles, const double *limits)
 {
-    real_t *fields[10];
+    real_t *fields[11];
     int k;
     lsvd_controller_config cfg;
     int rc = lsvd_controller_config_init(&cfg, preset);
@@ -218,7 +219,8 @@ int lsvdpy_controller_init(lsvd_controller *ctrl, const lsvd_robot *robot, const
     fields[7] = &cfg.wdls_lambda;
     fields[8] = &cfg.servo_lower;
     fields[9] = &cfg.servo_hard_stop;
-    for (k = 0; k < 10; ++k) {
+    fields[10] = &cfg.servo_leaving;
+    for (k = 0; k < 11; ++k) {
         if (!isnan(limits[k])) {
             *fields[k] = (real_t)limits[k];
         }

@@ -3,14 +3,16 @@ elbow and wrist singularities of the same arms on the same paths, side by side.
 
 Each scenario is one ``lsvd-sim`` run per method (fast clock, the same controller, gain, limits
 and plant; only ``--method`` differs), logged per cycle. The scenarios are lines at constant
-orientation, ``p(t) = p0 + v sin(omega t) / omega`` (out and back, then the other way and back),
-whose start pose and velocity are computed here from the robot's own kinematics so that the
-path meets the singularity it is named for:
+orientation started at rest, ``p(t) = p0 + v (1 - cos(omega t)) / omega`` (out in 4 s, back in
+4 s), whose start pose and velocity are computed here from the robot's own kinematics so that the
+path meets the singularity it is named for (at t = 2 s and t = 6 s, at full speed):
 
 - ``wrist``: the tool's line passes through a configuration with q5 = 0 at the start's
-  orientation (found by Newton's method on the orientation with q5 held at 0), twice;
-- ``shoulder``: the wrist centre's line crosses the base axis (a skeleton), or, with a lateral
-  offset d (the PUMA 560), runs radially in until it touches the cylinder of radius d about it;
+  orientation (found by Newton's method on the orientation with q5 held at 0);
+- ``wrist-near``: the same line moved NEAR_M sideways, in the direction that changes q5 fastest,
+  so that it misses the singular set and q4, q6 must turn fast past it;
+- ``shoulder``: the wrist centre's line passes SHOULDER_M from the base axis (a skeleton), or,
+  with a lateral offset d (the PUMA 560), is tangent to the cylinder of radius d about it;
 - ``elbow``: the wrist centre runs radially out from the shoulder until 5 mm past the arm's
   reach (the target is briefly unreachable) and back;
 
@@ -45,10 +47,12 @@ ArrayF = npt.NDArray[np.float64]
 
 METHODS = ("lsvd", "lsvd-elbow-restricted", "dlsi", "pinv", "wdls", "servo")
 RATE_HZ = 140.0
-OMEGA = math.pi / 4.0  # out and back in 4 s, then the other way and back: 8 s a period
+OMEGA = math.pi / 4.0  # from rest: out in 4 s, back in 4 s
 REACHED_M = 0.005  # the run reached its end: the final position error below this
 BEYOND_M = 0.005  # the elbow scenarios go this far past the reach
 NEAR_M = 0.01  # the wrist-near scenarios miss the singular pose by this much
+SHOULDER_M = 0.03  # the skeleton's shoulder line passes this far from the base axis
+REACHED_DEG = 1.0  # ... and the final orientation error below this
 DOCS = docblock.DOCS / "compare.md"
 
 
@@ -70,7 +74,7 @@ class Scenario:
         args += ["--q0-deg", ",".join(f"{v:.6f}" for v in self.q0_deg)]
         if self.path == "line":
             assert self.velocity is not None
-            args += ["--scenario", "line", "--path-omega", f"{self.omega:.9g}"]
+            args += ["--scenario", "line", "--path-from-rest", "--path-omega", f"{self.omega:.9g}"]
             args += ["--path-velocity", ",".join(f"{v:.9g}" for v in self.velocity)]
         else:
             args += ["--scenario", self.path]
@@ -153,9 +157,10 @@ def wrist_singular_point(robot: str, q0: ArrayF) -> ArrayF:
     return q
 
 
-def _line(robot: str, q0: ArrayF, amplitude: ArrayF) -> list[float]:
-    """The line's v for a largest displacement `amplitude` (m, a 3-vector): |p - p0| <= |v| / w."""
-    return [float(v) for v in amplitude * OMEGA]
+def _line(robot: str, q0: ArrayF, amplitude: ArrayF, omega: float = OMEGA) -> list[float]:
+    """The line's v for a largest displacement `amplitude` (m, a 3-vector): from rest,
+    |p - p0| <= 2 |v| / omega, and half of it is passed at t = pi / (2 omega), at full speed."""
+    return [float(v) for v in amplitude * omega / 2.0]
 
 
 def scenarios() -> list[Scenario]:
@@ -208,28 +213,37 @@ def _design(robot: str, kind: str, q0: ArrayF) -> Scenario:
         d = kernel.forward(robot, qs)[:3, 3] - kernel.forward(robot, q0)[:3, 3]
         what = "wrist (the line passes through a q5 = 0 pose)"
         if kind == "wrist-near":
-            # miss the singular pose by NEAR_M, sideways: q4 and q6 must turn fast past it
-            side = np.cross(d, [0.0, 0.0, 1.0])
-            d = d + side / np.linalg.norm(side) * NEAR_M
-            what = f"wrist (the line passes {NEAR_M * 1e3:.0f} mm from a q5 = 0 pose)"
+            d = _miss_sideways(robot, q0, d)
+            what = f"wrist (the line passes {NEAR_M * 1e3:.0f} mm beside a q5 = 0 pose)"
         # |displacement| reaches 2 d: the singular pose is passed at sin(w t) = 1/2, twice
         return Scenario(f"{robot}-{kind}", robot, what, _to_deg(robot, q0), _line(robot, q0, 2 * d))
     if kind == "shoulder":
         a1, z1 = _axis_point(robot, q0, 0)
         radial = (c0 - a1) - z1 * float(np.dot(c0 - a1, z1))
         r0 = float(np.linalg.norm(radial))
+        e_r = radial / r0
+        e_t = np.cross(z1, e_r)
         offset = _lateral_offset(robot, q0)
+        closest = SHOULDER_M if offset < 1e-6 else offset
+        # the horizontal line from the wrist centre that passes `closest` from the axis: it
+        # touches the circle of that radius at T = closest n, with n . e_r = closest / r0
+        n = (closest / r0) * e_r + math.sqrt(1.0 - (closest / r0) ** 2) * e_t
+        touch = closest * n - radial
         if offset < 1e-6:
-            amp, what = 2.0 * r0, "shoulder (the wrist centre crosses the base axis)"
+            # inside the shoulder region (|alpha| < eps), slowly enough (out only, in 8 s) that
+            # the swing of q1 past the axis stays within its speed limit
+            what = f"shoulder (the wrist centre passes {closest * 1e3:.0f} mm from the base axis)"
+            omega = OMEGA / 2.0
         else:
-            amp = r0 - offset
-            what = f"shoulder (the wrist centre touches the {offset * 1e3:.0f} mm offset cylinder)"
+            what = f"shoulder (the wrist centre grazes the {offset * 1e3:.0f} mm offset cylinder)"
+            omega = OMEGA
         return Scenario(
             f"{robot}-shoulder",
             robot,
             what,
             _to_deg(robot, q0),
-            _line(robot, q0, -radial / r0 * amp),
+            _line(robot, q0, 2.0 * touch, omega),
+            omega=omega,
         )
     s = shoulder_point(robot, q0)
     u = (c0 - s) / np.linalg.norm(c0 - s)
@@ -242,6 +256,39 @@ def _design(robot: str, kind: str, q0: ArrayF) -> Scenario:
         _to_deg(robot, q0),
         _line(robot, q0, u * amp),
     )
+
+
+def _min_q5_along(robot: str, q0: ArrayF, d: ArrayF, steps: int = 200) -> float:
+    """The smallest |q5| (rad) of the exact solution along p0 -> p0 + 2 d at q0's orientation,
+    integrated with the pseudo-inverse in small steps with a position and orientation fix."""
+    T0 = kernel.forward(robot, q0)
+    q = q0.copy()
+    least = abs(float(q[4]))
+    for k in range(1, steps + 1):
+        target = T0[:3, 3] + 2.0 * d * k / steps
+        for _ in range(3):
+            T = kernel.forward(robot, q)
+            e = np.concatenate([target - T[:3, 3], _orientation_error(T[:3, :3], T0[:3, :3])])
+            q = q + kernel.pinv_solve(robot, q, e)
+        least = min(least, abs(float(q[4])))
+    return least
+
+
+def _miss_sideways(robot: str, q0: ArrayF, d: ArrayF) -> ArrayF:
+    """d moved NEAR_M sideways, in the direction (of twelve across d) whose line keeps the exact
+    solution farthest from q5 = 0: a line beside the singular pose that really misses the
+    singular set (a curve of positions at a held orientation, which a sideways move along its
+    tangent would still cross)."""
+    e1 = np.cross(d, [0.0, 0.0, 1.0])
+    e1 /= np.linalg.norm(e1)
+    e2 = np.cross(d / np.linalg.norm(d), e1)
+    best, best_d = -1.0, d
+    for phi in np.linspace(0.0, math.pi, 12, endpoint=False):
+        cand = d + NEAR_M * (math.cos(phi) * e1 + math.sin(phi) * e2)
+        m = _min_q5_along(robot, q0, cand)
+        if m > best:
+            best, best_d = m, cand
+    return np.asarray(best_d)
 
 
 def _lateral_offset(robot: str, q0: ArrayF) -> float:
@@ -279,21 +326,22 @@ class Metrics:
     """The figures of one run (SI units; degrees only where named)."""
 
     completed: bool  # no abort, no fault after the start
-    reached_end: bool  # the final position error below REACHED_M
+    reached_end: bool  # not halted or faulted at the end, within REACHED_M and REACHED_DEG
     pos_err_max: float
     pos_err_max_t: float  # s: when it was largest
     pos_err_rms: float
     pos_err_final: float
-    ori_err_max: float
-    ori_err_rms: float
-    ori_err_final: float
+    ori_err_max: float  # degrees, the angle between the held and the reached orientation
+    ori_err_rms: float  # degrees
+    ori_err_final: float  # degrees
     qdot_max: float  # rad/s (m/s)
     qddot_max: float  # rad/s^2, from the commanded rates
     speed_limited_cycles: int
-    scaled_cycles: int  # servo: scale < 1
+    scaled_cycles: int  # servo: 0 < scale < 1
     halted_cycles: int  # servo: scale 0
     region_s: float  # time inside any singular region (the controller's eps regions)
     leave_s: float  # a start at q5 = 0: when |q5| first exceeds 1 degree (NaN otherwise)
+    q5_min_deg: float = math.nan  # the smallest |q5| of the run
     faults: dict[str, int] = field(default_factory=dict)
     within_limits: bool = (
         True  # every sampled q within the joint limits, every rate within qdot_max
@@ -315,10 +363,14 @@ def read_csv(path: Path) -> dict[str, ArrayF]:
 def measure(robot: str, log: dict[str, ArrayF], summary: dict[str, Any]) -> Metrics:
     """The metrics of one run from its CSV log and JSON summary."""
     dt = 1.0 / RATE_HZ
-    ok = log["status"] >= 0
-    pe, oe = log["pos_err"][ok], log["ori_err"][ok]
+    ok = log["status"] >= 0  # the rows of controller calls (after an abort: -1)
+    pe = log["pos_err"][ok]
     qd = np.stack([log[f"qd{j}"] for j in range(1, 7)], axis=1)[ok]
     q = np.stack([log[f"q{j}"] for j in range(1, 7)], axis=1)
+    # the orientation error as an angle: every path holds the start's orientation
+    R = kernel.forward(robot, q[ok])[:, :3, :3]
+    cos = (np.einsum("ij,nij->n", R[0], R) - 1.0) / 2.0
+    oe = np.degrees(np.arccos(np.clip(cos, -1.0, 1.0)))
     lim = kernel.limits(robot, "float32")
     tol = 1e-4
     inside = log["regions"][ok] != 0
@@ -328,14 +380,17 @@ def measure(robot: str, log: dict[str, ArrayF], summary: dict[str, Any]) -> Metr
         out = np.nonzero(q5 > math.radians(1.0))[0]
         leave = float(log["t"][out[0]]) if len(out) else math.inf
     finite = bool(np.isfinite(q).all() and np.isfinite(qd).all())
+    q5_min = float(np.degrees(np.abs(log["q5"]).min()))
     within = bool(
         (q >= lim["q_min"] - tol).all()
         and (q <= lim["q_max"] + tol).all()
         and (np.abs(qd) <= lim["qdot_max"] * (1 + 1e-5)).all()  # float32 rounding
     )
     return Metrics(
-        completed=not summary["aborted"] and bool((log["status"][1:] == 0).all()),
-        reached_end=float(pe[-1]) < REACHED_M,
+        completed=not summary["aborted"] and bool((log["status"] == 0).all()),
+        reached_end=bool((log["status"][-1] == 0) and log["scale"][ok][-1] > 0.0)
+        and float(pe[-1]) < REACHED_M
+        and float(oe[-1]) < REACHED_DEG,
         pos_err_max=float(pe.max()),
         pos_err_max_t=float(log["t"][ok][int(np.argmax(pe))]),
         pos_err_rms=float(np.sqrt(np.mean(pe**2))),
@@ -344,9 +399,9 @@ def measure(robot: str, log: dict[str, ArrayF], summary: dict[str, Any]) -> Metr
         ori_err_rms=float(np.sqrt(np.mean(oe**2))),
         ori_err_final=float(oe[-1]),
         qdot_max=float(np.abs(qd).max()),
-        qddot_max=float(np.abs(np.diff(qd, axis=0)).max() / dt) if len(qd) > 1 else 0.0,
+        qddot_max=float(np.abs(np.diff(qd, axis=0, prepend=0.0)).max() / dt),
         speed_limited_cycles=int(((log["limited"][ok].astype(int) & 1) != 0).sum()),
-        scaled_cycles=int((log["scale"][ok] < 1.0).sum()),
+        scaled_cycles=int(((log["scale"][ok] > 0.0) & (log["scale"][ok] < 1.0)).sum()),
         halted_cycles=int((log["scale"][ok] <= 0.0).sum()),
         region_s=float(inside.sum()) * dt,
         leave_s=leave,
@@ -355,6 +410,7 @@ def measure(robot: str, log: dict[str, ArrayF], summary: dict[str, Any]) -> Metr
         finite=finite,
         exec_us_p50=float(summary["exec_us_p50"]),
         exec_us_max=float(summary["exec_us_max"]),
+        q5_min_deg=q5_min,
     )
 
 
@@ -411,7 +467,7 @@ def _seconds(s: float) -> str:
 def table(results: dict[str, Any]) -> str:
     """The Markdown table of the docs: one row per scenario and method."""
     lines = [
-        "| scenario | method | max / RMS / final position error (mm) | max orientation error | "
+        "| scenario | method | max / RMS / final position error (mm) | max orientation error (°) | "
         "max joint rate (rad/s) | speed-limited / scaled / halted cycles | in a region (s) | "
         "leaves q5 = 0 (s) | reached the end | next_path_point p50 / max (µs) |",
         "|---|---|---|---|---|---|---|---|---|---|",
@@ -421,7 +477,7 @@ def table(results: dict[str, Any]) -> str:
             leave = m["leave_s"]
             lines.append(
                 f"| {name} | {method} | {m['pos_err_max'] * 1e3:.2f} / {m['pos_err_rms'] * 1e3:.2f}"
-                f" / {m['pos_err_final'] * 1e3:.2f} | {m['ori_err_max']:.3f} | {m['qdot_max']:.2f} "
+                f" / {m['pos_err_final'] * 1e3:.2f} | {m['ori_err_max']:.2f} | {m['qdot_max']:.2f} "
                 f"| {m['speed_limited_cycles']} / {m['scaled_cycles']} / {m['halted_cycles']} | "
                 f"{m['region_s']:.2f} | {_seconds(leave)} | "
                 f"{'yes' if m['reached_end'] else 'no'} | {m['exec_us_p50']:.1f} / "

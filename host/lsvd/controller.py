@@ -45,7 +45,7 @@ LIMIT_FIELDS = (
     "tool_angular_accel_max",
     "limit_tolerance",
 )
-METHOD_PARAMETERS = ("wdls_lambda", "servo_lower", "servo_hard_stop")
+METHOD_PARAMETERS = ("wdls_lambda", "servo_lower", "servo_hard_stop", "servo_leaving")
 """The methods' own parameters, keyword arguments of ``Controller`` as the limits are."""
 
 SCENARIOS = {"paper": 0, "zebra": 1, "stream": 2}
@@ -107,7 +107,8 @@ class Controller:
     computed from the default gain and speeds (20 / 2 * v_max), not from the ones given here.
     The method parameters go the same way: ``wdls_lambda`` (the damping of ``"wdls"``, > 0,
     0.04) and ``servo_lower`` / ``servo_hard_stop`` (the condition numbers where ``"servo"``
-    starts scaling and halts, 0 < lower < hard stop; MoveIt Servo's 17 and 30).
+    starts scaling and halts, 0 < lower < hard stop; MoveIt Servo's 17 and 30) and
+    ``servo_leaving`` (the leaving ramp's length over the approaching one, >= 1; Servo's 2).
 
     Raises TypeError for an unknown limit keyword, and ValueError for an unknown method,
     scenario or precision, an unknown preset name or a refused robot, and a configuration the

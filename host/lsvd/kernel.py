@@ -13,6 +13,7 @@ the extension modules are not built (``make build``).
 
 from __future__ import annotations
 
+import math
 from types import ModuleType
 from typing import Any
 
@@ -59,6 +60,8 @@ SERVO_LOWER = 17.0
 """MoveIt Servo's lower_singularity_threshold, the firmware's default (servo.h)."""
 SERVO_HARD_STOP = 30.0
 """MoveIt Servo's hard_stop_singularity_threshold (servo.h)."""
+SERVO_LEAVING = 2.0
+"""MoveIt Servo's leaving_singularity_threshold_multiplier (servo.h)."""
 WDLS_LAMBDA = 0.04
 """The controller's default damping factor of ``wdls``."""
 PRECISIONS = ("float64", "float32")
@@ -280,7 +283,7 @@ def _solve(
     eps: float,
     method: str,
     precision: str,
-    scales: ArrayF | None = None,
+    servo: ArrayF | None = None,
 ) -> tuple[ArrayF, npt.NDArray[np.int32], bool]:
     if method not in METHODS:
         raise ValueError(f"method must be one of {tuple(METHODS)}, got {method!r}")
@@ -294,9 +297,8 @@ def _solve(
     stride = 0 if xs.shape[0] == 1 else 6
     qdot = np.empty((n, 6))
     status = np.empty(n, dtype=np.int32)
-    scale = np.ones(n) if scales is None else scales
-    if len(scale) != n:
-        scale = np.resize(scales, n)
+    # servo: the three thresholds, then one scale per row (written by the firmware)
+    extra = np.ones(3 + n) if servo is None else servo
     ffi = mod.ffi
     mod.lib.lsvdpy_solve(
         r,
@@ -308,10 +310,8 @@ def _solve(
         METHODS[method],
         ffi.from_buffer("double[]", qdot),
         ffi.from_buffer("int[]", status),
-        ffi.from_buffer("double[]", scale),
+        ffi.from_buffer("double[]", extra),
     )
-    if scales is not None:
-        scales[:] = scale
     return qdot, status, single_q and single_x
 
 
@@ -398,8 +398,10 @@ def wdls_solve(
     *,
     precision: str = "float64",
 ) -> ArrayF:
-    """Damped least squares with a fixed damping factor (KDL's ``ChainIkSolverVel_wdls`` with
-    identity weights): qdot = (J^T J + lambda^2 I)^-1 J^T xdot, on the full Jacobian.
+    """Textbook damped least squares with a fixed damping factor on every singular value:
+    qdot = (J^T J + lambda^2 I)^-1 J^T xdot, on the full Jacobian (KDL's
+    ``ChainIkSolverVel_wdls``, after which the method is named, damps only the singular values
+    below its own threshold).
 
     ``damping`` is lambda, finite and > 0 (0.04 by default, the region bound). ``q``, ``xdot``
     and the shapes are those of ``lsvd_solve``. Returns ``qdot`` (rad/s, m/s), ``(6,)`` for
@@ -415,20 +417,29 @@ def servo_solve(
     q: npt.ArrayLike,
     xdot: npt.ArrayLike,
     *,
+    lower: float = SERVO_LOWER,
+    hard_stop: float = SERVO_HARD_STOP,
+    leaving: float = SERVO_LEAVING,
     precision: str = "float64",
 ) -> tuple[ArrayF, Any]:
     """MoveIt Servo's singularity handling (firmware/include/lsvd/servo.h): the pseudo-inverse,
-    scaled down linearly as the Jacobian's condition number goes from ``SERVO_LOWER`` (17) to
-    ``SERVO_HARD_STOP`` (30) while ``xdot`` moves towards the singularity, and zero (a halt)
-    beyond. Returns ``(qdot, scale)``: ``qdot`` as ``pinv_solve`` gives it times ``scale``, and
-    ``scale`` in [0, 1], a float for single rows or an array ``(N,)``. Raises ValueError as
-    ``pinv_solve``. (The controller's thresholds are settable: ``Controller(servo_lower=...,
-    servo_hard_stop=...)``.)
+    scaled down linearly as the Jacobian's condition number goes from ``lower`` (17) to
+    ``hard_stop`` (30) while ``xdot`` moves towards the singularity (a ramp ``leaving`` (2)
+    times longer when it moves away), and zero (a halt) at or above ``hard_stop``. Returns
+    ``(qdot, scale)``: ``qdot`` as ``pinv_solve`` gives it times ``scale``, and ``scale`` in
+    [0, 1], a float for single rows or an array ``(N,)``. Raises ValueError as ``pinv_solve``
+    and for thresholds the firmware refuses (not finite, 0 < lower < hard_stop, leaving >= 1).
     """
     qs, _ = _rows("q", q)
     xs, _ = _rows("xdot", xdot)
-    scales = np.ones(max(qs.shape[0], xs.shape[0]))
-    qdot, _, single = _solve(robot, q, xdot, 1.0, "servo", precision, scales)
+    n = max(qs.shape[0], xs.shape[0])
+    if not (0 < lower < hard_stop and leaving >= 1 and math.isfinite(hard_stop + leaving)):
+        raise ValueError(
+            f"servo thresholds need 0 < lower < hard_stop and leaving >= 1, finite; got "
+            f"{lower}, {hard_stop}, {leaving}"
+        )
+    extra = np.concatenate([[lower, hard_stop, leaving], np.ones(n)])
+    qdot, _, single = _solve(robot, q, xdot, 1.0, "servo", precision, extra)
     if single:
-        return qdot[0], float(scales[0])
-    return qdot, scales
+        return qdot[0], float(extra[3])
+    return qdot, extra[3:].copy()

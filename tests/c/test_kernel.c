@@ -603,12 +603,12 @@ static void test_comparison_methods(void)
         norm_q += (double)(qdot[i] * qdot[i]);
     }
     CHECK(sqrt(norm_q) <= sqrt(norm_x) / (2.0 * 0.04) * 1.001, "wdls bounded by |x| / 2 lambda");
-    CHECK(lsvd_servo_solve(&r, q, xdot, LSVD_SERVO_LOWER, LSVD_SERVO_HARD_STOP, qdot, &scale) ==
-                  0 &&
-              (scale == LSVD_R(0.0) || scale == LSVD_R(1.0)) && all_finite(qdot, 1e6),
-          "servo at an exact singularity: halted or moving away");
+    CHECK(lsvd_servo_solve(&r, q, xdot, LSVD_SERVO_LOWER, LSVD_SERVO_HARD_STOP, LSVD_SERVO_LEAVING,
+                           qdot, &scale) == 0 &&
+              scale == LSVD_R(0.0) && qdot[0] == LSVD_R(0.0),
+          "servo at an exact singularity: halted, whichever the direction");
     /* a regular pose: with thresholds around its condition number the two directions of a
-     * command differ, one scaled (or halted), the other not */
+     * command are scaled on ramps of different lengths */
     set_q(q, 0.3, 0.7, -1.2, 0.4, 1.1, -0.5);
     lsvd_frames_eval(&r, q, &fr);
     lsvd_jacobian(&r, &fr, J);
@@ -618,9 +618,10 @@ static void test_comparison_methods(void)
         real_t sigma[6];
         real_t s1 = LSVD_R(-1.0);
         real_t s2 = LSVD_R(-1.0);
+        const real_t two = LSVD_R(2.0);
         lsvd_svd6(J, W, V, sigma);
         kappa = lsvd_condition_number(sigma);
-        CHECK(lsvd_servo_inverse(&r, q, J, xdot, kappa + LSVD_R(1.0), kappa + LSVD_R(2.0), qdot,
+        CHECK(lsvd_servo_inverse(&r, q, J, xdot, kappa + LSVD_R(1.0), kappa + two, two, qdot,
                                  &s1) == 0 &&
                   s1 == LSVD_R(1.0),
               "servo below the lower threshold: unscaled");
@@ -628,23 +629,28 @@ static void test_comparison_methods(void)
         for (i = 0; i < 6; ++i) {
             CHECK(qdot[i] == qpinv[i], "servo unscaled = pinv, joint %d", i);
         }
-        lsvd_servo_inverse(&r, q, J, xdot, LSVD_R(0.5) * kappa, LSVD_R(2.0) * kappa, qdot, &s1);
-        lsvd_servo_inverse(&r, q, J, back, LSVD_R(0.5) * kappa, LSVD_R(2.0) * kappa, qdot, &s2);
-        CHECK((s1 == LSVD_R(1.0)) != (s2 == LSVD_R(1.0)) &&
-                  fabs((double)(s1 * s2) - 2.0 / 3.0) < 1e-4,
-              "servo: scaled towards the singularity (2/3), not away: %g %g", (double)s1,
-              (double)s2);
-        lsvd_servo_inverse(&r, q, J, xdot, LSVD_R(0.25) * kappa, LSVD_R(0.5) * kappa, qdot, &s1);
-        lsvd_servo_inverse(&r, q, J, back, LSVD_R(0.25) * kappa, LSVD_R(0.5) * kappa, qdot, &s2);
-        CHECK(s1 * s2 == LSVD_R(0.0) && s1 + s2 == LSVD_R(1.0), "servo: halted towards it");
+        /* lower kappa/2, hard stop 2 kappa: towards 1 - (1/2)/(3/2) = 2/3, away (a ramp twice as
+         * long, to 7/2 kappa) 1 - (1/2)/3 = 5/6 */
+        lsvd_servo_inverse(&r, q, J, xdot, LSVD_R(0.5) * kappa, two * kappa, two, qdot, &s1);
+        lsvd_servo_inverse(&r, q, J, back, LSVD_R(0.5) * kappa, two * kappa, two, qdot, &s2);
+        CHECK(fabs((double)(s1 + s2) - 1.5) < 1e-4 && fabs((double)(s1 * s2) - 5.0 / 9.0) < 1e-4,
+              "servo: 2/3 towards the singularity, 5/6 away: %g %g", (double)s1, (double)s2);
+        lsvd_servo_inverse(&r, q, J, xdot, LSVD_R(0.25) * kappa, LSVD_R(0.5) * kappa, two, qdot,
+                           &s1);
+        lsvd_servo_inverse(&r, q, J, back, LSVD_R(0.25) * kappa, LSVD_R(0.5) * kappa, two, qdot,
+                           &s2);
+        CHECK(s1 == LSVD_R(0.0) && s2 == LSVD_R(0.0), "servo: halted above the hard stop");
     }
-    CHECK(lsvd_servo_inverse(&r, q, J, xdot, LSVD_R(30.0), LSVD_R(17.0), qdot, &scale) ==
-              LSVD_ERR_ARGUMENT,
+    CHECK(lsvd_servo_inverse(&r, q, J, xdot, LSVD_R(30.0), LSVD_R(17.0), LSVD_R(2.0), qdot,
+                             &scale) == LSVD_ERR_ARGUMENT,
           "servo: hard stop below the lower threshold");
-    CHECK(lsvd_servo_inverse(NULL, q, J, xdot, LSVD_R(17.0), LSVD_R(30.0), qdot, &scale) ==
-              LSVD_ERR_ARGUMENT,
+    CHECK(lsvd_servo_inverse(&r, q, J, xdot, LSVD_R(17.0), LSVD_R(30.0), LSVD_R(0.5), qdot,
+                             &scale) == LSVD_ERR_ARGUMENT,
+          "servo: a leaving ramp shorter than the approaching one");
+    CHECK(lsvd_servo_inverse(NULL, q, J, xdot, LSVD_R(17.0), LSVD_R(30.0), LSVD_R(2.0), qdot,
+                             &scale) == LSVD_ERR_ARGUMENT,
           "servo NULL");
-    CHECK(lsvd_servo_solve(NULL, q, xdot, LSVD_R(17.0), LSVD_R(30.0), qdot, &scale) ==
+    CHECK(lsvd_servo_solve(NULL, q, xdot, LSVD_R(17.0), LSVD_R(30.0), LSVD_R(2.0), qdot, &scale) ==
               LSVD_ERR_ARGUMENT,
           "servo_solve NULL");
     CHECK(lsvd_condition_number(sigma_ramp) == LSVD_R(6.0), "condition number");

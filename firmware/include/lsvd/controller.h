@@ -97,7 +97,7 @@ typedef enum {
     LSVD_CTRL_LSVD_ELBOW_RESTRICTED = 1, /* eq. (14) only */
     LSVD_CTRL_DLSI = 2,                  /* eq. (16)/(17) */
     LSVD_CTRL_PINV = 3,                  /* SVD pseudo-inverse */
-    LSVD_CTRL_WDLS = 4, /* fixed-lambda damped least squares, KDL's wdls (reference.h) */
+    LSVD_CTRL_WDLS = 4,                  /* fixed-lambda damped least squares (reference.h) */
     LSVD_CTRL_SERVO = 5 /* pseudo-inverse scaled and halted by the condition number, MoveIt
                             Servo's singularity handling (servo.h) */
 } lsvd_ctrl_method;
@@ -138,6 +138,8 @@ typedef struct {
                                        > 0; 17 (LSVD_SERVO_LOWER) */
     real_t servo_hard_stop;         /* LSVD_CTRL_SERVO: condition number where it halts, above
                                        servo_lower; 30 (LSVD_SERVO_HARD_STOP) */
+    real_t servo_leaving;           /* LSVD_CTRL_SERVO: the leaving ramp's length over the
+                                       approaching one, >= 1; 2 (LSVD_SERVO_LEAVING) */
 } lsvd_controller_config;
 
 /* Bits of lsvd_controller_status.limited */
@@ -198,7 +200,7 @@ int lsvd_controller_config_init(lsvd_controller_config *config, const char *pres
  * Returns LSVD_OK or LSVD_ERR_ARGUMENT: NULL; eps, gain or rate_hz (for a path source also
  * path.omega) not finite and > 0; a limit negative or not finite; target_timeout_cycles 0; a
  * method beyond LSVD_CTRL_SERVO; wdls_lambda not finite and > 0; servo thresholds not finite
- * with 0 < servo_lower < servo_hard_stop. A refused configuration leaves ctrl untouched (a running
+ * with 0 < servo_lower < servo_hard_stop; servo_leaving not finite and >= 1. A refused configuration leaves ctrl untouched (a running
  * controller keeps running as it was). O(1). Memory: state in *ctrl only.
  */
 int lsvd_controller_init(lsvd_controller *ctrl, const lsvd_controller_config *config);

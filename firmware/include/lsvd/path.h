@@ -2,12 +2,15 @@
  * lsvd/path.h: the target paths of the paper's experiments (docs/paper.md, scenarios).
  *
  * A line path with a cosine velocity profile: pdot(t) = xdot_p cos(omega t), w = 0, orientation
- * held, so p(t) = p0 + xdot_p sin(omega t) / omega. The paper's Section 3 path is
+ * held, so p(t) = p0 + xdot_p sin(omega t) / omega (or, from_rest, the same line started at rest:
+ * p0 + xdot_p (1 - cos(omega t)) / omega). The paper's Section 3 path is
  * xdot_p = [0.05 0.2 0.2] m/s, omega = pi/2; the Zebra-0 experiment's [0.01 0.05 0.05] m/s,
  * omega = pi/5. Time: a sin and a cos per call; no state.
  */
 #ifndef LSVD_PATH_H
 #define LSVD_PATH_H
+
+#include <stdbool.h>
 
 #include "real.h"
 
@@ -21,6 +24,8 @@ extern "C" {
 typedef struct {
     real_t velocity[3]; /* xdot_p, m/s */
     real_t omega;       /* rad/s */
+    bool from_rest;     /* p = p0 + xdot_p (1 - cos(omega t)) / omega, v = xdot_p sin(omega t):
+                           the same line started at rest (false for the paper's paths) */
 } lsvd_path;
 
 /* Fill *path (out, non-NULL: not checked) with the path of the paper's Section 3 (irb2000):

@@ -8,8 +8,9 @@
  *                       (docs/errata.md#e6);
  *   lsvd_pinv_inverse() the SVD pseudo-inverse, singular values below 6 * machine eps * sigma_max
  *                       treated as zero (numpy.linalg.pinv's default tolerance);
- *   lsvd_wdls_inverse() damped least squares with a fixed damping factor lambda, the method of
- *                       KDL's ChainIkSolverVel_wdls with identity weights:
+ *   lsvd_wdls_inverse() textbook damped least squares with a fixed damping factor lambda on
+ *                       every singular value (KDL's ChainIkSolverVel_wdls, after which the
+ *                       method is named, damps only those below its own threshold):
  *                       qdot = (J^T J + lambda^2 I)^-1 J^T xdot
  *                            = sum_i sigma_i / (sigma_i^2 + lambda^2) v_i u_i^T xdot.
  *

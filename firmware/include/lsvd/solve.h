@@ -6,7 +6,7 @@
  *   int lsvd_dlsi_solve(robot, q, xdot, eps, qdot)      DLSI with exact sigma_min (reference.h)
  *   int lsvd_pinv_solve(robot, q, xdot, qdot)           SVD pseudo-inverse (reference.h)
  *   int lsvd_wdls_solve(robot, q, xdot, lambda, qdot)   fixed-lambda damped least squares
- *   int lsvd_servo_solve(robot, q, xdot, lower, hard_stop, qdot, scale)
+ *   int lsvd_servo_solve(robot, q, xdot, lower, hard_stop, leaving, qdot, scale)
  *                                                       MoveIt Servo-style scaling (servo.h)
  *
  * xdot = [v; w] of the tool point o6 in the base frame. Each call evaluates the kinematics at q
@@ -65,7 +65,7 @@ int lsvd_wdls_solve(const lsvd_robot *robot, const real_t q[6], const real_t xdo
 
 /* The Servo-style rates at q (lsvd_servo_inverse(): thresholds, scale out); returns as it. */
 int lsvd_servo_solve(const lsvd_robot *robot, const real_t q[6], const real_t xdot[6], real_t lower,
-                     real_t hard_stop, real_t qdot[6], real_t *scale);
+                     real_t hard_stop, real_t leaving_multiplier, real_t qdot[6], real_t *scale);
 
 #ifdef __cplusplus
 }
