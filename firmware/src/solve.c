@@ -17,54 +17,48 @@ int lsvd_solve(const lsvd_robot *robot, const real_t q[6], const real_t xdot[6],
     return lsvd_inverse(robot, &params, method, &factors, xdot, qdot);
 }
 
-int lsvd_dlsi_solve(const lsvd_robot *robot, const real_t q[6], const real_t xdot[6], real_t eps,
-                    real_t qdot[6])
+/* J at q (robot and q non-NULL): LSVD_OK, or LSVD_ERR_ARGUMENT with J untouched. */
+static int jacobian_at(const lsvd_robot *robot, const real_t q[6], real_t J[36])
 {
     lsvd_frames frames;
-    real_t J[36];
     if (robot == NULL || q == NULL) {
         return LSVD_ERR_ARGUMENT;
     }
     lsvd_frames_eval(robot, q, &frames);
     lsvd_jacobian(robot, &frames, J);
-    return lsvd_dlsi_inverse(J, eps, xdot, qdot);
+    return LSVD_OK;
+}
+
+int lsvd_dlsi_solve(const lsvd_robot *robot, const real_t q[6], const real_t xdot[6], real_t eps,
+                    real_t qdot[6])
+{
+    real_t J[36];
+    const int rc = jacobian_at(robot, q, J);
+    return rc != LSVD_OK ? rc : lsvd_dlsi_inverse(J, eps, xdot, qdot);
 }
 
 int lsvd_pinv_solve(const lsvd_robot *robot, const real_t q[6], const real_t xdot[6],
                     real_t qdot[6])
 {
-    lsvd_frames frames;
     real_t J[36];
-    if (robot == NULL || q == NULL) {
-        return LSVD_ERR_ARGUMENT;
-    }
-    lsvd_frames_eval(robot, q, &frames);
-    lsvd_jacobian(robot, &frames, J);
-    return lsvd_pinv_inverse(J, xdot, qdot);
+    const int rc = jacobian_at(robot, q, J);
+    return rc != LSVD_OK ? rc : lsvd_pinv_inverse(J, xdot, qdot);
 }
 
 int lsvd_wdls_solve(const lsvd_robot *robot, const real_t q[6], const real_t xdot[6], real_t lambda,
                     real_t qdot[6])
 {
-    lsvd_frames frames;
     real_t J[36];
-    if (robot == NULL || q == NULL) {
-        return LSVD_ERR_ARGUMENT;
-    }
-    lsvd_frames_eval(robot, q, &frames);
-    lsvd_jacobian(robot, &frames, J);
-    return lsvd_wdls_inverse(J, lambda, xdot, qdot);
+    const int rc = jacobian_at(robot, q, J);
+    return rc != LSVD_OK ? rc : lsvd_wdls_inverse(J, lambda, xdot, qdot);
 }
 
 int lsvd_servo_solve(const lsvd_robot *robot, const real_t q[6], const real_t xdot[6], real_t lower,
                      real_t hard_stop, real_t leaving_multiplier, real_t qdot[6], real_t *scale)
 {
-    lsvd_frames frames;
     real_t J[36];
-    if (robot == NULL || q == NULL) {
-        return LSVD_ERR_ARGUMENT;
-    }
-    lsvd_frames_eval(robot, q, &frames);
-    lsvd_jacobian(robot, &frames, J);
-    return lsvd_servo_inverse(robot, q, J, xdot, lower, hard_stop, leaving_multiplier, qdot, scale);
+    const int rc = jacobian_at(robot, q, J);
+    return rc != LSVD_OK ? rc
+                         : lsvd_servo_inverse(robot, q, J, xdot, lower, hard_stop,
+                                              leaving_multiplier, qdot, scale);
 }

@@ -165,23 +165,11 @@ def _line(robot: str, q0: ArrayF, amplitude: ArrayF, omega: float = OMEGA) -> li
 
 def scenarios() -> list[Scenario]:
     """The scenarios of the comparison, computed from the robots' kinematics."""
+    paper_q0 = [0.0, 120.0, -60.0, 0.0, 0.0, 0.0]
+    start = "shoulder and wrist (singular start)"
     out = [
-        Scenario(
-            "paper",
-            "irb2000",
-            "shoulder and wrist (singular start)",
-            [0, 120, -60, 0, 0, 0],
-            None,
-            path="paper",
-        ),
-        Scenario(
-            "zebra",
-            "zebra0",
-            "shoulder and wrist (singular start)",
-            [0, 120, -60, 0, 0, 0],
-            None,
-            path="zebra",
-        ),
+        Scenario("paper", "irb2000", start, paper_q0, None, path="paper"),
+        Scenario("zebra", "zebra0", start, paper_q0, None, path="zebra"),
     ]
     # start poses (degrees), chosen so that each line is a few tens of centimetres long
     starts: dict[str, dict[str, list[float]]] = {
