@@ -107,3 +107,15 @@ def test_help_and_bad_arguments(root):
     assert "usage" in subprocess.run([exe, "--help"], capture_output=True, text=True).stdout
     bad = subprocess.run([exe, "--bogus"], capture_output=True, text=True)
     assert bad.returncode == 2 and "unknown argument" in bad.stderr
+
+
+def test_the_whole_cycle_is_counted_for_every_preset(flops):
+    """The cycle of every preset is counted (its kernel, kinematics, error, limits), and it is
+    more than the kernel alone: the figure the structured kinematics are to bring down."""
+    result = json.loads(flops.stdout.strip().splitlines()[-1])
+    rows = [ln.split() for ln in flops.stdout.splitlines() if ln.startswith("cycle ")]
+    robots = {r[1]: (int(r[2]), int(r[4])) for r in rows if r[1] != "robot"}
+    assert set(robots) == {"irb2000", "zebra0", "scara", "puma560", "irb140", "kr5"}
+    for robot, (worst, construction) in robots.items():
+        assert result[f"cycle_{robot}_max"] == worst
+        assert worst > construction > result.get(f"{robot}_worst", result["scara_worst"])

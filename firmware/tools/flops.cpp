@@ -142,6 +142,53 @@ static void cycle_flops(std::string &json)
     }
 }
 
+/* The lsvd cycle of every preset, on its own path from its home pose: the whole step, and the
+ * part of it that builds the kinematics and the factors (lsvd_frames_eval + lsvd_factorise). */
+static void cycle_per_robot(std::string &json)
+{
+    std::printf(
+        "\nwhole lsvd cycle per robot (its default path from its home pose, 1120 cycles):\n");
+    std::printf("cycle %-10s %10s %10s %22s\n", "robot", "max", "mean", "kinematics+factors");
+    for (int r = 0; lsvd_robot_preset_name(r) != nullptr; ++r) {
+        const char *name = lsvd_robot_preset_name(r);
+        lsvd_controller_config cfg;
+        static lsvd_controller ctrl;
+        real_t home[6];
+        real_t q[6];
+        real_t force[6];
+        lsvd_controller_config_init(&cfg, name);
+        lsvd_controller_init(&ctrl, &cfg);
+        lsvd_robot_preset_home(name, home);
+        for (int j = 0; j < 6; ++j) {
+            const bool prismatic = (cfg.robot.prismatic >> j) & 1u;
+            q[j] = prismatic ? home[j] : home[j] * real_t(0.017453292519943295);
+            force[j] = real_t(0.0);
+        }
+        lsvd_frames frames;
+        lsvd_factors factors;
+        lsvd_flops = 0;
+        lsvd_frames_eval(&cfg.robot, q, &frames);
+        lsvd_factorise(&cfg.robot, &frames, cfg.eps, &factors);
+        const unsigned long long construction = lsvd_flops;
+        unsigned long long worst = 0, sum = 0;
+        const int n = 1120;
+        for (int k = 0; k < n; ++k) {
+            real_t next[6];
+            lsvd_flops = 0;
+            lsvd_controller_step(&ctrl, q, next, force);
+            worst = lsvd_flops > worst ? lsvd_flops : worst;
+            sum += lsvd_flops;
+            for (int j = 0; j < 6; ++j)
+                q[j] = next[j];
+        }
+        std::printf("cycle %-10s %10llu %10.0f %22llu\n", name, worst, (double)sum / n,
+                    construction);
+        char buf[96];
+        std::snprintf(buf, sizeof buf, ", \"cycle_%s_max\": %llu", name, worst);
+        json += buf;
+    }
+}
+
 int main(int argc, char **argv)
 {
     long samples = 200000;
@@ -282,6 +329,7 @@ int main(int argc, char **argv)
         json += buf;
     }
     cycle_flops(json);
+    cycle_per_robot(json);
     std::snprintf(buf, sizeof buf, ", \"exceeds_paper\": %s}", exceeded ? "true" : "false");
     json += buf;
     std::printf("%s\n", json.c_str());
