@@ -98,6 +98,68 @@ Paper paper_figure(const lsvd_robot &robot, int mask)
 
 } // namespace
 
+namespace
+{
+
+/* The flops of lsvd_controller_step over 1120 cycles (8 s) of a preset's default path from its
+ * home pose, with one method: the worst cycle, the mean, and the kinematics and factors
+ * (lsvd_frames_eval + lsvd_factorise) at the start. */
+struct CycleCount {
+    unsigned long long worst, construction;
+    double mean;
+};
+
+CycleCount count_cycles(const char *preset, lsvd_ctrl_method method)
+{
+    lsvd_controller_config cfg;
+    static lsvd_controller ctrl;
+    real_t home[6];
+    real_t q[6];
+    real_t force[6];
+    lsvd_controller_config_init(&cfg, preset);
+    cfg.method = method;
+    lsvd_controller_init(&ctrl, &cfg);
+    lsvd_robot_preset_home(preset, home);
+    for (int j = 0; j < 6; ++j) {
+        const bool prismatic = (cfg.robot.prismatic >> j) & 1u;
+        q[j] = prismatic ? home[j] : home[j] * real_t(0.017453292519943295);
+        force[j] = real_t(0.0);
+    }
+    lsvd_frames frames;
+    lsvd_factors factors;
+    lsvd_flops = 0;
+    lsvd_frames_eval(&cfg.robot, q, &frames);
+    lsvd_factorise(&cfg.robot, &frames, cfg.eps, &factors);
+    CycleCount c{0, lsvd_flops, 0.0};
+    unsigned long long sum = 0;
+    const int n = 1120;
+    for (int k = 0; k < n; ++k) {
+        real_t next[6];
+        lsvd_flops = 0;
+        lsvd_controller_step(&ctrl, q, next, force);
+        c.worst = lsvd_flops > c.worst ? lsvd_flops : c.worst;
+        sum += lsvd_flops;
+        for (int j = 0; j < 6; ++j)
+            q[j] = next[j];
+    }
+    c.mean = (double)sum / n;
+    return c;
+}
+
+/* ", \"cycle_NAME_max\": N" with the dashes of NAME as underscores */
+void json_cycle(std::string &json, const char *name, unsigned long long worst)
+{
+    char buf[96];
+    std::snprintf(buf, sizeof buf, ", \"cycle_%s_max\": %llu", name, worst);
+    std::string key(buf);
+    for (char &ch : key)
+        if (ch == '-')
+            ch = '_';
+    json += key;
+}
+
+} // namespace
+
 /* Flops of one whole control cycle (lsvd_controller_step: kinematics, Jacobian factors, error,
  * inverse, limits) on the paper's scenario, for each method: max and mean over 8 s. */
 static void cycle_flops(std::string &json)
@@ -107,43 +169,14 @@ static void cycle_flops(std::string &json)
         "\nwhole control cycle (lsvd_controller_step), irb2000, paper scenario, 1120 cycles:\n");
     std::printf("%-22s %10s %10s\n", "method", "max", "mean");
     for (int m = 0; m < 4; ++m) {
-        lsvd_controller_config cfg;
-        static lsvd_controller ctrl;
-        lsvd_controller_config_init(&cfg, "irb2000");
-        cfg.method = (lsvd_ctrl_method)m;
-        lsvd_controller_init(&ctrl, &cfg);
-        real_t q[6] = {real_t(0.0),
-                       real_t(2.0943951023931953),
-                       real_t(-1.0471975511965976),
-                       real_t(0.0),
-                       real_t(0.0),
-                       real_t(0.0)};
-        real_t force[6] = {real_t(0.0), real_t(0.0), real_t(0.0),
-                           real_t(0.0), real_t(0.0), real_t(0.0)};
-        unsigned long long worst = 0, sum = 0;
-        const int n = 1120;
-        for (int k = 0; k < n; ++k) {
-            real_t next[6];
-            lsvd_flops = 0;
-            lsvd_controller_step(&ctrl, q, next, force);
-            worst = lsvd_flops > worst ? lsvd_flops : worst;
-            sum += lsvd_flops;
-            for (int j = 0; j < 6; ++j)
-                q[j] = next[j];
-        }
-        std::printf("%-22s %10llu %10.0f\n", methods[m], worst, (double)sum / n);
-        char buf[96];
-        std::snprintf(buf, sizeof buf, ", \"cycle_%s_max\": %llu", methods[m], worst);
-        std::string key(buf);
-        for (char &ch : key)
-            if (ch == '-')
-                ch = '_';
-        json += key;
+        const CycleCount c = count_cycles("irb2000", (lsvd_ctrl_method)m);
+        std::printf("%-22s %10llu %10.0f\n", methods[m], c.worst, c.mean);
+        json_cycle(json, methods[m], c.worst);
     }
 }
 
 /* The lsvd cycle of every preset, on its own path from its home pose: the whole step, and the
- * part of it that builds the kinematics and the factors (lsvd_frames_eval + lsvd_factorise). */
+ * part of it that builds the kinematics and the factors. */
 static void cycle_per_robot(std::string &json)
 {
     std::printf(
@@ -151,41 +184,9 @@ static void cycle_per_robot(std::string &json)
     std::printf("cycle %-10s %10s %10s %22s\n", "robot", "max", "mean", "kinematics+factors");
     for (int r = 0; lsvd_robot_preset_name(r) != nullptr; ++r) {
         const char *name = lsvd_robot_preset_name(r);
-        lsvd_controller_config cfg;
-        static lsvd_controller ctrl;
-        real_t home[6];
-        real_t q[6];
-        real_t force[6];
-        lsvd_controller_config_init(&cfg, name);
-        lsvd_controller_init(&ctrl, &cfg);
-        lsvd_robot_preset_home(name, home);
-        for (int j = 0; j < 6; ++j) {
-            const bool prismatic = (cfg.robot.prismatic >> j) & 1u;
-            q[j] = prismatic ? home[j] : home[j] * real_t(0.017453292519943295);
-            force[j] = real_t(0.0);
-        }
-        lsvd_frames frames;
-        lsvd_factors factors;
-        lsvd_flops = 0;
-        lsvd_frames_eval(&cfg.robot, q, &frames);
-        lsvd_factorise(&cfg.robot, &frames, cfg.eps, &factors);
-        const unsigned long long construction = lsvd_flops;
-        unsigned long long worst = 0, sum = 0;
-        const int n = 1120;
-        for (int k = 0; k < n; ++k) {
-            real_t next[6];
-            lsvd_flops = 0;
-            lsvd_controller_step(&ctrl, q, next, force);
-            worst = lsvd_flops > worst ? lsvd_flops : worst;
-            sum += lsvd_flops;
-            for (int j = 0; j < 6; ++j)
-                q[j] = next[j];
-        }
-        std::printf("cycle %-10s %10llu %10.0f %22llu\n", name, worst, (double)sum / n,
-                    construction);
-        char buf[96];
-        std::snprintf(buf, sizeof buf, ", \"cycle_%s_max\": %llu", name, worst);
-        json += buf;
+        const CycleCount c = count_cycles(name, LSVD_CTRL_LSVD);
+        std::printf("cycle %-10s %10llu %10.0f %22llu\n", name, c.worst, c.mean, c.construction);
+        json_cycle(json, name, c.worst);
     }
 }
 

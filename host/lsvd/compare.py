@@ -82,7 +82,9 @@ class Scenario:
 
 
 def _prismatic(robot: str) -> list[bool]:
-    return [robot == "scara" and j == 2 for j in range(6)]
+    """Which joints are prismatic: their Jacobian columns have no angular part."""
+    J = kernel.jacobian(robot, np.zeros(6))
+    return [bool(np.allclose(J[3:, j], 0.0)) for j in range(6)]
 
 
 def _to_rad(robot: str, q_deg: npt.ArrayLike) -> ArrayF:
@@ -157,7 +159,7 @@ def wrist_singular_point(robot: str, q0: ArrayF) -> ArrayF:
     return q
 
 
-def _line(robot: str, q0: ArrayF, amplitude: ArrayF, omega: float = OMEGA) -> list[float]:
+def _line(amplitude: ArrayF, omega: float = OMEGA) -> list[float]:
     """The line's v for a largest displacement `amplitude` (m, a 3-vector): from rest,
     |p - p0| <= 2 |v| / omega, and half of it is passed at t = pi / (2 omega), at full speed."""
     return [float(v) for v in amplitude * omega / 2.0]
@@ -204,7 +206,7 @@ def _design(robot: str, kind: str, q0: ArrayF) -> Scenario:
             d = _miss_sideways(robot, q0, d)
             what = f"wrist (the line passes {NEAR_M * 1e3:.0f} mm beside a q5 = 0 pose)"
         # |displacement| reaches 2 d: the singular pose is passed at sin(w t) = 1/2, twice
-        return Scenario(f"{robot}-{kind}", robot, what, _to_deg(robot, q0), _line(robot, q0, 2 * d))
+        return Scenario(f"{robot}-{kind}", robot, what, _to_deg(robot, q0), _line(2 * d))
     if kind == "shoulder":
         a1, z1 = _axis_point(robot, q0, 0)
         radial = (c0 - a1) - z1 * float(np.dot(c0 - a1, z1))
@@ -230,7 +232,7 @@ def _design(robot: str, kind: str, q0: ArrayF) -> Scenario:
             robot,
             what,
             _to_deg(robot, q0),
-            _line(robot, q0, 2.0 * touch, omega),
+            _line(2.0 * touch, omega),
             omega=omega,
         )
     s = shoulder_point(robot, q0)
@@ -242,7 +244,7 @@ def _design(robot: str, kind: str, q0: ArrayF) -> Scenario:
         robot,
         f"elbow (reach {reach:.3f} m, {BEYOND_M * 1e3:.0f} mm past it and back)",
         _to_deg(robot, q0),
-        _line(robot, q0, u * amp),
+        _line(u * amp),
     )
 
 
