@@ -212,10 +212,12 @@ format: venv
 	$(VENV)/bin/clang-format -i $(C_FORMAT)
 
 # The main job: simulator (socketcand on a free loopback port) + lsvd-host streaming the paper's
-# path for 8 s in realtime. SOCKETCAN=vcan0 uses SocketCAN instead, where the kernel has it.
+# path for 8 s in realtime. SOCKETCAN=vcan0 uses SocketCAN instead, where the kernel has it;
+# HEARTBEAT_MS=N sets the node's heartbeat period (100; the host gives up after three).
 run: build
 	@echo "== lsvd-sim + lsvd-host over CAN: the paper's path, 8 s, 140 Hz"
-	$(VENV)/bin/lsvd-run --sim $(BUILD)/lsvd-sim --out out $(if $(SOCKETCAN),--socketcan $(SOCKETCAN),)
+	$(VENV)/bin/lsvd-run --sim $(BUILD)/lsvd-sim --out out $(if $(SOCKETCAN),--socketcan $(SOCKETCAN),) \
+	    $(if $(HEARTBEAT_MS),--heartbeat-ms $(HEARTBEAT_MS),)
 
 # The paper's Section 3 (lsvd and dlsi, Fig. 5) and the Zebra-0 experiment in realtime mode.
 paper: build

@@ -30,6 +30,12 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument(
         "--socketcan", metavar="IFNAME", help="use SocketCAN (e.g. vcan0) instead of socketcand"
     )
+    parser.add_argument(
+        "--heartbeat-ms",
+        type=cli.positive,
+        default=cli.RunOptions.heartbeat_ms,
+        help="the node's heartbeat period; the host declares the link lost after three (100)",
+    )
     args = parser.parse_args(argv)
     cli.quiet_python_can()
     if not args.sim.exists():
@@ -47,6 +53,8 @@ def main(argv: list[str] | None = None) -> int:
         "sync" if args.sync else "realtime",
         "--duration",
         "0",
+        "--heartbeat-ms",
+        f"{args.heartbeat_ms:.0f}",
         "--log",
         str(args.out / "run-sim.csv"),
     ]
@@ -65,6 +73,7 @@ def main(argv: list[str] | None = None) -> int:
             log=args.out / "run.csv",
             can_log=args.out / "run.log",
             plot=args.out / "run.png",
+            heartbeat_ms=args.heartbeat_ms,
         )
         config = sim.bus_config()
         print(f"lsvd-run: lsvd-host run {' '.join(sim.bus_args())}", file=sys.stderr)

@@ -160,8 +160,15 @@ def two_nodes() -> dict:
 
 
 def make_run() -> dict:
+    """The README's `make run SOCKETCAN=vcan0`, in realtime inside the emulator: the emulated CPU
+    takes both processes away for hundreds of milliseconds at times, so the heartbeat the host
+    waits for is 1 s here (lost after 3 s) instead of 100 ms."""
     r = subprocess.run(
-        ["make", "run", "SOCKETCAN=vcan0"], capture_output=True, text=True, timeout=900, cwd=ROOT
+        ["make", "run", "SOCKETCAN=vcan0", "HEARTBEAT_MS=1000"],
+        capture_output=True,
+        text=True,
+        timeout=900,
+        cwd=ROOT,
     )
     return {"exit": r.returncode, "stdout": r.stdout[-4000:], "stderr": r.stderr[-4000:]}
 
