@@ -1,6 +1,6 @@
 /* fuzz_node.c: libFuzzer harness for the firmware's CANopen node (lsvd/node.h), driven directly,
  * without sockets. The input is a sequence of events: a frame (a selector that favours the
- * node's own identifiers: NMT, SYNC, RPDOs, SDO requests, and any other), its flags, length and
+ * node's own identifiers: NMT, SYNC, RPDOs, SDO requests; or any of the 2048 identifiers), its flags, length and
  * data, or the end of a control cycle, or time passing. Nothing may crash or hang, the out queue
  * stays bounded, every command stays finite, and the node's state stays a CiA 301 state (boot-up
  * only while a reset is under way). */
@@ -37,12 +37,22 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
         if (op < 0xE0u) {
             lsvd_can_frame f;
             memset(&f, 0, sizeof f);
-            f.id = op < 0xC0u ? ids[op % (sizeof ids / sizeof ids[0])]
-                              : ((uint32_t)op << 3 | arg) & 0x7FFu;
-            f.len = (uint8_t)(arg % 10u); /* lengths past 8 too */
-            memcpy(f.data, data + i, (size - i) < 8 ? (size - i) : 8);
+            uint8_t shape = arg; /* length (mod 10, past 8 too) and flags */
+            if (op < 0xC0u) {
+                f.id = ids[op % (sizeof ids / sizeof ids[0])];
+            } else {
+                /* every 11-bit identifier: three bits from op, eight from arg, then a byte for
+                 * the length and flags */
+                f.id = (((uint32_t)op & 0x07u) << 8 | arg) & 0x7FFu;
+                shape = i < size ? data[i] : 0u;
+                i += 1u;
+            }
+            f.len = (uint8_t)(shape % 10u);
+            if (i < size) {
+                memcpy(f.data, data + i, size - i < 8 ? size - i : 8);
+            }
             i += f.len > 8 ? 8 : f.len;
-            (void)lsvd_node_receive(&node, &f, (arg >> 4) & 0x0Fu, now);
+            (void)lsvd_node_receive(&node, &f, (shape >> 4) & 0x0Fu, now);
         } else if (op < 0xF0u) {
             real_t next[6];
             int k;
@@ -70,8 +80,8 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
         if (node.out_count > LSVD_NODE_OUT_QUEUE ||
             (node.nmt_state != LSVD_NMT_STATE_OPERATIONAL &&
              node.nmt_state != LSVD_NMT_STATE_STOPPED &&
-             node.nmt_state != LSVD_NMT_STATE_PREOPERATIONAL &&
-             !(node.nmt_state == LSVD_NMT_STATE_BOOTUP && node.boot_at_us != 0u))) {
+             node.nmt_state != LSVD_NMT_STATE_PRE_OPERATIONAL &&
+             !(node.nmt_state == LSVD_NMT_STATE_BOOT_UP && node.boot_at_us != 0u))) {
             abort();
         }
         if ((op & 7u) == 0u) { /* the integration drains the queue now and then */

@@ -23,11 +23,8 @@ FILES = (
     "error.c",
     "servo.c",
 )
-FULL_BRANCH_COVERAGE = ("lsvd.c", "kinematics.c", "sdo.c", "error.c")
-# the CANopen node: every line, and every branch but the defensive ones no frame can reach (a
-# controller refusal of a target whose rotation the wire's quaternion always makes valid, a
-# fault code outside the controller's range, a negative step result in the Status frame)
-NODE_BRANCH_COVERAGE = {"node.c": 97.5, "od.c": 99.0}
+# every branch, the CANopen node's defensive ones too (driven through its C API)
+FULL_BRANCH_COVERAGE = ("lsvd.c", "kinematics.c", "sdo.c", "error.c", "node.c", "od.c")
 
 
 @pytest.mark.parametrize("precision", ["f32", "f64"])
@@ -63,8 +60,6 @@ def test_c_kernel(root, precision, tmp_path):
         print(f"coverage {precision} {name}: lines {lines:.1f}%, branches taken {branches:.1f}%")
     for name in FULL_BRANCH_COVERAGE:
         assert report[name][1] == 100.0, f"{name}: a branch of the kernel is not tested"
-    for name, least in NODE_BRANCH_COVERAGE.items():
-        assert report[name][0] == 100.0 and report[name][1] >= least, (name, report[name])
     for name in FILES:
         # the controller's branches are exercised through cffi (tests/test_controller.py)
         assert report[name][0] >= (60.0 if name == "controller.c" else 95.0), name

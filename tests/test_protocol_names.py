@@ -30,22 +30,29 @@ def test_the_object_dictionarys_reject_counters_are_the_dbcs_reasons():
     assert [e.name for e in subs] == list(protocol.REJECT_REASONS[1:])
 
 
+def _named(table: dict[int, str] | tuple[str, ...]) -> dict[str, int]:
+    items = table.items() if isinstance(table, dict) else enumerate(table)
+    return {name.upper(): value for value, name in items}
+
+
 def test_the_firmwares_constants_are_the_dbcs_values(root):
+    """Name for name and value for value: LSVD_<KIND>_<the DBC's name in capitals> is the DBC's
+    value, and no constant of a kind is missing from the DBC."""
     rejects = _defines(root, "codec.h", "LSVD_REJECT_")
     assert rejects.pop("COUNT") == len(protocol.REJECT_REASONS)
-    assert sorted(rejects.values()) == list(range(len(protocol.REJECT_REASONS)))
-    assert set(_defines(root, "codec.h", "LSVD_EMCY_").values()) == set(protocol.EMCY_CODES)
-    assert set(_defines(root, "codec.h", "LSVD_STATE_").values()) == set(protocol.STATUS_STATES)
-    assert set(_defines(root, "codec.h", "LSVD_NMT_STATE_").values()) == set(
-        protocol.HEARTBEAT_STATES
-    )
+    assert rejects == _named(protocol.REJECT_REASONS)
+    assert _defines(root, "codec.h", "LSVD_EMCY_") == _named(protocol.EMCY_CODES)
+    assert _defines(root, "codec.h", "LSVD_STATE_") == _named(protocol.STATUS_STATES)
+    assert _defines(root, "codec.h", "LSVD_NMT_STATE_") == _named(protocol.HEARTBEAT_STATES)
     commands = {
-        v for k, v in _defines(root, "codec.h", "LSVD_NMT_").items() if not k.startswith("STATE")
-    } | set(_defines(root, "node.h", "LSVD_NMT_").values())
-    assert commands == set(protocol.NMT_COMMANDS.values())
+        k: v for k, v in _defines(root, "codec.h", "LSVD_NMT_").items() if not k.startswith("STATE")
+    } | _defines(root, "node.h", "LSVD_NMT_")
+    assert commands == {name.upper(): v for name, v in protocol.NMT_COMMANDS.items()}
     faults = _defines(root, "controller.h", "LSVD_CTRL_")
-    codes = {v for k, v in faults.items() if k == "OK" or k.startswith("ERR_")}
-    assert codes == set(protocol.FAULTS) and faults["FAULT_COUNT"] == len(protocol.FAULTS)
+    codes = {
+        k.removeprefix("ERR_"): v for k, v in faults.items() if k == "OK" or k.startswith("ERR_")
+    }
+    assert codes == _named(protocol.FAULTS) and faults["FAULT_COUNT"] == len(protocol.FAULTS)
 
 
 def test_the_docs_name_every_reason_and_code(root):

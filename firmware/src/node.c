@@ -85,16 +85,16 @@ void lsvd_node_heartbeat_changed(lsvd_node *n)
     n->next_heartbeat_us = n->now_us + 1000u * (uint64_t)n->heartbeat_ms;
 }
 
-/* The EMCY code that reports a controller fault (LSVD_EMCY_RESET for LSVD_CTRL_OK). */
+/* The EMCY code that reports a controller fault (LSVD_EMCY_ERROR_RESET for LSVD_CTRL_OK). */
 /* the EMCY error code of each controller fault, indexed by the fault (controller.h) */
 static const uint16_t emcy_of_fault[LSVD_CTRL_FAULT_COUNT] = {
-    [LSVD_CTRL_OK] = LSVD_EMCY_RESET,
+    [LSVD_CTRL_OK] = LSVD_EMCY_ERROR_RESET,
     [LSVD_CTRL_ERR_NOT_CONFIGURED] = LSVD_EMCY_INVALID_INPUT,
     [LSVD_CTRL_ERR_INVALID_INPUT] = LSVD_EMCY_INVALID_INPUT,
     [LSVD_CTRL_ERR_JOINT_LIMIT] = LSVD_EMCY_JOINT_LIMIT,
     [LSVD_CTRL_ERR_TARGET_TIMEOUT] = LSVD_EMCY_TARGET_TIMEOUT,
-    [LSVD_CTRL_ERR_SOLVER] = LSVD_EMCY_SOLVER,
-    [LSVD_CTRL_ERR_NUMERIC] = LSVD_EMCY_NUMERIC,
+    [LSVD_CTRL_ERR_SOLVER] = LSVD_EMCY_SOLVER_REFUSED,
+    [LSVD_CTRL_ERR_NUMERIC] = LSVD_EMCY_NUMERIC_FAULT,
     [LSVD_CTRL_ERR_INVALID_TARGET] = LSVD_EMCY_INVALID_TARGET,
     [LSVD_CTRL_ERR_TARGET_UNREACHABLE] = LSVD_EMCY_INVALID_TARGET,
     [LSVD_CTRL_ERR_TARGET_JUMP] = LSVD_EMCY_INVALID_TARGET,
@@ -111,7 +111,7 @@ static uint16_t emcy_for_fault(int fault)
 static void send_emcy(lsvd_node *n, uint16_t code, int fault, uint16_t detail)
 {
     /* error register: bit 0 generic, bit 4 communication, bit 7 manufacturer specific */
-    const uint8_t reg = code == LSVD_EMCY_RESET       ? 0u
+    const uint8_t reg = code == LSVD_EMCY_ERROR_RESET ? 0u
                         : (code & 0xF000u) == 0x8000u ? 0x11u
                         : code >= 0xFF00u             ? 0x81u
                                                       : 0x01u;
@@ -120,7 +120,7 @@ static void send_emcy(lsvd_node *n, uint16_t code, int fault, uint16_t detail)
     send_kind(n, LSVD_MSG_EMCY, v);
     n->emcy_sent += 1u;
     n->error_register = reg;
-    if (code != LSVD_EMCY_RESET) {
+    if (code != LSVD_EMCY_ERROR_RESET) {
         /* 0x1003: newest first, the code in the low 16 bits, the detail in the high ones */
         memmove(&n->error_history[1], &n->error_history[0],
                 (LSVD_NODE_ERROR_HISTORY - 1u) * sizeof n->error_history[0]);
@@ -132,7 +132,7 @@ static void send_emcy(lsvd_node *n, uint16_t code, int fault, uint16_t detail)
 
 static bool target_reason(unsigned reason)
 {
-    return (reason >= LSVD_REJECT_STALE && reason <= LSVD_REJECT_JUMP) ||
+    return (reason >= LSVD_REJECT_STALE_COUNTER && reason <= LSVD_REJECT_JUMP) ||
            reason == LSVD_REJECT_FEEDFORWARD || reason == LSVD_REJECT_TURN;
 }
 
@@ -142,10 +142,10 @@ static void reject(lsvd_node *n, unsigned reason)
     n->last_reject = (uint8_t)reason;
     /* an operator must know about a refused target or a second transmitter of our identifiers;
      * once a second (140 cycles) per reason at most */
-    if ((target_reason(reason) || reason == LSVD_REJECT_ID_CONFLICT) &&
+    if ((target_reason(reason) || reason == LSVD_REJECT_IDENTIFIER_CONFLICT) &&
         n->cycle >= n->emcy_quiet_until[reason]) {
-        if (reason == LSVD_REJECT_ID_CONFLICT) {
-            send_emcy(n, LSVD_EMCY_ID_COLLISION, 0, (uint16_t)reason);
+        if (reason == LSVD_REJECT_IDENTIFIER_CONFLICT) {
+            send_emcy(n, LSVD_EMCY_IDENTIFIER_COLLISION, 0, (uint16_t)reason);
         } else {
             send_emcy(n, LSVD_EMCY_INVALID_TARGET, LSVD_CTRL_ERR_INVALID_TARGET, (uint16_t)reason);
         }
@@ -184,9 +184,9 @@ static void boot(lsvd_node *n)
     n->sdo.state = 0u;
     n->heartbeat_ms = n->identity.heartbeat_ms;
     n->sync_overflow = 0u;
-    n->nmt_state = LSVD_NMT_STATE_BOOTUP;
+    n->nmt_state = LSVD_NMT_STATE_BOOT_UP;
     send_heartbeat(n);
-    n->nmt_state = LSVD_NMT_STATE_PREOPERATIONAL;
+    n->nmt_state = LSVD_NMT_STATE_PRE_OPERATIONAL;
     lsvd_node_heartbeat_changed(n);
 }
 
@@ -215,7 +215,7 @@ static void handle_nmt(lsvd_node *n, const real_t *v)
     const unsigned cs = (unsigned)v[0];
     const unsigned target = (unsigned)v[1];
     if (target != 0u && target != n->node_id) {
-        reject(n, LSVD_REJECT_OTHER_NODE);
+        reject(n, LSVD_REJECT_NMT_OTHER_NODE);
         return;
     }
     n->nmt_commands += 1u;
@@ -227,19 +227,19 @@ static void handle_nmt(lsvd_node *n, const real_t *v)
     case LSVD_NMT_STOP:
         n->nmt_state = LSVD_NMT_STATE_STOPPED;
         break;
-    case LSVD_NMT_PREOPERATIONAL:
-        n->nmt_state = LSVD_NMT_STATE_PREOPERATIONAL;
+    case LSVD_NMT_PRE_OPERATIONAL:
+        n->nmt_state = LSVD_NMT_STATE_PRE_OPERATIONAL;
         break;
     case LSVD_NMT_RESET_NODE:
         /* the application too: the controller's settings of power-on, no error history */
         (void)lsvd_controller_init(n->ctrl, &n->defaults);
         n->error_count = 0u;
         n->error_register = 0u;
-        n->nmt_state = LSVD_NMT_STATE_BOOTUP;
+        n->nmt_state = LSVD_NMT_STATE_BOOT_UP;
         n->boot_at_us = n->now_us + LSVD_NODE_RESET_US;
         return;
     case LSVD_NMT_RESET_COMMUNICATION:
-        n->nmt_state = LSVD_NMT_STATE_BOOTUP;
+        n->nmt_state = LSVD_NMT_STATE_BOOT_UP;
         n->boot_at_us = n->now_us + LSVD_NODE_RESET_US;
         return;
     default:
@@ -260,7 +260,7 @@ static void handle_target(lsvd_node *n, lsvd_msg_kind kind, const lsvd_can_frame
     }
     if (lsvd_codec_unpack(kind, f, v) != 0) {
         n->bad_length += 1u;
-        reject(n, LSVD_REJECT_LENGTH);
+        reject(n, LSVD_REJECT_WRONG_LENGTH);
         return;
     }
     dropped = n->assembler.dropped;
@@ -270,11 +270,11 @@ static void handle_target(lsvd_node *n, lsvd_msg_kind kind, const lsvd_can_frame
     n->pending_rpdo[kind - LSVD_MSG_TARGET1] = *f;
     rc = lsvd_target_assembler_feed(&n->assembler, kind, v, &t);
     if (n->assembler.dropped != dropped) {
-        reject(n, LSVD_REJECT_INCOMPLETE);
+        reject(n, LSVD_REJECT_INCOMPLETE_TARGET);
     }
     if (rc < 0) {
         n->invalid_targets += 1u;
-        reject(n, LSVD_REJECT_QUATERNION);
+        reject(n, LSVD_REJECT_INVALID_QUATERNION);
     } else if (rc == 1) {
         const uint8_t counter = (uint8_t)v[0];
         const uint8_t ahead = (uint8_t)(counter - n->last_counter);
@@ -283,11 +283,11 @@ static void handle_target(lsvd_node *n, lsvd_msg_kind kind, const lsvd_can_frame
         int set;
         memcpy(n->last_rpdo, n->pending_rpdo, sizeof n->last_rpdo);
         if (!new_stream && ahead == 0u) {
-            reject(n, LSVD_REJECT_DUPLICATE);
+            reject(n, LSVD_REJECT_DUPLICATE_COUNTER);
             return;
         }
         if (!new_stream && ahead >= 128u) {
-            reject(n, LSVD_REJECT_STALE);
+            reject(n, LSVD_REJECT_STALE_COUNTER);
             return;
         }
         /* in sequence: the stream advances, whatever the controller makes of the target */
@@ -309,7 +309,7 @@ static void handle_target(lsvd_node *n, lsvd_msg_kind kind, const lsvd_can_frame
                       : set == LSVD_CTRL_ERR_TARGET_JUMP        ? LSVD_REJECT_JUMP
                       : set == LSVD_CTRL_ERR_TARGET_FEEDFORWARD ? LSVD_REJECT_FEEDFORWARD
                       : set == LSVD_CTRL_ERR_TARGET_TURN        ? LSVD_REJECT_TURN
-                                                                : LSVD_REJECT_INVALID);
+                                                                : LSVD_REJECT_INVALID_TARGET);
         }
     }
 }
@@ -334,7 +334,7 @@ int lsvd_node_receive(lsvd_node *n, const lsvd_can_frame *f, uint32_t flags, uin
     if (f->id == 0x600u + n->node_id) {
         if (f->len != 8u) {
             n->bad_length += 1u;
-            reject(n, LSVD_REJECT_LENGTH);
+            reject(n, LSVD_REJECT_WRONG_LENGTH);
         } else if (n->nmt_state == LSVD_NMT_STATE_STOPPED) {
             reject(n, LSVD_REJECT_NOT_OPERATIONAL); /* no SDO when stopped (CiA 301) */
         } else {
@@ -343,7 +343,7 @@ int lsvd_node_receive(lsvd_node *n, const lsvd_can_frame *f, uint32_t flags, uin
         return 0;
     }
     if (f->id == 0x580u + n->node_id) {
-        reject(n, LSVD_REJECT_ID_CONFLICT); /* our SDO responses, sent by someone else */
+        reject(n, LSVD_REJECT_IDENTIFIER_CONFLICT); /* our SDO responses, sent by someone else */
         return 0;
     }
     kind = lsvd_codec_classify(n->node_id, f);
@@ -352,7 +352,7 @@ int lsvd_node_receive(lsvd_node *n, const lsvd_can_frame *f, uint32_t flags, uin
         /* CiA 301: no data, or one byte, the counter (with 0x1019) */
         if (f->len > 1u) {
             n->bad_length += 1u;
-            reject(n, LSVD_REJECT_LENGTH);
+            reject(n, LSVD_REJECT_WRONG_LENGTH);
             return 0;
         }
         n->sync_counter = f->len == 1u ? f->data[0] : 0u;
@@ -363,7 +363,7 @@ int lsvd_node_receive(lsvd_node *n, const lsvd_can_frame *f, uint32_t flags, uin
             handle_nmt(n, v);
         } else {
             n->bad_length += 1u;
-            reject(n, LSVD_REJECT_LENGTH);
+            reject(n, LSVD_REJECT_WRONG_LENGTH);
         }
         return 0;
     case LSVD_MSG_TARGET1:
@@ -378,11 +378,13 @@ int lsvd_node_receive(lsvd_node *n, const lsvd_can_frame *f, uint32_t flags, uin
     case LSVD_MSG_JOINT2:
     case LSVD_MSG_JOINT3:
     case LSVD_MSG_STATUS:
-        reject(n, LSVD_REJECT_ID_CONFLICT); /* our own transmit identifiers, sent by someone else */
+        reject(
+            n,
+            LSVD_REJECT_IDENTIFIER_CONFLICT); /* our own transmit identifiers, sent by someone else */
         return 0;
     default:
         n->unknown_frames += 1u; /* not ours: another node's traffic */
-        reject(n, LSVD_REJECT_UNKNOWN_ID);
+        reject(n, LSVD_REJECT_UNKNOWN_IDENTIFIER);
         return 0;
     }
 }
@@ -452,7 +454,7 @@ void lsvd_node_cycle_end(lsvd_node *n, const real_t next_angle[6], int code, uin
         /* a target timeout is news only once there was a target */
         const bool report = code != LSVD_CTRL_ERR_TARGET_TIMEOUT || n->target_seen;
         if (code == LSVD_CTRL_OK) { /* the fault cleared */
-            send_emcy(n, LSVD_EMCY_RESET, 0, 0u);
+            send_emcy(n, LSVD_EMCY_ERROR_RESET, 0, 0u);
             n->last_fault = 0;
         } else if (report) {
             send_emcy(n, emcy_for_fault(code), code, 0u);
@@ -471,7 +473,7 @@ void lsvd_node_overrun(lsvd_node *n, const real_t held_angle[6], uint32_t exec_n
         return;
     }
     note_exec(n, exec_ns);
-    send_emcy(n, LSVD_EMCY_DEADLINE, 0, (uint16_t)(us > 65535u ? 65535u : us));
+    send_emcy(n, LSVD_EMCY_DEADLINE_OVERRUN, 0, (uint16_t)(us > 65535u ? 65535u : us));
     if (n->nmt_state == LSVD_NMT_STATE_OPERATIONAL) {
         send_cycle(n, held_angle, 0, exec_ns, LSVD_STATE_ABORTED);
     }
@@ -485,7 +487,7 @@ void lsvd_node_stall(lsvd_node *n, uint64_t periods)
         return;
     }
     n->stalls += 1u;
-    send_emcy(n, LSVD_EMCY_STALL, 0, (uint16_t)(periods > 65535u ? 65535u : periods));
+    send_emcy(n, LSVD_EMCY_LOOP_STALLED, 0, (uint16_t)(periods > 65535u ? 65535u : periods));
 }
 
 void lsvd_node_process(lsvd_node *n, uint64_t now_us)

@@ -151,23 +151,23 @@ static void test_boot_heartbeat_and_nmt(void)
     CHECK(n_out == 0, "no heartbeat before the period");
     lsvd_node_process(&node, now + 100000u);
     drain();
-    CHECK(n_out == 1 && out[0].data[0] == LSVD_NMT_STATE_PREOPERATIONAL, "then pre-operational");
+    CHECK(n_out == 1 && out[0].data[0] == LSVD_NMT_STATE_PRE_OPERATIONAL, "then pre-operational");
     lsvd_node_process(NULL, now);
     nmt(LSVD_NMT_START, 5u);
-    CHECK(rejected(LSVD_REJECT_OTHER_NODE) == 1u && n_out == 0, "NMT for node 5");
+    CHECK(rejected(LSVD_REJECT_NMT_OTHER_NODE) == 1u && n_out == 0, "NMT for node 5");
     nmt(LSVD_NMT_START, 1u);
     CHECK(sent(0x701u) && sent(0x701u)->data[0] == LSVD_NMT_STATE_OPERATIONAL, "started");
     nmt(LSVD_NMT_STOP, 0u);
     CHECK(sent(0x701u) && sent(0x701u)->data[0] == LSVD_NMT_STATE_STOPPED, "stopped (all)");
-    nmt(LSVD_NMT_PREOPERATIONAL, 1u);
-    CHECK(sent(0x701u) && sent(0x701u)->data[0] == LSVD_NMT_STATE_PREOPERATIONAL, "pre-op");
+    nmt(LSVD_NMT_PRE_OPERATIONAL, 1u);
+    CHECK(sent(0x701u) && sent(0x701u)->data[0] == LSVD_NMT_STATE_PRE_OPERATIONAL, "pre-op");
     nmt(0x55u, 1u);
-    CHECK(n_out == 0 && node.nmt_state == LSVD_NMT_STATE_PREOPERATIONAL, "unknown command");
+    CHECK(n_out == 0 && node.nmt_state == LSVD_NMT_STATE_PRE_OPERATIONAL, "unknown command");
     (void)rx(0x000u, 1u, two, 0u);
-    CHECK(node.bad_length == 1u && rejected(LSVD_REJECT_LENGTH) == 1u, "short NMT");
+    CHECK(node.bad_length == 1u && rejected(LSVD_REJECT_WRONG_LENGTH) == 1u, "short NMT");
     node.heartbeat_ms = 500u;
     nmt(LSVD_NMT_RESET_COMMUNICATION, 1u);
-    CHECK(n_out == 0 && node.nmt_state == LSVD_NMT_STATE_BOOTUP, "resetting: silent");
+    CHECK(n_out == 0 && node.nmt_state == LSVD_NMT_STATE_BOOT_UP, "resetting: silent");
     nmt(LSVD_NMT_START, 1u);
     CHECK(n_out == 0 && rejected(LSVD_REJECT_NOT_OPERATIONAL) == 1u, "off the bus while resetting");
     lsvd_node_process(&node, now + LSVD_NODE_RESET_US - 1u);
@@ -201,14 +201,15 @@ static void test_frames(void)
     CHECK(rejected(LSVD_REJECT_NOT_CLASSIC) == 2u, "extended, and a length past 8");
     CHECK(rx(0x080u, 0u, NULL, 0u) == LSVD_NODE_SYNC, "empty SYNC");
     CHECK(rx(0x080u, 1u, one, 0u) == LSVD_NODE_SYNC && node.sync_counter == 7u, "SYNC counter");
-    CHECK(rx(0x080u, 2u, d8, 0u) == 0 && rejected(LSVD_REJECT_LENGTH) == 1u, "SYNC of 2");
-    CHECK(rx(0x7ABu, 8u, d8, 0u) == 0 && rejected(LSVD_REJECT_UNKNOWN_ID) == 1u, "unknown id");
+    CHECK(rx(0x080u, 2u, d8, 0u) == 0 && rejected(LSVD_REJECT_WRONG_LENGTH) == 1u, "SYNC of 2");
+    CHECK(rx(0x7ABu, 8u, d8, 0u) == 0 && rejected(LSVD_REJECT_UNKNOWN_IDENTIFIER) == 1u,
+          "unknown id");
     (void)rx(0x181u, 8u, d8, 0u);
-    CHECK(rejected(LSVD_REJECT_ID_CONFLICT) == 1u && sent(0x081u) &&
+    CHECK(rejected(LSVD_REJECT_IDENTIFIER_CONFLICT) == 1u && sent(0x081u) &&
               sent(0x081u)->data[0] == 0x50u && sent(0x081u)->data[1] == 0x81u,
           "our TPDO from someone else: EMCY 0x8150");
     (void)rx(0x581u, 8u, d8, 0u);
-    CHECK(rejected(LSVD_REJECT_ID_CONFLICT) == 2u && sent(0x081u) == NULL, "rate-limited");
+    CHECK(rejected(LSVD_REJECT_IDENTIFIER_CONFLICT) == 2u && sent(0x081u) == NULL, "rate-limited");
     CHECK(lsvd_node_receive(NULL, NULL, 0u, now) == 0, "NULL");
     CHECK(lsvd_node_receive(&node, NULL, 0u, now) == 0, "NULL frame");
     CHECK(strcmp(lsvd_node_reject_name(99u), "?") == 0 &&
@@ -264,7 +265,7 @@ static void test_targets(void)
     cycle(c++, q); /* a sample measures the tool */
     CHECK(sent(0x181u) && sent(0x481u) && sent(0x081u) == NULL, "PDOs, no EMCY before targets");
     (void)rx(0x201u, 7u, seven, 0u);
-    CHECK(rejected(LSVD_REJECT_LENGTH) == 1u, "a short Target1");
+    CHECK(rejected(LSVD_REJECT_WRONG_LENGTH) == 1u, "a short Target1");
     send_target(1u, p, quat, still);
     CHECK(node.targets == 1u && node.streams == 1u, "accepted: a stream begins");
     cycle(c++, q);
@@ -272,9 +273,9 @@ static void test_targets(void)
               lsvd_node_status_state(&node, 0) == LSVD_STATE_TRACKING,
           "tracking");
     send_target(1u, p, quat, still);
-    CHECK(rejected(LSVD_REJECT_DUPLICATE) == 1u, "duplicate");
+    CHECK(rejected(LSVD_REJECT_DUPLICATE_COUNTER) == 1u, "duplicate");
     send_target(0u, p, quat, still);
-    CHECK(rejected(LSVD_REJECT_STALE) == 1u, "stale");
+    CHECK(rejected(LSVD_REJECT_STALE_COUNTER) == 1u, "stale");
     for (k = 0; k < 5; ++k) {
         cycle(c++, q);
     }
@@ -303,7 +304,7 @@ static void test_targets(void)
         send_target(204u, p, flip, still);
         CHECK(rejected(LSVD_REJECT_TURN) == 1u, "turned");
         send_target(205u, p, bad, still);
-        CHECK(rejected(LSVD_REJECT_QUATERNION) == 1u, "not a rotation");
+        CHECK(rejected(LSVD_REJECT_INVALID_QUATERNION) == 1u, "not a rotation");
     }
     {
         /* parts of 206 superseded by 207: incomplete */
@@ -312,7 +313,8 @@ static void test_targets(void)
         lsvd_codec_pack(LSVD_MSG_TARGET1, 1u, t1, &f);
         (void)lsvd_node_receive(&node, &f, 0u, now);
         send_target(207u, p, quat, still);
-        CHECK(rejected(LSVD_REJECT_INCOMPLETE) == 1u && node.targets == 3u, "incomplete, then ok");
+        CHECK(rejected(LSVD_REJECT_INCOMPLETE_TARGET) == 1u && node.targets == 3u,
+              "incomplete, then ok");
     }
     {
         /* a target made invalid by the controller's rotation check: the stream still advances */
@@ -446,6 +448,36 @@ static void test_sdo_transfers_and_aborts(void)
           "joint 2 speed 2 rad/s");
     CHECK(sdo(0x23u, 0x2100u, 4u, 7u) == 0x60 && ctrl.config.target_timeout_cycles == 7u,
           "timeout 7");
+    {
+        /* every REAL32 setting of 0x2100 written in pre-operational takes effect: 0.03125 (an
+         * exact float, 0x3D000000) lands in the configuration field behind it */
+        const real_t *fields[] = {&ctrl.config.eps,
+                                  &ctrl.config.gain,
+                                  NULL,
+                                  &ctrl.config.target_jump_max,
+                                  &ctrl.config.target_turn_max,
+                                  &ctrl.config.step_max,
+                                  &ctrl.config.tool_speed_max,
+                                  &ctrl.config.tool_angular_speed_max,
+                                  &ctrl.config.tool_accel_max,
+                                  &ctrl.config.tool_angular_accel_max,
+                                  &ctrl.config.wdls_lambda,
+                                  &ctrl.config.servo_lower};
+        uint8_t sub;
+        for (sub = 2u; sub <= 13u; ++sub) {
+            if (sub == 4u) {
+                continue; /* the timeout, an integer: above */
+            }
+            CHECK(sdo(0x23u, 0x2100u, sub, 0x3D000000u) == 0x60 &&
+                      *fields[sub - 2u] == LSVD_R(0.03125),
+                  "a REAL32 setting written in pre-operational takes effect");
+        }
+        CHECK(ctrl.params.eps == LSVD_R(0.03125), "the new eps reaches the inverse's params");
+        CHECK(sdo(0x23u, 0x2100u, 2u, 0xBF800000u) == 0x80 &&
+                  abort_code() == LSVD_SDO_ABORT_RANGE && ctrl.initialised &&
+                  ctrl.config.eps == LSVD_R(0.03125),
+              "eps -1 refused: the controller keeps the old eps");
+    }
     CHECK(sdo(0x23u, 0x2100u, 4u, 0u) == 0x80 && abort_code() == LSVD_SDO_ABORT_RANGE,
           "timeout 0: below the range");
     CHECK(lsvd_node_od_write(&node, 0x4000u, 0u, NULL, 0u) == LSVD_SDO_ABORT_NO_OBJECT,
@@ -471,12 +503,12 @@ static void test_sdo_transfers_and_aborts(void)
     {
         const uint8_t seven[7] = {0x40u, 0u, 0x10u, 0u, 0u, 0u, 0u};
         (void)rx(0x601u, 7u, seven, 0u);
-        CHECK(rejected(LSVD_REJECT_LENGTH) == 1u && sent(0x581u) == NULL, "a short request");
+        CHECK(rejected(LSVD_REJECT_WRONG_LENGTH) == 1u && sent(0x581u) == NULL, "a short request");
     }
     nmt(LSVD_NMT_STOP, 1u);
     CHECK(sdo(0x40u, 0x1000u, 0u, 0u) == -1 && rejected(LSVD_REJECT_NOT_OPERATIONAL) == 1u,
           "no SDO when stopped");
-    nmt(LSVD_NMT_PREOPERATIONAL, 1u);
+    nmt(LSVD_NMT_PRE_OPERATIONAL, 1u);
     /* segmented download of the gain: initiate with a size of 4, one last segment */
     CHECK(sdo(0x21u, 0x2100u, 3u, 4u) == 0x60 && node.sdo.state == 1u, "initiate segmented");
     CHECK(sdo(0x07u, 0x0000u, 0x00u, 0x41u) == 0x20 && ctrl.config.gain == LSVD_R(8.0),
@@ -527,6 +559,47 @@ static void test_path_source(void)
     CHECK(lsvd_node_status_state(&node, 0) == LSVD_STATE_TRACKING, "a path: tracking");
 }
 
+/* What no frame can produce but the API allows: a fault code outside the controller's range, a
+ * negative code, a refusal the node has no reason for; and the EMCY history read back by SDO. */
+static void test_defensive_paths(void)
+{
+    real_t q[6] = {LSVD_R(0.0), LSVD_R(2.0944), LSVD_R(-1.0472),
+                   LSVD_R(0.0), LSVD_R(0.3),    LSVD_R(0.0)};
+    const real_t p[3] = {LSVD_R(0.0), LSVD_R(0.9), LSVD_R(0.5)};
+    const real_t quat[3] = {LSVD_R(0.0), LSVD_R(0.0), LSVD_R(0.0)};
+    const real_t v[6] = {LSVD_R(0.0)};
+    const lsvd_can_frame *f;
+    uint32_t before;
+    start_node();
+    nmt(LSVD_NMT_START, 1u);
+    lsvd_node_cycle_begin(&node, 1u);
+    lsvd_node_cycle_end(&node, q, LSVD_CTRL_FAULT_COUNT + 3, 1500u);
+    drain();
+    f = sent(0x081u);
+    CHECK(f != NULL &&
+              ((uint32_t)f->data[0] | (uint32_t)f->data[1] << 8) == LSVD_EMCY_INVALID_INPUT,
+          "a fault code past the controller's range: EMCY invalid input");
+    lsvd_node_cycle_begin(&node, 2u);
+    lsvd_node_cycle_end(&node, q, -7, 1500u);
+    drain();
+    f = sent(0x381u);
+    CHECK(f != NULL && node.last_fault == -7, "a negative code: Status still sent");
+    CHECK(sdo(0x40u, 0x1003u, 0u, 0u) == 0x4F && payload() == node.error_count &&
+              node.error_count == 2u,
+          "0x1003 sub 0: two entries");
+    CHECK(sdo(0x40u, 0x1003u, 1u, 0u) == 0x43 && payload() == LSVD_EMCY_INVALID_INPUT,
+          "0x1003 sub 1: the newest entry");
+    CHECK(sdo(0x40u, 0x1003u, 2u, 0u) == 0x43 && payload() == LSVD_EMCY_INVALID_INPUT,
+          "0x1003 sub 2: the older entry");
+    /* a controller that refuses for a reason the node has no name for: counted as invalid */
+    ctrl.initialised = false;
+    before = rejected(LSVD_REJECT_INVALID_TARGET);
+    send_target(1u, p, quat, v);
+    CHECK(rejected(LSVD_REJECT_INVALID_TARGET) == before + 1u,
+          "an unnamed refusal counts as invalid");
+    ctrl.initialised = true;
+}
+
 void test_node(void)
 {
     test_path_source();
@@ -535,4 +608,5 @@ void test_node(void)
     test_targets();
     test_sdo_reads_every_entry();
     test_sdo_transfers_and_aborts();
+    test_defensive_paths();
 }

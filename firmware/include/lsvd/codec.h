@@ -65,45 +65,45 @@ typedef enum {
 } lsvd_msg_kind;
 
 /* NMT commands and states (CiA 301) */
-#define LSVD_NMT_START                0x01u
-#define LSVD_NMT_STOP                 0x02u
-#define LSVD_NMT_PREOPERATIONAL       0x80u
-#define LSVD_NMT_RESET_NODE           0x81u
-#define LSVD_NMT_STATE_BOOTUP         0x00u
-#define LSVD_NMT_STATE_STOPPED        0x04u
-#define LSVD_NMT_STATE_OPERATIONAL    0x05u
-#define LSVD_NMT_STATE_PREOPERATIONAL 0x7Fu
+#define LSVD_NMT_START                 0x01u
+#define LSVD_NMT_STOP                  0x02u
+#define LSVD_NMT_PRE_OPERATIONAL       0x80u
+#define LSVD_NMT_RESET_NODE            0x81u
+#define LSVD_NMT_STATE_BOOT_UP         0x00u
+#define LSVD_NMT_STATE_STOPPED         0x04u
+#define LSVD_NMT_STATE_OPERATIONAL     0x05u
+#define LSVD_NMT_STATE_PRE_OPERATIONAL 0x7Fu
 
 /* EMCY error codes */
-#define LSVD_EMCY_RESET          0x0000u
-#define LSVD_EMCY_DEADLINE       0x6100u
-#define LSVD_EMCY_STALL          0x6110u /* the control loop missed more periods than allowed */
-#define LSVD_EMCY_ID_COLLISION   0x8150u /* another transmitter uses one of our identifiers */
-#define LSVD_EMCY_TARGET_TIMEOUT 0x8130u
-#define LSVD_EMCY_INVALID_TARGET 0x8210u
-#define LSVD_EMCY_INVALID_INPUT  0xFF02u
-#define LSVD_EMCY_JOINT_LIMIT    0xFF03u
-#define LSVD_EMCY_SOLVER         0xFF05u
-#define LSVD_EMCY_NUMERIC        0xFF06u
+#define LSVD_EMCY_ERROR_RESET          0x0000u
+#define LSVD_EMCY_DEADLINE_OVERRUN     0x6100u
+#define LSVD_EMCY_LOOP_STALLED         0x6110u /* the control loop missed more periods than allowed */
+#define LSVD_EMCY_IDENTIFIER_COLLISION 0x8150u /* another transmitter uses one of our identifiers */
+#define LSVD_EMCY_TARGET_TIMEOUT       0x8130u
+#define LSVD_EMCY_INVALID_TARGET       0x8210u
+#define LSVD_EMCY_INVALID_INPUT        0xFF02u
+#define LSVD_EMCY_JOINT_LIMIT          0xFF03u
+#define LSVD_EMCY_SOLVER_REFUSED       0xFF05u
+#define LSVD_EMCY_NUMERIC_FAULT        0xFF06u
 
 /* Status.reject: why the last rejected frame was rejected */
-#define LSVD_REJECT_NONE            0u
-#define LSVD_REJECT_LENGTH          1u  /* one of our identifiers with a wrong length */
-#define LSVD_REJECT_NOT_OPERATIONAL 2u  /* a target while not operational */
-#define LSVD_REJECT_STALE           3u  /* a target counter behind the stream's (see can_node) */
-#define LSVD_REJECT_DUPLICATE       4u  /* the stream's last counter again */
-#define LSVD_REJECT_INCOMPLETE      5u  /* parts of a target superseded before completion */
-#define LSVD_REJECT_QUATERNION      6u  /* x^2 + y^2 + z^2 > 1 */
-#define LSVD_REJECT_INVALID         7u  /* non-finite target values */
-#define LSVD_REJECT_UNREACHABLE     8u  /* target outside the robot's reach */
-#define LSVD_REJECT_JUMP            9u  /* target farther than the jump bound from the tool */
-#define LSVD_REJECT_OTHER_NODE      10u /* NMT for another node (ignored) */
-#define LSVD_REJECT_UNKNOWN_ID      11u /* an identifier not of this protocol and node */
-#define LSVD_REJECT_NOT_CLASSIC     12u /* extended, remote or error frame */
-#define LSVD_REJECT_ID_CONFLICT     13u /* a frame with one of the node's own transmit identifiers */
-#define LSVD_REJECT_FEEDFORWARD     14u /* target feed-forward above the tool speed limits */
-#define LSVD_REJECT_TURN            15u /* target turned too far from the tool's orientation */
-#define LSVD_REJECT_COUNT           16u
+#define LSVD_REJECT_NONE                0u
+#define LSVD_REJECT_WRONG_LENGTH        1u  /* one of our identifiers with a wrong length */
+#define LSVD_REJECT_NOT_OPERATIONAL     2u  /* a target while not operational */
+#define LSVD_REJECT_STALE_COUNTER       3u  /* a target counter behind the stream's */
+#define LSVD_REJECT_DUPLICATE_COUNTER   4u  /* the stream's last counter again */
+#define LSVD_REJECT_INCOMPLETE_TARGET   5u  /* parts of a target superseded before completion */
+#define LSVD_REJECT_INVALID_QUATERNION  6u  /* x^2 + y^2 + z^2 > 1 */
+#define LSVD_REJECT_INVALID_TARGET      7u  /* non-finite target values */
+#define LSVD_REJECT_UNREACHABLE         8u  /* target outside the robot's reach */
+#define LSVD_REJECT_JUMP                9u  /* target farther than the jump bound from the tool */
+#define LSVD_REJECT_NMT_OTHER_NODE      10u /* NMT for another node (ignored) */
+#define LSVD_REJECT_UNKNOWN_IDENTIFIER  11u /* an identifier not of this protocol and node */
+#define LSVD_REJECT_NOT_CLASSIC         12u /* extended, remote or error frame */
+#define LSVD_REJECT_IDENTIFIER_CONFLICT 13u /* one of the node's own transmit identifiers */
+#define LSVD_REJECT_FEEDFORWARD         14u /* feed-forward above the tool speed limits */
+#define LSVD_REJECT_TURN                15u /* turned too far from the tool's orientation */
+#define LSVD_REJECT_COUNT               16u
 
 /* Status.state */
 #define LSVD_STATE_WAITING  0u /* no target yet */

@@ -227,7 +227,7 @@ uint32_t lsvd_node_od_read(lsvd_node *node, uint16_t index, uint8_t sub, uint8_t
 /* Write: len bytes, exactly the type's size. Aborts NO_OBJECT, NO_SUBINDEX, READ_ONLY, LENGTH,
  * STATE (a controller setting or 0x1019 while operational) or RANGE (an integer out of range,
  * 1 for 0x1019, a non-finite REAL32, a configuration lsvd_controller_init() refuses). A setting
- * re-initialises the controller (od.h: a refused eps leaves it uninitialised). */
+ * re-initialises the controller; a refused one leaves it as it was (od.h). */
 uint32_t lsvd_node_od_write(lsvd_node *node, uint16_t index, uint8_t sub, const uint8_t *data,
                             size_t len);
 

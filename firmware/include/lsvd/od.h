@@ -9,8 +9,9 @@
  * controller it drives; lsvd_od_read/lsvd_od_write convert between them and the little-endian
  * bytes of an SDO transfer. Writes to the controller's settings re-initialise the controller with
  * the new configuration, which lsvd_controller_init checks (a refused value is "out of range").
- * A re-initialisation restarts the controller (path start, target and status are lost), and a
- * refused eps leaves it uninitialised: lsvd_controller_init clears it before checking eps.
+ * A re-initialisation restarts the controller (path start, target and status are lost); a
+ * refused value, eps included, leaves the running controller as it was (lsvd_controller_init
+ * checks everything before it writes anything).
  *
  * Error codes are the CiA 301 SDO abort codes (LSVD_SDO_ABORT_*), 0 on success.
  * Time: a linear search of the table (165 entries) per access; no allocation. Memory: the table
