@@ -76,7 +76,7 @@ def test_counter_detects_an_excess(root, tmp_path):
     # the same sources as the Makefile's FLOP_SRC, with the patched kernel
     sources = [
         fw / "src" / f
-        for f in ("robot.c", "kinematics.c", "controller.c", "path.c", "reference.c", "servo.c")
+        for f in ("robot.c", "kinematics.c", "pose.c", "controller.c", "path.c", "reference.c", "servo.c")
     ] + [tmp_path / "lsvd.c"]
     subprocess.run(
         [

@@ -4,6 +4,7 @@
 #include <stddef.h>
 #include <string.h>
 
+#include "lsvd/pose.h"
 #include "lsvd/reference.h"
 #include "lsvd/servo.h"
 #include "vec3.h"
@@ -77,6 +78,37 @@ static bool non_negative(real_t x)
     return lsvd_isfinite(x) && x >= LSVD_R(0.0);
 }
 
+/* The bounds a step compares against, from the configuration (once, not per sample). */
+static void derive_bounds(lsvd_controller *ctrl)
+{
+    const lsvd_controller_config *cfg = &ctrl->config;
+    const real_t limits[4] = {cfg->tool_speed_max, cfg->tool_angular_speed_max,
+                              cfg->tool_accel_max * ctrl->dt,
+                              cfg->tool_angular_accel_max * ctrl->dt};
+    int i;
+    for (i = 0; i < 6; ++i) {
+        const real_t speed_step = cfg->robot.qdot_max[i] * ctrl->dt;
+        ctrl->reading_min[i] = cfg->robot.q_min[i] - cfg->limit_tolerance;
+        ctrl->reading_max[i] = cfg->robot.q_max[i] + cfg->limit_tolerance;
+        if (cfg->step_max > LSVD_R(0.0) && cfg->step_max < speed_step) {
+            ctrl->step_max_up[i] = cfg->step_max;
+            ctrl->step_limit_kind[i] = LSVD_LIMIT_STEP;
+        } else {
+            ctrl->step_max_up[i] = speed_step;
+            ctrl->step_limit_kind[i] =
+                (uint8_t)(cfg->step_max == speed_step ? LSVD_LIMIT_SPEED | LSVD_LIMIT_STEP
+                                                      : LSVD_LIMIT_SPEED);
+        }
+        ctrl->step_max_down[i] = -ctrl->step_max_up[i];
+    }
+    ctrl->half_gain = LSVD_R(0.5) * cfg->gain;
+    for (i = 0; i < 4; ++i) {
+        ctrl->has_tool_limit[i] = limits[i] > LSVD_R(0.0);
+        ctrl->tool_limit[i] = limits[i];
+        ctrl->tool_limit_sq[i] = limits[i] * limits[i];
+    }
+}
+
 int lsvd_controller_init(lsvd_controller *ctrl, const lsvd_controller_config *config)
 {
     lsvd_params params;
@@ -102,6 +134,7 @@ int lsvd_controller_init(lsvd_controller *ctrl, const lsvd_controller_config *co
     ctrl->params = params;
     ctrl->config = *config;
     ctrl->dt = LSVD_R(1.0) / config->rate_hz;
+    derive_bounds(ctrl);
     ctrl->initialised = true;
     return 0;
 }
@@ -233,27 +266,29 @@ static int hold(lsvd_controller *ctrl, const real_t current_angle[6], real_t nex
 }
 
 /* qdot from the configured method; returns the region mask (>= 0) or a fault code (< 0). The
- * Servo-style method writes its scale into ctrl->status.scale (1 for the others). */
-static int solve(lsvd_controller *ctrl, const lsvd_frames *fr, const real_t q[6],
+ * Servo-style method writes its scale into ctrl->status.scale (1 for the others). The local
+ * inverse reads the pose's factors; the other methods build J from the generic frames. */
+static int solve(lsvd_controller *ctrl, const lsvd_pose *pose, const real_t q[6],
                  const real_t xdot[6], real_t qdot[6])
 {
     const lsvd_robot *robot = &ctrl->config.robot;
     const lsvd_controller_config *cfg = &ctrl->config;
-    lsvd_factors factors;
+    const lsvd_factors *factors = &pose->factors;
+    lsvd_frames fr;
     real_t J[36];
     int regions;
     ctrl->status.scale = LSVD_R(1.0);
-    lsvd_factorise(robot, fr, ctrl->params.eps, &factors);
     switch (cfg->method) {
     case LSVD_CTRL_LSVD:
-        return lsvd_inverse(robot, &ctrl->params, LSVD_METHOD_LSVD, &factors, xdot, qdot);
+        return lsvd_inverse(robot, &ctrl->params, LSVD_METHOD_LSVD, factors, xdot, qdot);
     case LSVD_CTRL_LSVD_ELBOW_RESTRICTED:
-        return lsvd_inverse(robot, &ctrl->params, LSVD_METHOD_ELBOW_RESTRICTED, &factors, xdot,
+        return lsvd_inverse(robot, &ctrl->params, LSVD_METHOD_ELBOW_RESTRICTED, factors, xdot,
                             qdot);
     default:
         break;
     }
-    lsvd_jacobian(robot, fr, J);
+    lsvd_frames_eval(robot, q, &fr);
+    lsvd_jacobian(robot, &fr, J);
     switch (cfg->method) {
     case LSVD_CTRL_DLSI:
         (void)lsvd_dlsi_inverse(J, ctrl->params.eps, xdot, qdot);
@@ -270,38 +305,51 @@ static int solve(lsvd_controller *ctrl, const lsvd_frames *fr, const real_t q[6]
         break;
     }
     /* the same region report as the local inverse gives */
-    regions = factors.elbow != LSVD_OUTSIDE ? LSVD_REGION_ELBOW : 0;
-    regions |= factors.wrist != LSVD_OUTSIDE ? LSVD_REGION_WRIST : 0;
-    if (robot->structure == LSVD_PKS && lsvd_fabs(factors.J11_11) < ctrl->params.eps) {
+    regions = factors->elbow != LSVD_OUTSIDE ? LSVD_REGION_ELBOW : 0;
+    regions |= factors->wrist != LSVD_OUTSIDE ? LSVD_REGION_WRIST : 0;
+    if (robot->structure == LSVD_PKS && lsvd_fabs(factors->J11_11) < ctrl->params.eps) {
         regions |= LSVD_REGION_SHOULDER;
     }
     return regions;
 }
 
-/* Clip v to |v| <= limit (0: none); true when it clipped. */
-static bool clip_norm(real_t v[3], real_t limit)
+/* Tool limits by index: speed, angular speed, accel x dt, angular accel x dt. */
+#define TOOL_SPEED         0
+#define TOOL_ANGULAR_SPEED 1
+#define TOOL_ACCEL         2
+#define TOOL_ANGULAR_ACCEL 3
+
+/* |v| above tool limit `which` (none set: never); 6 flops */
+static bool above_limit(const lsvd_controller *ctrl, const real_t v[3], int which)
+{
+    return ctrl->has_tool_limit[which] && vec3_dot(v, v) > ctrl->tool_limit_sq[which];
+}
+
+/* Clip v to tool limit `which`; true when it clipped. */
+static bool clip_norm(const lsvd_controller *ctrl, real_t v[3], int which)
 {
     real_t scale;
     int k;
-    if (!above(v, limit)) {
+    if (!above_limit(ctrl, v, which)) {
         return false;
     }
-    scale = limit / lsvd_sqrt(vec3_dot(v, v));
+    scale = ctrl->tool_limit[which] / lsvd_sqrt(vec3_dot(v, v));
     for (k = 0; k < 3; ++k) {
         v[k] = v[k] * scale;
     }
     return true;
 }
 
-/* Move v at most `step` away from prev (0: no limit); true when it limited. */
-static bool limit_change(real_t v[3], const real_t prev[3], real_t step)
+/* Move v at most tool limit `which` away from prev; true when it limited. */
+static bool limit_change(const lsvd_controller *ctrl, real_t v[3], const real_t prev[3],
+                         int which)
 {
     real_t d[3];
     int k;
     for (k = 0; k < 3; ++k) {
         d[k] = v[k] - prev[k];
     }
-    if (!clip_norm(d, step)) {
+    if (!clip_norm(ctrl, d, which)) {
         return false;
     }
     for (k = 0; k < 3; ++k) {
@@ -311,51 +359,50 @@ static bool limit_change(real_t v[3], const real_t prev[3], real_t step)
 }
 
 /* Step 1 of the Cartesian limits (controller.h): speed, then acceleration against the twist
- * commanded (after this shaping) in the previous sample. Both hold after it: the result lies between the previous
- * twist and the speed-clipped one, inside the speed ball. */
+ * commanded (after this shaping) in the previous sample. Both hold after it: the result lies
+ * between the previous twist and the speed-clipped one, inside the speed ball. */
 static bool shape_twist(const lsvd_controller *ctrl, real_t xdot[6])
 {
-    const lsvd_controller_config *cfg = &ctrl->config;
-    bool limited = clip_norm(&xdot[0], cfg->tool_speed_max);
-    limited = clip_norm(&xdot[3], cfg->tool_angular_speed_max) || limited;
-    limited = limit_change(&xdot[0], &ctrl->twist[0], cfg->tool_accel_max * ctrl->dt) || limited;
-    limited =
-        limit_change(&xdot[3], &ctrl->twist[3], cfg->tool_angular_accel_max * ctrl->dt) || limited;
+    bool limited = clip_norm(ctrl, &xdot[0], TOOL_SPEED);
+    limited = clip_norm(ctrl, &xdot[3], TOOL_ANGULAR_SPEED) || limited;
+    limited = limit_change(ctrl, &xdot[0], &ctrl->twist[0], TOOL_ACCEL) || limited;
+    limited = limit_change(ctrl, &xdot[3], &ctrl->twist[3], TOOL_ANGULAR_ACCEL) || limited;
     return limited;
 }
 
-/* Step 2: twist = J qdot of the step actually commanded; returns the factor (<= 1) that brings
- * its linear and angular speeds within the limits. */
-static real_t speed_scale(const lsvd_controller *ctrl, const lsvd_frames *fr, const real_t qdot[6],
+/* Step 2: twist = J qdot of the step actually commanded (structured, pose.h); returns the
+ * factor (<= 1) that brings its linear and angular speeds within the limits. */
+static real_t speed_scale(const lsvd_controller *ctrl, const lsvd_pose *pose, const real_t qdot[6],
                           real_t twist[6])
 {
-    const lsvd_controller_config *cfg = &ctrl->config;
-    real_t J[36];
     real_t scale = LSVD_R(1.0);
-    int r;
-    int c;
-    lsvd_jacobian(&cfg->robot, fr, J);
-    for (r = 0; r < 6; ++r) {
-        twist[r] = LSVD_R(0.0);
-        for (c = 0; c < 6; ++c) {
-            twist[r] = twist[r] + J[6 * r + c] * qdot[c];
-        }
+    lsvd_pose_twist(&ctrl->config.robot, pose, qdot, twist);
+    if (above_limit(ctrl, &twist[0], TOOL_SPEED)) {
+        scale = ctrl->tool_limit[TOOL_SPEED] / lsvd_sqrt(vec3_dot(&twist[0], &twist[0]));
     }
-    if (above(&twist[0], cfg->tool_speed_max)) {
-        scale = cfg->tool_speed_max / lsvd_sqrt(vec3_dot(&twist[0], &twist[0]));
-    }
-    if (above(&twist[3], cfg->tool_angular_speed_max)) {
-        const real_t s = cfg->tool_angular_speed_max / lsvd_sqrt(vec3_dot(&twist[3], &twist[3]));
+    if (above_limit(ctrl, &twist[3], TOOL_ANGULAR_SPEED)) {
+        const real_t s =
+            ctrl->tool_limit[TOOL_ANGULAR_SPEED] / lsvd_sqrt(vec3_dot(&twist[3], &twist[3]));
         scale = s < scale ? s : scale;
     }
     return scale;
+}
+
+/* The step commands exactly the shaped twist: the local inverse outside every region, no joint
+ * limit touched. */
+static bool exact_step(const lsvd_controller *ctrl)
+{
+    const uint8_t joint_limits = LSVD_LIMIT_SPEED | LSVD_LIMIT_STEP | LSVD_LIMIT_POSITION;
+    return (ctrl->config.method == LSVD_CTRL_LSVD ||
+            ctrl->config.method == LSVD_CTRL_LSVD_ELBOW_RESTRICTED) &&
+           ctrl->status.regions == 0 && (ctrl->status.limited & joint_limits) == 0u;
 }
 
 int lsvd_controller_step(lsvd_controller *ctrl, const real_t current_angle[6], real_t next_angle[6],
                          const real_t current_force[6])
 {
     const lsvd_controller_config *cfg;
-    lsvd_frames fr;
+    lsvd_pose pose;
     real_t pd[3];
     real_t xdot[6];
     real_t qdot[6];
@@ -387,27 +434,32 @@ int lsvd_controller_step(lsvd_controller *ctrl, const real_t current_angle[6], r
         return hold(ctrl, current_angle, next_angle, LSVD_CTRL_ERR_INVALID_INPUT);
     }
     for (i = 0; i < 6; ++i) {
-        if (current_angle[i] < cfg->robot.q_min[i] - cfg->limit_tolerance ||
-            current_angle[i] > cfg->robot.q_max[i] + cfg->limit_tolerance) {
-            return hold(ctrl, current_angle, next_angle, LSVD_CTRL_ERR_JOINT_LIMIT);
-        }
         /* a reading within the tolerance outside a limit is taken as at the limit, so that
-         * every command below lies within the limits */
-        q[i] = current_angle[i] < cfg->robot.q_min[i]   ? cfg->robot.q_min[i]
-               : current_angle[i] > cfg->robot.q_max[i] ? cfg->robot.q_max[i]
-                                                        : current_angle[i];
+         * every command below lies within the limits; farther out it is a fault */
+        q[i] = current_angle[i];
+        if (q[i] < cfg->robot.q_min[i]) {
+            if (q[i] < ctrl->reading_min[i]) {
+                return hold(ctrl, current_angle, next_angle, LSVD_CTRL_ERR_JOINT_LIMIT);
+            }
+            q[i] = cfg->robot.q_min[i];
+        } else if (q[i] > cfg->robot.q_max[i]) {
+            if (q[i] > ctrl->reading_max[i]) {
+                return hold(ctrl, current_angle, next_angle, LSVD_CTRL_ERR_JOINT_LIMIT);
+            }
+            q[i] = cfg->robot.q_max[i];
+        }
     }
 
-    lsvd_frames_eval(&cfg->robot, q, &fr);
-    memcpy(ctrl->status.position, fr.o6, sizeof ctrl->status.position);
-    memcpy(ctrl->tool_rotation, fr.tool, sizeof ctrl->tool_rotation);
+    lsvd_pose_eval(&cfg->robot, q, ctrl->params.eps, &pose);
+    memcpy(ctrl->status.position, pose.o6, sizeof ctrl->status.position);
+    memcpy(ctrl->tool_rotation, pose.tool, sizeof ctrl->tool_rotation);
     ctrl->have_pose = true;
 
     /* the target: desired pose p_d, R_d and feed-forward velocity xdot_d */
     if (cfg->source == LSVD_TARGET_PATH) {
         if (!ctrl->started) {
-            memcpy(ctrl->p0, fr.o6, sizeof ctrl->p0);
-            memcpy(ctrl->R0, fr.tool, sizeof ctrl->R0);
+            memcpy(ctrl->p0, pose.o6, sizeof ctrl->p0);
+            memcpy(ctrl->R0, pose.tool, sizeof ctrl->R0);
             ctrl->started = true;
         }
         lsvd_path_eval(&cfg->path, ctrl->status.t, ctrl->p0, pd, xdot);
@@ -433,24 +485,28 @@ int lsvd_controller_step(lsvd_controller *ctrl, const real_t current_angle[6], r
         Rd = ctrl->target.rotation;
     }
 
-    /* tracking error e = [p_d - p; e_o], e_o = 1/2 (n x n_d + s x s_d + a x a_d) */
+    /* tracking error e = [p_d - p; e_o], e_o = 1/2 (n x n_d + s x s_d + a x a_d): with
+     * P = R R_d^T, the sum of the cross products is (P12 - P21, P20 - P02, P01 - P10) */
     {
-        real_t eo[3] = {LSVD_R(0.0), LSVD_R(0.0), LSVD_R(0.0)};
+        real_t P[3][3];
+        real_t eo[3];
         real_t ep[3];
+        static const int pairs[3][2] = {{1, 2}, {2, 0}, {0, 1}};
         for (k = 0; k < 3; ++k) {
-            const real_t col[3] = {fr.tool[0][k], fr.tool[1][k], fr.tool[2][k]};
-            const real_t cold[3] = {Rd[0][k], Rd[1][k], Rd[2][k]};
-            vec3_cross_add(col, cold, eo);
+            const int a = pairs[k][0];
+            const int b = pairs[k][1];
+            P[a][b] = vec3_dot(pose.tool[a], Rd[b]);
+            P[b][a] = vec3_dot(pose.tool[b], Rd[a]);
         }
         for (k = 0; k < 3; ++k) {
-            eo[k] = LSVD_R(0.5) * eo[k];
-            ep[k] = pd[k] - fr.o6[k];
+            eo[k] = P[pairs[k][0]][pairs[k][1]] - P[pairs[k][1]][pairs[k][0]]; /* 2 e_o */
+            ep[k] = pd[k] - pose.o6[k];
             /* xdot = xdot_d + K e */
             xdot[k] = xdot[k] + cfg->gain * ep[k];
-            xdot[k + 3] = xdot[k + 3] + cfg->gain * eo[k];
+            xdot[k + 3] = xdot[k + 3] + ctrl->half_gain * eo[k];
         }
         ctrl->status.pos_err = lsvd_sqrt(vec3_dot(ep, ep));
-        ctrl->status.ori_err = lsvd_sqrt(vec3_dot(eo, eo));
+        ctrl->status.ori_err = LSVD_R(0.5) * lsvd_sqrt(vec3_dot(eo, eo));
     }
     if (shape_twist(ctrl, xdot)) {
         ctrl->status.limited |= LSVD_LIMIT_TOOL;
@@ -458,7 +514,7 @@ int lsvd_controller_step(lsvd_controller *ctrl, const real_t current_angle[6], r
     memcpy(ctrl->twist, xdot, sizeof ctrl->twist);
 
     {
-        const int regions = solve(ctrl, &fr, q, xdot, qdot);
+        const int regions = solve(ctrl, &pose, q, xdot, qdot);
         if (regions < 0) {
             return hold(ctrl, q, next_angle, LSVD_CTRL_ERR_SOLVER);
         }
@@ -468,41 +524,45 @@ int lsvd_controller_step(lsvd_controller *ctrl, const real_t current_angle[6], r
         return hold(ctrl, q, next_angle, LSVD_CTRL_ERR_NUMERIC);
     }
 
-    /* limits: speed (Table III), step, position; then next = current + qdot dt */
+    /* limits: speed (Table III) and step as one bound on the step, then position; next =
+     * current + qdot dt */
     for (i = 0; i < 6; ++i) {
-        const real_t vmax = cfg->robot.qdot_max[i];
-        real_t step;
-        if (qdot[i] > vmax) {
-            qdot[i] = vmax;
-            ctrl->status.limited |= LSVD_LIMIT_SPEED;
-        } else if (qdot[i] < -vmax) {
-            qdot[i] = -vmax;
-            ctrl->status.limited |= LSVD_LIMIT_SPEED;
-        }
-        step = qdot[i] * ctrl->dt;
-        if (cfg->step_max > LSVD_R(0.0)) {
-            if (step > cfg->step_max) {
-                step = cfg->step_max;
-                ctrl->status.limited |= LSVD_LIMIT_STEP;
-            } else if (step < -cfg->step_max) {
-                step = -cfg->step_max;
-                ctrl->status.limited |= LSVD_LIMIT_STEP;
-            }
+        real_t step = qdot[i] * ctrl->dt;
+        bool changed = false;
+        if (step > ctrl->step_max_up[i]) {
+            step = ctrl->step_max_up[i];
+            ctrl->status.limited |= ctrl->step_limit_kind[i];
+            changed = true;
+        } else if (step < ctrl->step_max_down[i]) {
+            step = ctrl->step_max_down[i];
+            ctrl->status.limited |= ctrl->step_limit_kind[i];
+            changed = true;
         }
         next_angle[i] = q[i] + step;
         if (next_angle[i] > cfg->robot.q_max[i]) {
             next_angle[i] = cfg->robot.q_max[i];
             ctrl->status.limited |= LSVD_LIMIT_POSITION;
+            changed = true;
         } else if (next_angle[i] < cfg->robot.q_min[i]) {
             next_angle[i] = cfg->robot.q_min[i];
             ctrl->status.limited |= LSVD_LIMIT_POSITION;
+            changed = true;
         }
-        qdot[i] = (next_angle[i] - q[i]) / ctrl->dt;
+        if (changed) {
+            qdot[i] = (next_angle[i] - q[i]) / ctrl->dt;
+        }
     }
 
     /* the tool speed of the step itself, within the limits even where the inverse is not exact;
-     * the scaled step lies between the (clamped) reading and the position-limited command */
-    scale = speed_scale(ctrl, &fr, qdot, twist);
+     * the scaled step lies between the (clamped) reading and the position-limited command.
+     * Where it is exact (the local inverse outside every region, no joint limit touched) the
+     * twist is the shaped command, within the limits already. */
+    if (exact_step(ctrl)) {
+        memcpy(twist, xdot, sizeof twist);
+        scale = LSVD_R(1.0);
+    } else {
+        scale = speed_scale(ctrl, &pose, qdot, twist);
+    }
     if (scale < LSVD_R(1.0)) {
         ctrl->status.limited |= LSVD_LIMIT_TOOL;
         for (i = 0; i < 6; ++i) {

@@ -135,8 +135,7 @@ void lsvd_wrist_jacobian(const lsvd_robot *robot, const lsvd_frames *fr, real_t 
     jacobian_about(robot, fr, fr->o4, 3, Jw);
 }
 
-/* Encoder-level region test of paper 2.1 / 2.3 (docs/errata.md#e4). */
-static uint8_t region_of(real_t c, real_t eps)
+uint8_t lsvd_region_of(real_t c, real_t eps)
 {
     if (c >= LSVD_R(0.0)) {
         return (LSVD_R(1.0) - c < eps) ? LSVD_NEAR_ZERO : LSVD_OUTSIDE;
@@ -188,6 +187,6 @@ void lsvd_factorise(const lsvd_robot *robot, const lsvd_frames *fr, real_t eps, 
     }
     f->c5 = robot->wrist_cos_a * fr->c[4] + robot->wrist_cos_b * fr->s[4];
     f->s5 = robot->wrist_cos_a * fr->s[4] - robot->wrist_cos_b * fr->c[4];
-    f->elbow = region_of(f->ce, eps);
-    f->wrist = region_of(f->c5, eps);
+    f->elbow = lsvd_region_of(f->ce, eps);
+    f->wrist = lsvd_region_of(f->c5, eps);
 }

@@ -4,6 +4,7 @@
 #include <stddef.h>
 #include <string.h>
 
+#include "lsvd/pose.h"
 #include "vec3.h"
 
 #define DIRECTION_TOL LSVD_R(1e-4) /* unit length, perpendicular, parallel */
@@ -222,6 +223,7 @@ int lsvd_robot_finish(lsvd_robot *robot)
     rc = robot->structure == LSVD_PKS ? finish_pks(robot) : finish_scara(robot);
     if (rc == LSVD_OK) {
         finish_reach(robot);
+        lsvd_pose_prepare(robot);
     }
     return rc;
 }

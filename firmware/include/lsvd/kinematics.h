@@ -113,6 +113,13 @@ void lsvd_wrist_jacobian(const lsvd_robot *robot, const lsvd_frames *frames, rea
 void lsvd_factorise(const lsvd_robot *robot, const lsvd_frames *frames, real_t eps,
                     lsvd_factors *factors);
 
+/*
+ * The encoder-level region test of paper 2.1 and 2.3 (docs/errata.md#e4) on a cosine c (c3 for
+ * the elbow, c5 for the wrist): LSVD_NEAR_ZERO when 1 - c < eps, LSVD_NEAR_PI when 1 + c < eps,
+ * LSVD_OUTSIDE otherwise. No checks. Time: fixed, 3 flops. No state.
+ */
+uint8_t lsvd_region_of(real_t c, real_t eps);
+
 #ifdef __cplusplus
 }
 #endif

@@ -9,7 +9,7 @@
  *
  * Rules for code written against this header:
  *   - write literals as LSVD_R(0.5), never bare 0.5 (no double promotion in the float build);
- *   - use lsvd_sqrt/lsvd_sin/lsvd_cos/lsvd_fabs/lsvd_copysign, not the <math.h> names;
+ *   - use lsvd_sqrt/lsvd_sin/lsvd_cos/lsvd_atan2/lsvd_fabs/lsvd_copysign, not the <math.h> names;
  *   - LSVD_FLOP_STEP(n) marks the end of step n of the paper's algorithm (eqs. 8, 9, 10); it
  *     compiles to nothing unless the flops are being counted.
  *
@@ -28,6 +28,7 @@ typedef double real_t;
 #define lsvd_sqrt        sqrt
 #define lsvd_sin         sin
 #define lsvd_cos         cos
+#define lsvd_atan2       atan2
 #define lsvd_fabs        fabs
 #define lsvd_copysign    copysign
 #define lsvd_isfinite(x) (isfinite(x))
@@ -39,6 +40,7 @@ typedef float real_t;
 #define lsvd_sqrt        sqrtf
 #define lsvd_sin         sinf
 #define lsvd_cos         cosf
+#define lsvd_atan2       atan2f
 #define lsvd_fabs        fabsf
 #define lsvd_copysign    copysignf
 #define lsvd_isfinite(x) (isfinite(x))

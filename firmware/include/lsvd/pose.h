@@ -1,0 +1,92 @@
+/*
+ * lsvd/pose.h: structured kinematics, what one control sample needs and nothing more.
+ *
+ * Every robot the inverse applies to shares one structure (robot.h): joint 1 about z0, joints 2
+ * and 3 parallel and perpendicular to it (the SCARA: 1 and 2 vertical, 3 sliding), a spherical
+ * wrist. lsvd_pose_eval() uses it instead of the product of exponentials of kinematics.h:
+ *
+ *   - the arm plane: one sin/cos of q1 gives z1 = [c1 s1 0]; one of q2 + (upper-arm offset)
+ *     gives the upper arm's direction (ca, sa); one of (elbow offset) +- q3 the elbow's (ce, se);
+ *     the forearm's direction (cb, sb) by the angle-sum formulas (6 flops); the wrist centre o4
+ *     from the two link lengths (eq. 12's quantities, read directly);
+ *   - the orientation as a chain of rotations about known axes: Rz(q1) Rx(b) for the arm, a
+ *     constant C to the home wrist frame, then Rx(q4) Ry(q5 - gamma) Rx(q6) and a constant K to
+ *     the tool frame. A rotation about a frame's own axis touches two of its columns (12 flops),
+ *     and C and K, signed permutations for twists of 0, +-90 and 180 degrees, move and negate
+ *     columns without products. z3, z4 and z5 are columns met on the way;
+ *   - h = o6 - o4 is one column scaled (the tool point on joint 6's axis), o6 = o4 + h.
+ *
+ * lsvd_robot_finish() derives the constants (robot.h, lsvd_structure_constants) and sets
+ * `structured.exact` when the structure holds to rounding (64 units in the last place of the
+ * directions, the wrist axes through one point). Otherwise lsvd_pose_eval() falls back to
+ * lsvd_pose_eval_generic(): the product of exponentials (kinematics.h) and lsvd_factorise(), which
+ * tests use as the reference (agreement to 1e-12 in double, float rounding in float).
+ *
+ * Time: fixed, five sin/cos pairs and about 90 flops on the presets (`make flops`); a robot whose
+ * twists are not multiples of 90 degrees adds up to 90 (two full 3x3 products), a tool point off
+ * joint 6's axis 12. lsvd_pose_twist(): about 55 flops. Memory: no allocation, no state; the
+ * caller owns the lsvd_pose (18 reals and the factors).
+ *
+ * Integration: once per sample, lsvd_pose_eval() -> lsvd_inverse(pose.factors) (lsvd.h). None of
+ * these functions checks its pointers: each must be non-NULL, and robot finished.
+ */
+#ifndef LSVD_POSE_H
+#define LSVD_POSE_H
+
+#include "kinematics.h"
+#include "real.h"
+#include "robot.h"
+
+#ifdef __cplusplus
+extern "C" {
+#endif
+
+/* One sample's kinematics: the tool pose, the wrist centre, the factors of the inverse. */
+typedef struct {
+    real_t o4[3];         /* wrist centre, base frame, m */
+    real_t o6[3];         /* tool point, m */
+    real_t tool[3][3];    /* tool rotation, columns x6 y6 z6 */
+    lsvd_factors factors; /* for lsvd_inverse(), every field written */
+} lsvd_pose;
+
+/*
+ * The pose and factors at q, by the structured kinematics when robot->structured.exact, by
+ * lsvd_pose_eval_generic() otherwise (the same results to rounding on a robot that is exact).
+ *   robot  in: finished.   q  in: joint positions (rad; m for a prismatic joint), finite.
+ *   eps    in: the singular-region bound for the region codes (as lsvd_factorise()).
+ *   pose   out: every field written.
+ * No return value, no checks. Time and memory: above.
+ */
+void lsvd_pose_eval(const lsvd_robot *robot, const real_t q[LSVD_JOINTS], real_t eps,
+                    lsvd_pose *pose);
+
+/*
+ * The same by the product of exponentials: lsvd_frames_eval() then lsvd_factorise(). Arguments
+ * as lsvd_pose_eval(). Time: fixed, about 1,000 flops. Kept as the reference and the fallback.
+ */
+void lsvd_pose_eval_generic(const lsvd_robot *robot, const real_t q[LSVD_JOINTS], real_t eps,
+                            lsvd_pose *pose);
+
+/*
+ * The tool twist J qdot at the pose (eq. 2), from the structure: w = sum z_i qdot_i, the wrist
+ * centre's velocity from the arm plane, v = v_o4 + w x h.
+ *   robot, pose  in: as evaluated.   qdot  in: joint rates.
+ *   twist        out: [v; w], m/s and rad/s.
+ * Exact for a robot whose structure is exact; within the structure's tolerances otherwise.
+ * No checks. Time: fixed, about 55 flops. Memory: stack only.
+ */
+void lsvd_pose_twist(const lsvd_robot *robot, const lsvd_pose *pose,
+                     const real_t qdot[LSVD_JOINTS], real_t twist[6]);
+
+/*
+ * Derive robot->structured from a robot whose structure checks passed (called by
+ * lsvd_robot_finish(); exact is false when the structure holds only to the checks' tolerances).
+ * O(1), stack only.
+ */
+void lsvd_pose_prepare(lsvd_robot *robot);
+
+#ifdef __cplusplus
+}
+#endif
+
+#endif /* LSVD_POSE_H */

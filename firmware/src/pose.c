@@ -1,0 +1,460 @@
+/* pose.c: structured kinematics, the pose and factors of one sample. See lsvd/pose.h. */
+#include "lsvd/pose.h"
+
+#include <string.h>
+
+#include "vec3.h"
+
+/* The structure is exact when it holds to this many units in the last place. */
+#define EXACT_ULPS LSVD_R(64.0)
+
+/* out = A M for a constant rotation M: columns moved and negated, or a full product (45 flops) */
+static void times_constant(real_t A[3][3], const lsvd_constant_rotation *M, real_t out[3][3])
+{
+    int r;
+    int j;
+    if (M->is_permutation) {
+        for (j = 0; j < 3; ++j) {
+            const uint8_t i = M->perm[j];
+            for (r = 0; r < 3; ++r) {
+                out[r][j] = M->negate[j] ? -A[r][i] : A[r][i];
+            }
+        }
+        return;
+    }
+    for (r = 0; r < 3; ++r) {
+        for (j = 0; j < 3; ++j) {
+            out[r][j] = A[r][0] * M->m[0][j] + A[r][1] * M->m[1][j] + A[r][2] * M->m[2][j];
+        }
+    }
+}
+
+/* M = M Rx: a rotation about the frame's own x touches columns 1 and 2 (12 flops) */
+static void turn_x(real_t M[3][3], real_t c, real_t s)
+{
+    int r;
+    for (r = 0; r < 3; ++r) {
+        const real_t y = M[r][1];
+        const real_t z = M[r][2];
+        M[r][1] = c * y + s * z;
+        M[r][2] = c * z - s * y;
+    }
+}
+
+/* M = M Ry: columns 0 and 2 (12 flops) */
+static void turn_y(real_t M[3][3], real_t c, real_t s)
+{
+    int r;
+    for (r = 0; r < 3; ++r) {
+        const real_t x = M[r][0];
+        const real_t z = M[r][2];
+        M[r][0] = c * x - s * z;
+        M[r][2] = s * x + c * z;
+    }
+}
+
+void lsvd_pose_eval_generic(const lsvd_robot *robot, const real_t q[LSVD_JOINTS], real_t eps,
+                            lsvd_pose *pose)
+{
+    lsvd_frames fr;
+    lsvd_frames_eval(robot, q, &fr);
+    lsvd_factorise(robot, &fr, eps, &pose->factors);
+    memcpy(pose->o4, fr.o4, sizeof pose->o4);
+    memcpy(pose->o6, fr.o6, sizeof pose->o6);
+    memcpy(pose->tool, fr.tool, sizeof pose->tool);
+}
+
+void lsvd_pose_eval(const lsvd_robot *robot, const real_t q[LSVD_JOINTS], real_t eps,
+                    lsvd_pose *pose)
+{
+    const lsvd_structure_constants *k = &robot->structured;
+    lsvd_factors *f = &pose->factors;
+    real_t A[3][3];
+    real_t G[3][3];
+    real_t e;
+    real_t beta;
+    real_t ct;
+    real_t st;
+    int r;
+    if (!k->exact) {
+        lsvd_pose_eval_generic(robot, q, eps, pose);
+        return;
+    }
+    /* the arm plane, eq. (12): the upper arm at angle a, the forearm at b = a + e */
+    if (robot->structure == LSVD_PKS) {
+        const real_t q1 = q[0] + k->q1_offset;
+        const real_t a = q[1] + k->upper_offset;
+        f->c1 = lsvd_cos(q1);
+        f->s1 = lsvd_sin(q1);
+        f->ca = lsvd_cos(a);
+        f->sa = lsvd_sin(a);
+        e = robot->fore_sign > 0 ? k->elbow_offset + q[2] : k->elbow_offset - q[2];
+    } else {
+        const real_t a = q[0] + k->upper_offset;
+        f->c1 = LSVD_R(1.0);
+        f->s1 = LSVD_R(0.0);
+        f->ca = lsvd_cos(a);
+        f->sa = lsvd_sin(a);
+        e = k->elbow_offset + q[1];
+    }
+    f->ce = lsvd_cos(e);
+    f->se = lsvd_sin(e);
+    f->cb = f->ca * f->ce - f->sa * f->se;
+    f->sb = f->sa * f->ce + f->ca * f->se;
+
+    /* the arm's turn: b itself, or b - fore_angle when that keeps C a permutation (6 flops) */
+    if (k->turn_back) {
+        ct = f->cb * k->fore_cos + f->sb * k->fore_sin;
+        st = f->sb * k->fore_cos - f->cb * k->fore_sin;
+    } else {
+        ct = f->cb;
+        st = f->sb;
+    }
+
+    /* the wrist centre, and the arm's rotation before the constant C */
+    if (robot->structure == LSVD_PKS) {
+        /* r_u: o4 along u = z0 x z1 from joint 1's axis, alpha of eq. (11) */
+        const real_t ru = k->shoulder_u + k->upper * f->ca + k->fore * f->cb;
+        f->J11_11 = -ru;
+        if (k->has_lateral) {
+            pose->o4[0] = k->base[0] + (k->lateral * f->c1 - ru * f->s1);
+            pose->o4[1] = k->base[1] + (k->lateral * f->s1 + ru * f->c1);
+        } else {
+            pose->o4[0] = k->base[0] - ru * f->s1;
+            pose->o4[1] = k->base[1] + ru * f->c1;
+        }
+        pose->o4[2] = k->shoulder_z + k->upper * f->sa + k->fore * f->sb;
+        /* Rz(q1 + offset) Rx(turn) */
+        A[0][0] = f->c1;
+        A[0][1] = -f->s1 * ct;
+        A[0][2] = f->s1 * st;
+        A[1][0] = f->s1;
+        A[1][1] = f->c1 * ct;
+        A[1][2] = -f->c1 * st;
+        A[2][0] = LSVD_R(0.0);
+        A[2][1] = st;
+        A[2][2] = ct;
+    } else {
+        f->J11_11 = LSVD_R(0.0);
+        pose->o4[0] = k->base[0] + k->upper * f->ca + k->fore * f->cb;
+        pose->o4[1] = k->base[1] + k->upper * f->sa + k->fore * f->sb;
+        pose->o4[2] = robot->lift_sign > 0 ? k->shoulder_z + q[2] : k->shoulder_z - q[2];
+        /* Rz(turn) */
+        A[0][0] = ct;
+        A[0][1] = -st;
+        A[0][2] = LSVD_R(0.0);
+        A[1][0] = st;
+        A[1][1] = ct;
+        A[1][2] = LSVD_R(0.0);
+        A[2][0] = LSVD_R(0.0);
+        A[2][1] = LSVD_R(0.0);
+        A[2][2] = LSVD_R(1.0);
+    }
+
+    /* the wrist: C, then Rx(q4), Ry(q5 - gamma), Rx(q6); z3, z4, z5 are columns on the way */
+    times_constant(A, &k->arm_to_wrist, G);
+    for (r = 0; r < 3; ++r) {
+        f->z3[r] = G[r][0];
+    }
+    turn_x(G, lsvd_cos(q[3]), lsvd_sin(q[3]));
+    for (r = 0; r < 3; ++r) {
+        f->z4[r] = G[r][1];
+    }
+    beta = q[4] - k->wrist_offset;
+    f->c5 = lsvd_cos(beta); /* z3 . z5 (paper 2.3) */
+    f->s5 = lsvd_sin(beta);
+    turn_y(G, f->c5, f->s5);
+    for (r = 0; r < 3; ++r) {
+        f->z5[r] = G[r][0];
+    }
+    turn_x(G, lsvd_cos(q[5]), lsvd_sin(q[5]));
+    times_constant(G, &k->wrist_to_tool, pose->tool);
+
+    /* h = o6 - o4 and the tool point */
+    for (r = 0; r < 3; ++r) {
+        if (k->tool_axis >= 0) {
+            f->h[r] = k->tool_offset[k->tool_axis] * G[r][k->tool_axis];
+        } else {
+            f->h[r] = G[r][0] * k->tool_offset[0] + G[r][1] * k->tool_offset[1] +
+                      G[r][2] * k->tool_offset[2];
+        }
+        pose->o6[r] = pose->o4[r] + f->h[r];
+    }
+    f->elbow = lsvd_region_of(f->ce, eps);
+    f->wrist = lsvd_region_of(f->c5, eps);
+}
+
+void lsvd_pose_twist(const lsvd_robot *robot, const lsvd_pose *pose,
+                     const real_t qdot[LSVD_JOINTS], real_t twist[6])
+{
+    const lsvd_structure_constants *k = &robot->structured;
+    const lsvd_factors *f = &pose->factors;
+    /* o4 from joint 1's axis, and the forearm in the arm plane */
+    const real_t rx = pose->o4[0] - k->base[0];
+    const real_t ry = pose->o4[1] - k->base[1];
+    const real_t fu = k->fore * f->cb;
+    const real_t fz = k->fore * f->sb;
+    real_t w[3];
+    real_t v[3];
+    int r;
+    for (r = 0; r < 3; ++r) {
+        w[r] = f->z3[r] * qdot[3] + f->z4[r] * qdot[4] + f->z5[r] * qdot[5];
+    }
+    if (robot->structure == LSVD_PKS) {
+        /* joints 2 and 3 turn about z1 (z2 = fore_sign z1): in-plane rates m2 along -u, m3
+         * along z0, from o4 - o1 = (du, dz) and o4 - o2 = (fu, fz) in the plane */
+        const real_t du = k->upper * f->ca + fu;
+        const real_t dz = k->upper * f->sa + fz;
+        real_t q23;
+        real_t m2;
+        real_t m3;
+        if (robot->fore_sign > 0) {
+            q23 = qdot[1] + qdot[2];
+            m2 = qdot[1] * dz + qdot[2] * fz;
+            m3 = qdot[1] * du + qdot[2] * fu;
+        } else {
+            q23 = qdot[1] - qdot[2];
+            m2 = qdot[1] * dz - qdot[2] * fz;
+            m3 = qdot[1] * du - qdot[2] * fu;
+        }
+        w[0] = w[0] + f->c1 * q23;
+        w[1] = w[1] + f->s1 * q23;
+        w[2] = w[2] + qdot[0];
+        v[0] = m2 * f->s1 - ry * qdot[0];
+        v[1] = rx * qdot[0] - m2 * f->c1;
+        v[2] = m3;
+    } else {
+        /* SCARA: joints 1 and 2 about z0, joint 3 along lift_sign z0 */
+        w[2] = w[2] + (qdot[0] + qdot[1]);
+        v[0] = -(ry * qdot[0] + fz * qdot[1]);
+        v[1] = rx * qdot[0] + fu * qdot[1];
+        v[2] = robot->lift_sign > 0 ? qdot[2] : -qdot[2];
+    }
+    /* v at o6 = v_o4 + w x h (eq. 3 read the other way) */
+    twist[0] = v[0] + (w[1] * f->h[2] - w[2] * f->h[1]);
+    twist[1] = v[1] + (w[2] * f->h[0] - w[0] * f->h[2]);
+    twist[2] = v[2] + (w[0] * f->h[1] - w[1] * f->h[0]);
+    twist[3] = w[0];
+    twist[4] = w[1];
+    twist[5] = w[2];
+}
+
+/* ---- constants, once per robot ---- */
+
+static void rotation_x(real_t angle, real_t R[3][3])
+{
+    const real_t c = lsvd_cos(angle);
+    const real_t s = lsvd_sin(angle);
+    memset(R, 0, 9 * sizeof R[0][0]);
+    R[0][0] = LSVD_R(1.0);
+    R[1][1] = c;
+    R[1][2] = -s;
+    R[2][1] = s;
+    R[2][2] = c;
+}
+
+static void rotation_y(real_t angle, real_t R[3][3])
+{
+    const real_t c = lsvd_cos(angle);
+    const real_t s = lsvd_sin(angle);
+    memset(R, 0, 9 * sizeof R[0][0]);
+    R[1][1] = LSVD_R(1.0);
+    R[0][0] = c;
+    R[0][2] = s;
+    R[2][0] = -s;
+    R[2][2] = c;
+}
+
+static void rotation_z(real_t angle, real_t R[3][3])
+{
+    const real_t c = lsvd_cos(angle);
+    const real_t s = lsvd_sin(angle);
+    memset(R, 0, 9 * sizeof R[0][0]);
+    R[2][2] = LSVD_R(1.0);
+    R[0][0] = c;
+    R[0][1] = -s;
+    R[1][0] = s;
+    R[1][1] = c;
+}
+
+/* out = A B (out may alias neither) */
+static void product(real_t A[3][3], real_t B[3][3], real_t out[3][3])
+{
+    int r;
+    int c;
+    for (r = 0; r < 3; ++r) {
+        for (c = 0; c < 3; ++c) {
+            out[r][c] = A[r][0] * B[0][c] + A[r][1] * B[1][c] + A[r][2] * B[2][c];
+        }
+    }
+}
+
+/* M->m as a signed permutation when every entry is 0 or +-1 to tol */
+static void classify(lsvd_constant_rotation *M, real_t tol)
+{
+    int i;
+    int j;
+    M->is_permutation = true;
+    for (j = 0; j < 3; ++j) {
+        int found = -1;
+        for (i = 0; i < 3; ++i) {
+            const real_t a = lsvd_fabs(M->m[i][j]);
+            if (lsvd_fabs(a - LSVD_R(1.0)) <= tol && found < 0) {
+                found = i;
+            } else if (a > tol) {
+                M->is_permutation = false;
+            }
+        }
+        if (found < 0) {
+            M->is_permutation = false;
+        } else {
+            M->perm[j] = (uint8_t)found;
+            M->negate[j] = M->m[found][j] < LSVD_R(0.0);
+        }
+    }
+}
+
+/* Distance of x from the line through p along the unit u. */
+static real_t off_line(const real_t x[3], const real_t p[3], const real_t u[3])
+{
+    real_t d[3];
+    real_t along;
+    int k;
+    vec3_sub(x, p, d);
+    along = vec3_dot(d, u);
+    for (k = 0; k < 3; ++k) {
+        d[k] = d[k] - along * u[k];
+    }
+    return lsvd_sqrt(vec3_dot(d, d));
+}
+
+/* Does the structure hold to rounding? (the checks of lsvd_robot_finish() hold to 1e-4) */
+static bool structure_exact(const lsvd_robot *robot, real_t tol, real_t point_tol)
+{
+    const real_t(*z)[3] = robot->axis;
+    bool ok = true;
+    int i;
+    int k;
+    for (i = 0; i < LSVD_JOINTS; ++i) {
+        ok = ok && lsvd_fabs(vec3_dot(z[i], z[i]) - LSVD_R(1.0)) <= tol;
+    }
+    ok = ok && lsvd_fabs(z[0][0]) <= tol && lsvd_fabs(z[0][1]) <= tol;
+    if (robot->structure == LSVD_PKS) {
+        const real_t sign = robot->fore_sign > 0 ? LSVD_R(1.0) : LSVD_R(-1.0);
+        ok = ok && lsvd_fabs(z[1][2]) <= tol;
+        for (k = 0; k < 3; ++k) {
+            ok = ok && lsvd_fabs(z[2][k] - sign * z[1][k]) <= tol;
+        }
+    } else {
+        for (i = 1; i < 3; ++i) {
+            ok = ok && lsvd_fabs(z[i][0]) <= tol && lsvd_fabs(z[i][1]) <= tol;
+        }
+    }
+    ok = ok && lsvd_fabs(vec3_dot(z[3], z[4])) <= tol && lsvd_fabs(vec3_dot(z[4], z[5])) <= tol;
+    for (i = 3; i < LSVD_JOINTS; ++i) {
+        ok = ok && off_line(robot->wrist_centre, robot->point[i], z[i]) <= point_tol;
+    }
+    return ok;
+}
+
+void lsvd_pose_prepare(lsvd_robot *robot)
+{
+    lsvd_structure_constants *k = &robot->structured;
+    const real_t tol = EXACT_ULPS * LSVD_EPSILON;
+    const real_t *o4 = robot->wrist_centre;
+    real_t W[3][3];   /* the home wrist frame: columns z3, z4, z3 x z4 */
+    real_t WT[3][3];  /* its transpose */
+    real_t arm[3][3]; /* the arm's constant turn back to q = 0 */
+    real_t tmp[3][3];
+    real_t Ry[3][3];
+    real_t x3x4[3];
+    real_t d[3];
+    real_t scale;
+    real_t fore_angle;
+    int r;
+    int c;
+    memset(k, 0, sizeof *k);
+    k->base[0] = robot->point[0][0];
+    k->base[1] = robot->point[0][1];
+    if (robot->structure == LSVD_PKS) {
+        const real_t *e1 = robot->axis[1];
+        const real_t u[3] = {-e1[1], e1[0], LSVD_R(0.0)}; /* z0 x z1 */
+        real_t P[3][2]; /* joints 2, 3 and the wrist centre in the plane (u, z) */
+        const real_t *pts[3] = {robot->point[1], robot->point[2], o4};
+        for (r = 0; r < 3; ++r) {
+            P[r][0] = u[0] * (pts[r][0] - k->base[0]) + u[1] * (pts[r][1] - k->base[1]);
+            P[r][1] = pts[r][2];
+        }
+        k->q1_offset = lsvd_atan2(e1[1], e1[0]);
+        k->shoulder_u = P[0][0];
+        k->shoulder_z = P[0][1];
+        k->upper_offset = lsvd_atan2(P[1][1] - P[0][1], P[1][0] - P[0][0]);
+        fore_angle = lsvd_atan2(P[2][1] - P[1][1], P[2][0] - P[1][0]);
+        k->lateral = e1[0] * (o4[0] - k->base[0]) + e1[1] * (o4[1] - k->base[1]);
+        k->has_lateral = k->lateral != LSVD_R(0.0);
+        /* the arm's constant turn back to q = 0: Rx(-fore_angle) Rz(-q1_offset) */
+        rotation_x(-fore_angle, Ry); /* (Ry as scratch here) */
+        rotation_z(-k->q1_offset, tmp);
+        product(Ry, tmp, arm);
+    } else {
+        const real_t *o1 = robot->point[1];
+        k->shoulder_z = o4[2];
+        k->upper_offset = lsvd_atan2(o1[1] - k->base[1], o1[0] - k->base[0]);
+        fore_angle = lsvd_atan2(o4[1] - o1[1], o4[0] - o1[0]);
+        /* Rz(-fore_angle) */
+        rotation_z(-fore_angle, arm);
+    }
+    k->elbow_offset = fore_angle - k->upper_offset;
+    k->wrist_offset = lsvd_atan2(robot->wrist_cos_b, robot->wrist_cos_a);
+    k->upper = LSVD_R(1.0) / robot->inv_upper;
+    k->fore = LSVD_R(1.0) / robot->inv_fore;
+
+    vec3_cross(robot->axis[3], robot->axis[4], x3x4);
+    for (r = 0; r < 3; ++r) {
+        W[r][0] = robot->axis[3][r];
+        W[r][1] = robot->axis[4][r];
+        W[r][2] = x3x4[r];
+        for (c = 0; c < 3; ++c) {
+            WT[c][r] = W[r][c];
+        }
+    }
+    /* C = (the arm's turn back) W; when that is no permutation but W turned back by q1's offset
+     * alone is, the arm turns by b - fore_angle instead (an elbow offset such as the PUMA's) */
+    k->fore_cos = lsvd_cos(fore_angle);
+    k->fore_sin = lsvd_sin(fore_angle);
+    product(arm, W, k->arm_to_wrist.m);
+    classify(&k->arm_to_wrist, tol);
+    if (!k->arm_to_wrist.is_permutation) {
+        lsvd_constant_rotation turned;
+        if (robot->structure == LSVD_PKS) {
+            rotation_z(-k->q1_offset, arm);
+        } else {
+            rotation_z(LSVD_R(0.0), arm);
+        }
+        product(arm, W, turned.m);
+        classify(&turned, tol);
+        if (turned.is_permutation) {
+            k->arm_to_wrist = turned;
+            k->turn_back = true;
+        }
+    }
+    /* K = Ry(gamma) W^T tool, and the tool point in the same frame */
+    rotation_y(k->wrist_offset, Ry);
+    product(Ry, WT, tmp);
+    product(tmp, robot->tool_rotation, k->wrist_to_tool.m);
+    vec3_sub(robot->tool_position, o4, d);
+    for (r = 0; r < 3; ++r) {
+        k->tool_offset[r] = tmp[r][0] * d[0] + tmp[r][1] * d[1] + tmp[r][2] * d[2];
+    }
+    scale = LSVD_R(1.0) + lsvd_sqrt(vec3_dot(d, d));
+    k->tool_axis = -1;
+    for (r = 0; r < 3; ++r) {
+        if (lsvd_fabs(k->tool_offset[(r + 1) % 3]) <= tol * scale &&
+            lsvd_fabs(k->tool_offset[(r + 2) % 3]) <= tol * scale) {
+            k->tool_axis = (int8_t)r;
+        }
+    }
+    classify(&k->wrist_to_tool, tol);
+    scale = scale + k->upper + k->fore + lsvd_fabs(k->lateral);
+    k->exact = structure_exact(robot, tol, tol * scale);
+}
