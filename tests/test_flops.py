@@ -76,7 +76,15 @@ def test_counter_detects_an_excess(root, tmp_path):
     # the same sources as the Makefile's FLOP_SRC, with the patched kernel
     sources = [
         fw / "src" / f
-        for f in ("robot.c", "kinematics.c", "pose.c", "controller.c", "path.c", "reference.c", "servo.c")
+        for f in (
+            "robot.c",
+            "kinematics.c",
+            "pose.c",
+            "controller.c",
+            "path.c",
+            "reference.c",
+            "servo.c",
+        )
     ] + [tmp_path / "lsvd.c"]
     subprocess.run(
         [
@@ -110,12 +118,24 @@ def test_help_and_bad_arguments(root):
 
 
 def test_the_whole_cycle_is_counted_for_every_preset(flops):
-    """The cycle of every preset is counted (its kernel, kinematics, error, limits), and it is
-    more than the kernel alone: the figure the structured kinematics are to bring down."""
+    """The cycle of every preset is counted (its kinematics, error, shaping, inverse, limits)
+    with the structured kinematics and with the generic ones, run for run: the structured
+    kinematics cost less than a ninth of the product of exponentials, and the cycle a third at most."""
     result = json.loads(flops.stdout.strip().splitlines()[-1])
     rows = [ln.split() for ln in flops.stdout.splitlines() if ln.startswith("cycle ")]
-    robots = {r[1]: (int(r[2]), int(r[4])) for r in rows if r[1] != "robot"}
-    assert set(robots) == {"irb2000", "zebra0", "scara", "puma560", "irb140", "kr5"}
-    for robot, (worst, construction) in robots.items():
+    table = {
+        r[1]: [int(x) for x in (r[2], r[4], r[5], r[6], r[7])] for r in rows if r[1] != "robot"
+    }
+    assert set(table) == {"irb2000", "zebra0", "scara", "puma560", "irb140", "kr5"}
+    for robot, (worst, kinematics, generic_worst, generic_kinematics, goal) in table.items():
         assert result[f"cycle_{robot}_max"] == worst
-        assert worst > construction > result.get(f"{robot}_worst", result["scara_worst"])
+        assert result[f"cycle_{robot}_generic_max"] == generic_worst
+        kernel = result.get(f"{robot}_worst", result["scara_worst"])
+        assert worst > kinematics > kernel
+        assert 9 * kinematics < generic_kinematics, robot
+        assert 3 * worst < generic_worst, robot
+        assert goal == (350 if robot in ("puma560", "irb140", "kr5") else 300)
+        assert (
+            "above the goal"
+            in next(ln for ln in flops.stdout.splitlines() if ln.startswith(f"cycle {robot} "))
+        ) == (worst > goal)

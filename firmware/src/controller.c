@@ -450,7 +450,11 @@ int lsvd_controller_step(lsvd_controller *ctrl, const real_t current_angle[6], r
         }
     }
 
-    lsvd_pose_eval(&cfg->robot, q, ctrl->params.eps, &pose);
+    if (cfg->generic_kinematics) {
+        lsvd_pose_eval_generic(&cfg->robot, q, ctrl->params.eps, &pose);
+    } else {
+        lsvd_pose_eval(&cfg->robot, q, ctrl->params.eps, &pose);
+    }
     memcpy(ctrl->status.position, pose.o6, sizeof ctrl->status.position);
     memcpy(ctrl->tool_rotation, pose.tool, sizeof ctrl->tool_rotation);
     ctrl->have_pose = true;

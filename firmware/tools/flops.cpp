@@ -15,6 +15,7 @@
 #include <string>
 
 #include "lsvd/controller.h"
+#include "lsvd/pose.h"
 #include "lsvd/kinematics.h"
 #include "lsvd/lsvd.h"
 #include "lsvd/robot.h"
@@ -102,14 +103,15 @@ namespace
 {
 
 /* The flops of lsvd_controller_step over 1120 cycles (8 s) of a preset's default path from its
- * home pose, with one method: the worst cycle, the mean, and the kinematics and factors
- * (lsvd_frames_eval + lsvd_factorise) at the start. */
+ * home pose, with one method and the structured or the generic kinematics: the worst cycle, the
+ * mean, and the kinematics and factors alone at the home pose (lsvd_pose_eval, or
+ * lsvd_pose_eval_generic). */
 struct CycleCount {
     unsigned long long worst, construction;
     double mean;
 };
 
-CycleCount count_cycles(const char *preset, lsvd_ctrl_method method)
+CycleCount count_cycles(const char *preset, lsvd_ctrl_method method, bool generic)
 {
     lsvd_controller_config cfg;
     static lsvd_controller ctrl;
@@ -118,6 +120,7 @@ CycleCount count_cycles(const char *preset, lsvd_ctrl_method method)
     real_t force[6];
     lsvd_controller_config_init(&cfg, preset);
     cfg.method = method;
+    cfg.generic_kinematics = generic;
     lsvd_controller_init(&ctrl, &cfg);
     lsvd_robot_preset_home(preset, home);
     for (int j = 0; j < 6; ++j) {
@@ -125,11 +128,13 @@ CycleCount count_cycles(const char *preset, lsvd_ctrl_method method)
         q[j] = prismatic ? home[j] : home[j] * real_t(0.017453292519943295);
         force[j] = real_t(0.0);
     }
-    lsvd_frames frames;
-    lsvd_factors factors;
+    lsvd_pose pose;
     lsvd_flops = 0;
-    lsvd_frames_eval(&cfg.robot, q, &frames);
-    lsvd_factorise(&cfg.robot, &frames, cfg.eps, &factors);
+    if (generic) {
+        lsvd_pose_eval_generic(&cfg.robot, q, cfg.eps, &pose);
+    } else {
+        lsvd_pose_eval(&cfg.robot, q, cfg.eps, &pose);
+    }
     CycleCount c{0, lsvd_flops, 0.0};
     unsigned long long sum = 0;
     const int n = 1120;
@@ -169,24 +174,39 @@ static void cycle_flops(std::string &json)
         "\nwhole control cycle (lsvd_controller_step), irb2000, paper scenario, 1120 cycles:\n");
     std::printf("%-22s %10s %10s\n", "method", "max", "mean");
     for (int m = 0; m < 4; ++m) {
-        const CycleCount c = count_cycles("irb2000", (lsvd_ctrl_method)m);
+        const CycleCount c = count_cycles("irb2000", (lsvd_ctrl_method)m, false);
         std::printf("%-22s %10llu %10.0f\n", methods[m], c.worst, c.mean);
         json_cycle(json, methods[m], c.worst);
     }
 }
 
-/* The lsvd cycle of every preset, on its own path from its home pose: the whole step, and the
- * part of it that builds the kinematics and the factors. */
+/* The lsvd cycle of every preset, on its own path from its home pose: the whole step with the
+ * structured kinematics and with the generic ones, and the kinematics and factors alone. The
+ * goal: at most 300 flops per cycle on the paper's family (PKS skeletons and the SCARA), 350 on
+ * the industrial 6R arms (lateral and elbow offsets); reported, with the margin. */
 static void cycle_per_robot(std::string &json)
 {
     std::printf(
         "\nwhole lsvd cycle per robot (its default path from its home pose, 1120 cycles):\n");
-    std::printf("cycle %-10s %10s %10s %22s\n", "robot", "max", "mean", "kinematics+factors");
+    std::printf("cycle %-10s %10s %10s %12s %12s %12s %6s\n", "robot", "max", "mean",
+                "kinematics", "generic max", "generic kin", "goal");
     for (int r = 0; lsvd_robot_preset_name(r) != nullptr; ++r) {
         const char *name = lsvd_robot_preset_name(r);
-        const CycleCount c = count_cycles(name, LSVD_CTRL_LSVD);
-        std::printf("cycle %-10s %10llu %10.0f %22llu\n", name, c.worst, c.mean, c.construction);
+        const bool industrial = std::strcmp(name, "puma560") == 0 ||
+                                std::strcmp(name, "irb140") == 0 || std::strcmp(name, "kr5") == 0;
+        const unsigned long long goal = industrial ? 350 : 300;
+        const CycleCount c = count_cycles(name, LSVD_CTRL_LSVD, false);
+        const CycleCount g = count_cycles(name, LSVD_CTRL_LSVD, true);
+        std::printf("cycle %-10s %10llu %10.0f %12llu %12llu %12llu %6llu%s\n", name, c.worst,
+                    c.mean, c.construction, g.worst, g.construction, goal,
+                    c.worst > goal ? "  above the goal" : "");
         json_cycle(json, name, c.worst);
+        char buf[160];
+        std::snprintf(buf, sizeof buf,
+                      ", \"cycle_%s_kinematics\": %llu, \"cycle_%s_generic_max\": %llu, "
+                      "\"cycle_%s_generic_kinematics\": %llu, \"cycle_%s_goal\": %llu",
+                      name, c.construction, name, g.worst, name, g.construction, name, goal);
+        json += buf;
     }
 }
 
@@ -246,12 +266,11 @@ int main(int argc, char **argv)
                 real_t xdot[6];
                 for (int j = 0; j < 6; ++j)
                     xdot[j] = real_t(uniform(-1.0, 1.0));
-                lsvd_frames frames;
-                lsvd_factors factors;
+                lsvd_pose pose;
                 lsvd_flops = 0;
-                lsvd_frames_eval(&robot, q, &frames);
-                lsvd_factorise(&robot, &frames, params.eps, &factors);
+                lsvd_pose_eval(&robot, q, params.eps, &pose);
                 const unsigned long long construction = lsvd_flops;
+                const lsvd_factors &factors = pose.factors;
                 real_t qdot[6];
                 lsvd_flops = 0;
                 const int mask =

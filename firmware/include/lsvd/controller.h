@@ -45,12 +45,15 @@
  * controller all six are 0 then); next_angle is never NaN. A fault does not latch: the next
  * valid call resumes (a streamed target that arrives again ends a timeout).
  *
- * Time: one lsvd_frames_eval, one factorisation, one inverse and one lsvd_jacobian (the step's
- * tool twist; a second one for DLSI and pinv) per call; bounded, no loops that depend on data
- * except the DLSI/pinv reference solvers' fixed sweep bound. `make flops` counts 1,461 flops per
- * call with the local inverse, about 11,500 with DLSI or pinv. Memory: the controller is 728
- * bytes in the float build (1,424 in double); about 1.1 KiB of stack at most on a Cortex-M4F,
- * through DLSI (docs/platforms.md).
+ * Time: with the local inverse, one lsvd_pose_eval (the structured kinematics and the factors,
+ * pose.h), one inverse and, where the inverse is not exact (a singular region) or a joint limit
+ * changed the step, one lsvd_pose_twist (the step's tool twist); DLSI, pinv, WDLS and Servo add
+ * the generic frames and J. Bounded, no loops that depend on data except the DLSI/pinv reference
+ * solvers' fixed sweep bound. `make flops` counts the whole step per preset (docs/algorithm.md):
+ * on the irb2000's paper scenario 389 flops at most with the local inverse (1,461 with the
+ * generic kinematics), about 11,400 with DLSI or pinv. Memory: the controller is about 1 KiB
+ * in the float build (its robot's constants included); about 1.1 KiB of stack at most on a
+ * Cortex-M4F, through DLSI (docs/platforms.md).
  */
 #ifndef LSVD_CONTROLLER_H
 #define LSVD_CONTROLLER_H
@@ -140,6 +143,9 @@ typedef struct {
                                        servo_lower; 30 (LSVD_SERVO_HARD_STOP) */
     real_t servo_leaving;           /* LSVD_CTRL_SERVO: the leaving ramp's length over the
                                        approaching one, >= 1; 2 (LSVD_SERVO_LEAVING) */
+    bool generic_kinematics;        /* true: the product of exponentials every sample
+                                       (lsvd_pose_eval_generic, pose.h), the reference the
+                                       structured kinematics are measured against; false */
 } lsvd_controller_config;
 
 /* Bits of lsvd_controller_status.limited */
