@@ -98,7 +98,16 @@ static int write_out(const char *prefix, const char *name, const double *q, size
     return 0;
 }
 
-enum { S_KERNEL, S_KERNEL_RESTRICTED, S_FROM_Q, S_DLSI, S_PINV, S_LAPACK, S_COUNT };
+enum {
+    S_KERNEL,
+    S_KERNEL_RESTRICTED,
+    S_FROM_Q,
+    S_FROM_Q_GENERIC,
+    S_DLSI,
+    S_PINV,
+    S_LAPACK,
+    S_COUNT
+};
 
 static int solvers(const char *robot_name, const char *in_path, const char *prefix)
 {
@@ -112,9 +121,13 @@ static int solvers(const char *robot_name, const char *in_path, const char *pref
     double *in;
     double *out;
     double *ns;
-    const char *names[S_COUNT] = {"lsvd_kernel", "lsvd_kernel_elbow_restricted",
-                                  "lsvd_from_q", "dlsi",
-                                  "pinv_jacobi", "lapack_dgesvd_pinv"};
+    const char *names[S_COUNT] = {"lsvd_kernel",
+                                  "lsvd_kernel_elbow_restricted",
+                                  "lsvd_from_q",
+                                  "lsvd_from_q_generic",
+                                  "dlsi",
+                                  "pinv_jacobi",
+                                  "lapack_dgesvd_pinv"};
     if (f == NULL || lsvd_robot_preset(&robot, robot_name) != 0) {
         fprintf(stderr, "bench: cannot read %s or unknown robot %s\n", in_path, robot_name);
         return 2;
@@ -171,6 +184,9 @@ static int solvers(const char *robot_name, const char *in_path, const char *pref
             case S_FROM_Q:
                 lsvd_solve(&robot, q, x, params.eps, LSVD_METHOD_LSVD, qd);
                 break;
+            case S_FROM_Q_GENERIC:
+                lsvd_solve_generic(&robot, q, x, params.eps, LSVD_METHOD_LSVD, qd);
+                break;
             case S_DLSI:
                 lsvd_dlsi_inverse(J, params.eps, x, qd);
                 break;
@@ -224,7 +240,7 @@ static int solvers(const char *robot_name, const char *in_path, const char *pref
     return 0;
 }
 
-static int cycle(long cycles, const char *robot)
+static int cycle(long cycles, const char *robot, bool generic)
 {
     static lsvd_controller ctrl;
     lsvd_controller_config cfg;
@@ -233,8 +249,12 @@ static int cycle(long cycles, const char *robot)
     double *ns = malloc((size_t)cycles * sizeof(double));
     double *cyc = malloc((size_t)cycles * sizeof(double));
     long k;
-    if (lsvd_controller_config_init(&cfg, robot) != 0 || lsvd_controller_init(&ctrl, &cfg) != 0) {
+    if (lsvd_controller_config_init(&cfg, robot) != 0) {
         fprintf(stderr, "bench: unknown robot %s\n", robot);
+        return 2;
+    }
+    cfg.generic_kinematics = generic;
+    if (lsvd_controller_init(&ctrl, &cfg) != 0) {
         return 2;
     }
     if (ns == NULL || cyc == NULL) {
@@ -269,10 +289,12 @@ int main(int argc, char **argv)
     if (argc == 5 && strcmp(argv[1], "solvers") == 0) {
         return solvers(argv[2], argv[3], argv[4]);
     }
-    if ((argc == 3 || argc == 4) && strcmp(argv[1], "cycle") == 0) {
-        return cycle(atol(argv[2]), argc == 4 ? argv[3] : "irb2000");
+    if ((argc >= 3 && argc <= 5) && strcmp(argv[1], "cycle") == 0) {
+        return cycle(atol(argv[2]), argc >= 4 ? argv[3] : "irb2000",
+                     argc == 5 && strcmp(argv[4], "generic") == 0);
     }
-    fprintf(stderr, "usage: bench solvers ROBOT IN.bin OUT_PREFIX | bench cycle CYCLES [ROBOT]\n"
+    fprintf(stderr, "usage: bench solvers ROBOT IN.bin OUT_PREFIX | bench cycle CYCLES [ROBOT "
+                    "[generic]]\n"
                     "(run by `make bench`; see host/lsvd/bench.py)\n");
     return 2;
 }

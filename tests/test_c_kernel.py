@@ -11,6 +11,7 @@ import pytest
 FILES = (
     "lsvd.c",
     "kinematics.c",
+    "pose.c",
     "robot.c",
     "reference.c",
     "solve.c",
@@ -24,7 +25,7 @@ FILES = (
     "servo.c",
 )
 # every branch, the CANopen node's defensive ones too (driven through its C API)
-FULL_BRANCH_COVERAGE = ("lsvd.c", "kinematics.c", "sdo.c", "error.c", "node.c", "od.c")
+FULL_BRANCH_COVERAGE = ("lsvd.c", "kinematics.c", "pose.c", "sdo.c", "error.c", "node.c", "od.c")
 
 
 @pytest.mark.parametrize("precision", ["f32", "f64"])

@@ -341,8 +341,7 @@ static bool clip_norm(const lsvd_controller *ctrl, real_t v[3], int which)
 }
 
 /* Move v at most tool limit `which` away from prev; true when it limited. */
-static bool limit_change(const lsvd_controller *ctrl, real_t v[3], const real_t prev[3],
-                         int which)
+static bool limit_change(const lsvd_controller *ctrl, real_t v[3], const real_t prev[3], int which)
 {
     real_t d[3];
     int k;

@@ -184,8 +184,8 @@ void lsvd_pose_eval(const lsvd_robot *robot, const real_t q[LSVD_JOINTS], real_t
     f->wrist = lsvd_region_of(f->c5, eps);
 }
 
-void lsvd_pose_twist(const lsvd_robot *robot, const lsvd_pose *pose,
-                     const real_t qdot[LSVD_JOINTS], real_t twist[6])
+void lsvd_pose_twist(const lsvd_robot *robot, const lsvd_pose *pose, const real_t qdot[LSVD_JOINTS],
+                     real_t twist[6])
 {
     const lsvd_structure_constants *k = &robot->structured;
     const lsvd_factors *f = &pose->factors;
@@ -289,7 +289,8 @@ static void product(real_t A[3][3], real_t B[3][3], real_t out[3][3])
     }
 }
 
-/* M->m as a signed permutation when every entry is 0 or +-1 to tol */
+/* M->m as a signed permutation when every entry is 0 or +-1 to tol (a rotation: at most one
+ * +-1 in a column) */
 static void classify(lsvd_constant_rotation *M, real_t tol)
 {
     int i;
@@ -299,7 +300,7 @@ static void classify(lsvd_constant_rotation *M, real_t tol)
         int found = -1;
         for (i = 0; i < 3; ++i) {
             const real_t a = lsvd_fabs(M->m[i][j]);
-            if (lsvd_fabs(a - LSVD_R(1.0)) <= tol && found < 0) {
+            if (lsvd_fabs(a - LSVD_R(1.0)) <= tol) {
                 found = i;
             } else if (a > tol) {
                 M->is_permutation = false;
@@ -312,6 +313,11 @@ static void classify(lsvd_constant_rotation *M, real_t tol)
             M->negate[j] = M->m[found][j] < LSVD_R(0.0);
         }
     }
+}
+
+static real_t larger(real_t a, real_t b)
+{
+    return a > b ? a : b;
 }
 
 /* Distance of x from the line through p along the unit u. */
@@ -328,33 +334,34 @@ static real_t off_line(const real_t x[3], const real_t p[3], const real_t u[3])
     return lsvd_sqrt(vec3_dot(d, d));
 }
 
-/* Does the structure hold to rounding? (the checks of lsvd_robot_finish() hold to 1e-4) */
-static bool structure_exact(const lsvd_robot *robot, real_t tol, real_t point_tol)
+/* How far the structure is from exact (the checks of lsvd_robot_finish() allow 1e-4): the
+ * largest deviation of a direction, and of a wrist axis from the wrist centre over scale. */
+static real_t structure_deviation(const lsvd_robot *robot, real_t scale)
 {
     const real_t(*z)[3] = robot->axis;
-    bool ok = true;
+    const real_t sign = robot->fore_sign > 0 ? LSVD_R(1.0) : LSVD_R(-1.0);
+    real_t dev = larger(lsvd_fabs(z[0][0]), lsvd_fabs(z[0][1]));
     int i;
     int k;
     for (i = 0; i < LSVD_JOINTS; ++i) {
-        ok = ok && lsvd_fabs(vec3_dot(z[i], z[i]) - LSVD_R(1.0)) <= tol;
+        dev = larger(dev, lsvd_fabs(vec3_dot(z[i], z[i]) - LSVD_R(1.0)));
     }
-    ok = ok && lsvd_fabs(z[0][0]) <= tol && lsvd_fabs(z[0][1]) <= tol;
     if (robot->structure == LSVD_PKS) {
-        const real_t sign = robot->fore_sign > 0 ? LSVD_R(1.0) : LSVD_R(-1.0);
-        ok = ok && lsvd_fabs(z[1][2]) <= tol;
+        dev = larger(dev, lsvd_fabs(z[1][2]));
         for (k = 0; k < 3; ++k) {
-            ok = ok && lsvd_fabs(z[2][k] - sign * z[1][k]) <= tol;
+            dev = larger(dev, lsvd_fabs(z[2][k] - sign * z[1][k]));
         }
     } else {
         for (i = 1; i < 3; ++i) {
-            ok = ok && lsvd_fabs(z[i][0]) <= tol && lsvd_fabs(z[i][1]) <= tol;
+            dev = larger(dev, larger(lsvd_fabs(z[i][0]), lsvd_fabs(z[i][1])));
         }
     }
-    ok = ok && lsvd_fabs(vec3_dot(z[3], z[4])) <= tol && lsvd_fabs(vec3_dot(z[4], z[5])) <= tol;
+    dev = larger(dev, lsvd_fabs(vec3_dot(z[3], z[4])));
+    dev = larger(dev, lsvd_fabs(vec3_dot(z[4], z[5])));
     for (i = 3; i < LSVD_JOINTS; ++i) {
-        ok = ok && off_line(robot->wrist_centre, robot->point[i], z[i]) <= point_tol;
+        dev = larger(dev, off_line(robot->wrist_centre, robot->point[i], z[i]) / scale);
     }
-    return ok;
+    return dev;
 }
 
 void lsvd_pose_prepare(lsvd_robot *robot)
@@ -456,5 +463,5 @@ void lsvd_pose_prepare(lsvd_robot *robot)
     }
     classify(&k->wrist_to_tool, tol);
     scale = scale + k->upper + k->fore + lsvd_fabs(k->lateral);
-    k->exact = structure_exact(robot, tol, tol * scale);
+    k->exact = structure_deviation(robot, scale) <= tol;
 }

@@ -3,18 +3,34 @@
 
 #include <stddef.h>
 
-int lsvd_solve(const lsvd_robot *robot, const real_t q[6], const real_t xdot[6], real_t eps,
-               lsvd_method method, real_t qdot[6])
+#include "lsvd/pose.h"
+
+static int solve_at(const lsvd_robot *robot, const real_t q[6], const real_t xdot[6], real_t eps,
+                    lsvd_method method, real_t qdot[6], bool generic)
 {
-    lsvd_frames frames;
-    lsvd_factors factors;
+    lsvd_pose pose;
     lsvd_params params;
     if (robot == NULL || q == NULL || lsvd_params_init(&params, eps) != 0) {
         return lsvd_inverse(NULL, NULL, method, NULL, xdot, qdot);
     }
-    lsvd_frames_eval(robot, q, &frames);
-    lsvd_factorise(robot, &frames, eps, &factors);
-    return lsvd_inverse(robot, &params, method, &factors, xdot, qdot);
+    if (generic) {
+        lsvd_pose_eval_generic(robot, q, eps, &pose);
+    } else {
+        lsvd_pose_eval(robot, q, eps, &pose);
+    }
+    return lsvd_inverse(robot, &params, method, &pose.factors, xdot, qdot);
+}
+
+int lsvd_solve(const lsvd_robot *robot, const real_t q[6], const real_t xdot[6], real_t eps,
+               lsvd_method method, real_t qdot[6])
+{
+    return solve_at(robot, q, xdot, eps, method, qdot, false);
+}
+
+int lsvd_solve_generic(const lsvd_robot *robot, const real_t q[6], const real_t xdot[6], real_t eps,
+                       lsvd_method method, real_t qdot[6])
+{
+    return solve_at(robot, q, xdot, eps, method, qdot, true);
 }
 
 /* J at q (robot and q non-NULL): LSVD_OK, or LSVD_ERR_ARGUMENT with J untouched. */

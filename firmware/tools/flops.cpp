@@ -188,8 +188,8 @@ static void cycle_per_robot(std::string &json)
 {
     std::printf(
         "\nwhole lsvd cycle per robot (its default path from its home pose, 1120 cycles):\n");
-    std::printf("cycle %-10s %10s %10s %12s %12s %12s %6s\n", "robot", "max", "mean",
-                "kinematics", "generic max", "generic kin", "goal");
+    std::printf("cycle %-10s %10s %10s %12s %12s %12s %6s\n", "robot", "max", "mean", "kinematics",
+                "generic max", "generic kin", "goal");
     for (int r = 0; lsvd_robot_preset_name(r) != nullptr; ++r) {
         const char *name = lsvd_robot_preset_name(r);
         const bool industrial = std::strcmp(name, "puma560") == 0 ||

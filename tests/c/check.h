@@ -20,5 +20,6 @@ extern int failed;
     } while (0)
 
 void test_node(void); /* test_node.c */
+void test_pose(void); /* test_pose.c */
 
 #endif

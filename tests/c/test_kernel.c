@@ -663,6 +663,7 @@ int main(void)
     test_controller();
     test_stream_limits();
     test_node();
+    test_pose();
     test_branches();
     test_arguments();
     test_reference();

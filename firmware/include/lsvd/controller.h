@@ -191,9 +191,9 @@ typedef struct {
     real_t last[6];
     lsvd_controller_status status;
     /* derived from the configuration by lsvd_controller_init(), so that a step only compares */
-    real_t reading_min[6]; /* q_min - limit_tolerance: a reading below is a fault */
-    real_t reading_max[6]; /* q_max + limit_tolerance */
-    real_t step_max_up[6]; /* the largest step of each joint, min(qdot_max dt, step_max) */
+    real_t reading_min[6];      /* q_min - limit_tolerance: a reading below is a fault */
+    real_t reading_max[6];      /* q_max + limit_tolerance */
+    real_t step_max_up[6];      /* the largest step of each joint, min(qdot_max dt, step_max) */
     real_t step_max_down[6];    /* its negative */
     uint8_t step_limit_kind[6]; /* LSVD_LIMIT_SPEED or _STEP (both when equal): which binds */
     real_t half_gain;           /* gain / 2: K e_o with e_o = 1/2 sum n x n_d */

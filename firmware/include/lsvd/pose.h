@@ -75,8 +75,8 @@ void lsvd_pose_eval_generic(const lsvd_robot *robot, const real_t q[LSVD_JOINTS]
  * Exact for a robot whose structure is exact; within the structure's tolerances otherwise.
  * No checks. Time: fixed, about 55 flops. Memory: stack only.
  */
-void lsvd_pose_twist(const lsvd_robot *robot, const lsvd_pose *pose,
-                     const real_t qdot[LSVD_JOINTS], real_t twist[6]);
+void lsvd_pose_twist(const lsvd_robot *robot, const lsvd_pose *pose, const real_t qdot[LSVD_JOINTS],
+                     real_t twist[6]);
 
 /*
  * Derive robot->structured from a robot whose structure checks passed (called by

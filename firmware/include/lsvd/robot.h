@@ -60,25 +60,25 @@ typedef struct {
  * rad, lengths in m. The arm plane of the PKS is spanned by u = z0 x z1 and z0; of the SCARA it
  * is the horizontal plane. */
 typedef struct {
-    bool exact;            /* the structure holds to rounding: lsvd_pose_eval() may use these */
-    real_t q1_offset;      /* PKS: z1 = [cos(q1 + q1_offset), sin(q1 + q1_offset), 0] */
-    real_t upper_offset;   /* arm-plane angle of the upper arm at q = 0 */
-    real_t elbow_offset;   /* elbow angle (upper arm to forearm) at q = 0 */
-    real_t wrist_offset;   /* gamma: c5 = z3 . z5 = cos(q5 - gamma) */
-    real_t upper;          /* upper-arm length in the arm plane */
-    real_t fore;           /* elbow-to-wrist-centre length in the arm plane */
-    real_t base[2];        /* x, y of joint 1's axis */
-    real_t shoulder_u;     /* PKS: joint 2's axis in the arm plane, along u from joint 1's axis */
-    real_t shoulder_z;     /* PKS: its height; SCARA: the wrist centre's height at q3 = 0 */
-    real_t lateral;        /* PKS: z1 . (o4 - o0), exactly (lateral_offset is it, or 0 if tiny) */
-    bool has_lateral;      /* lateral != 0 */
-    bool turn_back;        /* the arm's rotation is Rx (SCARA: Rz) of b - fore_angle, not of b */
-    real_t fore_cos;       /* cos and sin of fore_angle, the forearm's arm-plane angle at q = 0 */
+    bool exact;          /* the structure holds to rounding: lsvd_pose_eval() may use these */
+    real_t q1_offset;    /* PKS: z1 = [cos(q1 + q1_offset), sin(q1 + q1_offset), 0] */
+    real_t upper_offset; /* arm-plane angle of the upper arm at q = 0 */
+    real_t elbow_offset; /* elbow angle (upper arm to forearm) at q = 0 */
+    real_t wrist_offset; /* gamma: c5 = z3 . z5 = cos(q5 - gamma) */
+    real_t upper;        /* upper-arm length in the arm plane */
+    real_t fore;         /* elbow-to-wrist-centre length in the arm plane */
+    real_t base[2];      /* x, y of joint 1's axis */
+    real_t shoulder_u;   /* PKS: joint 2's axis in the arm plane, along u from joint 1's axis */
+    real_t shoulder_z;   /* PKS: its height; SCARA: the wrist centre's height at q3 = 0 */
+    real_t lateral;      /* PKS: z1 . (o4 - o0), exactly (lateral_offset is it, or 0 if tiny) */
+    bool has_lateral;    /* lateral != 0 */
+    bool turn_back;      /* the arm's rotation is Rx (SCARA: Rz) of b - fore_angle, not of b */
+    real_t fore_cos;     /* cos and sin of fore_angle, the forearm's arm-plane angle at q = 0 */
     real_t fore_sin;
     lsvd_constant_rotation arm_to_wrist;  /* C: the home wrist frame in the arm's frame */
     lsvd_constant_rotation wrist_to_tool; /* K: the tool frame in the wrist's frame */
-    real_t tool_offset[3]; /* o6 - o4 in the wrist's frame */
-    int8_t tool_axis;      /* 0..2 when tool_offset lies on that axis, -1 otherwise */
+    real_t tool_offset[3];                /* o6 - o4 in the wrist's frame */
+    int8_t tool_axis; /* 0..2 when tool_offset lies on that axis, -1 otherwise */
 } lsvd_structure_constants;
 
 /* A robot model. Set the first block (or use a constructor below), then lsvd_robot_finish(): the
@@ -106,8 +106,8 @@ typedef struct {
     int8_t lift_sign;        /* SCARA: +1 when joint 3 moves along +z, -1 along -z */
     real_t wrist_cos_a;      /* z3 . z5 = wrist_cos_a cos q5 + wrist_cos_b sin q5 */
     real_t wrist_cos_b;
-    real_t reach_centre[3]; /* the tool point is always within reach_radius of */
-    real_t reach_radius;    /* this point (a bound, for rejecting targets) */
+    real_t reach_centre[3];              /* the tool point is always within reach_radius of */
+    real_t reach_radius;                 /* this point (a bound, for rejecting targets) */
     lsvd_structure_constants structured; /* the structured kinematics' constants (pose.h) */
 } lsvd_robot;
 

@@ -32,17 +32,25 @@ extern "C" {
 #endif
 
 /*
- * Local SVD inverse at q: lsvd_params_init(), lsvd_frames_eval(), lsvd_factorise(),
- * lsvd_inverse().
+ * Local SVD inverse at q: lsvd_params_init(), lsvd_pose_eval() (the structured kinematics,
+ * pose.h), lsvd_inverse().
  *   robot   in: finished (robot.h).      q     in: rad (m for a prismatic joint), finite.
  *   xdot    in: m/s and rad/s.           eps   in: region bound, finite and > 0 (0.04).
  *   method  in: as lsvd_inverse().       qdot  out: rad/s (m/s), written on every call.
  * Returns the region mask (LSVD_REGION_*, >= 0), or with qdot zeroed (unless NULL)
  * LSVD_ERR_ARGUMENT (a NULL pointer, a bad eps) or LSVD_ERR_ELBOW_RESTRICTED.
- * Time: fixed, about 1,100 flops. Memory: stack only, no state.
+ * Time: fixed, five sin/cos pairs and about 150 flops on the presets. Memory: stack only.
  */
 int lsvd_solve(const lsvd_robot *robot, const real_t q[6], const real_t xdot[6], real_t eps,
                lsvd_method method, real_t qdot[6]);
+
+/*
+ * The same through the product of exponentials (lsvd_pose_eval_generic(), pose.h): the
+ * reference lsvd_solve() is measured against. Arguments, results and errors as lsvd_solve().
+ * Time: fixed, six sin/cos pairs and about 1,060 flops.
+ */
+int lsvd_solve_generic(const lsvd_robot *robot, const real_t q[6], const real_t xdot[6], real_t eps,
+                       lsvd_method method, real_t qdot[6]);
 
 /*
  * DLSI at q: lsvd_frames_eval(), lsvd_jacobian(), lsvd_dlsi_inverse(); arguments as
