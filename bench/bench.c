@@ -20,6 +20,7 @@
 #include "lsvd/controller.h"
 #include "lsvd/kinematics.h"
 #include "lsvd/lsvd.h"
+#include "lsvd/pose.h"
 #include "lsvd/reference.h"
 #include "lsvd/solve.h"
 #if defined(LSVD_REAL_DOUBLE) && defined(WITH_LAPACKE)
@@ -163,23 +164,23 @@ static int solvers(const char *robot_name, const char *in_path, const char *pref
             real_t x[6];
             real_t qd[6];
             lsvd_frames fr;
-            lsvd_factors fa;
+            lsvd_pose pose;
             real_t J[36];
             uint64_t c0;
             uint64_t c1;
             int i;
             to_real6(in + 12 * k, q);
             to_real6(in + 12 * k + 6, x);
+            lsvd_pose_eval(&robot, q, params.eps, &pose);
             lsvd_frames_eval(&robot, q, &fr);
-            lsvd_factorise(&robot, &fr, params.eps, &fa);
             lsvd_jacobian(&robot, &fr, J);
             c0 = cycles_now();
             switch (s) {
             case S_KERNEL:
-                lsvd_inverse(&robot, &params, LSVD_METHOD_LSVD, &fa, x, qd);
+                lsvd_inverse(&robot, &params, LSVD_METHOD_LSVD, &pose.factors, x, qd);
                 break;
             case S_KERNEL_RESTRICTED:
-                lsvd_inverse(&robot, &params, LSVD_METHOD_ELBOW_RESTRICTED, &fa, x, qd);
+                lsvd_inverse(&robot, &params, LSVD_METHOD_ELBOW_RESTRICTED, &pose.factors, x, qd);
                 break;
             case S_FROM_Q:
                 lsvd_solve(&robot, q, x, params.eps, LSVD_METHOD_LSVD, qd);

@@ -27,6 +27,7 @@ typedef struct {
     double hold_until;    /* monotonic seconds: frames wait until then */
     double connected_at;  /* for the handshake timeout */
     double pending_since; /* a command (or non-blank noise) begun and not finished; 0: none */
+    unsigned blanks;      /* blank characters since the last command (a few separate commands) */
     double full_since;    /* the send queue has been full since; 0: it is not */
     double tokens;        /* frames this client may still send now */
     double refilled_at;
@@ -295,7 +296,9 @@ static int consume(server *s, client *c, sim_bus *bus, int frames, double now)
             continue;
         }
         if (c->rx_len == 0) {
-            if (!blank(ch)) {
+            /* noise, or more blanks than separate two commands: the line timeout runs */
+            c->blanks += blank(ch) ? 1u : 0u;
+            if (!blank(ch) || c->blanks > MAX_BLANKS) {
                 s->stats.bad_lines += (ch == '>') ? 1u : 0u;
                 c->pending_since = c->pending_since > 0.0 ? c->pending_since : now;
             }
@@ -312,6 +315,7 @@ static int consume(server *s, client *c, sim_bus *bus, int frames, double now)
             c->rx[c->rx_len - 1] = '\0';
             c->rx_len = 0;
             c->pending_since = 0.0;
+            c->blanks = 0u;
             taken += handle_command(s, c, c->rx + 1, bus);
         }
     }

@@ -25,7 +25,8 @@
  *     use at most half of it, so they cannot crowd out the node's own frames; beyond, frames for
  *     that client alone are dropped and counted;
  *   - a client that has not finished the handshake within HANDSHAKE_TIMEOUT_S, that has begun a
- *     command (or sent anything but whitespace) and not finished it within LINE_TIMEOUT_S, or
+ *     command (or sent anything but whitespace, or more than MAX_BLANKS blanks in a row) and not
+ *     finished it within LINE_TIMEOUT_S, or
  *     whose send queue has stayed full for SLOW_READER_S, is closed (counted); TCP keep-alive
  *     finds peers that vanished; at most max_clients clients (others are accepted and closed at
  *     once, counted); a line longer than LINE_MAX_CHARS is dropped and counted, and a '<' always
@@ -52,6 +53,7 @@
 #define HOLD_AFTER_RAWMODE_S    0.05
 #define HANDSHAKE_TIMEOUT_S     5.0 /* a client that has not reached raw mode by then is closed */
 #define LINE_TIMEOUT_S          2.0 /* a command begun and not finished by then: closed */
+#define MAX_BLANKS              16u /* blanks between two commands; more start the line timeout */
 #define SLOW_READER_S           5.0 /* a send queue full for that long: closed */
 #define SOCKETCAND_MAX_RESERVED 16
 

@@ -305,6 +305,16 @@ def test_host_bad_arguments(args, message):
 
 
 @pytest.mark.parametrize(
+    ("port", "message"),
+    [("29631abc", "must be a whole number"), ("99999", "must be 1..65535")],
+)
+def test_host_refuses_a_bad_port_with_its_summary(port, message):
+    r = _host_cli("run", "-i", "socketcand", "--bus-kwargs", "host=127.0.0.1", f"port={port}")
+    assert r.returncode == 2 and message in r.stderr and "Traceback" not in r.stderr
+    assert "exit 2: bad arguments" in r.stdout and "targets streamed" in r.stdout, r.stdout
+
+
+@pytest.mark.parametrize(
     ("rows", "velocity", "message"),
     [
         # 5 m/s of feed-forward: more than the wire's 4 m/s

@@ -118,6 +118,53 @@ def test_a_ratcheting_target_moves_the_tool_at_the_configured_limit(tmp_path):
     assert summary["tool_speed_max_seen"] <= 0.3 * (1 + 1e-5)
 
 
+def tool_accelerations(q: np.ndarray, robot: str = "irb2000") -> np.ndarray:
+    """Linear tool acceleration (m/s^2) of the commanded motion, from the change of the linear
+    velocity between successive commands."""
+    T = kernel.forward(robot, q)
+    vel = np.diff(T[:, :3, 3], axis=0) / DT
+    return np.linalg.norm(np.diff(vel, axis=0), axis=1) / DT
+
+
+@pytest.mark.parametrize("start", ["singular", "regular"])
+def test_the_motion_itself_keeps_the_acceleration_limit(tmp_path, start):
+    """The ratcheting target from the paper's singular start (in the shoulder and wrist regions,
+    where the clamped inverse realises little of the command and the command may run ahead of
+    the motion) and from a regular pose: the commanded tool motion accelerates at most at
+    --tool-accel-max (5 m/s^2 here), not only the twist asked for. The margin covers the
+    curvature of the path between samples. (4 cm ahead of the command: with the tool at the
+    speed limit, 0.7 cm a cycle, the target stays within the 5 cm jump bound of the measured
+    tool, a cycle behind.)"""
+    step = 0.04 * np.array([0.6, 0.0, 0.8])
+    # from the singular start joint 3 reaches its limit (-17 degrees) near cycle 90 and brakes;
+    # from the regular one the ratchet leaves the reach after about 110 cycles
+    extra = () if start == "singular" else ("--q0-deg", "10,110,-60,20,40,10")
+    cycles = 140 if start == "singular" else 100
+    summary, q = hostile_run(
+        tmp_path, lambda k, T: (T[:3, 3] + step, T[:3, :3]), cycles, "--tool-accel-max", "5", *extra
+    )
+    acc = tool_accelerations(q)
+    assert summary["can"]["targets"] == cycles and not summary["can"]["rejected"]
+    assert acc.max() <= 5.0 * 1.1, (acc.max(), int(acc.argmax()))
+    v, _ = tool_speeds(q)
+    assert np.median(v[-40:]) > 0.9  # it still reaches the speed limit (1 m/s)
+
+
+def test_a_hostile_random_stream_keeps_the_acceleration_limit(tmp_path):
+    """Targets anywhere within the jump bound of the tool, in random directions every cycle:
+    the commanded motion keeps the default acceleration limit (K v_max / 2 = 10 m/s^2)."""
+    rng = np.random.default_rng(5)
+
+    def target(k, T):
+        d = rng.normal(size=3)
+        return T[:3, 3] + 0.045 * d / np.linalg.norm(d), T[:3, :3]
+
+    summary, q = hostile_run(tmp_path, target, 140, "--q0-deg", "10,110,-60,20,40,10")
+    acc = tool_accelerations(q)
+    assert summary["can"]["targets"] > 0
+    assert acc.max() <= 10.0 * 1.1, (acc.max(), int(acc.argmax()))
+
+
 def test_a_feed_forward_on_a_still_target_is_refused(tmp_path):
     """3.9 m/s of feed-forward (the wire carries 4) on a target at the tool: refused, the robot
     does not move."""
@@ -237,15 +284,16 @@ def test_a_second_host_run_starts_a_new_stream(tmp_path):
 
 
 def test_the_bus_refuses_frames_with_the_nodes_identifiers():
-    """A client sends JointCommand, Status, EMCY 0x6100 and heartbeat frames of node 1 while
-    lsvd-host runs: the server refuses and counts them, the host sees none (exit 0)."""
+    """A client sends frames with every transmit identifier of node 1 (the three JointCommand
+    TPDOs, Status, EMCY 0x6100, the SDO response and the heartbeat) while lsvd-host runs: the
+    server refuses and counts them, the host sees none (exit 0)."""
     with SimProcess("--clock", "realtime", "--duration", "0") as sim:
         host = start_host(sim.port, "--duration", "3", "--quiet")
         time.sleep(0.8)
         rogue = RawClient(sim.port)
-        fake = "< send 181 8 0 0 0 0 3 0 0 30 >< send 481 8 0 0 0 0 0 0 0 0 >" + (
-            "< send 081 8 0 61 0 0 0 0 0 0 >< send 701 1 4 >"
-        )
+        fake = "".join(
+            f"< send {cob} 8 0 0 0 0 3 0 0 30 >" for cob in ("181", "281", "381", "481", "581")
+        ) + ("< send 081 8 0 61 0 0 0 0 0 0 >< send 701 1 4 >")
         for _ in range(20):
             rogue.send(fake)
             time.sleep(0.02)
@@ -254,7 +302,7 @@ def test_the_bus_refuses_frames_with_the_nodes_identifiers():
         summary = sim.stop()
     assert host.returncode == 0, out + err
     assert "0 conflicting" in out and "deadline overrun" not in out + err
-    assert summary["can"]["id_conflicts"] == 80
+    assert summary["can"]["id_conflicts"] == 20 * 7
 
 
 class InjectingProxy:
@@ -381,14 +429,17 @@ def _write_forever(port: int, stop: threading.Event, data: bytes, sent: list[int
     c = RawClient(port)
     c.sock.settimeout(0.2)
     total = 0
+    offset = 0
+    view = memoryview(data)
     while not stop.is_set():
         try:
-            c.sock.sendall(data)
-            total += len(data)
+            n = c.sock.send(view[offset:])
         except TimeoutError:
             continue
         except OSError:
             break
+        total += n
+        offset = (offset + n) % len(data)
     sent.append(total)
     c.close()
 
@@ -422,12 +473,14 @@ def test_peers_that_never_stop_writing_cannot_freeze_the_loop():
     assert host.returncode == 0, out + err
     assert "(0 lost, 0 incomplete" in out
     assert summary["stalls"] == 0, summary
-    assert summary["longest_gap_periods"] <= summary["stall_periods_max"]
+    # measured here: 9 periods with the peers, 8 without them; this VM's hypervisor alone takes
+    # up to 20 at times (docs/safety.md), so the bound is half the stall bound, not 9
+    assert summary["longest_gap_periods"] <= summary["stall_periods_max"] // 2, summary
     can_s = summary["can"]
     assert can_s["throttled_polls"] > 0 and can_s["bad_lines"] > 0
     # the valid flood was held to about 10,000 frames/s (plus the host's own few hundred)
     assert can_s["socketcand_frames_in"] < 10_000 * elapsed * 1.2 + 64 + 5 * 140 * 6
-    assert sum(sent) > 50 * (1 << 20) or sent  # they did write, and were slowed down
+    assert sum(sent) > 1 << 20  # they did write (and were slowed down: the frames above)
 
 
 def test_a_stalled_loop_is_reported_and_the_run_exits_non_zero():
@@ -457,14 +510,15 @@ def test_a_stalled_loop_is_reported_and_the_run_exits_non_zero():
 
 def test_a_trickling_client_is_closed_and_cannot_lock_out_the_hosts():
     """Eight clients (all the slots) each send a byte every 100 ms after the handshake and never
-    finish a command: each is closed after the line timeout, and a host then connects."""
+    finish a command, four of them a begun command, four only blanks: each is closed (the line
+    timeout runs once more blanks arrive than separate two commands), and a host then connects."""
     with SimProcess("--clock", "realtime", "--duration", "0", "--max-clients", "8") as sim:
         tricklers = [RawClient(sim.port) for _ in range(8)]
-        end = time.monotonic() + 3.0
-        while time.monotonic() < end:
-            for t in tricklers:
+        start = time.monotonic()
+        while time.monotonic() - start < 4.5:
+            for i, t in enumerate(tricklers):
                 try:
-                    t.send("<" if end - time.monotonic() > 2.9 else "x")
+                    t.send(" " if i % 2 else ("<" if time.monotonic() - start < 0.1 else "x"))
                 except OSError:
                     pass
             time.sleep(0.1)

@@ -78,6 +78,55 @@ static bool non_negative(real_t x)
     return lsvd_isfinite(x) && x >= LSVD_R(0.0);
 }
 
+/* Braking before the position limits: a joint approaching a limit slows down at brake_accel so
+ * that it arrives at rest, instead of stopping in one step at it (which the tool would feel as an
+ * unbounded acceleration). brake_accel is the tool's acceleration limit over the joint's lever
+ * (the reach for joints 1-3, the tool's offset from the wrist centre for 4-6), or the angular
+ * acceleration limit when that is smaller; the zone where it acts is at least one largest step
+ * wide, so that outside it no step can cross a limit. */
+static void derive_braking(lsvd_controller *ctrl)
+{
+    const lsvd_controller_config *cfg = &ctrl->config;
+    const lsvd_robot *robot = &cfg->robot;
+    real_t tool[3];
+    real_t tool_lever;
+    int i;
+    vec3_sub(robot->tool_position, robot->wrist_centre, tool);
+    tool_lever = lsvd_sqrt(vec3_dot(tool, tool));
+    for (i = 0; i < 6; ++i) {
+        const bool prismatic = ((robot->prismatic >> i) & 1u) != 0u;
+        const real_t lever = prismatic ? LSVD_R(1.0) : i < 3 ? robot->reach_radius : tool_lever;
+        const real_t speed = ctrl->step_max_up[i] / ctrl->dt;
+        real_t a = LSVD_R(0.0); /* 0: no acceleration limit, the zone is one step */
+        real_t zone = ctrl->step_max_up[i];
+        if (cfg->tool_accel_max > LSVD_R(0.0) && lever > LSVD_R(0.0)) {
+            a = cfg->tool_accel_max / lever;
+        }
+        if (!prismatic && cfg->tool_angular_accel_max > LSVD_R(0.0) &&
+            (a == LSVD_R(0.0) || cfg->tool_angular_accel_max < a)) {
+            a = cfg->tool_angular_accel_max;
+        }
+        if (a > LSVD_R(0.0) && speed * speed / (LSVD_R(2.0) * a) > zone) {
+            zone = speed * speed / (LSVD_R(2.0) * a);
+        }
+        ctrl->brake_accel[i] = a;
+        ctrl->brake_low[i] = robot->q_min[i] + zone;
+        ctrl->brake_high[i] = robot->q_max[i] - zone;
+    }
+}
+
+/* The largest step of joint i toward a limit `room` away: at rest there (dt sqrt(2 a room)),
+ * never past it, never more than its largest step. */
+static real_t braking_step(const lsvd_controller *ctrl, int i, real_t room)
+{
+    real_t step = ctrl->step_max_up[i];
+    if (ctrl->brake_accel[i] > LSVD_R(0.0)) {
+        const real_t v = lsvd_sqrt(LSVD_R(2.0) * ctrl->brake_accel[i] * room);
+        step = v * ctrl->dt < step ? v * ctrl->dt : step;
+    }
+    return room < step ? room : step;
+}
+
 /* The bounds a step compares against, from the configuration (once, not per sample). */
 static void derive_bounds(lsvd_controller *ctrl)
 {
@@ -101,6 +150,7 @@ static void derive_bounds(lsvd_controller *ctrl)
         }
         ctrl->step_max_down[i] = -ctrl->step_max_up[i];
     }
+    derive_braking(ctrl);
     ctrl->half_gain = LSVD_R(0.5) * cfg->gain;
     for (i = 0; i < 4; ++i) {
         ctrl->has_tool_limit[i] = limits[i] > LSVD_R(0.0);
@@ -238,6 +288,8 @@ void lsvd_controller_missed(lsvd_controller *ctrl, uint32_t periods)
     }
     for (i = 0; i < 6; ++i) {
         ctrl->twist[i] = LSVD_R(0.0);
+        ctrl->status.twist[i] = LSVD_R(0.0); /* the robot stood still meanwhile */
+        ctrl->status.qdot[i] = LSVD_R(0.0);
     }
     ctrl->target_age =
         ctrl->target_age > UINT32_MAX - periods ? UINT32_MAX : ctrl->target_age + periods;
@@ -387,6 +439,81 @@ static real_t speed_scale(const lsvd_controller *ctrl, const lsvd_pose *pose, co
     return scale;
 }
 
+/* The largest lambda in [0, 1] with |d + lambda e| <= r (1 without a limit; 0 when even lambda =
+ * 0 is outside). */
+static real_t largest_fraction(const lsvd_controller *ctrl, const real_t d[3], const real_t e[3],
+                               int which)
+{
+    real_t a;
+    real_t b;
+    real_t c;
+    real_t disc;
+    real_t lambda;
+    if (!ctrl->has_tool_limit[which]) {
+        return LSVD_R(1.0);
+    }
+    a = vec3_dot(e, e);
+    b = vec3_dot(d, e);
+    c = vec3_dot(d, d) - ctrl->tool_limit_sq[which];
+    if (c > LSVD_R(0.0)) {
+        return LSVD_R(0.0);
+    }
+    if (!(a > LSVD_R(0.0))) {
+        return LSVD_R(1.0);
+    }
+    disc = b * b - a * c; /* >= 0 since c <= 0 */
+    lambda = (lsvd_sqrt(disc) - b) / a;
+    return lambda < LSVD_R(1.0) ? lambda : LSVD_R(1.0);
+}
+
+/* Step 3 of the Cartesian limits: the motion's own acceleration. The step's twist is moved at
+ * most a_max dt (alpha_max dt) from the twist the previous sample commanded, prev, by blending
+ * the joint rates with that sample's, qdot_prev, brought within this sample's bounds (a joint
+ * braking before a limit may not go on as fast): J(q) (qdot_prev + lambda (qdot - qdot_prev)) =
+ * p + lambda (twist - p) with p = J(q) qdot_prev, lambda as large as both limits allow. A convex
+ * combination of two steps within the bounds stays within them, and its speed within the larger
+ * of the two. Returns true when it limited. */
+static bool limit_motion_acceleration(lsvd_controller *ctrl, const lsvd_pose *pose,
+                                      const real_t q[6], const real_t step_low[6],
+                                      const real_t step_high[6], real_t qdot[6], real_t twist[6],
+                                      real_t next_angle[6])
+{
+    const real_t *prev = ctrl->status.twist;
+    real_t qdot_prev[6];
+    real_t d[6];
+    real_t e[6];
+    real_t p[6];
+    real_t lambda;
+    real_t angular;
+    int i;
+    for (i = 0; i < 6; ++i) {
+        d[i] = twist[i] - prev[i];
+    }
+    if (!above_limit(ctrl, &d[0], TOOL_ACCEL) && !above_limit(ctrl, &d[3], TOOL_ANGULAR_ACCEL)) {
+        return false;
+    }
+    for (i = 0; i < 6; ++i) {
+        const real_t step = ctrl->status.qdot[i] * ctrl->dt;
+        qdot_prev[i] = step > step_high[i]  ? step_high[i] / ctrl->dt
+                       : step < step_low[i] ? step_low[i] / ctrl->dt
+                                            : ctrl->status.qdot[i];
+    }
+    lsvd_pose_twist(&ctrl->config.robot, pose, qdot_prev, p);
+    for (i = 0; i < 6; ++i) {
+        d[i] = p[i] - prev[i];
+        e[i] = twist[i] - p[i];
+    }
+    lambda = largest_fraction(ctrl, &d[0], &e[0], TOOL_ACCEL);
+    angular = largest_fraction(ctrl, &d[3], &e[3], TOOL_ANGULAR_ACCEL);
+    lambda = angular < lambda ? angular : lambda;
+    for (i = 0; i < 6; ++i) {
+        qdot[i] = qdot_prev[i] + lambda * (qdot[i] - qdot_prev[i]);
+        next_angle[i] = q[i] + qdot[i] * ctrl->dt;
+        twist[i] = p[i] + lambda * e[i];
+    }
+    return true;
+}
+
 /* The step commands exactly the shaped twist: the local inverse outside every region, no joint
  * limit touched. */
 static bool exact_step(const lsvd_controller *ctrl)
@@ -402,6 +529,8 @@ int lsvd_controller_step(lsvd_controller *ctrl, const real_t current_angle[6], r
 {
     const lsvd_controller_config *cfg;
     lsvd_pose pose;
+    real_t step_low[6]; /* this step's bounds, per joint */
+    real_t step_high[6];
     real_t pd[3];
     real_t xdot[6];
     real_t qdot[6];
@@ -434,18 +563,27 @@ int lsvd_controller_step(lsvd_controller *ctrl, const real_t current_angle[6], r
     }
     for (i = 0; i < 6; ++i) {
         /* a reading within the tolerance outside a limit is taken as at the limit, so that
-         * every command below lies within the limits; farther out it is a fault */
+         * every command below lies within the limits; farther out it is a fault. Near a limit
+         * the step toward it is bounded by the braking distance (derive_braking). */
         q[i] = current_angle[i];
-        if (q[i] < cfg->robot.q_min[i]) {
-            if (q[i] < ctrl->reading_min[i]) {
-                return hold(ctrl, current_angle, next_angle, LSVD_CTRL_ERR_JOINT_LIMIT);
+        step_low[i] = ctrl->step_max_down[i];
+        step_high[i] = ctrl->step_max_up[i];
+        if (q[i] < ctrl->brake_low[i]) {
+            if (q[i] < cfg->robot.q_min[i]) {
+                if (q[i] < ctrl->reading_min[i]) {
+                    return hold(ctrl, current_angle, next_angle, LSVD_CTRL_ERR_JOINT_LIMIT);
+                }
+                q[i] = cfg->robot.q_min[i];
             }
-            q[i] = cfg->robot.q_min[i];
-        } else if (q[i] > cfg->robot.q_max[i]) {
-            if (q[i] > ctrl->reading_max[i]) {
-                return hold(ctrl, current_angle, next_angle, LSVD_CTRL_ERR_JOINT_LIMIT);
+            step_low[i] = -braking_step(ctrl, i, q[i] - cfg->robot.q_min[i]);
+        } else if (q[i] > ctrl->brake_high[i]) {
+            if (q[i] > cfg->robot.q_max[i]) {
+                if (q[i] > ctrl->reading_max[i]) {
+                    return hold(ctrl, current_angle, next_angle, LSVD_CTRL_ERR_JOINT_LIMIT);
+                }
+                q[i] = cfg->robot.q_max[i];
             }
-            q[i] = cfg->robot.q_max[i];
+            step_high[i] = braking_step(ctrl, i, cfg->robot.q_max[i] - q[i]);
         }
     }
 
@@ -527,33 +665,20 @@ int lsvd_controller_step(lsvd_controller *ctrl, const real_t current_angle[6], r
         return hold(ctrl, q, next_angle, LSVD_CTRL_ERR_NUMERIC);
     }
 
-    /* limits: speed (Table III) and step as one bound on the step, then position; next =
-     * current + qdot dt */
+    /* limits: speed (Table III), step and the braking before the position limits as one bound
+     * on the step (the step's bounds, from the reading loop); next = current + qdot dt */
     for (i = 0; i < 6; ++i) {
         real_t step = qdot[i] * ctrl->dt;
-        bool changed = false;
-        if (step > ctrl->step_max_up[i]) {
-            step = ctrl->step_max_up[i];
-            ctrl->status.limited |= ctrl->step_limit_kind[i];
-            changed = true;
-        } else if (step < ctrl->step_max_down[i]) {
-            step = ctrl->step_max_down[i];
-            ctrl->status.limited |= ctrl->step_limit_kind[i];
-            changed = true;
+        if (step > step_high[i] || step < step_low[i]) {
+            const bool up = step > step_high[i];
+            const real_t bound = up ? step_high[i] : step_low[i];
+            const real_t largest = up ? ctrl->step_max_up[i] : ctrl->step_max_down[i];
+            step = bound;
+            ctrl->status.limited |=
+                bound == largest ? ctrl->step_limit_kind[i] : (uint8_t)LSVD_LIMIT_POSITION;
+            qdot[i] = step / ctrl->dt;
         }
         next_angle[i] = q[i] + step;
-        if (next_angle[i] > cfg->robot.q_max[i]) {
-            next_angle[i] = cfg->robot.q_max[i];
-            ctrl->status.limited |= LSVD_LIMIT_POSITION;
-            changed = true;
-        } else if (next_angle[i] < cfg->robot.q_min[i]) {
-            next_angle[i] = cfg->robot.q_min[i];
-            ctrl->status.limited |= LSVD_LIMIT_POSITION;
-            changed = true;
-        }
-        if (changed) {
-            qdot[i] = (next_angle[i] - q[i]) / ctrl->dt;
-        }
     }
 
     /* the tool speed of the step itself, within the limits even where the inverse is not exact;
@@ -573,6 +698,9 @@ int lsvd_controller_step(lsvd_controller *ctrl, const real_t current_angle[6], r
             twist[i] = twist[i] * scale;
             next_angle[i] = q[i] + qdot[i] * ctrl->dt;
         }
+    }
+    if (limit_motion_acceleration(ctrl, &pose, q, step_low, step_high, qdot, twist, next_angle)) {
+        ctrl->status.limited |= LSVD_LIMIT_TOOL;
     }
     for (i = 0; i < 6; ++i) {
         ctrl->status.qdot[i] = qdot[i];

@@ -160,12 +160,28 @@ def open_bus_from_namespace(args: argparse.Namespace) -> can.BusABC:
     return _opened(config, create)
 
 
+def _port(value: Any) -> int:
+    """A TCP port 1..65535 from the bus configuration; :class:`UsageError` (exit 2) otherwise."""
+    try:
+        port = int(str(value), 10)
+    except ValueError:
+        raise UsageError(f"the socketcand port must be a whole number, got {value!r}") from None
+    if not 1 <= port <= 65535:
+        raise UsageError(f"the socketcand port must be 1..65535, got {port}")
+    return port
+
+
 def _opened(given: dict[str, Any], create: Callable[[dict[str, Any]], can.BusABC]) -> can.BusABC:
     """create(extra): the bus, with `extra` keyword arguments added to what was given."""
-    config = can.util.load_config(config=given)
+    if "port" in given:
+        given = {**given, "port": _port(given["port"])}
+    try:
+        config = can.util.load_config(config=given)
+    except ValueError as exc:  # python-can's own checks of the configuration
+        raise UsageError(f"bad bus configuration: {exc}") from None
     extra: dict[str, Any] = {}
     if config.get("interface") == "socketcand":
-        probe(str(config.get("host", "127.0.0.1")), int(config.get("port", 29536)))
+        probe(str(config.get("host", "127.0.0.1")), _port(config.get("port", 29536)))
         if not config.get("channel"):
             extra["channel"] = config["channel"] = "vcan0"  # socketcand's usual bus name
     # python-can's socketcand handshake waits on recv() without a timeout: bound it

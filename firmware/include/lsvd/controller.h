@@ -22,11 +22,16 @@
  *   2. after the inverse and the joint limits, the tool twist of the joint step itself,
  *      J(current_angle) qdot, is computed, and the whole step is scaled down when its linear or
  *      angular speed exceeds v_max or w_max. This holds inside the singular regions too, where
- *      the clamped inverse does not reproduce xdot exactly.
- * So |J qdot| never exceeds the speed limits, and outside the singular regions (where the inverse
- * is exact and no joint limit clips) the commanded tool velocity changes by at most a_max dt per
- * sample. With a_max >= K v_max / 2 the clipped feedback never overshoots a still target
- * (the defaults are a_max = K v_max / 2).
+ *      the clamped inverse does not reproduce xdot exactly;
+ *   3. the step's twist is then moved at most a_max dt (alpha_max dt) from the twist the
+ *      previous sample commanded (zero after a hold or a gap), by blending its joint rates with
+ *      that sample's: the motion itself keeps the acceleration limits, also where the command
+ *      ran ahead of it (leaving a singular region) or a joint limit changed it. A convex blend
+ *      of two steps within the joint and speed limits stays within them.
+ * So |J qdot| never exceeds the speed limits and changes by at most a_max dt (alpha_max dt) per
+ * sample, except at a fault, which stops the robot at once (a hold: the step is current_angle).
+ * With a_max >= K v_max / 2 the clipped feedback never overshoots a still target (the defaults
+ * are a_max = K v_max / 2).
  * Targets are checked when set: finite values, a rotation (orthonormal columns to 1e-3; the sign
  * of the determinant is not checked), within reach, a feed-forward twist within the speed
  * limits, within target_jump_max of the measured tool position and within target_turn_max of the
@@ -165,7 +170,8 @@ typedef struct {
     real_t ori_err;     /* |e_o| (dimensionless) */
     real_t position[3]; /* tool position p at current_angle, m */
     real_t qdot[6];     /* the joint rates commanded (after limits), rad/s (m/s) */
-    real_t twist[6];    /* J(current_angle) qdot: the tool twist [v; w] commanded, m/s, rad/s */
+    real_t twist[6];    /* J(current_angle) qdot: the tool twist [v; w] commanded, m/s, rad/s
+                           (0 after a hold or a gap: the reference of step 3 of the limits) */
     real_t scale;       /* LSVD_CTRL_SERVO: the singularity scale applied, 0 (halted) .. 1;
                            1 for every other method */
 } lsvd_controller_status;
@@ -196,6 +202,9 @@ typedef struct {
     real_t step_max_up[6];      /* the largest step of each joint, min(qdot_max dt, step_max) */
     real_t step_max_down[6];    /* its negative */
     uint8_t step_limit_kind[6]; /* LSVD_LIMIT_SPEED or _STEP (both when equal): which binds */
+    real_t brake_accel[6];      /* a joint's braking before its position limits, rad/s^2 (m/s^2) */
+    real_t brake_low[6];        /* q_min + the braking distance from the largest step: below, */
+    real_t brake_high[6];       /* (above q_max - it) a step toward the limit is bounded */
     real_t half_gain;           /* gain / 2: K e_o with e_o = 1/2 sum n x n_d */
     bool has_tool_limit[4];     /* tool speed, angular speed, accel, angular accel set */
     real_t tool_limit[4];       /* those limits, the accelerations times dt */
