@@ -227,7 +227,7 @@ def test_a_stalled_host_resumes_without_a_burst(tmp_path):
         summary = sim.stop()
     assert host.returncode == 0, out + err
     overdue = [int(n) for n in re.findall(r"stalled for [\d.]+ s; (\d+) overdue targets", err)]
-    assert "host stalls:" in out and max(overdue) >= 250, err  # the 2 s stop: 280 periods
+    assert "stalls: host 1" in out and max(overdue) >= 250, err  # the 2 s stop: 280 periods
     # no burst: at most the few targets of a short catch-up (5 periods) reach one cycle
     assert summary["can"]["targets_per_cycle_max"] <= 7, summary["can"]
     assert summary["faults"].get("4", 0) > 100  # it held while the host was stopped
@@ -503,6 +503,31 @@ def test_a_stalled_loop_is_reported_and_the_run_exits_non_zero():
     assert summary["stalls"] >= 1 and summary["longest_gap_periods"] >= 120
     stall = [e for e in emcy if e["error_code"] == 0x6110]
     assert stall and stall[0]["detail"] >= 120
+
+
+def test_the_host_resumes_from_the_robot_after_the_nodes_loop_stalled():
+    """The simulator stopped for 0.8 s while lsvd-host streams (heartbeats of 1 s, so that the
+    link is not lost): the node reports the stall (EMCY 0x6110), the host moves its path to where
+    the robot stands instead of pulling it after the path, names the stall, and exits 6 (the
+    robot stood while the stream went on). Before: 174 targets refused as jumps, 354 mm of error
+    and no recovery."""
+    with SimProcess("--clock", "realtime", "--duration", "0", "--heartbeat-ms", "1000") as sim:
+        host = start_host(sim.port, "--duration", "4", "--quiet", "--heartbeat-ms", "1000")
+        time.sleep(1.5)
+        os.kill(sim.proc.pid, signal.SIGSTOP)
+        time.sleep(0.8)
+        os.kill(sim.proc.pid, signal.SIGCONT)
+        out, err = host.communicate(timeout=60)
+        summary = sim.stop()
+    assert host.returncode == 6, out + err
+    assert "the node's control loop stalled (EMCY 0x6110)" in err, err
+    assert "node 1 (EMCY 0x6110)" in out and "moved to the robot 1 times" in out, out
+    assert summary["stalls"] == 1
+    # the targets sent during the stall reach the node after it and are refused as jumps (at
+    # most 0.8 s of them); after the EMCY the stream follows the robot again
+    assert summary["can"]["rejected"].get("jump", 0) <= 0.8 * 140 + 10, summary["can"]
+    final = float(re.search(r"final ([\d.]+) mm", out).group(1))
+    assert final < 20.0, out
 
 
 # 6. Everything else the probe found.

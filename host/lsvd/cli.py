@@ -287,6 +287,7 @@ class Outcome:
     stalls: int = 0
     overdue_skipped: int = 0
     rebased: int = 0
+    node_stalls: int = 0
     status: int = 0
     error: str = ""
     problems: list[str] = field(default_factory=list)
@@ -373,6 +374,30 @@ def _stream(
     record.start = slot = time.monotonic()
     last_progress = record.start
     target = paths.Target(p0, R0, np.zeros(6))
+    node_stalls = 0
+
+    def resume(k: int, why: str) -> bool:
+        """After a stall (the host's or the node's): continue from where the robot is, the path
+        moved to it, or stop the stream (False) when an absolute path is too far away."""
+        nonlocal p0
+        nxt = path.target(k * dt, p0, R0)
+        gap = float(np.linalg.norm(_tool_position(args.robot, latest.q) - nxt.position))
+        print(
+            f"\nlsvd-host: {why}; the robot is {gap * 1e3:.1f} mm from the next target",
+            file=sys.stderr,
+        )
+        if gap > args.resume_max:
+            if isinstance(path, paths.CsvPath):
+                out.problems.append(
+                    f"after a stall the robot was {gap * 1e3:.1f} mm from the absolute "
+                    f"path (more than --resume-max): the stream stopped"
+                )
+                out.status = EXIT_NOT_FOLLOWED
+                return False
+            p0 = p0 + _tool_position(args.robot, latest.q) - nxt.position
+            out.rebased += 1
+        return True
+
     for k in range(cycles):
         slot += dt
         behind = time.monotonic() - slot
@@ -386,25 +411,18 @@ def _stream(
                 for c in got:
                     record.add(c, target)
                 latest = got[-1] if got else latest
-                nxt = path.target(k * dt, p0, R0)
-                gap = float(np.linalg.norm(_tool_position(args.robot, latest.q) - nxt.position))
-                print(
-                    f"\nlsvd-host: stalled for {behind:.2f} s; {int(behind / dt)} overdue targets "
-                    f"not sent; the robot is {gap * 1e3:.1f} mm from the next target",
-                    file=sys.stderr,
-                )
-                if gap > args.resume_max:
-                    if isinstance(path, paths.CsvPath):
-                        out.problems.append(
-                            f"after a stall the robot was {gap * 1e3:.1f} mm from the absolute "
-                            f"path (more than --resume-max): the stream stopped"
-                        )
-                        out.status = EXIT_NOT_FOLLOWED
-                        return
-                    p0 = p0 + _tool_position(args.robot, latest.q) - nxt.position
-                    out.rebased += 1
+                why = f"stalled for {behind:.2f} s; {int(behind / dt)} overdue targets not sent"
+                if not resume(k, why):
+                    return
         else:
             time.sleep(-behind)
+        stalled = host.counters.emcy_by_code.get(protocol.EMCY_LOOP_STALLED, 0)
+        if stalled > node_stalls:
+            # the node's loop stalled (EMCY 0x6110): the robot stood while the path went on
+            node_stalls = stalled
+            out.node_stalls += 1
+            if not resume(k, "the node's control loop stalled (EMCY 0x6110)"):
+                return
         target = path.target(k * dt, p0, R0)
         host.send_target(k, target.position, target.rotation, target.velocity)
         out.streamed += 1
@@ -460,6 +478,11 @@ def _judge(args: RunOptions, out: Outcome, c: Counters | None, record: Record, c
             f"cycles missing ({c.lost_cycles} lost, {c.incomplete} incomplete, "
             f"{max(missing, 0)} fewer received than streamed)"
         )
+    if out.node_stalls:
+        out.problems.append(
+            f"the node's control loop stalled {out.node_stalls} times (EMCY 0x6110): the robot "
+            f"stood while the stream went on"
+        )
     if args.max_error > 0 and record.err_max > args.max_error:
         out.problems.append(
             f"tracking error {record.err_max * 1e3:.1f} mm above --max-error "
@@ -509,10 +532,11 @@ def _summary(out: Outcome, c: Counters, record: Record, cycles: int) -> None:
         f"  frames sent {c.frames_sent}, received {c.frames_received} "
         f"({c.unknown_frames} not for us, {c.conflicts} conflicting)"
     )
-    if out.stalls:
+    if out.stalls or out.node_stalls:
         print(
-            f"  host stalls: {out.stalls} ({out.overdue_skipped} overdue targets not sent, "
-            f"the path moved to the robot {out.rebased} times)"
+            f"  stalls: host {out.stalls} ({out.overdue_skipped} overdue targets not sent), "
+            f"node {out.node_stalls} (EMCY 0x6110); the path moved to the robot "
+            f"{out.rebased} times"
         )
     print(
         f"  tracking error |p_d - p(q_cmd)|: max {record.err_max * 1e3:.2f} mm, "

@@ -110,6 +110,7 @@ EMCY_CODES = _choices("EMCY", "error_code")
 _EMCY = {v: k for k, v in EMCY_CODES.items()}
 EMCY_DEADLINE = _EMCY["deadline_overrun"]
 EMCY_INVALID_TARGET = _EMCY["invalid_target"]
+EMCY_LOOP_STALLED = _EMCY["loop_stalled"]
 STATUS_STATES = _choices("Status", "state")
 _ST = {v: k for k, v in STATUS_STATES.items()}
 STATE_WAITING = _ST["waiting"]
