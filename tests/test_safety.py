@@ -530,6 +530,31 @@ def test_the_host_resumes_from_the_robot_after_the_nodes_loop_stalled():
     assert final < 20.0, out
 
 
+def test_a_tracking_error_above_the_bound_alone_is_exit_6():
+    """A run that goes right in every other way, with --max-error 0.1 mm (the paper's path
+    tracks within a few mm): exit 6, the bound named, the summary printed."""
+    with SimProcess("--clock", "realtime", "--duration", "0") as sim:
+        host = start_host(sim.port, "--duration", "1", "--quiet", "--max-error", "0.0001")
+        out, err = host.communicate(timeout=60)
+        sim.stop()
+    assert host.returncode == 6, out + err
+    assert "above --max-error 0.1 mm" in out and "(0 lost, 0 incomplete" in out, out
+    assert "- targets rejected" not in out and "- cycles missing" not in out, out
+
+
+def test_an_unreachable_simulator_is_exit_3_with_the_summary():
+    """Nothing listens at the address: exit 3, what to do, and the summary all the same."""
+    probe = socket.socket()
+    probe.bind(("127.0.0.1", 0))
+    port = probe.getsockname()[1]
+    probe.close()  # a port nothing listens on
+    host = start_host(port, "--duration", "1", "--quiet")
+    out, err = host.communicate(timeout=60)
+    assert host.returncode == 3, out + err
+    assert "not reachable" in err and "start it with: build/lsvd-sim" in err, err
+    assert "targets streamed" in out and "exit 3" in out, out
+
+
 # 6. Everything else the probe found.
 
 
