@@ -37,9 +37,12 @@ def test_the_m4f_runs_both_scenarios_as_the_host_does(report):
 def test_the_counts_are_consistent_and_the_stack_bounded(report):
     ins = report["instructions"]
     assert report["instructions_per_tick"] > 0
-    # the parts of a cycle are each smaller than the cycle
-    for part in ("frames_eval", "sin_cos_6", "factorise", "jacobian", "lsvd_inverse"):
+    # the parts of a cycle are each smaller than the cycle; the structured kinematics cost less
+    # than the generic ones, and their sines and cosines less than they do
+    for part in ("pose_eval", "sin_cos_5", "factorise", "jacobian", "lsvd_inverse"):
         assert 0 < ins[part]["median_instructions"] < ins["irb2000"]["median_instructions"]
+    assert ins["sin_cos_5"]["median_instructions"] < ins["pose_eval"]["median_instructions"]
+    assert ins["pose_eval"]["median_instructions"] < ins["frames_eval"]["median_instructions"]
     assert ins["sin_cos_6"]["median_instructions"] < ins["frames_eval"]["median_instructions"]
     stack = report["stack_bytes"]
     assert 0 < stack["lsvd_inverse"] <= 128  # GCC's call graph: 72 bytes

@@ -7,8 +7,9 @@
  *   - the instructions of each call, from SysTick under QEMU's -icount (virtual time advances by
  *     a fixed step per instruction, and SysTick counts virtual time: its ticks are proportional
  *     to instructions; the ratio is calibrated here on a loop of known length);
- *   - where they go on the paper's configurations: lsvd_frames_eval (with its sin/cos),
- *     sinf/cosf alone, lsvd_factorise, lsvd_inverse, lsvd_jacobian;
+ *   - where they go on the paper's configurations: lsvd_pose_eval (the structured kinematics,
+ *     with its sin/cos), sinf/cosf alone, and for comparison the generic lsvd_frames_eval,
+ *     lsvd_factorise, lsvd_jacobian; lsvd_inverse;
  *   - the stack high-water mark of next_path_point and of lsvd_inverse, by painting the stack.
  * Output lines: "Q scenario k h1..h6", "T name count median max" (ticks), "CAL ticks
  * instructions", "STACK name bytes", "DONE".
@@ -21,6 +22,7 @@
 
 #include "lsvd/controller.h"
 #include "lsvd/kinematics.h"
+#include "lsvd/pose.h"
 #include "lsvd/lsvd.h"
 #include "lsvd/next_path_point.h"
 
@@ -151,6 +153,7 @@ static void components(int calls)
     lsvd_params params;
     lsvd_frames fr;
     lsvd_factors f;
+    lsvd_pose pose;
     real_t J[36];
     real_t qdot[6];
     const real_t xdot[6] = {LSVD_R(0.05), LSVD_R(0.2), LSVD_R(0.2),
@@ -160,6 +163,21 @@ static void components(int calls)
     int i;
     lsvd_robot_preset(&robot, "irb2000");
     lsvd_params_init(&params, LSVD_R(0.04));
+    for (k = 0; k < calls; ++k) {
+        const uint32_t t0 = now();
+        lsvd_pose_eval(&robot, configurations[k], params.eps, &pose);
+        ticks[k] = elapsed(t0, now());
+    }
+    report("pose_eval", ticks, calls);
+    for (k = 0; k < calls; ++k) {
+        const uint32_t t0 = now();
+        for (i = 0; i < 5; ++i) {
+            sink = lsvd_sin(configurations[k][i]);
+            sink = lsvd_cos(configurations[k][i]);
+        }
+        ticks[k] = elapsed(t0, now());
+    }
+    report("sin_cos_5", ticks, calls);
     for (k = 0; k < calls; ++k) {
         const uint32_t t0 = now();
         lsvd_frames_eval(&robot, configurations[k], &fr);
