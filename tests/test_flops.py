@@ -142,3 +142,18 @@ def test_the_whole_cycle_is_counted_for_every_preset(flops):
             "above the goal"
             in next(ln for ln in flops.stdout.splitlines() if ln.startswith(f"cycle {robot} "))
         ) == (worst > goal)
+
+
+def test_the_cycle_table_is_what_the_tool_counts(root, flops):
+    """Every row of the whole-cycle table in docs/algorithm.md is what the tool printed."""
+    printed = {
+        r[1]: [int(x) for x in (r[2], r[3], r[4], r[5], r[6], r[7])]
+        for r in (ln.split() for ln in flops.stdout.splitlines() if ln.startswith("cycle "))
+        if r[1] != "robot"
+    }
+    text = (root / "docs" / "algorithm.md").read_text()
+    table = text[text.index('<a id="cycle">') :].split("\n\n|", 1)[1].split("\n\n", 1)[0]
+    rows = [[c.strip() for c in r.strip("|").split("|")] for r in ("|" + table).splitlines()[2:]]
+    assert {r[0] for r in rows} == set(printed)
+    for r in rows:
+        assert [int(c) for c in r[1:7]] == printed[r[0]], r[0]

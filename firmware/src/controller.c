@@ -291,6 +291,7 @@ void lsvd_controller_missed(lsvd_controller *ctrl, uint32_t periods)
         ctrl->status.twist[i] = LSVD_R(0.0); /* the robot stood still meanwhile */
         ctrl->status.qdot[i] = LSVD_R(0.0);
     }
+    ctrl->twist_is_command = true;
     ctrl->target_age =
         ctrl->target_age > UINT32_MAX - periods ? UINT32_MAX : ctrl->target_age + periods;
 }
@@ -312,6 +313,7 @@ static int hold(lsvd_controller *ctrl, const real_t current_angle[6], real_t nex
         ctrl->status.twist[i] = LSVD_R(0.0);
         ctrl->twist[i] = LSVD_R(0.0);
     }
+    ctrl->twist_is_command = true;
     ctrl->have_last = true;
     ctrl->status.fault = fault;
     return fault;
@@ -538,6 +540,7 @@ int lsvd_controller_step(lsvd_controller *ctrl, const real_t current_angle[6], r
     real_t(*Rd)[3];
     real_t q[6];
     real_t scale;
+    bool exact;
     int i;
     int k;
     if (next_angle == NULL) {
@@ -685,7 +688,8 @@ int lsvd_controller_step(lsvd_controller *ctrl, const real_t current_angle[6], r
      * the scaled step lies between the (clamped) reading and the position-limited command.
      * Where it is exact (the local inverse outside every region, no joint limit touched) the
      * twist is the shaped command, within the limits already. */
-    if (exact_step(ctrl)) {
+    exact = exact_step(ctrl);
+    if (exact) {
         memcpy(twist, xdot, sizeof twist);
         scale = LSVD_R(1.0);
     } else {
@@ -699,9 +703,12 @@ int lsvd_controller_step(lsvd_controller *ctrl, const real_t current_angle[6], r
             next_angle[i] = q[i] + qdot[i] * ctrl->dt;
         }
     }
-    if (limit_motion_acceleration(ctrl, &pose, q, step_low, step_high, qdot, twist, next_angle)) {
+    /* an exact step after an exact one: the shaping has bounded the change already */
+    if (!(exact && ctrl->twist_is_command) &&
+        limit_motion_acceleration(ctrl, &pose, q, step_low, step_high, qdot, twist, next_angle)) {
         ctrl->status.limited |= LSVD_LIMIT_TOOL;
     }
+    ctrl->twist_is_command = exact;
     for (i = 0; i < 6; ++i) {
         ctrl->status.qdot[i] = qdot[i];
         ctrl->status.twist[i] = twist[i];

@@ -165,6 +165,8 @@ def main(argv: list[str] | None = None) -> int:
     flops = _run([str(ROOT / "build" / "lsvd-flops"), "--samples", "20000"])
     cycle["flops_lsvd_kernel_worst"] = flops["pks_worst"]
     cycle["flops_cycle_max"] = flops["cycle_lsvd_max"]
+    say("side by side: the structured and the generic kinematics ...")
+    side = side_by_side(args.robot, min(args.cycles, 200_000), q, x, J, solvers)
     say(f"realtime scheduler, {args.realtime_s:g} s at 140 Hz ...")
     rt = _run(
         [
@@ -204,6 +206,7 @@ def main(argv: list[str] | None = None) -> int:
         "outside_fraction": float(outside.mean()),
         "solvers": table,
         "cycle": cycle,
+        "side_by_side": side,
         "scheduler": scheduler,
     }
     (args.out / "results.json").write_text(json.dumps(out, indent=2) + "\n")
@@ -214,6 +217,48 @@ def main(argv: list[str] | None = None) -> int:
     _chart(table, args.out / "results.png")
     say(f"wrote {args.out / 'results.json'} and {args.out / 'results.png'}")
     return 0
+
+
+def side_by_side(
+    robot: str,
+    cycles: int,
+    q: np.ndarray,
+    x: np.ndarray,
+    J: np.ndarray,
+    solvers: dict[str, dict[str, Any]],
+) -> dict[str, float]:
+    """The structured kinematics against the generic ones in one run, alternately: lsvd_from_q
+    (the solver rows), the controller step (p50 of `cycles` steps, median of three runs each),
+    and the batched Python lsvd_solve from joint angles against numpy.linalg.solve on the
+    Jacobian it is given, N = 20,000 (medians of five)."""
+    steps: dict[str, list[float]] = {"structured": [], "generic": []}
+    for _ in range(3):
+        for kind, extra in (("structured", []), ("generic", ["generic"])):
+            r = _run([str(BIN / "bench-f32"), "cycle", str(cycles), robot, *extra])
+            steps[kind].append(r["ns_p50"])
+    n = min(20_000, len(q))
+    ours: list[float] = []
+    theirs: list[float] = []
+    for _ in range(5):
+        t0 = time.perf_counter_ns()
+        kernel.lsvd_solve(robot, q[:n], x[:n])
+        ours.append((time.perf_counter_ns() - t0) / n)
+        t0 = time.perf_counter_ns()
+        np.linalg.solve(J[:n], x[:n, :, None])
+        theirs.append((time.perf_counter_ns() - t0) / n)
+    out = {
+        "from_q_ns": solvers["lsvd_from_q_f32"]["ns_median"],
+        "from_q_generic_ns": solvers["lsvd_from_q_generic_f32"]["ns_median"],
+        "step_ns_p50": float(np.median(steps["structured"])),
+        "step_generic_ns_p50": float(np.median(steps["generic"])),
+        "batched_n": float(n),
+        "batched_lsvd_ns": float(np.median(ours)),
+        "batched_numpy_solve_ns": float(np.median(theirs)),
+    }
+    out["from_q_speedup"] = out["from_q_generic_ns"] / out["from_q_ns"]
+    out["step_speedup"] = out["step_generic_ns_p50"] / out["step_ns_p50"]
+    out["batched_speedup"] = out["batched_numpy_solve_ns"] / out["batched_lsvd_ns"]
+    return out
 
 
 def _cpu() -> str:
@@ -262,6 +307,23 @@ def markdown(out: dict[str, Any]) -> str:
         f"{c['ns_p9999']:.0f} ns, max {c['ns_max']:.0f} ns ({100 * c['budget_fraction_max']:.2f}% "
         f"of the 1.5 ms budget); counted flops per cycle {c['flops_cycle_max']}, of which the "
         f"inverse {c['flops_lsvd_kernel_worst']}.",
+    ]
+    side = out.get("side_by_side")
+    if side is not None:
+        rows += [
+            "",
+            f"Side by side in this run (the goals in brackets): `lsvd_from_q` "
+            f"{side['from_q_ns']:.0f} ns with the structured kinematics against "
+            f"{side['from_q_generic_ns']:.0f} ns with the generic ones, "
+            f"{side['from_q_speedup']:.1f}x (2.5x); the controller step, p50 "
+            f"{side['step_ns_p50']:.0f} against {side['step_generic_ns_p50']:.0f} ns, "
+            f"{side['step_speedup']:.1f}x (2.5x); the batched Python `kernel.lsvd_solve` from "
+            f"joint angles, N = {side['batched_n']:.0f}, {side['batched_lsvd_ns']:.0f} ns per "
+            f"configuration against {side['batched_numpy_solve_ns']:.0f} ns for "
+            f"`numpy.linalg.solve` on the Jacobian it is given, {side['batched_speedup']:.1f}x "
+            f"(5x).",
+        ]
+    rows += [
         "",
         f"Realtime scheduler at 140 Hz ({s['cycles']} cycles): period error median "
         f"{s['period_err_us_p50']:.1f} µs, p99 {s['period_err_us_p99']:.1f} µs, max "

@@ -55,9 +55,9 @@
  * changed the step, one lsvd_pose_twist (the step's tool twist); DLSI, pinv, WDLS and Servo add
  * the generic frames and J. Bounded, no loops that depend on data except the DLSI/pinv reference
  * solvers' fixed sweep bound. `make flops` counts the whole step per preset (docs/algorithm.md):
- * on the irb2000's paper scenario 389 flops at most with the local inverse (1,461 with the
- * generic kinematics), about 11,400 with DLSI or pinv. Memory: the controller is about 1 KiB
- * in the float build (its robot's constants included); about 1.1 KiB of stack at most on a
+ * on the irb2000's paper scenario 383 flops on average and 565 at most with the local inverse
+ * (the generic kinematics add 914), about 11,400 with DLSI or pinv. Memory: the controller is
+ * 1,136 bytes in the float build (its robot's constants included); about 1.1 KiB of stack at most on a
  * Cortex-M4F, through DLSI (docs/platforms.md).
  */
 #ifndef LSVD_CONTROLLER_H
@@ -193,6 +193,8 @@ typedef struct {
     bool have_pose;             /* a sample has measured the tool: */
     real_t tool_rotation[3][3]; /* its orientation (position in status.position) */
     real_t twist[6];            /* the shaped xdot of the last sample (0 after a hold or a gap) */
+    bool twist_is_command;      /* status.twist of the last sample equals this twist (the step
+                                   was exact, or a hold or gap zeroed both) */
     bool have_last; /* last commanded angles, for a stop when current_angle is invalid */
     real_t last[6];
     lsvd_controller_status status;

@@ -1,27 +1,23 @@
 /*
  * lsvd/kinematics.h: forward kinematics, the Jacobians and the factors of the wrist Jacobian.
  *
- * lsvd_frames_eval() evaluates the product of exponentials once per sample: the current joint axes
- * z0..z5, a point on each, the wrist centre o4, the tool pose (o6 and [x6 y6 z6]) and the sines and
- * cosines of the joint angles (what the encoders' trigonometry gives). Everything else is read off
- * those frames:
- *
- *   lsvd_jacobian()        end-effector Jacobian J, eq. (2): column i = [z_i x (o6 - o_i); z_i]
- *   lsvd_wrist_jacobian()  wrist Jacobian J_w, eq. (4): column i = [z_i x (o4 - o_i); z_i]
- *   lsvd_factorise()       the quantities the local SVD inverse needs (J11 in the basis
- *                          (z1, z0 x z1, z0), eq. (12); J22 = [z3 z4 z5]; c5, s5; h = o6 - o4)
- *                          and the encoder-level elbow and wrist region tests (paper 2.1, 2.3).
- *
+ * The generic kinematics, by the product of exponentials: the reference the structured
+ * kinematics of pose.h (what a control sample uses) are tested against, their fallback for a
+ * robot whose structure holds only to the checks' tolerances, and what the Jacobian-based
+ * reference solvers need. lsvd_frames_eval() gives the current joint axes z0..z5, a point on
+ * each, the wrist centre o4, the tool pose (o6 and [x6 y6 z6]) and the sines and cosines of the
+ * joint angles. Everything else is read off those frames:
+
  * Prismatic joints contribute [z_i; 0]. All results are in the base frame 0, linear rows first;
  * 6x6 matrices are flat row-major arrays (J[6 * row + column]).
  *
  * Time: lsvd_frames_eval() is a fixed sequence of six Rodrigues rotations (a sin and a cos per
- * revolute joint; about 1,000 flops together with lsvd_factorise(), as `make flops` counts them);
- * the others are straight-line code. Memory: no allocation, no state; the caller owns the
+ * revolute joint; 1,012 flops together with lsvd_factorise() on the presets, as `make flops`
+ * counts them, against about 100 for lsvd_pose_eval()); the others are straight-line code. Memory: no allocation, no state; the caller owns the
  * lsvd_frames (63 reals) and lsvd_factors (23 reals and two bytes).
  *
- * Integration: once per sample, lsvd_frames_eval() -> lsvd_factorise() -> lsvd_inverse()
- * (lsvd.h). None of these functions checks its pointers: each must be non-NULL, and robot the
+ * Integration: lsvd_frames_eval() -> lsvd_factorise() -> lsvd_inverse() (lsvd.h) works on
+ * every robot; a control loop uses lsvd_pose_eval() (pose.h) -> lsvd_inverse() instead. None of these functions checks its pointers: each must be non-NULL, and robot the
  * one the frames were evaluated for, finished by lsvd_robot_finish() (robot.h).
  */
 #ifndef LSVD_KINEMATICS_H

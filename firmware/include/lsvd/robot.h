@@ -14,12 +14,14 @@
  *               (paper, section 2.5).
  *
  * lsvd_robot_finish() checks the structure and computes the constants the kernel needs once
- * (inverse link lengths, the wrist-cosine relation, the lateral offset), so the 140 Hz path never
- * recomputes them. A robot that fails the check is refused with a code that names the condition.
+ * (inverse link lengths, the wrist-cosine relation, the lateral offset, and the angle offsets and
+ * constant rotations of the structured kinematics, pose.h), so the 140 Hz path never recomputes
+ * them. A robot that fails the check is refused with a code that names the condition.
  *
- * Memory: one lsvd_robot is 80 reals and a few bytes (328 bytes in the float build, 648 in the
- * double one); no allocation, no state outside it. Time: the constructors are O(1) (no loop that
- * depends on data; the presets compare at most six names) and not meant for the control loop.
+ * Memory: one lsvd_robot is 492 bytes in the float build (960 in the double one), the structured
+ * kinematics' constants (pose.h) included; no allocation, no state outside it. Time: the
+ * constructors are O(1) (no loop that depends on data; the presets compare at most six names)
+ * and not meant for the control loop.
  */
 #ifndef LSVD_ROBOT_H
 #define LSVD_ROBOT_H

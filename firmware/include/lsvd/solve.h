@@ -12,9 +12,10 @@
  * xdot = [v; w] of the tool point o6 in the base frame. Each call evaluates the kinematics at q
  * (kinematics.h) and then the method; nothing is kept between calls.
  *
- * For a control loop prefer the steps of kinematics.h with lsvd_params prepared once: these
- * recompute everything per call. Time: the kinematics (about 1,000 flops, 6 sin/cos) plus the
- * method (lsvd.h, reference.h). Memory: stack only, under 1 KiB on a Cortex-M4F with the
+ * For a control loop prefer lsvd_pose_eval() (pose.h) and lsvd_inverse() with lsvd_params
+ * prepared once: these recompute everything per call. Time: the kinematics (lsvd_solve: the
+ * structured ones, about 100 flops and 5 sin/cos; the others: the generic ones, about 1,000
+ * flops and 6 sin/cos) plus the method (lsvd.h, reference.h). Memory: stack only, under 1 KiB on a Cortex-M4F with the
  * reference solvers.
  */
 #ifndef LSVD_SOLVE_H
