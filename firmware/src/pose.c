@@ -241,40 +241,17 @@ void lsvd_pose_twist(const lsvd_robot *robot, const lsvd_pose *pose, const real_
 
 /* ---- constants, once per robot ---- */
 
-static void rotation_x(real_t angle, real_t R[3][3])
+/* R = the rotation by angle about the frame's axis 0, 1 or 2 (x, y, z) */
+static void axis_rotation(int axis, real_t angle, real_t R[3][3])
 {
-    const real_t c = lsvd_cos(angle);
-    const real_t s = lsvd_sin(angle);
+    const int a = (axis + 1) % 3;
+    const int b = (axis + 2) % 3;
     memset(R, 0, 9 * sizeof R[0][0]);
-    R[0][0] = LSVD_R(1.0);
-    R[1][1] = c;
-    R[1][2] = -s;
-    R[2][1] = s;
-    R[2][2] = c;
-}
-
-static void rotation_y(real_t angle, real_t R[3][3])
-{
-    const real_t c = lsvd_cos(angle);
-    const real_t s = lsvd_sin(angle);
-    memset(R, 0, 9 * sizeof R[0][0]);
-    R[1][1] = LSVD_R(1.0);
-    R[0][0] = c;
-    R[0][2] = s;
-    R[2][0] = -s;
-    R[2][2] = c;
-}
-
-static void rotation_z(real_t angle, real_t R[3][3])
-{
-    const real_t c = lsvd_cos(angle);
-    const real_t s = lsvd_sin(angle);
-    memset(R, 0, 9 * sizeof R[0][0]);
-    R[2][2] = LSVD_R(1.0);
-    R[0][0] = c;
-    R[0][1] = -s;
-    R[1][0] = s;
-    R[1][1] = c;
+    R[axis][axis] = LSVD_R(1.0);
+    R[a][a] = lsvd_cos(angle);
+    R[a][b] = -lsvd_sin(angle);
+    R[b][a] = lsvd_sin(angle);
+    R[b][b] = R[a][a];
 }
 
 /* out = A B (out may alias neither) */
@@ -400,8 +377,8 @@ void lsvd_pose_prepare(lsvd_robot *robot)
         k->lateral = e1[0] * (o4[0] - k->base[0]) + e1[1] * (o4[1] - k->base[1]);
         k->has_lateral = k->lateral != LSVD_R(0.0);
         /* the arm's constant turn back to q = 0: Rx(-fore_angle) Rz(-q1_offset) */
-        rotation_x(-fore_angle, Ry); /* (Ry as scratch here) */
-        rotation_z(-k->q1_offset, tmp);
+        axis_rotation(0, -fore_angle, Ry); /* (Ry as scratch here) */
+        axis_rotation(2, -k->q1_offset, tmp);
         product(Ry, tmp, arm);
     } else {
         const real_t *o1 = robot->point[1];
@@ -409,7 +386,7 @@ void lsvd_pose_prepare(lsvd_robot *robot)
         k->upper_offset = lsvd_atan2(o1[1] - k->base[1], o1[0] - k->base[0]);
         fore_angle = lsvd_atan2(o4[1] - o1[1], o4[0] - o1[0]);
         /* Rz(-fore_angle) */
-        rotation_z(-fore_angle, arm);
+        axis_rotation(2, -fore_angle, arm);
     }
     k->elbow_offset = fore_angle - k->upper_offset;
     k->wrist_offset = lsvd_atan2(robot->wrist_cos_b, robot->wrist_cos_a);
@@ -433,11 +410,7 @@ void lsvd_pose_prepare(lsvd_robot *robot)
     classify(&k->arm_to_wrist, tol);
     if (!k->arm_to_wrist.is_permutation) {
         lsvd_constant_rotation turned;
-        if (robot->structure == LSVD_PKS) {
-            rotation_z(-k->q1_offset, arm);
-        } else {
-            rotation_z(LSVD_R(0.0), arm);
-        }
+        axis_rotation(2, robot->structure == LSVD_PKS ? -k->q1_offset : LSVD_R(0.0), arm);
         product(arm, W, turned.m);
         classify(&turned, tol);
         if (turned.is_permutation) {
@@ -446,7 +419,7 @@ void lsvd_pose_prepare(lsvd_robot *robot)
         }
     }
     /* K = Ry(gamma) W^T tool, and the tool point in the same frame */
-    rotation_y(k->wrist_offset, Ry);
+    axis_rotation(1, k->wrist_offset, Ry);
     product(Ry, WT, tmp);
     product(tmp, robot->tool_rotation, k->wrist_to_tool.m);
     vec3_sub(robot->tool_position, o4, d);
