@@ -66,6 +66,7 @@ static void drop_client(server *s, client *c)
         s->stats.disconnected += 1;
     }
     c->fd = -1;
+    c->blanks = 0u;
     c->tx_len = 0;
     c->rx_len = 0;
     c->in_len = 0;
@@ -292,6 +293,7 @@ static int consume(server *s, client *c, sim_bus *bus, int frames, double now)
             c->discarding = ch != '>';
             if (!c->discarding) {
                 c->pending_since = 0.0;
+                c->blanks = 0u;
             }
             continue;
         }
@@ -361,6 +363,7 @@ static void accept_clients(server *s)
         c->stage = STAGE_HI;
         c->connected_at = monotonic_seconds();
         c->pending_since = 0.0;
+        c->blanks = 0u;
         c->full_since = 0.0;
         c->tokens = CLIENT_BURST;
         c->refilled_at = c->connected_at;

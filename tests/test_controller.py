@@ -80,6 +80,81 @@ def test_commands_are_clipped_to_the_position_limits():
     assert c.status.limited & C.LIMIT_POSITION
 
 
+@pytest.mark.parametrize("robot", ["irb2000", "zebra0", "scara", "puma560", "irb140", "kr5"])
+def test_random_targets_never_take_a_joint_past_its_limits(robot):
+    """Closed loop, every preset: targets 4 cm from the tool in random directions, the robot
+    following each command exactly. No command leaves the position limits (where a braking
+    zone is wider than half a joint's range too: the SCARA's), and a reading just outside the
+    tolerance is a fault on every joint."""
+    rng = np.random.default_rng(11)
+    lim = kernel.limits(robot, precision="float32")
+    lo, hi = lim["q_min"], lim["q_max"]
+    c = Controller(robot, scenario="stream")
+    q = rng.uniform(lo + 0.05 * (hi - lo), hi - 0.05 * (hi - lo))
+    for _ in range(1500):
+        T = kernel.forward(robot, q)
+        d = rng.normal(size=3)
+        c.set_target(T[:3, 3] + 0.04 * d / np.linalg.norm(d), T[:3, :3], np.zeros(6))
+        code, nxt = c.step(q)
+        assert np.all(nxt >= lo) and np.all(nxt <= hi), (code, nxt, lo, hi)
+        q = nxt.astype(np.float64)
+    for j in range(6):
+        for side, bound in ((-1, lo[j]), (1, hi[j])):
+            bad = q.copy()
+            bad[j] = bound + side * 2e-3  # past the 1e-4 tolerance
+            assert Controller(robot, scenario="stream").step(bad)[0] == C.ERR_JOINT_LIMIT, j
+
+
+def _turned(rng, angle: float) -> np.ndarray:
+    """A rotation by a random axis and `angle` rad (Rodrigues)."""
+    k = rng.normal(size=3)
+    k /= np.linalg.norm(k)
+    K = np.array([[0, -k[2], k[1]], [k[2], 0, -k[0]], [-k[1], k[0], 0]])
+    return np.eye(3) + math.sin(angle) * K + (1 - math.cos(angle)) * K @ K
+
+
+@pytest.mark.parametrize("robot", ["irb2000", "zebra0", "scara", "puma560", "irb140", "kr5"])
+def test_the_commanded_twist_keeps_the_acceleration_limits(robot):
+    """Closed loop, every preset: random targets 4 cm and up to 0.2 rad from the tool, through
+    singular regions and up to the joint limits (where the joints brake). The commanded twist
+    J q-dot changes by at most a_max dt and alpha_max dt per sample, and keeps the speed limits:
+    measured at most 12% above near the joint limits, where several joints brake at once and the
+    Jacobian changes within a sample."""
+    rng = np.random.default_rng(3)
+    lim = kernel.limits(robot, precision="float32")
+    lo, hi = lim["q_min"], lim["q_max"]
+    worst = np.zeros(2)
+    for _ in range(3):
+        c = Controller(
+            robot,
+            scenario="stream",
+            tool_speed_max=0.5,
+            tool_angular_speed_max=2.0,
+            tool_accel_max=10.0,
+            tool_angular_accel_max=30.0,
+        )
+        q = rng.uniform(lo + 0.1 * (hi - lo), hi - 0.1 * (hi - lo))
+        prev = None
+        for _ in range(600):
+            T = kernel.forward(robot, q)
+            d = rng.normal(size=3)
+            R = T[:3, :3] @ _turned(rng, rng.uniform(0, 0.2))
+            c.set_target(T[:3, 3] + 0.04 * d / np.linalg.norm(d), R, np.zeros(6))
+            code, nxt = c.step(q)
+            twist = np.array(c.status.twist)
+            if prev is not None and code == C.OK:
+                change = [
+                    np.linalg.norm(twist[:3] - prev[:3]),
+                    np.linalg.norm(twist[3:] - prev[3:]),
+                ]
+                worst = np.maximum(worst, np.array(change) / (np.array([10.0, 30.0]) * DT))
+            assert np.linalg.norm(twist[:3]) <= 0.5 * (1 + 1e-4)
+            assert np.linalg.norm(twist[3:]) <= 2.0 * (1 + 1e-4)
+            prev = twist if code == C.OK else None
+            q = nxt.astype(np.float64)
+    assert np.all(worst <= 1.2), worst
+
+
 def test_speed_and_step_limits_bound_every_joint():
     c = Controller("zebra0", scenario="stream", gain=500.0, **NO_TOOL_LIMITS)
     vmax = kernel.limits("zebra0", precision="float32")["qdot_max"]

@@ -115,14 +115,17 @@ static void derive_braking(lsvd_controller *ctrl)
     }
 }
 
-/* The largest step of joint i toward a limit `room` away: at rest there (dt sqrt(2 a room)),
- * never past it, never more than its largest step. */
+/* The largest step of joint i toward a limit `room` away: at rest there, never past it, never
+ * more than its largest step. In sampled time, steps that shrink by a dt^2 each cover
+ * s^2 / (2 a dt^2) + s / 2 before rest, so s = sqrt((a dt^2 / 2)^2 + 2 a dt^2 room) - a dt^2 / 2
+ * (the continuous dt sqrt(2 a room) would stop with a last jump of up to twice a). */
 static real_t braking_step(const lsvd_controller *ctrl, int i, real_t room)
 {
     real_t step = ctrl->step_max_up[i];
     if (ctrl->brake_accel[i] > LSVD_R(0.0)) {
-        const real_t v = lsvd_sqrt(LSVD_R(2.0) * ctrl->brake_accel[i] * room);
-        step = v * ctrl->dt < step ? v * ctrl->dt : step;
+        const real_t half = LSVD_R(0.5) * ctrl->brake_accel[i] * ctrl->dt * ctrl->dt;
+        const real_t s = lsvd_sqrt(half * half + LSVD_R(4.0) * half * room) - half;
+        step = s < step ? s : step;
     }
     return room < step ? room : step;
 }
@@ -423,13 +426,10 @@ static bool shape_twist(const lsvd_controller *ctrl, real_t xdot[6])
     return limited;
 }
 
-/* Step 2: twist = J qdot of the step actually commanded (structured, pose.h); returns the
- * factor (<= 1) that brings its linear and angular speeds within the limits. */
-static real_t speed_scale(const lsvd_controller *ctrl, const lsvd_pose *pose, const real_t qdot[6],
-                          real_t twist[6])
+/* The factor (<= 1) that brings a twist's linear and angular speeds within the limits. */
+static real_t speed_of_twist(const lsvd_controller *ctrl, const real_t twist[6])
 {
     real_t scale = LSVD_R(1.0);
-    lsvd_pose_twist(&ctrl->config.robot, pose, qdot, twist);
     if (above_limit(ctrl, &twist[0], TOOL_SPEED)) {
         scale = ctrl->tool_limit[TOOL_SPEED] / lsvd_sqrt(vec3_dot(&twist[0], &twist[0]));
     }
@@ -441,8 +441,17 @@ static real_t speed_scale(const lsvd_controller *ctrl, const lsvd_pose *pose, co
     return scale;
 }
 
-/* The largest lambda in [0, 1] with |d + lambda e| <= r (1 without a limit; 0 when even lambda =
- * 0 is outside). */
+/* Step 2: twist = J qdot of the step actually commanded (structured, pose.h); returns the
+ * factor (<= 1) that brings its linear and angular speeds within the limits. */
+static real_t speed_scale(const lsvd_controller *ctrl, const lsvd_pose *pose, const real_t qdot[6],
+                          real_t twist[6])
+{
+    lsvd_pose_twist(&ctrl->config.robot, pose, qdot, twist);
+    return speed_of_twist(ctrl, twist);
+}
+
+/* The largest lambda in [0, 1] with |d + lambda e| <= r (1 without a limit); when even lambda = 0
+ * is outside, the lambda in [0, 1] that comes closest. */
 static real_t largest_fraction(const lsvd_controller *ctrl, const real_t d[3], const real_t e[3],
                                int which)
 {
@@ -457,11 +466,13 @@ static real_t largest_fraction(const lsvd_controller *ctrl, const real_t d[3], c
     a = vec3_dot(e, e);
     b = vec3_dot(d, e);
     c = vec3_dot(d, d) - ctrl->tool_limit_sq[which];
-    if (c > LSVD_R(0.0)) {
-        return LSVD_R(0.0);
-    }
     if (!(a > LSVD_R(0.0))) {
-        return LSVD_R(1.0);
+        return LSVD_R(1.0); /* the twist is p itself */
+    }
+    if (c > LSVD_R(0.0)) {
+        /* even p is too far from the previous twist: the lambda closest to it */
+        lambda = -b / a;
+        return lambda < LSVD_R(0.0) ? LSVD_R(0.0) : lambda > LSVD_R(1.0) ? LSVD_R(1.0) : lambda;
     }
     disc = b * b - a * c; /* >= 0 since c <= 0 */
     lambda = (lsvd_sqrt(disc) - b) / a;
@@ -541,6 +552,7 @@ int lsvd_controller_step(lsvd_controller *ctrl, const real_t current_angle[6], r
     real_t q[6];
     real_t scale;
     bool exact;
+    bool blended;
     int i;
     int k;
     if (next_angle == NULL) {
@@ -571,22 +583,22 @@ int lsvd_controller_step(lsvd_controller *ctrl, const real_t current_angle[6], r
         q[i] = current_angle[i];
         step_low[i] = ctrl->step_max_down[i];
         step_high[i] = ctrl->step_max_up[i];
-        if (q[i] < ctrl->brake_low[i]) {
-            if (q[i] < cfg->robot.q_min[i]) {
-                if (q[i] < ctrl->reading_min[i]) {
-                    return hold(ctrl, current_angle, next_angle, LSVD_CTRL_ERR_JOINT_LIMIT);
-                }
-                q[i] = cfg->robot.q_min[i];
+        /* inside both braking zones' bounds (none when the zones overlap): nothing to do */
+        if (!(q[i] >= ctrl->brake_low[i] && q[i] <= ctrl->brake_high[i])) {
+            if (q[i] < ctrl->reading_min[i] || q[i] > ctrl->reading_max[i]) {
+                return hold(ctrl, current_angle, next_angle, LSVD_CTRL_ERR_JOINT_LIMIT);
             }
-            step_low[i] = -braking_step(ctrl, i, q[i] - cfg->robot.q_min[i]);
-        } else if (q[i] > ctrl->brake_high[i]) {
-            if (q[i] > cfg->robot.q_max[i]) {
-                if (q[i] > ctrl->reading_max[i]) {
-                    return hold(ctrl, current_angle, next_angle, LSVD_CTRL_ERR_JOINT_LIMIT);
-                }
+            if (q[i] < cfg->robot.q_min[i]) {
+                q[i] = cfg->robot.q_min[i];
+            } else if (q[i] > cfg->robot.q_max[i]) {
                 q[i] = cfg->robot.q_max[i];
             }
-            step_high[i] = braking_step(ctrl, i, cfg->robot.q_max[i] - q[i]);
+            if (q[i] < ctrl->brake_low[i]) {
+                step_low[i] = -braking_step(ctrl, i, q[i] - cfg->robot.q_min[i]);
+            }
+            if (q[i] > ctrl->brake_high[i]) {
+                step_high[i] = braking_step(ctrl, i, cfg->robot.q_max[i] - q[i]);
+            }
         }
     }
 
@@ -704,11 +716,23 @@ int lsvd_controller_step(lsvd_controller *ctrl, const real_t current_angle[6], r
         }
     }
     /* an exact step after an exact one: the shaping has bounded the change already */
-    if (!(exact && ctrl->twist_is_command) &&
-        limit_motion_acceleration(ctrl, &pose, q, step_low, step_high, qdot, twist, next_angle)) {
+    blended =
+        !(exact && ctrl->twist_is_command) &&
+        limit_motion_acceleration(ctrl, &pose, q, step_low, step_high, qdot, twist, next_angle);
+    if (blended) {
         ctrl->status.limited |= LSVD_LIMIT_TOOL;
+        /* the blend stays within the larger of two speeds, and the previous rates' twist here
+         * may exceed the limits: the speed limits come first */
+        scale = speed_of_twist(ctrl, twist);
+        if (scale < LSVD_R(1.0)) {
+            for (i = 0; i < 6; ++i) {
+                qdot[i] = qdot[i] * scale;
+                twist[i] = twist[i] * scale;
+                next_angle[i] = q[i] + qdot[i] * ctrl->dt;
+            }
+        }
     }
-    ctrl->twist_is_command = exact;
+    ctrl->twist_is_command = exact && !blended;
     for (i = 0; i < 6; ++i) {
         ctrl->status.qdot[i] = qdot[i];
         ctrl->status.twist[i] = twist[i];

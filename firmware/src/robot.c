@@ -165,8 +165,9 @@ static int finish_scara(lsvd_robot *robot)
 }
 
 /* A sphere that holds every reachable tool point: centred on joint 1's axis at the height of
- * joint 2 (SCARA: of the quill's middle), radius upper + fore + |o6 - o4| (+ the lateral offset,
- * + half the quill's stroke). A bound for rejecting targets, not the exact workspace. */
+ * joint 2 (SCARA: of the quill's middle), radius upper + fore + |o6 - o4| (+ the lateral and
+ * the shoulder offsets, + half the quill's stroke). A bound for rejecting targets, not the
+ * exact workspace. */
 static void finish_reach(lsvd_robot *robot)
 {
     real_t d[3];
@@ -178,9 +179,13 @@ static void finish_reach(lsvd_robot *robot)
         robot->reach_centre[k] = robot->point[0][k];
     }
     if (robot->structure == LSVD_PKS) {
+        /* joint 2's axis is |shoulder| from joint 1's across z1 (the forward shoulder offset) */
+        const real_t *z1 = robot->axis[1];
+        const real_t shoulder = -z1[1] * (robot->point[1][0] - robot->point[0][0]) +
+                                z1[0] * (robot->point[1][1] - robot->point[0][1]);
         robot->reach_centre[2] = robot->point[1][2];
         robot->reach_radius = LSVD_R(1.0) / robot->inv_upper + LSVD_R(1.0) / robot->inv_fore +
-                              tool + lsvd_fabs(robot->lateral_offset);
+                              tool + lsvd_fabs(robot->lateral_offset) + lsvd_fabs(shoulder);
     } else {
         const real_t stroke = robot->q_max[2] - robot->q_min[2];
         robot->reach_centre[2] =

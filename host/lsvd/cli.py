@@ -374,7 +374,7 @@ def _stream(
     record.start = slot = time.monotonic()
     last_progress = record.start
     target = paths.Target(p0, R0, np.zeros(6))
-    node_stalls = 0
+    node_stalls = host.counters.emcy_by_code.get(protocol.EMCY_LOOP_STALLED, 0)
 
     def resume(k: int, why: str) -> bool:
         """After a stall (the host's or the node's): continue from where the robot is, the path
@@ -419,8 +419,8 @@ def _stream(
         stalled = host.counters.emcy_by_code.get(protocol.EMCY_LOOP_STALLED, 0)
         if stalled > node_stalls:
             # the node's loop stalled (EMCY 0x6110): the robot stood while the path went on
+            out.node_stalls += stalled - node_stalls
             node_stalls = stalled
-            out.node_stalls += 1
             if not resume(k, "the node's control loop stalled (EMCY 0x6110)"):
                 return
         target = path.target(k * dt, p0, R0)

@@ -141,6 +141,8 @@ def open_bus(interface: str | None = None, channel: str | None = None, **kwargs:
     :class:`SimulatorUnreachable` (exit status 3) when the bus cannot be opened."""
     given = {"interface": interface, "channel": channel, **kwargs}
     config = {k: v for k, v in given.items() if v is not None}
+    if "port" in config:
+        config["port"] = _port(config["port"])
     return _opened(config, lambda extra: can.Bus(**config, **extra))
 
 
@@ -149,7 +151,10 @@ def open_bus_from_namespace(args: argparse.Namespace) -> can.BusABC:
     ``can.cli.create_bus_from_namespace`` (python-can's own tools do the same), with the checks
     of :func:`open_bus`."""
     config = {k: getattr(args, k) for k in ("interface", "channel", "bitrate", "fd") if k in args}
-    config.update(getattr(args, "bus_kwargs", {}))
+    kwargs = getattr(args, "bus_kwargs", None)
+    if isinstance(kwargs, dict) and "port" in kwargs:
+        kwargs["port"] = _port(kwargs["port"])  # python-can passes it on as given
+    config.update(kwargs or {})
 
     def create(extra: dict[str, Any]) -> can.BusABC:
         try:
@@ -173,15 +178,16 @@ def _port(value: Any) -> int:
 
 def _opened(given: dict[str, Any], create: Callable[[dict[str, Any]], can.BusABC]) -> can.BusABC:
     """create(extra): the bus, with `extra` keyword arguments added to what was given."""
-    if "port" in given:
-        given = {**given, "port": _port(given["port"])}
     try:
         config = can.util.load_config(config=given)
     except ValueError as exc:  # python-can's own checks of the configuration
         raise UsageError(f"bad bus configuration: {exc}") from None
     extra: dict[str, Any] = {}
     if config.get("interface") == "socketcand":
-        probe(str(config.get("host", "127.0.0.1")), _port(config.get("port", 29536)))
+        port = _port(config.get("port", 29536))
+        if "port" in config and "port" not in given:
+            extra["port"] = port  # from a config file or the environment, as a string
+        probe(str(config.get("host", "127.0.0.1")), port)
         if not config.get("channel"):
             extra["channel"] = config["channel"] = "vcan0"  # socketcand's usual bus name
     # python-can's socketcand handshake waits on recv() without a timeout: bound it
