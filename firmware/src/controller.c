@@ -88,11 +88,8 @@ static void derive_braking(lsvd_controller *ctrl)
 {
     const lsvd_controller_config *cfg = &ctrl->config;
     const lsvd_robot *robot = &cfg->robot;
-    real_t tool[3];
-    real_t tool_lever;
+    const real_t tool_lever = vec3_distance(robot->tool_position, robot->wrist_centre);
     int i;
-    vec3_sub(robot->tool_position, robot->wrist_centre, tool);
-    tool_lever = lsvd_sqrt(vec3_dot(tool, tool));
     for (i = 0; i < 6; ++i) {
         const bool prismatic = ((robot->prismatic >> i) & 1u) != 0u;
         const real_t lever = prismatic ? LSVD_R(1.0) : i < 3 ? robot->reach_radius : tool_lever;
@@ -192,6 +189,18 @@ int lsvd_controller_init(lsvd_controller *ctrl, const lsvd_controller_config *co
     return 0;
 }
 
+/* Tool limits by index: speed, angular speed, accel x dt, angular accel x dt. */
+#define TOOL_SPEED         0
+#define TOOL_ANGULAR_SPEED 1
+#define TOOL_ACCEL         2
+#define TOOL_ANGULAR_ACCEL 3
+
+/* |v| above tool limit `which` (none set: never); 6 flops */
+static bool above_limit(const lsvd_controller *ctrl, const real_t v[3], int which)
+{
+    return ctrl->has_tool_limit[which] && vec3_dot(v, v) > ctrl->tool_limit_sq[which];
+}
+
 /* |v| > limit, for a limit of 0 meaning none */
 static bool above(const real_t v[3], real_t limit)
 {
@@ -266,8 +275,8 @@ int lsvd_controller_set_target(lsvd_controller *ctrl, const lsvd_target *target)
     if (vec3_dot(d, d) > robot->reach_radius * robot->reach_radius) {
         return LSVD_CTRL_ERR_TARGET_UNREACHABLE;
     }
-    if (above(&target->velocity[0], ctrl->config.tool_speed_max) ||
-        above(&target->velocity[3], ctrl->config.tool_angular_speed_max)) {
+    if (above_limit(ctrl, &target->velocity[0], TOOL_SPEED) ||
+        above_limit(ctrl, &target->velocity[3], TOOL_ANGULAR_SPEED)) {
         return LSVD_CTRL_ERR_TARGET_FEEDFORWARD;
     }
     if (ctrl->have_pose) {
@@ -368,18 +377,6 @@ static int solve(lsvd_controller *ctrl, const lsvd_pose *pose, const real_t q[6]
         regions |= LSVD_REGION_SHOULDER;
     }
     return regions;
-}
-
-/* Tool limits by index: speed, angular speed, accel x dt, angular accel x dt. */
-#define TOOL_SPEED         0
-#define TOOL_ANGULAR_SPEED 1
-#define TOOL_ACCEL         2
-#define TOOL_ANGULAR_ACCEL 3
-
-/* |v| above tool limit `which` (none set: never); 6 flops */
-static bool above_limit(const lsvd_controller *ctrl, const real_t v[3], int which)
-{
-    return ctrl->has_tool_limit[which] && vec3_dot(v, v) > ctrl->tool_limit_sq[which];
 }
 
 /* Clip v to tool limit `which`; true when it clipped. */

@@ -297,20 +297,6 @@ static real_t larger(real_t a, real_t b)
     return a > b ? a : b;
 }
 
-/* Distance of x from the line through p along the unit u. */
-static real_t off_line(const real_t x[3], const real_t p[3], const real_t u[3])
-{
-    real_t d[3];
-    real_t along;
-    int k;
-    vec3_sub(x, p, d);
-    along = vec3_dot(d, u);
-    for (k = 0; k < 3; ++k) {
-        d[k] = d[k] - along * u[k];
-    }
-    return lsvd_sqrt(vec3_dot(d, d));
-}
-
 /* How far the structure is from exact (the checks of lsvd_robot_finish() allow 1e-4): the
  * largest deviation of a direction, and of a wrist axis from the wrist centre over scale. */
 static real_t structure_deviation(const lsvd_robot *robot, real_t scale)
@@ -336,7 +322,8 @@ static real_t structure_deviation(const lsvd_robot *robot, real_t scale)
     dev = larger(dev, lsvd_fabs(vec3_dot(z[3], z[4])));
     dev = larger(dev, lsvd_fabs(vec3_dot(z[4], z[5])));
     for (i = 3; i < LSVD_JOINTS; ++i) {
-        dev = larger(dev, off_line(robot->wrist_centre, robot->point[i], z[i]) / scale);
+        dev =
+            larger(dev, vec3_distance_to_line(robot->wrist_centre, robot->point[i], z[i]) / scale);
     }
     return dev;
 }
@@ -426,7 +413,7 @@ void lsvd_pose_prepare(lsvd_robot *robot)
     for (r = 0; r < 3; ++r) {
         k->tool_offset[r] = tmp[r][0] * d[0] + tmp[r][1] * d[1] + tmp[r][2] * d[2];
     }
-    scale = LSVD_R(1.0) + lsvd_sqrt(vec3_dot(d, d));
+    scale = LSVD_R(1.0) + vec3_distance(robot->tool_position, o4);
     k->tool_axis = -1;
     for (r = 0; r < 3; ++r) {
         if (lsvd_fabs(k->tool_offset[(r + 1) % 3]) <= tol * scale &&

@@ -18,25 +18,6 @@ static void set3(real_t v[3], real_t x, real_t y, real_t z)
     v[2] = z;
 }
 
-/* Length of v with its component along the unit axis n removed. */
-static real_t length_across(const real_t v[3], const real_t n[3])
-{
-    const real_t along = vec3_dot(v, n);
-    real_t p[3];
-    p[0] = v[0] - along * n[0];
-    p[1] = v[1] - along * n[1];
-    p[2] = v[2] - along * n[2];
-    return lsvd_sqrt(vec3_dot(p, p));
-}
-
-/* Distance of point x from the line through p along the unit u. */
-static real_t distance_to_line(const real_t x[3], const real_t p[3], const real_t u[3])
-{
-    real_t d[3];
-    vec3_sub(x, p, d);
-    return length_across(d, u);
-}
-
 static bool is_vertical(const real_t v[3], real_t sign)
 {
     return lsvd_fabs(v[2] - sign) < DIRECTION_TOL;
@@ -84,7 +65,7 @@ static int finish_wrist(lsvd_robot *robot)
     for (k = 0; k < 3; ++k) {
         robot->wrist_centre[k] = on4[k];
     }
-    if (distance_to_line(robot->wrist_centre, robot->point[5], robot->axis[5]) > POINT_TOL) {
+    if (vec3_distance_to_line(robot->wrist_centre, robot->point[5], robot->axis[5]) > POINT_TOL) {
         return LSVD_ERR_WRIST_POINT;
     }
     /* z3 . z5 as a function of q5 (the wrist cosine c5 of paper 2.3) */
@@ -124,9 +105,9 @@ static int finish_pks(lsvd_robot *robot)
     robot->fore_sign = along > LSVD_R(0.0) ? 1 : -1;
     robot->lift_sign = 1;
     vec3_sub(robot->point[2], robot->point[1], link);
-    upper = length_across(link, robot->axis[1]);
+    upper = vec3_length_across(link, robot->axis[1]);
     vec3_sub(robot->wrist_centre, robot->point[2], link);
-    fore = length_across(link, robot->axis[1]);
+    fore = vec3_length_across(link, robot->axis[1]);
     vec3_sub(robot->wrist_centre, robot->point[0], link);
     robot->lateral_offset = vec3_dot(robot->axis[1], link);
     robot->has_lateral_offset = lsvd_fabs(robot->lateral_offset) > POINT_TOL;
@@ -158,9 +139,9 @@ static int finish_scara(lsvd_robot *robot)
     robot->lateral_offset = LSVD_R(0.0);
     robot->has_lateral_offset = false;
     vec3_sub(robot->point[1], robot->point[0], link);
-    upper = length_across(link, robot->axis[0]);
+    upper = vec3_length_across(link, robot->axis[0]);
     vec3_sub(robot->wrist_centre, robot->point[1], link);
-    fore = length_across(link, robot->axis[0]);
+    fore = vec3_length_across(link, robot->axis[0]);
     return finish_arm_plane(robot, upper, fore);
 }
 
@@ -170,11 +151,8 @@ static int finish_scara(lsvd_robot *robot)
  * exact workspace. */
 static void finish_reach(lsvd_robot *robot)
 {
-    real_t d[3];
-    real_t tool;
+    const real_t tool = vec3_distance(robot->tool_position, robot->wrist_centre);
     int k;
-    vec3_sub(robot->tool_position, robot->wrist_centre, d);
-    tool = lsvd_sqrt(vec3_dot(d, d));
     for (k = 0; k < 3; ++k) {
         robot->reach_centre[k] = robot->point[0][k];
     }

@@ -43,6 +43,33 @@ static inline void vec3_sub(const real_t a[3], const real_t b[3], real_t out[3])
     out[2] = a[2] - b[2];
 }
 
+/* |a - b|: 3 -, 3 *, 2 +, a sqrt */
+static inline real_t vec3_distance(const real_t a[3], const real_t b[3])
+{
+    real_t d[3];
+    vec3_sub(a, b, d);
+    return lsvd_sqrt(vec3_dot(d, d));
+}
+
+/* Length of v with its component along the unit axis n removed: 9 *, 7 +/-, a sqrt */
+static inline real_t vec3_length_across(const real_t v[3], const real_t n[3])
+{
+    const real_t along = vec3_dot(v, n);
+    real_t p[3];
+    p[0] = v[0] - along * n[0];
+    p[1] = v[1] - along * n[1];
+    p[2] = v[2] - along * n[2];
+    return lsvd_sqrt(vec3_dot(p, p));
+}
+
+/* Distance of point x from the line through p along the unit u */
+static inline real_t vec3_distance_to_line(const real_t x[3], const real_t p[3], const real_t u[3])
+{
+    real_t d[3];
+    vec3_sub(x, p, d);
+    return vec3_length_across(d, u);
+}
+
 /* every one of the n values is finite (no NaN, no infinity); no flops */
 static inline bool all_finite(const real_t *v, int n)
 {
