@@ -232,6 +232,7 @@ class Host:
         self._last_cycle: int | None = None
         self._last_cycle_at = 0.0
         self._heartbeat_stamp: float | None = None
+        self._heartbeat_state: int | None = None
         self._read_stamp = 0.0  # bus timestamp of the last frame read
         self._backlog = False  # the last poll stopped with frames possibly still waiting
         self._nmt_stamp = -1e300  # bus time of the last NMT command, ours or another master's
@@ -412,9 +413,12 @@ class Host:
         if (
             self._heartbeat_stamp is not None
             and stamp - self._heartbeat_stamp < period / 2
+            and state != self._heartbeat_state
             and not 0.0 <= stamp - self._nmt_stamp <= period
         ):
-            # one node sends one heartbeat a period (and one at once after an NMT command)
+            # one node sends one heartbeat a period (and one at once after an NMT command); an
+            # early one that says the same is jitter (a node delayed and catching up), one that
+            # says another state with no command to explain it is another transmitter
             self.counters.add_conflict(
                 f"heartbeat {state} {1e3 * (stamp - self._heartbeat_stamp):.1f} ms after the "
                 f"previous one, with no NMT command: another transmitter of "
@@ -422,6 +426,7 @@ class Host:
             )
             return
         self._heartbeat_stamp = stamp
+        self._heartbeat_state = state
         if state == protocol.NMT_STATE_OPERATIONAL:
             self._operational_seen = True
             self._stopped_heartbeats = 0
