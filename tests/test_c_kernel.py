@@ -12,6 +12,7 @@ FILES = (
     "lsvd.c",
     "kinematics.c",
     "pose.c",
+    "trig.c",
     "robot.c",
     "reference.c",
     "solve.c",
@@ -25,7 +26,16 @@ FILES = (
     "servo.c",
 )
 # every branch, the CANopen node's defensive ones too (driven through its C API)
-FULL_BRANCH_COVERAGE = ("lsvd.c", "kinematics.c", "pose.c", "sdo.c", "error.c", "node.c", "od.c")
+FULL_BRANCH_COVERAGE = (
+    "lsvd.c",
+    "kinematics.c",
+    "pose.c",
+    "trig.c",
+    "sdo.c",
+    "error.c",
+    "node.c",
+    "od.c",
+)
 
 
 @pytest.mark.parametrize("precision", ["f32", "f64"])

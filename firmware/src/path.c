@@ -23,8 +23,9 @@ void lsvd_path_zebra(lsvd_path *path)
 
 void lsvd_path_eval(const lsvd_path *path, real_t t, const real_t p0[3], real_t p[3], real_t v[3])
 {
-    const real_t sn = lsvd_sin(path->omega * t);
-    const real_t cs = lsvd_cos(path->omega * t);
+    real_t sn;
+    real_t cs;
+    lsvd_sincos(path->omega * t, &sn, &cs);
     const real_t s = (path->from_rest ? LSVD_R(1.0) - cs : sn) / path->omega;
     const real_t c = path->from_rest ? sn : cs;
     int k;

@@ -75,6 +75,10 @@ void lsvd_pose_eval(const lsvd_robot *robot, const real_t q[LSVD_JOINTS], real_t
     real_t beta;
     real_t ct;
     real_t st;
+    real_t c4;
+    real_t s4;
+    real_t c6;
+    real_t s6;
     int r;
     if (!k->exact) {
         lsvd_pose_eval_generic(robot, q, eps, pose);
@@ -84,21 +88,22 @@ void lsvd_pose_eval(const lsvd_robot *robot, const real_t q[LSVD_JOINTS], real_t
     if (robot->structure == LSVD_PKS) {
         const real_t q1 = q[0] + k->q1_offset;
         const real_t a = q[1] + k->upper_offset;
-        f->c1 = lsvd_cos(q1);
-        f->s1 = lsvd_sin(q1);
-        f->ca = lsvd_cos(a);
-        f->sa = lsvd_sin(a);
+        lsvd_sincos(q1, &f->s1, &f->c1);
+        lsvd_sincos(a, &f->sa, &f->ca);
         e = robot->fore_sign > 0 ? k->elbow_offset + q[2] : k->elbow_offset - q[2];
     } else {
         const real_t a = q[0] + k->upper_offset;
         f->c1 = LSVD_R(1.0);
         f->s1 = LSVD_R(0.0);
-        f->ca = lsvd_cos(a);
-        f->sa = lsvd_sin(a);
+        lsvd_sincos(a, &f->sa, &f->ca);
         e = k->elbow_offset + q[1];
     }
-    f->ce = lsvd_cos(e);
-    f->se = lsvd_sin(e);
+    lsvd_sincos(e, &f->se, &f->ce);
+    /* the wrist's angles too, before anything waits on them */
+    lsvd_sincos(q[3], &s4, &c4);
+    beta = q[4] - k->wrist_offset;
+    lsvd_sincos(beta, &f->s5, &f->c5); /* c5 = z3 . z5 (paper 2.3) */
+    lsvd_sincos(q[5], &s6, &c6);
     f->cb = f->ca * f->ce - f->sa * f->se;
     f->sb = f->sa * f->ce + f->ca * f->se;
 
@@ -156,18 +161,15 @@ void lsvd_pose_eval(const lsvd_robot *robot, const real_t q[LSVD_JOINTS], real_t
     for (r = 0; r < 3; ++r) {
         f->z3[r] = G[r][0];
     }
-    turn_x(G, lsvd_cos(q[3]), lsvd_sin(q[3]));
+    turn_x(G, c4, s4);
     for (r = 0; r < 3; ++r) {
         f->z4[r] = G[r][1];
     }
-    beta = q[4] - k->wrist_offset;
-    f->c5 = lsvd_cos(beta); /* z3 . z5 (paper 2.3) */
-    f->s5 = lsvd_sin(beta);
     turn_y(G, f->c5, f->s5);
     for (r = 0; r < 3; ++r) {
         f->z5[r] = G[r][0];
     }
-    turn_x(G, lsvd_cos(q[5]), lsvd_sin(q[5]));
+    turn_x(G, c6, s6);
     times_constant(G, &k->wrist_to_tool, pose->tool);
 
     /* h = o6 - o4 and the tool point */

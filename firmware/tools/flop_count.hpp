@@ -4,7 +4,7 @@
  * Force-included (g++ -include flop_count.hpp) before the firmware's sources, so that lsvd/real.h
  * finds LSVD_REAL_PROVIDED and uses this real_t (C++ only; see firmware/tools/flops.cpp).
  * Counted, one each (the paper's rules, docs/paper.md, flop rules): binary + - * /, unary minus, the compound
- * assignments, every comparison, sqrt. Not counted: sin and cos (the encoders' trigonometry), atan2 (only when a robot is finished), fabs
+ * assignments, every comparison, sqrt. Not counted: sin, cos and sincos (the encoders' trigonometry), atan2 (only when a robot is finished), fabs
  * and copysign (sign-bit operations), isfinite. LSVD_FLOP_STEP(n) records the running count at
  * the end of step n so that a tool can split the total into the paper's C1, C2 and C3.
  */
@@ -119,6 +119,11 @@ inline real_t lsvd_atan2(real_t y, real_t x)
 inline real_t lsvd_cos(real_t a)
 {
     return real_t(std::cos(a.v));
+}
+inline void lsvd_sincos(real_t a, real_t *s, real_t *c)
+{
+    *s = real_t(std::sin(a.v));
+    *c = real_t(std::cos(a.v));
 }
 inline real_t lsvd_fabs(real_t a)
 {

@@ -15,6 +15,7 @@
 #include "lsvd/lsvd.h"
 #include "lsvd/node.h"
 #include "lsvd/od.h"
+#include "lsvd/pose.h"
 #include "lsvd/reference.h"
 #include "lsvd/robot.h"
 #include "lsvd/solve.h"
@@ -148,6 +149,22 @@ void lsvdpy_solve(const lsvd_robot *robot, size_t n, const double *q, const doub
                   double *servo)
 {
     size_t k;
+    lsvd_params params;
+    if (method <= 1 && lsvd_params_init(&params, (real_t)eps) == LSVD_OK) {
+        /* the local inverse: lsvd_solve with its parameters derived once for the batch */
+        for (k = 0; k < n; ++k) {
+            real_t qr[LSVD_JOINTS];
+            real_t xr[6];
+            real_t out[6];
+            lsvd_pose pose;
+            to_real(q + 6 * k, qr, LSVD_JOINTS);
+            to_real(xdot + xdot_stride * k, xr, 6);
+            lsvd_pose_eval(robot, qr, params.eps, &pose);
+            status[k] = lsvd_inverse(robot, &params, (lsvd_method)method, &pose.factors, xr, out);
+            to_double(out, qdot + 6 * k, 6);
+        }
+        return;
+    }
     for (k = 0; k < n; ++k) {
         real_t qr[LSVD_JOINTS];
         real_t xr[6];

@@ -78,7 +78,7 @@ def builder(precision: str, relative: bool = False) -> cffi.FFI:
         sources=[str(base / p.relative_to(ROOT)) for p in sources],
         include_dirs=[str(base / "firmware" / "include"), str(base / "host" / "lsvd")],
         define_macros=define,
-        extra_compile_args=["-O2", "-std=c99"],
+        extra_compile_args=["-O2", "-std=c99", "-fvisibility=hidden"],
         libraries=["m"],
     )
     return ffi

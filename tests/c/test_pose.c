@@ -183,6 +183,64 @@ static void turn_wrist(lsvd_robot *r, double R[3][3])
     turn_tool(r, R);
 }
 
+/* lsvd_sincos against the C library's sin and cos, in double: random angles inside the reduction
+ * range, the quadrant boundaries and their neighbours, and the library's own range beyond it. */
+static void test_sincos(void)
+{
+    const double limit = sizeof(real_t) == sizeof(double) ? 1.0e5 : 8192.0;
+    const double tol = 2.0 * (double)LSVD_EPSILON;
+    static const double specials[] = {0.0,
+                                      -0.0,
+                                      1e-30,
+                                      -1e-30,
+                                      0.7853981633974483,
+                                      -0.7853981633974483,
+                                      1.5707963267948966,
+                                      -1.5707963267948966,
+                                      3.141592653589793,
+                                      -3.141592653589793,
+                                      4.71238898038469,
+                                      6.283185307179586,
+                                      100.0,
+                                      -100.0,
+                                      8191.0,
+                                      -8191.0};
+    double worst = 0.0;
+    int i;
+    for (i = 0; i < 200000 + (int)(sizeof specials / sizeof specials[0]); ++i) {
+        const int n = (int)(sizeof specials / sizeof specials[0]);
+        const double x =
+            i < n        ? specials[i]
+            : i % 4 == 0 ? uniform(-limit, limit)
+            : i % 4 == 1 ? uniform(-8.0, 8.0)
+                         /* either side of k pi/4, where the quadrant or the polynomial changes */
+                         : (double)((i % 64) - 32) * 0.7853981633974483 +
+                               uniform(-1e-6, 1e-6) * (double)(i % 4 - 2);
+        const real_t xr = (real_t)x;
+        real_t s;
+        real_t c;
+        double e;
+        lsvd_sincos(xr, &s, &c);
+        e = fabs((double)s - sin((double)xr));
+        e = fabs((double)c - cos((double)xr)) > e ? fabs((double)c - cos((double)xr)) : e;
+        worst = e > worst ? e : worst;
+    }
+    CHECK(worst <= tol, "lsvd_sincos within 2 epsilon of sin and cos (%g)", worst);
+    {
+        /* beyond the reduction range, infinities and NaN: the library's answers */
+        const real_t beyond = (real_t)(limit * 3.0);
+        const real_t inf = (real_t)HUGE_VAL;
+        real_t s;
+        real_t c;
+        lsvd_sincos(beyond, &s, &c);
+        CHECK(s == lsvd_sin(beyond) && c == lsvd_cos(beyond), "beyond the range: sin and cos");
+        lsvd_sincos(-inf, &s, &c);
+        CHECK(s != s && c != c, "sincos(-inf) is NaN");
+        lsvd_sincos(inf - inf, &s, &c);
+        CHECK(s != s && c != c, "sincos(NaN) is NaN");
+    }
+}
+
 void test_pose(void)
 {
     lsvd_robot r;
@@ -190,6 +248,7 @@ void test_pose(void)
     int p;
     int i;
     unsigned met = 0u;
+    test_sincos();
     for (p = 0; lsvd_robot_preset_name(p) != NULL; ++p) {
         lsvd_robot_preset(&r, lsvd_robot_preset_name(p));
         CHECK(r.structured.exact, "%s: the structure is exact", lsvd_robot_preset_name(p));

@@ -10,10 +10,18 @@
  * Rules for code written against this header:
  *   - write literals as LSVD_R(0.5), never bare 0.5 (no double promotion in the float build);
  *   - use lsvd_sqrt/lsvd_sin/lsvd_cos/lsvd_atan2/lsvd_fabs/lsvd_copysign, not the <math.h> names;
+ *     lsvd_sincos for both of one angle in a control cycle (the kinematics and the path);
  *   - LSVD_FLOP_STEP(n) marks the end of step n of the paper's algorithm (eqs. 8, 9, 10); it
  *     compiles to nothing unless the flops are being counted.
  *
  * Time and memory: every primitive is a single FPU instruction or a libm call; no state.
+ *
+ * lsvd_sincos(x, &s, &c) (trig.c): s = sin x and c = cos x, from one reduction x = k pi/2 + r
+ * and two minimax polynomials on [-pi/4, pi/4]; no branch on x, so random angles cost what
+ * ordered ones do. Error against the C library's sin and cos (tests/c/test_pose.c): at most
+ * 2 LSVD_EPSILON for |x| < 1e5 (double) or 8192 (float); beyond, and for infinities and NaN, it
+ * returns lsvd_sin and lsvd_cos. Time: fixed inside that range, 41 flops (double) or 31 (float),
+ * one conversion to integer, no division. No state; s and c non-NULL.
  */
 #ifndef LSVD_REAL_H
 #define LSVD_REAL_H
@@ -44,6 +52,10 @@ typedef float real_t;
 #define lsvd_fabs        fabsf
 #define lsvd_copysign    copysignf
 #define lsvd_isfinite(x) (isfinite(x))
+#endif
+
+#if !defined(LSVD_REAL_PROVIDED)
+void lsvd_sincos(real_t x, real_t *s, real_t *c);
 #endif
 
 #ifndef LSVD_FLOP_STEP

@@ -1,0 +1,94 @@
+/* trig.c: the sine and cosine of one angle together. See lsvd/real.h (lsvd_sincos). */
+#include "lsvd/real.h"
+
+#if !defined(LSVD_REAL_PROVIDED)
+
+#include <stdint.h>
+
+/*
+ * x = k pi/2 + r with |r| <= pi/4 (Cody and Waite: pi/2 split so that k times each part but
+ * the last is exact for |k| below the reduction limit), then minimax polynomials on [-pi/4, pi/4]
+ * and the quadrant k mod 4. Coefficients: FreeBSD's msun (k_sin.c, k_cos.c) for double, Cephes
+ * (sinf.c, cosf.c) for float.
+ */
+#if defined(LSVD_REAL_DOUBLE)
+#define REDUCE_LIMIT LSVD_R(1.0e5)
+#define PIO2_1       LSVD_R(1.57079632673412561417e+00) /* the first 33 bits of pi/2 */
+#define PIO2_2       LSVD_R(6.07710050650619224932e-11) /* pi/2 - PIO2_1 */
+#else
+#define REDUCE_LIMIT LSVD_R(8192.0)
+#define PIO2_1       LSVD_R(1.5703125)
+#define PIO2_2       LSVD_R(4.837512969970703125e-4)
+#define PIO2_3       LSVD_R(7.54978995489188216e-8)
+#endif
+#define TWO_OVER_PI LSVD_R(0.636619772367581343)
+/* 1.5 2^52 (2^23): adding and subtracting it rounds to an integer (|x 2/pi| below 2^51, 2^22) */
+#if defined(LSVD_REAL_DOUBLE)
+#define ROUND_MAGIC LSVD_R(6755399441055744.0)
+#else
+#define ROUND_MAGIC LSVD_R(12582912.0)
+#endif
+
+/* sin r, |r| <= pi/4, z = r^2 */
+static real_t sin_kernel(real_t r, real_t z)
+{
+#if defined(LSVD_REAL_DOUBLE)
+    const real_t p =
+        -1.66666666666666324348e-01 +
+        z * (8.33333333332248946124e-03 +
+             z * (-1.98412698298579493134e-04 +
+                  z * (2.75573137070700676789e-06 +
+                       z * (-2.50507602534068634195e-08 + z * 1.58969099521155010221e-10))));
+#else
+    const real_t p = -1.6666654611e-1F + z * (8.3321608736e-3F + z * -1.9515295891e-4F);
+#endif
+    return r + r * z * p;
+}
+
+/* cos r, |r| <= pi/4, z = r^2 */
+static real_t cos_kernel(real_t z)
+{
+#if defined(LSVD_REAL_DOUBLE)
+    const real_t p =
+        4.16666666666666019037e-02 +
+        z * (-1.38888888888741095749e-03 +
+             z * (2.48015872894767294178e-05 +
+                  z * (-2.75573143513906633035e-07 +
+                       z * (2.08757232129817482790e-09 + z * -1.13596475577881948265e-11))));
+#else
+    const real_t p =
+        4.166664568298827e-2F + z * (-1.388731625493765e-3F + z * 2.443315711809948e-5F);
+#endif
+    return LSVD_R(1.0) - LSVD_R(0.5) * z + z * z * p;
+}
+
+void lsvd_sincos(real_t x, real_t *s, real_t *c)
+{
+    real_t fk;
+    real_t r;
+    real_t z;
+    real_t sc[2]; /* sin r, cos r */
+    uint32_t n;
+    if (!(lsvd_fabs(x) < REDUCE_LIMIT)) {
+        /* far out, infinite or NaN: the C library's reduction */
+        *s = lsvd_sin(x);
+        *c = lsvd_cos(x);
+        return;
+    }
+    /* k = x 2/pi rounded to nearest by the magic number; no branch depends on x, so random
+     * angles cost what ordered ones do (a mispredicted quadrant costs as much as the rest) */
+    fk = (x * TWO_OVER_PI + ROUND_MAGIC) - ROUND_MAGIC;
+    n = (uint32_t)(int32_t)fk;
+    r = (x - fk * PIO2_1) - fk * PIO2_2;
+#if !defined(LSVD_REAL_DOUBLE)
+    r = r - fk * PIO2_3;
+#endif
+    z = r * r;
+    sc[0] = sin_kernel(r, z);
+    sc[1] = cos_kernel(z);
+    /* quadrant n mod 4: (sin, cos) = (s, c), (c, -s), (-s, -c), (-c, s) */
+    *s = (LSVD_R(1.0) - (real_t)(n & 2u)) * sc[n & 1u];
+    *c = (LSVD_R(1.0) - (real_t)((n + 1u) & 2u)) * sc[(n & 1u) ^ 1u];
+}
+
+#endif /* !LSVD_REAL_PROVIDED */
