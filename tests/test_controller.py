@@ -6,6 +6,7 @@ import math
 
 import numpy as np
 import pytest
+import reference_kinematics as ref
 from lsvd import Robot, kernel
 from lsvd import controller as C
 from lsvd.controller import PAPER_Q0_DEG, Controller
@@ -153,6 +154,61 @@ def test_the_commanded_twist_keeps_the_acceleration_limits(robot):
             prev = twist if code == C.OK else None
             q = nxt.astype(np.float64)
     assert np.all(worst <= 1.2), worst
+
+
+@pytest.mark.parametrize("robot", ["irb2000", "zebra0", "scara", "puma560", "irb140", "kr5"])
+def test_the_commanded_twist_is_j_qdot(robot):
+    """The twist the controller checks against the limits is J(q) q-dot of the command, J from
+    the reference kinematics (numpy), in every case the runs meet: the step exact, the local
+    inverse clamped in the arm or the wrist block only (where the controller takes the other
+    block's motion from the command itself), in both, and joints at their bounds."""
+    rng = np.random.default_rng(7)
+    lim = kernel.limits(robot, precision="float32")
+    lo, hi = lim["q_min"], lim["q_max"]
+    arm = kernel.REGION_SHOULDER | kernel.REGION_ELBOW
+    joint = C.LIMIT_SPEED | C.LIMIT_STEP | C.LIMIT_POSITION
+    met = set()
+    for start in range(4):
+        c = Controller(robot, scenario="stream", tool_speed_max=0.5, tool_angular_speed_max=2.0)
+        q = rng.uniform(lo + 0.1 * (hi - lo), hi - 0.1 * (hi - lo))
+        # start where the wrist (start 1, 3) or the arm (2, 3) is singular: the first q5, q3
+        # (the elbow) or q2 (the shoulder) in the joint's range that the inverse calls so
+        for bit, j, region in (
+            (1, 4, kernel.REGION_WRIST),
+            (2, 2, kernel.REGION_ELBOW),
+            (2, 1, kernel.REGION_SHOULDER),
+        ):
+            already = kernel.lsvd_solve(robot, q, np.zeros(6))[1] & (region | arm * (bit == 2))
+            if start & bit and not already:
+                keep = q[j]
+                for qj in np.linspace(lo[j], hi[j], 721):
+                    q[j] = qj
+                    if kernel.lsvd_solve(robot, q, np.zeros(6))[1] & region:
+                        break
+                else:
+                    q[j] = keep
+        for _ in range(300):
+            T = kernel.forward(robot, q)
+            d = rng.normal(size=3)
+            R = T[:3, :3] @ _turned(rng, rng.uniform(0, 0.2))
+            c.set_target(T[:3, 3] + 0.04 * d / np.linalg.norm(d), R, np.zeros(6))
+            code, nxt = c.step(q)
+            if code == C.OK:
+                s = c.status
+                met.add(
+                    (
+                        s.regions & arm != 0,
+                        s.regions & kernel.REGION_WRIST != 0,
+                        s.limited & joint != 0,
+                    )
+                )
+                want = ref.jacobian(robot, q) @ np.array(s.qdot, dtype=np.float64)
+                np.testing.assert_allclose(np.array(s.twist), want, atol=2e-5)
+            q = nxt.astype(np.float64)
+    # the block-only cases (one block exact, nothing at a bound) are what the shortcuts are for
+    assert (False, True, False) in met, met
+    assert (True, False, False) in met, met
+    assert (False, False, False) in met, met
 
 
 def test_speed_and_step_limits_bound_every_joint():

@@ -107,6 +107,8 @@ static void derive_braking(lsvd_controller *ctrl)
             zone = speed * speed / (LSVD_R(2.0) * a);
         }
         ctrl->brake_accel[i] = a;
+        ctrl->brake_half[i] = LSVD_R(0.5) * a * ctrl->dt * ctrl->dt;
+        ctrl->brake_half_sq[i] = ctrl->brake_half[i] * ctrl->brake_half[i];
         ctrl->brake_low[i] = robot->q_min[i] + zone;
         ctrl->brake_high[i] = robot->q_max[i] - zone;
     }
@@ -120,8 +122,8 @@ static real_t braking_step(const lsvd_controller *ctrl, int i, real_t room)
 {
     real_t step = ctrl->step_max_up[i];
     if (ctrl->brake_accel[i] > LSVD_R(0.0)) {
-        const real_t half = LSVD_R(0.5) * ctrl->brake_accel[i] * ctrl->dt * ctrl->dt;
-        const real_t s = lsvd_sqrt(half * half + LSVD_R(4.0) * half * room) - half;
+        const real_t half = ctrl->brake_half[i];
+        const real_t s = lsvd_sqrt(ctrl->brake_half_sq[i] + LSVD_R(4.0) * half * room) - half;
         step = s < step ? s : step;
     }
     return room < step ? room : step;
@@ -439,11 +441,39 @@ static real_t speed_of_twist(const lsvd_controller *ctrl, const real_t twist[6])
 }
 
 /* Step 2: twist = J qdot of the step actually commanded (structured, pose.h); returns the
- * factor (<= 1) that brings its linear and angular speeds within the limits. */
-static real_t speed_scale(const lsvd_controller *ctrl, const lsvd_pose *pose, const real_t qdot[6],
-                          real_t twist[6])
+ * factor (<= 1) that brings its linear and angular speeds within the limits. J_w is block
+ * lower-triangular (eq. 4), so where the local inverse's block is exact and no joint bound cut
+ * the step, that block's motion is the command's own: outside the wrist region w = xdot's w;
+ * outside the shoulder and elbow regions v_o4 = v_w = v - w x h, so v = v + (w_m - w) x h. */
+static real_t speed_scale(const lsvd_controller *ctrl, const lsvd_pose *pose, const real_t xdot[6],
+                          const real_t qdot[6], real_t twist[6])
 {
-    lsvd_pose_twist(&ctrl->config.robot, pose, qdot, twist);
+    const lsvd_robot *robot = &ctrl->config.robot;
+    const uint8_t joint_limits = LSVD_LIMIT_SPEED | LSVD_LIMIT_STEP | LSVD_LIMIT_POSITION;
+    const bool by_blocks = (ctrl->config.method == LSVD_CTRL_LSVD ||
+                            ctrl->config.method == LSVD_CTRL_LSVD_ELBOW_RESTRICTED) &&
+                           (ctrl->status.limited & joint_limits) == 0u;
+    const real_t *h = pose->factors.h;
+    real_t d[3];
+    int k;
+    if (by_blocks && (ctrl->status.regions & (LSVD_REGION_SHOULDER | LSVD_REGION_ELBOW)) == 0) {
+        lsvd_pose_angular_velocity(robot, pose, qdot, &twist[3]);
+        for (k = 0; k < 3; ++k) {
+            d[k] = twist[k + 3] - xdot[k + 3];
+        }
+        twist[0] = xdot[0] + (d[1] * h[2] - d[2] * h[1]);
+        twist[1] = xdot[1] + (d[2] * h[0] - d[0] * h[2]);
+        twist[2] = xdot[2] + (d[0] * h[1] - d[1] * h[0]);
+    } else if (by_blocks && (ctrl->status.regions & LSVD_REGION_WRIST) == 0) {
+        const real_t *w = &xdot[3];
+        lsvd_pose_wrist_velocity(robot, pose, qdot, d);
+        twist[0] = d[0] + (w[1] * h[2] - w[2] * h[1]);
+        twist[1] = d[1] + (w[2] * h[0] - w[0] * h[2]);
+        twist[2] = d[2] + (w[0] * h[1] - w[1] * h[0]);
+        memcpy(&twist[3], w, 3 * sizeof twist[0]);
+    } else {
+        lsvd_pose_twist(robot, pose, qdot, twist);
+    }
     return speed_of_twist(ctrl, twist);
 }
 
@@ -541,6 +571,7 @@ int lsvd_controller_step(lsvd_controller *ctrl, const real_t current_angle[6], r
     lsvd_pose pose;
     real_t step_low[6]; /* this step's bounds, per joint */
     real_t step_high[6];
+    bool free_zone[6]; /* outside both braking zones: the bounds are -+ the largest step */
     real_t pd[3];
     real_t xdot[6];
     real_t qdot[6];
@@ -580,8 +611,9 @@ int lsvd_controller_step(lsvd_controller *ctrl, const real_t current_angle[6], r
         q[i] = current_angle[i];
         step_low[i] = ctrl->step_max_down[i];
         step_high[i] = ctrl->step_max_up[i];
-        /* inside both braking zones' bounds (none when the zones overlap): nothing to do */
-        if (!(q[i] >= ctrl->brake_low[i] && q[i] <= ctrl->brake_high[i])) {
+        /* outside both braking zones (never when they overlap): nothing to do */
+        free_zone[i] = q[i] >= ctrl->brake_low[i] && q[i] <= ctrl->brake_high[i];
+        if (!free_zone[i]) {
             if (q[i] < ctrl->reading_min[i] || q[i] > ctrl->reading_max[i]) {
                 return hold(ctrl, current_angle, next_angle, LSVD_CTRL_ERR_JOINT_LIMIT);
             }
@@ -681,7 +713,8 @@ int lsvd_controller_step(lsvd_controller *ctrl, const real_t current_angle[6], r
      * on the step (the step's bounds, from the reading loop); next = current + qdot dt */
     for (i = 0; i < 6; ++i) {
         real_t step = qdot[i] * ctrl->dt;
-        if (step > step_high[i] || step < step_low[i]) {
+        if (free_zone[i] ? lsvd_fabs(step) > step_high[i]
+                         : step > step_high[i] || step < step_low[i]) {
             const bool up = step > step_high[i];
             const real_t bound = up ? step_high[i] : step_low[i];
             const real_t largest = up ? ctrl->step_max_up[i] : ctrl->step_max_down[i];
@@ -702,7 +735,7 @@ int lsvd_controller_step(lsvd_controller *ctrl, const real_t current_angle[6], r
         memcpy(twist, xdot, sizeof twist);
         scale = LSVD_R(1.0);
     } else {
-        scale = speed_scale(ctrl, &pose, qdot, twist);
+        scale = speed_scale(ctrl, &pose, xdot, qdot, twist);
     }
     if (scale < LSVD_R(1.0)) {
         ctrl->status.limited |= LSVD_LIMIT_TOOL;

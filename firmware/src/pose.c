@@ -29,7 +29,7 @@ static void times_constant(real_t A[3][3], const lsvd_constant_rotation *M, real
     }
 }
 
-/* M = M Rx: a rotation about the frame's own x touches columns 1 and 2 (12 flops) */
+/* M = M Rx: a rotation about the frame's own x touches columns 1 and 2 (18 flops) */
 static void turn_x(real_t M[3][3], real_t c, real_t s)
 {
     int r;
@@ -41,7 +41,7 @@ static void turn_x(real_t M[3][3], real_t c, real_t s)
     }
 }
 
-/* M = M Ry: columns 0 and 2 (12 flops) */
+/* M = M Ry: columns 0 and 2 (18 flops) */
 static void turn_y(real_t M[3][3], real_t c, real_t s)
 {
     int r;
@@ -53,12 +53,26 @@ static void turn_y(real_t M[3][3], real_t c, real_t s)
     }
 }
 
+/* The arm plane's levers from the link directions: o4 - o2 = fore (cb, sb) and o4 - o1 =
+ * upper (ca, sa) + (o4 - o2), in (u, z) for the PKS and (x, y) for the SCARA (6 flops) */
+static void arm_plane_levers(const lsvd_structure_constants *k, const lsvd_factors *f,
+                             lsvd_arm_plane *pl)
+{
+    pl->fu = k->fore * f->cb;
+    pl->fz = k->fore * f->sb;
+    pl->du = k->upper * f->ca + pl->fu;
+    pl->dz = k->upper * f->sa + pl->fz;
+}
+
 void lsvd_pose_eval_generic(const lsvd_robot *robot, const real_t q[LSVD_JOINTS], real_t eps,
                             lsvd_pose *pose)
 {
     lsvd_frames fr;
     lsvd_frames_eval(robot, q, &fr);
     lsvd_factorise(robot, &fr, eps, &pose->factors);
+    arm_plane_levers(&robot->structured, &pose->factors, &pose->plane);
+    pose->plane.rx = fr.o4[0] - robot->structured.base[0];
+    pose->plane.ry = fr.o4[1] - robot->structured.base[1];
     memcpy(pose->o4, fr.o4, sizeof pose->o4);
     memcpy(pose->o6, fr.o6, sizeof pose->o6);
     memcpy(pose->tool, fr.tool, sizeof pose->tool);
@@ -69,6 +83,7 @@ void lsvd_pose_eval(const lsvd_robot *robot, const real_t q[LSVD_JOINTS], real_t
 {
     const lsvd_structure_constants *k = &robot->structured;
     lsvd_factors *f = &pose->factors;
+    lsvd_arm_plane *pl = &pose->plane;
     real_t A[3][3];
     real_t G[3][3];
     real_t e;
@@ -118,17 +133,22 @@ void lsvd_pose_eval(const lsvd_robot *robot, const real_t q[LSVD_JOINTS], real_t
 
     /* the wrist centre, and the arm's rotation before the constant C */
     if (robot->structure == LSVD_PKS) {
-        /* r_u: o4 along u = z0 x z1 from joint 1's axis, alpha of eq. (11) */
-        const real_t ru = k->shoulder_u + k->upper * f->ca + k->fore * f->cb;
+        /* the arm plane's levers (u along z0 x z1, z up): o4 - o2 = (fu, fz) and o4 - o1 =
+         * (du, dz); r_u = alpha of eq. (11), o4 along u from joint 1's axis */
+        real_t ru;
+        arm_plane_levers(k, f, pl);
+        ru = k->shoulder_u + pl->du;
         f->J11_11 = -ru;
         if (k->has_lateral) {
-            pose->o4[0] = k->base[0] + (k->lateral * f->c1 - ru * f->s1);
-            pose->o4[1] = k->base[1] + (k->lateral * f->s1 + ru * f->c1);
+            pl->rx = k->lateral * f->c1 - ru * f->s1;
+            pl->ry = k->lateral * f->s1 + ru * f->c1;
         } else {
-            pose->o4[0] = k->base[0] - ru * f->s1;
-            pose->o4[1] = k->base[1] + ru * f->c1;
+            pl->rx = f->J11_11 * f->s1;
+            pl->ry = ru * f->c1;
         }
-        pose->o4[2] = k->shoulder_z + k->upper * f->sa + k->fore * f->sb;
+        pose->o4[0] = k->base[0] + pl->rx;
+        pose->o4[1] = k->base[1] + pl->ry;
+        pose->o4[2] = k->shoulder_z + pl->dz;
         /* Rz(q1 + offset) Rx(turn) */
         A[0][0] = f->c1;
         A[0][1] = -f->s1 * ct;
@@ -141,8 +161,11 @@ void lsvd_pose_eval(const lsvd_robot *robot, const real_t q[LSVD_JOINTS], real_t
         A[2][2] = ct;
     } else {
         f->J11_11 = LSVD_R(0.0);
-        pose->o4[0] = k->base[0] + k->upper * f->ca + k->fore * f->cb;
-        pose->o4[1] = k->base[1] + k->upper * f->sa + k->fore * f->sb;
+        arm_plane_levers(k, f, pl);
+        pl->rx = pl->du;
+        pl->ry = pl->dz;
+        pose->o4[0] = k->base[0] + pl->rx;
+        pose->o4[1] = k->base[1] + pl->ry;
         pose->o4[2] = robot->lift_sign > 0 ? k->shoulder_z + q[2] : k->shoulder_z - q[2];
         /* Rz(turn) */
         A[0][0] = ct;
@@ -186,59 +209,66 @@ void lsvd_pose_eval(const lsvd_robot *robot, const real_t q[LSVD_JOINTS], real_t
     f->wrist = lsvd_region_of(f->c5, eps);
 }
 
-void lsvd_pose_twist(const lsvd_robot *robot, const lsvd_pose *pose, const real_t qdot[LSVD_JOINTS],
-                     real_t twist[6])
+void lsvd_pose_angular_velocity(const lsvd_robot *robot, const lsvd_pose *pose,
+                                const real_t qdot[LSVD_JOINTS], real_t w[3])
 {
-    const lsvd_structure_constants *k = &robot->structured;
     const lsvd_factors *f = &pose->factors;
-    /* o4 from joint 1's axis, and the forearm in the arm plane */
-    const real_t rx = pose->o4[0] - k->base[0];
-    const real_t ry = pose->o4[1] - k->base[1];
-    const real_t fu = k->fore * f->cb;
-    const real_t fz = k->fore * f->sb;
-    real_t w[3];
-    real_t v[3];
     int r;
     for (r = 0; r < 3; ++r) {
         w[r] = f->z3[r] * qdot[3] + f->z4[r] * qdot[4] + f->z5[r] * qdot[5];
     }
     if (robot->structure == LSVD_PKS) {
-        /* joints 2 and 3 turn about z1 (z2 = fore_sign z1): in-plane rates m2 along -u, m3
-         * along z0, from o4 - o1 = (du, dz) and o4 - o2 = (fu, fz) in the plane */
-        const real_t du = k->upper * f->ca + fu;
-        const real_t dz = k->upper * f->sa + fz;
-        real_t q23;
-        real_t m2;
-        real_t m3;
-        if (robot->fore_sign > 0) {
-            q23 = qdot[1] + qdot[2];
-            m2 = qdot[1] * dz + qdot[2] * fz;
-            m3 = qdot[1] * du + qdot[2] * fu;
-        } else {
-            q23 = qdot[1] - qdot[2];
-            m2 = qdot[1] * dz - qdot[2] * fz;
-            m3 = qdot[1] * du - qdot[2] * fu;
-        }
+        /* J21 qdot_a: z0 qdot1 + z1 (qdot2 +- qdot3), z2 = fore_sign z1 */
+        const real_t q23 = robot->fore_sign > 0 ? qdot[1] + qdot[2] : qdot[1] - qdot[2];
         w[0] = w[0] + f->c1 * q23;
         w[1] = w[1] + f->s1 * q23;
         w[2] = w[2] + qdot[0];
-        v[0] = m2 * f->s1 - ry * qdot[0];
-        v[1] = rx * qdot[0] - m2 * f->c1;
+    } else {
+        /* SCARA: joints 1 and 2 about z0 */
+        w[2] = w[2] + (qdot[0] + qdot[1]);
+    }
+}
+
+void lsvd_pose_wrist_velocity(const lsvd_robot *robot, const lsvd_pose *pose,
+                              const real_t qdot[LSVD_JOINTS], real_t v[3])
+{
+    const lsvd_factors *f = &pose->factors;
+    const lsvd_arm_plane *pl = &pose->plane;
+    if (robot->structure == LSVD_PKS) {
+        /* joints 2 and 3 turn about z1: in-plane rates m2 along -u and m3 along z0; joint 1
+         * moves o4 about z0 */
+        real_t m2;
+        real_t m3;
+        if (robot->fore_sign > 0) {
+            m2 = qdot[1] * pl->dz + qdot[2] * pl->fz;
+            m3 = qdot[1] * pl->du + qdot[2] * pl->fu;
+        } else {
+            m2 = qdot[1] * pl->dz - qdot[2] * pl->fz;
+            m3 = qdot[1] * pl->du - qdot[2] * pl->fu;
+        }
+        v[0] = m2 * f->s1 - pl->ry * qdot[0];
+        v[1] = pl->rx * qdot[0] - m2 * f->c1;
         v[2] = m3;
     } else {
         /* SCARA: joints 1 and 2 about z0, joint 3 along lift_sign z0 */
-        w[2] = w[2] + (qdot[0] + qdot[1]);
-        v[0] = -(ry * qdot[0] + fz * qdot[1]);
-        v[1] = rx * qdot[0] + fu * qdot[1];
+        v[0] = -(pl->ry * qdot[0] + pl->fz * qdot[1]);
+        v[1] = pl->rx * qdot[0] + pl->fu * qdot[1];
         v[2] = robot->lift_sign > 0 ? qdot[2] : -qdot[2];
     }
+}
+
+void lsvd_pose_twist(const lsvd_robot *robot, const lsvd_pose *pose, const real_t qdot[LSVD_JOINTS],
+                     real_t twist[6])
+{
+    const real_t *h = pose->factors.h;
+    real_t *w = &twist[3];
+    real_t v[3];
+    lsvd_pose_angular_velocity(robot, pose, qdot, w);
+    lsvd_pose_wrist_velocity(robot, pose, qdot, v);
     /* v at o6 = v_o4 + w x h (eq. 3 read the other way) */
-    twist[0] = v[0] + (w[1] * f->h[2] - w[2] * f->h[1]);
-    twist[1] = v[1] + (w[2] * f->h[0] - w[0] * f->h[2]);
-    twist[2] = v[2] + (w[0] * f->h[1] - w[1] * f->h[0]);
-    twist[3] = w[0];
-    twist[4] = w[1];
-    twist[5] = w[2];
+    twist[0] = v[0] + (w[1] * h[2] - w[2] * h[1]);
+    twist[1] = v[1] + (w[2] * h[0] - w[0] * h[2]);
+    twist[2] = v[2] + (w[0] * h[1] - w[1] * h[0]);
 }
 
 /* ---- constants, once per robot ---- */

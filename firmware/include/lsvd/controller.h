@@ -206,12 +206,14 @@ typedef struct {
     real_t step_max_down[6];    /* its negative */
     uint8_t step_limit_kind[6]; /* LSVD_LIMIT_SPEED or _STEP (both when equal): which binds */
     real_t brake_accel[6];      /* a joint's braking before its position limits, rad/s^2 (m/s^2) */
-    real_t brake_low[6];        /* q_min + the braking distance from the largest step: below, */
-    real_t brake_high[6];       /* (above q_max - it) a step toward the limit is bounded */
-    real_t half_gain;           /* gain / 2: K e_o with e_o = 1/2 sum n x n_d */
-    bool has_tool_limit[4];     /* tool speed, angular speed, accel, angular accel set */
-    real_t tool_limit[4];       /* those limits, the accelerations times dt */
-    real_t tool_limit_sq[4];    /* and squared */
+    real_t brake_half[6];       /* brake_accel dt^2 / 2, and its square: braking_step's terms */
+    real_t brake_half_sq[6];
+    real_t brake_low[6];     /* q_min + the braking distance from the largest step: below, */
+    real_t brake_high[6];    /* (above q_max - it) a step toward the limit is bounded */
+    real_t half_gain;        /* gain / 2: K e_o with e_o = 1/2 sum n x n_d */
+    bool has_tool_limit[4];  /* tool speed, angular speed, accel, angular accel set */
+    real_t tool_limit[4];    /* those limits, the accelerations times dt */
+    real_t tool_limit_sq[4]; /* and squared */
 } lsvd_controller;
 
 /* The defaults for a preset (robot.h): lsvd, eps 0.04, K = 20, 140 Hz, the paper's path (the

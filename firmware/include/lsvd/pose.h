@@ -11,7 +11,7 @@
  *     from the two link lengths (eq. 12's quantities, read directly);
  *   - the orientation as a chain of rotations about known axes: Rz(q1) Rx(b) for the arm, a
  *     constant C to the home wrist frame, then Rx(q4) Ry(q5 - gamma) Rx(q6) and a constant K to
- *     the tool frame. A rotation about a frame's own axis touches two of its columns (12 flops),
+ *     the tool frame. A rotation about a frame's own axis touches two of its columns (18 flops),
  *     and C and K, signed permutations for twists of 0, +-90 and 180 degrees, move and negate
  *     columns without products. z3, z4 and z5 are columns met on the way;
  *   - h = o6 - o4 is one column scaled (the tool point on joint 6's axis), o6 = o4 + h.
@@ -24,8 +24,8 @@
  *
  * Time: fixed, five sin/cos pairs and 91 to 110 flops on the presets (`make flops`); a robot
  * whose twists are not multiples of 90 degrees adds up to 90 (two full 3x3 products), a tool
- * point off joint 6's axis 12. lsvd_pose_twist(): 53 flops (SCARA 40). Memory: no allocation, no state; the
- * caller owns the lsvd_pose (18 reals and the factors).
+ * point off joint 6's axis 12. lsvd_pose_twist(): 45 flops (SCARA 36). Memory: no allocation, no
+ * state; the caller owns the lsvd_pose (24 reals and the factors).
  *
  * Integration: once per sample, lsvd_pose_eval() -> lsvd_inverse(pose.factors) (lsvd.h). None of
  * these functions checks its pointers: each must be non-NULL, and robot finished.
@@ -41,11 +41,21 @@
 extern "C" {
 #endif
 
+/* The arm's levers for the twist (m): the wrist centre from joint 1's axis in x and y, from joint
+ * 2's axis and from joint 3's in the arm plane, along (u, z) with u = z0 x z1 for the PKS, along
+ * (x, y) for the SCARA (whose joints 1 and 2 give rx = du, ry = dz). */
+typedef struct {
+    real_t rx, ry; /* o4 - o0, x and y */
+    real_t du, dz; /* o4 - o1 in the arm plane */
+    real_t fu, fz; /* o4 - o2 in the arm plane: the forearm */
+} lsvd_arm_plane;
+
 /* One sample's kinematics: the tool pose, the wrist centre, the factors of the inverse. */
 typedef struct {
     real_t o4[3];         /* wrist centre, base frame, m */
     real_t o6[3];         /* tool point, m */
     real_t tool[3][3];    /* tool rotation, columns x6 y6 z6 */
+    lsvd_arm_plane plane; /* for the twist */
     lsvd_factors factors; /* for lsvd_inverse(), every field written */
 } lsvd_pose;
 
@@ -69,13 +79,19 @@ void lsvd_pose_eval_generic(const lsvd_robot *robot, const real_t q[LSVD_JOINTS]
                             lsvd_pose *pose);
 
 /*
- * The tool twist J qdot at the pose (eq. 2), from the structure: w = sum z_i qdot_i, the wrist
- * centre's velocity from the arm plane, v = v_o4 + w x h.
+ * The tool twist J qdot at the pose (eq. 2), from the structure, in its two blocks (eq. 4):
+ * lsvd_pose_angular_velocity() w = J21 qdot_a + J22 qdot_w = sum z_i qdot_i,
+ * lsvd_pose_wrist_velocity() the wrist centre's velocity v_o4 = J11 qdot_a from the arm's levers
+ * (lsvd_arm_plane), and lsvd_pose_twist() both with v = v_o4 + w x h.
  *   robot, pose  in: as evaluated.   qdot  in: joint rates.
- *   twist        out: [v; w], m/s and rad/s.
+ *   w, v         out: rad/s, m/s.   twist  out: [v; w], m/s and rad/s.
  * Exact for a robot whose structure is exact; within the structure's tolerances otherwise.
- * No checks. Time: fixed, about 55 flops. Memory: stack only.
+ * No checks. Time: fixed; 21, 12 and 45 flops (SCARA 17, 7 and 36). Memory: stack only.
  */
+void lsvd_pose_angular_velocity(const lsvd_robot *robot, const lsvd_pose *pose,
+                                const real_t qdot[LSVD_JOINTS], real_t w[3]);
+void lsvd_pose_wrist_velocity(const lsvd_robot *robot, const lsvd_pose *pose,
+                              const real_t qdot[LSVD_JOINTS], real_t v[3]);
 void lsvd_pose_twist(const lsvd_robot *robot, const lsvd_pose *pose, const real_t qdot[LSVD_JOINTS],
                      real_t twist[6]);
 
