@@ -8,6 +8,7 @@
 #include "lsvd/reference.h"
 #include "lsvd/servo.h"
 #include "vec3.h"
+#include "cold.h"
 
 #define DEG_R     LSVD_R(0.017453292519943295)
 #define LIMIT_TOL LSVD_R(1e-4) /* rad: current_angle may sit this far outside a limit */
@@ -23,7 +24,7 @@ static const struct {
     {"zebra0", true, DEG_R, LSVD_R(0.25)}, /* the Zebra-0's 1 degree per sample, 1/4 scale */
 };
 
-int lsvd_controller_config_init(lsvd_controller_config *config, const char *preset)
+LSVD_COLD int lsvd_controller_config_init(lsvd_controller_config *config, const char *preset)
 {
     int rc;
     size_t k;
@@ -84,7 +85,7 @@ static bool non_negative(real_t x)
  * (the reach for joints 1-3, the tool's offset from the wrist centre for 4-6), or the angular
  * acceleration limit when that is smaller; the zone where it acts is at least one largest step
  * wide, so that outside it no step can cross a limit. */
-static void derive_braking(lsvd_controller *ctrl)
+LSVD_COLD static void derive_braking(lsvd_controller *ctrl)
 {
     const lsvd_controller_config *cfg = &ctrl->config;
     const lsvd_robot *robot = &cfg->robot;
@@ -130,7 +131,7 @@ static real_t braking_step(const lsvd_controller *ctrl, int i, real_t room)
 }
 
 /* The bounds a step compares against, from the configuration (once, not per sample). */
-static void derive_bounds(lsvd_controller *ctrl)
+LSVD_COLD static void derive_bounds(lsvd_controller *ctrl)
 {
     const lsvd_controller_config *cfg = &ctrl->config;
     const real_t limits[4] = {cfg->tool_speed_max, cfg->tool_angular_speed_max,
@@ -161,7 +162,7 @@ static void derive_bounds(lsvd_controller *ctrl)
     }
 }
 
-int lsvd_controller_init(lsvd_controller *ctrl, const lsvd_controller_config *config)
+LSVD_COLD int lsvd_controller_init(lsvd_controller *ctrl, const lsvd_controller_config *config)
 {
     lsvd_params params;
     if (ctrl == NULL || config == NULL || !positive(config->gain) || !positive(config->rate_hz) ||

@@ -4,6 +4,7 @@
 #include <string.h>
 
 #include "vec3.h"
+#include "cold.h"
 
 /* The structure is exact when it holds to this many units in the last place. */
 #define EXACT_ULPS LSVD_R(64.0)
@@ -274,7 +275,7 @@ void lsvd_pose_twist(const lsvd_robot *robot, const lsvd_pose *pose, const real_
 /* ---- constants, once per robot ---- */
 
 /* R = the rotation by angle about the frame's axis 0, 1 or 2 (x, y, z) */
-static void axis_rotation(int axis, real_t angle, real_t R[3][3])
+LSVD_COLD static void axis_rotation(int axis, real_t angle, real_t R[3][3])
 {
     const int a = (axis + 1) % 3;
     const int b = (axis + 2) % 3;
@@ -287,7 +288,7 @@ static void axis_rotation(int axis, real_t angle, real_t R[3][3])
 }
 
 /* out = A B (out may alias neither) */
-static void product(real_t A[3][3], real_t B[3][3], real_t out[3][3])
+LSVD_COLD static void product(real_t A[3][3], real_t B[3][3], real_t out[3][3])
 {
     int r;
     int c;
@@ -300,7 +301,7 @@ static void product(real_t A[3][3], real_t B[3][3], real_t out[3][3])
 
 /* M->m as a signed permutation when every entry is 0 or +-1 to tol (a rotation: at most one
  * +-1 in a column) */
-static void classify(lsvd_constant_rotation *M, real_t tol)
+LSVD_COLD static void classify(lsvd_constant_rotation *M, real_t tol)
 {
     int i;
     int j;
@@ -324,14 +325,14 @@ static void classify(lsvd_constant_rotation *M, real_t tol)
     }
 }
 
-static real_t larger(real_t a, real_t b)
+LSVD_COLD static real_t larger(real_t a, real_t b)
 {
     return a > b ? a : b;
 }
 
 /* How far the structure is from exact (the checks of lsvd_robot_finish() allow 1e-4): the
  * largest deviation of a direction, and of a wrist axis from the wrist centre over scale. */
-static real_t structure_deviation(const lsvd_robot *robot, real_t scale)
+LSVD_COLD static real_t structure_deviation(const lsvd_robot *robot, real_t scale)
 {
     const real_t(*z)[3] = robot->axis;
     const real_t sign = robot->fore_sign > 0 ? LSVD_R(1.0) : LSVD_R(-1.0);
@@ -360,7 +361,7 @@ static real_t structure_deviation(const lsvd_robot *robot, real_t scale)
     return dev;
 }
 
-void lsvd_pose_prepare(lsvd_robot *robot)
+LSVD_COLD void lsvd_pose_prepare(lsvd_robot *robot)
 {
     lsvd_structure_constants *k = &robot->structured;
     const real_t tol = EXACT_ULPS * LSVD_EPSILON;

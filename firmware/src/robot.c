@@ -6,25 +6,26 @@
 
 #include "lsvd/pose.h"
 #include "vec3.h"
+#include "cold.h"
 
 #define DIRECTION_TOL LSVD_R(1e-4) /* unit length, perpendicular, parallel */
 #define POINT_TOL     LSVD_R(1e-5) /* metres: axes meeting, link lengths */
 #define PI_R          LSVD_R(3.14159265358979323846)
 
-static void set3(real_t v[3], real_t x, real_t y, real_t z)
+LSVD_COLD static void set3(real_t v[3], real_t x, real_t y, real_t z)
 {
     v[0] = x;
     v[1] = y;
     v[2] = z;
 }
 
-static bool is_vertical(const real_t v[3], real_t sign)
+LSVD_COLD static bool is_vertical(const real_t v[3], real_t sign)
 {
     return lsvd_fabs(v[2] - sign) < DIRECTION_TOL;
 }
 
 /* The spherical wrist: axes 4, 5, 6 meet in o4 with 4 perp. 5 perp. 6. */
-static int finish_wrist(lsvd_robot *robot)
+LSVD_COLD static int finish_wrist(lsvd_robot *robot)
 {
     const real_t *u = robot->axis[3];
     const real_t *v = robot->axis[4];
@@ -75,7 +76,7 @@ static int finish_wrist(lsvd_robot *robot)
     return LSVD_OK;
 }
 
-static int finish_arm_plane(lsvd_robot *robot, real_t upper, real_t fore)
+LSVD_COLD static int finish_arm_plane(lsvd_robot *robot, real_t upper, real_t fore)
 {
     if (!(upper > POINT_TOL) || !(fore > POINT_TOL)) {
         return LSVD_ERR_LINK_LENGTH;
@@ -86,7 +87,7 @@ static int finish_arm_plane(lsvd_robot *robot, real_t upper, real_t fore)
     return LSVD_OK;
 }
 
-static int finish_pks(lsvd_robot *robot)
+LSVD_COLD static int finish_pks(lsvd_robot *robot)
 {
     real_t link[3];
     real_t upper;
@@ -117,7 +118,7 @@ static int finish_pks(lsvd_robot *robot)
     return finish_arm_plane(robot, upper, fore);
 }
 
-static int finish_scara(lsvd_robot *robot)
+LSVD_COLD static int finish_scara(lsvd_robot *robot)
 {
     real_t link[3];
     real_t upper;
@@ -149,7 +150,7 @@ static int finish_scara(lsvd_robot *robot)
  * joint 2 (SCARA: of the quill's middle), radius upper + fore + |o6 - o4| (+ the lateral and
  * the shoulder offsets, + half the quill's stroke). A bound for rejecting targets, not the
  * exact workspace. */
-static void finish_reach(lsvd_robot *robot)
+LSVD_COLD static void finish_reach(lsvd_robot *robot)
 {
     const real_t tool = vec3_distance(robot->tool_position, robot->wrist_centre);
     int k;
@@ -173,7 +174,7 @@ static void finish_reach(lsvd_robot *robot)
     }
 }
 
-int lsvd_robot_finish(lsvd_robot *robot)
+LSVD_COLD int lsvd_robot_finish(lsvd_robot *robot)
 {
     int i;
     int rc;
@@ -211,7 +212,7 @@ int lsvd_robot_finish(lsvd_robot *robot)
     return rc;
 }
 
-static void default_limits(lsvd_robot *robot)
+LSVD_COLD static void default_limits(lsvd_robot *robot)
 {
     int i;
     for (i = 0; i < LSVD_JOINTS; ++i) {
@@ -221,12 +222,12 @@ static void default_limits(lsvd_robot *robot)
     }
 }
 
-static bool positive_finite(real_t x)
+LSVD_COLD static bool positive_finite(real_t x)
 {
     return lsvd_isfinite(x) && x > LSVD_R(0.0);
 }
 
-int lsvd_robot_pks(lsvd_robot *robot, real_t l1, real_t l2, real_t l3bar, real_t l5)
+LSVD_COLD int lsvd_robot_pks(lsvd_robot *robot, real_t l1, real_t l2, real_t l3bar, real_t l5)
 {
     if (robot == NULL || !lsvd_isfinite(l1) || !positive_finite(l2) || !positive_finite(l3bar) ||
         !lsvd_isfinite(l5) || l5 < LSVD_R(0.0)) {
@@ -256,7 +257,7 @@ int lsvd_robot_pks(lsvd_robot *robot, real_t l1, real_t l2, real_t l3bar, real_t
     return lsvd_robot_finish(robot);
 }
 
-int lsvd_robot_scara(lsvd_robot *robot, real_t d1, real_t l1, real_t l2, real_t l5)
+LSVD_COLD int lsvd_robot_scara(lsvd_robot *robot, real_t d1, real_t l1, real_t l2, real_t l5)
 {
     if (robot == NULL || !lsvd_isfinite(d1) || !positive_finite(l1) || !positive_finite(l2) ||
         !lsvd_isfinite(l5) || l5 < LSVD_R(0.0)) {
@@ -287,7 +288,7 @@ int lsvd_robot_scara(lsvd_robot *robot, real_t d1, real_t l1, real_t l2, real_t 
 }
 
 /* out = A B for row-major 4x4 homogeneous transforms */
-static void compose(const real_t A[16], const real_t B[16], real_t out[16])
+LSVD_COLD static void compose(const real_t A[16], const real_t B[16], real_t out[16])
 {
     int r;
     int c;
@@ -299,7 +300,7 @@ static void compose(const real_t A[16], const real_t B[16], real_t out[16])
     }
 }
 
-static void identity4(real_t T[16])
+LSVD_COLD static void identity4(real_t T[16])
 {
     int i;
     for (i = 0; i < 16; ++i) {
@@ -307,8 +308,8 @@ static void identity4(real_t T[16])
     }
 }
 
-int lsvd_robot_from_dh(lsvd_robot *robot, const lsvd_dh_joint dh[LSVD_JOINTS],
-                       const real_t base[16], const real_t tool[16])
+LSVD_COLD int lsvd_robot_from_dh(lsvd_robot *robot, const lsvd_dh_joint dh[LSVD_JOINTS],
+                                 const real_t base[16], const real_t tool[16])
 {
     real_t T[16];
     real_t next[16];
@@ -380,8 +381,8 @@ int lsvd_robot_from_dh(lsvd_robot *robot, const lsvd_dh_joint dh[LSVD_JOINTS],
 static const real_t table_iii[LSVD_JOINTS] = {LSVD_R(2.01), LSVD_R(2.01), LSVD_R(2.01),
                                               LSVD_R(4.89), LSVD_R(5.24), LSVD_R(5.24)};
 
-static void set_limits(lsvd_robot *robot, const real_t qmin[LSVD_JOINTS],
-                       const real_t qmax[LSVD_JOINTS], const real_t qdot[LSVD_JOINTS])
+LSVD_COLD static void set_limits(lsvd_robot *robot, const real_t qmin[LSVD_JOINTS],
+                                 const real_t qmax[LSVD_JOINTS], const real_t qdot[LSVD_JOINTS])
 {
     int i;
     for (i = 0; i < LSVD_JOINTS; ++i) {
@@ -452,9 +453,9 @@ static const real_t kr5_qmax[LSVD_JOINTS] = {LSVD_R(155.0), LSVD_R(180.0), LSVD_
 static const real_t kr5_qdot[LSVD_JOINTS] = {LSVD_R(2.69), LSVD_R(2.69), LSVD_R(3.98),
                                              LSVD_R(5.99), LSVD_R(6.70), LSVD_R(12.58)};
 
-static int preset_dh(lsvd_robot *robot, const real_t table[3][LSVD_JOINTS],
-                     const real_t qmin_deg[LSVD_JOINTS], const real_t qmax_deg[LSVD_JOINTS],
-                     const real_t qdot[LSVD_JOINTS])
+LSVD_COLD static int preset_dh(lsvd_robot *robot, const real_t table[3][LSVD_JOINTS],
+                               const real_t qmin_deg[LSVD_JOINTS],
+                               const real_t qmax_deg[LSVD_JOINTS], const real_t qdot[LSVD_JOINTS])
 {
     lsvd_dh_joint dh[LSVD_JOINTS];
     real_t qmin[LSVD_JOINTS];
@@ -477,7 +478,7 @@ static int preset_dh(lsvd_robot *robot, const real_t table[3][LSVD_JOINTS],
     return rc;
 }
 
-static int preset_irb2000(lsvd_robot *robot)
+LSVD_COLD static int preset_irb2000(lsvd_robot *robot)
 {
     /* paper section 3: l2 = l3bar = 0.85 m, l5 = 0.10 m; shoulder height 0.75 m chosen */
     const int rc = lsvd_robot_pks(robot, LSVD_R(0.75), LSVD_R(0.85), LSVD_R(0.85), LSVD_R(0.10));
@@ -485,7 +486,7 @@ static int preset_irb2000(lsvd_robot *robot)
     return rc;
 }
 
-static int preset_zebra0(lsvd_robot *robot)
+LSVD_COLD static int preset_zebra0(lsvd_robot *robot)
 {
     /* a quarter of irb2000 (IMI Zebra-0, paper section 3) */
     const int rc =
@@ -494,24 +495,24 @@ static int preset_zebra0(lsvd_robot *robot)
     return rc;
 }
 
-static int preset_scara(lsvd_robot *robot)
+LSVD_COLD static int preset_scara(lsvd_robot *robot)
 {
     const int rc = lsvd_robot_scara(robot, LSVD_R(0.3), LSVD_R(0.325), LSVD_R(0.275), LSVD_R(0.1));
     set_limits(robot, scara_qmin, scara_qmax, scara_qdot);
     return rc;
 }
 
-static int preset_puma560(lsvd_robot *robot)
+LSVD_COLD static int preset_puma560(lsvd_robot *robot)
 {
     return preset_dh(robot, puma560_dh, puma560_qmin, puma560_qmax, puma560_qdot);
 }
 
-static int preset_irb140(lsvd_robot *robot)
+LSVD_COLD static int preset_irb140(lsvd_robot *robot)
 {
     return preset_dh(robot, irb140_dh, irb140_qmin, irb140_qmax, irb140_qdot);
 }
 
-static int preset_kr5(lsvd_robot *robot)
+LSVD_COLD static int preset_kr5(lsvd_robot *robot)
 {
     return preset_dh(robot, kr5_dh, kr5_qmin, kr5_qmax, kr5_qdot);
 }
@@ -548,7 +549,7 @@ const char *lsvd_robot_preset_name(int index)
     return index >= 0 && index < N_PRESETS ? presets[index].name : NULL;
 }
 
-int lsvd_robot_preset(lsvd_robot *robot, const char *name)
+LSVD_COLD int lsvd_robot_preset(lsvd_robot *robot, const char *name)
 {
     const int i = preset_index(name);
     int rc;
@@ -559,7 +560,7 @@ int lsvd_robot_preset(lsvd_robot *robot, const char *name)
     return rc != LSVD_OK ? rc : lsvd_robot_finish(robot);
 }
 
-int lsvd_robot_preset_home(const char *name, real_t q_home[LSVD_JOINTS])
+LSVD_COLD int lsvd_robot_preset_home(const char *name, real_t q_home[LSVD_JOINTS])
 {
     const int i = preset_index(name);
     int k;
