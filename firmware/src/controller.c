@@ -572,7 +572,6 @@ int lsvd_controller_step(lsvd_controller *ctrl, const real_t current_angle[6], r
     lsvd_pose pose;
     real_t step_low[6]; /* this step's bounds, per joint */
     real_t step_high[6];
-    bool free_zone[6]; /* outside both braking zones: the bounds are -+ the largest step */
     real_t pd[3];
     real_t xdot[6];
     real_t qdot[6];
@@ -612,9 +611,8 @@ int lsvd_controller_step(lsvd_controller *ctrl, const real_t current_angle[6], r
         q[i] = current_angle[i];
         step_low[i] = ctrl->step_max_down[i];
         step_high[i] = ctrl->step_max_up[i];
-        /* outside both braking zones (never when they overlap): nothing to do */
-        free_zone[i] = q[i] >= ctrl->brake_low[i] && q[i] <= ctrl->brake_high[i];
-        if (!free_zone[i]) {
+        /* inside both braking zones' bounds (none when the zones overlap): nothing to do */
+        if (!(q[i] >= ctrl->brake_low[i] && q[i] <= ctrl->brake_high[i])) {
             if (q[i] < ctrl->reading_min[i] || q[i] > ctrl->reading_max[i]) {
                 return hold(ctrl, current_angle, next_angle, LSVD_CTRL_ERR_JOINT_LIMIT);
             }
@@ -714,8 +712,7 @@ int lsvd_controller_step(lsvd_controller *ctrl, const real_t current_angle[6], r
      * on the step (the step's bounds, from the reading loop); next = current + qdot dt */
     for (i = 0; i < 6; ++i) {
         real_t step = qdot[i] * ctrl->dt;
-        if (free_zone[i] ? lsvd_fabs(step) > step_high[i]
-                         : step > step_high[i] || step < step_low[i]) {
+        if (step > step_high[i] || step < step_low[i]) {
             const bool up = step > step_high[i];
             const real_t bound = up ? step_high[i] : step_low[i];
             const real_t largest = up ? ctrl->step_max_up[i] : ctrl->step_max_down[i];
