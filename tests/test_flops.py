@@ -157,3 +157,32 @@ def test_the_cycle_table_is_what_the_tool_counts(root, flops):
     assert {r[0] for r in rows} == set(printed)
     for r in rows:
         assert [int(c) for c in r[1:7]] == printed[r[0]], r[0]
+
+
+def test_the_phase_table_is_what_the_tool_counts(root, flops):
+    """The table of where the cycle's flops go (docs/algorithm.md) is what the tool printed, and
+    the phases add up to the cycle: the means to the cycle's mean, each phase's largest at most
+    the worst cycle."""
+    printed = {
+        r[1]: [[int(x) for x in cell.split("/")] for cell in r[2:]]
+        for r in (ln.split() for ln in flops.stdout.splitlines() if ln.startswith("phase "))
+        if r[1] != "robot"
+    }
+    result = json.loads(flops.stdout.strip().splitlines()[-1])
+    text = (root / "docs" / "algorithm.md").read_text()
+    table = text[text.index("| robot | reading |") :].split("\n\n", 1)[0]
+    rows = [[c.strip() for c in r.strip("|").split("|")] for r in table.splitlines()[2:]]
+    presets = {"irb2000", "zebra0", "scara", "puma560", "irb140", "kr5"}
+    assert {r[0] for r in rows} == set(printed) == presets
+    for r in rows:
+        assert [[int(x) for x in c.split("/")] for c in r[1:]] == printed[r[0]], r[0]
+    cycles = {
+        r[1]: (int(r[2]), float(r[3]))
+        for r in (ln.split() for ln in flops.stdout.splitlines() if ln.startswith("cycle "))
+        if r[1] != "robot"
+    }
+    for robot in printed:
+        worst, mean = cycles[robot]
+        means = [m for m, _ in result[f"phases_{robot}"]]
+        assert sum(means) == pytest.approx(mean, abs=0.5)
+        assert all(largest <= worst for _, largest in printed[robot])

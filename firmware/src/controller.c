@@ -630,11 +630,13 @@ int lsvd_controller_step(lsvd_controller *ctrl, const real_t current_angle[6], r
         }
     }
 
+    LSVD_FLOP_PHASE(LSVD_PHASE_READING);
     if (cfg->generic_kinematics) {
         lsvd_pose_eval_generic(&cfg->robot, q, ctrl->params.eps, &pose);
     } else {
         lsvd_pose_eval(&cfg->robot, q, ctrl->params.eps, &pose);
     }
+    LSVD_FLOP_PHASE(LSVD_PHASE_KINEMATICS);
     memcpy(ctrl->status.position, pose.o6, sizeof ctrl->status.position);
     memcpy(ctrl->tool_rotation, pose.tool, sizeof ctrl->tool_rotation);
     ctrl->have_pose = true;
@@ -669,6 +671,7 @@ int lsvd_controller_step(lsvd_controller *ctrl, const real_t current_angle[6], r
         Rd = ctrl->target.rotation;
     }
 
+    LSVD_FLOP_PHASE(LSVD_PHASE_TARGET);
     /* tracking error e = [p_d - p; e_o], e_o = 1/2 (n x n_d + s x s_d + a x a_d): with
      * P = R R_d^T, the sum of the cross products is (P12 - P21, P20 - P02, P01 - P10) */
     {
@@ -692,10 +695,12 @@ int lsvd_controller_step(lsvd_controller *ctrl, const real_t current_angle[6], r
         ctrl->status.pos_err = lsvd_sqrt(vec3_dot(ep, ep));
         ctrl->status.ori_err = LSVD_R(0.5) * lsvd_sqrt(vec3_dot(eo, eo));
     }
+    LSVD_FLOP_PHASE(LSVD_PHASE_TRACKING);
     if (shape_twist(ctrl, xdot)) {
         ctrl->status.limited |= LSVD_LIMIT_TOOL;
     }
     memcpy(ctrl->twist, xdot, sizeof ctrl->twist);
+    LSVD_FLOP_PHASE(LSVD_PHASE_SHAPING);
 
     {
         const int regions = solve(ctrl, &pose, q, xdot, qdot);
@@ -707,6 +712,7 @@ int lsvd_controller_step(lsvd_controller *ctrl, const real_t current_angle[6], r
     if (!all_finite(qdot, 6)) {
         return hold(ctrl, q, next_angle, LSVD_CTRL_ERR_NUMERIC);
     }
+    LSVD_FLOP_PHASE(LSVD_PHASE_INVERSE);
 
     /* limits: speed (Table III), step and the braking before the position limits as one bound
      * on the step (the step's bounds, from the reading loop); next = current + qdot dt */
@@ -728,6 +734,7 @@ int lsvd_controller_step(lsvd_controller *ctrl, const real_t current_angle[6], r
      * the scaled step lies between the (clamped) reading and the position-limited command.
      * Where it is exact (the local inverse outside every region, no joint limit touched) the
      * twist is the shaped command, within the limits already. */
+    LSVD_FLOP_PHASE(LSVD_PHASE_JOINTS);
     exact = exact_step(ctrl);
     if (exact) {
         memcpy(twist, xdot, sizeof twist);
@@ -743,6 +750,7 @@ int lsvd_controller_step(lsvd_controller *ctrl, const real_t current_angle[6], r
             next_angle[i] = q[i] + qdot[i] * ctrl->dt;
         }
     }
+    LSVD_FLOP_PHASE(LSVD_PHASE_TWIST);
     /* an exact step after an exact one: the shaping has bounded the change already */
     blended =
         !(exact && ctrl->twist_is_command) &&
@@ -760,6 +768,7 @@ int lsvd_controller_step(lsvd_controller *ctrl, const real_t current_angle[6], r
             }
         }
     }
+    LSVD_FLOP_PHASE(LSVD_PHASE_MOTION);
     ctrl->twist_is_command = exact && !blended;
     for (i = 0; i < 6; ++i) {
         ctrl->status.qdot[i] = qdot[i];

@@ -5,8 +5,8 @@
  * finds LSVD_REAL_PROVIDED and uses this real_t (C++ only; see firmware/tools/flops.cpp).
  * Counted, one each (the paper's rules, docs/paper.md, flop rules): binary + - * /, unary minus, the compound
  * assignments, every comparison, sqrt. Not counted: sin, cos and sincos (the encoders' trigonometry), atan2 (only when a robot is finished), fabs
- * and copysign (sign-bit operations), isfinite. LSVD_FLOP_STEP(n) records the running count at
- * the end of step n so that a tool can split the total into the paper's C1, C2 and C3.
+ * and copysign (sign-bit operations), isfinite. LSVD_FLOP_STEP(n) and LSVD_FLOP_PHASE(n) record the running count
+ * at the end of step n (phase n) so that a tool can split the total into the paper's C1, C2 and C3.
  */
 #ifndef LSVD_FLOP_COUNT_HPP
 #define LSVD_FLOP_COUNT_HPP
@@ -15,8 +15,9 @@
 #include <cfloat>
 #include <cmath>
 
-extern unsigned long long lsvd_flops;         /* running count */
-extern unsigned long long lsvd_flop_marks[4]; /* count at each LSVD_FLOP_STEP */
+extern unsigned long long lsvd_flops;          /* running count */
+extern unsigned long long lsvd_flop_marks[4];  /* count at each LSVD_FLOP_STEP */
+extern unsigned long long lsvd_flop_phases[9]; /* count at each LSVD_FLOP_PHASE */
 
 struct lsvd_counted {
     double v;
@@ -138,8 +139,9 @@ inline bool lsvd_isfinite(real_t a)
     return std::isfinite(a.v);
 }
 
-#define LSVD_R(x)            (real_t(x))
-#define LSVD_EPSILON         DBL_EPSILON
-#define LSVD_FLOP_STEP(step) (lsvd_flop_marks[(step)] = lsvd_flops)
+#define LSVD_R(x)              (real_t(x))
+#define LSVD_EPSILON           DBL_EPSILON
+#define LSVD_FLOP_STEP(step)   (lsvd_flop_marks[(step)] = lsvd_flops)
+#define LSVD_FLOP_PHASE(phase) (lsvd_flop_phases[(phase)] = lsvd_flops)
 
 #endif /* LSVD_FLOP_COUNT_HPP */

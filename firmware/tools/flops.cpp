@@ -22,6 +22,7 @@
 
 unsigned long long lsvd_flops = 0;
 unsigned long long lsvd_flop_marks[4] = {0, 0, 0, 0};
+unsigned long long lsvd_flop_phases[LSVD_PHASES];
 
 namespace
 {
@@ -109,6 +110,8 @@ namespace
 struct CycleCount {
     unsigned long long worst, construction;
     double mean;
+    double phase_mean[LSVD_PHASES]; /* per phase (LSVD_PHASE_*): the mean and the largest */
+    unsigned long long phase_max[LSVD_PHASES];
 };
 
 CycleCount count_cycles(const char *preset, lsvd_ctrl_method method, bool generic)
@@ -135,19 +138,33 @@ CycleCount count_cycles(const char *preset, lsvd_ctrl_method method, bool generi
     } else {
         lsvd_pose_eval(&cfg.robot, q, cfg.eps, &pose);
     }
-    CycleCount c{0, lsvd_flops, 0.0};
+    CycleCount c{0, lsvd_flops, 0.0, {}, {}};
     unsigned long long sum = 0;
+    double phase_sum[LSVD_PHASES] = {};
     const int n = 1120;
     for (int k = 0; k < n; ++k) {
         real_t next[6];
         lsvd_flops = 0;
+        for (unsigned long long &mark : lsvd_flop_phases)
+            mark = ~0ull; /* a phase a fault returned before: none of the cycle's flops */
         lsvd_controller_step(&ctrl, q, next, force);
         c.worst = lsvd_flops > c.worst ? lsvd_flops : c.worst;
         sum += lsvd_flops;
+        unsigned long long before = 0;
+        for (int p = 0; p < LSVD_PHASES; ++p) {
+            /* the last phase also takes what follows its mark (no flops: copies) */
+            unsigned long long end = p == LSVD_PHASES - 1 ? lsvd_flops : lsvd_flop_phases[p];
+            end = end == ~0ull ? before : end;
+            phase_sum[p] += double(end - before);
+            c.phase_max[p] = end - before > c.phase_max[p] ? end - before : c.phase_max[p];
+            before = end;
+        }
         for (int j = 0; j < 6; ++j)
             q[j] = next[j];
     }
     c.mean = (double)sum / n;
+    for (int p = 0; p < LSVD_PHASES; ++p)
+        c.phase_mean[p] = phase_sum[p] / n;
     return c;
 }
 
@@ -164,6 +181,35 @@ void json_cycle(std::string &json, const char *name, unsigned long long worst)
 }
 
 } // namespace
+
+/* Where the lsvd cycle's flops go, per preset: each phase's mean and its largest over the run. */
+static void cycle_phases(std::string &json)
+{
+    static const char *names[LSVD_PHASES] = {"reading",  "kinematics", "target",
+                                             "tracking", "shaping",    "inverse",
+                                             "joints",   "twist",      "motion"};
+    std::printf("\nwhere the lsvd cycle's flops go (mean/largest per phase, same runs):\n");
+    std::printf("phase %-10s", "robot");
+    for (const char *name : names)
+        std::printf(" %11s", name);
+    std::printf("\n");
+    for (int r = 0; lsvd_robot_preset_name(r) != nullptr; ++r) {
+        const char *name = lsvd_robot_preset_name(r);
+        const CycleCount c = count_cycles(name, LSVD_CTRL_LSVD, false);
+        std::printf("phase %-10s", name);
+        json += std::string(", \"phases_") + name + "\": [";
+        for (int p = 0; p < LSVD_PHASES; ++p) {
+            char cell[32];
+            std::snprintf(cell, sizeof cell, "%.0f/%llu", c.phase_mean[p], c.phase_max[p]);
+            std::printf(" %11s", cell);
+            std::snprintf(cell, sizeof cell, "%s[%.1f, %llu]", p ? ", " : "", c.phase_mean[p],
+                          c.phase_max[p]);
+            json += cell;
+        }
+        json += "]";
+        std::printf("\n");
+    }
+}
 
 /* Flops of one whole control cycle (lsvd_controller_step: kinematics, Jacobian factors, error,
  * inverse, limits) on the paper's scenario, for each method: max and mean over 8 s. */
@@ -350,6 +396,7 @@ int main(int argc, char **argv)
     }
     cycle_flops(json);
     cycle_per_robot(json);
+    cycle_phases(json);
     std::snprintf(buf, sizeof buf, ", \"exceeds_paper\": %s}", exceeded ? "true" : "false");
     json += buf;
     std::printf("%s\n", json.c_str());

@@ -11,7 +11,8 @@
  *   - write literals as LSVD_R(0.5), never bare 0.5 (no double promotion in the float build);
  *   - use lsvd_sqrt/lsvd_sin/lsvd_cos/lsvd_atan2/lsvd_fabs/lsvd_copysign, not the <math.h> names;
  *     lsvd_sincos for both of one angle in a control cycle (the kinematics and the path);
- *   - LSVD_FLOP_STEP(n) marks the end of step n of the paper's algorithm (eqs. 8, 9, 10); it
+ *   - LSVD_FLOP_STEP(n) marks the end of step n of the paper's algorithm (eqs. 8, 9, 10), and
+ *     LSVD_FLOP_PHASE(n) the end of phase n of a control cycle (LSVD_PHASE_*); they
  *     compiles to nothing unless the flops are being counted.
  *
  * Time and memory: every primitive is a single FPU instruction or a libm call; no state.
@@ -61,11 +62,26 @@ void lsvd_sincos(real_t x, real_t *s, real_t *c);
 #ifndef LSVD_FLOP_STEP
 #define LSVD_FLOP_STEP(step) ((void)0)
 #endif
+#ifndef LSVD_FLOP_PHASE
+#define LSVD_FLOP_PHASE(phase) ((void)0)
+#endif
 
 /* Steps of the paper's Section 2, as marked by LSVD_FLOP_STEP. */
 #define LSVD_STEP_VW 0 /* v_w = v - w x h (not counted by the paper's rules) */
 #define LSVD_STEP_C1 1 /* eq. (8)  f1 = J11^+ v_w */
 #define LSVD_STEP_C2 2 /* eq. (9)  f2 = w - J21 f1 */
 #define LSVD_STEP_C3 3 /* eq. (10) f3 = J22^+ f2 */
+
+/* Phases of a control cycle (lsvd_controller_step), as marked by LSVD_FLOP_PHASE. */
+#define LSVD_PHASE_READING    0 /* the joint readings, their limits and braking zones */
+#define LSVD_PHASE_KINEMATICS 1 /* the pose and the factors (pose.h) */
+#define LSVD_PHASE_TARGET     2 /* the path or the streamed target */
+#define LSVD_PHASE_TRACKING   3 /* the tracking error and the feedback xdot_d + K e */
+#define LSVD_PHASE_SHAPING    4 /* the twist's speed and acceleration limits */
+#define LSVD_PHASE_INVERSE    5 /* the inverse, v_w included */
+#define LSVD_PHASE_JOINTS     6 /* the joints' speed, step and braking bounds */
+#define LSVD_PHASE_TWIST      7 /* the step's own tool twist and its speed limits */
+#define LSVD_PHASE_MOTION     8 /* the motion's acceleration limit (the blend) */
+#define LSVD_PHASES           9
 
 #endif /* LSVD_REAL_H */
