@@ -39,9 +39,11 @@ def test_the_counts_are_consistent_and_the_stack_bounded(report):
     assert report["instructions_per_tick"] > 0
     # the parts of a cycle are each smaller than the cycle; the structured kinematics cost less
     # than the generic ones, and their sines and cosines less than they do
-    for part in ("pose_eval", "sin_cos_5", "factorise", "jacobian", "lsvd_inverse"):
+    for part in ("pose_eval", "sincos_6", "factorise", "jacobian", "lsvd_inverse"):
         assert 0 < ins[part]["median_instructions"] < ins["irb2000"]["median_instructions"]
-    assert ins["sin_cos_5"]["median_instructions"] < ins["pose_eval"]["median_instructions"]
+    assert ins["sincos_6"]["median_instructions"] < ins["pose_eval"]["median_instructions"]
+    # the firmware's sine and cosine, six of them, against newlib's sinf and cosf, six of each
+    assert ins["sincos_6"]["median_instructions"] < ins["sin_cos_6"]["median_instructions"]
     assert ins["pose_eval"]["median_instructions"] < ins["frames_eval"]["median_instructions"]
     assert ins["sin_cos_6"]["median_instructions"] < ins["frames_eval"]["median_instructions"]
     stack = report["stack_bytes"]

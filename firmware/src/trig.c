@@ -62,6 +62,9 @@ static real_t cos_kernel(real_t z)
     return LSVD_R(1.0) - LSVD_R(0.5) * z + z * z * p;
 }
 
+/* the sign of sin in quadrant n mod 4 (of cos: quadrant n + 1) */
+static const real_t sign[4] = {LSVD_R(1.0), LSVD_R(1.0), LSVD_R(-1.0), LSVD_R(-1.0)};
+
 void lsvd_sincos(real_t x, real_t *s, real_t *c)
 {
     real_t fk;
@@ -87,8 +90,8 @@ void lsvd_sincos(real_t x, real_t *s, real_t *c)
     sc[0] = sin_kernel(r, z);
     sc[1] = cos_kernel(z);
     /* quadrant n mod 4: (sin, cos) = (s, c), (c, -s), (-s, -c), (-c, s) */
-    *s = (LSVD_R(1.0) - (real_t)(n & 2u)) * sc[n & 1u];
-    *c = (LSVD_R(1.0) - (real_t)((n + 1u) & 2u)) * sc[(n & 1u) ^ 1u];
+    *s = sign[n & 3u] * sc[n & 1u];
+    *c = sign[(n + 1u) & 3u] * sc[(n & 1u) ^ 1u];
 }
 
 #endif /* !LSVD_REAL_PROVIDED */

@@ -8,8 +8,9 @@
  *     a fixed step per instruction, and SysTick counts virtual time: its ticks are proportional
  *     to instructions; the ratio is calibrated here on a loop of known length);
  *   - where they go on the paper's configurations: lsvd_pose_eval (the structured kinematics,
- *     with its sin/cos), sinf/cosf alone, and for comparison the generic lsvd_frames_eval,
- *     lsvd_factorise, lsvd_jacobian; lsvd_inverse;
+ *     with its six lsvd_sincos), lsvd_sincos alone, and for comparison the generic
+ *     lsvd_frames_eval with newlib's sinf and cosf, those alone, lsvd_factorise, lsvd_jacobian;
+ *     lsvd_inverse;
  *   - the stack high-water mark of next_path_point and of lsvd_inverse, by painting the stack.
  * Output lines: "Q scenario k h1..h6", "T name count median max" (ticks), "CAL ticks
  * instructions", "STACK name bytes", "DONE".
@@ -171,13 +172,16 @@ static void components(int calls)
     report("pose_eval", ticks, calls);
     for (k = 0; k < calls; ++k) {
         const uint32_t t0 = now();
-        for (i = 0; i < 5; ++i) {
-            sink = lsvd_sin(configurations[k][i]);
-            sink = lsvd_cos(configurations[k][i]);
+        for (i = 0; i < 6; ++i) {
+            real_t sn;
+            real_t cs;
+            lsvd_sincos(configurations[k][i], &sn, &cs);
+            sink = sn;
+            sink = cs;
         }
         ticks[k] = elapsed(t0, now());
     }
-    report("sin_cos_5", ticks, calls);
+    report("sincos_6", ticks, calls);
     for (k = 0; k < calls; ++k) {
         const uint32_t t0 = now();
         lsvd_frames_eval(&robot, configurations[k], &fr);
