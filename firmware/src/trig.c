@@ -62,36 +62,42 @@ static real_t cos_kernel(real_t z)
     return LSVD_R(1.0) - LSVD_R(0.5) * z + z * z * p;
 }
 
+/* sin r and cos r of x = n pi/2 + r for |x| below REDUCE_LIMIT; straight-line code, no branch
+ * depends on x (a mispredicted quadrant cost as much as the rest) */
+static inline void reduced(real_t x, real_t *sr, real_t *cr, int32_t *n)
+{
+    /* n = x 2/pi rounded to nearest by the magic number */
+    const real_t fk = (x * TWO_OVER_PI + ROUND_MAGIC) - ROUND_MAGIC;
+#if defined(LSVD_REAL_DOUBLE)
+    const real_t r = (x - fk * PIO2_1) - fk * PIO2_2;
+#else
+    const real_t r = ((x - fk * PIO2_1) - fk * PIO2_2) - fk * PIO2_3;
+#endif
+    const real_t z = r * r;
+    *n = (int32_t)fk;
+    *sr = sin_kernel(r, z);
+    *cr = cos_kernel(z);
+}
+
 /* the sign of sin in quadrant n mod 4 (of cos: quadrant n + 1) */
 static const real_t sign[4] = {LSVD_R(1.0), LSVD_R(1.0), LSVD_R(-1.0), LSVD_R(-1.0)};
 
 void lsvd_sincos(real_t x, real_t *s, real_t *c)
 {
-    real_t fk;
-    real_t r;
-    real_t z;
-    real_t sc[2]; /* sin r, cos r */
-    uint32_t n;
-    if (!(lsvd_fabs(x) < REDUCE_LIMIT)) {
+    if (lsvd_fabs(x) < REDUCE_LIMIT) {
+        real_t sc[2]; /* sin r, cos r */
+        int32_t n;
+        uint32_t u;
+        reduced(x, &sc[0], &sc[1], &n);
+        u = (uint32_t)n;
+        /* quadrant n mod 4: (sin, cos) = (s, c), (c, -s), (-s, -c), (-c, s) */
+        *s = sign[u & 3u] * sc[u & 1u];
+        *c = sign[(u + 1u) & 3u] * sc[(u & 1u) ^ 1u];
+    } else {
         /* far out, infinite or NaN: the C library's reduction */
         *s = lsvd_sin(x);
         *c = lsvd_cos(x);
-        return;
     }
-    /* k = x 2/pi rounded to nearest by the magic number; no branch depends on x, so random
-     * angles cost what ordered ones do (a mispredicted quadrant costs as much as the rest) */
-    fk = (x * TWO_OVER_PI + ROUND_MAGIC) - ROUND_MAGIC;
-    n = (uint32_t)(int32_t)fk;
-    r = (x - fk * PIO2_1) - fk * PIO2_2;
-#if !defined(LSVD_REAL_DOUBLE)
-    r = r - fk * PIO2_3;
-#endif
-    z = r * r;
-    sc[0] = sin_kernel(r, z);
-    sc[1] = cos_kernel(z);
-    /* quadrant n mod 4: (sin, cos) = (s, c), (c, -s), (-s, -c), (-c, s) */
-    *s = sign[n & 3u] * sc[n & 1u];
-    *c = sign[(n + 1u) & 3u] * sc[(n & 1u) ^ 1u];
 }
 
 #endif /* !LSVD_REAL_PROVIDED */
