@@ -313,8 +313,8 @@ void lsvd_controller_missed(lsvd_controller *ctrl, uint32_t periods)
 
 /* Stop: next_angle holds current_angle, joint by joint; a joint whose reading is not finite holds
  * the last command (0 if there was none, and the fault tells the caller not to move). */
-LSVD_COLD static int hold(lsvd_controller *ctrl, const real_t current_angle[6], real_t next_angle[6],
-                int fault)
+LSVD_COLD static int hold(lsvd_controller *ctrl, const real_t current_angle[6],
+                          real_t next_angle[6], int fault)
 {
     int i;
     for (i = 0; i < 6; ++i) {
