@@ -55,10 +55,11 @@
  * changed the step, one lsvd_pose_twist (the step's tool twist); DLSI, pinv, WDLS and Servo add
  * the generic frames and J. Bounded, no loops that depend on data except the DLSI/pinv reference
  * solvers' fixed sweep bound. `make flops` counts the whole step per preset (docs/algorithm.md):
- * on the irb2000's paper scenario 383 flops on average and 578 at most with the local inverse
- * (the generic kinematics add 914), about 11,400 with DLSI or pinv. Memory: the controller is
+ * on the irb2000's paper scenario 367 flops on average and 561 at most with the local inverse
+ * (the generic kinematics add 922), about 11,400 with DLSI or pinv; the phases' shares are in
+ * docs/algorithm.md. Memory: the controller is
  * 1,136 bytes in the float build (its robot's constants included); on a Cortex-M4F its stack is
- * 1,000 bytes measured with the local inverse and at most 1,948 by GCC's call graph, through
+ * 1,056 bytes measured with the local inverse and at most 1,980 by GCC's call graph, through
  * DLSI (docs/platforms.md).
  */
 #ifndef LSVD_CONTROLLER_H

@@ -22,7 +22,8 @@
  * lsvd_pose_eval_generic(): the product of exponentials (kinematics.h) and lsvd_factorise(), which
  * tests use as the reference (agreement to 1e-12 in double, float rounding in float).
  *
- * Time: fixed, five sin/cos pairs and 91 to 110 flops on the presets (`make flops`); a robot
+ * Time: fixed, six lsvd_sincos (real.h; five on the SCARA) and 91 to 110 flops on the presets
+ * (`make flops`); a robot
  * whose twists are not multiples of 90 degrees adds up to 90 (two full 3x3 products), a tool
  * point off joint 6's axis 12. lsvd_pose_twist(): 45 flops (SCARA 36). Memory: no allocation, no
  * state; the caller owns the lsvd_pose (24 reals and the factors).
@@ -72,7 +73,7 @@ void lsvd_pose_eval(const lsvd_robot *robot, const real_t q[LSVD_JOINTS], real_t
 
 /*
  * The same by the product of exponentials: lsvd_frames_eval() then lsvd_factorise(). Arguments
- * as lsvd_pose_eval(). Time: fixed, six sin/cos pairs and about 1,000 flops (1,012 on the PKS
+ * as lsvd_pose_eval(). Time: fixed, six sin/cos pairs and about 1,000 flops (1,020 on the PKS
  * presets). Kept as the reference and the fallback.
  */
 void lsvd_pose_eval_generic(const lsvd_robot *robot, const real_t q[LSVD_JOINTS], real_t eps,

@@ -14,7 +14,7 @@
  *
  * For a control loop prefer lsvd_pose_eval() (pose.h) and lsvd_inverse() with lsvd_params
  * prepared once: these recompute everything per call. Time: the kinematics (lsvd_solve: the
- * structured ones, about 100 flops and 5 sin/cos; the others: the generic ones, about 1,000
+ * structured ones, about 100 flops and 6 sin/cos; the others: the generic ones, about 1,000
  * flops and 6 sin/cos) plus the method (lsvd.h, reference.h). Memory: stack only, under 1 KiB on a Cortex-M4F with the
  * reference solvers.
  */
@@ -40,7 +40,7 @@ extern "C" {
  *   method  in: as lsvd_inverse().       qdot  out: rad/s (m/s), written on every call.
  * Returns the region mask (LSVD_REGION_*, >= 0), or with qdot zeroed (unless NULL)
  * LSVD_ERR_ARGUMENT (a NULL pointer, a bad eps) or LSVD_ERR_ELBOW_RESTRICTED.
- * Time: fixed, five sin/cos pairs and about 150 flops on the presets. Memory: stack only.
+ * Time: fixed, six sin/cos pairs and about 150 flops on the presets. Memory: stack only.
  */
 int lsvd_solve(const lsvd_robot *robot, const real_t q[6], const real_t xdot[6], real_t eps,
                lsvd_method method, real_t qdot[6]);
