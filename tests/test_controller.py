@@ -171,11 +171,13 @@ def test_the_commanded_twist_is_j_qdot(robot):
     for start in range(4):
         c = Controller(robot, scenario="stream", tool_speed_max=0.5, tool_angular_speed_max=2.0)
         q = rng.uniform(lo + 0.1 * (hi - lo), hi - 0.1 * (hi - lo))
-        # start where the wrist (start 1, 3) or the arm (2, 3) is singular: the first q5, q3
-        # (the elbow) or q2 (the shoulder) in the joint's range that the inverse calls so
+        # start where the wrist (start 1, 3) or the arm (2, 3) is singular: the first q5, the
+        # elbow's joint (q3; the SCARA's q2) or q2 (the shoulder) in the joint's range that the
+        # inverse calls so
+        elbow = 1 if robot == "scara" else 2
         for bit, j, region in (
             (1, 4, kernel.REGION_WRIST),
-            (2, 2, kernel.REGION_ELBOW),
+            (2, elbow, kernel.REGION_ELBOW),
             (2, 1, kernel.REGION_SHOULDER),
         ):
             already = kernel.lsvd_solve(robot, q, np.zeros(6))[1] & (region | arm * (bit == 2))
@@ -205,9 +207,11 @@ def test_the_commanded_twist_is_j_qdot(robot):
                 want = ref.jacobian(robot, q) @ np.array(s.qdot, dtype=np.float64)
                 np.testing.assert_allclose(np.array(s.twist), want, atol=2e-5)
             q = nxt.astype(np.float64)
-    # the block-only cases (one block exact, nothing at a bound) are what the shortcuts are for
-    assert (False, True, False) in met, met
-    assert (True, False, False) in met, met
+    # (arm region, wrist region, a joint bound): exact steps, each block-only case (what the
+    # shortcuts are for), both blocks clamped, and a joint bound cutting the step
+    for case in ((False, False, False), (False, True, False), (True, False, False)):
+        assert case in met, (case, met)
+    assert (True, True, False) in met and (False, False, True) in met, met
     assert (False, False, False) in met, met
 
 

@@ -33,3 +33,14 @@ def test_stack_and_size_bounds(report):
     # of flash
     assert sum(m["text"] for m in report["sizes"].values()) < 40 * 1024
     assert sum(m["data"] + m["bss"] for m in report["sizes"].values()) <= 16
+
+
+def test_the_firmware_carries_no_object_dictionary_names(root, report):
+    """The object dictionary's names are for the EDS generator on the host: a firmware build
+    (LSVD_OD_NAMES at its default, 0) has none of them, while the Python package's build, which
+    generates the EDS from them, does (the EDS tests read them)."""
+    od = (root / "build" / "cortex-m4" / "od.o").read_bytes()
+    node = (root / "build" / "cortex-m4" / "node.o").read_bytes()
+    for name in (b"Pre-defined error field", b"Producer heartbeat time", b"Mapped object"):
+        assert name not in od and name not in node, name
+    assert report["sizes"]["od"]["text"] < 6 * 1024

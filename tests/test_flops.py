@@ -161,8 +161,8 @@ def test_the_cycle_table_is_what_the_tool_counts(root, flops):
 
 def test_the_phase_table_is_what_the_tool_counts(root, flops):
     """The table of where the cycle's flops go (docs/algorithm.md) is what the tool printed, and
-    the phases add up to the cycle: the means to the cycle's mean, each phase's largest at most
-    the worst cycle."""
+    its phases agree with the tool's other counts: the kinematics inside the cycle cost what the
+    pose alone costs (a fixed cost), the inverse at most the kernel's worst case and v_w."""
     printed = {
         r[1]: [[int(x) for x in cell.split("/")] for cell in r[2:]]
         for r in (ln.split() for ln in flops.stdout.splitlines() if ln.startswith("phase "))
@@ -176,13 +176,9 @@ def test_the_phase_table_is_what_the_tool_counts(root, flops):
     assert {r[0] for r in rows} == set(printed) == presets
     for r in rows:
         assert [[int(x) for x in c.split("/")] for c in r[1:]] == printed[r[0]], r[0]
-    cycles = {
-        r[1]: (int(r[2]), float(r[3]))
-        for r in (ln.split() for ln in flops.stdout.splitlines() if ln.startswith("cycle "))
-        if r[1] != "robot"
-    }
-    for robot in printed:
-        worst, mean = cycles[robot]
-        means = [m for m, _ in result[f"phases_{robot}"]]
-        assert sum(means) == pytest.approx(mean, abs=0.5)
-        assert all(largest <= worst for _, largest in printed[robot])
+    for robot, phases in printed.items():
+        kinematics, inverse = phases[1], phases[5]
+        assert kinematics == [result[f"cycle_{robot}_kinematics"]] * 2, robot
+        kernel = result.get(f"{robot}_worst", result["scara_worst"])
+        assert 0 < inverse[0] <= inverse[1] <= kernel + 12, robot  # v_w: 12 flops
+        assert all(largest <= result[f"cycle_{robot}_max"] for _, largest in phases)

@@ -3,7 +3,14 @@
 
 #if !defined(LSVD_REAL_PROVIDED)
 
+#include <float.h>
 #include <stdint.h>
+
+/* the magic-number rounding below needs each operation rounded to its type (SSE, an FPU such as
+ * the Cortex-M4F's), not to a wider one (x87) */
+#if defined(FLT_EVAL_METHOD) && FLT_EVAL_METHOD != 0
+#error "trig.c needs FLT_EVAL_METHOD == 0"
+#endif
 
 /*
  * x = k pi/2 + r with |r| <= pi/4 (Cody and Waite: pi/2 split so that k times each part but

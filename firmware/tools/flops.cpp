@@ -145,8 +145,10 @@ CycleCount count_cycles(const char *preset, lsvd_ctrl_method method, bool generi
     for (int k = 0; k < n; ++k) {
         real_t next[6];
         lsvd_flops = 0;
+        /* a mark a fault returned before stays unset: its phase gets none of the cycle's
+         * flops, and what the fault path itself did goes to the last phase */
         for (unsigned long long &mark : lsvd_flop_phases)
-            mark = ~0ull; /* a phase a fault returned before: none of the cycle's flops */
+            mark = ~0ull;
         lsvd_controller_step(&ctrl, q, next, force);
         c.worst = lsvd_flops > c.worst ? lsvd_flops : c.worst;
         sum += lsvd_flops;

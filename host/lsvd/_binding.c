@@ -302,7 +302,10 @@ int lsvdpy_controller_set_target(lsvd_controller *ctrl, const double *position,
     return lsvd_controller_set_target(ctrl, &t);
 }
 
-/* The object dictionary (for the EDS generator, lsvd.eds) */
+/* The object dictionary (for the EDS generator, lsvd.eds), with its names */
+#if !LSVD_OD_NAMES
+#error "the Python package's build defines LSVD_OD_NAMES=1 (host/lsvd/_build.py)"
+#endif
 size_t lsvdpy_od_count(void)
 {
     return lsvd_od_count();

@@ -68,7 +68,10 @@ def builder(precision: str, relative: bool = False) -> cffi.FFI:
     """The FFI of one precision; `relative`: paths relative to the checkout (what setuptools
     wants in setup.py's directory), else absolute."""
     base = Path(".") if relative else ROOT
-    define = [("LSVD_REAL_DOUBLE", "1")] if precision == "f64" else []
+    # the object dictionary's names are for the EDS generator (lsvd.eds)
+    define = [("LSVD_OD_NAMES", "1")]
+    if precision == "f64":
+        define.append(("LSVD_REAL_DOUBLE", "1"))
     sources = sorted((ROOT / "firmware" / "src").glob("*.c"))
     ffi = cffi.FFI()
     ffi.cdef(CDEF)

@@ -58,9 +58,9 @@
  * on the irb2000's paper scenario 367 flops on average and 561 at most with the local inverse
  * (the generic kinematics add 922), about 11,400 with DLSI or pinv; the phases' shares are in
  * docs/algorithm.md. Memory: the controller is
- * 1,136 bytes in the float build (its robot's constants included); on a Cortex-M4F its stack is
- * 1,056 bytes measured with the local inverse and at most 1,980 by GCC's call graph, through
- * DLSI (docs/platforms.md).
+ * 1,184 bytes in the float build (its robot's constants included); on a Cortex-M4F its stack is
+ * 1,032 bytes measured with the local inverse and at most 1,980 by GCC's call graph, through
+ * the Servo method's generic frames (docs/platforms.md).
  */
 #ifndef LSVD_CONTROLLER_H
 #define LSVD_CONTROLLER_H

@@ -67,6 +67,13 @@ extern "C" {
 
 #define LSVD_OD_MAX_BYTES 32u /* the longest value (a VISIBLE_STRING) */
 
+/* LSVD_OD_NAMES: 1 keeps every entry's names, which the EDS generator on the host reads (the
+ * Python package's build defines it); 0, the default, leaves them out of a firmware build, which
+ * never sends them (3.8 KB less on a Cortex-M4F). */
+#ifndef LSVD_OD_NAMES
+#define LSVD_OD_NAMES 0
+#endif
+
 /* One (index, subindex) of the dictionary: an entry of the static const table of od.c. */
 typedef struct {
     uint16_t index;
@@ -77,8 +84,10 @@ typedef struct {
     uint8_t field;       /* which value (od.c) */
     int32_t low;         /* integers: the accepted range of a write, low .. high */
     uint32_t high;
+#if LSVD_OD_NAMES
     const char *object; /* the object's name (ParameterName of the index) */
     const char *name;   /* the entry's name (of the subindex; the object's for a VAR) */
+#endif
 } lsvd_od_entry;
 
 /* The table, in index order: the number of its entries. O(1), no state. */

@@ -26,7 +26,7 @@
  * (`make flops`); a robot
  * whose twists are not multiples of 90 degrees adds up to 90 (two full 3x3 products), a tool
  * point off joint 6's axis 12. lsvd_pose_twist(): 45 flops (SCARA 36). Memory: no allocation, no
- * state; the caller owns the lsvd_pose (24 reals and the factors).
+ * state; the caller owns the lsvd_pose (21 reals and the factors).
  *
  * Integration: once per sample, lsvd_pose_eval() -> lsvd_inverse(pose.factors) (lsvd.h). None of
  * these functions checks its pointers: each must be non-NULL, and robot finished.
@@ -42,13 +42,13 @@
 extern "C" {
 #endif
 
-/* The arm's levers for the twist (m): the wrist centre from joint 1's axis in x and y, from joint
- * 2's axis and from joint 3's in the arm plane, along (u, z) with u = z0 x z1 for the PKS, along
- * (x, y) for the SCARA (whose joints 1 and 2 give rx = du, ry = dz). */
+/* The arm's levers for the twist (m): the wrist centre from joint 1's axis in x and y, and from
+ * the arm plane's two joints: for the PKS joints 2 and 3, along (u, z) with u = z0 x z1; for the
+ * SCARA joints 1 and 2, along (x, y), so that there rx = du and ry = dz. */
 typedef struct {
     real_t rx, ry; /* o4 - o0, x and y */
-    real_t du, dz; /* o4 - o1 in the arm plane */
-    real_t fu, fz; /* o4 - o2 in the arm plane: the forearm */
+    real_t du, dz; /* o4 - o1 (SCARA: o4 - o0) in the arm plane */
+    real_t fu, fz; /* o4 - o2 (SCARA: o4 - o1) in the arm plane: the forearm */
 } lsvd_arm_plane;
 
 /* One sample's kinematics: the tool pose, the wrist centre, the factors of the inverse. */

@@ -19,9 +19,9 @@
  *
  * lsvd_sincos(x, &s, &c) (trig.c): s = sin x and c = cos x, from one reduction x = k pi/2 + r
  * and two minimax polynomials on [-pi/4, pi/4]; no branch on x, so random angles cost what
- * ordered ones do. Error against the C library's sin and cos (tests/c/test_pose.c): at most
+ * ordered ones do. Absolute error against the C library's sin and cos (tests/c/test_pose.c): at most
  * 2 LSVD_EPSILON for |x| < 1e5 (double) or 8192 (float); beyond, and for infinities and NaN, it
- * returns lsvd_sin and lsvd_cos. Time: fixed inside that range, 41 flops (double) or 31 (float),
+ * returns lsvd_sin and lsvd_cos. Time: fixed inside that range, 39 flops (double) or 29 (float),
  * one conversion to integer, no division. No state; s and c non-NULL.
  */
 #ifndef LSVD_REAL_H

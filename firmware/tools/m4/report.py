@@ -16,10 +16,10 @@ from pathlib import Path
 
 import numpy as np
 
-# The two builds compile the same C with the same single precision; they differ where the
-# compilers and libraries may: the M4's GCC fuses a*b + c into one FMA (-ffp-contract=fast on
-# an FPU that has VFMA; x86-64 without -mfma has none), and newlib's sinf/cosf are not glibc's.
-# Each difference is a rounding, a few units in the last place of a float (1e-7 rad); the closed
+# The two builds compile the same C with the same single precision, in ISO C mode (GCC contracts
+# no a*b + c into an FMA there) and with the firmware's own sine and cosine, so today they agree
+# bit for bit. A compiler or C library that rounds differently would differ by a rounding, a few
+# units in the last place of a float (1e-7 rad); the closed
 # loop corrects them instead of letting them grow, except that near a singularity the clamped
 # inverse multiplies a rounding by up to 1/eps = 25 for a cycle. The bound, 1e-4 rad, is a
 # thousand ulps: a quarter of the joint command's wire resolution times 400, and a hundredth of
