@@ -3,14 +3,14 @@
 
 #if !defined(LSVD_REAL_PROVIDED)
 
-#include <float.h>
+#include <math.h>
 #include <stdint.h>
 
-/* the magic-number rounding below needs each operation rounded to its type (SSE, an FPU such as
- * the Cortex-M4F's), not to a wider one (x87) */
-#if defined(FLT_EVAL_METHOD) && FLT_EVAL_METHOD != 0
-#error "trig.c needs FLT_EVAL_METHOD == 0"
-#endif
+/* The magic-number rounding below needs each operation rounded to its own type (SSE, an FPU such
+ * as the Cortex-M4F's), not to a wider one (x87): float_t and double_t are wider exactly when
+ * FLT_EVAL_METHOD is not 0, and then this array's size is negative. */
+typedef char trig_needs_evaluation_in_its_own_type
+    [(sizeof(float_t) == sizeof(float) && sizeof(double_t) == sizeof(double)) ? 1 : -1];
 
 /*
  * x = k pi/2 + r with |r| <= pi/4 (Cody and Waite: pi/2 split so that k times each part but
