@@ -114,6 +114,15 @@ def _turned(rng, angle: float) -> np.ndarray:
     return np.eye(3) + math.sin(angle) * K + (1 - math.cos(angle)) * K @ K
 
 
+def _step_toward_random_target(rng, robot, c, q):
+    """One step toward a target 4 cm and up to 0.2 rad from the tool at q, in a random direction."""
+    T = kernel.forward(robot, q)
+    d = rng.normal(size=3)
+    R = T[:3, :3] @ _turned(rng, rng.uniform(0, 0.2))
+    c.set_target(T[:3, 3] + 0.04 * d / np.linalg.norm(d), R, np.zeros(6))
+    return c.step(q)
+
+
 @pytest.mark.parametrize("robot", ["irb2000", "zebra0", "scara", "puma560", "irb140", "kr5"])
 def test_the_commanded_twist_keeps_the_acceleration_limits(robot):
     """Closed loop, every preset: random targets 4 cm and up to 0.2 rad from the tool, through
@@ -137,11 +146,7 @@ def test_the_commanded_twist_keeps_the_acceleration_limits(robot):
         q = rng.uniform(lo + 0.1 * (hi - lo), hi - 0.1 * (hi - lo))
         prev = None
         for _ in range(600):
-            T = kernel.forward(robot, q)
-            d = rng.normal(size=3)
-            R = T[:3, :3] @ _turned(rng, rng.uniform(0, 0.2))
-            c.set_target(T[:3, 3] + 0.04 * d / np.linalg.norm(d), R, np.zeros(6))
-            code, nxt = c.step(q)
+            code, nxt = _step_toward_random_target(rng, robot, c, q)
             twist = np.array(c.status.twist)
             if prev is not None and code == C.OK:
                 change = [
@@ -190,11 +195,7 @@ def test_the_commanded_twist_is_j_qdot(robot):
                 else:
                     q[j] = keep
         for _ in range(300):
-            T = kernel.forward(robot, q)
-            d = rng.normal(size=3)
-            R = T[:3, :3] @ _turned(rng, rng.uniform(0, 0.2))
-            c.set_target(T[:3, 3] + 0.04 * d / np.linalg.norm(d), R, np.zeros(6))
-            code, nxt = c.step(q)
+            code, nxt = _step_toward_random_target(rng, robot, c, q)
             if code == C.OK:
                 s = c.status
                 met.add(

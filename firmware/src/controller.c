@@ -461,17 +461,13 @@ static real_t speed_scale(const lsvd_controller *ctrl, const lsvd_pose *pose, co
         lsvd_pose_angular_velocity(robot, pose, qdot, &twist[3]);
         for (k = 0; k < 3; ++k) {
             d[k] = twist[k + 3] - xdot[k + 3];
+            twist[k] = xdot[k];
         }
-        twist[0] = xdot[0] + (d[1] * h[2] - d[2] * h[1]);
-        twist[1] = xdot[1] + (d[2] * h[0] - d[0] * h[2]);
-        twist[2] = xdot[2] + (d[0] * h[1] - d[1] * h[0]);
+        vec3_cross_add(d, h, twist);
     } else if (by_blocks && (ctrl->status.regions & LSVD_REGION_WRIST) == 0) {
-        const real_t *w = &xdot[3];
-        lsvd_pose_wrist_velocity(robot, pose, qdot, d);
-        twist[0] = d[0] + (w[1] * h[2] - w[2] * h[1]);
-        twist[1] = d[1] + (w[2] * h[0] - w[0] * h[2]);
-        twist[2] = d[2] + (w[0] * h[1] - w[1] * h[0]);
-        memcpy(&twist[3], w, 3 * sizeof twist[0]);
+        lsvd_pose_wrist_velocity(robot, pose, qdot, twist);
+        vec3_cross_add(&xdot[3], h, twist);
+        memcpy(&twist[3], &xdot[3], 3 * sizeof twist[0]);
     } else {
         lsvd_pose_twist(robot, pose, qdot, twist);
     }

@@ -261,15 +261,10 @@ void lsvd_pose_wrist_velocity(const lsvd_robot *robot, const lsvd_pose *pose,
 void lsvd_pose_twist(const lsvd_robot *robot, const lsvd_pose *pose, const real_t qdot[LSVD_JOINTS],
                      real_t twist[6])
 {
-    const real_t *h = pose->factors.h;
-    real_t *w = &twist[3];
-    real_t v[3];
-    lsvd_pose_angular_velocity(robot, pose, qdot, w);
-    lsvd_pose_wrist_velocity(robot, pose, qdot, v);
+    lsvd_pose_angular_velocity(robot, pose, qdot, &twist[3]);
+    lsvd_pose_wrist_velocity(robot, pose, qdot, twist);
     /* v at o6 = v_o4 + w x h (eq. 3 read the other way) */
-    twist[0] = v[0] + (w[1] * h[2] - w[2] * h[1]);
-    twist[1] = v[1] + (w[2] * h[0] - w[0] * h[2]);
-    twist[2] = v[2] + (w[0] * h[1] - w[1] * h[0]);
+    vec3_cross_add(&twist[3], pose->factors.h, twist);
 }
 
 /* ---- constants, once per robot ---- */
