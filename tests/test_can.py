@@ -430,3 +430,36 @@ def test_socketcan_transport():
         sim.send_signal(signal.SIGTERM)
         sim.communicate(timeout=10)
     assert errno.EAFNOSUPPORT == 97
+
+
+def test_a_late_answer_to_an_nmt_command_is_no_conflict_a_forged_heartbeat_is():
+    """On python-can's virtual bus: the node answers the host's NMT start 150 ms late (a node
+    slowed by its machine), 40 ms after its last regular heartbeat; that is the answer, not
+    another transmitter. A heartbeat saying another state with no command pending is."""
+    channel = "lsvd-nmt-answer"
+    with (
+        can.Bus(interface="virtual", channel=channel) as bus,
+        can.Bus(interface="virtual", channel=channel, preserve_timestamps=True) as node,
+    ):
+        host = Host(bus, node=1, heartbeat_timeout=0.3)
+        heartbeat = 0x700 + 1
+
+        def beat(state: int, at: float) -> None:
+            node.send(
+                can.Message(
+                    arbitration_id=heartbeat, data=[state], timestamp=at, is_extended_id=False
+                )
+            )
+            host.poll(0.05)
+
+        host.start()
+        t0 = host._nmt_stamp
+        pre_operational = 127
+        beat(pre_operational, t0 + 0.11)  # the regular one, sent before the command was read
+        beat(protocol.NMT_STATE_OPERATIONAL, t0 + 0.15)  # the answer, late
+        assert host.counters.conflicts == 0, host.counters.conflict_texts
+        assert host.heartbeat_state == protocol.NMT_STATE_OPERATIONAL
+        beat(protocol.NMT_STATE_OPERATIONAL, t0 + 0.25)
+        beat(protocol.NMT_STATE_STOPPED, t0 + 0.27)  # nothing asked for it
+        assert host.counters.conflicts == 1, host.counters.conflict_texts
+        assert host.heartbeat_state == protocol.NMT_STATE_OPERATIONAL

@@ -236,6 +236,7 @@ class Host:
         self._read_stamp = 0.0  # bus timestamp of the last frame read
         self._backlog = False  # the last poll stopped with frames possibly still waiting
         self._nmt_stamp = -1e300  # bus time of the last NMT command, ours or another master's
+        self._nmt_answer: int | None = None  # the state a pending NMT command asks the node for
         self._operational_seen = False
         self._stopped_heartbeats = 0
         self._overrun: Emcy | None = None  # an EMCY 0x6100 waiting for the node's Status
@@ -270,6 +271,7 @@ class Host:
 
     def nmt(self, command: int) -> None:
         self._nmt_stamp = time.time()  # the bus's clock: SocketCAN's and socketcand's are wall time
+        self._nmt_answer = protocol.NMT_ANSWER.get(command)
         self._send("NMT", {"command": command, "node": self.node})
 
     def start(self) -> None:
@@ -373,7 +375,7 @@ class Host:
         self.counters.frames_received += 1
         name = self._ids.get(msg.arbitration_id)
         if name == "NMT":  # another master's command: the node answers with a heartbeat
-            self._nmt_stamp = msg.timestamp
+            self._other_nmt(msg)
         if name not in (
             "JointCommand1",
             "JointCommand2",
@@ -406,15 +408,28 @@ class Host:
             return None
         return self._cycle_part(name, sig, now, msg.timestamp)
 
+    def _other_nmt(self, msg: can.Message) -> None:
+        """Another master's NMT command: to this node (or to all), the node will answer it."""
+        try:
+            sig = self.db.decode_message(msg.arbitration_id, msg.data, decode_choices=False)
+        except Exception:  # malformed: counted by the handler, never fatal
+            return
+        if int(sig["node"]) in (0, self.node):
+            self._nmt_stamp = msg.timestamp
+            self._nmt_answer = protocol.NMT_ANSWER.get(int(sig["command"]))
+
     def _heartbeat(self, state: int, now: float, stamp: float) -> None:
         """`now`: when it arrived (liveness); `stamp`: when the bus carried it (the order of
         events, even when this process was stopped and reads a backlog)."""
         period = self.heartbeat_timeout / 3
+        # the node's answer to an NMT command not yet answered, the state it asked for: however
+        # late it comes (a node slowed by its machine answers late), never before the command
+        answer = state == self._nmt_answer and stamp >= self._nmt_stamp
         if (
             self._heartbeat_stamp is not None
             and stamp - self._heartbeat_stamp < period / 2
             and state != self._heartbeat_state
-            and not 0.0 <= stamp - self._nmt_stamp <= period
+            and not answer
         ):
             # one node sends one heartbeat a period (and one at once after an NMT command); an
             # early one that says the same is jitter (a node delayed and catching up), one that
@@ -425,6 +440,8 @@ class Host:
                 f"0x{0x700 + self.node:03X}?"
             )
             return
+        if answer:
+            self._nmt_answer = None
         self._heartbeat_stamp = stamp
         self._heartbeat_state = state
         if state == protocol.NMT_STATE_OPERATIONAL:

@@ -106,6 +106,16 @@ _HB = {v: k for k, v in HEARTBEAT_STATES.items()}
 NMT_STATE_BOOTUP = _HB["boot_up"]
 NMT_STATE_STOPPED = _HB["stopped"]
 NMT_STATE_OPERATIONAL = _HB["operational"]
+NMT_STATE_PREOPERATIONAL = _HB["pre_operational"]
+# the state a node's heartbeat reports in answer to each NMT command (CiA 301; after a reset, the
+# boot-up message)
+NMT_ANSWER = {
+    NMT_START: NMT_STATE_OPERATIONAL,
+    NMT_STOP: NMT_STATE_STOPPED,
+    NMT_PREOPERATIONAL: NMT_STATE_PREOPERATIONAL,
+    NMT_RESET_NODE: NMT_STATE_BOOTUP,
+    NMT_RESET_COMMUNICATION: NMT_STATE_BOOTUP,
+}
 EMCY_CODES = _choices("EMCY", "error_code")
 _EMCY = {v: k for k, v in EMCY_CODES.items()}
 EMCY_DEADLINE = _EMCY["deadline_overrun"]
