@@ -467,7 +467,7 @@ static real_t speed_scale(const lsvd_controller *ctrl, const lsvd_pose *pose, co
     } else if (by_blocks && (ctrl->status.regions & LSVD_REGION_WRIST) == 0) {
         lsvd_pose_wrist_velocity(robot, pose, qdot, twist);
         vec3_cross_add(&xdot[3], h, twist);
-        memcpy(&twist[3], &xdot[3], 3 * sizeof twist[0]);
+        vec3_copy(&xdot[3], &twist[3]);
     } else {
         lsvd_pose_twist(robot, pose, qdot, twist);
     }
@@ -633,8 +633,8 @@ int lsvd_controller_step(lsvd_controller *ctrl, const real_t current_angle[6], r
         lsvd_pose_eval(&cfg->robot, q, ctrl->params.eps, &pose);
     }
     LSVD_FLOP_PHASE(LSVD_PHASE_KINEMATICS);
-    memcpy(ctrl->status.position, pose.o6, sizeof ctrl->status.position);
-    memcpy(ctrl->tool_rotation, pose.tool, sizeof ctrl->tool_rotation);
+    vec3_copy(pose.o6, ctrl->status.position);
+    copy_reals(&ctrl->tool_rotation[0][0], &pose.tool[0][0], 9);
     ctrl->have_pose = true;
 
     /* the target: desired pose p_d, R_d and feed-forward velocity xdot_d */
@@ -662,8 +662,8 @@ int lsvd_controller_step(lsvd_controller *ctrl, const real_t current_angle[6], r
             return hold(ctrl, q, next_angle, LSVD_CTRL_ERR_TARGET_TIMEOUT);
         }
         ctrl->target_age = ctrl->target_age + 1u;
-        memcpy(pd, ctrl->target.position, sizeof pd);
-        memcpy(xdot, ctrl->target.velocity, sizeof xdot);
+        vec3_copy(ctrl->target.position, pd);
+        copy_reals(xdot, ctrl->target.velocity, 6);
         Rd = ctrl->target.rotation;
     }
 
@@ -695,7 +695,7 @@ int lsvd_controller_step(lsvd_controller *ctrl, const real_t current_angle[6], r
     if (shape_twist(ctrl, xdot)) {
         ctrl->status.limited |= LSVD_LIMIT_TOOL;
     }
-    memcpy(ctrl->twist, xdot, sizeof ctrl->twist);
+    copy_reals(ctrl->twist, xdot, 6);
     LSVD_FLOP_PHASE(LSVD_PHASE_SHAPING);
 
     {
@@ -733,7 +733,7 @@ int lsvd_controller_step(lsvd_controller *ctrl, const real_t current_angle[6], r
     LSVD_FLOP_PHASE(LSVD_PHASE_JOINTS);
     exact = exact_step(ctrl);
     if (exact) {
-        memcpy(twist, xdot, sizeof twist);
+        copy_reals(twist, xdot, 6);
         scale = LSVD_R(1.0);
     } else {
         scale = speed_scale(ctrl, &pose, xdot, qdot, twist);
@@ -770,7 +770,7 @@ int lsvd_controller_step(lsvd_controller *ctrl, const real_t current_angle[6], r
         ctrl->status.qdot[i] = qdot[i];
         ctrl->status.twist[i] = twist[i];
     }
-    memcpy(ctrl->last, next_angle, sizeof ctrl->last);
+    copy_reals(ctrl->last, next_angle, 6);
     ctrl->have_last = true;
     ctrl->status.fault = LSVD_CTRL_OK;
     return LSVD_CTRL_OK;

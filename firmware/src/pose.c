@@ -9,48 +9,60 @@
 /* The structure is exact when it holds to this many units in the last place. */
 #define EXACT_ULPS LSVD_R(64.0)
 
-/* out = A M for a constant rotation M: columns moved and negated, or a full product (45 flops) */
+/* The wrist chain keeps its rotations by columns (G[j] is column j), so that each step reads
+ * whole columns the way the step before wrote them (a compiler that pairs the components of a
+ * column in one load then finds them in one store, not waiting on several). */
+
+/* out = A M for a constant rotation M, A and out by columns: columns moved and negated, or a
+ * full product (45 flops) */
 static void times_constant(real_t A[3][3], const lsvd_constant_rotation *M, real_t out[3][3])
 {
     int r;
     int j;
     if (M->is_permutation) {
         for (j = 0; j < 3; ++j) {
-            const uint8_t i = M->perm[j];
-            for (r = 0; r < 3; ++r) {
-                out[r][j] = M->negate[j] ? -A[r][i] : A[r][i];
+            const real_t *col = A[M->perm[j]];
+            if (M->negate[j]) {
+                for (r = 0; r < 3; ++r) {
+                    out[j][r] = -col[r];
+                }
+            } else {
+                for (r = 0; r < 3; ++r) {
+                    out[j][r] = col[r];
+                }
             }
         }
         return;
     }
-    for (r = 0; r < 3; ++r) {
-        for (j = 0; j < 3; ++j) {
-            out[r][j] = A[r][0] * M->m[0][j] + A[r][1] * M->m[1][j] + A[r][2] * M->m[2][j];
+    for (j = 0; j < 3; ++j) {
+        for (r = 0; r < 3; ++r) {
+            out[j][r] = A[0][r] * M->m[0][j] + A[1][r] * M->m[1][j] + A[2][r] * M->m[2][j];
         }
     }
 }
 
-/* M = M Rx: a rotation about the frame's own x touches columns 1 and 2 (18 flops) */
+/* M = M Rx, M by columns: a rotation about the frame's own x touches columns 1 and 2 (18
+ * flops) */
 static void turn_x(real_t M[3][3], real_t c, real_t s)
 {
     int r;
     for (r = 0; r < 3; ++r) {
-        const real_t y = M[r][1];
-        const real_t z = M[r][2];
-        M[r][1] = c * y + s * z;
-        M[r][2] = c * z - s * y;
+        const real_t y = M[1][r];
+        const real_t z = M[2][r];
+        M[1][r] = c * y + s * z;
+        M[2][r] = c * z - s * y;
     }
 }
 
-/* M = M Ry: columns 0 and 2 (18 flops) */
+/* M = M Ry, M by columns: columns 0 and 2 (18 flops) */
 static void turn_y(real_t M[3][3], real_t c, real_t s)
 {
     int r;
     for (r = 0; r < 3; ++r) {
-        const real_t x = M[r][0];
-        const real_t z = M[r][2];
-        M[r][0] = c * x - s * z;
-        M[r][2] = s * x + c * z;
+        const real_t x = M[0][r];
+        const real_t z = M[2][r];
+        M[0][r] = c * x - s * z;
+        M[2][r] = s * x + c * z;
     }
 }
 
@@ -79,16 +91,15 @@ void lsvd_pose_eval_generic(const lsvd_robot *robot, const real_t q[LSVD_JOINTS]
     memcpy(pose->tool, fr.tool, sizeof pose->tool);
 }
 
-void lsvd_pose_eval(const lsvd_robot *robot, const real_t q[LSVD_JOINTS], real_t eps,
-                    lsvd_pose *pose)
+/* The pose at q; without the tool rotation (pose->tool unwritten) unless with_tool. */
+static void pose_at(const lsvd_robot *robot, const real_t q[LSVD_JOINTS], real_t eps,
+                    lsvd_pose *pose, bool with_tool)
 {
     const lsvd_structure_constants *k = &robot->structured;
     lsvd_factors *f = &pose->factors;
     lsvd_arm_plane *pl = &pose->plane;
-    real_t A[3][3];
+    real_t A[3][3]; /* by columns, as G; A then holds the tool's rotation */
     real_t G[3][3];
-    real_t e;
-    real_t beta;
     real_t ct;
     real_t st;
     real_t c4;
@@ -100,26 +111,39 @@ void lsvd_pose_eval(const lsvd_robot *robot, const real_t q[LSVD_JOINTS], real_t
         lsvd_pose_eval_generic(robot, q, eps, pose);
         return;
     }
-    /* the arm plane, eq. (12): the upper arm at angle a, the forearm at b = a + e */
-    if (robot->structure == LSVD_PKS) {
-        const real_t q1 = q[0] + k->q1_offset;
-        const real_t a = q[1] + k->upper_offset;
-        lsvd_sincos(q1, &f->s1, &f->c1);
-        lsvd_sincos(a, &f->sa, &f->ca);
-        e = robot->fore_sign > 0 ? k->elbow_offset + q[2] : k->elbow_offset - q[2];
-    } else {
-        const real_t a = q[0] + k->upper_offset;
-        f->c1 = LSVD_R(1.0);
-        f->s1 = LSVD_R(0.0);
-        lsvd_sincos(a, &f->sa, &f->ca);
-        e = k->elbow_offset + q[1];
+    /* the arm plane, eq. (12): the upper arm at angle a, the forearm at b = a + e; the six
+     * angles' sines and cosines together (the SCARA's first angle is 0: c1 = 1, s1 = 0) */
+    {
+        /* a block of its own, so that these arrays' stack is the wrist's below */
+        real_t angle[6];
+        real_t sn[6];
+        real_t cs[6];
+        if (robot->structure == LSVD_PKS) {
+            angle[0] = q[0] + k->q1_offset;
+            angle[1] = q[1] + k->upper_offset;
+            angle[2] = robot->fore_sign > 0 ? k->elbow_offset + q[2] : k->elbow_offset - q[2];
+        } else {
+            angle[0] = LSVD_R(0.0);
+            angle[1] = q[0] + k->upper_offset;
+            angle[2] = k->elbow_offset + q[1];
+        }
+        angle[3] = q[3];
+        angle[4] = q[4] - k->wrist_offset;
+        angle[5] = q[5];
+        lsvd_sincos6(angle, sn, cs);
+        f->c1 = cs[0];
+        f->s1 = sn[0];
+        f->ca = cs[1];
+        f->sa = sn[1];
+        f->ce = cs[2];
+        f->se = sn[2];
+        c4 = cs[3];
+        s4 = sn[3];
+        f->c5 = cs[4]; /* c5 = z3 . z5 (paper 2.3) */
+        f->s5 = sn[4];
+        c6 = cs[5];
+        s6 = sn[5];
     }
-    lsvd_sincos(e, &f->se, &f->ce);
-    /* the wrist's angles too, before anything waits on them */
-    lsvd_sincos(q[3], &s4, &c4);
-    beta = q[4] - k->wrist_offset;
-    lsvd_sincos(beta, &f->s5, &f->c5); /* c5 = z3 . z5 (paper 2.3) */
-    lsvd_sincos(q[5], &s6, &c6);
     f->cb = f->ca * f->ce - f->sa * f->se;
     f->sb = f->sa * f->ce + f->ca * f->se;
 
@@ -150,15 +174,15 @@ void lsvd_pose_eval(const lsvd_robot *robot, const real_t q[LSVD_JOINTS], real_t
         pose->o4[0] = k->base[0] + pl->rx;
         pose->o4[1] = k->base[1] + pl->ry;
         pose->o4[2] = k->shoulder_z + pl->dz;
-        /* Rz(q1 + offset) Rx(turn) */
+        /* Rz(q1 + offset) Rx(turn), by columns */
         A[0][0] = f->c1;
-        A[0][1] = -f->s1 * ct;
-        A[0][2] = f->s1 * st;
-        A[1][0] = f->s1;
+        A[1][0] = -f->s1 * ct;
+        A[2][0] = f->s1 * st;
+        A[0][1] = f->s1;
         A[1][1] = f->c1 * ct;
-        A[1][2] = -f->c1 * st;
-        A[2][0] = LSVD_R(0.0);
-        A[2][1] = st;
+        A[2][1] = -f->c1 * st;
+        A[0][2] = LSVD_R(0.0);
+        A[1][2] = st;
         A[2][2] = ct;
     } else {
         f->J11_11 = LSVD_R(0.0);
@@ -168,11 +192,11 @@ void lsvd_pose_eval(const lsvd_robot *robot, const real_t q[LSVD_JOINTS], real_t
         pose->o4[0] = k->base[0] + pl->rx;
         pose->o4[1] = k->base[1] + pl->ry;
         pose->o4[2] = robot->lift_sign > 0 ? k->shoulder_z + q[2] : k->shoulder_z - q[2];
-        /* Rz(turn) */
+        /* Rz(turn), by columns */
         A[0][0] = ct;
-        A[0][1] = -st;
+        A[0][1] = st;
         A[0][2] = LSVD_R(0.0);
-        A[1][0] = st;
+        A[1][0] = -st;
         A[1][1] = ct;
         A[1][2] = LSVD_R(0.0);
         A[2][0] = LSVD_R(0.0);
@@ -182,32 +206,49 @@ void lsvd_pose_eval(const lsvd_robot *robot, const real_t q[LSVD_JOINTS], real_t
 
     /* the wrist: C, then Rx(q4), Ry(q5 - gamma), Rx(q6); z3, z4, z5 are columns on the way */
     times_constant(A, &k->arm_to_wrist, G);
-    for (r = 0; r < 3; ++r) {
-        f->z3[r] = G[r][0];
-    }
+    vec3_copy(G[0], f->z3);
     turn_x(G, c4, s4);
-    for (r = 0; r < 3; ++r) {
-        f->z4[r] = G[r][1];
-    }
+    vec3_copy(G[1], f->z4);
     turn_y(G, f->c5, f->s5);
-    for (r = 0; r < 3; ++r) {
-        f->z5[r] = G[r][0];
+    vec3_copy(G[0], f->z5);
+    /* Rx(q6) leaves column 0, all that h needs for a tool point on joint 6's axis */
+    if (with_tool || k->tool_axis != 0) {
+        turn_x(G, c6, s6);
     }
-    turn_x(G, c6, s6);
-    times_constant(G, &k->wrist_to_tool, pose->tool);
+    if (with_tool) {
+        times_constant(G, &k->wrist_to_tool, A);
+        for (r = 0; r < 3; ++r) {
+            int j;
+            for (j = 0; j < 3; ++j) {
+                pose->tool[r][j] = A[j][r];
+            }
+        }
+    }
 
     /* h = o6 - o4 and the tool point */
     for (r = 0; r < 3; ++r) {
         if (k->tool_axis >= 0) {
-            f->h[r] = k->tool_offset[k->tool_axis] * G[r][k->tool_axis];
+            f->h[r] = k->tool_offset[k->tool_axis] * G[k->tool_axis][r];
         } else {
-            f->h[r] = G[r][0] * k->tool_offset[0] + G[r][1] * k->tool_offset[1] +
-                      G[r][2] * k->tool_offset[2];
+            f->h[r] = G[0][r] * k->tool_offset[0] + G[1][r] * k->tool_offset[1] +
+                      G[2][r] * k->tool_offset[2];
         }
         pose->o6[r] = pose->o4[r] + f->h[r];
     }
     f->elbow = lsvd_region_of(f->ce, eps);
     f->wrist = lsvd_region_of(f->c5, eps);
+}
+
+void lsvd_pose_eval(const lsvd_robot *robot, const real_t q[LSVD_JOINTS], real_t eps,
+                    lsvd_pose *pose)
+{
+    pose_at(robot, q, eps, pose, true);
+}
+
+void lsvd_pose_eval_factors(const lsvd_robot *robot, const real_t q[LSVD_JOINTS], real_t eps,
+                            lsvd_pose *pose)
+{
+    pose_at(robot, q, eps, pose, false);
 }
 
 void lsvd_pose_angular_velocity(const lsvd_robot *robot, const lsvd_pose *pose,

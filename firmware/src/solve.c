@@ -16,7 +16,7 @@ static int solve_at(const lsvd_robot *robot, const real_t q[6], const real_t xdo
     if (generic) {
         lsvd_pose_eval_generic(robot, q, eps, &pose);
     } else {
-        lsvd_pose_eval(robot, q, eps, &pose);
+        lsvd_pose_eval_factors(robot, q, eps, &pose);
     }
     return lsvd_inverse(robot, &params, method, &pose.factors, xdot, qdot);
 }

@@ -69,41 +69,108 @@ static real_t cos_kernel(real_t z)
     return LSVD_R(1.0) - LSVD_R(0.5) * z + z * z * p;
 }
 
-/* sin r and cos r of x = n pi/2 + r for |x| below REDUCE_LIMIT; straight-line code, no branch
- * depends on x (a mispredicted quadrant cost as much as the rest) */
-static inline void reduced(real_t x, real_t *sr, real_t *cr, int32_t *n)
+/* The quadrant's bits: t = x 2/pi + ROUND_MAGIC holds n = round(x 2/pi) in the low bits of its
+ * significand (two's complement, |n| below 2^22), so n mod 4 is read from t's representation. */
+#if defined(LSVD_REAL_DOUBLE)
+typedef uint64_t real_bits;
+#define SIGN_SHIFT 62u /* bit 1 of n to the sign bit */
+#else
+typedef uint32_t real_bits;
+#define SIGN_SHIFT 30u
+#endif
+
+/* sin x and cos x for |x| below REDUCE_LIMIT: x = n pi/2 + r, the polynomials of r, then the
+ * quadrant n mod 4, (sin, cos) = (s, c), (c, -s), (-s, -c), (-c, s), by selecting and negating
+ * bits. Straight-line code with no branch and no table, so that a loop of it over several
+ * angles is vectorised (and a random quadrant costs what an ordered one does). */
+static inline void sincos_reduced(real_t x, real_t *s, real_t *c)
 {
-    /* n = x 2/pi rounded to nearest by the magic number */
-    const real_t fk = (x * TWO_OVER_PI + ROUND_MAGIC) - ROUND_MAGIC;
+    const real_t t = x * TWO_OVER_PI + ROUND_MAGIC;
+    const real_t fk = t - ROUND_MAGIC;
 #if defined(LSVD_REAL_DOUBLE)
     const real_t r = (x - fk * PIO2_1) - fk * PIO2_2;
 #else
     const real_t r = ((x - fk * PIO2_1) - fk * PIO2_2) - fk * PIO2_3;
 #endif
     const real_t z = r * r;
-    *n = (int32_t)fk;
-    *sr = sin_kernel(r, z);
-    *cr = cos_kernel(z);
+    const real_t sr = sin_kernel(r, z);
+    const real_t cr = cos_kernel(z);
+    /* the representations through unions (C99 6.5.2.3; memcpy would be a call in a
+     * freestanding build) */
+    union {
+        real_t value;
+        real_bits bits;
+    } n, bs, bc;
+    real_bits swap;
+    n.value = t;
+    bs.value = sr;
+    bc.value = cr;
+    swap = (real_bits)0u - (n.bits & 1u); /* all ones in the odd quadrants */
+    {
+        const real_bits sign_s = (n.bits & 2u) << SIGN_SHIFT;
+        const real_bits sign_c = ((n.bits + 1u) & 2u) << SIGN_SHIFT;
+        const real_bits out_s = ((bs.bits & ~swap) | (bc.bits & swap)) ^ sign_s;
+        const real_bits out_c = ((bc.bits & ~swap) | (bs.bits & swap)) ^ sign_c;
+        bs.bits = out_s;
+        bc.bits = out_c;
+    }
+    *s = bs.value;
+    *c = bc.value;
 }
-
-/* the sign of sin in quadrant n mod 4 (of cos: quadrant n + 1) */
-static const real_t sign[4] = {LSVD_R(1.0), LSVD_R(1.0), LSVD_R(-1.0), LSVD_R(-1.0)};
 
 void lsvd_sincos(real_t x, real_t *s, real_t *c)
 {
     if (lsvd_fabs(x) < REDUCE_LIMIT) {
-        real_t sc[2]; /* sin r, cos r */
-        int32_t n;
-        uint32_t u;
-        reduced(x, &sc[0], &sc[1], &n);
-        u = (uint32_t)n;
-        /* quadrant n mod 4: (sin, cos) = (s, c), (c, -s), (-s, -c), (-c, s) */
-        *s = sign[u & 3u] * sc[u & 1u];
-        *c = sign[(u + 1u) & 3u] * sc[(u & 1u) ^ 1u];
+        sincos_reduced(x, s, c);
     } else {
         /* far out, infinite or NaN: the C library's reduction */
         *s = lsvd_sin(x);
         *c = lsvd_cos(x);
+    }
+}
+
+/* Lanes of lsvd_sincos6: where four floats make a vector (SSE, NEON), two whole vectors, so that
+ * a compiler vectorises the loop without a scalar remainder; otherwise the six angles. */
+#define SINCOS_ANGLES 6
+#if !defined(LSVD_REAL_DOUBLE) && (defined(__SSE2__) || defined(__ARM_NEON))
+#define SINCOS_LANES 8
+#else
+#define SINCOS_LANES SINCOS_ANGLES
+#endif
+
+void lsvd_sincos6(const real_t x[restrict 6], real_t s[restrict 6], real_t c[restrict 6])
+{
+    int far = 0;
+    int j;
+#if SINCOS_LANES > SINCOS_ANGLES
+    real_t xl[SINCOS_LANES];
+    real_t sl[SINCOS_LANES];
+    real_t cl[SINCOS_LANES];
+    for (j = 0; j < SINCOS_ANGLES; ++j) {
+        xl[j] = x[j];
+    }
+    for (j = SINCOS_ANGLES; j < SINCOS_LANES; ++j) {
+        xl[j] = LSVD_R(0.0); /* the padding lanes */
+    }
+    for (j = 0; j < SINCOS_LANES; ++j) {
+        sincos_reduced(xl[j], &sl[j], &cl[j]);
+    }
+    for (j = 0; j < SINCOS_ANGLES; ++j) {
+        s[j] = sl[j];
+        c[j] = cl[j];
+    }
+#else
+    for (j = 0; j < SINCOS_ANGLES; ++j) {
+        sincos_reduced(x[j], &s[j], &c[j]);
+    }
+#endif
+    for (j = 0; j < SINCOS_ANGLES; ++j) {
+        far |= !(lsvd_fabs(x[j]) < REDUCE_LIMIT);
+    }
+    if (far) {
+        for (j = 0; j < SINCOS_ANGLES; ++j) {
+            lsvd_sincos(x[j], &s[j], &c[j]);
+        }
     }
 }
 

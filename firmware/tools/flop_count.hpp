@@ -126,6 +126,12 @@ inline void lsvd_sincos(real_t a, real_t *s, real_t *c)
     *s = real_t(std::sin(a.v));
     *c = real_t(std::cos(a.v));
 }
+inline void lsvd_sincos6(const real_t x[6], real_t s[6], real_t c[6])
+{
+    for (int j = 0; j < 6; ++j) {
+        lsvd_sincos(x[j], &s[j], &c[j]);
+    }
+}
 inline real_t lsvd_fabs(real_t a)
 {
     return real_t(std::fabs(a.v));

@@ -153,15 +153,22 @@ void lsvdpy_solve(const lsvd_robot *robot, size_t n, const double *q, const doub
     if (method <= 1 && lsvd_params_init(&params, (real_t)eps) == LSVD_OK) {
         /* the local inverse: lsvd_solve with its parameters derived once for the batch */
         for (k = 0; k < n; ++k) {
+            lsvd_pose pose;
+#if defined(LSVD_REAL_DOUBLE)
+            /* real_t is double: the rows themselves */
+            lsvd_pose_eval_factors(robot, q + 6 * k, params.eps, &pose);
+            status[k] = lsvd_inverse(robot, &params, (lsvd_method)method, &pose.factors,
+                                     xdot + xdot_stride * k, qdot + 6 * k);
+#else
             real_t qr[LSVD_JOINTS];
             real_t xr[6];
             real_t out[6];
-            lsvd_pose pose;
             to_real(q + 6 * k, qr, LSVD_JOINTS);
             to_real(xdot + xdot_stride * k, xr, 6);
-            lsvd_pose_eval(robot, qr, params.eps, &pose);
+            lsvd_pose_eval_factors(robot, qr, params.eps, &pose);
             status[k] = lsvd_inverse(robot, &params, (lsvd_method)method, &pose.factors, xr, out);
             to_double(out, qdot + 6 * k, 6);
+#endif
         }
         return;
     }

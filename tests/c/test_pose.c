@@ -69,6 +69,7 @@ static unsigned compare(const lsvd_robot *robot, const char *label, int n)
     double worst = 0.0;
     double worst_twist = 0.0;
     int same_regions = 1;
+    int factors_same = 1;
     unsigned met = 0u;
     int t;
     for (t = 0; t < n; ++t) {
@@ -98,7 +99,13 @@ static unsigned compare(const lsvd_robot *robot, const char *label, int n)
             q[4] = (real_t)((double)k->wrist_offset + (t % 2 ? 0.0 : 3.14159265358979) +
                             uniform(-0.2, 0.2));
         }
+        memset(&a, 0, sizeof a);
+        memset(&b, 0, sizeof b);
         lsvd_pose_eval(robot, q, eps, &a);
+        lsvd_pose_eval_factors(robot, q, eps, &b); /* everything but the tool rotation */
+        factors_same = factors_same && memcmp(&a.factors, &b.factors, sizeof a.factors) == 0 &&
+                       memcmp(&a.plane, &b.plane, sizeof a.plane) == 0 &&
+                       memcmp(a.o4, b.o4, sizeof a.o4) == 0 && memcmp(a.o6, b.o6, sizeof a.o6) == 0;
         lsvd_pose_eval_generic(robot, q, eps, &b);
         {
             const double d = pose_diff(&a, &b);
@@ -127,6 +134,8 @@ static unsigned compare(const lsvd_robot *robot, const char *label, int n)
     CHECK(worst_twist <= 4.0 * POSE_TOL, "%s: twist within %g of J qdot (%g)", label,
           4.0 * POSE_TOL, worst_twist);
     CHECK(same_regions, "%s: the same region codes", label);
+    CHECK(factors_same, "%s: lsvd_pose_eval_factors is lsvd_pose_eval but the tool rotation",
+          label);
     return met;
 }
 
@@ -241,6 +250,43 @@ static void test_sincos(void)
     }
 }
 
+/* lsvd_sincos6: each lane exactly lsvd_sincos of its angle (the same reduction and polynomials,
+ * vectorised), random sets of six, and sets with one angle beyond the range, infinite or NaN
+ * among ordinary ones (those lanes go to the library, the others are unchanged). */
+static void test_sincos6(void)
+{
+    const double limit = sizeof(real_t) == sizeof(double) ? 1.0e5 : 8192.0;
+    const real_t odd[3] = {(real_t)(limit * 3.0), (real_t)HUGE_VAL,
+                           (real_t)HUGE_VAL - (real_t)HUGE_VAL};
+    int mismatches = 0;
+    int i;
+    for (i = 0; i < 20000; ++i) {
+        real_t x[6];
+        real_t s[6];
+        real_t c[6];
+        int j;
+        for (j = 0; j < 6; ++j) {
+            x[j] = (real_t)(i % 3 == 0 ? uniform(-limit, limit) : uniform(-8.0, 8.0));
+        }
+        if (i % 5 == 4) {
+            x[i % 6] = odd[i % 3];
+        }
+        lsvd_sincos6(x, s, c);
+        for (j = 0; j < 6; ++j) {
+            real_t s1;
+            real_t c1;
+            lsvd_sincos(x[j], &s1, &c1);
+            /* NaN lanes compare unequal to themselves: equal as NaN */
+            if (!((s[j] == s1 || (s[j] != s[j] && s1 != s1)) &&
+                  (c[j] == c1 || (c[j] != c[j] && c1 != c1)))) {
+                ++mismatches;
+            }
+        }
+    }
+    CHECK(mismatches == 0, "lsvd_sincos6 is lsvd_sincos lane by lane (%d lanes differ)",
+          mismatches);
+}
+
 void test_pose(void)
 {
     lsvd_robot r;
@@ -249,6 +295,7 @@ void test_pose(void)
     int i;
     unsigned met = 0u;
     test_sincos();
+    test_sincos6();
     for (p = 0; lsvd_robot_preset_name(p) != NULL; ++p) {
         lsvd_robot_preset(&r, lsvd_robot_preset_name(p));
         CHECK(r.structured.exact, "%s: the structure is exact", lsvd_robot_preset_name(p));

@@ -22,7 +22,8 @@
  * lsvd_pose_eval_generic(): the product of exponentials (kinematics.h) and lsvd_factorise(), which
  * tests use as the reference (agreement to 1e-12 in double, float rounding in float).
  *
- * Time: fixed, six lsvd_sincos (real.h; five on the SCARA) and 91 to 110 flops on the presets
+ * Time: fixed, one lsvd_sincos6 (real.h: the six angles' sines and cosines together; on the
+ * SCARA the first angle is 0) and 91 to 110 flops on the presets
  * (`make flops`); a robot
  * whose twists are not multiples of 90 degrees adds up to 90 (two full 3x3 products), a tool
  * point off joint 6's axis 12. lsvd_pose_twist(): 45 flops (SCARA 36). Memory: no allocation, no
@@ -70,6 +71,15 @@ typedef struct {
  */
 void lsvd_pose_eval(const lsvd_robot *robot, const real_t q[LSVD_JOINTS], real_t eps,
                     lsvd_pose *pose);
+
+/*
+ * The same without the tool rotation, for a caller that needs only the factors (lsvd_solve(), a
+ * batch of inverses): pose->tool is unspecified, every other field written as by
+ * lsvd_pose_eval() and equal to its. Skips the rotation by q6 (18 flops) where the tool point is
+ * on joint 6's axis, and the constant K. Arguments, time and memory as lsvd_pose_eval().
+ */
+void lsvd_pose_eval_factors(const lsvd_robot *robot, const real_t q[LSVD_JOINTS], real_t eps,
+                            lsvd_pose *pose);
 
 /*
  * The same by the product of exponentials: lsvd_frames_eval() then lsvd_factorise(). Arguments

@@ -10,7 +10,8 @@
  * Rules for code written against this header:
  *   - write literals as LSVD_R(0.5), never bare 0.5 (no double promotion in the float build);
  *   - use lsvd_sqrt/lsvd_sin/lsvd_cos/lsvd_atan2/lsvd_fabs/lsvd_copysign, not the <math.h> names;
- *     lsvd_sincos for both of one angle in a control cycle (the kinematics and the path);
+ *     lsvd_sincos for both of one angle in a control cycle (the path), lsvd_sincos6 for the
+ *     joints' six (the kinematics);
  *   - LSVD_FLOP_STEP(n) marks the end of step n of the paper's algorithm (eqs. 8, 9, 10), and
  *     LSVD_FLOP_PHASE(n) the end of phase n of a control cycle (LSVD_PHASE_*); they
  *     compiles to nothing unless the flops are being counted.
@@ -22,7 +23,15 @@
  * ordered ones do. Absolute error against the C library's sin and cos (tests/c/test_pose.c): at most
  * 2 LSVD_EPSILON for |x| < 1e5 (double) or 8192 (float); beyond, and for infinities and NaN, it
  * returns lsvd_sin and lsvd_cos. Time: fixed inside that range, 39 flops (double) or 29 (float),
- * one conversion to integer, no division. No state; s and c non-NULL.
+ * no division; the quadrant is read from the rounded multiple's bits, with no branch and no table.
+ * No state; s and c non-NULL.
+ *
+ * lsvd_sincos6(x, s, c) (trig.c): the same for six angles at once (a sample's joints), each lane
+ * bit for bit lsvd_sincos of its angle. Written as one loop without branches, so that a compiler
+ * vectorises it where the FPU has vectors (on x86-64, two vectors of four floats or three of two
+ * doubles: about half the time of six calls); on a scalar FPU it is six calls' work. A lane
+ * beyond the range, infinite or NaN is then taken again by lsvd_sincos. x, s and c non-NULL, s
+ * and c not overlapping x.
  */
 #ifndef LSVD_REAL_H
 #define LSVD_REAL_H
@@ -57,6 +66,7 @@ typedef float real_t;
 
 #if !defined(LSVD_REAL_PROVIDED)
 void lsvd_sincos(real_t x, real_t *s, real_t *c);
+void lsvd_sincos6(const real_t x[6], real_t s[6], real_t c[6]);
 #endif
 
 #ifndef LSVD_FLOP_STEP

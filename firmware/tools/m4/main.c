@@ -8,7 +8,7 @@
  *     a fixed step per instruction, and SysTick counts virtual time: its ticks are proportional
  *     to instructions; the ratio is calibrated here on a loop of known length);
  *   - where they go on the paper's configurations: lsvd_pose_eval (the structured kinematics,
- *     with its six lsvd_sincos), lsvd_sincos alone, and for comparison the generic
+ *     with its lsvd_sincos6), lsvd_sincos6 alone, and for comparison the generic
  *     lsvd_frames_eval with newlib's sinf and cosf, those alone, lsvd_factorise, lsvd_jacobian;
  *     lsvd_inverse;
  *   - the stack high-water mark of next_path_point and of lsvd_inverse, by painting the stack.
@@ -172,14 +172,12 @@ static void components(int calls)
     report("pose_eval", ticks, calls);
     for (k = 0; k < calls; ++k) {
         const uint32_t t0 = now();
-        for (i = 0; i < 6; ++i) {
-            real_t sn;
-            real_t cs;
-            lsvd_sincos(configurations[k][i], &sn, &cs);
-            sink = sn;
-            sink = cs;
-        }
+        real_t sn[6];
+        real_t cs[6];
+        lsvd_sincos6(configurations[k], sn, cs);
         ticks[k] = elapsed(t0, now());
+        sink = sn[5];
+        sink = cs[5];
     }
     report("sincos_6", ticks, calls);
     for (k = 0; k < calls; ++k) {

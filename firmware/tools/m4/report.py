@@ -133,7 +133,7 @@ def markdown(r: dict) -> str:
         "irb2000": "`next_path_point`, paper scenario (lsvd)",
         "zebra0": "`next_path_point`, Zebra-0 scenario",
         "pose_eval": "`lsvd_pose_eval` (the structured kinematics and factors, 6 sin/cos)",
-        "sincos_6": "of which 6 x `lsvd_sincos`",
+        "sincos_6": "of which `lsvd_sincos6` (the six angles)",
         "frames_eval": "`lsvd_frames_eval` (the generic kinematics, with its 6 sin/cos)",
         "sin_cos_6": "of which 6 x `sinf` + `cosf` (newlib)",
         "jacobian": "`lsvd_jacobian` (the check of the step's tool speed)",
