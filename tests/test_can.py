@@ -463,3 +463,44 @@ def test_a_late_answer_to_an_nmt_command_is_no_conflict_a_forged_heartbeat_is():
         beat(protocol.NMT_STATE_STOPPED, t0 + 0.27)  # nothing asked for it
         assert host.counters.conflicts == 1, host.counters.conflict_texts
         assert host.heartbeat_state == protocol.NMT_STATE_OPERATIONAL
+
+
+def test_a_backlog_read_at_once_keeps_cycles_256_apart_apart():
+    """On python-can's virtual bus: two parts of a cycle, then, 256 cycles later by the bus's
+    clock (the counter has wrapped to the same value), the four parts of another. Read at once,
+    as after this process was stopped, they are two cycles: the first incomplete, the second
+    whole; not one cycle with a part twice, which would be another transmitter's."""
+    channel = "lsvd-backlog"
+    db = protocol.database(1)
+    values = {
+        "JointCommand1": {"q1": 0.1, "q2": 0.2},
+        "JointCommand2": {"q3": 0.3, "q4": 0.4},
+        "JointCommand3": {"q5": 0.5, "q6": 0.6},
+    }
+    with (
+        can.Bus(interface="virtual", channel=channel) as bus,
+        can.Bus(interface="virtual", channel=channel, preserve_timestamps=True) as node,
+    ):
+        host = Host(bus, node=1, heartbeat_timeout=30.0)
+
+        def send(name: str, signals: dict[str, float], at: float) -> None:
+            message = db.get_message_by_name(name)
+            data = message.encode({"counter": 10, **signals})
+            node.send(
+                can.Message(
+                    arbitration_id=message.frame_id, data=data, timestamp=at, is_extended_id=False
+                )
+            )
+
+        t0 = time.time()
+        send("JointCommand1", values["JointCommand1"], t0)
+        send("JointCommand2", values["JointCommand2"], t0)
+        later = t0 + 256 / 140.0
+        for name, signals in values.items():
+            send(name, signals, later)
+        status = {"cycle": 1000 + 256, "exec_time": 1, "fault": 0, "regions": 0}
+        send("Status", {**status, "reject": 0, "state": 1, "limited": 0}, later)
+        cycles = host.poll(0.2)
+        assert host.counters.conflicts == 0, host.counters.conflict_texts
+        assert [c.cycle for c in cycles] == [1256]
+        assert host.counters.incomplete == 1

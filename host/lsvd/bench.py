@@ -228,18 +228,19 @@ def side_by_side(
     solvers: dict[str, dict[str, Any]],
 ) -> dict[str, float]:
     """The structured kinematics against the generic ones in one run, alternately: lsvd_from_q
-    (the solver rows), the controller step (p50 of `cycles` steps, median of three runs each),
+    (the solver rows), the controller step (p50 of `cycles` steps, median of seven runs each,
+    alternating, so that a burst of load on a shared machine moves one or two of them only),
     and the batched Python lsvd_solve from joint angles against numpy.linalg.solve on the
-    Jacobian it is given, N = 20,000 (medians of five)."""
+    Jacobian it is given, N = 20,000 (medians of nine, alternating)."""
     steps: dict[str, list[float]] = {"structured": [], "generic": []}
-    for _ in range(3):
+    for _ in range(7):
         for kind, extra in (("structured", []), ("generic", ["generic"])):
             r = _run([str(BIN / "bench-f32"), "cycle", str(cycles), robot, *extra])
             steps[kind].append(r["ns_p50"])
     n = min(20_000, len(q))
     ours: list[float] = []
     theirs: list[float] = []
-    for _ in range(5):
+    for _ in range(9):
         t0 = time.perf_counter_ns()
         kernel.lsvd_solve(robot, q[:n], x[:n])
         ours.append((time.perf_counter_ns() - t0) / n)

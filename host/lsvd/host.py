@@ -228,7 +228,8 @@ class Host:
         self.last_heartbeat: float | None = None
         self._ids = {protocol.frame_id(name, node): name for name in protocol.MESSAGES}
         self._partial: dict[int, dict[str, Any]] = {}
-        self._partial_at: dict[int, float] = {}
+        # when each partial cycle's first part was read, and its bus time
+        self._partial_at: dict[int, tuple[float, float]] = {}
         self._last_cycle: int | None = None
         self._last_cycle_at = 0.0
         self._heartbeat_stamp: float | None = None
@@ -247,6 +248,7 @@ class Host:
 
     def __exit__(self, *exc: object) -> None:
         self._partial.clear()
+        self._partial_at.clear()
 
     # sending
     def _send(self, name: str, signals: dict[str, float] | None = None) -> None:
@@ -457,13 +459,21 @@ class Host:
 
     def _cycle_part(self, name: str, sig: dict[str, Any], now: float, stamp: float) -> Cycle | None:
         counter = int(sig["counter"])
-        for old in [c for c, t in self._partial_at.items() if now - t > 1.0]:
-            # parts of a cycle that never completed (the counter wraps after 1.8 s)
+        # Parts of a cycle that never completed: older than half the counter's wrap (1.8 s at
+        # 140 Hz) by the time they were read or by the bus's clock. A backlog read after this
+        # process was stopped is read all at once, so the bus's clock is what tells a cycle's
+        # parts from those of the cycle 256 later with the same counter.
+        wrap_half = 128.0 / self.rate_hz
+        for old in [
+            c
+            for c, (t, s) in self._partial_at.items()
+            if now - t > wrap_half or abs(stamp - s) > wrap_half
+        ]:
             self._partial.pop(old, None)
             self._partial_at.pop(old, None)
             self.counters.incomplete += 1
         part = self._partial.setdefault(counter, {})
-        self._partial_at.setdefault(counter, now)
+        self._partial_at.setdefault(counter, (now, stamp))
         if name in part:
             # one node sends each part once per counter: a second copy is another transmitter
             self.counters.add_conflict(
