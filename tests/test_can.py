@@ -504,3 +504,17 @@ def test_a_backlog_read_at_once_keeps_cycles_256_apart_apart():
         assert host.counters.conflicts == 0, host.counters.conflict_texts
         assert [c.cycle for c in cycles] == [1256]
         assert host.counters.incomplete == 1
+
+        # the same with the Status among the early parts: the late parts would complete the
+        # early cycle, joint values 1.8 s apart in one record
+        t1 = later + 1.0
+        send("JointCommand1", {"q1": -0.1, "q2": -0.2}, t1)
+        send("Status", {**status, "cycle": 1396, "reject": 0, "state": 1, "limited": 0}, t1)
+        again = t1 + 256 / 140.0
+        for name, signals in values.items():
+            send(name, signals, again)
+        send("Status", {**status, "cycle": 1652, "reject": 0, "state": 1, "limited": 0}, again)
+        cycles = host.poll(0.2)
+        assert host.counters.conflicts == 0, host.counters.conflict_texts
+        assert [c.cycle for c in cycles] == [1652]
+        assert cycles[0].q[:2].tolist() == pytest.approx([0.1, 0.2], abs=1e-3)
