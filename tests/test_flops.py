@@ -30,8 +30,14 @@ def flops(root):
 
 
 def test_no_count_exceeds_the_paper(flops):
-    assert flops.returncode == 0, flops.stdout + flops.stderr
+    """Exit 0 when every count is within the paper's and every cycle within its goal, 3 when
+    only a cycle is above its goal (the tool fails on it, as the goal asks; never 1 here)."""
     result = json.loads(flops.stdout.strip().splitlines()[-1])
+    rows = [ln.split() for ln in flops.stdout.splitlines() if ln.startswith("cycle ")]
+    above = [r[1] for r in rows if r[1] != "robot" and int(r[2]) > int(r[7])]
+    assert result["cycle_above_goal"] is bool(above)
+    assert flops.returncode == (3 if above else 0), flops.stdout + flops.stderr
+    assert ("FAIL: the worst whole cycle is above its goal" in flops.stdout) == bool(above)
     for key, paper in PAPER.items():
         assert result[key] <= paper, f"{key}: {result[key]} flops > paper's {paper}"
     assert result["exceeds_paper"] is False

@@ -5,8 +5,9 @@
  * makes real_t its counting type. For every preset and method the kernel is run on
  * random configurations, biased towards the singular regions so that every branch is taken, and
  * the counts of each step (the paper's C1, C2, C3) are recorded per branch. The table is printed
- * beside the paper's figures (docs/paper.md, flop rules); the exit status is 1 if any count exceeds them.
- * The last line of output is one JSON object.
+ * beside the paper's figures (docs/paper.md, flop rules); the exit status is 1 if any count exceeds them,
+ * else 3 if the worst whole control cycle of a preset is above its goal (300 flops, 350 on the
+ * industrial arms). The last line of output is one JSON object.
  */
 #include <cstdint>
 #include <cstdio>
@@ -231,9 +232,10 @@ static void cycle_flops(std::string &json)
 /* The lsvd cycle of every preset, on its own path from its home pose: the whole step with the
  * structured kinematics and with the generic ones, and the kinematics and factors alone. The
  * goal: at most 300 flops per cycle on the paper's family (PKS skeletons and the SCARA), 350 on
- * the industrial 6R arms (lateral and elbow offsets); reported, with the margin. */
-static void cycle_per_robot(std::string &json)
+ * the industrial 6R arms (lateral and elbow offsets). Returns the presets above it, by name. */
+static std::string cycle_per_robot(std::string &json)
 {
+    std::string above;
     std::printf(
         "\nwhole lsvd cycle per robot (its default path from its home pose, 1120 cycles):\n");
     std::printf("cycle %-10s %10s %10s %12s %12s %12s %6s\n", "robot", "max", "mean", "kinematics",
@@ -255,7 +257,13 @@ static void cycle_per_robot(std::string &json)
                       "\"cycle_%s_generic_kinematics\": %llu, \"cycle_%s_goal\": %llu",
                       name, c.construction, name, g.worst, name, g.construction, name, goal);
         json += buf;
+        if (c.worst > goal) {
+            std::snprintf(buf, sizeof buf, "%s%s %llu > %llu", above.empty() ? "" : ", ", name,
+                          c.worst, goal);
+            above += buf;
+        }
     }
+    return above;
 }
 
 int main(int argc, char **argv)
@@ -267,8 +275,11 @@ int main(int argc, char **argv)
                 "usage: lsvd-flops [--samples N]\n\n"
                 "Counts the flops of the local SVD inverse by executing the firmware source\n"
                 "with a counting real_t, per preset, method and singular-region branch, and\n"
-                "prints them beside the paper's figures. Exit status 1 if any count exceeds\n"
-                "the paper's. The last line is a JSON object.\n");
+                "prints them beside the paper's figures; then the whole control cycle of\n"
+                "every preset against its goal (300 flops, 350 on the industrial arms).\n"
+                "Exit status: 0 within both; 1 a count exceeds the paper's; 2 a bad\n"
+                "argument; 3 a preset's worst cycle is above its goal. The last line is a\n"
+                "JSON object.\n");
             return 0;
         }
         if (std::strcmp(argv[i], "--samples") == 0 && i + 1 < argc) {
@@ -397,10 +408,13 @@ int main(int argc, char **argv)
         json += buf;
     }
     cycle_flops(json);
-    cycle_per_robot(json);
+    const std::string above = cycle_per_robot(json);
     cycle_phases(json);
-    std::snprintf(buf, sizeof buf, ", \"exceeds_paper\": %s}", exceeded ? "true" : "false");
+    std::snprintf(buf, sizeof buf, ", \"exceeds_paper\": %s, \"cycle_above_goal\": %s}",
+                  exceeded ? "true" : "false", above.empty() ? "false" : "true");
     json += buf;
+    if (!above.empty())
+        std::printf("FAIL: the worst whole cycle is above its goal: %s\n", above.c_str());
     std::printf("%s\n", json.c_str());
-    return exceeded ? 1 : 0;
+    return exceeded ? 1 : above.empty() ? 0 : 3;
 }

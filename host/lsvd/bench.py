@@ -34,9 +34,12 @@ def inputs(robot: str, n: int, seed: int = 7) -> tuple[np.ndarray, np.ndarray]:
     return q, rng.normal(size=(n, 6))
 
 
-def _run(cmd: list[str]) -> dict[str, Any]:
-    out = subprocess.run(cmd, capture_output=True, text=True, check=True).stdout
-    return dict(json.loads(out.strip().splitlines()[-1]))
+def _run(cmd: list[str], ok: tuple[int, ...] = (0,)) -> dict[str, Any]:
+    """The JSON object on the last line of cmd's output; an exit status outside `ok` raises."""
+    proc = subprocess.run(cmd, capture_output=True, text=True, check=False)
+    if proc.returncode not in ok:
+        raise subprocess.CalledProcessError(proc.returncode, cmd, proc.stdout, proc.stderr)
+    return dict(json.loads(proc.stdout.strip().splitlines()[-1]))
 
 
 def _time_per_call(fn: Any, args: list[tuple[Any, ...]]) -> np.ndarray:
@@ -162,7 +165,8 @@ def main(argv: list[str] | None = None) -> int:
 
     say(f"control cycle, {args.cycles} cycles ...")
     cycle = _run([str(BIN / "bench-f32"), "cycle", str(args.cycles), args.robot])
-    flops = _run([str(ROOT / "build" / "lsvd-flops"), "--samples", "20000"])
+    # exit 3: a whole cycle above its goal, which the report shows; 1 (above the paper) raises
+    flops = _run([str(ROOT / "build" / "lsvd-flops"), "--samples", "20000"], ok=(0, 3))
     cycle["flops_lsvd_kernel_worst"] = flops["pks_worst"]
     cycle["flops_cycle_max"] = flops["cycle_lsvd_max"]
     say("side by side: the structured and the generic kinematics ...")
