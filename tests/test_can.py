@@ -518,3 +518,37 @@ def test_a_backlog_read_at_once_keeps_cycles_256_apart_apart():
         assert host.counters.conflicts == 0, host.counters.conflict_texts
         assert [c.cycle for c in cycles] == [1652]
         assert cycles[0].q[:2].tolist() == pytest.approx([0.1, 0.2], abs=1e-3)
+
+
+def test_a_stall_between_two_parts_of_a_cycle_keeps_it_whole():
+    """On python-can's virtual bus: two parts of a cycle read, then a pause of this process
+    longer than half the counter's wrap before its other two (sent a millisecond later by the
+    bus's clock) are read. They are one cycle, not two incomplete ones."""
+    channel = "lsvd-stall-between-parts"
+    db = protocol.database(1)
+    with (
+        can.Bus(interface="virtual", channel=channel) as bus,
+        can.Bus(interface="virtual", channel=channel, preserve_timestamps=True) as node,
+    ):
+        host = Host(bus, node=1, heartbeat_timeout=30.0)
+
+        def send(name: str, signals: dict[str, float], at: float) -> None:
+            message = db.get_message_by_name(name)
+            data = message.encode({"counter": 7, **signals})
+            node.send(
+                can.Message(
+                    arbitration_id=message.frame_id, data=data, timestamp=at, is_extended_id=False
+                )
+            )
+
+        t0 = time.time()
+        send("JointCommand1", {"q1": 0.1, "q2": 0.2}, t0)
+        send("JointCommand2", {"q3": 0.3, "q4": 0.4}, t0 + 0.0005)
+        assert host.poll(0.1) == []
+        send("JointCommand3", {"q5": 0.5, "q6": 0.6}, t0 + 0.0008)
+        status = {"cycle": 500, "exec_time": 1, "fault": 0, "regions": 0, "reject": 0}
+        send("Status", {**status, "state": 1, "limited": 0}, t0 + 0.001)
+        time.sleep(128 / 140.0 + 0.1)  # the pause, with the two parts waiting
+        cycles = host.poll(0.2)
+        assert [c.cycle for c in cycles] == [500]
+        assert host.counters.incomplete == 0 and host.counters.conflicts == 0

@@ -634,7 +634,9 @@ int lsvd_controller_step(lsvd_controller *ctrl, const real_t current_angle[6], r
     }
     LSVD_FLOP_PHASE(LSVD_PHASE_KINEMATICS);
     vec3_copy(pose.o6, ctrl->status.position);
-    copy_reals(&ctrl->tool_rotation[0][0], &pose.tool[0][0], 9);
+    for (k = 0; k < 3; ++k) {
+        vec3_copy(pose.tool[k], ctrl->tool_rotation[k]);
+    }
     ctrl->have_pose = true;
 
     /* the target: desired pose p_d, R_d and feed-forward velocity xdot_d */

@@ -35,7 +35,6 @@ static inline void vec3_cross_add(const real_t a[3], const real_t b[3], real_t a
     acc[2] = acc[2] + (a[0] * b[1] - a[1] * b[0]);
 }
 
-/* out = a - b: 3 - */
 /* out = a (an assignment per component: no call to memcpy in a freestanding build) */
 static inline void vec3_copy(const real_t a[3], real_t out[3])
 {
@@ -44,7 +43,7 @@ static inline void vec3_copy(const real_t a[3], real_t out[3])
     out[2] = a[2];
 }
 
-/* out[0..n) = in[0..n) for the control cycle's small copies (6-vectors, 3x3 matrices): unrolled
+/* out[0..n) = in[0..n) for the control cycle's small copies (6-vectors): unrolled
  * by the compiler, where a freestanding build would call memcpy */
 static inline void copy_reals(real_t *out, const real_t *in, int n)
 {
@@ -54,6 +53,7 @@ static inline void copy_reals(real_t *out, const real_t *in, int n)
     }
 }
 
+/* out = a - b: 3 - */
 static inline void vec3_sub(const real_t a[3], const real_t b[3], real_t out[3])
 {
     out[0] = a[0] - b[0];

@@ -459,16 +459,20 @@ class Host:
 
     def _cycle_part(self, name: str, sig: dict[str, Any], now: float, stamp: float) -> Cycle | None:
         counter = int(sig["counter"])
-        # Parts of a cycle that never completed: older than half the counter's wrap (1.8 s at
-        # 140 Hz) by the time they were read or by the bus's clock. A backlog read after this
-        # process was stopped is read all at once, so the bus's clock is what tells a cycle's
-        # parts from those of the cycle 256 later with the same counter.
+        # Parts of a cycle that never completed: more than half the counter's wrap (1.8 s at
+        # 140 Hz) older than this part by the bus's clock. A backlog read after this process was
+        # stopped is read all at once, and a stall between two parts of one cycle delays their
+        # reading only: the bus's clock tells a cycle's parts from those of the cycle 256 later
+        # with the same counter, the time of reading where the interface stamps nothing (0).
         wrap_half = 128.0 / self.rate_hz
-        for old in [
-            c
-            for c, (t, s) in self._partial_at.items()
-            if now - t > wrap_half or abs(stamp - s) > wrap_half
-        ]:
+
+        def stale(first: tuple[float, float]) -> bool:
+            read, sent = first
+            if sent != 0.0 and stamp != 0.0:
+                return abs(stamp - sent) > wrap_half
+            return now - read > wrap_half
+
+        for old in [c for c, first in self._partial_at.items() if stale(first)]:
             self._partial.pop(old, None)
             self._partial_at.pop(old, None)
             self.counters.incomplete += 1

@@ -30,8 +30,8 @@
  * bit for bit lsvd_sincos of its angle. Written as one loop without branches, so that a compiler
  * vectorises it where the FPU has vectors (on x86-64, two vectors of four floats or three of two
  * doubles: about half the time of six calls); on a scalar FPU it is six calls' work. A lane
- * beyond the range, infinite or NaN is then taken again by lsvd_sincos. x, s and c non-NULL, s
- * and c not overlapping x.
+ * beyond the range, infinite or NaN is then taken again by lsvd_sincos. x, s and c non-NULL and
+ * not overlapping one another.
  */
 #ifndef LSVD_REAL_H
 #define LSVD_REAL_H
