@@ -129,10 +129,12 @@ void lsvd_sincos(real_t x, real_t *s, real_t *c)
     }
 }
 
-/* Lanes of lsvd_sincos6: where four floats make a vector (SSE, NEON), two whole vectors, so that
- * a compiler vectorises the loop without a scalar remainder; otherwise the six angles. */
+/* Lanes of lsvd_sincos6: where four IEEE floats make a vector (x86-64's SSE, AArch64's NEON; not
+ * ARMv7's NEON, which flushes subnormals, so that GCC keeps float loops scalar there), two whole
+ * vectors, so that a compiler vectorises the loop without a scalar remainder; otherwise the six
+ * angles. */
 #define SINCOS_ANGLES 6
-#if !defined(LSVD_REAL_DOUBLE) && (defined(__SSE2__) || defined(__ARM_NEON))
+#if !defined(LSVD_REAL_DOUBLE) && (defined(__SSE2__) || defined(__aarch64__))
 #define SINCOS_LANES 8
 #else
 #define SINCOS_LANES SINCOS_ANGLES
