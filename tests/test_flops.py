@@ -168,7 +168,8 @@ def test_the_cycle_table_is_what_the_tool_counts(root, flops):
 def test_the_phase_table_is_what_the_tool_counts(root, flops):
     """The table of where the cycle's flops go (docs/algorithm.md) is what the tool printed, and
     its phases agree with the tool's other counts: the kinematics inside the cycle cost what the
-    pose alone costs (a fixed cost), the inverse at most the kernel's worst case and v_w."""
+    pose alone costs at the home pose, to the two region tests' one flop each (2 outside a
+    region, 3 inside), the inverse at most the kernel's worst case and v_w."""
     printed = {
         r[1]: [[int(x) for x in cell.split("/")] for cell in r[2:]]
         for r in (ln.split() for ln in flops.stdout.splitlines() if ln.startswith("phase "))
@@ -184,7 +185,8 @@ def test_the_phase_table_is_what_the_tool_counts(root, flops):
         assert [[int(x) for x in c.split("/")] for c in r[1:]] == printed[r[0]], r[0]
     for robot, phases in printed.items():
         kinematics, inverse = phases[1], phases[5]
-        assert kinematics == [result[f"cycle_{robot}_kinematics"]] * 2, robot
+        home = result[f"cycle_{robot}_kinematics"]
+        assert home - 2 <= kinematics[0] <= kinematics[1] <= home + 2, robot
         kernel = result.get(f"{robot}_worst", result["scara_worst"])
         assert 0 < inverse[0] <= inverse[1] <= kernel + 12, robot  # v_w: 12 flops
         assert all(largest <= result[f"cycle_{robot}_max"] for _, largest in phases)

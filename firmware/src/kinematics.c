@@ -137,10 +137,12 @@ void lsvd_wrist_jacobian(const lsvd_robot *robot, const lsvd_frames *fr, real_t 
 
 uint8_t lsvd_region_of(real_t c, real_t eps)
 {
-    if (c >= LSVD_R(0.0)) {
-        return (LSVD_R(1.0) - c < eps) ? LSVD_NEAR_ZERO : LSVD_OUTSIDE;
+    /* 1 - |c| is 1 - c or 1 + c, rounded alike; the sign only inside a region, and without a
+     * branch on it outside (a random sign was a mispredicted branch in every other call) */
+    if (LSVD_R(1.0) - lsvd_fabs(c) < eps) {
+        return c < LSVD_R(0.0) ? LSVD_NEAR_PI : LSVD_NEAR_ZERO;
     }
-    return (LSVD_R(1.0) + c < eps) ? LSVD_NEAR_PI : LSVD_OUTSIDE;
+    return LSVD_OUTSIDE;
 }
 
 void lsvd_factorise(const lsvd_robot *robot, const lsvd_frames *fr, real_t eps, lsvd_factors *f)

@@ -297,8 +297,9 @@ def _solve(
     stride = 0 if xs.shape[0] == 1 else 6
     qdot = np.empty((n, 6))
     status = np.empty(n, dtype=np.int32)
-    # servo: the three thresholds, then one scale per row (written by the firmware)
-    extra = np.ones(3 + n) if servo is None else servo
+    # servo: the three thresholds, then one scale per row (written by the firmware); the other
+    # methods read none of it
+    extra = np.ones(3) if servo is None else servo
     ffi = mod.ffi
     mod.lib.lsvdpy_solve(
         r,

@@ -55,7 +55,7 @@
  * changed the step, one lsvd_pose_twist (the step's tool twist); DLSI, pinv, WDLS and Servo add
  * the generic frames and J. Bounded, no loops that depend on data except the DLSI/pinv reference
  * solvers' fixed sweep bound. `make flops` counts the whole step per preset (docs/algorithm.md):
- * on the irb2000's paper scenario 367 flops on average and 561 at most with the local inverse
+ * on the irb2000's paper scenario 366 flops on average and 560 at most with the local inverse
  * (the generic kinematics add 922), about 11,400 with DLSI or pinv; the phases' shares are in
  * docs/algorithm.md. Memory: the controller is
  * 1,184 bytes in the float build (its robot's constants included); on a Cortex-M4F its stack is

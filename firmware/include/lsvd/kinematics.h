@@ -12,7 +12,7 @@
  * 6x6 matrices are flat row-major arrays (J[6 * row + column]).
  *
  * Time: lsvd_frames_eval() is a fixed sequence of six Rodrigues rotations (a sin and a cos per
- * revolute joint; 1,012 flops together with lsvd_factorise() on the presets, as `make flops`
+ * revolute joint; about 1,010 flops together with lsvd_factorise() on the presets, as `make flops`
  * counts them, against about 100 for lsvd_pose_eval()); the others are straight-line code. Memory: no allocation, no state; the caller owns the
  * lsvd_frames (63 reals) and lsvd_factors (23 reals and two bytes).
  *
@@ -112,7 +112,7 @@ void lsvd_factorise(const lsvd_robot *robot, const lsvd_frames *frames, real_t e
 /*
  * The encoder-level region test of paper 2.1 and 2.3 (docs/errata.md#e4) on a cosine c (c3 for
  * the elbow, c5 for the wrist): LSVD_NEAR_ZERO when 1 - c < eps, LSVD_NEAR_PI when 1 + c < eps,
- * LSVD_OUTSIDE otherwise. No checks. Time: fixed, 3 flops. No state.
+ * LSVD_OUTSIDE otherwise. No checks. Time: 2 flops outside the regions, 3 inside. No state.
  */
 uint8_t lsvd_region_of(real_t c, real_t eps);
 

@@ -23,7 +23,7 @@
  * tests use as the reference (agreement to 1e-12 in double, float rounding in float).
  *
  * Time: fixed, one lsvd_sincos6 (real.h: the six angles' sines and cosines together; on the
- * SCARA the first angle is 0) and 91 to 110 flops on the presets
+ * SCARA the first angle is 0) and 89 to 108 flops on the presets
  * (`make flops`); a robot
  * whose twists are not multiples of 90 degrees adds up to 90 (two full 3x3 products), a tool
  * point off joint 6's axis 12. lsvd_pose_twist(): 45 flops (SCARA 36). Memory: no allocation, no
@@ -83,7 +83,7 @@ void lsvd_pose_eval_factors(const lsvd_robot *robot, const real_t q[LSVD_JOINTS]
 
 /*
  * The same by the product of exponentials: lsvd_frames_eval() then lsvd_factorise(). Arguments
- * as lsvd_pose_eval(). Time: fixed, six sin/cos pairs and about 1,000 flops (1,020 on the PKS
+ * as lsvd_pose_eval(). Time: fixed, six sin/cos pairs and about 1,000 flops (1,019 on the PKS
  * presets). Kept as the reference and the fallback.
  */
 void lsvd_pose_eval_generic(const lsvd_robot *robot, const real_t q[LSVD_JOINTS], real_t eps,
