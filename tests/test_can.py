@@ -465,13 +465,25 @@ def test_a_late_answer_to_an_nmt_command_is_no_conflict_a_forged_heartbeat_is():
         assert host.heartbeat_state == protocol.NMT_STATE_OPERATIONAL
 
 
+def _send_part(node: can.BusABC, name: str, signals: dict[str, float], at: float) -> None:
+    """One of node 1's cycle frames (DBC message `name`), sent with bus time `at`."""
+    message = protocol.database(1).get_message_by_name(name)
+    node.send(
+        can.Message(
+            arbitration_id=message.frame_id,
+            data=message.encode(signals),
+            timestamp=at,
+            is_extended_id=False,
+        )
+    )
+
+
 def test_a_backlog_read_at_once_keeps_cycles_256_apart_apart():
     """On python-can's virtual bus: two parts of a cycle, then, 256 cycles later by the bus's
     clock (the counter has wrapped to the same value), the four parts of another. Read at once,
     as after this process was stopped, they are two cycles: the first incomplete, the second
     whole; not one cycle with a part twice, which would be another transmitter's."""
     channel = "lsvd-backlog"
-    db = protocol.database(1)
     values = {
         "JointCommand1": {"q1": 0.1, "q2": 0.2},
         "JointCommand2": {"q3": 0.3, "q4": 0.4},
@@ -484,13 +496,7 @@ def test_a_backlog_read_at_once_keeps_cycles_256_apart_apart():
         host = Host(bus, node=1, heartbeat_timeout=30.0)
 
         def send(name: str, signals: dict[str, float], at: float) -> None:
-            message = db.get_message_by_name(name)
-            data = message.encode({"counter": 10, **signals})
-            node.send(
-                can.Message(
-                    arbitration_id=message.frame_id, data=data, timestamp=at, is_extended_id=False
-                )
-            )
+            _send_part(node, name, {"counter": 10, **signals}, at)
 
         t0 = time.time()
         send("JointCommand1", values["JointCommand1"], t0)
@@ -525,7 +531,6 @@ def test_a_stall_between_two_parts_of_a_cycle_keeps_it_whole():
     longer than half the counter's wrap before its other two (sent a millisecond later by the
     bus's clock) are read. They are one cycle, not two incomplete ones."""
     channel = "lsvd-stall-between-parts"
-    db = protocol.database(1)
     with (
         can.Bus(interface="virtual", channel=channel) as bus,
         can.Bus(interface="virtual", channel=channel, preserve_timestamps=True) as node,
@@ -533,13 +538,7 @@ def test_a_stall_between_two_parts_of_a_cycle_keeps_it_whole():
         host = Host(bus, node=1, heartbeat_timeout=30.0)
 
         def send(name: str, signals: dict[str, float], at: float) -> None:
-            message = db.get_message_by_name(name)
-            data = message.encode({"counter": 7, **signals})
-            node.send(
-                can.Message(
-                    arbitration_id=message.frame_id, data=data, timestamp=at, is_extended_id=False
-                )
-            )
+            _send_part(node, name, {"counter": 7, **signals}, at)
 
         t0 = time.time()
         send("JointCommand1", {"q1": 0.1, "q2": 0.2}, t0)
