@@ -673,18 +673,12 @@ int lsvd_controller_step(lsvd_controller *ctrl, const real_t current_angle[6], r
     /* tracking error e = [p_d - p; e_o], e_o = 1/2 (n x n_d + s x s_d + a x a_d): with
      * P = R R_d^T, the sum of the cross products is (P12 - P21, P20 - P02, P01 - P10) */
     {
-        real_t P[3][3];
-        real_t eo[3];
+        real_t eo[3]; /* 2 e_o */
         real_t ep[3];
-        static const int pairs[3][2] = {{1, 2}, {2, 0}, {0, 1}};
+        eo[0] = vec3_dot(pose.tool[1], Rd[2]) - vec3_dot(pose.tool[2], Rd[1]);
+        eo[1] = vec3_dot(pose.tool[2], Rd[0]) - vec3_dot(pose.tool[0], Rd[2]);
+        eo[2] = vec3_dot(pose.tool[0], Rd[1]) - vec3_dot(pose.tool[1], Rd[0]);
         for (k = 0; k < 3; ++k) {
-            const int a = pairs[k][0];
-            const int b = pairs[k][1];
-            P[a][b] = vec3_dot(pose.tool[a], Rd[b]);
-            P[b][a] = vec3_dot(pose.tool[b], Rd[a]);
-        }
-        for (k = 0; k < 3; ++k) {
-            eo[k] = P[pairs[k][0]][pairs[k][1]] - P[pairs[k][1]][pairs[k][0]]; /* 2 e_o */
             ep[k] = pd[k] - pose.o6[k];
             /* xdot = xdot_d + K e */
             xdot[k] = xdot[k] + cfg->gain * ep[k];
