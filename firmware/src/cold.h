@@ -1,6 +1,7 @@
-/* cold.h: LSVD_COLD marks a function that runs once, at initialisation (a robot's constants, a
- * controller's bounds, the presets): GCC and Clang optimise it for size rather than speed and
- * place it apart from the control cycle's code; other compilers ignore it. Internal. */
+/* cold.h: where functions go. LSVD_COLD marks a function that runs once, at initialisation (a
+ * robot's constants, a controller's bounds, the presets): GCC and Clang optimise it for size
+ * rather than speed and place it apart from the control cycle's code; other compilers ignore
+ * it. LSVD_OWN_FRAME (below) keeps a function's frame its own. Internal. */
 #ifndef LSVD_COLD_H
 #define LSVD_COLD_H
 
@@ -8,6 +9,15 @@
 #define LSVD_COLD __attribute__((cold))
 #else
 #define LSVD_COLD
+#endif
+
+/* LSVD_OWN_FRAME keeps a function out of line (GCC and Clang would inline a static function
+ * called once), so that its locals are on the stack only while it runs, not in its caller's
+ * frame for every call; other compilers ignore it. */
+#if defined(__GNUC__)
+#define LSVD_OWN_FRAME __attribute__((noinline))
+#else
+#define LSVD_OWN_FRAME
 #endif
 
 #endif /* LSVD_COLD_H */

@@ -334,11 +334,12 @@ LSVD_COLD static int hold(lsvd_controller *ctrl, const real_t current_angle[6],
     return fault;
 }
 
-/* qdot from the configured method; returns the region mask (>= 0) or a fault code (< 0). The
- * Servo-style method writes its scale into ctrl->status.scale (1 for the others). The local
- * inverse reads the pose's factors; the other methods build J from the generic frames. */
-static int solve(lsvd_controller *ctrl, const lsvd_pose *pose, const real_t q[6],
-                 const real_t xdot[6], real_t qdot[6])
+/* qdot from a method on the whole Jacobian (DLSI, WDLS, the Servo-style method, the
+ * pseudo-inverse), J built from the generic frames; returns the region mask the local inverse
+ * would report. Out of line, so that the frames and J take stack only while it runs, not in
+ * every cycle of the local inverse. */
+static LSVD_OWN_FRAME int solve_on_jacobian(lsvd_controller *ctrl, const lsvd_pose *pose,
+                                            const real_t q[6], const real_t xdot[6], real_t qdot[6])
 {
     const lsvd_robot *robot = &ctrl->config.robot;
     const lsvd_controller_config *cfg = &ctrl->config;
@@ -346,16 +347,6 @@ static int solve(lsvd_controller *ctrl, const lsvd_pose *pose, const real_t q[6]
     lsvd_frames fr;
     real_t J[36];
     int regions;
-    ctrl->status.scale = LSVD_R(1.0);
-    switch (cfg->method) {
-    case LSVD_CTRL_LSVD:
-        return lsvd_inverse(robot, &ctrl->params, LSVD_METHOD_LSVD, factors, xdot, qdot);
-    case LSVD_CTRL_LSVD_ELBOW_RESTRICTED:
-        return lsvd_inverse(robot, &ctrl->params, LSVD_METHOD_ELBOW_RESTRICTED, factors, xdot,
-                            qdot);
-    default:
-        break;
-    }
     lsvd_frames_eval(robot, q, &fr);
     lsvd_jacobian(robot, &fr, J);
     switch (cfg->method) {
@@ -380,6 +371,25 @@ static int solve(lsvd_controller *ctrl, const lsvd_pose *pose, const real_t q[6]
         regions |= LSVD_REGION_SHOULDER;
     }
     return regions;
+}
+
+/* qdot from the configured method; returns the region mask (>= 0) or a fault code (< 0). The
+ * Servo-style method writes its scale into ctrl->status.scale (1 for the others). The local
+ * inverse reads the pose's factors; the other methods build J from the generic frames. */
+static int solve(lsvd_controller *ctrl, const lsvd_pose *pose, const real_t q[6],
+                 const real_t xdot[6], real_t qdot[6])
+{
+    ctrl->status.scale = LSVD_R(1.0);
+    switch (ctrl->config.method) {
+    case LSVD_CTRL_LSVD:
+        return lsvd_inverse(&ctrl->config.robot, &ctrl->params, LSVD_METHOD_LSVD, &pose->factors,
+                            xdot, qdot);
+    case LSVD_CTRL_LSVD_ELBOW_RESTRICTED:
+        return lsvd_inverse(&ctrl->config.robot, &ctrl->params, LSVD_METHOD_ELBOW_RESTRICTED,
+                            &pose->factors, xdot, qdot);
+    default:
+        return solve_on_jacobian(ctrl, pose, q, xdot, qdot);
+    }
 }
 
 /* Clip v to tool limit `which`; true when it clipped. */
@@ -510,10 +520,10 @@ static real_t largest_fraction(const lsvd_controller *ctrl, const real_t d[3], c
  * p + lambda (twist - p) with p = J(q) qdot_prev, lambda as large as both limits allow. A convex
  * combination of two steps within the bounds stays within them, and its speed within the larger
  * of the two. Returns true when it limited. */
-static bool limit_motion_acceleration(lsvd_controller *ctrl, const lsvd_pose *pose,
-                                      const real_t q[6], const real_t step_low[6],
-                                      const real_t step_high[6], real_t qdot[6], real_t twist[6],
-                                      real_t next_angle[6])
+static LSVD_OWN_FRAME bool limit_motion_acceleration(lsvd_controller *ctrl, const lsvd_pose *pose,
+                                                     const real_t q[6], const real_t step_low[6],
+                                                     const real_t step_high[6], real_t qdot[6],
+                                                     real_t twist[6], real_t next_angle[6])
 {
     const real_t *prev = ctrl->status.twist;
     real_t qdot_prev[6];

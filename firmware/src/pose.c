@@ -41,29 +41,36 @@ static void times_constant(real_t A[3][3], const lsvd_constant_rotation *M, real
     }
 }
 
+/* column a = c a + s b and column b = c b - s a of M (by columns), written out row by row: a
+ * compiler then has each new component in a register for whatever reads the column next, and
+ * does not load it back (12 flops) */
+static void turn_columns(real_t a[3], real_t b[3], real_t c, real_t s)
+{
+    const real_t a0 = a[0];
+    const real_t a1 = a[1];
+    const real_t a2 = a[2];
+    const real_t b0 = b[0];
+    const real_t b1 = b[1];
+    const real_t b2 = b[2];
+    a[0] = c * a0 + s * b0;
+    a[1] = c * a1 + s * b1;
+    a[2] = c * a2 + s * b2;
+    b[0] = c * b0 - s * a0;
+    b[1] = c * b1 - s * a1;
+    b[2] = c * b2 - s * a2;
+}
+
 /* M = M Rx, M by columns: a rotation about the frame's own x touches columns 1 and 2 (18
  * flops) */
 static void turn_x(real_t M[3][3], real_t c, real_t s)
 {
-    int r;
-    for (r = 0; r < 3; ++r) {
-        const real_t y = M[1][r];
-        const real_t z = M[2][r];
-        M[1][r] = c * y + s * z;
-        M[2][r] = c * z - s * y;
-    }
+    turn_columns(M[1], M[2], c, s);
 }
 
 /* M = M Ry, M by columns: columns 0 and 2 (18 flops) */
 static void turn_y(real_t M[3][3], real_t c, real_t s)
 {
-    int r;
-    for (r = 0; r < 3; ++r) {
-        const real_t x = M[0][r];
-        const real_t z = M[2][r];
-        M[0][r] = c * x - s * z;
-        M[2][r] = s * x + c * z;
-    }
+    turn_columns(M[2], M[0], c, s);
 }
 
 /* The arm plane's levers from the link directions: o4 - o2 = fore (cb, sb) and o4 - o1 =
@@ -226,13 +233,19 @@ static void pose_at(const lsvd_robot *robot, const real_t q[LSVD_JOINTS], real_t
     }
 
     /* h = o6 - o4 and the tool point */
-    for (r = 0; r < 3; ++r) {
-        if (k->tool_axis >= 0) {
-            f->h[r] = k->tool_offset[k->tool_axis] * G[k->tool_axis][r];
-        } else {
+    if (k->tool_axis >= 0) {
+        const real_t *axis = G[k->tool_axis];
+        const real_t offset = k->tool_offset[k->tool_axis];
+        for (r = 0; r < 3; ++r) {
+            f->h[r] = offset * axis[r];
+        }
+    } else {
+        for (r = 0; r < 3; ++r) {
             f->h[r] = G[0][r] * k->tool_offset[0] + G[1][r] * k->tool_offset[1] +
                       G[2][r] * k->tool_offset[2];
         }
+    }
+    for (r = 0; r < 3; ++r) {
         pose->o6[r] = pose->o4[r] + f->h[r];
     }
     f->elbow = lsvd_region_of(f->ce, eps);

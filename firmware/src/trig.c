@@ -129,43 +129,21 @@ void lsvd_sincos(real_t x, real_t *s, real_t *c)
     }
 }
 
-/* Lanes of lsvd_sincos6: where four IEEE floats make a vector (x86-64's SSE, AArch64's NEON; not
- * ARMv7's NEON, which flushes subnormals, so that GCC keeps float loops scalar there), two whole
- * vectors, so that a compiler vectorises the loop without a scalar remainder; otherwise the six
- * angles. */
+/* The six angles as one loop over the caller's arrays. GCC vectorises it on x86-64 in vectors
+ * of two (three iterations of a 64-bit vector of floats, or of a 128-bit one of doubles), whose
+ * loads lie inside the stores that the pose makes of its angles (a pair and a quadruple), so
+ * that they are forwarded from them. A copy into two padded vectors of four floats was slower in
+ * the control cycle: its loads span several of those stores and wait for them to reach the
+ * cache. */
 #define SINCOS_ANGLES 6
-#if !defined(LSVD_REAL_DOUBLE) && (defined(__SSE2__) || defined(__aarch64__))
-#define SINCOS_LANES 8
-#else
-#define SINCOS_LANES SINCOS_ANGLES
-#endif
 
 void lsvd_sincos6(const real_t x[restrict 6], real_t s[restrict 6], real_t c[restrict 6])
 {
     int far = 0;
     int j;
-#if SINCOS_LANES > SINCOS_ANGLES
-    real_t xl[SINCOS_LANES];
-    real_t sl[SINCOS_LANES];
-    real_t cl[SINCOS_LANES];
-    for (j = 0; j < SINCOS_ANGLES; ++j) {
-        xl[j] = x[j];
-    }
-    for (j = SINCOS_ANGLES; j < SINCOS_LANES; ++j) {
-        xl[j] = LSVD_R(0.0); /* the padding lanes */
-    }
-    for (j = 0; j < SINCOS_LANES; ++j) {
-        sincos_reduced(xl[j], &sl[j], &cl[j]);
-    }
-    for (j = 0; j < SINCOS_ANGLES; ++j) {
-        s[j] = sl[j];
-        c[j] = cl[j];
-    }
-#else
     for (j = 0; j < SINCOS_ANGLES; ++j) {
         sincos_reduced(x[j], &s[j], &c[j]);
     }
-#endif
     for (j = 0; j < SINCOS_ANGLES; ++j) {
         far |= !(lsvd_fabs(x[j]) < REDUCE_LIMIT);
     }

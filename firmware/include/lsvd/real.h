@@ -28,8 +28,8 @@
  *
  * lsvd_sincos6(x, s, c) (trig.c): the same for six angles at once (a sample's joints), each lane
  * bit for bit lsvd_sincos of its angle. Written as one loop without branches, so that a compiler
- * vectorises it where the FPU has vectors (on x86-64, two vectors of four floats or three of two
- * doubles: about half the time of six calls); on a scalar FPU it is six calls' work. A lane
+ * vectorises it where the FPU has vectors (on x86-64, three vectors of two floats or of two
+ * doubles); on a scalar FPU it is six calls' work. A lane
  * beyond the range, infinite or NaN is then taken again by lsvd_sincos. x, s and c non-NULL and
  * not overlapping one another.
  */
