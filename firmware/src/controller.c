@@ -513,17 +513,29 @@ static real_t largest_fraction(const lsvd_controller *ctrl, const real_t d[3], c
     return lambda < LSVD_R(1.0) ? lambda : LSVD_R(1.0);
 }
 
-/* Step 3 of the Cartesian limits: the motion's own acceleration. The step's twist is moved at
- * most a_max dt (alpha_max dt) from the twist the previous sample commanded, prev, by blending
- * the joint rates with that sample's, qdot_prev, brought within this sample's bounds (a joint
- * braking before a limit may not go on as fast): J(q) (qdot_prev + lambda (qdot - qdot_prev)) =
- * p + lambda (twist - p) with p = J(q) qdot_prev, lambda as large as both limits allow. A convex
- * combination of two steps within the bounds stays within them, and its speed within the larger
- * of the two. Returns true when it limited. */
-static LSVD_OWN_FRAME bool limit_motion_acceleration(lsvd_controller *ctrl, const lsvd_pose *pose,
-                                                     const real_t q[6], const real_t step_low[6],
-                                                     const real_t step_high[6], real_t qdot[6],
-                                                     real_t twist[6], real_t next_angle[6])
+/* Step 3 of the Cartesian limits: the motion's own acceleration. True when the step's twist is
+ * farther from the twist the previous sample commanded, prev, than a_max dt (alpha_max dt). */
+static bool motion_above_limit(const lsvd_controller *ctrl, const real_t twist[6])
+{
+    const real_t *prev = ctrl->status.twist;
+    real_t d[6];
+    int i;
+    for (i = 0; i < 6; ++i) {
+        d[i] = twist[i] - prev[i];
+    }
+    return above_limit(ctrl, &d[0], TOOL_ACCEL) || above_limit(ctrl, &d[3], TOOL_ANGULAR_ACCEL);
+}
+
+/* Where it is (motion_above_limit), the step's twist is moved to within those limits of prev by
+ * blending the joint rates with that sample's, qdot_prev, brought within this sample's bounds (a
+ * joint braking before a limit may not go on as fast): J(q) (qdot_prev + lambda (qdot -
+ * qdot_prev)) = p + lambda (twist - p) with p = J(q) qdot_prev, lambda as large as both limits
+ * allow. A convex combination of two steps within the bounds stays within them, and its speed
+ * within the larger of the two. Out of line: its arrays take stack only when it blends. */
+static LSVD_OWN_FRAME void blend_motion(const lsvd_controller *ctrl, const lsvd_pose *pose,
+                                        const real_t q[6], const real_t step_low[6],
+                                        const real_t step_high[6], real_t qdot[6], real_t twist[6],
+                                        real_t next_angle[6])
 {
     const real_t *prev = ctrl->status.twist;
     real_t qdot_prev[6];
@@ -533,12 +545,6 @@ static LSVD_OWN_FRAME bool limit_motion_acceleration(lsvd_controller *ctrl, cons
     real_t lambda;
     real_t angular;
     int i;
-    for (i = 0; i < 6; ++i) {
-        d[i] = twist[i] - prev[i];
-    }
-    if (!above_limit(ctrl, &d[0], TOOL_ACCEL) && !above_limit(ctrl, &d[3], TOOL_ANGULAR_ACCEL)) {
-        return false;
-    }
     for (i = 0; i < 6; ++i) {
         const real_t step = ctrl->status.qdot[i] * ctrl->dt;
         qdot_prev[i] = step > step_high[i]  ? step_high[i] / ctrl->dt
@@ -558,7 +564,6 @@ static LSVD_OWN_FRAME bool limit_motion_acceleration(lsvd_controller *ctrl, cons
         next_angle[i] = q[i] + qdot[i] * ctrl->dt;
         twist[i] = p[i] + lambda * e[i];
     }
-    return true;
 }
 
 /* The step commands exactly the shaped twist: the local inverse outside every region, no joint
@@ -754,10 +759,9 @@ int lsvd_controller_step(lsvd_controller *ctrl, const real_t current_angle[6], r
     }
     LSVD_FLOP_PHASE(LSVD_PHASE_TWIST);
     /* an exact step after an exact one: the shaping has bounded the change already */
-    blended =
-        !(exact && ctrl->twist_is_command) &&
-        limit_motion_acceleration(ctrl, &pose, q, step_low, step_high, qdot, twist, next_angle);
+    blended = !(exact && ctrl->twist_is_command) && motion_above_limit(ctrl, twist);
     if (blended) {
+        blend_motion(ctrl, &pose, q, step_low, step_high, qdot, twist, next_angle);
         ctrl->status.limited |= LSVD_LIMIT_TOOL;
         /* the blend stays within the larger of two speeds, and the previous rates' twist here
          * may exceed the limits: the speed limits come first */
