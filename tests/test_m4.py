@@ -49,5 +49,5 @@ def test_the_counts_are_consistent_and_the_stack_bounded(report):
     stack = report["stack_bytes"]
     assert 0 < stack["lsvd_inverse"] <= 128  # GCC's call graph: 72 bytes
     # the local inverse's cycle: the other methods' frames and J are in a frame of their own,
-    # not in the cycle's (688 bytes measured; GCC's call graph bounds the Servo method's path)
+    # not in the cycle's (680 bytes measured; GCC's call graph bounds the Servo method's path)
     assert 0 < stack["next_path_point_irb2000"] <= 768

@@ -1,6 +1,7 @@
 /* pose.c: structured kinematics, the pose and factors of one sample. See lsvd/pose.h. */
 #include "lsvd/pose.h"
 
+#include <stddef.h>
 #include <string.h>
 
 #include "vec3.h"
@@ -41,36 +42,35 @@ static void times_constant(real_t A[3][3], const lsvd_constant_rotation *M, real
     }
 }
 
-/* column a = c a + s b and column b = c b - s a of M (by columns), written out row by row: a
- * compiler then has each new component in a register for whatever reads the column next, and
- * does not load it back (12 flops) */
-static void turn_columns(real_t a[3], real_t b[3], real_t c, real_t s)
-{
-    const real_t a0 = a[0];
-    const real_t a1 = a[1];
-    const real_t a2 = a[2];
-    const real_t b0 = b[0];
-    const real_t b1 = b[1];
-    const real_t b2 = b[2];
-    a[0] = c * a0 + s * b0;
-    a[1] = c * a1 + s * b1;
-    a[2] = c * a2 + s * b2;
-    b[0] = c * b0 - s * a0;
-    b[1] = c * b1 - s * a1;
-    b[2] = c * b2 - s * a2;
-}
-
 /* M = M Rx, M by columns: a rotation about the frame's own x touches columns 1 and 2 (18
- * flops) */
-static void turn_x(real_t M[3][3], real_t c, real_t s)
+ * flops); the new column 1 also into col1 unless NULL. The turns write their copies (z4, z5) as
+ * they compute the columns: a copy made afterwards would load them back, and its loads, which
+ * a compiler pairs, would wait on these component-wise stores. */
+static void turn_x(real_t M[3][3], real_t c, real_t s, real_t col1[3])
 {
-    turn_columns(M[1], M[2], c, s);
+    int r;
+    for (r = 0; r < 3; ++r) {
+        const real_t y = M[1][r];
+        const real_t z = M[2][r];
+        M[1][r] = c * y + s * z;
+        M[2][r] = c * z - s * y;
+        if (col1 != NULL) {
+            col1[r] = M[1][r];
+        }
+    }
 }
 
-/* M = M Ry, M by columns: columns 0 and 2 (18 flops) */
-static void turn_y(real_t M[3][3], real_t c, real_t s)
+/* M = M Ry, M by columns: columns 0 and 2 (18 flops); the new column 0 also into col0 */
+static void turn_y(real_t M[3][3], real_t c, real_t s, real_t col0[3])
 {
-    turn_columns(M[2], M[0], c, s);
+    int r;
+    for (r = 0; r < 3; ++r) {
+        const real_t x = M[0][r];
+        const real_t z = M[2][r];
+        M[0][r] = c * x - s * z;
+        M[2][r] = s * x + c * z;
+        col0[r] = M[0][r];
+    }
 }
 
 /* The arm plane's levers from the link directions: o4 - o2 = fore (cb, sb) and o4 - o1 =
@@ -214,13 +214,11 @@ static void pose_at(const lsvd_robot *robot, const real_t q[LSVD_JOINTS], real_t
     /* the wrist: C, then Rx(q4), Ry(q5 - gamma), Rx(q6); z3, z4, z5 are columns on the way */
     times_constant(A, &k->arm_to_wrist, G);
     vec3_copy(G[0], f->z3);
-    turn_x(G, c4, s4);
-    vec3_copy(G[1], f->z4);
-    turn_y(G, f->c5, f->s5);
-    vec3_copy(G[0], f->z5);
+    turn_x(G, c4, s4, f->z4);
+    turn_y(G, f->c5, f->s5, f->z5);
     /* Rx(q6) leaves column 0, all that h needs for a tool point on joint 6's axis */
     if (with_tool || k->tool_axis != 0) {
-        turn_x(G, c6, s6);
+        turn_x(G, c6, s6, NULL);
     }
     if (with_tool) {
         times_constant(G, &k->wrist_to_tool, A);
@@ -238,15 +236,14 @@ static void pose_at(const lsvd_robot *robot, const real_t q[LSVD_JOINTS], real_t
         const real_t offset = k->tool_offset[k->tool_axis];
         for (r = 0; r < 3; ++r) {
             f->h[r] = offset * axis[r];
+            pose->o6[r] = pose->o4[r] + f->h[r];
         }
     } else {
         for (r = 0; r < 3; ++r) {
             f->h[r] = G[0][r] * k->tool_offset[0] + G[1][r] * k->tool_offset[1] +
                       G[2][r] * k->tool_offset[2];
+            pose->o6[r] = pose->o4[r] + f->h[r];
         }
-    }
-    for (r = 0; r < 3; ++r) {
-        pose->o6[r] = pose->o4[r] + f->h[r];
     }
     f->elbow = lsvd_region_of(f->ce, eps);
     f->wrist = lsvd_region_of(f->c5, eps);

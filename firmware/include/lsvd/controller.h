@@ -59,7 +59,7 @@
  * (the generic kinematics add 922), about 11,400 with DLSI or pinv; the phases' shares are in
  * docs/algorithm.md. Memory: the controller is
  * 1,184 bytes in the float build (its robot's constants included); on a Cortex-M4F its stack is
- * 688 bytes measured with the local inverse (the other methods' frames and J, and the blend of
+ * 680 bytes measured with the local inverse (the other methods' frames and J, and the blend of
  * the motion limit, are in frames of their own) and at most 1,980 by GCC's call graph, through
  * the Servo method's generic frames (docs/platforms.md).
  */
