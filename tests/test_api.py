@@ -57,6 +57,33 @@ def test_bad_arguments_raise_value_error(call, message):
         call()
 
 
+@pytest.mark.parametrize("solve", [kernel.lsvd_solve, kernel.dlsi_solve, kernel.pinv_solve])
+@pytest.mark.parametrize("precision", ["float64", "float32"])
+def test_a_non_finite_value_anywhere_in_a_batch_is_refused_and_named(solve, precision):
+    """The batched solvers check the values as they go (in C): a NaN or an infinity in any row,
+    the last one included, raises with the array named; q is named first when both are bad."""
+    qs = np.tile(Q, (40, 1))
+    xs = np.tile(X, (40, 1))
+    for row, col, bad in ((0, 0, np.nan), (17, 4, np.inf), (39, 5, -np.inf)):
+        q_bad = qs.copy()
+        q_bad[row, col] = bad
+        x_bad = xs.copy()
+        x_bad[row, col] = bad
+        with pytest.raises(ValueError, match=r"^q must be finite"):
+            solve("irb2000", q_bad, xs, precision=precision)
+        with pytest.raises(ValueError, match=r"^xdot must be finite"):
+            solve("irb2000", qs, x_bad, precision=precision)
+        with pytest.raises(ValueError, match=r"^q must be finite"):
+            solve("irb2000", q_bad, x_bad, precision=precision)
+    # one xdot for every row, and one for none
+    with pytest.raises(ValueError, match=r"^xdot must be finite"):
+        solve("irb2000", qs, np.full(6, np.nan), precision=precision)
+    with pytest.raises(ValueError, match=r"^xdot must be finite"):
+        solve("irb2000", np.zeros((0, 6)), np.full(6, np.nan), precision=precision)
+    empty = solve("irb2000", np.zeros((0, 6)), X, precision=precision)
+    assert (empty[0] if isinstance(empty, tuple) else empty).shape == (0, 6)
+
+
 def test_custom_robot_equals_preset():
     """Robot.pks with the irb2000 lengths is the irb2000 kinematics."""
     custom = Robot.pks(0.75, 0.85, 0.85, 0.10)
