@@ -60,7 +60,7 @@
  * docs/algorithm.md. Memory: the controller is
  * 1,184 bytes in the float build (its robot's constants included); on a Cortex-M4F its stack is
  * 680 bytes measured with the local inverse (the other methods' frames and J, and the blend of
- * the motion limit, are in frames of their own) and at most 1,980 by GCC's call graph, through
+ * the motion limit, are in frames of their own) and at most 1,996 by GCC's call graph, through
  * the Servo method's generic frames (docs/platforms.md).
  */
 #ifndef LSVD_CONTROLLER_H
