@@ -4,7 +4,6 @@
  * Compiled into each module with the firmware headers of its precision; converts numpy's float64
  * arrays to and from real_t and loops over a batch in C. Not part of the firmware.
  */
-#include <math.h>
 #include <stddef.h>
 
 #include <string.h>
@@ -144,40 +143,17 @@ void lsvdpy_jacobian(const lsvd_robot *robot, size_t n, const double *q, int whi
     }
 }
 
-/* n values all finite: one test per value, no branch (the rows' check rides along with the
- * solve, where a pass of its own over the batch would read it all once more) */
-static int all_finite(const double *v, size_t n)
-{
-    int finite = 1;
-    size_t i;
-    for (i = 0; i < n; ++i) {
-        finite &= isfinite(v[i]) != 0;
-    }
-    return finite;
-}
-
-/* method: 0 lsvd, 1 lsvd-elbow-restricted, 2 dlsi, 3 pinv, 4 wdls, 5 servo. status: region mask
- * or error code. Returns 0, or 1 when a row of q holds a NaN or an infinity, 2 when one of xdot
- * does (the rows before it solved, the rest not). */
-int lsvdpy_solve(const lsvd_robot *robot, size_t n, const double *q, const double *xdot,
-                 size_t xdot_stride, double eps, int method, double *qdot, int *status,
-                 double *servo)
+/* method: 0 lsvd, 1 lsvd-elbow-restricted, 2 dlsi, 3 pinv. status: region mask or error code. */
+void lsvdpy_solve(const lsvd_robot *robot, size_t n, const double *q, const double *xdot,
+                  size_t xdot_stride, double eps, int method, double *qdot, int *status,
+                  double *servo)
 {
     size_t k;
     lsvd_params params;
-    if (n == 0 && xdot_stride == 0 && !all_finite(xdot, 6)) {
-        return 2;
-    }
     if (method <= 1 && lsvd_params_init(&params, (real_t)eps) == LSVD_OK) {
         /* the local inverse: lsvd_solve with its parameters derived once for the batch */
         for (k = 0; k < n; ++k) {
             lsvd_pose pose;
-            if (!all_finite(q + 6 * k, LSVD_JOINTS)) {
-                return 1;
-            }
-            if ((xdot_stride != 0 || k == 0) && !all_finite(xdot + xdot_stride * k, 6)) {
-                return 2;
-            }
 #if defined(LSVD_REAL_DOUBLE)
             /* real_t is double: the rows themselves */
             lsvd_pose_eval_factors(robot, q + 6 * k, params.eps, &pose);
@@ -194,18 +170,12 @@ int lsvdpy_solve(const lsvd_robot *robot, size_t n, const double *q, const doubl
             to_double(out, qdot + 6 * k, 6);
 #endif
         }
-        return 0;
+        return;
     }
     for (k = 0; k < n; ++k) {
         real_t qr[LSVD_JOINTS];
         real_t xr[6];
         real_t out[6];
-        if (!all_finite(q + 6 * k, LSVD_JOINTS)) {
-            return 1;
-        }
-        if ((xdot_stride != 0 || k == 0) && !all_finite(xdot + xdot_stride * k, 6)) {
-            return 2;
-        }
         to_real(q + 6 * k, qr, LSVD_JOINTS);
         to_real(xdot + xdot_stride * k, xr, 6);
         if (method == 2) {
@@ -224,7 +194,6 @@ int lsvdpy_solve(const lsvd_robot *robot, size_t n, const double *q, const doubl
         }
         to_double(out, qdot + 6 * k, 6);
     }
-    return 0;
 }
 
 /* Controller: scenario 0 paper path, 1 Zebra-0 path, 2 streamed targets; step_max < 0 keeps the

@@ -58,9 +58,9 @@ void lsvdpy_robot_limits(const lsvd_robot *robot, double *q_min, double *q_max, 
 const char *lsvdpy_error_text(int code);
 void lsvdpy_forward(const lsvd_robot *robot, size_t n, const double *q, double *T);
 void lsvdpy_jacobian(const lsvd_robot *robot, size_t n, const double *q, int which, double *out);
-int lsvdpy_solve(const lsvd_robot *robot, size_t n, const double *q, const double *xdot,
-                 size_t xdot_stride, double eps, int method, double *qdot, int *status,
-                 double *servo);
+void lsvdpy_solve(const lsvd_robot *robot, size_t n, const double *q, const double *xdot,
+                  size_t xdot_stride, double eps, int method, double *qdot, int *status,
+                  double *servo);
 """
 
 

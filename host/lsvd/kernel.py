@@ -193,14 +193,8 @@ def limits(robot: str | Robot, precision: str = "float64") -> dict[str, ArrayF]:
     return {"q_min": q_min, "q_max": q_max, "qdot_max": qdot_max}
 
 
-_NOT_FINITE = "{name} must be finite (no NaN or Inf)"
-
-
-def _rows(
-    name: str, a: npt.ArrayLike, width: int = 6, check_finite: bool = True
-) -> tuple[ArrayF, bool]:
-    """(N, width) contiguous float64 rows and whether the input was a single row; without
-    `check_finite` the caller checks the values (the C loop of a batched solve does, as it goes)."""
+def _rows(name: str, a: npt.ArrayLike, width: int = 6) -> tuple[ArrayF, bool]:
+    """(N, width) contiguous float64 rows and whether the input was a single row."""
     try:
         arr = np.asarray(a, dtype=np.float64)
     except (TypeError, ValueError) as exc:
@@ -210,8 +204,8 @@ def _rows(
         arr = arr[None, :]
     if arr.ndim != 2 or arr.shape[1] != width:
         raise ValueError(f"{name} must have shape ({width},) or (N, {width}), got {arr.shape}")
-    if check_finite and not np.all(np.isfinite(arr)):
-        raise ValueError(_NOT_FINITE.format(name=name))
+    if not np.all(np.isfinite(arr)):
+        raise ValueError(f"{name} must be finite (no NaN or Inf)")
     return np.ascontiguousarray(arr), single
 
 
@@ -295,8 +289,8 @@ def _solve(
         raise ValueError(f"method must be one of {tuple(METHODS)}, got {method!r}")
     mod = _module(precision)
     r = c_robot(robot, precision)
-    qs, single_q = _rows("q", q, check_finite=False)
-    xs, single_x = _rows("xdot", xdot, check_finite=False)
+    qs, single_q = _rows("q", q)
+    xs, single_x = _rows("xdot", xdot)
     n = qs.shape[0]
     if xs.shape[0] not in (1, n):
         raise ValueError(f"q has {n} rows but xdot has {xs.shape[0]}; give one xdot or one per q")
@@ -307,7 +301,7 @@ def _solve(
     # methods read none of it
     extra = np.ones(3) if servo is None else servo
     ffi = mod.ffi
-    not_finite = mod.lib.lsvdpy_solve(
+    mod.lib.lsvdpy_solve(
         r,
         n,
         ffi.from_buffer("double[]", qs),
@@ -319,8 +313,6 @@ def _solve(
         ffi.from_buffer("int[]", status),
         ffi.from_buffer("double[]", extra),
     )
-    if not_finite:
-        raise ValueError(_NOT_FINITE.format(name="q" if not_finite == 1 else "xdot"))
     return qdot, status, single_q and single_x
 
 
