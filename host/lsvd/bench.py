@@ -232,10 +232,14 @@ def side_by_side(
     solvers: dict[str, dict[str, Any]],
 ) -> dict[str, float]:
     """The structured kinematics against the generic ones in one run, alternately: lsvd_from_q
-    (the solver rows), the controller step (p50 of `cycles` steps, median of seven runs each,
-    alternating, so that a burst of load on a shared machine moves one or two of them only),
+    (the solver rows), the controller step (p50 of `cycles` steps, seven runs each, alternating),
     and the batched Python lsvd_solve from joint angles against numpy.linalg.solve on the
-    Jacobian it is given, N = 20,000 (medians of nine, alternating)."""
+    Jacobian it is given, N = 20,000 (nine each, alternating). The times are the medians of the
+    runs; the speed-ups are the medians of the ratios of each pair of neighbouring runs. This
+    shared machine switches for seconds at a time between two speeds (the step's p50 about 370
+    and about 560 cycles, within one process), which slow both variants alike: a pair's ratio
+    holds in either, where the ratio of two medians does not when the switch falls between the
+    runs of one variant and those of the other."""
     steps: dict[str, list[float]] = {"structured": [], "generic": []}
     for _ in range(7):
         for kind, extra in (("structured", []), ("generic", ["generic"])):
@@ -261,8 +265,10 @@ def side_by_side(
         "batched_numpy_solve_ns": float(np.median(theirs)),
     }
     out["from_q_speedup"] = out["from_q_generic_ns"] / out["from_q_ns"]
-    out["step_speedup"] = out["step_generic_ns_p50"] / out["step_ns_p50"]
-    out["batched_speedup"] = out["batched_numpy_solve_ns"] / out["batched_lsvd_ns"]
+    out["step_speedup"] = float(
+        np.median(np.array(steps["generic"]) / np.array(steps["structured"]))
+    )
+    out["batched_speedup"] = float(np.median(np.array(theirs) / np.array(ours)))
     return out
 
 
@@ -317,15 +323,16 @@ def markdown(out: dict[str, Any]) -> str:
     if side is not None:
         rows += [
             "",
-            f"Side by side in this run (the goals in brackets): `lsvd_from_q` "
-            f"{side['from_q_ns']:.0f} ns with the structured kinematics against "
-            f"{side['from_q_generic_ns']:.0f} ns with the generic ones, "
-            f"{side['from_q_speedup']:.1f}x (2.5x); the controller step, p50 "
+            f"Side by side in this run (the goals in brackets; times are medians of the runs, "
+            f"the step's and the batched call's ratios the medians of each pair of runs' "
+            f"ratios): `lsvd_from_q` {side['from_q_ns']:.0f} ns with the structured kinematics "
+            f"against {side['from_q_generic_ns']:.0f} ns with the generic ones, "
+            f"{side['from_q_speedup']:.2f}x (2.5x); the controller step, p50 "
             f"{side['step_ns_p50']:.0f} against {side['step_generic_ns_p50']:.0f} ns, "
-            f"{side['step_speedup']:.1f}x (2.5x); the batched Python `kernel.lsvd_solve` from "
+            f"{side['step_speedup']:.2f}x (2.5x); the batched Python `kernel.lsvd_solve` from "
             f"joint angles, N = {side['batched_n']:.0f}, {side['batched_lsvd_ns']:.0f} ns per "
             f"configuration against {side['batched_numpy_solve_ns']:.0f} ns for "
-            f"`numpy.linalg.solve` on the Jacobian it is given, {side['batched_speedup']:.1f}x "
+            f"`numpy.linalg.solve` on the Jacobian it is given, {side['batched_speedup']:.2f}x "
             f"(5x).",
         ]
     rows += [
