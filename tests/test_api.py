@@ -60,8 +60,8 @@ def test_bad_arguments_raise_value_error(call, message):
 @pytest.mark.parametrize("solve", [kernel.lsvd_solve, kernel.dlsi_solve, kernel.pinv_solve])
 @pytest.mark.parametrize("precision", ["float64", "float32"])
 def test_a_non_finite_value_anywhere_in_a_batch_is_refused_and_named(solve, precision):
-    """The batched solvers check the values as they go (in C): a NaN or an infinity in any row,
-    the last one included, raises with the array named; q is named first when both are bad."""
+    """The batched solvers refuse a NaN or an infinity in any row, the last one included, with
+    the array named (q first when both are bad), and solve nothing."""
     qs = np.tile(Q, (40, 1))
     xs = np.tile(X, (40, 1))
     for row, col, bad in ((0, 0, np.nan), (17, 4, np.inf), (39, 5, -np.inf)):
