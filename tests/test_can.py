@@ -2,12 +2,15 @@
 
 from __future__ import annotations
 
+import contextlib
 import errno
+import functools
 import re
 import signal
 import socket
 import subprocess
 import time
+from collections.abc import Iterator
 
 import can
 import numpy as np
@@ -465,13 +468,27 @@ def test_a_late_answer_to_an_nmt_command_is_no_conflict_a_forged_heartbeat_is():
         assert host.heartbeat_state == protocol.NMT_STATE_OPERATIONAL
 
 
-def _send_part(node: can.BusABC, name: str, signals: dict[str, float], at: float) -> None:
-    """One of node 1's cycle frames (DBC message `name`), sent with bus time `at`."""
+@contextlib.contextmanager
+def _host_and_node(channel: str) -> Iterator[tuple[Host, can.BusABC]]:
+    """A Host for node 1 on python-can's virtual bus `channel`, and the bus that node 1's
+    frames are sent on (their timestamps kept, so that a test sets the bus's clock)."""
+    with (
+        can.Bus(interface="virtual", channel=channel) as bus,
+        can.Bus(interface="virtual", channel=channel, preserve_timestamps=True) as node,
+    ):
+        yield Host(bus, node=1, heartbeat_timeout=30.0), node
+
+
+def _send_part(
+    node: can.BusABC, name: str, signals: dict[str, float], at: float, *, counter: int
+) -> None:
+    """One of node 1's cycle frames (DBC message `name`) of cycle counter `counter`, sent with
+    bus time `at`."""
     message = protocol.database(1).get_message_by_name(name)
     node.send(
         can.Message(
             arbitration_id=message.frame_id,
-            data=message.encode(signals),
+            data=message.encode({"counter": counter, **signals}),
             timestamp=at,
             is_extended_id=False,
         )
@@ -489,15 +506,8 @@ def test_a_backlog_read_at_once_keeps_cycles_256_apart_apart():
         "JointCommand2": {"q3": 0.3, "q4": 0.4},
         "JointCommand3": {"q5": 0.5, "q6": 0.6},
     }
-    with (
-        can.Bus(interface="virtual", channel=channel) as bus,
-        can.Bus(interface="virtual", channel=channel, preserve_timestamps=True) as node,
-    ):
-        host = Host(bus, node=1, heartbeat_timeout=30.0)
-
-        def send(name: str, signals: dict[str, float], at: float) -> None:
-            _send_part(node, name, {"counter": 10, **signals}, at)
-
+    with _host_and_node(channel) as (host, node):
+        send = functools.partial(_send_part, node, counter=10)
         t0 = time.time()
         send("JointCommand1", values["JointCommand1"], t0)
         send("JointCommand2", values["JointCommand2"], t0)
@@ -531,15 +541,8 @@ def test_a_stall_between_two_parts_of_a_cycle_keeps_it_whole():
     longer than half the counter's wrap before its other two (sent a millisecond later by the
     bus's clock) are read. They are one cycle, not two incomplete ones."""
     channel = "lsvd-stall-between-parts"
-    with (
-        can.Bus(interface="virtual", channel=channel) as bus,
-        can.Bus(interface="virtual", channel=channel, preserve_timestamps=True) as node,
-    ):
-        host = Host(bus, node=1, heartbeat_timeout=30.0)
-
-        def send(name: str, signals: dict[str, float], at: float) -> None:
-            _send_part(node, name, {"counter": 7, **signals}, at)
-
+    with _host_and_node(channel) as (host, node):
+        send = functools.partial(_send_part, node, counter=7)
         t0 = time.time()
         send("JointCommand1", {"q1": 0.1, "q2": 0.2}, t0)
         send("JointCommand2", {"q3": 0.3, "q4": 0.4}, t0 + 0.0005)
