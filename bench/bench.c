@@ -5,7 +5,10 @@
  *
  *   bench-f32|bench-f64 solvers ROBOT IN.bin OUT_PREFIX   -> one JSON line of timings; OUT_PREFIX.
  *                                                             NAME.bin with every solver's qdot
- *   bench-f32 cycle CYCLES [ROBOT]                        -> JSON line: the control cycle
+ *   bench-f32 cycle CYCLES [ROBOT [generic]]              -> JSON line: the control cycle
+ *   bench-f32 cycle-pair CYCLES [ROBOT]                   -> JSON line: the structured and the
+ *                                                             generic kinematics' cycles in
+ *                                                             alternating chunks, and their ratio
  *
  * IN.bin: N records of 12 doubles (q, xdot). Every call is timed alone with the cycle counter;
  * the counter's own overhead (median of empty measurements) is subtracted.
@@ -241,36 +244,54 @@ static int solvers(const char *robot_name, const char *in_path, const char *pref
     return 0;
 }
 
-static int cycle(long cycles, const char *robot, bool generic)
+/* One controller on the robot's default path from the paper's pose. */
+static int start_controller(lsvd_controller *ctrl, const char *robot, bool generic, real_t q[6])
 {
-    static lsvd_controller ctrl;
     lsvd_controller_config cfg;
-    real_t q[6] = {0, (real_t)2.0943951023931953, (real_t)-1.0471975511965976, 0, 0, 0};
-    real_t force[6] = {0, 0, 0, 0, 0, 0};
-    double *ns = malloc((size_t)cycles * sizeof(double));
-    double *cyc = malloc((size_t)cycles * sizeof(double));
-    long k;
+    const real_t q0[6] = {0, (real_t)2.0943951023931953, (real_t)-1.0471975511965976, 0, 0, 0};
     if (lsvd_controller_config_init(&cfg, robot) != 0) {
         fprintf(stderr, "bench: unknown robot %s\n", robot);
         return 2;
     }
     cfg.generic_kinematics = generic;
-    if (lsvd_controller_init(&ctrl, &cfg) != 0) {
+    if (lsvd_controller_init(ctrl, &cfg) != 0) {
         return 2;
     }
-    if (ns == NULL || cyc == NULL) {
-        return 2;
-    }
-    calibrate();
-    for (k = 0; k < cycles; ++k) {
+    memcpy(q, q0, sizeof q0);
+    return 0;
+}
+
+/* n steps of ctrl, each timed alone (counter cycles less the counter's overhead) into cyc; the
+ * robot follows exactly (the next reading is the command) */
+static void time_steps(lsvd_controller *ctrl, real_t q[6], long n, double *cyc)
+{
+    const real_t force[6] = {0, 0, 0, 0, 0, 0};
+    long k;
+    for (k = 0; k < n; ++k) {
         real_t next[6];
         const uint64_t c0 = cycles_now();
-        lsvd_controller_step(&ctrl, q, next, force);
+        lsvd_controller_step(ctrl, q, next, force);
         const uint64_t c1 = cycles_now();
         const double d = (double)(c1 - c0) - overhead_cycles;
         cyc[k] = d > 0 ? d : 0;
+        memcpy(q, next, 6 * sizeof q[0]);
+    }
+}
+
+static int cycle(long cycles, const char *robot, bool generic)
+{
+    static lsvd_controller ctrl;
+    real_t q[6];
+    double *ns = malloc((size_t)cycles * sizeof(double));
+    double *cyc = malloc((size_t)cycles * sizeof(double));
+    long k;
+    if (ns == NULL || cyc == NULL || start_controller(&ctrl, robot, generic, q) != 0) {
+        return 2;
+    }
+    calibrate();
+    time_steps(&ctrl, q, cycles, cyc);
+    for (k = 0; k < cycles; ++k) {
         ns[k] = cyc[k] * 1e9 / hz;
-        memcpy(q, next, sizeof q);
     }
     qsort(ns, (size_t)cycles, sizeof *ns, cmp);
     qsort(cyc, (size_t)cycles, sizeof *cyc, cmp);
@@ -285,6 +306,64 @@ static int cycle(long cycles, const char *robot, bool generic)
     return 0;
 }
 
+/* The structured and the generic kinematics' steps in one process, in alternating chunks of
+ * PAIR_CHUNK steps each: a chunk of one, then a chunk of the other, each controller going on
+ * along its own path. A chunk lasts about a millisecond, far shorter than the seconds for which
+ * a shared machine changes speed, so the two chunks of a pair ran on the same machine: the
+ * ratio of their medians holds whichever speed that was. Prints both variants' p50 over all
+ * their steps and the median (p10, p90) of the pairs' ratios. */
+#define PAIR_CHUNK 2000
+
+static int cycle_pair(long cycles, const char *robot)
+{
+    static lsvd_controller ctrl[2]; /* 0: structured kinematics, 1: generic */
+    const long pairs = cycles / PAIR_CHUNK;
+    const size_t total = (size_t)pairs * PAIR_CHUNK;
+    real_t q[2][6];
+    double *all[2];
+    double *ratio;
+    double chunk[PAIR_CHUNK];
+    double p50[2];
+    long p;
+    int v;
+    if (pairs < 1) {
+        fprintf(stderr, "bench: cycle-pair needs at least %d cycles\n", PAIR_CHUNK);
+        return 2;
+    }
+    ratio = malloc((size_t)pairs * sizeof(double));
+    all[0] = malloc(total * sizeof(double));
+    all[1] = malloc(total * sizeof(double));
+    if (ratio == NULL || all[0] == NULL || all[1] == NULL ||
+        start_controller(&ctrl[0], robot, false, q[0]) != 0 ||
+        start_controller(&ctrl[1], robot, true, q[1]) != 0) {
+        return 2;
+    }
+    calibrate();
+    for (p = 0; p < pairs; ++p) {
+        for (v = 0; v < 2; ++v) {
+            time_steps(&ctrl[v], q[v], PAIR_CHUNK, chunk);
+            memcpy(all[v] + p * PAIR_CHUNK, chunk, sizeof chunk);
+            qsort(chunk, PAIR_CHUNK, sizeof chunk[0], cmp);
+            p50[v] = pct(chunk, PAIR_CHUNK, 0.5);
+        }
+        ratio[p] = p50[0] > 0.0 ? p50[1] / p50[0] : 0.0;
+    }
+    qsort(ratio, (size_t)pairs, sizeof ratio[0], cmp);
+    for (v = 0; v < 2; ++v) {
+        qsort(all[v], total, sizeof all[v][0], cmp);
+        p50[v] = pct(all[v], total, 0.5);
+    }
+    printf("{\"cycles\": %zu, \"chunk\": %d, \"pairs\": %ld, \"counter_hz\": %.0f, "
+           "\"structured_cycles_p50\": %.0f, \"generic_cycles_p50\": %.0f, "
+           "\"structured_ns_p50\": %.2f, \"generic_ns_p50\": %.2f, \"speedup\": %.4f, "
+           "\"speedup_p10\": %.4f, \"speedup_p90\": %.4f, \"pos_err_final\": [%.6g, %.6g]}\n",
+           total, PAIR_CHUNK, pairs, hz, p50[0], p50[1], p50[0] * 1e9 / hz, p50[1] * 1e9 / hz,
+           pct(ratio, (size_t)pairs, 0.5), pct(ratio, (size_t)pairs, 0.1),
+           pct(ratio, (size_t)pairs, 0.9), (double)ctrl[0].status.pos_err,
+           (double)ctrl[1].status.pos_err);
+    return 0;
+}
+
 int main(int argc, char **argv)
 {
     if (argc == 5 && strcmp(argv[1], "solvers") == 0) {
@@ -294,8 +373,11 @@ int main(int argc, char **argv)
         return cycle(atol(argv[2]), argc >= 4 ? argv[3] : "irb2000",
                      argc == 5 && strcmp(argv[4], "generic") == 0);
     }
+    if ((argc == 3 || argc == 4) && strcmp(argv[1], "cycle-pair") == 0) {
+        return cycle_pair(atol(argv[2]), argc == 4 ? argv[3] : "irb2000");
+    }
     fprintf(stderr, "usage: bench solvers ROBOT IN.bin OUT_PREFIX | bench cycle CYCLES [ROBOT "
-                    "[generic]]\n"
+                    "[generic]] | bench cycle-pair CYCLES [ROBOT]\n"
                     "(run by `make bench`; see host/lsvd/bench.py)\n");
     return 2;
 }

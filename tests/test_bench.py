@@ -43,3 +43,22 @@ def test_bench_f32_times_and_solves(root, tmp_path):
     )
     assert cyc["cycles"] == 5000 and cyc["ns_p50"] <= cyc["ns_p99"] <= cyc["ns_max"]
     assert 0 < cyc["budget_fraction_max"] and cyc["pos_err_final"] < 0.01
+
+
+def test_cycle_pair_times_both_kinematics_in_alternating_chunks(root):
+    """`bench-f32 cycle-pair`: the structured and the generic kinematics' controllers each run
+    the whole path (they end where a controller on it ends, and alike), and the speed-up it
+    reports lies among its own chunk pairs' ratios; fewer cycles than one chunk are refused."""
+    exe = root / "build" / "bench" / "bench-f32"
+    r = json.loads(
+        subprocess.run(
+            [str(exe), "cycle-pair", "9000"], capture_output=True, text=True, check=True
+        ).stdout
+    )
+    assert r["chunk"] == 2000 and r["pairs"] == 4 and r["cycles"] == 8000
+    assert 0 < r["structured_cycles_p50"] and 0 < r["generic_cycles_p50"]
+    assert 0 < r["speedup_p10"] <= r["speedup"] <= r["speedup_p90"]
+    ours, generic = r["pos_err_final"]
+    assert ours < 0.01 and abs(ours - generic) < 1e-5
+    few = subprocess.run([str(exe), "cycle-pair", "1999"], capture_output=True, text=True)
+    assert few.returncode == 2 and "at least 2000 cycles" in few.stderr

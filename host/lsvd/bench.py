@@ -231,20 +231,19 @@ def side_by_side(
     J: np.ndarray,
     solvers: dict[str, dict[str, Any]],
 ) -> dict[str, float]:
-    """The structured kinematics against the generic ones in one run, alternately: lsvd_from_q
-    (the solver rows), the controller step (p50 of `cycles` steps, seven runs each, alternating),
+    """The structured kinematics against the generic ones in one run: lsvd_from_q (the solver
+    rows); the controller step, both kinematics in one process (``bench-f32 cycle-pair``) in
+    alternating chunks of 2,000 steps each, five such processes of `cycles` steps per variant;
     and the batched Python lsvd_solve from joint angles against numpy.linalg.solve on the
-    Jacobian it is given, N = 20,000 (nine each, alternating). The times are the medians of the
-    runs; the speed-ups are the medians of the ratios of each pair of neighbouring runs. This
-    shared machine switches for seconds at a time between two speeds (the step's p50 about 370
-    and about 560 cycles, within one process), which slow both variants alike: a pair's ratio
-    holds in either, where the ratio of two medians does not when the switch falls between the
-    runs of one variant and those of the other."""
-    steps: dict[str, list[float]] = {"structured": [], "generic": []}
-    for _ in range(7):
-        for kind, extra in (("structured", []), ("generic", ["generic"])):
-            r = _run([str(BIN / "bench-f32"), "cycle", str(cycles), robot, *extra])
-            steps[kind].append(r["ns_p50"])
+    Jacobian it is given, N = 20,000, nine runs each, alternating. This shared machine switches
+    for seconds at a time between two speeds (the step's p50 about 370 and about 590 cycles,
+    within one process), which slow both variants about alike. A chunk pair lasts about a
+    millisecond, so both of its chunks ran at one speed: the step's speed-up is the median over
+    the processes of each one's median chunk-pair ratio, and its times the medians of the
+    processes' p50s. The batched call's speed-up is the median of the ratios of each pair of
+    neighbouring runs (a ratio of two medians is wrong when the switch falls between the runs of
+    one variant and those of the other), its times the medians of the runs."""
+    pairs = [_run([str(BIN / "bench-f32"), "cycle-pair", str(cycles), robot]) for _ in range(5)]
     n = min(20_000, len(q))
     ours: list[float] = []
     theirs: list[float] = []
@@ -258,16 +257,17 @@ def side_by_side(
     out = {
         "from_q_ns": solvers["lsvd_from_q_f32"]["ns_median"],
         "from_q_generic_ns": solvers["lsvd_from_q_generic_f32"]["ns_median"],
-        "step_ns_p50": float(np.median(steps["structured"])),
-        "step_generic_ns_p50": float(np.median(steps["generic"])),
+        "step_ns_p50": float(np.median([r["structured_ns_p50"] for r in pairs])),
+        "step_generic_ns_p50": float(np.median([r["generic_ns_p50"] for r in pairs])),
+        "step_pair_chunk": float(pairs[0]["chunk"]),
+        "step_speedup_p10": float(np.median([r["speedup_p10"] for r in pairs])),
+        "step_speedup_p90": float(np.median([r["speedup_p90"] for r in pairs])),
         "batched_n": float(n),
         "batched_lsvd_ns": float(np.median(ours)),
         "batched_numpy_solve_ns": float(np.median(theirs)),
     }
     out["from_q_speedup"] = out["from_q_generic_ns"] / out["from_q_ns"]
-    out["step_speedup"] = float(
-        np.median(np.array(steps["generic"]) / np.array(steps["structured"]))
-    )
+    out["step_speedup"] = float(np.median([r["speedup"] for r in pairs]))
     out["batched_speedup"] = float(np.median(np.array(theirs) / np.array(ours)))
     return out
 
@@ -323,13 +323,14 @@ def markdown(out: dict[str, Any]) -> str:
     if side is not None:
         rows += [
             "",
-            f"Side by side in this run (the goals in brackets; times are medians of the runs, "
-            f"the step's and the batched call's ratios the medians of each pair of runs' "
-            f"ratios): `lsvd_from_q` {side['from_q_ns']:.0f} ns with the structured kinematics "
-            f"against {side['from_q_generic_ns']:.0f} ns with the generic ones, "
-            f"{side['from_q_speedup']:.2f}x (2.5x); the controller step, p50 "
+            f"Side by side in this run (the goals in brackets; times are medians of the runs; "
+            f"the step's ratio is that of chunk pairs in one process, the batched call's the "
+            f"median of each pair of runs' ratios): `lsvd_from_q` {side['from_q_ns']:.0f} ns "
+            f"with the structured kinematics against {side['from_q_generic_ns']:.0f} ns with the "
+            f"generic ones, {side['from_q_speedup']:.2f}x (2.5x); the controller step, p50 "
             f"{side['step_ns_p50']:.0f} against {side['step_generic_ns_p50']:.0f} ns, "
-            f"{side['step_speedup']:.2f}x (2.5x); the batched Python `kernel.lsvd_solve` from "
+            f"{side['step_speedup']:.2f}x (2.5x; chunk pairs p10 {side['step_speedup_p10']:.2f}x, "
+            f"p90 {side['step_speedup_p90']:.2f}x); the batched Python `kernel.lsvd_solve` from "
             f"joint angles, N = {side['batched_n']:.0f}, {side['batched_lsvd_ns']:.0f} ns per "
             f"configuration against {side['batched_numpy_solve_ns']:.0f} ns for "
             f"`numpy.linalg.solve` on the Jacobian it is given, {side['batched_speedup']:.2f}x "
