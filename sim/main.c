@@ -175,6 +175,20 @@ static int configure(settings *st, int method, lsvd_controller_config *config)
         }
         config->path.omega = (real_t)st->path_omega;
         config->path.from_rest = st->path_from_rest != 0;
+        {
+            /* the controller's bounds on the period (controller.h), said in the options' terms */
+            const double period = 6.283185307179586 * st->rate / st->path_omega;
+            if (!(period >= 2.0 && period <= LSVD_PATH_PERIOD_MAX)) {
+                char why[240];
+                snprintf(why, sizeof why,
+                         "--path-omega %g at --rate-hz %g gives a path period of %.3g samples; "
+                         "it must be 2 to %.0f samples (omega from %.3g to %.4g rad/s)",
+                         st->path_omega, st->rate, period, LSVD_PATH_PERIOD_MAX,
+                         6.283185307179586 * st->rate / LSVD_PATH_PERIOD_MAX,
+                         3.141592653589793 * st->rate);
+                return fail_usage("%s", why);
+            }
+        }
         break;
     }
     default:
@@ -289,7 +303,8 @@ int main(int argc, char **argv)
          "line: p(t) = p0 + v sin(omega t) / omega, v in m/s, orientation\nheld (the paper's "
          "path is 0.05,0.2,0.2 with omega pi/2)"},
         {NULL, "path-omega", "W", OPT_NUMBER, &st.path_omega, 0, 1e3, true,
-         "line: omega, rad/s (1.5707963: out and back in 2 s)"},
+         "line: omega, rad/s (1.5707963: out and back in 2 s); up to\npi --rate-hz, "
+         "a period of two samples"},
         {NULL, "path-from-rest", NULL, OPT_FLAG, &st.path_from_rest, 0, 0, false,
          "line: start at rest, p0 + v (1 - cos(omega t)) / omega"},
         {NULL, "target-timeout", "N", OPT_COUNT, &st.target_timeout, 1, 1e6, false,

@@ -218,9 +218,10 @@ def test_a_killed_host_makes_the_robot_hold_and_a_new_host_takes_over():
             # take over from where the robot stands
             T = kernel.forward("irb2000", held)
             start = (cycles[-1].counter + 1) & 0xFF
+            got = []
             for k in range(140):
                 host.send_target((start + k) & 0xFF, T[:3, 3], T[:3, :3], np.zeros(6))
-                got = host.poll(1 / 140)
+                got += host.poll(1 / 140)  # a poll this short may see no cycle on a loaded host
             assert got and got[-1].fault == 0
             codes = [e.code for e in host.counters.emcy]
         summary = sim.stop()

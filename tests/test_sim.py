@@ -241,6 +241,14 @@ def test_plant_options_servo_lag_encoder_and_contact(tmp_path):
         (["--q0-deg", "0,0,0,0,0,0"], "outside its limits"),
         (["--bogus"], "unknown option"),
         (["--log", "/nonexistent/dir/x.csv"], "cannot write the log"),
+        (
+            ["--scenario", "line", "--path-velocity", "0.1,0,0", "--path-omega", "500"],
+            "a path period of 1.76 samples; it must be 2 to 8388608 samples",
+        ),
+        (
+            ["--scenario", "line", "--path-velocity", "0.1,0,0", "--path-omega", "1e-5"],
+            "(omega from 0.000105 to 439.8 rad/s)",
+        ),
     ],
 )
 def test_bad_arguments_are_reported(args, message):

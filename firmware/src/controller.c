@@ -11,6 +11,7 @@
 #include "cold.h"
 
 #define DEG_R     LSVD_R(0.017453292519943295)
+#define TWO_PI    LSVD_R(6.283185307179586)
 #define LIMIT_TOL LSVD_R(1e-4) /* rad: current_angle may sit this far outside a limit */
 
 /* Preset-specific defaults; every other preset takes the first row's. */
@@ -165,6 +166,8 @@ LSVD_COLD static void derive_bounds(lsvd_controller *ctrl)
 LSVD_COLD int lsvd_controller_init(lsvd_controller *ctrl, const lsvd_controller_config *config)
 {
     lsvd_params params;
+    real_t dt;
+    real_t period = LSVD_R(0.0);
     if (ctrl == NULL || config == NULL || !positive(config->gain) || !positive(config->rate_hz) ||
         !non_negative(config->step_max) || !non_negative(config->target_jump_max) ||
         !non_negative(config->target_turn_max) || !non_negative(config->tool_speed_max) ||
@@ -183,10 +186,18 @@ LSVD_COLD int lsvd_controller_init(lsvd_controller *ctrl, const lsvd_controller_
     if (lsvd_params_init(&params, config->eps) != LSVD_OK) {
         return LSVD_ERR_ARGUMENT;
     }
+    dt = LSVD_R(1.0) / config->rate_hz;
+    if (config->source == LSVD_TARGET_PATH) {
+        period = TWO_PI / (config->path.omega * dt);
+        if (!(period >= LSVD_R(2.0) && period <= (real_t)LSVD_PATH_PERIOD_MAX)) {
+            return LSVD_ERR_ARGUMENT;
+        }
+    }
     memset(ctrl, 0, sizeof *ctrl);
     ctrl->params = params;
     ctrl->config = *config;
-    ctrl->dt = LSVD_R(1.0) / config->rate_hz;
+    ctrl->dt = dt;
+    ctrl->path_period = period;
     derive_bounds(ctrl);
     ctrl->initialised = true;
     return 0;
@@ -590,6 +601,7 @@ int lsvd_controller_step(lsvd_controller *ctrl, const real_t current_angle[6], r
     real_t(*Rd)[3];
     real_t q[6];
     real_t scale;
+    real_t path_t = LSVD_R(0.0);
     bool exact;
     bool blended;
     int i;
@@ -611,6 +623,16 @@ int lsvd_controller_step(lsvd_controller *ctrl, const real_t current_angle[6], r
     ctrl->status.cycle = ctrl->status.cycle + 1u;
     ctrl->status.limited = 0u;
     ctrl->status.t = (real_t)(ctrl->status.cycle - 1u) * ctrl->dt;
+    if (cfg->source == LSVD_TARGET_PATH) {
+        /* the path's time within its period, from a count of samples that stays exact: whole
+         * samples, less the period once per period (exact by Sterbenz's lemma, the count being
+         * within [period, 2 period]); its sine's argument stays below 2 pi */
+        path_t = ctrl->path_sample * ctrl->dt;
+        ctrl->path_sample = ctrl->path_sample + LSVD_R(1.0);
+        if (ctrl->path_sample >= ctrl->path_period) {
+            ctrl->path_sample = ctrl->path_sample - ctrl->path_period;
+        }
+    }
     if (current_angle == NULL || current_force == NULL || !all_finite(current_angle, 6) ||
         !all_finite(current_force, 6)) {
         return hold(ctrl, current_angle, next_angle, LSVD_CTRL_ERR_INVALID_INPUT);
@@ -661,7 +683,7 @@ int lsvd_controller_step(lsvd_controller *ctrl, const real_t current_angle[6], r
             memcpy(ctrl->R0, pose.tool, sizeof ctrl->R0);
             ctrl->started = true;
         }
-        lsvd_path_eval(&cfg->path, ctrl->status.t, ctrl->p0, pd, xdot);
+        lsvd_path_eval(&cfg->path, path_t, ctrl->p0, pd, xdot);
         xdot[3] = xdot[4] = xdot[5] = LSVD_R(0.0);
         Rd = ctrl->R0;
     } else {

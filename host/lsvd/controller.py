@@ -58,11 +58,12 @@ class Status:
 
     ``cycle``: steps so far, the last one included. ``fault``: the last step's return code (OK or
     an ERR_*). ``regions``: the singular regions of the last solved sample (``kernel.REGION_*``
-    bits). ``limited``: the LIMIT_* bits of the limits that shaped the last command. ``t``: path
-    time of the last sample, (cycle - 1) / rate_hz, s. ``pos_err``: |p_d - p|, m. ``ori_err``:
-    |e_o| with e_o = 1/2 (n x n_d + s x s_d + a x a_d), the sine of the orientation error (about
-    rad when small). ``position``: ``(3,)`` tool point p at current_angle, m, base frame.
-    ``qdot``: ``(6,)`` joint rates commanded after the limits, rad/s (m/s for a prismatic
+    bits). ``limited``: the LIMIT_* bits of the limits that shaped the last command. ``t``: time of
+    the last sample since the first, (cycle - 1) / rate_hz, s (a float of the firmware's
+    precision; the path's own time is counted within its period). ``pos_err``: |p_d - p|, m.
+    ``ori_err``: |e_o| with e_o = 1/2 (n x n_d + s x s_d + a x a_d), the sine of the orientation
+    error (about rad when small). ``position``: ``(3,)`` tool point p at current_angle, m, base
+    frame. ``qdot``: ``(6,)`` joint rates commanded after the limits, rad/s (m/s for a prismatic
     joint). ``twist``: ``(6,)`` J(current_angle) qdot, the tool twist ``[v; w]`` commanded, m/s
     and rad/s. After a fault ``qdot`` and ``twist`` are zero; the fields the step did not reach
     keep their earlier values.

@@ -442,6 +442,63 @@ static void test_controller(void)
     lsvd_controller_bind(NULL);
 }
 
+/* The path's time is counted within its period (controller.h): what a controller commands does
+ * not depend on how many samples it has run, and the periods it refuses. */
+static void test_path_period(void)
+{
+    static lsvd_controller fresh;
+    static lsvd_controller old;
+    lsvd_controller_config cfg;
+    const double rate = 140.0;
+    vect6 q[2] = {
+        {LSVD_R(0.0), LSVD_R(2.0943951), LSVD_R(-1.0471976), LSVD_R(0.0), LSVD_R(0.0), LSVD_R(0.0)},
+        {LSVD_R(0.0), LSVD_R(2.0943951), LSVD_R(-1.0471976), LSVD_R(0.0), LSVD_R(0.0),
+         LSVD_R(0.0)}};
+    vect6 force = {LSVD_R(0.0), LSVD_R(0.0), LSVD_R(0.0), LSVD_R(0.0), LSVD_R(0.0), LSVD_R(0.0)};
+    int same = 1;
+    int within = 1;
+    int i;
+    CHECK(lsvd_controller_config_init(&cfg, "irb2000") == 0, "config");
+    /* a period of fewer than two samples, or of more than LSVD_PATH_PERIOD_MAX, is refused */
+    cfg.path.omega = (real_t)(PI * rate * 1.01);
+    CHECK(lsvd_controller_init(&fresh, &cfg) == LSVD_ERR_ARGUMENT && !fresh.initialised,
+          "omega above half the sampling rate refused");
+    cfg.path.omega = (real_t)(PI * rate * 0.99);
+    CHECK(lsvd_controller_init(&fresh, &cfg) == 0, "just below half the sampling rate");
+    cfg.path.omega = (real_t)(2.0 * PI * rate / LSVD_PATH_PERIOD_MAX * 0.99);
+    CHECK(lsvd_controller_init(&old, &cfg) == LSVD_ERR_ARGUMENT && !old.initialised,
+          "a period above LSVD_PATH_PERIOD_MAX refused");
+    cfg.path.omega = (real_t)(2.0 * PI * rate / LSVD_PATH_PERIOD_MAX * 1.01);
+    CHECK(lsvd_controller_init(&old, &cfg) == 0, "just below LSVD_PATH_PERIOD_MAX");
+    cfg.source = LSVD_TARGET_STREAM;
+    cfg.path.omega = (real_t)(PI * rate * 4.0);
+    CHECK(lsvd_controller_init(&old, &cfg) == 0, "a stream ignores the path");
+
+    /* the paper's path (a period of 560 samples) from the paper's pose, twice: once fresh, once
+     * as if 2^26 samples (133 hours) had gone by, where (cycle - 1) dt is a float a quarter of
+     * a second apart from its neighbours; both command the same, sample for sample */
+    CHECK(lsvd_controller_config_init(&cfg, "irb2000") == 0, "config");
+    CHECK(lsvd_controller_init(&fresh, &cfg) == 0 && lsvd_controller_init(&old, &cfg) == 0,
+          "two controllers");
+    old.status.cycle = (1u << 26) - 1u;
+    for (i = 0; i < 3 * 560 + 7; ++i) {
+        vect6 next[2];
+        const int rc_fresh = lsvd_controller_step(&fresh, q[0], next[0], force);
+        const int rc_old = lsvd_controller_step(&old, q[1], next[1], force);
+        same = same && rc_fresh == LSVD_CTRL_OK && rc_old == LSVD_CTRL_OK &&
+               memcmp(next[0], next[1], sizeof next[0]) == 0;
+        within =
+            within && fresh.path_sample >= LSVD_R(0.0) && fresh.path_sample < fresh.path_period;
+        memcpy(q[0], next[0], sizeof q[0]);
+        memcpy(q[1], next[1], sizeof q[1]);
+    }
+    CHECK(same, "the same commands after 2^26 samples");
+    CHECK(within && fresh.path_period == LSVD_R(560.0) && fresh.path_sample == LSVD_R(7.0),
+          "the path's count wraps at its period: %g of %g", (double)fresh.path_sample,
+          (double)fresh.path_period);
+    CHECK(fresh.status.pos_err < LSVD_R(0.02), "and tracks: %g", (double)fresh.status.pos_err);
+}
+
 /* The target checks and the Cartesian limits of a streaming controller (controller.h). */
 static void test_stream_limits(void)
 {
@@ -661,6 +718,7 @@ int main(void)
 {
     test_comparison_methods();
     test_controller();
+    test_path_period();
     test_stream_limits();
     test_node();
     test_pose();

@@ -55,10 +55,10 @@
  * changed the step, one lsvd_pose_twist (the step's tool twist); DLSI, pinv, WDLS and Servo add
  * the generic frames and J. Bounded, no loops that depend on data except the DLSI/pinv reference
  * solvers' fixed sweep bound. `make flops` counts the whole step per preset (docs/algorithm.md):
- * on the irb2000's paper scenario 366 flops on average and 560 at most with the local inverse
+ * on the irb2000's paper scenario 369 flops on average and 563 at most with the local inverse
  * (the generic kinematics add 922), about 11,400 with DLSI or pinv; the phases' shares are in
  * docs/algorithm.md. Memory: the controller is
- * 1,184 bytes in the float build (its robot's constants included); on a Cortex-M4F its stack is
+ * 1,192 bytes in the float build (its robot's constants included); on a Cortex-M4F its stack is
  * 680 bytes measured with the local inverse (the other methods' frames and J, and the blend of
  * the motion limit, are in frames of their own) and at most 1,996 by GCC's call graph, through
  * the Servo method's generic frames (docs/platforms.md).
@@ -168,7 +168,9 @@ typedef struct {
     int fault;          /* the last return code */
     int regions;        /* LSVD_REGION_* of this sample */
     uint8_t limited;    /* LSVD_LIMIT_* of this sample */
-    real_t t;           /* path time of this sample, s */
+    real_t t;           /* time of this sample since the first, (cycle - 1) dt, s (float: its
+                           resolution falls to about dt after some 18 hours at 140 Hz; the
+                           path's own time, path_sample dt, stays within one period) */
     real_t pos_err;     /* |p_d - p|, m */
     real_t ori_err;     /* |e_o| (dimensionless) */
     real_t position[3]; /* tool position p at current_angle, m */
@@ -186,7 +188,9 @@ typedef struct {
     lsvd_params params;
     real_t dt;
     bool initialised;
-    bool started; /* path: p0/R0 taken at the first call */
+    bool started;       /* path: p0/R0 taken at the first call */
+    real_t path_sample; /* path: samples into its current period, 0 <= path_sample < path_period */
+    real_t path_period; /* path: samples per period, 2 pi / (omega dt) */
     real_t p0[3];
     real_t R0[3][3];
     bool have_target;    /* stream: a target has arrived */
@@ -218,6 +222,11 @@ typedef struct {
     real_t tool_limit_sq[4]; /* and squared */
 } lsvd_controller;
 
+/* The longest path period a controller runs, in samples (2^23: 16.6 hours at 140 Hz). The path's
+ * time is counted in samples within its current period, so that its phase keeps the resolution
+ * of the first period (and lsvd_sincos its reduced range) however long the controller runs. */
+#define LSVD_PATH_PERIOD_MAX 8388608.0
+
 /* The defaults for a preset (robot.h): lsvd, eps 0.04, K = 20, 140 Hz, the paper's path (the
  * Zebra-0 path and the 1 degree step limit for "zebra0"), stream timeout 3 cycles, the Cartesian
  * limits of the fields above. config out (cleared, then filled); preset in, a preset's name.
@@ -230,7 +239,9 @@ int lsvd_controller_config_init(lsvd_controller_config *config, const char *pres
  *   ctrl    out: on success cleared, then set (all its previous state is lost).
  *   config  in: copied; its robot finished.
  * Returns LSVD_OK or LSVD_ERR_ARGUMENT: NULL; eps, gain or rate_hz (for a path source also
- * path.omega) not finite and > 0; a limit negative or not finite; target_timeout_cycles 0; a
+ * path.omega) not finite and > 0; for a path source, a period 2 pi / (path.omega dt) outside 2 to
+ * LSVD_PATH_PERIOD_MAX samples (faster than half the sampling rate, or slower than 16 hours at
+ * 140 Hz); a limit negative or not finite; target_timeout_cycles 0; a
  * method beyond LSVD_CTRL_SERVO; wdls_lambda not finite and > 0; servo thresholds not finite
  * with 0 < servo_lower < servo_hard_stop; servo_leaving not finite and >= 1. A refused configuration leaves ctrl untouched (a running
  * controller keeps running as it was). O(1). Memory: state in *ctrl only.
