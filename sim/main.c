@@ -178,13 +178,13 @@ static int configure(settings *st, int method, lsvd_controller_config *config)
         {
             /* the controller's bounds on the period (controller.h), said in the options' terms */
             const double period = 6.283185307179586 * st->rate / st->path_omega;
-            if (!(period >= 2.0 && period <= LSVD_PATH_PERIOD_MAX)) {
+            if (!(period >= 2.0 && period <= (double)LSVD_PATH_PERIOD_MAX)) {
                 char why[240];
                 snprintf(why, sizeof why,
                          "--path-omega %g at --rate-hz %g gives a path period of %.3g samples; "
                          "it must be 2 to %.0f samples (omega from %.3g to %.4g rad/s)",
-                         st->path_omega, st->rate, period, LSVD_PATH_PERIOD_MAX,
-                         6.283185307179586 * st->rate / LSVD_PATH_PERIOD_MAX,
+                         st->path_omega, st->rate, period, (double)LSVD_PATH_PERIOD_MAX,
+                         6.283185307179586 * st->rate / (double)LSVD_PATH_PERIOD_MAX,
                          3.141592653589793 * st->rate);
                 return fail_usage("%s", why);
             }

@@ -189,7 +189,7 @@ LSVD_COLD int lsvd_controller_init(lsvd_controller *ctrl, const lsvd_controller_
     dt = LSVD_R(1.0) / config->rate_hz;
     if (config->source == LSVD_TARGET_PATH) {
         period = TWO_PI / (config->path.omega * dt);
-        if (!(period >= LSVD_R(2.0) && period <= (real_t)LSVD_PATH_PERIOD_MAX)) {
+        if (!(period >= LSVD_R(2.0) && period <= LSVD_PATH_PERIOD_MAX)) {
             return LSVD_ERR_ARGUMENT;
         }
     }

@@ -465,10 +465,10 @@ static void test_path_period(void)
           "omega above half the sampling rate refused");
     cfg.path.omega = (real_t)(PI * rate * 0.99);
     CHECK(lsvd_controller_init(&fresh, &cfg) == 0, "just below half the sampling rate");
-    cfg.path.omega = (real_t)(2.0 * PI * rate / LSVD_PATH_PERIOD_MAX * 0.99);
+    cfg.path.omega = (real_t)(2.0 * PI * rate / (double)LSVD_PATH_PERIOD_MAX * 0.99);
     CHECK(lsvd_controller_init(&old, &cfg) == LSVD_ERR_ARGUMENT && !old.initialised,
           "a period above LSVD_PATH_PERIOD_MAX refused");
-    cfg.path.omega = (real_t)(2.0 * PI * rate / LSVD_PATH_PERIOD_MAX * 1.01);
+    cfg.path.omega = (real_t)(2.0 * PI * rate / (double)LSVD_PATH_PERIOD_MAX * 1.01);
     CHECK(lsvd_controller_init(&old, &cfg) == 0, "just below LSVD_PATH_PERIOD_MAX");
     cfg.source = LSVD_TARGET_STREAM;
     cfg.path.omega = (real_t)(PI * rate * 4.0);

@@ -225,7 +225,7 @@ typedef struct {
 /* The longest path period a controller runs, in samples (2^23: 16.6 hours at 140 Hz). The path's
  * time is counted in samples within its current period, so that its phase keeps the resolution
  * of the first period (and lsvd_sincos its reduced range) however long the controller runs. */
-#define LSVD_PATH_PERIOD_MAX 8388608.0
+#define LSVD_PATH_PERIOD_MAX LSVD_R(8388608.0)
 
 /* The defaults for a preset (robot.h): lsvd, eps 0.04, K = 20, 140 Hz, the paper's path (the
  * Zebra-0 path and the 1 degree step limit for "zebra0"), stream timeout 3 cycles, the Cartesian
