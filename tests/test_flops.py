@@ -190,3 +190,37 @@ def test_the_phase_table_is_what_the_tool_counts(root, flops):
         kernel = result.get(f"{robot}_worst", result["scara_worst"])
         assert 0 < inverse[0] <= inverse[1] <= kernel + 12, robot  # v_w: 12 flops
         assert all(largest <= result[f"cycle_{robot}_max"] for _, largest in phases)
+
+
+def test_the_lean_cycle_table_is_what_the_tool_counts(root, flops):
+    """The table of the exact cycles (docs/algorithm.md: no singular region, no limit acting) is
+    what the tool printed; there are such cycles on every preset's bent-wrist path, their median
+    is at most their largest, which is at most the path's worst, and an exact cycle costs no more
+    than a cycle of the default path at its worst."""
+    printed = {
+        r[1]: [int(x) for x in r[2:7]]
+        for r in (ln.split() for ln in flops.stdout.splitlines() if ln.startswith("lean "))
+        if r[1] != "robot"
+    }
+    result = json.loads(flops.stdout.strip().splitlines()[-1])
+    text = (root / "docs" / "algorithm.md").read_text()
+    table = text[text.index("| robot | exact cycles |") :].split("\n\n", 1)[0]
+    rows = [[c.strip() for c in r.strip("|").split("|")] for r in table.splitlines()[2:]]
+    assert (
+        {r[0] for r in rows}
+        == set(printed)
+        == {"irb2000", "zebra0", "scara", "puma560", "irb140", "kr5"}
+    )
+    for r in rows:
+        assert [int(c) for c in r[1:]] == printed[r[0]], r[0]
+    for robot, (exact, median, largest, path_max, goal) in printed.items():
+        lean = result[f"lean_{robot}"]
+        assert (lean["exact"], lean["median"], lean["max"], lean["path_max"]) == (
+            exact,
+            median,
+            largest,
+            path_max,
+        )
+        assert exact > 0 and 0 < median <= largest <= path_max, robot
+        assert largest <= result[f"cycle_{robot}_max"], robot
+        assert goal == result[f"cycle_{robot}_goal"], robot

@@ -9,6 +9,7 @@
  * else 3 if the worst whole control cycle of a preset is above its goal (300 flops, 350 on the
  * industrial arms). The last line of output is one JSON object.
  */
+#include <algorithm>
 #include <cstdint>
 #include <cstdio>
 #include <cstring>
@@ -105,17 +106,22 @@ namespace
 {
 
 /* The flops of lsvd_controller_step over 1120 cycles (8 s) of a preset's default path from its
- * home pose, with one method and the structured or the generic kinematics: the worst cycle, the
- * mean, and the kinematics and factors alone at the home pose (lsvd_pose_eval, or
- * lsvd_pose_eval_generic). */
+ * home pose (joint 5 bent by wrist_bend_deg more), with one method and the structured or the
+ * generic kinematics: the worst cycle, the mean, and the kinematics and factors alone at the
+ * start (lsvd_pose_eval, or lsvd_pose_eval_generic); and the exact cycles among them, whose step
+ * met no singular region and no limit. */
 struct CycleCount {
     unsigned long long worst, construction;
     double mean;
     double phase_mean[LSVD_PHASES]; /* per phase (LSVD_PHASE_*): the mean and the largest */
     unsigned long long phase_max[LSVD_PHASES];
+    int exact;                       /* the exact cycles: how many, */
+    unsigned long long exact_median; /* their median (0 without any) */
+    unsigned long long exact_max;    /* and the largest */
 };
 
-CycleCount count_cycles(const char *preset, lsvd_ctrl_method method, bool generic)
+CycleCount count_cycles(const char *preset, lsvd_ctrl_method method, bool generic,
+                        double wrist_bend_deg = 0.0)
 {
     lsvd_controller_config cfg;
     static lsvd_controller ctrl;
@@ -130,6 +136,8 @@ CycleCount count_cycles(const char *preset, lsvd_ctrl_method method, bool generi
     for (int j = 0; j < 6; ++j) {
         const bool prismatic = (cfg.robot.prismatic >> j) & 1u;
         q[j] = prismatic ? home[j] : home[j] * real_t(0.017453292519943295);
+        if (j == 4)
+            q[j] = q[j] + real_t(wrist_bend_deg * 0.017453292519943295);
         force[j] = real_t(0.0);
     }
     lsvd_pose pose;
@@ -139,10 +147,11 @@ CycleCount count_cycles(const char *preset, lsvd_ctrl_method method, bool generi
     } else {
         lsvd_pose_eval(&cfg.robot, q, cfg.eps, &pose);
     }
-    CycleCount c{0, lsvd_flops, 0.0, {}, {}};
+    CycleCount c{0, lsvd_flops, 0.0, {}, {}, 0, 0, 0};
     unsigned long long sum = 0;
     double phase_sum[LSVD_PHASES] = {};
     const int n = 1120;
+    unsigned long long exact[n];
     for (int k = 0; k < n; ++k) {
         real_t next[6];
         lsvd_flops = 0;
@@ -152,6 +161,9 @@ CycleCount count_cycles(const char *preset, lsvd_ctrl_method method, bool generi
             mark = ~0ull;
         lsvd_controller_step(&ctrl, q, next, force);
         c.worst = lsvd_flops > c.worst ? lsvd_flops : c.worst;
+        if (ctrl.status.fault == LSVD_CTRL_OK && ctrl.status.regions == 0 &&
+            ctrl.status.limited == 0u)
+            exact[c.exact++] = lsvd_flops;
         sum += lsvd_flops;
         unsigned long long before = 0;
         for (int p = 0; p < LSVD_PHASES; ++p) {
@@ -166,6 +178,11 @@ CycleCount count_cycles(const char *preset, lsvd_ctrl_method method, bool generi
             q[j] = next[j];
     }
     c.mean = (double)sum / n;
+    if (c.exact > 0) {
+        std::sort(exact, exact + c.exact);
+        c.exact_median = exact[c.exact / 2];
+        c.exact_max = exact[c.exact - 1];
+    }
     for (int p = 0; p < LSVD_PHASES; ++p)
         c.phase_mean[p] = phase_sum[p] / n;
     return c;
@@ -266,6 +283,32 @@ static std::string cycle_per_robot(std::string &json)
     return above;
 }
 
+/* The lean cycle: each preset's default path from its home pose with joint 5 bent 45 degrees
+ * more, so that the wrist leaves its singular region, and the cycles of it whose step was exact
+ * (no singular region, no limit acting): what a cycle costs with nothing to clamp or to limit,
+ * beside the goal it is not judged by. */
+static void cycle_lean(std::string &json)
+{
+    std::printf("\nthe exact cycles (outside every region, no limit acting) of each default path "
+                "from\nthe home pose with joint 5 bent 45 degrees more, 1120 cycles:\n");
+    std::printf("lean  %-10s %8s %8s %8s %10s %6s\n", "robot", "exact", "median", "max", "path max",
+                "goal");
+    for (int r = 0; lsvd_robot_preset_name(r) != nullptr; ++r) {
+        const char *name = lsvd_robot_preset_name(r);
+        const bool industrial = std::strcmp(name, "puma560") == 0 ||
+                                std::strcmp(name, "irb140") == 0 || std::strcmp(name, "kr5") == 0;
+        const CycleCount c = count_cycles(name, LSVD_CTRL_LSVD, false, 45.0);
+        std::printf("lean  %-10s %8d %8llu %8llu %10llu %6d\n", name, c.exact, c.exact_median,
+                    c.exact_max, c.worst, industrial ? 350 : 300);
+        char buf[160];
+        std::snprintf(buf, sizeof buf,
+                      ", \"lean_%s\": {\"exact\": %d, \"median\": %llu, \"max\": %llu, "
+                      "\"path_max\": %llu}",
+                      name, c.exact, c.exact_median, c.exact_max, c.worst);
+        json += buf;
+    }
+}
+
 int main(int argc, char **argv)
 {
     long samples = 200000;
@@ -276,7 +319,9 @@ int main(int argc, char **argv)
                 "Counts the flops of the local SVD inverse by executing the firmware source\n"
                 "with a counting real_t, per preset, method and singular-region branch, and\n"
                 "prints them beside the paper's figures; then the whole control cycle of\n"
-                "every preset against its goal (300 flops, 350 on the industrial arms).\n"
+                "every preset against its goal (300 flops, 350 on the industrial arms), per\n"
+                "phase, and its exact cycles (no singular region, no limit acting) on the\n"
+                "default path with the wrist bent out of its singular region.\n"
                 "Exit status: 0 within both; 1 a count exceeds the paper's; 2 a bad\n"
                 "argument; 3 a preset's worst cycle is above its goal. The last line is a\n"
                 "JSON object.\n");
@@ -410,6 +455,7 @@ int main(int argc, char **argv)
     cycle_flops(json);
     const std::string above = cycle_per_robot(json);
     cycle_phases(json);
+    cycle_lean(json);
     std::snprintf(buf, sizeof buf, ", \"exceeds_paper\": %s, \"cycle_above_goal\": %s}",
                   exceeded ? "true" : "false", above.empty() ? "false" : "true");
     json += buf;
