@@ -10,6 +10,7 @@
 #include "lsvd/controller.h"
 #include "lsvd/kinematics.h"
 #include "lsvd/next_path_point.h"
+#include "lsvd/pose.h"
 #include "lsvd/lsvd.h"
 #include "lsvd/reference.h"
 #include "lsvd/robot.h"
@@ -442,6 +443,108 @@ static void test_controller(void)
     lsvd_controller_bind(NULL);
 }
 
+/* Every method of the controller (the local inverse and its elbow-restricted variant, DLSI,
+ * pinv, WDLS, Servo) on the paper's path from a pose outside every region; the generic
+ * kinematics' step against the structured one's; the steps that stop early. */
+#if defined(LSVD_REAL_DOUBLE)
+#define GENERIC_APART 1e-12 /* rad, after 280 samples of each (measured 9e-16; float 4e-7) */
+#else
+#define GENERIC_APART 1e-5
+#endif
+
+static void test_controller_methods(void)
+{
+    static lsvd_controller ctrl;
+    static lsvd_controller generic;
+    lsvd_controller_config cfg;
+    const vect6 start = {LSVD_R(0.3), LSVD_R(1.9), LSVD_R(-1.2),
+                         LSVD_R(0.2), LSVD_R(0.8), LSVD_R(0.1)};
+    vect6 force = {LSVD_R(0.0), LSVD_R(0.0), LSVD_R(0.0), LSVD_R(0.0), LSVD_R(0.0), LSVD_R(0.0)};
+    vect6 q;
+    vect6 qg;
+    vect6 next;
+    vect6 next_g;
+    double apart = 0.0;
+    int ok = 1;
+    int m;
+    int k;
+    for (m = 0; m < (int)LSVD_CTRL_METHOD_COUNT; ++m) {
+        double speed = 0.0;
+        ok = 1;
+        CHECK(lsvd_controller_config_init(&cfg, "irb2000") == 0, "config");
+        cfg.method = (lsvd_ctrl_method)m;
+        CHECK(lsvd_controller_init(&ctrl, &cfg) == 0, "init method %d", m);
+        memcpy(q, start, sizeof q);
+        for (k = 0; k < 280; ++k) {
+            const real_t *tw = ctrl.status.twist;
+            ok = ok && lsvd_controller_step(&ctrl, q, next, force) == LSVD_CTRL_OK;
+            speed = fmax(speed, sqrt((double)(tw[0] * tw[0] + tw[1] * tw[1] + tw[2] * tw[2])));
+            memcpy(q, next, sizeof q);
+        }
+        CHECK(ok && ctrl.status.pos_err < LSVD_R(0.001) && ctrl.status.regions == 0 &&
+                  speed <= (double)cfg.tool_speed_max,
+              "method %d follows the path: error %g m, speed %g m/s", m,
+              (double)ctrl.status.pos_err, speed);
+    }
+
+    /* the generic kinematics command what the structured ones do, to rounding */
+    CHECK(lsvd_controller_config_init(&cfg, "irb2000") == 0, "config");
+    CHECK(lsvd_controller_init(&ctrl, &cfg) == 0, "structured");
+    cfg.generic_kinematics = true;
+    CHECK(lsvd_controller_init(&generic, &cfg) == 0, "generic");
+    memcpy(q, start, sizeof q);
+    memcpy(qg, start, sizeof qg);
+    ok = 1;
+    for (k = 0; k < 280; ++k) {
+        int j;
+        ok = ok && lsvd_controller_step(&ctrl, q, next, force) == LSVD_CTRL_OK &&
+             lsvd_controller_step(&generic, qg, next_g, force) == LSVD_CTRL_OK;
+        for (j = 0; j < 6; ++j) {
+            apart = fmax(apart, fabs((double)(next[j] - next_g[j])));
+        }
+        memcpy(q, next, sizeof q);
+        memcpy(qg, next_g, sizeof qg);
+    }
+    CHECK(ok && apart < GENERIC_APART, "the generic kinematics' commands %g rad apart", apart);
+
+    /* a step without current_force holds */
+    memcpy(q, start, sizeof q);
+    CHECK(lsvd_controller_step(&ctrl, q, next, NULL) == LSVD_CTRL_ERR_INVALID_INPUT &&
+              memcmp(q, next, sizeof q) == 0,
+          "no force: hold");
+
+    /* a streamed target set before any sample measured the tool is checked at its first use:
+     * 10 cm from the tool is refused then, and the robot holds until a new one */
+    {
+        lsvd_pose pose;
+        lsvd_target t;
+        int r;
+        CHECK(lsvd_controller_config_init(&cfg, "irb2000") == 0, "config");
+        cfg.source = LSVD_TARGET_STREAM;
+        CHECK(lsvd_controller_init(&ctrl, &cfg) == 0, "stream");
+        lsvd_pose_eval(&cfg.robot, start, cfg.eps, &pose);
+        memset(&t, 0, sizeof t);
+        for (r = 0; r < 3; ++r) {
+            t.position[r] = pose.o6[r];
+            memcpy(t.rotation[r], pose.tool[r], sizeof t.rotation[r]);
+        }
+        t.position[0] = t.position[0] + LSVD_R(0.1);
+        CHECK(lsvd_controller_set_target(&ctrl, &t) == LSVD_CTRL_OK, "unchecked before a sample");
+        CHECK(lsvd_controller_step(&ctrl, q, next, force) == LSVD_CTRL_ERR_TARGET_JUMP &&
+                  memcmp(q, next, sizeof q) == 0,
+              "refused at its first use");
+        CHECK(lsvd_controller_step(&ctrl, q, next, force) == LSVD_CTRL_ERR_TARGET_TIMEOUT,
+              "and dropped");
+        /* a reading within the tolerance below a limit is at the limit */
+        cfg.limit_tolerance = LSVD_R(0.01);
+        CHECK(lsvd_controller_init(&ctrl, &cfg) == 0, "tolerance");
+        q[2] = cfg.robot.q_min[2] - LSVD_R(0.005);
+        CHECK(lsvd_controller_step(&ctrl, q, next, force) == LSVD_CTRL_ERR_TARGET_TIMEOUT &&
+                  next[2] == cfg.robot.q_min[2],
+              "clamped to the lower limit");
+    }
+}
+
 /* The path's time is counted within its period (controller.h): what a controller commands does
  * not depend on how many samples it has run, and the periods it refuses. */
 static void test_path_period(void)
@@ -719,6 +822,7 @@ int main(void)
     test_comparison_methods();
     test_controller();
     test_path_period();
+    test_controller_methods();
     test_stream_limits();
     test_node();
     test_pose();
