@@ -310,8 +310,9 @@ static int cycle(long cycles, const char *robot, bool generic)
  * PAIR_CHUNK steps each: a chunk of one, then a chunk of the other, each controller going on
  * along its own path. A chunk lasts about a millisecond, far shorter than the seconds for which
  * a shared machine changes speed, so the two chunks of a pair ran on the same machine: the
- * ratio of their medians holds whichever speed that was. Prints both variants' p50 over all
- * their steps and the median (p10, p90) of the pairs' ratios. */
+ * ratio of their medians holds whichever speed that was. The pairs alternate which variant
+ * runs first. Prints both variants' p50 over all their steps and the median (p10, p90; nearest
+ * rank) of the pairs' ratios. */
 #define PAIR_CHUNK 2000
 
 static int cycle_pair(long cycles, const char *robot)
@@ -340,7 +341,9 @@ static int cycle_pair(long cycles, const char *robot)
     }
     calibrate();
     for (p = 0; p < pairs; ++p) {
-        for (v = 0; v < 2; ++v) {
+        int turn;
+        for (turn = 0; turn < 2; ++turn) {
+            v = (int)(p & 1) ^ turn; /* the structured first in even pairs, second in odd ones */
             time_steps(&ctrl[v], q[v], PAIR_CHUNK, chunk);
             memcpy(all[v] + p * PAIR_CHUNK, chunk, sizeof chunk);
             qsort(chunk, PAIR_CHUNK, sizeof chunk[0], cmp);

@@ -175,20 +175,6 @@ static int configure(settings *st, int method, lsvd_controller_config *config)
         }
         config->path.omega = (real_t)st->path_omega;
         config->path.from_rest = st->path_from_rest != 0;
-        {
-            /* the controller's bounds on the period (controller.h), said in the options' terms */
-            const double period = 6.283185307179586 * st->rate / st->path_omega;
-            if (!(period >= 2.0 && period <= (double)LSVD_PATH_PERIOD_MAX)) {
-                char why[240];
-                snprintf(why, sizeof why,
-                         "--path-omega %g at --rate-hz %g gives a path period of %.3g samples; "
-                         "it must be 2 to %.0f samples (omega from %.3g to %.4g rad/s)",
-                         st->path_omega, st->rate, period, (double)LSVD_PATH_PERIOD_MAX,
-                         6.283185307179586 * st->rate / (double)LSVD_PATH_PERIOD_MAX,
-                         3.141592653589793 * st->rate);
-                return fail_usage("%s", why);
-            }
-        }
         break;
     }
     default:
@@ -205,6 +191,22 @@ static int configure(settings *st, int method, lsvd_controller_config *config)
     config->eps = (real_t)st->eps;
     config->gain = (real_t)st->gain;
     config->rate_hz = (real_t)st->rate;
+    if (config->source == LSVD_TARGET_PATH) {
+        /* the controller's bounds on the path's period (controller.h), by its own formula, said
+         * in the options' terms */
+        const double period =
+            (double)lsvd_path_period(&config->path, LSVD_R(1.0) / config->rate_hz);
+        if (!(period >= 2.0 && period <= (double)LSVD_PATH_PERIOD_MAX)) {
+            char why[240];
+            snprintf(why, sizeof why,
+                     "the path's omega %g rad/s at --rate-hz %g gives a period of %.8g samples; it "
+                     "must be 2 to %.0f samples (omega from %.3g to %.4g rad/s)",
+                     (double)config->path.omega, st->rate, period, (double)LSVD_PATH_PERIOD_MAX,
+                     6.283185307179586 * st->rate / (double)LSVD_PATH_PERIOD_MAX,
+                     3.141592653589793 * st->rate);
+            return fail_usage("%s", why);
+        }
+    }
     config->target_timeout_cycles = (uint32_t)st->target_timeout;
     set_if(&config->step_max, st->step_deg, DEG);
     set_if(&config->target_jump_max, st->target_jump, 1.0);

@@ -57,7 +57,12 @@ def test_cycle_pair_times_both_kinematics_in_alternating_chunks(root):
     )
     assert r["chunk"] == 2000 and r["pairs"] == 4 and r["cycles"] == 8000
     assert 0 < r["structured_cycles_p50"] and 0 < r["generic_cycles_p50"]
-    assert 0 < r["speedup_p10"] <= r["speedup"] <= r["speedup_p90"]
+    hz = r["counter_hz"]
+    assert abs(r["structured_ns_p50"] - r["structured_cycles_p50"] * 1e9 / hz) < 0.01
+    assert abs(r["generic_ns_p50"] - r["generic_cycles_p50"] * 1e9 / hz) < 0.01
+    # the generic kinematics execute ten times the flops (make flops): a ratio below 1 would be
+    # the two variants' results swapped, whatever the machine's load
+    assert 1 < r["speedup_p10"] <= r["speedup"] <= r["speedup_p90"]
     ours, generic = r["pos_err_final"]
     assert ours < 0.01 and abs(ours - generic) < 1e-5
     few = subprocess.run([str(exe), "cycle-pair", "1999"], capture_output=True, text=True)

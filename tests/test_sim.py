@@ -243,11 +243,20 @@ def test_plant_options_servo_lag_encoder_and_contact(tmp_path):
         (["--log", "/nonexistent/dir/x.csv"], "cannot write the log"),
         (
             ["--scenario", "line", "--path-velocity", "0.1,0,0", "--path-omega", "500"],
-            "a path period of 1.76 samples; it must be 2 to 8388608 samples",
+            "omega 500 rad/s at --rate-hz 140 gives a period of 1.759292 samples; it must be 2",
         ),
         (
             ["--scenario", "line", "--path-velocity", "0.1,0,0", "--path-omega", "1e-5"],
             "(omega from 0.000105 to 439.8 rad/s)",
+        ),
+        (["--rate-hz", "0.2"], "omega 1.5708 rad/s at --rate-hz 0.2 gives a period of 0.8"),
+        (
+            # 2 samples in double, just under 2 in the firmware's float: the sim says so
+            [
+                *("--scenario", "line", "--path-velocity", "0.1,0,0", "--rate-hz", "250"),
+                *("--path-omega", "785.3981633974483"),
+            ],
+            "gives a period of 1.9999999 samples",
         ),
     ],
 )

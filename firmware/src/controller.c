@@ -11,7 +11,6 @@
 #include "cold.h"
 
 #define DEG_R     LSVD_R(0.017453292519943295)
-#define TWO_PI    LSVD_R(6.283185307179586)
 #define LIMIT_TOL LSVD_R(1e-4) /* rad: current_angle may sit this far outside a limit */
 
 /* Preset-specific defaults; every other preset takes the first row's. */
@@ -188,7 +187,7 @@ LSVD_COLD int lsvd_controller_init(lsvd_controller *ctrl, const lsvd_controller_
     }
     dt = LSVD_R(1.0) / config->rate_hz;
     if (config->source == LSVD_TARGET_PATH) {
-        period = TWO_PI / (config->path.omega * dt);
+        period = lsvd_path_period(&config->path, dt);
         if (!(period >= LSVD_R(2.0) && period <= LSVD_PATH_PERIOD_MAX)) {
             return LSVD_ERR_ARGUMENT;
         }
@@ -198,6 +197,7 @@ LSVD_COLD int lsvd_controller_init(lsvd_controller *ctrl, const lsvd_controller_
     ctrl->config = *config;
     ctrl->dt = dt;
     ctrl->path_period = period;
+    ctrl->path_wrap = period - LSVD_R(1.0);
     derive_bounds(ctrl);
     ctrl->initialised = true;
     return 0;
@@ -624,13 +624,16 @@ int lsvd_controller_step(lsvd_controller *ctrl, const real_t current_angle[6], r
     ctrl->status.limited = 0u;
     ctrl->status.t = (real_t)(ctrl->status.cycle - 1u) * ctrl->dt;
     if (cfg->source == LSVD_TARGET_PATH) {
-        /* the path's time within its period, from a count of samples that stays exact: whole
-         * samples, less the period once per period (exact by Sterbenz's lemma, the count being
-         * within [period, 2 period]); its sine's argument stays below 2 pi */
+        /* the path's time within its period, from a count of samples that stays exact: one
+         * more sample, or, from path_wrap = period - 1 on, one more less the period, as one
+         * subtraction (exact by Sterbenz's lemma: the count is within [path_wrap, period));
+         * every count is a multiple of the period's last place below the period, so each sum
+         * is exact too. Its sine's argument stays below 2 pi. */
         path_t = ctrl->path_sample * ctrl->dt;
-        ctrl->path_sample = ctrl->path_sample + LSVD_R(1.0);
-        if (ctrl->path_sample >= ctrl->path_period) {
-            ctrl->path_sample = ctrl->path_sample - ctrl->path_period;
+        if (ctrl->path_sample >= ctrl->path_wrap) {
+            ctrl->path_sample = ctrl->path_sample - ctrl->path_wrap;
+        } else {
+            ctrl->path_sample = ctrl->path_sample + LSVD_R(1.0);
         }
     }
     if (current_angle == NULL || current_force == NULL || !all_finite(current_angle, 6) ||

@@ -21,6 +21,11 @@ void lsvd_path_zebra(lsvd_path *path)
     path->from_rest = false;
 }
 
+real_t lsvd_path_period(const lsvd_path *path, real_t dt)
+{
+    return LSVD_R(2.0) * PI_R / (path->omega * dt);
+}
+
 void lsvd_path_eval(const lsvd_path *path, real_t t, const real_t p0[3], real_t p[3], real_t v[3])
 {
     real_t sn;

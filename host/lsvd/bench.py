@@ -170,7 +170,8 @@ def main(argv: list[str] | None = None) -> int:
     cycle["flops_lsvd_kernel_worst"] = flops["pks_worst"]
     cycle["flops_cycle_max"] = flops["cycle_lsvd_max"]
     say("side by side: the structured and the generic kinematics ...")
-    side = side_by_side(args.robot, min(args.cycles, 200_000), q, x, J, solvers)
+    # cycle-pair times whole chunks of 2,000 steps per variant
+    side = side_by_side(args.robot, max(2_000, min(args.cycles, 200_000)), q, x, J, solvers)
     say(f"realtime scheduler, {args.realtime_s:g} s at 140 Hz ...")
     rt = _run(
         [

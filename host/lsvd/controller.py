@@ -114,7 +114,8 @@ class Controller:
     Raises TypeError for an unknown limit keyword, and ValueError for an unknown method,
     scenario or precision, an unknown preset name or a refused robot, and a configuration the
     firmware refuses (eps, gain or rate_hz not finite and > 0, a limit or ``step_max`` negative
-    or not finite: ``"the controller refused the configuration (code ...)"``).
+    or not finite, a path scenario whose period 2 pi rate_hz / omega is not 2 to 2^23
+    samples: ``"the controller refused the configuration (code ...)"``).
 
     Attribute ``rate_hz``: the sample rate, Hz.
     """

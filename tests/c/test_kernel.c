@@ -545,61 +545,89 @@ static void test_controller_methods(void)
     }
 }
 
-/* The path's time is counted within its period (controller.h): what a controller commands does
- * not depend on how many samples it has run, and the periods it refuses. */
+/* The path's time is counted within its period (controller.h): the count is n mod the period
+ * exactly, for a whole period, a fractional one and one just below a power of two (where a sum
+ * past the period would round); what a controller commands does not depend on how many samples
+ * it has run; and the periods it refuses, which leave a running controller as it was. */
 static void test_path_period(void)
 {
     static lsvd_controller fresh;
     static lsvd_controller old;
+    static lsvd_controller before;
     lsvd_controller_config cfg;
     const double rate = 140.0;
-    vect6 q[2] = {
-        {LSVD_R(0.0), LSVD_R(2.0943951), LSVD_R(-1.0471976), LSVD_R(0.0), LSVD_R(0.0), LSVD_R(0.0)},
-        {LSVD_R(0.0), LSVD_R(2.0943951), LSVD_R(-1.0471976), LSVD_R(0.0), LSVD_R(0.0),
-         LSVD_R(0.0)}};
+    /* periods of 560 samples (the paper's path), 879.6 (omega 1 rad/s), and about 2048 - 2e-4 */
+    const double omegas[3] = {PI / 2.0, 1.0, 2.0 * PI * rate / 2047.9998};
+    const vect6 home = {LSVD_R(0.0), LSVD_R(2.0943951), LSVD_R(-1.0471976),
+                        LSVD_R(0.0), LSVD_R(0.0),       LSVD_R(0.0)};
+    vect6 q[2];
+    vect6 next[2];
     vect6 force = {LSVD_R(0.0), LSVD_R(0.0), LSVD_R(0.0), LSVD_R(0.0), LSVD_R(0.0), LSVD_R(0.0)};
     int same = 1;
-    int within = 1;
     int i;
+    int w;
+    for (w = 0; w < 3; ++w) {
+        int exact = 1;
+        double period;
+        CHECK(lsvd_controller_config_init(&cfg, "irb2000") == 0, "config");
+        cfg.path.omega = (real_t)omegas[w];
+        CHECK(lsvd_controller_init(&fresh, &cfg) == 0, "omega %g", omegas[w]);
+        period = (double)fresh.path_period;
+        memcpy(q[0], home, sizeof q[0]);
+        for (i = 0; i < (int)(5.0 * period) + 7; ++i) {
+            const double want = fmod((double)i, period); /* the count before step i */
+            exact = exact && (double)fresh.path_sample == want;
+            (void)lsvd_controller_step(&fresh, q[0], next[0], force);
+            memcpy(q[0], next[0], sizeof q[0]);
+        }
+        CHECK(exact && fresh.path_sample < fresh.path_period,
+              "the count is n mod %.9g exactly, over five periods", period);
+    }
+    CHECK(fabs((double)fresh.path_period - 2047.9998) < 1e-3 && fresh.path_period < LSVD_R(2048.0),
+          "the third period is just below 2048: %.9g", (double)fresh.path_period);
+
+    /* the paper's path from the paper's pose, twice: once fresh, once as if 2^26 samples (133
+     * hours) had gone by, where (cycle - 1) dt is a float a quarter of a second apart from its
+     * neighbours; both command the same, sample for sample */
     CHECK(lsvd_controller_config_init(&cfg, "irb2000") == 0, "config");
-    /* a period of fewer than two samples, or of more than LSVD_PATH_PERIOD_MAX, is refused */
+    CHECK(lsvd_controller_init(&fresh, &cfg) == 0 && lsvd_controller_init(&old, &cfg) == 0,
+          "two controllers");
+    old.status.cycle = (1u << 26) - 1u;
+    memcpy(q[0], home, sizeof q[0]);
+    memcpy(q[1], home, sizeof q[1]);
+    for (i = 0; i < 3 * 560 + 7; ++i) {
+        const int rc_fresh = lsvd_controller_step(&fresh, q[0], next[0], force);
+        const int rc_old = lsvd_controller_step(&old, q[1], next[1], force);
+        same = same && rc_fresh == LSVD_CTRL_OK && rc_old == LSVD_CTRL_OK &&
+               memcmp(next[0], next[1], sizeof next[0]) == 0;
+        memcpy(q[0], next[0], sizeof q[0]);
+        memcpy(q[1], next[1], sizeof q[1]);
+    }
+    CHECK(same, "the same commands after 2^26 samples");
+    CHECK(fresh.path_period == LSVD_R(560.0) && fresh.path_sample == LSVD_R(7.0),
+          "the path's count wraps at its period: %g of %g", (double)fresh.path_sample,
+          (double)fresh.path_period);
+    CHECK(fresh.status.pos_err < LSVD_R(0.02), "and tracks: %g", (double)fresh.status.pos_err);
+
+    /* a period of fewer than two samples, or of more than LSVD_PATH_PERIOD_MAX, is refused and
+     * leaves the running controller as it was; a stream has no path to bound */
+    memcpy(&before, &fresh, sizeof before);
     cfg.path.omega = (real_t)(PI * rate * 1.01);
-    CHECK(lsvd_controller_init(&fresh, &cfg) == LSVD_ERR_ARGUMENT && !fresh.initialised,
-          "omega above half the sampling rate refused");
-    cfg.path.omega = (real_t)(PI * rate * 0.99);
-    CHECK(lsvd_controller_init(&fresh, &cfg) == 0, "just below half the sampling rate");
+    CHECK(lsvd_controller_init(&fresh, &cfg) == LSVD_ERR_ARGUMENT &&
+              memcmp(&before, &fresh, sizeof before) == 0,
+          "omega above half the sampling rate refused, the controller untouched");
     cfg.path.omega = (real_t)(2.0 * PI * rate / (double)LSVD_PATH_PERIOD_MAX * 0.99);
-    CHECK(lsvd_controller_init(&old, &cfg) == LSVD_ERR_ARGUMENT && !old.initialised,
-          "a period above LSVD_PATH_PERIOD_MAX refused");
+    CHECK(lsvd_controller_init(&fresh, &cfg) == LSVD_ERR_ARGUMENT &&
+              memcmp(&before, &fresh, sizeof before) == 0,
+          "a period above LSVD_PATH_PERIOD_MAX refused, the controller untouched");
+    CHECK(lsvd_controller_step(&fresh, q[0], next[0], force) == LSVD_CTRL_OK, "it runs on");
+    cfg.path.omega = (real_t)(PI * rate * 0.99);
+    CHECK(lsvd_controller_init(&old, &cfg) == 0, "just below half the sampling rate");
     cfg.path.omega = (real_t)(2.0 * PI * rate / (double)LSVD_PATH_PERIOD_MAX * 1.01);
     CHECK(lsvd_controller_init(&old, &cfg) == 0, "just below LSVD_PATH_PERIOD_MAX");
     cfg.source = LSVD_TARGET_STREAM;
     cfg.path.omega = (real_t)(PI * rate * 4.0);
     CHECK(lsvd_controller_init(&old, &cfg) == 0, "a stream ignores the path");
-
-    /* the paper's path (a period of 560 samples) from the paper's pose, twice: once fresh, once
-     * as if 2^26 samples (133 hours) had gone by, where (cycle - 1) dt is a float a quarter of
-     * a second apart from its neighbours; both command the same, sample for sample */
-    CHECK(lsvd_controller_config_init(&cfg, "irb2000") == 0, "config");
-    CHECK(lsvd_controller_init(&fresh, &cfg) == 0 && lsvd_controller_init(&old, &cfg) == 0,
-          "two controllers");
-    old.status.cycle = (1u << 26) - 1u;
-    for (i = 0; i < 3 * 560 + 7; ++i) {
-        vect6 next[2];
-        const int rc_fresh = lsvd_controller_step(&fresh, q[0], next[0], force);
-        const int rc_old = lsvd_controller_step(&old, q[1], next[1], force);
-        same = same && rc_fresh == LSVD_CTRL_OK && rc_old == LSVD_CTRL_OK &&
-               memcmp(next[0], next[1], sizeof next[0]) == 0;
-        within =
-            within && fresh.path_sample >= LSVD_R(0.0) && fresh.path_sample < fresh.path_period;
-        memcpy(q[0], next[0], sizeof q[0]);
-        memcpy(q[1], next[1], sizeof q[1]);
-    }
-    CHECK(same, "the same commands after 2^26 samples");
-    CHECK(within && fresh.path_period == LSVD_R(560.0) && fresh.path_sample == LSVD_R(7.0),
-          "the path's count wraps at its period: %g of %g", (double)fresh.path_sample,
-          (double)fresh.path_period);
-    CHECK(fresh.status.pos_err < LSVD_R(0.02), "and tracks: %g", (double)fresh.status.pos_err);
 }
 
 /* The target checks and the Cartesian limits of a streaming controller (controller.h). */

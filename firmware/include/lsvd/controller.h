@@ -32,8 +32,8 @@
  * sample, except at a fault, which stops the robot at once (a hold: the step is current_angle).
  * With a_max >= K v_max / 2 the clipped feedback never overshoots a still target (the defaults
  * are a_max = K v_max / 2).
- * Targets are checked when set: finite values, a rotation (orthonormal columns to 1e-3; the sign
- * of the determinant is not checked), within reach, a feed-forward twist within the speed
+ * Targets are checked when set: finite values, a rotation (orthonormal columns to 1e-3 and a
+ * determinant of +1, not a reflection), within reach, a feed-forward twist within the speed
  * limits, within target_jump_max of the measured tool position and within target_turn_max of the
  * measured tool orientation (a target set before any sample has measured the tool is checked at
  * its first use).
@@ -190,7 +190,8 @@ typedef struct {
     bool initialised;
     bool started;       /* path: p0/R0 taken at the first call */
     real_t path_sample; /* path: samples into its current period, 0 <= path_sample < path_period */
-    real_t path_period; /* path: samples per period, 2 pi / (omega dt) */
+    real_t path_period; /* path: samples per period, 2 pi / (omega dt) (lsvd_path_period) */
+    real_t path_wrap;   /* path: path_period - 1 (exact): a count from it on wraps */
     real_t p0[3];
     real_t R0[3][3];
     bool have_target;    /* stream: a target has arrived */

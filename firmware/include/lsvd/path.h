@@ -44,6 +44,11 @@ void lsvd_path_zebra(lsvd_path *path);
  */
 void lsvd_path_eval(const lsvd_path *path, real_t t, const real_t p0[3], real_t p[3], real_t v[3]);
 
+/* The path's period in samples of dt seconds, 2 pi / (omega dt): what lsvd_controller_init()
+ * bounds (controller.h, LSVD_PATH_PERIOD_MAX), computed as it does. path in: omega finite and
+ * > 0; dt in: s, > 0. No checks (an infinite or NaN result for bad arguments). 3 flops. */
+real_t lsvd_path_period(const lsvd_path *path, real_t dt);
+
 #ifdef __cplusplus
 }
 #endif
