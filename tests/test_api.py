@@ -82,6 +82,15 @@ def test_a_non_finite_value_anywhere_in_a_batch_is_refused_and_named(solve, prec
         solve("irb2000", np.zeros((0, 6)), np.full(6, np.nan), precision=precision)
     empty = solve("irb2000", np.zeros((0, 6)), X, precision=precision)
     assert (empty[0] if isinstance(empty, tuple) else empty).shape == (0, 6)
+    # finite values whose squares overflow (the check's fast path) are finite: the same
+    # solution as where they are in a row of their own
+    huge = xs.copy()
+    huge[3, 2] = 1e200
+    big = solve("irb2000", qs, huge, precision=precision)
+    alone = solve("irb2000", qs[3], huge[3], precision=precision)
+    big_q = big[0] if isinstance(big, tuple) else big
+    alone_q = alone[0] if isinstance(alone, tuple) else alone
+    np.testing.assert_array_equal(big_q[3], alone_q)
 
 
 def test_custom_robot_equals_preset():

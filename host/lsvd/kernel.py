@@ -204,9 +204,16 @@ def _rows(name: str, a: npt.ArrayLike, width: int = 6) -> tuple[ArrayF, bool]:
         arr = arr[None, :]
     if arr.ndim != 2 or arr.shape[1] != width:
         raise ValueError(f"{name} must have shape ({width},) or (N, {width}), got {arr.shape}")
-    if not np.all(np.isfinite(arr)):
+    arr = np.ascontiguousarray(arr)
+    # A NaN or an infinity makes the sum of squares non-finite; so do finite values above about
+    # 1e154, which the elementwise test then lets through. One BLAS pass, half the time of
+    # numpy's isfinite and all, for the batches that are finite.
+    flat = arr.ravel()
+    with np.errstate(over="ignore", invalid="ignore"):
+        squares = flat @ flat
+    if not np.isfinite(squares) and not np.all(np.isfinite(arr)):
         raise ValueError(f"{name} must be finite (no NaN or Inf)")
-    return np.ascontiguousarray(arr), single
+    return arr, single
 
 
 def _eps(eps: float) -> float:
