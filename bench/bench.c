@@ -113,6 +113,61 @@ enum {
     S_COUNT
 };
 
+#define PAIR_CHUNK 2000
+
+/* The median (p10, p90; nearest rank) of a pair list's ratios, printed as JSON fields. */
+static void print_ratios(double *ratio, size_t pairs)
+{
+    qsort(ratio, pairs, sizeof ratio[0], cmp);
+    printf("\"speedup\": %.4f, \"speedup_p10\": %.4f, \"speedup_p90\": %.4f",
+           pct(ratio, pairs, 0.5), pct(ratio, pairs, 0.1), pct(ratio, pairs, 0.9));
+}
+
+/* lsvd_solve with the structured kinematics and with the generic ones (lsvd_from_q), in
+ * alternating chunks of PAIR_CHUNK configurations, as cycle_pair() does for the controller
+ * step; prints ", \"from_q_pair\": {...}". ns: scratch of n doubles. */
+static void from_q_pair(const lsvd_robot *robot, const lsvd_params *params, const double *in,
+                        size_t n, double *ns)
+{
+    const size_t pairs = n / PAIR_CHUNK;
+    double ratio[64];
+    size_t p;
+    size_t used = pairs < 64 ? pairs : 64;
+    for (p = 0; p < used; ++p) {
+        double p50[2];
+        int turn;
+        for (turn = 0; turn < 2; ++turn) {
+            const int v = (int)(p & 1u) ^ turn; /* the structured first in even pairs */
+            size_t k;
+            for (k = 0; k < PAIR_CHUNK; ++k) {
+                const double *row = in + 12 * (p * PAIR_CHUNK + k);
+                real_t q[6];
+                real_t x[6];
+                real_t qd[6];
+                uint64_t c0;
+                to_real6(row, q);
+                to_real6(row + 6, x);
+                c0 = cycles_now();
+                if (v == 0) {
+                    lsvd_solve(robot, q, x, params->eps, LSVD_METHOD_LSVD, qd);
+                } else {
+                    lsvd_solve_generic(robot, q, x, params->eps, LSVD_METHOD_LSVD, qd);
+                }
+                ns[k] = ns_of(cycles_now() - c0);
+            }
+            qsort(ns, PAIR_CHUNK, sizeof ns[0], cmp);
+            p50[v] = pct(ns, PAIR_CHUNK, 0.5);
+        }
+        ratio[p] = p50[0] > 0.0 ? p50[1] / p50[0] : 0.0;
+    }
+    printf(", \"from_q_pair\": {\"chunk\": %d, \"pairs\": %zu", PAIR_CHUNK, used);
+    if (used > 0) {
+        printf(", ");
+        print_ratios(ratio, used);
+    }
+    printf("}");
+}
+
 static int solvers(const char *robot_name, const char *in_path, const char *prefix)
 {
     lsvd_robot robot;
@@ -240,7 +295,9 @@ static int solvers(const char *robot_name, const char *in_path, const char *pref
             return 2;
         }
     }
-    printf("}}\n");
+    printf("}");
+    from_q_pair(&robot, &params, in, n, ns);
+    printf("}\n");
     return 0;
 }
 
@@ -313,8 +370,6 @@ static int cycle(long cycles, const char *robot, bool generic)
  * ratio of their medians holds whichever speed that was. The pairs alternate which variant
  * runs first. Prints both variants' p50 over all their steps and the median (p10, p90; nearest
  * rank) of the pairs' ratios. */
-#define PAIR_CHUNK 2000
-
 static int cycle_pair(long cycles, const char *robot)
 {
     static lsvd_controller ctrl[2]; /* 0: structured kinematics, 1: generic */

@@ -30,6 +30,10 @@ def test_bench_f32_times_and_solves(root, tmp_path):
     )
     r = json.loads(out.stdout)
     assert r["real_bytes"] == 4 and r["n"] == 2000
+    # one chunk pair of lsvd_from_q, structured then generic (make flops: ten times the flops)
+    pair = r["from_q_pair"]
+    assert pair["chunk"] == 2000 and pair["pairs"] == 1
+    assert 1 < pair["speedup_p10"] == pair["speedup"] == pair["speedup_p90"]
     for name in ("lsvd_kernel", "lsvd_kernel_elbow_restricted", "lsvd_from_q"):
         st = r["solvers"][name]
         assert 0 <= st["ns_median"] <= st["ns_p99"] <= st["ns_max"]

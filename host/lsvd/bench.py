@@ -94,9 +94,12 @@ def main(argv: list[str] | None = None) -> int:
 
     solvers: dict[str, dict[str, Any]] = {}
     results: dict[str, np.ndarray] = {}
+    from_q_pair: dict[str, Any] = {}
     for build, label in (("bench-f32", "f32"), ("bench-f64", "f64")):
         say(f"C solvers, {label} firmware ...")
         r = _run([str(BIN / build), "solvers", args.robot, str(tmp / "in.bin"), str(tmp / label)])
+        if label == "f32":
+            from_q_pair = r["from_q_pair"]
         for name, st in r["solvers"].items():
             key = f"{name}_{label}" if name.startswith("lsvd") else name
             solvers[key] = st
@@ -171,7 +174,9 @@ def main(argv: list[str] | None = None) -> int:
     cycle["flops_cycle_max"] = flops["cycle_lsvd_max"]
     say("side by side: the structured and the generic kinematics ...")
     # cycle-pair times whole chunks of 2,000 steps per variant
-    side = side_by_side(args.robot, max(2_000, min(args.cycles, 200_000)), q, x, J, solvers)
+    side = side_by_side(
+        args.robot, max(2_000, min(args.cycles, 200_000)), q, x, J, solvers, from_q_pair
+    )
     say(f"realtime scheduler, {args.realtime_s:g} s at 140 Hz ...")
     rt = _run(
         [
@@ -231,19 +236,23 @@ def side_by_side(
     x: np.ndarray,
     J: np.ndarray,
     solvers: dict[str, dict[str, Any]],
+    from_q_pair: dict[str, Any],
 ) -> dict[str, float]:
     """The structured kinematics against the generic ones in one run: lsvd_from_q (the solver
-    rows); the controller step, both kinematics in one process (``bench-f32 cycle-pair``) in
-    alternating chunks of 2,000 steps each, five such processes of `cycles` steps per variant;
+    rows' medians, and the speed-up of ``bench-f32 solvers``' chunk pairs of 2,000
+    configurations, one variant then the other, as for the step); the controller step, both
+    kinematics in one process (``bench-f32 cycle-pair``) in alternating chunks of 2,000 steps
+    each, five such processes of `cycles` steps per variant;
     and the batched Python lsvd_solve from joint angles against numpy.linalg.solve on the
     Jacobian it is given, N = 20,000, nine runs each, alternating. This shared machine switches
     for seconds at a time between two speeds (the step's p50 about 370 and about 590 cycles,
     within one process), which slow both variants about alike. A chunk pair lasts about a
     millisecond, so both of its chunks ran at one speed: the step's speed-up is the median over
     the processes of each one's median chunk-pair ratio, and its times the medians of the
-    processes' p50s. The batched call's speed-up is the median of the ratios of each pair of
-    neighbouring runs (a ratio of two medians is wrong when the switch falls between the runs of
-    one variant and those of the other), its times the medians of the runs."""
+    processes' p50s; lsvd_from_q's is its one process's median chunk-pair ratio. The batched
+    call's speed-up is the median of the ratios of each pair of neighbouring runs (a ratio of
+    two medians is wrong when the switch falls between the runs of one variant and those of the
+    other), its times the medians of the runs."""
     pairs = [_run([str(BIN / "bench-f32"), "cycle-pair", str(cycles), robot]) for _ in range(5)]
     n = min(20_000, len(q))
     ours: list[float] = []
@@ -267,7 +276,11 @@ def side_by_side(
         "batched_lsvd_ns": float(np.median(ours)),
         "batched_numpy_solve_ns": float(np.median(theirs)),
     }
-    out["from_q_speedup"] = out["from_q_generic_ns"] / out["from_q_ns"]
+    # the chunk pairs' ratio (the solver rows ran one after the other, and may straddle a switch
+    # of the machine's speed); with fewer configurations than a pair, the rows' ratio
+    out["from_q_speedup"] = float(
+        from_q_pair.get("speedup", out["from_q_generic_ns"] / out["from_q_ns"])
+    )
     out["step_speedup"] = float(np.median([r["speedup"] for r in pairs]))
     out["batched_speedup"] = float(np.median(np.array(theirs) / np.array(ours)))
     return out
@@ -325,10 +338,11 @@ def markdown(out: dict[str, Any]) -> str:
         rows += [
             "",
             f"Side by side in this run (the goals in brackets; times are medians of the runs; "
-            f"the step's ratio is that of chunk pairs in one process, the batched call's the "
-            f"median of each pair of runs' ratios): `lsvd_from_q` {side['from_q_ns']:.0f} ns "
-            f"with the structured kinematics against {side['from_q_generic_ns']:.0f} ns with the "
-            f"generic ones, {side['from_q_speedup']:.2f}x (2.5x); the controller step, p50 "
+            f"the ratios of `lsvd_from_q` and of the step are those of chunk pairs in one "
+            f"process, the batched call's the median of each pair of runs' ratios): "
+            f"`lsvd_from_q` {side['from_q_ns']:.0f} ns with the structured kinematics against "
+            f"{side['from_q_generic_ns']:.0f} ns with the generic ones (the solver rows), "
+            f"{side['from_q_speedup']:.2f}x (2.5x); the controller step, p50 "
             f"{side['step_ns_p50']:.0f} against {side['step_generic_ns_p50']:.0f} ns, "
             f"{side['step_speedup']:.2f}x (2.5x; chunk pairs p10 {side['step_speedup_p10']:.2f}x, "
             f"p90 {side['step_speedup_p90']:.2f}x); the batched Python `kernel.lsvd_solve` from "
