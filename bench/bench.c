@@ -406,18 +406,16 @@ static int cycle_pair(long cycles, const char *robot)
         }
         ratio[p] = p50[0] > 0.0 ? p50[1] / p50[0] : 0.0;
     }
-    qsort(ratio, (size_t)pairs, sizeof ratio[0], cmp);
     for (v = 0; v < 2; ++v) {
         qsort(all[v], total, sizeof all[v][0], cmp);
         p50[v] = pct(all[v], total, 0.5);
     }
     printf("{\"cycles\": %zu, \"chunk\": %d, \"pairs\": %ld, \"counter_hz\": %.0f, "
            "\"structured_cycles_p50\": %.0f, \"generic_cycles_p50\": %.0f, "
-           "\"structured_ns_p50\": %.2f, \"generic_ns_p50\": %.2f, \"speedup\": %.4f, "
-           "\"speedup_p10\": %.4f, \"speedup_p90\": %.4f, \"pos_err_final\": [%.6g, %.6g]}\n",
-           total, PAIR_CHUNK, pairs, hz, p50[0], p50[1], p50[0] * 1e9 / hz, p50[1] * 1e9 / hz,
-           pct(ratio, (size_t)pairs, 0.5), pct(ratio, (size_t)pairs, 0.1),
-           pct(ratio, (size_t)pairs, 0.9), (double)ctrl[0].status.pos_err,
+           "\"structured_ns_p50\": %.2f, \"generic_ns_p50\": %.2f, ",
+           total, PAIR_CHUNK, pairs, hz, p50[0], p50[1], p50[0] * 1e9 / hz, p50[1] * 1e9 / hz);
+    print_ratios(ratio, (size_t)pairs);
+    printf(", \"pos_err_final\": [%.6g, %.6g]}\n", (double)ctrl[0].status.pos_err,
            (double)ctrl[1].status.pos_err);
     return 0;
 }

@@ -150,12 +150,26 @@ def test_the_whole_cycle_is_counted_for_every_preset(flops):
         ) == (worst > goal)
 
 
+def _printed(flops, prefix: str) -> dict[str, list[str]]:
+    """The tool's rows that start with `prefix`, by robot: the cells after the name."""
+    return {
+        r[1]: r[2:]
+        for r in (ln.split() for ln in flops.stdout.splitlines() if ln.startswith(prefix + " "))
+        if r[1] != "robot"
+    }
+
+
+def _doc_rows(root, header: str) -> list[list[str]]:
+    """The body rows of the docs/algorithm.md table whose header starts with `header`."""
+    text = (root / "docs" / "algorithm.md").read_text()
+    table = text[text.index(header) :].split("\n\n", 1)[0]
+    return [[c.strip() for c in r.strip("|").split("|")] for r in table.splitlines()[2:]]
+
+
 def test_the_cycle_table_is_what_the_tool_counts(root, flops):
     """Every row of the whole-cycle table in docs/algorithm.md is what the tool printed."""
     printed = {
-        r[1]: [int(x) for x in (r[2], r[3], r[4], r[5], r[6], r[7])]
-        for r in (ln.split() for ln in flops.stdout.splitlines() if ln.startswith("cycle "))
-        if r[1] != "robot"
+        robot: [int(x) for x in cells[:6]] for robot, cells in _printed(flops, "cycle").items()
     }
     text = (root / "docs" / "algorithm.md").read_text()
     table = text[text.index('<a id="cycle">') :].split("\n\n|", 1)[1].split("\n\n", 1)[0]
@@ -171,14 +185,11 @@ def test_the_phase_table_is_what_the_tool_counts(root, flops):
     pose alone costs at the home pose, to the two region tests' one flop each (2 outside a
     region, 3 inside), the inverse at most the kernel's worst case and v_w."""
     printed = {
-        r[1]: [[int(x) for x in cell.split("/")] for cell in r[2:]]
-        for r in (ln.split() for ln in flops.stdout.splitlines() if ln.startswith("phase "))
-        if r[1] != "robot"
+        robot: [[int(x) for x in cell.split("/")] for cell in cells]
+        for robot, cells in _printed(flops, "phase").items()
     }
     result = json.loads(flops.stdout.strip().splitlines()[-1])
-    text = (root / "docs" / "algorithm.md").read_text()
-    table = text[text.index("| robot | reading |") :].split("\n\n", 1)[0]
-    rows = [[c.strip() for c in r.strip("|").split("|")] for r in table.splitlines()[2:]]
+    rows = _doc_rows(root, "| robot | reading |")
     presets = {"irb2000", "zebra0", "scara", "puma560", "irb140", "kr5"}
     assert {r[0] for r in rows} == set(printed) == presets
     for r in rows:
@@ -198,14 +209,10 @@ def test_the_lean_cycle_table_is_what_the_tool_counts(root, flops):
     is at most their largest, which is at most the path's worst, and an exact cycle costs no more
     than a cycle of the default path at its worst."""
     printed = {
-        r[1]: [int(x) for x in r[2:7]]
-        for r in (ln.split() for ln in flops.stdout.splitlines() if ln.startswith("lean "))
-        if r[1] != "robot"
+        robot: [int(x) for x in cells[:5]] for robot, cells in _printed(flops, "lean").items()
     }
     result = json.loads(flops.stdout.strip().splitlines()[-1])
-    text = (root / "docs" / "algorithm.md").read_text()
-    table = text[text.index("| robot | exact cycles |") :].split("\n\n", 1)[0]
-    rows = [[c.strip() for c in r.strip("|").split("|")] for r in table.splitlines()[2:]]
+    rows = _doc_rows(root, "| robot | exact cycles |")
     assert (
         {r[0] for r in rows}
         == set(printed)

@@ -143,7 +143,8 @@ void lsvdpy_jacobian(const lsvd_robot *robot, size_t n, const double *q, int whi
     }
 }
 
-/* method: 0 lsvd, 1 lsvd-elbow-restricted, 2 dlsi, 3 pinv. status: region mask or error code. */
+/* method: 0 lsvd, 1 lsvd-elbow-restricted, 2 dlsi, 3 pinv, 4 wdls (eps: lambda), 5 servo (servo:
+ * its three thresholds, then one scale per row, written). status: region mask or error code. */
 void lsvdpy_solve(const lsvd_robot *robot, size_t n, const double *q, const double *xdot,
                   size_t xdot_stride, double eps, int method, double *qdot, int *status,
                   double *servo)
