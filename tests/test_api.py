@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-from lsvd import Robot, kernel
+from lsvd import PRESETS, Robot, kernel
 
 Q = np.array([0.3, 0.7, -1.2, 0.4, 1.1, -0.5])
 X = np.array([0.05, 0.2, 0.2, 0.1, -0.3, 0.2])
@@ -22,15 +22,35 @@ def test_shapes_single_and_batch():
     assert kernel.pinv_solve("irb2000", Q, X).shape == (6,)
 
 
-def test_batch_equals_loop():
+@pytest.mark.parametrize("precision", ["float64", "float32"])
+@pytest.mark.parametrize("robot", PRESETS)
+def test_batch_equals_loop(robot, precision):
+    """A batch is solved bit for bit as its rows one at a time. The batch takes its sines and
+    cosines a block of eight configurations at a time (in AVX2 where the CPU has it, else in
+    SSE2's two lanes); a single row, and the rows after the last whole block, through the
+    firmware's own lsvd_pose_eval_factors. Rows in every singular region and rows with angles
+    far beyond the reduction's range (the C library's sine there) are among them."""
     rng = np.random.default_rng(0)
-    qs = rng.uniform(-3, 3, (50, 6))
-    xs = rng.normal(size=(50, 6))
-    batch, regions = kernel.lsvd_solve("zebra0", qs, xs)
-    for q, x, b, r in zip(qs, xs, batch, regions, strict=True):
-        one, r1 = kernel.lsvd_solve("zebra0", q, x)
-        np.testing.assert_array_equal(one, b)
-        assert r1 == r
+    qs = rng.uniform(-3, 3, (203, 6))
+    qs[:40:4, 4] = 0.0  # toward the wrist region
+    qs[1:40:4, 2] = qs[1:40:4, 2] * 1e-3  # toward the elbow's
+    far = 3.0e9 if precision == "float64" else 3.0e6
+    qs[50, 3] = far  # one angle beyond the reduction's range in a whole block
+    qs[201, 5] = -far  # and in the rows after the last one
+    xs = rng.normal(size=(203, 6))
+    mod = kernel._module(precision)
+    had_avx2 = mod.lib.lsvdpy_batch_avx2(-1)
+    try:
+        for use in (1, 0):
+            mod.lib.lsvdpy_batch_avx2(use)
+            batch, regions = kernel.lsvd_solve(robot, qs, xs, precision=precision)
+            for q, x, b, r in zip(qs, xs, batch, regions, strict=True):
+                one, r1 = kernel.lsvd_solve(robot, q, x, precision=precision)
+                np.testing.assert_array_equal(one, b)
+                assert r1 == r
+    finally:
+        mod.lib.lsvdpy_batch_avx2(had_avx2)
+    assert (regions & kernel.REGION_ELBOW).any() and (regions & kernel.REGION_WRIST).any()
 
 
 @pytest.mark.parametrize(

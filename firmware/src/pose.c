@@ -98,9 +98,31 @@ void lsvd_pose_eval_generic(const lsvd_robot *robot, const real_t q[LSVD_JOINTS]
     memcpy(pose->tool, fr.tool, sizeof pose->tool);
 }
 
-/* The pose at q; without the tool rotation (pose->tool unwritten) unless with_tool. */
+/* The six angles whose sines and cosines the pose takes (eq. 12's a and e, the wrist's): the
+ * SCARA's first angle is 0 (c1 = 1, s1 = 0). */
+static inline void pose_angles(const lsvd_robot *robot, const real_t q[LSVD_JOINTS],
+                               real_t angle[6])
+{
+    const lsvd_structure_constants *k = &robot->structured;
+    if (robot->structure == LSVD_PKS) {
+        angle[0] = q[0] + k->q1_offset;
+        angle[1] = q[1] + k->upper_offset;
+        angle[2] = robot->fore_sign > 0 ? k->elbow_offset + q[2] : k->elbow_offset - q[2];
+    } else {
+        angle[0] = LSVD_R(0.0);
+        angle[1] = q[0] + k->upper_offset;
+        angle[2] = k->elbow_offset + q[1];
+    }
+    angle[3] = q[3];
+    angle[4] = q[4] - k->wrist_offset;
+    angle[5] = q[5];
+}
+
+/* The pose at q; without the tool rotation (pose->tool unwritten) unless with_tool. The
+ * angles' sines and cosines are given in sn_given and cs_given, or computed when sn_given is
+ * NULL. */
 static void pose_at(const lsvd_robot *robot, const real_t q[LSVD_JOINTS], real_t eps,
-                    lsvd_pose *pose, bool with_tool)
+                    lsvd_pose *pose, bool with_tool, const real_t *sn_given, const real_t *cs_given)
 {
     const lsvd_structure_constants *k = &robot->structured;
     lsvd_factors *f = &pose->factors;
@@ -119,25 +141,20 @@ static void pose_at(const lsvd_robot *robot, const real_t q[LSVD_JOINTS], real_t
         return;
     }
     /* the arm plane, eq. (12): the upper arm at angle a, the forearm at b = a + e; the six
-     * angles' sines and cosines together (the SCARA's first angle is 0: c1 = 1, s1 = 0) */
+     * angles' sines and cosines together */
     {
         /* a block of its own, so that these arrays' stack is the wrist's below */
         real_t angle[6];
-        real_t sn[6];
-        real_t cs[6];
-        if (robot->structure == LSVD_PKS) {
-            angle[0] = q[0] + k->q1_offset;
-            angle[1] = q[1] + k->upper_offset;
-            angle[2] = robot->fore_sign > 0 ? k->elbow_offset + q[2] : k->elbow_offset - q[2];
-        } else {
-            angle[0] = LSVD_R(0.0);
-            angle[1] = q[0] + k->upper_offset;
-            angle[2] = k->elbow_offset + q[1];
+        real_t sn_own[6];
+        real_t cs_own[6];
+        const real_t *sn = sn_given;
+        const real_t *cs = cs_given;
+        if (sn == NULL) {
+            pose_angles(robot, q, angle);
+            lsvd_sincos6(angle, sn_own, cs_own);
+            sn = sn_own;
+            cs = cs_own;
         }
-        angle[3] = q[3];
-        angle[4] = q[4] - k->wrist_offset;
-        angle[5] = q[5];
-        lsvd_sincos6(angle, sn, cs);
         f->c1 = cs[0];
         f->s1 = sn[0];
         f->ca = cs[1];
@@ -252,13 +269,25 @@ static void pose_at(const lsvd_robot *robot, const real_t q[LSVD_JOINTS], real_t
 void lsvd_pose_eval(const lsvd_robot *robot, const real_t q[LSVD_JOINTS], real_t eps,
                     lsvd_pose *pose)
 {
-    pose_at(robot, q, eps, pose, true);
+    pose_at(robot, q, eps, pose, true, NULL, NULL);
 }
 
 void lsvd_pose_eval_factors(const lsvd_robot *robot, const real_t q[LSVD_JOINTS], real_t eps,
                             lsvd_pose *pose)
 {
-    pose_at(robot, q, eps, pose, false);
+    pose_at(robot, q, eps, pose, false, NULL, NULL);
+}
+
+void lsvd_pose_angles(const lsvd_robot *robot, const real_t q[LSVD_JOINTS], real_t angle[6])
+{
+    pose_angles(robot, q, angle);
+}
+
+void lsvd_pose_eval_factors_sincos(const lsvd_robot *robot, const real_t q[LSVD_JOINTS],
+                                   const real_t sn[6], const real_t cs[6], real_t eps,
+                                   lsvd_pose *pose)
+{
+    pose_at(robot, q, eps, pose, false, sn, cs);
 }
 
 void lsvd_pose_angular_velocity(const lsvd_robot *robot, const lsvd_pose *pose,

@@ -19,6 +19,7 @@
 #include "lsvd/reference.h"
 #include "lsvd/robot.h"
 #include "lsvd/solve.h"
+#include "sincos_reduced.h"
 
 static void to_real(const double *in, real_t *out, size_t n)
 {
@@ -143,6 +144,136 @@ void lsvdpy_jacobian(const lsvd_robot *robot, size_t n, const double *q, int whi
     }
 }
 
+/* The batch's sines and cosines: SOLVE_BLOCK configurations' angles in one loop of the
+ * firmware's sincos_reduced, which a compiler vectorises across them (lanes bit for bit
+ * lsvd_sincos's: no operation is contracted or reordered, -std=c99 keeps -ffp-contract=off).
+ * Where the CPU has AVX2 the same loop is compiled for it (four doubles, eight floats a vector;
+ * 10 against 22 ns a configuration in double here) and chosen at run time; otherwise SSE2's two. */
+#define SOLVE_BLOCK  8
+#define BLOCK_ANGLES (6 * SOLVE_BLOCK)
+
+static void sincos_block_base(const real_t x[restrict BLOCK_ANGLES],
+                              real_t s[restrict BLOCK_ANGLES], real_t c[restrict BLOCK_ANGLES])
+{
+    int j;
+    for (j = 0; j < BLOCK_ANGLES; ++j) {
+        sincos_reduced(x[j], &s[j], &c[j]);
+    }
+}
+
+#if defined(__GNUC__) && defined(__x86_64__)
+#define HAVE_SINCOS_AVX2 1
+__attribute__((target("avx2"))) static void sincos_block_avx2(const real_t x[restrict BLOCK_ANGLES],
+                                                              real_t s[restrict BLOCK_ANGLES],
+                                                              real_t c[restrict BLOCK_ANGLES])
+{
+    int j;
+    for (j = 0; j < BLOCK_ANGLES; ++j) {
+        sincos_reduced(x[j], &s[j], &c[j]);
+    }
+}
+#endif
+
+/* Whether the batch takes the AVX2 loop: -1 not known yet, then 0 or 1 */
+static int batch_avx2 = -1;
+
+/* use < 0: the CPU's choice; 0: the SSE2 loop (tests compare both); 1: AVX2 where the CPU has
+ * it. Returns whether AVX2 is now used. */
+int lsvdpy_batch_avx2(int use)
+{
+#if defined(HAVE_SINCOS_AVX2)
+    __builtin_cpu_init();
+    batch_avx2 = use != 0 && __builtin_cpu_supports("avx2") ? 1 : 0;
+#else
+    (void)use;
+    batch_avx2 = 0;
+#endif
+    return batch_avx2;
+}
+
+/* lsvd_sincos of each of a block's angles (x, s and c not overlapping) */
+static void sincos_block(const real_t *restrict x, real_t *restrict s, real_t *restrict c)
+{
+    int j;
+    int far = 0;
+#if defined(HAVE_SINCOS_AVX2)
+    if (batch_avx2 < 0) {
+        (void)lsvdpy_batch_avx2(-1);
+    }
+    if (batch_avx2) {
+        sincos_block_avx2(x, s, c);
+    } else {
+        sincos_block_base(x, s, c);
+    }
+#else
+    sincos_block_base(x, s, c);
+#endif
+    for (j = 0; j < BLOCK_ANGLES; ++j) {
+        far |= !(lsvd_fabs(x[j]) < SINCOS_REDUCE_LIMIT);
+    }
+    if (far) {
+        /* an angle beyond the reduction's range, infinite or NaN: lsvd_sincos takes it again */
+        for (j = 0; j < BLOCK_ANGLES; ++j) {
+            lsvd_sincos(x[j], &s[j], &c[j]);
+        }
+    }
+}
+
+/* lsvd_inverse at one row's pose: its status, its joint rates written */
+static int inverse_row(const lsvd_robot *robot, const lsvd_params *params, lsvd_method method,
+                       const lsvd_pose *pose, const double *xdot, double *qdot)
+{
+#if defined(LSVD_REAL_DOUBLE)
+    /* real_t is double: the rows themselves */
+    return lsvd_inverse(robot, params, method, &pose->factors, xdot, qdot);
+#else
+    real_t xr[6];
+    real_t out[6];
+    int rc;
+    to_real(xdot, xr, 6);
+    rc = lsvd_inverse(robot, params, method, &pose->factors, xr, out);
+    to_double(out, qdot, 6);
+    return rc;
+#endif
+}
+
+/* The local inverse of n configurations, with its parameters derived once for the batch: each
+ * row exactly lsvd_solve's (lsvd_pose_eval_factors then lsvd_inverse). Whole blocks of
+ * SOLVE_BLOCK configurations take their sines and cosines together; the rows after the last
+ * whole block (a single configuration among them), one at a time. */
+static void solve_local(const lsvd_robot *robot, const lsvd_params *params, size_t n,
+                        const double *q, const double *xdot, size_t xdot_stride, lsvd_method method,
+                        double *qdot, int *status)
+{
+    size_t k = 0;
+    for (; n - k >= SOLVE_BLOCK; k += SOLVE_BLOCK) {
+        real_t qr[SOLVE_BLOCK][LSVD_JOINTS];
+        real_t angle[BLOCK_ANGLES];
+        real_t sn[BLOCK_ANGLES];
+        real_t cs[BLOCK_ANGLES];
+        size_t i;
+        for (i = 0; i < SOLVE_BLOCK; ++i) {
+            to_real(q + 6 * (k + i), qr[i], LSVD_JOINTS);
+            lsvd_pose_angles(robot, qr[i], angle + 6 * i);
+        }
+        sincos_block(angle, sn, cs);
+        for (i = 0; i < SOLVE_BLOCK; ++i) {
+            const size_t row = k + i;
+            lsvd_pose pose;
+            lsvd_pose_eval_factors_sincos(robot, qr[i], sn + 6 * i, cs + 6 * i, params->eps, &pose);
+            status[row] =
+                inverse_row(robot, params, method, &pose, xdot + xdot_stride * row, qdot + 6 * row);
+        }
+    }
+    for (; k < n; ++k) {
+        real_t qr[LSVD_JOINTS];
+        lsvd_pose pose;
+        to_real(q + 6 * k, qr, LSVD_JOINTS);
+        lsvd_pose_eval_factors(robot, qr, params->eps, &pose);
+        status[k] = inverse_row(robot, params, method, &pose, xdot + xdot_stride * k, qdot + 6 * k);
+    }
+}
+
 /* method: 0 lsvd, 1 lsvd-elbow-restricted, 2 dlsi, 3 pinv, 4 wdls (eps: lambda), 5 servo (servo:
  * its three thresholds, then one scale per row, written). status: region mask or error code. */
 void lsvdpy_solve(const lsvd_robot *robot, size_t n, const double *q, const double *xdot,
@@ -152,25 +283,7 @@ void lsvdpy_solve(const lsvd_robot *robot, size_t n, const double *q, const doub
     size_t k;
     lsvd_params params;
     if (method <= 1 && lsvd_params_init(&params, (real_t)eps) == LSVD_OK) {
-        /* the local inverse: lsvd_solve with its parameters derived once for the batch */
-        for (k = 0; k < n; ++k) {
-            lsvd_pose pose;
-#if defined(LSVD_REAL_DOUBLE)
-            /* real_t is double: the rows themselves */
-            lsvd_pose_eval_factors(robot, q + 6 * k, params.eps, &pose);
-            status[k] = lsvd_inverse(robot, &params, (lsvd_method)method, &pose.factors,
-                                     xdot + xdot_stride * k, qdot + 6 * k);
-#else
-            real_t qr[LSVD_JOINTS];
-            real_t xr[6];
-            real_t out[6];
-            to_real(q + 6 * k, qr, LSVD_JOINTS);
-            to_real(xdot + xdot_stride * k, xr, 6);
-            lsvd_pose_eval_factors(robot, qr, params.eps, &pose);
-            status[k] = lsvd_inverse(robot, &params, (lsvd_method)method, &pose.factors, xr, out);
-            to_double(out, qdot + 6 * k, 6);
-#endif
-        }
+        solve_local(robot, &params, n, q, xdot, xdot_stride, (lsvd_method)method, qdot, status);
         return;
     }
     for (k = 0; k < n; ++k) {

@@ -61,6 +61,7 @@ void lsvdpy_jacobian(const lsvd_robot *robot, size_t n, const double *q, int whi
 void lsvdpy_solve(const lsvd_robot *robot, size_t n, const double *q, const double *xdot,
                   size_t xdot_stride, double eps, int method, double *qdot, int *status,
                   double *servo);
+int lsvdpy_batch_avx2(int use);
 """
 
 
@@ -79,7 +80,11 @@ def builder(precision: str, relative: bool = False) -> cffi.FFI:
         f"lsvd._kernel_{precision}",
         '#include "_binding.c"',
         sources=[str(base / p.relative_to(ROOT)) for p in sources],
-        include_dirs=[str(base / "firmware" / "include"), str(base / "host" / "lsvd")],
+        include_dirs=[
+            str(base / "firmware" / "include"),
+            str(base / "firmware" / "src"),  # sincos_reduced.h, for the batch
+            str(base / "host" / "lsvd"),
+        ],
         define_macros=define,
         extra_compile_args=["-O2", "-std=c99", "-fvisibility=hidden"],
         libraries=["m"],

@@ -70,6 +70,7 @@ static unsigned compare(const lsvd_robot *robot, const char *label, int n)
     double worst_twist = 0.0;
     int same_regions = 1;
     int factors_same = 1;
+    int split_same = 1;
     unsigned met = 0u;
     int t;
     for (t = 0; t < n; ++t) {
@@ -106,6 +107,27 @@ static unsigned compare(const lsvd_robot *robot, const char *label, int n)
         factors_same = factors_same && memcmp(&a.factors, &b.factors, sizeof a.factors) == 0 &&
                        memcmp(&a.plane, &b.plane, sizeof a.plane) == 0 &&
                        memcmp(a.o4, b.o4, sizeof a.o4) == 0 && memcmp(a.o6, b.o6, sizeof a.o6) == 0;
+        {
+            /* in two parts, as a batch takes it; a robot that is not exact reads no sine */
+            real_t angle[6];
+            real_t sn[6];
+            real_t cs[6];
+            lsvd_pose s;
+            memset(&s, 0, sizeof s);
+            lsvd_pose_angles(robot, q, angle);
+            lsvd_sincos6(angle, sn, cs);
+            if (!k->exact) {
+                for (i = 0; i < 6; ++i) {
+                    sn[i] = (real_t)NAN;
+                    cs[i] = (real_t)NAN;
+                }
+            }
+            lsvd_pose_eval_factors_sincos(robot, q, sn, cs, eps, &s);
+            split_same = split_same && memcmp(&s.factors, &b.factors, sizeof s.factors) == 0 &&
+                         memcmp(&s.plane, &b.plane, sizeof s.plane) == 0 &&
+                         memcmp(s.o4, b.o4, sizeof s.o4) == 0 &&
+                         memcmp(s.o6, b.o6, sizeof s.o6) == 0;
+        }
         lsvd_pose_eval_generic(robot, q, eps, &b);
         {
             const double d = pose_diff(&a, &b);
@@ -135,6 +157,10 @@ static unsigned compare(const lsvd_robot *robot, const char *label, int n)
           4.0 * POSE_TOL, worst_twist);
     CHECK(same_regions, "%s: the same region codes", label);
     CHECK(factors_same, "%s: lsvd_pose_eval_factors is lsvd_pose_eval but the tool rotation",
+          label);
+    CHECK(split_same,
+          "%s: lsvd_pose_angles, lsvd_sincos6, lsvd_pose_eval_factors_sincos is "
+          "lsvd_pose_eval_factors",
           label);
     return met;
 }

@@ -29,7 +29,9 @@
  * point off joint 6's axis 12. lsvd_pose_twist(): 45 flops (SCARA 36). Memory: no allocation, no
  * state; the caller owns the lsvd_pose (21 reals and the factors).
  *
- * Integration: once per sample, lsvd_pose_eval() -> lsvd_inverse(pose.factors) (lsvd.h). None of
+ * Integration: once per sample, lsvd_pose_eval() -> lsvd_inverse(pose.factors) (lsvd.h); for a
+ * batch, lsvd_pose_angles() of several samples, their sines and cosines in one loop, then
+ * lsvd_pose_eval_factors_sincos() of each. None of
  * these functions checks its pointers: each must be non-NULL, and robot finished.
  */
 #ifndef LSVD_POSE_H
@@ -80,6 +82,25 @@ void lsvd_pose_eval(const lsvd_robot *robot, const real_t q[LSVD_JOINTS], real_t
  */
 void lsvd_pose_eval_factors(const lsvd_robot *robot, const real_t q[LSVD_JOINTS], real_t eps,
                             lsvd_pose *pose);
+
+/*
+ * lsvd_pose_eval_factors() in two parts, for a caller that evaluates many configurations and
+ * takes their sines and cosines together in a wider vector unit than six angles fill (a host's
+ * batch): lsvd_pose_eval_factors(robot, q, eps, pose) is exactly
+ *     lsvd_pose_angles(robot, q, angle);
+ *     lsvd_sincos6(angle, sn, cs);
+ *     lsvd_pose_eval_factors_sincos(robot, q, sn, cs, eps, pose);
+ * and any sines and cosines bit for bit lsvd_sincos's of those angles give the same pose.
+ *   angle   out: the six angles (rad) whose sines and cosines the pose takes.
+ *   sn, cs  in: their sines and cosines; not read for a robot whose structure is not exact
+ *           (the generic kinematics take q).
+ * Other arguments as lsvd_pose_eval(). Time: lsvd_pose_angles 4 flops (SCARA 3), fixed;
+ * lsvd_pose_eval_factors_sincos that of lsvd_pose_eval_factors() less the sines and cosines.
+ */
+void lsvd_pose_angles(const lsvd_robot *robot, const real_t q[LSVD_JOINTS], real_t angle[6]);
+void lsvd_pose_eval_factors_sincos(const lsvd_robot *robot, const real_t q[LSVD_JOINTS],
+                                   const real_t sn[6], const real_t cs[6], real_t eps,
+                                   lsvd_pose *pose);
 
 /*
  * The same by the product of exponentials: lsvd_frames_eval() then lsvd_factorise(). Arguments
