@@ -152,29 +152,25 @@ void lsvdpy_jacobian(const lsvd_robot *robot, size_t n, const double *q, int whi
 #define SOLVE_BLOCK  8
 #define BLOCK_ANGLES (6 * SOLVE_BLOCK)
 
-static void sincos_block_base(const real_t x[restrict BLOCK_ANGLES],
-                              real_t s[restrict BLOCK_ANGLES], real_t c[restrict BLOCK_ANGLES])
-{
-    int j;
-    for (j = 0; j < BLOCK_ANGLES; ++j) {
-        sincos_reduced(x[j], &s[j], &c[j]);
+/* One block's loop, defined for each instruction set it is compiled for */
+#define SINCOS_BLOCK_LOOP(name, attributes)                                                        \
+    attributes static void name(const real_t x[restrict BLOCK_ANGLES],                             \
+                                real_t s[restrict BLOCK_ANGLES], real_t c[restrict BLOCK_ANGLES])  \
+    {                                                                                              \
+        int j;                                                                                     \
+        for (j = 0; j < BLOCK_ANGLES; ++j) {                                                       \
+            sincos_reduced(x[j], &s[j], &c[j]);                                                    \
+        }                                                                                          \
     }
-}
 
+SINCOS_BLOCK_LOOP(sincos_block_base, )
 #if defined(__GNUC__) && defined(__x86_64__)
 #define HAVE_SINCOS_AVX2 1
-__attribute__((target("avx2"))) static void sincos_block_avx2(const real_t x[restrict BLOCK_ANGLES],
-                                                              real_t s[restrict BLOCK_ANGLES],
-                                                              real_t c[restrict BLOCK_ANGLES])
-{
-    int j;
-    for (j = 0; j < BLOCK_ANGLES; ++j) {
-        sincos_reduced(x[j], &s[j], &c[j]);
-    }
-}
+SINCOS_BLOCK_LOOP(sincos_block_avx2, __attribute__((target("avx2"))))
 #endif
 
-/* Whether the batch takes the AVX2 loop: -1 not known yet, then 0 or 1 */
+/* Whether the batch takes the AVX2 loop: -1 not known yet, then 0 or 1 (set once from the CPU,
+ * to the same value by any thread that races to it; tests set it) */
 static int batch_avx2 = -1;
 
 /* use < 0: the CPU's choice; 0: the SSE2 loop (tests compare both); 1: AVX2 where the CPU has
@@ -219,6 +215,19 @@ static void sincos_block(const real_t *restrict x, real_t *restrict s, real_t *r
     }
 }
 
+/* n reals of q as real_t: q itself where real_t is double, else converted into buf */
+static const real_t *rows_as_real(const double *q, real_t *buf, size_t n)
+{
+#if defined(LSVD_REAL_DOUBLE)
+    (void)buf;
+    (void)n;
+    return q;
+#else
+    to_real(q, buf, n);
+    return buf;
+#endif
+}
+
 /* lsvd_inverse at one row's pose: its status, its joint rates written */
 static int inverse_row(const lsvd_robot *robot, const lsvd_params *params, lsvd_method method,
                        const lsvd_pose *pose, const double *xdot, double *qdot)
@@ -247,29 +256,30 @@ static void solve_local(const lsvd_robot *robot, const lsvd_params *params, size
 {
     size_t k = 0;
     for (; n - k >= SOLVE_BLOCK; k += SOLVE_BLOCK) {
-        real_t qr[SOLVE_BLOCK][LSVD_JOINTS];
+        real_t buf[BLOCK_ANGLES];
+        const real_t *qr = rows_as_real(q + 6 * k, buf, BLOCK_ANGLES);
         real_t angle[BLOCK_ANGLES];
         real_t sn[BLOCK_ANGLES];
         real_t cs[BLOCK_ANGLES];
         size_t i;
         for (i = 0; i < SOLVE_BLOCK; ++i) {
-            to_real(q + 6 * (k + i), qr[i], LSVD_JOINTS);
-            lsvd_pose_angles(robot, qr[i], angle + 6 * i);
+            lsvd_pose_angles(robot, qr + 6 * i, angle + 6 * i);
         }
         sincos_block(angle, sn, cs);
         for (i = 0; i < SOLVE_BLOCK; ++i) {
             const size_t row = k + i;
             lsvd_pose pose;
-            lsvd_pose_eval_factors_sincos(robot, qr[i], sn + 6 * i, cs + 6 * i, params->eps, &pose);
+            lsvd_pose_eval_factors_sincos(robot, qr + 6 * i, sn + 6 * i, cs + 6 * i, params->eps,
+                                          &pose);
             status[row] =
                 inverse_row(robot, params, method, &pose, xdot + xdot_stride * row, qdot + 6 * row);
         }
     }
     for (; k < n; ++k) {
-        real_t qr[LSVD_JOINTS];
+        real_t buf[LSVD_JOINTS];
         lsvd_pose pose;
-        to_real(q + 6 * k, qr, LSVD_JOINTS);
-        lsvd_pose_eval_factors(robot, qr, params->eps, &pose);
+        lsvd_pose_eval_factors(robot, rows_as_real(q + 6 * k, buf, LSVD_JOINTS), params->eps,
+                               &pose);
         status[k] = inverse_row(robot, params, method, &pose, xdot + xdot_stride * k, qdot + 6 * k);
     }
 }
