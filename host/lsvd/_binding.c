@@ -148,7 +148,8 @@ void lsvdpy_jacobian(const lsvd_robot *robot, size_t n, const double *q, int whi
  * firmware's sincos_reduced, which a compiler vectorises across them (lanes bit for bit
  * lsvd_sincos's: no operation is contracted or reordered, -std=c99 keeps -ffp-contract=off).
  * Where the CPU has AVX2 the same loop is compiled for it (four doubles, eight floats a vector;
- * 10 against 22 ns a configuration in double here) and chosen at run time; otherwise SSE2's two. */
+ * 10 against 22 ns a configuration in double here) and chosen at run time; otherwise SSE2's (two
+ * doubles, four floats). */
 #define SOLVE_BLOCK  8
 #define BLOCK_ANGLES (6 * SOLVE_BLOCK)
 
