@@ -215,6 +215,15 @@ static bool above_limit(const lsvd_controller *ctrl, const real_t v[3], int whic
     return ctrl->has_tool_limit[which] && vec3_dot(v, v) > ctrl->tool_limit_sq[which];
 }
 
+/* |v - prev| above tool limit `which` (as above_limit of the difference). The components are
+ * read one by one: a difference of arrays as a loop is vectorised in pairs, whose loads wait on
+ * the component-wise stores that wrote v (no store-to-load forwarding across two stores). */
+static bool change_above_limit(const lsvd_controller *ctrl, const real_t v[3], const real_t prev[3],
+                               int which)
+{
+    return ctrl->has_tool_limit[which] && vec3_distance_sq(v, prev) > ctrl->tool_limit_sq[which];
+}
+
 /* |v| > limit, for a limit of 0 meaning none */
 static bool above(const real_t v[3], real_t limit)
 {
@@ -529,12 +538,8 @@ static real_t largest_fraction(const lsvd_controller *ctrl, const real_t d[3], c
 static bool motion_above_limit(const lsvd_controller *ctrl, const real_t twist[6])
 {
     const real_t *prev = ctrl->status.twist;
-    real_t d[6];
-    int i;
-    for (i = 0; i < 6; ++i) {
-        d[i] = twist[i] - prev[i];
-    }
-    return above_limit(ctrl, &d[0], TOOL_ACCEL) || above_limit(ctrl, &d[3], TOOL_ANGULAR_ACCEL);
+    return change_above_limit(ctrl, &twist[0], &prev[0], TOOL_ACCEL) ||
+           change_above_limit(ctrl, &twist[3], &prev[3], TOOL_ANGULAR_ACCEL);
 }
 
 /* Where it is (motion_above_limit), the step's twist is moved to within those limits of prev by

@@ -61,6 +61,15 @@ static inline void vec3_sub(const real_t a[3], const real_t b[3], real_t out[3])
     out[2] = a[2] - b[2];
 }
 
+/* |a - b|^2, each component's difference a scalar of its own: 3 -, 3 *, 2 + */
+static inline real_t vec3_distance_sq(const real_t a[3], const real_t b[3])
+{
+    const real_t d0 = a[0] - b[0];
+    const real_t d1 = a[1] - b[1];
+    const real_t d2 = a[2] - b[2];
+    return d0 * d0 + d1 * d1 + d2 * d2;
+}
+
 /* |a - b|: 3 -, 3 *, 2 +, a sqrt */
 static inline real_t vec3_distance(const real_t a[3], const real_t b[3])
 {
