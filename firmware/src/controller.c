@@ -478,8 +478,9 @@ static real_t speed_of_twist(const lsvd_controller *ctrl, const real_t twist[6])
  * outside the shoulder and elbow regions v_o4 = v_w = v - w x h, so v = v + (w_m - w) x h.
  * Out of line: it runs only where the inverse is not exact, and inlined it made every step
  * longer (about 4.6 ns on x86-64 with GCC 12, side by side). */
-static LSVD_OWN_FRAME real_t speed_scale(const lsvd_controller *ctrl, const lsvd_pose *pose, const real_t xdot[6],
-                          const real_t qdot[6], real_t twist[6])
+static LSVD_OWN_FRAME real_t speed_scale(const lsvd_controller *ctrl, const lsvd_pose *pose,
+                                         const real_t xdot[6], const real_t qdot[6],
+                                         real_t twist[6])
 {
     const lsvd_robot *robot = &ctrl->config.robot;
     const uint8_t joint_limits = LSVD_LIMIT_SPEED | LSVD_LIMIT_STEP | LSVD_LIMIT_POSITION;
