@@ -26,10 +26,11 @@ def test_shapes_single_and_batch():
 @pytest.mark.parametrize("robot", PRESETS)
 def test_batch_equals_loop(robot, precision):
     """A batch is solved bit for bit as its rows one at a time. The batch takes its sines and
-    cosines a block of eight configurations at a time (in AVX2 where the CPU has it, else in
-    SSE2's two lanes); a single row, and the rows after the last whole block, through the
-    firmware's own lsvd_pose_eval_factors. Rows in every singular region and rows with angles
-    far beyond the reduction's range (the C library's sine there) are among them."""
+    cosines a block of eight configurations at a time, once in AVX2 (where the CPU has it; else
+    both passes take SSE2) and once in SSE2; a single row, and the rows after the last whole
+    block, go through the firmware's own lsvd_pose_eval_factors. Rows in the elbow and wrist
+    regions (and the shoulder's, on the arms that have one) and rows with angles far beyond the
+    reduction's range (the C library's sine there) are among them."""
     rng = np.random.default_rng(0)
     qs = rng.uniform(-3, 3, (203, 6))
     qs[:40:4, 4] = 0.0  # toward the wrist region
