@@ -196,7 +196,6 @@ LSVD_COLD int lsvd_controller_init(lsvd_controller *ctrl, const lsvd_controller_
     ctrl->params = params;
     ctrl->config = *config;
     ctrl->dt = dt;
-    ctrl->path_period = period;
     ctrl->path_wrap = period - LSVD_R(1.0);
     derive_bounds(ctrl);
     ctrl->initialised = true;

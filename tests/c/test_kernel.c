@@ -549,6 +549,12 @@ static void test_controller_methods(void)
  * exactly, for a whole period, a fractional one and one just below a power of two (where a sum
  * past the period would round); what a controller commands does not depend on how many samples
  * it has run; and the periods it refuses, which leave a running controller as it was. */
+/* A controller's path period in samples: one more than the count it wraps from (exact) */
+static real_t period_of(const lsvd_controller *ctrl)
+{
+    return ctrl->path_wrap + LSVD_R(1.0);
+}
+
 static void test_path_period(void)
 {
     static lsvd_controller fresh;
@@ -572,7 +578,7 @@ static void test_path_period(void)
         CHECK(lsvd_controller_config_init(&cfg, "irb2000") == 0, "config");
         cfg.path.omega = (real_t)omegas[w];
         CHECK(lsvd_controller_init(&fresh, &cfg) == 0, "omega %g", omegas[w]);
-        period = (double)fresh.path_period;
+        period = (double)period_of(&fresh);
         memcpy(q[0], home, sizeof q[0]);
         for (i = 0; i < (int)(5.0 * period) + 7; ++i) {
             const double want = fmod((double)i, period); /* the count before step i */
@@ -580,11 +586,11 @@ static void test_path_period(void)
             (void)lsvd_controller_step(&fresh, q[0], next[0], force);
             memcpy(q[0], next[0], sizeof q[0]);
         }
-        CHECK(exact && fresh.path_sample < fresh.path_period,
+        CHECK(exact && fresh.path_sample < period_of(&fresh),
               "the count is n mod %.9g exactly, over five periods", period);
     }
-    CHECK(fabs((double)fresh.path_period - 2047.9998) < 1e-3 && fresh.path_period < LSVD_R(2048.0),
-          "the third period is just below 2048: %.9g", (double)fresh.path_period);
+    CHECK(fabs((double)period_of(&fresh) - 2047.9998) < 1e-3 && period_of(&fresh) < LSVD_R(2048.0),
+          "the third period is just below 2048: %.9g", (double)period_of(&fresh));
 
     /* the paper's path from the paper's pose, twice: once fresh, once as if 2^26 samples (133
      * hours) had gone by, where (cycle - 1) dt is a float a quarter of a second apart from its
@@ -604,9 +610,9 @@ static void test_path_period(void)
         memcpy(q[1], next[1], sizeof q[1]);
     }
     CHECK(same, "the same commands after 2^26 samples");
-    CHECK(fresh.path_period == LSVD_R(560.0) && fresh.path_sample == LSVD_R(7.0),
+    CHECK(period_of(&fresh) == LSVD_R(560.0) && fresh.path_sample == LSVD_R(7.0),
           "the path's count wraps at its period: %g of %g", (double)fresh.path_sample,
-          (double)fresh.path_period);
+          (double)period_of(&fresh));
     CHECK(fresh.status.pos_err < LSVD_R(0.02), "and tracks: %g", (double)fresh.status.pos_err);
 
     /* a period of fewer than two samples, or of more than LSVD_PATH_PERIOD_MAX, is refused and

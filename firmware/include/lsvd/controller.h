@@ -189,9 +189,9 @@ typedef struct {
     real_t dt;
     bool initialised;
     bool started;       /* path: p0/R0 taken at the first call */
-    real_t path_sample; /* path: samples into its current period, 0 <= path_sample < path_period */
-    real_t path_period; /* path: samples per period, 2 pi / (omega dt) (lsvd_path_period) */
-    real_t path_wrap;   /* path: path_period - 1 (exact): a count from it on wraps */
+    real_t path_sample; /* path: samples into its current period, 0 <= path_sample < period */
+    real_t path_wrap;   /* path: the period less one (exact), lsvd_path_period(path, dt) - 1: a
+                         * count from it on wraps */
     real_t p0[3];
     real_t R0[3][3];
     bool have_target;    /* stream: a target has arrived */
