@@ -16,19 +16,30 @@ void lsvd_sincos(real_t x, real_t *s, real_t *c)
     }
 }
 
-/* The six angles as one loop over the caller's arrays. GCC vectorises it on x86-64 in vectors
- * of two (three iterations of a 64-bit vector of floats, or of a 128-bit one of doubles), whose
- * loads lie inside the stores that the pose makes of its angles (a pair and a quadruple), so
- * that they are forwarded from them. A copy into two padded vectors of four floats was slower in
- * the control cycle: its loads span several of those stores and wait for them to reach the
- * cache. */
+/* The six angles as loops over the caller's arrays. On x86-64 (SSE2: vectors of four floats),
+ * the first two angles and the last four are loops of their own: GCC vectorises them as one
+ * vector of two and one of four, the shapes in which the pose stores its angles (a pair and a
+ * quadruple), so that each load is forwarded from one store. One loop of six went as three
+ * vectors of two (about 10 cycles more per control step, side by side), and a copy into two
+ * padded vectors of four was slower still: loads that span several stores wait for them to
+ * reach the cache. Elsewhere (the Cortex-M4F's scalar FPU) the first loop is empty and the code
+ * is one loop's size. The results are the same either way: each angle goes through the same
+ * operations. */
 #define SINCOS_ANGLES 6
+#if defined(__SSE2__)
+#define SINCOS_FIRST_PAIR 2
+#else
+#define SINCOS_FIRST_PAIR 0
+#endif
 
 void lsvd_sincos6(const real_t x[restrict 6], real_t s[restrict 6], real_t c[restrict 6])
 {
     int far = 0;
     int j;
-    for (j = 0; j < SINCOS_ANGLES; ++j) {
+    for (j = 0; j < SINCOS_FIRST_PAIR; ++j) {
+        sincos_reduced(x[j], &s[j], &c[j]);
+    }
+    for (j = SINCOS_FIRST_PAIR; j < SINCOS_ANGLES; ++j) {
         sincos_reduced(x[j], &s[j], &c[j]);
     }
     for (j = 0; j < SINCOS_ANGLES; ++j) {
