@@ -27,9 +27,10 @@
  * No state; s and c non-NULL.
  *
  * lsvd_sincos6(x, s, c) (trig.c): the same for six angles at once (a sample's joints), each lane
- * bit for bit lsvd_sincos of its angle. Written as one loop without branches, so that a compiler
- * vectorises it where the FPU has vectors (on x86-64, three vectors of two floats or of two
- * doubles); on a scalar FPU it is six calls' work. A lane
+ * bit for bit lsvd_sincos of its angle. Written as loops without branches, so that a compiler
+ * vectorises them where the FPU has vectors (on x86-64, angles 1-2 and 3-6 as a vector of two
+ * floats and one of four, as the pose stores them; in double, three vectors of two); on a scalar
+ * FPU it is six calls' work. A lane
  * beyond the range, infinite or NaN is then taken again by lsvd_sincos. x, s and c non-NULL and
  * not overlapping one another.
  */
