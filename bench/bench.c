@@ -11,7 +11,9 @@
  *                                                             alternating chunks, and their ratio
  *
  * IN.bin: N records of 12 doubles (q, xdot). Every call is timed alone with the cycle counter;
- * the counter's own overhead (median of empty measurements) is subtracted.
+ * the counter's own overhead (median of empty measurements) is subtracted. The cycles start at
+ * the paper's pose; where a step faults there (a robot whose limits exclude it, such as the
+ * SCARA's quill), the run says so on stderr and exits 1 without timings.
  */
 #define _POSIX_C_SOURCE 200809L
 #include <math.h>
@@ -301,7 +303,8 @@ static int solvers(const char *robot_name, const char *in_path, const char *pref
     return 0;
 }
 
-/* One controller on the robot's default path from the paper's pose. */
+/* One controller on the robot's default path from the paper's pose q0 = (0, 120, -60, 0, 0, 0)
+ * deg, the skeletons' home (the other presets' homes differ: lsvd_robot_preset_home). */
 static int start_controller(lsvd_controller *ctrl, const char *robot, bool generic, real_t q[6])
 {
     lsvd_controller_config cfg;
@@ -312,6 +315,7 @@ static int start_controller(lsvd_controller *ctrl, const char *robot, bool gener
     }
     cfg.generic_kinematics = generic;
     if (lsvd_controller_init(ctrl, &cfg) != 0) {
+        fprintf(stderr, "bench: the controller refused the configuration of %s\n", robot);
         return 2;
     }
     memcpy(q, q0, sizeof q0);
@@ -319,20 +323,27 @@ static int start_controller(lsvd_controller *ctrl, const char *robot, bool gener
 }
 
 /* n steps of ctrl, each timed alone (counter cycles less the counter's overhead) into cyc; the
- * robot follows exactly (the next reading is the command) */
-static void time_steps(lsvd_controller *ctrl, real_t q[6], long n, double *cyc)
+ * robot follows exactly (the next reading is the command). Returns 0, or the code of the first
+ * step that faulted, after reporting it: a step that held the robot timed the fault path. */
+static int time_steps(lsvd_controller *ctrl, real_t q[6], long n, double *cyc)
 {
     const real_t force[6] = {0, 0, 0, 0, 0, 0};
     long k;
     for (k = 0; k < n; ++k) {
         real_t next[6];
         const uint64_t c0 = cycles_now();
-        lsvd_controller_step(ctrl, q, next, force);
+        const int rc = lsvd_controller_step(ctrl, q, next, force);
         const uint64_t c1 = cycles_now();
         const double d = (double)(c1 - c0) - overhead_cycles;
+        if (rc != 0) {
+            fprintf(stderr, "bench: step %lu of the run faulted (%d): no timing reported\n",
+                    (unsigned long)ctrl->status.cycle, rc);
+            return rc;
+        }
         cyc[k] = d > 0 ? d : 0;
         memcpy(q, next, 6 * sizeof q[0]);
     }
+    return 0;
 }
 
 static int cycle(long cycles, const char *robot, bool generic)
@@ -346,7 +357,9 @@ static int cycle(long cycles, const char *robot, bool generic)
         return 2;
     }
     calibrate();
-    time_steps(&ctrl, q, cycles, cyc);
+    if (time_steps(&ctrl, q, cycles, cyc) != 0) {
+        return 1;
+    }
     for (k = 0; k < cycles; ++k) {
         ns[k] = cyc[k] * 1e9 / hz;
     }
@@ -399,7 +412,9 @@ static int cycle_pair(long cycles, const char *robot)
         int turn;
         for (turn = 0; turn < 2; ++turn) {
             v = (int)(p & 1) ^ turn; /* the structured first in even pairs, second in odd ones */
-            time_steps(&ctrl[v], q[v], PAIR_CHUNK, chunk);
+            if (time_steps(&ctrl[v], q[v], PAIR_CHUNK, chunk) != 0) {
+                return 1;
+            }
             memcpy(all[v] + p * PAIR_CHUNK, chunk, sizeof chunk);
             qsort(chunk, PAIR_CHUNK, sizeof chunk[0], cmp);
             p50[v] = pct(chunk, PAIR_CHUNK, 0.5);

@@ -7,6 +7,7 @@ import json
 import subprocess
 
 import numpy as np
+import pytest
 from lsvd import bench, kernel
 
 
@@ -71,3 +72,13 @@ def test_cycle_pair_times_both_kinematics_in_alternating_chunks(root):
     assert ours < 0.01 and abs(ours - generic) < 1e-5
     few = subprocess.run([str(exe), "cycle-pair", "1999"], capture_output=True, text=True)
     assert few.returncode == 2 and "at least 2000 cycles" in few.stderr
+
+
+@pytest.mark.parametrize("mode", ["cycle", "cycle-pair"])
+def test_a_faulting_step_fails_the_timing_run(root, mode):
+    """A robot whose limits exclude the start pose (the SCARA's quill at -1.05 m) holds from the
+    first step: the run says so and exits 1 instead of timing the fault path."""
+    exe = root / "build" / "bench" / "bench-f32"
+    r = subprocess.run([str(exe), mode, "2000", "scara"], capture_output=True, text=True)
+    assert r.returncode == 1 and r.stdout == ""
+    assert "step 1 of the run faulted" in r.stderr
