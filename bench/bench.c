@@ -23,6 +23,7 @@
 
 #include "cycles.h"
 #include "lsvd/controller.h"
+#include "lsvd/error.h"
 #include "lsvd/kinematics.h"
 #include "lsvd/lsvd.h"
 #include "lsvd/pose.h"
@@ -336,8 +337,8 @@ static int time_steps(lsvd_controller *ctrl, real_t q[6], long n, double *cyc)
         const uint64_t c1 = cycles_now();
         const double d = (double)(c1 - c0) - overhead_cycles;
         if (rc != 0) {
-            fprintf(stderr, "bench: step %lu of the run faulted (%d): no timing reported\n",
-                    (unsigned long)ctrl->status.cycle, rc);
+            fprintf(stderr, "bench: step %lu of the run faulted (%d, %s): no timing reported\n",
+                    (unsigned long)ctrl->status.cycle, rc, lsvd_error_text(rc));
             return rc;
         }
         cyc[k] = d > 0 ? d : 0;

@@ -30,9 +30,8 @@
  * bit for bit lsvd_sincos of its angle. Written as loops without branches, so that a compiler
  * vectorises them where the FPU has vectors (on x86-64, angles 1-2 and 3-6 as a vector of two
  * floats and one of four, as the pose stores them; in double, three vectors of two); on a scalar
- * FPU it is six calls' work. A lane
- * beyond the range, infinite or NaN is then taken again by lsvd_sincos. x, s and c non-NULL and
- * not overlapping one another.
+ * FPU it is six calls' work. A lane beyond the range, infinite or NaN is then taken again by
+ * lsvd_sincos. x, s and c non-NULL and not overlapping one another.
  */
 #ifndef LSVD_REAL_H
 #define LSVD_REAL_H
