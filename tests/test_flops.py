@@ -181,9 +181,9 @@ def test_the_cycle_table_is_what_the_tool_counts(root, flops):
 
 def test_the_phase_table_is_what_the_tool_counts(root, flops):
     """The table of where the cycle's flops go (docs/algorithm.md) is what the tool printed, and
-    its phases agree with the tool's other counts: the kinematics inside the cycle cost what the
-    pose alone costs at the home pose, to the two region tests' one flop each (2 outside a
-    region, 3 inside), the inverse at most the kernel's worst case and v_w."""
+    its phases agree with the tool's other counts: the kinematics inside the cycle cost exactly
+    what the pose alone costs at the home pose (no branch on the configuration in them, the
+    region tests included), the inverse at most the kernel's worst case and v_w."""
     printed = {
         robot: [[int(x) for x in cell.split("/")] for cell in cells]
         for robot, cells in _printed(flops, "phase").items()
@@ -197,7 +197,7 @@ def test_the_phase_table_is_what_the_tool_counts(root, flops):
     for robot, phases in printed.items():
         kinematics, inverse = phases[1], phases[5]
         home = result[f"cycle_{robot}_kinematics"]
-        assert home - 2 <= kinematics[0] <= kinematics[1] <= home + 2, robot
+        assert kinematics[0] == kinematics[1] == home, robot
         kernel = result.get(f"{robot}_worst", result["scara_worst"])
         assert 0 < inverse[0] <= inverse[1] <= kernel + 12, robot  # v_w: 12 flops
         assert all(largest <= result[f"cycle_{robot}_max"] for _, largest in phases)

@@ -5,7 +5,7 @@
  * finds LSVD_REAL_PROVIDED and uses this real_t (C++ only; see firmware/tools/flops.cpp).
  * Counted, one each (the paper's rules, docs/paper.md, flop rules): binary + - * /, unary minus, the compound
  * assignments, every comparison, sqrt. Not counted: sin, cos and sincos (the encoders' trigonometry), atan2 (only when a robot is finished), fabs
- * and copysign (sign-bit operations), isfinite. LSVD_FLOP_STEP(n) and LSVD_FLOP_PHASE(n) record the running count
+ * copysign and signbit (sign-bit operations), isfinite. LSVD_FLOP_STEP(n) and LSVD_FLOP_PHASE(n) record the running count
  * at the end of step n (phase n) so that a tool can split the total into the paper's C1, C2 and C3.
  */
 #ifndef LSVD_FLOP_COUNT_HPP
@@ -139,6 +139,10 @@ inline real_t lsvd_fabs(real_t a)
 inline real_t lsvd_copysign(real_t a, real_t b)
 {
     return real_t(std::copysign(a.v, b.v));
+}
+inline bool lsvd_signbit(real_t a)
+{
+    return std::signbit(a.v);
 }
 inline bool lsvd_isfinite(real_t a)
 {

@@ -74,6 +74,24 @@ static void set_q(real_t q[6], double a, double b, double c, double d, double e,
     q[5] = (real_t)f;
 }
 
+/* The region test's codes: each side of eps, the sign, the tie where eps > 1 + |c| puts both
+ * 1 - c and 1 + c below it (the sign bit decides, -0 included), and NaN outside. */
+static void test_region_of(void)
+{
+    const real_t eps = LSVD_R(0.04);
+    CHECK(lsvd_region_of(LSVD_R(0.5), eps) == LSVD_OUTSIDE, "c = 0.5");
+    CHECK(lsvd_region_of(LSVD_R(-0.5), eps) == LSVD_OUTSIDE, "c = -0.5");
+    CHECK(lsvd_region_of(LSVD_R(0.95), eps) == LSVD_OUTSIDE, "c = 0.95: 1 - c above eps");
+    CHECK(lsvd_region_of(LSVD_R(0.97), eps) == LSVD_NEAR_ZERO, "c = 0.97");
+    CHECK(lsvd_region_of(LSVD_R(1.0), eps) == LSVD_NEAR_ZERO, "c = 1");
+    CHECK(lsvd_region_of(LSVD_R(-0.97), eps) == LSVD_NEAR_PI, "c = -0.97");
+    CHECK(lsvd_region_of(LSVD_R(-1.0), eps) == LSVD_NEAR_PI, "c = -1");
+    CHECK(lsvd_region_of(LSVD_R(0.0), LSVD_R(1.5)) == LSVD_NEAR_ZERO, "c = 0, eps 1.5");
+    CHECK(lsvd_region_of(LSVD_R(-0.0), LSVD_R(1.5)) == LSVD_NEAR_PI, "c = -0, eps 1.5");
+    CHECK(lsvd_region_of(LSVD_R(-0.25), LSVD_R(1.5)) == LSVD_NEAR_PI, "c = -0.25, eps 1.5");
+    CHECK(lsvd_region_of((real_t)NAN, eps) == LSVD_OUTSIDE, "c = NaN");
+}
+
 /* Every region branch of both structures and both methods. */
 static void test_branches(void)
 {
@@ -861,6 +879,7 @@ int main(void)
     test_node();
     test_pose();
     test_branches();
+    test_region_of();
     test_arguments();
     test_reference();
     test_robot_checks();

@@ -98,7 +98,7 @@ void lsvd_wrist_jacobian(const lsvd_robot *robot, const lsvd_frames *frames, rea
  * The factors of J_w: J11 in the basis (z1, z0 x z1, z0) of eq. (12) with J11_11 = -alpha
  * (eq. 11, docs/errata.md#e1) for the PKS, the horizontal plane for the SCARA; J22 = [z3 z4 z5],
  * c5 = z3 . z5 and s5, h = o6 - o4; and the encoder-level elbow (c3; SCARA c2) and wrist (c5)
- * region codes, LSVD_NEAR_ZERO when 1 - c < eps, LSVD_NEAR_PI when 1 + c < eps.
+ * region codes, LSVD_NEAR_ZERO when 1 - c < eps, LSVD_NEAR_PI when 1 + c < eps (lsvd_region_of).
  *   robot, frames  in: as lsvd_jacobian().
  *   eps            in: the singular-region bound (docs/errata.md#e4), finite and > 0, 0.04 by
  *                  default (from 1 on every configuration is in both regions); the same eps as
@@ -112,7 +112,8 @@ void lsvd_factorise(const lsvd_robot *robot, const lsvd_frames *frames, real_t e
 /*
  * The encoder-level region test of paper 2.1 and 2.3 (docs/errata.md#e4) on a cosine c (c3 for
  * the elbow, c5 for the wrist): LSVD_NEAR_ZERO when 1 - c < eps, LSVD_NEAR_PI when 1 + c < eps,
- * LSVD_OUTSIDE otherwise. No checks. Time: 2 flops outside the regions, 3 inside. No state.
+ * LSVD_OUTSIDE otherwise. Where both hold (eps > 1 + |c|) the sign bit decides: LSVD_NEAR_PI for
+ * a negative c and for -0. No checks. Time: 2 flops and the sign bit, no branch. No state.
  */
 uint8_t lsvd_region_of(real_t c, real_t eps);
 

@@ -9,7 +9,9 @@
  *
  * Rules for code written against this header:
  *   - write literals as LSVD_R(0.5), never bare 0.5 (no double promotion in the float build);
- *   - use lsvd_sqrt/lsvd_sin/lsvd_cos/lsvd_atan2/lsvd_fabs/lsvd_copysign, not the <math.h> names;
+ *   - use lsvd_sqrt/lsvd_sin/lsvd_cos/lsvd_atan2/lsvd_fabs/lsvd_copysign/lsvd_signbit, not the
+ *     <math.h> names (lsvd_signbit(x): the sign bit as a bool, no comparison: where a branch on
+ *     a random sign would be mispredicted);
  *     lsvd_sincos for both of one angle in a control cycle (the path), lsvd_sincos6 for the
  *     joints' six (the kinematics);
  *   - LSVD_FLOP_STEP(n) marks the end of step n of the paper's algorithm (eqs. 8, 9, 10), and
@@ -49,6 +51,7 @@ typedef double real_t;
 #define lsvd_atan2       atan2
 #define lsvd_fabs        fabs
 #define lsvd_copysign    copysign
+#define lsvd_signbit(x)  (signbit(x) != 0)
 #define lsvd_isfinite(x) (isfinite(x))
 #else
 #include <math.h>
@@ -61,6 +64,7 @@ typedef float real_t;
 #define lsvd_atan2       atan2f
 #define lsvd_fabs        fabsf
 #define lsvd_copysign    copysignf
+#define lsvd_signbit(x)  (signbit(x) != 0)
 #define lsvd_isfinite(x) (isfinite(x))
 #endif
 
