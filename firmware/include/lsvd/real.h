@@ -10,8 +10,8 @@
  * Rules for code written against this header:
  *   - write literals as LSVD_R(0.5), never bare 0.5 (no double promotion in the float build);
  *   - use lsvd_sqrt/lsvd_sin/lsvd_cos/lsvd_atan2/lsvd_fabs/lsvd_copysign/lsvd_signbit, not the
- *     <math.h> names (lsvd_signbit(x): the sign bit as a bool, no comparison: where a branch on
- *     a random sign would be mispredicted);
+ *     <math.h> names (lsvd_signbit(x) is x's sign bit as a bool, with no comparison, for code
+ *     that must not branch on a sign);
  *     lsvd_sincos for both of one angle in a control cycle (the path), lsvd_sincos6 for the
  *     joints' six (the kinematics);
  *   - LSVD_FLOP_STEP(n) marks the end of step n of the paper's algorithm (eqs. 8, 9, 10), and
