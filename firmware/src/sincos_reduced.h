@@ -5,7 +5,8 @@
  *
  * sincos_reduced(x, &s, &c): for |x| < SINCOS_REDUCE_LIMIT; straight-line code, no branch, no
  * table, no state. Beyond the limit (and for infinities and NaN) its result is meaningless, and
- * the caller takes the C library's (see lsvd_sincos). */
+ * the caller takes the C library's (see lsvd_sincos): sincos_far_again(x, s, c, n), after a loop
+ * of it over n angles, takes them all again where one of them is out of range. */
 #ifndef LSVD_SINCOS_REDUCED_H
 #define LSVD_SINCOS_REDUCED_H
 
@@ -126,6 +127,23 @@ static inline void sincos_reduced(real_t x, real_t *s, real_t *c)
     }
     *s = bs.value;
     *c = bc.value;
+}
+
+/* After a loop of sincos_reduced over x[0..n-1]: where any angle is beyond the reduction's range,
+ * infinite or NaN, all n again by lsvd_sincos (one test per angle, then nothing in the common
+ * case). */
+static inline void sincos_far_again(const real_t *x, real_t *s, real_t *c, int n)
+{
+    int far = 0;
+    int j;
+    for (j = 0; j < n; ++j) {
+        far |= !(lsvd_fabs(x[j]) < SINCOS_REDUCE_LIMIT);
+    }
+    if (far) {
+        for (j = 0; j < n; ++j) {
+            lsvd_sincos(x[j], &s[j], &c[j]);
+        }
+    }
 }
 
 #endif /* !LSVD_REAL_PROVIDED */

@@ -34,7 +34,6 @@ void lsvd_sincos(real_t x, real_t *s, real_t *c)
 
 void lsvd_sincos6(const real_t x[restrict 6], real_t s[restrict 6], real_t c[restrict 6])
 {
-    int far = 0;
     int j;
     for (j = 0; j < SINCOS_FIRST_PAIR; ++j) {
         sincos_reduced(x[j], &s[j], &c[j]);
@@ -42,14 +41,7 @@ void lsvd_sincos6(const real_t x[restrict 6], real_t s[restrict 6], real_t c[res
     for (j = SINCOS_FIRST_PAIR; j < SINCOS_ANGLES; ++j) {
         sincos_reduced(x[j], &s[j], &c[j]);
     }
-    for (j = 0; j < SINCOS_ANGLES; ++j) {
-        far |= !(lsvd_fabs(x[j]) < SINCOS_REDUCE_LIMIT);
-    }
-    if (far) {
-        for (j = 0; j < SINCOS_ANGLES; ++j) {
-            lsvd_sincos(x[j], &s[j], &c[j]);
-        }
-    }
+    sincos_far_again(x, s, c, SINCOS_ANGLES);
 }
 
 #endif /* !LSVD_REAL_PROVIDED */

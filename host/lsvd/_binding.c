@@ -191,8 +191,6 @@ int lsvdpy_batch_avx2(int use)
 /* lsvd_sincos of each of a block's angles (x, s and c not overlapping) */
 static void sincos_block(const real_t *restrict x, real_t *restrict s, real_t *restrict c)
 {
-    int j;
-    int far = 0;
 #if defined(HAVE_SINCOS_AVX2)
     if (batch_avx2 < 0) {
         (void)lsvdpy_batch_avx2(-1);
@@ -205,15 +203,7 @@ static void sincos_block(const real_t *restrict x, real_t *restrict s, real_t *r
 #else
     sincos_block_base(x, s, c);
 #endif
-    for (j = 0; j < BLOCK_ANGLES; ++j) {
-        far |= !(lsvd_fabs(x[j]) < SINCOS_REDUCE_LIMIT);
-    }
-    if (far) {
-        /* an angle beyond the reduction's range, infinite or NaN: lsvd_sincos takes it again */
-        for (j = 0; j < BLOCK_ANGLES; ++j) {
-            lsvd_sincos(x[j], &s[j], &c[j]);
-        }
-    }
+    sincos_far_again(x, s, c, BLOCK_ANGLES);
 }
 
 /* n reals of q as real_t: q itself where real_t is double, else converted into buf */
