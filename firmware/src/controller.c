@@ -486,23 +486,13 @@ static LSVD_OWN_FRAME real_t speed_scale(const lsvd_controller *ctrl, const lsvd
     const bool by_blocks = (ctrl->config.method == LSVD_CTRL_LSVD ||
                             ctrl->config.method == LSVD_CTRL_LSVD_ELBOW_RESTRICTED) &&
                            (ctrl->status.limited & joint_limits) == 0u;
-    const real_t *h = pose->factors.h;
-    real_t d[3];
-    int k;
+    int given = LSVD_TWIST_GIVEN_NONE;
     if (by_blocks && (ctrl->status.regions & (LSVD_REGION_SHOULDER | LSVD_REGION_ELBOW)) == 0) {
-        lsvd_pose_angular_velocity(robot, pose, qdot, &twist[3]);
-        for (k = 0; k < 3; ++k) {
-            d[k] = twist[k + 3] - xdot[k + 3];
-            twist[k] = xdot[k];
-        }
-        vec3_cross_add(d, h, twist);
+        given = LSVD_TWIST_GIVEN_WRIST_CENTRE;
     } else if (by_blocks && (ctrl->status.regions & LSVD_REGION_WRIST) == 0) {
-        lsvd_pose_wrist_velocity(robot, pose, qdot, twist);
-        vec3_cross_add(&xdot[3], h, twist);
-        vec3_copy(&xdot[3], &twist[3]);
-    } else {
-        lsvd_pose_twist(robot, pose, qdot, twist);
+        given = LSVD_TWIST_GIVEN_ANGULAR;
     }
+    lsvd_pose_twist_given(robot, pose, qdot, xdot, given, twist);
     return speed_of_twist(ctrl, twist);
 }
 

@@ -95,7 +95,12 @@ int lsvd_inverse(const lsvd_robot *robot, const lsvd_params *params, lsvd_method
     real_t f2x;
     real_t f2y;
     real_t f2z;
-    if (robot->structure == LSVD_PKS) {
+    /* the arm plane's two components: (8) with Omega_1 for the PKS, the horizontal plane for
+     * the SCARA (one call of arm_plane_inverse, which the compiler then takes in line) */
+    const bool pks = robot->structure == LSVD_PKS;
+    real_t plane_y;
+    real_t plane_z;
+    if (pks) {
         /* (8) with Omega_1: v_w in the basis (z1, z0 x z1, z0) */
         const real_t x1 = f->c1 * vwx + f->s1 * vwy;
         real_t x2 = f->c1 * vwy - f->s1 * vwx;
@@ -110,22 +115,35 @@ int lsvd_inverse(const lsvd_robot *robot, const lsvd_params *params, lsvd_method
             /* the lateral offset couples the shoulder rate into the arm plane */
             x2 = x2 - robot->lateral_offset * f11;
         }
-        arm_plane_inverse(robot, params, f, elbow_region, x2, vwz, &f12, &f13);
-        LSVD_FLOP_STEP(LSVD_STEP_C1);
-        /* (9): J21 = [z0 z1 z2], z0 = [0 0 1], z2 = fore_sign z1 */
-        const real_t fs = robot->fore_sign > 0 ? f12 + f13 : f12 - f13;
-        f2x = w[0] - fs * f->c1;
-        f2y = w[1] - fs * f->s1;
-        f2z = w[2] - f11;
+        plane_y = x2;
+        plane_z = vwz;
     } else {
         /* SCARA, section 2.5: the cascade form on the horizontal plane, joint 3 along z */
-        arm_plane_inverse(robot, params, f, elbow_region, vwx, vwy, &f11, &f12);
+        plane_y = vwx;
+        plane_z = vwy;
         f13 = robot->lift_sign > 0 ? vwz : -vwz;
+    }
+    {
+        real_t fa;
+        real_t fb;
+        arm_plane_inverse(robot, params, f, elbow_region, plane_y, plane_z, &fa, &fb);
         LSVD_FLOP_STEP(LSVD_STEP_C1);
-        /* (9): J21 = [[0 0 0], [0 0 0], [1 1 0]] (docs/errata.md#e5) */
-        f2x = w[0];
-        f2y = w[1];
-        f2z = w[2] - f11 - f12;
+        if (pks) {
+            f12 = fa;
+            f13 = fb;
+            /* (9): J21 = [z0 z1 z2], z0 = [0 0 1], z2 = fore_sign z1 */
+            const real_t fs = robot->fore_sign > 0 ? f12 + f13 : f12 - f13;
+            f2x = w[0] - fs * f->c1;
+            f2y = w[1] - fs * f->s1;
+            f2z = w[2] - f11;
+        } else {
+            f11 = fa;
+            f12 = fb;
+            /* (9): J21 = [[0 0 0], [0 0 0], [1 1 0]] (docs/errata.md#e5) */
+            f2x = w[0];
+            f2y = w[1];
+            f2z = w[2] - f11 - f12;
+        }
     }
     LSVD_FLOP_STEP(LSVD_STEP_C2);
 

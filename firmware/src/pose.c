@@ -290,10 +290,10 @@ void lsvd_pose_eval_factors_sincos(const lsvd_robot *robot, const real_t q[LSVD_
     pose_at(robot, q, eps, pose, false, sn, cs);
 }
 
-void lsvd_pose_angular_velocity(const lsvd_robot *robot, const lsvd_pose *pose,
-                                const real_t qdot[LSVD_JOINTS], real_t w[3])
+/* w = J21 qdot_a + J22 qdot_w = sum z_i qdot_i (21 flops, SCARA 17) */
+static void angular_velocity(const lsvd_robot *robot, const lsvd_factors *f,
+                             const real_t qdot[LSVD_JOINTS], real_t w[3])
 {
-    const lsvd_factors *f = &pose->factors;
     int r;
     for (r = 0; r < 3; ++r) {
         w[r] = f->z3[r] * qdot[3] + f->z4[r] * qdot[4] + f->z5[r] * qdot[5];
@@ -310,8 +310,9 @@ void lsvd_pose_angular_velocity(const lsvd_robot *robot, const lsvd_pose *pose,
     }
 }
 
-void lsvd_pose_wrist_velocity(const lsvd_robot *robot, const lsvd_pose *pose,
-                              const real_t qdot[LSVD_JOINTS], real_t v[3])
+/* v_o4 = J11 qdot_a from the arm's levers (12 flops, SCARA 7) */
+static void wrist_velocity(const lsvd_robot *robot, const lsvd_pose *pose,
+                           const real_t qdot[LSVD_JOINTS], real_t v[3])
 {
     const lsvd_factors *f = &pose->factors;
     const lsvd_arm_plane *pl = &pose->plane;
@@ -338,13 +339,40 @@ void lsvd_pose_wrist_velocity(const lsvd_robot *robot, const lsvd_pose *pose,
     }
 }
 
+void lsvd_pose_twist_given(const lsvd_robot *robot, const lsvd_pose *pose,
+                           const real_t qdot[LSVD_JOINTS], const real_t xdot[6], int given,
+                           real_t twist[6])
+{
+    const real_t *h = pose->factors.h;
+    real_t w[3];
+    real_t v[3];    /* v_o4, then v at o6 */
+    real_t turn[3]; /* the angular velocity that moves o6 about o4 */
+    int r;
+    if (given == LSVD_TWIST_GIVEN_ANGULAR) {
+        vec3_copy(&xdot[3], w);
+    } else {
+        angular_velocity(robot, &pose->factors, qdot, w);
+    }
+    if (given == LSVD_TWIST_GIVEN_WRIST_CENTRE) {
+        /* v_o4 = v - w_x x h with xdot's w_x: v = v + (w - w_x) x h */
+        vec3_copy(xdot, v);
+        vec3_sub(w, &xdot[3], turn);
+    } else {
+        wrist_velocity(robot, pose, qdot, v);
+        vec3_copy(w, turn);
+    }
+    /* v at o6 = v_o4 + w x h (eq. 3 read the other way) */
+    vec3_cross_add(turn, h, v);
+    for (r = 0; r < 3; ++r) {
+        twist[r] = v[r];
+        twist[r + 3] = w[r];
+    }
+}
+
 void lsvd_pose_twist(const lsvd_robot *robot, const lsvd_pose *pose, const real_t qdot[LSVD_JOINTS],
                      real_t twist[6])
 {
-    lsvd_pose_angular_velocity(robot, pose, qdot, &twist[3]);
-    lsvd_pose_wrist_velocity(robot, pose, qdot, twist);
-    /* v at o6 = v_o4 + w x h (eq. 3 read the other way) */
-    vec3_cross_add(&twist[3], pose->factors.h, twist);
+    lsvd_pose_twist_given(robot, pose, qdot, NULL, LSVD_TWIST_GIVEN_NONE, twist);
 }
 
 /* ---- constants, once per robot ---- */

@@ -68,6 +68,8 @@ static unsigned compare(const lsvd_robot *robot, const char *label, int n)
     const real_t eps = LSVD_R(0.04);
     double worst = 0.0;
     double worst_twist = 0.0;
+    double worst_given = 0.0;
+    int given_none_same = 1;
     int same_regions = 1;
     int factors_same = 1;
     int split_same = 1;
@@ -150,11 +152,61 @@ static unsigned compare(const lsvd_robot *robot, const char *label, int n)
             const double d = diff(twist, Jq, 6);
             worst_twist = d > worst_twist ? d : worst_twist;
         }
+        {
+            /* one block given by a twist x: the other from J qdot, v moved by the difference
+             * of the angular velocities about h = o6 - o4 (of the generic frames) */
+            real_t x[6];
+            real_t given[6];
+            real_t want[6];
+            real_t h[3];
+            real_t dw[3];
+            for (i = 0; i < 6; ++i) {
+                x[i] = (real_t)uniform(-1.0, 1.0);
+            }
+            for (i = 0; i < 3; ++i) {
+                h[i] = fr.o6[i] - fr.o4[i];
+            }
+            /* the angular block given: w = x's, v = J_v qdot + (w_x - J_w qdot) x h */
+            for (i = 0; i < 3; ++i) {
+                dw[i] = x[i + 3] - Jq[i + 3];
+            }
+            for (i = 0; i < 3; ++i) {
+                want[i] =
+                    Jq[i] + (dw[(i + 1) % 3] * h[(i + 2) % 3] - dw[(i + 2) % 3] * h[(i + 1) % 3]);
+                want[i + 3] = x[i + 3];
+            }
+            lsvd_pose_twist_given(robot, &a, qdot, x, LSVD_TWIST_GIVEN_ANGULAR, given);
+            {
+                const double d = diff(given, want, 6);
+                worst_given = d > worst_given ? d : worst_given;
+            }
+            /* the wrist centre's given: w = J_w qdot, v = v_x + (J_w qdot - w_x) x h */
+            for (i = 0; i < 3; ++i) {
+                dw[i] = Jq[i + 3] - x[i + 3];
+            }
+            for (i = 0; i < 3; ++i) {
+                want[i] =
+                    x[i] + (dw[(i + 1) % 3] * h[(i + 2) % 3] - dw[(i + 2) % 3] * h[(i + 1) % 3]);
+                want[i + 3] = Jq[i + 3];
+            }
+            lsvd_pose_twist_given(robot, &a, qdot, x, LSVD_TWIST_GIVEN_WRIST_CENTRE, given);
+            {
+                const double d = diff(given, want, 6);
+                worst_given = d > worst_given ? d : worst_given;
+            }
+            /* none given: lsvd_pose_twist itself, x unread */
+            lsvd_pose_twist_given(robot, &a, qdot, NULL, LSVD_TWIST_GIVEN_NONE, given);
+            given_none_same = given_none_same && memcmp(given, twist, sizeof given) == 0;
+        }
     }
     CHECK(worst <= POSE_TOL, "%s: structured kinematics within %g of the generic (%g)", label,
           POSE_TOL, worst);
     CHECK(worst_twist <= 4.0 * POSE_TOL, "%s: twist within %g of J qdot (%g)", label,
           4.0 * POSE_TOL, worst_twist);
+    CHECK(worst_given <= 4.0 * POSE_TOL,
+          "%s: twist with one block given within %g of J qdot's other block (%g)", label,
+          4.0 * POSE_TOL, worst_given);
+    CHECK(given_none_same, "%s: the twist given no block is lsvd_pose_twist's", label);
     CHECK(same_regions, "%s: the same region codes", label);
     CHECK(factors_same, "%s: lsvd_pose_eval_factors is lsvd_pose_eval but the tool rotation",
           label);

@@ -111,21 +111,29 @@ void lsvd_pose_eval_generic(const lsvd_robot *robot, const real_t q[LSVD_JOINTS]
                             lsvd_pose *pose);
 
 /*
- * The tool twist J qdot at the pose (eq. 2), from the structure, in its two blocks (eq. 4):
- * lsvd_pose_angular_velocity() w = J21 qdot_a + J22 qdot_w = sum z_i qdot_i,
- * lsvd_pose_wrist_velocity() the wrist centre's velocity v_o4 = J11 qdot_a from the arm's levers
- * (lsvd_arm_plane), and lsvd_pose_twist() both with v = v_o4 + w x h.
- *   robot, pose  in: as evaluated.   qdot  in: joint rates.
- *   w, v         out: rad/s, m/s.   twist  out: [v; w], m/s and rad/s.
+ * The tool twist J qdot at the pose (eq. 2), from the structure, in its two blocks (eq. 4): the
+ * angular velocity w = J21 qdot_a + J22 qdot_w = sum z_i qdot_i, the wrist centre's velocity
+ * v_o4 = J11 qdot_a from the arm's levers (lsvd_arm_plane), and v = v_o4 + w x h.
+ * lsvd_pose_twist() takes both blocks from qdot. lsvd_pose_twist_given() takes one of them from
+ * a twist xdot = [v; w] that the caller knows the step to have in that block (as the local
+ * inverse's is exact where its block is outside the singular regions):
+ *   LSVD_TWIST_GIVEN_NONE          both from qdot (xdot unused, may be NULL): lsvd_pose_twist;
+ *   LSVD_TWIST_GIVEN_ANGULAR       w = xdot's w, v_o4 from qdot;
+ *   LSVD_TWIST_GIVEN_WRIST_CENTRE  v_o4 = xdot's v_w = v - w x h, w from qdot, so that
+ *                                  v = xdot's v + (w - xdot's w) x h.
+ *   robot, pose  in: as evaluated.   qdot  in: joint rates.   twist  out: [v; w], m/s and rad/s.
  * Exact for a robot whose structure is exact; within the structure's tolerances otherwise.
- * No checks. Time: fixed; 21, 12 and 45 flops (SCARA 17, 7 and 36). Memory: stack only.
+ * No checks. Time: fixed; 45 flops (SCARA 36), given the angular block 24 (SCARA 19), given the
+ * wrist centre's 36 (SCARA 32). Memory: stack only.
  */
-void lsvd_pose_angular_velocity(const lsvd_robot *robot, const lsvd_pose *pose,
-                                const real_t qdot[LSVD_JOINTS], real_t w[3]);
-void lsvd_pose_wrist_velocity(const lsvd_robot *robot, const lsvd_pose *pose,
-                              const real_t qdot[LSVD_JOINTS], real_t v[3]);
+#define LSVD_TWIST_GIVEN_NONE         0
+#define LSVD_TWIST_GIVEN_ANGULAR      1
+#define LSVD_TWIST_GIVEN_WRIST_CENTRE 2
 void lsvd_pose_twist(const lsvd_robot *robot, const lsvd_pose *pose, const real_t qdot[LSVD_JOINTS],
                      real_t twist[6]);
+void lsvd_pose_twist_given(const lsvd_robot *robot, const lsvd_pose *pose,
+                           const real_t qdot[LSVD_JOINTS], const real_t xdot[6], int given,
+                           real_t twist[6]);
 
 /*
  * Derive robot->structured from a robot whose structure checks passed (called by
