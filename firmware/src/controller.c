@@ -411,35 +411,55 @@ static int solve(lsvd_controller *ctrl, const lsvd_pose *pose, const real_t q[6]
     }
 }
 
-/* Clip v to tool limit `which`; true when it clipped. */
-static bool clip_norm(const lsvd_controller *ctrl, real_t v[3], int which)
+/* The clips themselves, each in a function of its own: beside its check, a compiler loads v's
+ * components in pairs for the scaling and hoists that load above the check, where it waits on
+ * the component-wise stores that wrote v (no store-to-load forwarding across two stores), in
+ * every cycle, clipped or not. Each takes the squared length its check computed (above the
+ * limit's square), so that a clip costs no second dot product. The checks are out of line too:
+ * as fast on x86-64, and smaller on the Cortex-M4F. */
+
+/* v scaled to the length of tool limit `which`, vv = |v|^2 */
+static LSVD_OWN_FRAME void scale_to_limit(const lsvd_controller *ctrl, real_t v[3], real_t vv,
+                                          int which)
 {
-    real_t scale;
+    const real_t scale = ctrl->tool_limit[which] / lsvd_sqrt(vv);
     int k;
-    if (!above_limit(ctrl, v, which)) {
-        return false;
-    }
-    scale = ctrl->tool_limit[which] / lsvd_sqrt(vec3_dot(v, v));
     for (k = 0; k < 3; ++k) {
         v[k] = v[k] * scale;
     }
+}
+
+/* v moved toward prev to tool limit `which` from it, dd = |v - prev|^2 */
+static LSVD_OWN_FRAME void move_to_limit(const lsvd_controller *ctrl, real_t v[3],
+                                         const real_t prev[3], real_t dd, int which)
+{
+    const real_t scale = ctrl->tool_limit[which] / lsvd_sqrt(dd);
+    int k;
+    for (k = 0; k < 3; ++k) {
+        v[k] = prev[k] + (v[k] - prev[k]) * scale;
+    }
+}
+
+/* Clip v to tool limit `which`; true when it clipped. */
+static LSVD_OWN_FRAME bool clip_norm(const lsvd_controller *ctrl, real_t v[3], int which)
+{
+    const real_t vv = vec3_dot(v, v);
+    if (!(ctrl->has_tool_limit[which] && vv > ctrl->tool_limit_sq[which])) {
+        return false;
+    }
+    scale_to_limit(ctrl, v, vv, which);
     return true;
 }
 
 /* Move v at most tool limit `which` away from prev; true when it limited. */
-static bool limit_change(const lsvd_controller *ctrl, real_t v[3], const real_t prev[3], int which)
+static LSVD_OWN_FRAME bool limit_change(const lsvd_controller *ctrl, real_t v[3],
+                                        const real_t prev[3], int which)
 {
-    real_t d[3];
-    int k;
-    for (k = 0; k < 3; ++k) {
-        d[k] = v[k] - prev[k];
-    }
-    if (!clip_norm(ctrl, d, which)) {
+    const real_t dd = vec3_distance_sq(v, prev);
+    if (!(ctrl->has_tool_limit[which] && dd > ctrl->tool_limit_sq[which])) {
         return false;
     }
-    for (k = 0; k < 3; ++k) {
-        v[k] = prev[k] + d[k];
-    }
+    move_to_limit(ctrl, v, prev, dd, which);
     return true;
 }
 
