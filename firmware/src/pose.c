@@ -43,8 +43,8 @@ static void times_constant(real_t A[3][3], const lsvd_constant_rotation *M, real
 }
 
 /* M = M Rx, M by columns: a rotation about the frame's own x touches columns 1 and 2 (18
- * flops); the new column 1 also into col1 unless NULL. The turns write their copies (z4, z5) as
- * they compute the columns: a copy made afterwards would load them back, and its loads, which
+ * flops); the new column 1 also into col1 unless NULL. The turns write their copies (z3, z4, z5) as
+ * they read or compute the columns: a copy made afterwards would load them back, and its loads, which
  * a compiler pairs, would wait on these component-wise stores. */
 static void turn_x(real_t M[3][3], real_t c, real_t s, real_t col1[3])
 {
@@ -60,13 +60,15 @@ static void turn_x(real_t M[3][3], real_t c, real_t s, real_t col1[3])
     }
 }
 
-/* M = M Ry, M by columns: columns 0 and 2 (18 flops); the new column 0 also into col0 */
-static void turn_y(real_t M[3][3], real_t c, real_t s, real_t col0[3])
+/* M = M Ry, M by columns: columns 0 and 2 (18 flops); the old column 0 also into old0 (z3, which
+ * the wrist's turns reach unchanged), the new one into col0 */
+static void turn_y(real_t M[3][3], real_t c, real_t s, real_t old0[3], real_t col0[3])
 {
     int r;
     for (r = 0; r < 3; ++r) {
         const real_t x = M[0][r];
         const real_t z = M[2][r];
+        old0[r] = x;
         M[0][r] = c * x - s * z;
         M[2][r] = s * x + c * z;
         col0[r] = M[0][r];
@@ -230,21 +232,25 @@ static void pose_at(const lsvd_robot *robot, const real_t q[LSVD_JOINTS], real_t
 
     /* the wrist: C, then Rx(q4), Ry(q5 - gamma), Rx(q6); z3, z4, z5 are columns on the way */
     times_constant(A, &k->arm_to_wrist, G);
-    vec3_copy(G[0], f->z3);
     turn_x(G, c4, s4, f->z4);
-    turn_y(G, f->c5, f->s5, f->z5);
+    turn_y(G, f->c5, f->s5, f->z3, f->z5);
     /* Rx(q6) leaves column 0, all that h needs for a tool point on joint 6's axis */
     if (with_tool || k->tool_axis != 0) {
         turn_x(G, c6, s6, NULL);
     }
     if (with_tool) {
         times_constant(G, &k->wrist_to_tool, A);
-        for (r = 0; r < 3; ++r) {
-            int j;
-            for (j = 0; j < 3; ++j) {
-                pose->tool[r][j] = A[j][r];
-            }
-        }
+        /* the transpose entry by entry: A's entries are read one by one and the rows written
+         * by wide stores, which the tracking error's paired loads then find whole */
+        pose->tool[0][0] = A[0][0];
+        pose->tool[0][1] = A[1][0];
+        pose->tool[0][2] = A[2][0];
+        pose->tool[1][0] = A[0][1];
+        pose->tool[1][1] = A[1][1];
+        pose->tool[1][2] = A[2][1];
+        pose->tool[2][0] = A[0][2];
+        pose->tool[2][1] = A[1][2];
+        pose->tool[2][2] = A[2][2];
     }
 
     /* h = o6 - o4 and the tool point */
