@@ -59,6 +59,27 @@ static double pose_diff(const lsvd_pose *a, const lsvd_pose *b)
     return m;
 }
 
+/* The largest difference of lsvd_pose_twist_given(given) from the twist [v0 + (w - w_other) x h;
+ * w] that it should return. */
+static double given_diff(const lsvd_robot *robot, const lsvd_pose *pose, const real_t qdot[6],
+                         const real_t x[6], int given, const real_t v0[3], const real_t w[3],
+                         const real_t w_other[3], const real_t h[3])
+{
+    real_t got[6];
+    real_t want[6];
+    real_t dw[3];
+    int i;
+    for (i = 0; i < 3; ++i) {
+        dw[i] = w[i] - w_other[i];
+    }
+    for (i = 0; i < 3; ++i) {
+        want[i] = v0[i] + (dw[(i + 1) % 3] * h[(i + 2) % 3] - dw[(i + 2) % 3] * h[(i + 1) % 3]);
+        want[i + 3] = w[i];
+    }
+    lsvd_pose_twist_given(robot, pose, qdot, x, given, got);
+    return diff(got, want, 6);
+}
+
 /* Structured against generic at n configurations (a third pushed into the elbow and wrist
  * regions); the twist against J qdot. Returns the regions met (bit 0/1 elbow near 0/pi, 2/3 the
  * wrist). */
@@ -157,43 +178,20 @@ static unsigned compare(const lsvd_robot *robot, const char *label, int n)
              * of the angular velocities about h = o6 - o4 (of the generic frames) */
             real_t x[6];
             real_t given[6];
-            real_t want[6];
             real_t h[3];
-            real_t dw[3];
+            double d;
             for (i = 0; i < 6; ++i) {
                 x[i] = (real_t)uniform(-1.0, 1.0);
             }
             for (i = 0; i < 3; ++i) {
                 h[i] = fr.o6[i] - fr.o4[i];
             }
-            /* the angular block given: w = x's, v = J_v qdot + (w_x - J_w qdot) x h */
-            for (i = 0; i < 3; ++i) {
-                dw[i] = x[i + 3] - Jq[i + 3];
-            }
-            for (i = 0; i < 3; ++i) {
-                want[i] =
-                    Jq[i] + (dw[(i + 1) % 3] * h[(i + 2) % 3] - dw[(i + 2) % 3] * h[(i + 1) % 3]);
-                want[i + 3] = x[i + 3];
-            }
-            lsvd_pose_twist_given(robot, &a, qdot, x, LSVD_TWIST_GIVEN_ANGULAR, given);
-            {
-                const double d = diff(given, want, 6);
-                worst_given = d > worst_given ? d : worst_given;
-            }
-            /* the wrist centre's given: w = J_w qdot, v = v_x + (J_w qdot - w_x) x h */
-            for (i = 0; i < 3; ++i) {
-                dw[i] = Jq[i + 3] - x[i + 3];
-            }
-            for (i = 0; i < 3; ++i) {
-                want[i] =
-                    x[i] + (dw[(i + 1) % 3] * h[(i + 2) % 3] - dw[(i + 2) % 3] * h[(i + 1) % 3]);
-                want[i + 3] = Jq[i + 3];
-            }
-            lsvd_pose_twist_given(robot, &a, qdot, x, LSVD_TWIST_GIVEN_WRIST_CENTRE, given);
-            {
-                const double d = diff(given, want, 6);
-                worst_given = d > worst_given ? d : worst_given;
-            }
+            /* the angular block given: w = x's, v = J_v qdot + (w_x - J_w qdot) x h; the wrist
+             * centre's given: w = J_w qdot, v = v_x + (J_w qdot - w_x) x h */
+            d = given_diff(robot, &a, qdot, x, LSVD_TWIST_GIVEN_ANGULAR, Jq, &x[3], &Jq[3], h);
+            worst_given = d > worst_given ? d : worst_given;
+            d = given_diff(robot, &a, qdot, x, LSVD_TWIST_GIVEN_WRIST_CENTRE, x, &Jq[3], &x[3], h);
+            worst_given = d > worst_given ? d : worst_given;
             /* none given: lsvd_pose_twist itself, x unread */
             lsvd_pose_twist_given(robot, &a, qdot, NULL, LSVD_TWIST_GIVEN_NONE, given);
             given_none_same = given_none_same && memcmp(given, twist, sizeof given) == 0;
