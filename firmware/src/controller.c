@@ -443,8 +443,12 @@ static LSVD_OWN_FRAME void move_to_limit(const lsvd_controller *ctrl, real_t v[3
 /* Clip v to tool limit `which`; true when it clipped. */
 static LSVD_OWN_FRAME bool clip_norm(const lsvd_controller *ctrl, real_t v[3], int which)
 {
-    const real_t vv = vec3_dot(v, v);
-    if (!(ctrl->has_tool_limit[which] && vv > ctrl->tool_limit_sq[which])) {
+    real_t vv;
+    if (!ctrl->has_tool_limit[which]) {
+        return false;
+    }
+    vv = vec3_dot(v, v);
+    if (!(vv > ctrl->tool_limit_sq[which])) {
         return false;
     }
     scale_to_limit(ctrl, v, vv, which);
@@ -455,8 +459,12 @@ static LSVD_OWN_FRAME bool clip_norm(const lsvd_controller *ctrl, real_t v[3], i
 static LSVD_OWN_FRAME bool limit_change(const lsvd_controller *ctrl, real_t v[3],
                                         const real_t prev[3], int which)
 {
-    const real_t dd = vec3_distance_sq(v, prev);
-    if (!(ctrl->has_tool_limit[which] && dd > ctrl->tool_limit_sq[which])) {
+    real_t dd;
+    if (!ctrl->has_tool_limit[which]) {
+        return false;
+    }
+    dd = vec3_distance_sq(v, prev);
+    if (!(dd > ctrl->tool_limit_sq[which])) {
         return false;
     }
     move_to_limit(ctrl, v, prev, dd, which);
