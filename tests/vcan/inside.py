@@ -162,15 +162,25 @@ def two_nodes() -> dict:
 def make_run() -> dict:
     """The README's `make run SOCKETCAN=vcan0`, in realtime inside the emulator: the emulated CPU
     takes both processes away for hundreds of milliseconds at times, so the heartbeat the host
-    waits for is 1 s here (lost after 3 s) instead of 100 ms."""
-    r = subprocess.run(
-        ["make", "run", "SOCKETCAN=vcan0", "HEARTBEAT_MS=1000"],
-        capture_output=True,
-        text=True,
-        timeout=900,
-        cwd=ROOT,
-    )
-    return {"exit": r.returncode, "stdout": r.stdout[-4000:], "stderr": r.stderr[-4000:]}
+    waits for is 1 s here (lost after 3 s) instead of 100 ms. When the machine running the
+    emulator is loaded, the host can still fall so far behind in realtime that the run (rightly)
+    fails on its tracking error; a failed run is tried once more, and both are recorded (run.py
+    prints the first when the second passed)."""
+    attempts = []
+    for _ in range(2):
+        r = subprocess.run(
+            ["make", "run", "SOCKETCAN=vcan0", "HEARTBEAT_MS=1000"],
+            capture_output=True,
+            text=True,
+            timeout=900,
+            cwd=ROOT,
+        )
+        attempts.append(
+            {"exit": r.returncode, "stdout": r.stdout[-4000:], "stderr": r.stderr[-4000:]}
+        )
+        if r.returncode == 0:
+            break
+    return {**attempts[-1], "attempts": attempts}
 
 
 def main() -> int:

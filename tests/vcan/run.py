@@ -13,7 +13,8 @@ Checked (behaviour only: timing inside an emulated machine means nothing):
   - cansend's remote, extended, wrong-length, error and CAN FD frames are each counted and
     refused as the hardening table says;
   - nodes 1 and 2 on one bus, each driven by its own host: no cross-talk;
-  - `make run SOCKETCAN=vcan0` works.
+  - `make run SOCKETCAN=vcan0` works (in realtime: a run the loaded emulator made fall behind
+    is tried once more, and the first try printed).
 """
 
 from __future__ import annotations
@@ -222,6 +223,12 @@ def judge(inside: dict) -> dict:
     ) or [h["stdout"] for h in two["hosts"]]
     run = inside["make_run"]
     checks["make_run_socketcan_exit_0"] = run["exit"] == 0 or run
+    if run["exit"] == 0 and len(run.get("attempts", [])) > 1:
+        first = run["attempts"][0]
+        print(
+            f"vcan-test: note: make run SOCKETCAN=vcan0 passed on its second try; the first "
+            f"exited {first['exit']}:\n{first['stdout'][-1500:]}{first['stderr'][-1500:]}"
+        )
     return checks
 
 
