@@ -27,7 +27,7 @@ CFLAGS_SIM := $(WARN) -O2 -D_POSIX_C_SOURCE=200809L -Ifirmware/include -Isim
 all: build
 
 .PHONY: all build firmware venv test run flops clean lint format compare ctest paper bench bench-deps cross \
-        fuzz sanitize soak eds m4-deps m4-test vcan-deps vcan-test
+        fuzz sanitize soak eds m4-deps m4-test vcan-deps vcan-test ab
 
 # Optional extras, installed by the targets that need them (not by make test).
 APT_INSTALL = DEBIAN_FRONTEND=noninteractive apt-get install -y -qq
@@ -49,6 +49,15 @@ $(BUILD)/bench/kdl-bench: bench/kdl_bench.cpp sim/cycles.c $(BUILD)/f64/libfirmw
 	$(CXX) -std=c++17 -O2 -Wall -Wextra -DLSVD_REAL_DOUBLE -Ifirmware/include -Isim \
 	    -I/usr/include/eigen3 bench/kdl_bench.cpp -x c sim/cycles.c -x none \
 	    $(BUILD)/f64/libfirmware.a -lorocos-kdl -lm -o $@
+
+# The working tree's controller step against AB_BASE's (a revision, HEAD, or a directory with a
+# firmware/ tree), both firmware builds in one process (bench/ab.py): the median of alternating
+# chunks' B/A ratios, per robot (AB_ROBOTS); AB_ARGS passes more (--pairs, --chunk, --out).
+AB_BASE ?= HEAD
+AB_ROBOTS ?= irb2000,puma560
+ab: venv
+	$(PY) bench/ab.py --base $(AB_BASE) --robots $(AB_ROBOTS) --cc "$(CC)" --cflags "$(CFLAGS_FW)" \
+	    $(AB_ARGS)
 
 # The firmware for a Cortex-M4F: static library, code size, stack usage, no heap or stdio.
 ARM_CC ?= arm-none-eabi-gcc
@@ -203,12 +212,12 @@ C_FORMAT := $(wildcard firmware/src/*.[ch] firmware/include/lsvd/*.h firmware/to
     bench/*.cpp host/lsvd/_binding.c)
 
 lint: venv
-	$(VENV)/bin/ruff check host tests
-	$(VENV)/bin/ruff format --check host tests
+	$(VENV)/bin/ruff check host tests bench
+	$(VENV)/bin/ruff format --check host tests bench
 	$(VENV)/bin/clang-format --dry-run --Werror $(C_FORMAT)
 
 format: venv
-	$(VENV)/bin/ruff format host tests
+	$(VENV)/bin/ruff format host tests bench
 	$(VENV)/bin/clang-format -i $(C_FORMAT)
 
 # The main job: simulator (socketcand on a free loopback port) + lsvd-host streaming the paper's

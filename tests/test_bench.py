@@ -4,6 +4,7 @@ LAPACK and KDL): its inputs cover the regions, and what it measures is also righ
 from __future__ import annotations
 
 import json
+import shutil
 import subprocess
 
 import numpy as np
@@ -82,3 +83,53 @@ def test_a_faulting_step_fails_the_timing_run(root, mode):
     r = subprocess.run([str(exe), mode, "2000", "scara"], capture_output=True, text=True)
     assert r.returncode == 1 and r.stdout == ""
     assert "step 1 of the run faulted" in r.stderr
+
+
+def test_ab_tells_a_changed_firmware_from_the_same_one(root, tmp_path):
+    """`make ab` (bench/ab.py): against a copy of the working tree's firmware both sides' commands
+    are bit-identical; against a copy whose paper path is faster along x they differ, and the
+    report says so. Each side's generic controller does ten times the flops of its structured
+    one (make flops), so both speed-ups exceed 1 whatever the load. A base that is neither a
+    directory nor a revision is refused with exit 2."""
+    same = tmp_path / "same"
+    changed = tmp_path / "changed"
+    for tree in (same, changed):
+        shutil.copytree(root / "firmware", tree / "firmware")
+    path_c = changed / "firmware" / "src" / "path.c"
+    source = path_c.read_text()
+    assert "path->velocity[0] = LSVD_R(0.05);" in source
+    path_c.write_text(source.replace("velocity[0] = LSVD_R(0.05);", "velocity[0] = LSVD_R(0.06);"))
+    out = tmp_path / "out"
+    for base, identical in ((same, True), (changed, False)):
+        r = subprocess.run(
+            [
+                "make",
+                "-s",
+                "ab",
+                f"AB_BASE={base}",
+                "AB_ROBOTS=irb2000,puma560",
+                f"AB_ARGS=--pairs 3 --chunk 50 --out {out}",
+            ],
+            capture_output=True,
+            text=True,
+            cwd=root,
+        )
+        assert r.returncode == 0, r.stdout + r.stderr
+        report = json.loads((out / "report.json").read_text())
+        assert report["base"] == str(base)
+        assert [row["robot"] for row in report["robots"]] == ["irb2000", "puma560"]
+        for row in report["robots"]:
+            assert row["pairs"] == 3 and row["chunk"] == 50
+            assert row["speedup_a"] > 1 and row["speedup_b"] > 1
+            for kind in ("structured", "generic"):
+                k = row[kind]
+                assert k["identical"] is identical
+                assert (k["max_dq"] == 0) is identical
+                assert 0 < k["ratio_p10"] <= k["ratio_median"] <= k["ratio_p90"]
+                assert k["a_p50"] > 0 and k["b_p50"] > 0
+        assert ("identical" if identical else "differ (max |dq|") in r.stdout
+    bad = subprocess.run(
+        ["make", "-s", "ab", "AB_BASE=no-such-revision"], capture_output=True, text=True, cwd=root
+    )
+    assert bad.returncode != 0 and "ab] Error 2" in bad.stderr  # the script's own status
+    assert "neither a directory nor a revision" in bad.stderr
