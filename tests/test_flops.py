@@ -34,7 +34,9 @@ def test_no_count_exceeds_the_paper(flops):
     only a cycle is above its goal (the tool fails on it, as the goal asks; never 1 here)."""
     result = json.loads(flops.stdout.strip().splitlines()[-1])
     rows = [ln.split() for ln in flops.stdout.splitlines() if ln.startswith("cycle ")]
-    above = [r[1] for r in rows if r[1] != "robot" and int(r[2]) > int(r[7])]
+    assert rows[0][-1] == "goal"  # the header: the goal is the last numeric column
+    above = [r[1] for r in rows if r[1] != "robot" and int(r[2]) > int(r[8])]
+    assert {r[1] for r in rows if r[1] != "robot" and "above" in r} == set(above)
     assert result["cycle_above_goal"] is bool(above)
     assert flops.returncode == (3 if above else 0), flops.stdout + flops.stderr
     assert ("FAIL: the worst whole cycle is above its goal" in flops.stdout) == bool(above)
@@ -131,7 +133,7 @@ def test_the_whole_cycle_is_counted_for_every_preset(flops):
     result = json.loads(flops.stdout.strip().splitlines()[-1])
     rows = [ln.split() for ln in flops.stdout.splitlines() if ln.startswith("cycle ")]
     table = {
-        r[1]: [int(x) for x in (r[2], r[4], r[5], r[6], r[7])] for r in rows if r[1] != "robot"
+        r[1]: [int(x) for x in (r[2], r[4], r[5], r[6], r[8])] for r in rows if r[1] != "robot"
     }
     assert set(table) == {"irb2000", "zebra0", "scara", "puma560", "irb140", "kr5"}
     for robot, (worst, kinematics, generic_worst, generic_kinematics, goal) in table.items():
@@ -169,14 +171,19 @@ def _doc_rows(root, header: str) -> list[list[str]]:
 def test_the_cycle_table_is_what_the_tool_counts(root, flops):
     """Every row of the whole-cycle table in docs/algorithm.md is what the tool printed."""
     printed = {
-        robot: [int(x) for x in cells[:6]] for robot, cells in _printed(flops, "cycle").items()
+        robot: [int(x) for x in cells[:7]] for robot, cells in _printed(flops, "cycle").items()
     }
     text = (root / "docs" / "algorithm.md").read_text()
     table = text[text.index('<a id="cycle">') :].split("\n\n|", 1)[1].split("\n\n", 1)[0]
     rows = [[c.strip() for c in r.strip("|").split("|")] for r in ("|" + table).splitlines()[2:]]
     assert {r[0] for r in rows} == set(printed)
+    result = json.loads(flops.stdout.strip().splitlines()[-1])
     for r in rows:
-        assert [int(c) for c in r[1:7]] == printed[r[0]], r[0]
+        assert [int(c) for c in r[1:8]] == printed[r[0]], r[0]
+        worst, mean, kinematics, _, _, through_joints = printed[r[0]][:6]
+        assert through_joints == result[f"cycle_{r[0]}_through_joints"], r[0]
+        # the cycle up to its joint bounds: more than its kinematics, at most the whole cycle
+        assert kinematics < through_joints <= worst and mean <= worst, r[0]
 
 
 def test_the_phase_table_is_what_the_tool_counts(root, flops):

@@ -118,6 +118,9 @@ struct CycleCount {
     int exact;                       /* the exact cycles: how many, */
     unsigned long long exact_median; /* their median (0 without any) */
     unsigned long long exact_max;    /* and the largest */
+    /* the largest count up to the end of the joints phase: the cycle without the step's own
+     * twist check and the motion's acceleration limit */
+    unsigned long long through_joints;
 };
 
 CycleCount count_cycles(const char *preset, lsvd_ctrl_method method, bool generic,
@@ -147,7 +150,7 @@ CycleCount count_cycles(const char *preset, lsvd_ctrl_method method, bool generi
     } else {
         lsvd_pose_eval(&cfg.robot, q, cfg.eps, &pose);
     }
-    CycleCount c{0, lsvd_flops, 0.0, {}, {}, 0, 0, 0};
+    CycleCount c{0, lsvd_flops, 0.0, {}, {}, 0, 0, 0, 0};
     unsigned long long sum = 0;
     double phase_sum[LSVD_PHASES] = {};
     const int n = 1120;
@@ -165,6 +168,9 @@ CycleCount count_cycles(const char *preset, lsvd_ctrl_method method, bool generi
             ctrl.status.limited == 0u)
             exact[c.exact++] = lsvd_flops;
         sum += lsvd_flops;
+        const unsigned long long joints = lsvd_flop_phases[LSVD_PHASE_JOINTS];
+        if (joints != ~0ull && joints > c.through_joints)
+            c.through_joints = joints;
         unsigned long long before = 0;
         for (int p = 0; p < LSVD_PHASES; ++p) {
             /* the last phase also takes what follows its mark (no flops: copies) */
@@ -255,8 +261,8 @@ static std::string cycle_per_robot(std::string &json)
     std::string above;
     std::printf(
         "\nwhole lsvd cycle per robot (its default path from its home pose, 1120 cycles):\n");
-    std::printf("cycle %-10s %10s %10s %12s %12s %12s %6s\n", "robot", "max", "mean", "kinematics",
-                "generic max", "generic kin", "goal");
+    std::printf("cycle %-10s %10s %10s %12s %12s %12s %14s %6s\n", "robot", "max", "mean",
+                "kinematics", "generic max", "generic kin", "through joints", "goal");
     for (int r = 0; lsvd_robot_preset_name(r) != nullptr; ++r) {
         const char *name = lsvd_robot_preset_name(r);
         const bool industrial = std::strcmp(name, "puma560") == 0 ||
@@ -264,15 +270,17 @@ static std::string cycle_per_robot(std::string &json)
         const unsigned long long goal = industrial ? 350 : 300;
         const CycleCount c = count_cycles(name, LSVD_CTRL_LSVD, false);
         const CycleCount g = count_cycles(name, LSVD_CTRL_LSVD, true);
-        std::printf("cycle %-10s %10llu %10.0f %12llu %12llu %12llu %6llu%s\n", name, c.worst,
-                    c.mean, c.construction, g.worst, g.construction, goal,
-                    c.worst > goal ? "  above the goal" : "");
+        std::printf("cycle %-10s %10llu %10.0f %12llu %12llu %12llu %14llu %6llu%s\n", name,
+                    c.worst, c.mean, c.construction, g.worst, g.construction, c.through_joints,
+                    goal, c.worst > goal ? "  above the goal" : "");
         json_cycle(json, name, c.worst);
-        char buf[160];
+        char buf[256];
         std::snprintf(buf, sizeof buf,
                       ", \"cycle_%s_kinematics\": %llu, \"cycle_%s_generic_max\": %llu, "
-                      "\"cycle_%s_generic_kinematics\": %llu, \"cycle_%s_goal\": %llu",
-                      name, c.construction, name, g.worst, name, g.construction, name, goal);
+                      "\"cycle_%s_generic_kinematics\": %llu, \"cycle_%s_through_joints\": %llu, "
+                      "\"cycle_%s_goal\": %llu",
+                      name, c.construction, name, g.worst, name, g.construction, name,
+                      c.through_joints, name, goal);
         json += buf;
         if (c.worst > goal) {
             std::snprintf(buf, sizeof buf, "%s%s %llu > %llu", above.empty() ? "" : ", ", name,
