@@ -12,7 +12,10 @@
  *   ab_X_state(kind, q)           controller `kind`'s joint angles now
  *
  * Both return 0, or the controller's fault code (setup: 2 for an unknown robot or a refused
- * configuration). No allocation; the controllers are this file's own state.
+ * configuration). No allocation; the controllers are this file's own state. It repeats bench.c's
+ * start and timing loop rather than sharing them: it must compile against the headers of an
+ * older revision, and uses only what the controller's API has had since it had generic
+ * kinematics (lsvd_controller_config_init, config.generic_kinematics, lsvd_controller_step).
  */
 #include <string.h>
 
