@@ -72,5 +72,5 @@ def test_c_kernel(root, precision, tmp_path):
     for name in FULL_BRANCH_COVERAGE:
         assert report[name][1] == 100.0, f"{name}: a branch of the kernel is not tested"
     for name in FILES:
-        # the controller's branches are exercised through cffi (tests/test_controller.py)
-        assert report[name][0] >= (60.0 if name == "controller.c" else 95.0), name
+        # the controller's remaining branches are exercised through cffi (test_controller.py)
+        assert report[name][0] >= 95.0, name
