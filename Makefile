@@ -16,8 +16,8 @@ FW_HDR := $(wildcard firmware/include/lsvd/*.h) $(wildcard firmware/src/*.h)
 FW_OBJ_F32 := $(patsubst firmware/src/%.c,$(BUILD)/f32/%.o,$(FW_SRC))
 FW_OBJ_F64 := $(patsubst firmware/src/%.c,$(BUILD)/f64/%.o,$(FW_SRC))
 FLOP_SRC := firmware/src/robot.c firmware/src/kinematics.c firmware/src/pose.c firmware/src/lsvd.c \
-            firmware/src/controller.c firmware/src/path.c firmware/src/reference.c \
-            firmware/src/servo.c
+            firmware/src/controller.c firmware/src/config_check.c firmware/src/path.c \
+            firmware/src/reference.c firmware/src/servo.c
 
 SIM_SRC := $(wildcard sim/*.c)
 SIM_HDR := $(wildcard sim/*.h)

@@ -138,6 +138,94 @@ static void set_if(real_t *field, double value, double scale)
     }
 }
 
+/* Six joint limits from an option (one number for all six, or six), over the preset's; their
+ * ranges are the firmware's (check_settings). 0, or -1 after saying what was wrong. */
+static int set_joint_limits(const char *text, const char *option, real_t limits[6])
+{
+    double v[6];
+    int i;
+    if (text == NULL) {
+        return 0;
+    }
+    if (parse_numbers(text, v, 1) == 0) {
+        for (i = 1; i < 6; ++i) {
+            v[i] = v[0];
+        }
+    } else if (parse_numbers(text, v, 6) != 0) {
+        fprintf(stderr,
+                "lsvd-sim: %s needs one number or six comma-separated numbers, got '%s'\n"
+                "(try lsvd-sim --help)\n",
+                option, text);
+        return -1;
+    }
+    for (i = 0; i < 6; ++i) {
+        limits[i] = (real_t)v[i];
+    }
+    return 0;
+}
+
+/* The options that set the controller's settings, by the configuration's field name
+ * (lsvd_setting_range.name), with the option's unit over the field's. */
+static const struct {
+    const char *field;
+    const char *option;
+    double per_unit; /* the option's value = the field's / per_unit */
+} setting_options[] = {
+    {"eps", "--eps", 1.0},
+    {"gain", "--gain", 1.0},
+    {"rate_hz", "--rate-hz", 1.0},
+    {"step_max", "--step-max-deg", DEG},
+    {"target_jump_max", "--target-jump-max", 1.0},
+    {"target_turn_max", "--target-turn-max-deg", DEG},
+    {"tool_speed_max", "--tool-speed-max", 1.0},
+    {"tool_angular_speed_max", "--tool-angular-speed-max", 1.0},
+    {"tool_accel_max", "--tool-accel-max", 1.0},
+    {"tool_angular_accel_max", "--tool-angular-accel-max", 1.0},
+    {"limit_tolerance", "--encoder-counts (its count, rad)", 1.0},
+    {"wdls_lambda", "--wdls-lambda", 1.0},
+    {"servo_lower", "--servo-lower", 1.0},
+    {"servo_hard_stop", "--servo-hard-stop", 1.0},
+    {"servo_leaving", "--servo-leaving", 1.0},
+    {"robot.qdot_max", "--joint-speed-max", 1.0},
+    {"robot.qddot_max", "--joint-accel-max", 1.0},
+    {"target_timeout_cycles", "--target-timeout", 1.0},
+};
+
+/* The firmware's one validation of the configuration (lsvd_controller_config_check), said in the
+ * options' terms. 0, or EXIT_USAGE after saying what was wrong. */
+static int check_settings(const lsvd_controller_config *config)
+{
+    lsvd_setting_range range;
+    const int rc = lsvd_controller_config_check(config, NULL, &range);
+    const char *option = range.name;
+    double per_unit = 1.0;
+    size_t k;
+    char joint[32] = "";
+    if (rc == LSVD_OK) {
+        return 0;
+    }
+    for (k = 0; k < sizeof setting_options / sizeof setting_options[0]; ++k) {
+        if (strcmp(setting_options[k].field, range.name) == 0) {
+            option = setting_options[k].option;
+            per_unit = setting_options[k].per_unit;
+        }
+    }
+    if (range.joint >= 0) {
+        snprintf(joint, sizeof joint, " (joint %d)", range.joint + 1);
+    }
+    if (rc == LSVD_ERR_SETTING_ORDER) {
+        fprintf(stderr, "lsvd-sim: --servo-hard-stop must be above --servo-lower (%g)\n",
+                (double)range.low);
+    } else {
+        fprintf(stderr, "lsvd-sim: %s%s %g is outside the controller's range %s%g, %g] (%s)\n",
+                option, joint, (double)range.value / per_unit, range.low_open ? "(" : "[",
+                (double)range.low / per_unit, (double)range.high / per_unit,
+                lsvd_error_text(rc));
+    }
+    fprintf(stderr, "(try lsvd-sim --help)\n");
+    return EXIT_USAGE;
+}
+
 /* The controller's configuration from the command line: the preset's defaults, then what was
  * given. 0, or EXIT_USAGE after saying what was wrong. */
 static int configure(settings *st, int method, lsvd_controller_config *config)
@@ -219,6 +307,10 @@ static int configure(settings *st, int method, lsvd_controller_config *config)
         (real_t)(0.5 * st->gain * (double)config->tool_angular_speed_max);
     set_if(&config->tool_accel_max, st->tool_accel, 1.0);
     set_if(&config->tool_angular_accel_max, st->tool_angular_accel, 1.0);
+    if (set_joint_limits(st->joint_speed, "--joint-speed-max", config->robot.qdot_max) != 0 ||
+        set_joint_limits(st->joint_accel, "--joint-accel-max", config->robot.qddot_max) != 0) {
+        return EXIT_USAGE;
+    }
     if (st->encoder_counts > 0.0) {
         /* a quantised reading may sit up to a count outside a limit the joint is within */
         const double quantum = 2.0 * 3.14159265358979323846 / st->encoder_counts;
@@ -288,13 +380,13 @@ int main(int argc, char **argv)
          "lsvd (default), lsvd-elbow-restricted, dlsi, pinv, wdls\n(fixed-lambda damped least "
          "squares), servo\n(pseudo-inverse scaled by the condition number, MoveIt\n"
          "Servo's singularity handling)"},
-        {NULL, "wdls-lambda", "L", OPT_NUMBER, &st.wdls_lambda, 0, 10, true,
+        {NULL, "wdls-lambda", "L", OPT_NUMBER, &st.wdls_lambda, -1e30, 1e30, false,
          "wdls: the damping factor lambda (0.04)"},
-        {NULL, "servo-lower", "K", OPT_NUMBER, &st.servo_lower, 0, 1e9, true,
+        {NULL, "servo-lower", "K", OPT_NUMBER, &st.servo_lower, -1e30, 1e30, false,
          "servo: condition number where scaling starts (17)"},
-        {NULL, "servo-hard-stop", "K", OPT_NUMBER, &st.servo_hard_stop, 0, 1e9, true,
+        {NULL, "servo-hard-stop", "K", OPT_NUMBER, &st.servo_hard_stop, -1e30, 1e30, false,
          "servo: condition number where it halts (30)"},
-        {NULL, "servo-leaving", "M", OPT_NUMBER, &st.servo_leaving, 1, 1e6, false,
+        {NULL, "servo-leaving", "M", OPT_NUMBER, &st.servo_leaving, -1e30, 1e30, false,
          "servo: the leaving ramp's length over the approaching one (2)"},
         {NULL, "scenario", "NAME", OPT_STRING, &st.scenario, 0, 0, false,
          "paper (default; zebra for zebra0; stream with --can): the\n"
@@ -309,24 +401,30 @@ int main(int argc, char **argv)
          "a period of two samples"},
         {NULL, "path-from-rest", NULL, OPT_FLAG, &st.path_from_rest, 0, 0, false,
          "line: start at rest, p0 + v (1 - cos(omega t)) / omega"},
-        {NULL, "target-timeout", "N", OPT_COUNT, &st.target_timeout, 1, 1e6, false,
+        {NULL, "target-timeout", "N", OPT_COUNT, &st.target_timeout, 0, 1e9, false,
          "stream: hold after N cycles without a new target (3)"},
-        {NULL, "target-jump-max", "M", OPT_NUMBER, &st.target_jump, 0, 10, false,
+        {NULL, "target-jump-max", "M", OPT_NUMBER, &st.target_jump, -1e30, 1e30, false,
          "stream: refuse a target more than M metres from the\nmeasured tool (0.05; 0: off)"},
-        {NULL, "target-turn-max-deg", "D", OPT_NUMBER, &st.target_turn_deg, 0, 180, false,
+        {NULL, "target-turn-max-deg", "D", OPT_NUMBER, &st.target_turn_deg, -1e30, 1e30, false,
          "stream: refuse a target turned more than D degrees from\nthe measured tool (28.6; 0: "
          "off)"},
-        {NULL, "tool-speed-max", "V", OPT_NUMBER, &st.tool_speed, 0, 100, false,
+        {NULL, "tool-speed-max", "V", OPT_NUMBER, &st.tool_speed, -1e30, 1e30, false,
          "largest commanded tool speed, m/s (1; zebra0 0.25; 0: off)"},
-        {NULL, "tool-angular-speed-max", "W", OPT_NUMBER, &st.tool_angular_speed, 0, 1000, false,
+        {NULL, "tool-angular-speed-max", "W", OPT_NUMBER, &st.tool_angular_speed, -1e30, 1e30, false,
          "largest commanded tool angular speed, rad/s (3; 0: off)"},
-        {NULL, "tool-accel-max", "A", OPT_NUMBER, &st.tool_accel, 0, 1e4, false,
+        {NULL, "tool-accel-max", "A", OPT_NUMBER, &st.tool_accel, -1e30, 1e30, false,
          "largest change of the commanded tool velocity, m/s^2\n(K v_max / 2; 0: off)"},
-        {NULL, "tool-angular-accel-max", "A", OPT_NUMBER, &st.tool_angular_accel, 0, 1e5, false,
+        {NULL, "tool-angular-accel-max", "A", OPT_NUMBER, &st.tool_angular_accel, -1e30, 1e30, false,
          "the same for the angular velocity, rad/s^2 (K w_max / 2)"},
-        {NULL, "eps", "E", OPT_NUMBER, &st.eps, 0, 1, true, "singular-region bound (0.04)"},
-        {NULL, "gain", "K", OPT_NUMBER, &st.gain, 0, 1e4, true, "feedback gain, K = k I (20)"},
-        {NULL, "step-max-deg", "D", OPT_NUMBER, &st.step_deg, 0, 180, false,
+        {NULL, "eps", "E", OPT_NUMBER, &st.eps, -1e30, 1e30, false, "singular-region bound (0.04)"},
+        {NULL, "gain", "K", OPT_NUMBER, &st.gain, -1e30, 1e30, false, "feedback gain, K = k I (20)"},
+        {NULL, "joint-speed-max", "V[,V2..V6]", OPT_STRING, &st.joint_speed, 0, 0, false,
+         "joint speed limits, rad/s (m/s): one for all or six (the\npreset's; the ranges of "
+         "every setting are the firmware's,\nlsvd_controller_config_check)"},
+        {NULL, "joint-accel-max", "A[,A2..A6]", OPT_STRING, &st.joint_accel, 0, 0, false,
+         "joint acceleration limits, rad/s^2 (m/s^2): one or six\n(the preset's: its speed "
+         "limits over 0.1 s)"},
+        {NULL, "step-max-deg", "D", OPT_NUMBER, &st.step_deg, -1e30, 1e30, false,
          "per-step joint limit in degrees (1 for zebra0, else off)"},
         {NULL, "q0-deg", "A,B,C,D,E,F", OPT_STRING, &st.q0, 0, 0, false,
          "initial joint angles in degrees (metres for a prismatic\njoint); default: the "
@@ -453,9 +551,12 @@ int main(int argc, char **argv)
     if (rc != 0) {
         return rc;
     }
+    rc = check_settings(&config);
+    if (rc != 0) {
+        return rc;
+    }
     if (lsvd_controller_init(&ctrl, &config) != 0) {
-        return fail_usage("%s", "the controller refused the configuration (--servo-hard-stop must "
-                                "be above --servo-lower)");
+        return fail_usage("%s", "the controller refused the configuration");
     }
     lsvd_controller_bind(&ctrl);
     rc = initial_pose(&st, &config.robot, q0);

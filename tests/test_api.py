@@ -128,5 +128,5 @@ def test_limits_are_the_presets_and_custom_ones_apply():
     custom = Robot.pks(0.75, 0.85, 0.85, 0.10, qdot_max=[1, 1, 1, 2, 2, 2])
     np.testing.assert_allclose(kernel.limits(custom)["qdot_max"], [1, 1, 1, 2, 2, 2])
     bad = Robot.pks(0.75, 0.85, 0.85, 0.10, qdot_max=[1, 1, 1, 2, 2, 0])
-    with pytest.raises(ValueError, match="speed limit"):
+    with pytest.raises(ValueError, match="speed or acceleration limit"):
         kernel.limits(bad)

@@ -171,7 +171,7 @@ def test_the_commanded_twist_is_j_qdot(robot):
     lim = kernel.limits(robot, precision="float32")
     lo, hi = lim["q_min"], lim["q_max"]
     arm = kernel.REGION_SHOULDER | kernel.REGION_ELBOW
-    joint = C.LIMIT_SPEED | C.LIMIT_STEP | C.LIMIT_POSITION
+    joint = C.LIMIT_SPEED | C.LIMIT_STEP | C.LIMIT_POSITION | C.LIMIT_ACCEL
     met = set()
     for start in range(4):
         c = Controller(robot, scenario="stream", tool_speed_max=0.5, tool_angular_speed_max=2.0)
@@ -217,7 +217,14 @@ def test_the_commanded_twist_is_j_qdot(robot):
 
 
 def test_speed_and_step_limits_bound_every_joint():
-    c = Controller("zebra0", scenario="stream", gain=500.0, **NO_TOOL_LIMITS)
+    # joint accelerations high enough for the first step from rest to reach the speed limits
+    zebra = kernel.limits("zebra0")
+    fast_start = Robot.pks(
+        0.1875, 0.2125, 0.2125, 0.025, q_min=zebra["q_min"], q_max=zebra["q_max"],
+        qdot_max=zebra["qdot_max"], qddot_max=[1e5] * 6,
+    )
+    c = Controller(fast_start, scenario="stream", gain=500.0, step_max=math.radians(1.0),
+                   **NO_TOOL_LIMITS)
     vmax = kernel.limits("zebra0", precision="float32")["qdot_max"]
     q = Q0.copy()
     p, R, _ = target_at(q, robot="zebra0")
@@ -231,7 +238,7 @@ def test_speed_and_step_limits_bound_every_joint():
 
 def test_step_limit_alone():
     """With speed limits far above 1 degree per step, the step limit is what binds."""
-    fast = Robot.pks(0.1875, 0.2125, 0.2125, 0.025, qdot_max=[50.0] * 6)
+    fast = Robot.pks(0.1875, 0.2125, 0.2125, 0.025, qdot_max=[50.0] * 6, qddot_max=[1e5] * 6)
     c = Controller(
         fast, scenario="stream", gain=500.0, step_max=math.radians(1.0), **NO_TOOL_LIMITS
     )

@@ -74,17 +74,12 @@ static bool positive(real_t x)
     return lsvd_isfinite(x) && x > LSVD_R(0.0);
 }
 
-static bool non_negative(real_t x)
-{
-    return lsvd_isfinite(x) && x >= LSVD_R(0.0);
-}
-
 /* Braking before the position limits: a joint approaching a limit slows down at brake_accel so
  * that it arrives at rest, instead of stopping in one step at it (which the tool would feel as an
  * unbounded acceleration). brake_accel is the tool's acceleration limit over the joint's lever
  * (the reach for joints 1-3, the tool's offset from the wrist centre for 4-6), or the angular
- * acceleration limit when that is smaller; the zone where it acts is at least one largest step
- * wide, so that outside it no step can cross a limit. */
+ * acceleration limit or the joint's own qddot_max when that is smaller; the zone where it acts is
+ * at least one largest step wide, so that outside it no step can cross a limit. */
 LSVD_COLD static void derive_braking(lsvd_controller *ctrl)
 {
     const lsvd_controller_config *cfg = &ctrl->config;
@@ -95,7 +90,7 @@ LSVD_COLD static void derive_braking(lsvd_controller *ctrl)
         const bool prismatic = ((robot->prismatic >> i) & 1u) != 0u;
         const real_t lever = prismatic ? LSVD_R(1.0) : i < 3 ? robot->reach_radius : tool_lever;
         const real_t speed = ctrl->step_max_up[i] / ctrl->dt;
-        real_t a = LSVD_R(0.0); /* 0: no acceleration limit, the zone is one step */
+        real_t a = LSVD_R(0.0); /* 0: no tool acceleration limit (the joint's then) */
         real_t zone = ctrl->step_max_up[i];
         if (cfg->tool_accel_max > LSVD_R(0.0) && lever > LSVD_R(0.0)) {
             a = cfg->tool_accel_max / lever;
@@ -104,7 +99,10 @@ LSVD_COLD static void derive_braking(lsvd_controller *ctrl)
             (a == LSVD_R(0.0) || cfg->tool_angular_accel_max < a)) {
             a = cfg->tool_angular_accel_max;
         }
-        if (a > LSVD_R(0.0) && speed * speed / (LSVD_R(2.0) * a) > zone) {
+        if (a == LSVD_R(0.0) || robot->qddot_max[i] < a) {
+            a = robot->qddot_max[i]; /* a joint never brakes harder than it may accelerate */
+        }
+        if (speed * speed / (LSVD_R(2.0) * a) > zone) {
             zone = speed * speed / (LSVD_R(2.0) * a);
         }
         ctrl->brake_accel[i] = a;
@@ -121,12 +119,9 @@ LSVD_COLD static void derive_braking(lsvd_controller *ctrl)
  * (the continuous dt sqrt(2 a room) would stop with a last jump of up to twice a). */
 static real_t braking_step(const lsvd_controller *ctrl, int i, real_t room)
 {
-    real_t step = ctrl->step_max_up[i];
-    if (ctrl->brake_accel[i] > LSVD_R(0.0)) {
-        const real_t half = ctrl->brake_half[i];
-        const real_t s = lsvd_sqrt(ctrl->brake_half_sq[i] + LSVD_R(4.0) * half * room) - half;
-        step = s < step ? s : step;
-    }
+    const real_t half = ctrl->brake_half[i];
+    const real_t s = lsvd_sqrt(ctrl->brake_half_sq[i] + LSVD_R(4.0) * half * room) - half;
+    const real_t step = s < ctrl->step_max_up[i] ? s : ctrl->step_max_up[i];
     return room < step ? room : step;
 }
 
@@ -152,6 +147,8 @@ LSVD_COLD static void derive_bounds(lsvd_controller *ctrl)
                                                       : LSVD_LIMIT_SPEED);
         }
         ctrl->step_max_down[i] = -ctrl->step_max_up[i];
+        ctrl->accel_step[i] = cfg->robot.qddot_max[i] * ctrl->dt * ctrl->dt;
+        ctrl->accel_rate[i] = cfg->robot.qddot_max[i] * ctrl->dt;
     }
     derive_braking(ctrl);
     ctrl->half_gain = LSVD_R(0.5) * cfg->gain;
@@ -167,17 +164,15 @@ LSVD_COLD int lsvd_controller_init(lsvd_controller *ctrl, const lsvd_controller_
     lsvd_params params;
     real_t dt;
     real_t period = LSVD_R(0.0);
-    if (ctrl == NULL || config == NULL || !positive(config->gain) || !positive(config->rate_hz) ||
-        !non_negative(config->step_max) || !non_negative(config->target_jump_max) ||
-        !non_negative(config->target_turn_max) || !non_negative(config->tool_speed_max) ||
-        !non_negative(config->tool_angular_speed_max) || !non_negative(config->tool_accel_max) ||
-        !non_negative(config->tool_angular_accel_max) || !non_negative(config->limit_tolerance) ||
-        (unsigned)config->method >= (unsigned)LSVD_CTRL_METHOD_COUNT ||
-        !positive(config->wdls_lambda) || !positive(config->servo_lower) ||
-        !positive(config->servo_hard_stop) || !(config->servo_hard_stop > config->servo_lower) ||
-        !(config->servo_leaving >= LSVD_R(1.0)) || !lsvd_isfinite(config->servo_leaving) ||
-        config->target_timeout_cycles == 0u ||
-        (config->source == LSVD_TARGET_PATH && !positive(config->path.omega))) {
+    int rc;
+    if (ctrl == NULL) {
+        return LSVD_ERR_ARGUMENT;
+    }
+    rc = lsvd_controller_config_check(config, NULL, NULL);
+    if (rc != LSVD_OK) {
+        return rc;
+    }
+    if (config->source == LSVD_TARGET_PATH && !positive(config->path.omega)) {
         return LSVD_ERR_ARGUMENT;
     }
     /* eps is checked before anything is written: a refused configuration leaves a running
@@ -200,6 +195,27 @@ LSVD_COLD int lsvd_controller_init(lsvd_controller *ctrl, const lsvd_controller_
     derive_bounds(ctrl);
     ctrl->initialised = true;
     return 0;
+}
+
+bool lsvd_controller_at_rest(const lsvd_controller *ctrl)
+{
+    int i;
+    if (ctrl == NULL) {
+        return true;
+    }
+    for (i = 0; i < 6; ++i) {
+        if (ctrl->status.qdot[i] != LSVD_R(0.0)) {
+            return false;
+        }
+    }
+    return true;
+}
+
+void lsvd_controller_stop(lsvd_controller *ctrl)
+{
+    if (ctrl != NULL) {
+        ctrl->have_target = false; /* the next step stops under control, as on a timeout */
+    }
 }
 
 /* Tool limits by index: speed, angular speed, accel x dt, angular accel x dt. */
@@ -510,7 +526,8 @@ static LSVD_OWN_FRAME real_t speed_scale(const lsvd_controller *ctrl, const lsvd
                                          real_t twist[6])
 {
     const lsvd_robot *robot = &ctrl->config.robot;
-    const uint8_t joint_limits = LSVD_LIMIT_SPEED | LSVD_LIMIT_STEP | LSVD_LIMIT_POSITION;
+    const uint8_t joint_limits =
+        LSVD_LIMIT_SPEED | LSVD_LIMIT_STEP | LSVD_LIMIT_POSITION | LSVD_LIMIT_ACCEL;
     const bool by_blocks = (ctrl->config.method == LSVD_CTRL_LSVD ||
                             ctrl->config.method == LSVD_CTRL_LSVD_ELBOW_RESTRICTED) &&
                            (ctrl->status.limited & joint_limits) == 0u;
@@ -602,11 +619,108 @@ static LSVD_OWN_FRAME void blend_motion(const lsvd_controller *ctrl, const lsvd_
     }
 }
 
+/* After a scaling toward rest (the speed limits), a joint's rate may differ from the previous
+ * sample's by more than qddot_max dt: the step is then moved toward the previous rates,
+ * qdot_prev + mu (qdot - qdot_prev), with the largest mu that keeps every joint within its
+ * acceleration limit. Its twist lies between the two rates' twists, so the speed and tool
+ * acceleration limits hold as for either; a bound of this sample (the braking before a position
+ * limit) still comes first. True when it moved the step. Out of line: its arrays take stack only
+ * when it acts. */
+static LSVD_OWN_FRAME bool keep_joint_accel(lsvd_controller *ctrl, const lsvd_pose *pose,
+                                            const real_t q[6], const real_t step_low[6],
+                                            const real_t step_high[6], real_t qdot[6],
+                                            real_t twist[6], real_t next_angle[6])
+{
+    const real_t *prev = ctrl->status.qdot;
+    real_t p[6];
+    real_t mu = LSVD_R(1.0);
+    int i;
+    for (i = 0; i < 6; ++i) {
+        const real_t change = lsvd_fabs(qdot[i] - prev[i]);
+        if (change > ctrl->accel_rate[i] && ctrl->accel_rate[i] < mu * change) {
+            mu = ctrl->accel_rate[i] / change;
+        }
+    }
+    if (!(mu < LSVD_R(1.0))) {
+        return false;
+    }
+    lsvd_pose_twist(&ctrl->config.robot, pose, prev, p);
+    for (i = 0; i < 6; ++i) {
+        real_t step = (prev[i] + mu * (qdot[i] - prev[i])) * ctrl->dt;
+        step = step > step_high[i] ? step_high[i] : step < step_low[i] ? step_low[i] : step;
+        qdot[i] = step / ctrl->dt;
+        next_angle[i] = q[i] + step;
+        twist[i] = p[i] + mu * (twist[i] - p[i]);
+    }
+    /* the previous rates' twist at this pose may be over the speed limits by the Jacobian's
+     * change over a sample: the speed limits come first */
+    mu = speed_of_twist(ctrl, twist);
+    if (mu < LSVD_R(1.0)) {
+        for (i = 0; i < 6; ++i) {
+            qdot[i] = qdot[i] * mu;
+            twist[i] = twist[i] * mu;
+            next_angle[i] = q[i] + qdot[i] * ctrl->dt;
+        }
+    }
+    ctrl->status.limited |= LSVD_LIMIT_ACCEL;
+    return true;
+}
+
+/* A controlled stop (IEC 60204-1 category 2), for a fault after the pose is known: the previous
+ * rates scaled toward rest by the largest fraction that keeps every joint within qddot_max and
+ * the tool within a_max and alpha_max, each joint's step within this sample's bounds (the
+ * braking before the position limits); at rest, a hold. The scaled rates keep the previous
+ * direction, so the tool decelerates along its path to first order. Returns fault. */
+static LSVD_OWN_FRAME int stop_motion(lsvd_controller *ctrl, const lsvd_pose *pose,
+                                      const real_t q[6], const real_t step_low[6],
+                                      const real_t step_high[6], real_t next_angle[6], int fault)
+{
+    const real_t *prev = ctrl->status.qdot;
+    real_t p[6];
+    real_t qdot[6];
+    real_t removed = LSVD_R(1.0); /* the fraction of the previous rates taken off */
+    real_t keep;
+    int i;
+    if (lsvd_controller_at_rest(ctrl)) {
+        return hold(ctrl, q, next_angle, fault);
+    }
+    for (i = 0; i < 6; ++i) {
+        const real_t rate = lsvd_fabs(prev[i]);
+        if (rate > ctrl->accel_rate[i] && ctrl->accel_rate[i] < removed * rate) {
+            removed = ctrl->accel_rate[i] / rate;
+        }
+    }
+    lsvd_pose_twist(&ctrl->config.robot, pose, prev, p);
+    for (i = TOOL_ACCEL; i <= TOOL_ANGULAR_ACCEL; ++i) {
+        const real_t *v = i == TOOL_ACCEL ? &p[0] : &p[3];
+        const real_t vv = vec3_dot(v, v);
+        if (ctrl->has_tool_limit[i] && removed * removed * vv > ctrl->tool_limit_sq[i]) {
+            removed = ctrl->tool_limit[i] / lsvd_sqrt(vv);
+        }
+    }
+    keep = LSVD_R(1.0) - removed;
+    for (i = 0; i < 6; ++i) {
+        real_t step = keep * prev[i] * ctrl->dt;
+        step = step > step_high[i] ? step_high[i] : step < step_low[i] ? step_low[i] : step;
+        qdot[i] = step / ctrl->dt;
+        next_angle[i] = q[i] + step;
+        ctrl->last[i] = next_angle[i];
+        ctrl->twist[i] = keep * p[i];
+        ctrl->status.twist[i] = ctrl->twist[i];
+    }
+    copy_reals(ctrl->status.qdot, qdot, 6);
+    ctrl->twist_is_command = true;
+    ctrl->have_last = true;
+    ctrl->status.fault = fault;
+    return fault;
+}
+
 /* The step commands exactly the shaped twist: the local inverse outside every region, no joint
  * limit touched. */
 static bool exact_step(const lsvd_controller *ctrl)
 {
-    const uint8_t joint_limits = LSVD_LIMIT_SPEED | LSVD_LIMIT_STEP | LSVD_LIMIT_POSITION;
+    const uint8_t joint_limits =
+        LSVD_LIMIT_SPEED | LSVD_LIMIT_STEP | LSVD_LIMIT_POSITION | LSVD_LIMIT_ACCEL;
     return (ctrl->config.method == LSVD_CTRL_LSVD ||
             ctrl->config.method == LSVD_CTRL_LSVD_ELBOW_RESTRICTED) &&
            ctrl->status.regions == 0 && (ctrl->status.limited & joint_limits) == 0u;
@@ -627,8 +741,11 @@ int lsvd_controller_step(lsvd_controller *ctrl, const real_t current_angle[6], r
     real_t q[6];
     real_t scale;
     real_t path_t = LSVD_R(0.0);
+    unsigned accel_low = 0u; /* bit i: the acceleration limit set joint i's lower bound */
+    unsigned accel_high = 0u;
     bool exact;
     bool blended;
+    bool scaled;
     int i;
     int k;
     if (next_angle == NULL) {
@@ -689,6 +806,21 @@ int lsvd_controller_step(lsvd_controller *ctrl, const real_t current_angle[6], r
                 step_high[i] = braking_step(ctrl, i, cfg->robot.q_max[i] - q[i]);
             }
         }
+        /* the joint's acceleration: the step within accel_step of the previous one, where the
+         * bounds above allow it (they come first: a limit is never crossed) */
+        {
+            const real_t prev = ctrl->status.qdot[i] * ctrl->dt;
+            const real_t up = prev + ctrl->accel_step[i];
+            const real_t down = prev - ctrl->accel_step[i];
+            if (up < step_high[i]) {
+                step_high[i] = up < step_low[i] ? step_low[i] : up;
+                accel_high |= 1u << i;
+            }
+            if (down > step_low[i]) {
+                step_low[i] = down > step_high[i] ? step_high[i] : down;
+                accel_low |= 1u << i;
+            }
+        }
     }
 
     LSVD_FLOP_PHASE(LSVD_PHASE_READING);
@@ -721,12 +853,13 @@ int lsvd_controller_step(lsvd_controller *ctrl, const real_t current_angle[6], r
             ctrl->target_checked = true;
             if (rc != 0) {
                 ctrl->have_target = false;
-                return hold(ctrl, q, next_angle, rc);
+                return stop_motion(ctrl, &pose, q, step_low, step_high, next_angle, rc);
             }
         }
         if (!ctrl->have_target || ctrl->target_age >= cfg->target_timeout_cycles) {
             ctrl->target_age = ctrl->have_target ? ctrl->target_age + 1u : 0u;
-            return hold(ctrl, q, next_angle, LSVD_CTRL_ERR_TARGET_TIMEOUT);
+            return stop_motion(ctrl, &pose, q, step_low, step_high, next_angle,
+                               LSVD_CTRL_ERR_TARGET_TIMEOUT);
         }
         ctrl->target_age = ctrl->target_age + 1u;
         vec3_copy(ctrl->target.position, pd);
@@ -762,12 +895,13 @@ int lsvd_controller_step(lsvd_controller *ctrl, const real_t current_angle[6], r
     {
         const int regions = solve(ctrl, &pose, q, xdot, qdot);
         if (regions < 0) {
-            return hold(ctrl, q, next_angle, LSVD_CTRL_ERR_SOLVER);
+            return stop_motion(ctrl, &pose, q, step_low, step_high, next_angle,
+                               LSVD_CTRL_ERR_SOLVER);
         }
         ctrl->status.regions = regions;
     }
     if (!all_finite(qdot, 6)) {
-        return hold(ctrl, q, next_angle, LSVD_CTRL_ERR_NUMERIC);
+        return stop_motion(ctrl, &pose, q, step_low, step_high, next_angle, LSVD_CTRL_ERR_NUMERIC);
     }
     LSVD_FLOP_PHASE(LSVD_PHASE_INVERSE);
 
@@ -781,7 +915,9 @@ int lsvd_controller_step(lsvd_controller *ctrl, const real_t current_angle[6], r
             const real_t largest = up ? ctrl->step_max_up[i] : ctrl->step_max_down[i];
             step = bound;
             ctrl->status.limited |=
-                bound == largest ? ctrl->step_limit_kind[i] : (uint8_t)LSVD_LIMIT_POSITION;
+                (((up ? accel_high : accel_low) >> i) & 1u) != 0u ? (uint8_t)LSVD_LIMIT_ACCEL
+                : bound == largest                                ? ctrl->step_limit_kind[i]
+                                                                  : (uint8_t)LSVD_LIMIT_POSITION;
             qdot[i] = step / ctrl->dt;
         }
         next_angle[i] = q[i] + step;
@@ -799,7 +935,8 @@ int lsvd_controller_step(lsvd_controller *ctrl, const real_t current_angle[6], r
     } else {
         scale = speed_scale(ctrl, &pose, xdot, qdot, twist);
     }
-    if (scale < LSVD_R(1.0)) {
+    scaled = scale < LSVD_R(1.0);
+    if (scaled) {
         ctrl->status.limited |= LSVD_LIMIT_TOOL;
         for (i = 0; i < 6; ++i) {
             qdot[i] = qdot[i] * scale;
@@ -817,12 +954,17 @@ int lsvd_controller_step(lsvd_controller *ctrl, const real_t current_angle[6], r
          * may exceed the limits: the speed limits come first */
         scale = speed_of_twist(ctrl, twist);
         if (scale < LSVD_R(1.0)) {
+            scaled = true;
             for (i = 0; i < 6; ++i) {
                 qdot[i] = qdot[i] * scale;
                 twist[i] = twist[i] * scale;
                 next_angle[i] = q[i] + qdot[i] * ctrl->dt;
             }
         }
+    }
+    /* a scaling toward rest may have changed a joint's rate by more than it may accelerate */
+    if (scaled && keep_joint_accel(ctrl, &pose, q, step_low, step_high, qdot, twist, next_angle)) {
+        blended = true;
     }
     LSVD_FLOP_PHASE(LSVD_PHASE_MOTION);
     ctrl->twist_is_command = exact && !blended;

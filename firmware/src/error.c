@@ -40,9 +40,16 @@ const char *lsvd_error_text(int code)
     case LSVD_ERR_PRISMATIC:
         return "a prismatic joint where the structure needs a revolute one (or the reverse)";
     case LSVD_ERR_LIMITS:
-        return "a joint limit is not finite, min > max, or a speed limit is not positive";
+        return "a joint limit is not finite, min > max, or a speed or acceleration limit is not "
+               "positive";
     case LSVD_ERR_NOT_CONVERGED:
         return "the reference SVD reached its sweep bound before it converged";
+    case LSVD_ERR_SETTING_LOW:
+        return "a controller setting is below its range (or 0 where a limit must stay on)";
+    case LSVD_ERR_SETTING_HIGH:
+        return "a controller setting is above its range, or looser than its envelope allows";
+    case LSVD_ERR_SETTING_ORDER:
+        return "a pair of controller settings is out of order (servo_hard_stop <= servo_lower)";
         /* the controller's step faults (positive) */
 
     case LSVD_CTRL_ERR_NOT_CONFIGURED:

@@ -226,9 +226,11 @@ static void handle_nmt(lsvd_node *n, const real_t *v)
         break;
     case LSVD_NMT_STOP:
         n->nmt_state = LSVD_NMT_STATE_STOPPED;
+        lsvd_controller_stop(n->ctrl); /* decelerate, then hold: no setting changes in motion */
         break;
     case LSVD_NMT_PRE_OPERATIONAL:
         n->nmt_state = LSVD_NMT_STATE_PRE_OPERATIONAL;
+        lsvd_controller_stop(n->ctrl);
         break;
     case LSVD_NMT_RESET_NODE:
         /* the application too: the controller's settings of power-on, no error history */

@@ -47,6 +47,7 @@ enum {
     F_SERVO_HARD_STOP,
     F_SERVO_LEAVING,
     F_JOINT_SPEED, /* 0x2101 + sub */
+    F_JOINT_ACCEL, /* 0x2102 + sub */
     F_DIAG_CYCLES, /* 0x2200 diagnostics */
     F_DIAG_EXEC_LAST,
     F_DIAG_EXEC_MAX,
@@ -59,6 +60,7 @@ enum {
     F_DIAG_EMCY,
     F_DIAG_SDO_ABORTS,
     F_DIAG_OUT_DROPPED,
+    F_DIAG_SETTINGS, /* accepted changes of the controller's settings */
     F_REJECTED /* 0x2201 + sub: the reject counter of that reason */
 };
 
@@ -280,9 +282,23 @@ static const lsvd_od_entry table[] = {
     {0x2101u, 4u, A, F32, SET, F_JOINT_SPEED, ALL NAMES("Joint speed limits", "Joint 4 (rad/s)")},
     {0x2101u, 5u, A, F32, SET, F_JOINT_SPEED, ALL NAMES("Joint speed limits", "Joint 5 (rad/s)")},
     {0x2101u, 6u, A, F32, SET, F_JOINT_SPEED, ALL NAMES("Joint speed limits", "Joint 6 (rad/s)")},
+    {0x2102u, 0u, A, U8, RO_CONST, F_ARRAY_COUNT, 0,
+     6u NAMES("Joint acceleration limits", "Number of joints")},
+    {0x2102u, 1u, A, F32, SET, F_JOINT_ACCEL,
+     ALL NAMES("Joint acceleration limits", "Joint 1 (rad/s2)")},
+    {0x2102u, 2u, A, F32, SET, F_JOINT_ACCEL,
+     ALL NAMES("Joint acceleration limits", "Joint 2 (rad/s2)")},
+    {0x2102u, 3u, A, F32, SET, F_JOINT_ACCEL,
+     ALL NAMES("Joint acceleration limits", "Joint 3 (rad/s2, m/s2)")},
+    {0x2102u, 4u, A, F32, SET, F_JOINT_ACCEL,
+     ALL NAMES("Joint acceleration limits", "Joint 4 (rad/s2)")},
+    {0x2102u, 5u, A, F32, SET, F_JOINT_ACCEL,
+     ALL NAMES("Joint acceleration limits", "Joint 5 (rad/s2)")},
+    {0x2102u, 6u, A, F32, SET, F_JOINT_ACCEL,
+     ALL NAMES("Joint acceleration limits", "Joint 6 (rad/s2)")},
     /* diagnostics */
     {0x2200u, 0u, REC, U8, RO_CONST, F_ARRAY_COUNT, 0,
-     12u NAMES("Diagnostics", "Highest sub-index supported")},
+     13u NAMES("Diagnostics", "Highest sub-index supported")},
     {0x2200u, 1u, REC, U32, R, F_DIAG_CYCLES, ALL NAMES("Diagnostics", "Cycles")},
     {0x2200u, 2u, REC, U32, R, F_DIAG_EXEC_LAST,
      ALL NAMES("Diagnostics", "Last execution time (ns)")},
@@ -297,6 +313,7 @@ static const lsvd_od_entry table[] = {
     {0x2200u, 10u, REC, U32, R, F_DIAG_EMCY, ALL NAMES("Diagnostics", "EMCY sent")},
     {0x2200u, 11u, REC, U32, R, F_DIAG_SDO_ABORTS, ALL NAMES("Diagnostics", "SDO aborts")},
     {0x2200u, 12u, REC, U32, R, F_DIAG_OUT_DROPPED, ALL NAMES("Diagnostics", "Frames not sent")},
+    {0x2200u, 13u, REC, U32, R, F_DIAG_SETTINGS, ALL NAMES("Diagnostics", "Settings changes")},
     {0x2201u, 0u, A, U8, RO_CONST, F_ARRAY_COUNT, 0,
      15u NAMES("Rejected frames", "Number of reasons")},
     {0x2201u, 1u, A, U32, R, F_REJECTED, ALL NAMES("Rejected frames", "wrong_length")},
@@ -472,6 +489,8 @@ static real_t *setting(lsvd_controller_config *cfg, unsigned field, uint8_t sub)
         return &cfg->servo_leaving;
     case F_JOINT_SPEED:
         return &cfg->robot.qdot_max[sub - 1u];
+    case F_JOINT_ACCEL:
+        return &cfg->robot.qddot_max[sub - 1u];
     default:
         return NULL;
     }
@@ -566,6 +585,8 @@ static uint32_t value_of(const lsvd_node *n, const lsvd_od_entry *e)
         return n->sdo_aborts;
     case F_DIAG_OUT_DROPPED:
         return n->out_dropped;
+    case F_DIAG_SETTINGS:
+        return n->settings_changes;
     case F_REJECTED:
         return n->rejected[e->sub];
     default:
@@ -601,6 +622,42 @@ uint32_t lsvd_node_od_read(lsvd_node *n, uint16_t index, uint8_t sub, uint8_t *d
     return 0u;
 }
 
+/* A controller setting: the new configuration goes through lsvd_controller_config_check with
+ * the power-on configuration as the envelope (a limit may tighten, never loosen), and only with
+ * the arm at rest; each side of a refusal has its abort code. */
+static uint32_t write_setting(lsvd_node *n, const lsvd_od_entry *e, uint32_t raw)
+{
+    lsvd_controller_config cfg = n->ctrl->config;
+    real_t *r = setting(&cfg, e->field, e->sub);
+    int rc;
+    if (r != NULL) {
+        const real_t v = real32_value(raw);
+        if (!lsvd_isfinite(v)) {
+            return LSVD_SDO_ABORT_RANGE;
+        }
+        *r = v;
+    } else if (e->field == F_METHOD) {
+        cfg.method = (lsvd_ctrl_method)raw;
+    } else {
+        cfg.target_timeout_cycles = raw;
+    }
+    rc = lsvd_controller_config_check(&cfg, &n->defaults, NULL);
+    if (rc != LSVD_OK) {
+        return rc == LSVD_ERR_SETTING_LOW     ? LSVD_SDO_ABORT_LOW
+               : rc == LSVD_ERR_SETTING_HIGH  ? LSVD_SDO_ABORT_HIGH
+               : rc == LSVD_ERR_SETTING_ORDER ? LSVD_SDO_ABORT_MAX_MIN
+                                              : LSVD_SDO_ABORT_RANGE;
+    }
+    if (!lsvd_controller_at_rest(n->ctrl)) {
+        return LSVD_SDO_ABORT_STATE; /* the arm is still stopping */
+    }
+    if (lsvd_controller_init(n->ctrl, &cfg) != 0) {
+        return LSVD_SDO_ABORT_RANGE;
+    }
+    n->settings_changes += 1u;
+    return 0u;
+}
+
 uint32_t lsvd_node_od_write(lsvd_node *n, uint16_t index, uint8_t sub, const uint8_t *data,
                             size_t len)
 {
@@ -620,8 +677,11 @@ uint32_t lsvd_node_od_write(lsvd_node *n, uint16_t index, uint8_t sub, const uin
         return LSVD_SDO_ABORT_STATE;
     }
     raw = get_le(data, len);
-    if (e->type != LSVD_OD_REAL32 && ((int64_t)raw < (int64_t)e->low || raw > e->high)) {
-        return LSVD_SDO_ABORT_RANGE;
+    if (e->type != LSVD_OD_REAL32 && (int64_t)raw < (int64_t)e->low) {
+        return LSVD_SDO_ABORT_LOW;
+    }
+    if (e->type != LSVD_OD_REAL32 && raw > e->high) {
+        return LSVD_SDO_ABORT_HIGH;
     }
     switch (e->field) {
     case F_ERROR_COUNT: /* only 0: clear the history */
@@ -640,24 +700,5 @@ uint32_t lsvd_node_od_write(lsvd_node *n, uint16_t index, uint8_t sub, const uin
     default:
         break;
     }
-    {
-        /* a controller setting: the new configuration is checked by lsvd_controller_init */
-        lsvd_controller_config cfg = n->ctrl->config;
-        real_t *r = setting(&cfg, e->field, e->sub);
-        if (r != NULL) {
-            const real_t v = real32_value(raw);
-            if (!lsvd_isfinite(v)) {
-                return LSVD_SDO_ABORT_RANGE;
-            }
-            *r = v;
-        } else if (e->field == F_METHOD) {
-            cfg.method = (lsvd_ctrl_method)raw;
-        } else {
-            cfg.target_timeout_cycles = raw;
-        }
-        if (lsvd_controller_init(n->ctrl, &cfg) != 0) {
-            return LSVD_SDO_ABORT_RANGE;
-        }
-        return 0u;
-    }
+    return write_setting(n, e, raw);
 }

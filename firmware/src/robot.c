@@ -190,7 +190,8 @@ LSVD_COLD int lsvd_robot_finish(lsvd_robot *robot)
         }
         if (!lsvd_isfinite(robot->q_min[i]) || !lsvd_isfinite(robot->q_max[i]) ||
             !(robot->q_min[i] <= robot->q_max[i]) || !lsvd_isfinite(robot->qdot_max[i]) ||
-            !(robot->qdot_max[i] > LSVD_R(0.0))) {
+            !(robot->qdot_max[i] > LSVD_R(0.0)) || !lsvd_isfinite(robot->qddot_max[i]) ||
+            !(robot->qddot_max[i] > LSVD_R(0.0))) {
             return LSVD_ERR_LIMITS;
         }
     }
@@ -219,6 +220,7 @@ LSVD_COLD static void default_limits(lsvd_robot *robot)
         robot->q_min[i] = -PI_R;
         robot->q_max[i] = PI_R;
         robot->qdot_max[i] = LSVD_R(5.0);
+        robot->qddot_max[i] = LSVD_R(5.0) / LSVD_JOINT_ACCEL_TIME;
     }
 }
 
@@ -389,6 +391,7 @@ LSVD_COLD static void set_limits(lsvd_robot *robot, const real_t qmin[LSVD_JOINT
         robot->q_min[i] = qmin[i];
         robot->q_max[i] = qmax[i];
         robot->qdot_max[i] = qdot[i];
+        robot->qddot_max[i] = qdot[i] / LSVD_JOINT_ACCEL_TIME;
     }
 }
 

@@ -82,19 +82,22 @@ int lsvdpy_robot_from_dh(lsvd_robot *robot, const double *d, const double *a, co
 }
 
 int lsvdpy_robot_set_limits(lsvd_robot *robot, const double *q_min, const double *q_max,
-                            const double *qdot_max)
+                            const double *qdot_max, const double *qddot_max)
 {
     to_real(q_min, robot->q_min, LSVD_JOINTS);
     to_real(q_max, robot->q_max, LSVD_JOINTS);
     to_real(qdot_max, robot->qdot_max, LSVD_JOINTS);
+    to_real(qddot_max, robot->qddot_max, LSVD_JOINTS);
     return lsvd_robot_finish(robot);
 }
 
-void lsvdpy_robot_limits(const lsvd_robot *robot, double *q_min, double *q_max, double *qdot_max)
+void lsvdpy_robot_limits(const lsvd_robot *robot, double *q_min, double *q_max, double *qdot_max,
+                         double *qddot_max)
 {
     to_double(robot->q_min, q_min, LSVD_JOINTS);
     to_double(robot->q_max, q_max, LSVD_JOINTS);
     to_double(robot->qdot_max, qdot_max, LSVD_JOINTS);
+    to_double(robot->qddot_max, qddot_max, LSVD_JOINTS);
 }
 
 const char *lsvdpy_error_text(int code)

@@ -33,6 +33,7 @@ LIMIT_SPEED = 1
 LIMIT_STEP = 2
 LIMIT_POSITION = 4
 LIMIT_TOOL = 8
+LIMIT_ACCEL = 16  # a joint's acceleration limit bound its step (not in the Status frame)
 
 # lsvd_controller_config fields that bound the motion, in the binding's order; None keeps the
 # preset's default (controller.h).
@@ -113,9 +114,11 @@ class Controller:
 
     Raises TypeError for an unknown limit keyword, and ValueError for an unknown method,
     scenario or precision, an unknown preset name or a refused robot, and a configuration the
-    firmware refuses (eps, gain or rate_hz not finite and > 0, a limit or ``step_max`` negative
-    or not finite, a path scenario whose period 2 pi rate_hz / omega is not 2 to 2^23
-    samples: ``"the controller refused the configuration (code ...)"``).
+    firmware refuses: a setting outside the ranges of ``lsvd_controller_config_check``
+    (controller.h: eps in (0, 1], gain in (0, 1e4], a limit negative, not finite or above its
+    range, ``target_timeout_cycles`` above rate_hz / 10, servo_hard_stop not above
+    servo_lower), or a path scenario whose period 2 pi rate_hz / omega is not 2 to 2^23
+    samples: ``"the controller refused the configuration: ... (code ...)"``.
 
     Attribute ``rate_hz``: the sample rate, Hz.
     """
@@ -166,7 +169,8 @@ class Controller:
             ),
         )
         if rc != 0:
-            raise ValueError(f"the controller refused the configuration (code {rc})")
+            text = ffi.string(lib.lsvdpy_error_text(rc)).decode()
+            raise ValueError(f"the controller refused the configuration: {text} (code {rc})")
         self.rate_hz = float(rate_hz)
 
     def step(

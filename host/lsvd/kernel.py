@@ -128,13 +128,15 @@ def c_robot(robot: str | Robot, precision: str = "float64") -> Any:
         rc = lib.lsvdpy_robot_scara(r, *model.params)
     else:
         rc = _build_other(model, r, lib, ffi)
-    if rc == 0 and (model.q_min or model.q_max or model.qdot_max):
-        q_min, q_max, qdot_max = robot_limits_of(r, lib, ffi)
+    if rc == 0 and (model.q_min or model.q_max or model.qdot_max or model.qddot_max):
+        held = robot_limits_of(r, lib, ffi)
+        given = (model.q_min, model.q_max, model.qdot_max, model.qddot_max)
         rc = lib.lsvdpy_robot_set_limits(
             r,
-            ffi.from_buffer("double[]", np.ascontiguousarray(model.q_min or q_min)),
-            ffi.from_buffer("double[]", np.ascontiguousarray(model.q_max or q_max)),
-            ffi.from_buffer("double[]", np.ascontiguousarray(model.qdot_max or qdot_max)),
+            *(
+                ffi.from_buffer("double[]", np.ascontiguousarray(g or h))
+                for g, h in zip(given, held, strict=True)
+            ),
         )
     if rc != 0:
         text = ffi.string(lib.lsvdpy_error_text(rc)).decode()
@@ -162,35 +164,30 @@ def _build_other(model: Robot, r: Any, lib: Any, ffi: Any) -> int:
     )
 
 
-def robot_limits_of(r: Any, lib: Any, ffi: Any) -> tuple[ArrayF, ArrayF, ArrayF]:
-    """The limits held by a built robot: ``(q_min, q_max, qdot_max)``, each ``(6,)`` float64.
+def robot_limits_of(r: Any, lib: Any, ffi: Any) -> tuple[ArrayF, ArrayF, ArrayF, ArrayF]:
+    """The limits held by a built robot: ``(q_min, q_max, qdot_max, qddot_max)``, each ``(6,)``
+    float64.
 
     ``r`` is an ``lsvd_robot *`` from ``c_robot`` and ``lib``, ``ffi`` the cffi module's parts of
-    the same precision. Positions in rad (m for a prismatic joint), speeds in rad/s (m/s).
-    Raises nothing of its own.
+    the same precision. Positions in rad (m for a prismatic joint), speeds in rad/s (m/s),
+    accelerations in rad/s^2 (m/s^2). Raises nothing of its own.
     """
-    q_min = np.zeros(6)
-    q_max = np.zeros(6)
-    qdot_max = np.zeros(6)
-    lib.lsvdpy_robot_limits(
-        r,
-        ffi.from_buffer("double[]", q_min),
-        ffi.from_buffer("double[]", q_max),
-        ffi.from_buffer("double[]", qdot_max),
-    )
-    return q_min, q_max, qdot_max
+    out = tuple(np.zeros(6) for _ in range(4))
+    lib.lsvdpy_robot_limits(r, *(ffi.from_buffer("double[]", a) for a in out))
+    return out[0], out[1], out[2], out[3]
 
 
 def limits(robot: str | Robot, precision: str = "float64") -> dict[str, ArrayF]:
     """The robot's joint limits as the firmware holds them (after rounding to ``precision``).
 
-    Returns a dict with ``"q_min"``, ``"q_max"`` (rad, m for a prismatic joint) and
-    ``"qdot_max"`` (rad/s, m/s), each a ``(6,)`` float64 array. Raises ValueError as
-    ``c_robot`` does (unknown precision or preset, a refused robot, e.g. a speed limit <= 0).
+    Returns a dict with ``"q_min"``, ``"q_max"`` (rad, m for a prismatic joint),
+    ``"qdot_max"`` (rad/s, m/s) and ``"qddot_max"`` (rad/s^2, m/s^2), each a ``(6,)`` float64
+    array. Raises ValueError as ``c_robot`` does (unknown precision or preset, a refused robot,
+    e.g. a speed or acceleration limit <= 0).
     """
     mod = _module(precision)
-    q_min, q_max, qdot_max = robot_limits_of(c_robot(robot, precision), mod.lib, mod.ffi)
-    return {"q_min": q_min, "q_max": q_max, "qdot_max": qdot_max}
+    held = robot_limits_of(c_robot(robot, precision), mod.lib, mod.ffi)
+    return dict(zip(("q_min", "q_max", "qdot_max", "qddot_max"), held, strict=True))
 
 
 def _rows(name: str, a: npt.ArrayLike, width: int = 6) -> tuple[ArrayF, bool]:

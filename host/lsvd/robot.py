@@ -34,7 +34,9 @@ class Robot:
     ``"scara"`` (``params = (d1, l1, l2, l5)``, m) or ``"dh"`` (``params`` the 24 values of the
     columns d, a, alpha, offset of a DH table, m and rad; ``extra`` the prismatic mask and the
     base and tool transforms). ``q_min``, ``q_max`` (rad, m for a prismatic joint) and
-    ``qdot_max`` (rad/s, m/s) are 6 values each; limits left as ``None`` keep the firmware's.
+    ``qdot_max`` (rad/s, m/s) and ``qddot_max`` (rad/s^2, m/s^2) are 6 values each; limits left
+    as ``None`` keep the firmware's (a preset's own, or +-pi rad, 5 rad/s and 50 rad/s^2; a
+    joint's acceleration limit defaults to its speed limit over 0.1 s).
     """
 
     kind: str
@@ -43,6 +45,7 @@ class Robot:
     q_min: Limits | None = None
     q_max: Limits | None = None
     qdot_max: Limits | None = None
+    qddot_max: Limits | None = None
     extra: tuple[tuple[str, float], ...] = field(default=(), compare=True)
 
     @classmethod
@@ -63,6 +66,7 @@ class Robot:
         q_min: Sequence[float] | None,
         q_max: Sequence[float] | None,
         qdot_max: Sequence[float] | None,
+        qddot_max: Sequence[float] | None,
     ) -> Robot:
         values = tuple(float(v) for v in params)
         return cls(
@@ -72,6 +76,7 @@ class Robot:
             q_min=_six("q_min", q_min),
             q_max=_six("q_max", q_max),
             qdot_max=_six("qdot_max", qdot_max),
+            qddot_max=_six("qddot_max", qddot_max),
         )
 
     @classmethod
@@ -85,17 +90,18 @@ class Robot:
         q_min: Sequence[float] | None = None,
         q_max: Sequence[float] | None = None,
         qdot_max: Sequence[float] | None = None,
+        qddot_max: Sequence[float] | None = None,
     ) -> Robot:
         """The paper's PUMA-type skeleton with custom lengths: shoulder height ``l1``, upper arm
         ``l2``, forearm ``l3bar`` = l3 + l4 and wrist-to-tool ``l5``, all in m.
 
-        ``q_min``, ``q_max`` (rad) and ``qdot_max`` (rad/s), 6 values each, replace the
-        firmware's defaults (+-pi rad, 5 rad/s). Raises ValueError when a limit does not have 6
-        finite values. The lengths (finite; ``l2``, ``l3bar`` > 0, ``l5`` >= 0) and the limits
-        (min <= max, speeds > 0) are checked by the firmware at first use, which raises
-        ValueError then.
+        ``q_min``, ``q_max`` (rad), ``qdot_max`` (rad/s) and ``qddot_max`` (rad/s^2), 6 values
+        each, replace the firmware's defaults (+-pi rad, 5 rad/s, 50 rad/s^2). Raises ValueError
+        when a limit does not have 6 finite values. The lengths (finite; ``l2``, ``l3bar`` > 0,
+        ``l5`` >= 0) and the limits (min <= max, speeds and accelerations > 0) are checked by
+        the firmware at first use, which raises ValueError then.
         """
-        return cls._custom("pks", (l1, l2, l3bar, l5), q_min, q_max, qdot_max)
+        return cls._custom("pks", (l1, l2, l3bar, l5), q_min, q_max, qdot_max, qddot_max)
 
     @classmethod
     def scara(
@@ -108,6 +114,7 @@ class Robot:
         q_min: Sequence[float] | None = None,
         q_max: Sequence[float] | None = None,
         qdot_max: Sequence[float] | None = None,
+        qddot_max: Sequence[float] | None = None,
     ) -> Robot:
         """A SCARA with a spherical wrist (paper section 2.5) with custom lengths: base height
         ``d1``, links ``l1`` and ``l2``, wrist-to-tool ``l5`` (tool pointing down), all in m.
@@ -116,7 +123,7 @@ class Robot:
         same numbers as ``pks``'s). The firmware wants ``l1``, ``l2`` > 0, ``d1`` finite and
         ``l5`` >= 0. Limits and errors as ``pks``.
         """
-        return cls._custom("scara", (d1, l1, l2, l5), q_min, q_max, qdot_max)
+        return cls._custom("scara", (d1, l1, l2, l5), q_min, q_max, qdot_max, qddot_max)
 
     @classmethod
     def from_dh(
@@ -134,6 +141,7 @@ class Robot:
         q_min: Sequence[float] | None = None,
         q_max: Sequence[float] | None = None,
         qdot_max: Sequence[float] | None = None,
+        qddot_max: Sequence[float] | None = None,
     ) -> Robot:
         """A robot from a standard DH table (per joint ``d``, ``a``, ``alpha``, joint ``offset``).
 
@@ -144,7 +152,7 @@ class Robot:
         ``prismatic`` is 6 flags (default: all revolute). ``base`` (world <- frame 0) and ``tool``
         (frame 6 <- tool) are 4x4 homogeneous transforms (nested rows); the tool point is the tool
         frame's origin (frame 6 by default). ``name`` names the model; ``q_min``, ``q_max``,
-        ``qdot_max`` as for ``pks`` (firmware default +-pi and 5 rad/s).
+        ``qdot_max``, ``qddot_max`` as for ``pks`` (firmware default +-pi, 5 rad/s, 50 rad/s^2).
         The firmware checks that the arm belongs to the family (joint 1 perpendicular to joint 2,
         joints 2 and 3 parallel, a spherical wrist with 4 perpendicular to 5 perpendicular to 6;
         SCARA when joint 3 is prismatic) and refuses it with the violated condition otherwise,
@@ -184,6 +192,7 @@ class Robot:
             q_min=_six("q_min", q_min),
             q_max=_six("q_max", q_max),
             qdot_max=_six("qdot_max", qdot_max),
+            qddot_max=_six("qddot_max", qddot_max),
             extra=tuple(extra),
         )
 

@@ -417,13 +417,13 @@ static void test_controller(void)
           "zebra0: 1 degree per step, the Zebra-0 path");
     CHECK(lsvd_controller_config_init(&cfg, "irb2000") == 0, "config");
     cfg.gain = LSVD_R(-1.0);
-    CHECK(lsvd_controller_init(&ctrl, &cfg) == LSVD_ERR_ARGUMENT, "bad gain");
+    CHECK(lsvd_controller_init(&ctrl, &cfg) == LSVD_ERR_SETTING_LOW, "bad gain");
     cfg.gain = LSVD_R(20.0);
     cfg.eps = LSVD_R(0.0);
-    CHECK(lsvd_controller_init(&ctrl, &cfg) == LSVD_ERR_ARGUMENT, "bad eps");
+    CHECK(lsvd_controller_init(&ctrl, &cfg) == LSVD_ERR_SETTING_LOW, "bad eps");
     cfg.eps = LSVD_R(0.04);
     cfg.method = (lsvd_ctrl_method)9;
-    CHECK(lsvd_controller_init(&ctrl, &cfg) == LSVD_ERR_ARGUMENT, "bad method");
+    CHECK(lsvd_controller_init(&ctrl, &cfg) == LSVD_ERR_SETTING_HIGH, "bad method");
     cfg.method = LSVD_CTRL_LSVD;
     CHECK(lsvd_controller_init(&ctrl, &cfg) == 0, "init");
     lsvd_controller_bind(&ctrl);
@@ -439,14 +439,80 @@ static void test_controller(void)
     CHECK(lsvd_controller_set_target(&ctrl, NULL) == LSVD_CTRL_ERR_INVALID_INPUT, "target NULL");
     /* a refused configuration leaves the running controller as it was */
     cfg.eps = LSVD_R(0.0);
-    CHECK(lsvd_controller_init(&ctrl, &cfg) == LSVD_ERR_ARGUMENT && ctrl.initialised &&
+    CHECK(lsvd_controller_init(&ctrl, &cfg) == LSVD_ERR_SETTING_LOW && ctrl.initialised &&
               ctrl.status.cycle == 140u && next_path_point(cur, next, force) == LSVD_CTRL_OK,
           "a refused eps keeps the controller running");
     cfg.eps = LSVD_R(0.04);
     cfg.target_timeout_cycles = 0u;
-    CHECK(lsvd_controller_init(&ctrl, &cfg) == LSVD_ERR_ARGUMENT && ctrl.status.cycle == 141u,
+    CHECK(lsvd_controller_init(&ctrl, &cfg) == LSVD_ERR_SETTING_LOW && ctrl.status.cycle == 141u,
           "a zero target timeout is refused");
     cfg.target_timeout_cycles = 3u;
+    {
+        /* the one validation: each side of a range, a pair out of order, the envelope */
+        lsvd_controller_config env = cfg;
+        lsvd_controller_config c = cfg;
+        lsvd_setting_range range;
+        CHECK(lsvd_controller_config_check(&c, NULL, &range) == LSVD_OK, "defaults pass");
+        c.gain = LSVD_R(1e30);
+        CHECK(lsvd_controller_config_check(&c, NULL, &range) == LSVD_ERR_SETTING_HIGH &&
+                  strcmp(range.name, "gain") == 0 && range.high == LSVD_R(1e4) &&
+                  range.value == LSVD_R(1e30) && range.low_open,
+              "gain 1e30: above (0, 1e4]");
+        c = cfg;
+        c.eps = LSVD_R(3.4e38);
+        CHECK(lsvd_controller_config_check(&c, NULL, NULL) == LSVD_ERR_SETTING_HIGH, "eps 3.4e38");
+        c = cfg;
+        c.robot.qdot_max[0] = LSVD_R(-1.0);
+        CHECK(lsvd_controller_config_check(&c, NULL, &range) == LSVD_ERR_SETTING_LOW &&
+                  strcmp(range.name, "robot.qdot_max") == 0 && range.joint == 0,
+              "a negative joint speed limit");
+        c.robot.qdot_max[0] = LSVD_R(1e-30);
+        CHECK(lsvd_controller_config_check(&c, NULL, NULL) == LSVD_ERR_SETTING_LOW,
+              "a joint speed limit that freezes the arm");
+        c = cfg;
+        c.tool_accel_max = LSVD_R(1e-30);
+        CHECK(lsvd_controller_config_check(&c, NULL, NULL) == LSVD_ERR_SETTING_LOW,
+              "a tool acceleration limit that freezes the arm");
+        c = cfg;
+        c.servo_hard_stop = LSVD_R(10.0);
+        CHECK(lsvd_controller_config_check(&c, NULL, &range) == LSVD_ERR_SETTING_ORDER,
+              "servo hard stop below its lower threshold");
+        c = cfg;
+        c.target_timeout_cycles = 1000000u;
+        CHECK(lsvd_controller_config_check(&c, NULL, &range) == LSVD_ERR_SETTING_HIGH &&
+                  range.high == LSVD_R(14.0),
+              "a timeout of 1e6 cycles: above 0.1 s");
+        /* against an envelope: tighter passes, looser or off is refused */
+        c = cfg;
+        c.tool_speed_max = LSVD_R(0.5);
+        c.robot.qdot_max[2] = LSVD_R(1.0);
+        CHECK(lsvd_controller_config_check(&c, &env, NULL) == LSVD_OK, "tightened");
+        c.tool_speed_max = LSVD_R(1.5);
+        CHECK(lsvd_controller_config_check(&c, &env, &range) == LSVD_ERR_SETTING_HIGH &&
+                  range.high == env.tool_speed_max,
+              "a looser tool speed");
+        c.tool_speed_max = LSVD_R(0.0);
+        CHECK(lsvd_controller_config_check(&c, &env, &range) == LSVD_ERR_SETTING_LOW &&
+                  range.low == LSVD_R(1e-3),
+              "a limit turned off");
+        CHECK(lsvd_controller_config_check(&c, NULL, NULL) == LSVD_OK,
+              "off is allowed without an envelope");
+        c = cfg;
+        c.robot.qddot_max[5] = env.robot.qddot_max[5] * LSVD_R(2.0);
+        CHECK(lsvd_controller_config_check(&c, &env, NULL) == LSVD_ERR_SETTING_HIGH,
+              "a looser joint acceleration");
+        c = cfg;
+        c.target_timeout_cycles = 5u;
+        CHECK(lsvd_controller_config_check(&c, &env, NULL) == LSVD_ERR_SETTING_HIGH,
+              "a longer timeout than the envelope's");
+        c.step_max = LSVD_R(0.01);
+        c.target_timeout_cycles = 2u;
+        CHECK(lsvd_controller_config_check(&c, &env, NULL) == LSVD_OK,
+              "a step limit where the envelope has none; a shorter timeout");
+        c.rate_hz = (real_t)INFINITY;
+        CHECK(lsvd_controller_config_check(&c, &env, NULL) == LSVD_ERR_ARGUMENT, "not finite");
+        CHECK(lsvd_controller_config_check(NULL, &env, NULL) == LSVD_ERR_ARGUMENT, "NULL");
+    }
     /* one code space: every code from the most negative error to the last fault has a text of
      * its own, and nothing outside it is named */
     for (i = LSVD_ERR_LAST; i < (int)LSVD_CTRL_FAULT_COUNT; ++i) {
@@ -672,7 +738,7 @@ static void test_stream_limits(void)
           "defaults: 1 m/s, a_max = K v_max / 2");
     cfg.source = LSVD_TARGET_STREAM;
     cfg.tool_speed_max = LSVD_R(-1.0);
-    CHECK(lsvd_controller_init(&ctrl, &cfg) == LSVD_ERR_ARGUMENT, "negative limit");
+    CHECK(lsvd_controller_init(&ctrl, &cfg) == LSVD_ERR_SETTING_LOW, "negative limit");
     cfg.tool_speed_max = LSVD_R(0.2);
     cfg.tool_accel_max = LSVD_R(2.0);
     CHECK(lsvd_controller_init(&ctrl, &cfg) == 0, "init");

@@ -435,19 +435,39 @@ static void test_sdo_transfers_and_aborts(void)
           "read-only");
     CHECK(sdo(0x23u, 0x4000u, 0u, 1u) == 0x80 && abort_code() == LSVD_SDO_ABORT_NO_OBJECT,
           "download to nothing");
-    CHECK(sdo(0x2Fu, 0x2100u, 1u, 9u) == 0x80 && abort_code() == LSVD_SDO_ABORT_RANGE, "method 9");
+    CHECK(sdo(0x2Fu, 0x2100u, 1u, 9u) == 0x80 && abort_code() == LSVD_SDO_ABORT_HIGH, "method 9");
     CHECK(sdo(0x2Fu, 0x2100u, 1u, 2u) == 0x60 && ctrl.config.method == LSVD_CTRL_DLSI, "method 2");
     CHECK(sdo(0x23u, 0x2100u, 3u, 0x7FC00000u) == 0x80 && abort_code() == LSVD_SDO_ABORT_RANGE,
           "gain NaN");
-    CHECK(sdo(0x23u, 0x2100u, 3u, 0xBF800000u) == 0x80 && abort_code() == LSVD_SDO_ABORT_RANGE,
-          "gain -1: the controller refuses");
+    CHECK(sdo(0x23u, 0x2100u, 3u, 0xBF800000u) == 0x80 && abort_code() == LSVD_SDO_ABORT_LOW,
+          "gain -1: below its range");
+    CHECK(sdo(0x23u, 0x2100u, 3u, 0x7149F2CAu) == 0x80 && abort_code() == LSVD_SDO_ABORT_HIGH,
+          "gain 1e30: above its range");
+    CHECK(sdo(0x23u, 0x2101u, 1u, 0xBF800000u) == 0x80 && abort_code() == LSVD_SDO_ABORT_LOW &&
+              ctrl.config.robot.qdot_max[0] > LSVD_R(0.0),
+          "joint 1 speed -1: refused, the previous limit stays");
+    CHECK(sdo(0x23u, 0x2101u, 1u, 0u) == 0x80 && abort_code() == LSVD_SDO_ABORT_LOW,
+          "joint 1 speed 0: a limit is never turned off");
+    CHECK(sdo(0x23u, 0x2100u, 8u, 0u) == 0x80 && abort_code() == LSVD_SDO_ABORT_LOW,
+          "tool speed 0: never off from the bus");
+    CHECK(sdo(0x23u, 0x2100u, 8u, 0x40000000u) == 0x80 && abort_code() == LSVD_SDO_ABORT_HIGH,
+          "tool speed 2 m/s: looser than the power-on 1 m/s");
+    CHECK(sdo(0x23u, 0x2100u, 14u, 0x40A00000u) == 0x80 &&
+              abort_code() == LSVD_SDO_ABORT_MAX_MIN,
+          "servo hard stop 5 below the lower threshold 17");
+    CHECK(sdo(0x23u, 0x2102u, 4u, 0x41200000u) == 0x60 &&
+              ctrl.config.robot.qddot_max[3] == LSVD_R(10.0) && node.settings_changes >= 1u,
+          "joint 4 acceleration 10 rad/s2: tightened, counted");
     CHECK(sdo(0x23u, 0x2100u, 3u, 0x41200000u) == 0x60 && ctrl.config.gain == LSVD_R(10.0),
           "gain 10");
     CHECK(sdo(0x23u, 0x2101u, 2u, 0x40000000u) == 0x60 &&
               ctrl.config.robot.qdot_max[1] == LSVD_R(2.0),
           "joint 2 speed 2 rad/s");
-    CHECK(sdo(0x23u, 0x2100u, 4u, 7u) == 0x60 && ctrl.config.target_timeout_cycles == 7u,
-          "timeout 7");
+    CHECK(sdo(0x23u, 0x2100u, 4u, 2u) == 0x60 && ctrl.config.target_timeout_cycles == 2u,
+          "timeout 2");
+    CHECK(sdo(0x23u, 0x2100u, 4u, 7u) == 0x80 && abort_code() == LSVD_SDO_ABORT_HIGH &&
+              ctrl.config.target_timeout_cycles == 2u,
+          "timeout 7: longer than the power-on 3");
     {
         /* every REAL32 setting of 0x2100 written in pre-operational takes effect: 0.03125 (an
          * exact float, 0x3D000000) lands in the configuration field behind it */
@@ -474,11 +494,11 @@ static void test_sdo_transfers_and_aborts(void)
         }
         CHECK(ctrl.params.eps == LSVD_R(0.03125), "the new eps reaches the inverse's params");
         CHECK(sdo(0x23u, 0x2100u, 2u, 0xBF800000u) == 0x80 &&
-                  abort_code() == LSVD_SDO_ABORT_RANGE && ctrl.initialised &&
+                  abort_code() == LSVD_SDO_ABORT_LOW && ctrl.initialised &&
                   ctrl.config.eps == LSVD_R(0.03125),
               "eps -1 refused: the controller keeps the old eps");
     }
-    CHECK(sdo(0x23u, 0x2100u, 4u, 0u) == 0x80 && abort_code() == LSVD_SDO_ABORT_RANGE,
+    CHECK(sdo(0x23u, 0x2100u, 4u, 0u) == 0x80 && abort_code() == LSVD_SDO_ABORT_LOW,
           "timeout 0: below the range");
     CHECK(lsvd_node_od_write(&node, 0x4000u, 0u, NULL, 0u) == LSVD_SDO_ABORT_NO_OBJECT,
           "write to nothing");
@@ -486,7 +506,7 @@ static void test_sdo_transfers_and_aborts(void)
           "0x1019 = 1");
     CHECK(sdo(0x2Fu, 0x1019u, 0u, 5u) == 0x60 && node.sync_overflow == 5u, "0x1019 = 5");
     node.error_count = 2u;
-    CHECK(sdo(0x2Fu, 0x1003u, 0u, 1u) == 0x80 && abort_code() == LSVD_SDO_ABORT_RANGE,
+    CHECK(sdo(0x2Fu, 0x1003u, 0u, 1u) == 0x80 && abort_code() == LSVD_SDO_ABORT_HIGH,
           "0x1003 takes only 0");
     CHECK(sdo(0x2Fu, 0x1003u, 0u, 0u) == 0x60 && node.error_count == 0u, "0x1003 cleared");
     nmt(LSVD_NMT_START, 1u);
@@ -525,7 +545,7 @@ static void test_sdo_transfers_and_aborts(void)
               abort_code() == LSVD_SDO_ABORT_LENGTH,
           "segments past the buffer");
     CHECK(sdo(0x20u, 0x2100u, 3u, 0u) == 0x60 && sdo(0x07u, 0u, 0u, 0u) == 0x80 &&
-              abort_code() == LSVD_SDO_ABORT_RANGE,
+              abort_code() == LSVD_SDO_ABORT_LOW,
           "no size given: the last segment's 4 bytes, gain 0");
     CHECK(sdo(0x21u, 0x2100u, 3u, 99u) == 0x80 && abort_code() == LSVD_SDO_ABORT_LENGTH,
           "a size past the buffer");

@@ -29,7 +29,7 @@
  *      ran ahead of it (leaving a singular region) or a joint limit changed it. A convex blend
  *      of two steps within the joint and speed limits stays within them.
  * So |J qdot| never exceeds the speed limits and changes by at most a_max dt (alpha_max dt) per
- * sample, except at a fault, which stops the robot at once (a hold: the step is current_angle).
+ * sample, except at a fault whose reading cannot be trusted, which holds the reading (below).
  * With a_max >= K v_max / 2 the clipped feedback never overshoots a still target (the defaults
  * are a_max = K v_max / 2).
  * Targets are checked when set: finite values, a rotation (orthonormal columns to 1e-3 and a
@@ -43,12 +43,24 @@
  * sample, or bind it with lsvd_controller_bind() and call the paper's exact signature
  * next_path_point() (next_path_point.h). All state is in the lsvd_controller; no allocation.
  *
- * Contract of a step: returns LSVD_CTRL_OK or one of the fault codes below. On any fault the
- * robot stops: next_angle holds current_angle, joint by joint (clamped into the joint limits
- * when it reads at most limit_tolerance outside them); a joint whose reading is not finite holds
- * the last command (0 before any, when the fault says not to move; without an initialised
- * controller all six are 0 then); next_angle is never NaN. A fault does not latch: the next
- * valid call resumes (a streamed target that arrives again ends a timeout).
+ * Joint acceleration limits: each joint's step differs from the previous sample's by at most
+ * qddot_max dt^2 (robot.h), in every method and inside the singular regions: the step's bounds
+ * include it, and a scaling of the step toward rest (the speed limits of 2. and 3. above) is
+ * followed by a blend toward the previous rates where it changed a joint's rate by more. The
+ * bounds of the position limits come first.
+ *
+ * Contract of a step: returns LSVD_CTRL_OK or one of the fault codes below. On a fault the
+ * robot stops in one of two ways (docs/safety.md):
+ *   - a controlled stop (IEC 60204-1 category 2) for TARGET_TIMEOUT, TARGET_JUMP and
+ *     TARGET_TURN (a target refused at its first use), SOLVER and NUMERIC: the previous joint
+ *     rates scaled toward rest within qddot_max, a_max and alpha_max each sample, then a hold;
+ *   - a hold (category 0) for INVALID_INPUT, JOINT_LIMIT and NOT_CONFIGURED, where the reading
+ *     cannot be trusted: next_angle holds current_angle, joint by joint (clamped into the joint
+ *     limits when it reads at most limit_tolerance outside them); a joint whose reading is not
+ *     finite holds the last command (0 before any, when the fault says not to move; without an
+ *     initialised controller all six are 0 then).
+ * next_angle is never NaN. A fault does not latch: the next valid call resumes from the motion
+ * the stop had reached (a streamed target that arrives again ends a timeout).
  *
  * Time: with the local inverse, one lsvd_pose_eval (the structured kinematics and the factors,
  * pose.h), one inverse and, where the inverse is not exact (a singular region) or a joint limit
@@ -161,6 +173,8 @@ typedef struct {
 #define LSVD_LIMIT_STEP     2u /* a step was clipped to step_max */
 #define LSVD_LIMIT_POSITION 4u /* a command was clipped to the position limits */
 #define LSVD_LIMIT_TOOL     8u /* the Cartesian speed or acceleration limits shaped the command */
+#define LSVD_LIMIT_ACCEL    16u /* a joint's acceleration limit bound its step (not on the wire:
+                                   Status carries the four bits above) */
 
 /* What the last step measured and commanded (lsvd_controller.status, read-only for callers). */
 typedef struct {
@@ -215,6 +229,8 @@ typedef struct {
     real_t brake_accel[6];      /* a joint's braking before its position limits, rad/s^2 (m/s^2) */
     real_t brake_half[6];       /* brake_accel dt^2 / 2, and its square: braking_step's terms */
     real_t brake_half_sq[6];
+    real_t accel_step[6];       /* qddot_max dt^2: the most a joint's step changes per sample */
+    real_t accel_rate[6];       /* qddot_max dt: the most its rate changes per sample */
     real_t brake_low[6];     /* q_min + the braking distance from the largest step: below, */
     real_t brake_high[6];    /* (above q_max - it) a step toward the limit is bounded */
     real_t half_gain;        /* gain / 2: K e_o with e_o = 1/2 sum n x n_d */
@@ -235,17 +251,55 @@ typedef struct {
  * preset (config left cleared). O(number of presets), stack only. */
 int lsvd_controller_config_init(lsvd_controller_config *config, const char *preset);
 
+/* A setting's accepted range, as lsvd_controller_config_check() reports the first one that
+ * failed: the field's name, the joint (0..5) for a joint's limit (-1 otherwise), the value, and
+ * low .. high
+ * (low itself excluded when low_open). */
+typedef struct {
+    const char *name; /* the field of lsvd_controller_config: "gain", "robot.qdot_max", ... */
+    int joint;
+    real_t value; /* the value refused */
+    real_t low;
+    real_t high;
+    bool low_open;
+} lsvd_setting_range;
+
+/*
+ * The one validation of a configuration: lsvd_controller_init() calls it, and so does every path
+ * that changes a running controller's settings (the node's object dictionary, with its power-on
+ * configuration as the envelope).
+ *   config    in: the configuration to check.
+ *   envelope  in, or NULL: the limits it may not loosen. A safety limit (step_max, the target
+ *             jump and turn bounds, the tool's speed and acceleration limits, limit_tolerance,
+ *             each joint's qdot_max and qddot_max, target_timeout_cycles) must then be on and at
+ *             most the envelope's wherever the envelope's is on.
+ *   range     out, or NULL: on a refusal, the setting and the range it had to be in.
+ * Ranges (units of the fields): eps (0, 1]; gain (0, 1e4]; rate_hz [1, 1e4]; wdls_lambda
+ * (0, 1]; servo_lower and servo_hard_stop (0, 1e6] with servo_lower < servo_hard_stop;
+ * servo_leaving [1, 100]; target_timeout_cycles 1 .. rate_hz / 10 (0.1 s; at least 1); method a
+ * lsvd_ctrl_method. The limits, 0 meaning off where nothing keeps them on: step_max [1e-5, pi];
+ * target_jump_max [1e-4, 1]; target_turn_max [1e-3, pi]; tool_speed_max [1e-3, 10];
+ * tool_angular_speed_max [1e-3, 100]; tool_accel_max and tool_angular_accel_max [1e-2, 1e3] and
+ * [1e-2, 1e4]; limit_tolerance [1e-7, 0.1]; and always on, per joint, robot.qdot_max
+ * [1e-3, 100] and robot.qddot_max [1e-2, 1e5]. A limit's low is the smallest that still lets
+ * the arm move.
+ * Returns LSVD_OK, LSVD_ERR_ARGUMENT (config NULL, a value not finite), LSVD_ERR_SETTING_LOW,
+ * _HIGH (above its range or the envelope's) or _ORDER (servo_hard_stop <= servo_lower).
+ * The robot's structure is lsvd_robot_finish()'s to check. O(number of settings), no state.
+ */
+int lsvd_controller_config_check(const lsvd_controller_config *config,
+                                 const lsvd_controller_config *envelope,
+                                 lsvd_setting_range *range);
+
 /*
  * Check the configuration and start a controller from it (no target, no motion yet).
  *   ctrl    out: on success cleared, then set (all its previous state is lost).
  *   config  in: copied; its robot finished.
- * Returns LSVD_OK or LSVD_ERR_ARGUMENT: NULL; eps, gain or rate_hz (for a path source also
- * path.omega) not finite and > 0; for a path source, a period 2 pi / (path.omega dt) outside 2 to
- * LSVD_PATH_PERIOD_MAX samples (faster than half the sampling rate, or slower than 16 hours at
- * 140 Hz); a limit negative or not finite; target_timeout_cycles 0; a
- * method beyond LSVD_CTRL_SERVO; wdls_lambda not finite and > 0; servo thresholds not finite
- * with 0 < servo_lower < servo_hard_stop; servo_leaving not finite and >= 1. A refused configuration leaves ctrl untouched (a running
- * controller keeps running as it was). O(1). Memory: state in *ctrl only.
+ * Returns LSVD_OK, a code of lsvd_controller_config_check(config, NULL, NULL), or
+ * LSVD_ERR_ARGUMENT: ctrl NULL; for a path source, path.omega not finite and > 0 or a period
+ * 2 pi / (path.omega dt) outside 2 to LSVD_PATH_PERIOD_MAX samples (faster than half the sampling
+ * rate, or slower than 16 hours at 140 Hz). A refused configuration leaves ctrl untouched (a
+ * running controller keeps running as it was). O(1). Memory: state in *ctrl only.
  */
 int lsvd_controller_init(lsvd_controller *ctrl, const lsvd_controller_config *config);
 
@@ -274,6 +328,17 @@ int lsvd_controller_step(lsvd_controller *ctrl, const real_t current_angle[6], r
  * the tool. Returns 0 when accepted (the target's age restarts). Accepted whatever the source, but
  * only LSVD_TARGET_STREAM follows it. O(1), one cos. Memory: state in *ctrl only. */
 int lsvd_controller_set_target(lsvd_controller *ctrl, const lsvd_target *target);
+
+/* True when the last step commanded no motion: every joint rate 0 (before the first step, after
+ * a hold, at the end of a controlled stop); true for NULL. Settings change only then (the
+ * node). O(1), no side effect. */
+bool lsvd_controller_at_rest(const lsvd_controller *ctrl);
+
+/* Stop the motion under control: a streamed target is forgotten, so the next steps decelerate to
+ * rest within the joint and tool acceleration limits and then hold, as on a target timeout (the
+ * code they return), until a new target is accepted. For LSVD_TARGET_STREAM (a path source
+ * goes on). No effect on NULL. O(1). Memory: state in *ctrl only. */
+void lsvd_controller_stop(lsvd_controller *ctrl);
 
 /* The caller skipped `periods` samples (a stalled loop): the robot held its last command
  * meanwhile, so the commanded tool twist restarts from zero (the acceleration limit ramps it up

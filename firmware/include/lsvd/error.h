@@ -42,11 +42,16 @@ extern "C" {
 #define LSVD_ERR_SCARA_AXES     (-13) /* SCARA: joints 1, 2 not +z or joint 3 not along z */
 #define LSVD_ERR_LINK_LENGTH    (-14) /* a link of the arm plane has zero length */
 #define LSVD_ERR_PRISMATIC      (-15) /* a prismatic joint where the structure has a revolute one */
-#define LSVD_ERR_LIMITS         (-16) /* a joint limit not finite, min > max, or speed <= 0 */
+#define LSVD_ERR_LIMITS         (-16) /* a joint limit not finite, min > max, speed or accel <= 0 */
 /* reference.h */
 #define LSVD_ERR_NOT_CONVERGED (-17) /* the Jacobi SVD reached its sweep bound (result used) */
 
-#define LSVD_ERR_LAST LSVD_ERR_NOT_CONVERGED /* the most negative code */
+/* controller.h: lsvd_controller_config_check(), a setting outside its range */
+#define LSVD_ERR_SETTING_LOW   (-18) /* below its range (or 0 where a limit must stay on) */
+#define LSVD_ERR_SETTING_HIGH  (-19) /* above its range, or looser than the envelope's limit */
+#define LSVD_ERR_SETTING_ORDER (-20) /* a pair out of order: servo_hard_stop <= servo_lower */
+
+#define LSVD_ERR_LAST LSVD_ERR_SETTING_ORDER /* the most negative code */
 
 /*
  * A short English description of a code.

@@ -27,7 +27,11 @@
  *     sending the reset, as the canopen library does, would otherwise miss it.) Reset
  *     communication restores 0x1017 and 0x1019; reset node also restores the controller's
  *     settings (re-initialising it at once) and clears the error history. NMT start, stop and
- *     pre-operational answer at once with a heartbeat. NMT addressed to another node is ignored.
+ *     pre-operational answer at once with a heartbeat; stop and pre-operational also stop the
+ *     controller's motion under control (lsvd_controller_stop: it decelerates within its joint
+ *     and tool acceleration limits, then holds). Reset node re-initialises the controller at
+ *     once: the commanded motion ends in that sample (a category 0 stop, docs/safety.md). NMT
+ *     addressed to another node is ignored.
  *   - PDOs only when operational: targets (RPDO1-4) are taken then, joint command and status
  *     (TPDO1-4) sent each cycle. SDO in pre-operational and operational.
  *   - SYNC (0x080) with no data or one byte (the counter, CiA 301 with 0x1019): both run a cycle
@@ -137,6 +141,7 @@ typedef struct {
     uint32_t sdo_requests;
     uint32_t sdo_aborts;
     uint32_t out_dropped; /* frames the out-queue had no room for */
+    uint32_t settings_changes; /* accepted writes of the controller's settings (0x2200:13) */
     uint32_t rejected[LSVD_REJECT_COUNT];
     uint8_t last_reject; /* reported in the next Status */
     uint32_t emcy_quiet_until[LSVD_REJECT_COUNT];
@@ -225,9 +230,12 @@ uint8_t lsvd_node_status_state(const lsvd_node *node, int code);
 uint32_t lsvd_node_od_read(lsvd_node *node, uint16_t index, uint8_t sub, uint8_t *data, size_t cap,
                            size_t *len);
 /* Write: len bytes, exactly the type's size. Aborts NO_OBJECT, NO_SUBINDEX, READ_ONLY, LENGTH,
- * STATE (a controller setting or 0x1019 while operational) or RANGE (an integer out of range,
- * 1 for 0x1019, a non-finite REAL32, a configuration lsvd_controller_init() refuses). A setting
- * re-initialises the controller; a refused one leaves it as it was (od.h). */
+ * STATE (a controller setting or 0x1019 while operational, a setting while the arm is not at
+ * rest), HIGH or LOW (an integer outside the entry's range; a setting outside the range of
+ * lsvd_controller_config_check() with the power-on configuration as the envelope: a limit that
+ * would loosen or turn off), MAX_MIN (servo_hard_stop not above servo_lower) or RANGE (1 for
+ * 0x1019, a non-finite REAL32). An accepted setting re-initialises the controller and counts in
+ * settings_changes; a refused one leaves it as it was (od.h). */
 uint32_t lsvd_node_od_write(lsvd_node *node, uint16_t index, uint8_t sub, const uint8_t *data,
                             size_t len);
 

@@ -11,7 +11,10 @@
  * the new configuration, which lsvd_controller_init checks (a refused value is "out of range").
  * A re-initialisation restarts the controller (path start, target and status are lost); a
  * refused value, eps included, leaves the running controller as it was (lsvd_controller_init
- * checks everything before it writes anything).
+ * checks everything before it writes anything). Every setting goes through
+ * lsvd_controller_config_check() with the node's power-on configuration as the envelope: a bus
+ * client may tighten a safety limit, never loosen it or turn it off; and a setting changes only
+ * with the arm at rest (lsvd_controller_at_rest), else LSVD_SDO_ABORT_STATE.
  *
  * Error codes are the CiA 301 SDO abort codes (LSVD_SDO_ABORT_*), 0 on success.
  * Time: a linear search of the table (165 entries) per access; no allocation. Memory: the table
@@ -62,6 +65,9 @@ extern "C" {
 #define LSVD_SDO_ABORT_LENGTH      0x06070010u /* data type does not match, length mismatch */
 #define LSVD_SDO_ABORT_NO_SUBINDEX 0x06090011u /* subindex does not exist */
 #define LSVD_SDO_ABORT_RANGE       0x06090030u /* value range of parameter exceeded */
+#define LSVD_SDO_ABORT_HIGH        0x06090031u /* value of parameter written too high */
+#define LSVD_SDO_ABORT_LOW         0x06090032u /* value of parameter written too low */
+#define LSVD_SDO_ABORT_MAX_MIN     0x06090036u /* maximum value is less than minimum value */
 #define LSVD_SDO_ABORT_GENERAL     0x08000000u /* general error */
 #define LSVD_SDO_ABORT_STATE       0x08000022u /* not in the present device state */
 

@@ -1,0 +1,183 @@
+/* config_check.c: the one validation of a controller configuration. See lsvd/controller.h. */
+#include <stddef.h>
+
+#include "lsvd/controller.h"
+#include "cold.h"
+
+#define PI_R LSVD_R(3.14159265358979323846)
+
+/* How a setting's range reads. */
+enum {
+    OPEN,   /* low < x <= high */
+    CLOSED, /* low <= x <= high */
+    LIMIT,  /* a safety limit: low <= x <= high when on, or 0 (none) unless an envelope's limit
+             * x_e > 0 keeps it on and makes it low <= x <= x_e (it never loosens) */
+};
+
+/* The real-valued settings of lsvd_controller_config, each with its range. A limit's low is the
+ * smallest value that still lets the arm move (a smaller one freezes it while it reports
+ * tracking). */
+static const struct {
+    const char *name;
+    size_t offset;
+    real_t low;
+    real_t high;
+    uint8_t kind;
+} rules[] = {
+    {"eps", offsetof(lsvd_controller_config, eps), LSVD_R(0.0), LSVD_R(1.0), OPEN},
+    {"gain", offsetof(lsvd_controller_config, gain), LSVD_R(0.0), LSVD_R(1e4), OPEN},
+    {"rate_hz", offsetof(lsvd_controller_config, rate_hz), LSVD_R(1.0), LSVD_R(1e4), CLOSED},
+    {"step_max", offsetof(lsvd_controller_config, step_max), LSVD_R(1e-5), PI_R, LIMIT},
+    {"target_jump_max", offsetof(lsvd_controller_config, target_jump_max), LSVD_R(1e-4),
+     LSVD_R(1.0), LIMIT},
+    {"target_turn_max", offsetof(lsvd_controller_config, target_turn_max), LSVD_R(1e-3), PI_R,
+     LIMIT},
+    {"tool_speed_max", offsetof(lsvd_controller_config, tool_speed_max), LSVD_R(1e-3),
+     LSVD_R(10.0), LIMIT},
+    {"tool_angular_speed_max", offsetof(lsvd_controller_config, tool_angular_speed_max),
+     LSVD_R(1e-3), LSVD_R(100.0), LIMIT},
+    {"tool_accel_max", offsetof(lsvd_controller_config, tool_accel_max), LSVD_R(1e-2),
+     LSVD_R(1e3), LIMIT},
+    {"tool_angular_accel_max", offsetof(lsvd_controller_config, tool_angular_accel_max),
+     LSVD_R(1e-2), LSVD_R(1e4), LIMIT},
+    {"limit_tolerance", offsetof(lsvd_controller_config, limit_tolerance), LSVD_R(1e-7),
+     LSVD_R(0.1), LIMIT},
+    {"wdls_lambda", offsetof(lsvd_controller_config, wdls_lambda), LSVD_R(0.0), LSVD_R(1.0), OPEN},
+    {"servo_lower", offsetof(lsvd_controller_config, servo_lower), LSVD_R(0.0), LSVD_R(1e6), OPEN},
+    {"servo_hard_stop", offsetof(lsvd_controller_config, servo_hard_stop), LSVD_R(0.0),
+     LSVD_R(1e6), OPEN},
+    {"servo_leaving", offsetof(lsvd_controller_config, servo_leaving), LSVD_R(1.0), LSVD_R(100.0),
+     CLOSED},
+};
+#define N_RULES (sizeof rules / sizeof rules[0])
+
+/* The joints' limits: in the robot of the configuration, always on. */
+static const struct {
+    const char *name;
+    size_t offset;
+    real_t low;
+    real_t high;
+} joint_rules[] = {
+    {"robot.qdot_max", offsetof(lsvd_controller_config, robot) + offsetof(lsvd_robot, qdot_max),
+     LSVD_R(1e-3), LSVD_R(100.0)},
+    {"robot.qddot_max", offsetof(lsvd_controller_config, robot) + offsetof(lsvd_robot, qddot_max),
+     LSVD_R(1e-2), LSVD_R(1e5)},
+};
+
+static real_t value_at(const lsvd_controller_config *c, size_t offset)
+{
+    return *(const real_t *)(const void *)((const char *)c + offset);
+}
+
+static void tell(lsvd_setting_range *range, const char *name, int joint, real_t value, real_t low,
+                 real_t high, bool low_open)
+{
+    if (range != NULL) {
+        range->name = name;
+        range->value = value;
+        range->joint = joint;
+        range->low = low;
+        range->high = high;
+        range->low_open = low_open;
+    }
+}
+
+/* One value against its range; LSVD_OK or the code that says which side it fails on. */
+static int check_value(real_t x, real_t low, real_t high, bool low_open)
+{
+    if (!lsvd_isfinite(x)) {
+        return LSVD_ERR_ARGUMENT;
+    }
+    if (low_open ? !(x > low) : !(x >= low)) {
+        return LSVD_ERR_SETTING_LOW;
+    }
+    return x > high ? LSVD_ERR_SETTING_HIGH : LSVD_OK;
+}
+
+/* A limit's range: [low, high], and 0 (off) too unless it must stay on (required, or the
+ * envelope has it on: then high is at most the envelope's). */
+static int check_limit(real_t x, real_t low, real_t high, const lsvd_controller_config *envelope,
+                       size_t offset, bool required, lsvd_setting_range *range, const char *name,
+                       int joint)
+{
+    int rc;
+    if (envelope != NULL) {
+        const real_t e = value_at(envelope, offset);
+        if (lsvd_isfinite(e) && e > LSVD_R(0.0)) {
+            required = true;
+            high = e < high ? e : high;
+        }
+    }
+    if (!required && x == LSVD_R(0.0)) {
+        return LSVD_OK;
+    }
+    rc = check_value(x, low, high, false);
+    if (rc != LSVD_OK) {
+        tell(range, name, joint, x, low, high, false);
+    }
+    return rc;
+}
+
+LSVD_COLD int lsvd_controller_config_check(const lsvd_controller_config *config,
+                                           const lsvd_controller_config *envelope,
+                                           lsvd_setting_range *range)
+{
+    size_t k;
+    int i;
+    int rc;
+    real_t timeout_max;
+    if (config == NULL) {
+        tell(range, "config", -1, LSVD_R(0.0), LSVD_R(0.0), LSVD_R(0.0), false);
+        return LSVD_ERR_ARGUMENT;
+    }
+    if ((unsigned)config->method >= (unsigned)LSVD_CTRL_METHOD_COUNT) {
+        tell(range, "method", -1, (real_t)config->method, LSVD_R(0.0),
+             (real_t)(LSVD_CTRL_METHOD_COUNT - 1), false);
+        return LSVD_ERR_SETTING_HIGH;
+    }
+    for (k = 0u; k < N_RULES; ++k) {
+        const real_t x = value_at(config, rules[k].offset);
+        if (rules[k].kind == LIMIT) {
+            rc = check_limit(x, rules[k].low, rules[k].high, envelope, rules[k].offset, false,
+                             range, rules[k].name, -1);
+        } else {
+            rc = check_value(x, rules[k].low, rules[k].high, rules[k].kind == OPEN);
+            if (rc != LSVD_OK) {
+                tell(range, rules[k].name, -1, x, rules[k].low, rules[k].high,
+                     rules[k].kind == OPEN);
+            }
+        }
+        if (rc != LSVD_OK) {
+            return rc;
+        }
+    }
+    for (k = 0u; k < sizeof joint_rules / sizeof joint_rules[0]; ++k) {
+        for (i = 0; i < LSVD_JOINTS; ++i) {
+            const size_t offset = joint_rules[k].offset + (size_t)i * sizeof(real_t);
+            rc = check_limit(value_at(config, offset), joint_rules[k].low, joint_rules[k].high,
+                             envelope, offset, true, range, joint_rules[k].name, i);
+            if (rc != LSVD_OK) {
+                return rc;
+            }
+        }
+    }
+    if (!(config->servo_hard_stop > config->servo_lower)) {
+        tell(range, "servo_hard_stop", -1, config->servo_hard_stop, config->servo_lower, LSVD_R(1e6),
+             true);
+        return LSVD_ERR_SETTING_ORDER;
+    }
+    /* a streamed target is followed for at most 0.1 s without a newer one (one cycle at least) */
+    timeout_max = config->rate_hz * LSVD_R(0.1);
+    timeout_max = timeout_max < LSVD_R(1.0) ? LSVD_R(1.0) : timeout_max;
+    if (envelope != NULL && envelope->target_timeout_cycles >= 1u &&
+        (real_t)envelope->target_timeout_cycles < timeout_max) {
+        timeout_max = (real_t)envelope->target_timeout_cycles;
+    }
+    if (config->target_timeout_cycles < 1u ||
+        (real_t)config->target_timeout_cycles > timeout_max) {
+        tell(range, "target_timeout_cycles", -1, (real_t)config->target_timeout_cycles, LSVD_R(1.0),
+             timeout_max, false);
+        return config->target_timeout_cycles < 1u ? LSVD_ERR_SETTING_LOW : LSVD_ERR_SETTING_HIGH;
+    }
+    return LSVD_OK;
+}
