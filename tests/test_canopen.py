@@ -138,8 +138,8 @@ def test_every_refused_write_gets_its_own_abort_code_and_the_node_goes_on(master
     assert abort_of(lambda: sdo.upload(0x3000, 0)) == 0x06020000
     assert abort_of(lambda: sdo.upload(0x1018, 9)) == 0x06090011
     assert abort_of(lambda: sdo.download(0x1017, 0, b"\x01")) == 0x06070010  # 1 byte for a u16
-    assert abort_of(lambda: sdo.download(0x2100, 1, b"\x09")) == 0x06090030  # method 9
-    assert abort_of(lambda: sdo.download(0x2100, 3, b"\x00\x00\x80\xbf")) == 0x06090030  # K -1
+    assert abort_of(lambda: sdo.download(0x2100, 1, b"\x09")) == 0x06090031  # method 9: high
+    assert abort_of(lambda: sdo.download(0x2100, 3, b"\x00\x00\x80\xbf")) == 0x06090032  # K -1
     assert abort_of(lambda: sdo.download(0x1019, 0, b"\x01")) == 0x06090030
     m.node.nmt.state = "OPERATIONAL"
     time.sleep(0.1)

@@ -498,3 +498,125 @@ def test_the_limit_tolerance_covers_quantised_readings():
     assert code == C.OK and nxt[2] <= np.float32(lim["q_max"][2])
     with pytest.raises(TypeError, match="unknown limits"):
         Controller(tool_speed=1.0)
+
+
+@pytest.mark.parametrize("method", list(kernel.METHODS))
+@pytest.mark.parametrize("robot", ["irb2000", "scara", "puma560"])
+def test_every_method_keeps_the_joint_acceleration_limits(robot, method):
+    """Random targets 4 cm and up to 0.2 rad from the tool every cycle, from a singular start
+    (the wrist region; for the skeleton the shoulder too) through the regions and up to the joint
+    limits: each joint's commanded rate changes by at most qddot_max dt per sample, in every
+    method. The bound holds to the Jacobian's change over a sample where the speed limits scale
+    a blended step (at most 1% over, measured: 0.0 to 0.2%)."""
+    rng = np.random.default_rng(11)
+    lim = kernel.limits(robot, precision="float32")
+    rate = lim["qddot_max"] * DT
+    start = np.radians(PAPER_Q0_DEG) if robot == "irb2000" else None
+    worst = 0.0
+    steps_in_regions = 0
+    for run in range(2):
+        c = Controller(robot, method=method, scenario="stream")
+        if start is not None and run == 0:
+            q = start.copy()
+        else:
+            q = rng.uniform(lim["q_min"] * 0.8, lim["q_max"] * 0.8)
+            q[4] = 0.02  # the wrist region
+        prev = np.zeros(6)
+        for _ in range(250):
+            code, nxt = _step_toward_random_target(rng, robot, c, q)
+            qdot = np.array(c.status.qdot, dtype=np.float64)
+            worst = max(worst, float(np.max(np.abs(qdot - prev) / rate)))
+            # the elbow-restricted variant refuses the elbow region: a controlled stop there
+            steps_in_regions += c.status.regions != 0 or code == C.ERR_SOLVER
+            prev = qdot
+            q = nxt.astype(np.float64)
+            assert code in (C.OK, C.ERR_SOLVER), code
+    assert steps_in_regions > 20
+    print(f"{robot} {method}: worst joint acceleration {worst:.4f} of its limit")
+    assert worst <= 1.01, worst
+
+
+def _moving_then(c, q, cycles=60):
+    """Stream a target 3 cm ahead of the tool along y for `cycles`: the arm moves at the tool
+    speed limit's order; returns the reading and the last joint rates."""
+    for _ in range(cycles):
+        p, R, v = target_at(q, (0.0, 0.03, 0.0))
+        assert c.set_target(p, R, v) == 0
+        code, nxt = c.step(q)
+        assert code == C.OK
+        q = nxt.astype(np.float64)
+    return q
+
+
+def _stop_profile(c, q, cycles=40):
+    """Steps until rest; the joint rates and tool positions of each sample, and the codes."""
+    rates, tool, codes = [np.array(c.status.qdot)], [kernel.forward("irb2000", q)[:3, 3]], []
+    for _ in range(cycles):
+        code, nxt = c.step(q)
+        codes.append(code)
+        q = nxt.astype(np.float64)
+        rates.append(np.array(c.status.qdot, dtype=np.float64))
+        tool.append(kernel.forward("irb2000", q)[:3, 3])
+    return np.array(rates), np.array(tool), codes
+
+
+@pytest.mark.parametrize("how", ["timeout", "stop"])
+def test_a_stop_decelerates_within_the_joint_and_tool_limits(how):
+    """A target timeout, or lsvd_controller_stop (what NMT stop and pre-operational call): the
+    arm decelerates to rest within every joint's qddot_max and the tool's a_max (10 m/s^2),
+    keeping its direction, then holds; the stopping distance is about v^2 / (2 a_max)."""
+    lim = kernel.limits("irb2000", precision="float32")
+    c = Controller("irb2000", scenario="stream", target_timeout_cycles=1)
+    q = np.radians([10, 100, -60, 10, 40, 0])  # a regular pose
+    q = _moving_then(c, q)
+    speed = np.linalg.norm(c.status.twist[:3])
+    assert speed > 0.5  # moving at the order of the 1 m/s limit
+    if how == "stop":
+        c.stop()
+    rates, tool, codes = _stop_profile(c, q)
+    assert set(codes) == {C.ERR_TARGET_TIMEOUT}
+    joint_accel = np.abs(np.diff(rates, axis=0)) / DT
+    assert np.all(joint_accel <= lim["qddot_max"] * (1 + 1e-4))
+    # the tool, from its positions: second differences, within 10% (the path's curvature)
+    accel = np.linalg.norm(np.diff(tool, 2, axis=0), axis=1) / DT**2
+    assert accel.max() <= 10.0 * 1.1, accel.max()
+    # monotonic: every rate shrinks toward 0 and keeps its sign, then the command holds
+    assert np.all(np.abs(rates[1:]) <= np.abs(rates[:-1]) + 1e-6)
+    assert np.all(rates[1:] * rates[:-1] >= -1e-12)
+    at_rest = int(np.argmax(np.all(rates == 0, axis=1)))
+    assert at_rest > 1 and np.all(rates[at_rest:] == 0) and c.at_rest
+    distance = np.linalg.norm(tool[at_rest] - tool[0])
+    assert 0.5 * speed**2 / 20.0 < distance < 1.5 * speed**2 / 20.0 + speed * DT, distance
+
+
+def test_a_stop_resumes_from_the_motion_it_reached():
+    """A target that returns mid-stop: the next step starts from the decelerating rates (within
+    the joint acceleration limit), not from rest or from the old speed."""
+    lim = kernel.limits("irb2000", precision="float32")
+    c = Controller("irb2000", scenario="stream", target_timeout_cycles=1)
+    q = _moving_then(c, np.radians([10, 100, -60, 10, 40, 0]))
+    c.stop()
+    for _ in range(2):
+        _, nxt = c.step(q)
+        q = nxt.astype(np.float64)
+    before = np.array(c.status.qdot, dtype=np.float64)
+    assert 0 < np.linalg.norm(before)
+    p, R, v = target_at(q, (0.0, 0.03, 0.0))
+    assert c.set_target(p, R, v) == 0
+    code, _ = c.step(q)
+    after = np.array(c.status.qdot, dtype=np.float64)
+    assert code == C.OK
+    assert np.all(np.abs(after - before) <= lim["qddot_max"] * DT * (1 + 1e-4))
+
+
+def test_an_invalid_reading_still_holds_at_once():
+    """A reading that cannot be trusted (NaN) is a category 0 stop: the command holds the
+    reading in that sample, whatever the motion was."""
+    c = Controller("irb2000", scenario="stream")
+    q = _moving_then(c, np.radians([10, 100, -60, 10, 40, 0]))
+    bad = q.copy()
+    bad[2] = math.nan
+    code, nxt = c.step(bad)
+    assert code == C.ERR_INVALID_INPUT
+    assert np.all(nxt[[0, 1, 3, 4, 5]] == q[[0, 1, 3, 4, 5]].astype(np.float32))
+    assert c.at_rest

@@ -89,6 +89,7 @@ def test_counter_detects_an_excess(root, tmp_path):
             "kinematics.c",
             "pose.c",
             "controller.c",
+            "config_check.c",
             "path.c",
             "reference.c",
             "servo.c",
@@ -142,9 +143,11 @@ def test_the_whole_cycle_is_counted_for_every_preset(flops):
         kernel = result.get(f"{robot}_worst", result["scara_worst"])
         assert worst > kinematics > kernel
         assert 9 * kinematics < generic_kinematics, robot
-        # the rest of the cycle is the same code on the same path: the worst cycles differ by
-        # what the kinematics differ by
-        assert abs((generic_worst - worst) - (generic_kinematics - kinematics)) <= 20, robot
+        # the rest of the cycle is the same code on nearly the same path: the worst cycles
+        # differ by what the kinematics differ by, and at most by one blend of the motion
+        # (about 250 flops) where rounding decides whether a cycle near a limit needs it
+        extra = (generic_worst - worst) - (generic_kinematics - kinematics)
+        assert -250 <= extra <= 250, robot
         assert goal == (350 if robot in ("puma560", "irb140", "kr5") else 300)
         assert (
             "above the goal"

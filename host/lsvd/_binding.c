@@ -375,6 +375,16 @@ void lsvdpy_controller_missed(lsvd_controller *ctrl, uint32_t periods)
     lsvd_controller_missed(ctrl, periods);
 }
 
+void lsvdpy_controller_stop(lsvd_controller *ctrl)
+{
+    lsvd_controller_stop(ctrl);
+}
+
+int lsvdpy_controller_at_rest(const lsvd_controller *ctrl)
+{
+    return lsvd_controller_at_rest(ctrl) ? 1 : 0;
+}
+
 int lsvdpy_controller_step(lsvd_controller *ctrl, const double *current, double *next,
                            const double *force)
 {

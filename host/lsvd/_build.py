@@ -33,6 +33,8 @@ int lsvdpy_controller_init(lsvd_controller *ctrl, const lsvd_robot *robot, const
                            int method, double eps, double gain, double rate_hz, double step_max,
                            int scenario, int timeout_cycles, const double *limits);
 void lsvdpy_controller_missed(lsvd_controller *ctrl, uint32_t periods);
+void lsvdpy_controller_stop(lsvd_controller *ctrl);
+int lsvdpy_controller_at_rest(const lsvd_controller *ctrl);
 int lsvdpy_controller_step(lsvd_controller *ctrl, const double *current, double *next,
                            const double *force);
 void lsvdpy_controller_status(const lsvd_controller *ctrl, double *out);

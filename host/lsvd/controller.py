@@ -184,10 +184,12 @@ class Controller:
         OK or a fault (ERR_INVALID_INPUT, ERR_JOINT_LIMIT, ERR_TARGET_TIMEOUT, ERR_SOLVER,
         ERR_NUMERIC, or ERR_TARGET_JUMP / ERR_TARGET_TURN for a streamed target set before the
         first step), and ``next_angle`` ``(6,)`` float64, the command for the next sample (rad,
-        m). On a fault it holds ``current_angle`` joint by joint (clamped into the joint limits
-        when it reads within ``limit_tolerance`` outside them); a joint whose reading is not
-        finite holds the last command (0 before any). Raises ValueError when an argument is not
-        6 numbers.
+        m). On ERR_TARGET_TIMEOUT, ERR_TARGET_JUMP, ERR_TARGET_TURN, ERR_SOLVER or ERR_NUMERIC
+        the arm stops under control (the previous rates scaled toward rest within the joint and
+        tool acceleration limits, then a hold); on the others it holds ``current_angle`` joint by
+        joint (clamped into the joint limits when it reads within ``limit_tolerance`` outside
+        them); a joint whose reading is not finite holds the last command (0 before any). Raises
+        ValueError when an argument is not 6 numbers.
         """
         ffi, lib = self._mod.ffi, self._mod.lib
         cur = np.ascontiguousarray(np.asarray(current_angle, dtype=np.float64).reshape(6))
@@ -231,6 +233,21 @@ class Controller:
         one that does not fit 32 bits.
         """
         self._mod.lib.lsvdpy_controller_missed(self._ctrl, int(periods))
+
+    def stop(self) -> None:
+        """Stop under control (lsvd_controller_stop, as NMT stop or pre-operational does): the
+        streamed target is forgotten, so the next steps decelerate to rest within the joint and
+        tool acceleration limits and then hold (code ERR_TARGET_TIMEOUT), until a new target is
+        set. A path scenario goes on. Raises nothing.
+        """
+        self._mod.lib.lsvdpy_controller_stop(self._ctrl)
+
+    @property
+    def at_rest(self) -> bool:
+        """True when the last step commanded no motion (every joint rate 0): before the first
+        step, after a hold, at the end of a controlled stop. The node changes settings only
+        then."""
+        return bool(self._mod.lib.lsvdpy_controller_at_rest(self._ctrl))
 
     def set_target(
         self, position: npt.ArrayLike, rotation: npt.ArrayLike, velocity: npt.ArrayLike
