@@ -77,7 +77,7 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
             now += (uint64_t)arg * 20000u; /* up to 5 s: heartbeats and SDO timeouts */
             lsvd_node_process(&node, now);
         }
-        if (node.out_count > LSVD_NODE_OUT_QUEUE ||
+        if (node.out_count > LSVD_NODE_OUT_QUEUE || node.sdo_count > LSVD_NODE_SDO_QUEUE ||
             (node.nmt_state != LSVD_NMT_STATE_OPERATIONAL &&
              node.nmt_state != LSVD_NMT_STATE_STOPPED &&
              node.nmt_state != LSVD_NMT_STATE_PRE_OPERATIONAL &&

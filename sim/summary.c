@@ -75,6 +75,7 @@ static void json_can(json_writer *w, const sim_bus *bus, const can_node *cn)
     json_uint(w, "sdo_requests", node->sdo_requests);
     json_uint(w, "sdo_aborts", node->sdo_aborts);
     json_uint(w, "node_out_dropped", node->out_dropped);
+    json_uint(w, "node_sdo_dropped", node->sdo_dropped);
     json_object(w, "rejected");
     for (k = 1; k < LSVD_REJECT_COUNT; ++k) {
         if (node->rejected[k] > 0) {

@@ -42,25 +42,53 @@ void lsvd_node_identity_init(lsvd_node_identity *id)
     id->heartbeat_ms = 100u;
 }
 
+/* Append *f to a ring of cap frames that begins at head; false (nothing done) when it is full. */
+static bool ring_push(lsvd_can_frame *ring, uint8_t cap, uint8_t head, uint8_t *count,
+                      const lsvd_can_frame *f)
+{
+    if (*count == cap) {
+        return false;
+    }
+    ring[(head + *count) % cap] = *f;
+    *count = (uint8_t)(*count + 1u);
+    return true;
+}
+
+/* Take the oldest frame of a ring into *f; false when it is empty. */
+static bool ring_pop(const lsvd_can_frame *ring, uint8_t cap, uint8_t *head, uint8_t *count,
+                     lsvd_can_frame *f)
+{
+    if (*count == 0u) {
+        return false;
+    }
+    *f = ring[*head];
+    *head = (uint8_t)((*head + 1u) % cap);
+    *count = (uint8_t)(*count - 1u);
+    return true;
+}
+
 void lsvd_node_send(lsvd_node *n, const lsvd_can_frame *f)
 {
-    if (n->out_count == LSVD_NODE_OUT_QUEUE) {
+    if (!ring_push(n->out, LSVD_NODE_OUT_QUEUE, n->out_head, &n->out_count, f)) {
         n->out_dropped += 1u;
-        return;
     }
-    n->out[(n->out_head + n->out_count) % LSVD_NODE_OUT_QUEUE] = *f;
-    n->out_count = (uint8_t)(n->out_count + 1u);
+}
+
+void lsvd_node_send_sdo(lsvd_node *n, const lsvd_can_frame *f)
+{
+    if (!ring_push(n->sdo_out, LSVD_NODE_SDO_QUEUE, n->sdo_head, &n->sdo_count, f)) {
+        n->sdo_dropped += 1u;
+    }
 }
 
 bool lsvd_node_pop(lsvd_node *n, lsvd_can_frame *f)
 {
-    if (n == NULL || f == NULL || n->out_count == 0u) {
+    if (n == NULL || f == NULL) {
         return false;
     }
-    *f = n->out[n->out_head];
-    n->out_head = (uint8_t)((n->out_head + 1u) % LSVD_NODE_OUT_QUEUE);
-    n->out_count = (uint8_t)(n->out_count - 1u);
-    return true;
+    /* the node's own traffic first: SDO answers never delay a heartbeat, an EMCY or a PDO */
+    return ring_pop(n->out, LSVD_NODE_OUT_QUEUE, &n->out_head, &n->out_count, f) ||
+           ring_pop(n->sdo_out, LSVD_NODE_SDO_QUEUE, &n->sdo_head, &n->sdo_count, f);
 }
 
 static void send_kind(lsvd_node *n, lsvd_msg_kind kind, const real_t *values)

@@ -4,8 +4,12 @@
 
 #include "lsvd/node.h"
 
-/* node.c: queue a frame for lsvd_node_pop (counted in out_dropped when full). */
+/* node.c: queue one of the node's own frames (heartbeat, EMCY, PDOs) for lsvd_node_pop (dropped
+ * and counted in out_dropped when its queue is full). */
 void lsvd_node_send(lsvd_node *node, const lsvd_can_frame *frame);
+/* node.c: queue an SDO answer, popped after the node's own frames (dropped and counted in
+ * sdo_dropped when its queue is full). */
+void lsvd_node_send_sdo(lsvd_node *node, const lsvd_can_frame *frame);
 /* node.c: the heartbeat's next time after a change of 0x1017. */
 void lsvd_node_heartbeat_changed(lsvd_node *node);
 

@@ -59,6 +59,7 @@ enum {
     F_DIAG_EMCY,
     F_DIAG_SDO_ABORTS,
     F_DIAG_OUT_DROPPED,
+    F_DIAG_SDO_DROPPED,
     F_REJECTED /* 0x2201 + sub: the reject counter of that reason */
 };
 
@@ -282,7 +283,7 @@ static const lsvd_od_entry table[] = {
     {0x2101u, 6u, A, F32, SET, F_JOINT_SPEED, ALL NAMES("Joint speed limits", "Joint 6 (rad/s)")},
     /* diagnostics */
     {0x2200u, 0u, REC, U8, RO_CONST, F_ARRAY_COUNT, 0,
-     12u NAMES("Diagnostics", "Highest sub-index supported")},
+     14u NAMES("Diagnostics", "Highest sub-index supported")},
     {0x2200u, 1u, REC, U32, R, F_DIAG_CYCLES, ALL NAMES("Diagnostics", "Cycles")},
     {0x2200u, 2u, REC, U32, R, F_DIAG_EXEC_LAST,
      ALL NAMES("Diagnostics", "Last execution time (ns)")},
@@ -297,6 +298,8 @@ static const lsvd_od_entry table[] = {
     {0x2200u, 10u, REC, U32, R, F_DIAG_EMCY, ALL NAMES("Diagnostics", "EMCY sent")},
     {0x2200u, 11u, REC, U32, R, F_DIAG_SDO_ABORTS, ALL NAMES("Diagnostics", "SDO aborts")},
     {0x2200u, 12u, REC, U32, R, F_DIAG_OUT_DROPPED, ALL NAMES("Diagnostics", "Frames not sent")},
+    {0x2200u, 14u, REC, U32, R, F_DIAG_SDO_DROPPED,
+     ALL NAMES("Diagnostics", "SDO answers not sent")},
     {0x2201u, 0u, A, U8, RO_CONST, F_ARRAY_COUNT, 0,
      15u NAMES("Rejected frames", "Number of reasons")},
     {0x2201u, 1u, A, U32, R, F_REJECTED, ALL NAMES("Rejected frames", "wrong_length")},
@@ -566,6 +569,8 @@ static uint32_t value_of(const lsvd_node *n, const lsvd_od_entry *e)
         return n->sdo_aborts;
     case F_DIAG_OUT_DROPPED:
         return n->out_dropped;
+    case F_DIAG_SDO_DROPPED:
+        return n->sdo_dropped;
     case F_REJECTED:
         return n->rejected[e->sub];
     default:

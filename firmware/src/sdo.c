@@ -13,7 +13,7 @@ static void respond(lsvd_node *n, const uint8_t data[8])
     f.id = 0x580u + n->node_id;
     f.len = 8u;
     memcpy(f.data, data, 8u);
-    lsvd_node_send(n, &f);
+    lsvd_node_send_sdo(n, &f);
 }
 
 static void respond_abort(lsvd_node *n, uint16_t index, uint8_t sub, uint32_t code)

@@ -547,6 +547,45 @@ static void test_sdo_transfers_and_aborts(void)
           "the SDO timeout");
 }
 
+/* The node's own traffic first: SDO requests with no pop in between fill the SDO answers' queue
+ * and no more; the EMCY, PDOs and heartbeat queued after them still go out, and first. */
+static void test_own_traffic_first(void)
+{
+    const real_t q[6] = {LSVD_R(0.0), LSVD_R(2.0), LSVD_R(-1.0),
+                         LSVD_R(0.0), LSVD_R(0.3), LSVD_R(0.0)};
+    static const uint32_t own[6] = {0x081u, 0x181u, 0x281u, 0x381u, 0x481u, 0x701u};
+    lsvd_can_frame req;
+    int i;
+    int in_order = 1;
+    start_node();
+    nmt(LSVD_NMT_START, 1u);
+    memset(&req, 0, sizeof req);
+    req.id = 0x601u;
+    req.len = 8u;
+    req.data[0] = 0x40u; /* upload 0x1000 */
+    req.data[2] = 0x10u;
+    for (i = 0; i < 100; ++i) {
+        (void)lsvd_node_receive(&node, &req, 0u, now);
+    }
+    CHECK(node.sdo_count == LSVD_NODE_SDO_QUEUE && node.sdo_dropped == 100u - LSVD_NODE_SDO_QUEUE &&
+              node.out_dropped == 0u && node.sdo_requests == 100u,
+          "100 requests: 8 answers queued, 92 dropped and counted");
+    lsvd_node_stall(&node, 80u);
+    lsvd_node_cycle_begin(&node, 1u);
+    lsvd_node_cycle_end(&node, q, LSVD_CTRL_OK, 1500u);
+    lsvd_node_process(&node, now + 100000u);
+    drain();
+    for (i = 0; i < n_out; ++i) {
+        in_order = in_order && out[i].id == (i < 6 ? own[i] : 0x581u);
+    }
+    CHECK(n_out == 6 + (int)LSVD_NODE_SDO_QUEUE && in_order && node.out_dropped == 0u,
+          "the EMCY, the four PDOs and the heartbeat first, then the eight answers");
+    CHECK(sdo(0x40u, 0x2200u, 14u, 0u) == 0x43 && payload() == 92u &&
+              sdo(0x40u, 0x2200u, 12u, 0u) == 0x43 && payload() == 0u,
+          "0x2200:14 SDO answers not sent, 0x2200:12 frames not sent");
+    CHECK(sdo(0x40u, 0x2200u, 0u, 0u) == 0x4F && payload() == 14u, "0x2200 up to sub 14");
+}
+
 /* A node whose controller follows its own path: no target to wait for. */
 static void test_path_source(void)
 {
@@ -608,5 +647,6 @@ void test_node(void)
     test_targets();
     test_sdo_reads_every_entry();
     test_sdo_transfers_and_aborts();
+    test_own_traffic_first();
     test_defensive_paths();
 }

@@ -3,9 +3,19 @@
  * machine, heartbeat, EMCY, SYNC, the target stream (RPDO1-4), the joint command and status
  * (TPDO1-4), an object dictionary (od.h) with an SDO server, and the counters of every frame it
  * did not use. No I/O and no clock of its own: frames come in through lsvd_node_receive(), go out
- * through a bounded queue read with lsvd_node_pop(), and time is passed in (microseconds of any
- * monotonic clock), as CANopenNode's *_process(..., time_us) and libcanard do. All state is in
- * one lsvd_node; no allocation.
+ * through two bounded queues read with lsvd_node_pop(), and time is passed in (microseconds of
+ * any monotonic clock), as CANopenNode's *_process(..., time_us) and libcanard do. All state is
+ * in one lsvd_node; no allocation.
+ *
+ * The node's own traffic first: heartbeat, EMCY and PDOs wait in one queue
+ * (LSVD_NODE_OUT_QUEUE frames), SDO answers in another (LSVD_NODE_SDO_QUEUE); lsvd_node_pop
+ * empties the first before it takes from the second, each in the order queued. An SDO answer
+ * that finds its queue full is dropped and counted (sdo_dropped), so no number of SDO requests
+ * between two pops can take the place of a heartbeat, an EMCY or a PDO, on which a master's
+ * view of the node depends. The model is a CAN controller, whose transmit mailboxes are
+ * arbitrated by priority rather than served in one line, and CANopenNode, which keeps one
+ * transmit buffer per service: a busy service fills its own buffer and no other's. An
+ * integration that pops after each SDO request answers every one.
  *
  * Integration, once per control cycle:
  *     while (a frame arrived)
@@ -14,7 +24,7 @@
  *     code = next_path_point(...);               (the controller the node was given)
  *     lsvd_node_cycle_end(&node, next_angle, code, exec_ns);   or lsvd_node_overrun(...)
  *     lsvd_node_process(&node, now_us);           (heartbeat, SDO timeout; also when idle)
- *     while (lsvd_node_pop(&node, &f)) send f;
+ *     while (lsvd_node_pop(&node, &f)) send f;     (also after each SDO request: its answer)
  * and after a stall of the loop: lsvd_node_stall(&node, periods) and
  * lsvd_controller_missed(ctrl, periods). Not thread-safe: one thread drives the node.
  *
@@ -36,7 +46,7 @@
  *     docs/safety.md and codec.h. A frame with one of the node's own transmit identifiers comes
  *     from another transmitter: refused (identifier_conflict), EMCY 0x8150.
  *
- * Memory: all state in one lsvd_node, about 1.6 KiB (1,584 bytes in the float build on a 64-bit
+ * Memory: all state in one lsvd_node, about 1.9 KiB (1,904 bytes in the float build on a 64-bit
  * host), plus the controller's. Time: each call is bounded by its frame (the SDO server handles
  * one request at a time) and the table searches of od.h; no call loops on data otherwise.
  */
@@ -63,7 +73,8 @@ extern "C" {
 #define LSVD_FRAME_ERROR    4u
 #define LSVD_FRAME_FD       8u
 
-#define LSVD_NODE_OUT_QUEUE     32u      /* frames waiting to be sent */
+#define LSVD_NODE_OUT_QUEUE     32u      /* the node's own frames waiting to be sent */
+#define LSVD_NODE_SDO_QUEUE     8u       /* SDO answers waiting to be sent */
 #define LSVD_NODE_ERROR_HISTORY 8u       /* entries of 0x1003 */
 #define LSVD_SDO_TIMEOUT_US     1000000u /* a segmented transfer idle for 1 s is aborted */
 #define LSVD_NODE_RESET_US      20000u   /* a reset takes this long before the boot-up */
@@ -136,7 +147,8 @@ typedef struct {
     uint32_t stalls;
     uint32_t sdo_requests;
     uint32_t sdo_aborts;
-    uint32_t out_dropped; /* frames the out-queue had no room for */
+    uint32_t out_dropped; /* own frames (heartbeat, EMCY, PDOs) the out-queue had no room for */
+    uint32_t sdo_dropped; /* SDO answers the SDO queue had no room for */
     uint32_t rejected[LSVD_REJECT_COUNT];
     uint8_t last_reject; /* reported in the next Status */
     uint32_t emcy_quiet_until[LSVD_REJECT_COUNT];
@@ -150,9 +162,12 @@ typedef struct {
     lsvd_can_frame pending_rpdo[4]; /* the parts of the target being assembled */
     lsvd_can_frame last_rpdo[4];    /* the last complete target's frames (0x2003) */
     lsvd_can_frame last_tpdo[4];    /* the last joint command and Status (0x2001, 0x2002) */
-    lsvd_can_frame out[LSVD_NODE_OUT_QUEUE];
+    lsvd_can_frame out[LSVD_NODE_OUT_QUEUE]; /* the node's own traffic */
     uint8_t out_head;
     uint8_t out_count;
+    lsvd_can_frame sdo_out[LSVD_NODE_SDO_QUEUE]; /* SDO answers, sent after the own traffic */
+    uint8_t sdo_head;
+    uint8_t sdo_count;
 } lsvd_node;
 
 /*
@@ -205,9 +220,10 @@ void lsvd_node_stall(lsvd_node *node, uint64_t periods);
  * effect on NULL. O(1). */
 void lsvd_node_process(lsvd_node *node, uint64_t now_us);
 
-/* The oldest queued frame, copied to *frame; false when there is none or an argument is NULL.
- * The queue holds LSVD_NODE_OUT_QUEUE frames; one that found it full was dropped and counted in
- * out_dropped. O(1). */
+/* The next frame to send, copied to *frame: the oldest of the node's own traffic (heartbeat,
+ * EMCY, PDOs), else the oldest SDO answer; false when there is none or an argument is NULL. The
+ * own traffic's queue holds LSVD_NODE_OUT_QUEUE frames, the SDO answers' LSVD_NODE_SDO_QUEUE; a
+ * frame that found its queue full was dropped and counted in out_dropped or sdo_dropped. O(1). */
 bool lsvd_node_pop(lsvd_node *node, lsvd_can_frame *frame);
 
 /* The Status state (LSVD_STATE_*) of a step's return code: STOPPED when not operational,
