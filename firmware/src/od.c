@@ -633,6 +633,11 @@ uint32_t lsvd_node_od_write(lsvd_node *n, uint16_t index, uint8_t sub, const uin
         n->error_count = 0u;
         return 0u;
     case F_HEARTBEAT:
+        /* a master watches an operational node's heartbeat: it may come more often, not less */
+        if (n->nmt_state == LSVD_NMT_STATE_OPERATIONAL && n->heartbeat_ms != 0u &&
+            (raw == 0u || raw > n->heartbeat_ms)) {
+            return LSVD_SDO_ABORT_STATE;
+        }
         n->heartbeat_ms = (uint16_t)raw;
         lsvd_node_heartbeat_changed(n);
         return 0u;

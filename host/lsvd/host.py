@@ -232,6 +232,7 @@ class Host:
         self._partial_at: dict[int, tuple[float, float]] = {}
         self._last_cycle: int | None = None
         self._last_cycle_at = 0.0
+        self._last_cycle_read: float | None = None  # time.monotonic() of the last complete cycle
         self._heartbeat_stamp: float | None = None
         self._heartbeat_state: int | None = None
         self._read_stamp = 0.0  # bus timestamp of the last frame read
@@ -345,12 +346,18 @@ class Host:
             # frames are still waiting (this process fell behind, or was stopped): what counts is
             # whether the node went silent on the bus, by the bus's own timestamps
             silent = self._read_stamp - self._heartbeat_stamp
+            since_cycle = self._read_stamp - self._last_cycle_at
         else:
             silent = time.monotonic() - self.last_heartbeat
+            read = self._last_cycle_read
+            since_cycle = time.monotonic() - read if read is not None else float("inf")
         if silent > self.heartbeat_timeout:
             link = f"; the link reports: {self.link_error}" if self.link_error else ""
+            # the node's cycles still arrive: the link and the node live, its heartbeat alone
+            # is missing (0x1017 changed, or its heartbeats dropped on the way)
+            what = " while its cycles still arrive" if since_cycle < self.heartbeat_timeout else ""
             raise HeartbeatLost(
-                f"heartbeat lost: none from node {self.node} for {silent * 1e3:.0f} ms "
+                f"heartbeat lost{what}: none from node {self.node} for {silent * 1e3:.0f} ms "
                 f"(3 periods = {self.heartbeat_timeout * 1e3:.0f} ms){link}"
             )
 
@@ -507,6 +514,7 @@ class Host:
             self.counters.lost_cycles += gap - 1
         self._last_cycle = cyc
         self._last_cycle_at = stamp
+        self._last_cycle_read = now
         q = np.array(
             [
                 part["JointCommand1"]["q1"],

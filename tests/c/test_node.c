@@ -492,6 +492,17 @@ static void test_sdo_transfers_and_aborts(void)
     nmt(LSVD_NMT_START, 1u);
     CHECK(sdo(0x23u, 0x2100u, 3u, 0x41200000u) == 0x80 && abort_code() == LSVD_SDO_ABORT_STATE,
           "settings only when not operational");
+    CHECK(sdo(0x2Bu, 0x1017u, 0u, 0u) == 0x80 && abort_code() == LSVD_SDO_ABORT_STATE &&
+              sdo(0x2Bu, 0x1017u, 0u, 51u) == 0x80 && abort_code() == LSVD_SDO_ABORT_STATE &&
+              node.heartbeat_ms == 50u,
+          "operational: no heartbeat of 0, nor a longer period");
+    CHECK(sdo(0x2Bu, 0x1017u, 0u, 50u) == 0x60 && sdo(0x2Bu, 0x1017u, 0u, 40u) == 0x60 &&
+              node.heartbeat_ms == 40u,
+          "operational: the same period, or a shorter one");
+    node.heartbeat_ms = 0u;
+    CHECK(sdo(0x2Bu, 0x1017u, 0u, 0u) == 0x60 && sdo(0x2Bu, 0x1017u, 0u, 200u) == 0x60 &&
+              node.heartbeat_ms == 200u,
+          "operational without a heartbeat: any period");
     CHECK(sdo(0xA0u, 0x1000u, 0u, 0u) == 0x80 && abort_code() == LSVD_SDO_ABORT_COMMAND,
           "block download");
     CHECK(sdo(0xE0u, 0x1000u, 0u, 0u) == 0x80 && abort_code() == LSVD_SDO_ABORT_COMMAND,
@@ -509,6 +520,8 @@ static void test_sdo_transfers_and_aborts(void)
     CHECK(sdo(0x40u, 0x1000u, 0u, 0u) == -1 && rejected(LSVD_REJECT_NOT_OPERATIONAL) == 1u,
           "no SDO when stopped");
     nmt(LSVD_NMT_PRE_OPERATIONAL, 1u);
+    CHECK(sdo(0x2Bu, 0x1017u, 0u, 0u) == 0x60 && node.heartbeat_ms == 0u,
+          "pre-operational: 0x1017 = 0 switches the heartbeat off");
     /* segmented download of the gain: initiate with a size of 4, one last segment */
     CHECK(sdo(0x21u, 0x2100u, 3u, 4u) == 0x60 && node.sdo.state == 1u, "initiate segmented");
     CHECK(sdo(0x07u, 0x0000u, 0x00u, 0x41u) == 0x20 && ctrl.config.gain == LSVD_R(8.0),

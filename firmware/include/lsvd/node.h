@@ -241,7 +241,8 @@ uint8_t lsvd_node_status_state(const lsvd_node *node, int code);
 uint32_t lsvd_node_od_read(lsvd_node *node, uint16_t index, uint8_t sub, uint8_t *data, size_t cap,
                            size_t *len);
 /* Write: len bytes, exactly the type's size. Aborts NO_OBJECT, NO_SUBINDEX, READ_ONLY, LENGTH,
- * STATE (a controller setting or 0x1019 while operational) or RANGE (an integer out of range,
+ * STATE (while operational: a controller setting, 0x1019, or a heartbeat period 0x1017 of 0 or
+ * longer than the one running, since a master watches it then) or RANGE (an integer out of range,
  * 1 for 0x1019, a non-finite REAL32, a configuration lsvd_controller_init() refuses). A setting
  * re-initialises the controller; a refused one leaves it as it was (od.h). */
 uint32_t lsvd_node_od_write(lsvd_node *node, uint16_t index, uint8_t sub, const uint8_t *data,
