@@ -24,7 +24,13 @@ void bus_receive(sim_bus *bus, const struct can_frame *frame)
         bus->rx_dropped += 1;
         return;
     }
-    bus->queue[(bus->head + bus->count) % BUS_QUEUE] = *frame;
+    {
+        struct can_frame *f = &bus->queue[(bus->head + bus->count) % BUS_QUEUE];
+        *f = *frame;
+        if (BUS_SOURCE_OF(f) != 0) {
+            BUS_SOURCE_OF(f) = (uint8_t)((BUS_SOURCE_OF(f) & BUS_TAG_MAX) | bus->polling << 7);
+        }
+    }
     bus->count += 1;
 }
 
@@ -43,8 +49,10 @@ void bus_poll(sim_bus *bus, int timeout_ms)
 {
     int i;
     for (i = 0; i < bus->n_transports; ++i) {
+        bus->polling = i;
         bus->transports[i].poll(&bus->transports[i], bus, i == 0 ? timeout_ms : 0);
     }
+    bus->polling = 0;
 }
 
 void bus_send(sim_bus *bus, const struct can_frame *frame)
@@ -53,6 +61,21 @@ void bus_send(sim_bus *bus, const struct can_frame *frame)
     bus->tx_frames += 1;
     for (i = 0; i < bus->n_transports; ++i) {
         bus->transports[i].send(&bus->transports[i], frame);
+    }
+}
+
+void bus_answer(sim_bus *bus, const struct can_frame *frame, uint8_t source)
+{
+    int i;
+    bus->tx_frames += 1;
+    for (i = 0; i < bus->n_transports; ++i) {
+        bus_transport *t = &bus->transports[i];
+        const unsigned tag = source != 0 && source >> 7 == i ? source & BUS_TAG_MAX : 0u;
+        if (t->answer != NULL) {
+            t->answer(t, frame, tag);
+        } else {
+            t->send(t, frame);
+        }
     }
 }
 

@@ -11,28 +11,40 @@ static uint64_t now_us(void)
     return (uint64_t)(monotonic_seconds() * 1e6);
 }
 
-/* Everything the node queued goes on the bus. */
+/* Everything the node queued goes on the bus: its own frames to every peer, its SDO answers
+ * (popped last) to the peer of the last SDO request, whose answers they are. */
 static void flush(can_node *n)
 {
     lsvd_can_frame f;
     struct can_frame out;
     while (lsvd_node_pop(&n->node, &f)) {
         bus_from_codec(&f, &out);
-        bus_send(n->bus, &out);
+        if (f.id == 0x580u + n->node.node_id) {
+            bus_answer(n->bus, &out, n->sdo_source);
+        } else {
+            bus_send(n->bus, &out);
+        }
     }
 }
 
-/* One frame from the bus; returns true when it was a SYNC. */
+/* One frame from the bus; returns true when it was a SYNC. An SDO request is answered at once,
+ * to the peer that sent it. */
 static bool receive(can_node *n, const struct can_frame *in)
 {
     lsvd_can_frame f;
     uint32_t flags = 0u;
+    bool sync;
     flags |= (in->can_id & CAN_EFF_FLAG) ? LSVD_FRAME_EXTENDED : 0u;
     flags |= (in->can_id & CAN_RTR_FLAG) ? LSVD_FRAME_REMOTE : 0u;
     flags |= (in->can_id & CAN_ERR_FLAG) ? LSVD_FRAME_ERROR : 0u;
     flags |= in->__res0 == BUS_FRAME_FD ? LSVD_FRAME_FD : 0u;
     bus_to_codec(in, &f);
-    return lsvd_node_receive(&n->node, &f, flags, now_us()) == LSVD_NODE_SYNC;
+    sync = lsvd_node_receive(&n->node, &f, flags, now_us()) == LSVD_NODE_SYNC;
+    if (in->can_id == 0x600u + n->node.node_id) {
+        n->sdo_source = BUS_SOURCE_OF(in);
+        flush(n);
+    }
+    return sync;
 }
 
 int can_node_init(can_node *n, sim_bus *bus, lsvd_controller *ctrl, uint8_t node_id,

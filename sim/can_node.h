@@ -4,7 +4,9 @@
  * in the firmware; this file converts frames, passes the clock in, and bounds the work per cycle:
  * at most NODE_FRAMES_PER_CYCLE received frames are handled per cycle, the rest wait in the bus
  * queue, so a flood costs the loop a bounded time. In sync mode the frames are consumed by
- * can_node_sync_wait, up to each SYNC.
+ * can_node_sync_wait, up to each SYNC. Each SDO request is answered as soon as it is handled,
+ * with bus_answer() to the peer that sent it (its source, bus.h), so the node's SDO queue never
+ * holds more than the one answer.
  */
 #ifndef SIM_CAN_NODE_H
 #define SIM_CAN_NODE_H
@@ -25,6 +27,7 @@ typedef struct {
     volatile sig_atomic_t *stop;
     double sync_timeout_s; /* sync mode: give up after this long without a SYNC (0: never) */
     bool sync_mode;        /* frames are consumed by can_node_sync_wait, up to each SYNC */
+    uint8_t sdo_source;    /* the source (bus.h) of the last SDO request: its answers go there */
 } can_node;
 
 /* Returns 0, or LSVD_ERR_ARGUMENT for a node id outside 1..127. */

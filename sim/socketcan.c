@@ -113,6 +113,7 @@ int socketcan_open(bus_transport *t, const char *ifname, char *err, size_t err_l
     t->state = s;
     t->poll = sc_poll;
     t->send = sc_send;
+    t->answer = NULL; /* no peer identity: an answer goes to every peer */
     t->close = sc_close;
     return 0;
 }

@@ -38,6 +38,8 @@ typedef struct {
     size_t rx_len;
     int discarding; /* inside an overlong line */
     int eof;        /* the peer closed: drop once its buffered commands are taken */
+    uint8_t tag;    /* 1..BUS_TAG_MAX, unique among the clients: the source of its frames */
+    int sdo_client; /* it has sent the node an SDO request: it gets its own SDO answers only */
     char *tx;
     size_t tx_len;
 } client;
@@ -46,6 +48,8 @@ typedef struct {
     int listen_fd;
     int max_clients;
     int next_client; /* round robin: who reads first in the next poll */
+    uint8_t last_tag;
+    uint32_t sdo_request_id; /* 0x600 + node id; 0: none */
     double client_rate;
     char channel[64];
     uint32_t reserved[SOCKETCAND_MAX_RESERVED];
@@ -257,7 +261,11 @@ static int handle_command(server *s, client *c, char *body, sim_bus *bus)
                 s->stats.id_conflicts += 1; /* the node's identifier: not on this bus */
                 return 1;
             }
+            if (s->sdo_request_id != 0u && f.can_id == s->sdo_request_id) {
+                c->sdo_client = 1;
+            }
             broadcast(s, &f, c);
+            BUS_SOURCE_OF(&f) = c->tag; /* for the node's answer */
             bus_receive(bus, &f);
             return 1;
         }
@@ -328,6 +336,23 @@ static int consume(server *s, client *c, sim_bus *bus, int frames, double now)
     return taken;
 }
 
+/* A tag no connected client has: the next after the last one given, so that an answer to a
+ * client that has left does not reach the one that takes its slot. */
+static uint8_t new_tag(server *s)
+{
+    for (;;) {
+        int i;
+        int used = 0;
+        s->last_tag = (uint8_t)(s->last_tag % BUS_TAG_MAX + 1u);
+        for (i = 0; i < s->max_clients; ++i) {
+            used |= s->clients[i].fd >= 0 && s->clients[i].tag == s->last_tag;
+        }
+        if (!used) {
+            return s->last_tag; /* found within max_clients + 1 tries */
+        }
+    }
+}
+
 static void accept_clients(server *s)
 {
     int n;
@@ -373,6 +398,8 @@ static void accept_clients(server *s)
         c->discarding = 0;
         c->eof = 0;
         c->tx_len = 0;
+        c->tag = new_tag(s);
+        c->sdo_client = 0;
         s->stats.accepted += 1;
         reply(s, c, "< hi >");
     }
@@ -508,6 +535,33 @@ static void scd_send(bus_transport *t, const struct can_frame *frame)
     }
 }
 
+/* The node's SDO answer to a request from client `tag`: to that client, and to every client that
+ * has never sent the node an SDO request (a listener such as candump sees all the traffic), for
+ * which it is another client's traffic: half the queue, as a relayed frame. SDO clients do not
+ * get each other's answers: a client takes the first answer after its request for its own. */
+static void scd_answer(bus_transport *t, const struct can_frame *frame, unsigned tag)
+{
+    server *s = (server *)t->state;
+    const double now = monotonic_seconds();
+    char line[96];
+    const int len = format_frame(frame, line, sizeof line);
+    int i;
+    for (i = 0; i < s->max_clients; ++i) {
+        client *c = &s->clients[i];
+        const int asked = tag != 0u && c->tag == tag;
+        const size_t room = asked ? TX_QUEUE_BYTES : TX_QUEUE_BYTES / 2;
+        if (c->fd < 0 || c->stage != STAGE_RAW || (c->sdo_client && !asked)) {
+            continue;
+        }
+        if (queue_line(s, c, line, (size_t)len, room) == 0) {
+            s->stats.frames_out += 1;
+        }
+        if (now >= c->hold_until) {
+            flush_client(s, c);
+        }
+    }
+}
+
 static void scd_close(bus_transport *t)
 {
     server *s = (server *)t->state;
@@ -580,6 +634,7 @@ int socketcand_open(bus_transport *t, const socketcand_config *cfg, int *bound_p
     snprintf(s->channel, sizeof s->channel, "%s", cfg->channel);
     memcpy(s->reserved, cfg->reserved_ids, cfg->n_reserved * sizeof s->reserved[0]);
     s->n_reserved = cfg->n_reserved;
+    s->sdo_request_id = cfg->sdo_request_id;
     for (i = 0; i < SOCKETCAND_MAX_CLIENTS; ++i) {
         s->clients[i].fd = -1;
         s->clients[i].tx = (char *)malloc(TX_QUEUE_BYTES);
@@ -610,6 +665,7 @@ int socketcand_open(bus_transport *t, const socketcand_config *cfg, int *bound_p
     t->state = s;
     t->poll = scd_poll;
     t->send = scd_send;
+    t->answer = scd_answer;
     t->close = scd_close;
     return 0;
 }

@@ -10,7 +10,11 @@
  * "< frame ID SEC.USEC DATA >" (ID %03X, DATA one upper-case hex string, the space before ">"
  * kept when empty); "< send ID LEN B0 .. >" is parsed leniently (lower case, unpadded bytes);
  * "< echo >" is echoed; no "< error >" is ever sent in raw mode. Several clients share the bus:
- * each sees every frame but its own.
+ * each sees every frame but its own, with one exception: the node's SDO answer to a request from
+ * one client goes to that client, and to the clients that have never sent the node an SDO
+ * request (listeners such as can.logger see everything), not to the node's other SDO clients,
+ * which would take it for the answer to their own request (the client of a received frame is
+ * its source, bus.h, and the answer is sent with bus_answer()).
  *
  * Bounds, whatever the peers do (so that no peer can starve the control loop):
  *   - per poll, at most POLL_FRAMES frames are taken from all clients together (round robin), at
@@ -21,9 +25,9 @@
  *     slowed down, not served at the others' expense;
  *   - a client frame with one of the node's own transmit identifiers (reserved_ids) is refused
  *     and counted (id_conflicts): on a real bus two transmitters of one identifier are an error;
- *   - each client's send queue holds at most TX_QUEUE_BYTES; frames relayed from other clients
- *     use at most half of it, so they cannot crowd out the node's own frames; beyond, frames for
- *     that client alone are dropped and counted;
+ *   - each client's send queue holds at most TX_QUEUE_BYTES; frames relayed from other clients,
+ *     and the SDO answers to them, use at most half of it, so they cannot crowd out the node's
+ *     own frames; beyond, frames for that client alone are dropped and counted;
  *   - a client that has not finished the handshake within HANDSHAKE_TIMEOUT_S, that has begun a
  *     command (or sent anything but whitespace, or more than MAX_BLANKS blanks in a row) and not
  *     finished it within LINE_TIMEOUT_S, or
@@ -65,6 +69,7 @@ typedef struct {
     double client_rate;           /* frames per second a client may send (> 0) */
     const uint32_t *reserved_ids; /* identifiers only the node transmits */
     size_t n_reserved;            /* at most SOCKETCAND_MAX_RESERVED */
+    uint32_t sdo_request_id;      /* the node's SDO requests (0x600 + id); 0: none */
 } socketcand_config;
 
 typedef struct {

@@ -81,6 +81,7 @@ static int open_socketcand(const settings *st, const char *arg, bus_transport *t
     sc.client_rate = st->client_rate;
     sc.reserved_ids = ids;
     sc.n_reserved = lsvd_node_transmit_ids((uint8_t)st->node_id, ids, SOCKETCAND_MAX_RESERVED);
+    sc.sdo_request_id = 0x600u + (uint32_t)st->node_id;
     if (socketcand_open(t, &sc, &o->port, err, err_len) != 0) {
         /* a host that does not resolve is an argument error */
         return strstr(err, "resolve") != NULL ? TRANSPORTS_USAGE : TRANSPORTS_RUNTIME;
@@ -143,6 +144,7 @@ int transports_open(const settings *st, sim_bus *bus, char *err, size_t err_len)
         bus_transport t;
         const char *arg = st->can[i];
         int rc;
+        memset(&t, 0, sizeof t);
         memset(&o[i], 0, sizeof o[i]);
         if (strncmp(arg, "socketcand:", 11) == 0) {
             rc = open_socketcand(st, arg, &t, &o[i], err, err_len);
