@@ -17,6 +17,7 @@ FILES = (
     "reference.c",
     "solve.c",
     "controller.c",
+    "config_check.c",
     "next_path_point.c",
     "path.c",
     "node.c",
@@ -35,6 +36,7 @@ FULL_BRANCH_COVERAGE = (
     "error.c",
     "node.c",
     "od.c",
+    "config_check.c",
 )
 
 

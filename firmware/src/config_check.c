@@ -103,7 +103,7 @@ static int check_limit(real_t x, real_t low, real_t high, const lsvd_controller_
     int rc;
     if (envelope != NULL) {
         const real_t e = value_at(envelope, offset);
-        if (lsvd_isfinite(e) && e > LSVD_R(0.0)) {
+        if (e > LSVD_R(0.0)) { /* the envelope has it on */
             required = true;
             high = e < high ? e : high;
         }
@@ -169,8 +169,7 @@ LSVD_COLD int lsvd_controller_config_check(const lsvd_controller_config *config,
     /* a streamed target is followed for at most 0.1 s without a newer one (one cycle at least) */
     timeout_max = config->rate_hz * LSVD_R(0.1);
     timeout_max = timeout_max < LSVD_R(1.0) ? LSVD_R(1.0) : timeout_max;
-    if (envelope != NULL && envelope->target_timeout_cycles >= 1u &&
-        (real_t)envelope->target_timeout_cycles < timeout_max) {
+    if (envelope != NULL && (real_t)envelope->target_timeout_cycles < timeout_max) {
         timeout_max = (real_t)envelope->target_timeout_cycles;
     }
     if (config->target_timeout_cycles < 1u ||

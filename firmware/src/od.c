@@ -61,6 +61,7 @@ enum {
     F_DIAG_SDO_ABORTS,
     F_DIAG_OUT_DROPPED,
     F_DIAG_SETTINGS, /* accepted changes of the controller's settings */
+    F_DIAG_SDO_DROPPED,
     F_REJECTED /* 0x2201 + sub: the reject counter of that reason */
 };
 
@@ -298,7 +299,7 @@ static const lsvd_od_entry table[] = {
      ALL NAMES("Joint acceleration limits", "Joint 6 (rad/s2)")},
     /* diagnostics */
     {0x2200u, 0u, REC, U8, RO_CONST, F_ARRAY_COUNT, 0,
-     13u NAMES("Diagnostics", "Highest sub-index supported")},
+     14u NAMES("Diagnostics", "Highest sub-index supported")},
     {0x2200u, 1u, REC, U32, R, F_DIAG_CYCLES, ALL NAMES("Diagnostics", "Cycles")},
     {0x2200u, 2u, REC, U32, R, F_DIAG_EXEC_LAST,
      ALL NAMES("Diagnostics", "Last execution time (ns)")},
@@ -314,6 +315,8 @@ static const lsvd_od_entry table[] = {
     {0x2200u, 11u, REC, U32, R, F_DIAG_SDO_ABORTS, ALL NAMES("Diagnostics", "SDO aborts")},
     {0x2200u, 12u, REC, U32, R, F_DIAG_OUT_DROPPED, ALL NAMES("Diagnostics", "Frames not sent")},
     {0x2200u, 13u, REC, U32, R, F_DIAG_SETTINGS, ALL NAMES("Diagnostics", "Settings changes")},
+    {0x2200u, 14u, REC, U32, R, F_DIAG_SDO_DROPPED,
+     ALL NAMES("Diagnostics", "SDO answers not sent")},
     {0x2201u, 0u, A, U8, RO_CONST, F_ARRAY_COUNT, 0,
      15u NAMES("Rejected frames", "Number of reasons")},
     {0x2201u, 1u, A, U32, R, F_REJECTED, ALL NAMES("Rejected frames", "wrong_length")},
@@ -587,6 +590,8 @@ static uint32_t value_of(const lsvd_node *n, const lsvd_od_entry *e)
         return n->out_dropped;
     case F_DIAG_SETTINGS:
         return n->settings_changes;
+    case F_DIAG_SDO_DROPPED:
+        return n->sdo_dropped;
     case F_REJECTED:
         return n->rejected[e->sub];
     default:
@@ -642,17 +647,17 @@ static uint32_t write_setting(lsvd_node *n, const lsvd_od_entry *e, uint32_t raw
         cfg.target_timeout_cycles = raw;
     }
     rc = lsvd_controller_config_check(&cfg, &n->defaults, NULL);
-    if (rc != LSVD_OK) {
-        return rc == LSVD_ERR_SETTING_LOW     ? LSVD_SDO_ABORT_LOW
-               : rc == LSVD_ERR_SETTING_HIGH  ? LSVD_SDO_ABORT_HIGH
-               : rc == LSVD_ERR_SETTING_ORDER ? LSVD_SDO_ABORT_MAX_MIN
-                                              : LSVD_SDO_ABORT_RANGE;
-    }
-    if (!lsvd_controller_at_rest(n->ctrl)) {
+    if (rc == LSVD_OK && !lsvd_controller_at_rest(n->ctrl)) {
         return LSVD_SDO_ABORT_STATE; /* the arm is still stopping */
     }
-    if (lsvd_controller_init(n->ctrl, &cfg) != 0) {
-        return LSVD_SDO_ABORT_RANGE;
+    if (rc == LSVD_OK) {
+        rc = lsvd_controller_init(n->ctrl, &cfg); /* it checks what the envelope's check did */
+    }
+    if (rc != LSVD_OK) {
+        /* the written value is finite and the rest was valid: a side of a range, or a pair */
+        return rc == LSVD_ERR_SETTING_LOW     ? LSVD_SDO_ABORT_LOW
+               : rc == LSVD_ERR_SETTING_ORDER ? LSVD_SDO_ABORT_MAX_MIN
+                                              : LSVD_SDO_ABORT_HIGH;
     }
     n->settings_changes += 1u;
     return 0u;
@@ -688,6 +693,11 @@ uint32_t lsvd_node_od_write(lsvd_node *n, uint16_t index, uint8_t sub, const uin
         n->error_count = 0u;
         return 0u;
     case F_HEARTBEAT:
+        /* a master watches an operational node's heartbeat: it may come more often, not less */
+        if (n->nmt_state == LSVD_NMT_STATE_OPERATIONAL && n->heartbeat_ms != 0u &&
+            (raw == 0u || raw > n->heartbeat_ms)) {
+            return LSVD_SDO_ABORT_STATE;
+        }
         n->heartbeat_ms = (uint16_t)raw;
         lsvd_node_heartbeat_changed(n);
         return 0u;

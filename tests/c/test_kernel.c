@@ -509,6 +509,25 @@ static void test_controller(void)
         c.target_timeout_cycles = 2u;
         CHECK(lsvd_controller_config_check(&c, &env, NULL) == LSVD_OK,
               "a step limit where the envelope has none; a shorter timeout");
+        env.tool_speed_max = LSVD_R(20.0);
+        c.tool_speed_max = LSVD_R(15.0);
+        CHECK(lsvd_controller_config_check(&c, &env, &range) == LSVD_ERR_SETTING_HIGH &&
+                  range.high == LSVD_R(10.0),
+              "an envelope above the range: the range's end binds");
+        c.tool_speed_max = LSVD_R(1.0);
+        env.target_timeout_cycles = 20u;
+        c.target_timeout_cycles = 14u;
+        CHECK(lsvd_controller_config_check(&c, &env, NULL) == LSVD_OK,
+              "an envelope's timeout above 0.1 s still stops at 0.1 s");
+        c.target_timeout_cycles = 15u;
+        CHECK(lsvd_controller_config_check(&c, &env, NULL) == LSVD_ERR_SETTING_HIGH, "15 > 14");
+        c.rate_hz = LSVD_R(5.0);
+        c.target_timeout_cycles = 1u;
+        CHECK(lsvd_controller_config_check(&c, NULL, NULL) == LSVD_OK, "at 5 Hz one cycle");
+        c.target_timeout_cycles = 2u;
+        CHECK(lsvd_controller_config_check(&c, NULL, &range) == LSVD_ERR_SETTING_HIGH &&
+                  range.high == LSVD_R(1.0),
+              "at 5 Hz not two");
         c.rate_hz = (real_t)INFINITY;
         CHECK(lsvd_controller_config_check(&c, &env, NULL) == LSVD_ERR_ARGUMENT, "not finite");
         CHECK(lsvd_controller_config_check(NULL, &env, NULL) == LSVD_ERR_ARGUMENT, "NULL");
@@ -935,8 +954,154 @@ static void test_comparison_methods(void)
     CHECK(lsvd_condition_number(sigma_zero) >= LSVD_R(1e30), "condition number of a zero sigma");
 }
 
+/* A small deterministic generator for the hostile streams below. */
+static real_t uniform(uint32_t *state)
+{
+    *state = *state * 1664525u + 1013904223u;
+    return (real_t)((double)(*state >> 8) / 16777216.0);
+}
+
+/* Random targets 4 cm from the measured tool every cycle, from the preset's home pose (singular
+ * for the skeletons), with tight tool limits: every joint's rate changes by at most
+ * qddot_max dt per sample (1% for the Jacobian's change over a sample), whatever the method;
+ * accel_scale multiplies the joint acceleration limits. Returns the worst ratio. */
+static double hostile_stream(const char *preset, lsvd_ctrl_method method, real_t accel_scale,
+                             uint32_t seed, uint8_t *limited_seen)
+{
+    lsvd_controller_config cfg;
+    lsvd_controller ctrl;
+    lsvd_target t;
+    real_t home[6];
+    vect6 q;
+    vect6 next;
+    const vect6 force = {0};
+    real_t prev[6] = {0};
+    double worst = 0.0;
+    int n;
+    int i;
+    (void)lsvd_controller_config_init(&cfg, preset);
+    (void)lsvd_robot_preset_home(preset, home);
+    cfg.source = LSVD_TARGET_STREAM;
+    cfg.method = method;
+    cfg.tool_speed_max = LSVD_R(0.5);
+    cfg.tool_angular_speed_max = LSVD_R(2.0);
+    for (i = 0; i < 6; ++i) {
+        cfg.robot.qddot_max[i] = cfg.robot.qddot_max[i] * accel_scale;
+        q[i] = ((cfg.robot.prismatic >> i) & 1u) != 0u ? home[i] : home[i] * LSVD_R(0.017453292519943295);
+    }
+    if (lsvd_controller_init(&ctrl, &cfg) != 0) {
+        return 1e9;
+    }
+    (void)lsvd_controller_step(&ctrl, q, next, force); /* measures the tool: a timeout */
+    for (n = 0; n < 300; ++n) {
+        real_t d[3];
+        real_t norm;
+        int k;
+        for (k = 0; k < 3; ++k) {
+            d[k] = uniform(&seed) - LSVD_R(0.5);
+        }
+        norm = lsvd_sqrt(d[0] * d[0] + d[1] * d[1] + d[2] * d[2]) + LSVD_R(1e-6);
+        memset(&t, 0, sizeof t);
+        for (k = 0; k < 3; ++k) {
+            t.position[k] = ctrl.status.position[k] + LSVD_R(0.04) * d[k] / norm;
+        }
+        memcpy(t.rotation, ctrl.tool_rotation, sizeof t.rotation);
+        (void)lsvd_controller_set_target(&ctrl, &t);
+        (void)lsvd_controller_step(&ctrl, q, next, force);
+        *limited_seen = (uint8_t)(*limited_seen | ctrl.status.limited);
+        for (i = 0; i < 6; ++i) {
+            const double change = fabs((double)(ctrl.status.qdot[i] - prev[i]));
+            const double ratio = change / (double)(cfg.robot.qddot_max[i] / cfg.rate_hz);
+            worst = ratio > worst ? ratio : worst;
+            prev[i] = ctrl.status.qdot[i];
+            q[i] = next[i];
+        }
+    }
+    return worst;
+}
+
+static void test_joint_accel_and_stops(void)
+{
+    static const char *const presets[] = {"irb2000", "scara", "puma560", "irb140"};
+    lsvd_controller_config cfg;
+    lsvd_controller ctrl;
+    lsvd_target t;
+    vect6 q = {LSVD_R(0.17), LSVD_R(1.75), LSVD_R(-1.05), LSVD_R(0.17), LSVD_R(0.7), 0};
+    vect6 next;
+    const vect6 force = {0};
+    real_t prev[6];
+    uint8_t seen = 0u;
+    double worst = 0.0;
+    bool ok = true;
+    int p;
+    int m;
+    int n;
+    int i;
+    for (p = 0; p < 4; ++p) {
+        for (m = 0; m < LSVD_CTRL_METHOD_COUNT; ++m) {
+            const double w =
+                hostile_stream(presets[p], (lsvd_ctrl_method)m, LSVD_R(1.0), 7u + (uint32_t)m, &seen);
+            worst = w > worst ? w : worst;
+        }
+        /* fast joints: the Cartesian limits alone bind, as without joint limits */
+        (void)hostile_stream(presets[p], LSVD_CTRL_LSVD, LSVD_R(1e3), 99u, &seen);
+    }
+    CHECK(worst <= 1.01, "joint accelerations within their limits in every method: %g", worst);
+    CHECK((seen & LSVD_LIMIT_ACCEL) != 0u && (seen & LSVD_LIMIT_TOOL) != 0u,
+          "the joint and tool limits both bound some steps");
+    CHECK(lsvd_controller_at_rest(NULL), "NULL is at rest");
+    lsvd_controller_stop(NULL);
+    /* a controlled stop: moving at the tool's speed limit, then the target times out */
+    (void)lsvd_controller_config_init(&cfg, "irb2000");
+    cfg.source = LSVD_TARGET_STREAM;
+    cfg.target_timeout_cycles = 1u;
+    CHECK(lsvd_controller_init(&ctrl, &cfg) == 0 && lsvd_controller_at_rest(&ctrl), "at rest");
+    (void)lsvd_controller_step(&ctrl, q, next, force);
+    for (n = 0; n < 60; ++n) {
+        memset(&t, 0, sizeof t);
+        memcpy(t.position, ctrl.status.position, sizeof t.position);
+        t.position[1] = t.position[1] + LSVD_R(0.03);
+        memcpy(t.rotation, ctrl.tool_rotation, sizeof t.rotation);
+        ok = ok && lsvd_controller_set_target(&ctrl, &t) == 0 &&
+             lsvd_controller_step(&ctrl, q, next, force) == LSVD_CTRL_OK;
+        memcpy(q, next, sizeof q);
+    }
+    CHECK(ok && !lsvd_controller_at_rest(&ctrl), "moving");
+    memcpy(prev, ctrl.status.qdot, sizeof prev);
+    lsvd_controller_stop(&ctrl);
+    for (n = 0; n < 30; ++n) {
+        ok = ok && lsvd_controller_step(&ctrl, q, next, force) == LSVD_CTRL_ERR_TARGET_TIMEOUT;
+        for (i = 0; i < 6; ++i) {
+            const real_t change = lsvd_fabs(ctrl.status.qdot[i] - prev[i]);
+            ok = ok && change <= cfg.robot.qddot_max[i] / cfg.rate_hz * LSVD_R(1.0001) &&
+                 lsvd_fabs(ctrl.status.qdot[i]) <= lsvd_fabs(prev[i]) &&
+                 ctrl.status.qdot[i] * prev[i] >= LSVD_R(0.0);
+            prev[i] = ctrl.status.qdot[i];
+        }
+        memcpy(q, next, sizeof q);
+    }
+    CHECK(ok && lsvd_controller_at_rest(&ctrl), "the stop decelerates within the limits to rest");
+    /* the elbow-restricted variant in the elbow region: a solver fault, stopped under control */
+    (void)lsvd_controller_config_init(&cfg, "zebra0");
+    cfg.method = LSVD_CTRL_LSVD_ELBOW_RESTRICTED;
+    cfg.source = LSVD_TARGET_STREAM;
+    CHECK(lsvd_controller_init(&ctrl, &cfg) == 0, "elbow-restricted zebra0");
+    {
+        vect6 elbow = {0, LSVD_R(1.0), LSVD_R(0.01), 0, LSVD_R(0.7), 0};
+        (void)lsvd_controller_step(&ctrl, elbow, next, force);
+        memset(&t, 0, sizeof t);
+        memcpy(t.position, ctrl.status.position, sizeof t.position);
+        memcpy(t.rotation, ctrl.tool_rotation, sizeof t.rotation);
+        (void)lsvd_controller_set_target(&ctrl, &t);
+        CHECK(lsvd_controller_step(&ctrl, elbow, next, force) == LSVD_CTRL_ERR_SOLVER &&
+                  memcmp(next, elbow, sizeof next) == 0,
+              "a solver fault at rest holds");
+    }
+}
+
 int main(void)
 {
+    test_joint_accel_and_stops();
     test_comparison_methods();
     test_controller();
     test_path_period();
