@@ -252,9 +252,14 @@ def test_host_full_run_writes_its_outputs(tmp_path):
     # python-can's own reader and cantools read the log
     frames = list(can.LogReader(str(tmp_path / "run.log")))
     assert len(frames) > 280 * 8
+    # the first 40 frames the DBC describes: the SDO of the settings' reading, before NMT start,
+    # is CANopen's own service and not in it
+    lines = (tmp_path / "run.log").read_text().splitlines()
+    sdo = [ln for ln in lines if re.search(r" (601|581)#", ln)]
+    assert len(sdo) >= 2 * 21  # the settings, read by SDO before NMT start and after the run
     dec = subprocess.run(
         [str(ROOT / ".venv" / "bin" / "cantools"), "decode", str(ROOT / "firmware" / "lsvd.dbc")],
-        input="\n".join((tmp_path / "run.log").read_text().splitlines()[:40]),
+        input="\n".join([ln for ln in lines if ln not in sdo][:40]),
         capture_output=True,
         text=True,
     )

@@ -10,6 +10,12 @@ is where the robot held (the controller holds once targets stop); if the robot i
 ``--resume-max`` from the next target, a paper or Zebra-0 path is moved to start from where the
 robot is, and an absolute path (a CSV) stops with exit status 6.
 
+The host reads the node's settings by SDO (``lsvd.settings``) before it starts the node, prints
+them, and reads them again after the run: any master on the bus may change them meanwhile (NMT
+pre-operational, an SDO write, NMT start), and a run during which they changed did not run with
+the limits it reports, so it fails with exit status 6. ``--no-settings`` skips both reads, for a
+node without an SDO server.
+
 Memory is bounded, however long the run: rows go to the CSV as they arrive, statistics are
 running ones, and the plot keeps at most ``PLOT_POINTS`` rows (every other one is dropped when
 full)."""
@@ -32,9 +38,17 @@ import can.cli
 import numpy as np
 import numpy.typing as npt
 
-from . import kernel, paths, protocol
-from .host import Counters, Cycle, HostError, UsageError, open_bus_from_namespace
+from . import kernel, paths, protocol, settings
+from .host import (
+    Counters,
+    Cycle,
+    HostError,
+    SimulatorUnreachable,
+    UsageError,
+    open_bus_from_namespace,
+)
 from .host import Host as CanHost
+from .sdo import SdoError, SdoTimeoutError
 
 RATE_HZ = 140.0
 STALL_PERIODS = 5  # behind by more than this: a stall, the overdue targets are not sent
@@ -48,7 +62,8 @@ EXIT_CODES = {
     4: "heartbeat lost (the link or the simulator died)",
     5: "deadline overrun (EMCY 0x6100 confirmed: the controller aborted)",
     6: "the robot did not follow the stream: targets rejected, the node not operational, "
-    "cycles missing, the tracking error above --max-error, or no resume after a stall",
+    "cycles missing, the tracking error above --max-error, no resume after a stall, or the "
+    "node's settings changed during the run",
     7: "conflicting frames on the bus: another transmitter of the node's identifiers",
 }
 ERR_TARGET_TIMEOUT = 4  # the controller's code: no target for too many cycles
@@ -72,6 +87,7 @@ class RunOptions:
     max_error: float = 0.05  # m; 0: no bound
     resume_max: float = 0.05  # m
     quiet: bool = False  # no progress line
+    read_settings: bool = True  # the node's settings by SDO, before NMT start and after the run
 
     @classmethod
     def from_namespace(cls, args: argparse.Namespace) -> RunOptions:
@@ -168,6 +184,14 @@ def build_parser() -> argparse.ArgumentParser:
         "to resume as it was (0.05 m, the controller's jump bound)",
     )
     run.add_argument("--quiet", action="store_true", help="no progress line")
+    run.add_argument(
+        "--no-settings",
+        dest="read_settings",
+        action="store_false",
+        help="do not read the node's settings by SDO (0x2100, 0x2101, 0x2102, 0x2200:13) before "
+        "NMT start and after the run, for a node without an SDO server; the run then cannot tell "
+        "whether another master changed them (by default a change fails the run, exit 6)",
+    )
     dbc = sub.add_parser(
         "dbc",
         help="write the DBC for a node id (to decode its logs with cantools)",
@@ -291,6 +315,9 @@ class Outcome:
     status: int = 0
     error: str = ""
     problems: list[str] = field(default_factory=list)
+    settings_before: settings.NodeSettings | None = None  # read before NMT start
+    settings_after: settings.NodeSettings | None = None  # read after the run
+    settings_changed: list[str] = field(default_factory=list)  # "gain 20 -> 30", ...
 
 
 def _tool_position(robot: str, q: npt.NDArray[np.float64]) -> npt.NDArray[np.float64]:
@@ -364,6 +391,77 @@ def _stream(
     cycles: int,
     dt: float,
 ) -> None:
+    """The node's settings, the stream, the settings again; the cycles received while they were
+    read are recorded against the last target."""
+    if args.read_settings:
+        out.settings_before = _settings_at_start(host)
+        print(out.settings_before.block(host.node, "read by SDO before NMT start"), flush=True)
+    target = _follow(args, host, path, record, out, cycles, dt)
+    if out.settings_before is not None:
+        _settings_at_end(host, out.settings_before, out)
+        for c in host.poll(0.0):
+            record.add(c, target)
+
+
+def _settings_at_start(host: CanHost) -> settings.NodeSettings:
+    """The node's settings before NMT start. A stopped node answers no SDO (CiA 301): when the
+    reading gets no answer and the heartbeat says stopped, the node is sent to pre-operational
+    (the host starts it next in any case) and read again."""
+    try:
+        return _read_settings(host)
+    except SimulatorUnreachable:
+        if host.heartbeat_state != protocol.NMT_STATE_STOPPED:
+            raise
+    host.nmt(protocol.NMT_PREOPERATIONAL)
+    host.poll(0.2)  # its answer, the pre-operational heartbeat
+    return _read_settings(host)
+
+
+def _read_settings(host: CanHost) -> settings.NodeSettings:
+    """settings.read; no answer is SimulatorUnreachable (exit 3), a refusal HostError (exit 1),
+    each with what to do."""
+    try:
+        return settings.read(host.sdo)
+    except SdoTimeoutError as exc:
+        raise SimulatorUnreachable(
+            f"node {host.node} does not answer SDO ({exc}): is the simulator running with --can, "
+            "and is the node id right? A node without an SDO server needs --no-settings"
+        ) from None
+    except SdoError as exc:
+        raise HostError(
+            f"node {host.node}'s settings cannot be read ({exc}); a node without these objects "
+            "needs --no-settings"
+        ) from None
+
+
+def _settings_at_end(host: CanHost, before: settings.NodeSettings, out: Outcome) -> None:
+    """The settings after the run, compared with those before: any difference (the counter of
+    changes included) is a problem of the run, and so is a reading that failed."""
+    try:
+        out.settings_after = settings.read(host.sdo)
+    except SdoError as exc:
+        out.problems.append(
+            f"the node's settings could not be read after the run ({exc}): whether they "
+            "changed is unknown"
+        )
+        return
+    out.settings_changed = settings.changes(before, out.settings_after)
+    if out.settings_changed:
+        out.problems.append(
+            "the node's settings changed during the run: " + ", ".join(out.settings_changed)
+        )
+
+
+def _follow(
+    args: RunOptions,
+    host: CanHost,
+    path: paths.LinePath | paths.CsvPath,
+    record: Record,
+    out: Outcome,
+    cycles: int,
+    dt: float,
+) -> paths.Target:
+    """NMT start and the stream; returns the last target sent."""
     host.start()
     if args.sync:
         host.send_sync()  # one cycle, so that the controller reports where it is
@@ -413,7 +511,7 @@ def _stream(
                 latest = got[-1] if got else latest
                 why = f"stalled for {behind:.2f} s; {int(behind / dt)} overdue targets not sent"
                 if not resume(k, why):
-                    return
+                    return target
         else:
             time.sleep(-behind)
         stalled = host.counters.emcy_by_code.get(protocol.EMCY_LOOP_STALLED, 0)
@@ -422,7 +520,7 @@ def _stream(
             out.node_stalls += stalled - node_stalls
             node_stalls = stalled
             if not resume(k, "the node's control loop stalled (EMCY 0x6110)"):
-                return
+                return target
         target = path.target(k * dt, p0, R0)
         host.send_target(k, target.position, target.rotation, target.velocity)
         out.streamed += 1
@@ -453,6 +551,7 @@ def _stream(
             record.add(c, target)
         if not got or any(c.fault == ERR_TARGET_TIMEOUT for c in got):
             break
+    return target
 
 
 def _judge(args: RunOptions, out: Outcome, c: Counters | None, record: Record, cycles: int) -> None:
@@ -487,6 +586,11 @@ def _judge(args: RunOptions, out: Outcome, c: Counters | None, record: Record, c
         out.problems.append(
             f"tracking error {record.err_max * 1e3:.1f} mm above --max-error "
             f"{args.max_error * 1e3:.1f} mm"
+        )
+    if c.settings_writes:
+        out.problems.append(
+            f"the node acknowledged {c.settings_writes} SDO writes to its settings from another "
+            f"master ({', '.join(c.settings_write_texts)})"
         )
     if c.conflicts:
         out.problems.append(
@@ -530,7 +634,7 @@ def _summary(out: Outcome, c: Counters, record: Record, cycles: int) -> None:
     )
     print(
         f"  frames sent {c.frames_sent}, received {c.frames_received} "
-        f"({c.unknown_frames} not for us, {c.conflicts} conflicting)"
+        f"({c.sdo_frames} SDO, {c.unknown_frames} not for us, {c.conflicts} conflicting)"
     )
     if out.stalls or out.node_stalls:
         print(
@@ -559,10 +663,24 @@ def _summary(out: Outcome, c: Counters, record: Record, cycles: int) -> None:
         )
     else:
         print("  EMCY: none")
+    print(f"  settings: {_settings_summary(out)}")
     verdict = EXIT_CODES.get(out.status, "error")
     print(f"  exit {out.status}: {verdict}" + (f" ({out.error})" if out.error else ""))
     for problem in out.problems:
         print(f"  - {problem}")
+
+
+def _settings_summary(out: Outcome) -> str:
+    before, after = out.settings_before, out.settings_after
+    if before is None:
+        return "not read"
+    if after is None:
+        return f"{before.count} read before NMT start, not after the run"
+    counter = after.value(settings.COUNTER)
+    changes = "no counter of changes" if counter is None else f"counter of changes {counter}"
+    if out.settings_changed:
+        return f"changed during the run ({len(out.settings_changed)} values; {changes})"
+    return f"{after.count} read before NMT start and after the run, unchanged ({changes})"
 
 
 def quiet_python_can(verbose: bool = False) -> None:

@@ -8,6 +8,7 @@ receives its joint commands, status, EMCY and heartbeat (firmware/lsvd.dbc, CANo
             host.send_target(k, p, R, xdot)       # Target1..4 with counter k
             host.send_sync()                      # sync mode: one control cycle
             for cycle in host.poll(0.01): ...     # complete cycles (JointCommand1..3 + Status)
+            host.sdo.upload_real32(0x2100, 3)     # SDO, answered through the same receive loop
 
 Exceptions: ``SimulatorUnreachable`` (nothing answers at the bus address), ``HeartbeatLost`` (no
 heartbeat for three periods), ``DeadlineOverrun`` (EMCY 0x6100 confirmed by the node's Status:
@@ -18,6 +19,15 @@ are an error, so frames that cannot come from one well-behaved node are counted 
 (``Counters.conflicts``) and not used: a part of a cycle that arrives twice for one counter, a
 cycle whose number does not advance, a heartbeat between two regular ones with no NMT command
 to explain it, an EMCY 0x6100 that the node's own Status does not confirm.
+
+SDO (``lsvd.sdo``) shares the bus and this receive loop: ``Host.sdo`` sends its requests through the
+host (counted and logged as its other frames) and waits for its answers in the host's own reading of
+the bus (that of :meth:`Host.poll`), which hands it the frames of 0x580 + node id. The node's SDO
+answers and other masters' requests to the node are SDO traffic, counted as such
+(``Counters.sdo_frames``), never as frames not for the host or as conflicts; cycles completed while
+a transfer waits are kept for the next ``poll``. The node answers every master's SDO on 0x580 + node
+id, so the host also sees when the node acknowledges another master's write to its settings
+(``Counters.settings_writes``).
 """
 
 from __future__ import annotations
@@ -35,6 +45,8 @@ import numpy as np
 import numpy.typing as npt
 
 from . import protocol
+from .sdo import SdoClient
+from .settings import WRITABLE_OBJECTS
 
 
 class HostError(Exception):
@@ -110,6 +122,10 @@ class Counters:
     conflict_texts: list[str] = field(default_factory=list)
     not_operational: int = 0  # heartbeats or Status frames saying the node is not operational
     rejects: dict[int, int] = field(default_factory=dict)  # Status.reject reasons seen
+    sdo_frames: int = 0  # the node's SDO answers (to any master) and other masters' requests
+    sdo_requests_other: int = 0  # SDO requests to the node from another master
+    settings_writes: int = 0  # SDO writes to the settings the node acknowledged (another master)
+    settings_write_texts: list[str] = field(default_factory=list)  # the first CONFLICTS_KEPT
 
     def add_emcy(self, emcy: Emcy) -> None:
         self.emcy_by_code[emcy.code] = self.emcy_by_code.get(emcy.code, 0) + 1
@@ -242,6 +258,16 @@ class Host:
         self._stopped_heartbeats = 0
         self._overrun: Emcy | None = None  # an EMCY 0x6100 waiting for the node's Status
         self.link_error: Exception | None = None
+        self._held: list[Cycle] = []  # cycles completed while an SDO transfer waited
+        # the node's SDO server, through this loop: requests by _send_frame, answers by poll;
+        # an answer may take as long as the silence the heartbeat check allows, 1 s at least
+        self.sdo = SdoClient(
+            bus,
+            node,
+            timeout=max(1.0, heartbeat_timeout),
+            send=self._send_frame,
+            receive=self._sdo_receive,
+        )
 
     def __enter__(self) -> Host:
         return self
@@ -261,6 +287,10 @@ class Host:
             timestamp=time.time(),
             is_rx=False,
         )
+        self._send_frame(frame)
+
+    def _send_frame(self, frame: can.Message) -> None:
+        """Put a frame on the bus, counted and logged; a failure is kept in ``link_error``."""
         try:
             self.bus.send(frame)
         except (can.CanError, OSError) as exc:
@@ -294,8 +324,16 @@ class Host:
 
     # receiving
     def poll(self, timeout: float = 0.0) -> list[Cycle]:
-        """Read what has arrived (waiting up to ``timeout`` for the first frame); return the
-        cycles completed. Raises DeadlineOverrun on EMCY 0x6100, HeartbeatLost on silence."""
+        """Read what has arrived (waiting up to ``timeout`` for the first cycle, or for the
+        answer an SDO transfer waits for); return the cycles completed, those completed during
+        SDO transfers first (then without waiting). Raises DeadlineOverrun on EMCY 0x6100,
+        HeartbeatLost on silence."""
+        done, self._held = self._held, []
+        done.extend(self._read(0.0 if done else timeout))
+        return done
+
+    def _read(self, timeout: float) -> list[Cycle]:
+        """poll() without the held cycles: what arrives within `timeout`."""
         done: list[Cycle] = []
         start = time.monotonic()
         deadline = start + timeout
@@ -308,7 +346,7 @@ class Host:
                 break
             remaining = max(0.0, deadline - now)
             try:
-                msg = self.bus.recv(remaining if not done else 0.0)
+                msg = self.bus.recv(remaining if not done and not self.sdo.has_response else 0.0)
             except (can.CanError, OSError) as exc:
                 self.link_error = exc
                 time.sleep(remaining)  # nothing to read from a dead link; the heartbeat decides
@@ -321,6 +359,11 @@ class Host:
                 done.append(cycle)
         self.check_heartbeat()
         return done
+
+    def _sdo_receive(self, timeout: float) -> None:
+        """The SDO client's wait for its answer: this loop reads the bus for up to `timeout`
+        and hands it the SDO frames; the cycles completed meanwhile wait for the next poll."""
+        self._held.extend(self._read(timeout))
 
     def drain(self, seconds: float) -> list[Cycle]:
         """poll() until nothing more is waiting (a backlog read after this process was stopped),
@@ -375,6 +418,9 @@ class Host:
         if msg.is_error_frame or msg.is_extended_id:
             return None
         self.counters.frames_received += 1
+        if msg.arbitration_id in (self.sdo.response_id, self.sdo.request_id):
+            self._sdo_frame(msg)
+            return None
         name = self._ids.get(msg.arbitration_id)
         if name == "NMT":  # another master's command: the node answers with a heartbeat
             self._other_nmt(msg)
@@ -409,6 +455,27 @@ class Host:
                 self._overrun = emcy  # confirmed by the Status of that cycle, or the heartbeat
             return None
         return self._cycle_part(name, sig, now, msg.timestamp)
+
+    def _sdo_frame(self, msg: can.Message) -> None:
+        """The node's SDO service: its answers go to the SDO client (which takes those that fit
+        its transfer); a request on 0x600 + node id is another master's (a bus does not return a
+        client's own frames to it). An initiate download answer (0x60) for a settings object is
+        the node acknowledging another master's write to its settings: this host never writes."""
+        self.counters.sdo_frames += 1
+        if msg.arbitration_id == self.sdo.request_id:
+            self.counters.sdo_requests_other += 1
+            return
+        self.sdo.feed(msg)
+        data = bytes(msg.data)
+        if (
+            len(data) == 8
+            and data[0] == 0x60
+            and int.from_bytes(data[1:3], "little") in WRITABLE_OBJECTS
+        ):
+            c = self.counters
+            c.settings_writes += 1
+            if len(c.settings_write_texts) < CONFLICTS_KEPT:
+                c.settings_write_texts.append(f"0x{data[2]:02X}{data[1]:02X}:{data[3]}")
 
     def _other_nmt(self, msg: can.Message) -> None:
         """Another master's NMT command: to this node (or to all), the node will answer it."""

@@ -9,7 +9,9 @@ build/vm/report.json. Exits 1 when a check fails, 2 when the machine cannot be p
 Checked (behaviour only: timing inside an emulated machine means nothing):
   - the main job over SocketCAN in --clock sync: 0 lost cycles, and joint commands bit-identical
     to the same SYNC-driven run over socketcand;
-  - candump -L logged the run, and every frame of the log decodes with the project's DBC;
+  - candump -L logged the run, and every frame of the log decodes with the project's DBC, but
+    the host's reading of the settings by SDO (0x601 and 0x581, CANopen's own service, which the
+    DBC does not describe: 8 bytes each);
   - cansend's remote, extended, wrong-length, error and CAN FD frames are each counted and
     refused as the hardening table says;
   - nodes 1 and 2 on one bus, each driven by its own host: no cross-talk;
@@ -196,12 +198,20 @@ def judge(inside: dict) -> dict:
     db = cantools.database.load_file(str(ROOT / "firmware" / "lsvd.dbc"))
     frames = list(can.LogReader(str(VM / "candump.log")))
     undecoded = []
+    sdo = 0
     for m in frames:
+        if m.arbitration_id in (0x601, 0x581):  # SDO: the host reads the node's settings
+            sdo += 1
+            if len(m.data) != 8:
+                undecoded.append(f"{m.arbitration_id:03X}#{m.data.hex()}: SDO not 8 bytes")
+            continue
         try:
             db.decode_message(m.arbitration_id, m.data)
         except Exception as exc:  # every frame must decode: list those that do not
             undecoded.append(f"{m.arbitration_id:03X}#{m.data.hex()}: {exc}")
     checks["candump_every_frame_decodes"] = (len(frames) > 280 * 4 and not undecoded) or undecoded
+    # before NMT start and after the run: 21 requests and answers each time, at least
+    checks["candump_settings_read_by_sdo"] = sdo >= 4 * 21 or sdo
     bad = inside["bad_frames"]
     rejected = bad["sim"].get("can", {}).get("rejected", {})
     sent = bad["sent"]

@@ -1,0 +1,170 @@
+"""lsvd-host reads the node's settings by SDO before NMT start, prints them, and fails a run during
+which they changed (exit 6): real processes (lsvd-sim, lsvd-host, a canopen master)."""
+
+from __future__ import annotations
+
+import re
+import struct
+import subprocess
+import time
+
+import can
+import canopen
+import pytest
+from cansim import HOST_CLI, ROOT, SimProcess, start_host
+from lsvd import eds, protocol, settings
+
+
+def _host(*args: str, timeout: float = 60) -> subprocess.CompletedProcess:
+    return subprocess.run(
+        [*HOST_CLI, *args], capture_output=True, text=True, timeout=timeout, cwd=ROOT
+    )
+
+
+def _block(stdout: str) -> str:
+    """The settings block the host printed (before its summary)."""
+    start = stdout.index("lsvd-host: node 1's settings")
+    return stdout[start : stdout.index("lsvd-host:", start + 1)]
+
+
+def test_the_settings_printed_are_those_the_simulator_was_given():
+    with SimProcess(
+        "--clock", "sync", "--duration", "0", "--gain", "15", "--tool-speed-max", "0.5"
+    ) as sim:
+        r = _host(*sim.host_args(), "--sync", "--duration", "1", "--quiet")
+        summary = sim.stop()
+    assert r.returncode == 0, r.stdout + r.stderr
+    block = _block(r.stdout)
+    assert "read by SDO before NMT start" in block
+    assert "method lsvd," in block and "gain 15," in block and "tool speed 0.5 m/s," in block
+    # the acceleration limits follow from them: K v_max / 2, K w_max / 2
+    assert "tool accel 3.75 m/s2," in block and "tool angular accel 22.5 rad/s2," in block
+    assert "target timeout 3 cycles," in block and "eps 0.04," in block
+    assert re.search(r"Joint speed limits \(0x2101, rad/s.*\): 2\.01 2\.01 2\.01 4\.89", block)
+    assert all(len(line) <= settings.WIDTH for line in block.splitlines())
+    assert "settings: " in r.stdout and "unchanged" in r.stdout
+    assert "0 not for us, 0 conflicting" in r.stdout
+    assert summary["can"]["sdo_requests"] >= 2 * 21  # before NMT start and after the run
+
+
+def _adversary(port: int, delay: float) -> None:
+    """Another master, with the canopen library: pre-operational, the gain and the tool speed
+    written by SDO, NMT start again, `delay` seconds into the host's run."""
+    time.sleep(delay)
+    network = canopen.Network()
+    network.connect(interface="socketcand", channel="vcan0", host="127.0.0.1", port=port)
+    try:
+        node = canopen.RemoteNode(1, str(protocol.eds_path()))
+        network.add_node(node)
+        node.nmt.state = "PRE-OPERATIONAL"
+        node.sdo[0x2100][3].raw = 30.0
+        node.sdo[0x2100][8].raw = 0.8
+        node.nmt.state = "OPERATIONAL"
+    finally:
+        network.disconnect()
+
+
+def test_a_master_that_changes_the_settings_during_a_run_fails_it():
+    with SimProcess("--clock", "realtime", "--duration", "0") as sim:
+        host = start_host(sim.port, "--duration", "4", "--quiet")
+        _adversary(sim.port, 1.5)
+        out, err = host.communicate(timeout=60)
+        sim.stop()
+    assert host.returncode == 6, out + err
+    assert "gain 20," in _block(out) and "Traceback" not in err
+    assert (
+        "the node's settings changed during the run: gain 20 -> 30, tool speed 1 -> 0.8 m/s"
+    ) in out
+    assert "the node acknowledged 2 SDO writes to its settings from another master" in out
+    assert "(0x2100:3, 0x2100:8)" in out
+    # the summary is printed, and the other master's frames are no conflict
+    assert "targets streamed" in out and "0 conflicting" in out
+    assert "settings: changed during the run (2 values" in out
+
+
+def test_no_settings_skips_the_reading():
+    with SimProcess("--clock", "sync", "--duration", "0") as sim:
+        r = _host(*sim.host_args(), "--sync", "--duration", "1", "--quiet", "--no-settings")
+        summary = sim.stop()
+    assert r.returncode == 0, r.stdout + r.stderr
+    assert "node 1's settings" not in r.stdout and "settings: not read" in r.stdout
+    assert summary["can"]["sdo_requests"] == 0
+    help_text = " ".join(_host("run", "--help").stdout.split())
+    assert "--no-settings" in help_text and "without an SDO server" in help_text
+
+
+def test_a_node_that_does_not_answer_sdo_is_a_clear_error():
+    """Node 2 is not there (the simulator is node 1): no SDO answer is exit 3, as for a node
+    that sends no joint command, with what to do; the summary is printed."""
+    with SimProcess("--clock", "sync", "--duration", "0") as sim:
+        r = _host(*sim.host_args(), "--node-id", "2", "--sync", "--duration", "1", "--quiet")
+    assert r.returncode == 3, r.stdout + r.stderr
+    assert "node 2 does not answer SDO" in r.stderr and "--no-settings" in r.stderr
+    assert "Traceback" not in r.stderr
+    assert "exit 3: the simulator is not reachable" in r.stdout
+
+
+def test_a_stopped_node_is_read_once_pre_operational():
+    """A stopped node answers no SDO (CiA 301): the host, which starts the node anyway, sends it
+    to pre-operational when its heartbeat says stopped, and reads the settings then."""
+    with SimProcess("--clock", "sync", "--duration", "0") as sim:
+        with can.Bus(**sim.bus_kwargs()) as bus:
+            bus.send(
+                can.Message(arbitration_id=0, data=[protocol.NMT_STOP, 1], is_extended_id=False)
+            )
+            time.sleep(0.3)
+        r = _host(*sim.host_args(), "--sync", "--duration", "1", "--quiet")
+    assert r.returncode == 0, r.stdout + r.stderr
+    assert "gain 20," in _block(r.stdout)
+
+
+def test_the_host_reads_every_setting_of_the_object_dictionary():
+    """Every writable entry of 0x2100..0x21FF in the firmware's table is one the host reads,
+    with the type the table gives it; and what it prints comes from the table's names."""
+    types = {"method": 0x0005, "u8": 0x0005, "u32": 0x0007, "real32": 0x0008}
+    read = {(s.index, s.sub): s for s in settings.SETTINGS}
+    for e in eds.entries():
+        if 0x2100 <= e.index <= 0x21FF and e.sub > 0 and e.flags & eds.OD_WRITE:
+            assert (e.index, e.sub) in read, f"0x{e.index:04X}:{e.sub} {e.name} is not read"
+            assert types[read[e.index, e.sub].kind] == e.data_type, e.name
+            assert settings.name(read[e.index, e.sub]) == e.name
+        if (e.index, e.sub) == (0x2200, 13):
+            assert e.data_type == 0x0007 and settings.name(settings.COUNTER) == e.name
+    gain = read[0x2100, 3]
+    assert settings.name(gain) == "Feedback gain K" and settings.unit(gain) == ""
+    assert settings.unit(read[0x2100, 8]) == "m/s"
+
+
+def _snapshot(**values: float | int | None) -> settings.NodeSettings:
+    raw: dict[settings.Setting, bytes | None] = {}
+    for s in settings.SETTINGS:
+        v = values.get(s.label.replace(" ", "_"), 1)
+        if v is None:
+            raw[s] = None
+        elif s.kind == "real32":
+            raw[s] = struct.pack("<f", v)
+        else:
+            raw[s] = int(v).to_bytes(4 if s.kind == "u32" else 1, "little")
+    return settings.NodeSettings(raw)
+
+
+def test_changes_name_each_setting_with_both_values():
+    before = _snapshot(gain=20.0, method=0, settings_changes=0)
+    assert settings.changes(before, _snapshot(gain=20.0, method=0, settings_changes=0)) == []
+    after = _snapshot(gain=1e30, method=4, settings_changes=2, joint_2_accel=None)
+    assert settings.changes(before, after) == [
+        "method lsvd -> wdls",
+        "gain 20 -> 1e+30",
+        "joint 2 accel 1 -> absent",
+        "settings changes 0 -> 2",
+    ]
+    block = after.block(1, "now")
+    assert "Joint acceleration limits (0x2102, rad/s2): 1 1 1 1 1" in block
+    assert "Settings changes (0x2200:13): 2" in block
+
+
+@pytest.mark.parametrize("kind", ["u32", "real32"])
+def test_a_value_of_the_wrong_length_is_refused(kind):
+    s = next(x for x in settings.SETTINGS if x.kind == kind)
+    with pytest.raises(settings.SdoError, match="2 bytes where the host expects 4"):
+        settings.decode(s, b"\x00\x01")
