@@ -75,11 +75,12 @@ def test_a_master_that_changes_the_settings_during_a_run_fails_it():
     assert (
         "the node's settings changed during the run: gain 20 -> 30, tool speed 1 -> 0.8 m/s"
     ) in out
-    assert "the node acknowledged 2 SDO writes to its settings from another master" in out
-    assert "(0x2100:3, 0x2100:8)" in out
+    # socketcand gives each SDO client its own answers only: the adversary's acknowledgements
+    # do not reach the host here (on SocketCAN they would, and would be named too)
+    assert "settings changes 0 -> 2" in out
     # the summary is printed, and the other master's frames are no conflict
     assert "targets streamed" in out and "0 conflicting" in out
-    assert "settings: changed during the run (2 values" in out
+    assert "settings: changed during the run (3 values; counter of changes 2)" in out
 
 
 def test_no_settings_skips_the_reading():
@@ -159,7 +160,7 @@ def test_changes_name_each_setting_with_both_values():
         "settings changes 0 -> 2",
     ]
     block = after.block(1, "now")
-    assert "Joint acceleration limits (0x2102, rad/s2): 1 1 1 1 1" in block
+    assert "Joint acceleration limits (0x2102, rad/s2; joint 3: rad/s2, m/s2): 1 1 1 1 1" in block
     assert "Settings changes (0x2200:13): 2" in block
 
 
