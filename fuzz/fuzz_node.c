@@ -1,9 +1,13 @@
 /* fuzz_node.c: libFuzzer harness for the firmware's CANopen node (lsvd/node.h), driven directly,
  * without sockets. The input is a sequence of events: a frame (a selector that favours the
  * node's own identifiers: NMT, SYNC, RPDOs, SDO requests; or any of the 2048 identifiers), its flags, length and
- * data, or the end of a control cycle, or time passing. Nothing may crash or hang, the out queue
+ * data, or the end of a control cycle, or time passing, or an SDO download of a controller
+ * setting (0x2100, 0x2101, 0x2102) with any value. Nothing may crash or hang, the out queue
  * stays bounded, every command stays finite, and the node's state stays a CiA 301 state (boot-up
- * only while a reset is under way). */
+ * only while a reset is under way). The motion invariants hold whatever was written: the
+ * settings stay within the power-on envelope (lsvd_controller_config_check), every joint rate
+ * within its speed limit and, from one cycle to the next, within its acceleration limit, and the
+ * commanded tool speed within its limit. */
 #include <math.h>
 #include <stddef.h>
 #include <stdint.h>
@@ -25,6 +29,8 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
     real_t force[6] = {0, 0, 0, 0, 0, 0};
     uint64_t now = 0u;
     uint32_t cycle = 0u;
+    real_t prev_qdot[6];
+    uint32_t prev_cycle;
     size_t i = 0;
     lsvd_controller_config_init(&cfg, "irb2000");
     cfg.source = LSVD_TARGET_STREAM;
@@ -58,11 +64,25 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
             int k;
             int code;
             lsvd_node_cycle_begin(&node, cycle);
+            memcpy(prev_qdot, ctrl.status.qdot, sizeof prev_qdot);
+            prev_cycle = ctrl.status.cycle;
             code = lsvd_controller_step(&ctrl, q, next, force);
             for (k = 0; k < 6; ++k) {
-                if (!isfinite(next[k])) {
+                const real_t rate = ctrl.config.robot.qddot_max[k] * ctrl.dt;
+                if (!isfinite(next[k]) ||
+                    fabsf(ctrl.status.qdot[k]) > ctrl.config.robot.qdot_max[k] * 1.00001F ||
+                    (ctrl.status.cycle == prev_cycle + 1u &&
+                     fabsf(ctrl.status.qdot[k] - prev_qdot[k]) > rate * 1.01F + 1e-6F)) {
                     abort();
                 }
+            }
+            if (lsvd_controller_config_check(&ctrl.config, &node.defaults, NULL) != LSVD_OK ||
+                (ctrl.config.tool_speed_max > 0.0F &&
+                 ctrl.status.twist[0] * ctrl.status.twist[0] +
+                         ctrl.status.twist[1] * ctrl.status.twist[1] +
+                         ctrl.status.twist[2] * ctrl.status.twist[2] >
+                     ctrl.config.tool_speed_max * ctrl.config.tool_speed_max * 1.0001F)) {
+                abort();
             }
             if (op == 0xEFu) {
                 lsvd_node_overrun(&node, q, arg * 1000u);
@@ -73,6 +93,26 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
             cycle += 1u;
         } else if (op == 0xF0u) {
             lsvd_node_stall(&node, arg);
+        } else if (op < 0xF8u) {
+            /* an expedited SDO download of setting `arg` (0x2100:1..15, 0x2101:1..6,
+             * 0x2102:1..6) with the next four bytes as its value */
+            static const uint16_t objects[] = {0x2100u, 0x2101u, 0x2102u};
+            const unsigned k = arg % 27u;
+            const uint16_t index = objects[k < 15u ? 0 : k < 21u ? 1 : 2];
+            const uint8_t sub = (uint8_t)(k < 15u ? k + 1u : k < 21u ? k - 14u : k - 20u);
+            lsvd_can_frame f;
+            memset(&f, 0, sizeof f);
+            f.id = 0x601u;
+            f.len = 8u;
+            f.data[0] = index == 0x2100u && sub == 1u ? 0x2Fu : 0x23u;
+            f.data[1] = (uint8_t)index;
+            f.data[2] = (uint8_t)(index >> 8);
+            f.data[3] = sub;
+            if (i < size) {
+                memcpy(f.data + 4, data + i, size - i < 4 ? size - i : 4);
+            }
+            i += 4u;
+            (void)lsvd_node_receive(&node, &f, 0u, now);
         } else {
             now += (uint64_t)arg * 20000u; /* up to 5 s: heartbeats and SDO timeouts */
             lsvd_node_process(&node, now);

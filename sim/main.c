@@ -219,8 +219,7 @@ static int check_settings(const lsvd_controller_config *config)
     } else {
         fprintf(stderr, "lsvd-sim: %s%s %g is outside the controller's range %s%g, %g] (%s)\n",
                 option, joint, (double)range.value / per_unit, range.low_open ? "(" : "[",
-                (double)range.low / per_unit, (double)range.high / per_unit,
-                lsvd_error_text(rc));
+                (double)range.low / per_unit, (double)range.high / per_unit, lsvd_error_text(rc));
     }
     fprintf(stderr, "(try lsvd-sim --help)\n");
     return EXIT_USAGE;
@@ -410,14 +409,15 @@ int main(int argc, char **argv)
          "off)"},
         {NULL, "tool-speed-max", "V", OPT_NUMBER, &st.tool_speed, -1e30, 1e30, false,
          "largest commanded tool speed, m/s (1; zebra0 0.25; 0: off)"},
-        {NULL, "tool-angular-speed-max", "W", OPT_NUMBER, &st.tool_angular_speed, -1e30, 1e30, false,
-         "largest commanded tool angular speed, rad/s (3; 0: off)"},
+        {NULL, "tool-angular-speed-max", "W", OPT_NUMBER, &st.tool_angular_speed, -1e30, 1e30,
+         false, "largest commanded tool angular speed, rad/s (3; 0: off)"},
         {NULL, "tool-accel-max", "A", OPT_NUMBER, &st.tool_accel, -1e30, 1e30, false,
          "largest change of the commanded tool velocity, m/s^2\n(K v_max / 2; 0: off)"},
-        {NULL, "tool-angular-accel-max", "A", OPT_NUMBER, &st.tool_angular_accel, -1e30, 1e30, false,
-         "the same for the angular velocity, rad/s^2 (K w_max / 2)"},
+        {NULL, "tool-angular-accel-max", "A", OPT_NUMBER, &st.tool_angular_accel, -1e30, 1e30,
+         false, "the same for the angular velocity, rad/s^2 (K w_max / 2)"},
         {NULL, "eps", "E", OPT_NUMBER, &st.eps, -1e30, 1e30, false, "singular-region bound (0.04)"},
-        {NULL, "gain", "K", OPT_NUMBER, &st.gain, -1e30, 1e30, false, "feedback gain, K = k I (20)"},
+        {NULL, "gain", "K", OPT_NUMBER, &st.gain, -1e30, 1e30, false,
+         "feedback gain, K = k I (20)"},
         {NULL, "joint-speed-max", "V[,V2..V6]", OPT_STRING, &st.joint_speed, 0, 0, false,
          "joint speed limits, rad/s (m/s): one for all or six (the\npreset's; the ranges of "
          "every setting are the firmware's,\nlsvd_controller_config_check)"},

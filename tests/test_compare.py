@@ -40,6 +40,21 @@ def test_every_method_stays_finite_and_within_the_limits(results):
             assert m["finite"] and m["within_limits"], (name, method)
 
 
+def test_every_run_keeps_its_joint_accelerations(results):
+    """The largest joint acceleration of every run, from its commanded rates, is within that
+    joint's limit, whatever the method; above it only where the tool speed limit comes first
+    (the Jacobian grows faster than a joint may decelerate: the pseudo-inverse at the PUMA 560's
+    shoulder, 2% over), and by at most 3%."""
+    over = []
+    for name, sc in results.items():
+        for method, m in sc["methods"].items():
+            assert 0.0 <= m["qddot_ratio"] <= 1.03, (name, method, m["qddot_ratio"])
+            if m["qddot_ratio"] > 1.0001:
+                assert m["speed_limited_cycles"] > 0, (name, method)
+                over.append((name, method))
+    assert len(over) <= 2, over
+
+
 def test_lsvd_never_halts_and_reaches_every_end_but_one(results):
     for name in results:
         m = _m(results, name, "lsvd")
@@ -88,12 +103,13 @@ def test_where_lsvd_is_worse(results):
     # the paper's start: the pseudo-inverse tracks the position closer (at the speed limit)
     assert _m(results, "paper", "pinv")["pos_err_max"] < _m(results, "paper", "lsvd")["pos_err_max"]
     assert _m(results, "paper", "pinv")["speed_limited_cycles"] > 0
-    # past the Zebra-0's reach: lsvd is the worst of those that reach the end, and its peak
-    # comes on the way back (the path is farthest out at t = 4 s)
+    # past the Zebra-0's reach: lsvd is worse than every damped method, only the pseudo-inverse
+    # (held to the joint accelerations) worse still; its peak comes on the way back (the path
+    # is farthest out at t = 4 s)
     lsvd = _m(results, "zebra0-elbow", "lsvd")
-    for name, m in results["zebra0-elbow"]["methods"].items():
-        if m["reached_end"] and name != "lsvd":
-            assert m["pos_err_max"] < lsvd["pos_err_max"], name
+    for name in ("dlsi", "wdls", "servo"):
+        assert _m(results, "zebra0-elbow", name)["pos_err_max"] < lsvd["pos_err_max"], name
+    assert _m(results, "zebra0-elbow", "pinv")["pos_err_max"] > lsvd["pos_err_max"]
     assert 4.5 < lsvd["pos_err_max_t"] < 7.0
     # grazing the PUMA 560's offset cylinder: both damped methods peak lower
     for damped in ("dlsi", "wdls"):

@@ -220,11 +220,18 @@ def test_speed_and_step_limits_bound_every_joint():
     # joint accelerations high enough for the first step from rest to reach the speed limits
     zebra = kernel.limits("zebra0")
     fast_start = Robot.pks(
-        0.1875, 0.2125, 0.2125, 0.025, q_min=zebra["q_min"], q_max=zebra["q_max"],
-        qdot_max=zebra["qdot_max"], qddot_max=[1e5] * 6,
+        0.1875,
+        0.2125,
+        0.2125,
+        0.025,
+        q_min=zebra["q_min"],
+        q_max=zebra["q_max"],
+        qdot_max=zebra["qdot_max"],
+        qddot_max=[1e5] * 6,
     )
-    c = Controller(fast_start, scenario="stream", gain=500.0, step_max=math.radians(1.0),
-                   **NO_TOOL_LIMITS)
+    c = Controller(
+        fast_start, scenario="stream", gain=500.0, step_max=math.radians(1.0), **NO_TOOL_LIMITS
+    )
     vmax = kernel.limits("zebra0", precision="float32")["qdot_max"]
     q = Q0.copy()
     p, R, _ = target_at(q, robot="zebra0")

@@ -137,9 +137,9 @@ def test_the_motion_itself_keeps_the_acceleration_limit(tmp_path, start):
     tool, a cycle behind.)"""
     step = 0.04 * np.array([0.6, 0.0, 0.8])
     # from the singular start joint 3 reaches its limit (-17 degrees) near cycle 90 and brakes;
-    # from the regular one the ratchet leaves the reach after about 110 cycles
+    # from the regular one the ratchet leaves the reach after about 84 cycles
     extra = () if start == "singular" else ("--q0-deg", "10,110,-60,20,40,10")
-    cycles = 140 if start == "singular" else 100
+    cycles = 140 if start == "singular" else 80
     summary, q = hostile_run(
         tmp_path, lambda k, T: (T[:3, 3] + step, T[:3, :3]), cycles, "--tool-accel-max", "5", *extra
     )

@@ -32,20 +32,20 @@ static const struct {
      LSVD_R(1.0), LIMIT},
     {"target_turn_max", offsetof(lsvd_controller_config, target_turn_max), LSVD_R(1e-3), PI_R,
      LIMIT},
-    {"tool_speed_max", offsetof(lsvd_controller_config, tool_speed_max), LSVD_R(1e-3),
-     LSVD_R(10.0), LIMIT},
+    {"tool_speed_max", offsetof(lsvd_controller_config, tool_speed_max), LSVD_R(1e-3), LSVD_R(10.0),
+     LIMIT},
     {"tool_angular_speed_max", offsetof(lsvd_controller_config, tool_angular_speed_max),
      LSVD_R(1e-3), LSVD_R(100.0), LIMIT},
-    {"tool_accel_max", offsetof(lsvd_controller_config, tool_accel_max), LSVD_R(1e-2),
-     LSVD_R(1e3), LIMIT},
+    {"tool_accel_max", offsetof(lsvd_controller_config, tool_accel_max), LSVD_R(1e-2), LSVD_R(1e3),
+     LIMIT},
     {"tool_angular_accel_max", offsetof(lsvd_controller_config, tool_angular_accel_max),
      LSVD_R(1e-2), LSVD_R(1e4), LIMIT},
     {"limit_tolerance", offsetof(lsvd_controller_config, limit_tolerance), LSVD_R(1e-7),
      LSVD_R(0.1), LIMIT},
     {"wdls_lambda", offsetof(lsvd_controller_config, wdls_lambda), LSVD_R(0.0), LSVD_R(1.0), OPEN},
     {"servo_lower", offsetof(lsvd_controller_config, servo_lower), LSVD_R(0.0), LSVD_R(1e6), OPEN},
-    {"servo_hard_stop", offsetof(lsvd_controller_config, servo_hard_stop), LSVD_R(0.0),
-     LSVD_R(1e6), OPEN},
+    {"servo_hard_stop", offsetof(lsvd_controller_config, servo_hard_stop), LSVD_R(0.0), LSVD_R(1e6),
+     OPEN},
     {"servo_leaving", offsetof(lsvd_controller_config, servo_leaving), LSVD_R(1.0), LSVD_R(100.0),
      CLOSED},
 };
@@ -162,8 +162,8 @@ LSVD_COLD int lsvd_controller_config_check(const lsvd_controller_config *config,
         }
     }
     if (!(config->servo_hard_stop > config->servo_lower)) {
-        tell(range, "servo_hard_stop", -1, config->servo_hard_stop, config->servo_lower, LSVD_R(1e6),
-             true);
+        tell(range, "servo_hard_stop", -1, config->servo_hard_stop, config->servo_lower,
+             LSVD_R(1e6), true);
         return LSVD_ERR_SETTING_ORDER;
     }
     /* a streamed target is followed for at most 0.1 s without a newer one (one cycle at least) */
@@ -172,8 +172,7 @@ LSVD_COLD int lsvd_controller_config_check(const lsvd_controller_config *config,
     if (envelope != NULL && (real_t)envelope->target_timeout_cycles < timeout_max) {
         timeout_max = (real_t)envelope->target_timeout_cycles;
     }
-    if (config->target_timeout_cycles < 1u ||
-        (real_t)config->target_timeout_cycles > timeout_max) {
+    if (config->target_timeout_cycles < 1u || (real_t)config->target_timeout_cycles > timeout_max) {
         tell(range, "target_timeout_cycles", -1, (real_t)config->target_timeout_cycles, LSVD_R(1.0),
              timeout_max, false);
         return config->target_timeout_cycles < 1u ? LSVD_ERR_SETTING_LOW : LSVD_ERR_SETTING_HIGH;

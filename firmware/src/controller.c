@@ -914,10 +914,10 @@ int lsvd_controller_step(lsvd_controller *ctrl, const real_t current_angle[6], r
             const real_t bound = up ? step_high[i] : step_low[i];
             const real_t largest = up ? ctrl->step_max_up[i] : ctrl->step_max_down[i];
             step = bound;
-            ctrl->status.limited |=
-                (((up ? accel_high : accel_low) >> i) & 1u) != 0u ? (uint8_t)LSVD_LIMIT_ACCEL
-                : bound == largest                                ? ctrl->step_limit_kind[i]
-                                                                  : (uint8_t)LSVD_LIMIT_POSITION;
+            ctrl->status.limited |= (((up ? accel_high : accel_low) >> i) & 1u) != 0u
+                                        ? (uint8_t)LSVD_LIMIT_ACCEL
+                                    : bound == largest ? ctrl->step_limit_kind[i]
+                                                       : (uint8_t)LSVD_LIMIT_POSITION;
             qdot[i] = step / ctrl->dt;
         }
         next_angle[i] = q[i] + step;

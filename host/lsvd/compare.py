@@ -326,6 +326,7 @@ class Metrics:
     ori_err_final: float  # degrees
     qdot_max: float  # rad/s (m/s)
     qddot_max: float  # rad/s^2, from the commanded rates
+    qddot_ratio: float  # the largest joint acceleration over that joint's limit
     speed_limited_cycles: int
     scaled_cycles: int  # servo: 0 < scale < 1
     halted_cycles: int  # servo: scale 0
@@ -334,7 +335,8 @@ class Metrics:
     q5_min_deg: float = math.nan  # the smallest |q5| of the run
     faults: dict[str, int] = field(default_factory=dict)
     within_limits: bool = (
-        True  # every sampled q within the joint limits, every rate within qdot_max
+        True  # every sampled q within the joint limits, every rate within qdot_max, every
+        # acceleration within qddot_max (3% where the tool speed limit comes first)
     )
     finite: bool = True
     exec_us_p50: float = math.nan
@@ -371,10 +373,13 @@ def measure(robot: str, log: dict[str, ArrayF], summary: dict[str, Any]) -> Metr
         leave = float(log["t"][out[0]]) if len(out) else math.inf
     finite = bool(np.isfinite(q).all() and np.isfinite(qd).all())
     q5_min = float(np.degrees(np.abs(log["q5"]).min()))
+    qdd = np.abs(np.diff(qd, axis=0, prepend=0.0)) / dt  # from rest at the start
+    qddot_ratio = float((qdd / lim["qddot_max"]).max())
     within = bool(
         (q >= lim["q_min"] - tol).all()
         and (q <= lim["q_max"] + tol).all()
         and (np.abs(qd) <= lim["qdot_max"] * (1 + 1e-5)).all()  # float32 rounding
+        and qddot_ratio <= 1.03
     )
     return Metrics(
         completed=not summary["aborted"] and bool((log["status"] == 0).all()),
@@ -389,7 +394,8 @@ def measure(robot: str, log: dict[str, ArrayF], summary: dict[str, Any]) -> Metr
         ori_err_rms=float(np.sqrt(np.mean(oe**2))),
         ori_err_final=float(oe[-1]),
         qdot_max=float(np.abs(qd).max()),
-        qddot_max=float(np.abs(np.diff(qd, axis=0, prepend=0.0)).max() / dt),
+        qddot_max=float(qdd.max()),
+        qddot_ratio=qddot_ratio,
         speed_limited_cycles=int(((log["limited"][ok].astype(int) & 1) != 0).sum()),
         scaled_cycles=int(((log["scale"][ok] > 0.0) & (log["scale"][ok] < 1.0)).sum()),
         halted_cycles=int((log["scale"][ok] <= 0.0).sum()),
@@ -458,9 +464,10 @@ def table(results: dict[str, Any]) -> str:
     """The Markdown table of the docs: one row per scenario and method."""
     lines = [
         "| scenario | method | max / RMS / final position error (mm) | max orientation error (°) | "
-        "max joint rate (rad/s) | speed-limited / scaled / halted cycles | in a region (s) | "
+        "max joint rate (rad/s) | max joint acceleration (rad/s², of its limit) | "
+        "speed-limited / scaled / halted cycles | in a region (s) | "
         "leaves q5 = 0 (s) | reached the end | next_path_point p50 / max (µs) |",
-        "|---|---|---|---|---|---|---|---|---|---|",
+        "|---|---|---|---|---|---|---|---|---|---|---|",
     ]
     for name, sc in results["scenarios"].items():
         for method, m in sc["methods"].items():
@@ -468,6 +475,7 @@ def table(results: dict[str, Any]) -> str:
             lines.append(
                 f"| {name} | {method} | {m['pos_err_max'] * 1e3:.2f} / {m['pos_err_rms'] * 1e3:.2f}"
                 f" / {m['pos_err_final'] * 1e3:.2f} | {m['ori_err_max']:.2f} | {m['qdot_max']:.2f} "
+                f"| {m['qddot_max']:.1f} ({m['qddot_ratio'] * 100:.0f}%) "
                 f"| {m['speed_limited_cycles']} / {m['scaled_cycles']} / {m['halted_cycles']} | "
                 f"{m['region_s']:.2f} | {_seconds(leave)} | "
                 f"{'yes' if m['reached_end'] else 'no'} | {m['exec_us_p50']:.1f} / "

@@ -987,7 +987,8 @@ static double hostile_stream(const char *preset, lsvd_ctrl_method method, real_t
     cfg.tool_angular_speed_max = LSVD_R(2.0);
     for (i = 0; i < 6; ++i) {
         cfg.robot.qddot_max[i] = cfg.robot.qddot_max[i] * accel_scale;
-        q[i] = ((cfg.robot.prismatic >> i) & 1u) != 0u ? home[i] : home[i] * LSVD_R(0.017453292519943295);
+        q[i] = ((cfg.robot.prismatic >> i) & 1u) != 0u ? home[i]
+                                                       : home[i] * LSVD_R(0.017453292519943295);
     }
     if (lsvd_controller_init(&ctrl, &cfg) != 0) {
         return 1e9;
@@ -1039,8 +1040,8 @@ static void test_joint_accel_and_stops(void)
     int i;
     for (p = 0; p < 4; ++p) {
         for (m = 0; m < LSVD_CTRL_METHOD_COUNT; ++m) {
-            const double w =
-                hostile_stream(presets[p], (lsvd_ctrl_method)m, LSVD_R(1.0), 7u + (uint32_t)m, &seen);
+            const double w = hostile_stream(presets[p], (lsvd_ctrl_method)m, LSVD_R(1.0),
+                                            7u + (uint32_t)m, &seen);
             worst = w > worst ? w : worst;
         }
         /* fast joints: the Cartesian limits alone bind, as without joint limits */

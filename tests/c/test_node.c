@@ -452,8 +452,7 @@ static void test_sdo_transfers_and_aborts(void)
           "tool speed 0: never off from the bus");
     CHECK(sdo(0x23u, 0x2100u, 8u, 0x40000000u) == 0x80 && abort_code() == LSVD_SDO_ABORT_HIGH,
           "tool speed 2 m/s: looser than the power-on 1 m/s");
-    CHECK(sdo(0x23u, 0x2100u, 14u, 0x40A00000u) == 0x80 &&
-              abort_code() == LSVD_SDO_ABORT_MAX_MIN,
+    CHECK(sdo(0x23u, 0x2100u, 14u, 0x40A00000u) == 0x80 && abort_code() == LSVD_SDO_ABORT_MAX_MIN,
           "servo hard stop 5 below the lower threshold 17");
     CHECK(sdo(0x23u, 0x2102u, 4u, 0x41200000u) == 0x60 &&
               ctrl.config.robot.qddot_max[3] == LSVD_R(10.0) && node.settings_changes >= 1u,
@@ -493,9 +492,8 @@ static void test_sdo_transfers_and_aborts(void)
                   "a REAL32 setting written in pre-operational takes effect");
         }
         CHECK(ctrl.params.eps == LSVD_R(0.03125), "the new eps reaches the inverse's params");
-        CHECK(sdo(0x23u, 0x2100u, 2u, 0xBF800000u) == 0x80 &&
-                  abort_code() == LSVD_SDO_ABORT_LOW && ctrl.initialised &&
-                  ctrl.config.eps == LSVD_R(0.03125),
+        CHECK(sdo(0x23u, 0x2100u, 2u, 0xBF800000u) == 0x80 && abort_code() == LSVD_SDO_ABORT_LOW &&
+                  ctrl.initialised && ctrl.config.eps == LSVD_R(0.03125),
               "eps -1 refused: the controller keeps the old eps");
     }
     CHECK(sdo(0x23u, 0x2100u, 4u, 0u) == 0x80 && abort_code() == LSVD_SDO_ABORT_LOW,

@@ -173,7 +173,8 @@ typedef struct {
 #define LSVD_LIMIT_STEP     2u /* a step was clipped to step_max */
 #define LSVD_LIMIT_POSITION 4u /* a command was clipped to the position limits */
 #define LSVD_LIMIT_TOOL     8u /* the Cartesian speed or acceleration limits shaped the command */
-#define LSVD_LIMIT_ACCEL    16u /* a joint's acceleration limit bound its step (not on the wire:
+#define LSVD_LIMIT_ACCEL                                                                           \
+    16u /* a joint's acceleration limit bound its step (not on the wire:
                                    Status carries the four bits above) */
 
 /* What the last step measured and commanded (lsvd_controller.status, read-only for callers). */
@@ -229,8 +230,8 @@ typedef struct {
     real_t brake_accel[6];      /* a joint's braking before its position limits, rad/s^2 (m/s^2) */
     real_t brake_half[6];       /* brake_accel dt^2 / 2, and its square: braking_step's terms */
     real_t brake_half_sq[6];
-    real_t accel_step[6];       /* qddot_max dt^2: the most a joint's step changes per sample */
-    real_t accel_rate[6];       /* qddot_max dt: the most its rate changes per sample */
+    real_t accel_step[6];    /* qddot_max dt^2: the most a joint's step changes per sample */
+    real_t accel_rate[6];    /* qddot_max dt: the most its rate changes per sample */
     real_t brake_low[6];     /* q_min + the braking distance from the largest step: below, */
     real_t brake_high[6];    /* (above q_max - it) a step toward the limit is bounded */
     real_t half_gain;        /* gain / 2: K e_o with e_o = 1/2 sum n x n_d */
@@ -288,8 +289,7 @@ typedef struct {
  * The robot's structure is lsvd_robot_finish()'s to check. O(number of settings), no state.
  */
 int lsvd_controller_config_check(const lsvd_controller_config *config,
-                                 const lsvd_controller_config *envelope,
-                                 lsvd_setting_range *range);
+                                 const lsvd_controller_config *envelope, lsvd_setting_range *range);
 
 /*
  * Check the configuration and start a controller from it (no target, no motion yet).

@@ -99,7 +99,7 @@ typedef struct {
     real_t tool_position[3];      /* tool point o6 at q = 0, m */
     real_t q_min[LSVD_JOINTS];    /* joint position limits (rad or m) */
     real_t q_max[LSVD_JOINTS];
-    real_t qdot_max[LSVD_JOINTS]; /* joint speed limits (rad/s or m/s), Table III */
+    real_t qdot_max[LSVD_JOINTS];  /* joint speed limits (rad/s or m/s), Table III */
     real_t qddot_max[LSVD_JOINTS]; /* joint acceleration limits (rad/s^2 or m/s^2); by default
                                       qdot_max / LSVD_JOINT_ACCEL_TIME */
 
