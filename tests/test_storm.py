@@ -7,8 +7,8 @@ down or stop its heartbeat, on which a host depends (docs/safety.md)."""
 from __future__ import annotations
 
 import logging
-import threading
 import re
+import threading
 import time
 
 import can
