@@ -5,6 +5,7 @@ exact whatever the machine's load), the motion measured from the simulator's own
 from __future__ import annotations
 
 import struct
+import subprocess
 import time
 from pathlib import Path
 
@@ -12,7 +13,7 @@ import can
 import canopen
 import numpy as np
 import pytest
-from cansim import SimProcess
+from cansim import HOST_CLI, SimProcess
 from lsvd import kernel, protocol
 from lsvd.host import Host
 from simrun import log_rows
@@ -229,3 +230,26 @@ def test_settings_change_only_with_the_arm_at_rest(tmp_path):
             sdo[0x2100][3].raw = 10.0
             assert sdo[0x2100][3].raw == 10.0
         master.close()
+
+
+def test_the_end_of_a_host_run_decelerates(tmp_path):
+    """`lsvd-host run` streams the paper's path (as `make run` does, here SYNC by SYNC) and
+    stops: the target times out and the arm comes to rest within the joint and tool
+    acceleration limits, from the path's end speed."""
+    log = tmp_path / "sim.csv"
+    with SimProcess("--clock", "sync", "--duration", "0", "--log", str(log)) as sim:
+        r = subprocess.run(
+            [*HOST_CLI, *sim.host_args(), "--duration", "8", "--sync", "--quiet"],
+            capture_output=True,
+            text=True,
+            timeout=120,
+        )
+        assert r.returncode == 0, r.stdout + r.stderr
+        master = Master(sim)
+        with can.Bus(**sim.bus_kwargs()) as bus, Host(bus) as host:
+            end = _cycles(master)
+            _syncs(master, host, 20)
+        master.close()
+    figures = _check_bounded(log, end)
+    assert figures["speed"] > 0.1, figures  # the path still moved at its end
+    print(figures)
