@@ -401,7 +401,8 @@ int main(int argc, char **argv)
         {NULL, "path-from-rest", NULL, OPT_FLAG, &st.path_from_rest, 0, 0, false,
          "line: start at rest, p0 + v (1 - cos(omega t)) / omega"},
         {NULL, "target-timeout", "N", OPT_COUNT, &st.target_timeout, 0, 1e9, false,
-         "stream: hold after N cycles without a new target (3)"},
+         "stream: stop under control after N cycles without a new\ntarget (3; at most 0.1 s of "
+         "cycles)"},
         {NULL, "target-jump-max", "M", OPT_NUMBER, &st.target_jump, -1e30, 1e30, false,
          "stream: refuse a target more than M metres from the\nmeasured tool (0.05; 0: off)"},
         {NULL, "target-turn-max-deg", "D", OPT_NUMBER, &st.target_turn_deg, -1e30, 1e30, false,
