@@ -9,6 +9,7 @@
  */
 #define _POSIX_C_SOURCE 200809L
 #include <errno.h>
+#include <float.h>
 #include <math.h>
 #include <sched.h>
 #include <signal.h>
@@ -193,10 +194,20 @@ static const struct {
 
 /* The firmware's one validation of the configuration (lsvd_controller_config_check), said in the
  * options' terms. 0, or EXIT_USAGE after saying what was wrong. */
-static int check_settings(const lsvd_controller_config *config)
+static int check_settings(const lsvd_controller_config *config, const char *preset)
 {
     lsvd_setting_range range;
-    const int rc = lsvd_controller_config_check(config, NULL, &range);
+    lsvd_controller_config envelope;
+    int rc;
+    /* the robot's own envelope: its joints' speed and acceleration limits; every other limit
+     * within its range only (0 in the envelope: no bound beyond the range) */
+    (void)lsvd_controller_config_init(&envelope, preset);
+    envelope.step_max = envelope.target_jump_max = envelope.target_turn_max = LSVD_R(0.0);
+    envelope.tool_speed_max = envelope.tool_angular_speed_max = LSVD_R(0.0);
+    envelope.tool_accel_max = envelope.tool_angular_accel_max = LSVD_R(0.0);
+    envelope.limit_tolerance = LSVD_R(0.0);
+    envelope.target_timeout_cycles = UINT32_MAX;
+    rc = lsvd_controller_config_check(config, &envelope, &range);
     const char *option = range.name;
     double per_unit = 1.0;
     size_t k;
@@ -379,13 +390,13 @@ int main(int argc, char **argv)
          "lsvd (default), lsvd-elbow-restricted, dlsi, pinv, wdls\n(fixed-lambda damped least "
          "squares), servo\n(pseudo-inverse scaled by the condition number, MoveIt\n"
          "Servo's singularity handling)"},
-        {NULL, "wdls-lambda", "L", OPT_NUMBER, &st.wdls_lambda, -1e30, 1e30, false,
+        {NULL, "wdls-lambda", "L", OPT_NUMBER, &st.wdls_lambda, -FLT_MAX, FLT_MAX, false,
          "wdls: the damping factor lambda (0.04)"},
-        {NULL, "servo-lower", "K", OPT_NUMBER, &st.servo_lower, -1e30, 1e30, false,
+        {NULL, "servo-lower", "K", OPT_NUMBER, &st.servo_lower, -FLT_MAX, FLT_MAX, false,
          "servo: condition number where scaling starts (17)"},
-        {NULL, "servo-hard-stop", "K", OPT_NUMBER, &st.servo_hard_stop, -1e30, 1e30, false,
+        {NULL, "servo-hard-stop", "K", OPT_NUMBER, &st.servo_hard_stop, -FLT_MAX, FLT_MAX, false,
          "servo: condition number where it halts (30)"},
-        {NULL, "servo-leaving", "M", OPT_NUMBER, &st.servo_leaving, -1e30, 1e30, false,
+        {NULL, "servo-leaving", "M", OPT_NUMBER, &st.servo_leaving, -FLT_MAX, FLT_MAX, false,
          "servo: the leaving ramp's length over the approaching one (2)"},
         {NULL, "scenario", "NAME", OPT_STRING, &st.scenario, 0, 0, false,
          "paper (default; zebra for zebra0; stream with --can): the\n"
@@ -403,29 +414,31 @@ int main(int argc, char **argv)
         {NULL, "target-timeout", "N", OPT_COUNT, &st.target_timeout, 0, 1e9, false,
          "stream: stop under control after N cycles without a new\ntarget (3; at most 0.1 s of "
          "cycles)"},
-        {NULL, "target-jump-max", "M", OPT_NUMBER, &st.target_jump, -1e30, 1e30, false,
+        {NULL, "target-jump-max", "M", OPT_NUMBER, &st.target_jump, -FLT_MAX, FLT_MAX, false,
          "stream: refuse a target more than M metres from the\nmeasured tool (0.05; 0: off)"},
-        {NULL, "target-turn-max-deg", "D", OPT_NUMBER, &st.target_turn_deg, -1e30, 1e30, false,
+        {NULL, "target-turn-max-deg", "D", OPT_NUMBER, &st.target_turn_deg, -FLT_MAX, FLT_MAX,
+         false,
          "stream: refuse a target turned more than D degrees from\nthe measured tool (28.6; 0: "
          "off)"},
-        {NULL, "tool-speed-max", "V", OPT_NUMBER, &st.tool_speed, -1e30, 1e30, false,
+        {NULL, "tool-speed-max", "V", OPT_NUMBER, &st.tool_speed, -FLT_MAX, FLT_MAX, false,
          "largest commanded tool speed, m/s (1; zebra0 0.25; 0: off)"},
-        {NULL, "tool-angular-speed-max", "W", OPT_NUMBER, &st.tool_angular_speed, -1e30, 1e30,
+        {NULL, "tool-angular-speed-max", "W", OPT_NUMBER, &st.tool_angular_speed, -FLT_MAX, FLT_MAX,
          false, "largest commanded tool angular speed, rad/s (3; 0: off)"},
-        {NULL, "tool-accel-max", "A", OPT_NUMBER, &st.tool_accel, -1e30, 1e30, false,
+        {NULL, "tool-accel-max", "A", OPT_NUMBER, &st.tool_accel, -FLT_MAX, FLT_MAX, false,
          "largest change of the commanded tool velocity, m/s^2\n(K v_max / 2; 0: off)"},
-        {NULL, "tool-angular-accel-max", "A", OPT_NUMBER, &st.tool_angular_accel, -1e30, 1e30,
+        {NULL, "tool-angular-accel-max", "A", OPT_NUMBER, &st.tool_angular_accel, -FLT_MAX, FLT_MAX,
          false, "the same for the angular velocity, rad/s^2 (K w_max / 2)"},
-        {NULL, "eps", "E", OPT_NUMBER, &st.eps, -1e30, 1e30, false, "singular-region bound (0.04)"},
-        {NULL, "gain", "K", OPT_NUMBER, &st.gain, -1e30, 1e30, false,
+        {NULL, "eps", "E", OPT_NUMBER, &st.eps, -FLT_MAX, FLT_MAX, false,
+         "singular-region bound (0.04)"},
+        {NULL, "gain", "K", OPT_NUMBER, &st.gain, -FLT_MAX, FLT_MAX, false,
          "feedback gain, K = k I (20)"},
         {NULL, "joint-speed-max", "V[,V2..V6]", OPT_STRING, &st.joint_speed, 0, 0, false,
-         "joint speed limits, rad/s (m/s): one for all or six (the\npreset's; the ranges of "
-         "every setting are the firmware's,\nlsvd_controller_config_check)"},
+         "joint speed limits, rad/s (m/s): one for all or six, at most\nthe preset's (its "
+         "default; the ranges of every setting are\nthe firmware's, lsvd_controller_config_check)"},
         {NULL, "joint-accel-max", "A[,A2..A6]", OPT_STRING, &st.joint_accel, 0, 0, false,
-         "joint acceleration limits, rad/s^2 (m/s^2): one or six\n(the preset's: its speed "
-         "limits over 0.1 s)"},
-        {NULL, "step-max-deg", "D", OPT_NUMBER, &st.step_deg, -1e30, 1e30, false,
+         "joint acceleration limits, rad/s^2 (m/s^2): one or six, at\nmost the preset's (its "
+         "default: its speed limits over 0.1 s)"},
+        {NULL, "step-max-deg", "D", OPT_NUMBER, &st.step_deg, -FLT_MAX, FLT_MAX, false,
          "per-step joint limit in degrees (1 for zebra0, else off)"},
         {NULL, "q0-deg", "A,B,C,D,E,F", OPT_STRING, &st.q0, 0, 0, false,
          "initial joint angles in degrees (metres for a prismatic\njoint); default: the "
@@ -552,7 +565,7 @@ int main(int argc, char **argv)
     if (rc != 0) {
         return rc;
     }
-    rc = check_settings(&config);
+    rc = check_settings(&config, st.robot);
     if (rc != 0) {
         return rc;
     }

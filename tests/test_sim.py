@@ -230,6 +230,19 @@ def test_plant_options_servo_lag_encoder_and_contact(tmp_path):
         (["--node-id", "0"], "--node-id 0: must be in [1, 127]"),
         (["--node-id", "200"], "--node-id 200: must be in [1, 127]"),
         (["--target-timeout", "2.5"], "not a whole number"),
+        # the firmware's one validation, said in the options' terms (the node's SDO writes
+        # meet the same ranges: test_stops)
+        (["--gain", "1e30"], "--gain 1e+30 is outside the controller's range (0, 10000]"),
+        (["--eps", "3.4e38"], "--eps 3.4e+38 is outside the controller's range (0, 1]"),
+        (["--target-timeout", "1000000"], "--target-timeout 1e+06 is outside the controller's"),
+        (["--tool-accel-max", "1e-45"], "--tool-accel-max 1.4013e-45 is outside the controller"),
+        (["--joint-speed-max", "-1"], "--joint-speed-max (joint 1) -1 is outside"),
+        (
+            ["--joint-speed-max", "3"],
+            "--joint-speed-max (joint 1) 3 is outside the controller's range [0.001, 2.01]",
+        ),
+        (["--joint-accel-max", "1,2,3"], "one number or six comma-separated numbers"),
+        (["--servo-lower", "40"], "--servo-hard-stop must be above --servo-lower (40)"),
         (["--can", "socketcand:127.0.0.1:29631abc"], "PORT 0..65535"),
         (["--can", "socketcand:127.0.0.1:99999"], "PORT 0..65535"),
         (["--can", "socketcand:127.0.0.1:0:" + "b" * 64], "at most 63 characters"),

@@ -66,7 +66,7 @@ LSVD_COLD int lsvd_controller_config_init(lsvd_controller_config *config, const 
     } else {
         lsvd_path_paper(&config->path);
     }
-    return 0;
+    return lsvd_controller_config_check(config, NULL, NULL); /* the presets' too */
 }
 
 static bool positive(real_t x)

@@ -248,8 +248,9 @@ typedef struct {
 /* The defaults for a preset (robot.h): lsvd, eps 0.04, K = 20, 140 Hz, the paper's path (the
  * Zebra-0 path and the 1 degree step limit for "zebra0"), stream timeout 3 cycles, the Cartesian
  * limits of the fields above. config out (cleared, then filled); preset in, a preset's name.
- * Returns LSVD_OK, or LSVD_ERR_ARGUMENT for a NULL argument (config untouched) or an unknown
- * preset (config left cleared). O(number of presets), stack only. */
+ * Returns LSVD_OK (the defaults pass lsvd_controller_config_check, which it calls), or
+ * LSVD_ERR_ARGUMENT for a NULL argument (config untouched) or an unknown preset (config left
+ * cleared). O(number of presets), stack only. */
 int lsvd_controller_config_init(lsvd_controller_config *config, const char *preset);
 
 /* A setting's accepted range, as lsvd_controller_config_check() reports the first one that
