@@ -108,9 +108,8 @@ def test_an_sdo_storm_does_not_crowd_out_the_nodes_own_traffic():
     # the client that sent it
     requests, answers = counts
     assert requests > 0 and answers == requests, counts
-    # the host reads the node's settings before and after its run: its own answers (only its
-    # own reach it) count its requests
-    host_sdo = int(re.search(r"\((\d+) SDO,", out).group(1))
+    # the host reads the node's settings before and after its run, one request per value
+    host_sdo = 2 * int(re.search(r"settings: (\d+) read before NMT start and after", out).group(1))
     assert host_sdo > 0, out
     assert can_s["sdo_requests"] == requests + 2 + host_sdo, (counts, can_s, host_sdo)
     assert can_s["sdo_aborts"] == 0 and can_s["rx_dropped"] == 0, can_s
