@@ -231,6 +231,64 @@ def test_host_detects_heartbeat_loss_when_the_simulator_dies(tmp_path):
     assert "targets streamed" in out and "exit 4: heartbeat lost" in out
 
 
+def _sync_run(tmp_path, name: str, pause: bool) -> tuple[subprocess.Popen, str, list[dict]]:
+    """lsvd-host --sync, 3 s of the paper's path, beside a sync simulator, heartbeat 1 s on both
+    sides. With `pause`, mid-stream (the simulator has logged its first cycles), the simulator
+    and then the host are each stopped (SIGSTOP) for 0.8 s."""
+    import csv
+
+    log, sim_log = tmp_path / f"{name}.csv", tmp_path / f"{name}-sim.csv"
+    with SimProcess(
+        "--clock", "sync", "--duration", "0", "--heartbeat-ms", "1000", "--log", str(sim_log)
+    ) as sim:
+        host = start_host(
+            sim.port,
+            "--sync",
+            "--duration",
+            "3",
+            "--heartbeat-ms",
+            "1000",
+            "--quiet",
+            "--log",
+            str(log),
+        )
+        if pause:
+            end = time.monotonic() + 60
+            while (not sim_log.exists() or sim_log.stat().st_size == 0) and time.monotonic() < end:
+                time.sleep(0.02)
+            for proc in (sim.proc, host):
+                proc.send_signal(signal.SIGSTOP)
+                time.sleep(0.8)
+                proc.send_signal(signal.SIGCONT)
+                time.sleep(0.2)
+        out, err = host.communicate(timeout=120)
+        sim.stop()
+    with open(log, newline="") as f:
+        return host, out + err, list(csv.DictReader(f))
+
+
+def test_a_sync_run_does_not_depend_on_the_speed_of_either_side(tmp_path):
+    """SYNC-driven, the node runs one cycle per SYNC and the host records each cycle against the
+    target it ran on. With the simulator and then the host each stopped for 0.8 s mid-stream, as
+    a loaded or emulated machine pauses processes, the run exits 0 with nothing lost, and its
+    joint commands and tracking errors are those of an undisturbed run, to the last digit.
+    Paired with the target newest when it arrives, the backlog read after the simulator's pause
+    would count as errors of 0.1 m and more, and fail the run on --max-error."""
+    runs = {
+        name: _sync_run(tmp_path, name, pause)
+        for name, pause in (("calm", False), ("paused", True))
+    }
+    for name, (host, text, _) in runs.items():
+        assert host.returncode == 0, f"{name}: {text}"
+        assert "420 of 420 targets streamed" in text and "(0 lost, 0 incomplete" in text, text
+    received = [float(r["t"]) for r in runs["paused"][2]]
+    gaps = np.diff(received)
+    assert np.sum(gaps > 0.6) >= 1, gaps.max()  # the pauses fell within the stream
+    columns = [f"q{j}" for j in range(1, 7)] + ["cycle", "fault", "pos_err"]
+    calm, paused = ([[r[c] for c in columns] for r in run[2]] for run in runs.values())
+    assert len(calm) == 420 and paused == calm
+
+
 def test_host_full_run_writes_its_outputs(tmp_path):
     with SimProcess("--clock", "sync", "--duration", "0") as sim:
         r = _host_cli(

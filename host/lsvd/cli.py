@@ -10,6 +10,13 @@ is where the robot held (the controller holds once targets stop); if the robot i
 ``--resume-max`` from the next target, a paper or Zebra-0 path is moved to start from where the
 robot is, and an absolute path (a CSV) stops with exit status 6.
 
+With ``--sync`` the node runs one cycle per SYNC, on the newest target it has, so nothing is ever
+overdue: the host sends every target with its SYNC, and a host that falls behind slows the stream
+without skipping any. Each cycle is recorded against the target it ran on, the one sent before
+the oldest SYNC not yet answered (the node answers them in the order sent), however late the
+answer comes: the joint commands, the tracking error and the exit status then depend neither on
+how fast the host or the node runs nor on the load of their machine.
+
 The host reads the node's settings by SDO (``lsvd.settings``) before it starts the node, prints
 them, and reads them again after the run: any master on the bus may change them meanwhile (NMT
 pre-operational, an SDO write, NMT start), and a run during which they changed did not run with
@@ -28,6 +35,7 @@ import logging
 import math
 import sys
 import time
+from collections import deque
 from collections.abc import Callable
 from dataclasses import dataclass, field, fields
 from pathlib import Path
@@ -52,6 +60,7 @@ from .sdo import SdoError, SdoTimeoutError
 
 RATE_HZ = 140.0
 STALL_PERIODS = 5  # behind by more than this: a stall, the overdue targets are not sent
+UNANSWERED_MAX = 256  # sync mode: SYNCs awaiting their cycle that are remembered (1.8 s at 140 Hz)
 PLOT_POINTS = 20_000
 
 EXIT_CODES = {
@@ -472,6 +481,14 @@ def _follow(
     record.start = slot = time.monotonic()
     last_progress = record.start
     target = paths.Target(p0, R0, np.zeros(6))
+    # sync mode: the target in force at each SYNC not yet answered, oldest first
+    unanswered: deque[paths.Target] = deque(maxlen=UNANSWERED_MAX)
+
+    def ran_on(c: Cycle) -> paths.Target:
+        """The target cycle `c` ran on: in sync mode that of the oldest SYNC not yet answered,
+        else (or when every SYNC of ours is answered: another master's SYNC ran it) the newest."""
+        return unanswered.popleft() if unanswered else target
+
     node_stalls = host.counters.emcy_by_code.get(protocol.EMCY_LOOP_STALLED, 0)
 
     def resume(k: int, why: str) -> bool:
@@ -500,14 +517,17 @@ def _follow(
         slot += dt
         behind = time.monotonic() - slot
         if behind > 0:
-            if behind > STALL_PERIODS * dt:
+            if args.sync:
+                # the node waits for the SYNC: nothing is overdue; go on at 140 Hz from now
+                slot = time.monotonic()
+            elif behind > STALL_PERIODS * dt:
                 # stalled: the overdue targets are not sent; resume from where the robot is
                 out.stalls += 1
                 out.overdue_skipped += int(behind / dt)
                 got = host.drain(1.0)  # what the node said meanwhile, up to now
                 slot = time.monotonic()
                 for c in got:
-                    record.add(c, target)
+                    record.add(c, ran_on(c))
                 latest = got[-1] if got else latest
                 why = f"stalled for {behind:.2f} s; {int(behind / dt)} overdue targets not sent"
                 if not resume(k, why):
@@ -526,11 +546,12 @@ def _follow(
         out.streamed += 1
         if args.sync:
             host.send_sync()
+            unanswered.append(target)
         got = host.poll(dt * 0.5 if args.sync else 0.0)
         if args.sync and not got:
             out.late += 1
         for c in got:
-            record.add(c, target)
+            record.add(c, ran_on(c))
         latest = got[-1] if got else latest
         if not args.quiet and time.monotonic() - last_progress > 1.0:
             last_progress = time.monotonic()
@@ -543,12 +564,15 @@ def _follow(
                 flush=True,
             )
     # the cycles still on their way: until the node holds for want of targets (the stream has
-    # reached it), or the bus has been quiet for 0.2 s; 2 s at most
-    end = time.monotonic() + 2.0
+    # reached it), or the bus has been quiet for 0.2 s; 2 s at most. In sync mode, until every
+    # SYNC is answered, for up to the heartbeat's three periods (the node's liveness) if longer.
+    end = time.monotonic() + max(2.0, host.heartbeat_timeout if args.sync else 0.0)
     while time.monotonic() < end:
         got = host.poll(0.2)
         for c in got:
-            record.add(c, target)
+            record.add(c, ran_on(c))
+        if unanswered and host.heartbeat_state in (None, protocol.NMT_STATE_OPERATIONAL):
+            continue
         if not got or any(c.fault == ERR_TARGET_TIMEOUT for c in got):
             break
     return target
