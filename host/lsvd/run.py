@@ -1,7 +1,10 @@
 """``lsvd-run``: the main job. Starts the simulator with a socketcand server on a free loopback
 port (or on SocketCAN with ``--socketcan IFNAME``), streams the paper's path from ``lsvd-host``
 for 8 s in realtime, prints both summaries, writes out/run.csv, out/run.log (python-can log) and
-out/run.png, and stops the simulator cleanly."""
+out/run.png, and stops the simulator cleanly. With ``--sync`` (``make run SYNC=1``) the simulator
+runs one control cycle per SYNC, which the host sends after each target: the joint commands then
+do not depend on how fast or loaded the machine is, and ``make vcan-test`` runs the main job so
+inside its emulated machine."""
 
 from __future__ import annotations
 

@@ -1,8 +1,9 @@
 """Runs inside the test machine (tests/vcan/run.py boots it), chrooted in this machine's file
 system, on a real Linux SocketCAN bus: vcan0 (classic CAN) and vcan1 (CAN FD, MTU 72). Writes
 what happened to build/vm/inside.json and the logs beside it; run.py judges. Timing inside an
-emulated machine means nothing: everything here runs in `--clock sync` except `make run`, and
-only behaviour is recorded.
+emulated machine means nothing, and the machine running the emulator may be loaded: everything
+here runs in `--clock sync`, one control cycle per SYNC, so that what is recorded (exit codes,
+counts, joint commands) is the same however fast the emulator runs. Each step runs once.
 
     .venv/bin/python tests/vcan/inside.py
 """
@@ -11,6 +12,7 @@ from __future__ import annotations
 
 import json
 import os
+import shutil
 import signal
 import subprocess
 import sys
@@ -24,6 +26,9 @@ ROOT = Path(__file__).resolve().parents[2]
 OUT = ROOT / "build" / "vm"
 SIM = str(ROOT / "build" / "lsvd-sim")
 HOST = [str(ROOT / ".venv" / "bin" / "python"), "-m", "lsvd.cli"]
+# The node's heartbeat period, ms, for every simulator and host here: the host declares the link
+# lost after three silent periods, and the emulator pauses processes for hundreds of ms at times
+HEARTBEAT_MS = "1000"
 RESULT: dict = {}
 
 
@@ -32,7 +37,7 @@ def sh(*cmd: str) -> str:
 
 
 def start_sim(*args: str) -> Simulator:
-    return Simulator(list(args), sim=SIM)
+    return Simulator([*args, "--heartbeat-ms", HEARTBEAT_MS], sim=SIM)
 
 
 def stop(sim: Simulator) -> dict:
@@ -42,8 +47,9 @@ def stop(sim: Simulator) -> dict:
 
 
 def host(*args: str, timeout: float = 600) -> dict:
+    bus = ["-i", "socketcan", "-c", "vcan0"]
     r = subprocess.run(
-        [*HOST, "run", "-i", "socketcan", "-c", "vcan0", "--quiet", *args],
+        [*HOST, "run", *bus, "--quiet", "--heartbeat-ms", HEARTBEAT_MS, *args],
         capture_output=True,
         text=True,
         timeout=timeout,
@@ -135,6 +141,8 @@ def two_nodes() -> dict:
                 "-c",
                 "vcan0",
                 "--quiet",
+                "--heartbeat-ms",
+                HEARTBEAT_MS,
                 "--sync",
                 "--node-id",
                 str(n),
@@ -160,27 +168,28 @@ def two_nodes() -> dict:
 
 
 def make_run() -> dict:
-    """The README's `make run SOCKETCAN=vcan0`, in realtime inside the emulator: the emulated CPU
-    takes both processes away for hundreds of milliseconds at times, so the heartbeat the host
-    waits for is 1 s here (lost after 3 s) instead of 100 ms. When the machine running the
-    emulator is loaded, the host can still fall so far behind in realtime that the run (rightly)
-    fails on its tracking error; a failed run is tried once more, and both are recorded (run.py
-    prints the first when the second passed)."""
-    attempts = []
-    for _ in range(2):
-        r = subprocess.run(
-            ["make", "run", "SOCKETCAN=vcan0", "HEARTBEAT_MS=1000"],
-            capture_output=True,
-            text=True,
-            timeout=900,
-            cwd=ROOT,
-        )
-        attempts.append(
-            {"exit": r.returncode, "stdout": r.stdout[-4000:], "stderr": r.stderr[-4000:]}
-        )
-        if r.returncode == 0:
-            break
-    return {**attempts[-1], "attempts": attempts}
+    """The README's main job, `make run`, on SocketCAN and SYNC-driven: `make run SOCKETCAN=vcan0
+    SYNC=1` (lsvd-run --sync), the paper's path for 8 s of path time, 1120 cycles. The host sends
+    a SYNC per target and the node runs one cycle per SYNC, so its joint commands depend on the
+    frames alone, not on how fast the emulator runs or how loaded its machine is; run.py compares
+    them with the same run over socketcand on its own machine. The host records each cycle
+    against the target it ran on, however late its answer comes (lsvd.cli), so its tracking error
+    and exit status are exact too; what it still measures in wall time is the node's liveness,
+    three silent heartbeat periods (HEARTBEAT_MS). The realtime main job is tested on the host
+    machine (`make run`, tests/)."""
+    made = ROOT / "out" / "run.csv"  # what `make run` writes; a stale one must not be compared
+    made.unlink(missing_ok=True)
+    (OUT / "make-run.csv").unlink(missing_ok=True)
+    r = subprocess.run(
+        ["make", "run", "SOCKETCAN=vcan0", "SYNC=1", f"HEARTBEAT_MS={HEARTBEAT_MS}"],
+        capture_output=True,
+        text=True,
+        timeout=1200,
+        cwd=ROOT,
+    )
+    if made.exists():
+        shutil.copy(made, OUT / "make-run.csv")
+    return {"exit": r.returncode, "stdout": r.stdout[-4000:], "stderr": r.stderr[-4000:]}
 
 
 def main() -> int:

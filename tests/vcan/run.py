@@ -3,10 +3,14 @@ AF_CAN, so a virtual machine provides one: QEMU (TCG, no KVM needed) boots Debia
 (the linux-image package, fetched with `apt-get download` and unpacked, not installed) with a
 busybox initramfs; the guest loads can, can-raw, can-dev and vcan, mounts this machine's file
 system over 9p and runs tests/vcan/inside.py chrooted in it. Then this script judges what
-happened, beside a reference run over socketcand on this machine, and writes
+happened, beside reference runs over socketcand on this machine, and writes
 build/vm/report.json. Exits 1 when a check fails, 2 when the machine cannot be prepared.
 
-Checked (behaviour only: timing inside an emulated machine means nothing):
+Checked once each, with no second try: behaviour only, every step SYNC-driven, so that the
+verdict depends neither on the emulator's speed nor on the load of the machine running it (but
+for the host's liveness watchdogs, in wall time and generous: inside.py's make_run). Timing
+inside an emulated machine means nothing; the realtime main job is tested on this machine, by
+`make run` and tests/. The checks:
   - the main job over SocketCAN in --clock sync: 0 lost cycles, and joint commands bit-identical
     to the same SYNC-driven run over socketcand;
   - candump -L logged the run, and every frame of the log decodes with the project's DBC, but
@@ -15,8 +19,8 @@ Checked (behaviour only: timing inside an emulated machine means nothing):
   - cansend's remote, extended, wrong-length, error and CAN FD frames are each counted and
     refused as the hardening table says;
   - nodes 1 and 2 on one bus, each driven by its own host: no cross-talk;
-  - `make run SOCKETCAN=vcan0` works (in realtime: a run the loaded emulator made fall behind
-    is tried once more, and the first try printed).
+  - the README's `make run`, as `make run SOCKETCAN=vcan0 SYNC=1`: exit 0, 0 lost cycles, and
+    its joint commands bit-identical to the same SYNC-driven `lsvd-run --sync` over socketcand.
 """
 
 from __future__ import annotations
@@ -174,6 +178,43 @@ def socketcand_reference() -> list[list[str]]:
     return _commands(VM / "sync-socketcand.csv")
 
 
+def make_run_reference() -> list[list[str]]:
+    """`make run SYNC=1` over socketcand on this machine: lsvd-run --sync, as the Makefile runs
+    it, its output under build/vm/run-reference."""
+    out = VM / "run-reference"
+    r = subprocess.run(
+        [
+            str(ROOT / ".venv" / "bin" / "lsvd-run"),
+            "--sim",
+            str(ROOT / "build" / "lsvd-sim"),
+            "--out",
+            str(out),
+            "--sync",
+        ],
+        capture_output=True,
+        text=True,
+        timeout=300,
+        cwd=ROOT,
+    )
+    if r.returncode != 0:
+        raise AssertionError(f"the socketcand reference of make run failed: {r.stdout}{r.stderr}")
+    return _commands(out / "run.csv")
+
+
+def _same_commands(path: Path, reference) -> object:
+    """True when the host CSV at `path` holds exactly the commands `reference()` returns; else
+    what differs (the check's value in report.json)."""
+    if not path.exists():
+        return f"{path.name} was not written"
+    got, want = _commands(path), reference()
+    if got == want:
+        return True
+    if len(got) != len(want):
+        return f"{len(got)} commands, the reference {len(want)}"
+    first = next(k for k, (a, b) in enumerate(zip(got, want, strict=True)) if a != b)
+    return f"first difference at row {first + 1}: {got[first]} against {want[first]}"
+
+
 def _commands(path: Path) -> list[list[str]]:
     """The joint commands of a host CSV, as written (exact decimal text of each float)."""
     import csv
@@ -232,13 +273,11 @@ def judge(inside: dict) -> dict:
         "0 conflicting" in h["stdout"] for h in two["hosts"]
     ) or [h["stdout"] for h in two["hosts"]]
     run = inside["make_run"]
-    checks["make_run_socketcan_exit_0"] = run["exit"] == 0 or run
-    if run["exit"] == 0 and len(run.get("attempts", [])) > 1:
-        first = run["attempts"][0]
-        print(
-            f"vcan-test: note: make run SOCKETCAN=vcan0 passed on its second try; the first "
-            f"exited {first['exit']}:\n{first['stdout'][-1500:]}{first['stderr'][-1500:]}"
-        )
+    checks["make_run_sync_exit_0"] = run.get("exit") == 0 or run
+    checks["make_run_sync_0_lost"] = "(0 lost, 0 incomplete" in run.get("stdout", "") or run
+    checks["make_run_sync_bit_identical_to_socketcand"] = _same_commands(
+        VM / "make-run.csv", make_run_reference
+    )
     return checks
 
 
