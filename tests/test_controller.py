@@ -216,6 +216,43 @@ def test_the_commanded_twist_is_j_qdot(robot):
     assert (False, False, False) in met, met
 
 
+def test_next_path_point_steps_by_the_inverse_not_the_transpose():
+    """docs/errata.md#e9: next_path_point computes next_angle = current_angle + J+(q) (xdot_d +
+    K e) dt, J+ the local SVD inverse (the exact inverse outside the singular regions), where the
+    paper prints J^T(q). One step of the controller (double build; the irb2000's geometry with
+    accelerations high enough, and the Cartesian limits off, for nothing else to shape the
+    step) toward a streamed target 1 cm and 0.05 rad from the tool with a feed-forward twist,
+    against numpy: J from the reference kinematics, e = [p_d - p; 1/2 (n x n_d + s x s_d +
+    a x a_d)], K = 20, dt = 1/140. The step is J^-1 (xdot_d + K e) dt, and the tool moves by
+    (xdot_d + K e) dt; J^T (xdot_d + K e) dt is another step, which moves the tool elsewhere."""
+    l1, l2, l3, l5 = ref.PRESET_LENGTHS["irb2000"]
+    robot = Robot.pks(l1, l2, l3, l5, qddot_max=[1e5] * 6)
+    c = Controller(robot, scenario="stream", precision="float64", **NO_TOOL_LIMITS)
+    q = REGULAR_Q
+    fr = ref.skeleton("irb2000", q)
+    np.testing.assert_allclose(kernel.forward(robot, q)[:3, 3], fr["o6"], atol=1e-12)
+    p, R = fr["o6"], fr["R"]
+    turn = np.array([0.03, -0.02, 0.035])  # 0.05 rad about a fixed axis, as a rotation matrix
+    angle = np.linalg.norm(turn)
+    k = np.array([[0, -turn[2], turn[1]], [turn[2], 0, -turn[0]], [-turn[1], turn[0], 0]])
+    k /= angle
+    R_d = (np.eye(3) + np.sin(angle) * k + (1 - np.cos(angle)) * k @ k) @ R
+    p_d = p + np.array([0.006, -0.005, 0.006])
+    xdot_d = np.array([0.02, 0.01, -0.03, 0.05, -0.02, 0.04])
+    assert c.set_target(p_d, R_d, xdot_d) == C.OK
+    code, nxt = c.step(q)
+    assert code == C.OK and c.status.regions == 0 and c.status.limited == 0
+    e_o = 0.5 * sum(np.cross(R[:, i], R_d[:, i]) for i in range(3))
+    xdot = xdot_d + 20.0 * np.concatenate([p_d - p, e_o])
+    J = ref.jacobian("irb2000", q)
+    inverse_step = np.linalg.solve(J, xdot) * DT
+    transpose_step = J.T @ xdot * DT
+    np.testing.assert_allclose(nxt - q, inverse_step, rtol=1e-9, atol=1e-13)
+    np.testing.assert_allclose(J @ (nxt - q), xdot * DT, rtol=1e-9, atol=1e-13)
+    assert np.linalg.norm(transpose_step - inverse_step) > 0.5 * np.linalg.norm(inverse_step)
+    assert np.linalg.norm(J @ transpose_step - xdot * DT) > 0.5 * np.linalg.norm(xdot * DT)
+
+
 def test_speed_and_step_limits_bound_every_joint():
     # joint accelerations high enough for the first step from rest to reach the speed limits
     zebra = kernel.limits("zebra0")

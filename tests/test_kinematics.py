@@ -85,6 +85,34 @@ def test_eq_11_with_errata():
         np.testing.assert_allclose(kernel.wrist_jacobian("irb2000", q)[:3, :3], J11, atol=1e-12)
 
 
+def test_alpha_is_element_3_2_of_j11():
+    """docs/errata.md#e7: alpha = l2 c2 + l3bar c23 (with #e1) is the (3,2) element of J11, not
+    the (2,3)th. J11 = d o4 / d(q1, q2, q3) (eq. 4), here by central differences of the wrist
+    centre of the numpy skeleton: of its nine elements, only (3,2) equals alpha at every sampled
+    configuration; the (2,3)th is -l3bar c1 s23. The firmware's J11 has alpha at (3,2) too."""
+    rng = np.random.default_rng(5)
+    _, l2, l3, _ = ref.PRESET_LENGTHS["irb2000"]
+    qs = ref.random_q("irb2000", rng, 200)
+    h = 1e-6
+    J11 = np.empty((len(qs), 3, 3))
+    for n, q in enumerate(qs):
+        for i in range(3):
+            dq = np.zeros(6)
+            dq[i] = h
+            plus, minus = ref.skeleton("irb2000", q + dq), ref.skeleton("irb2000", q - dq)
+            J11[n, :, i] = (plus["o4"] - minus["o4"]) / (2 * h)
+    alpha = l2 * np.cos(qs[:, 1]) + l3 * np.cos(qs[:, 1] + qs[:, 2])
+    off = np.max(np.abs(J11 - alpha[:, None, None]), axis=0)  # per element, over the samples
+    assert [tuple(ij) for ij in np.argwhere(off < 1e-7)] == [(2, 1)], off
+    assert off[1, 2] > 0.5  # the (2,3)th is no alpha anywhere near
+    np.testing.assert_allclose(
+        J11[:, 1, 2], -l3 * np.cos(qs[:, 0]) * np.sin(qs[:, 1] + qs[:, 2]), atol=1e-8
+    )
+    firmware = kernel.wrist_jacobian("irb2000", qs)[:, :3, :3]
+    np.testing.assert_allclose(firmware[:, 2, 1], alpha, atol=1e-12)
+    np.testing.assert_allclose(firmware, J11, atol=1e-8)
+
+
 @pytest.mark.parametrize("precision", ["float32", "float64"])
 def test_float_build_is_float(precision):
     """The float32 build really computes in single precision (its error is ~1e-7, not 1e-16)."""

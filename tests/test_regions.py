@@ -196,3 +196,37 @@ def test_elbow_restricted_refuses_the_elbow_region(robot):
     qdot, status = kernel.lsvd_solve(robot, q, np.ones(6), method="lsvd-elbow-restricted")
     assert status == kernel.ERR_ELBOW_RESTRICTED
     np.testing.assert_array_equal(qdot, 0.0)
+
+
+def test_the_irb2000_range_of_q3_keeps_the_elbow_region_out():
+    """docs/errata.md#e8: the robot that eliminates the elbow singularity by restricting a joint,
+    for which the paper counts 48 flops, is the ABB IRb 2000 (printed once "IRb-200"). The
+    irb2000 preset restricts q3 so (-163 to -17 degrees): at its ends and everywhere between,
+    1 - |c3| stays above eps (numpy), and the elbow-restricted method (eq. 14, the 48 flops of
+    test_flops::test_counts_are_the_expected_branches) solves every configuration of the
+    preset's joint ranges, outside the elbow region, with the exact inverse (numpy) where the
+    shoulder and the wrist are regular too. The zebra0 preset, q3 within +-170 degrees, is not
+    restricted: the same method meets the elbow region there and refuses it."""
+    lim = kernel.limits("irb2000")
+    lo, hi = lim["q_min"], lim["q_max"]
+    q3 = np.linspace(lo[2], hi[2], 20_001)
+    assert np.all(1.0 - np.abs(np.cos(q3)) > EPS), np.degrees([lo[2], hi[2]])
+    rng = np.random.default_rng(25)
+    qs = rng.uniform(lo, hi, size=(5000, 6))
+    qs[:2, 2] = lo[2], hi[2]
+    xdot = rng.normal(size=(5000, 6))
+    qdot, status = kernel.lsvd_solve("irb2000", qs, xdot, method="lsvd-elbow-restricted")
+    assert np.all(status >= 0) and not np.any(status & kernel.REGION_ELBOW)
+    exact = 0
+    for q, x, got, regions in zip(qs, xdot, qdot, status, strict=True):
+        r = ref.regions("irb2000", q)
+        assert r["elbow"] > EPS
+        if regions == 0 and r["shoulder"] > EPS + 1e-3 and r["wrist"] > EPS + 1e-3:
+            want = np.linalg.solve(ref.jacobian("irb2000", q), x)
+            np.testing.assert_allclose(got, want, rtol=1e-9, atol=1e-12 * np.linalg.norm(want))
+            exact += 1
+    assert exact > 3000, exact
+    zebra = kernel.limits("zebra0")
+    qz = rng.uniform(zebra["q_min"], zebra["q_max"], size=(5000, 6))
+    _, zstatus = kernel.lsvd_solve("zebra0", qz, xdot, method="lsvd-elbow-restricted")
+    assert np.sum(zstatus == kernel.ERR_ELBOW_RESTRICTED) > 100

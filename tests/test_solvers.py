@@ -51,11 +51,61 @@ def test_lsvd_equals_numpy_solve_outside_regions(robot, precision, method):
     assert rel.max() <= REL_TOL[precision]
 
 
+def eq15_printed(c5: float, s5: float) -> np.ndarray:
+    """Eq. (15) as printed: (J22^T J22)^-1 outside the wrist region, in the paper's words."""
+    return np.array([[1 / s5, 0.0, -c5 / s5], [0.0, 1.0, 0.0], [c5 / s5, 0.0, 1 / s5]])
+
+
+def eq15_corrected(c5: float, s5: float) -> np.ndarray:
+    """Eq. (15) as docs/errata.md#e3 corrects it."""
+    return np.array([[1.0, 0.0, -c5], [0.0, s5**2, 0.0], [-c5, 0.0, 1.0]]) / s5**2
+
+
+@pytest.mark.parametrize("robot", ["irb2000", "zebra0"])
+def test_eq_15_printed_and_corrected_against_the_wrist_inverse(robot):
+    """docs/errata.md#e3: J22 = [z3 z4 z5] of the numpy skeleton gives J22^T J22 =
+    [[1, 0, c5], [0, 1, 0], [c5, 0, 1]] (paper, 2.3), and numpy's inverse of it is the
+    corrected eq. (15) outside the wrist region. The printed matrix is not that inverse: its
+    (1,1) and (3,3) are 1/s5, its (1,3) -c5/s5 and its (3,1) +c5/s5 where 1/s5^2, -c5/s5^2 and
+    -c5/s5^2 are needed, so it is not even symmetric; it is right only at q5 = pi/2 (c5 = 0,
+    s5 = 1), where both are the identity, and its error grows with the distance from there."""
+    rng = np.random.default_rng(14)
+    qs = ref.random_q(robot, rng, 2000)
+    qs = qs[np.abs(np.cos(qs[:, 4])) < 1 - ref.EPS]  # outside the wrist region, where (15) is used
+    assert len(qs) > 1500
+    corrected_worst, printed_least = 0.0, np.inf
+    for q in qs:
+        c5, s5 = np.cos(q[4]), np.sin(q[4])
+        J22 = ref.jacobian(robot, q, about="o4")[3:, 3:]
+        M = J22.T @ J22
+        np.testing.assert_allclose(M, [[1, 0, c5], [0, 1, 0], [c5, 0, 1]], atol=1e-14)
+        inverse = np.linalg.inv(M)
+        scale = np.abs(inverse).max()
+        corrected = np.abs(eq15_corrected(c5, s5) - inverse).max() / scale
+        printed = np.abs(eq15_printed(c5, s5) - inverse).max() / scale
+        corrected_worst = max(corrected_worst, corrected)
+        # how far q5 is from pi/2, where the printed matrix happens to be right
+        away = np.hypot(c5, 1.0 - s5)
+        assert printed > 0.2 * away, (q[4], printed, away)
+        if away > 0.05:
+            printed_least = min(printed_least, printed)
+    print(f"{robot}: corrected within {corrected_worst:.1e}, printed off by {printed_least:.3f}")
+    assert corrected_worst < 1e-13
+    assert printed_least > 0.01
+    # q5 = pi/2: both are the identity; q5 = -pi/2: the printed one is diag(-1, 1, -1)
+    np.testing.assert_array_equal(eq15_printed(0.0, 1.0), np.eye(3))
+    np.testing.assert_array_equal(eq15_corrected(0.0, 1.0), np.eye(3))
+    np.testing.assert_array_equal(eq15_printed(0.0, -1.0), np.diag([-1.0, 1.0, -1.0]))
+    np.testing.assert_array_equal(eq15_corrected(0.0, -1.0), np.eye(3))
+    assert np.abs(eq15_printed(0.5, np.sqrt(0.75)) - eq15_printed(0.5, np.sqrt(0.75)).T).max() > 1
+
+
 def eq17(J: np.ndarray, xdot: np.ndarray, eps: float) -> np.ndarray:
-    """Eq. (17) with numpy's SVD; lambda^2 from eq. (16) and docs/errata.md#e6."""
+    """Eq. (17) with numpy's SVD; lambda^2 from eq. (16) with sigma_min^2 as the paper defines it,
+    the smallest eigenvalue of J^T J (numpy's eigvalsh; docs/errata.md#e6)."""
     U, s, Vt = np.linalg.svd(J)
-    smin = s.min()
-    lam2 = 0.0 if smin >= eps else eps**2 - smin**2
+    smin2 = np.linalg.eigvalsh(J.T @ J).min()
+    lam2 = 0.0 if smin2 >= eps**2 else eps**2 - smin2
     return Vt.T @ ((s / (s**2 + lam2)) * (U.T @ xdot))
 
 
