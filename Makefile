@@ -17,7 +17,7 @@ FW_OBJ_F32 := $(patsubst firmware/src/%.c,$(BUILD)/f32/%.o,$(FW_SRC))
 FW_OBJ_F64 := $(patsubst firmware/src/%.c,$(BUILD)/f64/%.o,$(FW_SRC))
 FLOP_SRC := firmware/src/robot.c firmware/src/kinematics.c firmware/src/pose.c firmware/src/lsvd.c \
             firmware/src/controller.c firmware/src/config_check.c firmware/src/path.c \
-            firmware/src/reference.c firmware/src/servo.c
+            firmware/src/reference.c firmware/src/servo.c firmware/src/solve.c
 
 SIM_SRC := $(wildcard sim/*.c)
 SIM_HDR := $(wildcard sim/*.h)
@@ -200,8 +200,10 @@ host/lsvd/.built: $(FW_SRC) $(FW_HDR) host/lsvd/_build.py \
 
 build: firmware $(BUILD)/lsvd-sim $(BUILD)/lsvd-flops $(BUILD)/bench/bench-f32 ctest host/lsvd/.built
 
-flops: $(BUILD)/lsvd-flops
-	./$(BUILD)/lsvd-flops
+# The flop counts (firmware/tools/flops.cpp), written into docs/algorithm.md and README.md
+# (host/lsvd/flops.py); exit status 3, after writing, while a whole cycle is above its goal.
+flops: $(BUILD)/lsvd-flops venv
+	$(PY) -m lsvd.flops --exe $(BUILD)/lsvd-flops --docs
 
 test: build
 	$(PY) -m pytest -q

@@ -6,6 +6,8 @@ import json
 import subprocess
 
 import pytest
+from lsvd import docblock
+from lsvd import flops as flops_doc
 
 # The paper's figures (docs/paper.md, flop rules); the SCARA outside-the-regions case has no
 # printed figure and is bounded by its worst case.
@@ -20,19 +22,21 @@ PAPER = {
 
 @pytest.fixture(scope="module")
 def flops(root):
+    """lsvd-flops with its defaults, as `make flops` runs it (the docs are written from that)."""
     proc = subprocess.run(
-        [str(root / "build" / "lsvd-flops"), "--samples", "50000"],
-        capture_output=True,
-        text=True,
-        check=False,
+        [str(root / "build" / "lsvd-flops")], capture_output=True, text=True, check=False
     )
     return proc
 
 
-def test_no_count_exceeds_the_paper(flops):
+@pytest.fixture(scope="module")
+def result(flops):
+    return json.loads(flops.stdout.strip().splitlines()[-1])
+
+
+def test_no_count_exceeds_the_paper(flops, result):
     """Exit 0 when every count is within the paper's and every cycle within its goal, 3 when
     only a cycle is above its goal (the tool fails on it, as the goal asks; never 1 here)."""
-    result = json.loads(flops.stdout.strip().splitlines()[-1])
     rows = [ln.split() for ln in flops.stdout.splitlines() if ln.startswith("cycle ")]
     assert rows[0][-1] == "goal"  # the header: the goal is the last numeric column
     above = [r[1] for r in rows if r[1] != "robot" and int(r[2]) > int(r[8])]
@@ -45,9 +49,8 @@ def test_no_count_exceeds_the_paper(flops):
     assert result["exceeds_paper"] is False
 
 
-def test_counts_are_the_expected_branches(flops):
+def test_counts_are_the_expected_branches(flops, result):
     """The PKS meets the paper exactly; the SCARA's C2 is 2, not the printed 3 (errata.md#e5)."""
-    result = json.loads(flops.stdout.strip().splitlines()[-1])
     assert result["pks_worst"] == 54
     assert result["pks_elbow_restricted"] == 48
     lines = [ln.split() for ln in flops.stdout.splitlines() if ln.startswith("scara ")]
@@ -55,22 +58,34 @@ def test_counts_are_the_expected_branches(flops):
     assert c2 == {2}
 
 
-def test_the_docs_table_is_what_the_tool_counts(root, flops):
-    """Every row of the flop table in docs/algorithm.md is a row the tool printed."""
-    counted = {}
+def test_the_docs_are_what_the_tool_counts(result):
+    """Every block `make flops` writes (the tables and figures of docs/algorithm.md and the
+    README's) is what a fresh count renders: a change of the firmware that changes a count makes
+    this fail until `make flops` is run."""
+    written = flops_doc.blocks(result)
+    assert len(written) == len(flops_doc.BLOCKS) + 1
+    for (path, name), text in written.items():
+        assert docblock.extract(path, name) == text, f"{path.name}: block {name} is stale"
+
+
+def test_the_json_is_what_the_tool_prints(flops, result):
+    """The docs are rendered from the JSON; it holds what the tool's tables print."""
+    printed = {}
+    presets = flops_doc.presets(result)
     for ln in flops.stdout.splitlines():
         cols = ln.split()
-        if len(cols) >= 7 and cols[3:7] and all(c.isdigit() for c in cols[3:7]):
-            counted[(cols[0], cols[1], cols[2])] = tuple(int(c) for c in cols[3:7])
-    text = (root / "docs" / "algorithm.md").read_text()
-    table = text[text.index('<a id="flops">') :].split("\n\n|", 1)[1].split("\n\n", 1)[0]
-    rows = [r.strip("|").split("|") for r in ("|" + table).splitlines()[2:]]
-    assert len(rows) >= 10
-    for cells in rows:
-        robot, method, regions = (c.strip() for c in cells[:3])
-        key = regions.replace("(worst)", "").replace(" ", "")
-        shown = tuple(int(c.strip().strip("*")) for c in cells[3:7])
-        assert counted[(robot, method, key)] == shown, (robot, method, regions)
+        if len(cols) >= 7 and cols[0] in presets and all(c.isdigit() for c in cols[3:7]):
+            printed[(cols[0], cols[1], cols[2])] = [int(c) for c in cols[3:7]]
+    branches = {(b["robot"], b["method"], b["regions"]): b for b in result["branches"]}
+    assert set(printed) == set(branches)
+    for key, b in branches.items():
+        assert printed[key] == [*b["c"], b["total"]], key
+        assert b["total"] == sum(b["c"]) and not b["varies"], key
+    for robot, cells in _printed(flops, "call").items():
+        if robot in result["calls"]:
+            shown = [c.split("-") for c in cells]
+            want = [result["calls"][robot][r] for r in presets]
+            assert [[int(x) for x in (c if len(c) == 2 else c * 2)] for c in shown] == want
 
 
 def test_counter_detects_an_excess(root, tmp_path):
@@ -93,6 +108,7 @@ def test_counter_detects_an_excess(root, tmp_path):
             "path.c",
             "reference.c",
             "servo.c",
+            "solve.c",
         )
     ] + [tmp_path / "lsvd.c"]
     subprocess.run(
@@ -126,12 +142,11 @@ def test_help_and_bad_arguments(root):
     assert bad.returncode == 2 and "unknown argument" in bad.stderr
 
 
-def test_the_whole_cycle_is_counted_for_every_preset(flops):
+def test_the_whole_cycle_is_counted_for_every_preset(flops, result):
     """The cycle of every preset is counted (its kinematics, error, shaping, inverse, limits)
     with the structured kinematics and with the generic ones, run for run: the structured
     kinematics cost less than a ninth of the product of exponentials, and the worst cycle is
     cheaper by just that."""
-    result = json.loads(flops.stdout.strip().splitlines()[-1])
     rows = [ln.split() for ln in flops.stdout.splitlines() if ln.startswith("cycle ")]
     table = {
         r[1]: [int(x) for x in (r[2], r[4], r[5], r[6], r[8])] for r in rows if r[1] != "robot"
@@ -155,81 +170,63 @@ def test_the_whole_cycle_is_counted_for_every_preset(flops):
         ) == (worst > goal)
 
 
-def _printed(flops, prefix: str) -> dict[str, list[str]]:
-    """The tool's rows that start with `prefix`, by robot: the cells after the name."""
-    return {
-        r[1]: r[2:]
-        for r in (ln.split() for ln in flops.stdout.splitlines() if ln.startswith(prefix + " "))
-        if r[1] != "robot"
-    }
-
-
-def _doc_rows(root, header: str) -> list[list[str]]:
-    """The body rows of the docs/algorithm.md table whose header starts with `header`."""
-    text = (root / "docs" / "algorithm.md").read_text()
-    table = text[text.index(header) :].split("\n\n", 1)[0]
-    return [[c.strip() for c in r.strip("|").split("|")] for r in table.splitlines()[2:]]
-
-
-def test_the_cycle_table_is_what_the_tool_counts(root, flops):
-    """Every row of the whole-cycle table in docs/algorithm.md is what the tool printed."""
+def test_the_cycle_counts_are_consistent(flops, result):
+    """The whole-cycle counts the tool prints are its JSON's, and bound one another: the cycle up
+    to its joint bounds costs more than its kinematics and at most the whole cycle."""
     printed = {
         robot: [int(x) for x in cells[:7]] for robot, cells in _printed(flops, "cycle").items()
     }
-    text = (root / "docs" / "algorithm.md").read_text()
-    table = text[text.index('<a id="cycle">') :].split("\n\n|", 1)[1].split("\n\n", 1)[0]
-    rows = [[c.strip() for c in r.strip("|").split("|")] for r in ("|" + table).splitlines()[2:]]
-    assert {r[0] for r in rows} == set(printed)
-    result = json.loads(flops.stdout.strip().splitlines()[-1])
-    for r in rows:
-        assert [int(c) for c in r[1:8]] == printed[r[0]], r[0]
-        worst, mean, kinematics, _, _, through_joints = printed[r[0]][:6]
-        assert through_joints == result[f"cycle_{r[0]}_through_joints"], r[0]
-        # the cycle up to its joint bounds: more than its kinematics, at most the whole cycle
-        assert kinematics < through_joints <= worst and mean <= worst, r[0]
+    assert set(printed) == set(flops_doc.presets(result))
+    for robot, (worst, mean, kinematics, generic, generic_kin, through, goal) in printed.items():
+        assert worst == result[f"cycle_{robot}_max"]
+        assert mean == round(result[f"cycle_{robot}_mean"])
+        assert kinematics == result[f"cycle_{robot}_kinematics"]
+        assert generic == result[f"cycle_{robot}_generic_max"]
+        assert generic_kin == result[f"cycle_{robot}_generic_kinematics"]
+        assert through == result[f"cycle_{robot}_through_joints"]
+        assert goal == result[f"cycle_{robot}_goal"]
+        assert kinematics < through <= worst and mean <= worst, robot
+    methods = {m["method"]: m for m in result["cycle_methods"]}
+    assert methods["lsvd"]["max"] == result["cycle_irb2000_max"]
+    assert methods["lsvd"]["mean"] == result["cycle_irb2000_mean"]
 
 
-def test_the_phase_table_is_what_the_tool_counts(root, flops):
-    """The table of where the cycle's flops go (docs/algorithm.md) is what the tool printed, and
-    its phases agree with the tool's other counts: the kinematics inside the cycle cost exactly
-    what the pose alone costs at the home pose (no branch on the configuration in them, the
-    region tests included), the inverse at most the kernel's worst case and v_w."""
+def test_the_phases_are_consistent(flops, result):
+    """Where the cycle's flops go: the tool's table is its JSON's, and the phases agree with its
+    other counts: the kinematics inside the cycle cost exactly what the pose alone costs at the
+    home pose and on random configurations (no branch on the configuration in them, the region
+    tests included), the inverse at most the kernel's worst case and v_w, and the phases' means
+    add up to the cycle's."""
     printed = {
         robot: [[int(x) for x in cell.split("/")] for cell in cells]
         for robot, cells in _printed(flops, "phase").items()
     }
-    result = json.loads(flops.stdout.strip().splitlines()[-1])
-    rows = _doc_rows(root, "| robot | reading |")
     presets = {"irb2000", "zebra0", "scara", "puma560", "irb140", "kr5"}
-    assert {r[0] for r in rows} == set(printed) == presets
-    for r in rows:
-        assert [[int(x) for x in c.split("/")] for c in r[1:]] == printed[r[0]], r[0]
+    assert set(printed) == presets
     for robot, phases in printed.items():
+        json_phases = result[f"phases_{robot}"]
+        assert [[round(m), x] for m, x in json_phases] == phases, robot
         kinematics, inverse = phases[1], phases[5]
         home = result[f"cycle_{robot}_kinematics"]
         assert kinematics[0] == kinematics[1] == home, robot
+        assert result["calls"]["lsvd_pose_eval"][robot] == [home, home], robot
         kernel = result.get(f"{robot}_worst", result["scara_worst"])
         assert 0 < inverse[0] <= inverse[1] <= kernel + 12, robot  # v_w: 12 flops
         assert all(largest <= result[f"cycle_{robot}_max"] for _, largest in phases)
+        assert sum(m for m, _ in json_phases) == pytest.approx(
+            result[f"cycle_{robot}_mean"], abs=0.01
+        )
 
 
-def test_the_lean_cycle_table_is_what_the_tool_counts(root, flops):
-    """The table of the exact cycles (docs/algorithm.md: no singular region, no limit acting) is
-    what the tool printed; there are such cycles on every preset's bent-wrist path, their median
-    is at most their largest, which is at most the path's worst, and an exact cycle costs no more
-    than a cycle of the default path at its worst."""
+def test_the_lean_cycles_are_consistent(flops, result):
+    """The exact cycles (no singular region, no limit acting): the tool's table is its JSON's;
+    there are such cycles on every preset's bent-wrist path, their median is at most their
+    largest, which is at most the path's worst, and an exact cycle costs no more than a cycle of
+    the default path at its worst."""
     printed = {
         robot: [int(x) for x in cells[:5]] for robot, cells in _printed(flops, "lean").items()
     }
-    result = json.loads(flops.stdout.strip().splitlines()[-1])
-    rows = _doc_rows(root, "| robot | exact cycles |")
-    assert (
-        {r[0] for r in rows}
-        == set(printed)
-        == {"irb2000", "zebra0", "scara", "puma560", "irb140", "kr5"}
-    )
-    for r in rows:
-        assert [int(c) for c in r[1:]] == printed[r[0]], r[0]
+    assert set(printed) == {"irb2000", "zebra0", "scara", "puma560", "irb140", "kr5"}
     for robot, (exact, median, largest, path_max, goal) in printed.items():
         lean = result[f"lean_{robot}"]
         assert (lean["exact"], lean["median"], lean["max"], lean["path_max"]) == (
@@ -241,3 +238,34 @@ def test_the_lean_cycle_table_is_what_the_tool_counts(root, flops):
         assert exact > 0 and 0 < median <= largest <= path_max, robot
         assert largest <= result[f"cycle_{robot}_max"], robot
         assert goal == result[f"cycle_{robot}_goal"], robot
+
+
+def test_the_calls_agree_with_the_other_counts(result):
+    """The flops per call (docs/algorithm.md#calls) agree with the kernel's table and with one
+    another: the inverse is the kernel's worst branch and v_w at most, lsvd_solve is the pose's
+    factors, the parameters and the inverse, and the generic pose the frames and the factors
+    and the levers."""
+    calls = result["calls"]
+    for robot in flops_doc.presets(result):
+        kernel = result.get(f"{robot}_worst", result["scara_worst"])
+        vw = {b["vw"] for b in result["branches"] if b["robot"] == robot}
+        assert calls["lsvd_inverse"][robot][1] == kernel + max(vw), robot
+        lo, hi = calls["lsvd_solve"][robot]
+        factors = calls["lsvd_pose_eval_factors"][robot][0]
+        params = result["calls_any_robot"]["lsvd_params_init"][0]
+        inverse = calls["lsvd_inverse"][robot]
+        assert (lo, hi) == (factors + params + inverse[0], factors + params + inverse[1]), robot
+        frames, factorise = calls["lsvd_frames_eval"][robot][0], calls["lsvd_factorise"][robot][0]
+        assert frames + factorise <= calls["lsvd_pose_eval_generic"][robot][0], robot
+        for name in ("lsvd_dlsi_inverse", "lsvd_pinv_inverse", "lsvd_wdls_inverse"):
+            assert calls[name][robot][0] > calls["lsvd_svd6"][robot][0], (name, robot)
+    assert sum(result["svd6_not_converged"].values()) <= 0.01 * 6 * result["calls_samples"]
+
+
+def _printed(flops, prefix: str) -> dict[str, list[str]]:
+    """The tool's rows that start with `prefix`, by their first cell: the cells after it."""
+    return {
+        r[1]: r[2:]
+        for r in (ln.split() for ln in flops.stdout.splitlines() if ln.startswith(prefix + " "))
+        if r[1] not in ("robot", "function")
+    }

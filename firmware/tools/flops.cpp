@@ -5,9 +5,11 @@
  * makes real_t its counting type. For every preset and method the kernel is run on
  * random configurations, biased towards the singular regions so that every branch is taken, and
  * the counts of each step (the paper's C1, C2, C3) are recorded per branch. The table is printed
- * beside the paper's figures (docs/paper.md, flop rules); the exit status is 1 if any count exceeds them,
- * else 3 if the worst whole control cycle of a preset is above its goal (300 flops, 350 on the
- * industrial arms). The last line of output is one JSON object.
+ * beside the paper's figures (docs/paper.md, flop rules); then the whole control cycle per method
+ * and per preset, per phase, its exact cycles, and the flops of each call of the API on every
+ * preset. The exit status is 1 if any count exceeds the paper's, else 3 if the worst whole
+ * control cycle of a preset is above its goal (the goals: cycle_goal()). The last line of output
+ * is one JSON object with every figure printed; host/lsvd/flops.py writes the docs from it.
  */
 #include <algorithm>
 #include <cstdint>
@@ -15,12 +17,17 @@
 #include <cstring>
 #include <map>
 #include <string>
+#include <vector>
 
 #include "lsvd/controller.h"
 #include "lsvd/pose.h"
 #include "lsvd/kinematics.h"
 #include "lsvd/lsvd.h"
+#include "lsvd/path.h"
+#include "lsvd/reference.h"
 #include "lsvd/robot.h"
+#include "lsvd/servo.h"
+#include "lsvd/solve.h"
 
 unsigned long long lsvd_flops = 0;
 unsigned long long lsvd_flop_marks[4] = {0, 0, 0, 0};
@@ -194,6 +201,15 @@ CycleCount count_cycles(const char *preset, lsvd_ctrl_method method, bool generi
     return c;
 }
 
+/* The goal of a preset's whole lsvd cycle: 300 flops for the paper's family (the PKS skeletons
+ * and the SCARA), 350 for the industrial 6R arms (lateral and elbow offsets). */
+unsigned long long cycle_goal(const char *preset)
+{
+    const bool industrial = std::strcmp(preset, "puma560") == 0 ||
+                            std::strcmp(preset, "irb140") == 0 || std::strcmp(preset, "kr5") == 0;
+    return industrial ? 350 : 300;
+}
+
 /* ", \"cycle_NAME_max\": N" with the dashes of NAME as underscores */
 void json_cycle(std::string &json, const char *name, unsigned long long worst)
 {
@@ -228,7 +244,7 @@ static void cycle_phases(std::string &json)
             char cell[32];
             std::snprintf(cell, sizeof cell, "%.0f/%llu", c.phase_mean[p], c.phase_max[p]);
             std::printf(" %11s", cell);
-            std::snprintf(cell, sizeof cell, "%s[%.1f, %llu]", p ? ", " : "", c.phase_mean[p],
+            std::snprintf(cell, sizeof cell, "%s[%.3f, %llu]", p ? ", " : "", c.phase_mean[p],
                           c.phase_max[p]);
             json += cell;
         }
@@ -242,6 +258,7 @@ static void cycle_phases(std::string &json)
 static void cycle_flops(std::string &json)
 {
     const char *methods[4] = {"lsvd", "lsvd-elbow-restricted", "dlsi", "pinv"};
+    std::string rows;
     std::printf(
         "\nwhole control cycle (lsvd_controller_step), irb2000, paper scenario, 1120 cycles:\n");
     std::printf("%-22s %10s %10s\n", "method", "max", "mean");
@@ -249,13 +266,17 @@ static void cycle_flops(std::string &json)
         const CycleCount c = count_cycles("irb2000", (lsvd_ctrl_method)m, false);
         std::printf("%-22s %10llu %10.0f\n", methods[m], c.worst, c.mean);
         json_cycle(json, methods[m], c.worst);
+        char buf[128];
+        std::snprintf(buf, sizeof buf, "%s{\"method\": \"%s\", \"max\": %llu, \"mean\": %.3f}",
+                      m ? ", " : "", methods[m], c.worst, c.mean);
+        rows += buf;
     }
+    json += ", \"cycle_methods\": [" + rows + "]";
 }
 
 /* The lsvd cycle of every preset, on its own path from its home pose: the whole step with the
- * structured kinematics and with the generic ones, and the kinematics and factors alone. The
- * goal: at most 300 flops per cycle on the paper's family (PKS skeletons and the SCARA), 350 on
- * the industrial 6R arms (lateral and elbow offsets). Returns the presets above it, by name. */
+ * structured kinematics and with the generic ones, and the kinematics and factors alone, beside
+ * its goal (cycle_goal()). Returns the presets above it, by name. */
 static std::string cycle_per_robot(std::string &json)
 {
     std::string above;
@@ -265,22 +286,20 @@ static std::string cycle_per_robot(std::string &json)
                 "kinematics", "generic max", "generic kin", "through joints", "goal");
     for (int r = 0; lsvd_robot_preset_name(r) != nullptr; ++r) {
         const char *name = lsvd_robot_preset_name(r);
-        const bool industrial = std::strcmp(name, "puma560") == 0 ||
-                                std::strcmp(name, "irb140") == 0 || std::strcmp(name, "kr5") == 0;
-        const unsigned long long goal = industrial ? 350 : 300;
+        const unsigned long long goal = cycle_goal(name);
         const CycleCount c = count_cycles(name, LSVD_CTRL_LSVD, false);
         const CycleCount g = count_cycles(name, LSVD_CTRL_LSVD, true);
         std::printf("cycle %-10s %10llu %10.0f %12llu %12llu %12llu %14llu %6llu%s\n", name,
                     c.worst, c.mean, c.construction, g.worst, g.construction, c.through_joints,
                     goal, c.worst > goal ? "  above the goal" : "");
         json_cycle(json, name, c.worst);
-        char buf[256];
+        char buf[384];
         std::snprintf(buf, sizeof buf,
                       ", \"cycle_%s_kinematics\": %llu, \"cycle_%s_generic_max\": %llu, "
                       "\"cycle_%s_generic_kinematics\": %llu, \"cycle_%s_through_joints\": %llu, "
-                      "\"cycle_%s_goal\": %llu",
+                      "\"cycle_%s_goal\": %llu, \"cycle_%s_mean\": %.3f",
                       name, c.construction, name, g.worst, name, g.construction, name,
-                      c.through_joints, name, goal);
+                      c.through_joints, name, goal, name, c.mean);
         json += buf;
         if (c.worst > goal) {
             std::snprintf(buf, sizeof buf, "%s%s %llu > %llu", above.empty() ? "" : ", ", name,
@@ -303,11 +322,9 @@ static void cycle_lean(std::string &json)
                 "goal");
     for (int r = 0; lsvd_robot_preset_name(r) != nullptr; ++r) {
         const char *name = lsvd_robot_preset_name(r);
-        const bool industrial = std::strcmp(name, "puma560") == 0 ||
-                                std::strcmp(name, "irb140") == 0 || std::strcmp(name, "kr5") == 0;
         const CycleCount c = count_cycles(name, LSVD_CTRL_LSVD, false, 45.0);
-        std::printf("lean  %-10s %8d %8llu %8llu %10llu %6d\n", name, c.exact, c.exact_median,
-                    c.exact_max, c.worst, industrial ? 350 : 300);
+        std::printf("lean  %-10s %8d %8llu %8llu %10llu %6llu\n", name, c.exact, c.exact_median,
+                    c.exact_max, c.worst, cycle_goal(name));
         char buf[160];
         std::snprintf(buf, sizeof buf,
                       ", \"lean_%s\": {\"exact\": %d, \"median\": %llu, \"max\": %llu, "
@@ -315,6 +332,207 @@ static void cycle_lean(std::string &json)
                       name, c.exact, c.exact_median, c.exact_max, c.worst);
         json += buf;
     }
+}
+
+/* The flops of one call of each function of the API: the smallest and the largest count over
+ * CALL_SAMPLES configurations per preset, drawn as the kernel's are (biased into the singular
+ * regions, from a seed of their own, so that the table does not depend on --samples), with
+ * random joint rates and twists. */
+namespace
+{
+
+const int CALL_SAMPLES = 1000;
+
+struct Range {
+    unsigned long long lo = ~0ull, hi = 0;
+    void add(unsigned long long n)
+    {
+        lo = std::min(lo, n);
+        hi = std::max(hi, n);
+    }
+};
+
+/* A configuration as the kernel's table draws them: joints 3 and 5 (the SCARA: 2 and 5) near 0,
+ * near pi or anywhere; the SCARA's quill within its range. */
+void sample_q(const lsvd_robot &robot, real_t q[6])
+{
+    for (int j = 0; j < 6; ++j)
+        q[j] = real_t(uniform(-PI, PI));
+    q[2] = real_t(biased_angle());
+    q[4] = real_t(biased_angle());
+    if (robot.structure == LSVD_SCARA) {
+        q[1] = real_t(biased_angle());
+        q[2] = real_t(uniform(-0.2, 0.0));
+    }
+}
+
+const char *const CALLS[] = {"lsvd_pose_eval",
+                             "lsvd_pose_eval_factors",
+                             "lsvd_pose_angles",
+                             "lsvd_pose_eval_factors_sincos",
+                             "lsvd_pose_eval_generic",
+                             "lsvd_frames_eval",
+                             "lsvd_factorise",
+                             "lsvd_jacobian",
+                             "lsvd_wrist_jacobian",
+                             "lsvd_pose_twist",
+                             "lsvd_pose_twist_given_angular",
+                             "lsvd_pose_twist_given_wrist_centre",
+                             "lsvd_inverse",
+                             "lsvd_solve",
+                             "lsvd_solve_generic",
+                             "lsvd_svd6",
+                             "lsvd_pinv_svd",
+                             "lsvd_dlsi_inverse",
+                             "lsvd_pinv_inverse",
+                             "lsvd_wdls_inverse",
+                             "lsvd_servo_inverse"};
+const int N_CALLS = sizeof CALLS / sizeof CALLS[0];
+
+/* lsvd_flops of one call */
+#define LSVD_COUNT(range, call)                                                                    \
+    do {                                                                                           \
+        lsvd_flops = 0;                                                                            \
+        call;                                                                                      \
+        (range).add(lsvd_flops);                                                                   \
+    } while (0)
+
+std::string range_json(const Range &r)
+{
+    char buf[64];
+    std::snprintf(buf, sizeof buf, "[%llu, %llu]", r.lo, r.hi);
+    return buf;
+}
+
+std::string range_cell(const Range &r)
+{
+    char buf[64];
+    if (r.lo == r.hi)
+        std::snprintf(buf, sizeof buf, "%llu", r.lo);
+    else
+        std::snprintf(buf, sizeof buf, "%llu-%llu", r.lo, r.hi);
+    return buf;
+}
+
+} // namespace
+
+static void call_costs(std::string &json)
+{
+    const uint64_t saved = rng_state;
+    rng_state = 0x2545F4914F6CDD1Dull;
+    std::map<std::string, std::map<std::string, Range>> table;
+    std::map<std::string, int> not_converged;
+    std::vector<std::string> presets;
+    const real_t eps(0.04);
+    for (int r = 0; lsvd_robot_preset_name(r) != nullptr; ++r) {
+        const char *name = lsvd_robot_preset_name(r);
+        presets.push_back(name);
+        lsvd_robot robot;
+        lsvd_robot_preset(&robot, name);
+        lsvd_params params;
+        lsvd_params_init(&params, eps);
+        std::map<std::string, Range> &row = table[name];
+        int failed = 0;
+        for (int n = 0; n < CALL_SAMPLES; ++n) {
+            real_t q[6], qdot[6], xdot[6], out[6], twist[6], angle[6], sn[6], cs[6];
+            real_t J[36], Jw[36], W[36], V[36], sigma[6], scale;
+            sample_q(robot, q);
+            for (int j = 0; j < 6; ++j) {
+                qdot[j] = real_t(uniform(-1.0, 1.0));
+                xdot[j] = real_t(uniform(-1.0, 1.0));
+            }
+            lsvd_pose pose, other;
+            lsvd_frames frames;
+            lsvd_factors factors;
+            LSVD_COUNT(row["lsvd_pose_eval"], lsvd_pose_eval(&robot, q, eps, &pose));
+            LSVD_COUNT(row["lsvd_pose_eval_factors"],
+                       lsvd_pose_eval_factors(&robot, q, eps, &other));
+            LSVD_COUNT(row["lsvd_pose_angles"], lsvd_pose_angles(&robot, q, angle));
+            lsvd_sincos6(angle, sn, cs);
+            LSVD_COUNT(row["lsvd_pose_eval_factors_sincos"],
+                       lsvd_pose_eval_factors_sincos(&robot, q, sn, cs, eps, &other));
+            LSVD_COUNT(row["lsvd_pose_eval_generic"],
+                       lsvd_pose_eval_generic(&robot, q, eps, &other));
+            LSVD_COUNT(row["lsvd_frames_eval"], lsvd_frames_eval(&robot, q, &frames));
+            LSVD_COUNT(row["lsvd_factorise"], lsvd_factorise(&robot, &frames, eps, &factors));
+            LSVD_COUNT(row["lsvd_jacobian"], lsvd_jacobian(&robot, &frames, J));
+            LSVD_COUNT(row["lsvd_wrist_jacobian"], lsvd_wrist_jacobian(&robot, &frames, Jw));
+            LSVD_COUNT(row["lsvd_pose_twist"], lsvd_pose_twist(&robot, &pose, qdot, twist));
+            LSVD_COUNT(
+                row["lsvd_pose_twist_given_angular"],
+                lsvd_pose_twist_given(&robot, &pose, qdot, xdot, LSVD_TWIST_GIVEN_ANGULAR, twist));
+            LSVD_COUNT(row["lsvd_pose_twist_given_wrist_centre"],
+                       lsvd_pose_twist_given(&robot, &pose, qdot, xdot,
+                                             LSVD_TWIST_GIVEN_WRIST_CENTRE, twist));
+            LSVD_COUNT(row["lsvd_inverse"],
+                       lsvd_inverse(&robot, &params, LSVD_METHOD_LSVD, &pose.factors, xdot, out));
+            LSVD_COUNT(row["lsvd_solve"], lsvd_solve(&robot, q, xdot, eps, LSVD_METHOD_LSVD, out));
+            LSVD_COUNT(row["lsvd_solve_generic"],
+                       lsvd_solve_generic(&robot, q, xdot, eps, LSVD_METHOD_LSVD, out));
+            lsvd_flops = 0;
+            failed += lsvd_svd6(J, W, V, sigma) != LSVD_OK;
+            row["lsvd_svd6"].add(lsvd_flops);
+            LSVD_COUNT(row["lsvd_pinv_svd"], lsvd_pinv_svd(W, V, sigma, xdot, out));
+            LSVD_COUNT(row["lsvd_dlsi_inverse"], lsvd_dlsi_inverse(J, eps, xdot, out));
+            LSVD_COUNT(row["lsvd_pinv_inverse"], lsvd_pinv_inverse(J, xdot, out));
+            LSVD_COUNT(row["lsvd_wdls_inverse"], lsvd_wdls_inverse(J, eps, xdot, out));
+            LSVD_COUNT(row["lsvd_servo_inverse"],
+                       lsvd_servo_inverse(&robot, q, J, xdot, LSVD_SERVO_LOWER,
+                                          LSVD_SERVO_HARD_STOP, LSVD_SERVO_LEAVING, out, &scale));
+        }
+        not_converged[name] = failed;
+    }
+    /* the calls that do not depend on the robot */
+    std::map<std::string, Range> any;
+    lsvd_path path;
+    lsvd_path_paper(&path);
+    const real_t p0[3] = {real_t(0.5), real_t(0.0), real_t(0.8)};
+    for (int n = 0; n < CALL_SAMPLES; ++n) {
+        real_t p[3], v[3];
+        const real_t t(uniform(0.0, 100.0));
+        LSVD_COUNT(any["lsvd_path_eval"], lsvd_path_eval(&path, t, p0, p, v));
+        LSVD_COUNT(any["lsvd_path_period"], lsvd_path_period(&path, real_t(1.0 / 140.0)));
+        LSVD_COUNT(any["lsvd_region_of"], lsvd_region_of(real_t(uniform(-1.0, 1.0)), eps));
+        lsvd_params params;
+        LSVD_COUNT(any["lsvd_params_init"], lsvd_params_init(&params, eps));
+    }
+    rng_state = saved;
+
+    std::printf("\nflops per call (smallest-largest over %d configurations per preset):\n",
+                CALL_SAMPLES);
+    std::printf("call  %-36s", "function");
+    for (const std::string &name : presets)
+        std::printf(" %11s", name.c_str());
+    std::printf("\n");
+    json += ", \"calls_samples\": " + std::to_string(CALL_SAMPLES) + ", \"calls\": {";
+    for (int k = 0; k < N_CALLS; ++k) {
+        std::printf("call  %-36s", CALLS[k]);
+        json += std::string(k ? ", " : "") + "\"" + CALLS[k] + "\": {";
+        for (size_t r = 0; r < presets.size(); ++r) {
+            const Range &range = table[presets[r]][CALLS[k]];
+            std::printf(" %11s", range_cell(range).c_str());
+            json += std::string(r ? ", " : "") + "\"" + presets[r] + "\": " + range_json(range);
+        }
+        json += "}";
+        std::printf("\n");
+    }
+    json += "}, \"calls_any_robot\": {";
+    bool first = true;
+    for (const auto &kv : any) {
+        std::printf("call  %-36s %11s (any robot)\n", kv.first.c_str(),
+                    range_cell(kv.second).c_str());
+        json += std::string(first ? "" : ", ") + "\"" + kv.first + "\": " + range_json(kv.second);
+        first = false;
+    }
+    json += "}, \"svd6_not_converged\": {";
+    std::printf("call  %-36s", "(lsvd_svd6 at its sweep bound)");
+    for (size_t r = 0; r < presets.size(); ++r) {
+        std::printf(" %11d", not_converged[presets[r]]);
+        json += std::string(r ? ", " : "") + "\"" + presets[r] +
+                "\": " + std::to_string(not_converged[presets[r]]);
+    }
+    std::printf("\n");
+    json += "}";
 }
 
 int main(int argc, char **argv)
@@ -354,6 +572,7 @@ int main(int argc, char **argv)
                 "regions", "C1", "C2", "C3", "total", "paper C1/C2/C3", "total", "v_w*", "constr*");
     std::map<std::string, unsigned long long> worst;
     unsigned long long pks_outside = 0, scara_outside = 0;
+    std::string branches; /* every row printed, as JSON objects */
     for (int r = 0; lsvd_robot_preset_name(r) != nullptr; ++r) {
         const char *name = lsvd_robot_preset_name(r);
         lsvd_robot robot;
@@ -427,6 +646,18 @@ int main(int argc, char **argv)
                     methods[m], region_label(row.first).c_str(), c.c1, c.c2, c.c3, c.total(), paper,
                     ptotal, c.vw, c.construction, over ? "  EXCEEDS THE PAPER" : "",
                     c.varies ? "  (count varies within branch)" : "");
+                char row_json[512];
+                std::snprintf(
+                    row_json, sizeof row_json,
+                    "%s{\"robot\": \"%s\", \"method\": \"%s\", \"regions\": \"%s\", "
+                    "\"c\": [%llu, %llu, %llu], \"total\": %llu, \"paper\": [%d, %d, %d], "
+                    "\"paper_total\": %d, \"paper_given\": %s, \"lateral\": %s, "
+                    "\"vw\": %llu, \"construction\": %llu, \"varies\": %s}",
+                    branches.empty() ? "" : ", ", name, methods[m], region_label(row.first).c_str(),
+                    c.c1, c.c2, c.c3, c.total(), p.c1, p.c2, p.c3, ptotal,
+                    p.given ? "true" : "false", robot.has_lateral_offset ? "true" : "false", c.vw,
+                    c.construction, c.varies ? "true" : "false");
+                branches += row_json;
                 if (c.total() > w)
                     w = c.total();
                 if (m == 0 && row.first == 0) {
@@ -454,6 +685,9 @@ int main(int argc, char **argv)
         worst["irb2000_worst"], worst["irb2000_elbow_restricted"], pks_outside,
         worst["scara_worst"], scara_outside);
     json += buf;
+    std::snprintf(buf, sizeof buf, ", \"samples\": %ld", samples);
+    json += buf;
+    json += ", \"branches\": [" + branches + "]";
     for (const auto &kv : worst) {
         if (json.find("\"" + kv.first + "\"") != std::string::npos)
             continue;
@@ -464,6 +698,7 @@ int main(int argc, char **argv)
     const std::string above = cycle_per_robot(json);
     cycle_phases(json);
     cycle_lean(json);
+    call_costs(json);
     std::snprintf(buf, sizeof buf, ", \"exceeds_paper\": %s, \"cycle_above_goal\": %s}",
                   exceeded ? "true" : "false", above.empty() ? "false" : "true");
     json += buf;
