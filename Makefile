@@ -26,7 +26,7 @@ CFLAGS_SIM := $(WARN) -O2 -D_POSIX_C_SOURCE=200809L -Ifirmware/include -Isim
 # `make` alone builds; it never installs anything.
 all: build
 
-.PHONY: all build firmware venv test run flops clean lint format compare ctest paper bench bench-deps cross \
+.PHONY: all build firmware venv test docs run flops clean lint format compare ctest paper bench bench-deps cross \
         fuzz sanitize soak eds m4-deps m4-test vcan-deps vcan-test ab
 
 # Optional extras, installed by the targets that need them (not by make test).
@@ -207,6 +207,12 @@ flops: $(BUILD)/lsvd-flops venv
 
 test: build
 	$(PY) -m pytest -q
+
+# Every block of the docs written by a make target that measures nothing that cannot be
+# repeated, written again: the flop counts and the sizes of the firmware's state.
+docs: build
+	$(PY) -m lsvd.flops --exe $(BUILD)/lsvd-flops --docs > /dev/null || [ $$? -eq 3 ]
+	$(PY) -m lsvd.sizes --docs > /dev/null
 
 # Every C and C++ source of the project, in the style of .clang-format.
 C_FORMAT := $(wildcard firmware/src/*.[ch] firmware/include/lsvd/*.h firmware/tools/*.[ch]pp \

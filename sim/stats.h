@@ -5,7 +5,7 @@
  * Exact count, mean, min and max; percentiles from a histogram with logarithmic bins of 1%
  * relative width between STATS_LOW and STATS_HIGH (values outside go to the end bins), so a
  * percentile is the geometric middle of its bin: within 0.5% of the exact order statistic.
- * Memory: STATS_BINS counters (about 20 KiB); time: one log() per sample.
+ * Memory: STATS_BINS 64-bit counters; time: one log() per sample.
  */
 #ifndef SIM_STATS_H
 #define SIM_STATS_H

@@ -10,7 +10,7 @@ import subprocess
 from pathlib import Path
 
 import pytest
-from lsvd import bench, docblock
+from lsvd import bench, docblock, sizes
 
 ROOT = Path(__file__).resolve().parents[1]
 DOCS = [*sorted((ROOT / "docs").glob("*.md")), ROOT / "README.md"]
@@ -92,6 +92,31 @@ def test_benchmark_tables_are_the_measured_ones(robot: str, results: str):
     out = json.loads((ROOT / results).read_text())
     block = docblock.extract(ROOT / "docs" / "benchmarks.md", f"bench-{robot}")
     assert block == bench.markdown(out)
+
+
+def test_the_sizes_are_the_builds():
+    """docs/api.md's sizes are sizeof in the package's builds (on a host with 64-bit pointers,
+    as the block says; elsewhere alignment may differ)."""
+    measured = sizes.sizes()
+    if {row["pointer"] for row in measured.values()} != {8}:
+        pytest.skip("the block gives the sizes of a host with 64-bit pointers")
+    assert docblock.extract(ROOT / "docs" / "api.md", "sizes") == sizes.markdown(measured)
+
+
+def test_the_pointers_of_the_code_to_the_docs_resolve():
+    """A comment of the firmware, its tools or the simulator that needs a figure points to the
+    doc that holds it (docs/FILE.md#anchor): each such pointer names a document and an anchor
+    that exist."""
+    pattern = re.compile(r"docs/([\w-]+\.md)(?:#([\w-]+))?")
+    code = [*ROOT.glob("firmware/**/*.[ch]"), *ROOT.glob("firmware/**/*.[ch]pp")]
+    seen = 0
+    for path in [*code, *ROOT.glob("sim/*.[ch]")]:
+        for doc, anchor in pattern.findall(path.read_text()):
+            dest = ROOT / "docs" / doc
+            assert dest.exists(), f"{path.relative_to(ROOT)}: docs/{doc} does not exist"
+            assert not anchor or anchor in _anchors(dest), f"{path.name}: no #{anchor} in {doc}"
+            seen += 1
+    assert seen >= 20
 
 
 def test_docblock_replaces_only_its_block(tmp_path: Path):

@@ -224,7 +224,7 @@ void lsvd_controller_stop(lsvd_controller *ctrl)
 #define TOOL_ACCEL         2
 #define TOOL_ANGULAR_ACCEL 3
 
-/* |v| above tool limit `which` (none set: never); 6 flops */
+/* |v| above tool limit `which` (none set: never) */
 static bool above_limit(const lsvd_controller *ctrl, const real_t v[3], int which)
 {
     return ctrl->has_tool_limit[which] && vec3_dot(v, v) > ctrl->tool_limit_sq[which];
@@ -520,7 +520,7 @@ static real_t speed_of_twist(const lsvd_controller *ctrl, const real_t twist[6])
  * the step, that block's motion is the command's own: outside the wrist region w = xdot's w;
  * outside the shoulder and elbow regions v_o4 = v_w = v - w x h, so v = v + (w_m - w) x h.
  * Out of line: it runs only where the inverse is not exact, and inlined it made every step
- * longer (about 4.6 ns on x86-64 with GCC 12, side by side). */
+ * longer on x86-64 with GCC 12, side by side (make ab measures such a change). */
 static LSVD_OWN_FRAME real_t speed_scale(const lsvd_controller *ctrl, const lsvd_pose *pose,
                                          const real_t xdot[6], const real_t qdot[6],
                                          real_t twist[6])

@@ -140,7 +140,7 @@ uint8_t lsvd_region_of(real_t c, real_t eps)
     /* 1 - |c| is 1 - c or 1 + c, rounded alike. Without a branch: inside, 1 shifted by c's sign
      * bit is LSVD_NEAR_ZERO or LSVD_NEAR_PI; outside, 0 is LSVD_OUTSIDE. A batch of
      * configurations whose regions come at random mispredicted a branch on either test in about
-     * every other call (about 5 ns a configuration on x86-64). */
+     * every other call, which showed in the time per configuration on x86-64 (make bench). */
     const unsigned inside = LSVD_R(1.0) - lsvd_fabs(c) < eps;
     return (uint8_t)(inside << (unsigned)lsvd_signbit(c));
 }

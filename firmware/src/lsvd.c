@@ -18,7 +18,7 @@ int lsvd_params_init(lsvd_params *params, real_t eps)
  * The 2x2 block shared by the PKS arm plane and the SCARA: A = R L with
  * R = [[-sa, -sb], [ca, cb]] and L = [[La, 0], [Lb, sign Lb]] (eq. 12), so A^+ = L^-1 (R^T R)^+ R^T.
  * Inside the elbow region (R^T R)^+ is taken in its SVD form with the clamped eigenvalue 1 -+ ce
- * replaced by eps (Omega_3, 2 + 6 + 2 flops less the shoulder's); outside it the perfect inverse
+ * replaced by eps (Omega_3); outside it the perfect inverse
  * (14), R^-1 = (1/se) [[cb, sb], [-ca, -sa]]. y, z are the arm-plane components of v_w.
  */
 static void arm_plane_inverse(const lsvd_robot *robot, const lsvd_params *params,
@@ -154,7 +154,7 @@ int lsvd_inverse(const lsvd_robot *robot, const lsvd_params *params, lsvd_method
     real_t f31;
     real_t f33;
     if (f->wrist != LSVD_OUTSIDE) {
-        /* SVD form, 2 + 4 + 2 flops */
+        /* SVD form (each branch's flops: docs/algorithm.md#flops) */
         const real_t plus = g1 + g3;
         const real_t minus = g3 - g1;
         real_t p;
@@ -170,7 +170,7 @@ int lsvd_inverse(const lsvd_robot *robot, const lsvd_params *params, lsvd_method
         f33 = p + m;
         regions |= LSVD_REGION_WRIST;
     } else {
-        /* perfect inverse (1/s5^2) [[1 0 -c5], [0 s5^2 0], [-c5 0 1]] (docs/errata.md#e3), 7 flops */
+        /* perfect inverse (1/s5^2) [[1 0 -c5], [0 s5^2 0], [-c5 0 1]] (docs/errata.md#e3) */
         const real_t s5sq = f->s5 * f->s5;
         f31 = (g1 - f->c5 * g3) / s5sq;
         f33 = (g3 - f->c5 * g1) / s5sq;

@@ -15,7 +15,7 @@
  * column in one load then finds them in one store, not waiting on several). */
 
 /* out = A M for a constant rotation M, A and out by columns: columns moved and negated, or a
- * full product (45 flops) */
+ * full product */
 static void times_constant(real_t A[3][3], const lsvd_constant_rotation *M, real_t out[3][3])
 {
     int r;
@@ -42,8 +42,8 @@ static void times_constant(real_t A[3][3], const lsvd_constant_rotation *M, real
     }
 }
 
-/* M = M Rx, M by columns: a rotation about the frame's own x touches columns 1 and 2 (18
- * flops); the new column 1 also into col1 unless NULL. The turns write their copies (z3, z4,
+/* M = M Rx, M by columns: a rotation about the frame's own x touches columns 1 and 2 only;
+ * the new column 1 also into col1 unless NULL. The turns write their copies (z3, z4,
  * z5) as they read or compute the columns: a copy made afterwards would load them back, and its
  * loads, which a compiler pairs, would wait on these component-wise stores. */
 static void turn_x(real_t M[3][3], real_t c, real_t s, real_t col1[3])
@@ -60,7 +60,7 @@ static void turn_x(real_t M[3][3], real_t c, real_t s, real_t col1[3])
     }
 }
 
-/* M = M Ry, M by columns: columns 0 and 2 (18 flops); the old column 0 also into old0 (z3, which
+/* M = M Ry, M by columns: columns 0 and 2 only; the old column 0 also into old0 (z3, which
  * the wrist's turns reach unchanged), the new one into col0 */
 static void turn_y(real_t M[3][3], real_t c, real_t s, real_t old0[3], real_t col0[3])
 {
@@ -76,7 +76,7 @@ static void turn_y(real_t M[3][3], real_t c, real_t s, real_t old0[3], real_t co
 }
 
 /* The arm plane's levers from the link directions: o4 - o2 = fore (cb, sb) and o4 - o1 =
- * upper (ca, sa) + (o4 - o2), in (u, z) for the PKS and (x, y) for the SCARA (6 flops) */
+ * upper (ca, sa) + (o4 - o2), in (u, z) for the PKS and (x, y) for the SCARA */
 static void arm_plane_levers(const lsvd_structure_constants *k, const lsvd_factors *f,
                              lsvd_arm_plane *pl)
 {
@@ -173,7 +173,7 @@ static void pose_at(const lsvd_robot *robot, const real_t q[LSVD_JOINTS], real_t
     f->cb = f->ca * f->ce - f->sa * f->se;
     f->sb = f->sa * f->ce + f->ca * f->se;
 
-    /* the arm's turn: b itself, or b - fore_angle when that keeps C a permutation (6 flops) */
+    /* the arm's turn: b itself, or b - fore_angle when that keeps C a permutation */
     if (k->turn_back) {
         ct = f->cb * k->fore_cos + f->sb * k->fore_sin;
         st = f->sb * k->fore_cos - f->cb * k->fore_sin;
@@ -296,7 +296,7 @@ void lsvd_pose_eval_factors_sincos(const lsvd_robot *robot, const real_t q[LSVD_
     pose_at(robot, q, eps, pose, false, sn, cs);
 }
 
-/* w = J21 qdot_a + J22 qdot_w = sum z_i qdot_i (21 flops, SCARA 17) */
+/* w = J21 qdot_a + J22 qdot_w = sum z_i qdot_i */
 static void angular_velocity(const lsvd_robot *robot, const lsvd_factors *f,
                              const real_t qdot[LSVD_JOINTS], real_t w[3])
 {
@@ -316,7 +316,7 @@ static void angular_velocity(const lsvd_robot *robot, const lsvd_factors *f,
     }
 }
 
-/* v_o4 = J11 qdot_a from the arm's levers (12 flops, SCARA 7) */
+/* v_o4 = J11 qdot_a from the arm's levers */
 static void wrist_velocity(const lsvd_robot *robot, const lsvd_pose *pose,
                            const real_t qdot[LSVD_JOINTS], real_t v[3])
 {

@@ -20,8 +20,8 @@ void lsvd_sincos(real_t x, real_t *s, real_t *c)
  * the first two angles and the last four are loops of their own: GCC vectorises them as one
  * vector of two and one of four, the shapes in which the pose stores its angles (a pair and a
  * quadruple), so that each load is forwarded from one store. One loop of six went as three
- * vectors of two (4 to 10 cycles more per control step, side by side), and a copy into two
- * padded vectors of four was slower still: loads that span several stores wait for them to
+ * vectors of two (a longer control step, side by side), and a copy into two padded vectors of
+ * four was slower still: loads that span several stores wait for them to
  * reach the cache. Elsewhere (the Cortex-M4F's scalar FPU) the first loop is empty and the code
  * is one loop's size. The results are the same either way: each angle goes through the same
  * operations. */

@@ -22,6 +22,10 @@ CDEF = """
 typedef struct { ...; } lsvd_robot;
 typedef struct { ...; } lsvd_controller;
 typedef struct { ...; } lsvd_target_assembler;
+typedef struct { ...; } lsvd_node;
+typedef struct { ...; } lsvd_pose;
+typedef struct { ...; } lsvd_frames;
+typedef struct { ...; } lsvd_factors;
 int lsvdpy_codec_pack(int kind, int node, const double *values, uint32_t *id, uint8_t *len,
                       uint8_t *data);
 int lsvdpy_codec_unpack(int kind, uint32_t id, uint8_t len, const uint8_t *data, double *values);

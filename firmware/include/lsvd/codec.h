@@ -170,7 +170,7 @@ void lsvd_target_assembler_init(lsvd_target_assembler *a);
  * part again with the same counter replaces the one held. Returns 1 when all four parts of one
  * counter are in, 0 while incomplete, LSVD_ERR_QUATERNION (qx^2 + qy^2 + qz^2 > 1 beyond 4
  * steps; the assembly is reset) or LSVD_ERR_ARGUMENT (NULL, another kind; *a untouched).
- * Time: O(1), about 40 flops and a sqrt. Memory: state in *a only.
+ * Time: O(1), one sqrt. Memory: state in *a only.
  */
 int lsvd_target_assembler_feed(lsvd_target_assembler *a, lsvd_msg_kind kind, const real_t *values,
                                lsvd_target *target);

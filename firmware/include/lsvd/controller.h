@@ -66,14 +66,13 @@
  * pose.h), one inverse and, where the inverse is not exact (a singular region) or a joint limit
  * changed the step, one lsvd_pose_twist (the step's tool twist); DLSI, pinv, WDLS and Servo add
  * the generic frames and J. Bounded, no loops that depend on data except the DLSI/pinv reference
- * solvers' fixed sweep bound. `make flops` counts the whole step per preset (docs/algorithm.md):
- * on the irb2000's paper scenario 369 flops on average and 563 at most with the local inverse
- * (the generic kinematics add 922), about 11,400 with DLSI or pinv; the phases' shares are in
- * docs/algorithm.md. Memory: the controller is
- * 1,192 bytes in the float build (its robot's constants included); on a Cortex-M4F its stack is
- * 680 bytes measured with the local inverse (the other methods' frames and J, and the blend of
- * the motion limit, are in frames of their own) and at most 1,996 by GCC's call graph, through
- * the Servo method's generic frames (docs/platforms.md).
+ * solvers' fixed sweep bound. `make flops` counts the whole step per preset and method, and
+ * per phase (docs/algorithm.md#cycle); its instructions on a Cortex-M4F: docs/platforms.md.
+ * Memory: everything in the lsvd_controller (its robot's constants included; its size:
+ * docs/api.md#sizes). On a Cortex-M4F the step's stack with the local inverse holds only what
+ * that method uses (the other methods' frames and J, and the blend of the motion limit, are in
+ * frames of their own); its high-water mark and GCC's worst case, through the Servo method's
+ * generic frames: docs/platforms.md, docs/benchmarks.md#cortex-m4f-build-make-cross.
  */
 #ifndef LSVD_CONTROLLER_H
 #define LSVD_CONTROLLER_H

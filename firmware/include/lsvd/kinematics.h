@@ -12,9 +12,9 @@
  * 6x6 matrices are flat row-major arrays (J[6 * row + column]).
  *
  * Time: lsvd_frames_eval() is a fixed sequence of six Rodrigues rotations (a sin and a cos per
- * revolute joint; about 1,010 flops together with lsvd_factorise() on the presets, as `make flops`
- * counts them, against about 100 for lsvd_pose_eval()); the others are straight-line code. Memory: no allocation, no state; the caller owns the
- * lsvd_frames (63 reals) and lsvd_factors (23 reals and two bytes).
+ * revolute joint; with lsvd_factorise() many times the flops of lsvd_pose_eval()); the others
+ * are straight-line code. The flops of each call, counted by `make flops`: docs/algorithm.md#calls.
+ * Memory: no allocation, no state; the caller owns the lsvd_frames and lsvd_factors.
  *
  * Integration: lsvd_frames_eval() -> lsvd_factorise() -> lsvd_inverse() (lsvd.h) works on
  * every robot; a control loop uses lsvd_pose_eval() (pose.h) -> lsvd_inverse() instead. None of these functions checks its pointers: each must be non-NULL, and robot the
@@ -71,8 +71,8 @@ typedef struct {
  *   q       in: joint positions q1..q6, rad (m for a prismatic joint); finite. Not checked
  *           against the joint limits.
  *   frames  out: axes z_i and points o_i, o4, o6 (m), the tool rotation, sin and cos of each q_i.
- * No return value, no checks. Time: fixed, a sin and a cos per revolute joint and about 970
- * flops. Memory: stack only (about 220 bytes on a Cortex-M4F), no state.
+ * No return value, no checks. Time: fixed, a sin and a cos per revolute joint and the flops of
+ * docs/algorithm.md#calls. Memory: stack only, no state.
  */
 void lsvd_frames_eval(const lsvd_robot *robot, const real_t q[LSVD_JOINTS], lsvd_frames *frames);
 
@@ -81,7 +81,7 @@ void lsvd_frames_eval(const lsvd_robot *robot, const real_t q[LSVD_JOINTS], lsvd
  *   robot   in: the robot the frames were evaluated for.   frames  in: from lsvd_frames_eval().
  *   J       out: 6x6 row-major, all 36 entries written: the linear rows (m/rad; dimensionless
  *           in a prismatic column), then the angular ones (dimensionless; 0 in a prismatic one).
- * No checks. Time: fixed, 72 flops. Memory: stack only, no state.
+ * No checks. Time: fixed (docs/algorithm.md#calls). Memory: stack only, no state.
  */
 void lsvd_jacobian(const lsvd_robot *robot, const lsvd_frames *frames, real_t J[36]);
 
@@ -90,7 +90,7 @@ void lsvd_jacobian(const lsvd_robot *robot, const lsvd_frames *frames, real_t J[
  * [z_i x (o4 - o_i); z_i] for joints 1..3 and [0; z_i] for the wrist joints 4..6 (their axes
  * pass through o4), so J_w = [[J11, 0], [J21, J22]] is block lower-triangular. A prismatic
  * column is [z_i; 0]. Arguments, units and checks as lsvd_jacobian(); Jw out, all 36 written.
- * Time: fixed, 36 flops. Memory: stack only, no state.
+ * Time: fixed (docs/algorithm.md#calls). Memory: stack only, no state.
  */
 void lsvd_wrist_jacobian(const lsvd_robot *robot, const lsvd_frames *frames, real_t Jw[36]);
 
@@ -104,7 +104,7 @@ void lsvd_wrist_jacobian(const lsvd_robot *robot, const lsvd_frames *frames, rea
  *                  default (from 1 on every configuration is in both regions); the same eps as
  *                  the lsvd_params passed to lsvd_inverse().
  *   factors        out: every field written (SCARA: c1 = 1, s1 = 0, J11_11 = 0).
- * No checks. Time: fixed, about 45 flops. Memory: stack only, no state.
+ * No checks. Time: fixed (docs/algorithm.md#calls). Memory: stack only, no state.
  */
 void lsvd_factorise(const lsvd_robot *robot, const lsvd_frames *frames, real_t eps,
                     lsvd_factors *factors);
@@ -113,7 +113,7 @@ void lsvd_factorise(const lsvd_robot *robot, const lsvd_frames *frames, real_t e
  * The encoder-level region test of paper 2.1 and 2.3 (docs/errata.md#e4) on a cosine c (c3 for
  * the elbow, c5 for the wrist): LSVD_NEAR_ZERO when 1 - c < eps, LSVD_NEAR_PI when 1 + c < eps,
  * LSVD_OUTSIDE otherwise. Where both hold (eps > 1 + |c|) the sign bit decides: LSVD_NEAR_PI for
- * a negative c and for -0. No checks. Time: 2 flops and the sign bit, no branch. No state.
+ * a negative c and for -0. No checks. Time: two comparisons and the sign bit, no branch. No state.
  */
 uint8_t lsvd_region_of(real_t c, real_t eps);
 

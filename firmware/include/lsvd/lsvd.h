@@ -19,9 +19,9 @@
  * Return: a non-negative bit mask of the regions that were active (LSVD_REGION_*), or a negative
  * error code. On error qdot is set to zero (the robot holds), unless qdot itself is NULL.
  *
- * Time: straight-line code with one branch per region; 54 flops worst case for the PKS (56 for
- * an arm with a lateral offset, the PUMA 560) and 42 for the SCARA, counted by `make flops` from
- * this source. Memory: a few reals of stack (72 bytes on a Cortex-M4F), no state.
+ * Time: straight-line code with one branch per region; its flops per branch and preset, counted
+ * by `make flops` from this source against the paper's: docs/algorithm.md#flops. Memory: a few
+ * reals of stack (on a Cortex-M4F: docs/benchmarks.md#cortex-m4f-build-make-cross), no state.
  */
 #ifndef LSVD_LSVD_H
 #define LSVD_LSVD_H
@@ -76,7 +76,7 @@ int lsvd_params_init(lsvd_params *params, real_t eps);
  * Returns the mask of active regions (LSVD_REGION_*, >= 0; never SHOULDER for the SCARA), or,
  * with qdot zeroed: LSVD_ERR_ARGUMENT for a NULL pointer (qdot NULL: nothing written), or
  * LSVD_ERR_ELBOW_RESTRICTED for the restricted method inside the elbow region.
- * Time: straight-line, at most 56 flops (see above). Memory: stack only, no state.
+ * Time: straight-line (see above). Memory: stack only, no state.
  */
 int lsvd_inverse(const lsvd_robot *robot, const lsvd_params *params, lsvd_method method,
                  const lsvd_factors *factors, const real_t xdot[6], real_t qdot[6]);

@@ -50,9 +50,9 @@
  *     docs/safety.md and codec.h. A frame with one of the node's own transmit identifiers comes
  *     from another transmitter: refused (identifier_conflict), EMCY 0x8150.
  *
- * Memory: all state in one lsvd_node, about 1.9 KiB (1,904 bytes in the float build on a 64-bit
- * host), plus the controller's. Time: each call is bounded by its frame (the SDO server handles
- * one request at a time) and the table searches of od.h; no call loops on data otherwise.
+ * Memory: all state in one lsvd_node (its size: docs/api.md#sizes), plus the controller's.
+ * Time: each call is bounded by its frame (the SDO server handles one request at a time) and the
+ * table searches of od.h; no call loops on data otherwise.
  */
 #ifndef LSVD_NODE_H
 #define LSVD_NODE_H

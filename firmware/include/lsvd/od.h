@@ -75,7 +75,8 @@ extern "C" {
 
 /* LSVD_OD_NAMES: 1 keeps every entry's names, which the EDS generator on the host reads (the
  * Python package's build defines it); 0, the default, leaves them out of a firmware build, which
- * never sends them (3.8 KB less on a Cortex-M4F). */
+ * never sends them (the code size per module on a Cortex-M4F:
+ * docs/benchmarks.md#cortex-m4f-build-make-cross). */
 #ifndef LSVD_OD_NAMES
 #define LSVD_OD_NAMES 0
 #endif

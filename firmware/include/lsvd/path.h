@@ -40,13 +40,14 @@ void lsvd_path_zebra(lsvd_path *path);
  *   path  in: omega finite and != 0.     t   in: time since the start, s.
  *   p0    in: start position, m.         p   out: position, m (may be p0).
  *   v     out: linear velocity, m/s.
- * No checks; pointers non-NULL. Time: a sin, a cos and 12 flops. Memory: no state.
+ * No checks; pointers non-NULL. Time: a sin, a cos and the flops of docs/algorithm.md#calls.
+ * Memory: no state.
  */
 void lsvd_path_eval(const lsvd_path *path, real_t t, const real_t p0[3], real_t p[3], real_t v[3]);
 
 /* The path's period in samples of dt seconds, 2 pi / (omega dt): what lsvd_controller_init()
  * bounds (controller.h, LSVD_PATH_PERIOD_MAX), computed as it does. path in: omega finite and
- * > 0; dt in: s, > 0. No checks (an infinite or NaN result for bad arguments). 3 flops. */
+ * > 0; dt in: s, > 0. No checks (an infinite or NaN result for bad arguments). O(1). */
 real_t lsvd_path_period(const lsvd_path *path, real_t dt);
 
 #ifdef __cplusplus

@@ -7,11 +7,11 @@
  *
  *   - the arm plane: one sin/cos of q1 gives z1 = [c1 s1 0]; one of q2 + (upper-arm offset)
  *     gives the upper arm's direction (ca, sa); one of (elbow offset) +- q3 the elbow's (ce, se);
- *     the forearm's direction (cb, sb) by the angle-sum formulas (6 flops); the wrist centre o4
+ *     the forearm's direction (cb, sb) by the angle-sum formulas; the wrist centre o4
  *     from the two link lengths (eq. 12's quantities, read directly);
  *   - the orientation as a chain of rotations about known axes: Rz(q1) Rx(b) for the arm, a
  *     constant C to the home wrist frame, then Rx(q4) Ry(q5 - gamma) Rx(q6) and a constant K to
- *     the tool frame. A rotation about a frame's own axis touches two of its columns (18 flops),
+ *     the tool frame. A rotation about a frame's own axis touches two of its columns,
  *     and C and K, signed permutations for twists of 0, +-90 and 180 degrees, move and negate
  *     columns without products. z3, z4 and z5 are columns met on the way;
  *   - h = o6 - o4 is one column scaled (the tool point on joint 6's axis), o6 = o4 + h.
@@ -23,11 +23,10 @@
  * tests use as the reference (agreement to 1e-12 in double, float rounding in float).
  *
  * Time: fixed, one lsvd_sincos6 (real.h: the six angles' sines and cosines together; on the
- * SCARA the first angle is 0) and 89 to 108 flops on the presets
- * (`make flops`); a robot
- * whose twists are not multiples of 90 degrees adds up to 90 (two full 3x3 products), a tool
- * point off joint 6's axis 12. lsvd_pose_twist(): 45 flops (SCARA 36). Memory: no allocation, no
- * state; the caller owns the lsvd_pose (21 reals and the factors).
+ * SCARA the first angle is 0) and straight-line arithmetic; a robot whose twists are not
+ * multiples of 90 degrees adds two full 3x3 products, a tool point off joint 6's axis a
+ * rotation of h. The flops of each function on every preset, counted by `make flops`:
+ * docs/algorithm.md#calls. Memory: no allocation, no state; the caller owns the lsvd_pose.
  *
  * Integration: once per sample, lsvd_pose_eval() -> lsvd_inverse(pose.factors) (lsvd.h); for a
  * batch, lsvd_pose_angles() of several samples, their sines and cosines in one loop, then
@@ -77,7 +76,7 @@ void lsvd_pose_eval(const lsvd_robot *robot, const real_t q[LSVD_JOINTS], real_t
 /*
  * The same without the tool rotation, for a caller that needs only the factors (lsvd_solve(), a
  * batch of inverses): pose->tool is unspecified, every other field written as by
- * lsvd_pose_eval() and equal to its. Skips the rotation by q6 (18 flops) where the tool point is
+ * lsvd_pose_eval() and equal to its. Skips the rotation by q6 where the tool point is
  * on joint 6's axis, and the constant K. Arguments, time and memory as lsvd_pose_eval().
  */
 void lsvd_pose_eval_factors(const lsvd_robot *robot, const real_t q[LSVD_JOINTS], real_t eps,
@@ -94,8 +93,9 @@ void lsvd_pose_eval_factors(const lsvd_robot *robot, const real_t q[LSVD_JOINTS]
  *   angle   out: the six angles (rad) whose sines and cosines the pose takes.
  *   sn, cs  in: their sines and cosines; not read for a robot whose structure is not exact
  *           (the generic kinematics take q).
- * Other arguments as lsvd_pose_eval(). Time: lsvd_pose_angles 4 flops (SCARA 3), fixed;
- * lsvd_pose_eval_factors_sincos that of lsvd_pose_eval_factors() less the sines and cosines.
+ * Other arguments as lsvd_pose_eval(). Time: lsvd_pose_angles a few additions, fixed;
+ * lsvd_pose_eval_factors_sincos that of lsvd_pose_eval_factors() less the sines and cosines
+ * (docs/algorithm.md#calls).
  */
 void lsvd_pose_angles(const lsvd_robot *robot, const real_t q[LSVD_JOINTS], real_t angle[6]);
 void lsvd_pose_eval_factors_sincos(const lsvd_robot *robot, const real_t q[LSVD_JOINTS],
@@ -104,8 +104,8 @@ void lsvd_pose_eval_factors_sincos(const lsvd_robot *robot, const real_t q[LSVD_
 
 /*
  * The same by the product of exponentials: lsvd_frames_eval() then lsvd_factorise(). Arguments
- * as lsvd_pose_eval(). Time: fixed, six sin/cos pairs and about 1,000 flops (1,019 on the PKS
- * presets). Kept as the reference and the fallback.
+ * as lsvd_pose_eval(). Time: fixed, six sin/cos pairs and many times the flops of
+ * lsvd_pose_eval() (docs/algorithm.md#calls). Kept as the reference and the fallback.
  */
 void lsvd_pose_eval_generic(const lsvd_robot *robot, const real_t q[LSVD_JOINTS], real_t eps,
                             lsvd_pose *pose);
@@ -123,8 +123,8 @@ void lsvd_pose_eval_generic(const lsvd_robot *robot, const real_t q[LSVD_JOINTS]
  *                                  v = xdot's v + (w - xdot's w) x h.
  *   robot, pose  in: as evaluated.   qdot  in: joint rates.   twist  out: [v; w], m/s and rad/s.
  * Exact for a robot whose structure is exact; within the structure's tolerances otherwise.
- * No checks. Time: fixed; 45 flops (SCARA 36), given the angular block 24 (SCARA 19), given the
- * wrist centre's 36 (SCARA 32). Memory: stack only.
+ * No checks. Time: fixed; less given a block than from qdot alone (docs/algorithm.md#calls).
+ * Memory: stack only.
  */
 #define LSVD_TWIST_GIVEN_NONE         0
 #define LSVD_TWIST_GIVEN_ANGULAR      1

@@ -24,9 +24,9 @@
  * and two minimax polynomials on [-pi/4, pi/4]; no branch on x, so random angles cost what
  * ordered ones do. Absolute error against the C library's sin and cos (tests/c/test_pose.c): at most
  * 2 LSVD_EPSILON for |x| < 1e5 (double) or 8192 (float); beyond, and for infinities and NaN, it
- * returns lsvd_sin and lsvd_cos. Time: fixed inside that range, 39 flops (double) or 29 (float),
- * no division; the quadrant is read from the rounded multiple's bits, with no branch and no table.
- * No state; s and c non-NULL.
+ * returns lsvd_sin and lsvd_cos. Time: fixed inside that range, no division (its instructions
+ * on a Cortex-M4F, as lsvd_sincos6: docs/platforms.md); the quadrant is read from the rounded
+ * multiple's bits, with no branch and no table. No state; s and c non-NULL.
  *
  * lsvd_sincos6(x, s, c) (trig.c): the same for six angles at once (a sample's joints), each lane
  * bit for bit lsvd_sincos of its angle. Written as loops without branches, so that a compiler

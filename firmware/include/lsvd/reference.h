@@ -18,10 +18,11 @@
  * computed from the last sweep); the two inverses also LSVD_ERR_ARGUMENT for a NULL pointer or
  * eps not > 0. lsvd_svd6() checks no pointer.
  *
- * Time: fixed bound of LSVD_SVD_MAX_SWEEPS x 15 rotations of 12-vectors (about 1,850 flops a
- * sweep, so about 56,000 flops worst case); typically 4 to 7 sweeps, the last one rotating
- * nothing, and the bound is reached in a few of 10^5 random configurations (`make flops` counts
- * about 11,500 flops per control cycle with DLSI). Memory: two 6x6 matrices of stack.
+ * Time: fixed bound of LSVD_SVD_MAX_SWEEPS x 15 rotations of 12-vectors; a few sweeps in
+ * practice, the last one rotating nothing. `make flops` counts each call on random
+ * configurations of every preset, and how often the bound was reached
+ * (docs/algorithm.md#calls), and the control cycle with DLSI (docs/algorithm.md#cycle).
+ * Memory: two 6x6 matrices of stack.
  */
 #ifndef LSVD_REFERENCE_H
 #define LSVD_REFERENCE_H
@@ -56,8 +57,8 @@ int lsvd_svd6(const real_t A[36], real_t W[36], real_t V[36], real_t sigma[6]);
  *   qdot  out: joint rates, rad/s (m/s for a prismatic joint).
  * Returns 0, LSVD_ERR_NOT_CONVERGED (qdot computed from the last sweep all the same), or
  * LSVD_ERR_ARGUMENT for a NULL pointer or eps not > 0 (NaN included), qdot untouched.
- * Time: lsvd_svd6() plus about 180 flops. Memory: W, V, sigma on the stack (about 350 bytes
- * on a Cortex-M4F), no state.
+ * Time: lsvd_svd6() plus lsvd_pinv_svd()'s share (docs/algorithm.md#calls). Memory: W, V,
+ * sigma on the stack, no state.
  */
 int lsvd_dlsi_inverse(const real_t J[36], real_t eps, const real_t xdot[6], real_t qdot[6]);
 
@@ -72,7 +73,8 @@ int lsvd_pinv_inverse(const real_t J[36], const real_t xdot[6], real_t qdot[6]);
 /*
  * The pseudo-inverse of lsvd_pinv_inverse() from an SVD already computed by lsvd_svd6() (W, V,
  * sigma in), for a caller that also needs the singular values. Returns LSVD_OK, or
- * LSVD_ERR_ARGUMENT for a NULL pointer (qdot untouched). Time: about 180 flops. Memory: no state.
+ * LSVD_ERR_ARGUMENT for a NULL pointer (qdot untouched). Time: fixed (docs/algorithm.md#calls).
+ * Memory: no state.
  */
 int lsvd_pinv_svd(const real_t W[36], const real_t V[36], const real_t sigma[6],
                   const real_t xdot[6], real_t qdot[6]);

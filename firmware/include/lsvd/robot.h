@@ -18,7 +18,7 @@
  * constant rotations of the structured kinematics, pose.h), so the 140 Hz path never recomputes
  * them. A robot that fails the check is refused with a code that names the condition.
  *
- * Memory: one lsvd_robot is 492 bytes in the float build (960 in the double one), the structured
+ * Memory: everything in one lsvd_robot (its size: docs/api.md#sizes), the structured
  * kinematics' constants (pose.h) included; no allocation, no state outside it. Time: the
  * constructors are O(1) (no loop that depends on data; the presets compare at most six names)
  * and not meant for the control loop.

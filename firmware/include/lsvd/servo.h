@@ -21,8 +21,9 @@
  * incoming_command_timeout, 0.1 s); the controller's target timeout (3 cycles) does that here.
  *
  * Time: two SVDs (lsvd_svd6, reference.h) and one kinematics evaluation more than the
- * pseudo-inverse: about 2 x 11,000 flops + 1,000, bounded by the SVD's sweep bound.
- * Memory: stack only (about 1.3 KiB on a Cortex-M4F), no state.
+ * pseudo-inverse, bounded by the SVD's sweep bound (its flops: docs/algorithm.md#calls).
+ * Memory: stack only (on a Cortex-M4F, next_path_point's worst stack path runs through it:
+ * docs/benchmarks.md#cortex-m4f-build-make-cross), no state.
  */
 #ifndef LSVD_SERVO_H
 #define LSVD_SERVO_H

@@ -14,9 +14,8 @@
  *
  * For a control loop prefer lsvd_pose_eval() (pose.h) and lsvd_inverse() with lsvd_params
  * prepared once: these recompute everything per call. Time: the kinematics (lsvd_solve: the
- * structured ones, about 100 flops and 6 sin/cos; the others: the generic ones, about 1,000
- * flops and 6 sin/cos) plus the method (lsvd.h, reference.h). Memory: stack only, under 1 KiB on a Cortex-M4F with the
- * reference solvers.
+ * structured ones and 6 sin/cos; the others: the generic ones and 6 sin/cos) plus the method
+ * (lsvd.h, reference.h); the flops of each: docs/algorithm.md#calls. Memory: stack only.
  */
 #ifndef LSVD_SOLVE_H
 #define LSVD_SOLVE_H
@@ -40,7 +39,7 @@ extern "C" {
  *   method  in: as lsvd_inverse().       qdot  out: rad/s (m/s), written on every call.
  * Returns the region mask (LSVD_REGION_*, >= 0), or with qdot zeroed (unless NULL)
  * LSVD_ERR_ARGUMENT (a NULL pointer, a bad eps) or LSVD_ERR_ELBOW_RESTRICTED.
- * Time: fixed, six sin/cos pairs and about 150 flops on the presets. Memory: stack only.
+ * Time: fixed, six sin/cos pairs and the flops of docs/algorithm.md#calls. Memory: stack only.
  */
 int lsvd_solve(const lsvd_robot *robot, const real_t q[6], const real_t xdot[6], real_t eps,
                lsvd_method method, real_t qdot[6]);
@@ -48,7 +47,7 @@ int lsvd_solve(const lsvd_robot *robot, const real_t q[6], const real_t xdot[6],
 /*
  * The same through the product of exponentials (lsvd_pose_eval_generic(), pose.h): the
  * reference lsvd_solve() is measured against. Arguments, results and errors as lsvd_solve().
- * Time: fixed, six sin/cos pairs and about 1,060 flops.
+ * Time: fixed, six sin/cos pairs and the flops of docs/algorithm.md#calls.
  */
 int lsvd_solve_generic(const lsvd_robot *robot, const real_t q[6], const real_t xdot[6], real_t eps,
                        lsvd_method method, real_t qdot[6]);
