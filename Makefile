@@ -59,7 +59,9 @@ ab: venv
 	$(PY) bench/ab.py --base $(AB_BASE) --robots $(AB_ROBOTS) --cc "$(CC)" --cflags "$(CFLAGS_FW)" \
 	    $(AB_ARGS)
 
-# The firmware for a Cortex-M4F: static library, code size, stack usage, no heap or stdio.
+# The firmware for a Cortex-M4F: static library, code size, stack usage, no heap or stdio, in
+# build/cortex-m4/report.json. DOCS=1 also writes bench/cross.json and docs/benchmarks.md's block
+# (to commit); without it nothing tracked changes.
 ARM_CC ?= arm-none-eabi-gcc
 ARM_FLAGS := -mcpu=cortex-m4 -mfpu=fpv4-sp-d16 -mfloat-abi=hard -mthumb -std=c99 -ffreestanding \
              $(filter-out -std=c99,$(FW_WARN)) -O2 -ffunction-sections -fdata-sections \
@@ -75,12 +77,14 @@ cross:
 	    -o link-check.elf $(CURDIR)/firmware/tools/link_check.c -Wl,--gc-sections libfirmware.a \
 	    -specs=nano.specs -specs=nosys.specs -lm
 	@rm -f $(BUILD)/cortex-m4/link_check.su $(BUILD)/cortex-m4/link_check.ci
-	$(PYTHON) firmware/tools/cross_report.py $(BUILD)/cortex-m4
+	$(PYTHON) firmware/tools/cross_report.py $(BUILD)/cortex-m4 $(if $(DOCS),--docs,)
 
 
 # The firmware on an emulated Cortex-M4F (QEMU's mps2-an386): the paper's and the Zebra-0's
 # scenarios compared with the host's float build, instructions per call, stack high-water marks
-# (firmware/tools/m4/). The firmware's objects are compiled exactly as `make cross` compiles them.
+# (firmware/tools/m4/), in build/m4/report.json; DOCS=1 also writes bench/m4.json and the blocks
+# of docs/platforms.md and README.md (to commit). The firmware's objects are compiled exactly as
+# `make cross` compiles them.
 # Installs gcc-arm-none-eabi, libnewlib-arm-none-eabi and qemu-system-arm with apt-get when they
 # are missing.
 M4 := $(BUILD)/m4
@@ -103,7 +107,7 @@ $(M4)/lsvd-m4.elf: firmware/tools/m4/main.c firmware/tools/m4/startup.c firmware
 m4-test: venv host/lsvd/.built $(M4)/lsvd-m4.elf
 	timeout 300 qemu-system-arm -M mps2-an386 -nographic -semihosting -icount shift=3 \
 	    -kernel $(M4)/lsvd-m4.elf > $(M4)/output.txt
-	$(PY) firmware/tools/m4/report.py $(M4)
+	$(PY) firmware/tools/m4/report.py $(M4) $(if $(DOCS),--docs,)
 
 # libFuzzer harnesses (clang, installed with apt-get when missing), FUZZ_SECONDS each. The seeds
 # in fuzz/corpus are read; what the fuzzer finds goes to build/fuzz/corpus (the first directory),
@@ -208,11 +212,16 @@ flops: $(BUILD)/lsvd-flops venv
 test: build
 	$(PY) -m pytest -q
 
-# Every block of the docs written by a make target that measures nothing that cannot be
-# repeated, written again: the flop counts and the sizes of the firmware's state.
+# Every block of the docs written by a make target, written again without measuring anything
+# that cannot be repeated: the flop counts, the sizes of the firmware's state and the paper's
+# deterministic runs afresh, the timings, the Cortex-M4F's figures and the benchmarks from their
+# committed results files (bench/*.json, each with the firmware revision it was measured at;
+# host/lsvd/results.py).
 docs: build
 	$(PY) -m lsvd.flops --exe $(BUILD)/lsvd-flops --docs > /dev/null || [ $$? -eq 3 ]
 	$(PY) -m lsvd.sizes --docs > /dev/null
+	$(VENV)/bin/lsvd-paper --sim $(BUILD)/lsvd-sim --out $(BUILD)/paper --docs --no-realtime
+	$(PY) -m lsvd.results
 
 # Every C and C++ source of the project, in the style of .clang-format.
 C_FORMAT := $(wildcard firmware/src/*.[ch] firmware/include/lsvd/*.h firmware/tools/*.[ch]pp \
@@ -236,9 +245,11 @@ run: build
 	$(VENV)/bin/lsvd-run --sim $(BUILD)/lsvd-sim --out out $(if $(SOCKETCAN),--socketcan $(SOCKETCAN),) \
 	    $(if $(HEARTBEAT_MS),--heartbeat-ms $(HEARTBEAT_MS),)
 
-# The paper's Section 3 (lsvd and dlsi, Fig. 5) and the Zebra-0 experiment in realtime mode.
+# The paper's Section 3 (lsvd and dlsi, Fig. 5) and the Zebra-0 experiment, on the simulated
+# clock (deterministic: docs/simulator.md's figures) and the Zebra-0 again in realtime (its
+# timings: bench/paper.json, with the firmware revision, and their block).
 paper: build
-	$(VENV)/bin/lsvd-paper --sim $(BUILD)/lsvd-sim --out out
+	$(VENV)/bin/lsvd-paper --sim $(BUILD)/lsvd-sim --out out --docs
 
 # Every method through the shoulder, elbow and wrist singularities of four arms (lsvd-compare):
 # bench/compare/compare.json, a PNG per scenario, the table of docs/compare.md.

@@ -1,14 +1,18 @@
 """The Cortex-M4F build (make cross) keeps compiling warning-free, links no heap or stdio, needs no
 software double-precision, and its stack stays bounded. Runs where arm-none-eabi-gcc is installed
-(make cross installs it); the test suite itself installs nothing."""
+(make cross installs it); the test suite itself installs nothing. Its report's Python part runs
+everywhere, on a build made of stand-ins for the toolchain's outputs."""
 
 from __future__ import annotations
 
 import json
+import os
 import shutil
 import subprocess
+import sys
 
 import pytest
+from lsvd import docblock, results
 
 
 @pytest.fixture(scope="module")
@@ -44,3 +48,70 @@ def test_the_firmware_carries_no_object_dictionary_names(root, report):
     for name in (b"Pre-defined error field", b"Producer heartbeat time", b"Mapped object"):
         assert name not in od and name not in node, name
     assert report["sizes"]["od"]["text"] < 6 * 1024
+
+
+def _fake_build(tmp_path):
+    """A build directory as make cross leaves it, and stand-ins for arm-none-eabi-size, -nm and
+    -gcc on a PATH of their own."""
+    build = tmp_path / "cortex-m4"
+    build.mkdir()
+    for name in ("lsvd", "controller", "next_path_point"):
+        (build / f"{name}.o").write_bytes(b"")
+    (build / "link-check.elf").write_bytes(b"")
+    (build / "lsvd.ci").write_text(
+        'graph: { node: { title: "lsvd_inverse" label: "lsvd_inverse\\nlsvd.c:1:1\\n56 bytes '
+        '(static)" }\nedge: { sourcename: "lsvd_inverse" targetname: "fabsf" }\n}\n'
+    )
+    (build / "controller.ci").write_text(
+        'graph: { node: { title: "lsvd_controller_step" label: "x\\n600 bytes (static)" }\n'
+        'node: { title: "next_path_point" label: "x\\n16 bytes (static)" }\n'
+        'edge: { sourcename: "next_path_point" targetname: "lsvd_controller_step" }\n'
+        'edge: { sourcename: "lsvd_controller_step" targetname: "lsvd_inverse" }\n}\n'
+    )
+    bin_dir = tmp_path / "bin"
+    bin_dir.mkdir()
+    tools = {
+        "arm-none-eabi-size": "echo '   text    data     bss     dec     hex filename'\n"
+        'for f in "$@"; do echo "   1000       0       4    1004     3ec $f"; done',
+        "arm-none-eabi-nm": "echo '00000001 T next_path_point'; echo '00000002 T __errno'",
+        "arm-none-eabi-gcc": "echo 12.2.1",
+    }
+    for name, body in tools.items():
+        (bin_dir / name).write_text("#!/bin/sh\n" + body + "\n")
+        (bin_dir / name).chmod(0o755)
+    env = {**os.environ, "PATH": f"{bin_dir}{os.pathsep}{os.environ['PATH']}"}
+    return build, env
+
+
+def test_the_report_records_its_revision_and_leaves_the_docs(root, tmp_path):
+    """cross_report.py writes build/.../report.json, with the firmware revision and the
+    compiler's version, and touches nothing tracked unless asked (make cross DOCS=1)."""
+    build, env = _fake_build(tmp_path)
+    tracked = {
+        p: p.read_bytes() for p in (root / "docs" / "benchmarks.md", root / "bench" / "cross.json")
+    }
+    script = root / "firmware" / "tools" / "cross_report.py"
+    proc = subprocess.run(
+        [sys.executable, str(script), str(build)], capture_output=True, text=True, env=env
+    )
+    assert proc.returncode == 0, proc.stdout + proc.stderr
+    report = json.loads((build / "report.json").read_text())
+    assert len(report["revision"]["firmware"]) == 12
+    assert report["compiler"] == "12.2.1"
+    assert report["stack_next_path_point"]["bytes"] == 16 + 600 + 56
+    assert report["stack_next_path_point"]["plus_library"] == ["fabsf"]
+    assert report["forbidden_linked"] == [] and report["libm_errno"] is True
+    assert all(p.read_bytes() == text for p, text in tracked.items())
+
+
+def test_recording_a_report_writes_its_file_and_block(root, tmp_path):
+    """make cross DOCS=1: the report becomes bench/cross.json and the block is rendered from it,
+    with its revision (here in a copy of the checkout's docs)."""
+    (tmp_path / "docs").mkdir()
+    shutil.copy(root / "docs" / "benchmarks.md", tmp_path / "docs" / "benchmarks.md")
+    report = {**results.load("cross"), "revision": {"firmware": "0123456789ab", "commit": None}}
+    assert results.record("cross", report, root=tmp_path) == []
+    assert json.loads((tmp_path / "bench" / "cross.json").read_text()) == report
+    block = docblock.extract(tmp_path / "docs" / "benchmarks.md", "cross")
+    assert block == results.cross_markdown(report)
+    assert "firmware 0123456789ab" in block

@@ -1,16 +1,16 @@
 """The documents stand on their own and cannot go stale: links and anchors resolve, every test
-they name exists, the figures a make target measured are the ones in its JSON, and nothing
-points at a document outside the repository."""
+they name exists, the figures a make target measured are the ones in its results file (each with
+the firmware revision it was measured at), the deterministic ones are what the simulator gives
+now, and nothing points at a document outside the repository."""
 
 from __future__ import annotations
 
-import json
 import re
 import subprocess
 from pathlib import Path
 
 import pytest
-from lsvd import bench, docblock, sizes
+from lsvd import docblock, paper, results, revision, sizes
 
 ROOT = Path(__file__).resolve().parents[1]
 DOCS = [*sorted((ROOT / "docs").glob("*.md")), ROOT / "README.md"]
@@ -85,13 +85,58 @@ def test_no_reference_outside_the_repository():
 
 
 @pytest.mark.parametrize(
-    ("robot", "results"),
-    [("irb2000", "bench/results.json"), ("puma560", "bench/puma560/results.json")],
+    ("doc", "name", "kind"),
+    [(doc, name, kind) for doc, name, kind, _ in results.BLOCKS],
+    ids=[name for _, name, _, _ in results.BLOCKS],
 )
-def test_benchmark_tables_are_the_measured_ones(robot: str, results: str):
-    out = json.loads((ROOT / results).read_text())
-    block = docblock.extract(ROOT / "docs" / "benchmarks.md", f"bench-{robot}")
-    assert block == bench.markdown(out)
+def test_the_measured_blocks_are_their_results_files(doc: str, name: str, kind: str):
+    """Timings, instruction counts and code sizes cannot be measured again here: each block that
+    prints them is what its committed results file renders (bench/*.json), the firmware
+    revision it was measured at included."""
+    block = docblock.extract(ROOT / doc, name)
+    assert block == results.blocks(ROOT, {kind})[(ROOT / doc, name)], f"{doc}: block {name}"
+    assert revision.describe(results.load(kind)["revision"]) in block
+
+
+@pytest.mark.parametrize("kind", sorted(results.FILES))
+def test_every_results_file_records_its_revision(kind: str):
+    rev = results.load(kind)["revision"]
+    assert re.fullmatch(r"[0-9a-f]{12}", rev["firmware"]), kind
+    assert re.fullmatch(r"[0-9a-f]{7,40}", rev["commit"] or ""), kind
+    if rev["commit"] and not rev.get("changed"):
+        # the firmware of that commit is the one recorded (where the history is there)
+        at_commit = revision.firmware_sha(ROOT, rev["commit"])
+        assert at_commit in (None, rev["firmware"]), kind
+
+
+def test_the_firmware_revision_follows_the_sources(tmp_path: Path):
+    """The revision is a hash of the firmware's sources: the same for the same files, another
+    for any change of one, and git's commit gives the committed tree's."""
+    for pattern in revision.PATTERNS:
+        for src in ROOT.glob(pattern):
+            dest = tmp_path / src.relative_to(ROOT)
+            dest.parent.mkdir(parents=True, exist_ok=True)
+            dest.write_bytes(src.read_bytes())
+    assert revision.firmware_sha(tmp_path) == revision.firmware_sha(ROOT)
+    (tmp_path / "firmware" / "src" / "lsvd.c").write_text("/* another kernel */\n")
+    assert revision.firmware_sha(tmp_path) != revision.firmware_sha(ROOT)
+    head = revision.firmware_revision(ROOT)
+    assert head["firmware"] == revision.firmware_sha(ROOT)
+    if head["commit"] is not None:
+        same = revision.firmware_sha(ROOT, str(head["commit"])) == head["firmware"]
+        assert head["changed"] is (not same)
+    assert revision.describe(None) == "firmware revision not recorded"
+    text = revision.describe({"firmware": "0123456789ab", "commit": "fedcba987654"})
+    assert text == "firmware 0123456789ab of commit fedcba987654"
+
+
+def test_the_paper_figures_are_what_the_simulator_gives(tmp_path: Path):
+    """The Section 3 and Zebra-0 figures of docs/simulator.md come from runs on the simulated
+    clock, which are deterministic: run again, they render the block `make paper` wrote."""
+    sim = ROOT / "build" / "lsvd-sim"
+    assert docblock.extract(ROOT / "docs" / "simulator.md", "paper") == paper.deterministic(
+        sim, tmp_path
+    )
 
 
 def test_the_sizes_are_the_builds():

@@ -2,15 +2,20 @@
 the host's float build (firmware/tools/m4/report.py says why and where they may not be), and its
 stack stays within what GCC's static analysis allows. Runs where qemu-system-arm and
 arm-none-eabi-gcc are installed (`make m4-test` installs them; the test suite installs nothing).
-Instruction counts are reported, not asserted against a figure: they are a benchmark."""
+Instruction counts are reported, not asserted against a figure: they are a benchmark. The
+report's Python part runs everywhere, on an output made up of the host's own trajectories."""
 
 from __future__ import annotations
 
+import importlib.machinery
 import json
 import shutil
+import struct
 import subprocess
+import types
 
 import pytest
+from lsvd import docblock, results
 
 
 @pytest.fixture(scope="module")
@@ -51,3 +56,57 @@ def test_the_counts_are_consistent_and_the_stack_bounded(report):
     # the local inverse's cycle: the other methods' frames and J are in a frame of their own,
     # not in the cycle's (680 bytes measured; GCC's call graph bounds the Servo method's path)
     assert 0 < stack["next_path_point_irb2000"] <= 768
+
+
+def _report_module(root):
+    """firmware/tools/m4/report.py, imported from its file."""
+    path = root / "firmware" / "tools" / "m4" / "report.py"
+    loader = importlib.machinery.SourceFileLoader("m4_report", str(path))
+    module = types.ModuleType(loader.name)
+    module.__file__ = str(path)
+    loader.exec_module(module)
+    return module
+
+
+def _output(module) -> str:
+    """What lsvd-m4.elf prints, made of the host's float build's own commands: the calibration,
+    the commands, the SysTick counts and the stack marks."""
+    lines = ["CAL 40000 200000"]
+    for preset, calls in (("irb2000", 1120), ("zebra0", 1400)):
+        for k, q in enumerate(module.host_trajectory(preset, calls)):
+            bits = [struct.unpack("<I", struct.pack("<f", float(x)))[0] for x in q]
+            lines.append(f"Q {preset} {k} " + " ".join(f"{b:08x}" for b in bits))
+    for name in results.M4_CALLS:
+        lines.append(f"T {name} 100 400 500")
+    lines += ["STACK next_path_point_irb2000 672", "STACK lsvd_inverse 56", "DONE"]
+    return "\n".join(lines) + "\n"
+
+
+def test_the_report_records_its_revision_and_leaves_the_docs(root, tmp_path):
+    """report.py writes build/m4/report.json with the firmware revision, and touches nothing
+    tracked unless asked (make m4-test DOCS=1)."""
+    module = _report_module(root)
+    (tmp_path / "output.txt").write_text(_output(module))
+    tracked = [root / "docs" / "platforms.md", root / "README.md", root / "bench" / "m4.json"]
+    before = [p.read_bytes() for p in tracked]
+    assert module.main([str(tmp_path)]) == 0
+    report = json.loads((tmp_path / "report.json").read_text())
+    assert len(report["revision"]["firmware"]) == 12
+    assert report["trajectories"]["irb2000"]["largest_difference_rad"] == 0
+    assert report["instructions"]["irb2000"]["median_instructions"] == 2000
+    assert [p.read_bytes() for p in tracked] == before
+
+
+def test_recording_a_report_writes_its_file_and_blocks(root, tmp_path):
+    """make m4-test DOCS=1: the report becomes bench/m4.json, and the blocks of platforms.md and
+    the README are rendered from it, with its revision (here in copies of the docs)."""
+    (tmp_path / "docs").mkdir()
+    shutil.copy(root / "docs" / "platforms.md", tmp_path / "docs" / "platforms.md")
+    shutil.copy(root / "README.md", tmp_path / "README.md")
+    report = {**results.load("m4"), "revision": {"firmware": "0123456789ab", "commit": None}}
+    assert results.record("m4", report, root=tmp_path) == []
+    assert json.loads((tmp_path / "bench" / "m4.json").read_text()) == report
+    block = docblock.extract(tmp_path / "docs" / "platforms.md", "m4")
+    assert block == results.m4_markdown(report) and "firmware 0123456789ab" in block
+    readme = docblock.extract(tmp_path / "README.md", "readme-m4")
+    assert readme == results.m4_readme(report) and "bit for bit" in readme

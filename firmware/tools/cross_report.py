@@ -1,6 +1,9 @@
 """Report of the Cortex-M4F build (``make cross``): code size per module, the worst-case stack of
 next_path_point and of the kernel from GCC's call-graph information, and the symbols a program
-linking the library needs (no heap, no stdio). Usage: cross_report.py BUILD_DIR"""
+linking the library needs (no heap, no stdio), with the firmware revision and the compiler's
+version, in BUILD_DIR/report.json. With --docs (``make cross DOCS=1``) also bench/cross.json and
+the block of docs/benchmarks.md written from it (host/lsvd/results.py); without, nothing tracked
+is touched. Usage: cross_report.py BUILD_DIR [--docs]"""
 
 from __future__ import annotations
 
@@ -8,7 +11,12 @@ import json
 import re
 import subprocess
 import sys
+import time
 from pathlib import Path
+
+sys.path.insert(0, str(Path(__file__).resolve().parents[2] / "host"))
+from lsvd import results
+from lsvd.revision import describe, firmware_revision
 
 FORBIDDEN = (
     "malloc",
@@ -78,34 +86,26 @@ def worst_stack(
     return frames.get(fn, 0) + best, [fn, *path], unknown
 
 
-def markdown(report: dict, total: dict[str, int]) -> str:
-    """The sizes and stacks for docs/benchmarks.md (block "cross")."""
-    rows = ["| module | text (bytes) | data | bss |", "|---|---|---|---|"]
-    for name, s in sorted(report["sizes"].items()):
-        rows.append(f"| {name} | {s['text']} | {s['data']} | {s['bss']} |")
-    rows.append(f"| **total** | **{total['text']}** | {total['data']} | {total['bss']} |")
-    for fn in ("lsvd_inverse", "next_path_point"):
-        st = report[f"stack_{fn}"]
-        lib = ", ".join(f"`{x}`" for x in st["plus_library"])
-        rows.append("")
-        rows.append(
-            f"Stack of `{fn}`, from GCC's call graph: {st['bytes']} bytes worst case "
-            f"({' → '.join(st['path'])}), plus the library's {lib}."
+def compiler_version() -> str | None:
+    try:
+        out = subprocess.run(
+            ["arm-none-eabi-gcc", "-dumpversion"], capture_output=True, text=True, check=True
         )
-    return "\n".join(rows) + "\n"
+    except (OSError, subprocess.CalledProcessError):
+        return None
+    return out.stdout.strip() or None
 
 
-def write_docs(report: dict, total: dict[str, int]) -> None:
-    sys.path.insert(0, str(Path(__file__).resolve().parents[2] / "host"))
-    from lsvd import docblock
-
-    docblock.replace(docblock.DOCS / "benchmarks.md", "cross", markdown(report, total))
-
-
-def main() -> int:
-    build = Path(sys.argv[1])
+def main(argv: list[str] | None = None) -> int:
+    args = sys.argv[1:] if argv is None else argv
+    build = Path(args[0])
     frames, calls = call_graph(build)
-    report = {"sizes": sizes(build)}
+    report: dict = {
+        "revision": firmware_revision(),
+        "date": time.strftime("%Y-%m-%d"),
+        "compiler": compiler_version(),
+        "sizes": sizes(build),
+    }
     for fn in ("next_path_point", "lsvd_inverse", "lsvd_controller_step"):
         depth, path, lib = worst_stack(fn, frames, calls)
         report[f"stack_{fn}"] = {"bytes": depth, "path": path, "plus_library": sorted(lib)}
@@ -119,7 +119,7 @@ def main() -> int:
     report["libm_errno"] = "__errno" in symbols
     (build / "report.json").write_text(json.dumps(report, indent=2) + "\n")
     total = {k: sum(v[k] for v in report["sizes"].values()) for k in ("text", "data", "bss")}
-    write_docs(report, total)
+    print(f"{describe(report['revision'])}, arm-none-eabi-gcc {report['compiler']}")
     print(f"{'module':20} {'text':>7} {'data':>6} {'bss':>6}")
     for name, s in sorted(report["sizes"].items()):
         print(f"{name:20} {s['text']:7} {s['data']:6} {s['bss']:6}")
@@ -136,7 +136,15 @@ def main() -> int:
         + (", ".join(report["soft_double_helpers"]) or "none")
     )
     print(f"errno from libm: {'yes' if report['libm_errno'] else 'no'}")
-    return 1 if report["forbidden_linked"] else 0
+    if report["forbidden_linked"]:
+        return 1
+    if "--docs" in args[1:]:
+        missing = results.record("cross", report)
+        print(
+            f"wrote {results.FILES['cross']} and its block of docs/benchmarks.md"
+            + (f" (not found: {', '.join(missing)})" if missing else "")
+        )
+    return 0
 
 
 if __name__ == "__main__":

@@ -1,6 +1,7 @@
 """``lsvd-bench`` (``make bench``): every solver on the same inputs, measured side by side in one
 run; the whole control cycle; the realtime scheduler's period error. Writes bench/results.json and
-bench/results.png and prints a table. Figures are measurements of this run on this machine."""
+bench/results.png and prints a table. Figures are measurements of this run on this machine, at
+the firmware revision the results file records (lsvd.revision) and the docs print."""
 
 from __future__ import annotations
 
@@ -16,6 +17,7 @@ from typing import Any
 import numpy as np
 
 from . import kernel
+from .revision import describe, firmware_revision
 
 ROOT = Path(__file__).resolve().parents[2]
 BIN = ROOT / "build" / "bench"
@@ -211,6 +213,7 @@ def main(argv: list[str] | None = None) -> int:
     }
     out = {
         "machine": machine,
+        "revision": firmware_revision(),
         "robot": args.robot,
         "n": args.n,
         "outside_fraction": float(outside.mean()),
@@ -306,7 +309,8 @@ def markdown(out: dict[str, Any]) -> str:
     """The benchmark's table and findings for docs/benchmarks.md (block "bench-ROBOT")."""
     rows = [
         f"Run of {out['machine']['date']} on {out['machine']['cpu']}, {out['machine']['cores']} "
-        f"cores (shared); robot {out['robot']}, {out['n']} configurations "
+        f"cores (shared), at {describe(out.get('revision'))}: robot {out['robot']}, {out['n']} "
+        "configurations "
         f"({out['outside_fraction']:.0%} outside every region).",
         "",
         "| solver | median ns | p99 ns | max ns | x lsvd | max rel. error outside | "

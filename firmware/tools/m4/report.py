@@ -12,9 +12,14 @@ from __future__ import annotations
 import json
 import struct
 import sys
+import time
 from pathlib import Path
 
 import numpy as np
+
+sys.path.insert(0, str(Path(__file__).resolve().parents[3] / "host"))
+from lsvd import results
+from lsvd.revision import describe, firmware_revision
 
 # The two builds compile the same C with the same single precision, in ISO C mode (GCC contracts
 # no a*b + c into an FMA there) and with the firmware's own sine and cosine, so today they agree
@@ -66,7 +71,6 @@ def parse(text: str) -> dict:
 
 def host_trajectory(preset: str, calls: int) -> np.ndarray:
     """The same scenario on the host's float build of the firmware (cffi, in-process)."""
-    sys.path.insert(0, str(Path(__file__).resolve().parents[3] / "host"))
     from lsvd.controller import Controller
 
     c = Controller(preset, precision="float32")
@@ -83,6 +87,8 @@ def report(build: Path) -> dict:
     ticks, instructions = got["calibration"]
     per_tick = instructions / ticks
     result: dict = {
+        "revision": firmware_revision(),
+        "date": time.strftime("%Y-%m-%d"),
         "finished": got["done"],
         "counter": "SysTick (processor clock) under QEMU -icount shift=3: each instruction "
         "advances virtual time by 8 ns, SysTick counts 25 MHz of virtual time",
@@ -127,57 +133,13 @@ def report(build: Path) -> dict:
     return result
 
 
-def markdown(r: dict) -> str:
-    """The measured figures for docs/platforms.md (block "m4")."""
-    names = {
-        "irb2000": "`next_path_point`, paper scenario (lsvd)",
-        "zebra0": "`next_path_point`, Zebra-0 scenario",
-        "pose_eval": "`lsvd_pose_eval` (the structured kinematics and factors, 6 sin/cos)",
-        "sincos_6": "of which `lsvd_sincos6` (the six angles)",
-        "frames_eval": "`lsvd_frames_eval` (the generic kinematics, with its 6 sin/cos)",
-        "sin_cos_6": "of which 6 x `sinf` + `cosf` (newlib)",
-        "jacobian": "`lsvd_jacobian` (the check of the step's tool speed)",
-        "factorise": "`lsvd_factorise`",
-        "lsvd_inverse": "`lsvd_inverse` (the paper's 54 flops)",
-    }
-    rows = [
-        f"| what | median instructions | worst instructions | worst us at 168 MHz, "
-        f"{r['cpi_assumed']} CPI |",
-        "|---|---|---|---|",
-    ]
-    for key, label in names.items():
-        v = r["instructions"][key]
-        rows.append(
-            f"| {label} | {v['median_instructions']:.0f} | "
-            f"{v['worst_instructions']:.0f} | {v['worst_us_at_168mhz']:.1f} |"
-        )
-    t = r["trajectories"]
-    st = r["stack_bytes"]
-    rows += [
-        "",
-        f"Trajectories against the host's float build: paper scenario "
-        f"{t['irb2000']['largest_difference_rad']:.2g} rad at most; Zebra-0 "
-        f"{t['zebra0']['largest_difference_before_it_rad']:.2g} rad before the elbow singularity "
-        f"(cycle {t['zebra0']['first_elbow_singular_cycle']}), "
-        f"{t['zebra0']['final_difference_rad']:.2g} rad at the end "
-        f"({t['zebra0']['largest_difference_rad']:.2g} rad in between). Stack high-water marks: "
-        f"`next_path_point` {st['next_path_point_irb2000']} bytes, `lsvd_inverse` "
-        f"{st['lsvd_inverse']} bytes. Worst call "
-        f"{100 * r['next_path_point_worst_budget_fraction']:.1f}%"
-        f" of the 1.5 ms budget; goal of {r['goal_instructions']} instructions "
-        f"{'met' if r['goal_met'] else 'not met'}.",
-    ]
-    return "\n".join(rows) + "\n"
-
-
-def main() -> int:
-    build = Path(sys.argv[1] if len(sys.argv) > 1 else "build/m4")
+def main(argv: list[str] | None = None) -> int:
+    args = sys.argv[1:] if argv is None else argv
+    paths = [a for a in args if not a.startswith("--")]
+    build = Path(paths[0] if paths else "build/m4")
     r = report(build)
-    (build / "report.json").write_text(json.dumps(r, indent=1))
-    sys.path.insert(0, str(Path(__file__).resolve().parents[3] / "host"))
-    from lsvd import docblock
-
-    docblock.replace(docblock.DOCS / "platforms.md", "m4", markdown(r))
+    (build / "report.json").write_text(json.dumps(r, indent=1) + "\n")
+    print(describe(r["revision"]))
     print(
         f"{'measured':26s} {'median instr.':>14s} {'worst instr.':>13s} {'worst us @168MHz':>17s}"
     )
@@ -210,6 +172,12 @@ def main() -> int:
             f"m4-test: FAILED (finished: {r['finished']}, off the bound: {failed})", file=sys.stderr
         )
         return 1
+    if "--docs" in args:
+        missing = results.record("m4", r)
+        print(
+            f"wrote {results.FILES['m4']} and its blocks of docs/platforms.md and README.md"
+            + (f" (not found: {', '.join(missing)})" if missing else "")
+        )
     return 0
 
 

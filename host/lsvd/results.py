@@ -1,0 +1,194 @@
+"""The committed results of the measurements a test cannot repeat (timings, instruction counts on
+the emulated Cortex-M4F, code sizes and stacks of the cross build), and the blocks of the docs
+written from them.
+
+Each results file records the firmware revision it was measured at (lsvd.revision), and each
+block prints it beside the figures. ``make cross`` and ``make m4-test`` write their reports under
+build/ only; with ``DOCS=1`` they also copy them here and write the blocks (``record``).
+``make docs`` (``python -m lsvd.results``) writes every block again from the committed files, and
+tests/test_docs.py checks that each block is what its file renders (``blocks``).
+"""
+
+from __future__ import annotations
+
+import json
+import sys
+from collections.abc import Callable
+from pathlib import Path
+from typing import Any
+
+from . import docblock
+from .revision import describe
+
+ROOT = docblock.DOCS.parent
+
+# the results file of each measurement, relative to the checkout
+FILES = {
+    "cross": "bench/cross.json",
+    "m4": "bench/m4.json",
+    "paper": "bench/paper.json",
+    "bench-irb2000": "bench/results.json",
+    "bench-puma560": "bench/puma560/results.json",
+}
+
+
+def cross_markdown(report: dict[str, Any]) -> str:
+    """The sizes and stacks of the Cortex-M4F build for docs/benchmarks.md (block "cross")."""
+    sizes = report["sizes"]
+    total = {k: sum(v[k] for v in sizes.values()) for k in ("text", "data", "bss")}
+    compiler = report.get("compiler") or "(version not recorded)"
+    rows = [
+        f"Built with `arm-none-eabi-gcc` {compiler}, `-O2`, at {describe(report.get('revision'))}:",
+        "",
+        "| module | text (bytes) | data | bss |",
+        "|---|---|---|---|",
+    ]
+    for name, s in sorted(sizes.items()):
+        rows.append(f"| {name} | {s['text']} | {s['data']} | {s['bss']} |")
+    rows.append(f"| **total** | **{total['text']}** | {total['data']} | {total['bss']} |")
+    for fn in ("lsvd_inverse", "next_path_point"):
+        st = report[f"stack_{fn}"]
+        lib = ", ".join(f"`{x}`" for x in st["plus_library"])
+        rows.append("")
+        rows.append(
+            f"Stack of `{fn}`, from GCC's call graph: {st['bytes']} bytes worst case "
+            f"({' → '.join(st['path'])}), plus the library's {lib}."
+        )
+    return "\n".join(rows) + "\n"
+
+
+M4_CALLS = {
+    "irb2000": "`next_path_point`, paper scenario (lsvd)",
+    "zebra0": "`next_path_point`, Zebra-0 scenario",
+    "pose_eval": "`lsvd_pose_eval` (the structured kinematics and factors, 6 sin/cos)",
+    "sincos_6": "of which `lsvd_sincos6` (the six angles)",
+    "frames_eval": "`lsvd_frames_eval` (the generic kinematics, with its 6 sin/cos)",
+    "sin_cos_6": "of which 6 x `sinf` + `cosf` (newlib)",
+    "jacobian": "`lsvd_jacobian` (the check of the step's tool speed)",
+    "factorise": "`lsvd_factorise`",
+    "lsvd_inverse": "`lsvd_inverse` (the paper's kernel)",
+}
+
+
+def m4_markdown(r: dict[str, Any]) -> str:
+    """The measured figures of the emulated Cortex-M4F for docs/platforms.md (block "m4")."""
+    rows = [
+        "Measured"
+        + (f" on {r['date']}" if r.get("date") else "")
+        + f" at {describe(r.get('revision'))}:",
+        "",
+        f"| what | median instructions | worst instructions | worst us at 168 MHz, "
+        f"{r['cpi_assumed']} CPI |",
+        "|---|---|---|---|",
+    ]
+    for key, label in M4_CALLS.items():
+        v = r["instructions"][key]
+        rows.append(
+            f"| {label} | {v['median_instructions']:.0f} | "
+            f"{v['worst_instructions']:.0f} | {v['worst_us_at_168mhz']:.1f} |"
+        )
+    t = r["trajectories"]
+    st = r["stack_bytes"]
+    rows += [
+        "",
+        f"Trajectories against the host's float build: paper scenario "
+        f"{t['irb2000']['largest_difference_rad']:.2g} rad at most; Zebra-0 "
+        f"{t['zebra0']['largest_difference_before_it_rad']:.2g} rad before the elbow singularity "
+        f"(cycle {t['zebra0']['first_elbow_singular_cycle']}), "
+        f"{t['zebra0']['final_difference_rad']:.2g} rad at the end "
+        f"({t['zebra0']['largest_difference_rad']:.2g} rad in between). Stack high-water marks: "
+        f"`next_path_point` {st['next_path_point_irb2000']} bytes, `lsvd_inverse` "
+        f"{st['lsvd_inverse']} bytes. Worst call "
+        f"{100 * r['next_path_point_worst_budget_fraction']:.1f}%"
+        f" of the 1.5 ms budget; goal of {r['goal_instructions']} instructions "
+        f"{'met' if r['goal_met'] else 'not met'}.",
+    ]
+    return "\n".join(rows) + "\n"
+
+
+def m4_readme(r: dict[str, Any]) -> str:
+    """The Cortex-M4F's figures in README.md's first paragraphs (block "readme-m4")."""
+    step = r["instructions"]["irb2000"]
+    largest = max(t["largest_difference_rad"] for t in r["trajectories"].values())
+    commands = (
+        "bit for bit those of the host's float build"
+        if largest == 0
+        else f"within {largest:.2g} rad of the host's float build's"
+    )
+    return (
+        f"On an emulated Cortex-M4F: {step['median_instructions']:,.0f} instructions a control "
+        f"cycle, {step['worst_instructions']:,.0f} at worst "
+        f"({100 * r['next_path_point_worst_budget_fraction']:.1f}% of the 1.5 ms budget at "
+        f"168 MHz), with commands {commands}; measured by `make m4-test` "
+        f"([docs/platforms.md](docs/platforms.md)) at {describe(r.get('revision'))}.\n"
+    )
+
+
+def _bench(out: dict[str, Any]) -> str:
+    from .bench import markdown
+
+    return markdown(out)
+
+
+def _paper(summary: dict[str, Any]) -> str:
+    from .paper import realtime_markdown
+
+    return realtime_markdown(summary)
+
+
+# (file of the block, block name, the results file's key in FILES, the renderer)
+BLOCKS: tuple[tuple[str, str, str, Callable[[dict[str, Any]], str]], ...] = (
+    ("docs/benchmarks.md", "cross", "cross", cross_markdown),
+    ("docs/platforms.md", "m4", "m4", m4_markdown),
+    ("README.md", "readme-m4", "m4", m4_readme),
+    ("docs/benchmarks.md", "bench-irb2000", "bench-irb2000", _bench),
+    ("docs/benchmarks.md", "bench-puma560", "bench-puma560", _bench),
+    ("docs/simulator.md", "paper-realtime", "paper", _paper),
+)
+
+
+def load(kind: str, root: Path = ROOT) -> dict[str, Any]:
+    return dict(json.loads((root / FILES[kind]).read_text()))
+
+
+def blocks(root: Path = ROOT, kinds: set[str] | None = None) -> dict[tuple[Path, str], str]:
+    """(doc, block name) -> its text, rendered from the committed results files (of `kinds`
+    only, when given)."""
+    out = {}
+    for doc, name, kind, render in BLOCKS:
+        if kinds is None or kind in kinds:
+            out[(root / doc, name)] = render(load(kind, root))
+    return out
+
+
+def write(root: Path = ROOT, kinds: set[str] | None = None) -> list[str]:
+    """Write the blocks from the results files; the blocks that were not found."""
+    return [
+        f"{path.name}:{name}"
+        for (path, name), text in blocks(root, kinds).items()
+        if not docblock.replace(path, name, text)
+    ]
+
+
+def record(kind: str, report: dict[str, Any], root: Path = ROOT) -> list[str]:
+    """Commit-ready: copy a measurement's report to its results file and write its blocks."""
+    path = root / FILES[kind]
+    path.parent.mkdir(parents=True, exist_ok=True)
+    path.write_text(json.dumps(report, indent=1) + "\n")
+    return write(root, {kind})
+
+
+def main(argv: list[str] | None = None) -> int:
+    """``make docs``: every block written from the committed results files."""
+    del argv
+    missing = write()
+    for doc, name, kind, _ in BLOCKS:
+        print(f"{doc}: block {name} from {FILES[kind]}")
+    if missing:
+        print(f"lsvd.results: blocks not found: {', '.join(missing)}", file=sys.stderr)
+        return 1
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
