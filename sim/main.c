@@ -47,8 +47,9 @@ static void on_signal(int sig)
     stop_requested = 1;
 }
 
-static const char *const METHODS[] = {"lsvd", "lsvd-elbow-restricted", "dlsi", "pinv", "wdls",
-                                      "servo"};                   /* lsvd_ctrl_method order */
+static const char *const METHODS[] = {
+    "lsvd", "lsvd-elbow-restricted", "dlsi", "pinv", "wdls", "servo",
+    "svf"};                                                       /* lsvd_ctrl_method order */
 static const char *const CLOCKS[] = {"realtime", "fast", "sync"}; /* sim_clock_mode order */
 static const char *const SCENARIOS[] = {"paper", "zebra", "stream", "line"};
 
@@ -184,6 +185,9 @@ static const struct {
     {"tool_angular_accel_max", "--tool-angular-accel-max", 1.0},
     {"limit_tolerance", "--encoder-counts (its count, rad)", 1.0},
     {"wdls_lambda", "--wdls-lambda", 1.0},
+    {"wdls_eps", "--wdls-eps", 1.0},
+    {"svf_eps", "--svf-eps", 1.0},
+    {"svf_lambda_max", "--svf-lambda-max", 1.0},
     {"servo_lower", "--servo-lower", 1.0},
     {"servo_hard_stop", "--servo-hard-stop", 1.0},
     {"servo_leaving", "--servo-leaving", 1.0},
@@ -282,6 +286,9 @@ static int configure(settings *st, int method, lsvd_controller_config *config)
         return fail_usage("--path-velocity is for --scenario line, not '%s'", st->scenario);
     }
     config->wdls_lambda = (real_t)st->wdls_lambda;
+    config->wdls_eps = (real_t)st->wdls_eps;
+    config->svf_eps = (real_t)st->svf_eps;
+    config->svf_lambda_max = (real_t)st->svf_lambda_max;
     config->servo_lower = (real_t)st->servo_lower;
     config->servo_hard_stop = (real_t)st->servo_hard_stop;
     config->servo_leaving = (real_t)st->servo_leaving;
@@ -387,11 +394,19 @@ int main(int argc, char **argv)
         {"robot and controller", "robot", "NAME", OPT_STRING, &st.robot, 0, 0, false,
          "the robot preset (irb2000)"},
         {NULL, "method", "NAME", OPT_STRING, &st.method, 0, 0, false,
-         "lsvd (default), lsvd-elbow-restricted, dlsi, pinv, wdls\n(fixed-lambda damped least "
-         "squares), servo\n(pseudo-inverse scaled by the condition number, MoveIt\n"
-         "Servo's singularity handling)"},
+         "lsvd (default), lsvd-elbow-restricted, dlsi, pinv, wdls\n(damped least squares), "
+         "servo (pseudo-inverse scaled by the\ncondition number, MoveIt Servo's singularity "
+         "handling),\nsvf (singular-value filtering: sigma_min alone damped)"},
         {NULL, "wdls-lambda", "L", OPT_NUMBER, &st.wdls_lambda, -FLT_MAX, FLT_MAX, false,
-         "wdls: the damping factor lambda (0.04)"},
+         "wdls: the damping factor lambda (0.04); with --wdls-eps,\nthe largest one"},
+        {NULL, "wdls-eps", "E", OPT_NUMBER, &st.wdls_eps, -FLT_MAX, FLT_MAX, false,
+         "wdls: 0 (default) damps every singular value by lambda;\nE > 0, KDL's "
+         "ChainIkSolverVel_wdls: those below E by\nlambda sqrt(1 - (sigma_min/E)^2), the "
+         "others exact"},
+        {NULL, "svf-eps", "E", OPT_NUMBER, &st.svf_eps, -FLT_MAX, FLT_MAX, false,
+         "svf: damp sigma_min when below E (0.04)"},
+        {NULL, "svf-lambda-max", "L", OPT_NUMBER, &st.svf_lambda_max, -FLT_MAX, FLT_MAX, false,
+         "svf: the damping at sigma_min = 0; lambda^2 =\n(1 - (sigma_min/E)^2) L^2 (0.04)"},
         {NULL, "servo-lower", "K", OPT_NUMBER, &st.servo_lower, -FLT_MAX, FLT_MAX, false,
          "servo: condition number where scaling starts (17)"},
         {NULL, "servo-hard-stop", "K", OPT_NUMBER, &st.servo_hard_stop, -FLT_MAX, FLT_MAX, false,
@@ -520,6 +535,9 @@ int main(int argc, char **argv)
     st.tool_angular_accel = NAN;
     st.client_rate = SOCKETCAND_CLIENT_RATE;
     st.wdls_lambda = 0.04;
+    st.wdls_eps = 0.0;
+    st.svf_eps = 0.04;
+    st.svf_lambda_max = 0.04;
     st.servo_lower = 17.0;
     st.servo_hard_stop = 30.0;
     st.servo_leaving = 2.0;
@@ -548,7 +566,7 @@ int main(int argc, char **argv)
     method = index_of(METHODS, LSVD_CTRL_METHOD_COUNT, st.method);
     if (method < 0) {
         return fail_usage("unknown --method '%s' (lsvd, lsvd-elbow-restricted, dlsi, pinv, wdls, "
-                          "servo)",
+                          "servo, svf)",
                           st.method);
     }
     mode = index_of(CLOCKS, 3, st.clock);

@@ -131,14 +131,33 @@ def test_deadline_is_enforced_in_sync_and_realtime_modes():
     assert r.code == 3 and r.summary["abort_cycle"] == 20
 
 
-@pytest.mark.parametrize("method", ["lsvd", "lsvd-elbow-restricted", "dlsi", "pinv"])
-def test_binary_and_cffi_give_the_same_trajectory(tmp_path, method):
-    """The simulator (ideal plant) and the in-process controller run the same float firmware."""
+@pytest.mark.parametrize(
+    ("method", "options", "settings"),
+    [
+        ("lsvd", [], {}),
+        ("lsvd-elbow-restricted", [], {}),
+        ("dlsi", [], {}),
+        ("pinv", [], {}),
+        (
+            "svf",
+            ["--svf-eps", "0.05", "--svf-lambda-max", "0.03"],
+            {"svf_eps": 0.05, "svf_lambda_max": 0.03},
+        ),
+        (
+            "wdls",
+            ["--wdls-eps", "0.04", "--wdls-lambda", "0.05"],
+            {"wdls_eps": 0.04, "wdls_lambda": 0.05},
+        ),
+    ],
+)
+def test_binary_and_cffi_give_the_same_trajectory(tmp_path, method, options, settings):
+    """The simulator (ideal plant) and the in-process controller run the same float firmware,
+    the methods' own settings passed the same way by both."""
     log = tmp_path / "run.csv"
-    r = sim("--method", method, "--duration", "4", "--log", str(log), "--quiet")
+    r = sim("--method", method, *options, "--duration", "4", "--log", str(log), "--quiet")
     assert r.code == 0
     run = read_log(log)
-    ctrl = Controller("irb2000", method=method, precision="float32")
+    ctrl = Controller("irb2000", method=method, precision="float32", **settings)
     qs, codes = closed_loop(ctrl, np.radians(PAPER_Q0_DEG), len(run["t"]))
     binary = np.column_stack([run[f"q{j}"] for j in range(1, 7)])
     # the log prints 9 significant digits: float32 round-trips exactly
@@ -234,6 +253,9 @@ def test_plant_options_servo_lag_encoder_and_contact(tmp_path):
         # meet the same ranges: test_stops)
         (["--gain", "1e30"], "--gain 1e+30 is outside the controller's range (0, 10000]"),
         (["--eps", "3.4e38"], "--eps 3.4e+38 is outside the controller's range (0, 1]"),
+        (["--svf-eps", "0"], "--svf-eps 0 is outside the controller's range (0, 1]"),
+        (["--svf-lambda-max", "2"], "--svf-lambda-max 2 is outside the controller's range (0, 1]"),
+        (["--wdls-eps", "-1"], "--wdls-eps -1 is outside the controller's range [0, 1]"),
         (["--target-timeout", "1000000"], "--target-timeout 1e+06 is outside the controller's"),
         (["--tool-accel-max", "1e-45"], "--tool-accel-max 1.4013e-45 is outside the controller"),
         (["--joint-speed-max", "-1"], "--joint-speed-max (joint 1) -1 is outside"),

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import functools
+import math
 
 import numpy as np
 import pytest
@@ -127,6 +128,66 @@ def test_wdls_equals_the_damped_normal_equations_everywhere(robot):
         J = ref.jacobian(robot, q)
         want = np.linalg.solve(J.T @ J + lam**2 * np.eye(6), J.T @ x)
         np.testing.assert_allclose(got, want, rtol=1e-8, atol=1e-9 * np.linalg.norm(want))
+
+
+def _filtered(J: np.ndarray, x: np.ndarray, eps: float, lam: float, smallest_only: bool):
+    """Singular-value filtering (smallest_only) or KDL's ChainIkSolverVel_wdls schedule, with
+    numpy's SVD: sigma / (sigma^2 + l^2), l^2 = (1 - (sigma_min / eps)^2) lam^2 below eps, on
+    the smallest singular value or on every one below eps; the others inverted (filtering
+    drops those at or below the pseudo-inverse's cut-off, as numpy's pinv does)."""
+    U, s, Vt = np.linalg.svd(J)
+    smin = s[-1]
+    l2 = (1.0 - (smin / eps) ** 2) * lam**2 if smin < eps else 0.0
+    damped = np.zeros(6, dtype=bool)
+    if smallest_only:
+        damped[-1] = l2 > 0.0
+    else:
+        damped = s < eps
+    f = np.where(damped, s / (s**2 + l2), 0.0)
+    keep = ~damped & (s > 6 * np.finfo(float).eps * s[0])
+    f[keep] = 1.0 / s[keep]
+    return Vt.T @ (f * (U.T @ x))
+
+
+@pytest.mark.parametrize("robot", ROBOTS)
+def test_svf_and_kdl_wdls_equal_their_svd_formulas_everywhere(robot):
+    """Singular-value filtering and KDL's WDLS schedule, against numpy's SVD: random
+    configurations, half of them with the wrist near q5 = 0, and the paper's exactly singular
+    start (a zero singular value). Filtering leaves a second small singular value undamped,
+    where there is one, so its rates are compared with a looser tolerance."""
+    rng = np.random.default_rng(16)
+    qs = ref.random_q(robot, rng, 1000)
+    qs[:500, 4] = rng.uniform(-0.1, 0.1, 500)
+    qs[:10] = np.radians([0, 120, -60, 0, 0, 0]) if robot != "scara" else 0.0
+    xdot = rng.normal(size=(1000, 6))
+    svf = kernel.svf_solve(robot, qs, xdot, 0.04, lambda_max=0.05)
+    kdl = kernel.wdls_solve(robot, qs, xdot, 0.05, eps=0.04)
+    inside = 0
+    for q, x, a, b in zip(qs, xdot, svf, kdl, strict=True):
+        J = ref.jacobian(robot, q)
+        want_a = _filtered(J, x, 0.04, 0.05, True)
+        want_b = _filtered(J, x, 0.04, 0.05, False)
+        np.testing.assert_allclose(a, want_a, rtol=1e-7, atol=1e-8 * np.linalg.norm(want_a))
+        np.testing.assert_allclose(b, want_b, rtol=1e-8, atol=1e-9 * np.linalg.norm(want_b))
+        inside += np.linalg.svd(J, compute_uv=False)[-1] < 0.04
+    assert inside > 300  # the damping was exercised
+    # with eps 0, wdls is the fixed-lambda form
+    np.testing.assert_array_equal(
+        kernel.wdls_solve(robot, qs[:50], xdot[:50], 0.04, eps=0.0),
+        kernel.wdls_solve(robot, qs[:50], xdot[:50], 0.04),
+    )
+
+
+def test_svf_and_kdl_wdls_refuse_bad_parameters():
+    q, x = np.zeros(6), np.ones(6)
+    for bad in (0.0, -1.0, math.inf, math.nan):
+        with pytest.raises(ValueError, match="lambda_max"):
+            kernel.svf_solve("irb2000", q, x, lambda_max=bad)
+        with pytest.raises(ValueError, match="eps"):
+            kernel.svf_solve("irb2000", q, x, eps=bad)
+    for bad in (-1.0, math.inf, math.nan):
+        with pytest.raises(ValueError, match="eps"):
+            kernel.wdls_solve("irb2000", q, x, eps=bad)
 
 
 def _servo_reference(robot: str, q: np.ndarray, x: np.ndarray, lower=17.0, hard=30.0, leave=2.0):

@@ -57,6 +57,9 @@ LSVD_COLD int lsvd_controller_config_init(lsvd_controller_config *config, const 
     config->tool_angular_accel_max = LSVD_R(0.5) * config->gain * config->tool_angular_speed_max;
     config->limit_tolerance = LIMIT_TOL;
     config->wdls_lambda = LSVD_R(0.04);
+    config->wdls_eps = LSVD_R(0.0); /* the fixed lambda on every singular value */
+    config->svf_eps = LSVD_R(0.04);
+    config->svf_lambda_max = LSVD_R(0.04);
     config->servo_lower = LSVD_SERVO_LOWER;
     config->servo_hard_stop = LSVD_SERVO_HARD_STOP;
     config->servo_leaving = LSVD_SERVO_LEAVING;
@@ -369,7 +372,7 @@ LSVD_COLD static int hold(lsvd_controller *ctrl, const real_t current_angle[6],
     return fault;
 }
 
-/* qdot from a method on the whole Jacobian (DLSI, WDLS, the Servo-style method, the
+/* qdot from a method on the whole Jacobian (DLSI, WDLS, SVF, the Servo-style method, the
  * pseudo-inverse), J built from the generic frames; returns the region mask the local inverse
  * would report. Out of line, so that the frames and J take stack only while it runs, not in
  * every cycle of the local inverse. */
@@ -389,7 +392,14 @@ static LSVD_OWN_FRAME int solve_on_jacobian(lsvd_controller *ctrl, const lsvd_po
         (void)lsvd_dlsi_inverse(J, ctrl->params.eps, xdot, qdot);
         break;
     case LSVD_CTRL_WDLS:
-        (void)lsvd_wdls_inverse(J, cfg->wdls_lambda, xdot, qdot);
+        if (cfg->wdls_eps > LSVD_R(0.0)) {
+            (void)lsvd_wdls_kdl_inverse(J, cfg->wdls_lambda, cfg->wdls_eps, xdot, qdot);
+        } else {
+            (void)lsvd_wdls_inverse(J, cfg->wdls_lambda, xdot, qdot);
+        }
+        break;
+    case LSVD_CTRL_SVF:
+        (void)lsvd_svf_inverse(J, cfg->svf_eps, cfg->svf_lambda_max, xdot, qdot);
         break;
     case LSVD_CTRL_SERVO:
         (void)lsvd_servo_inverse(robot, q, J, xdot, cfg->servo_lower, cfg->servo_hard_stop,

@@ -46,6 +46,9 @@ enum {
     F_SERVO_LOWER,
     F_SERVO_HARD_STOP,
     F_SERVO_LEAVING,
+    F_WDLS_EPS,
+    F_SVF_EPS,
+    F_SVF_LAMBDA_MAX,
     F_JOINT_SPEED, /* 0x2101 + sub */
     F_JOINT_ACCEL, /* 0x2102 + sub */
     F_DIAG_CYCLES, /* 0x2200 diagnostics */
@@ -245,10 +248,10 @@ static const lsvd_od_entry table[] = {
      3u NAMES("Target", "wz (2^-10 rad/s)")},
     /* the controller's settings: written when not operational */
     {0x2100u, 0u, REC, U8, RO_CONST, F_ARRAY_COUNT, 0,
-     15u NAMES("Controller settings", "Highest sub-index supported")},
+     18u NAMES("Controller settings", "Highest sub-index supported")},
     {0x2100u, 1u, REC, U8, SET, F_METHOD, 0,
-     5u NAMES("Controller settings",
-              "Method (0 lsvd, 1 lsvd elbow-restricted, 2 dlsi, 3 pinv, 4 wdls, 5 servo)")},
+     6u NAMES("Controller settings",
+              "Method (0 lsvd, 1 lsvd elbow-restricted, 2 dlsi, 3 pinv, 4 wdls, 5 servo, 6 svf)")},
     {0x2100u, 2u, REC, F32, SET, F_EPS,
      ALL NAMES("Controller settings", "Singular-region bound eps")},
     {0x2100u, 3u, REC, F32, SET, F_GAIN, ALL NAMES("Controller settings", "Feedback gain K")},
@@ -274,6 +277,12 @@ static const lsvd_od_entry table[] = {
      ALL NAMES("Controller settings", "servo: condition number where it halts")},
     {0x2100u, 15u, REC, F32, SET, F_SERVO_LEAVING,
      ALL NAMES("Controller settings", "servo: leaving ramp over approaching ramp")},
+    {0x2100u, 16u, REC, F32, SET, F_WDLS_EPS,
+     ALL NAMES("Controller settings", "wdls: KDL's threshold eps (0: lambda on every sigma)")},
+    {0x2100u, 17u, REC, F32, SET, F_SVF_EPS,
+     ALL NAMES("Controller settings", "svf: bound eps on sigma_min")},
+    {0x2100u, 18u, REC, F32, SET, F_SVF_LAMBDA_MAX,
+     ALL NAMES("Controller settings", "svf: damping lambda_max at sigma_min 0")},
     {0x2101u, 0u, A, U8, RO_CONST, F_ARRAY_COUNT, 0,
      6u NAMES("Joint speed limits", "Number of joints")},
     {0x2101u, 1u, A, F32, SET, F_JOINT_SPEED, ALL NAMES("Joint speed limits", "Joint 1 (rad/s)")},
@@ -490,6 +499,12 @@ static real_t *setting(lsvd_controller_config *cfg, unsigned field, uint8_t sub)
         return &cfg->servo_hard_stop;
     case F_SERVO_LEAVING:
         return &cfg->servo_leaving;
+    case F_WDLS_EPS:
+        return &cfg->wdls_eps;
+    case F_SVF_EPS:
+        return &cfg->svf_eps;
+    case F_SVF_LAMBDA_MAX:
+        return &cfg->svf_lambda_max;
     case F_JOINT_SPEED:
         return &cfg->robot.qdot_max[sub - 1u];
     case F_JOINT_ACCEL:

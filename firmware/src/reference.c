@@ -1,6 +1,8 @@
-/* reference.c: Jacobi SVD, DLSI (eq. 16/17) and the SVD pseudo-inverse. See lsvd/reference.h. */
+/* reference.c: Jacobi SVD, DLSI (eq. 16/17), the SVD pseudo-inverse, damped least squares with a
+ * fixed or a KDL-scheduled lambda and singular-value filtering. See lsvd/reference.h. */
 #include "lsvd/reference.h"
 
+#include <stdbool.h>
 #include <stddef.h>
 
 int lsvd_svd6(const real_t A[36], real_t W[36], real_t V[36], real_t sigma[6])
@@ -88,6 +90,47 @@ static void combine(const real_t W[36], const real_t V[36], const real_t sigma[6
     }
 }
 
+/* As combine(), with a damping of its own per column: column j adds V_j (W_j^T xdot) /
+ * (sigma_j^2 + lambda_sq[j]); an undamped one (lambda_sq[j] == 0) only when sigma_j > cutoff, a
+ * damped one whenever sigma_j > 0 (a zero column adds nothing). */
+static void combine_each(const real_t W[36], const real_t V[36], const real_t sigma[6],
+                         const real_t lambda_sq[6], real_t cutoff, const real_t xdot[6],
+                         real_t qdot[6])
+{
+    int i;
+    int j;
+    for (i = 0; i < 6; ++i) {
+        qdot[i] = LSVD_R(0.0);
+    }
+    for (j = 0; j < 6; ++j) {
+        const real_t keep = lambda_sq[j] > LSVD_R(0.0) ? LSVD_R(0.0) : cutoff;
+        if (!(sigma[j] > keep)) {
+            continue;
+        }
+        real_t proj = LSVD_R(0.0);
+        for (i = 0; i < 6; ++i) {
+            proj += W[6 * i + j] * xdot[i];
+        }
+        const real_t k = proj / (sigma[j] * sigma[j] + lambda_sq[j]);
+        for (i = 0; i < 6; ++i) {
+            qdot[i] += k * V[6 * i + j];
+        }
+    }
+}
+
+/* The damping of the schedule both KDL's solver and singular-value filtering use:
+ * (1 - (sigma_min / eps)^2) lambda^2 for sigma_min < eps, else 0. */
+static real_t scheduled(real_t smin, real_t eps, real_t lambda)
+{
+    const real_t r = smin / eps;
+    return smin < eps ? (LSVD_R(1.0) - r * r) * lambda * lambda : LSVD_R(0.0);
+}
+
+static bool positive_finite(real_t x)
+{
+    return x > LSVD_R(0.0) && lsvd_isfinite(x);
+}
+
 static real_t smallest(const real_t sigma[6])
 {
     real_t m = sigma[0];
@@ -154,6 +197,53 @@ int lsvd_wdls_inverse(const real_t J[36], real_t lambda, const real_t xdot[6], r
     const int rc = lsvd_svd6(J, W, V, sigma);
     /* lambda > 0: every singular value contributes sigma / (sigma^2 + lambda^2), bounded */
     combine(W, V, sigma, lambda * lambda, LSVD_R(0.0), xdot, qdot);
+    return rc;
+}
+
+int lsvd_wdls_kdl_inverse(const real_t J[36], real_t lambda, real_t eps, const real_t xdot[6],
+                          real_t qdot[6])
+{
+    real_t W[36];
+    real_t V[36];
+    real_t sigma[6];
+    real_t lambda_sq[6];
+    int j;
+    if (J == NULL || xdot == NULL || qdot == NULL || !positive_finite(lambda) ||
+        !positive_finite(eps)) {
+        return LSVD_ERR_ARGUMENT;
+    }
+    const int rc = lsvd_svd6(J, W, V, sigma);
+    /* KDL: one damping, from sigma_min, for every singular value below eps; the others exact */
+    const real_t damping = scheduled(smallest(sigma), eps, lambda);
+    for (j = 0; j < 6; ++j) {
+        lambda_sq[j] = sigma[j] < eps ? damping : LSVD_R(0.0);
+    }
+    /* undamped columns are at least eps > 0: no cut-off needed */
+    combine_each(W, V, sigma, lambda_sq, LSVD_R(0.0), xdot, qdot);
+    return rc;
+}
+
+int lsvd_svf_inverse(const real_t J[36], real_t eps, real_t lambda_max, const real_t xdot[6],
+                     real_t qdot[6])
+{
+    real_t W[36];
+    real_t V[36];
+    real_t sigma[6];
+    real_t lambda_sq[6];
+    int j;
+    int jmin = 0;
+    if (J == NULL || xdot == NULL || qdot == NULL || !positive_finite(eps) ||
+        !positive_finite(lambda_max)) {
+        return LSVD_ERR_ARGUMENT;
+    }
+    const int rc = lsvd_svd6(J, W, V, sigma);
+    for (j = 0; j < 6; ++j) {
+        lambda_sq[j] = LSVD_R(0.0);
+        jmin = sigma[j] < sigma[jmin] ? j : jmin;
+    }
+    /* the smallest singular value alone is damped; the others as the pseudo-inverse has them */
+    lambda_sq[jmin] = scheduled(sigma[jmin], eps, lambda_max);
+    combine_each(W, V, sigma, lambda_sq, LSVD_R(6.0) * LSVD_EPSILON * largest(sigma), xdot, qdot);
     return rc;
 }
 

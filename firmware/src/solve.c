@@ -69,6 +69,22 @@ int lsvd_wdls_solve(const lsvd_robot *robot, const real_t q[6], const real_t xdo
     return rc != LSVD_OK ? rc : lsvd_wdls_inverse(J, lambda, xdot, qdot);
 }
 
+int lsvd_wdls_kdl_solve(const lsvd_robot *robot, const real_t q[6], const real_t xdot[6],
+                        real_t lambda, real_t eps, real_t qdot[6])
+{
+    real_t J[36];
+    const int rc = jacobian_at(robot, q, J);
+    return rc != LSVD_OK ? rc : lsvd_wdls_kdl_inverse(J, lambda, eps, xdot, qdot);
+}
+
+int lsvd_svf_solve(const lsvd_robot *robot, const real_t q[6], const real_t xdot[6], real_t eps,
+                   real_t lambda_max, real_t qdot[6])
+{
+    real_t J[36];
+    const int rc = jacobian_at(robot, q, J);
+    return rc != LSVD_OK ? rc : lsvd_svf_inverse(J, eps, lambda_max, xdot, qdot);
+}
+
 int lsvd_servo_solve(const lsvd_robot *robot, const real_t q[6], const real_t xdot[6], real_t lower,
                      real_t hard_stop, real_t leaving_multiplier, real_t qdot[6], real_t *scale)
 {

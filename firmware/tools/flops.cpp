@@ -241,12 +241,14 @@ static void cycle_phases(std::string &json)
  * inverse, limits) on the paper's scenario, for each method: max and mean over 8 s. */
 static void cycle_flops(std::string &json)
 {
-    const char *methods[4] = {"lsvd", "lsvd-elbow-restricted", "dlsi", "pinv"};
+    const char *methods[5] = {"lsvd", "lsvd-elbow-restricted", "dlsi", "pinv", "svf"};
+    const lsvd_ctrl_method which[5] = {LSVD_CTRL_LSVD, LSVD_CTRL_LSVD_ELBOW_RESTRICTED,
+                                       LSVD_CTRL_DLSI, LSVD_CTRL_PINV, LSVD_CTRL_SVF};
     std::printf(
         "\nwhole control cycle (lsvd_controller_step), irb2000, paper scenario, 1120 cycles:\n");
     std::printf("%-22s %10s %10s\n", "method", "max", "mean");
-    for (int m = 0; m < 4; ++m) {
-        const CycleCount c = count_cycles("irb2000", (lsvd_ctrl_method)m, false);
+    for (int m = 0; m < 5; ++m) {
+        const CycleCount c = count_cycles("irb2000", which[m], false);
         std::printf("%-22s %10llu %10.0f\n", methods[m], c.worst, c.mean);
         json_cycle(json, methods[m], c.worst);
     }

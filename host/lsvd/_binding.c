@@ -278,11 +278,12 @@ static void solve_local(const lsvd_robot *robot, const lsvd_params *params, size
     }
 }
 
-/* method: 0 lsvd, 1 lsvd-elbow-restricted, 2 dlsi, 3 pinv, 4 wdls (eps: lambda), 5 servo (servo:
- * its three thresholds, then one scale per row, written). status: region mask or error code. */
+/* method: 0 lsvd, 1 lsvd-elbow-restricted, 2 dlsi, 3 pinv, 4 wdls (eps: lambda; extra[0]: KDL's
+ * threshold, 0 for a fixed lambda), 5 servo (extra: its three thresholds, then one scale per row,
+ * written), 6 svf (eps: the bound; extra[0]: lambda_max). status: region mask or error code. */
 void lsvdpy_solve(const lsvd_robot *robot, size_t n, const double *q, const double *xdot,
                   size_t xdot_stride, double eps, int method, double *qdot, int *status,
-                  double *servo)
+                  double *extra)
 {
     size_t k;
     lsvd_params params;
@@ -300,13 +301,17 @@ void lsvdpy_solve(const lsvd_robot *robot, size_t n, const double *q, const doub
             status[k] = lsvd_dlsi_solve(robot, qr, xr, (real_t)eps, out);
         } else if (method == 3) {
             status[k] = lsvd_pinv_solve(robot, qr, xr, out);
+        } else if (method == 4 && extra[0] > 0.0) {
+            status[k] = lsvd_wdls_kdl_solve(robot, qr, xr, (real_t)eps, (real_t)extra[0], out);
         } else if (method == 4) {
             status[k] = lsvd_wdls_solve(robot, qr, xr, (real_t)eps, out); /* eps: lambda */
+        } else if (method == 6) {
+            status[k] = lsvd_svf_solve(robot, qr, xr, (real_t)eps, (real_t)extra[0], out);
         } else if (method == 5) {
             real_t scale = LSVD_R(1.0);
-            status[k] = lsvd_servo_solve(robot, qr, xr, (real_t)servo[0], (real_t)servo[1],
-                                         (real_t)servo[2], out, &scale);
-            servo[3 + k] = (double)scale;
+            status[k] = lsvd_servo_solve(robot, qr, xr, (real_t)extra[0], (real_t)extra[1],
+                                         (real_t)extra[2], out, &scale);
+            extra[3 + k] = (double)scale;
         } else {
             status[k] = lsvd_solve(robot, qr, xr, (real_t)eps, (lsvd_method)method, out);
         }
@@ -318,12 +323,12 @@ void lsvdpy_solve(const lsvd_robot *robot, size_t n, const double *q, const doub
  * preset's default (1 degree for zebra0). limits (NaN: the preset's default): target_jump_max,
  * target_turn_max, tool_speed_max, tool_angular_speed_max, tool_accel_max,
  * tool_angular_accel_max, limit_tolerance, wdls_lambda, servo_lower, servo_hard_stop,
- * servo_leaving. */
+ * servo_leaving, wdls_eps, svf_eps, svf_lambda_max. */
 int lsvdpy_controller_init(lsvd_controller *ctrl, const lsvd_robot *robot, const char *preset,
                            int method, double eps, double gain, double rate_hz, double step_max,
                            int scenario, int timeout_cycles, const double *limits)
 {
-    real_t *fields[11];
+    real_t *fields[14];
     int k;
     lsvd_controller_config cfg;
     int rc = lsvd_controller_config_init(&cfg, preset);
@@ -362,7 +367,10 @@ int lsvdpy_controller_init(lsvd_controller *ctrl, const lsvd_robot *robot, const
     fields[8] = &cfg.servo_lower;
     fields[9] = &cfg.servo_hard_stop;
     fields[10] = &cfg.servo_leaving;
-    for (k = 0; k < 11; ++k) {
+    fields[11] = &cfg.wdls_eps;
+    fields[12] = &cfg.svf_eps;
+    fields[13] = &cfg.svf_lambda_max;
+    for (k = 0; k < 14; ++k) {
         if (!isnan(limits[k])) {
             *fields[k] = (real_t)limits[k];
         }

@@ -63,7 +63,7 @@ void lsvdpy_forward(const lsvd_robot *robot, size_t n, const double *q, double *
 void lsvdpy_jacobian(const lsvd_robot *robot, size_t n, const double *q, int which, double *out);
 void lsvdpy_solve(const lsvd_robot *robot, size_t n, const double *q, const double *xdot,
                   size_t xdot_stride, double eps, int method, double *qdot, int *status,
-                  double *servo);
+                  double *extra);
 int lsvdpy_batch_avx2(int use);
 """
 

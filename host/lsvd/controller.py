@@ -46,7 +46,15 @@ LIMIT_FIELDS = (
     "tool_angular_accel_max",
     "limit_tolerance",
 )
-METHOD_PARAMETERS = ("wdls_lambda", "servo_lower", "servo_hard_stop", "servo_leaving")
+METHOD_PARAMETERS = (
+    "wdls_lambda",
+    "servo_lower",
+    "servo_hard_stop",
+    "servo_leaving",
+    "wdls_eps",
+    "svf_eps",
+    "svf_lambda_max",
+)
 """The methods' own parameters, keyword arguments of ``Controller`` as the limits are."""
 
 SCENARIOS = {"paper": 0, "zebra": 1, "stream": 2}
@@ -108,8 +116,12 @@ class Controller:
     ``limit_tolerance``: no tolerance); NaN keeps the default. The default accelerations are
     computed from the default gain and speeds (20 / 2 * v_max), not from the ones given here.
     The method parameters go the same way: ``wdls_lambda`` (the damping of ``"wdls"``, > 0,
-    0.04) and ``servo_lower`` / ``servo_hard_stop`` (the condition numbers where ``"servo"``
-    starts scaling and halts, 0 < lower < hard stop; MoveIt Servo's 17 and 30) and
+    0.04) and ``wdls_eps`` (0, the default: that lambda on every singular value; > 0: KDL's
+    ``ChainIkSolverVel_wdls`` schedule, the singular values below it damped by
+    lambda sqrt(1 - (sigma_min / wdls_eps)^2); at most 1), ``svf_eps`` and ``svf_lambda_max``
+    (``"svf"``: sigma_min alone damped below svf_eps, by svf_lambda_max at sigma_min = 0; each
+    in (0, 1], 0.04), ``servo_lower`` / ``servo_hard_stop`` (the condition numbers where
+    ``"servo"`` starts scaling and halts, 0 < lower < hard stop; MoveIt Servo's 17 and 30) and
     ``servo_leaving`` (the leaving ramp's length over the approaching one, >= 1; Servo's 2).
 
     Raises TypeError for an unknown limit keyword, and ValueError for an unknown method,

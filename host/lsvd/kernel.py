@@ -57,6 +57,7 @@ METHODS = {
     "pinv": 3,
     "wdls": 4,
     "servo": 5,
+    "svf": 6,
 }
 """The controller's methods, by name (firmware/include/lsvd/controller.h, lsvd_ctrl_method)."""
 SERVO_LOWER = 17.0
@@ -67,6 +68,10 @@ SERVO_LEAVING = 2.0
 """MoveIt Servo's leaving_singularity_threshold_multiplier (servo.h)."""
 WDLS_LAMBDA = 0.04
 """The controller's default damping factor of ``wdls``."""
+SVF_EPS = 0.04
+"""The controller's default bound on sigma_min of ``svf``."""
+SVF_LAMBDA_MAX = 0.04
+"""The controller's default damping of ``svf`` at sigma_min = 0."""
 PRECISIONS = ("float64", "float32")
 
 ArrayF = npt.NDArray[np.float64]
@@ -290,7 +295,7 @@ def _solve(
     eps: float,
     method: str,
     precision: str,
-    servo: ArrayF | None = None,
+    extra: ArrayF | None = None,
 ) -> tuple[ArrayF, npt.NDArray[np.int32], bool]:
     if method not in METHODS:
         raise ValueError(f"method must be one of {tuple(METHODS)}, got {method!r}")
@@ -304,9 +309,9 @@ def _solve(
     stride = 0 if xs.shape[0] == 1 else 6
     qdot = np.empty((n, 6))
     status = np.empty(n, dtype=np.int32)
-    # servo: the three thresholds, then one scale per row (written by the firmware); the other
-    # methods read none of it
-    extra = np.ones(3) if servo is None else servo
+    # servo: the three thresholds, then one scale per row (written by the firmware); wdls: KDL's
+    # threshold (0: a fixed lambda); svf: lambda_max; the other methods read none of it
+    extra = np.zeros(3) if extra is None else extra
     ffi = mod.ffi
     mod.lib.lsvdpy_solve(
         r,
@@ -404,19 +409,51 @@ def wdls_solve(
     xdot: npt.ArrayLike,
     damping: float = WDLS_LAMBDA,
     *,
+    eps: float = 0.0,
     precision: str = "float64",
 ) -> ArrayF:
-    """Textbook damped least squares with a fixed damping factor on every singular value:
-    qdot = (J^T J + lambda^2 I)^-1 J^T xdot, on the full Jacobian (KDL's
-    ``ChainIkSolverVel_wdls``, after which the method is named, damps only the singular values
-    below its own threshold).
+    """Damped least squares on the full Jacobian. With ``eps`` 0 (the default), the textbook
+    form, a fixed damping factor on every singular value: qdot = (J^T J + lambda^2 I)^-1 J^T
+    xdot. With ``eps`` > 0, Orocos KDL's ``ChainIkSolverVel_wdls`` as its users set it
+    (``setEps``, ``setLambda``): each singular value below ``eps`` becomes sigma / (sigma^2 +
+    l^2) with l^2 = (1 - (sigma_min / eps)^2) lambda^2, the others 1 / sigma.
 
     ``damping`` is lambda, finite and > 0 (0.04 by default, the region bound). ``q``, ``xdot``
     and the shapes are those of ``lsvd_solve``. Returns ``qdot`` (rad/s, m/s), ``(6,)`` for
     single rows, ``(N, 6)`` otherwise. Raises ValueError for ``damping`` not finite and > 0,
-    mismatched rows, and the errors of ``forward``.
+    ``eps`` not finite and >= 0, mismatched rows, and the errors of ``forward``.
     """
-    qdot, _, single = _solve(robot, q, xdot, damping, "wdls", precision)
+    if not (math.isfinite(eps) and eps >= 0.0):
+        raise ValueError(f"eps must be finite and >= 0, got {eps!r}")
+    extra = np.array([float(eps), 0.0, 0.0])
+    qdot, _, single = _solve(robot, q, xdot, damping, "wdls", precision, extra)
+    return qdot[0] if single else qdot
+
+
+def svf_solve(
+    robot: str | Robot,
+    q: npt.ArrayLike,
+    xdot: npt.ArrayLike,
+    eps: float = SVF_EPS,
+    *,
+    lambda_max: float = SVF_LAMBDA_MAX,
+    precision: str = "float64",
+) -> ArrayF:
+    """Singular-value filtering (Chiaverini, the paper's reference 8) on the full Jacobian: the
+    pseudo-inverse, except that the smallest singular value, when below ``eps``, becomes
+    sigma_min / (sigma_min^2 + l^2) with l^2 = (1 - (sigma_min / eps)^2) lambda_max^2; every
+    other singular value is inverted (those at or below the pseudo-inverse's cut-off count as
+    zero).
+
+    ``eps`` and ``lambda_max`` are finite and > 0 (0.04 each by default). ``q``, ``xdot`` and
+    the shapes are those of ``lsvd_solve``. Returns ``qdot`` (rad/s, m/s), ``(6,)`` for single
+    rows, ``(N, 6)`` otherwise. Raises ValueError for ``eps`` or ``lambda_max`` not finite and
+    > 0, mismatched rows, and the errors of ``forward``.
+    """
+    if not (math.isfinite(lambda_max) and lambda_max > 0.0):
+        raise ValueError(f"lambda_max must be finite and > 0, got {lambda_max!r}")
+    extra = np.array([float(lambda_max), 0.0, 0.0])
+    qdot, _, single = _solve(robot, q, xdot, eps, "svf", precision, extra)
     return qdot[0] if single else qdot
 
 

@@ -571,11 +571,13 @@ static void test_controller_methods(void)
     int ok = 1;
     int m;
     int k;
-    for (m = 0; m < (int)LSVD_CTRL_METHOD_COUNT; ++m) {
+    /* every method, and last WDLS with KDL's schedule (wdls_eps > 0) */
+    for (m = 0; m <= (int)LSVD_CTRL_METHOD_COUNT; ++m) {
         double speed = 0.0;
         ok = 1;
         CHECK(lsvd_controller_config_init(&cfg, "irb2000") == 0, "config");
-        cfg.method = (lsvd_ctrl_method)m;
+        cfg.method = m < (int)LSVD_CTRL_METHOD_COUNT ? (lsvd_ctrl_method)m : LSVD_CTRL_WDLS;
+        cfg.wdls_eps = m < (int)LSVD_CTRL_METHOD_COUNT ? LSVD_R(0.0) : LSVD_R(0.04);
         CHECK(lsvd_controller_init(&ctrl, &cfg) == 0, "init method %d", m);
         memcpy(q, start, sizeof q);
         for (k = 0; k < 280; ++k) {
@@ -954,6 +956,153 @@ static void test_comparison_methods(void)
     CHECK(lsvd_condition_number(sigma_zero) >= LSVD_R(1e30), "condition number of a zero sigma");
 }
 
+/* y = U diag(d) V^T x for the test's U and V (below), written out: the expected rates of an
+ * inverse whose singular values become d, from the factors J was built from. */
+static void householder(const double a[6], const double x[6], double y[6])
+{
+    double aa = 0.0;
+    double ax = 0.0;
+    int i;
+    for (i = 0; i < 6; ++i) {
+        aa += a[i] * a[i];
+        ax += a[i] * x[i];
+    }
+    for (i = 0; i < 6; ++i) {
+        y[i] = x[i] - 2.0 * ax / aa * a[i];
+    }
+}
+
+/* Singular-value filtering and KDL's WDLS schedule against their formulas on a Jacobian built
+ * from known factors, J = U diag(sigma) V^T with U, V Householder reflections (independent of
+ * the Jacobi SVD): the expected rates are V diag(f(sigma)) U^T xdot. Two singular values below
+ * eps tell the two apart: filtering damps the smallest only, KDL's both (with the damping of
+ * the smallest); above eps both are the exact inverse. */
+static void test_filtering(void)
+{
+    const double a_u[6] = {1.0, -2.0, 0.5, 3.0, -1.0, 0.25};
+    const double a_v[6] = {-0.5, 1.0, 2.0, -1.5, 0.75, 1.0};
+    const double sig[2][6] = {{1.2, 0.02, 0.9, 0.01, 0.5, 0.3}, {1.2, 0.2, 0.9, 0.1, 0.5, 0.3}};
+    const double eps = 0.04;
+    const double lam = 0.05;
+    const real_t xdot[6] = {LSVD_R(0.05), LSVD_R(0.2),  LSVD_R(0.2),
+                            LSVD_R(0.1),  LSVD_R(-0.3), LSVD_R(0.2)};
+    double x[6];
+    int c;
+    int i;
+    int j;
+    for (i = 0; i < 6; ++i) {
+        x[i] = (double)xdot[i];
+    }
+    for (c = 0; c < 2; ++c) {
+        real_t J[36];
+        real_t got_svf[6];
+        real_t got_kdl[6];
+        double ut_x[6];
+        double y_svf[6];
+        double y_kdl[6];
+        double want_svf[6];
+        double want_kdl[6];
+        double smin = sig[c][0];
+        double worst = 0.0;
+        double scale = 0.0;
+        /* column j of J: U (sigma_j V^T e_j), U and V symmetric */
+        for (j = 0; j < 6; ++j) {
+            double e[6] = {0.0, 0.0, 0.0, 0.0, 0.0, 0.0};
+            double v_row[6];
+            double col[6];
+            e[j] = 1.0;
+            householder(a_v, e, v_row); /* V^T e_j = V e_j: row j of V */
+            for (i = 0; i < 6; ++i) {
+                v_row[i] *= sig[c][i];
+            }
+            householder(a_u, v_row, col);
+            for (i = 0; i < 6; ++i) {
+                J[6 * i + j] = (real_t)col[i];
+            }
+        }
+        for (i = 0; i < 6; ++i) {
+            smin = sig[c][i] < smin ? sig[c][i] : smin;
+        }
+        householder(a_u, x, ut_x);
+        for (i = 0; i < 6; ++i) {
+            const double s = sig[c][i];
+            const double l2 = smin < eps ? (1.0 - (smin / eps) * (smin / eps)) * lam * lam : 0.0;
+            y_svf[i] = ut_x[i] * (s == smin ? s / (s * s + l2) : 1.0 / s);
+            y_kdl[i] = ut_x[i] * (s < eps ? s / (s * s + l2) : 1.0 / s);
+        }
+        householder(a_v, y_svf, want_svf);
+        householder(a_v, y_kdl, want_kdl);
+        CHECK(lsvd_svf_inverse(J, (real_t)eps, (real_t)lam, xdot, got_svf) == 0 &&
+                  lsvd_wdls_kdl_inverse(J, (real_t)lam, (real_t)eps, xdot, got_kdl) == 0,
+              "filtering converged, case %d", c);
+        for (i = 0; i < 6; ++i) {
+            worst = fmax(worst, fabs((double)got_svf[i] - want_svf[i]));
+            worst = fmax(worst, fabs((double)got_kdl[i] - want_kdl[i]));
+            scale = fmax(scale, fmax(fabs(want_svf[i]), fabs(want_kdl[i])));
+        }
+        CHECK(worst <= TOL * scale, "svf and kdl wdls = their formulas, case %d: %g of %g", c,
+              worst, scale);
+        if (c == 0) {
+            double apart = 0.0;
+            for (i = 0; i < 6; ++i) {
+                apart = fmax(apart, fabs(want_svf[i] - want_kdl[i]));
+            }
+            CHECK(apart > 1.0, "two singular values below eps: svf and kdl differ (%g)", apart);
+        }
+    }
+    {
+        lsvd_robot r;
+        real_t q[6];
+        real_t qdot[6];
+        lsvd_robot_preset(&r, "irb2000");
+        set_q(q, 0.3, 0.7, -1.2, 0.4, 1.1, -0.5);
+        CHECK(lsvd_svf_solve(&r, q, xdot, LSVD_R(0.04), LSVD_R(0.04), qdot) == 0 &&
+                  residual(&r, q, xdot, qdot) < TOL,
+              "svf exact outside");
+        CHECK(lsvd_wdls_kdl_solve(&r, q, xdot, LSVD_R(0.04), LSVD_R(0.04), qdot) == 0 &&
+                  residual(&r, q, xdot, qdot) < TOL,
+              "kdl wdls exact outside");
+        CHECK(lsvd_svf_solve(NULL, q, xdot, LSVD_R(0.04), LSVD_R(0.04), qdot) == LSVD_ERR_ARGUMENT,
+              "svf NULL");
+        CHECK(lsvd_svf_inverse(NULL, LSVD_R(0.04), LSVD_R(0.04), xdot, qdot) == LSVD_ERR_ARGUMENT,
+              "svf J");
+        CHECK(lsvd_svf_solve(&r, q, xdot, LSVD_R(0.0), LSVD_R(0.04), qdot) == LSVD_ERR_ARGUMENT,
+              "svf eps 0");
+        CHECK(lsvd_svf_solve(&r, q, xdot, LSVD_R(0.04), (real_t)INFINITY, qdot) ==
+                  LSVD_ERR_ARGUMENT,
+              "svf lambda_max inf");
+        CHECK(lsvd_wdls_kdl_solve(NULL, q, xdot, LSVD_R(0.04), LSVD_R(0.04), qdot) ==
+                  LSVD_ERR_ARGUMENT,
+              "kdl wdls NULL");
+        CHECK(lsvd_wdls_kdl_inverse(NULL, LSVD_R(0.04), LSVD_R(0.04), xdot, qdot) ==
+                  LSVD_ERR_ARGUMENT,
+              "kdl wdls J");
+        CHECK(lsvd_wdls_kdl_solve(&r, q, xdot, LSVD_R(0.0), LSVD_R(0.04), qdot) ==
+                  LSVD_ERR_ARGUMENT,
+              "kdl wdls lambda 0");
+        CHECK(lsvd_wdls_kdl_solve(&r, q, xdot, LSVD_R(0.04), (real_t)NAN, qdot) ==
+                  LSVD_ERR_ARGUMENT,
+              "kdl wdls eps NaN");
+        /* the paper's start, exactly singular (one singular value 0): both stay finite */
+        set_q(q, 0.0, 120.0 * PI / 180.0, -60.0 * PI / 180.0, 0.0, 0.0, 0.0);
+        lsvd_svf_solve(&r, q, xdot, LSVD_R(0.04), LSVD_R(0.04), qdot);
+        CHECK(all_finite(qdot, 1e7), "svf singular finite");
+        lsvd_wdls_kdl_solve(&r, q, xdot, LSVD_R(0.04), LSVD_R(0.04), qdot);
+        CHECK(all_finite(qdot, 1e3), "kdl wdls singular finite");
+    }
+    {
+        real_t Z[36];
+        real_t qdot[6];
+        memset(Z, 0, sizeof Z);
+        CHECK(lsvd_svf_inverse(Z, LSVD_R(0.04), LSVD_R(0.04), xdot, qdot) == 0 &&
+                  qdot[0] == LSVD_R(0.0),
+              "svf of zero");
+        CHECK(lsvd_wdls_kdl_inverse(Z, LSVD_R(0.04), LSVD_R(0.04), xdot, qdot) == 0 &&
+                  qdot[0] == LSVD_R(0.0),
+              "kdl wdls of zero");
+    }
+}
+
 /* A small deterministic generator for the hostile streams below. */
 static real_t uniform(uint32_t *state)
 {
@@ -1104,6 +1253,7 @@ int main(void)
 {
     test_joint_accel_and_stops();
     test_comparison_methods();
+    test_filtering();
     test_controller();
     test_path_period();
     test_controller_methods();

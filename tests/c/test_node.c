@@ -436,6 +436,8 @@ static void test_sdo_transfers_and_aborts(void)
     CHECK(sdo(0x23u, 0x4000u, 0u, 1u) == 0x80 && abort_code() == LSVD_SDO_ABORT_NO_OBJECT,
           "download to nothing");
     CHECK(sdo(0x2Fu, 0x2100u, 1u, 9u) == 0x80 && abort_code() == LSVD_SDO_ABORT_HIGH, "method 9");
+    CHECK(sdo(0x2Fu, 0x2100u, 1u, 7u) == 0x80 && abort_code() == LSVD_SDO_ABORT_HIGH, "method 7");
+    CHECK(sdo(0x2Fu, 0x2100u, 1u, 6u) == 0x60 && ctrl.config.method == LSVD_CTRL_SVF, "method 6");
     CHECK(sdo(0x2Fu, 0x2100u, 1u, 2u) == 0x60 && ctrl.config.method == LSVD_CTRL_DLSI, "method 2");
     CHECK(sdo(0x23u, 0x2100u, 3u, 0x7FC00000u) == 0x80 && abort_code() == LSVD_SDO_ABORT_RANGE,
           "gain NaN");
@@ -490,6 +492,23 @@ static void test_sdo_transfers_and_aborts(void)
             CHECK(sdo(0x23u, 0x2100u, sub, 0x3D000000u) == 0x60 &&
                       *fields[sub - 2u] == LSVD_R(0.03125),
                   "a REAL32 setting written in pre-operational takes effect");
+        }
+        {
+            /* and the methods' settings of 16..18: wdls eps, svf eps, svf lambda_max */
+            const real_t *more[] = {&ctrl.config.wdls_eps, &ctrl.config.svf_eps,
+                                    &ctrl.config.svf_lambda_max};
+            for (sub = 16u; sub <= 18u; ++sub) {
+                CHECK(sdo(0x23u, 0x2100u, sub, 0x3D000000u) == 0x60 &&
+                          *more[sub - 16u] == LSVD_R(0.03125),
+                      "setting 0x2100:%u written in pre-operational takes effect", sub);
+            }
+            CHECK(sdo(0x23u, 0x2100u, 17u, 0u) == 0x80 && abort_code() == LSVD_SDO_ABORT_LOW,
+                  "svf eps 0: below its range");
+            CHECK(sdo(0x23u, 0x2100u, 18u, 0x40000000u) == 0x80 &&
+                      abort_code() == LSVD_SDO_ABORT_HIGH,
+                  "svf lambda_max 2: above its range");
+            CHECK(sdo(0x23u, 0x2100u, 16u, 0u) == 0x60 && ctrl.config.wdls_eps == LSVD_R(0.0),
+                  "wdls eps 0: the fixed lambda again");
         }
         CHECK(ctrl.params.eps == LSVD_R(0.03125), "the new eps reaches the inverse's params");
         CHECK(sdo(0x23u, 0x2100u, 2u, 0xBF800000u) == 0x80 && abort_code() == LSVD_SDO_ABORT_LOW &&

@@ -4,9 +4,10 @@
  * Every sample: forward kinematics at current_angle; the tracking error
  * e = [p_d - p; e_o], e_o = 1/2 (n x n_d + s x s_d + a x a_d) (Chiaverini et al.); the commanded
  * tool velocity xdot = xdot_d + K e, shaped by the Cartesian limits (below); qdot from the
- * selected method (local SVD inverse, its elbow-restricted variant, DLSI or the SVD
- * pseudo-inverse); the per-joint speed limits (Table III), the per-step limit (1 degree for the
- * Zebra-0) and the joint position limits; then next_angle = current_angle + qdot dt. The desired
+ * selected method (local SVD inverse, its elbow-restricted variant, DLSI, the SVD
+ * pseudo-inverse, damped least squares, the Servo-style scaling or singular-value filtering);
+ * the per-joint speed limits (Table III), the per-step limit (1 degree for the Zebra-0) and the
+ * joint position limits; then next_angle = current_angle + qdot dt. The desired
  * pose and velocity come from a target source: a path of path.h started at the pose of the first
  * call, or streamed targets (lsvd_controller_set_target, fed by the CAN link), which time out
  * after a number of cycles.
@@ -64,12 +65,12 @@
  *
  * Time: with the local inverse, one lsvd_pose_eval (the structured kinematics and the factors,
  * pose.h), one inverse and, where the inverse is not exact (a singular region) or a joint limit
- * changed the step, one lsvd_pose_twist (the step's tool twist); DLSI, pinv, WDLS and Servo add
- * the generic frames and J. Bounded, no loops that depend on data except the DLSI/pinv reference
- * solvers' fixed sweep bound. `make flops` counts the whole step per preset (docs/algorithm.md):
- * on the irb2000's paper scenario 369 flops on average and 563 at most with the local inverse
- * (the generic kinematics add 922), about 11,400 with DLSI or pinv; the phases' shares are in
- * docs/algorithm.md. Memory: the controller is
+ * changed the step, one lsvd_pose_twist (the step's tool twist); DLSI, pinv, WDLS, SVF and
+ * Servo add the generic frames and J. Bounded, no loops that depend on data except the reference
+ * solvers' fixed sweep bound (reference.h). `make flops` counts the whole step per preset
+ * (docs/algorithm.md): on the irb2000's paper scenario 369 flops on average and 563 at most
+ * with the local inverse (the generic kinematics add 922), about 11,500 with DLSI, pinv or SVF;
+ * the phases' shares are in docs/algorithm.md. Memory: the controller is
  * 1,192 bytes in the float build (its robot's constants included); on a Cortex-M4F its stack is
  * 680 bytes measured with the local inverse (the other methods' frames and J, and the blend of
  * the motion limit, are in frames of their own) and at most 1,996 by GCC's call graph, through
@@ -120,11 +121,13 @@ typedef enum {
     LSVD_CTRL_LSVD_ELBOW_RESTRICTED = 1, /* eq. (14) only */
     LSVD_CTRL_DLSI = 2,                  /* eq. (16)/(17) */
     LSVD_CTRL_PINV = 3,                  /* SVD pseudo-inverse */
-    LSVD_CTRL_WDLS = 4,                  /* fixed-lambda damped least squares (reference.h) */
-    LSVD_CTRL_SERVO = 5 /* pseudo-inverse scaled and halted by the condition number, MoveIt
+    LSVD_CTRL_WDLS = 4,  /* damped least squares (reference.h): a fixed lambda on every singular
+                           value, or with wdls_eps > 0 KDL's ChainIkSolverVel_wdls schedule */
+    LSVD_CTRL_SERVO = 5, /* pseudo-inverse scaled and halted by the condition number, MoveIt
                             Servo's singularity handling (servo.h) */
+    LSVD_CTRL_SVF = 6    /* singular-value filtering: sigma_min alone damped (reference.h) */
 } lsvd_ctrl_method;
-#define LSVD_CTRL_METHOD_COUNT 6
+#define LSVD_CTRL_METHOD_COUNT 7
 
 /* Where the desired pose comes from (config.source); a step takes any value other than
  * LSVD_TARGET_PATH as LSVD_TARGET_STREAM. */
@@ -156,7 +159,16 @@ typedef struct {
     real_t limit_tolerance;         /* rad (m): how far current_angle may read outside a joint
                                        limit before it is a fault; 1e-4, at least the encoder's
                                        quantum when the readings are quantised */
-    real_t wdls_lambda;             /* LSVD_CTRL_WDLS: the damping factor, > 0; 0.04 (eps) */
+    real_t wdls_lambda;             /* LSVD_CTRL_WDLS: the damping factor, > 0; 0.04 (eps);
+                                       with wdls_eps > 0 the largest one (KDL's setLambda) */
+    real_t wdls_eps;                /* LSVD_CTRL_WDLS: 0 (the default) damps every singular
+                                       value by wdls_lambda; > 0, KDL's schedule: those below
+                                       it by wdls_lambda sqrt(1 - (sigma_min / wdls_eps)^2),
+                                       the others exact (KDL's setEps) */
+    real_t svf_eps;                 /* LSVD_CTRL_SVF: the bound on sigma_min below which it
+                                       damps, > 0; 0.04 */
+    real_t svf_lambda_max;          /* LSVD_CTRL_SVF: the damping at sigma_min = 0, > 0; 0.04,
+                                       so that it damps sigma_min as DLSI does */
     real_t servo_lower;             /* LSVD_CTRL_SERVO: condition number where scaling starts,
                                        > 0; 17 (LSVD_SERVO_LOWER) */
     real_t servo_hard_stop;         /* LSVD_CTRL_SERVO: condition number where it halts, above
@@ -277,9 +289,9 @@ typedef struct {
  *             most the envelope's wherever the envelope's is on.
  *   range     out, or NULL: on a refusal, the setting and the range it had to be in.
  * Ranges (units of the fields): eps (0, 1]; gain (0, 1e4]; rate_hz [1, 1e4]; wdls_lambda
- * (0, 1]; servo_lower and servo_hard_stop (0, 1e6] with servo_lower < servo_hard_stop;
- * servo_leaving [1, 100]; target_timeout_cycles 1 .. rate_hz / 10 (0.1 s; at least 1); method a
- * lsvd_ctrl_method. The limits, 0 meaning off where nothing keeps them on: step_max [1e-5, pi];
+ * (0, 1]; wdls_eps [0, 1]; svf_eps (0, 1]; svf_lambda_max (0, 1]; servo_lower and
+ * servo_hard_stop (0, 1e6] with servo_lower < servo_hard_stop; servo_leaving [1, 100];
+ * target_timeout_cycles 1 .. rate_hz / 10 (0.1 s; at least 1); method a lsvd_ctrl_method. The limits, 0 meaning off where nothing keeps them on: step_max [1e-5, pi];
  * target_jump_max [1e-4, 1]; target_turn_max [1e-3, pi]; tool_speed_max [1e-3, 10];
  * tool_angular_speed_max [1e-3, 100]; tool_accel_max and tool_angular_accel_max [1e-2, 1e3] and
  * [1e-2, 1e4]; limit_tolerance [1e-7, 0.1]; and always on, per joint, robot.qdot_max

@@ -9,14 +9,27 @@
  *   lsvd_pinv_inverse() the SVD pseudo-inverse, singular values below 6 * machine eps * sigma_max
  *                       treated as zero (numpy.linalg.pinv's default tolerance);
  *   lsvd_wdls_inverse() textbook damped least squares with a fixed damping factor lambda on
- *                       every singular value (KDL's ChainIkSolverVel_wdls, after which the
- *                       method is named, damps only those below its own threshold):
+ *                       every singular value:
  *                       qdot = (J^T J + lambda^2 I)^-1 J^T xdot
- *                            = sum_i sigma_i / (sigma_i^2 + lambda^2) v_i u_i^T xdot.
+ *                            = sum_i sigma_i / (sigma_i^2 + lambda^2) v_i u_i^T xdot;
+ *   lsvd_wdls_kdl_inverse()  Orocos KDL's ChainIkSolverVel_wdls (unit weights) as its users set
+ *                       it, a threshold eps (setEps) and a largest damping lambda (setLambda):
+ *                       every singular value below eps becomes sigma_i / (sigma_i^2 + l^2),
+ *                       l^2 = (1 - (sigma_min / eps)^2) lambda^2, the others 1 / sigma_i; the
+ *                       fixed-lambda form above is its limit for eps -> infinity;
+ *   lsvd_svf_inverse()  singular-value filtering (Chiaverini, the paper's reference 8): the
+ *                       smallest singular value alone is damped, with the same schedule,
+ *                       sigma_min / (sigma_min^2 + l^2), l^2 = (1 - (sigma_min / eps)^2)
+ *                       lambda_max^2 when sigma_min < eps; every other one is inverted, as the
+ *                       pseudo-inverse does (those at or below its cut-off contribute nothing).
+ *
+ * With lambda (lambda_max) = eps the three damped forms share DLSI's damping at sigma_min,
+ * l^2 = eps^2 - sigma_min^2, and differ in which singular values they damp: DLSI all six, KDL's
+ * those below eps, singular-value filtering the smallest only.
  *
  * Return: 0, or LSVD_ERR_NOT_CONVERGED when the sweep bound was reached (the result is still
- * computed from the last sweep); the two inverses also LSVD_ERR_ARGUMENT for a NULL pointer or
- * eps not > 0. lsvd_svd6() checks no pointer.
+ * computed from the last sweep); the inverses also LSVD_ERR_ARGUMENT for a NULL pointer or a
+ * parameter out of its range (each below). lsvd_svd6() checks no pointer.
  *
  * Time: fixed bound of LSVD_SVD_MAX_SWEEPS x 15 rotations of 12-vectors (about 1,850 flops a
  * sweep, so about 56,000 flops worst case); typically 4 to 7 sweeps, the last one rotating
@@ -87,6 +100,32 @@ int lsvd_pinv_svd(const real_t W[36], const real_t V[36], const real_t sigma[6],
  * Time and memory as lsvd_dlsi_inverse().
  */
 int lsvd_wdls_inverse(const real_t J[36], real_t lambda, const real_t xdot[6], real_t qdot[6]);
+
+/*
+ * KDL's ChainIkSolverVel_wdls schedule (see above).
+ *   lambda  in: the largest damping factor (KDL's setLambda), finite and > 0.
+ *   eps     in: the threshold below which a singular value is damped (KDL's setEps), finite
+ *           and > 0.
+ * Other arguments as lsvd_dlsi_inverse(). Returns 0, LSVD_ERR_NOT_CONVERGED (qdot computed all
+ * the same) or LSVD_ERR_ARGUMENT (a NULL pointer, lambda or eps not finite and > 0; qdot
+ * untouched). Time and memory as lsvd_dlsi_inverse() (about 20 flops more).
+ */
+int lsvd_wdls_kdl_inverse(const real_t J[36], real_t lambda, real_t eps, const real_t xdot[6],
+                          real_t qdot[6]);
+
+/*
+ * Singular-value filtering (see above): exact outside sigma_min < eps; inside, only the
+ * direction of the smallest singular value is damped, so the error stays in that direction
+ * while the others are tracked exactly. A second small singular value (two singularities at
+ * once) is not damped.
+ *   eps         in: the region bound on sigma_min, finite and > 0.
+ *   lambda_max  in: the damping at sigma_min = 0, finite and > 0.
+ * Other arguments as lsvd_dlsi_inverse(). Returns 0, LSVD_ERR_NOT_CONVERGED (qdot computed all
+ * the same) or LSVD_ERR_ARGUMENT (a NULL pointer, eps or lambda_max not finite and > 0; qdot
+ * untouched). Time and memory as lsvd_dlsi_inverse() (about 20 flops more).
+ */
+int lsvd_svf_inverse(const real_t J[36], real_t eps, real_t lambda_max, const real_t xdot[6],
+                     real_t qdot[6]);
 
 #ifdef __cplusplus
 }

@@ -6,6 +6,8 @@
  *   int lsvd_dlsi_solve(robot, q, xdot, eps, qdot)      DLSI with exact sigma_min (reference.h)
  *   int lsvd_pinv_solve(robot, q, xdot, qdot)           SVD pseudo-inverse (reference.h)
  *   int lsvd_wdls_solve(robot, q, xdot, lambda, qdot)   fixed-lambda damped least squares
+ *   int lsvd_wdls_kdl_solve(robot, q, xdot, lambda, eps, qdot)  KDL's scheduled lambda
+ *   int lsvd_svf_solve(robot, q, xdot, eps, lambda_max, qdot)   singular-value filtering
  *   int lsvd_servo_solve(robot, q, xdot, lower, hard_stop, leaving, qdot, scale)
  *                                                       MoveIt Servo-style scaling (servo.h)
  *
@@ -71,6 +73,16 @@ int lsvd_pinv_solve(const lsvd_robot *robot, const real_t q[6], const real_t xdo
  * lsvd_dlsi_solve(). */
 int lsvd_wdls_solve(const lsvd_robot *robot, const real_t q[6], const real_t xdot[6], real_t lambda,
                     real_t qdot[6]);
+
+/* KDL's ChainIkSolverVel_wdls schedule at q (lsvd_wdls_kdl_inverse(): lambda, eps > 0);
+ * otherwise as lsvd_dlsi_solve(). */
+int lsvd_wdls_kdl_solve(const lsvd_robot *robot, const real_t q[6], const real_t xdot[6],
+                        real_t lambda, real_t eps, real_t qdot[6]);
+
+/* Singular-value filtering at q (lsvd_svf_inverse(): eps, lambda_max > 0); otherwise as
+ * lsvd_dlsi_solve(). */
+int lsvd_svf_solve(const lsvd_robot *robot, const real_t q[6], const real_t xdot[6], real_t eps,
+                   real_t lambda_max, real_t qdot[6]);
 
 /* The Servo-style rates at q (lsvd_servo_inverse(): thresholds, scale out); returns as it. */
 int lsvd_servo_solve(const lsvd_robot *robot, const real_t q[6], const real_t xdot[6], real_t lower,
