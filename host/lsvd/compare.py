@@ -1,8 +1,10 @@
 """``lsvd-compare`` (``make compare``): every method of the controller through the shoulder,
 elbow and wrist singularities of the same arms on the same paths, side by side.
 
-Each scenario is one ``lsvd-sim`` run per method (fast clock, the same controller, gain, limits
-and plant; only ``--method`` differs), logged per cycle. The scenarios are lines at constant
+Each scenario is one ``lsvd-sim`` run per row of METHODS (fast clock, the same controller, gain,
+limits and plant; only ``--method`` and that method's own settings differ: KDL's WDLS schedule,
+singular-value filtering, Servo with its defaults and with thresholds tuned per arm by
+servo_thresholds), logged per cycle. The scenarios are lines at constant
 orientation started at rest, ``p(t) = p0 + v (1 - cos(omega t)) / omega`` (out in 4 s, back in
 4 s), whose start pose and velocity are computed here from the robot's own kinematics so that the
 path meets the singularity it is named for (at t = 2 s and t = 6 s, at full speed):
@@ -19,15 +21,17 @@ path meets the singularity it is named for (at t = 2 s and t = 6 s, at full spee
 plus the paper's Section 3 path (a shoulder- and wrist-singular start) and the Zebra-0's.
 Every run's command line is in the JSON, so each can be repeated by hand.
 
-Writes ``OUT/compare.json`` (every figure), ``OUT/compare-SCENARIO.png`` (the position error
-over time, one line per method, the lsvd run's singular regions shaded) and the table of
-docs/compare.md.
+Writes ``OUT/compare.json`` (every figure; the tuned thresholds and the half-widths of each
+method's region about the wrist singularity, wrist_widths, with the rules that gave them),
+``OUT/compare-SCENARIO.png`` (the position error over time, one line per row, the lsvd run's
+singular regions shaded) and the two tables of docs/compare.md.
 """
 
 from __future__ import annotations
 
 import argparse
 import csv
+import functools
 import json
 import math
 import subprocess
@@ -45,7 +49,34 @@ from . import docblock, kernel
 
 ArrayF = npt.NDArray[np.float64]
 
-METHODS = ("lsvd", "lsvd-elbow-restricted", "dlsi", "pinv", "wdls", "servo")
+METHODS = (
+    "lsvd",
+    "lsvd-elbow-restricted",
+    "dlsi",
+    "pinv",
+    "wdls",
+    "wdls-kdl",
+    "svf",
+    "servo",
+    "servo-tuned",
+)
+"""The rows of each scenario: a controller method (lsvd-sim --method), or one with settings of
+its own (ROW_ARGS; servo-tuned: servo_thresholds per robot)."""
+EPS = 0.04  # the controller's region bound, and DLSI's
+KDL_EPS = KDL_LAMBDA = 0.04  # wdls-kdl: ChainIkSolverVel_wdls's setEps, setLambda
+SVF_EPS = SVF_LAMBDA_MAX = 0.04  # svf: Chiaverini's bound on sigma_min and largest damping
+ROW_ARGS: dict[str, tuple[str, list[str]]] = {
+    "wdls-kdl": ("wdls", ["--wdls-eps", f"{KDL_EPS:g}", "--wdls-lambda", f"{KDL_LAMBDA:g}"]),
+    "svf": ("svf", ["--svf-eps", f"{SVF_EPS:g}", "--svf-lambda-max", f"{SVF_LAMBDA_MAX:g}"]),
+    "servo-tuned": ("servo", []),  # + --servo-lower, --servo-hard-stop: servo_thresholds()
+}
+SERVO_SAMPLES = 10_000  # configurations per arm for the tuned thresholds
+SERVO_SEED = 0
+SERVO_PERCENTILES = (75.0, 95.0)  # lower, hard stop: percentiles of the condition number
+WIDTH_SAMPLES = 200  # configurations per arm for the wrist half-widths
+WIDTH_SEED = 1
+WIDTH_STEP_DEG = 0.1  # the q5 grid of the half-widths, out to WIDTH_MAX_DEG
+WIDTH_MAX_DEG = 90.0
 RATE_HZ = 140.0
 OMEGA = math.pi / 4.0  # from rest: out in 4 s, back in 4 s
 REACHED_M = 0.005  # the run reached its end: the final position error below this
@@ -69,8 +100,13 @@ class Scenario:
     omega: float = OMEGA
     duration: float = 8.0
 
-    def sim_args(self, method: str) -> list[str]:
+    def sim_args(self, row: str) -> list[str]:
+        method, extra = ROW_ARGS.get(row, (row, []))
+        if row == "servo-tuned":
+            lower, hard = servo_thresholds(self.robot)
+            extra = ["--servo-lower", f"{lower:g}", "--servo-hard-stop", f"{hard:g}"]
         args = ["--robot", self.robot, "--method", method, "--duration", f"{self.duration:g}"]
+        args += extra
         args += ["--q0-deg", ",".join(f"{v:.6f}" for v in self.q0_deg)]
         if self.path == "line":
             assert self.velocity is not None
@@ -311,6 +347,109 @@ def _reach(robot: str, q0: ArrayF, s: ArrayF) -> float:
     return best
 
 
+@functools.cache
+def servo_thresholds(robot: str) -> tuple[float, float]:
+    """MoveIt Servo's two thresholds tuned for `robot` (servo-tuned): the SERVO_PERCENTILES (the
+    75th and the 95th) of its Jacobian's condition number (the tool point's, m and rad, as servo.h
+    takes it) over SERVO_SAMPLES configurations drawn uniformly within its joint limits (seeded):
+    Servo then leaves three quarters of the arm's joint space unscaled and halts in the twentieth
+    nearest a singularity. Rounded to three significant figures, (lower, hard_stop)."""
+    lim = kernel.limits(robot)
+    rng = np.random.default_rng(SERVO_SEED)
+    q = rng.uniform(lim["q_min"], lim["q_max"], (SERVO_SAMPLES, 6))
+    sv = np.linalg.svd(kernel.jacobian(robot, q), compute_uv=False)
+    kappa = sv[:, 0] / np.maximum(sv[:, -1], 1e-300)
+    lower, hard = np.percentile(kappa, SERVO_PERCENTILES)
+    return float(f"{lower:.3g}"), float(f"{hard:.3g}")
+
+
+def _servo_lower(row: str, robot: str) -> float:
+    return servo_thresholds(robot)[0] if row == "servo-tuned" else kernel.SERVO_LOWER
+
+
+def _servo_hard_stop(row: str, robot: str) -> float:
+    return servo_thresholds(robot)[1] if row == "servo-tuned" else kernel.SERVO_HARD_STOP
+
+
+PINV_CUTOFF = 6.0 * float(np.finfo(np.float32).eps)  # the float firmware's, times sigma_max
+
+
+def acts(
+    row: str, robot: str, q: ArrayF, sv: ArrayF, regions: npt.NDArray[Any] | None = None
+) -> npt.NDArray[np.bool_]:
+    """Where the row's method departs from the exact inverse (its singular region), for joint
+    angles q (N, 6) with their Jacobians' singular values sv (N, 6, descending): lsvd and its
+    variant, a region of theirs active (`regions`, else kernel.lsvd_solve's at EPS); dlsi,
+    sigma_min < EPS; wdls-kdl, sigma_min < KDL_EPS; svf, sigma_min < SVF_EPS; wdls, everywhere
+    (its lambda damps every singular value); pinv, a singular value at or below its cut-off;
+    servo, the condition number above its lower threshold (where it scales the command, in
+    either direction). A boolean array (N,)."""
+    smin, smax = sv[:, -1], sv[:, 0]
+    if row in ("lsvd", "lsvd-elbow-restricted"):
+        if regions is None:
+            _, regions = kernel.lsvd_solve(robot, q, np.zeros(6), eps=EPS)
+        return np.asarray(regions) != 0
+    if row == "dlsi":
+        return np.asarray(smin < EPS)
+    if row == "wdls-kdl":
+        return np.asarray(smin < KDL_EPS)
+    if row == "svf":
+        return np.asarray(smin < SVF_EPS)
+    if row == "wdls":
+        return np.ones(len(q), dtype=bool)
+    if row == "pinv":
+        return np.asarray(smin <= PINV_CUTOFF * smax)
+    return np.asarray(smin * _servo_lower(row, robot) < smax)
+
+
+def _half_width(act: npt.NDArray[np.bool_], grid_deg: ArrayF) -> ArrayF:
+    """act (M, G): acting at q5 = grid_deg[g]; the first grid value where it stops, per row
+    (0 when it does not act at q5 = 0, the grid's end when it acts all along)."""
+    stops = ~act
+    first = np.where(stops.any(axis=1), stops.argmax(axis=1), len(grid_deg) - 1)
+    return np.asarray(grid_deg[first])
+
+
+def wrist_widths(robot: str, rows: tuple[str, ...] = METHODS) -> dict[str, Any]:
+    """The size of each method's singular region about the wrist singularity, in degrees of q5:
+    for WIDTH_SAMPLES configurations drawn uniformly within the joint limits (seeded), q5 swept
+    from 0 outward on both sides (steps of WIDTH_STEP_DEG, out to WIDTH_MAX_DEG) with the other
+    joints held, the half-width is the mean of the two sides' first |q5| at which the method no
+    longer acts (acts()); then its median and quartiles over the configurations. For servo rows
+    also the same for where they halt (the condition number at or above the hard stop)."""
+    lim = kernel.limits(robot)
+    rng = np.random.default_rng(WIDTH_SEED)
+    base = rng.uniform(lim["q_min"], lim["q_max"], (WIDTH_SAMPLES, 6))
+    grid = np.arange(0.0, WIDTH_MAX_DEG + WIDTH_STEP_DEG / 2, WIDTH_STEP_DEG)
+    m, g = len(base), len(grid)
+    out: dict[str, Any] = {}
+    sides = []
+    for sign in (1.0, -1.0):
+        q = np.repeat(base, g, axis=0)
+        q[:, 4] = sign * np.radians(np.tile(grid, m))
+        sv = np.linalg.svd(kernel.jacobian(robot, q), compute_uv=False)
+        sides.append((q, sv))
+    for row in rows:
+        widths = []
+        halts = []
+        for q, sv in sides:
+            widths.append(_half_width(acts(row, robot, q, sv).reshape(m, g), grid))
+            if row.startswith("servo"):
+                halt = sv[:, -1] * _servo_hard_stop(row, robot) <= sv[:, 0]
+                halts.append(_half_width(halt.reshape(m, g), grid))
+        w = 0.5 * (widths[0] + widths[1])
+        entry = {
+            "median": float(np.median(w)),
+            "p25": float(np.percentile(w, 25)),
+            "p75": float(np.percentile(w, 75)),
+        }
+        if halts:
+            h = 0.5 * (halts[0] + halts[1])
+            entry["halt_median"] = float(np.median(h))
+        out[row] = entry
+    return out
+
+
 @dataclass
 class Metrics:
     """The figures of one run (SI units; degrees only where named)."""
@@ -331,8 +470,12 @@ class Metrics:
     scaled_cycles: int  # servo: 0 < scale < 1
     halted_cycles: int  # servo: scale 0
     region_s: float  # time inside any singular region (the controller's eps regions)
+    acts_frac: float  # the fraction of the cycles in which the method acts (acts())
+    two_small_cycles: int  # cycles with the two smallest singular values both below EPS
     leave_s: float  # a start at q5 = 0: when |q5| first exceeds 1 degree (NaN otherwise)
     q5_min_deg: float = math.nan  # the smallest |q5| of the run
+    scale_before_halt: float = math.nan  # servo: the scale of the cycle before the first halt
+    # (NaN: no halt, or one from the first cycle)
     faults: dict[str, int] = field(default_factory=dict)
     within_limits: bool = (
         True  # every sampled q within the joint limits, every rate within qdot_max, every
@@ -352,8 +495,10 @@ def read_csv(path: Path) -> dict[str, ArrayF]:
     return {name: body[:, i] for i, name in enumerate(head)}
 
 
-def measure(robot: str, log: dict[str, ArrayF], summary: dict[str, Any]) -> Metrics:
-    """The metrics of one run from its CSV log and JSON summary."""
+def measure(
+    robot: str, log: dict[str, ArrayF], summary: dict[str, Any], row: str = "lsvd"
+) -> Metrics:
+    """The metrics of one run of `row` from its CSV log and JSON summary."""
     dt = 1.0 / RATE_HZ
     ok = log["status"] >= 0  # the rows of controller calls (after an abort: -1)
     pe = log["pos_err"][ok]
@@ -366,6 +511,11 @@ def measure(robot: str, log: dict[str, ArrayF], summary: dict[str, Any]) -> Metr
     lim = kernel.limits(robot, "float32")
     tol = 1e-4
     inside = log["regions"][ok] != 0
+    sv = np.linalg.svd(kernel.jacobian(robot, q[ok]), compute_uv=False)
+    if row.startswith("servo"):
+        acting = log["scale"][ok] < 1.0  # what the run's Servo did
+    else:
+        acting = acts(row, robot, q[ok], sv, log["regions"][ok])
     leave = math.nan
     q5 = np.abs(log["q5"])
     if robot != "scara" and q5[0] < math.radians(0.01):
@@ -373,6 +523,8 @@ def measure(robot: str, log: dict[str, ArrayF], summary: dict[str, Any]) -> Metr
         leave = float(log["t"][out[0]]) if len(out) else math.inf
     finite = bool(np.isfinite(q).all() and np.isfinite(qd).all())
     q5_min = float(np.degrees(np.abs(log["q5"]).min()))
+    halts = np.nonzero(log["scale"][ok] <= 0.0)[0]
+    before_halt = float(log["scale"][ok][halts[0] - 1]) if len(halts) and halts[0] > 0 else math.nan
     qdd = np.abs(np.diff(qd, axis=0, prepend=0.0)) / dt  # from rest at the start
     qddot_ratio = float((qdd / lim["qddot_max"]).max())
     within = bool(
@@ -400,6 +552,8 @@ def measure(robot: str, log: dict[str, ArrayF], summary: dict[str, Any]) -> Metr
         scaled_cycles=int(((log["scale"][ok] > 0.0) & (log["scale"][ok] < 1.0)).sum()),
         halted_cycles=int((log["scale"][ok] <= 0.0).sum()),
         region_s=float(inside.sum()) * dt,
+        acts_frac=float(np.mean(acting)),
+        two_small_cycles=int((sv[:, -2] < EPS).sum()),
         leave_s=leave,
         faults={str(k): int(v) for k, v in summary["faults"].items()},
         within_limits=within,
@@ -407,6 +561,7 @@ def measure(robot: str, log: dict[str, ArrayF], summary: dict[str, Any]) -> Metr
         exec_us_p50=float(summary["exec_us_p50"]),
         exec_us_max=float(summary["exec_us_max"]),
         q5_min_deg=q5_min,
+        scale_before_halt=before_halt,
     )
 
 
@@ -419,7 +574,7 @@ def run_one(sim: Path, sc: Scenario, method: str, work: Path) -> tuple[Metrics, 
         raise RuntimeError(f"lsvd-sim {' '.join(args)} exited {proc.returncode}: {proc.stderr}")
     summary = json.loads(proc.stdout.strip().splitlines()[-1])
     data = read_csv(log)
-    m = measure(sc.robot, data, summary)
+    m = measure(sc.robot, data, summary, method)
     m.command = "build/lsvd-sim " + " ".join(a for a in sc.sim_args(method))
     return m, data
 
@@ -465,9 +620,9 @@ def table(results: dict[str, Any]) -> str:
     lines = [
         "| scenario | method | max / RMS / final position error (mm) | max orientation error (°) | "
         "max joint rate (rad/s) | max joint acceleration (rad/s², of its limit) | "
-        "speed-limited / scaled / halted cycles | in a region (s) | "
+        "speed-limited / scaled / halted cycles | in a region (s) | acts (% of cycles) | "
         "leaves q5 = 0 (s) | reached the end | next_path_point p50 / max (µs) |",
-        "|---|---|---|---|---|---|---|---|---|---|---|",
+        "|---|---|---|---|---|---|---|---|---|---|---|---|",
     ]
     for name, sc in results["scenarios"].items():
         for method, m in sc["methods"].items():
@@ -477,10 +632,33 @@ def table(results: dict[str, Any]) -> str:
                 f" / {m['pos_err_final'] * 1e3:.2f} | {m['ori_err_max']:.2f} | {m['qdot_max']:.2f} "
                 f"| {m['qddot_max']:.1f} ({m['qddot_ratio'] * 100:.0f}%) "
                 f"| {m['speed_limited_cycles']} / {m['scaled_cycles']} / {m['halted_cycles']} | "
-                f"{m['region_s']:.2f} | {_seconds(leave)} | "
+                f"{m['region_s']:.2f} | {m['acts_frac'] * 100:.0f} | {_seconds(leave)} | "
                 f"{'yes' if m['reached_end'] else 'no'} | {m['exec_us_p50']:.1f} / "
                 f"{m['exec_us_max']:.1f} |"
             )
+    return "\n".join(lines) + "\n"
+
+
+def widths_table(results: dict[str, Any]) -> str:
+    """The Markdown table of the wrist half-widths (wrist_widths) and servo-tuned's thresholds:
+    one row per robot, one column per method."""
+    rows = [r for r in results["methods"] if r != "lsvd-elbow-restricted"]
+    lines = [
+        "| robot | " + " | ".join(f"`{r}`" for r in rows) + " | servo-tuned's thresholds |",
+        "|---|" + "---|" * len(rows) + "---|",
+    ]
+    for robot, w in results["wrist_half_width_deg"].items():
+        cells = []
+        for r in rows:
+            e = w[r]
+            cell = f"{e['median']:.1f} ({e['p25']:.1f} to {e['p75']:.1f})"
+            if "halt_median" in e:
+                cell += f"; halts {e['halt_median']:.1f}"
+            cells.append(cell)
+        t = results["servo_tuned"][robot]
+        lines.append(
+            f"| {robot} | " + " | ".join(cells) + f" | {t['lower']:g} / {t['hard_stop']:g} |"
+        )
     return "\n".join(lines) + "\n"
 
 
@@ -532,9 +710,30 @@ def main(argv: list[str] | None = None) -> int:
         parser.error(f"{args.sim} not found: run `make build` first")
     methods = tuple(args.method or METHODS)
     args.out.mkdir(parents=True, exist_ok=True)
+    robots = sorted({sc.robot for sc in chosen})
     results: dict[str, Any] = {
         "rate_hz": RATE_HZ,
         "methods": methods,
+        "settings": {
+            "eps": EPS,
+            "wdls-kdl": {"eps": KDL_EPS, "lambda": KDL_LAMBDA},
+            "svf": {"eps": SVF_EPS, "lambda_max": SVF_LAMBDA_MAX},
+        },
+        "servo_tuned_rule": (
+            f"lower and hard stop: the {SERVO_PERCENTILES[0]:g}th and {SERVO_PERCENTILES[1]:g}th "
+            f"percentiles of the condition number over {SERVO_SAMPLES} configurations uniform "
+            f"within the joint limits (numpy default_rng({SERVO_SEED})), 3 significant figures"
+        ),
+        "servo_tuned": {
+            r: dict(zip(("lower", "hard_stop"), servo_thresholds(r), strict=True)) for r in robots
+        },
+        "wrist_half_width_rule": (
+            f"{WIDTH_SAMPLES} configurations uniform within the joint limits (numpy "
+            f"default_rng({WIDTH_SEED})), q5 swept from 0 in steps of {WIDTH_STEP_DEG:g} degrees "
+            f"to {WIDTH_MAX_DEG:g} on both sides, the other joints held: the mean of the two "
+            "sides' first |q5| where the method no longer acts; median and quartiles"
+        ),
+        "wrist_half_width_deg": {r: wrist_widths(r, methods) for r in robots},
         "scenarios": {},
         "date": time.strftime("%Y-%m-%d"),
     }
@@ -560,8 +759,11 @@ def main(argv: list[str] | None = None) -> int:
     (args.out / "compare.json").write_text(json.dumps(results, indent=1, default=float) + "\n")
     text = table(results)
     print(text)
+    widths = widths_table(results)
+    print(widths)
     if args.docs:
         docblock.replace(DOCS, "compare", text)
+        docblock.replace(DOCS, "compare-regions", widths)
     print(f"lsvd-compare: wrote {args.out}/compare.json and {len(chosen)} PNGs", file=sys.stderr)
     return status
 
