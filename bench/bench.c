@@ -105,6 +105,11 @@ static int write_out(const char *prefix, const char *name, const double *q, size
     return 0;
 }
 
+/* KDL's ChainIkSolverVel_wdls as kdl_bench.cpp sets it (setLambda, setEps), and as the firmware's
+ * wdls_kdl row reproduces it */
+#define KDL_LAMBDA ((real_t)0.04)
+#define KDL_EPS    ((real_t)0.04)
+
 enum {
     S_KERNEL,
     S_KERNEL_RESTRICTED,
@@ -112,6 +117,8 @@ enum {
     S_FROM_Q_GENERIC,
     S_DLSI,
     S_PINV,
+    S_WDLS_KDL,
+    S_SVF,
     S_LAPACK,
     S_COUNT
 };
@@ -189,6 +196,8 @@ static int solvers(const char *robot_name, const char *in_path, const char *pref
                                   "lsvd_from_q_generic",
                                   "dlsi",
                                   "pinv_jacobi",
+                                  "wdls_kdl",
+                                  "svf",
                                   "lapack_dgesvd_pinv"};
     if (f == NULL || lsvd_robot_preset(&robot, robot_name) != 0) {
         fprintf(stderr, "bench: cannot read %s or unknown robot %s\n", in_path, robot_name);
@@ -217,7 +226,8 @@ static int solvers(const char *robot_name, const char *in_path, const char *pref
             continue;
         }
 #endif
-        if ((s == S_DLSI || s == S_PINV || s == S_LAPACK) && sizeof(real_t) == 4) {
+        if ((s == S_DLSI || s == S_PINV || s == S_WDLS_KDL || s == S_SVF || s == S_LAPACK) &&
+            sizeof(real_t) == 4) {
             continue; /* the references run in double */
         }
         for (k = 0; k < n; ++k) {
@@ -254,6 +264,12 @@ static int solvers(const char *robot_name, const char *in_path, const char *pref
                 break;
             case S_PINV:
                 lsvd_pinv_inverse(J, x, qd);
+                break;
+            case S_WDLS_KDL: /* as kdl-bench sets KDL's solver: setLambda, setEps */
+                lsvd_wdls_kdl_inverse(J, KDL_LAMBDA, KDL_EPS, x, qd);
+                break;
+            case S_SVF:
+                lsvd_svf_inverse(J, params.eps, params.eps, x, qd);
                 break;
             default:
 #if defined(LSVD_REAL_DOUBLE) && defined(WITH_LAPACKE)

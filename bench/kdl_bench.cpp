@@ -101,6 +101,10 @@ int main(int argc, char **argv)
     KDL::Chain chain = chain_of(robot);
     KDL::ChainIkSolverVel_pinv pinv(chain);
     KDL::ChainIkSolverVel_wdls wdls(chain);
+    // its defaults, eps 1e-5 and lambda 0, make it an undamped pseudo-inverse: set both as its
+    // users do, to the values of make compare's wdls-kdl row (bench.c's wdls_kdl: the same)
+    wdls.setEps(0.04);
+    wdls.setLambda(0.04);
     std::printf("{\"solvers\": {");
     run("kdl_pinv", pinv, in, n, hz, e[1000], argv[3], true);
     run("kdl_wdls", wdls, in, n, hz, e[1000], argv[3], false);

@@ -75,6 +75,36 @@ def test_cycle_pair_times_both_kinematics_in_alternating_chunks(root):
     assert few.returncode == 2 and "at least 2000 cycles" in few.stderr
 
 
+def test_kdl_wdls_is_damped_as_the_firmwares_kdl_schedule(root, tmp_path):
+    """`make bench`'s `kdl_wdls` row runs Orocos KDL's ChainIkSolverVel_wdls with setEps(0.04)
+    and setLambda(0.04) (its defaults, eps 1e-5 and lambda 0, are an undamped pseudo-inverse):
+    on the bench's inputs, about half of them with sigma_min below 0.04, it gives the firmware's
+    lsvd_wdls_kdl_inverse (kernel.wdls_solve with eps) to 1e-10, and differs from the fixed-lambda
+    form and from the pseudo-inverse. Skipped where `make bench` has not built KDL's side."""
+    exe = root / "build" / "bench" / "kdl-bench"
+    if not exe.exists():
+        pytest.skip("build/bench/kdl-bench not built (make bench installs KDL)")
+    q, x = bench.inputs("irb2000", 2000)
+    np.concatenate([q, x], axis=1).tofile(tmp_path / "in.bin")
+    subprocess.run(
+        [str(exe), "irb2000", str(tmp_path / "in.bin"), str(tmp_path / "kdl")],
+        capture_output=True,
+        text=True,
+        check=True,
+    )
+    got = np.fromfile(tmp_path / "kdl.kdl_wdls.bin").reshape(-1, 6)
+    want = kernel.wdls_solve("irb2000", q, x, 0.04, eps=0.04)
+    scale = np.maximum(1.0, np.abs(want).max(axis=1))
+    assert (np.abs(got - want).max(axis=1) / scale).max() < 1e-10
+    sv = np.linalg.svd(kernel.jacobian("irb2000", q), compute_uv=False)
+    damped = sv[:, -1] < 0.04
+    assert 0.3 < damped.mean() < 0.8
+    fixed = kernel.wdls_solve("irb2000", q, x, 0.04)
+    pinv = kernel.pinv_solve("irb2000", q, x)
+    assert np.abs(got[damped] - pinv[damped]).max() > 1.0
+    assert np.abs(got[~damped] - fixed[~damped]).max() > 1e-3
+
+
 @pytest.mark.parametrize("mode", ["cycle", "cycle-pair"])
 def test_a_faulting_step_fails_the_timing_run(root, mode):
     """A robot whose limits exclude the start pose (the SCARA's quill at -1.05 m) holds from the

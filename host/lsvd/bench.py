@@ -166,6 +166,13 @@ def main(argv: list[str] | None = None) -> int:
             row["qdot_max_inside"] = float(np.abs(qd[~outside]).max())
         table.append(row)
 
+    # KDL's ChainIkSolverVel_wdls (setEps, setLambda as kdl-bench sets them) against the
+    # firmware's reproduction of its schedule, on every input
+    cross: dict[str, float] = {}
+    if "kdl_wdls" in results and "wdls_kdl" in results:
+        diff = np.abs(results["kdl_wdls"] - results["wdls_kdl"]).max(axis=1)
+        scale = np.maximum(1.0, np.abs(results["wdls_kdl"]).max(axis=1))
+        cross["kdl_wdls_vs_wdls_kdl_max_rel"] = float((diff / scale).max())
     say(f"control cycle, {args.cycles} cycles ...")
     cycle = _run([str(BIN / "bench-f32"), "cycle", str(args.cycles), args.robot])
     # exit 3: a whole cycle above its goal, which the report shows; 1 (above the paper) raises
@@ -215,6 +222,7 @@ def main(argv: list[str] | None = None) -> int:
         "n": args.n,
         "outside_fraction": float(outside.mean()),
         "solvers": table,
+        "cross_checks": cross,
         "cycle": cycle,
         "side_by_side": side,
         "scheduler": scheduler,
@@ -323,6 +331,17 @@ def markdown(out: dict[str, Any]) -> str:
             f"{num(r, 'ns_max', '.0f')} | {r['ratio_to_lsvd']:.1f} | "
             f"{num(r, 'max_rel_err', '.1e')} | {num(r, 'residual_inside_median', '.2f')} |"
         )
+    cross = out.get("cross_checks", {})
+    if "kdl_wdls_vs_wdls_kdl_max_rel" in cross:
+        rows += [
+            "",
+            "`kdl_wdls` is KDL's `ChainIkSolverVel_wdls` with `setEps(0.04)` and "
+            "`setLambda(0.04)` (its defaults, 1e-5 and 0, make it an undamped pseudo-inverse); "
+            "`wdls_kdl` is the firmware's `lsvd_wdls_kdl_inverse` with the same two values, and "
+            "`svf` its singular-value filtering (eps and lambda_max 0.04). The two WDLS rows "
+            f"differ by at most {cross['kdl_wdls_vs_wdls_kdl_max_rel']:.1e} (the largest "
+            "difference of a joint rate over the largest rate, or 1) on these inputs.",
+        ]
     c = out["cycle"]
     s = out["scheduler"]
     rows += [
