@@ -222,6 +222,7 @@ docs: build
 	$(PY) -m lsvd.sizes --docs > /dev/null
 	$(VENV)/bin/lsvd-paper --sim $(BUILD)/lsvd-sim --out $(BUILD)/paper --docs --no-realtime
 	$(PY) -m lsvd.results
+	$(VENV)/bin/lsvd-run --sim $(BUILD)/lsvd-sim --out $(BUILD)/run --sync --docs > /dev/null
 
 # Every C and C++ source of the project, in the style of .clang-format.
 C_FORMAT := $(wildcard firmware/src/*.[ch] firmware/include/lsvd/*.h firmware/tools/*.[ch]pp \

@@ -185,3 +185,39 @@ def test_readme_is_short_and_points_to_every_document():
     assert 100 <= len(readme.splitlines()) <= 220
     for doc in (ROOT / "docs").glob("*.md"):
         assert f"docs/{doc.name}" in readme, doc.name
+
+
+def test_the_readme_first_session_is_what_make_run_prints(root, tmp_path):
+    """README's transcript is `lsvd-run --sync --docs`'s (written by `make docs`): a fresh
+    SYNC-driven run prints the same, but for its timings (execution times, lateness)."""
+    import re
+    import subprocess
+    import sys
+
+    from lsvd import docblock
+
+    def steady(text: str) -> list[str]:
+        text = re.sub(r"\d+(\.\d+)? us", "# us", text)
+        text = re.sub(r"\d+ late", "# late", text)
+        return [ln for ln in text.splitlines() if not ln.startswith("lsvd-run: wrote")]
+
+    block = docblock.extract(root / "README.md", "readme-run")
+    committed = block.split("```\n", 1)[1].rsplit("```", 1)[0]
+    r = subprocess.run(
+        [
+            sys.executable,
+            "-m",
+            "lsvd.run",
+            "--sim",
+            str(root / "build" / "lsvd-sim"),
+            "--out",
+            str(tmp_path),
+            "--sync",
+        ],
+        capture_output=True,
+        text=True,
+        timeout=120,
+        cwd=root,
+    )
+    assert r.returncode == 0, r.stdout + r.stderr
+    assert steady(r.stdout) == steady(committed)

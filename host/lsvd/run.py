@@ -9,13 +9,50 @@ inside its emulated machine."""
 from __future__ import annotations
 
 import argparse
+import io
 import sys
 import time
 from pathlib import Path
 
-from . import cli, paths
+from . import cli, docblock, paths, revision
 from .host import HostError, open_bus
 from .simulator import Simulator, SimulatorError
+
+
+README = Path(__file__).resolve().parents[2] / "README.md"
+
+
+class _Tee(io.TextIOBase):
+    """stdout as it is, and a copy of every line into `lines` (the run's transcript)."""
+
+    def __init__(self, lines: list[str]) -> None:
+        self.lines = lines
+        self.out = sys.stdout
+
+    def write(self, text: str) -> int:
+        self.lines.append(text)
+        return self.out.write(text)
+
+    def flush(self) -> None:
+        self.out.flush()
+
+    def __enter__(self) -> _Tee:
+        sys.stdout = self
+        return self
+
+    def __exit__(self, *exc: object) -> None:
+        sys.stdout = self.out
+
+
+def write_transcript(text: str, sync: bool) -> bool:
+    """The run's transcript into README.md's block `readme-run`, with the firmware revision it
+    ran; False when there is no README (an installed package)."""
+    mode = "SYNC-driven (`make run SYNC=1`)" if sync else "in realtime (`make run`)"
+    body = (
+        f"A run {mode} at {revision.describe(revision.firmware_revision())}, written by `make "
+        f"docs`:\n\n```\n{text.rstrip()}\n```"
+    )
+    return docblock.replace(README, "readme-run", body)
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -31,6 +68,12 @@ def main(argv: list[str] | None = None) -> int:
     )
     parser.add_argument("--sync", action="store_true", help="SYNC-driven cycles instead of 140 Hz")
     parser.add_argument(
+        "--docs",
+        action="store_true",
+        help="write this run's transcript into README.md's first session (with --sync: the "
+        "figures repeat exactly; `make docs` does this)",
+    )
+    parser.add_argument(
         "--socketcan", metavar="IFNAME", help="use SocketCAN (e.g. vcan0) instead of socketcand"
     )
     parser.add_argument(
@@ -40,6 +83,7 @@ def main(argv: list[str] | None = None) -> int:
         help="the node's heartbeat period; the host declares the link lost after three (100)",
     )
     args = parser.parse_args(argv)
+    transcript: list[str] = []
     cli.quiet_python_can()
     if not args.sim.exists():
         parser.error(f"{args.sim} not found: run `make build` first")
@@ -80,20 +124,25 @@ def main(argv: list[str] | None = None) -> int:
         )
         config = sim.bus_config()
         print(f"lsvd-run: lsvd-host run {' '.join(sim.bus_args())}", file=sys.stderr)
-        status = cli.run(options, lambda: open_bus(**config))
+        with _Tee(transcript):
+            status = cli.run(options, lambda: open_bus(**config))
     except (paths.PathError, HostError, ValueError) as exc:
         print(f"lsvd-run: {exc}", file=sys.stderr)
         status = getattr(exc, "exit_code", 2)
     finally:
         s = sim.stop(timeout=10)
     if s is not None:
-        print(
+        line = (
             f"lsvd-sim: {s['cycles']} cycles, exit {s['exit_reason']}, next_path_point p50 "
             f"{s['exec_us_p50']:.2f} us, p99 {s['exec_us_p99']:.2f} us, max "
             f"{s['exec_us_max']:.2f} us; period mean {s['period_us_mean']:.1f} us; "
             f"CAN: {s['can']['targets']} targets, {s['can']['rx_frames']} frames in, "
             f"{s['can']['tx_frames']} out"
         )
+        print(line)
+        transcript.append(line + "\n")
+    if args.docs and status == 0:
+        write_transcript("".join(transcript), args.sync)
     if sim.stderr.strip():
         print(sim.stderr.strip(), file=sys.stderr)
     print(
