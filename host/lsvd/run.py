@@ -18,7 +18,6 @@ from . import cli, docblock, paths, revision
 from .host import HostError, open_bus
 from .simulator import Simulator, SimulatorError
 
-
 README = Path(__file__).resolve().parents[2] / "README.md"
 
 
