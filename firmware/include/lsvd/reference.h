@@ -110,7 +110,7 @@ int lsvd_wdls_inverse(const real_t J[36], real_t lambda, const real_t xdot[6], r
  *           and > 0.
  * Other arguments as lsvd_dlsi_inverse(). Returns 0, LSVD_ERR_NOT_CONVERGED (qdot computed all
  * the same) or LSVD_ERR_ARGUMENT (a NULL pointer, lambda or eps not finite and > 0; qdot
- * untouched). Time and memory as lsvd_dlsi_inverse() (about 20 flops more).
+ * untouched). Time and memory as lsvd_dlsi_inverse() (its flops: docs/algorithm.md#calls).
  */
 int lsvd_wdls_kdl_inverse(const real_t J[36], real_t lambda, real_t eps, const real_t xdot[6],
                           real_t qdot[6]);
@@ -124,7 +124,7 @@ int lsvd_wdls_kdl_inverse(const real_t J[36], real_t lambda, real_t eps, const r
  *   lambda_max  in: the damping at sigma_min = 0, finite and > 0.
  * Other arguments as lsvd_dlsi_inverse(). Returns 0, LSVD_ERR_NOT_CONVERGED (qdot computed all
  * the same) or LSVD_ERR_ARGUMENT (a NULL pointer, eps or lambda_max not finite and > 0; qdot
- * untouched). Time and memory as lsvd_dlsi_inverse() (about 20 flops more).
+ * untouched). Time and memory as lsvd_dlsi_inverse() (its flops: docs/algorithm.md#calls).
  */
 int lsvd_svf_inverse(const real_t J[36], real_t eps, real_t lambda_max, const real_t xdot[6],
                      real_t qdot[6]);
