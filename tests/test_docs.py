@@ -221,3 +221,21 @@ def test_the_readme_first_session_is_what_make_run_prints(root, tmp_path):
     )
     assert r.returncode == 0, r.stdout + r.stderr
     assert steady(r.stdout) == steady(committed)
+
+
+def test_the_cortex_m4f_figures_are_of_this_firmware(root):
+    """The Cortex-M4F figures (code size, stack, instructions per call: exact for one build,
+    so not timings) are of the firmware as it is: bench/cross.json and bench/m4.json record the
+    firmware revision they were measured at, and it is today's. After a change to firmware/,
+    `make cross DOCS=1` and `make m4-test DOCS=1` write them again."""
+    import json
+
+    from lsvd import revision
+
+    today = revision.firmware_sha(root)
+    for name in ("cross.json", "m4.json"):
+        rec = json.loads((root / "bench" / name).read_text())["revision"]
+        assert rec["firmware"] == today, (
+            f"bench/{name} was measured at firmware {rec['firmware']}, the firmware is now "
+            f"{today}: run `make {'cross' if name == 'cross.json' else 'm4-test'} DOCS=1`"
+        )
