@@ -124,15 +124,20 @@ def bad_frames() -> dict:
 
 
 def two_nodes() -> dict:
-    """Nodes 1 and 2 on vcan0, each with its own host; every SYNC runs a cycle of both."""
+    """Nodes 1 and 2 on vcan0, each driven by its own host, one host after the other: every
+    SYNC runs a cycle of both nodes, so node 2 sees node 1's run (and holds, with no target of
+    its own) and the other way round. One SYNC producer at a time, as CiA 301 has it: two hosts
+    sending SYNCs at once would make each node run the other's cycles too, and what each host
+    received would depend on how the emulator scheduled the two."""
     sims = [
         start_sim(
             "--can", "socketcan:vcan0", "--node-id", str(n), "--clock", "sync", "--duration", "0"
         )
         for n in (1, 2)
     ]
-    hosts = [
-        subprocess.Popen(
+    results = []
+    for n, path in ((1, "paper"), (2, "zebra")):
+        h = subprocess.Popen(
             [
                 *HOST,
                 "run",
@@ -158,10 +163,6 @@ def two_nodes() -> dict:
             text=True,
             cwd=ROOT,
         )
-        for n, path in ((1, "paper"), (2, "zebra"))
-    ]
-    results = []
-    for h in hosts:
         out, err = h.communicate(timeout=900)
         results.append({"exit": h.returncode, "stdout": out, "stderr": err[-2000:]})
     return {"hosts": results, "sims": [stop(s) for s in sims]}

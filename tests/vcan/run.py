@@ -18,7 +18,7 @@ inside an emulated machine means nothing; the realtime main job is tested on thi
     DBC does not describe: 8 bytes each);
   - cansend's remote, extended, wrong-length, error and CAN FD frames are each counted and
     refused as the hardening table says;
-  - nodes 1 and 2 on one bus, each driven by its own host: no cross-talk;
+  - nodes 1 and 2 on one bus, each driven by its own host in turn: no cross-talk;
   - the README's `make run`, as `make run SOCKETCAN=vcan0 SYNC=1`: exit 0, 0 lost cycles, and
     its joint commands bit-identical to the same SYNC-driven `lsvd-run --sync` over socketcand.
 """
