@@ -66,6 +66,8 @@ static const struct {
      LSVD_R(1e-3), LSVD_R(100.0)},
     {"robot.qddot_max", offsetof(lsvd_controller_config, robot) + offsetof(lsvd_robot, qddot_max),
      LSVD_R(1e-2), LSVD_R(1e5)},
+    {"robot.qdddot_max", offsetof(lsvd_controller_config, robot) + offsetof(lsvd_robot, qdddot_max),
+     LSVD_R(1e-1), LSVD_R(1e7)},
 };
 
 static real_t value_at(const lsvd_controller_config *c, size_t offset)

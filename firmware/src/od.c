@@ -51,6 +51,7 @@ enum {
     F_SVF_LAMBDA_MAX,
     F_JOINT_SPEED, /* 0x2101 + sub */
     F_JOINT_ACCEL, /* 0x2102 + sub */
+    F_JOINT_JERK,  /* 0x2103 + sub */
     F_DIAG_CYCLES, /* 0x2200 diagnostics */
     F_DIAG_EXEC_LAST,
     F_DIAG_EXEC_MAX,
@@ -306,6 +307,15 @@ static const lsvd_od_entry table[] = {
      ALL NAMES("Joint acceleration limits", "Joint 5 (rad/s2)")},
     {0x2102u, 6u, A, F32, SET, F_JOINT_ACCEL,
      ALL NAMES("Joint acceleration limits", "Joint 6 (rad/s2)")},
+    {0x2103u, 0u, A, U8, RO_CONST, F_ARRAY_COUNT, 0,
+     6u NAMES("Joint jerk limits", "Number of joints")},
+    {0x2103u, 1u, A, F32, SET, F_JOINT_JERK, ALL NAMES("Joint jerk limits", "Joint 1 (rad/s3)")},
+    {0x2103u, 2u, A, F32, SET, F_JOINT_JERK, ALL NAMES("Joint jerk limits", "Joint 2 (rad/s3)")},
+    {0x2103u, 3u, A, F32, SET, F_JOINT_JERK,
+     ALL NAMES("Joint jerk limits", "Joint 3 (rad/s3, m/s3)")},
+    {0x2103u, 4u, A, F32, SET, F_JOINT_JERK, ALL NAMES("Joint jerk limits", "Joint 4 (rad/s3)")},
+    {0x2103u, 5u, A, F32, SET, F_JOINT_JERK, ALL NAMES("Joint jerk limits", "Joint 5 (rad/s3)")},
+    {0x2103u, 6u, A, F32, SET, F_JOINT_JERK, ALL NAMES("Joint jerk limits", "Joint 6 (rad/s3)")},
     /* diagnostics */
     {0x2200u, 0u, REC, U8, RO_CONST, F_ARRAY_COUNT, 0,
      14u NAMES("Diagnostics", "Highest sub-index supported")},
@@ -509,6 +519,8 @@ static real_t *setting(lsvd_controller_config *cfg, unsigned field, uint8_t sub)
         return &cfg->robot.qdot_max[sub - 1u];
     case F_JOINT_ACCEL:
         return &cfg->robot.qddot_max[sub - 1u];
+    case F_JOINT_JERK:
+        return &cfg->robot.qdddot_max[sub - 1u];
     default:
         return NULL;
     }

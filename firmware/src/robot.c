@@ -191,7 +191,8 @@ LSVD_COLD int lsvd_robot_finish(lsvd_robot *robot)
         if (!lsvd_isfinite(robot->q_min[i]) || !lsvd_isfinite(robot->q_max[i]) ||
             !(robot->q_min[i] <= robot->q_max[i]) || !lsvd_isfinite(robot->qdot_max[i]) ||
             !(robot->qdot_max[i] > LSVD_R(0.0)) || !lsvd_isfinite(robot->qddot_max[i]) ||
-            !(robot->qddot_max[i] > LSVD_R(0.0))) {
+            !(robot->qddot_max[i] > LSVD_R(0.0)) || !lsvd_isfinite(robot->qdddot_max[i]) ||
+            !(robot->qdddot_max[i] > LSVD_R(0.0))) {
             return LSVD_ERR_LIMITS;
         }
     }
@@ -221,6 +222,7 @@ LSVD_COLD static void default_limits(lsvd_robot *robot)
         robot->q_max[i] = PI_R;
         robot->qdot_max[i] = LSVD_R(5.0);
         robot->qddot_max[i] = LSVD_R(5.0) / LSVD_JOINT_ACCEL_TIME;
+        robot->qdddot_max[i] = robot->qddot_max[i] / LSVD_JOINT_JERK_TIME;
     }
 }
 
@@ -392,6 +394,7 @@ LSVD_COLD static void set_limits(lsvd_robot *robot, const real_t qmin[LSVD_JOINT
         robot->q_max[i] = qmax[i];
         robot->qdot_max[i] = qdot[i];
         robot->qddot_max[i] = qdot[i] / LSVD_JOINT_ACCEL_TIME;
+        robot->qdddot_max[i] = robot->qddot_max[i] / LSVD_JOINT_JERK_TIME;
     }
 }
 

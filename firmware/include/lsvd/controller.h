@@ -294,7 +294,7 @@ typedef struct {
  * target_jump_max [1e-4, 1]; target_turn_max [1e-3, pi]; tool_speed_max [1e-3, 10];
  * tool_angular_speed_max [1e-3, 100]; tool_accel_max and tool_angular_accel_max [1e-2, 1e3] and
  * [1e-2, 1e4]; limit_tolerance [1e-7, 0.1]; and always on, per joint, robot.qdot_max
- * [1e-3, 100] and robot.qddot_max [1e-2, 1e5]. A limit's low is the smallest that still lets
+ * [1e-3, 100] and robot.qddot_max [1e-2, 1e5] and robot.qdddot_max [1e-1, 1e7]. A limit's low is the smallest that still lets
  * the arm move.
  * Returns LSVD_OK, LSVD_ERR_ARGUMENT (config NULL, a value not finite), LSVD_ERR_SETTING_LOW,
  * _HIGH (above its range or the envelope's) or _ORDER (servo_hard_stop <= servo_lower).

@@ -42,6 +42,10 @@ extern "C" {
  * reaches its full speed from rest in 0.1 s, of the order of an industrial arm's axes. */
 #define LSVD_JOINT_ACCEL_TIME LSVD_R(0.1)
 
+/* The default joint jerk limit is the joint's acceleration limit over this time (s): a joint's
+ * acceleration goes from 0 to its limit in 50 ms, 7 samples at 140 Hz. */
+#define LSVD_JOINT_JERK_TIME LSVD_R(0.05)
+
 typedef enum {
     LSVD_PKS = 0,  /* PUMA-type structure, paper section 2 */
     LSVD_SCARA = 1 /* SCARA with a spherical wrist, paper section 2.5 */
@@ -99,9 +103,11 @@ typedef struct {
     real_t tool_position[3];      /* tool point o6 at q = 0, m */
     real_t q_min[LSVD_JOINTS];    /* joint position limits (rad or m) */
     real_t q_max[LSVD_JOINTS];
-    real_t qdot_max[LSVD_JOINTS];  /* joint speed limits (rad/s or m/s), Table III */
-    real_t qddot_max[LSVD_JOINTS]; /* joint acceleration limits (rad/s^2 or m/s^2); by default
+    real_t qdot_max[LSVD_JOINTS];   /* joint speed limits (rad/s or m/s), Table III */
+    real_t qddot_max[LSVD_JOINTS];  /* joint acceleration limits (rad/s^2 or m/s^2); by default
                                       qdot_max / LSVD_JOINT_ACCEL_TIME */
+    real_t qdddot_max[LSVD_JOINTS]; /* joint jerk limits (rad/s^3 or m/s^3); by default
+                                       qddot_max / LSVD_JOINT_JERK_TIME */
 
     /* Derived by lsvd_robot_finish(); the kernel reads only these and the factors. */
     real_t wrist_centre[3];  /* o4 at q = 0 */
@@ -136,7 +142,7 @@ int lsvd_robot_finish(lsvd_robot *robot);
  * q = 0: shoulder height l1, upper arm l2, forearm l3bar = l3 + l4, wrist-to-tool l5, all m.
  *   robot  out: overwritten and finished.
  *   l1 finite; l2 and l3bar finite and > 0; l5 finite and >= 0.
- * Limits: +-pi rad, 5 rad/s and 50 rad/s^2 on every joint; adjust and re-finish. Returns LSVD_OK,
+ * Limits: +-pi rad, 5 rad/s, 50 rad/s^2 and 1000 rad/s^3 on every joint; adjust and re-finish. Returns LSVD_OK,
  * LSVD_ERR_ARGUMENT (NULL, a length out of its range; robot untouched) or a code of
  * lsvd_robot_finish() (LSVD_ERR_LINK_LENGTH for l2 or l3bar below 1e-5 m). O(1), stack only.
  */
@@ -167,7 +173,7 @@ typedef struct {
  * LSVD_PKS otherwise, and lsvd_robot_finish() checks the family: the base must keep joint 1 along
  * its z axis (translations and rotations about z only), joint 1 perp. joint 2, joint 2 parallel
  * to joint 3, axes 4, 5, 6 meeting in one point with 4 perp. 5 perp. 6. Limits default to
- * +-pi, 5 rad/s and 50 rad/s^2. Translations of base and tool in m.
+ * +-pi, 5 rad/s, 50 rad/s^2 and 1000 rad/s^3. Translations of base and tool in m.
  * Returns LSVD_OK, LSVD_ERR_ARGUMENT (robot or dh NULL, a non-finite value in base or tool:
  * robot untouched; a non-finite DH value: robot already cleared) or a code of
  * lsvd_robot_finish(). O(1): seven 4x4 products; stack only (three 4x4 matrices).
@@ -177,7 +183,7 @@ int lsvd_robot_from_dh(lsvd_robot *robot, const lsvd_dh_joint dh[LSVD_JOINTS],
 
 /* Presets by name: "irb2000", "zebra0", "scara", "puma560", "irb140", "kr5" (docs/algorithm.md
  * gives the figures and their sources), with their own joint limits (Table III speeds for the
- * skeletons irb2000 and zebra0; accelerations qdot_max / LSVD_JOINT_ACCEL_TIME). robot out, finished; name in, NUL-terminated.
+ * skeletons irb2000 and zebra0; accelerations qdot_max / LSVD_JOINT_ACCEL_TIME, jerks qddot_max / LSVD_JOINT_JERK_TIME). robot out, finished; name in, NUL-terminated.
  * Returns LSVD_OK, or LSVD_ERR_ARGUMENT for a NULL robot or name or an unknown name (robot
  * untouched); the shipped tables pass every check. O(number of presets), stack only. */
 int lsvd_robot_preset(lsvd_robot *robot, const char *name);
