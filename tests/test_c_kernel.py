@@ -25,6 +25,7 @@ FILES = (
     "od.c",
     "error.c",
     "servo.c",
+    "jerk.c",
 )
 # every branch, the CANopen node's defensive ones too (driven through its C API)
 FULL_BRANCH_COVERAGE = (
@@ -37,6 +38,7 @@ FULL_BRANCH_COVERAGE = (
     "node.c",
     "od.c",
     "config_check.c",
+    "jerk.c",
 )
 
 

@@ -109,6 +109,7 @@ def test_counter_detects_an_excess(root, tmp_path):
             "reference.c",
             "servo.c",
             "solve.c",
+            "jerk.c",
         )
     ] + [tmp_path / "lsvd.c"]
     subprocess.run(

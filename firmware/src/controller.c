@@ -4,6 +4,7 @@
 #include <stddef.h>
 #include <string.h>
 
+#include "lsvd/jerk.h"
 #include "lsvd/pose.h"
 #include "lsvd/reference.h"
 #include "lsvd/servo.h"
@@ -82,7 +83,9 @@ static bool positive(real_t x)
  * unbounded acceleration). brake_accel is the tool's acceleration limit over the joint's lever
  * (the reach for joints 1-3, the tool's offset from the wrist centre for 4-6), or the angular
  * acceleration limit or the joint's own qddot_max when that is smaller; the zone where it acts is
- * at least one largest step wide, so that outside it no step can cross a limit. */
+ * at least one largest step wide, so that outside it no step can cross a limit, and as wide as
+ * the jerk-limited stop from the largest step accelerating (jerk.h), so that outside it the
+ * bound of lsvd_jerk_limit_step never binds. */
 LSVD_COLD static void derive_braking(lsvd_controller *ctrl)
 {
     const lsvd_controller_config *cfg = &ctrl->config;
@@ -109,6 +112,14 @@ LSVD_COLD static void derive_braking(lsvd_controller *ctrl)
             zone = speed * speed / (LSVD_R(2.0) * a);
         }
         ctrl->brake_accel[i] = a;
+        ctrl->brake_step[i] = a * ctrl->dt * ctrl->dt;
+        {
+            const real_t s = ctrl->step_max_up[i];
+            const real_t jerk_zone =
+                s + lsvd_jerk_stop_distance(s, ctrl->accel_step[i], ctrl->brake_step[i],
+                                            ctrl->jerk_step[i]);
+            zone = jerk_zone > zone ? jerk_zone : zone;
+        }
         ctrl->brake_half[i] = LSVD_R(0.5) * a * ctrl->dt * ctrl->dt;
         ctrl->brake_half_sq[i] = ctrl->brake_half[i] * ctrl->brake_half[i];
         ctrl->brake_low[i] = robot->q_min[i] + zone;
@@ -152,6 +163,7 @@ LSVD_COLD static void derive_bounds(lsvd_controller *ctrl)
         ctrl->step_max_down[i] = -ctrl->step_max_up[i];
         ctrl->accel_step[i] = cfg->robot.qddot_max[i] * ctrl->dt * ctrl->dt;
         ctrl->accel_rate[i] = cfg->robot.qddot_max[i] * ctrl->dt;
+        ctrl->jerk_step[i] = cfg->robot.qdddot_max[i] * ctrl->dt * ctrl->dt * ctrl->dt;
     }
     derive_braking(ctrl);
     ctrl->half_gain = LSVD_R(0.5) * cfg->gain;
@@ -343,6 +355,7 @@ void lsvd_controller_missed(lsvd_controller *ctrl, uint32_t periods)
         ctrl->twist[i] = LSVD_R(0.0);
         ctrl->status.twist[i] = LSVD_R(0.0); /* the robot stood still meanwhile */
         ctrl->status.qdot[i] = LSVD_R(0.0);
+        ctrl->step_change[i] = LSVD_R(0.0);
     }
     ctrl->twist_is_command = true;
     ctrl->target_age =
@@ -363,6 +376,7 @@ LSVD_COLD static int hold(lsvd_controller *ctrl, const real_t current_angle[6],
         }
         ctrl->last[i] = next_angle[i];
         ctrl->status.qdot[i] = LSVD_R(0.0);
+        ctrl->step_change[i] = LSVD_R(0.0);
         ctrl->status.twist[i] = LSVD_R(0.0);
         ctrl->twist[i] = LSVD_R(0.0);
     }
@@ -589,12 +603,28 @@ static bool motion_above_limit(const lsvd_controller *ctrl, const real_t twist[6
            change_above_limit(ctrl, &twist[3], &prev[3], TOOL_ANGULAR_ACCEL);
 }
 
+/* The previous sample's steps within this sample's bounds (a joint braking before a limit may
+ * not go on as fast; one with an acceleration the jerk limit keeps from ending at once goes on
+ * changing), as rates: where a blend starts from, a twist close to the previous one. */
+static void previous_rates(const lsvd_controller *ctrl, const real_t step_low[6],
+                           const real_t step_high[6], real_t rates[6])
+{
+    int i;
+    for (i = 0; i < 6; ++i) {
+        const real_t step = ctrl->status.qdot[i] * ctrl->dt;
+        rates[i] = (step > step_high[i]  ? step_high[i]
+                    : step < step_low[i] ? step_low[i]
+                                         : step) /
+                   ctrl->dt;
+    }
+}
+
 /* Where it is (motion_above_limit), the step's twist is moved to within those limits of prev by
- * blending the joint rates with that sample's, qdot_prev, brought within this sample's bounds (a
- * joint braking before a limit may not go on as fast): J(q) (qdot_prev + lambda (qdot -
- * qdot_prev)) = p + lambda (twist - p) with p = J(q) qdot_prev, lambda as large as both limits
- * allow. A convex combination of two steps within the bounds stays within them, and its speed
- * within the larger of the two. Out of line: its arrays take stack only when it blends. */
+ * blending the joint rates with the previous ones, qdot_prev (previous_rates): J(q) (qdot_prev
+ * + lambda (qdot - qdot_prev)) = p + lambda (twist - p) with p = J(q) qdot_prev, lambda as large
+ * as both limits allow. A convex combination of two steps within the bounds stays within them,
+ * and its speed within the larger of the two. Out of line: its arrays take stack only when it
+ * blends. */
 static LSVD_OWN_FRAME void blend_motion(const lsvd_controller *ctrl, const lsvd_pose *pose,
                                         const real_t q[6], const real_t step_low[6],
                                         const real_t step_high[6], real_t qdot[6], real_t twist[6],
@@ -608,12 +638,7 @@ static LSVD_OWN_FRAME void blend_motion(const lsvd_controller *ctrl, const lsvd_
     real_t lambda;
     real_t angular;
     int i;
-    for (i = 0; i < 6; ++i) {
-        const real_t step = ctrl->status.qdot[i] * ctrl->dt;
-        qdot_prev[i] = step > step_high[i]  ? step_high[i] / ctrl->dt
-                       : step < step_low[i] ? step_low[i] / ctrl->dt
-                                            : ctrl->status.qdot[i];
-    }
+    previous_rates(ctrl, step_low, step_high, qdot_prev);
     lsvd_pose_twist(&ctrl->config.robot, pose, qdot_prev, p);
     for (i = 0; i < 6; ++i) {
         d[i] = p[i] - prev[i];
@@ -629,34 +654,37 @@ static LSVD_OWN_FRAME void blend_motion(const lsvd_controller *ctrl, const lsvd_
     }
 }
 
-/* After a scaling toward rest (the speed limits), a joint's rate may differ from the previous
- * sample's by more than qddot_max dt: the step is then moved toward the previous rates,
- * qdot_prev + mu (qdot - qdot_prev), with the largest mu that keeps every joint within its
- * acceleration limit. Its twist lies between the two rates' twists, so the speed and tool
- * acceleration limits hold as for either; a bound of this sample (the braking before a position
- * limit) still comes first. True when it moved the step. Out of line: its arrays take stack only
- * when it acts. */
+/* After a scaling toward rest (the speed limits), a joint's step may lie outside its bounds
+ * (its acceleration and jerk limits): the step is then moved toward the previous steps
+ * (previous_rates, within the bounds), anchor + mu (step - anchor), with the largest mu that
+ * brings every joint within its bounds. Its twist lies between the two rates' twists, so the
+ * speed and tool acceleration limits hold as for either. True when it moved the step. Out of
+ * line: its arrays take stack only when it acts. */
 static LSVD_OWN_FRAME bool keep_joint_accel(lsvd_controller *ctrl, const lsvd_pose *pose,
                                             const real_t q[6], const real_t step_low[6],
                                             const real_t step_high[6], real_t qdot[6],
                                             real_t twist[6], real_t next_angle[6])
 {
-    const real_t *prev = ctrl->status.qdot;
+    real_t anchor[6];
     real_t p[6];
     real_t mu = LSVD_R(1.0);
     int i;
+    previous_rates(ctrl, step_low, step_high, anchor);
     for (i = 0; i < 6; ++i) {
-        const real_t change = lsvd_fabs(qdot[i] - prev[i]);
-        if (change > ctrl->accel_rate[i] && ctrl->accel_rate[i] < mu * change) {
-            mu = ctrl->accel_rate[i] / change;
+        const real_t step = qdot[i] * ctrl->dt;
+        const real_t from = anchor[i] * ctrl->dt;
+        if (step > step_high[i] || step < step_low[i]) { /* then step != from */
+            const real_t bound = step > step_high[i] ? step_high[i] : step_low[i];
+            const real_t m = (bound - from) / (step - from);
+            mu = m < mu ? m : mu;
         }
     }
     if (!(mu < LSVD_R(1.0))) {
         return false;
     }
-    lsvd_pose_twist(&ctrl->config.robot, pose, prev, p);
+    lsvd_pose_twist(&ctrl->config.robot, pose, anchor, p);
     for (i = 0; i < 6; ++i) {
-        real_t step = (prev[i] + mu * (qdot[i] - prev[i])) * ctrl->dt;
+        real_t step = (anchor[i] + mu * (qdot[i] - anchor[i])) * ctrl->dt;
         step = step > step_high[i] ? step_high[i] : step < step_low[i] ? step_low[i] : step;
         qdot[i] = step / ctrl->dt;
         next_angle[i] = q[i] + step;
@@ -671,54 +699,69 @@ static LSVD_OWN_FRAME bool keep_joint_accel(lsvd_controller *ctrl, const lsvd_po
             twist[i] = twist[i] * mu;
             next_angle[i] = q[i] + qdot[i] * ctrl->dt;
         }
+        ctrl->status.limited |= LSVD_LIMIT_TOOL_FIRST;
     }
     ctrl->status.limited |= LSVD_LIMIT_ACCEL;
     return true;
 }
 
-/* A controlled stop (IEC 60204-1 category 2), for a fault after the pose is known: the previous
- * rates scaled toward rest by the largest fraction that keeps every joint within qddot_max and
- * the tool within a_max and alpha_max, each joint's step within this sample's bounds (the
- * braking before the position limits); at rest, a hold. The scaled rates keep the previous
- * direction, so the tool decelerates along its path to first order. Returns fault. */
+/* A controlled stop (IEC 60204-1 category 2), for a fault after the pose is known: each joint's
+ * next change from jerk.h's stop law (within qddot_max and qdddot_max, and without reversing).
+ * Where the law brakes harder than the previous change u, the change is law + (1 - lambda)
+ * (u - law), with the largest common lambda that keeps the tool's change of twist within a_max
+ * dt and alpha_max dt (a step of the stop as it keeps that true); where it eases the braking
+ * toward rest, the law's own, so that no joint reverses. Each step then
+ * within this sample's bounds (the braking before the position limits); at rest, a hold.
+ * Returns fault. */
 static LSVD_OWN_FRAME int stop_motion(lsvd_controller *ctrl, const lsvd_pose *pose,
                                       const real_t q[6], const real_t step_low[6],
                                       const real_t step_high[6], real_t next_angle[6], int fault)
 {
-    const real_t *prev = ctrl->status.qdot;
-    real_t p[6];
-    real_t qdot[6];
-    real_t removed = LSVD_R(1.0); /* the fraction of the previous rates taken off */
-    real_t keep;
+    const lsvd_robot *robot = &ctrl->config.robot;
+    real_t law[6];
+    real_t base[6]; /* as rates: the change without the harder braking, and that braking */
+    real_t harder[6];
+    real_t d[6];
+    real_t e[6];
+    real_t lambda;
+    real_t angular;
     int i;
     if (lsvd_controller_at_rest(ctrl)) {
         return hold(ctrl, q, next_angle, fault);
     }
     for (i = 0; i < 6; ++i) {
-        const real_t rate = lsvd_fabs(prev[i]);
-        if (rate > ctrl->accel_rate[i] && ctrl->accel_rate[i] < removed * rate) {
-            removed = ctrl->accel_rate[i] / rate;
+        const real_t s = ctrl->status.qdot[i] * ctrl->dt;
+        const real_t u = ctrl->step_change[i];
+        law[i] = lsvd_jerk_stop_change(s, u, ctrl->accel_step[i], ctrl->jerk_step[i]);
+        if ((law[i] - u) * s < LSVD_R(0.0)) { /* against the motion: harder braking */
+            base[i] = u / ctrl->dt;
+            harder[i] = (law[i] - u) / ctrl->dt;
+        } else {
+            base[i] = law[i] / ctrl->dt;
+            harder[i] = LSVD_R(0.0);
         }
     }
-    lsvd_pose_twist(&ctrl->config.robot, pose, prev, p);
-    for (i = TOOL_ACCEL; i <= TOOL_ANGULAR_ACCEL; ++i) {
-        const real_t *v = i == TOOL_ACCEL ? &p[0] : &p[3];
-        const real_t vv = vec3_dot(v, v);
-        if (ctrl->has_tool_limit[i] && removed * removed * vv > ctrl->tool_limit_sq[i]) {
-            removed = ctrl->tool_limit[i] / lsvd_sqrt(vv);
-        }
-    }
-    keep = LSVD_R(1.0) - removed;
+    lsvd_pose_twist(robot, pose, base, d);
+    lsvd_pose_twist(robot, pose, harder, e);
+    lambda = largest_fraction(ctrl, &d[0], &e[0], TOOL_ACCEL);
+    angular = largest_fraction(ctrl, &d[3], &e[3], TOOL_ANGULAR_ACCEL);
+    lambda = angular < lambda ? angular : lambda;
     for (i = 0; i < 6; ++i) {
-        real_t step = keep * prev[i] * ctrl->dt;
+        const real_t s = ctrl->status.qdot[i] * ctrl->dt;
+        real_t change = law[i];
+        real_t step;
+        if (harder[i] != LSVD_R(0.0)) {
+            change = law[i] + (LSVD_R(1.0) - lambda) * (ctrl->step_change[i] - law[i]);
+        }
+        step = s + change;
         step = step > step_high[i] ? step_high[i] : step < step_low[i] ? step_low[i] : step;
-        qdot[i] = step / ctrl->dt;
+        ctrl->step_change[i] = step - s;
+        ctrl->status.qdot[i] = step / ctrl->dt;
         next_angle[i] = q[i] + step;
         ctrl->last[i] = next_angle[i];
-        ctrl->twist[i] = keep * p[i];
-        ctrl->status.twist[i] = ctrl->twist[i];
     }
-    copy_reals(ctrl->status.qdot, qdot, 6);
+    lsvd_pose_twist(robot, pose, ctrl->status.qdot, ctrl->twist);
+    copy_reals(ctrl->status.twist, ctrl->twist, 6);
     ctrl->twist_is_command = true;
     ctrl->have_last = true;
     ctrl->status.fault = fault;
@@ -816,12 +859,45 @@ int lsvd_controller_step(lsvd_controller *ctrl, const real_t current_angle[6], r
                 step_high[i] = braking_step(ctrl, i, cfg->robot.q_max[i] - q[i]);
             }
         }
-        /* the joint's acceleration: the step within accel_step of the previous one, where the
-         * bounds above allow it (they come first: a limit is never crossed) */
+        /* the joint's acceleration and jerk: the step within accel_step of the previous one, its
+         * change within jerk_step of the previous change; then a jerk-limited way to rest left
+         * before the speed and position limits (jerk.h), which comes first where they conflict,
+         * and the bounds above first of all (a limit is never crossed) */
         {
             const real_t prev = ctrl->status.qdot[i] * ctrl->dt;
-            const real_t up = prev + ctrl->accel_step[i];
-            const real_t down = prev - ctrl->accel_step[i];
+            const real_t u = ctrl->step_change[i];
+            const real_t d = ctrl->jerk_step[i];
+            real_t up = prev + ctrl->accel_step[i];
+            real_t down = prev - ctrl->accel_step[i];
+            real_t v;
+            up = prev + u + d < up ? prev + u + d : up;
+            down = prev + u - d > down ? prev + u - d : down;
+            /* the speed bound binds only where 2 d r < x (x + d) + d^2 / 2, r the room to the
+             * limit and x the change toward it (lsvd_jerk_speed_change(r, d) < x) */
+            if (up > prev && LSVD_R(2.0) * d * (ctrl->step_max_up[i] - prev) <
+                                 (up - prev) * (up - prev + d) + LSVD_R(0.5) * d * d) {
+                v = prev + lsvd_jerk_speed_change(ctrl->step_max_up[i] - prev, d);
+                up = v < up ? v : up;
+                down = v < down ? v : down;
+            }
+            if (down < prev && LSVD_R(2.0) * d * (prev - ctrl->step_max_down[i]) <
+                                   (prev - down) * (prev - down + d) + LSVD_R(0.5) * d * d) {
+                v = prev - lsvd_jerk_speed_change(prev - ctrl->step_max_down[i], d);
+                down = v > down ? v : down;
+                up = v > up ? v : up;
+            }
+            if (q[i] > ctrl->brake_high[i]) {
+                v = lsvd_jerk_limit_step(cfg->robot.q_max[i] - q[i], prev, u, up,
+                                         ctrl->brake_step[i], d);
+                up = v < up ? v : up;
+                down = v < down ? v : down;
+            }
+            if (q[i] < ctrl->brake_low[i]) {
+                v = -lsvd_jerk_limit_step(q[i] - cfg->robot.q_min[i], -prev, -u, -down,
+                                          ctrl->brake_step[i], d);
+                down = v > down ? v : down;
+                up = v > up ? v : up;
+            }
             if (up < step_high[i]) {
                 step_high[i] = up < step_low[i] ? step_low[i] : up;
                 accel_high |= 1u << i;
@@ -923,9 +999,19 @@ int lsvd_controller_step(lsvd_controller *ctrl, const real_t current_angle[6], r
             const bool up = step > step_high[i];
             const real_t bound = up ? step_high[i] : step_low[i];
             const real_t largest = up ? ctrl->step_max_up[i] : ctrl->step_max_down[i];
-            step = bound;
-            ctrl->status.limited |= (((up ? accel_high : accel_low) >> i) & 1u) != 0u
-                                        ? (uint8_t)LSVD_LIMIT_ACCEL
+            const bool by_accel = (((up ? accel_high : accel_low) >> i) & 1u) != 0u;
+            if (by_accel) {
+                /* toward the step wanted by the stop law of the difference, so that the joint
+                 * arrives at it without overshooting (as if it stayed), within the bounds */
+                const real_t prev = ctrl->status.qdot[i] * ctrl->dt;
+                const real_t c = lsvd_jerk_stop_change(prev - step, ctrl->step_change[i],
+                                                       ctrl->accel_step[i], ctrl->jerk_step[i]);
+                step = prev + c;
+                step = step > step_high[i] ? step_high[i] : step < step_low[i] ? step_low[i] : step;
+            } else {
+                step = bound;
+            }
+            ctrl->status.limited |= by_accel           ? (uint8_t)LSVD_LIMIT_ACCEL
                                     : bound == largest ? ctrl->step_limit_kind[i]
                                                        : (uint8_t)LSVD_LIMIT_POSITION;
             qdot[i] = step / ctrl->dt;
@@ -979,6 +1065,7 @@ int lsvd_controller_step(lsvd_controller *ctrl, const real_t current_angle[6], r
     LSVD_FLOP_PHASE(LSVD_PHASE_MOTION);
     ctrl->twist_is_command = exact && !blended;
     for (i = 0; i < 6; ++i) {
+        ctrl->step_change[i] = (qdot[i] - ctrl->status.qdot[i]) * ctrl->dt;
         ctrl->status.qdot[i] = qdot[i];
         ctrl->status.twist[i] = twist[i];
     }

@@ -1112,10 +1112,12 @@ static real_t uniform(uint32_t *state)
 
 /* Random targets 4 cm from the measured tool every cycle, from the preset's home pose (singular
  * for the skeletons), with tight tool limits: every joint's rate changes by at most
- * qddot_max dt per sample (1% for the Jacobian's change over a sample), whatever the method;
- * accel_scale multiplies the joint acceleration limits. Returns the worst ratio. */
+ * qddot_max dt per sample and that change by at most qdddot_max dt^2, whatever the method,
+ * except in a sample where the tool's speed limits came first (LSVD_LIMIT_TOOL_FIRST, counted
+ * in *tool_first) and the sample after it (whose jerk is against that step); accel_scale multiplies the joint acceleration and jerk limits. Returns the
+ * worst ratio of either to its limit. */
 static double hostile_stream(const char *preset, lsvd_ctrl_method method, real_t accel_scale,
-                             uint32_t seed, uint8_t *limited_seen)
+                             uint32_t seed, uint8_t *limited_seen, int *tool_first)
 {
     lsvd_controller_config cfg;
     lsvd_controller ctrl;
@@ -1125,7 +1127,9 @@ static double hostile_stream(const char *preset, lsvd_ctrl_method method, real_t
     vect6 next;
     const vect6 force = {0};
     real_t prev[6] = {0};
+    double prev_change[6] = {0};
     double worst = 0.0;
+    bool after_first = false;
     int n;
     int i;
     (void)lsvd_controller_config_init(&cfg, preset);
@@ -1135,7 +1139,9 @@ static double hostile_stream(const char *preset, lsvd_ctrl_method method, real_t
     cfg.tool_speed_max = LSVD_R(0.5);
     cfg.tool_angular_speed_max = LSVD_R(2.0);
     for (i = 0; i < 6; ++i) {
-        cfg.robot.qddot_max[i] = cfg.robot.qddot_max[i] * accel_scale;
+        cfg.robot.qddot_max[i] = (real_t)fmin(1e5, (double)(cfg.robot.qddot_max[i] * accel_scale));
+        cfg.robot.qdddot_max[i] =
+            (real_t)fmin(1e7, (double)(cfg.robot.qdddot_max[i] * accel_scale));
         q[i] = ((cfg.robot.prismatic >> i) & 1u) != 0u ? home[i]
                                                        : home[i] * LSVD_R(0.017453292519943295);
     }
@@ -1159,10 +1165,23 @@ static double hostile_stream(const char *preset, lsvd_ctrl_method method, real_t
         (void)lsvd_controller_set_target(&ctrl, &t);
         (void)lsvd_controller_step(&ctrl, q, next, force);
         *limited_seen = (uint8_t)(*limited_seen | ctrl.status.limited);
+        *tool_first += (ctrl.status.limited & LSVD_LIMIT_TOOL_FIRST) != 0u;
+        if ((ctrl.status.limited & LSVD_LIMIT_TOOL_FIRST) != 0u) {
+            after_first = true;
+        } else if (after_first) {
+            after_first = false;
+            ctrl.status.limited |= LSVD_LIMIT_TOOL_FIRST; /* not measured, as that sample */
+        }
         for (i = 0; i < 6; ++i) {
-            const double change = fabs((double)(ctrl.status.qdot[i] - prev[i]));
-            const double ratio = change / (double)(cfg.robot.qddot_max[i] / cfg.rate_hz);
-            worst = ratio > worst ? ratio : worst;
+            const double change = (double)(ctrl.status.qdot[i] - prev[i]);
+            const double accel = fabs(change) / (double)(cfg.robot.qddot_max[i] / cfg.rate_hz);
+            const double jerk = fabs(change - prev_change[i]) /
+                                (double)(cfg.robot.qdddot_max[i] / cfg.rate_hz / cfg.rate_hz);
+            if ((ctrl.status.limited & LSVD_LIMIT_TOOL_FIRST) == 0u) {
+                worst = accel > worst ? accel : worst;
+                worst = jerk > worst ? jerk : worst;
+            }
+            prev_change[i] = change;
             prev[i] = ctrl.status.qdot[i];
             q[i] = next[i];
         }
@@ -1181,7 +1200,10 @@ static void test_joint_accel_and_stops(void)
     const vect6 force = {0};
     real_t prev[6];
     uint8_t seen = 0u;
+    int tool_first = 0;
     double worst = 0.0;
+    double worst_stop = 0.0;
+    double tool_accel = 0.0;
     bool ok = true;
     int p;
     int m;
@@ -1190,13 +1212,20 @@ static void test_joint_accel_and_stops(void)
     for (p = 0; p < 4; ++p) {
         for (m = 0; m < LSVD_CTRL_METHOD_COUNT; ++m) {
             const double w = hostile_stream(presets[p], (lsvd_ctrl_method)m, LSVD_R(1.0),
-                                            7u + (uint32_t)m, &seen);
+                                            7u + (uint32_t)m, &seen, &tool_first);
             worst = w > worst ? w : worst;
         }
         /* fast joints: the Cartesian limits alone bind, as without joint limits */
-        (void)hostile_stream(presets[p], LSVD_CTRL_LSVD, LSVD_R(1e3), 99u, &seen);
+        CHECK(hostile_stream(presets[p], LSVD_CTRL_LSVD, LSVD_R(1e3), 99u, &seen, &tool_first) <
+                  1e9,
+              "%s with fast joints runs", presets[p]);
     }
-    CHECK(worst <= 1.01, "joint accelerations within their limits in every method: %g", worst);
+    printf("hostile streams: %d of %d samples with the tool speed first\n", tool_first,
+           4 * (LSVD_CTRL_METHOD_COUNT + 1) * 300);
+    CHECK(worst <= 1.0001, "joint accelerations and jerks within their limits in every method: %g",
+          worst);
+    CHECK(tool_first < 4 * (LSVD_CTRL_METHOD_COUNT + 1) * 300 / 100,
+          "the tool speed limits come first in under 1%% of the samples: %d", tool_first);
     CHECK((seen & LSVD_LIMIT_ACCEL) != 0u && (seen & LSVD_LIMIT_TOOL) != 0u,
           "the joint and tool limits both bound some steps");
     CHECK(lsvd_controller_at_rest(NULL), "NULL is at rest");
@@ -1218,19 +1247,44 @@ static void test_joint_accel_and_stops(void)
     }
     CHECK(ok && !lsvd_controller_at_rest(&ctrl), "moving");
     memcpy(prev, ctrl.status.qdot, sizeof prev);
-    lsvd_controller_stop(&ctrl);
-    for (n = 0; n < 30; ++n) {
-        ok = ok && lsvd_controller_step(&ctrl, q, next, force) == LSVD_CTRL_ERR_TARGET_TIMEOUT;
+    {
+        real_t prev_change[6];
+        real_t prev_twist[6];
         for (i = 0; i < 6; ++i) {
-            const real_t change = lsvd_fabs(ctrl.status.qdot[i] - prev[i]);
-            ok = ok && change <= cfg.robot.qddot_max[i] / cfg.rate_hz * LSVD_R(1.0001) &&
-                 lsvd_fabs(ctrl.status.qdot[i]) <= lsvd_fabs(prev[i]) &&
-                 ctrl.status.qdot[i] * prev[i] >= LSVD_R(0.0);
-            prev[i] = ctrl.status.qdot[i];
+            prev_change[i] = ctrl.step_change[i] / ctrl.dt;
         }
-        memcpy(q, next, sizeof q);
+        memcpy(prev_twist, ctrl.status.twist, sizeof prev_twist);
+        lsvd_controller_stop(&ctrl);
+        for (n = 0; n < 100 && !lsvd_controller_at_rest(&ctrl); ++n) {
+            real_t dv[3];
+            ok = ok && lsvd_controller_step(&ctrl, q, next, force) == LSVD_CTRL_ERR_TARGET_TIMEOUT;
+            for (i = 0; i < 6; ++i) {
+                const real_t change = ctrl.status.qdot[i] - prev[i];
+                const double accel =
+                    (double)(lsvd_fabs(change) / (cfg.robot.qddot_max[i] / cfg.rate_hz));
+                const double jerk = (double)(lsvd_fabs(change - prev_change[i]) /
+                                             (cfg.robot.qdddot_max[i] / cfg.rate_hz / cfg.rate_hz));
+                worst_stop = accel > worst_stop ? accel : worst_stop;
+                worst_stop = jerk > worst_stop ? jerk : worst_stop;
+                ok = ok && ctrl.status.qdot[i] * prev[i] >= LSVD_R(0.0); /* no reversal */
+                prev_change[i] = change;
+                prev[i] = ctrl.status.qdot[i];
+            }
+            for (i = 0; i < 3; ++i) {
+                dv[i] = ctrl.status.twist[i] - prev_twist[i];
+            }
+            tool_accel =
+                fmax(tool_accel, sqrt((double)(dv[0] * dv[0] + dv[1] * dv[1] + dv[2] * dv[2])) *
+                                     (double)cfg.rate_hz / (double)cfg.tool_accel_max);
+            memcpy(prev_twist, ctrl.status.twist, sizeof prev_twist);
+            memcpy(q, next, sizeof q);
+        }
+        printf("controlled stop: %d samples, worst joint %g, tool %g of the limits\n", n,
+               worst_stop, tool_accel);
     }
-    CHECK(ok && lsvd_controller_at_rest(&ctrl), "the stop decelerates within the limits to rest");
+    CHECK(ok && lsvd_controller_at_rest(&ctrl) && worst_stop <= 1.0001 && tool_accel <= 1.01,
+          "the stop decelerates within the joint and tool limits to rest: %g, %g", worst_stop,
+          tool_accel);
     /* the elbow-restricted variant in the elbow region: a solver fault, stopped under control */
     (void)lsvd_controller_config_init(&cfg, "zebra0");
     cfg.method = LSVD_CTRL_LSVD_ELBOW_RESTRICTED;
@@ -1251,6 +1305,7 @@ static void test_joint_accel_and_stops(void)
 
 int main(void)
 {
+    test_jerk();
     test_joint_accel_and_stops();
     test_comparison_methods();
     test_filtering();

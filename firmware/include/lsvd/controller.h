@@ -44,17 +44,24 @@
  * sample, or bind it with lsvd_controller_bind() and call the paper's exact signature
  * next_path_point() (next_path_point.h). All state is in the lsvd_controller; no allocation.
  *
- * Joint acceleration limits: each joint's step differs from the previous sample's by at most
- * qddot_max dt^2 (robot.h), in every method and inside the singular regions: the step's bounds
- * include it, and a scaling of the step toward rest (the speed limits of 2. and 3. above) is
- * followed by a blend toward the previous rates where it changed a joint's rate by more. The
- * bounds of the position limits come first.
+ * Joint acceleration and jerk limits: each joint's step differs from the previous sample's by
+ * at most qddot_max dt^2, and that change from the previous sample's by at most qdddot_max dt^3
+ * (robot.h), in every method and inside the singular regions: the step's bounds include them,
+ * with the bounds of jerk.h that keep a jerk-limited way to rest before the joint's speed and
+ * position limits; the blends of 3. start from the steps the previous acceleration predicts,
+ * and a scaling of the step toward rest (the speed limits of 2. and 3.) is followed by a blend
+ * toward those steps where it left a joint's bounds. The order where they conflict: the
+ * position and joint speed limits, the tool speed limits (LSVD_LIMIT_TOOL_FIRST says when they
+ * scaled a step past an acceleration or jerk bound), the joint acceleration and jerk limits,
+ * the tool acceleration limits.
  *
  * Contract of a step: returns LSVD_CTRL_OK or one of the fault codes below. On a fault the
  * robot stops in one of two ways (docs/safety.md):
  *   - a controlled stop (IEC 60204-1 category 2) for TARGET_TIMEOUT, TARGET_JUMP and
- *     TARGET_TURN (a target refused at its first use), SOLVER and NUMERIC: the previous joint
- *     rates scaled toward rest within qddot_max, a_max and alpha_max each sample, then a hold;
+ *     TARGET_TURN (a target refused at its first use), SOLVER and NUMERIC: each joint follows
+ *     jerk.h's stop law (within qddot_max and qdddot_max, and before its position limits),
+ *     its change blended with the previous one where the tool would exceed a_max or
+ *     alpha_max, to rest; then a hold;
  *   - a hold (category 0) for INVALID_INPUT, JOINT_LIMIT and NOT_CONFIGURED, where the reading
  *     cannot be trusted: next_angle holds current_angle, joint by joint (clamped into the joint
  *     limits when it reads at most limit_tolerance outside them); a joint whose reading is not
@@ -185,8 +192,11 @@ typedef struct {
 #define LSVD_LIMIT_POSITION 4u /* a command was clipped to the position limits */
 #define LSVD_LIMIT_TOOL     8u /* the Cartesian speed or acceleration limits shaped the command */
 #define LSVD_LIMIT_ACCEL                                                                           \
-    16u /* a joint's acceleration limit bound its step (not on the wire:
-                                   Status carries the four bits above) */
+    16u /* a joint's acceleration or jerk limit bound its step (not on the wire: Status carries
+           the four bits above) */
+#define LSVD_LIMIT_TOOL_FIRST                                                                      \
+    32u /* the tool's speed limits scaled a step past a joint's acceleration or jerk bound (the
+           speed limits come first; not on the wire) */
 
 /* What the last step measured and commanded (lsvd_controller.status, read-only for callers). */
 typedef struct {
@@ -231,6 +241,8 @@ typedef struct {
                                    was exact, or a hold or gap zeroed both) */
     bool have_last; /* last commanded angles, for a stop when current_angle is invalid */
     real_t last[6];
+    real_t step_change[6]; /* the last sample's step less the one before (0 after a hold or a
+                              gap): the acceleration the jerk limit starts from */
     lsvd_controller_status status;
     /* derived from the configuration by lsvd_controller_init(), so that a step only compares */
     real_t reading_min[6];      /* q_min - limit_tolerance: a reading below is a fault */
@@ -243,6 +255,8 @@ typedef struct {
     real_t brake_half_sq[6];
     real_t accel_step[6];    /* qddot_max dt^2: the most a joint's step changes per sample */
     real_t accel_rate[6];    /* qddot_max dt: the most its rate changes per sample */
+    real_t jerk_step[6];     /* qdddot_max dt^3: the most that change changes per sample */
+    real_t brake_step[6];    /* brake_accel dt^2: the change of the braking before a limit */
     real_t brake_low[6];     /* q_min + the braking distance from the largest step: below, */
     real_t brake_high[6];    /* (above q_max - it) a step toward the limit is bounded */
     real_t half_gain;        /* gain / 2: K e_o with e_o = 1/2 sum n x n_d */
