@@ -2,9 +2,9 @@
  * without sockets. The input is a sequence of events: a frame (a selector that favours the
  * node's own identifiers: NMT, SYNC, RPDOs, SDO requests; or any of the 2048 identifiers), its flags, length and
  * data, or the end of a control cycle, or time passing, or an SDO download of a controller
- * setting (0x2100, 0x2101, 0x2102) with any value. Nothing may crash or hang, the out queue
- * stays bounded, every command stays finite, and the node's state stays a CiA 301 state (boot-up
- * only while a reset is under way). The motion invariants hold whatever was written: the
+ * setting (0x2100, 0x2101, 0x2102, 0x2103) with any value. Nothing may crash or hang, the out
+ * queue stays bounded, every command stays finite, and the node's state stays a CiA 301 state
+ * (boot-up only while a reset is under way). The motion invariants hold whatever was written: the
  * settings stay within the power-on envelope (lsvd_controller_config_check), every joint rate
  * within its speed limit and, from one cycle to the next, within its acceleration limit, and the
  * commanded tool speed within its limit. */
@@ -95,11 +95,11 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
             lsvd_node_stall(&node, arg);
         } else if (op < 0xF8u) {
             /* an expedited SDO download of setting `arg` (0x2100:1..15, 0x2101:1..6,
-             * 0x2102:1..6) with the next four bytes as its value */
-            static const uint16_t objects[] = {0x2100u, 0x2101u, 0x2102u};
-            const unsigned k = arg % 27u;
-            const uint16_t index = objects[k < 15u ? 0 : k < 21u ? 1 : 2];
-            const uint8_t sub = (uint8_t)(k < 15u ? k + 1u : k < 21u ? k - 14u : k - 20u);
+             * 0x2102:1..6, 0x2103:1..6) with the next four bytes as its value */
+            static const uint16_t objects[] = {0x2100u, 0x2101u, 0x2102u, 0x2103u};
+            const unsigned k = arg % 33u;
+            const uint16_t index = objects[k < 15u ? 0u : (k - 15u) / 6u + 1u];
+            const uint8_t sub = (uint8_t)(k < 15u ? k + 1u : (k - 15u) % 6u + 1u);
             lsvd_can_frame f;
             memset(&f, 0, sizeof f);
             f.id = 0x601u;

@@ -193,6 +193,7 @@ static const struct {
     {"servo_leaving", "--servo-leaving", 1.0},
     {"robot.qdot_max", "--joint-speed-max", 1.0},
     {"robot.qddot_max", "--joint-accel-max", 1.0},
+    {"robot.qdddot_max", "--joint-jerk-max", 1.0},
     {"target_timeout_cycles", "--target-timeout", 1.0},
 };
 
@@ -203,8 +204,8 @@ static int check_settings(const lsvd_controller_config *config, const char *pres
     lsvd_setting_range range;
     lsvd_controller_config envelope;
     int rc;
-    /* the robot's own envelope: its joints' speed and acceleration limits; every other limit
-     * within its range only (0 in the envelope: no bound beyond the range) */
+    /* the robot's own envelope: its joints' speed, acceleration and jerk limits; every other
+     * limit within its range only (0 in the envelope: no bound beyond the range) */
     (void)lsvd_controller_config_init(&envelope, preset);
     envelope.step_max = envelope.target_jump_max = envelope.target_turn_max = LSVD_R(0.0);
     envelope.tool_speed_max = envelope.tool_angular_speed_max = LSVD_R(0.0);
@@ -326,6 +327,16 @@ static int configure(settings *st, int method, lsvd_controller_config *config)
     set_if(&config->tool_angular_accel_max, st->tool_angular_accel, 1.0);
     if (set_joint_limits(st->joint_speed, "--joint-speed-max", config->robot.qdot_max) != 0 ||
         set_joint_limits(st->joint_accel, "--joint-accel-max", config->robot.qddot_max) != 0) {
+        return EXIT_USAGE;
+    }
+    if (st->joint_accel != NULL && st->joint_jerk == NULL) {
+        /* the jerk limits follow the acceleration limits given, as the firmware's default */
+        int i;
+        for (i = 0; i < 6; ++i) {
+            config->robot.qdddot_max[i] = config->robot.qddot_max[i] / LSVD_JOINT_JERK_TIME;
+        }
+    }
+    if (set_joint_limits(st->joint_jerk, "--joint-jerk-max", config->robot.qdddot_max) != 0) {
         return EXIT_USAGE;
     }
     if (st->encoder_counts > 0.0) {
@@ -453,6 +464,9 @@ int main(int argc, char **argv)
         {NULL, "joint-accel-max", "A[,A2..A6]", OPT_STRING, &st.joint_accel, 0, 0, false,
          "joint acceleration limits, rad/s^2 (m/s^2): one or six, at\nmost the preset's (its "
          "default: its speed limits over 0.1 s)"},
+        {NULL, "joint-jerk-max", "J[,J2..J6]", OPT_STRING, &st.joint_jerk, 0, 0, false,
+         "joint jerk limits, rad/s^3 (m/s^3): one or six, at most the\npreset's (its default: "
+         "the acceleration limits over 0.05 s)"},
         {NULL, "step-max-deg", "D", OPT_NUMBER, &st.step_deg, -FLT_MAX, FLT_MAX, false,
          "per-step joint limit in degrees (1 for zebra0, else off)"},
         {NULL, "q0-deg", "A,B,C,D,E,F", OPT_STRING, &st.q0, 0, 0, false,

@@ -9,8 +9,8 @@
 
 typedef struct {
     const char *robot, *method, *scenario, *clock, *log, *deadline_clock, *q0, *path_velocity;
-    const char *joint_speed, *joint_accel;   /* six comma-separated limits, or NULL */
-    const char *can[BUS_MAX_TRANSPORTS + 1]; /* NULL-terminated */
+    const char *joint_speed, *joint_accel, *joint_jerk; /* six comma-separated limits, or NULL */
+    const char *can[BUS_MAX_TRANSPORTS + 1];            /* NULL-terminated */
     double duration, rate, deadline, eps, gain, step_deg, servo_tau, encoder_counts;
     double contact_z, contact_k, sync_timeout, target_jump, target_turn_deg;
     double tool_speed, tool_angular_speed, tool_accel, tool_angular_accel, rt_priority;

@@ -71,6 +71,8 @@ def test_batch_equals_loop(robot, precision):
         (lambda: kernel.forward("irb2000", "abc"), "numeric"),
         (lambda: kernel.forward(Robot.pks(0.5, -1.0, 0.5, 0.1), Q), "refused"),
         (lambda: Robot.pks(0.5, 1.0, 0.5, 0.1, q_min=[0, 0]), "6 values"),
+        (lambda: Robot.pks(0.5, 1.0, 0.5, 0.1, qdddot_max=[1] * 5), "qdddot_max needs 6"),
+        (lambda: Robot.scara(0.3, 0.3, 0.3, 0.1, qdddot_max=[np.inf] * 6), "finite"),
     ],
 )
 def test_bad_arguments_raise_value_error(call, message):
@@ -130,3 +132,27 @@ def test_limits_are_the_presets_and_custom_ones_apply():
     bad = Robot.pks(0.75, 0.85, 0.85, 0.10, qdot_max=[1, 1, 1, 2, 2, 0])
     with pytest.raises(ValueError, match="speed or acceleration limit"):
         kernel.limits(bad)
+    # accelerations: the speed limits over 0.1 s; jerks: the accelerations over 0.05 s
+    np.testing.assert_allclose(lim["qddot_max"], [20.1, 20.1, 20.1, 48.9, 52.4, 52.4])
+    np.testing.assert_allclose(lim["qdddot_max"], [402, 402, 402, 978, 1048, 1048])
+    # jerk limits not given follow the acceleration limits used, as the firmware's default
+    accel = Robot.pks(0.75, 0.85, 0.85, 0.10, qddot_max=[15, 15, 15, 30, 30, 30])
+    np.testing.assert_allclose(kernel.limits(accel)["qdddot_max"], [300, 300, 300, 600, 600, 600])
+    f32 = kernel.limits(accel, precision="float32")["qdddot_max"]
+    np.testing.assert_array_equal(f32, np.float32([15, 15, 15, 30, 30, 30]) / np.float32(0.05))
+    jerk = Robot.pks(0.75, 0.85, 0.85, 0.10, qdddot_max=[100, 200, 300, 400, 500, 600])
+    np.testing.assert_allclose(kernel.limits(jerk)["qdddot_max"], [100, 200, 300, 400, 500, 600])
+    np.testing.assert_allclose(kernel.limits(jerk)["qddot_max"], [50] * 6)  # the default
+    for robot in (
+        Robot.scara(0.3, 0.325, 0.275, 0.1, qdddot_max=[7] * 6),
+        Robot.from_dh(
+            [0.5] + [0] * 5,
+            [0, 0.5, 0.5, 0, 0, 0],
+            [90, 0, 90, -90, 90, 0],
+            degrees=True,
+            qdddot_max=[7] * 6,
+        ),
+    ):
+        assert robot.qdddot_max == (7.0,) * 6
+    with pytest.raises(ValueError, match="speed or acceleration limit"):
+        kernel.limits(Robot.pks(0.75, 0.85, 0.85, 0.10, qdddot_max=[1, 1, 1, 1, 1, 0]))

@@ -266,6 +266,8 @@ def test_speed_and_step_limits_bound_every_joint():
         qdot_max=zebra["qdot_max"],
         qddot_max=[1e5] * 6,
     )
+    # and the jerk limits follow them (over 0.05 s): nothing else shapes the first step
+    np.testing.assert_allclose(kernel.limits(fast_start)["qdddot_max"], 2e6)
     c = Controller(
         fast_start, scenario="stream", gain=500.0, step_max=math.radians(1.0), **NO_TOOL_LIMITS
     )
@@ -346,6 +348,12 @@ def test_fault_texts_and_bad_configuration():
         Controller(scenario="circle")
     with pytest.raises(ValueError, match="refused"):
         Controller(gain=-1.0)
+    # the robot's jerk limits go through the same validation: [0.1, 1e7] rad/s^3
+    pks = (0.75, 0.85, 0.85, 0.10)
+    with pytest.raises(ValueError, match=r"refused the configuration: .* above its range"):
+        Controller(Robot.pks(*pks, qdddot_max=[2e7] * 6))
+    with pytest.raises(ValueError, match=r"refused the configuration: .* below its range"):
+        Controller(Robot.pks(*pks, qdddot_max=[0.05] * 6))
 
 
 def test_unreachable_and_jumping_targets_are_refused():

@@ -47,6 +47,28 @@ def test_the_settings_printed_are_those_the_simulator_was_given():
     assert summary["can"]["sdo_requests"] >= 2 * 21  # before NMT start and after the run
 
 
+@pytest.mark.parametrize(
+    "options, accel, jerk",
+    [
+        # the jerk limits follow the acceleration limits given: 10 rad/s^2 over 0.05 s
+        (["--joint-accel-max", "10"], "10 10 10 10 10 10", "200 200 200 200 200 200"),
+        (
+            ["--joint-jerk-max", "50,60,70,80,90,100"],
+            "20.1 20.1 20.1 48.9 52.4 52.4",
+            "50 60 70 80 90 100",
+        ),
+    ],
+)
+def test_the_joint_limits_printed_are_those_the_simulator_was_given(options, accel, jerk):
+    with SimProcess("--clock", "sync", "--duration", "0", *options) as sim:
+        r = _host(*sim.host_args(), "--sync", "--duration", "1", "--quiet")
+        sim.stop()
+    assert r.returncode == 0, r.stdout + r.stderr
+    block = _block(r.stdout)
+    assert f"Joint acceleration limits (0x2102, rad/s2; joint 3: rad/s2, m/s2): {accel}" in block
+    assert f"Joint jerk limits (0x2103, rad/s3; joint 3: rad/s3, m/s3): {jerk}" in block
+
+
 def _adversary(port: int, delay: float) -> None:
     """Another master, with the canopen library: pre-operational, the gain and the tool speed
     written by SDO, NMT start again, `delay` seconds into the host's run."""
@@ -152,16 +174,50 @@ def _snapshot(**values: float | int | None) -> settings.NodeSettings:
 def test_changes_name_each_setting_with_both_values():
     before = _snapshot(gain=20.0, method=0, settings_changes=0)
     assert settings.changes(before, _snapshot(gain=20.0, method=0, settings_changes=0)) == []
-    after = _snapshot(gain=1e30, method=4, settings_changes=2, joint_2_accel=None)
+    after = _snapshot(
+        gain=1e30, method=4, settings_changes=2, joint_2_accel=None, joint_5_jerk=None
+    )
     assert settings.changes(before, after) == [
         "method lsvd -> wdls",
         "gain 20 -> 1e+30",
         "joint 2 accel 1 -> absent",
+        "joint 5 jerk 1 -> absent",
         "settings changes 0 -> 2",
     ]
     block = after.block(1, "now")
     assert "Joint acceleration limits (0x2102, rad/s2; joint 3: rad/s2, m/s2): 1 1 1 1 1" in block
+    assert "Joint jerk limits (0x2103, rad/s3; joint 3: rad/s3, m/s3): 1 1 1 1 1" in block
     assert "Settings changes (0x2200:13): 2" in block
+
+
+class _OlderNode:
+    """An SDO server without the newer entries: 0x2100:16..18, 0x2102, 0x2103 and 0x2200:13."""
+
+    def __init__(self) -> None:
+        self.uploads: list[tuple[int, int]] = []
+
+    def upload(self, index: int, sub: int) -> bytes:
+        self.uploads.append((index, sub))
+        if index in (0x2102, 0x2103):
+            raise settings.SdoAbortedError(index, sub, settings.OBJECT_DOES_NOT_EXIST)
+        if (index == 0x2100 and sub >= 16) or index == 0x2200:
+            raise settings.SdoAbortedError(index, sub, settings.SUBINDEX_DOES_NOT_EXIST)
+        return b"\x00" if (index, sub) == (0x2100, 1) else struct.pack("<f", 2.0)
+
+
+def test_a_node_without_the_newer_entries_is_read_without_them():
+    """Each object the node lacks is asked for once; its entries are absent, printed as not on
+    this node; and a write to any of the settings' objects is one the host names."""
+    node = _OlderNode()
+    read = settings.read(node)  # type: ignore[arg-type]
+    assert node.uploads.count((0x2102, 1)) == 1 and (0x2102, 2) not in node.uploads
+    assert node.uploads.count((0x2103, 1)) == 1 and (0x2103, 2) not in node.uploads
+    assert read.count == 15 + 6  # 0x2100:1..15 and 0x2101
+    block = read.block(1, "before NMT start")
+    assert "Joint acceleration limits (0x2102): not on this node" in block
+    assert "Joint jerk limits (0x2103): not on this node" in block
+    assert "Settings changes (0x2200:13): not on this node" in block
+    assert {0x2100, 0x2101, 0x2102, 0x2103} == settings.WRITABLE_OBJECTS
 
 
 @pytest.mark.parametrize("kind", ["u32", "real32"])

@@ -6,7 +6,7 @@ import math
 
 import numpy as np
 import pytest
-from lsvd import kernel
+from lsvd import Robot, kernel
 from lsvd.controller import PAPER_Q0_DEG, Controller, closed_loop
 from simrun import log_rows, read_log, sim
 
@@ -165,6 +165,37 @@ def test_binary_and_cffi_give_the_same_trajectory(tmp_path, method, options, set
     assert np.all(codes == 0)
 
 
+@pytest.mark.parametrize(
+    "options, limits",
+    [
+        # the jerk limits follow the acceleration limits given (over 0.05 s), as the firmware's
+        # default and Robot's do
+        (["--joint-accel-max", "5"], {"qddot_max": [5.0] * 6}),
+        (
+            ["--joint-accel-max", "5,6,7,8,9,10", "--joint-jerk-max", "40"],
+            {"qddot_max": [5.0, 6.0, 7.0, 8.0, 9.0, 10.0], "qdddot_max": [40.0] * 6},
+        ),
+        (["--joint-jerk-max", "50,60,70,80,90,100"], {"qdddot_max": [50, 60, 70, 80, 90, 100]}),
+    ],
+)
+def test_the_joint_limits_given_are_those_of_the_cffi_robot(tmp_path, options, limits):
+    """--joint-accel-max and --joint-jerk-max set the robot's limits as Robot(...) does: the
+    simulator's run is the in-process controller's on the preset with those limits."""
+    log = tmp_path / "run.csv"
+    r = sim(*options, "--duration", "4", "--log", str(log), "--quiet")
+    assert r.code == 0, r.stderr
+    run = read_log(log)
+    given = {k: tuple(float(x) for x in v) for k, v in limits.items()}
+    robot = Robot(kind="preset", name="irb2000", **given)
+    held = kernel.limits(robot, precision="float32")
+    if "qdddot_max" not in limits:
+        np.testing.assert_array_equal(held["qdddot_max"], np.float32(5.0) / np.float32(0.05))
+    ctrl = Controller(robot, precision="float32")
+    qs, _ = closed_loop(ctrl, np.radians(PAPER_Q0_DEG), len(run["t"]))
+    binary = np.column_stack([run[f"q{j}"] for j in range(1, 7)])
+    np.testing.assert_array_equal(binary.astype(np.float32), qs.astype(np.float32))
+
+
 def test_zebra0_steps_within_one_degree(tmp_path):
     log = tmp_path / "zebra.csv"
     r = sim("--robot", "zebra0", "--duration", "10", "--log", str(log), "--quiet")
@@ -264,6 +295,18 @@ def test_plant_options_servo_lag_encoder_and_contact(tmp_path):
             "--joint-speed-max (joint 1) 3 is outside the controller's range [0.001, 2.01]",
         ),
         (["--joint-accel-max", "1,2,3"], "one number or six comma-separated numbers"),
+        (["--joint-jerk-max", "1,2,3"], "one number or six comma-separated numbers"),
+        (["--joint-jerk-max", "0"], "--joint-jerk-max (joint 1) 0 is outside"),
+        (
+            # the preset's own: 20.1 rad/s^2 over 0.05 s
+            ["--joint-jerk-max", "1000"],
+            "--joint-jerk-max (joint 1) 1000 is outside the controller's range [0.1, 402]",
+        ),
+        (
+            # looser than the preset on joint 4 (977.99994 rad/s^3) only
+            ["--joint-jerk-max", "100,100,100,1000,100,100"],
+            "--joint-jerk-max (joint 4) 1000 is outside the controller's range [0.1, 978]",
+        ),
         (["--servo-lower", "40"], "--servo-hard-stop must be above --servo-lower (40)"),
         (["--can", "socketcand:127.0.0.1:29631abc"], "PORT 0..65535"),
         (["--can", "socketcand:127.0.0.1:99999"], "PORT 0..65535"),

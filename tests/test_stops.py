@@ -68,7 +68,7 @@ def test_no_bus_client_loosens_or_removes_a_limit(adversary):
     with the side it fails on, the value kept; tighter: accepted and counted."""
     sdo = adversary.node.sdo
     limits = [(0x2100, s) for s in (5, 6, 8, 9, 10, 11)]
-    limits += [(0x2101, j) for j in range(1, 7)] + [(0x2102, j) for j in range(1, 7)]
+    limits += [(index, j) for index in (0x2101, 0x2102, 0x2103) for j in range(1, 7)]
     for index, sub in limits:
         power_on = sdo[index][sub].raw
         assert power_on > 0, (hex(index), sub)
@@ -78,8 +78,10 @@ def test_no_bus_client_loosens_or_removes_a_limit(adversary):
     changes = sdo[0x2200][13].raw
     sdo[0x2100][8].raw = 0.5  # the tool speed, tightened
     sdo[0x2102][1].raw = 5.0  # joint 1's acceleration, tightened
+    sdo[0x2103][1].raw = 100.0  # joint 1's jerk, tightened
     assert sdo[0x2100][8].raw == 0.5 and sdo[0x2102][1].raw == 5.0
-    assert sdo[0x2200][13].raw == changes + 2
+    assert sdo[0x2103][1].raw == 100.0
+    assert sdo[0x2200][13].raw == changes + 3
     sdo[0x2100][8].raw = 0.8  # back toward the description's 1 m/s: allowed
     assert _abort(lambda: sdo.download(0x2100, 8, _real(1.2))) == HIGH  # never past it
 

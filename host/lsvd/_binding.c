@@ -81,23 +81,35 @@ int lsvdpy_robot_from_dh(lsvd_robot *robot, const double *d, const double *a, co
     return lsvd_robot_from_dh(robot, dh, base != NULL ? b : NULL, tool != NULL ? t : NULL);
 }
 
+/* qdddot_max NULL: the firmware's default, the acceleration limits set over
+ * LSVD_JOINT_JERK_TIME */
 int lsvdpy_robot_set_limits(lsvd_robot *robot, const double *q_min, const double *q_max,
-                            const double *qdot_max, const double *qddot_max)
+                            const double *qdot_max, const double *qddot_max,
+                            const double *qdddot_max)
 {
+    int i;
     to_real(q_min, robot->q_min, LSVD_JOINTS);
     to_real(q_max, robot->q_max, LSVD_JOINTS);
     to_real(qdot_max, robot->qdot_max, LSVD_JOINTS);
     to_real(qddot_max, robot->qddot_max, LSVD_JOINTS);
+    if (qdddot_max != NULL) {
+        to_real(qdddot_max, robot->qdddot_max, LSVD_JOINTS);
+    } else {
+        for (i = 0; i < LSVD_JOINTS; ++i) {
+            robot->qdddot_max[i] = robot->qddot_max[i] / LSVD_JOINT_JERK_TIME;
+        }
+    }
     return lsvd_robot_finish(robot);
 }
 
 void lsvdpy_robot_limits(const lsvd_robot *robot, double *q_min, double *q_max, double *qdot_max,
-                         double *qddot_max)
+                         double *qddot_max, double *qdddot_max)
 {
     to_double(robot->q_min, q_min, LSVD_JOINTS);
     to_double(robot->q_max, q_max, LSVD_JOINTS);
     to_double(robot->qdot_max, qdot_max, LSVD_JOINTS);
     to_double(robot->qddot_max, qddot_max, LSVD_JOINTS);
+    to_double(robot->qdddot_max, qdddot_max, LSVD_JOINTS);
 }
 
 const char *lsvdpy_error_text(int code)

@@ -59,9 +59,10 @@ int lsvdpy_robot_from_dh(lsvd_robot *robot, const double *d, const double *a, co
                          const double *offset, int prismatic_mask, const double *base,
                          const double *tool);
 int lsvdpy_robot_set_limits(lsvd_robot *robot, const double *q_min, const double *q_max,
-                            const double *qdot_max, const double *qddot_max);
+                            const double *qdot_max, const double *qddot_max,
+                            const double *qdddot_max);
 void lsvdpy_robot_limits(const lsvd_robot *robot, double *q_min, double *q_max, double *qdot_max,
-                         double *qddot_max);
+                         double *qddot_max, double *qdddot_max);
 const char *lsvdpy_error_text(int code);
 void lsvdpy_forward(const lsvd_robot *robot, size_t n, const double *q, double *T);
 void lsvdpy_jacobian(const lsvd_robot *robot, size_t n, const double *q, int which, double *out);

@@ -197,9 +197,10 @@ def build_parser() -> argparse.ArgumentParser:
         "--no-settings",
         dest="read_settings",
         action="store_false",
-        help="do not read the node's settings by SDO (0x2100, 0x2101, 0x2102, 0x2200:13) before "
-        "NMT start and after the run, for a node without an SDO server; the run then cannot tell "
-        "whether another master changed them (by default a change fails the run, exit 6)",
+        help="do not read the node's settings by SDO (0x2100, 0x2101, 0x2102, 0x2103, "
+        "0x2200:13) before NMT start and after the run, for a node without an SDO server; the run "
+        "then cannot tell whether another master changed them (by default a change fails the "
+        "run, exit 6)",
     )
     dbc = sub.add_parser(
         "dbc",

@@ -112,14 +112,15 @@ def c_robot(robot: str | Robot, precision: str = "float64") -> Any:
     """The firmware's ``lsvd_robot`` for ``robot``, built once per (precision, robot) and cached.
 
     Builds the preset, the custom PKS or SCARA, or the DH robot, then applies the limits the
-    ``Robot`` sets (the others keep the firmware's) and lets the firmware check the structure.
+    ``Robot`` sets (the others keep the firmware's; jerk limits not set are the firmware's
+    default, the acceleration limits used over 0.05 s) and lets the firmware check the structure.
     ``precision`` is ``"float64"`` or ``"float32"``. Returns a cffi ``lsvd_robot *`` of that
     build's module (owned by the cache; do not free it).
 
     Raises ValueError for an unknown precision, a ``robot`` that is neither a known preset name
     nor a ``Robot``, an unknown ``Robot.kind``, or a robot the firmware refuses (``"robot ... is
     refused: <reason> (code <error code>)"``: a bad length, a structure outside the family, or
-    limits that are not finite, with min > max or a speed limit <= 0).
+    limits that are not finite, with min > max or a speed, acceleration or jerk limit <= 0).
     """
     model = Robot.of(robot)
     key = (precision, model)
@@ -136,15 +137,18 @@ def c_robot(robot: str | Robot, precision: str = "float64") -> Any:
         rc = lib.lsvdpy_robot_scara(r, *model.params)
     else:
         rc = _build_other(model, r, lib, ffi)
-    if rc == 0 and (model.q_min or model.q_max or model.qdot_max or model.qddot_max):
-        held = robot_limits_of(r, lib, ffi)
-        given = (model.q_min, model.q_max, model.qdot_max, model.qddot_max)
+    given = (model.q_min, model.q_max, model.qdot_max, model.qddot_max)
+    if rc == 0 and (any(given) or model.qdddot_max):
+        held = robot_limits_of(r, lib, ffi)[:4]
+        # jerk limits not given: NULL, the firmware's default of the acceleration limits set
+        jerk = model.qdddot_max
         rc = lib.lsvdpy_robot_set_limits(
             r,
             *(
                 ffi.from_buffer("double[]", np.ascontiguousarray(g or h))
                 for g, h in zip(given, held, strict=True)
             ),
+            ffi.NULL if jerk is None else ffi.from_buffer("double[]", np.array(jerk, np.float64)),
         )
     if rc != 0:
         text = ffi.string(lib.lsvdpy_error_text(rc)).decode()
@@ -172,30 +176,31 @@ def _build_other(model: Robot, r: Any, lib: Any, ffi: Any) -> int:
     )
 
 
-def robot_limits_of(r: Any, lib: Any, ffi: Any) -> tuple[ArrayF, ArrayF, ArrayF, ArrayF]:
-    """The limits held by a built robot: ``(q_min, q_max, qdot_max, qddot_max)``, each ``(6,)``
-    float64.
+def robot_limits_of(r: Any, lib: Any, ffi: Any) -> tuple[ArrayF, ArrayF, ArrayF, ArrayF, ArrayF]:
+    """The limits held by a built robot: ``(q_min, q_max, qdot_max, qddot_max, qdddot_max)``,
+    each ``(6,)`` float64.
 
     ``r`` is an ``lsvd_robot *`` from ``c_robot`` and ``lib``, ``ffi`` the cffi module's parts of
     the same precision. Positions in rad (m for a prismatic joint), speeds in rad/s (m/s),
-    accelerations in rad/s^2 (m/s^2). Raises nothing of its own.
+    accelerations in rad/s^2 (m/s^2), jerks in rad/s^3 (m/s^3). Raises nothing of its own.
     """
-    out = tuple(np.zeros(6) for _ in range(4))
+    out = tuple(np.zeros(6) for _ in range(5))
     lib.lsvdpy_robot_limits(r, *(ffi.from_buffer("double[]", a) for a in out))
-    return out[0], out[1], out[2], out[3]
+    return out[0], out[1], out[2], out[3], out[4]
 
 
 def limits(robot: str | Robot, precision: str = "float64") -> dict[str, ArrayF]:
     """The robot's joint limits as the firmware holds them (after rounding to ``precision``).
 
     Returns a dict with ``"q_min"``, ``"q_max"`` (rad, m for a prismatic joint),
-    ``"qdot_max"`` (rad/s, m/s) and ``"qddot_max"`` (rad/s^2, m/s^2), each a ``(6,)`` float64
-    array. Raises ValueError as ``c_robot`` does (unknown precision or preset, a refused robot,
-    e.g. a speed or acceleration limit <= 0).
+    ``"qdot_max"`` (rad/s, m/s), ``"qddot_max"`` (rad/s^2, m/s^2) and ``"qdddot_max"`` (rad/s^3,
+    m/s^3), each a ``(6,)`` float64 array. Raises ValueError as ``c_robot`` does (unknown
+    precision or preset, a refused robot, e.g. a speed, acceleration or jerk limit <= 0).
     """
     mod = _module(precision)
     held = robot_limits_of(c_robot(robot, precision), mod.lib, mod.ffi)
-    return dict(zip(("q_min", "q_max", "qdot_max", "qddot_max"), held, strict=True))
+    names = ("q_min", "q_max", "qdot_max", "qddot_max", "qdddot_max")
+    return dict(zip(names, held, strict=True))
 
 
 def _rows(name: str, a: npt.ArrayLike, width: int = 6) -> tuple[ArrayF, bool]:

@@ -33,10 +33,11 @@ class Robot:
     skeleton, docs/paper.md, frame conventions: ``params = (l1, l2, l3bar, l5)``, m),
     ``"scara"`` (``params = (d1, l1, l2, l5)``, m) or ``"dh"`` (``params`` the 24 values of the
     columns d, a, alpha, offset of a DH table, m and rad; ``extra`` the prismatic mask and the
-    base and tool transforms). ``q_min``, ``q_max`` (rad, m for a prismatic joint) and
-    ``qdot_max`` (rad/s, m/s) and ``qddot_max`` (rad/s^2, m/s^2) are 6 values each; limits left
-    as ``None`` keep the firmware's (a preset's own, or +-pi rad, 5 rad/s and 50 rad/s^2; a
-    joint's acceleration limit defaults to its speed limit over 0.1 s).
+    base and tool transforms). ``q_min``, ``q_max`` (rad, m for a prismatic joint),
+    ``qdot_max`` (rad/s, m/s), ``qddot_max`` (rad/s^2, m/s^2) and ``qdddot_max`` (rad/s^3,
+    m/s^3) are 6 values each; limits left as ``None`` keep the firmware's (a preset's own, or
+    +-pi rad, 5 rad/s, 50 rad/s^2 and 1000 rad/s^3; a joint's acceleration limit defaults to its
+    speed limit over 0.1 s, its jerk limit to the acceleration limit used over 0.05 s).
     """
 
     kind: str
@@ -46,6 +47,7 @@ class Robot:
     q_max: Limits | None = None
     qdot_max: Limits | None = None
     qddot_max: Limits | None = None
+    qdddot_max: Limits | None = None
     extra: tuple[tuple[str, float], ...] = field(default=(), compare=True)
 
     @classmethod
@@ -67,6 +69,7 @@ class Robot:
         q_max: Sequence[float] | None,
         qdot_max: Sequence[float] | None,
         qddot_max: Sequence[float] | None,
+        qdddot_max: Sequence[float] | None,
     ) -> Robot:
         values = tuple(float(v) for v in params)
         return cls(
@@ -77,6 +80,7 @@ class Robot:
             q_max=_six("q_max", q_max),
             qdot_max=_six("qdot_max", qdot_max),
             qddot_max=_six("qddot_max", qddot_max),
+            qdddot_max=_six("qdddot_max", qdddot_max),
         )
 
     @classmethod
@@ -91,17 +95,22 @@ class Robot:
         q_max: Sequence[float] | None = None,
         qdot_max: Sequence[float] | None = None,
         qddot_max: Sequence[float] | None = None,
+        qdddot_max: Sequence[float] | None = None,
     ) -> Robot:
         """The paper's PUMA-type skeleton with custom lengths: shoulder height ``l1``, upper arm
         ``l2``, forearm ``l3bar`` = l3 + l4 and wrist-to-tool ``l5``, all in m.
 
-        ``q_min``, ``q_max`` (rad), ``qdot_max`` (rad/s) and ``qddot_max`` (rad/s^2), 6 values
-        each, replace the firmware's defaults (+-pi rad, 5 rad/s, 50 rad/s^2). Raises ValueError
-        when a limit does not have 6 finite values. The lengths (finite; ``l2``, ``l3bar`` > 0,
-        ``l5`` >= 0) and the limits (min <= max, speeds and accelerations > 0) are checked by
-        the firmware at first use, which raises ValueError then.
+        ``q_min``, ``q_max`` (rad), ``qdot_max`` (rad/s), ``qddot_max`` (rad/s^2) and
+        ``qdddot_max`` (rad/s^3), 6 values each, replace the firmware's defaults (+-pi rad,
+        5 rad/s, 50 rad/s^2; the jerk limits default to the acceleration limits used over
+        0.05 s, 1000 rad/s^3 for the default ones). Raises ValueError when a limit does not have
+        6 finite values. The lengths (finite; ``l2``, ``l3bar`` > 0, ``l5`` >= 0) and the limits
+        (min <= max, speeds, accelerations and jerks > 0) are checked by the firmware at first
+        use, which raises ValueError then.
         """
-        return cls._custom("pks", (l1, l2, l3bar, l5), q_min, q_max, qdot_max, qddot_max)
+        return cls._custom(
+            "pks", (l1, l2, l3bar, l5), q_min, q_max, qdot_max, qddot_max, qdddot_max
+        )
 
     @classmethod
     def scara(
@@ -115,6 +124,7 @@ class Robot:
         q_max: Sequence[float] | None = None,
         qdot_max: Sequence[float] | None = None,
         qddot_max: Sequence[float] | None = None,
+        qdddot_max: Sequence[float] | None = None,
     ) -> Robot:
         """A SCARA with a spherical wrist (paper section 2.5) with custom lengths: base height
         ``d1``, links ``l1`` and ``l2``, wrist-to-tool ``l5`` (tool pointing down), all in m.
@@ -123,7 +133,7 @@ class Robot:
         same numbers as ``pks``'s). The firmware wants ``l1``, ``l2`` > 0, ``d1`` finite and
         ``l5`` >= 0. Limits and errors as ``pks``.
         """
-        return cls._custom("scara", (d1, l1, l2, l5), q_min, q_max, qdot_max, qddot_max)
+        return cls._custom("scara", (d1, l1, l2, l5), q_min, q_max, qdot_max, qddot_max, qdddot_max)
 
     @classmethod
     def from_dh(
@@ -142,6 +152,7 @@ class Robot:
         q_max: Sequence[float] | None = None,
         qdot_max: Sequence[float] | None = None,
         qddot_max: Sequence[float] | None = None,
+        qdddot_max: Sequence[float] | None = None,
     ) -> Robot:
         """A robot from a standard DH table (per joint ``d``, ``a``, ``alpha``, joint ``offset``).
 
@@ -152,7 +163,8 @@ class Robot:
         ``prismatic`` is 6 flags (default: all revolute). ``base`` (world <- frame 0) and ``tool``
         (frame 6 <- tool) are 4x4 homogeneous transforms (nested rows); the tool point is the tool
         frame's origin (frame 6 by default). ``name`` names the model; ``q_min``, ``q_max``,
-        ``qdot_max``, ``qddot_max`` as for ``pks`` (firmware default +-pi, 5 rad/s, 50 rad/s^2).
+        ``qdot_max``, ``qddot_max``, ``qdddot_max`` as for ``pks`` (firmware default +-pi,
+        5 rad/s, 50 rad/s^2, the acceleration limits over 0.05 s).
         The firmware checks that the arm belongs to the family (joint 1 perpendicular to joint 2,
         joints 2 and 3 parallel, a spherical wrist with 4 perpendicular to 5 perpendicular to 6;
         SCARA when joint 3 is prismatic) and refuses it with the violated condition otherwise,
@@ -193,6 +205,7 @@ class Robot:
             q_max=_six("q_max", q_max),
             qdot_max=_six("qdot_max", qdot_max),
             qddot_max=_six("qddot_max", qddot_max),
+            qdddot_max=_six("qdddot_max", qdddot_max),
             extra=tuple(extra),
         )
 

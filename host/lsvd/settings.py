@@ -8,10 +8,10 @@ a host that reports on a run reads them before it starts the node and again afte
     changed = changes(settings, read(sdo))     # ["gain 20 -> 30", ...]; empty: unchanged
 
 What is read: 0x2100:1..18 (the controller's settings), 0x2101:1..6 (the joint speed limits),
-0x2102:1..6 (the joint acceleration limits) and 0x2200:13 (the number of settings changes the
-node accepted). 0x2100:16..18, 0x2102 and 0x2200:13 are newer entries: a node without them
-answers "object does not exist" (0x06020000) or "sub-index does not exist" (0x06090011) and they
-are reported as absent. The
+0x2102:1..6 (the joint acceleration limits), 0x2103:1..6 (the joint jerk limits) and 0x2200:13
+(the number of settings changes the node accepted). 0x2100:16..18, 0x2102, 0x2103 and 0x2200:13
+are newer entries: a node without them answers "object does not exist" (0x06020000) or
+"sub-index does not exist" (0x06090011) and they are reported as absent. The
 names and units are those of the object dictionary (``lsvd.eds.entries``, the firmware's own
 table), with the host's own for objects the table does not have yet.
 """
@@ -105,6 +105,13 @@ GROUPS: tuple[Group, ...] = (
         joints=True,
     ),
     Group(
+        0x2103,
+        "Joint jerk limits",
+        _joints(0x2103, "jerk", "rad/s3"),
+        absent=frozenset({OBJECT_DOES_NOT_EXIST}),
+        joints=True,
+    ),
+    Group(
         0x2200,
         "Diagnostics",
         (Setting(0x2200, 13, "u32", "settings changes", "Settings changes"),),
@@ -114,7 +121,7 @@ GROUPS: tuple[Group, ...] = (
 SETTINGS: tuple[Setting, ...] = tuple(s for g in GROUPS for s in g.settings)
 COUNTER = SETTINGS[-1]  # 0x2200:13, advanced by the node on every settings change it accepts
 # the objects an SDO write to changes the controller's settings
-WRITABLE_OBJECTS = frozenset({0x2100, 0x2101, 0x2102})
+WRITABLE_OBJECTS = frozenset({0x2100, 0x2101, 0x2102, 0x2103})
 
 
 @functools.cache

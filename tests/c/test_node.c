@@ -459,6 +459,22 @@ static void test_sdo_transfers_and_aborts(void)
     CHECK(sdo(0x23u, 0x2102u, 4u, 0x41200000u) == 0x60 &&
               ctrl.config.robot.qddot_max[3] == LSVD_R(10.0) && node.settings_changes >= 1u,
           "joint 4 acceleration 10 rad/s2: tightened, counted");
+    {
+        const uint32_t changes = node.settings_changes;
+        CHECK(sdo(0x23u, 0x2103u, 4u, 0x42C80000u) == 0x60 &&
+                  ctrl.config.robot.qdddot_max[3] == LSVD_R(100.0) &&
+                  node.settings_changes == changes + 1u,
+              "joint 4 jerk 100 rad/s3: tightened, counted");
+        CHECK(sdo(0x23u, 0x2103u, 4u, 0u) == 0x80 && abort_code() == LSVD_SDO_ABORT_LOW,
+              "joint 4 jerk 0: a limit is never turned off");
+        CHECK(sdo(0x23u, 0x2103u, 4u, 0x447A0000u) == 0x80 && abort_code() == LSVD_SDO_ABORT_HIGH &&
+                  ctrl.config.robot.qdddot_max[3] == LSVD_R(100.0),
+              "joint 4 jerk 1000 rad/s3: looser than the power-on 978, the value kept");
+        CHECK(sdo(0x23u, 0x2103u, 1u, 0xBF800000u) == 0x80 && abort_code() == LSVD_SDO_ABORT_LOW &&
+                  ctrl.config.robot.qdddot_max[0] > LSVD_R(0.0),
+              "joint 1 jerk -1: refused, the previous limit stays");
+        CHECK(node.settings_changes == changes + 1u, "the refused writes are not counted");
+    }
     CHECK(sdo(0x23u, 0x2100u, 3u, 0x41200000u) == 0x60 && ctrl.config.gain == LSVD_R(10.0),
           "gain 10");
     CHECK(sdo(0x23u, 0x2101u, 2u, 0x40000000u) == 0x60 &&
