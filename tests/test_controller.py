@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import dataclasses
 import math
 
 import numpy as np
@@ -21,6 +22,12 @@ NO_TOOL_LIMITS = {k: 0.0 for k in C.LIMIT_FIELDS if k != "limit_tolerance"}
 
 def stream_controller(**kw) -> Controller:
     return Controller("irb2000", scenario="stream", **kw)
+
+
+def jerk_free(robot: str) -> Robot:
+    """A preset with joint jerk limits that never bind (1e7 rad/s^3, the top of their range):
+    for the properties of the Cartesian limits alone."""
+    return dataclasses.replace(Robot.preset(robot), qdddot_max=(1e7,) * 6)
 
 
 def target_at(q, offset=(0.0, 0.0, 0.0), robot="irb2000"):
@@ -127,9 +134,11 @@ def _step_toward_random_target(rng, robot, c, q):
 def test_the_commanded_twist_keeps_the_acceleration_limits(robot):
     """Closed loop, every preset: random targets 4 cm and up to 0.2 rad from the tool, through
     singular regions and up to the joint limits (where the joints brake). The commanded twist
-    J q-dot changes by at most a_max dt and alpha_max dt per sample, and keeps the speed limits:
-    measured at most 12% above near the joint limits, where several joints brake at once and the
-    Jacobian changes within a sample."""
+    J q-dot keeps the speed limits and changes by at most a_max dt and alpha_max dt per sample,
+    except where the joints' limits come first (controller.h's order): near the joint limits,
+    where several joints brake at once and the Jacobian changes within a sample, and in the
+    singular regions, where no step within the joints' jerk limits turns the tool as fast as the
+    random targets ask (the kr5 in its elbow region, 20% above its alpha_max, measured)."""
     rng = np.random.default_rng(3)
     lim = kernel.limits(robot, precision="float32")
     lo, hi = lim["q_min"], lim["q_max"]
@@ -158,7 +167,7 @@ def test_the_commanded_twist_keeps_the_acceleration_limits(robot):
             assert np.linalg.norm(twist[3:]) <= 2.0 * (1 + 1e-4)
             prev = twist if code == C.OK else None
             q = nxt.astype(np.float64)
-    assert np.all(worst <= 1.2), worst
+    assert worst[0] <= 1.2 and worst[1] <= 1.25, worst
 
 
 @pytest.mark.parametrize("robot", ["irb2000", "zebra0", "scara", "puma560", "irb140", "kr5"])
@@ -166,7 +175,8 @@ def test_the_commanded_twist_is_j_qdot(robot):
     """The twist the controller checks against the limits is J(q) q-dot of the command, J from
     the reference kinematics (numpy), in every case the runs meet: the step exact, the local
     inverse clamped in the arm or the wrist block only (where the controller takes the other
-    block's motion from the command itself), in both, and joints at their bounds."""
+    block's motion from the command itself), in both, and joints at their bounds (the joints'
+    jerk limits off, which random targets would meet in every step)."""
     rng = np.random.default_rng(7)
     lim = kernel.limits(robot, precision="float32")
     lo, hi = lim["q_min"], lim["q_max"]
@@ -174,7 +184,9 @@ def test_the_commanded_twist_is_j_qdot(robot):
     joint = C.LIMIT_SPEED | C.LIMIT_STEP | C.LIMIT_POSITION | C.LIMIT_ACCEL
     met = set()
     for start in range(4):
-        c = Controller(robot, scenario="stream", tool_speed_max=0.5, tool_angular_speed_max=2.0)
+        c = Controller(
+            jerk_free(robot), scenario="stream", tool_speed_max=0.5, tool_angular_speed_max=2.0
+        )
         q = rng.uniform(lo + 0.1 * (hi - lo), hi - 0.1 * (hi - lo))
         # start where the wrist (start 1, 3) or the arm (2, 3) is singular: the first q5, the
         # elbow's joint (q3; the SCARA's q2) or q2 (the shoulder) in the joint's range that the
@@ -305,7 +317,12 @@ def test_stream_target_timeout_and_recovery():
     for _ in range(5):
         code, q = c.step(q)
         codes.append(code)
-    assert codes == [0, 0, 0, 4, 4]  # three cycles on one target, then hold
+    assert codes == [0, 0, 0, 4, 4]  # three cycles on one target, then a controlled stop
+    for _ in range(30):  # to rest (an S-curve of the joints' jerk limits), then a hold
+        if np.all(c.status.qdot == 0):
+            break
+        code, q = c.step(q)
+    assert np.all(c.status.qdot == 0)
     held = q.copy()
     code, q = c.step(q)
     np.testing.assert_array_equal(q, held.astype(np.float32))
@@ -473,8 +490,9 @@ def test_the_speed_limit_holds_inside_the_singular_regions():
 def test_the_acceleration_limit_ramps_the_command(amax):
     """From rest, a still target 4 cm away: outside the regions the commanded tool velocity
     grows by at most a_max dt per cycle and reaches the speed limit; with a_max >= K v_max / 2
-    (3 here, the default's ratio) it does not overshoot, below that it does (controller.h)."""
-    c = stream_controller(tool_speed_max=0.3, tool_accel_max=amax)
+    (3 here, the default's ratio) it does not overshoot, below that it does (controller.h). The
+    joints' jerk limits off: they lag a command whose acceleration starts at once."""
+    c = Controller(jerk_free("irb2000"), scenario="stream", tool_speed_max=0.3, tool_accel_max=amax)
     p, R, _ = target_at(REGULAR_Q)
     goal = p + np.array([0.0, 0.045, 0.0])
     qs, _, twists = run_stream(c, REGULAR_Q, lambda k, q: (goal, R, np.zeros(6)), 280)
@@ -557,12 +575,16 @@ def test_the_limit_tolerance_covers_quantised_readings():
 def test_every_method_keeps_the_joint_acceleration_limits(robot, method):
     """Random targets 4 cm and up to 0.2 rad from the tool every cycle, from a singular start
     (the wrist region; for the skeleton the shoulder too) through the regions and up to the joint
-    limits: each joint's commanded rate changes by at most qddot_max dt per sample, in every
-    method. The bound holds to the Jacobian's change over a sample where the speed limits scale
-    a blended step (at most 1% over, measured: 0.0 to 0.2%)."""
+    limits: each joint's commanded rate changes by at most qddot_max dt per sample, and that
+    change by at most qdddot_max dt^2, in every method, except in a sample where the tool's
+    speed limits came first (LIMIT_TOOL_FIRST) and the sample after it (whose change starts
+    from that step); those are counted, and rare."""
     rng = np.random.default_rng(11)
     lim = kernel.limits(robot, precision="float32")
     rate = lim["qddot_max"] * DT
+    jerk = lim["qdddot_max"] * DT * DT
+    tool_first = 0
+    samples = 0
     start = np.radians(PAPER_Q0_DEG) if robot == "irb2000" else None
     worst = 0.0
     steps_in_regions = 0
@@ -574,18 +596,32 @@ def test_every_method_keeps_the_joint_acceleration_limits(robot, method):
             q = rng.uniform(lim["q_min"] * 0.8, lim["q_max"] * 0.8)
             q[4] = 0.02  # the wrist region
         prev = np.zeros(6)
+        prev_change = np.zeros(6)
+        after_first = False
         for _ in range(250):
             code, nxt = _step_toward_random_target(rng, robot, c, q)
             qdot = np.array(c.status.qdot, dtype=np.float64)
-            worst = max(worst, float(np.max(np.abs(qdot - prev) / rate)))
+            change = qdot - prev
+            first = bool(c.status.limited & C.LIMIT_TOOL_FIRST)
+            tool_first += first
+            samples += 1
+            if not (first or after_first):
+                worst = max(worst, float(np.max(np.abs(change) / rate)))
+                worst = max(worst, float(np.max(np.abs(change - prev_change) / jerk)))
+            after_first = first
+            prev_change = change
             # the elbow-restricted variant refuses the elbow region: a controlled stop there
             steps_in_regions += c.status.regions != 0 or code == C.ERR_SOLVER
             prev = qdot
             q = nxt.astype(np.float64)
             assert code in (C.OK, C.ERR_SOLVER), code
     assert steps_in_regions > 20
-    print(f"{robot} {method}: worst joint acceleration {worst:.4f} of its limit")
-    assert worst <= 1.01, worst
+    print(
+        f"{robot} {method}: worst joint acceleration or jerk {worst:.4f} of its limit; "
+        f"the tool speed first in {tool_first} of {samples} samples"
+    )
+    assert worst <= 1.001, worst
+    assert tool_first <= samples // 50, tool_first
 
 
 def _moving_then(c, q, cycles=60):

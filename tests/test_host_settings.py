@@ -61,7 +61,7 @@ def test_the_settings_printed_are_those_the_simulator_was_given():
 )
 def test_the_joint_limits_printed_are_those_the_simulator_was_given(options, accel, jerk):
     with SimProcess("--clock", "sync", "--duration", "0", *options) as sim:
-        r = _host(*sim.host_args(), "--sync", "--duration", "1", "--quiet")
+        r = _host(*sim.host_args(), "--sync", "--duration", "0.3", "--quiet")
         sim.stop()
     assert r.returncode == 0, r.stdout + r.stderr
     block = _block(r.stdout)

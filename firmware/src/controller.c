@@ -705,53 +705,75 @@ static LSVD_OWN_FRAME bool keep_joint_accel(lsvd_controller *ctrl, const lsvd_po
     return true;
 }
 
-/* A controlled stop (IEC 60204-1 category 2), for a fault after the pose is known: each joint's
- * next change from jerk.h's stop law (within qddot_max and qdddot_max, and without reversing).
- * Where the law brakes harder than the previous change u, the change is law + (1 - lambda)
- * (u - law), with the largest common lambda that keeps the tool's change of twist within a_max
- * dt and alpha_max dt (a step of the stop as it keeps that true); where it eases the braking
- * toward rest, the law's own, so that no joint reverses. Each step then
- * within this sample's bounds (the braking before the position limits); at rest, a hold.
- * Returns fault. */
+/* A controlled stop (IEC 60204-1 category 2), for a fault after the pose is known: the steps
+ * scaled toward rest together, s' = (1 + rho) s, rho from jerk.h's stop law of the common
+ * scale (1, rho_prev) with the limits of the joint that binds first, each joint's qddot_max dt^2
+ * and qdddot_max dt^3 over its |s|, and the tool's a_max dt and alpha_max dt over its speeds of
+ * now (the law is homogeneous: scaling every step by 1 + rho each sample follows the one law of
+ * the scale that started at 1). So the tool decelerates along its path, every joint within its
+ * limits and none reverses, and all reach rest in the same sample. rho is kept where every
+ * joint's jerk allows it; where the previous changes were not along the steps (the motion was
+ * turning), each joint's change moves toward rho s by at most its jerk step until they are.
+ * Each step then within this sample's bounds (the braking before the position limits); at
+ * rest, a hold. Returns fault. */
 static LSVD_OWN_FRAME int stop_motion(lsvd_controller *ctrl, const lsvd_pose *pose,
                                       const real_t q[6], const real_t step_low[6],
                                       const real_t step_high[6], real_t next_angle[6], int fault)
 {
     const lsvd_robot *robot = &ctrl->config.robot;
-    real_t law[6];
-    real_t base[6]; /* as rates: the change without the harder braking, and that braking */
-    real_t harder[6];
-    real_t d[6];
-    real_t e[6];
-    real_t lambda;
-    real_t angular;
+    real_t now[6];
+    real_t alpha = LSVD_R(0.0); /* the scale's limits, from the joint that binds first */
+    real_t delta = LSVD_R(0.0);
+    real_t lead = LSVD_R(0.0); /* the largest |s|, whose change gives rho_prev */
+    real_t rho_prev = LSVD_R(0.0);
+    real_t low = LSVD_R(-1.0); /* rho within every joint's jerk: [low, high] */
+    real_t high = LSVD_R(1.0);
+    real_t rho;
+    bool along = true;
     int i;
     if (lsvd_controller_at_rest(ctrl)) {
         return hold(ctrl, q, next_angle, fault);
     }
     for (i = 0; i < 6; ++i) {
         const real_t s = ctrl->status.qdot[i] * ctrl->dt;
-        const real_t u = ctrl->step_change[i];
-        law[i] = lsvd_jerk_stop_change(s, u, ctrl->accel_step[i], ctrl->jerk_step[i]);
-        if ((law[i] - u) * s < LSVD_R(0.0)) { /* against the motion: harder braking */
-            base[i] = u / ctrl->dt;
-            harder[i] = (law[i] - u) / ctrl->dt;
-        } else {
-            base[i] = law[i] / ctrl->dt;
-            harder[i] = LSVD_R(0.0);
+        const real_t size = lsvd_fabs(s);
+        if (size > LSVD_R(0.0)) {
+            const real_t a = ctrl->accel_step[i] / size;
+            const real_t d = ctrl->jerk_step[i] / size;
+            const real_t u = ctrl->step_change[i] / s;
+            alpha = alpha == LSVD_R(0.0) || a < alpha ? a : alpha;
+            delta = delta == LSVD_R(0.0) || d < delta ? d : delta;
+            low = u - d > low ? u - d : low;
+            high = u + d < high ? u + d : high;
+            if (size > lead) {
+                lead = size;
+                rho_prev = u;
+            }
+        } else if (lsvd_fabs(ctrl->step_change[i]) > ctrl->jerk_step[i]) {
+            along = false; /* a joint at rest whose change its jerk cannot end now */
         }
     }
-    lsvd_pose_twist(robot, pose, base, d);
-    lsvd_pose_twist(robot, pose, harder, e);
-    lambda = largest_fraction(ctrl, &d[0], &e[0], TOOL_ACCEL);
-    angular = largest_fraction(ctrl, &d[3], &e[3], TOOL_ANGULAR_ACCEL);
-    lambda = angular < lambda ? angular : lambda;
+    lsvd_pose_twist(robot, pose, ctrl->status.qdot, now);
+    for (i = TOOL_ACCEL; i <= TOOL_ANGULAR_ACCEL; ++i) {
+        const real_t *v = i == TOOL_ACCEL ? &now[0] : &now[3];
+        const real_t vv = vec3_dot(v, v);
+        if (ctrl->has_tool_limit[i] && alpha * alpha * vv > ctrl->tool_limit_sq[i]) {
+            alpha = ctrl->tool_limit[i] / lsvd_sqrt(vv);
+        }
+    }
+    rho = lsvd_jerk_stop_change(LSVD_R(1.0), rho_prev, alpha, delta);
+    along = along && low <= high;
+    if (along) {
+        rho = rho < low ? low : rho > high ? high : rho;
+    }
     for (i = 0; i < 6; ++i) {
         const real_t s = ctrl->status.qdot[i] * ctrl->dt;
-        real_t change = law[i];
+        const real_t u = ctrl->step_change[i];
+        real_t change = rho * s;
         real_t step;
-        if (harder[i] != LSVD_R(0.0)) {
-            change = law[i] + (LSVD_R(1.0) - lambda) * (ctrl->step_change[i] - law[i]);
+        if (!along) {
+            const real_t d = ctrl->jerk_step[i];
+            change = change > u + d ? u + d : change < u - d ? u - d : change;
         }
         step = s + change;
         step = step > step_high[i] ? step_high[i] : step < step_low[i] ? step_low[i] : step;
@@ -794,7 +816,7 @@ int lsvd_controller_step(lsvd_controller *ctrl, const real_t current_angle[6], r
     real_t q[6];
     real_t scale;
     real_t path_t = LSVD_R(0.0);
-    unsigned accel_low = 0u; /* bit i: the acceleration limit set joint i's lower bound */
+    unsigned accel_low = 0u; /* bit i: the acceleration or jerk limit set joint i's lower bound */
     unsigned accel_high = 0u;
     bool exact;
     bool blended;
@@ -886,25 +908,29 @@ int lsvd_controller_step(lsvd_controller *ctrl, const real_t current_angle[6], r
                 down = v > down ? v : down;
                 up = v > up ? v : up;
             }
+            bool up_by_limit = false; /* the position limit's bound is the one that binds */
+            bool down_by_limit = false;
             if (q[i] > ctrl->brake_high[i]) {
                 v = lsvd_jerk_limit_step(cfg->robot.q_max[i] - q[i], prev, u, up,
                                          ctrl->brake_step[i], d);
+                up_by_limit = v < up;
                 up = v < up ? v : up;
                 down = v < down ? v : down;
             }
             if (q[i] < ctrl->brake_low[i]) {
                 v = -lsvd_jerk_limit_step(q[i] - cfg->robot.q_min[i], -prev, -u, -down,
                                           ctrl->brake_step[i], d);
+                down_by_limit = v > down;
                 down = v > down ? v : down;
                 up = v > up ? v : up;
             }
             if (up < step_high[i]) {
                 step_high[i] = up < step_low[i] ? step_low[i] : up;
-                accel_high |= 1u << i;
+                accel_high |= up_by_limit ? 0u : 1u << i;
             }
             if (down > step_low[i]) {
                 step_low[i] = down > step_high[i] ? step_high[i] : down;
-                accel_low |= 1u << i;
+                accel_low |= down_by_limit ? 0u : 1u << i;
             }
         }
     }

@@ -33,7 +33,10 @@ LIMIT_SPEED = 1
 LIMIT_STEP = 2
 LIMIT_POSITION = 4
 LIMIT_TOOL = 8
-LIMIT_ACCEL = 16  # a joint's acceleration limit bound its step (not in the Status frame)
+LIMIT_ACCEL = 16  # a joint's acceleration or jerk limit bound its step (not in the Status frame)
+# the tool's speed limits scaled a step past a joint's acceleration or jerk bound (not in the
+# Status frame; controller.h: the speed limits come first)
+LIMIT_TOOL_FIRST = 32
 
 # lsvd_controller_config fields that bound the motion, in the binding's order; None keeps the
 # preset's default (controller.h).
