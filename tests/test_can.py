@@ -98,12 +98,15 @@ def test_target_timeout_holds_sends_emcy_and_recovers():
     cycles, emcy, targets = run_sync(80, gaps=gaps)
     faults = [c.fault for c in cycles]
     # the last target came with cycle 39; the third cycle without a new one (42) stops the arm
-    # under control, until targets return at 50: each joint's step shrinks toward 0 (never
-    # grows, never reverses) and, once at rest, the command holds
+    # under control, until targets return at 50: the steps scale toward 0 together (they may
+    # grow for the first samples, while the joints' jerk limits end an acceleration; they
+    # never reverse) and, once at rest, the command holds
     assert faults[:42] == [0] * 42 and faults[42:50] == [4] * 8 and faults[50:] == [0] * 30
     steps = np.diff(np.array([c.q for c in cycles[41:50]]), axis=0)
     assert np.any(steps[0] != 0)  # moving when the stop began
-    assert np.all(np.abs(steps[1:]) <= np.abs(steps[:-1]) + 2**-23)
+    size = np.abs(steps).max(axis=1)
+    peak = int(np.argmax(size))
+    assert peak <= 2 and np.all(size[peak + 1 :] <= size[peak:-1] + 2**-23), size
     assert np.all(steps[1:] * steps[:-1] >= -(2.0**-46))
     assert np.all(steps[-1] == 0)  # at rest, and held
     assert [e.code for e in emcy] == [0x8130, 0x0000]

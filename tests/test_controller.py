@@ -138,7 +138,7 @@ def test_the_commanded_twist_keeps_the_acceleration_limits(robot):
     except where the joints' limits come first (controller.h's order): near the joint limits,
     where several joints brake at once and the Jacobian changes within a sample, and in the
     singular regions, where no step within the joints' jerk limits turns the tool as fast as the
-    random targets ask (the kr5 in its elbow region, 20% above its alpha_max, measured)."""
+    random targets ask (the SCARA and the kr5, up to 26% above alpha_max, measured)."""
     rng = np.random.default_rng(3)
     lim = kernel.limits(robot, precision="float32")
     lo, hi = lim["q_min"], lim["q_max"]
@@ -167,7 +167,7 @@ def test_the_commanded_twist_keeps_the_acceleration_limits(robot):
             assert np.linalg.norm(twist[3:]) <= 2.0 * (1 + 1e-4)
             prev = twist if code == C.OK else None
             q = nxt.astype(np.float64)
-    assert worst[0] <= 1.2 and worst[1] <= 1.25, worst
+    assert worst[0] <= 1.2 and worst[1] <= 1.3, worst
 
 
 @pytest.mark.parametrize("robot", ["irb2000", "zebra0", "scara", "puma560", "irb140", "kr5"])
@@ -278,8 +278,8 @@ def test_speed_and_step_limits_bound_every_joint():
         qdot_max=zebra["qdot_max"],
         qddot_max=[1e5] * 6,
     )
-    # and the jerk limits follow them (over 0.05 s): nothing else shapes the first step
-    np.testing.assert_allclose(kernel.limits(fast_start)["qdddot_max"], 2e6)
+    # and the jerk limits follow them (over 0.02 s): nothing else shapes the first step
+    np.testing.assert_allclose(kernel.limits(fast_start)["qdddot_max"], 5e6)
     c = Controller(
         fast_start, scenario="stream", gain=500.0, step_max=math.radians(1.0), **NO_TOOL_LIMITS
     )

@@ -50,8 +50,8 @@ def test_the_settings_printed_are_those_the_simulator_was_given():
 @pytest.mark.parametrize(
     "options, accel, jerk",
     [
-        # the jerk limits follow the acceleration limits given: 10 rad/s^2 over 0.05 s
-        (["--joint-accel-max", "10"], "10 10 10 10 10 10", "200 200 200 200 200 200"),
+        # the jerk limits follow the acceleration limits given: 10 rad/s^2 over 0.02 s
+        (["--joint-accel-max", "10"], "10 10 10 10 10 10", "500 500 500 500 500 500"),
         (
             ["--joint-jerk-max", "50,60,70,80,90,100"],
             "20.1 20.1 20.1 48.9 52.4 52.4",

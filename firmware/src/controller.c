@@ -603,15 +603,20 @@ static bool motion_above_limit(const lsvd_controller *ctrl, const real_t twist[6
            change_above_limit(ctrl, &twist[3], &prev[3], TOOL_ANGULAR_ACCEL);
 }
 
-/* The previous sample's steps within this sample's bounds (a joint braking before a limit may
- * not go on as fast; one with an acceleration the jerk limit keeps from ending at once goes on
- * changing), as rates: where a blend starts from, a twist close to the previous one. */
+/* Where a blend starts from, as rates within this sample's bounds (a joint braking before a
+ * limit may not go on as fast; one with an acceleration the jerk limit keeps from ending at once
+ * goes on changing): the previous sample's steps (with_change false), whose twist is close to
+ * the previous one, or those steps plus their last change (true), the steps the previous
+ * acceleration predicts, whose twist is close to the previous twist plus its change: the one
+ * within the tool's acceleration limits of it where the joints' jerk limits allow nothing
+ * closer. */
 static void previous_rates(const lsvd_controller *ctrl, const real_t step_low[6],
-                           const real_t step_high[6], real_t rates[6])
+                           const real_t step_high[6], bool with_change, real_t rates[6])
 {
     int i;
     for (i = 0; i < 6; ++i) {
-        const real_t step = ctrl->status.qdot[i] * ctrl->dt;
+        const real_t step =
+            ctrl->status.qdot[i] * ctrl->dt + (with_change ? ctrl->step_change[i] : LSVD_R(0.0));
         rates[i] = (step > step_high[i]  ? step_high[i]
                     : step < step_low[i] ? step_low[i]
                                          : step) /
@@ -619,8 +624,26 @@ static void previous_rates(const lsvd_controller *ctrl, const real_t step_low[6]
     }
 }
 
+/* How far a twist is from the previous sample's, in units of the tool's acceleration limits
+ * (the larger of its linear and angular change over a_max dt and alpha_max dt; a limit that is
+ * off counts 0). */
+static real_t excess(const lsvd_controller *ctrl, const real_t twist[6])
+{
+    const real_t *prev = ctrl->status.twist;
+    real_t worst = LSVD_R(0.0);
+    int which;
+    for (which = TOOL_ACCEL; which <= TOOL_ANGULAR_ACCEL; ++which) {
+        const int at = which == TOOL_ACCEL ? 0 : 3;
+        if (ctrl->has_tool_limit[which]) {
+            const real_t r = vec3_distance_sq(&twist[at], &prev[at]) / ctrl->tool_limit_sq[which];
+            worst = r > worst ? r : worst;
+        }
+    }
+    return worst; /* squared: compared only */
+}
+
 /* Where it is (motion_above_limit), the step's twist is moved to within those limits of prev by
- * blending the joint rates with the previous ones, qdot_prev (previous_rates): J(q) (qdot_prev
+ * blending the joint rates with the predicted ones, qdot_prev (previous_rates): J(q) (qdot_prev
  * + lambda (qdot - qdot_prev)) = p + lambda (twist - p) with p = J(q) qdot_prev, lambda as large
  * as both limits allow. A convex combination of two steps within the bounds stays within them,
  * and its speed within the larger of the two. Out of line: its arrays take stack only when it
@@ -638,8 +661,20 @@ static LSVD_OWN_FRAME void blend_motion(const lsvd_controller *ctrl, const lsvd_
     real_t lambda;
     real_t angular;
     int i;
-    previous_rates(ctrl, step_low, step_high, qdot_prev);
+    previous_rates(ctrl, step_low, step_high, false, qdot_prev);
     lsvd_pose_twist(&ctrl->config.robot, pose, qdot_prev, p);
+    if (motion_above_limit(ctrl, p)) {
+        /* the joints' jerk limits keep the previous rates' twist out of reach (the previous
+         * changes do not end at once): the predicted steps, where their twist is closer */
+        real_t qdot_pred[6];
+        real_t p_pred[6];
+        previous_rates(ctrl, step_low, step_high, true, qdot_pred);
+        lsvd_pose_twist(&ctrl->config.robot, pose, qdot_pred, p_pred);
+        if (excess(ctrl, p_pred) < excess(ctrl, p)) {
+            copy_reals(qdot_prev, qdot_pred, 6);
+            copy_reals(p, p_pred, 6);
+        }
+    }
     for (i = 0; i < 6; ++i) {
         d[i] = p[i] - prev[i];
         e[i] = twist[i] - p[i];
@@ -669,7 +704,7 @@ static LSVD_OWN_FRAME bool keep_joint_accel(lsvd_controller *ctrl, const lsvd_po
     real_t p[6];
     real_t mu = LSVD_R(1.0);
     int i;
-    previous_rates(ctrl, step_low, step_high, anchor);
+    previous_rates(ctrl, step_low, step_high, false, anchor);
     for (i = 0; i < 6; ++i) {
         const real_t step = qdot[i] * ctrl->dt;
         const real_t from = anchor[i] * ctrl->dt;

@@ -172,13 +172,14 @@ def decode(setting: Setting, data: bytes) -> int | float:
 
 
 def text(setting: Setting, value: int | float, with_unit: bool = True) -> str:
-    """A value as printed: REAL32 with the 7 digits it holds, a method by name, the unit."""
+    """A value as printed: REAL32 to 6 significant digits (of the about 7 it holds, the last is
+    the rounding of a decimal), a method by name, the unit."""
     if setting.kind == "method":
         from .kernel import METHODS
 
         names = {number: key for key, number in METHODS.items()}
         return names.get(int(value), str(value))
-    shown = f"{value:.7g}" if isinstance(value, float) else str(value)
+    shown = f"{value:.6g}" if isinstance(value, float) else str(value)
     u = unit(setting) if with_unit else ""
     return f"{shown} {u}" if u else shown
 
