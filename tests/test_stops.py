@@ -146,12 +146,15 @@ def _motion(log: Path) -> dict[str, np.ndarray]:
 
 
 def _check_bounded(log: Path, after: int) -> dict[str, float]:
-    """The whole run within the joint accelerations (the commanded rates' differences) and the
-    tool's 10 m/s^2 (second differences of the logged tool positions, 10% for the path's
-    curvature); the arm at rest at the end. Returns the figures."""
+    """The whole run within the joint accelerations and jerks (the commanded rates' first and
+    second differences) and the tool's 10 m/s^2 (second differences of the logged tool
+    positions, 10% for the path's curvature); the arm at rest at the end. Returns the
+    figures."""
     lim = kernel.limits("irb2000", precision="float32")
     m = _motion(log)
     joint = np.abs(np.diff(m["qd"], axis=0)) / DT
+    jerk = np.abs(np.diff(m["qd"], 2, axis=0)) / DT**2
+    assert np.all(jerk <= lim["qdddot_max"] * (1 + 1e-3)), (jerk / lim["qdddot_max"]).max()
     tool = np.linalg.norm(np.diff(m["xyz"], 2, axis=0), axis=1) / DT**2
     speed = np.linalg.norm(np.diff(m["xyz"], axis=0), axis=1) / DT
     assert np.all(joint <= lim["qddot_max"] * (1 + 1e-4)), (joint / lim["qddot_max"]).max()
@@ -166,6 +169,7 @@ def _check_bounded(log: Path, after: int) -> dict[str, float]:
         "distance": distance,
         "tool_accel_max": float(tool[after - 2 :].max()),
         "joint_accel_ratio": float((joint[after - 1 :] / lim["qddot_max"]).max()),
+        "joint_jerk_ratio": float((jerk[after - 2 :] / lim["qdddot_max"]).max()),
     }
 
 

@@ -164,6 +164,13 @@ LSVD_COLD static void derive_bounds(lsvd_controller *ctrl)
         ctrl->accel_step[i] = cfg->robot.qddot_max[i] * ctrl->dt * ctrl->dt;
         ctrl->accel_rate[i] = cfg->robot.qddot_max[i] * ctrl->dt;
         ctrl->jerk_step[i] = cfg->robot.qdddot_max[i] * ctrl->dt * ctrl->dt * ctrl->dt;
+        /* lsvd_jerk_speed_change(r, d) < x, for a change x <= accel_step toward the limit,
+         * only where 2 d r < x^2 + x d + d^2 / 2 */
+        {
+            const real_t a = ctrl->accel_step[i];
+            const real_t d = ctrl->jerk_step[i];
+            ctrl->speed_zone[i] = (a * a + a * d + LSVD_R(0.5) * d * d) / (LSVD_R(2.0) * d);
+        }
     }
     derive_braking(ctrl);
     ctrl->half_gain = LSVD_R(0.5) * cfg->gain;
@@ -924,25 +931,23 @@ int lsvd_controller_step(lsvd_controller *ctrl, const real_t current_angle[6], r
             const real_t prev = ctrl->status.qdot[i] * ctrl->dt;
             const real_t u = ctrl->step_change[i];
             const real_t d = ctrl->jerk_step[i];
-            real_t up = prev + ctrl->accel_step[i];
-            real_t down = prev - ctrl->accel_step[i];
+            /* as changes of the step first: within accel_step, within d of u */
+            real_t up = u + d < ctrl->accel_step[i] ? u + d : ctrl->accel_step[i];
+            real_t down = u - d > -ctrl->accel_step[i] ? u - d : -ctrl->accel_step[i];
             real_t v;
-            up = prev + u + d < up ? prev + u + d : up;
-            down = prev + u - d > down ? prev + u - d : down;
-            /* the speed bound binds only where 2 d r < x (x + d) + d^2 / 2, r the room to the
-             * limit and x the change toward it (lsvd_jerk_speed_change(r, d) < x) */
-            if (up > prev && LSVD_R(2.0) * d * (ctrl->step_max_up[i] - prev) <
-                                 (up - prev) * (up - prev + d) + LSVD_R(0.5) * d * d) {
-                v = prev + lsvd_jerk_speed_change(ctrl->step_max_up[i] - prev, d);
+            /* the speed bound binds only within speed_zone of the limit (derive_bounds) */
+            if (ctrl->step_max_up[i] - prev < ctrl->speed_zone[i]) {
+                v = lsvd_jerk_speed_change(ctrl->step_max_up[i] - prev, d);
                 up = v < up ? v : up;
                 down = v < down ? v : down;
             }
-            if (down < prev && LSVD_R(2.0) * d * (prev - ctrl->step_max_down[i]) <
-                                   (prev - down) * (prev - down + d) + LSVD_R(0.5) * d * d) {
-                v = prev - lsvd_jerk_speed_change(prev - ctrl->step_max_down[i], d);
+            if (prev - ctrl->step_max_down[i] < ctrl->speed_zone[i]) {
+                v = -lsvd_jerk_speed_change(prev - ctrl->step_max_down[i], d);
                 down = v > down ? v : down;
                 up = v > up ? v : up;
             }
+            up = prev + up;
+            down = prev + down;
             bool up_by_limit = false; /* the position limit's bound is the one that binds */
             bool down_by_limit = false;
             if (q[i] > ctrl->brake_high[i]) {

@@ -68,8 +68,7 @@ real_t lsvd_jerk_stop_distance(real_t s, real_t u, real_t a, real_t d)
     dist = dist + t2 * (s1 - LSVD_R(0.5) * a * t2);
     s1 = s1 - a * t2;
     t3 = peak / d;
-    dist = dist + t3 * (s1 - t3 * (LSVD_R(0.5) * peak - d * t3 / LSVD_R(6.0)));
-    return dist > LSVD_R(0.0) ? dist : LSVD_R(0.0);
+    return dist + t3 * (s1 - t3 * (LSVD_R(0.5) * peak - d * t3 / LSVD_R(6.0)));
 }
 
 real_t lsvd_jerk_speed_change(real_t r, real_t d)
@@ -77,12 +76,32 @@ real_t lsvd_jerk_speed_change(real_t r, real_t d)
     return r <= d ? r : lsvd_sqrt(LSVD_R(2.0) * d * r - SPARE * d * d) - LSVD_R(0.5) * d;
 }
 
+/* A bound of lsvd_jerk_stop_distance without a square root, for the common case far from the
+ * limit: from (s, 0) the S-curve covers s T / 2 with T = s / a + a / d when it reaches a, and
+ * s sqrt(s / d) <= s^2 / (2 a) + s a / (2 d) (the arithmetic-geometric mean) when it does not;
+ * a change u > 0 first adds its ramp, s u / d + u^3 / (3 d^2), and u^2 / (2 d) more step.
+ * s > 0. */
+static real_t distance_bound(real_t s, real_t u, real_t a, real_t d)
+{
+    real_t dist = LSVD_R(0.0);
+    if (u > LSVD_R(0.0)) {
+        const real_t t = u / d;
+        dist = t * (s + u * t / LSVD_R(3.0));
+        s = s + LSVD_R(0.5) * u * t;
+    }
+    return dist + s * (s / (LSVD_R(2.0) * a) + a / (LSVD_R(2.0) * d)); /* s > 0: the callers' */
+}
+
 real_t lsvd_jerk_limit_step(real_t room, real_t s, real_t u, real_t top, real_t a, real_t d)
 {
-    const real_t stop = s + lsvd_jerk_stop_change(s, u, a, d);
+    real_t stop;
     real_t over_top;
     real_t over_stop;
     real_t step;
+    if (!(top > LSVD_R(0.0)) || top + distance_bound(top, top - s, a, d) <= room) {
+        return top; /* moving away, or far enough from the limit at the box's top */
+    }
+    stop = s + lsvd_jerk_stop_change(s, u, a, d);
     if (!(top > stop)) {
         return top;
     }

@@ -256,6 +256,7 @@ typedef struct {
     real_t accel_step[6];    /* qddot_max dt^2: the most a joint's step changes per sample */
     real_t accel_rate[6];    /* qddot_max dt: the most its rate changes per sample */
     real_t jerk_step[6];     /* qdddot_max dt^3: the most that change changes per sample */
+    real_t speed_zone[6];    /* within it of a speed limit, the jerk's speed bound may bind */
     real_t brake_step[6];    /* brake_accel dt^2: the change of the braking before a limit */
     real_t brake_low[6];     /* q_min + the braking distance from the largest step: below, */
     real_t brake_high[6];    /* (above q_max - it) a step toward the limit is bounded */
