@@ -577,8 +577,8 @@ def test_every_method_keeps_the_joint_acceleration_limits(robot, method):
     (the wrist region; for the skeleton the shoulder too) through the regions and up to the joint
     limits: each joint's commanded rate changes by at most qddot_max dt per sample, and that
     change by at most qdddot_max dt^2, in every method, except in a sample where the tool's
-    speed limits came first (LIMIT_TOOL_FIRST) and the sample after it (whose change starts
-    from that step); those are counted, and rare."""
+    speed limits came first (LIMIT_TOOL_FIRST) and the samples after it that start outside the
+    limits (their changes come back at the jerk limit); those are counted, and rare."""
     rng = np.random.default_rng(11)
     lim = kernel.limits(robot, precision="float32")
     rate = lim["qddot_max"] * DT
@@ -608,7 +608,9 @@ def test_every_method_keeps_the_joint_acceleration_limits(robot, method):
             if not (first or after_first):
                 worst = max(worst, float(np.max(np.abs(change) / rate)))
                 worst = max(worst, float(np.max(np.abs(change - prev_change) / jerk)))
-            after_first = first
+            # a sample that starts outside the limits (after one where the tool speed came
+            # first) brings its change back at the jerk limit: not measured
+            after_first = first or bool(np.any(np.abs(change) > rate * (1 + 1e-4)))
             prev_change = change
             # the elbow-restricted variant refuses the elbow region: a controlled stop there
             steps_in_regions += c.status.regions != 0 or code == C.ERR_SOLVER

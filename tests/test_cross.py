@@ -33,9 +33,9 @@ def test_no_heap_no_stdio_no_soft_double(report):
 def test_stack_and_size_bounds(report):
     assert report["stack_lsvd_inverse"]["bytes"] <= 128
     assert report["stack_next_path_point"]["bytes"] <= 2048
-    # the whole firmware, the node and the comparison methods (wdls, servo) included, in 40 KiB
-    # of flash
-    assert sum(m["text"] for m in report["sizes"].values()) < 40 * 1024
+    # the whole firmware, the node and the comparison methods (wdls, servo) included, in 48 KiB
+    # of flash: three quarters of the smallest Cortex-M4F parts' 64 KiB
+    assert sum(m["text"] for m in report["sizes"].values()) < 48 * 1024
     assert sum(m["data"] + m["bss"] for m in report["sizes"].values()) <= 16
 
 

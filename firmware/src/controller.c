@@ -696,6 +696,34 @@ static LSVD_OWN_FRAME void blend_motion(const lsvd_controller *ctrl, const lsvd_
     }
 }
 
+/* The smallest mu in [0, 1] with |v + mu (w - v)| within tool limit `which` (a speed): 0 when v
+ * is within it or the limit is off, 1 when the segment never enters it. */
+static real_t entry_fraction(const lsvd_controller *ctrl, const real_t v[3], const real_t w[3],
+                             int which)
+{
+    real_t e[3];
+    real_t a;
+    real_t b;
+    real_t c;
+    real_t disc;
+    real_t mu;
+    if (!above_limit(ctrl, v, which)) {
+        return LSVD_R(0.0);
+    }
+    e[0] = w[0] - v[0];
+    e[1] = w[1] - v[1];
+    e[2] = w[2] - v[2];
+    a = vec3_dot(e, e);
+    b = vec3_dot(v, e);
+    c = vec3_dot(v, v) - ctrl->tool_limit_sq[which]; /* > 0 */
+    disc = b * b - a * c;
+    if (!(a > LSVD_R(0.0)) || !(disc >= LSVD_R(0.0)) || !(b < LSVD_R(0.0))) {
+        return LSVD_R(1.0); /* the line misses the ball, or leads away from it */
+    }
+    mu = (-b - lsvd_sqrt(disc)) / a;
+    return mu < LSVD_R(1.0) ? mu : LSVD_R(1.0);
+}
+
 /* After a scaling toward rest (the speed limits), a joint's step may lie outside its bounds
  * (its acceleration and jerk limits): the step is then moved toward the previous steps
  * (previous_rates, within the bounds), anchor + mu (step - anchor), with the largest mu that
@@ -733,15 +761,36 @@ static LSVD_OWN_FRAME bool keep_joint_accel(lsvd_controller *ctrl, const lsvd_po
         twist[i] = p[i] + mu * (twist[i] - p[i]);
     }
     /* the previous rates' twist at this pose may be over the speed limits by the Jacobian's
-     * change over a sample: the speed limits come first */
-    mu = speed_of_twist(ctrl, twist);
-    if (mu < LSVD_R(1.0)) {
+     * change over a sample: toward the slowest steps within the bounds (each joint's closest to
+     * rest) as far as the speed limits ask, then, where even those are too fast, the speed
+     * limits come first */
+    if (speed_of_twist(ctrl, twist) < LSVD_R(1.0)) {
         for (i = 0; i < 6; ++i) {
-            qdot[i] = qdot[i] * mu;
-            twist[i] = twist[i] * mu;
+            anchor[i] = (step_low[i] > LSVD_R(0.0)    ? step_low[i]
+                         : step_high[i] < LSVD_R(0.0) ? step_high[i]
+                                                      : LSVD_R(0.0)) /
+                        ctrl->dt;
+        }
+        lsvd_pose_twist(&ctrl->config.robot, pose, anchor, p);
+        mu = entry_fraction(ctrl, &twist[0], &p[0], TOOL_SPEED);
+        {
+            const real_t angular = entry_fraction(ctrl, &twist[3], &p[3], TOOL_ANGULAR_SPEED);
+            mu = angular > mu ? angular : mu;
+        }
+        for (i = 0; i < 6; ++i) {
+            qdot[i] = qdot[i] + mu * (anchor[i] - qdot[i]);
+            twist[i] = twist[i] + mu * (p[i] - twist[i]);
             next_angle[i] = q[i] + qdot[i] * ctrl->dt;
         }
-        ctrl->status.limited |= LSVD_LIMIT_TOOL_FIRST;
+        mu = speed_of_twist(ctrl, twist);
+        if (mu < LSVD_R(1.0)) {
+            for (i = 0; i < 6; ++i) {
+                qdot[i] = qdot[i] * mu;
+                twist[i] = twist[i] * mu;
+                next_angle[i] = q[i] + qdot[i] * ctrl->dt;
+            }
+            ctrl->status.limited |= LSVD_LIMIT_TOOL_FIRST;
+        }
     }
     ctrl->status.limited |= LSVD_LIMIT_ACCEL;
     return true;

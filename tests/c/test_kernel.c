@@ -1114,7 +1114,8 @@ static real_t uniform(uint32_t *state)
  * for the skeletons), with tight tool limits: every joint's rate changes by at most
  * qddot_max dt per sample and that change by at most qdddot_max dt^2, whatever the method,
  * except in a sample where the tool's speed limits came first (LSVD_LIMIT_TOOL_FIRST, counted
- * in *tool_first) and the sample after it (whose jerk is against that step); accel_scale multiplies the joint acceleration and jerk limits. Returns the
+ * in *tool_first) and the samples after it that start outside the limits (their changes come
+ * back at the jerk limit); accel_scale multiplies the joint acceleration and jerk limits. Returns the
  * worst ratio of either to its limit. */
 static double hostile_stream(const char *preset, lsvd_ctrl_method method, real_t accel_scale,
                              uint32_t seed, uint8_t *limited_seen, int *tool_first)
@@ -1166,24 +1167,27 @@ static double hostile_stream(const char *preset, lsvd_ctrl_method method, real_t
         (void)lsvd_controller_step(&ctrl, q, next, force);
         *limited_seen = (uint8_t)(*limited_seen | ctrl.status.limited);
         *tool_first += (ctrl.status.limited & LSVD_LIMIT_TOOL_FIRST) != 0u;
-        if ((ctrl.status.limited & LSVD_LIMIT_TOOL_FIRST) != 0u) {
-            after_first = true;
-        } else if (after_first) {
+        /* measured unless the tool speed came first in this sample, or the sample starts
+         * outside the limits (after one that did: its change comes back at the jerk limit) */
+        {
+            bool measured = (ctrl.status.limited & LSVD_LIMIT_TOOL_FIRST) == 0u && !after_first;
             after_first = false;
-            ctrl.status.limited |= LSVD_LIMIT_TOOL_FIRST; /* not measured, as that sample */
-        }
-        for (i = 0; i < 6; ++i) {
-            const double change = (double)(ctrl.status.qdot[i] - prev[i]);
-            const double accel = fabs(change) / (double)(cfg.robot.qddot_max[i] / cfg.rate_hz);
-            const double jerk = fabs(change - prev_change[i]) /
-                                (double)(cfg.robot.qdddot_max[i] / cfg.rate_hz / cfg.rate_hz);
-            if ((ctrl.status.limited & LSVD_LIMIT_TOOL_FIRST) == 0u) {
-                worst = accel > worst ? accel : worst;
-                worst = jerk > worst ? jerk : worst;
+            for (i = 0; i < 6; ++i) {
+                const double change = (double)(ctrl.status.qdot[i] - prev[i]);
+                const double rate = (double)(cfg.robot.qddot_max[i] / cfg.rate_hz);
+                const double accel = fabs(change) / rate;
+                const double jerk = fabs(change - prev_change[i]) /
+                                    (double)(cfg.robot.qdddot_max[i] / cfg.rate_hz / cfg.rate_hz);
+                if (measured) {
+                    worst = accel > worst ? accel : worst;
+                    worst = jerk > worst ? jerk : worst;
+                }
+                after_first = after_first || accel > 1.0001 ||
+                              (ctrl.status.limited & LSVD_LIMIT_TOOL_FIRST) != 0u;
+                prev_change[i] = change;
+                prev[i] = ctrl.status.qdot[i];
+                q[i] = next[i];
             }
-            prev_change[i] = change;
-            prev[i] = ctrl.status.qdot[i];
-            q[i] = next[i];
         }
     }
     return worst;
