@@ -466,7 +466,7 @@ int main(int argc, char **argv)
          "default: its speed limits over 0.1 s)"},
         {NULL, "joint-jerk-max", "J[,J2..J6]", OPT_STRING, &st.joint_jerk, 0, 0, false,
          "joint jerk limits, rad/s^3 (m/s^3): one or six, at most the\npreset's (its default: "
-         "the acceleration limits over 0.02 s)"},
+         "the acceleration limits over 0.01 s)"},
         {NULL, "step-max-deg", "D", OPT_NUMBER, &st.step_deg, -FLT_MAX, FLT_MAX, false,
          "per-step joint limit in degrees (1 for zebra0, else off)"},
         {NULL, "q0-deg", "A,B,C,D,E,F", OPT_STRING, &st.q0, 0, 0, false,

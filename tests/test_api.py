@@ -132,16 +132,16 @@ def test_limits_are_the_presets_and_custom_ones_apply():
     bad = Robot.pks(0.75, 0.85, 0.85, 0.10, qdot_max=[1, 1, 1, 2, 2, 0])
     with pytest.raises(ValueError, match="speed or acceleration limit"):
         kernel.limits(bad)
-    # accelerations: the speed limits over 0.1 s; jerks: the accelerations over 0.02 s
+    # accelerations: the speed limits over 0.1 s; jerks: the accelerations over 0.01 s
     np.testing.assert_allclose(lim["qddot_max"], [20.1, 20.1, 20.1, 48.9, 52.4, 52.4])
-    np.testing.assert_allclose(lim["qdddot_max"], [1005, 1005, 1005, 2445, 2620, 2620])
+    np.testing.assert_allclose(lim["qdddot_max"], [2010, 2010, 2010, 4890, 5240, 5240])
     # jerk limits not given follow the acceleration limits used, as the firmware's default
     accel = Robot.pks(0.75, 0.85, 0.85, 0.10, qddot_max=[15, 15, 15, 30, 30, 30])
     np.testing.assert_allclose(
-        kernel.limits(accel)["qdddot_max"], [750, 750, 750, 1500, 1500, 1500]
+        kernel.limits(accel)["qdddot_max"], [1500, 1500, 1500, 3000, 3000, 3000]
     )
     f32 = kernel.limits(accel, precision="float32")["qdddot_max"]
-    np.testing.assert_array_equal(f32, np.float32([15, 15, 15, 30, 30, 30]) / np.float32(0.02))
+    np.testing.assert_array_equal(f32, np.float32([15, 15, 15, 30, 30, 30]) / np.float32(0.01))
     jerk = Robot.pks(0.75, 0.85, 0.85, 0.10, qdddot_max=[100, 200, 300, 400, 500, 600])
     np.testing.assert_allclose(kernel.limits(jerk)["qdddot_max"], [100, 200, 300, 400, 500, 600])
     np.testing.assert_allclose(kernel.limits(jerk)["qddot_max"], [50] * 6)  # the default

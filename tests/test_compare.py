@@ -46,18 +46,15 @@ def test_every_method_stays_finite_and_within_the_limits(results):
 
 
 def test_every_run_keeps_its_joint_accelerations(results):
-    """The largest joint acceleration of every run, from its commanded rates, is within that
-    joint's limit, whatever the method; above it only where the tool speed limit comes first
-    (the Jacobian grows faster than a joint may decelerate: the pseudo-inverse at the PUMA 560's
-    shoulder, 2% over), and by at most 3%."""
-    over = []
+    """The largest joint acceleration and jerk of every run, from its commanded rates, are
+    within that joint's limits, whatever the method, except in the cycles where the tool's
+    speed limits came first (the Jacobian grows faster than a joint may decelerate) and those
+    after them that start outside the limits; such cycles are rare and counted."""
     for name, sc in results.items():
         for method, m in sc["methods"].items():
-            assert 0.0 <= m["qddot_ratio"] <= 1.03, (name, method, m["qddot_ratio"])
-            if m["qddot_ratio"] > 1.0001:
-                assert m["speed_limited_cycles"] > 0, (name, method)
-                over.append((name, method))
-    assert len(over) <= 2, over
+            assert 0.0 <= m["qddot_ratio"] <= 1.0001, (name, method, m["qddot_ratio"])
+            assert 0.0 <= m["qdddot_ratio"] <= 1.001, (name, method, m["qdddot_ratio"])
+            assert m["tool_first_cycles"] <= 20, (name, method, m["tool_first_cycles"])
 
 
 def test_lsvd_never_halts_and_reaches_every_end_but_one(results):

@@ -278,8 +278,8 @@ def test_speed_and_step_limits_bound_every_joint():
         qdot_max=zebra["qdot_max"],
         qddot_max=[1e5] * 6,
     )
-    # and the jerk limits follow them (over 0.02 s): nothing else shapes the first step
-    np.testing.assert_allclose(kernel.limits(fast_start)["qdddot_max"], 5e6)
+    # and the jerk limits follow them (over 0.01 s): nothing else shapes the first step
+    np.testing.assert_allclose(kernel.limits(fast_start)["qdddot_max"], 1e7)
     c = Controller(
         fast_start, scenario="stream", gain=500.0, step_max=math.radians(1.0), **NO_TOOL_LIMITS
     )

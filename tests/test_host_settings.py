@@ -50,8 +50,8 @@ def test_the_settings_printed_are_those_the_simulator_was_given():
 @pytest.mark.parametrize(
     "options, accel, jerk",
     [
-        # the jerk limits follow the acceleration limits given: 10 rad/s^2 over 0.02 s
-        (["--joint-accel-max", "10"], "10 10 10 10 10 10", "500 500 500 500 500 500"),
+        # the jerk limits follow the acceleration limits given: 10 rad/s^2 over 0.01 s
+        (["--joint-accel-max", "10"], "10 10 10 10 10 10", "1000 1000 1000 1000 1000 1000"),
         (
             ["--joint-jerk-max", "50,60,70,80,90,100"],
             "20.1 20.1 20.1 48.9 52.4 52.4",
@@ -79,7 +79,18 @@ def _adversary(port: int, delay: float) -> None:
         node = canopen.RemoteNode(1, str(protocol.eds_path()))
         network.add_node(node)
         node.nmt.state = "PRE-OPERATIONAL"
-        node.sdo[0x2100][3].raw = 30.0
+        # the node takes a setting only with the arm at rest: pre-operational mid-motion first
+        # brings it to a controlled stop (an S-curve of the joints' jerk limits), and a write
+        # before that is refused with 0x08000022, so the master writes again until it is taken
+        deadline = time.monotonic() + 2.0
+        while True:
+            try:
+                node.sdo[0x2100][3].raw = 30.0
+                break
+            except canopen.SdoAbortedError as e:
+                if e.code != 0x08000022 or time.monotonic() > deadline:
+                    raise
+                time.sleep(0.01)
         node.sdo[0x2100][8].raw = 0.8
         node.nmt.state = "OPERATIONAL"
     finally:

@@ -517,9 +517,13 @@ def test_the_host_resumes_from_the_robot_after_the_nodes_loop_stalled():
     link is not lost): the node reports the stall (EMCY 0x6110), the host moves its path to where
     the robot stands instead of pulling it after the path, names the stall, and exits 6 (the
     robot stood while the stream went on). Before: 174 targets refused as jumps, 354 mm of error
-    and no recovery."""
+    and no recovery. On the Zebra-0's slow path: on the paper's (0.3 m/s) the outcome depends on
+    where the stall falls, since the robot, from rest, starts toward the stream's newest target
+    before the host's move of the path reaches the node, and must then reverse (docs/safety.md)."""
     with SimProcess("--clock", "realtime", "--duration", "0", "--heartbeat-ms", "1000") as sim:
-        host = start_host(sim.port, "--duration", "4", "--quiet", "--heartbeat-ms", "1000")
+        host = start_host(
+            sim.port, "--duration", "4", "--quiet", "--heartbeat-ms", "1000", "--path", "zebra"
+        )
         time.sleep(1.5)
         os.kill(sim.proc.pid, signal.SIGSTOP)
         time.sleep(0.8)

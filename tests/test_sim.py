@@ -168,7 +168,7 @@ def test_binary_and_cffi_give_the_same_trajectory(tmp_path, method, options, set
 @pytest.mark.parametrize(
     "options, limits",
     [
-        # the jerk limits follow the acceleration limits given (over 0.02 s), as the firmware's
+        # the jerk limits follow the acceleration limits given (over 0.01 s), as the firmware's
         # default and Robot's do
         (["--joint-accel-max", "5"], {"qddot_max": [5.0] * 6}),
         (
@@ -189,7 +189,7 @@ def test_the_joint_limits_given_are_those_of_the_cffi_robot(tmp_path, options, l
     robot = Robot(kind="preset", name="irb2000", **given)
     held = kernel.limits(robot, precision="float32")
     if "qdddot_max" not in limits:
-        np.testing.assert_array_equal(held["qdddot_max"], np.float32(5.0) / np.float32(0.02))
+        np.testing.assert_array_equal(held["qdddot_max"], np.float32(5.0) / np.float32(0.01))
     ctrl = Controller(robot, precision="float32")
     qs, _ = closed_loop(ctrl, np.radians(PAPER_Q0_DEG), len(run["t"]))
     binary = np.column_stack([run[f"q{j}"] for j in range(1, 7)])
@@ -298,14 +298,14 @@ def test_plant_options_servo_lag_encoder_and_contact(tmp_path):
         (["--joint-jerk-max", "1,2,3"], "one number or six comma-separated numbers"),
         (["--joint-jerk-max", "0"], "--joint-jerk-max (joint 1) 0 is outside"),
         (
-            # the preset's own: 20.1 rad/s^2 over 0.02 s
-            ["--joint-jerk-max", "2000"],
-            "--joint-jerk-max (joint 1) 2000 is outside the controller's range [0.1, 1005]",
+            # the preset's own: 20.1 rad/s^2 over 0.01 s
+            ["--joint-jerk-max", "3000"],
+            "--joint-jerk-max (joint 1) 3000 is outside the controller's range [0.1, 2010]",
         ),
         (
-            # looser than the preset on joint 4 (48.9 rad/s^2 over 0.02 s) only
-            ["--joint-jerk-max", "100,100,100,3000,100,100"],
-            "--joint-jerk-max (joint 4) 3000 is outside the controller's range [0.1, 2445]",
+            # looser than the preset on joint 4 (48.9 rad/s^2 over 0.01 s) only
+            ["--joint-jerk-max", "100,100,100,6000,100,100"],
+            "--joint-jerk-max (joint 4) 6000 is outside the controller's range [0.1, 4890]",
         ),
         (["--servo-lower", "40"], "--servo-hard-stop must be above --servo-lower (40)"),
         (["--can", "socketcand:127.0.0.1:29631abc"], "PORT 0..65535"),

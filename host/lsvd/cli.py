@@ -8,7 +8,9 @@ The host never bursts: a target is due every 1/140 s, and when the host falls be
 The path's time is the time of the targets sent, so the stream resumes where it stopped, which
 is where the robot held (the controller holds once targets stop); if the robot is farther than
 ``--resume-max`` from the next target, a paper or Zebra-0 path is moved to start from where the
-robot is, and an absolute path (a CSV) stops with exit status 6.
+robot is, and an absolute path (a CSV) stops with exit status 6. After the node's own stall
+(EMCY 0x6110) the robot stood while the path went on: a paper or Zebra-0 path is moved to it
+whatever the gap.
 
 With ``--sync`` the node runs one cycle per SYNC, on the newest target it has, so nothing is ever
 overdue: the host sends every target with its SYNC, and a host that falls behind slows the stream
@@ -492,9 +494,11 @@ def _follow(
 
     node_stalls = host.counters.emcy_by_code.get(protocol.EMCY_LOOP_STALLED, 0)
 
-    def resume(k: int, why: str) -> bool:
+    def resume(k: int, why: str, robot_stood: bool) -> bool:
         """After a stall (the host's or the node's): continue from where the robot is, the path
-        moved to it, or stop the stream (False) when an absolute path is too far away."""
+        moved to it, or stop the stream (False) when an absolute path is too far away. After the
+        node's stall (robot_stood) the robot stood while the path went on: a relative path is
+        moved to it whatever the gap, since the robot starts from rest and the path does not."""
         nonlocal p0
         nxt = path.target(k * dt, p0, R0)
         gap = float(np.linalg.norm(_tool_position(args.robot, latest.q) - nxt.position))
@@ -502,7 +506,7 @@ def _follow(
             f"\nlsvd-host: {why}; the robot is {gap * 1e3:.1f} mm from the next target",
             file=sys.stderr,
         )
-        if gap > args.resume_max:
+        if gap > args.resume_max or (robot_stood and not isinstance(path, paths.CsvPath)):
             if isinstance(path, paths.CsvPath):
                 out.problems.append(
                     f"after a stall the robot was {gap * 1e3:.1f} mm from the absolute "
@@ -531,7 +535,7 @@ def _follow(
                     record.add(c, ran_on(c))
                 latest = got[-1] if got else latest
                 why = f"stalled for {behind:.2f} s; {int(behind / dt)} overdue targets not sent"
-                if not resume(k, why):
+                if not resume(k, why, robot_stood=False):
                     return target
         else:
             time.sleep(-behind)
@@ -540,7 +544,7 @@ def _follow(
             # the node's loop stalled (EMCY 0x6110): the robot stood while the path went on
             out.node_stalls += stalled - node_stalls
             node_stalls = stalled
-            if not resume(k, "the node's control loop stalled (EMCY 0x6110)"):
+            if not resume(k, "the node's control loop stalled (EMCY 0x6110)", robot_stood=True):
                 return target
         target = path.target(k * dt, p0, R0)
         host.send_target(k, target.position, target.rotation, target.velocity)

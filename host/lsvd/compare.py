@@ -46,6 +46,7 @@ import numpy as np
 import numpy.typing as npt
 
 from . import docblock, kernel
+from .controller import LIMIT_TOOL_FIRST as TOOL_FIRST
 
 ArrayF = npt.NDArray[np.float64]
 
@@ -465,7 +466,12 @@ class Metrics:
     ori_err_final: float  # degrees
     qdot_max: float  # rad/s (m/s)
     qddot_max: float  # rad/s^2, from the commanded rates
-    qddot_ratio: float  # the largest joint acceleration over that joint's limit
+    qddot_ratio: float  # the largest joint acceleration over that joint's limit (measured cycles)
+    qdddot_ratio: float  # the largest joint jerk over that joint's limit (measured cycles)
+    # cycles where the tool's speed limits came before a joint's acceleration or jerk bound
+    # (LSVD_LIMIT_TOOL_FIRST); they and the cycles after them that start outside the limits are
+    # not measured
+    tool_first_cycles: int
     speed_limited_cycles: int
     scaled_cycles: int  # servo: 0 < scale < 1
     halted_cycles: int  # servo: scale 0
@@ -479,7 +485,7 @@ class Metrics:
     faults: dict[str, int] = field(default_factory=dict)
     within_limits: bool = (
         True  # every sampled q within the joint limits, every rate within qdot_max, every
-        # acceleration within qddot_max (3% where the tool speed limit comes first)
+        # measured acceleration and jerk within qddot_max and qdddot_max
     )
     finite: bool = True
     exec_us_p50: float = math.nan
@@ -525,13 +531,21 @@ def measure(
     q5_min = float(np.degrees(np.abs(log["q5"]).min()))
     halts = np.nonzero(log["scale"][ok] <= 0.0)[0]
     before_halt = float(log["scale"][ok][halts[0] - 1]) if len(halts) and halts[0] > 0 else math.nan
-    qdd = np.abs(np.diff(qd, axis=0, prepend=0.0)) / dt  # from rest at the start
-    qddot_ratio = float((qdd / lim["qddot_max"]).max())
+    change = np.diff(qd, axis=0, prepend=0.0)  # from rest at the start
+    qdd = np.abs(change) / dt
+    accel = qdd / lim["qddot_max"]
+    jerk = np.abs(np.diff(change, axis=0, prepend=0.0)) / dt**2 / lim["qdddot_max"]
+    first = (log["limited"][ok].astype(int) & TOOL_FIRST) != 0
+    outside = first | (accel.max(axis=1) > 1 + tol)
+    measured = ~first & ~np.r_[False, outside[:-1]]
+    qddot_ratio = float(accel[measured].max(initial=0.0))
+    qdddot_ratio = float(jerk[measured].max(initial=0.0))
     within = bool(
         (q >= lim["q_min"] - tol).all()
         and (q <= lim["q_max"] + tol).all()
         and (np.abs(qd) <= lim["qdot_max"] * (1 + 1e-5)).all()  # float32 rounding
-        and qddot_ratio <= 1.03
+        and qddot_ratio <= 1 + tol
+        and qdddot_ratio <= 1 + 1e-3  # float32 rates: a jerk step is 1e-4 of a full step
     )
     return Metrics(
         completed=not summary["aborted"] and bool((log["status"] == 0).all()),
@@ -546,8 +560,10 @@ def measure(
         ori_err_rms=float(np.sqrt(np.mean(oe**2))),
         ori_err_final=float(oe[-1]),
         qdot_max=float(np.abs(qd).max()),
-        qddot_max=float(qdd.max()),
+        qddot_max=float(qdd[measured].max(initial=0.0)),
         qddot_ratio=qddot_ratio,
+        qdddot_ratio=qdddot_ratio,
+        tool_first_cycles=int(first.sum()),
         speed_limited_cycles=int(((log["limited"][ok].astype(int) & 1) != 0).sum()),
         scaled_cycles=int(((log["scale"][ok] > 0.0) & (log["scale"][ok] < 1.0)).sum()),
         halted_cycles=int((log["scale"][ok] <= 0.0).sum()),
@@ -619,7 +635,8 @@ def table(results: dict[str, Any]) -> str:
     """The Markdown table of the docs: one row per scenario and method."""
     lines = [
         "| scenario | method | max / RMS / final position error (mm) | max orientation error (°) | "
-        "max joint rate (rad/s) | max joint acceleration (rad/s², of its limit) | "
+        "max joint rate (rad/s) | max joint acceleration (rad/s², of its limit), jerk (of its "
+        "limit), cycles with the tool speed first | "
         "speed-limited / scaled / halted cycles | in a region (s) | acts (% of cycles) | "
         "leaves q5 = 0 (s) | reached the end | next_path_point p50 / max (µs) |",
         "|---|---|---|---|---|---|---|---|---|---|---|---|",
@@ -630,7 +647,8 @@ def table(results: dict[str, Any]) -> str:
             lines.append(
                 f"| {name} | {method} | {m['pos_err_max'] * 1e3:.2f} / {m['pos_err_rms'] * 1e3:.2f}"
                 f" / {m['pos_err_final'] * 1e3:.2f} | {m['ori_err_max']:.2f} | {m['qdot_max']:.2f} "
-                f"| {m['qddot_max']:.1f} ({m['qddot_ratio'] * 100:.0f}%) "
+                f"| {m['qddot_max']:.1f} ({m['qddot_ratio'] * 100:.0f}%), "
+                f"{m['qdddot_ratio'] * 100:.0f}%, {m['tool_first_cycles']} "
                 f"| {m['speed_limited_cycles']} / {m['scaled_cycles']} / {m['halted_cycles']} | "
                 f"{m['region_s']:.2f} | {m['acts_frac'] * 100:.0f} | {_seconds(leave)} | "
                 f"{'yes' if m['reached_end'] else 'no'} | {m['exec_us_p50']:.1f} / "

@@ -113,7 +113,7 @@ def c_robot(robot: str | Robot, precision: str = "float64") -> Any:
 
     Builds the preset, the custom PKS or SCARA, or the DH robot, then applies the limits the
     ``Robot`` sets (the others keep the firmware's; jerk limits not set are the firmware's
-    default, the acceleration limits used over 0.02 s) and lets the firmware check the structure.
+    default, the acceleration limits used over 0.01 s) and lets the firmware check the structure.
     ``precision`` is ``"float64"`` or ``"float32"``. Returns a cffi ``lsvd_robot *`` of that
     build's module (owned by the cache; do not free it).
 

@@ -467,9 +467,9 @@ static void test_sdo_transfers_and_aborts(void)
               "joint 4 jerk 100 rad/s3: tightened, counted");
         CHECK(sdo(0x23u, 0x2103u, 4u, 0u) == 0x80 && abort_code() == LSVD_SDO_ABORT_LOW,
               "joint 4 jerk 0: a limit is never turned off");
-        CHECK(sdo(0x23u, 0x2103u, 4u, 0x453B8000u) == 0x80 && abort_code() == LSVD_SDO_ABORT_HIGH &&
+        CHECK(sdo(0x23u, 0x2103u, 4u, 0x45BB8000u) == 0x80 && abort_code() == LSVD_SDO_ABORT_HIGH &&
                   ctrl.config.robot.qdddot_max[3] == LSVD_R(100.0),
-              "joint 4 jerk 3000 rad/s3: looser than the power-on 2445, the value kept");
+              "joint 4 jerk 6000 rad/s3: looser than the power-on 4890, the value kept");
         CHECK(sdo(0x23u, 0x2103u, 1u, 0xBF800000u) == 0x80 && abort_code() == LSVD_SDO_ABORT_LOW &&
                   ctrl.config.robot.qdddot_max[0] > LSVD_R(0.0),
               "joint 1 jerk -1: refused, the previous limit stays");

@@ -43,9 +43,9 @@ extern "C" {
 #define LSVD_JOINT_ACCEL_TIME LSVD_R(0.1)
 
 /* The default joint jerk limit is the joint's acceleration limit over this time (s): a joint's
- * acceleration goes from 0 to its limit in 20 ms, about 3 samples at 140 Hz: at most a third of
- * the limit more or less from one sample to the next. */
-#define LSVD_JOINT_JERK_TIME LSVD_R(0.02)
+ * acceleration goes from 0 to its limit in 10 ms, at most 0.7 of the limit more or less from
+ * one sample to the next at 140 Hz (docs/safety.md says why; an arm's own drives give theirs). */
+#define LSVD_JOINT_JERK_TIME LSVD_R(0.01)
 
 typedef enum {
     LSVD_PKS = 0,  /* PUMA-type structure, paper section 2 */
@@ -143,7 +143,7 @@ int lsvd_robot_finish(lsvd_robot *robot);
  * q = 0: shoulder height l1, upper arm l2, forearm l3bar = l3 + l4, wrist-to-tool l5, all m.
  *   robot  out: overwritten and finished.
  *   l1 finite; l2 and l3bar finite and > 0; l5 finite and >= 0.
- * Limits: +-pi rad, 5 rad/s, 50 rad/s^2 and 2500 rad/s^3 on every joint; adjust and re-finish. Returns LSVD_OK,
+ * Limits: +-pi rad, 5 rad/s, 50 rad/s^2 and 5000 rad/s^3 on every joint; adjust and re-finish. Returns LSVD_OK,
  * LSVD_ERR_ARGUMENT (NULL, a length out of its range; robot untouched) or a code of
  * lsvd_robot_finish() (LSVD_ERR_LINK_LENGTH for l2 or l3bar below 1e-5 m). O(1), stack only.
  */
@@ -174,7 +174,7 @@ typedef struct {
  * LSVD_PKS otherwise, and lsvd_robot_finish() checks the family: the base must keep joint 1 along
  * its z axis (translations and rotations about z only), joint 1 perp. joint 2, joint 2 parallel
  * to joint 3, axes 4, 5, 6 meeting in one point with 4 perp. 5 perp. 6. Limits default to
- * +-pi, 5 rad/s, 50 rad/s^2 and 2500 rad/s^3. Translations of base and tool in m.
+ * +-pi, 5 rad/s, 50 rad/s^2 and 5000 rad/s^3. Translations of base and tool in m.
  * Returns LSVD_OK, LSVD_ERR_ARGUMENT (robot or dh NULL, a non-finite value in base or tool:
  * robot untouched; a non-finite DH value: robot already cleared) or a code of
  * lsvd_robot_finish(). O(1): seven 4x4 products; stack only (three 4x4 matrices).
