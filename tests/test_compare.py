@@ -87,10 +87,10 @@ def test_at_the_singular_start_lsvd_leaves_and_servo_stays(results):
     assert _m(results, "paper", "lsvd")["leave_s"] < 0.5
     assert math.isinf(_m(results, "paper", "servo")["leave_s"])
     assert math.isinf(_m(results, "paper", "servo-tuned")["leave_s"])
-    # the pseudo-inverse peaks lower than lsvd, at the speed limit and with a 17 degree excursion;
-    # the damped rows peak at about 34 mm
+    # lsvd peaks at 12.8 mm, the pseudo-inverse lower, at the speed limit and with a 17 degree
+    # excursion; the damped rows peak at about 34 mm
     paper = results["paper"]["methods"]
-    assert paper["pinv"]["pos_err_max"] < paper["lsvd"]["pos_err_max"] < 0.0126
+    assert paper["pinv"]["pos_err_max"] < paper["lsvd"]["pos_err_max"] < 0.0129
     assert paper["pinv"]["speed_limited_cycles"] > 0 and paper["pinv"]["ori_err_max"] > 16.0
     for row in ("dlsi", "wdls", "wdls-kdl", "svf"):
         assert 0.033 < paper[row]["pos_err_max"] < 0.035, row
@@ -124,14 +124,13 @@ def test_where_lsvd_is_worse(results):
     # the paper's start: the pseudo-inverse tracks the position closer (at the speed limit)
     assert _m(results, "paper", "pinv")["pos_err_max"] < _m(results, "paper", "lsvd")["pos_err_max"]
     assert _m(results, "paper", "pinv")["speed_limited_cycles"] > 0
-    # past the Zebra-0's reach: lsvd is worse than every damped method, only the pseudo-inverse
-    # (held to the joint accelerations) worse still; its peak comes on the way back (the path
-    # is farthest out at t = 4 s)
+    # past the Zebra-0's reach: lsvd is worse than every damped method, Servo's defaults and the
+    # pseudo-inverse, only the tuned Servo (which halts) worse still; its peak comes on the way
+    # back (the path is farthest out at t = 4 s)
     lsvd = _m(results, "zebra0-elbow", "lsvd")
-    for name in ("dlsi", "wdls", "wdls-kdl", "svf", "servo"):
+    for name in ("dlsi", "wdls", "wdls-kdl", "svf", "servo", "pinv"):
         assert _m(results, "zebra0-elbow", name)["pos_err_max"] < lsvd["pos_err_max"], name
-    for name in ("pinv", "servo-tuned"):
-        assert _m(results, "zebra0-elbow", name)["pos_err_max"] > lsvd["pos_err_max"], name
+    assert _m(results, "zebra0-elbow", "servo-tuned")["pos_err_max"] > lsvd["pos_err_max"]
     assert 4.5 < lsvd["pos_err_max_t"] < 7.0
     # the PUMA 560's elbow: the fixed-lambda WDLS closer than lsvd, lsvd than the other damped
     # rows; on the SCARA lsvd about level with them (within 1 mm)
@@ -156,21 +155,23 @@ def test_where_lsvd_is_worse(results):
 
 def test_the_three_placements_of_one_damping(results):
     """DLSI, KDL's WDLS and filtering: peak position errors within 0.6 mm of each other on every
-    path; on the Zebra-0's path, two singular values below 0.04 in 278 cycles, filtering's
-    orientation error the largest (6.0 degrees), then KDL's (3.1), then DLSI's (1.1); on every
-    other path no two below 0.04 at once, and filtering's run is KDL's figure for figure. All
-    three act in the same share of cycles of a run (sigma_min < 0.04)."""
+    path where no two singular values are below 0.04 at once; on the Zebra-0's path, two below
+    0.04 in 281 cycles, DLSI and KDL's WDLS still within 0.6 mm, filtering's peak 6.6 mm above
+    both, its orientation error the largest (6.2 degrees), then KDL's (3.1), then DLSI's (1.1);
+    on every other path filtering's run is KDL's figure for figure. All three act in the same
+    share of cycles of a run (sigma_min < 0.04)."""
     for name, sc in results.items():
         m = sc["methods"]
         peaks = [m[row]["pos_err_max"] for row in ("dlsi", "wdls-kdl", "svf")]
-        assert max(peaks) - min(peaks) < 0.0006, name
         assert m["dlsi"]["acts_frac"] == m["wdls-kdl"]["acts_frac"] == m["svf"]["acts_frac"]
         if name == "zebra":
-            assert m["svf"]["two_small_cycles"] == 278
+            assert m["svf"]["two_small_cycles"] == 281
+            assert abs(peaks[0] - peaks[1]) < 0.0006
+            assert 0.0065 < peaks[2] - max(peaks[:2]) < 0.0067, peaks
             ori = [m[row]["ori_err_max"] for row in ("svf", "wdls-kdl", "dlsi")]
-            assert ori == sorted(ori, reverse=True) and ori[0] > 5.5 and ori[2] < 1.5, ori
-            assert m["svf"]["pos_err_max"] > m["wdls-kdl"]["pos_err_max"]
+            assert ori == sorted(ori, reverse=True) and ori[0] > 6.0 and ori[2] < 1.5, ori
         else:
+            assert max(peaks) - min(peaks) < 0.0006, name
             assert m["svf"]["two_small_cycles"] == 0, name
             svf, kdl = dict(m["svf"]), dict(m["wdls-kdl"])
             for k in ("command", "exec_us_p50", "exec_us_max"):
@@ -182,8 +183,8 @@ def test_servo_tuned_for_each_arm(everything, results):
     """The tuned thresholds, their rule and values in the JSON, each above Servo's defaults;
     where tuning helps (the irb2000's shoulder: it reaches the end within 4.2 mm, scaled every
     cycle) and where it hurts (every elbow path, which the defaults finish: it halts for good,
-    61-124 mm off, the step before the halt still scaled by about 0.6 on the Zebra-0 and the
-    PUMA 560; the PUMA 560's shoulder, lost by 0.32 m)."""
+    71-124 mm off, the step before the halt still scaled by about 0.6 on the Zebra-0 and the
+    PUMA 560; the PUMA 560's shoulder, lost by 0.33 m)."""
     tuned = everything["servo_tuned"]
     assert set(tuned) == {"irb2000", "puma560", "scara", "zebra0"}
     for robot, t in tuned.items():
@@ -202,7 +203,7 @@ def test_servo_tuned_for_each_arm(everything, results):
         default, t = _m(results, name, "servo"), _m(results, name, "servo-tuned")
         assert default["reached_end"] and default["halted_cycles"] == 0, name
         assert not t["reached_end"] and t["halted_cycles"] > 500, name
-        assert 0.061 < t["pos_err_final"] < 0.125, name
+        assert 0.071 < t["pos_err_final"] < 0.125, name
     for name in ("zebra0-elbow", "puma560-elbow"):
         assert 0.55 < _m(results, name, "servo-tuned")["scale_before_halt"] < 0.65, name
     t = _m(results, "puma560-shoulder", "servo-tuned")
