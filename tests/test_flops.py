@@ -221,9 +221,11 @@ def test_the_phases_are_consistent(flops, result):
 
 def test_the_lean_cycles_are_consistent(flops, result):
     """The exact cycles (no singular region, no limit acting): the tool's table is its JSON's;
-    there are such cycles on every preset's bent-wrist path, their median is at most their
-    largest, which is at most the path's worst, and an exact cycle costs no more than a cycle of
-    the default path at its worst."""
+    there are such cycles on every preset's bent-wrist path but the PUMA 560's (its joint 5
+    starts 10 degrees from its 100-degree limit and is held at it whenever the arm is outside
+    the shoulder region, measured), their median is
+    at most their largest, which is at most the path's worst, and an exact cycle costs no more
+    than a cycle of the default path at its worst."""
     printed = {
         robot: [int(x) for x in cells[:5]] for robot, cells in _printed(flops, "lean").items()
     }
@@ -236,9 +238,12 @@ def test_the_lean_cycles_are_consistent(flops, result):
             largest,
             path_max,
         )
+        assert goal == result[f"cycle_{robot}_goal"], robot
+        if robot == "puma560":
+            assert exact == median == largest == 0, robot
+            continue
         assert exact > 0 and 0 < median <= largest <= path_max, robot
         assert largest <= result[f"cycle_{robot}_max"], robot
-        assert goal == result[f"cycle_{robot}_goal"], robot
 
 
 def test_the_calls_agree_with_the_other_counts(result):

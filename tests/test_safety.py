@@ -707,5 +707,8 @@ def test_both_processes_run_in_bounded_memory():
     assert result["host_exit"] == 0, result
     assert result["host_rss_growth_kib"] < 512, samples.rss_kib["host"]
     assert result["sim_rss_growth_kib"] < 128, samples.rss_kib["sim"]
-    assert result["host_fds"][0] == result["host_fds"][1]
-    assert result["sim_fds"][0] == result["sim_fds"][1]
+    # none more at the end than after the warm-up (the last sample may fall in the host's
+    # shutdown, when it has closed its logs: fewer)
+    assert result["host_fds"][1] <= result["host_fds"][0], result["host_fds"]
+    assert result["sim_fds"][1] <= result["sim_fds"][0], result["sim_fds"]
+    assert not [p for p in result["problems"] if "descriptors" in p], result["problems"]

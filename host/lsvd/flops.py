@@ -290,13 +290,17 @@ def lean_block(result: dict[str, Any]) -> str:
             ]
         )
     table = _table(["robot", "exact cycles", "median", "largest", "path's worst", "goal"], rows)
-    median = [r for r in names if result[f"lean_{r}"]["median"] <= result[f"cycle_{r}_goal"]]
-    largest = [r for r in names if result[f"lean_{r}"]["max"] <= result[f"cycle_{r}_goal"]]
+    some = [r for r in names if result[f"lean_{r}"]["exact"] > 0]
+    median = [r for r in some if result[f"lean_{r}"]["median"] <= result[f"cycle_{r}_goal"]]
+    largest = [r for r in some if result[f"lean_{r}"]["max"] <= result[f"cycle_{r}_goal"]]
+    none = [r for r in names if r not in some]
     return (
         table
         + "\n"
         + f"The median exact cycle is within the goal on {_on(median, names)}, the largest (the "
-        f"first exact cycle after an inexact one) on {_on(largest, names)}.\n"
+        f"first exact cycle after an inexact one) on {_on(largest, names)}"
+        + (f"; the {_names(none)} had no exact cycle on this path" if none else "")
+        + ".\n"
     )
 
 

@@ -48,9 +48,12 @@
  * at most qddot_max dt^2, and that change from the previous sample's by at most qdddot_max dt^3
  * (robot.h), in every method and inside the singular regions: the step's bounds include them,
  * with the bounds of jerk.h that keep a jerk-limited way to rest before the joint's speed and
- * position limits; the blends of 3. start from the steps the previous acceleration predicts,
- * and a scaling of the step toward rest (the speed limits of 2. and 3.) is followed by a blend
- * toward those steps where it left a joint's bounds. The order where they conflict: the
+ * position limits. The blend of 3. starts from the previous steps within this sample's bounds,
+ * or from the steps the previous acceleration predicts where their twist is the closer to the
+ * previous one (the joints cannot end a change at once); a scaling of the step toward rest (the
+ * speed limits of 2. and 3.) is followed by a blend toward the previous steps where it left a
+ * joint's bounds, and by one toward the slowest steps within them where the speed limits still
+ * ask for it. The order where they conflict: the
  * position and joint speed limits, the tool speed limits (LSVD_LIMIT_TOOL_FIRST says when they
  * scaled a step past an acceleration or jerk bound), the joint acceleration and jerk limits,
  * the tool acceleration limits.
@@ -58,10 +61,10 @@
  * Contract of a step: returns LSVD_CTRL_OK or one of the fault codes below. On a fault the
  * robot stops in one of two ways (docs/safety.md):
  *   - a controlled stop (IEC 60204-1 category 2) for TARGET_TIMEOUT, TARGET_JUMP and
- *     TARGET_TURN (a target refused at its first use), SOLVER and NUMERIC: each joint follows
- *     jerk.h's stop law (within qddot_max and qdddot_max, and before its position limits),
- *     its change blended with the previous one where the tool would exceed a_max or
- *     alpha_max, to rest; then a hold;
+ *     TARGET_TURN (a target refused at its first use), SOLVER and NUMERIC: every joint's
+ *     step scaled toward rest together, by jerk.h's stop law of one common scale (within each
+ *     joint's qddot_max and qdddot_max and the tool's a_max and alpha_max: along the path),
+ *     each step within the braking before its position limits; then a hold;
  *   - a hold (category 0) for INVALID_INPUT, JOINT_LIMIT and NOT_CONFIGURED, where the reading
  *     cannot be trusted: next_angle holds current_angle, joint by joint (clamped into the joint
  *     limits when it reads at most limit_tolerance outside them); a joint whose reading is not
