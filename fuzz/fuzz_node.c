@@ -6,8 +6,10 @@
  * queue stays bounded, every command stays finite, and the node's state stays a CiA 301 state
  * (boot-up only while a reset is under way). The motion invariants hold whatever was written: the
  * settings stay within the power-on envelope (lsvd_controller_config_check), every joint rate
- * within its speed limit and, from one cycle to the next, within its acceleration limit, and the
- * commanded tool speed within its limit. */
+ * within its speed limit and, from one cycle to the next, within its acceleration and jerk
+ * limits (except where the tool's speed limits came first, LSVD_LIMIT_TOOL_FIRST, and the cycles
+ * after it that start outside the limits, or after a setting changed), and the commanded tool
+ * speed within its limit. */
 #include <math.h>
 #include <stddef.h>
 #include <stdint.h>
@@ -30,12 +32,16 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
     uint64_t now = 0u;
     uint32_t cycle = 0u;
     real_t prev_qdot[6];
+    real_t prev_change[6] = {0, 0, 0, 0, 0, 0};
     uint32_t prev_cycle;
+    uint32_t changes_seen;
+    int outside = 1; /* the previous cycle's change is not known, or was outside the limits */
     size_t i = 0;
     lsvd_controller_config_init(&cfg, "irb2000");
     cfg.source = LSVD_TARGET_STREAM;
     lsvd_controller_init(&ctrl, &cfg);
     lsvd_node_init(&node, &ctrl, 1u, NULL, now);
+    changes_seen = node.settings_changes;
     while (i + 2 <= size) {
         const uint8_t op = data[i];
         const uint8_t arg = data[i + 1];
@@ -67,14 +73,28 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
             memcpy(prev_qdot, ctrl.status.qdot, sizeof prev_qdot);
             prev_cycle = ctrl.status.cycle;
             code = lsvd_controller_step(&ctrl, q, next, force);
-            for (k = 0; k < 6; ++k) {
-                const real_t rate = ctrl.config.robot.qddot_max[k] * ctrl.dt;
-                if (!isfinite(next[k]) ||
-                    fabsf(ctrl.status.qdot[k]) > ctrl.config.robot.qdot_max[k] * 1.00001F ||
-                    (ctrl.status.cycle == prev_cycle + 1u &&
-                     fabsf(ctrl.status.qdot[k] - prev_qdot[k]) > rate * 1.01F + 1e-6F)) {
-                    abort();
+            {
+                const int first = (ctrl.status.limited & LSVD_LIMIT_TOOL_FIRST) != 0u;
+                const int measured = ctrl.status.cycle == prev_cycle + 1u && !first && !outside &&
+                                     node.settings_changes == changes_seen;
+                outside = first || ctrl.status.cycle != prev_cycle + 1u;
+                for (k = 0; k < 6; ++k) {
+                    const real_t rate = ctrl.config.robot.qddot_max[k] * ctrl.dt;
+                    const real_t jerk = ctrl.config.robot.qdddot_max[k] * ctrl.dt * ctrl.dt;
+                    const real_t change = ctrl.status.qdot[k] - prev_qdot[k];
+                    /* the rates' own rounding: a jerk step is some 1e-4 of a full step */
+                    const real_t ulps =
+                        8.0F * LSVD_EPSILON * (fabsf(ctrl.status.qdot[k]) + fabsf(prev_qdot[k]));
+                    if (!isfinite(next[k]) ||
+                        fabsf(ctrl.status.qdot[k]) > ctrl.config.robot.qdot_max[k] * 1.00001F ||
+                        (measured && (fabsf(change) > rate * 1.0001F + ulps ||
+                                      fabsf(change - prev_change[k]) > jerk * 1.001F + ulps))) {
+                        abort();
+                    }
+                    outside = outside || fabsf(change) > rate * 1.0001F + ulps;
+                    prev_change[k] = change;
                 }
+                changes_seen = node.settings_changes;
             }
             if (lsvd_controller_config_check(&ctrl.config, &node.defaults, NULL) != LSVD_OK ||
                 (ctrl.config.tool_speed_max > 0.0F &&

@@ -743,10 +743,15 @@ static LSVD_OWN_FRAME bool keep_joint_accel(lsvd_controller *ctrl, const lsvd_po
     for (i = 0; i < 6; ++i) {
         const real_t step = qdot[i] * ctrl->dt;
         const real_t from = anchor[i] * ctrl->dt;
-        if (step > step_high[i] || step < step_low[i]) { /* then step != from */
-            const real_t bound = step > step_high[i] ? step_high[i] : step_low[i];
-            const real_t m = (bound - from) / (step - from);
-            mu = m < mu ? m : mu;
+        if (step > step_high[i] || step < step_low[i]) {
+            const bool up = step > step_high[i];
+            const real_t bound = up ? step_high[i] : step_low[i];
+            /* from lies within the bounds but for the rounding of its rate: where that puts it
+             * beyond step, the blend stays at from (mu 0) */
+            const real_t gap = step - from;
+            const real_t m =
+                (up ? gap > LSVD_R(0.0) : gap < LSVD_R(0.0)) ? (bound - from) / gap : LSVD_R(0.0);
+            mu = m < mu ? (m > LSVD_R(0.0) ? m : LSVD_R(0.0)) : mu;
         }
     }
     if (!(mu < LSVD_R(1.0))) {
