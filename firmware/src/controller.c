@@ -462,8 +462,8 @@ static int solve(lsvd_controller *ctrl, const lsvd_pose *pose, const real_t q[6]
  * components in pairs for the scaling and hoists that load above the check, where it waits on
  * the component-wise stores that wrote v (no store-to-load forwarding across two stores), in
  * every cycle, clipped or not. Each takes the squared length its check computed (above the
- * limit's square), so that a clip costs no second dot product. The checks are out of line too:
- * as fast on x86-64, and smaller on the Cortex-M4F. */
+ * limit's square), so that a clip costs no second dot product. The checks are out of line too,
+ * for the size of the Cortex-M4F's build. */
 
 /* v scaled to the length of tool limit `which`, vv = |v|^2 */
 static LSVD_OWN_FRAME void scale_to_limit(const lsvd_controller *ctrl, real_t v[3], real_t vv,
@@ -550,8 +550,8 @@ static real_t speed_of_twist(const lsvd_controller *ctrl, const real_t twist[6])
  * lower-triangular (eq. 4), so where the local inverse's block is exact and no joint bound cut
  * the step, that block's motion is the command's own: outside the wrist region w = xdot's w;
  * outside the shoulder and elbow regions v_o4 = v_w = v - w x h, so v = v + (w_m - w) x h.
- * Out of line: it runs only where the inverse is not exact, and inlined it made every step
- * longer on x86-64 with GCC 12, side by side (make ab measures such a change). */
+ * Out of line: it runs only where the inverse is not exact, so an exact step does not carry its
+ * frame (make ab measures such a choice side by side). */
 static LSVD_OWN_FRAME real_t speed_scale(const lsvd_controller *ctrl, const lsvd_pose *pose,
                                          const real_t xdot[6], const real_t qdot[6],
                                          real_t twist[6])

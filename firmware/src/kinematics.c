@@ -137,10 +137,9 @@ void lsvd_wrist_jacobian(const lsvd_robot *robot, const lsvd_frames *fr, real_t 
 
 uint8_t lsvd_region_of(real_t c, real_t eps)
 {
-    /* 1 - |c| is 1 - c or 1 + c, rounded alike. Without a branch: inside, 1 shifted by c's sign
-     * bit is LSVD_NEAR_ZERO or LSVD_NEAR_PI; outside, 0 is LSVD_OUTSIDE. A batch of
-     * configurations whose regions come at random mispredicted a branch on either test in about
-     * every other call, which showed in the time per configuration on x86-64 (make bench). */
+    /* 1 - |c| is 1 - c or 1 + c, rounded alike. Without a branch, so that configurations whose
+     * regions come at random cost what ordered ones do: inside, 1 shifted by c's sign bit is
+     * LSVD_NEAR_ZERO or LSVD_NEAR_PI; outside, 0 is LSVD_OUTSIDE. */
     const unsigned inside = LSVD_R(1.0) - lsvd_fabs(c) < eps;
     return (uint8_t)(inside << (unsigned)lsvd_signbit(c));
 }

@@ -16,15 +16,11 @@ void lsvd_sincos(real_t x, real_t *s, real_t *c)
     }
 }
 
-/* The six angles as loops over the caller's arrays. On x86-64 (SSE2: vectors of four floats),
- * the first two angles and the last four are loops of their own: GCC vectorises them as one
- * vector of two and one of four, the shapes in which the pose stores its angles (a pair and a
- * quadruple), so that each load is forwarded from one store. One loop of six went as three
- * vectors of two (a longer control step, side by side), and a copy into two padded vectors of
- * four was slower still: loads that span several stores wait for them to
- * reach the cache. Elsewhere (the Cortex-M4F's scalar FPU) the first loop is empty and the code
- * is one loop's size. The results are the same either way: each angle goes through the same
- * operations. */
+/* The six angles as loops over the caller's arrays. Where the FPU has vectors (SSE2), the first
+ * two angles and the last four are loops of their own, in the shapes in which the pose stores
+ * its angles (a pair and a quadruple), so that a compiler's vector loads are each forwarded from
+ * one store; on a scalar FPU (the Cortex-M4F) the first loop is empty. Each angle goes through
+ * the same operations either way (docs/benchmarks.md has the layouts compared). */
 #define SINCOS_ANGLES 6
 #if defined(__SSE2__)
 #define SINCOS_FIRST_PAIR 2
