@@ -31,8 +31,9 @@
  *      of two steps within the joint and speed limits stays within them.
  * So |J qdot| never exceeds the speed limits and changes by at most a_max dt (alpha_max dt) per
  * sample, except at a fault whose reading cannot be trusted, which holds the reading (below).
- * With a_max >= K v_max / 2 the clipped feedback never overshoots a still target (the defaults
- * are a_max = K v_max / 2).
+ * With a_max >= K v_max / 2 the clipped feedback never overshoots a still target where the
+ * joints' limits do not bind (the defaults are a_max = K v_max / 2; a joint's jerk limit makes
+ * it lag a command whose acceleration starts at once, and the tool may then overshoot).
  * Targets are checked when set: finite values, a rotation (orthonormal columns to 1e-3 and a
  * determinant of +1, not a reflection), within reach, a feed-forward twist within the speed
  * limits, within target_jump_max of the measured tool position and within target_turn_max of the
