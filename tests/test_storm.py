@@ -118,9 +118,13 @@ def test_an_sdo_storm_does_not_crowd_out_the_nodes_own_traffic():
 def test_a_good_sdo_client_gets_only_its_own_answers_during_a_storm():
     """Another client sends 2,000 SDO requests a second (for 0x1001) while a canopen master
     reads 0x1018:2 and 0x1000 forty times each: every read gets its own answer, none the
-    storm's (canopen fails a read whose answer quotes another object)."""
+    storm's (canopen fails a read whose answer quotes another object). The master reads once
+    before the storm: until the server has seen a client's first SDO request it is a listener,
+    which sees all traffic (as on a CAN bus), and a storm answer relayed to it in that moment
+    would be taken for the answer to its first request (1 run in 5 under load)."""
     with SimProcess("--clock", "realtime", "--duration", "0") as sim:
         master = Master(sim)
+        assert master.node.sdo[0x1000].raw == 0
         stop, flood, counts = _storm(sim, 2_000)
         time.sleep(0.3)
         right = 0
@@ -142,7 +146,7 @@ def test_a_good_sdo_client_gets_only_its_own_answers_during_a_storm():
     assert right == 40, failures[:3]
     # the storm's client got the answers to its own requests, each once
     assert counts[1] == counts[0] > 0, counts
-    assert summary["can"]["sdo_requests"] == counts[0] + 80, (counts, summary["can"])
+    assert summary["can"]["sdo_requests"] == counts[0] + 81, (counts, summary["can"])
 
 
 def _heartbeats(bus: can.BusABC, seconds: float) -> list[int]:
