@@ -225,19 +225,26 @@ docs: build
 	$(PY) -m lsvd.results
 	$(VENV)/bin/lsvd-run --sim $(BUILD)/lsvd-sim --out $(BUILD)/run --sync --docs > /dev/null
 
-# Every C and C++ source of the project, in the style of .clang-format.
-C_FORMAT := $(wildcard firmware/src/*.[ch] firmware/include/lsvd/*.h firmware/tools/*.[ch]pp \
-    firmware/tools/*.c firmware/tools/m4/*.c sim/*.[ch] tests/c/*.[ch] fuzz/*.c bench/*.c \
-    bench/*.cpp host/lsvd/_binding.c)
+# Every C and C++ file of the checkout, tracked or new, but for the ignored ones (the cffi sources
+# that host/lsvd/_build.py generates), in the style of .clang-format: the one list that `make lint`,
+# `make format` and tests/test_style.py (through print-c-files) use. Expanded only by the targets
+# that use it.
+C_FILES = $(sort $(wildcard $(shell git ls-files --cached --others --exclude-standard \
+    -- '*.c' '*.h' '*.cpp' '*.hpp')))
+print-c-files:
+	@printf '%s\n' $(C_FILES)
 
+# ruff finds every Python file of the repository itself, from pyproject.toml's [tool.ruff]
+# (excludes and cache there); tests/test_style.py runs the same commands.
 lint: venv
-	$(VENV)/bin/ruff check host tests bench
-	$(VENV)/bin/ruff format --check host tests bench
-	$(VENV)/bin/clang-format --dry-run --Werror $(C_FORMAT)
+	@[ -n "$(C_FILES)" ] || { echo "lint: git ls-files lists no C file (not a git checkout?)"; exit 1; }
+	$(VENV)/bin/ruff check
+	$(VENV)/bin/ruff format --check
+	$(VENV)/bin/clang-format --dry-run --Werror $(C_FILES)
 
 format: venv
-	$(VENV)/bin/ruff format host tests bench
-	$(VENV)/bin/clang-format -i $(C_FORMAT)
+	$(VENV)/bin/ruff format
+	$(VENV)/bin/clang-format -i $(C_FILES)
 
 # The main job: simulator (socketcand on a free loopback port) + lsvd-host streaming the paper's
 # path for 8 s in realtime. SOCKETCAN=vcan0 uses SocketCAN instead, where the kernel has it;
