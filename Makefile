@@ -111,8 +111,8 @@ m4-test: venv host/lsvd/.built $(M4)/lsvd-m4.elf
 	$(PY) firmware/tools/m4/report.py $(M4) $(if $(DOCS),--docs,)
 
 # libFuzzer harnesses (clang, installed with apt-get when missing), FUZZ_SECONDS each. The seeds
-# in fuzz/corpus are read; what the fuzzer finds goes to build/fuzz/corpus (the first directory),
-# so a run leaves the checkout as it was.
+# in fuzz/corpus are read; what the fuzzer finds goes to build/fuzz/corpus (the first directory)
+# and a crashing input to build/fuzz/fuzz_NAME-crash-*, so a run leaves the checkout as it was.
 FUZZ_SECONDS ?= 20
 CLANG ?= clang
 FUZZ_FLAGS := -g -O1 -fsanitize=fuzzer,address,undefined -fno-sanitize-recover=all \
@@ -130,6 +130,7 @@ fuzz:
 	set -o pipefail; for h in codec controller socketcand node; do \
 	    echo "== fuzz_$$h for $(FUZZ_SECONDS) s"; \
 	    $(BUILD)/fuzz/fuzz_$$h -max_total_time=$(FUZZ_SECONDS) -max_len=512 -print_final_stats=1 \
+	        -artifact_prefix=$(BUILD)/fuzz/fuzz_$$h- \
 	        $(BUILD)/fuzz/corpus/$$h fuzz/corpus/$$h 2>&1 | grep -E "^(#[0-9]+ +DONE|stat::number_of_executed_units|==|SUMMARY)" \
 	        || exit 1; done
 
