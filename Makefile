@@ -1,4 +1,7 @@
 # lsvd: `make run` and `make test` do all the set-up on a fresh machine (see README.md).
+# Bare `make` builds the C code into build/ and nothing else; the targets that run Python create
+# .venv and build the Python binding themselves, as their prerequisites. `make help` lists the
+# targets.
 SHELL := /bin/bash
 PYTHON ?= python3
 VENV := .venv
@@ -24,28 +27,67 @@ SIM_SRC := $(wildcard sim/*.c)
 SIM_HDR := $(wildcard sim/*.h)
 CFLAGS_SIM := $(WARN) -O2 -D_POSIX_C_SOURCE=200809L -Ifirmware/include -Isim
 
-# `make` alone builds; it never installs anything.
-all: build
+# `make` alone (all) builds the C code, into build/ only: the firmware libraries in both
+# precisions, the simulator, the flop counter, bench-f32 and the C tests. No virtual environment,
+# no pip, no Python binding; `make build` adds those (host/lsvd/.built), and every target that runs
+# Python depends on `build`, `venv` or host/lsvd/.built.
+all: firmware $(BUILD)/lsvd-sim $(BUILD)/lsvd-flops $(BUILD)/bench/bench-f32 ctest
 
 .PHONY: all build firmware venv test docs run flops clean lint format compare ctest paper bench bench-deps cross \
-        fuzz sanitize soak eds m4-deps m4-test vcan-deps vcan-test ab
+        fuzz sanitize soak eds m4-deps m4-test vcan-deps vcan-test ab help print-c-files
+
+# One line per target (README.md's "Targets" says more).
+help:
+	@printf '%s\n' \
+	  'make              (all) the C code into build/, nothing else: no .venv, no pip' \
+	  'make all          firmware, lsvd-sim, lsvd-flops, bench-f32, ctest' \
+	  'make build        all, .venv and the Python binding (host/lsvd/_kernel_*)' \
+	  'make firmware     the firmware libraries, build/f32 and build/f64' \
+	  'make ctest        the C tests with coverage, both precisions (build/cov)' \
+	  'make venv         .venv with the project installed editable, with its dev extras' \
+	  'make run          the main job: lsvd-sim + lsvd-host over CAN, the paper path for 8 s' \
+	  'make test         every test, C and Python' \
+	  'make lint         ruff and clang-format checks of every Python and C/C++ file' \
+	  'make format       ruff format and clang-format -i on the same files' \
+	  'make print-c-files  the C and C++ files that lint and format check' \
+	  'make docs         every block of the docs that a target writes, again' \
+	  'make flops        the flop counts, into docs/algorithm.md and README.md' \
+	  'make paper        the paper Section 3 and the Zebra-0 experiment' \
+	  'make compare      every method through every singularity (bench/compare)' \
+	  'make bench        every solver side by side (bench/)' \
+	  'make bench-deps   KDL and LAPACKE for make bench (apt-get, when missing)' \
+	  'make ab           the controller step against AB_BASE (build/ab)' \
+	  'make cross        the Cortex-M4F library and its checks (build/cortex-m4)' \
+	  'make m4-test      the firmware on an emulated Cortex-M4F (build/m4)' \
+	  'make m4-deps      the Arm compiler and QEMU for m4-test (apt-get, when missing)' \
+	  'make vcan-test    the CAN link on SocketCAN in a QEMU machine (build/vm)' \
+	  'make vcan-deps    QEMU, busybox and can-utils for vcan-test (apt-get, when missing)' \
+	  'make sanitize     ASan/UBSan builds under the C and end-to-end tests (build/sanitize)' \
+	  'make fuzz         the libFuzzer harnesses, FUZZ_SECONDS each (build/fuzz)' \
+	  'make soak         ten minutes of simulator and host: bounded memory and descriptors' \
+	  'make eds          firmware/lsvd.eds from the object dictionary' \
+	  'make clean        remove what the build made (not .venv)' \
+	  'make help         this list'
 
 # Optional extras, installed by the targets that need them (not by make test).
 APT_INSTALL = DEBIAN_FRONTEND=noninteractive apt-get install -y -qq
-bench-deps:
-	@if [ ! -f /usr/include/kdl/chainiksolvervel_pinv.hpp ] || [ ! -f /usr/include/lapacke.h ]; then \
-	    echo "== installing liborocos-kdl-dev liblapacke-dev (apt-get)"; \
-	    apt-get update -qq && $(APT_INSTALL) liborocos-kdl-dev liblapacke-dev; fi
+# The headers are the targets: make installs the packages only when a header is missing, and as
+# order-only prerequisites of the binaries their dates never cause a relink.
+BENCH_HEADERS := /usr/include/kdl/chainiksolvervel_pinv.hpp /usr/include/lapacke.h
+$(BENCH_HEADERS) &:
+	@echo "== installing liborocos-kdl-dev liblapacke-dev (apt-get)"
+	apt-get update -qq && $(APT_INSTALL) liborocos-kdl-dev liblapacke-dev
+bench-deps: | $(BENCH_HEADERS)
 
 BENCH_CFLAGS := -std=c99 -O2 -Wall -Wextra -Werror -D_POSIX_C_SOURCE=200809L -Ifirmware/include -Isim
 $(BUILD)/bench/bench-f32: bench/bench.c sim/cycles.c $(BUILD)/f32/libfirmware.a
 	@mkdir -p $(@D)
 	$(CC) $(BENCH_CFLAGS) bench/bench.c sim/cycles.c $(BUILD)/f32/libfirmware.a -lm -o $@
-$(BUILD)/bench/bench-f64: bench/bench.c sim/cycles.c $(BUILD)/f64/libfirmware.a bench-deps
+$(BUILD)/bench/bench-f64: bench/bench.c sim/cycles.c $(BUILD)/f64/libfirmware.a | $(BENCH_HEADERS)
 	@mkdir -p $(@D)
 	$(CC) $(BENCH_CFLAGS) -DLSVD_REAL_DOUBLE -DWITH_LAPACKE bench/bench.c sim/cycles.c \
 	    $(BUILD)/f64/libfirmware.a -llapacke -lm -o $@
-$(BUILD)/bench/kdl-bench: bench/kdl_bench.cpp sim/cycles.c $(BUILD)/f64/libfirmware.a bench-deps
+$(BUILD)/bench/kdl-bench: bench/kdl_bench.cpp sim/cycles.c $(BUILD)/f64/libfirmware.a | $(BENCH_HEADERS)
 	@mkdir -p $(@D)
 	$(CXX) -std=c++17 -O2 -Wall -Wextra -DLSVD_REAL_DOUBLE -Ifirmware/include -Isim \
 	    -I/usr/include/eigen3 bench/kdl_bench.cpp -x c sim/cycles.c -x none \
@@ -204,7 +246,8 @@ host/lsvd/.built: $(FW_SRC) $(FW_HDR) host/lsvd/_build.py \
 	$(PY) host/lsvd/_build.py
 	touch $@
 
-build: firmware $(BUILD)/lsvd-sim $(BUILD)/lsvd-flops $(BUILD)/bench/bench-f32 ctest host/lsvd/.built
+# The C code, .venv and the Python binding: what the targets that run Python need.
+build: all host/lsvd/.built
 
 # The flop counts (firmware/tools/flops.cpp), written into docs/algorithm.md and README.md
 # (host/lsvd/flops.py); exit status 3, after writing, while a whole cycle is above its goal.
