@@ -57,11 +57,10 @@ def _written(lines: list[list[str]]) -> list[str]:
 
 
 def test_bare_make_builds_the_c_code_into_build_only(root):
-    dry_run = _make(root, "-n", "-B")
+    dry_run = _make(root, "-n", "-B").replace(str(root) + "/", "")
     for word in ("pip", "venv", "python", "host/lsvd"):
         assert word not in dry_run, f"`make` mentions {word}"
-    relative = dry_run.replace(str(root) + "/", "")
-    written = _written(_lines(relative))
+    written = _written(_lines(dry_run))
     outside = [p for p in written if not Path(os.path.normpath(p)).is_relative_to("build")]
     assert not outside, outside
     for product in (
