@@ -1,4 +1,7 @@
 # lsvd: `make run` and `make test` do all the set-up on a fresh machine (see README.md).
+# Bare `make` builds the C code into build/ and nothing else; the targets that run Python create
+# .venv and build the Python binding themselves, as their prerequisites. `make help` lists the
+# targets.
 SHELL := /bin/bash
 PYTHON ?= python3
 VENV := .venv
@@ -24,28 +27,67 @@ SIM_SRC := $(wildcard sim/*.c)
 SIM_HDR := $(wildcard sim/*.h)
 CFLAGS_SIM := $(WARN) -O2 -D_POSIX_C_SOURCE=200809L -Ifirmware/include -Isim
 
-# `make` alone builds; it never installs anything.
-all: build
+# `make` alone (all) builds the C code, into build/ only: the firmware libraries in both
+# precisions, the simulator, the flop counter, bench-f32 and the C tests. No virtual environment,
+# no pip, no Python binding; `make build` adds those (host/lsvd/.built), and every target that runs
+# Python depends on `build`, `venv` or host/lsvd/.built.
+all: firmware $(BUILD)/lsvd-sim $(BUILD)/lsvd-flops $(BUILD)/bench/bench-f32 ctest
 
 .PHONY: all build firmware venv test docs run flops clean lint format compare ctest paper bench bench-deps cross \
-        fuzz sanitize soak eds m4-deps m4-test vcan-deps vcan-test ab
+        fuzz sanitize soak eds m4-deps m4-test vcan-deps vcan-test ab help print-c-files
+
+# One line per target (README.md's "Targets" says more).
+help:
+	@printf '%s\n' \
+	  'make              (all) the C code into build/, nothing else: no .venv, no pip' \
+	  'make all          firmware, lsvd-sim, lsvd-flops, bench-f32, ctest' \
+	  'make build        all, .venv and the Python binding (host/lsvd/_kernel_*)' \
+	  'make firmware     the firmware libraries, build/f32 and build/f64' \
+	  'make ctest        the C tests with coverage, both precisions (build/cov)' \
+	  'make venv         .venv with the project installed editable, with its dev extras' \
+	  'make run          the main job: lsvd-sim + lsvd-host over CAN, the paper path for 8 s' \
+	  'make test         every test, C and Python' \
+	  'make lint         ruff and clang-format checks of every Python and C/C++ file' \
+	  'make format       ruff format and clang-format -i on the same files' \
+	  'make print-c-files  the C and C++ files that lint and format check' \
+	  'make docs         every block of the docs that a target writes, again' \
+	  'make flops        the flop counts, into docs/algorithm.md and README.md' \
+	  'make paper        the paper Section 3 and the Zebra-0 experiment' \
+	  'make compare      every method through every singularity (bench/compare)' \
+	  'make bench        every solver side by side (bench/)' \
+	  'make bench-deps   KDL and LAPACKE for make bench (apt-get, when missing)' \
+	  'make ab           the controller step against AB_BASE (build/ab)' \
+	  'make cross        the Cortex-M4F library and its checks (build/cortex-m4)' \
+	  'make m4-test      the firmware on an emulated Cortex-M4F (build/m4)' \
+	  'make m4-deps      the Arm compiler and QEMU for m4-test (apt-get, when missing)' \
+	  'make vcan-test    the CAN link on SocketCAN in a QEMU machine (build/vm)' \
+	  'make vcan-deps    QEMU, busybox and can-utils for vcan-test (apt-get, when missing)' \
+	  'make sanitize     ASan/UBSan builds under the C and end-to-end tests (build/sanitize)' \
+	  'make fuzz         the libFuzzer harnesses, FUZZ_SECONDS each (build/fuzz)' \
+	  'make soak         ten minutes of simulator and host: bounded memory and descriptors' \
+	  'make eds          firmware/lsvd.eds from the object dictionary' \
+	  'make clean        remove what the build made (not .venv)' \
+	  'make help         this list'
 
 # Optional extras, installed by the targets that need them (not by make test).
 APT_INSTALL = DEBIAN_FRONTEND=noninteractive apt-get install -y -qq
-bench-deps:
-	@if [ ! -f /usr/include/kdl/chainiksolvervel_pinv.hpp ] || [ ! -f /usr/include/lapacke.h ]; then \
-	    echo "== installing liborocos-kdl-dev liblapacke-dev (apt-get)"; \
-	    apt-get update -qq && $(APT_INSTALL) liborocos-kdl-dev liblapacke-dev; fi
+# The headers are the targets: make installs the packages only when a header is missing, and as
+# order-only prerequisites of the binaries their dates never cause a relink.
+BENCH_HEADERS := /usr/include/kdl/chainiksolvervel_pinv.hpp /usr/include/lapacke.h
+$(BENCH_HEADERS) &:
+	@echo "== installing liborocos-kdl-dev liblapacke-dev (apt-get)"
+	apt-get update -qq && $(APT_INSTALL) liborocos-kdl-dev liblapacke-dev
+bench-deps: | $(BENCH_HEADERS)
 
 BENCH_CFLAGS := -std=c99 -O2 -Wall -Wextra -Werror -D_POSIX_C_SOURCE=200809L -Ifirmware/include -Isim
 $(BUILD)/bench/bench-f32: bench/bench.c sim/cycles.c $(BUILD)/f32/libfirmware.a
 	@mkdir -p $(@D)
 	$(CC) $(BENCH_CFLAGS) bench/bench.c sim/cycles.c $(BUILD)/f32/libfirmware.a -lm -o $@
-$(BUILD)/bench/bench-f64: bench/bench.c sim/cycles.c $(BUILD)/f64/libfirmware.a bench-deps
+$(BUILD)/bench/bench-f64: bench/bench.c sim/cycles.c $(BUILD)/f64/libfirmware.a | $(BENCH_HEADERS)
 	@mkdir -p $(@D)
 	$(CC) $(BENCH_CFLAGS) -DLSVD_REAL_DOUBLE -DWITH_LAPACKE bench/bench.c sim/cycles.c \
 	    $(BUILD)/f64/libfirmware.a -llapacke -lm -o $@
-$(BUILD)/bench/kdl-bench: bench/kdl_bench.cpp sim/cycles.c $(BUILD)/f64/libfirmware.a bench-deps
+$(BUILD)/bench/kdl-bench: bench/kdl_bench.cpp sim/cycles.c $(BUILD)/f64/libfirmware.a | $(BENCH_HEADERS)
 	@mkdir -p $(@D)
 	$(CXX) -std=c++17 -O2 -Wall -Wextra -DLSVD_REAL_DOUBLE -Ifirmware/include -Isim \
 	    -I/usr/include/eigen3 bench/kdl_bench.cpp -x c sim/cycles.c -x none \
@@ -111,8 +153,8 @@ m4-test: venv host/lsvd/.built $(M4)/lsvd-m4.elf
 	$(PY) firmware/tools/m4/report.py $(M4) $(if $(DOCS),--docs,)
 
 # libFuzzer harnesses (clang, installed with apt-get when missing), FUZZ_SECONDS each. The seeds
-# in fuzz/corpus are read; what the fuzzer finds goes to build/fuzz/corpus (the first directory),
-# so a run leaves the checkout as it was.
+# in fuzz/corpus are read; what the fuzzer finds goes to build/fuzz/corpus (the first directory)
+# and a crashing input to build/fuzz/fuzz_NAME-crash-*, so a run leaves the checkout as it was.
 FUZZ_SECONDS ?= 20
 CLANG ?= clang
 FUZZ_FLAGS := -g -O1 -fsanitize=fuzzer,address,undefined -fno-sanitize-recover=all \
@@ -130,6 +172,7 @@ fuzz:
 	set -o pipefail; for h in codec controller socketcand node; do \
 	    echo "== fuzz_$$h for $(FUZZ_SECONDS) s"; \
 	    $(BUILD)/fuzz/fuzz_$$h -max_total_time=$(FUZZ_SECONDS) -max_len=512 -print_final_stats=1 \
+	        -artifact_prefix=$(BUILD)/fuzz/fuzz_$$h- \
 	        $(BUILD)/fuzz/corpus/$$h fuzz/corpus/$$h 2>&1 | grep -E "^(#[0-9]+ +DONE|stat::number_of_executed_units|==|SUMMARY)" \
 	        || exit 1; done
 
@@ -203,7 +246,8 @@ host/lsvd/.built: $(FW_SRC) $(FW_HDR) host/lsvd/_build.py \
 	$(PY) host/lsvd/_build.py
 	touch $@
 
-build: firmware $(BUILD)/lsvd-sim $(BUILD)/lsvd-flops $(BUILD)/bench/bench-f32 ctest host/lsvd/.built
+# The C code, .venv and the Python binding: what the targets that run Python need.
+build: all host/lsvd/.built
 
 # The flop counts (firmware/tools/flops.cpp), written into docs/algorithm.md and README.md
 # (host/lsvd/flops.py); exit status 3, after writing, while a whole cycle is above its goal.
@@ -225,19 +269,26 @@ docs: build
 	$(PY) -m lsvd.results
 	$(VENV)/bin/lsvd-run --sim $(BUILD)/lsvd-sim --out $(BUILD)/run --sync --docs > /dev/null
 
-# Every C and C++ source of the project, in the style of .clang-format.
-C_FORMAT := $(wildcard firmware/src/*.[ch] firmware/include/lsvd/*.h firmware/tools/*.[ch]pp \
-    firmware/tools/*.c firmware/tools/m4/*.c sim/*.[ch] tests/c/*.[ch] fuzz/*.c bench/*.c \
-    bench/*.cpp host/lsvd/_binding.c)
+# Every C and C++ file of the checkout, tracked or new, but for the ignored ones (the cffi sources
+# that host/lsvd/_build.py generates), in the style of .clang-format: the one list that `make lint`,
+# `make format` and tests/test_style.py (through print-c-files) use. Expanded only by the targets
+# that use it.
+C_FILES = $(sort $(wildcard $(shell git ls-files --cached --others --exclude-standard \
+    -- '*.c' '*.h' '*.cpp' '*.hpp')))
+print-c-files:
+	@printf '%s\n' $(C_FILES)
 
+# ruff finds every Python file of the repository itself, from pyproject.toml's [tool.ruff]
+# (excludes and cache there); tests/test_style.py runs the same commands.
 lint: venv
-	$(VENV)/bin/ruff check host tests bench
-	$(VENV)/bin/ruff format --check host tests bench
-	$(VENV)/bin/clang-format --dry-run --Werror $(C_FORMAT)
+	@[ -n "$(C_FILES)" ] || { echo "lint: git ls-files lists no C file (not a git checkout?)"; exit 1; }
+	$(VENV)/bin/ruff check
+	$(VENV)/bin/ruff format --check
+	$(VENV)/bin/clang-format --dry-run --Werror $(C_FILES)
 
 format: venv
-	$(VENV)/bin/ruff format host tests bench
-	$(VENV)/bin/clang-format -i $(C_FORMAT)
+	$(VENV)/bin/ruff format
+	$(VENV)/bin/clang-format -i $(C_FILES)
 
 # The main job: simulator (socketcand on a free loopback port) + lsvd-host streaming the paper's
 # path for 8 s in realtime. SOCKETCAN=vcan0 uses SocketCAN instead, where the kernel has it;
