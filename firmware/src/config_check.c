@@ -1,4 +1,5 @@
-/* config_check.c: the one validation of a controller configuration. See lsvd/controller.h. */
+/* config_check.c: the one validation of a controller configuration, and the rule of its default
+ * tool acceleration limits. See lsvd/controller.h. */
 #include <stddef.h>
 
 #include "lsvd/controller.h"
@@ -122,6 +123,11 @@ static int check_limit(real_t x, real_t low, real_t high, const lsvd_controller_
         tell(range, name, joint, x, low, high, false);
     }
     return rc;
+}
+
+LSVD_COLD real_t lsvd_tool_accel_default(real_t gain, real_t speed_max)
+{
+    return LSVD_R(0.5) * gain * speed_max;
 }
 
 LSVD_COLD int lsvd_controller_config_check(const lsvd_controller_config *config,

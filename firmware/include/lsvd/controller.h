@@ -283,6 +283,12 @@ typedef struct {
  * cleared). O(number of presets), stack only. */
 int lsvd_controller_config_init(lsvd_controller_config *config, const char *preset);
 
+/* The rule of the default tool acceleration limits: a_max = K v_max / 2 for tool_accel_max and
+ * alpha_max = K w_max / 2 for tool_angular_accel_max, with which the clipped feedback never
+ * overshoots a still target. gain: K, 1/s; speed_max: v_max or w_max (0: off, and so is the
+ * result). Returns gain speed_max / 2. O(1), no state. */
+real_t lsvd_tool_accel_default(real_t gain, real_t speed_max);
+
 /* A setting's accepted range, as lsvd_controller_config_check() reports the first one that
  * failed: the field's name, the joint (0..5) for a joint's limit (-1 otherwise), the value, and
  * low .. high
