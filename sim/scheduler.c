@@ -86,6 +86,145 @@ static void wait_for_slot(const sim_schedule *s, lsvd_controller *ctrl, sim_resu
     }
 }
 
+/* Waits for this cycle's turn: a stop request, the realtime grid or a SYNC. Returns false, with
+ * the reason, when the run ends instead. */
+static bool wait_turn(const sim_schedule *s, lsvd_controller *ctrl, sim_result *r,
+                      struct timespec *next_wake, double *last_wake, uint64_t cycle)
+{
+    if (s->stop != NULL && *s->stop) {
+        r->exit_reason = "stopped";
+        return false;
+    }
+    if (s->mode == SIM_CLOCK_REALTIME) {
+        wait_for_slot(s, ctrl, r, next_wake, last_wake, cycle);
+    } else if (s->mode == SIM_CLOCK_SYNC) {
+        if (s->sync_wait == NULL || !s->sync_wait(s->sync_ctx)) {
+            r->exit_reason = (s->stop != NULL && *s->stop) ? "stopped" : "sync_ended";
+            return false;
+        }
+    }
+    return true;
+}
+
+/* The timed call; one over the deadline is replayed (up to three times) from the controller's
+ * state before it: if a replay meets the deadline, the host (OS preemption, hypervisor steal)
+ * made the first one late. Returns the first call's cycles; *overran: no call met the deadline
+ * (or the first did not and wall_deadline is set). */
+static uint64_t call(const sim_schedule *s, lsvd_controller *ctrl, sim_result *r, uint64_t cycle,
+                     uint64_t deadline_cycles, real_t angle[6], real_t next[6], real_t force[6],
+                     int *code, bool *overran)
+{
+    const lsvd_controller snapshot = *ctrl;
+    const uint64_t exec = timed_call(s, cycle, deadline_cycles, true, angle, next, force, code);
+    int attempt;
+    *overran = exec > deadline_cycles;
+    if (!*overran || s->wall_deadline) {
+        return exec;
+    }
+    for (attempt = 0; attempt < 3; ++attempt) {
+        *ctrl = snapshot;
+        if (timed_call(s, cycle, deadline_cycles, false, angle, next, force, code) <=
+            deadline_cycles) {
+            r->preempted_calls += 1;
+            *overran = false;
+            break;
+        }
+    }
+    return exec;
+}
+
+/* The manufacturer's loop on an overrun: abort, leave the robot stopped where it is. */
+static void abort_run(const sim_schedule *s, const lsvd_controller *ctrl, sim_plant *plant,
+                      sim_result *r, uint64_t cycle, const real_t angle[6], const real_t force[6],
+                      uint64_t exec, double exec_us)
+{
+    const double t = (double)cycle * (1.0 / s->rate_hz);
+    r->aborted = true;
+    r->abort_cycle = (int64_t)cycle;
+    r->abort_time = t;
+    r->abort_exec_cycles = exec;
+    r->exit_reason = "deadline_overrun";
+    plant_stop(plant);
+    if (s->log != NULL) {
+        csvlog_row(s->log, (uint32_t)cycle, t, angle, &ctrl->status, (double)force[2],
+                   exec_us * 1e3, exec, SIM_STATUS_OVERRUN);
+    }
+    if (s->after_call != NULL) {
+        s->after_call(s->hook_ctx, ctrl, angle, SIM_STATUS_OVERRUN, exec_us);
+    }
+}
+
+static double norm3(const real_t v[3])
+{
+    return sqrt((double)v[0] * (double)v[0] + (double)v[1] * (double)v[1] +
+                (double)v[2] * (double)v[2]);
+}
+
+/* What a completed call did: its step, the tool's speeds, its fault or the errors tracked. */
+static void record(sim_result *r, const lsvd_controller_status *status, const real_t angle[6],
+                   const real_t next[6], int code)
+{
+    const double v = norm3(&status->twist[0]);
+    const double w = norm3(&status->twist[3]);
+    int i;
+    for (i = 0; i < 6; ++i) {
+        const double step = fabs((double)next[i] - (double)angle[i]);
+        r->step_max_seen = step > r->step_max_seen ? step : r->step_max_seen;
+    }
+    r->tool_speed_max_seen = v > r->tool_speed_max_seen ? v : r->tool_speed_max_seen;
+    r->tool_angular_speed_max_seen =
+        w > r->tool_angular_speed_max_seen ? w : r->tool_angular_speed_max_seen;
+    if (code > 0 && code < LSVD_CTRL_FAULT_COUNT) {
+        r->faults[code] += 1;
+    }
+    if (code == LSVD_CTRL_OK) {
+        const double pe = (double)status->pos_err;
+        const double oe = (double)status->ori_err;
+        r->regions_seen = (uint8_t)(r->regions_seen | (1u << (status->regions & 7)));
+        r->pos_err_max = pe > r->pos_err_max ? pe : r->pos_err_max;
+        r->ori_err_max = oe > r->ori_err_max ? oe : r->ori_err_max;
+        r->pos_err_final = pe;
+        r->ori_err_final = oe;
+        if (status->limited != 0u) {
+            r->limited_cycles += 1;
+        }
+        if (status->scale < LSVD_R(1.0)) {
+            r->scaled_cycles += 1;
+            r->halted_cycles += status->scale <= LSVD_R(0.0) ? 1u : 0u;
+        }
+    }
+}
+
+/* After an abort the robot stays stopped; the log shows what the plant does without commands. */
+static void log_after_abort(const sim_schedule *s, const lsvd_controller *ctrl, sim_plant *plant,
+                            const sim_result *r)
+{
+    const double dt = 1.0 / s->rate_hz;
+    uint32_t k;
+    for (k = 0; k < s->post_abort_cycles; ++k) {
+        real_t angle[6];
+        real_t force[6];
+        const uint64_t c = (uint64_t)r->abort_cycle + 1u + k;
+        plant_advance(plant, dt);
+        plant_sample(plant, angle, force);
+        if (s->log != NULL) {
+            csvlog_row(s->log, (uint32_t)c, (double)c * dt, angle, &ctrl->status, (double)force[2],
+                       0.0, 0u, SIM_STATUS_NOT_CALLED);
+        }
+    }
+}
+
+static void start_result(sim_result *r)
+{
+    memset(r, 0, sizeof *r);
+    stats_init(&r->exec);
+    stats_init(&r->period);
+    stats_init(&r->period_err);
+    r->abort_cycle = -1;
+    r->exit_reason = "completed";
+    r->counter_hz = cycles_calibrate();
+}
+
 int sim_run(const sim_schedule *s, lsvd_controller *ctrl, sim_plant *plant, sim_result *r)
 {
     const double dt = 1.0 / s->rate_hz;
@@ -94,13 +233,7 @@ int sim_run(const sim_schedule *s, lsvd_controller *ctrl, sim_plant *plant, sim_
     struct timespec next_wake;
     double last_wake = 0.0;
     double progress_at;
-    memset(r, 0, sizeof *r);
-    stats_init(&r->exec);
-    stats_init(&r->period);
-    stats_init(&r->period_err);
-    r->abort_cycle = -1;
-    r->exit_reason = "completed";
-    r->counter_hz = cycles_calibrate();
+    start_result(r);
     deadline_cycles = (uint64_t)(s->deadline_us * 1e-6 * r->counter_hz);
     clock_gettime(CLOCK_MONOTONIC, &next_wake);
     progress_at = monotonic_seconds() + 1.0;
@@ -111,104 +244,27 @@ int sim_run(const sim_schedule *s, lsvd_controller *ctrl, sim_plant *plant, sim_
         real_t next[6];
         uint64_t exec;
         double exec_us;
-        lsvd_controller snapshot;
-        bool replay_failed = false;
+        bool overran;
         int code;
-        int i;
-        if (s->stop != NULL && *s->stop) {
-            r->exit_reason = "stopped";
+        if (!wait_turn(s, ctrl, r, &next_wake, &last_wake, cycle)) {
             break;
         }
-        if (s->mode == SIM_CLOCK_REALTIME) {
-            wait_for_slot(s, ctrl, r, &next_wake, &last_wake, cycle);
-        } else if (s->mode == SIM_CLOCK_SYNC) {
-            if (s->sync_wait == NULL || !s->sync_wait(s->sync_ctx)) {
-                r->exit_reason = (s->stop != NULL && *s->stop) ? "stopped" : "sync_ended";
-                break;
-            }
-        }
-
         plant_sample(plant, angle, force);
         if (s->before_call != NULL) {
             s->before_call(s->hook_ctx, ctrl, (uint32_t)cycle);
         }
-        snapshot = *ctrl;
-        exec = timed_call(s, cycle, deadline_cycles, true, angle, next, force, &code);
-        if (exec > deadline_cycles && !s->wall_deadline) {
-            /* Replay the call from the controller's state before it: if a replay meets the
-             * deadline, the host (OS preemption, hypervisor steal) made the first one late. */
-            int attempt;
-            for (attempt = 0; attempt < 3; ++attempt) {
-                uint64_t again;
-                *ctrl = snapshot;
-                again = timed_call(s, cycle, deadline_cycles, false, angle, next, force, &code);
-                if (again <= deadline_cycles) {
-                    r->preempted_calls += 1;
-                    break;
-                }
-            }
-            if (attempt == 3) {
-                replay_failed = true;
-            }
-        }
+        exec = call(s, ctrl, r, cycle, deadline_cycles, angle, next, force, &code, &overran);
         exec_us = 1e6 * (double)exec / r->counter_hz;
         stats_add(&r->exec, exec_us);
         r->cycles += 1;
         r->exec_cycles_max = exec > r->exec_cycles_max ? exec : r->exec_cycles_max;
-
-        if (exec > deadline_cycles && (s->wall_deadline || replay_failed)) {
-            /* the manufacturer's loop: abort, leave the robot stopped where it is */
-            r->aborted = true;
-            r->abort_cycle = (int64_t)cycle;
-            r->abort_time = (double)cycle * dt;
-            r->abort_exec_cycles = exec;
-            r->exit_reason = "deadline_overrun";
-            plant_stop(plant);
-            if (s->log != NULL) {
-                csvlog_row(s->log, (uint32_t)cycle, (double)cycle * dt, angle, &ctrl->status,
-                           (double)force[2], exec_us * 1e3, exec, SIM_STATUS_OVERRUN);
-            }
-            if (s->after_call != NULL) {
-                s->after_call(s->hook_ctx, ctrl, angle, SIM_STATUS_OVERRUN, exec_us);
-            }
+        if (overran) {
+            abort_run(s, ctrl, plant, r, cycle, angle, force, exec, exec_us);
             break;
         }
 
         plant_command(plant, next);
-        for (i = 0; i < 6; ++i) {
-            const double step = fabs((double)next[i] - (double)angle[i]);
-            r->step_max_seen = step > r->step_max_seen ? step : r->step_max_seen;
-        }
-        {
-            const double v = sqrt((double)ctrl->status.twist[0] * (double)ctrl->status.twist[0] +
-                                  (double)ctrl->status.twist[1] * (double)ctrl->status.twist[1] +
-                                  (double)ctrl->status.twist[2] * (double)ctrl->status.twist[2]);
-            const double w = sqrt((double)ctrl->status.twist[3] * (double)ctrl->status.twist[3] +
-                                  (double)ctrl->status.twist[4] * (double)ctrl->status.twist[4] +
-                                  (double)ctrl->status.twist[5] * (double)ctrl->status.twist[5]);
-            r->tool_speed_max_seen = v > r->tool_speed_max_seen ? v : r->tool_speed_max_seen;
-            r->tool_angular_speed_max_seen =
-                w > r->tool_angular_speed_max_seen ? w : r->tool_angular_speed_max_seen;
-        }
-        if (code > 0 && code < LSVD_CTRL_FAULT_COUNT) {
-            r->faults[code] += 1;
-        }
-        if (code == LSVD_CTRL_OK) {
-            const double pe = (double)ctrl->status.pos_err;
-            const double oe = (double)ctrl->status.ori_err;
-            r->regions_seen = (uint8_t)(r->regions_seen | (1u << (ctrl->status.regions & 7)));
-            r->pos_err_max = pe > r->pos_err_max ? pe : r->pos_err_max;
-            r->ori_err_max = oe > r->ori_err_max ? oe : r->ori_err_max;
-            r->pos_err_final = pe;
-            r->ori_err_final = oe;
-            if (ctrl->status.limited != 0u) {
-                r->limited_cycles += 1;
-            }
-            if (ctrl->status.scale < LSVD_R(1.0)) {
-                r->scaled_cycles += 1;
-                r->halted_cycles += ctrl->status.scale <= LSVD_R(0.0) ? 1u : 0u;
-            }
-        }
+        record(r, &ctrl->status, angle, next, code);
         if (s->log != NULL) {
             csvlog_row(s->log, (uint32_t)cycle, (double)cycle * dt, angle, &ctrl->status,
                        (double)force[2], exec_us * 1e3, exec, code);
@@ -228,21 +284,8 @@ int sim_run(const sim_schedule *s, lsvd_controller *ctrl, sim_plant *plant, sim_
     if (s->progress) {
         fprintf(stderr, "\n");
     }
-
     if (r->aborted) {
-        /* the robot stays stopped; log what the plant does without commands */
-        uint32_t k;
-        for (k = 0; k < s->post_abort_cycles; ++k) {
-            real_t angle[6];
-            real_t force[6];
-            const uint64_t c = (uint64_t)r->abort_cycle + 1u + k;
-            plant_advance(plant, dt);
-            plant_sample(plant, angle, force);
-            if (s->log != NULL) {
-                csvlog_row(s->log, (uint32_t)c, (double)c * dt, angle, &ctrl->status,
-                           (double)force[2], 0.0, 0u, SIM_STATUS_NOT_CALLED);
-            }
-        }
+        log_after_abort(s, ctrl, plant, r);
     }
     memcpy(r->final_q, plant->q, sizeof r->final_q);
     return 0;
