@@ -9,13 +9,15 @@
 
 #define MAX_OPTIONS 64
 
-void options_usage(FILE *out, const sim_option *opts, int n)
+void options_usage(FILE *out, const sim_option *opts, int n, const char *const *texts)
 {
     int i;
     for (i = 0; i < n; ++i) {
         char head[64];
-        const char *p = opts[i].help;
+        char help[640];
+        const char *p = help;
         int width;
+        snprintf(help, sizeof help, opts[i].help, texts[opts[i].shows[0]], texts[opts[i].shows[1]]);
         if (opts[i].section != NULL) {
             fprintf(out, "%s:\n", opts[i].section);
         }
@@ -47,17 +49,17 @@ static int fail(const char *prog, const char *name, const char *value, const cha
     return -1;
 }
 
-static int parse_value(const char *prog, const sim_option *o, const char *arg)
+static int parse_value(const char *prog, const sim_option *o, void *value, const char *arg)
 {
     char why[160];
     char *end = NULL;
     double v;
     if (o->kind == OPT_STRING) {
-        *(const char **)o->value = arg;
+        *(const char **)value = arg;
         return 0;
     }
     if (o->kind == OPT_LIST) {
-        const char **list = (const char **)o->value;
+        const char **list = (const char **)value;
         int k = 0;
         while (k < (int)o->max && list[k] != NULL) {
             ++k;
@@ -83,14 +85,15 @@ static int parse_value(const char *prog, const sim_option *o, const char *arg)
         return fail(prog, o->name, arg, why);
     }
     if (o->kind == OPT_COUNT) {
-        *(long long *)o->value = (long long)v;
+        *(long long *)value = (long long)v;
     } else {
-        *(double *)o->value = v;
+        *(double *)value = v;
     }
     return 0;
 }
 
-int options_parse(const char *prog, const sim_option *opts, int n, int argc, char **argv)
+int options_parse(const char *prog, const sim_option *opts, int n, void *base, int argc,
+                  char **argv)
 {
     struct option table[MAX_OPTIONS + 2];
     int i;
@@ -124,9 +127,10 @@ int options_parse(const char *prog, const sim_option *opts, int n, int argc, cha
         }
         {
             const sim_option *o = &opts[opt - 256];
+            void *value = (char *)base + o->offset;
             if (o->kind == OPT_FLAG) {
-                *(int *)o->value = 1;
-            } else if (parse_value(prog, o, optarg) != 0) {
+                *(int *)value = 1;
+            } else if (parse_value(prog, o, value, optarg) != 0) {
                 return -1;
             }
         }

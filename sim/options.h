@@ -6,12 +6,14 @@
  * to `max` times, into a NULL-terminated array of max + 1), a number (a finite double within
  * [min, max], or (min, max] with min_open) or a count (an integer within [min, max]). Values are
  * parsed strictly: "12abc", "nan", "1e400" and out-of-range values are refused with a message
- * that names the option, the value and the range.
+ * that names the option, the value and the range. Each value goes to its offset in the struct
+ * options_parse() is given.
  */
 #ifndef SIM_OPTIONS_H
 #define SIM_OPTIONS_H
 
 #include <stdbool.h>
+#include <stddef.h>
 #include <stdio.h>
 
 typedef enum { OPT_FLAG, OPT_STRING, OPT_LIST, OPT_NUMBER, OPT_COUNT } opt_kind;
@@ -21,18 +23,21 @@ typedef struct {
     const char *name;    /* the long name, without "--" */
     const char *arg;     /* the value's name in the usage text (NULL for a flag) */
     opt_kind kind;
-    void *value;      /* int * (flag), const char ** (string), const char *[max + 1]
-                            (list), double * (number), long long * (count) */
-    double min, max;  /* range of a number or count */
-    bool min_open;    /* a number must be > min */
-    const char *help; /* '\n' continues on the next line */
+    size_t offset;          /* of its value in the struct: int (flag), const char * (string),
+                               const char *[max + 1] (list), double (number), long long (count) */
+    double min, max;        /* range of a number or count */
+    bool min_open;          /* a number must be > min */
+    unsigned char shows[2]; /* the texts of its help's %s: indices into options_usage's texts */
+    const char *help;       /* a printf format ("%%" for a '%'); '\n' continues on the next line */
 } sim_option;
 
-/* Print the options' part of the usage text. */
-void options_usage(FILE *out, const sim_option *opts, int n);
+/* Print the options' part of the usage text, with texts[opts[i].shows[k]] for the k-th %s of
+ * opts[i].help (the stated defaults). */
+void options_usage(FILE *out, const sim_option *opts, int n, const char *const *texts);
 
-/* Parse argv. Returns 0, 1 when --help was given (the caller prints the usage), or -1 after
- * printing "PROG: what was wrong" on stderr. */
-int options_parse(const char *prog, const sim_option *opts, int n, int argc, char **argv);
+/* Parse argv into the struct at base. Returns 0, 1 when --help was given (the caller prints the
+ * usage), or -1 after printing "PROG: what was wrong" on stderr. */
+int options_parse(const char *prog, const sim_option *opts, int n, void *base, int argc,
+                  char **argv);
 
 #endif

@@ -1,6 +1,8 @@
 /*
- * settings.h: everything the simulator's command line sets (main.c parses it; summary.c reports
- * it). A NAN number means "the preset's default".
+ * settings.h: everything the simulator's command line sets (cli.c parses it; summary.c reports
+ * it). A setting of the controller not given is a NAN number, a negative count or a NULL string:
+ * the firmware's default (lsvd_controller_config_init, lsvd_node_identity_init) then holds, and
+ * configure() writes the ones in force into method, rate and scenario.
  */
 #ifndef SIM_SETTINGS_H
 #define SIM_SETTINGS_H

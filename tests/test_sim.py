@@ -3,10 +3,11 @@
 from __future__ import annotations
 
 import math
+import re
 
 import numpy as np
 import pytest
-from lsvd import Robot, kernel
+from lsvd import Robot, eds, kernel
 from lsvd.controller import PAPER_Q0_DEG, Controller, closed_loop
 from simrun import log_rows, read_log, sim
 
@@ -348,6 +349,64 @@ def test_bad_arguments_are_reported(args, message):
 def test_help():
     r = sim("--help")
     assert r.code == 0 and "--inject-overrun-at" in r.stdout and "exit status" in r.stdout
+
+
+def _option_helps(text: str) -> dict[str, str]:
+    """Each option's help in the usage text, its continuation lines joined."""
+    helps: dict[str, str] = {}
+    name = None
+    for line in text.splitlines():
+        m = re.match(r"  (--[a-z0-9-]+)(?: \S+)?\s*(.*)$", line)
+        if m:
+            name = m.group(1)
+            helps[name] = m.group(2)
+        elif name is not None and line.startswith(" " * 27):
+            helps[name] += " " + line.strip()
+        else:
+            name = None
+    return helps
+
+
+def test_the_help_states_the_firmware_defaults():
+    """The defaults --help states are the firmware's (lsvd_controller_config_init for irb2000,
+    lsvd_node_identity_init), as its object dictionary reports them through the binding."""
+    od = {(e.index, e.sub): e.default for e in eds.entries()}
+
+    def real(index: int, sub: int) -> float:
+        return float(np.frombuffer(od[(index, sub)], "<f4")[0])
+
+    def setting(sub: int) -> float:
+        return real(0x2100, sub)
+
+    method = {v: k for k, v in kernel.METHODS.items()}[od[(0x2100, 1)][0]]
+    timeout = int.from_bytes(od[(0x2100, 4)], "little")
+    heartbeat = int.from_bytes(od[(0x1017, 0)], "little")
+    assert setting(7) == 0.0  # irb2000: no step limit
+    stated = {
+        "--robot": "the robot preset (irb2000)",  # the preset whose defaults the dictionary has
+        "--method": f"the inverse ({method}):",
+        "--eps": f"singular-region bound ({setting(2):g})",
+        "--gain": f"K = k I ({setting(3):g})",
+        "--target-timeout": f"target ({timeout}; at most",
+        "--target-jump-max": f"measured tool ({setting(5):g}; 0: off)",
+        "--target-turn-max-deg": f"measured tool ({math.degrees(setting(6)):.3g}; 0: off)",
+        "--step-max-deg": "else off)",
+        "--tool-speed-max": f"m/s ({setting(8):g}; zebra0",
+        "--tool-angular-speed-max": f"rad/s ({setting(9):g}; 0: off)",
+        "--wdls-lambda": f"lambda ({setting(12):g});",
+        "--servo-lower": f"scaling starts ({setting(13):g})",
+        "--servo-hard-stop": f"it halts ({setting(14):g})",
+        "--servo-leaving": f"approaching one ({setting(15):g})",
+        "--wdls-eps": f"wdls: {setting(16):g} (default)",
+        "--svf-eps": f"below E ({setting(17):g})",
+        "--svf-lambda-max": f"L^2 ({setting(18):g})",
+        "--joint-accel-max": f"speed limits over {real(0x2101, 1) / real(0x2102, 1):.3g} s",
+        "--joint-jerk-max": f"limits over {real(0x2102, 1) / real(0x2103, 1):.3g} s",
+        "--heartbeat-ms": f"0x1017 ({heartbeat}; 0: none)",
+    }
+    helps = _option_helps(sim("--help").stdout)
+    for option, text in stated.items():
+        assert text in helps[option], (option, helps[option])
 
 
 def test_stream_scenario_without_targets_holds():

@@ -1,0 +1,376 @@
+/* cli.c: see cli.h. */
+#include "cli.h"
+
+#include <float.h>
+#include <math.h>
+#include <stdio.h>
+#include <string.h>
+
+#include "lsvd/node.h"
+#include "lsvd/path.h"
+#include "lsvd/robot.h"
+#include "options.h"
+#include "socketcand.h"
+
+#define PI  3.14159265358979323846
+#define DEG (PI / 180.0)
+
+const char *const cli_methods[LSVD_CTRL_METHOD_COUNT] = {
+    "lsvd", "lsvd-elbow-restricted", "dlsi", "pinv", "wdls", "servo", "svf"};
+const char *const cli_clocks[3] = {"realtime", "fast", "sync"};
+const char *const cli_scenarios[4] = {"paper", "zebra", "stream", "line"};
+const char *const cli_deadline_clocks[2] = {"replay", "wall"};
+
+/* The simulator's own defaults; what is not set here is the firmware's (settings.h). */
+static const settings sim_defaults = {
+    .robot = "irb2000",
+    .clock = "fast",
+    .deadline_clock = "replay",
+    .duration = 8.0,
+    .rate = NAN,
+    .deadline = 1500.0,
+    .eps = NAN,
+    .gain = NAN,
+    .step_deg = NAN,
+    .contact_z = NAN,
+    .contact_k = 10000.0,
+    .target_jump = NAN,
+    .target_turn_deg = NAN,
+    .tool_speed = NAN,
+    .tool_angular_speed = NAN,
+    .tool_accel = NAN,
+    .tool_angular_accel = NAN,
+    .client_rate = SOCKETCAND_CLIENT_RATE,
+    .wdls_lambda = NAN,
+    .servo_lower = NAN,
+    .servo_hard_stop = NAN,
+    .servo_leaving = NAN,
+    .path_omega = NAN,
+    .wdls_eps = NAN,
+    .svf_eps = NAN,
+    .svf_lambda_max = NAN,
+    .inject = -1,
+    .inject_preempt = -1,
+    .node_id = 1,
+    .max_clients = 8,
+    .target_timeout = -1,
+    .stall_max = 70,
+    .heartbeat_ms = -1,
+    .progress = -1,
+};
+
+/* The defaults the usage text states (sim_option.shows), each formatted by default_texts(). */
+enum {
+    D_NONE,
+    D_ROBOT,
+    D_METHOD,
+    D_WDLS_LAMBDA,
+    D_WDLS_EPS,
+    D_SVF_EPS,
+    D_SVF_LAMBDA_MAX,
+    D_SERVO_LOWER,
+    D_SERVO_HARD_STOP,
+    D_SERVO_LEAVING,
+    D_PAPER_VELOCITY,
+    D_PAPER_OMEGA,
+    D_PI_OVER_OMEGA,
+    D_TARGET_TIMEOUT,
+    D_TARGET_JUMP,
+    D_TARGET_TURN_DEG,
+    D_TOOL_SPEED,
+    D_ZEBRA_TOOL_SPEED,
+    D_TOOL_ANGULAR_SPEED,
+    D_EPS,
+    D_GAIN,
+    D_ACCEL_TIME,
+    D_JERK_TIME,
+    D_STEP_DEG,
+    D_ZEBRA_STEP_DEG,
+    D_HOME_DEG,
+    D_NODE_ID,
+    D_HEARTBEAT,
+    D_MAX_CLIENTS,
+    D_CLIENT_RATE,
+    D_CLOCK,
+    D_DURATION,
+    D_RATE,
+    D_DEADLINE,
+    D_STALL_MAX,
+    D_STALL_SECONDS,
+    D_DEADLINE_CLOCK,
+    D_CONTACT_K,
+    D_COUNT
+};
+
+#define TEXT_LEN 96 /* room for six numbers */
+
+#define AT(field)   offsetof(settings, field)
+#define SHOW(a)     {a, D_NONE}
+#define SHOWS(a, b) {a, b}
+#define PLAIN       {D_NONE, D_NONE}
+#define ANY         -FLT_MAX, FLT_MAX, false /* a controller setting: the firmware checks its range */
+#define NO_RANGE    0, 0, false
+
+static const sim_option options[] = {
+    {"robot and controller", "robot", "NAME", OPT_STRING, AT(robot), NO_RANGE, SHOW(D_ROBOT),
+     "the robot preset (%s)"},
+    {NULL, "method", "NAME", OPT_STRING, AT(method), NO_RANGE, SHOW(D_METHOD),
+     "the inverse (%s): lsvd, lsvd-elbow-restricted, dlsi, pinv,\nwdls (damped least squares), "
+     "servo (pseudo-inverse scaled by\nthe condition number, MoveIt Servo's singularity "
+     "handling),\nsvf (singular-value filtering: sigma_min alone damped)"},
+    {NULL, "wdls-lambda", "L", OPT_NUMBER, AT(wdls_lambda), ANY, SHOW(D_WDLS_LAMBDA),
+     "wdls: the damping factor lambda (%s); with --wdls-eps,\nthe largest one"},
+    {NULL, "wdls-eps", "E", OPT_NUMBER, AT(wdls_eps), ANY, SHOW(D_WDLS_EPS),
+     "wdls: %s (default) damps every singular value by lambda;\nE > 0, KDL's "
+     "ChainIkSolverVel_wdls: those below E by\nlambda sqrt(1 - (sigma_min/E)^2), the "
+     "others exact"},
+    {NULL, "svf-eps", "E", OPT_NUMBER, AT(svf_eps), ANY, SHOW(D_SVF_EPS),
+     "svf: damp sigma_min when below E (%s)"},
+    {NULL, "svf-lambda-max", "L", OPT_NUMBER, AT(svf_lambda_max), ANY, SHOW(D_SVF_LAMBDA_MAX),
+     "svf: the damping at sigma_min = 0; lambda^2 =\n(1 - (sigma_min/E)^2) L^2 (%s)"},
+    {NULL, "servo-lower", "K", OPT_NUMBER, AT(servo_lower), ANY, SHOW(D_SERVO_LOWER),
+     "servo: condition number where scaling starts (%s)"},
+    {NULL, "servo-hard-stop", "K", OPT_NUMBER, AT(servo_hard_stop), ANY, SHOW(D_SERVO_HARD_STOP),
+     "servo: condition number where it halts (%s)"},
+    {NULL, "servo-leaving", "M", OPT_NUMBER, AT(servo_leaving), ANY, SHOW(D_SERVO_LEAVING),
+     "servo: the leaving ramp's length over the approaching one (%s)"},
+    {NULL, "scenario", "NAME", OPT_STRING, AT(scenario), NO_RANGE, PLAIN,
+     "paper (default; zebra for zebra0; stream with --can): the\n"
+     "paper's Section 3 path; zebra: the Zebra-0 path; line: the\n"
+     "line of --path-velocity and --path-omega; stream: targets\n"
+     "from the CAN link (without one the robot holds)"},
+    {NULL, "path-velocity", "VX,VY,VZ", OPT_STRING, AT(path_velocity), NO_RANGE,
+     SHOWS(D_PAPER_VELOCITY, D_PI_OVER_OMEGA),
+     "line: p(t) = p0 + v sin(omega t) / omega, v in m/s, orientation\nheld (the paper's "
+     "path is %s with omega pi/%s)"},
+    {NULL, "path-omega", "W", OPT_NUMBER, AT(path_omega), 0, 1e3, true,
+     SHOWS(D_PAPER_OMEGA, D_PI_OVER_OMEGA),
+     "line: omega, rad/s (%s: out and back in %s s); up to\npi --rate-hz, a period of two "
+     "samples"},
+    {NULL, "path-from-rest", NULL, OPT_FLAG, AT(path_from_rest), NO_RANGE, PLAIN,
+     "line: start at rest, p0 + v (1 - cos(omega t)) / omega"},
+    {NULL, "target-timeout", "N", OPT_COUNT, AT(target_timeout), 0, 1e9, false,
+     SHOW(D_TARGET_TIMEOUT),
+     "stream: stop under control after N cycles without a new\ntarget (%s; at most 0.1 s of "
+     "cycles)"},
+    {NULL, "target-jump-max", "M", OPT_NUMBER, AT(target_jump), ANY, SHOW(D_TARGET_JUMP),
+     "stream: refuse a target more than M metres from the\nmeasured tool (%s; 0: off)"},
+    {NULL, "target-turn-max-deg", "D", OPT_NUMBER, AT(target_turn_deg), ANY,
+     SHOW(D_TARGET_TURN_DEG),
+     "stream: refuse a target turned more than D degrees from\nthe measured tool (%s; 0: off)"},
+    {NULL, "tool-speed-max", "V", OPT_NUMBER, AT(tool_speed), ANY,
+     SHOWS(D_TOOL_SPEED, D_ZEBRA_TOOL_SPEED),
+     "largest commanded tool speed, m/s (%s; zebra0 %s; 0: off)"},
+    {NULL, "tool-angular-speed-max", "W", OPT_NUMBER, AT(tool_angular_speed), ANY,
+     SHOW(D_TOOL_ANGULAR_SPEED), "largest commanded tool angular speed, rad/s (%s; 0: off)"},
+    {NULL, "tool-accel-max", "A", OPT_NUMBER, AT(tool_accel), ANY, PLAIN,
+     "largest change of the commanded tool velocity, m/s^2\n(K v_max / 2; 0: off)"},
+    {NULL, "tool-angular-accel-max", "A", OPT_NUMBER, AT(tool_angular_accel), ANY, PLAIN,
+     "the same for the angular velocity, rad/s^2 (K w_max / 2)"},
+    {NULL, "eps", "E", OPT_NUMBER, AT(eps), ANY, SHOW(D_EPS), "singular-region bound (%s)"},
+    {NULL, "gain", "K", OPT_NUMBER, AT(gain), ANY, SHOW(D_GAIN), "feedback gain, K = k I (%s)"},
+    {NULL, "joint-speed-max", "V[,V2..V6]", OPT_STRING, AT(joint_speed), NO_RANGE, PLAIN,
+     "joint speed limits, rad/s (m/s): one for all or six, at most\nthe preset's (its "
+     "default; the ranges of every setting are\nthe firmware's, lsvd_controller_config_check)"},
+    {NULL, "joint-accel-max", "A[,A2..A6]", OPT_STRING, AT(joint_accel), NO_RANGE,
+     SHOW(D_ACCEL_TIME),
+     "joint acceleration limits, rad/s^2 (m/s^2): one or six, at\nmost the preset's (its "
+     "default: its speed limits over %s s)"},
+    {NULL, "joint-jerk-max", "J[,J2..J6]", OPT_STRING, AT(joint_jerk), NO_RANGE, SHOW(D_JERK_TIME),
+     "joint jerk limits, rad/s^3 (m/s^3): one or six, at most the\npreset's (its default: "
+     "the acceleration limits over %s s)"},
+    {NULL, "step-max-deg", "D", OPT_NUMBER, AT(step_deg), ANY, SHOWS(D_ZEBRA_STEP_DEG, D_STEP_DEG),
+     "per-step joint limit in degrees (%s for zebra0, else %s)"},
+    {NULL, "q0-deg", "A,B,C,D,E,F", OPT_STRING, AT(q0), NO_RANGE, SHOW(D_HOME_DEG),
+     "initial joint angles in degrees (metres for a prismatic\njoint); default: the "
+     "paper's (%s) for the\nskeletons, a regular pose for the others"},
+    {"CAN (CANopen node, firmware/lsvd.dbc)", "can", "TRANSPORT", OPT_LIST, AT(can), 0,
+     BUS_MAX_TRANSPORTS, false, PLAIN,
+     "socketcand:HOST:PORT[:BUS] serves socketcand on HOST:PORT\n(PORT 0: any free port, "
+     "printed on stderr) for python-can's\nsocketcand interface; BUS is the bus name "
+     "(vcan0).\nsocketcan:IFNAME: a SocketCAN interface (vcan0, can0).\nGiven twice: "
+     "both transports serve the same bus"},
+    {NULL, "node-id", "N", OPT_COUNT, AT(node_id), 1, 127, false, SHOW(D_NODE_ID),
+     "CANopen node id (%s)"},
+    {NULL, "heartbeat-ms", "MS", OPT_COUNT, AT(heartbeat_ms), 0, 65535, false, SHOW(D_HEARTBEAT),
+     "heartbeat period, the power-on value of 0x1017 (%s; 0: none)"},
+    {NULL, "max-clients", "N", OPT_COUNT, AT(max_clients), 1, SOCKETCAND_MAX_CLIENTS, false,
+     SHOW(D_MAX_CLIENTS), "socketcand clients at most (%s; more are refused)"},
+    {NULL, "client-rate", "F", OPT_NUMBER, AT(client_rate), 0, 1e6, true, SHOW(D_CLIENT_RATE),
+     "frames per second one socketcand client may send\n(%s; a faster one is slowed down)"},
+    {NULL, "sync-timeout", "S", OPT_NUMBER, AT(sync_timeout), 0, 1e6, false, PLAIN,
+     "sync mode: end after S seconds without a SYNC (0: never)"},
+    {"loop", "clock", "MODE", OPT_STRING, AT(clock), NO_RANGE, SHOW(D_CLOCK),
+     "the loop's clock (%s): fast, realtime, sync (one cycle per\nSYNC: a CAN SYNC with --can, "
+     "else a line on stdin)"},
+    {NULL, "duration", "SECONDS", OPT_NUMBER, AT(duration), 0, 1e9, false, SHOW(D_DURATION),
+     "simulated time (%s; 0: until SIGINT/SIGTERM)"},
+    {NULL, "rate-hz", "HZ", OPT_NUMBER, AT(rate), 0, 1e5, true, SHOW(D_RATE), "sampling rate (%s)"},
+    {NULL, "deadline-us", "US", OPT_NUMBER, AT(deadline), 0, 1e6, true, SHOW(D_DEADLINE),
+     "deadline per call (%s)"},
+    {NULL, "stall-max", "N", OPT_COUNT, AT(stall_max), 0, 1e6, false,
+     SHOWS(D_STALL_MAX, D_STALL_SECONDS),
+     "realtime: a gap of more than N missed periods is a stall:\nEMCY 0x6110, counted, "
+     "exit status 5 at the end (%s, %s s; 0: off)"},
+    {NULL, "inject-overrun-at", "N", OPT_COUNT, AT(inject), -1, 1e15, false, PLAIN,
+     "make call N (0-based) overrun the deadline for real"},
+    {NULL, "inject-preemption-at", "N", OPT_COUNT, AT(inject_preempt), -1, 1e15, false, PLAIN,
+     "make call N sleep past the deadline (wall time only)"},
+    {NULL, "post-abort-cycles", "N", OPT_COUNT, AT(post_abort), 0, 1e7, false, PLAIN,
+     "after an abort, log N more plant cycles (robot stopped)"},
+    {NULL, "deadline-clock", "C", OPT_STRING, AT(deadline_clock), NO_RANGE, SHOW(D_DEADLINE_CLOCK),
+     "replay or wall (%s). replay: a call over the deadline is\nreplayed from the controller's "
+     "state before it; if a replay\nmeets the deadline the host preempted the first (counted "
+     "as\npreempted_calls), else the run aborts; wall: abort at once"},
+    {NULL, "rt-priority", "P", OPT_NUMBER, AT(rt_priority), 0, 99, false, PLAIN,
+     "lock memory and run SCHED_FIFO at priority P (needs the\nprivilege; a warning if "
+     "refused)"},
+    {"plant", "servo-tau", "SECONDS", OPT_NUMBER, AT(servo_tau), 0, 100, false, PLAIN,
+     "first-order servo lag (0: joints follow exactly)"},
+    {NULL, "encoder-counts", "N", OPT_NUMBER, AT(encoder_counts), 0, 1e9, false, PLAIN,
+     "encoder counts per revolution (0: exact); the joint-limit\ntolerance becomes one count"},
+    {NULL, "contact-z", "Z", OPT_NUMBER, AT(contact_z), -100, 100, false, PLAIN,
+     "spring contact plane at height Z (m), off by default"},
+    {NULL, "contact-k", "K", OPT_NUMBER, AT(contact_k), 0, 1e9, false, SHOW(D_CONTACT_K),
+     "contact stiffness, N/m (%s)"},
+    {"output", "log", "FILE.csv", OPT_STRING, AT(log), NO_RANGE, PLAIN, "per-cycle CSV log"},
+    {NULL, "progress", NULL, OPT_FLAG, AT(progress), NO_RANGE, PLAIN,
+     "a progress line on stderr (default when stderr is a tty)"},
+    {NULL, "quiet", NULL, OPT_FLAG, AT(quiet), NO_RANGE, PLAIN, "only the JSON line"},
+};
+#define N_OPTIONS ((int)(sizeof options / sizeof options[0]))
+
+int cli_index(const char *const *names, int n, const char *name)
+{
+    int i;
+    for (i = 0; i < n; ++i) {
+        if (strcmp(names[i], name) == 0) {
+            return i;
+        }
+    }
+    return -1;
+}
+
+void cli_robot_list(char *out, size_t cap)
+{
+    int i;
+    size_t len = 0;
+    out[0] = '\0';
+    for (i = 0; lsvd_robot_preset_name(i) != NULL && len < cap; ++i) {
+        len += (size_t)snprintf(out + len, cap - len, "%s%s", i > 0 ? ", " : "",
+                                lsvd_robot_preset_name(i));
+    }
+}
+
+int cli_fail(const char *fmt, const char *arg)
+{
+    fprintf(stderr, "lsvd-sim: ");
+    fprintf(stderr, fmt, arg);
+    fprintf(stderr, "\n(try lsvd-sim --help)\n");
+    return SIM_EXIT_USAGE;
+}
+
+/* A limit's default: its value, or "off" for 0. */
+static void limit_text(char *out, size_t cap, double value)
+{
+    if (value == 0.0) {
+        snprintf(out, cap, "off");
+    } else {
+        snprintf(out, cap, "%g", value);
+    }
+}
+
+/* The stated defaults: the firmware's for the default robot (and zebra0's where the usage names
+ * it), the simulator's own from sim_defaults. */
+static void default_texts(char text[D_COUNT][TEXT_LEN])
+{
+    lsvd_controller_config c;
+    lsvd_controller_config zebra;
+    lsvd_path paper;
+    lsvd_node_identity identity;
+    real_t home[6];
+    (void)lsvd_controller_config_init(&c, sim_defaults.robot);
+    (void)lsvd_controller_config_init(&zebra, "zebra0");
+    (void)lsvd_robot_preset_home(sim_defaults.robot, home);
+    lsvd_path_paper(&paper);
+    lsvd_node_identity_init(&identity);
+    snprintf(text[D_ROBOT], TEXT_LEN, "%s", sim_defaults.robot);
+    snprintf(text[D_METHOD], TEXT_LEN, "%s", cli_methods[c.method]);
+    snprintf(text[D_WDLS_LAMBDA], TEXT_LEN, "%g", (double)c.wdls_lambda);
+    snprintf(text[D_WDLS_EPS], TEXT_LEN, "%g", (double)c.wdls_eps);
+    snprintf(text[D_SVF_EPS], TEXT_LEN, "%g", (double)c.svf_eps);
+    snprintf(text[D_SVF_LAMBDA_MAX], TEXT_LEN, "%g", (double)c.svf_lambda_max);
+    snprintf(text[D_SERVO_LOWER], TEXT_LEN, "%g", (double)c.servo_lower);
+    snprintf(text[D_SERVO_HARD_STOP], TEXT_LEN, "%g", (double)c.servo_hard_stop);
+    snprintf(text[D_SERVO_LEAVING], TEXT_LEN, "%g", (double)c.servo_leaving);
+    snprintf(text[D_PAPER_VELOCITY], TEXT_LEN, "%g,%g,%g", (double)paper.velocity[0],
+             (double)paper.velocity[1], (double)paper.velocity[2]);
+    snprintf(text[D_PAPER_OMEGA], TEXT_LEN, "%.7g", (double)paper.omega);
+    snprintf(text[D_PI_OVER_OMEGA], TEXT_LEN, "%.3g", PI / (double)paper.omega);
+    snprintf(text[D_TARGET_TIMEOUT], TEXT_LEN, "%lu", (unsigned long)c.target_timeout_cycles);
+    snprintf(text[D_TARGET_JUMP], TEXT_LEN, "%g", (double)c.target_jump_max);
+    snprintf(text[D_TARGET_TURN_DEG], TEXT_LEN, "%.3g", (double)c.target_turn_max / DEG);
+    limit_text(text[D_TOOL_SPEED], TEXT_LEN, (double)c.tool_speed_max);
+    limit_text(text[D_ZEBRA_TOOL_SPEED], TEXT_LEN, (double)zebra.tool_speed_max);
+    limit_text(text[D_TOOL_ANGULAR_SPEED], TEXT_LEN, (double)c.tool_angular_speed_max);
+    snprintf(text[D_EPS], TEXT_LEN, "%g", (double)c.eps);
+    snprintf(text[D_GAIN], TEXT_LEN, "%g", (double)c.gain);
+    snprintf(text[D_ACCEL_TIME], TEXT_LEN, "%g", (double)LSVD_JOINT_ACCEL_TIME);
+    snprintf(text[D_JERK_TIME], TEXT_LEN, "%g", (double)LSVD_JOINT_JERK_TIME);
+    limit_text(text[D_STEP_DEG], TEXT_LEN, (double)c.step_max / DEG);
+    limit_text(text[D_ZEBRA_STEP_DEG], TEXT_LEN, (double)zebra.step_max / DEG);
+    snprintf(text[D_HOME_DEG], TEXT_LEN, "%g,%g,%g,%g,%g,%g", (double)home[0], (double)home[1],
+             (double)home[2], (double)home[3], (double)home[4], (double)home[5]);
+    snprintf(text[D_NODE_ID], TEXT_LEN, "%lld", sim_defaults.node_id);
+    snprintf(text[D_HEARTBEAT], TEXT_LEN, "%u", (unsigned)identity.heartbeat_ms);
+    snprintf(text[D_MAX_CLIENTS], TEXT_LEN, "%lld", sim_defaults.max_clients);
+    snprintf(text[D_CLIENT_RATE], TEXT_LEN, "%g", sim_defaults.client_rate);
+    snprintf(text[D_CLOCK], TEXT_LEN, "%s", sim_defaults.clock);
+    snprintf(text[D_DURATION], TEXT_LEN, "%g", sim_defaults.duration);
+    snprintf(text[D_RATE], TEXT_LEN, "%g", (double)c.rate_hz);
+    snprintf(text[D_DEADLINE], TEXT_LEN, "%g", sim_defaults.deadline);
+    snprintf(text[D_STALL_MAX], TEXT_LEN, "%lld", sim_defaults.stall_max);
+    snprintf(text[D_STALL_SECONDS], TEXT_LEN, "%g",
+             (double)sim_defaults.stall_max / (double)c.rate_hz);
+    snprintf(text[D_DEADLINE_CLOCK], TEXT_LEN, "%s", sim_defaults.deadline_clock);
+    snprintf(text[D_CONTACT_K], TEXT_LEN, "%g", sim_defaults.contact_k);
+}
+
+static void usage(FILE *out)
+{
+    char robots[128];
+    char text[D_COUNT][TEXT_LEN];
+    const char *texts[D_COUNT];
+    int k;
+    cli_robot_list(robots, sizeof robots);
+    memset(text, 0, sizeof text);
+    default_texts(text);
+    for (k = 0; k < D_COUNT; ++k) {
+        texts[k] = text[k];
+    }
+    fprintf(out,
+            "usage: lsvd-sim [options]\n"
+            "\n"
+            "Runs next_path_point() of the lsvd firmware in a fixed-rate loop against a simulated\n"
+            "robot, times every call in CPU cycles and aborts on a deadline overrun, like the\n"
+            "Zebra-0's run_user_path(). The last line of output is a JSON summary.\n"
+            "robots: %s\n\n",
+            robots);
+    options_usage(out, options, N_OPTIONS, texts);
+    fprintf(out, "  -h, --help               this text\n"
+                 "\n"
+                 "exit status: 0 completed (or stopped by SIGINT/SIGTERM), 2 bad arguments,\n"
+                 "3 deadline overrun (aborted, robot stopped), 4 runtime error (transport, log),\n"
+                 "5 the loop stalled (more consecutive missed periods than --stall-max)\n");
+}
+
+int cli_parse(settings *st, int argc, char **argv)
+{
+    int rc;
+    *st = sim_defaults;
+    rc = options_parse("lsvd-sim", options, N_OPTIONS, st, argc, argv);
+    if (rc == 1) {
+        usage(stdout);
+    }
+    return rc;
+}

@@ -1,0 +1,332 @@
+/* configure.c: see configure.h. */
+#include "configure.h"
+
+#include <errno.h>
+#include <math.h>
+#include <stdbool.h>
+#include <stddef.h>
+#include <stdint.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "cli.h"
+#include "lsvd/path.h"
+#include "lsvd/robot.h"
+
+#define PI  3.14159265358979323846
+#define DEG (PI / 180.0)
+
+#define NOT_A_NUMBER SIZE_MAX /* a setting that is not one double of the settings */
+
+/* The controller's settings by the configuration's field name (lsvd_setting_range.name), with
+ * their options, the option's unit over the field's, and the setting the option sets. */
+static const struct {
+    const char *field;
+    const char *option;
+    double per_unit; /* the option's value = the field's / per_unit */
+    size_t config;   /* offsetof the field in lsvd_controller_config (a real_t) */
+    size_t setting;  /* offsetof its double in settings, or NOT_A_NUMBER */
+} setting_options[] = {
+#define ROW(field, option, per_unit, setting)                                                      \
+    {#field, option, per_unit, offsetof(lsvd_controller_config, field), offsetof(settings, setting)}
+#define OTHER(field, option) {#field, option, 1.0, 0, NOT_A_NUMBER}
+    ROW(eps, "--eps", 1.0, eps),
+    ROW(gain, "--gain", 1.0, gain),
+    ROW(rate_hz, "--rate-hz", 1.0, rate),
+    ROW(step_max, "--step-max-deg", DEG, step_deg),
+    ROW(target_jump_max, "--target-jump-max", 1.0, target_jump),
+    ROW(target_turn_max, "--target-turn-max-deg", DEG, target_turn_deg),
+    ROW(tool_speed_max, "--tool-speed-max", 1.0, tool_speed),
+    ROW(tool_angular_speed_max, "--tool-angular-speed-max", 1.0, tool_angular_speed),
+    ROW(tool_accel_max, "--tool-accel-max", 1.0, tool_accel),
+    ROW(tool_angular_accel_max, "--tool-angular-accel-max", 1.0, tool_angular_accel),
+    OTHER(limit_tolerance, "--encoder-counts (its count, rad)"),
+    ROW(wdls_lambda, "--wdls-lambda", 1.0, wdls_lambda),
+    ROW(wdls_eps, "--wdls-eps", 1.0, wdls_eps),
+    ROW(svf_eps, "--svf-eps", 1.0, svf_eps),
+    ROW(svf_lambda_max, "--svf-lambda-max", 1.0, svf_lambda_max),
+    ROW(servo_lower, "--servo-lower", 1.0, servo_lower),
+    ROW(servo_hard_stop, "--servo-hard-stop", 1.0, servo_hard_stop),
+    ROW(servo_leaving, "--servo-leaving", 1.0, servo_leaving),
+    OTHER(robot.qdot_max, "--joint-speed-max"),
+    OTHER(robot.qddot_max, "--joint-accel-max"),
+    OTHER(robot.qdddot_max, "--joint-jerk-max"),
+    OTHER(target_timeout_cycles, "--target-timeout"),
+#undef ROW
+#undef OTHER
+};
+#define N_SETTING_OPTIONS (sizeof setting_options / sizeof setting_options[0])
+
+/* n comma-separated finite numbers: 0, or -1 */
+static int parse_numbers(const char *text, double *out, int n)
+{
+    const char *p = text;
+    int i;
+    for (i = 0; i < n; ++i) {
+        char *end = NULL;
+        errno = 0;
+        out[i] = strtod(p, &end);
+        if (end == p || errno != 0 || !isfinite(out[i]) || (i < n - 1 && *end != ',') ||
+            (i == n - 1 && *end != '\0')) {
+            return -1;
+        }
+        p = end + 1;
+    }
+    return 0;
+}
+
+/* Six joint limits from an option (one number for all six, or six), over the preset's; their
+ * ranges are the firmware's (check_settings). 0, or -1 after saying what was wrong. */
+static int set_joint_limits(const char *text, const char *option, real_t limits[6])
+{
+    double v[6];
+    int i;
+    if (text == NULL) {
+        return 0;
+    }
+    if (parse_numbers(text, v, 1) == 0) {
+        for (i = 1; i < 6; ++i) {
+            v[i] = v[0];
+        }
+    } else if (parse_numbers(text, v, 6) != 0) {
+        fprintf(stderr,
+                "lsvd-sim: %s needs one number or six comma-separated numbers, got '%s'\n"
+                "(try lsvd-sim --help)\n",
+                option, text);
+        return -1;
+    }
+    for (i = 0; i < 6; ++i) {
+        limits[i] = (real_t)v[i];
+    }
+    return 0;
+}
+
+/* The firmware's one validation of the configuration (lsvd_controller_config_check), said in the
+ * options' terms. 0, or SIM_EXIT_USAGE after saying what was wrong. */
+static int check_settings(const lsvd_controller_config *config, const char *preset)
+{
+    lsvd_setting_range range;
+    lsvd_controller_config envelope;
+    int rc;
+    /* the robot's own envelope: its joints' speed, acceleration and jerk limits; every other
+     * limit within its range only (0 in the envelope: no bound beyond the range) */
+    (void)lsvd_controller_config_init(&envelope, preset);
+    envelope.step_max = envelope.target_jump_max = envelope.target_turn_max = LSVD_R(0.0);
+    envelope.tool_speed_max = envelope.tool_angular_speed_max = LSVD_R(0.0);
+    envelope.tool_accel_max = envelope.tool_angular_accel_max = LSVD_R(0.0);
+    envelope.limit_tolerance = LSVD_R(0.0);
+    envelope.target_timeout_cycles = UINT32_MAX;
+    rc = lsvd_controller_config_check(config, &envelope, &range);
+    const char *option = range.name;
+    double per_unit = 1.0;
+    size_t k;
+    char joint[32] = "";
+    if (rc == LSVD_OK) {
+        return 0;
+    }
+    for (k = 0; k < N_SETTING_OPTIONS; ++k) {
+        if (strcmp(setting_options[k].field, range.name) == 0) {
+            option = setting_options[k].option;
+            per_unit = setting_options[k].per_unit;
+        }
+    }
+    if (range.joint >= 0) {
+        snprintf(joint, sizeof joint, " (joint %d)", range.joint + 1);
+    }
+    if (rc == LSVD_ERR_SETTING_ORDER) {
+        fprintf(stderr, "lsvd-sim: --servo-hard-stop must be above --servo-lower (%g)\n",
+                (double)range.low);
+    } else {
+        fprintf(stderr, "lsvd-sim: %s%s %g is outside the controller's range %s%g, %g] (%s)\n",
+                option, joint, (double)range.value / per_unit, range.low_open ? "(" : "[",
+                (double)range.low / per_unit, (double)range.high / per_unit, lsvd_error_text(rc));
+    }
+    fprintf(stderr, "(try lsvd-sim --help)\n");
+    return SIM_EXIT_USAGE;
+}
+
+static bool same_path(const lsvd_path *a, const lsvd_path *b)
+{
+    return a->velocity[0] == b->velocity[0] && a->velocity[1] == b->velocity[1] &&
+           a->velocity[2] == b->velocity[2] && a->omega == b->omega && a->from_rest == b->from_rest;
+}
+
+/* The scenario's path or target source: --scenario's, else stream with --can, else the preset's
+ * own path (lsvd_controller_config_init's choice). 0, or SIM_EXIT_USAGE. */
+static int choose_path(settings *st, lsvd_controller_config *config)
+{
+    int scenario;
+    if (st->scenario == NULL) {
+        lsvd_path zebra;
+        lsvd_path_zebra(&zebra);
+        scenario = st->n_can > 0                      ? SCENARIO_STREAM
+                   : same_path(&config->path, &zebra) ? SCENARIO_ZEBRA
+                                                      : SCENARIO_PAPER;
+        st->scenario = cli_scenarios[scenario];
+    } else {
+        scenario = cli_index(cli_scenarios, 4, st->scenario);
+    }
+    if (scenario == SCENARIO_PAPER) {
+        lsvd_path_paper(&config->path);
+    } else if (scenario == SCENARIO_ZEBRA) {
+        lsvd_path_zebra(&config->path);
+    } else if (scenario == SCENARIO_STREAM) {
+        config->source = LSVD_TARGET_STREAM;
+    } else if (scenario == SCENARIO_LINE) {
+        double v[3];
+        int k;
+        if (st->path_velocity == NULL || parse_numbers(st->path_velocity, v, 3) != 0) {
+            return cli_fail("--scenario line needs --path-velocity VX,VY,VZ (m/s), got '%s'",
+                            st->path_velocity != NULL ? st->path_velocity : "nothing");
+        }
+        lsvd_path_paper(&config->path); /* its omega unless --path-omega */
+        for (k = 0; k < 3; ++k) {
+            config->path.velocity[k] = (real_t)v[k];
+        }
+        if (!isnan(st->path_omega)) {
+            config->path.omega = (real_t)st->path_omega;
+        }
+        config->path.from_rest = st->path_from_rest != 0;
+    } else {
+        return cli_fail("unknown --scenario '%s' (paper, zebra, stream, line)", st->scenario);
+    }
+    if (st->path_velocity != NULL && scenario != SCENARIO_LINE) {
+        return cli_fail("--path-velocity is for --scenario line, not '%s'", st->scenario);
+    }
+    return 0;
+}
+
+/* The controller's bounds on the path's period (controller.h), by its own formula, said in the
+ * options' terms. 0, or SIM_EXIT_USAGE. */
+static int check_path_period(const settings *st, const lsvd_controller_config *config)
+{
+    double period;
+    char why[240];
+    if (config->source != LSVD_TARGET_PATH) {
+        return 0;
+    }
+    period = (double)lsvd_path_period(&config->path, LSVD_R(1.0) / config->rate_hz);
+    if (period >= 2.0 && period <= (double)LSVD_PATH_PERIOD_MAX) {
+        return 0;
+    }
+    snprintf(why, sizeof why,
+             "the path's omega %g rad/s at --rate-hz %g gives a period of %.8g samples; it "
+             "must be 2 to %.0f samples (omega from %.3g to %.4g rad/s)",
+             (double)config->path.omega, st->rate, period, (double)LSVD_PATH_PERIOD_MAX,
+             2.0 * PI * st->rate / (double)LSVD_PATH_PERIOD_MAX, PI * st->rate);
+    return cli_fail("%s", why);
+}
+
+/* Each number given over the firmware's default; the tool's acceleration limits not given
+ * follow the gain and speed limits in force by the firmware's rule. */
+static void set_given(const settings *st, lsvd_controller_config *config)
+{
+    size_t k;
+    for (k = 0; k < N_SETTING_OPTIONS; ++k) {
+        const double value =
+            setting_options[k].setting == NOT_A_NUMBER
+                ? NAN
+                : *(const double *)(const void *)((const char *)st + setting_options[k].setting);
+        if (!isnan(value)) {
+            *(real_t *)(void *)((char *)config + setting_options[k].config) =
+                (real_t)(value * setting_options[k].per_unit);
+        }
+    }
+    if (st->target_timeout >= 0) {
+        config->target_timeout_cycles = (uint32_t)st->target_timeout;
+    }
+    if (isnan(st->tool_accel)) {
+        config->tool_accel_max = lsvd_tool_accel_default(config->gain, config->tool_speed_max);
+    }
+    if (isnan(st->tool_angular_accel)) {
+        config->tool_angular_accel_max =
+            lsvd_tool_accel_default(config->gain, config->tool_angular_speed_max);
+    }
+}
+
+/* The joints' limits given, and the tolerance of a quantised reading. 0, or SIM_EXIT_USAGE. */
+static int set_joint_limits_given(const settings *st, lsvd_controller_config *config)
+{
+    if (set_joint_limits(st->joint_speed, "--joint-speed-max", config->robot.qdot_max) != 0 ||
+        set_joint_limits(st->joint_accel, "--joint-accel-max", config->robot.qddot_max) != 0) {
+        return SIM_EXIT_USAGE;
+    }
+    if (st->joint_accel != NULL && st->joint_jerk == NULL) {
+        /* the jerk limits follow the acceleration limits given, as the firmware's default */
+        int i;
+        for (i = 0; i < 6; ++i) {
+            config->robot.qdddot_max[i] = config->robot.qddot_max[i] / LSVD_JOINT_JERK_TIME;
+        }
+    }
+    if (set_joint_limits(st->joint_jerk, "--joint-jerk-max", config->robot.qdddot_max) != 0) {
+        return SIM_EXIT_USAGE;
+    }
+    if (st->encoder_counts > 0.0) {
+        /* a quantised reading may sit up to a count outside a limit the joint is within */
+        const double quantum = 2.0 * PI / st->encoder_counts;
+        config->limit_tolerance =
+            (real_t)(quantum > (double)config->limit_tolerance ? quantum
+                                                               : (double)config->limit_tolerance);
+    }
+    return 0;
+}
+
+int configure(settings *st, lsvd_controller_config *config)
+{
+    int rc;
+    if (lsvd_controller_config_init(config, st->robot) != LSVD_OK) {
+        char robots[128];
+        cli_robot_list(robots, sizeof robots);
+        fprintf(stderr, "lsvd-sim: unknown --robot '%s' (%s)\n(try lsvd-sim --help)\n", st->robot,
+                robots);
+        return SIM_EXIT_USAGE;
+    }
+    if (st->method != NULL) {
+        config->method =
+            (lsvd_ctrl_method)cli_index(cli_methods, LSVD_CTRL_METHOD_COUNT, st->method);
+    }
+    st->method = cli_methods[config->method];
+    if (isnan(st->rate)) {
+        st->rate = (double)config->rate_hz;
+    }
+    set_given(st, config);
+    rc = choose_path(st, config);
+    if (rc == 0) {
+        rc = check_path_period(st, config);
+    }
+    if (rc == 0) {
+        rc = set_joint_limits_given(st, config);
+    }
+    return rc == 0 ? check_settings(config, st->robot) : rc;
+}
+
+int initial_pose(const settings *st, const lsvd_robot *robot, double q0[6])
+{
+    int i;
+    if (st->q0 != NULL) {
+        if (parse_numbers(st->q0, q0, 6) != 0) {
+            return cli_fail("--q0-deg needs six comma-separated numbers, got '%s'", st->q0);
+        }
+    } else {
+        real_t home[6];
+        /* the preset is known: lsvd_controller_config_init took it */
+        (void)lsvd_robot_preset_home(st->robot, home);
+        for (i = 0; i < 6; ++i) {
+            q0[i] = (double)home[i];
+        }
+    }
+    for (i = 0; i < 6; ++i) {
+        if (!((robot->prismatic >> i) & 1u)) {
+            q0[i] *= DEG;
+        }
+        if (q0[i] < (double)robot->q_min[i] || q0[i] > (double)robot->q_max[i]) {
+            fprintf(stderr,
+                    "lsvd-sim: --q0-deg: joint %d is outside its limits [%g, %g]\n(try lsvd-sim "
+                    "--help)\n",
+                    i + 1, (double)robot->q_min[i], (double)robot->q_max[i]);
+            return SIM_EXIT_USAGE;
+        }
+    }
+    return 0;
+}
