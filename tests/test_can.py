@@ -526,7 +526,7 @@ def test_a_late_answer_to_an_nmt_command_is_no_conflict_a_forged_heartbeat_is():
             host.poll(0.05)
 
         host.start()
-        t0 = host._nmt_stamp
+        t0 = host.heartbeat.nmt_stamp
         pre_operational = 127
         beat(pre_operational, t0 + 0.11)  # the regular one, sent before the command was read
         beat(protocol.NMT_STATE_OPERATIONAL, t0 + 0.15)  # the answer, late

@@ -6,15 +6,14 @@ import csv
 import math
 from dataclasses import dataclass
 from pathlib import Path
+from typing import Protocol
 
 import numpy as np
 import numpy.typing as npt
 
+from .errors import PathError
+
 ArrayF = npt.NDArray[np.float64]
-
-
-class PathError(ValueError):
-    """A path file that cannot be used (the message says which line and why)."""
 
 
 @dataclass
@@ -28,6 +27,17 @@ class Target:
     velocity: ArrayF  # [v; w]
 
 
+class TargetPath(Protocol):
+    """What the host streams: a target at each time ``t`` (s) of the stream. A relative path
+    (``absolute`` False) starts from the robot's pose ``p0``, ``R0`` when the stream begins, and
+    is moved to where the robot is after a stall; an absolute one ignores them, and the stream
+    stops when the robot is too far from it after a stall."""
+
+    absolute: bool
+
+    def target(self, t: float, p0: ArrayF, R0: ArrayF) -> Target: ...
+
+
 class LinePath:
     """p(t) = p0 + xdot_p sin(omega t) / omega, orientation held (docs/paper.md, scenarios).
 
@@ -35,6 +45,8 @@ class LinePath:
     frequency (rad/s, non-zero; the period is 2 pi / omega s). Kept as the attributes
     ``velocity`` (a float64 array) and ``omega``. ``PAPER`` and ``ZEBRA`` are the two scenarios.
     """
+
+    absolute = False  # from the robot's pose at the start
 
     def __init__(self, velocity: tuple[float, float, float], omega: float) -> None:
         self.velocity = np.asarray(velocity, dtype=np.float64)
@@ -84,6 +96,7 @@ class CsvPath:
     are fewer than two poses, the times do not strictly increase, or a quaternion is zero.
     """
 
+    absolute = True  # the poses are in the base frame, wherever the robot starts
     REQUIRED = ("t", "x", "y", "z", "qw", "qx", "qy", "qz")
     VELOCITY = ("vx", "vy", "vz", "wx", "wy", "wz")
 

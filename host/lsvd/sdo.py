@@ -33,6 +33,8 @@ from collections.abc import Callable
 
 import can
 
+from .errors import HostError
+
 # CiA 301, 7.2.4.3.17: the SDO abort codes and their meanings.
 ABORT_CODES: dict[int, str] = {
     0x05030000: "toggle bit not alternated",
@@ -96,8 +98,9 @@ def object_name(index: int, sub: int) -> str:
     return f"0x{index:04X}:{sub:02X}"
 
 
-class SdoError(Exception):
-    """An SDO transfer that did not give the object's value."""
+class SdoError(HostError):
+    """An SDO transfer that did not give the object's value (exit status 1 where it ends a
+    command)."""
 
     def __init__(self, index: int, sub: int, text: str) -> None:
         super().__init__(f"SDO upload of {object_name(index, sub)}: {text}")

@@ -22,6 +22,8 @@ import subprocess
 from pathlib import Path
 from typing import Any
 
+from .errors import SimulatorError
+
 DEFAULT_SIM = Path("build/lsvd-sim")
 
 
@@ -36,10 +38,6 @@ def bus_args(config: dict[str, Any]) -> list[str]:
         str(config["channel"]),
         *(["--bus-kwargs", *rest] if rest else []),
     ]
-
-
-class SimulatorError(RuntimeError):
-    """The simulator exited, or said something else, before its ready line."""
 
 
 class Simulator:

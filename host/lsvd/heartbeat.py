@@ -1,0 +1,116 @@
+"""``lsvd.heartbeat``: the node's heartbeat, watched: its state, its liveness, and heartbeats
+that cannot be the node's.
+
+One node sends one heartbeat a period, and one at once after an NMT command. A heartbeat less
+than half a period after the previous one that says another state, with no NMT command to
+explain it, is another transmitter's (a conflict, not used). The explanation is a command to this
+node (or to all), ours or another master's, sent before it and not yet answered, asking for the
+state it says, however late the answer comes."""
+
+from __future__ import annotations
+
+import time
+
+from . import protocol
+from .counters import Counters
+from .errors import HeartbeatLost
+
+
+class HeartbeatMonitor:
+    """Node ``node``'s heartbeat; lost after ``timeout`` s (three periods) without one.
+
+    ``state`` is the last state it said (None before the first), ``last`` when that heartbeat
+    arrived (time.monotonic()). Conflicts and stops are counted in ``counters``."""
+
+    def __init__(self, node: int, timeout: float, counters: Counters) -> None:
+        self.node = node
+        self.timeout = timeout
+        self.counters = counters
+        self.state: int | None = None
+        self.last: float | None = None
+        self.stamp: float | None = None  # bus time of the last heartbeat
+        self.nmt_stamp = -1e300  # bus time of the last NMT command, ours or another master's
+        self.nmt_answer: int | None = None  # the state a pending NMT command asks the node for
+        self._operational_seen = False
+        self._stopped_heartbeats = 0
+
+    def commanded(self, command: int, stamp: float) -> None:
+        """An NMT command to the node, ours or another master's, carried at bus time ``stamp``:
+        the node answers it with a heartbeat at once."""
+        self.nmt_stamp = stamp
+        self.nmt_answer = protocol.NMT_ANSWER.get(command)
+
+    def receive(self, state: int, now: float, stamp: float) -> None:
+        """A heartbeat saying ``state``. `now`: when it arrived (liveness); `stamp`: when the bus
+        carried it (the order of events, even when this process was stopped and reads a
+        backlog)."""
+        period = self.timeout / 3
+        # the node's answer to an NMT command not yet answered, the state it asked for: however
+        # late it comes (a node slowed by its machine answers late), never before the command
+        answer = state == self.nmt_answer and stamp >= self.nmt_stamp
+        if (
+            self.stamp is not None
+            and stamp - self.stamp < period / 2
+            and state != self.state
+            and not answer
+        ):
+            # one node sends one heartbeat a period (and one at once after an NMT command); an
+            # early one that says the same is jitter (a node delayed and catching up), one that
+            # says another state with no command to explain it is another transmitter
+            self.counters.add_conflict(
+                f"heartbeat {state} {1e3 * (stamp - self.stamp):.1f} ms after the "
+                f"previous one, with no NMT command: another transmitter of "
+                f"0x{0x700 + self.node:03X}?"
+            )
+            return
+        if answer:
+            self.nmt_answer = None
+        self.stamp = stamp
+        self._count_stops(state)
+        self.state = state
+        self.last = now
+
+    def _count_stops(self, state: int) -> None:
+        """A node that was operational and says otherwise: a real stop lasts, so it is counted
+        from the second heartbeat that says so."""
+        if state == protocol.NMT_STATE_OPERATIONAL:
+            self._operational_seen = True
+            self._stopped_heartbeats = 0
+        elif self._operational_seen:
+            self._stopped_heartbeats += 1
+            if self._stopped_heartbeats >= 2:
+                self.counters.not_operational += 1
+
+    def check(
+        self,
+        backlog: bool,
+        read_stamp: float,
+        cycle_at: float,
+        cycle_read: float | None,
+        link_error: Exception | None = None,
+    ) -> None:
+        """Raise :class:`HeartbeatLost` when the node has been silent for longer than the
+        timeout. ``backlog``: frames are still waiting to be read, so silence is judged by the
+        bus's timestamps (``read_stamp``, that of the last frame read); ``cycle_at`` and
+        ``cycle_read``: the bus time and the reading time of the node's last complete cycle,
+        which tell a missing heartbeat from a dead link; ``link_error``: what the link last
+        reported, named in the error."""
+        if self.last is None:
+            return
+        if backlog and self.stamp is not None:
+            # frames are still waiting (this process fell behind, or was stopped): what counts is
+            # whether the node went silent on the bus, by the bus's own timestamps
+            silent = read_stamp - self.stamp
+            since_cycle = read_stamp - cycle_at
+        else:
+            silent = time.monotonic() - self.last
+            since_cycle = time.monotonic() - cycle_read if cycle_read is not None else float("inf")
+        if silent > self.timeout:
+            link = f"; the link reports: {link_error}" if link_error else ""
+            # the node's cycles still arrive: the link and the node live, its heartbeat alone
+            # is missing (0x1017 changed, or its heartbeats dropped on the way)
+            what = " while its cycles still arrive" if since_cycle < self.timeout else ""
+            raise HeartbeatLost(
+                f"heartbeat lost{what}: none from node {self.node} for {silent * 1e3:.0f} ms "
+                f"(3 periods = {self.timeout * 1e3:.0f} ms){link}"
+            )
