@@ -13,9 +13,12 @@ import io
 import sys
 import time
 from pathlib import Path
+from typing import Any
 
-from . import cli, docblock, paths, revision
-from .host import HostError, open_bus
+from . import arguments, runplot
+from .errors import HostError, PlotUnavailable
+from .host import open_bus
+from .session import RunOptions, run
 from .simulator import Simulator, SimulatorError
 
 README = Path(__file__).resolve().parents[2] / "README.md"
@@ -46,6 +49,8 @@ class _Tee(io.TextIOBase):
 def write_transcript(text: str, sync: bool) -> bool:
     """The run's transcript into README.md's block `readme-run`, with the firmware revision it
     ran; False when there is no README (an installed package)."""
+    from . import docblock, revision
+
     mode = "SYNC-driven (`make run SYNC=1`)" if sync else "in realtime (`make run`)"
     body = (
         f"A run {mode} at {revision.describe(revision.firmware_revision())}, written by `make "
@@ -54,100 +59,107 @@ def write_transcript(text: str, sync: bool) -> bool:
     return docblock.replace(README, "readme-run", body)
 
 
-def main(argv: list[str] | None = None) -> int:
+def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(prog="lsvd-run", description=__doc__)
-    parser.add_argument(
-        "--sim", type=Path, default=Path("build/lsvd-sim"), help="the simulator (build/lsvd-sim)"
-    )
-    parser.add_argument("--out", type=Path, default=Path("out"), help="output directory (out)")
-    parser.add_argument("--robot", default="irb2000", help="robot preset (irb2000)")
-    parser.add_argument("--path", default="paper", help="paper, zebra or a CSV of poses (paper)")
-    parser.add_argument(
-        "--duration", type=cli.positive, default=8.0, help="seconds of streaming (8)"
-    )
-    parser.add_argument("--sync", action="store_true", help="SYNC-driven cycles instead of 140 Hz")
-    parser.add_argument(
+    add = parser.add_argument
+    add("--sim", type=Path, default=Path("build/lsvd-sim"), help="the simulator (build/lsvd-sim)")
+    add("--out", type=Path, default=Path("out"), help="output directory (out)")
+    add("--robot", default="irb2000", help="robot preset (irb2000)")
+    add("--path", default="paper", help="paper, zebra or a CSV of poses (paper)")
+    add("--duration", type=arguments.positive, default=8.0, help="seconds of streaming (8)")
+    add("--sync", action="store_true", help="SYNC-driven cycles instead of 140 Hz")
+    add(
         "--docs",
         action="store_true",
         help="write this run's transcript into README.md's first session (with --sync: the "
         "figures repeat exactly; `make docs` does this)",
     )
-    parser.add_argument(
-        "--socketcan", metavar="IFNAME", help="use SocketCAN (e.g. vcan0) instead of socketcand"
+    add("--socketcan", metavar="IFNAME", help="use SocketCAN (e.g. vcan0) instead of socketcand")
+    arguments.add_heartbeat_argument(
+        parser, "the node's heartbeat period; the host declares the link lost after three (100)"
     )
-    parser.add_argument(
-        "--heartbeat-ms",
-        type=cli.positive,
-        default=cli.RunOptions.heartbeat_ms,
-        help="the node's heartbeat period; the host declares the link lost after three (100)",
+    return parser
+
+
+def simulator_args(args: argparse.Namespace) -> list[str]:
+    """lsvd-sim's options for the run: a socketcand server on a free loopback port, or
+    SocketCAN; the stream scenario, until stopped."""
+    can = f"socketcan:{args.socketcan}" if args.socketcan else "socketcand:127.0.0.1:0"
+    clock = "sync" if args.sync else "realtime"
+    return [
+        *("--robot", args.robot, "--can", can, "--scenario", "stream", "--clock", clock),
+        *("--duration", "0", "--heartbeat-ms", f"{args.heartbeat_ms:.0f}"),
+        *("--log", str(args.out / "run-sim.csv")),
+    ]
+
+
+def simulator_line(s: dict[str, Any]) -> str:
+    """The simulator's summary (its JSON line) in one line."""
+    return (
+        f"lsvd-sim: {s['cycles']} cycles, exit {s['exit_reason']}, next_path_point p50 "
+        f"{s['exec_us_p50']:.2f} us, p99 {s['exec_us_p99']:.2f} us, max "
+        f"{s['exec_us_max']:.2f} us; period mean {s['period_us_mean']:.1f} us; "
+        f"CAN: {s['can']['targets']} targets, {s['can']['rx_frames']} frames in, "
+        f"{s['can']['tx_frames']} out"
     )
+
+
+def _host(sim: Simulator, options: RunOptions, lines: list[str]) -> int:
+    """lsvd-host's run against the simulator, its standard output copied into `lines`; the exit
+    status."""
+    try:
+        config = sim.bus_config()
+        print(f"lsvd-run: lsvd-host run {' '.join(sim.bus_args())}", file=sys.stderr)
+        with _Tee(lines):
+            return run(options, lambda: open_bus(**config))
+    except (HostError, ValueError) as exc:  # PathError and UsageError: 2
+        print(f"lsvd-run: {exc}", file=sys.stderr)
+        return getattr(exc, "exit_code", 2)
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = build_parser()
     args = parser.parse_args(argv)
     transcript: list[str] = []
-    cli.quiet_python_can()
+    arguments.quiet_python_can()
     if not args.sim.exists():
         parser.error(f"{args.sim} not found: run `make build` first")
     args.out.mkdir(parents=True, exist_ok=True)
-    can = f"socketcan:{args.socketcan}" if args.socketcan else "socketcand:127.0.0.1:0"
-    sim_args = [
-        "--robot",
-        args.robot,
-        "--can",
-        can,
-        "--scenario",
-        "stream",
-        "--clock",
-        "sync" if args.sync else "realtime",
-        "--duration",
-        "0",
-        "--heartbeat-ms",
-        f"{args.heartbeat_ms:.0f}",
-        "--log",
-        str(args.out / "run-sim.csv"),
-    ]
+    sim_args = simulator_args(args)
     print("lsvd-run: lsvd-sim " + " ".join(sim_args), file=sys.stderr)
     try:
         sim = Simulator(sim_args, sim=args.sim)
     except SimulatorError as exc:
         print(f"lsvd-run: {exc}", file=sys.stderr)
         return 1
+    csv, log, png = (args.out / name for name in ("run.csv", "run.log", "run.png"))
+    plot = png if runplot.available() else None  # the main job runs without the tools extra
+    if plot is None:
+        print(f"lsvd-run: no {png}: {PlotUnavailable()}", file=sys.stderr)
+    options = RunOptions(
+        robot=args.robot,
+        path=args.path,
+        duration=args.duration,
+        sync=args.sync,
+        log=csv,
+        can_log=log,
+        plot=plot,
+        heartbeat_ms=args.heartbeat_ms,
+    )
     try:
-        options = cli.RunOptions(
-            robot=args.robot,
-            path=args.path,
-            duration=args.duration,
-            sync=args.sync,
-            log=args.out / "run.csv",
-            can_log=args.out / "run.log",
-            plot=args.out / "run.png",
-            heartbeat_ms=args.heartbeat_ms,
-        )
-        config = sim.bus_config()
-        print(f"lsvd-run: lsvd-host run {' '.join(sim.bus_args())}", file=sys.stderr)
-        with _Tee(transcript):
-            status = cli.run(options, lambda: open_bus(**config))
-    except (paths.PathError, HostError, ValueError) as exc:
-        print(f"lsvd-run: {exc}", file=sys.stderr)
-        status = getattr(exc, "exit_code", 2)
+        status = _host(sim, options, transcript)
     finally:
-        s = sim.stop(timeout=10)
-    if s is not None:
-        line = (
-            f"lsvd-sim: {s['cycles']} cycles, exit {s['exit_reason']}, next_path_point p50 "
-            f"{s['exec_us_p50']:.2f} us, p99 {s['exec_us_p99']:.2f} us, max "
-            f"{s['exec_us_max']:.2f} us; period mean {s['period_us_mean']:.1f} us; "
-            f"CAN: {s['can']['targets']} targets, {s['can']['rx_frames']} frames in, "
-            f"{s['can']['tx_frames']} out"
-        )
+        summary = sim.stop(timeout=10)
+    if summary is not None:
+        line = simulator_line(summary)
         print(line)
         transcript.append(line + "\n")
     if args.docs and status == 0:
         write_transcript("".join(transcript), args.sync)
     if sim.stderr.strip():
         print(sim.stderr.strip(), file=sys.stderr)
-    print(
-        f"lsvd-run: wrote {args.out}/run.csv, {args.out}/run.log, {args.out}/run.png "
-        f"({time.strftime('%H:%M:%S')})"
-    )
+    written = ", ".join(str(p) for p in (csv, log, plot) if p is not None)
+    print(f"lsvd-run: wrote {written} ({time.strftime('%H:%M:%S')})")
     return status if sim.returncode == 0 else (status or 1)
 
 

@@ -174,7 +174,7 @@ def make_run() -> dict:
     a SYNC per target and the node runs one cycle per SYNC, so its joint commands depend on the
     frames alone, not on how fast the emulator runs or how loaded its machine is; run.py compares
     them with the same run over socketcand on its own machine. The host records each cycle
-    against the target it ran on, however late its answer comes (lsvd.cli), so its tracking error
+    against the target it ran on, however late its answer comes (lsvd.stream), so its tracking error
     and exit status are exact too; what it still measures in wall time is the node's liveness,
     three silent heartbeat periods (HEARTBEAT_MS). The realtime main job is tested on the host
     machine (`make run`, tests/)."""

@@ -1,0 +1,131 @@
+"""``lsvd.arguments``: the parser helpers the commands share (``lsvd-host``, ``lsvd-run``), as
+python-can's ``can.cli`` is for its tools: argument types that say what they expect, the bus
+options (python-can's own), the options of a run with :class:`RunOptions`' defaults, and the
+quieting of python-can's log."""
+
+from __future__ import annotations
+
+import argparse
+import logging
+import math
+from collections.abc import Callable
+from pathlib import Path
+
+import can.cli
+
+from .session import RunOptions
+
+
+def _number(low: float, inclusive: bool) -> Callable[[str], float]:
+    """An argparse type: a finite number above `low` (or equal to it, when `inclusive`)."""
+    words = f"a finite number {'>=' if inclusive else '>'} {low:g}"
+
+    def parse(text: str) -> float:
+        try:
+            value = float(text)
+        except ValueError:
+            raise argparse.ArgumentTypeError(f"not a number: {text!r}") from None
+        if not (math.isfinite(value) and (value >= low if inclusive else value > low)):
+            raise argparse.ArgumentTypeError(f"must be {words}, got {text!r}")
+        return value
+
+    return parse
+
+
+positive = _number(0.0, inclusive=False)
+non_negative = _number(0.0, inclusive=True)
+
+
+def node_id(text: str) -> int:
+    """An argparse type: a CANopen node id, 1..127."""
+    try:
+        value = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"not a whole number: {text!r}") from None
+    if not 1 <= value <= 127:
+        raise argparse.ArgumentTypeError(f"a CANopen node id is 1..127, got {value}")
+    return value
+
+
+def add_bus_arguments(parser: argparse.ArgumentParser) -> None:
+    """python-can's bus options (``-i``, ``-c``, ``--bus-kwargs``, ...) and the node id."""
+    can.cli.add_bus_arguments(parser, group_title="bus (python-can's options)")
+    add_node_id_argument(parser)
+
+
+def add_node_id_argument(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument(
+        "--node-id", type=node_id, default=RunOptions.node_id, help="CANopen node id (1)"
+    )
+
+
+def add_heartbeat_argument(parser: argparse.ArgumentParser, text: str) -> None:
+    """``--heartbeat-ms``, the node's heartbeat period (RunOptions' default)."""
+    parser.add_argument("--heartbeat-ms", type=positive, default=RunOptions.heartbeat_ms, help=text)
+
+
+def add_run_arguments(parser: argparse.ArgumentParser) -> None:
+    """The options of a run (:class:`RunOptions`, apart from the node id), with its defaults."""
+    add = parser.add_argument
+    add("--robot", default=RunOptions.robot, help="robot preset, for the tracking error")
+    add(
+        "--path",
+        default=RunOptions.path,
+        help="paper, zebra, or a CSV of poses (t,x,y,z,qw,qx,qy,qz[,vx..wz])",
+    )
+    add("--duration", type=positive, default=RunOptions.duration, help="seconds (8)")
+    add(
+        "--sync",
+        action="store_true",
+        help="send a SYNC per cycle (the simulator runs with --clock sync)",
+    )
+    add("--log", type=Path, help="CSV of the received cycles")
+    add("--can-log", type=Path, help="python-can log of every frame (.log: candump -L, replayable)")
+    add("--plot", type=Path, help="PNG of the joint commands and tracking error")
+    add_heartbeat_argument(parser, "the node's heartbeat period; lost after three (100)")
+    add_bounds_arguments(parser)
+    add("--quiet", action="store_true", help="no progress line")
+    add(
+        "--no-settings",
+        dest="read_settings",
+        action="store_false",
+        help="do not read the node's settings by SDO (0x2100, 0x2101, 0x2102, 0x2103, "
+        "0x2200:13) before NMT start and after the run, for a node without an SDO server; the run "
+        "then cannot tell whether another master changed them (by default a change fails the "
+        "run, exit 6)",
+    )
+
+
+def add_bounds_arguments(parser: argparse.ArgumentParser) -> None:
+    """The bounds the judge and the stream hold the robot to: ``--max-error``, ``--resume-max``."""
+    parser.add_argument(
+        "--max-error",
+        type=non_negative,
+        default=RunOptions.max_error,
+        metavar="M",
+        help="tracking error |p_d - p(q_cmd)| above which the run did not follow the stream "
+        "(exit 6); 0: no bound (0.05 m, the controller's jump bound)",
+    )
+    parser.add_argument(
+        "--resume-max",
+        type=positive,
+        default=RunOptions.resume_max,
+        metavar="M",
+        help="after a stall, the farthest the robot may be from the next target for the stream "
+        "to resume as it was (0.05 m, the controller's jump bound)",
+    )
+
+
+def add_verbose_argument(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument(
+        "-v",
+        "--verbose",
+        action="store_true",
+        help="show python-can's own log messages (they include tracebacks)",
+    )
+
+
+def quiet_python_can(verbose: bool = False) -> None:
+    """python-can logs its receive errors (with tracebacks) and the socketcand interface's
+    partial reads; the host reports what matters its own way, so only ``verbose`` shows them."""
+    logging.getLogger("can").setLevel(logging.DEBUG if verbose else logging.CRITICAL)

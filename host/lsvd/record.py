@@ -1,0 +1,83 @@
+"""``lsvd.record``: the cycles a run received, each against the target it ran on: a row of the
+CSV as it arrives, running statistics (the tracking error, the controller's execution time),
+and the points of the plot, all in bounded memory however long the run."""
+
+from __future__ import annotations
+
+import csv
+import math
+from typing import IO, Any
+
+import numpy as np
+
+from . import kernel, paths
+from .cycles import Cycle
+from .robot import Robot
+from .runplot import Decimated
+
+EXEC_BINS = 65537  # the wire's execution time, in its 0.125 us steps, up to 8192 us
+
+
+class Record:
+    """The received cycles of robot ``robot``: written to ``csv_file`` (if any) as they arrive,
+    summarised in bounded memory. ``start``: the time (time.monotonic()) of the CSV's t = 0."""
+
+    def __init__(
+        self,
+        robot: str | Robot,
+        start: float,
+        csv_file: IO[str] | None = None,
+        plot: Decimated | None = None,
+    ) -> None:
+        self.robot = robot
+        self.start = start
+        self.csv_file = csv_file
+        self.writer: csv.DictWriter[str] | None = None
+        self.count = 0
+        self.err_max = 0.0
+        self.err_final = float("nan")
+        self.exec_hist = np.zeros(EXEC_BINS, np.int64)
+        self.plot = plot if plot is not None else Decimated()
+
+    def add(self, c: Cycle, target: paths.Target) -> None:
+        """Cycle ``c``, which ran on ``target``: its tracking error |p_d - p(q_cmd)|."""
+        T = kernel.forward(self.robot, c.q)
+        err = float(np.linalg.norm(T[:3, 3] - target.position))
+        row = self._row(c, err)
+        self.count += 1
+        self.err_max = max(self.err_max, err)
+        self.err_final = err
+        self.exec_hist[min(round(c.exec_us * 8), EXEC_BINS - 1)] += 1  # the wire's 0.125 us
+        self.plot.add(row["t"], c.q, err)
+        if self.csv_file is not None:
+            if self.writer is None:
+                self.writer = csv.DictWriter(self.csv_file, fieldnames=list(row))
+                self.writer.writeheader()
+            self.writer.writerow(row)
+
+    def _row(self, c: Cycle, err: float) -> dict[str, Any]:
+        """The CSV row of cycle ``c``, with its tracking error ``err``."""
+        row: dict[str, Any] = {"t": c.received - self.start, "cycle": c.cycle, "counter": c.counter}
+        row.update({f"q{j + 1}": float(c.q[j]) for j in range(6)})
+        row.update(
+            {
+                "exec_us": c.exec_us,
+                "fault": c.fault,
+                "regions": c.regions,
+                "state": c.state,
+                "limited": c.limited,
+                "reject": c.reject,
+                "pos_err": err,
+            }
+        )
+        return row
+
+    def exec_percentile(self, p: float) -> float:
+        if self.count == 0:
+            return float("nan")
+        rank = max(1, math.ceil(p * self.count))
+        return float(np.searchsorted(np.cumsum(self.exec_hist), rank)) / 8
+
+    def exec_max(self) -> float:
+        nz = np.nonzero(self.exec_hist)[0]
+        return float(nz[-1]) / 8 if len(nz) else float("nan")

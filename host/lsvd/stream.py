@@ -1,0 +1,233 @@
+"""``lsvd.stream``: a path streamed to the node, a target every 1/140 s, each cycle the node
+answers recorded against the target it ran on.
+
+The host never bursts: when it falls behind by more than ``STALL_PERIODS`` periods (it was
+stopped, or starved of CPU) it does not send the overdue targets. The path's time is the time of
+the targets sent, so the stream resumes where it stopped, which is where the robot held (the
+controller holds once targets stop); if the robot is farther than ``resume_max`` from the next
+target, a relative path (the paper's, the Zebra-0's) is moved to start from where the robot is,
+and an absolute path (a CSV) stops the stream, a problem of the run (exit status 6). After the
+node's own stall (EMCY 0x6110) the robot stood while the path went on: a relative path is moved
+to it whatever the gap.
+
+In sync mode the node runs one cycle per SYNC, on the newest target it has, so nothing is ever
+overdue: every target goes with its SYNC, and a host that falls behind slows the stream without
+skipping any. Each cycle is recorded against the target it ran on, the one sent before the
+oldest SYNC not yet answered (the node answers them in the order sent), however late the answer
+comes: the joint commands, the tracking error and the exit status then depend neither on how fast
+the host or the node runs nor on the load of their machine."""
+
+from __future__ import annotations
+
+import sys
+import time
+from collections import deque
+
+import numpy as np
+import numpy.typing as npt
+
+from . import kernel, paths, protocol
+from .cycles import Cycle
+from .host import Host
+from .outcome import EXIT_NOT_FOLLOWED, Outcome
+from .record import Record
+from .robot import Robot
+
+RATE_HZ = 140.0
+STALL_PERIODS = 5  # behind by more than this: a stall, the overdue targets are not sent
+UNANSWERED_MAX = 256  # sync mode: SYNCs awaiting their cycle that are remembered (1.8 s at 140 Hz)
+ERR_TARGET_TIMEOUT = 4  # the controller's code: no target for too many cycles
+PROGRESS_EVERY = 1.0  # s between progress lines
+TAIL_QUIET = 0.2  # s of a quiet bus that ends the stream's tail
+TAIL_MAX = 2.0  # s: the longest tail (in sync mode, at least the heartbeat's timeout)
+
+
+class Progress:
+    """The progress line on standard error, at most once a second; none when ``quiet``. On a
+    terminal it is one line rewritten in place, which :meth:`end` closes."""
+
+    def __init__(self, quiet: bool) -> None:
+        self.quiet = quiet
+        self.last = time.monotonic()
+
+    def update(self, k: int, cycles: int, received: int, err: float) -> None:
+        if self.quiet or time.monotonic() - self.last <= PROGRESS_EVERY:
+            return
+        self.last = time.monotonic()
+        tty = sys.stderr.isatty()
+        print(
+            f"{chr(13) if tty else ''}lsvd-host: {k + 1}/{cycles} cycles, "
+            f"{received} received, pos_err {err * 1e3:.2f} mm   ",
+            end="" if tty else "\n",
+            file=sys.stderr,
+            flush=True,
+        )
+
+    def end(self) -> None:
+        if not self.quiet and sys.stderr.isatty():
+            print(file=sys.stderr)
+
+
+class Streamer:
+    """Streams ``path`` through ``host`` for robot ``robot``, recording each cycle received in
+    ``record`` and how the stream went in ``out``. ``sync``: a SYNC after each target;
+    ``resume_max`` (m): the farthest the robot may be from the next target after a stall for
+    the stream to resume as it was."""
+
+    def __init__(
+        self,
+        host: Host,
+        path: paths.TargetPath,
+        robot: str | Robot,
+        record: Record,
+        out: Outcome,
+        *,
+        sync: bool = False,
+        resume_max: float = 0.05,
+        progress: Progress | None = None,
+        rate_hz: float = RATE_HZ,
+    ) -> None:
+        self.host = host
+        self.path = path
+        self.robot = robot
+        self.record = record
+        self.out = out
+        self.sync = sync
+        self.resume_max = resume_max
+        self.progress = progress if progress is not None else Progress(quiet=True)
+        self.dt = 1.0 / rate_hz
+        self.p0 = np.zeros(3)
+        self.R0 = np.eye(3)
+        self.target = paths.Target(self.p0, self.R0, np.zeros(6))
+        self.latest: Cycle | None = None  # the newest cycle received: where the robot is
+        self.slot = 0.0  # when the next target is due (time.monotonic())
+        self.node_stalls = 0  # the node's EMCY 0x6110 seen so far
+        # sync mode: the target in force at each SYNC not yet answered, oldest first
+        self.unanswered: deque[paths.Target] = deque(maxlen=UNANSWERED_MAX)
+
+    def run(self, cycles: int) -> paths.Target:
+        """NMT start, then ``cycles`` targets, then the cycles still on their way; returns the
+        last target sent (the stream stops early when an absolute path cannot resume)."""
+        self._begin()
+        for k in range(cycles):
+            if not self._keep_pace(k) or not self._after_node_stall(k):
+                return self.target
+            self._send(k)
+            got = self.host.poll(self.dt * 0.5 if self.sync else 0.0)
+            if self.sync and not got:
+                self.out.late += 1
+            self._record(got)
+            self.progress.update(k, cycles, self.host.counters.cycles, self.record.err_final)
+        self._tail()
+        return self.target
+
+    def _begin(self) -> None:
+        """NMT start and the robot's pose, from which a relative path starts."""
+        self.host.start()
+        if self.sync:
+            self.host.send_sync()  # one cycle, so that the controller reports where it is
+        self.latest = self.host.wait_first_command()
+        T0 = kernel.forward(self.robot, self.latest.q)
+        self.p0, self.R0 = T0[:3, 3].copy(), T0[:3, :3]
+        self.record.start = self.slot = time.monotonic()
+        self.progress.last = self.record.start
+        self.target = paths.Target(self.p0, self.R0, np.zeros(6))
+        self.node_stalls = self.host.counters.emcy_by_code.get(protocol.EMCY_LOOP_STALLED, 0)
+
+    def _keep_pace(self, k: int) -> bool:
+        """Wait until target ``k`` is due. In sync mode a host behind goes on at 140 Hz from now
+        (the node waits for the SYNC); in realtime one behind by more than STALL_PERIODS skips
+        the overdue targets and resumes from where the robot is. False: the stream stops."""
+        self.slot += self.dt
+        behind = time.monotonic() - self.slot
+        if behind <= 0:
+            time.sleep(-behind)
+            return True
+        if self.sync:  # the node waits for the SYNC: nothing is overdue
+            self.slot = time.monotonic()
+            return True
+        if behind <= STALL_PERIODS * self.dt:
+            return True
+        overdue = int(behind / self.dt)
+        self.out.stalls += 1
+        self.out.overdue_skipped += overdue
+        got = self.host.drain(1.0)  # what the node said meanwhile, up to now
+        self.slot = time.monotonic()
+        self._record(got)
+        why = f"stalled for {behind:.2f} s; {overdue} overdue targets not sent"
+        return self._resume(k, why, robot_stood=False)
+
+    def _after_node_stall(self, k: int) -> bool:
+        """The node's loop stalled (EMCY 0x6110) since the last target: the robot stood while
+        the path went on. False: the stream stops."""
+        stalled = self.host.counters.emcy_by_code.get(protocol.EMCY_LOOP_STALLED, 0)
+        if stalled <= self.node_stalls:
+            return True
+        self.out.node_stalls += stalled - self.node_stalls
+        self.node_stalls = stalled
+        return self._resume(k, "the node's control loop stalled (EMCY 0x6110)", robot_stood=True)
+
+    def _resume(self, k: int, why: str, robot_stood: bool) -> bool:
+        """After a stall (the host's or the node's): continue from where the robot is, the path
+        moved to it, or stop the stream (False) when an absolute path is too far away. After the
+        node's stall (robot_stood) the robot stood while the path went on: a relative path is
+        moved to it whatever the gap, since the robot starts from rest and the path does not."""
+        nxt = self.path.target(k * self.dt, self.p0, self.R0)
+        gap = float(np.linalg.norm(self._tool_position() - nxt.position))
+        print(
+            f"\nlsvd-host: {why}; the robot is {gap * 1e3:.1f} mm from the next target",
+            file=sys.stderr,
+        )
+        if gap > self.resume_max or (robot_stood and not self.path.absolute):
+            if self.path.absolute:
+                self.out.problems.append(
+                    f"after a stall the robot was {gap * 1e3:.1f} mm from the absolute "
+                    f"path (more than --resume-max): the stream stopped"
+                )
+                self.out.status = EXIT_NOT_FOLLOWED
+                return False
+            self.p0 = self.p0 + self._tool_position() - nxt.position
+            self.out.rebased += 1
+        return True
+
+    def _tool_position(self) -> npt.NDArray[np.float64]:
+        """Where the robot's tool is, by the newest joint command received."""
+        assert self.latest is not None, "the stream has begun"
+        return kernel.forward(self.robot, self.latest.q)[:3, 3]
+
+    def _send(self, k: int) -> None:
+        """Target ``k`` of the path, and its SYNC in sync mode."""
+        self.target = self.path.target(k * self.dt, self.p0, self.R0)
+        self.host.send_target(k, self.target.position, self.target.rotation, self.target.velocity)
+        self.out.streamed += 1
+        if self.sync:
+            self.host.send_sync()
+            self.unanswered.append(self.target)
+
+    def _record(self, got: list[Cycle]) -> None:
+        """The cycles received, each against the target it ran on."""
+        for c in got:
+            self.record.add(c, self._ran_on())
+        if got:
+            self.latest = got[-1]
+
+    def _ran_on(self) -> paths.Target:
+        """The target the next cycle received ran on: in sync mode that of the oldest SYNC not
+        yet answered, else (or when every SYNC of ours is answered: another master's SYNC ran
+        it) the newest."""
+        return self.unanswered.popleft() if self.unanswered else self.target
+
+    def _tail(self) -> None:
+        """The cycles still on their way: until the node holds for want of targets (the stream
+        has reached it), or the bus has been quiet for TAIL_QUIET; TAIL_MAX at most. In sync
+        mode, until every SYNC is answered, for up to the heartbeat's three periods (the node's
+        liveness) if longer."""
+        host = self.host
+        end = time.monotonic() + max(TAIL_MAX, host.heartbeat_timeout if self.sync else 0.0)
+        while time.monotonic() < end:
+            got = host.poll(TAIL_QUIET)
+            self._record(got)
+            if self.unanswered and host.heartbeat_state in (None, protocol.NMT_STATE_OPERATIONAL):
+                continue
+            if not got or any(c.fault == ERR_TARGET_TIMEOUT for c in got):
+                break
