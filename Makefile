@@ -67,7 +67,7 @@ ARM_CC ?= arm-none-eabi-gcc
 ARM_FLAGS := -mcpu=cortex-m4 -mfpu=fpv4-sp-d16 -mfloat-abi=hard -mthumb -std=c99 -ffreestanding \
              $(filter-out -std=c99,$(FW_WARN)) -O2 -ffunction-sections -fdata-sections \
              -fno-math-errno -fstack-usage -fcallgraph-info=su -Ifirmware/include
-cross:
+cross: venv
 	@command -v $(ARM_CC) >/dev/null || { echo "== installing gcc-arm-none-eabi (apt-get)"; \
 	    apt-get update -qq && $(APT_INSTALL) gcc-arm-none-eabi libnewlib-arm-none-eabi; }
 	@rm -rf $(BUILD)/cortex-m4 && mkdir -p $(BUILD)/cortex-m4
@@ -78,7 +78,7 @@ cross:
 	    -o link-check.elf $(CURDIR)/firmware/tools/link_check.c -Wl,--gc-sections libfirmware.a \
 	    -specs=nano.specs -specs=nosys.specs -lm
 	@rm -f $(BUILD)/cortex-m4/link_check.su $(BUILD)/cortex-m4/link_check.ci
-	$(PYTHON) firmware/tools/cross_report.py $(BUILD)/cortex-m4 $(if $(DOCS),--docs,)
+	$(PY) -m lsvd.tools.cross $(BUILD)/cortex-m4 $(if $(DOCS),--docs,)
 
 
 # The firmware on an emulated Cortex-M4F (QEMU's mps2-an386): the paper's and the Zebra-0's
@@ -108,7 +108,7 @@ $(M4)/lsvd-m4.elf: firmware/tools/m4/main.c firmware/tools/m4/startup.c firmware
 m4-test: venv host/lsvd/.built $(M4)/lsvd-m4.elf
 	timeout 300 qemu-system-arm -M mps2-an386 -nographic -semihosting -icount shift=3 \
 	    -kernel $(M4)/lsvd-m4.elf > $(M4)/output.txt
-	$(PY) firmware/tools/m4/report.py $(M4) $(if $(DOCS),--docs,)
+	$(PY) -m lsvd.tools.m4 $(M4) $(if $(DOCS),--docs,)
 
 # libFuzzer harnesses (clang, installed with apt-get when missing), FUZZ_SECONDS each. The seeds
 # in fuzz/corpus are read; what the fuzzer finds goes to build/fuzz/corpus (the first directory),
@@ -206,9 +206,9 @@ host/lsvd/.built: $(FW_SRC) $(FW_HDR) host/lsvd/_build.py \
 build: firmware $(BUILD)/lsvd-sim $(BUILD)/lsvd-flops $(BUILD)/bench/bench-f32 ctest host/lsvd/.built
 
 # The flop counts (firmware/tools/flops.cpp), written into docs/algorithm.md and README.md
-# (host/lsvd/flops.py); exit status 3, after writing, while a whole cycle is above its goal.
+# (host/lsvd/tools/flops.py); exit status 3, after writing, while a whole cycle is above its goal.
 flops: $(BUILD)/lsvd-flops venv
-	$(PY) -m lsvd.flops --exe $(BUILD)/lsvd-flops --docs
+	$(PY) -m lsvd.tools.flops --exe $(BUILD)/lsvd-flops --docs
 
 test: build
 	$(PY) -m pytest -q
@@ -217,12 +217,12 @@ test: build
 # that cannot be repeated: the flop counts, the sizes of the firmware's state and the paper's
 # deterministic runs afresh, the timings, the Cortex-M4F's figures and the benchmarks from their
 # committed results files (bench/*.json, each with the firmware revision it was measured at;
-# host/lsvd/results.py).
+# host/lsvd/tools/results.py).
 docs: build
-	$(PY) -m lsvd.flops --exe $(BUILD)/lsvd-flops --docs > /dev/null || [ $$? -eq 3 ]
-	$(PY) -m lsvd.sizes --docs > /dev/null
+	$(PY) -m lsvd.tools.flops --exe $(BUILD)/lsvd-flops --docs > /dev/null || [ $$? -eq 3 ]
+	$(PY) -m lsvd.tools.sizes --docs > /dev/null
 	$(VENV)/bin/lsvd-paper --sim $(BUILD)/lsvd-sim --out $(BUILD)/paper --docs --no-realtime
-	$(PY) -m lsvd.results
+	$(PY) -m lsvd.tools.results
 	$(VENV)/bin/lsvd-run --sim $(BUILD)/lsvd-sim --out $(BUILD)/run --sync --docs > /dev/null
 
 # Every C and C++ source of the project, in the style of .clang-format.

@@ -8,7 +8,7 @@ import subprocess
 from dataclasses import dataclass
 from pathlib import Path
 
-from lsvd.plot import read_log
+from lsvd.tools.plot import read_log
 
 ROOT = Path(__file__).resolve().parents[1]
 SIM = Path(os.environ.get("LSVD_SIM", ROOT / "build" / "lsvd-sim"))  # make sanitize

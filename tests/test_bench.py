@@ -9,7 +9,8 @@ import subprocess
 
 import numpy as np
 import pytest
-from lsvd import bench, kernel
+from lsvd import kernel
+from lsvd.tools import bench
 
 
 def test_inputs_cover_the_regions():

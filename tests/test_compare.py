@@ -7,7 +7,7 @@ import json
 import math
 
 import pytest
-from lsvd import compare, docblock
+from lsvd.tools import compare, docblock
 
 
 @pytest.fixture(scope="module")

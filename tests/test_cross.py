@@ -12,7 +12,7 @@ import subprocess
 import sys
 
 import pytest
-from lsvd import docblock, results
+from lsvd.tools import docblock, results
 
 
 @pytest.fixture(scope="module")
@@ -84,15 +84,18 @@ def _fake_build(tmp_path):
 
 
 def test_the_report_records_its_revision_and_leaves_the_docs(root, tmp_path):
-    """cross_report.py writes build/.../report.json, with the firmware revision and the
+    """lsvd.tools.cross writes build/.../report.json, with the firmware revision and the
     compiler's version, and touches nothing tracked unless asked (make cross DOCS=1)."""
     build, env = _fake_build(tmp_path)
     tracked = {
         p: p.read_bytes() for p in (root / "docs" / "benchmarks.md", root / "bench" / "cross.json")
     }
-    script = root / "firmware" / "tools" / "cross_report.py"
     proc = subprocess.run(
-        [sys.executable, str(script), str(build)], capture_output=True, text=True, env=env
+        [sys.executable, "-m", "lsvd.tools.cross", str(build)],
+        capture_output=True,
+        text=True,
+        env=env,
+        cwd=tmp_path,
     )
     assert proc.returncode == 0, proc.stdout + proc.stderr
     report = json.loads((build / "report.json").read_text())

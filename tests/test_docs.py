@@ -10,7 +10,7 @@ import subprocess
 from pathlib import Path
 
 import pytest
-from lsvd import docblock, paper, results, revision, sizes
+from lsvd.tools import docblock, paper, results, revision, sizes
 
 ROOT = Path(__file__).resolve().parents[1]
 DOCS = [*sorted((ROOT / "docs").glob("*.md")), ROOT / "README.md"]
@@ -196,7 +196,7 @@ def test_the_readme_first_session_is_what_make_run_prints(root, tmp_path):
     import subprocess
     import sys
 
-    from lsvd import docblock
+    from lsvd.tools import docblock
 
     def steady(text: str) -> list[str]:
         text = re.sub(r"\d+(\.\d+)? us", "# us", text)
@@ -234,7 +234,7 @@ def test_the_cortex_m4f_figures_are_of_this_firmware(root):
     `make cross DOCS=1` and `make m4-test DOCS=1` write them again."""
     import json
 
-    from lsvd import revision
+    from lsvd.tools import revision
 
     today = revision.firmware_sha(root)
     for name in ("cross.json", "m4.json"):

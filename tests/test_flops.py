@@ -6,8 +6,8 @@ import json
 import subprocess
 
 import pytest
-from lsvd import docblock
-from lsvd import flops as flops_doc
+from lsvd.tools import docblock
+from lsvd.tools import flops as flops_doc
 
 # The paper's figures (docs/paper.md, flop rules); the SCARA outside-the-regions case has no
 # printed figure and is bounded by its worst case.

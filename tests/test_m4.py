@@ -1,5 +1,5 @@
 """The firmware on an emulated Cortex-M4F (`make m4-test`): it runs, its trajectories are those of
-the host's float build (firmware/tools/m4/report.py says why and where they may not be), and its
+the host's float build (lsvd.tools.m4 says why and where they may not be), and its
 stack stays within what GCC's static analysis allows. Runs where qemu-system-arm and
 arm-none-eabi-gcc are installed (`make m4-test` installs them; the test suite installs nothing).
 Instruction counts are reported, not asserted against a figure: they are a benchmark. The
@@ -7,15 +7,14 @@ report's Python part runs everywhere, on an output made up of the host's own tra
 
 from __future__ import annotations
 
-import importlib.machinery
 import json
 import shutil
 import struct
 import subprocess
-import types
 
 import pytest
-from lsvd import docblock, results
+from lsvd.tools import docblock, results
+from lsvd.tools import m4 as m4_report
 
 
 @pytest.fixture(scope="module")
@@ -58,22 +57,12 @@ def test_the_counts_are_consistent_and_the_stack_bounded(report):
     assert 0 < stack["next_path_point_irb2000"] <= 768
 
 
-def _report_module(root):
-    """firmware/tools/m4/report.py, imported from its file."""
-    path = root / "firmware" / "tools" / "m4" / "report.py"
-    loader = importlib.machinery.SourceFileLoader("m4_report", str(path))
-    module = types.ModuleType(loader.name)
-    module.__file__ = str(path)
-    loader.exec_module(module)
-    return module
-
-
-def _output(module) -> str:
+def _output() -> str:
     """What lsvd-m4.elf prints, made of the host's float build's own commands: the calibration,
     the commands, the SysTick counts and the stack marks."""
     lines = ["CAL 40000 200000"]
     for preset, calls in (("irb2000", 1120), ("zebra0", 1400)):
-        for k, q in enumerate(module.host_trajectory(preset, calls)):
+        for k, q in enumerate(m4_report.host_trajectory(preset, calls)):
             bits = [struct.unpack("<I", struct.pack("<f", float(x)))[0] for x in q]
             lines.append(f"Q {preset} {k} " + " ".join(f"{b:08x}" for b in bits))
     for name in results.M4_CALLS:
@@ -83,13 +72,12 @@ def _output(module) -> str:
 
 
 def test_the_report_records_its_revision_and_leaves_the_docs(root, tmp_path):
-    """report.py writes build/m4/report.json with the firmware revision, and touches nothing
-    tracked unless asked (make m4-test DOCS=1)."""
-    module = _report_module(root)
-    (tmp_path / "output.txt").write_text(_output(module))
+    """lsvd.tools.m4 writes build/m4/report.json with the firmware revision, and touches
+    nothing tracked unless asked (make m4-test DOCS=1)."""
+    (tmp_path / "output.txt").write_text(_output())
     tracked = [root / "docs" / "platforms.md", root / "README.md", root / "bench" / "m4.json"]
     before = [p.read_bytes() for p in tracked]
-    assert module.main([str(tmp_path)]) == 0
+    assert m4_report.main([str(tmp_path)]) == 0
     report = json.loads((tmp_path / "report.json").read_text())
     assert len(report["revision"]["firmware"]) == 12
     assert report["trajectories"]["irb2000"]["largest_difference_rad"] == 0

@@ -14,7 +14,7 @@ import sys
 import time
 from pathlib import Path
 
-from . import cli, docblock, paths, revision
+from . import cli, paths
 from .host import HostError, open_bus
 from .simulator import Simulator, SimulatorError
 
@@ -46,6 +46,8 @@ class _Tee(io.TextIOBase):
 def write_transcript(text: str, sync: bool) -> bool:
     """The run's transcript into README.md's block `readme-run`, with the firmware revision it
     ran; False when there is no README (an installed package)."""
+    from .tools import docblock, revision  # the --docs tools, not needed for a run
+
     mode = "SYNC-driven (`make run SYNC=1`)" if sync else "in realtime (`make run`)"
     body = (
         f"A run {mode} at {revision.describe(revision.firmware_revision())}, written by `make "

@@ -1,11 +1,12 @@
 """``make flops``: runs ``build/lsvd-flops`` (firmware/tools/flops.cpp) and writes what it counted
 into the docs: the flop table, the whole control cycle, its phases, its exact cycles and the flops
 of each call in docs/algorithm.md, and the headline figures of README.md, each between the markers
-of host/lsvd/docblock.py. Every figure of those blocks is rendered from the JSON object the tool
-prints as its last line, so tests/test_flops.py can render them again from a fresh run and compare.
+of host/lsvd/tools/docblock.py. Every figure of those blocks is rendered from the JSON object the
+tool prints as its last line, so tests/test_flops.py can render them again from a fresh run and
+compare.
 
-Usage: python -m lsvd.flops [--exe build/lsvd-flops] [--docs] [-- TOOL ARGS]. The exit status is
-the tool's (3 while a whole cycle is above its goal), after the docs are written.
+Usage: python -m lsvd.tools.flops [--exe build/lsvd-flops] [--docs] [-- TOOL ARGS]. The exit
+status is the tool's (3 while a whole cycle is above its goal), after the docs are written.
 """
 
 from __future__ import annotations
@@ -17,9 +18,8 @@ import sys
 from pathlib import Path
 from typing import Any
 
-from . import docblock
+from . import ROOT, docblock
 
-ROOT = Path(__file__).resolve().parents[2]
 ALGORITHM = docblock.DOCS / "algorithm.md"
 README = docblock.DOCS.parent / "README.md"
 PHASES = (
@@ -347,7 +347,7 @@ def write_docs(result: dict[str, Any]) -> list[str]:
 
 
 def main(argv: list[str] | None = None) -> int:
-    parser = argparse.ArgumentParser(prog="python -m lsvd.flops", description=__doc__)
+    parser = argparse.ArgumentParser(prog="python -m lsvd.tools.flops", description=__doc__)
     parser.add_argument("--exe", type=Path, default=ROOT / "build" / "lsvd-flops")
     parser.add_argument("--docs", action="store_true", help="write the docs' blocks")
     parser.add_argument("tool_args", nargs="*", help="passed to lsvd-flops (after --)")
@@ -360,7 +360,7 @@ def main(argv: list[str] | None = None) -> int:
         missing = write_docs(result)
         where = ", ".join(sorted({p.name for p, _ in blocks(result)}))
         print(
-            f"lsvd.flops: wrote the blocks of {where}"
+            f"lsvd.tools.flops: wrote the blocks of {where}"
             + (f"; missing: {missing}" if missing else ""),
             file=sys.stderr,
         )

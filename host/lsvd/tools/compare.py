@@ -45,8 +45,9 @@ from typing import Any
 import numpy as np
 import numpy.typing as npt
 
-from . import docblock, kernel
-from .controller import LIMIT_TOOL_FIRST as TOOL_FIRST
+from .. import kernel
+from ..controller import LIMIT_TOOL_FIRST as TOOL_FIRST
+from . import docblock, need_matplotlib
 
 ArrayF = npt.NDArray[np.float64]
 
@@ -720,6 +721,7 @@ def main(argv: list[str] | None = None) -> int:
         for sc in all_sc:
             print(f"{sc.name:18s} {sc.robot:8s} {sc.singularity}")
         return 0
+    need_matplotlib(parser.prog)
     chosen = [sc for sc in all_sc if not args.scenario or sc.name in args.scenario]
     unknown = set(args.scenario or []) - {sc.name for sc in all_sc}
     if unknown:

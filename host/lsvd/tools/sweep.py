@@ -13,8 +13,8 @@ import time
 
 import numpy as np
 
-from . import kernel
-from .robot import PRESETS
+from .. import kernel
+from ..robot import PRESETS
 
 REGION_NAMES = {0: "none", 1: "S", 2: "E", 3: "S+E", 4: "W", 5: "S+W", 6: "E+W", 7: "S+E+W"}
 

@@ -1,6 +1,6 @@
 """The sizes of the firmware's state (docs/api.md, block "sizes", written by ``make docs``): each
 type's sizeof in the host's float and double builds of the firmware, the cffi modules, which
-compile it as the Python package does. Usage: python -m lsvd.sizes [--docs]."""
+compile it as the Python package does. Usage: python -m lsvd.tools.sizes [--docs]."""
 
 from __future__ import annotations
 
@@ -23,7 +23,7 @@ TYPES = {
 
 def sizes() -> dict[str, dict[str, int]]:
     """type -> {"float": bytes, "double": bytes, "pointer": bytes of a pointer}."""
-    from . import _kernel_f32, _kernel_f64  # type: ignore[attr-defined]
+    from .. import _kernel_f32, _kernel_f64  # type: ignore[attr-defined]
 
     return {
         name: {
@@ -53,13 +53,13 @@ def markdown(table: dict[str, dict[str, int]]) -> str:
 
 
 def main(argv: list[str] | None = None) -> int:
-    parser = argparse.ArgumentParser(prog="python -m lsvd.sizes", description=__doc__)
+    parser = argparse.ArgumentParser(prog="python -m lsvd.tools.sizes", description=__doc__)
     parser.add_argument("--docs", action="store_true", help="write docs/api.md's block")
     args = parser.parse_args(argv)
     text = markdown(sizes())
     print(text, end="")
     if args.docs and not docblock.replace(API, "sizes", text):
-        print(f"lsvd.sizes: no block sizes in {API}", file=sys.stderr)
+        print(f"lsvd.tools.sizes: no block sizes in {API}", file=sys.stderr)
         return 1
     return 0
 

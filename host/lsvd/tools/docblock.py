@@ -11,7 +11,9 @@ from __future__ import annotations
 import re
 from pathlib import Path
 
-DOCS = Path(__file__).resolve().parents[2] / "docs"
+from . import ROOT
+
+DOCS = ROOT / "docs"
 
 
 def _pattern(name: str) -> re.Pattern[str]:

@@ -15,7 +15,8 @@ import hashlib
 import subprocess
 from pathlib import Path
 
-ROOT = Path(__file__).resolve().parents[2]
+from . import ROOT
+
 PATTERNS = ("firmware/src/*.c", "firmware/src/*.h", "firmware/include/lsvd/*.h")
 
 

@@ -2,11 +2,11 @@
 the emulated Cortex-M4F, code sizes and stacks of the cross build), and the blocks of the docs
 written from them.
 
-Each results file records the firmware revision it was measured at (lsvd.revision), and each
+Each results file records the firmware revision it was measured at (lsvd.tools.revision), and each
 block prints it beside the figures. ``make cross`` and ``make m4-test`` write their reports under
 build/ only; with ``DOCS=1`` they also copy them here and write the blocks (``record``).
-``make docs`` (``python -m lsvd.results``) writes every block again from the committed files, and
-tests/test_docs.py checks that each block is what its file renders (``blocks``).
+``make docs`` (``python -m lsvd.tools.results``) writes every block again from the committed
+files, and tests/test_docs.py checks that each block is what its file renders (``blocks``).
 """
 
 from __future__ import annotations
@@ -185,7 +185,7 @@ def main(argv: list[str] | None = None) -> int:
     for doc, name, kind, _ in BLOCKS:
         print(f"{doc}: block {name} from {FILES[kind]}")
     if missing:
-        print(f"lsvd.results: blocks not found: {', '.join(missing)}", file=sys.stderr)
+        print(f"lsvd.tools.results: blocks not found: {', '.join(missing)}", file=sys.stderr)
         return 1
     return 0
 

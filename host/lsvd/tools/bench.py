@@ -1,7 +1,7 @@
 """``lsvd-bench`` (``make bench``): every solver on the same inputs, measured side by side in one
 run; the whole control cycle; the realtime scheduler's period error. Writes bench/results.json and
 bench/results.png and prints a table. Figures are measurements of this run on this machine, at
-the firmware revision the results file records (lsvd.revision) and the docs print."""
+the firmware revision the results file records (lsvd.tools.revision) and the docs print."""
 
 from __future__ import annotations
 
@@ -16,10 +16,10 @@ from typing import Any
 
 import numpy as np
 
-from . import kernel
+from .. import kernel
+from . import ROOT, need_matplotlib
 from .revision import describe, firmware_revision
 
-ROOT = Path(__file__).resolve().parents[2]
 BIN = ROOT / "build" / "bench"
 
 
@@ -79,6 +79,7 @@ def main(argv: list[str] | None = None) -> int:
     args = parser.parse_args(argv)
     if args.n < 100:
         parser.error("--n must be at least 100")
+    need_matplotlib(parser.prog)
     args.out.mkdir(parents=True, exist_ok=True)
     tmp = ROOT / "build" / "bench" / "data"
     tmp.mkdir(parents=True, exist_ok=True)

@@ -4,7 +4,7 @@ the same sources (the cffi module), converts the SysTick measurements into instr
 writes build/m4/report.json. Exits 1 when a trajectory differs from the host's by more than
 TRAJECTORY_BOUND_RAD or the program did not finish.
 
-Usage: report.py BUILD_DIR (the directory with output.txt)
+Usage: python -m lsvd.tools.m4 BUILD_DIR [--docs] (BUILD_DIR: the directory with output.txt)
 """
 
 from __future__ import annotations
@@ -17,9 +17,8 @@ from pathlib import Path
 
 import numpy as np
 
-sys.path.insert(0, str(Path(__file__).resolve().parents[3] / "host"))
-from lsvd import results
-from lsvd.revision import describe, firmware_revision
+from . import results
+from .revision import describe, firmware_revision
 
 # The two builds compile the same C with the same single precision, in ISO C mode (GCC contracts
 # no a*b + c into an FMA there) and with the firmware's own sine and cosine, so today they agree
@@ -71,7 +70,7 @@ def parse(text: str) -> dict:
 
 def host_trajectory(preset: str, calls: int) -> np.ndarray:
     """The same scenario on the host's float build of the firmware (cffi, in-process)."""
-    from lsvd.controller import Controller
+    from ..controller import Controller
 
     c = Controller(preset, precision="float32")
     q = np.array([0.0, 2.0943951, -1.0471976, 0.0, 0.0, 0.0], dtype=np.float32).astype(float)

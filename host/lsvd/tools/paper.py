@@ -23,7 +23,7 @@ from typing import Any
 
 import numpy as np
 
-from . import docblock
+from . import docblock, need_matplotlib
 from .plot import Run, plot_runs, read_log
 from .revision import describe, firmware_revision
 
@@ -312,6 +312,7 @@ def main(argv: list[str] | None = None) -> int:
         help="skip the realtime Zebra-0 run (its timings, block and results file stay)",
     )
     args = parser.parse_args(argv)
+    need_matplotlib(parser.prog)
     if not args.sim.exists():
         parser.error(f"{args.sim} not found: run `make build` first")
     if args.duration < 4.0:

@@ -2,8 +2,8 @@
 next_path_point and of the kernel from GCC's call-graph information, and the symbols a program
 linking the library needs (no heap, no stdio), with the firmware revision and the compiler's
 version, in BUILD_DIR/report.json. With --docs (``make cross DOCS=1``) also bench/cross.json and
-the block of docs/benchmarks.md written from it (host/lsvd/results.py); without, nothing tracked
-is touched. Usage: cross_report.py BUILD_DIR [--docs]"""
+the block of docs/benchmarks.md written from it (lsvd.tools.results); without, nothing tracked
+is touched. Usage: python -m lsvd.tools.cross BUILD_DIR [--docs]"""
 
 from __future__ import annotations
 
@@ -14,9 +14,8 @@ import sys
 import time
 from pathlib import Path
 
-sys.path.insert(0, str(Path(__file__).resolve().parents[2] / "host"))
-from lsvd import results
-from lsvd.revision import describe, firmware_revision
+from . import results
+from .revision import describe, firmware_revision
 
 FORBIDDEN = (
     "malloc",
