@@ -331,24 +331,77 @@ void lsvdpy_solve(const lsvd_robot *robot, size_t n, const double *q, const doub
     }
 }
 
+/* The configuration's fields that lsvdpy_controller_init takes from its limits and
+ * lsvdpy_controller_defaults reads, in this order (host/lsvd/controller.py: LIMIT_FIELDS, then
+ * METHOD_PARAMETERS) */
+#define CONFIG_FIELDS 14
+
+static void config_fields(lsvd_controller_config *cfg, real_t *fields[CONFIG_FIELDS])
+{
+    fields[0] = &cfg->target_jump_max;
+    fields[1] = &cfg->target_turn_max;
+    fields[2] = &cfg->tool_speed_max;
+    fields[3] = &cfg->tool_angular_speed_max;
+    fields[4] = &cfg->tool_accel_max;
+    fields[5] = &cfg->tool_angular_accel_max;
+    fields[6] = &cfg->limit_tolerance;
+    fields[7] = &cfg->wdls_lambda;
+    fields[8] = &cfg->servo_lower;
+    fields[9] = &cfg->servo_hard_stop;
+    fields[10] = &cfg->servo_leaving;
+    fields[11] = &cfg->wdls_eps;
+    fields[12] = &cfg->svf_eps;
+    fields[13] = &cfg->svf_lambda_max;
+}
+
+/* lsvd_controller_config_init for preset, or for "irb2000" when preset is not a preset's name
+ * (a custom robot: the defaults that are not the robot's own) */
+static int config_defaults(lsvd_controller_config *cfg, const char *preset)
+{
+    if (lsvd_controller_config_init(cfg, preset) == 0) {
+        return 0;
+    }
+    return lsvd_controller_config_init(cfg, "irb2000");
+}
+
+/* The defaults of config_defaults(preset), in double: out[0] method, [1] eps, [2] gain,
+ * [3] rate_hz, [4] step_max, [5] target_timeout_cycles, then [6 ..] the CONFIG_FIELDS in their
+ * order (20 values). Returns 0 or the error of lsvd_controller_config_init. */
+int lsvdpy_controller_defaults(const char *preset, double *out)
+{
+    real_t *fields[CONFIG_FIELDS];
+    int k;
+    lsvd_controller_config cfg;
+    int rc = config_defaults(&cfg, preset);
+    if (rc != 0) {
+        return rc;
+    }
+    out[0] = (double)cfg.method;
+    out[1] = (double)cfg.eps;
+    out[2] = (double)cfg.gain;
+    out[3] = (double)cfg.rate_hz;
+    out[4] = (double)cfg.step_max;
+    out[5] = (double)cfg.target_timeout_cycles;
+    config_fields(&cfg, fields);
+    for (k = 0; k < CONFIG_FIELDS; ++k) {
+        out[6 + k] = (double)*fields[k];
+    }
+    return 0;
+}
+
 /* Controller: scenario 0 paper path, 1 Zebra-0 path, 2 streamed targets; step_max < 0 keeps the
- * preset's default (1 degree for zebra0). limits (NaN: the preset's default): target_jump_max,
- * target_turn_max, tool_speed_max, tool_angular_speed_max, tool_accel_max,
- * tool_angular_accel_max, limit_tolerance, wdls_lambda, servo_lower, servo_hard_stop,
- * servo_leaving, wdls_eps, svf_eps, svf_lambda_max. */
+ * preset's default (1 degree for zebra0). limits (NaN: the preset's default): the CONFIG_FIELDS
+ * in their order. */
 int lsvdpy_controller_init(lsvd_controller *ctrl, const lsvd_robot *robot, const char *preset,
                            int method, double eps, double gain, double rate_hz, double step_max,
                            int scenario, int timeout_cycles, const double *limits)
 {
-    real_t *fields[14];
+    real_t *fields[CONFIG_FIELDS];
     int k;
     lsvd_controller_config cfg;
-    int rc = lsvd_controller_config_init(&cfg, preset);
+    int rc = config_defaults(&cfg, preset);
     if (rc != 0) {
-        rc = lsvd_controller_config_init(&cfg, "irb2000");
-        if (rc != 0) {
-            return rc;
-        }
+        return rc;
     }
     cfg.robot = *robot;
     cfg.method = (lsvd_ctrl_method)method;
@@ -368,21 +421,8 @@ int lsvdpy_controller_init(lsvd_controller *ctrl, const lsvd_robot *robot, const
     if (timeout_cycles > 0) {
         cfg.target_timeout_cycles = (uint32_t)timeout_cycles;
     }
-    fields[0] = &cfg.target_jump_max;
-    fields[1] = &cfg.target_turn_max;
-    fields[2] = &cfg.tool_speed_max;
-    fields[3] = &cfg.tool_angular_speed_max;
-    fields[4] = &cfg.tool_accel_max;
-    fields[5] = &cfg.tool_angular_accel_max;
-    fields[6] = &cfg.limit_tolerance;
-    fields[7] = &cfg.wdls_lambda;
-    fields[8] = &cfg.servo_lower;
-    fields[9] = &cfg.servo_hard_stop;
-    fields[10] = &cfg.servo_leaving;
-    fields[11] = &cfg.wdls_eps;
-    fields[12] = &cfg.svf_eps;
-    fields[13] = &cfg.svf_lambda_max;
-    for (k = 0; k < 14; ++k) {
+    config_fields(&cfg, fields);
+    for (k = 0; k < CONFIG_FIELDS; ++k) {
         if (!isnan(limits[k])) {
             *fields[k] = (real_t)limits[k];
         }

@@ -36,6 +36,7 @@ int lsvdpy_assembler_feed(lsvd_target_assembler *a, int kind, const double *valu
 int lsvdpy_controller_init(lsvd_controller *ctrl, const lsvd_robot *robot, const char *preset,
                            int method, double eps, double gain, double rate_hz, double step_max,
                            int scenario, int timeout_cycles, const double *limits);
+int lsvdpy_controller_defaults(const char *preset, double *out);
 void lsvdpy_controller_missed(lsvd_controller *ctrl, uint32_t periods);
 void lsvdpy_controller_stop(lsvd_controller *ctrl);
 int lsvdpy_controller_at_rest(const lsvd_controller *ctrl);

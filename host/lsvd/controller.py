@@ -38,26 +38,10 @@ LIMIT_ACCEL = 16  # a joint's acceleration or jerk limit bound its step (not in 
 # Status frame; controller.h: the speed limits come first)
 LIMIT_TOOL_FIRST = 32
 
-# lsvd_controller_config fields that bound the motion, in the binding's order; None keeps the
-# preset's default (controller.h).
-LIMIT_FIELDS = (
-    "target_jump_max",
-    "target_turn_max",
-    "tool_speed_max",
-    "tool_angular_speed_max",
-    "tool_accel_max",
-    "tool_angular_accel_max",
-    "limit_tolerance",
-)
-METHOD_PARAMETERS = (
-    "wdls_lambda",
-    "servo_lower",
-    "servo_hard_stop",
-    "servo_leaving",
-    "wdls_eps",
-    "svf_eps",
-    "svf_lambda_max",
-)
+# lsvd_controller_config fields that bound the motion, in the binding's order
+# (kernel.CONFIG_FIELDS); not given, they keep the preset's default (controller.h).
+LIMIT_FIELDS = kernel.CONFIG_FIELDS[:7]
+METHOD_PARAMETERS = kernel.CONFIG_FIELDS[7:]
 """The methods' own parameters, keyword arguments of ``Controller`` as the limits are."""
 
 SCENARIOS = {"paper": 0, "zebra": 1, "stream": 2}
@@ -108,8 +92,9 @@ class Controller:
     rate (Hz; dt = 1 / rate_hz), all three finite and > 0. ``step_max`` is the largest
     |next - current| per joint and step (rad, m for a prismatic joint); 0 turns it off and
     ``None`` (or a negative value) keeps the default. ``target_timeout_cycles`` is how many
-    steps a streamed target stays valid (a value <= 0 keeps the default, 3). ``precision`` is
-    the firmware build, ``"float32"`` (the MCU's) by default.
+    steps a streamed target stays valid (a value <= 0 keeps the default). ``None`` is the
+    firmware's default for each (``kernel.defaults(robot)``). ``precision`` is the firmware
+    build, ``"float32"`` (the MCU's) by default.
 
     The keyword arguments of ``LIMIT_FIELDS`` override the default Cartesian limits and target
     checks: ``target_jump_max`` (m), ``target_turn_max`` (rad), ``tool_speed_max`` (m/s),
@@ -117,15 +102,16 @@ class Controller:
     (rad/s^2) and ``limit_tolerance`` (rad, m for a prismatic joint: how far a reading may lie
     outside a joint limit). Each must be finite and >= 0; 0 turns a limit or check off (for
     ``limit_tolerance``: no tolerance); NaN keeps the default. The default accelerations are
-    computed from the default gain and speeds (20 / 2 * v_max), not from the ones given here.
-    The method parameters go the same way: ``wdls_lambda`` (the damping of ``"wdls"``, > 0,
-    0.04) and ``wdls_eps`` (0, the default: that lambda on every singular value; > 0: KDL's
+    computed from the default gain and speeds (gain / 2 * v_max), not from the ones given here.
+    The method parameters go the same way: ``wdls_lambda`` (the damping of ``"wdls"``, > 0)
+    and ``wdls_eps`` (0, the default: that lambda on every singular value; > 0: KDL's
     ``ChainIkSolverVel_wdls`` schedule, the singular values below it damped by
     lambda sqrt(1 - (sigma_min / wdls_eps)^2); at most 1), ``svf_eps`` and ``svf_lambda_max``
     (``"svf"``: sigma_min alone damped below svf_eps, by svf_lambda_max at sigma_min = 0; each
-    in (0, 1], 0.04), ``servo_lower`` / ``servo_hard_stop`` (the condition numbers where
-    ``"servo"`` starts scaling and halts, 0 < lower < hard stop; MoveIt Servo's 17 and 30) and
-    ``servo_leaving`` (the leaving ramp's length over the approaching one, >= 1; Servo's 2).
+    in (0, 1]), ``servo_lower`` / ``servo_hard_stop`` (the condition numbers where ``"servo"``
+    starts scaling and halts, 0 < lower < hard stop; MoveIt Servo's by default) and
+    ``servo_leaving`` (the leaving ramp's length over the approaching one, >= 1). Their defaults
+    are the firmware's, ``kernel.defaults(robot)``.
 
     Raises TypeError for an unknown limit keyword, and ValueError for an unknown method,
     scenario or precision, an unknown preset name or a refused robot, and a configuration the
@@ -144,11 +130,11 @@ class Controller:
         *,
         method: str = "lsvd",
         scenario: str | None = None,
-        eps: float = 0.04,
-        gain: float = 20.0,
-        rate_hz: float = 140.0,
+        eps: float | None = None,
+        gain: float | None = None,
+        rate_hz: float | None = None,
         step_max: float | None = None,
-        target_timeout_cycles: int = 3,
+        target_timeout_cycles: int | None = None,
         precision: str = "float32",
         **limits: float,
     ) -> None:
@@ -163,6 +149,10 @@ class Controller:
             scenario = "zebra" if model.name == "zebra0" else "paper"
         if scenario not in SCENARIOS:
             raise ValueError(f"scenario must be one of {tuple(SCENARIOS)}, got {scenario!r}")
+        given = kernel.defaults(model)
+        eps = given.eps if eps is None else eps
+        gain = given.gain if gain is None else gain
+        rate_hz = given.rate_hz if rate_hz is None else rate_hz
         self._mod = kernel._module(precision)
         ffi, lib = self._mod.ffi, self._mod.lib
         self._robot = kernel.c_robot(model, precision)
@@ -177,7 +167,7 @@ class Controller:
             float(rate_hz),
             -1.0 if step_max is None else float(step_max),
             SCENARIOS[scenario],
-            int(target_timeout_cycles),
+            0 if target_timeout_cycles is None else int(target_timeout_cycles),
             ffi.from_buffer(
                 "double[]",
                 np.array([float(limits.get(k, math.nan)) for k in known]),

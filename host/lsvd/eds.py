@@ -135,7 +135,36 @@ def generate() -> str:
     manufacturer = [i for i in by_index if i >= 0x2000]
     ident = {e.sub: int.from_bytes(e.default, "little") for e in by_index[0x1018]}
     name = next(e for e in es if e.index == 0x1008).default.decode("ascii")
-    lines = [
+    lines = _head(name, ident)
+    for title, group in (
+        ("MandatoryObjects", mandatory),
+        ("OptionalObjects", optional),
+        ("ManufacturerObjects", manufacturer),
+    ):
+        lines.append(f"[{title}]")
+        lines.append(f"SupportedObjects={len(group)}")
+        lines.extend(f"{k + 1}=0x{index:04X}" for k, index in enumerate(group))
+        lines.append("")
+    for index in [*mandatory, *optional, *manufacturer]:
+        subs = by_index[index]
+        first = subs[0]
+        if first.object_type == 0x7:
+            _variable(lines, f"{index:04X}", first, first.object)
+            continue
+        lines.append(f"[{index:04X}]")
+        lines.append(f"ParameterName={first.object}")
+        lines.append(f"ObjectType=0x{first.object_type:X}")
+        lines.append(f"SubNumber={len(subs)}")
+        lines.append("")
+        for e in subs:
+            _variable(lines, f"{index:04X}sub{e.sub:X}", e, e.name)
+    return "\n".join(lines)
+
+
+def _head(name: str, ident: dict[int, int]) -> list[str]:
+    """The sections before the objects: the file and device info (``name`` the device's name,
+    0x1008; ``ident`` the identity object's values by subindex), the dummy usage, the comments."""
+    return [
         "[FileInfo]",
         "FileName=lsvd.eds",
         "FileVersion=1",
@@ -178,26 +207,3 @@ def generate() -> str:
         "Line3=TPDOs go out each control cycle (transmission type 0xFE).",
         "",
     ]
-    for title, group in (
-        ("MandatoryObjects", mandatory),
-        ("OptionalObjects", optional),
-        ("ManufacturerObjects", manufacturer),
-    ):
-        lines.append(f"[{title}]")
-        lines.append(f"SupportedObjects={len(group)}")
-        lines.extend(f"{k + 1}=0x{index:04X}" for k, index in enumerate(group))
-        lines.append("")
-    for index in [*mandatory, *optional, *manufacturer]:
-        subs = by_index[index]
-        first = subs[0]
-        if first.object_type == 0x7:
-            _variable(lines, f"{index:04X}", first, first.object)
-            continue
-        lines.append(f"[{index:04X}]")
-        lines.append(f"ParameterName={first.object}")
-        lines.append(f"ObjectType=0x{first.object_type:X}")
-        lines.append(f"SubNumber={len(subs)}")
-        lines.append("")
-        for e in subs:
-            _variable(lines, f"{index:04X}sub{e.sub:X}", e, e.name)
-    return "\n".join(lines)

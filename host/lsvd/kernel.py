@@ -13,6 +13,8 @@ the extension modules are not built (``make build``).
 
 from __future__ import annotations
 
+import dataclasses
+import functools
 import math
 from types import ModuleType
 from typing import Any
@@ -60,18 +62,6 @@ METHODS = {
     "svf": 6,
 }
 """The controller's methods, by name (firmware/include/lsvd/controller.h, lsvd_ctrl_method)."""
-SERVO_LOWER = 17.0
-"""MoveIt Servo's lower_singularity_threshold, the firmware's default (servo.h)."""
-SERVO_HARD_STOP = 30.0
-"""MoveIt Servo's hard_stop_singularity_threshold (servo.h)."""
-SERVO_LEAVING = 2.0
-"""MoveIt Servo's leaving_singularity_threshold_multiplier (servo.h)."""
-WDLS_LAMBDA = 0.04
-"""The controller's default damping factor of ``wdls``."""
-SVF_EPS = 0.04
-"""The controller's default bound on sigma_min of ``svf``."""
-SVF_LAMBDA_MAX = 0.04
-"""The controller's default damping of ``svf`` at sigma_min = 0."""
 PRECISIONS = ("float64", "float32")
 
 ArrayF = npt.NDArray[np.float64]
@@ -95,6 +85,74 @@ def _module(precision: str) -> ModuleType:
             ) from exc
         _modules[precision] = mod
     return _modules[precision]
+
+
+@dataclasses.dataclass(frozen=True)
+class Defaults:
+    """The firmware's defaults of a controller's configuration (``lsvd_controller_config_init``,
+    controller.h, where each field is described): the one source of every default of the Python
+    API and the tools, read by ``defaults``.
+
+    ``method``: a name of ``METHODS``. ``eps``: the singular-region bound (and DLSI's threshold).
+    ``gain``: K, 1/s. ``rate_hz``: the sample rate, Hz. ``step_max``: the largest step per joint
+    and sample, rad (0: none). ``target_timeout_cycles``: how long a streamed target stays valid.
+    Then the Cartesian limits and target checks (m, rad, m/s, rad/s, m/s^2, rad/s^2;
+    ``limit_tolerance`` rad), and the methods' own parameters: ``wdls_lambda`` and ``wdls_eps``
+    (``wdls``), ``servo_lower``, ``servo_hard_stop`` and ``servo_leaving`` (MoveIt Servo's
+    thresholds, servo.h), ``svf_eps`` and ``svf_lambda_max`` (``svf``).
+    """
+
+    method: str
+    eps: float
+    gain: float
+    rate_hz: float
+    step_max: float
+    target_timeout_cycles: int
+    # the fields the binding sets and reads by position (_binding.c, CONFIG_FIELDS), in its order
+    target_jump_max: float
+    target_turn_max: float
+    tool_speed_max: float
+    tool_angular_speed_max: float
+    tool_accel_max: float
+    tool_angular_accel_max: float
+    limit_tolerance: float
+    wdls_lambda: float
+    servo_lower: float
+    servo_hard_stop: float
+    servo_leaving: float
+    wdls_eps: float
+    svf_eps: float
+    svf_lambda_max: float
+
+
+CONFIG_FIELDS: tuple[str, ...] = tuple(f.name for f in dataclasses.fields(Defaults))[6:]
+"""The configuration's fields that ``lsvdpy_controller_init`` takes by position (NaN: the
+default), in the binding's order: the Cartesian limits, then the methods' parameters."""
+
+
+def defaults(robot: str | Robot = "irb2000") -> Defaults:
+    """The firmware's defaults of a controller for ``robot`` (a preset name or an ``lsvd.Robot``):
+    ``lsvd_controller_config_init`` of its name, so a preset's own (zebra0: 1 degree per step,
+    0.25 m/s), irb2000's for a robot that is not a preset. Read once per name from the float64
+    build, where each value is the decimal the firmware's source writes (the float32 build holds
+    it rounded to a float); a float32 controller rounds them as the firmware does.
+
+    Raises ValueError as ``Robot.of`` does (an unknown preset name, a value of another type),
+    ImportError when the extension modules are not built.
+    """
+    return _defaults(Robot.of(robot).name)
+
+
+@functools.cache
+def _defaults(name: str) -> Defaults:
+    mod: Any = _module("float64")
+    out = np.zeros(len(dataclasses.fields(Defaults)))
+    rc = mod.lib.lsvdpy_controller_defaults(name.encode(), mod.ffi.from_buffer("double[]", out))
+    if rc != 0:  # pragma: no cover - irb2000's defaults pass the firmware's own check
+        raise ValueError(f"the firmware has no defaults for {name!r}: {error_text(rc)}")
+    method = next(k for k, v in METHODS.items() if v == int(out[0]))
+    v = [float(x) for x in out]
+    return Defaults(method, v[1], v[2], v[3], v[4], int(v[5]), *v[6:])
 
 
 def error_text(code: int) -> str:
@@ -337,7 +395,7 @@ def lsvd_solve(
     robot: str | Robot,
     q: npt.ArrayLike,
     xdot: npt.ArrayLike,
-    eps: float = 0.04,
+    eps: float | None = None,
     *,
     method: str = "lsvd",
     precision: str = "float64",
@@ -349,8 +407,9 @@ def lsvd_solve(
     tool point (m/s, rad/s), ``(6,)`` or ``(N, 6)``: one row is used for every ``q``, otherwise
     one row per ``q``. ``eps`` is the singular-region bound (docs/errata.md#e4): a region is
     active when ``|alpha| < eps`` (m, the shoulder) or ``1 - c < eps`` or ``1 + c < eps`` (c = c3
-    for the elbow, c5 for the wrist); inside, the clamped value is replaced by ``eps``.
-    ``method`` is ``"lsvd"`` or ``"lsvd-elbow-restricted"`` (eq. 14 only).
+    for the elbow, c5 for the wrist); inside, the clamped value is replaced by ``eps``; ``None``
+    is the firmware's (``defaults(robot).eps``). ``method`` is ``"lsvd"`` or
+    ``"lsvd-elbow-restricted"`` (eq. 14 only).
 
     Returns ``qdot`` (rad/s, m/s), ``(6,)`` when both ``q`` and ``xdot`` are single rows and
     ``(N, 6)`` otherwise, and ``regions``: the bit mask of the active regions (REGION_SHOULDER |
@@ -364,6 +423,8 @@ def lsvd_solve(
     """
     if method not in ("lsvd", "lsvd-elbow-restricted"):
         raise ValueError(f"method must be 'lsvd' or 'lsvd-elbow-restricted', got {method!r}")
+    if eps is None:
+        eps = defaults(robot).eps
     qdot, status, single = _solve(robot, q, xdot, eps, method, precision)
     if single:
         return qdot[0], int(status[0])
@@ -374,7 +435,7 @@ def dlsi_solve(
     robot: str | Robot,
     q: npt.ArrayLike,
     xdot: npt.ArrayLike,
-    eps: float = 0.04,
+    eps: float | None = None,
     *,
     precision: str = "float64",
 ) -> ArrayF:
@@ -382,12 +443,15 @@ def dlsi_solve(
 
     ``q``, ``xdot`` and the shapes are those of ``lsvd_solve``. ``eps`` is the damping
     threshold: lambda^2 = eps^2 - sigma_min^2 when sigma_min < eps, 0 otherwise
-    (docs/errata.md#e6). Returns ``qdot`` (rad/s, m/s), ``(6,)`` for single rows, ``(N, 6)``
-    otherwise; the firmware's status (e.g. the SVD's sweep bound reached) is discarded.
+    (docs/errata.md#e6); ``None`` is the firmware's region bound (``defaults(robot).eps``).
+    Returns ``qdot`` (rad/s, m/s), ``(6,)`` for single rows, ``(N, 6)`` otherwise; the
+    firmware's status (e.g. the SVD's sweep bound reached) is discarded.
 
     Raises ValueError for ``eps`` not finite and > 0, mismatched rows, and the errors of
     ``forward``.
     """
+    if eps is None:
+        eps = defaults(robot).eps
     qdot, _, single = _solve(robot, q, xdot, eps, "dlsi", precision)
     return qdot[0] if single else qdot
 
@@ -412,22 +476,26 @@ def wdls_solve(
     robot: str | Robot,
     q: npt.ArrayLike,
     xdot: npt.ArrayLike,
-    damping: float = WDLS_LAMBDA,
+    damping: float | None = None,
     *,
-    eps: float = 0.0,
+    eps: float | None = None,
     precision: str = "float64",
 ) -> ArrayF:
-    """Damped least squares on the full Jacobian. With ``eps`` 0 (the default), the textbook
-    form, a fixed damping factor on every singular value: qdot = (J^T J + lambda^2 I)^-1 J^T
-    xdot. With ``eps`` > 0, Orocos KDL's ``ChainIkSolverVel_wdls`` as its users set it
+    """Damped least squares on the full Jacobian. With ``eps`` 0 (the firmware's default), the
+    textbook form, a fixed damping factor on every singular value: qdot = (J^T J + lambda^2 I)^-1
+    J^T xdot. With ``eps`` > 0, Orocos KDL's ``ChainIkSolverVel_wdls`` as its users set it
     (``setEps``, ``setLambda``): each singular value below ``eps`` becomes sigma / (sigma^2 +
     l^2) with l^2 = (1 - (sigma_min / eps)^2) lambda^2, the others 1 / sigma.
 
-    ``damping`` is lambda, finite and > 0 (0.04 by default, the region bound). ``q``, ``xdot``
-    and the shapes are those of ``lsvd_solve``. Returns ``qdot`` (rad/s, m/s), ``(6,)`` for
-    single rows, ``(N, 6)`` otherwise. Raises ValueError for ``damping`` not finite and > 0,
-    ``eps`` not finite and >= 0, mismatched rows, and the errors of ``forward``.
+    ``damping`` is lambda, finite and > 0. ``None`` for either is the firmware's default
+    (``defaults(robot).wdls_lambda``, ``.wdls_eps``). ``q``, ``xdot`` and the shapes are those
+    of ``lsvd_solve``. Returns ``qdot`` (rad/s, m/s), ``(6,)`` for single rows, ``(N, 6)``
+    otherwise. Raises ValueError for ``damping`` not finite and > 0, ``eps`` not finite and
+    >= 0, mismatched rows, and the errors of ``forward``.
     """
+    given = defaults(robot)
+    damping = given.wdls_lambda if damping is None else damping
+    eps = given.wdls_eps if eps is None else eps
     if not (math.isfinite(eps) and eps >= 0.0):
         raise ValueError(f"eps must be finite and >= 0, got {eps!r}")
     extra = np.array([float(eps), 0.0, 0.0])
@@ -439,9 +507,9 @@ def svf_solve(
     robot: str | Robot,
     q: npt.ArrayLike,
     xdot: npt.ArrayLike,
-    eps: float = SVF_EPS,
+    eps: float | None = None,
     *,
-    lambda_max: float = SVF_LAMBDA_MAX,
+    lambda_max: float | None = None,
     precision: str = "float64",
 ) -> ArrayF:
     """Singular-value filtering (Chiaverini, the paper's reference 8) on the full Jacobian: the
@@ -450,11 +518,15 @@ def svf_solve(
     other singular value is inverted (those at or below the pseudo-inverse's cut-off count as
     zero).
 
-    ``eps`` and ``lambda_max`` are finite and > 0 (0.04 each by default). ``q``, ``xdot`` and
-    the shapes are those of ``lsvd_solve``. Returns ``qdot`` (rad/s, m/s), ``(6,)`` for single
+    ``eps`` and ``lambda_max`` are finite and > 0; ``None`` is the firmware's default
+    (``defaults(robot).svf_eps``, ``.svf_lambda_max``). ``q``, ``xdot`` and the shapes are those
+    of ``lsvd_solve``. Returns ``qdot`` (rad/s, m/s), ``(6,)`` for single
     rows, ``(N, 6)`` otherwise. Raises ValueError for ``eps`` or ``lambda_max`` not finite and
     > 0, mismatched rows, and the errors of ``forward``.
     """
+    given = defaults(robot)
+    eps = given.svf_eps if eps is None else eps
+    lambda_max = given.svf_lambda_max if lambda_max is None else lambda_max
     if not (math.isfinite(lambda_max) and lambda_max > 0.0):
         raise ValueError(f"lambda_max must be finite and > 0, got {lambda_max!r}")
     extra = np.array([float(lambda_max), 0.0, 0.0])
@@ -467,19 +539,25 @@ def servo_solve(
     q: npt.ArrayLike,
     xdot: npt.ArrayLike,
     *,
-    lower: float = SERVO_LOWER,
-    hard_stop: float = SERVO_HARD_STOP,
-    leaving: float = SERVO_LEAVING,
+    lower: float | None = None,
+    hard_stop: float | None = None,
+    leaving: float | None = None,
     precision: str = "float64",
 ) -> tuple[ArrayF, Any]:
     """MoveIt Servo's singularity handling (firmware/include/lsvd/servo.h): the pseudo-inverse,
-    scaled down linearly as the Jacobian's condition number goes from ``lower`` (17) to
-    ``hard_stop`` (30) while ``xdot`` moves towards the singularity (a ramp ``leaving`` (2)
-    times longer when it moves away), and zero (a halt) at or above ``hard_stop``. Returns
+    scaled down linearly as the Jacobian's condition number goes from ``lower`` to
+    ``hard_stop`` while ``xdot`` moves towards the singularity (a ramp ``leaving`` times longer
+    when it moves away), and zero (a halt) at or above ``hard_stop``; ``None`` is the firmware's
+    default, MoveIt Servo's (``defaults(robot).servo_lower``, ``.servo_hard_stop``,
+    ``.servo_leaving``). Returns
     ``(qdot, scale)``: ``qdot`` as ``pinv_solve`` gives it times ``scale``, and ``scale`` in
     [0, 1], a float for single rows or an array ``(N,)``. Raises ValueError as ``pinv_solve``
     and for thresholds the firmware refuses (not finite, 0 < lower < hard_stop, leaving >= 1).
     """
+    given = defaults(robot)
+    lower = given.servo_lower if lower is None else lower
+    hard_stop = given.servo_hard_stop if hard_stop is None else hard_stop
+    leaving = given.servo_leaving if leaving is None else leaving
     qs, _ = _rows("q", q)
     xs, _ = _rows("xdot", xdot)
     n = max(qs.shape[0], xs.shape[0])

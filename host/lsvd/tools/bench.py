@@ -17,7 +17,7 @@ from typing import Any
 import numpy as np
 
 from .. import kernel
-from . import ROOT, need_matplotlib
+from . import ROOT, docblock, need_matplotlib
 from .revision import describe, firmware_revision
 
 BIN = ROOT / "build" / "bench"
@@ -64,7 +64,12 @@ def _stats(ns: np.ndarray) -> dict[str, float]:
     }
 
 
-def main(argv: list[str] | None = None) -> int:
+def _say(msg: str) -> None:
+    print(f"lsvd-bench: {msg}", file=sys.stderr, flush=True)
+
+
+def _parse(argv: list[str] | None) -> argparse.Namespace:
+    """The options; exits 2 for a bad one and, when matplotlib is missing, before any run."""
     parser = argparse.ArgumentParser(prog="lsvd-bench", description=__doc__)
     parser.add_argument(
         "--robot", default="irb2000", choices=["irb2000", "zebra0", "puma560", "irb140", "kr5"]
@@ -80,41 +85,43 @@ def main(argv: list[str] | None = None) -> int:
     if args.n < 100:
         parser.error("--n must be at least 100")
     need_matplotlib(parser.prog)
-    args.out.mkdir(parents=True, exist_ok=True)
-    tmp = ROOT / "build" / "bench" / "data"
-    tmp.mkdir(parents=True, exist_ok=True)
+    return args
 
-    def say(msg: str) -> None:
-        print(f"lsvd-bench: {msg}", file=sys.stderr, flush=True)
 
-    q, x = inputs(args.robot, args.n)
-    np.concatenate([q, x], axis=1).astype(np.float64).tofile(tmp / "in.bin")
-    J = kernel.jacobian(args.robot, q)
-    _, regions = kernel.lsvd_solve(args.robot, q, x)
-    outside = regions == 0
-    exact = np.linalg.solve(J[outside], x[outside][..., None])[..., 0]
-    say(f"{args.n} configurations of {args.robot}: {outside.mean():.0%} outside every region")
+Rows = dict[str, dict[str, Any]]
+Outputs = dict[str, np.ndarray]
 
-    solvers: dict[str, dict[str, Any]] = {}
-    results: dict[str, np.ndarray] = {}
+
+def _c_solvers(robot: str, tmp: Path) -> tuple[Rows, Outputs, dict[str, Any]]:
+    """The firmware's solvers in both builds and Orocos KDL's on tmp/in.bin: their timings,
+    their joint rates, and bench-f32's chunk pairs of lsvd_from_q."""
+    solvers: Rows = {}
+    results: Outputs = {}
     from_q_pair: dict[str, Any] = {}
     for build, label in (("bench-f32", "f32"), ("bench-f64", "f64")):
-        say(f"C solvers, {label} firmware ...")
-        r = _run([str(BIN / build), "solvers", args.robot, str(tmp / "in.bin"), str(tmp / label)])
+        _say(f"C solvers, {label} firmware ...")
+        r = _run([str(BIN / build), "solvers", robot, str(tmp / "in.bin"), str(tmp / label)])
         if label == "f32":
             from_q_pair = r["from_q_pair"]
         for name, st in r["solvers"].items():
             key = f"{name}_{label}" if name.startswith("lsvd") else name
             solvers[key] = st
             results[key] = np.fromfile(tmp / f"{label}.{name}.bin").reshape(-1, 6)
-    say("Orocos KDL ...")
-    r = _run([str(BIN / "kdl-bench"), args.robot, str(tmp / "in.bin"), str(tmp / "kdl")])
+    _say("Orocos KDL ...")
+    r = _run([str(BIN / "kdl-bench"), robot, str(tmp / "in.bin"), str(tmp / "kdl")])
     for name, st in r["solvers"].items():
         solvers[name] = st
         results[name] = np.fromfile(tmp / f"kdl.{name}.bin").reshape(-1, 6)
+    return solvers, results, from_q_pair
 
-    say("numpy ...")
-    m = min(args.numpy_per_call, args.n)
+
+def _numpy_solvers(
+    robot: str, q: np.ndarray, x: np.ndarray, J: np.ndarray, m: int, solvers: Rows, results: Outputs
+) -> dict[str, list[np.ndarray]]:
+    """numpy per call on the first m inputs and batched on all, and the batched Python
+    lsvd_solve, added to solvers and results; the per-call joint rates, by row."""
+    _say("numpy ...")
+    n = len(q)
     pinv_args = [(J[k], x[k]) for k in range(m)]
     kept: dict[str, list[np.ndarray]] = {"numpy_pinv_per_call": [], "numpy_solve_per_call": []}
 
@@ -128,19 +135,32 @@ def main(argv: list[str] | None = None) -> int:
     solvers["numpy_solve_per_call"] = _stats(_time_per_call(solve_call, pinv_args))
     t0 = time.perf_counter_ns()
     results["numpy_pinv_batched"] = np.einsum("nij,nj->ni", np.linalg.pinv(J), x)
-    solvers["numpy_pinv_batched"] = {"ns_mean": (time.perf_counter_ns() - t0) / args.n}
+    solvers["numpy_pinv_batched"] = {"ns_mean": (time.perf_counter_ns() - t0) / n}
     t0 = time.perf_counter_ns()
     results["numpy_solve_batched"] = np.linalg.solve(J, x[..., None])[..., 0]
-    solvers["numpy_solve_batched"] = {"ns_mean": (time.perf_counter_ns() - t0) / args.n}
+    solvers["numpy_solve_batched"] = {"ns_mean": (time.perf_counter_ns() - t0) / n}
     for prec in ("float32", "float64"):
         t0 = time.perf_counter_ns()
-        results[f"cffi_batched_{prec}"] = kernel.lsvd_solve(args.robot, q, x, precision=prec)[0]
-        solvers[f"cffi_batched_{prec}"] = {"ns_mean": (time.perf_counter_ns() - t0) / args.n}
+        results[f"cffi_batched_{prec}"] = kernel.lsvd_solve(robot, q, x, precision=prec)[0]
+        solvers[f"cffi_batched_{prec}"] = {"ns_mean": (time.perf_counter_ns() - t0) / n}
     for st in solvers.values():  # batched rows: one total over N, no per-call distribution
         st.setdefault("ns_median", st["ns_mean"])
         st.setdefault("ns_p99", None)
         st.setdefault("ns_max", None)
+    return kept
 
+
+def _table(
+    solvers: Rows,
+    results: Outputs,
+    kept: dict[str, list[np.ndarray]],
+    J: np.ndarray,
+    x: np.ndarray,
+    outside: np.ndarray,
+) -> list[dict[str, Any]]:
+    """One row per solver: its timings, its speed against lsvd_kernel_f32's, its errors against
+    numpy.linalg.solve outside every region and its residuals inside."""
+    exact = np.linalg.solve(J[outside], x[outside][..., None])[..., 0]
     base = solvers["lsvd_kernel_f32"]["ns_median"]
     table = []
     for name, st in solvers.items():
@@ -152,6 +172,7 @@ def main(argv: list[str] | None = None) -> int:
             "max_rel_err": None,
         }
         if name in kept:  # per call on the first m inputs
+            m = len(kept[name])
             sub = outside[:m]
             got = np.array(kept[name])[sub]
             want = np.linalg.solve(J[:m][sub], x[:m][sub][..., None])[..., 0]
@@ -168,59 +189,96 @@ def main(argv: list[str] | None = None) -> int:
             row["residual_inside_max"] = float(res.max())
             row["qdot_max_inside"] = float(np.abs(qd[~outside]).max())
         table.append(row)
+    return table
 
-    # KDL's ChainIkSolverVel_wdls (setEps, setLambda as kdl-bench sets them) against the
-    # firmware's reproduction of its schedule, on every input
+
+def _cross(results: Outputs) -> dict[str, float]:
+    """KDL's ChainIkSolverVel_wdls (setEps, setLambda as kdl-bench sets them) against the
+    firmware's reproduction of its schedule, on every input."""
     cross: dict[str, float] = {}
     if "kdl_wdls" in results and "wdls_kdl" in results:
         diff = np.abs(results["kdl_wdls"] - results["wdls_kdl"]).max(axis=1)
         scale = np.maximum(1.0, np.abs(results["wdls_kdl"]).max(axis=1))
         cross["kdl_wdls_vs_wdls_kdl_max_rel"] = float((diff / scale).max())
-    say(f"control cycle, {args.cycles} cycles ...")
-    cycle = _run([str(BIN / "bench-f32"), "cycle", str(args.cycles), args.robot])
+    return cross
+
+
+def _cycle(robot: str, cycles: int) -> dict[str, Any]:
+    """The control cycle's timings (bench-f32 cycle) with its counted flops (lsvd-flops)."""
+    _say(f"control cycle, {cycles} cycles ...")
+    cycle = _run([str(BIN / "bench-f32"), "cycle", str(cycles), robot])
     # exit 3: a whole cycle above its goal, which the report shows; 1 (above the paper) raises
     flops = _run([str(ROOT / "build" / "lsvd-flops"), "--samples", "20000"], ok=(0, 3))
     cycle["flops_lsvd_kernel_worst"] = flops["pks_worst"]
     cycle["flops_cycle_max"] = flops["cycle_lsvd_max"]
-    say("side by side: the structured and the generic kinematics ...")
-    # cycle-pair times whole chunks of 2,000 steps per variant
-    side = side_by_side(
-        args.robot, max(2_000, min(args.cycles, 200_000)), q, x, J, solvers, from_q_pair
-    )
-    say(f"realtime scheduler, {args.realtime_s:g} s at 140 Hz ...")
+    return cycle
+
+
+SCHEDULER_KEYS = (
+    "cycles",
+    "period_us_mean",
+    "period_err_us_p50",
+    "period_err_us_p99",
+    "period_err_us_max",
+    "missed_periods",
+    "exec_us_p50",
+    "exec_us_max",
+    "preempted_calls",
+)
+
+
+def _scheduler(seconds: float) -> dict[str, Any]:
+    """The realtime scheduler's period error: lsvd-sim --clock realtime for `seconds`."""
+    _say(f"realtime scheduler, {seconds:g} s at {kernel.defaults().rate_hz:g} Hz ...")
     rt = _run(
         [
             str(ROOT / "build" / "lsvd-sim"),
             "--clock",
             "realtime",
             "--duration",
-            str(args.realtime_s),
+            str(seconds),
             "--quiet",
         ]
     )
-    scheduler = {
-        k: rt[k]
-        for k in (
-            "cycles",
-            "period_us_mean",
-            "period_err_us_p50",
-            "period_err_us_p99",
-            "period_err_us_max",
-            "missed_periods",
-            "exec_us_p50",
-            "exec_us_max",
-            "preempted_calls",
-        )
-    }
-    machine = {
+    return {k: rt[k] for k in SCHEDULER_KEYS}
+
+
+def _machine() -> dict[str, Any]:
+    return {
         "cpu": _cpu(),
         "cores": _cores(),
         "python": platform.python_version(),
         "numpy": np.__version__,
         "date": time.strftime("%Y-%m-%d"),
     }
+
+
+def main(argv: list[str] | None = None) -> int:
+    """The ``lsvd-bench`` command (see the module docstring); ``argv`` defaults to
+    ``sys.argv[1:]``. Returns 0; a run that fails raises (subprocess.CalledProcessError)."""
+    args = _parse(argv)
+    args.out.mkdir(parents=True, exist_ok=True)
+    tmp = ROOT / "build" / "bench" / "data"
+    tmp.mkdir(parents=True, exist_ok=True)
+    q, x = inputs(args.robot, args.n)
+    np.concatenate([q, x], axis=1).astype(np.float64).tofile(tmp / "in.bin")
+    J = kernel.jacobian(args.robot, q)
+    _, regions = kernel.lsvd_solve(args.robot, q, x)
+    outside = regions == 0
+    _say(f"{args.n} configurations of {args.robot}: {outside.mean():.0%} outside every region")
+    solvers, results, from_q_pair = _c_solvers(args.robot, tmp)
+    m = min(args.numpy_per_call, args.n)
+    kept = _numpy_solvers(args.robot, q, x, J, m, solvers, results)
+    table = _table(solvers, results, kept, J, x, outside)
+    cross = _cross(results)
+    cycle = _cycle(args.robot, args.cycles)
+    _say("side by side: the structured and the generic kinematics ...")
+    # cycle-pair times whole chunks of 2,000 steps per variant
+    side = side_by_side(
+        args.robot, max(2_000, min(args.cycles, 200_000)), q, x, J, solvers, from_q_pair
+    )
     out = {
-        "machine": machine,
+        "machine": _machine(),
         "revision": firmware_revision(),
         "robot": args.robot,
         "n": args.n,
@@ -229,15 +287,13 @@ def main(argv: list[str] | None = None) -> int:
         "cross_checks": cross,
         "cycle": cycle,
         "side_by_side": side,
-        "scheduler": scheduler,
+        "scheduler": _scheduler(args.realtime_s),
     }
     (args.out / "results.json").write_text(json.dumps(out, indent=2) + "\n")
-    from . import docblock
-
     docblock.replace(docblock.DOCS / "benchmarks.md", f"bench-{args.robot}", markdown(out))
     _print(out)
     _chart(table, args.out / "results.png")
-    say(f"wrote {args.out / 'results.json'} and {args.out / 'results.png'}")
+    _say(f"wrote {args.out / 'results.json'} and {args.out / 'results.png'}")
     return 0
 
 
@@ -338,12 +394,15 @@ def markdown(out: dict[str, Any]) -> str:
         )
     cross = out.get("cross_checks", {})
     if "kdl_wdls_vs_wdls_kdl_max_rel" in cross:
+        # KDL's two settings are the region bound and the wdls damping, the firmware's defaults
+        d = kernel.defaults(out["robot"])
         rows += [
             "",
-            "`kdl_wdls` is KDL's `ChainIkSolverVel_wdls` with `setEps(0.04)` and "
-            "`setLambda(0.04)` (its defaults, 1e-5 and 0, make it an undamped pseudo-inverse); "
-            "`wdls_kdl` is the firmware's `lsvd_wdls_kdl_inverse` with the same two values, and "
-            "`svf` its singular-value filtering (eps and lambda_max 0.04). The two WDLS rows "
+            f"`kdl_wdls` is KDL's `ChainIkSolverVel_wdls` with `setEps({d.eps:g})` and "
+            f"`setLambda({d.wdls_lambda:g})` (its defaults, 1e-5 and 0, make it an undamped "
+            "pseudo-inverse); `wdls_kdl` is the firmware's `lsvd_wdls_kdl_inverse` with the same "
+            "two values, and `svf` its singular-value filtering (eps and lambda_max "
+            f"{_same(d.svf_eps, d.svf_lambda_max)}). The two WDLS rows "
             f"differ by at most {cross['kdl_wdls_vs_wdls_kdl_max_rel']:.1e} (the largest "
             "difference of a joint rate over the largest rate, or 1) on these inputs.",
         ]
@@ -377,11 +436,16 @@ def markdown(out: dict[str, Any]) -> str:
         ]
     rows += [
         "",
-        f"Realtime scheduler at 140 Hz ({s['cycles']} cycles): period error median "
-        f"{s['period_err_us_p50']:.1f} µs, p99 {s['period_err_us_p99']:.1f} µs, max "
+        f"Realtime scheduler at {kernel.defaults().rate_hz:g} Hz ({s['cycles']} cycles): period "
+        f"error median {s['period_err_us_p50']:.1f} µs, p99 {s['period_err_us_p99']:.1f} µs, max "
         f"{s['period_err_us_max']:.1f} µs; {s['missed_periods']} missed periods.",
     ]
     return "\n".join(rows) + "\n"
+
+
+def _same(a: float, b: float) -> str:
+    """Two settings in prose: one value when they are equal, "a and b" otherwise."""
+    return f"{a:g}" if a == b else f"{a:g} and {b:g}"
 
 
 def _print(out: dict[str, Any]) -> None:
@@ -418,7 +482,8 @@ def _print(out: dict[str, Any]) -> None:
     )
     s = out["scheduler"]
     print(
-        f"realtime scheduler ({s['cycles']} cycles at 140 Hz): period error median "
+        f"realtime scheduler ({s['cycles']} cycles at {kernel.defaults().rate_hz:g} Hz): period "
+        "error median "
         f"{s['period_err_us_p50']:.1f} us, p99 {s['period_err_us_p99']:.1f} us, max "
         f"{s['period_err_us_max']:.1f} us; missed periods {s['missed_periods']}"
     )

@@ -64,9 +64,13 @@ METHODS = (
 )
 """The rows of each scenario: a controller method (lsvd-sim --method), or one with settings of
 its own (ROW_ARGS; servo-tuned: servo_thresholds per robot)."""
-EPS = 0.04  # the controller's region bound, and DLSI's
-KDL_EPS = KDL_LAMBDA = 0.04  # wdls-kdl: ChainIkSolverVel_wdls's setEps, setLambda
-SVF_EPS = SVF_LAMBDA_MAX = 0.04  # svf: Chiaverini's bound on sigma_min and largest damping
+# the firmware's defaults, every arm's alike (only the step and tool speed limits are a preset's)
+FIRMWARE = kernel.defaults()
+EPS = FIRMWARE.eps  # the controller's region bound, and DLSI's
+KDL_EPS = FIRMWARE.eps  # wdls-kdl: ChainIkSolverVel_wdls's setEps, the region bound
+KDL_LAMBDA = FIRMWARE.wdls_lambda  # ... and its setLambda, the controller's wdls damping
+SVF_EPS = FIRMWARE.svf_eps  # svf: Chiaverini's bound on sigma_min
+SVF_LAMBDA_MAX = FIRMWARE.svf_lambda_max  # ... and its largest damping
 ROW_ARGS: dict[str, tuple[str, list[str]]] = {
     "wdls-kdl": ("wdls", ["--wdls-eps", f"{KDL_EPS:g}", "--wdls-lambda", f"{KDL_LAMBDA:g}"]),
     "svf": ("svf", ["--svf-eps", f"{SVF_EPS:g}", "--svf-lambda-max", f"{SVF_LAMBDA_MAX:g}"]),
@@ -79,7 +83,7 @@ WIDTH_SAMPLES = 200  # configurations per arm for the wrist half-widths
 WIDTH_SEED = 1
 WIDTH_STEP_DEG = 0.1  # the q5 grid of the half-widths, out to WIDTH_MAX_DEG
 WIDTH_MAX_DEG = 90.0
-RATE_HZ = 140.0
+RATE_HZ = FIRMWARE.rate_hz  # lsvd-sim runs the controller at its default rate
 OMEGA = math.pi / 4.0  # from rest: out in 4 s, back in 4 s
 REACHED_M = 0.005  # the run reached its end: the final position error below this
 BEYOND_M = 0.005  # the elbow scenarios go this far past the reach
@@ -366,11 +370,15 @@ def servo_thresholds(robot: str) -> tuple[float, float]:
 
 
 def _servo_lower(row: str, robot: str) -> float:
-    return servo_thresholds(robot)[0] if row == "servo-tuned" else kernel.SERVO_LOWER
+    if row == "servo-tuned":
+        return servo_thresholds(robot)[0]
+    return kernel.defaults(robot).servo_lower
 
 
 def _servo_hard_stop(row: str, robot: str) -> float:
-    return servo_thresholds(robot)[1] if row == "servo-tuned" else kernel.SERVO_HARD_STOP
+    if row == "servo-tuned":
+        return servo_thresholds(robot)[1]
+    return kernel.defaults(robot).servo_hard_stop
 
 
 PINV_CUTOFF = 6.0 * float(np.finfo(np.float32).eps)  # the float firmware's, times sigma_max
@@ -681,7 +689,7 @@ def widths_table(results: dict[str, Any]) -> str:
     return "\n".join(lines) + "\n"
 
 
-def main(argv: list[str] | None = None) -> int:
+def _parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(
         prog="lsvd-compare",
         description=__doc__,
@@ -715,23 +723,13 @@ def main(argv: list[str] | None = None) -> int:
         action="store_true",
         help="write the table into docs/compare.md (make compare does)",
     )
-    args = parser.parse_args(argv)
-    all_sc = scenarios()
-    if args.list:
-        for sc in all_sc:
-            print(f"{sc.name:18s} {sc.robot:8s} {sc.singularity}")
-        return 0
-    need_matplotlib(parser.prog)
-    chosen = [sc for sc in all_sc if not args.scenario or sc.name in args.scenario]
-    unknown = set(args.scenario or []) - {sc.name for sc in all_sc}
-    if unknown:
-        parser.error(f"unknown scenario {sorted(unknown)}; --list names them")
-    if not args.sim.exists():
-        parser.error(f"{args.sim} not found: run `make build` first")
-    methods = tuple(args.method or METHODS)
-    args.out.mkdir(parents=True, exist_ok=True)
-    robots = sorted({sc.robot for sc in chosen})
-    results: dict[str, Any] = {
+    return parser
+
+
+def _settings(methods: tuple[str, ...], robots: list[str]) -> dict[str, Any]:
+    """The head of compare.json: the rate, the rows, their settings, servo-tuned's thresholds
+    and the wrist half-widths per robot, with the rules that gave them."""
+    return {
         "rate_hz": RATE_HZ,
         "methods": methods,
         "settings": {
@@ -757,6 +755,16 @@ def main(argv: list[str] | None = None) -> int:
         "scenarios": {},
         "date": time.strftime("%Y-%m-%d"),
     }
+
+
+def _run_scenarios(
+    args: argparse.Namespace,
+    chosen: list[Scenario],
+    methods: tuple[str, ...],
+    results: dict[str, Any],
+) -> int:
+    """Every chosen scenario with every method, its metrics into results["scenarios"] and its
+    PNG into args.out; 1 when a run failed (the others go on), else 0."""
     status = 0
     with tempfile.TemporaryDirectory() as tmp:
         for sc in chosen:
@@ -776,6 +784,32 @@ def main(argv: list[str] | None = None) -> int:
                 entry["methods"][method] = asdict(m)
             results["scenarios"][sc.name] = entry
             plot(args.out / f"compare-{sc.name}.png", sc, logs)
+    return status
+
+
+def main(argv: list[str] | None = None) -> int:
+    """The ``lsvd-compare`` command (see the module docstring); ``argv`` defaults to
+    ``sys.argv[1:]``. Returns 0, or 1 when a run failed; bad options exit 2 (argparse), and so
+    does a missing matplotlib."""
+    parser = _parser()
+    args = parser.parse_args(argv)
+    if not args.list:  # the list plots nothing
+        need_matplotlib(parser.prog)
+    all_sc = scenarios()
+    if args.list:
+        for sc in all_sc:
+            print(f"{sc.name:18s} {sc.robot:8s} {sc.singularity}")
+        return 0
+    chosen = [sc for sc in all_sc if not args.scenario or sc.name in args.scenario]
+    unknown = set(args.scenario or []) - {sc.name for sc in all_sc}
+    if unknown:
+        parser.error(f"unknown scenario {sorted(unknown)}; --list names them")
+    if not args.sim.exists():
+        parser.error(f"{args.sim} not found: run `make build` first")
+    methods = tuple(args.method or METHODS)
+    args.out.mkdir(parents=True, exist_ok=True)
+    results = _settings(methods, sorted({sc.robot for sc in chosen}))
+    status = _run_scenarios(args, chosen, methods, results)
     (args.out / "compare.json").write_text(json.dumps(results, indent=1, default=float) + "\n")
     text = table(results)
     print(text)

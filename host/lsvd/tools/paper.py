@@ -23,6 +23,7 @@ from typing import Any
 
 import numpy as np
 
+from .. import kernel
 from . import docblock, need_matplotlib
 from .plot import Run, plot_runs, read_log
 from .revision import describe, firmware_revision
@@ -41,7 +42,8 @@ NO_CARTESIAN_LIMITS = [
     "--tool-angular-accel-max",
     "0",
 ]
-WRIST_BAND_DEG = math.degrees(math.acos(1.0 - 0.04))  # 16.26 degrees
+EPS = kernel.defaults("irb2000").eps  # the region bound the scenarios run with
+WRIST_BAND_DEG = math.degrees(math.acos(1.0 - EPS))  # 16.26 degrees
 
 
 def run_sim(sim: Path, args: list[str]) -> dict[str, Any]:
@@ -64,7 +66,7 @@ def metrics(run: Run, period: float = 4.0) -> dict[str, float | bool]:
     the largest |e_p| from t = 1 s on and the last one (m), the largest |e_o| overall and from
     1 s on, z1 . xdot_p at the start (the value at the paper's q1 = 0, not read from the log)
     and at the first sample at or after ``period``, q5 there (degrees) and whether it left the
-    exact wrist singularity (|q5| > 1 degree) and the wrist region for eps = 0.04, and the
+    exact wrist singularity (|q5| > 1 degree) and the wrist region for eps = EPS, and the
     largest |qdot_i| (rad/s); when the orientation error peaks, joint 1's fastest rate and when,
     z1 itself after one period, and the largest |q5| (degrees). Raises IndexError when no sample
     is at or after ``period``,
@@ -181,7 +183,7 @@ def realtime(sim: Path, out: Path, duration: float, fast_q: list[float]) -> dict
         ],
     )
     timing = {k: z[k] for k in TIMING_KEYS}
-    timing["period_us_nominal"] = 1e6 / 140.0
+    timing["period_us_nominal"] = 1e6 / kernel.defaults("zebra0").rate_hz
     timing["budget_fraction_max"] = z["exec_us_max"] / z["deadline_us"]
     timing["same_final_q_as_fast"] = z["final_q"] == fast_q
     return timing

@@ -90,7 +90,12 @@ def main(argv: list[str] | None = None) -> int:
         default="float32",
         help="firmware build to sweep (default: float32, the MCU build)",
     )
-    parser.add_argument("--eps", type=float, default=0.04, help="singular-region bound")
+    parser.add_argument(
+        "--eps",
+        type=float,
+        default=kernel.defaults().eps,
+        help="singular-region bound (the firmware's default)",
+    )
     parser.add_argument("--seed", type=int, default=1)
     args = parser.parse_args(argv)
     if args.samples < 1:
