@@ -49,7 +49,7 @@ class _Tee(io.TextIOBase):
 def write_transcript(text: str, sync: bool) -> bool:
     """The run's transcript into README.md's block `readme-run`, with the firmware revision it
     ran; False when there is no README (an installed package)."""
-    from . import docblock, revision
+    from .tools import docblock, revision  # the --docs tools, not needed for a run
 
     mode = "SYNC-driven (`make run SYNC=1`)" if sync else "in realtime (`make run`)"
     body = (

@@ -13,8 +13,8 @@ import time
 
 import numpy as np
 
-from . import kernel
-from .robot import PRESETS
+from .. import kernel
+from ..robot import PRESETS
 
 REGION_NAMES = {0: "none", 1: "S", 2: "E", 3: "S+E", 4: "W", 5: "S+W", 6: "E+W", 7: "S+E+W"}
 
@@ -90,7 +90,12 @@ def main(argv: list[str] | None = None) -> int:
         default="float32",
         help="firmware build to sweep (default: float32, the MCU build)",
     )
-    parser.add_argument("--eps", type=float, default=0.04, help="singular-region bound")
+    parser.add_argument(
+        "--eps",
+        type=float,
+        default=kernel.defaults().eps,
+        help="singular-region bound (the firmware's default)",
+    )
     parser.add_argument("--seed", type=int, default=1)
     args = parser.parse_args(argv)
     if args.samples < 1:
