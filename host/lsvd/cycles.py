@@ -15,6 +15,7 @@ from typing import Any
 import numpy as np
 import numpy.typing as npt
 
+from . import kernel
 from .counters import Counters
 
 PARTS = ("JointCommand1", "JointCommand2", "JointCommand3", "Status")
@@ -66,9 +67,9 @@ class CycleAssembler:
     ``counters`` (cycles, lost, incomplete, rejects, conflicts). ``rate_hz``: the node's rate,
     which bounds how fast its cycle number may advance."""
 
-    def __init__(self, counters: Counters, rate_hz: float = 140.0) -> None:
+    def __init__(self, counters: Counters, rate_hz: float | None = None) -> None:
         self.counters = counters
-        self.rate_hz = rate_hz
+        self.rate_hz = kernel.defaults().rate_hz if rate_hz is None else rate_hz
         self._partial: dict[int, dict[str, Mapping[str, Any]]] = {}
         # when each partial cycle's first part was read, and its bus time
         self._partial_at: dict[int, tuple[float, float]] = {}

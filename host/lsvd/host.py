@@ -45,7 +45,7 @@ from collections.abc import Callable
 import can
 import numpy.typing as npt
 
-from . import protocol
+from . import kernel, protocol
 from .bus import open_bus, open_bus_from_namespace, probe
 from .counters import CONFLICTS_KEPT, EMCY_KEPT, Counters
 from .cycles import Cycle, CycleAssembler
@@ -92,18 +92,18 @@ class Host:
         node: int = 1,
         heartbeat_timeout: float = 0.3,
         on_message: Callable[[can.Message], None] | None = None,
-        rate_hz: float = 140.0,
+        rate_hz: float | None = None,
     ) -> None:
         self.bus = bus
         self.node = node
-        self.rate_hz = rate_hz
+        self.rate_hz = kernel.defaults().rate_hz if rate_hz is None else rate_hz
         self.heartbeat_timeout = heartbeat_timeout
         self.counters = Counters()
         self.link = Link(bus, node, self.counters, on_message)
         self.db = self.link.db
         self.heartbeat = HeartbeatMonitor(node, heartbeat_timeout, self.counters)
         self.overrun = OverrunWatch(node, self.counters)
-        self.cycles = CycleAssembler(self.counters, rate_hz)
+        self.cycles = CycleAssembler(self.counters, self.rate_hz)
         self._held: list[Cycle] = []  # cycles completed while an SDO transfer waited
         # the node's SDO server, through this loop: requests by the link, answers by poll; an
         # answer may take as long as the silence the heartbeat check allows, 1 s at least

@@ -11,6 +11,7 @@ from typing import Protocol
 import numpy as np
 import numpy.typing as npt
 
+from . import kernel
 from .errors import PathError
 
 ArrayF = npt.NDArray[np.float64]
@@ -165,7 +166,7 @@ class CsvPath:
         return Target(p, R, v)
 
 
-def check_wire(path: LinePath | CsvPath, duration: float, rate_hz: float = 140.0) -> None:
+def check_wire(path: LinePath | CsvPath, duration: float, rate_hz: float | None = None) -> None:
     """Every target the path gives within `duration` fits the wire (the DBC's ranges of the
     Target signals): the position within +-4 m, the feed-forward within +-4 m/s and +-32 rad/s.
     Raises PathError naming the first pose that does not, before anything is sent.
@@ -186,6 +187,7 @@ def check_wire(path: LinePath | CsvPath, duration: float, rate_hz: float = 140.0
     (p_lo, p_hi), (v_lo, v_hi), (w_lo, w_hi) = ranges
     p0 = np.zeros(3)
     R0 = np.eye(3)
+    rate_hz = kernel.defaults().rate_hz if rate_hz is None else rate_hz
     times = path.t if isinstance(path, CsvPath) else np.arange(0.0, duration, 1.0 / rate_hz)
     for t in times:
         if t > duration + 1.0 / rate_hz:

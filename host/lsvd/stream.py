@@ -33,7 +33,7 @@ from .outcome import EXIT_NOT_FOLLOWED, Outcome
 from .record import Record
 from .robot import Robot
 
-RATE_HZ = 140.0
+RATE_HZ = kernel.defaults().rate_hz  # the node's sample rate, from the firmware
 STALL_PERIODS = 5  # behind by more than this: a stall, the overdue targets are not sent
 UNANSWERED_MAX = 256  # sync mode: SYNCs awaiting their cycle that are remembered (1.8 s at 140 Hz)
 ERR_TARGET_TIMEOUT = 4  # the controller's code: no target for too many cycles
