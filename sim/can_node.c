@@ -11,13 +11,20 @@ static uint64_t now_us(void)
     return (uint64_t)(monotonic_seconds() * 1e6);
 }
 
+/* The node's timers now. */
+static void process(can_node *n)
+{
+    uint32_t next_us = 0u;
+    (void)lsvd_node_process(&n->node, now_us(), &next_us);
+}
+
 /* Everything the node queued goes on the bus: its own frames to every peer, its SDO answers
  * (popped last) to the peer of the last SDO request, whose answers they are. */
 static void flush(can_node *n)
 {
     lsvd_can_frame f;
     struct can_frame out;
-    while (lsvd_node_pop(&n->node, &f)) {
+    while (lsvd_node_pop(&n->node, &f) == LSVD_NODE_FRAME) {
         bus_from_codec(&f, &out);
         if (f.id == 0x580u + n->node.node_id) {
             bus_answer(n->bus, &out, n->sdo_source);
@@ -61,7 +68,7 @@ int can_node_init(can_node *n, sim_bus *bus, lsvd_controller *ctrl, uint8_t node
 void can_node_idle(can_node *n, int timeout_ms)
 {
     bus_poll(n->bus, timeout_ms);
-    lsvd_node_process(&n->node, now_us());
+    process(n);
     flush(n);
 }
 
@@ -81,7 +88,7 @@ void can_node_before_call(void *ctx, lsvd_controller *ctrl, uint32_t cycle)
             handled += 1;
         }
     }
-    lsvd_node_process(&n->node, now_us());
+    process(n);
     flush(n);
 }
 
@@ -97,7 +104,7 @@ void can_node_after_call(void *ctx, const lsvd_controller *ctrl, const real_t ne
     } else {
         lsvd_node_cycle_end(&n->node, next, code, exec_ns);
     }
-    lsvd_node_process(&n->node, now_us());
+    process(n);
     flush(n);
     bus_poll(n->bus, 0); /* push the frames out now */
 }

@@ -67,15 +67,15 @@ static void json_can(json_writer *w, const sim_bus *bus, const can_node *cn)
     json_uint(w, "invalid_targets", node->invalid_targets);
     json_uint(w, "streams", node->streams);
     json_uint(w, "targets_per_cycle_max", node->targets_per_cycle_max);
-    json_uint(w, "syncs", node->syncs);
-    json_uint(w, "nmt_commands", node->nmt_commands);
-    json_uint(w, "emcy_sent", node->emcy_sent);
+    json_uint(w, "syncs", node->sync.received);
+    json_uint(w, "nmt_commands", node->nmt.commands);
+    json_uint(w, "emcy_sent", node->emcy.sent);
     json_uint(w, "unknown_frames", node->unknown_frames);
     json_uint(w, "bad_length", node->bad_length);
-    json_uint(w, "sdo_requests", node->sdo_requests);
-    json_uint(w, "sdo_aborts", node->sdo_aborts);
-    json_uint(w, "node_out_dropped", node->out_dropped);
-    json_uint(w, "node_sdo_dropped", node->sdo_dropped);
+    json_uint(w, "sdo_requests", node->sdo.requests);
+    json_uint(w, "sdo_aborts", node->sdo.aborts);
+    json_uint(w, "node_out_dropped", node->out.dropped);
+    json_uint(w, "node_sdo_dropped", node->sdo_out.dropped);
     json_object(w, "rejected");
     for (k = 1; k < LSVD_REJECT_COUNT; ++k) {
         if (node->rejected[k] > 0) {

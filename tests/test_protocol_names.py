@@ -46,7 +46,7 @@ def test_the_firmwares_constants_are_the_dbcs_values(root):
     assert _defines(root, "codec.h", "LSVD_NMT_STATE_") == _named(protocol.HEARTBEAT_STATES)
     commands = {
         k: v for k, v in _defines(root, "codec.h", "LSVD_NMT_").items() if not k.startswith("STATE")
-    } | _defines(root, "node.h", "LSVD_NMT_")
+    } | _defines(root, "nmt.h", "LSVD_NMT_")
     assert commands == {name.upper(): v for name, v in protocol.NMT_COMMANDS.items()}
     faults = _defines(root, "controller.h", "LSVD_CTRL_")
     codes = {

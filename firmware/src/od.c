@@ -1,73 +1,11 @@
-/* od.c: the object dictionary of the node and the access to its values. See lsvd/od.h. */
+/* od.c: the object dictionary of the node, as data, and the checked access to its values through
+ * an lsvd_od. See lsvd/od.h. */
 #include "lsvd/od.h"
 
 #include <string.h>
 
-#include "node_internal.h"
-
-/* Which value an entry is (the entry's subindex selects within the ranges marked "+ sub"). */
-enum {
-    F_CONST_ZERO,     /* 0x1000 device type: no standard profile */
-    F_ERROR_REGISTER, /* 0x1001 */
-    F_ERROR_COUNT,    /* 0x1003 sub 0: write 0 to clear */
-    F_ERROR_ENTRY,    /* 0x1003 + sub */
-    F_COB_SYNC,       /* 0x1005 */
-    F_DEVICE_NAME,
-    F_HARDWARE,
-    F_SOFTWARE,
-    F_HEARTBEAT, /* 0x1017 */
-    F_IDENTITY_COUNT,
-    F_VENDOR,
-    F_PRODUCT,
-    F_REVISION,
-    F_SERIAL,
-    F_SYNC_OVERFLOW, /* 0x1019 */
-    F_PDO_COM_COUNT, /* 0x14xx/0x18xx sub 0 */
-    F_PDO_COB,       /* sub 1: + the PDO's message kind in the entry's `low` */
-    F_PDO_TYPE,      /* sub 2 */
-    F_PDO_MAP_COUNT, /* 0x16xx/0x1Axx sub 0 */
-    F_PDO_MAP,       /* + sub */
-    F_ARRAY_COUNT,   /* sub 0 of a manufacturer array or record: `high` */
-    F_JOINT,         /* 0x2001 + sub: from the last joint command frames */
-    F_STATUS,        /* 0x2002 + sub: from the last Status frame */
-    F_TARGET,        /* 0x2003 + sub: from the last complete target's frames */
-    F_METHOD,        /* 0x2100 settings */
-    F_EPS,
-    F_GAIN,
-    F_TIMEOUT,
-    F_JUMP,
-    F_TURN,
-    F_STEP,
-    F_TOOL_SPEED,
-    F_TOOL_ANGULAR_SPEED,
-    F_TOOL_ACCEL,
-    F_TOOL_ANGULAR_ACCEL,
-    F_WDLS_LAMBDA,
-    F_SERVO_LOWER,
-    F_SERVO_HARD_STOP,
-    F_SERVO_LEAVING,
-    F_WDLS_EPS,
-    F_SVF_EPS,
-    F_SVF_LAMBDA_MAX,
-    F_JOINT_SPEED, /* 0x2101 + sub */
-    F_JOINT_ACCEL, /* 0x2102 + sub */
-    F_JOINT_JERK,  /* 0x2103 + sub */
-    F_DIAG_CYCLES, /* 0x2200 diagnostics */
-    F_DIAG_EXEC_LAST,
-    F_DIAG_EXEC_MAX,
-    F_DIAG_REGIONS,
-    F_DIAG_FAULT,
-    F_DIAG_TARGETS,
-    F_DIAG_INVALID,
-    F_DIAG_STREAMS,
-    F_DIAG_STALLS,
-    F_DIAG_EMCY,
-    F_DIAG_SDO_ABORTS,
-    F_DIAG_OUT_DROPPED,
-    F_DIAG_SETTINGS, /* accepted changes of the controller's settings */
-    F_DIAG_SDO_DROPPED,
-    F_REJECTED /* 0x2201 + sub: the reject counter of that reason */
-};
+#include "lsvd/codec.h"
+#include "od_fields.h"
 
 #define R        LSVD_OD_READ
 #define RW       (LSVD_OD_READ | LSVD_OD_WRITE)
@@ -355,28 +293,6 @@ static const lsvd_od_entry table[] = {
     {0x2201u, 15u, A, U32, R, F_REJECTED, ALL NAMES("Rejected frames", "turn")},
 };
 
-/* Which object each signal of the PDO messages is, (index, sub) in signal order; in
- * lsvd_msg_kind order from Target1 on. A mapped entry of the table names, the other way, the
- * (kind, signal) it is read from (in its low and high fields). */
-static const struct {
-    uint8_t kind;
-    uint8_t count;
-    uint16_t index[LSVD_CODEC_MAX_SIGNALS];
-    uint8_t sub[LSVD_CODEC_MAX_SIGNALS];
-} pdo_objects[] = {
-    {LSVD_MSG_TARGET1, 4u, {0x2003u, 0x2003u, 0x2003u, 0x2003u}, {1u, 2u, 3u, 5u}},
-    {LSVD_MSG_TARGET2, 4u, {0x2003u, 0x2003u, 0x2003u, 0x2003u}, {1u, 4u, 6u, 7u}},
-    {LSVD_MSG_TARGET3, 4u, {0x2003u, 0x2003u, 0x2003u, 0x2003u}, {1u, 8u, 9u, 10u}},
-    {LSVD_MSG_TARGET4, 4u, {0x2003u, 0x2003u, 0x2003u, 0x2003u}, {1u, 11u, 12u, 13u}},
-    {LSVD_MSG_JOINT1, 3u, {0x2002u, 0x2001u, 0x2001u}, {1u, 1u, 2u}},
-    {LSVD_MSG_JOINT2, 3u, {0x2002u, 0x2001u, 0x2001u}, {1u, 3u, 4u}},
-    {LSVD_MSG_JOINT3, 3u, {0x2002u, 0x2001u, 0x2001u}, {1u, 5u, 6u}},
-    {LSVD_MSG_STATUS,
-     8u,
-     {0x2002u, 0x2002u, 0x2002u, 0x2002u, 0x2002u, 0x2002u, 0x2002u, 0x2002u},
-     {1u, 2u, 3u, 4u, 5u, 6u, 7u, 8u}},
-};
-
 size_t lsvd_od_count(void)
 {
     return sizeof table / sizeof table[0];
@@ -424,29 +340,6 @@ size_t lsvd_od_type_size(uint16_t type)
     }
 }
 
-/* pdo_objects is in lsvd_msg_kind order from Target1 on */
-uint32_t lsvd_od_pdo_mapping(lsvd_msg_kind kind, int s)
-{
-    const size_t k = (size_t)(kind - LSVD_MSG_TARGET1);
-    uint8_t start = 0u;
-    uint8_t length = 0u;
-    bool is_signed = false;
-    (void)lsvd_codec_signal_bits(kind, s, &start, &length, &is_signed); /* the table's own */
-    return (uint32_t)pdo_objects[k].index[s] << 16 | (uint32_t)pdo_objects[k].sub[s] << 8 | length;
-}
-
-/* The raw value of a PDO-mapped object, from the last frame of the message the entry names
- * (low: its kind, high: the signal). */
-static int32_t pdo_value(const lsvd_node *n, const lsvd_od_entry *e)
-{
-    const lsvd_msg_kind kind = (lsvd_msg_kind)e->low;
-    int32_t raw = 0;
-    const lsvd_can_frame *f = kind >= LSVD_MSG_JOINT1 ? &n->last_tpdo[kind - LSVD_MSG_JOINT1]
-                                                      : &n->last_rpdo[kind - LSVD_MSG_TARGET1];
-    (void)lsvd_codec_raw(kind, f, (int)e->high, &raw);
-    return raw;
-}
-
 static void put_le(uint8_t *data, uint32_t v, size_t n)
 {
     size_t i;
@@ -465,169 +358,8 @@ static uint32_t get_le(const uint8_t *data, size_t n)
     return v;
 }
 
-static uint32_t real32_bits(real_t x)
-{
-    const float f = (float)x;
-    uint32_t u;
-    memcpy(&u, &f, sizeof u);
-    return u;
-}
-
-static real_t real32_value(uint32_t u)
-{
-    float f;
-    memcpy(&f, &u, sizeof f);
-    return (real_t)f;
-}
-
-static real_t *setting(lsvd_controller_config *cfg, unsigned field, uint8_t sub)
-{
-    switch (field) {
-    case F_EPS:
-        return &cfg->eps;
-    case F_GAIN:
-        return &cfg->gain;
-    case F_JUMP:
-        return &cfg->target_jump_max;
-    case F_TURN:
-        return &cfg->target_turn_max;
-    case F_STEP:
-        return &cfg->step_max;
-    case F_TOOL_SPEED:
-        return &cfg->tool_speed_max;
-    case F_TOOL_ANGULAR_SPEED:
-        return &cfg->tool_angular_speed_max;
-    case F_TOOL_ACCEL:
-        return &cfg->tool_accel_max;
-    case F_TOOL_ANGULAR_ACCEL:
-        return &cfg->tool_angular_accel_max;
-    case F_WDLS_LAMBDA:
-        return &cfg->wdls_lambda;
-    case F_SERVO_LOWER:
-        return &cfg->servo_lower;
-    case F_SERVO_HARD_STOP:
-        return &cfg->servo_hard_stop;
-    case F_SERVO_LEAVING:
-        return &cfg->servo_leaving;
-    case F_WDLS_EPS:
-        return &cfg->wdls_eps;
-    case F_SVF_EPS:
-        return &cfg->svf_eps;
-    case F_SVF_LAMBDA_MAX:
-        return &cfg->svf_lambda_max;
-    case F_JOINT_SPEED:
-        return &cfg->robot.qdot_max[sub - 1u];
-    case F_JOINT_ACCEL:
-        return &cfg->robot.qddot_max[sub - 1u];
-    case F_JOINT_JERK:
-        return &cfg->robot.qdddot_max[sub - 1u];
-    default:
-        return NULL;
-    }
-}
-
-static const char *text_of(const lsvd_node *n, unsigned field)
-{
-    const char *s = field == F_DEVICE_NAME ? n->identity.device_name
-                    : field == F_HARDWARE  ? n->identity.hardware_version
-                                           : n->identity.software_version;
-    return s != NULL ? s : "";
-}
-
-/* The value of an integer or real entry, as the bits of its type. */
-static uint32_t value_of(const lsvd_node *n, const lsvd_od_entry *e)
-{
-    const lsvd_controller_config *cfg = &n->ctrl->config;
-    const real_t *r = setting((lsvd_controller_config *)(uintptr_t)cfg, e->field, e->sub);
-    if (r != NULL) {
-        return real32_bits(*r);
-    }
-    switch (e->field) {
-    case F_ERROR_REGISTER:
-        return n->error_register;
-    case F_ERROR_COUNT:
-        return n->error_count;
-    case F_ERROR_ENTRY:
-        return e->sub <= n->error_count ? n->error_history[e->sub - 1u] : 0u;
-    case F_COB_SYNC:
-        return 0x80u;
-    case F_HEARTBEAT:
-        return n->heartbeat_ms;
-    case F_IDENTITY_COUNT:
-    case F_ARRAY_COUNT:
-    case F_PDO_COM_COUNT:
-        return e->high;
-    case F_VENDOR:
-        return n->identity.vendor_id;
-    case F_PRODUCT:
-        return n->identity.product_code;
-    case F_REVISION:
-        return n->identity.revision;
-    case F_SERIAL:
-        return n->identity.serial;
-    case F_SYNC_OVERFLOW:
-        return n->sync_overflow;
-    case F_PDO_COB: {
-        lsvd_can_frame f;
-        const real_t zeros[LSVD_CODEC_MAX_SIGNALS] = {LSVD_R(0.0)};
-        (void)lsvd_codec_pack((lsvd_msg_kind)e->low, n->node_id, zeros, &f);
-        return f.id;
-    }
-    case F_PDO_TYPE:
-        return 0xFEu; /* event-driven: each control cycle (manufacturer-specific) */
-    case F_PDO_MAP_COUNT:
-        return e->high;
-    case F_PDO_MAP:
-        return lsvd_od_pdo_mapping((lsvd_msg_kind)e->low, (int)e->sub - 1);
-    case F_JOINT:
-    case F_STATUS:
-    case F_TARGET: {
-        const int32_t raw = pdo_value(n, e);
-        uint32_t u;
-        memcpy(&u, &raw, sizeof u);
-        return u;
-    }
-    case F_METHOD:
-        return (uint32_t)cfg->method;
-    case F_TIMEOUT:
-        return cfg->target_timeout_cycles;
-    case F_DIAG_CYCLES:
-        return n->ctrl->status.cycle;
-    case F_DIAG_EXEC_LAST:
-        return n->exec_ns_last;
-    case F_DIAG_EXEC_MAX:
-        return n->exec_ns_max;
-    case F_DIAG_REGIONS:
-        return (uint32_t)n->ctrl->status.regions;
-    case F_DIAG_FAULT:
-        return (uint32_t)n->ctrl->status.fault;
-    case F_DIAG_TARGETS:
-        return n->targets;
-    case F_DIAG_INVALID:
-        return n->invalid_targets;
-    case F_DIAG_STREAMS:
-        return n->streams;
-    case F_DIAG_STALLS:
-        return n->stalls;
-    case F_DIAG_EMCY:
-        return n->emcy_sent;
-    case F_DIAG_SDO_ABORTS:
-        return n->sdo_aborts;
-    case F_DIAG_OUT_DROPPED:
-        return n->out_dropped;
-    case F_DIAG_SETTINGS:
-        return n->settings_changes;
-    case F_DIAG_SDO_DROPPED:
-        return n->sdo_dropped;
-    case F_REJECTED:
-        return n->rejected[e->sub];
-    default:
-        return 0u; /* F_CONST_ZERO */
-    }
-}
-
-uint32_t lsvd_node_od_read(lsvd_node *n, uint16_t index, uint8_t sub, uint8_t *data, size_t cap,
-                           size_t *len)
+uint32_t lsvd_od_read(const lsvd_od *od, uint16_t index, uint8_t sub, uint8_t *data, size_t cap,
+                      size_t *len)
 {
     uint32_t abort = 0u;
     const lsvd_od_entry *e = lsvd_od_find(index, sub, &abort);
@@ -636,7 +368,7 @@ uint32_t lsvd_node_od_read(lsvd_node *n, uint16_t index, uint8_t sub, uint8_t *d
         return abort; /* every entry may be read: none is write-only */
     }
     if (e->type == LSVD_OD_VISIBLE_STRING) {
-        const char *text = text_of(n, e->field);
+        const char *text = od->text(od->ctx, e);
         size = strlen(text);
         size = size > LSVD_OD_MAX_BYTES ? LSVD_OD_MAX_BYTES : size;
         if (size > cap) {
@@ -648,50 +380,14 @@ uint32_t lsvd_node_od_read(lsvd_node *n, uint16_t index, uint8_t sub, uint8_t *d
         if (size > cap) {
             return LSVD_SDO_ABORT_GENERAL;
         }
-        put_le(data, value_of(n, e), size);
+        put_le(data, od->value(od->ctx, e), size);
     }
     *len = size;
     return 0u;
 }
 
-/* A controller setting: the new configuration goes through lsvd_controller_config_check with
- * the power-on configuration as the envelope (a limit may tighten, never loosen), and only with
- * the arm at rest; each side of a refusal has its abort code. */
-static uint32_t write_setting(lsvd_node *n, const lsvd_od_entry *e, uint32_t raw)
-{
-    lsvd_controller_config cfg = n->ctrl->config;
-    real_t *r = setting(&cfg, e->field, e->sub);
-    int rc;
-    if (r != NULL) {
-        const real_t v = real32_value(raw);
-        if (!lsvd_isfinite(v)) {
-            return LSVD_SDO_ABORT_RANGE;
-        }
-        *r = v;
-    } else if (e->field == F_METHOD) {
-        cfg.method = (lsvd_ctrl_method)raw;
-    } else {
-        cfg.target_timeout_cycles = raw;
-    }
-    rc = lsvd_controller_config_check(&cfg, &n->defaults, NULL);
-    if (rc == LSVD_OK && !lsvd_controller_at_rest(n->ctrl)) {
-        return LSVD_SDO_ABORT_STATE; /* the arm is still stopping */
-    }
-    if (rc == LSVD_OK) {
-        rc = lsvd_controller_init(n->ctrl, &cfg); /* it checks what the envelope's check did */
-    }
-    if (rc != LSVD_OK) {
-        /* the written value is finite and the rest was valid: a side of a range, or a pair */
-        return rc == LSVD_ERR_SETTING_LOW     ? LSVD_SDO_ABORT_LOW
-               : rc == LSVD_ERR_SETTING_ORDER ? LSVD_SDO_ABORT_MAX_MIN
-                                              : LSVD_SDO_ABORT_HIGH;
-    }
-    n->settings_changes += 1u;
-    return 0u;
-}
-
-uint32_t lsvd_node_od_write(lsvd_node *n, uint16_t index, uint8_t sub, const uint8_t *data,
-                            size_t len)
+uint32_t lsvd_od_write(const lsvd_od *od, uint16_t index, uint8_t sub, const uint8_t *data,
+                       size_t len)
 {
     uint32_t abort = 0u;
     const lsvd_od_entry *e = lsvd_od_find(index, sub, &abort);
@@ -705,7 +401,7 @@ uint32_t lsvd_node_od_write(lsvd_node *n, uint16_t index, uint8_t sub, const uin
     if (len != lsvd_od_type_size(e->type)) {
         return LSVD_SDO_ABORT_LENGTH;
     }
-    if ((e->flags & LSVD_OD_PREOP) && n->nmt_state == LSVD_NMT_STATE_OPERATIONAL) {
+    if ((e->flags & LSVD_OD_PREOP) && od->operational) {
         return LSVD_SDO_ABORT_STATE;
     }
     raw = get_le(data, len);
@@ -715,27 +411,5 @@ uint32_t lsvd_node_od_write(lsvd_node *n, uint16_t index, uint8_t sub, const uin
     if (e->type != LSVD_OD_REAL32 && raw > e->high) {
         return LSVD_SDO_ABORT_HIGH;
     }
-    switch (e->field) {
-    case F_ERROR_COUNT: /* only 0: clear the history */
-        n->error_count = 0u;
-        return 0u;
-    case F_HEARTBEAT:
-        /* a master watches an operational node's heartbeat: it may come more often, not less */
-        if (n->nmt_state == LSVD_NMT_STATE_OPERATIONAL && n->heartbeat_ms != 0u &&
-            (raw == 0u || raw > n->heartbeat_ms)) {
-            return LSVD_SDO_ABORT_STATE;
-        }
-        n->heartbeat_ms = (uint16_t)raw;
-        lsvd_node_heartbeat_changed(n);
-        return 0u;
-    case F_SYNC_OVERFLOW:
-        if (raw == 1u) {
-            return LSVD_SDO_ABORT_RANGE; /* CiA 301: 0 (no counter) or 2 .. 240 */
-        }
-        n->sync_overflow = (uint8_t)raw;
-        return 0u;
-    default:
-        break;
-    }
-    return write_setting(n, e, raw);
+    return od->store(od->ctx, e, raw);
 }

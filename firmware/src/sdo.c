@@ -1,211 +1,243 @@
 /* sdo.c: the node's SDO server (CiA 301): expedited and segmented upload and download, one
  * transfer at a time; block transfers are answered "command specifier not valid". See
- * lsvd/node.h and lsvd/od.h. */
-#include <string.h>
+ * lsvd/sdo.h. */
+#include "lsvd/sdo.h"
 
-#include "node_internal.h"
+#include <stdbool.h>
+#include <string.h>
 
 enum { SDO_IDLE = 0, SDO_DOWNLOAD = 1, SDO_UPLOAD = 2 };
 
-static void respond(lsvd_node *n, const uint8_t data[8])
+/* What a request is handled with: the server, the dictionary, the answers' queue, the time. */
+typedef struct {
+    lsvd_sdo_server *s;
+    const lsvd_od *od;
+    lsvd_frame_queue *out;
+    uint64_t now_us;
+} request;
+
+static void respond(lsvd_sdo_server *s, lsvd_frame_queue *out, const uint8_t data[8])
 {
     lsvd_can_frame f;
-    f.id = 0x580u + n->node_id;
+    f.id = 0x580u + s->node_id;
     f.len = 8u;
     memcpy(f.data, data, 8u);
-    lsvd_node_send_sdo(n, &f);
+    lsvd_frame_queue_push(out, &f);
 }
 
-static void respond_abort(lsvd_node *n, uint16_t index, uint8_t sub, uint32_t code)
+static void respond_abort(lsvd_sdo_server *s, lsvd_frame_queue *out, uint16_t index, uint8_t sub,
+                          uint32_t code)
 {
     const uint8_t d[8] = {
         0x80u,         (uint8_t)index,       (uint8_t)(index >> 8), sub,
         (uint8_t)code, (uint8_t)(code >> 8), (uint8_t)(code >> 16), (uint8_t)(code >> 24)};
-    n->sdo.state = SDO_IDLE;
-    n->sdo_aborts += 1u;
-    respond(n, d);
+    s->state = SDO_IDLE;
+    s->aborts += 1u;
+    respond(s, out, d);
 }
 
-static void respond_header(lsvd_node *n, uint8_t command, uint16_t index, uint8_t sub,
+static void respond_header(const request *r, uint8_t command, uint16_t index, uint8_t sub,
                            const uint8_t payload[4])
 {
     uint8_t d[8] = {command, (uint8_t)index, (uint8_t)(index >> 8), sub, 0u, 0u, 0u, 0u};
     if (payload != NULL) {
         memcpy(d + 4, payload, 4u);
     }
-    respond(n, d);
+    respond(r->s, r->out, d);
 }
 
 /* A segmented transfer begins: its object, toggle 0, nothing moved yet, the timeout running. */
-static void begin_transfer(lsvd_node *n, uint8_t state, uint16_t index, uint8_t sub)
+static void begin_transfer(const request *r, uint8_t state, uint16_t index, uint8_t sub)
 {
-    n->sdo.state = state;
-    n->sdo.index = index;
-    n->sdo.sub = sub;
-    n->sdo.toggle = 0u;
-    n->sdo.offset = 0u;
-    n->sdo.deadline_us = n->now_us + LSVD_SDO_TIMEOUT_US;
+    r->s->state = state;
+    r->s->index = index;
+    r->s->sub = sub;
+    r->s->toggle = 0u;
+    r->s->offset = 0u;
+    r->s->deadline_us = r->now_us + LSVD_SDO_TIMEOUT_US;
 }
 
-static void initiate_download(lsvd_node *n, const uint8_t *d, uint16_t index, uint8_t sub)
+static void initiate_download(const request *r, const uint8_t *d, uint16_t index, uint8_t sub)
 {
+    lsvd_sdo_server *s = r->s;
     const bool expedited = (d[0] & 0x02u) != 0u;
     const bool sized = (d[0] & 0x01u) != 0u;
     uint32_t abort = 0u;
     const lsvd_od_entry *e = lsvd_od_find(index, sub, &abort);
     if (e == NULL) {
-        respond_abort(n, index, sub, abort);
+        respond_abort(s, r->out, index, sub, abort);
         return;
     }
     if (expedited) {
         const size_t size = sized ? 4u - ((d[0] >> 2) & 3u) : 4u;
-        abort = lsvd_node_od_write(n, index, sub, d + 4, size);
+        abort = lsvd_od_write(r->od, index, sub, d + 4, size);
         if (abort != 0u) {
-            respond_abort(n, index, sub, abort);
+            respond_abort(s, r->out, index, sub, abort);
         } else {
-            n->sdo.state = SDO_IDLE;
-            respond_header(n, 0x60u, index, sub, NULL);
+            s->state = SDO_IDLE;
+            respond_header(r, 0x60u, index, sub, NULL);
         }
         return;
     }
     if (!(e->flags & LSVD_OD_WRITE)) {
-        respond_abort(n, index, sub, LSVD_SDO_ABORT_READ_ONLY);
+        respond_abort(s, r->out, index, sub, LSVD_SDO_ABORT_READ_ONLY);
         return;
     }
-    n->sdo.size =
+    s->size =
         sized ? (uint32_t)d[4] | (uint32_t)d[5] << 8 | (uint32_t)d[6] << 16 | (uint32_t)d[7] << 24
               : 0u;
-    if (n->sdo.size > LSVD_OD_MAX_BYTES) {
-        respond_abort(n, index, sub, LSVD_SDO_ABORT_LENGTH);
+    if (s->size > LSVD_OD_MAX_BYTES) {
+        respond_abort(s, r->out, index, sub, LSVD_SDO_ABORT_LENGTH);
         return;
     }
-    begin_transfer(n, SDO_DOWNLOAD, index, sub);
-    respond_header(n, 0x60u, index, sub, NULL);
+    begin_transfer(r, SDO_DOWNLOAD, index, sub);
+    respond_header(r, 0x60u, index, sub, NULL);
 }
 
-static void download_segment(lsvd_node *n, const uint8_t *d)
+static void download_segment(const request *r, const uint8_t *d)
 {
+    lsvd_sdo_server *s = r->s;
     const uint8_t toggle = (uint8_t)((d[0] >> 4) & 1u);
     const uint32_t count = 7u - ((d[0] >> 1) & 7u);
     const bool last = (d[0] & 1u) != 0u;
     uint32_t abort;
-    if (toggle != n->sdo.toggle) {
-        respond_abort(n, n->sdo.index, n->sdo.sub, LSVD_SDO_ABORT_TOGGLE);
+    if (toggle != s->toggle) {
+        respond_abort(s, r->out, s->index, s->sub, LSVD_SDO_ABORT_TOGGLE);
         return;
     }
-    if (n->sdo.offset + count > LSVD_OD_MAX_BYTES) {
-        respond_abort(n, n->sdo.index, n->sdo.sub, LSVD_SDO_ABORT_LENGTH);
+    if (s->offset + count > LSVD_OD_MAX_BYTES) {
+        respond_abort(s, r->out, s->index, s->sub, LSVD_SDO_ABORT_LENGTH);
         return;
     }
-    memcpy(n->sdo.buffer + n->sdo.offset, d + 1, count);
-    n->sdo.offset += count;
-    n->sdo.toggle = (uint8_t)(toggle ^ 1u);
-    n->sdo.deadline_us = n->now_us + LSVD_SDO_TIMEOUT_US;
+    memcpy(s->buffer + s->offset, d + 1, count);
+    s->offset += count;
+    s->toggle = (uint8_t)(toggle ^ 1u);
+    s->deadline_us = r->now_us + LSVD_SDO_TIMEOUT_US;
     if (last) {
-        if (n->sdo.size != 0u && n->sdo.offset != n->sdo.size) {
-            respond_abort(n, n->sdo.index, n->sdo.sub, LSVD_SDO_ABORT_LENGTH);
+        if (s->size != 0u && s->offset != s->size) {
+            respond_abort(s, r->out, s->index, s->sub, LSVD_SDO_ABORT_LENGTH);
             return;
         }
-        abort = lsvd_node_od_write(n, n->sdo.index, n->sdo.sub, n->sdo.buffer, n->sdo.offset);
+        abort = lsvd_od_write(r->od, s->index, s->sub, s->buffer, s->offset);
         if (abort != 0u) {
-            respond_abort(n, n->sdo.index, n->sdo.sub, abort);
+            respond_abort(s, r->out, s->index, s->sub, abort);
             return;
         }
-        n->sdo.state = SDO_IDLE;
+        s->state = SDO_IDLE;
     }
     {
-        const uint8_t r[8] = {
+        const uint8_t a[8] = {
             (uint8_t)(0x20u | (uint8_t)(toggle << 4)), 0u, 0u, 0u, 0u, 0u, 0u, 0u};
-        respond(n, r);
+        respond(s, r->out, a);
     }
 }
 
-static void initiate_upload(lsvd_node *n, uint16_t index, uint8_t sub)
+static void initiate_upload(const request *r, uint16_t index, uint8_t sub)
 {
+    lsvd_sdo_server *s = r->s;
     size_t len = 0u;
-    const uint32_t abort =
-        lsvd_node_od_read(n, index, sub, n->sdo.buffer, sizeof n->sdo.buffer, &len);
+    const uint32_t abort = lsvd_od_read(r->od, index, sub, s->buffer, sizeof s->buffer, &len);
     if (abort != 0u) {
-        respond_abort(n, index, sub, abort);
+        respond_abort(s, r->out, index, sub, abort);
         return;
     }
     if (len <= 4u) {
         uint8_t payload[4] = {0u, 0u, 0u, 0u};
-        memcpy(payload, n->sdo.buffer, len);
-        n->sdo.state = SDO_IDLE;
-        respond_header(n, (uint8_t)(0x43u | (uint8_t)((4u - len) << 2)), index, sub, payload);
+        memcpy(payload, s->buffer, len);
+        s->state = SDO_IDLE;
+        respond_header(r, (uint8_t)(0x43u | (uint8_t)((4u - len) << 2)), index, sub, payload);
         return;
     }
     {
         const uint8_t size[4] = {(uint8_t)len, (uint8_t)(len >> 8), 0u, 0u};
-        n->sdo.size = (uint32_t)len;
-        begin_transfer(n, SDO_UPLOAD, index, sub);
-        respond_header(n, 0x41u, index, sub, size);
+        s->size = (uint32_t)len;
+        begin_transfer(r, SDO_UPLOAD, index, sub);
+        respond_header(r, 0x41u, index, sub, size);
     }
 }
 
-static void upload_segment(lsvd_node *n, const uint8_t *d)
+static void upload_segment(const request *r, const uint8_t *d)
 {
+    lsvd_sdo_server *s = r->s;
     const uint8_t toggle = (uint8_t)((d[0] >> 4) & 1u);
-    const uint32_t left = n->sdo.size - n->sdo.offset;
+    const uint32_t left = s->size - s->offset;
     const uint32_t count = left < 7u ? left : 7u;
-    uint8_t r[8] = {0u, 0u, 0u, 0u, 0u, 0u, 0u, 0u};
-    if (toggle != n->sdo.toggle) {
-        respond_abort(n, n->sdo.index, n->sdo.sub, LSVD_SDO_ABORT_TOGGLE);
+    uint8_t a[8] = {0u, 0u, 0u, 0u, 0u, 0u, 0u, 0u};
+    if (toggle != s->toggle) {
+        respond_abort(s, r->out, s->index, s->sub, LSVD_SDO_ABORT_TOGGLE);
         return;
     }
-    memcpy(r + 1, n->sdo.buffer + n->sdo.offset, count);
-    n->sdo.offset += count;
-    r[0] = (uint8_t)((uint8_t)(toggle << 4) | (uint8_t)((7u - count) << 1));
-    if (n->sdo.offset == n->sdo.size) {
-        r[0] = (uint8_t)(r[0] | 1u);
-        n->sdo.state = SDO_IDLE;
+    memcpy(a + 1, s->buffer + s->offset, count);
+    s->offset += count;
+    a[0] = (uint8_t)((uint8_t)(toggle << 4) | (uint8_t)((7u - count) << 1));
+    if (s->offset == s->size) {
+        a[0] = (uint8_t)(a[0] | 1u);
+        s->state = SDO_IDLE;
     }
-    n->sdo.toggle = (uint8_t)(toggle ^ 1u);
-    n->sdo.deadline_us = n->now_us + LSVD_SDO_TIMEOUT_US;
-    respond(n, r);
+    s->toggle = (uint8_t)(toggle ^ 1u);
+    s->deadline_us = r->now_us + LSVD_SDO_TIMEOUT_US;
+    respond(s, r->out, a);
 }
 
-void lsvd_sdo_request(lsvd_node *n, const lsvd_can_frame *f)
+void lsvd_sdo_server_init(lsvd_sdo_server *server, uint8_t node_id)
 {
-    const uint8_t *d = f->data;
+    memset(server, 0, sizeof *server);
+    server->node_id = node_id;
+}
+
+void lsvd_sdo_server_reset(lsvd_sdo_server *server)
+{
+    server->state = SDO_IDLE;
+}
+
+void lsvd_sdo_server_receive(lsvd_sdo_server *server, const lsvd_can_frame *frame, uint64_t now_us,
+                             const lsvd_od *od, lsvd_frame_queue *out)
+{
+    const request r = {server, od, out, now_us};
+    const uint8_t *d = frame->data;
     const unsigned ccs = d[0] >> 5;
     const uint16_t index = (uint16_t)(d[1] | (uint16_t)(d[2] << 8));
     const uint8_t sub = d[3];
-    n->sdo_requests += 1u;
+    server->requests += 1u;
     switch (ccs) {
     case 1u:
-        initiate_download(n, d, index, sub);
+        initiate_download(&r, d, index, sub);
         break;
     case 2u:
-        initiate_upload(n, index, sub);
+        initiate_upload(&r, index, sub);
         break;
     case 0u: /* a segment carries data where an initiate has the index: none to quote */
-        if (n->sdo.state == SDO_DOWNLOAD) {
-            download_segment(n, d);
+        if (server->state == SDO_DOWNLOAD) {
+            download_segment(&r, d);
         } else {
-            respond_abort(n, 0u, 0u, LSVD_SDO_ABORT_COMMAND);
+            respond_abort(server, out, 0u, 0u, LSVD_SDO_ABORT_COMMAND);
         }
         break;
     case 3u:
-        if (n->sdo.state == SDO_UPLOAD) {
-            upload_segment(n, d);
+        if (server->state == SDO_UPLOAD) {
+            upload_segment(&r, d);
         } else {
-            respond_abort(n, 0u, 0u, LSVD_SDO_ABORT_COMMAND);
+            respond_abort(server, out, 0u, 0u, LSVD_SDO_ABORT_COMMAND);
         }
         break;
     case 4u:
-        n->sdo.state = SDO_IDLE; /* the client aborted: no answer */
+        server->state = SDO_IDLE; /* the client aborted: no answer */
         break;
     default:
-        respond_abort(n, index, sub, LSVD_SDO_ABORT_COMMAND); /* block transfers and beyond */
+        respond_abort(server, out, index, sub, LSVD_SDO_ABORT_COMMAND); /* block transfers */
         break;
     }
 }
 
-void lsvd_sdo_process(lsvd_node *n)
+void lsvd_sdo_server_process(lsvd_sdo_server *server, uint64_t now_us, lsvd_frame_queue *out,
+                             uint32_t *next_us)
 {
-    if (n->sdo.state != SDO_IDLE && n->now_us > n->sdo.deadline_us) {
-        respond_abort(n, n->sdo.index, n->sdo.sub, LSVD_SDO_ABORT_TIMEOUT);
+    if (server->state == SDO_IDLE) {
+        return;
     }
+    if (now_us > server->deadline_us) {
+        respond_abort(server, out, server->index, server->sub, LSVD_SDO_ABORT_TIMEOUT);
+        return;
+    }
+    lsvd_next_due(next_us, now_us, server->deadline_us + 1u); /* idle for longer than the timeout */
 }

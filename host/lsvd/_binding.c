@@ -495,6 +495,7 @@ int lsvdpy_od_default(size_t i, uint8_t *data, size_t cap)
     lsvd_controller_config cfg;
     const lsvd_od_entry *e = lsvd_od_at(i);
     size_t len = 0;
+    uint32_t abort = 0u;
     if (e == NULL || lsvd_controller_config_init(&cfg, "irb2000") != 0) {
         return -1;
     }
@@ -502,7 +503,7 @@ int lsvdpy_od_default(size_t i, uint8_t *data, size_t cap)
     if (lsvd_controller_init(&ctrl, &cfg) != 0 || lsvd_node_init(&node, &ctrl, 1u, NULL, 0u) != 0) {
         return -1;
     }
-    if (lsvd_node_od_read(&node, e->index, e->sub, data, cap, &len) != 0) {
+    if (lsvd_node_od_read(&node, e->index, e->sub, data, cap, &len, &abort) != LSVD_OK) {
         return -1;
     }
     return (int)len;

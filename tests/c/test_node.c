@@ -21,7 +21,7 @@ static uint64_t now;
 static void drain(void)
 {
     n_out = 0;
-    while (n_out < 64 && lsvd_node_pop(&node, &out[n_out])) {
+    while (n_out < 64 && lsvd_node_pop(&node, &out[n_out]) == LSVD_NODE_FRAME) {
         ++n_out;
     }
 }
@@ -36,6 +36,16 @@ static const lsvd_can_frame *sent(uint32_t id)
         }
     }
     return NULL;
+}
+
+/* The node's timers at time t, then what it queued; returns the time until its next event
+ * (UINT32_MAX when none is due). */
+static uint32_t process(uint64_t t)
+{
+    uint32_t next = UINT32_MAX;
+    CHECK(lsvd_node_process(&node, t, &next) == LSVD_OK, "process");
+    drain();
+    return next;
 }
 
 static int rx(uint32_t id, uint8_t len, const uint8_t *data, uint32_t flags)
@@ -146,13 +156,16 @@ static void test_boot_heartbeat_and_nmt(void)
     CHECK(lsvd_node_init(&node, &ctrl, 1u, &id, 0u) == 0, "with an identity");
     start_node();
     CHECK(n_out == 1 && out[0].id == 0x701u && out[0].len == 1u && out[0].data[0] == 0u, "boot-up");
-    lsvd_node_process(&node, now + 99000u);
-    drain();
+    (void)process(now + 99000u);
     CHECK(n_out == 0, "no heartbeat before the period");
-    lsvd_node_process(&node, now + 100000u);
-    drain();
+    (void)process(now + 100000u);
     CHECK(n_out == 1 && out[0].data[0] == LSVD_NMT_STATE_PRE_OPERATIONAL, "then pre-operational");
-    lsvd_node_process(NULL, now);
+    {
+        uint32_t next = 0u;
+        CHECK(lsvd_node_process(NULL, now, &next) == LSVD_ERR_ARGUMENT &&
+                  lsvd_node_process(&node, now, NULL) == LSVD_ERR_ARGUMENT,
+              "process NULL");
+    }
     nmt(LSVD_NMT_START, 5u);
     CHECK(rejected(LSVD_REJECT_NMT_OTHER_NODE) == 1u && n_out == 0, "NMT for node 5");
     nmt(LSVD_NMT_START, 1u);
@@ -162,32 +175,29 @@ static void test_boot_heartbeat_and_nmt(void)
     nmt(LSVD_NMT_PRE_OPERATIONAL, 1u);
     CHECK(sent(0x701u) && sent(0x701u)->data[0] == LSVD_NMT_STATE_PRE_OPERATIONAL, "pre-op");
     nmt(0x55u, 1u);
-    CHECK(n_out == 0 && node.nmt_state == LSVD_NMT_STATE_PRE_OPERATIONAL, "unknown command");
+    CHECK(n_out == 0 && node.nmt.state == LSVD_NMT_STATE_PRE_OPERATIONAL, "unknown command");
     (void)rx(0x000u, 1u, two, 0u);
     CHECK(node.bad_length == 1u && rejected(LSVD_REJECT_WRONG_LENGTH) == 1u, "short NMT");
-    node.heartbeat_ms = 500u;
+    node.nmt.heartbeat_ms = 500u;
     nmt(LSVD_NMT_RESET_COMMUNICATION, 1u);
-    CHECK(n_out == 0 && node.nmt_state == LSVD_NMT_STATE_BOOT_UP, "resetting: silent");
+    CHECK(n_out == 0 && node.nmt.state == LSVD_NMT_STATE_BOOT_UP, "resetting: silent");
     nmt(LSVD_NMT_START, 1u);
     CHECK(n_out == 0 && rejected(LSVD_REJECT_NOT_OPERATIONAL) == 1u, "off the bus while resetting");
-    lsvd_node_process(&node, now + LSVD_NODE_RESET_US - 1u);
-    drain();
+    (void)process(now + LSVD_NODE_RESET_US - 1u);
     CHECK(n_out == 0, "not yet");
-    lsvd_node_process(&node, now + LSVD_NODE_RESET_US);
-    drain();
-    CHECK(n_out == 1 && out[0].data[0] == 0u && node.heartbeat_ms == 100u, "reset communication");
+    (void)process(now + LSVD_NODE_RESET_US);
+    CHECK(n_out == 1 && out[0].data[0] == 0u && node.nmt.heartbeat_ms == 100u,
+          "reset communication");
     now += LSVD_NODE_RESET_US;
     ctrl.config.gain = LSVD_R(7.0);
-    node.error_count = 3u;
+    node.emcy.error_count = 3u;
     nmt(LSVD_NMT_RESET_NODE, 0u);
-    lsvd_node_process(&node, now + LSVD_NODE_RESET_US);
-    drain();
+    (void)process(now + LSVD_NODE_RESET_US);
     CHECK(n_out == 1 && out[0].data[0] == 0u && ctrl.config.gain == LSVD_R(20.0) &&
-              node.error_count == 0u,
+              node.emcy.error_count == 0u,
           "reset node restores the application");
-    node.heartbeat_ms = 0u;
-    lsvd_node_process(&node, now + 10000000u);
-    drain();
+    node.nmt.heartbeat_ms = 0u;
+    (void)process(now + 10000000u);
     CHECK(n_out == 0, "no heartbeat with 0x1017 = 0");
 }
 
@@ -200,7 +210,7 @@ static void test_frames(void)
     (void)rx(0x123u, 9u, d8, 0u);
     CHECK(rejected(LSVD_REJECT_NOT_CLASSIC) == 2u, "extended, and a length past 8");
     CHECK(rx(0x080u, 0u, NULL, 0u) == LSVD_NODE_SYNC, "empty SYNC");
-    CHECK(rx(0x080u, 1u, one, 0u) == LSVD_NODE_SYNC && node.sync_counter == 7u, "SYNC counter");
+    CHECK(rx(0x080u, 1u, one, 0u) == LSVD_NODE_SYNC && node.sync.counter == 7u, "SYNC counter");
     CHECK(rx(0x080u, 2u, d8, 0u) == 0 && rejected(LSVD_REJECT_WRONG_LENGTH) == 1u, "SYNC of 2");
     CHECK(rx(0x7ABu, 8u, d8, 0u) == 0 && rejected(LSVD_REJECT_UNKNOWN_IDENTIFIER) == 1u,
           "unknown id");
@@ -210,29 +220,37 @@ static void test_frames(void)
           "our TPDO from someone else: EMCY 0x8150");
     (void)rx(0x581u, 8u, d8, 0u);
     CHECK(rejected(LSVD_REJECT_IDENTIFIER_CONFLICT) == 2u && sent(0x081u) == NULL, "rate-limited");
-    CHECK(lsvd_node_receive(NULL, NULL, 0u, now) == 0, "NULL");
-    CHECK(lsvd_node_receive(&node, NULL, 0u, now) == 0, "NULL frame");
+    CHECK(lsvd_node_receive(NULL, NULL, 0u, now) == LSVD_ERR_ARGUMENT, "NULL");
+    CHECK(lsvd_node_receive(&node, NULL, 0u, now) == LSVD_ERR_ARGUMENT, "NULL frame");
     CHECK(strcmp(lsvd_node_reject_name(99u), "?") == 0 &&
               strcmp(lsvd_node_reject_name(LSVD_REJECT_TURN), "turn") == 0,
           "reject names");
     {
         uint32_t ids[8];
-        CHECK(lsvd_node_transmit_ids(3u, NULL, 8u) == 0u, "NULL ids");
-        CHECK(lsvd_node_transmit_ids(3u, ids, 2u) == 2u && ids[0] == 0x83u, "two of them");
-        CHECK(lsvd_node_transmit_ids(3u, ids, 8u) == 7u && ids[6] == 0x583u, "all, with SDO");
+        CHECK(lsvd_node_transmit_ids(3u, NULL, 8u) == LSVD_ERR_ARGUMENT, "NULL ids");
+        CHECK(lsvd_node_transmit_ids(0u, ids, 8u) == LSVD_ERR_ARGUMENT &&
+                  lsvd_node_transmit_ids(128u, ids, 8u) == LSVD_ERR_ARGUMENT,
+              "node ids 0 and 128");
+        CHECK(lsvd_node_transmit_ids(3u, ids, 2u) == 2 && ids[0] == 0x83u, "two of them");
+        CHECK(lsvd_node_transmit_ids(3u, ids, 8u) == 7 && ids[6] == 0x583u, "all, with SDO");
     }
     {
         int i;
         lsvd_can_frame f;
-        CHECK(!lsvd_node_pop(NULL, &f) && !lsvd_node_pop(&node, NULL), "pop NULL");
+        CHECK(lsvd_node_pop(NULL, &f) == LSVD_ERR_ARGUMENT &&
+                  lsvd_node_pop(&node, NULL) == LSVD_ERR_ARGUMENT &&
+                  lsvd_node_pop(&node, &f) == LSVD_OK,
+              "pop NULL, and an empty queue");
         for (i = 0; i < (int)LSVD_NODE_OUT_QUEUE + 3; ++i) {
             nmt(LSVD_NMT_START, 1u);
-            node.out_count = (uint8_t)(i < (int)LSVD_NODE_OUT_QUEUE ? i : (int)LSVD_NODE_OUT_QUEUE);
+            node.out.count = (uint8_t)(i < (int)LSVD_NODE_OUT_QUEUE ? i : (int)LSVD_NODE_OUT_QUEUE);
         }
-        CHECK(node.out_dropped >= 1u, "a full out-queue drops and counts");
-        node.out_count = 0u;
+        CHECK(node.out.dropped >= 1u, "a full out-queue drops and counts");
+        node.out.count = 0u;
     }
 }
+
+static void stops_stalls_overrun(real_t q[6], uint32_t c);
 
 static void test_targets(void)
 {
@@ -331,12 +349,19 @@ static void test_targets(void)
         lsvd_node_cycle_end(&node, off, LSVD_CTRL_ERR_JOINT_LIMIT, 0u);
         drain();
         CHECK(sent(0x181u) == NULL && sent(0x281u) != NULL && sent(0x081u) &&
-                  sent(0x081u)->data[1] == 0xFFu && node.error_register == 0x81u,
+                  sent(0x081u)->data[1] == 0xFFu && node.emcy.error_register == 0x81u,
               "off the wire; EMCY 0xFF03");
         node.counter_age = UINT32_MAX - 1u;
         lsvd_node_cycle_begin(&node, node.cycle + 10u);
         CHECK(node.counter_age == UINT32_MAX, "the stream's age saturates");
     }
+    stops_stalls_overrun(q, c);
+}
+
+/* After test_targets: no PDOs when stopped, stalls, an overrun. */
+static void stops_stalls_overrun(real_t q[6], uint32_t c)
+{
+    int k;
     lsvd_node_cycle_begin(NULL, 0u);
     lsvd_node_cycle_end(NULL, q, 0, 0u);
     lsvd_node_cycle_end(&node, NULL, 0, 0u);
@@ -348,12 +373,12 @@ static void test_targets(void)
         lsvd_node_stall(&node, 70000u);
     }
     drain();
-    CHECK(node.stalls == 10u && node.error_count == LSVD_NODE_ERROR_HISTORY &&
-              (node.error_history[0] >> 16) == 65535u,
+    CHECK(node.stalls == 10u && node.emcy.error_count == LSVD_NODE_ERROR_HISTORY &&
+              (node.emcy.history[0] >> 16) == 65535u,
           "stalls: the history is full, the detail clamped");
     lsvd_node_stall(&node, 70u);
     drain();
-    CHECK(node.stalls == 11u && (node.error_history[0] >> 16) == 70u,
+    CHECK(node.stalls == 11u && (node.emcy.history[0] >> 16) == 70u,
           "a short stall: its periods are the detail");
     lsvd_node_stall(NULL, 1u);
     nmt(LSVD_NMT_START, 1u);
@@ -402,12 +427,16 @@ static void test_sdo_reads_every_entry(void)
     {
         uint8_t small[2];
         size_t len = 0;
-        CHECK(lsvd_node_od_read(&node, 0x1000u, 0u, small, 1u, &len) == LSVD_SDO_ABORT_GENERAL,
+        uint32_t abort = 0u;
+        CHECK(lsvd_node_od_read(&node, 0x1000u, 0u, small, 1u, &len, &abort) == LSVD_ERR_ARGUMENT &&
+                  abort == LSVD_SDO_ABORT_GENERAL,
               "too small a buffer");
-        CHECK(lsvd_node_od_read(&node, 0x1008u, 0u, small, 1u, &len) == LSVD_SDO_ABORT_GENERAL,
+        CHECK(lsvd_node_od_read(&node, 0x1008u, 0u, small, 1u, &len, &abort) == LSVD_ERR_ARGUMENT &&
+                  abort == LSVD_SDO_ABORT_GENERAL,
               "too small for the name");
         node.identity.device_name = NULL;
-        CHECK(lsvd_node_od_read(&node, 0x1008u, 0u, small, 2u, &len) == 0u && len == 0u,
+        CHECK(lsvd_node_od_read(&node, 0x1008u, 0u, small, 2u, &len, &abort) == LSVD_OK &&
+                  abort == 0u && len == 0u,
               "no name: empty");
         node.identity.device_name = "a device name longer than thirty-two characters";
         CHECK(sdo(0x40u, 0x1008u, 0u, 0u) == 0x41 && payload() == LSVD_OD_MAX_BYTES,
@@ -416,7 +445,8 @@ static void test_sdo_reads_every_entry(void)
     }
 }
 
-static void test_sdo_transfers_and_aborts(void)
+/* Expedited transfers and the abort code of every refusal. */
+static void sdo_refusals(void)
 {
     start_node();
     CHECK(sdo(0x40u, 0x1000u, 0u, 0u) == 0x43 && payload() == 0u, "expedited upload u32");
@@ -426,7 +456,7 @@ static void test_sdo_transfers_and_aborts(void)
           "no object");
     CHECK(sdo(0x40u, 0x1018u, 9u, 0u) == 0x80 && abort_code() == LSVD_SDO_ABORT_NO_SUBINDEX,
           "no subindex");
-    CHECK(sdo(0x2Bu, 0x1017u, 0u, 50u) == 0x60 && node.heartbeat_ms == 50u, "0x1017 = 50");
+    CHECK(sdo(0x2Bu, 0x1017u, 0u, 50u) == 0x60 && node.nmt.heartbeat_ms == 50u, "0x1017 = 50");
     CHECK(sdo(0x23u, 0x1017u, 0u, 50u) == 0x80 && abort_code() == LSVD_SDO_ABORT_LENGTH,
           "4 bytes for a u16");
     CHECK(sdo(0x22u, 0x1017u, 0u, 50u) == 0x80 && abort_code() == LSVD_SDO_ABORT_LENGTH,
@@ -475,6 +505,11 @@ static void test_sdo_transfers_and_aborts(void)
               "joint 1 jerk -1: refused, the previous limit stays");
         CHECK(node.settings_changes == changes + 1u, "the refused writes are not counted");
     }
+}
+
+/* Accepted settings: each lands in the controller's configuration. */
+static void sdo_settings(void)
+{
     CHECK(sdo(0x23u, 0x2100u, 3u, 0x41200000u) == 0x60 && ctrl.config.gain == LSVD_R(10.0),
           "gain 10");
     CHECK(sdo(0x23u, 0x2101u, 2u, 0x40000000u) == 0x60 &&
@@ -533,15 +568,18 @@ static void test_sdo_transfers_and_aborts(void)
     }
     CHECK(sdo(0x23u, 0x2100u, 4u, 0u) == 0x80 && abort_code() == LSVD_SDO_ABORT_LOW,
           "timeout 0: below the range");
-    CHECK(lsvd_node_od_write(&node, 0x4000u, 0u, NULL, 0u) == LSVD_SDO_ABORT_NO_OBJECT,
-          "write to nothing");
     CHECK(sdo(0x2Fu, 0x1019u, 0u, 1u) == 0x80 && abort_code() == LSVD_SDO_ABORT_RANGE,
           "0x1019 = 1");
-    CHECK(sdo(0x2Fu, 0x1019u, 0u, 5u) == 0x60 && node.sync_overflow == 5u, "0x1019 = 5");
-    node.error_count = 2u;
+    CHECK(sdo(0x2Fu, 0x1019u, 0u, 5u) == 0x60 && node.sync.overflow == 5u, "0x1019 = 5");
+    node.emcy.error_count = 2u;
     CHECK(sdo(0x2Fu, 0x1003u, 0u, 1u) == 0x80 && abort_code() == LSVD_SDO_ABORT_HIGH,
           "0x1003 takes only 0");
-    CHECK(sdo(0x2Fu, 0x1003u, 0u, 0u) == 0x60 && node.error_count == 0u, "0x1003 cleared");
+    CHECK(sdo(0x2Fu, 0x1003u, 0u, 0u) == 0x60 && node.emcy.error_count == 0u, "0x1003 cleared");
+}
+
+/* What the device state allows: settings at rest and not operational, the heartbeat's rule. */
+static void sdo_state_rules(void)
+{
     ctrl.status.qdot[2] = LSVD_R(0.5); /* the arm still stopping (test_stops: the real one) */
     CHECK(sdo(0x23u, 0x2100u, 3u, 0x41200000u) == 0x80 && abort_code() == LSVD_SDO_ABORT_STATE &&
               ctrl.config.gain != LSVD_R(10.0),
@@ -552,14 +590,14 @@ static void test_sdo_transfers_and_aborts(void)
           "settings only when not operational");
     CHECK(sdo(0x2Bu, 0x1017u, 0u, 0u) == 0x80 && abort_code() == LSVD_SDO_ABORT_STATE &&
               sdo(0x2Bu, 0x1017u, 0u, 51u) == 0x80 && abort_code() == LSVD_SDO_ABORT_STATE &&
-              node.heartbeat_ms == 50u,
+              node.nmt.heartbeat_ms == 50u,
           "operational: no heartbeat of 0, nor a longer period");
     CHECK(sdo(0x2Bu, 0x1017u, 0u, 50u) == 0x60 && sdo(0x2Bu, 0x1017u, 0u, 40u) == 0x60 &&
-              node.heartbeat_ms == 40u,
+              node.nmt.heartbeat_ms == 40u,
           "operational: the same period, or a shorter one");
-    node.heartbeat_ms = 0u;
+    node.nmt.heartbeat_ms = 0u;
     CHECK(sdo(0x2Bu, 0x1017u, 0u, 0u) == 0x60 && sdo(0x2Bu, 0x1017u, 0u, 200u) == 0x60 &&
-              node.heartbeat_ms == 200u,
+              node.nmt.heartbeat_ms == 200u,
           "operational without a heartbeat: any period");
     CHECK(sdo(0xA0u, 0x1000u, 0u, 0u) == 0x80 && abort_code() == LSVD_SDO_ABORT_COMMAND,
           "block download");
@@ -578,8 +616,13 @@ static void test_sdo_transfers_and_aborts(void)
     CHECK(sdo(0x40u, 0x1000u, 0u, 0u) == -1 && rejected(LSVD_REJECT_NOT_OPERATIONAL) == 1u,
           "no SDO when stopped");
     nmt(LSVD_NMT_PRE_OPERATIONAL, 1u);
-    CHECK(sdo(0x2Bu, 0x1017u, 0u, 0u) == 0x60 && node.heartbeat_ms == 0u,
+    CHECK(sdo(0x2Bu, 0x1017u, 0u, 0u) == 0x60 && node.nmt.heartbeat_ms == 0u,
           "pre-operational: 0x1017 = 0 switches the heartbeat off");
+}
+
+/* Segmented transfers, their aborts and their timeout. */
+static void sdo_segmented(void)
+{
     /* segmented download of the gain: initiate with a size of 4, one last segment */
     CHECK(sdo(0x21u, 0x2100u, 3u, 4u) == 0x60 && node.sdo.state == 1u, "initiate segmented");
     CHECK(sdo(0x07u, 0x0000u, 0x00u, 0x41u) == 0x20 && ctrl.config.gain == LSVD_R(8.0),
@@ -609,13 +652,154 @@ static void test_sdo_transfers_and_aborts(void)
               abort_code() == LSVD_SDO_ABORT_TOGGLE,
           "upload segment toggle");
     CHECK(sdo(0x40u, 0x1008u, 0u, 0u) == 0x41, "upload again");
-    lsvd_node_process(&node, now + 500000u);
-    drain();
+    (void)process(now + 500000u);
     CHECK(sent(0x581u) == NULL, "still within the SDO timeout");
-    lsvd_node_process(&node, now + 2000000u);
-    drain();
+    (void)process(now + 2000000u);
     CHECK(sent(0x581u) && sent(0x581u)->data[0] == 0x80u && abort_code() == LSVD_SDO_ABORT_TIMEOUT,
           "the SDO timeout");
+}
+
+static void test_sdo_transfers_and_aborts(void)
+{
+    sdo_refusals();
+    sdo_settings();
+    sdo_state_rules();
+    sdo_segmented();
+}
+
+/* The services' shared base: the frame queue drops and counts what finds it full, and a timer
+ * already due reports 0. */
+static void test_service_base(void)
+{
+    lsvd_can_frame storage[2];
+    lsvd_frame_queue q;
+    lsvd_can_frame f;
+    uint32_t next = 100u;
+    int i;
+    memset(&f, 0, sizeof f);
+    lsvd_frame_queue_init(&q, storage, 2u);
+    for (i = 0; i < 3; ++i) {
+        f.id = (uint32_t)i;
+        lsvd_frame_queue_push(&q, &f);
+    }
+    CHECK(q.count == 2u && q.dropped == 1u, "two frames kept, the third dropped and counted");
+    CHECK(lsvd_frame_queue_pop(&q, &f) == 1 && f.id == 0u && lsvd_frame_queue_pop(&q, &f) == 1 &&
+              f.id == 1u && lsvd_frame_queue_pop(&q, &f) == 0 && f.id == 1u,
+          "oldest first, then empty");
+    lsvd_next_due(&next, 500u, 400u);
+    CHECK(next == 0u, "a timer due already: 0");
+    lsvd_next_due(&next, 500u, 900u);
+    CHECK(next == 0u, "a later one leaves the sooner");
+}
+
+/* The integration's access to the dictionary: an error code of error.h for every refusal, the
+ * abort code the SDO server would answer beside it. */
+static void test_od_access_api(void)
+{
+    const uint8_t minus_one[4] = {0x00u, 0x00u, 0x80u, 0xBFu}; /* REAL32 -1 */
+    const uint8_t huge[4] = {0xCAu, 0xF2u, 0x49u, 0x71u};      /* REAL32 1e30 */
+    const uint8_t five[4] = {0x00u, 0x00u, 0xA0u, 0x40u};      /* REAL32 5 */
+    const uint8_t nan[4] = {0x00u, 0x00u, 0xC0u, 0x7Fu};
+    const uint8_t ten[4] = {0x00u, 0x00u, 0x20u, 0x41u};
+    const uint8_t one[1] = {1u};
+    uint8_t data[8];
+    size_t len = 0u;
+    uint32_t abort = 0u;
+    start_node();
+    CHECK(lsvd_node_od_write(&node, 0x2100u, 3u, minus_one, 4u, &abort) == LSVD_ERR_SETTING_LOW &&
+              abort == LSVD_SDO_ABORT_LOW,
+          "gain -1: below its range");
+    CHECK(lsvd_node_od_write(&node, 0x2100u, 3u, huge, 4u, &abort) == LSVD_ERR_SETTING_HIGH &&
+              abort == LSVD_SDO_ABORT_HIGH,
+          "gain 1e30: above its range");
+    CHECK(lsvd_node_od_write(&node, 0x2100u, 14u, five, 4u, &abort) == LSVD_ERR_SETTING_ORDER &&
+              abort == LSVD_SDO_ABORT_MAX_MIN,
+          "servo hard stop below the lower threshold");
+    CHECK(lsvd_node_od_write(&node, 0x2100u, 3u, one, 1u, &abort) == LSVD_ERR_LENGTH &&
+              abort == LSVD_SDO_ABORT_LENGTH,
+          "one byte for a REAL32");
+    CHECK(lsvd_node_od_write(&node, 0x2100u, 3u, nan, 4u, &abort) == LSVD_ERR_RANGE &&
+              abort == LSVD_SDO_ABORT_RANGE,
+          "gain NaN");
+    CHECK(lsvd_node_od_write(&node, 0x4000u, 0u, one, 1u, &abort) == LSVD_ERR_ARGUMENT &&
+              abort == LSVD_SDO_ABORT_NO_OBJECT,
+          "write to nothing");
+    CHECK(lsvd_node_od_write(&node, 0x1000u, 0u, ten, 4u, &abort) == LSVD_ERR_ARGUMENT &&
+              abort == LSVD_SDO_ABORT_READ_ONLY,
+          "read-only");
+    CHECK(lsvd_node_od_write(&node, 0x2100u, 3u, ten, 4u, &abort) == LSVD_OK && abort == 0u &&
+              ctrl.config.gain == LSVD_R(10.0),
+          "gain 10: written");
+    CHECK(lsvd_node_od_read(&node, 0x2100u, 3u, data, sizeof data, &len, &abort) == LSVD_OK &&
+              abort == 0u && len == 4u && memcmp(data, ten, 4u) == 0,
+          "and read back");
+    CHECK(lsvd_node_od_read(&node, 0x1018u, 9u, data, sizeof data, &len, &abort) ==
+                  LSVD_ERR_ARGUMENT &&
+              abort == LSVD_SDO_ABORT_NO_SUBINDEX,
+          "read of no subindex");
+    abort = 7u;
+    CHECK(lsvd_node_od_write(NULL, 0x2100u, 3u, ten, 4u, &abort) == LSVD_ERR_ARGUMENT &&
+              lsvd_node_od_write(&node, 0x2100u, 3u, NULL, 4u, &abort) == LSVD_ERR_ARGUMENT &&
+              lsvd_node_od_write(&node, 0x2100u, 3u, ten, 4u, NULL) == LSVD_ERR_ARGUMENT &&
+              lsvd_node_od_read(NULL, 0x1000u, 0u, data, 8u, &len, &abort) == LSVD_ERR_ARGUMENT &&
+              lsvd_node_od_read(&node, 0x1000u, 0u, NULL, 8u, &len, &abort) == LSVD_ERR_ARGUMENT &&
+              lsvd_node_od_read(&node, 0x1000u, 0u, data, 8u, NULL, &abort) == LSVD_ERR_ARGUMENT &&
+              lsvd_node_od_read(&node, 0x1000u, 0u, data, 8u, &len, NULL) == LSVD_ERR_ARGUMENT &&
+              abort == 7u,
+          "NULL pointers: refused, nothing written");
+    CHECK(lsvd_node_status_state(NULL, 0) == LSVD_ERR_ARGUMENT, "status state of NULL");
+}
+
+/* lsvd_node_process tells when the node next needs it: the value is the time until the next
+ * heartbeat, the end of a reset or an SDO transfer's timeout, and at that time the frame is due;
+ * a moment earlier it is not. */
+static void test_timers(void)
+{
+    uint32_t next;
+    uint64_t t;
+    start_node(); /* at now: the boot-up, the next heartbeat 100 ms later */
+    next = process(now);
+    CHECK(next == 100000u && n_out == 0, "the first heartbeat is one period away");
+    next = process(now + 40000u);
+    CHECK(next == 60000u && n_out == 0, "and a little nearer later");
+    t = now + 100000u - 1u;
+    CHECK(process(t) == 1u && n_out == 0, "not due a microsecond before");
+    next = process(t + 1u);
+    CHECK(n_out == 1 && out[0].id == 0x701u && next == 100000u,
+          "at the time reported: the heartbeat, and the next one a period on");
+    t += 1u;
+    {
+        uint32_t sooner = 5u;
+        CHECK(lsvd_node_process(&node, t + 10u, &sooner) == LSVD_OK && sooner == 5u,
+              "a caller's shorter wait stays as it is");
+        drain();
+    }
+    CHECK(sdo(0x2Bu, 0x1017u, 0u, 50u) == 0x60, "0x1017 = 50");
+    CHECK(process(now) == 50000u, "a new period counts from its write");
+    CHECK(sdo(0x2Bu, 0x1017u, 0u, 0u) == 0x60 && process(now) == UINT32_MAX && n_out == 0,
+          "no heartbeat: nothing is due");
+    /* a segmented upload (0x1008) begun at now: its timeout is the one event */
+    CHECK(sdo(0x40u, 0x1008u, 0u, 0u) == 0x41, "a segmented upload begins");
+    next = process(now + 300000u);
+    CHECK(next == LSVD_SDO_TIMEOUT_US + 1u - 300000u && n_out == 0,
+          "the transfer's timeout is reported");
+    CHECK(process(now + LSVD_SDO_TIMEOUT_US) == 1u && sent(0x581u) == NULL,
+          "idle for exactly the timeout: not yet");
+    next = process(now + LSVD_SDO_TIMEOUT_US + 1u);
+    CHECK(sent(0x581u) && abort_code() == LSVD_SDO_ABORT_TIMEOUT && next == UINT32_MAX,
+          "at the time reported: the abort, and then nothing is due");
+    /* with a heartbeat and a transfer, the sooner of the two */
+    CHECK(sdo(0x2Bu, 0x1017u, 0u, 2000u) == 0x60 && sdo(0x40u, 0x1008u, 0u, 0u) == 0x41 &&
+              process(now) == LSVD_SDO_TIMEOUT_US + 1u,
+          "the timeout before a heartbeat two seconds away");
+    /* a reset: its end, then the boot-up and the heartbeat's period from there */
+    nmt(LSVD_NMT_RESET_COMMUNICATION, 1u);
+    next = process(now + 1000u);
+    CHECK(next == LSVD_NODE_RESET_US - 1000u && n_out == 0, "the end of the reset is reported");
+    CHECK(process(now + LSVD_NODE_RESET_US - 1u) == 1u && n_out == 0, "still off the bus");
+    next = process(now + LSVD_NODE_RESET_US);
+    CHECK(n_out == 1 && out[0].id == 0x701u && out[0].data[0] == 0u && next == 100000u,
+          "at its end: the boot-up, the power-on period, the transfer gone");
 }
 
 /* The node's own traffic first: SDO requests with no pop in between fill the SDO answers' queue
@@ -638,18 +822,18 @@ static void test_own_traffic_first(void)
     for (i = 0; i < 100; ++i) {
         (void)lsvd_node_receive(&node, &req, 0u, now);
     }
-    CHECK(node.sdo_count == LSVD_NODE_SDO_QUEUE && node.sdo_dropped == 100u - LSVD_NODE_SDO_QUEUE &&
-              node.out_dropped == 0u && node.sdo_requests == 100u,
+    CHECK(node.sdo_out.count == LSVD_NODE_SDO_QUEUE &&
+              node.sdo_out.dropped == 100u - LSVD_NODE_SDO_QUEUE && node.out.dropped == 0u &&
+              node.sdo.requests == 100u,
           "100 requests: 8 answers queued, 92 dropped and counted");
     lsvd_node_stall(&node, 80u);
     lsvd_node_cycle_begin(&node, 1u);
     lsvd_node_cycle_end(&node, q, LSVD_CTRL_OK, 1500u);
-    lsvd_node_process(&node, now + 100000u);
-    drain();
+    (void)process(now + 100000u);
     for (i = 0; i < n_out; ++i) {
         in_order = in_order && out[i].id == (i < 6 ? own[i] : 0x581u);
     }
-    CHECK(n_out == 6 + (int)LSVD_NODE_SDO_QUEUE && in_order && node.out_dropped == 0u,
+    CHECK(n_out == 6 + (int)LSVD_NODE_SDO_QUEUE && in_order && node.out.dropped == 0u,
           "the EMCY, the four PDOs and the heartbeat first, then the eight answers");
     CHECK(sdo(0x40u, 0x2200u, 14u, 0u) == 0x43 && payload() == 92u &&
               sdo(0x40u, 0x2200u, 12u, 0u) == 0x43 && payload() == 0u,
@@ -694,8 +878,8 @@ static void test_defensive_paths(void)
     drain();
     f = sent(0x381u);
     CHECK(f != NULL && node.last_fault == -7, "a negative code: Status still sent");
-    CHECK(sdo(0x40u, 0x1003u, 0u, 0u) == 0x4F && payload() == node.error_count &&
-              node.error_count == 2u,
+    CHECK(sdo(0x40u, 0x1003u, 0u, 0u) == 0x4F && payload() == node.emcy.error_count &&
+              node.emcy.error_count == 2u,
           "0x1003 sub 0: two entries");
     CHECK(sdo(0x40u, 0x1003u, 1u, 0u) == 0x43 && payload() == LSVD_EMCY_INVALID_INPUT,
           "0x1003 sub 1: the newest entry");
@@ -720,4 +904,7 @@ void test_node(void)
     test_sdo_transfers_and_aborts();
     test_own_traffic_first();
     test_defensive_paths();
+    test_od_access_api();
+    test_timers();
+    test_service_base();
 }

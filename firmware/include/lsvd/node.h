@@ -7,15 +7,31 @@
  * any monotonic clock), as CANopenNode's *_process(..., time_us) and libcanard do. All state is
  * in one lsvd_node; no allocation.
  *
+ * Structure, as CANopenNode's: one struct per CiA 301 service, each in its own file and header,
+ * which lsvd_node holds and drives: lsvd_nmt (NMT and heartbeat producer, nmt.h), lsvd_emcy
+ * (emcy.h), lsvd_sync (sync.h), lsvd_sdo_server (sdo.h), lsvd_rpdo and lsvd_tpdo (pdo.h). A
+ * service's frames leave through the lsvd_frame_queue it is given (service.h); the dictionary
+ * (od.h) is data, and the node binds its entries to the services' values (node_od.c). The
+ * dependencies go one way: node -> services -> dictionary -> codec and controller. What is not
+ * a CiA service stays here: the target stream's rule, the frames' reasons for refusal, the
+ * controller's settings.
+ *
  * The node's own traffic first: heartbeat, EMCY and PDOs wait in one queue
  * (LSVD_NODE_OUT_QUEUE frames), SDO answers in another (LSVD_NODE_SDO_QUEUE); lsvd_node_pop
  * empties the first before it takes from the second, each in the order queued. An SDO answer
- * that finds its queue full is dropped and counted (sdo_dropped), so no number of SDO requests
- * between two pops can take the place of a heartbeat, an EMCY or a PDO, on which a master's
- * view of the node depends. The model is a CAN controller, whose transmit mailboxes are
+ * that finds its queue full is dropped and counted (sdo_out.dropped), so no number of SDO
+ * requests between two pops can take the place of a heartbeat, an EMCY or a PDO, on which a
+ * master's view of the node depends. The model is a CAN controller, whose transmit mailboxes are
  * arbitrated by priority rather than served in one line, and CANopenNode, which keeps one
  * transmit buffer per service: a busy service fills its own buffer and no other's. An
  * integration that pops after each SDO request answers every one.
+ *
+ * When to call: lsvd_node_process reports the time until the node's next timed event (the next
+ * heartbeat, the end of a reset, an SDO transfer's timeout), as CANopenNode's timerNext_us; a
+ * loop that is idle sleeps until then or until a frame arrives, whichever is first, instead of
+ * polling. Events counted in control cycles (the target stream's timeout, the EMCY rate limit)
+ * need no timer: they come with the cycles. A frame can bring an event forward (an NMT reset, a
+ * write of 0x1017, a segmented transfer begun): call lsvd_node_process after receiving.
  *
  * Integration, once per control cycle:
  *     while (a frame arrived)
@@ -23,10 +39,25 @@
  *     lsvd_node_cycle_begin(&node, cycle);
  *     code = next_path_point(...);               (the controller the node was given)
  *     lsvd_node_cycle_end(&node, next_angle, code, exec_ns);   or lsvd_node_overrun(...)
- *     lsvd_node_process(&node, now_us);           (heartbeat, SDO timeout; also when idle)
- *     while (lsvd_node_pop(&node, &f)) send f;     (also after each SDO request: its answer)
- * and after a stall of the loop: lsvd_node_stall(&node, periods) and
- * lsvd_controller_missed(ctrl, periods). Not thread-safe: one thread drives the node.
+ *     next_us = period_us;
+ *     lsvd_node_process(&node, now_us, &next_us); (heartbeat, SDO timeout; also when idle)
+ *     while (lsvd_node_pop(&node, &f) == LSVD_NODE_FRAME) send f;   (also after each SDO request)
+ * and while idle (sync mode, waiting for the SYNC):
+ *     next_us = longest_wait_us;
+ *     lsvd_node_process(&node, now_us, &next_us);  then pop and send, as above;
+ *     wait for a frame at most next_us, then receive what came and process again.
+ * After a stall of the loop: lsvd_node_stall(&node, periods) and lsvd_controller_missed(ctrl,
+ * periods). Not thread-safe: one thread drives the node. The node holds pointers into itself
+ * (its queues' storage): it works where lsvd_node_init put it, and a copy needs an init of its
+ * own.
+ *
+ * Return values follow the error rule of error.h: every function that can fail returns int;
+ * LSVD_OK (0) when done as asked; a negative LSVD_ERR_* when refused or failed; a positive value
+ * is a success that carries something the caller must know, named in the function's contract
+ * (LSVD_NODE_SYNC, LSVD_NODE_FRAME). Non-negative means the outputs are valid to use. The
+ * functions check pointer arguments and return LSVD_ERR_ARGUMENT; a void function given NULL
+ * does nothing. CiA 301 SDO abort codes and EMCY codes are data on the wire, never a return
+ * value: lsvd_node_od_read/write give the abort code through an out parameter.
  *
  * Behaviour (identifiers of the CiA 301 predefined connection set for node id N, 1..127):
  *   - boot-up: lsvd_node_init, NMT reset node (0x81) and reset communication (0x82) send the
@@ -60,16 +91,23 @@
 #include <stdbool.h>
 #include <stdint.h>
 
-#include "error.h"
 #include "codec.h"
 #include "controller.h"
+#include "emcy.h"
+#include "error.h"
+#include "nmt.h"
 #include "od.h"
+#include "pdo.h"
+#include "sdo.h"
+#include "service.h"
+#include "sync.h"
 
 #ifdef __cplusplus
 extern "C" {
 #endif
 
-#define LSVD_NODE_SYNC 1 /* lsvd_node_receive: the frame was a SYNC */
+#define LSVD_NODE_SYNC  1 /* lsvd_node_receive: the frame was a SYNC, run a cycle */
+#define LSVD_NODE_FRAME 1 /* lsvd_node_pop: a frame to send was copied */
 
 /* Flags of a received frame (what lsvd_can_frame does not carry) */
 #define LSVD_FRAME_EXTENDED 1u
@@ -77,13 +115,9 @@ extern "C" {
 #define LSVD_FRAME_ERROR    4u
 #define LSVD_FRAME_FD       8u
 
-#define LSVD_NODE_OUT_QUEUE     32u      /* the node's own frames waiting to be sent */
-#define LSVD_NODE_SDO_QUEUE     8u       /* SDO answers waiting to be sent */
-#define LSVD_NODE_ERROR_HISTORY 8u       /* entries of 0x1003 */
-#define LSVD_SDO_TIMEOUT_US     1000000u /* a segmented transfer idle for 1 s is aborted */
-#define LSVD_NODE_RESET_US      20000u   /* a reset takes this long before the boot-up */
-
-#define LSVD_NMT_RESET_COMMUNICATION 0x82u
+#define LSVD_NODE_OUT_QUEUE     32u               /* the node's own frames waiting to be sent */
+#define LSVD_NODE_SDO_QUEUE     8u                /* SDO answers waiting to be sent */
+#define LSVD_NODE_ERROR_HISTORY LSVD_EMCY_HISTORY /* entries of 0x1003 */
 
 /* The identity objects and the power-on heartbeat of a node. The strings are kept by pointer:
  * they must outlive the node (NULL reads as an empty string). */
@@ -102,57 +136,40 @@ typedef struct {
  * product code 'LSVD', revision 0x00010000, vendor id and serial 0. No effect on NULL. O(1). */
 void lsvd_node_identity_init(lsvd_node_identity *id);
 
-/* The SDO server's one transfer, inside lsvd_node (not for callers). */
-typedef struct {
-    uint8_t state; /* idle, downloading or uploading segments */
-    uint8_t toggle;
-    uint16_t index;
-    uint8_t sub;
-    uint8_t buffer[LSVD_OD_MAX_BYTES];
-    uint32_t size;
-    uint32_t offset;
-    uint64_t deadline_us;
-} lsvd_sdo_server;
-
-/* A CANopen node: all of its state, and the controller it drives. Start it with
- * lsvd_node_init(); callers may read the counters and change nothing but through the functions
- * below. */
+/* A CANopen node: its services, the target stream it feeds the controller, and the counters of
+ * what it did not use. Start it with lsvd_node_init(); callers may read the counters and change
+ * nothing but through the functions below. */
 typedef struct {
     lsvd_controller *ctrl;
     lsvd_controller_config defaults; /* restored by NMT reset node */
     lsvd_node_identity identity;
     uint8_t node_id;
-    uint8_t nmt_state;
-    uint16_t heartbeat_ms; /* 0x1017 */
-    uint8_t sync_overflow; /* 0x1019 */
-    uint8_t sync_counter;  /* of the last SYNC that carried one */
-    uint64_t now_us;
-    uint64_t next_heartbeat_us;
-    uint64_t boot_at_us; /* a reset is under way: the boot-up then (0: none) */
-    lsvd_target_assembler assembler;
+    uint64_t now_us; /* the time of the last call that gave one */
+    /* the CiA 301 services */
+    lsvd_nmt nmt;             /* NMT state, heartbeat producer: 0x1017 */
+    lsvd_emcy emcy;           /* EMCY producer: 0x1001, 0x1003 */
+    lsvd_sync sync;           /* SYNC consumer: 0x1005, 0x1019 */
+    lsvd_sdo_server sdo;      /* SDO server */
+    lsvd_rpdo rpdo;           /* RPDO1-4: the target's parts (0x2003) */
+    lsvd_tpdo tpdo;           /* TPDO1-4: joint command and Status (0x2001, 0x2002) */
+    lsvd_frame_queue out;     /* the node's own traffic: heartbeat, EMCY, PDOs */
+    lsvd_frame_queue sdo_out; /* SDO answers, popped after the own traffic */
+    /* the target stream (docs/safety.md) */
     bool target_seen;
     int last_fault; /* the fault last reported by EMCY (0: none) */
     uint32_t cycle;
-    /* the target stream (docs/safety.md) */
     bool have_counter;
     uint8_t last_counter;
     uint32_t counter_age;
     uint32_t targets_this_cycle;
     uint32_t targets_per_cycle_max;
-    /* counters, since power-on */
+    /* counters, since power-on (the services count their own) */
     uint32_t targets;
     uint32_t invalid_targets;
     uint32_t streams;
-    uint32_t syncs;
-    uint32_t nmt_commands;
-    uint32_t emcy_sent;
     uint32_t unknown_frames;
     uint32_t bad_length;
     uint32_t stalls;
-    uint32_t sdo_requests;
-    uint32_t sdo_aborts;
-    uint32_t out_dropped; /* own frames (heartbeat, EMCY, PDOs) the out-queue had no room for */
-    uint32_t sdo_dropped; /* SDO answers the SDO queue had no room for */
     uint32_t settings_changes; /* accepted writes of the controller's settings (0x2200:13) */
     uint32_t rejected[LSVD_REJECT_COUNT];
     uint8_t last_reject; /* reported in the next Status */
@@ -160,19 +177,9 @@ typedef struct {
     /* diagnostics */
     uint32_t exec_ns_last;
     uint32_t exec_ns_max;
-    uint8_t error_register;                          /* 0x1001 */
-    uint8_t error_count;                             /* 0x1003 sub 0 */
-    uint32_t error_history[LSVD_NODE_ERROR_HISTORY]; /* newest first */
-    lsvd_sdo_server sdo;
-    lsvd_can_frame pending_rpdo[4]; /* the parts of the target being assembled */
-    lsvd_can_frame last_rpdo[4];    /* the last complete target's frames (0x2003) */
-    lsvd_can_frame last_tpdo[4];    /* the last joint command and Status (0x2001, 0x2002) */
-    lsvd_can_frame out[LSVD_NODE_OUT_QUEUE]; /* the node's own traffic */
-    uint8_t out_head;
-    uint8_t out_count;
-    lsvd_can_frame sdo_out[LSVD_NODE_SDO_QUEUE]; /* SDO answers, sent after the own traffic */
-    uint8_t sdo_head;
-    uint8_t sdo_count;
+    /* the queues' storage */
+    lsvd_can_frame out_frames[LSVD_NODE_OUT_QUEUE];
+    lsvd_can_frame sdo_frames[LSVD_NODE_SDO_QUEUE];
 } lsvd_node;
 
 /*
@@ -195,9 +202,10 @@ int lsvd_node_init(lsvd_node *node, lsvd_controller *ctrl, uint8_t node_id,
  * above 8, refuses the frame as not_classic. A frame not used is counted by reason (rejected[],
  * the next Status's reject); a refused target or an identifier conflict also raises an EMCY, at
  * most one per reason every 140 cycles.
- * Returns LSVD_NODE_SYNC for a SYNC of length 0 or 1 (run a cycle in sync mode), else 0;
- * node or frame NULL: 0, nothing done. Time: bounded by the frame (one SDO request; a complete
- * target runs lsvd_controller_set_target()). Memory: state in *node and the controller.
+ * Returns LSVD_NODE_SYNC for a SYNC of length 0 or 1 (run a cycle in sync mode), LSVD_OK for
+ * any other frame (used, or counted as not used), or LSVD_ERR_ARGUMENT (node or frame NULL;
+ * nothing done). Time: bounded by the frame (one SDO request; a complete target runs
+ * lsvd_controller_set_target()). Memory: state in *node and the controller.
  */
 int lsvd_node_receive(lsvd_node *node, const lsvd_can_frame *frame, uint32_t flags,
                       uint64_t now_us);
@@ -220,49 +228,64 @@ void lsvd_node_overrun(lsvd_node *node, const real_t held_angle[6], uint32_t exe
 /* The loop missed `periods` periods in a row (a stall): EMCY 0x6110 (detail: periods, saturating
  * at 65535), counted in stalls; not rate-limited. No effect on NULL. O(1). */
 void lsvd_node_stall(lsvd_node *node, uint64_t periods);
-/* Heartbeat (every 0x1017 ms, none for 0), the SDO timeout (LSVD_SDO_TIMEOUT_US) and the end of
- * a reset (then the boot-up), at now_us (us, monotonic); call every cycle and while idle. No
- * effect on NULL. O(1). */
-void lsvd_node_process(lsvd_node *node, uint64_t now_us);
+/*
+ * The node's timers at now_us (us, monotonic): the heartbeat (every 0x1017 ms, none for 0), the
+ * SDO server's timeout (LSVD_SDO_TIMEOUT_US) and the end of a reset (then the boot-up). Call it
+ * every cycle, while idle, and after receiving frames.
+ *   next_us  in/out: in, the longest the caller would wait anyway; out, lowered to the time
+ *            from now_us until the node's next timed event, if that comes sooner (left as it
+ *            was when none is due: no heartbeat, no transfer, no reset). Calling again at
+ *            now_us + *next_us finds the event due.
+ * Returns LSVD_OK, or LSVD_ERR_ARGUMENT (node or next_us NULL; nothing done). O(1): at most
+ * two frames queued.
+ */
+int lsvd_node_process(lsvd_node *node, uint64_t now_us, uint32_t *next_us);
 
 /* The next frame to send, copied to *frame: the oldest of the node's own traffic (heartbeat,
- * EMCY, PDOs), else the oldest SDO answer; false when there is none or an argument is NULL. The
- * own traffic's queue holds LSVD_NODE_OUT_QUEUE frames, the SDO answers' LSVD_NODE_SDO_QUEUE; a
- * frame that found its queue full was dropped and counted in out_dropped or sdo_dropped. O(1). */
-bool lsvd_node_pop(lsvd_node *node, lsvd_can_frame *frame);
+ * EMCY, PDOs), else the oldest SDO answer. Returns LSVD_NODE_FRAME when it copied one, LSVD_OK
+ * when there is none (*frame untouched), or LSVD_ERR_ARGUMENT (node or frame NULL). The own
+ * traffic's queue holds LSVD_NODE_OUT_QUEUE frames, the SDO answers' LSVD_NODE_SDO_QUEUE; a
+ * frame that found its queue full was dropped and counted in out.dropped or sdo_out.dropped.
+ * O(1). */
+int lsvd_node_pop(lsvd_node *node, lsvd_can_frame *frame);
 
-/* The Status state (LSVD_STATE_*) of a step's return code: STOPPED when not operational,
- * WAITING before a streaming controller's first accepted target, else TRACKING for
- * LSVD_CTRL_OK and HOLDING for a fault (never ABORTED: lsvd_node_overrun sends that). node not
- * NULL (not checked). O(1), no side effect. */
-uint8_t lsvd_node_status_state(const lsvd_node *node, int code);
+/* The Status state (LSVD_STATE_*, non-negative) of a step's return code: STOPPED when not
+ * operational, WAITING before a streaming controller's first accepted target, else TRACKING
+ * for LSVD_CTRL_OK and HOLDING for a fault (never ABORTED: lsvd_node_overrun sends that); or
+ * LSVD_ERR_ARGUMENT for a NULL node. O(1), no side effect. */
+int lsvd_node_status_state(const lsvd_node *node, int code);
 
-/* SDO-level access to the dictionary, as the server does it (for integration and tests); node
- * and the buffers not NULL (not checked). Both return 0 or a CiA 301 abort code
- * (LSVD_SDO_ABORT_*, od.h) and take O(entries) for the table search.
+/* SDO-level access to the dictionary, as the server does it (for integration and tests). Both
+ * return LSVD_OK; LSVD_ERR_ARGUMENT for a NULL pointer (nothing done, *abort untouched); or,
+ * when the dictionary refuses, a negative code with the CiA 301 abort code the SDO server would
+ * answer (LSVD_SDO_ABORT_*, od.h) in *abort (0 on success): LSVD_ERR_SETTING_LOW (LOW),
+ * LSVD_ERR_SETTING_HIGH (HIGH), LSVD_ERR_SETTING_ORDER (MAX_MIN), LSVD_ERR_LENGTH (LENGTH),
+ * LSVD_ERR_RANGE (RANGE), else LSVD_ERR_ARGUMENT (NO_OBJECT, NO_SUBINDEX, READ_ONLY, STATE,
+ * GENERAL). O(entries) for the table search.
  * Read: the value's little-endian bytes into data (at most cap; strings cut at
- * LSVD_OD_MAX_BYTES), its size in *len. Aborts NO_OBJECT, NO_SUBINDEX or GENERAL (cap too
+ * LSVD_OD_MAX_BYTES), its size in *len. Refused with NO_OBJECT, NO_SUBINDEX or GENERAL (cap too
  * small); data and *len untouched then. */
-uint32_t lsvd_node_od_read(lsvd_node *node, uint16_t index, uint8_t sub, uint8_t *data, size_t cap,
-                           size_t *len);
-/* Write: len bytes, exactly the type's size. Aborts NO_OBJECT, NO_SUBINDEX, READ_ONLY, LENGTH,
- * STATE (while operational: a controller setting, 0x1019, or a heartbeat period 0x1017 of 0 or
- * longer than the one running, since a master watches it then; a setting while the arm is not at
- * rest), HIGH or LOW (an integer outside the entry's range; a setting outside the range of
- * lsvd_controller_config_check() with the power-on configuration as the envelope: a limit that
- * would loosen or turn off), MAX_MIN (servo_hard_stop not above servo_lower) or RANGE (1 for
- * 0x1019, a non-finite REAL32). An accepted setting re-initialises the controller and counts in
- * settings_changes; a refused one leaves it as it was (od.h). */
-uint32_t lsvd_node_od_write(lsvd_node *node, uint16_t index, uint8_t sub, const uint8_t *data,
-                            size_t len);
+int lsvd_node_od_read(lsvd_node *node, uint16_t index, uint8_t sub, uint8_t *data, size_t cap,
+                      size_t *len, uint32_t *abort);
+/* Write: len bytes, exactly the type's size. Refused with NO_OBJECT, NO_SUBINDEX, READ_ONLY,
+ * LENGTH, STATE (while operational: a controller setting, 0x1019, or a heartbeat period 0x1017
+ * of 0 or longer than the one running, since a master watches it then; a setting while the arm
+ * is not at rest), HIGH or LOW (an integer outside the entry's range; a setting outside the
+ * range of lsvd_controller_config_check() with the power-on configuration as the envelope: a
+ * limit that would loosen or turn off), MAX_MIN (servo_hard_stop not above servo_lower) or RANGE
+ * (1 for 0x1019, a non-finite REAL32). An accepted setting re-initialises the controller and
+ * counts in settings_changes; a refused one leaves it as it was (od.h). */
+int lsvd_node_od_write(lsvd_node *node, uint16_t index, uint8_t sub, const uint8_t *data,
+                       size_t len, uint32_t *abort);
 
 /* Name of an LSVD_REJECT_* reason (the DBC's value table of Status.reject, in snake case): a
  * static string, "?" for reason >= LSVD_REJECT_COUNT, never NULL. O(1). */
 const char *lsvd_node_reject_name(unsigned reason);
 /* The identifiers the node node_id transmits, in this order: EMCY, heartbeat, TPDO1-3, TPDO4
  * and the SDO response (7 in all). Writes at most cap of them to ids; returns how many were
- * written (0 for a NULL ids). O(1), no state. */
-size_t lsvd_node_transmit_ids(uint8_t node_id, uint32_t *ids, size_t cap);
+ * written (non-negative), or LSVD_ERR_ARGUMENT (ids NULL, node_id outside 1..127). O(1), no
+ * state. */
+int lsvd_node_transmit_ids(uint8_t node_id, uint32_t *ids, size_t cap);
 
 #ifdef __cplusplus
 }

@@ -1,28 +1,32 @@
 /*
  * lsvd/od.h: the node's CANopen object dictionary (CiA 301): one table of entries, the single
  * source from which the SDO server answers and the EDS (firmware/lsvd.eds) is generated
- * (host/lsvd/eds.py; a test checks the shipped file against this table).
+ * (host/lsvd/eds.py; a test checks the shipped file against this table), and the access to the
+ * values it describes.
  *
  * Each entry is one (index, subindex) with its CiA 301 data type, its access, whether it may be
  * mapped into a PDO, whether it may be written only when the node is not operational, and the
- * range of an integer value. The values live in the node (lsvd_node, node.h) and in the
- * controller it drives; lsvd_od_read/lsvd_od_write convert between them and the little-endian
- * bytes of an SDO transfer. Writes to the controller's settings re-initialise the controller with
- * the new configuration, which lsvd_controller_init checks (a refused value is "out of range").
- * A re-initialisation restarts the controller (path start, target and status are lost); a
- * refused value, eps included, leaves the running controller as it was (lsvd_controller_init
- * checks everything before it writes anything). Every setting goes through
- * lsvd_controller_config_check() with the node's power-on configuration as the envelope: a bus
- * client may tighten a safety limit, never loosen it or turn it off; and a setting changes only
- * with the arm at rest (lsvd_controller_at_rest), else LSVD_SDO_ABORT_STATE.
+ * range of an integer value. The dictionary is data: it holds no value. An lsvd_od names where
+ * the values live, as three functions and their context (CANopenNode's OD extensions, one for
+ * the whole table): the node's (node.h) reads and stores them in its services and in the
+ * controller it drives. lsvd_od_read and lsvd_od_write check an access against the entry (its
+ * existence, access, length, the device state, an integer's range) and convert between the
+ * values and the little-endian bytes of an SDO transfer; the store function checks what only the
+ * value's owner knows (node.h, lsvd_node_od_write: a controller setting within the power-on
+ * envelope, with the arm at rest).
  *
- * Error codes are the CiA 301 SDO abort codes (LSVD_SDO_ABORT_*), 0 on success.
- * Time: a linear search of the table (165 entries) per access; no allocation. Memory: the table
- * is static const; every value lives in the lsvd_node and its controller.
+ * Abort codes: lsvd_od_find, lsvd_od_read and lsvd_od_write give the CiA 301 SDO abort code
+ * (LSVD_SDO_ABORT_*, 0 on success) that an SDO server puts on the bus. They are the interface
+ * between the node's own files (its SDO server, node.h's access functions); an integration uses
+ * lsvd_node_od_read/lsvd_node_od_write (node.h), which follow the error rule of error.h.
+ * Their pointers non-NULL, unchecked.
+ * Time: a linear search of the table per access; no allocation. Memory: the table is static
+ * const; every value lives where the lsvd_od's functions keep it.
  */
 #ifndef LSVD_OD_H
 #define LSVD_OD_H
 
+#include <stdbool.h>
 #include <stddef.h>
 #include <stdint.h>
 
@@ -88,7 +92,7 @@ typedef struct {
     uint8_t object_type; /* LSVD_OD_VAR / _ARRAY / _RECORD: of the object the entry belongs to */
     uint16_t type;       /* LSVD_OD_* data type */
     uint8_t flags;       /* LSVD_OD_READ | ... */
-    uint8_t field;       /* which value (od.c) */
+    uint8_t field;       /* which value (firmware/src/od_fields.h) */
     int32_t low;         /* integers: the accepted range of a write, low .. high */
     uint32_t high;
 #if LSVD_OD_NAMES
@@ -109,6 +113,31 @@ const lsvd_od_entry *lsvd_od_find(uint16_t index, uint8_t sub, uint32_t *abort);
  * or 4; 0 for LSVD_OD_VISIBLE_STRING (a string's size is its current length, which only the
  * value knows) and any other type. O(1), no state. */
 size_t lsvd_od_type_size(uint16_t type);
+
+/* Where the values of the dictionary live: the functions that give and take them, with their
+ * context, and the device state the access is checked against. */
+typedef struct {
+    /* the value of an integer or REAL32 entry, as the bits of its type */
+    uint32_t (*value)(void *ctx, const lsvd_od_entry *entry);
+    /* the text of a VISIBLE_STRING entry, NUL-terminated, never NULL */
+    const char *(*text)(void *ctx, const lsvd_od_entry *entry);
+    /* store a writable entry's checked raw value: 0, or the abort code of a refusal (nothing
+     * changed then) */
+    uint32_t (*store)(void *ctx, const lsvd_od_entry *entry, uint32_t raw);
+    void *ctx;
+    bool operational; /* entries with LSVD_OD_PREOP are refused (LSVD_SDO_ABORT_STATE) */
+} lsvd_od;
+
+/* Read (index, sub): the value's little-endian bytes into data (at most cap; a string cut at
+ * LSVD_OD_MAX_BYTES), its size in *len. Returns 0, or the abort code NO_OBJECT, NO_SUBINDEX or
+ * GENERAL (cap too small); data and *len untouched then. O(entries). */
+uint32_t lsvd_od_read(const lsvd_od *od, uint16_t index, uint8_t sub, uint8_t *data, size_t cap,
+                      size_t *len);
+/* Write (index, sub) with len bytes, exactly the type's size. Returns 0, or the abort code
+ * NO_OBJECT, NO_SUBINDEX, READ_ONLY, LENGTH, STATE (LSVD_OD_PREOP while operational), LOW or
+ * HIGH (an integer outside the entry's range), or the store function's. O(entries). */
+uint32_t lsvd_od_write(const lsvd_od *od, uint16_t index, uint8_t sub, const uint8_t *data,
+                       size_t len);
 
 #ifdef __cplusplus
 }

@@ -1,0 +1,298 @@
+/* node_od.c: where each entry of the object dictionary (od.c) lives: in the node's services, its
+ * identity and counters, and the controller it drives; and the node's checked access to it. See
+ * lsvd/node.h and lsvd/od.h. */
+#include <string.h>
+
+#include "lsvd/node.h"
+#include "node_od.h"
+#include "od_fields.h"
+
+static uint32_t real32_bits(real_t x)
+{
+    const float f = (float)x;
+    uint32_t u;
+    memcpy(&u, &f, sizeof u);
+    return u;
+}
+
+static real_t real32_value(uint32_t u)
+{
+    float f;
+    memcpy(&f, &u, sizeof f);
+    return (real_t)f;
+}
+
+static real_t *setting(lsvd_controller_config *cfg, unsigned field, uint8_t sub)
+{
+    switch (field) {
+    case F_EPS:
+        return &cfg->eps;
+    case F_GAIN:
+        return &cfg->gain;
+    case F_JUMP:
+        return &cfg->target_jump_max;
+    case F_TURN:
+        return &cfg->target_turn_max;
+    case F_STEP:
+        return &cfg->step_max;
+    case F_TOOL_SPEED:
+        return &cfg->tool_speed_max;
+    case F_TOOL_ANGULAR_SPEED:
+        return &cfg->tool_angular_speed_max;
+    case F_TOOL_ACCEL:
+        return &cfg->tool_accel_max;
+    case F_TOOL_ANGULAR_ACCEL:
+        return &cfg->tool_angular_accel_max;
+    case F_WDLS_LAMBDA:
+        return &cfg->wdls_lambda;
+    case F_SERVO_LOWER:
+        return &cfg->servo_lower;
+    case F_SERVO_HARD_STOP:
+        return &cfg->servo_hard_stop;
+    case F_SERVO_LEAVING:
+        return &cfg->servo_leaving;
+    case F_WDLS_EPS:
+        return &cfg->wdls_eps;
+    case F_SVF_EPS:
+        return &cfg->svf_eps;
+    case F_SVF_LAMBDA_MAX:
+        return &cfg->svf_lambda_max;
+    case F_JOINT_SPEED:
+        return &cfg->robot.qdot_max[sub - 1u];
+    case F_JOINT_ACCEL:
+        return &cfg->robot.qddot_max[sub - 1u];
+    case F_JOINT_JERK:
+        return &cfg->robot.qdddot_max[sub - 1u];
+    default:
+        return NULL;
+    }
+}
+
+static const char *text_of(void *ctx, const lsvd_od_entry *e)
+{
+    const lsvd_node *n = (const lsvd_node *)ctx;
+    const char *s = e->field == F_DEVICE_NAME ? n->identity.device_name
+                    : e->field == F_HARDWARE  ? n->identity.hardware_version
+                                              : n->identity.software_version;
+    return s != NULL ? s : "";
+}
+
+/* The communication objects (0x1000-0x1A03: the NMT, EMCY and SYNC services, the identity, the
+ * PDOs' parameters) and the counts of sub 0. */
+static uint32_t communication_value(const lsvd_node *n, const lsvd_od_entry *e)
+{
+    switch (e->field) {
+    case F_ERROR_REGISTER:
+        return n->emcy.error_register;
+    case F_ERROR_COUNT:
+        return n->emcy.error_count;
+    case F_ERROR_ENTRY:
+        return e->sub <= n->emcy.error_count ? n->emcy.history[e->sub - 1u] : 0u;
+    case F_COB_SYNC:
+        return 0x80u;
+    case F_HEARTBEAT:
+        return n->nmt.heartbeat_ms;
+    case F_IDENTITY_COUNT:
+    case F_ARRAY_COUNT:
+    case F_PDO_COM_COUNT:
+    case F_PDO_MAP_COUNT:
+        return e->high;
+    case F_VENDOR:
+        return n->identity.vendor_id;
+    case F_PRODUCT:
+        return n->identity.product_code;
+    case F_REVISION:
+        return n->identity.revision;
+    case F_SERIAL:
+        return n->identity.serial;
+    case F_SYNC_OVERFLOW:
+        return n->sync.overflow;
+    case F_PDO_COB:
+        return lsvd_pdo_cob_id((lsvd_msg_kind)e->low, n->node_id);
+    case F_PDO_TYPE:
+        return 0xFEu; /* event-driven: each control cycle (manufacturer-specific) */
+    case F_PDO_MAP:
+        return lsvd_pdo_mapping((lsvd_msg_kind)e->low, (int)e->sub - 1);
+    default:
+        return 0u; /* F_CONST_ZERO */
+    }
+}
+
+/* The manufacturer's objects (0x2001-0x2201): the PDOs' last values, the controller's settings,
+ * the diagnostics. */
+static uint32_t application_value(const lsvd_node *n, const lsvd_od_entry *e)
+{
+    const lsvd_controller_config *cfg = &n->ctrl->config;
+    switch (e->field) {
+    case F_JOINT:
+    case F_STATUS:
+    case F_TARGET: {
+        /* the mapped object's raw signal (low: its message, high: the signal) */
+        const lsvd_msg_kind kind = (lsvd_msg_kind)e->low;
+        const int32_t raw = e->field == F_TARGET ? lsvd_rpdo_raw(&n->rpdo, kind, (int)e->high)
+                                                 : lsvd_tpdo_raw(&n->tpdo, kind, (int)e->high);
+        uint32_t u;
+        memcpy(&u, &raw, sizeof u);
+        return u;
+    }
+    case F_METHOD:
+        return (uint32_t)cfg->method;
+    case F_TIMEOUT:
+        return cfg->target_timeout_cycles;
+    case F_DIAG_CYCLES:
+        return n->ctrl->status.cycle;
+    case F_DIAG_EXEC_LAST:
+        return n->exec_ns_last;
+    case F_DIAG_EXEC_MAX:
+        return n->exec_ns_max;
+    case F_DIAG_REGIONS:
+        return (uint32_t)n->ctrl->status.regions;
+    case F_DIAG_FAULT:
+        return (uint32_t)n->ctrl->status.fault;
+    case F_DIAG_TARGETS:
+        return n->targets;
+    case F_DIAG_INVALID:
+        return n->invalid_targets;
+    case F_DIAG_STREAMS:
+        return n->streams;
+    case F_DIAG_STALLS:
+        return n->stalls;
+    case F_DIAG_EMCY:
+        return n->emcy.sent;
+    case F_DIAG_SDO_ABORTS:
+        return n->sdo.aborts;
+    case F_DIAG_OUT_DROPPED:
+        return n->out.dropped;
+    case F_DIAG_SETTINGS:
+        return n->settings_changes;
+    case F_DIAG_SDO_DROPPED:
+        return n->sdo_out.dropped;
+    default:
+        return n->rejected[e->sub]; /* F_REJECTED */
+    }
+}
+
+/* The value of an integer or real entry, as the bits of its type. */
+static uint32_t value_of(void *ctx, const lsvd_od_entry *e)
+{
+    const lsvd_node *n = (const lsvd_node *)ctx;
+    const real_t *r =
+        setting((lsvd_controller_config *)(uintptr_t)&n->ctrl->config, e->field, e->sub);
+    if (r != NULL) {
+        return real32_bits(*r);
+    }
+    return e->field < F_JOINT ? communication_value(n, e) : application_value(n, e);
+}
+
+/* A controller setting: the new configuration goes through lsvd_controller_config_check with
+ * the power-on configuration as the envelope (a limit may tighten, never loosen), and only with
+ * the arm at rest; each side of a refusal has its abort code. */
+static uint32_t write_setting(lsvd_node *n, const lsvd_od_entry *e, uint32_t raw)
+{
+    lsvd_controller_config cfg = n->ctrl->config;
+    real_t *r = setting(&cfg, e->field, e->sub);
+    int rc;
+    if (r != NULL) {
+        const real_t v = real32_value(raw);
+        if (!lsvd_isfinite(v)) {
+            return LSVD_SDO_ABORT_RANGE;
+        }
+        *r = v;
+    } else if (e->field == F_METHOD) {
+        cfg.method = (lsvd_ctrl_method)raw;
+    } else {
+        cfg.target_timeout_cycles = raw;
+    }
+    rc = lsvd_controller_config_check(&cfg, &n->defaults, NULL);
+    if (rc == LSVD_OK && !lsvd_controller_at_rest(n->ctrl)) {
+        return LSVD_SDO_ABORT_STATE; /* the arm is still stopping */
+    }
+    if (rc == LSVD_OK) {
+        rc = lsvd_controller_init(n->ctrl, &cfg); /* it checks what the envelope's check did */
+    }
+    if (rc != LSVD_OK) {
+        /* the written value is finite and the rest was valid: a side of a range, or a pair */
+        return rc == LSVD_ERR_SETTING_LOW     ? LSVD_SDO_ABORT_LOW
+               : rc == LSVD_ERR_SETTING_ORDER ? LSVD_SDO_ABORT_MAX_MIN
+                                              : LSVD_SDO_ABORT_HIGH;
+    }
+    n->settings_changes += 1u;
+    return 0u;
+}
+
+/* Store a checked value (od.h's store): the services' own objects, else a controller setting.
+ * Returns 0 or the abort code of a refusal. */
+static uint32_t store(void *ctx, const lsvd_od_entry *e, uint32_t raw)
+{
+    lsvd_node *n = (lsvd_node *)ctx;
+    switch (e->field) {
+    case F_ERROR_COUNT: /* only 0 (the entry's range): clear the history */
+        lsvd_emcy_clear_history(&n->emcy);
+        return 0u;
+    case F_HEARTBEAT: /* a master watches an operational node's heartbeat (nmt.h) */
+        return lsvd_nmt_set_heartbeat(&n->nmt, (uint16_t)raw, n->now_us) == LSVD_OK
+                   ? 0u
+                   : LSVD_SDO_ABORT_STATE;
+    case F_SYNC_OVERFLOW:
+        return lsvd_sync_set_overflow(&n->sync, (uint8_t)raw) == LSVD_OK ? 0u
+                                                                         : LSVD_SDO_ABORT_RANGE;
+    default:
+        return write_setting(n, e, raw);
+    }
+}
+
+lsvd_od lsvd_node_od(lsvd_node *n)
+{
+    lsvd_od od;
+    od.value = value_of;
+    od.text = text_of;
+    od.store = store;
+    od.ctx = n;
+    od.operational = n->nmt.state == LSVD_NMT_STATE_OPERATIONAL;
+    return od;
+}
+
+/* The error code (error.h) of a refusal of the dictionary, by its abort code. */
+static int od_error(uint32_t abort)
+{
+    switch (abort) {
+    case 0u:
+        return LSVD_OK;
+    case LSVD_SDO_ABORT_LOW:
+        return LSVD_ERR_SETTING_LOW;
+    case LSVD_SDO_ABORT_HIGH:
+        return LSVD_ERR_SETTING_HIGH;
+    case LSVD_SDO_ABORT_MAX_MIN:
+        return LSVD_ERR_SETTING_ORDER;
+    case LSVD_SDO_ABORT_LENGTH:
+        return LSVD_ERR_LENGTH;
+    case LSVD_SDO_ABORT_RANGE:
+        return LSVD_ERR_RANGE;
+    default:
+        return LSVD_ERR_ARGUMENT; /* no such entry, read-only, not now, too small a buffer */
+    }
+}
+
+int lsvd_node_od_read(lsvd_node *n, uint16_t index, uint8_t sub, uint8_t *data, size_t cap,
+                      size_t *len, uint32_t *abort)
+{
+    lsvd_od od;
+    if (n == NULL || data == NULL || len == NULL || abort == NULL) {
+        return LSVD_ERR_ARGUMENT;
+    }
+    od = lsvd_node_od(n);
+    *abort = lsvd_od_read(&od, index, sub, data, cap, len);
+    return od_error(*abort);
+}
+
+int lsvd_node_od_write(lsvd_node *n, uint16_t index, uint8_t sub, const uint8_t *data, size_t len,
+                       uint32_t *abort)
+{
+    lsvd_od od;
+    if (n == NULL || data == NULL || abort == NULL) {
+        return LSVD_ERR_ARGUMENT;
+    }
+    od = lsvd_node_od(n);
+    *abort = lsvd_od_write(&od, index, sub, data, len);
+    return od_error(*abort);
+}

@@ -1,0 +1,72 @@
+/* od_fields.h: which value each entry of the dictionary is (lsvd_od_entry.field): the table's
+ * (od.c) and the node's binding of it to its services (node_od.c). Not a public API. */
+#ifndef LSVD_OD_FIELDS_H
+#define LSVD_OD_FIELDS_H
+
+/* Which value an entry is (the entry's subindex selects within the ranges marked "+ sub"). The
+ * communication objects' fields come before F_JOINT, the manufacturer's from it on (node_od.c
+ * reads the two groups apart). */
+enum {
+    F_CONST_ZERO,     /* 0x1000 device type: no standard profile */
+    F_ERROR_REGISTER, /* 0x1001 */
+    F_ERROR_COUNT,    /* 0x1003 sub 0: write 0 to clear */
+    F_ERROR_ENTRY,    /* 0x1003 + sub */
+    F_COB_SYNC,       /* 0x1005 */
+    F_DEVICE_NAME,
+    F_HARDWARE,
+    F_SOFTWARE,
+    F_HEARTBEAT, /* 0x1017 */
+    F_IDENTITY_COUNT,
+    F_VENDOR,
+    F_PRODUCT,
+    F_REVISION,
+    F_SERIAL,
+    F_SYNC_OVERFLOW, /* 0x1019 */
+    F_PDO_COM_COUNT, /* 0x14xx/0x18xx sub 0 */
+    F_PDO_COB,       /* sub 1: + the PDO's message kind in the entry's `low` */
+    F_PDO_TYPE,      /* sub 2 */
+    F_PDO_MAP_COUNT, /* 0x16xx/0x1Axx sub 0 */
+    F_PDO_MAP,       /* + sub */
+    F_ARRAY_COUNT,   /* sub 0 of a manufacturer array or record: `high` */
+    F_JOINT,         /* 0x2001 + sub: from the last joint command frames */
+    F_STATUS,        /* 0x2002 + sub: from the last Status frame */
+    F_TARGET,        /* 0x2003 + sub: from the last complete target's frames */
+    F_METHOD,        /* 0x2100 settings */
+    F_EPS,
+    F_GAIN,
+    F_TIMEOUT,
+    F_JUMP,
+    F_TURN,
+    F_STEP,
+    F_TOOL_SPEED,
+    F_TOOL_ANGULAR_SPEED,
+    F_TOOL_ACCEL,
+    F_TOOL_ANGULAR_ACCEL,
+    F_WDLS_LAMBDA,
+    F_SERVO_LOWER,
+    F_SERVO_HARD_STOP,
+    F_SERVO_LEAVING,
+    F_WDLS_EPS,
+    F_SVF_EPS,
+    F_SVF_LAMBDA_MAX,
+    F_JOINT_SPEED, /* 0x2101 + sub */
+    F_JOINT_ACCEL, /* 0x2102 + sub */
+    F_JOINT_JERK,  /* 0x2103 + sub */
+    F_DIAG_CYCLES, /* 0x2200 diagnostics */
+    F_DIAG_EXEC_LAST,
+    F_DIAG_EXEC_MAX,
+    F_DIAG_REGIONS,
+    F_DIAG_FAULT,
+    F_DIAG_TARGETS,
+    F_DIAG_INVALID,
+    F_DIAG_STREAMS,
+    F_DIAG_STALLS,
+    F_DIAG_EMCY,
+    F_DIAG_SDO_ABORTS,
+    F_DIAG_OUT_DROPPED,
+    F_DIAG_SETTINGS, /* accepted changes of the controller's settings */
+    F_DIAG_SDO_DROPPED,
+    F_REJECTED /* 0x2201 + sub: the reject counter of that reason */
+};
+
+#endif
