@@ -3,6 +3,8 @@
 
 #include <string.h>
 
+#include "cycles.h"
+
 void bus_init(sim_bus *bus)
 {
     memset(bus, 0, sizeof *bus);
@@ -47,12 +49,26 @@ bool bus_next(sim_bus *bus, struct can_frame *frame)
 
 void bus_poll(sim_bus *bus, int timeout_ms)
 {
-    int i;
-    for (i = 0; i < bus->n_transports; ++i) {
-        bus->polling = i;
-        bus->transports[i].poll(&bus->transports[i], bus, i == 0 ? timeout_ms : 0);
+    const double until = monotonic_seconds() + timeout_ms / 1e3;
+    const uint64_t before = bus->rx_frames;
+    int wait = timeout_ms;
+    for (;;) {
+        int i;
+        for (i = 0; i < bus->n_transports; ++i) {
+            const int slice =
+                bus->n_transports > 1 && wait > BUS_WAIT_SLICE_MS ? BUS_WAIT_SLICE_MS : wait;
+            bus->polling = i;
+            bus->transports[i].poll(&bus->transports[i], bus, i == 0 ? slice : 0);
+        }
+        bus->polling = 0;
+        if (bus->n_transports < 2 || bus->rx_frames != before) {
+            return; /* one transport sleeps in its own poll; or a frame came */
+        }
+        wait = (int)((until - monotonic_seconds()) * 1e3 + 0.999);
+        if (wait <= 0) {
+            return;
+        }
     }
-    bus->polling = 0;
 }
 
 void bus_send(sim_bus *bus, const struct can_frame *frame)

@@ -4,9 +4,9 @@
  * for every transport; the firmware's codec has its own frame type, converted at the boundary
  * (bus_to_codec, bus_from_codec).
  *
- * Nothing here blocks: transports are polled with non-blocking sockets, and each takes at most
- * BUS_POLL_FRAMES frames per poll. A full receive queue drops the newest frame and counts it
- * (rx_dropped).
+ * Nothing here blocks but the wait for a frame that bus_poll is asked for: transports are polled
+ * with non-blocking sockets, and each takes at most BUS_POLL_FRAMES frames per poll. A full
+ * receive queue drops the newest frame and counts it (rx_dropped).
  *
  * A received frame carries its source in struct can_frame's __pad (BUS_SOURCE_OF): the
  * transport and its own tag of the peer that sent it, where the transport can tell its peers
@@ -27,6 +27,7 @@
 #define BUS_POLL_FRAMES    512 /* frames a transport takes per poll at most */
 #define BUS_FRAME_FD       1   /* in struct can_frame's __res0: it arrived as a CAN FD frame */
 #define BUS_MAX_TRANSPORTS 2
+#define BUS_WAIT_SLICE_MS  5   /* several transports: the longest each waits in its turn */
 #define BUS_TAG_MAX        127 /* a transport's tags of its peers: 1..BUS_TAG_MAX, 0 for none */
 /* The source of a received frame, in struct can_frame's __pad: 0 none (a transport that cannot
  * tell its peers apart), else the tag of the peer and, in the high bit, the transport's index. */
@@ -67,6 +68,9 @@ int bus_add(sim_bus *bus, const bus_transport *t);
 void bus_receive(sim_bus *bus, const struct can_frame *frame);
 /* next received frame, or false */
 bool bus_next(sim_bus *bus, struct can_frame *frame);
+/* Take what the transports received; wait at most timeout_ms for a frame (0: do not wait). One
+ * transport sleeps in its own poll; several take turns in slices of BUS_WAIT_SLICE_MS, so that
+ * none waits for another's frames longer than a slice. */
 void bus_poll(sim_bus *bus, int timeout_ms);
 void bus_send(sim_bus *bus, const struct can_frame *frame);
 /* The answer to a received frame whose BUS_SOURCE_OF was `source`: to the peer that sent it

@@ -11,13 +11,6 @@ static uint64_t now_us(void)
     return (uint64_t)(monotonic_seconds() * 1e6);
 }
 
-/* The node's timers now. */
-static void process(can_node *n)
-{
-    uint32_t next_us = 0u;
-    (void)lsvd_node_process(&n->node, now_us(), &next_us);
-}
-
 /* Everything the node queued goes on the bus: its own frames to every peer, its SDO answers
  * (popped last) to the peer of the last SDO request, whose answers they are. */
 static void flush(can_node *n)
@@ -65,11 +58,22 @@ int can_node_init(can_node *n, sim_bus *bus, lsvd_controller *ctrl, uint8_t node
     return rc;
 }
 
+/* The node's timers now; returns the time until the next, at most cap_us. */
+static uint32_t process(can_node *n, uint32_t cap_us)
+{
+    uint32_t next_us = cap_us;
+    (void)lsvd_node_process(&n->node, now_us(), &next_us);
+    flush(n);
+    return next_us;
+}
+
 void can_node_idle(can_node *n, int timeout_ms)
 {
-    bus_poll(n->bus, timeout_ms);
-    process(n);
-    flush(n);
+    const uint32_t cap_us = timeout_ms > 0 ? (uint32_t)timeout_ms * 1000u : 0u;
+    const uint32_t next_us = process(n, cap_us);
+    /* poll's milliseconds, rounded up: the wait never ends before the node's event is due */
+    bus_poll(n->bus, (int)((next_us + 999u) / 1000u));
+    (void)process(n, 0u);
 }
 
 void can_node_before_call(void *ctx, lsvd_controller *ctrl, uint32_t cycle)
@@ -88,8 +92,7 @@ void can_node_before_call(void *ctx, lsvd_controller *ctrl, uint32_t cycle)
             handled += 1;
         }
     }
-    process(n);
-    flush(n);
+    (void)process(n, 0u);
 }
 
 void can_node_after_call(void *ctx, const lsvd_controller *ctrl, const real_t next[6], int code,
@@ -104,8 +107,7 @@ void can_node_after_call(void *ctx, const lsvd_controller *ctrl, const real_t ne
     } else {
         lsvd_node_cycle_end(&n->node, next, code, exec_ns);
     }
-    process(n);
-    flush(n);
+    (void)process(n, 0u);
     bus_poll(n->bus, 0); /* push the frames out now */
 }
 
@@ -116,6 +118,7 @@ int can_node_sync_wait(void *ctx)
     const double start = monotonic_seconds();
     for (;;) {
         int handled = 0;
+        int wait_ms = NODE_WAIT_MAX_MS;
         while (handled < NODE_FRAMES_PER_CYCLE && bus_next(n->bus, &f)) {
             handled += 1;
             if (receive(n, &f)) {
@@ -127,10 +130,15 @@ int can_node_sync_wait(void *ctx)
         if (n->stop != NULL && *n->stop) {
             return 0;
         }
-        if (n->sync_timeout_s > 0.0 && monotonic_seconds() - start > n->sync_timeout_s) {
-            return 0;
+        if (n->sync_timeout_s > 0.0) {
+            const double left = n->sync_timeout_s - (monotonic_seconds() - start);
+            if (left < 0.0) {
+                return 0;
+            }
+            wait_ms = left * 1e3 < wait_ms ? (int)(left * 1e3) + 1 : wait_ms;
         }
-        can_node_idle(n, n->bus->count > 0 ? 0 : 5);
+        /* until a frame arrives or the node's next event is due (can_node_idle) */
+        can_node_idle(n, n->bus->count > 0 ? 0 : wait_ms);
     }
 }
 

@@ -7,6 +7,11 @@
  * can_node_sync_wait, up to each SYNC. Each SDO request is answered as soon as it is handled,
  * with bus_answer() to the peer that sent it (its source, bus.h), so the node's SDO queue never
  * holds more than the one answer.
+ *
+ * Between cycles nothing polls: can_node_idle sleeps in the transports' poll until a frame
+ * arrives or the node's next timed event is due (lsvd_node_process's next_us), whichever is
+ * first. In sync mode the wait for the SYNC is such a sleep, until the sync timeout at most and
+ * NODE_WAIT_MAX_MS at a time, so that the stop flag is looked at when no event is due.
  */
 #ifndef SIM_CAN_NODE_H
 #define SIM_CAN_NODE_H
@@ -20,6 +25,7 @@
 #include "lsvd/node.h"
 
 #define NODE_FRAMES_PER_CYCLE 512
+#define NODE_WAIT_MAX_MS      100 /* sync mode: the longest sleep between looks at the stop flag */
 
 typedef struct {
     sim_bus *bus;
@@ -39,7 +45,9 @@ void can_node_after_call(void *ctx, const lsvd_controller *ctrl, const real_t ne
                          double exec_us);
 int can_node_sync_wait(void *ctx);
 void can_node_stall(void *ctx, uint64_t periods);
-/* Keep the heartbeat and the sockets going without running a cycle. */
+/* Keep the heartbeat and the sockets going without running a cycle: the node's timers, then a
+ * sleep until a frame arrives, the node's next event is due or timeout_ms passed (0: no sleep),
+ * then the timers again. The frames received wait in the bus queue. */
 void can_node_idle(can_node *n, int timeout_ms);
 
 #endif

@@ -21,6 +21,8 @@
 
 enum stage { STAGE_HI = 0, STAGE_OPEN = 1, STAGE_RAW = 2 };
 
+#define TX_RETRY_S 0.005 /* a client's queue the socket did not take: tried again this soon */
+
 typedef struct {
     int fd;
     enum stage stage;
@@ -477,6 +479,32 @@ static void check_client(server *s, client *c, double now)
     }
 }
 
+/* The longest a poll may sleep: until the first of the server's own timers (a client's frames
+ * held after raw mode, its queue waiting for room in its socket, the token its buffered commands
+ * wait for), at most timeout_ms. The timeouts that close a client wait for the next poll. */
+static int wait_ms(const server *s, double now, int timeout_ms)
+{
+    double wait = timeout_ms / 1e3;
+    int i;
+    for (i = 0; i < s->max_clients; ++i) {
+        const client *c = &s->clients[i];
+        double until = wait;
+        if (c->fd < 0) {
+            continue;
+        }
+        if (c->tx_len > 0) {
+            until = now < c->hold_until ? c->hold_until - now : TX_RETRY_S;
+        }
+        if (c->in_pos < c->in_len) {
+            const double tokens = c->tokens + (now - c->refilled_at) * s->client_rate;
+            const double refill = (1.0 - tokens) / s->client_rate;
+            until = refill < until ? refill : until;
+        }
+        wait = until < wait ? until : wait;
+    }
+    return wait <= 0.0 ? 0 : (int)(wait * 1e3 + 0.999);
+}
+
 static void scd_poll(bus_transport *t, sim_bus *bus, int timeout_ms)
 {
     server *s = (server *)t->state;
@@ -504,7 +532,8 @@ static void scd_poll(bus_transport *t, sim_bus *bus, int timeout_ms)
             n++;
         }
     }
-    if (poll(fds, (nfds_t)n, ready ? 0 : timeout_ms) > 0 && (fds[0].revents & POLLIN)) {
+    if (poll(fds, (nfds_t)n, ready ? 0 : wait_ms(s, now, timeout_ms)) > 0 &&
+        (fds[0].revents & POLLIN)) {
         accept_clients(s);
     }
     now = monotonic_seconds();

@@ -4,6 +4,7 @@ with the shipped EDS against lsvd-sim over python-can's socketcand interface; re
 from __future__ import annotations
 
 import time
+from pathlib import Path
 
 import can
 import canopen
@@ -80,6 +81,36 @@ def test_the_heartbeat_period_written_by_sdo_takes_effect():
         m.close()
     # twice as many in the same time, measured side by side (about 20 and 40)
     assert 1.6 < after / before < 2.4, (before, after)
+
+
+def _voluntary_switches(pid: int) -> int:
+    """How often the process has given up the CPU to wait (Linux's /proc/PID/status)."""
+    for line in Path(f"/proc/{pid}/status").read_text().splitlines():
+        if line.startswith("voluntary_ctxt_switches:"):
+            return int(line.split()[1])
+    raise AssertionError("no voluntary_ctxt_switches in /proc")
+
+
+def test_an_idle_node_sleeps_until_its_next_heartbeat():
+    """Waiting for a SYNC, the simulator sleeps until a frame arrives or the node's next event is
+    due (lsvd_node_process's next_us) instead of polling: the heartbeats keep their 100 ms,
+    never early and on time by the socketcand server's timestamps, and the process wakes about
+    once per heartbeat (a poll every 5 ms would wake it 200 times a second)."""
+    with SimProcess("--clock", "sync", "--duration", "0") as sim:
+        with can.Bus(**sim.bus_kwargs()) as bus:
+            _heartbeats(bus, 0.3)  # past the connection's first frames
+            before = _voluntary_switches(sim.proc.pid)
+            stamps = []
+            end = time.monotonic() + 1.5
+            while time.monotonic() < end:
+                m = bus.recv(0.05)
+                if m is not None and m.arbitration_id == 0x701:
+                    stamps.append(m.timestamp)
+            woke = _voluntary_switches(sim.proc.pid) - before
+    gaps = np.diff(stamps) * 1e3
+    assert len(gaps) >= 12, stamps
+    assert gaps.min() > 99.0 and np.median(gaps) < 102.0 and gaps.max() < 150.0, gaps
+    assert woke < 60, woke
 
 
 def _run_sync(sim, master, gain=None, cycles=60):
