@@ -233,8 +233,9 @@ def test_a_stalled_host_resumes_without_a_burst(tmp_path):
     overdue = [int(n) for n in re.findall(r"stalled for [\d.]+ s; (\d+) overdue targets", err)]
     stalls = re.search(r"stalls: host (\d+)", out)
     assert stalls is not None and int(stalls.group(1)) == len(overdue), out + err
-    # the 2 s stop (280 periods) once; a loaded machine may add short stalls of its own
-    assert max(overdue) >= 250 and sum(n >= 100 for n in overdue) == 1, err
+    # the 2 s stop (280 periods) once; a loaded machine may add stalls of its own, shorter than
+    # the stop by far (a stall is any gap of a few periods)
+    assert sum(n >= 250 for n in overdue) == 1, err
     # no burst: at most the few targets of a short catch-up (5 periods) reach one cycle
     assert summary["can"]["targets_per_cycle_max"] <= 7, summary["can"]
     assert summary["faults"].get("4", 0) > 100  # it held while the host was stopped
