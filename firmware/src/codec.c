@@ -218,7 +218,9 @@ int lsvd_codec_raw(lsvd_msg_kind kind, const lsvd_can_frame *frame, int s, int32
 
 void lsvd_target_assembler_init(lsvd_target_assembler *a)
 {
-    memset(a, 0, sizeof *a);
+    if (a != NULL) {
+        memset(a, 0, sizeof *a);
+    }
 }
 
 int lsvd_target_assembler_feed(lsvd_target_assembler *a, lsvd_msg_kind kind, const real_t *values,

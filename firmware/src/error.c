@@ -3,7 +3,8 @@
 #include "lsvd/controller.h"
 
 /* The codes are defined in error.h (negative) and controller.h (positive faults); a test checks
- * that every one of them has a text of its own. */
+ * that every one of them has a text of its own. Other positive values (a region mask,
+ * LSVD_NOT_CONVERGED) are the contracts of their functions, not codes of this space. */
 const char *lsvd_error_text(int code)
 {
     switch (code) {
@@ -42,8 +43,6 @@ const char *lsvd_error_text(int code)
     case LSVD_ERR_LIMITS:
         return "a joint limit is not finite, min > max, or a speed or acceleration limit is not "
                "positive";
-    case LSVD_ERR_NOT_CONVERGED:
-        return "the reference SVD reached its sweep bound before it converged";
     case LSVD_ERR_SETTING_LOW:
         return "a controller setting is below its range (or 0 where a limit must stay on)";
     case LSVD_ERR_SETTING_HIGH:

@@ -62,7 +62,7 @@ int lsvd_svd6(const real_t A[36], real_t W[36], real_t V[36], real_t sigma[6])
         }
         sigma[j] = lsvd_sqrt(n);
     }
-    return converged ? 0 : LSVD_ERR_NOT_CONVERGED;
+    return converged ? LSVD_OK : LSVD_NOT_CONVERGED;
 }
 
 /* qdot = sum_j V_j (W_j^T xdot) / (sigma_j^2 + lambda^2) over the kept columns; with W_j =

@@ -472,7 +472,7 @@ static void call_costs(std::string &json)
             LSVD_COUNT(row["lsvd_solve_generic"],
                        lsvd_solve_generic(&robot, q, xdot, eps, LSVD_METHOD_LSVD, out));
             lsvd_flops = 0;
-            failed += lsvd_svd6(J, W, V, sigma) != LSVD_OK;
+            failed += lsvd_svd6(J, W, V, sigma) == LSVD_NOT_CONVERGED;
             row["lsvd_svd6"].add(lsvd_flops);
             LSVD_COUNT(row["lsvd_pinv_svd"], lsvd_pinv_svd(W, V, sigma, xdot, out));
             LSVD_COUNT(row["lsvd_dlsi_inverse"], lsvd_dlsi_inverse(J, eps, xdot, out));

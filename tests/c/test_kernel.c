@@ -7,6 +7,7 @@
 #include <stdio.h>
 #include <string.h>
 
+#include "lsvd/codec.h"
 #include "lsvd/controller.h"
 #include "lsvd/kinematics.h"
 #include "lsvd/next_path_point.h"
@@ -237,6 +238,10 @@ static void test_arguments(void)
     CHECK(lsvd_dlsi_inverse(NULL, LSVD_R(0.04), xdot, qdot) == LSVD_ERR_ARGUMENT, "dlsi J");
     CHECK(lsvd_pinv_inverse(NULL, xdot, qdot) == LSVD_ERR_ARGUMENT, "pinv J");
     CHECK(lsvd_dlsi_solve(&r, q, xdot, LSVD_R(0.0), qdot) == LSVD_ERR_ARGUMENT, "dlsi eps");
+    /* the codec is integration API: a void function given NULL does nothing */
+    lsvd_target_assembler_init(NULL);
+    CHECK(lsvd_target_assembler_feed(NULL, LSVD_MSG_TARGET1, xdot, NULL) == LSVD_ERR_ARGUMENT,
+          "assembler NULL");
 }
 
 /* Reference solvers: exact where J is regular, bounded where it is singular. */
@@ -271,6 +276,26 @@ static void test_reference(void)
         CHECK(lsvd_pinv_inverse(Z, xdot, qdot) == 0 && qdot[0] == LSVD_R(0.0), "pinv of zero");
         CHECK(lsvd_dlsi_inverse(Z, LSVD_R(0.04), xdot, qdot) == 0 && qdot[0] == LSVD_R(0.0),
               "dlsi of zero");
+    }
+    /* a NaN entry rotates in every sweep: the sweep bound is reached, a positive flag above the
+     * region bits, and the inverses pass it on as a success */
+    {
+        real_t A[36];
+        real_t W[36];
+        real_t V[36];
+        real_t sigma[6];
+        for (i = 0; i < 36; ++i) {
+            A[i] = i % 7 == 0 ? LSVD_R(1.0) : LSVD_R(0.0);
+        }
+        A[1] = (real_t)NAN;
+        CHECK(lsvd_svd6(A, W, V, sigma) == LSVD_NOT_CONVERGED, "svd6 at its sweep bound");
+        CHECK(LSVD_NOT_CONVERGED > 0 &&
+                  (LSVD_NOT_CONVERGED &
+                   (LSVD_REGION_SHOULDER | LSVD_REGION_ELBOW | LSVD_REGION_WRIST)) == 0,
+              "not converged: a positive bit apart from the regions");
+        CHECK(lsvd_pinv_inverse(A, xdot, qdot) == LSVD_NOT_CONVERGED, "pinv passes it on");
+        CHECK(lsvd_dlsi_inverse(A, LSVD_R(0.04), xdot, qdot) == LSVD_NOT_CONVERGED,
+              "dlsi passes it on");
     }
 }
 
@@ -533,12 +558,18 @@ static void test_controller(void)
         CHECK(lsvd_controller_config_check(NULL, &env, NULL) == LSVD_ERR_ARGUMENT, "NULL");
     }
     /* one code space: every code from the most negative error to the last fault has a text of
-     * its own, and nothing outside it is named */
+     * its own, but for -17, which no code takes (the sweep bound is the positive
+     * LSVD_NOT_CONVERGED), and nothing outside it is named */
+    CHECK(strcmp(lsvd_error_text(-17), "unknown code") == 0, "-17 is no code");
     for (i = LSVD_ERR_LAST; i < (int)LSVD_CTRL_FAULT_COUNT; ++i) {
         int j;
+        if (i == -17) {
+            continue;
+        }
         CHECK(strcmp(lsvd_error_text(i), "unknown code") != 0, "text of code %d", i);
         for (j = LSVD_ERR_LAST; j < i; ++j) {
-            CHECK(strcmp(lsvd_error_text(i), lsvd_error_text(j)) != 0, "codes %d, %d", i, j);
+            CHECK(j == -17 || strcmp(lsvd_error_text(i), lsvd_error_text(j)) != 0, "codes %d, %d",
+                  i, j);
         }
     }
     CHECK(strcmp(lsvd_error_text(LSVD_ERR_LAST - 1), "unknown code") == 0, "below the last");

@@ -159,7 +159,7 @@ typedef struct {
     uint32_t dropped;    /* incomplete targets dropped because a newer counter arrived */
 } lsvd_target_assembler;
 
-/* Clear *a (not NULL: not checked): no part held, dropped = 0. O(1). */
+/* Clear *a: no part held, dropped = 0; nothing for NULL. O(1). */
 void lsvd_target_assembler_init(lsvd_target_assembler *a);
 /*
  * Feed the unpacked values of a Target1..4 frame.

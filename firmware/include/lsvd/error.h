@@ -1,16 +1,38 @@
 /*
- * lsvd/error.h: the error codes of the whole firmware, in one space.
+ * lsvd/error.h: the error rule of the whole firmware, and its error codes in one space.
  *
- * Every function of the firmware that can refuse its arguments returns LSVD_OK (0) or one of the
- * negative codes below; no two modules give a code two meanings, so a code can be passed up
- * through any number of layers and still be named by lsvd_error_text().
- *
- * Positive values are not errors of a call: they are the outcome of one control step, the
- * controller's faults (LSVD_CTRL_ERR_* in controller.h, 1..LSVD_CTRL_FAULT_COUNT-1), returned only
- * by lsvd_controller_step(), lsvd_controller_set_target() and next_path_point(), and sent on the
- * bus in the Status frame's fault byte. A fault holds the robot; it does not mean the call was
- * misused. lsvd_inverse() and lsvd_solve() return a non-negative region mask on success (lsvd.h);
- * the few functions that return a count or a flag say so in their contracts.
+ * The rule, which every header's contracts follow:
+ *   - A function that can fail returns int. LSVD_OK (0): done as asked. Negative (the
+ *     LSVD_ERR_* below): refused or failed; the contract says which outputs are then untouched.
+ *     No two modules give a negative code two meanings, so a code passed up through any number
+ *     of layers still names one condition, lsvd_error_text()'s.
+ *   - Non-negative means the outputs are valid to use. A positive value is a success that
+ *     carries something the caller must know, and what it carries is the function's contract:
+ *       the region mask of lsvd_inverse() and lsvd_solve() (LSVD_REGION_*, lsvd.h);
+ *       LSVD_NOT_CONVERGED of the reference solvers (reference.h, servo.h, solve.h), a bit above
+ *       the region bits: the Jacobi SVD reached its sweep bound, and the result, from its last
+ *       sweep, is degraded but usable;
+ *       a controller fault (LSVD_CTRL_ERR_*, controller.h, 1 .. LSVD_CTRL_FAULT_COUNT - 1): from
+ *       lsvd_controller_step() and next_path_point() a valid command that stops or holds the
+ *       robot, sent on the bus in the Status frame's fault byte; from
+ *       lsvd_controller_set_target() the fault a refused target would raise, the controller
+ *       going on with the target it had;
+ *       the node's LSVD_NODE_SYNC (node.h): a SYNC arrived;
+ *       a count (lsvd_codec_signal_count()) or a completion (lsvd_target_assembler_feed()'s 1).
+ *   - Protocol codes (the CiA 301 SDO abort codes, the EMCY codes) are data on the wire, never
+ *     the return value of a function of these headers.
+ *   - Pointers. The integration API checks its pointer arguments: the controller
+ *     (controller.h, next_path_point.h), the node (node.h), the codec (codec.h), the robot's
+ *     set-up (robot.h) and the solvers' entry points (lsvd_params_init() and
+ *     lsvd_inverse() of lsvd.h, solve.h, the inverses of reference.h and servo.h). A NULL one
+ *     there returns LSVD_ERR_ARGUMENT (a step, its fault), a void function given NULL does
+ *     nothing, and a function that returns anything else says what it returns for NULL; an
+ *     argument whose contract reads "or NULL" takes NULL as a value (lsvd_controller_bind(NULL)
+ *     unbinds). The
+ *     kernel's building blocks called inside the control cycle (kinematics.h, pose.h, jerk.h,
+ *     path.h, lsvd_sincos() and lsvd_sincos6() of real.h, lsvd_svd6() and
+ *     lsvd_condition_number(), and the internal helpers) take non-NULL pointers unchecked, and
+ *     their contracts say so in these words: "pointers non-NULL, unchecked".
  *
  * Time: lsvd_error_text() is a switch, O(1). Memory: static strings, no state.
  */
@@ -43,8 +65,8 @@ extern "C" {
 #define LSVD_ERR_LINK_LENGTH    (-14) /* a link of the arm plane has zero length */
 #define LSVD_ERR_PRISMATIC      (-15) /* a prismatic joint where the structure has a revolute one */
 #define LSVD_ERR_LIMITS         (-16) /* a joint limit not finite, min > max, speed or accel <= 0 */
-/* reference.h */
-#define LSVD_ERR_NOT_CONVERGED (-17) /* the Jacobi SVD reached its sweep bound (result used) */
+/* -17 is not used: the Jacobi SVD at its sweep bound is the positive LSVD_NOT_CONVERGED
+ * (reference.h), a usable result */
 
 /* controller.h: lsvd_controller_config_check(), a setting outside its range */
 #define LSVD_ERR_SETTING_LOW   (-18) /* below its range (or 0 where a limit must stay on) */
@@ -56,7 +78,7 @@ extern "C" {
 /*
  * A short English description of a code.
  *   code  in: LSVD_OK, a negative LSVD_ERR_* or a positive LSVD_CTRL_ERR_* (controller.h); any
- *         other int is accepted too.
+ *         other int is accepted too (the other positive values are not codes of this space).
  * Returns a static, NUL-terminated string, never NULL: "unknown code" for anything else.
  * Time: one switch, O(1). Memory: no state, reentrant.
  */

@@ -17,8 +17,9 @@
  * Memory: no allocation, no state; the caller owns the lsvd_frames and lsvd_factors.
  *
  * Integration: lsvd_frames_eval() -> lsvd_factorise() -> lsvd_inverse() (lsvd.h) works on
- * every robot; a control loop uses lsvd_pose_eval() (pose.h) -> lsvd_inverse() instead. None of these functions checks its pointers: each must be non-NULL, and robot the
- * one the frames were evaluated for, finished by lsvd_robot_finish() (robot.h).
+ * every robot; a control loop uses lsvd_pose_eval() (pose.h) -> lsvd_inverse() instead. These
+ * are building blocks of the cycle (error.h): pointers non-NULL, unchecked, and robot the one
+ * the frames were evaluated for, finished by lsvd_robot_finish() (robot.h).
  */
 #ifndef LSVD_KINEMATICS_H
 #define LSVD_KINEMATICS_H

@@ -28,7 +28,7 @@ typedef struct {
                            the same line started at rest (false for the paper's paths) */
 } lsvd_path;
 
-/* Fill *path (out, non-NULL: not checked) with the path of the paper's Section 3 (irb2000):
+/* Fill *path (out; pointers non-NULL, unchecked) with the path of the paper's Section 3 (irb2000):
  * xdot_p = [0.05 0.2 0.2] m/s, omega = pi/2 rad/s. O(1), no state. */
 void lsvd_path_paper(lsvd_path *path);
 /* As lsvd_path_paper(), the Zebra-0 experiment's: [0.01 0.05 0.05] m/s, omega = pi/5 rad/s. */
@@ -40,7 +40,7 @@ void lsvd_path_zebra(lsvd_path *path);
  *   path  in: omega finite and != 0.     t   in: time since the start, s.
  *   p0    in: start position, m.         p   out: position, m (may be p0).
  *   v     out: linear velocity, m/s.
- * No checks; pointers non-NULL. Time: a sin, a cos and the flops of docs/algorithm.md#calls.
+ * No checks of the values; pointers non-NULL, unchecked. Time: a sin, a cos and the flops of docs/algorithm.md#calls.
  * Memory: no state.
  */
 void lsvd_path_eval(const lsvd_path *path, real_t t, const real_t p0[3], real_t p[3], real_t v[3]);

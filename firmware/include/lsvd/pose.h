@@ -30,8 +30,8 @@
  *
  * Integration: once per sample, lsvd_pose_eval() -> lsvd_inverse(pose.factors) (lsvd.h); for a
  * batch, lsvd_pose_angles() of several samples, their sines and cosines in one loop, then
- * lsvd_pose_eval_factors_sincos() of each. None of
- * these functions checks its pointers: each must be non-NULL, and robot finished.
+ * lsvd_pose_eval_factors_sincos() of each. These are building blocks of the cycle (error.h):
+ * pointers non-NULL, unchecked, and robot finished.
  */
 #ifndef LSVD_POSE_H
 #define LSVD_POSE_H

@@ -26,14 +26,14 @@
  * 2 LSVD_EPSILON for |x| < 1e5 (double) or 8192 (float); beyond, and for infinities and NaN, it
  * returns lsvd_sin and lsvd_cos. Time: fixed inside that range, no division (its instructions
  * on a Cortex-M4F, as lsvd_sincos6: docs/platforms.md); the quadrant is read from the rounded
- * multiple's bits, with no branch and no table. No state; s and c non-NULL.
+ * multiple's bits, with no branch and no table. No state; pointers non-NULL, unchecked.
  *
  * lsvd_sincos6(x, s, c) (trig.c): the same for six angles at once (a sample's joints), each lane
  * bit for bit lsvd_sincos of its angle. Written as loops without branches, so that a compiler
  * vectorises them where the FPU has vectors (on x86-64, angles 1-2 and 3-6 as a vector of two
  * floats and one of four, as the pose stores them; in double, three vectors of two); on a scalar
  * FPU it is six calls' work. A lane beyond the range, infinite or NaN is then taken again by
- * lsvd_sincos. x, s and c non-NULL and not overlapping one another.
+ * lsvd_sincos. Pointers non-NULL, unchecked; x, s and c not overlapping one another.
  */
 #ifndef LSVD_REAL_H
 #define LSVD_REAL_H

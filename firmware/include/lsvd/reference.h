@@ -27,9 +27,10 @@
  * l^2 = eps^2 - sigma_min^2, and differ in which singular values they damp: DLSI all six, KDL's
  * those below eps, singular-value filtering the smallest only.
  *
- * Return: 0, or LSVD_ERR_NOT_CONVERGED when the sweep bound was reached (the result is still
- * computed from the last sweep); the inverses also LSVD_ERR_ARGUMENT for a NULL pointer or a
- * parameter out of its range (each below). lsvd_svd6() checks no pointer.
+ * Return (error.h's rule): LSVD_OK, or the positive LSVD_NOT_CONVERGED when the sweep bound was
+ * reached, a result computed from the last sweep, degraded but usable; the inverses also
+ * LSVD_ERR_ARGUMENT for a NULL pointer or a parameter out of its range (each below).
+ * lsvd_svd6() is a building block of the cycle: pointers non-NULL, unchecked.
  *
  * Time: fixed bound of LSVD_SVD_MAX_SWEEPS x 15 rotations of 12-vectors; a few sweeps in
  * practice, the last one rotating nothing. `make flops` counts each call on random
@@ -48,7 +49,9 @@ extern "C" {
 #endif
 
 #define LSVD_SVD_MAX_SWEEPS 30
-/* The sweep bound: reaching it returns LSVD_ERR_NOT_CONVERGED (error.h). */
+/* The sweep bound reached: a positive flag of success (error.h), the result from the last sweep.
+ * A bit above the region bits of lsvd.h (LSVD_REGION_*), so that a mask may carry both. */
+#define LSVD_NOT_CONVERGED 8
 
 /*
  * One-sided Jacobi SVD of a 6x6 matrix: A = W V^T with W = U diag(sigma).
@@ -56,8 +59,9 @@ extern "C" {
  *   W      out: the columns sigma_i u_i.
  *   V      out: the right singular vectors v_i (columns, orthonormal).
  *   sigma  out: the norms of W's columns, the singular values (>= 0, unsorted).
- * Returns 0 when a sweep rotated no column pair (each |w_p . w_q| <= LSVD_EPSILON |w_p| |w_q|),
- * or LSVD_ERR_NOT_CONVERGED after LSVD_SVD_MAX_SWEEPS sweeps. No NULL checks.
+ * Returns LSVD_OK when a sweep rotated no column pair (each |w_p . w_q| <= LSVD_EPSILON |w_p|
+ * |w_q|), or LSVD_NOT_CONVERGED after LSVD_SVD_MAX_SWEEPS sweeps (W, V, sigma from the last).
+ * Pointers non-NULL, unchecked.
  * Time: at most 30 sweeps of 15 rotations (see above). Memory: stack only, no state.
  */
 int lsvd_svd6(const real_t A[36], real_t W[36], real_t V[36], real_t sigma[6]);
@@ -68,7 +72,7 @@ int lsvd_svd6(const real_t A[36], real_t W[36], real_t V[36], real_t sigma[6]);
  *   eps   in: bound on sigma_min, > 0 (the region bound, 0.04).
  *   xdot  in: [v; w] of the tool point, base frame, m/s and rad/s.
  *   qdot  out: joint rates, rad/s (m/s for a prismatic joint).
- * Returns 0, LSVD_ERR_NOT_CONVERGED (qdot computed from the last sweep all the same), or
+ * Returns LSVD_OK, LSVD_NOT_CONVERGED (qdot computed from the last sweep all the same), or
  * LSVD_ERR_ARGUMENT for a NULL pointer or eps not > 0 (NaN included), qdot untouched.
  * Time: lsvd_svd6() plus lsvd_pinv_svd()'s share (docs/algorithm.md#calls). Memory: W, V,
  * sigma on the stack, no state.
@@ -77,8 +81,8 @@ int lsvd_dlsi_inverse(const real_t J[36], real_t eps, const real_t xdot[6], real
 
 /*
  * SVD pseudo-inverse qdot = J^+ xdot: singular values at or below 6 LSVD_EPSILON sigma_max
- * contribute nothing. Arguments and units as lsvd_dlsi_inverse() (no eps). Returns 0,
- * LSVD_ERR_NOT_CONVERGED (qdot computed all the same) or LSVD_ERR_ARGUMENT for a NULL pointer
+ * contribute nothing. Arguments and units as lsvd_dlsi_inverse() (no eps). Returns LSVD_OK,
+ * LSVD_NOT_CONVERGED (qdot computed all the same) or LSVD_ERR_ARGUMENT for a NULL pointer
  * (qdot untouched). Time and memory as lsvd_dlsi_inverse().
  */
 int lsvd_pinv_inverse(const real_t J[36], const real_t xdot[6], real_t qdot[6]);
@@ -97,8 +101,9 @@ int lsvd_pinv_svd(const real_t W[36], const real_t V[36], const real_t sigma[6],
  * it tracks with an error outside the singular regions too (unlike DLSI's, which is 0 there).
  *   lambda  in: the damping factor, finite and > 0 (the controller's default is 0.04, the
  *           region bound eps, so that both damp alike at the singularity).
- * Other arguments as lsvd_dlsi_inverse(). Returns 0, LSVD_ERR_NOT_CONVERGED (qdot computed all
- * the same) or LSVD_ERR_ARGUMENT (a NULL pointer, lambda not finite and > 0; qdot untouched).
+ * Other arguments as lsvd_dlsi_inverse(). Returns LSVD_OK, LSVD_NOT_CONVERGED (qdot computed
+ * all the same) or LSVD_ERR_ARGUMENT (a NULL pointer, lambda not finite and > 0; qdot
+ * untouched).
  * Time and memory as lsvd_dlsi_inverse().
  */
 int lsvd_wdls_inverse(const real_t J[36], real_t lambda, const real_t xdot[6], real_t qdot[6]);
@@ -108,8 +113,8 @@ int lsvd_wdls_inverse(const real_t J[36], real_t lambda, const real_t xdot[6], r
  *   lambda  in: the largest damping factor (KDL's setLambda), finite and > 0.
  *   eps     in: the threshold below which a singular value is damped (KDL's setEps), finite
  *           and > 0.
- * Other arguments as lsvd_dlsi_inverse(). Returns 0, LSVD_ERR_NOT_CONVERGED (qdot computed all
- * the same) or LSVD_ERR_ARGUMENT (a NULL pointer, lambda or eps not finite and > 0; qdot
+ * Other arguments as lsvd_dlsi_inverse(). Returns LSVD_OK, LSVD_NOT_CONVERGED (qdot computed
+ * all the same) or LSVD_ERR_ARGUMENT (a NULL pointer, lambda or eps not finite and > 0; qdot
  * untouched). Time and memory as lsvd_dlsi_inverse() (its flops: docs/algorithm.md#calls).
  */
 int lsvd_wdls_kdl_inverse(const real_t J[36], real_t lambda, real_t eps, const real_t xdot[6],
@@ -122,8 +127,8 @@ int lsvd_wdls_kdl_inverse(const real_t J[36], real_t lambda, real_t eps, const r
  * once) is not damped.
  *   eps         in: the region bound on sigma_min, finite and > 0.
  *   lambda_max  in: the damping at sigma_min = 0, finite and > 0.
- * Other arguments as lsvd_dlsi_inverse(). Returns 0, LSVD_ERR_NOT_CONVERGED (qdot computed all
- * the same) or LSVD_ERR_ARGUMENT (a NULL pointer, eps or lambda_max not finite and > 0; qdot
+ * Other arguments as lsvd_dlsi_inverse(). Returns LSVD_OK, LSVD_NOT_CONVERGED (qdot computed
+ * all the same) or LSVD_ERR_ARGUMENT (a NULL pointer, eps or lambda_max not finite and > 0; qdot
  * untouched). Time and memory as lsvd_dlsi_inverse() (its flops: docs/algorithm.md#calls).
  */
 int lsvd_svf_inverse(const real_t J[36], real_t eps, real_t lambda_max, const real_t xdot[6],

@@ -49,8 +49,8 @@ extern "C" {
  *   leaving_multiplier  in: the leaving ramp's length over the approaching one, finite, >= 1.
  *   qdot       out: scale * J^+ xdot, rad/s.
  *   scale      out: the factor applied, in [0, 1] (0: halted).
- * Returns LSVD_OK, LSVD_ERR_NOT_CONVERGED (an SVD reached its sweep bound; the result is
- * computed all the same) or LSVD_ERR_ARGUMENT (a NULL pointer, bad thresholds; nothing
+ * Returns LSVD_OK, LSVD_NOT_CONVERGED (reference.h: an SVD reached its sweep bound; the result
+ * is computed all the same) or LSVD_ERR_ARGUMENT (a NULL pointer, bad thresholds; nothing
  * written). Time and memory: above.
  */
 int lsvd_servo_inverse(const lsvd_robot *robot, const real_t q[6], const real_t J[36],
@@ -58,7 +58,7 @@ int lsvd_servo_inverse(const lsvd_robot *robot, const real_t q[6], const real_t 
                        real_t leaving_multiplier, real_t qdot[6], real_t *scale);
 
 /* The condition number sigma_max / sigma_min of singular values (in; any order, >= 0); a
- * huge value (1e30) for a zero sigma_min. O(1), no state. */
+ * huge value (1e30) for a zero sigma_min. Pointers non-NULL, unchecked. O(1), no state. */
 real_t lsvd_condition_number(const real_t sigma[6]);
 
 #ifdef __cplusplus

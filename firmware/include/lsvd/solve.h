@@ -56,15 +56,15 @@ int lsvd_solve_generic(const lsvd_robot *robot, const real_t q[6], const real_t 
 
 /*
  * DLSI at q: lsvd_frames_eval(), lsvd_jacobian(), lsvd_dlsi_inverse(); arguments as
- * lsvd_solve(). Returns 0, LSVD_ERR_NOT_CONVERGED (qdot computed all the same) or
- * LSVD_ERR_ARGUMENT (a NULL pointer, eps not > 0), qdot then untouched.
+ * lsvd_solve(). Returns LSVD_OK, LSVD_NOT_CONVERGED (reference.h: qdot computed all the same)
+ * or LSVD_ERR_ARGUMENT (a NULL pointer, eps not > 0), qdot then untouched.
  * Time: bounded by the sweep bound of reference.h. Memory: stack only, no state.
  */
 int lsvd_dlsi_solve(const lsvd_robot *robot, const real_t q[6], const real_t xdot[6], real_t eps,
                     real_t qdot[6]);
 
-/* SVD pseudo-inverse at q: as lsvd_dlsi_solve() with lsvd_pinv_inverse() and no eps. Returns 0,
- * LSVD_ERR_NOT_CONVERGED or LSVD_ERR_ARGUMENT (a NULL pointer; qdot untouched). */
+/* SVD pseudo-inverse at q: as lsvd_dlsi_solve() with lsvd_pinv_inverse() and no eps. Returns
+ * LSVD_OK, LSVD_NOT_CONVERGED or LSVD_ERR_ARGUMENT (a NULL pointer; qdot untouched). */
 int lsvd_pinv_solve(const lsvd_robot *robot, const real_t q[6], const real_t xdot[6],
                     real_t qdot[6]);
 
