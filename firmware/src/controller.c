@@ -78,6 +78,25 @@ static bool positive(real_t x)
     return lsvd_isfinite(x) && x > LSVD_R(0.0);
 }
 
+/* x within [*low, *high], the upper bound compared first; each bound is read only where it is
+ * compared or taken */
+static inline real_t clamp(real_t x, const real_t *low, const real_t *high)
+{
+    return x > *high ? *high : x < *low ? *low : x;
+}
+
+/* A step scaled toward rest by mu (< 1): its joint rates, its tool twist and next_angle. */
+static inline void scale_step(const lsvd_controller *ctrl, const real_t q[6], real_t mu,
+                              real_t qdot[6], real_t twist[6], real_t next_angle[6])
+{
+    int i;
+    for (i = 0; i < 6; ++i) {
+        qdot[i] = qdot[i] * mu;
+        twist[i] = twist[i] * mu;
+        next_angle[i] = q[i] + qdot[i] * ctrl->dt;
+    }
+}
+
 /* Braking before the position limits: a joint approaching a limit slows down at brake_accel so
  * that it arrives at rest, instead of stopping in one step at it (which the tool would feel as an
  * unbounded acceleration). brake_accel is the tool's acceleration limit over the joint's lever
@@ -624,10 +643,7 @@ static void previous_rates(const lsvd_controller *ctrl, const real_t step_low[6]
     for (i = 0; i < 6; ++i) {
         const real_t step =
             ctrl->status.qdot[i] * ctrl->dt + (with_change ? ctrl->step_change[i] : LSVD_R(0.0));
-        rates[i] = (step > step_high[i]  ? step_high[i]
-                    : step < step_low[i] ? step_low[i]
-                                         : step) /
-                   ctrl->dt;
+        rates[i] = clamp(step, &step_low[i], &step_high[i]) / ctrl->dt;
     }
 }
 
@@ -759,8 +775,8 @@ static LSVD_OWN_FRAME bool keep_joint_accel(lsvd_controller *ctrl, const lsvd_po
     }
     lsvd_pose_twist(&ctrl->config.robot, pose, anchor, p);
     for (i = 0; i < 6; ++i) {
-        real_t step = (anchor[i] + mu * (qdot[i] - anchor[i])) * ctrl->dt;
-        step = step > step_high[i] ? step_high[i] : step < step_low[i] ? step_low[i] : step;
+        const real_t step =
+            clamp((anchor[i] + mu * (qdot[i] - anchor[i])) * ctrl->dt, &step_low[i], &step_high[i]);
         qdot[i] = step / ctrl->dt;
         next_angle[i] = q[i] + step;
         twist[i] = p[i] + mu * (twist[i] - p[i]);
@@ -789,11 +805,7 @@ static LSVD_OWN_FRAME bool keep_joint_accel(lsvd_controller *ctrl, const lsvd_po
         }
         mu = speed_of_twist(ctrl, twist);
         if (mu < LSVD_R(1.0)) {
-            for (i = 0; i < 6; ++i) {
-                qdot[i] = qdot[i] * mu;
-                twist[i] = twist[i] * mu;
-                next_angle[i] = q[i] + qdot[i] * ctrl->dt;
-            }
+            scale_step(ctrl, q, mu, qdot, twist, next_angle);
             ctrl->status.limited |= LSVD_LIMIT_TOOL_FIRST;
         }
     }
@@ -871,8 +883,7 @@ static LSVD_OWN_FRAME int stop_motion(lsvd_controller *ctrl, const lsvd_pose *po
             const real_t d = ctrl->jerk_step[i];
             change = change > u + d ? u + d : change < u - d ? u - d : change;
         }
-        step = s + change;
-        step = step > step_high[i] ? step_high[i] : step < step_low[i] ? step_low[i] : step;
+        step = clamp(s + change, &step_low[i], &step_high[i]);
         ctrl->step_change[i] = step - s;
         ctrl->status.qdot[i] = step / ctrl->dt;
         next_angle[i] = q[i] + step;
@@ -897,46 +908,49 @@ static bool exact_step(const lsvd_controller *ctrl)
            ctrl->status.regions == 0 && (ctrl->status.limited & joint_limits) == 0u;
 }
 
-int lsvd_controller_step(lsvd_controller *ctrl, const real_t current_angle[6], real_t next_angle[6],
-                         const real_t current_force[6])
+/* The work of one cycle, from the reading to the command, passed from phase to phase (on the
+ * step's stack). */
+typedef struct {
+    real_t q[6];         /* the reading, within the joint limits */
+    real_t step_low[6];  /* this step's bounds, per joint */
+    real_t step_high[6]; /* (the speed, step, braking, acceleration and jerk limits) */
+    lsvd_pose pose;      /* the pose and the factors at q */
+    real_t xdot[6];      /* the tool twist: xdot_d, then xdot_d + K e, then shaped */
+} cycle_work;
+
+/* The motion commanded, from the inverse on: apart from cycle_work, so that it takes the stack
+ * the target and the tracking error took before it. */
+typedef struct {
+    real_t qdot[6];  /* the joint rates: the inverse's, then within the limits */
+    real_t twist[6]; /* the step's own tool twist, J(q) qdot */
+} joint_motion;
+
+/* The orientation R_d of a target, by rows. */
+typedef real_t rotation_row[3];
+
+/* No controller to run: next_angle holds a finite reading, or is 0 (nothing else is known). */
+static int hold_unconfigured(const real_t current_angle[6], real_t next_angle[6])
 {
-    const lsvd_controller_config *cfg;
-    lsvd_pose pose;
-    real_t step_low[6]; /* this step's bounds, per joint */
-    real_t step_high[6];
-    real_t pd[3];
-    real_t xdot[6];
-    real_t qdot[6];
-    real_t twist[6];
-    real_t(*Rd)[3];
-    real_t q[6];
-    real_t scale;
-    real_t path_t = LSVD_R(0.0);
-    unsigned accel_low = 0u; /* bit i: the acceleration or jerk limit set joint i's lower bound */
-    unsigned accel_high = 0u;
-    bool exact;
-    bool blended;
-    bool scaled;
     int i;
-    int k;
-    if (next_angle == NULL) {
-        return LSVD_CTRL_ERR_INVALID_INPUT;
-    }
-    if (ctrl == NULL || !ctrl->initialised) {
-        if (current_angle != NULL && all_finite(current_angle, 6)) {
-            memcpy(next_angle, current_angle, 6 * sizeof next_angle[0]);
-        } else {
-            for (i = 0; i < 6; ++i) {
-                next_angle[i] = LSVD_R(0.0);
-            }
+    if (current_angle != NULL && all_finite(current_angle, 6)) {
+        memcpy(next_angle, current_angle, 6 * sizeof next_angle[0]);
+    } else {
+        for (i = 0; i < 6; ++i) {
+            next_angle[i] = LSVD_R(0.0);
         }
-        return LSVD_CTRL_ERR_NOT_CONFIGURED;
     }
-    cfg = &ctrl->config;
+    return LSVD_CTRL_ERR_NOT_CONFIGURED;
+}
+
+/* The sample's clock: the status's time, and the path's within its period (returned, 0 for a
+ * streamed source). */
+static real_t advance_clock(lsvd_controller *ctrl)
+{
+    real_t path_t = LSVD_R(0.0);
     ctrl->status.cycle = ctrl->status.cycle + 1u;
     ctrl->status.limited = 0u;
     ctrl->status.t = (real_t)(ctrl->status.cycle - 1u) * ctrl->dt;
-    if (cfg->source == LSVD_TARGET_PATH) {
+    if (ctrl->config.source == LSVD_TARGET_PATH) {
         /* the path's time within its period, from a count of samples that stays exact: one
          * more sample, or, from path_wrap = period - 1 on, one more less the period, as one
          * subtraction (exact by Sterbenz's lemma: the count is within [path_wrap, period));
@@ -949,248 +963,350 @@ int lsvd_controller_step(lsvd_controller *ctrl, const real_t current_angle[6], r
             ctrl->path_sample = ctrl->path_sample + LSVD_R(1.0);
         }
     }
-    if (current_angle == NULL || current_force == NULL || !all_finite(current_angle, 6) ||
-        !all_finite(current_force, 6)) {
-        return hold(ctrl, current_angle, next_angle, LSVD_CTRL_ERR_INVALID_INPUT);
-    }
-    for (i = 0; i < 6; ++i) {
-        /* a reading within the tolerance outside a limit is taken as at the limit, so that
-         * every command below lies within the limits; farther out it is a fault. Near a limit
-         * the step toward it is bounded by the braking distance (derive_braking). */
-        q[i] = current_angle[i];
-        step_low[i] = ctrl->step_max_down[i];
-        step_high[i] = ctrl->step_max_up[i];
-        /* inside both braking zones' bounds (none when the zones overlap): nothing to do */
-        if (!(q[i] >= ctrl->brake_low[i] && q[i] <= ctrl->brake_high[i])) {
-            if (q[i] < ctrl->reading_min[i] || q[i] > ctrl->reading_max[i]) {
-                return hold(ctrl, current_angle, next_angle, LSVD_CTRL_ERR_JOINT_LIMIT);
-            }
-            if (q[i] < cfg->robot.q_min[i]) {
-                q[i] = cfg->robot.q_min[i];
-            } else if (q[i] > cfg->robot.q_max[i]) {
-                q[i] = cfg->robot.q_max[i];
-            }
-            if (q[i] < ctrl->brake_low[i]) {
-                step_low[i] = -braking_step(ctrl, i, q[i] - cfg->robot.q_min[i]);
-            }
-            if (q[i] > ctrl->brake_high[i]) {
-                step_high[i] = braking_step(ctrl, i, cfg->robot.q_max[i] - q[i]);
-            }
-        }
-        /* the joint's acceleration and jerk: the step within accel_step of the previous one, its
-         * change within jerk_step of the previous change; then a jerk-limited way to rest left
-         * before the speed and position limits (jerk.h), which comes first where they conflict,
-         * and the bounds above first of all (a limit is never crossed) */
-        {
-            const real_t prev = ctrl->status.qdot[i] * ctrl->dt;
-            const real_t u = ctrl->step_change[i];
-            const real_t d = ctrl->jerk_step[i];
-            /* as changes of the step first: within accel_step, within d of u */
-            real_t up = u + d < ctrl->accel_step[i] ? u + d : ctrl->accel_step[i];
-            real_t down = u - d > -ctrl->accel_step[i] ? u - d : -ctrl->accel_step[i];
-            real_t v;
-            /* the speed bound binds only within speed_zone of the limit (derive_bounds) */
-            if (ctrl->step_max_up[i] - prev < ctrl->speed_zone[i]) {
-                v = lsvd_jerk_speed_change(ctrl->step_max_up[i] - prev, d);
-                up = v < up ? v : up;
-                down = v < down ? v : down;
-            }
-            if (prev - ctrl->step_max_down[i] < ctrl->speed_zone[i]) {
-                v = -lsvd_jerk_speed_change(prev - ctrl->step_max_down[i], d);
-                down = v > down ? v : down;
-                up = v > up ? v : up;
-            }
-            up = prev + up;
-            down = prev + down;
-            bool up_by_limit = false; /* the position limit's bound is the one that binds */
-            bool down_by_limit = false;
-            if (q[i] > ctrl->brake_high[i]) {
-                v = lsvd_jerk_limit_step(cfg->robot.q_max[i] - q[i], prev, u, up,
-                                         ctrl->brake_step[i], d);
-                up_by_limit = v < up;
-                up = v < up ? v : up;
-                down = v < down ? v : down;
-            }
-            if (q[i] < ctrl->brake_low[i]) {
-                v = -lsvd_jerk_limit_step(q[i] - cfg->robot.q_min[i], -prev, -u, -down,
-                                          ctrl->brake_step[i], d);
-                down_by_limit = v > down;
-                down = v > down ? v : down;
-                up = v > up ? v : up;
-            }
-            if (up < step_high[i]) {
-                step_high[i] = up < step_low[i] ? step_low[i] : up;
-                accel_high |= up_by_limit ? 0u : 1u << i;
-            }
-            if (down > step_low[i]) {
-                step_low[i] = down > step_high[i] ? step_high[i] : down;
-                accel_low |= down_by_limit ? 0u : 1u << i;
-            }
-        }
-    }
+    return path_t;
+}
 
-    LSVD_FLOP_PHASE(LSVD_PHASE_READING);
-    if (cfg->generic_kinematics) {
-        lsvd_pose_eval_generic(&cfg->robot, q, ctrl->params.eps, &pose);
-    } else {
-        lsvd_pose_eval(&cfg->robot, q, ctrl->params.eps, &pose);
+/* Joint i's acceleration and jerk bounds on its step: within accel_step of the previous step,
+ * its change within jerk_step of the previous change; then a jerk-limited way to rest left
+ * before the speed and position limits (jerk.h), which comes first where they conflict, and the
+ * bounds of the reading first of all (a limit is never crossed). Bit i of accel_low
+ * (accel_high) is set where these bounds set the step's lower (upper) bound. */
+static void accel_bounds(const lsvd_controller *ctrl, int i, cycle_work *c, unsigned *accel_low,
+                         unsigned *accel_high)
+{
+    const lsvd_controller_config *cfg = &ctrl->config;
+    const real_t prev = ctrl->status.qdot[i] * ctrl->dt;
+    const real_t u = ctrl->step_change[i];
+    const real_t d = ctrl->jerk_step[i];
+    /* as changes of the step first: within accel_step, within d of u */
+    real_t up = u + d < ctrl->accel_step[i] ? u + d : ctrl->accel_step[i];
+    real_t down = u - d > -ctrl->accel_step[i] ? u - d : -ctrl->accel_step[i];
+    real_t v;
+    /* the speed bound binds only within speed_zone of the limit (derive_bounds) */
+    if (ctrl->step_max_up[i] - prev < ctrl->speed_zone[i]) {
+        v = lsvd_jerk_speed_change(ctrl->step_max_up[i] - prev, d);
+        up = v < up ? v : up;
+        down = v < down ? v : down;
     }
-    LSVD_FLOP_PHASE(LSVD_PHASE_KINEMATICS);
-    vec3_copy(pose.o6, ctrl->status.position);
+    if (prev - ctrl->step_max_down[i] < ctrl->speed_zone[i]) {
+        v = -lsvd_jerk_speed_change(prev - ctrl->step_max_down[i], d);
+        down = v > down ? v : down;
+        up = v > up ? v : up;
+    }
+    up = prev + up;
+    down = prev + down;
+    bool up_by_limit = false; /* the position limit's bound is the one that binds */
+    bool down_by_limit = false;
+    if (c->q[i] > ctrl->brake_high[i]) {
+        v = lsvd_jerk_limit_step(cfg->robot.q_max[i] - c->q[i], prev, u, up, ctrl->brake_step[i],
+                                 d);
+        up_by_limit = v < up;
+        up = v < up ? v : up;
+        down = v < down ? v : down;
+    }
+    if (c->q[i] < ctrl->brake_low[i]) {
+        v = -lsvd_jerk_limit_step(c->q[i] - cfg->robot.q_min[i], -prev, -u, -down,
+                                  ctrl->brake_step[i], d);
+        down_by_limit = v > down;
+        down = v > down ? v : down;
+        up = v > up ? v : up;
+    }
+    if (up < c->step_high[i]) {
+        c->step_high[i] = up < c->step_low[i] ? c->step_low[i] : up;
+        *accel_high |= up_by_limit ? 0u : 1u << i;
+    }
+    if (down > c->step_low[i]) {
+        c->step_low[i] = down > c->step_high[i] ? c->step_high[i] : down;
+        *accel_low |= down_by_limit ? 0u : 1u << i;
+    }
+}
+
+/* The reading and the bounds of each joint's step (reading). A reading within the tolerance
+ * outside a limit is taken as at the limit, so that every command below lies within the limits;
+ * farther out it is a fault (false). Near a limit the step toward it is bounded by the braking
+ * distance (derive_braking), and everywhere by the joint's acceleration and jerk. */
+static bool read_joints(const lsvd_controller *ctrl, const real_t current_angle[6], cycle_work *c,
+                        unsigned *accel_low, unsigned *accel_high)
+{
+    const lsvd_controller_config *cfg = &ctrl->config;
+    int i;
+    for (i = 0; i < 6; ++i) {
+        c->q[i] = current_angle[i];
+        c->step_low[i] = ctrl->step_max_down[i];
+        c->step_high[i] = ctrl->step_max_up[i];
+        /* inside both braking zones' bounds (none when the zones overlap): nothing to do */
+        if (!(c->q[i] >= ctrl->brake_low[i] && c->q[i] <= ctrl->brake_high[i])) {
+            if (c->q[i] < ctrl->reading_min[i] || c->q[i] > ctrl->reading_max[i]) {
+                return false;
+            }
+            if (c->q[i] < cfg->robot.q_min[i]) {
+                c->q[i] = cfg->robot.q_min[i];
+            } else if (c->q[i] > cfg->robot.q_max[i]) {
+                c->q[i] = cfg->robot.q_max[i];
+            }
+            if (c->q[i] < ctrl->brake_low[i]) {
+                c->step_low[i] = -braking_step(ctrl, i, c->q[i] - cfg->robot.q_min[i]);
+            }
+            if (c->q[i] > ctrl->brake_high[i]) {
+                c->step_high[i] = braking_step(ctrl, i, cfg->robot.q_max[i] - c->q[i]);
+            }
+        }
+        accel_bounds(ctrl, i, c, accel_low, accel_high);
+    }
+    return true;
+}
+
+/* The pose and the factors at the reading (kinematics), and the tool's pose they measure, which
+ * the targets are checked against. */
+static void measure_tool(lsvd_controller *ctrl, cycle_work *c)
+{
+    int k;
+    if (ctrl->config.generic_kinematics) {
+        lsvd_pose_eval_generic(&ctrl->config.robot, c->q, ctrl->params.eps, &c->pose);
+    } else {
+        lsvd_pose_eval(&ctrl->config.robot, c->q, ctrl->params.eps, &c->pose);
+    }
+    vec3_copy(c->pose.o6, ctrl->status.position);
     for (k = 0; k < 3; ++k) {
-        vec3_copy(pose.tool[k], ctrl->tool_rotation[k]);
+        vec3_copy(c->pose.tool[k], ctrl->tool_rotation[k]);
     }
     ctrl->have_pose = true;
+}
 
-    /* the target: desired pose p_d, R_d and feed-forward velocity xdot_d */
+/* The target of this sample (target): the desired pose p_d, R_d and feed-forward xdot_d, from
+ * the path (started at the pose of the first call) or the streamed target. Returns 0, or the
+ * fault that stops the motion: a streamed target refused at its first use, or none (timeout). */
+static int desired_motion(lsvd_controller *ctrl, real_t path_t, cycle_work *c, real_t pd[3],
+                          rotation_row **Rd)
+{
+    const lsvd_controller_config *cfg = &ctrl->config;
     if (cfg->source == LSVD_TARGET_PATH) {
         if (!ctrl->started) {
-            memcpy(ctrl->p0, pose.o6, sizeof ctrl->p0);
-            memcpy(ctrl->R0, pose.tool, sizeof ctrl->R0);
+            memcpy(ctrl->p0, c->pose.o6, sizeof ctrl->p0);
+            memcpy(ctrl->R0, c->pose.tool, sizeof ctrl->R0);
             ctrl->started = true;
         }
-        lsvd_path_eval(&cfg->path, path_t, ctrl->p0, pd, xdot);
-        xdot[3] = xdot[4] = xdot[5] = LSVD_R(0.0);
-        Rd = ctrl->R0;
-    } else {
-        if (ctrl->have_target && !ctrl->target_checked) {
-            /* set before any sample had measured the tool: checked now, at its first use */
-            const int rc = check_against_tool(ctrl, &ctrl->target);
-            ctrl->target_checked = true;
-            if (rc != 0) {
-                ctrl->have_target = false;
-                return stop_motion(ctrl, &pose, q, step_low, step_high, next_angle, rc);
-            }
-        }
-        if (!ctrl->have_target || ctrl->target_age >= cfg->target_timeout_cycles) {
-            ctrl->target_age = ctrl->have_target ? ctrl->target_age + 1u : 0u;
-            return stop_motion(ctrl, &pose, q, step_low, step_high, next_angle,
-                               LSVD_CTRL_ERR_TARGET_TIMEOUT);
-        }
-        ctrl->target_age = ctrl->target_age + 1u;
-        vec3_copy(ctrl->target.position, pd);
-        copy_reals(xdot, ctrl->target.velocity, 6);
-        Rd = ctrl->target.rotation;
+        lsvd_path_eval(&cfg->path, path_t, ctrl->p0, pd, c->xdot);
+        c->xdot[3] = c->xdot[4] = c->xdot[5] = LSVD_R(0.0);
+        *Rd = ctrl->R0;
+        return 0;
     }
+    if (ctrl->have_target && !ctrl->target_checked) {
+        /* set before any sample had measured the tool: checked now, at its first use */
+        const int rc = check_against_tool(ctrl, &ctrl->target);
+        ctrl->target_checked = true;
+        if (rc != 0) {
+            ctrl->have_target = false;
+            return rc;
+        }
+    }
+    if (!ctrl->have_target || ctrl->target_age >= cfg->target_timeout_cycles) {
+        ctrl->target_age = ctrl->have_target ? ctrl->target_age + 1u : 0u;
+        return LSVD_CTRL_ERR_TARGET_TIMEOUT;
+    }
+    ctrl->target_age = ctrl->target_age + 1u;
+    vec3_copy(ctrl->target.position, pd);
+    copy_reals(c->xdot, ctrl->target.velocity, 6);
+    *Rd = ctrl->target.rotation;
+    return 0;
+}
 
-    LSVD_FLOP_PHASE(LSVD_PHASE_TARGET);
-    /* tracking error e = [p_d - p; e_o], e_o = 1/2 (n x n_d + s x s_d + a x a_d): with
-     * P = R R_d^T, the sum of the cross products is (P12 - P21, P20 - P02, P01 - P10) */
-    {
-        real_t eo[3]; /* 2 e_o */
-        real_t ep[3];
-        eo[0] = vec3_dot(pose.tool[1], Rd[2]) - vec3_dot(pose.tool[2], Rd[1]);
-        eo[1] = vec3_dot(pose.tool[2], Rd[0]) - vec3_dot(pose.tool[0], Rd[2]);
-        eo[2] = vec3_dot(pose.tool[0], Rd[1]) - vec3_dot(pose.tool[1], Rd[0]);
-        for (k = 0; k < 3; ++k) {
-            ep[k] = pd[k] - pose.o6[k];
-            /* xdot = xdot_d + K e */
-            xdot[k] = xdot[k] + cfg->gain * ep[k];
-            xdot[k + 3] = xdot[k + 3] + ctrl->half_gain * eo[k];
-        }
-        ctrl->status.pos_err = lsvd_sqrt(vec3_dot(ep, ep));
-        ctrl->status.ori_err = LSVD_R(0.5) * lsvd_sqrt(vec3_dot(eo, eo));
+/* The tracking error e = [p_d - p; e_o], e_o = 1/2 (n x n_d + s x s_d + a x a_d) (Chiaverini et
+ * al.), and the command xdot = xdot_d + K e (tracking); |p_d - p| and |e_o| into the status.
+ * e in: p_d in its first three; out: [p_d - p; 2 e_o]. With P = R R_d^T the sum of the cross
+ * products is (P12 - P21, P20 - P02, P01 - P10). */
+static void track(lsvd_controller *ctrl, cycle_work *c, rotation_row *Rd, real_t e[6])
+{
+    real_t *ep = &e[0];
+    real_t *eo = &e[3];
+    int k;
+    eo[0] = vec3_dot(c->pose.tool[1], Rd[2]) - vec3_dot(c->pose.tool[2], Rd[1]);
+    eo[1] = vec3_dot(c->pose.tool[2], Rd[0]) - vec3_dot(c->pose.tool[0], Rd[2]);
+    eo[2] = vec3_dot(c->pose.tool[0], Rd[1]) - vec3_dot(c->pose.tool[1], Rd[0]);
+    for (k = 0; k < 3; ++k) {
+        ep[k] = ep[k] - c->pose.o6[k];
+        c->xdot[k] = c->xdot[k] + ctrl->config.gain * ep[k];
+        c->xdot[k + 3] = c->xdot[k + 3] + ctrl->half_gain * eo[k];
     }
-    LSVD_FLOP_PHASE(LSVD_PHASE_TRACKING);
-    if (shape_twist(ctrl, xdot)) {
-        ctrl->status.limited |= LSVD_LIMIT_TOOL;
-    }
-    copy_reals(ctrl->twist, xdot, 6);
-    LSVD_FLOP_PHASE(LSVD_PHASE_SHAPING);
+    ctrl->status.pos_err = lsvd_sqrt(vec3_dot(ep, ep));
+    ctrl->status.ori_err = LSVD_R(0.5) * lsvd_sqrt(vec3_dot(eo, eo));
+}
 
-    {
-        const int regions = solve(ctrl, &pose, q, xdot, qdot);
-        if (regions < 0) {
-            return stop_motion(ctrl, &pose, q, step_low, step_high, next_angle,
-                               LSVD_CTRL_ERR_SOLVER);
-        }
-        ctrl->status.regions = regions;
+/* The joint rates of the shaped twist by the configured method (inverse). Returns 0, or the
+ * fault that stops the motion: the inverse refused the configuration, or a rate not finite. */
+static int invert(lsvd_controller *ctrl, const cycle_work *c, joint_motion *m)
+{
+    const int regions = solve(ctrl, &c->pose, c->q, c->xdot, m->qdot);
+    if (regions < 0) {
+        return LSVD_CTRL_ERR_SOLVER;
     }
-    if (!all_finite(qdot, 6)) {
-        return stop_motion(ctrl, &pose, q, step_low, step_high, next_angle, LSVD_CTRL_ERR_NUMERIC);
-    }
-    LSVD_FLOP_PHASE(LSVD_PHASE_INVERSE);
+    ctrl->status.regions = regions;
+    return all_finite(m->qdot, 6) ? 0 : LSVD_CTRL_ERR_NUMERIC;
+}
 
-    /* limits: speed (Table III), step and the braking before the position limits as one bound
-     * on the step (the step's bounds, from the reading loop); next = current + qdot dt */
+/* The joints' limits (joints): speed (Table III), step and the braking before the position
+ * limits as one bound on each step (the reading's); a step beyond it is clipped to it, or,
+ * where the acceleration or jerk limit set the bound, moved toward the step the stop law of the
+ * difference wants. next_angle = q + qdot dt. */
+static void bound_joints(lsvd_controller *ctrl, const cycle_work *c, unsigned accel_low,
+                         unsigned accel_high, joint_motion *m, real_t next_angle[6])
+{
+    int i;
     for (i = 0; i < 6; ++i) {
-        real_t step = qdot[i] * ctrl->dt;
-        if (step > step_high[i] || step < step_low[i]) {
-            const bool up = step > step_high[i];
-            const real_t bound = up ? step_high[i] : step_low[i];
+        real_t step = m->qdot[i] * ctrl->dt;
+        if (step > c->step_high[i] || step < c->step_low[i]) {
+            const bool up = step > c->step_high[i];
+            const real_t bound = up ? c->step_high[i] : c->step_low[i];
             const real_t largest = up ? ctrl->step_max_up[i] : ctrl->step_max_down[i];
             const bool by_accel = (((up ? accel_high : accel_low) >> i) & 1u) != 0u;
             if (by_accel) {
                 /* toward the step wanted by the stop law of the difference, so that the joint
                  * arrives at it without overshooting (as if it stayed), within the bounds */
                 const real_t prev = ctrl->status.qdot[i] * ctrl->dt;
-                const real_t c = lsvd_jerk_stop_change(prev - step, ctrl->step_change[i],
-                                                       ctrl->accel_step[i], ctrl->jerk_step[i]);
-                step = prev + c;
-                step = step > step_high[i] ? step_high[i] : step < step_low[i] ? step_low[i] : step;
+                const real_t change = lsvd_jerk_stop_change(
+                    prev - step, ctrl->step_change[i], ctrl->accel_step[i], ctrl->jerk_step[i]);
+                step = clamp(prev + change, &c->step_low[i], &c->step_high[i]);
             } else {
                 step = bound;
             }
             ctrl->status.limited |= by_accel           ? (uint8_t)LSVD_LIMIT_ACCEL
                                     : bound == largest ? ctrl->step_limit_kind[i]
                                                        : (uint8_t)LSVD_LIMIT_POSITION;
-            qdot[i] = step / ctrl->dt;
+            m->qdot[i] = step / ctrl->dt;
         }
-        next_angle[i] = q[i] + step;
+        next_angle[i] = c->q[i] + step;
     }
+}
 
-    /* the tool speed of the step itself, within the limits even where the inverse is not exact;
-     * the scaled step lies between the (clamped) reading and the position-limited command.
-     * Where it is exact (the local inverse outside every region, no joint limit touched) the
-     * twist is the shaped command, within the limits already. */
-    LSVD_FLOP_PHASE(LSVD_PHASE_JOINTS);
-    exact = exact_step(ctrl);
+/* Step 2 of the Cartesian limits (twist): the tool twist of the step itself, and the step scaled
+ * down to the speed limits, which then hold even where the inverse is not exact (the scaled
+ * step lies between the reading and the joint-limited command). Where the step is exact (the
+ * local inverse outside every region, no joint limit touched) its twist is the shaped command,
+ * within them already. Returns whether it is exact; *scaled, whether it was scaled. */
+static bool bound_tool_speed(lsvd_controller *ctrl, const cycle_work *c, joint_motion *m,
+                             real_t next_angle[6], bool *scaled)
+{
+    const bool exact = exact_step(ctrl);
+    real_t scale;
     if (exact) {
-        copy_reals(twist, xdot, 6);
+        copy_reals(m->twist, c->xdot, 6);
         scale = LSVD_R(1.0);
     } else {
-        scale = speed_scale(ctrl, &pose, xdot, qdot, twist);
+        scale = speed_scale(ctrl, &c->pose, c->xdot, m->qdot, m->twist);
     }
-    scaled = scale < LSVD_R(1.0);
-    if (scaled) {
+    *scaled = scale < LSVD_R(1.0);
+    if (*scaled) {
         ctrl->status.limited |= LSVD_LIMIT_TOOL;
-        for (i = 0; i < 6; ++i) {
-            qdot[i] = qdot[i] * scale;
-            twist[i] = twist[i] * scale;
-            next_angle[i] = q[i] + qdot[i] * ctrl->dt;
-        }
+        scale_step(ctrl, c->q, scale, m->qdot, m->twist, next_angle);
     }
-    LSVD_FLOP_PHASE(LSVD_PHASE_TWIST);
-    /* an exact step after an exact one: the shaping has bounded the change already */
-    blended = !(exact && ctrl->twist_is_command) && motion_above_limit(ctrl, twist);
+    return exact;
+}
+
+/* Step 3 of the Cartesian limits (motion): the motion's own acceleration, by the blend with the
+ * previous rates where the step's twist is too far from the previous one (an exact step after
+ * an exact one is not: the shaping bounded its change), the speed limits again after the blend,
+ * and, after any scaling toward rest, the joints' acceleration and jerk bounds. Returns whether
+ * a blend moved the step. */
+static bool bound_motion_accel(lsvd_controller *ctrl, const cycle_work *c, bool exact, bool scaled,
+                               joint_motion *m, real_t next_angle[6])
+{
+    bool blended = !(exact && ctrl->twist_is_command) && motion_above_limit(ctrl, m->twist);
     if (blended) {
-        blend_motion(ctrl, &pose, q, step_low, step_high, qdot, twist, next_angle);
+        real_t scale;
+        blend_motion(ctrl, &c->pose, c->q, c->step_low, c->step_high, m->qdot, m->twist,
+                     next_angle);
         ctrl->status.limited |= LSVD_LIMIT_TOOL;
         /* the blend stays within the larger of two speeds, and the previous rates' twist here
          * may exceed the limits: the speed limits come first */
-        scale = speed_of_twist(ctrl, twist);
+        scale = speed_of_twist(ctrl, m->twist);
         if (scale < LSVD_R(1.0)) {
             scaled = true;
-            for (i = 0; i < 6; ++i) {
-                qdot[i] = qdot[i] * scale;
-                twist[i] = twist[i] * scale;
-                next_angle[i] = q[i] + qdot[i] * ctrl->dt;
-            }
+            scale_step(ctrl, c->q, scale, m->qdot, m->twist, next_angle);
         }
     }
     /* a scaling toward rest may have changed a joint's rate by more than it may accelerate */
-    if (scaled && keep_joint_accel(ctrl, &pose, q, step_low, step_high, qdot, twist, next_angle)) {
+    if (scaled && keep_joint_accel(ctrl, &c->pose, c->q, c->step_low, c->step_high, m->qdot,
+                                   m->twist, next_angle)) {
         blended = true;
     }
-    LSVD_FLOP_PHASE(LSVD_PHASE_MOTION);
-    ctrl->twist_is_command = exact && !blended;
+    return blended;
+}
+
+/* The step commanded: its rates, their change (the acceleration the jerk limit starts from) and
+ * its twist into the state, next_angle kept for a hold. */
+static int command(lsvd_controller *ctrl, const joint_motion *m, const real_t next_angle[6],
+                   bool twist_is_command)
+{
+    int i;
+    ctrl->twist_is_command = twist_is_command;
     for (i = 0; i < 6; ++i) {
-        ctrl->step_change[i] = (qdot[i] - ctrl->status.qdot[i]) * ctrl->dt;
-        ctrl->status.qdot[i] = qdot[i];
-        ctrl->status.twist[i] = twist[i];
+        ctrl->step_change[i] = (m->qdot[i] - ctrl->status.qdot[i]) * ctrl->dt;
+        ctrl->status.qdot[i] = m->qdot[i];
+        ctrl->status.twist[i] = m->twist[i];
     }
     copy_reals(ctrl->last, next_angle, 6);
     ctrl->have_last = true;
     ctrl->status.fault = LSVD_CTRL_OK;
     return LSVD_CTRL_OK;
+}
+
+/* One sample: the phases of the cycle in order, each ended by its LSVD_FLOP_PHASE mark (real.h),
+ * a fault stopping or holding the robot (controller.h). */
+int lsvd_controller_step(lsvd_controller *ctrl, const real_t current_angle[6], real_t next_angle[6],
+                         const real_t current_force[6])
+{
+    cycle_work c;
+    joint_motion m;
+    real_t path_t;
+    unsigned accel_low = 0u; /* bit i: the acceleration or jerk limit set joint i's lower bound */
+    unsigned accel_high = 0u;
+    bool exact;
+    bool scaled;
+    bool blended;
+    int rc;
+    if (next_angle == NULL) {
+        return LSVD_CTRL_ERR_INVALID_INPUT;
+    }
+    if (ctrl == NULL || !ctrl->initialised) {
+        return hold_unconfigured(current_angle, next_angle);
+    }
+    path_t = advance_clock(ctrl);
+    if (current_angle == NULL || current_force == NULL || !all_finite(current_angle, 6) ||
+        !all_finite(current_force, 6)) {
+        return hold(ctrl, current_angle, next_angle, LSVD_CTRL_ERR_INVALID_INPUT);
+    }
+    if (!read_joints(ctrl, current_angle, &c, &accel_low, &accel_high)) {
+        return hold(ctrl, current_angle, next_angle, LSVD_CTRL_ERR_JOINT_LIMIT);
+    }
+    LSVD_FLOP_PHASE(LSVD_PHASE_READING);
+    measure_tool(ctrl, &c);
+    LSVD_FLOP_PHASE(LSVD_PHASE_KINEMATICS);
+    {
+        real_t e[6]; /* p_d from the target, then the tracking error [p_d - p; 2 e_o] */
+        rotation_row *Rd;
+        rc = desired_motion(ctrl, path_t, &c, e, &Rd);
+        if (rc != 0) {
+            return stop_motion(ctrl, &c.pose, c.q, c.step_low, c.step_high, next_angle, rc);
+        }
+        LSVD_FLOP_PHASE(LSVD_PHASE_TARGET);
+        track(ctrl, &c, Rd, e);
+    }
+    LSVD_FLOP_PHASE(LSVD_PHASE_TRACKING);
+    if (shape_twist(ctrl, c.xdot)) {
+        ctrl->status.limited |= LSVD_LIMIT_TOOL;
+    }
+    copy_reals(ctrl->twist, c.xdot, 6);
+    LSVD_FLOP_PHASE(LSVD_PHASE_SHAPING);
+    rc = invert(ctrl, &c, &m);
+    if (rc != 0) {
+        return stop_motion(ctrl, &c.pose, c.q, c.step_low, c.step_high, next_angle, rc);
+    }
+    LSVD_FLOP_PHASE(LSVD_PHASE_INVERSE);
+    bound_joints(ctrl, &c, accel_low, accel_high, &m, next_angle);
+    LSVD_FLOP_PHASE(LSVD_PHASE_JOINTS);
+    exact = bound_tool_speed(ctrl, &c, &m, next_angle, &scaled);
+    LSVD_FLOP_PHASE(LSVD_PHASE_TWIST);
+    blended = bound_motion_accel(ctrl, &c, exact, scaled, &m, next_angle);
+    LSVD_FLOP_PHASE(LSVD_PHASE_MOTION);
+    return command(ctrl, &m, next_angle, exact && !blended);
 }
