@@ -3,6 +3,8 @@
 
 #include <stddef.h>
 
+#include "cold.h"
+
 int lsvd_params_init(lsvd_params *params, real_t eps)
 {
     if (params == NULL || !lsvd_isfinite(eps) || !(eps > LSVD_R(0.0))) {
@@ -63,6 +65,41 @@ static void arm_plane_inverse(const lsvd_robot *robot, const lsvd_params *params
     }
 }
 
+/*
+ * Step (10): f3 = (J22^T J22)^+ J22^T f2, J22^T J22 = [[1 0 c5], [0 1 0], [c5 0 1]], g = J22^T f2;
+ * in the wrist region the SVD form with the clamped eigenvalue 0.5/eps (true returned), outside
+ * it the perfect inverse (1/s5^2) [[1 0 -c5], [0 s5^2 0], [-c5 0 1]] (docs/errata.md#e3).
+ */
+static LSVD_INLINE bool wrist_inverse(const lsvd_params *params, const lsvd_factors *f, real_t f2x,
+                                      real_t f2y, real_t f2z, real_t *f31, real_t *f32, real_t *f33)
+{
+    const real_t g1 = f->z3[0] * f2x + f->z3[1] * f2y + f->z3[2] * f2z;
+    const real_t g2 = f->z4[0] * f2x + f->z4[1] * f2y + f->z4[2] * f2z;
+    const real_t g3 = f->z5[0] * f2x + f->z5[1] * f2y + f->z5[2] * f2z;
+    *f32 = g2;
+    if (f->wrist != LSVD_OUTSIDE) {
+        /* SVD form (each branch's flops: docs/algorithm.md#flops) */
+        const real_t plus = g1 + g3;
+        const real_t minus = g3 - g1;
+        real_t p;
+        real_t m;
+        if (f->wrist == LSVD_NEAR_ZERO) {
+            p = LSVD_R(0.5) * plus / (LSVD_R(1.0) + f->c5);
+            m = minus * params->half_inv_eps;
+        } else {
+            p = plus * params->half_inv_eps;
+            m = LSVD_R(0.5) * minus / (LSVD_R(1.0) - f->c5);
+        }
+        *f31 = p - m;
+        *f33 = p + m;
+    } else {
+        const real_t s5sq = f->s5 * f->s5;
+        *f31 = (g1 - f->c5 * g3) / s5sq;
+        *f33 = (g3 - f->c5 * g1) / s5sq;
+    }
+    return f->wrist != LSVD_OUTSIDE;
+}
+
 int lsvd_inverse(const lsvd_robot *robot, const lsvd_params *params, lsvd_method method,
                  const lsvd_factors *f, const real_t xdot[6], real_t qdot[6])
 {
@@ -95,6 +132,9 @@ int lsvd_inverse(const lsvd_robot *robot, const lsvd_params *params, lsvd_method
     real_t f2x;
     real_t f2y;
     real_t f2z;
+    real_t f31;
+    real_t f32;
+    real_t f33;
     /* the arm plane's two components: (8) with Omega_1 for the PKS, the horizontal plane for
      * the SCARA (one call of arm_plane_inverse, which the compiler then takes in line) */
     const bool pks = robot->structure == LSVD_PKS;
@@ -147,33 +187,9 @@ int lsvd_inverse(const lsvd_robot *robot, const lsvd_params *params, lsvd_method
     }
     LSVD_FLOP_STEP(LSVD_STEP_C2);
 
-    /* (10): f3 = (J22^T J22)^+ J22^T f2, J22^T J22 = [[1 0 c5], [0 1 0], [c5 0 1]] */
-    const real_t g1 = f->z3[0] * f2x + f->z3[1] * f2y + f->z3[2] * f2z;
-    const real_t g2 = f->z4[0] * f2x + f->z4[1] * f2y + f->z4[2] * f2z;
-    const real_t g3 = f->z5[0] * f2x + f->z5[1] * f2y + f->z5[2] * f2z;
-    real_t f31;
-    real_t f33;
-    if (f->wrist != LSVD_OUTSIDE) {
-        /* SVD form (each branch's flops: docs/algorithm.md#flops) */
-        const real_t plus = g1 + g3;
-        const real_t minus = g3 - g1;
-        real_t p;
-        real_t m;
-        if (f->wrist == LSVD_NEAR_ZERO) {
-            p = LSVD_R(0.5) * plus / (LSVD_R(1.0) + f->c5);
-            m = minus * params->half_inv_eps;
-        } else {
-            p = plus * params->half_inv_eps;
-            m = LSVD_R(0.5) * minus / (LSVD_R(1.0) - f->c5);
-        }
-        f31 = p - m;
-        f33 = p + m;
+    /* (10) */
+    if (wrist_inverse(params, f, f2x, f2y, f2z, &f31, &f32, &f33)) {
         regions |= LSVD_REGION_WRIST;
-    } else {
-        /* perfect inverse (1/s5^2) [[1 0 -c5], [0 s5^2 0], [-c5 0 1]] (docs/errata.md#e3) */
-        const real_t s5sq = f->s5 * f->s5;
-        f31 = (g1 - f->c5 * g3) / s5sq;
-        f33 = (g3 - f->c5 * g1) / s5sq;
     }
     LSVD_FLOP_STEP(LSVD_STEP_C3);
 
@@ -181,7 +197,7 @@ int lsvd_inverse(const lsvd_robot *robot, const lsvd_params *params, lsvd_method
     qdot[1] = f12;
     qdot[2] = f13;
     qdot[3] = f31;
-    qdot[4] = g2;
+    qdot[4] = f32;
     qdot[5] = f33;
     return regions;
 }

@@ -120,59 +120,50 @@ static inline void pose_angles(const lsvd_robot *robot, const real_t q[LSVD_JOIN
     angle[5] = q[5];
 }
 
-/* The pose at q; without the tool rotation (pose->tool unwritten) unless with_tool. The
- * angles' sines and cosines are given in sn_given and cs_given, or computed when sn_given is
- * NULL. */
-static void pose_at(const lsvd_robot *robot, const real_t q[LSVD_JOINTS], real_t eps,
-                    lsvd_pose *pose, bool with_tool, const real_t *sn_given, const real_t *cs_given)
+/* The sines and cosines of the six angles (pose_angles) into the factors, given in sn_given and
+ * cs_given or computed when sn_given is NULL; c4, s4, c6, s6 out, for the wrist's turns. */
+static LSVD_INLINE void pose_sincos(const lsvd_robot *robot, const real_t q[LSVD_JOINTS],
+                                    const real_t *sn_given, const real_t *cs_given, lsvd_factors *f,
+                                    real_t *c4, real_t *s4, real_t *c6, real_t *s6)
+{
+    real_t angle[6];
+    real_t sn_own[6];
+    real_t cs_own[6];
+    const real_t *sn = sn_given;
+    const real_t *cs = cs_given;
+    if (sn == NULL) {
+        pose_angles(robot, q, angle);
+        lsvd_sincos6(angle, sn_own, cs_own);
+        sn = sn_own;
+        cs = cs_own;
+    }
+    f->c1 = cs[0];
+    f->s1 = sn[0];
+    f->ca = cs[1];
+    f->sa = sn[1];
+    f->ce = cs[2];
+    f->se = sn[2];
+    *c4 = cs[3];
+    *s4 = sn[3];
+    f->c5 = cs[4]; /* c5 = z3 . z5 (paper 2.3) */
+    f->s5 = sn[4];
+    *c6 = cs[5];
+    *s6 = sn[5];
+}
+
+/* The arm, eq. (11)-(12): the forearm's direction (cb, sb) = the upper arm's at a turned by the
+ * elbow's e, the levers of the arm plane, the wrist centre o4, and the arm's rotation before the
+ * constant C, A by columns: Rz(q1 + offset) Rx(turn) for the PKS, Rz(turn) for the SCARA. */
+static LSVD_INLINE void arm_pose(const lsvd_robot *robot, const real_t q[LSVD_JOINTS],
+                                 lsvd_pose *pose, real_t A[3][3])
 {
     const lsvd_structure_constants *k = &robot->structured;
     lsvd_factors *f = &pose->factors;
     lsvd_arm_plane *pl = &pose->plane;
-    real_t A[3][3]; /* by columns, as G; A then holds the tool's rotation */
-    real_t G[3][3];
     real_t ct;
     real_t st;
-    real_t c4;
-    real_t s4;
-    real_t c6;
-    real_t s6;
-    int r;
-    if (!k->exact) {
-        lsvd_pose_eval_generic(robot, q, eps, pose);
-        return;
-    }
-    /* the arm plane, eq. (12): the upper arm at angle a, the forearm at b = a + e; the six
-     * angles' sines and cosines together */
-    {
-        /* a block of its own, so that these arrays' stack is the wrist's below */
-        real_t angle[6];
-        real_t sn_own[6];
-        real_t cs_own[6];
-        const real_t *sn = sn_given;
-        const real_t *cs = cs_given;
-        if (sn == NULL) {
-            pose_angles(robot, q, angle);
-            lsvd_sincos6(angle, sn_own, cs_own);
-            sn = sn_own;
-            cs = cs_own;
-        }
-        f->c1 = cs[0];
-        f->s1 = sn[0];
-        f->ca = cs[1];
-        f->sa = sn[1];
-        f->ce = cs[2];
-        f->se = sn[2];
-        c4 = cs[3];
-        s4 = sn[3];
-        f->c5 = cs[4]; /* c5 = z3 . z5 (paper 2.3) */
-        f->s5 = sn[4];
-        c6 = cs[5];
-        s6 = sn[5];
-    }
     f->cb = f->ca * f->ce - f->sa * f->se;
     f->sb = f->sa * f->ce + f->ca * f->se;
-
     /* the arm's turn: b itself, or b - fore_angle when that keeps C a permutation */
     if (k->turn_back) {
         ct = f->cb * k->fore_cos + f->sb * k->fore_sin;
@@ -181,8 +172,6 @@ static void pose_at(const lsvd_robot *robot, const real_t q[LSVD_JOINTS], real_t
         ct = f->cb;
         st = f->sb;
     }
-
-    /* the wrist centre, and the arm's rotation before the constant C */
     if (robot->structure == LSVD_PKS) {
         /* the arm plane's levers (u along z0 x z1, z up): o4 - o2 = (fu, fz) and o4 - o1 =
          * (du, dz); r_u = alpha of eq. (11), o4 along u from joint 1's axis */
@@ -200,7 +189,6 @@ static void pose_at(const lsvd_robot *robot, const real_t q[LSVD_JOINTS], real_t
         pose->o4[0] = k->base[0] + pl->rx;
         pose->o4[1] = k->base[1] + pl->ry;
         pose->o4[2] = k->shoulder_z + pl->dz;
-        /* Rz(q1 + offset) Rx(turn), by columns */
         A[0][0] = f->c1;
         A[1][0] = -f->s1 * ct;
         A[2][0] = f->s1 * st;
@@ -218,7 +206,6 @@ static void pose_at(const lsvd_robot *robot, const real_t q[LSVD_JOINTS], real_t
         pose->o4[0] = k->base[0] + pl->rx;
         pose->o4[1] = k->base[1] + pl->ry;
         pose->o4[2] = robot->lift_sign > 0 ? k->shoulder_z + q[2] : k->shoulder_z - q[2];
-        /* Rz(turn), by columns */
         A[0][0] = ct;
         A[0][1] = st;
         A[0][2] = LSVD_R(0.0);
@@ -229,7 +216,29 @@ static void pose_at(const lsvd_robot *robot, const real_t q[LSVD_JOINTS], real_t
         A[2][1] = LSVD_R(0.0);
         A[2][2] = LSVD_R(1.0);
     }
+}
 
+/* The pose at q; without the tool rotation (pose->tool unwritten) unless with_tool. The
+ * angles' sines and cosines are given in sn_given and cs_given, or computed when sn_given is
+ * NULL. */
+static void pose_at(const lsvd_robot *robot, const real_t q[LSVD_JOINTS], real_t eps,
+                    lsvd_pose *pose, bool with_tool, const real_t *sn_given, const real_t *cs_given)
+{
+    const lsvd_structure_constants *k = &robot->structured;
+    lsvd_factors *f = &pose->factors;
+    real_t A[3][3]; /* by columns, as G; A then holds the tool's rotation */
+    real_t G[3][3];
+    real_t c4;
+    real_t s4;
+    real_t c6;
+    real_t s6;
+    int r;
+    if (!k->exact) {
+        lsvd_pose_eval_generic(robot, q, eps, pose);
+        return;
+    }
+    pose_sincos(robot, q, sn_given, cs_given, f, &c4, &s4, &c6, &s6);
+    arm_pose(robot, q, pose, A);
     /* the wrist: C, then Rx(q4), Ry(q5 - gamma), Rx(q6); z3, z4, z5 are columns on the way */
     times_constant(A, &k->arm_to_wrist, G);
     turn_x(G, c4, s4, f->z4);
