@@ -537,9 +537,10 @@ static void call_costs(std::string &json)
     json += "}";
 }
 
-int main(int argc, char **argv)
+/* The command line: --samples N into *samples. Returns -1 to go on, or the exit status (0 after
+ * --help, 2 for a bad argument). */
+static int parse_arguments(int argc, char **argv, long *samples)
 {
-    long samples = 200000;
     for (int i = 1; i < argc; ++i) {
         if (std::strcmp(argv[i], "--help") == 0 || std::strcmp(argv[i], "-h") == 0) {
             std::printf(
@@ -556,8 +557,8 @@ int main(int argc, char **argv)
             return 0;
         }
         if (std::strcmp(argv[i], "--samples") == 0 && i + 1 < argc) {
-            samples = std::strtol(argv[++i], nullptr, 10);
-            if (samples < 1000) {
+            *samples = std::strtol(argv[++i], nullptr, 10);
+            if (*samples < 1000) {
                 std::fprintf(stderr, "lsvd-flops: --samples must be at least 1000\n");
                 return 2;
             }
@@ -566,10 +567,66 @@ int main(int argc, char **argv)
         std::fprintf(stderr, "lsvd-flops: unknown argument '%s' (try --help)\n", argv[i]);
         return 2;
     }
+    return -1;
+}
 
+/* The inverse of method m on `samples` random configurations of a robot: the largest count of each
+ * singular-region branch (by its region mask), C1, C2, C3, v_w and the construction apart. */
+static std::map<int, Counts> sample_branches(const lsvd_robot &robot, const lsvd_params &params,
+                                             int m, long samples)
+{
+    std::map<int, Counts> table;
+    for (long n = 0; n < samples; ++n) {
+        real_t q[6];
+        for (int j = 0; j < 6; ++j)
+            q[j] = real_t(uniform(-PI, PI));
+        q[2] = real_t(biased_angle());
+        q[4] = real_t(biased_angle());
+        if (robot.structure == LSVD_SCARA) {
+            q[1] = real_t(biased_angle());
+            q[2] = real_t(uniform(-0.2, 0.0));
+        }
+        real_t xdot[6];
+        for (int j = 0; j < 6; ++j)
+            xdot[j] = real_t(uniform(-1.0, 1.0));
+        lsvd_pose pose;
+        lsvd_flops = 0;
+        lsvd_pose_eval(&robot, q, params.eps, &pose);
+        const unsigned long long construction = lsvd_flops;
+        const lsvd_factors &factors = pose.factors;
+        real_t qdot[6];
+        lsvd_flops = 0;
+        const int mask = lsvd_inverse(&robot, &params, (lsvd_method)m, &factors, xdot, qdot);
+        if (mask < 0)
+            continue; /* restricted variant inside the elbow region */
+        Counts now;
+        now.vw = lsvd_flop_marks[LSVD_STEP_VW];
+        now.c1 = lsvd_flop_marks[LSVD_STEP_C1] - lsvd_flop_marks[LSVD_STEP_VW];
+        now.c2 = lsvd_flop_marks[LSVD_STEP_C2] - lsvd_flop_marks[LSVD_STEP_C1];
+        now.c3 = lsvd_flop_marks[LSVD_STEP_C3] - lsvd_flop_marks[LSVD_STEP_C2];
+        now.construction = construction;
+        Counts &c = table[mask];
+        if (c.samples > 0 && (c.c1 != now.c1 || c.c2 != now.c2 || c.c3 != now.c3))
+            c.varies = true;
+        if (now.total() >= c.total()) {
+            const unsigned long long s = c.samples;
+            const bool v = c.varies;
+            c = now;
+            c.samples = s;
+            c.varies = v;
+        }
+        c.samples += 1;
+    }
+    return table;
+}
+
+/* The kernel's flops per preset, method and singular-region branch against the paper's, printed
+ * and appended to json. Returns 0, 1 when a count exceeds the paper's, or 2 when a preset fails
+ * to build. */
+static int kernel_branches(long samples, std::string &json)
+{
     const char *methods[2] = {"lsvd", "lsvd-elbow-restricted"};
     bool exceeded = false;
-    std::string json = "{";
     std::printf("%-10s %-22s %-22s %4s %4s %4s %6s   %-13s %5s %6s %8s\n", "robot", "method",
                 "regions", "C1", "C2", "C3", "total", "paper C1/C2/C3", "total", "v_w*", "constr*");
     std::map<std::string, unsigned long long> worst;
@@ -585,49 +642,7 @@ int main(int argc, char **argv)
         lsvd_params params;
         lsvd_params_init(&params, real_t(0.04));
         for (int m = 0; m < 2; ++m) {
-            std::map<int, Counts> table;
-            for (long n = 0; n < samples; ++n) {
-                real_t q[6];
-                for (int j = 0; j < 6; ++j)
-                    q[j] = real_t(uniform(-PI, PI));
-                q[2] = real_t(biased_angle());
-                q[4] = real_t(biased_angle());
-                if (robot.structure == LSVD_SCARA) {
-                    q[1] = real_t(biased_angle());
-                    q[2] = real_t(uniform(-0.2, 0.0));
-                }
-                real_t xdot[6];
-                for (int j = 0; j < 6; ++j)
-                    xdot[j] = real_t(uniform(-1.0, 1.0));
-                lsvd_pose pose;
-                lsvd_flops = 0;
-                lsvd_pose_eval(&robot, q, params.eps, &pose);
-                const unsigned long long construction = lsvd_flops;
-                const lsvd_factors &factors = pose.factors;
-                real_t qdot[6];
-                lsvd_flops = 0;
-                const int mask =
-                    lsvd_inverse(&robot, &params, (lsvd_method)m, &factors, xdot, qdot);
-                if (mask < 0)
-                    continue; /* restricted variant inside the elbow region */
-                Counts now;
-                now.vw = lsvd_flop_marks[LSVD_STEP_VW];
-                now.c1 = lsvd_flop_marks[LSVD_STEP_C1] - lsvd_flop_marks[LSVD_STEP_VW];
-                now.c2 = lsvd_flop_marks[LSVD_STEP_C2] - lsvd_flop_marks[LSVD_STEP_C1];
-                now.c3 = lsvd_flop_marks[LSVD_STEP_C3] - lsvd_flop_marks[LSVD_STEP_C2];
-                now.construction = construction;
-                Counts &c = table[mask];
-                if (c.samples > 0 && (c.c1 != now.c1 || c.c2 != now.c2 || c.c3 != now.c3))
-                    c.varies = true;
-                if (now.total() >= c.total()) {
-                    const unsigned long long s = c.samples;
-                    const bool v = c.varies;
-                    c = now;
-                    c.samples = s;
-                    c.varies = v;
-                }
-                c.samples += 1;
-            }
+            const std::map<int, Counts> table = sample_branches(robot, params, m, samples);
             unsigned long long w = 0;
             for (const auto &row : table) {
                 const Counts &c = row.second;
@@ -696,6 +711,23 @@ int main(int argc, char **argv)
         std::snprintf(buf, sizeof buf, ", \"%s\": %llu", kv.first.c_str(), kv.second);
         json += buf;
     }
+    return exceeded ? 1 : 0;
+}
+
+int main(int argc, char **argv)
+{
+    long samples = 200000;
+    const int parsed = parse_arguments(argc, argv, &samples);
+    if (parsed >= 0) {
+        return parsed;
+    }
+    std::string json = "{";
+    const int branches = kernel_branches(samples, json);
+    if (branches == 2) {
+        return 2;
+    }
+    const bool exceeded = branches == 1;
+    char buf[128];
     cycle_flops(json);
     const std::string above = cycle_per_robot(json);
     cycle_phases(json);
