@@ -272,8 +272,7 @@ static bool above_limit(const lsvd_controller *ctrl, const real_t v[3], int whic
 }
 
 /* |v - prev| above tool limit `which` (as above_limit of the difference). The components are
- * read one by one: a difference of arrays as a loop is vectorised in pairs, whose loads wait on
- * the component-wise stores that wrote v (no store-to-load forwarding across two stores). */
+ * read one by one, as the stores that wrote v wrote them (docs/benchmarks.md#notes-on-the-codes-layout). */
 static bool change_above_limit(const lsvd_controller *ctrl, const real_t v[3], const real_t prev[3],
                                int which)
 {
@@ -477,12 +476,11 @@ static int solve(lsvd_controller *ctrl, const lsvd_pose *pose, const real_t q[6]
     }
 }
 
-/* The clips themselves, each in a function of its own: beside its check, a compiler loads v's
- * components in pairs for the scaling and hoists that load above the check, where it waits on
- * the component-wise stores that wrote v (no store-to-load forwarding across two stores), in
- * every cycle, clipped or not. Each takes the squared length its check computed (above the
- * limit's square), so that a clip costs no second dot product. The checks are out of line too,
- * for the size of the Cortex-M4F's build. */
+/* The clips themselves, each in a function of its own, apart from its check, so that the
+ * scaling's loads of v stay on the path that clips (docs/benchmarks.md#notes-on-the-codes-layout).
+ * Each takes the squared length its check computed (above the limit's square), so that a clip
+ * costs no second dot product. The checks are out of line too, for the size of the Cortex-M4F's
+ * build. */
 
 /* v scaled to the length of tool limit `which`, vv = |v|^2 */
 static LSVD_OWN_FRAME void scale_to_limit(const lsvd_controller *ctrl, real_t v[3], real_t vv,
@@ -569,8 +567,8 @@ static real_t speed_of_twist(const lsvd_controller *ctrl, const real_t twist[6])
  * lower-triangular (eq. 4), so where the local inverse's block is exact and no joint bound cut
  * the step, that block's motion is the command's own: outside the wrist region w = xdot's w;
  * outside the shoulder and elbow regions v_o4 = v_w = v - w x h, so v = v + (w_m - w) x h.
- * Out of line: it runs only where the inverse is not exact, so an exact step does not carry its
- * frame (make ab measures such a choice side by side). */
+  * Out of line: it runs only where the inverse is not exact, so an exact step does not carry its
+ * frame. */
 static LSVD_OWN_FRAME real_t speed_scale(const lsvd_controller *ctrl, const lsvd_pose *pose,
                                          const real_t xdot[6], const real_t qdot[6],
                                          real_t twist[6])
@@ -820,8 +818,8 @@ static LSVD_OWN_FRAME bool keep_joint_accel(lsvd_controller *ctrl, const lsvd_po
  * now (the law is homogeneous: scaling every step by 1 + rho each sample follows the one law of
  * the scale that started at 1). So the tool decelerates along its path, every joint within its
  * limits and none reverses, and all reach rest in the same sample. rho is kept where every
- * joint's jerk allows it; where the previous changes were not along the steps (the motion was
- * turning), each joint's change moves toward rho s by at most its jerk step until they are.
+  * joint's jerk allows it; where the previous changes are not along the steps (the motion
+ * turns), each joint's change moves toward rho s by at most its jerk step until they are.
  * Each step then within this sample's bounds (the braking before the position limits); at
  * rest, a hold. Returns fault. */
 static LSVD_OWN_FRAME int stop_motion(lsvd_controller *ctrl, const lsvd_pose *pose,

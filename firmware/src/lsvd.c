@@ -136,7 +136,7 @@ int lsvd_inverse(const lsvd_robot *robot, const lsvd_params *params, lsvd_method
     real_t f32;
     real_t f33;
     /* the arm plane's two components: (8) with Omega_1 for the PKS, the horizontal plane for
-     * the SCARA (one call of arm_plane_inverse, which the compiler then takes in line) */
+     * the SCARA (one call of arm_plane_inverse, so that it is taken in line) */
     const bool pks = robot->structure == LSVD_PKS;
     real_t plane_y;
     real_t plane_z;

@@ -11,8 +11,7 @@
 #define EXACT_ULPS LSVD_R(64.0)
 
 /* The wrist chain keeps its rotations by columns (G[j] is column j), so that each step reads
- * whole columns the way the step before wrote them (a compiler that pairs the components of a
- * column in one load then finds them in one store, not waiting on several). */
+ * whole columns the way the step before wrote them (docs/benchmarks.md#notes-on-the-codes-layout). */
 
 /* out = A M for a constant rotation M, A and out by columns: columns moved and negated, or a
  * full product */
@@ -43,9 +42,8 @@ static void times_constant(real_t A[3][3], const lsvd_constant_rotation *M, real
 }
 
 /* M = M Rx, M by columns: a rotation about the frame's own x touches columns 1 and 2 only;
- * the new column 1 also into col1 unless NULL. The turns write their copies (z3, z4,
- * z5) as they read or compute the columns: a copy made afterwards would load them back, and its
- * loads, which a compiler pairs, would wait on these component-wise stores. */
+  * the new column 1 also into col1 unless NULL. The turns write their copies (z3, z4, z5) as
+ * they read or compute the columns, rather than load them back for a copy afterwards. */
 static void turn_x(real_t M[3][3], real_t c, real_t s, real_t col1[3])
 {
     int r;
@@ -249,8 +247,8 @@ static void pose_at(const lsvd_robot *robot, const real_t q[LSVD_JOINTS], real_t
     }
     if (with_tool) {
         times_constant(G, &k->wrist_to_tool, A);
-        /* the transpose entry by entry: A's entries are read one by one and the rows written
-         * by wide stores, which the tracking error's paired loads then find whole */
+        /* the transpose entry by entry: A's entries read one by one, the tool rotation's rows
+         * written whole, as the tracking error reads them */
         pose->tool[0][0] = A[0][0];
         pose->tool[0][1] = A[1][0];
         pose->tool[0][2] = A[2][0];
