@@ -60,25 +60,36 @@ ab: venv
 	$(PY) bench/ab.py --base $(AB_BASE) --robots $(AB_ROBOTS) --cc "$(CC)" --cflags "$(CFLAGS_FW)" \
 	    $(AB_ARGS)
 
-# The firmware for a Cortex-M4F: static library, code size, stack usage, no heap or stdio, in
-# build/cortex-m4/report.json. DOCS=1 also writes bench/cross.json and docs/benchmarks.md's block
+# The firmware for a Cortex-M4F: static libraries (the full one and the product one, below), code
+# size, stack usage, no heap or stdio, in build/cortex-m4/report.json. DOCS=1 also writes bench/cross.json and docs/benchmarks.md's block
 # (to commit); without it nothing tracked changes.
 ARM_CC ?= arm-none-eabi-gcc
 ARM_FLAGS := -mcpu=cortex-m4 -mfpu=fpv4-sp-d16 -mfloat-abi=hard -mthumb -std=c99 -ffreestanding \
              $(filter-out -std=c99,$(FW_WARN)) -O2 -ffunction-sections -fdata-sections \
              -fno-math-errno -fstack-usage -fcallgraph-info=su -Ifirmware/include
+# The product library, libfirmware-product.a, is the firmware built with -DLSVD_PRODUCT: the local
+# inverse alone, without the comparison solvers (controller.h); its objects, call graph and link
+# check are in build/cortex-m4/product, and the report gives both libraries side by side.
+# $(call cross_library,DIR,LIBRARY,EXTRA FLAGS): compile, archive, link-check in DIR.
+CROSS := $(BUILD)/cortex-m4
+define cross_library
+	@mkdir -p $(1)
+	cd $(1) && for f in $(FW_SRC); do \
+	    $(ARM_CC) $(subst -Ifirmware,-I$(CURDIR)/firmware,$(ARM_FLAGS)) $(3) -c $(CURDIR)/$$f \
+	    || exit 1; done
+	arm-none-eabi-ar rcs $(2) $(1)/*.o
+	cd $(1) && $(ARM_CC) $(subst -Ifirmware,-I$(CURDIR)/firmware,$(ARM_FLAGS)) $(3) \
+	    -o link-check.elf $(CURDIR)/firmware/tools/link_check.c -Wl,--gc-sections $(abspath $(2)) \
+	    -specs=nano.specs -specs=nosys.specs -lm
+	@rm -f $(1)/link_check.su $(1)/link_check.ci
+endef
 cross:
 	@command -v $(ARM_CC) >/dev/null || { echo "== installing gcc-arm-none-eabi (apt-get)"; \
 	    apt-get update -qq && $(APT_INSTALL) gcc-arm-none-eabi libnewlib-arm-none-eabi; }
-	@rm -rf $(BUILD)/cortex-m4 && mkdir -p $(BUILD)/cortex-m4
-	cd $(BUILD)/cortex-m4 && for f in $(FW_SRC); do \
-	    $(ARM_CC) $(subst -Ifirmware,-I$(CURDIR)/firmware,$(ARM_FLAGS)) -c $(CURDIR)/$$f || exit 1; done
-	arm-none-eabi-ar rcs $(BUILD)/cortex-m4/libfirmware.a $(BUILD)/cortex-m4/*.o
-	cd $(BUILD)/cortex-m4 && $(ARM_CC) $(subst -Ifirmware,-I$(CURDIR)/firmware,$(ARM_FLAGS)) \
-	    -o link-check.elf $(CURDIR)/firmware/tools/link_check.c -Wl,--gc-sections libfirmware.a \
-	    -specs=nano.specs -specs=nosys.specs -lm
-	@rm -f $(BUILD)/cortex-m4/link_check.su $(BUILD)/cortex-m4/link_check.ci
-	$(PYTHON) firmware/tools/cross_report.py $(BUILD)/cortex-m4 $(if $(DOCS),--docs,)
+	@rm -rf $(CROSS)
+	$(call cross_library,$(CROSS),$(CROSS)/libfirmware.a,)
+	$(call cross_library,$(CROSS)/product,$(CROSS)/libfirmware-product.a,-DLSVD_PRODUCT)
+	$(PYTHON) firmware/tools/cross_report.py $(CROSS) $(if $(DOCS),--docs,)
 
 
 # The firmware on an emulated Cortex-M4F (QEMU's mps2-an386): the paper's and the Zebra-0's

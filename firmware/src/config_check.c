@@ -6,6 +6,14 @@
 
 #define PI_R LSVD_R(3.14159265358979323846)
 
+/* The methods of this build: all, or the local inverse and its elbow-restricted variant in the
+ * product build (LSVD_PRODUCT, controller.h). */
+#ifdef LSVD_PRODUCT
+#define METHODS_BUILT (LSVD_CTRL_LSVD_ELBOW_RESTRICTED + 1)
+#else
+#define METHODS_BUILT LSVD_CTRL_METHOD_COUNT
+#endif
+
 /* How a setting's range reads. */
 enum {
     OPEN,   /* low < x <= high */
@@ -136,9 +144,9 @@ LSVD_COLD int lsvd_controller_config_check(const lsvd_controller_config *config,
         tell(range, "config", -1, LSVD_R(0.0), LSVD_R(0.0), LSVD_R(0.0), false);
         return LSVD_ERR_ARGUMENT;
     }
-    if ((unsigned)config->method >= (unsigned)LSVD_CTRL_METHOD_COUNT) {
-        tell(range, "method", -1, (real_t)config->method, LSVD_R(0.0),
-             (real_t)(LSVD_CTRL_METHOD_COUNT - 1), false);
+    if ((unsigned)config->method >= (unsigned)METHODS_BUILT) {
+        tell(range, "method", -1, (real_t)config->method, LSVD_R(0.0), (real_t)(METHODS_BUILT - 1),
+             false);
         return LSVD_ERR_SETTING_HIGH;
     }
     for (k = 0u; k < N_RULES; ++k) {

@@ -411,10 +411,12 @@ LSVD_COLD static int hold(lsvd_controller *ctrl, const real_t current_angle[6],
     return fault;
 }
 
+#ifndef LSVD_PRODUCT /* the comparison methods: none in the product build */
 /* qdot from a method on the whole Jacobian (DLSI, WDLS, SVF, the Servo-style method, the
  * pseudo-inverse), J built from the generic frames; returns the region mask the local inverse
- * would report. Out of line, so that the frames and J take stack only while it runs, not in
- * every cycle of the local inverse. */
+ * would report. An inverse at its sweep bound (LSVD_NOT_CONVERGED, reference.h) leaves a usable
+ * qdot, which is taken. Out of line, so that the frames and J take stack only while it runs, not
+ * in every cycle of the local inverse. */
 static LSVD_OWN_FRAME int solve_on_jacobian(lsvd_controller *ctrl, const lsvd_pose *pose,
                                             const real_t q[6], const real_t xdot[6], real_t qdot[6])
 {
@@ -456,10 +458,12 @@ static LSVD_OWN_FRAME int solve_on_jacobian(lsvd_controller *ctrl, const lsvd_po
     }
     return regions;
 }
+#endif /* LSVD_PRODUCT */
 
-/* qdot from the configured method; returns the region mask (>= 0) or a fault code (< 0). The
+/* qdot from the configured method; returns the region mask (>= 0) or a negative code. The
  * Servo-style method writes its scale into ctrl->status.scale (1 for the others). The local
- * inverse reads the pose's factors; the other methods build J from the generic frames. */
+ * inverse reads the pose's factors; the other methods build J from the generic frames, and the
+ * product build, which has none of them, refuses them (lsvd_controller_init() does first). */
 static int solve(lsvd_controller *ctrl, const lsvd_pose *pose, const real_t q[6],
                  const real_t xdot[6], real_t qdot[6])
 {
@@ -472,7 +476,12 @@ static int solve(lsvd_controller *ctrl, const lsvd_pose *pose, const real_t q[6]
         return lsvd_inverse(&ctrl->config.robot, &ctrl->params, LSVD_METHOD_ELBOW_RESTRICTED,
                             &pose->factors, xdot, qdot);
     default:
+#ifdef LSVD_PRODUCT
+        (void)q;
+        return LSVD_ERR_SETTING_HIGH;
+#else
         return solve_on_jacobian(ctrl, pose, q, xdot, qdot);
+#endif
     }
 }
 
@@ -567,7 +576,7 @@ static real_t speed_of_twist(const lsvd_controller *ctrl, const real_t twist[6])
  * lower-triangular (eq. 4), so where the local inverse's block is exact and no joint bound cut
  * the step, that block's motion is the command's own: outside the wrist region w = xdot's w;
  * outside the shoulder and elbow regions v_o4 = v_w = v - w x h, so v = v + (w_m - w) x h.
-  * Out of line: it runs only where the inverse is not exact, so an exact step does not carry its
+ * Out of line: it runs only where the inverse is not exact, so an exact step does not carry its
  * frame. */
 static LSVD_OWN_FRAME real_t speed_scale(const lsvd_controller *ctrl, const lsvd_pose *pose,
                                          const real_t xdot[6], const real_t qdot[6],
@@ -818,7 +827,7 @@ static LSVD_OWN_FRAME bool keep_joint_accel(lsvd_controller *ctrl, const lsvd_po
  * now (the law is homogeneous: scaling every step by 1 + rho each sample follows the one law of
  * the scale that started at 1). So the tool decelerates along its path, every joint within its
  * limits and none reverses, and all reach rest in the same sample. rho is kept where every
-  * joint's jerk allows it; where the previous changes are not along the steps (the motion
+ * joint's jerk allows it; where the previous changes are not along the steps (the motion
  * turns), each joint's change moves toward rho s by at most its jerk step until they are.
  * Each step then within this sample's bounds (the braking before the position limits); at
  * rest, a hold. Returns fault. */

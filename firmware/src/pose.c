@@ -42,7 +42,7 @@ static void times_constant(real_t A[3][3], const lsvd_constant_rotation *M, real
 }
 
 /* M = M Rx, M by columns: a rotation about the frame's own x touches columns 1 and 2 only;
-  * the new column 1 also into col1 unless NULL. The turns write their copies (z3, z4, z5) as
+ * the new column 1 also into col1 unless NULL. The turns write their copies (z3, z4, z5) as
  * they read or compute the columns, rather than load them back for a copy afterwards. */
 static void turn_x(real_t M[3][3], real_t c, real_t s, real_t col1[3])
 {

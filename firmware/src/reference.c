@@ -5,6 +5,8 @@
 #include <stdbool.h>
 #include <stddef.h>
 
+#ifndef LSVD_PRODUCT /* the comparison solvers: none in the product build */
+
 int lsvd_svd6(const real_t A[36], real_t W[36], real_t V[36], real_t sigma[6])
 {
     int i;
@@ -256,3 +258,5 @@ int lsvd_pinv_svd(const real_t W[36], const real_t V[36], const real_t sigma[6],
     combine(W, V, sigma, LSVD_R(0.0), LSVD_R(6.0) * LSVD_EPSILON * largest(sigma), xdot, qdot);
     return LSVD_OK;
 }
+
+#endif /* LSVD_PRODUCT */

@@ -6,6 +6,8 @@
 #include "lsvd/kinematics.h"
 #include "lsvd/reference.h"
 
+#ifndef LSVD_PRODUCT /* a comparison method: none in the product build */
+
 #define KAPPA_INFINITE LSVD_R(1e30)
 #define LOOK_AHEAD     LSVD_R(100.0) /* Servo's scale of the look-ahead step */
 
@@ -147,3 +149,5 @@ int lsvd_servo_inverse(const lsvd_robot *robot, const real_t q[6], const real_t 
     *scale = s;
     return rc != LSVD_OK ? rc : rc_ahead;
 }
+
+#endif /* LSVD_PRODUCT */

@@ -33,6 +33,8 @@ int lsvd_solve_generic(const lsvd_robot *robot, const real_t q[6], const real_t 
     return solve_at(robot, q, xdot, eps, method, qdot, true);
 }
 
+#ifndef LSVD_PRODUCT /* the comparison methods: none in the product build */
+
 /* J at q (robot and q non-NULL): LSVD_OK, or LSVD_ERR_ARGUMENT with J untouched. */
 static int jacobian_at(const lsvd_robot *robot, const real_t q[6], real_t J[36])
 {
@@ -94,3 +96,5 @@ int lsvd_servo_solve(const lsvd_robot *robot, const real_t q[6], const real_t xd
                          : lsvd_servo_inverse(robot, q, J, xdot, lower, hard_stop,
                                               leaving_multiplier, qdot, scale);
 }
+
+#endif /* LSVD_PRODUCT */

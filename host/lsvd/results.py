@@ -37,15 +37,19 @@ def cross_markdown(report: dict[str, Any]) -> str:
     sizes = report["sizes"]
     total = {k: sum(v[k] for v in sizes.values()) for k in ("text", "data", "bss")}
     compiler = report.get("compiler") or "(version not recorded)"
+    product = report.get("product")
+    side = product["sizes"] if product else None
     rows = [
         f"Built with `arm-none-eabi-gcc` {compiler}, `-O2`, at {describe(report.get('revision'))}:",
         "",
-        "| module | text (bytes) | data | bss |",
-        "|---|---|---|---|",
+        "| module | text (bytes) | data | bss |" + (" product text |" if side else ""),
+        "|---|---|---|---|" + ("---|" if side else ""),
     ]
     for name, s in sorted(sizes.items()):
-        rows.append(f"| {name} | {s['text']} | {s['data']} | {s['bss']} |")
-    rows.append(f"| **total** | **{total['text']}** | {total['data']} | {total['bss']} |")
+        extra = f" {side[name]['text']} |" if side and name in side else " |" if side else ""
+        rows.append(f"| {name} | {s['text']} | {s['data']} | {s['bss']} |{extra}")
+    extra = f" **{sum(v['text'] for v in side.values())}** |" if side else ""
+    rows.append(f"| **total** | **{total['text']}** | {total['data']} | {total['bss']} |{extra}")
     for fn in ("lsvd_inverse", "next_path_point"):
         st = report[f"stack_{fn}"]
         lib = ", ".join(f"`{x}`" for x in st["plus_library"])
@@ -53,6 +57,16 @@ def cross_markdown(report: dict[str, Any]) -> str:
         rows.append(
             f"Stack of `{fn}`, from GCC's call graph: {st['bytes']} bytes worst case "
             f"({' → '.join(st['path'])}), plus the library's {lib}."
+        )
+    if product:
+        st = product["stack_next_path_point"]
+        rows.append("")
+        rows.append(
+            f"The product library (`{product['library']}`, `-DLSVD_PRODUCT`: no comparison "
+            f"solver): stack of `next_path_point` {st['bytes']} bytes worst case "
+            f"({' → '.join(st['path'])}); comparison solvers' symbols in it: "
+            + (", ".join(f"`{x}`" for x in product["comparison_symbols"]) or "none")
+            + "."
         )
     return "\n".join(rows) + "\n"
 

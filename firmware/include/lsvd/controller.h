@@ -122,8 +122,9 @@ typedef real_t vect6[6];
 #define LSVD_CTRL_ERR_TARGET_TURN        11 /* set_target: turned more than target_turn_max */
 #define LSVD_CTRL_FAULT_COUNT            12 /* codes are 0 .. LSVD_CTRL_FAULT_COUNT - 1 */
 
-/* Configuration errors are negative (error.h): see lsvd_controller_config_init() and
- * lsvd_controller_init() below. */
+/* Configuration errors are negative (error.h's rule): see lsvd_controller_config_init() and
+ * lsvd_controller_init() below. A fault is positive: a step that returns one still writes a valid
+ * command, next_angle, that stops or holds the robot (the contract of a step, above). */
 
 /* The inverse a step uses (config.method); lsvd_controller_init() refuses any other value. */
 typedef enum {
@@ -138,6 +139,14 @@ typedef enum {
     LSVD_CTRL_SVF = 6    /* singular-value filtering: sigma_min alone damped (reference.h) */
 } lsvd_ctrl_method;
 #define LSVD_CTRL_METHOD_COUNT 7
+
+/* The product build: with LSVD_PRODUCT defined for every source (`make cross`'s
+ * libfirmware-product.a) the firmware carries the local inverse and its elbow-restricted variant
+ * only, none of the comparison solvers (reference.h, servo.h, the other methods of solve.h).
+ * lsvd_controller_config_check(), and so lsvd_controller_init() and a running node's settings,
+ * refuses any other method with LSVD_ERR_SETTING_HIGH (range "method", 0 .. 1), and a step's
+ * inverse refuses it too (LSVD_CTRL_ERR_SOLVER, should one be set by hand). The configuration
+ * keeps all of its fields. */
 
 /* Where the desired pose comes from (config.source); a step takes any value other than
  * LSVD_TARGET_PATH as LSVD_TARGET_STREAM. */
@@ -368,12 +377,12 @@ bool lsvd_controller_at_rest(const lsvd_controller *ctrl);
 /* Stop the motion under control: a streamed target is forgotten, so the next steps decelerate to
  * rest within the joint and tool acceleration limits and then hold, as on a target timeout (the
  * code they return), until a new target is accepted. For LSVD_TARGET_STREAM (a path source
- * goes on). No effect on NULL. O(1). Memory: state in *ctrl only. */
+ * goes on). Nothing for NULL. O(1). Memory: state in *ctrl only. */
 void lsvd_controller_stop(lsvd_controller *ctrl);
 
 /* The caller skipped `periods` samples (a stalled loop): the robot held its last command
  * meanwhile, so the commanded tool twist restarts from zero (the acceleration limit ramps it up
- * again) and a streamed target ages by `periods` cycles (saturating). No effect on NULL or for
+ * again) and a streamed target ages by `periods` cycles (saturating). Nothing for NULL or for
  * periods = 0. Call it before the next step. O(1). Memory: state in *ctrl only. */
 void lsvd_controller_missed(lsvd_controller *ctrl, uint32_t periods);
 

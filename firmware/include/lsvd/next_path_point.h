@@ -18,9 +18,9 @@
 extern "C" {
 #endif
 
-/* Bind the controller that next_path_point() drives (NULL unbinds). ctrl (in, kept) should be
- * initialised by lsvd_controller_init() and outlive the binding; it is not checked here. Not
- * thread-safe: bind before the first sample. O(1): one pointer store. */
+/* Bind the controller that next_path_point() drives. ctrl (in, kept), or NULL, which unbinds:
+ * initialised by lsvd_controller_init() and outliving the binding (the step checks it, not the
+ * binding). Not thread-safe: bind before the first sample. O(1): one pointer store. */
 void lsvd_controller_bind(lsvd_controller *ctrl);
 /* The bound controller, or NULL. O(1), no side effect. */
 lsvd_controller *lsvd_controller_bound(void);

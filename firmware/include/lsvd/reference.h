@@ -37,6 +37,9 @@
  * configurations of every preset, and how often the bound was reached
  * (docs/algorithm.md#calls), and the control cycle with DLSI (docs/algorithm.md#cycle).
  * Memory: two 6x6 matrices of stack.
+ *
+ * The product build (LSVD_PRODUCT, controller.h) has none of these functions: their declarations
+ * and their code are left out, the constants stay.
  */
 #ifndef LSVD_REFERENCE_H
 #define LSVD_REFERENCE_H
@@ -52,6 +55,8 @@ extern "C" {
 /* The sweep bound reached: a positive flag of success (error.h), the result from the last sweep.
  * A bit above the region bits of lsvd.h (LSVD_REGION_*), so that a mask may carry both. */
 #define LSVD_NOT_CONVERGED 8
+
+#ifndef LSVD_PRODUCT
 
 /*
  * One-sided Jacobi SVD of a 6x6 matrix: A = W V^T with W = U diag(sigma).
@@ -133,6 +138,8 @@ int lsvd_wdls_kdl_inverse(const real_t J[36], real_t lambda, real_t eps, const r
  */
 int lsvd_svf_inverse(const real_t J[36], real_t eps, real_t lambda_max, const real_t xdot[6],
                      real_t qdot[6]);
+
+#endif /* LSVD_PRODUCT */
 
 #ifdef __cplusplus
 }

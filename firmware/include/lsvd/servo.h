@@ -23,7 +23,8 @@
  * Time: two SVDs (lsvd_svd6, reference.h) and one kinematics evaluation more than the
  * pseudo-inverse, bounded by the SVD's sweep bound (its flops: docs/algorithm.md#calls).
  * Memory: stack only (on a Cortex-M4F, next_path_point's worst stack path runs through it:
- * docs/benchmarks.md#cortex-m4f-build-make-cross), no state.
+ * docs/benchmarks.md#cortex-m4f-build-make-cross), no state. The product build (LSVD_PRODUCT,
+ * controller.h) has neither function; the defaults stay, for the configuration's fields.
  */
 #ifndef LSVD_SERVO_H
 #define LSVD_SERVO_H
@@ -39,6 +40,8 @@ extern "C" {
 #define LSVD_SERVO_LOWER     LSVD_R(17.0) /* MoveIt Servo's lower_singularity_threshold */
 #define LSVD_SERVO_HARD_STOP LSVD_R(30.0) /* MoveIt Servo's hard_stop_singularity_threshold */
 #define LSVD_SERVO_LEAVING   LSVD_R(2.0)  /* leaving_singularity_threshold_multiplier */
+
+#ifndef LSVD_PRODUCT
 
 /*
  * The Servo-style joint rates at q.
@@ -60,6 +63,8 @@ int lsvd_servo_inverse(const lsvd_robot *robot, const real_t q[6], const real_t 
 /* The condition number sigma_max / sigma_min of singular values (in; any order, >= 0); a
  * huge value (1e30) for a zero sigma_min. Pointers non-NULL, unchecked. O(1), no state. */
 real_t lsvd_condition_number(const real_t sigma[6]);
+
+#endif /* LSVD_PRODUCT */
 
 #ifdef __cplusplus
 }

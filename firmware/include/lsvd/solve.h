@@ -17,7 +17,8 @@
  * For a control loop prefer lsvd_pose_eval() (pose.h) and lsvd_inverse() with lsvd_params
  * prepared once: these recompute everything per call. Time: the kinematics (lsvd_solve: the
  * structured ones and 6 sin/cos; the others: the generic ones and 6 sin/cos) plus the method
- * (lsvd.h, reference.h); the flops of each: docs/algorithm.md#calls. Memory: stack only.
+ * (lsvd.h, reference.h); the flops of each: docs/algorithm.md#calls. Memory: stack only. The
+ * product build (LSVD_PRODUCT, controller.h) has lsvd_solve() and lsvd_solve_generic() only.
  */
 #ifndef LSVD_SOLVE_H
 #define LSVD_SOLVE_H
@@ -54,6 +55,8 @@ int lsvd_solve(const lsvd_robot *robot, const real_t q[6], const real_t xdot[6],
 int lsvd_solve_generic(const lsvd_robot *robot, const real_t q[6], const real_t xdot[6], real_t eps,
                        lsvd_method method, real_t qdot[6]);
 
+#ifndef LSVD_PRODUCT
+
 /*
  * DLSI at q: lsvd_frames_eval(), lsvd_jacobian(), lsvd_dlsi_inverse(); arguments as
  * lsvd_solve(). Returns LSVD_OK, LSVD_NOT_CONVERGED (reference.h: qdot computed all the same)
@@ -86,6 +89,8 @@ int lsvd_svf_solve(const lsvd_robot *robot, const real_t q[6], const real_t xdot
 /* The Servo-style rates at q (lsvd_servo_inverse(): thresholds, scale out); returns as it. */
 int lsvd_servo_solve(const lsvd_robot *robot, const real_t q[6], const real_t xdot[6], real_t lower,
                      real_t hard_stop, real_t leaving_multiplier, real_t qdot[6], real_t *scale);
+
+#endif /* LSVD_PRODUCT */
 
 #ifdef __cplusplus
 }
