@@ -3,8 +3,6 @@
 
 #include <stddef.h>
 
-#include "cold.h"
-
 int lsvd_params_init(lsvd_params *params, real_t eps)
 {
     if (params == NULL || !lsvd_isfinite(eps) || !(eps > LSVD_R(0.0))) {
@@ -70,8 +68,8 @@ static void arm_plane_inverse(const lsvd_robot *robot, const lsvd_params *params
  * in the wrist region the SVD form with the clamped eigenvalue 0.5/eps (true returned), outside
  * it the perfect inverse (1/s5^2) [[1 0 -c5], [0 s5^2 0], [-c5 0 1]] (docs/errata.md#e3).
  */
-static LSVD_INLINE bool wrist_inverse(const lsvd_params *params, const lsvd_factors *f, real_t f2x,
-                                      real_t f2y, real_t f2z, real_t *f31, real_t *f32, real_t *f33)
+static inline bool wrist_inverse(const lsvd_params *params, const lsvd_factors *f, real_t f2x,
+                                 real_t f2y, real_t f2z, real_t *f31, real_t *f32, real_t *f33)
 {
     const real_t g1 = f->z3[0] * f2x + f->z3[1] * f2y + f->z3[2] * f2z;
     const real_t g2 = f->z4[0] * f2x + f->z4[1] * f2y + f->z4[2] * f2z;
