@@ -1,7 +1,7 @@
 /*
  * bench.c: timings of the firmware's solvers per call, LAPACK's dgesvd pseudo-inverse, and the
  * whole control cycle. Built twice (float and double firmware) by `make bench`; driven by
- * host/lsvd/bench.py, which gives it the inputs and compares the outputs.
+ * host/lsvd/tools/bench.py, which gives it the inputs and compares the outputs.
  *
  *   bench-f32|bench-f64 solvers ROBOT IN.bin OUT_PREFIX   -> one JSON line of timings; OUT_PREFIX.
  *                                                             NAME.bin with every solver's qdot
@@ -466,6 +466,6 @@ int main(int argc, char **argv)
     }
     fprintf(stderr, "usage: bench solvers ROBOT IN.bin OUT_PREFIX | bench cycle CYCLES [ROBOT "
                     "[generic]] | bench cycle-pair CYCLES [ROBOT]\n"
-                    "(run by `make bench`; see host/lsvd/bench.py)\n");
+                    "(run by `make bench`; see host/lsvd/tools/bench.py)\n");
     return 2;
 }

@@ -5,6 +5,8 @@
 #include <stdbool.h>
 #include <stddef.h>
 
+#ifndef LSVD_PRODUCT /* the comparison solvers: none in the product build */
+
 int lsvd_svd6(const real_t A[36], real_t W[36], real_t V[36], real_t sigma[6])
 {
     int i;
@@ -62,7 +64,7 @@ int lsvd_svd6(const real_t A[36], real_t W[36], real_t V[36], real_t sigma[6])
         }
         sigma[j] = lsvd_sqrt(n);
     }
-    return converged ? 0 : LSVD_ERR_NOT_CONVERGED;
+    return converged ? LSVD_OK : LSVD_NOT_CONVERGED;
 }
 
 /* qdot = sum_j V_j (W_j^T xdot) / (sigma_j^2 + lambda^2) over the kept columns; with W_j =
@@ -256,3 +258,5 @@ int lsvd_pinv_svd(const real_t W[36], const real_t V[36], const real_t sigma[6],
     combine(W, V, sigma, LSVD_R(0.0), LSVD_R(6.0) * LSVD_EPSILON * largest(sigma), xdot, qdot);
     return LSVD_OK;
 }
+
+#endif /* LSVD_PRODUCT */

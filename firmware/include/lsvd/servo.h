@@ -23,7 +23,8 @@
  * Time: two SVDs (lsvd_svd6, reference.h) and one kinematics evaluation more than the
  * pseudo-inverse, bounded by the SVD's sweep bound (its flops: docs/algorithm.md#calls).
  * Memory: stack only (on a Cortex-M4F, next_path_point's worst stack path runs through it:
- * docs/benchmarks.md#cortex-m4f-build-make-cross), no state.
+ * docs/benchmarks.md#cortex-m4f-build-make-cross), no state. The product build (LSVD_PRODUCT,
+ * controller.h) has neither function; the defaults stay, for the configuration's fields.
  */
 #ifndef LSVD_SERVO_H
 #define LSVD_SERVO_H
@@ -40,6 +41,8 @@ extern "C" {
 #define LSVD_SERVO_HARD_STOP LSVD_R(30.0) /* MoveIt Servo's hard_stop_singularity_threshold */
 #define LSVD_SERVO_LEAVING   LSVD_R(2.0)  /* leaving_singularity_threshold_multiplier */
 
+#ifndef LSVD_PRODUCT
+
 /*
  * The Servo-style joint rates at q.
  *   robot      in: finished (robot.h).       q      in: rad (m for a prismatic joint), finite.
@@ -49,8 +52,8 @@ extern "C" {
  *   leaving_multiplier  in: the leaving ramp's length over the approaching one, finite, >= 1.
  *   qdot       out: scale * J^+ xdot, rad/s.
  *   scale      out: the factor applied, in [0, 1] (0: halted).
- * Returns LSVD_OK, LSVD_ERR_NOT_CONVERGED (an SVD reached its sweep bound; the result is
- * computed all the same) or LSVD_ERR_ARGUMENT (a NULL pointer, bad thresholds; nothing
+ * Returns LSVD_OK, LSVD_NOT_CONVERGED (reference.h: an SVD reached its sweep bound; the result
+ * is computed all the same) or LSVD_ERR_ARGUMENT (a NULL pointer, bad thresholds; nothing
  * written). Time and memory: above.
  */
 int lsvd_servo_inverse(const lsvd_robot *robot, const real_t q[6], const real_t J[36],
@@ -58,8 +61,10 @@ int lsvd_servo_inverse(const lsvd_robot *robot, const real_t q[6], const real_t 
                        real_t leaving_multiplier, real_t qdot[6], real_t *scale);
 
 /* The condition number sigma_max / sigma_min of singular values (in; any order, >= 0); a
- * huge value (1e30) for a zero sigma_min. O(1), no state. */
+ * huge value (1e30) for a zero sigma_min. Pointers non-NULL, unchecked. O(1), no state. */
 real_t lsvd_condition_number(const real_t sigma[6]);
+
+#endif /* LSVD_PRODUCT */
 
 #ifdef __cplusplus
 }
