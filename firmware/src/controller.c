@@ -53,14 +53,15 @@ LSVD_COLD int lsvd_controller_config_init(lsvd_controller_config *config, const 
     config->target_turn_max = LSVD_R(0.5);
     config->tool_speed_max = preset_defaults[row].tool_speed_max;
     config->tool_angular_speed_max = LSVD_R(3.0);
-    /* a_max = K v_max / 2: the clipped feedback then never overshoots a still target */
-    config->tool_accel_max = LSVD_R(0.5) * config->gain * config->tool_speed_max;
-    config->tool_angular_accel_max = LSVD_R(0.5) * config->gain * config->tool_angular_speed_max;
+    config->tool_accel_max = lsvd_tool_accel_default(config->gain, config->tool_speed_max);
+    config->tool_angular_accel_max =
+        lsvd_tool_accel_default(config->gain, config->tool_angular_speed_max);
     config->limit_tolerance = LIMIT_TOL;
-    config->wdls_lambda = LSVD_R(0.04);
+    /* the comparison methods damp at the region bound: each is then tuned as lsvd is */
+    config->wdls_lambda = config->eps;
     config->wdls_eps = LSVD_R(0.0); /* the fixed lambda on every singular value */
-    config->svf_eps = LSVD_R(0.04);
-    config->svf_lambda_max = LSVD_R(0.04);
+    config->svf_eps = config->eps;
+    config->svf_lambda_max = config->eps;
     config->servo_lower = LSVD_SERVO_LOWER;
     config->servo_hard_stop = LSVD_SERVO_HARD_STOP;
     config->servo_leaving = LSVD_SERVO_LEAVING;
