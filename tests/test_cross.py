@@ -7,6 +7,7 @@ from __future__ import annotations
 
 import json
 import os
+import re
 import shutil
 import subprocess
 import sys
@@ -14,6 +15,7 @@ import sys
 import pytest
 from lsvd import controller, kernel
 from lsvd.tools import docblock, results
+from lsvd.tools.cross import COMPARISON
 
 
 @pytest.fixture(scope="module")
@@ -40,25 +42,21 @@ def test_stack_and_size_bounds(report):
     assert sum(m["data"] + m["bss"] for m in report["sizes"].values()) <= 16
 
 
-# the comparison solvers' public functions (reference.h, servo.h, solve.h) and the controller's
-# dispatch to them, none of which the product library holds
-COMPARISON = (
-    "lsvd_svd6",
-    "lsvd_dlsi_inverse",
-    "lsvd_pinv_inverse",
-    "lsvd_pinv_svd",
-    "lsvd_wdls_inverse",
-    "lsvd_wdls_kdl_inverse",
-    "lsvd_svf_inverse",
-    "lsvd_servo_inverse",
-    "lsvd_condition_number",
-    "lsvd_dlsi_solve",
-    "lsvd_pinv_solve",
-    "lsvd_wdls_solve",
-    "lsvd_wdls_kdl_solve",
-    "lsvd_svf_solve",
-    "lsvd_servo_solve",
-)
+# the comparison solvers: every function that reference.h, servo.h and solve.h declare, except
+# the two ways into the local inverse that solve.h also holds
+HEADERS = ("reference.h", "servo.h", "solve.h")
+KEPT = {"lsvd_solve", "lsvd_solve_generic"}
+
+
+def _declared(root):
+    text = "".join((root / "firmware" / "include" / "lsvd" / h).read_text() for h in HEADERS)
+    return set(re.findall(r"^[a-z_][\w ]*\b(lsvd_\w+)\(", text, flags=re.M)) - KEPT
+
+
+def test_the_report_knows_every_comparison_solver(root):
+    """lsvd.tools.cross's list of the symbols a product library must not hold: the headers'
+    comparison solvers and the controller's dispatch to them (controller.c)."""
+    assert set(COMPARISON) == _declared(root) | {"solve_on_jacobian"}
 
 
 def _nm(path):
