@@ -17,7 +17,8 @@
  *       robot, sent on the bus in the Status frame's fault byte; from
  *       lsvd_controller_set_target() the fault a refused target would raise, the controller
  *       going on with the target it had;
- *       the node's LSVD_NODE_SYNC (node.h): a SYNC arrived;
+ *       the node's LSVD_NODE_SYNC (a SYNC arrived) and LSVD_NODE_FRAME (a frame to send was
+ *       copied), node.h;
  *       a count (lsvd_codec_signal_count()) or a completion (lsvd_target_assembler_feed()'s 1).
  *   - Protocol codes (the CiA 301 SDO abort codes, the EMCY codes) are data on the wire, never
  *     the return value of a function of these headers.
