@@ -710,3 +710,32 @@ def test_an_invalid_reading_still_holds_at_once():
     assert code == C.ERR_INVALID_INPUT
     assert np.all(nxt[[0, 1, 3, 4, 5]] == q[[0, 1, 3, 4, 5]].astype(np.float32))
     assert c.at_rest
+
+
+def test_a_ceiling_mounted_robot_reaches_a_world_target():
+    """Targets and status are in the world frame (controller.h, frames): an irb2000 hung from a
+    ceiling 3 m up (Rx(pi)) reaches a target set in world coordinates 4 cm below its tool (up in
+    its own base frame), in the same steps as the upright robot given that target in its base
+    frame, and reports its world position and twist."""
+    R = np.diag([1.0, -1.0, -1.0])
+    t = np.array([0.2, -0.1, 3.0])
+    ceiling = Robot.preset("irb2000").mounted(R, t)
+    T = kernel.forward(ceiling, Q0)
+    goal = T[:3, 3] + np.array([0.0, 0.0, -0.04])
+    mounted = Controller(ceiling, scenario="stream", precision="float64")
+    upright = Controller("irb2000", scenario="stream", precision="float64")
+    goal_base = R.T @ (goal - t)
+    qs, codes, twists = run_stream(mounted, Q0, lambda k, q: (goal, T[:3, :3], np.zeros(6)), 210)
+    qu, codes_u, twists_u = run_stream(
+        upright, Q0, lambda k, q: (goal_base, R.T @ T[:3, :3], np.zeros(6)), 210
+    )
+    assert codes == [C.OK] * 210 and codes_u == codes
+    np.testing.assert_allclose(qs, qu, atol=1e-9)
+    np.testing.assert_allclose(twists[:, :3], twists_u[:, :3] @ R.T, atol=1e-9)
+    np.testing.assert_allclose(twists[:, 3:], twists_u[:, 3:] @ R.T, atol=1e-9)
+    end = kernel.forward(ceiling, qs[-1])
+    assert np.linalg.norm(end[:3, 3] - goal) < 1e-4
+    np.testing.assert_allclose(end[:3, :3], T[:3, :3], atol=1e-4)
+    # the status: the world position of the last reading; the tool went down in the world
+    np.testing.assert_allclose(mounted.status.position, kernel.forward(ceiling, qs[-2])[:3, 3])
+    assert twists[5, 2] < -0.5 * np.linalg.norm(twists[5, :3])

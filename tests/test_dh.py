@@ -95,12 +95,6 @@ def test_dh_scara_with_a_prismatic_joint():
             {},
             "wrist axes are not 4 perpendicular to 5 perpendicular to 6",
         ),
-        # a base tilted so that joint 1 is no longer its z axis
-        (
-            PUMA,
-            {"base": [[1, 0, 0, 0], [0, 0, -1, 0], [0, 1, 0, 0], [0, 0, 0, 1]]},
-            "joint 1 is not the base z axis",
-        ),
         # prismatic joint 2
         (
             PUMA,

@@ -234,6 +234,10 @@ LSVD_COLD int lsvd_controller_init(lsvd_controller *ctrl, const lsvd_controller_
     ctrl->config = *config;
     ctrl->dt = dt;
     ctrl->path_wrap = period - LSVD_R(1.0);
+    ctrl->path = config->path;
+    if (config->robot.mounted) { /* the path's velocity is the world's */
+        lsvd_vector_from_world(&config->robot, config->path.velocity, ctrl->path.velocity);
+    }
     derive_bounds(ctrl);
     ctrl->initialised = true;
     return 0;
@@ -286,16 +290,41 @@ static bool above(const real_t v[3], real_t limit)
     return limit > LSVD_R(0.0) && vec3_dot(v, v) > limit * limit;
 }
 
-/* Jump and turn checks of a target against the measured tool pose. */
+/* The frame-0 copies of what the status gives in the world frame (robot.h, frames): the status
+ * itself for a robot without a mount, the controller's own fields for a mounted one. */
+static inline const real_t *measured_position(const lsvd_controller *ctrl)
+{
+    return ctrl->config.robot.mounted ? ctrl->tool_position : ctrl->status.position;
+}
+
+static inline const real_t *previous_twist(const lsvd_controller *ctrl)
+{
+    return ctrl->config.robot.mounted ? ctrl->step_twist : ctrl->status.twist;
+}
+
+/* The twist of the step commanded (frame 0) into the state: status.twist in the world frame,
+ * and its frame-0 copy for a mounted robot. */
+static void keep_twist(lsvd_controller *ctrl, const real_t twist[6])
+{
+    if (ctrl->config.robot.mounted) {
+        copy_reals(ctrl->step_twist, twist, 6);
+        lsvd_twist_to_world(&ctrl->config.robot, twist, ctrl->status.twist);
+    } else {
+        copy_reals(ctrl->status.twist, twist, 6);
+    }
+}
+
+/* Jump and turn checks of a target (frame 0) against the measured tool pose. */
 static int check_against_tool(const lsvd_controller *ctrl, const lsvd_target *target)
 {
     const lsvd_controller_config *cfg = &ctrl->config;
+    const real_t *position = measured_position(ctrl);
     real_t d[3];
     real_t trace = LSVD_R(0.0);
     int r;
     int c;
     for (r = 0; r < 3; ++r) {
-        d[r] = target->position[r] - ctrl->status.position[r];
+        d[r] = target->position[r] - position[r];
         for (c = 0; c < 3; ++c) {
             trace = trace + target->rotation[r][c] * ctrl->tool_rotation[r][c];
         }
@@ -311,9 +340,26 @@ static int check_against_tool(const lsvd_controller *ctrl, const lsvd_target *ta
     return 0;
 }
 
-int lsvd_controller_set_target(lsvd_controller *ctrl, const lsvd_target *target)
+/* A target in the world frame, in frame 0 (robot.h, frames): the target itself without a mount,
+ * else its conversion into *buffer. */
+static const lsvd_target *target_in_frame0(const lsvd_robot *robot, const lsvd_target *target,
+                                           lsvd_target *buffer)
+{
+    if (!robot->mounted) {
+        return target;
+    }
+    *buffer = *target;
+    lsvd_point_from_world(robot, buffer->position, buffer->position);
+    lsvd_rotation_from_world(robot, buffer->rotation);
+    lsvd_twist_from_world(robot, buffer->velocity, buffer->velocity);
+    return buffer;
+}
+
+int lsvd_controller_set_target(lsvd_controller *ctrl, const lsvd_target *given)
 {
     const lsvd_robot *robot;
+    const lsvd_target *target;
+    lsvd_target buffer;
     real_t cols[3][3];
     real_t d[3];
     int r;
@@ -321,9 +367,11 @@ int lsvd_controller_set_target(lsvd_controller *ctrl, const lsvd_target *target)
     if (ctrl == NULL || !ctrl->initialised) {
         return LSVD_CTRL_ERR_NOT_CONFIGURED;
     }
-    if (target == NULL) {
+    if (given == NULL) {
         return LSVD_CTRL_ERR_INVALID_INPUT;
     }
+    robot = &ctrl->config.robot;
+    target = given;
     if (!all_finite(target->position, 3) || !all_finite(&target->rotation[0][0], 9) ||
         !all_finite(target->velocity, 6)) {
         return LSVD_CTRL_ERR_INVALID_TARGET;
@@ -347,7 +395,8 @@ int lsvd_controller_set_target(lsvd_controller *ctrl, const lsvd_target *target)
     if (vec3_dot(d, cols[2]) < LSVD_R(0.0)) {
         return LSVD_CTRL_ERR_INVALID_TARGET;
     }
-    robot = &ctrl->config.robot;
+    /* from here on in frame 0, where the reach, the measured tool and the cycle are */
+    target = target_in_frame0(robot, given, &buffer);
     for (r = 0; r < 3; ++r) {
         d[r] = target->position[r] - robot->reach_centre[r];
     }
@@ -380,6 +429,7 @@ void lsvd_controller_missed(lsvd_controller *ctrl, uint32_t periods)
     for (i = 0; i < 6; ++i) {
         ctrl->twist[i] = LSVD_R(0.0);
         ctrl->status.twist[i] = LSVD_R(0.0); /* the robot stood still meanwhile */
+        ctrl->step_twist[i] = LSVD_R(0.0);
         ctrl->status.qdot[i] = LSVD_R(0.0);
         ctrl->step_change[i] = LSVD_R(0.0);
     }
@@ -404,6 +454,7 @@ LSVD_COLD static int hold(lsvd_controller *ctrl, const real_t current_angle[6],
         ctrl->status.qdot[i] = LSVD_R(0.0);
         ctrl->step_change[i] = LSVD_R(0.0);
         ctrl->status.twist[i] = LSVD_R(0.0);
+        ctrl->step_twist[i] = LSVD_R(0.0);
         ctrl->twist[i] = LSVD_R(0.0);
     }
     ctrl->twist_is_command = true;
@@ -632,7 +683,7 @@ static real_t largest_fraction(const lsvd_controller *ctrl, const real_t d[3], c
  * farther from the twist the previous sample commanded, prev, than a_max dt (alpha_max dt). */
 static bool motion_above_limit(const lsvd_controller *ctrl, const real_t twist[6])
 {
-    const real_t *prev = ctrl->status.twist;
+    const real_t *prev = previous_twist(ctrl);
     return change_above_limit(ctrl, &twist[0], &prev[0], TOOL_ACCEL) ||
            change_above_limit(ctrl, &twist[3], &prev[3], TOOL_ANGULAR_ACCEL);
 }
@@ -660,7 +711,7 @@ static void previous_rates(const lsvd_controller *ctrl, const real_t step_low[6]
  * off counts 0). */
 static real_t excess(const lsvd_controller *ctrl, const real_t twist[6])
 {
-    const real_t *prev = ctrl->status.twist;
+    const real_t *prev = previous_twist(ctrl);
     real_t worst = LSVD_R(0.0);
     int which;
     for (which = TOOL_ACCEL; which <= TOOL_ANGULAR_ACCEL; ++which) {
@@ -684,7 +735,7 @@ static LSVD_OWN_FRAME void blend_motion(const lsvd_controller *ctrl, const lsvd_
                                         const real_t step_high[6], real_t qdot[6], real_t twist[6],
                                         real_t next_angle[6])
 {
-    const real_t *prev = ctrl->status.twist;
+    const real_t *prev = previous_twist(ctrl);
     real_t qdot_prev[6];
     real_t d[6];
     real_t e[6];
@@ -898,7 +949,7 @@ static LSVD_OWN_FRAME int stop_motion(lsvd_controller *ctrl, const lsvd_pose *po
         ctrl->last[i] = next_angle[i];
     }
     lsvd_pose_twist(robot, pose, ctrl->status.qdot, ctrl->twist);
-    copy_reals(ctrl->status.twist, ctrl->twist, 6);
+    keep_twist(ctrl, ctrl->twist);
     ctrl->twist_is_command = true;
     ctrl->have_last = true;
     ctrl->status.fault = fault;
@@ -1065,7 +1116,7 @@ static bool read_joints(const lsvd_controller *ctrl, const real_t current_angle[
 }
 
 /* The pose and the factors at the reading (kinematics), and the tool's pose they measure, which
- * the targets are checked against. */
+ * the targets are checked against (frame 0; status.position in the world frame). */
 static void measure_tool(lsvd_controller *ctrl, cycle_work *c)
 {
     int k;
@@ -1074,7 +1125,12 @@ static void measure_tool(lsvd_controller *ctrl, cycle_work *c)
     } else {
         lsvd_pose_eval(&ctrl->config.robot, c->q, ctrl->params.eps, &c->pose);
     }
-    vec3_copy(c->pose.o6, ctrl->status.position);
+    if (ctrl->config.robot.mounted) {
+        vec3_copy(c->pose.o6, ctrl->tool_position);
+        lsvd_point_to_world(&ctrl->config.robot, c->pose.o6, ctrl->status.position);
+    } else {
+        vec3_copy(c->pose.o6, ctrl->status.position);
+    }
     for (k = 0; k < 3; ++k) {
         vec3_copy(c->pose.tool[k], ctrl->tool_rotation[k]);
     }
@@ -1094,7 +1150,7 @@ static int desired_motion(lsvd_controller *ctrl, real_t path_t, cycle_work *c, r
             memcpy(ctrl->R0, c->pose.tool, sizeof ctrl->R0);
             ctrl->started = true;
         }
-        lsvd_path_eval(&cfg->path, path_t, ctrl->p0, pd, c->xdot);
+        lsvd_path_eval(&ctrl->path, path_t, ctrl->p0, pd, c->xdot);
         c->xdot[3] = c->xdot[4] = c->xdot[5] = LSVD_R(0.0);
         *Rd = ctrl->R0;
         return 0;
@@ -1250,8 +1306,8 @@ static int command(lsvd_controller *ctrl, const joint_motion *m, const real_t ne
     for (i = 0; i < 6; ++i) {
         ctrl->step_change[i] = (m->qdot[i] - ctrl->status.qdot[i]) * ctrl->dt;
         ctrl->status.qdot[i] = m->qdot[i];
-        ctrl->status.twist[i] = m->twist[i];
     }
+    keep_twist(ctrl, m->twist);
     copy_reals(ctrl->last, next_angle, 6);
     ctrl->have_last = true;
     ctrl->status.fault = LSVD_CTRL_OK;

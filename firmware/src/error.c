@@ -25,7 +25,8 @@ const char *lsvd_error_text(int code)
     case LSVD_ERR_AXIS:
         return "a joint axis direction is not a unit vector";
     case LSVD_ERR_BASE_AXIS:
-        return "joint 1 is not the base z axis (z0 = [0 0 1])";
+        return "joint 1 is not frame 0's z axis (z0 = [0 0 1]; lsvd_robot_from_joints takes any "
+               "direction)";
     case LSVD_ERR_SHOULDER:
         return "joint 2 is not perpendicular to joint 1";
     case LSVD_ERR_ELBOW_PARALLEL:
@@ -49,6 +50,8 @@ const char *lsvd_error_text(int code)
         return "a controller setting is above its range, or looser than its envelope allows";
     case LSVD_ERR_SETTING_ORDER:
         return "a pair of controller settings is out of order (servo_hard_stop <= servo_lower)";
+    case LSVD_ERR_MOUNT:
+        return "the mount rotation is not a rotation (not orthonormal to 1e-5, or a reflection)";
         /* the controller's step faults (positive) */
 
     case LSVD_CTRL_ERR_NOT_CONFIGURED:

@@ -191,3 +191,115 @@ void lsvd_factorise(const lsvd_robot *robot, const lsvd_frames *fr, real_t eps, 
     f->elbow = lsvd_region_of(f->ce, eps);
     f->wrist = lsvd_region_of(f->c5, eps);
 }
+
+/* out = M v (transpose: M^T v) for the robot's mount; out may be v */
+static void mount_turn(const lsvd_robot *robot, bool transpose, const real_t v[3], real_t out[3])
+{
+    const real_t(*M)[3] = robot->mount_rotation;
+    const real_t x = v[0];
+    const real_t y = v[1];
+    const real_t z = v[2];
+    int i;
+    for (i = 0; i < 3; ++i) {
+        out[i] = transpose ? M[0][i] * x + M[1][i] * y + M[2][i] * z
+                           : M[i][0] * x + M[i][1] * y + M[i][2] * z;
+    }
+}
+
+/* n consecutive 3-vectors of in, each turned (stride 3) */
+static void mount_turn_all(const lsvd_robot *robot, bool transpose, const real_t *in, real_t *out,
+                           int n)
+{
+    int k;
+    for (k = 0; k < n; ++k) {
+        if (robot->mounted) {
+            mount_turn(robot, transpose, &in[3 * k], &out[3 * k]);
+        } else {
+            out[3 * k] = in[3 * k];
+            out[3 * k + 1] = in[3 * k + 1];
+            out[3 * k + 2] = in[3 * k + 2];
+        }
+    }
+}
+
+void lsvd_point_to_world(const lsvd_robot *robot, const real_t p0[3], real_t pw[3])
+{
+    int k;
+    mount_turn_all(robot, false, p0, pw, 1);
+    for (k = 0; robot->mounted && k < 3; ++k) {
+        pw[k] = pw[k] + robot->mount_position[k];
+    }
+}
+
+void lsvd_point_from_world(const lsvd_robot *robot, const real_t pw[3], real_t p0[3])
+{
+    real_t d[3];
+    int k;
+    for (k = 0; k < 3; ++k) {
+        d[k] = robot->mounted ? pw[k] - robot->mount_position[k] : pw[k];
+    }
+    mount_turn_all(robot, true, d, p0, 1);
+}
+
+void lsvd_vector_to_world(const lsvd_robot *robot, const real_t v0[3], real_t vw[3])
+{
+    mount_turn_all(robot, false, v0, vw, 1);
+}
+
+void lsvd_vector_from_world(const lsvd_robot *robot, const real_t vw[3], real_t v0[3])
+{
+    mount_turn_all(robot, true, vw, v0, 1);
+}
+
+/* R = M R (transpose: M^T R), column by column */
+static void mount_turn_rotation(const lsvd_robot *robot, bool transpose, real_t R[3][3])
+{
+    int i;
+    int j;
+    for (j = 0; robot->mounted && j < 3; ++j) {
+        real_t column[3];
+        for (i = 0; i < 3; ++i) {
+            column[i] = R[i][j];
+        }
+        mount_turn(robot, transpose, column, column);
+        for (i = 0; i < 3; ++i) {
+            R[i][j] = column[i];
+        }
+    }
+}
+
+void lsvd_rotation_to_world(const lsvd_robot *robot, real_t R[3][3])
+{
+    mount_turn_rotation(robot, false, R);
+}
+
+void lsvd_rotation_from_world(const lsvd_robot *robot, real_t R[3][3])
+{
+    mount_turn_rotation(robot, true, R);
+}
+
+void lsvd_twist_to_world(const lsvd_robot *robot, const real_t x0[6], real_t xw[6])
+{
+    mount_turn_all(robot, false, x0, xw, 2);
+}
+
+void lsvd_twist_from_world(const lsvd_robot *robot, const real_t xw[6], real_t x0[6])
+{
+    mount_turn_all(robot, true, xw, x0, 2);
+}
+
+void lsvd_jacobian_to_world(const lsvd_robot *robot, const real_t J0[36], real_t Jw[36])
+{
+    int c;
+    int r;
+    for (c = 0; c < 6; ++c) {
+        real_t column[6];
+        for (r = 0; r < 6; ++r) {
+            column[r] = J0[6 * r + c];
+        }
+        mount_turn_all(robot, false, column, column, 2);
+        for (r = 0; r < 6; ++r) {
+            Jw[6 * r + c] = column[r];
+        }
+    }
+}

@@ -174,6 +174,63 @@ LSVD_COLD static void finish_reach(lsvd_robot *robot)
     }
 }
 
+/* R (row-major 3x3) is a rotation: (R^T R)_ij within LSVD_MOUNT_TOL of the identity's, and
+ * det R = (c0 x c1) . c2 > 0 (not a reflection). */
+LSVD_COLD static bool is_rotation(const real_t R[9])
+{
+    real_t col[3][3];
+    real_t c01[3];
+    int i;
+    int j;
+    for (i = 0; i < 3; ++i) {
+        for (j = 0; j < 3; ++j) {
+            col[j][i] = R[3 * i + j];
+        }
+    }
+    for (i = 0; i < 3; ++i) {
+        for (j = i; j < 3; ++j) {
+            const real_t want = i == j ? LSVD_R(1.0) : LSVD_R(0.0);
+            if (!(lsvd_fabs(vec3_dot(col[i], col[j]) - want) <= LSVD_MOUNT_TOL)) {
+                return false;
+            }
+        }
+    }
+    vec3_cross(col[0], col[1], c01);
+    return vec3_dot(c01, col[2]) > LSVD_R(0.0);
+}
+
+/* The mount's rule (robot.h): all zero is the identity; finite; a rotation; mounted unless it is
+ * exactly the identity. */
+LSVD_COLD static int finish_mount(lsvd_robot *robot)
+{
+    real_t M[9];
+    bool zero = true;
+    bool identity = true;
+    int i;
+    for (i = 0; i < 9; ++i) {
+        M[i] = robot->mount_rotation[i / 3][i % 3];
+        zero = zero && M[i] == LSVD_R(0.0);
+    }
+    for (i = 0; zero && i < 9; ++i) {
+        M[i] = i % 4 == 0 ? LSVD_R(1.0) : LSVD_R(0.0);
+        robot->mount_rotation[i / 3][i % 3] = M[i];
+    }
+    if (!all_finite(M, 9) || !all_finite(robot->mount_position, 3)) {
+        return LSVD_ERR_ARGUMENT;
+    }
+    if (!is_rotation(M)) {
+        return LSVD_ERR_MOUNT;
+    }
+    for (i = 0; i < 9; ++i) {
+        identity = identity && M[i] == (i % 4 == 0 ? LSVD_R(1.0) : LSVD_R(0.0));
+    }
+    for (i = 0; i < 3; ++i) {
+        identity = identity && robot->mount_position[i] == LSVD_R(0.0);
+    }
+    robot->mounted = !identity;
+    return LSVD_OK;
+}
+
 LSVD_COLD int lsvd_robot_finish(lsvd_robot *robot)
 {
     int i;
@@ -198,6 +255,10 @@ LSVD_COLD int lsvd_robot_finish(lsvd_robot *robot)
     }
     if (!all_finite(robot->tool_position, 3)) {
         return LSVD_ERR_ARGUMENT;
+    }
+    rc = finish_mount(robot);
+    if (rc != LSVD_OK) {
+        return rc;
     }
     if (!is_vertical(robot->axis[0], LSVD_R(1.0))) {
         return LSVD_ERR_BASE_AXIS;
@@ -229,6 +290,167 @@ LSVD_COLD static void default_limits(lsvd_robot *robot)
 LSVD_COLD static bool positive_finite(real_t x)
 {
     return lsvd_isfinite(x) && x > LSVD_R(0.0);
+}
+
+/* out = R v for a row-major 3x3 R (out may be v) */
+LSVD_COLD static void rotate_in(const real_t R[9], real_t v[3])
+{
+    const real_t x = v[0];
+    const real_t y = v[1];
+    const real_t z = v[2];
+    int i;
+    for (i = 0; i < 3; ++i) {
+        v[i] = R[3 * i] * x + R[3 * i + 1] * y + R[3 * i + 2] * z;
+    }
+}
+
+/* B (row-major): the rotation that takes the unit vector a to +z (robot.h,
+ * lsvd_robot_from_joints()). With b = a, or b = Rx(pi) a = [a_x, -a_y, -a_z] when a_z < 0, so
+ * that b_z >= 0: the shortest turn S about b x z takes b to z, S = I + [k]x + [k]x^2 / (1 + b_z)
+ * with k = b x z; B = S, or S Rx(pi) (its last two columns negated). */
+LSVD_COLD static void rotation_to_z(const real_t a[3], real_t B[9])
+{
+    const bool flip = a[2] < LSVD_R(0.0);
+    const real_t bx = a[0];
+    const real_t by = flip ? -a[1] : a[1];
+    const real_t bz = flip ? -a[2] : a[2];
+    const real_t k = LSVD_R(1.0) / (LSVD_R(1.0) + bz);
+    const real_t sign = flip ? LSVD_R(-1.0) : LSVD_R(1.0);
+    B[0] = LSVD_R(1.0) - bx * bx * k;
+    B[1] = -(bx * by * k) * sign;
+    B[2] = -bx * sign;
+    B[3] = -(bx * by * k);
+    B[4] = (LSVD_R(1.0) - by * by * k) * sign;
+    B[5] = -by * sign;
+    B[6] = bx;
+    B[7] = by * sign;
+    B[8] = bz * sign;
+}
+
+/* A robot filled in its base frame, re-expressed in frame 0 (B above; nothing turns when joint
+ * 1's axis is exactly +z, or not a unit vector, which lsvd_robot_finish() then refuses), its
+ * mount set to M B^T and t: world <- frame 0 = (world <- base)(base <- frame 0). M NULL: the
+ * identity; t NULL: zero. */
+LSVD_COLD static void base_to_frame0(lsvd_robot *robot, const real_t M[9], const real_t t[3])
+{
+    static const real_t identity[9] = {LSVD_R(1.0), LSVD_R(0.0), LSVD_R(0.0),
+                                       LSVD_R(0.0), LSVD_R(1.0), LSVD_R(0.0),
+                                       LSVD_R(0.0), LSVD_R(0.0), LSVD_R(1.0)};
+    const real_t *a = robot->axis[0];
+    const real_t *m = M != NULL ? M : identity;
+    real_t B[9];
+    int i;
+    int j;
+    for (i = 0; i < 9; ++i) {
+        B[i] = identity[i];
+    }
+    if (!(a[0] == LSVD_R(0.0) && a[1] == LSVD_R(0.0) && a[2] == LSVD_R(1.0)) &&
+        lsvd_fabs(vec3_dot(a, a) - LSVD_R(1.0)) <= DIRECTION_TOL) {
+        rotation_to_z(a, B);
+        for (i = 0; i < LSVD_JOINTS; ++i) {
+            rotate_in(B, robot->axis[i]);
+            rotate_in(B, robot->point[i]);
+        }
+        rotate_in(B, robot->tool_position);
+        for (j = 0; j < 3; ++j) {
+            real_t column[3];
+            for (i = 0; i < 3; ++i) {
+                column[i] = robot->tool_rotation[i][j];
+            }
+            rotate_in(B, column);
+            for (i = 0; i < 3; ++i) {
+                robot->tool_rotation[i][j] = column[i];
+            }
+        }
+    }
+    /* M B^T: entry (i, j) is row i of M . row j of B */
+    for (i = 0; i < 3; ++i) {
+        for (j = 0; j < 3; ++j) {
+            robot->mount_rotation[i][j] =
+                m[3 * i] * B[3 * j] + m[3 * i + 1] * B[3 * j + 1] + m[3 * i + 2] * B[3 * j + 2];
+        }
+        robot->mount_position[i] = t != NULL ? t[i] : LSVD_R(0.0);
+    }
+}
+
+LSVD_COLD int lsvd_robot_from_joints(lsvd_robot *robot, lsvd_structure structure, uint8_t prismatic,
+                                     const real_t axis[3 * LSVD_JOINTS],
+                                     const real_t point[3 * LSVD_JOINTS],
+                                     const real_t tool_rotation[9], const real_t tool_position[3],
+                                     const real_t mount_rotation[9], const real_t mount_position[3])
+{
+    real_t length[LSVD_JOINTS];
+    int i;
+    int k;
+    if (robot == NULL || axis == NULL || point == NULL || tool_rotation == NULL ||
+        tool_position == NULL || (structure != LSVD_PKS && structure != LSVD_SCARA) ||
+        !all_finite(axis, 3 * LSVD_JOINTS) || !all_finite(point, 3 * LSVD_JOINTS) ||
+        !all_finite(tool_rotation, 9) || !all_finite(tool_position, 3) ||
+        (mount_rotation != NULL && !all_finite(mount_rotation, 9)) ||
+        (mount_position != NULL && !all_finite(mount_position, 3))) {
+        return LSVD_ERR_ARGUMENT;
+    }
+    if (mount_rotation != NULL && !is_rotation(mount_rotation)) {
+        return LSVD_ERR_MOUNT;
+    }
+    for (i = 0; i < LSVD_JOINTS; ++i) {
+        length[i] = lsvd_sqrt(vec3_dot(&axis[3 * i], &axis[3 * i]));
+        if (!(length[i] > LSVD_R(1e-6))) {
+            return LSVD_ERR_AXIS;
+        }
+    }
+    memset(robot, 0, sizeof *robot);
+    robot->structure = structure;
+    robot->prismatic = prismatic;
+    for (i = 0; i < LSVD_JOINTS; ++i) {
+        for (k = 0; k < 3; ++k) {
+            robot->axis[i][k] = axis[3 * i + k] / length[i];
+            robot->point[i][k] = point[3 * i + k];
+        }
+    }
+    for (i = 0; i < 3; ++i) {
+        for (k = 0; k < 3; ++k) {
+            robot->tool_rotation[i][k] = tool_rotation[3 * i + k];
+        }
+        robot->tool_position[i] = tool_position[i];
+    }
+    base_to_frame0(robot, mount_rotation, mount_position);
+    default_limits(robot);
+    return lsvd_robot_finish(robot);
+}
+
+LSVD_COLD int lsvd_robot_mount(lsvd_robot *robot, const real_t rotation[9],
+                               const real_t position[3])
+{
+    real_t M[3][3];
+    real_t t[3];
+    int i;
+    int j;
+    int rc;
+    if (robot == NULL || rotation == NULL || position == NULL || !all_finite(rotation, 9) ||
+        !all_finite(position, 3)) {
+        return LSVD_ERR_ARGUMENT;
+    }
+    if (!is_rotation(rotation)) {
+        return LSVD_ERR_MOUNT;
+    }
+    rc = finish_mount(robot); /* the mount so far, an all-zero one the identity */
+    if (rc != LSVD_OK) {
+        return rc;
+    }
+    for (i = 0; i < 3; ++i) {
+        for (j = 0; j < 3; ++j) {
+            M[i][j] = rotation[3 * i] * robot->mount_rotation[0][j] +
+                      rotation[3 * i + 1] * robot->mount_rotation[1][j] +
+                      rotation[3 * i + 2] * robot->mount_rotation[2][j];
+        }
+        t[i] = rotation[3 * i] * robot->mount_position[0] +
+               rotation[3 * i + 1] * robot->mount_position[1] +
+               rotation[3 * i + 2] * robot->mount_position[2] + position[i];
+    }
+    memcpy(robot->mount_rotation, M, sizeof M);
+    memcpy(robot->mount_position, t, sizeof t);
+    return lsvd_robot_finish(robot);
 }
 
 LSVD_COLD int lsvd_robot_pks(lsvd_robot *robot, real_t l1, real_t l2, real_t l3bar, real_t l5)
@@ -375,6 +597,7 @@ LSVD_COLD int lsvd_robot_from_dh(lsvd_robot *robot, const lsvd_dh_joint dh[LSVD_
         robot->tool_rotation[k][2] = T[4 * k + 2];
     }
     robot->structure = dh[2].prismatic ? LSVD_SCARA : LSVD_PKS;
+    base_to_frame0(robot, NULL, NULL); /* the world frame is the base frame here */
     default_limits(robot);
     return lsvd_robot_finish(robot);
 }

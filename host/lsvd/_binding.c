@@ -81,6 +81,45 @@ int lsvdpy_robot_from_dh(lsvd_robot *robot, const double *d, const double *a, co
     return lsvd_robot_from_dh(robot, dh, base != NULL ? b : NULL, tool != NULL ? t : NULL);
 }
 
+/* A robot from its joints in its base frame (lsvd_robot_from_joints): axes and points 18 values
+ * each (joint by joint), the tool and the mount a row-major rotation (9) and a position (3);
+ * mount_rotation, mount_position NULL: none */
+int lsvdpy_robot_from_joints(lsvd_robot *robot, int structure, int prismatic_mask,
+                             const double *axis, const double *point, const double *tool_rotation,
+                             const double *tool_position, const double *mount_rotation,
+                             const double *mount_position)
+{
+    real_t a[3 * LSVD_JOINTS];
+    real_t p[3 * LSVD_JOINTS];
+    real_t tr[9];
+    real_t tp[3];
+    real_t mr[9];
+    real_t mp[3];
+    to_real(axis, a, 3 * LSVD_JOINTS);
+    to_real(point, p, 3 * LSVD_JOINTS);
+    to_real(tool_rotation, tr, 9);
+    to_real(tool_position, tp, 3);
+    if (mount_rotation != NULL) {
+        to_real(mount_rotation, mr, 9);
+    }
+    if (mount_position != NULL) {
+        to_real(mount_position, mp, 3);
+    }
+    return lsvd_robot_from_joints(robot, (lsvd_structure)structure, (uint8_t)prismatic_mask, a, p,
+                                  tr, tp, mount_rotation != NULL ? mr : NULL,
+                                  mount_position != NULL ? mp : NULL);
+}
+
+/* lsvd_robot_mount: rotation row-major (9), position (3) */
+int lsvdpy_robot_mount(lsvd_robot *robot, const double *rotation, const double *position)
+{
+    real_t r[9];
+    real_t t[3];
+    to_real(rotation, r, 9);
+    to_real(position, t, 3);
+    return lsvd_robot_mount(robot, r, t);
+}
+
 /* qdddot_max NULL: the firmware's default, the acceleration limits set over
  * LSVD_JOINT_JERK_TIME */
 int lsvdpy_robot_set_limits(lsvd_robot *robot, const double *q_min, const double *q_max,
@@ -117,7 +156,7 @@ const char *lsvdpy_error_text(int code)
     return lsvd_error_text(code);
 }
 
-/* T: n x 4 x 4 homogeneous tool poses */
+/* T: n x 4 x 4 homogeneous tool poses, world frame (the mount's) */
 void lsvdpy_forward(const lsvd_robot *robot, size_t n, const double *q, double *T)
 {
     size_t k;
@@ -129,6 +168,10 @@ void lsvdpy_forward(const lsvd_robot *robot, size_t n, const double *q, double *
         double *t = T + 16 * k;
         to_real(q + 6 * k, qr, LSVD_JOINTS);
         lsvd_frames_eval(robot, qr, &fr);
+        if (robot->mounted) {
+            lsvd_rotation_to_world(robot, fr.tool);
+            lsvd_point_to_world(robot, fr.o6, fr.o6);
+        }
         for (r = 0; r < 3; ++r) {
             for (c = 0; c < 3; ++c) {
                 t[4 * r + c] = (double)fr.tool[r][c];
@@ -140,7 +183,8 @@ void lsvdpy_forward(const lsvd_robot *robot, size_t n, const double *q, double *
     }
 }
 
-/* which: 0 end-effector Jacobian J, 1 wrist Jacobian J_w; out: n x 6 x 6 */
+/* which: 0 end-effector Jacobian J, 1 wrist Jacobian J_w; out: n x 6 x 6, world frame
+ * (blockdiag(M, M) J_0 for a mount M) */
 void lsvdpy_jacobian(const lsvd_robot *robot, size_t n, const double *q, int which, double *out)
 {
     size_t k;
@@ -154,6 +198,9 @@ void lsvdpy_jacobian(const lsvd_robot *robot, size_t n, const double *q, int whi
             lsvd_jacobian(robot, &fr, J);
         } else {
             lsvd_wrist_jacobian(robot, &fr, J);
+        }
+        if (robot->mounted) {
+            lsvd_jacobian_to_world(robot, J, J);
         }
         to_double(J, out + 36 * k, 36);
     }
@@ -234,18 +281,27 @@ static const real_t *rows_as_real(const double *q, real_t *buf, size_t n)
 #endif
 }
 
-/* lsvd_inverse at one row's pose: its status, its joint rates written */
+/* lsvd_inverse at one row's pose: its status, its joint rates written. xdot in the world frame,
+ * turned into frame 0 for a mounted robot as lsvd_solve does. */
 static int inverse_row(const lsvd_robot *robot, const lsvd_params *params, lsvd_method method,
                        const lsvd_pose *pose, const double *xdot, double *qdot)
 {
 #if defined(LSVD_REAL_DOUBLE)
     /* real_t is double: the rows themselves */
+    real_t x0[6];
+    if (robot->mounted) {
+        lsvd_twist_from_world(robot, xdot, x0);
+        return lsvd_inverse(robot, params, method, &pose->factors, x0, qdot);
+    }
     return lsvd_inverse(robot, params, method, &pose->factors, xdot, qdot);
 #else
     real_t xr[6];
     real_t out[6];
     int rc;
     to_real(xdot, xr, 6);
+    if (robot->mounted) {
+        lsvd_twist_from_world(robot, xr, xr);
+    }
     rc = lsvd_inverse(robot, params, method, &pose->factors, xr, out);
     to_double(out, qdot, 6);
     return rc;

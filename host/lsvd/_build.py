@@ -59,6 +59,11 @@ int lsvdpy_robot_scara(lsvd_robot *robot, double d1, double l1, double l2, doubl
 int lsvdpy_robot_from_dh(lsvd_robot *robot, const double *d, const double *a, const double *alpha,
                          const double *offset, int prismatic_mask, const double *base,
                          const double *tool);
+int lsvdpy_robot_from_joints(lsvd_robot *robot, int structure, int prismatic_mask,
+                             const double *axis, const double *point, const double *tool_rotation,
+                             const double *tool_position, const double *mount_rotation,
+                             const double *mount_position);
+int lsvdpy_robot_mount(lsvd_robot *robot, const double *rotation, const double *position);
 int lsvdpy_robot_set_limits(lsvd_robot *robot, const double *q_min, const double *q_max,
                             const double *qdot_max, const double *qddot_max,
                             const double *qdddot_max);

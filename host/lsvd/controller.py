@@ -58,11 +58,12 @@ class Status:
     the last sample since the first, (cycle - 1) / rate_hz, s (a float of the firmware's
     precision; the path's own time is counted within its period). ``pos_err``: |p_d - p|, m.
     ``ori_err``: |e_o| with e_o = 1/2 (n x n_d + s x s_d + a x a_d), the sine of the orientation
-    error (about rad when small). ``position``: ``(3,)`` tool point p at current_angle, m, base
-    frame. ``qdot``: ``(6,)`` joint rates commanded after the limits, rad/s (m/s for a prismatic
-    joint). ``twist``: ``(6,)`` J(current_angle) qdot, the tool twist ``[v; w]`` commanded, m/s
-    and rad/s. After a fault ``qdot`` and ``twist`` are zero; the fields the step did not reach
-    keep their earlier values.
+    error (about rad when small). ``position``: ``(3,)`` tool point p at current_angle, m, world
+    frame (the robot's base frame placed by its mount, ``Robot.mounted``). ``qdot``: ``(6,)``
+    joint rates commanded after the limits, rad/s (m/s for a prismatic joint). ``twist``:
+    ``(6,)`` J(current_angle) qdot, the tool twist ``[v; w]`` commanded, m/s and rad/s, world
+    frame. After a fault ``qdot`` and ``twist`` are zero; the fields the step did not reach keep
+    their earlier values.
     """
 
     cycle: int
@@ -261,7 +262,9 @@ class Controller:
         code of the check that refused it (the previous target is kept).
 
         ``position`` ``(3,)`` is p_d (m), ``rotation`` ``(3, 3)`` (or 9 values, row-major) R_d,
-        ``velocity`` ``(6,)`` the feed-forward twist ``[v; w]`` (m/s, rad/s), in the base frame.
+        ``velocity`` ``(6,)`` the feed-forward twist ``[v; w]`` (m/s, rad/s), in the robot's
+        world frame (its base frame placed by its mount; the firmware converts the target into
+        its frame 0 once, here).
         Refusals: ERR_INVALID_TARGET (a value not finite, or R_d not a rotation to 1e-3),
         ERR_TARGET_UNREACHABLE, ERR_TARGET_FEEDFORWARD (above the tool speed limits),
         ERR_TARGET_JUMP, ERR_TARGET_TURN (against the measured tool pose; before the first step

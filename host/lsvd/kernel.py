@@ -3,9 +3,13 @@
 Every function takes one configuration ``q`` of shape ``(6,)`` or a batch of shape ``(N, 6)``
 (looped in C) and returns float64 arrays. ``precision`` picks the firmware build: ``"float64"``
 (``real_t`` = double) or ``"float32"`` (``real_t`` = float, what a Cortex-M4F runs).
-Velocities ``xdot`` are ``[v; w]`` of the tool point in the base frame, linear part first
-(m/s, rad/s); joint angles are in rad and joint rates in rad/s (m and m/s for a prismatic joint,
-the SCARA's joint 3). ``robot`` is a preset name (``lsvd.PRESETS``) or an ``lsvd.Robot``.
+Every Cartesian quantity is in the robot's world frame: its base frame, placed by its mount
+(``Robot.mounted``, a ``from_joints`` robot's mount) when it has one (firmware robot.h, frames;
+the firmware's kinematics work in its frame 0 and convert at this boundary, a Jacobian as
+J_world = blockdiag(M, M) J_0). Velocities ``xdot`` are ``[v; w]`` of the tool point in that
+frame, linear part first (m/s, rad/s); joint angles are in rad and joint rates in rad/s (m and
+m/s for a prismatic joint, the SCARA's joint 3). ``robot`` is a preset name (``lsvd.PRESETS``)
+or an ``lsvd.Robot``.
 
 Every function raises ValueError for a bad argument (the message names it), and ImportError when
 the extension modules are not built (``make build``).
@@ -51,6 +55,7 @@ NOT_CONVERGED = 8
 ERR_SETTING_LOW = -18
 ERR_SETTING_HIGH = -19
 ERR_SETTING_ORDER = -20
+ERR_MOUNT = -21
 
 METHODS = {
     "lsvd": 0,
@@ -169,16 +174,18 @@ def error_text(code: int) -> str:
 def c_robot(robot: str | Robot, precision: str = "float64") -> Any:
     """The firmware's ``lsvd_robot`` for ``robot``, built once per (precision, robot) and cached.
 
-    Builds the preset, the custom PKS or SCARA, or the DH robot, then applies the limits the
-    ``Robot`` sets (the others keep the firmware's; jerk limits not set are the firmware's
-    default, the acceleration limits used over 0.01 s) and lets the firmware check the structure.
+    Builds the preset, the custom PKS or SCARA, the DH robot or the robot from its joints, places
+    it by ``Robot.mount`` when set (``lsvd_robot_mount``), then applies the limits the ``Robot``
+    sets (the others keep the firmware's; jerk limits not set are the firmware's default, the
+    acceleration limits used over 0.01 s) and lets the firmware check the structure.
     ``precision`` is ``"float64"`` or ``"float32"``. Returns a cffi ``lsvd_robot *`` of that
     build's module (owned by the cache; do not free it).
 
     Raises ValueError for an unknown precision, a ``robot`` that is neither a known preset name
     nor a ``Robot``, an unknown ``Robot.kind``, or a robot the firmware refuses (``"robot ... is
-    refused: <reason> (code <error code>)"``: a bad length, a structure outside the family, or
-    limits that are not finite, with min > max or a speed, acceleration or jerk limit <= 0).
+    refused: <reason> (code <error code>)"``: a bad length, a structure outside the family, an
+    axis of zero length, a mount that is not a rotation, or limits that are not finite, with
+    min > max or a speed, acceleration or jerk limit <= 0).
     """
     model = Robot.of(robot)
     key = (precision, model)
@@ -195,6 +202,13 @@ def c_robot(robot: str | Robot, precision: str = "float64") -> Any:
         rc = lib.lsvdpy_robot_scara(r, *model.params)
     else:
         rc = _build_other(model, r, lib, ffi)
+    if rc == 0 and model.mount:
+        mount = np.asarray(model.mount, dtype=np.float64)
+        rc = lib.lsvdpy_robot_mount(
+            r,
+            ffi.from_buffer("double[]", mount[:9].copy()),
+            ffi.from_buffer("double[]", mount[9:].copy()),
+        )
     given = (model.q_min, model.q_max, model.qdot_max, model.qddot_max)
     if rc == 0 and (any(given) or model.qdddot_max):
         held = robot_limits_of(r, lib, ffi)[:4]
@@ -215,7 +229,24 @@ def c_robot(robot: str | Robot, precision: str = "float64") -> Any:
     return r
 
 
+def _build_joints(model: Robot, r: Any, lib: Any, ffi: Any) -> int:
+    v = np.asarray(model.params, dtype=np.float64)
+    if v.shape != (62,):
+        raise ValueError(f"a joints robot has 62 params, got {v.shape[0]}")
+    parts = [
+        np.ascontiguousarray(v[a:b])
+        for a, b in ((2, 20), (20, 38), (38, 47), (47, 50), (50, 59), (59, 62))
+    ]
+    return int(
+        lib.lsvdpy_robot_from_joints(
+            r, int(v[0]), int(v[1]), *(ffi.from_buffer("double[]", x) for x in parts)
+        )
+    )
+
+
 def _build_other(model: Robot, r: Any, lib: Any, ffi: Any) -> int:
+    if model.kind == "joints":
+        return _build_joints(model, r, lib, ffi)
     if model.kind != "dh":
         raise ValueError(f"unknown robot kind {model.kind!r}")
     cols = np.asarray(model.params, dtype=np.float64).reshape(4, 6)
@@ -296,8 +327,8 @@ def forward(robot: str | Robot, q: npt.ArrayLike, *, precision: str = "float64")
     ``(N, 6)``.
 
     ``q`` holds joint angles (rad; m for a prismatic joint). The columns are x6, y6, z6 (the tool
-    frame's axes) and o6 (the tool point, m) in the base frame (the world frame of ``base`` for a
-    DH robot); the last row is ``[0, 0, 0, 1]``.
+    frame's axes) and o6 (the tool point, m) in the world frame: the base frame (the world frame of
+    ``base`` for a DH robot) placed by the robot's mount; the last row is ``[0, 0, 0, 1]``.
 
     Raises ValueError for an unknown robot or precision, a refused robot, or a ``q`` that is not
     numeric, not finite, or not of shape ``(6,)`` or ``(N, 6)``.
@@ -332,8 +363,9 @@ def jacobian(robot: str | Robot, q: npt.ArrayLike, *, precision: str = "float64"
     shape ``(6,)``, ``(N, 6, 6)`` for ``(N, 6)``.
 
     Column i is ``[z_i x (o6 - o_i); z_i]`` (``[z_i; 0]`` for a prismatic joint): it maps joint
-    rates (rad/s, m/s) to the tool twist ``[v; w]`` (m/s, rad/s) in the base frame, linear rows
-    first. ``q`` in rad (m for a prismatic joint).
+    rates (rad/s, m/s) to the tool twist ``[v; w]`` (m/s, rad/s) in the world frame (for a mount
+    M, blockdiag(M, M) times the frame-0 Jacobian), linear rows first. ``q`` in rad (m for a
+    prismatic joint).
 
     Raises ValueError as ``forward`` does (robot, precision, shape or values of ``q``).
     """
@@ -345,8 +377,8 @@ def wrist_jacobian(robot: str | Robot, q: npt.ArrayLike, *, precision: str = "fl
 
     Column i is ``[z_i x (o4 - o_i); z_i]`` (``[0; z_i]`` for the wrist joints 4..6, whose axes
     pass through o4; ``[z_i; 0]`` for a prismatic joint): the twist of the wrist centre o4
-    instead of the tool point (base frame, linear rows first). Raises ValueError as ``forward``
-    does.
+    instead of the tool point (world frame as ``jacobian``, linear rows first; the mount turns
+    its blocks, which stay block lower-triangular). Raises ValueError as ``forward`` does.
     """
     return _jac(robot, q, 1, precision)
 

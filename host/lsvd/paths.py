@@ -19,7 +19,8 @@ ArrayF = npt.NDArray[np.float64]
 
 @dataclass
 class Target:
-    """One desired pose and velocity in the base frame: ``position`` ``(3,)`` p_d (m),
+    """One desired pose and velocity in the robot's world frame (its base frame, placed by its
+    mount when it has one: firmware robot.h, frames): ``position`` ``(3,)`` p_d (m),
     ``rotation`` ``(3, 3)`` R_d (columns n, s, a of the tool), ``velocity`` ``(6,)`` the
     feed-forward twist ``[v; w]`` (m/s, rad/s)."""
 
@@ -82,8 +83,9 @@ def _rotation(qw: float, qx: float, qy: float, qz: float) -> ArrayF:
 
 class CsvPath:
     """Poses from a CSV with the header ``t,x,y,z,qw,qx,qy,qz`` (seconds, metres, a quaternion in
-    the base frame) and optionally ``vx,vy,vz,wx,wy,wz``; linear interpolation in between, the
-    velocity from finite differences when not given. Absolute poses: p0 and R0 are ignored.
+    the robot's world frame) and optionally ``vx,vy,vz,wx,wy,wz``; linear interpolation in
+    between, the velocity from finite differences when not given. Absolute poses: p0 and R0 are
+    ignored.
 
     ``path`` is the CSV file. Quaternions (qw first) are normalised. The velocity columns are
     used only when all six are present. Attributes: ``t`` ``(M,)`` (s), ``p`` ``(M, 3)`` (m),
@@ -97,7 +99,7 @@ class CsvPath:
     are fewer than two poses, the times do not strictly increase, or a quaternion is zero.
     """
 
-    absolute = True  # the poses are in the base frame, wherever the robot starts
+    absolute = True  # the poses are in the world frame, wherever the robot starts
     REQUIRED = ("t", "x", "y", "z", "qw", "qx", "qy", "qz")
     VELOCITY = ("vx", "vy", "vz", "wx", "wy", "wz")
 

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import dataclasses
 import math
 from collections.abc import Sequence
 from dataclasses import dataclass, field
@@ -10,6 +11,47 @@ PRESETS: tuple[str, ...] = ("irb2000", "zebra0", "scara", "puma560", "irb140", "
 """Preset names accepted wherever a robot is expected (see README: Robot presets)."""
 
 Limits = tuple[float, float, float, float, float, float]
+
+
+STRUCTURES: tuple[str, ...] = ("pks", "scara")
+"""The structures of ``Robot.from_joints``, in the firmware's order (robot.h, lsvd_structure)."""
+
+IDENTITY: tuple[tuple[float, ...], ...] = ((1.0, 0.0, 0.0), (0.0, 1.0, 0.0), (0.0, 0.0, 1.0))
+
+
+def _floats(
+    name: str, values: Sequence[Sequence[float]] | Sequence[float], shape: tuple[int, ...]
+) -> tuple[float, ...]:
+    """``values`` as a flat tuple of floats of that shape (rows of a matrix, or a vector).
+
+    Raises ValueError when the shape is not ``shape`` or a value is not finite.
+    """
+    try:
+        if len(shape) == 2:
+            rows = [tuple(float(x) for x in row) for row in values]  # type: ignore[union-attr]
+            ok = len(rows) == shape[0] and all(len(r) == shape[1] for r in rows)
+            flat = tuple(x for r in rows for x in r)
+        else:
+            flat = tuple(float(x) for x in values)  # type: ignore[arg-type]
+            ok = len(flat) == shape[0]
+    except (TypeError, ValueError) as exc:
+        raise ValueError(f"{name} must be numbers of shape {shape}") from exc
+    if not ok:
+        raise ValueError(f"{name} must have shape {shape}")
+    if not all(math.isfinite(x) for x in flat):
+        raise ValueError(f"{name} must be finite")
+    return flat
+
+
+def _compose(outer: tuple[float, ...], inner: tuple[float, ...]) -> tuple[float, ...]:
+    """Two placements (row-major rotation, 9 values, then position, 3) composed, outer after
+    inner: R = R_o R_i, t = R_o t_i + t_o."""
+    ro, to, ri, ti = outer[:9], outer[9:], inner[:9], inner[9:]
+    rot = tuple(
+        sum(ro[3 * i + k] * ri[3 * k + j] for k in range(3)) for i in range(3) for j in range(3)
+    )
+    pos = tuple(sum(ro[3 * i + k] * ti[k] for k in range(3)) + to[i] for i in range(3))
+    return rot + pos
 
 
 def _six(name: str, values: Sequence[float] | None) -> Limits | None:
@@ -26,14 +68,21 @@ def _six(name: str, values: Sequence[float] | None) -> Limits | None:
 @dataclass(frozen=True)
 class Robot:
     """A robot model the firmware can build: a frozen, hashable value (``lsvd.kernel`` caches
-    the firmware's robot per value). Build one with ``preset``, ``pks``, ``scara``, ``from_dh``
-    or ``of``; the firmware checks it when it is first used (``lsvd.kernel.c_robot``).
+    the firmware's robot per value). Build one with ``preset``, ``pks``, ``scara``, ``from_dh``,
+    ``from_joints`` or ``of``, and place it with ``mounted``; the firmware checks it when it is
+    first used (``lsvd.kernel.c_robot``).
 
     ``kind`` is ``"preset"`` (``params`` empty, ``name`` the preset), ``"pks"`` (the paper's
     skeleton, docs/paper.md, frame conventions: ``params = (l1, l2, l3bar, l5)``, m),
-    ``"scara"`` (``params = (d1, l1, l2, l5)``, m) or ``"dh"`` (``params`` the 24 values of the
+    ``"scara"`` (``params = (d1, l1, l2, l5)``, m), ``"dh"`` (``params`` the 24 values of the
     columns d, a, alpha, offset of a DH table, m and rad; ``extra`` the prismatic mask and the
-    base and tool transforms). ``q_min``, ``q_max`` (rad, m for a prismatic joint),
+    base and tool transforms) or ``"joints"`` (``params``: the structure's index in
+    ``STRUCTURES``, the prismatic mask, the 18 axis and 18 point values joint by joint, the tool
+    rotation (9, row-major) and position (3), the mount rotation (9) and position (3): 62
+    values, ``from_joints``). ``mount`` is empty or 12 values, a rotation (9, row-major) and a
+    position (3, m): where the robot's own world frame (its base frame) sits in the world
+    (``mounted``); every Cartesian quantity of ``lsvd.kernel`` and ``lsvd.controller`` is in
+    that world frame. ``q_min``, ``q_max`` (rad, m for a prismatic joint),
     ``qdot_max`` (rad/s, m/s), ``qddot_max`` (rad/s^2, m/s^2) and ``qdddot_max`` (rad/s^3,
     m/s^3) are 6 values each; limits left as ``None`` keep the firmware's (a preset's own, or
     +-pi rad, 5 rad/s, 50 rad/s^2 and 5000 rad/s^3; a joint's acceleration limit defaults to its
@@ -49,6 +98,7 @@ class Robot:
     qddot_max: Limits | None = None
     qdddot_max: Limits | None = None
     extra: tuple[tuple[str, float], ...] = field(default=(), compare=True)
+    mount: tuple[float, ...] = ()
 
     @classmethod
     def preset(cls, name: str) -> Robot:
@@ -208,6 +258,100 @@ class Robot:
             qdddot_max=_six("qdddot_max", qdddot_max),
             extra=tuple(extra),
         )
+
+    @classmethod
+    def from_joints(
+        cls,
+        structure: str,
+        prismatic: Sequence[bool] | int,
+        axes: Sequence[Sequence[float]],
+        points: Sequence[Sequence[float]],
+        tool_rotation: Sequence[Sequence[float]],
+        tool_position: Sequence[float],
+        mount_rotation: Sequence[Sequence[float]] | None = None,
+        mount_position: Sequence[float] | None = None,
+        *,
+        name: str = "joints",
+        q_min: Sequence[float] | None = None,
+        q_max: Sequence[float] | None = None,
+        qdot_max: Sequence[float] | None = None,
+        qddot_max: Sequence[float] | None = None,
+        qdddot_max: Sequence[float] | None = None,
+    ) -> Robot:
+        """A robot from its joints as a robot file gives them (firmware
+        ``lsvd_robot_from_joints``, robot.h): everything in the robot's base frame at q = 0.
+
+        ``structure`` is ``"pks"`` or ``"scara"``. ``prismatic`` is 6 flags or a bit mask (bit
+        i: joint i+1). ``axes`` and ``points`` are 6 rows of 3: each joint's axis direction (any
+        length above 1e-6 and any sign; joint 1's may point anywhere) and a point on it (m).
+        ``tool_rotation`` (3x3, columns the tool frame's axes) and ``tool_position`` (m) are the
+        TCP at q = 0. ``mount_rotation`` (3x3) and ``mount_position`` (m) place the base frame in
+        the world (world <- base; ``None``: the identity, zero). ``name`` names the model (and,
+        as for every robot, picks the controller's defaults: irb2000's unless it is a preset's
+        name); the limits as for ``pks``.
+
+        The firmware turns the data into its frame 0 (joint 1 along z) and folds that turn into
+        the mount, so forward kinematics, Jacobians, twists and targets are all in the world
+        frame. Raises ValueError here for an unknown structure, a wrong shape or a value that is
+        not finite; the firmware refuses, at first use (ValueError then), an axis of zero
+        length, a mount rotation that is not a rotation (orthonormal to 1e-5, det +1) and a
+        structure outside the family (the condition named).
+        """
+        if structure not in STRUCTURES:
+            raise ValueError(f"structure must be one of {STRUCTURES}, got {structure!r}")
+        if isinstance(prismatic, int):
+            if not 0 <= prismatic < 64:
+                raise ValueError(f"prismatic mask must be in 0..63, got {prismatic}")
+            mask = prismatic
+        else:
+            flags = list(prismatic)
+            if len(flags) != 6:
+                raise ValueError(f"prismatic needs 6 values, got {len(flags)}")
+            mask = sum(1 << i for i, f in enumerate(flags) if f)
+        params = (
+            float(STRUCTURES.index(structure)),
+            float(mask),
+            *_floats("axes", axes, (6, 3)),
+            *_floats("points", points, (6, 3)),
+            *_floats("tool_rotation", tool_rotation, (3, 3)),
+            *_floats("tool_position", tool_position, (3,)),
+            *_floats(
+                "mount_rotation", IDENTITY if mount_rotation is None else mount_rotation, (3, 3)
+            ),
+            *_floats(
+                "mount_position",
+                (0.0, 0.0, 0.0) if mount_position is None else mount_position,
+                (3,),
+            ),
+        )
+        return cls(
+            kind="joints",
+            name=name,
+            params=params,
+            q_min=_six("q_min", q_min),
+            q_max=_six("q_max", q_max),
+            qdot_max=_six("qdot_max", qdot_max),
+            qddot_max=_six("qddot_max", qddot_max),
+            qdddot_max=_six("qdddot_max", qdddot_max),
+        )
+
+    def mounted(
+        self, rotation: Sequence[Sequence[float]], position: Sequence[float] = (0.0, 0.0, 0.0)
+    ) -> Robot:
+        """This robot placed in a world frame: its own world frame (a preset's, a PKS's or a
+        SCARA's base frame, a DH robot's ``base`` frame, a ``from_joints`` robot's world) sits at
+        ``rotation`` (3x3, world <- base, columns the base's axes) and ``position`` (m) in the new
+        one. A new frozen Robot; on a robot already mounted, the two placements compose (this
+        one after the first). The name, limits and everything else are kept: a mounted preset
+        keeps the preset's controller defaults. E.g. a ceiling mount:
+        ``Robot.preset("irb2000").mounted([[1, 0, 0], [0, -1, 0], [0, 0, -1]], [0, 0, 3])``.
+
+        Raises ValueError for a wrong shape or a value that is not finite; the firmware refuses a
+        rotation that is not one (orthonormal to 1e-5, det +1) at first use (ValueError then).
+        """
+        given = _floats("rotation", rotation, (3, 3)) + _floats("position", position, (3,))
+        mount = given if not self.mount else _compose(given, self.mount)
+        return dataclasses.replace(self, mount=mount)
 
     def transform(self, label: str) -> tuple[float, ...] | None:
         """The 16 row-major values of the ``base`` or ``tool`` transform of a DH robot (``label``

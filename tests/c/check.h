@@ -19,8 +19,9 @@ extern int failed;
         }                                                                                          \
     } while (0)
 
-void test_node(void); /* test_node.c */
-void test_pose(void); /* test_pose.c */
-void test_jerk(void); /* test_jerk.c */
+void test_node(void);  /* test_node.c */
+void test_pose(void);  /* test_pose.c */
+void test_jerk(void);  /* test_jerk.c */
+void test_mount(void); /* test_mount.c */
 
 #endif

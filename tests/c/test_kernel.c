@@ -1355,6 +1355,7 @@ int main(void)
     test_arguments();
     test_reference();
     test_robot_checks();
+    test_mount();
     printf("%d passed, %d failed\n", passed, failed);
     return failed == 0 ? 0 : 1;
 }

@@ -40,6 +40,13 @@
  * measured tool orientation (a target set before any sample has measured the tool is checked at
  * its first use).
  *
+ * Frames (robot.h): the targets, the path's velocity and the status's position and twist are in
+ * the world frame, where the robot's mount places it; a step works in the robot's frame 0.
+ * lsvd_controller_set_target() converts a target once, lsvd_controller_init() the path's
+ * velocity; only a mounted robot's step converts the status it writes (its tool position and its
+ * twist), a robot without a mount none. The limits and checks are norms and angles, the same in
+ * either frame.
+ *
  * Integration: fill an lsvd_controller_config (lsvd_controller_config_init gives the paper's
  * defaults for a preset), lsvd_controller_init() it, then call lsvd_controller_step() once per
  * sample, or bind it with lsvd_controller_bind() and call the paper's exact signature
@@ -165,7 +172,7 @@ typedef struct {
     real_t rate_hz;  /* sample rate, Hz (dt = 1 / rate_hz), 140 */
     real_t step_max; /* largest |next - current| per joint and step, rad; 0: none */
     lsvd_target_source source;
-    lsvd_path path;                 /* for LSVD_TARGET_PATH */
+    lsvd_path path;                 /* for LSVD_TARGET_PATH; its velocity in the world frame */
     uint32_t target_timeout_cycles; /* for LSVD_TARGET_STREAM: default 3; at least 1 */
     real_t target_jump_max;         /* m: largest accepted distance between a target and the
                                        measured tool position, 0.05; 0: none */
@@ -222,16 +229,19 @@ typedef struct {
                            path's own time, path_sample dt, stays within one period) */
     real_t pos_err;     /* |p_d - p|, m */
     real_t ori_err;     /* |e_o| (dimensionless) */
-    real_t position[3]; /* tool position p at current_angle, m */
+    real_t position[3]; /* tool position p at current_angle, m, world frame */
     real_t qdot[6];     /* the joint rates commanded (after limits), rad/s (m/s) */
-    real_t twist[6];    /* J(current_angle) qdot: the tool twist [v; w] commanded, m/s, rad/s
-                           (0 after a hold or a gap: the reference of step 3 of the limits) */
+    real_t twist[6];    /* J(current_angle) qdot: the tool twist [v; w] commanded, m/s, rad/s,
+                           world frame (0 after a hold or a gap: the reference of step 3 of the
+                           limits) */
     real_t scale;       /* LSVD_CTRL_SERVO: the singularity scale applied, 0 (halted) .. 1;
                            1 for every other method */
 } lsvd_controller_status;
 
 /* A controller: all of its state, no pointers. Start it with lsvd_controller_init(); callers
- * read status and change nothing but through the functions below. */
+ * read status and change nothing but through the functions below. The state is in the robot's
+ * frame 0 (robot.h, frames), where the cycle works; status.position and status.twist are in the
+ * world frame. */
 typedef struct {
     lsvd_controller_config config;
     lsvd_params params;
@@ -243,13 +253,17 @@ typedef struct {
                          * count from it on wraps */
     real_t p0[3];
     real_t R0[3][3];
+    lsvd_path path;      /* config.path with its velocity in frame 0 (lsvd_controller_init()) */
     bool have_target;    /* stream: a target has arrived */
     bool target_checked; /* it was checked against a measured tool pose */
     uint32_t target_age; /* cycles since the newest target */
-    lsvd_target target;
-    bool have_pose;             /* a sample has measured the tool: */
+    lsvd_target target;  /* the newest, in frame 0 (lsvd_controller_set_target() converted it) */
+    bool have_pose;      /* a sample has measured the tool: */
     real_t tool_rotation[3][3]; /* its orientation (position in status.position) */
+    real_t tool_position[3];    /* a mounted robot: its position (status.position: the world's) */
     real_t twist[6];            /* the shaped xdot of the last sample (0 after a hold or a gap) */
+    real_t step_twist[6];       /* a mounted robot: status.twist, in frame 0 (without a mount
+                                   the cycle reads status.position and status.twist themselves) */
     bool twist_is_command;      /* status.twist of the last sample equals this twist (the step
                                    was exact, or a hold or gap zeroed both) */
     bool have_last; /* last commanded angles, for a stop when current_angle is invalid */
@@ -363,8 +377,8 @@ int lsvd_controller_init(lsvd_controller *ctrl, const lsvd_controller_config *co
 int lsvd_controller_step(lsvd_controller *ctrl, const real_t current_angle[6], real_t next_angle[6],
                          const real_t current_force[6]);
 
-/* Streaming: the newest complete target (ctrl in/out, initialised; target in, copied when
- * accepted). Refused, with the previous one kept so that the robot is never commanded from it:
+/* Streaming: the newest complete target (ctrl in/out, initialised; target in, world frame,
+ * copied in frame 0 when accepted). Refused, with the previous one kept so that the robot is never commanded from it:
  * ctrl NULL or not initialised (LSVD_CTRL_ERR_NOT_CONFIGURED), target NULL (_INVALID_INPUT),
  * non-finite values, or a rotation that is not proper (columns not orthonormal to 1e-3, or a
  * reflection: det R < 0) (_INVALID_TARGET), outside the robot's reach (_TARGET_UNREACHABLE), a

@@ -57,7 +57,7 @@ extern "C" {
 #define LSVD_ERR_QUATERNION (-6) /* the rotation is not a unit quaternion / rotation matrix */
 /* robot.h: the structure checks of lsvd_robot_finish() */
 #define LSVD_ERR_AXIS           (-7)  /* an axis direction is not a unit vector */
-#define LSVD_ERR_BASE_AXIS      (-8)  /* joint 1 is not the base z axis */
+#define LSVD_ERR_BASE_AXIS      (-8)  /* joint 1 is not frame 0's z axis (filled by hand) */
 #define LSVD_ERR_SHOULDER       (-9)  /* PKS: joint 2 not perpendicular to joint 1 */
 #define LSVD_ERR_ELBOW_PARALLEL (-10) /* PKS: joint 3 not parallel to joint 2 */
 #define LSVD_ERR_WRIST_POINT    (-11) /* axes 4, 5, 6 do not meet in one point */
@@ -74,7 +74,10 @@ extern "C" {
 #define LSVD_ERR_SETTING_HIGH  (-19) /* above its range, or looser than the envelope's limit */
 #define LSVD_ERR_SETTING_ORDER (-20) /* a pair out of order: servo_hard_stop <= servo_lower */
 
-#define LSVD_ERR_LAST LSVD_ERR_SETTING_ORDER /* the most negative code */
+/* robot.h: the mount of lsvd_robot_finish(), lsvd_robot_from_joints(), lsvd_robot_mount() */
+#define LSVD_ERR_MOUNT (-21) /* the mount rotation is not a rotation (orthonormal, det +1) */
+
+#define LSVD_ERR_LAST LSVD_ERR_MOUNT /* the most negative code */
 
 /*
  * A short English description of a code.

@@ -8,8 +8,12 @@
  * each, the wrist centre o4, the tool pose (o6 and [x6 y6 z6]) and the sines and cosines of the
  * joint angles. Everything else is read off those frames:
 
- * Prismatic joints contribute [z_i; 0]. All results are in the base frame 0, linear rows first;
- * 6x6 matrices are flat row-major arrays (J[6 * row + column]).
+ * Prismatic joints contribute [z_i; 0]. All results are in the robot's frame 0 (robot.h: joint 1
+ * along z0), linear rows first; 6x6 matrices are flat row-major arrays (J[6 * row + column]).
+ * The world frame is frame 0 placed by the robot's mount, p_w = M p_0 + t: the conversions at the
+ * end of this header take a point, a direction, a rotation, a twist or a Jacobian from one to the
+ * other (J_world = blockdiag(M, M) J_0, so xdot_world = J_world qdot when xdot_0 = J_0 qdot; the
+ * wrist Jacobian's blocks turn the same way and stay block lower-triangular).
  *
  * Time: lsvd_frames_eval() is a fixed sequence of six Rodrigues rotations (a sin and a cos per
  * revolute joint; with lsvd_factorise() many times the flops of lsvd_pose_eval()); the others
@@ -33,7 +37,7 @@
 extern "C" {
 #endif
 
-/* The frames of one configuration, in the base frame 0 (lengths in m): written by
+/* The frames of one configuration, in frame 0 (lengths in m): written by
  * lsvd_frames_eval(), read by the other functions of this header. */
 typedef struct {
     real_t z[LSVD_JOINTS][3]; /* current joint axes z0..z5 */
@@ -117,6 +121,28 @@ void lsvd_factorise(const lsvd_robot *robot, const lsvd_frames *frames, real_t e
  * a negative c and for -0. No checks. Time: two comparisons and the sign bit, no branch. No state.
  */
 uint8_t lsvd_region_of(real_t c, real_t eps);
+
+/*
+ * The mount's conversions (robot.h): frame 0 to the world (_to_world) and back (_from_world).
+ * A point p_w = M p_0 + t (m); a direction v_w = M v_0 and a rotation R_w = M R_0 (columns the
+ * frame's axes; in place, R[3][3] being both, since C99 takes a real_t[3][3] for a const
+ * parameter only through a cast); a twist [v; w] (m/s, rad/s: the velocity of a point and the
+ * angular velocity, which the mount only turns) by M on each half; a 6x6 Jacobian
+ * J_w = blockdiag(M, M) J_0. Back: M^T (p_w - t), M^T v_w, M^T R_w, blockdiag(M^T, M^T). For a
+ * robot whose mount is the identity (robot->mounted false) each copies its input (the rotations:
+ * nothing); the cycle tests robot->mounted itself and skips them. in and out may be the same
+ * array. robot finished; pointers non-NULL, unchecked. Time: fixed, at most 9 multiplications and
+ * 6 additions per 3-vector. Memory: stack only.
+ */
+void lsvd_point_to_world(const lsvd_robot *robot, const real_t p0[3], real_t pw[3]);
+void lsvd_point_from_world(const lsvd_robot *robot, const real_t pw[3], real_t p0[3]);
+void lsvd_vector_to_world(const lsvd_robot *robot, const real_t v0[3], real_t vw[3]);
+void lsvd_vector_from_world(const lsvd_robot *robot, const real_t vw[3], real_t v0[3]);
+void lsvd_rotation_to_world(const lsvd_robot *robot, real_t R[3][3]);
+void lsvd_rotation_from_world(const lsvd_robot *robot, real_t R[3][3]);
+void lsvd_twist_to_world(const lsvd_robot *robot, const real_t x0[6], real_t xw[6]);
+void lsvd_twist_from_world(const lsvd_robot *robot, const real_t xw[6], real_t x0[6]);
+void lsvd_jacobian_to_world(const lsvd_robot *robot, const real_t J0[36], real_t Jw[36]);
 
 #ifdef __cplusplus
 }

@@ -70,8 +70,10 @@ int lsvd_params_init(lsvd_params *params, real_t eps);
  *   params   in: from lsvd_params_init(), with the eps that was given to lsvd_factorise().
  *   method   in: LSVD_METHOD_LSVD, or LSVD_METHOD_ELBOW_RESTRICTED (eq. 14 only).
  *   factors  in: from lsvd_factorise() for this sample.
- *   xdot     in: [v; w] of the tool point o6, base frame, m/s and rad/s; finite (not checked:
- *            a NaN comes out in qdot).
+ *   xdot     in: [v; w] of the tool point o6, in frame 0 as the factors are (robot.h, frames:
+ *            lsvd_twist_from_world() of kinematics.h takes a world twist there; lsvd_solve()
+ *            of solve.h takes the world's), m/s and rad/s; finite (not checked: a NaN comes out
+ *            in qdot).
  *   qdot     out: joint rates q1..q6, rad/s (m/s for a prismatic joint); written on every call.
  * Returns the mask of active regions (LSVD_REGION_*, >= 0; never SHOULDER for the SCARA), or,
  * with qdot zeroed: LSVD_ERR_ARGUMENT for a NULL pointer (qdot NULL: nothing written), or

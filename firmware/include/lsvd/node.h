@@ -74,7 +74,10 @@
  *     once: the commanded motion ends in that sample (a category 0 stop, docs/safety.md). NMT
  *     addressed to another node is ignored.
  *   - PDOs only when operational: targets (RPDO1-4) are taken then, joint command and status
- *     (TPDO1-4) sent each cycle. SDO in pre-operational and operational.
+ *     (TPDO1-4) sent each cycle. SDO in pre-operational and operational. A target's pose and
+ *     twist are in the world frame (robot.h, frames: the robot's base frame placed by its
+ *     mount), which lsvd_controller_set_target() turns into the robot's frame 0; the node sends
+ *     joint values and codes only, no Cartesian quantity.
  *   - SYNC (0x080) with no data or one byte (the counter, CiA 301 with 0x1019): both run a cycle
  *     in sync mode (LSVD_NODE_SYNC).
  *   - the target stream's counter rule, the EMCY codes and their rate limit: as documented in

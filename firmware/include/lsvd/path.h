@@ -18,7 +18,9 @@
 extern "C" {
 #endif
 
-/* A line path with a cosine velocity profile (above), in the base frame. Filled by
+/* A line path with a cosine velocity profile (above). lsvd_path_eval() works in whatever frame
+ * velocity and p0 share; the controller's config.path gives the velocity in the world frame
+ * (robot.h, frames) and lsvd_controller_init() turns it into frame 0, where p0 is taken. Filled by
  * lsvd_path_paper(), lsvd_path_zebra() or by hand; lsvd_controller_init() requires a finite
  * omega > 0 for a path source. */
 typedef struct {

@@ -28,6 +28,9 @@
  * rotation of h. The flops of each function on every preset, counted by `make flops`:
  * docs/algorithm.md#calls. Memory: no allocation, no state; the caller owns the lsvd_pose.
  *
+ * Frames: everything here is in the robot's frame 0 (robot.h, frames), whose z is joint 1's axis;
+ * kinematics.h's lsvd_*_to_world() give the world's.
+ *
  * Integration: once per sample, lsvd_pose_eval() -> lsvd_inverse(pose.factors) (lsvd.h); for a
  * batch, lsvd_pose_angles() of several samples, their sines and cosines in one loop, then
  * lsvd_pose_eval_factors_sincos() of each. These are building blocks of the cycle (error.h):
@@ -55,7 +58,7 @@ typedef struct {
 
 /* One sample's kinematics: the tool pose, the wrist centre, the factors of the inverse. */
 typedef struct {
-    real_t o4[3];         /* wrist centre, base frame, m */
+    real_t o4[3];         /* wrist centre, frame 0 (robot.h), m; as every field here */
     real_t o6[3];         /* tool point, m */
     real_t tool[3][3];    /* tool rotation, columns x6 y6 z6 */
     lsvd_arm_plane plane; /* for the twist */

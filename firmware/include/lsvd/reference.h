@@ -75,7 +75,7 @@ int lsvd_svd6(const real_t A[36], real_t W[36], real_t V[36], real_t sigma[6]);
  * DLSI with the exact sigma_min, eqs. (16)/(17) (see above).
  *   J     in: end-effector Jacobian (lsvd_jacobian()), flat row-major 6x6, finite.
  *   eps   in: bound on sigma_min, > 0 (the region bound, 0.04).
- *   xdot  in: [v; w] of the tool point, base frame, m/s and rad/s.
+ *   xdot  in: [v; w] of the tool point in J's frame (frame 0 for lsvd_jacobian()), m/s, rad/s.
  *   qdot  out: joint rates, rad/s (m/s for a prismatic joint).
  * Returns LSVD_OK, LSVD_NOT_CONVERGED (qdot computed from the last sweep all the same), or
  * LSVD_ERR_ARGUMENT for a NULL pointer or eps not > 0 (NaN included), qdot untouched.

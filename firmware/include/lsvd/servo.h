@@ -46,7 +46,7 @@ extern "C" {
 /*
  * The Servo-style joint rates at q.
  *   robot      in: finished (robot.h).       q      in: rad (m for a prismatic joint), finite.
- *   J          in: lsvd_jacobian() at q.     xdot   in: [v; w], m/s and rad/s.
+ *   J          in: lsvd_jacobian() at q.     xdot   in: [v; w], m/s and rad/s, frame 0 as J.
  *   lower      in: the condition number where scaling starts, finite, > 0.
  *   hard_stop  in: the condition number where the command halts, finite, > lower.
  *   leaving_multiplier  in: the leaving ramp's length over the approaching one, finite, >= 1.

@@ -11,8 +11,10 @@
  *   int lsvd_servo_solve(robot, q, xdot, lower, hard_stop, leaving, qdot, scale)
  *                                                       MoveIt Servo-style scaling (servo.h)
  *
- * xdot = [v; w] of the tool point o6 in the base frame. Each call evaluates the kinematics at q
- * (kinematics.h) and then the method; nothing is kept between calls.
+ * xdot = [v; w] of the tool point o6 in the world frame (robot.h, frames): for a mounted robot
+ * each call turns it into frame 0 first (lsvd_twist_from_world(), kinematics.h), where the
+ * kinematics and the inverses work; joint rates have no frame. Each call evaluates the kinematics
+ * at q (kinematics.h) and then the method; nothing is kept between calls.
  *
  * For a control loop prefer lsvd_pose_eval() (pose.h) and lsvd_inverse() with lsvd_params
  * prepared once: these recompute everything per call. Time: the kinematics (lsvd_solve: the
@@ -38,7 +40,7 @@ extern "C" {
  * Local SVD inverse at q: lsvd_params_init(), lsvd_pose_eval() (the structured kinematics,
  * pose.h), lsvd_inverse().
  *   robot   in: finished (robot.h).      q     in: rad (m for a prismatic joint), finite.
- *   xdot    in: m/s and rad/s.           eps   in: region bound, finite and > 0 (0.04).
+ *   xdot    in: m/s and rad/s, world.    eps   in: region bound, finite and > 0 (0.04).
  *   method  in: as lsvd_inverse().       qdot  out: rad/s (m/s), written on every call.
  * Returns the region mask (LSVD_REGION_*, >= 0), or with qdot zeroed (unless NULL)
  * LSVD_ERR_ARGUMENT (a NULL pointer, a bad eps) or LSVD_ERR_ELBOW_RESTRICTED.
