@@ -261,6 +261,33 @@ def limits(robot: str | Robot, precision: str = "float64") -> dict[str, ArrayF]:
     return dict(zip(names, held, strict=True))
 
 
+def geometry(robot: str | Robot, precision: str = "float64") -> dict[str, Any]:
+    """The robot's geometry as the firmware holds it (after rounding to ``precision``), in its
+    base frame at q = 0.
+
+    Returns a dict: ``"structure"`` (``"pks"`` or ``"scara"``), ``"prismatic"`` (the mask, bit i
+    for joint i + 1), ``"axis"`` and ``"point"`` (``(6, 3)``: each joint's unit direction and a
+    point on it, m), ``"tool_rotation"`` (``(3, 3)``, its columns the tool frame's axes) and
+    ``"tool_position"`` (``(3,)``, m), float64 arrays. Raises ValueError as ``c_robot`` does.
+    """
+    mod = _module(precision)
+    ffi, lib = mod.ffi, mod.lib
+    r = c_robot(robot, precision)
+    structure, prismatic = ffi.new("int *"), ffi.new("int *")
+    axis, point = np.zeros((6, 3)), np.zeros((6, 3))
+    rotation, position = np.zeros((3, 3)), np.zeros(3)
+    arrays = (ffi.from_buffer("double[]", a) for a in (axis, point, rotation, position))
+    lib.lsvdpy_robot_geometry(r, structure, prismatic, *arrays)
+    return {
+        "structure": ("pks", "scara")[structure[0]],
+        "prismatic": int(prismatic[0]),
+        "axis": axis,
+        "point": point,
+        "tool_rotation": rotation,
+        "tool_position": position,
+    }
+
+
 def _rows(name: str, a: npt.ArrayLike, width: int = 6) -> tuple[ArrayF, bool]:
     """(N, width) contiguous float64 rows and whether the input was a single row."""
     try:
