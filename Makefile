@@ -167,22 +167,27 @@ m4-test: venv host/lsvd/.built $(M4)/lsvd-m4.elf
 # in fuzz/corpus are read; what the fuzzer finds goes to build/fuzz/corpus (the first directory)
 # and a crashing input to build/fuzz/fuzz_NAME-crash-*, so a run leaves the checkout as it was.
 FUZZ_SECONDS ?= 20
+# robotfile: the simulator's robot file reader, inputs up to 4096 bytes (a robot file's size)
+FUZZ_HARNESSES := codec controller socketcand node robotfile
 CLANG ?= clang
 FUZZ_FLAGS := -g -O1 -fsanitize=fuzzer,address,undefined -fno-sanitize-recover=all \
               -D_POSIX_C_SOURCE=200809L -Ifirmware/include -Isim
 fuzz:
 	@command -v $(CLANG) >/dev/null || { echo "== installing clang (apt-get)"; \
 	    apt-get update -qq && $(APT_INSTALL) clang; }
-	@mkdir -p $(BUILD)/fuzz $(addprefix $(BUILD)/fuzz/corpus/,codec controller socketcand node)
+	@mkdir -p $(BUILD)/fuzz $(addprefix $(BUILD)/fuzz/corpus/,$(FUZZ_HARNESSES))
 	$(CLANG) $(FUZZ_FLAGS) fuzz/fuzz_codec.c $(FW_SRC) -lm -o $(BUILD)/fuzz/fuzz_codec
 	$(CLANG) $(FUZZ_FLAGS) fuzz/fuzz_controller.c $(FW_SRC) -lm -o $(BUILD)/fuzz/fuzz_controller
 	$(CLANG) $(FUZZ_FLAGS) fuzz/fuzz_node.c $(FW_SRC) -lm -o $(BUILD)/fuzz/fuzz_node
 	$(CLANG) $(FUZZ_FLAGS) -DSOCKETCAND_FUZZ fuzz/fuzz_socketcand.c sim/socketcand.c sim/bus.c \
 	    sim/cycles.c $(FW_SRC) -lm \
 	    -o $(BUILD)/fuzz/fuzz_socketcand
-	set -o pipefail; for h in codec controller socketcand node; do \
+	$(CLANG) $(FUZZ_FLAGS) fuzz/fuzz_robotfile.c sim/robotfile.c $(FW_SRC) -lm \
+	    -o $(BUILD)/fuzz/fuzz_robotfile
+	set -o pipefail; for h in $(FUZZ_HARNESSES); do \
 	    echo "== fuzz_$$h for $(FUZZ_SECONDS) s"; \
-	    $(BUILD)/fuzz/fuzz_$$h -max_total_time=$(FUZZ_SECONDS) -max_len=512 -print_final_stats=1 \
+	    len=512; [ $$h = robotfile ] && len=4096; \
+	    $(BUILD)/fuzz/fuzz_$$h -max_total_time=$(FUZZ_SECONDS) -max_len=$$len -print_final_stats=1 \
 	        -artifact_prefix=$(BUILD)/fuzz/fuzz_$$h- \
 	        $(BUILD)/fuzz/corpus/$$h fuzz/corpus/$$h 2>&1 | grep -E "^(#[0-9]+ +DONE|stat::number_of_executed_units|==|SUMMARY)" \
 	        || exit 1; done

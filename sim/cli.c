@@ -23,7 +23,7 @@ const char *const cli_deadline_clocks[2] = {"replay", "wall"};
 
 /* The simulator's own defaults; what is not set here is the firmware's (settings.h). */
 static const settings sim_defaults = {
-    .robot = "irb2000",
+    .robot = NULL, /* SIM_ROBOT_DEFAULT unless --robot-file (configure) */
     .clock = "fast",
     .deadline_clock = "replay",
     .duration = 8.0,
@@ -63,6 +63,7 @@ static const settings sim_defaults = {
 enum {
     D_NONE,
     D_ROBOT,
+    D_FILE_ROBOT_DEFAULTS,
     D_METHOD,
     D_WDLS_LAMBDA,
     D_WDLS_EPS,
@@ -114,6 +115,12 @@ enum {
 static const sim_option options[] = {
     {"robot and controller", "robot", "NAME", OPT_STRING, AT(robot), NO_RANGE, SHOW(D_ROBOT),
      "the robot preset (%s)"},
+    {NULL, "robot-file", "FILE.json", OPT_STRING, AT(robot_file), NO_RANGE,
+     SHOW(D_FILE_ROBOT_DEFAULTS),
+     "instead of --robot, the robot of a robot file (lsvd robot\n"
+     "JSON, version 1; docs/simulator.md): its geometry, limits and\n"
+     "name, with the defaults of a robot that is not a preset\n"
+     "(%s's); a file it refuses: one line, exit status 2"},
     {NULL, "method", "NAME", OPT_STRING, AT(method), NO_RANGE, SHOW(D_METHOD),
      "the inverse (%s): lsvd, lsvd-elbow-restricted, dlsi, pinv,\nwdls (damped least squares), "
      "servo (pseudo-inverse scaled by\nthe condition number, MoveIt Servo's singularity "
@@ -170,20 +177,22 @@ static const sim_option options[] = {
     {NULL, "eps", "E", OPT_NUMBER, AT(eps), ANY, SHOW(D_EPS), "singular-region bound (%s)"},
     {NULL, "gain", "K", OPT_NUMBER, AT(gain), ANY, SHOW(D_GAIN), "feedback gain, K = k I (%s)"},
     {NULL, "joint-speed-max", "V[,V2..V6]", OPT_STRING, AT(joint_speed), NO_RANGE, PLAIN,
-     "joint speed limits, rad/s (m/s): one for all or six, at most\nthe preset's (its "
+     "joint speed limits, rad/s (m/s): one for all or six, at most\nthe robot's (its "
      "default; the ranges of every setting are\nthe firmware's, lsvd_controller_config_check)"},
     {NULL, "joint-accel-max", "A[,A2..A6]", OPT_STRING, AT(joint_accel), NO_RANGE,
      SHOW(D_ACCEL_TIME),
-     "joint acceleration limits, rad/s^2 (m/s^2): one or six, at\nmost the preset's (its "
+     "joint acceleration limits, rad/s^2 (m/s^2): one or six, at\nmost the robot's (its "
      "default: its speed limits over %s s)"},
     {NULL, "joint-jerk-max", "J[,J2..J6]", OPT_STRING, AT(joint_jerk), NO_RANGE, SHOW(D_JERK_TIME),
-     "joint jerk limits, rad/s^3 (m/s^3): one or six, at most the\npreset's (its default: "
+     "joint jerk limits, rad/s^3 (m/s^3): one or six, at most the\nrobot's (its default: "
      "the acceleration limits over %s s)"},
     {NULL, "step-max-deg", "D", OPT_NUMBER, AT(step_deg), ANY, SHOWS(D_ZEBRA_STEP_DEG, D_STEP_DEG),
      "per-step joint limit in degrees (%s for zebra0, else %s)"},
     {NULL, "q0-deg", "A,B,C,D,E,F", OPT_STRING, AT(q0), NO_RANGE, SHOW(D_HOME_DEG),
      "initial joint angles in degrees (metres for a prismatic\njoint); default: the "
-     "paper's (%s) for the\nskeletons, a regular pose for the others"},
+     "paper's (%s) for the\nskeletons, a regular pose for the other presets; with\n"
+     "--robot-file the file's \"home\" (rad, m), else per joint 0,\nor the middle of "
+     "its limits when 0 is outside them"},
     {"CAN (CANopen node, firmware/lsvd.dbc)", "can", "TRANSPORT", OPT_LIST, AT(can), 0,
      BUS_MAX_TRANSPORTS, false, PLAIN,
      "socketcand:HOST:PORT[:BUS] serves socketcand on HOST:PORT\n(PORT 0: any free port, "
@@ -289,12 +298,13 @@ static void default_texts(char text[D_COUNT][TEXT_LEN])
     lsvd_path paper;
     lsvd_node_identity identity;
     real_t home[6];
-    (void)lsvd_controller_config_init(&c, sim_defaults.robot);
+    (void)lsvd_controller_config_init(&c, SIM_ROBOT_DEFAULT);
     (void)lsvd_controller_config_init(&zebra, "zebra0");
-    (void)lsvd_robot_preset_home(sim_defaults.robot, home);
+    (void)lsvd_robot_preset_home(SIM_ROBOT_DEFAULT, home);
     lsvd_path_paper(&paper);
     lsvd_node_identity_init(&identity);
-    snprintf(text[D_ROBOT], TEXT_LEN, "%s", sim_defaults.robot);
+    snprintf(text[D_ROBOT], TEXT_LEN, "%s", SIM_ROBOT_DEFAULT);
+    snprintf(text[D_FILE_ROBOT_DEFAULTS], TEXT_LEN, "%s", SIM_FILE_ROBOT_DEFAULTS);
     snprintf(text[D_METHOD], TEXT_LEN, "%s", cli_methods[c.method]);
     snprintf(text[D_WDLS_LAMBDA], TEXT_LEN, "%g", (double)c.wdls_lambda);
     snprintf(text[D_WDLS_EPS], TEXT_LEN, "%g", (double)c.wdls_eps);

@@ -12,6 +12,14 @@
 #include "lsvd/controller.h"
 #include "settings.h"
 
+/* The robot preset without --robot or --robot-file. */
+#define SIM_ROBOT_DEFAULT "irb2000"
+
+/* The preset whose controller defaults a robot file's robot takes: controller.c gives every
+ * preset without defaults of its own the first row's, irb2000's (no step limit, 1 m/s, the paper's
+ * path). */
+#define SIM_FILE_ROBOT_DEFAULTS "irb2000"
+
 /* Exit statuses (the usage text lists them). */
 #define SIM_EXIT_USAGE   2 /* bad arguments */
 #define SIM_EXIT_OVERRUN 3 /* a deadline overrun: the run was aborted, the robot left stopped */

@@ -13,6 +13,7 @@
 #include "cli.h"
 #include "lsvd/path.h"
 #include "lsvd/robot.h"
+#include "robotfile.h"
 
 #define PI  3.14159265358979323846
 #define DEG (PI / 180.0)
@@ -103,15 +104,16 @@ static int set_joint_limits(const char *text, const char *option, real_t limits[
 }
 
 /* The firmware's one validation of the configuration (lsvd_controller_config_check), said in the
- * options' terms. 0, or SIM_EXIT_USAGE after saying what was wrong. */
-static int check_settings(const lsvd_controller_config *config, const char *preset)
+ * options' terms; defaults is the configuration before the options (the robot's defaults). 0, or
+ * SIM_EXIT_USAGE after saying what was wrong. */
+static int check_settings(const lsvd_controller_config *config,
+                          const lsvd_controller_config *defaults)
 {
     lsvd_setting_range range;
-    lsvd_controller_config envelope;
+    lsvd_controller_config envelope = *defaults;
     int rc;
     /* the robot's own envelope: its joints' speed, acceleration and jerk limits; every other
      * limit within its range only (0 in the envelope: no bound beyond the range) */
-    (void)lsvd_controller_config_init(&envelope, preset);
     envelope.step_max = envelope.target_jump_max = envelope.target_turn_max = LSVD_R(0.0);
     envelope.tool_speed_max = envelope.tool_angular_speed_max = LSVD_R(0.0);
     envelope.tool_accel_max = envelope.tool_angular_accel_max = LSVD_R(0.0);
@@ -272,9 +274,77 @@ static int set_joint_limits_given(const settings *st, lsvd_controller_config *co
     return 0;
 }
 
-int configure(settings *st, lsvd_controller_config *config)
+/* A robot file's joint limit that the controller's range refuses, in the file's terms. Returns
+ * SIM_EXIT_USAGE. */
+static int file_range_fail(const settings *st, const robotfile *file,
+                           const lsvd_setting_range *range, int rc)
 {
+    static const char *const fields[3][2] = {{"robot.qdot_max", "velocity"},
+                                             {"robot.qddot_max", "acceleration"},
+                                             {"robot.qdddot_max", "jerk"}};
+    const char *key = NULL;
+    bool given = true;
+    int k;
+    for (k = 0; k < 3; ++k) {
+        if (range->name != NULL && strcmp(range->name, fields[k][0]) == 0) {
+            key = fields[k][1];
+        }
+    }
+    if (key == NULL || range->joint < 0 || range->joint >= LSVD_JOINTS) {
+        fprintf(stderr, "lsvd-sim: %s: the controller refuses the robot: %s\n", st->robot_file,
+                lsvd_error_text(rc));
+        return SIM_EXIT_USAGE;
+    }
+    if (strcmp(key, "acceleration") == 0) {
+        given = file->acceleration[range->joint] > 0.0;
+    } else if (strcmp(key, "jerk") == 0) {
+        given = file->jerk[range->joint] > 0.0;
+    }
+    fprintf(stderr,
+            "lsvd-sim: %s: joints[%d].%s%s %g is outside the controller's range %s%g, %g] (%s)\n",
+            st->robot_file, range->joint, key, given ? "" : " (its default)", (double)range->value,
+            range->low_open ? "(" : "[", (double)range->low, (double)range->high,
+            lsvd_error_text(rc));
+    return SIM_EXIT_USAGE;
+}
+
+/* The robot of --robot-file into *file and the configuration: SIM_FILE_ROBOT_DEFAULTS's defaults
+ * with the file's robot, named by the file's name. 0, or SIM_EXIT_USAGE after saying in one line
+ * what was wrong. */
+static int init_from_file(settings *st, robotfile *file, lsvd_controller_config *config)
+{
+    char err[ROBOTFILE_ERROR_LEN];
+    lsvd_robot robot;
+    lsvd_setting_range range;
     int rc;
+    if (st->robot != NULL) {
+        return cli_fail("%s", "--robot and --robot-file: give one of them");
+    }
+    if (robotfile_load(st->robot_file, file, err, sizeof err) != 0 ||
+        robotfile_build(file, &robot, err, sizeof err) != 0) {
+        fprintf(stderr, "lsvd-sim: %s: %s\n", st->robot_file, err);
+        return SIM_EXIT_USAGE;
+    }
+    (void)lsvd_controller_config_init(config, SIM_FILE_ROBOT_DEFAULTS);
+    config->robot = robot;
+    rc = lsvd_controller_config_check(config, NULL, &range);
+    if (rc != LSVD_OK) {
+        return file_range_fail(st, file, &range, rc);
+    }
+    st->robot = file->name;
+    return 0;
+}
+
+/* The robot's defaults: the preset's (lsvd_controller_config_init) or the robot file's. 0, or
+ * SIM_EXIT_USAGE after saying what was wrong. */
+static int init_robot(settings *st, robotfile *file, lsvd_controller_config *config)
+{
+    if (st->robot_file != NULL) {
+        return init_from_file(st, file, config);
+    }
+    if (st->robot == NULL) {
+        st->robot = SIM_ROBOT_DEFAULT;
+    }
     if (lsvd_controller_config_init(config, st->robot) != LSVD_OK) {
         char robots[128];
         cli_robot_list(robots, sizeof robots);
@@ -282,6 +352,17 @@ int configure(settings *st, lsvd_controller_config *config)
                 robots);
         return SIM_EXIT_USAGE;
     }
+    return 0;
+}
+
+int configure(settings *st, robotfile *file, lsvd_controller_config *config)
+{
+    lsvd_controller_config defaults;
+    int rc = init_robot(st, file, config);
+    if (rc != 0) {
+        return rc;
+    }
+    defaults = *config;
     if (st->method != NULL) {
         config->method =
             (lsvd_ctrl_method)cli_index(cli_methods, LSVD_CTRL_METHOD_COUNT, st->method);
@@ -298,12 +379,16 @@ int configure(settings *st, lsvd_controller_config *config)
     if (rc == 0) {
         rc = set_joint_limits_given(st, config);
     }
-    return rc == 0 ? check_settings(config, st->robot) : rc;
+    return rc == 0 ? check_settings(config, &defaults) : rc;
 }
 
-int initial_pose(const settings *st, const lsvd_robot *robot, double q0[6])
+int initial_pose(const settings *st, const robotfile *file, const lsvd_robot *robot, double q0[6])
 {
     int i;
+    if (st->q0 == NULL && st->robot_file != NULL) {
+        robotfile_home(file, robot, q0); /* in rad and m, within the limits */
+        return 0;
+    }
     if (st->q0 != NULL) {
         if (parse_numbers(st->q0, q0, 6) != 0) {
             return cli_fail("--q0-deg needs six comma-separated numbers, got '%s'", st->q0);

@@ -37,6 +37,7 @@
 /* Everything a run is made of, set up by main's steps. */
 typedef struct {
     settings st;
+    robotfile robot_file; /* --robot-file's robot (st.robot points to its name) */
     lsvd_controller_config config;
     lsvd_controller ctrl;
     sim_schedule sched;
@@ -97,7 +98,7 @@ static int check_names(settings *st)
  * 0, or SIM_EXIT_USAGE after saying what was wrong. */
 static int start_controller(sim_parts *p, double q0[6])
 {
-    int rc = configure(&p->st, &p->config);
+    int rc = configure(&p->st, &p->robot_file, &p->config);
     if (rc != 0) {
         return rc;
     }
@@ -105,7 +106,7 @@ static int start_controller(sim_parts *p, double q0[6])
         return cli_fail("%s", "the controller refused the configuration");
     }
     lsvd_controller_bind(&p->ctrl);
-    return initial_pose(&p->st, &p->config.robot, q0);
+    return initial_pose(&p->st, &p->robot_file, &p->config.robot, q0);
 }
 
 static void set_up_schedule(const settings *st, sim_schedule *sched)
