@@ -903,63 +903,61 @@ int robotfile_load(const char *path, robotfile *out, char *err, size_t cap)
 
 /* ---- The firmware's robot. ---- */
 
-static bool is_identity(const robotfile_frame *f)
+/* The TCP at q = 0 in the base frame, flange * tool (double, then rounded once to real_t), and
+ * the mount, as the firmware's row-major arrays. */
+static void tcp_and_mount(const robotfile *f, real_t tcp_r[9], real_t tcp_p[3], real_t mount_r[9],
+                          real_t mount_p[3])
 {
     int i;
     int j;
     for (i = 0; i < 3; ++i) {
-        if (fabs(f->position[i]) > 1e-9) {
-            return false;
-        }
+        const double *fr = f->flange.rotation[i];
         for (j = 0; j < 3; ++j) {
-            if (fabs(f->rotation[i][j] - (i == j ? 1.0 : 0.0)) > 1e-9) {
-                return false;
-            }
+            tcp_r[3 * i + j] =
+                (real_t)(fr[0] * f->tool.rotation[0][j] + fr[1] * f->tool.rotation[1][j] +
+                         fr[2] * f->tool.rotation[2][j]);
+            mount_r[3 * i + j] = (real_t)f->mount.rotation[i][j];
         }
+        tcp_p[i] = (real_t)(f->flange.position[i] + fr[0] * f->tool.position[0] +
+                            fr[1] * f->tool.position[1] + fr[2] * f->tool.position[2]);
+        mount_p[i] = (real_t)f->mount.position[i];
     }
-    return true;
 }
 
 int robotfile_build(const robotfile *f, lsvd_robot *robot, char *err, size_t cap)
 {
     lsvd_robot r;
+    real_t axis[3 * LSVD_JOINTS];
+    real_t point[3 * LSVD_JOINTS];
+    real_t tcp_r[9];
+    real_t tcp_p[3];
+    real_t mount_r[9];
+    real_t mount_p[3];
     int i;
     int j;
     int rc;
-    if (!is_identity(&f->mount)) {
-        snprintf(err, cap,
-                 "mount: not the identity; lsvd-sim takes the base frame as the world "
-                 "frame (a mounted or turned base is not supported yet)");
-        return -1;
-    }
-    memset(&r, 0, sizeof r);
-    r.structure = f->structure;
-    r.prismatic = f->prismatic;
     for (i = 0; i < LSVD_JOINTS; ++i) {
         for (j = 0; j < 3; ++j) {
-            r.axis[i][j] = (real_t)f->axis[i][j];
-            r.point[i][j] = (real_t)f->point[i][j];
+            axis[3 * i + j] = (real_t)f->axis[i][j];
+            point[3 * i + j] = (real_t)f->point[i][j];
         }
-        r.q_min[i] = (real_t)f->lower[i];
-        r.q_max[i] = (real_t)f->upper[i];
-        r.qdot_max[i] = (real_t)f->velocity[i];
-        r.qddot_max[i] = f->acceleration[i] > 0.0 ? (real_t)f->acceleration[i]
-                                                  : r.qdot_max[i] / LSVD_JOINT_ACCEL_TIME;
-        r.qdddot_max[i] =
-            f->jerk[i] > 0.0 ? (real_t)f->jerk[i] : r.qddot_max[i] / LSVD_JOINT_JERK_TIME;
     }
-    /* the TCP at q = 0 in the base frame: flange * tool */
-    for (i = 0; i < 3; ++i) {
-        const double *fr = f->flange.rotation[i];
-        for (j = 0; j < 3; ++j) {
-            r.tool_rotation[i][j] =
-                (real_t)(fr[0] * f->tool.rotation[0][j] + fr[1] * f->tool.rotation[1][j] +
-                         fr[2] * f->tool.rotation[2][j]);
+    tcp_and_mount(f, tcp_r, tcp_p, mount_r, mount_p);
+    /* the firmware's constructor turns joint 1's axis to +z and folds the turn into the mount */
+    rc = lsvd_robot_from_joints(&r, f->structure, f->prismatic, axis, point, tcp_r, tcp_p,
+                                mount_r, mount_p);
+    if (rc == LSVD_OK) {
+        for (i = 0; i < LSVD_JOINTS; ++i) {
+            r.q_min[i] = (real_t)f->lower[i];
+            r.q_max[i] = (real_t)f->upper[i];
+            r.qdot_max[i] = (real_t)f->velocity[i];
+            r.qddot_max[i] = f->acceleration[i] > 0.0 ? (real_t)f->acceleration[i]
+                                                      : r.qdot_max[i] / LSVD_JOINT_ACCEL_TIME;
+            r.qdddot_max[i] =
+                f->jerk[i] > 0.0 ? (real_t)f->jerk[i] : r.qddot_max[i] / LSVD_JOINT_JERK_TIME;
         }
-        r.tool_position[i] = (real_t)(f->flange.position[i] + fr[0] * f->tool.position[0] +
-                                      fr[1] * f->tool.position[1] + fr[2] * f->tool.position[2]);
+        rc = lsvd_robot_finish(&r);
     }
-    rc = lsvd_robot_finish(&r);
     if (rc != LSVD_OK) {
         snprintf(err, cap, "the firmware refuses the robot: %s (code %d)", lsvd_error_text(rc), rc);
         return -1;

@@ -88,15 +88,15 @@ int robotfile_parse(const char *text, size_t len, robotfile *out, char *err, siz
 int robotfile_load(const char *path, robotfile *out, char *err, size_t cap);
 
 /*
- * The firmware's robot of a file: structure, prismatic mask, axes and points as given, the tool
- * as flange * tool (the TCP at q = 0 in the base frame), the limits, and acceleration and jerk
- * limits not given by the firmware's defaults (robot.h: velocity / LSVD_JOINT_ACCEL_TIME,
- * acceleration / LSVD_JOINT_JERK_TIME), finished by lsvd_robot_finish(). A mount other than the
- * identity (within 1e-9) is refused: the firmware takes the base frame as the world frame.
+ * The firmware's robot of a file, by lsvd_robot_from_joints(): structure, prismatic mask, axes
+ * and points in the base frame (joint 1's axis in any direction), the tool as flange * tool (the
+ * TCP at q = 0 in the base frame) and the mount (world <- base); then the limits, acceleration
+ * and jerk limits not given by the firmware's defaults (robot.h: velocity /
+ * LSVD_JOINT_ACCEL_TIME, acceleration / LSVD_JOINT_JERK_TIME), and lsvd_robot_finish().
  *   f      in: a robotfile that robotfile_parse() filled.
  *   robot  out: written only on success.
- * Returns 0, or -1 after writing err (the mount, or "the firmware refuses the robot: " and
- * lsvd_error_text() of lsvd_robot_finish()'s code). O(1).
+ * Returns 0, or -1 after writing err ("the firmware refuses the robot: " and
+ * lsvd_error_text() of the constructor's or lsvd_robot_finish()'s code). O(1).
  */
 int robotfile_build(const robotfile *f, lsvd_robot *robot, char *err, size_t cap);
 

@@ -16,7 +16,7 @@ import numpy as np
 import pytest
 from lsvd import kernel
 from lsvd.controller import PAPER_Q0_DEG
-from simrun import SimRun, sim
+from simrun import SimRun, log_rows, sim
 
 IDENTITY = [[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]]
 TIMING = {"exec_ns", "exec_cycles"}  # the log's wall-clock columns
@@ -107,6 +107,50 @@ def test_the_irb2000_file_runs_the_presets_closed_loop_to_the_last_digit(tmp_pat
     assert r.summary["robot"] == "irb2000-by-hand"
     # the paper's scenario did go through its singular regions and moved the arm
     assert r.summary["regions_seen"] and r.summary["pos_err_max"] > 0.0
+
+
+def _turned(doc: dict[str, Any], R: list[list[float]]) -> dict[str, Any]:
+    """The file's robot with its base frame turned by R^T: axes, points and flange re-expressed,
+    and the mount R that puts the arm back where it was."""
+    M = np.array(R)
+    out = copy.deepcopy(doc)
+    for j in out["joints"]:
+        j["axis"] = (M.T @ np.array(j["axis"])).tolist()
+        j["point"] = (M.T @ np.array(j["point"])).tolist()
+    out["flange"]["rotation"] = (M.T @ np.array(doc["flange"]["rotation"])).tolist()
+    out["flange"]["position"] = (M.T @ np.array(doc["flange"]["position"])).tolist()
+    out["mount"] = {"rotation": R, "position": [0.0, 0.0, 0.0]}
+    return out
+
+
+def test_joint_1_along_minus_z_with_the_mount_that_turns_it_back_is_the_preset(tmp_path):
+    # Rx(pi) turns exactly: the firmware's frame 0 is the preset's, its mount the identity
+    doc = _turned(robot_doc("irb2000"), CEILING)
+    assert doc["joints"][0]["axis"] == [0.0, -0.0, -1.0]
+    doc["home"] = [math.radians(d) for d in PAPER_Q0_DEG]
+    path = write(tmp_path / "arm.json", doc)
+    same_runs(tmp_path, ["--robot", "irb2000"], ["--robot-file", str(path)])
+
+
+def test_a_ceiling_mounted_arm_runs_the_upright_arms_motion_in_the_world_frame(tmp_path):
+    doc = robot_doc("irb2000")
+    doc["mount"] = {"rotation": CEILING, "position": [0.3, -0.2, 2.5]}
+    path = write(tmp_path / "ceiling.json", doc)
+    v = np.array([0.05, -0.08, 0.04])
+    line = ["--scenario", "line", "--path-from-rest", "--q0-deg", "10,100,-70,20,40,0",
+            "--clock", "fast", "--quiet"]
+    a, b = tmp_path / "upright.csv", tmp_path / "ceiling.csv"
+    ra = sim("--robot", "irb2000", *line, "--path-velocity", ",".join(map(str, v)), "--log", str(a))
+    world_v = np.array(CEILING) @ v  # the same motion of the arm, seen from the world
+    rb = sim("--robot-file", str(path), *line, "--path-velocity", ",".join(map(str, world_v)),
+             "--log", str(b))
+    assert ra.code == 0 and rb.code == 0, ra.stderr + rb.stderr
+    rows_a, rows_b = log_rows(a), log_rows(b)
+    assert len(rows_a) == len(rows_b) > 1000
+    q = [f"q{i}" for i in range(1, 7)]
+    worst = max(abs(x[k] - y[k]) for x, y in zip(rows_a, rows_b, strict=True) for k in q)
+    assert worst < 1e-4  # float rounding of the conversions, rad
+    assert max(abs(x["q1"] - rows_a[0]["q1"]) for x in rows_a) > 0.05  # the arm did move
 
 
 def test_a_scara_file_with_its_prismatic_joint_runs_the_presets_closed_loop(tmp_path):
@@ -221,8 +265,7 @@ def _set(path: str, value: Any) -> Callable[[dict[str, Any]], None]:
 
 DELETE = object()
 PERPENDICULAR = kernel.error_text(kernel.ERR_SHOULDER)
-BASE_AXIS = kernel.error_text(kernel.ERR_BASE_AXIS)
-TURNED = [[0.8, 0.0, 0.6], [0.0, 1.0, 0.0], [-0.6, 0.0, 0.8]]  # a rotation, about y
+CEILING = [[1.0, 0.0, 0.0], [0.0, -1.0, 0.0], [0.0, 0.0, -1.0]]  # Rx(pi), exact in binary
 
 BAD_FILES: dict[str, tuple[Callable[[], dict[str, Any]], str]] = {
     "version 2": (
@@ -260,10 +303,6 @@ BAD_FILES: dict[str, tuple[Callable[[], dict[str, Any]], str]] = {
         _edit(_set("joints.1.axis", [0.8, 0.0, 0.6])),
         f"the firmware refuses the robot: {PERPENDICULAR}",
     ),
-    "joint 1 along -z": (
-        _edit(_set("joints.0.axis", [0, 0, -1])),
-        f"the firmware refuses the robot: {BASE_AXIS}",
-    ),
     "a flange not orthonormal": (
         _edit(_set("flange.rotation", [[1.01, 0, 0], [0, 0, 1], [0, -1, 0]])),
         "flange.rotation: not orthonormal",
@@ -272,8 +311,10 @@ BAD_FILES: dict[str, tuple[Callable[[], dict[str, Any]], str]] = {
         _edit(_set("tool.rotation", [[-1, 0, 0], [0, 1, 0], [0, 0, 1]])),
         "tool.rotation: a reflection (determinant -1), not a rotation",
     ),
-    "a turned mount": (_edit(_set("mount.rotation", TURNED)), "mount: not the identity"),
-    "a raised mount": (_edit(_set("mount.position", [0, 0, 0.5])), "mount: not the identity"),
+    "a sheared mount": (
+        _edit(_set("mount.rotation", [[1, 0.1, 0], [0, 1, 0], [0, 0, 1]])),
+        "mount.rotation: not orthonormal",
+    ),
     "home outside the limits": (
         _edit(_set("home", [0, 0, 0, 0, 0, 0])),
         "home[2]: 0 is outside joints[2]'s limits",
