@@ -1,0 +1,213 @@
+"""lsvd-robot import: real descriptions (the PyPI packages rtb-data and example-robot-data, never
+copied here) read, fitted and compared with Pinocchio's reading of the same files; the
+refusals, one line each with exit 2 and no file written."""
+
+from __future__ import annotations
+
+import json
+import math
+import re
+from pathlib import Path
+
+import numpy as np
+import pinocchio
+import pytest
+import rtbdata
+
+from lsvd import family, robot_cli, robotfile, urdf
+
+RTB = Path(rtbdata.__file__).parent / "xacro"
+KUKA = RTB / "kuka_description"
+ERD = Path(pinocchio.__file__).parents[4] / "share" / "example-robot-data" / "robots"
+
+URDFS = {
+    "kr16_2": KUKA / "kuka_kr16/urdf/kr16_2.urdf",
+    "kr210l150": KUKA / "kuka_kr210/urdf/kr210l150.urdf",
+    "kr120r2500pro": KUKA / "kuka_kr120/urdf/kr120r2500pro.urdf",
+}
+XACROS = {  # name: (file, the package its $(find) names, that package's directory)
+    name: (KUKA / f"kuka_{d}/urdf/{name}.xacro", f"kuka_{d}_support", KUKA / f"kuka_{d}")
+    for name, d in (
+        ("kr6r700sixx", "kr6"),
+        ("kr6r900sixx", "kr6"),
+        ("kr10r1100sixx", "kr10"),
+        ("kr150_2", "kr150"),
+        ("kr5_arc", "kr5"),
+        ("kr3r540", "kr3"),
+    )
+}
+
+
+def run(capsys, *argv: str) -> tuple[int, str, str]:
+    code = robot_cli.main(list(argv))
+    out, err = capsys.readouterr()
+    return code, out, err
+
+
+def expanded(tmp_path: Path, name: str) -> Path:
+    """The URDF text of a xacro, written where Pinocchio (which cannot read xacro) reads it."""
+    path, pkg, where = XACROS[name]
+    out = tmp_path / f"{name}.urdf"
+    out.write_text(urdf.expand_xacro(path, {pkg: where}))
+    return out
+
+
+def pinocchio_flange(path: Path, q: np.ndarray, tip: str = "tool0") -> np.ndarray:
+    model = pinocchio.buildModelFromUrdf(str(path))
+    data = model.createData()
+    frame = model.getFrameId(tip)
+    out = np.empty((len(q), 4, 4))
+    for i, qi in enumerate(q):
+        pinocchio.framesForwardKinematics(model, data, qi)
+        out[i] = data.oMf[frame].homogeneous
+    return out
+
+
+@pytest.mark.parametrize("name", sorted(URDFS) + sorted(XACROS))
+def test_a_real_arm_imports_and_its_exponentials_are_pinocchios_kinematics(tmp_path, capsys, name):
+    if name in URDFS:
+        source, argv = URDFS[name], [str(URDFS[name])]
+    else:
+        path, pkg, where = XACROS[name]
+        source, argv = expanded(tmp_path, name), [str(path), "--package", f"{pkg}={where}"]
+    out = tmp_path / "arm.json"
+    code, text, err = run(capsys, "import", *argv, "-o", str(out))
+    assert (code, err) == (0, ""), err
+    assert "6R arm" in text
+    desc = robotfile.load(out)
+    doc = json.loads(out.read_text())
+    assert doc["fit"]["deviation"] <= family.TOLERANCE
+    chain = urdf.read(source)
+    fitted = urdf.Chain(chain.name, chain.base_link, chain.tip_link,
+                        tuple(urdf.Joint(j.name, j.prismatic, j.axis, j.point, j.lower, j.upper,
+                                         j.velocity) for j in desc.joints), desc.flange)
+    q = family.samples(chain, 2000, seed=7)
+    assert np.max(np.abs(family.forward(fitted, q) - pinocchio_flange(source, q))) < 1e-9
+    # the limits are the URDF's own
+    model = pinocchio.buildModelFromUrdf(str(source))
+    assert np.allclose([j.lower for j in desc.joints], model.lowerPositionLimit, atol=0, rtol=0)
+    assert np.allclose([j.velocity for j in desc.joints], model.velocityLimit, atol=0, rtol=0)
+
+
+@pytest.mark.parametrize(
+    ("path", "extra", "says"),
+    [
+        (RTB / "abb_irb140_description/urdf/irb140.urdf", (), "joint 6's axis misses the wrist centre by 20 mm"),
+        (ERD / "ur_description/urdf/ur5_robot.urdf", (), "joint 6's axis misses the wrist centre by 94.6 mm"),
+        (ERD / "panda_description/urdf/panda.urdf", ("--tip-link", "panda_hand"), "7 moving joints between panda_link0 and panda_hand"),
+    ],
+)
+def test_arms_outside_the_family_are_refused_with_the_condition_and_its_size(tmp_path, capsys, path, extra, says):
+    out = tmp_path / "arm.json"
+    code, text, err = run(capsys, "import", str(path), *extra, "-o", str(out))
+    assert code == 2 and text == ""
+    assert says in err and err.count("\n") == 1, err
+    assert not out.exists()
+
+
+KR16 = URDFS["kr16_2"].read_text()
+
+
+def edited(old: str, new: str, count: int = 1) -> str:
+    assert old in KR16, old
+    return KR16.replace(old, new, count)
+
+
+BAD = {
+    "malformed XML": (KR16[: len(KR16) // 2], (), "not well-formed XML"),
+    "unknown link": (KR16, ("--tip-link", "flange9"), "unknown tip link 'flange9'"),
+    "loop": (edited("</robot>", '<joint name="back" type="fixed"><parent link="tool0"/>'
+                    '<child link="link_2"/></joint></robot>'), (), "child of two joints"),
+    "prismatic chain": (re.sub('type="revolute"', 'type="prismatic"', KR16), (), "prismatic"),
+    "5 joints": (edited('name="joint_a6" type="revolute"', 'name="joint_a6" type="fixed"'),
+                 (), "5 moving joints"),
+    "7 joints": (edited('name="joint_a6-tool0" type="fixed"', 'name="joint_a6-tool0" type="revolute"'),
+                 (), "7 moving joints"),
+    "NaN origin": (edited('xyz="0.26 0 0"', 'xyz="0.26 nan 0"'), (), "not 3 finite numbers"),
+    "huge origin": (edited('xyz="0.26 0 0"', 'xyz="0.26 1e300 0"'), (), "more than 100 m"),
+    "zero axis": (edited('<axis xyz="0 1 0"/>', '<axis xyz="0 0 0"/>'), (), "zero axis"),
+    "limits crossed": (edited('lower="-2.70526034059" upper="0.610865238198"',
+                              'lower="0.7" upper="0.610865238198"'), (), "lower limit 0.7 is above"),
+}
+
+
+@pytest.mark.parametrize("case", sorted(BAD))
+def test_bad_input_is_one_line_exit_2_and_no_file(tmp_path, capsys, case):
+    text, extra, says = BAD[case]
+    src = tmp_path / "arm.urdf"
+    src.write_text(text)
+    out = tmp_path / "arm.json"
+    out.write_text("the previous file\n")
+    code, stdout, err = run(capsys, "import", str(src), *extra, "-o", str(out))
+    assert code == 2 and stdout == ""
+    assert says in err and err.count("\n") == 1, err
+    assert out.read_text() == "the previous file\n"
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["arm.json", "arm.urdf"]
+
+
+def tilted(angle: float) -> str:
+    """KR 16-2 with joint 5's axis tilted by ``angle`` towards joint 4's, as a CAD export rounds it."""
+    joint5 = KR16.index('name="joint_a5"')
+    at = KR16.index('<axis xyz="0 1 0"/>', joint5)
+    axis = f'<axis xyz="{math.sin(angle):.17g} {math.cos(angle):.17g} 0"/>'
+    return KR16[:at] + axis + KR16[at + len('<axis xyz="0 1 0"/>'):]
+
+
+def test_cad_noise_is_fitted_and_the_deviation_reported_is_what_the_fit_moved(tmp_path, capsys):
+    src = tmp_path / "arm.urdf"
+    src.write_text(tilted(1e-5))
+    out = tmp_path / "arm.json"
+    code, text, err = run(capsys, "import", str(src), "-o", str(out))
+    assert code == 0, err
+    fit = json.loads(out.read_text())["fit"]
+    raw = urdf.read(src)
+    desc = robotfile.load(out)
+    a = [np.array(j.axis) for j in desc.joints]
+    assert abs(a[3] @ a[4]) < 1e-15 and abs(a[4] @ a[5]) < 1e-15
+    fitted = urdf.Chain(raw.name, raw.base_link, raw.tip_link,
+                        tuple(urdf.Joint(j.name, j.prismatic, j.axis, j.point, j.lower, j.upper,
+                                         j.velocity) for j in desc.joints), desc.flange)
+    pos, ang = family.deviation(raw, fitted, n=family.SAMPLES)
+    assert fit["position_deviation"] == pos and fit["angle_deviation"] == ang
+    # rotating about an axis tilted by e instead of the fitted one differs by 2 sin(q/2) e
+    assert 1.0e-5 < ang <= 2.0e-5 * (1 + 1e-9) and fit["deviation"] <= family.TOLERANCE
+    # the same noise with a tolerance below it: refused, naming the condition
+    code, text, err = run(capsys, "import", str(src), "--tolerance", "1e-7", "-o", str(tmp_path / "b.json"))
+    assert code == 2 and "joint 5's axis is off perpendicular to joint 4's" in err
+    assert not (tmp_path / "b.json").exists()
+
+
+def test_the_mount_and_the_tool_are_written_as_given(tmp_path, capsys):
+    out = tmp_path / "arm.json"
+    code, _, err = run(capsys, "import", str(URDFS["kr16_2"]), "--mount", "ceiling",
+                       "--tool", "0,0,0.2,0,0,1.5707963267948966", "-o", str(out))
+    assert code == 0, err
+    d = robotfile.load(out)
+    assert np.allclose(np.array(d.mount), np.diag([1.0, -1.0, -1.0, 1.0]), atol=1e-15)
+    tool = np.array(d.tool)
+    assert np.allclose(tool[:3, 3], [0, 0, 0.2]) and np.allclose(tool[:3, 0], [0, 1, 0], atol=1e-15)
+
+
+def test_a_robot_file_round_trips_and_bad_files_name_the_key(tmp_path):
+    out = tmp_path / "arm.json"
+    assert robot_cli.main(["import", str(URDFS["kr210l150"]), "-o", str(out)]) == 0
+    d = robotfile.load(out)
+    robotfile.save(d, tmp_path / "again.json")
+    assert robotfile.load(tmp_path / "again.json") == d
+    doc = json.loads(out.read_text())
+    cases = {
+        "version": ({**doc, "version": 2}, "version: is 2; this lsvd reads version 1"),
+        "joints": ({**doc, "joints": doc["joints"][:5]}, "joints: needs 6 joints, has 5"),
+        "axis": ({**doc, "joints": [{**doc["joints"][0], "axis": [0, 0, 0]}, *doc["joints"][1:]]},
+                 "joints[0].axis: zero length"),
+        "mount": ({**doc, "mount": {"rotation": [[1, 0, 0], [0, 1, 0], [0, 0, 2]], "position": [0, 0, 0]}},
+                  "mount.rotation: not a rotation"),
+    }
+    for key, (bad, says) in cases.items():
+        (tmp_path / "bad.json").write_text(json.dumps(bad))
+        with pytest.raises(robotfile.RobotFileError, match=re.escape(says)):
+            robotfile.load(tmp_path / "bad.json")
+        assert key in says
+    (tmp_path / "nan.json").write_text(out.read_text().replace('"lower": -', '"lower": NaN, "x": -', 1))
+    with pytest.raises(robotfile.RobotFileError, match="not JSON: NaN is not a JSON number"):
+        robotfile.load(tmp_path / "nan.json")
