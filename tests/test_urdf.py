@@ -211,3 +211,6 @@ def test_a_robot_file_round_trips_and_bad_files_name_the_key(tmp_path):
     (tmp_path / "nan.json").write_text(out.read_text().replace('"lower": -', '"lower": NaN, "x": -', 1))
     with pytest.raises(robotfile.RobotFileError, match="not JSON: NaN is not a JSON number"):
         robotfile.load(tmp_path / "nan.json")
+    (tmp_path / "twice.json").write_text(out.read_text().replace('"name": ', '"name": "x", "name": ', 1))
+    with pytest.raises(robotfile.RobotFileError, match="key 'name' appears twice"):
+        robotfile.load(tmp_path / "twice.json")

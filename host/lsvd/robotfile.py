@@ -127,8 +127,15 @@ def load(path: str | Path) -> RobotDescription:
     def no_constants(word: str) -> float:
         raise ValueError(f"{word} is not a JSON number")
 
+    def no_repeats(pairs: list[tuple[str, Any]]) -> dict[str, Any]:
+        keys = [k for k, _ in pairs]
+        repeated = sorted({k for k in keys if keys.count(k) > 1})
+        if repeated:
+            raise ValueError(f"key {repeated[0]!r} appears twice in one object")
+        return dict(pairs)
+
     try:
-        doc = json.loads(text, parse_constant=no_constants)
+        doc = json.loads(text, parse_constant=no_constants, object_pairs_hook=no_repeats)
     except ValueError as e:
         raise RobotFileError(f"{p}: not JSON: {e}") from None
     return from_json(doc, str(p))
