@@ -137,13 +137,28 @@ def test_a_ceiling_mounted_arm_runs_the_upright_arms_motion_in_the_world_frame(t
     doc["mount"] = {"rotation": CEILING, "position": [0.3, -0.2, 2.5]}
     path = write(tmp_path / "ceiling.json", doc)
     v = np.array([0.05, -0.08, 0.04])
-    line = ["--scenario", "line", "--path-from-rest", "--q0-deg", "10,100,-70,20,40,0",
-            "--clock", "fast", "--quiet"]
+    line = [
+        "--scenario",
+        "line",
+        "--path-from-rest",
+        "--q0-deg",
+        "10,100,-70,20,40,0",
+        "--clock",
+        "fast",
+        "--quiet",
+    ]
     a, b = tmp_path / "upright.csv", tmp_path / "ceiling.csv"
     ra = sim("--robot", "irb2000", *line, "--path-velocity", ",".join(map(str, v)), "--log", str(a))
     world_v = np.array(CEILING) @ v  # the same motion of the arm, seen from the world
-    rb = sim("--robot-file", str(path), *line, "--path-velocity", ",".join(map(str, world_v)),
-             "--log", str(b))
+    rb = sim(
+        "--robot-file",
+        str(path),
+        *line,
+        "--path-velocity",
+        ",".join(map(str, world_v)),
+        "--log",
+        str(b),
+    )
     assert ra.code == 0 and rb.code == 0, ra.stderr + rb.stderr
     rows_a, rows_b = log_rows(a), log_rows(b)
     assert len(rows_a) == len(rows_b) > 1000

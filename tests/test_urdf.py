@@ -13,8 +13,7 @@ import numpy as np
 import pinocchio
 import pytest
 import rtbdata
-
-from lsvd import family, robot_cli, robotfile, urdf
+from lsvd import family, importer, robot_cli, robotfile, urdf
 
 RTB = Path(rtbdata.__file__).parent / "xacro"
 KUKA = RTB / "kuka_description"
@@ -78,9 +77,16 @@ def test_a_real_arm_imports_and_its_exponentials_are_pinocchios_kinematics(tmp_p
     doc = json.loads(out.read_text())
     assert doc["fit"]["deviation"] <= family.TOLERANCE
     chain = urdf.read(source)
-    fitted = urdf.Chain(chain.name, chain.base_link, chain.tip_link,
-                        tuple(urdf.Joint(j.name, j.prismatic, j.axis, j.point, j.lower, j.upper,
-                                         j.velocity) for j in desc.joints), desc.flange)
+    fitted = urdf.Chain(
+        chain.name,
+        chain.base_link,
+        chain.tip_link,
+        tuple(
+            urdf.Joint(j.name, j.prismatic, j.axis, j.point, j.lower, j.upper, j.velocity)
+            for j in desc.joints
+        ),
+        desc.flange,
+    )
     q = family.samples(chain, 2000, seed=7)
     assert np.max(np.abs(family.forward(fitted, q) - pinocchio_flange(source, q))) < 1e-9
     # the limits are the URDF's own
@@ -92,12 +98,26 @@ def test_a_real_arm_imports_and_its_exponentials_are_pinocchios_kinematics(tmp_p
 @pytest.mark.parametrize(
     ("path", "extra", "says"),
     [
-        (RTB / "abb_irb140_description/urdf/irb140.urdf", (), "joint 6's axis misses the wrist centre by 20 mm"),
-        (ERD / "ur_description/urdf/ur5_robot.urdf", (), "joint 6's axis misses the wrist centre by 94.6 mm"),
-        (ERD / "panda_description/urdf/panda.urdf", ("--tip-link", "panda_hand"), "7 moving joints between panda_link0 and panda_hand"),
+        (
+            RTB / "abb_irb140_description/urdf/irb140.urdf",
+            (),
+            "joint 6's axis misses the wrist centre by 20 mm",
+        ),
+        (
+            ERD / "ur_description/urdf/ur5_robot.urdf",
+            (),
+            "joint 6's axis misses the wrist centre by 94.6 mm",
+        ),
+        (
+            ERD / "panda_description/urdf/panda.urdf",
+            ("--tip-link", "panda_hand"),
+            "7 moving joints between panda_link0 and panda_hand",
+        ),
     ],
 )
-def test_arms_outside_the_family_are_refused_with_the_condition_and_its_size(tmp_path, capsys, path, extra, says):
+def test_arms_outside_the_family_are_refused_with_the_condition_and_its_size(
+    tmp_path, capsys, path, extra, says
+):
     out = tmp_path / "arm.json"
     code, text, err = run(capsys, "import", str(path), *extra, "-o", str(out))
     assert code == 2 and text == ""
@@ -116,18 +136,36 @@ def edited(old: str, new: str, count: int = 1) -> str:
 BAD = {
     "malformed XML": (KR16[: len(KR16) // 2], (), "not well-formed XML"),
     "unknown link": (KR16, ("--tip-link", "flange9"), "unknown tip link 'flange9'"),
-    "loop": (edited("</robot>", '<joint name="back" type="fixed"><parent link="tool0"/>'
-                    '<child link="link_2"/></joint></robot>'), (), "child of two joints"),
+    "loop": (
+        edited(
+            "</robot>",
+            '<joint name="back" type="fixed"><parent link="tool0"/>'
+            '<child link="link_2"/></joint></robot>',
+        ),
+        (),
+        "child of two joints",
+    ),
     "prismatic chain": (re.sub('type="revolute"', 'type="prismatic"', KR16), (), "prismatic"),
-    "5 joints": (edited('name="joint_a6" type="revolute"', 'name="joint_a6" type="fixed"'),
-                 (), "5 moving joints"),
-    "7 joints": (edited('name="joint_a6-tool0" type="fixed"', 'name="joint_a6-tool0" type="revolute"'),
-                 (), "7 moving joints"),
+    "5 joints": (
+        edited('name="joint_a6" type="revolute"', 'name="joint_a6" type="fixed"'),
+        (),
+        "5 moving joints",
+    ),
+    "7 joints": (
+        edited('name="joint_a6-tool0" type="fixed"', 'name="joint_a6-tool0" type="revolute"'),
+        (),
+        "7 moving joints",
+    ),
     "NaN origin": (edited('xyz="0.26 0 0"', 'xyz="0.26 nan 0"'), (), "not 3 finite numbers"),
     "huge origin": (edited('xyz="0.26 0 0"', 'xyz="0.26 1e300 0"'), (), "more than 100 m"),
     "zero axis": (edited('<axis xyz="0 1 0"/>', '<axis xyz="0 0 0"/>'), (), "zero axis"),
-    "limits crossed": (edited('lower="-2.70526034059" upper="0.610865238198"',
-                              'lower="0.7" upper="0.610865238198"'), (), "lower limit 0.7 is above"),
+    "limits crossed": (
+        edited(
+            'lower="-2.70526034059" upper="0.610865238198"', 'lower="0.7" upper="0.610865238198"'
+        ),
+        (),
+        "lower limit 0.7 is above",
+    ),
 }
 
 
@@ -146,41 +184,59 @@ def test_bad_input_is_one_line_exit_2_and_no_file(tmp_path, capsys, case):
 
 
 def tilted(angle: float) -> str:
-    """KR 16-2 with joint 5's axis tilted by ``angle`` towards joint 4's, as a CAD export rounds it."""
+    """KR 16-2 with joint 5's axis tilted by ``angle`` towards joint 4's, as CAD rounds it."""
     joint5 = KR16.index('name="joint_a5"')
     at = KR16.index('<axis xyz="0 1 0"/>', joint5)
     axis = f'<axis xyz="{math.sin(angle):.17g} {math.cos(angle):.17g} 0"/>'
-    return KR16[:at] + axis + KR16[at + len('<axis xyz="0 1 0"/>'):]
+    return KR16[:at] + axis + KR16[at + len('<axis xyz="0 1 0"/>') :]
 
 
 def test_cad_noise_is_fitted_and_the_deviation_reported_is_what_the_fit_moved(tmp_path, capsys):
     src = tmp_path / "arm.urdf"
     src.write_text(tilted(1e-5))
     out = tmp_path / "arm.json"
-    code, text, err = run(capsys, "import", str(src), "-o", str(out))
+    code, _, err = run(capsys, "import", str(src), "-o", str(out))
     assert code == 0, err
     fit = json.loads(out.read_text())["fit"]
     raw = urdf.read(src)
     desc = robotfile.load(out)
     a = [np.array(j.axis) for j in desc.joints]
     assert abs(a[3] @ a[4]) < 1e-15 and abs(a[4] @ a[5]) < 1e-15
-    fitted = urdf.Chain(raw.name, raw.base_link, raw.tip_link,
-                        tuple(urdf.Joint(j.name, j.prismatic, j.axis, j.point, j.lower, j.upper,
-                                         j.velocity) for j in desc.joints), desc.flange)
+    fitted = urdf.Chain(
+        raw.name,
+        raw.base_link,
+        raw.tip_link,
+        tuple(
+            urdf.Joint(j.name, j.prismatic, j.axis, j.point, j.lower, j.upper, j.velocity)
+            for j in desc.joints
+        ),
+        desc.flange,
+    )
     pos, ang = family.deviation(raw, fitted, n=family.SAMPLES)
     assert fit["position_deviation"] == pos and fit["angle_deviation"] == ang
     # rotating about an axis tilted by e instead of the fitted one differs by 2 sin(q/2) e
     assert 1.0e-5 < ang <= 2.0e-5 * (1 + 1e-9) and fit["deviation"] <= family.TOLERANCE
     # the same noise with a tolerance below it: refused, naming the condition
-    code, text, err = run(capsys, "import", str(src), "--tolerance", "1e-7", "-o", str(tmp_path / "b.json"))
+    code, _text, err = run(
+        capsys, "import", str(src), "--tolerance", "1e-7", "-o", str(tmp_path / "b.json")
+    )
     assert code == 2 and "joint 5's axis is off perpendicular to joint 4's" in err
     assert not (tmp_path / "b.json").exists()
 
 
 def test_the_mount_and_the_tool_are_written_as_given(tmp_path, capsys):
     out = tmp_path / "arm.json"
-    code, _, err = run(capsys, "import", str(URDFS["kr16_2"]), "--mount", "ceiling",
-                       "--tool", "0,0,0.2,0,0,1.5707963267948966", "-o", str(out))
+    code, _, err = run(
+        capsys,
+        "import",
+        str(URDFS["kr16_2"]),
+        "--mount",
+        "ceiling",
+        "--tool",
+        "0,0,0.2,0,0,1.5707963267948966",
+        "-o",
+        str(out),
+    )
     assert code == 0, err
     d = robotfile.load(out)
     assert np.allclose(np.array(d.mount), np.diag([1.0, -1.0, -1.0, 1.0]), atol=1e-15)
@@ -198,19 +254,103 @@ def test_a_robot_file_round_trips_and_bad_files_name_the_key(tmp_path):
     cases = {
         "version": ({**doc, "version": 2}, "version: is 2; this lsvd reads version 1"),
         "joints": ({**doc, "joints": doc["joints"][:5]}, "joints: needs 6 joints, has 5"),
-        "axis": ({**doc, "joints": [{**doc["joints"][0], "axis": [0, 0, 0]}, *doc["joints"][1:]]},
-                 "joints[0].axis: zero length"),
-        "mount": ({**doc, "mount": {"rotation": [[1, 0, 0], [0, 1, 0], [0, 0, 2]], "position": [0, 0, 0]}},
-                  "mount.rotation: not a rotation"),
+        "axis": (
+            {**doc, "joints": [{**doc["joints"][0], "axis": [0, 0, 0]}, *doc["joints"][1:]]},
+            "joints[0].axis: zero length",
+        ),
+        "mount": (
+            {
+                **doc,
+                "mount": {"rotation": [[1, 0, 0], [0, 1, 0], [0, 0, 2]], "position": [0, 0, 0]},
+            },
+            "mount.rotation: not a rotation",
+        ),
     }
     for key, (bad, says) in cases.items():
         (tmp_path / "bad.json").write_text(json.dumps(bad))
         with pytest.raises(robotfile.RobotFileError, match=re.escape(says)):
             robotfile.load(tmp_path / "bad.json")
         assert key in says
-    (tmp_path / "nan.json").write_text(out.read_text().replace('"lower": -', '"lower": NaN, "x": -', 1))
+    (tmp_path / "nan.json").write_text(
+        out.read_text().replace('"lower": -', '"lower": NaN, "x": -', 1)
+    )
     with pytest.raises(robotfile.RobotFileError, match="not JSON: NaN is not a JSON number"):
         robotfile.load(tmp_path / "nan.json")
-    (tmp_path / "twice.json").write_text(out.read_text().replace('"name": ', '"name": "x", "name": ', 1))
+    (tmp_path / "twice.json").write_text(
+        out.read_text().replace('"name": ', '"name": "x", "name": ', 1)
+    )
     with pytest.raises(robotfile.RobotFileError, match="key 'name' appears twice"):
         robotfile.load(tmp_path / "twice.json")
+
+
+def _arm_file(tmp_path: Path, name: str, *extra: str) -> tuple[Path, Path]:
+    """The robot file of a real arm and the URDF Pinocchio reads (a xacro expanded first)."""
+    if name in URDFS:
+        source, argv = URDFS[name], [str(URDFS[name])]
+    else:
+        path, pkg, where = XACROS[name]
+        source, argv = expanded(tmp_path, name), [str(path), "--package", f"{pkg}={where}"]
+    out = tmp_path / f"{name}.json"
+    assert robot_cli.main(["import", *argv, *extra, "-o", str(out)]) == 0
+    return out, source
+
+
+def pinocchio_reference(source: Path, q: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Pinocchio's tool0 frames (N, 4, 4) and Jacobians (N, 6, 6: [v; w] at the frame's origin,
+    base axes, LOCAL_WORLD_ALIGNED)."""
+    model = pinocchio.buildModelFromUrdf(str(source))
+    data = model.createData()
+    frame = model.getFrameId("tool0")
+    T, J = np.empty((len(q), 4, 4)), np.empty((len(q), 6, 6))
+    for i, qi in enumerate(q):
+        pinocchio.computeJointJacobians(model, data, qi)
+        pinocchio.updateFramePlacements(model, data)
+        T[i] = data.oMf[frame].homogeneous
+        J[i] = pinocchio.getFrameJacobian(model, data, frame, pinocchio.LOCAL_WORLD_ALIGNED)
+    return T, J
+
+
+@pytest.mark.parametrize("name", sorted(URDFS) + sorted(XACROS))
+def test_the_firmwares_kinematics_of_an_imported_arm_are_pinocchios(tmp_path, name):
+    from lsvd import Robot, kernel
+
+    path, source = _arm_file(tmp_path, name)
+    robot = Robot.load(path)
+    # the fit is exact to rounding: the 140 Hz path runs the structured kinematics, both builds
+    assert all(kernel.geometry(robot, p)["structured"] for p in kernel.PRECISIONS)
+    q = family.samples(urdf.read(source), 10_000, seed=3)
+    T_ref, J_ref = pinocchio_reference(source, q)
+    assert np.max(np.abs(kernel.forward(robot, q) - T_ref)) < 1e-9
+    assert np.max(np.abs(kernel.jacobian(robot, q) - J_ref)) < 1e-9
+    # the float build within its rounding: a few float ulps of the arm's size
+    scale = float(np.max(np.abs(T_ref[:, :3, 3])))
+    err32 = np.abs(kernel.forward(robot, q, precision="float32") - T_ref)
+    assert np.max(err32[:, :3, :3]) < 2e-5 and np.max(err32[:, :3, 3]) < 2e-5 * scale
+    assert np.max(np.abs(kernel.jacobian(robot, q, precision="float32") - J_ref)) < 2e-5 * scale
+
+
+def test_a_ceiling_mounted_arm_with_a_tool_is_pinocchios_arm_placed_and_extended(tmp_path):
+    from lsvd import Robot, kernel
+
+    tool = (0.01, -0.02, 0.2, 0.1, -0.2, 0.3)
+    path, source = _arm_file(
+        tmp_path,
+        "kr16_2",
+        "--mount",
+        "0.5,0.2,3,3.141592653589793,0,0.4",
+        "--tool",
+        ",".join(map(str, tool)),
+    )
+    robot = Robot.load(path)
+    q = family.samples(urdf.read(source), 2000, seed=4)
+    T_ref, J_ref = pinocchio_reference(source, q)
+    M = importer.pose_matrix((0.5, 0.2, 3.0, math.pi, 0.0, 0.4))
+    X = importer.pose_matrix(tool)
+    expect = M @ T_ref @ X
+    assert np.max(np.abs(kernel.forward(robot, q) - expect)) < 1e-9
+    # the Jacobian at the TCP, in world axes: Pinocchio's moved to the TCP point and turned
+    r = expect[:, :3, 3] - (M @ T_ref)[:, :3, 3]
+    v = J_ref[:, :3] + np.cross(J_ref[:, 3:], (M[:3, :3].T @ r.T).T[:, :, None], axis=1)
+    J_tcp = np.concatenate([M[:3, :3] @ v, M[:3, :3] @ J_ref[:, 3:]], axis=1)
+    assert np.max(np.abs(kernel.jacobian(robot, q) - J_tcp)) < 1e-9
+    assert Robot.load(path) == robot  # a value: loads alike compare equal (the kernel caches it)

@@ -154,11 +154,14 @@ void lsvdpy_robot_limits(const lsvd_robot *robot, double *q_min, double *q_max, 
 /* The geometry of a built robot: structure (lsvd_structure), the prismatic mask, the axes and
  * points (6 x 3, row-major), the tool rotation (3 x 3, rows) and position, all as held. */
 void lsvdpy_robot_geometry(const lsvd_robot *robot, int *structure, int *prismatic, double *axis,
-                           double *point, double *tool_rotation, double *tool_position)
+                           double *point, double *tool_rotation, double *tool_position,
+                           int *structured, int *mounted)
 {
     int i;
     *structure = (int)robot->structure;
     *prismatic = (int)robot->prismatic;
+    *structured = robot->structured.exact ? 1 : 0;
+    *mounted = robot->mounted ? 1 : 0;
     for (i = 0; i < LSVD_JOINTS; ++i) {
         to_double(robot->axis[i], axis + 3 * i, 3);
         to_double(robot->point[i], point + 3 * i, 3);

@@ -230,6 +230,8 @@ def _deviation_at(Ta: ArrayF, Tb: ArrayF) -> tuple[float, float]:
     Rd = np.einsum("nji,njk->nik", Ta[:, :3, :3], Tb[:, :3, :3])
     cos = np.clip((np.trace(Rd, axis1=1, axis2=2) - 1.0) / 2.0, -1.0, 1.0)
     # arccos loses precision near 1: the skew part's norm gives small angles accurately
-    skew = np.stack([Rd[:, 2, 1] - Rd[:, 1, 2], Rd[:, 0, 2] - Rd[:, 2, 0], Rd[:, 1, 0] - Rd[:, 0, 1]])
+    skew = np.stack(
+        [Rd[:, 2, 1] - Rd[:, 1, 2], Rd[:, 0, 2] - Rd[:, 2, 0], Rd[:, 1, 0] - Rd[:, 0, 1]]
+    )
     ang = np.arctan2(0.5 * np.linalg.norm(skew, axis=0), cos)
     return pos, float(np.max(ang))

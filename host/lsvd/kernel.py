@@ -299,16 +299,20 @@ def geometry(robot: str | Robot, precision: str = "float64") -> dict[str, Any]:
     Returns a dict: ``"structure"`` (``"pks"`` or ``"scara"``), ``"prismatic"`` (the mask, bit i
     for joint i + 1), ``"axis"`` and ``"point"`` (``(6, 3)``: each joint's unit direction and a
     point on it, m), ``"tool_rotation"`` (``(3, 3)``, its columns the tool frame's axes) and
-    ``"tool_position"`` (``(3,)``, m), float64 arrays. Raises ValueError as ``c_robot`` does.
+    ``"tool_position"`` (``(3,)``, m), float64 arrays, ``"structured"`` (the structure holds to
+    rounding, so the 140 Hz path runs the structured kinematics of pose.h rather than the
+    product of exponentials) and ``"mounted"`` (a mount other than the identity: the cycle
+    converts to and from the world frame). Raises ValueError as ``c_robot`` does.
     """
     mod = _module(precision)
     ffi, lib = mod.ffi, mod.lib
     r = c_robot(robot, precision)
     structure, prismatic = ffi.new("int *"), ffi.new("int *")
+    structured, mounted = ffi.new("int *"), ffi.new("int *")
     axis, point = np.zeros((6, 3)), np.zeros((6, 3))
     rotation, position = np.zeros((3, 3)), np.zeros(3)
     arrays = (ffi.from_buffer("double[]", a) for a in (axis, point, rotation, position))
-    lib.lsvdpy_robot_geometry(r, structure, prismatic, *arrays)
+    lib.lsvdpy_robot_geometry(r, structure, prismatic, *arrays, structured, mounted)
     return {
         "structure": ("pks", "scara")[structure[0]],
         "prismatic": int(prismatic[0]),
@@ -316,6 +320,8 @@ def geometry(robot: str | Robot, precision: str = "float64") -> dict[str, Any]:
         "point": point,
         "tool_rotation": rotation,
         "tool_position": position,
+        "structured": bool(structured[0]),
+        "mounted": bool(mounted[0]),
     }
 
 

@@ -6,6 +6,13 @@ import dataclasses
 import math
 from collections.abc import Sequence
 from dataclasses import dataclass, field
+from pathlib import Path
+from typing import TYPE_CHECKING, Any
+
+import numpy as np
+
+if TYPE_CHECKING:
+    from .robotfile import RobotDescription
 
 PRESETS: tuple[str, ...] = ("irb2000", "zebra0", "scara", "puma560", "irb140", "kr5")
 """Preset names accepted wherever a robot is expected (see README: Robot presets)."""
@@ -99,6 +106,8 @@ class Robot:
     qdddot_max: Limits | None = None
     extra: tuple[tuple[str, float], ...] = field(default=(), compare=True)
     mount: tuple[float, ...] = ()
+    file: str | None = field(default=None, compare=False)
+    """The robot file it was loaded from (``Robot.load``), for tools that pass it on."""
 
     @classmethod
     def preset(cls, name: str) -> Robot:
@@ -334,6 +343,63 @@ class Robot:
             qddot_max=_six("qddot_max", qddot_max),
             qdddot_max=_six("qdddot_max", qdddot_max),
         )
+
+    @classmethod
+    def load(cls, path: str | Path) -> Robot:
+        """The robot of a robot file (docs/robot-file.md; ``lsvd-robot import`` writes them).
+
+        Raises ``lsvd.robotfile.RobotFileError`` (a ValueError) naming the file and the key
+        when the file is not a robot file; the firmware checks the robot at first use.
+        """
+        from .robotfile import load
+
+        return cls.of_description(load(path), file=str(path))
+
+    @classmethod
+    def from_urdf(cls, path: str | Path, **options: Any) -> Robot:
+        """The robot of a URDF or xacro description, as ``lsvd-robot import`` fits it: the
+        keyword ``options`` are ``lsvd.importer.describe``'s (``base_link``, ``tip_link``,
+        ``tool``, ``mount``, ``tolerance``, ``packages``, ``name``). Needs the urdf extra.
+
+        Raises ``lsvd.urdf.DescriptionError`` (a ValueError) naming what is wrong.
+        """
+        from .importer import describe
+
+        return cls.of_description(describe(path, **options)[0])
+
+    @classmethod
+    def of_description(cls, d: RobotDescription, file: str | None = None) -> Robot:
+        """The robot of a robot file's contents (``lsvd.robotfile.RobotDescription``): the TCP
+        is the flange times the tool; acceleration and jerk limits the file leaves out are the
+        firmware's defaults for the file's speed limits."""
+        tcp = d.tcp()
+        mount = np.array(d.mount)
+        robot = cls.from_joints(
+            d.structure,
+            [j.prismatic for j in d.joints],
+            [j.axis for j in d.joints],
+            [j.point for j in d.joints],
+            tcp[:3, :3].tolist(),
+            tcp[:3, 3].tolist(),
+            mount[:3, :3].tolist(),
+            mount[:3, 3].tolist(),
+            name=d.name,
+            q_min=[j.lower for j in d.joints],
+            q_max=[j.upper for j in d.joints],
+            qdot_max=[j.velocity for j in d.joints],
+        )
+        accel = [j.acceleration for j in d.joints]
+        jerk = [j.jerk for j in d.joints]
+        if any(a is not None for a in accel + jerk):
+            from . import kernel
+
+            held = kernel.limits(robot)  # the firmware's defaults for the rest
+            a = [held["qddot_max"][i] if v is None else v for i, v in enumerate(accel)]
+            robot = dataclasses.replace(robot, qddot_max=_six("qddot_max", a))
+            held = kernel.limits(robot)
+            k = [held["qdddot_max"][i] if v is None else v for i, v in enumerate(jerk)]
+            robot = dataclasses.replace(robot, qdddot_max=_six("qdddot_max", k))
+        return dataclasses.replace(robot, file=file)
 
     def mounted(
         self, rotation: Sequence[Sequence[float]], position: Sequence[float] = (0.0, 0.0, 0.0)

@@ -13,7 +13,6 @@ that cannot be used.
 from __future__ import annotations
 
 import argparse
-import json
 import math
 import sys
 from collections.abc import Sequence
@@ -22,32 +21,12 @@ from pathlib import Path
 import numpy as np
 import numpy.typing as npt
 
-from . import family, urdf
+from . import family, importer
 from .errors import HostError
-from .robotfile import FileJoint, RobotDescription, load, matrix, save
+from .importer import MOUNTS
+from .robotfile import RobotDescription, load, save
 
 ArrayF = npt.NDArray[np.float64]
-
-MOUNTS = {
-    "floor": (0.0, 0.0, 0.0, 0.0, 0.0, 0.0),
-    "ceiling": (0.0, 0.0, 0.0, math.pi, 0.0, 0.0),
-    "wall": (0.0, 0.0, 0.0, 0.0, -math.pi / 2.0, 0.0),
-}
-"""Named mounts: the base frame's pose in the world as x, y, z (m), roll, pitch, yaw (rad)."""
-
-
-def pose_matrix(xyz_rpy: Sequence[float]) -> ArrayF:
-    """The 4x4 transform of x, y, z, roll, pitch, yaw: URDF's rpy, R = Rz(yaw) Ry(pitch) Rx(roll)."""
-    x, y, z, r, p, w = (float(v) for v in xyz_rpy)
-    cr, sr, cp, sp, cw, sw = math.cos(r), math.sin(r), math.cos(p), math.sin(p), math.cos(w), math.sin(w)
-    T = np.eye(4)
-    T[:3, :3] = [
-        [cw * cp, cw * sp * sr - sw * cr, cw * sp * cr + sw * sr],
-        [sw * cp, sw * sp * sr + cw * cr, sw * sp * cr - cw * sr],
-        [-sp, cp * sr, cp * cr],
-    ]
-    T[:3, 3] = (x, y, z)
-    return T
 
 
 def _pose_argument(text: str) -> tuple[float, ...]:
@@ -91,7 +70,8 @@ def build_parser() -> argparse.ArgumentParser:
     )
     sub = parser.add_subparsers(dest="command", required=True, metavar="COMMAND")
     imp = sub.add_parser(
-        "import", help="a robot file from a URDF or xacro description",
+        "import",
+        help="a robot file from a URDF or xacro description",
         description="Read the six-joint chain between two links, fit the firmware's family "
         "(the industrial 6R arm or the SCARA, each with a spherical wrist), check it in the "
         "firmware and write the robot file. Refusals name the first failed condition; exit 2.",
@@ -100,64 +80,59 @@ def build_parser() -> argparse.ArgumentParser:
     imp.add_argument("-o", "--output", type=Path, required=True, help="the robot file to write")
     imp.add_argument("--base-link", help="the link the arm is mounted by (default: the root)")
     imp.add_argument("--tip-link", help="the flange link (default: tool0, or the single leaf)")
-    imp.add_argument("--tool", type=_pose_argument, default=None, metavar="x,y,z,r,p,y",
-                     help="the TCP in the flange frame, m and rad (default: the flange)")
-    imp.add_argument("--mount", type=_mount_argument, default=MOUNTS["floor"],
-                     metavar="floor|wall|ceiling|x,y,z,r,p,y",
-                     help="the base frame in the world (default: floor, the identity)")
-    imp.add_argument("--tolerance", type=_tolerance_argument, default=family.TOLERANCE,
-                     metavar="M", help=f"the largest change the fit may make, m (default "
-                     f"{family.TOLERANCE:g}: half the repeatability of the family's most "
-                     "repeatable arms)")
-    imp.add_argument("--package", type=_package_argument, action="append", default=[],
-                     metavar="NAME=DIR", help="where $(find NAME) of a xacro file points")
+    imp.add_argument(
+        "--tool",
+        type=_pose_argument,
+        default=None,
+        metavar="x,y,z,r,p,y",
+        help="the TCP in the flange frame, m and rad (default: the flange)",
+    )
+    imp.add_argument(
+        "--mount",
+        type=_mount_argument,
+        default=MOUNTS["floor"],
+        metavar="floor|wall|ceiling|x,y,z,r,p,y",
+        help="the base frame in the world (default: floor, the identity)",
+    )
+    imp.add_argument(
+        "--tolerance",
+        type=_tolerance_argument,
+        default=family.TOLERANCE,
+        metavar="M",
+        help=f"the largest change the fit may make, m (default "
+        f"{family.TOLERANCE:g}: half the repeatability of the family's most "
+        "repeatable arms)",
+    )
+    imp.add_argument(
+        "--package",
+        type=_package_argument,
+        action="append",
+        default=[],
+        metavar="NAME=DIR",
+        help="where $(find NAME) of a xacro file points",
+    )
     imp.add_argument("--name", help="the robot's name (default: the URDF's)")
-    show = sub.add_parser("show", help="what a robot file holds",
-                          description="Print a robot file's structure, joints and mount.")
+    show = sub.add_parser(
+        "show",
+        help="what a robot file holds",
+        description="Print a robot file's structure, joints and mount.",
+    )
     show.add_argument("file", type=Path)
     return parser
 
 
 def describe(args: argparse.Namespace) -> tuple[RobotDescription, family.Fit]:
     """The description ``import`` writes, and the fit it came from."""
-    chain = urdf.read(
+    return importer.describe(
         args.description,
         base_link=args.base_link,
         tip_link=args.tip_link,
+        tool=args.tool,
+        mount=args.mount,
+        tolerance=args.tolerance,
         packages=dict(args.package),
+        name=args.name,
     )
-    try:
-        fitted = family.fit(chain, args.tolerance)
-    except family.FamilyError as e:
-        raise family.FamilyError(f"{args.description}: {e}") from None
-    joints = tuple(
-        FileJoint(j.name, j.prismatic, j.axis, j.point, j.lower, j.upper, j.velocity)
-        for j in fitted.chain.joints
-    )
-    info = {
-        "source": {
-            "description": str(args.description),
-            "base_link": chain.base_link,
-            "tip_link": chain.tip_link,
-        },
-        "fit": {
-            "tolerance": args.tolerance,
-            "deviation": fitted.deviation,
-            "position_deviation": fitted.position_deviation,
-            "angle_deviation": fitted.angle_deviation,
-            "samples": family.SAMPLES,
-        },
-    }
-    desc = RobotDescription(
-        name=args.name or chain.name,
-        structure=fitted.structure,
-        joints=joints,
-        flange=fitted.chain.flange,
-        tool=matrix(pose_matrix(args.tool or MOUNTS["floor"])),
-        mount=matrix(pose_matrix(args.mount)),
-        info=tuple((k, json.dumps(v)) for k, v in info.items()),
-    )
-    return desc, fitted
 
 
 def _import(args: argparse.Namespace) -> int:

@@ -76,8 +76,12 @@ def _transform_json(T: Matrix) -> dict[str, Any]:
 
 def to_json(d: RobotDescription) -> dict[str, Any]:
     """The JSON document of a description (``info`` entries are JSON texts kept as they are)."""
-    doc: dict[str, Any] = {"format": FORMAT, "version": VERSION, "name": d.name,
-                           "structure": d.structure}
+    doc: dict[str, Any] = {
+        "format": FORMAT,
+        "version": VERSION,
+        "name": d.name,
+        "structure": d.structure,
+    }
     doc["joints"] = [
         {
             "name": j.name,
@@ -176,7 +180,7 @@ class _Reader:
         if np.max(np.abs(R.T @ R - np.eye(3))) > ORTHONORMAL_TOL or np.linalg.det(R) < 0.0:
             raise self.fail(f"{where}.rotation", "not a rotation (orthonormal, determinant +1)")
         t = self.vector(self.get(value, "position", where), f"{where}.position")
-        return tuple(tuple(float(x) for x in (*R[i], t[i])) for i in range(3)) + (IDENTITY[3],)
+        return (*tuple(tuple(float(x) for x in (*R[i], t[i])) for i in range(3)), IDENTITY[3])
 
 
 def from_json(doc: Any, source: str = "<robot file>") -> RobotDescription:
@@ -194,7 +198,9 @@ def from_json(doc: Any, source: str = "<robot file>") -> RobotDescription:
         raise r.fail("structure", f"is {structure!r}, not 'pks' or 'scara'")
     joints = r.get(doc, "joints", "joints")
     if not isinstance(joints, list) or len(joints) != 6:
-        raise r.fail("joints", f"needs 6 joints, has {len(joints) if isinstance(joints, list) else 0}")
+        raise r.fail(
+            "joints", f"needs 6 joints, has {len(joints) if isinstance(joints, list) else 0}"
+        )
     home = doc.get("home")
     known = {"format", "version", "name", "structure", "joints", "flange", "tool", "mount", "home"}
     return RobotDescription(

@@ -16,9 +16,9 @@ and where.
 
 from __future__ import annotations
 
+import io
 import math
 import re
-import io
 import tempfile
 from collections.abc import Mapping
 from dataclasses import dataclass
@@ -97,7 +97,9 @@ def _urdf_extra() -> tuple[Any, Any]:
         import yourdfpy
         from lxml import etree
     except ImportError:
-        raise DescriptionError("reading URDF needs the urdf extra: pip install 'lsvd[urdf]'") from None
+        raise DescriptionError(
+            "reading URDF needs the urdf extra: pip install 'lsvd[urdf]'"
+        ) from None
     return yourdfpy, etree
 
 
@@ -145,7 +147,8 @@ def _check_numbers(root: Any, source: str) -> None:
                     values = []
                 if len(values) != 3 or not all(math.isfinite(v) for v in values):
                     raise DescriptionError(
-                        f"{source}: joint {name!r}: <{tag} {attr}={words!r}> is not 3 finite numbers"
+                        f"{source}: joint {name!r}: <{tag} {attr}={words!r}> is not 3 finite "
+                        "numbers"
                     )
                 if tag == "origin" and attr == "xyz" and max(map(abs, values)) > ORIGIN_MAX:
                     raise DescriptionError(
@@ -174,7 +177,9 @@ def chain_of(
     tip = tip_link or _default_tip(robot, links, source)
     for role, name in (("base", base), ("tip", tip)):
         if name not in links:
-            raise DescriptionError(f"{source}: unknown {role} link {name!r} (links: {', '.join(links)})")
+            raise DescriptionError(
+                f"{source}: unknown {role} link {name!r} (links: {', '.join(links)})"
+            )
     path = _path(base, tip, parent_of, source)
     return _exponentials(robot.name, base, tip, path, source)
 
@@ -182,7 +187,9 @@ def chain_of(
 def _root(links: list[str], parent_of: Mapping[str, Any], source: str) -> str:
     roots = [name for name in links if name not in parent_of]
     if len(roots) != 1:
-        raise DescriptionError(f"{source}: {len(roots)} root links ({', '.join(roots)}): not a tree")
+        raise DescriptionError(
+            f"{source}: {len(roots)} root links ({', '.join(roots)}): not a tree"
+        )
     return roots[0]
 
 
@@ -239,10 +246,14 @@ def _exponentials(name: str, base: str, tip: str, path: list[Any], source: str) 
 
 def _joint(j: Any, T: ArrayF, source: str) -> Joint:
     if j.type not in ("revolute", "continuous", "prismatic"):
-        raise DescriptionError(f"{source}: joint {j.name!r} is {j.type}: the firmware moves only "
-                               "revolute and prismatic joints")
+        raise DescriptionError(
+            f"{source}: joint {j.name!r} is {j.type}: the firmware moves only "
+            "revolute and prismatic joints"
+        )
     if getattr(j, "mimic", None) is not None:
-        raise DescriptionError(f"{source}: joint {j.name!r} mimics another: not an independent joint")
+        raise DescriptionError(
+            f"{source}: joint {j.name!r} mimics another: not an independent joint"
+        )
     axis = np.array([1.0, 0.0, 0.0] if j.axis is None else j.axis, dtype=np.float64)
     norm = float(np.linalg.norm(axis))
     if not norm > 1e-9:
@@ -299,7 +310,9 @@ def expand_xacro(path: Path, packages: Mapping[str, str | Path]) -> str:
     try:
         import xacro
     except ImportError:
-        raise DescriptionError("reading xacro needs the urdf extra: pip install 'lsvd[urdf]'") from None
+        raise DescriptionError(
+            "reading xacro needs the urdf extra: pip install 'lsvd[urdf]'"
+        ) from None
 
     with tempfile.TemporaryDirectory(prefix="lsvd-xacro-") as tmp:
         resolved: dict[str, Path] = {}

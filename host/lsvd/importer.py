@@ -1,0 +1,108 @@
+"""``lsvd.importer``: a robot description (URDF or xacro) to a robot file's contents, checked by
+the firmware: read (lsvd.urdf), fitted (lsvd.family), placed (tool and mount) and built by
+``lsvd_robot_from_joints``, the constructor every robot file goes through."""
+
+from __future__ import annotations
+
+import json
+import math
+from collections.abc import Mapping, Sequence
+from pathlib import Path
+
+import numpy as np
+import numpy.typing as npt
+
+from . import family, urdf
+from .robot import Robot
+from .robotfile import FileJoint, RobotDescription, matrix
+
+ArrayF = npt.NDArray[np.float64]
+
+MOUNTS: dict[str, tuple[float, ...]] = {
+    "floor": (0.0, 0.0, 0.0, 0.0, 0.0, 0.0),
+    "ceiling": (0.0, 0.0, 0.0, math.pi, 0.0, 0.0),
+    "wall": (0.0, 0.0, 0.0, 0.0, -math.pi / 2.0, 0.0),
+}
+"""Named mounts: the base frame's pose in the world as x, y, z (m), roll, pitch, yaw (rad)."""
+
+
+def pose_matrix(xyz_rpy: Sequence[float]) -> ArrayF:
+    """The 4x4 transform of x, y, z, roll, pitch, yaw: URDF's rpy, R = Rz(yaw) Ry(pitch)
+    Rx(roll)."""
+    x, y, z, r, p, w = (float(v) for v in xyz_rpy)
+    cr, sr, cp, sp = math.cos(r), math.sin(r), math.cos(p), math.sin(p)
+    cw, sw = math.cos(w), math.sin(w)
+    T = np.eye(4)
+    T[:3, :3] = [
+        [cw * cp, cw * sp * sr - sw * cr, cw * sp * cr + sw * sr],
+        [sw * cp, sw * sp * sr + cw * cr, sw * sp * cr - cw * sr],
+        [-sp, cp * sr, cp * cr],
+    ]
+    T[:3, 3] = (x, y, z)
+    return T
+
+
+def describe(
+    description: str | Path,
+    *,
+    base_link: str | None = None,
+    tip_link: str | None = None,
+    tool: Sequence[float] | None = None,
+    mount: Sequence[float] | str = "floor",
+    tolerance: float = family.TOLERANCE,
+    packages: Mapping[str, str | Path] | None = None,
+    name: str | None = None,
+) -> tuple[RobotDescription, family.Fit]:
+    """The robot file's contents for a description, and the fit they came from. ``tool`` and
+    ``mount`` are x, y, z, roll, pitch, yaw (m, rad; the mount also a name of MOUNTS). Raises
+    DescriptionError (FamilyError) naming what is wrong, the firmware's refusal included."""
+    chain = urdf.read(description, base_link=base_link, tip_link=tip_link, packages=packages)
+    try:
+        fitted = family.fit(chain, tolerance)
+    except family.FamilyError as e:
+        raise family.FamilyError(f"{description}: {e}") from None
+    placed = MOUNTS[mount] if isinstance(mount, str) else tuple(mount)
+    info = {
+        "source": {
+            "description": str(description),
+            "base_link": chain.base_link,
+            "tip_link": chain.tip_link,
+        },
+        "fit": {
+            "tolerance": tolerance,
+            "deviation": fitted.deviation,
+            "position_deviation": fitted.position_deviation,
+            "angle_deviation": fitted.angle_deviation,
+            "samples": family.SAMPLES,
+        },
+    }
+    desc = RobotDescription(
+        name=name or chain.name,
+        structure=fitted.structure,
+        joints=tuple(
+            FileJoint(j.name, j.prismatic, j.axis, j.point, j.lower, j.upper, j.velocity)
+            for j in fitted.chain.joints
+        ),
+        flange=fitted.chain.flange,
+        tool=matrix(pose_matrix(tool or MOUNTS["floor"])),
+        mount=matrix(pose_matrix(placed)),
+        info=tuple((k, json.dumps(v)) for k, v in info.items()),
+    )
+    check(desc, str(description))
+    return desc, fitted
+
+
+def check(desc: RobotDescription, source: str) -> Robot:
+    """The firmware's robot of a description (both precisions built); DescriptionError with the
+    firmware's reason when it refuses it."""
+    from . import kernel
+
+    robot = Robot.of_description(desc)
+    for precision in kernel.PRECISIONS:
+        try:
+            kernel.c_robot(robot, precision)
+        except ValueError as e:
+            raise urdf.DescriptionError(
+                f"{source}: the firmware refuses the fitted robot: {e}"
+            ) from None
+    return robot
