@@ -312,10 +312,12 @@ format: venv
 # HEARTBEAT_MS=N sets the node's heartbeat period (100; the host gives up after three); SYNC=1
 # drives the simulator by SYNC (lsvd-run --sync): one control cycle per SYNC the host sends, so
 # the joint commands are the same however fast or loaded the machine is (make vcan-test runs it
-# so inside its emulated machine).
+# so inside its emulated machine). ROBOT=NAME runs a preset, ROBOT=arm.json a robot file
+# (lsvd-robot import; docs/robot-file.md).
 run: build
 	@echo "== lsvd-sim + lsvd-host over CAN: the paper's path, 8 s, $(if $(filter-out 0,$(SYNC)),SYNC-driven,140 Hz)"
 	$(VENV)/bin/lsvd-run --sim $(BUILD)/lsvd-sim --out out $(if $(SOCKETCAN),--socketcan $(SOCKETCAN),) \
+	    $(if $(ROBOT),$(if $(filter %.json,$(ROBOT)),--robot-file $(ROBOT),--robot $(ROBOT)),) \
 	    $(if $(HEARTBEAT_MS),--heartbeat-ms $(HEARTBEAT_MS),) $(if $(filter-out 0,$(SYNC)),--sync,)
 
 # The paper's Section 3 (lsvd and dlsi, Fig. 5) and the Zebra-0 experiment, on the simulated

@@ -354,3 +354,40 @@ def test_a_ceiling_mounted_arm_with_a_tool_is_pinocchios_arm_placed_and_extended
     J_tcp = np.concatenate([M[:3, :3] @ v, M[:3, :3] @ J_ref[:, 3:]], axis=1)
     assert np.max(np.abs(kernel.jacobian(robot, q) - J_tcp)) < 1e-9
     assert Robot.load(path) == robot  # a value: loads alike compare equal (the kernel caches it)
+
+
+def test_make_runs_main_job_runs_an_imported_arm_on_the_ceiling(root, tmp_path):
+    """`make run ROBOT=arm.json`'s command (lsvd-run --robot-file), SYNC-driven so that it does
+    not depend on the machine's speed: the simulator and the host both take the file, the
+    KR 16-2 hangs from the ceiling, and the run follows the paper's path in the world frame."""
+    import subprocess
+    import sys
+
+    arm = tmp_path / "kr16-ceiling.json"
+    assert robot_cli.main(["import", str(URDFS["kr16_2"]), "--mount", "ceiling", "-o", str(arm)]) == 0
+    r = subprocess.run(
+        [sys.executable, "-m", "lsvd.run", "--sim", str(root / "build" / "lsvd-sim"),
+         "--out", str(tmp_path / "out"), "--sync", "--robot-file", str(arm), "--duration", "4"],
+        capture_output=True, text=True, timeout=120, cwd=root,
+    )
+    assert r.returncode == 0, r.stdout + r.stderr
+    assert f"--robot-file {arm}" in r.stderr
+    assert "exit 0: the robot followed the stream" in r.stdout
+    final = re.search(r"tracking error \|p_d - p\(q_cmd\)\|: max ([\d.]+) mm", r.stdout)
+    assert final is not None and float(final.group(1)) < 10.0
+
+
+@pytest.mark.parametrize("name", sorted(URDFS) + sorted(XACROS))
+def test_every_imported_arm_runs_through_a_wrist_singularity_of_its_own(root, tmp_path, name):
+    """The closed loop (lsvd-sim --robot-file, the simulated clock) on the scenarios
+    lsvd-compare designs for a robot file's arm from its home, as for the presets: the line
+    through a q5 = 0 pose, the one 10 mm beside it, and out past the reach and back."""
+    from lsvd.tools import compare
+
+    path, _ = _arm_file(tmp_path, name)
+    for sc in compare.file_scenarios(path):
+        m, log = compare.run_one(root / "build" / "lsvd-sim", sc, "lsvd", tmp_path)
+        assert m.completed and m.reached_end and m.within_limits and m.finite, (sc.name, m)
+        if sc.name.endswith("-wrist"):
+            assert m.region_s > 0.0 and m.q5_min_deg < 1.0, (sc.name, m)  # it met the singularity
+            assert m.pos_err_max < 0.005, (sc.name, m)

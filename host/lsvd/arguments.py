@@ -13,6 +13,7 @@ from pathlib import Path
 
 import can.cli
 
+from .robot import Robot
 from .session import RunOptions
 
 
@@ -64,10 +65,31 @@ def add_heartbeat_argument(parser: argparse.ArgumentParser, text: str) -> None:
     parser.add_argument("--heartbeat-ms", type=positive, default=RunOptions.heartbeat_ms, help=text)
 
 
+def robot_file(text: str) -> Robot:
+    """An argparse type: the robot of a robot file (docs/robot-file.md)."""
+    try:
+        return Robot.load(text)
+    except ValueError as e:
+        raise argparse.ArgumentTypeError(str(e)) from None
+
+
+def add_robot_arguments(parser: argparse.ArgumentParser, default: str, text: str) -> None:
+    """``--robot NAME`` (a preset) or ``--robot-file FILE`` (a robot file), both into ``robot``."""
+    which = parser.add_mutually_exclusive_group()
+    which.add_argument("--robot", default=default, help=f"robot preset, {text} ({default})")
+    which.add_argument(
+        "--robot-file",
+        dest="robot",
+        type=robot_file,
+        metavar="FILE",
+        help="a robot file (lsvd-robot import) instead of a preset",
+    )
+
+
 def add_run_arguments(parser: argparse.ArgumentParser) -> None:
     """The options of a run (:class:`RunOptions`, apart from the node id), with its defaults."""
     add = parser.add_argument
-    add("--robot", default=RunOptions.robot, help="robot preset, for the tracking error")
+    add_robot_arguments(parser, str(RunOptions.robot), "for the tracking error")
     add(
         "--path",
         default=RunOptions.path,

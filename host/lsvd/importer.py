@@ -4,6 +4,7 @@ the firmware: read (lsvd.urdf), fitted (lsvd.family), placed (tool and mount) an
 
 from __future__ import annotations
 
+import dataclasses
 import json
 import math
 from collections.abc import Mapping, Sequence
@@ -42,6 +43,26 @@ def pose_matrix(xyz_rpy: Sequence[float]) -> ArrayF:
     return T
 
 
+HOME_SAMPLES = 2000
+"""Candidate homes (seeded, uniform within the middle half of each joint's range)."""
+
+
+def default_home(robot: Robot, lower: ArrayF, upper: ArrayF, seed: int = 0) -> tuple[float, ...]:
+    """Where a simulated arm starts when its file gives no home: of HOME_SAMPLES configurations
+    within the middle half of each joint's range, the one whose Jacobian has the largest
+    smallest singular value (linear rows over the arm's size, so that both halves count alike):
+    away from every singularity, the arm neither stretched nor folded."""
+    from . import kernel
+
+    mid, half = 0.5 * (lower + upper), 0.25 * (upper - lower)
+    q = np.random.default_rng(seed).uniform(mid - half, mid + half, size=(HOME_SAMPLES, 6))
+    J = kernel.jacobian(robot, q)
+    size = max(float(np.max(np.linalg.norm(kernel.forward(robot, q)[:, :3, 3], axis=1))), 1e-3)
+    J[:, :3] /= size
+    best = int(np.argmax(np.linalg.svd(J, compute_uv=False)[:, -1]))
+    return tuple(float(v) for v in q[best])
+
+
 def describe(
     description: str | Path,
     *,
@@ -52,10 +73,12 @@ def describe(
     tolerance: float = family.TOLERANCE,
     packages: Mapping[str, str | Path] | None = None,
     name: str | None = None,
+    home: Sequence[float] | None = None,
 ) -> tuple[RobotDescription, family.Fit]:
     """The robot file's contents for a description, and the fit they came from. ``tool`` and
-    ``mount`` are x, y, z, roll, pitch, yaw (m, rad; the mount also a name of MOUNTS). Raises
-    DescriptionError (FamilyError) naming what is wrong, the firmware's refusal included."""
+    ``mount`` are x, y, z, roll, pitch, yaw (m, rad; the mount also a name of MOUNTS); ``home``
+    six joint values within the limits (default: ``default_home``). Raises DescriptionError
+    (FamilyError) naming what is wrong, the firmware's refusal included."""
     chain = urdf.read(description, base_link=base_link, tip_link=tip_link, packages=packages)
     try:
         fitted = family.fit(chain, tolerance)
@@ -88,8 +111,16 @@ def describe(
         mount=matrix(pose_matrix(placed)),
         info=tuple((k, json.dumps(v)) for k, v in info.items()),
     )
-    check(desc, str(description))
-    return desc, fitted
+    robot = check(desc, str(description))
+    lower = np.array([j.lower for j in desc.joints])
+    upper = np.array([j.upper for j in desc.joints])
+    if home is None:
+        home = default_home(robot, lower, upper)
+    elif len(home) != 6 or not bool(np.all((lower <= home) & (np.asarray(home) <= upper))):
+        raise urdf.DescriptionError(
+            f"{description}: --home {list(home)} is not 6 values within the limits"
+        )
+    return dataclasses.replace(desc, home=tuple(float(v) for v in home)), fitted
 
 
 def check(desc: RobotDescription, source: str) -> Robot:

@@ -46,6 +46,16 @@ def _mount_argument(text: str) -> tuple[float, ...]:
     return MOUNTS[text] if text in MOUNTS else _pose_argument(text)
 
 
+def _home_argument(text: str) -> tuple[float, ...]:
+    try:
+        values = tuple(float(w) for w in text.split(","))
+    except ValueError:
+        values = ()
+    if len(values) != 6 or not all(math.isfinite(v) for v in values):
+        raise argparse.ArgumentTypeError(f"needs six finite joint values, got {text!r}")
+    return values
+
+
 def _package_argument(text: str) -> tuple[str, str]:
     name, sep, path = text.partition("=")
     if not sep or not name or not path:
@@ -112,6 +122,13 @@ def build_parser() -> argparse.ArgumentParser:
         help="where $(find NAME) of a xacro file points",
     )
     imp.add_argument("--name", help="the robot's name (default: the URDF's)")
+    imp.add_argument(
+        "--home",
+        type=_home_argument,
+        metavar="q1,...,q6",
+        help="where a simulated arm starts, rad or m (default: the best-conditioned "
+        "of 2000 configurations in the middle half of the joint ranges)",
+    )
     show = sub.add_parser(
         "show",
         help="what a robot file holds",
@@ -132,6 +149,7 @@ def describe(args: argparse.Namespace) -> tuple[RobotDescription, family.Fit]:
         tolerance=args.tolerance,
         packages=dict(args.package),
         name=args.name,
+        home=args.home,
     )
 
 

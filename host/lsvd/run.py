@@ -18,6 +18,7 @@ from typing import Any
 from . import arguments, runplot
 from .errors import HostError, PlotUnavailable
 from .host import open_bus
+from .robot import Robot
 from .session import RunOptions, run
 from .simulator import Simulator, SimulatorError
 
@@ -64,7 +65,7 @@ def build_parser() -> argparse.ArgumentParser:
     add = parser.add_argument
     add("--sim", type=Path, default=Path("build/lsvd-sim"), help="the simulator (build/lsvd-sim)")
     add("--out", type=Path, default=Path("out"), help="output directory (out)")
-    add("--robot", default="irb2000", help="robot preset (irb2000)")
+    arguments.add_robot_arguments(parser, "irb2000", "the simulator's and the host's")
     add("--path", default="paper", help="paper, zebra or a CSV of poses (paper)")
     add("--duration", type=arguments.positive, default=8.0, help="seconds of streaming (8)")
     add("--sync", action="store_true", help="SYNC-driven cycles instead of 140 Hz")
@@ -86,8 +87,14 @@ def simulator_args(args: argparse.Namespace) -> list[str]:
     SocketCAN; the stream scenario, until stopped."""
     can = f"socketcan:{args.socketcan}" if args.socketcan else "socketcand:127.0.0.1:0"
     clock = "sync" if args.sync else "realtime"
+    robot = (
+        ("--robot-file", args.robot.file)
+        if isinstance(args.robot, Robot)
+        else ("--robot", args.robot)
+    )
     return [
-        *("--robot", args.robot, "--can", can, "--scenario", "stream", "--clock", clock),
+        *robot,
+        *("--can", can, "--scenario", "stream", "--clock", clock),
         *("--duration", "0", "--heartbeat-ms", f"{args.heartbeat_ms:.0f}"),
         *("--log", str(args.out / "run-sim.csv")),
     ]

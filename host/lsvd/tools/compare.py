@@ -47,6 +47,7 @@ import numpy.typing as npt
 
 from .. import kernel
 from ..controller import LIMIT_TOOL_FIRST as TOOL_FIRST
+from ..robot import Robot
 from . import docblock, need_matplotlib
 
 ArrayF = npt.NDArray[np.float64]
@@ -111,7 +112,9 @@ class Scenario:
         if row == "servo-tuned":
             lower, hard = servo_thresholds(self.robot)
             extra = ["--servo-lower", f"{lower:g}", "--servo-hard-stop", f"{hard:g}"]
-        args = ["--robot", self.robot, "--method", method, "--duration", f"{self.duration:g}"]
+        robot = FILES.get(self.robot)
+        args = ["--robot-file", str(robot.file)] if robot else ["--robot", self.robot]
+        args += ["--method", method, "--duration", f"{self.duration:g}"]
         args += extra
         args += ["--q0-deg", ",".join(f"{v:.6f}" for v in self.q0_deg)]
         if self.path == "line":
@@ -123,9 +126,23 @@ class Scenario:
         return args
 
 
+FILES: dict[str, Robot] = {}
+"""The robot files of this run (lsvd-compare --robot-file), by their names: a scenario names its
+robot, and ``model`` gives the kernel the robot itself."""
+
+
+def model(robot: str) -> str | Robot:
+    """The kernel's robot of a scenario's robot name: a robot file's, or the preset."""
+    return FILES.get(robot, robot)
+
+
+def is_scara(robot: str) -> bool:
+    return bool(kernel.geometry(model(robot))["structure"] == "scara")
+
+
 def _prismatic(robot: str) -> list[bool]:
     """Which joints are prismatic: their Jacobian columns have no angular part."""
-    J = kernel.jacobian(robot, np.zeros(6))
+    J = kernel.jacobian(model(robot), np.zeros(6))
     return [bool(np.allclose(J[3:, j], 0.0)) for j in range(6)]
 
 
@@ -144,8 +161,8 @@ def _to_deg(robot: str, q: ArrayF) -> list[float]:
 def wrist_centre(robot: str, q: ArrayF) -> ArrayF:
     """The point the wrist axes 4, 5, 6 meet: from the tool Jacobian's columns 4..6, which are
     z_i x (p - c) for the wrist centre c (a least-squares solve of [z_i]x (p - c) = J_i)."""
-    J = kernel.jacobian(robot, q)
-    p = kernel.forward(robot, q)[:3, 3]
+    J = kernel.jacobian(model(robot), q)
+    p = kernel.forward(model(robot), q)[:3, 3]
     rows, rhs = [], []
     for i in (3, 4, 5):
         z = J[3:, i]
@@ -157,8 +174,8 @@ def wrist_centre(robot: str, q: ArrayF) -> ArrayF:
 
 def _axis_point(robot: str, q: ArrayF, i: int) -> tuple[ArrayF, ArrayF]:
     """A point on joint i's axis and its direction, from the Jacobian (revolute joints)."""
-    J = kernel.jacobian(robot, q)
-    p = kernel.forward(robot, q)[:3, 3]
+    J = kernel.jacobian(model(robot), q)
+    p = kernel.forward(model(robot), q)[:3, 3]
     z = J[3:, i] / np.linalg.norm(J[3:, i])
     return p - np.cross(J[:3, i], z), z
 
@@ -167,7 +184,7 @@ def shoulder_point(robot: str, q: ArrayF) -> ArrayF:
     """Where the arm's reach is measured from: the meeting point of axes 1 and 2 (the closest
     point between them), or for the SCARA the point of axis 1 level with the wrist centre."""
     a1, z1 = _axis_point(robot, q, 0)
-    if robot == "scara":
+    if is_scara(robot):
         c = wrist_centre(robot, q)
         return np.asarray(a1 + z1 * float(np.dot(c - a1, z1)))
     a2, z2 = _axis_point(robot, q, 1)
@@ -188,15 +205,15 @@ def _orientation_error(R: ArrayF, Rd: ArrayF) -> ArrayF:
 def wrist_singular_point(robot: str, q0: ArrayF) -> ArrayF:
     """A configuration with q5 = 0 and the orientation of q0 (Newton on the orientation, q5
     held at 0, minimum-norm steps from q0)."""
-    Rd = kernel.forward(robot, q0)[:3, :3]
+    Rd = kernel.forward(model(robot), q0)[:3, :3]
     q = q0.copy()
     q[4] = 0.0
     cols = [0, 1, 2, 3, 5]
     for _ in range(50):
-        e = _orientation_error(kernel.forward(robot, q)[:3, :3], Rd)
+        e = _orientation_error(kernel.forward(model(robot), q)[:3, :3], Rd)
         if np.linalg.norm(e) < 1e-12:
             break
-        Jw = kernel.jacobian(robot, q)[3:, cols]
+        Jw = kernel.jacobian(model(robot), q)[3:, cols]
         q[cols] += np.linalg.pinv(Jw) @ e
     return q
 
@@ -238,11 +255,34 @@ def scenarios() -> list[Scenario]:
     return out
 
 
+FILE_KINDS = ("wrist", "wrist-near", "elbow")
+"""The scenarios of a robot file's arm, designed from its home as the presets' are."""
+FILE_Q5_DEG = 10.0
+"""The wrist scenarios of a robot file's arm start from its home with q5 this far from 0, as the
+presets' start 8 to 10 degrees from it: the line to the q5 = 0 pose stays a few tens of cm."""
+
+
+def file_scenarios(path: Path) -> list[Scenario]:
+    """The scenarios of the arm of a robot file (registered in FILES under its name), from its
+    home (the file's, or lsvd.importer.default_home)."""
+    from .. import importer, robotfile
+
+    desc = robotfile.load(path)
+    robot = Robot.of_description(desc, file=str(path))
+    FILES[desc.name] = robot
+    lower = np.array([j.lower for j in desc.joints])
+    upper = np.array([j.upper for j in desc.joints])
+    home = np.array(desc.home or importer.default_home(robot, lower, upper), dtype=np.float64)
+    near = home.copy()
+    near[4] = math.copysign(math.radians(FILE_Q5_DEG), home[4])
+    return [_design(desc.name, k, near if k.startswith("wrist") else home) for k in FILE_KINDS]
+
+
 def _design(robot: str, kind: str, q0: ArrayF) -> Scenario:
     c0 = wrist_centre(robot, q0)
     if kind in ("wrist", "wrist-near"):
         qs = wrist_singular_point(robot, q0)
-        d = kernel.forward(robot, qs)[:3, 3] - kernel.forward(robot, q0)[:3, 3]
+        d = kernel.forward(model(robot), qs)[:3, 3] - kernel.forward(model(robot), q0)[:3, 3]
         what = "wrist (the line passes through a q5 = 0 pose)"
         if kind == "wrist-near":
             d = _miss_sideways(robot, q0, d)
@@ -293,15 +333,15 @@ def _design(robot: str, kind: str, q0: ArrayF) -> Scenario:
 def _min_q5_along(robot: str, q0: ArrayF, d: ArrayF, steps: int = 200) -> float:
     """The smallest |q5| (rad) of the exact solution along p0 -> p0 + 2 d at q0's orientation,
     integrated with the pseudo-inverse in small steps with a position and orientation fix."""
-    T0 = kernel.forward(robot, q0)
+    T0 = kernel.forward(model(robot), q0)
     q = q0.copy()
     least = abs(float(q[4]))
     for k in range(1, steps + 1):
         target = T0[:3, 3] + 2.0 * d * k / steps
         for _ in range(3):
-            T = kernel.forward(robot, q)
+            T = kernel.forward(model(robot), q)
             e = np.concatenate([target - T[:3, 3], _orientation_error(T[:3, :3], T0[:3, :3])])
-            q = q + kernel.pinv_solve(robot, q, e)
+            q = q + kernel.pinv_solve(model(robot), q, e)
         least = min(least, abs(float(q[4])))
     return least
 
@@ -328,7 +368,7 @@ def _lateral_offset(robot: str, q0: ArrayF) -> float:
     skeleton): the offset of the shoulder singularity's cylinder."""
     a1, z1 = _axis_point(robot, q0, 0)
     best = math.inf
-    lim = kernel.limits(robot)
+    lim = kernel.limits(model(robot))
     for q2 in np.linspace(lim["q_min"][1], lim["q_max"][1], 61):
         for q3 in np.linspace(lim["q_min"][2], lim["q_max"][2], 61):
             q = q0.copy()
@@ -340,14 +380,14 @@ def _lateral_offset(robot: str, q0: ArrayF) -> float:
 
 def _reach(robot: str, q0: ArrayF, s: ArrayF) -> float:
     """The largest distance from s of the wrist centre over the elbow joint's range."""
-    j = 1 if robot == "scara" else 2
-    lim = kernel.limits(robot)
+    j = 1 if is_scara(robot) else 2
+    lim = kernel.limits(model(robot))
     best = 0.0
     for v in np.linspace(lim["q_min"][j], lim["q_max"][j], 2001):
         q = q0.copy()
         q[j] = v
         c = wrist_centre(robot, q) - s
-        if robot == "scara":
+        if is_scara(robot):
             c[2] = 0.0
         best = max(best, float(np.linalg.norm(c)))
     return best
@@ -360,10 +400,10 @@ def servo_thresholds(robot: str) -> tuple[float, float]:
     takes it) over SERVO_SAMPLES configurations drawn uniformly within its joint limits (seeded):
     Servo then leaves three quarters of the arm's joint space unscaled and halts in the twentieth
     nearest a singularity. Rounded to three significant figures, (lower, hard_stop)."""
-    lim = kernel.limits(robot)
+    lim = kernel.limits(model(robot))
     rng = np.random.default_rng(SERVO_SEED)
     q = rng.uniform(lim["q_min"], lim["q_max"], (SERVO_SAMPLES, 6))
-    sv = np.linalg.svd(kernel.jacobian(robot, q), compute_uv=False)
+    sv = np.linalg.svd(kernel.jacobian(model(robot), q), compute_uv=False)
     kappa = sv[:, 0] / np.maximum(sv[:, -1], 1e-300)
     lower, hard = np.percentile(kappa, SERVO_PERCENTILES)
     return float(f"{lower:.3g}"), float(f"{hard:.3g}")
@@ -372,13 +412,13 @@ def servo_thresholds(robot: str) -> tuple[float, float]:
 def _servo_lower(row: str, robot: str) -> float:
     if row == "servo-tuned":
         return servo_thresholds(robot)[0]
-    return kernel.defaults(robot).servo_lower
+    return kernel.defaults(model(robot)).servo_lower
 
 
 def _servo_hard_stop(row: str, robot: str) -> float:
     if row == "servo-tuned":
         return servo_thresholds(robot)[1]
-    return kernel.defaults(robot).servo_hard_stop
+    return kernel.defaults(model(robot)).servo_hard_stop
 
 
 PINV_CUTOFF = 6.0 * float(np.finfo(np.float32).eps)  # the float firmware's, times sigma_max
@@ -397,7 +437,7 @@ def acts(
     smin, smax = sv[:, -1], sv[:, 0]
     if row in ("lsvd", "lsvd-elbow-restricted"):
         if regions is None:
-            _, regions = kernel.lsvd_solve(robot, q, np.zeros(6), eps=EPS)
+            _, regions = kernel.lsvd_solve(model(robot), q, np.zeros(6), eps=EPS)
         return np.asarray(regions) != 0
     if row == "dlsi":
         return np.asarray(smin < EPS)
@@ -427,7 +467,7 @@ def wrist_widths(robot: str, rows: tuple[str, ...] = METHODS) -> dict[str, Any]:
     joints held, the half-width is the mean of the two sides' first |q5| at which the method no
     longer acts (acts()); then its median and quartiles over the configurations. For servo rows
     also the same for where they halt (the condition number at or above the hard stop)."""
-    lim = kernel.limits(robot)
+    lim = kernel.limits(model(robot))
     rng = np.random.default_rng(WIDTH_SEED)
     base = rng.uniform(lim["q_min"], lim["q_max"], (WIDTH_SAMPLES, 6))
     grid = np.arange(0.0, WIDTH_MAX_DEG + WIDTH_STEP_DEG / 2, WIDTH_STEP_DEG)
@@ -437,7 +477,7 @@ def wrist_widths(robot: str, rows: tuple[str, ...] = METHODS) -> dict[str, Any]:
     for sign in (1.0, -1.0):
         q = np.repeat(base, g, axis=0)
         q[:, 4] = sign * np.radians(np.tile(grid, m))
-        sv = np.linalg.svd(kernel.jacobian(robot, q), compute_uv=False)
+        sv = np.linalg.svd(kernel.jacobian(model(robot), q), compute_uv=False)
         sides.append((q, sv))
     for row in rows:
         widths = []
@@ -520,20 +560,20 @@ def measure(
     qd = np.stack([log[f"qd{j}"] for j in range(1, 7)], axis=1)[ok]
     q = np.stack([log[f"q{j}"] for j in range(1, 7)], axis=1)
     # the orientation error as an angle: every path holds the start's orientation
-    R = kernel.forward(robot, q[ok])[:, :3, :3]
+    R = kernel.forward(model(robot), q[ok])[:, :3, :3]
     cos = (np.einsum("ij,nij->n", R[0], R) - 1.0) / 2.0
     oe = np.degrees(np.arccos(np.clip(cos, -1.0, 1.0)))
-    lim = kernel.limits(robot, "float32")
+    lim = kernel.limits(model(robot), "float32")
     tol = 1e-4
     inside = log["regions"][ok] != 0
-    sv = np.linalg.svd(kernel.jacobian(robot, q[ok]), compute_uv=False)
+    sv = np.linalg.svd(kernel.jacobian(model(robot), q[ok]), compute_uv=False)
     if row.startswith("servo"):
         acting = log["scale"][ok] < 1.0  # what the run's Servo did
     else:
         acting = acts(row, robot, q[ok], sv, log["regions"][ok])
     leave = math.nan
     q5 = np.abs(log["q5"])
-    if robot != "scara" and q5[0] < math.radians(0.01):
+    if not is_scara(robot) and q5[0] < math.radians(0.01):
         out = np.nonzero(q5 > math.radians(1.0))[0]
         leave = float(log["t"][out[0]]) if len(out) else math.inf
     finite = bool(np.isfinite(q).all() and np.isfinite(qd).all())
@@ -717,6 +757,14 @@ def _parser() -> argparse.ArgumentParser:
         help="only this method (repeatable; all by default)",
     )
     parser.add_argument("--duration", type=float, help="seconds per run (each scenario's own)")
+    parser.add_argument(
+        "--robot-file",
+        type=Path,
+        action="append",
+        metavar="FILE",
+        help="the scenarios of this robot file's arm instead of the presets' (repeatable): "
+        f"{', '.join(FILE_KINDS)}, from its home",
+    )
     parser.add_argument("--list", action="store_true", help="list the scenarios and exit")
     parser.add_argument(
         "--docs",
@@ -795,7 +843,16 @@ def main(argv: list[str] | None = None) -> int:
     args = parser.parse_args(argv)
     if not args.list:  # the list plots nothing
         need_matplotlib(parser.prog)
-    all_sc = scenarios()
+    if args.robot_file and args.docs:
+        parser.error("--docs writes the presets' tables: not with --robot-file")
+    try:
+        all_sc = (
+            [sc for f in args.robot_file for sc in file_scenarios(f)]
+            if args.robot_file
+            else scenarios()
+        )
+    except ValueError as e:  # a robot file that cannot be used
+        parser.error(str(e))
     if args.list:
         for sc in all_sc:
             print(f"{sc.name:18s} {sc.robot:8s} {sc.singularity}")
