@@ -21,7 +21,7 @@ FW_OBJ_F64 := $(patsubst firmware/src/%.c,$(BUILD)/f64/%.o,$(FW_SRC))
 FLOP_SRC := firmware/src/robot.c firmware/src/kinematics.c firmware/src/pose.c firmware/src/lsvd.c \
             firmware/src/controller.c firmware/src/config_check.c firmware/src/path.c \
             firmware/src/reference.c firmware/src/servo.c firmware/src/solve.c \
-            firmware/src/jerk.c
+            firmware/src/jerk.c firmware/src/ik.c
 
 SIM_SRC := $(wildcard sim/*.c)
 SIM_HDR := $(wildcard sim/*.h)
@@ -242,7 +242,8 @@ $(BUILD)/lsvd-flops: firmware/tools/flops.cpp firmware/tools/flop_count.hpp $(FL
 	    firmware/tools/flops.cpp -x c++ $(FLOP_SRC) -o $@
 
 # C-level tests of every kernel branch, built with coverage instrumentation (both precisions).
-C_TESTS := tests/c/test_kernel.c tests/c/test_node.c tests/c/test_pose.c tests/c/test_jerk.c
+C_TESTS := tests/c/test_kernel.c tests/c/test_node.c tests/c/test_pose.c tests/c/test_jerk.c \
+           tests/c/test_ik.c
 $(BUILD)/cov/%/test_kernel: $(C_TESTS) tests/c/check.h $(FW_SRC) $(FW_HDR)
 	@mkdir -p $(@D)
 	cd $(@D) && $(CC) $(FW_WARN) -O0 --coverage $(if $(filter f64,$*),-DLSVD_REAL_DOUBLE,) \

@@ -32,6 +32,7 @@ FILES = (
     "error.c",
     "servo.c",
     "jerk.c",
+    "ik.c",
 )
 # every branch, the CANopen node's defensive ones too (driven through its C API)
 FULL_BRANCH_COVERAGE = (

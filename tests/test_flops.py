@@ -110,6 +110,7 @@ def test_counter_detects_an_excess(root, tmp_path):
             "servo.c",
             "solve.c",
             "jerk.c",
+            "ik.c",
         )
     ] + [tmp_path / "lsvd.c"]
     subprocess.run(

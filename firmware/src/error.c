@@ -49,6 +49,10 @@ const char *lsvd_error_text(int code)
         return "a controller setting is above its range, or looser than its envelope allows";
     case LSVD_ERR_SETTING_ORDER:
         return "a pair of controller settings is out of order (servo_hard_stop <= servo_lower)";
+    case LSVD_ERR_IK_UNREACHABLE:
+        return "no configuration of the arm reaches the pose (beyond its reach)";
+    case LSVD_ERR_IK_LIMITS:
+        return "configurations reach the pose, but none within the joint limits";
         /* the controller's step faults (positive) */
 
     case LSVD_CTRL_ERR_NOT_CONFIGURED:

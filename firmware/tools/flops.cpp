@@ -20,6 +20,7 @@
 #include <vector>
 
 #include "lsvd/controller.h"
+#include "lsvd/ik.h"
 #include "lsvd/pose.h"
 #include "lsvd/kinematics.h"
 #include "lsvd/lsvd.h"
@@ -388,7 +389,8 @@ const char *const CALLS[] = {"lsvd_pose_eval",
                              "lsvd_dlsi_inverse",
                              "lsvd_pinv_inverse",
                              "lsvd_wdls_inverse",
-                             "lsvd_servo_inverse"};
+                             "lsvd_servo_inverse",
+                             "lsvd_ik"};
 const int N_CALLS = sizeof CALLS / sizeof CALLS[0];
 
 /* lsvd_flops of one call */
@@ -471,6 +473,13 @@ static void call_costs(std::string &json)
             LSVD_COUNT(row["lsvd_solve"], lsvd_solve(&robot, q, xdot, eps, LSVD_METHOD_LSVD, out));
             LSVD_COUNT(row["lsvd_solve_generic"],
                        lsvd_solve_generic(&robot, q, xdot, eps, LSVD_METHOD_LSVD, out));
+            {
+                /* every solution of the configuration's own pose, ordered near it */
+                lsvd_ik_solution solutions[LSVD_IK_MAX_SOLUTIONS];
+                int count = 0;
+                LSVD_COUNT(row["lsvd_ik"],
+                           lsvd_ik(&robot, &pose.tool[0][0], pose.o6, q, solutions, &count));
+            }
             lsvd_flops = 0;
             failed += lsvd_svd6(J, W, V, sigma) == LSVD_NOT_CONVERGED;
             row["lsvd_svd6"].add(lsvd_flops);

@@ -11,6 +11,7 @@
 #include "lsvd/codec.h"
 #include "lsvd/controller.h"
 #include "lsvd/error.h"
+#include "lsvd/ik.h"
 #include "lsvd/kinematics.h"
 #include "lsvd/lsvd.h"
 #include "lsvd/node.h"
@@ -112,6 +113,12 @@ void lsvdpy_robot_limits(const lsvd_robot *robot, double *q_min, double *q_max, 
     to_double(robot->qdddot_max, qdddot_max, LSVD_JOINTS);
 }
 
+/* 0 PKS, 1 SCARA (lsvd_structure) */
+int lsvdpy_robot_structure(const lsvd_robot *robot)
+{
+    return (int)robot->structure;
+}
+
 const char *lsvdpy_error_text(int code)
 {
     return lsvd_error_text(code);
@@ -137,6 +144,43 @@ void lsvdpy_forward(const lsvd_robot *robot, size_t n, const double *q, double *
         }
         t[12] = t[13] = t[14] = 0.0;
         t[15] = 1.0;
+    }
+}
+
+/* lsvd_ik of n poses T (n x 4 x 4 row-major homogeneous; the last row is not read), each near
+ * q_near's row (q_near NULL: none; near_stride 0: one row for all). Per pose: status (lsvd_ik's
+ * code), count, and LSVD_IK_MAX_SOLUTIONS rows of q (n x 8 x 6) and flags (n x 8), those past
+ * the count NaN and 0. */
+void lsvdpy_ik(const lsvd_robot *robot, size_t n, const double *T, const double *q_near,
+               size_t near_stride, double *q, int *flags, int *count, int *status)
+{
+    size_t k;
+    for (k = 0; k < n; ++k) {
+        const double *t = T + 16 * k;
+        real_t rotation[9];
+        real_t position[3];
+        real_t near[LSVD_JOINTS];
+        lsvd_ik_solution out[LSVD_IK_MAX_SOLUTIONS];
+        int r;
+        int c;
+        for (r = 0; r < 3; ++r) {
+            for (c = 0; c < 3; ++c) {
+                rotation[3 * r + c] = (real_t)t[4 * r + c];
+            }
+            position[r] = (real_t)t[4 * r + 3];
+        }
+        if (q_near != NULL) {
+            to_real(q_near + near_stride * k, near, LSVD_JOINTS);
+        }
+        status[k] =
+            lsvd_ik(robot, rotation, position, q_near != NULL ? near : NULL, out, &count[k]);
+        for (r = 0; r < LSVD_IK_MAX_SOLUTIONS; ++r) {
+            for (c = 0; c < LSVD_JOINTS; ++c) {
+                q[(LSVD_IK_MAX_SOLUTIONS * k + (size_t)r) * LSVD_JOINTS + (size_t)c] =
+                    r < count[k] ? (double)out[r].q[c] : (double)NAN;
+            }
+            flags[LSVD_IK_MAX_SOLUTIONS * k + (size_t)r] = r < count[k] ? (int)out[r].flags : 0;
+        }
     }
 }
 

@@ -65,12 +65,15 @@ int lsvdpy_robot_set_limits(lsvd_robot *robot, const double *q_min, const double
 void lsvdpy_robot_limits(const lsvd_robot *robot, double *q_min, double *q_max, double *qdot_max,
                          double *qddot_max, double *qdddot_max);
 const char *lsvdpy_error_text(int code);
+int lsvdpy_robot_structure(const lsvd_robot *robot);
 void lsvdpy_forward(const lsvd_robot *robot, size_t n, const double *q, double *T);
 void lsvdpy_jacobian(const lsvd_robot *robot, size_t n, const double *q, int which, double *out);
 void lsvdpy_solve(const lsvd_robot *robot, size_t n, const double *q, const double *xdot,
                   size_t xdot_stride, double eps, int method, double *qdot, int *status,
                   double *extra);
 int lsvdpy_batch_avx2(int use);
+void lsvdpy_ik(const lsvd_robot *robot, size_t n, const double *T, const double *q_near,
+               size_t near_stride, double *q, int *flags, int *count, int *status);
 """
 
 

@@ -51,6 +51,20 @@ NOT_CONVERGED = 8
 ERR_SETTING_LOW = -18
 ERR_SETTING_HIGH = -19
 ERR_SETTING_ORDER = -20
+ERR_IK_UNREACHABLE = -21
+ERR_IK_LIMITS = -22
+
+# lsvd_ik's configuration flags (firmware/include/lsvd/ik.h)
+IK_WRIST_FLIP = 0x01
+IK_ELBOW_DOWN = 0x02
+IK_ELBOW_LEFT = 0x02
+IK_SHOULDER_BACK = 0x04
+IK_WRIST_SINGULAR = 0x08
+IK_ELBOW_SINGULAR = 0x10
+IK_SHOULDER_SINGULAR = 0x20
+IK_REFINED = 0x40
+IK_CONFIGURATION = 0x07
+IK_MAX_SOLUTIONS = 8
 
 METHODS = {
     "lsvd": 0,
@@ -571,3 +585,161 @@ def servo_solve(
     if single:
         return qdot[0], float(extra[3])
     return qdot, extra[3:].copy()
+
+
+@dataclasses.dataclass(frozen=True, eq=False)
+class IkSolution:
+    """One solution of ``ik``: the joint positions and the configuration they are in.
+
+    ``q``: ``(6,)`` float64, rad (m for the SCARA's joint 3), within the joint limits.
+    ``shoulder``: ``"front"`` or ``"back"`` (the PKS's wrist centre on the side of joint 1's axis
+    that u = z0 x z1 points to, or behind it); ``None`` for the SCARA. ``elbow``: ``"up"`` or
+    ``"down"`` for the PKS (the elbow above or below the line from joint 2's axis to the wrist
+    centre, for an arm reaching out from joint 1's axis), ``"right"`` or ``"left"`` for the
+    SCARA (seen from above, of the line from joint 1's axis to the wrist centre). ``wrist``:
+    ``"noflip"`` or ``"flip"`` (sin(q5 - wrist offset) >= 0 or < 0). ``singular``: the
+    singularities the pose is at, among ``"wrist"`` (q4 kept from ``q_near``), ``"elbow"`` and
+    ``"shoulder"``. ``refined``: Newton's method refined the closed form (a robot whose
+    structure is not exact). ``flags``: the firmware's bits (``IK_*``), all of the above.
+    """
+
+    q: ArrayF
+    shoulder: str | None
+    elbow: str
+    wrist: str
+    singular: tuple[str, ...]
+    refined: bool
+    flags: int
+
+    @classmethod
+    def of(cls, q: ArrayF, flags: int, scara: bool) -> IkSolution:
+        """The solution of the firmware's ``q`` and ``flags`` (a SCARA's when ``scara``)."""
+        elbow = flags & IK_ELBOW_DOWN
+        singular = tuple(
+            name
+            for name, bit in (
+                ("wrist", IK_WRIST_SINGULAR),
+                ("elbow", IK_ELBOW_SINGULAR),
+                ("shoulder", IK_SHOULDER_SINGULAR),
+            )
+            if flags & bit
+        )
+        return cls(
+            q=q,
+            shoulder=None if scara else ("back" if flags & IK_SHOULDER_BACK else "front"),
+            elbow=("left" if elbow else "right") if scara else ("down" if elbow else "up"),
+            wrist="flip" if flags & IK_WRIST_FLIP else "noflip",
+            singular=singular,
+            refined=bool(flags & IK_REFINED),
+            flags=int(flags),
+        )
+
+
+def _poses(T: npt.ArrayLike | tuple[npt.ArrayLike, npt.ArrayLike]) -> tuple[ArrayF, bool]:
+    """(N, 4, 4) contiguous float64 poses from a (4, 4) or (N, 4, 4) T or a pair (R, p), and
+    whether a single pose was given."""
+    if isinstance(T, tuple):
+        if len(T) != 2:
+            raise ValueError("T must be a 4x4 transform or a pair (rotation, position)")
+        R, _ = _rows("rotation", np.reshape(np.asarray(T[0], dtype=np.float64), (-1, 9)), 9)
+        p, _ = _rows("position", np.reshape(np.asarray(T[1], dtype=np.float64), (-1, 3)), 3)
+        if R.shape[0] != p.shape[0]:
+            raise ValueError(f"{R.shape[0]} rotations but {p.shape[0]} positions")
+        out = np.zeros((R.shape[0], 4, 4))
+        out[:, :3, :3] = R.reshape(-1, 3, 3)
+        out[:, :3, 3] = p
+        out[:, 3, 3] = 1.0
+        return out, np.ndim(T[1]) == 1
+    arr = np.asarray(T, dtype=np.float64)
+    single = arr.ndim == 2
+    if arr.shape[-2:] != (4, 4) or arr.ndim not in (2, 3):
+        raise ValueError(f"T must have shape (4, 4) or (N, 4, 4), got {arr.shape}")
+    flat, _ = _rows("T", arr.reshape(-1, 16), 16)
+    poses = flat.reshape(-1, 4, 4)
+    if not np.allclose(poses[:, 3, :], [0.0, 0.0, 0.0, 1.0], rtol=0.0, atol=1e-12):
+        raise ValueError("T's last row must be [0, 0, 0, 1]")
+    return poses, single
+
+
+def ik_batch(
+    robot: str | Robot,
+    T: npt.ArrayLike | tuple[npt.ArrayLike, npt.ArrayLike],
+    q_near: npt.ArrayLike | None = None,
+    *,
+    precision: str = "float64",
+) -> tuple[ArrayF, npt.NDArray[np.int32], npt.NDArray[np.int32], npt.NDArray[np.int32]]:
+    """``lsvd_ik`` (firmware/include/lsvd/ik.h) of N poses in one call, looped in C.
+
+    ``T``: ``(N, 4, 4)`` (or ``(4, 4)``) homogeneous tool poses in the base frame (m), or a pair
+    ``(R, p)`` of ``(N, 3, 3)`` rotations and ``(N, 3)`` positions. ``q_near``: ``None``, one
+    ``(6,)`` row for every pose, or ``(N, 6)``; the solutions come nearest to it first, and its
+    joints choose the 2 pi shifts (``ik``). Returns ``(q, flags, count, status)``: ``q``
+    ``(N, 8, 6)`` with the rows past each pose's count NaN, ``flags`` ``(N, 8)`` (``IK_*``, 0 past
+    the count), ``count`` ``(N,)`` and ``status`` ``(N,)``, the firmware's code per pose: 0,
+    ``ERR_IK_UNREACHABLE``, ``ERR_IK_LIMITS``, or ``ERR_QUATERNION`` for a rotation that is not
+    one (orthonormal to 1e-5, det > 0).
+
+    Raises ValueError for the errors of ``forward`` (robot, precision), a ``T`` or ``q_near``
+    of the wrong shape, non-finite, or a last row of ``T`` other than ``[0, 0, 0, 1]``.
+    """
+    mod = _module(precision)
+    r = c_robot(robot, precision)
+    poses, _ = _poses(T)
+    n = poses.shape[0]
+    ffi = mod.ffi
+    near = ffi.NULL
+    stride = 0
+    if q_near is not None:
+        qn, _ = _rows("q_near", q_near)
+        if qn.shape[0] not in (1, n):
+            raise ValueError(f"T has {n} poses but q_near has {qn.shape[0]} rows")
+        stride = 0 if qn.shape[0] == 1 else 6
+        near = ffi.from_buffer("double[]", qn)
+    q = np.empty((n, IK_MAX_SOLUTIONS, 6))
+    flags = np.empty((n, IK_MAX_SOLUTIONS), dtype=np.int32)
+    count = np.empty(n, dtype=np.int32)
+    status = np.empty(n, dtype=np.int32)
+    mod.lib.lsvdpy_ik(
+        r,
+        n,
+        ffi.from_buffer("double[]", poses),
+        near,
+        stride,
+        ffi.from_buffer("double[]", q),
+        ffi.from_buffer("int[]", flags),
+        ffi.from_buffer("int[]", count),
+        ffi.from_buffer("int[]", status),
+    )
+    return q, flags, count, status
+
+
+def ik(
+    robot: str | Robot,
+    T: npt.ArrayLike | tuple[npt.ArrayLike, npt.ArrayLike],
+    q_near: npt.ArrayLike | None = None,
+    *,
+    precision: str = "float64",
+) -> list[IkSolution]:
+    """Every joint configuration within the joint limits that puts the tool frame at ``T``: the
+    firmware's closed-form inverse kinematics (``lsvd_ik``, docs/algorithm.md#ik).
+
+    ``T``: a ``(4, 4)`` homogeneous pose of the tool frame in the base frame (columns x6, y6, z6,
+    o6 as ``forward`` gives them; m), or a pair ``(R, p)``. ``q_near``: ``(6,)`` (rad, m) or
+    ``None``. Returns a list of ``IkSolution`` (at most 8: shoulder x elbow x wrist flip for the
+    6R arms, elbow x flip for the SCARA), nearest to ``q_near`` first (squared joint distance;
+    ties, and every solution without ``q_near``, in the configuration order: front before back,
+    up (right) before down (left), no flip before flip). A revolute joint takes the 2 pi shift
+    within its limits nearest ``q_near``'s (0 without). At a singular wrist, q4 is ``q_near``'s
+    (0 without). An empty list when no configuration reaches the pose or none is within the
+    joint limits (``ik_batch`` tells these apart).
+
+    Raises ValueError as ``ik_batch`` does, and for a rotation that is not one (orthonormal to
+    1e-5, det > 0).
+    """
+    q, flags, count, status = ik_batch(robot, T, q_near, precision=precision)
+    if q.shape[0] != 1:
+        raise ValueError(f"T must be one pose, got {q.shape[0]}; ik_batch solves several")
+    if status[0] == ERR_QUATERNION:
+        raise ValueError("T's rotation is not a rotation (orthonormal to 1e-5, det > 0)")
+    scara = _module(precision).lib.lsvdpy_robot_structure(c_robot(robot, precision)) == 1
+    return [IkSolution.of(q[0, i].copy(), int(flags[0, i]), scara) for i in range(count[0])]

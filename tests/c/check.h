@@ -22,5 +22,6 @@ extern int failed;
 void test_node(void); /* test_node.c */
 void test_pose(void); /* test_pose.c */
 void test_jerk(void); /* test_jerk.c */
+void test_ik(void);   /* test_ik.c */
 
 #endif

@@ -1350,6 +1350,7 @@ int main(void)
     test_stream_limits();
     test_node();
     test_pose();
+    test_ik();
     test_branches();
     test_region_of();
     test_arguments();

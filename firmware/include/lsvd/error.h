@@ -24,8 +24,9 @@
  *     the return value of a function of these headers.
  *   - Pointers. The integration API checks its pointer arguments: the controller
  *     (controller.h, next_path_point.h), the node (node.h), the codec (codec.h), the robot's
- *     set-up (robot.h) and the solvers' entry points (lsvd_params_init() and
- *     lsvd_inverse() of lsvd.h, solve.h, the inverses of reference.h and servo.h). A NULL one
+ *     set-up (robot.h), the solvers' entry points (lsvd_params_init() and
+ *     lsvd_inverse() of lsvd.h, solve.h, the inverses of reference.h and servo.h) and the
+ *     inverse kinematics of the position (lsvd_ik(), ik.h). A NULL one
  *     there returns LSVD_ERR_ARGUMENT (a step, its fault), a void function given NULL does
  *     nothing, and a function that returns anything else says what it returns for NULL; an
  *     argument whose contract reads "or NULL" takes NULL as a value (lsvd_controller_bind(NULL)
@@ -74,7 +75,11 @@ extern "C" {
 #define LSVD_ERR_SETTING_HIGH  (-19) /* above its range, or looser than the envelope's limit */
 #define LSVD_ERR_SETTING_ORDER (-20) /* a pair out of order: servo_hard_stop <= servo_lower */
 
-#define LSVD_ERR_LAST LSVD_ERR_SETTING_ORDER /* the most negative code */
+/* ik.h: lsvd_ik(), a pose without a solution */
+#define LSVD_ERR_IK_UNREACHABLE (-21) /* no configuration of the arm reaches the pose */
+#define LSVD_ERR_IK_LIMITS      (-22) /* configurations reach the pose, none within the limits */
+
+#define LSVD_ERR_LAST LSVD_ERR_IK_LIMITS /* the most negative code */
 
 /*
  * A short English description of a code.

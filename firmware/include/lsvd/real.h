@@ -9,8 +9,8 @@
  *
  * Rules for code written against this header:
  *   - write literals as LSVD_R(0.5), never bare 0.5 (no double promotion in the float build);
- *   - use lsvd_sqrt/lsvd_sin/lsvd_cos/lsvd_atan2/lsvd_fabs/lsvd_copysign/lsvd_signbit, not the
- *     <math.h> names (lsvd_signbit(x) is x's sign bit as a bool, with no comparison, for code
+ *   - use lsvd_sqrt/lsvd_sin/lsvd_cos/lsvd_atan2/lsvd_fabs/lsvd_floor/lsvd_copysign/lsvd_signbit,
+ *     not the <math.h> names (lsvd_signbit(x) is x's sign bit as a bool, with no comparison, for code
  *     that must not branch on a sign);
  *     lsvd_sincos for both of one angle in a control cycle (the path), lsvd_sincos6 for the
  *     joints' six (the kinematics);
@@ -50,6 +50,7 @@ typedef double real_t;
 #define lsvd_cos         cos
 #define lsvd_atan2       atan2
 #define lsvd_fabs        fabs
+#define lsvd_floor       floor
 #define lsvd_copysign    copysign
 #define lsvd_signbit(x)  (signbit(x) != 0)
 #define lsvd_isfinite(x) (isfinite(x))
@@ -63,6 +64,7 @@ typedef float real_t;
 #define lsvd_cos         cosf
 #define lsvd_atan2       atan2f
 #define lsvd_fabs        fabsf
+#define lsvd_floor       floorf
 #define lsvd_copysign    copysignf
 #define lsvd_signbit(x)  (signbit(x) != 0)
 #define lsvd_isfinite(x) (isfinite(x))
