@@ -364,11 +364,28 @@ def test_make_runs_main_job_runs_an_imported_arm_on_the_ceiling(root, tmp_path):
     import sys
 
     arm = tmp_path / "kr16-ceiling.json"
-    assert robot_cli.main(["import", str(URDFS["kr16_2"]), "--mount", "ceiling", "-o", str(arm)]) == 0
+    assert (
+        robot_cli.main(["import", str(URDFS["kr16_2"]), "--mount", "ceiling", "-o", str(arm)]) == 0
+    )
     r = subprocess.run(
-        [sys.executable, "-m", "lsvd.run", "--sim", str(root / "build" / "lsvd-sim"),
-         "--out", str(tmp_path / "out"), "--sync", "--robot-file", str(arm), "--duration", "4"],
-        capture_output=True, text=True, timeout=120, cwd=root,
+        [
+            sys.executable,
+            "-m",
+            "lsvd.run",
+            "--sim",
+            str(root / "build" / "lsvd-sim"),
+            "--out",
+            str(tmp_path / "out"),
+            "--sync",
+            "--robot-file",
+            str(arm),
+            "--duration",
+            "4",
+        ],
+        capture_output=True,
+        text=True,
+        timeout=120,
+        cwd=root,
     )
     assert r.returncode == 0, r.stdout + r.stderr
     assert f"--robot-file {arm}" in r.stderr

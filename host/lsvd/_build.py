@@ -73,12 +73,15 @@ void lsvdpy_robot_geometry(const lsvd_robot *robot, int *structure, int *prismat
                            double *point, double *tool_rotation, double *tool_position,
                            int *structured, int *mounted);
 const char *lsvdpy_error_text(int code);
+int lsvdpy_robot_structure(const lsvd_robot *robot);
 void lsvdpy_forward(const lsvd_robot *robot, size_t n, const double *q, double *T);
 void lsvdpy_jacobian(const lsvd_robot *robot, size_t n, const double *q, int which, double *out);
 void lsvdpy_solve(const lsvd_robot *robot, size_t n, const double *q, const double *xdot,
                   size_t xdot_stride, double eps, int method, double *qdot, int *status,
                   double *extra);
 int lsvdpy_batch_avx2(int use);
+void lsvdpy_ik(const lsvd_robot *robot, size_t n, const double *T, const double *q_near,
+               size_t near_stride, double *q, int *flags, int *count, int *status);
 """
 
 

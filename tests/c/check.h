@@ -23,5 +23,6 @@ void test_node(void);  /* test_node.c */
 void test_pose(void);  /* test_pose.c */
 void test_jerk(void);  /* test_jerk.c */
 void test_mount(void); /* test_mount.c */
+void test_ik(void);    /* test_ik.c */
 
 #endif
