@@ -403,7 +403,7 @@ def test_every_imported_arm_runs_through_a_wrist_singularity_of_its_own(root, tm
 
     path, _ = _arm_file(tmp_path, name)
     for sc in compare.file_scenarios(path):
-        m, log = compare.run_one(root / "build" / "lsvd-sim", sc, "lsvd", tmp_path)
+        m, _ = compare.run_one(root / "build" / "lsvd-sim", sc, "lsvd", tmp_path)
         assert m.completed and m.reached_end and m.within_limits and m.finite, (sc.name, m)
         if sc.name.endswith("-wrist"):
             assert m.region_s > 0.0 and m.q5_min_deg < 1.0, (sc.name, m)  # it met the singularity
