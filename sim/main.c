@@ -171,12 +171,13 @@ static void set_up_process(const settings *st)
     sigaction(SIGPIPE, &sa, NULL);
 }
 
-/* The plant at the start pose, and the log. 0, or SIM_EXIT_RUNTIME when the log cannot be
+/* The plant at the start pose, and the log. The plant is the robot the controller drives, a
+ * robot downloaded to the node (0x2300) included. 0, or SIM_EXIT_RUNTIME when the log cannot be
  * written. */
 static int set_up_plant_and_log(sim_parts *p, const double q0[6])
 {
     const settings *st = &p->st;
-    plant_init(&p->plant, &p->config.robot, q0);
+    plant_init(&p->plant, &p->ctrl.config.robot, q0);
     p->plant.tau = st->servo_tau;
     p->plant.quantum = st->encoder_counts > 0.0 ? 2.0 * PI / st->encoder_counts : 0.0;
     if (!isnan(st->contact_z)) {

@@ -148,6 +148,7 @@ int lsvd_node_init(lsvd_node *n, lsvd_controller *ctrl, uint8_t node_id,
     lsvd_sdo_server_init(&n->sdo, node_id);
     lsvd_rpdo_init(&n->rpdo);
     lsvd_tpdo_init(&n->tpdo, node_id);
+    lsvd_node_geometry_stage(&n->geometry, &ctrl->config.robot);
     boot(n);
     return LSVD_OK;
 }
@@ -174,8 +175,10 @@ static void handle_nmt(lsvd_node *n, const lsvd_can_frame *f)
         lsvd_controller_stop(n->ctrl); /* decelerate, then hold: no setting changes in motion */
         break;
     case LSVD_NMT_RESET_NODE:
-        /* the application too: the controller's settings of power-on, no error history */
+        /* the application too: the controller's settings of power-on with the robot in use
+         * (the last committed), its staged set describing it again, no error history */
         (void)lsvd_controller_init(n->ctrl, &n->defaults);
+        lsvd_node_geometry_stage(&n->geometry, &n->defaults.robot);
         lsvd_emcy_reset(&n->emcy);
         break;
     default:

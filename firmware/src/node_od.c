@@ -1,26 +1,11 @@
 /* node_od.c: where each entry of the object dictionary (od.c) lives: in the node's services, its
- * identity and counters, and the controller it drives; and the node's checked access to it. See
- * lsvd/node.h and lsvd/od.h. */
+ * identity and counters, the controller it drives and the robot download's staged set
+ * (node_robot.c); and the node's checked access to it. See lsvd/node.h and lsvd/od.h. */
 #include <string.h>
 
 #include "lsvd/node.h"
 #include "node_od.h"
 #include "od_fields.h"
-
-static uint32_t real32_bits(real_t x)
-{
-    const float f = (float)x;
-    uint32_t u;
-    memcpy(&u, &f, sizeof u);
-    return u;
-}
-
-static real_t real32_value(uint32_t u)
-{
-    float f;
-    memcpy(&f, &u, sizeof f);
-    return (real_t)f;
-}
 
 static real_t *setting(lsvd_controller_config *cfg, unsigned field, uint8_t sub)
 {
@@ -119,7 +104,7 @@ static uint32_t communication_value(const lsvd_node *n, const lsvd_od_entry *e)
 }
 
 /* The manufacturer's objects (0x2001-0x2201): the PDOs' last values, the controller's settings,
- * the diagnostics. */
+ * the diagnostics (the robot download's, 0x2300-0x230C, are node_robot.c's). */
 static uint32_t application_value(const lsvd_node *n, const lsvd_od_entry *e)
 {
     const lsvd_controller_config *cfg = &n->ctrl->config;
@@ -179,7 +164,10 @@ static uint32_t value_of(void *ctx, const lsvd_od_entry *e)
     const real_t *r =
         setting((lsvd_controller_config *)(uintptr_t)&n->ctrl->config, e->field, e->sub);
     if (r != NULL) {
-        return real32_bits(*r);
+        return lsvd_real32_bits(*r);
+    }
+    if (e->field >= F_GEOM_COMMIT) {
+        return lsvd_node_geometry_value(n, e);
     }
     return e->field < F_JOINT ? communication_value(n, e) : application_value(n, e);
 }
@@ -193,7 +181,7 @@ static uint32_t write_setting(lsvd_node *n, const lsvd_od_entry *e, uint32_t raw
     real_t *r = setting(&cfg, e->field, e->sub);
     int rc;
     if (r != NULL) {
-        const real_t v = real32_value(raw);
+        const real_t v = lsvd_real32_value(raw);
         if (!lsvd_isfinite(v)) {
             return LSVD_SDO_ABORT_RANGE;
         }
@@ -220,11 +208,14 @@ static uint32_t write_setting(lsvd_node *n, const lsvd_od_entry *e, uint32_t raw
     return 0u;
 }
 
-/* Store a checked value (od.h's store): the services' own objects, else a controller setting.
- * Returns 0 or the abort code of a refusal. */
+/* Store a checked value (od.h's store): the services' own objects, the robot download's, else a
+ * controller setting. Returns 0 or the abort code of a refusal. */
 static uint32_t store(void *ctx, const lsvd_od_entry *e, uint32_t raw)
 {
     lsvd_node *n = (lsvd_node *)ctx;
+    if (e->field >= F_GEOM_COMMIT) {
+        return lsvd_node_geometry_store(n, e, raw);
+    }
     switch (e->field) {
     case F_ERROR_COUNT: /* only 0 (the entry's range): clear the history */
         lsvd_emcy_clear_history(&n->emcy);

@@ -66,7 +66,29 @@ enum {
     F_DIAG_OUT_DROPPED,
     F_DIAG_SETTINGS, /* accepted changes of the controller's settings */
     F_DIAG_SDO_DROPPED,
-    F_REJECTED /* 0x2201 + sub: the reject counter of that reason */
+    F_REJECTED,       /* 0x2201 + sub: the reject counter of that reason */
+    F_GEOM_COMMIT,    /* 0x2300:1, the robot download's commit; the fields from it on are the
+                         robot download's (node_robot.c) */
+    F_GEOM_STATE,     /* 0x2300:2 */
+    F_GEOM_REFUSAL,   /* 0x2300:3 */
+    F_GEOM_LOADS,     /* 0x2300:4 */
+    F_GEOM_STRUCTURE, /* 0x2301:1 */
+    F_GEOM_PRISMATIC, /* 0x2301:2 */
+    F_GEOM_REAL       /* 0x2302-0x230C + sub: geometry.value[low + sub - 1] (low: the GEOM_*
+                         below) */
 };
+
+/* Where each object of the robot download starts in lsvd_node_geometry.value */
+#define GEOM_AXIS      0
+#define GEOM_POINT     18
+#define GEOM_TOOL_ROT  36
+#define GEOM_TOOL_POS  45
+#define GEOM_MOUNT_ROT 48
+#define GEOM_MOUNT_POS 57
+#define GEOM_Q_MIN     60
+#define GEOM_Q_MAX     66
+#define GEOM_SPEED     72
+#define GEOM_ACCEL     78
+#define GEOM_JERK      84
 
 #endif

@@ -15,6 +15,7 @@ from . import kernel
 
 OD_READ, OD_WRITE, OD_PDO, OD_PREOP, OD_NODE_ID, OD_CONST = 0x01, 0x02, 0x04, 0x08, 0x10, 0x20
 REAL32, VISIBLE_STRING = 0x0008, 0x0009
+ALL = 0xFFFFFFFF  # the `high` of an entry without a range
 SIGNED = {0x0002, 0x0003, 0x0004}
 
 
@@ -114,7 +115,12 @@ def _variable(lines: list[str], section: str, e: Entry, name: str) -> None:
     lines.append(f"DataType=0x{e.data_type:04X}")
     lines.append(f"AccessType={_access(e)}")
     lines.append(f"DefaultValue={_default(e)}")
-    if e.flags & OD_WRITE and e.data_type not in (REAL32, VISIBLE_STRING) and e.high:
+    # an integer's range, when the table gives one (0 .. 0xFFFFFFFF: none)
+    if (
+        e.flags & OD_WRITE
+        and e.data_type not in (REAL32, VISIBLE_STRING)
+        and e.high not in (0, ALL)
+    ):
         lines.append(f"LowLimit={e.low}")
         lines.append(f"HighLimit={e.high}")
     lines.append(f"PDOMapping={1 if e.flags & OD_PDO else 0}")
@@ -201,9 +207,11 @@ def _head(name: str, ident: dict[int, int]) -> list[str]:
         *(f"Dummy{t:04X}=0" for t in range(1, 8)),
         "",
         "[Comments]",
-        "Lines=3",
+        "Lines=5",
         "Line1=Settings (0x2100, 0x2101) are written when the node is not operational.",
         "Line2=PDO-mapped objects hold the frames' raw integers: the units are in their names.",
         "Line3=TPDOs go out each control cycle (transmission type 0xFE).",
+        "Line4=The robot (0x2301-0x230C) is staged when not operational and taken by writing",
+        "Line5='load' (0x64616F6C) to 0x2300:1; 0x2300:3 holds the firmware's code of a refusal.",
         "",
     ]

@@ -894,6 +894,250 @@ static void test_defensive_paths(void)
     ctrl.initialised = true;
 }
 
+/* The robot download (0x2300-0x230C), through the node's access API: a REAL32 written, its
+ * abort code (0: taken). */
+static uint32_t put_real(uint16_t index, uint8_t sub, real_t x)
+{
+    const float f = (float)x;
+    uint8_t d[4];
+    uint32_t u;
+    uint32_t abort = 0u;
+    int i;
+    memcpy(&u, &f, sizeof u);
+    for (i = 0; i < 4; ++i) {
+        d[i] = (uint8_t)(u >> (8 * i));
+    }
+    (void)lsvd_node_od_write(&node, index, sub, d, 4u, &abort);
+    return abort;
+}
+
+static uint32_t put_u8(uint16_t index, uint8_t sub, uint8_t v)
+{
+    uint32_t abort = 0u;
+    (void)lsvd_node_od_write(&node, index, sub, &v, 1u, &abort);
+    return abort;
+}
+
+/* The value of an entry of at most 4 bytes, little-endian. */
+static uint32_t get_raw(uint16_t index, uint8_t sub)
+{
+    uint8_t d[4] = {0u, 0u, 0u, 0u};
+    size_t len = 0u;
+    uint32_t abort = 0u;
+    CHECK(lsvd_node_od_read(&node, index, sub, d, sizeof d, &len, &abort) == LSVD_OK,
+          "0x%04X:%u read", index, sub);
+    return (uint32_t)d[0] | (uint32_t)d[1] << 8 | (uint32_t)d[2] << 16 | (uint32_t)d[3] << 24;
+}
+
+static real_t get_real(uint16_t index, uint8_t sub)
+{
+    const uint32_t u = get_raw(index, sub);
+    float f;
+    memcpy(&f, &u, sizeof f);
+    return (real_t)f;
+}
+
+/* Stage robot r entry by entry as a robot file gives it (identity mount; acceleration and jerk
+ * limits 0, the firmware's default, when rates_default): the number of writes refused. */
+static int stage_robot(const lsvd_robot *r, bool rates_default)
+{
+    int refused = 0;
+    uint8_t i;
+    uint8_t k;
+    refused += put_u8(0x2301u, 1u, (uint8_t)r->structure) != 0u;
+    refused += put_u8(0x2301u, 2u, r->prismatic) != 0u;
+    for (i = 0u; i < 6u; ++i) {
+        for (k = 0u; k < 3u; ++k) {
+            refused += put_real(0x2302u, (uint8_t)(3u * i + k + 1u), r->axis[i][k]) != 0u;
+            refused += put_real(0x2303u, (uint8_t)(3u * i + k + 1u), r->point[i][k]) != 0u;
+        }
+        refused += put_real(0x2308u, (uint8_t)(i + 1u), r->q_min[i]) != 0u;
+        refused += put_real(0x2309u, (uint8_t)(i + 1u), r->q_max[i]) != 0u;
+        refused += put_real(0x230Au, (uint8_t)(i + 1u), r->qdot_max[i]) != 0u;
+        refused += put_real(0x230Bu, (uint8_t)(i + 1u),
+                            rates_default ? LSVD_R(0.0) : r->qddot_max[i]) != 0u;
+        refused += put_real(0x230Cu, (uint8_t)(i + 1u),
+                            rates_default ? LSVD_R(0.0) : r->qdddot_max[i]) != 0u;
+    }
+    for (i = 0u; i < 3u; ++i) {
+        for (k = 0u; k < 3u; ++k) {
+            refused += put_real(0x2304u, (uint8_t)(3u * i + k + 1u), r->tool_rotation[i][k]) != 0u;
+            refused += put_real(0x2306u, (uint8_t)(3u * i + k + 1u),
+                                i == k ? LSVD_R(1.0) : LSVD_R(0.0)) != 0u;
+        }
+        refused += put_real(0x2305u, (uint8_t)(i + 1u), r->tool_position[i]) != 0u;
+        refused += put_real(0x2307u, (uint8_t)(i + 1u), LSVD_R(0.0)) != 0u;
+    }
+    return refused;
+}
+
+static uint32_t commit_robot(void)
+{
+    const uint8_t load[4] = {'l', 'o', 'a', 'd'};
+    uint32_t abort = 0u;
+    (void)lsvd_node_od_write(&node, 0x2300u, 1u, load, 4u, &abort);
+    return abort;
+}
+
+/* The controller's robot is r's, to float (the staged values are REAL32). */
+static bool runs(const lsvd_robot *r)
+{
+    const lsvd_robot *c = &ctrl.config.robot;
+    bool same = c->structure == r->structure && c->prismatic == r->prismatic;
+    int i;
+    int k;
+    for (i = 0; i < 6; ++i) {
+        for (k = 0; k < 3; ++k) {
+            same = same && fabs((double)(c->axis[i][k] - r->axis[i][k])) < 1e-6 &&
+                   fabs((double)(c->point[i][k] - r->point[i][k])) < 1e-6;
+        }
+        same = same && fabs((double)(c->qdot_max[i] - r->qdot_max[i])) < 1e-6 &&
+               fabs((double)(c->q_max[i] - r->q_max[i])) < 1e-6;
+    }
+    return same && fabs((double)(c->tool_position[1] - r->tool_position[1])) < 1e-6;
+}
+
+/* A node just started reads its robot; a staged set changes nothing until its commit, which
+ * gives the controller the robot, restarts it from rest and makes the robot's limits the
+ * envelope; reset node keeps it. */
+static void robot_download_commit(void)
+{
+    lsvd_robot irb;
+    lsvd_robot kr5;
+    uint32_t changes;
+    lsvd_robot_preset(&irb, "irb2000");
+    lsvd_robot_preset(&kr5, "kr5");
+    start_node();
+    CHECK(get_raw(0x2300u, 2u) == LSVD_NODE_GEOMETRY_IN_USE && get_raw(0x2300u, 4u) == 0u &&
+              get_raw(0x2300u, 3u) == 0u && get_raw(0x2300u, 1u) == 0u,
+          "a node just started: its staged set is the robot in use");
+    CHECK(get_real(0x2303u, 6u) == (real_t)(float)irb.point[1][2] &&
+              get_real(0x2304u, 6u) == (real_t)(float)irb.tool_rotation[1][2] &&
+              get_real(0x2306u, 5u) == LSVD_R(1.0) && get_real(0x2306u, 2u) == LSVD_R(0.0) &&
+              get_real(0x230Bu, 1u) == (real_t)(float)irb.qddot_max[0],
+          "the staged set reads the irb2000: a point, the tool, the identity mount, the limits");
+    changes = node.settings_changes;
+    CHECK(stage_robot(&kr5, true) == 0 && get_raw(0x2300u, 2u) == LSVD_NODE_GEOMETRY_CHANGED &&
+              runs(&irb),
+          "the kr5 staged: the controller still runs the irb2000");
+    CHECK(put_u8(0x2301u, 1u, 2u) == LSVD_SDO_ABORT_HIGH &&
+              put_u8(0x2301u, 2u, 64u) == LSVD_SDO_ABORT_HIGH,
+          "a structure 2, a prismatic mask of 7 bits: above the entries' ranges");
+    CHECK(put_real(0x2302u, 1u, (real_t)NAN) == LSVD_SDO_ABORT_RANGE, "a NaN axis");
+    {
+        const uint8_t save[4] = {'s', 'a', 'v', 'e'};
+        uint32_t abort = 0u;
+        CHECK(lsvd_node_od_write(&node, 0x2300u, 1u, save, 4u, &abort) == LSVD_ERR_RANGE &&
+                  abort == LSVD_SDO_ABORT_RANGE && runs(&irb),
+              "a commit signature other than \"load\": refused, nothing changed");
+    }
+    ctrl.status.qdot[4] = LSVD_R(0.25); /* the arm still stopping */
+    CHECK(commit_robot() == LSVD_SDO_ABORT_STATE && runs(&irb) &&
+              get_raw(0x2300u, 2u) == LSVD_NODE_GEOMETRY_CHANGED,
+          "a commit only with the arm at rest: not a refusal of the set");
+    ctrl.status.qdot[4] = LSVD_R(0.0);
+    CHECK(commit_robot() == 0u && runs(&kr5) && get_raw(0x2300u, 2u) == 0u &&
+              get_raw(0x2300u, 4u) == 1u && node.settings_changes == changes + 1u,
+          "committed: the controller runs the kr5, counted");
+    CHECK(ctrl.initialised && !ctrl.have_target && !ctrl.started &&
+              get_real(0x2101u, 1u) == (real_t)(float)kr5.qdot_max[0] &&
+              fabs((double)(get_real(0x2102u, 3u) - kr5.qdot_max[2] / LSVD_JOINT_ACCEL_TIME)) <
+                  1e-4 &&
+              memcmp(&node.defaults.robot, &ctrl.config.robot, sizeof(lsvd_robot)) == 0,
+          "restarted from rest; the limits are the kr5's (acceleration 0: the default) and the "
+          "envelope's");
+    CHECK(put_real(0x2101u, 1u, kr5.qdot_max[0] + LSVD_R(0.5)) == LSVD_SDO_ABORT_HIGH &&
+              put_real(0x2101u, 1u, kr5.qdot_max[0] - LSVD_R(0.5)) == 0u,
+          "a joint speed above the new robot's: refused; below it: taken");
+    nmt(LSVD_NMT_RESET_NODE, 1u);
+    now += LSVD_NODE_RESET_US;
+    (void)process(now);
+    CHECK(runs(&kr5) && get_raw(0x2300u, 2u) == 0u && get_raw(0x2300u, 4u) == 1u &&
+              fabs((double)(get_real(0x230Bu, 3u) - kr5.qdot_max[2] / LSVD_JOINT_ACCEL_TIME)) <
+                  1e-4,
+          "reset node: the robot committed stays, the staged set describes it again");
+    CHECK(commit_robot() == 0u && runs(&kr5) && get_raw(0x2300u, 4u) == 2u,
+          "the staged set with its own rates committed again");
+    lsvd_robot_preset(&irb, "scara");
+    CHECK(stage_robot(&irb, false) == 0 && commit_robot() == 0u && runs(&irb),
+          "a SCARA, its rates given");
+}
+
+/* Every refusal of a commit: its abort code, its firmware code in 0x2300:3, the robot in use
+ * kept. */
+static void robot_download_refusals(void)
+{
+    lsvd_robot kr5;
+    lsvd_robot bad;
+    static const struct {
+        uint16_t index;
+        uint8_t sub;
+        real_t value;
+        uint32_t abort;
+        int32_t code;
+    } cases[] = {
+        {0x2302u, 5u, LSVD_R(0.5), LSVD_SDO_ABORT_RANGE, LSVD_ERR_AXIS},
+        {0x2309u, 2u, LSVD_R(-4.0), LSVD_SDO_ABORT_MAX_MIN, LSVD_ERR_LIMITS},
+        {0x230Au, 2u, LSVD_R(-1.0), LSVD_SDO_ABORT_LOW, LSVD_ERR_LIMITS},
+        {0x230Bu, 2u, LSVD_R(-1.0), LSVD_SDO_ABORT_LOW, LSVD_ERR_LIMITS},
+        {0x230Au, 2u, LSVD_R(1000.0), LSVD_SDO_ABORT_HIGH, LSVD_ERR_SETTING_HIGH},
+        {0x230Au, 2u, LSVD_R(1e-4), LSVD_SDO_ABORT_LOW, LSVD_ERR_SETTING_LOW},
+        {0x2304u, 1u, LSVD_R(2.0), LSVD_SDO_ABORT_RANGE, LSVD_ERR_QUATERNION},
+        {0x2306u, 9u, LSVD_R(0.5), LSVD_SDO_ABORT_RANGE, LSVD_ERR_QUATERNION},
+        {0x2307u, 3u, LSVD_R(0.5), LSVD_SDO_ABORT_STORE, LSVD_ERR_ARGUMENT},
+    };
+    size_t c;
+    int i;
+    lsvd_robot_preset(&kr5, "kr5");
+    start_node();
+    CHECK(stage_robot(&kr5, true) == 0 && commit_robot() == 0u, "the kr5 in use");
+    for (c = 0u; c < sizeof cases / sizeof cases[0]; ++c) {
+        const uint16_t index = cases[c].index;
+        const uint8_t sub = cases[c].sub;
+        const real_t was = get_real(index, sub);
+        const uint32_t loads = get_raw(0x2300u, 4u);
+        CHECK(put_real(index, sub, cases[c].value) == 0u && commit_robot() == cases[c].abort &&
+                  (int32_t)get_raw(0x2300u, 3u) == cases[c].code &&
+                  get_raw(0x2300u, 2u) == LSVD_NODE_GEOMETRY_REFUSED && runs(&kr5) &&
+                  get_raw(0x2300u, 4u) == loads,
+              "0x%04X:%u refused with 0x%08X, code %d", index, sub, (unsigned)cases[c].abort,
+              (int)cases[c].code);
+        CHECK(put_real(index, sub, was) == 0u && commit_robot() == 0u && get_raw(0x2300u, 3u) == 0u,
+              "0x%04X:%u as it was: committed", index, sub);
+    }
+    /* joint 2 parallel to joint 1 */
+    bad = kr5;
+    for (i = 0; i < 3; ++i) {
+        bad.axis[1][i] = kr5.axis[0][i];
+    }
+    CHECK(stage_robot(&bad, true) == 0 && commit_robot() == LSVD_SDO_ABORT_RANGE &&
+              (int32_t)get_raw(0x2300u, 3u) == LSVD_ERR_SHOULDER && runs(&kr5),
+          "joint 2 parallel to joint 1: LSVD_ERR_SHOULDER");
+    /* a reflection: row 3 of the tool rotation negated */
+    bad = kr5;
+    for (i = 0; i < 3; ++i) {
+        bad.tool_rotation[2][i] = -kr5.tool_rotation[2][i];
+    }
+    CHECK(stage_robot(&bad, true) == 0 && commit_robot() == LSVD_SDO_ABORT_RANGE &&
+              (int32_t)get_raw(0x2300u, 3u) == LSVD_ERR_QUATERNION && runs(&kr5),
+          "a reflection as the tool rotation");
+    /* a ceiling mount, Rx(pi): proper, not the identity */
+    CHECK(stage_robot(&kr5, true) == 0 && put_real(0x2306u, 5u, LSVD_R(-1.0)) == 0u &&
+              put_real(0x2306u, 9u, LSVD_R(-1.0)) == 0u && commit_robot() == LSVD_SDO_ABORT_STORE &&
+              (int32_t)get_raw(0x2300u, 3u) == LSVD_ERR_ARGUMENT && runs(&kr5),
+          "a mount other than the identity: this firmware's robot takes none");
+    nmt(LSVD_NMT_START, 1u);
+    CHECK(put_real(0x2306u, 5u, LSVD_R(1.0)) == LSVD_SDO_ABORT_STATE &&
+              commit_robot() == LSVD_SDO_ABORT_STATE && runs(&kr5),
+          "operational: no write, no commit");
+}
+
+static void test_robot_download(void)
+{
+    robot_download_commit();
+    robot_download_refusals();
+}
+
 void test_node(void)
 {
     test_path_source();
@@ -907,4 +1151,5 @@ void test_node(void)
     test_od_access_api();
     test_timers();
     test_service_base();
+    test_robot_download();
 }

@@ -14,7 +14,7 @@
  * (od.h) is data, and the node binds its entries to the services' values (node_od.c). The
  * dependencies go one way: node -> services -> dictionary -> codec and controller. What is not
  * a CiA service stays here: the target stream's rule, the frames' reasons for refusal, the
- * controller's settings.
+ * controller's settings, the robot download (node_robot.c).
  *
  * The node's own traffic first: heartbeat, EMCY and PDOs wait in one queue
  * (LSVD_NODE_OUT_QUEUE frames), SDO answers in another (LSVD_NODE_SDO_QUEUE); lsvd_node_pop
@@ -77,6 +77,13 @@
  *     (TPDO1-4) sent each cycle. SDO in pre-operational and operational.
  *   - SYNC (0x080) with no data or one byte (the counter, CiA 301 with 0x1019): both run a cycle
  *     in sync mode (LSVD_NODE_SYNC).
+ *   - the robot (0x2300-0x230C, docs/canopen.md#downloading-a-robot): writes in pre-operational
+ *     go to a staged set the node holds (lsvd_node_geometry), in the robot file's terms; "load"
+ *     written to 0x2300:1 with the arm at rest checks the whole set as one robot and, only if it
+ *     passes, gives it to the controller, which restarts from rest. The robot's joint limits are
+ *     then the envelope of the settings (0x2101-0x2103) and the robot NMT reset node keeps; a
+ *     refused commit leaves the robot in use as it was and says why in 0x2300:3. Reads give the
+ *     staged set; on a node just started, and after reset node, it describes the robot in use.
  *   - the target stream's counter rule, the EMCY codes and their rate limit: as documented in
  *     docs/safety.md and codec.h. A frame with one of the node's own transmit identifiers comes
  *     from another transmitter: refused (identifier_conflict), EMCY 0x8150.
@@ -136,12 +143,35 @@ typedef struct {
  * product code 'LSVD', revision 0x00010000, vendor id and serial 0. No effect on NULL. O(1). */
 void lsvd_node_identity_init(lsvd_node_identity *id);
 
+/* The robot download (0x2300-0x230C): the staged set, in the robot file's terms (base frame, m,
+ * rad), and what its commits did. */
+#define LSVD_NODE_GEOMETRY_REALS   90u         /* the REAL32 values of 0x2302-0x230C */
+#define LSVD_NODE_GEOMETRY_LOAD    0x64616F6Cu /* "load" (CiA 301's signature), to 0x2300:1 */
+#define LSVD_NODE_GEOMETRY_IN_USE  0u          /* 0x2300:2: the staged set is the robot in use */
+#define LSVD_NODE_GEOMETRY_CHANGED 1u          /* written since the robot in use was committed */
+#define LSVD_NODE_GEOMETRY_REFUSED 2u          /* its last commit was refused (0x2300:3 says why) */
+
+typedef struct {
+    uint8_t structure; /* 0x2301:1: lsvd_structure */
+    uint8_t prismatic; /* 0x2301:2: bit i set, joint i+1 is prismatic */
+    uint8_t state;     /* 0x2300:2: LSVD_NODE_GEOMETRY_* */
+    int32_t refusal;   /* 0x2300:3: the LSVD_ERR_* of the last refused commit, 0 for none */
+    uint32_t loads;    /* 0x2300:4: robots committed since power-on */
+    /* REAL32 bits, in the order of the objects: joint axes (0x2302, 6 x 3), points (0x2303,
+     * m), tool rotation (0x2304, rows) and position (0x2305, m), mount rotation (0x2306) and
+     * position (0x2307, m), lower and upper position limits (0x2308, 0x2309), speed (0x230A),
+     * acceleration (0x230B, 0: the default) and jerk limits (0x230C, 0: the default) */
+    uint32_t value[LSVD_NODE_GEOMETRY_REALS];
+} lsvd_node_geometry;
+
 /* A CANopen node: its services, the target stream it feeds the controller, and the counters of
  * what it did not use. Start it with lsvd_node_init(); callers may read the counters and change
  * nothing but through the functions below. */
 typedef struct {
     lsvd_controller *ctrl;
-    lsvd_controller_config defaults; /* restored by NMT reset node */
+    lsvd_controller_config defaults; /* the power-on configuration with the robot in use (a
+                                        committed robot replaces its robot): the envelope of the
+                                        settings, restored by NMT reset node */
     lsvd_node_identity identity;
     uint8_t node_id;
     uint64_t now_us; /* the time of the last call that gave one */
@@ -170,7 +200,9 @@ typedef struct {
     uint32_t unknown_frames;
     uint32_t bad_length;
     uint32_t stalls;
-    uint32_t settings_changes; /* accepted writes of the controller's settings (0x2200:13) */
+    uint32_t settings_changes;   /* accepted writes of the controller's settings and robot
+                                  commits (0x2200:13) */
+    lsvd_node_geometry geometry; /* the robot download's staged set (0x2300-0x230C) */
     uint32_t rejected[LSVD_REJECT_COUNT];
     uint8_t last_reject; /* reported in the next Status */
     uint32_t emcy_quiet_until[LSVD_REJECT_COUNT];
@@ -187,7 +219,7 @@ typedef struct {
  * then pre-operational and sends the next heartbeat one period later.
  *   node      out: cleared, then set.
  *   ctrl      in, kept: initialised and outliving the node; its configuration becomes the one
- *             NMT reset node restores.
+ *             NMT reset node restores, its robot the staged set of the robot download.
  *   node_id   in: 1..127.
  *   identity  in, copied (its strings by pointer), or NULL for lsvd_node_identity_init's.
  *   now_us    in: the monotonic clock, us.
@@ -268,13 +300,25 @@ int lsvd_node_status_state(const lsvd_node *node, int code);
 int lsvd_node_od_read(lsvd_node *node, uint16_t index, uint8_t sub, uint8_t *data, size_t cap,
                       size_t *len, uint32_t *abort);
 /* Write: len bytes, exactly the type's size. Refused with NO_OBJECT, NO_SUBINDEX, READ_ONLY,
- * LENGTH, STATE (while operational: a controller setting, 0x1019, or a heartbeat period 0x1017
- * of 0 or longer than the one running, since a master watches it then; a setting while the arm
- * is not at rest), HIGH or LOW (an integer outside the entry's range; a setting outside the
- * range of lsvd_controller_config_check() with the power-on configuration as the envelope: a
- * limit that would loosen or turn off), MAX_MIN (servo_hard_stop not above servo_lower) or RANGE
- * (1 for 0x1019, a non-finite REAL32). An accepted setting re-initialises the controller and
- * counts in settings_changes; a refused one leaves it as it was (od.h). */
+ * LENGTH, STATE (while operational: a controller setting, 0x1019, an entry of the robot
+ * 0x2300-0x230C, or a heartbeat period 0x1017 of 0 or longer than the one running, since a
+ * master watches it then; a setting or a robot commit while the arm is not at rest), HIGH or
+ * LOW (an integer outside the entry's range; a setting outside the range of
+ * lsvd_controller_config_check() with the power-on configuration as the envelope: a limit that
+ * would loosen or turn off), MAX_MIN (servo_hard_stop not above servo_lower) or RANGE (1 for
+ * 0x1019, a non-finite REAL32, a commit signature other than "load"). An accepted setting
+ * re-initialises the controller and counts in settings_changes; a refused one leaves it as it
+ * was (od.h). A robot commit (0x2300:1 = LSVD_NODE_GEOMETRY_LOAD) that the staged set fails
+ * keeps the robot in use, puts the firmware's code in geometry.refusal (0x2300:3) and aborts
+ * with RANGE (a rotation not proper: LSVD_ERR_QUATERNION; a structure lsvd_robot_finish()
+ * refuses: its LSVD_ERR_AXIS .. _PRISMATIC), MAX_MIN (a lower position limit above the upper
+ * one: LSVD_ERR_LIMITS), LOW (a speed, acceleration or jerk limit < 0, a speed of 0:
+ * LSVD_ERR_LIMITS; below the range of lsvd_controller_config_check(): LSVD_ERR_SETTING_LOW),
+ * HIGH (above it: LSVD_ERR_SETTING_HIGH) or LSVD_SDO_ABORT_STORE (a mount other than the
+ * identity, which this firmware's robot does not take: LSVD_ERR_ARGUMENT); this function then
+ * returns the code of the abort as above (LSVD_ERR_RANGE, ..., LSVD_ERR_ARGUMENT for STORE). An
+ * accepted commit re-initialises the controller with the robot, makes it the envelope's and
+ * counts in settings_changes and geometry.loads. */
 int lsvd_node_od_write(lsvd_node *node, uint16_t index, uint8_t sub, const uint8_t *data,
                        size_t len, uint32_t *abort);
 

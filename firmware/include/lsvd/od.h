@@ -73,6 +73,7 @@ extern "C" {
 #define LSVD_SDO_ABORT_LOW         0x06090032u /* value of parameter written too low */
 #define LSVD_SDO_ABORT_MAX_MIN     0x06090036u /* maximum value is less than minimum value */
 #define LSVD_SDO_ABORT_GENERAL     0x08000000u /* general error */
+#define LSVD_SDO_ABORT_STORE       0x08000020u /* data cannot be transferred or stored */
 #define LSVD_SDO_ABORT_STATE       0x08000022u /* not in the present device state */
 
 #define LSVD_OD_MAX_BYTES 32u /* the longest value (a VISIBLE_STRING) */

@@ -1,0 +1,224 @@
+/* node_robot.c: the node's robot download (0x2300-0x230C): the staged set, held in the robot
+ * file's terms (base frame, m, rad), the values an SDO client reads and writes, and its commit,
+ * which checks the whole set as one robot and only then gives it to the controller. See
+ * lsvd/node.h and docs/canopen.md#downloading-a-robot. */
+#include <string.h>
+
+#include "lsvd/node.h"
+#include "node_od.h"
+#include "od_fields.h"
+
+#define ROTATION_TOL LSVD_R(1e-4) /* orthonormal columns, as robot.c's directions */
+#define MOUNT_TOL    LSVD_R(1e-6) /* the identity mount: its rotation, its translation (m) */
+
+static real_t staged(const lsvd_node_geometry *g, unsigned slot)
+{
+    return lsvd_real32_value(g->value[slot]);
+}
+
+static void put(lsvd_node_geometry *g, unsigned slot, real_t x)
+{
+    g->value[slot] = lsvd_real32_bits(x);
+}
+
+void lsvd_node_geometry_stage(lsvd_node_geometry *g, const lsvd_robot *r)
+{
+    unsigned i;
+    unsigned k;
+    g->structure = (uint8_t)r->structure;
+    g->prismatic = r->prismatic;
+    for (i = 0u; i < LSVD_JOINTS; ++i) {
+        for (k = 0u; k < 3u; ++k) {
+            put(g, GEOM_AXIS + 3u * i + k, r->axis[i][k]);
+            put(g, GEOM_POINT + 3u * i + k, r->point[i][k]);
+        }
+        put(g, GEOM_Q_MIN + i, r->q_min[i]);
+        put(g, GEOM_Q_MAX + i, r->q_max[i]);
+        put(g, GEOM_SPEED + i, r->qdot_max[i]);
+        put(g, GEOM_ACCEL + i, r->qddot_max[i]);
+        put(g, GEOM_JERK + i, r->qdddot_max[i]);
+    }
+    for (i = 0u; i < 3u; ++i) {
+        for (k = 0u; k < 3u; ++k) {
+            put(g, GEOM_TOOL_ROT + 3u * i + k, r->tool_rotation[i][k]);
+            put(g, GEOM_MOUNT_ROT + 3u * i + k, LSVD_R(0.0));
+        }
+        put(g, GEOM_MOUNT_ROT + 4u * i, LSVD_R(1.0));
+        put(g, GEOM_TOOL_POS + i, r->tool_position[i]);
+        put(g, GEOM_MOUNT_POS + i, LSVD_R(0.0));
+    }
+    g->state = LSVD_NODE_GEOMETRY_IN_USE;
+    g->refusal = LSVD_OK;
+}
+
+/* The staged rotation at slot (rows) is proper to ROTATION_TOL: orthonormal columns and a
+ * determinant of +1, not a reflection. */
+static bool proper_rotation(const lsvd_node_geometry *g, unsigned slot)
+{
+    real_t m[3][3];
+    real_t det;
+    unsigned i;
+    unsigned j;
+    for (i = 0u; i < 9u; ++i) {
+        m[i / 3u][i % 3u] = staged(g, slot + i);
+    }
+    for (i = 0u; i < 3u; ++i) {
+        for (j = 0u; j < 3u; ++j) {
+            const real_t dot = m[0][i] * m[0][j] + m[1][i] * m[1][j] + m[2][i] * m[2][j];
+            const real_t want = i == j ? LSVD_R(1.0) : LSVD_R(0.0);
+            if (lsvd_fabs(dot - want) > ROTATION_TOL) {
+                return false;
+            }
+        }
+    }
+    det = m[0][0] * (m[1][1] * m[2][2] - m[1][2] * m[2][1]) -
+          m[0][1] * (m[1][0] * m[2][2] - m[1][2] * m[2][0]) +
+          m[0][2] * (m[1][0] * m[2][1] - m[1][1] * m[2][0]);
+    return det > LSVD_R(0.0);
+}
+
+/* The staged mount is the identity: world = base. */
+static bool identity_mount(const lsvd_node_geometry *g)
+{
+    unsigned k;
+    for (k = 0u; k < 9u; ++k) {
+        const real_t want = k % 4u == 0u ? LSVD_R(1.0) : LSVD_R(0.0);
+        if (lsvd_fabs(staged(g, GEOM_MOUNT_ROT + k) - want) > MOUNT_TOL) {
+            return false;
+        }
+    }
+    for (k = 0u; k < 3u; ++k) {
+        if (lsvd_fabs(staged(g, GEOM_MOUNT_POS + k)) > MOUNT_TOL) {
+            return false;
+        }
+    }
+    return true;
+}
+
+/* The staged set as a robot: the one function that builds it. The rotations, the mount (this
+ * firmware's robot takes the identity only: joint 1's axis is the base's z, robot.h), the joints
+ * and their limits (an acceleration or jerk limit of 0 is the firmware's default, robot.h), then
+ * the firmware's structure checks (lsvd_robot_finish). Returns LSVD_OK, or the code of the
+ * refusal with the SDO abort code that says it in *abort. */
+static int staged_robot(const lsvd_node_geometry *g, lsvd_robot *robot, uint32_t *abort)
+{
+    unsigned i;
+    unsigned k;
+    int rc;
+    if (!proper_rotation(g, GEOM_TOOL_ROT) || !proper_rotation(g, GEOM_MOUNT_ROT)) {
+        *abort = LSVD_SDO_ABORT_RANGE;
+        return LSVD_ERR_QUATERNION;
+    }
+    if (!identity_mount(g)) {
+        *abort = LSVD_SDO_ABORT_STORE;
+        return LSVD_ERR_ARGUMENT;
+    }
+    memset(robot, 0, sizeof *robot);
+    robot->structure = (lsvd_structure)g->structure;
+    robot->prismatic = g->prismatic;
+    for (i = 0u; i < LSVD_JOINTS; ++i) {
+        const real_t accel = staged(g, GEOM_ACCEL + i);
+        const real_t jerk = staged(g, GEOM_JERK + i);
+        for (k = 0u; k < 3u; ++k) {
+            robot->axis[i][k] = staged(g, GEOM_AXIS + 3u * i + k);
+            robot->point[i][k] = staged(g, GEOM_POINT + 3u * i + k);
+        }
+        robot->q_min[i] = staged(g, GEOM_Q_MIN + i);
+        robot->q_max[i] = staged(g, GEOM_Q_MAX + i);
+        robot->qdot_max[i] = staged(g, GEOM_SPEED + i);
+        robot->qddot_max[i] =
+            accel == LSVD_R(0.0) ? robot->qdot_max[i] / LSVD_JOINT_ACCEL_TIME : accel;
+        robot->qdddot_max[i] =
+            jerk == LSVD_R(0.0) ? robot->qddot_max[i] / LSVD_JOINT_JERK_TIME : jerk;
+        if (robot->q_min[i] > robot->q_max[i]) {
+            *abort = LSVD_SDO_ABORT_MAX_MIN;
+            return LSVD_ERR_LIMITS;
+        }
+    }
+    for (i = 0u; i < 3u; ++i) {
+        for (k = 0u; k < 3u; ++k) {
+            robot->tool_rotation[i][k] = staged(g, GEOM_TOOL_ROT + 3u * i + k);
+        }
+        robot->tool_position[i] = staged(g, GEOM_TOOL_POS + i);
+    }
+    rc = lsvd_robot_finish(robot);
+    /* the values are finite (each write checks it): a limit <= 0, or the structure */
+    *abort = rc == LSVD_OK ? 0u : rc == LSVD_ERR_LIMITS ? LSVD_SDO_ABORT_LOW : LSVD_SDO_ABORT_RANGE;
+    return rc;
+}
+
+/* The commit ("load" to 0x2300:1): the staged set as a robot, only with the arm at rest; the
+ * controller's configuration with that robot goes through lsvd_controller_init (the ranges of
+ * lsvd_controller_config_check on its joint limits) and the controller restarts from rest. The
+ * robot's limits are then the envelope of the joint limits' settings, and the robot NMT reset
+ * node restores; the other settings keep theirs. A refusal keeps the robot in use. */
+static uint32_t commit(lsvd_node *n)
+{
+    lsvd_node_geometry *g = &n->geometry;
+    lsvd_controller_config cfg = n->ctrl->config;
+    uint32_t abort = 0u;
+    int rc = staged_robot(g, &cfg.robot, &abort);
+    if (rc == LSVD_OK && !lsvd_controller_at_rest(n->ctrl)) {
+        return LSVD_SDO_ABORT_STATE; /* the arm is still stopping: not a refusal of the set */
+    }
+    if (rc == LSVD_OK) {
+        /* a refusal leaves n->ctrl running as it was: a joint limit outside its range */
+        rc = lsvd_controller_init(n->ctrl, &cfg);
+        abort = rc == LSVD_ERR_SETTING_LOW ? LSVD_SDO_ABORT_LOW : LSVD_SDO_ABORT_HIGH;
+    }
+    if (rc != LSVD_OK) {
+        g->state = LSVD_NODE_GEOMETRY_REFUSED;
+        g->refusal = rc;
+        return abort;
+    }
+    n->defaults.robot = cfg.robot;
+    g->state = LSVD_NODE_GEOMETRY_IN_USE;
+    g->refusal = LSVD_OK;
+    g->loads += 1u;
+    n->settings_changes += 1u;
+    return 0u;
+}
+
+uint32_t lsvd_node_geometry_value(const lsvd_node *n, const lsvd_od_entry *e)
+{
+    const lsvd_node_geometry *g = &n->geometry;
+    switch (e->field) {
+    case F_GEOM_COMMIT:
+        return 0u;
+    case F_GEOM_STATE:
+        return g->state;
+    case F_GEOM_REFUSAL:
+        return (uint32_t)g->refusal;
+    case F_GEOM_LOADS:
+        return g->loads;
+    case F_GEOM_STRUCTURE:
+        return g->structure;
+    case F_GEOM_PRISMATIC:
+        return g->prismatic;
+    default: /* F_GEOM_REAL */
+        return g->value[(unsigned)e->low + e->sub - 1u];
+    }
+}
+
+uint32_t lsvd_node_geometry_store(lsvd_node *n, const lsvd_od_entry *e, uint32_t raw)
+{
+    lsvd_node_geometry *g = &n->geometry;
+    switch (e->field) {
+    case F_GEOM_COMMIT:
+        return raw == LSVD_NODE_GEOMETRY_LOAD ? commit(n) : LSVD_SDO_ABORT_RANGE;
+    case F_GEOM_STRUCTURE: /* 0 or 1 (the entry's range) */
+        g->structure = (uint8_t)raw;
+        break;
+    case F_GEOM_PRISMATIC:
+        g->prismatic = (uint8_t)raw;
+        break;
+    default: /* F_GEOM_REAL */
+        if (!lsvd_isfinite(lsvd_real32_value(raw))) {
+            return LSVD_SDO_ABORT_RANGE;
+        }
+        g->value[(unsigned)e->low + e->sub - 1u] = raw;
+        break;
+    }
+    g->state = LSVD_NODE_GEOMETRY_CHANGED;
+    return 0u;
+}
