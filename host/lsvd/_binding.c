@@ -112,6 +112,24 @@ void lsvdpy_robot_limits(const lsvd_robot *robot, double *q_min, double *q_max, 
     to_double(robot->qdddot_max, qdddot_max, LSVD_JOINTS);
 }
 
+/* The model of a built robot: structure, prismatic mask, axes and points (6 x 3, row-major),
+ * tool rotation (3 x 3, rows) and position, base frame. */
+void lsvdpy_robot_geometry(const lsvd_robot *robot, int *structure, int *prismatic, double *axis,
+                           double *point, double *tool_rotation, double *tool_position)
+{
+    int i;
+    *structure = (int)robot->structure;
+    *prismatic = (int)robot->prismatic;
+    for (i = 0; i < LSVD_JOINTS; ++i) {
+        to_double(robot->axis[i], axis + 3 * i, 3);
+        to_double(robot->point[i], point + 3 * i, 3);
+    }
+    for (i = 0; i < 3; ++i) {
+        to_double(robot->tool_rotation[i], tool_rotation + 3 * i, 3);
+    }
+    to_double(robot->tool_position, tool_position, 3);
+}
+
 const char *lsvdpy_error_text(int code)
 {
     return lsvd_error_text(code);

@@ -64,6 +64,8 @@ int lsvdpy_robot_set_limits(lsvd_robot *robot, const double *q_min, const double
                             const double *qdddot_max);
 void lsvdpy_robot_limits(const lsvd_robot *robot, double *q_min, double *q_max, double *qdot_max,
                          double *qddot_max, double *qdddot_max);
+void lsvdpy_robot_geometry(const lsvd_robot *robot, int *structure, int *prismatic, double *axis,
+                           double *point, double *tool_rotation, double *tool_position);
 const char *lsvdpy_error_text(int code);
 void lsvdpy_forward(const lsvd_robot *robot, size_t n, const double *q, double *T);
 void lsvdpy_jacobian(const lsvd_robot *robot, size_t n, const double *q, int which, double *out);

@@ -5,6 +5,7 @@ Each carries ``exit_code``, the status ``lsvd-host`` exits with when it ends the
     HostError                       1  an error (a file, the plot, the simulator process, ...)
     ├── UsageError                  2  bad arguments
     │   └── PathError               2  a path file that cannot be used (also a ValueError)
+    ├── RobotRefused                2  the node refused a robot download (lsvd.geometry)
     ├── SimulatorUnreachable        3  nothing answers at the bus address, or no first cycle
     ├── HeartbeatLost               4  no heartbeat for three periods
     ├── DeadlineOverrun             5  EMCY 0x6100 confirmed by the node: the controller aborted
@@ -36,6 +37,13 @@ class UsageError(HostError):
 
 class PathError(UsageError, ValueError):
     """A path file that cannot be used (the message says which line and why)."""
+
+
+class RobotRefused(HostError):
+    """The node refused a robot download: it is not pre-operational, or it aborted a write or
+    the commit (the message names the abort code and the firmware's reason)."""
+
+    exit_code = 2
 
 
 class SimulatorUnreachable(HostError):

@@ -247,6 +247,31 @@ def robot_limits_of(r: Any, lib: Any, ffi: Any) -> tuple[ArrayF, ArrayF, ArrayF,
     return out[0], out[1], out[2], out[3], out[4]
 
 
+def model(robot: str | Robot, precision: str = "float64") -> dict[str, Any]:
+    """The model the firmware holds for ``robot`` (after rounding to ``precision``), in its base
+    frame at q = 0: ``"structure"`` (0 PKS, 1 SCARA), ``"prismatic"`` (bit i: joint i+1),
+    ``"axis"`` and ``"point"`` (6, 3) (each joint's direction and a point on it, m),
+    ``"tool_rotation"`` (3, 3; columns the tool's axes) and ``"tool_position"`` (3,) (the tool
+    point, m), and the limits of :func:`limits`. Raises ValueError as ``c_robot`` does."""
+    mod = _module(precision)
+    ffi, lib = mod.ffi, mod.lib
+    r = c_robot(robot, precision)
+    structure, prismatic = ffi.new("int *"), ffi.new("int *")
+    arrays = [np.zeros(18), np.zeros(18), np.zeros(9), np.zeros(3)]
+    lib.lsvdpy_robot_geometry(
+        r, structure, prismatic, *(ffi.from_buffer("double[]", a) for a in arrays)
+    )
+    return {
+        "structure": int(structure[0]),
+        "prismatic": int(prismatic[0]),
+        "axis": arrays[0].reshape(6, 3),
+        "point": arrays[1].reshape(6, 3),
+        "tool_rotation": arrays[2].reshape(3, 3),
+        "tool_position": arrays[3],
+        **limits(robot, precision),
+    }
+
+
 def limits(robot: str | Robot, precision: str = "float64") -> dict[str, ArrayF]:
     """The robot's joint limits as the firmware holds them (after rounding to ``precision``).
 

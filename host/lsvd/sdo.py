@@ -1,11 +1,13 @@
 """``lsvd.sdo``: a small SDO client (CiA 301) on a python-can bus: expedited and segmented upload,
-the requests on 0x600 + node id and the responses on 0x580 + node id (the default SDO channel).
+expedited download (values of up to 4 bytes), the requests on 0x600 + node id and the responses
+on 0x580 + node id (the default SDO channel).
 
     with can.Bus(interface="socketcand", channel="vcan0", host="127.0.0.1", port=29536) as bus:
         sdo = SdoClient(bus, node_id=1)
         sdo.upload_string(0x1008, 0)        # 'lsvd controller' (segmented: 15 bytes)
         sdo.upload_real32(0x2100, 3)        # the gain K
         sdo.upload(0x1018, 2)               # the raw little-endian bytes
+        sdo.download(0x2100, 3, struct.pack("<f", 10.0))   # write the gain (expedited)
 
 A refused transfer raises :class:`SdoAbortedError` with the object's index:sub and the abort code
 with its CiA 301 meaning; no answer within ``timeout`` raises :class:`SdoTimeoutError` (and the
@@ -83,7 +85,9 @@ MAX_UPLOAD = 65536  # bytes; a segmented upload that announces or sends more is 
 # command specifiers (the top three bits of byte 0)
 _CS_UPLOAD_SEGMENT = 0  # server's upload segment response
 _CS_INITIATE_UPLOAD = 2  # server's initiate upload response
+_CS_INITIATE_DOWNLOAD = 3  # server's initiate download response
 _CS_ABORT = 4
+_CCS_INITIATE_DOWNLOAD = 1 << 5  # client's initiate download request
 _CCS_INITIATE_UPLOAD = 2 << 5  # client's initiate upload request
 _CCS_UPLOAD_SEGMENT = 3 << 5  # client's upload segment request
 
@@ -99,21 +103,24 @@ def object_name(index: int, sub: int) -> str:
 
 
 class SdoError(HostError):
-    """An SDO transfer that did not give the object's value (exit status 1 where it ends a
-    command)."""
+    """An SDO transfer that did not give the object's value, or did not write it (``transfer``:
+    "upload" or "download"; exit status 1 where it ends a command)."""
 
-    def __init__(self, index: int, sub: int, text: str) -> None:
-        super().__init__(f"SDO upload of {object_name(index, sub)}: {text}")
+    def __init__(self, index: int, sub: int, text: str, transfer: str = "upload") -> None:
+        super().__init__(f"SDO {transfer} of {object_name(index, sub)}: {text}")
         self.index = index
         self.sub = sub
+        self.transfer = transfer
 
 
 class SdoAbortedError(SdoError):
     """The server (or this client, ``by_client``) aborted the transfer with ``code``."""
 
-    def __init__(self, index: int, sub: int, code: int, by_client: bool = False) -> None:
+    def __init__(
+        self, index: int, sub: int, code: int, by_client: bool = False, transfer: str = "upload"
+    ) -> None:
         who = "aborted by the client" if by_client else "aborted by the node"
-        super().__init__(index, sub, f"{who} with 0x{code:08X} ({abort_text(code)})")
+        super().__init__(index, sub, f"{who} with 0x{code:08X} ({abort_text(code)})", transfer)
         self.code = code
         self.by_client = by_client
 
@@ -121,8 +128,8 @@ class SdoAbortedError(SdoError):
 class SdoTimeoutError(SdoError):
     """No fitting answer within the client's timeout."""
 
-    def __init__(self, index: int, sub: int, timeout: float) -> None:
-        super().__init__(index, sub, f"no answer within {timeout:g} s")
+    def __init__(self, index: int, sub: int, timeout: float, transfer: str = "upload") -> None:
+        super().__init__(index, sub, f"no answer within {timeout:g} s", transfer)
         self.timeout = timeout
 
 
@@ -196,7 +203,12 @@ class SdoClient:
         self._request(struct.pack("<BHBI", _CS_ABORT << 5, index, sub, code))
 
     def _answer(
-        self, index: int, sub: int, fits: Callable[[bytes], bool], segmented: bool = False
+        self,
+        index: int,
+        sub: int,
+        fits: Callable[[bytes], bool],
+        segmented: bool = False,
+        transfer: str = "upload",
     ) -> bytes:
         """The next answer that `fits` the transfer or is its abort; SdoTimeoutError when none
         comes within the timeout, SdoAbortedError for an abort. `segmented`: the transfer is in
@@ -210,15 +222,39 @@ class SdoClient:
                     # the node quotes the object, or none for a segment it has no transfer for
                     unquoted = segmented and (a_index, a_sub) == (0, 0)
                     if (a_index, a_sub) == (index, sub) or unquoted:
-                        raise SdoAbortedError(index, sub, code)
+                        raise SdoAbortedError(index, sub, code, transfer=transfer)
                     continue  # another master's transfer
                 if fits(data):
                     return data
             remaining = deadline - time.monotonic()
             if remaining <= 0:
                 self._abort(index, sub, PROTOCOL_TIMED_OUT)
-                raise SdoTimeoutError(index, sub, self.timeout)
+                raise SdoTimeoutError(index, sub, self.timeout, transfer)
             self._receive(remaining)
+
+    # downloads
+    def download(self, index: int, sub: int, data: bytes) -> None:
+        """Write the object's value (its little-endian bytes, 1 to 4: an expedited transfer with
+        the size indicated). Returns when the node confirmed it; raises SdoAbortedError when the
+        node refused it, SdoTimeoutError, or ValueError for a value of another length."""
+        if not 1 <= len(data) <= 4:
+            raise ValueError(f"an expedited download carries 1 to 4 bytes, not {len(data)}")
+        mux = struct.pack("<HB", index, sub)
+        empty = 4 - len(data)  # n: the bytes of the 4 that hold no data
+
+        def confirmed(answer: bytes) -> bool:
+            return answer[0] >> 5 == _CS_INITIATE_DOWNLOAD and answer[1:4] == mux
+
+        self._inbox.clear()  # nothing from before this request is its answer
+        self._waiting = True
+        try:
+            self._request(
+                bytes([_CCS_INITIATE_DOWNLOAD | empty << 2 | 0x03]) + mux + data + bytes(empty)
+            )
+            self._answer(index, sub, confirmed, transfer="download")
+        finally:
+            self._waiting = False
+            self._inbox.clear()
 
     # uploads
     def upload(self, index: int, sub: int) -> bytes:
