@@ -944,8 +944,8 @@ int robotfile_build(const robotfile *f, lsvd_robot *robot, char *err, size_t cap
     }
     tcp_and_mount(f, tcp_r, tcp_p, mount_r, mount_p);
     /* the firmware's constructor turns joint 1's axis to +z and folds the turn into the mount */
-    rc = lsvd_robot_from_joints(&r, f->structure, f->prismatic, axis, point, tcp_r, tcp_p,
-                                mount_r, mount_p);
+    rc = lsvd_robot_from_joints(&r, f->structure, f->prismatic, axis, point, tcp_r, tcp_p, mount_r,
+                                mount_p);
     if (rc == LSVD_OK) {
         for (i = 0; i < LSVD_JOINTS; ++i) {
             r.q_min[i] = (real_t)f->lower[i];

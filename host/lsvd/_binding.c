@@ -153,10 +153,12 @@ void lsvdpy_robot_limits(const lsvd_robot *robot, double *q_min, double *q_max, 
 }
 
 /* The geometry of a built robot: structure (lsvd_structure), the prismatic mask, the axes and
- * points (6 x 3, row-major), the tool rotation (3 x 3, rows) and position, all as held. */
+ * points (6 x 3, row-major), the tool rotation (3 x 3, rows) and position, all as held (frame
+ * 0), whether it runs the structured kinematics and has a mount, and the mount (world <- 0). */
 void lsvdpy_robot_geometry(const lsvd_robot *robot, int *structure, int *prismatic, double *axis,
                            double *point, double *tool_rotation, double *tool_position,
-                           int *structured, int *mounted)
+                           int *structured, int *mounted, double *mount_rotation,
+                           double *mount_position)
 {
     int i;
     *structure = (int)robot->structure;
@@ -171,6 +173,10 @@ void lsvdpy_robot_geometry(const lsvd_robot *robot, int *structure, int *prismat
         to_double(robot->tool_rotation[i], tool_rotation + 3 * i, 3);
     }
     to_double(robot->tool_position, tool_position, 3);
+    for (i = 0; i < 3; ++i) {
+        to_double(robot->mount_rotation[i], mount_rotation + 3 * i, 3);
+    }
+    to_double(robot->mount_position, mount_position, 3);
 }
 
 /* 0 PKS, 1 SCARA (lsvd_structure) */

@@ -71,7 +71,8 @@ void lsvdpy_robot_limits(const lsvd_robot *robot, double *q_min, double *q_max, 
                          double *qddot_max, double *qdddot_max);
 void lsvdpy_robot_geometry(const lsvd_robot *robot, int *structure, int *prismatic, double *axis,
                            double *point, double *tool_rotation, double *tool_position,
-                           int *structured, int *mounted);
+                           int *structured, int *mounted, double *mount_rotation,
+                           double *mount_position);
 const char *lsvdpy_error_text(int code);
 int lsvdpy_robot_structure(const lsvd_robot *robot);
 void lsvdpy_forward(const lsvd_robot *robot, size_t n, const double *q, double *T);

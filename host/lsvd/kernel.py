@@ -292,6 +292,14 @@ def robot_limits_of(r: Any, lib: Any, ffi: Any) -> tuple[ArrayF, ArrayF, ArrayF,
     return out[0], out[1], out[2], out[3], out[4]
 
 
+def model(robot: str | Robot, precision: str = "float64") -> dict[str, Any]:
+    """:func:`geometry` and :func:`limits` in one dict, ``"structure"`` as the firmware's number
+    (0 PKS, 1 SCARA): what a node's robot objects hold (lsvd.geometry). Raises ValueError as
+    ``c_robot`` does."""
+    g = geometry(robot, precision)
+    return {**g, "structure": ("pks", "scara").index(g["structure"]), **limits(robot, precision)}
+
+
 def limits(robot: str | Robot, precision: str = "float64") -> dict[str, ArrayF]:
     """The robot's joint limits as the firmware holds them (after rounding to ``precision``).
 
@@ -308,7 +316,7 @@ def limits(robot: str | Robot, precision: str = "float64") -> dict[str, ArrayF]:
 
 def geometry(robot: str | Robot, precision: str = "float64") -> dict[str, Any]:
     """The robot's geometry as the firmware holds it (after rounding to ``precision``), in its
-    base frame at q = 0.
+    frame 0 (joint 1 along z) at q = 0, and the mount that places frame 0 in the world.
 
     Returns a dict: ``"structure"`` (``"pks"`` or ``"scara"``), ``"prismatic"`` (the mask, bit i
     for joint i + 1), ``"axis"`` and ``"point"`` (``(6, 3)``: each joint's unit direction and a
@@ -316,7 +324,8 @@ def geometry(robot: str | Robot, precision: str = "float64") -> dict[str, Any]:
     ``"tool_position"`` (``(3,)``, m), float64 arrays, ``"structured"`` (the structure holds to
     rounding, so the 140 Hz path runs the structured kinematics of pose.h rather than the
     product of exponentials) and ``"mounted"`` (a mount other than the identity: the cycle
-    converts to and from the world frame). Raises ValueError as ``c_robot`` does.
+    converts to and from the world frame), ``"mount_rotation"`` (3, 3) and ``"mount_position"``
+    (3,): world <- frame 0. Raises ValueError as ``c_robot`` does.
     """
     mod = _module(precision)
     ffi, lib = mod.ffi, mod.lib
@@ -326,7 +335,17 @@ def geometry(robot: str | Robot, precision: str = "float64") -> dict[str, Any]:
     axis, point = np.zeros((6, 3)), np.zeros((6, 3))
     rotation, position = np.zeros((3, 3)), np.zeros(3)
     arrays = (ffi.from_buffer("double[]", a) for a in (axis, point, rotation, position))
-    lib.lsvdpy_robot_geometry(r, structure, prismatic, *arrays, structured, mounted)
+    mount_r, mount_p = np.zeros((3, 3)), np.zeros(3)
+    lib.lsvdpy_robot_geometry(
+        r,
+        structure,
+        prismatic,
+        *arrays,
+        structured,
+        mounted,
+        ffi.from_buffer("double[]", mount_r),
+        ffi.from_buffer("double[]", mount_p),
+    )
     return {
         "structure": ("pks", "scara")[structure[0]],
         "prismatic": int(prismatic[0]),
@@ -336,6 +355,8 @@ def geometry(robot: str | Robot, precision: str = "float64") -> dict[str, Any]:
         "tool_position": position,
         "structured": bool(structured[0]),
         "mounted": bool(mounted[0]),
+        "mount_rotation": mount_r,
+        "mount_position": mount_p,
     }
 
 

@@ -2,6 +2,7 @@
 
     lsvd-robot import ARM.urdf|ARM.xacro [--base-link B] [--tip-link T] [--tool x,y,z,r,p,y]
                       [--mount floor|wall|ceiling|x,y,z,r,p,y] [--tolerance M] -o arm.json
+    lsvd-robot download arm.json [--node N] [--pre-operational] [python-can's bus options]
     lsvd-robot show arm.json
 
 ``import`` reads the description (lsvd.urdf), fits the family (lsvd.family), lets the firmware
@@ -129,6 +130,12 @@ def build_parser() -> argparse.ArgumentParser:
         help="where a simulated arm starts, rad or m (default: the best-conditioned "
         "of 2000 configurations in the middle half of the joint ranges)",
     )
+    down = sub.add_parser(
+        "download",
+        add_help=False,
+        help="write a robot file's robot to a node over SDO (download --help: its options)",
+    )
+    down.add_argument("rest", nargs=argparse.REMAINDER)
     show = sub.add_parser(
         "show",
         help="what a robot file holds",
@@ -179,6 +186,11 @@ def _show(args: argparse.Namespace) -> int:
 
 
 def main(argv: Sequence[str] | None = None) -> int:
+    argv = list(sys.argv[1:] if argv is None else argv)
+    if argv[:1] == ["download"]:  # its own parser: python-can's bus options (lsvd.geometry)
+        from . import geometry
+
+        return geometry.download_main(argv[1:])
     args = build_parser().parse_args(argv)
     try:
         return _import(args) if args.command == "import" else _show(args)
