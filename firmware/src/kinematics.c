@@ -192,7 +192,9 @@ void lsvd_factorise(const lsvd_robot *robot, const lsvd_frames *fr, real_t eps, 
     f->wrist = lsvd_region_of(f->c5, eps);
 }
 
-/* out = M v (transpose: M^T v) for the robot's mount; out may be v */
+/* out = M v (transpose: M^T v) for the robot's mount; out may be v. A mount that is a signed
+ * permutation (robot.h, mount_turn) moves and negates components: column j of M is s e_r, so
+ * (M v)[r] = s v[j] and (M^T v)[j] = s v[r]. */
 static void mount_turn(const lsvd_robot *robot, bool transpose, const real_t v[3], real_t out[3])
 {
     const real_t(*M)[3] = robot->mount_rotation;
@@ -200,6 +202,19 @@ static void mount_turn(const lsvd_robot *robot, bool transpose, const real_t v[3
     const real_t y = v[1];
     const real_t z = v[2];
     int i;
+    if (robot->mount_turn[0] != 0) {
+        const real_t in[3] = {x, y, z};
+        for (i = 0; i < 3; ++i) {
+            const int t = robot->mount_turn[i];
+            const int r = (t > 0 ? t : -t) - 1;
+            if (transpose) {
+                out[i] = t > 0 ? in[r] : -in[r];
+            } else {
+                out[r] = t > 0 ? in[i] : -in[i];
+            }
+        }
+        return;
+    }
     for (i = 0; i < 3; ++i) {
         out[i] = transpose ? M[0][i] * x + M[1][i] * y + M[2][i] * z
                            : M[i][0] * x + M[i][1] * y + M[i][2] * z;

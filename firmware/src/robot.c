@@ -199,6 +199,30 @@ LSVD_COLD static bool is_rotation(const real_t R[9])
     return vec3_dot(c01, col[2]) > LSVD_R(0.0);
 }
 
+/* mount_turn: the mount rotation as a signed permutation when it is one exactly (every entry
+ * 0 or +-1: the floor, the ceiling, a wall, a joint 1 along -z), so that the conversions move
+ * and negate components instead of multiplying (kinematics.c); 0 in every slot otherwise. */
+LSVD_COLD static void finish_mount_turn(lsvd_robot *robot)
+{
+    int i;
+    int j;
+    bool permutation = true;
+    for (j = 0; j < 3; ++j) {
+        robot->mount_turn[j] = 0;
+        for (i = 0; i < 3; ++i) {
+            const real_t m = robot->mount_rotation[i][j];
+            if (m == LSVD_R(1.0) || m == LSVD_R(-1.0)) {
+                robot->mount_turn[j] = (int8_t)(m > LSVD_R(0.0) ? i + 1 : -(i + 1));
+            } else if (m != LSVD_R(0.0)) {
+                permutation = false;
+            }
+        }
+    }
+    for (j = 0; !permutation && j < 3; ++j) {
+        robot->mount_turn[j] = 0;
+    }
+}
+
 /* The mount's rule (robot.h): all zero is the identity; finite; a rotation; mounted unless it is
  * exactly the identity. */
 LSVD_COLD static int finish_mount(lsvd_robot *robot)
@@ -228,6 +252,7 @@ LSVD_COLD static int finish_mount(lsvd_robot *robot)
         identity = identity && robot->mount_position[i] == LSVD_R(0.0);
     }
     robot->mounted = !identity;
+    finish_mount_turn(robot);
     return LSVD_OK;
 }
 

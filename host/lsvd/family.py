@@ -127,10 +127,28 @@ def _wrist_centre(a: list[ArrayF], p: list[ArrayF]) -> tuple[str, str]:
     return "joint 6's axis misses the wrist centre", _mm(miss)
 
 
+ROUNDING = 1e-12
+"""Components of an axis, a point or the flange below this (m, or of a unit vector) are the
+description's rounding (sin(pi) = 1.2e-16 of an rpy of pi) and are made exactly 0: a base-frame
+axis then is exactly the z axis, and the firmware's frame 0 needs no turn (no mount)."""
+
+
+def _rounding(a: list[ArrayF], p: list[ArrayF]) -> tuple[str, str]:
+    """Every component of the axes and points below ROUNDING made 0 (the axes renormalised)."""
+    worst = 0.0
+    for v in (*a, *p):
+        small = np.abs(v) < ROUNDING
+        worst = max(worst, float(np.max(np.abs(v[small]), initial=0.0)))
+        v[small] = 0.0
+    for i, v in enumerate(a):
+        a[i] = _unit(v)
+    return "the description's rounding", f"{worst:.3g}"
+
+
 WRIST: tuple[Step, ...] = (_perpendicular(3, 4), _perpendicular(4, 5), _wrist_lines, _wrist_centre)
 STEPS: dict[str, tuple[Step, ...]] = {
-    "pks": (_perpendicular(0, 1), _parallel(1, 2), *WRIST),
-    "scara": (_parallel(0, 1), _parallel(0, 2), *WRIST),
+    "pks": (_rounding, _perpendicular(0, 1), _parallel(1, 2), *WRIST),
+    "scara": (_rounding, _parallel(0, 1), _parallel(0, 2), *WRIST),
 }
 
 
@@ -176,7 +194,11 @@ def fit(chain: Chain, tolerance: float = TOLERANCE) -> Fit:
             )
     if structure == "scara" and a[1] @ a[0] < 0.0:
         raise FamilyError("joint 2's axis is opposite to joint 1's: the SCARA needs them alike")
-    return Fit(structure, _with(chain, a, p), max(pos, ang * LEVER), pos, ang)
+    fitted = _with(chain, a, p)
+    flange = np.where(np.abs(fitted.flange_matrix()) < ROUNDING, 0.0, fitted.flange_matrix())
+    fitted = replace(fitted, flange=tuple(tuple(float(x) for x in r) for r in flange))
+    pos, ang = _deviation_at(reference, forward(fitted, q))
+    return Fit(structure, fitted, max(pos, ang * LEVER), pos, ang)
 
 
 def _tuple(v: ArrayF) -> tuple[float, float, float]:

@@ -135,6 +135,8 @@ typedef struct {
 
     /* Derived by lsvd_robot_finish(); the kernel reads only these and the factors. */
     bool mounted;            /* the mount is not exactly the identity: conversions run */
+    int8_t mount_turn[3];    /* column j of M is sign * unit vector |v|-1 for v = mount_turn[j]
+                                (+-1..3) when M is exactly a signed permutation; all 0 otherwise */
     real_t wrist_centre[3];  /* o4 at q = 0 */
     real_t inv_upper;        /* 1 / upper-arm length in the arm plane (Omega_4) */
     real_t inv_fore;         /* 1 / elbow-to-wrist-centre length */
