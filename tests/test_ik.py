@@ -29,6 +29,32 @@ TILTED = Robot.from_dh(
 )
 
 
+def _imported() -> dict[str, Robot]:
+    """Real arms from their URDFs (rtb-data's KUKA descriptions) as lsvd-robot import fits
+    them, mounted three ways: the IK takes world-frame poses."""
+    from pathlib import Path
+
+    import rtbdata
+    from lsvd import importer
+
+    kuka = Path(rtbdata.__file__).parent / "xacro" / "kuka_description"
+    arms = {
+        "kr16_2-floor": (kuka / "kuka_kr16/urdf/kr16_2.urdf", "floor"),
+        "kr210l150-ceiling": (kuka / "kuka_kr210/urdf/kr210l150.urdf", "ceiling"),
+        "kr120r2500pro-tilted": (
+            kuka / "kuka_kr120/urdf/kr120r2500pro.urdf",
+            (0.3, -0.2, 1.0, 0.2, -0.4, 0.7),
+        ),
+    }
+    return {
+        name: Robot.of_description(importer.describe(path, mount=mount)[0])
+        for name, (path, mount) in arms.items()
+    }
+
+
+IMPORTED = _imported()
+
+
 def _prismatic(robot: str | Robot) -> np.ndarray:
     return np.array([robot == "scara" and j == 2 for j in range(6)])
 
@@ -76,11 +102,11 @@ def _check_solutions(robot, T, qs, flags, count) -> None:
     gaps = np.abs(qs[:, :, None, :] - qs[:, None, :, :]).max(axis=-1)
     pair = valid[:, :, None] & valid[:, None, :] & ~np.eye(8, dtype=bool)[None]
     assert gaps[pair].min() > 1e-6
-    refined = isinstance(robot, Robot)
+    refined = not kernel.geometry(robot)["structured"]  # the closed form refined by Newton
     assert (((flags[valid] & kernel.IK_REFINED) != 0) == refined).all()
 
 
-@pytest.mark.parametrize("robot", ROBOTS)
+@pytest.mark.parametrize("robot", [*ROBOTS, *IMPORTED.values()], ids=[*ROBOTS, *IMPORTED])
 def test_every_solution_reaches_the_pose_within_the_limits(robot):
     _, T, qs, flags, count, status = _solved(robot)
     assert (status == kernel.OK).all() and (count >= 1).all()
@@ -226,7 +252,11 @@ def _distinct_within_limits(robot, q: np.ndarray) -> list[np.ndarray]:
     return kept
 
 
-@pytest.mark.parametrize("robot", [*ROBOTS, TILTED], ids=[*ROBOTS, "puma560-tilted"])
+@pytest.mark.parametrize(
+    "robot",
+    [*ROBOTS, TILTED, *IMPORTED.values()],
+    ids=[*ROBOTS, "puma560-tilted", *IMPORTED],
+)
 def test_the_number_of_solutions_is_what_a_multistart_solver_finds(robot):
     """250 starts per pose, uniform over the joint ranges and a tenth beyond; TILTED may lose
     solutions within its structure's band of a shoulder or elbow singularity (ik.h), and there

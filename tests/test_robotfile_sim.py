@@ -21,7 +21,7 @@ from simrun import SimRun, log_rows, sim
 IDENTITY = [[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]]
 TIMING = {"exec_ns", "exec_cycles"}  # the log's wall-clock columns
 # the summary's keys that measure the host, not the run
-HOST_KEYS = {"robot", "counter", "counter_hz"}
+HOST_KEYS = {"robot", "counter", "counter_hz", "preempted_calls"}  # preempted: the OS's doing
 HOST_PREFIXES = ("exec_", "period_")
 
 

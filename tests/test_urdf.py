@@ -408,3 +408,91 @@ def test_every_imported_arm_runs_through_a_wrist_singularity_of_its_own(root, tm
         if sc.name.endswith("-wrist"):
             assert m.region_s > 0.0 and m.q5_min_deg < 1.0, (sc.name, m)  # it met the singularity
             assert m.pos_err_max < 0.005, (sc.name, m)
+
+
+def _square(robot, q_start: np.ndarray, side: float = 0.2) -> str:
+    """A CSV path of poses: a square of `side` m in the world's horizontal plane, 2 s a side,
+    its first corner 7 cm from the tool at q_start, the orientation held."""
+    from lsvd import kernel
+
+    T0 = kernel.forward(robot, q_start)
+    R = T0[:3, :3]
+    w = math.sqrt(1.0 + np.trace(R)) / 2.0
+    quat = (
+        w,
+        (R[2, 1] - R[1, 2]) / (4 * w),
+        (R[0, 2] - R[2, 0]) / (4 * w),
+        (R[1, 0] - R[0, 1]) / (4 * w),
+    )
+    start = T0[:3, 3] + np.array([0.05, 0.05, 0.0])
+    corners = [
+        start + side * np.array(c) for c in ([0, 0, 0], [1, 0, 0], [1, 1, 0], [0, 1, 0], [0, 0, 0])
+    ]
+    rows = ["t,x,y,z,qw,qx,qy,qz"]
+    rows += [",".join(map(str, (2.0 * k + 1.0, *p, *quat))) for k, p in enumerate(corners)]
+    return "\n".join(rows) + "\n"
+
+
+def test_a_path_of_poses_starts_where_the_ik_puts_the_arm_on_it(root, tmp_path):
+    """lsvd-run with a CSV path of poses: the simulated arm starts in the configuration of the
+    path's first pose nearest its home (the firmware's closed-form IK), so the stream starts on
+    the path (a start 7 cm off would be refused as a jump); a pose beyond the reach is named
+    before anything runs."""
+    import subprocess
+    import sys
+
+    from lsvd import Robot, kernel, paths
+
+    arm = tmp_path / "kr16-ceiling.json"
+    assert (
+        robot_cli.main(["import", str(URDFS["kr16_2"]), "--mount", "ceiling", "-o", str(arm)]) == 0
+    )
+    robot = Robot.load(arm)
+    csv = tmp_path / "square.csv"
+    csv.write_text(_square(robot, kernel.home(robot)))
+    path = paths.CsvPath(csv)
+    q0 = paths.start_configuration(path, robot, kernel.home(robot))
+    T = kernel.forward(robot, q0)
+    assert (
+        np.max(np.abs(T[:3, 3] - path.p[0])) < 1e-9 and np.max(np.abs(T[:3, :3] - path.R[0])) < 1e-9
+    )
+    run = [
+        sys.executable,
+        "-m",
+        "lsvd.run",
+        "--sim",
+        str(root / "build" / "lsvd-sim"),
+        "--sync",
+        "--robot-file",
+        str(arm),
+        "--duration",
+        "10",
+    ]
+    r = subprocess.run(
+        [*run, "--out", str(tmp_path / "out"), "--path", str(csv)],
+        capture_output=True,
+        text=True,
+        timeout=120,
+        cwd=root,
+    )
+    assert r.returncode == 0, r.stdout + r.stderr
+    assert "--q0-deg " + ",".join(f"{math.degrees(v):.9g}" for v in q0) in r.stderr
+    worst = re.search(r"tracking error \|p_d - p\(q_cmd\)\|: max ([\d.]+) mm", r.stdout)
+    assert worst is not None and float(worst.group(1)) < 5.0
+    far = tmp_path / "far.csv"
+    far.write_text(_square(robot, kernel.home(robot), side=2.5))
+    r = subprocess.run(
+        [*run, "--out", str(tmp_path / "out2"), "--path", str(far)],
+        capture_output=True,
+        text=True,
+        timeout=120,
+        cwd=root,
+    )
+    assert r.returncode == 2 and "(row 2, at" in r.stderr and "beyond the arm's reach" in r.stderr
+
+
+def test_the_home_is_the_presets_or_the_files():
+    from lsvd import Robot, kernel
+
+    assert np.allclose(kernel.home("irb2000"), np.radians([0, 120, -60, 0, 0, 0]))
+    assert kernel.home(Robot.pks(0.5, 0.4, 0.4, 0.1)).tolist() == [0.0] * 6

@@ -48,6 +48,17 @@ int lsvdpy_robot_preset(lsvd_robot *robot, const char *name)
     return lsvd_robot_preset(robot, name);
 }
 
+/* a preset's home, degrees (metres for a prismatic joint), as lsvd_robot_preset_home gives it */
+int lsvdpy_robot_preset_home(const char *name, double *q_home)
+{
+    real_t q[LSVD_JOINTS];
+    const int rc = lsvd_robot_preset_home(name, q);
+    if (rc == LSVD_OK) {
+        to_double(q, q_home, LSVD_JOINTS);
+    }
+    return rc;
+}
+
 int lsvdpy_robot_pks(lsvd_robot *robot, double l1, double l2, double l3bar, double l5)
 {
     return lsvd_robot_pks(robot, (real_t)l1, (real_t)l2, (real_t)l3bar, (real_t)l5);

@@ -54,6 +54,7 @@ const char *lsvdpy_node_reject_name(unsigned reason);
 unsigned lsvdpy_reject_count(void);
 int lsvdpy_real_size(void);
 int lsvdpy_robot_preset(lsvd_robot *robot, const char *name);
+int lsvdpy_robot_preset_home(const char *name, double *q_home);
 int lsvdpy_robot_pks(lsvd_robot *robot, double l1, double l2, double l3bar, double l5);
 int lsvdpy_robot_scara(lsvd_robot *robot, double d1, double l1, double l2, double l5);
 int lsvdpy_robot_from_dh(lsvd_robot *robot, const double *d, const double *a, const double *alpha,

@@ -40,6 +40,11 @@ def pose_matrix(xyz_rpy: Sequence[float]) -> ArrayF:
         [-sp, cp * sr, cp * cr],
     ]
     T[:3, 3] = (x, y, z)
+    # the rounding of multiples of pi/2 (sin(pi) = 1.2e-16) made exact: the ceiling's and the
+    # walls' rotations are then signed permutations, which the firmware turns without products
+    R = T[:3, :3]
+    R[np.abs(R) < 1e-15] = 0.0
+    R[np.abs(np.abs(R) - 1.0) < 1e-15] = np.sign(R[np.abs(np.abs(R) - 1.0) < 1e-15])
     return T
 
 

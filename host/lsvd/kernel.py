@@ -300,6 +300,27 @@ def model(robot: str | Robot, precision: str = "float64") -> dict[str, Any]:
     return {**g, "structure": ("pks", "scara").index(g["structure"]), **limits(robot, precision)}
 
 
+def home(robot: str | Robot) -> ArrayF:
+    """Where a simulated arm starts (rad; m for a prismatic joint): a preset's home
+    (``lsvd_robot_preset_home``; the skeletons' is the paper's q0), a robot file's ``home``
+    (``Robot.load``; the importer writes one), zeros for any other robot. Raises ValueError as
+    ``c_robot`` does."""
+    model = Robot.of(robot)
+    if model.kind == "preset":
+        mod: Any = _module("float64")
+        out = np.zeros(6)
+        mod.lib.lsvdpy_robot_preset_home(model.name.encode(), mod.ffi.from_buffer("double[]", out))
+        prismatic = geometry(model)["prismatic"]
+        return np.array([v if prismatic >> i & 1 else np.radians(v) for i, v in enumerate(out)])
+    if model.file is not None:
+        from .robotfile import load
+
+        given = load(model.file).home
+        if given is not None:
+            return np.array(given, dtype=np.float64)
+    return np.zeros(6)
+
+
 def limits(robot: str | Robot, precision: str = "float64") -> dict[str, ArrayF]:
     """The robot's joint limits as the firmware holds them (after rounding to ``precision``).
 
@@ -756,13 +777,13 @@ def ik_batch(
 ) -> tuple[ArrayF, npt.NDArray[np.int32], npt.NDArray[np.int32], npt.NDArray[np.int32]]:
     """``lsvd_ik`` (firmware/include/lsvd/ik.h) of N poses in one call, looped in C.
 
-    ``T``: ``(N, 4, 4)`` (or ``(4, 4)``) homogeneous tool poses in the base frame (m), or a pair
-    ``(R, p)`` of ``(N, 3, 3)`` rotations and ``(N, 3)`` positions. ``q_near``: ``None``, one
-    ``(6,)`` row for every pose, or ``(N, 6)``; the solutions come nearest to it first, and its
-    joints choose the 2 pi shifts (``ik``). Returns ``(q, flags, count, status)``: ``q``
-    ``(N, 8, 6)`` with the rows past each pose's count NaN, ``flags`` ``(N, 8)`` (``IK_*``, 0 past
-    the count), ``count`` ``(N,)`` and ``status`` ``(N,)``, the firmware's code per pose: 0,
-    ``ERR_IK_UNREACHABLE``, ``ERR_IK_LIMITS``, or ``ERR_QUATERNION`` for a rotation that is not
+    ``T``: ``(N, 4, 4)`` (or ``(4, 4)``) homogeneous tool poses in the world frame (the mount's;
+    m), or a pair ``(R, p)`` of ``(N, 3, 3)`` rotations and ``(N, 3)`` positions. ``q_near``:
+    ``None``, one ``(6,)`` row for every pose, or ``(N, 6)``; the solutions come nearest to it
+    first, and its joints choose the 2 pi shifts (``ik``). Returns ``(q, flags, count,
+    status)``: ``q`` ``(N, 8, 6)`` with the rows past each pose's count NaN, ``flags``
+    ``(N, 8)`` (``IK_*``, 0 past the count), ``count`` ``(N,)`` and ``status`` ``(N,)``, the
+    firmware's code per pose: 0, ``ERR_IK_UNREACHABLE``, ``ERR_IK_LIMITS``, or ``ERR_QUATERNION`` for a rotation that is not
     one (orthonormal to 1e-5, det > 0).
 
     Raises ValueError for the errors of ``forward`` (robot, precision), a ``T`` or ``q_near``
@@ -809,7 +830,7 @@ def ik(
     """Every joint configuration within the joint limits that puts the tool frame at ``T``: the
     firmware's closed-form inverse kinematics (``lsvd_ik``, docs/algorithm.md#ik).
 
-    ``T``: a ``(4, 4)`` homogeneous pose of the tool frame in the base frame (columns x6, y6, z6,
+    ``T``: a ``(4, 4)`` homogeneous pose of the tool frame in the world frame (columns x6, y6, z6,
     o6 as ``forward`` gives them; m), or a pair ``(R, p)``. ``q_near``: ``(6,)`` (rad, m) or
     ``None``. Returns a list of ``IkSolution`` (at most 8: shoulder x elbow x wrist flip for the
     6R arms, elbow x flip for the SCARA), nearest to ``q_near`` first (squared joint distance;

@@ -13,6 +13,7 @@ import numpy.typing as npt
 
 from . import kernel
 from .errors import PathError
+from .robot import Robot
 
 ArrayF = npt.NDArray[np.float64]
 
@@ -212,6 +213,41 @@ def check_wire(path: LinePath | CsvPath, duration: float, rate_hz: float | None 
                         else ""
                     )
                 )
+
+
+def _poses(path: CsvPath) -> ArrayF:
+    T = np.broadcast_to(np.eye(4), (len(path.t), 4, 4)).copy()
+    T[:, :3, :3] = path.R
+    T[:, :3, 3] = path.p
+    return T
+
+
+def check_reachable(path: CsvPath, robot: str | Robot) -> None:
+    """Every pose of a CSV path has a joint configuration within the robot's limits (the
+    firmware's closed-form IK, ``kernel.ik_batch``). Raises PathError naming the first pose that
+    has none, before anything is sent: beyond the arm's reach, or reached only outside the joint
+    limits."""
+    _, _, count, status = kernel.ik_batch(robot, _poses(path))
+    for i in np.nonzero(count == 0)[0]:
+        why = (
+            "beyond the arm's reach"
+            if status[i] == kernel.ERR_IK_UNREACHABLE
+            else "reached only outside the joint limits"
+        )
+        raise PathError(
+            f"the path's pose at t = {path.t[i]:g} s (row {i + 1}, at "
+            f"{np.array2string(path.p[i], precision=4)} m) is {why}"
+        )
+
+
+def start_configuration(path: CsvPath, robot: str | Robot, q_near: npt.ArrayLike) -> ArrayF:
+    """Where the arm should stand for a CSV path to start at its first pose: of the first pose's
+    IK solutions within the limits, the one nearest ``q_near`` (rad; the robot's home, say).
+    Raises PathError as ``check_reachable`` does when the first pose has none."""
+    solutions = kernel.ik(robot, _poses(path)[0], q_near=q_near)
+    if not solutions:
+        check_reachable(path, robot)  # names the reason
+    return np.asarray(solutions[0].q, dtype=np.float64)
 
 
 def load(source: str) -> LinePath | CsvPath:

@@ -10,12 +10,13 @@ from __future__ import annotations
 
 import argparse
 import io
+import math
 import sys
 import time
 from pathlib import Path
 from typing import Any
 
-from . import arguments, runplot
+from . import arguments, kernel, paths, runplot
 from .errors import HostError, PlotUnavailable
 from .host import open_bus
 from .robot import Robot
@@ -82,9 +83,22 @@ def build_parser() -> argparse.ArgumentParser:
     return parser
 
 
+def start_args(args: argparse.Namespace) -> list[str]:
+    """Where the simulated arm starts: for a path of poses (a CSV, absolute), the configuration
+    of its first pose nearest the robot's home (the firmware's closed-form IK), so that the arm
+    stands on the path; the robot's home otherwise (the simulator's default)."""
+    path = paths.load(args.path)
+    if not isinstance(path, paths.CsvPath):
+        return []
+    q0 = paths.start_configuration(path, args.robot, kernel.home(args.robot))
+    prismatic = kernel.geometry(args.robot)["prismatic"]
+    deg = [v if prismatic >> i & 1 else math.degrees(v) for i, v in enumerate(q0)]
+    return ["--q0-deg", ",".join(f"{v:.9g}" for v in deg)]
+
+
 def simulator_args(args: argparse.Namespace) -> list[str]:
     """lsvd-sim's options for the run: a socketcand server on a free loopback port, or
-    SocketCAN; the stream scenario, until stopped."""
+    SocketCAN; the stream scenario, until stopped; the start of a path of poses."""
     can = f"socketcan:{args.socketcan}" if args.socketcan else "socketcand:127.0.0.1:0"
     clock = "sync" if args.sync else "realtime"
     robot = (
@@ -97,6 +111,7 @@ def simulator_args(args: argparse.Namespace) -> list[str]:
         *("--can", can, "--scenario", "stream", "--clock", clock),
         *("--duration", "0", "--heartbeat-ms", f"{args.heartbeat_ms:.0f}"),
         *("--log", str(args.out / "run-sim.csv")),
+        *start_args(args),
     ]
 
 
@@ -132,7 +147,11 @@ def main(argv: list[str] | None = None) -> int:
     if not args.sim.exists():
         parser.error(f"{args.sim} not found: run `make build` first")
     args.out.mkdir(parents=True, exist_ok=True)
-    sim_args = simulator_args(args)
+    try:
+        sim_args = simulator_args(args)
+    except ValueError as exc:  # a path that cannot be used, or the robot refused
+        print(f"lsvd-run: {exc}", file=sys.stderr)
+        return 2
     print("lsvd-run: lsvd-sim " + " ".join(sim_args), file=sys.stderr)
     try:
         sim = Simulator(sim_args, sim=args.sim)

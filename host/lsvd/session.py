@@ -159,6 +159,8 @@ def run(options: RunOptions, open_bus: Callable[[], can.BusABC]) -> int:
     except ValueError as exc:
         raise UsageError(str(exc)) from None
     paths.check_wire(path, options.duration)  # every target fits the wire, before the first
+    if isinstance(path, paths.CsvPath):
+        paths.check_reachable(path, options.robot)  # every pose: a configuration in the limits
     if options.plot:
         runplot.require()
     with Session(options, path) as session:
