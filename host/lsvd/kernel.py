@@ -783,8 +783,8 @@ def ik_batch(
     first, and its joints choose the 2 pi shifts (``ik``). Returns ``(q, flags, count,
     status)``: ``q`` ``(N, 8, 6)`` with the rows past each pose's count NaN, ``flags``
     ``(N, 8)`` (``IK_*``, 0 past the count), ``count`` ``(N,)`` and ``status`` ``(N,)``, the
-    firmware's code per pose: 0, ``ERR_IK_UNREACHABLE``, ``ERR_IK_LIMITS``, or ``ERR_QUATERNION`` for a rotation that is not
-    one (orthonormal to 1e-5, det > 0).
+    firmware's code per pose: 0, ``ERR_IK_UNREACHABLE``, ``ERR_IK_LIMITS``, or
+    ``ERR_QUATERNION`` for a rotation that is not one (orthonormal to 1e-5, det > 0).
 
     Raises ValueError for the errors of ``forward`` (robot, precision), a ``T`` or ``q_near``
     of the wrong shape, non-finite, or a last row of ``T`` other than ``[0, 0, 0, 1]``.
