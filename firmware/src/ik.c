@@ -5,6 +5,7 @@
 #include <stddef.h>
 
 #include "lsvd/kinematics.h"
+#include "rotation.h"
 #include "vec3.h"
 
 #define TWO_PI     LSVD_R(6.28318530717958647692)
@@ -37,25 +38,6 @@ typedef struct {
 typedef struct {
     real_t ca, sa, ce, se;
 } planar_solution;
-
-/* out = A M for a constant rotation M, A and out by columns (as pose.c's times_constant) */
-static void times_constant(real_t A[3][3], const lsvd_constant_rotation *M, real_t out[3][3])
-{
-    int r;
-    int j;
-    for (j = 0; j < 3; ++j) {
-        if (M->is_permutation) {
-            const real_t *col = A[M->perm[j]];
-            for (r = 0; r < 3; ++r) {
-                out[j][r] = M->negate[j] ? -col[r] : col[r];
-            }
-        } else {
-            for (r = 0; r < 3; ++r) {
-                out[j][r] = A[0][r] * M->m[0][j] + A[1][r] * M->m[1][j] + A[2][r] * M->m[2][j];
-            }
-        }
-    }
-}
 
 /* The row-major rotation into R: LSVD_OK when it is finite, orthonormal to LSVD_IK_ROTATION_TOL
  * and not a reflection, else LSVD_ERR_ARGUMENT or LSVD_ERR_QUATERNION */
@@ -262,7 +244,7 @@ static int pks_arm(const lsvd_robot *robot, const real_t o4[3], const real_t ref
             A[2][0] = s1 * st;
             A[2][1] = -c1 * st;
             A[2][2] = ct;
-            times_constant(A, &k->arm_to_wrist, a->W);
+            rotation_times_constant(A, &k->arm_to_wrist, a->W);
             a->flags = (uint8_t)((sh == 1 ? LSVD_IK_SHOULDER_BACK : 0u) |
                                  (shoulders == 1 ? LSVD_IK_SHOULDER_SINGULAR : 0u) |
                                  (elbow_singular ? LSVD_IK_ELBOW_SINGULAR : 0u));
@@ -295,16 +277,8 @@ static int scara_arm(const lsvd_robot *robot, const real_t o4[3], const real_t r
         arm_plane_angles(robot, &ps[i], a->q, &ct, &st);
         a->q[2] = robot->lift_sign > 0 ? lift : -lift;
         /* Rz(turn), by columns, then C */
-        A[0][0] = ct;
-        A[0][1] = st;
-        A[0][2] = LSVD_R(0.0);
-        A[1][0] = -st;
-        A[1][1] = ct;
-        A[1][2] = LSVD_R(0.0);
-        A[2][0] = LSVD_R(0.0);
-        A[2][1] = LSVD_R(0.0);
-        A[2][2] = LSVD_R(1.0);
-        times_constant(A, &k->arm_to_wrist, a->W);
+        rotation_z(ct, st, A);
+        rotation_times_constant(A, &k->arm_to_wrist, a->W);
         /* left: sin e < 0, the second solution */
         a->flags = (uint8_t)((i == 1 ? LSVD_IK_ELBOW_LEFT : 0u) |
                              (elbow_singular ? LSVD_IK_ELBOW_SINGULAR : 0u));

@@ -4,6 +4,7 @@
 #include <stddef.h>
 #include <string.h>
 
+#include "rotation.h"
 #include "vec3.h"
 #include "cold.h"
 
@@ -12,34 +13,6 @@
 
 /* The wrist chain keeps its rotations by columns (G[j] is column j), so that each step reads
  * whole columns the way the step before wrote them (docs/benchmarks.md#notes-on-the-codes-layout). */
-
-/* out = A M for a constant rotation M, A and out by columns: columns moved and negated, or a
- * full product */
-static void times_constant(real_t A[3][3], const lsvd_constant_rotation *M, real_t out[3][3])
-{
-    int r;
-    int j;
-    if (M->is_permutation) {
-        for (j = 0; j < 3; ++j) {
-            const real_t *col = A[M->perm[j]];
-            if (M->negate[j]) {
-                for (r = 0; r < 3; ++r) {
-                    out[j][r] = -col[r];
-                }
-            } else {
-                for (r = 0; r < 3; ++r) {
-                    out[j][r] = col[r];
-                }
-            }
-        }
-        return;
-    }
-    for (j = 0; j < 3; ++j) {
-        for (r = 0; r < 3; ++r) {
-            out[j][r] = A[0][r] * M->m[0][j] + A[1][r] * M->m[1][j] + A[2][r] * M->m[2][j];
-        }
-    }
-}
 
 /* M = M Rx, M by columns: a rotation about the frame's own x touches columns 1 and 2 only;
  * the new column 1 also into col1 unless NULL. The turns write their copies (z3, z4, z5) as
@@ -204,15 +177,7 @@ static LSVD_INLINE void arm_pose(const lsvd_robot *robot, const real_t q[LSVD_JO
         pose->o4[0] = k->base[0] + pl->rx;
         pose->o4[1] = k->base[1] + pl->ry;
         pose->o4[2] = robot->lift_sign > 0 ? k->shoulder_z + q[2] : k->shoulder_z - q[2];
-        A[0][0] = ct;
-        A[0][1] = st;
-        A[0][2] = LSVD_R(0.0);
-        A[1][0] = -st;
-        A[1][1] = ct;
-        A[1][2] = LSVD_R(0.0);
-        A[2][0] = LSVD_R(0.0);
-        A[2][1] = LSVD_R(0.0);
-        A[2][2] = LSVD_R(1.0);
+        rotation_z(ct, st, A);
     }
 }
 
@@ -238,7 +203,7 @@ static void pose_at(const lsvd_robot *robot, const real_t q[LSVD_JOINTS], real_t
     pose_sincos(robot, q, sn_given, cs_given, f, &c4, &s4, &c6, &s6);
     arm_pose(robot, q, pose, A);
     /* the wrist: C, then Rx(q4), Ry(q5 - gamma), Rx(q6); z3, z4, z5 are columns on the way */
-    times_constant(A, &k->arm_to_wrist, G);
+    rotation_times_constant(A, &k->arm_to_wrist, G);
     turn_x(G, c4, s4, f->z4);
     turn_y(G, f->c5, f->s5, f->z3, f->z5);
     /* Rx(q6) leaves column 0, all that h needs for a tool point on joint 6's axis */
@@ -246,7 +211,7 @@ static void pose_at(const lsvd_robot *robot, const real_t q[LSVD_JOINTS], real_t
         turn_x(G, c6, s6, NULL);
     }
     if (with_tool) {
-        times_constant(G, &k->wrist_to_tool, A);
+        rotation_times_constant(G, &k->wrist_to_tool, A);
         /* the transpose entry by entry: A's entries read one by one, the tool rotation's rows
          * written whole, as the tracking error reads them */
         pose->tool[0][0] = A[0][0];

@@ -15,7 +15,7 @@ import numpy.typing as npt
 
 from . import family, urdf
 from .robot import Robot
-from .robotfile import FileJoint, RobotDescription, matrix
+from .robotfile import RobotDescription, matrix
 
 ArrayF = npt.NDArray[np.float64]
 
@@ -107,10 +107,7 @@ def describe(
     desc = RobotDescription(
         name=name or chain.name,
         structure=fitted.structure,
-        joints=tuple(
-            FileJoint(j.name, j.prismatic, j.axis, j.point, j.lower, j.upper, j.velocity)
-            for j in fitted.chain.joints
-        ),
+        joints=fitted.chain.joints,
         flange=fitted.chain.flange,
         tool=matrix(pose_matrix(tool or MOUNTS["floor"])),
         mount=matrix(pose_matrix(placed)),

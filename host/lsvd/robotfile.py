@@ -39,6 +39,9 @@ class RobotFileError(UsageError, ValueError):
 
 @dataclass(frozen=True)
 class FileJoint:
+    """One moving joint at q = 0 in the base frame (m, rad): the robot file's, and the chain's
+    that lsvd.urdf reads (``lsvd.urdf.Joint``), without acceleration and jerk limits there."""
+
     name: str
     prismatic: bool
     axis: tuple[float, float, float]

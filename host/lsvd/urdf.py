@@ -29,6 +29,7 @@ import numpy as np
 import numpy.typing as npt
 
 from .errors import UsageError
+from .robotfile import FileJoint as Joint
 
 ArrayF = npt.NDArray[np.float64]
 
@@ -41,19 +42,6 @@ CONTINUOUS_RANGE = 2.0 * math.pi
 
 class DescriptionError(UsageError, ValueError):
     """A robot description that cannot be used; the message says what and where."""
-
-
-@dataclass(frozen=True)
-class Joint:
-    """One moving joint at q = 0, in the base link's frame (m, rad)."""
-
-    name: str
-    prismatic: bool
-    axis: tuple[float, float, float]
-    point: tuple[float, float, float]
-    lower: float
-    upper: float
-    velocity: float
 
 
 @dataclass(frozen=True)
