@@ -16,7 +16,7 @@ import numpy as np
 import pytest
 from lsvd import kernel
 from lsvd.controller import PAPER_Q0_DEG
-from simrun import SimRun, log_rows, sim
+from simrun import SIM, SimRun, log_rows, sim
 
 IDENTITY = [[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]]
 TIMING = {"exec_ns", "exec_cycles"}  # the log's wall-clock columns
@@ -219,6 +219,124 @@ def test_given_acceleration_and_jerk_limits_are_the_robots(tmp_path):
     path = write(tmp_path / "slow.json", doc)
     r = sim("--robot-file", str(path), "--joint-accel-max", "6", "--quiet")
     assert r.code == 2 and "--joint-accel-max (joint 1) 6" in r.stderr
+
+
+# The KUKA KR 5 arc as `lsvd-robot import` writes it from rtb-data's kr5_arc.xacro: per joint the
+# axis and a point on it (base frame, q = 0, m), the limits (rad) and the speed limit (rad/s; joint
+# 6 turns at 721 deg/s), and no acceleration or jerk limits; the flange is the TCP.
+KR5_ARC_AXES = ((0, 0, 1), (0, -1, 0), (0, -1, 0), (-1, 0, 0), (0, -1, 0), (-1, 0, 0))
+KR5_ARC_POINTS = ((0, 0, -0.4), (0.18, 0, -0.4), (0.78, 0, -0.4), *((1.4, 0, -0.52),) * 3)
+KR5_ARC_LOWER = (
+    -2.705260340591211,
+    -3.141592653589793,
+    -0.2617993877991494,
+    -6.1086523819801535,
+    -2.2689280275926285,
+    -6.1086523819801535,
+)
+KR5_ARC_UPPER = (
+    2.705260340591211,
+    1.1344640137963142,
+    2.7576202181510405,
+    6.1086523819801535,
+    2.2689280275926285,
+    6.1086523819801535,
+)
+KR5_ARC_SPEED = (
+    2.6878070480712677,
+    2.6878070480712677,
+    3.9793506945470716,
+    5.98647933434055,
+    6.702064327658226,
+    12.583823906879116,
+)
+KR5_ARC_FLANGE = {
+    "rotation": [[0.0, 0.0, 1.0], [0.0, -1.0, 0.0], [1.0, 0.0, 0.0]],
+    "position": [1.515, 0.0, -0.52],
+}
+
+
+def kr5_arc_doc() -> dict[str, Any]:
+    joints = [
+        {
+            "name": f"joint_a{i + 1}",
+            "type": "revolute",
+            "axis": [float(x) for x in KR5_ARC_AXES[i]],
+            "point": [float(x) for x in KR5_ARC_POINTS[i]],
+            "lower": KR5_ARC_LOWER[i],
+            "upper": KR5_ARC_UPPER[i],
+            "velocity": KR5_ARC_SPEED[i],
+            "acceleration": None,
+            "jerk": None,
+        }
+        for i in range(6)
+    ]
+    return {
+        "format": "lsvd-robot",
+        "version": 1,
+        "name": "kuka_kr5_arc",
+        "structure": "pks",
+        "joints": joints,
+        "flange": KR5_ARC_FLANGE,
+        "tool": {"rotation": IDENTITY, "position": [0.0, 0.0, 0.0]},
+        "mount": {"rotation": IDENTITY, "position": [0.0, 0.0, 0.0]},
+    }
+
+
+def test_a_file_without_accelerations_is_the_same_robot_to_the_host_and_the_simulator(tmp_path):
+    """docs/robot-file.md: absent acceleration and jerk limits are the speed limit over 0.1 s and
+    that over 0.01 s. The host's robot of the file (Robot.load, which lsvd-compare measures a
+    run against) holds them as the simulator's firmware does: the irb2000 written as a file has
+    the preset's own limits, the KR 5 arc its speed limits over those times in float, and the
+    simulator takes exactly those as its --joint-accel-max and --joint-jerk-max envelope."""
+    from lsvd import Robot
+
+    doc = robot_doc("irb2000")
+    loaded = kernel.limits(Robot.load(write(tmp_path / "irb2000.json", doc)), "float32")
+    preset = kernel.limits("irb2000", "float32")
+    for key in ("qddot_max", "qdddot_max"):
+        np.testing.assert_allclose(loaded[key], preset[key], rtol=1e-6, atol=0)
+    path = write(tmp_path / "kr5_arc.json", kr5_arc_doc())
+    held = kernel.limits(Robot.load(path), "float32")
+    speed = np.array(KR5_ARC_SPEED, dtype=np.float32)
+    # the simulator's float arithmetic (sim/robotfile.c); the host's division in double rounds
+    # to the same floats for these speeds
+    accel = speed / np.float32(0.1)
+    np.testing.assert_array_equal(held["qddot_max"], accel)
+    np.testing.assert_array_equal(held["qdddot_max"], accel / np.float32(0.01))
+    for option, key in (("--joint-accel-max", "qddot_max"), ("--joint-jerk-max", "qdddot_max")):
+        values = [f"{v:.9g}" for v in held[key]]
+        r = sim("--robot-file", str(path), option, ",".join(values), "--duration", "0.1", "--quiet")
+        assert r.code == 0, r.stderr
+        for i in range(6):
+            above = values.copy()
+            above[i] = f"{held[key][i] * 1.001:.9g}"
+            r = sim("--robot-file", str(path), option, ",".join(above), "--quiet")
+            assert r.code == 2 and f"{option} (joint {i + 1})" in r.stderr, r.stderr
+
+
+def test_the_kr5_arcs_elbow_and_wrist_regions_keep_its_joint_limits(tmp_path, monkeypatch):
+    """lsvd-compare's elbow scenario of the KR 5 arc: the wrist centre runs 5 mm past the reach
+    and back, through the elbow and the wrist regions at once. Every joint's commanded rate
+    changes by at most qddot_max dt and that change by at most qdddot_max dt^2 (controller.h)
+    against the robot's own limits, measured as lsvd-compare measures a run."""
+    from lsvd import Robot
+    from lsvd.tools import compare
+
+    path = write(tmp_path / "kr5_arc.json", kr5_arc_doc())
+    monkeypatch.setitem(compare.FILES, "kuka_kr5_arc", Robot.load(path))
+    sc = compare.Scenario(
+        "kuka_kr5_arc-elbow",
+        "kuka_kr5_arc",
+        "the elbow and the wrist",
+        [-29.500182, -18.395158, 114.421953, -167.942111, 56.939460, -134.220816],
+        [0.140897086, -0.0797163265, 0.0997810032],
+    )
+    m, log = compare.run_one(SIM, sc, "lsvd", tmp_path)
+    assert (log["regions"] == kernel.REGION_ELBOW | kernel.REGION_WRIST).any()  # both at once
+    assert m.completed and m.reached_end, m
+    assert m.qddot_ratio <= 1 + 1e-4 and m.qdddot_ratio <= 1 + 1e-3, m
+    assert m.within_limits, m
 
 
 def test_without_home_each_joint_starts_at_0_or_the_middle_of_its_limits(tmp_path):

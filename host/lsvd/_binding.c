@@ -42,6 +42,15 @@ int lsvdpy_real_size(void)
     return (int)sizeof(real_t);
 }
 
+/* LSVD_JOINT_ACCEL_TIME and LSVD_JOINT_JERK_TIME (robot.h), s: a joint's default acceleration
+ * limit is its speed limit over the first, its default jerk limit its acceleration limit over
+ * the second */
+void lsvdpy_joint_rate_times(double *accel_time, double *jerk_time)
+{
+    *accel_time = (double)LSVD_JOINT_ACCEL_TIME;
+    *jerk_time = (double)LSVD_JOINT_JERK_TIME;
+}
+
 int lsvdpy_robot_preset(lsvd_robot *robot, const char *name)
 {
     return lsvd_robot_preset(robot, name);

@@ -53,6 +53,7 @@ int lsvdpy_od_default(size_t i, uint8_t *data, size_t cap);
 const char *lsvdpy_node_reject_name(unsigned reason);
 unsigned lsvdpy_reject_count(void);
 int lsvdpy_real_size(void);
+void lsvdpy_joint_rate_times(double *accel_time, double *jerk_time);
 int lsvdpy_robot_preset(lsvd_robot *robot, const char *name);
 int lsvdpy_robot_pks(lsvd_robot *robot, double l1, double l2, double l3bar, double l5);
 int lsvdpy_robot_scara(lsvd_robot *robot, double d1, double l1, double l2, double l5);

@@ -160,6 +160,20 @@ def _defaults(name: str) -> Defaults:
     return Defaults(method, v[1], v[2], v[3], v[4], int(v[5]), *v[6:])
 
 
+@functools.cache
+def joint_rate_times() -> tuple[float, float]:
+    """The firmware's ``LSVD_JOINT_ACCEL_TIME`` and ``LSVD_JOINT_JERK_TIME`` (robot.h), s: a joint
+    whose acceleration limit is not given has its speed limit over the first, one whose jerk
+    limit is not given its acceleration limit over the second (what the simulator gives a robot
+    file's joint without them). Read from the float64 build, where each is the decimal the
+    firmware's source writes. Raises ImportError when the extension modules are not built.
+    """
+    mod: Any = _module("float64")
+    out = mod.ffi.new("double[2]")
+    mod.lib.lsvdpy_joint_rate_times(out, out + 1)
+    return float(out[0]), float(out[1])
+
+
 def error_text(code: int) -> str:
     """The firmware's description of any code it returns: 0, a negative error (error.h) or a
     positive controller fault (``lsvd.controller.ERR_*``); ``"unknown code"`` otherwise.

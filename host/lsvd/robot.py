@@ -388,15 +388,19 @@ class Robot:
             q_max=[j.upper for j in d.joints],
             qdot_max=[j.velocity for j in d.joints],
         )
-        accel = [j.acceleration for j in d.joints]
-        jerk = [j.jerk for j in d.joints]
-        if any(a is not None for a in accel + jerk):
-            from . import kernel
+        from . import kernel
 
-            held = kernel.limits(robot)  # the firmware's defaults for the rest
-            a = [held["qddot_max"][i] if v is None else v for i, v in enumerate(accel)]
-            robot = dataclasses.replace(robot, qddot_max=_six("qddot_max", a))
-            held = kernel.limits(robot)
+        # a joint without an acceleration limit: its own speed limit over the firmware's time, as
+        # the simulator's reading of the file (sim/robotfile.c) gives it, not from_joints' default
+        # of the default speed
+        accel_time, _ = kernel.joint_rate_times()
+        a = [
+            j.velocity / accel_time if j.acceleration is None else j.acceleration for j in d.joints
+        ]
+        robot = dataclasses.replace(robot, qddot_max=_six("qddot_max", a))
+        jerk = [j.jerk for j in d.joints]
+        if any(k is not None for k in jerk):
+            held = kernel.limits(robot)  # the firmware's default of these accelerations
             k = [held["qdddot_max"][i] if v is None else v for i, v in enumerate(jerk)]
             robot = dataclasses.replace(robot, qdddot_max=_six("qdddot_max", k))
         return dataclasses.replace(robot, file=file)
