@@ -30,26 +30,38 @@ TILTED = Robot.from_dh(
 
 
 def _imported() -> dict[str, Robot]:
-    """Real arms from their URDFs (rtb-data's KUKA descriptions) as lsvd-robot import fits
-    them, mounted three ways: the IK takes world-frame poses."""
+    """Real arms from their descriptions (rtb-data's KUKA URDFs and xacros) as lsvd-robot import
+    fits them, on the floor, and three of them mounted otherwise: the IK takes world-frame
+    poses."""
     from pathlib import Path
 
     import rtbdata
     from lsvd import importer
 
     kuka = Path(rtbdata.__file__).parent / "xacro" / "kuka_description"
-    arms = {
-        "kr16_2-floor": (kuka / "kuka_kr16/urdf/kr16_2.urdf", "floor"),
-        "kr210l150-ceiling": (kuka / "kuka_kr210/urdf/kr210l150.urdf", "ceiling"),
-        "kr120r2500pro-tilted": (
-            kuka / "kuka_kr120/urdf/kr120r2500pro.urdf",
-            (0.3, -0.2, 1.0, 0.2, -0.4, 0.7),
-        ),
+    urdfs = {"kr16_2": "kr16", "kr210l150": "kr210", "kr120r2500pro": "kr120"}
+    xacros = {
+        "kr6r700sixx": "kr6",
+        "kr6r900sixx": "kr6",
+        "kr10r1100sixx": "kr10",
+        "kr150_2": "kr150",
+        "kr5_arc": "kr5",
+        "kr3r540": "kr3",
     }
-    return {
-        name: Robot.of_description(importer.describe(path, mount=mount)[0])
-        for name, (path, mount) in arms.items()
+    sources = {n: (kuka / f"kuka_{d}/urdf/{n}.urdf", {}) for n, d in urdfs.items()}
+    sources |= {
+        n: (kuka / f"kuka_{d}/urdf/{n}.xacro", {f"kuka_{d}_support": kuka / f"kuka_{d}"})
+        for n, d in xacros.items()
     }
+    mounts: list[tuple[str, str | tuple[float, ...]]] = [(n, "floor") for n in sources]
+    mounts += [("kr210l150", "ceiling"), ("kr120r2500pro", (0.3, -0.2, 1.0, 0.2, -0.4, 0.7))]
+    out = {}
+    for name, mount in mounts:
+        path, packages = sources[name]
+        label = f"{name}-{mount if isinstance(mount, str) else 'tilted'}"
+        desc = importer.describe(path, mount=mount, packages=packages)[0]
+        out[label] = Robot.of_description(desc)
+    return out
 
 
 IMPORTED = _imported()

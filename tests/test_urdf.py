@@ -496,3 +496,23 @@ def test_the_home_is_the_presets_or_the_files():
 
     assert np.allclose(kernel.home("irb2000"), np.radians([0, 120, -60, 0, 0, 0]))
     assert kernel.home(Robot.pks(0.5, 0.4, 0.4, 0.1)).tolist() == [0.0] * 6
+
+
+def test_every_written_robot_file_is_valid_by_the_json_schema(root, tmp_path):
+    """docs/robot-file.schema.json, checked with the jsonschema package: the importer's files
+    pass, a wrong version, five joints and a missing flange do not."""
+    import jsonschema
+
+    schema = json.loads((root / "docs" / "robot-file.schema.json").read_text())
+    jsonschema.Draft202012Validator.check_schema(schema)
+    out = tmp_path / "arm.json"
+    assert robot_cli.main(["import", str(URDFS["kr16_2"]), "--mount", "wall", "-o", str(out)]) == 0
+    doc = json.loads(out.read_text())
+    jsonschema.validate(doc, schema)
+    for bad in (
+        {**doc, "version": 2},
+        {**doc, "joints": doc["joints"][:5]},
+        {k: v for k, v in doc.items() if k != "flange"},
+    ):
+        with pytest.raises(jsonschema.ValidationError):
+            jsonschema.validate(bad, schema)
