@@ -140,7 +140,8 @@ BAD = {
         edited(
             "</robot>",
             '<joint name="back" type="fixed"><parent link="tool0"/>'
-            '<child link="link_2"/></joint></robot>',
+            '<child link="link_2"/>
+    </joint></robot>',
         ),
         (),
         "child of two joints",
@@ -516,3 +517,80 @@ def test_every_written_robot_file_is_valid_by_the_json_schema(root, tmp_path):
     ):
         with pytest.raises(jsonschema.ValidationError):
             jsonschema.validate(bad, schema)
+
+
+def test_the_fitted_parameters_are_the_datasheets(tmp_path):
+    """KUKA's published DH lengths of the KR 16-2 (a1 260, a2 680, a3 35, d4 670, d6 158 mm)
+    from the file's fitted parameters."""
+    out = tmp_path / "kr16.json"
+    assert robot_cli.main(["import", str(URDFS["kr16_2"]), "-o", str(out)]) == 0
+    got = json.loads(out.read_text())["fit"]["parameters"]
+    want = {
+        "shoulder_offset": 0.26,
+        "upper_arm": 0.68,
+        "forearm": math.hypot(0.67, 0.035),
+        "lateral_offset": 0.0,
+        "flange": 0.158,
+    }
+    assert got == pytest.approx(want, abs=1e-12)
+
+
+SCARA = """<robot name="scara_test">
+  <link name="base_link"/><link name="l1"/><link name="l2"/><link name="quill"/>
+  <link name="w1"/><link name="w2"/><link name="w3"/><link name="tool0"/>
+  <joint name="j1" type="revolute"><parent link="base_link"/><child link="l1"/>
+    <origin xyz="0 0 0.4"/><axis xyz="0 0 1"/>
+    <limit effort="0" lower="-2.5" upper="2.5" velocity="3"/>
+    </joint>
+  <joint name="j2" type="revolute"><parent link="l1"/><child link="l2"/>
+    <origin xyz="0.35 0 0"/><axis xyz="0 0 1"/>
+    <limit effort="0" lower="-2.5" upper="2.5" velocity="3"/>
+    </joint>
+  <joint name="j3" type="prismatic"><parent link="l2"/><child link="quill"/>
+    <origin xyz="0.30 0 0"/><axis xyz="0 0 -1"/>
+    <limit effort="0" lower="0" upper="0.2" velocity="1"/>
+    </joint>
+  <joint name="j4" type="revolute"><parent link="quill"/><child link="w1"/>
+    <origin xyz="0 0 -0.1"/><axis xyz="0 0 -1"/>
+    <limit effort="0" lower="-3" upper="3" velocity="6"/>
+    </joint>
+  <joint name="j5" type="revolute"><parent link="w1"/><child link="w2"/>
+    <origin xyz="0 0 0"/><axis xyz="0 1 0"/>
+    <limit effort="0" lower="-2" upper="2" velocity="6"/>
+    </joint>
+  <joint name="j6" type="revolute"><parent link="w2"/><child link="w3"/>
+    <origin xyz="0 0 0"/><axis xyz="0 0 -1"/>
+    <limit effort="0" lower="-3" upper="3" velocity="6"/>
+    </joint>
+  <joint name="flange" type="fixed"><parent link="w3"/><child link="tool0"/>
+    <origin xyz="0 0 -0.08" rpy="3.141592653589793 0 0"/>
+    </joint>
+</robot>
+"""
+
+
+def test_a_scara_with_a_spherical_wrist_imports_and_is_pinocchios(tmp_path, capsys):
+    from lsvd import Robot, kernel
+
+    src = tmp_path / "scara.urdf"
+    src.write_text(SCARA)
+    out = tmp_path / "scara.json"
+    code, text, err = run(capsys, "import", str(src), "-o", str(out))
+    assert code == 0, err
+    assert "SCARA" in text
+    doc = json.loads(out.read_text())
+    assert doc["structure"] == "scara" and doc["joints"][2]["type"] == "prismatic"
+    assert doc["fit"]["parameters"] == pytest.approx(
+        {"shoulder_offset": 0.35, "upper_arm": 0.30, "flange": 0.08}, abs=1e-12
+    )
+    robot = Robot.load(out)
+    q = family.samples(urdf.read(src), 2000, seed=5)
+    T_ref, J_ref = pinocchio_reference(src, q)
+    assert np.max(np.abs(kernel.forward(robot, q) - T_ref)) < 1e-9
+    assert np.max(np.abs(kernel.jacobian(robot, q) - J_ref)) < 1e-9
+    assert kernel.geometry(robot)["structured"]
+    # the IK of the SCARA: every solution reaches the pose
+    T = kernel.forward(robot, q[:50])
+    for Ti in T:
+        sols = kernel.ik(robot, Ti)
+        assert sols and all(np.max(np.abs(kernel.forward(robot, s.q) - Ti)) < 1e-9 for s in sols)

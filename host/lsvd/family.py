@@ -257,3 +257,35 @@ def _deviation_at(Ta: ArrayF, Tb: ArrayF) -> tuple[float, float]:
     )
     ang = np.arctan2(0.5 * np.linalg.norm(skew, axis=0), cos)
     return pos, float(np.max(ang))
+
+
+def _across(v: ArrayF, axis: ArrayF) -> float:
+    """The length of v across a unit axis (its part perpendicular to it)."""
+    return float(np.linalg.norm(v - (v @ axis) * axis))
+
+
+def parameters(fit: Fit) -> dict[str, float]:
+    """The fitted arm in the family's own terms (m), as a datasheet gives them, at q = 0:
+
+    - ``shoulder_offset``: from joint 1's axis to joint 2's (PKS), or joint 1's to joint 2's
+      (the SCARA's first link);
+    - ``upper_arm``: joint 2's axis to joint 3's (PKS), or joint 2's to the wrist centre (SCARA);
+    - ``forearm``: joint 3's axis to the wrist centre, across it (PKS);
+    - ``lateral_offset``: the wrist centre's distance from joint 1's axis along joint 2's (PKS);
+    - ``flange``: the wrist centre to the flange's origin.
+    """
+    j = fit.chain.joints
+    a = [np.array(x.axis) for x in j]
+    p = [np.array(x.point) for x in j]
+    centre = p[3]
+    flange = fit.chain.flange_matrix()[:3, 3]
+    out = {"flange": float(np.linalg.norm(flange - centre))}
+    if fit.structure == "pks":
+        out["shoulder_offset"] = _line_distance(p[0], a[0], p[1], a[1])[0]
+        out["upper_arm"] = _across(p[2] - p[1], a[1])
+        out["forearm"] = _across(centre - p[2], a[1])
+        out["lateral_offset"] = float(a[1] @ (centre - p[0]))
+    else:
+        out["shoulder_offset"] = _across(p[1] - p[0], a[0])
+        out["upper_arm"] = _across(centre - p[1], a[0])
+    return out

@@ -102,6 +102,7 @@ def describe(
             "position_deviation": fitted.position_deviation,
             "angle_deviation": fitted.angle_deviation,
             "samples": family.SAMPLES,
+            "parameters": family.parameters(fitted),
         },
     }
     desc = RobotDescription(

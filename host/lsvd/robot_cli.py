@@ -169,6 +169,10 @@ def _import(args: argparse.Namespace) -> int:
         f"most {fitted.position_deviation:.3g} m and {fitted.angle_deviation:.3g} rad over "
         f"{family.SAMPLES} configurations (tolerance {args.tolerance:g} m)"
     )
+    words = ", ".join(
+        f"{k.replace('_', ' ')} {v * 1e3:.1f} mm" for k, v in family.parameters(fitted).items()
+    )
+    print(f"  {words}")
     return 0
 
 
