@@ -140,8 +140,7 @@ BAD = {
         edited(
             "</robot>",
             '<joint name="back" type="fixed"><parent link="tool0"/>'
-            '<child link="link_2"/>
-    </joint></robot>',
+            '<child link="link_2"/></joint></robot>',
         ),
         (),
         "child of two joints",
