@@ -593,3 +593,19 @@ def test_a_scara_with_a_spherical_wrist_imports_and_is_pinocchios(tmp_path, caps
     for Ti in T:
         sols = kernel.ik(robot, Ti)
         assert sols and all(np.max(np.abs(kernel.forward(robot, s.q) - Ti)) < 1e-9 for s in sols)
+
+
+def test_show_prints_what_the_file_holds(tmp_path, capsys):
+    out = tmp_path / "kr210.json"
+    assert (
+        robot_cli.main(["import", str(URDFS["kr210l150"]), "--mount", "ceiling", "-o", str(out)])
+        == 0
+    )
+    capsys.readouterr()
+    code, text, err = run(capsys, "show", str(out))
+    assert code == 0 and err == ""
+    lines = text.splitlines()
+    assert lines[0] == "kuka_kr210: pks" and sum("revolute" in ln for ln in lines) == 6
+    assert "joint_a4" in text and "[-6.109, 6.109]" in text
+    code, _, err = run(capsys, "show", str(tmp_path / "none.json"))
+    assert code == 2 and "cannot be read" in err
