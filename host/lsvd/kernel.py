@@ -237,7 +237,11 @@ def c_robot(robot: str | Robot, precision: str = "float64") -> Any:
             ffi.from_buffer("double[]", mount[:9].copy()),
             ffi.from_buffer("double[]", mount[9:].copy()),
         )
-    given = (model.q_min, model.q_max, model.qdot_max, model.qddot_max)
+    accel = model.qddot_max
+    if accel is None and model.qdot_max is not None:
+        # the firmware's rule (robot.h): a speed limit over LSVD_JOINT_ACCEL_TIME
+        accel = tuple(v / joint_rate_times()[0] for v in model.qdot_max)  # type: ignore[assignment]
+    given = (model.q_min, model.q_max, model.qdot_max, accel)
     if rc == 0 and (any(given) or model.qdddot_max):
         held = robot_limits_of(r, lib, ffi)[:4]
         # jerk limits not given: NULL, the firmware's default of the acceleration limits set

@@ -161,8 +161,9 @@ class Robot:
 
         ``q_min``, ``q_max`` (rad), ``qdot_max`` (rad/s), ``qddot_max`` (rad/s^2) and
         ``qdddot_max`` (rad/s^3), 6 values each, replace the firmware's defaults (+-pi rad,
-        5 rad/s, 50 rad/s^2; the jerk limits default to the acceleration limits used over
-        0.01 s, 5000 rad/s^3 for the default ones). Raises ValueError when a limit does not have
+        5 rad/s, 50 rad/s^2; an acceleration limit not given is the joint's speed limit over
+        0.1 s, a jerk limit not given the acceleration limit used over 0.01 s, as the firmware's
+        rule, robot.h). Raises ValueError when a limit does not have
         6 finite values. The lengths (finite; ``l2``, ``l3bar`` > 0, ``l5`` >= 0) and the limits
         (min <= max, speeds, accelerations and jerks > 0) are checked by the firmware at first
         use, which raises ValueError then.
@@ -223,7 +224,8 @@ class Robot:
         (frame 6 <- tool) are 4x4 homogeneous transforms (nested rows); the tool point is the tool
         frame's origin (frame 6 by default). ``name`` names the model; ``q_min``, ``q_max``,
         ``qdot_max``, ``qddot_max``, ``qdddot_max`` as for ``pks`` (firmware default +-pi,
-        5 rad/s, 50 rad/s^2, the acceleration limits over 0.01 s).
+        5 rad/s, 50 rad/s^2; the accelerations not given the speeds over 0.1 s, the jerks the
+        accelerations over 0.01 s).
         The firmware checks that the arm belongs to the family (joint 1 perpendicular to joint 2,
         joints 2 and 3 parallel, a spherical wrist with 4 perpendicular to 5 perpendicular to 6;
         SCARA when joint 3 is prismatic) and refuses it with the violated condition otherwise,
