@@ -34,7 +34,7 @@ CFLAGS_SIM := $(WARN) -O2 -D_POSIX_C_SOURCE=200809L -Ifirmware/include -Isim
 all: firmware $(BUILD)/lsvd-sim $(BUILD)/lsvd-flops $(BUILD)/bench/bench-f32 ctest
 
 .PHONY: all build firmware venv test docs run flops clean lint format compare ctest paper bench bench-deps cross \
-        fuzz sanitize soak eds m4-deps m4-test vcan-deps vcan-test ab help print-c-files
+        fuzz sanitize soak eds m4-deps m4-test vcan-deps vcan-test ab help print-c-files arms
 
 # One line per target (README.md's "Targets" says more).
 help:
@@ -59,6 +59,7 @@ help:
 	  'make ab           the controller step against AB_BASE (build/ab)' \
 	  'make cross        the Cortex-M4F library and its checks (build/cortex-m4)' \
 	  'make m4-test      the firmware on an emulated Cortex-M4F (build/m4)' \
+	  'make arms         the imported arms of make flops and make m4-test (build/arm)' \
 	  'make m4-deps      the Arm compiler and QEMU for m4-test (apt-get, when missing)' \
 	  'make vcan-test    the CAN link on SocketCAN in a QEMU machine (build/vm)' \
 	  'make vcan-deps    QEMU, busybox and can-utils for vcan-test (apt-get, when missing)' \
@@ -134,8 +135,28 @@ cross: venv
 	$(PY) -m lsvd.tools.cross $(CROSS) $(if $(DOCS),--docs,)
 
 
+# The imported arms of the benchmarks (host/lsvd/tools/arm.py): the KUKA KR 16-2 of rtb-data's
+# URDF (a dev dependency), floor- and ceiling-mounted, imported by `lsvd-robot import` into
+# build/arm/ (robot files, docs/robot-file.md), and arms.h, their robots as C data that the
+# emulated Cortex-M4F compiles in. `make flops` and `make m4-test` count and run them beside the
+# presets; nothing of it is tracked. `make arms` makes them alone.
+ARM := $(BUILD)/arm
+ARM_FILES := $(ARM)/kr16_2.json $(ARM)/kr16_2-ceiling.json
+ARM_IMPORTER := host/lsvd/importer.py host/lsvd/family.py host/lsvd/urdf.py host/lsvd/robotfile.py \
+                host/lsvd/robot_cli.py
+$(ARM)/kr16_2.json: $(ARM_IMPORTER) | venv host/lsvd/.built
+	@mkdir -p $(@D)
+	$(VENV)/bin/lsvd-robot import "$$($(PY) -m lsvd.tools.arm urdf)" -o $@
+$(ARM)/kr16_2-ceiling.json: $(ARM_IMPORTER) | venv host/lsvd/.built
+	@mkdir -p $(@D)
+	$(VENV)/bin/lsvd-robot import "$$($(PY) -m lsvd.tools.arm urdf)" --mount ceiling -o $@
+$(ARM)/arms.h: $(ARM_FILES) host/lsvd/tools/arm.py
+	$(PY) -m lsvd.tools.arm header -o $@ $(ARM_FILES)
+arms: $(ARM)/arms.h
+
 # The firmware on an emulated Cortex-M4F (QEMU's mps2-an386): the paper's and the Zebra-0's
-# scenarios compared with the host's float build, instructions per call, stack high-water marks
+# scenarios, the kr5's and the imported arms' (the paper's path from their homes, build/arm/)
+# compared with the host's float build, instructions per call, stack high-water marks
 # (firmware/tools/m4/), in build/m4/report.json; DOCS=1 also writes bench/m4.json and the blocks
 # of docs/platforms.md and README.md (to commit). The firmware's objects are compiled exactly as
 # `make cross` compiles them.
@@ -150,18 +171,19 @@ m4-deps:
 	    apt-get update -qq && $(APT_INSTALL) gcc-arm-none-eabi libnewlib-arm-none-eabi \
 	    qemu-system-arm; }
 $(M4)/lsvd-m4.elf: firmware/tools/m4/main.c firmware/tools/m4/startup.c firmware/tools/m4/link.ld \
-                   $(FW_SRC) $(FW_HDR) | m4-deps
+                   firmware/tools/arm.h $(ARM)/arms.h $(FW_SRC) $(FW_HDR) | m4-deps
 	@rm -rf $(M4)/fw && mkdir -p $(M4)/fw
 	cd $(M4)/fw && for f in $(FW_SRC); do \
 	    $(ARM_CC) $(subst -Ifirmware,-I$(CURDIR)/firmware,$(M4_FW_FLAGS)) -c $(CURDIR)/$$f \
 	    || exit 1; done
 	$(ARM_CC) $(subst -Ifirmware,-I$(CURDIR)/firmware,$(M4_FLAGS)) -nostartfiles \
 	    --specs=rdimon.specs -T firmware/tools/m4/link.ld -Wl,--gc-sections \
-	    firmware/tools/m4/startup.c firmware/tools/m4/main.c $(M4)/fw/*.o -lm -o $@
+	    -Ifirmware/tools -I$(ARM) firmware/tools/m4/startup.c firmware/tools/m4/main.c \
+	    $(M4)/fw/*.o -lm -o $@
 m4-test: venv host/lsvd/.built $(M4)/lsvd-m4.elf
 	timeout 300 qemu-system-arm -M mps2-an386 -nographic -semihosting -icount shift=3 \
 	    -kernel $(M4)/lsvd-m4.elf > $(M4)/output.txt
-	$(PY) -m lsvd.tools.m4 $(M4) $(if $(DOCS),--docs,)
+	$(PY) -m lsvd.tools.m4 $(M4) $(addprefix --arm ,$(ARM_FILES)) $(if $(DOCS),--docs,)
 
 # libFuzzer harnesses (clang, installed with apt-get when missing), FUZZ_SECONDS each. The seeds
 # in fuzz/corpus are read; what the fuzzer finds goes to build/fuzz/corpus (the first directory)
@@ -241,7 +263,8 @@ firmware: $(BUILD)/f32/libfirmware.a $(BUILD)/f64/libfirmware.a
 $(BUILD)/lsvd-sim: $(SIM_SRC) $(SIM_HDR) $(BUILD)/f32/libfirmware.a
 	$(CC) $(CFLAGS_SIM) $(SIM_SRC) $(BUILD)/f32/libfirmware.a -lm -o $@
 
-$(BUILD)/lsvd-flops: firmware/tools/flops.cpp firmware/tools/flop_count.hpp $(FLOP_SRC) $(FW_HDR)
+$(BUILD)/lsvd-flops: firmware/tools/flops.cpp firmware/tools/flop_count.hpp firmware/tools/arm.h \
+                     $(FLOP_SRC) $(FW_HDR)
 	@mkdir -p $(@D)
 	$(CXX) -std=c++17 -O1 -Wall -Wextra -Werror -include flop_count.hpp -Ifirmware/include -Ifirmware/tools \
 	    firmware/tools/flops.cpp -x c++ $(FLOP_SRC) -o $@
@@ -266,10 +289,12 @@ host/lsvd/.built: $(FW_SRC) $(FW_HDR) host/lsvd/_build.py \
 # The C code, .venv and the Python binding: what the targets that run Python need.
 build: all host/lsvd/.built
 
-# The flop counts (firmware/tools/flops.cpp), written into docs/algorithm.md and README.md
-# (host/lsvd/tools/flops.py); exit status 3, after writing, while a whole cycle is above its goal.
-flops: $(BUILD)/lsvd-flops venv
-	$(PY) -m lsvd.tools.flops --exe $(BUILD)/lsvd-flops --docs
+# The flop counts (firmware/tools/flops.cpp), the imported arms' beside the presets', written into
+# docs/algorithm.md and README.md (host/lsvd/tools/flops.py); exit status 3, after writing, while
+# a whole cycle is above its goal.
+FLOPS_ARMS = $(addprefix --arm ,$(ARM_FILES))
+flops: $(BUILD)/lsvd-flops venv $(ARM_FILES)
+	$(PY) -m lsvd.tools.flops --exe $(BUILD)/lsvd-flops $(FLOPS_ARMS) --docs
 
 test: build
 	$(PY) -m pytest -q
@@ -279,8 +304,8 @@ test: build
 # deterministic runs afresh, the timings, the Cortex-M4F's figures and the benchmarks from their
 # committed results files (bench/*.json, each with the firmware revision it was measured at;
 # host/lsvd/tools/results.py).
-docs: build
-	$(PY) -m lsvd.tools.flops --exe $(BUILD)/lsvd-flops --docs > /dev/null || [ $$? -eq 3 ]
+docs: build $(ARM_FILES)
+	$(PY) -m lsvd.tools.flops --exe $(BUILD)/lsvd-flops $(FLOPS_ARMS) --docs > /dev/null || [ $$? -eq 3 ]
 	$(PY) -m lsvd.tools.sizes --docs > /dev/null
 	$(VENV)/bin/lsvd-paper --sim $(BUILD)/lsvd-sim --out $(BUILD)/paper --docs --no-realtime
 	$(PY) -m lsvd.tools.results

@@ -243,3 +243,22 @@ def test_the_cortex_m4f_figures_are_of_this_firmware(root):
             f"bench/{name} was measured at firmware {rec['firmware']}, the firmware is now "
             f"{today}: run `make {'cross' if name == 'cross.json' else 'm4-test'} DOCS=1`"
         )
+
+
+def test_the_cortex_m4f_figures_hold_the_imported_arms():
+    """bench/m4.json, which docs/platforms.md's block renders, holds a run of every imported arm
+    that `make m4-test` compiles in (lsvd.tools.arm.FILES) beside the closest preset's, each
+    trajectory within the check's bound, and the comparison the tools make today (the preset,
+    why it, the ratios of the counts it records)."""
+    from lsvd.tools import arm
+
+    r = results.load("m4")
+    assert list(r["arms"]) == list(arm.FILES)
+    for name in (arm.CLOSEST, *arm.FILES):
+        assert r["trajectories"][name]["checked_difference_rad"] <= r["trajectory_bound_rad"]
+    near = r["instructions"][arm.CLOSEST]
+    for name, a in r["arms"].items():
+        assert (a["closest"], a["closest_why"]) == (arm.CLOSEST, arm.CLOSEST_WHY)
+        mine = r["instructions"][name]
+        assert a["median_ratio"] == mine["median_instructions"] / near["median_instructions"]
+        assert a["worst_ratio"] == mine["worst_instructions"] / near["worst_instructions"]

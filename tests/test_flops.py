@@ -5,8 +5,10 @@ from __future__ import annotations
 import json
 import subprocess
 
+import numpy as np
 import pytest
-from lsvd.tools import docblock
+from lsvd import kernel
+from lsvd.tools import arm, docblock
 from lsvd.tools import flops as flops_doc
 
 # The paper's figures (docs/paper.md, flop rules); the SCARA outside-the-regions case has no
@@ -21,10 +23,21 @@ PAPER = {
 
 
 @pytest.fixture(scope="module")
-def flops(root):
-    """lsvd-flops with its defaults, as `make flops` runs it (the docs are written from that)."""
+def arms(root):
+    """The imported arms' robot files that `make flops` counts (`make arms`: rtb-data's
+    KR 16-2, `lsvd-robot import`ed into build/arm/)."""
+    proc = subprocess.run(["make", "-s", "arms"], cwd=root, capture_output=True, text=True)
+    assert proc.returncode == 0, proc.stdout + proc.stderr
+    return arm.files(root)
+
+
+@pytest.fixture(scope="module")
+def flops(root, arms, tmp_path_factory):
+    """lsvd-flops with its defaults and the imported arms, as `make flops` runs it (the docs are
+    written from that)."""
+    given = flops_doc.arm_arguments(arms, tmp_path_factory.mktemp("arms"))
     proc = subprocess.run(
-        [str(root / "build" / "lsvd-flops")], capture_output=True, text=True, check=False
+        [str(root / "build" / "lsvd-flops"), *given], capture_output=True, text=True, check=False
     )
     return proc
 
@@ -276,3 +289,69 @@ def _printed(flops, prefix: str) -> dict[str, list[str]]:
         for r in (ln.split() for ln in flops.stdout.splitlines() if ln.startswith(prefix + " "))
         if r[1] not in ("robot", "function")
     }
+
+
+def test_the_makefile_imports_the_arms_the_tools_name(root):
+    """The robot files the Makefile writes (ARM_FILES) are lsvd.tools.arm.FILES, in that order."""
+    line = next(ln for ln in (root / "Makefile").read_text().splitlines() if "ARM_FILES :=" in ln)
+    assert line.split(":=")[1].split() == [f"$(ARM)/{name}.json" for name in arm.FILES]
+
+
+def test_an_imported_arm_is_the_hosts_robot(result, arms):
+    """lsvd-flops builds each imported arm from lsvd.tools.arm's text (hexadecimal, through
+    firmware/tools/arm.h) as the host's double build builds it from the robot file (cffi,
+    lsvd_robot_from_joints): the same structured kinematics, the same mount, the same constant
+    rotations of the wrist (whose flops the kinematics show)."""
+    counted = {a["label"]: a for a in result["arms"]}
+    assert list(counted) == [arm.label(p) for p in arms] == list(arm.FILES)
+    for path in arms:
+        a = counted[arm.label(path)]
+        g = kernel.geometry(arm.reference_robot(path), "float64")
+        assert a["structured"] is bool(g["structured"]) is True
+        assert a["mounted"] is bool(g["mounted"])
+        offset = float(np.abs(np.asarray(g["mount_rotation"]) - np.eye(3)).max())
+        assert a["mount_offset"] == pytest.approx(offset, rel=1e-12, abs=0.0)
+        assert a["pose_eval"][0] == a["pose_eval"][1] == a["kinematics"]
+
+
+def test_an_imported_arm_counts_as_its_preset_but_for_its_mount(result, flops):
+    """The imported arm's cycle against the closest preset's (lsvd.tools.arm.CLOSEST): the same
+    inverse per call (the same branches: no lateral offset on either), and a cycle whose phases
+    are the preset's code: the kinematics phase is the pose plus, on a mounted robot, the tool
+    point placed in the world (M p + t: 9 products and 9 sums), and the phases add up to the
+    cycle. The tool's table is its JSON's."""
+    near = arm.CLOSEST
+    printed = _printed(flops, "arm")
+    for a in result["arms"]:
+        assert a["inverse"] == result["calls"]["lsvd_inverse"][near]
+        kinematics = a["phases"][1]
+        placed = 18 if a["mounted"] else 0
+        assert kinematics[0] == kinematics[1] == a["kinematics"] + placed, a["label"]
+        assert sum(m for m, _ in a["phases"]) == pytest.approx(a["mean"], abs=0.01)
+        assert all(largest <= a["max"] for _, largest in a["phases"])
+        cells = printed[a["label"]]
+        assert cells[0] == ("yes" if a["mounted"] else "no")
+        assert [int(x) for x in cells[1:3]] == [a["max"], round(a["mean"])]
+        assert int(cells[4]) == a["kinematics"] and int(cells[5]) == a["generic_max"]
+
+
+def test_an_arm_without_rounding_in_its_mount_is_not_mounted(root, arms, tmp_path):
+    """The ceiling-mounted KR 16-2's mount is Rx(pi) and its joint 1 points down: frame 0 is
+    the world, but for the rounding of sin(pi) in the file's mount (1.2e-16). The same file with
+    that rounding taken out is not mounted, and costs no conversion: its kinematics phase is its
+    pose alone, and its cycle the mounted one's less the conversions."""
+    ceiling = next(p for p in arms if "ceiling" in p.name)
+    doc = json.loads(ceiling.read_text())
+    doc["mount"]["rotation"] = [[round(x) for x in row] for row in doc["mount"]["rotation"]]
+    exact = tmp_path / "kr16_2-exact.json"
+    exact.write_text(json.dumps(doc))
+    given = flops_doc.arm_arguments([ceiling, exact], tmp_path)
+    proc = subprocess.run(
+        [str(root / "build" / "lsvd-flops"), "--samples", "1000", *given],
+        capture_output=True,
+        text=True,
+    )
+    rounded, snapped = json.loads(proc.stdout.strip().splitlines()[-1])["arms"]
+    assert not snapped["mounted"] and snapped["mount_offset"] == 0.0
+    assert snapped["phases"][1][1] == snapped["kinematics"] == rounded["kinematics"]
+    assert snapped["mean"] < rounded["mean"]

@@ -1,5 +1,6 @@
 """The firmware on an emulated Cortex-M4F (`make m4-test`): it runs, its trajectories are those of
-the host's float build (lsvd.tools.m4 says why and where they may not be), and its
+the host's float build (lsvd.tools.m4 says why and where they may not be), the imported arms
+compiled in from their robot files (build/arm/, lsvd.tools.arm) included, and its
 stack stays within what GCC's static analysis allows. Runs where qemu-system-arm and
 arm-none-eabi-gcc are installed (`make m4-test` installs them; the test suite installs nothing).
 Instruction counts are reported, not asserted against a figure: they are a benchmark. The
@@ -12,8 +13,10 @@ import shutil
 import struct
 import subprocess
 
+import numpy as np
 import pytest
-from lsvd.tools import docblock, results
+from lsvd import kernel
+from lsvd.tools import arm, docblock, results
 from lsvd.tools import m4 as m4_report
 
 
@@ -28,14 +31,45 @@ def report(root):
     return json.loads((root / "build" / "m4" / "report.json").read_text())
 
 
-def test_the_m4f_runs_both_scenarios_as_the_host_does(report):
-    assert report["finished"]
-    for preset, calls in (("irb2000", 1120), ("zebra0", 1400)):
-        t = report["trajectories"][preset]
+@pytest.fixture(scope="module")
+def arms(root):
+    """The imported arms' robot files (`make arms`, as `make m4-test` makes them)."""
+    proc = subprocess.run(["make", "-s", "arms"], cwd=root, capture_output=True, text=True)
+    assert proc.returncode == 0, proc.stdout + proc.stderr
+    return arm.files(root)
+
+
+def test_the_m4f_runs_every_scenario_as_the_host_does(report):
+    assert report["finished"] and report["refused"] == []
+    scenarios = [("irb2000", 1120), ("zebra0", 1400), (arm.CLOSEST, 1120)]
+    scenarios += [(name, 1120) for name in arm.FILES]
+    assert set(report["trajectories"]) == {name for name, _ in scenarios}
+    for name, calls in scenarios:
+        t = report["trajectories"][name]
         assert t["calls"] == calls
         assert t["checked_difference_rad"] <= report["trajectory_bound_rad"]
     # the paper's scenario never reaches the elbow singularity: compared over the whole run
     assert report["trajectories"]["irb2000"]["first_elbow_singular_cycle"] is None
+    assert report["unknown_scenarios"] == report["wrong_starts"] == []
+
+
+def test_each_imported_arm_is_compared_with_the_closest_preset(report, arms):
+    """Every imported arm is reported beside the closest preset: its instructions per call and
+    the preset's, their ratios, and what the host's float build says of its robot (mounted,
+    the structured kinematics). The ratios are a benchmark: reported, not bounded here."""
+    assert list(report["arms"]) == list(arm.FILES)
+    for path in arms:
+        a = report["arms"][arm.label(path)]
+        mine, near = report["instructions"][arm.label(path)], report["instructions"][arm.CLOSEST]
+        assert a["closest"] == arm.CLOSEST
+        assert a["median_ratio"] == mine["median_instructions"] / near["median_instructions"]
+        assert a["worst_ratio"] == mine["worst_instructions"] / near["worst_instructions"]
+        within = all(
+            abs(r - 1) <= report["arm_ratio_goal"] for r in (a["median_ratio"], a["worst_ratio"])
+        )
+        assert a["within_goal"] is within
+        g = kernel.geometry(arm.reference_robot(path), "float32")
+        assert a["mounted"] is bool(g["mounted"]) and a["structured"] is bool(g["structured"])
 
 
 def test_the_counts_are_consistent_and_the_stack_bounded(report):
@@ -57,32 +91,79 @@ def test_the_counts_are_consistent_and_the_stack_bounded(report):
     assert 0 < stack["next_path_point_irb2000"] <= 768
 
 
-def _output() -> str:
+def _bits(q) -> str:
+    return " ".join(f"{struct.unpack('<I', struct.pack('<f', float(x)))[0]:08x}" for x in q)
+
+
+KR5_HOME = np.array([0.0, 30.0, 30.0, 0.0, 45.0, 0.0], np.float32) * np.float32(
+    0.017453292519943295
+)
+"""The kr5's home pose (robot.c's preset table, degrees), in float as main.c converts it."""
+
+
+def _output(arms, skip: str = "", start: dict | None = None) -> str:
     """What lsvd-m4.elf prints, made of the host's float build's own commands: the calibration,
-    the commands, the SysTick counts and the stack marks."""
+    where each scenario starts, the commands, the SysTick counts and the stack marks (the
+    scenario `skip` left out, and the starts of `start` printed instead of the true ones)."""
     lines = ["CAL 40000 200000"]
-    for preset, calls in (("irb2000", 1120), ("zebra0", 1400)):
-        for k, q in enumerate(m4_report.host_trajectory(preset, calls)):
-            bits = [struct.unpack("<I", struct.pack("<f", float(x)))[0] for x in q]
-            lines.append(f"Q {preset} {k} " + " ".join(f"{b:08x}" for b in bits))
+    scenarios = [
+        (p, 1120 if p != "zebra0" else 1400, p, m4_report.PAPER_Q0) for p in ("irb2000", "zebra0")
+    ]
+    scenarios.append((arm.CLOSEST, 1120, arm.CLOSEST, tuple(float(x) for x in KR5_HOME)))
+    for path in arms:
+        scenarios.append(
+            (arm.label(path), 1120, arm.reference_robot(path), arm.values(path)[1]["home"])
+        )
+    for label, calls, robot, q0 in scenarios:
+        if label == skip:
+            continue
+        lines.append(f"START {label} " + _bits((start or {}).get(label, np.float32(q0))))
+        for k, q in enumerate(m4_report.host_trajectory(robot, calls, q0)):
+            lines.append(f"Q {label} {k} " + _bits(q))
+        lines.append(f"T {label} 100 400 500")
     for name in results.M4_CALLS:
-        lines.append(f"T {name} 100 400 500")
+        if name not in dict.fromkeys(s[0] for s in scenarios):
+            lines.append(f"T {name} 100 400 500")
     lines += ["STACK next_path_point_irb2000 672", "STACK lsvd_inverse 56", "DONE"]
     return "\n".join(lines) + "\n"
 
 
-def test_the_report_records_its_revision_and_leaves_the_docs(root, tmp_path):
+def _arm_arguments(arms) -> list[str]:
+    return [a for path in arms for a in ("--arm", str(path))]
+
+
+def test_the_report_records_its_revision_and_leaves_the_docs(root, tmp_path, arms):
     """lsvd.tools.m4 writes build/m4/report.json with the firmware revision, and touches
     nothing tracked unless asked (make m4-test DOCS=1)."""
-    (tmp_path / "output.txt").write_text(_output())
+    (tmp_path / "output.txt").write_text(_output(arms))
     tracked = [root / "docs" / "platforms.md", root / "README.md", root / "bench" / "m4.json"]
     before = [p.read_bytes() for p in tracked]
-    assert m4_report.main([str(tmp_path)]) == 0
+    assert m4_report.main([str(tmp_path), *_arm_arguments(arms)]) == 0
     report = json.loads((tmp_path / "report.json").read_text())
     assert len(report["revision"]["firmware"]) == 12
-    assert report["trajectories"]["irb2000"]["largest_difference_rad"] == 0
+    for name in ("irb2000", arm.CLOSEST, *arm.FILES):
+        assert report["trajectories"][name]["largest_difference_rad"] == 0
     assert report["instructions"]["irb2000"]["median_instructions"] == 2000
+    assert report["arms"][arm.FILES[0]]["median_ratio"] == 1.0
     assert [p.read_bytes() for p in tracked] == before
+
+
+def test_the_report_fails_without_an_arm_or_off_its_start(tmp_path, arms):
+    """The check fails when a scenario is missing (an arm's robot file given, its run not in the
+    output), when an arm starts elsewhere than its file's home (the compiled-in data are not
+    the file's), and when a scenario is one it cannot check (no robot file for it)."""
+    name = arm.FILES[0]
+    cases = {
+        "missing": (_output(arms, skip=name), _arm_arguments(arms)),
+        "started": (_output(arms, start={name: np.zeros(6)}), _arm_arguments(arms)),
+        "unknown": (_output(arms), _arm_arguments(arms[1:])),
+    }
+    for case, (text, given) in cases.items():
+        (tmp_path / "output.txt").write_text(text)
+        assert m4_report.main([str(tmp_path), *given]) == 1, case
+        report = json.loads((tmp_path / "report.json").read_text())
+        failed = m4_report.failures(report, {arm.label(p): p for p in arms})
+        assert any(name in f for f in failed), (case, failed)
 
 
 def test_recording_a_report_writes_its_file_and_blocks(root, tmp_path):
@@ -96,5 +177,7 @@ def test_recording_a_report_writes_its_file_and_blocks(root, tmp_path):
     assert json.loads((tmp_path / "bench" / "m4.json").read_text()) == report
     block = docblock.extract(tmp_path / "docs" / "platforms.md", "m4")
     assert block == results.m4_markdown(report) and "firmware 0123456789ab" in block
+    for name in arm.FILES:  # each imported arm's row and its comparison with the preset
+        assert f"`next_path_point`, `{name}`" in block and f"`{name}` (" in block
     readme = docblock.extract(tmp_path / "README.md", "readme-m4")
     assert readme == results.m4_readme(report) and "bit for bit" in readme

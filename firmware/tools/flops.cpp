@@ -7,7 +7,8 @@
  * the counts of each step (the paper's C1, C2, C3) are recorded per branch. The table is printed
  * beside the paper's figures (docs/paper.md, flop rules); then the whole control cycle per method
  * and per preset, per phase, its exact cycles, and the flops of each call of the API on every
- * preset. The exit status is 1 if any count exceeds the paper's, else 3 if the worst whole
+ * preset; then, for each imported arm given (--arm), its cycle, kinematics and inverse (the
+ * arm's robot file, as lsvd.tools.arm's text). The exit status is 1 if any count exceeds the paper's, else 3 if the worst whole
  * control cycle of a preset is above its goal (the goals: cycle_goal()). The last line of output
  * is one JSON object with every figure printed; lsvd.tools.flops (host/lsvd/tools/flops.py) writes the docs from it.
  */
@@ -15,10 +16,13 @@
 #include <cstdint>
 #include <cstdio>
 #include <cstring>
+#include <fstream>
 #include <map>
+#include <sstream>
 #include <string>
 #include <vector>
 
+#include "arm.h"
 #include "lsvd/controller.h"
 #include "lsvd/ik.h"
 #include "lsvd/pose.h"
@@ -131,22 +135,18 @@ struct CycleCount {
     unsigned long long through_joints;
 };
 
-CycleCount count_cycles(const char *preset, lsvd_ctrl_method method, bool generic,
-                        double wrist_bend_deg = 0.0)
+/* The same count for a configuration of the controller, from home (rad, m). */
+CycleCount count_cycles_from(lsvd_controller_config cfg, const real_t home[6],
+                             lsvd_ctrl_method method, bool generic, double wrist_bend_deg = 0.0)
 {
-    lsvd_controller_config cfg;
     static lsvd_controller ctrl;
-    real_t home[6];
     real_t q[6];
     real_t force[6];
-    lsvd_controller_config_init(&cfg, preset);
     cfg.method = method;
     cfg.generic_kinematics = generic;
     lsvd_controller_init(&ctrl, &cfg);
-    lsvd_robot_preset_home(preset, home);
     for (int j = 0; j < 6; ++j) {
-        const bool prismatic = (cfg.robot.prismatic >> j) & 1u;
-        q[j] = prismatic ? home[j] : home[j] * real_t(0.017453292519943295);
+        q[j] = home[j];
         if (j == 4)
             q[j] = q[j] + real_t(wrist_bend_deg * 0.017453292519943295);
         force[j] = real_t(0.0);
@@ -200,6 +200,20 @@ CycleCount count_cycles(const char *preset, lsvd_ctrl_method method, bool generi
     for (int p = 0; p < LSVD_PHASES; ++p)
         c.phase_mean[p] = phase_sum[p] / n;
     return c;
+}
+
+CycleCount count_cycles(const char *preset, lsvd_ctrl_method method, bool generic,
+                        double wrist_bend_deg = 0.0)
+{
+    lsvd_controller_config cfg;
+    real_t home[6];
+    lsvd_controller_config_init(&cfg, preset);
+    lsvd_robot_preset_home(preset, home);
+    for (int j = 0; j < 6; ++j) {
+        const bool prismatic = (cfg.robot.prismatic >> j) & 1u;
+        home[j] = prismatic ? home[j] : home[j] * real_t(0.017453292519943295);
+    }
+    return count_cycles_from(cfg, home, method, generic, wrist_bend_deg);
 }
 
 /* The goal of a preset's whole lsvd cycle: 300 flops for the paper's family (the PKS skeletons
@@ -546,24 +560,207 @@ static void call_costs(std::string &json)
     json += "}";
 }
 
-/* The command line: --samples N into *samples. Returns -1 to go on, or the exit status (0 after
- * --help, 2 for a bad argument). */
-static int parse_arguments(int argc, char **argv, long *samples)
+/* The imported arms (--arm FILE): each a robot file's robot, as lsvd.tools.arm's text gives it
+ * (host/lsvd/tools/arm.py, data; firmware/tools/arm.h builds it). */
+namespace
+{
+
+struct ImportedArm {
+    std::string label, name;
+    lsvd_arm arm;
+};
+
+/* One line of the text: its key and n values (hexadecimal or decimal, strtod's forms), into
+ * values. Returns "" or what is wrong. */
+std::string read_values(std::istream &in, const char *key, real_t *values, int n)
+{
+    std::string line;
+    std::getline(in, line);
+    std::istringstream words(line);
+    std::string word;
+    words >> word;
+    if (word != key)
+        return std::string("expected the line '") + key + "', got '" + word + "'";
+    for (int i = 0; i < n; ++i) {
+        if (!(words >> word))
+            return std::string(key) + ": needs " + std::to_string(n) + " values";
+        char *end = nullptr;
+        values[i] = real_t(std::strtod(word.c_str(), &end));
+        if (*end != '\0')
+            return std::string(key) + ": not a number: " + word;
+    }
+    return words >> word ? std::string(key) + ": more than " + std::to_string(n) + " values" : "";
+}
+
+/* An arm from the text at path. Returns "" or what is wrong. */
+std::string read_arm(const char *path, ImportedArm &out)
+{
+    std::ifstream in(path);
+    std::string line, word;
+    if (!std::getline(in, line) || line != "lsvd-arm 1")
+        return "not lsvd.tools.arm's text (its first line is not 'lsvd-arm 1')";
+    int structure = -1, prismatic = -1;
+    std::getline(in, line);
+    std::istringstream(line) >> word >> out.label;
+    std::getline(in, line);
+    std::istringstream(line) >> word >> out.name;
+    std::getline(in, line);
+    std::istringstream(line) >> word >> structure;
+    std::getline(in, line);
+    std::istringstream(line) >> word >> prismatic;
+    if (out.label.empty() || out.name.empty() || (structure != 0 && structure != 1) ||
+        prismatic < 0 || prismatic > 63)
+        return "the label, name, structure (0 or 1) or prismatic mask (0 to 63) is missing";
+    lsvd_arm &a = out.arm;
+    a.structure = structure == 0 ? LSVD_PKS : LSVD_SCARA;
+    a.prismatic = uint8_t(prismatic);
+    const struct {
+        const char *key;
+        real_t *values;
+        int n;
+    } lines[] = {{"axis", a.axis, 18},
+                 {"point", a.point, 18},
+                 {"tool_rotation", a.tool_rotation, 9},
+                 {"tool_position", a.tool_position, 3},
+                 {"mount_rotation", a.mount_rotation, 9},
+                 {"mount_position", a.mount_position, 3},
+                 {"lower", a.lower, 6},
+                 {"upper", a.upper, 6},
+                 {"velocity", a.velocity, 6},
+                 {"acceleration", a.acceleration, 6},
+                 {"jerk", a.jerk, 6},
+                 {"home", a.home, 6}};
+    for (const auto &l : lines) {
+        const std::string wrong = read_values(in, l.key, l.values, l.n);
+        if (!wrong.empty())
+            return wrong;
+    }
+    a.label = nullptr; /* out.label and out.name name it: an ImportedArm moves in its vector */
+    a.name = nullptr;
+    return "";
+}
+
+/* The largest difference of a robot's mount rotation (world <- frame 0) from the identity. */
+double mount_offset(const lsvd_robot &robot)
+{
+    double worst = 0.0;
+    for (int i = 0; i < 3; ++i)
+        for (int j = 0; j < 3; ++j)
+            worst = std::max(worst, std::fabs(robot.mount_rotation[i][j].v - (i == j ? 1.0 : 0.0)));
+    return worst;
+}
+
+} // namespace
+
+/* The lsvd cycle of each imported arm on the paper's path from its home, as cycle_per_robot()
+ * counts a preset's (a robot that is not a preset takes irb2000's configuration, as the host's
+ * does), and the flops of its kinematics and its inverse per call over CALL_SAMPLES
+ * configurations, drawn as call_costs() draws them. Returns 0, or 2 when an arm is refused. */
+static int arm_counts(const std::vector<ImportedArm> &arms, std::string &json)
+{
+    std::printf("\nimported arms: the lsvd cycle on the paper's path from the arm's home, 1120 "
+                "cycles,\nand per call over %d configurations:\n",
+                CALL_SAMPLES);
+    std::printf("arm   %-16s %7s %8s %6s %8s %10s %11s %11s %12s %9s\n", "arm", "mounted", "max",
+                "mean", "through", "kinematics", "generic max", "generic kin", "pose_eval",
+                "inverse");
+    json += ", \"arms\": [";
+    const uint64_t saved = rng_state;
+    for (size_t k = 0; k < arms.size(); ++k) {
+        const ImportedArm &arm = arms[k];
+        lsvd_controller_config cfg;
+        lsvd_controller_config_init(&cfg, "irb2000");
+        const int rc = lsvd_arm_robot(&cfg.robot, &arm.arm);
+        if (rc != LSVD_OK) {
+            std::fprintf(stderr, "lsvd-flops: arm %s is refused: code %d (error.h)\n",
+                         arm.label.c_str(), rc);
+            return 2;
+        }
+        lsvd_path_paper(&cfg.path);
+        const CycleCount c = count_cycles_from(cfg, arm.arm.home, LSVD_CTRL_LSVD, false);
+        const CycleCount g = count_cycles_from(cfg, arm.arm.home, LSVD_CTRL_LSVD, true);
+        Range pose_eval, inverse;
+        rng_state = 0x2545F4914F6CDD1Dull;
+        const real_t eps(0.04);
+        lsvd_params params;
+        lsvd_params_init(&params, eps);
+        for (int n = 0; n < CALL_SAMPLES; ++n) {
+            real_t q[6], xdot[6], out[6];
+            sample_q(cfg.robot, q);
+            for (int j = 0; j < 6; ++j) {
+                (void)uniform(-1.0, 1.0); /* the joint rates call_costs() draws */
+                xdot[j] = real_t(uniform(-1.0, 1.0));
+            }
+            lsvd_pose pose;
+            LSVD_COUNT(pose_eval, lsvd_pose_eval(&cfg.robot, q, eps, &pose));
+            LSVD_COUNT(inverse, lsvd_inverse(&cfg.robot, &params, LSVD_METHOD_LSVD, &pose.factors,
+                                             xdot, out));
+        }
+        std::printf("arm   %-16s %7s %8llu %6.0f %8llu %10llu %11llu %11llu %12s %9s\n",
+                    arm.label.c_str(), cfg.robot.mounted ? "yes" : "no", c.worst, c.mean,
+                    c.through_joints, c.construction, g.worst, g.construction,
+                    range_cell(pose_eval).c_str(), range_cell(inverse).c_str());
+        const lsvd_structure_constants &k5 = cfg.robot.structured;
+        char buf[768];
+        std::snprintf(buf, sizeof buf,
+                      "%s{\"label\": \"%s\", \"name\": \"%s\", \"structured\": %s, "
+                      "\"arm_to_wrist_permutation\": %s, \"wrist_to_tool_permutation\": %s, "
+                      "\"mounted\": %s, \"mount_offset\": %.17g, \"max\": %llu, "
+                      "\"mean\": %.3f, \"through_joints\": %llu, \"kinematics\": %llu, "
+                      "\"generic_max\": %llu, \"generic_kinematics\": %llu, "
+                      "\"pose_eval\": %s, \"inverse\": %s}",
+                      k ? ", " : "", arm.label.c_str(), arm.name.c_str(),
+                      k5.exact ? "true" : "false",
+                      k5.arm_to_wrist.is_permutation ? "true" : "false",
+                      k5.wrist_to_tool.is_permutation ? "true" : "false",
+                      cfg.robot.mounted ? "true" : "false", mount_offset(cfg.robot), c.worst,
+                      c.mean, c.through_joints, c.construction, g.worst, g.construction,
+                      range_json(pose_eval).c_str(), range_json(inverse).c_str());
+        json += buf;
+        json.pop_back(); /* the phases, as cycle_phases() gives a preset's */
+        json += ", \"phases\": [";
+        for (int ph = 0; ph < LSVD_PHASES; ++ph) {
+            std::snprintf(buf, sizeof buf, "%s[%.3f, %llu]", ph ? ", " : "", c.phase_mean[ph],
+                          c.phase_max[ph]);
+            json += buf;
+        }
+        json += "]}";
+    }
+    rng_state = saved;
+    json += "]";
+    return 0;
+}
+
+/* The command line: --samples N into *samples, each --arm FILE read into arms. Returns -1 to go
+ * on, or the exit status (0 after --help, 2 for a bad argument or an arm's file refused). */
+static int parse_arguments(int argc, char **argv, long *samples, std::vector<ImportedArm> &arms)
 {
     for (int i = 1; i < argc; ++i) {
         if (std::strcmp(argv[i], "--help") == 0 || std::strcmp(argv[i], "-h") == 0) {
             std::printf(
-                "usage: lsvd-flops [--samples N]\n\n"
+                "usage: lsvd-flops [--samples N] [--arm FILE]...\n\n"
                 "Counts the flops of the local SVD inverse by executing the firmware source\n"
                 "with a counting real_t, per preset, method and singular-region branch, and\n"
                 "prints them beside the paper's figures; then the whole control cycle of\n"
                 "every preset against its goal (300 flops, 350 on the industrial arms), per\n"
                 "phase, and its exact cycles (no singular region, no limit acting) on the\n"
-                "default path with the wrist bent out of its singular region.\n"
+                "default path with the wrist bent out of its singular region. Each --arm\n"
+                "FILE (an imported arm, as `python -m lsvd.tools.arm data` writes it) is\n"
+                "counted beside them: its cycle on the paper's path from its home, its\n"
+                "kinematics and its inverse per call.\n"
                 "Exit status: 0 within both; 1 a count exceeds the paper's; 2 a bad\n"
                 "argument; 3 a preset's worst cycle is above its goal. The last line is a\n"
                 "JSON object.\n");
             return 0;
+        }
+        if (std::strcmp(argv[i], "--arm") == 0 && i + 1 < argc) {
+            arms.emplace_back();
+            const std::string wrong = read_arm(argv[++i], arms.back());
+            if (!wrong.empty()) {
+                std::fprintf(stderr, "lsvd-flops: %s: %s\n", argv[i], wrong.c_str());
+                return 2;
+            }
+            continue;
         }
         if (std::strcmp(argv[i], "--samples") == 0 && i + 1 < argc) {
             *samples = std::strtol(argv[++i], nullptr, 10);
@@ -726,7 +923,8 @@ static int kernel_branches(long samples, std::string &json)
 int main(int argc, char **argv)
 {
     long samples = 200000;
-    const int parsed = parse_arguments(argc, argv, &samples);
+    std::vector<ImportedArm> arms;
+    const int parsed = parse_arguments(argc, argv, &samples, arms);
     if (parsed >= 0) {
         return parsed;
     }
@@ -742,6 +940,8 @@ int main(int argc, char **argv)
     cycle_phases(json);
     cycle_lean(json);
     call_costs(json);
+    if (!arms.empty() && arm_counts(arms, json) != 0)
+        return 2;
     std::snprintf(buf, sizeof buf, ", \"exceeds_paper\": %s, \"cycle_above_goal\": %s}",
                   exceeded ? "true" : "false", above.empty() ? "false" : "true");
     json += buf;

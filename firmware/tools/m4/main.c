@@ -1,9 +1,12 @@
 /*
  * main.c: the firmware on an emulated Cortex-M4F (QEMU's mps2-an386), run by `make m4-test`.
  *
- * Runs the paper's Section 3 scenario (irb2000, 1120 calls of next_path_point) and the Zebra-0
- * scenario (zebra0, 1400 calls) with an ideal plant (the joints follow each command exactly),
- * prints every command as the bits of its floats, and measures on the emulated core:
+ * Runs the paper's Section 3 scenario (irb2000, 1120 calls of next_path_point), the Zebra-0
+ * scenario (zebra0, 1400 calls), the kr5's default path (the paper's line) from its home pose
+ * and, on each imported arm compiled in (arms.h, generated at build time from its robot file by
+ * `python -m lsvd.tools.arm header`), the paper's path from the arm's home (1120 calls each),
+ * with an ideal plant (the joints follow each command exactly), prints every command as the
+ * bits of its floats, and measures on the emulated core:
  *   - the instructions of each call, from SysTick under QEMU's -icount (virtual time advances by
  *     a fixed step per instruction, and SysTick counts virtual time: its ticks are proportional
  *     to instructions; the ratio is calibrated here on a loop of known length);
@@ -12,8 +15,9 @@
  *     lsvd_frames_eval with newlib's sinf and cosf, those alone, lsvd_factorise, lsvd_jacobian;
  *     lsvd_inverse;
  *   - the stack high-water mark of next_path_point and of lsvd_inverse, by painting the stack.
- * Output lines: "Q scenario k h1..h6", "T name count median max" (ticks), "CAL ticks
- * instructions", "STACK name bytes", "DONE".
+ * Output lines: "START scenario h1..h6" (where it starts), "Q scenario k h1..h6", "T name count
+ * median max" (ticks), "CAL ticks instructions", "STACK name bytes", "ERROR scenario" (refused),
+ * "DONE".
  */
 #include <math.h>
 #include <stdint.h>
@@ -26,6 +30,11 @@
 #include "lsvd/pose.h"
 #include "lsvd/lsvd.h"
 #include "lsvd/next_path_point.h"
+#include "lsvd/path.h"
+
+/* generated (lsvd.tools.arm, firmware/tools/arm.h): LSVD_ARMS, LSVD_ARM_COUNT and
+ * LSVD_ARM_CLOSEST, the preset they are compared with */
+#include "arms.h"
 
 #define SYST_CSR  (*(volatile uint32_t *)0xE000E010u)
 #define SYST_RVR  (*(volatile uint32_t *)0xE000E014u)
@@ -106,22 +115,25 @@ static void print_bits(const real_t v[6])
     printf("\n");
 }
 
-/* A scenario: the preset's path from the paper's singular start, `calls` samples. */
-static int run(const char *preset, int calls, int record)
+/* A scenario: the controller of cfg from q0 (rad, m), `calls` samples; label names it in the
+ * output. */
+static int run(const char *label, const lsvd_controller_config *cfg, const real_t q0[6], int calls,
+               int record)
 {
     static lsvd_controller ctrl;
-    lsvd_controller_config cfg;
-    real_t q[6] = {LSVD_R(0.0), LSVD_R(2.0943951), LSVD_R(-1.0471976),
-                   LSVD_R(0.0), LSVD_R(0.0),       LSVD_R(0.0)};
+    real_t q[6];
     real_t force[6] = {LSVD_R(0.0), LSVD_R(0.0), LSVD_R(0.0),
                        LSVD_R(0.0), LSVD_R(0.0), LSVD_R(0.0)};
     real_t next[6];
     uint32_t *top;
     int k;
-    if (lsvd_controller_config_init(&cfg, preset) != 0 || lsvd_controller_init(&ctrl, &cfg) != 0) {
-        printf("ERROR %s\n", preset);
+    if (lsvd_controller_init(&ctrl, cfg) != 0) {
+        printf("ERROR %s\n", label);
         return 1;
     }
+    memcpy(q, q0, sizeof q);
+    printf("START %s", label);
+    print_bits(q);
     lsvd_controller_bind(&ctrl);
     top = sp();
     paint(top);
@@ -138,13 +150,45 @@ static int run(const char *preset, int calls, int record)
         memcpy(commands[k], next, sizeof next);
         memcpy(q, next, sizeof q);
     }
-    printf("STACK next_path_point_%s %lu\n", preset, used(top));
+    printf("STACK next_path_point_%s %lu\n", label, used(top));
     for (k = 0; k < calls; ++k) {
-        printf("Q %s %d", preset, k);
+        printf("Q %s %d", label, k);
         print_bits(commands[k]);
     }
-    report(preset, ticks, calls);
+    report(label, ticks, calls);
     return 0;
+}
+
+/* A preset's scenario (its default path), from q0, or from its home pose when q0 is NULL. */
+static int run_preset(const char *preset, const real_t *q0, int calls, int record)
+{
+    lsvd_controller_config cfg;
+    real_t home[6];
+    int i;
+    if (lsvd_controller_config_init(&cfg, preset) != 0 ||
+        lsvd_robot_preset_home(preset, home) != 0) {
+        printf("ERROR %s\n", preset);
+        return 1;
+    }
+    for (i = 0; i < 6; ++i) {
+        const int prismatic = (cfg.robot.prismatic >> i) & 1u;
+        home[i] = prismatic ? home[i] : home[i] * LSVD_R(0.017453292519943295);
+    }
+    return run(preset, &cfg, q0 != NULL ? q0 : home, calls, record);
+}
+
+/* An imported arm's scenario: the paper's path from the arm's home, with the configuration of a
+ * robot that is not a preset (irb2000's, as the host's). */
+static int run_arm(const lsvd_arm *arm, int calls)
+{
+    lsvd_controller_config cfg;
+    if (lsvd_controller_config_init(&cfg, "irb2000") != 0 ||
+        lsvd_arm_robot(&cfg.robot, arm) != LSVD_OK) {
+        printf("ERROR %s\n", arm->label);
+        return 1;
+    }
+    lsvd_path_paper(&cfg.path);
+    return run(arm->label, &cfg, arm->home, calls, 0);
 }
 
 /* The parts of a cycle, each on the paper's configurations. */
@@ -233,6 +277,8 @@ static void components(int calls)
 
 int main(void)
 {
+    static const real_t paper_q0[6] = {LSVD_R(0.0), LSVD_R(2.0943951), LSVD_R(-1.0471976),
+                                       LSVD_R(0.0), LSVD_R(0.0),       LSVD_R(0.0)};
     static char buffer[4096];
     uint32_t empty[32];
     int k;
@@ -252,8 +298,15 @@ int main(void)
         printf("CAL %lu 200000\n", (unsigned long)elapsed(t0, now()));
     }
     printf("EMPTY %lu\n", (unsigned long)empty[16]);
-    if (run("irb2000", 1120, 1) != 0 || run("zebra0", 1400, 0) != 0) {
+    if (run_preset("irb2000", paper_q0, 1120, 1) != 0 ||
+        run_preset("zebra0", paper_q0, 1400, 0) != 0 ||
+        run_preset(LSVD_ARM_CLOSEST, NULL, 1120, 0) != 0) {
         return 1;
+    }
+    for (k = 0; k < LSVD_ARM_COUNT; ++k) {
+        if (run_arm(&LSVD_ARMS[k], 1120) != 0) {
+            return 1;
+        }
     }
     components(1120);
     printf("DONE\n");

@@ -1,6 +1,6 @@
 """The research and documentation tools: ``lsvd-bench``, ``lsvd-paper``, ``lsvd-compare``,
-``lsvd-sweep``, the flop counts, the sizes, the Cortex-M4F reports and the generated blocks of
-the docs.
+``lsvd-sweep``, the flop counts, the sizes, the Cortex-M4F reports, the imported arms they count
+and run (``lsvd.tools.arm``) and the generated blocks of the docs.
 
 They are installed with the package but need the ``tools`` extra to plot (matplotlib,
 ``pip install 'lsvd[tools]'``); the runtime (``lsvd.kernel``, ``lsvd.controller``,

@@ -5,8 +5,13 @@ of host/lsvd/tools/docblock.py. Every figure of those blocks is rendered from th
 tool prints as its last line, so tests/test_flops.py can render them again from a fresh run and
 compare.
 
-Usage: python -m lsvd.tools.flops [--exe build/lsvd-flops] [--docs] [-- TOOL ARGS]. The exit
-status is the tool's (3 while a whole cycle is above its goal), after the docs are written.
+Each ``--arm ROBOT_FILE`` (``make flops`` gives the imported KUKA KR 16-2s of build/arm/,
+lsvd.tools.arm) is passed to the tool as lsvd.tools.arm's text and counted beside the presets: its
+block compares it with the closest preset (lsvd.tools.arm.CLOSEST).
+
+Usage: python -m lsvd.tools.flops [--exe build/lsvd-flops] [--arm ROBOT_FILE]... [--docs]
+[-- TOOL ARGS]. The exit status is the tool's (3 while a whole cycle is above its goal), after the
+docs are written.
 """
 
 from __future__ import annotations
@@ -15,10 +20,12 @@ import argparse
 import json
 import subprocess
 import sys
+import tempfile
+from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
 
-from . import ROOT, docblock
+from . import ROOT, arm, docblock
 
 ALGORITHM = docblock.DOCS / "algorithm.md"
 README = docblock.DOCS.parent / "README.md"
@@ -44,16 +51,35 @@ BLOCKS = (
     "flops-beside",
     "flops-calls",
     "flops-cycle",
+    "flops-arm",
     "flops-phases",
     "flops-split",
     "flops-lean",
 )
 
 
-def run(exe: Path, args: list[str] | None = None) -> tuple[int, str, dict[str, Any] | None]:
-    """Run lsvd-flops; its exit status, its output, and the JSON of its last line (None when
-    there is none, as after a bad argument)."""
-    proc = subprocess.run([str(exe), *(args or [])], capture_output=True, text=True, check=False)
+def arm_arguments(arms: Sequence[str | Path], directory: Path) -> list[str]:
+    """lsvd-flops' --arm arguments for these robot files, their texts written into
+    ``directory`` (lsvd.tools.arm.data)."""
+    out = []
+    for path in arms:
+        text = directory / f"{arm.label(path)}.txt"
+        text.write_text(arm.data(path))
+        out += ["--arm", str(text)]
+    return out
+
+
+def run(
+    exe: Path, args: list[str] | None = None, arms: Sequence[str | Path] = ()
+) -> tuple[int, str, dict[str, Any] | None]:
+    """Run lsvd-flops, with each robot file of ``arms`` as an imported arm (--arm, its text
+    written to a temporary directory); its exit status, its output, and the JSON of its last
+    line (None when there is none, as after a bad argument)."""
+    with tempfile.TemporaryDirectory(prefix="lsvd-flops-") as tmp:
+        given = arm_arguments(arms, Path(tmp))
+        proc = subprocess.run(
+            [str(exe), *given, *(args or [])], capture_output=True, text=True, check=False
+        )
     result = None
     lines = proc.stdout.strip().splitlines()
     if lines and lines[-1].startswith("{"):
@@ -243,6 +269,92 @@ def cycle_block(result: dict[str, Any]) -> str:
     )
 
 
+def _arm_row(label: str, a: dict[str, Any]) -> list[str]:
+    lo, hi = a["inverse"]
+    pose = a["pose_eval"]
+    return [
+        label,
+        "yes" if a["mounted"] else "no",
+        str(a["max"]),
+        f"{a['mean']:.0f}",
+        str(a["kinematics"]),
+        str(pose[0]) if pose[0] == pose[1] else f"{pose[0]}{DASH}{pose[1]}",
+        str(lo) if lo == hi else f"{lo}{DASH}{hi}",
+        str(a["generic_max"]),
+    ]
+
+
+def _arm_why(a: dict[str, Any]) -> str:
+    """What makes an arm's cycle dearer than a preset's of its structure: its mount, its
+    constant rotations."""
+    why = []
+    if a["mounted"]:
+        off = a["mount_offset"]
+        what = (
+            f"differs from the identity by rounding alone (the largest entry of |M - I| is "
+            f"{off:.2g})"
+            if off < 1e-6
+            else f"is a rotation, not the identity (the largest entry of |M - I| is {off:.2g})"
+        )
+        why.append(
+            f"its firmware mount (robot.h, frames) {what}, so each cycle converts between the "
+            "world and frame 0"
+        )
+    full = [
+        name
+        for name, key in (("C", "arm_to_wrist_permutation"), ("K", "wrist_to_tool_permutation"))
+        if not a[key]
+    ]
+    if full:
+        why.append(
+            f"its constant rotation{'s' if len(full) > 1 else ''} {' and '.join(full)} "
+            f"{'are' if len(full) > 1 else 'is'} a full matrix, not a signed permutation, in this "
+            "count's double precision (pose.h)"
+        )
+    return "; ".join(why) if why else "nothing: it counts as a preset of its structure"
+
+
+def arm_block(result: dict[str, Any]) -> str:
+    """The imported arms beside the closest preset (lsvd.tools.arm.CLOSEST)."""
+    arms = result.get("arms", [])
+    if not arms:
+        return "No imported arm was counted (`make flops` counts build/arm/'s).\n"
+    near = arm.CLOSEST
+    calls = result["calls"]
+    preset = {
+        "mounted": False,
+        "max": result[f"cycle_{near}_max"],
+        "mean": result[f"cycle_{near}_mean"],
+        "kinematics": result[f"cycle_{near}_kinematics"],
+        "pose_eval": calls["lsvd_pose_eval"][near],
+        "inverse": calls["lsvd_inverse"][near],
+        "generic_max": result[f"cycle_{near}_generic_max"],
+    }
+    header = [
+        "robot",
+        "mounted",
+        "cycle, worst",
+        "cycle, mean",
+        "kinematics and factors",
+        "`lsvd_pose_eval` per call",
+        "`lsvd_inverse` per call",
+        "generic cycle, worst",
+    ]
+    rows = [_arm_row(f"{near} (preset)", preset)]
+    rows += [_arm_row(f"{a['label']} ({a['name']})", a) for a in arms]
+    text = _table(header, rows) + "\n"
+    text += f"The closest preset is the {near}, {arm.CLOSEST_WHY}.\n"
+    for a in arms:
+        kind = "the structured kinematics" if a["structured"] else "the generic kinematics"
+        text += (
+            f"\n`{a['label']}` runs {kind}: {a['kinematics']} flops for them against the "
+            f"{near}'s {preset['kinematics']} ({a['kinematics'] - preset['kinematics']:+d}), a "
+            f"mean cycle of {a['mean']:.0f} against {preset['mean']:.0f} "
+            f"({a['mean'] - preset['mean']:+.0f}); what it costs more: {_arm_why(a)}.\n"
+        )
+    return text
+
+
 def phase_table(result: dict[str, Any]) -> str:
     rows = [
         [r, *(f"{mean:.0f} / {largest}" for mean, largest in result[f"phases_{r}"])]
@@ -328,6 +440,7 @@ def blocks(result: dict[str, Any]) -> dict[tuple[Path, str], str]:
         "flops-beside": beside_text,
         "flops-calls": calls_table,
         "flops-cycle": cycle_block,
+        "flops-arm": arm_block,
         "flops-phases": phase_table,
         "flops-split": split_text,
         "flops-lean": lean_block,
@@ -349,10 +462,17 @@ def write_docs(result: dict[str, Any]) -> list[str]:
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(prog="python -m lsvd.tools.flops", description=__doc__)
     parser.add_argument("--exe", type=Path, default=ROOT / "build" / "lsvd-flops")
+    parser.add_argument(
+        "--arm",
+        type=Path,
+        action="append",
+        default=[],
+        help="a robot file counted beside the presets (repeatable)",
+    )
     parser.add_argument("--docs", action="store_true", help="write the docs' blocks")
     parser.add_argument("tool_args", nargs="*", help="passed to lsvd-flops (after --)")
     args = parser.parse_args(argv)
-    status, output, result = run(args.exe, args.tool_args)
+    status, output, result = run(args.exe, args.tool_args, args.arm)
     print(output, end="")
     if result is None:
         return status or 2

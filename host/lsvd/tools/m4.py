@@ -2,9 +2,18 @@
 build/m4/lsvd-m4.elf under QEMU, compares its joint trajectories with the host's float build of
 the same sources (the cffi module), converts the SysTick measurements into instructions, and
 writes build/m4/report.json. Exits 1 when a trajectory differs from the host's by more than
-TRAJECTORY_BOUND_RAD or the program did not finish.
+TRAJECTORY_BOUND_RAD, the program did not finish or refused a robot, or a scenario is missing,
+unknown or started elsewhere than its reference (``failures``).
 
-Usage: python -m lsvd.tools.m4 BUILD_DIR [--docs] (BUILD_DIR: the directory with output.txt)
+The program runs, besides the paper's and the Zebra-0's scenarios, the closest preset's
+(lsvd.tools.arm.CLOSEST, the kr5: its default path, the paper's line, from its home) and each
+imported arm compiled into it (build/arm/arms.h, lsvd.tools.arm) on the paper's path from the
+arm's home; each arm's robot file is given with --arm, for the host's reference and for the
+comparison of its instructions per call with the closest preset's (a benchmark: reported, not a
+condition of the exit status).
+
+Usage: python -m lsvd.tools.m4 BUILD_DIR [--arm ROBOT_FILE]... [--docs] (BUILD_DIR: the directory
+with output.txt)
 """
 
 from __future__ import annotations
@@ -17,7 +26,8 @@ from pathlib import Path
 
 import numpy as np
 
-from . import results
+from ..robot import Robot
+from . import arm, results
 from .revision import describe, firmware_revision
 
 # The two builds compile the same C with the same single precision, in ISO C mode (GCC contracts
@@ -42,17 +52,34 @@ CPI = 1.25  # cycles per instruction assumed for a Cortex-M4F running this code 
 CLOCK_HZ = 168e6
 BUDGET_US = 1500.0
 GOAL_INSTRUCTIONS = 5000
+ARM_RATIO_GOAL = 0.1  # an imported arm's instructions per call within 10% of the closest preset's
+PAPER_Q0 = (0.0, 2.0943951, -1.0471976, 0.0, 0.0, 0.0)  # main.c's paper_q0, rad
+
+
+def _floats(words: list[str]) -> list[float]:
+    """Floats from the hexadecimal of their bits (main.c's print_bits)."""
+    return [struct.unpack("<f", bytes.fromhex(h)[::-1])[0] for h in words]
 
 
 def parse(text: str) -> dict:
-    out: dict = {"trajectories": {}, "ticks": {}, "stack": {}, "done": False}
+    out: dict = {
+        "trajectories": {},
+        "start": {},
+        "ticks": {},
+        "stack": {},
+        "errors": [],
+        "done": False,
+    }
     for line in text.splitlines():
         parts = line.split()
         if not parts:
             continue
         if parts[0] == "Q":
-            q = [struct.unpack("<f", bytes.fromhex(h)[::-1])[0] for h in parts[3:9]]
-            out["trajectories"].setdefault(parts[1], []).append(q)
+            out["trajectories"].setdefault(parts[1], []).append(_floats(parts[3:9]))
+        elif parts[0] == "START":
+            out["start"][parts[1]] = _floats(parts[2:8])
+        elif parts[0] == "ERROR":
+            out["errors"].append(parts[1])
         elif parts[0] == "T":
             out["ticks"][parts[1]] = {
                 "n": int(parts[2]),
@@ -68,12 +95,16 @@ def parse(text: str) -> dict:
     return out
 
 
-def host_trajectory(preset: str, calls: int) -> np.ndarray:
-    """The same scenario on the host's float build of the firmware (cffi, in-process)."""
+def host_trajectory(
+    robot: str | Robot, calls: int, start: list[float] | tuple[float, ...] = PAPER_Q0
+) -> np.ndarray:
+    """The same scenario on the host's float build of the firmware (cffi, in-process): the
+    robot's default scenario (the Zebra-0's for the zebra0, the paper's otherwise) from
+    ``start`` (rad, m; rounded to float)."""
     from ..controller import Controller
 
-    c = Controller(preset, precision="float32")
-    q = np.array([0.0, 2.0943951, -1.0471976, 0.0, 0.0, 0.0], dtype=np.float32).astype(float)
+    c = Controller(robot, precision="float32")
+    q = np.array(start, dtype=np.float32).astype(float)
     out = []
     for _ in range(calls):
         _, q = c.step(q)
@@ -81,7 +112,68 @@ def host_trajectory(preset: str, calls: int) -> np.ndarray:
     return np.array(out)
 
 
-def report(build: Path) -> dict:
+def _trajectory(q: np.ndarray, ref: np.ndarray) -> dict:
+    """A trajectory against the host's: where they differ, and what the check reads (up to the
+    first cycle at the elbow singularity, and the last)."""
+    diff = np.abs(q - ref).max(axis=1)
+    singular = np.nonzero(np.abs(ref[:, 2]) < ELBOW_SINGULAR_RAD)[0]
+    before = int(singular[0]) if len(singular) else len(q)
+    return {
+        "calls": len(q),
+        "largest_difference_rad": float(diff.max()),
+        "cycle_of_largest": int(diff.argmax()),
+        "first_elbow_singular_cycle": before if before < len(q) else None,
+        "largest_difference_before_it_rad": float(diff[:before].max()),
+        "final_difference_rad": float(diff[-1]),
+        "checked_difference_rad": max(float(diff[:before].max()), float(diff[-1])),
+        "identical_commands": int((diff == 0).sum()),
+    }
+
+
+def _reference(
+    label: str, arms: dict[str, Path], start: list[float] | None
+) -> tuple[str | Robot | None, tuple[float, ...] | None]:
+    """The host's robot of a scenario and where it starts: a preset's, from the paper's start
+    (irb2000, zebra0) or from where the program says it started (the closest preset's home); an
+    arm's, from its robot file's home (None: a scenario the report does not know)."""
+    if label in arms:
+        home = np.array(arm.values(arms[label])[1]["home"], dtype=np.float32)
+        return arm.reference_robot(arms[label]), tuple(float(x) for x in home)
+    if label in ("irb2000", "zebra0"):
+        return label, tuple(float(x) for x in np.array(PAPER_Q0, dtype=np.float32))
+    if label == arm.CLOSEST and start is not None:
+        return label, tuple(start)
+    return None, None
+
+
+def _arm_entry(label: str, path: Path, instructions: dict) -> dict:
+    """An imported arm's instructions per call beside the closest preset's, and their ratios."""
+    from .. import kernel
+
+    mine, near = instructions[label], instructions[arm.CLOSEST]
+    geometry = kernel.geometry(arm.reference_robot(path), "float32")
+    ratio = {k: mine[f"{k}_instructions"] / near[f"{k}_instructions"] for k in ("median", "worst")}
+    return {
+        "file": str(path),
+        "name": arm.values(path)[0].name,
+        "mounted": bool(geometry["mounted"]),
+        "structured": bool(geometry["structured"]),
+        "closest": arm.CLOSEST,
+        "closest_why": arm.CLOSEST_WHY,
+        "median_instructions": mine["median_instructions"],
+        "worst_instructions": mine["worst_instructions"],
+        "closest_median_instructions": near["median_instructions"],
+        "closest_worst_instructions": near["worst_instructions"],
+        "median_ratio": ratio["median"],
+        "worst_ratio": ratio["worst"],
+        "within_goal": all(abs(r - 1.0) <= ARM_RATIO_GOAL for r in ratio.values()),
+    }
+
+
+def report(build: Path, arms: dict[str, Path] | None = None) -> dict:
+    """The report of BUILD_DIR/output.txt; ``arms`` maps each imported arm's label (its robot
+    file's stem) to the file."""
+    arms = arms or {}
     got = parse((build / "output.txt").read_text())
     ticks, instructions = got["calibration"]
     per_tick = instructions / ticks
@@ -98,24 +190,19 @@ def report(build: Path) -> dict:
         "trajectories": {},
         "instructions": {},
         "stack_bytes": got["stack"],
+        "refused": got["errors"],
+        "unknown_scenarios": [],
+        "wrong_starts": [],
     }
-    for preset, q in got["trajectories"].items():
-        q = np.array(q)
-        ref = host_trajectory(preset, len(q))
-        diff = np.abs(q - ref).max(axis=1)
-        singular = np.nonzero(np.abs(ref[:, 2]) < ELBOW_SINGULAR_RAD)[0]
-        before = int(singular[0]) if len(singular) else len(q)
-        checked = max(float(diff[:before].max()), float(diff[-1]))
-        result["trajectories"][preset] = {
-            "calls": len(q),
-            "largest_difference_rad": float(diff.max()),
-            "cycle_of_largest": int(diff.argmax()),
-            "first_elbow_singular_cycle": before if before < len(q) else None,
-            "largest_difference_before_it_rad": float(diff[:before].max()),
-            "final_difference_rad": float(diff[-1]),
-            "checked_difference_rad": checked,
-            "identical_commands": int((diff == 0).sum()),
-        }
+    for label, q in got["trajectories"].items():
+        robot, start = _reference(label, arms, got["start"].get(label))
+        if robot is None:
+            result["unknown_scenarios"].append(label)
+            continue
+        if label in got["start"] and tuple(got["start"][label]) != start:
+            result["wrong_starts"].append(label)  # the program's data are not the file's
+        ref = host_trajectory(robot, len(q), start)
+        result["trajectories"][label] = _trajectory(np.array(q), ref)
     for name, t in got["ticks"].items():
         med = t["median"] * per_tick
         worst = t["max"] * per_tick
@@ -129,15 +216,34 @@ def report(build: Path) -> dict:
     result["next_path_point_worst_budget_fraction"] = step["worst_us_at_168mhz"] / BUDGET_US
     result["goal_instructions"] = GOAL_INSTRUCTIONS
     result["goal_met"] = step["worst_instructions"] <= GOAL_INSTRUCTIONS
+    result["arm_ratio_goal"] = ARM_RATIO_GOAL
+    result["arms"] = {
+        label: _arm_entry(label, path, result["instructions"])
+        for label, path in arms.items()
+        if label in result["instructions"] and arm.CLOSEST in result["instructions"]
+    }
     return result
 
 
-def main(argv: list[str] | None = None) -> int:
-    args = sys.argv[1:] if argv is None else argv
-    paths = [a for a in args if not a.startswith("--")]
-    build = Path(paths[0] if paths else "build/m4")
-    r = report(build)
-    (build / "report.json").write_text(json.dumps(r, indent=1) + "\n")
+def failures(r: dict, arms: dict[str, Path]) -> list[str]:
+    """Why a report fails (empty: it passes): the program did not finish or refused a robot, a
+    scenario is missing, unknown or started elsewhere than its reference, or a trajectory is off
+    the bound."""
+    expected = {"irb2000", "zebra0", arm.CLOSEST, *arms}
+    out = [] if r["finished"] else ["the program did not finish"]
+    out += [f"refused: {label}" for label in r["refused"]]
+    out += [f"no scenario {label}" for label in sorted(expected - set(r["trajectories"]))]
+    out += [f"unknown scenario {label}" for label in r["unknown_scenarios"]]
+    out += [f"{label} started away from its reference's start" for label in r["wrong_starts"]]
+    out += [
+        f"{label} off the bound"
+        for label, t in r["trajectories"].items()
+        if t["checked_difference_rad"] > TRAJECTORY_BOUND_RAD
+    ]
+    return out
+
+
+def _print(r: dict) -> None:
     print(describe(r["revision"]))
     print(
         f"{'measured':26s} {'median instr.':>14s} {'worst instr.':>13s} {'worst us @168MHz':>17s}"
@@ -147,7 +253,7 @@ def main(argv: list[str] | None = None) -> int:
             f"{name:26s} {v['median_instructions']:14.0f} {v['worst_instructions']:13.0f} "
             f"{v['worst_us_at_168mhz']:17.1f}"
         )
-    for preset, t in r["trajectories"].items():
+    for label, t in r["trajectories"].items():
         where = (
             f", at the elbow singularity from cycle {t['first_elbow_singular_cycle']}: "
             f"{t['largest_difference_before_it_rad']:.3g} rad before it, "
@@ -156,20 +262,40 @@ def main(argv: list[str] | None = None) -> int:
             else ""
         )
         print(
-            f"trajectory {preset}: {t['calls']} calls, largest difference from the host's float "
+            f"trajectory {label}: {t['calls']} calls, largest difference from the host's float "
             f"build {t['largest_difference_rad']:.3g} rad{where} (bound "
             f"{TRAJECTORY_BOUND_RAD:g})"
         )
-    print("stack (bytes): " + ", ".join(f"{k} {v}" for k, v in r["stack_bytes"].items()))
-    failed = [
-        p
-        for p, t in r["trajectories"].items()
-        if t["checked_difference_rad"] > TRAJECTORY_BOUND_RAD
-    ]
-    if not r["finished"] or failed or len(r["trajectories"]) != 2:
+    for label, a in r["arms"].items():
         print(
-            f"m4-test: FAILED (finished: {r['finished']}, off the bound: {failed})", file=sys.stderr
+            f"arm {label} against {a['closest']}: median {a['median_instructions']:.0f} / "
+            f"{a['closest_median_instructions']:.0f} = {a['median_ratio']:.3f}, worst "
+            f"{a['worst_instructions']:.0f} / {a['closest_worst_instructions']:.0f} = "
+            f"{a['worst_ratio']:.3f} ({'within' if a['within_goal'] else 'outside'} "
+            f"{100 * r['arm_ratio_goal']:.0f}%; mounted: {a['mounted']})"
         )
+    print("stack (bytes): " + ", ".join(f"{k} {v}" for k, v in r["stack_bytes"].items()))
+
+
+def main(argv: list[str] | None = None) -> int:
+    args = sys.argv[1:] if argv is None else list(argv)
+    arms: dict[str, Path] = {}
+    paths = []
+    k = 0
+    while k < len(args):
+        if args[k] == "--arm" and k + 1 < len(args):
+            arms[arm.label(args[k + 1])] = Path(args[k + 1])
+            k += 1
+        elif not args[k].startswith("--"):
+            paths.append(args[k])
+        k += 1
+    build = Path(paths[0] if paths else "build/m4")
+    r = report(build, arms)
+    (build / "report.json").write_text(json.dumps(r, indent=1) + "\n")
+    _print(r)
+    failed = failures(r, arms)
+    if failed:
+        print(f"m4-test: FAILED: {'; '.join(failed)}", file=sys.stderr)
         return 1
     if "--docs" in args:
         missing = results.record("m4", r)

@@ -74,6 +74,7 @@ def cross_markdown(report: dict[str, Any]) -> str:
 M4_CALLS = {
     "irb2000": "`next_path_point`, paper scenario (lsvd)",
     "zebra0": "`next_path_point`, Zebra-0 scenario",
+    "kr5": "`next_path_point`, kr5, the paper's path from its home",
     "pose_eval": "`lsvd_pose_eval` (the structured kinematics and factors, 6 sin/cos)",
     "sincos_6": "of which `lsvd_sincos6` (the six angles)",
     "frames_eval": "`lsvd_frames_eval` (the generic kinematics, with its 6 sin/cos)",
@@ -95,7 +96,17 @@ def m4_markdown(r: dict[str, Any]) -> str:
         f"{r['cpi_assumed']} CPI |",
         "|---|---|---|---|",
     ]
+    arms = r.get("arms", {})
+    labels = {}
     for key, label in M4_CALLS.items():
+        labels[key] = label
+        if key == "kr5":  # the imported arms beside the preset they are compared with
+            for name, a in arms.items():
+                labels[name] = (
+                    f"`next_path_point`, `{name}` (imported {a['name']}), the paper's path from "
+                    "its home"
+                )
+    for key, label in labels.items():
         v = r["instructions"][key]
         rows.append(
             f"| {label} | {v['median_instructions']:.0f} | "
@@ -103,6 +114,11 @@ def m4_markdown(r: dict[str, Any]) -> str:
         )
     t = r["trajectories"]
     st = r["stack_bytes"]
+    others = ", ".join(
+        f"{name} {t[name]['largest_difference_rad']:.2g} rad"
+        for name in ("kr5", *arms)
+        if name in t
+    )
     rows += [
         "",
         f"Trajectories against the host's float build: paper scenario "
@@ -110,14 +126,36 @@ def m4_markdown(r: dict[str, Any]) -> str:
         f"{t['zebra0']['largest_difference_before_it_rad']:.2g} rad before the elbow singularity "
         f"(cycle {t['zebra0']['first_elbow_singular_cycle']}), "
         f"{t['zebra0']['final_difference_rad']:.2g} rad at the end "
-        f"({t['zebra0']['largest_difference_rad']:.2g} rad in between). Stack high-water marks: "
+        f"({t['zebra0']['largest_difference_rad']:.2g} rad in between)"
+        + (f"; {others} at most" if others else "")
+        + ". Stack high-water marks: "
         f"`next_path_point` {st['next_path_point_irb2000']} bytes, `lsvd_inverse` "
         f"{st['lsvd_inverse']} bytes. Worst call "
         f"{100 * r['next_path_point_worst_budget_fraction']:.1f}%"
         f" of the 1.5 ms budget; goal of {r['goal_instructions']} instructions "
         f"{'met' if r['goal_met'] else 'not met'}.",
     ]
+    if arms:
+        rows += ["", _m4_arms(arms, r["arm_ratio_goal"])]
     return "\n".join(rows) + "\n"
+
+
+def _m4_arms(arms: dict[str, Any], goal: float) -> str:
+    """The imported arms' instructions per call against the closest preset's."""
+    near = next(iter(arms.values()))
+    each = "; ".join(
+        f"`{name}` ({'mounted' if a['mounted'] else 'not mounted'}, "
+        f"{'the structured' if a['structured'] else 'the generic'} kinematics) median "
+        f"{a['median_instructions']:.0f} against {a['closest_median_instructions']:.0f} "
+        f"({a['median_ratio']:.3f}), worst {a['worst_instructions']:.0f} against "
+        f"{a['closest_worst_instructions']:.0f} ({a['worst_ratio']:.3f}), "
+        f"{'within' if a['within_goal'] else 'outside'} {100 * goal:.0f}%"
+        for name, a in arms.items()
+    )
+    return (
+        f"The imported arms against the closest preset, the {near['closest']}, "
+        f"{near['closest_why']}. Instructions per call: {each}."
+    )
 
 
 def m4_readme(r: dict[str, Any]) -> str:
