@@ -127,10 +127,12 @@ def _wrist_centre(a: list[ArrayF], p: list[ArrayF]) -> tuple[str, str]:
     return "joint 6's axis misses the wrist centre", _mm(miss)
 
 
-ROUNDING = 1e-12
+ROUNDING = 1e-9
 """Components of an axis, a point or the flange below this (m, or of a unit vector) are the
-description's rounding (sin(pi) = 1.2e-16 of an rpy of pi) and are made exactly 0: a base-frame
-axis then is exactly the z axis, and the firmware's frame 0 needs no turn (no mount)."""
+description's rounding and are made exactly 0: sin(pi) = 1.2e-16 of an rpy of pi, and pi/2
+written to 12 digits (1.57079632679, the KUKA flanges': 4.9e-12). An axis then is exactly the
+z axis, a flange turned by 90 degrees exactly that, and the firmware's constant rotations signed
+permutations (no products in the cycle). What it moves is in the deviation like the rest."""
 
 
 def _rounding(a: list[ArrayF], p: list[ArrayF]) -> tuple[str, str]:
