@@ -34,6 +34,7 @@ CFLAGS_SIM := $(WARN) -O2 -D_POSIX_C_SOURCE=200809L -Ifirmware/include -Isim
 all: firmware $(BUILD)/lsvd-sim $(BUILD)/lsvd-flops $(BUILD)/bench/bench-f32 ctest
 
 .PHONY: all build firmware venv test docs run flops clean lint format compare ctest paper bench bench-deps cross \
+        bench-urdf pin-bench \
         fuzz sanitize soak eds m4-deps m4-test vcan-deps vcan-test ab help print-c-files
 
 # One line per target (README.md's "Targets" says more).
@@ -56,6 +57,8 @@ help:
 	  'make compare      every method through every singularity (bench/compare)' \
 	  'make bench        every solver side by side (bench/)' \
 	  'make bench-deps   KDL and LAPACKE for make bench (apt-get, when missing)' \
+	  'make bench-urdf   only make bench'"'"'s Pinocchio and IK comparisons on a real arm (BENCH_URDF)' \
+	  'make pin-bench    build/bench/pin-bench: Pinocchio (C++) against lsvd_solve' \
 	  'make ab           the controller step against AB_BASE (build/ab)' \
 	  'make cross        the Cortex-M4F library and its checks (build/cortex-m4)' \
 	  'make m4-test      the firmware on an emulated Cortex-M4F (build/m4)' \
@@ -92,6 +95,23 @@ $(BUILD)/bench/kdl-bench: bench/kdl_bench.cpp sim/cycles.c $(BUILD)/f64/libfirmw
 	$(CXX) -std=c++17 -O2 -Wall -Wextra -DLSVD_REAL_DOUBLE -Ifirmware/include -Isim \
 	    -I/usr/include/eigen3 bench/kdl_bench.cpp -x c sim/cycles.c -x none \
 	    $(BUILD)/f64/libfirmware.a -lorocos-kdl -lm -o $@
+
+# Pinocchio's C++ API from the wheels of the dev extra (pin, and the header-only cmeel-eigen and
+# cmeel-urdfdom-headers; boost, urdfdom and console_bridge come with pin): the venv installs them,
+# nothing from apt. The defines are the ones the wheel's library was built with.
+PIN_PREFIX = $$($(PY) -c 'import sysconfig; print(sysconfig.get_paths()["purelib"])')/cmeel.prefix
+PIN_DEFS := -DPINOCCHIO_WITH_URDFDOM -DBOOST_MPL_LIMIT_LIST_SIZE=30 \
+            -DBOOST_MPL_CFG_NO_PREPROCESSED_HEADERS
+PIN_LIBS := -lpinocchio_parsers -lpinocchio_default -lurdfdom_model -lconsole_bridge \
+            -lboost_filesystem -lboost_serialization
+$(BUILD)/bench/pin-bench: bench/pin_bench.cpp sim/cycles.c $(BUILD)/f64/libfirmware.a \
+                          | $(VENV)/.installed
+	@mkdir -p $(@D)
+	P=$(PIN_PREFIX) && $(CXX) -std=c++17 -O3 -Wall -Wextra -DLSVD_REAL_DOUBLE $(PIN_DEFS) \
+	    -Ifirmware/include -Isim -isystem $$P/include -isystem $$P/include/eigen3 \
+	    -isystem $$P/include/urdfdom_headers bench/pin_bench.cpp -x c sim/cycles.c -x none \
+	    $(BUILD)/f64/libfirmware.a -L$$P/lib -Wl,-rpath,$$P/lib $(PIN_LIBS) -lm -o $@
+pin-bench: $(BUILD)/bench/pin-bench
 
 # The working tree's controller step against AB_BASE's (a revision, HEAD, or a directory with a
 # firmware/ tree), both firmware builds in one process (bench/ab.py): the median of alternating
@@ -208,9 +228,19 @@ sanitize: build
 	    tests/test_can.py tests/test_hardening.py tests/test_safety.py tests/test_canopen.py
 
 # Every solver side by side on the same inputs; the control cycle; the realtime scheduler.
-bench: build $(BUILD)/bench/bench-f32 $(BUILD)/bench/bench-f64 $(BUILD)/bench/kdl-bench
-	$(VENV)/bin/lsvd-bench --robot irb2000 --out bench
+# The real arm of the Pinocchio and IK comparisons (lsvd-bench --urdf): a URDF of rtb-data, a
+# package of the dev extra, by its path in the package (BENCH_URDF=PATH takes any other file).
+BENCH_ARM ?= xacro/kuka_description/kuka_kr16/urdf/kr16_2.urdf
+BENCH_URDF ?= $$($(PY) -c 'import pathlib, rtbdata; print(pathlib.Path(rtbdata.__file__).parent)')/$(BENCH_ARM)
+bench: build $(BUILD)/bench/bench-f32 $(BUILD)/bench/bench-f64 $(BUILD)/bench/kdl-bench \
+       $(BUILD)/bench/pin-bench
+	$(VENV)/bin/lsvd-bench --robot irb2000 --out bench --urdf $(BENCH_URDF)
 	$(VENV)/bin/lsvd-bench --robot puma560 --out bench/puma560
+
+# The --urdf comparisons alone (Pinocchio's velocity inverse, lsvd_ik against Pinocchio's CLIK
+# and ikpy), into bench/results.json's sections and their blocks; the rest of the file is kept.
+bench-urdf: build $(BUILD)/bench/pin-bench
+	$(VENV)/bin/lsvd-bench --out bench --urdf $(BENCH_URDF) --urdf-only
 
 $(VENV)/.installed: pyproject.toml
 	@echo "== creating $(VENV) and installing the project (pyproject.toml)"

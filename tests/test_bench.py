@@ -6,11 +6,13 @@ from __future__ import annotations
 import json
 import shutil
 import subprocess
+from pathlib import Path
 
 import numpy as np
 import pytest
+import rtbdata
 from lsvd import kernel
-from lsvd.tools import bench
+from lsvd.tools import arm_bench, bench
 
 
 def test_inputs_cover_the_regions():
@@ -164,3 +166,145 @@ def test_ab_tells_a_changed_firmware_from_the_same_one(root, tmp_path):
     )
     assert bad.returncode != 0 and "ab] Error 2" in bad.stderr  # the script's own status
     assert "neither a directory nor a revision" in bad.stderr
+
+
+# lsvd-bench --urdf: the firmware on a real arm against Pinocchio and ikpy (lsvd.tools.arm_bench)
+KR16 = Path(rtbdata.__file__).parent / "xacro/kuka_description/kuka_kr16/urdf/kr16_2.urdf"
+
+
+@pytest.fixture(scope="module")
+def pin_bench(root) -> Path:
+    """build/bench/pin-bench, built by its make target (its headers and libraries are the dev
+    extra's wheels, which the venv has)."""
+    r = subprocess.run(
+        ["make", "-s", "build/bench/pin-bench"], capture_output=True, text=True, cwd=root
+    )
+    assert r.returncode == 0, r.stdout + r.stderr
+    return root / "build" / "bench" / "pin-bench"
+
+
+def test_the_arm_inputs_reach_the_singularities_they_aim_at():
+    """singular_angles gives the joint 3 and joint 5 values at which the KR 16's Jacobian is
+    singular (numpy's SVD, not the firmware's regions), and the inputs put configurations in
+    the firmware's elbow and wrist regions, and outside every region."""
+    robot, _, _ = arm_bench.arm(KR16)
+    elbow, wrist = arm_bench.singular_angles(robot)
+    q = np.array([0.3, -1.0, 0.5, 0.4, 0.8, 0.2])
+    for joint, angle in ((2, elbow), (2, elbow + np.pi), (4, wrist)):
+        at = q.copy()
+        at[joint] = angle
+        assert np.linalg.svd(kernel.jacobian(robot, at), compute_uv=False)[-1] < 1e-12
+    assert np.linalg.svd(kernel.jacobian(robot, q), compute_uv=False)[-1] > 1e-2
+    q, _ = arm_bench.inputs(robot, 4000)
+    lim = kernel.limits(robot)
+    assert np.all(q >= lim["q_min"]) and np.all(q <= lim["q_max"])
+    _, regions = kernel.lsvd_solve(robot, q, np.ones(6))
+    assert np.mean(regions & kernel.REGION_WRIST > 0) > 0.05
+    assert np.mean(regions & kernel.REGION_ELBOW > 0) > 0.02
+    assert 0.3 < np.mean(regions == 0) < 0.9
+
+
+def test_pin_bench_times_pinocchio_and_lsvd_and_both_solve_alike(pin_bench, tmp_path):
+    """pin-bench on 4,000 configurations of the KR 16: every row timed (16 calls a sample), two
+    chunk groups with their ratios; Pinocchio's joint rates (its own reading of the URDF) equal
+    the firmware's outside the singular regions to 1e-9 relative and solve numpy's J qdot =
+    xdot everywhere; the firmware's rows from C++ are kernel.lsvd_solve's. Not timings."""
+    sec = arm_bench.velocity(KR16, 4000, tmp_path, exe=pin_bench)
+    assert sec["robot"] == "kuka_kr16_2" and sec["tip"] == "tool0" and sec["n"] == 4000
+    assert list(sec["solvers"]) == ["lsvd_from_q", "pin_frame_jacobian", "pin_joint_jacobians"]
+    for st in sec["solvers"].values():
+        assert st["samples"] == 250 and st["n"] == 4000
+        assert 0 < st["ns_median"] <= st["ns_p99"] <= st["ns_max"]
+    assert sec["pairs"]["chunk"] == 2000 and sec["pairs"]["groups"] == 2
+    for name in ("pin_frame_jacobian", "pin_joint_jacobians"):
+        pair = sec["pairs"][name]
+        assert 0 < pair["ratio_p10"] <= pair["ratio"] <= pair["ratio_p90"]
+        assert sec["checks"][f"{name}_vs_lsvd_max_rel"] < 1e-9
+    assert sec["checks"]["lsvd_vs_kernel_max_abs"] < 1e-12
+    # the files themselves, against references of their own
+    robot, _, _ = arm_bench.arm(KR16)
+    q, x = arm_bench.inputs(robot, 4000)
+    ours = np.fromfile(tmp_path / "pin.lsvd_from_q.bin").reshape(-1, 6)
+    want, regions = kernel.lsvd_solve(robot, q, x)
+    np.testing.assert_allclose(ours, want, rtol=1e-12, atol=1e-12)
+    J = kernel.jacobian(robot, q)
+    outside = regions == 0
+    assert 0.3 < outside.mean() < 0.9
+    for name in ("pin_frame_jacobian", "pin_joint_jacobians"):
+        theirs = np.fromfile(tmp_path / f"pin.{name}.bin").reshape(-1, 6)
+        d = np.linalg.norm(theirs[outside] - ours[outside], axis=1)
+        assert (d / np.linalg.norm(ours[outside], axis=1)).max() < 1e-9
+        res = np.linalg.norm(np.einsum("nij,nj->ni", J, theirs) - x, axis=1)
+        assert (res / np.linalg.norm(x, axis=1)).max() < 1e-9
+    text = arm_bench.markdown({**sec, "machine": bench._machine(), "revision": None})
+    assert text.count("| `pin_") == 2 and "firmware revision not recorded" in text
+
+
+def test_pin_bench_refuses_what_it_cannot_time(pin_bench, tmp_path):
+    robot, _, _ = arm_bench.arm(KR16)
+    np.asarray(robot.params).tofile(tmp_path / "robot.bin")
+    np.zeros((17, 12)).tofile(tmp_path / "odd.bin")
+    np.zeros(61).tofile(tmp_path / "short.bin")
+    np.zeros((16, 12)).tofile(tmp_path / "in.bin")
+
+    def run(*args: str) -> subprocess.CompletedProcess[str]:
+        return subprocess.run([str(pin_bench), *args], capture_output=True, text=True)
+
+    base = [str(KR16), "tool0"]
+    out = str(tmp_path / "out")
+    r = run(*base, str(tmp_path / "robot.bin"), str(tmp_path / "odd.bin"), "0.04", out)
+    assert r.returncode == 2 and "not a positive multiple of 16" in r.stderr
+    r = run(*base, str(tmp_path / "short.bin"), str(tmp_path / "in.bin"), "0.04", out)
+    assert r.returncode == 2 and "refused the robot" in r.stderr
+    r = run(str(KR16), "no_such_link", str(tmp_path / "robot.bin"), str(tmp_path / "in.bin"),
+            "0.04", out)  # fmt: skip
+    assert r.returncode == 2 and "has no frame no_such_link" in r.stderr
+    assert run().returncode == 2 and "usage: pin-bench" in run().stderr
+
+
+def test_every_ik_solver_reaches_the_poses_from_the_same_seeds():
+    """lsvd.tools.arm_bench.ik on eight poses of the KR 16: the closed form, Pinocchio's CLIK at
+    both steps and ikpy all converge, and every answer reaches its pose to TOL measured by
+    Pinocchio (the closed form's every solution too); ikpy's chain of the URDF is the arm's.
+    Not timings: the fields exist and are ordered."""
+    sec = arm_bench.ik(KR16, 8, seed=3)
+    assert list(sec["solvers"]) == ["lsvd_ik", "pin_clik_dt1", "pin_clik_dt0.1", "ikpy"]
+    for name, row in sec["solvers"].items():
+        assert row["converged"] == 1.0, name
+        assert row["error_max"] < arm_bench.TOL, name
+        assert 0 < row["ns_median"] <= row["ns_p90"] <= row["ns_max"]
+    assert sec["solvers"]["lsvd_ik"]["ratio_to_lsvd"] == 1.0
+    assert sec["solvers"]["lsvd_ik"]["count"] == "solutions"
+    assert 1 <= sec["solvers"]["lsvd_ik"]["count_max"] <= kernel.IK_MAX_SOLUTIONS
+    # a whole step converges in fewer iterations than the documentation's tenth of one
+    clik = sec["solvers"]
+    assert clik["pin_clik_dt1"]["count_max"] < clik["pin_clik_dt0.1"]["count_median"]
+    assert sec["lsvd_every_solution_error_max"] < arm_bench.TOL
+    assert sec["batched_status_ok"] == 1.0 and sec["batched_ns_per_pose"] > 0
+    robot, base, _ = arm_bench.arm(KR16)
+    chain = arm_bench.ikpy_chain(KR16, base)
+    q = arm_bench.inputs(robot, 50)[0]
+    full = np.zeros((50, len(chain.links)))
+    full[:, np.array(chain.active_links_mask)] = q
+    got = np.array([chain.forward_kinematics(f) for f in full])
+    assert np.abs(got - kernel.forward(robot, q)).max() < 1e-9
+    text = arm_bench.ik_markdown({**sec, "machine": bench._machine(), "revision": None})
+    assert text.count("\n| `") == 4
+
+
+def test_lsvd_bench_urdf_only_adds_its_sections_and_keeps_the_rest(pin_bench, tmp_path, root):
+    """`lsvd-bench --urdf ARM --urdf-only` (make bench-urdf) puts the two sections, each with
+    its machine and firmware revision, into OUT/results.json beside what the file held, and
+    writes docs/benchmarks.md only for bench/results.json; without --urdf it is refused."""
+    (tmp_path / "results.json").write_text(json.dumps({"robot": "irb2000", "n": 7}))
+    docs = (root / "docs" / "benchmarks.md").read_bytes()
+    argv = ["--out", str(tmp_path), "--urdf", str(KR16), "--urdf-only"]
+    assert bench.main([*argv, "--pin-n", "2000", "--ik-poses", "2"]) == 0
+    out = json.loads((tmp_path / "results.json").read_text())
+    assert out["robot"] == "irb2000" and out["n"] == 7
+    for key in ("pinocchio", "ik"):
+        assert out[key]["revision"]["firmware"] and out[key]["machine"]["cores"] > 0
+    assert out["pinocchio"]["n"] == 2000 and out["ik"]["poses"] == 2
+    assert (root / "docs" / "benchmarks.md").read_bytes() == docs
+    with pytest.raises(SystemExit):
+        bench.main(["--out", str(tmp_path), "--urdf-only"])

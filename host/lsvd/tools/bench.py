@@ -1,5 +1,6 @@
 """``lsvd-bench`` (``make bench``): every solver on the same inputs, measured side by side in one
-run; the whole control cycle; the realtime scheduler's period error. Writes bench/results.json and
+run; the whole control cycle; the realtime scheduler's period error; with ``--urdf``, a real arm
+against Pinocchio and ikpy (lsvd.tools.arm_bench). Writes bench/results.json and
 bench/results.png and prints a table. Figures are measurements of this run on this machine, at
 the firmware revision the results file records (lsvd.tools.revision) and the docs print."""
 
@@ -81,9 +82,28 @@ def _parse(argv: list[str] | None) -> argparse.Namespace:
         "--numpy-per-call", type=int, default=100_000, help="numpy per-call samples (100000)"
     )
     parser.add_argument("--out", type=Path, default=ROOT / "bench")
+    parser.add_argument(
+        "--urdf",
+        type=Path,
+        help="a real arm's URDF: also Pinocchio's velocity inverse and three IK solvers on it "
+        "(lsvd.tools.arm_bench; build/bench/pin-bench, the dev extra)",
+    )
+    parser.add_argument(
+        "--urdf-only",
+        action="store_true",
+        help="run only the --urdf comparisons and put them into OUT/results.json, keeping the rest",
+    )
+    parser.add_argument("--pin-n", type=int, default=100_000, help="--urdf configurations (1e5)")
+    parser.add_argument("--ik-poses", type=int, default=1000, help="--urdf IK poses (1000)")
     args = parser.parse_args(argv)
     if args.n < 100:
         parser.error("--n must be at least 100")
+    if args.urdf_only and args.urdf is None:
+        parser.error("--urdf-only needs --urdf")
+    if args.urdf is not None and not args.urdf.is_file():
+        parser.error(f"--urdf {args.urdf}: no such file")
+    if args.pin_n < 2000 or args.pin_n % 16 or args.ik_poses < 1:
+        parser.error("--pin-n must be a multiple of 16 and at least 2000, --ik-poses at least 1")
     need_matplotlib(parser.prog)
     return args
 
@@ -260,6 +280,14 @@ def main(argv: list[str] | None = None) -> int:
     args.out.mkdir(parents=True, exist_ok=True)
     tmp = ROOT / "build" / "bench" / "data"
     tmp.mkdir(parents=True, exist_ok=True)
+    if args.urdf_only:
+        path = args.out / "results.json"
+        out = json.loads(path.read_text()) if path.exists() else {}
+        out.update(_arm_sections(args, tmp))
+        path.write_text(json.dumps(out, indent=2) + "\n")
+        _arm_blocks(out, path)
+        _say(f"wrote {path}")
+        return 0
     q, x = inputs(args.robot, args.n)
     np.concatenate([q, x], axis=1).astype(np.float64).tofile(tmp / "in.bin")
     J = kernel.jacobian(args.robot, q)
@@ -289,12 +317,50 @@ def main(argv: list[str] | None = None) -> int:
         "side_by_side": side,
         "scheduler": _scheduler(args.realtime_s),
     }
+    if args.urdf is not None:
+        out.update(_arm_sections(args, tmp))
     (args.out / "results.json").write_text(json.dumps(out, indent=2) + "\n")
     docblock.replace(docblock.DOCS / "benchmarks.md", f"bench-{args.robot}", markdown(out))
+    _arm_blocks(out, args.out / "results.json")
     _print(out)
     _chart(table, args.out / "results.png")
     _say(f"wrote {args.out / 'results.json'} and {args.out / 'results.png'}")
     return 0
+
+
+ARM_BLOCKS = {"pinocchio": "bench-pinocchio", "ik": "bench-ik"}
+"""The --urdf sections of the results file and their blocks of docs/benchmarks.md."""
+
+
+def _arm_sections(args: argparse.Namespace, tmp: Path) -> dict[str, Any]:
+    """The --urdf comparisons (lsvd.tools.arm_bench), each with the machine and the firmware
+    revision it ran at (a section may be measured apart from the rest of the file)."""
+    from . import arm_bench
+
+    urdf = args.urdf.resolve()
+    _say(f"Pinocchio and lsvd_solve on {urdf.name}, {args.pin_n} configurations ...")
+    pin = arm_bench.velocity(urdf, args.pin_n, tmp / "pin")
+    _say(f"lsvd_ik, Pinocchio's CLIK and ikpy on {urdf.name}, {args.ik_poses} poses ...")
+    ik = arm_bench.ik(urdf, args.ik_poses)
+    for sec in (pin, ik):
+        sec["machine"] = _machine()
+        sec["revision"] = firmware_revision()
+    print(arm_bench.markdown(pin))
+    print(arm_bench.ik_markdown(ik))
+    return {"pinocchio": pin, "ik": ik}
+
+
+def _arm_blocks(out: dict[str, Any], path: Path) -> None:
+    """The --urdf sections' blocks, written when the results file is the one the docs render
+    (bench/results.json, lsvd.tools.results.FILES)."""
+    from . import arm_bench
+
+    if path.resolve() != (ROOT / "bench" / "results.json").resolve():
+        return
+    render = {"pinocchio": arm_bench.markdown, "ik": arm_bench.ik_markdown}
+    for key, block in ARM_BLOCKS.items():
+        if key in out:
+            docblock.replace(docblock.DOCS / "benchmarks.md", block, render[key](out[key]))
 
 
 def side_by_side(

@@ -29,6 +29,9 @@ FILES = {
     "paper": "bench/paper.json",
     "bench-irb2000": "bench/results.json",
     "bench-puma560": "bench/puma560/results.json",
+    # a section of a results file: FILE#KEY (lsvd-bench --urdf's, with its own revision)
+    "bench-pinocchio": "bench/results.json#pinocchio",
+    "bench-ik": "bench/results.json#ik",
 }
 
 
@@ -144,6 +147,18 @@ def _bench(out: dict[str, Any]) -> str:
     return markdown(out)
 
 
+def _pinocchio(section: dict[str, Any]) -> str:
+    from .arm_bench import markdown
+
+    return markdown(section)
+
+
+def _ik(section: dict[str, Any]) -> str:
+    from .arm_bench import ik_markdown
+
+    return ik_markdown(section)
+
+
 def _paper(summary: dict[str, Any]) -> str:
     from .paper import realtime_markdown
 
@@ -157,12 +172,17 @@ BLOCKS: tuple[tuple[str, str, str, Callable[[dict[str, Any]], str]], ...] = (
     ("README.md", "readme-m4", "m4", m4_readme),
     ("docs/benchmarks.md", "bench-irb2000", "bench-irb2000", _bench),
     ("docs/benchmarks.md", "bench-puma560", "bench-puma560", _bench),
+    ("docs/benchmarks.md", "bench-pinocchio", "bench-pinocchio", _pinocchio),
+    ("docs/benchmarks.md", "bench-ik", "bench-ik", _ik),
     ("docs/simulator.md", "paper-realtime", "paper", _paper),
 )
 
 
 def load(kind: str, root: Path = ROOT) -> dict[str, Any]:
-    return dict(json.loads((root / FILES[kind]).read_text()))
+    """The results of `kind`: its file, or the section of it that FILES names after a "#"."""
+    name, _, key = FILES[kind].partition("#")
+    data = dict(json.loads((root / name).read_text()))
+    return dict(data[key]) if key else data
 
 
 def blocks(root: Path = ROOT, kinds: set[str] | None = None) -> dict[tuple[Path, str], str]:
@@ -186,9 +206,14 @@ def write(root: Path = ROOT, kinds: set[str] | None = None) -> list[str]:
 
 def record(kind: str, report: dict[str, Any], root: Path = ROOT) -> list[str]:
     """Commit-ready: copy a measurement's report to its results file and write its blocks."""
-    path = root / FILES[kind]
+    name, _, key = FILES[kind].partition("#")
+    path = root / name
     path.parent.mkdir(parents=True, exist_ok=True)
-    path.write_text(json.dumps(report, indent=1) + "\n")
+    if key:  # a section: the rest of the file is kept
+        whole = json.loads(path.read_text()) if path.exists() else {}
+        path.write_text(json.dumps({**whole, key: report}, indent=2) + "\n")
+    else:
+        path.write_text(json.dumps(report, indent=1) + "\n")
     return write(root, {kind})
 
 
