@@ -760,6 +760,9 @@ class IkSolution:
         )
 
 
+_LAST_ROW = np.array([0.0, 0.0, 0.0, 1.0])
+
+
 def _poses(T: npt.ArrayLike | tuple[npt.ArrayLike, npt.ArrayLike]) -> tuple[ArrayF, bool]:
     """(N, 4, 4) contiguous float64 poses from a (4, 4) or (N, 4, 4) T or a pair (R, p), and
     whether a single pose was given."""
@@ -781,7 +784,8 @@ def _poses(T: npt.ArrayLike | tuple[npt.ArrayLike, npt.ArrayLike]) -> tuple[Arra
         raise ValueError(f"T must have shape (4, 4) or (N, 4, 4), got {arr.shape}")
     flat, _ = _rows("T", arr.reshape(-1, 16), 16)
     poses = flat.reshape(-1, 4, 4)
-    if not np.allclose(poses[:, 3, :], [0.0, 0.0, 0.0, 1.0], rtol=0.0, atol=1e-12):
+    # the last row [0, 0, 0, 1] to 1e-12 (np.allclose costs more than the closed form itself)
+    if float(np.abs(poses[:, 3, :] - _LAST_ROW).max()) > 1e-12:
         raise ValueError("T's last row must be [0, 0, 0, 1]")
     return poses, single
 
