@@ -314,18 +314,32 @@ def test_an_imported_arm_is_the_hosts_robot(result, arms):
         assert a["pose_eval"][0] == a["pose_eval"][1] == a["kinematics"]
 
 
-def test_an_imported_arm_counts_as_its_preset_but_for_its_mount(result, flops):
+def _placing(robot) -> int:
+    """The flops of placing the tool point in the world (lsvd_point_to_world, kinematics.c): 0
+    without a mount; with a signed permutation, its negated columns and the translation's 3
+    sums; with any other rotation, M p + t: 9 products and 9 sums."""
+    g = kernel.geometry(robot, "float64")
+    if not g["mounted"]:
+        return 0
+    M = np.asarray(g["mount_rotation"])
+    if np.all(np.isin(M, (-1.0, 0.0, 1.0))):
+        return int((M < 0).sum()) + 3
+    return 18
+
+
+def test_an_imported_arm_counts_as_its_preset_but_for_its_mount(result, flops, arms):
     """The imported arm's cycle against the closest preset's (lsvd.tools.arm.CLOSEST): the same
     inverse per call (the same branches: no lateral offset on either), and a cycle whose phases
     are the preset's code: the kinematics phase is the pose plus, on a mounted robot, the tool
-    point placed in the world (M p + t: 9 products and 9 sums), and the phases add up to the
-    cycle. The tool's table is its JSON's."""
+    point placed in the world (_placing), and the phases add up to the cycle. The tool's table
+    is its JSON's."""
     near = arm.CLOSEST
     printed = _printed(flops, "arm")
+    robots = {arm.label(p): arm.reference_robot(p) for p in arms}
     for a in result["arms"]:
         assert a["inverse"] == result["calls"]["lsvd_inverse"][near]
         kinematics = a["phases"][1]
-        placed = 18 if a["mounted"] else 0
+        placed = _placing(robots[a["label"]])
         assert kinematics[0] == kinematics[1] == a["kinematics"] + placed, a["label"]
         assert sum(m for m, _ in a["phases"]) == pytest.approx(a["mean"], abs=0.01)
         assert all(largest <= a["max"] for _, largest in a["phases"])
@@ -335,23 +349,14 @@ def test_an_imported_arm_counts_as_its_preset_but_for_its_mount(result, flops):
         assert int(cells[4]) == a["kinematics"] and int(cells[5]) == a["generic_max"]
 
 
-def test_an_arm_without_rounding_in_its_mount_is_not_mounted(root, arms, tmp_path):
-    """The ceiling-mounted KR 16-2's mount is Rx(pi) and its joint 1 points down: frame 0 is
-    the world, but for the rounding of sin(pi) in the file's mount (1.2e-16). The same file with
-    that rounding taken out is not mounted, and costs no conversion: its kinematics phase is its
-    pose alone, and its cycle the mounted one's less the conversions."""
-    ceiling = next(p for p in arms if "ceiling" in p.name)
-    doc = json.loads(ceiling.read_text())
-    doc["mount"]["rotation"] = [[round(x) for x in row] for row in doc["mount"]["rotation"]]
-    exact = tmp_path / "kr16_2-exact.json"
-    exact.write_text(json.dumps(doc))
-    given = flops_doc.arm_arguments([ceiling, exact], tmp_path)
-    proc = subprocess.run(
-        [str(root / "build" / "lsvd-flops"), "--samples", "1000", *given],
-        capture_output=True,
-        text=True,
-    )
-    rounded, snapped = json.loads(proc.stdout.strip().splitlines()[-1])["arms"]
-    assert not snapped["mounted"] and snapped["mount_offset"] == 0.0
-    assert snapped["phases"][1][1] == snapped["kinematics"] == rounded["kinematics"]
-    assert snapped["mean"] < rounded["mean"]
+def test_the_ceiling_turns_back_the_arm_whose_joint_1_points_down(result, arms):
+    """The KR 16-2's joint 1 turns about -z of its base: the firmware's frame 0 is the base
+    turned by Rx(pi). On the floor that turn is its mount (a signed permutation: conversions
+    without products); on the ceiling the importer's exact Rx(pi) cancels it: not mounted, no
+    conversion, the kinematics phase the pose alone, and a cycle below the floor arm's."""
+    counted = {a["label"]: a for a in result["arms"]}
+    floor, ceiling = counted["kr16_2"], counted["kr16_2-ceiling"]
+    assert floor["mounted"] and floor["mount_offset"] == 2.0  # Rx(pi): two entries 1 -> -1
+    assert not ceiling["mounted"] and ceiling["mount_offset"] == 0.0
+    assert ceiling["phases"][1][1] == ceiling["kinematics"] == floor["kinematics"]
+    assert ceiling["mean"] < floor["mean"]

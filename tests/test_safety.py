@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import csv
 import json
+import math
 import os
 import re
 import signal
@@ -419,9 +420,21 @@ def test_a_rogue_nmt_stop_makes_the_host_exit_non_zero():
 
 
 def test_a_path_away_from_the_tool_makes_the_host_exit_non_zero(tmp_path):
-    """Every target 0.3 m from the tool is refused as a jump: exit 6, with the summary."""
+    """Every target 0.3 m from the tool (within the arm's reach: the host's IK finds them a
+    configuration) is refused by the node as a jump: exit 6, with the summary."""
+    T = kernel.forward("irb2000", kernel.home("irb2000"))
+    R = T[:3, :3]
+    w = math.sqrt(1.0 + np.trace(R)) / 2.0
+    quat = [
+        w,
+        (R[2, 1] - R[1, 2]) / (4 * w),
+        (R[0, 2] - R[2, 0]) / (4 * w),
+        (R[1, 0] - R[0, 1]) / (4 * w),
+    ]
+    far = T[:3, 3] + np.array([0.3, 0.0, -0.1])
+    rows = [(0.0, *far, *quat), (2.0, *(far + np.array([0.0, 0.0, 0.01])), *quat)]
     path = tmp_path / "far.csv"
-    path.write_text("t,x,y,z,qw,qx,qy,qz\n0,0.3,0.3,0.3,1,0,0,0\n2,0.3,0.3,0.31,1,0,0,0\n")
+    path.write_text("t,x,y,z,qw,qx,qy,qz\n" + "".join(",".join(map(str, r)) + "\n" for r in rows))
     with SimProcess("--clock", "realtime", "--duration", "0") as sim:
         host = start_host(sim.port, "--duration", "1", "--quiet", "--path", str(path))
         out, err = host.communicate(timeout=60)
