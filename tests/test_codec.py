@@ -47,7 +47,7 @@ def test_firmware_pack_equals_cantools_decode_and_back(name, precision):
         assert ident == msg.frame_id and len(data) == msg.length
         decoded = db.decode_message(ident, data, decode_choices=False, scaling=True)
         for s in msg.signals:
-            # float32 holds 24 bits: the 28-bit joint angles round there
+            # float32 holds 24 bits: the 32-bit joint angles and positions round there
             tol = 0 if precision == "float64" else abs(values[s.name]) * 2**-23
             assert decoded[s.name] == pytest.approx(values[s.name], abs=tol), s.name
         # cantools -> C
@@ -63,6 +63,12 @@ def test_identifiers_follow_canopen_for_other_nodes():
     codec = FirmwareCodec()
     assert frame_id("Target1", 5) == 0x205 and frame_id("JointCommand3", 5) == 0x385
     assert frame_id("NMT", 5) == 0 and frame_id("SYNC", 5) == 0x80
+    # PDO5 and PDO6: PDO1's and PDO2's identifiers of node id ^ 0x40
+    assert frame_id("Target5", 5) == 0x245 and frame_id("JointCommand6", 5) == 0x2C5
+    assert frame_id("Target5", 70) == 0x206 and frame_id("JointCommand5", 70) == 0x186
+    for name in MESSAGES:
+        ident, _ = codec.pack(name, [0] * len(database().get_message_by_name(name).signals), 70)
+        assert ident == frame_id(name, 70) and codec.classify(ident, node=70) == name
     ident, _ = codec.pack("Heartbeat", [5], node=9)
     assert ident == 0x709
     assert codec.classify(0x709, node=9) == "Heartbeat"
@@ -72,14 +78,16 @@ def test_identifiers_follow_canopen_for_other_nodes():
 
 def test_errors_length_range_not_finite():
     codec = FirmwareCodec()
-    ident, data = codec.pack("Target3", [1, 0.1, 0.2, 0.3])
-    assert codec.unpack("Target3", ident, data[:7]) == kernel.ERR_LENGTH
+    ident, data = codec.pack("Target4", [1, 0.1, 0.2, 0.3])
+    assert len(data) == 7 and codec.unpack("Target4", ident, data[:6]) == kernel.ERR_LENGTH
     with pytest.raises(ValueError, match=f"code {kernel.ERR_RANGE}"):
-        codec.pack("Target3", [1, 5.0, 0, 0])  # 5 m/s does not fit +-4 m/s
+        codec.pack("Target4", [1, 5.0, 0, 0])  # 5 m/s does not fit +-4 m/s
     with pytest.raises(ValueError, match=f"code {kernel.ERR_NOT_FINITE}"):
-        codec.pack("Target3", [1, float("nan"), 0, 0])
+        codec.pack("Target4", [1, float("nan"), 0, 0])
     with pytest.raises(ValueError, match=f"code {kernel.ERR_RANGE}"):
-        codec.pack("Status", [256, 0, 0, 0, 0, 0, 0, 0])  # counter is 8 bits
+        codec.pack("JointCommand6", [256, 0])  # the counter is an UNSIGNED8
+    with pytest.raises(ValueError, match=f"code {kernel.ERR_RANGE}"):
+        codec.pack("JointCommand6", [0, 128.0])  # an INTEGER32 of 2^-24 rad holds +-128
 
 
 def test_assembler_joins_one_counter_and_never_two():
@@ -95,15 +103,15 @@ def test_assembler_joins_one_counter_and_never_two():
         return db.decode_message(msg.frame_id, data, decode_choices=False), msg
 
     asm = codec.assembler()
-    # three parts of target 7, then target 8 arrives: 7 must never complete
-    for name, sig in parts_a[:3]:
+    # four parts of target 7, then target 8 arrives: 7 must never complete
+    for name, sig in parts_a[:4]:
         d, msg = values(name, sig)
         assert asm.feed(name, [d[s.name] for s in msg.signals])[0] == 0
     results = []
     for name, sig in parts_b:
         d, msg = values(name, sig)
         results.append(asm.feed(name, [d[s.name] for s in msg.signals]))
-    assert [r[0] for r in results] == [0, 0, 0, 1]
+    assert [r[0] for r in results] == [0, 0, 0, 0, 1]
     done = results[-1][1]
     np.testing.assert_allclose(done["position"], [0.1, 0.1, 0.1], atol=1e-5)
     np.testing.assert_allclose(done["rotation"], np.eye(3), atol=1e-9)
@@ -118,8 +126,9 @@ def test_assembler_joins_one_counter_and_never_two():
 
 def test_assembler_refuses_an_impossible_quaternion():
     asm = FirmwareCodec().assembler()
-    asm.feed("Target1", [1, 0, 0, 0.9])
-    asm.feed("Target2", [1, 0, 0.9, 0.0])
-    asm.feed("Target3", [1, 0, 0, 0])
-    rc, _ = asm.feed("Target4", [1, 0, 0, 0])
+    asm.feed("Target1", [1, 0, 0.9])  # qx
+    asm.feed("Target2", [1, 0, 0.9])  # qy: 0.81 + 0.81 > 1
+    asm.feed("Target3", [1, 0, 0.0])
+    asm.feed("Target4", [1, 0, 0, 0])
+    rc, _ = asm.feed("Target5", [1, 0, 0, 0])
     assert rc == kernel.ERR_QUATERNION

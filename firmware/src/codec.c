@@ -4,6 +4,8 @@
 #include <stddef.h>
 #include <string.h>
 
+#include "protocol_tables.h"
+
 typedef struct {
     uint8_t start;  /* bit position of the least significant bit (Intel order) */
     uint8_t length; /* bits */
@@ -12,62 +14,28 @@ typedef struct {
 } signal_def;
 
 typedef struct {
-    uint16_t base; /* identifier; + node id unless it is a broadcast */
+    uint16_t base; /* identifier; + node id (^ xor_id) unless it is a broadcast */
     bool per_node;
+    uint8_t xor_id; /* PDO5 and PDO6: PDO1's and PDO2's identifiers of node id ^ 0x40 */
     uint8_t dlc;
     uint8_t count;
     signal_def sig[LSVD_CODEC_MAX_SIGNALS];
 } message_def;
 
-#define U(start, len) {start, len, false, LSVD_R(1.0)}
-#define POS           LSVD_R(7.62939453125e-06)      /* 2^-17 m */
-#define QUAT          LSVD_R(3.0517578125e-05)       /* 2^-15 */
-#define VEL           LSVD_R(0.0001220703125)        /* 2^-13 m/s */
-#define OMEGA         LSVD_R(0.0009765625)           /* 2^-10 rad/s */
-#define JOINT         LSVD_R(5.9604644775390625e-08) /* 2^-24 rad */
+#define U(start, len)                 {start, len, false, LSVD_R(1.0)}
+#define S(start, len, signed, scale) {start, len, signed, scale}
 
-/* In LSVD_MSG_* order; must match firmware/lsvd.dbc (tests/test_codec.py checks with cantools). */
-static const message_def messages[LSVD_MSG_COUNT] = {
-    {0x000u, false, 2u, 2u, {U(0, 8), U(8, 8)}},
-    {0x080u, false, 0u, 0u, {U(0, 0)}},
-    {0x080u, true, 8u, 5u, {U(0, 16), U(16, 8), U(24, 8), U(32, 16), U(48, 16)}},
-    {0x700u, true, 1u, 1u, {U(0, 8)}},
-    {0x200u,
-     true,
-     8u,
-     4u,
-     {U(0, 8), {8, 20, true, POS}, {28, 20, true, POS}, {48, 16, true, QUAT}}},
-    {0x300u,
-     true,
-     8u,
-     4u,
-     {U(0, 8), {8, 20, true, POS}, {28, 16, true, QUAT}, {44, 16, true, QUAT}}},
-    {0x400u, true, 8u, 4u, {U(0, 8), {8, 16, true, VEL}, {24, 16, true, VEL}, {40, 16, true, VEL}}},
-    {0x500u,
-     true,
-     8u,
-     4u,
-     {U(0, 8), {8, 16, true, OMEGA}, {24, 16, true, OMEGA}, {40, 16, true, OMEGA}}},
-    {0x180u, true, 8u, 3u, {U(0, 8), {8, 28, true, JOINT}, {36, 28, true, JOINT}}},
-    {0x280u, true, 8u, 3u, {U(0, 8), {8, 28, true, JOINT}, {36, 28, true, JOINT}}},
-    {0x380u, true, 8u, 3u, {U(0, 8), {8, 28, true, JOINT}, {36, 28, true, JOINT}}},
-    {0x480u,
-     true,
-     8u,
-     8u,
-     {U(0, 8),
-      U(8, 16),
-      {24, 16, false, LSVD_R(0.125)},
-      U(40, 8),
-      U(48, 3),
-      U(51, 5),
-      U(56, 4),
-      U(60, 4)}},
-};
+/* In LSVD_MSG_* order, generated with firmware/lsvd.dbc from one description (tests/test_codec.py
+ * checks the two with cantools). */
+static const message_def messages[LSVD_MSG_COUNT] = {LSVD_PROTOCOL_MESSAGES};
+/* physical = raw * scale of each object of 0x2003 (sub - 1) */
+static const real_t target_scale[LSVD_PDO_TARGET_OBJECTS] = {LSVD_PROTOCOL_TARGET_SCALES};
+/* the 0x2003 sub of each signal of Target1..5 */
+static const uint8_t target_subs[LSVD_RPDO_COUNT][4] = {LSVD_PROTOCOL_TARGET_SUBS};
 
 static uint32_t identifier(const message_def *m, uint8_t node)
 {
-    return (uint32_t)m->base + (m->per_node ? node : 0u);
+    return (uint32_t)m->base + (m->per_node ? (uint32_t)(node ^ m->xor_id) : 0u);
 }
 
 lsvd_msg_kind lsvd_codec_classify(uint8_t node, const lsvd_can_frame *frame)
@@ -185,37 +153,6 @@ int lsvd_codec_unpack(lsvd_msg_kind kind, const lsvd_can_frame *frame, real_t *v
     return 0;
 }
 
-int lsvd_codec_signal_bits(lsvd_msg_kind kind, int s, uint8_t *start, uint8_t *length,
-                           bool *is_signed)
-{
-    if ((int)kind < 0 || (int)kind >= (int)LSVD_MSG_COUNT || s < 0 ||
-        s >= (int)messages[kind].count || start == NULL || length == NULL || is_signed == NULL) {
-        return LSVD_ERR_ARGUMENT;
-    }
-    *start = messages[kind].sig[s].start;
-    *length = messages[kind].sig[s].length;
-    *is_signed = messages[kind].sig[s].is_signed;
-    return 0;
-}
-
-int lsvd_codec_raw(lsvd_msg_kind kind, const lsvd_can_frame *frame, int s, int32_t *raw)
-{
-    uint8_t start;
-    uint8_t length;
-    bool is_signed;
-    uint32_t bits;
-    if (frame == NULL || raw == NULL ||
-        lsvd_codec_signal_bits(kind, s, &start, &length, &is_signed) != 0) {
-        return LSVD_ERR_ARGUMENT;
-    }
-    bits = get_bits(frame->data, start, length);
-    if (is_signed && length < 32u && ((bits >> (length - 1u)) & 1u)) {
-        bits |= ~((1u << length) - 1u); /* two's complement */
-    }
-    memcpy(raw, &bits, sizeof *raw);
-    return 0;
-}
-
 void lsvd_target_assembler_init(lsvd_target_assembler *a)
 {
     if (a != NULL) {
@@ -223,61 +160,91 @@ void lsvd_target_assembler_init(lsvd_target_assembler *a)
     }
 }
 
-int lsvd_target_assembler_feed(lsvd_target_assembler *a, lsvd_msg_kind kind, const real_t *values,
-                               lsvd_target *target)
+/* The target of a complete assembly's objects: scaled, the rotation of the unit quaternion
+ * (w >= 0 implied), normalised against the 16-bit rounding. */
+static int target_of(const int32_t raw[LSVD_PDO_TARGET_OBJECTS], lsvd_target *target)
 {
-    const int part = (int)kind - (int)LSVD_MSG_TARGET1;
-    uint8_t counter;
+    real_t v[LSVD_PDO_TARGET_OBJECTS];
+    real_t x, y, z, n, w, s;
     int i;
-    if (a == NULL || values == NULL || target == NULL || part < 0 || part > 3) {
+    for (i = 0; i < (int)LSVD_PDO_TARGET_OBJECTS; ++i) {
+        v[i] = (real_t)raw[i] * target_scale[i];
+    }
+    x = v[4];
+    y = v[5];
+    z = v[6];
+    n = x * x + y * y + z * z;
+    if (n > LSVD_R(1.0) + LSVD_R(4.0) * target_scale[4]) {
+        return LSVD_ERR_QUATERNION;
+    }
+    w = n < LSVD_R(1.0) ? lsvd_sqrt(LSVD_R(1.0) - n) : LSVD_R(0.0);
+    for (i = 0; i < 3; ++i) {
+        target->position[i] = v[1 + i];
+        target->velocity[i] = v[7 + i];
+        target->velocity[i + 3] = v[10 + i];
+    }
+    s = LSVD_R(2.0) / (w * w + n);
+    target->rotation[0][0] = LSVD_R(1.0) - s * (y * y + z * z);
+    target->rotation[0][1] = s * (x * y - w * z);
+    target->rotation[0][2] = s * (x * z + w * y);
+    target->rotation[1][0] = s * (x * y + w * z);
+    target->rotation[1][1] = LSVD_R(1.0) - s * (x * x + z * z);
+    target->rotation[1][2] = s * (y * z - w * x);
+    target->rotation[2][0] = s * (x * z - w * y);
+    target->rotation[2][1] = s * (y * z + w * x);
+    target->rotation[2][2] = LSVD_R(1.0) - s * (x * x + y * y);
+    return 1;
+}
+
+int lsvd_target_assembler_put(lsvd_target_assembler *a, unsigned part, uint32_t required,
+                              uint8_t counter, const uint8_t *subs, const int32_t *raw, unsigned n,
+                              lsvd_target *target)
+{
+    unsigned k;
+    int rc;
+    if (a == NULL || subs == NULL || (raw == NULL && n > 0u) || target == NULL || part > 31u ||
+        required == 0u) {
         return LSVD_ERR_ARGUMENT;
     }
-    counter = (uint8_t)values[0];
+    for (k = 0u; k < n; ++k) {
+        if (subs[k] < 1u || subs[k] > LSVD_PDO_TARGET_OBJECTS) {
+            return LSVD_ERR_ARGUMENT;
+        }
+    }
     if (a->parts != 0u && counter != a->counter) {
         a->parts = 0u; /* a new target: drop the incomplete one */
         a->dropped = a->dropped + 1u;
     }
-    a->counter = counter;
-    a->parts = (uint8_t)(a->parts | (1u << part));
-    for (i = 0; i < 4; ++i) {
-        a->values[part][i] = values[i];
+    if (a->parts == 0u) {
+        memset(a->raw, 0, sizeof a->raw); /* objects no part carries are 0 */
     }
-    if (a->parts != 0x0Fu) {
+    a->counter = counter;
+    a->parts |= 1u << part;
+    for (k = 0u; k < n; ++k) {
+        a->raw[subs[k] - 1u] = raw[k];
+    }
+    a->raw[0] = counter;
+    if ((a->parts & required) != required) {
         return 0;
     }
     a->parts = 0u;
-    {
-        const real_t *p1 = a->values[0];
-        const real_t *p2 = a->values[1];
-        const real_t x = p1[3];
-        const real_t y = p2[2];
-        const real_t z = p2[3];
-        const real_t n = x * x + y * y + z * z;
-        real_t w;
-        if (n > LSVD_R(1.0) + LSVD_R(4.0) * QUAT) {
-            return LSVD_ERR_QUATERNION;
-        }
-        w = n < LSVD_R(1.0) ? lsvd_sqrt(LSVD_R(1.0) - n) : LSVD_R(0.0);
-        target->position[0] = p1[1];
-        target->position[1] = p1[2];
-        target->position[2] = p2[1];
-        /* rotation of the unit quaternion (w, x, y, z), normalised against the 16-bit rounding */
-        {
-            const real_t s = LSVD_R(2.0) / (w * w + n);
-            target->rotation[0][0] = LSVD_R(1.0) - s * (y * y + z * z);
-            target->rotation[0][1] = s * (x * y - w * z);
-            target->rotation[0][2] = s * (x * z + w * y);
-            target->rotation[1][0] = s * (x * y + w * z);
-            target->rotation[1][1] = LSVD_R(1.0) - s * (x * x + z * z);
-            target->rotation[1][2] = s * (y * z - w * x);
-            target->rotation[2][0] = s * (x * z - w * y);
-            target->rotation[2][1] = s * (y * z + w * x);
-            target->rotation[2][2] = LSVD_R(1.0) - s * (x * x + y * y);
-        }
-        for (i = 0; i < 3; ++i) {
-            target->velocity[i] = a->values[2][i + 1];
-            target->velocity[i + 3] = a->values[3][i + 1];
-        }
+    rc = target_of(a->raw, target);
+    return rc;
+}
+
+int lsvd_target_assembler_feed(lsvd_target_assembler *a, lsvd_msg_kind kind, const real_t *values,
+                               lsvd_target *target)
+{
+    const int part = (int)kind - (int)LSVD_MSG_TARGET1;
+    int32_t raw[LSVD_CODEC_MAX_SIGNALS];
+    int s;
+    if (a == NULL || values == NULL || part < 0 || part >= (int)LSVD_RPDO_COUNT) {
+        return LSVD_ERR_ARGUMENT;
     }
-    return 1;
+    for (s = 0; s < (int)messages[kind].count; ++s) {
+        raw[s] = (int32_t)round_to_int(values[s] / messages[kind].sig[s].scale);
+    }
+    return lsvd_target_assembler_put(a, (unsigned)part, (1u << LSVD_RPDO_COUNT) - 1u,
+                                     (uint8_t)values[0], target_subs[part], raw,
+                                     messages[kind].count, target);
 }

@@ -31,6 +31,21 @@ void lsvd_emcy_init(lsvd_emcy *emcy, uint8_t node_id)
 {
     memset(emcy, 0, sizeof *emcy);
     emcy->node_id = node_id;
+    lsvd_emcy_reset_communication(emcy);
+}
+
+void lsvd_emcy_reset_communication(lsvd_emcy *emcy)
+{
+    emcy->cob_id = 0x80u + emcy->node_id;
+}
+
+int lsvd_emcy_set_cob_id(lsvd_emcy *emcy, uint32_t cob_id)
+{
+    if ((cob_id & 0x3FFFFFFFu) != 0x80u + emcy->node_id) {
+        return LSVD_ERR_RANGE;
+    }
+    emcy->cob_id = (cob_id & 0x80000000u) | (0x80u + emcy->node_id);
+    return LSVD_OK;
 }
 
 void lsvd_emcy_send(lsvd_emcy *emcy, uint16_t code, int fault, uint32_t cycle, uint16_t detail,
@@ -44,7 +59,8 @@ void lsvd_emcy_send(lsvd_emcy *emcy, uint16_t code, int fault, uint32_t cycle, u
     const real_t v[5] = {(real_t)code, (real_t)reg, (real_t)fault, (real_t)(cycle & 0xFFFFu),
                          (real_t)detail};
     lsvd_can_frame f;
-    if (lsvd_codec_pack(LSVD_MSG_EMCY, emcy->node_id, v, &f) == LSVD_OK) {
+    if (!(emcy->cob_id & 0x80000000u) &&
+        lsvd_codec_pack(LSVD_MSG_EMCY, emcy->node_id, v, &f) == LSVD_OK) {
         lsvd_frame_queue_push(out, &f);
     }
     emcy->sent += 1u;

@@ -8,22 +8,9 @@
 
 #include "node_od.h"
 
-static const char *const reject_names[LSVD_REJECT_COUNT] = {"none",
-                                                            "wrong_length",
-                                                            "not_operational",
-                                                            "stale_counter",
-                                                            "duplicate_counter",
-                                                            "incomplete_target",
-                                                            "invalid_quaternion",
-                                                            "invalid_target",
-                                                            "unreachable",
-                                                            "jump",
-                                                            "nmt_other_node",
-                                                            "unknown_identifier",
-                                                            "not_classic",
-                                                            "identifier_conflict",
-                                                            "feedforward",
-                                                            "turn"};
+#include "protocol_tables.h"
+
+static const char *const reject_names[LSVD_REJECT_COUNT] = {LSVD_PROTOCOL_REJECT_NAMES};
 
 const char *lsvd_node_reject_name(unsigned reason)
 {
@@ -92,18 +79,19 @@ static void wrong_length(lsvd_node *n)
 
 int lsvd_node_transmit_ids(uint8_t node_id, uint32_t *ids, size_t cap)
 {
-    static const lsvd_msg_kind kinds[] = {LSVD_MSG_EMCY,   LSVD_MSG_HEARTBEAT, LSVD_MSG_JOINT1,
-                                          LSVD_MSG_JOINT2, LSVD_MSG_JOINT3,    LSVD_MSG_STATUS};
-    const real_t zeros[LSVD_CODEC_MAX_SIGNALS] = {LSVD_R(0.0)};
-    size_t k;
     size_t n = 0u;
+    unsigned p;
     if (ids == NULL || node_id < 1u || node_id > 127u) {
         return LSVD_ERR_ARGUMENT;
     }
-    for (k = 0u; k < sizeof kinds / sizeof kinds[0] && n < cap; ++k) {
-        lsvd_can_frame f;
-        (void)lsvd_codec_pack(kinds[k], node_id, zeros, &f); /* zeros fit every message */
-        ids[n++] = f.id;
+    if (n < cap) {
+        ids[n++] = 0x080u + node_id; /* EMCY */
+    }
+    if (n < cap) {
+        ids[n++] = 0x700u + node_id; /* heartbeat */
+    }
+    for (p = 0u; p < LSVD_TPDO_COUNT && n < cap; ++p) {
+        ids[n++] = lsvd_pdo_default_id(false, p, node_id);
     }
     if (n < cap) {
         ids[n++] = 0x580u + node_id; /* SDO responses */
@@ -116,6 +104,8 @@ int lsvd_node_transmit_ids(uint8_t node_id, uint32_t *ids, size_t cap)
 static void boot(lsvd_node *n)
 {
     lsvd_rpdo_reset(&n->rpdo);
+    lsvd_tpdo_reset(&n->tpdo);
+    lsvd_emcy_reset_communication(&n->emcy);
     n->target_seen = false;
     n->have_counter = false;
     n->last_fault = 0;
@@ -146,7 +136,7 @@ int lsvd_node_init(lsvd_node *n, lsvd_controller *ctrl, uint8_t node_id,
     lsvd_emcy_init(&n->emcy, node_id);
     lsvd_sync_init(&n->sync);
     lsvd_sdo_server_init(&n->sdo, node_id);
-    lsvd_rpdo_init(&n->rpdo);
+    lsvd_rpdo_init(&n->rpdo, node_id);
     lsvd_tpdo_init(&n->tpdo, node_id);
     lsvd_node_geometry_stage(&n->geometry, &ctrl->config.robot);
     boot(n);
@@ -225,7 +215,7 @@ static void take_target(lsvd_node *n, uint8_t counter, const lsvd_target *t)
     }
 }
 
-static void handle_target(lsvd_node *n, lsvd_msg_kind kind, const lsvd_can_frame *f)
+static void handle_target(lsvd_node *n, int p, const lsvd_can_frame *f)
 {
     lsvd_target t;
     uint8_t counter = 0u;
@@ -235,7 +225,7 @@ static void handle_target(lsvd_node *n, lsvd_msg_kind kind, const lsvd_can_frame
         reject(n, LSVD_REJECT_NOT_OPERATIONAL); /* PDOs only when operational (CiA 301) */
         return;
     }
-    rc = lsvd_rpdo_receive(&n->rpdo, kind, f, &t, &counter, &superseded);
+    rc = lsvd_rpdo_receive(&n->rpdo, p, f, &t, &counter, &superseded);
     if (rc == LSVD_ERR_LENGTH) {
         wrong_length(n);
         return;
@@ -264,40 +254,36 @@ static void handle_sdo(lsvd_node *n, const lsvd_can_frame *f)
     }
 }
 
-/* A classic frame, by its identifier. */
+/* A classic frame, by its identifier: an enabled RPDO's, one of the node's own transmit
+ * identifiers (sent by someone else), NMT or SYNC. */
 static int dispatch(lsvd_node *n, const lsvd_can_frame *f)
 {
-    const lsvd_msg_kind kind = lsvd_codec_classify(n->node_id, f);
-    switch (kind) {
-    case LSVD_MSG_SYNC:
+    const int rpdo = lsvd_rpdo_find(&n->rpdo, f->id);
+    lsvd_msg_kind kind;
+    if (rpdo >= 0) {
+        handle_target(n, rpdo, f);
+        return LSVD_OK;
+    }
+    if (lsvd_tpdo_find(&n->tpdo, f->id) >= 0 || f->id == 0x580u + n->node_id ||
+        f->id == 0x080u + n->node_id || f->id == 0x700u + n->node_id) {
+        reject(n, LSVD_REJECT_IDENTIFIER_CONFLICT); /* our own identifiers, sent by another */
+        return LSVD_OK;
+    }
+    kind = lsvd_codec_classify(n->node_id, f);
+    if (kind == LSVD_MSG_SYNC) {
         if (lsvd_sync_receive(&n->sync, f) == LSVD_SYNC_RECEIVED) {
             return LSVD_NODE_SYNC;
         }
         wrong_length(n);
         return LSVD_OK;
-    case LSVD_MSG_NMT:
+    }
+    if (kind == LSVD_MSG_NMT) {
         handle_nmt(n, f);
         return LSVD_OK;
-    case LSVD_MSG_TARGET1:
-    case LSVD_MSG_TARGET2:
-    case LSVD_MSG_TARGET3:
-    case LSVD_MSG_TARGET4:
-        handle_target(n, kind, f);
-        return LSVD_OK;
-    case LSVD_MSG_EMCY:
-    case LSVD_MSG_HEARTBEAT:
-    case LSVD_MSG_JOINT1:
-    case LSVD_MSG_JOINT2:
-    case LSVD_MSG_JOINT3:
-    case LSVD_MSG_STATUS:
-        /* our own transmit identifiers, sent by someone else */
-        reject(n, LSVD_REJECT_IDENTIFIER_CONFLICT);
-        return LSVD_OK;
-    default:
-        n->unknown_frames += 1u; /* not ours: another node's traffic */
-        reject(n, LSVD_REJECT_UNKNOWN_IDENTIFIER);
-        return LSVD_OK;
     }
+    n->unknown_frames += 1u; /* not ours: another node's traffic, or a disabled PDO's */
+    reject(n, LSVD_REJECT_UNKNOWN_IDENTIFIER);
+    return LSVD_OK;
 }
 
 int lsvd_node_receive(lsvd_node *n, const lsvd_can_frame *f, uint32_t flags, uint64_t now_us)
@@ -317,10 +303,6 @@ int lsvd_node_receive(lsvd_node *n, const lsvd_can_frame *f, uint32_t flags, uin
     }
     if (f->id == 0x600u + n->node_id) {
         handle_sdo(n, f);
-        return LSVD_OK;
-    }
-    if (f->id == 0x580u + n->node_id) {
-        reject(n, LSVD_REJECT_IDENTIFIER_CONFLICT); /* our SDO responses, sent by someone else */
         return LSVD_OK;
     }
     return dispatch(n, f);
@@ -363,27 +345,22 @@ static void note_exec(lsvd_node *n, uint32_t exec_ns)
     n->exec_ns_max = exec_ns > n->exec_ns_max ? exec_ns : n->exec_ns_max;
 }
 
-/* The joint command (TPDO1-3) and Status (TPDO4) of this cycle. */
+/* The joint command and the status of this cycle (TPDO1-6, by their mappings). */
 static void send_cycle(lsvd_node *n, const real_t q[6], int code, uint32_t exec_ns, uint8_t state)
 {
-    const real_t counter = (real_t)(n->cycle & 0xFFu);
-    const real_t j1[3] = {counter, q[0], q[1]};
-    const real_t j2[3] = {counter, q[2], q[3]};
-    const real_t j3[3] = {counter, q[4], q[5]};
     const uint32_t eighths = exec_ns / 125u > 65535u ? 65535u : exec_ns / 125u;
-    const real_t status[8] = {counter,
-                              (real_t)(n->cycle & 0xFFFFu),
-                              LSVD_R(0.125) * (real_t)eighths,
-                              (real_t)(code < 0 ? 0 : code),
-                              (real_t)(n->ctrl->status.regions & 7),
-                              (real_t)n->last_reject,
-                              (real_t)state,
-                              (real_t)(n->ctrl->status.limited & 15u)};
+    const uint32_t status[LSVD_PDO_STATUS_OBJECTS] = {
+        n->cycle & 0xFFu,                         /* 0x2002:1 counter */
+        n->cycle & 0xFFFFu,                       /* 2 cycle */
+        eighths,                                  /* 3 execution time, 0.125 us */
+        (uint32_t)(code < 0 ? 0 : code),          /* 4 fault */
+        (uint32_t)(n->ctrl->status.regions & 7),  /* 5 regions */
+        n->last_reject,                           /* 6 reject */
+        state,                                    /* 7 state */
+        (uint32_t)(n->ctrl->status.limited & 15u) /* 8 limited */
+    };
     n->last_reject = 0u;
-    lsvd_tpdo_send(&n->tpdo, LSVD_MSG_JOINT1, j1, &n->out);
-    lsvd_tpdo_send(&n->tpdo, LSVD_MSG_JOINT2, j2, &n->out);
-    lsvd_tpdo_send(&n->tpdo, LSVD_MSG_JOINT3, j3, &n->out);
-    lsvd_tpdo_send(&n->tpdo, LSVD_MSG_STATUS, status, &n->out);
+    (void)lsvd_tpdo_cycle(&n->tpdo, q, status, &n->out); /* a joint beyond +-128: none sent */
 }
 
 void lsvd_node_cycle_end(lsvd_node *n, const real_t next_angle[6], int code, uint32_t exec_ns)

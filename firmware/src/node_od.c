@@ -62,7 +62,23 @@ static const char *text_of(void *ctx, const lsvd_od_entry *e)
     return s != NULL ? s : "";
 }
 
-/* The communication objects (0x1000-0x1A03: the NMT, EMCY and SYNC services, the identity, the
+/* Whether a PDO parameter's entry is an RPDO's (0x1400-0x17FF), and which PDO (0-based). */
+static bool pdo_rx(const lsvd_od_entry *e)
+{
+    return e->index < 0x1800u;
+}
+static unsigned pdo_number(const lsvd_od_entry *e)
+{
+    return (unsigned)(e->index & 0xFFu);
+}
+/* The parameters of the PDO whose entry e is. */
+static lsvd_pdo_map *pdo_map(const lsvd_node *n, const lsvd_od_entry *e)
+{
+    lsvd_node *m = (lsvd_node *)(uintptr_t)n;
+    return pdo_rx(e) ? &m->rpdo.map[pdo_number(e)] : &m->tpdo.map[pdo_number(e)];
+}
+
+/* The communication objects (0x1000-0x1A05: the NMT, EMCY and SYNC services, the identity, the
  * PDOs' parameters) and the counts of sub 0. */
 static uint32_t communication_value(const lsvd_node *n, const lsvd_od_entry *e)
 {
@@ -75,12 +91,13 @@ static uint32_t communication_value(const lsvd_node *n, const lsvd_od_entry *e)
         return e->sub <= n->emcy.error_count ? n->emcy.history[e->sub - 1u] : 0u;
     case F_COB_SYNC:
         return 0x80u;
+    case F_COB_EMCY:
+        return n->emcy.cob_id;
     case F_HEARTBEAT:
         return n->nmt.heartbeat_ms;
     case F_IDENTITY_COUNT:
     case F_ARRAY_COUNT:
     case F_PDO_COM_COUNT:
-    case F_PDO_MAP_COUNT:
         return e->high;
     case F_VENDOR:
         return n->identity.vendor_id;
@@ -93,11 +110,13 @@ static uint32_t communication_value(const lsvd_node *n, const lsvd_od_entry *e)
     case F_SYNC_OVERFLOW:
         return n->sync.overflow;
     case F_PDO_COB:
-        return lsvd_pdo_cob_id((lsvd_msg_kind)e->low, n->node_id);
+        return pdo_map(n, e)->cob_id;
     case F_PDO_TYPE:
         return 0xFEu; /* event-driven: each control cycle (manufacturer-specific) */
+    case F_PDO_MAP_COUNT:
+        return pdo_map(n, e)->count;
     case F_PDO_MAP:
-        return lsvd_pdo_mapping((lsvd_msg_kind)e->low, (int)e->sub - 1);
+        return pdo_map(n, e)->entry[e->sub - 1u];
     default:
         return 0u; /* F_CONST_ZERO */
     }
@@ -112,10 +131,9 @@ static uint32_t application_value(const lsvd_node *n, const lsvd_od_entry *e)
     case F_JOINT:
     case F_STATUS:
     case F_TARGET: {
-        /* the mapped object's raw signal (low: its message, high: the signal) */
-        const lsvd_msg_kind kind = (lsvd_msg_kind)e->low;
-        const int32_t raw = e->field == F_TARGET ? lsvd_rpdo_raw(&n->rpdo, kind, (int)e->high)
-                                                 : lsvd_tpdo_raw(&n->tpdo, kind, (int)e->high);
+        /* the mapped object's raw integer */
+        const int32_t raw = e->field == F_TARGET ? n->rpdo.last[e->sub - 1u]
+                                                 : lsvd_tpdo_value(&n->tpdo, e->index, e->sub);
         uint32_t u;
         memcpy(&u, &raw, sizeof u);
         return u;
@@ -227,6 +245,15 @@ static uint32_t store(void *ctx, const lsvd_od_entry *e, uint32_t raw)
     case F_SYNC_OVERFLOW:
         return lsvd_sync_set_overflow(&n->sync, (uint8_t)raw) == LSVD_OK ? 0u
                                                                          : LSVD_SDO_ABORT_RANGE;
+    case F_COB_EMCY: /* bit 31 disables the EMCY; the identifier stays 0x80 + node id */
+        return lsvd_emcy_set_cob_id(&n->emcy, raw) == LSVD_OK ? 0u : LSVD_SDO_ABORT_RANGE;
+    case F_PDO_COB:
+        return lsvd_pdo_write_cob_id(
+            pdo_map(n, e), lsvd_pdo_default_id(pdo_rx(e), pdo_number(e), n->node_id), raw);
+    case F_PDO_MAP_COUNT:
+        return lsvd_pdo_write_count(pdo_map(n, e), pdo_rx(e), (uint8_t)raw);
+    case F_PDO_MAP:
+        return lsvd_pdo_write_entry(pdo_map(n, e), pdo_rx(e), e->sub, raw);
     default:
         return write_setting(n, e, raw);
     }

@@ -6,12 +6,14 @@
 
 #include "lsvd/codec.h"
 #include "od_fields.h"
+#include "protocol_tables.h"
 
 #define R        LSVD_OD_READ
 #define RW       (LSVD_OD_READ | LSVD_OD_WRITE)
 #define RO_CONST (LSVD_OD_READ | LSVD_OD_CONST)
 #define SET      (LSVD_OD_READ | LSVD_OD_WRITE | LSVD_OD_PREOP)
-#define MAP      (LSVD_OD_READ | LSVD_OD_PDO)
+#define TX_MAP   (LSVD_OD_READ | LSVD_OD_PDO)
+#define RX_MAP   (LSVD_OD_READ | LSVD_OD_PDO | LSVD_OD_RXPDO)
 #define V        LSVD_OD_VAR
 #define A        LSVD_OD_ARRAY
 #define REC      LSVD_OD_RECORD
@@ -31,29 +33,19 @@
 #define NAMES(object, name)
 #endif
 
-#define COM(index, kind, what)                                                                     \
-    {index,    0u,                                                                                 \
-     REC,      U8,                                                                                 \
-     RO_CONST, F_PDO_COM_COUNT,                                                                    \
-     0,        2u NAMES(what, "Highest sub-index supported")},                                     \
-        {index,                                                                                    \
-         1u,                                                                                       \
-         REC,                                                                                      \
-         U32,                                                                                      \
-         LSVD_OD_READ | LSVD_OD_NODE_ID,                                                           \
-         F_PDO_COB,                                                                                \
-         kind,                                                                                     \
-         0u NAMES(what, "COB-ID")},                                                                \
-    {                                                                                              \
-        index, 2u, REC, U8, RO_CONST, F_PDO_TYPE, kind, 0u NAMES(what, "Transmission type")        \
-    }
-#define MAPPING(index, kind, what, n)                                                              \
-    {index, 0u, A, U8, RO_CONST, F_PDO_MAP_COUNT, kind, n NAMES(what, "Number of mapped objects")}
+/* a PDO's parameters (pdo.h): communication (sub 1 the COB-ID, sub 2 the transmission type:
+ * event-driven, each control cycle) and mapping (sub 0 the count, subs 1-8 the entries) */
+#define COM(index, what)                                                                           \
+    {index, 0u, REC, U8, RO_CONST, F_PDO_COM_COUNT, 0, 2u NAMES(what, "Highest sub-index supported")}, \
+        {index, 1u, REC, U32, SET | LSVD_OD_NODE_ID, F_PDO_COB, ALL NAMES(what, "COB-ID")},       \
+        {index, 2u, REC, U8, RO_CONST, F_PDO_TYPE, ALL NAMES(what, "Transmission type")}
+#define MAPPING(index, what)                                                                       \
+    {index, 0u, A, U8, SET, F_PDO_MAP_COUNT, 0, LSVD_PDO_MAX_ENTRIES NAMES(what, "Number of mapped objects")}
+#define MAPPED(index, what, sub)                                                                   \
+    {index, sub, A, U32, SET, F_PDO_MAP, ALL NAMES(what, "Mapped object " #sub)}
 /* a REAL32 of the robot download's staged set: geometry.value[base + sub - 1] */
 #define GEOM(index, sub, base, what, name)                                                         \
     {index, sub, A, F32, SET, F_GEOM_REAL, base, 0xFFFFFFFFu NAMES(what, name)}
-#define MAPPED(index, kind, what, sub)                                                             \
-    {index, sub, A, U32, RO_CONST, F_PDO_MAP, kind, 0u NAMES(what, "Mapped object " #sub)}
 
 static const lsvd_od_entry table[] = {
     {0x1000u, 0u, V, U32, RO_CONST, F_CONST_ZERO, ALL NAMES("Device type", "Device type")},
@@ -84,6 +76,8 @@ static const lsvd_od_entry table[] = {
      ALL NAMES("Manufacturer hardware version", "Manufacturer hardware version")},
     {0x100Au, 0u, V, STR, RO_CONST, F_SOFTWARE,
      ALL NAMES("Manufacturer software version", "Manufacturer software version")},
+    {0x1014u, 0u, V, U32, SET | LSVD_OD_NODE_ID, F_COB_EMCY,
+     ALL NAMES("COB-ID EMCY", "COB-ID EMCY")},
     {0x1017u, 0u, V, U16, RW, F_HEARTBEAT, 0,
      65535u NAMES("Producer heartbeat time", "Producer heartbeat time")},
     {0x1018u, 0u, REC, U8, RO_CONST, F_IDENTITY_COUNT, 0,
@@ -94,101 +88,9 @@ static const lsvd_od_entry table[] = {
     {0x1018u, 4u, REC, U32, RO_CONST, F_SERIAL, ALL NAMES("Identity object", "Serial number")},
     {0x1019u, 0u, V, U8, SET, F_SYNC_OVERFLOW, 0,
      240u NAMES("Synchronous counter overflow value", "Synchronous counter overflow value")},
-    COM(0x1400u, LSVD_MSG_TARGET1, "RPDO1 communication parameter"),
-    COM(0x1401u, LSVD_MSG_TARGET2, "RPDO2 communication parameter"),
-    COM(0x1402u, LSVD_MSG_TARGET3, "RPDO3 communication parameter"),
-    COM(0x1403u, LSVD_MSG_TARGET4, "RPDO4 communication parameter"),
-    MAPPING(0x1600u, LSVD_MSG_TARGET1, "RPDO1 mapping parameter", 4u),
-    MAPPED(0x1600u, LSVD_MSG_TARGET1, "RPDO1 mapping parameter", 1u),
-    MAPPED(0x1600u, LSVD_MSG_TARGET1, "RPDO1 mapping parameter", 2u),
-    MAPPED(0x1600u, LSVD_MSG_TARGET1, "RPDO1 mapping parameter", 3u),
-    MAPPED(0x1600u, LSVD_MSG_TARGET1, "RPDO1 mapping parameter", 4u),
-    MAPPING(0x1601u, LSVD_MSG_TARGET2, "RPDO2 mapping parameter", 4u),
-    MAPPED(0x1601u, LSVD_MSG_TARGET2, "RPDO2 mapping parameter", 1u),
-    MAPPED(0x1601u, LSVD_MSG_TARGET2, "RPDO2 mapping parameter", 2u),
-    MAPPED(0x1601u, LSVD_MSG_TARGET2, "RPDO2 mapping parameter", 3u),
-    MAPPED(0x1601u, LSVD_MSG_TARGET2, "RPDO2 mapping parameter", 4u),
-    MAPPING(0x1602u, LSVD_MSG_TARGET3, "RPDO3 mapping parameter", 4u),
-    MAPPED(0x1602u, LSVD_MSG_TARGET3, "RPDO3 mapping parameter", 1u),
-    MAPPED(0x1602u, LSVD_MSG_TARGET3, "RPDO3 mapping parameter", 2u),
-    MAPPED(0x1602u, LSVD_MSG_TARGET3, "RPDO3 mapping parameter", 3u),
-    MAPPED(0x1602u, LSVD_MSG_TARGET3, "RPDO3 mapping parameter", 4u),
-    MAPPING(0x1603u, LSVD_MSG_TARGET4, "RPDO4 mapping parameter", 4u),
-    MAPPED(0x1603u, LSVD_MSG_TARGET4, "RPDO4 mapping parameter", 1u),
-    MAPPED(0x1603u, LSVD_MSG_TARGET4, "RPDO4 mapping parameter", 2u),
-    MAPPED(0x1603u, LSVD_MSG_TARGET4, "RPDO4 mapping parameter", 3u),
-    MAPPED(0x1603u, LSVD_MSG_TARGET4, "RPDO4 mapping parameter", 4u),
-    COM(0x1800u, LSVD_MSG_JOINT1, "TPDO1 communication parameter"),
-    COM(0x1801u, LSVD_MSG_JOINT2, "TPDO2 communication parameter"),
-    COM(0x1802u, LSVD_MSG_JOINT3, "TPDO3 communication parameter"),
-    COM(0x1803u, LSVD_MSG_STATUS, "TPDO4 communication parameter"),
-    MAPPING(0x1A00u, LSVD_MSG_JOINT1, "TPDO1 mapping parameter", 3u),
-    MAPPED(0x1A00u, LSVD_MSG_JOINT1, "TPDO1 mapping parameter", 1u),
-    MAPPED(0x1A00u, LSVD_MSG_JOINT1, "TPDO1 mapping parameter", 2u),
-    MAPPED(0x1A00u, LSVD_MSG_JOINT1, "TPDO1 mapping parameter", 3u),
-    MAPPING(0x1A01u, LSVD_MSG_JOINT2, "TPDO2 mapping parameter", 3u),
-    MAPPED(0x1A01u, LSVD_MSG_JOINT2, "TPDO2 mapping parameter", 1u),
-    MAPPED(0x1A01u, LSVD_MSG_JOINT2, "TPDO2 mapping parameter", 2u),
-    MAPPED(0x1A01u, LSVD_MSG_JOINT2, "TPDO2 mapping parameter", 3u),
-    MAPPING(0x1A02u, LSVD_MSG_JOINT3, "TPDO3 mapping parameter", 3u),
-    MAPPED(0x1A02u, LSVD_MSG_JOINT3, "TPDO3 mapping parameter", 1u),
-    MAPPED(0x1A02u, LSVD_MSG_JOINT3, "TPDO3 mapping parameter", 2u),
-    MAPPED(0x1A02u, LSVD_MSG_JOINT3, "TPDO3 mapping parameter", 3u),
-    MAPPING(0x1A03u, LSVD_MSG_STATUS, "TPDO4 mapping parameter", 8u),
-    MAPPED(0x1A03u, LSVD_MSG_STATUS, "TPDO4 mapping parameter", 1u),
-    MAPPED(0x1A03u, LSVD_MSG_STATUS, "TPDO4 mapping parameter", 2u),
-    MAPPED(0x1A03u, LSVD_MSG_STATUS, "TPDO4 mapping parameter", 3u),
-    MAPPED(0x1A03u, LSVD_MSG_STATUS, "TPDO4 mapping parameter", 4u),
-    MAPPED(0x1A03u, LSVD_MSG_STATUS, "TPDO4 mapping parameter", 5u),
-    MAPPED(0x1A03u, LSVD_MSG_STATUS, "TPDO4 mapping parameter", 6u),
-    MAPPED(0x1A03u, LSVD_MSG_STATUS, "TPDO4 mapping parameter", 7u),
-    MAPPED(0x1A03u, LSVD_MSG_STATUS, "TPDO4 mapping parameter", 8u),
-    /* manufacturer objects: what the PDOs carry, as the frames hold them (raw units) */
-    {0x2001u, 0u, A, U8, RO_CONST, F_ARRAY_COUNT, 0, 6u NAMES("Joint command", "Number of joints")},
-    {0x2001u, 1u, A, I32, MAP, F_JOINT, LSVD_MSG_JOINT1,
-     1u NAMES("Joint command", "q1 (2^-24 rad)")},
-    {0x2001u, 2u, A, I32, MAP, F_JOINT, LSVD_MSG_JOINT1,
-     2u NAMES("Joint command", "q2 (2^-24 rad)")},
-    {0x2001u, 3u, A, I32, MAP, F_JOINT, LSVD_MSG_JOINT2,
-     1u NAMES("Joint command", "q3 (2^-24 rad)")},
-    {0x2001u, 4u, A, I32, MAP, F_JOINT, LSVD_MSG_JOINT2,
-     2u NAMES("Joint command", "q4 (2^-24 rad)")},
-    {0x2001u, 5u, A, I32, MAP, F_JOINT, LSVD_MSG_JOINT3,
-     1u NAMES("Joint command", "q5 (2^-24 rad)")},
-    {0x2001u, 6u, A, I32, MAP, F_JOINT, LSVD_MSG_JOINT3,
-     2u NAMES("Joint command", "q6 (2^-24 rad)")},
-    {0x2002u, 0u, REC, U8, RO_CONST, F_ARRAY_COUNT, 0,
-     8u NAMES("Status", "Highest sub-index supported")},
-    {0x2002u, 1u, REC, U8, MAP, F_STATUS, LSVD_MSG_STATUS,
-     0u NAMES("Status", "Counter (cycle mod 256)")},
-    {0x2002u, 2u, REC, U16, MAP, F_STATUS, LSVD_MSG_STATUS,
-     1u NAMES("Status", "Cycle (mod 65536)")},
-    {0x2002u, 3u, REC, U16, MAP, F_STATUS, LSVD_MSG_STATUS,
-     2u NAMES("Status", "Execution time (0.125 us)")},
-    {0x2002u, 4u, REC, U8, MAP, F_STATUS, LSVD_MSG_STATUS, 3u NAMES("Status", "Fault")},
-    {0x2002u, 5u, REC, U8, MAP, F_STATUS, LSVD_MSG_STATUS, 4u NAMES("Status", "Regions")},
-    {0x2002u, 6u, REC, U8, MAP, F_STATUS, LSVD_MSG_STATUS, 5u NAMES("Status", "Reject")},
-    {0x2002u, 7u, REC, U8, MAP, F_STATUS, LSVD_MSG_STATUS, 6u NAMES("Status", "State")},
-    {0x2002u, 8u, REC, U8, MAP, F_STATUS, LSVD_MSG_STATUS, 7u NAMES("Status", "Limited")},
-    {0x2003u, 0u, REC, U8, RO_CONST, F_ARRAY_COUNT, 0,
-     13u NAMES("Target", "Highest sub-index supported")},
-    {0x2003u, 1u, REC, U8, MAP, F_TARGET, LSVD_MSG_TARGET1, 0u NAMES("Target", "Counter")},
-    {0x2003u, 2u, REC, I32, MAP, F_TARGET, LSVD_MSG_TARGET1, 1u NAMES("Target", "x (2^-17 m)")},
-    {0x2003u, 3u, REC, I32, MAP, F_TARGET, LSVD_MSG_TARGET1, 2u NAMES("Target", "y (2^-17 m)")},
-    {0x2003u, 4u, REC, I32, MAP, F_TARGET, LSVD_MSG_TARGET2, 1u NAMES("Target", "z (2^-17 m)")},
-    {0x2003u, 5u, REC, I16, MAP, F_TARGET, LSVD_MSG_TARGET1, 3u NAMES("Target", "qx (2^-15)")},
-    {0x2003u, 6u, REC, I16, MAP, F_TARGET, LSVD_MSG_TARGET2, 2u NAMES("Target", "qy (2^-15)")},
-    {0x2003u, 7u, REC, I16, MAP, F_TARGET, LSVD_MSG_TARGET2, 3u NAMES("Target", "qz (2^-15)")},
-    {0x2003u, 8u, REC, I16, MAP, F_TARGET, LSVD_MSG_TARGET3, 1u NAMES("Target", "vx (2^-13 m/s)")},
-    {0x2003u, 9u, REC, I16, MAP, F_TARGET, LSVD_MSG_TARGET3, 2u NAMES("Target", "vy (2^-13 m/s)")},
-    {0x2003u, 10u, REC, I16, MAP, F_TARGET, LSVD_MSG_TARGET3, 3u NAMES("Target", "vz (2^-13 m/s)")},
-    {0x2003u, 11u, REC, I16, MAP, F_TARGET, LSVD_MSG_TARGET4,
-     1u NAMES("Target", "wx (2^-10 rad/s)")},
-    {0x2003u, 12u, REC, I16, MAP, F_TARGET, LSVD_MSG_TARGET4,
-     2u NAMES("Target", "wy (2^-10 rad/s)")},
-    {0x2003u, 13u, REC, I16, MAP, F_TARGET, LSVD_MSG_TARGET4,
-     3u NAMES("Target", "wz (2^-10 rad/s)")},
-    /* the controller's settings: written when not operational */
+    LSVD_PROTOCOL_OD_PDO_PARAMETERS,
+    /* the process-data objects, as the PDOs carry them (raw integers, the units in the names) */
+    LSVD_PROTOCOL_OD_PDO_OBJECTS,
     {0x2100u, 0u, REC, U8, RO_CONST, F_ARRAY_COUNT, 0,
      18u NAMES("Controller settings", "Highest sub-index supported")},
     {0x2100u, 1u, REC, U8, SET, F_METHOD, 0,
@@ -277,23 +179,7 @@ static const lsvd_od_entry table[] = {
     {0x2200u, 13u, REC, U32, R, F_DIAG_SETTINGS, ALL NAMES("Diagnostics", "Settings changes")},
     {0x2200u, 14u, REC, U32, R, F_DIAG_SDO_DROPPED,
      ALL NAMES("Diagnostics", "SDO answers not sent")},
-    {0x2201u, 0u, A, U8, RO_CONST, F_ARRAY_COUNT, 0,
-     15u NAMES("Rejected frames", "Number of reasons")},
-    {0x2201u, 1u, A, U32, R, F_REJECTED, ALL NAMES("Rejected frames", "wrong_length")},
-    {0x2201u, 2u, A, U32, R, F_REJECTED, ALL NAMES("Rejected frames", "not_operational")},
-    {0x2201u, 3u, A, U32, R, F_REJECTED, ALL NAMES("Rejected frames", "stale_counter")},
-    {0x2201u, 4u, A, U32, R, F_REJECTED, ALL NAMES("Rejected frames", "duplicate_counter")},
-    {0x2201u, 5u, A, U32, R, F_REJECTED, ALL NAMES("Rejected frames", "incomplete_target")},
-    {0x2201u, 6u, A, U32, R, F_REJECTED, ALL NAMES("Rejected frames", "invalid_quaternion")},
-    {0x2201u, 7u, A, U32, R, F_REJECTED, ALL NAMES("Rejected frames", "invalid_target")},
-    {0x2201u, 8u, A, U32, R, F_REJECTED, ALL NAMES("Rejected frames", "unreachable")},
-    {0x2201u, 9u, A, U32, R, F_REJECTED, ALL NAMES("Rejected frames", "jump")},
-    {0x2201u, 10u, A, U32, R, F_REJECTED, ALL NAMES("Rejected frames", "nmt_other_node")},
-    {0x2201u, 11u, A, U32, R, F_REJECTED, ALL NAMES("Rejected frames", "unknown_identifier")},
-    {0x2201u, 12u, A, U32, R, F_REJECTED, ALL NAMES("Rejected frames", "not_classic")},
-    {0x2201u, 13u, A, U32, R, F_REJECTED, ALL NAMES("Rejected frames", "identifier_conflict")},
-    {0x2201u, 14u, A, U32, R, F_REJECTED, ALL NAMES("Rejected frames", "feedforward")},
-    {0x2201u, 15u, A, U32, R, F_REJECTED, ALL NAMES("Rejected frames", "turn")},
+    LSVD_PROTOCOL_OD_REJECTED,
     /* the robot download (docs/canopen.md#downloading-a-robot): the staged set, written when not
      * operational, and its commit */
     {0x2300u, 0u, REC, U8, RO_CONST, F_ARRAY_COUNT, 0,
@@ -352,21 +238,21 @@ static const lsvd_od_entry table[] = {
     GEOM(0x2303u, 17u, GEOM_POINT, "Joint points (base frame)", "Joint 6 point y (m)"),
     GEOM(0x2303u, 18u, GEOM_POINT, "Joint points (base frame)", "Joint 6 point z (m)"),
     {0x2304u, 0u, A, U8, RO_CONST, F_ARRAY_COUNT, 0,
-     9u NAMES("Tool rotation (TCP at q = 0, base frame)", "Number of entries")},
-    GEOM(0x2304u, 1u, GEOM_TOOL_ROT, "Tool rotation (TCP at q = 0, base frame)", "Row 1 column 1"),
-    GEOM(0x2304u, 2u, GEOM_TOOL_ROT, "Tool rotation (TCP at q = 0, base frame)", "Row 1 column 2"),
-    GEOM(0x2304u, 3u, GEOM_TOOL_ROT, "Tool rotation (TCP at q = 0, base frame)", "Row 1 column 3"),
-    GEOM(0x2304u, 4u, GEOM_TOOL_ROT, "Tool rotation (TCP at q = 0, base frame)", "Row 2 column 1"),
-    GEOM(0x2304u, 5u, GEOM_TOOL_ROT, "Tool rotation (TCP at q = 0, base frame)", "Row 2 column 2"),
-    GEOM(0x2304u, 6u, GEOM_TOOL_ROT, "Tool rotation (TCP at q = 0, base frame)", "Row 2 column 3"),
-    GEOM(0x2304u, 7u, GEOM_TOOL_ROT, "Tool rotation (TCP at q = 0, base frame)", "Row 3 column 1"),
-    GEOM(0x2304u, 8u, GEOM_TOOL_ROT, "Tool rotation (TCP at q = 0, base frame)", "Row 3 column 2"),
-    GEOM(0x2304u, 9u, GEOM_TOOL_ROT, "Tool rotation (TCP at q = 0, base frame)", "Row 3 column 3"),
+     9u NAMES("Tool rotation (TCP at zero joint values, base frame)", "Number of entries")},
+    GEOM(0x2304u, 1u, GEOM_TOOL_ROT, "Tool rotation (TCP at zero joint values, base frame)", "Row 1 column 1"),
+    GEOM(0x2304u, 2u, GEOM_TOOL_ROT, "Tool rotation (TCP at zero joint values, base frame)", "Row 1 column 2"),
+    GEOM(0x2304u, 3u, GEOM_TOOL_ROT, "Tool rotation (TCP at zero joint values, base frame)", "Row 1 column 3"),
+    GEOM(0x2304u, 4u, GEOM_TOOL_ROT, "Tool rotation (TCP at zero joint values, base frame)", "Row 2 column 1"),
+    GEOM(0x2304u, 5u, GEOM_TOOL_ROT, "Tool rotation (TCP at zero joint values, base frame)", "Row 2 column 2"),
+    GEOM(0x2304u, 6u, GEOM_TOOL_ROT, "Tool rotation (TCP at zero joint values, base frame)", "Row 2 column 3"),
+    GEOM(0x2304u, 7u, GEOM_TOOL_ROT, "Tool rotation (TCP at zero joint values, base frame)", "Row 3 column 1"),
+    GEOM(0x2304u, 8u, GEOM_TOOL_ROT, "Tool rotation (TCP at zero joint values, base frame)", "Row 3 column 2"),
+    GEOM(0x2304u, 9u, GEOM_TOOL_ROT, "Tool rotation (TCP at zero joint values, base frame)", "Row 3 column 3"),
     {0x2305u, 0u, A, U8, RO_CONST, F_ARRAY_COUNT, 0,
-     3u NAMES("Tool position (TCP at q = 0, base frame)", "Number of entries")},
-    GEOM(0x2305u, 1u, GEOM_TOOL_POS, "Tool position (TCP at q = 0, base frame)", "x (m)"),
-    GEOM(0x2305u, 2u, GEOM_TOOL_POS, "Tool position (TCP at q = 0, base frame)", "y (m)"),
-    GEOM(0x2305u, 3u, GEOM_TOOL_POS, "Tool position (TCP at q = 0, base frame)", "z (m)"),
+     3u NAMES("Tool position (TCP at zero joint values, base frame)", "Number of entries")},
+    GEOM(0x2305u, 1u, GEOM_TOOL_POS, "Tool position (TCP at zero joint values, base frame)", "x (m)"),
+    GEOM(0x2305u, 2u, GEOM_TOOL_POS, "Tool position (TCP at zero joint values, base frame)", "y (m)"),
+    GEOM(0x2305u, 3u, GEOM_TOOL_POS, "Tool position (TCP at zero joint values, base frame)", "z (m)"),
     {0x2306u, 0u, A, U8, RO_CONST, F_ARRAY_COUNT, 0,
      9u NAMES("Mount rotation (world from base)", "Number of entries")},
     GEOM(0x2306u, 1u, GEOM_MOUNT_ROT, "Mount rotation (world from base)", "Row 1 column 1"),
@@ -538,6 +424,9 @@ uint32_t lsvd_od_write(const lsvd_od *od, uint16_t index, uint8_t sub, const uin
     uint32_t raw;
     if (e == NULL) {
         return abort;
+    }
+    if (e->flags & LSVD_OD_RXPDO) {
+        return LSVD_SDO_ABORT_STATE; /* a target object: only its RPDO writes it */
     }
     if (!(e->flags & LSVD_OD_WRITE)) {
         return LSVD_SDO_ABORT_READ_ONLY;

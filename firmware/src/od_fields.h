@@ -12,6 +12,7 @@ enum {
     F_ERROR_COUNT,    /* 0x1003 sub 0: write 0 to clear */
     F_ERROR_ENTRY,    /* 0x1003 + sub */
     F_COB_SYNC,       /* 0x1005 */
+    F_COB_EMCY,       /* 0x1014 */
     F_DEVICE_NAME,
     F_HARDWARE,
     F_SOFTWARE,
@@ -23,14 +24,14 @@ enum {
     F_SERIAL,
     F_SYNC_OVERFLOW, /* 0x1019 */
     F_PDO_COM_COUNT, /* 0x14xx/0x18xx sub 0 */
-    F_PDO_COB,       /* sub 1: + the PDO's message kind in the entry's `low` */
+    F_PDO_COB,       /* sub 1; the PDO in the entry's `low`: 0x100 for an RPDO + its number - 1 */
     F_PDO_TYPE,      /* sub 2 */
     F_PDO_MAP_COUNT, /* 0x16xx/0x1Axx sub 0 */
     F_PDO_MAP,       /* + sub */
     F_ARRAY_COUNT,   /* sub 0 of a manufacturer array or record: `high` */
-    F_JOINT,         /* 0x2001 + sub: from the last joint command frames */
-    F_STATUS,        /* 0x2002 + sub: from the last Status frame */
-    F_TARGET,        /* 0x2003 + sub: from the last complete target's frames */
+    F_JOINT,         /* 0x2001 + sub: the joint command of the last cycle sent */
+    F_STATUS,        /* 0x2002 + sub: the status of the last cycle sent */
+    F_TARGET,        /* 0x2003 + sub: the last complete target's objects */
     F_METHOD,        /* 0x2100 settings */
     F_EPS,
     F_GAIN,

@@ -765,11 +765,15 @@ void lsvdpy_assembler_init(lsvd_target_assembler *a)
 /* out: position 3, rotation 9 (row-major), velocity 6 */
 int lsvdpy_assembler_feed(lsvd_target_assembler *a, int kind, const double *values, double *out)
 {
-    real_t v[4];
+    real_t v[LSVD_CODEC_MAX_SIGNALS];
     lsvd_target t;
+    const int n = lsvd_codec_signal_count((lsvd_msg_kind)kind);
     int rc;
     int r;
-    to_real(values, v, 4);
+    if (n < 0) {
+        return n;
+    }
+    to_real(values, v, (size_t)n);
     rc = lsvd_target_assembler_feed(a, (lsvd_msg_kind)kind, v, &t);
     if (rc == 1) {
         to_double(t.position, out, 3);

@@ -1,8 +1,9 @@
 """``lsvd.cycles``: the node's control cycles, assembled from their four frames.
 
-Each cycle comes as JointCommand1..3 and Status with one 8-bit counter. :class:`CycleAssembler`
+Each cycle comes as JointCommand1..6 (the joint command with the status, lsvd.spec's TPDOs) with
+one 8-bit counter. :class:`CycleAssembler`
 puts them together and checks what one well-behaved node sends: each part once per counter (a
-second copy is another transmitter's, a conflict), and a cycle number (the Status's 16-bit one)
+second copy is another transmitter's, a conflict), and a cycle number (the status's 16-bit one)
 that advances no faster than time allows (a conflict otherwise); gaps in it are lost cycles, and
 parts of a cycle that never completed are counted as incomplete once they are too old."""
 
@@ -15,18 +16,10 @@ from typing import Any
 import numpy as np
 import numpy.typing as npt
 
-from . import kernel
+from . import kernel, spec
 from .counters import Counters
 
-PARTS = ("JointCommand1", "JointCommand2", "JointCommand3", "Status")
-JOINTS = (  # where q1..q6 are: (part, signal)
-    ("JointCommand1", "q1"),
-    ("JointCommand1", "q2"),
-    ("JointCommand2", "q3"),
-    ("JointCommand2", "q4"),
-    ("JointCommand3", "q5"),
-    ("JointCommand3", "q6"),
-)
+PARTS = tuple(p.message for p in spec.TPDOS)
 
 
 @dataclass
@@ -46,12 +39,12 @@ class Cycle:
 
     @classmethod
     def from_parts(cls, counter: int, part: Mapping[str, Mapping[str, Any]], now: float) -> Cycle:
-        """The cycle of the four parts' decoded signals, received at ``now``."""
-        st = part["Status"]
+        """The cycle of its parts' decoded signals, received at ``now``."""
+        st = {k: v for name in PARTS for k, v in part[name].items()}
         return cls(
             counter,
             int(st["cycle"]),
-            np.array([part[name][q] for name, q in JOINTS]),
+            np.array([st[f"q{k}"] for k in range(1, 7)]),
             float(st["exec_time"]),
             int(st["fault"]),
             int(st["regions"]),

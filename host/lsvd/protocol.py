@@ -1,10 +1,12 @@
-"""The CAN protocol: the project's DBC (``firmware/lsvd.dbc``, the single source of truth) read with
-cantools, the CANopen identifiers for a node id, and the firmware's own codec through cffi (used
-by the tests and as the in-process reference of what the firmware decodes)."""
+"""The CAN protocol: the project's DBC (``firmware/lsvd.dbc``, generated with the firmware's
+tables from the one description ``lsvd.spec``) read with cantools, the CANopen identifiers for a
+node id, the protocol's names, and the firmware's own codec through cffi (used by the tests and
+as the in-process reference of what the firmware decodes)."""
 
 from __future__ import annotations
 
 import functools
+import logging
 import os
 from collections.abc import Sequence
 from pathlib import Path
@@ -13,7 +15,7 @@ from typing import Any
 import numpy as np
 import numpy.typing as npt
 
-from . import kernel
+from . import kernel, spec
 
 
 def _protocol_file(name: str, variable: str) -> Path:
@@ -38,10 +40,12 @@ def eds_path() -> Path:
     return _protocol_file("lsvd.eds", "LSVD_EDS")
 
 
-def _per_node(frame_id: int) -> bool:
-    """The DBC is written for node 1: an identifier of the form base + 1 belongs to the node,
-    0x000 (NMT) and 0x080 (SYNC) are broadcasts."""
-    return frame_id % 0x80 == 1
+def _identifiers(node: int) -> dict[str, int]:
+    """Each message's identifier for a node id (the spec's: base + node id, PDO5 and PDO6 on
+    PDO1's and PDO2's identifiers of node id ^ 0x40)."""
+    out = {m.name: m.base + (node if m.per_node else 0) for m in spec.OTHER_MESSAGES}
+    out |= {m.name: m.base + (node if m.per_node else 0) for m in spec.LINK_MESSAGES}
+    return out | {p.message: p.cob_id(node) for p in spec.PDOS}
 
 
 @functools.cache
@@ -55,12 +59,19 @@ def database(node: int = 1) -> Any:
     path = dbc_path()
     if not path.exists():
         raise FileNotFoundError(f"the CAN database {path} is missing (set LSVD_DBC to its path)")
-    db = cantools.database.load_file(str(path))
-    if node != 1:
+    # SYNC and SYNC_counter share 0x080: cantools warns that the identifier looks up the last
+    # (the empty SYNC), which is what the DBC's order intends
+    log = logging.getLogger("cantools.database.can.database")
+    level = log.level
+    log.setLevel(logging.ERROR)
+    try:
+        db = cantools.database.load_file(str(path))
+        ids = _identifiers(int(node))
         for msg in db.messages:
-            if _per_node(msg.frame_id):
-                msg.frame_id = msg.frame_id - 1 + int(node)
+            msg.frame_id = ids.get(msg.name, msg.frame_id)
         db.refresh()
+    finally:
+        log.setLevel(level)
     return db
 
 
@@ -69,39 +80,26 @@ def frame_id(name: str, node: int = 1) -> int:
     return int(database(node).get_message_by_name(name).frame_id)
 
 
-def _choices(message: str, signal: str) -> dict[int, str]:
-    sig = database().get_message_by_name(message).get_signal_by_name(signal)
-    return {int(k): str(v) for k, v in sig.choices.items()}
-
-
-# In the order of lsvd_msg_kind (firmware/include/lsvd/codec.h; tests/test_codec.py checks the
+# In the order of lsvd_msg_kind (firmware/include/lsvd/protocol.h; tests/test_codec.py checks the
 # firmware's classification of each against it).
 MESSAGES = (
-    "NMT",
-    "SYNC",
-    "EMCY",
-    "Heartbeat",
-    "Target1",
-    "Target2",
-    "Target3",
-    "Target4",
-    "JointCommand1",
-    "JointCommand2",
-    "JointCommand3",
-    "Status",
+    *(m.name for m in spec.OTHER_MESSAGES),
+    *(p.message for p in spec.PDOS),
 )
 KIND = {name: i for i, name in enumerate(MESSAGES)}
+TARGET_PARTS = tuple(p.message for p in spec.RPDOS)
+CYCLE_PARTS = tuple(p.message for p in spec.TPDOS)
 
-# The protocol's names, all read from the DBC's value tables: the one source. The firmware's
-# constants, the simulator's summary, the object dictionary and the docs are checked against
-# them (tests/test_protocol_names.py).
-NMT_COMMANDS = {v: k for k, v in _choices("NMT", "command").items()}
+# The protocol's names, from its one description (lsvd.spec), which also writes them into the
+# DBC's value tables and the firmware's constants (tests/test_protocol_names.py checks those and
+# the docs against them).
+NMT_COMMANDS = {v: k for k, v in spec.NMT_COMMANDS.items()}
 NMT_START = NMT_COMMANDS["start"]
 NMT_STOP = NMT_COMMANDS["stop"]
 NMT_PREOPERATIONAL = NMT_COMMANDS["pre_operational"]
 NMT_RESET_NODE = NMT_COMMANDS["reset_node"]
 NMT_RESET_COMMUNICATION = NMT_COMMANDS["reset_communication"]
-HEARTBEAT_STATES = _choices("Heartbeat", "state")
+HEARTBEAT_STATES = dict(spec.HEARTBEAT_STATES)
 _HB = {v: k for k, v in HEARTBEAT_STATES.items()}
 NMT_STATE_BOOTUP = _HB["boot_up"]
 NMT_STATE_STOPPED = _HB["stopped"]
@@ -116,20 +114,20 @@ NMT_ANSWER = {
     NMT_RESET_NODE: NMT_STATE_BOOTUP,
     NMT_RESET_COMMUNICATION: NMT_STATE_BOOTUP,
 }
-EMCY_CODES = _choices("EMCY", "error_code")
+EMCY_CODES = {k: v[0] for k, v in spec.EMCY_CODES.items()}
 _EMCY = {v: k for k, v in EMCY_CODES.items()}
 EMCY_DEADLINE = _EMCY["deadline_overrun"]
 EMCY_INVALID_TARGET = _EMCY["invalid_target"]
 EMCY_LOOP_STALLED = _EMCY["loop_stalled"]
-STATUS_STATES = _choices("Status", "state")
+STATUS_STATES = dict(spec.STATUS_STATES)
 _ST = {v: k for k, v in STATUS_STATES.items()}
 STATE_WAITING = _ST["waiting"]
 STATE_TRACKING = _ST["tracking"]
 STATE_HOLDING = _ST["holding"]
 STATE_STOPPED = _ST["stopped"]
 STATE_ABORTED = _ST["aborted"]
-FAULTS = _choices("Status", "fault")
-REJECT_REASONS = tuple(name for _, name in sorted(_choices("Status", "reject").items()))
+FAULTS = dict(enumerate(spec.FAULTS))
+REJECT_REASONS = tuple(name for name, _ in spec.REJECT_REASONS)
 # reasons that mean a target of the stream was refused
 TARGET_REJECTS = frozenset(
     REJECT_REASONS.index(name)
@@ -197,7 +195,9 @@ class FirmwareAssembler:
 
     def feed(self, name: str, values: Sequence[float]) -> tuple[int, dict[str, Any] | None]:
         ffi = self._mod.ffi
-        vals = np.ascontiguousarray(np.asarray(values, dtype=np.float64)[:4])
+        vals = np.zeros(8)
+        given = np.asarray(values, dtype=np.float64)[:8]
+        vals[: len(given)] = given
         out = np.zeros(18)
         rc = int(
             self._mod.lib.lsvdpy_assembler_feed(
@@ -234,6 +234,11 @@ def quaternion_from_rotation(R: npt.ArrayLike) -> npt.NDArray[np.float64]:
     return q if q[0] >= 0 else -q
 
 
+def _carrier(signal: str) -> str:
+    """The Target message that carries a target signal by default."""
+    return next(p.message for p in spec.RPDOS if signal in [o.signal for o in p.entries])
+
+
 @functools.cache
 def signal_range(message: str, signal: str) -> tuple[float, float]:
     """The (minimum, maximum) the DBC gives a signal: what the wire can carry."""
@@ -249,7 +254,7 @@ def wire_quaternion(R: npt.ArrayLike) -> tuple[float, float, float]:
     second is the same rotation, and elsewhere the difference stays below 0.7 degree (the
     resolution of an implied w near 0)."""
     q = quaternion_from_rotation(R)
-    low, high = signal_range("Target1", "qx")
+    low, high = signal_range(_carrier("qx"), "qx")
     best: tuple[float, npt.NDArray[np.float64]] | None = None
     for xyz in (q[1:], -q[1:]):
         c = np.clip(xyz, low, high)
@@ -265,14 +270,23 @@ def wire_quaternion(R: npt.ArrayLike) -> tuple[float, float, float]:
 def target_messages(
     counter: int, position: npt.ArrayLike, rotation: npt.ArrayLike, velocity: npt.ArrayLike
 ) -> list[tuple[str, dict[str, float]]]:
-    """The four Target messages (name, signals) of one target."""
+    """The Target messages (name, signals) of one target, in the default mapping."""
     p = np.asarray(position, dtype=np.float64)
     v = np.asarray(velocity, dtype=np.float64)
     qx, qy, qz = wire_quaternion(rotation)
-    c = counter & 0xFF
-    return [
-        ("Target1", {"counter": c, "x": p[0], "y": p[1], "qx": qx}),
-        ("Target2", {"counter": c, "z": p[2], "qy": qy, "qz": qz}),
-        ("Target3", {"counter": c, "vx": v[0], "vy": v[1], "vz": v[2]}),
-        ("Target4", {"counter": c, "wx": v[3], "wy": v[4], "wz": v[5]}),
-    ]
+    values = {
+        "counter": counter & 0xFF,
+        "x": p[0],
+        "y": p[1],
+        "z": p[2],
+        "qx": qx,
+        "qy": qy,
+        "qz": qz,
+        "vx": v[0],
+        "vy": v[1],
+        "vz": v[2],
+        "wx": v[3],
+        "wy": v[4],
+        "wz": v[5],
+    }
+    return [(m.message, {o.signal: values[o.signal] for o in m.entries}) for m in spec.RPDOS]

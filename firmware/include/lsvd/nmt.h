@@ -24,7 +24,6 @@
 extern "C" {
 #endif
 
-#define LSVD_NMT_RESET_COMMUNICATION 0x82u  /* the NMT command; the others are codec.h's */
 #define LSVD_NODE_RESET_US           20000u /* a reset takes this long before the boot-up */
 
 /* What lsvd_nmt_process reports beside LSVD_OK */

@@ -52,6 +52,7 @@ extern "C" {
 #define LSVD_OD_PREOP   0x08u /* written only when not operational */
 #define LSVD_OD_NODE_ID 0x10u /* its default is $NODEID + the value (a COB-ID) */
 #define LSVD_OD_CONST   0x20u /* never changes */
+#define LSVD_OD_RXPDO   0x40u /* written by an RPDO (a target object): never by SDO */
 
 /* Object types of the EDS */
 #define LSVD_OD_VAR    0x7u
@@ -66,6 +67,9 @@ extern "C" {
 #define LSVD_SDO_ABORT_WRITE_ONLY  0x06010001u /* attempt to read a write-only object */
 #define LSVD_SDO_ABORT_READ_ONLY   0x06010002u /* attempt to write a read-only object */
 #define LSVD_SDO_ABORT_NO_OBJECT   0x06020000u /* object does not exist */
+#define LSVD_SDO_ABORT_NO_MAP      0x06040041u /* object cannot be mapped to the PDO */
+#define LSVD_SDO_ABORT_MAP_LENGTH  0x06040042u /* the mapped objects would exceed the PDO */
+#define LSVD_SDO_ABORT_INCOMPATIBLE 0x06040043u /* general parameter incompatibility */
 #define LSVD_SDO_ABORT_LENGTH      0x06070010u /* data type does not match, length mismatch */
 #define LSVD_SDO_ABORT_NO_SUBINDEX 0x06090011u /* subindex does not exist */
 #define LSVD_SDO_ABORT_RANGE       0x06090030u /* value range of parameter exceeded */
@@ -135,7 +139,8 @@ typedef struct {
 uint32_t lsvd_od_read(const lsvd_od *od, uint16_t index, uint8_t sub, uint8_t *data, size_t cap,
                       size_t *len);
 /* Write (index, sub) with len bytes, exactly the type's size. Returns 0, or the abort code
- * NO_OBJECT, NO_SUBINDEX, READ_ONLY, LENGTH, STATE (LSVD_OD_PREOP while operational), LOW or
+ * NO_OBJECT, NO_SUBINDEX, READ_ONLY, LENGTH, STATE (LSVD_OD_PREOP while operational; an
+ * LSVD_OD_RXPDO object, which only its RPDO writes), LOW or
  * HIGH (an integer outside the entry's range), or the store function's. O(entries). */
 uint32_t lsvd_od_write(const lsvd_od *od, uint16_t index, uint8_t sub, const uint8_t *data,
                        size_t len);
