@@ -33,16 +33,17 @@
 #define NAMES(object, name)
 #endif
 
-/* a PDO's parameters (pdo.h): communication (sub 1 the COB-ID, sub 2 the transmission type:
- * event-driven, each control cycle) and mapping (sub 0 the count, subs 1-8 the entries) */
+/* a PDO's parameters (pdo.h), CiA 301's records: communication (sub 1 the COB-ID, sub 2 the
+ * transmission type: event-driven, each control cycle) and mapping (sub 0 the count, subs 1-8
+ * the entries) */
 #define COM(index, what)                                                                           \
     {index, 0u, REC, U8, RO_CONST, F_PDO_COM_COUNT, 0, 2u NAMES(what, "Highest sub-index supported")}, \
         {index, 1u, REC, U32, SET | LSVD_OD_NODE_ID, F_PDO_COB, ALL NAMES(what, "COB-ID")},       \
         {index, 2u, REC, U8, RO_CONST, F_PDO_TYPE, ALL NAMES(what, "Transmission type")}
 #define MAPPING(index, what)                                                                       \
-    {index, 0u, A, U8, SET, F_PDO_MAP_COUNT, 0, LSVD_PDO_MAX_ENTRIES NAMES(what, "Number of mapped objects")}
+    {index, 0u, REC, U8, SET, F_PDO_MAP_COUNT, 0, LSVD_PDO_MAX_ENTRIES NAMES(what, "Number of mapped objects")}
 #define MAPPED(index, what, sub)                                                                   \
-    {index, sub, A, U32, SET, F_PDO_MAP, ALL NAMES(what, "Mapped object " #sub)}
+    {index, sub, REC, U32, SET, F_PDO_MAP, ALL NAMES(what, "Mapped object " #sub)}
 /* a REAL32 of the robot download's staged set: geometry.value[base + sub - 1] */
 #define GEOM(index, sub, base, what, name)                                                         \
     {index, sub, A, F32, SET, F_GEOM_REAL, base, 0xFFFFFFFFu NAMES(what, name)}

@@ -122,50 +122,50 @@
     COM(0x1403u, "RPDO4 communication parameter"),                                                 \
     COM(0x1404u, "RPDO5 communication parameter"),                                                 \
     MAPPING(0x1600u, "RPDO1 mapping parameter"),                                                   \
-    MAPPED(0x1600u, "RPDO1 mapping parameter", 1u),                                                \
-    MAPPED(0x1600u, "RPDO1 mapping parameter", 2u),                                                \
-    MAPPED(0x1600u, "RPDO1 mapping parameter", 3u),                                                \
-    MAPPED(0x1600u, "RPDO1 mapping parameter", 4u),                                                \
-    MAPPED(0x1600u, "RPDO1 mapping parameter", 5u),                                                \
-    MAPPED(0x1600u, "RPDO1 mapping parameter", 6u),                                                \
-    MAPPED(0x1600u, "RPDO1 mapping parameter", 7u),                                                \
-    MAPPED(0x1600u, "RPDO1 mapping parameter", 8u),                                                \
+    MAPPED(0x1600u, "RPDO1 mapping parameter", 1),                                                 \
+    MAPPED(0x1600u, "RPDO1 mapping parameter", 2),                                                 \
+    MAPPED(0x1600u, "RPDO1 mapping parameter", 3),                                                 \
+    MAPPED(0x1600u, "RPDO1 mapping parameter", 4),                                                 \
+    MAPPED(0x1600u, "RPDO1 mapping parameter", 5),                                                 \
+    MAPPED(0x1600u, "RPDO1 mapping parameter", 6),                                                 \
+    MAPPED(0x1600u, "RPDO1 mapping parameter", 7),                                                 \
+    MAPPED(0x1600u, "RPDO1 mapping parameter", 8),                                                 \
     MAPPING(0x1601u, "RPDO2 mapping parameter"),                                                   \
-    MAPPED(0x1601u, "RPDO2 mapping parameter", 1u),                                                \
-    MAPPED(0x1601u, "RPDO2 mapping parameter", 2u),                                                \
-    MAPPED(0x1601u, "RPDO2 mapping parameter", 3u),                                                \
-    MAPPED(0x1601u, "RPDO2 mapping parameter", 4u),                                                \
-    MAPPED(0x1601u, "RPDO2 mapping parameter", 5u),                                                \
-    MAPPED(0x1601u, "RPDO2 mapping parameter", 6u),                                                \
-    MAPPED(0x1601u, "RPDO2 mapping parameter", 7u),                                                \
-    MAPPED(0x1601u, "RPDO2 mapping parameter", 8u),                                                \
+    MAPPED(0x1601u, "RPDO2 mapping parameter", 1),                                                 \
+    MAPPED(0x1601u, "RPDO2 mapping parameter", 2),                                                 \
+    MAPPED(0x1601u, "RPDO2 mapping parameter", 3),                                                 \
+    MAPPED(0x1601u, "RPDO2 mapping parameter", 4),                                                 \
+    MAPPED(0x1601u, "RPDO2 mapping parameter", 5),                                                 \
+    MAPPED(0x1601u, "RPDO2 mapping parameter", 6),                                                 \
+    MAPPED(0x1601u, "RPDO2 mapping parameter", 7),                                                 \
+    MAPPED(0x1601u, "RPDO2 mapping parameter", 8),                                                 \
     MAPPING(0x1602u, "RPDO3 mapping parameter"),                                                   \
-    MAPPED(0x1602u, "RPDO3 mapping parameter", 1u),                                                \
-    MAPPED(0x1602u, "RPDO3 mapping parameter", 2u),                                                \
-    MAPPED(0x1602u, "RPDO3 mapping parameter", 3u),                                                \
-    MAPPED(0x1602u, "RPDO3 mapping parameter", 4u),                                                \
-    MAPPED(0x1602u, "RPDO3 mapping parameter", 5u),                                                \
-    MAPPED(0x1602u, "RPDO3 mapping parameter", 6u),                                                \
-    MAPPED(0x1602u, "RPDO3 mapping parameter", 7u),                                                \
-    MAPPED(0x1602u, "RPDO3 mapping parameter", 8u),                                                \
+    MAPPED(0x1602u, "RPDO3 mapping parameter", 1),                                                 \
+    MAPPED(0x1602u, "RPDO3 mapping parameter", 2),                                                 \
+    MAPPED(0x1602u, "RPDO3 mapping parameter", 3),                                                 \
+    MAPPED(0x1602u, "RPDO3 mapping parameter", 4),                                                 \
+    MAPPED(0x1602u, "RPDO3 mapping parameter", 5),                                                 \
+    MAPPED(0x1602u, "RPDO3 mapping parameter", 6),                                                 \
+    MAPPED(0x1602u, "RPDO3 mapping parameter", 7),                                                 \
+    MAPPED(0x1602u, "RPDO3 mapping parameter", 8),                                                 \
     MAPPING(0x1603u, "RPDO4 mapping parameter"),                                                   \
-    MAPPED(0x1603u, "RPDO4 mapping parameter", 1u),                                                \
-    MAPPED(0x1603u, "RPDO4 mapping parameter", 2u),                                                \
-    MAPPED(0x1603u, "RPDO4 mapping parameter", 3u),                                                \
-    MAPPED(0x1603u, "RPDO4 mapping parameter", 4u),                                                \
-    MAPPED(0x1603u, "RPDO4 mapping parameter", 5u),                                                \
-    MAPPED(0x1603u, "RPDO4 mapping parameter", 6u),                                                \
-    MAPPED(0x1603u, "RPDO4 mapping parameter", 7u),                                                \
-    MAPPED(0x1603u, "RPDO4 mapping parameter", 8u),                                                \
+    MAPPED(0x1603u, "RPDO4 mapping parameter", 1),                                                 \
+    MAPPED(0x1603u, "RPDO4 mapping parameter", 2),                                                 \
+    MAPPED(0x1603u, "RPDO4 mapping parameter", 3),                                                 \
+    MAPPED(0x1603u, "RPDO4 mapping parameter", 4),                                                 \
+    MAPPED(0x1603u, "RPDO4 mapping parameter", 5),                                                 \
+    MAPPED(0x1603u, "RPDO4 mapping parameter", 6),                                                 \
+    MAPPED(0x1603u, "RPDO4 mapping parameter", 7),                                                 \
+    MAPPED(0x1603u, "RPDO4 mapping parameter", 8),                                                 \
     MAPPING(0x1604u, "RPDO5 mapping parameter"),                                                   \
-    MAPPED(0x1604u, "RPDO5 mapping parameter", 1u),                                                \
-    MAPPED(0x1604u, "RPDO5 mapping parameter", 2u),                                                \
-    MAPPED(0x1604u, "RPDO5 mapping parameter", 3u),                                                \
-    MAPPED(0x1604u, "RPDO5 mapping parameter", 4u),                                                \
-    MAPPED(0x1604u, "RPDO5 mapping parameter", 5u),                                                \
-    MAPPED(0x1604u, "RPDO5 mapping parameter", 6u),                                                \
-    MAPPED(0x1604u, "RPDO5 mapping parameter", 7u),                                                \
-    MAPPED(0x1604u, "RPDO5 mapping parameter", 8u),                                                \
+    MAPPED(0x1604u, "RPDO5 mapping parameter", 1),                                                 \
+    MAPPED(0x1604u, "RPDO5 mapping parameter", 2),                                                 \
+    MAPPED(0x1604u, "RPDO5 mapping parameter", 3),                                                 \
+    MAPPED(0x1604u, "RPDO5 mapping parameter", 4),                                                 \
+    MAPPED(0x1604u, "RPDO5 mapping parameter", 5),                                                 \
+    MAPPED(0x1604u, "RPDO5 mapping parameter", 6),                                                 \
+    MAPPED(0x1604u, "RPDO5 mapping parameter", 7),                                                 \
+    MAPPED(0x1604u, "RPDO5 mapping parameter", 8),                                                 \
     COM(0x1800u, "TPDO1 communication parameter"),                                                 \
     COM(0x1801u, "TPDO2 communication parameter"),                                                 \
     COM(0x1802u, "TPDO3 communication parameter"),                                                 \
@@ -173,59 +173,59 @@
     COM(0x1804u, "TPDO5 communication parameter"),                                                 \
     COM(0x1805u, "TPDO6 communication parameter"),                                                 \
     MAPPING(0x1A00u, "TPDO1 mapping parameter"),                                                   \
-    MAPPED(0x1A00u, "TPDO1 mapping parameter", 1u),                                                \
-    MAPPED(0x1A00u, "TPDO1 mapping parameter", 2u),                                                \
-    MAPPED(0x1A00u, "TPDO1 mapping parameter", 3u),                                                \
-    MAPPED(0x1A00u, "TPDO1 mapping parameter", 4u),                                                \
-    MAPPED(0x1A00u, "TPDO1 mapping parameter", 5u),                                                \
-    MAPPED(0x1A00u, "TPDO1 mapping parameter", 6u),                                                \
-    MAPPED(0x1A00u, "TPDO1 mapping parameter", 7u),                                                \
-    MAPPED(0x1A00u, "TPDO1 mapping parameter", 8u),                                                \
+    MAPPED(0x1A00u, "TPDO1 mapping parameter", 1),                                                 \
+    MAPPED(0x1A00u, "TPDO1 mapping parameter", 2),                                                 \
+    MAPPED(0x1A00u, "TPDO1 mapping parameter", 3),                                                 \
+    MAPPED(0x1A00u, "TPDO1 mapping parameter", 4),                                                 \
+    MAPPED(0x1A00u, "TPDO1 mapping parameter", 5),                                                 \
+    MAPPED(0x1A00u, "TPDO1 mapping parameter", 6),                                                 \
+    MAPPED(0x1A00u, "TPDO1 mapping parameter", 7),                                                 \
+    MAPPED(0x1A00u, "TPDO1 mapping parameter", 8),                                                 \
     MAPPING(0x1A01u, "TPDO2 mapping parameter"),                                                   \
-    MAPPED(0x1A01u, "TPDO2 mapping parameter", 1u),                                                \
-    MAPPED(0x1A01u, "TPDO2 mapping parameter", 2u),                                                \
-    MAPPED(0x1A01u, "TPDO2 mapping parameter", 3u),                                                \
-    MAPPED(0x1A01u, "TPDO2 mapping parameter", 4u),                                                \
-    MAPPED(0x1A01u, "TPDO2 mapping parameter", 5u),                                                \
-    MAPPED(0x1A01u, "TPDO2 mapping parameter", 6u),                                                \
-    MAPPED(0x1A01u, "TPDO2 mapping parameter", 7u),                                                \
-    MAPPED(0x1A01u, "TPDO2 mapping parameter", 8u),                                                \
+    MAPPED(0x1A01u, "TPDO2 mapping parameter", 1),                                                 \
+    MAPPED(0x1A01u, "TPDO2 mapping parameter", 2),                                                 \
+    MAPPED(0x1A01u, "TPDO2 mapping parameter", 3),                                                 \
+    MAPPED(0x1A01u, "TPDO2 mapping parameter", 4),                                                 \
+    MAPPED(0x1A01u, "TPDO2 mapping parameter", 5),                                                 \
+    MAPPED(0x1A01u, "TPDO2 mapping parameter", 6),                                                 \
+    MAPPED(0x1A01u, "TPDO2 mapping parameter", 7),                                                 \
+    MAPPED(0x1A01u, "TPDO2 mapping parameter", 8),                                                 \
     MAPPING(0x1A02u, "TPDO3 mapping parameter"),                                                   \
-    MAPPED(0x1A02u, "TPDO3 mapping parameter", 1u),                                                \
-    MAPPED(0x1A02u, "TPDO3 mapping parameter", 2u),                                                \
-    MAPPED(0x1A02u, "TPDO3 mapping parameter", 3u),                                                \
-    MAPPED(0x1A02u, "TPDO3 mapping parameter", 4u),                                                \
-    MAPPED(0x1A02u, "TPDO3 mapping parameter", 5u),                                                \
-    MAPPED(0x1A02u, "TPDO3 mapping parameter", 6u),                                                \
-    MAPPED(0x1A02u, "TPDO3 mapping parameter", 7u),                                                \
-    MAPPED(0x1A02u, "TPDO3 mapping parameter", 8u),                                                \
+    MAPPED(0x1A02u, "TPDO3 mapping parameter", 1),                                                 \
+    MAPPED(0x1A02u, "TPDO3 mapping parameter", 2),                                                 \
+    MAPPED(0x1A02u, "TPDO3 mapping parameter", 3),                                                 \
+    MAPPED(0x1A02u, "TPDO3 mapping parameter", 4),                                                 \
+    MAPPED(0x1A02u, "TPDO3 mapping parameter", 5),                                                 \
+    MAPPED(0x1A02u, "TPDO3 mapping parameter", 6),                                                 \
+    MAPPED(0x1A02u, "TPDO3 mapping parameter", 7),                                                 \
+    MAPPED(0x1A02u, "TPDO3 mapping parameter", 8),                                                 \
     MAPPING(0x1A03u, "TPDO4 mapping parameter"),                                                   \
-    MAPPED(0x1A03u, "TPDO4 mapping parameter", 1u),                                                \
-    MAPPED(0x1A03u, "TPDO4 mapping parameter", 2u),                                                \
-    MAPPED(0x1A03u, "TPDO4 mapping parameter", 3u),                                                \
-    MAPPED(0x1A03u, "TPDO4 mapping parameter", 4u),                                                \
-    MAPPED(0x1A03u, "TPDO4 mapping parameter", 5u),                                                \
-    MAPPED(0x1A03u, "TPDO4 mapping parameter", 6u),                                                \
-    MAPPED(0x1A03u, "TPDO4 mapping parameter", 7u),                                                \
-    MAPPED(0x1A03u, "TPDO4 mapping parameter", 8u),                                                \
+    MAPPED(0x1A03u, "TPDO4 mapping parameter", 1),                                                 \
+    MAPPED(0x1A03u, "TPDO4 mapping parameter", 2),                                                 \
+    MAPPED(0x1A03u, "TPDO4 mapping parameter", 3),                                                 \
+    MAPPED(0x1A03u, "TPDO4 mapping parameter", 4),                                                 \
+    MAPPED(0x1A03u, "TPDO4 mapping parameter", 5),                                                 \
+    MAPPED(0x1A03u, "TPDO4 mapping parameter", 6),                                                 \
+    MAPPED(0x1A03u, "TPDO4 mapping parameter", 7),                                                 \
+    MAPPED(0x1A03u, "TPDO4 mapping parameter", 8),                                                 \
     MAPPING(0x1A04u, "TPDO5 mapping parameter"),                                                   \
-    MAPPED(0x1A04u, "TPDO5 mapping parameter", 1u),                                                \
-    MAPPED(0x1A04u, "TPDO5 mapping parameter", 2u),                                                \
-    MAPPED(0x1A04u, "TPDO5 mapping parameter", 3u),                                                \
-    MAPPED(0x1A04u, "TPDO5 mapping parameter", 4u),                                                \
-    MAPPED(0x1A04u, "TPDO5 mapping parameter", 5u),                                                \
-    MAPPED(0x1A04u, "TPDO5 mapping parameter", 6u),                                                \
-    MAPPED(0x1A04u, "TPDO5 mapping parameter", 7u),                                                \
-    MAPPED(0x1A04u, "TPDO5 mapping parameter", 8u),                                                \
+    MAPPED(0x1A04u, "TPDO5 mapping parameter", 1),                                                 \
+    MAPPED(0x1A04u, "TPDO5 mapping parameter", 2),                                                 \
+    MAPPED(0x1A04u, "TPDO5 mapping parameter", 3),                                                 \
+    MAPPED(0x1A04u, "TPDO5 mapping parameter", 4),                                                 \
+    MAPPED(0x1A04u, "TPDO5 mapping parameter", 5),                                                 \
+    MAPPED(0x1A04u, "TPDO5 mapping parameter", 6),                                                 \
+    MAPPED(0x1A04u, "TPDO5 mapping parameter", 7),                                                 \
+    MAPPED(0x1A04u, "TPDO5 mapping parameter", 8),                                                 \
     MAPPING(0x1A05u, "TPDO6 mapping parameter"),                                                   \
-    MAPPED(0x1A05u, "TPDO6 mapping parameter", 1u),                                                \
-    MAPPED(0x1A05u, "TPDO6 mapping parameter", 2u),                                                \
-    MAPPED(0x1A05u, "TPDO6 mapping parameter", 3u),                                                \
-    MAPPED(0x1A05u, "TPDO6 mapping parameter", 4u),                                                \
-    MAPPED(0x1A05u, "TPDO6 mapping parameter", 5u),                                                \
-    MAPPED(0x1A05u, "TPDO6 mapping parameter", 6u),                                                \
-    MAPPED(0x1A05u, "TPDO6 mapping parameter", 7u),                                                \
-    MAPPED(0x1A05u, "TPDO6 mapping parameter", 8u)
+    MAPPED(0x1A05u, "TPDO6 mapping parameter", 1),                                                 \
+    MAPPED(0x1A05u, "TPDO6 mapping parameter", 2),                                                 \
+    MAPPED(0x1A05u, "TPDO6 mapping parameter", 3),                                                 \
+    MAPPED(0x1A05u, "TPDO6 mapping parameter", 4),                                                 \
+    MAPPED(0x1A05u, "TPDO6 mapping parameter", 5),                                                 \
+    MAPPED(0x1A05u, "TPDO6 mapping parameter", 6),                                                 \
+    MAPPED(0x1A05u, "TPDO6 mapping parameter", 7),                                                 \
+    MAPPED(0x1A05u, "TPDO6 mapping parameter", 8)
 
 /* od.c: the process-data objects 0x2001-0x2003 */
 #define LSVD_PROTOCOL_OD_PDO_OBJECTS                                                               \

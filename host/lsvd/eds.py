@@ -1,6 +1,7 @@
 """The node's EDS (CiA 306), generated from the firmware's object dictionary (firmware/src/od.c,
-read through cffi): the shipped ``firmware/lsvd.eds`` is this text, and a test checks that it
-still is. DefaultValue is the value of a node just started with the irb2000's defaults; the
+with the PDOs' entries generated from ``lsvd.spec``, read through cffi): the shipped
+``firmware/lsvd.eds`` is this text, and a test checks that it still is (and that eds-validate
+finds no error in it). DefaultValue is the value of a node just started with the irb2000's defaults; the
 COB-IDs are written ``$NODEID+0x...`` so that a master loads the file for any node id.
 
     canopen.RemoteNode(5, str(lsvd.protocol.eds_path()))
@@ -11,10 +12,11 @@ from __future__ import annotations
 from dataclasses import dataclass
 from typing import Any
 
-from . import kernel
+from . import kernel, spec
 
 OD_READ, OD_WRITE, OD_PDO, OD_PREOP, OD_NODE_ID, OD_CONST = 0x01, 0x02, 0x04, 0x08, 0x10, 0x20
-REAL32, VISIBLE_STRING = 0x0008, 0x0009
+OD_RXPDO = 0x40
+UNSIGNED32, REAL32, VISIBLE_STRING = 0x0007, 0x0008, 0x0009
 ALL = 0xFFFFFFFF  # the `high` of an entry without a range
 SIGNED = {0x0002, 0x0003, 0x0004}
 
@@ -88,6 +90,9 @@ def entries() -> list[Entry]:
 
 
 def _access(e: Entry) -> str:
+    """CiA 306's access type: an RPDO-mapped object is rww (written by its RPDO)."""
+    if e.flags & OD_RXPDO:
+        return "rww"
     if e.flags & OD_CONST:
         return "const"
     if e.flags & OD_WRITE:
@@ -105,6 +110,8 @@ def _default(e: Entry) -> str:
     value = int.from_bytes(e.default, "little", signed=e.data_type in SIGNED)
     if e.flags & OD_NODE_ID:
         return f"$NODEID+0x{value - 1:X}"  # written for node 1
+    if e.data_type == UNSIGNED32:
+        return f"0x{value:08X}"  # as CiA 306 writes a mapping entry: all eight digits
     return f"0x{value:X}" if value >= 0 and e.data_type not in SIGNED else str(value)
 
 
@@ -173,12 +180,17 @@ def _head(name: str, ident: dict[int, int]) -> list[str]:
     return [
         "[FileInfo]",
         "FileName=lsvd.eds",
-        "FileVersion=1",
+        "FileVersion=2",
         "FileRevision=0",
         "EDSVersion=4.0",
         f"Description={name}: the local SVD inverse Cartesian controller (generated from "
-        "firmware/src/od.c by lsvd.eds)",
+        "firmware/src/od.c and host/lsvd/spec.py by lsvd.eds)",
+        f"CreationTime={spec.EDS_TIME}",
+        f"CreationDate={spec.EDS_DATE}",
         "CreatedBy=lsvd",
+        f"ModificationTime={spec.EDS_TIME}",
+        f"ModificationDate={spec.EDS_DATE}",
+        "ModifiedBy=lsvd",
         "",
         "[DeviceInfo]",
         "VendorName=lsvd",
@@ -186,6 +198,7 @@ def _head(name: str, ident: dict[int, int]) -> list[str]:
         f"ProductName={name}",
         f"ProductNumber=0x{ident[2]:08X}",
         f"RevisionNumber=0x{ident[3]:08X}",
+        "OrderCode=lsvd",
         "BaudRate_10=0",
         "BaudRate_20=0",
         "BaudRate_50=0",
@@ -199,19 +212,22 @@ def _head(name: str, ident: dict[int, int]) -> list[str]:
         "Granularity=8",
         "DynamicChannelsSupported=0",
         "GroupMessaging=0",
-        "NrOfRXPDO=4",
-        "NrOfTXPDO=4",
+        f"NrOfRXPDO={len(spec.RPDOS)}",
+        f"NrOfTXPDO={len(spec.TPDOS)}",
         "LSS_Supported=0",
         "",
         "[DummyUsage]",
         *(f"Dummy{t:04X}=0" for t in range(1, 8)),
         "",
         "[Comments]",
-        "Lines=5",
+        "Lines=8",
         "Line1=Settings (0x2100, 0x2101) are written when the node is not operational.",
         "Line2=PDO-mapped objects hold the frames' raw integers: the units are in their names.",
         "Line3=TPDOs go out each control cycle (transmission type 0xFE).",
         "Line4=The robot (0x2301-0x230C) is staged when not operational and taken by writing",
         "Line5='load' (0x64616F6C) to 0x2300:1; 0x2300:3 holds the firmware's code of a refusal.",
+        "Line6=PDO mappings: CiA 301's procedure in pre-operational; an RPDO maps 0x2003 (with",
+        "Line7=its counter 0x2003:1), a TPDO 0x2001 and 0x2002. PDO5 and PDO6 use PDO1's and",
+        "Line8=PDO2's identifiers of node id ^ 0x40. 0x2003 is written only by its RPDOs.",
         "",
     ]

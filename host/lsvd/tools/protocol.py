@@ -233,7 +233,7 @@ def _od_pdo_entries() -> list[str]:
         for p in pdos:
             out.append(f'MAPPING(0x{mapping + p.number - 1:04X}u, "{what}{p.number} mapping parameter")')
             out += [
-                f'MAPPED(0x{mapping + p.number - 1:04X}u, "{what}{p.number} mapping parameter", {k}u)'
+                f'MAPPED(0x{mapping + p.number - 1:04X}u, "{what}{p.number} mapping parameter", {k})'
                 for k in range(1, spec.MAX_ENTRIES + 1)
             ]
     return out
