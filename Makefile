@@ -34,7 +34,7 @@ CFLAGS_SIM := $(WARN) -O2 -D_POSIX_C_SOURCE=200809L -Ifirmware/include -Isim
 all: firmware $(BUILD)/lsvd-sim $(BUILD)/lsvd-flops $(BUILD)/bench/bench-f32 ctest
 
 .PHONY: all build firmware venv test docs run flops clean lint format compare ctest paper bench bench-deps cross \
-        fuzz sanitize soak eds m4-deps m4-test vcan-deps vcan-test ab help print-c-files
+        fuzz sanitize soak eds protocol m4-deps m4-test vcan-deps vcan-test ab help print-c-files
 
 # One line per target (README.md's "Targets" says more).
 help:
@@ -65,7 +65,8 @@ help:
 	  'make sanitize     ASan/UBSan builds under the C and end-to-end tests (build/sanitize)' \
 	  'make fuzz         the libFuzzer harnesses, FUZZ_SECONDS each (build/fuzz)' \
 	  'make soak         ten minutes of simulator and host: bounded memory and descriptors' \
-	  'make eds          firmware/lsvd.eds from the object dictionary' \
+	  'make protocol     the DBC, the C tables and the EDS from host/lsvd/spec.py' \
+	  'make eds          the same (the EDS follows from the others)' \
 	  'make clean        remove what the build made (not .venv)' \
 	  'make help         this list'
 
@@ -340,10 +341,16 @@ SOAK_SECONDS ?= 600
 soak: build
 	$(PY) tests/soak.py --seconds $(SOAK_SECONDS) --out out/soak.json
 
-# The node's EDS, generated from the firmware's object dictionary (tests/test_canopen.py checks
-# that the shipped file is what this writes).
-eds: build
+# The protocol's files from its one description (host/lsvd/spec.py): the DBC and the firmware's
+# tables (lsvd.tools.protocol), then, from the firmware built with them, the EDS; the bus load
+# block of docs/can.md (lsvd.tools.busload). tests/test_protocol.py checks that the committed
+# files are what this writes.
+protocol: venv
+	$(PY) -m lsvd.tools.protocol
+	$(MAKE) build
 	$(VENV)/bin/lsvd-host eds -o firmware/lsvd.eds
+	$(PY) -m lsvd.tools.busload --docs > /dev/null
+eds: protocol
 
 # The CAN link on a real Linux SocketCAN bus, in a virtual machine (tests/vcan/run.py): QEMU with
 # Debian's stock kernel (apt-get download) and a busybox initramfs. Installs qemu-system-x86,

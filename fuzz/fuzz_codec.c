@@ -42,7 +42,7 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
         if (kind == LSVD_MSG_UNKNOWN || lsvd_codec_unpack(kind, &f, v) != 0) {
             continue;
         }
-        if (kind >= LSVD_MSG_TARGET1 && kind <= LSVD_MSG_TARGET4 &&
+        if (kind >= LSVD_MSG_TARGET1 && kind <= LSVD_MSG_TARGET5 &&
             lsvd_target_assembler_feed(&asm_, kind, v, &t) == 1) {
             real_t next[6];
             int k;

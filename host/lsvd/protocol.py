@@ -186,7 +186,7 @@ class FirmwareCodec:
 
 
 class FirmwareAssembler:
-    """lsvd_target_assembler: joins Target1..4 of one counter."""
+    """lsvd_target_assembler: joins Target1..5 of one counter."""
 
     def __init__(self, mod: Any) -> None:
         self._mod = mod
