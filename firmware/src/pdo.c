@@ -237,8 +237,8 @@ int lsvd_tpdo_cycle(lsvd_tpdo *tpdo, const real_t q[6], const uint32_t status[8]
     }
     memcpy(tpdo->value, joints, sizeof joints);
     for (k = 0u; k < LSVD_PDO_STATUS_OBJECTS; ++k) {
-        const pdo_object *o = &objects[LSVD_PDO_JOINT_OBJECTS + k];
-        const uint32_t mask = o->bits < 32u ? (1u << o->bits) - 1u : 0xFFFFFFFFu;
+        /* the status objects are UNSIGNED8 and UNSIGNED16: the low bits of their type */
+        const uint32_t mask = (1u << objects[LSVD_PDO_JOINT_OBJECTS + k].bits) - 1u;
         tpdo->value[LSVD_PDO_JOINT_OBJECTS + k] = (int32_t)(status[k] & mask);
     }
     for (k = 0u; k < LSVD_TPDO_COUNT; ++k) {
@@ -254,13 +254,7 @@ int lsvd_tpdo_cycle(lsvd_tpdo *tpdo, const real_t q[6], const uint32_t status[8]
 
 int32_t lsvd_tpdo_value(const lsvd_tpdo *tpdo, uint16_t index, uint8_t sub)
 {
-    if (index == 0x2001u && sub >= 1u && sub <= LSVD_PDO_JOINT_OBJECTS) {
-        return tpdo->value[sub - 1u];
-    }
-    if (index == 0x2002u && sub >= 1u && sub <= LSVD_PDO_STATUS_OBJECTS) {
-        return tpdo->value[LSVD_PDO_JOINT_OBJECTS + sub - 1u];
-    }
-    return 0;
+    return tpdo->value[(index == 0x2001u ? 0u : LSVD_PDO_JOINT_OBJECTS) + sub - 1u];
 }
 
 uint32_t lsvd_pdo_write_cob_id(lsvd_pdo_map *map, uint32_t own_id, uint32_t cob_id)

@@ -115,16 +115,17 @@ static void start_node(void)
     drain();
 }
 
-/* The four Target frames of a target, through the firmware's codec. */
+/* The five Target frames of a target (the default mapping), through the firmware's codec. */
 static void send_target(uint8_t counter, const real_t p[3], const real_t quat[3], const real_t v[6])
 {
-    const real_t t1[4] = {(real_t)counter, p[0], p[1], quat[0]};
-    const real_t t2[4] = {(real_t)counter, p[2], quat[1], quat[2]};
-    const real_t t3[4] = {(real_t)counter, v[0], v[1], v[2]};
-    const real_t t4[4] = {(real_t)counter, v[3], v[4], v[5]};
-    const real_t *parts[4] = {t1, t2, t3, t4};
+    const real_t t1[3] = {(real_t)counter, p[0], quat[0]};
+    const real_t t2[3] = {(real_t)counter, p[1], quat[1]};
+    const real_t t3[3] = {(real_t)counter, p[2], quat[2]};
+    const real_t t4[4] = {(real_t)counter, v[0], v[1], v[2]};
+    const real_t t5[4] = {(real_t)counter, v[3], v[4], v[5]};
+    const real_t *parts[5] = {t1, t2, t3, t4, t5};
     int k;
-    for (k = 0; k < 4; ++k) {
+    for (k = 0; k < 5; ++k) {
         lsvd_can_frame f;
         lsvd_codec_pack((lsvd_msg_kind)(LSVD_MSG_TARGET1 + k), 1u, parts[k], &f);
         (void)lsvd_node_receive(&node, &f, 0u, now);
@@ -226,13 +227,17 @@ static void test_frames(void)
               strcmp(lsvd_node_reject_name(LSVD_REJECT_TURN), "turn") == 0,
           "reject names");
     {
-        uint32_t ids[8];
+        uint32_t ids[12];
         CHECK(lsvd_node_transmit_ids(3u, NULL, 8u) == LSVD_ERR_ARGUMENT, "NULL ids");
         CHECK(lsvd_node_transmit_ids(0u, ids, 8u) == LSVD_ERR_ARGUMENT &&
                   lsvd_node_transmit_ids(128u, ids, 8u) == LSVD_ERR_ARGUMENT,
               "node ids 0 and 128");
-        CHECK(lsvd_node_transmit_ids(3u, ids, 2u) == 2 && ids[0] == 0x83u, "two of them");
-        CHECK(lsvd_node_transmit_ids(3u, ids, 8u) == 7 && ids[6] == 0x583u, "all, with SDO");
+        CHECK(lsvd_node_transmit_ids(3u, ids, 0u) == 0, "none of them");
+        CHECK(lsvd_node_transmit_ids(3u, ids, 1u) == 1 && ids[0] == 0x83u, "one of them");
+        CHECK(lsvd_node_transmit_ids(3u, ids, 2u) == 2 && ids[1] == 0x703u, "two of them");
+        CHECK(lsvd_node_transmit_ids(3u, ids, 8u) == 8 && ids[7] == 0x2C3u, "the six TPDOs");
+        CHECK(lsvd_node_transmit_ids(3u, ids, 12u) == 9 && ids[6] == 0x1C3u && ids[8] == 0x583u,
+              "all, with SDO");
     }
     {
         int i;
@@ -260,7 +265,7 @@ static void test_targets(void)
     real_t quat[3] = {LSVD_R(0.0), LSVD_R(0.0), LSVD_R(0.0)};
     const real_t still[6] = {LSVD_R(0.0)};
     real_t fast[6] = {LSVD_R(2.0), LSVD_R(0.0), LSVD_R(0.0), LSVD_R(0.0), LSVD_R(0.0), LSVD_R(0.0)};
-    const uint8_t seven[7] = {0};
+    const uint8_t six[6] = {0};
     lsvd_frames fr;
     int k;
     uint32_t c = 0u;
@@ -277,17 +282,17 @@ static void test_targets(void)
         quat[2] = (fr.tool[1][0] - fr.tool[0][1]) / (LSVD_R(4.0) * w);
     }
     send_target(1u, p, quat, still);
-    CHECK(rejected(LSVD_REJECT_NOT_OPERATIONAL) == 4u, "targets only when operational");
+    CHECK(rejected(LSVD_REJECT_NOT_OPERATIONAL) == 5u, "targets only when operational");
     nmt(LSVD_NMT_START, 1u);
     CHECK(lsvd_node_status_state(&node, 4) == LSVD_STATE_WAITING, "waiting for a target");
     cycle(c++, q); /* a sample measures the tool */
-    CHECK(sent(0x181u) && sent(0x481u) && sent(0x081u) == NULL, "PDOs, no EMCY before targets");
-    (void)rx(0x201u, 7u, seven, 0u);
+    CHECK(sent(0x181u) && sent(0x2C1u) && sent(0x081u) == NULL, "PDOs, no EMCY before targets");
+    (void)rx(0x201u, 6u, six, 0u);
     CHECK(rejected(LSVD_REJECT_WRONG_LENGTH) == 1u, "a short Target1");
     send_target(1u, p, quat, still);
     CHECK(node.targets == 1u && node.streams == 1u, "accepted: a stream begins");
     cycle(c++, q);
-    CHECK(sent(0x481u) && sent(0x481u)->data[5] == 0u &&
+    CHECK(sent(0x381u) && sent(0x381u)->data[5] == 0u && sent(0x381u)->data[6] == 1u &&
               lsvd_node_status_state(&node, 0) == LSVD_STATE_TRACKING,
           "tracking");
     send_target(1u, p, quat, still);
@@ -312,7 +317,7 @@ static void test_targets(void)
           "a jump: EMCY 0x8210");
     send_target(202u, p, quat, fast);
     CHECK(rejected(LSVD_REJECT_FEEDFORWARD) == 1u, "feed-forward");
-    far[0] = p[0] + LSVD_R(3.5); /* within the wire's 4 m, beyond the reach */
+    far[0] = p[0] + LSVD_R(3.5); /* beyond the reach */
     send_target(203u, far, quat, still);
     CHECK(rejected(LSVD_REJECT_UNREACHABLE) == 1u, "unreachable");
     {
@@ -326,7 +331,7 @@ static void test_targets(void)
     }
     {
         /* parts of 206 superseded by 207: incomplete */
-        const real_t t1[4] = {LSVD_R(206.0), p[0], p[1], quat[0]};
+        const real_t t1[3] = {LSVD_R(206.0), p[0], quat[0]};
         lsvd_can_frame f;
         lsvd_codec_pack(LSVD_MSG_TARGET1, 1u, t1, &f);
         (void)lsvd_node_receive(&node, &f, 0u, now);
@@ -342,15 +347,21 @@ static void test_targets(void)
     }
     CHECK(node.targets_per_cycle_max >= 2u, "targets in one cycle counted");
     {
-        /* an angle off the wire (+-8 rad) is not sent; a joint-limit fault is EMCY 0xFF03 with
-         * the manufacturer bit of the error register */
-        real_t off[6] = {LSVD_R(9.0), LSVD_R(0.0), LSVD_R(0.0),
-                         LSVD_R(0.0), LSVD_R(0.0), LSVD_R(0.0)};
+        /* an angle off the wire (+-128 rad) is not sent, nor is the cycle's status; a
+         * joint-limit fault is EMCY 0xFF03 with the manufacturer bit of the error register */
+        real_t off[6] = {LSVD_R(200.0), LSVD_R(0.0), LSVD_R(0.0),
+                         LSVD_R(0.0),   LSVD_R(0.0), LSVD_R(0.0)};
         lsvd_node_cycle_end(&node, off, LSVD_CTRL_ERR_JOINT_LIMIT, 0u);
         drain();
-        CHECK(sent(0x181u) == NULL && sent(0x281u) != NULL && sent(0x081u) &&
+        CHECK(sent(0x181u) == NULL && sent(0x281u) == NULL && sent(0x081u) &&
                   sent(0x081u)->data[1] == 0xFFu && node.emcy.error_register == 0x81u,
               "off the wire; EMCY 0xFF03");
+        off[0] = LSVD_R(-200.0);
+        lsvd_node_cycle_end(&node, off, LSVD_CTRL_ERR_JOINT_LIMIT, 0u);
+        off[0] = (real_t)NAN;
+        lsvd_node_cycle_end(&node, off, LSVD_CTRL_ERR_JOINT_LIMIT, 0u);
+        drain();
+        CHECK(sent(0x181u) == NULL && sent(0x2C1u) == NULL, "below it, or not finite: neither");
         node.counter_age = UINT32_MAX - 1u;
         lsvd_node_cycle_begin(&node, node.cycle + 10u);
         CHECK(node.counter_age == UINT32_MAX, "the stream's age saturates");
@@ -385,12 +396,12 @@ static void stops_stalls_overrun(real_t q[6], uint32_t c)
     lsvd_node_overrun(&node, q, 99000000u);
     drain();
     CHECK(sent(0x081u) && sent(0x081u)->data[0] == 0x00u && sent(0x081u)->data[1] == 0x61u &&
-              sent(0x481u) && (sent(0x481u)->data[7] & 0x0Fu) == LSVD_STATE_ABORTED &&
+              sent(0x381u) && sent(0x381u)->data[6] == LSVD_STATE_ABORTED &&
               sent(0x701u) && sent(0x701u)->data[0] == LSVD_NMT_STATE_STOPPED,
           "overrun: EMCY 0x6100, Status aborted, stopped");
     lsvd_node_overrun(&node, q, 1000u);
     drain();
-    CHECK(sent(0x481u) == NULL, "no Status once stopped");
+    CHECK(sent(0x381u) == NULL, "no Status once stopped");
     lsvd_node_overrun(NULL, q, 0u);
     lsvd_node_overrun(&node, NULL, 0u);
     (void)rx(0x080u, 0u, NULL, 0u);
@@ -808,7 +819,8 @@ static void test_own_traffic_first(void)
 {
     const real_t q[6] = {LSVD_R(0.0), LSVD_R(2.0), LSVD_R(-1.0),
                          LSVD_R(0.0), LSVD_R(0.3), LSVD_R(0.0)};
-    static const uint32_t own[6] = {0x081u, 0x181u, 0x281u, 0x381u, 0x481u, 0x701u};
+    static const uint32_t own[8] = {0x081u, 0x181u, 0x281u, 0x381u,
+                                    0x481u, 0x1C1u, 0x2C1u, 0x701u};
     lsvd_can_frame req;
     int i;
     int in_order = 1;
@@ -831,14 +843,131 @@ static void test_own_traffic_first(void)
     lsvd_node_cycle_end(&node, q, LSVD_CTRL_OK, 1500u);
     (void)process(now + 100000u);
     for (i = 0; i < n_out; ++i) {
-        in_order = in_order && out[i].id == (i < 6 ? own[i] : 0x581u);
+        in_order = in_order && out[i].id == (i < 8 ? own[i] : 0x581u);
     }
-    CHECK(n_out == 6 + (int)LSVD_NODE_SDO_QUEUE && in_order && node.out.dropped == 0u,
-          "the EMCY, the four PDOs and the heartbeat first, then the eight answers");
+    CHECK(n_out == 8 + (int)LSVD_NODE_SDO_QUEUE && in_order && node.out.dropped == 0u,
+          "the EMCY, the six PDOs and the heartbeat first, then the eight answers");
     CHECK(sdo(0x40u, 0x2200u, 14u, 0u) == 0x43 && payload() == 92u &&
               sdo(0x40u, 0x2200u, 12u, 0u) == 0x43 && payload() == 0u,
           "0x2200:14 SDO answers not sent, 0x2200:12 frames not sent");
     CHECK(sdo(0x40u, 0x2200u, 0u, 0u) == 0x4F && payload() == 14u, "0x2200 up to sub 14");
+}
+
+/* An expedited SDO download of a 4-byte or 1-byte value; the abort code (0: taken). */
+static uint32_t put32(uint16_t index, uint8_t sub, uint32_t v)
+{
+    return sdo(0x23u, index, sub, v) == 0x60 ? 0u : abort_code();
+}
+static uint32_t put8(uint16_t index, uint8_t sub, uint8_t v)
+{
+    return sdo(0x2Fu, index, sub, v) == 0x60 ? 0u : abort_code();
+}
+
+/* The PDO mappings by CiA 301's procedure (pdo.h): what the firmware serves, what it refuses, the
+ * frames of a new mapping; the COB-ID EMCY. */
+static void test_pdo_mappings(void)
+{
+    const real_t q[6] = {LSVD_R(0.5), LSVD_R(-1.0), LSVD_R(0.25),
+                         LSVD_R(0.0), LSVD_R(0.3),  LSVD_R(-0.125)};
+    const uint8_t five[5] = {9u, 0u, 0u, 0u, 0u};
+    lsvd_pdo_map m;
+    start_node();
+    CHECK(put8(0x1A00u, 0u, 0u) == LSVD_SDO_ABORT_STATE, "the mapping of an enabled PDO");
+    CHECK(put32(0x1800u, 1u, 0x80000181u) == 0u && sdo(0x40u, 0x1800u, 1u, 0u) == 0x43 &&
+              payload() == 0x80000181u,
+          "disabled");
+    CHECK(put32(0x1A00u, 1u, 0x20010120u) == LSVD_SDO_ABORT_STATE, "an entry while sub 0 is 3");
+    CHECK(put8(0x1A00u, 0u, 0u) == 0u, "sub 0 = 0");
+    CHECK(put32(0x1A00u, 1u, 0x20030220u) == LSVD_SDO_ABORT_NO_MAP &&
+              put32(0x1A00u, 1u, 0x20010110u) == LSVD_SDO_ABORT_NO_MAP &&
+              put32(0x1A00u, 1u, 0x21000320u) == LSVD_SDO_ABORT_NO_MAP,
+          "a target object, a wrong length, a setting: cannot be mapped");
+    CHECK(put32(0x1A00u, 1u, 0x20010120u) == 0u && put32(0x1A00u, 2u, 0x20010220u) == 0u &&
+              put32(0x1A00u, 3u, 0x20010320u) == 0u && put8(0x1A00u, 0u, 3u) ==
+                                                           LSVD_SDO_ABORT_MAP_LENGTH,
+          "three INTEGER32s are 12 bytes");
+    CHECK(put32(0x1A00u, 2u, 0u) == 0u && put8(0x1A00u, 0u, 2u) == LSVD_SDO_ABORT_NO_MAP,
+          "an entry cleared cannot be counted");
+    CHECK(put8(0x1A00u, 0u, 9u) == LSVD_SDO_ABORT_HIGH, "more than 8 entries");
+    CHECK(put8(0x1A00u, 0u, 1u) == 0u && put32(0x1800u, 1u, 0x181u) == 0u, "q1 alone, enabled");
+    CHECK(put32(0x1800u, 1u, 0x185u) == LSVD_SDO_ABORT_RANGE &&
+              put32(0x1800u, 1u, 0xA0000181u) == LSVD_SDO_ABORT_RANGE &&
+              put32(0x1800u, 1u, 0x40000181u) == 0u,
+          "another identifier, an extended frame: refused; bit 30 ignored");
+    CHECK(put32(0x1801u, 1u, 0x80000281u) == 0u && put8(0x1A02u, 0u, 0u) == LSVD_SDO_ABORT_STATE &&
+              put32(0x1A02u, 1u, 0x20010120u) == LSVD_SDO_ABORT_STATE,
+          "TPDO2 disabled; TPDO3 is not");
+    CHECK(put32(0x1805u, 1u, 0x800002C1u) == 0u && put8(0x1A05u, 0u, 0u) == 0u &&
+              put32(0x1805u, 1u, 0x2C1u) == 0u,
+          "TPDO6 enabled with nothing mapped");
+    /* RPDO4 and RPDO5 disabled, RPDO1 without the counter refused */
+    CHECK(put32(0x1403u, 1u, 0x80000501u) == 0u && put32(0x1404u, 1u, 0x80000241u) == 0u,
+          "RPDO4, RPDO5 disabled");
+    CHECK(put32(0x1400u, 1u, 0x80000201u) == 0u && put8(0x1600u, 0u, 0u) == 0u &&
+              put32(0x1600u, 1u, 0x20010120u) == LSVD_SDO_ABORT_NO_MAP &&
+              put32(0x1600u, 1u, 0x20030220u) == 0u &&
+              put8(0x1600u, 0u, 2u) == LSVD_SDO_ABORT_INCOMPATIBLE,
+          "an RPDO maps neither a joint nor anything without the counter");
+    CHECK(put32(0x1600u, 1u, 0x20030108u) == 0u && put8(0x1600u, 0u, 3u) == 0u &&
+              put8(0x1600u, 0u, 0u) == 0u && put32(0x1400u, 1u, 0x201u) == 0u,
+          "RPDO1 enabled with nothing mapped");
+    CHECK(sdo(0x23u, 0x2003u, 2u, 5u) == 0x80 && abort_code() == LSVD_SDO_ABORT_STATE,
+          "a target object is not written by SDO");
+    CHECK(put32(0x1014u, 0u, 0x85u) == LSVD_SDO_ABORT_RANGE &&
+              put32(0x1014u, 0u, 0x80000081u) == 0u && sdo(0x40u, 0x1014u, 0u, 0u) == 0x43 &&
+              payload() == 0x80000081u,
+          "0x1014: bit 31 alone");
+    nmt(LSVD_NMT_START, 1u);
+    CHECK(put8(0x1600u, 0u, 0u) == LSVD_SDO_ABORT_STATE, "not while operational");
+    (void)rx(0x201u, 0u, NULL, 0u);
+    CHECK(rejected(LSVD_REJECT_WRONG_LENGTH) == 1u, "an RPDO that maps nothing");
+    (void)rx(0x501u, 7u, five, 0u);
+    CHECK(rejected(LSVD_REJECT_UNKNOWN_IDENTIFIER) == 1u, "a disabled RPDO's frame");
+    {
+        /* a target from RPDO2 and RPDO3 alone: x 0 (no RPDO maps it), y and z, no feed-forward */
+        uint8_t d[7] = {4u, 0u, 0u, 0xE0u, 0xFFu, 0x00u, 0x40u}; /* y = -2^-3 m, qy = 0.5 */
+        (void)rx(0x301u, 7u, d, 0u);
+        d[3] = 0u; /* z = 1 m, qz = 0 */
+        d[4] = 1u;
+        d[5] = 0u;
+        d[6] = 0u;
+        (void)rx(0x401u, 7u, d, 0u);
+        CHECK(node.rpdo.last[0] == 4 && node.rpdo.last[1] == 0 && node.rpdo.last[2] == -2097152 &&
+                  node.rpdo.last[3] == 16777216 && node.rpdo.last[5] == 16384 &&
+                  node.rpdo.last[7] == 0,
+              "joined from two RPDOs, the rest 0");
+    }
+    lsvd_node_cycle_begin(&node, 2u);
+    lsvd_node_cycle_end(&node, q, LSVD_CTRL_OK, 1500u);
+    drain();
+    CHECK(sent(0x181u) && sent(0x181u)->len == 4u && sent(0x181u)->data[3] == 0x00u &&
+              sent(0x181u)->data[2] == 0x80u && sent(0x281u) == NULL && sent(0x381u) &&
+              sent(0x081u) == NULL,
+          "TPDO1 sends q1 alone, TPDO2 nothing; no EMCY while 0x1014 disables it");
+    CHECK(sdo(0x40u, 0x2001u, 1u, 0u) == 0x43 && payload() == 0x00800000u &&
+              sdo(0x40u, 0x2002u, 2u, 0u) == 0x4B && payload() == 2u,
+          "0x2001:1 and 0x2002:2 by SDO: the cycle's");
+    CHECK(sent(0x2C1u) == NULL, "TPDO6, which maps nothing, is not sent");
+    (void)rx(0x1C1u, 6u, five, 0u);
+    (void)rx(0x281u, 7u, five, 0u);
+    (void)rx(0x701u, 1u, five, 0u);
+    (void)rx(0x081u, 5u, five, 0u);
+    CHECK(rejected(LSVD_REJECT_IDENTIFIER_CONFLICT) == 3u &&
+              rejected(LSVD_REJECT_UNKNOWN_IDENTIFIER) == 2u,
+          "our TPDO5, heartbeat and EMCY from another; a disabled TPDO's identifier is not ours");
+    nmt(0x82u, 1u); /* reset communication: the defaults */
+    (void)process(now + LSVD_NODE_RESET_US);
+    CHECK(node.tpdo.map[0].count == 3u && node.tpdo.map[1].cob_id == 0x281u &&
+              node.rpdo.map[3].cob_id == 0x501u && node.emcy.cob_id == 0x81u,
+          "reset communication restores the PDOs and 0x1014");
+    /* the API's own refusals, which the dictionary's range keeps from the bus */
+    memset(&m, 0, sizeof m);
+    m.cob_id = LSVD_PDO_NOT_VALID;
+    CHECK(lsvd_pdo_write_count(&m, false, 9u) == LSVD_SDO_ABORT_MAP_LENGTH, "9 entries");
+    CHECK(lsvd_pdo_write_entry(&m, false, 1u, 0x20020108u) == 0u &&
+              lsvd_pdo_write_count(&m, false, 1u) == 0u && m.length == 1u,
+          "the counter alone: one byte");
+    CHECK(lsvd_emcy_set_cob_id(&node.emcy, 0x20000081u) == LSVD_ERR_RANGE, "EMCY extended");
 }
 
 /* A node whose controller follows its own path: no target to wait for. */
@@ -1159,4 +1288,5 @@ void test_node(void)
     test_timers();
     test_service_base();
     test_robot_download();
+    test_pdo_mappings();
 }

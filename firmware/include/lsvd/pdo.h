@@ -103,14 +103,15 @@ int lsvd_tpdo_find(const lsvd_tpdo *tpdo, uint32_t id);
 /*
  * One cycle: the joint command q (rad, or m; scaled to 0x2001's integers, half away from zero)
  * and the status objects' integers (0x2002:1..8, each within its type) become the objects'
- * values, and every enabled TPDO that maps anything is queued on out, in TPDO order. Returns
+ * values (the status's, the low bits of their types), and every enabled TPDO that maps anything
+ * is queued on out, in TPDO order. Returns
  * LSVD_OK, or LSVD_ERR_NOT_FINITE / LSVD_ERR_RANGE (a joint that is not finite or does not fit
  * an INTEGER32: nothing sent, the values of the last cycle kept). Time: O(TPDOs * entries).
  */
 int lsvd_tpdo_cycle(lsvd_tpdo *tpdo, const real_t q[6], const uint32_t status[8],
                     lsvd_frame_queue *out);
-/* The value of a TPDO-mapped object (0x2001:1..6, 0x2002:1..8) of the last cycle sent, 0 for
- * another (index, sub). O(1). */
+/* The value of a TPDO-mapped object of the last cycle sent: (index, sub) 0x2001:1..6 or
+ * 0x2002:1..8 (unchecked: the dictionary's entries). O(1). */
 int32_t lsvd_tpdo_value(const lsvd_tpdo *tpdo, uint16_t index, uint8_t sub);
 
 /* The default identifier (COB-ID without bit 31) of RPDO (rx) or TPDO p (0-based) for node_id.
