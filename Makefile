@@ -65,7 +65,7 @@ help:
 	  'make sanitize     ASan/UBSan builds under the C and end-to-end tests (build/sanitize)' \
 	  'make fuzz         the libFuzzer harnesses, FUZZ_SECONDS each (build/fuzz)' \
 	  'make soak         ten minutes of simulator and host: bounded memory and descriptors' \
-	  'make protocol     the DBC, the C tables and the EDS from host/lsvd/spec.py' \
+	  'make protocol     the DBC, the C tables and the EDS from host/lsvd/wire.py' \
 	  'make eds          the same (the EDS follows from the others)' \
 	  'make clean        remove what the build made (not .venv)' \
 	  'make help         this list'
@@ -341,7 +341,7 @@ SOAK_SECONDS ?= 600
 soak: build
 	$(PY) tests/soak.py --seconds $(SOAK_SECONDS) --out out/soak.json
 
-# The protocol's files from its one description (host/lsvd/spec.py): the DBC and the firmware's
+# The protocol's files from its one description (host/lsvd/wire.py): the DBC and the firmware's
 # tables (lsvd.tools.protocol), then, from the firmware built with them, the EDS; the bus load
 # block of docs/can.md (lsvd.tools.busload). tests/test_protocol.py checks that the committed
 # files are what this writes.

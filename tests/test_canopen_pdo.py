@@ -16,11 +16,11 @@ import canopen
 import numpy as np
 import pytest
 from cansim import SimProcess
-from lsvd import eds, kernel, protocol, spec
+from lsvd import eds, kernel, protocol, wire
 from lsvd.controller import PAPER_Q0_DEG, Controller
 
 EDS = str(protocol.eds_path())
-TPDO_IDS = {p.cob_id(1): p.message for p in spec.TPDOS}
+TPDO_IDS = {p.cob_id(1): p.message for p in wire.TPDOS}
 
 
 class Master:
@@ -51,7 +51,7 @@ def _cycle(bus: can.BusABC, ids: set[int], timeout: float = 2.0) -> dict[int, ca
 
 
 def _scale(var) -> float:
-    return spec.obj(var.od.index, var.od.subindex).scale
+    return wire.obj(var.od.index, var.od.subindex).scale
 
 
 def random_targets(n: int, seed: int = 31):
@@ -111,7 +111,7 @@ def test_canopens_pdo_api_encodes_400_targets_as_the_dbc_and_the_node_follows_th
                 for n, (name, signals) in enumerate(protocol.target_messages(k, p, R, v), 1):
                     pdo = node.rpdo[n]
                     for var in pdo.map:
-                        value = signals[spec.obj(var.od.index, var.od.subindex).signal]
+                        value = signals[wire.obj(var.od.index, var.od.subindex).signal]
                         var.raw = int(np.round(value / _scale(var)))
                     same += bytes(pdo.data) == db.encode_message(name, signals)
                     pdo.transmit()
@@ -136,7 +136,7 @@ def _decoded_equally(node, db, frames: dict[int, can.Message]) -> list[float]:
         want = db.decode_message(ident, msg.data, decode_choices=False)
         assert len(pdo.map) == len(want)
         for var in pdo.map:
-            o = spec.obj(var.od.index, var.od.subindex)
+            o = wire.obj(var.od.index, var.od.subindex)
             assert var.raw * o.scale == want[o.signal], (TPDO_IDS[ident], o.signal)
             if o.index == 0x2001:
                 q[o.sub - 1] = var.raw * o.scale
@@ -163,20 +163,22 @@ def test_the_cia_301_procedure_remaps_a_tpdo_and_an_rpdo():
             node.rpdo[n].save()
         assert node.sdo[0x1A00][0].raw == 1 and node.sdo[0x1A00][1].raw == 0x20010120
         assert node.sdo[0x1801][1].raw == 0x80000281
-        ids = {0x181, *(p.cob_id(1) for p in spec.TPDOS[2:])}
+        ids = {0x181, *(p.cob_id(1) for p in wire.TPDOS[2:])}
         with can.Bus(**sim.bus_kwargs(), tcp_tune=True) as bus:
             node.nmt.state = "OPERATIONAL"
             time.sleep(0.1)
             k, p, R, v = next(random_targets(1))
             for n, (_, signals) in enumerate(protocol.target_messages(k, p, R, v)[:3], 1):
                 for var in node.rpdo[n].map:
-                    o = spec.obj(var.od.index, var.od.subindex)
+                    o = wire.obj(var.od.index, var.od.subindex)
                     var.raw = int(np.round(signals[o.signal] / o.scale))
                 node.rpdo[n].transmit()
             m.network.sync.transmit()
             frames = _cycle(bus, ids)
             time.sleep(0.2)
-            stray = [msg for msg in iter(lambda: bus.recv(0.05), None) if msg.arbitration_id == 0x281]
+            stray = [
+                msg for msg in iter(lambda: bus.recv(0.05), None) if msg.arbitration_id == 0x281
+            ]
         assert len(frames[0x181].data) == 4 and not stray  # TPDO2 is silent
         q1 = int.from_bytes(frames[0x181].data, "little", signed=True)
         assert q1 == node.sdo[0x2001][1].raw != 0
@@ -229,9 +231,9 @@ def test_what_the_firmware_cannot_serve_is_aborted_with_cia_301s_codes():
 def _send_target(bus: can.BusABC, counters: list[int], bad: bool = False) -> None:
     """Targets with these counters, frame by frame on the default RPDOs: all zero, or with a
     quaternion that is no rotation (qx = qy = 0.9)."""
-    q = round(0.9 / spec.QUATERNION).to_bytes(2, "little") if bad else bytes(2)
+    q = round(0.9 / wire.QUATERNION).to_bytes(2, "little") if bad else bytes(2)
     for c in counters:
-        for p in spec.RPDOS:
+        for p in wire.RPDOS:
             data = bytes([c]) + (bytes(4) + q if p.number < 3 else bytes(p.length - 1))
             bus.send(can.Message(arbitration_id=p.cob_id(1), data=data, is_extended_id=False))
 
@@ -250,7 +252,9 @@ def test_the_cob_id_emcy_disables_the_emcy():
             time.sleep(0.1)
             _send_target(bus, [0], bad=True)  # refused: invalid_quaternion
             time.sleep(0.3)
-            silent = [msg for msg in iter(lambda: bus.recv(0.05), None) if msg.arbitration_id == 0x81]
+            silent = [
+                msg for msg in iter(lambda: bus.recv(0.05), None) if msg.arbitration_id == 0x81
+            ]
             history = sdo[0x1003][0].raw
             m.node.nmt.state = "PRE-OPERATIONAL"
             sdo[0x1014].raw = 0x81
@@ -274,12 +278,12 @@ def test_the_eds_passes_eds_validate_and_describes_the_pdos():
     od = canopen.import_od(EDS, 1)
     assert od[0x1014].default == 0x81
     entries = {(e.index, e.sub): e for e in eds.entries()}
-    for o in spec.OBJECTS:
+    for o in wire.OBJECTS:
         var = od[o.index][o.sub]
         assert var.pdo_mappable and len(var) == o.bits, (o.index, o.sub)
         assert var.access_type == ("rww" if o.rx else "ro")
     assert not any(e.flags & eds.OD_PDO for k, e in entries.items() if k[0] < 0x2000)
-    for p in spec.PDOS:
+    for p in wire.PDOS:
         mapping = od[(0x1600 if p.rx else 0x1A00) + p.number - 1]
         assert mapping[0].default == len(p.entries)
         for k, o in enumerate(p.entries, 1):
@@ -300,8 +304,12 @@ def test_the_dbc_decodes_sdo_and_sync_frames_from_the_simulator():
             time.sleep(0.3)
             seen = list(iter(lambda: watcher.recv(0.05), None))
         m.close()
-    answers = [db.decode_message(x.arbitration_id, x.data) for x in seen if x.arbitration_id == 0x581]
-    requests = [db.decode_message(x.arbitration_id, x.data) for x in seen if x.arbitration_id == 0x601]
+    answers = [
+        db.decode_message(x.arbitration_id, x.data) for x in seen if x.arbitration_id == 0x581
+    ]
+    requests = [
+        db.decode_message(x.arbitration_id, x.data) for x in seen if x.arbitration_id == 0x601
+    ]
     assert requests[-1]["index"] == 0x1018 and requests[-1]["subindex"] == 2
     assert answers[-1]["index"] == 0x1018 and answers[-1]["data"] == product == 0x4C535644
     syncs = [x for x in seen if x.arbitration_id == 0x80]

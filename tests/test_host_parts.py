@@ -10,7 +10,7 @@ import time
 import can
 import numpy as np
 import pytest
-from lsvd import cli, paths, protocol, runplot, session
+from lsvd import cli, paths, protocol, runplot, session, wire
 from lsvd.counters import Counters
 from lsvd.cycles import CycleAssembler
 from lsvd.emcy import Emcy, OverrunWatch
@@ -32,11 +32,14 @@ from lsvd.sdo import SdoTimeoutError
 from lsvd.summary import Summary
 
 STATUS = {"exec_time": 1.0, "fault": 0, "regions": 0, "state": 1, "limited": 0, "reject": 0}
-JOINTS = {
-    "JointCommand1": {"q1": 0.1, "q2": 0.2},
-    "JointCommand2": {"q3": 0.3, "q4": 0.4},
-    "JointCommand3": {"q5": 0.5, "q6": 0.6},
-}
+Q = {f"q{k}": k / 10 for k in range(1, 7)}
+
+
+def _part(name: str, counter: int, cycle: int, **status: int) -> dict:
+    """The signals of cycle part `name` (one of the TPDOs of lsvd.wire)."""
+    values = {"counter": counter, **Q, **STATUS, "cycle": cycle, **status}
+    pdo = next(p for p in wire.TPDOS if p.message == name)
+    return {o.signal: values[o.signal] for o in pdo.entries}
 
 
 def test_every_expected_error_is_a_host_error_with_its_exit_status():
@@ -50,15 +53,13 @@ def test_every_expected_error_is_a_host_error_with_its_exit_status():
 
 
 def _cycle(asm: CycleAssembler, counter: int, cycle: int, at: float, **status: int) -> list:
-    done = []
-    for name, signals in JOINTS.items():
-        done.append(asm.add(name, {"counter": counter, **signals}, at, at))
-    sig = {"counter": counter, **STATUS, "cycle": cycle, **status}
-    done.append(asm.add("Status", sig, at, at))
+    done = [
+        asm.add(p.message, _part(p.message, counter, cycle, **status), at, at) for p in wire.TPDOS
+    ]
     return [c for c in done if c is not None]
 
 
-def test_the_four_parts_of_a_counter_make_one_cycle_and_gaps_are_lost_cycles():
+def test_the_parts_of_a_counter_make_one_cycle_and_gaps_are_lost_cycles():
     counters = Counters()
     asm = CycleAssembler(counters)
     (first,) = _cycle(asm, 3, 100, 10.0)
@@ -70,8 +71,8 @@ def test_the_four_parts_of_a_counter_make_one_cycle_and_gaps_are_lost_cycles():
 def test_a_part_twice_or_a_cycle_number_that_does_not_advance_is_a_conflict():
     counters = Counters()
     asm = CycleAssembler(counters)
-    asm.add("JointCommand1", {"counter": 1, **JOINTS["JointCommand1"]}, 1.0, 1.0)
-    asm.add("JointCommand1", {"counter": 1, "q1": 9.0, "q2": 0.2}, 1.0, 1.0)
+    asm.add("JointCommand1", _part("JointCommand1", 1, 0), 1.0, 1.0)
+    asm.add("JointCommand1", {**_part("JointCommand1", 1, 0), "q1": 9.0}, 1.0, 1.0)
     assert counters.conflict_texts == ["JointCommand1 twice for counter 1 with different values"]
     _cycle(asm, 2, 50, 2.0)
     assert _cycle(asm, 3, 50, 2.01) == []  # the same number again: not the node's counter
@@ -82,7 +83,7 @@ def test_a_part_twice_or_a_cycle_number_that_does_not_advance_is_a_conflict():
 def test_parts_of_a_cycle_older_than_half_the_counters_wrap_are_incomplete():
     counters = Counters()
     asm = CycleAssembler(counters)
-    asm.add("JointCommand1", {"counter": 9, **JOINTS["JointCommand1"]}, 1.0, 1.0)
+    asm.add("JointCommand1", _part("JointCommand1", 9, 6), 1.0, 1.0)
     _cycle(asm, 10, 7, 1.0 + 129 / 140)
     assert counters.incomplete == 1 and counters.cycles == 1
 

@@ -1,4 +1,4 @@
-"""The protocol's one description (lsvd.spec) and what `make protocol` writes from it: the DBC,
+"""The protocol's one description (lsvd.wire) and what `make protocol` writes from it: the DBC,
 the firmware's tables, the EDS (tests/test_canopen.py) and the bus load of docs/can.md are what
 the generator gives now; the generated DBC is the firmware's layout, object for object."""
 
@@ -6,7 +6,7 @@ from __future__ import annotations
 
 import cantools
 import pytest
-from lsvd import eds, protocol, spec
+from lsvd import eds, protocol, wire
 from lsvd.tools import busload, docblock
 from lsvd.tools import protocol as generator
 
@@ -33,7 +33,7 @@ def test_every_pdo_signal_is_a_whole_object_of_the_dictionary():
     the default mappings fit their 8 bytes."""
     db = cantools.database.load_file(str(protocol.dbc_path()))
     entries = {(e.index, e.sub): e for e in eds.entries()}
-    for p in spec.PDOS:
+    for p in wire.PDOS:
         msg = db.get_message_by_name(p.message)
         assert msg.frame_id == p.cob_id(1) and msg.length == p.length <= 8
         start = 0
@@ -41,10 +41,10 @@ def test_every_pdo_signal_is_a_whole_object_of_the_dictionary():
             assert (sig.name, sig.start, sig.length) == (o.signal, start, o.bits)
             assert sig.start % 8 == 0 and sig.is_signed == o.signed and sig.scale == o.scale
             e = entries[(o.index, o.sub)]
-            assert e.name == o.name and e.data_type == spec.TYPES[o.type][0]
+            assert e.name == o.name and e.data_type == wire.TYPES[o.type][0]
             start += o.bits
-    counter = spec.obj(0x2003, 1).mapping
-    assert all(counter in [o.mapping for o in p.entries] for p in spec.RPDOS)
+    counter = wire.obj(0x2003, 1).mapping
+    assert all(counter in [o.mapping for o in p.entries] for p in wire.RPDOS)
 
 
 def test_the_identifiers_of_pdo5_and_pdo6_are_the_other_half_of_the_range():
@@ -52,6 +52,6 @@ def test_the_identifiers_of_pdo5_and_pdo6_are_the_other_half_of_the_range():
     differ by 64 cannot share a bus, any others can."""
     taken: dict[int, int] = {}
     for node in range(1, 64):
-        for p in spec.PDOS:
+        for p in wire.PDOS:
             ident = p.cob_id(node)
             assert taken.setdefault(ident, node) == node, (p.message, node, hex(ident))

@@ -25,6 +25,27 @@ def test_the_firmwares_reject_names_are_the_dbcs():
     assert names == protocol.REJECT_REASONS
 
 
+def test_the_dbcs_value_tables_are_the_descriptions():
+    db = protocol.database()
+
+    def choices(signal: str, message: str | None = None) -> dict[int, str]:
+        owner = message or next(
+            m.name
+            for m in db.messages
+            if signal in [s.name for s in m.signals]
+            and m.signals
+            and any(s.name == signal and s.choices for s in m.signals)
+        )
+        sig = db.get_message_by_name(owner).get_signal_by_name(signal)
+        return {int(k): str(v) for k, v in sig.choices.items()}
+
+    assert choices("reject") == dict(enumerate(protocol.REJECT_REASONS))
+    assert choices("state", "Heartbeat") == protocol.HEARTBEAT_STATES
+    assert choices("fault", "JointCommand3") == protocol.FAULTS
+    assert choices("error_code") == protocol.EMCY_CODES
+    assert {v: k for k, v in choices("command", "NMT").items()} == protocol.NMT_COMMANDS
+
+
 def test_the_object_dictionarys_reject_counters_are_the_dbcs_reasons():
     subs = [e for e in eds.entries() if e.index == 0x2201 and e.sub > 0]
     assert [e.name for e in subs] == list(protocol.REJECT_REASONS[1:])
@@ -35,17 +56,19 @@ def _named(table: dict[int, str] | tuple[str, ...]) -> dict[str, int]:
     return {name.upper(): value for value, name in items}
 
 
-def test_the_firmwares_constants_are_the_dbcs_values(root):
-    """Name for name and value for value: LSVD_<KIND>_<the DBC's name in capitals> is the DBC's
-    value, and no constant of a kind is missing from the DBC."""
-    rejects = _defines(root, "codec.h", "LSVD_REJECT_")
+def test_the_firmwares_constants_are_the_descriptions_values(root):
+    """Name for name and value for value: LSVD_<KIND>_<the name in capitals> is the
+    description's value, and no constant of a kind is missing from it."""
+    rejects = _defines(root, "protocol.h", "LSVD_REJECT_")
     assert rejects.pop("COUNT") == len(protocol.REJECT_REASONS)
     assert rejects == _named(protocol.REJECT_REASONS)
-    assert _defines(root, "codec.h", "LSVD_EMCY_") == _named(protocol.EMCY_CODES)
-    assert _defines(root, "codec.h", "LSVD_STATE_") == _named(protocol.STATUS_STATES)
-    assert _defines(root, "codec.h", "LSVD_NMT_STATE_") == _named(protocol.HEARTBEAT_STATES)
+    assert _defines(root, "protocol.h", "LSVD_EMCY_") == _named(protocol.EMCY_CODES)
+    assert _defines(root, "protocol.h", "LSVD_STATE_") == _named(protocol.STATUS_STATES)
+    assert _defines(root, "protocol.h", "LSVD_NMT_STATE_") == _named(protocol.HEARTBEAT_STATES)
     commands = {
-        k: v for k, v in _defines(root, "codec.h", "LSVD_NMT_").items() if not k.startswith("STATE")
+        k: v
+        for k, v in _defines(root, "protocol.h", "LSVD_NMT_").items()
+        if not k.startswith("STATE")
     } | _defines(root, "nmt.h", "LSVD_NMT_")
     assert commands == {name.upper(): v for name, v in protocol.NMT_COMMANDS.items()}
     faults = _defines(root, "controller.h", "LSVD_CTRL_")

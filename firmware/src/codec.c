@@ -22,7 +22,7 @@ typedef struct {
     signal_def sig[LSVD_CODEC_MAX_SIGNALS];
 } message_def;
 
-#define U(start, len)                 {start, len, false, LSVD_R(1.0)}
+#define U(start, len)                {start, len, false, LSVD_R(1.0)}
 #define S(start, len, signed, scale) {start, len, signed, scale}
 
 /* In LSVD_MSG_* order, generated with firmware/lsvd.dbc from one description (tests/test_codec.py

@@ -352,7 +352,7 @@ static void send_cycle(lsvd_node *n, const real_t q[6], int code, uint32_t exec_
     const uint32_t status[LSVD_PDO_STATUS_OBJECTS] = {
         n->cycle & 0xFFu,                         /* 0x2002:1 counter */
         n->cycle & 0xFFFFu,                       /* 2 cycle */
-        eighths,                                  /* 3 execution time, 0.125 us */
+        eighths,                                  /* 3 execution time, eighths of a us */
         (uint32_t)(code < 0 ? 0 : code),          /* 4 fault */
         (uint32_t)(n->ctrl->status.regions & 7),  /* 5 regions */
         n->last_reject,                           /* 6 reject */

@@ -37,11 +37,19 @@
  * transmission type: event-driven, each control cycle) and mapping (sub 0 the count, subs 1-8
  * the entries) */
 #define COM(index, what)                                                                           \
-    {index, 0u, REC, U8, RO_CONST, F_PDO_COM_COUNT, 0, 2u NAMES(what, "Highest sub-index supported")}, \
-        {index, 1u, REC, U32, SET | LSVD_OD_NODE_ID, F_PDO_COB, ALL NAMES(what, "COB-ID")},       \
-        {index, 2u, REC, U8, RO_CONST, F_PDO_TYPE, ALL NAMES(what, "Transmission type")}
+    {index,    0u,                                                                                 \
+     REC,      U8,                                                                                 \
+     RO_CONST, F_PDO_COM_COUNT,                                                                    \
+     0,        2u NAMES(what, "Highest sub-index supported")},                                     \
+        {index, 1u, REC, U32, SET | LSVD_OD_NODE_ID, F_PDO_COB, ALL NAMES(what, "COB-ID")},        \
+    {                                                                                              \
+        index, 2u, REC, U8, RO_CONST, F_PDO_TYPE, ALL NAMES(what, "Transmission type")             \
+    }
 #define MAPPING(index, what)                                                                       \
-    {index, 0u, REC, U8, SET, F_PDO_MAP_COUNT, 0, LSVD_PDO_MAX_ENTRIES NAMES(what, "Number of mapped objects")}
+    {index, 0u,                                                                                    \
+     REC,   U8,                                                                                    \
+     SET,   F_PDO_MAP_COUNT,                                                                       \
+     0,     LSVD_PDO_MAX_ENTRIES NAMES(what, "Number of mapped objects")}
 #define MAPPED(index, what, sub)                                                                   \
     {index, sub, REC, U32, SET, F_PDO_MAP, ALL NAMES(what, "Mapped object " #sub)}
 /* a REAL32 of the robot download's staged set: geometry.value[base + sub - 1] */
@@ -240,20 +248,32 @@ static const lsvd_od_entry table[] = {
     GEOM(0x2303u, 18u, GEOM_POINT, "Joint points (base frame)", "Joint 6 point z (m)"),
     {0x2304u, 0u, A, U8, RO_CONST, F_ARRAY_COUNT, 0,
      9u NAMES("Tool rotation (TCP at zero joint values, base frame)", "Number of entries")},
-    GEOM(0x2304u, 1u, GEOM_TOOL_ROT, "Tool rotation (TCP at zero joint values, base frame)", "Row 1 column 1"),
-    GEOM(0x2304u, 2u, GEOM_TOOL_ROT, "Tool rotation (TCP at zero joint values, base frame)", "Row 1 column 2"),
-    GEOM(0x2304u, 3u, GEOM_TOOL_ROT, "Tool rotation (TCP at zero joint values, base frame)", "Row 1 column 3"),
-    GEOM(0x2304u, 4u, GEOM_TOOL_ROT, "Tool rotation (TCP at zero joint values, base frame)", "Row 2 column 1"),
-    GEOM(0x2304u, 5u, GEOM_TOOL_ROT, "Tool rotation (TCP at zero joint values, base frame)", "Row 2 column 2"),
-    GEOM(0x2304u, 6u, GEOM_TOOL_ROT, "Tool rotation (TCP at zero joint values, base frame)", "Row 2 column 3"),
-    GEOM(0x2304u, 7u, GEOM_TOOL_ROT, "Tool rotation (TCP at zero joint values, base frame)", "Row 3 column 1"),
-    GEOM(0x2304u, 8u, GEOM_TOOL_ROT, "Tool rotation (TCP at zero joint values, base frame)", "Row 3 column 2"),
-    GEOM(0x2304u, 9u, GEOM_TOOL_ROT, "Tool rotation (TCP at zero joint values, base frame)", "Row 3 column 3"),
+    GEOM(0x2304u, 1u, GEOM_TOOL_ROT, "Tool rotation (TCP at zero joint values, base frame)",
+         "Row 1 column 1"),
+    GEOM(0x2304u, 2u, GEOM_TOOL_ROT, "Tool rotation (TCP at zero joint values, base frame)",
+         "Row 1 column 2"),
+    GEOM(0x2304u, 3u, GEOM_TOOL_ROT, "Tool rotation (TCP at zero joint values, base frame)",
+         "Row 1 column 3"),
+    GEOM(0x2304u, 4u, GEOM_TOOL_ROT, "Tool rotation (TCP at zero joint values, base frame)",
+         "Row 2 column 1"),
+    GEOM(0x2304u, 5u, GEOM_TOOL_ROT, "Tool rotation (TCP at zero joint values, base frame)",
+         "Row 2 column 2"),
+    GEOM(0x2304u, 6u, GEOM_TOOL_ROT, "Tool rotation (TCP at zero joint values, base frame)",
+         "Row 2 column 3"),
+    GEOM(0x2304u, 7u, GEOM_TOOL_ROT, "Tool rotation (TCP at zero joint values, base frame)",
+         "Row 3 column 1"),
+    GEOM(0x2304u, 8u, GEOM_TOOL_ROT, "Tool rotation (TCP at zero joint values, base frame)",
+         "Row 3 column 2"),
+    GEOM(0x2304u, 9u, GEOM_TOOL_ROT, "Tool rotation (TCP at zero joint values, base frame)",
+         "Row 3 column 3"),
     {0x2305u, 0u, A, U8, RO_CONST, F_ARRAY_COUNT, 0,
      3u NAMES("Tool position (TCP at zero joint values, base frame)", "Number of entries")},
-    GEOM(0x2305u, 1u, GEOM_TOOL_POS, "Tool position (TCP at zero joint values, base frame)", "x (m)"),
-    GEOM(0x2305u, 2u, GEOM_TOOL_POS, "Tool position (TCP at zero joint values, base frame)", "y (m)"),
-    GEOM(0x2305u, 3u, GEOM_TOOL_POS, "Tool position (TCP at zero joint values, base frame)", "z (m)"),
+    GEOM(0x2305u, 1u, GEOM_TOOL_POS, "Tool position (TCP at zero joint values, base frame)",
+         "x (m)"),
+    GEOM(0x2305u, 2u, GEOM_TOOL_POS, "Tool position (TCP at zero joint values, base frame)",
+         "y (m)"),
+    GEOM(0x2305u, 3u, GEOM_TOOL_POS, "Tool position (TCP at zero joint values, base frame)",
+         "z (m)"),
     {0x2306u, 0u, A, U8, RO_CONST, F_ARRAY_COUNT, 0,
      9u NAMES("Mount rotation (world from base)", "Number of entries")},
     GEOM(0x2306u, 1u, GEOM_MOUNT_ROT, "Mount rotation (world from base)", "Row 1 column 1"),

@@ -1,6 +1,6 @@
 """``lsvd.cycles``: the node's control cycles, assembled from their four frames.
 
-Each cycle comes as JointCommand1..6 (the joint command with the status, lsvd.spec's TPDOs) with
+Each cycle comes as JointCommand1..6 (the joint command with the status, lsvd.wire's TPDOs) with
 one 8-bit counter. :class:`CycleAssembler`
 puts them together and checks what one well-behaved node sends: each part once per counter (a
 second copy is another transmitter's, a conflict), and a cycle number (the status's 16-bit one)
@@ -16,10 +16,10 @@ from typing import Any
 import numpy as np
 import numpy.typing as npt
 
-from . import kernel, spec
+from . import kernel, wire
 from .counters import Counters
 
-PARTS = tuple(p.message for p in spec.TPDOS)
+PARTS = tuple(p.message for p in wire.TPDOS)
 
 
 @dataclass

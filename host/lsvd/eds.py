@@ -1,8 +1,8 @@
 """The node's EDS (CiA 306), generated from the firmware's object dictionary (firmware/src/od.c,
-with the PDOs' entries generated from ``lsvd.spec``, read through cffi): the shipped
+with the PDOs' entries generated from ``lsvd.wire``, read through cffi): the shipped
 ``firmware/lsvd.eds`` is this text, and a test checks that it still is (and that eds-validate
-finds no error in it). DefaultValue is the value of a node just started with the irb2000's defaults; the
-COB-IDs are written ``$NODEID+0x...`` so that a master loads the file for any node id.
+finds no error in it). DefaultValue is the value of a node just started with the irb2000's
+defaults; the COB-IDs are written ``$NODEID+0x...`` so that a master loads the file for any node id.
 
     canopen.RemoteNode(5, str(lsvd.protocol.eds_path()))
 """
@@ -12,7 +12,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 from typing import Any
 
-from . import kernel, spec
+from . import kernel, wire
 
 OD_READ, OD_WRITE, OD_PDO, OD_PREOP, OD_NODE_ID, OD_CONST = 0x01, 0x02, 0x04, 0x08, 0x10, 0x20
 OD_RXPDO = 0x40
@@ -184,12 +184,12 @@ def _head(name: str, ident: dict[int, int]) -> list[str]:
         "FileRevision=0",
         "EDSVersion=4.0",
         f"Description={name}: the local SVD inverse Cartesian controller (generated from "
-        "firmware/src/od.c and host/lsvd/spec.py by lsvd.eds)",
-        f"CreationTime={spec.EDS_TIME}",
-        f"CreationDate={spec.EDS_DATE}",
+        "firmware/src/od.c and host/lsvd/wire.py by lsvd.eds)",
+        f"CreationTime={wire.EDS_TIME}",
+        f"CreationDate={wire.EDS_DATE}",
         "CreatedBy=lsvd",
-        f"ModificationTime={spec.EDS_TIME}",
-        f"ModificationDate={spec.EDS_DATE}",
+        f"ModificationTime={wire.EDS_TIME}",
+        f"ModificationDate={wire.EDS_DATE}",
         "ModifiedBy=lsvd",
         "",
         "[DeviceInfo]",
@@ -212,8 +212,8 @@ def _head(name: str, ident: dict[int, int]) -> list[str]:
         "Granularity=8",
         "DynamicChannelsSupported=0",
         "GroupMessaging=0",
-        f"NrOfRXPDO={len(spec.RPDOS)}",
-        f"NrOfTXPDO={len(spec.TPDOS)}",
+        f"NrOfRXPDO={len(wire.RPDOS)}",
+        f"NrOfTXPDO={len(wire.TPDOS)}",
         "LSS_Supported=0",
         "",
         "[DummyUsage]",

@@ -171,7 +171,7 @@ class CsvPath:
 
 def check_wire(path: LinePath | CsvPath, duration: float, rate_hz: float | None = None) -> None:
     """Every target the path gives within `duration` fits the wire (the DBC's ranges of the
-    Target signals): the position within +-4 m, the feed-forward within +-4 m/s and +-32 rad/s.
+    Target signals): the position within +-128 m, the feed-forward within +-4 m/s and +-32 rad/s.
     Raises PathError naming the first pose that does not, before anything is sent.
 
     ``duration`` (s) and ``rate_hz`` (Hz) set the times checked: a ``LinePath`` at every sample
@@ -183,10 +183,7 @@ def check_wire(path: LinePath | CsvPath, duration: float, rate_hz: float | None 
     """
     from . import protocol  # the DBC, read with cantools
 
-    ranges = [
-        protocol.signal_range(m, s)
-        for m, s in (("Target1", "x"), ("Target3", "vx"), ("Target4", "wx"))
-    ]
+    ranges = [protocol.signal_range(protocol.carrier(s), s) for s in ("x", "vx", "wx")]
     (p_lo, p_hi), (v_lo, v_hi), (w_lo, w_hi) = ranges
     p0 = np.zeros(3)
     R0 = np.eye(3)

@@ -1,5 +1,5 @@
 """The CAN protocol: the project's DBC (``firmware/lsvd.dbc``, generated with the firmware's
-tables from the one description ``lsvd.spec``) read with cantools, the CANopen identifiers for a
+tables from the one description ``lsvd.wire``) read with cantools, the CANopen identifiers for a
 node id, the protocol's names, and the firmware's own codec through cffi (used by the tests and
 as the in-process reference of what the firmware decodes)."""
 
@@ -15,7 +15,7 @@ from typing import Any
 import numpy as np
 import numpy.typing as npt
 
-from . import kernel, spec
+from . import kernel, wire
 
 
 def _protocol_file(name: str, variable: str) -> Path:
@@ -41,11 +41,11 @@ def eds_path() -> Path:
 
 
 def _identifiers(node: int) -> dict[str, int]:
-    """Each message's identifier for a node id (the spec's: base + node id, PDO5 and PDO6 on
+    """Each message's identifier for a node id (the description's: base + node id, PDO5 and PDO6 on
     PDO1's and PDO2's identifiers of node id ^ 0x40)."""
-    out = {m.name: m.base + (node if m.per_node else 0) for m in spec.OTHER_MESSAGES}
-    out |= {m.name: m.base + (node if m.per_node else 0) for m in spec.LINK_MESSAGES}
-    return out | {p.message: p.cob_id(node) for p in spec.PDOS}
+    out = {m.name: m.base + (node if m.per_node else 0) for m in wire.OTHER_MESSAGES}
+    out |= {m.name: m.base + (node if m.per_node else 0) for m in wire.LINK_MESSAGES}
+    return out | {p.message: p.cob_id(node) for p in wire.PDOS}
 
 
 @functools.cache
@@ -83,23 +83,23 @@ def frame_id(name: str, node: int = 1) -> int:
 # In the order of lsvd_msg_kind (firmware/include/lsvd/protocol.h; tests/test_codec.py checks the
 # firmware's classification of each against it).
 MESSAGES = (
-    *(m.name for m in spec.OTHER_MESSAGES),
-    *(p.message for p in spec.PDOS),
+    *(m.name for m in wire.OTHER_MESSAGES),
+    *(p.message for p in wire.PDOS),
 )
 KIND = {name: i for i, name in enumerate(MESSAGES)}
-TARGET_PARTS = tuple(p.message for p in spec.RPDOS)
-CYCLE_PARTS = tuple(p.message for p in spec.TPDOS)
+TARGET_PARTS = tuple(p.message for p in wire.RPDOS)
+CYCLE_PARTS = tuple(p.message for p in wire.TPDOS)
 
-# The protocol's names, from its one description (lsvd.spec), which also writes them into the
+# The protocol's names, from its one description (lsvd.wire), which also writes them into the
 # DBC's value tables and the firmware's constants (tests/test_protocol_names.py checks those and
 # the docs against them).
-NMT_COMMANDS = {v: k for k, v in spec.NMT_COMMANDS.items()}
+NMT_COMMANDS = {v: k for k, v in wire.NMT_COMMANDS.items()}
 NMT_START = NMT_COMMANDS["start"]
 NMT_STOP = NMT_COMMANDS["stop"]
 NMT_PREOPERATIONAL = NMT_COMMANDS["pre_operational"]
 NMT_RESET_NODE = NMT_COMMANDS["reset_node"]
 NMT_RESET_COMMUNICATION = NMT_COMMANDS["reset_communication"]
-HEARTBEAT_STATES = dict(spec.HEARTBEAT_STATES)
+HEARTBEAT_STATES = dict(wire.HEARTBEAT_STATES)
 _HB = {v: k for k, v in HEARTBEAT_STATES.items()}
 NMT_STATE_BOOTUP = _HB["boot_up"]
 NMT_STATE_STOPPED = _HB["stopped"]
@@ -114,20 +114,20 @@ NMT_ANSWER = {
     NMT_RESET_NODE: NMT_STATE_BOOTUP,
     NMT_RESET_COMMUNICATION: NMT_STATE_BOOTUP,
 }
-EMCY_CODES = {k: v[0] for k, v in spec.EMCY_CODES.items()}
+EMCY_CODES = {k: v[0] for k, v in wire.EMCY_CODES.items()}
 _EMCY = {v: k for k, v in EMCY_CODES.items()}
 EMCY_DEADLINE = _EMCY["deadline_overrun"]
 EMCY_INVALID_TARGET = _EMCY["invalid_target"]
 EMCY_LOOP_STALLED = _EMCY["loop_stalled"]
-STATUS_STATES = dict(spec.STATUS_STATES)
+STATUS_STATES = dict(wire.STATUS_STATES)
 _ST = {v: k for k, v in STATUS_STATES.items()}
 STATE_WAITING = _ST["waiting"]
 STATE_TRACKING = _ST["tracking"]
 STATE_HOLDING = _ST["holding"]
 STATE_STOPPED = _ST["stopped"]
 STATE_ABORTED = _ST["aborted"]
-FAULTS = dict(enumerate(spec.FAULTS))
-REJECT_REASONS = tuple(name for name, _ in spec.REJECT_REASONS)
+FAULTS = dict(enumerate(wire.FAULTS))
+REJECT_REASONS = tuple(name for name, _ in wire.REJECT_REASONS)
 # reasons that mean a target of the stream was refused
 TARGET_REJECTS = frozenset(
     REJECT_REASONS.index(name)
@@ -234,9 +234,9 @@ def quaternion_from_rotation(R: npt.ArrayLike) -> npt.NDArray[np.float64]:
     return q if q[0] >= 0 else -q
 
 
-def _carrier(signal: str) -> str:
+def carrier(signal: str) -> str:
     """The Target message that carries a target signal by default."""
-    return next(p.message for p in spec.RPDOS if signal in [o.signal for o in p.entries])
+    return next(p.message for p in wire.RPDOS if signal in [o.signal for o in p.entries])
 
 
 @functools.cache
@@ -254,7 +254,7 @@ def wire_quaternion(R: npt.ArrayLike) -> tuple[float, float, float]:
     second is the same rotation, and elsewhere the difference stays below 0.7 degree (the
     resolution of an implied w near 0)."""
     q = quaternion_from_rotation(R)
-    low, high = signal_range(_carrier("qx"), "qx")
+    low, high = signal_range(carrier("qx"), "qx")
     best: tuple[float, npt.NDArray[np.float64]] | None = None
     for xyz in (q[1:], -q[1:]):
         c = np.clip(xyz, low, high)
@@ -289,4 +289,4 @@ def target_messages(
         "wy": v[4],
         "wz": v[5],
     }
-    return [(m.message, {o.signal: values[o.signal] for o in m.entries}) for m in spec.RPDOS]
+    return [(m.message, {o.signal: values[o.signal] for o in m.entries}) for m in wire.RPDOS]

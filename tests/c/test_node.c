@@ -396,8 +396,8 @@ static void stops_stalls_overrun(real_t q[6], uint32_t c)
     lsvd_node_overrun(&node, q, 99000000u);
     drain();
     CHECK(sent(0x081u) && sent(0x081u)->data[0] == 0x00u && sent(0x081u)->data[1] == 0x61u &&
-              sent(0x381u) && sent(0x381u)->data[6] == LSVD_STATE_ABORTED &&
-              sent(0x701u) && sent(0x701u)->data[0] == LSVD_NMT_STATE_STOPPED,
+              sent(0x381u) && sent(0x381u)->data[6] == LSVD_STATE_ABORTED && sent(0x701u) &&
+              sent(0x701u)->data[0] == LSVD_NMT_STATE_STOPPED,
           "overrun: EMCY 0x6100, Status aborted, stopped");
     lsvd_node_overrun(&node, q, 1000u);
     drain();
@@ -819,8 +819,7 @@ static void test_own_traffic_first(void)
 {
     const real_t q[6] = {LSVD_R(0.0), LSVD_R(2.0), LSVD_R(-1.0),
                          LSVD_R(0.0), LSVD_R(0.3), LSVD_R(0.0)};
-    static const uint32_t own[8] = {0x081u, 0x181u, 0x281u, 0x381u,
-                                    0x481u, 0x1C1u, 0x2C1u, 0x701u};
+    static const uint32_t own[8] = {0x081u, 0x181u, 0x281u, 0x381u, 0x481u, 0x1C1u, 0x2C1u, 0x701u};
     lsvd_can_frame req;
     int i;
     int in_order = 1;
@@ -883,8 +882,8 @@ static void test_pdo_mappings(void)
               put32(0x1A00u, 1u, 0x21000320u) == LSVD_SDO_ABORT_NO_MAP,
           "a target object, a wrong length, a setting: cannot be mapped");
     CHECK(put32(0x1A00u, 1u, 0x20010120u) == 0u && put32(0x1A00u, 2u, 0x20010220u) == 0u &&
-              put32(0x1A00u, 3u, 0x20010320u) == 0u && put8(0x1A00u, 0u, 3u) ==
-                                                           LSVD_SDO_ABORT_MAP_LENGTH,
+              put32(0x1A00u, 3u, 0x20010320u) == 0u &&
+              put8(0x1A00u, 0u, 3u) == LSVD_SDO_ABORT_MAP_LENGTH,
           "three INTEGER32s are 12 bytes");
     CHECK(put32(0x1A00u, 2u, 0u) == 0u && put8(0x1A00u, 0u, 2u) == LSVD_SDO_ABORT_NO_MAP,
           "an entry cleared cannot be counted");

@@ -3,7 +3,7 @@
  *
  * Identifiers follow the CANopen predefined connection set (CiA 301) for a node id: NMT 0x000,
  * SYNC 0x080, EMCY 0x080+N, heartbeat 0x700+N, and the PDOs in their default mapping
- * (host/lsvd/spec.py, docs/can.md): RPDO1-5 the Cartesian target (Target1..5), TPDO1-6 the
+ * (host/lsvd/wire.py, docs/can.md): RPDO1-5 the Cartesian target (Target1..5), TPDO1-6 the
  * joint command with the status (JointCommand1..6); PDO1-4 on 0x180/0x200 ... 0x480/0x500+N,
  * PDO5 and PDO6 on PDO1's and PDO2's identifiers of node id N ^ 0x40. Every signal is a whole
  * little-endian CiA 301 integer (UNSIGNED8/16, INTEGER16/32) with a power-of-two scale, so a
@@ -82,10 +82,10 @@ int lsvd_codec_unpack(lsvd_msg_kind kind, const lsvd_can_frame *frame, real_t *v
  * (sub 1 the counter, 2-4 x y z, 5-7 qx qy qz, 8-10 v, 11-13 w; raw integers) that no part
  * carries are 0 in the target. */
 typedef struct {
-    uint8_t counter;                        /* counter of the parts held */
-    uint32_t parts;                         /* bit k: part k held */
-    int32_t raw[LSVD_PDO_TARGET_OBJECTS];   /* 0x2003:1..13 of the target being joined */
-    uint32_t dropped;                       /* incomplete targets dropped for a newer counter */
+    uint8_t counter;                      /* counter of the parts held */
+    uint32_t parts;                       /* bit k: part k held */
+    int32_t raw[LSVD_PDO_TARGET_OBJECTS]; /* 0x2003:1..13 of the target being joined */
+    uint32_t dropped;                     /* incomplete targets dropped for a newer counter */
 } lsvd_target_assembler;
 
 /* Clear *a: no part held, dropped = 0; nothing for NULL. O(1). */

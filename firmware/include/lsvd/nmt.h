@@ -24,7 +24,7 @@
 extern "C" {
 #endif
 
-#define LSVD_NODE_RESET_US           20000u /* a reset takes this long before the boot-up */
+#define LSVD_NODE_RESET_US 20000u /* a reset takes this long before the boot-up */
 
 /* What lsvd_nmt_process reports beside LSVD_OK */
 enum {

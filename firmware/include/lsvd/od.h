@@ -60,25 +60,25 @@ extern "C" {
 #define LSVD_OD_RECORD 0x9u
 
 /* SDO abort codes (CiA 301) */
-#define LSVD_SDO_ABORT_TOGGLE      0x05030000u /* toggle bit not alternated */
-#define LSVD_SDO_ABORT_TIMEOUT     0x05040000u /* SDO protocol timed out */
-#define LSVD_SDO_ABORT_COMMAND     0x05040001u /* command specifier not valid or unknown */
-#define LSVD_SDO_ABORT_ACCESS      0x06010000u /* unsupported access to an object */
-#define LSVD_SDO_ABORT_WRITE_ONLY  0x06010001u /* attempt to read a write-only object */
-#define LSVD_SDO_ABORT_READ_ONLY   0x06010002u /* attempt to write a read-only object */
-#define LSVD_SDO_ABORT_NO_OBJECT   0x06020000u /* object does not exist */
-#define LSVD_SDO_ABORT_NO_MAP      0x06040041u /* object cannot be mapped to the PDO */
-#define LSVD_SDO_ABORT_MAP_LENGTH  0x06040042u /* the mapped objects would exceed the PDO */
+#define LSVD_SDO_ABORT_TOGGLE       0x05030000u /* toggle bit not alternated */
+#define LSVD_SDO_ABORT_TIMEOUT      0x05040000u /* SDO protocol timed out */
+#define LSVD_SDO_ABORT_COMMAND      0x05040001u /* command specifier not valid or unknown */
+#define LSVD_SDO_ABORT_ACCESS       0x06010000u /* unsupported access to an object */
+#define LSVD_SDO_ABORT_WRITE_ONLY   0x06010001u /* attempt to read a write-only object */
+#define LSVD_SDO_ABORT_READ_ONLY    0x06010002u /* attempt to write a read-only object */
+#define LSVD_SDO_ABORT_NO_OBJECT    0x06020000u /* object does not exist */
+#define LSVD_SDO_ABORT_NO_MAP       0x06040041u /* object cannot be mapped to the PDO */
+#define LSVD_SDO_ABORT_MAP_LENGTH   0x06040042u /* the mapped objects would exceed the PDO */
 #define LSVD_SDO_ABORT_INCOMPATIBLE 0x06040043u /* general parameter incompatibility */
-#define LSVD_SDO_ABORT_LENGTH      0x06070010u /* data type does not match, length mismatch */
-#define LSVD_SDO_ABORT_NO_SUBINDEX 0x06090011u /* subindex does not exist */
-#define LSVD_SDO_ABORT_RANGE       0x06090030u /* value range of parameter exceeded */
-#define LSVD_SDO_ABORT_HIGH        0x06090031u /* value of parameter written too high */
-#define LSVD_SDO_ABORT_LOW         0x06090032u /* value of parameter written too low */
-#define LSVD_SDO_ABORT_MAX_MIN     0x06090036u /* maximum value is less than minimum value */
-#define LSVD_SDO_ABORT_GENERAL     0x08000000u /* general error */
-#define LSVD_SDO_ABORT_STORE       0x08000020u /* data cannot be transferred or stored */
-#define LSVD_SDO_ABORT_STATE       0x08000022u /* not in the present device state */
+#define LSVD_SDO_ABORT_LENGTH       0x06070010u /* data type does not match, length mismatch */
+#define LSVD_SDO_ABORT_NO_SUBINDEX  0x06090011u /* subindex does not exist */
+#define LSVD_SDO_ABORT_RANGE        0x06090030u /* value range of parameter exceeded */
+#define LSVD_SDO_ABORT_HIGH         0x06090031u /* value of parameter written too high */
+#define LSVD_SDO_ABORT_LOW          0x06090032u /* value of parameter written too low */
+#define LSVD_SDO_ABORT_MAX_MIN      0x06090036u /* maximum value is less than minimum value */
+#define LSVD_SDO_ABORT_GENERAL      0x08000000u /* general error */
+#define LSVD_SDO_ABORT_STORE        0x08000020u /* data cannot be transferred or stored */
+#define LSVD_SDO_ABORT_STATE        0x08000022u /* not in the present device state */
 
 #define LSVD_OD_MAX_BYTES 32u /* the longest value (a VISIBLE_STRING) */
 

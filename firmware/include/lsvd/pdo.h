@@ -4,7 +4,7 @@
  * object is an integer of a CiA 301 type (UNSIGNED8/16, INTEGER16/32) mapped whole, at a byte
  * boundary (granularity 8), so a standard master's PDO API encodes and decodes every frame.
  *
- * The mappings start as the default ones of the protocol's description (host/lsvd/spec.py,
+ * The mappings start as the default ones of the protocol's description (host/lsvd/wire.py,
  * generated into src/protocol_tables.h; docs/can.md) and are changed by the standard CiA 301
  * procedure, through the object dictionary (0x1400-0x1A05): set bit 31 of the PDO's COB-ID (sub
  * 1 of its communication parameter) to disable it, write 0 to sub 0 of its mapping, write the
@@ -55,9 +55,9 @@ extern "C" {
 
 /* One PDO's communication and mapping parameters. */
 typedef struct {
-    uint32_t cob_id; /* bit 31: disabled; bits 0-10 the identifier */
-    uint8_t count;   /* mapped objects: sub 0 of the mapping */
-    uint8_t length;  /* their bytes: the frame's length */
+    uint32_t cob_id;                      /* bit 31: disabled; bits 0-10 the identifier */
+    uint8_t count;                        /* mapped objects: sub 0 of the mapping */
+    uint8_t length;                       /* their bytes: the frame's length */
     uint32_t entry[LSVD_PDO_MAX_ENTRIES]; /* index << 16 | sub << 8 | bits; 0: none */
     uint8_t object[LSVD_PDO_MAX_ENTRIES]; /* each entry's row of the object table */
 } lsvd_pdo_map;

@@ -1,5 +1,5 @@
 """What one arm's cycle costs on the bus (docs/can.md, block "busload", written by
-``make protocol``), computed from the default PDO mappings of ``lsvd.spec``: the frames of one
+``make protocol``), computed from the default PDO mappings of ``lsvd.wire``: the frames of one
 control cycle (a SYNC, the target's RPDOs, the joint command's TPDOs), their bits and the bus
 load at the controller's rate on a classic CAN bus of 1 Mbit/s.
 
@@ -16,7 +16,7 @@ from __future__ import annotations
 import argparse
 import sys
 
-from .. import spec
+from .. import wire
 from . import docblock
 
 CAN = docblock.DOCS / "can.md"
@@ -31,7 +31,7 @@ def frame_bits(n: int, stuffing: bool = True) -> int:
 
 def cycle_frames() -> list[tuple[str, int]]:
     """(name, data bytes) of one cycle's frames: the SYNC, Target1..5, JointCommand1..6."""
-    return [("SYNC", 0), *((p.message, p.length) for p in spec.PDOS)]
+    return [("SYNC", 0), *((p.message, p.length) for p in wire.PDOS)]
 
 
 SHORT = {"UNSIGNED8": "U8", "UNSIGNED16": "U16", "INTEGER16": "I16", "INTEGER32": "I32"}
@@ -46,7 +46,7 @@ def _scale(x: float) -> str:
 
 def _objects(name: str) -> str:
     """The objects of a PDO's default mapping: 0xINDEX:SUB signal (type, scale unit)."""
-    pdo = next((p for p in spec.PDOS if p.message == name), None)
+    pdo = next((p for p in wire.PDOS if p.message == name), None)
     if pdo is None:
         return ""
     return ", ".join(
@@ -69,7 +69,7 @@ def markdown(rate_hz: float | None = None) -> str:
         "worst case | bits, no stuffing |",
         "|---|---|---|---|---|---|",
     ]
-    ids = {p.message: p.cob_id(1) for p in spec.PDOS} | {"SYNC": 0x80}
+    ids = {p.message: p.cob_id(1) for p in wire.PDOS} | {"SYNC": 0x80}
     for name, n in frames:
         rows.append(
             f"| {name} | 0x{ids[name]:03X} | {_objects(name)} | {n} | {frame_bits(n)} | "
@@ -81,7 +81,7 @@ def markdown(rate_hz: float | None = None) -> str:
     load = worst * rate_hz / BITRATE
     rows.append("")
     rows.append(
-        f"{len(frames)} frames per cycle ({len(spec.RPDOS)} RPDOs, {len(spec.TPDOS)} TPDOs and "
+        f"{len(frames)} frames per cycle ({len(wire.RPDOS)} RPDOs, {len(wire.TPDOS)} TPDOs and "
         f"the SYNC); at {rate_hz:.0f} Hz on a 1 Mbit/s bus: {100 * load:.1f} % of the bus per "
         f"arm with worst-case stuffing ({100 * plain * rate_hz / BITRATE:.1f} % without), "
         f"{worst * rate_hz / 1000:.0f} kbit/s; the heartbeat (a 1-byte frame every 100 ms) adds "

@@ -1,4 +1,4 @@
-"""``lsvd.spec``: the one description of the CAN protocol, from which ``make protocol``
+"""``lsvd.wire``: the one description of the CAN protocol, from which ``make protocol``
 (``lsvd.tools.protocol``) writes the DBC (``firmware/lsvd.dbc``), the C tables
 (``firmware/include/lsvd/protocol.h``, ``firmware/src/protocol_tables.h``) and, through the
 firmware's object dictionary that includes them, the EDS (``firmware/lsvd.eds``); a test checks
