@@ -137,15 +137,7 @@ def test_a_second_client_sees_and_decodes_the_traffic():
                 seen[name] = seen.get(name, 0) + 1
                 assert isinstance(decoded, dict)
         sim.stop()
-    for name in (
-        "NMT",
-        "Target1",
-        "Target4",
-        "JointCommand1",
-        "JointCommand3",
-        "Status",
-        "Heartbeat",
-    ):
+    for name in ("NMT", *protocol.TARGET_PARTS, *protocol.CYCLE_PARTS, "Heartbeat"):
         assert seen.get(name, 0) > 0, (name, seen)
 
 
@@ -403,9 +395,9 @@ def test_host_refuses_a_bad_port_with_its_summary(port, message):
             "are two poses too close in time?",
         ),
         (
-            [(0, 4.5, 0.5, 1.2, 1, 0, 0, 0), (1, 0.5, 0.5, 1.2, 1, 0, 0, 0)],
+            [(0, 130.5, 0.5, 1.2, 1, 0, 0, 0), (1, 0.5, 0.5, 1.2, 1, 0, 0, 0)],
             False,
-            "position at t = 0.0000 s is 4.5 m",
+            "position at t = 0.0000 s is 130.5 m",
         ),
     ],
 )
@@ -428,7 +420,7 @@ def test_a_tool_down_quaternion_fits_the_wire():
     db = protocol.database()
     frames = protocol.target_messages(1, [0.5, 0.5, 1.2], R, np.zeros(6))
     data = {name: db.get_message_by_name(name).encode(sig, strict=True) for name, sig in frames}
-    assert len(data) == 4
+    assert len(data) == 5
     # and near a half turn, where +1 does not fit, the rotation sent is within 0.7 degree
     worst = 0.0
     for angle in np.pi - np.linspace(0.0, 0.05, 501):
@@ -565,41 +557,44 @@ def _send_part(
     )
 
 
+def _parts(cycle: int, q1: float = 0.1) -> dict[str, dict[str, float]]:
+    """The signals (but the counter) of each part of a cycle: q = q1, 0.2 .. 0.6, tracking."""
+    values = {f"q{k}": k / 10 for k in range(1, 7)} | {"q1": q1, "cycle": cycle}
+    values |= {"exec_time": 1, "fault": 0, "regions": 0, "reject": 0, "state": 1, "limited": 0}
+    db = protocol.database()
+    return {
+        name: {s.name: values[s.name] for s in db.get_message_by_name(name).signals[1:]}
+        for name in protocol.CYCLE_PARTS
+    }
+
+
 def test_a_backlog_read_at_once_keeps_cycles_256_apart_apart():
     """On python-can's virtual bus: two parts of a cycle, then, 256 cycles later by the bus's
-    clock (the counter has wrapped to the same value), the four parts of another. Read at once,
+    clock (the counter has wrapped to the same value), the six parts of another. Read at once,
     as after this process was stopped, they are two cycles: the first incomplete, the second
     whole; not one cycle with a part twice, which would be another transmitter's."""
     channel = "lsvd-backlog"
-    values = {
-        "JointCommand1": {"q1": 0.1, "q2": 0.2},
-        "JointCommand2": {"q3": 0.3, "q4": 0.4},
-        "JointCommand3": {"q5": 0.5, "q6": 0.6},
-    }
     with _host_and_node(channel) as (host, node):
         send = functools.partial(_send_part, node, counter=10)
         t0 = time.time()
-        send("JointCommand1", values["JointCommand1"], t0)
-        send("JointCommand2", values["JointCommand2"], t0)
+        early = _parts(1000)
+        send("JointCommand1", early["JointCommand1"], t0)
+        send("JointCommand2", early["JointCommand2"], t0)
         later = t0 + 256 / 140.0
-        for name, signals in values.items():
+        for name, signals in _parts(1000 + 256).items():
             send(name, signals, later)
-        status = {"cycle": 1000 + 256, "exec_time": 1, "fault": 0, "regions": 0}
-        send("Status", {**status, "reject": 0, "state": 1, "limited": 0}, later)
         cycles = host.poll(0.2)
         assert host.counters.conflicts == 0, host.counters.conflict_texts
         assert [c.cycle for c in cycles] == [1256]
         assert host.counters.incomplete == 1
 
-        # the same with the Status among the early parts: the late parts would complete the
-        # early cycle, joint values 1.8 s apart in one record
+        # the same with the cycle's number among the early parts: the late parts would
+        # complete the early cycle, joint values 1.8 s apart in one record
         t1 = later + 1.0
-        send("JointCommand1", {"q1": -0.1, "q2": -0.2}, t1)
-        send("Status", {**status, "cycle": 1396, "reject": 0, "state": 1, "limited": 0}, t1)
+        send("JointCommand1", _parts(1396, q1=-0.1)["JointCommand1"], t1)
         again = t1 + 256 / 140.0
-        for name, signals in values.items():
+        for name, signals in _parts(1652).items():
             send(name, signals, again)
-        send("Status", {**status, "cycle": 1652, "reject": 0, "state": 1, "limited": 0}, again)
         cycles = host.poll(0.2)
         assert host.counters.conflicts == 0, host.counters.conflict_texts
         assert [c.cycle for c in cycles] == [1652]
@@ -608,18 +603,18 @@ def test_a_backlog_read_at_once_keeps_cycles_256_apart_apart():
 
 def test_a_stall_between_two_parts_of_a_cycle_keeps_it_whole():
     """On python-can's virtual bus: two parts of a cycle read, then a pause of this process
-    longer than half the counter's wrap before its other two (sent a millisecond later by the
+    longer than half the counter's wrap before its other four (sent a millisecond later by the
     bus's clock) are read. They are one cycle, not two incomplete ones."""
     channel = "lsvd-stall-between-parts"
     with _host_and_node(channel) as (host, node):
         send = functools.partial(_send_part, node, counter=7)
         t0 = time.time()
-        send("JointCommand1", {"q1": 0.1, "q2": 0.2}, t0)
-        send("JointCommand2", {"q3": 0.3, "q4": 0.4}, t0 + 0.0005)
+        parts = list(_parts(500).items())
+        for name, signals in parts[:2]:
+            send(name, signals, t0)
         assert host.poll(0.1) == []
-        send("JointCommand3", {"q5": 0.5, "q6": 0.6}, t0 + 0.0008)
-        status = {"cycle": 500, "exec_time": 1, "fault": 0, "regions": 0, "reject": 0}
-        send("Status", {**status, "state": 1, "limited": 0}, t0 + 0.001)
+        for name, signals in parts[2:]:
+            send(name, signals, t0 + 0.001)
         time.sleep(128 / 140.0 + 0.1)  # the pause, with the two parts waiting
         cycles = host.poll(0.2)
         assert [c.cycle for c in cycles] == [500]

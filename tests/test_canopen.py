@@ -12,7 +12,7 @@ import cantools
 import numpy as np
 import pytest
 from cansim import SIM, SimProcess, host_args
-from lsvd import eds, protocol
+from lsvd import eds, protocol, wire
 from lsvd.host import Host
 
 EDS = str(protocol.eds_path())
@@ -189,7 +189,7 @@ def test_every_refused_write_gets_its_own_abort_code_and_the_node_goes_on(master
 def test_the_eds_decodes_the_pdos_as_cantools_decodes_the_dbc(master):
     """canopen maps the TPDOs from the EDS (their mapping read by SDO from the node itself); the
     same frames decoded by cantools with the DBC give the same values (canopen's raw integers
-    times the unit in the object's name)."""
+    times the object's scale, the unit in its name)."""
     m, sim = master
     node = m.node
     node.tpdo.read()  # by SDO: the node's own description of its PDOs
@@ -202,20 +202,19 @@ def test_the_eds_decodes_the_pdos_as_cantools_decodes_the_dbc(master):
         end = time.monotonic() + 1.0
         while time.monotonic() < end:
             msg = bus.recv(0.05)
-            if msg is not None and msg.arbitration_id in (0x181, 0x281, 0x381, 0x481):
+            if msg is not None and msg.arbitration_id in [p.cob_id(1) for p in wire.TPDOS]:
                 seen.append(msg)
     db = cantools.database.load_file(str(protocol.dbc_path()))
-    scale = {"2^-24 rad": 2.0**-24, "0.125 us": 0.125}
     checked = 0
-    for msg in seen[-4:]:
+    for msg in seen[-len(wire.TPDOS) :]:
         pdo = next(p for p in node.tpdo.values() if p.cob_id == msg.arbitration_id)
         pdo.data = bytearray(msg.data)
         want = db.decode_message(msg.arbitration_id, msg.data, decode_choices=False)
         for var, (_, value) in zip(pdo.map, want.items(), strict=True):
-            unit = var.od.name.rsplit("(", 1)[-1].rstrip(")") if "(" in var.od.name else ""
-            assert var.raw * scale.get(unit, 1.0) == pytest.approx(value, abs=1e-9), var.name
+            scale = wire.obj(var.od.index, var.od.subindex).scale
+            assert var.raw * scale == pytest.approx(value, abs=1e-9), var.name
             checked += 1
-    assert checked == 3 + 3 + 3 + 8  # every variable of the four TPDOs
+    assert checked == sum(len(p.entries) for p in wire.TPDOS)  # every variable of the TPDOs
 
 
 def test_reset_node_and_reset_communication_each_give_a_boot_up(master):
@@ -325,7 +324,8 @@ def test_a_dbc_for_node_5_decodes_its_frames(tmp_path):
     )
     assert r.returncode == 0, r.stderr
     db = cantools.database.load_file(str(out))
-    assert db.get_message_by_name("Status").frame_id == 0x485
+    assert db.get_message_by_name("JointCommand4").frame_id == 0x485
+    assert db.get_message_by_name("JointCommand5").frame_id == 0x1C5
     assert db.get_message_by_name("SYNC").frame_id == 0x080
     assert db.get_message_by_name("NMT").frame_id == 0x000
 

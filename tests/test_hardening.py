@@ -38,7 +38,7 @@ def target(counter, offset=(0.0, 0.0, 0.0), R=None, quat=None):
         counter, T0[:3, 3] + np.asarray(offset), T0[:3, :3] if R is None else R, np.zeros(6)
     )
     if quat is not None:
-        parts[0][1]["qx"], parts[1][1]["qy"], parts[1][1]["qz"] = quat
+        parts[0][1]["qx"], parts[1][1]["qy"], parts[2][1]["qz"] = quat
     return [msg(name, sig) for name, sig in parts]
 
 
@@ -50,7 +50,7 @@ def test_every_bad_frame_is_rejected_counted_and_never_moves_the_robot():
                 send(m)
             send(msg("NMT", {"command": 1, "node": 5}))  # another node
             host.start()
-            send(msg("Target1", data=b"\x00" * 7))  # wrong length
+            send(msg("Target1", data=b"\x00" * 6))  # wrong length
             send(msg(None, data=b"\x01", ident=0x123))  # unknown identifier
             send(can.Message(arbitration_id=0x1234567, data=b"", is_extended_id=True))
             for m in target(2):
@@ -62,7 +62,7 @@ def test_every_bad_frame_is_rejected_counted_and_never_moves_the_robot():
             bad = [
                 target(2),  # duplicate counter
                 target(1),  # stale counter
-                target(3)[:3] + target(4),  # parts of 3 superseded by 4: incomplete, then 4 ok
+                target(3)[:4] + target(4),  # parts of 3 superseded by 4: incomplete, then 4 ok
                 target(5, offset=(3.5, 0.0, 0.0)),  # unreachable (reach 1.8 m)
                 target(6, offset=(0.3, 0.0, 0.0)),  # a jump
                 target(7, quat=(0.9, 0.9, 0.0)),  # not a rotation
@@ -119,8 +119,8 @@ def test_socketcand_survives_garbage_overlong_lines_and_mute_or_surplus_clients(
         end = time.monotonic() + 6.0  # past the 5 s handshake timeout
         while time.monotonic() < end:
             m = good.recv(0.1)
-            if m is not None and m.arbitration_id == 0x481:
-                status_cycles.append(int.from_bytes(m.data[1:3], "little"))
+            if m is not None and m.arbitration_id == 0x181:  # JointCommand1: q1 and the cycle
+                status_cycles.append(int.from_bytes(m.data[5:7], "little"))
         mute.settimeout(1.0)
         try:
             mute_closed = mute.recv(100) in (b"< hi >", b"") and mute.recv(100) == b""
@@ -145,7 +145,7 @@ def _flood(port, seconds, rate, stop):
     (a client that never reads is closed after SLOW_READER_S)."""
     c = RawClient(port)
     c.sock.setblocking(False)
-    bad_target = "< send 201 7 1 2 3 4 5 6 7 >"
+    bad_target = "< send 201 6 1 2 3 4 5 6 >"  # a Target1 of 6 bytes: wrong length
     valid_other = "< send 7ab 8 0 1 2 3 4 5 6 7 >"
     unknown = "< send 123 2 de ad >"
     nmt_other = "< send 000 2 1 9 >"

@@ -292,15 +292,16 @@ def test_a_second_host_run_starts_a_new_stream(tmp_path):
 
 
 def test_the_bus_refuses_frames_with_the_nodes_identifiers():
-    """A client sends frames with every transmit identifier of node 1 (the three JointCommand
-    TPDOs, Status, EMCY 0x6100, the SDO response and the heartbeat) while lsvd-host runs: the
-    server refuses and counts them, the host sees none (exit 0)."""
+    """A client sends frames with every transmit identifier of node 1 (the six JointCommand
+    TPDOs, EMCY 0x6100, the SDO response and the heartbeat) while lsvd-host runs: the server
+    refuses and counts them, the host sees none (exit 0)."""
     with SimProcess("--clock", "realtime", "--duration", "0") as sim:
         host = start_host(sim.port, "--duration", "3", "--quiet")
         time.sleep(0.8)
         rogue = RawClient(sim.port)
         fake = "".join(
-            f"< send {cob} 8 0 0 0 0 3 0 0 30 >" for cob in ("181", "281", "381", "481", "581")
+            f"< send {cob} 8 0 0 0 0 3 0 0 30 >"
+            for cob in ("181", "281", "381", "481", "1C1", "2C1", "581")
         ) + ("< send 081 8 0 61 0 0 0 0 0 0 >< send 701 1 4 >")
         for _ in range(20):
             rogue.send(fake)
@@ -310,7 +311,7 @@ def test_the_bus_refuses_frames_with_the_nodes_identifiers():
         summary = sim.stop()
     assert host.returncode == 0, out + err
     assert "0 conflicting" in out and "deadline overrun" not in out + err
-    assert summary["can"]["id_conflicts"] == 20 * 7
+    assert summary["can"]["id_conflicts"] == 20 * 9
 
 
 class InjectingProxy:
@@ -365,27 +366,15 @@ def test_the_host_reports_frames_that_no_single_node_would_send(tmp_path):
     """Over a link the host cannot trust (a proxy adds frames with the node's identifiers):
     20 fake cycles with q = 3 rad, an EMCY 0x6100 and a heartbeat 'stopped'. The host uses none
     of them: no row with q = 3 in its CSV, no exit 5; it reports the conflicts and exits 7."""
-    q3 = DB.get_message_by_name("JointCommand1").encode({"counter": 0, "q1": 3.0, "q2": 3.0})
     fake = []
     for k in range(20):
         c = (100 + k) % 256
-        for name in ("JointCommand1", "JointCommand2", "JointCommand3"):
-            data = bytearray(q3)
-            data[0] = c
+        values = {"counter": c, "cycle": 40000 + k, "exec_time": 1, "fault": 0, "regions": 0}
+        values |= {"reject": 0, "state": 1, "limited": 0} | {f"q{j}": 3.0 for j in range(1, 7)}
+        for name in protocol.CYCLE_PARTS:
+            msg = DB.get_message_by_name(name)
+            data = msg.encode({s.name: values[s.name] for s in msg.signals})
             fake.append(f"< frame {protocol.frame_id(name):03X} 1.0 {data.hex().upper()} >")
-        status = DB.get_message_by_name("Status").encode(
-            {
-                "counter": c,
-                "cycle": 40000 + k,
-                "exec_time": 1,
-                "fault": 0,
-                "regions": 0,
-                "reject": 0,
-                "state": 1,
-                "limited": 0,
-            }
-        )
-        fake.append(f"< frame 481 1.0 {status.hex().upper()} >")
     fake.append("< frame 081 1.0 0061000000000000 >")  # EMCY 0x6100
     fake.append("< frame 701 1.0 04 >")
     with SimProcess("--clock", "realtime", "--duration", "0") as sim:

@@ -1,7 +1,7 @@
 /*
  * lsvd/node.h: the controller's CANopen node (CiA 301), as a controller would ship it: NMT state
- * machine, heartbeat, EMCY, SYNC, the target stream (RPDO1-4), the joint command and status
- * (TPDO1-4), an object dictionary (od.h) with an SDO server, and the counters of every frame it
+ * machine, heartbeat, EMCY, SYNC, the target stream (RPDO1-5), the joint command and status
+ * (TPDO1-6), each PDO by its mapping (pdo.h), an object dictionary (od.h) with an SDO server, and the counters of every frame it
  * did not use. No I/O and no clock of its own: frames come in through lsvd_node_receive(), go out
  * through two bounded queues read with lsvd_node_pop(), and time is passed in (microseconds of
  * any monotonic clock), as CANopenNode's *_process(..., time_us) and libcanard do. All state is
@@ -73,8 +73,9 @@
  *     and tool acceleration limits, then holds). Reset node re-initialises the controller at
  *     once: the commanded motion ends in that sample (a category 0 stop, docs/safety.md). NMT
  *     addressed to another node is ignored.
- *   - PDOs only when operational: targets (RPDO1-4) are taken then, joint command and status
- *     (TPDO1-4) sent each cycle. SDO in pre-operational and operational. A target's pose and
+ *   - PDOs only when operational: targets (RPDO1-5) are taken then, joint command and status
+ *     (TPDO1-6) sent each cycle; their mappings change by CiA 301's procedure in
+ *     pre-operational (pdo.h), and reset communication restores them. SDO in pre-operational and operational. A target's pose and
  *     twist are in the world frame (robot.h, frames: the robot's base frame placed by its
  *     mount), which lsvd_controller_set_target() turns into the robot's frame 0; the node sends
  *     joint values and codes only, no Cartesian quantity.
@@ -183,8 +184,8 @@ typedef struct {
     lsvd_emcy emcy;           /* EMCY producer: 0x1001, 0x1003 */
     lsvd_sync sync;           /* SYNC consumer: 0x1005, 0x1019 */
     lsvd_sdo_server sdo;      /* SDO server */
-    lsvd_rpdo rpdo;           /* RPDO1-4: the target's parts (0x2003) */
-    lsvd_tpdo tpdo;           /* TPDO1-4: joint command and Status (0x2001, 0x2002) */
+    lsvd_rpdo rpdo;           /* RPDO1-5: the target's parts (0x2003) */
+    lsvd_tpdo tpdo;           /* TPDO1-6: joint command and status (0x2001, 0x2002) */
     lsvd_frame_queue out;     /* the node's own traffic: heartbeat, EMCY, PDOs */
     lsvd_frame_queue sdo_out; /* SDO answers, popped after the own traffic */
     /* the target stream (docs/safety.md) */
@@ -251,9 +252,10 @@ int lsvd_node_receive(lsvd_node *node, const lsvd_can_frame *frame, uint32_t fla
 void lsvd_node_cycle_begin(lsvd_node *node, uint32_t cycle);
 /* After it, with the command next_angle (rad) and the return code the controller gave and the
  * call's execution time exec_ns (ns): an EMCY when the fault changed (0x0000 when it cleared; a
- * target timeout only once a target was seen) and, when operational, TPDO1-3 (joint command)
- * and TPDO4 (Status, exec_time saturating at 8191.875 us). No effect if node or next_angle is
- * NULL. O(1): at most 5 frames queued. */
+ * target timeout only once a target was seen) and, when operational, the enabled TPDOs by their
+ * mappings (joint command and status, exec_time saturating at 65535 eighths of a us; none when
+ * a joint does not fit the wire's INTEGER32). No effect if node or next_angle is NULL.
+ * O(LSVD_TPDO_COUNT * LSVD_PDO_MAX_ENTRIES): at most 7 frames queued. */
 void lsvd_node_cycle_end(lsvd_node *node, const real_t next_angle[6], int code, uint32_t exec_ns);
 /* Instead of cycle_end when the call overran its deadline and the loop aborts: EMCY 0x6100
  * (detail: exec_ns in us, saturating), Status "aborted" with the angles the robot holds (rad)
@@ -327,8 +329,8 @@ int lsvd_node_od_write(lsvd_node *node, uint16_t index, uint8_t sub, const uint8
 /* Name of an LSVD_REJECT_* reason (the DBC's value table of Status.reject, in snake case): a
  * static string, "?" for reason >= LSVD_REJECT_COUNT, never NULL. O(1). */
 const char *lsvd_node_reject_name(unsigned reason);
-/* The identifiers the node node_id transmits, in this order: EMCY, heartbeat, TPDO1-3, TPDO4
- * and the SDO response (7 in all). Writes at most cap of them to ids; returns how many were
+/* The identifiers the node node_id transmits, in this order: EMCY, heartbeat, TPDO1-6 (their
+ * default identifiers) and the SDO response (9 in all). Writes at most cap of them to ids; returns how many were
  * written (non-negative), or LSVD_ERR_ARGUMENT (ids NULL, node_id outside 1..127). O(1), no
  * state. */
 int lsvd_node_transmit_ids(uint8_t node_id, uint32_t *ids, size_t cap);

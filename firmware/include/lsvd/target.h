@@ -1,6 +1,6 @@
 /*
  * lsvd/target.h: a Cartesian target of the controller, as the bus delivers it (codec.h assembles
- * it from Target1..4) and the controller follows it (controller.h, lsvd_controller_set_target).
+ * it from Target1..5) and the controller follows it (controller.h, lsvd_controller_set_target).
  *
  * Plain data, no functions. Memory: 18 reals.
  */
