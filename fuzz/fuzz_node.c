@@ -20,8 +20,8 @@
 #include "lsvd/controller.h"
 #include "lsvd/node.h"
 
-static const uint32_t ids[] = {0x000u, 0x080u, 0x201u, 0x301u, 0x401u, 0x501u,
-                               0x601u, 0x581u, 0x181u, 0x701u, 0x081u, 0x602u};
+static const uint32_t ids[] = {0x000u, 0x080u, 0x201u, 0x301u, 0x401u, 0x501u, 0x241u,
+                               0x601u, 0x581u, 0x181u, 0x1C1u, 0x701u, 0x081u, 0x602u};
 
 /* One run's state: the node, its controller, the robot's angles, the clock and what the motion
  * invariants compare with. */

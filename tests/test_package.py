@@ -12,6 +12,7 @@ import sys
 import venv
 
 import pytest
+from lsvd import protocol
 
 EXTRA = "pip install 'lsvd[tools]'"
 
@@ -53,7 +54,8 @@ def test_a_wheel_installs_and_works_outside_the_checkout(root, tmp_path):
     r = subprocess.run(
         [str(python), "-c", probe], capture_output=True, text=True, cwd=work, timeout=120
     )
-    assert r.returncode == 0 and r.stdout.strip() == "12", r.stdout + r.stderr
+    messages = len(protocol.database().messages)  # this checkout's DBC, node 1
+    assert r.returncode == 0 and r.stdout.strip() == str(messages), r.stdout + r.stderr
     host = env_dir / "bin" / "lsvd-host"
     r = subprocess.run([str(host), "eds"], capture_output=True, text=True, cwd=work, timeout=120)
     assert r.returncode == 0 and r.stdout == (root / "firmware" / "lsvd.eds").read_text()
