@@ -276,13 +276,15 @@ test: build
 	$(PY) -m pytest -q
 
 # Every block of the docs written by a make target, written again without measuring anything
-# that cannot be repeated: the flop counts, the sizes of the firmware's state and the paper's
+# that cannot be repeated: the flop counts, the sizes of the firmware's state, the bus load of a
+# cycle (docs/can.md) and the paper's
 # deterministic runs afresh, the timings, the Cortex-M4F's figures and the benchmarks from their
 # committed results files (bench/*.json, each with the firmware revision it was measured at;
 # host/lsvd/tools/results.py).
 docs: build
 	$(PY) -m lsvd.tools.flops --exe $(BUILD)/lsvd-flops --docs > /dev/null || [ $$? -eq 3 ]
 	$(PY) -m lsvd.tools.sizes --docs > /dev/null
+	$(PY) -m lsvd.tools.busload --docs > /dev/null
 	$(VENV)/bin/lsvd-paper --sim $(BUILD)/lsvd-sim --out $(BUILD)/paper --docs --no-realtime
 	$(PY) -m lsvd.tools.results
 	$(VENV)/bin/lsvd-run --sim $(BUILD)/lsvd-sim --out $(BUILD)/run --sync --docs > /dev/null

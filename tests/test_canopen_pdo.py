@@ -277,6 +277,10 @@ def test_the_eds_passes_eds_validate_and_describes_the_pdos():
     assert r.returncode == 0 and r.stdout + r.stderr == "", r.stdout + r.stderr
     od = canopen.import_od(EDS, 1)
     assert od[0x1014].default == 0x81
+    # the ranges of the node's integer entries: LowLimit and HighLimit
+    assert (od[0x1600][0].min, od[0x1600][0].max) == (0, 8)
+    assert (od[0x1019].min, od[0x1019].max) == (0, 240) and od[0x1017].max == 65535
+    assert (od[0x2301][2].min, od[0x2301][2].max) == (0, 63)
     entries = {(e.index, e.sub): e for e in eds.entries()}
     for o in wire.OBJECTS:
         var = od[o.index][o.sub]
