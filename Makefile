@@ -35,7 +35,7 @@ all: firmware $(BUILD)/lsvd-sim $(BUILD)/lsvd-flops $(BUILD)/bench/bench-f32 cte
 
 .PHONY: all build firmware venv test docs run flops clean lint format compare ctest paper bench bench-deps cross \
         bench-urdf pin-bench \
-        fuzz sanitize soak eds m4-deps m4-test vcan-deps vcan-test ab help print-c-files arms
+        fuzz sanitize soak eds protocol m4-deps m4-test vcan-deps vcan-test ab help print-c-files arms
 
 # One line per target (README.md's "Targets" says more).
 help:
@@ -69,7 +69,8 @@ help:
 	  'make sanitize     ASan/UBSan builds under the C and end-to-end tests (build/sanitize)' \
 	  'make fuzz         the libFuzzer harnesses, FUZZ_SECONDS each (build/fuzz)' \
 	  'make soak         ten minutes of simulator and host: bounded memory and descriptors' \
-	  'make eds          firmware/lsvd.eds from the object dictionary' \
+	  'make protocol     the DBC, the C tables and the EDS from host/lsvd/wire.py' \
+	  'make eds          the same (the EDS follows from the others)' \
 	  'make clean        remove what the build made (not .venv)' \
 	  'make help         this list'
 
@@ -330,13 +331,15 @@ test: build
 	$(PY) -m pytest -q
 
 # Every block of the docs written by a make target, written again without measuring anything
-# that cannot be repeated: the flop counts, the sizes of the firmware's state and the paper's
+# that cannot be repeated: the flop counts, the sizes of the firmware's state, the bus load of a
+# cycle (docs/can.md) and the paper's
 # deterministic runs afresh, the timings, the Cortex-M4F's figures and the benchmarks from their
 # committed results files (bench/*.json, each with the firmware revision it was measured at;
 # host/lsvd/tools/results.py).
 docs: build $(ARM_FILES)
 	$(PY) -m lsvd.tools.flops --exe $(BUILD)/lsvd-flops $(FLOPS_ARMS) --docs > /dev/null || [ $$? -eq 3 ]
 	$(PY) -m lsvd.tools.sizes --docs > /dev/null
+	$(PY) -m lsvd.tools.busload --docs > /dev/null
 	$(VENV)/bin/lsvd-paper --sim $(BUILD)/lsvd-sim --out $(BUILD)/paper --docs --no-realtime
 	$(PY) -m lsvd.tools.results
 	$(VENV)/bin/lsvd-run --sim $(BUILD)/lsvd-sim --out $(BUILD)/run --sync --docs > /dev/null
@@ -395,10 +398,16 @@ SOAK_SECONDS ?= 600
 soak: build
 	$(PY) tests/soak.py --seconds $(SOAK_SECONDS) --out out/soak.json
 
-# The node's EDS, generated from the firmware's object dictionary (tests/test_canopen.py checks
-# that the shipped file is what this writes).
-eds: build
+# The protocol's files from its one description (host/lsvd/wire.py): the DBC and the firmware's
+# tables (lsvd.tools.protocol), then, from the firmware built with them, the EDS; the bus load
+# block of docs/can.md (lsvd.tools.busload). tests/test_protocol.py checks that the committed
+# files are what this writes.
+protocol: venv
+	$(PY) -m lsvd.tools.protocol
+	$(MAKE) build
 	$(VENV)/bin/lsvd-host eds -o firmware/lsvd.eds
+	$(PY) -m lsvd.tools.busload --docs > /dev/null
+eds: protocol
 
 # The CAN link on a real Linux SocketCAN bus, in a virtual machine (tests/vcan/run.py): QEMU with
 # Debian's stock kernel (apt-get download) and a busybox initramfs. Installs qemu-system-x86,
