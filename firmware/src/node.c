@@ -66,10 +66,21 @@ static bool target_reason(unsigned reason)
            reason == LSVD_REJECT_FEEDFORWARD || reason == LSVD_REJECT_TURN;
 }
 
+/* Another node's traffic on a shared bus: an NMT command to another node, a frame of an
+ * identifier not ours. */
+static bool others_traffic(unsigned reason)
+{
+    return reason == LSVD_REJECT_NMT_OTHER_NODE || reason == LSVD_REJECT_UNKNOWN_IDENTIFIER;
+}
+
 static void reject(lsvd_node *n, unsigned reason)
 {
     n->rejected[reason] += 1u;
-    n->last_reject = (uint8_t)reason;
+    /* the Status reports a refused frame of this node's before the other nodes' traffic, which
+     * on a bus of several nodes comes every cycle and would hide it */
+    if (n->last_reject == LSVD_REJECT_NONE || !others_traffic(reason)) {
+        n->last_reject = (uint8_t)reason;
+    }
     /* an operator must know about a refused target or a second transmitter of our identifiers;
      * once a second (140 cycles) per reason at most */
     if ((target_reason(reason) || reason == LSVD_REJECT_IDENTIFIER_CONFLICT) &&

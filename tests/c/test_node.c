@@ -310,6 +310,15 @@ static void test_targets(void)
     send_target(201u, far, quat, still);
     CHECK(rejected(LSVD_REJECT_JUMP) == 1u && sent(0x081u) && sent(0x081u)->data[1] == 0x82u,
           "a jump: EMCY 0x8210");
+    {
+        const uint8_t other[8] = {0};
+        (void)rx(0x186u, 8u, other, 0u);                     /* node 6's TPDO1 on the same bus */
+        (void)rx(0x000u, 2u, (const uint8_t[]){1u, 6u}, 0u); /* NMT start of node 6 */
+        CHECK(node.last_reject == LSVD_REJECT_JUMP &&
+                  rejected(LSVD_REJECT_UNKNOWN_IDENTIFIER) == 1u &&
+                  rejected(LSVD_REJECT_NMT_OTHER_NODE) == 1u,
+              "another node's traffic, counted, does not hide the jump from the Status");
+    }
     send_target(202u, p, quat, fast);
     CHECK(rejected(LSVD_REJECT_FEEDFORWARD) == 1u, "feed-forward");
     far[0] = p[0] + LSVD_R(3.5); /* within the wire's 4 m, beyond the reach */
