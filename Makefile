@@ -23,15 +23,18 @@ FLOP_SRC := firmware/src/robot.c firmware/src/kinematics.c firmware/src/pose.c f
             firmware/src/reference.c firmware/src/servo.c firmware/src/solve.c \
             firmware/src/jerk.c firmware/src/ik.c
 
-SIM_SRC := $(wildcard sim/*.c)
+# sim/lsvd_bus.c is lsvd-bus's main, the socketcand bus server alone (no node): not lsvd-sim's
+BUS_MAIN := sim/lsvd_bus.c
+SIM_SRC := $(filter-out $(BUS_MAIN),$(wildcard sim/*.c))
 SIM_HDR := $(wildcard sim/*.h)
+BUS_SRC := $(BUS_MAIN) sim/socketcand.c sim/bus.c sim/cycles.c sim/json.c sim/options.c
 CFLAGS_SIM := $(WARN) -O2 -D_POSIX_C_SOURCE=200809L -Ifirmware/include -Isim
 
 # `make` alone (all) builds the C code, into build/ only: the firmware libraries in both
 # precisions, the simulator, the flop counter, bench-f32 and the C tests. No virtual environment,
 # no pip, no Python binding; `make build` adds those (host/lsvd/.built), and every target that runs
 # Python depends on `build`, `venv` or host/lsvd/.built.
-all: firmware $(BUILD)/lsvd-sim $(BUILD)/lsvd-flops $(BUILD)/bench/bench-f32 ctest
+all: firmware $(BUILD)/lsvd-sim $(BUILD)/lsvd-bus $(BUILD)/lsvd-flops $(BUILD)/bench/bench-f32 ctest
 
 .PHONY: all build firmware venv test docs run flops clean lint format compare ctest paper bench bench-deps cross \
         fuzz sanitize soak eds m4-deps m4-test vcan-deps vcan-test ab help print-c-files
@@ -240,6 +243,11 @@ firmware: $(BUILD)/f32/libfirmware.a $(BUILD)/f64/libfirmware.a
 # The simulator links the float firmware, as a Cortex-M4F would run it.
 $(BUILD)/lsvd-sim: $(SIM_SRC) $(SIM_HDR) $(BUILD)/f32/libfirmware.a
 	$(CC) $(CFLAGS_SIM) $(SIM_SRC) $(BUILD)/f32/libfirmware.a -lm -o $@
+
+# The bus server alone: the simulator's socketcand server with no node (docs/can.md, a cell).
+$(BUILD)/lsvd-bus: $(BUS_SRC) $(SIM_HDR)
+	@mkdir -p $(@D)
+	$(CC) $(CFLAGS_SIM) $(BUS_SRC) -o $@
 
 $(BUILD)/lsvd-flops: firmware/tools/flops.cpp firmware/tools/flop_count.hpp $(FLOP_SRC) $(FW_HDR)
 	@mkdir -p $(@D)

@@ -197,8 +197,9 @@ static const sim_option options[] = {
      BUS_MAX_TRANSPORTS, false, PLAIN,
      "socketcand:HOST:PORT[:BUS] serves socketcand on HOST:PORT\n(PORT 0: any free port, "
      "printed on stderr) for python-can's\nsocketcand interface; BUS is the bus name "
-     "(vcan0).\nsocketcan:IFNAME: a SocketCAN interface (vcan0, can0).\nGiven twice: "
-     "both transports serve the same bus"},
+     "(vcan0).\nsocketcand-client:HOST:PORT[:BUS] joins the bus of a\nsocketcand server "
+     "(lsvd-bus, another lsvd-sim) as a client.\nsocketcan:IFNAME: a SocketCAN interface "
+     "(vcan0, can0).\nGiven twice: both transports serve the same bus"},
     {NULL, "node-id", "N", OPT_COUNT, AT(node_id), 1, 127, false, SHOW(D_NODE_ID),
      "CANopen node id (%s)"},
     {NULL, "heartbeat-ms", "MS", OPT_COUNT, AT(heartbeat_ms), 0, 65535, false, SHOW(D_HEARTBEAT),

@@ -9,6 +9,7 @@
 #include "lsvd/controller.h"
 #include "lsvd/error.h"
 #include "socketcand.h"
+#include "socketcand_client.h"
 #include "stats.h"
 
 #define DEG (3.14159265358979323846 / 180.0)
@@ -97,6 +98,16 @@ static void json_can(json_writer *w, const sim_bus *bus, const can_node *cn)
             json_uint(w, "id_conflicts", st->id_conflicts);
             json_uint(w, "throttled_polls", st->throttled);
             json_uint(w, "socketcand_frames_in", st->frames_in);
+        } else if (strcmp(bus->transports[i].name, "socketcand-client") == 0) {
+            const socketcand_client_stats *cs = socketcand_client_get_stats(&bus->transports[i]);
+            json_uint(w, "join_connects", cs->connects);
+            json_uint(w, "join_disconnects", cs->disconnects);
+            json_uint(w, "join_failed_attempts", cs->failed_attempts);
+            json_uint(w, "join_bad_lines", cs->bad_lines);
+            json_uint(w, "join_error_frames", cs->error_frames);
+            json_uint(w, "join_tx_dropped", cs->tx_dropped);
+            json_uint(w, "join_frames_in", cs->frames_in);
+            json_uint(w, "join_frames_out", cs->frames_out);
         }
     }
     json_close(w);

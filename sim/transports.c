@@ -11,6 +11,7 @@
 #include "lsvd/node.h"
 #include "socketcan.h"
 #include "socketcand.h"
+#include "socketcand_client.h"
 
 typedef struct {
     const char *kind;
@@ -19,10 +20,11 @@ typedef struct {
     int port;
 } opened;
 
-/* "socketcand:HOST:PORT[:BUS]": 0, or -1 when malformed. */
+/* "PREFIX:HOST:PORT[:BUS]" (PREFIX socketcand or socketcand-client): 0, or -1 when
+ * malformed. */
 static int parse_socketcand(const char *arg, char host[64], int *port, char channel[64])
 {
-    const char *h = arg + strlen("socketcand:");
+    const char *h = strchr(arg, ':') + 1;
     const char *colon = strchr(h, ':');
     const char *bus;
     char digits[8];
@@ -94,6 +96,31 @@ static int open_socketcand(const settings *st, const char *arg, bus_transport *t
     return TRANSPORTS_OK;
 }
 
+static int open_client(const settings *st, const char *arg, bus_transport *t, opened *o, char *err,
+                       size_t err_len)
+{
+    socketcand_client_config sc;
+    if (parse_socketcand(arg, o->host, &o->port, o->channel) != 0 || o->port == 0) {
+        snprintf(err, err_len,
+                 "--can socketcand-client:HOST:PORT[:BUS] (PORT 1..65535, HOST and BUS at most 63 "
+                 "characters), got '%s'",
+                 arg);
+        return TRANSPORTS_USAGE;
+    }
+    sc.host = o->host;
+    sc.port = o->port;
+    sc.channel = o->channel;
+    if (socketcand_client_open(t, &sc, err, err_len) != 0) {
+        return strstr(err, "resolve") != NULL ? TRANSPORTS_USAGE : TRANSPORTS_RUNTIME;
+    }
+    o->kind = "socketcand-client";
+    if (!st->quiet) {
+        fprintf(stderr, "lsvd-sim: joined bus '%s' of the socketcand server %s:%d (node %lld)\n",
+                o->channel, o->host, o->port, st->node_id);
+    }
+    return TRANSPORTS_OK;
+}
+
 static int open_socketcan(const settings *st, const char *arg, bus_transport *t, opened *o,
                           char *err, size_t err_len)
 {
@@ -124,7 +151,7 @@ static void ready_line(const settings *st, const opened *o, int n)
     for (i = 0; i < n; ++i) {
         json_object(&w, NULL);
         json_str(&w, "kind", o[i].kind);
-        if (strcmp(o[i].kind, "socketcand") == 0) {
+        if (strncmp(o[i].kind, "socketcand", 10) == 0) {
             json_str(&w, "host", o[i].host);
             json_int(&w, "port", o[i].port);
         }
@@ -148,10 +175,14 @@ int transports_open(const settings *st, sim_bus *bus, char *err, size_t err_len)
         memset(&o[i], 0, sizeof o[i]);
         if (strncmp(arg, "socketcand:", 11) == 0) {
             rc = open_socketcand(st, arg, &t, &o[i], err, err_len);
+        } else if (strncmp(arg, "socketcand-client:", 18) == 0) {
+            rc = open_client(st, arg, &t, &o[i], err, err_len);
         } else if (strncmp(arg, "socketcan:", 10) == 0) {
             rc = open_socketcan(st, arg, &t, &o[i], err, err_len);
         } else {
-            snprintf(err, err_len, "--can needs socketcand:HOST:PORT or socketcan:IFNAME, got '%s'",
+            snprintf(err, err_len,
+                     "--can needs socketcand:HOST:PORT, socketcand-client:HOST:PORT or "
+                     "socketcan:IFNAME, got '%s'",
                      arg);
             rc = TRANSPORTS_USAGE;
         }

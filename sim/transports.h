@@ -1,12 +1,16 @@
 /*
  * transports.h: the --can arguments opened as the bus's transports, and the ready line.
  *
- * "socketcand:HOST:PORT[:BUS]" serves socketcand (PORT 0: any free port), "socketcan:IFNAME"
- * opens a SocketCAN interface. Every transport is opened before anything runs; once all are, one
+ * "socketcand:HOST:PORT[:BUS]" serves socketcand (PORT 0: any free port),
+ * "socketcand-client:HOST:PORT[:BUS]" joins the bus of a socketcand server as one of its clients
+ * (lsvd-bus, another simulator's server, the socketcand daemon), "socketcan:IFNAME" opens a
+ * SocketCAN interface. Every transport is opened before anything runs; once all are, one
  * JSON line goes to standard error, which programs starting the simulator wait for:
  *
  *   {"ready":true,"node_id":1,"transports":[{"kind":"socketcand","host":"127.0.0.1",
  *    "port":40123,"channel":"vcan0"},{"kind":"socketcan","channel":"vcan0"}]}
+ *
+ * (a socketcand-client transport: kind "socketcand-client", with the host and port it joined)
  */
 #ifndef SIM_TRANSPORTS_H
 #define SIM_TRANSPORTS_H
