@@ -25,7 +25,13 @@ def host_args(port: int) -> list[str]:
 
 
 def socketcand_config(port: int) -> dict:
-    return {"interface": "socketcand", "channel": "vcan0", "host": "127.0.0.1", "port": port}
+    return {
+        "interface": "socketcand",
+        "channel": "vcan0",
+        "host": "127.0.0.1",
+        "port": port,
+        "tcp_tune": True,
+    }
 
 
 def start_host(port: int, *args: str) -> subprocess.Popen:

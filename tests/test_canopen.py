@@ -24,7 +24,7 @@ class Master:
     def __init__(self, sim: SimProcess, node_id: int = 1) -> None:
         self.network = canopen.Network()
         self.network.connect(
-            interface="socketcand", channel="vcan0", host="127.0.0.1", port=sim.port
+            interface="socketcand", channel="vcan0", host="127.0.0.1", port=sim.port, tcp_tune=True
         )
         self.node = canopen.RemoteNode(node_id, EDS)
         self.network.add_node(self.node)

@@ -74,7 +74,9 @@ def _adversary(port: int, delay: float) -> None:
     written by SDO, NMT start again, `delay` seconds into the host's run."""
     time.sleep(delay)
     network = canopen.Network()
-    network.connect(interface="socketcand", channel="vcan0", host="127.0.0.1", port=port)
+    network.connect(
+        interface="socketcand", channel="vcan0", host="127.0.0.1", port=port, tcp_tune=True
+    )
     try:
         node = canopen.RemoteNode(1, str(protocol.eds_path()))
         network.add_node(node)

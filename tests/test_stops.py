@@ -29,7 +29,7 @@ class Master:
     def __init__(self, sim: SimProcess) -> None:
         self.network = canopen.Network()
         self.network.connect(
-            interface="socketcand", channel="vcan0", host="127.0.0.1", port=sim.port
+            interface="socketcand", channel="vcan0", host="127.0.0.1", port=sim.port, tcp_tune=True
         )
         self.node = canopen.RemoteNode(1, EDS)
         self.network.add_node(self.node)

@@ -48,15 +48,26 @@ def node_id(text: str) -> int:
     return value
 
 
-def add_bus_arguments(parser: argparse.ArgumentParser) -> None:
-    """python-can's bus options (``-i``, ``-c``, ``--bus-kwargs``, ...) and the node id."""
+def add_bus_arguments(parser: argparse.ArgumentParser, several: bool = False) -> None:
+    """python-can's bus options (``-i``, ``-c``, ``--bus-kwargs``, ...) and the node id (with
+    ``several``, the node ids: ``add_node_id_argument``)."""
     can.cli.add_bus_arguments(parser, group_title="bus (python-can's options)")
-    add_node_id_argument(parser)
+    add_node_id_argument(parser, several)
 
 
-def add_node_id_argument(parser: argparse.ArgumentParser) -> None:
+def add_node_id_argument(parser: argparse.ArgumentParser, several: bool = False) -> None:
+    """``--node-id N``; with ``several`` it may be given again, for every node of a cell (a list,
+    None when not given: RunOptions.from_namespace takes the default)."""
+    if not several:
+        parser.add_argument("--node-id", type=node_id, default=1, help="CANopen node id (1)")
+        return
     parser.add_argument(
-        "--node-id", type=node_id, default=RunOptions.node_id, help="CANopen node id (1)"
+        "--node-id",
+        type=node_id,
+        action="append",
+        help="CANopen node id (1); given again, for each node of a cell on one bus: every "
+        "node streamed at once, one SYNC for all with --sync, a summary per node; the exit "
+        "status is that of the error that ended the run, else the highest of the nodes'",
     )
 
 
@@ -73,8 +84,26 @@ def robot_file(text: str) -> Robot:
         raise argparse.ArgumentTypeError(str(e)) from None
 
 
-def add_robot_arguments(parser: argparse.ArgumentParser, default: str, text: str) -> None:
-    """``--robot NAME`` (a preset) or ``--robot-file FILE`` (a robot file), both into ``robot``."""
+def add_robot_arguments(
+    parser: argparse.ArgumentParser, default: str, text: str, several: bool = False
+) -> None:
+    """``--robot NAME`` (a preset) or ``--robot-file FILE`` (a robot file), both into ``robot``;
+    with ``several`` each may be given again, once per node in the order of the node ids (a
+    list, None when not given)."""
+    if several:
+        each = "; once for all nodes, or once per node in the order of --node-id"
+        parser.add_argument(
+            "--robot", action="append", help=f"robot preset, {text} ({default}){each}"
+        )
+        parser.add_argument(
+            "--robot-file",
+            dest="robot",
+            action="append",
+            type=robot_file,
+            metavar="FILE",
+            help=f"a robot file (lsvd-robot import) instead of a preset{each}",
+        )
+        return
     which = parser.add_mutually_exclusive_group()
     which.add_argument("--robot", default=default, help=f"robot preset, {text} ({default})")
     which.add_argument(
@@ -89,11 +118,12 @@ def add_robot_arguments(parser: argparse.ArgumentParser, default: str, text: str
 def add_run_arguments(parser: argparse.ArgumentParser) -> None:
     """The options of a run (:class:`RunOptions`, apart from the node id), with its defaults."""
     add = parser.add_argument
-    add_robot_arguments(parser, str(RunOptions.robot), "for the tracking error")
+    add_robot_arguments(parser, str(RunOptions.robot), "for the tracking error", several=True)
     add(
         "--path",
-        default=RunOptions.path,
-        help="paper, zebra, or a CSV of poses (t,x,y,z,qw,qx,qy,qz[,vx..wz])",
+        action="append",
+        help="paper, zebra, or a CSV of poses (t,x,y,z,qw,qx,qy,qz[,vx..wz]) (paper); once for "
+        "all nodes (paper and zebra start from each robot's pose), or once per node",
     )
     add("--duration", type=positive, default=RunOptions.duration, help="seconds (8)")
     add(
@@ -101,9 +131,9 @@ def add_run_arguments(parser: argparse.ArgumentParser) -> None:
         action="store_true",
         help="send a SYNC per cycle (the simulator runs with --clock sync)",
     )
-    add("--log", type=Path, help="CSV of the received cycles")
+    add("--log", type=Path, help="CSV of the received cycles (several nodes: FILE-nodeN.csv)")
     add("--can-log", type=Path, help="python-can log of every frame (.log: candump -L, replayable)")
-    add("--plot", type=Path, help="PNG of the joint commands and tracking error")
+    add("--plot", type=Path, help="PNG of the joint commands and tracking error (per node)")
     add_heartbeat_argument(parser, "the node's heartbeat period; lost after three (100)")
     add_bounds_arguments(parser)
     add("--quiet", action="store_true", help="no progress line")

@@ -4,8 +4,12 @@ that make a wrong address a clear error within seconds.
     with open_bus("socketcand", "vcan0", host="127.0.0.1", port=29536) as bus: ...
     with open_bus_from_namespace(args) as bus: ...   # the options of can.cli.add_bus_arguments
 
-A socketcand address is probed first (python-can itself retries for 10 s), its handshake is
-bounded to 5 s, and whatever python-can or the interface raises becomes
+A socketcand bus is opened with ``tcp_tune=True`` unless the configuration says otherwise:
+without it python-can's socket keeps Nagle's algorithm, so the frames of a cycle sent back to back
+(the target's parts, then the SYNC) wait for the acknowledgement of the first, which the server
+delays by up to 40 ms: a SYNC-to-TPDO round trip of over 40 ms instead of well under one
+(docs/can.md, "Latency"). A socketcand address is probed first (python-can itself retries for
+10 s), its handshake is bounded to 5 s, and whatever python-can or the interface raises becomes
 :class:`SimulatorUnreachable` (exit status 3), or :class:`UsageError` (2) for a configuration
 python-can refuses or a bad port.
 """
@@ -85,6 +89,11 @@ def _opened(given: dict[str, Any], create: Callable[[dict[str, Any]], can.BusABC
         raise UsageError(f"bad bus configuration: {exc}") from None
     extra: dict[str, Any] = {}
     if config.get("interface") == "socketcand":
+        tune = config.get("tcp_tune", True)  # module docstring
+        # a config file or the environment gives a string, which python-can takes as given
+        extra["tcp_tune"] = config["tcp_tune"] = bool(
+            can.util.cast_from_string(tune) if isinstance(tune, str) else tune
+        )
         port = _port(config.get("port", 29536))
         if "port" in config and "port" not in given:
             extra["port"] = port  # from a config file or the environment, as a string

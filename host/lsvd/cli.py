@@ -47,7 +47,7 @@ def _add_run(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
         description="Stream a path to the controller and record its answers. The summary is "
         f"printed whatever happens. Exit status: {exit_text}.",
     )
-    arguments.add_bus_arguments(run_parser)
+    arguments.add_bus_arguments(run_parser, several=True)
     arguments.add_run_arguments(run_parser)
     arguments.add_verbose_argument(run_parser)
 

@@ -24,9 +24,12 @@ from __future__ import annotations
 
 
 class HostError(Exception):
-    """Base of the host's expected errors; ``exit_code`` is what lsvd-host exits with."""
+    """Base of the host's expected errors; ``exit_code`` is what lsvd-host exits with, ``node``
+    the node whose host raised it, where several share the bus (``Host.errors_named``), else
+    None."""
 
     exit_code = 1
+    node: int | None = None
 
 
 class UsageError(HostError):

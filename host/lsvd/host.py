@@ -40,7 +40,8 @@ id, so the host also sees when the node acknowledges another master's write to i
 from __future__ import annotations
 
 import time
-from collections.abc import Callable
+from collections.abc import Callable, Iterator
+from contextlib import contextmanager
 
 import can
 import numpy.typing as npt
@@ -120,6 +121,17 @@ class Host:
 
     def __enter__(self) -> Host:
         return self
+
+    @contextmanager
+    def errors_named(self) -> Iterator[None]:
+        """A HostError raised inside is marked as this node's (``HostError.node``), so that a
+        run of several nodes on one bus knows whose it is."""
+        try:
+            yield
+        except HostError as exc:
+            if exc.node is None:
+                exc.node = self.node
+            raise
 
     def __exit__(self, *exc: object) -> None:
         self.cycles.clear()

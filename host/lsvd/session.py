@@ -1,23 +1,29 @@
 """``lsvd.session``: one run of ``lsvd-host run`` as a library call, :func:`run`.
 
     status = run(RunOptions(path="zebra", duration=4.0), lambda: open_bus(**config))
+    status = run(RunOptions(node_id=(5, 6, 7), robot=("irb2000", "irb140", "kr5"),
+                            sync=True), lambda: open_bus(**config))   # a cell on one bus
 
-The path and the robot are checked before the bus is opened; then the node's settings are read
-by SDO (``lsvd.settings_check``) and printed, the path is streamed (``lsvd.stream``), the
-settings are read again, and the run is judged (``lsvd.judge``) and summarised
-(``lsvd.summary``), whatever happened. Memory is bounded, however long the run: rows go to the
-CSV as they arrive (``lsvd.record``), statistics are running ones, and the plot keeps at most
-``runplot.PLOT_POINTS`` rows."""
+The paths and the robots are checked before the bus is opened; then each node's settings are
+read by SDO (``lsvd.settings_check``) and printed, the paths are streamed (``lsvd.stream``), the
+settings are read again, and each node's run is judged (``lsvd.judge``) and summarised
+(``lsvd.summary``), whatever happened. Several nodes share the one bus (``lsvd.shared``): each
+has its own host, path, robot, record and outcome; one clock and, in sync mode, one SYNC drive
+them all. The exit status is that of the error that ended the run (a node's, or the bus's),
+else the highest of the nodes' (0 only when every node followed its stream). Memory is bounded,
+however long the run: rows go to the CSV as they arrive (``lsvd.record``), statistics are
+running ones, and the plot keeps at most ``runplot.PLOT_POINTS`` rows."""
 
 from __future__ import annotations
 
 import argparse
 import sys
 import time
-from collections.abc import Callable
+from collections.abc import Callable, Sequence
 from contextlib import ExitStack
 from dataclasses import dataclass, fields
 from pathlib import Path
+from typing import Any
 
 import can
 
@@ -30,19 +36,27 @@ from .outcome import Outcome
 from .record import Record
 from .robot import Robot
 from .settings_check import SettingsCheck
-from .stream import RATE_HZ, Progress, Streamer
+from .shared import SharedBus
+from .stream import RATE_HZ, Progress, Streamer, Streams
 from .summary import Summary
+
+PER_NODE = ("node_id", "robot", "path")  # RunOptions' fields that may hold one value per node
 
 
 @dataclass
 class RunOptions:
-    """What ``lsvd-host run`` does, apart from the bus: the defaults are the command's."""
+    """What ``lsvd-host run`` does, apart from the bus: the defaults are the command's.
 
-    robot: str | Robot = "irb2000"  # preset (or a Robot), for the tracking error
-    path: str = "paper"  # paper, zebra, or a CSV of poses
+    ``node_id``, ``robot`` and ``path`` take one value, or a sequence of them for several nodes on
+    the bus (a cell): ``node_id`` one per node, ``robot`` and ``path`` one for all or one per
+    node. With several nodes ``log`` and ``plot`` name one file per node (``run.csv``:
+    ``run-node5.csv``, ...)."""
+
+    robot: str | Robot | Sequence[str | Robot] = "irb2000"  # for the tracking error
+    path: str | Sequence[str] = "paper"  # paper, zebra, or a CSV of poses
     duration: float = 8.0  # s
-    sync: bool = False  # a SYNC per cycle (the simulator runs with --clock sync)
-    node_id: int = 1
+    sync: bool = False  # a SYNC per cycle (the simulators run with --clock sync)
+    node_id: int | Sequence[int] = 1
     log: Path | None = None  # CSV of the received cycles
     can_log: Path | None = None  # python-can log of every frame
     plot: Path | None = None  # PNG of the joint commands and tracking error
@@ -54,23 +68,94 @@ class RunOptions:
 
     @classmethod
     def from_namespace(cls, args: argparse.Namespace) -> RunOptions:
-        return cls(**{f.name: getattr(args, f.name) for f in fields(cls)})
+        """The options of parsed arguments; a per-node option given once is that value, given
+        several times the sequence, not given the default."""
+        given = {f.name: getattr(args, f.name) for f in fields(cls)}
+        for name in PER_NODE:
+            value = given[name]
+            if value is None:
+                del given[name]
+            elif isinstance(value, list):
+                given[name] = value[0] if len(value) == 1 else tuple(value)
+        return cls(**given)
+
+    def arms(self) -> list[Arm]:
+        """The nodes of the run, each with its robot, path and files; UsageError when a node id
+        repeats or a per-node option is given neither once nor once per node."""
+        nodes = _values(self.node_id, int)
+        if len(set(nodes)) != len(nodes):
+            raise UsageError(f"each node id once: got {', '.join(map(str, nodes))}")
+        robots = _per_node(_values(self.robot, (str, Robot)), len(nodes), "--robot")
+        routes = _per_node(_values(self.path, str), len(nodes), "--path")
+        several = len(nodes) > 1
+        return [
+            Arm(n, robot, route, _file(self.log, n, several), _file(self.plot, n, several))
+            for n, robot, route in zip(nodes, robots, routes, strict=True)
+        ]
+
+
+@dataclass(frozen=True)
+class Arm:
+    """One node of a run: its id, its robot (for the tracking error), its path and its files."""
+
+    node_id: int
+    robot: str | Robot
+    path: str
+    log: Path | None = None
+    plot: Path | None = None
+
+    @property
+    def robot_name(self) -> str:
+        return self.robot.name if isinstance(self.robot, Robot) else self.robot
+
+
+def _values(value: Any, single: type | tuple[type, ...]) -> list[Any]:
+    """One value, or a sequence of them, as a list."""
+    return [value] if isinstance(value, single) else list(value)
+
+
+def _per_node(values: list[Any], n: int, option: str) -> list[Any]:
+    """One value for all ``n`` nodes, or one per node."""
+    if len(values) == 1:
+        return values * n
+    if len(values) != n:
+        nodes = f"{n} node" + ("s" if n > 1 else "")
+        raise UsageError(f"{option} given {len(values)} times for {nodes}: once, or once each")
+    return values
+
+
+def _file(path: Path | None, node: int, several: bool) -> Path | None:
+    """A file of the run: itself for one node, one per node (the node id before the suffix)."""
+    if path is None or not several:
+        return path
+    return path.with_name(f"{path.stem}-node{node}{path.suffix}")
+
+
+class ArmRun:
+    """One node's part of a run: its path, the record of its cycles, its outcome, its host once
+    the bus is open."""
+
+    def __init__(self, arm: Arm, path: paths.TargetPath) -> None:
+        self.arm = arm
+        self.path = path
+        self.out = Outcome()
+        self.counters: Counters | None = None  # its host's, once the bus is open
+        self.host: Host | None = None
+        plot = runplot.Decimated(enabled=bool(arm.plot))
+        self.record = Record(arm.robot, time.monotonic(), plot=plot)
 
 
 class Session:
-    """One run: the files it writes (the CSV of the cycles, the CAN log) held open from
-    ``with`` to its end, the record of the cycles and the outcome of the run."""
+    """One run: the files it writes (the CSVs of the cycles, the CAN log) held open from
+    ``with`` to its end, and each node's record and outcome."""
 
-    def __init__(self, options: RunOptions, path: paths.TargetPath) -> None:
+    def __init__(self, options: RunOptions, arms: list[tuple[Arm, paths.TargetPath]]) -> None:
         self.options = options
-        self.path = path
+        self.arms = [ArmRun(arm, path) for arm, path in arms]
         self.cycles = round(options.duration * RATE_HZ)
-        self.out = Outcome()
-        self.counters: Counters | None = None  # the host's, once the bus is open
         self.progress = Progress(options.quiet)
         self.logger: can.Listener | None = None  # the CAN log's writer
-        plot = runplot.Decimated(enabled=bool(options.plot))
-        self.record = Record(options.robot, time.monotonic(), plot=plot)
+        self.ended_by: int | None = None  # the exit status of the error that ended the run
         self._files = ExitStack()
 
     def __enter__(self) -> Session:
@@ -79,9 +164,10 @@ class Session:
             if o.can_log:
                 self.logger = can.Logger(str(o.can_log))
                 files.callback(self.logger.stop)
-            if o.log:
-                o.log.parent.mkdir(parents=True, exist_ok=True)
-                self.record.csv_file = files.enter_context(open(o.log, "w", newline=""))
+            for a in self.arms:
+                if a.arm.log:
+                    a.arm.log.parent.mkdir(parents=True, exist_ok=True)
+                    a.record.csv_file = files.enter_context(open(a.arm.log, "w", newline=""))
             self._files = files.pop_all()
         return self
 
@@ -89,80 +175,102 @@ class Session:
         self._files.close()
 
     def stream(self, open_bus: Callable[[], can.BusABC]) -> None:
-        """Open the bus and run on it; an error ends the run with its exit status, kept in the
-        outcome (the summary names it)."""
+        """Open the bus, a host per node on it, and run; an error ends the run with its exit
+        status, kept in the outcome of its node (of every node when it is the bus's)."""
         o = self.options
+        several = len(self.arms) > 1
         try:
             bus = open_bus()
-            with (
-                bus,
-                Host(
-                    bus,
-                    o.node_id,
-                    heartbeat_timeout=3 * o.heartbeat_ms / 1e3,
-                    on_message=self.logger,
-                    rate_hz=RATE_HZ,
-                ) as host,
-            ):
-                self.counters = host.counters
-                self._run_on(host)
+            with bus, ExitStack() as hosts:
+                shared = SharedBus(bus, on_message=self.logger)
+                for a in self.arms:
+                    view = hosts.enter_context(shared.view(a.arm.node_id if several else None))
+                    timeout = 3 * o.heartbeat_ms / 1e3
+                    a.host = hosts.enter_context(
+                        Host(view, a.arm.node_id, heartbeat_timeout=timeout, rate_hz=RATE_HZ)
+                    )
+                    a.counters = a.host.counters
+                self._run_on()
         except HostError as exc:
-            self.out.failed(exc.exit_code, str(exc))
+            self._failed(exc.exit_code, str(exc), exc.node)
             print(f"\nlsvd-host: {exc}", file=sys.stderr)
         except OSError as exc:
-            self.out.failed(1, f"cannot write {o.log}: {exc.strerror or exc}")
-            print(f"\nlsvd-host: {self.out.error}", file=sys.stderr)
+            self._failed(1, f"cannot write {exc.filename or o.log}: {exc.strerror or exc}", None)
+            print(f"\nlsvd-host: {self.arms[0].out.error}", file=sys.stderr)
 
-    def _run_on(self, host: Host) -> None:
-        """The node's settings, the stream, the settings again; the cycles received while they
+    def _failed(self, status: int, error: str, node: int | None) -> None:
+        """The run ended with an error: that node's (every node's when None, or alone)."""
+        self.ended_by = status
+        for a in self.arms:
+            if node is None or len(self.arms) == 1 or a.arm.node_id == node:
+                a.out.failed(status, error)
+            else:
+                a.out.problems.append(f"the run ended early, on node {node}'s error: {error}")
+
+    def _run_on(self) -> None:
+        """The nodes' settings, the streams, the settings again; the cycles received while they
         were read are recorded against the last target."""
         o = self.options
-        check = SettingsCheck(host, self.out) if o.read_settings else None
-        if check is not None:
-            before = check.before()
-            print(before.block(host.node, "read by SDO before NMT start"), flush=True)
-        streamer = Streamer(
-            host,
-            self.path,
-            o.robot,
-            self.record,
-            self.out,
-            sync=o.sync,
-            resume_max=o.resume_max,
-            progress=self.progress,
-        )
-        target = streamer.run(self.cycles)
-        if check is not None:
-            check.after()
-            for c in host.poll(0.0):
-                self.record.add(c, target)
+        hosts = [a.host for a in self.arms if a.host is not None]
+        checks = [SettingsCheck(h, a.out) for h, a in zip(hosts, self.arms, strict=True)]
+        if o.read_settings:
+            for h, check in zip(hosts, checks, strict=True):
+                with h.errors_named():
+                    print(check.before().block(h.node, "read by SDO before NMT start"), flush=True)
+        streamers = [
+            Streamer(h, a.path, a.arm.robot, a.record, a.out, sync=o.sync, resume_max=o.resume_max)
+            for h, a in zip(hosts, self.arms, strict=True)
+        ]
+        targets = Streams(streamers, self.progress).run(self.cycles)
+        for h, a, check, target in zip(hosts, self.arms, checks, targets, strict=True):
+            with h.errors_named():
+                if o.read_settings:
+                    check.after()
+                for c in h.poll(0.0):
+                    a.record.add(c, target)
 
     def finish(self) -> int:
-        """After the run: the plot, the judge, the summary; returns the exit status."""
+        """After the run: the plots, the judge, the summaries; returns the exit status: that of
+        the error that ended the run, else the highest of the nodes'."""
         self.progress.end()
-        if self.options.plot and self.record.plot.n:
-            runplot.draw(self.options.plot, self.record.plot.rows)
-        Judge(self.options.max_error, self.options.sync)(self.out, self.counters, self.record)
-        Summary(self.out, self.counters or Counters(), self.record, self.cycles).print()
-        return self.out.status
+        several = len(self.arms) > 1
+        for a in self.arms:
+            if a.arm.plot and a.record.plot.n:
+                runplot.draw(a.arm.plot, a.record.plot.rows)
+            Judge(self.options.max_error, self.options.sync)(a.out, a.counters, a.record)
+            title = f"node {a.arm.node_id} ({a.arm.robot_name}, {a.arm.path})" if several else ""
+            Summary(a.out, a.counters or Counters(), a.record, self.cycles, title).print()
+        status = self.ended_by or max(a.out.status for a in self.arms)
+        if several:
+            each = ", ".join(f"node {a.arm.node_id} {a.out.status}" for a in self.arms)
+            print(f"lsvd-host: {len(self.arms)} nodes on one bus, exit {status} ({each})")
+        return status
 
 
 def run(options: RunOptions, open_bus: Callable[[], can.BusABC]) -> int:
-    """Stream ``options.path`` to the controller on the bus ``open_bus()`` returns (opened once,
-    after the path and the robot were checked, and closed at the end), record its answers and
-    print the summary. Returns the exit status (``outcome.EXIT_CODES``); raises
-    ``paths.PathError`` or ``UsageError`` for a bad path or robot, and ``PlotUnavailable`` for a
-    plot without matplotlib, before the bus is opened."""
-    path = paths.load(options.path)  # PathError before touching the bus
-    try:
-        kernel.c_robot(options.robot)  # an unknown robot fails here, with the list of presets
-    except ValueError as exc:
-        raise UsageError(str(exc)) from None
-    paths.check_wire(path, options.duration)  # every target fits the wire, before the first
-    if isinstance(path, paths.CsvPath):
-        paths.check_reachable(path, options.robot)  # every pose: a configuration in the limits
+    """Stream each node's path to its controller on the bus ``open_bus()`` returns (opened once,
+    after the paths and the robots were checked, and closed at the end), record their answers
+    and print the summaries. Returns the exit status (``outcome.EXIT_CODES``; with several
+    nodes that of the error that ended the run, else the highest of theirs); raises
+    ``paths.PathError`` or ``UsageError`` for a bad path, robot or node list, and
+    ``PlotUnavailable`` for a plot without matplotlib, before the bus is opened."""
+    arms = options.arms()
+    loaded = [(arm, _checked_path(arm, options.duration)) for arm in arms]
     if options.plot:
         runplot.require()
-    with Session(options, path) as session:
+    with Session(options, loaded) as session:
         session.stream(open_bus)
     return session.finish()
+
+
+def _checked_path(arm: Arm, duration: float) -> paths.TargetPath:
+    """The node's path, loaded and checked against its robot before the bus is touched."""
+    path = paths.load(arm.path)  # PathError before touching the bus
+    try:
+        kernel.c_robot(arm.robot)  # an unknown robot fails here, with the list of presets
+    except ValueError as exc:
+        raise UsageError(str(exc)) from None
+    paths.check_wire(path, duration)  # every target fits the wire, before the first
+    if isinstance(path, paths.CsvPath):
+        paths.check_reachable(path, arm.robot)  # every pose: a configuration in the limits
+    return path

@@ -12,6 +12,14 @@ The simulator opens its CAN transports, then writes one JSON line on standard er
         with can.Bus(**sim.bus_config()) as bus:
             ...
     print(sim.summary["cycles"])
+
+:class:`BusServer` is ``lsvd-bus`` the same way, the bus of a cell that several simulators join
+as clients (``--can socketcand-client:HOST:PORT``, :meth:`BusServer.join_args`)::
+
+    with BusServer() as server:
+        arms = [Simulator([*server.join_args(), "--node-id", str(n)]) for n in (5, 6, 7)]
+        with can.Bus(**server.bus_config()) as bus:
+            ...
 """
 
 from __future__ import annotations
@@ -25,11 +33,12 @@ from typing import Any
 from .errors import SimulatorError
 
 DEFAULT_SIM = Path("build/lsvd-sim")
+DEFAULT_BUS = Path("build/lsvd-bus")
 
 
 def bus_args(config: dict[str, Any]) -> list[str]:
     """``can.Bus`` keyword arguments as python-can's command-line tools take them: ``-i``, ``-c``
-    and ``--bus-kwargs KEY=VALUE ...`` for the rest (socketcand's host and port)."""
+    and ``--bus-kwargs KEY=VALUE ...`` for the rest (socketcand's host, port and tcp_tune)."""
     rest = [f"{k}={v}" for k, v in config.items() if k not in ("interface", "channel")]
     return [
         "-i",
@@ -96,14 +105,16 @@ class Simulator:
         return int(self.transport["port"])
 
     def bus_config(self) -> dict[str, Any]:
-        """Keyword arguments of ``can.Bus`` for the first transport."""
+        """Keyword arguments of ``can.Bus`` for the first transport: the bus the simulator
+        serves, or the one it joined (socketcand with ``tcp_tune``, lsvd.bus), or SocketCAN."""
         t = self.transport
-        if t["kind"] == "socketcand":
+        if t["kind"] in ("socketcand", "socketcand-client"):
             return {
                 "interface": "socketcand",
                 "channel": t["channel"],
                 "host": t["host"],
                 "port": int(t["port"]),
+                "tcp_tune": True,
             }
         return {"interface": "socketcan", "channel": t["channel"]}
 
@@ -139,3 +150,19 @@ class Simulator:
     def __exit__(self, *exc: object) -> None:
         if self.proc.poll() is None:
             self.stop()
+
+
+class BusServer(Simulator):
+    """``lsvd-bus ARGS`` in the background: a socketcand bus with no node on it (a free loopback
+    port unless ``args`` say otherwise), ready once constructed; :meth:`stop` returns its
+    summary (the frames it carried and their bits, its counters)."""
+
+    def __init__(
+        self, args: list[str] | None = None, exe: Path | str = DEFAULT_BUS, quiet: bool = True
+    ) -> None:
+        super().__init__(["--port", "0", *(args or [])], sim=exe, quiet=quiet)
+
+    def join_args(self) -> list[str]:
+        """lsvd-sim's options that join this bus as a client."""
+        t = self.transport
+        return ["--can", f"socketcand-client:{t['host']}:{t['port']}:{t['channel']}"]

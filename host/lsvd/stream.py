@@ -15,13 +15,19 @@ overdue: every target goes with its SYNC, and a host that falls behind slows the
 skipping any. Each cycle is recorded against the target it ran on, the one sent before the
 oldest SYNC not yet answered (the node answers them in the order sent), however late the answer
 comes: the joint commands, the tracking error and the exit status then depend neither on how fast
-the host or the node runs nor on the load of their machine."""
+the host or the node runs nor on the load of their machine.
+
+Several nodes on one bus (a cell of arms, :class:`Streams`) are streamed on one clock: each
+period a target of each node, then in sync mode one SYNC, which runs one cycle of every node, so
+that each node's cycles are those it would run alone on its own bus with the same targets."""
 
 from __future__ import annotations
 
 import sys
 import time
 from collections import deque
+from collections.abc import Callable, Sequence
+from typing import TypeVar
 
 import numpy as np
 import numpy.typing as npt
@@ -36,6 +42,7 @@ from .robot import Robot
 RATE_HZ = kernel.defaults().rate_hz  # the node's sample rate, from the firmware
 STALL_PERIODS = 5  # behind by more than this: a stall, the overdue targets are not sent
 UNANSWERED_MAX = 256  # sync mode: SYNCs awaiting their cycle that are remembered (1.8 s at 140 Hz)
+T = TypeVar("T")
 ERR_TARGET_TIMEOUT = 4  # the controller's code: no target for too many cycles
 PROGRESS_EVERY = 1.0  # s between progress lines
 TAIL_QUIET = 0.2  # s of a quiet bus that ends the stream's tail
@@ -100,7 +107,6 @@ class Streamer:
         self.R0 = np.eye(3)
         self.target = paths.Target(self.p0, self.R0, np.zeros(6))
         self.latest: Cycle | None = None  # the newest cycle received: where the robot is
-        self.slot = 0.0  # when the next target is due (time.monotonic())
         self.node_stalls = 0  # the node's EMCY 0x6110 seen so far
         # sync mode: the target in force at each SYNC not yet answered, oldest first
         self.unanswered: deque[paths.Target] = deque(maxlen=UNANSWERED_MAX)
@@ -108,56 +114,28 @@ class Streamer:
     def run(self, cycles: int) -> paths.Target:
         """NMT start, then ``cycles`` targets, then the cycles still on their way; returns the
         last target sent (the stream stops early when an absolute path cannot resume)."""
-        self._begin()
-        for k in range(cycles):
-            if not self._keep_pace(k) or not self._after_node_stall(k):
-                return self.target
-            self._send(k)
-            got = self.host.poll(self.dt * 0.5 if self.sync else 0.0)
-            if self.sync and not got:
-                self.out.late += 1
-            self._record(got)
-            self.progress.update(k, cycles, self.host.counters.cycles, self.record.err_final)
-        self._tail()
-        return self.target
+        return Streams([self], self.progress).run(cycles)[0]
 
-    def _begin(self) -> None:
-        """NMT start and the robot's pose, from which a relative path starts."""
-        self.host.start()
-        if self.sync:
-            self.host.send_sync()  # one cycle, so that the controller reports where it is
+    def begin(self) -> None:
+        """After NMT start (and in sync mode the first SYNC): the robot's pose, from which a
+        relative path starts."""
         self.latest = self.host.wait_first_command()
         T0 = kernel.forward(self.robot, self.latest.q)
         self.p0, self.R0 = T0[:3, 3].copy(), T0[:3, :3]
-        self.record.start = self.slot = time.monotonic()
-        self.progress.last = self.record.start
         self.target = paths.Target(self.p0, self.R0, np.zeros(6))
         self.node_stalls = self.host.counters.emcy_by_code.get(protocol.EMCY_LOOP_STALLED, 0)
 
-    def _keep_pace(self, k: int) -> bool:
-        """Wait until target ``k`` is due. In sync mode a host behind goes on at 140 Hz from now
-        (the node waits for the SYNC); in realtime one behind by more than STALL_PERIODS skips
-        the overdue targets and resumes from where the robot is. False: the stream stops."""
-        self.slot += self.dt
-        behind = time.monotonic() - self.slot
-        if behind <= 0:
-            time.sleep(-behind)
-            return True
-        if self.sync:  # the node waits for the SYNC: nothing is overdue
-            self.slot = time.monotonic()
-            return True
-        if behind <= STALL_PERIODS * self.dt:
-            return True
-        overdue = int(behind / self.dt)
+    def host_stalled(self, k: int, behind: float, overdue: int) -> bool:
+        """The host fell ``behind`` s (``overdue`` targets) before target ``k``: what the node
+        said meanwhile is read, and the stream resumes from where the robot is. False: the
+        stream stops."""
         self.out.stalls += 1
         self.out.overdue_skipped += overdue
-        got = self.host.drain(1.0)  # what the node said meanwhile, up to now
-        self.slot = time.monotonic()
-        self._record(got)
+        self._record(self.host.drain(1.0))  # what the node said meanwhile, up to now
         why = f"stalled for {behind:.2f} s; {overdue} overdue targets not sent"
         return self._resume(k, why, robot_stood=False)
 
-    def _after_node_stall(self, k: int) -> bool:
+    def after_node_stall(self, k: int) -> bool:
         """The node's loop stalled (EMCY 0x6110) since the last target: the robot stood while
         the path went on. False: the stream stops."""
         stalled = self.host.counters.emcy_by_code.get(protocol.EMCY_LOOP_STALLED, 0)
@@ -195,14 +173,23 @@ class Streamer:
         assert self.latest is not None, "the stream has begun"
         return kernel.forward(self.robot, self.latest.q)[:3, 3]
 
-    def _send(self, k: int) -> None:
-        """Target ``k`` of the path, and its SYNC in sync mode."""
+    def send(self, k: int) -> None:
+        """Target ``k`` of the path (in sync mode its SYNC follows: :meth:`synced`)."""
         self.target = self.path.target(k * self.dt, self.p0, self.R0)
         self.host.send_target(k, self.target.position, self.target.rotation, self.target.velocity)
         self.out.streamed += 1
-        if self.sync:
-            self.host.send_sync()
-            self.unanswered.append(self.target)
+
+    def synced(self) -> None:
+        """A SYNC went out after the target: the next cycle not yet received runs on it."""
+        self.unanswered.append(self.target)
+
+    def receive(self, expected: bool) -> None:
+        """The cycles that have arrived, recorded; in sync mode, when one is ``expected``, a
+        wait of half a period for it, and a SYNC still unanswered then is late."""
+        got = self.host.poll(self.dt * 0.5 if self.sync and expected else 0.0)
+        if self.sync and expected and not got:
+            self.out.late += 1
+        self._record(got)
 
     def _record(self, got: list[Cycle]) -> None:
         """The cycles received, each against the target it ran on."""
@@ -217,7 +204,7 @@ class Streamer:
         it) the newest."""
         return self.unanswered.popleft() if self.unanswered else self.target
 
-    def _tail(self) -> None:
+    def tail(self) -> None:
         """The cycles still on their way: until the node holds for want of targets (the stream
         has reached it), or the bus has been quiet for TAIL_QUIET; TAIL_MAX at most. In sync
         mode, until every SYNC is answered, for up to the heartbeat's three periods (the node's
@@ -231,3 +218,103 @@ class Streamer:
                 continue
             if not got or any(c.fault == ERR_TARGET_TIMEOUT for c in got):
                 break
+
+
+class Streams:
+    """Several streamers, each of its own node on one bus (a cell of arms), on one clock: a
+    target of each every 1/140 s, and in sync mode one SYNC after them, which runs a cycle of
+    every node; then each node's cycles are read. One streamer is ``lsvd-host run`` with one node.
+    A streamer whose stream stops (an absolute path that cannot resume) sends no more targets;
+    the others go on. An error of one node's host (HostError) ends the stream of all, marked as
+    that node's (``Host.errors_named``)."""
+
+    def __init__(self, streamers: Sequence[Streamer], progress: Progress | None = None) -> None:
+        self.streamers = list(streamers)
+        first = self.streamers[0]
+        self.sync = first.sync
+        self.dt = first.dt
+        self.progress = progress if progress is not None else first.progress
+        self.slot = 0.0  # when the next targets are due (time.monotonic())
+        self.active = [True] * len(self.streamers)  # the streams not stopped
+
+    def run(self, cycles: int) -> list[paths.Target]:
+        """NMT start of every node, then ``cycles`` targets of each, then the cycles still on
+        their way; returns each stream's last target."""
+        self._begin()
+        for k in range(cycles):
+            if not self._period(k):
+                break
+            self._progress(k, cycles)
+        self._for_active(Streamer.tail)  # a stream that stopped has no tail
+        return [s.target for s in self.streamers]
+
+    def _period(self, k: int) -> bool:
+        """Period ``k``: when it is due, the targets, the SYNC, the cycles received. False:
+        every stream stopped."""
+        if not self._keep_pace(k):
+            return False
+        self._for_active(lambda s: s.after_node_stall(k), stop_on_false=True)
+        if not any(self.active):
+            return False
+        self._for_active(lambda s: s.send(k))
+        if self.sync:
+            self.streamers[0].host.send_sync()  # one SYNC: a cycle of every node
+            self._for_active(Streamer.synced)
+        for i, s in enumerate(self.streamers):
+            with s.host.errors_named():
+                s.receive(expected=self.active[i])
+        return True
+
+    def _begin(self) -> None:
+        """NMT start of every node, in sync mode one SYNC (so that each controller reports where
+        it is), and each node's first cycle; the clock starts then."""
+        self._each(lambda s: s.host.start())
+        if self.sync:
+            self.streamers[0].host.send_sync()
+        self._each(Streamer.begin)
+        start = time.monotonic()
+        for s in self.streamers:
+            s.record.start = start
+        self.slot = self.progress.last = start
+
+    def _keep_pace(self, k: int) -> bool:
+        """Wait until the targets ``k`` are due. In sync mode a host behind goes on at 140 Hz
+        from now (the nodes wait for the SYNC); in realtime one behind by more than
+        STALL_PERIODS skips the overdue targets, each stream resuming from where its robot is.
+        False: every stream stopped."""
+        self.slot += self.dt
+        behind = time.monotonic() - self.slot
+        if behind <= 0:
+            time.sleep(-behind)
+            return True
+        if self.sync:  # the nodes wait for the SYNC: nothing is overdue
+            self.slot = time.monotonic()
+            return True
+        if behind <= STALL_PERIODS * self.dt:
+            return True
+        overdue = int(behind / self.dt)
+        self._for_active(lambda s: s.host_stalled(k, behind, overdue), stop_on_false=True)
+        self.slot = time.monotonic()
+        return any(self.active)
+
+    def _progress(self, k: int, cycles: int) -> None:
+        received = sum(s.host.counters.cycles for s in self.streamers)
+        errors = [s.record.err_final for s in self.streamers if s.record.count]
+        self.progress.update(k, cycles, received, max(errors, default=float("nan")))
+
+    def _each(self, fn: Callable[[Streamer], T]) -> list[T]:
+        """``fn`` of every streamer in turn, its host's errors marked as its node's."""
+        done = []
+        for s in self.streamers:
+            with s.host.errors_named():
+                done.append(fn(s))
+        return done
+
+    def _for_active(self, fn: Callable[[Streamer], object], stop_on_false: bool = False) -> None:
+        """``fn`` of every streamer whose stream goes on; with ``stop_on_false`` a False from it
+        stops that stream."""
+        for i, s in enumerate(self.streamers):
+            if self.active[i]:
+                with s.host.errors_named():
+                    if fn(s) is False and stop_on_false:
+                        self.active[i] = False

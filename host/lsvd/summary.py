@@ -14,13 +14,16 @@ from .record import Record
 
 class Summary:
     """The summary of a run of ``cycles`` targets: its outcome, the host's counters, the record
-    of the cycles received."""
+    of the cycles received; ``title`` names the node where several share the run."""
 
-    def __init__(self, out: Outcome, counters: Counters, record: Record, cycles: int) -> None:
+    def __init__(
+        self, out: Outcome, counters: Counters, record: Record, cycles: int, title: str = ""
+    ) -> None:
         self.out = out
         self.counters = counters
         self.record = record
         self.cycles = cycles
+        self.title = title  # the node's, where several share the run
 
     def print(self, file: IO[str] | None = None) -> None:
         """The lines on ``file`` (standard output as it is at the call)."""
@@ -30,7 +33,8 @@ class Summary:
     def lines(self) -> list[str]:
         out, c, record = self.out, self.counters, self.record
         lines = [
-            f"lsvd-host: {out.streamed} of {self.cycles} targets streamed, {c.cycles} cycles "
+            f"lsvd-host: {self.title + ': ' if self.title else ''}{out.streamed} of "
+            f"{self.cycles} targets streamed, {c.cycles} cycles "
             f"received ({c.lost_cycles} lost, {c.incomplete} incomplete, {out.late} late)",
             f"  frames sent {c.frames_sent}, received {c.frames_received} "
             f"({c.sdo_frames} SDO, {c.unknown_frames} not for us, {c.conflicts} conflicting)",
