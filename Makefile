@@ -37,7 +37,7 @@ CFLAGS_SIM := $(WARN) -O2 -D_POSIX_C_SOURCE=200809L -Ifirmware/include -Isim
 all: firmware $(BUILD)/lsvd-sim $(BUILD)/lsvd-bus $(BUILD)/lsvd-flops $(BUILD)/bench/bench-f32 ctest
 
 .PHONY: all build firmware venv test docs run flops clean lint format compare ctest paper bench bench-deps cross \
-        fuzz sanitize soak eds m4-deps m4-test vcan-deps vcan-test ab help print-c-files
+        fuzz sanitize soak cell eds m4-deps m4-test vcan-deps vcan-test ab help print-c-files
 
 # One line per target (README.md's "Targets" says more).
 help:
@@ -68,6 +68,7 @@ help:
 	  'make sanitize     ASan/UBSan builds under the C and end-to-end tests (build/sanitize)' \
 	  'make fuzz         the libFuzzer harnesses, FUZZ_SECONDS each (build/fuzz)' \
 	  'make soak         ten minutes of simulator and host: bounded memory and descriptors' \
+	  'make cell         three arms on one socketcand bus for 60 s, and the SYNC round trip' \
 	  'make eds          firmware/lsvd.eds from the object dictionary' \
 	  'make clean        remove what the build made (not .venv)' \
 	  'make help         this list'
@@ -347,6 +348,15 @@ clean:
 SOAK_SECONDS ?= 600
 soak: build
 	$(PY) tests/soak.py --seconds $(SOAK_SECONDS) --out out/soak.json
+
+# A cell of three arms on one socketcand bus (lsvd-bus, three lsvd-sim clients in realtime, one
+# lsvd-host run of the three nodes) for CELL_SECONDS, and the SYNC round trip over socketcand with
+# and without tcp_tune (host/lsvd/tools/cell.py): build/cell/report.json; DOCS=1 also writes
+# bench/cell.json and docs/can.md's block (to commit).
+CELL_SECONDS ?= 60
+cell: build
+	$(PY) -m lsvd.tools.cell --sim $(BUILD)/lsvd-sim --bus $(BUILD)/lsvd-bus \
+	    --seconds $(CELL_SECONDS) --out $(BUILD)/cell $(if $(DOCS),--docs,)
 
 # The node's EDS, generated from the firmware's object dictionary (tests/test_canopen.py checks
 # that the shipped file is what this writes).

@@ -14,7 +14,8 @@
  *    "channel":"vcan0"}]}
  * and at the end (SIGINT, SIGTERM, or --duration) one JSON line on standard output: the
  * server's counters, the frames the bus carried and their bits on a classic CAN bus (stuff
- * bits included), from which the bus load at a bit rate follows. Exit status: 0, 2 bad
+ * bits included), in all and in its busiest whole second from the start: the bus load at a bit
+ * rate, on average and at its peak. Exit status: 0, 2 bad
  * arguments, 4 the server could not listen.
  */
 #define _POSIX_C_SOURCE 200809L
@@ -39,9 +40,12 @@ typedef struct {
 } bus_settings;
 
 typedef struct {
-    uint64_t frames; /* put on the bus by a client (and relayed to the others) */
-    uint64_t bits;   /* those frames' bits on a classic CAN bus, stuff bits and IFS included */
-    int clients_max; /* the most clients in raw mode at once */
+    uint64_t frames;      /* put on the bus by a client (and relayed to the others) */
+    uint64_t bits;        /* those frames' bits on a classic CAN bus, stuff bits and IFS included */
+    uint64_t window_bits; /* the bits of the current second (from the start) */
+    uint64_t peak_bits;   /* the bits of the busiest whole second so far */
+    double window_end;    /* when the current second ends (monotonic s) */
+    int clients_max;      /* the most clients in raw mode at once */
 } bus_counts;
 
 #define AT(field) offsetof(bus_settings, field)
@@ -160,6 +164,7 @@ static void summary(const bus_transport *t, const bus_counts *n, double seconds)
     json_num(&w, "seconds", seconds);
     json_uint(&w, "frames", n->frames);
     json_uint(&w, "bits", n->bits);
+    json_uint(&w, "busiest_second_bits", n->peak_bits);
     json_int(&w, "clients_max", n->clients_max);
     json_uint(&w, "clients_accepted", s->accepted);
     json_uint(&w, "clients_refused", s->refused);
@@ -189,16 +194,26 @@ static void usage(void)
            "server could not listen\n");
 }
 
-/* Serve until a signal or the duration: every frame the clients put on the bus is counted. */
+/* Serve until a signal or the duration: every frame the clients put on the bus is counted, and
+ * the bits of each second from the start, for the busiest. */
 static void serve(bus_transport *t, sim_bus *bus, double until, bus_counts *n)
 {
     struct can_frame f;
+    n->window_end = monotonic_seconds() + 1.0;
     while (!stop_requested && monotonic_seconds() < until) {
         const int clients = socketcand_clients(t);
-        t->poll(t, bus, POLL_MS);
+        const int left_ms = (int)((n->window_end - monotonic_seconds()) * 1e3) + 1;
+        t->poll(t, bus, left_ms < POLL_MS ? (left_ms > 0 ? left_ms : 0) : POLL_MS);
         while (bus_next(bus, &f)) {
+            const uint64_t bits = frame_bits(&f);
             n->frames += 1;
-            n->bits += frame_bits(&f);
+            n->bits += bits;
+            n->window_bits += bits;
+        }
+        while (monotonic_seconds() >= n->window_end) {
+            n->peak_bits = n->window_bits > n->peak_bits ? n->window_bits : n->peak_bits;
+            n->window_bits = 0u;
+            n->window_end += 1.0;
         }
         n->clients_max = clients > n->clients_max ? clients : n->clients_max;
     }
@@ -216,7 +231,7 @@ int main(int argc, char **argv)
                        0};
     socketcand_config sc;
     bus_transport t;
-    bus_counts n = {0u, 0u, 0};
+    bus_counts n;
     struct sigaction sa;
     char err[320];
     int port = 0;
@@ -228,6 +243,7 @@ int main(int argc, char **argv)
         }
         return rc == 1 ? 0 : 2;
     }
+    memset(&n, 0, sizeof n);
     memset(&sc, 0, sizeof sc);
     sc.host = st.host;
     sc.port = (int)st.port;

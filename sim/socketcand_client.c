@@ -38,7 +38,8 @@ typedef struct {
     int discarding; /* inside an overlong command */
     char tx[SCC_TX_BYTES];
     size_t tx_len;
-    char why[160]; /* why the last connection ended (or failed) */
+    char why[160];      /* why the last connection ended (or failed) */
+    int connect_failed; /* the last connection ended before the server accepted it */
     socketcand_client_stats stats;
 } client_link;
 
@@ -53,6 +54,7 @@ static void go_down(client_link *c, double now, const char *why)
         c->stats.failed_attempts += 1;
     }
     snprintf(c->why, sizeof c->why, "%s", why);
+    c->connect_failed = c->stage == LINK_CONNECTING;
     c->fd = -1;
     c->stage = LINK_DOWN;
     c->since = now + SCC_RETRY_S;
@@ -440,8 +442,16 @@ int socketcand_client_open(bus_transport *t, const socketcand_client_config *cfg
     c->fd = -1;
     start_connect(c, monotonic_seconds());
     deadline = monotonic_seconds() + SCC_OPEN_TIMEOUT_S;
-    while (c->stage != LINK_RAW && c->stage != LINK_DOWN && monotonic_seconds() < deadline) {
-        step(c, NULL, 50);
+    while (c->stage != LINK_RAW && monotonic_seconds() < deadline) {
+        if (c->stage == LINK_DOWN) {
+            if (!c->connect_failed) {
+                break; /* the server answered, and not as it should: no use trying again */
+            }
+            (void)poll(NULL, 0u, SCC_OPEN_RETRY_MS); /* nothing listens yet: the server starts */
+            start_connect(c, monotonic_seconds());
+        } else {
+            step(c, NULL, 50);
+        }
     }
     if (c->stage != LINK_RAW) {
         snprintf(err, err_len, "cannot join the socketcand server at %s:%d, bus '%s': %s",

@@ -20,7 +20,8 @@
  *   - the send queue holds at most SCC_TX_BYTES; beyond, a frame is dropped and counted, as a
  *     full transmit queue of a CAN controller drops it.
  * Opening connects and completes the handshake within SCC_OPEN_TIMEOUT_S, before the control loop
- * runs. When the server closes the connection, or a handshake does not complete within
+ * runs; while nothing listens yet (a server started at the same time) it tries again every
+ * SCC_OPEN_RETRY_MS. When the server closes the connection, or a handshake does not complete within
  * SCC_HANDSHAKE_TIMEOUT_S, the node is off the bus (its frames are dropped and counted) and the
  * client connects again every SCC_RETRY_S, from the poll, without blocking: the node rejoins
  * the bus when the server is back. Time: each poll and send is O(the bytes it moves); memory:
@@ -37,6 +38,7 @@
 #define SCC_RX_BYTES            4096
 #define SCC_TX_BYTES            16384
 #define SCC_OPEN_TIMEOUT_S      5.0 /* the first connection and handshake, at open */
+#define SCC_OPEN_RETRY_MS       100 /* at open, nothing listening: the next connect() */
 #define SCC_HANDSHAKE_TIMEOUT_S 5.0 /* a later connection's, from its connect() */
 #define SCC_RETRY_S             1.0 /* off the bus: the next connect() this much later */
 

@@ -17,6 +17,15 @@ SIM = Path(os.environ.get("LSVD_SIM", ROOT / "build" / "lsvd-sim"))  # make sani
 
 
 HOST_CLI = [sys.executable, "-m", "lsvd.cli"]
+# A cell of three arms, (node id, robot preset, path) each: tests/test_cell.py, and on SocketCAN
+# in `make vcan-test` (tests/vcan)
+CELL = ((5, "irb2000", "paper"), (6, "irb140", "zebra"), (7, "kr5", "paper"))
+
+
+def cell_args(arms=CELL) -> list[str]:
+    """`lsvd-host run`'s options that drive the nodes of `arms`, each with its robot and path."""
+    nodes = [a for n, _, _ in arms for a in ("--node-id", str(n))]
+    return nodes + [a for _, robot, path in arms for a in ("--robot", robot, "--path", path)]
 
 
 def host_args(port: int) -> list[str]:

@@ -6,6 +6,7 @@ however loaded the machine is: compared with the same arm alone on its own bus."
 
 from __future__ import annotations
 
+import contextlib
 import csv
 import random
 import re
@@ -18,12 +19,10 @@ from pathlib import Path
 import can
 import canopen
 import pytest
-from cansim import HOST_CLI, ROOT, SIM, SimProcess
+from cansim import CELL, HOST_CLI, ROOT, SIM, SimProcess, cell_args
 from lsvd.simulator import BusServer, Simulator
 
 BUS = ROOT / "build" / "lsvd-bus"
-# (node id, robot preset, path): three arms, each of its own robot and path
-CELL = ((5, "irb2000", "paper"), (6, "irb140", "zebra"), (7, "kr5", "paper"))
 HEARTBEAT_MS = "1000"  # the host declares a node lost after three silent periods: a loaded machine
 
 
@@ -43,15 +42,12 @@ def host_run(
     bus_args: list[str], arms, out: Path, duration: str = "1"
 ) -> subprocess.CompletedProcess[str]:
     """One `lsvd-host run --sync` driving every node of `arms` on the bus of `bus_args`."""
-    nodes = [a for n, robot, path in arms for a in ("--node-id", str(n))]
-    each = [a for n, robot, path in arms for a in ("--robot", robot, "--path", path)]
     return subprocess.run(
         [
             *HOST_CLI,
             "run",
             *bus_args,
-            *nodes,
-            *each,
+            *cell_args(arms),
             *("--sync", "--duration", duration, "--quiet", "--heartbeat-ms", HEARTBEAT_MS),
             *("--log", str(out / "run.csv")),
         ],
@@ -441,3 +437,101 @@ def test_the_per_node_options_broadcast_or_are_refused():
     ):
         with pytest.raises(UsageError, match=said):
             RunOptions.from_namespace(parse(["run", *bad])).arms()
+
+
+def test_the_host_opens_socketcand_with_tcp_tune_unless_told_otherwise():
+    """lsvd.bus.open_bus: TCP_NODELAY on python-can's socket by default, and as given when the
+    configuration says (given explicitly or not, never twice)."""
+    from lsvd.bus import open_bus
+
+    def nodelay(bus: can.BusABC) -> int:
+        sock = bus._SocketCanDaemonBus__socket  # python-can's socket: the option's real effect
+        return sock.getsockopt(socket.IPPROTO_TCP, socket.TCP_NODELAY)
+
+    with BusServer(exe=BUS) as server:
+        where = {"host": "127.0.0.1", "port": server.port}
+        with open_bus("socketcand", "vcan0", **where) as bus:
+            assert nodelay(bus) != 0
+        with open_bus("socketcand", "vcan0", **where, tcp_tune=True) as bus:
+            assert nodelay(bus) != 0
+        with open_bus("socketcand", "vcan0", **where, tcp_tune=False) as bus:
+            assert nodelay(bus) == 0
+        server.stop()
+
+
+def free_port() -> int:
+    with socket.create_server(("127.0.0.1", 0)) as s:
+        return s.getsockname()[1]
+
+
+def doc_block(doc: str, lang: str, word: str) -> str:
+    text = (ROOT / doc).read_text()
+    return next(b for b in re.findall(rf"```{lang}\n(.*?)```", text, re.S) if word in b)
+
+
+def test_the_documented_cell_runs(tmp_path):
+    """docs/can.md's cell, run as written (its port free, its run 1 s instead of 8, its CSV
+    here): lsvd-bus, three simulators joining it, one host of the three nodes: exit 0."""
+    import os
+    import signal
+
+    port = str(free_port())
+    script = doc_block("docs/can.md", "sh", "lsvd-bus --port")
+    script = script.replace("29536", port).replace("--duration 8", "--duration 1")
+    script = script.replace("out/cell.csv", str(tmp_path / "cell.csv"))
+    said = tmp_path / "said.txt"  # a file: the background processes keep a pipe open
+    with open(said, "w") as f:
+        shell = subprocess.Popen(
+            ["bash", "-c", script], cwd=ROOT, stdout=f, stderr=f, start_new_session=True
+        )
+        try:
+            shell.wait(timeout=120)
+        finally:
+            with contextlib.suppress(ProcessLookupError):
+                os.killpg(shell.pid, signal.SIGTERM)  # the bus and the simulators
+    out = said.read_text()
+    assert shell.returncode == 0, out
+    assert "3 nodes on one bus, exit 0" in out
+    assert all(len(commands(tmp_path / f"cell-node{n}.csv")) == 140 for n in (5, 6, 7))
+
+
+@pytest.mark.parametrize("doc", ["docs/can.md", "docs/canopen.md"])
+def test_the_documented_scan_of_a_cell_runs(doc):
+    """The canopen code of the cell in the docs, run as written against three arms on
+    lsvd-bus (its port the bus's): the scanner finds 5, 6 and 7."""
+    import os
+
+    code = doc_block(doc, "python", "scanner.search()")
+    with BusServer(exe=BUS) as server:
+        arms = [arm(server.join_args(), n, robot) for n, robot, _ in CELL]
+        scope: dict = {}
+        cwd = os.getcwd()
+        os.chdir(ROOT)
+        try:
+            exec(code.replace("port=29536", f"port={server.port}"), scope)
+        finally:
+            os.chdir(cwd)
+            scope["network"].disconnect()
+        sims = [a.stop() for a in arms]
+    assert sorted(scope["network"].scanner.nodes) == [5, 6, 7]
+    if "sync.transmit" in code:  # canopen.md's: each arm started and ran one cycle
+        assert [s["can"]["syncs"] for s in sims] == [1, 1, 1]
+        started = [(s["can"]["nmt_commands"], s["can"]["rejected"]["nmt_other_node"]) for s in sims]
+        assert started == [(1, 2)] * 3  # its own NMT start carried out, the others' ignored
+
+
+def test_the_round_trip_measurement_gets_every_cycle():
+    """`make cell`'s SYNC round trip (lsvd.tools.cell), a few of them, through lsvd-bus: every
+    target and SYNC gets its cycle back (how long it takes is `make cell`'s figure, not a
+    test's)."""
+    from lsvd.tools import cell
+
+    sync = ["--clock", "sync", "--duration", "0", "--scenario", "stream"]
+    with BusServer(exe=BUS) as server:
+        with Simulator([*server.join_args(), *sync], sim=SIM) as node:
+            times = cell.round_trips(server.bus_config(), 20)
+            node.stop()
+        server.stop()
+    figures = cell.spread(times)
+    assert figures["n"] == figures["answered"] == 20
+    assert 0 < figures["p50_ms"] <= figures["p99_ms"] <= figures["max_ms"]

@@ -243,3 +243,57 @@ def test_the_cortex_m4f_figures_are_of_this_firmware(root):
             f"bench/{name} was measured at firmware {rec['firmware']}, the firmware is now "
             f"{today}: run `make {'cross' if name == 'cross.json' else 'm4-test'} DOCS=1`"
         )
+
+
+def test_every_documented_socketcand_connection_is_tuned():
+    """Every line of the docs that opens a socketcand bus (python-can's tools and lsvd's with
+    `-i socketcand`, `network.connect`, `can.Bus`) passes tcp_tune: without it a SYNC round trip
+    waits for TCP's delayed acknowledgement (docs/can.md, "Latency")."""
+    untuned = [
+        f"{doc.relative_to(ROOT)}: {line.strip()}"
+        for doc in DOCS
+        for line in doc.read_text().splitlines()
+        if re.search(r"-i socketcand|interface=\"socketcand\"", line) and "tcp_tune" not in line
+    ]
+    assert not untuned, untuned
+
+
+def test_the_documented_replay_plays_the_log_onto_the_bus(tmp_path):
+    """docs/can.md's `can.player` line, run as written (its port a bus's, its log a small one
+    written by python-can as the host's --can-log writes it): a client on the bus receives every
+    frame of the log, in order."""
+    import sys
+    import time
+
+    import can
+    from lsvd.simulator import BusServer
+
+    line = next(
+        ln for ln in (ROOT / "docs" / "can.md").read_text().splitlines() if "can.player" in ln
+    )
+    log = tmp_path / "run.log"
+    frames = [
+        can.Message(arbitration_id=0x181 + k % 4 * 0x100, data=bytes([k] * 8), is_extended_id=False)
+        for k in range(20)
+    ]
+    with can.Logger(str(log)) as writer:
+        for k, m in enumerate(frames):
+            m.timestamp = 1000.0 + k * 0.001
+            writer.on_message_received(m)
+    with BusServer(exe=ROOT / "build" / "lsvd-bus") as server:
+        with can.Bus(**server.bus_config()) as watch:
+            command = line.replace(".venv/bin/python", sys.executable)
+            command = command.replace("port=29536", f"port={server.port}")
+            command = command.replace("out/run.log", str(log))
+            r = subprocess.run(command.split(), capture_output=True, text=True, timeout=60)
+            got: list[can.Message] = []
+            end = time.monotonic() + 5
+            while len(got) < len(frames) and time.monotonic() < end:
+                m = watch.recv(0.1)
+                if m is not None:
+                    got.append(m)
+        server.stop()
+    assert r.returncode == 0, r.stdout + r.stderr
+    assert [(m.arbitration_id, bytes(m.data)) for m in got] == [
+        (m.arbitration_id, bytes(m.data)) for m in frames
+    ]

@@ -72,6 +72,17 @@ GOOD = {
         "hosts": [{"exit": 0, "stdout": "(56 SDO, 0 not for us, 0 conflicting)"}] * 2,
         "sims": [{"can": {"targets": 140, "rejected": {}}}] * 2,
     },
+    "cell": {
+        "scanner": [5, 6, 7],
+        "host": {
+            "exit": 0,
+            "stdout": "lsvd-host: node 5 (irb2000, paper): 140 of 140 targets streamed, 141 "
+            "cycles received (0 lost, 0 incomplete, 0 late)\n"
+            * 3
+            + "lsvd-host: 3 nodes on one bus, exit 0 (node 5 0, node 6 0, node 7 0)\n",
+        },
+        "sims": [{"can": {"targets": 140}}] * 3,
+    },
     "make_run": {
         "exit": 0,
         "stdout": "lsvd-host: 1120 of 1120 targets streamed, 1121 cycles received "
@@ -92,6 +103,8 @@ def judge(tmp_path, monkeypatch):
     _candump(tmp_path / "candump.log", 300, 2 * 2 * 21)
     monkeypatch.setattr(run, "socketcand_reference", lambda: main_ref)
     monkeypatch.setattr(run, "make_run_reference", lambda: make_ref)
+    cell_ref = {n: _host_csv(tmp_path / f"cell-node{n}.csv", 140 + n) for n in (5, 6, 7)}
+    monkeypatch.setattr(run, "cell_reference", lambda: cell_ref)
     return run.judge, tmp_path
 
 
@@ -160,3 +173,19 @@ def test_make_run_inside_runs_once_sync_driven(tmp_path, monkeypatch):
     assert calls == [["make", "run", "SOCKETCAN=vcan0", "SYNC=1", "HEARTBEAT_MS=1000"]]
     assert result["exit"] == 6 and "attempts" not in result
     assert not (tmp_path / "vm" / "make-run.csv").exists()
+
+
+def test_a_cell_node_other_than_its_arm_alone_fails(judge):
+    """One node of the cell one float ulp off the same arm alone: the cell's check names it;
+    a scanner that missed a node fails its own."""
+    fn, vm = judge
+    _host_csv(vm / "cell-node6.csv", 146, bump=100)
+    inside = copy.deepcopy(GOOD)
+    inside["cell"]["scanner"] = [5, 7]
+    checks = fn(inside)
+    assert checks["cell_each_node_bit_identical_to_the_arm_alone"] == [6]
+    assert checks["cell_scanner_finds_5_6_7"] == [5, 7]
+    assert {k for k, v in checks.items() if v is not True} == {
+        "cell_each_node_bit_identical_to_the_arm_alone",
+        "cell_scanner_finds_5_6_7",
+    }

@@ -89,11 +89,12 @@ def _opened(given: dict[str, Any], create: Callable[[dict[str, Any]], can.BusABC
         raise UsageError(f"bad bus configuration: {exc}") from None
     extra: dict[str, Any] = {}
     if config.get("interface") == "socketcand":
-        tune = config.get("tcp_tune", True)  # module docstring
-        # a config file or the environment gives a string, which python-can takes as given
-        extra["tcp_tune"] = config["tcp_tune"] = bool(
-            can.util.cast_from_string(tune) if isinstance(tune, str) else tune
-        )
+        if "tcp_tune" not in given:  # on by default (module docstring)
+            tune = config.get("tcp_tune", True)
+            # a config file or the environment gives a string, which python-can takes as given
+            extra["tcp_tune"] = config["tcp_tune"] = bool(
+                can.util.cast_from_string(tune) if isinstance(tune, str) else tune
+            )
         port = _port(config.get("port", 29536))
         if "port" in config and "port" not in given:
             extra["port"] = port  # from a config file or the environment, as a string

@@ -254,13 +254,18 @@ def run(options: RunOptions, open_bus: Callable[[], can.BusABC]) -> int:
     nodes that of the error that ended the run, else the highest of theirs); raises
     ``paths.PathError`` or ``UsageError`` for a bad path, robot or node list, and
     ``PlotUnavailable`` for a plot without matplotlib, before the bus is opened."""
-    arms = options.arms()
-    loaded = [(arm, _checked_path(arm, options.duration)) for arm in arms]
-    if options.plot:
-        runplot.require()
-    with Session(options, loaded) as session:
+    with Session(options, prepare(options)) as session:
         session.stream(open_bus)
     return session.finish()
+
+
+def prepare(options: RunOptions) -> list[tuple[Arm, paths.TargetPath]]:
+    """The nodes of the run, each with its path loaded and checked against its robot, and the
+    plot's needs: what :func:`run` checks before it opens the bus, for a :class:`Session`."""
+    loaded = [(arm, _checked_path(arm, options.duration)) for arm in options.arms()]
+    if options.plot:
+        runplot.require()
+    return loaded
 
 
 def _checked_path(arm: Arm, duration: float) -> paths.TargetPath:

@@ -23,6 +23,9 @@ from pathlib import Path
 from lsvd.simulator import Simulator
 
 ROOT = Path(__file__).resolve().parents[2]
+sys.path.insert(0, str(ROOT / "tests"))
+from cansim import CELL, cell_args  # noqa: E402  (the tests' cell, after the path to them)
+
 OUT = ROOT / "build" / "vm"
 SIM = str(ROOT / "build" / "lsvd-sim")
 HOST = [str(ROOT / ".venv" / "bin" / "python"), "-m", "lsvd.cli"]
@@ -168,6 +171,33 @@ def two_nodes() -> dict:
     return {"hosts": results, "sims": [stop(s) for s in sims]}
 
 
+def cell() -> dict:
+    """The cell of docs/can.md on SocketCAN: three arms on vcan0 (nodes 5, 6, 7, three robots),
+    canopen's scanner on the bus, then one host driving the three nodes, one SYNC for all; run.py
+    compares each node's joint commands with the same arm alone over socketcand."""
+    import canopen
+
+    sims = [
+        start_sim(
+            *("--can", "socketcan:vcan0", "--node-id", str(n), "--robot", robot),
+            *("--scenario", "stream", "--clock", "sync", "--duration", "0"),
+        )
+        for n, robot, _ in CELL
+    ]
+    network = canopen.Network()
+    network.connect(interface="socketcan", channel="vcan0")
+    try:
+        network.scanner.search()
+        end = time.monotonic() + 30
+        while time.monotonic() < end and not {5, 6, 7} <= set(network.scanner.nodes):
+            time.sleep(0.1)
+        found = sorted(network.scanner.nodes)
+    finally:
+        network.disconnect()
+    h = host(*cell_args(), "--sync", "--duration", "1", "--log", str(OUT / "cell.csv"))
+    return {"scanner": found, "host": h, "sims": [stop(s) for s in sims]}
+
+
 def make_run() -> dict:
     """The README's main job, `make run`, on SocketCAN and SYNC-driven: `make run SOCKETCAN=vcan0
     SYNC=1` (lsvd-run --sync), the paper's path for 8 s of path time, 1120 cycles. The host sends
@@ -200,6 +230,7 @@ def main() -> int:
     step("main_job", main_job)
     step("bad_frames", bad_frames)
     step("two_nodes", two_nodes)
+    step("cell", cell)
     step("make_run", make_run)
     (OUT / "inside.json").write_text(json.dumps(RESULT, indent=1))
     print("inside: wrote build/vm/inside.json", flush=True)

@@ -19,6 +19,9 @@ inside an emulated machine means nothing; the realtime main job is tested on thi
   - cansend's remote, extended, wrong-length, error and CAN FD frames are each counted and
     refused as the hardening table says;
   - nodes 1 and 2 on one bus, each driven by its own host in turn: no cross-talk;
+  - the cell, three arms (nodes 5, 6, 7, three robots) on vcan0 driven by one host, one SYNC for
+    all: canopen's scanner finds them, exit 0, 0 lost cycles, each node's joint commands
+    bit-identical to the same arm alone over socketcand on this machine;
   - the README's `make run`, as `make run SOCKETCAN=vcan0 SYNC=1`: exit 0, 0 lost cycles, and
     its joint commands bit-identical to the same SYNC-driven `lsvd-run --sync` over socketcand.
 """
@@ -178,6 +181,60 @@ def socketcand_reference() -> list[list[str]]:
     return _commands(VM / "sync-socketcand.csv")
 
 
+def cell_reference() -> dict[int, list[list[str]]]:
+    """Each arm of the cell alone on its own bus, over socketcand on this machine, with the
+    options inside.py's cell gives its host: node id -> its joint commands."""
+    sys.path.insert(0, str(ROOT / "tests"))
+    from cansim import CELL, HOST_CLI, SimProcess, cell_args, host_args
+
+    found = {}
+    for n, robot, path in CELL:
+        out = VM / f"cell-alone{n}.csv"
+        sync = ("--scenario", "stream", "--clock", "sync", "--duration", "0")
+        heartbeat = ("--heartbeat-ms", "1000")  # as inside.py's (it changes no command)
+        with SimProcess("--node-id", str(n), "--robot", robot, *sync, *heartbeat) as sim:
+            r = subprocess.run(
+                [
+                    *HOST_CLI,
+                    *host_args(sim.port),
+                    *cell_args([(n, robot, path)]),
+                    *("--sync", "--duration", "1", "--quiet", *heartbeat, "--log", str(out)),
+                ],
+                capture_output=True,
+                text=True,
+                timeout=300,
+                cwd=ROOT,
+            )
+            sim.stop()
+        if r.returncode != 0:
+            raise AssertionError(f"the socketcand reference of node {n} failed: {r.stdout}")
+        found[n] = _commands(out)
+    return found
+
+
+def judge_cell(cell: dict) -> dict[str, object]:
+    """The checks of inside.py's cell (its CSVs beside inside.json)."""
+    checks: dict[str, object] = {}
+    if "error" in cell:  # inside.py's step raised: no_errors_inside names it
+        return {"cell_ran": cell["error"]}
+    host = cell["host"]
+    checks["cell_scanner_finds_5_6_7"] = cell["scanner"] == [5, 6, 7] or cell["scanner"]
+    checks["cell_host_exit_0"] = (
+        host["exit"] == 0 and "3 nodes on one bus, exit 0" in host["stdout"]
+    ) or host
+    checks["cell_0_lost"] = host["stdout"].count("(0 lost, 0 incomplete") == 3 or host
+    targets = [s.get("can", {}).get("targets") for s in cell["sims"]]
+    checks["cell_each_took_its_own_targets"] = targets == [140] * 3 or targets
+    reference = cell_reference()
+    differ = [
+        n
+        for n in (5, 6, 7)
+        if _same_commands(VM / f"cell-node{n}.csv", lambda n=n: reference[n]) is not True
+    ]
+    checks["cell_each_node_bit_identical_to_the_arm_alone"] = not differ or differ
+    return checks
+
+
 def make_run_reference() -> list[list[str]]:
     """`make run SYNC=1` over socketcand on this machine: lsvd-run --sync, as the Makefile runs
     it, its output under build/vm/run-reference."""
@@ -272,6 +329,7 @@ def judge(inside: dict) -> dict:
     checks["two_nodes_hosts_saw_no_conflict"] = all(
         "0 conflicting" in h["stdout"] for h in two["hosts"]
     ) or [h["stdout"] for h in two["hosts"]]
+    checks.update(judge_cell(inside["cell"]))
     run = inside["make_run"]
     checks["make_run_sync_exit_0"] = run.get("exit") == 0 or run
     checks["make_run_sync_0_lost"] = "(0 lost, 0 incomplete" in run.get("stdout", "") or run

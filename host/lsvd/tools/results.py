@@ -29,6 +29,7 @@ FILES = {
     "paper": "bench/paper.json",
     "bench-irb2000": "bench/results.json",
     "bench-puma560": "bench/puma560/results.json",
+    "cell": "bench/cell.json",
 }
 
 
@@ -144,6 +145,12 @@ def _bench(out: dict[str, Any]) -> str:
     return markdown(out)
 
 
+def _cell(report: dict[str, Any]) -> str:
+    from .cell import markdown
+
+    return markdown(report)
+
+
 def _paper(summary: dict[str, Any]) -> str:
     from .paper import realtime_markdown
 
@@ -158,6 +165,7 @@ BLOCKS: tuple[tuple[str, str, str, Callable[[dict[str, Any]], str]], ...] = (
     ("docs/benchmarks.md", "bench-irb2000", "bench-irb2000", _bench),
     ("docs/benchmarks.md", "bench-puma560", "bench-puma560", _bench),
     ("docs/simulator.md", "paper-realtime", "paper", _paper),
+    ("docs/can.md", "cell", "cell", _cell),
 )
 
 
