@@ -172,7 +172,7 @@ m4-test: venv host/lsvd/.built $(M4)/lsvd-m4.elf
 # and a crashing input to build/fuzz/fuzz_NAME-crash-*, so a run leaves the checkout as it was.
 FUZZ_SECONDS ?= 20
 # robotfile: the simulator's robot file reader, inputs up to 4096 bytes (a robot file's size)
-FUZZ_HARNESSES := codec controller socketcand node robotfile
+FUZZ_HARNESSES := codec controller socketcand socketcand_client node robotfile
 CLANG ?= clang
 FUZZ_FLAGS := -g -O1 -fsanitize=fuzzer,address,undefined -fno-sanitize-recover=all \
               -D_POSIX_C_SOURCE=200809L -Ifirmware/include -Isim
@@ -186,6 +186,8 @@ fuzz:
 	$(CLANG) $(FUZZ_FLAGS) -DSOCKETCAND_FUZZ fuzz/fuzz_socketcand.c sim/socketcand.c sim/bus.c \
 	    sim/cycles.c $(FW_SRC) -lm \
 	    -o $(BUILD)/fuzz/fuzz_socketcand
+	$(CLANG) $(FUZZ_FLAGS) -DSOCKETCAND_CLIENT_FUZZ fuzz/fuzz_socketcand_client.c \
+	    sim/socketcand_client.c sim/bus.c sim/cycles.c -o $(BUILD)/fuzz/fuzz_socketcand_client
 	$(CLANG) $(FUZZ_FLAGS) fuzz/fuzz_robotfile.c sim/robotfile.c $(FW_SRC) -lm \
 	    -o $(BUILD)/fuzz/fuzz_robotfile
 	set -o pipefail; for h in $(FUZZ_HARNESSES); do \
@@ -206,10 +208,13 @@ sanitize: build
 	$(CC) $(FW_WARN) $(SAN_FLAGS) -DLSVD_REAL_DOUBLE -Ifirmware/include $(C_TESTS) \
 	    $(FW_SRC) -lm -o $(BUILD)/sanitize/test_kernel_f64
 	$(CC) $(CFLAGS_SIM) $(SAN_FLAGS) $(SIM_SRC) $(FW_SRC) -lm -o $(BUILD)/sanitize/lsvd-sim
+	$(CC) $(CFLAGS_SIM) $(SAN_FLAGS) $(BUS_SRC) -o $(BUILD)/sanitize/lsvd-bus
 	$(BUILD)/sanitize/test_kernel | tail -1
 	$(BUILD)/sanitize/test_kernel_f64 | tail -1
-	LSVD_SIM=$(CURDIR)/$(BUILD)/sanitize/lsvd-sim $(PY) -m pytest -q tests/test_sim.py \
-	    tests/test_can.py tests/test_hardening.py tests/test_safety.py tests/test_canopen.py
+	LSVD_SIM=$(CURDIR)/$(BUILD)/sanitize/lsvd-sim LSVD_BUS=$(CURDIR)/$(BUILD)/sanitize/lsvd-bus \
+	    $(PY) -m pytest -q tests/test_sim.py \
+	    tests/test_can.py tests/test_hardening.py tests/test_safety.py tests/test_canopen.py \
+	    tests/test_cell.py
 
 # Every solver side by side on the same inputs; the control cycle; the realtime scheduler.
 bench: build $(BUILD)/bench/bench-f32 $(BUILD)/bench/bench-f64 $(BUILD)/bench/kdl-bench

@@ -661,7 +661,9 @@ int socketcand_open(bus_transport *t, const socketcand_config *cfg, int *bound_p
     s->max_clients = cfg->max_clients;
     s->client_rate = cfg->client_rate;
     snprintf(s->channel, sizeof s->channel, "%s", cfg->channel);
-    memcpy(s->reserved, cfg->reserved_ids, cfg->n_reserved * sizeof s->reserved[0]);
+    if (cfg->n_reserved > 0u) { /* none: reserved_ids may be NULL */
+        memcpy(s->reserved, cfg->reserved_ids, cfg->n_reserved * sizeof s->reserved[0]);
+    }
     s->n_reserved = cfg->n_reserved;
     s->sdo_request_id = cfg->sdo_request_id;
     for (i = 0; i < SOCKETCAND_MAX_CLIENTS; ++i) {

@@ -67,7 +67,7 @@ typedef struct {
     const char *channel;          /* the bus name clients open */
     int max_clients;              /* 1 .. SOCKETCAND_MAX_CLIENTS */
     double client_rate;           /* frames per second a client may send (> 0) */
-    const uint32_t *reserved_ids; /* identifiers only the node transmits */
+    const uint32_t *reserved_ids; /* identifiers only the node transmits (NULL: none) */
     size_t n_reserved;            /* at most SOCKETCAND_MAX_RESERVED */
     uint32_t sdo_request_id;      /* the node's SDO requests (0x600 + id); 0: none */
 } socketcand_config;

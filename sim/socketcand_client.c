@@ -476,3 +476,43 @@ const socketcand_client_stats *socketcand_client_get_stats(const bus_transport *
 {
     return &((const client_link *)t->state)->stats;
 }
+
+#ifdef SOCKETCAND_CLIENT_FUZZ
+/* Fuzzing entry (fuzz/fuzz_socketcand_client.c): the bytes as the server's, parsed at every stage
+ * of the handshake (hi, open, raw mode awaited, raw mode), the frames into a real bus queue, the
+ * client's own lines to a socketpair nobody reads. */
+int socketcand_client_fuzz_input(const uint8_t *data, size_t size, sim_bus *bus)
+{
+    static client_link c;
+    int pair[2];
+    int stage;
+    if (socketpair(AF_UNIX, SOCK_STREAM, 0, pair) != 0) {
+        return 0;
+    }
+    fcntl(pair[0], F_SETFL, fcntl(pair[0], F_GETFL) | O_NONBLOCK);
+    fcntl(pair[1], F_SETFL, fcntl(pair[1], F_GETFL) | O_NONBLOCK);
+    for (stage = LINK_HI; stage <= LINK_RAW; ++stage) {
+        size_t off = 0;
+        memset(&c, 0, sizeof c);
+        c.fd = pair[0];
+        c.stage = (enum link_stage)stage;
+        snprintf(c.channel, sizeof c.channel, "vcan0");
+        while (off < size && c.fd >= 0) {
+            const size_t chunk = size - off < sizeof c.in ? size - off : sizeof c.in;
+            memcpy(c.in, data + off, chunk);
+            c.in_len = chunk;
+            c.in_pos = 0;
+            off += chunk;
+            while (c.fd >= 0 && c.in_pos < c.in_len) {
+                (void)consume(&c, bus, BUS_POLL_FRAMES, 1.0);
+            }
+        }
+        if (c.fd < 0) {
+            pair[0] = socket(AF_UNIX, SOCK_STREAM, 0); /* closed by go_down: a fresh descriptor */
+        }
+    }
+    close(pair[0]);
+    close(pair[1]);
+    return 0;
+}
+#endif

@@ -14,6 +14,7 @@ from lsvd.simulator import Simulator, SimulatorError, bus_args
 
 ROOT = Path(__file__).resolve().parents[1]
 SIM = Path(os.environ.get("LSVD_SIM", ROOT / "build" / "lsvd-sim"))  # make sanitize
+BUS = Path(os.environ.get("LSVD_BUS", ROOT / "build" / "lsvd-bus"))  # the same
 
 
 HOST_CLI = [sys.executable, "-m", "lsvd.cli"]

@@ -19,10 +19,9 @@ from pathlib import Path
 import can
 import canopen
 import pytest
-from cansim import CELL, HOST_CLI, ROOT, SIM, SimProcess, cell_args
+from cansim import BUS, CELL, HOST_CLI, ROOT, SIM, SimProcess, cell_args
 from lsvd.simulator import BusServer, Simulator
 
-BUS = ROOT / "build" / "lsvd-bus"
 HEARTBEAT_MS = "1000"  # the host declares a node lost after three silent periods: a loaded machine
 
 

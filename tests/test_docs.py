@@ -280,7 +280,9 @@ def test_the_documented_replay_plays_the_log_onto_the_bus(tmp_path):
         for k, m in enumerate(frames):
             m.timestamp = 1000.0 + k * 0.001
             writer.on_message_received(m)
-    with BusServer(exe=ROOT / "build" / "lsvd-bus") as server:
+    from cansim import BUS
+
+    with BusServer(exe=BUS) as server:
         with can.Bus(**server.bus_config()) as watch:
             command = line.replace(".venv/bin/python", sys.executable)
             command = command.replace("port=29536", f"port={server.port}")
