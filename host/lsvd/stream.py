@@ -39,10 +39,10 @@ from .outcome import EXIT_NOT_FOLLOWED, Outcome
 from .record import Record
 from .robot import Robot
 
+T = TypeVar("T")
 RATE_HZ = kernel.defaults().rate_hz  # the node's sample rate, from the firmware
 STALL_PERIODS = 5  # behind by more than this: a stall, the overdue targets are not sent
 UNANSWERED_MAX = 256  # sync mode: SYNCs awaiting their cycle that are remembered (1.8 s at 140 Hz)
-T = TypeVar("T")
 ERR_TARGET_TIMEOUT = 4  # the controller's code: no target for too many cycles
 PROGRESS_EVERY = 1.0  # s between progress lines
 TAIL_QUIET = 0.2  # s of a quiet bus that ends the stream's tail
