@@ -23,19 +23,22 @@ FLOP_SRC := firmware/src/robot.c firmware/src/kinematics.c firmware/src/pose.c f
             firmware/src/reference.c firmware/src/servo.c firmware/src/solve.c \
             firmware/src/jerk.c firmware/src/ik.c
 
-SIM_SRC := $(wildcard sim/*.c)
+# sim/lsvd_bus.c is lsvd-bus's main, the socketcand bus server alone (no node): not lsvd-sim's
+BUS_MAIN := sim/lsvd_bus.c
+SIM_SRC := $(filter-out $(BUS_MAIN),$(wildcard sim/*.c))
 SIM_HDR := $(wildcard sim/*.h)
+BUS_SRC := $(BUS_MAIN) sim/socketcand.c sim/bus.c sim/cycles.c sim/json.c sim/options.c
 CFLAGS_SIM := $(WARN) -O2 -D_POSIX_C_SOURCE=200809L -Ifirmware/include -Isim
 
 # `make` alone (all) builds the C code, into build/ only: the firmware libraries in both
 # precisions, the simulator, the flop counter, bench-f32 and the C tests. No virtual environment,
 # no pip, no Python binding; `make build` adds those (host/lsvd/.built), and every target that runs
 # Python depends on `build`, `venv` or host/lsvd/.built.
-all: firmware $(BUILD)/lsvd-sim $(BUILD)/lsvd-flops $(BUILD)/bench/bench-f32 ctest
+all: firmware $(BUILD)/lsvd-sim $(BUILD)/lsvd-bus $(BUILD)/lsvd-flops $(BUILD)/bench/bench-f32 ctest
 
 .PHONY: all build firmware venv test docs run flops clean lint format compare ctest paper bench bench-deps cross \
         bench-urdf pin-bench \
-        fuzz sanitize soak eds protocol m4-deps m4-test vcan-deps vcan-test ab help print-c-files arms
+        fuzz sanitize soak cell eds protocol m4-deps m4-test vcan-deps vcan-test ab help print-c-files arms
 
 # One line per target (README.md's "Targets" says more).
 help:
@@ -71,6 +74,7 @@ help:
 	  'make soak         ten minutes of simulator and host: bounded memory and descriptors' \
 	  'make protocol     the DBC, the C tables and the EDS from host/lsvd/wire.py' \
 	  'make eds          the same (the EDS follows from the others)' \
+	  'make cell         three arms on one socketcand bus for 60 s, and the SYNC round trip' \
 	  'make clean        remove what the build made (not .venv)' \
 	  'make help         this list'
 
@@ -211,7 +215,7 @@ m4-test: venv host/lsvd/.built $(M4)/lsvd-m4.elf
 # and a crashing input to build/fuzz/fuzz_NAME-crash-*, so a run leaves the checkout as it was.
 FUZZ_SECONDS ?= 20
 # robotfile: the simulator's robot file reader, inputs up to 4096 bytes (a robot file's size)
-FUZZ_HARNESSES := codec controller socketcand node robotfile
+FUZZ_HARNESSES := codec controller socketcand socketcand_client node robotfile
 CLANG ?= clang
 FUZZ_FLAGS := -g -O1 -fsanitize=fuzzer,address,undefined -fno-sanitize-recover=all \
               -D_POSIX_C_SOURCE=200809L -Ifirmware/include -Isim
@@ -225,6 +229,8 @@ fuzz:
 	$(CLANG) $(FUZZ_FLAGS) -DSOCKETCAND_FUZZ fuzz/fuzz_socketcand.c sim/socketcand.c sim/bus.c \
 	    sim/cycles.c $(FW_SRC) -lm \
 	    -o $(BUILD)/fuzz/fuzz_socketcand
+	$(CLANG) $(FUZZ_FLAGS) -DSOCKETCAND_CLIENT_FUZZ fuzz/fuzz_socketcand_client.c \
+	    sim/socketcand_client.c sim/bus.c sim/cycles.c -o $(BUILD)/fuzz/fuzz_socketcand_client
 	$(CLANG) $(FUZZ_FLAGS) fuzz/fuzz_robotfile.c sim/robotfile.c $(FW_SRC) -lm \
 	    -o $(BUILD)/fuzz/fuzz_robotfile
 	set -o pipefail; for h in $(FUZZ_HARNESSES); do \
@@ -245,10 +251,13 @@ sanitize: build
 	$(CC) $(FW_WARN) $(SAN_FLAGS) -DLSVD_REAL_DOUBLE -Ifirmware/include $(C_TESTS) \
 	    $(FW_SRC) -lm -o $(BUILD)/sanitize/test_kernel_f64
 	$(CC) $(CFLAGS_SIM) $(SAN_FLAGS) $(SIM_SRC) $(FW_SRC) -lm -o $(BUILD)/sanitize/lsvd-sim
+	$(CC) $(CFLAGS_SIM) $(SAN_FLAGS) $(BUS_SRC) -o $(BUILD)/sanitize/lsvd-bus
 	$(BUILD)/sanitize/test_kernel | tail -1
 	$(BUILD)/sanitize/test_kernel_f64 | tail -1
-	LSVD_SIM=$(CURDIR)/$(BUILD)/sanitize/lsvd-sim $(PY) -m pytest -q tests/test_sim.py \
-	    tests/test_can.py tests/test_hardening.py tests/test_safety.py tests/test_canopen.py
+	LSVD_SIM=$(CURDIR)/$(BUILD)/sanitize/lsvd-sim LSVD_BUS=$(CURDIR)/$(BUILD)/sanitize/lsvd-bus \
+	    $(PY) -m pytest -q tests/test_sim.py \
+	    tests/test_can.py tests/test_hardening.py tests/test_safety.py tests/test_canopen.py \
+	    tests/test_cell.py
 
 # Every solver side by side on the same inputs; the control cycle; the realtime scheduler.
 # The real arm of the Pinocchio and IK comparisons (lsvd-bench --urdf): a URDF of rtb-data, a
@@ -293,6 +302,11 @@ firmware: $(BUILD)/f32/libfirmware.a $(BUILD)/f64/libfirmware.a
 # The simulator links the float firmware, as a Cortex-M4F would run it.
 $(BUILD)/lsvd-sim: $(SIM_SRC) $(SIM_HDR) $(BUILD)/f32/libfirmware.a
 	$(CC) $(CFLAGS_SIM) $(SIM_SRC) $(BUILD)/f32/libfirmware.a -lm -o $@
+
+# The bus server alone: the simulator's socketcand server with no node (docs/can.md, a cell).
+$(BUILD)/lsvd-bus: $(BUS_SRC) $(SIM_HDR)
+	@mkdir -p $(@D)
+	$(CC) $(CFLAGS_SIM) $(BUS_SRC) -o $@
 
 $(BUILD)/lsvd-flops: firmware/tools/flops.cpp firmware/tools/flop_count.hpp firmware/tools/arm.h \
                      $(FLOP_SRC) $(FW_HDR)
@@ -397,6 +411,15 @@ clean:
 SOAK_SECONDS ?= 600
 soak: build
 	$(PY) tests/soak.py --seconds $(SOAK_SECONDS) --out out/soak.json
+
+# A cell of three arms on one socketcand bus (lsvd-bus, three lsvd-sim clients in realtime, one
+# lsvd-host run of the three nodes) for CELL_SECONDS, and the SYNC round trip over socketcand with
+# and without tcp_tune (host/lsvd/tools/cell.py): build/cell/report.json; DOCS=1 also writes
+# bench/cell.json and docs/can.md's block (to commit).
+CELL_SECONDS ?= 60
+cell: build
+	$(PY) -m lsvd.tools.cell --sim $(BUILD)/lsvd-sim --bus $(BUILD)/lsvd-bus \
+	    --seconds $(CELL_SECONDS) --out $(BUILD)/cell $(if $(DOCS),--docs,)
 
 # The protocol's files from its one description (host/lsvd/wire.py): the DBC and the firmware's
 # tables (lsvd.tools.protocol), then, from the firmware built with them, the EDS; the bus load

@@ -14,9 +14,19 @@ from lsvd.simulator import Simulator, SimulatorError, bus_args
 
 ROOT = Path(__file__).resolve().parents[1]
 SIM = Path(os.environ.get("LSVD_SIM", ROOT / "build" / "lsvd-sim"))  # make sanitize
+BUS = Path(os.environ.get("LSVD_BUS", ROOT / "build" / "lsvd-bus"))  # the same
 
 
 HOST_CLI = [sys.executable, "-m", "lsvd.cli"]
+# A cell of three arms, (node id, robot preset, path) each: tests/test_cell.py, and on SocketCAN
+# in `make vcan-test` (tests/vcan)
+CELL = ((5, "irb2000", "paper"), (6, "irb140", "zebra"), (7, "kr5", "paper"))
+
+
+def cell_args(arms=CELL) -> list[str]:
+    """`lsvd-host run`'s options that drive the nodes of `arms`, each with its robot and path."""
+    nodes = [a for n, _, _ in arms for a in ("--node-id", str(n))]
+    return nodes + [a for _, robot, path in arms for a in ("--robot", robot, "--path", path)]
 
 
 def host_args(port: int) -> list[str]:
@@ -25,7 +35,13 @@ def host_args(port: int) -> list[str]:
 
 
 def socketcand_config(port: int) -> dict:
-    return {"interface": "socketcand", "channel": "vcan0", "host": "127.0.0.1", "port": port}
+    return {
+        "interface": "socketcand",
+        "channel": "vcan0",
+        "host": "127.0.0.1",
+        "port": port,
+        "tcp_tune": True,
+    }
 
 
 def start_host(port: int, *args: str) -> subprocess.Popen:

@@ -32,6 +32,9 @@ FILES = {
     # a section of a results file: FILE#KEY (lsvd-bench --urdf's, with its own revision)
     "bench-pinocchio": "bench/results.json#pinocchio",
     "bench-ik": "bench/results.json#ik",
+
+
+    "cell": "bench/cell.json",
 }
 
 
@@ -197,6 +200,12 @@ def _ik(section: dict[str, Any]) -> str:
     return ik_markdown(section)
 
 
+def _cell(report: dict[str, Any]) -> str:
+    from .cell import markdown
+
+    return markdown(report)
+
+
 def _paper(summary: dict[str, Any]) -> str:
     from .paper import realtime_markdown
 
@@ -213,6 +222,7 @@ BLOCKS: tuple[tuple[str, str, str, Callable[[dict[str, Any]], str]], ...] = (
     ("docs/benchmarks.md", "bench-pinocchio", "bench-pinocchio", _pinocchio),
     ("docs/benchmarks.md", "bench-ik", "bench-ik", _ik),
     ("docs/simulator.md", "paper-realtime", "paper", _paper),
+    ("docs/can.md", "cell", "cell", _cell),
 )
 
 
