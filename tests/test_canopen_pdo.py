@@ -28,7 +28,7 @@ class Master:
 
     def __init__(self, sim: SimProcess) -> None:
         self.network = canopen.Network()
-        self.network.connect(**sim.bus_kwargs(), tcp_tune=True)
+        self.network.connect(**sim.bus_kwargs())  # tcp_tune among them
         self.node = canopen.RemoteNode(1, EDS)
         self.network.add_node(self.node)
         self.node.rpdo.read()
@@ -104,7 +104,7 @@ def test_canopens_pdo_api_encodes_400_targets_as_the_dbc_and_the_node_follows_th
     with SimProcess("--clock", "sync", "--duration", "0") as sim:
         m = Master(sim)
         node = m.node
-        with can.Bus(**sim.bus_kwargs(), tcp_tune=True) as bus:
+        with can.Bus(**sim.bus_kwargs()) as bus:
             node.nmt.state = "OPERATIONAL"
             time.sleep(0.1)
             for k, p, R, v in targets:
@@ -164,7 +164,7 @@ def test_the_cia_301_procedure_remaps_a_tpdo_and_an_rpdo():
         assert node.sdo[0x1A00][0].raw == 1 and node.sdo[0x1A00][1].raw == 0x20010120
         assert node.sdo[0x1801][1].raw == 0x80000281
         ids = {0x181, *(p.cob_id(1) for p in wire.TPDOS[2:])}
-        with can.Bus(**sim.bus_kwargs(), tcp_tune=True) as bus:
+        with can.Bus(**sim.bus_kwargs()) as bus:
             node.nmt.state = "OPERATIONAL"
             time.sleep(0.1)
             k, p, R, v = next(random_targets(1))
@@ -247,7 +247,7 @@ def test_the_cob_id_emcy_disables_the_emcy():
         sdo = m.node.sdo
         assert sdo[0x1014].raw == 0x81
         sdo[0x1014].raw = 0x80000081
-        with can.Bus(**sim.bus_kwargs(), tcp_tune=True) as bus:
+        with can.Bus(**sim.bus_kwargs()) as bus:
             m.node.nmt.state = "OPERATIONAL"
             time.sleep(0.1)
             _send_target(bus, [0], bad=True)  # refused: invalid_quaternion
@@ -300,7 +300,7 @@ def test_the_dbc_decodes_sdo_and_sync_frames_from_the_simulator():
     db = protocol.database()
     with SimProcess("--clock", "sync", "--duration", "0") as sim:
         m = Master(sim)
-        with can.Bus(**sim.bus_kwargs(), tcp_tune=True) as watcher:
+        with can.Bus(**sim.bus_kwargs()) as watcher:
             time.sleep(0.1)
             product = m.node.sdo[0x1018][2].raw
             m.network.sync.transmit()

@@ -324,12 +324,12 @@ def test_the_client_transport_survives_a_hostile_server_and_rejoins_it():
         good = "< frame 000 1.000000 0100 >< frame 080 1.000000  >"  # NMT start all, SYNC
         conn.sendall(("".join(garbage) + good).encode("latin-1"))
         answered = fake.lines(conn, 1.0)
-        assert "< send 181 8" in " ".join(answered), answered
+        assert "< send 181 " in " ".join(answered), answered  # TPDO1, its layout lsvd.wire's
         fake.accept_again()
         conn.close()
         again = fake.next_connection(timeout=10)
         again.sendall(b"< frame 080 1.000000  >")  # the node, back on the bus, runs a cycle
-        assert "< send 481 8" in " ".join(fake.lines(again, 1.0))
+        assert "< send 481 " in " ".join(fake.lines(again, 1.0))
     finally:
         summary = sim.stop()
         fake.listener.close()

@@ -29,6 +29,8 @@ from collections.abc import Callable
 
 import can
 
+from . import wire
+
 QUEUE_MAX = 4096  # frames waiting for one view
 READS_MAX = 256  # frames a read with timeout 0 takes for the other views at most
 NODE_MASK = 0x07F  # the node id's bits of a predefined connection set identifier
@@ -37,9 +39,16 @@ NMT_ID = 0x000
 
 def node_filters(node: int) -> list[can.typechecking.CanFilter]:
     """python-can's ``can_filters`` of node ``node``'s frames: its predefined connection set
-    (the identifiers that end in its id) and NMT."""
+    (the identifiers that end in its id), the PDOs beyond it (PDO5 and PDO6 on identifiers of
+    another node id, lsvd.wire) and NMT."""
+    beyond: list[can.typechecking.CanFilter] = [
+        {"can_id": p.cob_id(node), "can_mask": 0x7FF, "extended": False}
+        for p in wire.PDOS
+        if p.cob_id(node) & NODE_MASK != node
+    ]
     return [
         {"can_id": node, "can_mask": NODE_MASK, "extended": False},
+        *beyond,
         {"can_id": NMT_ID, "can_mask": 0x7FF, "extended": False},
     ]
 

@@ -32,8 +32,6 @@ FILES = {
     # a section of a results file: FILE#KEY (lsvd-bench --urdf's, with its own revision)
     "bench-pinocchio": "bench/results.json#pinocchio",
     "bench-ik": "bench/results.json#ik",
-
-
     "cell": "bench/cell.json",
 }
 
