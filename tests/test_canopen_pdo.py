@@ -321,3 +321,46 @@ def test_the_dbc_decodes_sdo_and_sync_frames_from_the_simulator():
     assert db.decode_message(0x80, syncs[0].data) == {}
     counter = db.get_message_by_name("SYNC_counter").decode(syncs[1].data)
     assert counter == {"counter": 7}
+
+
+def test_the_eds_limits_of_the_real_settings_are_what_the_node_accepts():
+    """The REAL32 settings' LowLimit and HighLimit (eds.real_range: the firmware's own table of
+    ranges) against the node: in pre-operational, each 0x2100 setting whose range has no envelope
+    or partner takes its HighLimit and refuses a little more (0x06090031), and a joint limit
+    (0x2101-0x2103, always on) refuses a little less than its LowLimit (0x06090032)."""
+    import canopen
+    from lsvd import eds
+
+    ranges = {
+        (e.index, e.sub): eds.real_range(e) for e in eds.entries() if e.data_type == eds.REAL32
+    }
+    assert ranges[(0x2100, 3)] == (0.0, 1e4) and ranges[(0x2101, 1)] == (1e-3, 100.0)
+    import configparser
+
+    text = configparser.ConfigParser()
+    text.read(EDS)
+    for (index, sub), limits in ranges.items():
+        if limits is not None:
+            section = text[f"{index:04X}sub{sub:X}"]
+            written = (float(section["LowLimit"]), float(section["HighLimit"]))
+            assert written == pytest.approx(limits, rel=1e-8)
+    # canopen 2.x reads a REAL32's limits with int(): the whole-number ones come through
+    od = canopen.import_od(str(EDS))
+    assert (od[0x2100][3].min, od[0x2100][3].max) == (0, 10000)
+    with SimProcess("--clock", "sync", "--duration", "0") as sim:
+        m = Master(sim)
+        sdo = m.node.sdo
+        for sub in (2, 3, 15):  # eps, the gain, servo's leaving ramp
+            low, high = ranges[(0x2100, sub)]
+            was = sdo[0x2100][sub].raw
+            sdo[0x2100][sub].raw = high
+            assert sdo[0x2100][sub].raw == pytest.approx(high, rel=1e-7)
+            with pytest.raises(canopen.SdoAbortedError) as above:
+                sdo[0x2100][sub].raw = high * 1.01
+            assert above.value.code == 0x06090031
+            sdo[0x2100][sub].raw = was
+        low, _ = ranges[(0x2102, 1)]
+        with pytest.raises(canopen.SdoAbortedError) as below:
+            sdo[0x2102][1].raw = low * 0.99
+        assert below.value.code == 0x06090032
+        m.close()

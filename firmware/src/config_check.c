@@ -79,6 +79,36 @@ static const struct {
      LSVD_R(1e-1), LSVD_R(1e7)},
 };
 
+LSVD_COLD int lsvd_controller_setting_range(size_t offset, real_t *low, real_t *high, bool *open,
+                                            bool *off)
+{
+    size_t k;
+    if (low == NULL || high == NULL || open == NULL || off == NULL) {
+        return LSVD_ERR_ARGUMENT;
+    }
+    for (k = 0; k < N_RULES; ++k) {
+        if (rules[k].offset == offset) {
+            *low = rules[k].low;
+            *high = rules[k].high;
+            *open = rules[k].kind == OPEN;
+            *off = rules[k].kind == LIMIT;
+            return LSVD_OK;
+        }
+    }
+    for (k = 0; k < sizeof joint_rules / sizeof joint_rules[0]; ++k) {
+        if (offset >= joint_rules[k].offset &&
+            offset < joint_rules[k].offset + LSVD_JOINTS * sizeof(real_t) &&
+            (offset - joint_rules[k].offset) % sizeof(real_t) == 0u) {
+            *low = joint_rules[k].low;
+            *high = joint_rules[k].high;
+            *open = false;
+            *off = false;
+            return LSVD_OK;
+        }
+    }
+    return LSVD_ERR_ARGUMENT;
+}
+
 static real_t value_at(const lsvd_controller_config *c, size_t offset)
 {
     return *(const real_t *)(const void *)((const char *)c + offset);

@@ -303,6 +303,20 @@ int lsvd_node_od_read(lsvd_node *n, uint16_t index, uint8_t sub, uint8_t *data, 
     return od_error(*abort);
 }
 
+int lsvd_node_setting_range(uint16_t index, uint8_t sub, real_t *low, real_t *high, bool *open,
+                            bool *off)
+{
+    lsvd_controller_config cfg;
+    uint32_t abort = 0u;
+    const lsvd_od_entry *e = lsvd_od_find(index, sub, &abort);
+    const real_t *r = e != NULL ? setting(&cfg, e->field, e->sub) : NULL;
+    if (r == NULL) {
+        return LSVD_ERR_ARGUMENT;
+    }
+    return lsvd_controller_setting_range((size_t)((const char *)r - (const char *)&cfg), low, high,
+                                         open, off);
+}
+
 int lsvd_node_od_write(lsvd_node *n, uint16_t index, uint8_t sub, const uint8_t *data, size_t len,
                        uint32_t *abort)
 {

@@ -205,6 +205,24 @@ int lsvdpy_robot_structure(const lsvd_robot *robot)
     return (int)robot->structure;
 }
 
+/* the range of a REAL32 setting of the object dictionary (lsvd_node_setting_range) */
+int lsvdpy_setting_range(unsigned index, unsigned sub, double *low, double *high, int *open,
+                         int *off)
+{
+    real_t lo;
+    real_t hi;
+    bool o;
+    bool f;
+    const int rc = lsvd_node_setting_range((uint16_t)index, (uint8_t)sub, &lo, &hi, &o, &f);
+    if (rc == LSVD_OK) {
+        *low = (double)lo;
+        *high = (double)hi;
+        *open = o ? 1 : 0;
+        *off = f ? 1 : 0;
+    }
+    return rc;
+}
+
 const char *lsvdpy_error_text(int code)
 {
     return lsvd_error_text(code);

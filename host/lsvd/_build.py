@@ -76,6 +76,8 @@ void lsvdpy_robot_geometry(const lsvd_robot *robot, int *structure, int *prismat
                            int *structured, int *mounted, double *mount_rotation,
                            double *mount_position);
 const char *lsvdpy_error_text(int code);
+int lsvdpy_setting_range(unsigned index, unsigned sub, double *low, double *high, int *open,
+                         int *off);
 int lsvdpy_robot_structure(const lsvd_robot *robot);
 void lsvdpy_forward(const lsvd_robot *robot, size_t n, const double *q, double *T);
 void lsvdpy_jacobian(const lsvd_robot *robot, size_t n, const double *q, int which, double *out);

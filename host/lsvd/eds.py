@@ -115,6 +115,19 @@ def _default(e: Entry) -> str:
     return f"0x{value:X}" if value >= 0 and e.data_type not in SIGNED else str(value)
 
 
+def real_range(e: Entry) -> tuple[float, float] | None:
+    """A REAL32 setting's range as the firmware checks it (lsvd_node_setting_range, from the
+    table of lsvd_controller_config_check; the decimals its source writes, from the float64
+    build): (low, high), low 0 for a limit that 0 switches off; None for another entry. An open
+    range (low < x) gives its low, which the node itself refuses."""
+    mod: Any = kernel._module("float64")
+    out = mod.ffi.new("double[2]")
+    flags = mod.ffi.new("int[2]")
+    if mod.lib.lsvdpy_setting_range(e.index, e.sub, out, out + 1, flags, flags + 1) != 0:
+        return None
+    return (0.0 if flags[1] else float(out[0]), float(out[1]))
+
+
 def _variable(lines: list[str], section: str, e: Entry, name: str) -> None:
     lines.append(f"[{section}]")
     lines.append(f"ParameterName={name}")
@@ -130,6 +143,10 @@ def _variable(lines: list[str], section: str, e: Entry, name: str) -> None:
     ):
         lines.append(f"LowLimit={e.low}")
         lines.append(f"HighLimit={e.high}")
+    real = real_range(e) if e.flags & OD_WRITE and e.data_type == REAL32 else None
+    if real is not None:
+        lines.append(f"LowLimit={real[0]:.9g}")
+        lines.append(f"HighLimit={real[1]:.9g}")
     lines.append(f"PDOMapping={1 if e.flags & OD_PDO else 0}")
     lines.append("")
 

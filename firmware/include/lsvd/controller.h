@@ -97,6 +97,7 @@
 #define LSVD_CONTROLLER_H
 
 #include <stdbool.h>
+#include <stddef.h>
 #include <stdint.h>
 
 #include "kinematics.h"
@@ -350,6 +351,18 @@ typedef struct {
  */
 int lsvd_controller_config_check(const lsvd_controller_config *config,
                                  const lsvd_controller_config *envelope, lsvd_setting_range *range);
+
+/*
+ * The range of the real-valued setting at byte offset `offset` of lsvd_controller_config (the
+ * table lsvd_controller_config_check() checks against, so that an EDS or a tool shows the same
+ * ranges: one source). A joint limit's offset may point at any of its six joints.
+ *   low, high  out: the range, in the field's units (not written on an error).
+ *   open       out: low itself is refused (low < x <= high); else low <= x <= high.
+ *   off        out: 0 is accepted too, and switches the limit off (where no envelope keeps it on).
+ * Returns LSVD_OK, or LSVD_ERR_ARGUMENT for a NULL output or an offset that is not a real-valued
+ * setting. O(number of settings), no state.
+ */
+int lsvd_controller_setting_range(size_t offset, real_t *low, real_t *high, bool *open, bool *off);
 
 /*
  * Check the configuration and start a controller from it (no target, no motion yet).

@@ -326,6 +326,13 @@ int lsvd_node_od_read(lsvd_node *node, uint16_t index, uint8_t sub, uint8_t *dat
 int lsvd_node_od_write(lsvd_node *node, uint16_t index, uint8_t sub, const uint8_t *data,
                        size_t len, uint32_t *abort);
 
+/* The range a REAL32 setting of the object dictionary accepts (0x2100's reals, 0x2101-0x2103),
+ * as lsvd_controller_setting_range() gives it for the field the entry writes: what the EDS's
+ * LowLimit and HighLimit say. Returns LSVD_OK, or LSVD_ERR_ARGUMENT for a NULL output or an
+ * entry that is not such a setting. O(entries), no state. */
+int lsvd_node_setting_range(uint16_t index, uint8_t sub, real_t *low, real_t *high, bool *open,
+                            bool *off);
+
 /* Name of an LSVD_REJECT_* reason (the DBC's value table of Status.reject, in snake case): a
  * static string, "?" for reason >= LSVD_REJECT_COUNT, never NULL. O(1). */
 const char *lsvd_node_reject_name(unsigned reason);
