@@ -159,7 +159,9 @@ def test_the_firmware_carries_no_object_dictionary_names(root, report):
     node = (root / "build" / "cortex-m4" / "node.o").read_bytes()
     for name in (b"Pre-defined error field", b"Producer heartbeat time", b"Mapped object"):
         assert name not in od and name not in node, name
-    assert report["sizes"]["od"]["text"] < 6 * 1024
+    # the table itself: one row per sub-index, the configurable PDOs' eleven mapping records and
+    # the robot download's arrays among them (one row per array object would shrink it)
+    assert report["sizes"]["od"]["text"] < 7 * 1024
 
 
 def _fake_build(tmp_path):
