@@ -4,6 +4,8 @@
  * passed in, frames out of the queue. Part of the test_kernel binary (check.h).
  */
 #include <math.h>
+#include <stdbool.h>
+#include <stddef.h>
 #include <stdint.h>
 #include <string.h>
 
@@ -1282,8 +1284,50 @@ static void test_robot_download(void)
     robot_download_refusals();
 }
 
+/* The ranges of the REAL32 settings (lsvd_node_setting_range, lsvd_controller_setting_range):
+ * the table config_check.c checks against, by entry and by offset; what is not a setting. */
+static void test_setting_ranges(void)
+{
+    real_t low = LSVD_R(-1.0);
+    real_t high = LSVD_R(-1.0);
+    bool open = false;
+    bool off = true;
+    CHECK(lsvd_node_setting_range(0x2100u, 3u, &low, &high, &open, &off) == LSVD_OK &&
+              low == LSVD_R(0.0) && high == LSVD_R(1e4) && open && !off,
+          "the gain: (0, 1e4]");
+    CHECK(lsvd_node_setting_range(0x2100u, 8u, &low, &high, &open, &off) == LSVD_OK &&
+              low == LSVD_R(1e-3) && high == LSVD_R(10.0) && !open && off,
+          "the tool speed limit: [1e-3, 10] or 0 (off)");
+    CHECK(lsvd_node_setting_range(0x2100u, 16u, &low, &high, &open, &off) == LSVD_OK && !open &&
+              !off,
+          "wdls eps: a closed range");
+    CHECK(lsvd_node_setting_range(0x2102u, 4u, &low, &high, &open, &off) == LSVD_OK &&
+              low == LSVD_R(1e-2) && high == LSVD_R(1e5) && !open && !off,
+          "joint 4's acceleration limit: always on");
+    CHECK(lsvd_node_setting_range(0x1017u, 0u, &low, &high, &open, &off) == LSVD_ERR_ARGUMENT &&
+              lsvd_node_setting_range(0x2100u, 4u, &low, &high, &open, &off) == LSVD_ERR_ARGUMENT &&
+              lsvd_node_setting_range(0x6000u, 1u, &low, &high, &open, &off) == LSVD_ERR_ARGUMENT,
+          "not a REAL32 setting: the heartbeat, the timeout (cycles), no such entry");
+    CHECK(lsvd_controller_setting_range(offsetof(lsvd_controller_config, gain), NULL, &high, &open,
+                                        &off) == LSVD_ERR_ARGUMENT &&
+              lsvd_controller_setting_range(offsetof(lsvd_controller_config, gain), &low, NULL,
+                                            &open, &off) == LSVD_ERR_ARGUMENT &&
+              lsvd_controller_setting_range(offsetof(lsvd_controller_config, gain), &low, &high,
+                                            NULL, &off) == LSVD_ERR_ARGUMENT &&
+              lsvd_controller_setting_range(offsetof(lsvd_controller_config, gain), &low, &high,
+                                            &open, NULL) == LSVD_ERR_ARGUMENT,
+          "NULL outputs refused");
+    CHECK(lsvd_controller_setting_range(offsetof(lsvd_controller_config, robot) +
+                                            offsetof(lsvd_robot, qdot_max) + 1u,
+                                        &low, &high, &open, &off) == LSVD_ERR_ARGUMENT &&
+              lsvd_controller_setting_range(offsetof(lsvd_controller_config, method), &low, &high,
+                                            &open, &off) == LSVD_ERR_ARGUMENT,
+          "an offset inside a joint limit, or of a setting that is not real: refused");
+}
+
 void test_node(void)
 {
+    test_setting_ranges();
     test_path_source();
     test_boot_heartbeat_and_nmt();
     test_frames();
