@@ -249,7 +249,7 @@ $(BUILD)/lsvd-flops: firmware/tools/flops.cpp firmware/tools/flop_count.hpp $(FL
 
 # C-level tests of every kernel branch, built with coverage instrumentation (both precisions).
 C_TESTS := tests/c/test_kernel.c tests/c/test_node.c tests/c/test_pose.c tests/c/test_jerk.c \
-           tests/c/test_mount.c tests/c/test_ik.c
+           tests/c/test_mount.c tests/c/test_ik.c tests/c/test_store.c
 $(BUILD)/cov/%/test_kernel: $(C_TESTS) tests/c/check.h $(FW_SRC) $(FW_HDR)
 	@mkdir -p $(@D)
 	cd $(@D) && $(CC) $(FW_WARN) -O0 --coverage $(if $(filter f64,$*),-DLSVD_REAL_DOUBLE,) \

@@ -1,9 +1,12 @@
 /* can_node.c: see can_node.h. */
 #include "can_node.h"
 
+#include <errno.h>
+#include <stdio.h>
 #include <string.h>
 
 #include "cycles.h"
+#include "nvm.h"
 #include "scheduler.h"
 
 static uint64_t now_us(void)
@@ -27,8 +30,28 @@ static void flush(can_node *n)
     }
 }
 
+/* The block the node asks to store ("save" or "load" by SDO), written to the file; the node's
+ * SDO answer says whether it was. */
+static void store(can_node *n)
+{
+    uint8_t block[LSVD_NODE_STORE_BYTES];
+    int written = LSVD_ERR_ARGUMENT;
+    if (lsvd_node_store_pending(&n->node) != LSVD_NODE_STORE) {
+        return;
+    }
+    if (n->nvm_path != NULL) {
+        const int len = lsvd_node_store_block(&n->node, block, sizeof block);
+        if (nvm_write(n->nvm_path, block, (size_t)len) == 0) {
+            written = LSVD_OK;
+        } else {
+            fprintf(stderr, "lsvd-sim: --nvm %s: %s\n", n->nvm_path, strerror(errno));
+        }
+    }
+    (void)lsvd_node_store_done(&n->node, written);
+}
+
 /* One frame from the bus; returns true when it was a SYNC. An SDO request is answered at once,
- * to the peer that sent it. */
+ * to the peer that sent it (a store of the parameters once the file is written). */
 static bool receive(can_node *n, const struct can_frame *in)
 {
     lsvd_can_frame f;
@@ -42,6 +65,7 @@ static bool receive(can_node *n, const struct can_frame *in)
     sync = lsvd_node_receive(&n->node, &f, flags, now_us()) == LSVD_NODE_SYNC;
     if (in->can_id == 0x600u + n->node.node_id) {
         n->sdo_source = BUS_SOURCE_OF(in);
+        store(n);
         flush(n);
     }
     return sync;
@@ -56,6 +80,47 @@ int can_node_init(can_node *n, sim_bus *bus, lsvd_controller *ctrl, uint8_t node
     rc = lsvd_node_init(&n->node, ctrl, node_id, identity, now_us());
     flush(n); /* the boot-up */
     return rc;
+}
+
+/* Why the node refused a block: EMCY 0x5530's detail, the newest entry of its error history. */
+static void say_refused(const can_node *n, const char *path)
+{
+    const unsigned why = (unsigned)(n->node.emcy.history[0] >> 16);
+    const char *text = why == LSVD_NODE_STORE_BAD_SIZE       ? "not a block of stored parameters"
+                       : why == LSVD_NODE_STORE_BAD_CHECKSUM ? "its checksum does not match"
+                       : why == LSVD_NODE_STORE_BAD_LAYOUT   ? "another firmware's layout"
+                                                             : NULL;
+    if (text != NULL) {
+        fprintf(stderr, "lsvd-sim: --nvm %s refused (%s): the defaults are in force\n", path, text);
+    } else {
+        fprintf(stderr,
+                "lsvd-sim: --nvm %s refused (a value of 0x%04X): the defaults are in force\n", path,
+                why);
+    }
+}
+
+void can_node_restore(can_node *n, const char *path)
+{
+    uint8_t block[LSVD_NODE_STORE_BYTES + 1u];
+    size_t len = 0;
+    int rc;
+    n->nvm_path = path;
+    n->restored = "none";
+    rc = nvm_read(path, block, sizeof block, &len);
+    if (rc == 0) {
+        return; /* nothing stored yet: the defaults */
+    }
+    if (rc < 0) {
+        fprintf(stderr, "lsvd-sim: --nvm %s: %s\n", path, strerror(errno));
+        len = 0; /* refused as any block that cannot be read */
+    }
+    if (lsvd_node_restore_block(&n->node, block, len) == LSVD_OK) {
+        n->restored = "restored";
+    } else {
+        n->restored = "refused";
+        say_refused(n, path);
+    }
+    flush(n);
 }
 
 /* The node's timers now; returns the time until the next, at most cap_us. */

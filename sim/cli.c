@@ -203,6 +203,10 @@ static const sim_option options[] = {
      "CANopen node id (%s)"},
     {NULL, "heartbeat-ms", "MS", OPT_COUNT, AT(heartbeat_ms), 0, 65535, false, SHOW(D_HEARTBEAT),
      "heartbeat period, the power-on value of 0x1017 (%s; 0: none)"},
+    {NULL, "nvm", "FILE", OPT_STRING, AT(nvm), NO_RANGE, PLAIN,
+     "the node's non-volatile memory: its stored parameters\n(0x1010 \"save\", 0x1011 "
+     "\"load\"), read at start (over the\ndefaults of the command line), written atomically "
+     "on each\nstore (FILE.tmp, fsync, rename); without it a store is\nanswered 0x06060000"},
     {NULL, "max-clients", "N", OPT_COUNT, AT(max_clients), 1, SOCKETCAND_MAX_CLIENTS, false,
      SHOW(D_MAX_CLIENTS), "socketcand clients at most (%s; more are refused)"},
     {NULL, "client-rate", "F", OPT_NUMBER, AT(client_rate), 0, 1e6, true, SHOW(D_CLIENT_RATE),

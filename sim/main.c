@@ -206,6 +206,9 @@ static void attach_node(sim_parts *p)
         identity.heartbeat_ms = (uint16_t)p->st.heartbeat_ms;
     }
     (void)can_node_init(&p->node, &p->bus, &p->ctrl, (uint8_t)p->st.node_id, &identity);
+    if (p->st.nvm != NULL) {
+        can_node_restore(&p->node, p->st.nvm); /* the stored parameters over the defaults */
+    }
     p->node.stop = &stop_requested;
     p->node.sync_timeout_s = p->st.sync_timeout;
     p->sched.before_call = can_node_before_call;

@@ -12,6 +12,7 @@
 typedef struct {
     const char *robot, *method, *scenario, *clock, *log, *deadline_clock, *q0, *path_velocity;
     const char *robot_file; /* --robot-file's path, or NULL (then robot is a preset's name) */
+    const char *nvm;        /* --nvm's file of the node's stored parameters, or NULL */
     const char *joint_speed, *joint_accel, *joint_jerk; /* six comma-separated limits, or NULL */
     const char *can[BUS_MAX_TRANSPORTS + 1];            /* NULL-terminated */
     double duration, rate, deadline, eps, gain, step_deg, servo_tau, encoder_counts;

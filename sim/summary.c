@@ -76,6 +76,16 @@ static void json_can(json_writer *w, const sim_bus *bus, const can_node *cn)
     json_uint(w, "sdo_aborts", node->sdo.aborts);
     json_uint(w, "node_out_dropped", node->out.dropped);
     json_uint(w, "node_sdo_dropped", node->sdo_out.dropped);
+    json_uint(w, "heartbeat_events", node->hb.events);
+    if (cn->nvm_path != NULL) {
+        json_object(w, "nvm");
+        json_str(w, "path", cn->nvm_path);
+        json_str(w, "restore", cn->restored);
+        json_uint(w, "stores", node->stores);
+        json_uint(w, "store_failures", node->store_failures);
+        json_uint(w, "refused", node->stored_refused);
+        json_close(w);
+    }
     json_object(w, "rejected");
     for (k = 1; k < LSVD_REJECT_COUNT; ++k) {
         if (node->rejected[k] > 0) {

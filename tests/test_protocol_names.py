@@ -91,7 +91,7 @@ def test_the_docs_name_every_reason_and_code(root):
 def test_the_python_error_constants_are_the_firmwares(root):
     errors = _defines(root, "error.h", "LSVD_")
     mirrored = {k: v for k, v in vars(kernel).items() if k == "OK" or k.startswith("ERR_")}
-    assert mirrored == errors and len(errors) == 23
+    assert mirrored == errors and len(errors) == 24
     assert kernel.NOT_CONVERGED == _defines(root, "reference.h", "LSVD_")["NOT_CONVERGED"] > 0
     faults = _defines(root, "controller.h", "LSVD_CTRL_")
     faults.pop("METHOD_COUNT")

@@ -56,6 +56,8 @@ const char *lsvd_error_text(int code)
         return "no configuration of the arm reaches the pose (beyond its reach)";
     case LSVD_ERR_IK_LIMITS:
         return "configurations reach the pose, but none within the joint limits";
+    case LSVD_ERR_STORED:
+        return "a stored parameter set refused (size, checksum, layout or a value): defaults";
         /* the controller's step faults (positive) */
 
     case LSVD_CTRL_ERR_NOT_CONFIGURED:

@@ -100,18 +100,22 @@ int lsvd_node_transmit_ids(uint8_t node_id, uint32_t *ids, size_t cap)
 }
 
 /* Boot-up (CiA 301): the services restart their communication, then the boot-up heartbeat,
- * pre-operational, the next heartbeat a period on. */
+ * pre-operational, the next heartbeat a period on; then the power-on set over the defaults: its
+ * communication objects, and after reset node its settings (node_store.c). */
 static void boot(lsvd_node *n)
 {
-    lsvd_rpdo_reset(&n->rpdo);
-    lsvd_tpdo_reset(&n->tpdo);
-    lsvd_emcy_reset_communication(&n->emcy);
+    lsvd_node_reset_communication(n);
     n->target_seen = false;
     n->have_counter = false;
     n->last_fault = 0;
+    n->sync_length_reported = false;
     lsvd_sdo_server_reset(&n->sdo);
-    lsvd_sync_reset(&n->sync);
     lsvd_nmt_boot(&n->nmt, n->identity.heartbeat_ms, n->now_us, &n->out);
+    if (n->resetting_node) {
+        n->resetting_node = false;
+        lsvd_node_apply_stored(n, LSVD_NODE_APPLY_SETTINGS);
+    }
+    lsvd_node_apply_stored(n, LSVD_NODE_APPLY_COMMUNICATION);
 }
 
 int lsvd_node_init(lsvd_node *n, lsvd_controller *ctrl, uint8_t node_id,
@@ -133,12 +137,14 @@ int lsvd_node_init(lsvd_node *n, lsvd_controller *ctrl, uint8_t node_id,
     lsvd_frame_queue_init(&n->out, n->out_frames, (uint8_t)LSVD_NODE_OUT_QUEUE);
     lsvd_frame_queue_init(&n->sdo_out, n->sdo_frames, (uint8_t)LSVD_NODE_SDO_QUEUE);
     lsvd_nmt_init(&n->nmt, node_id);
+    lsvd_hb_consumer_init(&n->hb, node_id);
     lsvd_emcy_init(&n->emcy, node_id);
     lsvd_sync_init(&n->sync);
     lsvd_sdo_server_init(&n->sdo, node_id);
     lsvd_rpdo_init(&n->rpdo, node_id);
     lsvd_tpdo_init(&n->tpdo, node_id);
     lsvd_node_geometry_stage(&n->geometry, &ctrl->config.robot);
+    lsvd_node_store_init(n);
     boot(n);
     return LSVD_OK;
 }
@@ -166,10 +172,12 @@ static void handle_nmt(lsvd_node *n, const lsvd_can_frame *f)
         break;
     case LSVD_NMT_RESET_NODE:
         /* the application too: the controller's settings of power-on with the robot in use
-         * (the last committed), its staged set describing it again, no error history */
+         * (the last committed), its staged set describing it again, no error history; the
+         * stored settings over them at the boot */
         (void)lsvd_controller_init(n->ctrl, &n->defaults);
         lsvd_node_geometry_stage(&n->geometry, &n->defaults.robot);
         lsvd_emcy_reset(&n->emcy);
+        n->resetting_node = true;
         break;
     default:
         break; /* start, reset communication, an unknown command */
@@ -254,12 +262,29 @@ static void handle_sdo(lsvd_node *n, const lsvd_can_frame *f)
     }
 }
 
+/* A SYNC: of length 0 or 1 it runs a cycle; another length is counted and, once until a SYNC of
+ * a right length, answered with EMCY 0x8240 (CiA 301: unexpected SYNC data length). */
+static int handle_sync(lsvd_node *n, const lsvd_can_frame *f)
+{
+    if (lsvd_sync_receive(&n->sync, f) == LSVD_SYNC_RECEIVED) {
+        n->sync_length_reported = false;
+        return LSVD_NODE_SYNC;
+    }
+    wrong_length(n);
+    if (!n->sync_length_reported) {
+        send_emcy(n, LSVD_EMCY_SYNC_LENGTH, 0, f->len);
+        n->sync_length_reported = true;
+    }
+    return LSVD_OK;
+}
+
 /* A classic frame, by its identifier: an enabled RPDO's, one of the node's own transmit
  * identifiers (sent by someone else), NMT or SYNC. */
 static int dispatch(lsvd_node *n, const lsvd_can_frame *f)
 {
     const int rpdo = lsvd_rpdo_find(&n->rpdo, f->id);
     lsvd_msg_kind kind;
+    int watched;
     if (rpdo >= 0) {
         handle_target(n, rpdo, f);
         return LSVD_OK;
@@ -271,15 +296,18 @@ static int dispatch(lsvd_node *n, const lsvd_can_frame *f)
     }
     kind = lsvd_codec_classify(n->node_id, f);
     if (kind == LSVD_MSG_SYNC) {
-        if (lsvd_sync_receive(&n->sync, f) == LSVD_SYNC_RECEIVED) {
-            return LSVD_NODE_SYNC;
-        }
-        wrong_length(n);
-        return LSVD_OK;
+        return handle_sync(n, f);
     }
     if (kind == LSVD_MSG_NMT) {
         handle_nmt(n, f);
         return LSVD_OK;
+    }
+    watched = lsvd_hb_consumer_receive(&n->hb, f, n->now_us);
+    if (watched == LSVD_ERR_LENGTH) {
+        wrong_length(n);
+    }
+    if (watched != LSVD_OK) {
+        return LSVD_OK; /* a watched producer's heartbeat */
     }
     n->unknown_frames += 1u; /* not ours: another node's traffic, or a disabled PDO's */
     reject(n, LSVD_REJECT_UNKNOWN_IDENTIFIER);
@@ -408,6 +436,35 @@ void lsvd_node_stall(lsvd_node *n, uint64_t periods)
     send_emcy(n, LSVD_EMCY_LOOP_STALLED, 0, (uint16_t)(periods > 65535u ? 65535u : periods));
 }
 
+/* A heartbeat event (a watched producer lost, its node id): EMCY 0x8130, the motion stopped under
+ * control as on a target timeout, the next target a new stream, and the error behaviour of
+ * 0x1029:1 (CiA 301: to pre-operational only from operational). */
+static void heartbeat_event(lsvd_node *n, uint8_t producer)
+{
+    send_emcy(n, LSVD_EMCY_TIMEOUT, 0, producer);
+    lsvd_controller_stop(n->ctrl);
+    n->have_counter = false;
+    if (n->error_behaviour == LSVD_ERROR_BEHAVIOUR_STOPPED) { /* never stopped here: not watched */
+        lsvd_nmt_enter(&n->nmt, LSVD_NMT_STATE_STOPPED, &n->out);
+    } else if (n->error_behaviour == LSVD_ERROR_BEHAVIOUR_PRE_OPERATIONAL &&
+               n->nmt.state == LSVD_NMT_STATE_OPERATIONAL) {
+        lsvd_nmt_enter(&n->nmt, LSVD_NMT_STATE_PRE_OPERATIONAL, &n->out);
+    }
+}
+
+/* The heartbeat consumer's watch, while pre-operational or operational. */
+static void watch_producers(lsvd_node *n, uint64_t now_us, uint32_t *next_us)
+{
+    uint8_t lost[LSVD_HB_CONSUMERS];
+    const bool watching = n->nmt.state == LSVD_NMT_STATE_PRE_OPERATIONAL ||
+                          n->nmt.state == LSVD_NMT_STATE_OPERATIONAL;
+    const int count = lsvd_hb_consumer_process(&n->hb, now_us, watching, lost, next_us);
+    int k;
+    for (k = 0; k < count; ++k) {
+        heartbeat_event(n, lost[k]);
+    }
+}
+
 int lsvd_node_process(lsvd_node *n, uint64_t now_us, uint32_t *next_us)
 {
     int rc;
@@ -422,6 +479,7 @@ int lsvd_node_process(lsvd_node *n, uint64_t now_us, uint32_t *next_us)
     }
     if (rc == LSVD_OK) { /* not while a reset keeps the node off the bus */
         lsvd_sdo_server_process(&n->sdo, now_us, &n->sdo_out, next_us);
+        watch_producers(n, now_us, next_us);
     }
     return LSVD_OK;
 }

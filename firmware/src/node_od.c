@@ -91,8 +91,13 @@ static uint32_t communication_value(const lsvd_node *n, const lsvd_od_entry *e)
         return e->sub <= n->emcy.error_count ? n->emcy.history[e->sub - 1u] : 0u;
     case F_COB_SYNC:
         return 0x80u;
+    case F_STORE_SAVE: /* CiA 301: bit 0, the node stores on command */
+    case F_STORE_LOAD: /* bit 0, it restores the defaults */
+        return 1u;
     case F_COB_EMCY:
         return n->emcy.cob_id;
+    case F_HB_CONSUMER:
+        return n->hb.entry[e->sub - 1u];
     case F_HEARTBEAT:
         return n->nmt.heartbeat_ms;
     case F_IDENTITY_COUNT:
@@ -109,6 +114,8 @@ static uint32_t communication_value(const lsvd_node *n, const lsvd_od_entry *e)
         return n->identity.serial;
     case F_SYNC_OVERFLOW:
         return n->sync.overflow;
+    case F_ERROR_BEHAVIOUR:
+        return n->error_behaviour;
     case F_PDO_COB:
         return pdo_map(n, e)->cob_id;
     case F_PDO_TYPE:
@@ -170,6 +177,10 @@ static uint32_t application_value(const lsvd_node *n, const lsvd_od_entry *e)
         return n->settings_changes;
     case F_DIAG_SDO_DROPPED:
         return n->sdo_out.dropped;
+    case F_DIAG_STORED_REFUSED:
+        return n->stored_refused;
+    case F_DIAG_HB_EVENTS:
+        return n->hb.events;
     default:
         return n->rejected[e->sub]; /* F_REJECTED */
     }
@@ -190,24 +201,41 @@ static uint32_t value_of(void *ctx, const lsvd_od_entry *e)
     return e->field < F_JOINT ? communication_value(n, e) : application_value(n, e);
 }
 
-/* A controller setting: the new configuration goes through lsvd_controller_config_check with
- * the power-on configuration as the envelope (a limit may tighten, never loosen), and only with
- * the arm at rest; each side of a refusal has its abort code. */
-static uint32_t write_setting(lsvd_node *n, const lsvd_od_entry *e, uint32_t raw)
+/* A setting's raw value into *cfg: a REAL32 that is finite (one whose bits are the value's
+ * already is left as it is: a double build keeps its value exact), the method, the timeout.
+ * Returns 0, or LSVD_SDO_ABORT_RANGE (a non-finite REAL32; *cfg unchanged). */
+static uint32_t put_setting(lsvd_controller_config *cfg, const lsvd_od_entry *e, uint32_t raw)
 {
-    lsvd_controller_config cfg = n->ctrl->config;
-    real_t *r = setting(&cfg, e->field, e->sub);
-    int rc;
+    real_t *r = setting(cfg, e->field, e->sub);
     if (r != NULL) {
         const real_t v = lsvd_real32_value(raw);
         if (!lsvd_isfinite(v)) {
             return LSVD_SDO_ABORT_RANGE;
         }
-        *r = v;
+        if (lsvd_real32_bits(*r) != raw) {
+            *r = v;
+        }
     } else if (e->field == F_METHOD) {
-        cfg.method = (lsvd_ctrl_method)raw;
+        cfg->method = (lsvd_ctrl_method)raw;
     } else {
-        cfg.target_timeout_cycles = raw;
+        cfg->target_timeout_cycles = raw;
+    }
+    return 0u;
+}
+
+/* A controller setting: the new configuration goes through lsvd_controller_config_check with
+ * the power-on configuration as the envelope (a limit may tighten, never loosen), and only with
+ * the arm at rest; each side of a refusal has its abort code. While the node applies a stored
+ * set (node_store.c), the value only joins the configuration it gathers, checked as a whole. */
+static uint32_t write_setting(lsvd_node *n, const lsvd_od_entry *e, uint32_t raw)
+{
+    lsvd_controller_config cfg = n->ctrl->config;
+    int rc;
+    if (n->restoring != NULL) {
+        return put_setting(n->restoring, e, raw);
+    }
+    if (put_setting(&cfg, e, raw) != 0u) {
+        return LSVD_SDO_ABORT_RANGE;
     }
     rc = lsvd_controller_config_check(&cfg, &n->defaults, NULL);
     if (rc == LSVD_OK && !lsvd_controller_at_rest(n->ctrl)) {
@@ -247,6 +275,16 @@ static uint32_t store(void *ctx, const lsvd_od_entry *e, uint32_t raw)
                                                                          : LSVD_SDO_ABORT_RANGE;
     case F_COB_EMCY: /* bit 31 disables the EMCY; the identifier stays 0x80 + node id */
         return lsvd_emcy_set_cob_id(&n->emcy, raw) == LSVD_OK ? 0u : LSVD_SDO_ABORT_RANGE;
+    case F_HB_CONSUMER: /* CiA 301: one entry per producer, and not the node itself */
+        return lsvd_hb_consumer_set(&n->hb, e->sub, raw) == LSVD_OK ? 0u
+                                                                    : LSVD_SDO_ABORT_INCOMPATIBLE;
+    case F_ERROR_BEHAVIOUR: /* 0 .. 2 (the entry's range) */
+        n->error_behaviour = (uint8_t)raw;
+        return 0u;
+    case F_STORE_SAVE:
+    case F_STORE_LOAD:
+        return lsvd_node_store_request(
+            n, e->field == F_STORE_SAVE ? LSVD_STORE_SAVE : LSVD_STORE_LOAD, raw);
     case F_PDO_COB:
         return lsvd_pdo_write_cob_id(
             pdo_map(n, e), lsvd_pdo_default_id(pdo_rx(e), pdo_number(e), n->node_id), raw);

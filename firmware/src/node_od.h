@@ -38,4 +38,29 @@ uint32_t lsvd_node_geometry_value(const lsvd_node *node, const lsvd_od_entry *e)
  * lsvd_node_od_write). O(1): the commit runs lsvd_robot_finish and lsvd_controller_init once. */
 uint32_t lsvd_node_geometry_store(lsvd_node *node, const lsvd_od_entry *e, uint32_t raw);
 
+/* The robot the staged set *g describes, into *robot: the one function that builds it (the
+ * commit's). Returns LSVD_OK, or the code of the refusal with the SDO abort code that says it in
+ * *abort. O(1). */
+int lsvd_node_geometry_robot(const lsvd_node_geometry *g, lsvd_robot *robot, uint32_t *abort);
+/* The value of a stored entry of the robot download (0x2301:1-2, 0x2302-0x230C) in the set *g,
+ * as the bits of its type. O(1). */
+uint32_t lsvd_node_geometry_raw(const lsvd_node_geometry *g, const lsvd_od_entry *e);
+
+/* The stored parameters (node_store.c). Pointers non-NULL, unchecked. */
+/* Reset communication: the communication objects' values of power-on (the PDO mappings, 0x1014,
+ * 0x1016, 0x1017, 0x1019, 0x1029), the next heartbeat a period from now. O(1). */
+void lsvd_node_reset_communication(lsvd_node *node);
+/* A node just started: its power-on set is the defaults' block. O(entries). */
+void lsvd_node_store_init(lsvd_node *node);
+/* 0x1010:1 or 0x1011:1 written with raw: for its signature (LSVD_STORE_SAVE, _LOAD) the block
+ * waits to be written (lsvd_node_store_pending) and the answer with it: LSVD_OD_DEFERRED; another
+ * value: LSVD_SDO_ABORT_STORE. O(1). */
+uint32_t lsvd_node_store_request(lsvd_node *node, uint32_t signature, uint32_t raw);
+/* What of the power-on set (node->stored) a reset applies over the defaults */
+enum { LSVD_NODE_APPLY_SETTINGS = 1, LSVD_NODE_APPLY_COMMUNICATION = 2 };
+/* NMT reset node (the settings, over the power-on configuration with the robot in use) or the
+ * boot after a reset (the communication objects, over their defaults): a part the checks refuse
+ * leaves the defaults of that part, with EMCY 0x5530 (counted in stored_refused). O(entries^2). */
+void lsvd_node_apply_stored(lsvd_node *node, int part);
+
 #endif

@@ -87,9 +87,8 @@ static void staged_block(const lsvd_node_geometry *g, unsigned slot, unsigned n,
 /* The staged set as a robot: the one function that builds it. The tool's rotation, the joints'
  * limits (an acceleration or jerk limit of 0 is the firmware's default, robot.h), then
  * lsvd_robot_from_joints(): the geometry in the base frame with joint 1 along any direction,
- * the mount (world <- base, checked there), the firmware's structure checks. Returns LSVD_OK,
- * or the code of the refusal with the SDO abort code that says it in *abort. */
-static int staged_robot(const lsvd_node_geometry *g, lsvd_robot *robot, uint32_t *abort)
+ * the mount (world <- base, checked there), the firmware's structure checks. */
+int lsvd_node_geometry_robot(const lsvd_node_geometry *g, lsvd_robot *robot, uint32_t *abort)
 {
     real_t axis[3u * LSVD_JOINTS];
     real_t point[3u * LSVD_JOINTS];
@@ -140,13 +139,14 @@ static int staged_robot(const lsvd_node_geometry *g, lsvd_robot *robot, uint32_t
  * controller's configuration with that robot goes through lsvd_controller_init (the ranges of
  * lsvd_controller_config_check on its joint limits) and the controller restarts from rest. The
  * robot's limits are then the envelope of the joint limits' settings, and the robot NMT reset
- * node restores; the other settings keep theirs. A refusal keeps the robot in use. */
+ * node restores and 0x1010 stores; the other settings keep theirs. A refusal keeps the robot in
+ * use. */
 static uint32_t commit(lsvd_node *n)
 {
     lsvd_node_geometry *g = &n->geometry;
     lsvd_controller_config cfg = n->ctrl->config;
     uint32_t abort = 0u;
-    int rc = staged_robot(g, &cfg.robot, &abort);
+    int rc = lsvd_node_geometry_robot(g, &cfg.robot, &abort);
     if (rc == LSVD_OK && !lsvd_controller_at_rest(n->ctrl)) {
         return LSVD_SDO_ABORT_STATE; /* the arm is still stopping: not a refusal of the set */
     }
@@ -161,11 +161,24 @@ static uint32_t commit(lsvd_node *n)
         return abort;
     }
     n->defaults.robot = cfg.robot;
+    n->robot_downloaded = true;
     g->state = LSVD_NODE_GEOMETRY_IN_USE;
     g->refusal = LSVD_OK;
     g->loads += 1u;
     n->settings_changes += 1u;
     return 0u;
+}
+
+uint32_t lsvd_node_geometry_raw(const lsvd_node_geometry *g, const lsvd_od_entry *e)
+{
+    switch (e->field) {
+    case F_GEOM_STRUCTURE:
+        return g->structure;
+    case F_GEOM_PRISMATIC:
+        return g->prismatic;
+    default: /* F_GEOM_REAL */
+        return g->value[(unsigned)e->low + e->sub - 1u];
+    }
 }
 
 uint32_t lsvd_node_geometry_value(const lsvd_node *n, const lsvd_od_entry *e)
@@ -180,12 +193,8 @@ uint32_t lsvd_node_geometry_value(const lsvd_node *n, const lsvd_od_entry *e)
         return (uint32_t)g->refusal;
     case F_GEOM_LOADS:
         return g->loads;
-    case F_GEOM_STRUCTURE:
-        return g->structure;
-    case F_GEOM_PRISMATIC:
-        return g->prismatic;
-    default: /* F_GEOM_REAL */
-        return g->value[(unsigned)e->low + e->sub - 1u];
+    default: /* the staged values */
+        return lsvd_node_geometry_raw(g, e);
     }
 }
 

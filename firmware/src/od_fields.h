@@ -12,7 +12,10 @@ enum {
     F_ERROR_COUNT,    /* 0x1003 sub 0: write 0 to clear */
     F_ERROR_ENTRY,    /* 0x1003 + sub */
     F_COB_SYNC,       /* 0x1005 */
+    F_STORE_SAVE,     /* 0x1010:1, "save": reads the modes (1: on command) */
+    F_STORE_LOAD,     /* 0x1011:1, "load": reads the modes (1: restores) */
     F_COB_EMCY,       /* 0x1014 */
+    F_HB_CONSUMER,    /* 0x1016 + sub */
     F_DEVICE_NAME,
     F_HARDWARE,
     F_SOFTWARE,
@@ -22,17 +25,18 @@ enum {
     F_PRODUCT,
     F_REVISION,
     F_SERIAL,
-    F_SYNC_OVERFLOW, /* 0x1019 */
-    F_PDO_COM_COUNT, /* 0x14xx/0x18xx sub 0 */
-    F_PDO_COB,       /* sub 1; the PDO in the entry's `low`: 0x100 for an RPDO + its number - 1 */
-    F_PDO_TYPE,      /* sub 2 */
-    F_PDO_MAP_COUNT, /* 0x16xx/0x1Axx sub 0 */
-    F_PDO_MAP,       /* + sub */
-    F_ARRAY_COUNT,   /* sub 0 of a manufacturer array or record: `high` */
-    F_JOINT,         /* 0x2001 + sub: the joint command of the last cycle sent */
-    F_STATUS,        /* 0x2002 + sub: the status of the last cycle sent */
-    F_TARGET,        /* 0x2003 + sub: the last complete target's objects */
-    F_METHOD,        /* 0x2100 settings */
+    F_SYNC_OVERFLOW,   /* 0x1019 */
+    F_ERROR_BEHAVIOUR, /* 0x1029:1 */
+    F_PDO_COM_COUNT,   /* 0x14xx/0x18xx sub 0 */
+    F_PDO_COB,         /* sub 1; the PDO in the entry's `low`: 0x100 for an RPDO + its number - 1 */
+    F_PDO_TYPE,        /* sub 2 */
+    F_PDO_MAP_COUNT,   /* 0x16xx/0x1Axx sub 0 */
+    F_PDO_MAP,         /* + sub */
+    F_ARRAY_COUNT,     /* sub 0 of a manufacturer array or record: `high` */
+    F_JOINT,           /* 0x2001 + sub: the joint command of the last cycle sent */
+    F_STATUS,          /* 0x2002 + sub: the status of the last cycle sent */
+    F_TARGET,          /* 0x2003 + sub: the last complete target's objects */
+    F_METHOD,          /* 0x2100 settings */
     F_EPS,
     F_GAIN,
     F_TIMEOUT,
@@ -67,15 +71,17 @@ enum {
     F_DIAG_OUT_DROPPED,
     F_DIAG_SETTINGS, /* accepted changes of the controller's settings */
     F_DIAG_SDO_DROPPED,
-    F_REJECTED,       /* 0x2201 + sub: the reject counter of that reason */
-    F_GEOM_COMMIT,    /* 0x2300:1, the robot download's commit; the fields from it on are the
+    F_DIAG_STORED_REFUSED, /* stored parameter sets refused */
+    F_DIAG_HB_EVENTS,      /* heartbeat events of the consumer */
+    F_REJECTED,            /* 0x2201 + sub: the reject counter of that reason */
+    F_GEOM_COMMIT,         /* 0x2300:1, the robot download's commit; the fields from it on are the
                          robot download's (node_robot.c) */
-    F_GEOM_STATE,     /* 0x2300:2 */
-    F_GEOM_REFUSAL,   /* 0x2300:3 */
-    F_GEOM_LOADS,     /* 0x2300:4 */
-    F_GEOM_STRUCTURE, /* 0x2301:1 */
-    F_GEOM_PRISMATIC, /* 0x2301:2 */
-    F_GEOM_REAL       /* 0x2302-0x230C + sub: geometry.value[low + sub - 1] (low: the GEOM_*
+    F_GEOM_STATE,          /* 0x2300:2 */
+    F_GEOM_REFUSAL,        /* 0x2300:3 */
+    F_GEOM_LOADS,          /* 0x2300:4 */
+    F_GEOM_STRUCTURE,      /* 0x2301:1 */
+    F_GEOM_PRISMATIC,      /* 0x2301:2 */
+    F_GEOM_REAL            /* 0x2302-0x230C + sub: geometry.value[low + sub - 1] (low: the GEOM_*
                          below) */
 };
 

@@ -260,6 +260,26 @@
     {0x2003u, 12u, REC, I16, RX_MAP, F_TARGET, 11, 0u NAMES("Target", "wy (2^-10 rad/s)")},        \
     {0x2003u, 13u, REC, I16, RX_MAP, F_TARGET, 12, 0u NAMES("Target", "wz (2^-10 rad/s)")}
 
+/* od.c: store parameters 0x1010 and restore default parameters 0x1011 */
+#define LSVD_PROTOCOL_OD_STORE                                                                     \
+    {0x1010u, 0u, A, U8, RO_CONST, F_ARRAY_COUNT, 0, 0x1u NAMES("Store parameters", "Highest sub-index supported")}, \
+    {0x1010u, 1u, A, U32, SET, F_STORE_SAVE, 0, 0xFFFFFFFFu NAMES("Store parameters", "Save all parameters (write 0x65766173, save; reads 1: on command)")}, \
+    {0x1011u, 0u, A, U8, RO_CONST, F_ARRAY_COUNT, 0, 0x1u NAMES("Restore default parameters", "Highest sub-index supported")}, \
+    {0x1011u, 1u, A, U32, SET, F_STORE_LOAD, 0, 0xFFFFFFFFu NAMES("Restore default parameters", "Restore all default parameters (write 0x64616F6C, load; at the next reset)")}
+
+/* od.c: the consumer heartbeat times 0x1016 */
+#define LSVD_PROTOCOL_OD_CONSUMER_HEARTBEAT                                                        \
+    {0x1016u, 0u, A, U8, RO_CONST, F_ARRAY_COUNT, 0, 0x4u NAMES("Consumer heartbeat time", "Highest sub-index supported")}, \
+    {0x1016u, 1u, A, U32, RW | STORED, F_HB_CONSUMER, 0, 0x7FFFFFu NAMES("Consumer heartbeat time", "Consumer heartbeat time 1 (node id << 16 | ms)")}, \
+    {0x1016u, 2u, A, U32, RW | STORED, F_HB_CONSUMER, 0, 0x7FFFFFu NAMES("Consumer heartbeat time", "Consumer heartbeat time 2 (node id << 16 | ms)")}, \
+    {0x1016u, 3u, A, U32, RW | STORED, F_HB_CONSUMER, 0, 0x7FFFFFu NAMES("Consumer heartbeat time", "Consumer heartbeat time 3 (node id << 16 | ms)")}, \
+    {0x1016u, 4u, A, U32, RW | STORED, F_HB_CONSUMER, 0, 0x7FFFFFu NAMES("Consumer heartbeat time", "Consumer heartbeat time 4 (node id << 16 | ms)")}
+
+/* od.c: the error behaviour 0x1029 */
+#define LSVD_PROTOCOL_OD_ERROR_BEHAVIOUR                                                           \
+    {0x1029u, 0u, A, U8, RO_CONST, F_ARRAY_COUNT, 0, 0x1u NAMES("Error behavior", "Highest sub-index supported")}, \
+    {0x1029u, 1u, A, U8, RW | STORED, F_ERROR_BEHAVIOUR, 0, 0x2u NAMES("Error behavior", "Communication error (0 pre-operational, 1 no change, 2 stopped)")}
+
 /* od.c: 0x2201, the frames rejected by reason */
 #define LSVD_PROTOCOL_OD_REJECTED                                                                  \
     {0x2201u, 0u, A, U8, RO_CONST, F_ARRAY_COUNT, 0, 15u NAMES("Rejected frames", "Number of reasons")}, \

@@ -6,7 +6,7 @@
 #include <stdbool.h>
 #include <string.h>
 
-enum { SDO_IDLE = 0, SDO_DOWNLOAD = 1, SDO_UPLOAD = 2 };
+enum { SDO_IDLE = 0, SDO_DOWNLOAD = 1, SDO_UPLOAD = 2, SDO_WAITING = 3 };
 
 /* What a request is handled with: the server, the dictionary, the answers' queue, the time. */
 typedef struct {
@@ -57,6 +57,39 @@ static void begin_transfer(const request *r, uint8_t state, uint16_t index, uint
     r->s->deadline_us = r->now_us + LSVD_SDO_TIMEOUT_US;
 }
 
+/* A download's confirmation: 0x60 with the object (an initiate's), or a segment's 0x20 | toggle
+ * (its data bytes 0). */
+static void confirm(lsvd_sdo_server *s, lsvd_frame_queue *out, uint8_t command)
+{
+    uint8_t d[8] = {command, 0u, 0u, 0u, 0u, 0u, 0u, 0u};
+    if (command == 0x60u) {
+        d[1] = (uint8_t)s->index;
+        d[2] = (uint8_t)(s->index >> 8);
+        d[3] = s->sub;
+    }
+    s->state = SDO_IDLE;
+    respond(s, out, d);
+}
+
+/* The dictionary's answer to a complete download of (index, sub): confirmed with `command`,
+ * aborted, or held (LSVD_OD_DEFERRED) until lsvd_sdo_server_complete, its timeout running. */
+static void downloaded(const request *r, uint16_t index, uint8_t sub, uint32_t abort,
+                       uint8_t command)
+{
+    lsvd_sdo_server *s = r->s;
+    s->index = index;
+    s->sub = sub;
+    if (abort == LSVD_OD_DEFERRED) {
+        s->state = SDO_WAITING;
+        s->confirm = command;
+        s->deadline_us = r->now_us + LSVD_SDO_TIMEOUT_US;
+    } else if (abort != 0u) {
+        respond_abort(s, r->out, index, sub, abort);
+    } else {
+        confirm(s, r->out, command);
+    }
+}
+
 static void initiate_download(const request *r, const uint8_t *d, uint16_t index, uint8_t sub)
 {
     lsvd_sdo_server *s = r->s;
@@ -70,13 +103,7 @@ static void initiate_download(const request *r, const uint8_t *d, uint16_t index
     }
     if (expedited) {
         const size_t size = sized ? 4u - ((d[0] >> 2) & 3u) : 4u;
-        abort = lsvd_od_write(r->od, index, sub, d + 4, size);
-        if (abort != 0u) {
-            respond_abort(s, r->out, index, sub, abort);
-        } else {
-            s->state = SDO_IDLE;
-            respond_header(r, 0x60u, index, sub, NULL);
-        }
+        downloaded(r, index, sub, lsvd_od_write(r->od, index, sub, d + 4, size), 0x60u);
         return;
     }
     if (!(e->flags & LSVD_OD_WRITE)) {
@@ -100,7 +127,6 @@ static void download_segment(const request *r, const uint8_t *d)
     const uint8_t toggle = (uint8_t)((d[0] >> 4) & 1u);
     const uint32_t count = 7u - ((d[0] >> 1) & 7u);
     const bool last = (d[0] & 1u) != 0u;
-    uint32_t abort;
     if (toggle != s->toggle) {
         respond_abort(s, r->out, s->index, s->sub, LSVD_SDO_ABORT_TOGGLE);
         return;
@@ -113,23 +139,18 @@ static void download_segment(const request *r, const uint8_t *d)
     s->offset += count;
     s->toggle = (uint8_t)(toggle ^ 1u);
     s->deadline_us = r->now_us + LSVD_SDO_TIMEOUT_US;
-    if (last) {
-        if (s->size != 0u && s->offset != s->size) {
-            respond_abort(s, r->out, s->index, s->sub, LSVD_SDO_ABORT_LENGTH);
-            return;
-        }
-        abort = lsvd_od_write(r->od, s->index, s->sub, s->buffer, s->offset);
-        if (abort != 0u) {
-            respond_abort(s, r->out, s->index, s->sub, abort);
-            return;
-        }
-        s->state = SDO_IDLE;
-    }
-    {
+    if (!last) {
         const uint8_t a[8] = {
             (uint8_t)(0x20u | (uint8_t)(toggle << 4)), 0u, 0u, 0u, 0u, 0u, 0u, 0u};
         respond(s, r->out, a);
+        return;
     }
+    if (s->size != 0u && s->offset != s->size) {
+        respond_abort(s, r->out, s->index, s->sub, LSVD_SDO_ABORT_LENGTH);
+        return;
+    }
+    downloaded(r, s->index, s->sub, lsvd_od_write(r->od, s->index, s->sub, s->buffer, s->offset),
+               (uint8_t)(0x20u | (uint8_t)(toggle << 4)));
 }
 
 static void initiate_upload(const request *r, uint16_t index, uint8_t sub)
@@ -199,6 +220,20 @@ void lsvd_sdo_server_receive(lsvd_sdo_server *server, const lsvd_can_frame *fram
     const uint16_t index = (uint16_t)(d[1] | (uint16_t)(d[2] << 8));
     const uint8_t sub = d[3];
     server->requests += 1u;
+    if (server->state == SDO_WAITING && ccs != 4u) {
+        /* one transfer at a time: the stored parameters' answer is still to come */
+        const uint8_t busy[8] = {0x80u,
+                                 (uint8_t)index,
+                                 (uint8_t)(index >> 8),
+                                 sub,
+                                 (uint8_t)LSVD_SDO_ABORT_STATE,
+                                 (uint8_t)(LSVD_SDO_ABORT_STATE >> 8),
+                                 (uint8_t)(LSVD_SDO_ABORT_STATE >> 16),
+                                 (uint8_t)(LSVD_SDO_ABORT_STATE >> 24)};
+        server->aborts += 1u;
+        respond(server, out, busy);
+        return;
+    }
     switch (ccs) {
     case 1u:
         initiate_download(&r, d, index, sub);
@@ -226,6 +261,18 @@ void lsvd_sdo_server_receive(lsvd_sdo_server *server, const lsvd_can_frame *fram
     default:
         respond_abort(server, out, index, sub, LSVD_SDO_ABORT_COMMAND); /* block transfers */
         break;
+    }
+}
+
+void lsvd_sdo_server_complete(lsvd_sdo_server *server, uint32_t abort, lsvd_frame_queue *out)
+{
+    if (server->state != SDO_WAITING) {
+        return;
+    }
+    if (abort != 0u) {
+        respond_abort(server, out, server->index, server->sub, abort);
+    } else {
+        confirm(server, out, server->confirm);
     }
 }
 

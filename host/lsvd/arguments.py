@@ -48,6 +48,17 @@ def node_id(text: str) -> int:
     return value
 
 
+def host_id(text: str) -> int:
+    """An argparse type: the host's own node id, 0..127 (0: no heartbeat of its own)."""
+    try:
+        value = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"not a whole number: {text!r}") from None
+    if not 0 <= value <= 127:
+        raise argparse.ArgumentTypeError(f"the host's node id is 0..127 (0: none), got {value}")
+    return value
+
+
 def add_bus_arguments(parser: argparse.ArgumentParser) -> None:
     """python-can's bus options (``-i``, ``-c``, ``--bus-kwargs``, ...) and the node id."""
     can.cli.add_bus_arguments(parser, group_title="bus (python-can's options)")
@@ -104,7 +115,20 @@ def add_run_arguments(parser: argparse.ArgumentParser) -> None:
     add("--log", type=Path, help="CSV of the received cycles")
     add("--can-log", type=Path, help="python-can log of every frame (.log: candump -L, replayable)")
     add("--plot", type=Path, help="PNG of the joint commands and tracking error")
-    add_heartbeat_argument(parser, "the node's heartbeat period; lost after three (100)")
+    add_heartbeat_argument(
+        parser,
+        "the node's heartbeat period, lost after three; the host sends its own at this period, "
+        "and the node loses it after three (100)",
+    )
+    add(
+        "--host-id",
+        type=host_id,
+        default=RunOptions.host_id,
+        metavar="N",
+        help="the host's own node id: its heartbeat 0x700+N, which the node's consumer heartbeat "
+        "(0x1016, set before NMT start) watches, stopping the motion and leaving operational "
+        "when it stops (127, or 126 for node 127; 0: no heartbeat, 0x1016 left as it is)",
+    )
     add_bounds_arguments(parser)
     add("--quiet", action="store_true", help="no progress line")
     add(

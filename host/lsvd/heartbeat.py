@@ -1,15 +1,24 @@
 """``lsvd.heartbeat``: the node's heartbeat, watched: its state, its liveness, and heartbeats
-that cannot be the node's.
+that cannot be the node's; and the host's own heartbeat, which the node watches.
 
 One node sends one heartbeat a period, and one at once after an NMT command. A heartbeat less
 than half a period after the previous one that says another state, with no NMT command to
 explain it, is another transmitter's (a conflict, not used). The explanation is a command to this
 node (or to all), ours or another master's, sent before it and not yet answered, asking for the
-state it says, however late the answer comes."""
+state it says, however late the answer comes.
+
+The host is a CANopen node too, with a node id of its own (``lsvd-host run --host-id``, 127 by
+default): :class:`HeartbeatProducer` sends its heartbeat (0x700 + its id, state operational)
+from the host's own reading loop, so that it stops when that loop stops, and :func:`consumer_entry`
+is the entry of the node's consumer heartbeat (0x1016) that watches it: three of its periods, as
+the host gives the node's."""
 
 from __future__ import annotations
 
 import time
+from collections.abc import Callable
+
+import can
 
 from . import protocol
 from .counters import Counters
@@ -114,3 +123,49 @@ class HeartbeatMonitor:
                 f"heartbeat lost{what}: none from node {self.node} for {silent * 1e3:.0f} ms "
                 f"(3 periods = {self.timeout * 1e3:.0f} ms){link}"
             )
+
+
+def consumer_entry(producer: int, time_ms: float) -> int:
+    """A consumer heartbeat entry (0x1016, CiA 301): bits 16-23 the producer's node id, bits 0-15
+    its time in ms (rounded up, 1..65535)."""
+    if not 1 <= producer <= 127:
+        raise ValueError(f"a CANopen node id is 1..127, got {producer}")
+    ms = min(65535, max(1, int(-(-time_ms // 1))))
+    return producer << 16 | ms
+
+
+class HeartbeatProducer:
+    """The host's heartbeat: node id ``node_id``'s (0x700 + it), state operational, one every
+    ``period`` s through ``send``, the first at once. :meth:`beat` sends it when it is due; the
+    host calls it from its reading of the bus, so a host whose loop stops (killed, hung) falls
+    silent and the node's consumer heartbeat sees it. A host late by more than a period sends
+    one, not the missed ones."""
+
+    def __init__(self, node_id: int, period: float, send: Callable[[can.Message], None]) -> None:
+        consumer_entry(node_id, 1.0)  # the id's range
+        self.node_id = node_id
+        self.period = period
+        self.send = send
+        self.next = time.monotonic()
+        self.sent = 0
+
+    def due_in(self) -> float:
+        """Seconds until the next heartbeat is due (0 when it is)."""
+        return max(0.0, self.next - time.monotonic())
+
+    def beat(self) -> None:
+        now = time.monotonic()
+        if now < self.next:
+            return
+        self.send(
+            can.Message(
+                arbitration_id=0x700 + self.node_id,
+                data=[protocol.NMT_STATE_OPERATIONAL],
+                is_extended_id=False,
+                timestamp=time.time(),
+                is_rx=False,
+            )
+        )
+        self.sent += 1
+        # on the period's grid, or a period from now once late by more than one
+        self.next = self.next + self.period if self.next + self.period > now else now + self.period

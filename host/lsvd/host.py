@@ -17,6 +17,12 @@ frame handed to its part), ``Host.cycles`` (``lsvd.cycles``: the cycle assembly)
 (``lsvd.emcy``: a deadline overrun confirmed or not) and ``Host.sdo`` (``lsvd.sdo``), all counting
 into one ``Host.counters`` (``lsvd.counters``). The bus is opened by ``lsvd.bus``.
 
+With ``host_id`` the host is a CANopen node of its own: it sends its heartbeat (0x700 +
+``host_id``, state operational, a period of a third of ``heartbeat_timeout``) from its reading
+of the bus, and :meth:`Host.watch_me` writes the node's consumer heartbeat (0x1016) to watch it
+for three periods: a host that dies, or whose loop stops, is a heartbeat event for the node, which
+stops the motion and leaves operational (docs/safety.md, a master that dies).
+
 Exceptions (``lsvd.errors``, rooted at ``HostError``): ``SimulatorUnreachable`` (nothing answers
 at the bus address), ``HeartbeatLost`` (no heartbeat for three periods), ``DeadlineOverrun``
 (EMCY 0x6100 confirmed by the node's Status: the controller aborted).
@@ -57,10 +63,10 @@ from .errors import (
     SimulatorUnreachable,
     UsageError,
 )
-from .heartbeat import HeartbeatMonitor
+from .heartbeat import HeartbeatMonitor, HeartbeatProducer, consumer_entry
 from .link import Link
 from .receiver import Receiver
-from .sdo import SdoClient
+from .sdo import OBJECT_DOES_NOT_EXIST, SdoAbortedError, SdoClient
 
 __all__ = [
     "CONFLICTS_KEPT",
@@ -84,7 +90,8 @@ class Host:
     """The CANopen master side of the link to node ``node``, on a python-can bus (which the
     caller opens and shuts down). ``heartbeat_timeout``: the silence after which the node is
     lost (three of its heartbeat periods); ``on_message``: called with every frame sent or
-    received (a ``can.Logger``); ``rate_hz``: the node's cycle rate."""
+    received (a ``can.Logger``); ``rate_hz``: the node's cycle rate; ``host_id``: the host's own
+    node id, whose heartbeat it sends every third of ``heartbeat_timeout`` (0: none)."""
 
     def __init__(
         self,
@@ -93,7 +100,10 @@ class Host:
         heartbeat_timeout: float = 0.3,
         on_message: Callable[[can.Message], None] | None = None,
         rate_hz: float | None = None,
+        host_id: int = 0,
     ) -> None:
+        if host_id == node:
+            raise UsageError(f"the host's node id {host_id} is the node's: choose another")
         self.bus = bus
         self.node = node
         self.rate_hz = kernel.defaults().rate_hz if rate_hz is None else rate_hz
@@ -116,6 +126,9 @@ class Host:
         )
         self.receiver = Receiver(
             self.link, self.sdo, self.heartbeat, self.overrun, self.cycles, self.counters
+        )
+        self.producer = (
+            HeartbeatProducer(host_id, heartbeat_timeout / 3, self.link.send) if host_id else None
         )
 
     def __enter__(self) -> Host:
@@ -152,6 +165,27 @@ class Host:
     def start(self) -> None:
         self.nmt(protocol.NMT_START)
 
+    def watch_me(self) -> int | None:
+        """Make the node watch this host's heartbeat: an entry of its consumer heartbeat (0x1016)
+        for the host's id and three of its periods, the one that names the host already, else
+        the first unused, else the first. Returns the sub-index written, or None without a host
+        id or on a node without 0x1016 (abort 0x06020000). Raises SdoError otherwise."""
+        if self.producer is None:
+            return None
+        entry = consumer_entry(self.producer.node_id, 1e3 * self.heartbeat_timeout)
+        try:
+            count = self.sdo.upload_u8(0x1016, 0)
+            entries = [self.sdo.upload_u32(0x1016, k) for k in range(1, count + 1)]
+        except SdoAbortedError as exc:
+            if exc.code != OBJECT_DOES_NOT_EXIST:
+                raise
+            return None
+        ours = [k for k, e in enumerate(entries, 1) if e >> 16 & 0xFF == self.producer.node_id]
+        unused = [k for k, e in enumerate(entries, 1) if e >> 16 & 0xFF == 0 or e & 0xFFFF == 0]
+        sub = (ours or unused or [1])[0]
+        self.sdo.download(0x1016, sub, entry.to_bytes(4, "little"))
+        return sub
+
     def send_sync(self) -> None:
         self.link.send_message("SYNC")
 
@@ -176,8 +210,19 @@ class Host:
         return done
 
     def _read(self, timeout: float) -> list[Cycle]:
-        """poll() without the held cycles: what arrives within `timeout`, then the checks."""
-        done = self.receiver.read(timeout)
+        """poll() without the held cycles: what arrives within `timeout` (the host's heartbeat
+        sent whenever it is due meanwhile), then the checks."""
+        end = time.monotonic() + timeout
+        while True:
+            wait = max(0.0, end - time.monotonic())
+            if self.producer is not None:
+                self.producer.beat()
+                wait = min(wait, self.producer.due_in())
+            done = self.receiver.read(wait)
+            if done or self.sdo.has_response or time.monotonic() >= end:
+                break
+        if self.producer is not None:
+            self.producer.beat()
         self.check_heartbeat()
         return done
 

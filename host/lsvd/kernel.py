@@ -58,6 +58,7 @@ ERR_SETTING_ORDER = -20
 ERR_MOUNT = -21
 ERR_IK_UNREACHABLE = -22
 ERR_IK_LIMITS = -23
+ERR_STORED = -24
 
 # lsvd_ik's configuration flags (firmware/include/lsvd/ik.h)
 IK_WRIST_FLIP = 0x01

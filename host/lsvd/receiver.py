@@ -108,7 +108,8 @@ class Receiver:
         """The node's SDO service: its answers go to the SDO client (which takes those that fit
         its transfer); a request on 0x600 + node id is another master's (a bus does not return a
         client's own frames to it). An initiate download answer (0x60) for a settings object is
-        the node acknowledging another master's write to its settings: this host never writes."""
+        the node acknowledging another master's write to its settings: this host writes none
+        (only the consumer heartbeat 0x1016, before NMT start)."""
         self.counters.sdo_frames += 1
         if msg.arbitration_id == self.sdo.request_id:
             self.counters.sdo_requests_other += 1

@@ -51,6 +51,15 @@ class RunOptions:
     resume_max: float = 0.05  # m
     quiet: bool = False  # no progress line
     read_settings: bool = True  # the node's settings by SDO, before NMT start and after the run
+    host_id: int | None = None  # the host's own node id (its heartbeat); None: 127, 126 for 127
+
+    @property
+    def own_id(self) -> int:
+        """The host's node id: ``host_id``, by default 127 (126 when the node is 127); 0: the
+        host sends no heartbeat."""
+        if self.host_id is not None:
+            return self.host_id
+        return 126 if self.node_id == 127 else 127
 
     @classmethod
     def from_namespace(cls, args: argparse.Namespace) -> RunOptions:
@@ -102,6 +111,7 @@ class Session:
                     heartbeat_timeout=3 * o.heartbeat_ms / 1e3,
                     on_message=self.logger,
                     rate_hz=RATE_HZ,
+                    host_id=o.own_id,
                 ) as host,
             ):
                 self.counters = host.counters
@@ -121,6 +131,7 @@ class Session:
         if check is not None:
             before = check.before()
             print(before.block(host.node, "read by SDO before NMT start"), flush=True)
+            self._watched(host)
         streamer = Streamer(
             host,
             self.path,
@@ -136,6 +147,18 @@ class Session:
             check.after()
             for c in host.poll(0.0):
                 self.record.add(c, target)
+
+    @staticmethod
+    def _watched(host: Host) -> None:
+        """Before NMT start: the node's consumer heartbeat set to watch the host's, said."""
+        sub = host.watch_me()
+        if sub is not None and host.producer is not None:
+            print(
+                f"lsvd-host: node {host.node} watches the host's heartbeat "
+                f"(0x{0x700 + host.producer.node_id:03X}, lost after "
+                f"{1e3 * host.heartbeat_timeout:.0f} ms; 0x1016:{sub})",
+                flush=True,
+            )
 
     def finish(self) -> int:
         """After the run: the plot, the judge, the summary; returns the exit status."""
@@ -154,6 +177,8 @@ def run(options: RunOptions, open_bus: Callable[[], can.BusABC]) -> int:
     ``paths.PathError`` or ``UsageError`` for a bad path or robot, and ``PlotUnavailable`` for a
     plot without matplotlib, before the bus is opened."""
     path = paths.load(options.path)  # PathError before touching the bus
+    if options.own_id == options.node_id:
+        raise UsageError(f"--host-id {options.own_id} is the node's id: choose another")
     try:
         kernel.c_robot(options.robot)  # an unknown robot fails here, with the list of presets
     except ValueError as exc:

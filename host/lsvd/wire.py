@@ -8,7 +8,10 @@ It holds the names of the codes (NMT, states, faults, reject reasons, EMCY codes
 process-data objects with their CiA 301 types, scales and units (0x2001 joint command, 0x2002
 status, 0x2003 target), the default PDO mappings (each object mapped whole: a byte-aligned
 PDO that any CANopen master encodes and decodes) and the other messages of the link (NMT, SYNC
-with and without its counter, EMCY, heartbeat, SDO)."""
+with and without its counter, EMCY, heartbeat, SDO), and the communication objects of the
+parameters a user keeps and of a master's liveness: store and restore (0x1010, 0x1011), the
+consumer heartbeat (0x1016) and the error behaviour (0x1029), with their ranges and which of
+them 0x1010 stores."""
 
 from __future__ import annotations
 
@@ -20,6 +23,7 @@ TYPES = {
     "UNSIGNED16": (0x0006, 16, False),
     "INTEGER16": (0x0003, 16, True),
     "INTEGER32": (0x0004, 32, True),
+    "UNSIGNED32": (0x0007, 32, False),
 }
 
 NMT_COMMANDS = {
@@ -66,11 +70,20 @@ REJECT_REASONS = (
 )
 EMCY_CODES = {
     0x0000: ("error_reset", "the fault cleared"),
+    0x5530: (
+        "stored_parameters_refused",
+        "a stored parameter set refused, the defaults in force (detail: why)",
+    ),
     0x6100: ("deadline_overrun", ""),
     0x6110: ("loop_stalled", "the control loop missed more periods than allowed"),
-    0x8130: ("target_timeout", ""),
+    0x8130: (
+        "timeout",
+        "CiA 301's heartbeat error: the target stream's timeout (fault 4), or a consumer "
+        "heartbeat lost (fault 0, detail: the producer's node id)",
+    ),
     0x8150: ("identifier_collision", "another transmitter uses one of our identifiers"),
     0x8210: ("invalid_target", "detail: the reject reason"),
+    0x8240: ("sync_length", "a SYNC of a length other than 0 or 1 (detail: its length)"),
     0xFF02: ("invalid_input", ""),
     0xFF03: ("joint_limit", ""),
     0xFF05: ("solver_refused", ""),
@@ -275,11 +288,14 @@ OTHER_MESSAGES = (
             Signal("cycle", 32, 16),
             Signal("detail", 48, 16),
         ),
-        "Emergency. error_code: 0x0000 error reset, 0x6100 deadline overrun, 0x6110 control "
-        "loop stalled (detail: periods missed), 0x8130 target timeout, 0x8150 identifier "
-        "collision (another transmitter uses the node's identifiers), 0x8210 invalid target "
-        "(detail: the reject reason), 0xFF02 invalid input, 0xFF03 joint limit, 0xFF05 solver "
-        "refused, 0xFF06 numeric fault. fault: the controller's return code. COB-ID 0x1014.",
+        "Emergency. error_code: 0x0000 error reset, 0x5530 stored parameters refused (the "
+        "defaults in force; detail: why), 0x6100 deadline overrun, 0x6110 control loop stalled "
+        "(detail: periods missed), 0x8130 timeout (fault 4: of the target stream; fault 0: a "
+        "consumer heartbeat lost, detail: the producer's node id), 0x8150 identifier collision "
+        "(another transmitter uses the node's identifiers), 0x8210 invalid target (detail: the "
+        "reject reason), 0x8240 a SYNC of another length than 0 or 1 (detail: its length), "
+        "0xFF02 invalid input, 0xFF03 joint limit, 0xFF05 solver refused, 0xFF06 numeric "
+        "fault. fault: the controller's return code. COB-ID 0x1014.",
     ),
     Message(
         "Heartbeat",
@@ -334,6 +350,122 @@ LINK_MESSAGES = (
     ),
 )
 
+
+@dataclass(frozen=True)
+class Entry:
+    """An entry of the object dictionary this description holds (firmware/src/od.c's table
+    expands it): ``kind`` the object's (VAR, ARRAY, RECORD), ``type`` a CiA 301 type of
+    ``TYPES``, ``access`` const, ro, rw or preop (rw when not operational), ``field`` which value
+    it is (firmware/src/od_fields.h), ``low`` .. ``high`` the range a write must be in (the
+    EDS's LowLimit and HighLimit), ``store``: 0x1010 stores it (``STORED`` in the table)."""
+
+    index: int
+    sub: int
+    kind: str
+    type: str
+    access: str
+    field: str
+    low: int
+    high: int
+    object: str
+    name: str
+    store: bool = False
+
+
+SAVE = 0x65766173  # "save", written to 0x1010:1 (CiA 301)
+LOAD = 0x64616F6C  # "load", written to 0x1011:1 (and the robot download's commit, 0x2300:1)
+CONSUMER_HEARTBEATS = 4  # entries of 0x1016: the producers the node watches at once
+ERROR_BEHAVIOURS = {0: "pre_operational", 1: "no_change", 2: "stopped"}  # 0x1029:1
+ANY32 = 0xFFFFFFFF  # the high of an entry without a range
+
+
+def _count(index: int, n: int, name: str) -> Entry:
+    """Sub 0 of an array: the highest sub-index, ``n``."""
+    return Entry(
+        index,
+        0,
+        "ARRAY",
+        "UNSIGNED8",
+        "const",
+        "F_ARRAY_COUNT",
+        0,
+        n,
+        name,
+        "Highest sub-index supported",
+    )
+
+
+def _u32(
+    index: int,
+    sub: int,
+    access: str,
+    field: str,
+    high: int,
+    obj: str,
+    name: str,
+    store: bool = False,
+) -> Entry:
+    """An UNSIGNED32 entry of an array, written in 0 .. ``high``."""
+    return Entry(index, sub, "ARRAY", "UNSIGNED32", access, field, 0, high, obj, name, store)
+
+
+STORE_OBJECTS = (
+    _count(0x1010, 1, "Store parameters"),
+    _u32(
+        0x1010,
+        1,
+        "preop",
+        "F_STORE_SAVE",
+        ANY32,
+        "Store parameters",
+        "Save all parameters (write 0x65766173, save; reads 1: on command)",
+    ),
+    _count(0x1011, 1, "Restore default parameters"),
+    _u32(
+        0x1011,
+        1,
+        "preop",
+        "F_STORE_LOAD",
+        ANY32,
+        "Restore default parameters",
+        "Restore all default parameters (write 0x64616F6C, load; at the next reset)",
+    ),
+)
+# bits 16-23 the producer's node id (1..127), bits 0-15 its time in ms; 0: not used
+CONSUMER_OBJECTS = (
+    _count(0x1016, CONSUMER_HEARTBEATS, "Consumer heartbeat time"),
+    *(
+        _u32(
+            0x1016,
+            k,
+            "rw",
+            "F_HB_CONSUMER",
+            0x007FFFFF,
+            "Consumer heartbeat time",
+            f"Consumer heartbeat time {k} (node id << 16 | ms)",
+            store=True,
+        )
+        for k in range(1, CONSUMER_HEARTBEATS + 1)
+    ),
+)
+ERROR_BEHAVIOUR_OBJECTS = (
+    _count(0x1029, 1, "Error behavior"),
+    Entry(
+        0x1029,
+        1,
+        "ARRAY",
+        "UNSIGNED8",
+        "rw",
+        "F_ERROR_BEHAVIOUR",
+        0,
+        2,
+        "Error behavior",
+        "Communication error (0 pre-operational, 1 no change, 2 stopped)",
+        True,
+    ),
+)
+ENTRIES = (*STORE_OBJECTS, *CONSUMER_OBJECTS, *ERROR_BEHAVIOUR_OBJECTS)
+
 # the EDS's file info: the protocol's revision, changed with it
-EDS_DATE = "05-20-2026"
+EDS_DATE = "05-21-2026"
 EDS_TIME = "12:00PM"

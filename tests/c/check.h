@@ -24,5 +24,6 @@ void test_pose(void);  /* test_pose.c */
 void test_jerk(void);  /* test_jerk.c */
 void test_mount(void); /* test_mount.c */
 void test_ik(void);    /* test_ik.c */
+void test_store(void); /* test_store.c */
 
 #endif

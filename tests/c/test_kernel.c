@@ -1349,6 +1349,7 @@ int main(void)
     test_controller_methods();
     test_stream_limits();
     test_node();
+    test_store();
     test_pose();
     test_ik();
     test_branches();

@@ -849,7 +849,7 @@ static void test_own_traffic_first(void)
     CHECK(sdo(0x40u, 0x2200u, 14u, 0u) == 0x43 && payload() == 92u &&
               sdo(0x40u, 0x2200u, 12u, 0u) == 0x43 && payload() == 0u,
           "0x2200:14 SDO answers not sent, 0x2200:12 frames not sent");
-    CHECK(sdo(0x40u, 0x2200u, 0u, 0u) == 0x4F && payload() == 14u, "0x2200 up to sub 14");
+    CHECK(sdo(0x40u, 0x2200u, 0u, 0u) == 0x4F && payload() == 16u, "0x2200 up to sub 16");
 }
 
 /* An expedited SDO download of a 4-byte or 1-byte value; the abort code (0: taken). */

@@ -82,7 +82,10 @@ extern "C" {
 #define LSVD_ERR_IK_UNREACHABLE (-22) /* no configuration of the arm reaches the pose */
 #define LSVD_ERR_IK_LIMITS      (-23) /* configurations reach the pose, none within the limits */
 
-#define LSVD_ERR_LAST LSVD_ERR_IK_LIMITS /* the most negative code */
+/* node.h: lsvd_node_restore_block(), a stored parameter set the node refuses */
+#define LSVD_ERR_STORED (-24) /* its size, checksum, layout or a value failed: defaults in force */
+
+#define LSVD_ERR_LAST LSVD_ERR_STORED /* the most negative code */
 
 /*
  * A short English description of a code.

@@ -1,20 +1,23 @@
 /*
  * lsvd/node.h: the controller's CANopen node (CiA 301), as a controller would ship it: NMT state
- * machine, heartbeat, EMCY, SYNC, the target stream (RPDO1-5), the joint command and status
- * (TPDO1-6), each PDO by its mapping (pdo.h), an object dictionary (od.h) with an SDO server, and the counters of every frame it
- * did not use. No I/O and no clock of its own: frames come in through lsvd_node_receive(), go out
+ * machine, heartbeat producer and consumer, EMCY, SYNC, the target stream (RPDO1-5), the joint
+ * command and status (TPDO1-6), each PDO by its mapping (pdo.h), an object dictionary (od.h)
+ * with an SDO server, the parameters it stores and restores (0x1010, 0x1011: a block the
+ * integration keeps in its non-volatile memory), and the counters of every frame it did not use. No I/O and no clock of its own: frames come in through lsvd_node_receive(), go out
  * through two bounded queues read with lsvd_node_pop(), and time is passed in (microseconds of
  * any monotonic clock), as CANopenNode's *_process(..., time_us) and libcanard do. All state is
  * in one lsvd_node; no allocation.
  *
  * Structure, as CANopenNode's: one struct per CiA 301 service, each in its own file and header,
- * which lsvd_node holds and drives: lsvd_nmt (NMT and heartbeat producer, nmt.h), lsvd_emcy
- * (emcy.h), lsvd_sync (sync.h), lsvd_sdo_server (sdo.h), lsvd_rpdo and lsvd_tpdo (pdo.h). A
+ * which lsvd_node holds and drives: lsvd_nmt (NMT and heartbeat producer, nmt.h),
+ * lsvd_hb_consumer (the heartbeat consumer, hbconsumer.h), lsvd_emcy (emcy.h), lsvd_sync
+ * (sync.h), lsvd_sdo_server (sdo.h), lsvd_rpdo and lsvd_tpdo (pdo.h). A
  * service's frames leave through the lsvd_frame_queue it is given (service.h); the dictionary
  * (od.h) is data, and the node binds its entries to the services' values (node_od.c). The
  * dependencies go one way: node -> services -> dictionary -> codec and controller. What is not
  * a CiA service stays here: the target stream's rule, the frames' reasons for refusal, the
- * controller's settings, the robot download (node_robot.c).
+ * controller's settings, the robot download (node_robot.c), the stored parameters
+ * (node_store.c).
  *
  * The node's own traffic first: heartbeat, EMCY and PDOs wait in one queue
  * (LSVD_NODE_OUT_QUEUE frames), SDO answers in another (LSVD_NODE_SDO_QUEUE); lsvd_node_pop
@@ -47,7 +50,25 @@
  *     lsvd_node_process(&node, now_us, &next_us);  then pop and send, as above;
  *     wait for a frame at most next_us, then receive what came and process again.
  * After a stall of the loop: lsvd_node_stall(&node, periods) and lsvd_controller_missed(ctrl,
- * periods). Not thread-safe: one thread drives the node. The node holds pointers into itself
+ * periods).
+ *
+ * Non-volatile memory, as CANopenNode's storage: the node does no I/O. At start, right after
+ * lsvd_node_init and before the first cycle, the integration hands the node the block it read
+ * from its non-volatile memory, if any: lsvd_node_restore_block. After each frame received (an
+ * SDO write of "save" to 0x1010:1 or "load" to 0x1011:1), it asks whether a block is to be
+ * written:
+ *     if (lsvd_node_store_pending(&node) == LSVD_NODE_STORE) {
+ *         len = lsvd_node_store_block(&node, buf, sizeof buf);  (LSVD_NODE_STORE_BYTES)
+ *         lsvd_node_store_done(&node, write_nvm(buf, len));      (LSVD_OK when written)
+ *     }
+ * and gives the node no frame in between; the SDO answer waits for lsvd_node_store_done. The
+ * block is LSVD_NODE_STORE_BYTES, little-endian: "LSVD", the version (u16), the size (u16), the
+ * flags (u32: LSVD_NODE_STORE_PARAMETERS, _ROBOT), the count of values (u32), the layout (u32:
+ * the CRC-32 of each stored entry's index (u16), sub (u8) and type (u16), in the table's
+ * order), the values (u32 each, the entries' raw bits in that order), then the CRC-32 of all
+ * before it (IEEE 802.3, zlib's crc32). Writing it so that a power cut leaves the old block or
+ * the new one, never a mix, is the integration's (the simulator: a file written aside, synced,
+ * renamed). Not thread-safe: one thread drives the node. The node holds pointers into itself
  * (its queues' storage): it works where lsvd_node_init put it, and a copy needs an init of its
  * own.
  *
@@ -80,21 +101,44 @@
  *     mount), which lsvd_controller_set_target() turns into the robot's frame 0; the node sends
  *     joint values and codes only, no Cartesian quantity.
  *   - SYNC (0x080) with no data or one byte (the counter, CiA 301 with 0x1019): both run a cycle
- *     in sync mode (LSVD_NODE_SYNC).
+ *     in sync mode (LSVD_NODE_SYNC). Another length runs none: counted (wrong_length) and
+ *     answered with EMCY 0x8240 (detail: the length), once until a SYNC of a right length.
  *   - the robot (0x2300-0x230C, docs/canopen.md#downloading-a-robot): writes in pre-operational
  *     go to a staged set the node holds (lsvd_node_geometry), in the robot file's terms; "load"
  *     written to 0x2300:1 with the arm at rest checks the whole set as one robot and, only if it
  *     passes, gives it to the controller, which restarts from rest. The robot's joint limits are
- *     then the envelope of the settings (0x2101-0x2103) and the robot NMT reset node keeps; a
- *     refused commit leaves the robot in use as it was and says why in 0x2300:3. Reads give the
- *     staged set; on a node just started, and after reset node, it describes the robot in use.
+ *     then the envelope of the settings (0x2101-0x2103) and the robot NMT reset node keeps (the
+ *     arm on the bus is the committed one), and 0x1010 stores it (below); a refused commit
+ *     leaves the robot in use as it was and says why in 0x2300:3. Reads give
+ *     the staged set; on a node just started, and after reset node, it describes the robot in
+ *     use.
+ *   - store and restore (0x1010:1, 0x1011:1, CiA 301): the stored parameters are 0x1014, 0x1016,
+ *     0x1017, 0x1019, 0x1029 (communication), the settings 0x2100-0x2103 and, once a robot
+ *     download was committed, that robot (0x2301-0x230C): the entries LSVD_OD_STORED marks, not
+ *     the PDO mappings (a master maps after each boot, and the DBC describes the defaults).
+ *     "save" (LSVD_STORE_SAVE) stores them as they are, "load" (LSVD_STORE_LOAD) stores the
+ *     defaults (a block without values); both only when not operational (0x08000022), any other
+ *     value is refused with 0x08000020; the SDO answer comes when the integration has written
+ *     the block (0x06060000 if it could not). What was last stored (or restored at start) is the
+ *     node's power-on set: a power-on (lsvd_node_restore_block) takes all of it, NMT reset node
+ *     its settings and communication objects (the robot in use stays, as above), reset
+ *     communication its communication objects, each over the defaults. A block the node refuses (its size or magic,
+ *     its checksum, another firmware's layout, or a value that the checks of an SDO write
+ *     refuse) leaves the defaults in force: EMCY 0x5530 with the reason as detail
+ *     (LSVD_NODE_STORE_BAD_*, else the index of the object refused), counted in 0x2200:15.
+ *   - consumer heartbeat (0x1016, hbconsumer.h): a watched producer whose heartbeat stops for
+ *     its time is a heartbeat event: EMCY 0x8130 (fault 0, detail: its node id), the motion
+ *     stopped under control as on a target timeout (lsvd_controller_stop), the next target a new
+ *     stream, and the error behaviour 0x1029:1: 0 (the default) pre-operational if operational,
+ *     1 no change, 2 stopped; counted in 0x2200:16.
  *   - the target stream's counter rule, the EMCY codes and their rate limit: as documented in
  *     docs/safety.md and codec.h. A frame with one of the node's own transmit identifiers comes
  *     from another transmitter: refused (identifier_conflict), EMCY 0x8150.
  *
  * Memory: all state in one lsvd_node (its size: docs/api.md#sizes), plus the controller's.
  * Time: each call is bounded by its frame (the SDO server handles one request at a time) and the
- * table searches of od.h; no call loops on data otherwise.
+ * table searches of od.h; a restore (at start, at a reset) goes through the stored entries; no
+ * call loops on data otherwise.
  */
 #ifndef LSVD_NODE_H
 #define LSVD_NODE_H
@@ -106,6 +150,7 @@
 #include "controller.h"
 #include "emcy.h"
 #include "error.h"
+#include "hbconsumer.h"
 #include "nmt.h"
 #include "od.h"
 #include "pdo.h"
@@ -125,6 +170,8 @@ extern "C" {
 #define LSVD_FRAME_REMOTE   2u
 #define LSVD_FRAME_ERROR    4u
 #define LSVD_FRAME_FD       8u
+
+#define LSVD_NODE_STORE 1 /* lsvd_node_store_pending: a block waits to be written */
 
 #define LSVD_NODE_OUT_QUEUE     32u               /* the node's own frames waiting to be sent */
 #define LSVD_NODE_SDO_QUEUE     8u                /* SDO answers waiting to be sent */
@@ -168,6 +215,18 @@ typedef struct {
     uint32_t value[LSVD_NODE_GEOMETRY_REALS];
 } lsvd_node_geometry;
 
+/* The block of the stored parameters (store and restore, above) */
+#define LSVD_NODE_STORED           136u /* the entries LSVD_OD_STORED marks (a C test counts) */
+#define LSVD_NODE_STORE_VERSION    1u
+#define LSVD_NODE_STORE_HEADER     20u
+#define LSVD_NODE_STORE_BYTES      (LSVD_NODE_STORE_HEADER + 4u * LSVD_NODE_STORED + 4u)
+#define LSVD_NODE_STORE_PARAMETERS 1u /* flags: the values hold a set (without: the defaults) */
+#define LSVD_NODE_STORE_ROBOT      2u /* flags: ... and a committed robot download */
+/* Why a block was refused (EMCY 0x5530's detail; an object's index says which value) */
+#define LSVD_NODE_STORE_BAD_SIZE     1u /* its length is not LSVD_NODE_STORE_BYTES, or no magic */
+#define LSVD_NODE_STORE_BAD_CHECKSUM 2u /* the CRC-32 does not match: the memory is corrupt */
+#define LSVD_NODE_STORE_BAD_LAYOUT   3u /* another version, count, layout or flags: not ours */
+
 /* A CANopen node: its services, the target stream it feeds the controller, and the counters of
  * what it did not use. Start it with lsvd_node_init(); callers may read the counters and change
  * nothing but through the functions below. */
@@ -181,6 +240,7 @@ typedef struct {
     uint64_t now_us; /* the time of the last call that gave one */
     /* the CiA 301 services */
     lsvd_nmt nmt;             /* NMT state, heartbeat producer: 0x1017 */
+    lsvd_hb_consumer hb;      /* heartbeat consumer: 0x1016 */
     lsvd_emcy emcy;           /* EMCY producer: 0x1001, 0x1003 */
     lsvd_sync sync;           /* SYNC consumer: 0x1005, 0x1019 */
     lsvd_sdo_server sdo;      /* SDO server */
@@ -207,6 +267,18 @@ typedef struct {
     uint32_t settings_changes;   /* accepted writes of the controller's settings and robot
                                   commits (0x2200:13) */
     lsvd_node_geometry geometry; /* the robot download's staged set (0x2300-0x230C) */
+    /* the stored parameters (0x1010, 0x1011) and the communication error's behaviour */
+    uint8_t error_behaviour;           /* 0x1029:1: LSVD_ERROR_BEHAVIOUR_* */
+    bool sync_length_reported;         /* EMCY 0x8240 sent since the last SYNC of a right length */
+    bool resetting_node;               /* the reset under way is NMT reset node's */
+    bool robot_downloaded;             /* defaults.robot is a committed download (it is stored) */
+    uint32_t store_request;            /* LSVD_STORE_SAVE or _LOAD waiting to be written, or 0 */
+    uint32_t stores;                   /* blocks written, since power-on */
+    uint32_t store_failures;           /* blocks the integration could not write */
+    uint32_t stored_refused;           /* blocks refused (0x2200:15) */
+    lsvd_controller_config *restoring; /* while a block is applied: where its settings gather */
+    uint8_t stored[LSVD_NODE_STORE_BYTES]; /* the power-on set: the block last written or
+                                              restored, the defaults' at power-on */
     uint32_t rejected[LSVD_REJECT_COUNT];
     uint8_t last_reject; /* reported in the next Status */
     uint32_t emcy_quiet_until[LSVD_REJECT_COUNT];
@@ -277,6 +349,33 @@ void lsvd_node_stall(lsvd_node *node, uint64_t periods);
  * two frames queued.
  */
 int lsvd_node_process(lsvd_node *node, uint64_t now_us, uint32_t *next_us);
+
+/*
+ * The block the integration read from its non-volatile memory, at start (after lsvd_node_init,
+ * before the first cycle). The node checks it whole: its size and magic, its checksum, its
+ * version, count, layout and flags, then each value through the checks an SDO write of it gets
+ * (the robot as a commit, the settings as one configuration within the envelope of
+ * lsvd_controller_config_check, the communication objects one by one), over the integration's
+ * defaults; only if everything passes does it take the set, which becomes its power-on set.
+ *   block  in: len bytes (a block of the defaults, from "load", takes nothing).
+ * Returns LSVD_OK; LSVD_ERR_STORED for a block refused (the defaults in force, EMCY 0x5530 with
+ * the reason as detail, counted in stored_refused); LSVD_ERR_ARGUMENT for node or block NULL
+ * (nothing done). O(entries^2): each value through the dictionary's search.
+ */
+int lsvd_node_restore_block(lsvd_node *node, const uint8_t *block, size_t len);
+/* Whether a block waits to be written ("save" or "load" written by SDO): LSVD_NODE_STORE, or
+ * LSVD_OK when none; LSVD_ERR_ARGUMENT for NULL. O(1). */
+int lsvd_node_store_pending(const lsvd_node *node);
+/* The block to write, into buf (at least LSVD_NODE_STORE_BYTES): after "save" the stored
+ * parameters as they are now, after "load" the defaults' block, with nothing waiting the
+ * power-on set. Returns LSVD_NODE_STORE_BYTES (the length written), or LSVD_ERR_ARGUMENT (NULL,
+ * cap too small; buf untouched). O(entries). */
+int lsvd_node_store_block(lsvd_node *node, uint8_t *buf, size_t cap);
+/* The integration wrote the block (result LSVD_OK: it becomes the power-on set; the SDO write
+ * is confirmed) or could not (any other value: the SDO write is aborted with 0x06060000, counted
+ * in store_failures). Returns LSVD_OK, or LSVD_ERR_ARGUMENT (NULL, or no block waiting).
+ * O(entries). */
+int lsvd_node_store_done(lsvd_node *node, int result);
 
 /* The next frame to send, copied to *frame: the oldest of the node's own traffic (heartbeat,
  * EMCY, PDOs), else the oldest SDO answer. Returns LSVD_NODE_FRAME when it copied one, LSVD_OK

@@ -53,6 +53,7 @@ extern "C" {
 #define LSVD_OD_NODE_ID 0x10u /* its default is $NODEID + the value (a COB-ID) */
 #define LSVD_OD_CONST   0x20u /* never changes */
 #define LSVD_OD_RXPDO   0x40u /* written by an RPDO (a target object): never by SDO */
+#define LSVD_OD_STORED  0x80u /* a parameter that 0x1010 stores (node.h, store and restore) */
 
 /* Object types of the EDS */
 #define LSVD_OD_VAR    0x7u
@@ -70,6 +71,7 @@ extern "C" {
 #define LSVD_SDO_ABORT_NO_MAP       0x06040041u /* object cannot be mapped to the PDO */
 #define LSVD_SDO_ABORT_MAP_LENGTH   0x06040042u /* the mapped objects would exceed the PDO */
 #define LSVD_SDO_ABORT_INCOMPATIBLE 0x06040043u /* general parameter incompatibility */
+#define LSVD_SDO_ABORT_HARDWARE     0x06060000u /* access failed due to a hardware error */
 #define LSVD_SDO_ABORT_LENGTH       0x06070010u /* data type does not match, length mismatch */
 #define LSVD_SDO_ABORT_NO_SUBINDEX  0x06090011u /* subindex does not exist */
 #define LSVD_SDO_ABORT_RANGE        0x06090030u /* value range of parameter exceeded */
@@ -81,6 +83,11 @@ extern "C" {
 #define LSVD_SDO_ABORT_STATE        0x08000022u /* not in the present device state */
 
 #define LSVD_OD_MAX_BYTES 32u /* the longest value (a VISIBLE_STRING) */
+
+/* What a store function returns for a write it took but answers later (not an abort code, whose
+ * values all have high bits): the SDO server holds the answer until its owner completes it
+ * (sdo.h, lsvd_sdo_server_complete), as the node does for 0x1010 and 0x1011 (node.h). */
+#define LSVD_OD_DEFERRED 1u
 
 /* LSVD_OD_NAMES: 1 keeps every entry's names, which the EDS generator on the host reads (the
  * Python package's build defines it); 0, the default, leaves them out of a firmware build, which
@@ -126,8 +133,8 @@ typedef struct {
     uint32_t (*value)(void *ctx, const lsvd_od_entry *entry);
     /* the text of a VISIBLE_STRING entry, NUL-terminated, never NULL */
     const char *(*text)(void *ctx, const lsvd_od_entry *entry);
-    /* store a writable entry's checked raw value: 0, or the abort code of a refusal (nothing
-     * changed then) */
+    /* store a writable entry's checked raw value: 0, the abort code of a refusal (nothing
+     * changed then), or LSVD_OD_DEFERRED (taken; its answer comes later) */
     uint32_t (*store)(void *ctx, const lsvd_od_entry *entry, uint32_t raw);
     void *ctx;
     bool operational; /* entries with LSVD_OD_PREOP are refused (LSVD_SDO_ABORT_STATE) */
@@ -141,7 +148,8 @@ uint32_t lsvd_od_read(const lsvd_od *od, uint16_t index, uint8_t sub, uint8_t *d
 /* Write (index, sub) with len bytes, exactly the type's size. Returns 0, or the abort code
  * NO_OBJECT, NO_SUBINDEX, READ_ONLY, LENGTH, STATE (LSVD_OD_PREOP while operational; an
  * LSVD_OD_RXPDO object, which only its RPDO writes), LOW or
- * HIGH (an integer outside the entry's range), or the store function's. O(entries). */
+ * HIGH (an integer outside the entry's range), or the store function's (LSVD_OD_DEFERRED
+ * included). O(entries). */
 uint32_t lsvd_od_write(const lsvd_od *od, uint16_t index, uint8_t sub, const uint8_t *data,
                        size_t len);
 

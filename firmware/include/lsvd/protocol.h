@@ -45,11 +45,13 @@ typedef enum {
 
 /* EMCY error codes */
 #define LSVD_EMCY_ERROR_RESET 0x0000u /* the fault cleared */
+#define LSVD_EMCY_STORED_PARAMETERS_REFUSED 0x5530u /* a stored parameter set refused, the defaults in force (detail: why) */
 #define LSVD_EMCY_DEADLINE_OVERRUN 0x6100u
 #define LSVD_EMCY_LOOP_STALLED 0x6110u /* the control loop missed more periods than allowed */
-#define LSVD_EMCY_TARGET_TIMEOUT 0x8130u
+#define LSVD_EMCY_TIMEOUT 0x8130u /* CiA 301's heartbeat error: the target stream's timeout (fault 4), or a consumer heartbeat lost (fault 0, detail: the producer's node id) */
 #define LSVD_EMCY_IDENTIFIER_COLLISION 0x8150u /* another transmitter uses one of our identifiers */
 #define LSVD_EMCY_INVALID_TARGET 0x8210u /* detail: the reject reason */
+#define LSVD_EMCY_SYNC_LENGTH 0x8240u /* a SYNC of a length other than 0 or 1 (detail: its length) */
 #define LSVD_EMCY_INVALID_INPUT 0xFF02u
 #define LSVD_EMCY_JOINT_LIMIT 0xFF03u
 #define LSVD_EMCY_SOLVER_REFUSED 0xFF05u
@@ -89,6 +91,16 @@ typedef enum {
 #define LSVD_PDO_JOINT_OBJECTS 6u
 #define LSVD_PDO_STATUS_OBJECTS 8u
 #define LSVD_PDO_TARGET_OBJECTS 13u
+
+/* Store and restore (0x1010:1, 0x1011:1): CiA 301's signatures; the producers the
+ * consumer heartbeat watches (0x1016); the error behaviour on a communication error
+ * (0x1029:1) */
+#define LSVD_STORE_SAVE 0x65766173u
+#define LSVD_STORE_LOAD 0x64616F6Cu
+#define LSVD_HB_CONSUMERS 4u
+#define LSVD_ERROR_BEHAVIOUR_PRE_OPERATIONAL 0u
+#define LSVD_ERROR_BEHAVIOUR_NO_CHANGE 1u
+#define LSVD_ERROR_BEHAVIOUR_STOPPED 2u
 /* clang-format on */
 
 #endif /* LSVD_PROTOCOL_H */

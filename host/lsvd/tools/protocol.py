@@ -186,6 +186,16 @@ def header() -> str:
         f"#define LSVD_PDO_JOINT_OBJECTS {len(wire.JOINT_OBJECTS)}u",
         f"#define LSVD_PDO_STATUS_OBJECTS {len(wire.STATUS_OBJECTS)}u",
         f"#define LSVD_PDO_TARGET_OBJECTS {len(wire.TARGET_OBJECTS)}u",
+        "",
+        "/* Store and restore (0x1010:1, 0x1011:1): CiA 301's signatures; the producers the",
+        " * consumer heartbeat watches (0x1016); the error behaviour on a communication error",
+        " * (0x1029:1) */",
+        f"#define LSVD_STORE_SAVE 0x{wire.SAVE:08X}u",
+        f"#define LSVD_STORE_LOAD 0x{wire.LOAD:08X}u",
+        f"#define LSVD_HB_CONSUMERS {wire.CONSUMER_HEARTBEATS}u",
+        *_defines(
+            "LSVD_ERROR_BEHAVIOUR_", [(v, f"{k}u", "") for k, v in wire.ERROR_BEHAVIOURS.items()]
+        ),
         "/* clang-format on */",
         "",
         "#endif /* LSVD_PROTOCOL_H */",
@@ -271,6 +281,23 @@ def _od_objects() -> list[str]:
     return out
 
 
+_KINDS = {"VAR": "V", "ARRAY": "A", "RECORD": "REC"}
+_TYPES = {"UNSIGNED8": "U8", "UNSIGNED16": "U16", "UNSIGNED32": "U32"}
+_ACCESS = {"const": "RO_CONST", "ro": "R", "rw": "RW", "preop": "SET"}
+
+
+def _od_entries(entries: tuple[wire.Entry, ...]) -> list[str]:
+    """od.c's rows of entries the description holds (``wire.Entry``)."""
+    out = []
+    for e in entries:
+        flags = _ACCESS[e.access] + (" | STORED" if e.store else "")
+        out.append(
+            f"{{0x{e.index:04X}u, {e.sub}u, {_KINDS[e.kind]}, {_TYPES[e.type]}, {flags}, "
+            f'{e.field}, {e.low}, 0x{e.high:X}u NAMES("{e.object}", "{e.name}")}}'
+        )
+    return out
+
+
 def _objects_table() -> list[str]:
     """Every mappable object: index, sub, bits, signed, received, slot (its place in the
     values of its direction: 0x2001 then 0x2002 for the TPDOs, 0x2003 for the RPDOs)."""
@@ -347,6 +374,21 @@ def tables() -> str:
             "LSVD_PROTOCOL_OD_PDO_OBJECTS",
             _od_objects(),
             "od.c: the process-data objects 0x2001-0x2003",
+        ),
+        *_macro(
+            "LSVD_PROTOCOL_OD_STORE",
+            _od_entries(wire.STORE_OBJECTS),
+            "od.c: store parameters 0x1010 and restore default parameters 0x1011",
+        ),
+        *_macro(
+            "LSVD_PROTOCOL_OD_CONSUMER_HEARTBEAT",
+            _od_entries(wire.CONSUMER_OBJECTS),
+            "od.c: the consumer heartbeat times 0x1016",
+        ),
+        *_macro(
+            "LSVD_PROTOCOL_OD_ERROR_BEHAVIOUR",
+            _od_entries(wire.ERROR_BEHAVIOUR_OBJECTS),
+            "od.c: the error behaviour 0x1029",
         ),
         *_macro(
             "LSVD_PROTOCOL_OD_REJECTED",
