@@ -219,10 +219,12 @@ def test_hostile_targets_in_every_direction_stay_within_the_limits(tmp_path):
 def test_a_stalled_host_resumes_without_a_burst(tmp_path):
     """lsvd-host stopped for 2 s (SIGSTOP) mid-path: it does not send the 280 overdue targets at
     once (before, all were accepted and the robot lunged: 249 mm of error, 1.7 m/s); the robot
-    holds meanwhile and the path resumes where it stopped."""
+    holds meanwhile and the path resumes where it stopped. The host sends no heartbeat of its own
+    here (--host-id 0): a node that watches it leaves operational during such a stop (the next
+    test), and this one is about the stream's resume."""
     log = tmp_path / "sim.csv"
     with SimProcess("--clock", "realtime", "--duration", "0", "--log", str(log)) as sim:
-        host = start_host(sim.port, "--duration", "4", "--quiet")
+        host = start_host(sim.port, "--duration", "4", "--quiet", "--host-id", "0")
         time.sleep(1.5)
         host.send_signal(signal.SIGSTOP)
         time.sleep(2.0)
@@ -242,6 +244,30 @@ def test_a_stalled_host_resumes_without_a_burst(tmp_path):
     assert summary["pos_err_max"] < 0.03
     v, _ = tool_speeds(logged_q(log))
     assert v.max() <= 1.0 * 1.03, v.max()  # and the controller's limit holds in any case
+
+
+def test_a_host_stopped_longer_than_the_consumer_time_loses_the_node(tmp_path):
+    """lsvd-host with its heartbeat (node 127, watched for 300 ms through 0x1016) stopped for
+    1 s (SIGSTOP): the node stops the motion, sends EMCY 0x8130 and leaves operational (0x1029 =
+    0), so the targets the host sends once it runs again are refused and the robot stays at
+    rest; the host's run fails (exit 6) and says why."""
+    log = tmp_path / "sim.csv"
+    with SimProcess("--clock", "realtime", "--duration", "0", "--log", str(log)) as sim:
+        host = start_host(sim.port, "--duration", "3", "--quiet")
+        time.sleep(1.2)
+        host.send_signal(signal.SIGSTOP)
+        time.sleep(1.0)
+        host.send_signal(signal.SIGCONT)
+        out, err = host.communicate(timeout=60)
+        summary = sim.stop()
+    assert host.returncode == 6, out + err
+    assert "lost the heartbeat of node 127" in out, out
+    assert summary["can"]["heartbeat_events"] == 1
+    assert summary["can"]["rejected"]["not_operational"] > 100  # the stream after the stop
+    q = logged_q(log)
+    assert np.abs(np.diff(q[-100:], axis=0)).max() == 0.0  # at rest to the end
+    v, _ = tool_speeds(q)
+    assert v.max() <= 1.0 * 1.03, v.max()
 
 
 # 3. Rejected targets do not lock out valid ones; a new stream is accepted.

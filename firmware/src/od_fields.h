@@ -32,7 +32,7 @@ enum {
     F_PDO_TYPE,        /* sub 2 */
     F_PDO_MAP_COUNT,   /* 0x16xx/0x1Axx sub 0 */
     F_PDO_MAP,         /* + sub */
-    F_ARRAY_COUNT,     /* sub 0 of a manufacturer array or record: `high` */
+    F_ARRAY_COUNT,     /* sub 0 of an array or record: `high` */
     F_JOINT,           /* 0x2001 + sub: the joint command of the last cycle sent */
     F_STATUS,          /* 0x2002 + sub: the status of the last cycle sent */
     F_TARGET,          /* 0x2003 + sub: the last complete target's objects */

@@ -7,6 +7,8 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 from typing import TYPE_CHECKING
 
+from .protocol import EMCY_TIMEOUT
+
 if TYPE_CHECKING:
     from .emcy import Emcy
 
@@ -35,9 +37,12 @@ class Counters:
     sdo_requests_other: int = 0  # SDO requests to the node from another master
     settings_writes: int = 0  # SDO writes to the settings the node acknowledged (another master)
     settings_write_texts: list[str] = field(default_factory=list)  # the first CONFLICTS_KEPT
+    lost_producers: list[int] = field(default_factory=list)  # EMCY 0x8130 of a heartbeat lost
 
     def add_emcy(self, emcy: Emcy) -> None:
         self.emcy_by_code[emcy.code] = self.emcy_by_code.get(emcy.code, 0) + 1
+        if emcy.code == EMCY_TIMEOUT and emcy.fault == 0 and len(self.lost_producers) < EMCY_KEPT:
+            self.lost_producers.append(emcy.detail)  # the node lost that producer's heartbeat
         if len(self.emcy) < EMCY_KEPT:
             self.emcy.append(emcy)
 

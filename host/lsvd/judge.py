@@ -58,7 +58,16 @@ class Judge:
     def _not_operational(self, out: Outcome, c: Counters, record: Record) -> str | None:
         if not c.not_operational:
             return None
-        return f"the node was not operational ({c.not_operational} heartbeats or cycles said so)"
+        why = ""
+        if c.lost_producers:
+            ids = ", ".join(str(i) for i in sorted(set(c.lost_producers)))
+            why = (
+                f"; it lost the heartbeat of node {ids} (EMCY 0x8130, fault 0): a master that "
+                "stopped for longer than the node's consumer heartbeat time (0x1016)"
+            )
+        return (
+            f"the node was not operational ({c.not_operational} heartbeats or cycles said so){why}"
+        )
 
     def _missing(self, out: Outcome, c: Counters, record: Record) -> str | None:
         # sync mode: one cycle per SYNC, each must come back; realtime: the node's cycle counter

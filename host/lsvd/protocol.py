@@ -119,6 +119,7 @@ _EMCY = {v: k for k, v in EMCY_CODES.items()}
 EMCY_DEADLINE = _EMCY["deadline_overrun"]
 EMCY_INVALID_TARGET = _EMCY["invalid_target"]
 EMCY_LOOP_STALLED = _EMCY["loop_stalled"]
+EMCY_TIMEOUT = _EMCY["timeout"]  # fault 4: the target stream's; fault 0: a heartbeat lost
 STATUS_STATES = dict(wire.STATUS_STATES)
 _ST = {v: k for k, v in STATUS_STATES.items()}
 STATE_WAITING = _ST["waiting"]

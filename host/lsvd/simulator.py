@@ -17,8 +17,10 @@ The simulator opens its CAN transports, then writes one JSON line on standard er
 from __future__ import annotations
 
 import json
+import os
 import signal
 import subprocess
+from collections.abc import Iterator
 from pathlib import Path
 from typing import Any
 
@@ -68,9 +70,23 @@ class Simulator:
         self.summary: dict[str, Any] | None = None
         self.returncode: int | None = None
 
-    def _wait_ready(self) -> dict[str, Any]:
+    def _lines(self) -> Iterator[str]:
+        """Standard error line by line, read a byte at a time from the pipe: nothing after the
+        ready line is taken into a buffer, so that stop() gets it all (lines the simulator writes
+        just after it, a refused --nvm file's, are not lost)."""
         assert self.proc.stderr is not None
-        for line in self.proc.stderr:
+        fd = self.proc.stderr.fileno()
+        line = bytearray()
+        while chunk := os.read(fd, 1):
+            line += chunk
+            if chunk == b"\n":
+                yield line.decode(errors="replace")
+                line.clear()
+        if line:
+            yield line.decode(errors="replace")
+
+    def _wait_ready(self) -> dict[str, Any]:
+        for line in self._lines():
             if line.startswith("{"):
                 try:
                     ready = json.loads(line)
