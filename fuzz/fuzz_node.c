@@ -2,7 +2,9 @@
  * without sockets. The input is a sequence of events: a frame (a selector that favours the
  * node's own identifiers: NMT, SYNC, RPDOs, SDO requests; or any of the 2048 identifiers), its flags, length and
  * data, or the end of a control cycle, or time passing, or an SDO download of a controller
- * setting (0x2100, 0x2101, 0x2102, 0x2103) with any value. Nothing may crash or hang, the out
+ * setting (0x2100, 0x2101, 0x2102, 0x2103) with any value, or the integration's side of the
+ * stored parameters: a store asked for written or not, a block restored (the node's own with any
+ * of its values replaced, sealed with its CRC-32, or any bytes). Nothing may crash or hang, the out
  * queue stays bounded, every command stays finite, and the node's state stays a CiA 301 state
  * (boot-up only while a reset is under way). The motion invariants hold whatever was written: the
  * settings stay within the power-on envelope (lsvd_controller_config_check), every joint rate
@@ -138,6 +140,63 @@ static void setting_event(run *r, uint8_t arg, const uint8_t *data, size_t size,
     (void)lsvd_node_receive(r->node, &f, 0u, r->now);
 }
 
+/* The integration's side of a store ("save" or "load" by SDO, 0x1010:1, 0x1011:1): the block
+ * written (arg bit 0) or not. */
+static void store_event(run *r, uint8_t arg)
+{
+    uint8_t b[LSVD_NODE_STORE_BYTES];
+    if (lsvd_node_store_pending(r->node) == LSVD_NODE_STORE) {
+        if (lsvd_node_store_block(r->node, b, sizeof b) != (int)LSVD_NODE_STORE_BYTES) {
+            abort();
+        }
+        (void)lsvd_node_store_done(r->node, (arg & 1u) ? LSVD_OK : LSVD_ERR_ARGUMENT);
+    }
+}
+
+static uint32_t crc32_of(const uint8_t *p, size_t n)
+{
+    uint32_t crc = 0xFFFFFFFFu;
+    size_t k;
+    int b;
+    for (k = 0; k < n; ++k) {
+        crc ^= p[k];
+        for (b = 0; b < 8; ++b) {
+            crc = (crc & 1u) ? (crc >> 1) ^ 0xEDB88320u : crc >> 1;
+        }
+    }
+    return ~crc;
+}
+
+/* A block restored: the node's parameters as they are ("save" asked for through
+ * lsvd_node_od_write, refused while operational: then its power-on set), arg & 0x3F of its
+ * values replaced from the input (a slot byte and four value bytes each) and sealed with its
+ * CRC-32 (arg bit 6: not sealed, the bytes as they are). The node takes the set or refuses it
+ * whole: the invariants of the next cycles hold whatever it took. */
+static void restore_event(run *r, uint8_t arg, const uint8_t *data, size_t size, size_t *i)
+{
+    static const uint8_t save[4] = {'s', 'a', 'v', 'e'};
+    uint8_t b[LSVD_NODE_STORE_BYTES];
+    uint32_t abort_code = 0u;
+    unsigned k;
+    (void)lsvd_node_od_write(r->node, 0x1010u, 1u, save, sizeof save, &abort_code);
+    (void)lsvd_node_store_block(r->node, b, sizeof b);
+    if (lsvd_node_store_pending(r->node) == LSVD_NODE_STORE) {
+        (void)lsvd_node_store_done(r->node, LSVD_OK);
+    }
+    for (k = 0u; k < (arg & 0x3Fu) && *i + 5u <= size; ++k, *i += 5u) {
+        const size_t at = LSVD_NODE_STORE_HEADER + 4u * (data[*i] % LSVD_NODE_STORED);
+        memcpy(b + at, data + *i + 1u, 4u);
+    }
+    if (!(arg & 0x40u)) {
+        const uint32_t crc = crc32_of(b, LSVD_NODE_STORE_BYTES - 4u);
+        for (k = 0u; k < 4u; ++k) {
+            b[LSVD_NODE_STORE_BYTES - 4u + k] = (uint8_t)(crc >> (8u * k));
+        }
+    }
+    (void)lsvd_node_restore_block(r->node, b, sizeof b);
+    r->outside = 1; /* the settings may have changed: the next cycle's change is not compared */
+}
+
 /* Time passes (up to 5 s: heartbeats and SDO timeouts): every event due is handled, and the next
  * is no further than its period. */
 static void time_event(run *r, uint8_t arg)
@@ -194,6 +253,10 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
             lsvd_node_stall(&node, arg);
         } else if (op < 0xF8u) {
             setting_event(&r, arg, data, size, &i);
+        } else if (op == 0xFDu) {
+            store_event(&r, arg);
+        } else if (op == 0xFEu) {
+            restore_event(&r, arg, data, size, &i);
         } else {
             time_event(&r, arg);
         }

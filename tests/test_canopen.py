@@ -331,15 +331,19 @@ def test_a_dbc_for_node_5_decodes_its_frames(tmp_path):
 
 
 @pytest.mark.parametrize("doc", ["docs/canopen.md", "README.md"])
-def test_the_documented_session_runs(doc):
-    """The canopen session shown in the docs, run as it is written (against node 5)."""
+def test_the_documented_session_runs(doc, tmp_path):
+    """The canopen session shown in the docs, run as it is written (against node 5, with a file
+    of non-volatile memory, where its store goes)."""
     import re
 
     from cansim import ROOT
 
     text = (ROOT / doc).read_text()
     code = next(b for b in re.findall(r"```python\n(.*?)```", text, re.S) if "canopen" in b)
-    with SimProcess("--clock", "sync", "--duration", "0", "--node-id", "5") as sim:
+    nvm = tmp_path / "node5.nvm"
+    with SimProcess(
+        "--clock", "sync", "--duration", "0", "--node-id", "5", "--nvm", str(nvm)
+    ) as sim:
         scope: dict = {}
         import os
 
@@ -352,6 +356,7 @@ def test_the_documented_session_runs(doc):
             scope["network"].disconnect()
         summary = sim.stop()
     assert summary["can"]["sdo_requests"] > 10 and summary["can"]["node_id"] == 5
+    assert summary["can"]["nvm"]["stores"] == 1 and nvm.read_bytes()[:4] == b"LSVD"
 
 
 def test_the_package_carries_the_dbc_and_the_eds(tmp_path):

@@ -203,6 +203,9 @@ def test_a_flood_neither_overruns_nor_costs_the_host_a_joint_command():
 
 
 def test_a_killed_host_makes_the_robot_hold_and_a_new_host_takes_over():
+    """lsvd-host killed mid-run: the robot holds (target timeout), the node leaves operational
+    once the host's heartbeat is lost, and a new host that starts it takes over from where the
+    robot stands."""
     with SimProcess("--clock", "realtime", "--duration", "0") as sim:
         first = start_host(sim.port, "--duration", "10", "--quiet")
         time.sleep(2.0)
@@ -210,6 +213,11 @@ def test_a_killed_host_makes_the_robot_hold_and_a_new_host_takes_over():
         first.wait()
         time.sleep(0.5)
         with can.Bus(**sim.bus_kwargs()) as bus, Host(bus) as host:
+            host.poll(0.3)
+            # its master gone (the consumer heartbeat, 0x1016), the node left operational; the
+            # new host starts it again
+            assert host.heartbeat_state == protocol.NMT_STATE_PREOPERATIONAL
+            host.start()
             cycles = host.poll(0.3)
             assert cycles and cycles[-1].fault == 4  # holding on target timeout
             held = cycles[-1].q

@@ -15,7 +15,7 @@ import can
 import canopen
 import pytest
 from cansim import SimProcess, socketcand_config, start_host
-from lsvd import protocol
+from lsvd import protocol, wire
 
 EDS = str(protocol.eds_path())
 ABORT_STATE = 0x08000022
@@ -111,6 +111,10 @@ def test_an_sdo_storm_does_not_crowd_out_the_nodes_own_traffic():
     # the host reads the node's settings before and after its run, one request per value
     host_sdo = 2 * int(re.search(r"settings: (\d+) read before NMT start and after", out).group(1))
     assert host_sdo > 0, out
+    # and sets the node's consumer heartbeat to watch its own: 0x1016:0 and its entries read, one
+    # written
+    assert "watches the host's heartbeat" in out, out
+    host_sdo += 1 + wire.CONSUMER_HEARTBEATS + 1
     assert can_s["sdo_requests"] == requests + 2 + host_sdo, (counts, can_s, host_sdo)
     assert can_s["sdo_aborts"] == 0 and can_s["rx_dropped"] == 0, can_s
 

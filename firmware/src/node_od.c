@@ -350,5 +350,8 @@ int lsvd_node_od_write(lsvd_node *n, uint16_t index, uint8_t sub, const uint8_t 
     }
     od = lsvd_node_od(n);
     *abort = lsvd_od_write(&od, index, sub, data, len);
+    if (*abort == LSVD_OD_DEFERRED) {
+        *abort = 0u; /* a store of the parameters: it waits for the integration (node.h) */
+    }
     return od_error(*abort);
 }

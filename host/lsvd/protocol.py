@@ -45,6 +45,8 @@ def _identifiers(node: int) -> dict[str, int]:
     PDO1's and PDO2's identifiers of node id ^ 0x40)."""
     out = {m.name: m.base + (node if m.per_node else 0) for m in wire.OTHER_MESSAGES}
     out |= {m.name: m.base + (node if m.per_node else 0) for m in wire.LINK_MESSAGES}
+    if node == 0x7F:  # the host's heartbeat moves out of node 127's way (lsvd-host --host-id)
+        out["Host_heartbeat"] = 0x77E
     return out | {p.message: p.cob_id(node) for p in wire.PDOS}
 
 

@@ -326,6 +326,18 @@ LINK_MESSAGES = (
         codec=False,
     ),
     Message(
+        "Host_heartbeat",
+        0x77F,
+        False,
+        1,
+        "Host",
+        (Signal("state", 0, 8),),
+        "The master's heartbeat (lsvd-host run: its own node id, 127 by default, 126 for a node "
+        "127, --host-id; state 5, operational), which the node's consumer heartbeat (0x1016) "
+        "watches: lost, the node stops the motion and leaves operational (EMCY 0x8130).",
+        codec=False,
+    ),
+    Message(
         "SDO_request",
         0x600,
         True,

@@ -261,6 +261,14 @@ static void store_and_power_on(void)
               put32(0x1014u, 0u, 0x80000081u) == 0u && put8(0x1019u, 0u, 10u) == 0u &&
               put32(0x2101u, 1u, real_bits(1.5f)) == 0u,
           "settings and communication objects written");
+    {
+        const uint8_t save_bytes[4] = {'s', 'a', 'v', 'e'};
+        uint32_t abort = 1u;
+        CHECK(lsvd_node_od_write(&node, 0x1010u, 1u, save_bytes, 4u, &abort) == LSVD_OK &&
+                  abort == 0u && lsvd_node_store_pending(&node) == LSVD_NODE_STORE &&
+                  lsvd_node_store_done(&node, LSVD_OK) == LSVD_OK && (drain(), n_out == 0),
+              "lsvd_node_od_write of save: taken, the block waits; no SDO answer to send");
+    }
     CHECK(put32(0x1010u, 1u, 0x12345678u) == LSVD_SDO_ABORT_STORE &&
               put32(0x1011u, 1u, LSVD_STORE_SAVE) == LSVD_SDO_ABORT_STORE &&
               lsvd_node_store_pending(&node) == LSVD_OK,
@@ -273,7 +281,7 @@ static void store_and_power_on(void)
           "written");
     drain();
     CHECK(sent(0x581u) && sent(0x581u)->data[0] == 0x60u && sent(0x581u)->data[1] == 0x10u &&
-              sent(0x581u)->data[2] == 0x10u && sent(0x581u)->data[3] == 1u && node.stores == 1u &&
+              sent(0x581u)->data[2] == 0x10u && sent(0x581u)->data[3] == 1u && node.stores == 2u &&
               lsvd_node_store_pending(&node) == LSVD_OK,
           "the answer comes with the write");
     CHECK(memcmp(b, "LSVD", 4u) == 0 && (b[4] | b[5] << 8) == (int)LSVD_NODE_STORE_VERSION &&

@@ -421,7 +421,9 @@ int lsvd_node_od_read(lsvd_node *node, uint16_t index, uint8_t sub, uint8_t *dat
  * lsvd_controller_config_check(): LSVD_ERR_SETTING_LOW) or HIGH (above it:
  * LSVD_ERR_SETTING_HIGH); this function then returns the code of the abort as above
  * (LSVD_ERR_RANGE, ...). An accepted commit re-initialises the controller with the robot, makes it the envelope's and
- * counts in settings_changes and geometry.loads. */
+ * counts in settings_changes and geometry.loads. "save" to 0x1010:1 or "load" to 0x1011:1
+ * returns LSVD_OK: the block then waits to be written (lsvd_node_store_pending); another value
+ * is refused with LSVD_SDO_ABORT_STORE (LSVD_ERR_ARGUMENT). */
 int lsvd_node_od_write(lsvd_node *node, uint16_t index, uint8_t sub, const uint8_t *data,
                        size_t len, uint32_t *abort);
 

@@ -1,7 +1,8 @@
 """``make protocol``: the files generated from the protocol's one description (``lsvd.wire``):
 ``firmware/lsvd.dbc``, ``firmware/include/lsvd/protocol.h`` (the codes and the message kinds)
 and ``firmware/src/protocol_tables.h`` (the codec's layouts, the reject names, the mappable
-objects, the default PDO mappings and the object dictionary's PDO entries). The EDS follows
+objects, the default PDO mappings, the object dictionary's PDO entries and its communication
+objects of store and restore, the consumer heartbeat and the error behaviour). The EDS follows
 from the built firmware (``lsvd-host eds``, the Makefile's next step).
 
 Usage: python -m lsvd.tools.protocol [--check]  (--check: exit 1 when a committed file differs)
@@ -116,6 +117,7 @@ def dbc() -> str:
     lines += [
         _choices(0, "command", wire.NMT_COMMANDS),
         _choices(0x701, "state", wire.HEARTBEAT_STATES),
+        _choices(0x77F, "state", wire.HEARTBEAT_STATES),
         _choices(_where("state"), "state", wire.STATUS_STATES),
         _choices(_where("reject"), "reject", dict(enumerate(n for n, _ in wire.REJECT_REASONS))),
         _choices(_where("fault"), "fault", dict(enumerate(wire.FAULTS))),
@@ -328,6 +330,27 @@ def _macro(name: str, rows: list[str], comment: str) -> list[str]:
     return [f"/* {comment} */", *body, ""]
 
 
+def _od_macros() -> list[str]:
+    """od.c's rows of the communication objects the description holds (``wire.ENTRIES``)."""
+    return [
+        *_macro(
+            "LSVD_PROTOCOL_OD_STORE",
+            _od_entries(wire.STORE_OBJECTS),
+            "od.c: store parameters 0x1010 and restore default parameters 0x1011",
+        ),
+        *_macro(
+            "LSVD_PROTOCOL_OD_CONSUMER_HEARTBEAT",
+            _od_entries(wire.CONSUMER_OBJECTS),
+            "od.c: the consumer heartbeat times 0x1016",
+        ),
+        *_macro(
+            "LSVD_PROTOCOL_OD_ERROR_BEHAVIOUR",
+            _od_entries(wire.ERROR_BEHAVIOUR_OBJECTS),
+            "od.c: the error behaviour 0x1029",
+        ),
+    ]
+
+
 def tables() -> str:
     """firmware/src/protocol_tables.h: initialisers, each expanded by the one file that holds
     the table."""
@@ -375,21 +398,7 @@ def tables() -> str:
             _od_objects(),
             "od.c: the process-data objects 0x2001-0x2003",
         ),
-        *_macro(
-            "LSVD_PROTOCOL_OD_STORE",
-            _od_entries(wire.STORE_OBJECTS),
-            "od.c: store parameters 0x1010 and restore default parameters 0x1011",
-        ),
-        *_macro(
-            "LSVD_PROTOCOL_OD_CONSUMER_HEARTBEAT",
-            _od_entries(wire.CONSUMER_OBJECTS),
-            "od.c: the consumer heartbeat times 0x1016",
-        ),
-        *_macro(
-            "LSVD_PROTOCOL_OD_ERROR_BEHAVIOUR",
-            _od_entries(wire.ERROR_BEHAVIOUR_OBJECTS),
-            "od.c: the error behaviour 0x1029",
-        ),
+        *_od_macros(),
         *_macro(
             "LSVD_PROTOCOL_OD_REJECTED",
             [
