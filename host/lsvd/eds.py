@@ -220,7 +220,7 @@ def _head(name: str, ident: dict[int, int]) -> list[str]:
         *(f"Dummy{t:04X}=0" for t in range(1, 8)),
         "",
         "[Comments]",
-        "Lines=8",
+        "Lines=10",
         "Line1=Settings (0x2100, 0x2101) are written when the node is not operational.",
         "Line2=PDO-mapped objects hold the frames' raw integers: the units are in their names.",
         "Line3=TPDOs go out each control cycle (transmission type 0xFE).",
@@ -229,5 +229,7 @@ def _head(name: str, ident: dict[int, int]) -> list[str]:
         "Line6=PDO mappings: CiA 301's procedure in pre-operational; an RPDO maps 0x2003 (with",
         "Line7=its counter 0x2003:1), a TPDO 0x2001 and 0x2002. PDO5 and PDO6 use PDO1's and",
         "Line8=PDO2's identifiers of node id ^ 0x40. 0x2003 is written only by its RPDOs.",
+        "Line9='save' to 0x1010:1 stores 0x1014, 0x1016, 0x1017, 0x1019, 0x1029, 0x2100-3",
+        "Line10=and a committed robot, not the PDO mappings; 'load' to 0x1011:1: the defaults.",
         "",
     ]
