@@ -190,8 +190,8 @@ def test_readme_is_short_and_points_to_every_document():
 def test_the_readme_first_session_is_what_make_run_prints(root, tmp_path):
     """README's transcript is `lsvd-run --sync --docs`'s (written by `make docs`): a fresh
     SYNC-driven run prints the same, but for its timings (execution times, lateness, and the
-    counts of frames received and sent that include the heartbeats, one per 100 ms of wall
-    time)."""
+    counts of frames received and sent that include the heartbeats, the node's and the host's,
+    one per 100 ms of wall time)."""
     import re
     import subprocess
     import sys
@@ -202,6 +202,8 @@ def test_the_readme_first_session_is_what_make_run_prints(root, tmp_path):
         text = re.sub(r"\d+(\.\d+)? us", "# us", text)
         text = re.sub(r"\d+ late", "# late", text)
         text = re.sub(r"received \d+", "received #", text)
+        text = re.sub(r"frames sent \d+", "frames sent #", text)
+        text = re.sub(r"\d+ frames in", "# frames in", text)
         text = re.sub(r"\d+ out$", "# out", text, flags=re.M)
         return [ln for ln in text.splitlines() if not ln.startswith("lsvd-run: wrote")]
 
