@@ -65,7 +65,7 @@ def commands(path: Path) -> list[list[str]]:
 
 def node_block(stdout: str, node: int) -> str:
     """The summary lines of one node in a run of several."""
-    m = re.search(rf"^lsvd-host: node {node} .*?(?=^lsvd-host: )", stdout, re.S | re.M)
+    m = re.search(rf"^lsvd-host: node {node} \(.*?(?=^lsvd-host: )", stdout, re.S | re.M)
     assert m, stdout
     return m.group(0)
 

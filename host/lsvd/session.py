@@ -65,6 +65,16 @@ class RunOptions:
     resume_max: float = 0.05  # m
     quiet: bool = False  # no progress line
     read_settings: bool = True  # the node's settings by SDO, before NMT start and after the run
+    host_id: int | None = None  # the host's own node id (its heartbeat); None: 127, 126 for 127
+
+    @property
+    def own_id(self) -> int:
+        """The host's node id: ``host_id``, by default 127 (126 when the node is 127); 0: the
+        host sends no heartbeat."""
+        if self.host_id is not None:
+            return self.host_id
+        ids = [self.node_id] if isinstance(self.node_id, int) else list(self.node_id)
+        return 126 if 127 in ids else 127
 
     @classmethod
     def from_namespace(cls, args: argparse.Namespace) -> RunOptions:
@@ -186,8 +196,16 @@ class Session:
                 for a in self.arms:
                     view = hosts.enter_context(shared.view(a.arm.node_id if several else None))
                     timeout = 3 * o.heartbeat_ms / 1e3
+                    # the host's heartbeat from each view (each beats while it waits, so that
+                    # an SDO transfer with one node does not let the others lose it)
                     a.host = hosts.enter_context(
-                        Host(view, a.arm.node_id, heartbeat_timeout=timeout, rate_hz=RATE_HZ)
+                        Host(
+                            view,
+                            a.arm.node_id,
+                            heartbeat_timeout=timeout,
+                            rate_hz=RATE_HZ,
+                            host_id=o.own_id,
+                        )
                     )
                     a.counters = a.host.counters
                 self._run_on()
@@ -217,6 +235,7 @@ class Session:
             for h, check in zip(hosts, checks, strict=True):
                 with h.errors_named():
                     print(check.before().block(h.node, "read by SDO before NMT start"), flush=True)
+                    self._watched(h, o.own_id)
         streamers = [
             Streamer(h, a.path, a.arm.robot, a.record, a.out, sync=o.sync, resume_max=o.resume_max)
             for h, a in zip(hosts, self.arms, strict=True)
@@ -228,6 +247,18 @@ class Session:
                     check.after()
                 for c in h.poll(0.0):
                     a.record.add(c, target)
+
+    @staticmethod
+    def _watched(host: Host, own_id: int) -> None:
+        """Before NMT start: the node's consumer heartbeat set to watch the host's, said."""
+        sub = host.watch_me(own_id)
+        if sub is not None:
+            print(
+                f"lsvd-host: node {host.node} watches the host's heartbeat "
+                f"(0x{0x700 + own_id:03X}, lost after "
+                f"{1e3 * host.heartbeat_timeout:.0f} ms; 0x1016:{sub})",
+                flush=True,
+            )
 
     def finish(self) -> int:
         """After the run: the plots, the judge, the summaries; returns the exit status: that of
@@ -254,6 +285,9 @@ def run(options: RunOptions, open_bus: Callable[[], can.BusABC]) -> int:
     nodes that of the error that ended the run, else the highest of theirs); raises
     ``paths.PathError`` or ``UsageError`` for a bad path, robot or node list, and
     ``PlotUnavailable`` for a plot without matplotlib, before the bus is opened."""
+    ids = [options.node_id] if isinstance(options.node_id, int) else list(options.node_id)
+    if options.own_id in ids:
+        raise UsageError(f"--host-id {options.own_id} is a node's id: choose another")
     with Session(options, prepare(options)) as session:
         session.stream(open_bus)
     return session.finish()

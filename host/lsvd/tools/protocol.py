@@ -1,7 +1,8 @@
 """``make protocol``: the files generated from the protocol's one description (``lsvd.wire``):
 ``firmware/lsvd.dbc``, ``firmware/include/lsvd/protocol.h`` (the codes and the message kinds)
 and ``firmware/src/protocol_tables.h`` (the codec's layouts, the reject names, the mappable
-objects, the default PDO mappings and the object dictionary's PDO entries). The EDS follows
+objects, the default PDO mappings, the object dictionary's PDO entries and its communication
+objects of store and restore, the consumer heartbeat and the error behaviour). The EDS follows
 from the built firmware (``lsvd-host eds``, the Makefile's next step).
 
 Usage: python -m lsvd.tools.protocol [--check]  (--check: exit 1 when a committed file differs)
@@ -116,6 +117,7 @@ def dbc() -> str:
     lines += [
         _choices(0, "command", wire.NMT_COMMANDS),
         _choices(0x701, "state", wire.HEARTBEAT_STATES),
+        _choices(0x77F, "state", wire.HEARTBEAT_STATES),
         _choices(_where("state"), "state", wire.STATUS_STATES),
         _choices(_where("reject"), "reject", dict(enumerate(n for n, _ in wire.REJECT_REASONS))),
         _choices(_where("fault"), "fault", dict(enumerate(wire.FAULTS))),
@@ -186,6 +188,16 @@ def header() -> str:
         f"#define LSVD_PDO_JOINT_OBJECTS {len(wire.JOINT_OBJECTS)}u",
         f"#define LSVD_PDO_STATUS_OBJECTS {len(wire.STATUS_OBJECTS)}u",
         f"#define LSVD_PDO_TARGET_OBJECTS {len(wire.TARGET_OBJECTS)}u",
+        "",
+        "/* Store and restore (0x1010:1, 0x1011:1): CiA 301's signatures; the producers the",
+        " * consumer heartbeat watches (0x1016); the error behaviour on a communication error",
+        " * (0x1029:1) */",
+        f"#define LSVD_STORE_SAVE 0x{wire.SAVE:08X}u",
+        f"#define LSVD_STORE_LOAD 0x{wire.LOAD:08X}u",
+        f"#define LSVD_HB_CONSUMERS {wire.CONSUMER_HEARTBEATS}u",
+        *_defines(
+            "LSVD_ERROR_BEHAVIOUR_", [(v, f"{k}u", "") for k, v in wire.ERROR_BEHAVIOURS.items()]
+        ),
         "/* clang-format on */",
         "",
         "#endif /* LSVD_PROTOCOL_H */",
@@ -271,6 +283,23 @@ def _od_objects() -> list[str]:
     return out
 
 
+_KINDS = {"VAR": "V", "ARRAY": "A", "RECORD": "REC"}
+_TYPES = {"UNSIGNED8": "U8", "UNSIGNED16": "U16", "UNSIGNED32": "U32"}
+_ACCESS = {"const": "RO_CONST", "ro": "R", "rw": "RW", "preop": "SET"}
+
+
+def _od_entries(entries: tuple[wire.Entry, ...]) -> list[str]:
+    """od.c's rows of entries the description holds (``wire.Entry``)."""
+    out = []
+    for e in entries:
+        flags = _ACCESS[e.access] + (" | STORED" if e.store else "")
+        out.append(
+            f"{{0x{e.index:04X}u, {e.sub}u, {_KINDS[e.kind]}, {_TYPES[e.type]}, {flags}, "
+            f'{e.field}, {e.low}, 0x{e.high:X}u NAMES("{e.object}", "{e.name}")}}'
+        )
+    return out
+
+
 def _objects_table() -> list[str]:
     """Every mappable object: index, sub, bits, signed, received, slot (its place in the
     values of its direction: 0x2001 then 0x2002 for the TPDOs, 0x2003 for the RPDOs)."""
@@ -299,6 +328,27 @@ def _macro(name: str, rows: list[str], comment: str) -> list[str]:
     lines[-1] = lines[-1].rstrip(",")
     body = [f"{line:<98} \\" for line in lines[:-1]] + [lines[-1]]
     return [f"/* {comment} */", *body, ""]
+
+
+def _od_macros() -> list[str]:
+    """od.c's rows of the communication objects the description holds (``wire.ENTRIES``)."""
+    return [
+        *_macro(
+            "LSVD_PROTOCOL_OD_STORE",
+            _od_entries(wire.STORE_OBJECTS),
+            "od.c: store parameters 0x1010 and restore default parameters 0x1011",
+        ),
+        *_macro(
+            "LSVD_PROTOCOL_OD_CONSUMER_HEARTBEAT",
+            _od_entries(wire.CONSUMER_OBJECTS),
+            "od.c: the consumer heartbeat times 0x1016",
+        ),
+        *_macro(
+            "LSVD_PROTOCOL_OD_ERROR_BEHAVIOUR",
+            _od_entries(wire.ERROR_BEHAVIOUR_OBJECTS),
+            "od.c: the error behaviour 0x1029",
+        ),
+    ]
 
 
 def tables() -> str:
@@ -348,6 +398,7 @@ def tables() -> str:
             _od_objects(),
             "od.c: the process-data objects 0x2001-0x2003",
         ),
+        *_od_macros(),
         *_macro(
             "LSVD_PROTOCOL_OD_REJECTED",
             [
