@@ -99,6 +99,23 @@ def test_an_early_heartbeat_of_another_state_is_an_answer_only_to_an_nmt_command
     assert counters.conflicts == 1 and hb.state == protocol.NMT_ANSWER[protocol.NMT_PREOPERATIONAL]
 
 
+def test_an_early_heartbeat_after_the_nodes_heartbeat_event_is_its_own():
+    """The node's EMCY 0x8130 of a heartbeat event (fault 0) announces that it leaves operational
+    at once (0x1029: pre-operational or stopped); a heartbeat before that EMCY, or saying
+    operational, is still another transmitter's."""
+    counters = Counters()
+    hb = HeartbeatMonitor(1, 0.3, counters)
+    hb.receive(protocol.NMT_STATE_OPERATIONAL, time.monotonic(), 100.0)
+    hb.heartbeat_event(100.02)
+    hb.receive(protocol.NMT_STATE_PREOPERATIONAL, time.monotonic(), 100.01)  # before the EMCY
+    assert counters.conflicts == 1
+    hb.receive(protocol.NMT_STATE_PREOPERATIONAL, time.monotonic(), 100.021)
+    assert counters.conflicts == 1 and hb.state == protocol.NMT_STATE_PREOPERATIONAL
+    hb.heartbeat_event(100.03)
+    hb.receive(protocol.NMT_STATE_OPERATIONAL, time.monotonic(), 100.031)  # not what it says
+    assert counters.conflicts == 2
+
+
 def test_silence_longer_than_the_timeout_is_a_lost_heartbeat_named_with_the_link_error():
     hb = HeartbeatMonitor(1, 0.3, Counters())
     hb.check(False, 0.0, 0.0, None)  # no heartbeat yet: nothing to lose

@@ -254,11 +254,19 @@ def test_a_host_stopped_longer_than_the_consumer_time_loses_the_node(tmp_path):
     log = tmp_path / "sim.csv"
     with SimProcess("--clock", "realtime", "--duration", "0", "--log", str(log)) as sim:
         host = start_host(sim.port, "--duration", "3", "--quiet")
-        time.sleep(1.2)
+        assert host.stdout is not None and host.stderr is not None
+        seen = []
+        for line in host.stdout:  # the node watches the host's heartbeat from here on
+            seen.append(line)
+            if "watches the host's heartbeat" in line:
+                break
+        time.sleep(0.5)
         host.send_signal(signal.SIGSTOP)
         time.sleep(1.0)
         host.send_signal(signal.SIGCONT)
-        out, err = host.communicate(timeout=60)
+        out = "".join(seen) + host.stdout.read()
+        err = host.stderr.read()
+        host.wait(60)
         summary = sim.stop()
     assert host.returncode == 6, out + err
     assert "lost the heartbeat of node 127" in out, out

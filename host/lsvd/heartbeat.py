@@ -5,7 +5,9 @@ One node sends one heartbeat a period, and one at once after an NMT command. A h
 than half a period after the previous one that says another state, with no NMT command to
 explain it, is another transmitter's (a conflict, not used). The explanation is a command to this
 node (or to all), ours or another master's, sent before it and not yet answered, asking for the
-state it says, however late the answer comes.
+state it says, however late the answer comes; or the node's own EMCY 0x8130 of a heartbeat event
+(fault 0: it lost a master's heartbeat), sent before it, after which the node leaves operational
+by its error behaviour (0x1029: pre-operational or stopped) with a heartbeat at once.
 
 The host is a CANopen node too, with a node id of its own (``lsvd-host run --host-id``, 127 by
 default): :class:`HeartbeatProducer` sends its heartbeat (0x700 + its id, state operational)
@@ -40,6 +42,7 @@ class HeartbeatMonitor:
         self.stamp: float | None = None  # bus time of the last heartbeat
         self.nmt_stamp = -1e300  # bus time of the last NMT command, ours or another master's
         self.nmt_answer: int | None = None  # the state a pending NMT command asks the node for
+        self.event_stamp: float | None = None  # bus time of the node's heartbeat event (EMCY)
         self._operational_seen = False
         self._stopped_heartbeats = 0
 
@@ -49,6 +52,11 @@ class HeartbeatMonitor:
         self.nmt_stamp = stamp
         self.nmt_answer = protocol.NMT_ANSWER.get(command)
 
+    def heartbeat_event(self, stamp: float) -> None:
+        """The node's EMCY 0x8130 of a heartbeat event, carried at bus time ``stamp``: it may
+        leave operational at once, for pre-operational or stopped (0x1029)."""
+        self.event_stamp = stamp
+
     def receive(self, state: int, now: float, stamp: float) -> None:
         """A heartbeat saying ``state``. `now`: when it arrived (liveness); `stamp`: when the bus
         carried it (the order of events, even when this process was stopped and reads a
@@ -57,11 +65,17 @@ class HeartbeatMonitor:
         # the node's answer to an NMT command not yet answered, the state it asked for: however
         # late it comes (a node slowed by its machine answers late), never before the command
         answer = state == self.nmt_answer and stamp >= self.nmt_stamp
+        left = (
+            self.event_stamp is not None
+            and stamp >= self.event_stamp
+            and state in (protocol.NMT_STATE_PREOPERATIONAL, protocol.NMT_STATE_STOPPED)
+        )
         if (
             self.stamp is not None
             and stamp - self.stamp < period / 2
             and state != self.state
             and not answer
+            and not left
         ):
             # one node sends one heartbeat a period (and one at once after an NMT command); an
             # early one that says the same is jitter (a node delayed and catching up), one that
@@ -74,6 +88,8 @@ class HeartbeatMonitor:
             return
         if answer:
             self.nmt_answer = None
+        if left:
+            self.event_stamp = None
         self.stamp = stamp
         self._count_stops(state)
         self.state = state

@@ -98,6 +98,8 @@ class Receiver:
             emcy = Emcy.from_signals(sig, now)
             self.counters.add_emcy(emcy)
             self.overrun.emcy(emcy)  # confirmed by the Status of that cycle, or the heartbeat
+            if emcy.code == protocol.EMCY_TIMEOUT and emcy.fault == 0:
+                self.heartbeat.heartbeat_event(msg.timestamp)  # its state changes next
             return None
         cycle = self.cycles.add(name, sig, now, msg.timestamp)
         if cycle is not None:
