@@ -27,6 +27,10 @@ class Master:
             interface="socketcand", channel="vcan0", host="127.0.0.1", port=sim.port, tcp_tune=True
         )
         self.node = canopen.RemoteNode(node_id, EDS)
+        # canopen sends a request again after 0.3 s without an answer: on a loaded machine the
+        # first answer then comes too, and the next transfer reads it ("another SDO client");
+        # wait long enough for the simulated node instead
+        self.node.sdo.RESPONSE_TIMEOUT = 5.0
         self.network.add_node(self.node)
 
     def close(self) -> None:

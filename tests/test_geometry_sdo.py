@@ -16,6 +16,7 @@ import numpy as np
 import pytest
 from cansim import SimProcess
 from lsvd import Robot, geometry, kernel, robot_cli, robotfile
+from lsvd.cycles import Cycle
 from lsvd.errors import RobotRefused
 from lsvd.host import Host
 from lsvd.sdo import SdoClient
@@ -27,22 +28,26 @@ HOME = "0,120,-60,0,0,0"  # the irb2000's home, within the kr5's limits too
 def _run(sim: SimProcess, robot: str | Robot, cycles: int = 15) -> np.ndarray:
     """NMT start, then `cycles` SYNC-driven cycles of a still target 2 cm from the tool (by the
     robot's own kinematics, as the node holds it in float): the joint commands of each cycle."""
+
+    def answer(host: Host, cycle: int | None) -> Cycle:
+        """The cycle the node ran for the SYNC just sent: the one numbered `cycle` (the first
+        one when None), however late the frames of an earlier one come."""
+        while True:
+            for c in host.poll(0.5):
+                if cycle is None or c.cycle == cycle:
+                    return c
+
     with can.Bus(**sim.bus_kwargs()) as bus, Host(bus) as host:
         host.start()
         host.send_sync()
-        got = []
-        while not got:
-            got = host.poll(0.5)
-        T = kernel.forward(robot, got[-1].q, precision="float32")
+        first = answer(host, None)
+        T = kernel.forward(robot, first.q, precision="float32")
         goal = T[:3, 3] + np.array([0.0, 0.02, 0.0])
         commands = []
         for k in range(cycles):
             host.send_target(k, goal, T[:3, :3], np.zeros(6))
             host.send_sync()
-            got = []
-            while not got:
-                got = host.poll(0.5)
-            commands.append(got[-1].q)
+            commands.append(answer(host, (first.cycle + k + 1) & 0xFFFF).q)
     return np.array(commands)
 
 
@@ -92,12 +97,16 @@ def test_a_kr5_node_given_the_irb2000_runs_the_irb2000(tmp_path, capsys):
         m = Master(sim)
         m.node.nmt.state = "OPERATIONAL"
         m.node.nmt.wait_for_heartbeat(1.0)
+        # one SDO client at a time: canopen's would keep the tool's answers (0x581 is one
+        # channel) and take one of them for the answer to its own next request
+        m.close()
         status = geometry.download_main(
             [str(arm), *sim.bus_args(), "--node", "1", "--pre-operational"]
         )
         out = capsys.readouterr()
         assert status == 0, out.err
         assert "node 1 runs irb2000: 92 entries written, committed, read back equal" in out.out
+        m = Master(sim)
         sdo = m.node.sdo
         assert sdo[0x2300][2].raw == 0 and sdo[0x2300][4].raw == 1 and sdo[0x2300][3].raw == 0
         limits = kernel.limits("irb2000", precision="float32")
