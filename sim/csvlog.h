@@ -2,7 +2,8 @@
  * csvlog.h: the per-cycle CSV log of the simulator (SI units, angles in radians).
  *
  * Columns: cycle, t, q1..q6 (plant joint positions sampled this cycle), qd1..qd6 (commanded joint
- * rates), x, y, z (tool position), pos_err, ori_err, fz (force sensor z, N), exec_ns, exec_cycles, regions,
+ * rates), x, y, z (tool position), pos_err (m), ori_err (rad: the angle between the tool's and the
+ * target's orientation, controller.h), fz (force sensor z, N), exec_ns, exec_cycles, regions,
  * limited, status (next_path_point's return code; -1 after an abort, when it is no longer called),
  * scale (the servo method's singularity scale, 0 halted .. 1; 1 for the other methods).
  */

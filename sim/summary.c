@@ -24,7 +24,7 @@ void summary_text(const settings *st, const sim_schedule *sched, const sim_resul
            (unsigned long long)r->cycles, stats_percentile(&r->exec, 0.5),
            stats_percentile(&r->exec, 0.99), r->exec.max, (unsigned long long)r->exec_cycles_max,
            cycles_source(), r->counter_hz * 1e-9);
-    printf("  tracking: pos_err max %.4f m, final %.6f m; ori_err max %.4f; commanded tool "
+    printf("  tracking: pos_err max %.4f m, final %.6f m; ori_err max %.4f rad; commanded tool "
            "speed max %.3f m/s, %.3f rad/s\n",
            r->pos_err_max, r->pos_err_final, r->ori_err_max, r->tool_speed_max_seen,
            r->tool_angular_speed_max_seen);

@@ -234,9 +234,10 @@ def test_next_path_point_steps_by_the_inverse_not_the_transpose():
     paper prints J^T(q). One step of the controller (double build; the irb2000's geometry with
     accelerations high enough, and the Cartesian limits off, for nothing else to shape the
     step) toward a streamed target 1 cm and 0.05 rad from the tool with a feed-forward twist,
-    against numpy: J from the reference kinematics, e = [p_d - p; 1/2 (n x n_d + s x s_d +
-    a x a_d)], K = 20, dt = 1/140. The step is J^-1 (xdot_d + K e) dt, and the tool moves by
-    (xdot_d + K e) dt; J^T (xdot_d + K e) dt is another step, which moves the tool elsewhere."""
+    against numpy: J from the reference kinematics, e = [p_d - p; theta k] with theta k the
+    rotation vector of R_d R^T (the turn the target is built from), K = 20, dt = 1/140. The
+    step is J^-1 (xdot_d + K e) dt, and the tool moves by (xdot_d + K e) dt; J^T (xdot_d + K e) dt
+    is another step, which moves the tool elsewhere."""
     l1, l2, l3, l5 = ref.PRESET_LENGTHS["irb2000"]
     robot = Robot.pks(l1, l2, l3, l5, qddot_max=[1e5] * 6)
     c = Controller(robot, scenario="stream", precision="float64", **NO_TOOL_LIMITS)
@@ -254,7 +255,7 @@ def test_next_path_point_steps_by_the_inverse_not_the_transpose():
     assert c.set_target(p_d, R_d, xdot_d) == C.OK
     code, nxt = c.step(q)
     assert code == C.OK and c.status.regions == 0 and c.status.limited == 0
-    e_o = 0.5 * sum(np.cross(R[:, i], R_d[:, i]) for i in range(3))
+    e_o = turn  # R_d R^T = exp([turn]x): its logarithm
     xdot = xdot_d + 20.0 * np.concatenate([p_d - p, e_o])
     J = ref.jacobian("irb2000", q)
     inverse_step = np.linalg.solve(J, xdot) * DT

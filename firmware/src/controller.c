@@ -193,7 +193,6 @@ LSVD_COLD static void derive_bounds(lsvd_controller *ctrl)
         }
     }
     derive_braking(ctrl);
-    ctrl->half_gain = LSVD_R(0.5) * cfg->gain;
     for (i = 0; i < 4; ++i) {
         ctrl->has_tool_limit[i] = limits[i] > LSVD_R(0.0);
         ctrl->tool_limit[i] = limits[i];
@@ -314,27 +313,39 @@ static void keep_twist(lsvd_controller *ctrl, const real_t twist[6])
     }
 }
 
-/* Jump and turn checks of a target (frame 0) against the measured tool pose. */
+/* R_e = R_d R^T, row-major as lsvd_rotation_log takes it: the rotation that takes a tool of
+ * orientation R to R_d, (R_e)_ij = R_d[i] . R[j] of their rows (Rd and R row-major, flat: C99
+ * passes a real_t[3][3] as a const one only through a cast) */
+static void rotation_to_target(const real_t *Rd, const real_t *R, real_t Re[9])
+{
+    int i;
+    int j;
+    for (i = 0; i < 3; ++i) {
+        for (j = 0; j < 3; ++j) {
+            Re[3 * i + j] = vec3_dot(&Rd[3 * i], &R[3 * j]);
+        }
+    }
+}
+
+/* Jump and turn checks of a target (frame 0) against the measured tool pose. The turn is the
+ * angle of R_d R^T, as a step's tracking error measures it (status.ori_err): a target within
+ * target_turn_max is one whose first step sees an ori_err within it. */
 static int check_against_tool(const lsvd_controller *ctrl, const lsvd_target *target)
 {
     const lsvd_controller_config *cfg = &ctrl->config;
     const real_t *position = measured_position(ctrl);
     real_t d[3];
-    real_t trace = LSVD_R(0.0);
+    real_t Re[9];
+    real_t w[3];
     int r;
-    int c;
     for (r = 0; r < 3; ++r) {
         d[r] = target->position[r] - position[r];
-        for (c = 0; c < 3; ++c) {
-            trace = trace + target->rotation[r][c] * ctrl->tool_rotation[r][c];
-        }
     }
     if (above(d, cfg->target_jump_max)) {
         return LSVD_CTRL_ERR_TARGET_JUMP;
     }
-    /* the angle between R_d and R: trace(R_d^T R) = 1 + 2 cos(angle) */
-    if (cfg->target_turn_max > LSVD_R(0.0) &&
-        trace < LSVD_R(1.0) + LSVD_R(2.0) * lsvd_cos(cfg->target_turn_max)) {
+    rotation_to_target(&target->rotation[0][0], &ctrl->tool_rotation[0][0], Re);
+    if (cfg->target_turn_max > LSVD_R(0.0) && lsvd_rotation_log(Re, w) > cfg->target_turn_max) {
         return LSVD_CTRL_ERR_TARGET_TURN;
     }
     return 0;
@@ -1175,25 +1186,24 @@ static int desired_motion(lsvd_controller *ctrl, real_t path_t, cycle_work *c, r
     return 0;
 }
 
-/* The tracking error e = [p_d - p; e_o], e_o = 1/2 (n x n_d + s x s_d + a x a_d) (Chiaverini et
- * al.), and the command xdot = xdot_d + K e (tracking); |p_d - p| and |e_o| into the status.
- * e in: p_d in its first three; out: [p_d - p; 2 e_o]. With P = R R_d^T the sum of the cross
- * products is (P12 - P21, P20 - P02, P01 - P10). */
+/* The tracking error e = [p_d - p; e_o], e_o = theta k the logarithm of R_e = R_d R^T (the
+ * rotation that takes the tool to its target, lsvd_rotation_log), and the command
+ * xdot = xdot_d + K e (tracking); |p_d - p| and theta into the status. e in: p_d in its first
+ * three; out: [p_d - p; e_o]. R_e's skew part is Chiaverini's n x n_d + s x s_d + a x a_d. */
 static void track(lsvd_controller *ctrl, cycle_work *c, rotation_row *Rd, real_t e[6])
 {
     real_t *ep = &e[0];
     real_t *eo = &e[3];
+    real_t Re[9];
     int k;
-    eo[0] = vec3_dot(c->pose.tool[1], Rd[2]) - vec3_dot(c->pose.tool[2], Rd[1]);
-    eo[1] = vec3_dot(c->pose.tool[2], Rd[0]) - vec3_dot(c->pose.tool[0], Rd[2]);
-    eo[2] = vec3_dot(c->pose.tool[0], Rd[1]) - vec3_dot(c->pose.tool[1], Rd[0]);
+    rotation_to_target(&Rd[0][0], &c->pose.tool[0][0], Re);
+    ctrl->status.ori_err = lsvd_rotation_log(Re, eo);
     for (k = 0; k < 3; ++k) {
         ep[k] = ep[k] - c->pose.o6[k];
         c->xdot[k] = c->xdot[k] + ctrl->config.gain * ep[k];
-        c->xdot[k + 3] = c->xdot[k + 3] + ctrl->half_gain * eo[k];
+        c->xdot[k + 3] = c->xdot[k + 3] + ctrl->config.gain * eo[k];
     }
     ctrl->status.pos_err = lsvd_sqrt(vec3_dot(ep, ep));
-    ctrl->status.ori_err = LSVD_R(0.5) * lsvd_sqrt(vec3_dot(eo, eo));
 }
 
 /* The joint rates of the shaped twist by the configured method (inverse). Returns 0, or the
@@ -1346,7 +1356,7 @@ int lsvd_controller_step(lsvd_controller *ctrl, const real_t current_angle[6], r
     measure_tool(ctrl, &c);
     LSVD_FLOP_PHASE(LSVD_PHASE_KINEMATICS);
     {
-        real_t e[6]; /* p_d from the target, then the tracking error [p_d - p; 2 e_o] */
+        real_t e[6]; /* p_d from the target, then the tracking error [p_d - p; e_o] */
         rotation_row *Rd;
         rc = desired_motion(ctrl, path_t, &c, e, &Rd);
         if (rc != 0) {

@@ -318,3 +318,47 @@ void lsvd_jacobian_to_world(const lsvd_robot *robot, const real_t J0[36], real_t
         }
     }
 }
+
+/* The axis beyond pi/2 (lsvd_rotation_log): from column m of the symmetric part, the column of
+ * its largest diagonal entry, 2 ((R + R^T) / 2 - cos(theta) I) e_m = 2 (1 - cos theta) k_m k,
+ * with c2 = tr R - 1 = 2 cos(theta); k . v >= 0 (k_m > 0 where k . v = 0). */
+static void log_axis_from_symmetric(const real_t R[9], real_t c2, const real_t v[3], real_t theta,
+                                    real_t w[3])
+{
+    const int m = R[4] > R[0] ? (R[8] > R[4] ? 2 : 1) : (R[8] > R[0] ? 2 : 0);
+    real_t col[3];
+    real_t sign;
+    real_t scale;
+    int j;
+    for (j = 0; j < 3; ++j) {
+        col[j] = R[3 * j + m] + R[3 * m + j];
+    }
+    col[m] = col[m] - c2; /* 2 R_mm - 2 cos(theta) = 2 (1 - cos theta) k_m^2 > 0 */
+    sign = vec3_dot(col, v) < LSVD_R(0.0) ? LSVD_R(-1.0) : LSVD_R(1.0);
+    scale = sign * theta / lsvd_sqrt(vec3_dot(col, col));
+    for (j = 0; j < 3; ++j) {
+        w[j] = scale * col[j];
+    }
+}
+
+real_t lsvd_rotation_log(const real_t R[9], real_t w[3])
+{
+    /* v = 2 sin(theta) k, c2 = tr R - 1 = 2 cos(theta) */
+    const real_t v[3] = {R[7] - R[5], R[2] - R[6], R[3] - R[1]};
+    const real_t c2 = R[0] + R[4] + R[8] - LSVD_R(1.0);
+    const real_t s2 = lsvd_sqrt(vec3_dot(v, v));
+    const real_t theta = lsvd_atan2(s2, c2);
+    int j;
+    if (c2 >= LSVD_R(0.0)) {
+        /* theta / (2 sin theta): its series near 0, where s2 may vanish or underflow */
+        const real_t f = theta < LSVD_LOG_SERIES
+                             ? LSVD_R(0.5) + theta * theta * LSVD_R(0.083333333333333333)
+                             : theta / s2;
+        for (j = 0; j < 3; ++j) {
+            w[j] = f * v[j];
+        }
+    } else {
+        log_axis_from_symmetric(R, c2, v, theta, w);
+    }
+    return theta;
+}

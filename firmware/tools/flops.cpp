@@ -432,6 +432,34 @@ std::string range_cell(const Range &r)
     return buf;
 }
 
+/* lsvd_rotation_log of random rotations, row-major: a random axis, an angle uniform over
+ * [0, pi] (both of its ways, to pi/2 and beyond), one in eight below its series bound, one in
+ * eight pi (a half turn, to rounding) */
+void rotation_log_costs(std::map<std::string, Range> &any)
+{
+    for (int n = 0; n < CALL_SAMPLES; ++n) {
+        double k[3];
+        double norm = 0.0;
+        for (double &x : k) {
+            x = uniform(-1.0, 1.0);
+            norm += x * x;
+        }
+        norm = std::sqrt(norm);
+        const double pick = uniform(0.0, 8.0);
+        const double angle = pick < 1.0 ? uniform(0.0, 1e-4) : pick < 2.0 ? PI : uniform(0.0, PI);
+        const double c = std::cos(angle), s = std::sin(angle);
+        for (double &x : k)
+            x /= norm;
+        /* Rodrigues: R = c I + s [k]x + (1 - c) k k^T */
+        const double K[3][3] = {{0.0, -k[2], k[1]}, {k[2], 0.0, -k[0]}, {-k[1], k[0], 0.0}};
+        real_t R[9], w[3];
+        for (int r = 0; r < 3; ++r)
+            for (int j = 0; j < 3; ++j)
+                R[3 * r + j] = real_t((r == j ? c : 0.0) + s * K[r][j] + (1.0 - c) * k[r] * k[j]);
+        LSVD_COUNT(any["lsvd_rotation_log"], lsvd_rotation_log(R, w));
+    }
+}
+
 } // namespace
 
 static void call_costs(std::string &json)
@@ -521,6 +549,7 @@ static void call_costs(std::string &json)
         lsvd_params params;
         LSVD_COUNT(any["lsvd_params_init"], lsvd_params_init(&params, eps));
     }
+    rotation_log_costs(any);
     rng_state = saved;
 
     std::printf("\nflops per call (smallest-largest over %d configurations per preset):\n",

@@ -255,6 +255,19 @@ void lsvdpy_forward(const lsvd_robot *robot, size_t n, const double *q, double *
     }
 }
 
+/* lsvd_rotation_log of n rotations R (n x 3 x 3 row-major): w (n x 3) and theta (n) */
+void lsvdpy_rotation_log(size_t n, const double *R, double *w, double *theta)
+{
+    size_t k;
+    for (k = 0; k < n; ++k) {
+        real_t r[9];
+        real_t out[3];
+        to_real(R + 9 * k, r, 9);
+        theta[k] = (double)lsvd_rotation_log(r, out);
+        to_double(out, w + 3 * k, 3);
+    }
+}
+
 /* lsvd_ik of n poses T (n x 4 x 4 row-major homogeneous; the last row is not read), each near
  * q_near's row (q_near NULL: none; near_stride 0: one row for all). Per pose: status (lsvd_ik's
  * code), count, and LSVD_IK_MAX_SOLUTIONS rows of q (n x 8 x 6) and flags (n x 8), those past

@@ -85,6 +85,7 @@ void lsvdpy_solve(const lsvd_robot *robot, size_t n, const double *q, const doub
                   size_t xdot_stride, double eps, int method, double *qdot, int *status,
                   double *extra);
 int lsvdpy_batch_avx2(int use);
+void lsvdpy_rotation_log(size_t n, const double *R, double *w, double *theta);
 void lsvdpy_ik(const lsvd_robot *robot, size_t n, const double *T, const double *q_near,
                size_t near_stride, double *q, int *flags, int *count, int *status);
 """

@@ -57,9 +57,10 @@ class Status:
     bits). ``limited``: the LIMIT_* bits of the limits that shaped the last command. ``t``: time of
     the last sample since the first, (cycle - 1) / rate_hz, s (a float of the firmware's
     precision; the path's own time is counted within its period). ``pos_err``: |p_d - p|, m.
-    ``ori_err``: |e_o| with e_o = 1/2 (n x n_d + s x s_d + a x a_d), the sine of the orientation
-    error (about rad when small). ``position``: ``(3,)`` tool point p at current_angle, m, world
-    frame (the robot's base frame placed by its mount, ``Robot.mounted``). ``qdot``: ``(6,)``
+    ``ori_err``: theta = |e_o|, rad in [0, pi], the angle between the tool's orientation and the
+    target's, with e_o = theta k the logarithm of R_d R^T (``kernel.rotation_log``).
+    ``position``: ``(3,)`` tool point p at current_angle, m, world frame (the robot's base
+    frame placed by its mount, ``Robot.mounted``). ``qdot``: ``(6,)``
     joint rates commanded after the limits, rad/s (m/s for a prismatic joint). ``twist``:
     ``(6,)`` J(current_angle) qdot, the tool twist ``[v; w]`` commanded, m/s and rad/s, world
     frame. After a fault ``qdot`` and ``twist`` are zero; the fields the step did not reach keep

@@ -451,6 +451,37 @@ def forward(robot: str | Robot, q: npt.ArrayLike, *, precision: str = "float64")
     return out[0] if single else out
 
 
+def rotation_log(
+    rotation: npt.ArrayLike, *, precision: str = "float64"
+) -> tuple[ArrayF, ArrayF | float]:
+    """The rotation's logarithm (firmware kinematics.h, ``lsvd_rotation_log``): ``(w, theta)``
+    with ``w = theta k`` (rad), ``theta`` in [0, pi] the angle and ``k`` the unit axis of
+    ``rotation = exp([w]x)``; what the controller's orientation error is of R_d R^T.
+
+    ``rotation`` is ``(3, 3)`` (``w`` then ``(3,)`` and ``theta`` a float) or ``(N, 3, 3)``
+    (``(N, 3)`` and ``(N,)``), a rotation matrix to rounding. At a half turn, where ``+-pi k``
+    are both logarithms, ``w``'s component of largest magnitude is positive where R is exactly
+    symmetric; near it the sign follows the skew part.
+
+    Raises ValueError for a ``rotation`` that is not numeric, not finite or not of shape
+    ``(3, 3)`` or ``(N, 3, 3)``.
+    """
+    mod = _module(precision)
+    arr = np.asarray(rotation, dtype=np.float64)
+    if arr.shape[-2:] != (3, 3) or arr.ndim not in (2, 3):
+        raise ValueError(f"rotation must have shape (3, 3) or (N, 3, 3), got {arr.shape}")
+    rows, _ = _rows("rotation", arr.reshape(-1, 9), 9)
+    w = np.empty((rows.shape[0], 3))
+    theta = np.empty(rows.shape[0])
+    mod.lib.lsvdpy_rotation_log(
+        rows.shape[0],
+        mod.ffi.from_buffer("double[]", rows),
+        mod.ffi.from_buffer("double[]", w),
+        mod.ffi.from_buffer("double[]", theta),
+    )
+    return (w[0], float(theta[0])) if arr.ndim == 2 else (w, theta)
+
+
 def _jac(robot: str | Robot, q: npt.ArrayLike, which: int, precision: str) -> ArrayF:
     mod = _module(precision)
     r = c_robot(robot, precision)

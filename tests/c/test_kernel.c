@@ -93,6 +93,81 @@ static void test_region_of(void)
     CHECK(lsvd_region_of((real_t)NAN, eps) == LSVD_OUTSIDE, "c = NaN");
 }
 
+/* R = exp(angle [k]x) row-major (Rodrigues), k = (kx, ky, kz) normalised */
+static void rotation_of(double angle, double kx, double ky, double kz, real_t R[9])
+{
+    const double n = sqrt(kx * kx + ky * ky + kz * kz);
+    const double k[3] = {kx / n, ky / n, kz / n};
+    const double K[3][3] = {{0.0, -k[2], k[1]}, {k[2], 0.0, -k[0]}, {-k[1], k[0], 0.0}};
+    const double c = cos(angle);
+    const double s = sin(angle);
+    int r;
+    int j;
+    for (r = 0; r < 3; ++r) {
+        for (j = 0; j < 3; ++j) {
+            R[3 * r + j] = (real_t)((r == j ? c : 0.0) + s * K[r][j] + (1.0 - c) * k[r] * k[j]);
+        }
+    }
+}
+
+/* lsvd_rotation_log(R) against angle * k, to tol */
+static int log_is(const real_t R[9], double angle, double kx, double ky, double kz, double tol)
+{
+    const double n = sqrt(kx * kx + ky * ky + kz * kz);
+    const double want[3] = {angle * kx / n, angle * ky / n, angle * kz / n};
+    real_t w[3];
+    const real_t theta = lsvd_rotation_log(R, w);
+    int i;
+    if (fabs((double)theta - fabs(angle)) > tol) {
+        return 0;
+    }
+    for (i = 0; i < 3; ++i) {
+        if (fabs((double)w[i] - want[i]) > tol) {
+            return 0;
+        }
+    }
+    return 1;
+}
+
+/* Each way of lsvd_rotation_log (kinematics.h): the series at and near R = I, theta v / |v| to
+ * pi/2, and beyond it the axis from each column of the symmetric part (m = 0, 1, 2 by each
+ * order of the diagonal), its sign from v either way, and the half turns, whose k_m > 0. */
+static void test_rotation_log(void)
+{
+    const double tol = sizeof(real_t) == sizeof(float) ? 2e-6 : 1e-13;
+    const double pi = 3.14159265358979323846;
+    real_t R[9];
+    rotation_of(0.0, 0.0, 0.0, 1.0, R);
+    CHECK(log_is(R, 0.0, 0.0, 0.0, 1.0, tol), "log I = 0");
+    rotation_of(5e-5, 0.3, -0.2, 0.9, R);
+    CHECK(log_is(R, 5e-5, 0.3, -0.2, 0.9, tol), "below the series bound");
+    rotation_of(0.5, 0.0, 0.0, 1.0, R);
+    CHECK(log_is(R, 0.5, 0.0, 0.0, 1.0, tol), "0.5 rad about z");
+    rotation_of(1.5, -0.4, 0.5, 0.2, R);
+    CHECK(log_is(R, 1.5, -0.4, 0.5, 0.2, tol), "1.5 rad, oblique");
+    /* beyond pi/2: the largest diagonal entry (the axis's largest component) 0, 1 or 2 */
+    rotation_of(2.5, 0.9, 0.3, -0.2, R);
+    CHECK(log_is(R, 2.5, 0.9, 0.3, -0.2, tol), "2.5 rad, m = 0");
+    rotation_of(2.5, -0.9, -0.3, 0.2, R);
+    CHECK(log_is(R, 2.5, -0.9, -0.3, 0.2, tol), "2.5 rad, m = 0, k_m < 0");
+    rotation_of(2.5, 0.2, 0.4, 0.9, R);
+    CHECK(log_is(R, 2.5, 0.2, 0.4, 0.9, tol), "2.5 rad, m = 2 after 1");
+    rotation_of(2.5, 0.3, 0.9, 0.4, R);
+    CHECK(log_is(R, 2.5, 0.3, 0.9, 0.4, tol), "2.5 rad, m = 1");
+    rotation_of(3.0, 0.4, 0.2, -0.9, R);
+    CHECK(log_is(R, 3.0, 0.4, 0.2, -0.9, tol), "3 rad, m = 2 after 0, k_m < 0");
+    /* half turns, exactly symmetric: v = 0, k_m > 0 */
+    rotation_of(pi, 1.0, 0.0, 0.0, R);
+    R[1] = R[3] = R[2] = R[6] = R[5] = R[7] = LSVD_R(0.0);
+    CHECK(log_is(R, pi, 1.0, 0.0, 0.0, tol), "half turn about x");
+    rotation_of(pi, 0.0, -1.0, 0.0, R);
+    R[1] = R[3] = R[2] = R[6] = R[5] = R[7] = LSVD_R(0.0);
+    CHECK(log_is(R, pi, 0.0, 1.0, 0.0, tol), "half turn about y, taken +y");
+    rotation_of(pi, 0.0, 0.0, 1.0, R);
+    R[1] = R[3] = R[2] = R[6] = R[5] = R[7] = LSVD_R(0.0);
+    CHECK(log_is(R, pi, 0.0, 0.0, 1.0, tol), "half turn about z");
+}
+
 /* Every region branch of both structures and both methods. */
 static void test_branches(void)
 {
@@ -1354,6 +1429,7 @@ int main(void)
     test_ik();
     test_branches();
     test_region_of();
+    test_rotation_log();
     test_arguments();
     test_reference();
     test_robot_checks();

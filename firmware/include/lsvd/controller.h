@@ -1,10 +1,14 @@
 /*
  * lsvd/controller.h: the Cartesian controller behind the paper's next_path_point().
  *
- * Every sample: forward kinematics at current_angle; the tracking error
- * e = [p_d - p; e_o], e_o = 1/2 (n x n_d + s x s_d + a x a_d) (Chiaverini et al.); the commanded
- * tool velocity xdot = xdot_d + K e, shaped by the Cartesian limits (below); qdot from the
- * selected method (local SVD inverse, its elbow-restricted variant, DLSI, the SVD
+ * Every sample: forward kinematics at current_angle; the tracking error e = [p_d - p; e_o],
+ * e_o = theta k the logarithm of R_e = R_d R^T, the rotation (angle theta in [0, pi] about the
+ * unit axis k, frame 0) that takes the tool to its target (kinematics.h, lsvd_rotation_log); the
+ * commanded tool velocity xdot = xdot_d + K e, shaped by the Cartesian limits (below). So K e_o
+ * has the gain K at every angle: Chiaverini's 1/2 (n x n_d + s x s_d + a x a_d) = sin(theta) k,
+ * which e_o equals to first order, loses it past 90 degrees and vanishes at a half turn, where
+ * e_o = +-pi k takes the axis's component of largest magnitude positive (lsvd_rotation_log).
+ * qdot from the selected method (local SVD inverse, its elbow-restricted variant, DLSI, the SVD
  * pseudo-inverse, damped least squares, the Servo-style scaling or singular-value filtering);
  * the per-joint speed limits (Table III), the per-step limit (1 degree for the Zebra-0) and the
  * joint position limits; then next_angle = current_angle + qdot dt. The desired
@@ -229,7 +233,8 @@ typedef struct {
                            resolution falls to about dt after some 18 hours at 140 Hz; the
                            path's own time, path_sample dt, stays within one period) */
     real_t pos_err;     /* |p_d - p|, m */
-    real_t ori_err;     /* |e_o| (dimensionless) */
+    real_t ori_err;     /* theta = |e_o|, rad: the angle between the tool's orientation and
+                           the target's, in [0, pi] */
     real_t position[3]; /* tool position p at current_angle, m, world frame */
     real_t qdot[6];     /* the joint rates commanded (after limits), rad/s (m/s) */
     real_t twist[6];    /* J(current_angle) qdot: the tool twist [v; w] commanded, m/s, rad/s,
@@ -288,7 +293,6 @@ typedef struct {
     real_t brake_step[6];    /* brake_accel dt^2: the change of the braking before a limit */
     real_t brake_low[6];     /* q_min + the braking distance from the largest step: below, */
     real_t brake_high[6];    /* (above q_max - it) a step toward the limit is bounded */
-    real_t half_gain;        /* gain / 2: K e_o with e_o = 1/2 sum n x n_d */
     bool has_tool_limit[4];  /* tool speed, angular speed, accel, angular accel set */
     real_t tool_limit[4];    /* those limits, the accelerations times dt */
     real_t tool_limit_sq[4]; /* and squared */

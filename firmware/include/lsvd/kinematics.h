@@ -123,6 +123,37 @@ void lsvd_factorise(const lsvd_robot *robot, const lsvd_frames *frames, real_t e
 uint8_t lsvd_region_of(real_t c, real_t eps);
 
 /*
+ * The rotation's logarithm: the angle theta in [0, pi] and the vector w = theta k (rad) of a
+ * rotation R = exp([w]x) = cos(theta) I + sin(theta) [k]x + (1 - cos theta) k k^T (Rodrigues),
+ * k the unit axis. The controller's orientation error (controller.h) is the logarithm of
+ * R_e = R_d R^T, the rotation that takes the tool to its target.
+ *   R      in: row-major (R[3 r + c]), a rotation (orthonormal to rounding, det +1); finite.
+ *          Any finite R gives a finite theta in [0, pi] and a finite w.
+ *   w      out: theta k.
+ * Returns theta. From the skew part v = (R21 - R12, R02 - R20, R10 - R01) = 2 sin(theta) k and
+ * the trace, theta = atan2(|v|, tr R - 1); then one of three ways to w:
+ *   - theta < LSVD_LOG_SERIES: w = (1/2 + theta^2 / 12) v, the series of theta / (2 sin theta)
+ *     to second order (its remainder, 7 theta^4 / 720, is below the rounding of a double), so
+ *     that w = v / 2 to first order (for R_e, Chiaverini's 1/2 (n x n_d + s x s_d + a x a_d))
+ *     and w = 0 at R = I;
+ *   - tr R >= 1 (theta <= pi/2): w = theta v / |v|;
+ *   - tr R < 1 (theta > pi/2), where v vanishes toward pi: the axis from the symmetric part,
+ *     (R + R^T) / 2 = cos(theta) I + (1 - cos theta) k k^T: its column m of the largest diagonal
+ *     entry (the first of equal ones), less cos(theta) on the diagonal, is
+ *     (1 - cos theta) k_m k, normalised to k with k_m > 0 (twice its entry m, 2 R_mm - tr R + 1,
+ *     is above 2/3 for any R with tr R < 1: no division by a small number). The sign then
+ *     follows v (k . v >= 0), and
+ *     where k . v = 0, as at exactly pi (R symmetric, v = 0), k keeps k_m > 0: of the two
+ *     logarithms +-pi k of a half turn, the one whose component of largest magnitude is
+ *     positive. Near pi, where v is of the order of R's rounding, its sign is that rounding's;
+ *     either logarithm is one of R to that rounding.
+ * No checks. Time: fixed per way, one atan2 and one sqrt (two beyond pi/2); the flops:
+ * docs/algorithm.md#calls. Memory: stack only, no state.
+ */
+#define LSVD_LOG_SERIES LSVD_R(1e-4) /* rad: below it, the series of theta / (2 sin theta) */
+real_t lsvd_rotation_log(const real_t R[9], real_t w[3]);
+
+/*
  * The mount's conversions (robot.h): frame 0 to the world (_to_world) and back (_from_world).
  * A point p_w = M p_0 + t (m); a direction v_w = M v_0 and a rotation R_w = M R_0 (columns the
  * frame's axes; in place, R[3][3] being both, since C99 takes a real_t[3][3] for a const
