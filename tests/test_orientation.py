@@ -11,7 +11,7 @@ import numpy as np
 import numpy.typing as npt
 import pytest
 from lsvd import Robot, kernel
-from lsvd.controller import OK, Controller
+from lsvd.controller import ERR_TARGET_TURN, OK, Controller
 
 ArrayF = npt.NDArray[np.float64]
 # exp(log R) against R: float's rounding of R and of the log, and double's
@@ -265,3 +265,26 @@ def test_the_defaults_turn_the_tool_half_round(degrees):
     close = int(np.argmax(errors < W_MAX / RATE))
     assert np.all(np.diff(errors[: close + 1]) < 0.0)
     assert errors[close:].max() < W_MAX / RATE
+
+
+@pytest.mark.parametrize("precision", kernel.PRECISIONS)
+def test_the_turn_check_measures_the_angle_the_error_does(precision):
+    """target_turn_max refuses a target turned beyond it from the measured tool, by the angle
+    the tracking error measures (the first step's ori_err); at pi, its largest value, it accepts
+    every turn, a half turn about an oblique axis included (float's rounding of the trace put
+    some below -1)."""
+    T = kernel.forward("irb2000", Q_START)
+    p, R = T[:3, 3], T[:3, :3]
+    for turn_max, degrees in ((0.5, 28.0), (0.5, 29.0), (math.pi, 179.99), (math.pi, 180.0)):
+        for axis in ("diagonal", "oblique", "negative"):
+            c = Controller(
+                "irb2000", scenario="stream", precision=precision, target_turn_max=turn_max
+            )
+            assert c.set_target(p, R, np.zeros(6)) == OK
+            assert c.step(Q_START)[0] == OK  # the tool measured
+            R_d = exp_so3(math.radians(degrees) * AXES[axis]) @ R
+            code = c.set_target(p, R_d, np.zeros(6))
+            assert code == (OK if math.radians(degrees) <= turn_max else ERR_TARGET_TURN), degrees
+            if code == OK:
+                c.step(Q_START)
+                assert c.status.ori_err == pytest.approx(math.radians(degrees), abs=1e-5)
