@@ -15,6 +15,7 @@ import can.cli
 
 from .robot import Robot
 from .session import RunOptions
+from .waypoints import HEADROOM, SETTLE
 
 
 def _number(low: float, inclusive: bool) -> Callable[[str], float]:
@@ -130,13 +131,39 @@ def add_run_arguments(parser: argparse.ArgumentParser) -> None:
     """The options of a run (:class:`RunOptions`, apart from the node id), with its defaults."""
     add = parser.add_argument
     add_robot_arguments(parser, str(RunOptions.robot), "for the tracking error", several=True)
-    add(
+    route = parser.add_mutually_exclusive_group()
+    route.add_argument(
         "--path",
         action="append",
         help="paper, zebra, or a CSV of poses (t,x,y,z,qw,qx,qy,qz[,vx..wz]) (paper); once for "
         "all nodes (paper and zebra start from each robot's pose), or once per node",
     )
-    add("--duration", type=positive, default=RunOptions.duration, help="seconds (8)")
+    route.add_argument(
+        "--waypoints",
+        action="append",
+        metavar="FILE",
+        help="a waypoints file instead of --path (.csv: x,y,z,qw,qx,qy,qz[,speed][,blend]; "
+        ".json: docs/waypoints.md): poses in the world frame, each with an optional speed cap "
+        "of the segment that ends at it (m/s) and blend radius (m), timed by Ruckig within "
+        f"{HEADROOM * 100:.0f}%% of the controller's tool speed and acceleration limits; every "
+        "pose is checked (a refusal: exit 2, before any motion); the arm must stand at the first; "
+        "once for all nodes, or once per node",
+    )
+    add(
+        "--jerk-time",
+        type=positive,
+        default=RunOptions.jerk_time,
+        metavar="S",
+        help="--waypoints' jerk limits: the tool's acceleration limits over S seconds "
+        f"({RunOptions.jerk_time:g})",
+    )
+    add(
+        "--duration",
+        type=positive,
+        default=RunOptions.duration,
+        help="seconds (8; with --waypoints the trajectory's own duration and "
+        f"{SETTLE:g} s to settle)",
+    )
     add(
         "--sync",
         action="store_true",

@@ -169,7 +169,7 @@ class CsvPath:
         return Target(p, R, v)
 
 
-def check_wire(path: LinePath | CsvPath, duration: float, rate_hz: float | None = None) -> None:
+def check_wire(path: TargetPath, duration: float, rate_hz: float | None = None) -> None:
     """Every target the path gives within `duration` fits the wire (the DBC's ranges of the
     Target signals): the position within +-128 m, the feed-forward within +-4 m/s and +-32 rad/s.
     Raises PathError naming the first pose that does not, before anything is sent.

@@ -39,8 +39,15 @@ from .settings_check import SettingsCheck
 from .shared import SharedBus
 from .stream import RATE_HZ, Progress, Streamer, Streams
 from .summary import Summary
+from .waypoints import JERK_TIME, SETTLE, Limits, WaypointPath
 
-PER_NODE = ("node_id", "robot", "path")  # RunOptions' fields that may hold one value per node
+DURATION = 8.0  # s: a run's default length, without waypoints
+PER_NODE = (
+    "node_id",
+    "robot",
+    "path",
+    "waypoints",
+)  # RunOptions' fields that may hold one value per node
 
 
 @dataclass
@@ -54,7 +61,11 @@ class RunOptions:
 
     robot: str | Robot | Sequence[str | Robot] = "irb2000"  # for the tracking error
     path: str | Sequence[str] = "paper"  # paper, zebra, or a CSV of poses
-    duration: float = 8.0  # s
+    # waypoints files (docs/waypoints.md) instead of ``path``, one for all nodes or one per node
+    waypoints: str | Sequence[str] | None = None
+    # s; None: 8 s, or with waypoints the longest trajectory's duration and SETTLE
+    duration: float | None = None
+    jerk_time: float = JERK_TIME  # s: the waypoints' jerk limits, accel over this
     sync: bool = False  # a SYNC per cycle (the simulators run with --clock sync)
     node_id: int | Sequence[int] = 1
     log: Path | None = None  # CSV of the received cycles
@@ -96,10 +107,21 @@ class RunOptions:
         if len(set(nodes)) != len(nodes):
             raise UsageError(f"each node id once: got {', '.join(map(str, nodes))}")
         robots = _per_node(_values(self.robot, (str, Robot)), len(nodes), "--robot")
-        routes = _per_node(_values(self.path, str), len(nodes), "--path")
+        if self.waypoints is not None and self.path != RunOptions.path:
+            raise UsageError("--path or --waypoints, not both")
+        given = self.path if self.waypoints is None else self.waypoints
+        option = "--path" if self.waypoints is None else "--waypoints"
+        routes = _per_node(_values(given, str), len(nodes), option)
         several = len(nodes) > 1
         return [
-            Arm(n, robot, route, _file(self.log, n, several), _file(self.plot, n, several))
+            Arm(
+                n,
+                robot,
+                route,
+                _file(self.log, n, several),
+                _file(self.plot, n, several),
+                waypoints=self.waypoints is not None,
+            )
             for n, robot, route in zip(nodes, robots, routes, strict=True)
         ]
 
@@ -113,6 +135,7 @@ class Arm:
     path: str
     log: Path | None = None
     plot: Path | None = None
+    waypoints: bool = False  # ``path`` is a waypoints file (lsvd.waypoints)
 
     @property
     def robot_name(self) -> str:
@@ -162,7 +185,7 @@ class Session:
     def __init__(self, options: RunOptions, arms: list[tuple[Arm, paths.TargetPath]]) -> None:
         self.options = options
         self.arms = [ArmRun(arm, path) for arm, path in arms]
-        self.cycles = round(options.duration * RATE_HZ)
+        self.cycles = round(run_duration(options, [p for _, p in arms]) * RATE_HZ)
         self.progress = Progress(options.quiet)
         self.logger: can.Listener | None = None  # the CAN log's writer
         self.ended_by: int | None = None  # the exit status of the error that ended the run
@@ -293,23 +316,37 @@ def run(options: RunOptions, open_bus: Callable[[], can.BusABC]) -> int:
     return session.finish()
 
 
+def run_duration(options: RunOptions, loaded: Sequence[paths.TargetPath]) -> float:
+    """How long the run streams, s: ``options.duration``, or when None the longest waypoints
+    trajectory's duration and ``SETTLE``, 8 s without one."""
+    if options.duration is not None:
+        return options.duration
+    own = [p.duration + SETTLE for p in loaded if isinstance(p, WaypointPath)]
+    return max(own, default=DURATION)
+
+
 def prepare(options: RunOptions) -> list[tuple[Arm, paths.TargetPath]]:
     """The nodes of the run, each with its path loaded and checked against its robot, and the
     plot's needs: what :func:`run` checks before it opens the bus, for a :class:`Session`."""
-    loaded = [(arm, _checked_path(arm, options.duration)) for arm in options.arms()]
+    loaded = [(arm, _checked_path(arm, options)) for arm in options.arms()]
     if options.plot:
         runplot.require()
     return loaded
 
 
-def _checked_path(arm: Arm, duration: float) -> paths.TargetPath:
+def _checked_path(arm: Arm, options: RunOptions) -> paths.TargetPath:
     """The node's path, loaded and checked against its robot before the bus is touched."""
-    path = paths.load(arm.path)  # PathError before touching the bus
     try:
         kernel.c_robot(arm.robot)  # an unknown robot fails here, with the list of presets
     except ValueError as exc:
         raise UsageError(str(exc)) from None
-    paths.check_wire(path, duration)  # every target fits the wire, before the first
+    path: paths.TargetPath
+    if arm.waypoints:  # PathError before touching the bus; every pose checked by IK
+        limits = Limits.of(arm.robot, jerk_time=options.jerk_time)
+        path = WaypointPath.load(arm.path, arm.robot, limits)
+    else:
+        path = paths.load(arm.path)  # PathError before touching the bus
+    paths.check_wire(path, run_duration(options, [path]))  # every target fits the wire
     if isinstance(path, paths.CsvPath):
         paths.check_reachable(path, arm.robot)  # every pose: a configuration in the limits
     return path

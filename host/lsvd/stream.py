@@ -27,13 +27,14 @@ import sys
 import time
 from collections import deque
 from collections.abc import Callable, Sequence
-from typing import TypeVar
+from typing import Any, TypeVar
 
 import numpy as np
 import numpy.typing as npt
 
 from . import kernel, paths, protocol
 from .cycles import Cycle
+from .errors import UsageError
 from .host import Host
 from .outcome import EXIT_NOT_FOLLOWED, Outcome
 from .record import Record
@@ -106,6 +107,7 @@ class Streamer:
         self.p0 = np.zeros(3)
         self.R0 = np.eye(3)
         self.target = paths.Target(self.p0, self.R0, np.zeros(6))
+        self.k = 0  # the number of the last target sent
         self.latest: Cycle | None = None  # the newest cycle received: where the robot is
         self.node_stalls = 0  # the node's EMCY 0x6110 seen so far
         # sync mode: the target in force at each SYNC not yet answered, oldest first
@@ -175,9 +177,21 @@ class Streamer:
 
     def send(self, k: int) -> None:
         """Target ``k`` of the path (in sync mode its SYNC follows: :meth:`synced`)."""
+        self.k = k
         self.target = self.path.target(k * self.dt, self.p0, self.R0)
         self.host.send_target(k, self.target.position, self.target.rotation, self.target.velocity)
         self.out.streamed += 1
+
+    def retarget(self, goals: Sequence[Any]) -> None:
+        """New goals for a path that takes them (``lsvd.waypoints.WaypointPath.retarget``:
+        ``goals`` a list of ``Waypoint``), from the time of the last target sent: the targets
+        after it follow the new goals, continuing the motion. Safe from another thread than
+        the stream's. Raises PathError for goals refused (the path is then unchanged), and
+        UsageError for a path without goals."""
+        retarget = getattr(self.path, "retarget", None)
+        if retarget is None:
+            raise UsageError("only a waypoints path takes new goals")
+        retarget(self.k * self.dt, goals)
 
     def synced(self) -> None:
         """A SYNC went out after the target: the next cycle not yet received runs on it."""

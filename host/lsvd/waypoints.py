@@ -30,6 +30,7 @@ from __future__ import annotations
 
 import bisect
 import csv
+import dataclasses
 import json
 import math
 import threading
@@ -427,7 +428,9 @@ def check_reachable(
 class Piece:
     """One segment's motion: from ``t0`` (s) the path parameter s(t - t0) of ``traj`` (Ruckig)
     moves the tool by s ``dp`` (m) and turns it by exp(s ``theta`` ``axis``^) in the frame of the
-    rotation before it; ``limits`` the (velocity, acceleration, jerk) limits of s."""
+    rotation before it; ``limits`` the (velocity, acceleration, jerk) limits of s. Each
+    re-target while it moves appends to ``stops`` (its time, a Ruckig braking from the state
+    there, s absolute), which takes s over from then on."""
 
     t0: float
     traj: Any  # ruckig.Trajectory
@@ -435,15 +438,21 @@ class Piece:
     axis: ArrayF
     theta: float
     limits: tuple[float, float, float]
+    stops: tuple[tuple[float, Any], ...] = ()
 
     @property
     def end(self) -> float:
-        return self.t0 + float(self.traj.duration)
+        start, traj = self.stops[-1] if self.stops else (self.t0, self.traj)
+        return start + float(traj.duration)
 
     def state(self, t: float) -> tuple[float, float, float]:
         """s, s', s'' at time ``t`` (held before the start and after the end)."""
-        tau = min(max(t - self.t0, 0.0), float(self.traj.duration))
-        pos, vel, acc = self.traj.at_time(tau)
+        start, traj = self.t0, self.traj
+        for at, stop in self.stops:
+            if t >= at:
+                start, traj = at, stop
+        tau = min(max(t - start, 0.0), float(traj.duration))
+        pos, vel, acc = traj.at_time(tau)
         if t >= self.end:
             return float(pos[0]), 0.0, 0.0
         return float(pos[0]), float(vel[0]), float(acc[0])
@@ -618,7 +627,7 @@ class WaypointPath:
                     kept.append(pc)
                 elif pc.t0 <= t:
                     stop = _ruckig(pc.state(t), pc.limits, stop=True)
-                    kept.append(Piece(t, stop, pc.dp, pc.axis, pc.theta, pc.limits))
+                    kept.append(dataclasses.replace(pc, stops=(*pc.stops, (t, stop))))
             begin = max([t, *(pc.end for pc in kept)])
             old = (self._pieces, self._prefix, self._ends, self._starts)
             self._pieces = kept

@@ -1,0 +1,415 @@
+"""Waypoints files (lsvd.waypoints, docs/waypoints.md): parsing, every refusal, the limits of the
+Ruckig-timed trajectory by finite differences at 140 Hz, blends, slerp, re-targeting, the CLI's
+refusal before any motion, and a closed-loop run through a wrist singularity on the simulator."""
+
+from __future__ import annotations
+
+import csv
+import json
+import math
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+from cansim import ROOT, SimProcess, start_host
+from lsvd import kernel
+from lsvd.errors import PathError
+from lsvd.waypoints import (
+    Limits,
+    Waypoint,
+    WaypointPath,
+    blend_factor,
+    read,
+)
+
+ROBOT = "irb2000"
+DT = 1.0 / kernel.defaults(ROBOT).rate_hz
+# six configurations of irb2000 (deg); the segment from the second to the third crosses q5 = 0
+Q_DEG = [
+    [0, 110, -50, 0, 25, 0],
+    [15, 115, -55, 10, 20, 0],
+    [15, 115, -55, 10, -20, 0],
+    [-10, 105, -45, 0, -25, 20],
+    [-10, 100, -60, -10, 10, 0],
+    [0, 110, -50, 0, 25, 0],
+]
+
+
+def _poses(q_deg=Q_DEG):
+    T = kernel.forward(ROBOT, np.radians(q_deg))
+    return T[:, :3, 3], T[:, :3, :3]
+
+
+def _waypoints(speed=None, blend=0.0, q_deg=Q_DEG):
+    p, R = _poses(q_deg)
+    n = len(p)
+    return [
+        Waypoint(p[i], R[i], speed if i else None, blend if 0 < i < n - 1 else 0.0)
+        for i in range(n)
+    ]
+
+
+def _json(tmp_path, waypoints, name="w.json", **top):
+    f = tmp_path / name
+    f.write_text(
+        json.dumps({"format": "lsvd-waypoints", "version": 1, **top, "waypoints": waypoints})
+    )
+    return f
+
+
+def _sample(path, tail=0.1):
+    t = np.arange(0.0, path.duration + tail, DT)
+    tg = [path.target(float(x), np.zeros(3), np.eye(3)) for x in t]
+    return (
+        t,
+        np.array([g.position for g in tg]),
+        np.array([g.rotation for g in tg]),
+        np.array([g.velocity for g in tg]),
+    )
+
+
+def _angle(Ra, Rb):
+    return math.acos(max(-1.0, min(1.0, (np.trace(Ra.T @ Rb) - 1) / 2)))
+
+
+def _norm_diffs(P, order):
+    d = P
+    for _ in range(order):
+        d = np.diff(d, axis=0) / DT
+    return np.linalg.norm(d, axis=1)
+
+
+# parsing
+
+
+def test_the_three_orientations_of_json_and_the_csv_give_the_same_rotation(tmp_path):
+    """A quaternion, a matrix and roll-pitch-yaw (deg, Rz Ry Rx) of one rotation, and the CSV's
+    quaternion columns, read to the same rotation; rpy against numpy's product of axis
+    rotations."""
+    roll, pitch, yaw = 20.0, -35.0, 110.0
+
+    def axis(k, deg):
+        c, s = math.cos(math.radians(deg)), math.sin(math.radians(deg))
+        i, j = [(1, 2), (2, 0), (0, 1)][k]
+        M = np.eye(3)
+        M[i, i] = M[j, j] = c
+        M[i, j], M[j, i] = -s, s
+        return M
+
+    R = axis(2, yaw) @ axis(1, pitch) @ axis(0, roll)
+    w = math.sqrt(1 + np.trace(R)) / 2
+    q = [
+        w,
+        (R[2, 1] - R[1, 2]) / (4 * w),
+        (R[0, 2] - R[2, 0]) / (4 * w),
+        (R[1, 0] - R[0, 1]) / (4 * w),
+    ]
+    p = [0.8, 0.1, 1.5]
+    f = _json(
+        tmp_path,
+        [
+            {"position": p, "quaternion": q},
+            {"position": p, "rotation": R.tolist(), "speed": 0.1},
+            {"position": p, "rpy": [roll, pitch, yaw], "blend": 0.0},
+        ],
+    )
+    got = read(f)
+    for wp in got:
+        assert np.allclose(wp.rotation, R, atol=1e-12)
+        assert np.allclose(wp.position, p)
+    assert got[1].speed == 0.1 and got[0].speed is None and got[2].blend == 0.0
+    c = tmp_path / "w.csv"
+    c.write_text(
+        "# a comment\nx,y,z,qw,qx,qy,qz,speed,blend\n"
+        + f"{p[0]},{p[1]},{p[2]},{','.join(map(str, q))},,\n"
+        + f"{p[0]},{p[1]},{p[2]},{','.join(str(2 * v) for v in q)},0.3,0.01\n"
+    )
+    rows = read(c)
+    assert len(rows) == 2 and np.allclose(rows[1].rotation, R)  # normalised
+    assert rows[0].speed is None and rows[1].speed == 0.3 and rows[1].blend == 0.01
+
+
+BAD_JSON = [
+    ([], "empty: no waypoints"),
+    ([{"position": [0.8, 0, 1.5], "quaternion": [1, 0, 0, 0]}], "only one waypoint"),
+    (
+        [{"position": [float("nan"), 0, 1.5], "quaternion": [1, 0, 0, 0]}],
+        "waypoint 0: position must be finite",
+    ),
+    ([{"position": [0.8, 0, 1.5], "quaternion": [0, 0, 0, 0]}], "waypoint 0: a zero quaternion"),
+    (
+        [{"position": [0.8, 0, 1.5], "rotation": [[1, 0, 0], [0, 1, 0], [0, 0, 1.01]]}],
+        "not orthonormal",
+    ),
+    (
+        [{"position": [0.8, 0, 1.5], "rotation": [[1, 0, 0], [0, 1, 0], [0, 0, -1]]}],
+        "determinant -1",
+    ),
+    (
+        [{"position": [0.8, 0, 1.5], "quaternion": [1, 0, 0, 0], "rpy": [0, 0, 0]}],
+        "exactly one orientation",
+    ),
+    (
+        [{"position": [0.8, 0, 1.5], "quaternion": [1, 0, 0, 0], "sped": 0.1}],
+        "unknown field 'sped'",
+    ),
+    (
+        [{"position": [0.8, 0, 1.5], "quaternion": [1, 0, 0, 0], "speed": 0}],
+        "the speed must be > 0",
+    ),
+    (
+        [{"position": [0.8, 0, 1.5], "quaternion": [1, 0, 0, 0], "speed": -1}],
+        "the speed must be > 0",
+    ),
+]
+
+
+@pytest.mark.parametrize(("waypoints", "message"), BAD_JSON)
+def test_a_bad_json_file_is_refused_naming_the_file_and_the_waypoint(tmp_path, waypoints, message):
+    good = {
+        "position": kernel.forward(ROBOT, np.radians(Q_DEG[0]))[:3, 3].tolist(),
+        "quaternion": [1, 0, 0, 0],
+    }
+    if len(waypoints) == 1 and "only one" not in message:
+        waypoints = [*waypoints, good]
+    f = _json(tmp_path, waypoints)
+    with pytest.raises(PathError) as exc:
+        WaypointPath.load(f, ROBOT)
+    assert message in str(exc.value) and str(f) in str(exc.value), str(exc.value)
+
+
+def test_every_other_refusal_names_what_is_wrong(tmp_path):
+    """Unreachable, a speed above the limit, an unknown top-level field, a blend at the end, the
+    same pose twice, an empty CSV, a CSV NaN and unknown column, each with the line/index."""
+    p, R = _poses()
+    wp = [{"position": p[i].tolist(), "rotation": R[i].tolist()} for i in range(3)]
+    far = [wp[0], {"position": [9.0, 0, 1.0], "quaternion": [1, 0, 0, 0]}]
+    cases = [
+        (
+            _json(tmp_path, far, "far.json"),
+            "waypoint 1 (at [9. 0. 1.] m) is beyond the arm's reach",
+        ),
+        (
+            _json(tmp_path, [wp[0], {**wp[1], "speed": 5.0}], "fast.json"),
+            "waypoint 1: speed 5 m/s is above",
+        ),
+        (_json(tmp_path, wp, "top.json", colour="red"), "unknown field 'colour'"),
+        (_json(tmp_path, [wp[0], {**wp[1], "blend": 0.01}], "end.json"), "waypoint 1: a blend at"),
+        (_json(tmp_path, [wp[0], wp[0]], "same.json"), "waypoint 1: the same pose as waypoint 0"),
+    ]
+    empty = tmp_path / "empty.csv"
+    empty.write_text("")
+    cases.append((empty, "empty"))
+    header = tmp_path / "header.csv"
+    header.write_text("x,y,z,qw,qx,qy,qz\n")
+    cases.append((header, "empty: no waypoints"))
+    nan = tmp_path / "nan.csv"
+    nan.write_text("x,y,z,qw,qx,qy,qz\n0.8,0,1.5,1,0,0,0\n0.8,nan,1.5,1,0,0,0\n")
+    cases.append((nan, f"{nan}:3: y must be finite"))
+    col = tmp_path / "col.csv"
+    col.write_text("x,y,z,qw,qx,qy,qz,t\n0.8,0,1.5,1,0,0,0,0\n")
+    cases.append((col, f"{col}:1: unknown column t"))
+    zero = tmp_path / "zero.csv"
+    zero.write_text("x,y,z,qw,qx,qy,qz\n0.8,0,1.5,0,0,0,0\n0.8,0,1.5,1,0,0,0\n")
+    cases.append((zero, f"{zero}:2: a zero quaternion"))
+    cases.append((tmp_path / "w.yaml", "a .csv or a .json file"))
+    for f, message in cases:
+        with pytest.raises(PathError) as exc:
+            WaypointPath.load(f, ROBOT)
+        assert message in str(exc.value), (f, str(exc.value))
+
+
+def test_the_cli_refuses_a_bad_file_with_exit_2_before_opening_the_bus(tmp_path):
+    """Nothing listens at port 1: the refusal comes before the bus is opened (else exit 3)."""
+    p, R = _poses()
+    f = _json(
+        tmp_path,
+        [
+            {"position": p[0].tolist(), "rotation": R[0].tolist()},
+            {"position": [9.0, 0, 1.0], "quaternion": [1, 0, 0, 0]},
+        ],
+        "bad.json",
+    )
+    r = subprocess.run(
+        [
+            sys.executable,
+            "-m",
+            "lsvd.cli",
+            "run",
+            "-i",
+            "socketcand",
+            "--bus-kwargs",
+            "host=127.0.0.1",
+            "port=1",
+            "--waypoints",
+            str(f),
+        ],
+        capture_output=True,
+        text=True,
+        cwd=ROOT,
+        timeout=60,
+    )
+    assert r.returncode == 2, r.stderr
+    assert "bad.json: waypoint 1" in r.stderr and "beyond the arm's reach" in r.stderr
+    assert "Traceback" not in r.stderr
+    both = subprocess.run(
+        [sys.executable, "-m", "lsvd.cli", "run", "--path", "paper", "--waypoints", str(f)],
+        capture_output=True,
+        text=True,
+        cwd=ROOT,
+        timeout=60,
+    )
+    assert both.returncode == 2 and "not allowed with argument" in both.stderr
+
+
+# the trajectory
+
+
+@pytest.mark.parametrize("blend", [0.0, 0.03])
+def test_speed_acceleration_and_jerk_stay_within_the_limits(blend):
+    """Finite differences of the targets at 140 Hz (each a weighted mean of the derivative, so
+    bounded by its largest norm) within the limits; the angular speed from the rotations."""
+    path = WaypointPath(_waypoints(blend=blend), ROBOT)
+    lim = path.limits
+    _, P, R, V = _sample(path)
+    tol = 1 + 1e-6
+    assert _norm_diffs(P, 1).max() <= lim.speed * tol
+    assert _norm_diffs(P, 2).max() <= lim.accel * tol
+    assert _norm_diffs(P, 3).max() <= lim.jerk * tol
+    w = np.array([_angle(R[i], R[i + 1]) / DT for i in range(len(R) - 1)])
+    assert w.max() <= lim.angular_speed * tol
+    assert np.linalg.norm(V[:, :3], axis=1).max() <= lim.speed * tol
+    assert np.linalg.norm(V[:, 3:], axis=1).max() <= lim.angular_speed * tol
+    # and the limits are reached: the trajectory is time-optimal within them, not slow
+    assert _norm_diffs(P, 1).max() > 0.5 * lim.speed * blend_factor(lim)
+    # the limits are the controller's, with the headroom
+    d = kernel.defaults(ROBOT)
+    assert lim == Limits(
+        0.8 * d.tool_speed_max,
+        0.8 * d.tool_angular_speed_max,
+        0.8 * d.tool_accel_max,
+        0.8 * d.tool_angular_accel_max,
+        16 * d.tool_accel_max,
+        16 * d.tool_angular_accel_max,
+    )
+
+
+def test_the_feed_forward_is_the_derivative_of_the_pose():
+    path = WaypointPath(_waypoints(blend=0.03), ROBOT)
+    h = 1e-5
+    for t in np.linspace(0.01, path.duration - 0.01, 97):
+        a, b = (path.target(float(t) + s, None, None) for s in (-h, h))
+        mid = path.target(float(t), None, None)
+        v = (b.position - a.position) / (2 * h)
+        W = (b.rotation @ a.rotation.T - a.rotation @ b.rotation.T) / (4 * h)  # world frame
+        w = np.array([W[2, 1], W[0, 2], W[1, 0]])
+        assert np.allclose(mid.velocity[:3], v, atol=1e-5)
+        assert np.allclose(mid.velocity[3:], w, atol=1e-4)
+
+
+def test_without_blend_it_stops_at_every_waypoint_and_with_one_passes_within_the_radius():
+    # at a speed cap below the blend's share of the limit (blend_factor), the blend saves time
+    stop = WaypointPath(_waypoints(speed=0.2), ROBOT)
+    assert 0.2 < blend_factor(stop.limits) * stop.limits.speed
+    _, P, R, V = _sample(stop)
+    for w in stop.poses:
+        i = int(np.argmin(np.linalg.norm(P - w.position, axis=1)))
+        assert np.linalg.norm(P[i] - w.position) < 1e-5
+        assert _angle(R[i], w.rotation) < 1e-4
+        assert np.linalg.norm(V[i]) < 0.05  # at rest within a sample of the waypoint
+    r = 0.03
+    blended = WaypointPath(_waypoints(speed=0.2, blend=r), ROBOT)
+    _, Pb, _, Vb = _sample(blended)
+    assert blended.duration < stop.duration
+    for w in blended.poses[1:-1]:
+        d = np.linalg.norm(Pb - w.position, axis=1)
+        i = int(np.argmin(d))
+        assert d[i] <= r
+        assert np.linalg.norm(Vb[i, :3]) > 0.01  # it does not stop there
+    assert np.linalg.norm(Pb[-1] - blended.poses[-1].position) < 1e-9
+
+
+def test_the_orientation_follows_the_geodesic_of_each_segment():
+    """Slerp: along a segment the angle to its goal falls monotonically and the angles from the
+    start and to the goal add up to the segment's (the rotation stays on the geodesic)."""
+    path = WaypointPath(_waypoints(), ROBOT)
+    t, _, R, _ = _sample(path)
+    for pc, a, b in zip(path._pieces, path.poses, path.poses[1:], strict=False):
+        inside = (t >= pc.t0) & (t <= pc.end)
+        to_goal = [_angle(Rk, b.rotation) for Rk in R[inside]]
+        assert np.all(np.diff(to_goal) <= 1e-9)
+        total = _angle(a.rotation, b.rotation)
+        for Rk in R[inside]:
+            assert abs(_angle(a.rotation, Rk) + _angle(Rk, b.rotation) - total) < 1e-7
+
+
+def test_a_retarget_keeps_position_velocity_and_acceleration_continuous():
+    path = WaypointPath(_waypoints(blend=0.03), ROBOT)
+    _, P0, _, _ = _sample(path)
+    k = 95  # mid-motion
+    t = k * DT
+    p, R = _poses([[5, 112, -52, 0, -15, 10]])
+    path.retarget(t, [Waypoint(p[0], R[0])])
+    _, P, Rs, V = _sample(path)
+    assert np.allclose(P[: k + 1], P0[: k + 1], atol=1e-12)  # the past unchanged
+    lim = path.limits
+    for order, bound in ((1, lim.speed), (2, lim.accel), (3, lim.jerk)):
+        assert _norm_diffs(P[k - 5 : k + 60], order).max() <= bound * (1 + 1e-6)
+    assert np.linalg.norm(P[-1] - p[0]) < 1e-9 and _angle(Rs[-1], R[0]) < 1e-7
+    assert np.linalg.norm(V[k]) > 0.05  # it was moving when re-targeted
+    # a second re-target, while it brakes from the first: the past again unchanged
+    k2 = k + 10
+    path.retarget(k2 * DT, [Waypoint(p0, R0) for p0, R0 in zip(*_poses(Q_DEG[:2]), strict=True)])
+    _, P2, _, _ = _sample(path)
+    assert np.allclose(P2[: k2 + 1], P[: k2 + 1], atol=1e-12)
+    for order, bound in ((1, lim.speed), (2, lim.accel), (3, lim.jerk)):
+        assert _norm_diffs(P2, order).max() <= bound * (1 + 1e-6)
+    with pytest.raises(PathError, match=r"retarget: waypoint 0 .* beyond the arm's reach"):
+        path.retarget(t, [Waypoint(np.array([9.0, 0, 1]), np.eye(3))])
+
+
+# closed loop
+
+
+def test_a_closed_loop_run_through_a_wrist_singularity(tmp_path):
+    """Six waypoints for irb2000 (one segment crosses q5 = 0), at 0.2 m/s, streamed to the
+    simulator in sync mode with the arm started at the first (its IK, as lsvd-run does). The
+    commanded pose p(q_cmd) of cycle k is the controller's step toward target k + 1 (it moves
+    along the feed-forward for one period), so the tracking error is measured against it; the
+    Record's own |p_d - p(q_cmd)| against target k is that plus up to speed * dt."""
+    p, R = _poses()
+    speed = 0.2
+    wps = [
+        {"position": p[i].tolist(), "rotation": R[i].tolist(), **({"speed": speed} if i else {})}
+        for i in range(len(p))
+    ]
+    f = _json(tmp_path, wps, "six.json")
+    q_signs = [kernel.ik(ROBOT, (R[i], p[i]), q_near=np.radians(Q_DEG[i]))[0].q[4] for i in (1, 2)]
+    assert q_signs[0] > 0 > q_signs[1]  # the segment crosses the singular wrist q5 = 0
+    q0 = kernel.ik(ROBOT, (R[0], p[0]), q_near=np.radians(Q_DEG[0]))[0].q
+    deg = ",".join(f"{v:.9g}" for v in np.degrees(q0))
+    log = tmp_path / "run.csv"
+    with SimProcess("--clock", "sync", "--duration", "0", "--q0-deg", deg) as sim:
+        host = start_host(sim.port, "--sync", "--waypoints", str(f), "--quiet", "--log", str(log))
+        out, err = host.communicate(timeout=120)
+        sim.stop()
+    assert host.returncode == 0, out + err
+    with open(log, newline="") as fh:
+        rows = list(csv.DictReader(fh))
+    path = WaypointPath.load(f, ROBOT)
+    assert len(rows) >= round(path.duration / DT)
+    q = np.array([[float(r[f"q{j + 1}"]) for j in range(6)] for r in rows])
+    cmd = kernel.forward(ROBOT, q)[:, :3, 3]
+    goal = np.array([path.target((i + 1) * DT, None, None).position for i in range(len(rows))])
+    err_next = np.linalg.norm(cmd - goal, axis=1)
+    assert np.sqrt(np.mean(err_next**2)) < 1e-3
+    rec = np.array([float(r["pos_err"]) for r in rows])
+    assert np.sqrt(np.mean(rec**2)) < 1e-3 + speed * DT
+    assert all(int(r["limited"]) == 0 and int(r["fault"]) == 0 for r in rows)
+    d = kernel.defaults(ROBOT)
+    assert _norm_diffs(cmd, 1).max() <= d.tool_speed_max
+    assert _norm_diffs(cmd, 2).max() <= d.tool_accel_max
+    # the controller has no tool jerk limit; its first-order tracking of the targets, whose jerk
+    # is within path.limits.jerk, adds its own: bounded by twice the trajectory's
+    assert _norm_diffs(cmd, 3).max() <= 2 * path.limits.jerk
