@@ -413,3 +413,47 @@ def test_a_closed_loop_run_through_a_wrist_singularity(tmp_path):
     # the controller has no tool jerk limit; its first-order tracking of the targets, whose jerk
     # is within path.limits.jerk, adds its own: bounded by twice the trajectory's
     assert _norm_diffs(cmd, 3).max() <= 2 * path.limits.jerk
+
+
+def _doc_block(kind: str) -> str:
+    text = (ROOT / "docs" / "waypoints.md").read_text()
+    start = text.index("```" + kind + "\n") + len(kind) + 4
+    return text[start : text.index("```", start)]
+
+
+def test_the_documented_examples_load_and_the_schema_says_the_format(tmp_path):
+    """docs/waypoints.md's CSV and JSON examples are trajectories for irb2000; the JSON one and
+    every JSON of these tests is valid by docs/waypoints.schema.json (jsonschema), and the
+    schema refuses what the reader refuses where it can say it."""
+    import jsonschema
+
+    schema = json.loads((ROOT / "docs" / "waypoints.schema.json").read_text())
+    jsonschema.Draft202012Validator.check_schema(schema)
+    for kind, name in (("csv", "doc.csv"), ("json", "doc.json")):
+        f = tmp_path / name
+        f.write_text(_doc_block(kind))
+        path = WaypointPath.load(f, ROBOT)
+        assert len(path.poses) == 3 and path.duration > 0
+    doc = json.loads((tmp_path / "doc.json").read_text())
+    jsonschema.validate(doc, schema)
+    p, R = _poses()
+    good = [{"position": p[i].tolist(), "rotation": R[i].tolist()} for i in range(2)]
+    jsonschema.validate({"waypoints": good}, schema)
+    for bad in (
+        {"waypoints": good[:1]},
+        {"waypoints": [{**good[0], "sped": 1}, good[1]]},
+        {"waypoints": [{**good[0], "rpy": [0, 0, 0]}, good[1]]},
+        {"waypoints": [{"position": [0, 0, 1]}, good[1]]},
+        {"waypoints": good, "speed": 0},
+        {"waypoints": good, "colour": "red"},
+    ):
+        with pytest.raises(jsonschema.ValidationError):
+            jsonschema.validate(bad, schema)
+        f = _json(
+            tmp_path,
+            bad["waypoints"],
+            "bad.json",
+            **{k: v for k, v in bad.items() if k != "waypoints"},
+        )
+        with pytest.raises(PathError):
+            WaypointPath.load(f, ROBOT)

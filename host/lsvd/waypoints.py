@@ -291,7 +291,22 @@ def read_json(path: str | Path) -> list[Waypoint]:
     items = doc.get("waypoints")
     if not isinstance(items, list):
         raise PathError(f"{path}: no list 'waypoints'")
-    return [_json_waypoint(w, f"{path}: waypoint {i}", defaults) for i, w in enumerate(items)]
+    n = len(items)
+    return [
+        _json_waypoint(w, f"{path}: waypoint {i}", _defaults_at(defaults, i, n))
+        for i, w in enumerate(items)
+    ]
+
+
+def _defaults_at(defaults: dict[str, Any], i: int, n: int) -> dict[str, Any]:
+    """The file's default speed and blend as they apply to waypoint ``i`` of ``n``: the speed
+    after the first (the start caps no segment), the blend between the first and the last."""
+    out = dict(defaults)
+    if i == 0:
+        out.pop("speed", None)
+    if i in (0, n - 1):
+        out.pop("blend", None)
+    return out
 
 
 def _csv_row(row: dict[str, str | None], where: str) -> Waypoint:
