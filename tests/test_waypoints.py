@@ -25,13 +25,15 @@ from lsvd.waypoints import (
 
 ROBOT = "irb2000"
 DT = 1.0 / kernel.defaults(ROBOT).rate_hz
-# six configurations of irb2000 (deg); the segment from the second to the third crosses q5 = 0
+# six configurations of irb2000 (deg); the segment from the second to the third crosses q5 = 0.
+# Joint 1 turns little, so that the accelerations the tool's limits allow stay within its joint
+# acceleration limit (the trajectory bounds the tool's motion, not the joints': docs/waypoints.md)
 Q_DEG = [
     [0, 110, -50, 0, 25, 0],
-    [15, 115, -55, 10, 20, 0],
-    [15, 115, -55, 10, -20, 0],
-    [-10, 105, -45, 0, -25, 20],
-    [-10, 100, -60, -10, 10, 0],
+    [5, 115, -55, 10, 20, 0],
+    [5, 115, -55, 10, -20, 0],
+    [-5, 105, -45, 0, -25, 20],
+    [-5, 100, -60, -10, 10, 0],
     [0, 110, -50, 0, 25, 0],
 ]
 
@@ -372,21 +374,22 @@ def test_a_retarget_keeps_position_velocity_and_acceleration_continuous():
 # closed loop
 
 
-def test_a_closed_loop_run_through_a_wrist_singularity(tmp_path):
-    """Six waypoints for irb2000 (one segment crosses q5 = 0), at 0.2 m/s, streamed to the
-    simulator in sync mode with the arm started at the first (its IK, as lsvd-run does). The
-    commanded pose p(q_cmd) of cycle k is the controller's step toward target k + 1 (it moves
-    along the feed-forward for one period), so the tracking error is measured against it; the
-    Record's own |p_d - p(q_cmd)| against target k is that plus up to speed * dt."""
+@pytest.mark.parametrize("speed", [None, 0.1])
+def test_a_closed_loop_run_through_a_wrist_singularity(tmp_path, speed):
+    """Six waypoints for irb2000 (one segment crosses q5 = 0), at the limits and at 0.1 m/s,
+    streamed to the simulator in sync mode with the arm started at the first (its IK, as lsvd-run
+    does). The commanded pose p(q_cmd) of cycle k is the controller's step toward target k + 1
+    (it moves along the feed-forward for one period), so the tracking error is measured against
+    that target; the Record's own |p_d - p(q_cmd)|, against target k, adds up to speed * dt."""
     p, R = _poses()
-    speed = 0.2
+    extra = {"speed": speed} if speed else {}
     wps = [
-        {"position": p[i].tolist(), "rotation": R[i].tolist(), **({"speed": speed} if i else {})}
+        {"position": p[i].tolist(), "rotation": R[i].tolist(), **(extra if i else {})}
         for i in range(len(p))
     ]
     f = _json(tmp_path, wps, "six.json")
-    q_signs = [kernel.ik(ROBOT, (R[i], p[i]), q_near=np.radians(Q_DEG[i]))[0].q[4] for i in (1, 2)]
-    assert q_signs[0] > 0 > q_signs[1]  # the segment crosses the singular wrist q5 = 0
+    q5 = [kernel.ik(ROBOT, (R[i], p[i]), q_near=np.radians(Q_DEG[i]))[0].q[4] for i in (1, 2)]
+    assert q5[0] > 0 > q5[1]  # the segment crosses the singular wrist q5 = 0
     q0 = kernel.ik(ROBOT, (R[0], p[0]), q_near=np.radians(Q_DEG[0]))[0].q
     deg = ",".join(f"{v:.9g}" for v in np.degrees(q0))
     log = tmp_path / "run.csv"
@@ -398,20 +401,24 @@ def test_a_closed_loop_run_through_a_wrist_singularity(tmp_path):
     with open(log, newline="") as fh:
         rows = list(csv.DictReader(fh))
     path = WaypointPath.load(f, ROBOT)
-    assert len(rows) >= round(path.duration / DT)
+    assert len(rows) >= round(path.duration / DT)  # the run lasts the trajectory's duration
     q = np.array([[float(r[f"q{j + 1}"]) for j in range(6)] for r in rows])
     cmd = kernel.forward(ROBOT, q)[:, :3, 3]
     goal = np.array([path.target((i + 1) * DT, None, None).position for i in range(len(rows))])
-    err_next = np.linalg.norm(cmd - goal, axis=1)
-    assert np.sqrt(np.mean(err_next**2)) < 1e-3
-    rec = np.array([float(r["pos_err"]) for r in rows])
-    assert np.sqrt(np.mean(rec**2)) < 1e-3 + speed * DT
+    rms = float(np.sqrt(np.mean(np.linalg.norm(cmd - goal, axis=1) ** 2)))
+    assert rms < 1e-3
+    rec = float(np.sqrt(np.mean(np.array([float(r["pos_err"]) for r in rows]) ** 2)))
+    top = speed or path.limits.speed
+    assert rec < 1e-3 + top * DT
+    if top * DT < 1e-3:  # slow enough for the lead of one period to leave the Record's under 1 mm
+        assert rec < 1e-3
     assert all(int(r["limited"]) == 0 and int(r["fault"]) == 0 for r in rows)
     d = kernel.defaults(ROBOT)
     assert _norm_diffs(cmd, 1).max() <= d.tool_speed_max
     assert _norm_diffs(cmd, 2).max() <= d.tool_accel_max
-    # the controller has no tool jerk limit; its first-order tracking of the targets, whose jerk
-    # is within path.limits.jerk, adds its own: bounded by twice the trajectory's
+    # the controller has no tool jerk limit, and its one-period Euler step lags the target by
+    # the velocity's change over the period, which at the jerk's switches (at most twice the
+    # limit apart) adds up to the limit once more
     assert _norm_diffs(cmd, 3).max() <= 2 * path.limits.jerk
 
 
