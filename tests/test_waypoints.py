@@ -464,3 +464,51 @@ def test_the_documented_examples_load_and_the_schema_says_the_format(tmp_path):
         )
         with pytest.raises(PathError):
             WaypointPath.load(f, ROBOT)
+
+
+def test_the_stream_retargets_mid_run_from_another_thread():
+    """A Streamer of the waypoints path against the simulator in sync mode, and from the test's
+    thread, mid-motion, Streamer.retarget with new goals: the commands follow the new plan from
+    the last target sent, as closely as the file's (the same tracking error bound), and end at
+    the new goal."""
+    import io
+    import threading
+    import time
+
+    from lsvd.bus import open_bus
+    from lsvd.host import Host
+    from lsvd.outcome import Outcome
+    from lsvd.record import Record
+    from lsvd.stream import Streamer
+
+    path = WaypointPath(_waypoints(), ROBOT)
+    new_p, new_R = _poses([[3, 112, -52, 0, -15, 10], [0, 110, -50, 0, 25, 0]])
+    goals = [Waypoint(new_p[i], new_R[i]) for i in range(2)]
+    q0 = kernel.ik(ROBOT, path.start[::-1], q_near=np.radians(Q_DEG[0]))[0].q
+    deg = ",".join(f"{v:.9g}" for v in np.degrees(q0))
+    rows = io.StringIO()
+    with SimProcess("--clock", "sync", "--duration", "0", "--q0-deg", deg) as sim:
+        with open_bus(**sim.bus_config()) as bus, Host(bus, 1, heartbeat_timeout=1.0) as host:
+            record = Record(ROBOT, time.monotonic(), csv_file=rows)
+            streamer = Streamer(host, path, ROBOT, record, Outcome(), sync=True)
+            cycles = round((path.duration + 3.0) / DT)
+            runner = threading.Thread(target=streamer.run, args=(cycles,))
+            runner.start()
+            while streamer.k < 120:  # mid-motion: the second segment, through the singularity
+                time.sleep(0.005)
+            streamer.retarget(goals)
+            at = streamer.k
+            runner.join(timeout=120)
+        sim.stop()
+    assert not runner.is_alive()
+    assert 110 <= at < path.duration / DT
+    logged = list(csv.DictReader(io.StringIO(rows.getvalue())))
+    q = np.array([[float(r[f"q{j + 1}"]) for j in range(6)] for r in logged])
+    cmd = kernel.forward(ROBOT, q)[:, :3, 3]
+    goal = np.array([path.target((i + 1) * DT, None, None).position for i in range(len(logged))])
+    err = np.linalg.norm(cmd - goal, axis=1)
+    # no jump at the re-target: within 0.2 s of it the error is what the file's motion had
+    assert np.sqrt(np.mean(err**2)) < 1e-3
+    assert err[at : at + 28].max() <= max(2e-3, 1.5 * err[:at].max())
+    assert np.linalg.norm(cmd[-1] - new_p[-1]) < 1e-4
+    assert path.duration > at * DT and len(path.poses) == len(Q_DEG) + 2
