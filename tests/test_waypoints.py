@@ -337,7 +337,7 @@ def test_the_orientation_follows_the_geodesic_of_each_segment():
     start and to the goal add up to the segment's (the rotation stays on the geodesic)."""
     path = WaypointPath(_waypoints(), ROBOT)
     t, _, R, _ = _sample(path)
-    for pc, a, b in zip(path._pieces, path.poses, path.poses[1:], strict=False):
+    for pc, a, b in zip(path.pieces, path.poses, path.poses[1:], strict=False):
         inside = (t >= pc.t0) & (t <= pc.end)
         to_goal = [_angle(Rk, b.rotation) for Rk in R[inside]]
         assert np.all(np.diff(to_goal) <= 1e-9)
@@ -367,6 +367,11 @@ def test_a_retarget_keeps_position_velocity_and_acceleration_continuous():
     assert np.allclose(P2[: k2 + 1], P[: k2 + 1], atol=1e-12)
     for order, bound in ((1, lim.speed), (2, lim.accel), (3, lim.jerk)):
         assert _norm_diffs(P2, order).max() <= bound * (1 + 1e-6)
+    # after the end, to where it stands: nothing to move, the trajectory ends there
+    end = path.duration
+    last = path.target(end + 1.0, None, None)
+    path.retarget(end + 1.0, [Waypoint(last.position, last.rotation)])
+    assert path.duration == end
     with pytest.raises(PathError, match=r"retarget: waypoint 0 .* beyond the arm's reach"):
         path.retarget(t, [Waypoint(np.array([9.0, 0, 1]), np.eye(3))])
 

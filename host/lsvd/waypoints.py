@@ -473,6 +473,48 @@ class Piece:
         return float(pos[0]), float(vel[0]), float(acc[0])
 
 
+class Schedule:
+    """The pieces of a trajectory from the pose ``base`` (position, rotation), with the prefix
+    poses (after every piece before index j has finished) and the running latest end, so that
+    ``evaluate`` finds the moving pieces by bisection. Not changed once made: a re-target makes
+    a new one, which the path swaps in whole."""
+
+    def __init__(self, base: tuple[ArrayF, ArrayF], pieces: list[Piece]) -> None:
+        self.pieces = pieces
+        p, R = base
+        self.prefix = [(p.copy(), R.copy())]
+        self.ends: list[float] = []
+        latest = -math.inf
+        for pc in pieces:
+            s = pc.state(pc.end)[0]
+            p = p + s * pc.dp
+            R = R @ exp_so3(pc.axis, s * pc.theta)
+            self.prefix.append((p, R))
+            latest = max(latest, pc.end)
+            self.ends.append(latest)
+        self.starts = [pc.t0 for pc in pieces]
+
+    @property
+    def duration(self) -> float:
+        return max(self.ends, default=0.0)
+
+    def evaluate(self, t: float) -> tuple[ArrayF, ArrayF, ArrayF]:
+        """Position, rotation and [v; w] at ``t``: the finished pieces' prefix, then the pieces
+        started and not finished, in order."""
+        j = bisect.bisect_right(self.ends, t)  # the first piece not finished
+        p, R = self.prefix[j]
+        p = p.copy()
+        v = np.zeros(3)
+        w = np.zeros(3)
+        for pc in self.pieces[j : bisect.bisect_right(self.starts, t)]:
+            s, sd, _ = pc.state(t)
+            p += s * pc.dp
+            v += sd * pc.dp
+            w += R @ (pc.axis * (pc.theta * sd))
+            R = R @ exp_so3(pc.axis, s * pc.theta)
+        return p, R, np.concatenate([v, w])
+
+
 def _ruckig(s: tuple[float, float, float], limits: tuple[float, float, float], stop: bool) -> Any:
     """A 1-DoF Ruckig trajectory of s from the state ``s`` (s, s', s''): to s = 1 at rest, or
     with ``stop`` to rest wherever the braking ends (the velocity interface)."""
@@ -520,12 +562,9 @@ class WaypointPath:
         validate(waypoints, source, robot, self.limits)
         self.poses = list(waypoints)
         self.start = (self.poses[0].position.copy(), self.poses[0].rotation.copy())
-        self._lock = threading.Lock()
-        self._base = self.start
-        self._pieces: list[Piece] = []
-        self._pieces = self._plan(self.poses, 0.0)
-        self._index()
-        self._check_samples(0.0)
+        self._lock = threading.Lock()  # one re-target at a time
+        self._schedule = Schedule(self.start, self._plan(self.poses, 0.0))
+        self._check_samples(self._schedule, 0.0)
 
     @classmethod
     def load(
@@ -537,7 +576,12 @@ class WaypointPath:
     @property
     def duration(self) -> float:
         """When the motion ends, s (every piece at rest)."""
-        return max((p.end for p in self._pieces), default=0.0)
+        return self._schedule.duration
+
+    @property
+    def pieces(self) -> list[Piece]:
+        """The segments' motions, in order (a re-target's braking included)."""
+        return self._schedule.pieces
 
     def _segment_limits(self, a: Waypoint, b: Waypoint, blended: bool) -> tuple[float, ...]:
         lim = self.limits
@@ -565,6 +609,8 @@ class WaypointPath:
             L = float(np.linalg.norm(dp))
             rv = log_so3(a.rotation.T @ b.rotation)
             theta = float(np.linalg.norm(rv))
+            if L < TINY and theta < TINY:
+                continue  # a re-target's first goal where the braking ends: nothing to move
             axis = rv / theta if theta > TINY else np.array([0.0, 0.0, 1.0])
             v, w, acc, alpha, j, jw = self._segment_limits(a, b, blended)
             limits = (
@@ -587,42 +633,10 @@ class WaypointPath:
             pieces.append(Piece(start, traj, dp, axis, theta if theta > TINY else 0.0, limits))
         return pieces
 
-    def _index(self) -> None:
-        """The prefix poses and the running latest end, for ``_evaluate``'s search."""
-        p, R = self._base
-        self._prefix = [(p.copy(), R.copy())]
-        self._ends: list[float] = []
-        latest = -math.inf
-        for pc in self._pieces:
-            s = pc.state(pc.end)[0]
-            p = p + s * pc.dp
-            R = R @ exp_so3(pc.axis, s * pc.theta)
-            self._prefix.append((p, R))
-            latest = max(latest, pc.end)
-            self._ends.append(latest)
-        self._starts = [pc.t0 for pc in self._pieces]
-
-    def _evaluate(self, t: float) -> tuple[ArrayF, ArrayF, ArrayF]:
-        """Position, rotation and [v; w] at ``t``: the finished pieces' prefix, then the pieces
-        started and not finished, in order."""
-        j = bisect.bisect_right(self._ends, t)  # the first piece not finished
-        p, R = self._prefix[j]
-        p = p.copy()
-        v = np.zeros(3)
-        w = np.zeros(3)
-        for pc in self._pieces[j : bisect.bisect_right(self._starts, t)]:
-            s, sd, _ = pc.state(t)
-            p += s * pc.dp
-            v += sd * pc.dp
-            w += R @ (pc.axis * (pc.theta * sd))
-            R = R @ exp_so3(pc.axis, s * pc.theta)
-        return p, R, np.concatenate([v, w])
-
     def target(self, t: float, p0: ArrayF, R0: ArrayF) -> Target:
         """The target at ``t`` (s; held at the first pose before 0 and at the last after the
         end); ``p0``, ``R0`` are ignored (absolute poses). Raises nothing."""
-        with self._lock:
-            p, R, v = self._evaluate(t)
+        p, R, v = self._schedule.evaluate(t)  # one reference read: a swap is atomic
         return Target(p, R, v)
 
     def retarget(self, t: float, waypoints: Sequence[Waypoint]) -> None:
@@ -636,42 +650,35 @@ class WaypointPath:
         where = f"{self.source}: retarget"
         validate(wps, where, self.robot, self.limits, first=1)
         with self._lock:
+            now = self._schedule
             kept: list[Piece] = []
-            for pc in self._pieces:
+            for pc in now.pieces:
                 if pc.end <= t:
                     kept.append(pc)
                 elif pc.t0 <= t:
                     stop = _ruckig(pc.state(t), pc.limits, stop=True)
                     kept.append(dataclasses.replace(pc, stops=(*pc.stops, (t, stop))))
             begin = max([t, *(pc.end for pc in kept)])
-            old = (self._pieces, self._prefix, self._ends, self._starts)
-            self._pieces = kept
-            self._index()
-            p, R, _ = self._evaluate(begin)
-            here = Waypoint(p, R)
-            try:
-                self._pieces = kept + self._plan([here, *wps], begin)
-                self._index()
-                self._check_samples(begin, "retarget")
-            except PathError:
-                self._pieces, self._prefix, self._ends, self._starts = old
-                raise
+            p, R, _ = Schedule(self.start, kept).evaluate(begin)
+            new = Schedule(self.start, kept + self._plan([Waypoint(p, R), *wps], begin))
+            self._check_samples(new, t, "retarget")
+            self._schedule = new  # the stream's next target is the new plan's
             self.poses = self.poses + wps
 
-    def _check_samples(self, t0: float, what: str = "") -> None:
+    def _check_samples(self, schedule: Schedule, t0: float, what: str = "") -> None:
         """Every pose the trajectory passes at 140 Hz from ``t0`` is reachable within the joint
         limits (a segment between reachable waypoints may leave the workspace). Raises PathError
         naming the time and the segment."""
         dt = 1.0 / kernel.defaults(self.robot).rate_hz
-        times = np.arange(t0, self.duration + dt, dt)
-        states = [self._evaluate(float(t)) for t in times]
+        times = np.arange(t0, schedule.duration + dt, dt)
+        states = [schedule.evaluate(float(t)) for t in times]
         _, _, count, status = kernel.ik_batch(
             self.robot, (np.array([s[1] for s in states]), np.array([s[0] for s in states]))
         )
         bad = np.nonzero(count == 0)[0]
         if len(bad):
             i = int(bad[0])
-            seg = bisect.bisect_right(self._starts, float(times[i])) - 1
+            seg = bisect.bisect_right(schedule.starts, float(times[i])) - 1
             why = (
                 "beyond the arm's reach"
                 if status[i] == kernel.ERR_IK_UNREACHABLE
