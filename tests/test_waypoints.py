@@ -517,3 +517,36 @@ def test_the_stream_retargets_mid_run_from_another_thread():
     assert err[at : at + 28].max() <= max(2e-3, 1.5 * err[:at].max())
     assert np.linalg.norm(cmd[-1] - new_p[-1]) < 1e-4
     assert path.duration > at * DT and len(path.poses) == len(Q_DEG) + 2
+
+
+def test_the_run_options_take_waypoints_per_node_and_their_duration(tmp_path):
+    """RunOptions.waypoints: loaded and checked by prepare (before any bus), one file for all
+    nodes or one per node, never with --path; the run lasts the longest trajectory and SETTLE
+    unless --duration says otherwise."""
+    from lsvd.errors import UsageError
+    from lsvd.session import RunOptions, prepare, run_duration
+    from lsvd.waypoints import SETTLE
+
+    p, R = _poses()
+    short = _json(
+        tmp_path, [{"position": p[i].tolist(), "rotation": R[i].tolist()} for i in (0, 1)], "a.json"
+    )
+    long = _json(
+        tmp_path,
+        [{"position": p[i].tolist(), "rotation": R[i].tolist()} for i in range(6)],
+        "b.json",
+    )
+    loaded = prepare(RunOptions(node_id=(5, 6), waypoints=(str(short), str(long))))
+    paths_ = [path for _, path in loaded]
+    assert all(isinstance(x, WaypointPath) for x in paths_) and [a.node_id for a, _ in loaded] == [
+        5,
+        6,
+    ]
+    both = RunOptions(node_id=(5, 6), waypoints=(str(short), str(long)))
+    assert run_duration(both, paths_) == pytest.approx(paths_[1].duration + SETTLE)
+    assert run_duration(RunOptions(duration=2.0), paths_) == 2.0
+    assert run_duration(RunOptions(), []) == 8.0
+    with pytest.raises(UsageError, match="--path or --waypoints"):
+        RunOptions(path="zebra", waypoints=str(short)).arms()
+    with pytest.raises(UsageError, match="--waypoints given 2 times for 3 nodes"):
+        RunOptions(node_id=(1, 2, 3), waypoints=(str(short), str(long))).arms()
