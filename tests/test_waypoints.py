@@ -198,7 +198,10 @@ def test_every_other_refusal_names_what_is_wrong(tmp_path):
         ),
         (_json(tmp_path, wp, "top.json", colour="red"), "unknown field 'colour'"),
         (_json(tmp_path, [wp[0], {**wp[1], "blend": 0.01}], "end.json"), "waypoint 1: a blend at"),
-        (_json(tmp_path, [wp[0], wp[0]], "same.json"), "waypoint 1: the same pose as waypoint 0"),
+        (
+            _json(tmp_path, [wp[0], wp[0]], "same.json"),
+            "waypoint 1: the same pose as the waypoint before",
+        ),
     ]
     empty = tmp_path / "empty.csv"
     empty.write_text("")
@@ -216,6 +219,13 @@ def test_every_other_refusal_names_what_is_wrong(tmp_path):
     zero.write_text("x,y,z,qw,qx,qy,qz\n0.8,0,1.5,0,0,0,0\n0.8,0,1.5,1,0,0,0\n")
     cases.append((zero, f"{zero}:2: a zero quaternion"))
     cases.append((tmp_path / "w.yaml", "a .csv or a .json file"))
+    far_csv = tmp_path / "far.csv"
+    x, y, z = p[0]
+    far_csv.write_text(f"x,y,z,qw,qx,qy,qz,speed\n{x},{y},{z},1,0,0,0,\n# far\n9,0,1,1,0,0,0,0.1\n")
+    cases.append((far_csv, f"{far_csv}:4 (at [9. 0. 1.] m) is beyond the arm's reach"))
+    fast_csv = tmp_path / "fast.csv"
+    fast_csv.write_text(f"x,y,z,qw,qx,qy,qz,speed\n{x},{y},{z},1,0,0,0,\n{x},{y},0.5,1,0,0,0,2\n")
+    cases.append((fast_csv, f"{fast_csv}:3: speed 2 m/s is above the trajectory's limit 0.8 m/s"))
     for f, message in cases:
         with pytest.raises(PathError) as exc:
             WaypointPath.load(f, ROBOT)

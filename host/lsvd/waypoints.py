@@ -127,12 +127,14 @@ def blend_factor(lim: Limits) -> float:
 class Waypoint:
     """One pose: ``position`` ``(3,)`` (m, world frame), ``rotation`` ``(3, 3)`` (the tool's
     axes as columns), ``speed`` the cap of the segment that ends here (m/s, None: the limit),
-    ``blend`` the radius (m, 0: stop here)."""
+    ``blend`` the radius (m, 0: stop here), ``origin`` where it was read (``"pick.csv:3"``,
+    ``"pick.json: waypoint 2"``; None: named by its index in messages)."""
 
     position: ArrayF
     rotation: ArrayF
     speed: float | None = None
     blend: float = 0.0
+    origin: str | None = None
 
 
 def quaternion_rotation(q: Sequence[float]) -> ArrayF:
@@ -264,7 +266,7 @@ def _json_waypoint(w: Any, where: str, defaults: dict[str, Any]) -> Waypoint:
     speed = _number(w["speed"], where, "speed") if "speed" in w else defaults.get("speed")
     blend = _number(w["blend"], where, "blend") if "blend" in w else defaults.get("blend")
     speed, blend_r = _options(speed, blend, where)
-    return Waypoint(np.array(p), R, speed, blend_r)
+    return Waypoint(np.array(p), R, speed, blend_r, where)
 
 
 def read_json(path: str | Path) -> list[Waypoint]:
@@ -329,7 +331,7 @@ def _csv_row(row: dict[str, str | None], where: str) -> Waypoint:
     except ValueError as exc:
         raise PathError(f"{where}: {exc}") from None
     speed, blend = _options(opt["speed"], opt["blend"], where)
-    return Waypoint(np.array(vals[:3]), R, speed, blend)
+    return Waypoint(np.array(vals[:3]), R, speed, blend, where)
 
 
 def _number_text(text: str, where: str, what: str) -> float:
@@ -394,15 +396,17 @@ def validate(
     re-target, where the current pose is the first), no speed above the controller's tool
     limit, no blend at the first or the last, no waypoint equal to the one before, and every
     pose reachable within the joint limits (``kernel.ik_batch``). Raises PathError naming the
-    waypoint (its index, from 0)."""
+    waypoint: where it was read (the CSV's line, the JSON's index), else ``where`` and its
+    index from 0."""
     if len(wps) < first:
         raise PathError(
             f"{where}: {'empty: no waypoints' if not wps else 'only one waypoint'}; "
             f"a trajectory needs at least {first}"
         )
     vmax = kernel.defaults(robot).tool_speed_max
+    names = [w.origin or f"{where}: waypoint {i}" for i, w in enumerate(wps)]
     for i, w in enumerate(wps):
-        at = f"{where}: waypoint {i}"
+        at = names[i]
         if w.speed is not None and w.speed > lim.speed:
             raise PathError(
                 f"{at}: speed {w.speed:g} m/s is above the trajectory's limit {lim.speed:g} m/s "
@@ -416,15 +420,16 @@ def validate(
             prev = wps[i - 1]
             turn = float(np.linalg.norm(log_so3(prev.rotation.T @ w.rotation)))
             if np.linalg.norm(w.position - prev.position) < TINY and turn < TINY:
-                raise PathError(f"{at}: the same pose as waypoint {i - 1}")
-    check_reachable([w.position for w in wps], [w.rotation for w in wps], robot, where)
+                raise PathError(f"{at}: the same pose as the waypoint before ({names[i - 1]})")
+    check_reachable([w.position for w in wps], [w.rotation for w in wps], robot, names)
 
 
 def check_reachable(
-    p: Sequence[ArrayF], R: Sequence[ArrayF], robot: str | Robot, where: str, what: str = "waypoint"
+    p: Sequence[ArrayF], R: Sequence[ArrayF], robot: str | Robot, names: Sequence[str]
 ) -> None:
     """Every pose (positions ``p``, rotations ``R``) has a configuration within the joint limits
-    (``kernel.ik_batch``, as ``paths.check_reachable``). Raises PathError naming the first."""
+    (``kernel.ik_batch``, as ``paths.check_reachable``). Raises PathError naming the first
+    that has none by its entry of ``names``."""
     _, _, count, status = kernel.ik_batch(robot, (np.array(R), np.array(p)))
     for i in np.nonzero(count == 0)[0]:
         why = (
@@ -435,7 +440,7 @@ def check_reachable(
             else "reached only outside the joint limits"
         )
         raise PathError(
-            f"{where}: {what} {i} (at {np.array2string(np.asarray(p[i]), precision=4)} m) is {why}"
+            f"{names[i]} (at {np.array2string(np.asarray(p[i]), precision=4)} m) is {why}"
         )
 
 
