@@ -232,6 +232,18 @@ def test_every_other_refusal_names_what_is_wrong(tmp_path):
         assert message in str(exc.value), (f, str(exc.value))
 
 
+def test_a_segment_that_leaves_the_workspace_is_refused():
+    """Two reachable poses whose line and geodesic pass poses no configuration within the joint
+    limits reaches (every sample is checked by the firmware's IK, not only the waypoints)."""
+    q = np.radians(
+        [[-126.7, 148.5, -63.2, 114.8, -74.0, 120.9], [-111.1, -21.2, -38.1, 144.5, 90.4, -11.2]]
+    )
+    T = kernel.forward(ROBOT, q)
+    assert all(kernel.ik(ROBOT, T[i]) for i in range(2))  # both waypoints are reachable
+    with pytest.raises(PathError, match=r"between waypoints 0 and 1, .* outside the joint limits"):
+        WaypointPath([Waypoint(T[i, :3, 3], T[i, :3, :3]) for i in range(2)], ROBOT)
+
+
 def test_the_cli_refuses_a_bad_file_with_exit_2_before_opening_the_bus(tmp_path):
     """Nothing listens at port 1: the refusal comes before the bus is opened (else exit 3)."""
     p, R = _poses()

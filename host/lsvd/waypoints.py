@@ -671,9 +671,9 @@ class WaypointPath:
             self.poses = self.poses + wps
 
     def _check_samples(self, schedule: Schedule, t0: float, what: str = "") -> None:
-        """Every pose the trajectory passes at 140 Hz from ``t0`` is reachable within the joint
+        """Every pose ``schedule`` passes at 140 Hz from ``t0`` is reachable within the joint
         limits (a segment between reachable waypoints may leave the workspace). Raises PathError
-        naming the time and the segment."""
+        naming the time and, for a file's plan (``what`` empty), the segment's waypoints."""
         dt = 1.0 / kernel.defaults(self.robot).rate_hz
         times = np.arange(t0, schedule.duration + dt, dt)
         states = [schedule.evaluate(float(t)) for t in times]
@@ -687,12 +687,14 @@ class WaypointPath:
             why = (
                 "beyond the arm's reach"
                 if status[i] == kernel.ERR_IK_UNREACHABLE
-                else ("reached only outside the joint limits")
+                else "reached only outside the joint limits"
             )
+            between = f"between waypoints {seg} and {seg + 1}, " if not what else ""
             raise PathError(
                 f"{self.source}: {what + ': ' if what else ''}the trajectory at t = "
-                f"{times[i]:.3f} s (segment {seg}, at "
-                f"{np.array2string(states[i][0], precision=4)} m) is {why}"
+                f"{times[i]:.3f} s ({between}at {np.array2string(states[i][0], precision=4)} m) "
+                f"is {why}: the straight line and the turn between reachable poses leave the "
+                "workspace; add a waypoint"
             )
 
 
