@@ -572,3 +572,23 @@ def test_the_run_options_take_waypoints_per_node_and_their_duration(tmp_path):
         RunOptions(path="zebra", waypoints=str(short)).arms()
     with pytest.raises(UsageError, match="--waypoints given 2 times for 3 nodes"):
         RunOptions(node_id=(1, 2, 3), waypoints=(str(short), str(long))).arms()
+
+
+def test_the_figures_of_the_document_are_the_code_s():
+    """docs/waypoints.md's headroom, jerk time, settle tail, irb2000's tool limits and its blend
+    share, against the constants and the firmware's defaults."""
+    from lsvd import waypoints
+
+    text = " ".join((ROOT / "docs" / "waypoints.md").read_text().split())
+    d = kernel.defaults(ROBOT)
+    assert f"{waypoints.HEADROOM * 100:.0f} % (`waypoints.HEADROOM`)" in text
+    assert (
+        f"(`{waypoints.JERK_TIME:g} s, {waypoints.JERK_TIME / DT:.0f} cycles at 140 Hz"
+        in text.replace("`--jerk-time` (", "(`")
+    )
+    assert f"duration and {waypoints.SETTLE:g} s" in text
+    assert (
+        f"irb2000: {d.tool_speed_max:g} m/s, {d.tool_angular_speed_max:g} rad/s, "
+        f"{d.tool_accel_max:g} m/s², {d.tool_angular_accel_max:g} rad/s²" in text
+    )
+    assert f"({blend_factor(Limits.of(ROBOT)):.2f} for irb2000's)" in text
