@@ -582,10 +582,8 @@ def test_the_figures_of_the_document_are_the_code_s():
     text = " ".join((ROOT / "docs" / "waypoints.md").read_text().split())
     d = kernel.defaults(ROBOT)
     assert f"{waypoints.HEADROOM * 100:.0f} % (`waypoints.HEADROOM`)" in text
-    assert (
-        f"(`{waypoints.JERK_TIME:g} s, {waypoints.JERK_TIME / DT:.0f} cycles at 140 Hz"
-        in text.replace("`--jerk-time` (", "(`")
-    )
+    cycles = round(waypoints.JERK_TIME / DT)
+    assert f"`--jerk-time` ({waypoints.JERK_TIME:g} s, {cycles} cycles at 140 Hz" in text
     assert f"duration and {waypoints.SETTLE:g} s" in text
     assert (
         f"irb2000: {d.tool_speed_max:g} m/s, {d.tool_angular_speed_max:g} rad/s, "
