@@ -160,6 +160,15 @@ def add_run_arguments(parser: argparse.ArgumentParser) -> None:
         "when it stops (127, or 126 for node 127; 0: no heartbeat, 0x1016 left as it is)",
     )
     add_bounds_arguments(parser)
+    add(
+        "--no-approach",
+        dest="approach",
+        action="store_false",
+        help="stream a CSV path at once from its first pose; by default the host first brings "
+        "the arm from where it stands to that pose (a joint-space move to the IK solution "
+        "nearest it, within the joint and tool limits, said on standard error), and the path "
+        "starts after it; the controller refuses a start farther than its jump bound (exit 6)",
+    )
     add("--quiet", action="store_true", help="no progress line")
     add(
         "--no-settings",

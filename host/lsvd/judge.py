@@ -72,7 +72,9 @@ class Judge:
     def _missing(self, out: Outcome, c: Counters, record: Record) -> str | None:
         # sync mode: one cycle per SYNC, each must come back; realtime: the node's cycle counter
         # tells the gaps (the two clocks are not locked, so the counts differ by a few)
-        missing = out.streamed - record.count if self.sync and out.status == 0 else 0
+        streamed = out.streamed + out.approach_streamed
+        received = record.count + out.approach_cycles
+        missing = streamed - received if self.sync and out.status == 0 else 0
         if not (c.lost_cycles or c.incomplete or missing > 0):
             return None
         return (
@@ -89,10 +91,12 @@ class Judge:
         )
 
     def _tracking(self, out: Outcome, c: Counters, record: Record) -> str | None:
-        if not (self.max_error > 0 and record.err_max > self.max_error):
+        worst = max(record.err_max, out.approach_err_max)
+        if not (self.max_error > 0 and worst > self.max_error):
             return None
+        where = " during the approach" if out.approach_err_max > record.err_max else ""
         return (
-            f"tracking error {record.err_max * 1e3:.1f} mm above --max-error "
+            f"tracking error {worst * 1e3:.1f} mm{where} above --max-error "
             f"{self.max_error * 1e3:.1f} mm"
         )
 

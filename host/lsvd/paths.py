@@ -41,6 +41,28 @@ class TargetPath(Protocol):
     def target(self, t: float, p0: ArrayF, R0: ArrayF) -> Target: ...
 
 
+class StartsAt(Protocol):
+    """An absolute path that names the pose it starts at (its target at t = 0): the stream
+    brings the arm there before the path (``lsvd.approach``). ``CsvPath`` is one; the function
+    ``start_pose`` falls back on ``target(0)`` for an absolute path without the method."""
+
+    def start_pose(self) -> tuple[ArrayF, ArrayF]: ...
+
+
+def start_pose(path: TargetPath) -> tuple[ArrayF, ArrayF] | None:
+    """Where an absolute path starts: ``(position (3,) m, rotation (3, 3))`` in the world frame,
+    by its ``start_pose()`` when it has one, else its target at t = 0; None for a relative path
+    (it starts wherever the arm is)."""
+    if not path.absolute:
+        return None
+    named = getattr(path, "start_pose", None)
+    if callable(named):
+        p, R = named()
+        return np.asarray(p, dtype=np.float64), np.asarray(R, dtype=np.float64)
+    first = path.target(0.0, np.zeros(3), np.eye(3))
+    return np.asarray(first.position, dtype=np.float64), np.asarray(first.rotation, np.float64)
+
+
 class LinePath:
     """p(t) = p0 + xdot_p sin(omega t) / omega, orientation held (docs/paper.md, scenarios).
 
@@ -141,6 +163,10 @@ class CsvPath:
         except ValueError as exc:
             raise PathError(f"{path}: a quaternion is zero ({exc})") from None
         self.v = np.array([r[1] for r in rows]) if has_v else None
+
+    def start_pose(self) -> tuple[ArrayF, ArrayF]:
+        """The first pose, where the path's target at t = 0 is: ``(p[0], R[0])`` (copies)."""
+        return self.p[0].copy(), self.R[0].copy()
 
     @property
     def duration(self) -> float:

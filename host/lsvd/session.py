@@ -66,6 +66,7 @@ class RunOptions:
     quiet: bool = False  # no progress line
     read_settings: bool = True  # the node's settings by SDO, before NMT start and after the run
     host_id: int | None = None  # the host's own node id (its heartbeat); None: 127, 126 for 127
+    approach: bool = True  # an absolute path after the move to its start (lsvd.approach)
 
     @property
     def own_id(self) -> int:
@@ -237,7 +238,16 @@ class Session:
                     print(check.before().block(h.node, "read by SDO before NMT start"), flush=True)
                     self._watched(h, o.own_id)
         streamers = [
-            Streamer(h, a.path, a.arm.robot, a.record, a.out, sync=o.sync, resume_max=o.resume_max)
+            Streamer(
+                h,
+                a.path,
+                a.arm.robot,
+                a.record,
+                a.out,
+                sync=o.sync,
+                resume_max=o.resume_max,
+                approach=o.approach,
+            )
             for h, a in zip(hosts, self.arms, strict=True)
         ]
         targets = Streams(streamers, self.progress).run(self.cycles)

@@ -19,7 +19,16 @@ the host or the node runs nor on the load of their machine.
 
 Several nodes on one bus (a cell of arms, :class:`Streams`) are streamed on one clock: each
 period a target of each node, then in sync mode one SYNC, which runs one cycle of every node, so
-that each node's cycles are those it would run alone on its own bus with the same targets."""
+that each node's cycles are those it would run alone on its own bus with the same targets.
+
+An absolute path (a CSV of poses) starts where it starts, not where the arm stands: before it the
+stream brings the arm to its start pose (``lsvd.approach``: a joint-space move to the IK solution
+nearest where the arm is, within the joint and tool limits), and the path's own clock starts
+after it. The approach's cycles are counted apart from the path's (``Outcome.approach_*``; the
+CSV, the plot and the path's tracking error begin with the path). In a cell the paths start
+together, on the one clock: each node approaches its own start, and one that arrives early (or
+needs no approach) holds its pose until the longest approach ends. ``approach=False``
+(``--no-approach``) streams the path at once, as it starts."""
 
 from __future__ import annotations
 
@@ -33,6 +42,7 @@ import numpy as np
 import numpy.typing as npt
 
 from . import kernel, paths, protocol
+from .approach import Approach, Limits, plan
 from .cycles import Cycle
 from .host import Host
 from .outcome import EXIT_NOT_FOLLOWED, Outcome
@@ -79,7 +89,8 @@ class Streamer:
     """Streams ``path`` through ``host`` for robot ``robot``, recording each cycle received in
     ``record`` and how the stream went in ``out``. ``sync``: a SYNC after each target;
     ``resume_max`` (m): the farthest the robot may be from the next target after a stall for
-    the stream to resume as it was."""
+    the stream to resume as it was; ``approach``: an absolute path is preceded by the move to
+    its start (``lsvd.approach``)."""
 
     def __init__(
         self,
@@ -93,6 +104,7 @@ class Streamer:
         resume_max: float = 0.05,
         progress: Progress | None = None,
         rate_hz: float = RATE_HZ,
+        approach: bool = True,
     ) -> None:
         self.host = host
         self.path = path
@@ -106,10 +118,15 @@ class Streamer:
         self.p0 = np.zeros(3)
         self.R0 = np.eye(3)
         self.target = paths.Target(self.p0, self.R0, np.zeros(6))
+        self.approaching = False  # the newest target sent is the approach's (or its hold)
+        self.approach = approach
+        self.move: Approach | None = None  # the move to the start, once planned
+        self.lead = 0  # the periods before the path's t = 0: the cell's longest approach
         self.latest: Cycle | None = None  # the newest cycle received: where the robot is
         self.node_stalls = 0  # the node's EMCY 0x6110 seen so far
-        # sync mode: the target in force at each SYNC not yet answered, oldest first
-        self.unanswered: deque[paths.Target] = deque(maxlen=UNANSWERED_MAX)
+        # sync mode: the target in force at each SYNC not yet answered (and whether it is the
+        # approach's), oldest first
+        self.unanswered: deque[tuple[paths.Target, bool]] = deque(maxlen=UNANSWERED_MAX)
 
     def run(self, cycles: int) -> paths.Target:
         """NMT start, then ``cycles`` targets, then the cycles still on their way; returns the
@@ -118,12 +135,43 @@ class Streamer:
 
     def begin(self) -> None:
         """After NMT start (and in sync mode the first SYNC): the robot's pose, from which a
-        relative path starts."""
+        relative path starts, and for an absolute one the approach to its start. Raises
+        PathError when the start has no joint configuration within the limits."""
         self.latest = self.host.wait_first_command()
         T0 = kernel.forward(self.robot, self.latest.q)
         self.p0, self.R0 = T0[:3, 3].copy(), T0[:3, :3]
         self.target = paths.Target(self.p0, self.R0, np.zeros(6))
         self.node_stalls = self.host.counters.emcy_by_code.get(protocol.EMCY_LOOP_STALLED, 0)
+        start = paths.start_pose(self.path) if self.approach else None
+        if start is not None:
+            limits = Limits.of(self.robot, self.out.settings_before)
+            self.move = plan(self.robot, self.latest.q, start, limits, self.dt)
+        if self.move is not None:
+            m = self.move
+            self.out.approach_seconds, self.out.approach_distance = m.duration, m.distance
+            self.out.approach_turn = m.turn
+            print(
+                f"lsvd-host: approach of node {self.host.node}: {m.duration:.2f} s joint move "
+                f"to the path's start, {m.distance * 1e3:.0f} mm and "
+                f"{np.degrees(m.turn):.0f} degrees away",
+                file=sys.stderr,
+                flush=True,
+            )
+
+    @property
+    def approach_periods(self) -> int:
+        """The periods of this stream's approach (0: none)."""
+        return self.move.cycles(self.dt) if self.move is not None else 0
+
+    def planned(self, k: int) -> tuple[paths.Target, bool]:
+        """The target of period ``k`` of the stream, and whether it is the approach's: before
+        ``lead`` the approach (held at its end, or the pose the arm stood at when it has none),
+        then the path at t = (k - lead) / rate."""
+        if k < self.lead:
+            if self.move is None:
+                return paths.Target(self.p0, self.R0, np.zeros(6)), True
+            return self.move.target((k + 1) * self.dt), True
+        return self.path.target((k - self.lead) * self.dt, self.p0, self.R0), False
 
     def host_stalled(self, k: int, behind: float, overdue: int) -> bool:
         """The host fell ``behind`` s (``overdue`` targets) before target ``k``: what the node
@@ -150,7 +198,7 @@ class Streamer:
         moved to it, or stop the stream (False) when an absolute path is too far away. After the
         node's stall (robot_stood) the robot stood while the path went on: a relative path is
         moved to it whatever the gap, since the robot starts from rest and the path does not."""
-        nxt = self.path.target(k * self.dt, self.p0, self.R0)
+        nxt = self.planned(k)[0]
         gap = float(np.linalg.norm(self._tool_position() - nxt.position))
         print(
             f"\nlsvd-host: {why}; the robot is {gap * 1e3:.1f} mm from the next target",
@@ -174,14 +222,20 @@ class Streamer:
         return kernel.forward(self.robot, self.latest.q)[:3, 3]
 
     def send(self, k: int) -> None:
-        """Target ``k`` of the path (in sync mode its SYNC follows: :meth:`synced`)."""
-        self.target = self.path.target(k * self.dt, self.p0, self.R0)
+        """Target ``k`` of the stream (in sync mode its SYNC follows: :meth:`synced`); the
+        path's first restarts the record's clock (the CSV's t = 0)."""
+        self.target, self.approaching = self.planned(k)
+        if k == self.lead:
+            self.record.start = time.monotonic()
         self.host.send_target(k, self.target.position, self.target.rotation, self.target.velocity)
-        self.out.streamed += 1
+        if self.approaching:
+            self.out.approach_streamed += 1
+        else:
+            self.out.streamed += 1
 
     def synced(self) -> None:
         """A SYNC went out after the target: the next cycle not yet received runs on it."""
-        self.unanswered.append(self.target)
+        self.unanswered.append((self.target, self.approaching))
 
     def receive(self, expected: bool) -> None:
         """The cycles that have arrived, recorded; in sync mode, when one is ``expected``, a
@@ -194,15 +248,25 @@ class Streamer:
     def _record(self, got: list[Cycle]) -> None:
         """The cycles received, each against the target it ran on."""
         for c in got:
-            self.record.add(c, self._ran_on())
+            target, approaching = self._ran_on()
+            if approaching:
+                self._approach_cycle(c, target)
+            else:
+                self.record.add(c, target)
         if got:
             self.latest = got[-1]
 
-    def _ran_on(self) -> paths.Target:
-        """The target the next cycle received ran on: in sync mode that of the oldest SYNC not
-        yet answered, else (or when every SYNC of ours is answered: another master's SYNC ran
-        it) the newest."""
-        return self.unanswered.popleft() if self.unanswered else self.target
+    def _approach_cycle(self, c: Cycle, target: paths.Target) -> None:
+        """A cycle of the approach: counted, and its tracking error, apart from the path's."""
+        err = float(np.linalg.norm(kernel.forward(self.robot, c.q)[:3, 3] - target.position))
+        self.out.approach_cycles += 1
+        self.out.approach_err_max = max(self.out.approach_err_max, err)
+
+    def _ran_on(self) -> tuple[paths.Target, bool]:
+        """The target the next cycle received ran on, and whether it is the approach's: in sync
+        mode that of the oldest SYNC not yet answered, else (or when every SYNC of ours is
+        answered: another master's SYNC ran it) the newest."""
+        return self.unanswered.popleft() if self.unanswered else (self.target, self.approaching)
 
     def tail(self) -> None:
         """The cycles still on their way: until the node holds for want of targets (the stream
@@ -238,13 +302,18 @@ class Streams:
         self.active = [True] * len(self.streamers)  # the streams not stopped
 
     def run(self, cycles: int) -> list[paths.Target]:
-        """NMT start of every node, then ``cycles`` targets of each, then the cycles still on
-        their way; returns each stream's last target."""
+        """NMT start of every node, the approaches to the absolute paths' starts (the longest
+        sets when every path starts), then ``cycles`` targets of each path, then the cycles
+        still on their way; returns each stream's last target."""
         self._begin()
-        for k in range(cycles):
+        lead = max(s.approach_periods for s in self.streamers)
+        for s in self.streamers:
+            s.lead = lead
+        for k in range(lead + cycles):
             if not self._period(k):
                 break
-            self._progress(k, cycles)
+            if k >= lead:
+                self._progress(k - lead, cycles)
         self._for_active(Streamer.tail)  # a stream that stopped has no tail
         return [s.target for s in self.streamers]
 

@@ -4,6 +4,7 @@ execution time, the EMCY, the settings, the exit status and the problems of the 
 
 from __future__ import annotations
 
+import math
 from typing import IO
 
 from . import protocol, settings
@@ -45,6 +46,8 @@ class Summary:
                 f"node {out.node_stalls} (EMCY 0x6110); the path moved to the robot "
                 f"{out.rebased} times"
             )
+        if out.approach_streamed:
+            lines.append(self.approach_text())
         lines += [
             f"  tracking error |p_d - p(q_cmd)|: max {record.err_max * 1e3:.2f} mm, "
             f"final {record.err_final * 1e3:.2f} mm",
@@ -57,6 +60,22 @@ class Summary:
         ]
         lines += [f"  - {problem}" for problem in out.problems]
         return lines
+
+    def approach_text(self) -> str:
+        """The approach before the path: its move, its targets and cycles, its tracking error
+        (apart from the path's figures)."""
+        out = self.out
+        move = (
+            f"{out.approach_seconds:.2f} s joint move to the path's start, "
+            f"{out.approach_distance * 1e3:.1f} mm and {math.degrees(out.approach_turn):.1f} "
+            "degrees away"
+            if out.approach_seconds
+            else "the arm at the path's start"
+        )
+        return (
+            f"  approach: {move}; {out.approach_streamed} targets, {out.approach_cycles} cycles "
+            f"(not in the path's figures), tracking error max {out.approach_err_max * 1e3:.2f} mm"
+        )
 
     def emcy_text(self) -> str:
         """The EMCY received, by code, and the first four."""
