@@ -86,7 +86,8 @@ def build_parser() -> argparse.ArgumentParser:
 def start_args(args: argparse.Namespace) -> list[str]:
     """Where the simulated arm starts: for a path of poses (a CSV, absolute), the configuration
     of its first pose nearest the robot's home (the firmware's closed-form IK), so that the arm
-    stands on the path; the robot's home otherwise (the simulator's default)."""
+    stands on the path and the host's approach to it (``lsvd.approach``) has nothing to do; the
+    robot's home otherwise (the simulator's default)."""
     path = paths.load(args.path)
     if not isinstance(path, paths.CsvPath):
         return []

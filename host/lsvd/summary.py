@@ -70,7 +70,7 @@ class Summary:
             f"{out.approach_distance * 1e3:.1f} mm and {math.degrees(out.approach_turn):.1f} "
             "degrees away"
             if out.approach_seconds
-            else "the arm at the path's start"
+            else "no move of its own, held where it stood until the cell's approaches ended"
         )
         return (
             f"  approach: {move}; {out.approach_streamed} targets, {out.approach_cycles} cycles "
