@@ -305,3 +305,65 @@ def test_an_absolute_path_names_its_start(tmp_path):
     p, R = paths.start_pose(Fixed())
     np.testing.assert_array_equal(p, [0.3, 0.0, 1.0])
     assert paths.start_pose(paths.PAPER) is None
+
+
+def test_the_node_settings_set_the_approach_over_can(tmp_path):
+    """The approach keeps the node's own limits, read by SDO before NMT start: a simulator given
+    --tool-speed-max 0.2 (and so a tool acceleration limit of K 0.2 / 2) gets the approach that
+    plan() gives for those limits, slower than the firmware defaults' one."""
+    robot = "irb2000"
+    csv = tmp_path / "p.csv"
+    start, _, R = write_csv(csv, robot, MOVES[0][2], (0.0, 0.1, 0.0))
+    with SimProcess(
+        "--scenario", "stream", "--clock", "sync", "--duration", "0", "--tool-speed-max", "0.2"
+    ) as sim:
+        r = host(sim.bus_args(), "--path", str(csv), "--sync", "--duration", "2.5")
+        sim.stop()
+    assert r.returncode == 0, r.stdout + r.stderr
+    m = APPROACH.search(r.stdout)
+    counted = HELD.search(r.stdout)
+    assert m and counted, r.stdout
+    d = Limits.of(robot)
+    slow = Limits(d.qdot, d.qddot, d.qdddot, 0.2, d.angular_speed, 20 * 0.2 / 2, d.angular_accel)
+    q = kernel.home(robot)
+    want = plan(robot, q, (start, R), slow, DT)
+    fast = plan(robot, q, (start, R), d, DT)
+    assert want is not None and fast is not None and want.duration > fast.duration * 1.5
+    assert int(counted.group(1)) == pytest.approx(round(want.duration / DT), abs=1)
+
+
+def test_a_start_out_of_reach_ends_the_run_with_exit_2(capsys):
+    """An absolute path whose start no joint configuration reaches (a path that was not checked
+    pose by pose, as a CSV is before the bus is opened): the stream refuses it when it begins,
+    before any target, with exit 2 and the reason in the summary."""
+    from lsvd import session
+    from lsvd.host import open_bus
+
+    class Far:
+        absolute = True
+
+        def start_pose(self):
+            return np.array([5.0, 0.0, 1.0]), np.eye(3)
+
+        def target(self, t, p0, R0):
+            return paths.Target(np.array([5.0, 0.0, 1.0]), np.eye(3), np.zeros(6))
+
+    options = session.RunOptions(sync=True, duration=1.0, quiet=True)
+    arm = session.Arm(1, "irb2000", "far")
+    with SimProcess("--scenario", "stream", "--clock", "sync", "--duration", "0") as sim:
+        config = sim.bus_kwargs()
+        with session.Session(options, [(arm, Far())]) as s:
+            s.stream(lambda: open_bus(**config))
+        status = s.finish()
+        sim.stop()
+    out = capsys.readouterr().out
+    assert status == 2, out
+    assert "0 of 140 targets streamed" in out and "no joint configuration" in out, out
+
+
+def test_the_help_names_the_option():
+    r = subprocess.run(
+        [*HOST_CLI, "run", "--help"], capture_output=True, text=True, cwd=ROOT, timeout=60
+    )
+    assert r.returncode == 0 and "--no-approach" in r.stdout
+    assert "IK solution nearest" in " ".join(r.stdout.split())
