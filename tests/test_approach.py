@@ -8,9 +8,12 @@ from __future__ import annotations
 
 import itertools
 import math
+import os
 import re
+import signal
 import struct
 import subprocess
+import time
 
 import numpy as np
 import pytest
@@ -367,3 +370,44 @@ def test_the_help_names_the_option():
     )
     assert r.returncode == 0 and "--no-approach" in r.stdout
     assert "IK solution nearest" in " ".join(r.stdout.split())
+
+
+def test_a_stall_of_the_node_in_the_approach_starts_it_again_from_the_robot(tmp_path):
+    """The simulator stopped (SIGSTOP) for 0.8 s in the approach, in real time: the robot stood
+    while the approach's clock went on, farther from its next target than --resume-max; the
+    approach starts again from where the robot is (an absolute path would stop the stream), and
+    the path is followed after it. Exit 6 all the same: the node's loop stalled (EMCY 0x6110),
+    a problem of the run. The low tool angular speed limit makes the approach long enough to
+    be stopped in."""
+    robot = "irb2000"
+    csv = tmp_path / "p.csv"
+    write_csv(csv, robot, MOVES[1][2], (0.0, 0.1, 0.0))
+    with SimProcess(
+        *("--scenario", "stream", "--clock", "realtime", "--duration", "0"),
+        *("--heartbeat-ms", "1000", "--tool-angular-speed-max", "1"),
+    ) as sim:
+        args = ["--quiet", "--heartbeat-ms", "1000", "--resume-max", "0.01", "--path", str(csv)]
+        proc = subprocess.Popen(
+            [*HOST_CLI, "run", *sim.bus_args(), *args, "--duration", "2.5"],
+            cwd=ROOT,
+            stdout=subprocess.PIPE,
+            stderr=subprocess.PIPE,
+            text=True,
+        )
+        assert proc.stderr is not None
+        first = proc.stderr.readline()  # the approach's line, said as it starts
+        m = STDERR.search(first)
+        assert m, first
+        time.sleep(float(m.group(2)) / 4)
+        os.kill(sim.proc.pid, signal.SIGSTOP)
+        time.sleep(0.8)
+        os.kill(sim.proc.pid, signal.SIGCONT)
+        out, err = proc.communicate(timeout=120)
+        sim.stop()
+    assert proc.returncode == 6, out + first + err
+    assert "the node's control loop stalled (EMCY 0x6110)" in err, err
+    assert "the approach of node 1 starts again from where the robot is" in err, err
+    assert re.search(r"started again 1 times", out), out
+    assert "350 of 350 targets streamed" in out, out
+    final = re.search(r"tracking error \|p_d - p\(q_cmd\)\|: max [\d.]+ mm, final ([\d.]+) mm", out)
+    assert final is not None and float(final.group(1)) < 1.0, out

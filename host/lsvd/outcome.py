@@ -43,6 +43,7 @@ class Outcome:
     approach_seconds: float = 0.0  # s: the move's duration (0: no move)
     approach_distance: float = 0.0  # m: how far the tool stood from the path's start
     approach_turn: float = 0.0  # rad: how far it was turned from it
+    approach_restarts: int = 0  # the times it started again, from the robot, after a stall
     status: int = 0
     error: str = ""
     problems: list[str] = field(default_factory=list)

@@ -121,6 +121,9 @@ class Streamer:
         self.approaching = False  # the newest target sent is the approach's (or its hold)
         self.approach = approach
         self.move: Approach | None = None  # the move to the start, once planned
+        self.move_start = 0  # the period at which it starts (later when it starts again)
+        self.start: tuple[npt.NDArray[np.float64], npt.NDArray[np.float64]] | None = None
+        self.limits: Limits | None = None  # those the approach keeps
         self.lead = 0  # the periods before the path's t = 0: the cell's longest approach
         self.latest: Cycle | None = None  # the newest cycle received: where the robot is
         self.node_stalls = 0  # the node's EMCY 0x6110 seen so far
@@ -142,10 +145,10 @@ class Streamer:
         self.p0, self.R0 = T0[:3, 3].copy(), T0[:3, :3]
         self.target = paths.Target(self.p0, self.R0, np.zeros(6))
         self.node_stalls = self.host.counters.emcy_by_code.get(protocol.EMCY_LOOP_STALLED, 0)
-        start = paths.start_pose(self.path) if self.approach else None
-        if start is not None:
-            limits = Limits.of(self.robot, self.out.settings_before)
-            self.move = plan(self.robot, self.latest.q, start, limits, self.dt)
+        self.start = paths.start_pose(self.path) if self.approach else None
+        if self.start is not None:
+            self.limits = Limits.of(self.robot, self.out.settings_before)
+            self.move = plan(self.robot, self.latest.q, self.start, self.limits, self.dt)
         if self.move is not None:
             m = self.move
             self.out.approach_seconds, self.out.approach_distance = m.duration, m.distance
@@ -159,9 +162,9 @@ class Streamer:
             )
 
     @property
-    def approach_periods(self) -> int:
-        """The periods of this stream's approach (0: none)."""
-        return self.move.cycles(self.dt) if self.move is not None else 0
+    def approach_end(self) -> int:
+        """The period at which this stream's approach ends (0: none)."""
+        return self.move_start + self.move.cycles(self.dt) if self.move is not None else 0
 
     def planned(self, k: int) -> tuple[paths.Target, bool]:
         """The target of period ``k`` of the stream, and whether it is the approach's: before
@@ -170,8 +173,24 @@ class Streamer:
         if k < self.lead:
             if self.move is None:
                 return paths.Target(self.p0, self.R0, np.zeros(6)), True
-            return self.move.target((k + 1) * self.dt), True
+            return self.move.target((k + 1 - self.move_start) * self.dt), True
         return self.path.target((k - self.lead) * self.dt, self.p0, self.R0), False
+
+    def _approach_again(self, k: int) -> None:
+        """A stall in the approach left the robot too far from it: the approach starts again at
+        period ``k``, from where the robot is (the cell's paths then start when it ends)."""
+        assert self.latest is not None and self.start is not None and self.move is not None
+        again = plan(self.robot, self.latest.q, self.start, self.limits, self.dt)
+        if again is None:  # at the start already: the old move's end holds it there
+            self.move_start = k - self.move.cycles(self.dt)
+        else:
+            self.move, self.move_start = again, k
+        self.out.approach_restarts += 1
+        print(
+            f"lsvd-host: the approach of node {self.host.node} starts again from where the robot "
+            f"is ({self.move.duration:.2f} s)",
+            file=sys.stderr,
+        )
 
     def host_stalled(self, k: int, behind: float, overdue: int) -> bool:
         """The host fell ``behind`` s (``overdue`` targets) before target ``k``: what the node
@@ -197,14 +216,18 @@ class Streamer:
         """After a stall (the host's or the node's): continue from where the robot is, the path
         moved to it, or stop the stream (False) when an absolute path is too far away. After the
         node's stall (robot_stood) the robot stood while the path went on: a relative path is
-        moved to it whatever the gap, since the robot starts from rest and the path does not."""
+        moved to it whatever the gap, since the robot starts from rest and the path does not.
+        In the approach to an absolute path's start, the approach starts again from the robot
+        when the gap is more than ``resume_max``."""
         nxt = self.planned(k)[0]
         gap = float(np.linalg.norm(self._tool_position() - nxt.position))
         print(
             f"\nlsvd-host: {why}; the robot is {gap * 1e3:.1f} mm from the next target",
             file=sys.stderr,
         )
-        if gap > self.resume_max or (robot_stood and not self.path.absolute):
+        if gap > self.resume_max and k < self.lead and self.move is not None:
+            self._approach_again(k)
+        elif gap > self.resume_max or (robot_stood and not self.path.absolute):
             if self.path.absolute:
                 self.out.problems.append(
                     f"after a stall the robot was {gap * 1e3:.1f} mm from the absolute "
@@ -306,14 +329,14 @@ class Streams:
         sets when every path starts), then ``cycles`` targets of each path, then the cycles
         still on their way; returns each stream's last target."""
         self._begin()
-        lead = max(s.approach_periods for s in self.streamers)
-        for s in self.streamers:
-            s.lead = lead
-        for k in range(lead + cycles):
+        self._lead()
+        k = 0
+        while k < self.streamers[0].lead + cycles:
             if not self._period(k):
                 break
-            if k >= lead:
-                self._progress(k - lead, cycles)
+            if k >= self.streamers[0].lead:
+                self._progress(k - self.streamers[0].lead, cycles)
+            k += 1
         self._for_active(Streamer.tail)  # a stream that stopped has no tail
         return [s.target for s in self.streamers]
 
@@ -325,6 +348,7 @@ class Streams:
         self._for_active(lambda s: s.after_node_stall(k), stop_on_false=True)
         if not any(self.active):
             return False
+        self._lead()  # an approach that started again after a stall
         self._for_active(lambda s: s.send(k))
         if self.sync:
             self.streamers[0].host.send_sync()  # one SYNC: a cycle of every node
@@ -333,6 +357,13 @@ class Streams:
             with s.host.errors_named():
                 s.receive(expected=self.active[i])
         return True
+
+    def _lead(self) -> None:
+        """The period at which every path starts: when the last approach ends (later when one
+        starts again after a stall)."""
+        lead = max(s.approach_end for s in self.streamers)
+        for s in self.streamers:
+            s.lead = max(s.lead, lead)
 
     def _begin(self) -> None:
         """NMT start of every node, in sync mode one SYNC (so that each controller reports where

@@ -72,9 +72,11 @@ class Summary:
             if out.approach_seconds
             else "no move of its own, held where it stood until the cell's approaches ended"
         )
+        again = f", started again {out.approach_restarts} times" if out.approach_restarts else ""
         return (
             f"  approach: {move}; {out.approach_streamed} targets, {out.approach_cycles} cycles "
             f"(not in the path's figures), tracking error max {out.approach_err_max * 1e3:.2f} mm"
+            + again
         )
 
     def emcy_text(self) -> str:
