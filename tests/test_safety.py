@@ -444,7 +444,9 @@ def test_a_rogue_nmt_stop_makes_the_host_exit_non_zero():
 
 def test_a_path_away_from_the_tool_makes_the_host_exit_non_zero(tmp_path):
     """Every target 0.3 m from the tool (within the arm's reach: the host's IK finds them a
-    configuration) is refused by the node as a jump: exit 6, with the summary."""
+    configuration), streamed at once (--no-approach: no move to the path's start first, which
+    tests/test_approach.py tests), is refused by the node as a jump: exit 6, with the
+    summary."""
     T = kernel.forward("irb2000", kernel.home("irb2000"))
     R = T[:3, :3]
     w = math.sqrt(1.0 + np.trace(R)) / 2.0
@@ -459,7 +461,9 @@ def test_a_path_away_from_the_tool_makes_the_host_exit_non_zero(tmp_path):
     path = tmp_path / "far.csv"
     path.write_text("t,x,y,z,qw,qx,qy,qz\n" + "".join(",".join(map(str, r)) + "\n" for r in rows))
     with SimProcess("--clock", "realtime", "--duration", "0") as sim:
-        host = start_host(sim.port, "--duration", "1", "--quiet", "--path", str(path))
+        host = start_host(
+            sim.port, "--duration", "1", "--quiet", "--path", str(path), "--no-approach"
+        )
         out, err = host.communicate(timeout=60)
         sim.stop()
     assert host.returncode == 6, out + err
