@@ -313,7 +313,9 @@ class Streams:
     every node; then each node's cycles are read. One streamer is ``lsvd-host run`` with one node.
     A streamer whose stream stops (an absolute path that cannot resume) sends no more targets;
     the others go on. An error of one node's host (HostError) ends the stream of all, marked as
-    that node's (``Host.errors_named``)."""
+    that node's (``Host.errors_named``). Every path starts at one period, ``lead``: when the last
+    node's approach to its start ends; a node whose approach ended earlier, or that has none,
+    holds its pose until then."""
 
     def __init__(self, streamers: Sequence[Streamer], progress: Progress | None = None) -> None:
         self.streamers = list(streamers)
@@ -323,6 +325,7 @@ class Streams:
         self.progress = progress if progress is not None else first.progress
         self.slot = 0.0  # when the next targets are due (time.monotonic())
         self.active = [True] * len(self.streamers)  # the streams not stopped
+        self.lead = 0  # the period of every path's t = 0: when the last approach ends
 
     def run(self, cycles: int) -> list[paths.Target]:
         """NMT start of every node, the approaches to the absolute paths' starts (the longest
@@ -331,11 +334,11 @@ class Streams:
         self._begin()
         self._lead()
         k = 0
-        while k < self.streamers[0].lead + cycles:
+        while k < self.lead + cycles:  # the lead grows when an approach starts again
             if not self._period(k):
                 break
-            if k >= self.streamers[0].lead:
-                self._progress(k - self.streamers[0].lead, cycles)
+            if k >= self.lead:
+                self._progress(k - self.lead, cycles)
             k += 1
         self._for_active(Streamer.tail)  # a stream that stopped has no tail
         return [s.target for s in self.streamers]
@@ -361,9 +364,9 @@ class Streams:
     def _lead(self) -> None:
         """The period at which every path starts: when the last approach ends (later when one
         starts again after a stall)."""
-        lead = max(s.approach_end for s in self.streamers)
+        self.lead = max(self.lead, *(s.approach_end for s in self.streamers))
         for s in self.streamers:
-            s.lead = max(s.lead, lead)
+            s.lead = self.lead
 
     def _begin(self) -> None:
         """NMT start of every node, in sync mode one SYNC (so that each controller reports where
