@@ -19,7 +19,16 @@ the host or the node runs nor on the load of their machine.
 
 Several nodes on one bus (a cell of arms, :class:`Streams`) are streamed on one clock: each
 period a target of each node, then in sync mode one SYNC, which runs one cycle of every node, so
-that each node's cycles are those it would run alone on its own bus with the same targets."""
+that each node's cycles are those it would run alone on its own bus with the same targets.
+
+An absolute path (a CSV of poses) starts where it starts, not where the arm stands: before it the
+stream brings the arm to its start pose (``lsvd.approach``: a joint-space move to the IK solution
+nearest where the arm is, within the joint and tool limits), and the path's own clock starts
+after it. The approach's cycles are counted apart from the path's (``Outcome.approach_*``; the
+CSV, the plot and the path's tracking error begin with the path). In a cell the paths start
+together, on the one clock: each node approaches its own start, and one that arrives early (or
+needs no approach) holds its pose until the longest approach ends. ``approach=False``
+(``--no-approach``) streams the path at once, as it starts."""
 
 from __future__ import annotations
 
@@ -33,6 +42,7 @@ import numpy as np
 import numpy.typing as npt
 
 from . import kernel, paths, protocol
+from .approach import Approach, Limits, plan
 from .cycles import Cycle
 from .errors import UsageError
 from .host import Host
@@ -80,7 +90,8 @@ class Streamer:
     """Streams ``path`` through ``host`` for robot ``robot``, recording each cycle received in
     ``record`` and how the stream went in ``out``. ``sync``: a SYNC after each target;
     ``resume_max`` (m): the farthest the robot may be from the next target after a stall for
-    the stream to resume as it was."""
+    the stream to resume as it was; ``approach``: an absolute path is preceded by the move to
+    its start (``lsvd.approach``)."""
 
     def __init__(
         self,
@@ -94,6 +105,7 @@ class Streamer:
         resume_max: float = 0.05,
         progress: Progress | None = None,
         rate_hz: float = RATE_HZ,
+        approach: bool = True,
     ) -> None:
         self.host = host
         self.path = path
@@ -108,10 +120,18 @@ class Streamer:
         self.R0 = np.eye(3)
         self.target = paths.Target(self.p0, self.R0, np.zeros(6))
         self.k = 0  # the number of the last target sent
+        self.approaching = False  # the newest target sent is the approach's (or its hold)
+        self.approach = approach
+        self.move: Approach | None = None  # the move to the start, once planned
+        self.move_start = 0  # the period at which it starts (later when it starts again)
+        self.start: tuple[npt.NDArray[np.float64], npt.NDArray[np.float64]] | None = None
+        self.limits: Limits | None = None  # those the approach keeps
+        self.lead = 0  # the periods before the path's t = 0: the cell's longest approach
         self.latest: Cycle | None = None  # the newest cycle received: where the robot is
         self.node_stalls = 0  # the node's EMCY 0x6110 seen so far
-        # sync mode: the target in force at each SYNC not yet answered, oldest first
-        self.unanswered: deque[paths.Target] = deque(maxlen=UNANSWERED_MAX)
+        # sync mode: the target in force at each SYNC not yet answered (and whether it is the
+        # approach's), oldest first
+        self.unanswered: deque[tuple[paths.Target, bool]] = deque(maxlen=UNANSWERED_MAX)
 
     def run(self, cycles: int) -> paths.Target:
         """NMT start, then ``cycles`` targets, then the cycles still on their way; returns the
@@ -120,12 +140,59 @@ class Streamer:
 
     def begin(self) -> None:
         """After NMT start (and in sync mode the first SYNC): the robot's pose, from which a
-        relative path starts."""
+        relative path starts, and for an absolute one the approach to its start. Raises
+        PathError when the start has no joint configuration within the limits."""
         self.latest = self.host.wait_first_command()
         T0 = kernel.forward(self.robot, self.latest.q)
         self.p0, self.R0 = T0[:3, 3].copy(), T0[:3, :3]
         self.target = paths.Target(self.p0, self.R0, np.zeros(6))
         self.node_stalls = self.host.counters.emcy_by_code.get(protocol.EMCY_LOOP_STALLED, 0)
+        self.start = paths.start_pose(self.path) if self.approach else None
+        if self.start is not None:
+            self.limits = Limits.of(self.robot, self.out.settings_before)
+            self.move = plan(self.robot, self.latest.q, self.start, self.limits, self.dt)
+        if self.move is not None:
+            m = self.move
+            self.out.approach_seconds, self.out.approach_distance = m.duration, m.distance
+            self.out.approach_turn = m.turn
+            print(
+                f"lsvd-host: approach of node {self.host.node}: {m.duration:.2f} s joint move "
+                f"to the path's start, {m.distance * 1e3:.0f} mm and "
+                f"{np.degrees(m.turn):.0f} degrees away",
+                file=sys.stderr,
+                flush=True,
+            )
+
+    @property
+    def approach_end(self) -> int:
+        """The period at which this stream's approach ends (0: none)."""
+        return self.move_start + self.move.cycles(self.dt) if self.move is not None else 0
+
+    def planned(self, k: int) -> tuple[paths.Target, bool]:
+        """The target of period ``k`` of the stream, and whether it is the approach's: before
+        ``lead`` the approach (held at its end, or the pose the arm stood at when it has none),
+        then the path at t = (k - lead) / rate."""
+        if k < self.lead:
+            if self.move is None:
+                return paths.Target(self.p0, self.R0, np.zeros(6)), True
+            return self.move.target((k + 1 - self.move_start) * self.dt), True
+        return self.path.target((k - self.lead) * self.dt, self.p0, self.R0), False
+
+    def _approach_again(self, k: int) -> None:
+        """A stall in the approach left the robot too far from it: the approach starts again at
+        period ``k``, from where the robot is (the cell's paths then start when it ends)."""
+        assert self.latest is not None and self.start is not None and self.move is not None
+        again = plan(self.robot, self.latest.q, self.start, self.limits, self.dt)
+        if again is None:  # at the start already: the old move's end holds it there
+            self.move_start = k - self.move.cycles(self.dt)
+        else:
+            self.move, self.move_start = again, k
+        self.out.approach_restarts += 1
+        print(
+            f"lsvd-host: the approach of node {self.host.node} starts again from where the robot "
+            f"is ({self.move.duration:.2f} s)",
+            file=sys.stderr,
+        )
 
     def host_stalled(self, k: int, behind: float, overdue: int) -> bool:
         """The host fell ``behind`` s (``overdue`` targets) before target ``k``: what the node
@@ -151,14 +218,18 @@ class Streamer:
         """After a stall (the host's or the node's): continue from where the robot is, the path
         moved to it, or stop the stream (False) when an absolute path is too far away. After the
         node's stall (robot_stood) the robot stood while the path went on: a relative path is
-        moved to it whatever the gap, since the robot starts from rest and the path does not."""
-        nxt = self.path.target(k * self.dt, self.p0, self.R0)
+        moved to it whatever the gap, since the robot starts from rest and the path does not.
+        In the approach to an absolute path's start, the approach starts again from the robot
+        when the gap is more than ``resume_max``."""
+        nxt = self.planned(k)[0]
         gap = float(np.linalg.norm(self._tool_position() - nxt.position))
         print(
             f"\nlsvd-host: {why}; the robot is {gap * 1e3:.1f} mm from the next target",
             file=sys.stderr,
         )
-        if gap > self.resume_max or (robot_stood and not self.path.absolute):
+        if gap > self.resume_max and k < self.lead and self.move is not None:
+            self._approach_again(k)
+        elif gap > self.resume_max or (robot_stood and not self.path.absolute):
             if self.path.absolute:
                 self.out.problems.append(
                     f"after a stall the robot was {gap * 1e3:.1f} mm from the absolute "
@@ -176,11 +247,17 @@ class Streamer:
         return kernel.forward(self.robot, self.latest.q)[:3, 3]
 
     def send(self, k: int) -> None:
-        """Target ``k`` of the path (in sync mode its SYNC follows: :meth:`synced`)."""
+        """Target ``k`` of the stream (in sync mode its SYNC follows: :meth:`synced`); the
+        path's first restarts the record's clock (the CSV's t = 0)."""
         self.k = k
-        self.target = self.path.target(k * self.dt, self.p0, self.R0)
+        self.target, self.approaching = self.planned(k)
+        if k == self.lead:
+            self.record.start = time.monotonic()
         self.host.send_target(k, self.target.position, self.target.rotation, self.target.velocity)
-        self.out.streamed += 1
+        if self.approaching:
+            self.out.approach_streamed += 1
+        else:
+            self.out.streamed += 1
 
     def retarget(self, goals: Sequence[Any]) -> None:
         """New goals for a path that takes them (``lsvd.waypoints.WaypointPath.retarget``:
@@ -191,11 +268,11 @@ class Streamer:
         retarget = getattr(self.path, "retarget", None)
         if retarget is None:
             raise UsageError("only a waypoints path takes new goals")
-        retarget(self.k * self.dt, goals)
+        retarget(max(self.k - self.lead, 0) * self.dt, goals)
 
     def synced(self) -> None:
         """A SYNC went out after the target: the next cycle not yet received runs on it."""
-        self.unanswered.append(self.target)
+        self.unanswered.append((self.target, self.approaching))
 
     def receive(self, expected: bool) -> None:
         """The cycles that have arrived, recorded; in sync mode, when one is ``expected``, a
@@ -208,15 +285,25 @@ class Streamer:
     def _record(self, got: list[Cycle]) -> None:
         """The cycles received, each against the target it ran on."""
         for c in got:
-            self.record.add(c, self._ran_on())
+            target, approaching = self._ran_on()
+            if approaching:
+                self._approach_cycle(c, target)
+            else:
+                self.record.add(c, target)
         if got:
             self.latest = got[-1]
 
-    def _ran_on(self) -> paths.Target:
-        """The target the next cycle received ran on: in sync mode that of the oldest SYNC not
-        yet answered, else (or when every SYNC of ours is answered: another master's SYNC ran
-        it) the newest."""
-        return self.unanswered.popleft() if self.unanswered else self.target
+    def _approach_cycle(self, c: Cycle, target: paths.Target) -> None:
+        """A cycle of the approach: counted, and its tracking error, apart from the path's."""
+        err = float(np.linalg.norm(kernel.forward(self.robot, c.q)[:3, 3] - target.position))
+        self.out.approach_cycles += 1
+        self.out.approach_err_max = max(self.out.approach_err_max, err)
+
+    def _ran_on(self) -> tuple[paths.Target, bool]:
+        """The target the next cycle received ran on, and whether it is the approach's: in sync
+        mode that of the oldest SYNC not yet answered, else (or when every SYNC of ours is
+        answered: another master's SYNC ran it) the newest."""
+        return self.unanswered.popleft() if self.unanswered else (self.target, self.approaching)
 
     def tail(self) -> None:
         """The cycles still on their way: until the node holds for want of targets (the stream
@@ -240,7 +327,9 @@ class Streams:
     every node; then each node's cycles are read. One streamer is ``lsvd-host run`` with one node.
     A streamer whose stream stops (an absolute path that cannot resume) sends no more targets;
     the others go on. An error of one node's host (HostError) ends the stream of all, marked as
-    that node's (``Host.errors_named``)."""
+    that node's (``Host.errors_named``). Every path starts at one period, ``lead``: when the last
+    node's approach to its start ends; a node whose approach ended earlier, or that has none,
+    holds its pose until then."""
 
     def __init__(self, streamers: Sequence[Streamer], progress: Progress | None = None) -> None:
         self.streamers = list(streamers)
@@ -250,15 +339,21 @@ class Streams:
         self.progress = progress if progress is not None else first.progress
         self.slot = 0.0  # when the next targets are due (time.monotonic())
         self.active = [True] * len(self.streamers)  # the streams not stopped
+        self.lead = 0  # the period of every path's t = 0: when the last approach ends
 
     def run(self, cycles: int) -> list[paths.Target]:
-        """NMT start of every node, then ``cycles`` targets of each, then the cycles still on
-        their way; returns each stream's last target."""
+        """NMT start of every node, the approaches to the absolute paths' starts (the longest
+        sets when every path starts), then ``cycles`` targets of each path, then the cycles
+        still on their way; returns each stream's last target."""
         self._begin()
-        for k in range(cycles):
+        self._lead()
+        k = 0
+        while k < self.lead + cycles:  # the lead grows when an approach starts again
             if not self._period(k):
                 break
-            self._progress(k, cycles)
+            if k >= self.lead:
+                self._progress(k - self.lead, cycles)
+            k += 1
         self._for_active(Streamer.tail)  # a stream that stopped has no tail
         return [s.target for s in self.streamers]
 
@@ -270,6 +365,7 @@ class Streams:
         self._for_active(lambda s: s.after_node_stall(k), stop_on_false=True)
         if not any(self.active):
             return False
+        self._lead()  # an approach that started again after a stall
         self._for_active(lambda s: s.send(k))
         if self.sync:
             self.streamers[0].host.send_sync()  # one SYNC: a cycle of every node
@@ -278,6 +374,13 @@ class Streams:
             with s.host.errors_named():
                 s.receive(expected=self.active[i])
         return True
+
+    def _lead(self) -> None:
+        """The period at which every path starts: when the last approach ends (later when one
+        starts again after a stall)."""
+        self.lead = max(self.lead, *(s.approach_end for s in self.streamers))
+        for s in self.streamers:
+            s.lead = self.lead
 
     def _begin(self) -> None:
         """NMT start of every node, in sync mode one SYNC (so that each controller reports where

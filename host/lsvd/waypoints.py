@@ -578,6 +578,11 @@ class WaypointPath:
         """The trajectory of the waypoints file ``path`` (``read``), checked. Raises PathError."""
         return cls(read(path), robot, limits, source=str(path))
 
+    def start_pose(self) -> tuple[ArrayF, ArrayF]:
+        """Where the path starts (``paths.StartsAt``): the first waypoint's position and
+        rotation, where the stream's approach brings the arm."""
+        return self.start
+
     @property
     def duration(self) -> float:
         """When the motion ends, s (every piece at rest)."""
