@@ -353,6 +353,83 @@ void lsvd_pose_twist(const lsvd_robot *robot, const lsvd_pose *pose, const real_
     lsvd_pose_twist_given(robot, pose, qdot, NULL, LSVD_TWIST_GIVEN_NONE, twist);
 }
 
+/* The arm joints' angular velocities w_j and their shares a_j of the wrist centre's velocity
+ * (wrist_velocity's terms, joint by joint) */
+static void arm_shares(const lsvd_robot *robot, const lsvd_pose *pose,
+                       const real_t qdot[LSVD_JOINTS], real_t w[3][3], real_t a[3][3])
+{
+    const lsvd_factors *f = &pose->factors;
+    const lsvd_arm_plane *pl = &pose->plane;
+    int j;
+    for (j = 0; j < 3; ++j) {
+        w[j][0] = w[j][1] = w[j][2] = LSVD_R(0.0);
+        a[j][2] = LSVD_R(0.0);
+    }
+    w[0][2] = qdot[0];
+    a[0][0] = -pl->ry * qdot[0];
+    a[0][1] = pl->rx * qdot[0];
+    if (robot->structure == LSVD_PKS) {
+        /* z1 = [c1 s1 0], z2 = fore_sign z1; z1 x (du u + dz z0) = [dz s1, -dz c1, du] */
+        const real_t q3 = robot->fore_sign > 0 ? qdot[2] : -qdot[2];
+        w[1][0] = f->c1 * qdot[1];
+        w[1][1] = f->s1 * qdot[1];
+        w[2][0] = f->c1 * q3;
+        w[2][1] = f->s1 * q3;
+        a[1][0] = pl->dz * f->s1 * qdot[1];
+        a[1][1] = -pl->dz * f->c1 * qdot[1];
+        a[1][2] = pl->du * qdot[1];
+        a[2][0] = pl->fz * f->s1 * q3;
+        a[2][1] = -pl->fz * f->c1 * q3;
+        a[2][2] = pl->fu * q3;
+    } else {
+        /* SCARA: joint 2 about z0 through o1, joint 3 sliding along lift_sign z0 */
+        w[1][2] = qdot[1];
+        a[1][0] = -pl->fz * qdot[1];
+        a[1][1] = pl->fu * qdot[1];
+        a[2][0] = LSVD_R(0.0);
+        a[2][1] = LSVD_R(0.0);
+        a[2][2] = robot->lift_sign > 0 ? qdot[2] : -qdot[2];
+    }
+}
+
+void lsvd_pose_jdot_qdot(const lsvd_robot *robot, const lsvd_pose *pose,
+                         const real_t qdot[LSVD_JOINTS], real_t out[6])
+{
+    const lsvd_factors *f = &pose->factors;
+    const real_t *wrist_axis[3] = {f->z3, f->z4, f->z5};
+    real_t w[6][3]; /* w_j = z_j qdot_j */
+    real_t a[3][3]; /* the arm joints' shares of the wrist centre's velocity */
+    real_t omega[3] = {LSVD_R(0.0), LSVD_R(0.0), LSVD_R(0.0)}; /* omega_{j-1}, then omega_j */
+    real_t sum[3];
+    real_t c[3];
+    int j;
+    int r;
+    arm_shares(robot, pose, qdot, w, a);
+    for (j = 3; j < 6; ++j) {
+        for (r = 0; r < 3; ++r) {
+            w[j][r] = wrist_axis[j - 3][r] * qdot[j];
+        }
+    }
+    for (r = 0; r < 6; ++r) {
+        out[r] = LSVD_R(0.0);
+    }
+    for (j = 0; j < 6; ++j) {
+        /* c_j = a_j + w_j x h (the wrist joints' a_j = 0: their axes pass through o4) */
+        if (j < 3) {
+            vec3_copy(a[j], c);
+        } else {
+            c[0] = c[1] = c[2] = LSVD_R(0.0);
+        }
+        vec3_cross_add(w[j], f->h, c);
+        vec3_cross_add(omega, w[j], &out[3]);
+        for (r = 0; r < 3; ++r) {
+            sum[r] = omega[r] + omega[r] + w[j][r]; /* omega_{j-1} + omega_j */
+            omega[r] = omega[r] + w[j][r];
+        }
+        vec3_cross_add(sum, c, out);
+    }
+}
+
 /* ---- constants, once per robot ---- */
 
 /* R = the rotation by angle about the frame's axis 0, 1 or 2 (x, y, z) */

@@ -315,6 +315,32 @@ void lsvdpy_jacobian(const lsvd_robot *robot, size_t n, const double *q, int whi
     }
 }
 
+/* Jdot(q) qdot (pose.h's lsvd_pose_jdot_qdot) of n configurations: q and qdot n x 6, out n x 6
+ * in the world frame; generic: the pose by the product of exponentials (the reference). */
+void lsvdpy_jdot_qdot(const lsvd_robot *robot, size_t n, const double *q, const double *qdot,
+                      int generic, double *out)
+{
+    size_t k;
+    for (k = 0; k < n; ++k) {
+        real_t qr[LSVD_JOINTS];
+        real_t qd[LSVD_JOINTS];
+        real_t a[6];
+        lsvd_pose pose;
+        to_real(q + 6 * k, qr, LSVD_JOINTS);
+        to_real(qdot + 6 * k, qd, LSVD_JOINTS);
+        if (generic) {
+            lsvd_pose_eval_generic(robot, qr, LSVD_R(0.04), &pose);
+        } else {
+            lsvd_pose_eval(robot, qr, LSVD_R(0.04), &pose);
+        }
+        lsvd_pose_jdot_qdot(robot, &pose, qd, a);
+        if (robot->mounted) {
+            lsvd_twist_to_world(robot, a, a);
+        }
+        to_double(a, out + 6 * k, 6);
+    }
+}
+
 /* The batch's sines and cosines: SOLVE_BLOCK configurations' angles in one loop of the
  * firmware's sincos_reduced, which a compiler vectorises across them (lanes bit for bit
  * lsvd_sincos's: no operation is contracted or reordered, -std=c99 keeps -ffp-contract=off).

@@ -81,6 +81,8 @@ int lsvdpy_setting_range(unsigned index, unsigned sub, double *low, double *high
 int lsvdpy_robot_structure(const lsvd_robot *robot);
 void lsvdpy_forward(const lsvd_robot *robot, size_t n, const double *q, double *T);
 void lsvdpy_jacobian(const lsvd_robot *robot, size_t n, const double *q, int which, double *out);
+void lsvdpy_jdot_qdot(const lsvd_robot *robot, size_t n, const double *q, const double *qdot,
+                      int generic, double *out);
 void lsvdpy_solve(const lsvd_robot *robot, size_t n, const double *q, const double *xdot,
                   size_t xdot_stride, double eps, int method, double *qdot, int *status,
                   double *extra);

@@ -491,6 +491,41 @@ def wrist_jacobian(robot: str | Robot, q: npt.ArrayLike, *, precision: str = "fl
     return _jac(robot, q, 1, precision)
 
 
+def jdot_qdot(
+    robot: str | Robot,
+    q: npt.ArrayLike,
+    qdot: npt.ArrayLike,
+    *,
+    generic: bool = False,
+    precision: str = "float64",
+) -> ArrayF:
+    """The velocity product ``Jdot(q) qdot`` of eq. (19): ``(6,)`` for ``q`` and ``qdot`` of shape
+    ``(6,)``, ``(N, 6)`` for ``(N, 6)``.
+
+    The tool point's acceleration and the tool's angular acceleration ``[a; alpha]`` (m/s^2,
+    rad/s^2, world frame as ``jacobian``) that the joint rates ``qdot`` (rad/s, m/s) give with
+    zero joint accelerations, ``d/dt J(q + qdot t) qdot`` at ``t = 0``, in closed form from the
+    structured kinematics (pose.h's ``lsvd_pose_jdot_qdot``); ``generic``: from the pose of the
+    product of exponentials. Raises ValueError as ``forward`` does, or for shapes that differ.
+    """
+    mod = _module(precision)
+    r = c_robot(robot, precision)
+    qs, single = _rows("q", q)
+    qd, single_d = _rows("qdot", qdot)
+    if qd.shape != qs.shape or single != single_d:
+        raise ValueError(f"q and qdot differ in shape: {qs.shape} and {qd.shape}")
+    out = np.empty((qs.shape[0], 6))
+    mod.lib.lsvdpy_jdot_qdot(
+        r,
+        qs.shape[0],
+        mod.ffi.from_buffer("double[]", qs),
+        mod.ffi.from_buffer("double[]", qd),
+        1 if generic else 0,
+        mod.ffi.from_buffer("double[]", out),
+    )
+    return out[0] if single else out
+
+
 def _solve(
     robot: str | Robot,
     q: npt.ArrayLike,

@@ -139,6 +139,27 @@ void lsvd_pose_twist_given(const lsvd_robot *robot, const lsvd_pose *pose,
                            real_t twist[6]);
 
 /*
+ * The velocity product Jdot qdot at the pose, the term of the second-order CLIK (eq. 19) that
+ * the joints' motion adds to the tool's acceleration with qddot = 0: the tool point's classical
+ * acceleration and the angular one. With w_j = z_j qdot_j (0 for a prismatic joint), the
+ * angular velocity of link j omega_j = w_0 + .. + w_j, and c_j joint j's share of the tool's
+ * velocity (z_j x (o6 - o_j) qdot_j, or z_j qdot_j for a prismatic joint), the derivatives
+ * zdot_j = omega_{j-1} x z_j and d/dt (z_j x (o6 - o_j)) = omega_{j-1} x (z_j x (o6 - o_j)) +
+ * z_j x (sum_{i >= j} c_i) (Jacobi's identity) sum to
+ *   Jdot qdot = [ sum_j (omega_{j-1} + omega_j) x c_j ;  sum_j omega_{j-1} x w_j ],
+ * a prismatic joint's 2 omega_{j-1} x c_j its Coriolis term. The axes and levers are the
+ * structure's (lsvd_pose_twist's: z0, z1 = [c1 s1 0], the wrist's z3 z4 z5 through o4, h).
+ *   robot, pose  in: as evaluated (lsvd_pose_eval or _generic).   qdot  in: joint rates.
+ *   out          out: [a; alpha], m/s^2 and rad/s^2, frame 0 (robot.h's lsvd_*_to_world turn
+ *                it to the world's: a mount is fixed, so the derivative turns as a vector).
+ * Exact for a robot whose structure is exact; within the structure's tolerances otherwise.
+ * No checks. Time: fixed, six joints' cross products (docs/algorithm.md#calls). Memory: stack
+ * only.
+ */
+void lsvd_pose_jdot_qdot(const lsvd_robot *robot, const lsvd_pose *pose,
+                         const real_t qdot[LSVD_JOINTS], real_t out[6]);
+
+/*
  * Derive robot->structured from a robot whose structure checks passed (called by
  * lsvd_robot_finish(); exact is false when the structure holds only to the checks' tolerances).
  * O(1), stack only.
