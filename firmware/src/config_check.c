@@ -61,6 +61,8 @@ static const struct {
      OPEN},
     {"servo_leaving", offsetof(lsvd_controller_config, servo_leaving), LSVD_R(1.0), LSVD_R(100.0),
      CLOSED},
+    {"kp", offsetof(lsvd_controller_config, kp), LSVD_R(0.0), LSVD_R(1e8), OPEN},
+    {"kd", offsetof(lsvd_controller_config, kd), LSVD_R(0.0), LSVD_R(1e5), OPEN},
 };
 #define N_RULES (sizeof rules / sizeof rules[0])
 
@@ -168,6 +170,40 @@ LSVD_COLD real_t lsvd_tool_accel_default(real_t gain, real_t speed_max)
     return LSVD_R(0.5) * gain * speed_max;
 }
 
+LSVD_COLD void lsvd_clik_gains_default(real_t gain, real_t rate_hz, real_t *kp, real_t *kd)
+{
+    const real_t z = lsvd_exp(-gain / rate_hz);
+    const real_t one_less = LSVD_R(1.0) - z;
+    *kd = (LSVD_R(1.0) - z * z) * rate_hz;
+    *kp = one_less * one_less * rate_hz * rate_hz;
+}
+
+/* The second order's error dynamics stable at the sampling rate (Jury's test on
+ * [[1 - kp dt^2, dt (1 - kd dt)], [-kp dt, 1 - kd dt]]: det 1 - kd dt, trace 2 - kd dt - kp dt^2):
+ * kd dt < 2, kp dt^2 < 4 - 2 kd dt (kp, kd > 0 already checked). */
+static int check_clik_order(const lsvd_controller_config *config, lsvd_setting_range *range)
+{
+    const real_t dt = LSVD_R(1.0) / config->rate_hz;
+    real_t kp_high;
+    if (config->clik_order < 1u || config->clik_order > 2u) {
+        tell(range, "clik_order", -1, (real_t)config->clik_order, LSVD_R(1.0), LSVD_R(2.0), false);
+        return config->clik_order < 1u ? LSVD_ERR_SETTING_LOW : LSVD_ERR_SETTING_HIGH;
+    }
+    if (config->clik_order == 1u) {
+        return LSVD_OK;
+    }
+    if (!(config->kd * dt < LSVD_R(2.0))) {
+        tell(range, "kd", -1, config->kd, LSVD_R(0.0), LSVD_R(2.0) * config->rate_hz, true);
+        return LSVD_ERR_SETTING_HIGH;
+    }
+    kp_high = (LSVD_R(4.0) - LSVD_R(2.0) * config->kd * dt) * config->rate_hz * config->rate_hz;
+    if (!(config->kp < kp_high)) {
+        tell(range, "kp", -1, config->kp, LSVD_R(0.0), kp_high, true);
+        return LSVD_ERR_SETTING_HIGH;
+    }
+    return LSVD_OK;
+}
+
 LSVD_COLD int lsvd_controller_config_check(const lsvd_controller_config *config,
                                            const lsvd_controller_config *envelope,
                                            lsvd_setting_range *range)
@@ -210,6 +246,10 @@ LSVD_COLD int lsvd_controller_config_check(const lsvd_controller_config *config,
                 return rc;
             }
         }
+    }
+    rc = check_clik_order(config, range);
+    if (rc != LSVD_OK) {
+        return rc;
     }
     if (!(config->servo_hard_stop > config->servo_lower)) {
         tell(range, "servo_hard_stop", -1, config->servo_hard_stop, config->servo_lower,

@@ -66,6 +66,8 @@ LSVD_COLD int lsvd_controller_config_init(lsvd_controller_config *config, const 
     config->servo_hard_stop = LSVD_SERVO_HARD_STOP;
     config->servo_leaving = LSVD_SERVO_LEAVING;
     config->step_max = preset_defaults[row].step_max;
+    config->clik_order = 1u;
+    lsvd_clik_gains_default(config->gain, config->rate_hz, &config->kp, &config->kd);
     if (preset_defaults[row].zebra_path) {
         lsvd_path_zebra(&config->path);
     } else {
@@ -193,7 +195,9 @@ LSVD_COLD static void derive_bounds(lsvd_controller *ctrl)
         }
     }
     derive_braking(ctrl);
-    ctrl->half_gain = LSVD_R(0.5) * cfg->gain;
+    ctrl->orient_scale = LSVD_R(0.5);
+    ctrl->half_gain = ctrl->orient_scale * cfg->gain;
+    ctrl->kp_orient = ctrl->orient_scale * cfg->kp;
     for (i = 0; i < 4; ++i) {
         ctrl->has_tool_limit[i] = limits[i] > LSVD_R(0.0);
         ctrl->tool_limit[i] = limits[i];
@@ -355,6 +359,26 @@ static const lsvd_target *target_in_frame0(const lsvd_robot *robot, const lsvd_t
     return buffer;
 }
 
+/* The feed-forward acceleration xddot_d of a streamed target (target, frame 0), for the second
+ * order: the backward difference of its feed-forward twist and the previous target's over the
+ * cycles between them; 0 for the first target and after a hold, a stop, a timeout or a gap
+ * (target_continues false); unchanged when two arrive within one cycle. */
+static void target_feed_accel(lsvd_controller *ctrl, const lsvd_target *target)
+{
+    int k;
+    if (!ctrl->have_target || !ctrl->target_continues) {
+        for (k = 0; k < 6; ++k) {
+            ctrl->target_accel[k] = LSVD_R(0.0);
+        }
+    } else if (ctrl->target_age > 0u) {
+        const real_t per_second = ctrl->config.rate_hz / (real_t)ctrl->target_age;
+        for (k = 0; k < 6; ++k) {
+            ctrl->target_accel[k] = (target->velocity[k] - ctrl->target.velocity[k]) * per_second;
+        }
+    }
+    ctrl->target_continues = true;
+}
+
 int lsvd_controller_set_target(lsvd_controller *ctrl, const lsvd_target *given)
 {
     const lsvd_robot *robot;
@@ -413,6 +437,7 @@ int lsvd_controller_set_target(lsvd_controller *ctrl, const lsvd_target *given)
             return rc;
         }
     }
+    target_feed_accel(ctrl, target);
     ctrl->target = *target;
     ctrl->have_target = true;
     ctrl->target_checked = ctrl->have_pose;
@@ -434,6 +459,7 @@ void lsvd_controller_missed(lsvd_controller *ctrl, uint32_t periods)
         ctrl->step_change[i] = LSVD_R(0.0);
     }
     ctrl->twist_is_command = true;
+    ctrl->target_continues = false;
     ctrl->target_age =
         ctrl->target_age > UINT32_MAX - periods ? UINT32_MAX : ctrl->target_age + periods;
 }
@@ -458,6 +484,7 @@ LSVD_COLD static int hold(lsvd_controller *ctrl, const real_t current_angle[6],
         ctrl->twist[i] = LSVD_R(0.0);
     }
     ctrl->twist_is_command = true;
+    ctrl->target_continues = false;
     ctrl->have_last = true;
     ctrl->status.fault = fault;
     return fault;
@@ -898,6 +925,7 @@ static LSVD_OWN_FRAME int stop_motion(lsvd_controller *ctrl, const lsvd_pose *po
     real_t rho;
     bool along = true;
     int i;
+    ctrl->target_continues = false; /* the next target's acceleration starts from 0 */
     if (lsvd_controller_at_rest(ctrl)) {
         return hold(ctrl, q, next_angle, fault);
     }
@@ -974,7 +1002,9 @@ typedef struct {
     real_t step_low[6];  /* this step's bounds, per joint */
     real_t step_high[6]; /* (the speed, step, braking, acceleration and jerk limits) */
     lsvd_pose pose;      /* the pose and the factors at q */
-    real_t xdot[6];      /* the tool twist: xdot_d, then xdot_d + K e, then shaped */
+    real_t xdot[6];      /* the tool twist: xdot_d, then xdot_d + K e (the second order:
+                            J(q) qdot + a dt), then shaped */
+    real_t held[6];      /* the second order: J(q) qdot of the previous rates */
 } cycle_work;
 
 /* The motion commanded, from the inverse on: apart from cycle_work, so that it takes the stack
@@ -1138,10 +1168,11 @@ static void measure_tool(lsvd_controller *ctrl, cycle_work *c)
 }
 
 /* The target of this sample (target): the desired pose p_d, R_d and feed-forward xdot_d, from
- * the path (started at the pose of the first call) or the streamed target. Returns 0, or the
+ * the path (started at the pose of the first call) or the streamed target, and xddot_d into
+ * xddot_d unless NULL (the second order). Returns 0, or the
  * fault that stops the motion: a streamed target refused at its first use, or none (timeout). */
 static int desired_motion(lsvd_controller *ctrl, real_t path_t, cycle_work *c, real_t pd[3],
-                          rotation_row **Rd)
+                          rotation_row **Rd, real_t *xddot_d)
 {
     const lsvd_controller_config *cfg = &ctrl->config;
     if (cfg->source == LSVD_TARGET_PATH) {
@@ -1150,7 +1181,12 @@ static int desired_motion(lsvd_controller *ctrl, real_t path_t, cycle_work *c, r
             memcpy(ctrl->R0, c->pose.tool, sizeof ctrl->R0);
             ctrl->started = true;
         }
-        lsvd_path_eval(&ctrl->path, path_t, ctrl->p0, pd, c->xdot);
+        if (xddot_d != NULL) {
+            lsvd_path_eval_accel(&ctrl->path, path_t, ctrl->p0, pd, c->xdot, xddot_d);
+            xddot_d[3] = xddot_d[4] = xddot_d[5] = LSVD_R(0.0);
+        } else {
+            lsvd_path_eval(&ctrl->path, path_t, ctrl->p0, pd, c->xdot);
+        }
         c->xdot[3] = c->xdot[4] = c->xdot[5] = LSVD_R(0.0);
         *Rd = ctrl->R0;
         return 0;
@@ -1171,6 +1207,9 @@ static int desired_motion(lsvd_controller *ctrl, real_t path_t, cycle_work *c, r
     ctrl->target_age = ctrl->target_age + 1u;
     vec3_copy(ctrl->target.position, pd);
     copy_reals(c->xdot, ctrl->target.velocity, 6);
+    if (xddot_d != NULL) {
+        copy_reals(xddot_d, ctrl->target_accel, 6);
+    }
     *Rd = ctrl->target.rotation;
     return 0;
 }
@@ -1196,11 +1235,45 @@ static void track(lsvd_controller *ctrl, cycle_work *c, rotation_row *Rd, real_t
     ctrl->status.ori_err = LSVD_R(0.5) * lsvd_sqrt(vec3_dot(eo, eo));
 }
 
+/* The second-order CLIK's command (eq. 19, controller.h), after track(): with qdot the previous
+ * rates, the tool acceleration a = xddot_d - Jdot(q) qdot + K_D (xdot_d - J(q) qdot) + K_P e
+ * and the commanded twist xdot = J(q) qdot + a dt into c->xdot, J(q) qdot into c->held (the
+ * inverse takes the difference). xdot_d, xddot_d in; e in: track()'s [p_d - p; e_o / orient_scale]. */
+static LSVD_OWN_FRAME void second_order(const lsvd_controller *ctrl, cycle_work *c,
+                                        const real_t xdot_d[6], const real_t xddot_d[6],
+                                        const real_t e[6])
+{
+    const lsvd_controller_config *cfg = &ctrl->config;
+    real_t jdot[6];
+    int k;
+    lsvd_pose_twist(&cfg->robot, &c->pose, ctrl->status.qdot, c->held);
+    lsvd_pose_jdot_qdot(&cfg->robot, &c->pose, ctrl->status.qdot, jdot);
+    for (k = 0; k < 6; ++k) {
+        const real_t kp_e = k < 3 ? cfg->kp * e[k] : ctrl->kp_orient * e[k];
+        const real_t a = xddot_d[k] - jdot[k] + cfg->kd * (xdot_d[k] - c->held[k]) + kp_e;
+        c->xdot[k] = c->held[k] + a * ctrl->dt;
+    }
+}
+
 /* The joint rates of the shaped twist by the configured method (inverse). Returns 0, or the
  * fault that stops the motion: the inverse refused the configuration, or a rate not finite. */
 static int invert(lsvd_controller *ctrl, const cycle_work *c, joint_motion *m)
 {
-    const int regions = solve(ctrl, &c->pose, c->q, c->xdot, m->qdot);
+    int regions;
+    int i;
+    if (ctrl->config.clik_order == 2u) {
+        /* qdot + qddot dt = qdot + J^+ (xdot - J(q) qdot): the inverse of the change */
+        real_t change[6];
+        for (i = 0; i < 6; ++i) {
+            change[i] = c->xdot[i] - c->held[i];
+        }
+        regions = solve(ctrl, &c->pose, c->q, change, m->qdot);
+        for (i = 0; i < 6; ++i) {
+            m->qdot[i] = ctrl->status.qdot[i] + m->qdot[i];
+        }
+    } else {
+        regions = solve(ctrl, &c->pose, c->q, c->xdot, m->qdot);
+    }
     if (regions < 0) {
         return LSVD_CTRL_ERR_SOLVER;
     }
@@ -1347,13 +1420,21 @@ int lsvd_controller_step(lsvd_controller *ctrl, const real_t current_angle[6], r
     LSVD_FLOP_PHASE(LSVD_PHASE_KINEMATICS);
     {
         real_t e[6]; /* p_d from the target, then the tracking error [p_d - p; 2 e_o] */
+        real_t feed[12]; /* the second order: xdot_d, xddot_d */
         rotation_row *Rd;
-        rc = desired_motion(ctrl, path_t, &c, e, &Rd);
+        const bool second = ctrl->config.clik_order == 2u;
+        rc = desired_motion(ctrl, path_t, &c, e, &Rd, second ? &feed[6] : NULL);
         if (rc != 0) {
             return stop_motion(ctrl, &c.pose, c.q, c.step_low, c.step_high, next_angle, rc);
         }
         LSVD_FLOP_PHASE(LSVD_PHASE_TARGET);
+        if (second) {
+            copy_reals(feed, c.xdot, 6);
+        }
         track(ctrl, &c, Rd, e);
+        if (second) {
+            second_order(ctrl, &c, feed, &feed[6], e);
+        }
     }
     LSVD_FLOP_PHASE(LSVD_PHASE_TRACKING);
     if (shape_twist(ctrl, c.xdot)) {

@@ -525,7 +525,7 @@ void lsvdpy_solve(const lsvd_robot *robot, size_t n, const double *q, const doub
 /* The configuration's fields that lsvdpy_controller_init takes from its limits and
  * lsvdpy_controller_defaults reads, in this order (host/lsvd/controller.py: LIMIT_FIELDS, then
  * METHOD_PARAMETERS) */
-#define CONFIG_FIELDS 14
+#define CONFIG_FIELDS 16
 
 static void config_fields(lsvd_controller_config *cfg, real_t *fields[CONFIG_FIELDS])
 {
@@ -543,6 +543,8 @@ static void config_fields(lsvd_controller_config *cfg, real_t *fields[CONFIG_FIE
     fields[11] = &cfg->wdls_eps;
     fields[12] = &cfg->svf_eps;
     fields[13] = &cfg->svf_lambda_max;
+    fields[14] = &cfg->kp;
+    fields[15] = &cfg->kd;
 }
 
 /* lsvd_controller_config_init for preset, or for "irb2000" when preset is not a preset's name
@@ -557,7 +559,7 @@ static int config_defaults(lsvd_controller_config *cfg, const char *preset)
 
 /* The defaults of config_defaults(preset), in double: out[0] method, [1] eps, [2] gain,
  * [3] rate_hz, [4] step_max, [5] target_timeout_cycles, then [6 ..] the CONFIG_FIELDS in their
- * order (20 values). Returns 0 or the error of lsvd_controller_config_init. */
+ * order, then clik_order (23 values). Returns 0 or the error of lsvd_controller_config_init. */
 int lsvdpy_controller_defaults(const char *preset, double *out)
 {
     real_t *fields[CONFIG_FIELDS];
@@ -577,15 +579,17 @@ int lsvdpy_controller_defaults(const char *preset, double *out)
     for (k = 0; k < CONFIG_FIELDS; ++k) {
         out[6 + k] = (double)*fields[k];
     }
+    out[6 + CONFIG_FIELDS] = (double)cfg.clik_order;
     return 0;
 }
 
 /* Controller: scenario 0 paper path, 1 Zebra-0 path, 2 streamed targets; step_max < 0 keeps the
  * preset's default (1 degree for zebra0). limits (NaN: the preset's default): the CONFIG_FIELDS
- * in their order. */
+ * in their order; kp and kd default to lsvd_clik_gains_default of the gain and rate given.
+ * clik_order 0 keeps the default (1). */
 int lsvdpy_controller_init(lsvd_controller *ctrl, const lsvd_robot *robot, const char *preset,
                            int method, double eps, double gain, double rate_hz, double step_max,
-                           int scenario, int timeout_cycles, const double *limits)
+                           int scenario, int timeout_cycles, const double *limits, int clik_order)
 {
     real_t *fields[CONFIG_FIELDS];
     int k;
@@ -599,6 +603,12 @@ int lsvdpy_controller_init(lsvd_controller *ctrl, const lsvd_robot *robot, const
     cfg.eps = (real_t)eps;
     cfg.gain = (real_t)gain;
     cfg.rate_hz = (real_t)rate_hz;
+    if (cfg.gain > LSVD_R(0.0) && cfg.rate_hz > LSVD_R(0.0)) { /* else config_check refuses them */
+        lsvd_clik_gains_default(cfg.gain, cfg.rate_hz, &cfg.kp, &cfg.kd);
+    }
+    if (clik_order > 0) {
+        cfg.clik_order = (uint8_t)(clik_order > 255 ? 255 : clik_order);
+    }
     if (step_max >= 0.0) {
         cfg.step_max = (real_t)step_max;
     }

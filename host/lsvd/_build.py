@@ -35,7 +35,7 @@ void lsvdpy_assembler_init(lsvd_target_assembler *a);
 int lsvdpy_assembler_feed(lsvd_target_assembler *a, int kind, const double *values, double *out);
 int lsvdpy_controller_init(lsvd_controller *ctrl, const lsvd_robot *robot, const char *preset,
                            int method, double eps, double gain, double rate_hz, double step_max,
-                           int scenario, int timeout_cycles, const double *limits);
+                           int scenario, int timeout_cycles, const double *limits, int clik_order);
 int lsvdpy_controller_defaults(const char *preset, double *out);
 void lsvdpy_controller_missed(lsvd_controller *ctrl, uint32_t periods);
 void lsvdpy_controller_stop(lsvd_controller *ctrl);

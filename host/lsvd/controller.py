@@ -42,7 +42,8 @@ LIMIT_TOOL_FIRST = 32
 # (kernel.CONFIG_FIELDS); not given, they keep the preset's default (controller.h).
 LIMIT_FIELDS = kernel.CONFIG_FIELDS[:7]
 METHOD_PARAMETERS = kernel.CONFIG_FIELDS[7:]
-"""The methods' own parameters, keyword arguments of ``Controller`` as the limits are."""
+"""The methods' own parameters and the second order's gains (``kp``, ``kd``), keyword arguments
+of ``Controller`` as the limits are."""
 
 SCENARIOS = {"paper": 0, "zebra": 1, "stream": 2}
 PAPER_Q0_DEG = (0.0, 120.0, -60.0, 0.0, 0.0, 0.0)
@@ -114,6 +115,13 @@ class Controller:
     ``servo_leaving`` (the leaving ramp's length over the approaching one, >= 1). Their defaults
     are the firmware's, ``kernel.defaults(robot)``.
 
+    ``clik_order`` 2 selects the second-order CLIK of eq. (19) (controller.h): the joint
+    accelerations qddot = J^+ (xddot_d - Jdot qdot + K_D edot + K_P e) of the method's inverse J^+
+    integrated into the rates, which the same limits then bound; 1 (or ``None``) the first-order
+    one. Its gains are the keywords ``kp`` (K_P, 1/s^2) and ``kd`` (K_D, 1/s); NaN or not given,
+    ``lsvd_clik_gains_default`` of the ``gain`` and ``rate_hz`` given (both poles at
+    exp(-gain / rate_hz)).
+
     Raises TypeError for an unknown limit keyword, and ValueError for an unknown method,
     scenario or precision, an unknown preset name or a refused robot, and a configuration the
     firmware refuses: a setting outside the ranges of ``lsvd_controller_config_check``
@@ -136,6 +144,7 @@ class Controller:
         rate_hz: float | None = None,
         step_max: float | None = None,
         target_timeout_cycles: int | None = None,
+        clik_order: int | None = None,
         precision: str = "float32",
         **limits: float,
     ) -> None:
@@ -173,6 +182,7 @@ class Controller:
                 "double[]",
                 np.array([float(limits.get(k, math.nan)) for k in known]),
             ),
+            _clik_order(clik_order),
         )
         if rc != 0:
             text = ffi.string(lib.lsvdpy_error_text(rc)).decode()
@@ -284,6 +294,15 @@ class Controller:
                 ffi.from_buffer("double[]", v),
             )
         )
+
+
+def _clik_order(order: int | None) -> int:
+    """The binding's clik_order: 0 keeps the default (1); 1 or 2 as given; the firmware refuses
+    any other (a negative one as 255)."""
+    if order is None:
+        return 0
+    k = int(order)
+    return k if 0 < k < 256 else 255
 
 
 def fault_text(code: int) -> str:

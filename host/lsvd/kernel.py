@@ -119,7 +119,10 @@ class Defaults:
     Then the Cartesian limits and target checks (m, rad, m/s, rad/s, m/s^2, rad/s^2;
     ``limit_tolerance`` rad), and the methods' own parameters: ``wdls_lambda`` and ``wdls_eps``
     (``wdls``), ``servo_lower``, ``servo_hard_stop`` and ``servo_leaving`` (MoveIt Servo's
-    thresholds, servo.h), ``svf_eps`` and ``svf_lambda_max`` (``svf``).
+    thresholds, servo.h), ``svf_eps`` and ``svf_lambda_max`` (``svf``); ``kp`` (1/s^2) and ``kd``
+    (1/s), the second-order CLIK's K_P and K_D (``lsvd_clik_gains_default``: critically damped
+    at the sampling rate with the first order's decay), and ``clik_order`` (1, or 2 for the
+    second-order CLIK of eq. (19)).
     """
 
     method: str
@@ -143,9 +146,13 @@ class Defaults:
     wdls_eps: float
     svf_eps: float
     svf_lambda_max: float
+    kp: float
+    kd: float
+    # after the binding's fields: the CLIK's order, 1 or 2 (controller.h)
+    clik_order: int
 
 
-CONFIG_FIELDS: tuple[str, ...] = tuple(f.name for f in dataclasses.fields(Defaults))[6:]
+CONFIG_FIELDS: tuple[str, ...] = tuple(f.name for f in dataclasses.fields(Defaults))[6:-1]
 """The configuration's fields that ``lsvdpy_controller_init`` takes by position (NaN: the
 default), in the binding's order: the Cartesian limits, then the methods' parameters."""
 
@@ -172,7 +179,7 @@ def _defaults(name: str) -> Defaults:
         raise ValueError(f"the firmware has no defaults for {name!r}: {error_text(rc)}")
     method = next(k for k, v in METHODS.items() if v == int(out[0]))
     v = [float(x) for x in out]
-    return Defaults(method, v[1], v[2], v[3], v[4], int(v[5]), *v[6:])
+    return Defaults(method, v[1], v[2], v[3], v[4], int(v[5]), *v[6:-1], int(v[-1]))
 
 
 @functools.cache

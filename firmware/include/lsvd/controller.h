@@ -52,6 +52,23 @@
  * sample, or bind it with lsvd_controller_bind() and call the paper's exact signature
  * next_path_point() (next_path_point.h). All state is in the lsvd_controller; no allocation.
  *
+ * Second-order CLIK (config.clik_order = 2; Caccavale et al., the paper's eqs. (19)-(21)): the
+ * joint rates are the controller's own state, qdot = status.qdot, the rates the previous sample
+ * commanded after every limit (0 after a hold, a stop or a gap). From the same e as the first
+ * order, with edot = xdot_d - J(q) qdot (its angular part w_d - w), the tool acceleration
+ *   a = xddot_d - Jdot(q) qdot + K_D edot + K_P e         (K_P = kp I, K_D = kd I)
+ * is the command of qddot = J^+ a, J^+ the configured method's inverse; the commanded twist
+ * xdot = J(q) qdot + a dt, the rates qdot + J^+ (xdot - J(q) qdot) = qdot + qddot dt and
+ * next_angle = current_angle + (qdot + qddot dt) dt; from xdot on, the Cartesian limits 1.-3.,
+ * the joint limits and the stops are the first order's, so that the joint acceleration limits
+ * bound qddot itself. The orientation part of e is the first order's e_o with the scale track()
+ * gives it (orient_scale). xddot_d: the path's in closed form (lsvd_path_eval_accel); for
+ * streamed targets the backward difference of successive targets' feed-forward velocities over
+ * the cycles between them, 0 for the first target and after a hold, a stop, a timeout or a gap.
+ * Outside the singular regions the error obeys the discrete form of eq. (21),
+ * v' = v - dt (K_D v + K_P e), e' = e + dt v' (the rates integrate semi-implicitly), whose poles
+ * are both z for K_D dt = 1 - z^2 and K_P dt^2 = (1 - z)^2 (lsvd_clik_gains_default).
+ *
  * Joint acceleration and jerk limits: each joint's step differs from the previous sample's by
  * at most qddot_max dt^2, and that change from the previous sample's by at most qdddot_max dt^3
  * (robot.h), in every method and inside the singular regions: the step's bounds include them,
@@ -205,6 +222,11 @@ typedef struct {
     bool generic_kinematics;        /* true: the product of exponentials every sample
                                        (lsvd_pose_eval_generic, pose.h), the reference the
                                        structured kinematics are measured against; false */
+    uint8_t clik_order;             /* 1: the first-order CLIK xdot = xdot_d + K e (the
+                                       default); 2: the second-order one of eq. (19) (above) */
+    real_t kp;                      /* clik_order 2: K_P = kp I, 1/s^2; default
+                                       lsvd_clik_gains_default(gain, rate_hz) */
+    real_t kd;                      /* clik_order 2: K_D = kd I, 1/s; default as kp */
 } lsvd_controller_config;
 
 /* Bits of lsvd_controller_status.limited */
@@ -288,7 +310,13 @@ typedef struct {
     real_t brake_step[6];    /* brake_accel dt^2: the change of the braking before a limit */
     real_t brake_low[6];     /* q_min + the braking distance from the largest step: below, */
     real_t brake_high[6];    /* (above q_max - it) a step toward the limit is bounded */
-    real_t half_gain;        /* gain / 2: K e_o with e_o = 1/2 sum n x n_d */
+    real_t half_gain;        /* gain orient_scale: K e_o with e_o = 1/2 sum n x n_d */
+    real_t orient_scale;     /* 1/2: e_o over the orientation error track() writes (the one
+                                place its scale is kept; the second order's K_P e reads it) */
+    real_t kp_orient;        /* kp orient_scale */
+    real_t target_accel[6];  /* stream: xddot_d of the newest target, frame 0 */
+    bool target_continues;   /* stream: no hold, stop or gap since the newest target, whose
+                                feed-forward velocity the next one's differences */
     bool has_tool_limit[4];  /* tool speed, angular speed, accel, angular accel set */
     real_t tool_limit[4];    /* those limits, the accelerations times dt */
     real_t tool_limit_sq[4]; /* and squared */
@@ -312,6 +340,14 @@ int lsvd_controller_config_init(lsvd_controller_config *config, const char *pres
  * overshoots a still target. gain: K, 1/s; speed_max: v_max or w_max (0: off, and so is the
  * result). Returns gain speed_max / 2. O(1), no state. */
 real_t lsvd_tool_accel_default(real_t gain, real_t speed_max);
+
+/* The rule of the second-order CLIK's default gains: critically damped at the sampling rate,
+ * with the first order's decay. Its error dynamics (v' = v - dt (K_D v + K_P e), e' = e + dt v')
+ * have the double pole z for K_D dt = 1 - z^2 and K_P dt^2 = (1 - z)^2; z = exp(-K dt) is the
+ * first order's pole (e' = e - K dt e to first order in K dt), so both modes decay at the same
+ * rate. gain: K, 1/s, > 0; rate_hz: 1 / dt, Hz, > 0. kp out: K_P, 1/s^2; kd out: K_D, 1/s.
+ * O(1), one exp, no state; pointers non-NULL, unchecked. */
+void lsvd_clik_gains_default(real_t gain, real_t rate_hz, real_t *kp, real_t *kd);
 
 /* A setting's accepted range, as lsvd_controller_config_check() reports the first one that
  * failed: the field's name, the joint (0..5) for a joint's limit (-1 otherwise), the value, and
@@ -339,7 +375,11 @@ typedef struct {
  * Ranges (units of the fields): eps (0, 1]; gain (0, 1e4]; rate_hz [1, 1e4]; wdls_lambda
  * (0, 1]; wdls_eps [0, 1]; svf_eps (0, 1]; svf_lambda_max (0, 1]; servo_lower and
  * servo_hard_stop (0, 1e6] with servo_lower < servo_hard_stop; servo_leaving [1, 100];
- * target_timeout_cycles 1 .. rate_hz / 10 (0.1 s; at least 1); method a lsvd_ctrl_method. The limits, 0 meaning off where nothing keeps them on: step_max [1e-5, pi];
+ * target_timeout_cycles 1 .. rate_hz / 10 (0.1 s; at least 1); method a lsvd_ctrl_method;
+ * clik_order 1 or 2; kp (0, 1e8] and kd (0, 1e5], and with clik_order 2 the discrete error
+ * dynamics stable (Jury's test): kd dt < 2 (refused as kd _HIGH) and
+ * kp dt^2 < 4 - 2 kd dt (refused as kp _HIGH). The limits, 0 meaning off where nothing keeps
+ * them on: step_max [1e-5, pi];
  * target_jump_max [1e-4, 1]; target_turn_max [1e-3, pi]; tool_speed_max [1e-3, 10];
  * tool_angular_speed_max [1e-3, 100]; tool_accel_max and tool_angular_accel_max [1e-2, 1e3] and
  * [1e-2, 1e4]; limit_tolerance [1e-7, 0.1]; and always on, per joint, robot.qdot_max

@@ -47,6 +47,16 @@ void lsvd_path_zebra(lsvd_path *path);
  */
 void lsvd_path_eval(const lsvd_path *path, real_t t, const real_t p0[3], real_t p[3], real_t v[3]);
 
+/*
+ * lsvd_path_eval() and the acceleration a = dv/dt in closed form, the feed-forward xddot_d of
+ * the second-order CLIK (eq. 19, controller.h): a = -xdot_p omega sin(omega t), or, from_rest,
+ * a = xdot_p omega cos(omega t). a out, m/s^2; the rest as lsvd_path_eval(), whose p and v it
+ * writes to the bit. Time: lsvd_path_eval()'s and the flops of docs/algorithm.md#calls (one
+ * sin and cos). Memory: no state.
+ */
+void lsvd_path_eval_accel(const lsvd_path *path, real_t t, const real_t p0[3], real_t p[3],
+                          real_t v[3], real_t a[3]);
+
 /* The path's period in samples of dt seconds, 2 pi / (omega dt): what lsvd_controller_init()
  * bounds (controller.h, LSVD_PATH_PERIOD_MAX), computed as it does. path in: omega finite and
  * > 0; dt in: s, > 0. No checks (an infinite or NaN result for bad arguments). O(1). */

@@ -10,8 +10,9 @@
  * Rules for code written against this header:
  *   - write literals as LSVD_R(0.5), never bare 0.5 (no double promotion in the float build);
  *   - use lsvd_sqrt/lsvd_sin/lsvd_cos/lsvd_atan2/lsvd_fabs/lsvd_floor/lsvd_copysign/lsvd_signbit,
- *     not the <math.h> names (lsvd_signbit(x) is x's sign bit as a bool, with no comparison, for code
- *     that must not branch on a sign);
+ *     lsvd_exp (a configuration's default gains, not the cycle), not the <math.h> names
+ *     (lsvd_signbit(x) is x's sign bit as a bool, with no comparison, for code that must not
+ *     branch on a sign);
  *     lsvd_sincos for both of one angle in a control cycle (the path), lsvd_sincos6 for the
  *     joints' six (the kinematics);
  *   - LSVD_FLOP_STEP(n) marks the end of step n of the paper's algorithm (eqs. 8, 9, 10), and
@@ -49,6 +50,7 @@ typedef double real_t;
 #define lsvd_sin         sin
 #define lsvd_cos         cos
 #define lsvd_atan2       atan2
+#define lsvd_exp         exp
 #define lsvd_fabs        fabs
 #define lsvd_floor       floor
 #define lsvd_copysign    copysign
@@ -63,6 +65,7 @@ typedef float real_t;
 #define lsvd_sin         sinf
 #define lsvd_cos         cosf
 #define lsvd_atan2       atan2f
+#define lsvd_exp         expf
 #define lsvd_fabs        fabsf
 #define lsvd_floor       floorf
 #define lsvd_copysign    copysignf
