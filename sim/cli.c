@@ -49,6 +49,9 @@ static const settings sim_defaults = {
     .wdls_eps = NAN,
     .svf_eps = NAN,
     .svf_lambda_max = NAN,
+    .kp = NAN,
+    .kd = NAN,
+    .clik = -1,
     .inject = -1,
     .inject_preempt = -1,
     .node_id = 1,
@@ -176,6 +179,13 @@ static const sim_option options[] = {
      "the same for the angular velocity, rad/s^2 (K w_max / 2)"},
     {NULL, "eps", "E", OPT_NUMBER, AT(eps), ANY, SHOW(D_EPS), "singular-region bound (%s)"},
     {NULL, "gain", "K", OPT_NUMBER, AT(gain), ANY, SHOW(D_GAIN), "feedback gain, K = k I (%s)"},
+    {NULL, "clik", "N", OPT_COUNT, AT(clik), 1, 2, false, PLAIN,
+     "the CLIK's order: 1, xdot = xdot_d + K e (the default); 2,\nthe second-order eq. (19), "
+     "qddot = J^+ (xddot_d - Jdot qdot +\nK_D edot + K_P e), within the same limits"},
+    {NULL, "kp", "KP", OPT_NUMBER, AT(kp), ANY, PLAIN,
+     "--clik 2: K_P = kp I, 1/s^2 (default: the error's two poles\nat exp(-K / rate), "
+     "critically damped with the first order's\ndecay)"},
+    {NULL, "kd", "KD", OPT_NUMBER, AT(kd), ANY, PLAIN, "--clik 2: K_D = kd I, 1/s (default: as --kp)"},
     {NULL, "joint-speed-max", "V[,V2..V6]", OPT_STRING, AT(joint_speed), NO_RANGE, PLAIN,
      "joint speed limits, rad/s (m/s): one for all or six, at most\nthe robot's (its "
      "default; the ranges of every setting are\nthe firmware's, lsvd_controller_config_check)"},

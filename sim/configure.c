@@ -50,6 +50,9 @@ static const struct {
     ROW(servo_lower, "--servo-lower", 1.0, servo_lower),
     ROW(servo_hard_stop, "--servo-hard-stop", 1.0, servo_hard_stop),
     ROW(servo_leaving, "--servo-leaving", 1.0, servo_leaving),
+    ROW(kp, "--kp", 1.0, kp),
+    ROW(kd, "--kd", 1.0, kd),
+    OTHER(clik_order, "--clik"),
     OTHER(robot.qdot_max, "--joint-speed-max"),
     OTHER(robot.qddot_max, "--joint-accel-max"),
     OTHER(robot.qdddot_max, "--joint-jerk-max"),
@@ -221,7 +224,8 @@ static int check_path_period(const settings *st, const lsvd_controller_config *c
 }
 
 /* Each number given over the firmware's default; the tool's acceleration limits not given
- * follow the gain and speed limits in force by the firmware's rule. */
+ * follow the gain and speed limits in force by the firmware's rule, and the second order's
+ * gains not given the gain and rate in force (lsvd_clik_gains_default). */
 static void set_given(const settings *st, lsvd_controller_config *config)
 {
     size_t k;
@@ -244,6 +248,16 @@ static void set_given(const settings *st, lsvd_controller_config *config)
     if (isnan(st->tool_angular_accel)) {
         config->tool_angular_accel_max =
             lsvd_tool_accel_default(config->gain, config->tool_angular_speed_max);
+    }
+    if (st->clik >= 0) {
+        config->clik_order = (uint8_t)st->clik;
+    }
+    if (config->gain > LSVD_R(0.0) && config->rate_hz > LSVD_R(0.0)) {
+        real_t kp;
+        real_t kd;
+        lsvd_clik_gains_default(config->gain, config->rate_hz, &kp, &kd);
+        config->kp = isnan(st->kp) ? kp : config->kp;
+        config->kd = isnan(st->kd) ? kd : config->kd;
     }
 }
 
@@ -368,6 +382,7 @@ int configure(settings *st, robotfile *file, lsvd_controller_config *config)
             (lsvd_ctrl_method)cli_index(cli_methods, LSVD_CTRL_METHOD_COUNT, st->method);
     }
     st->method = cli_methods[config->method];
+    st->clik = st->clik >= 0 ? st->clik : (long long)config->clik_order;
     if (isnan(st->rate)) {
         st->rate = (double)config->rate_hz;
     }

@@ -132,6 +132,7 @@ void summary_json(const settings *st, const sim_schedule *sched, const sim_resul
     json_begin(&w, stdout);
     json_str(&w, "robot", st->robot);
     json_str(&w, "method", st->method);
+    json_int(&w, "clik_order", st->clik);
     json_str(&w, "scenario", st->scenario);
     json_str(&w, "clock", st->clock);
     json_uint(&w, "cycles", r->cycles);
