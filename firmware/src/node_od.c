@@ -42,6 +42,10 @@ static real_t *setting(lsvd_controller_config *cfg, unsigned field, uint8_t sub)
         return &cfg->svf_eps;
     case F_SVF_LAMBDA_MAX:
         return &cfg->svf_lambda_max;
+    case F_KP:
+        return &cfg->kp;
+    case F_KD:
+        return &cfg->kd;
     case F_JOINT_SPEED:
         return &cfg->robot.qdot_max[sub - 1u];
     case F_JOINT_ACCEL:
@@ -147,6 +151,8 @@ static uint32_t application_value(const lsvd_node *n, const lsvd_od_entry *e)
     }
     case F_METHOD:
         return (uint32_t)cfg->method;
+    case F_CLIK_ORDER:
+        return (uint32_t)cfg->clik_order;
     case F_TIMEOUT:
         return cfg->target_timeout_cycles;
     case F_DIAG_CYCLES:
@@ -202,7 +208,8 @@ static uint32_t value_of(void *ctx, const lsvd_od_entry *e)
 }
 
 /* A setting's raw value into *cfg: a REAL32 that is finite (one whose bits are the value's
- * already is left as it is: a double build keeps its value exact), the method, the timeout.
+ * already is left as it is: a double build keeps its value exact), the method, the CLIK's
+ * order, the timeout.
  * Returns 0, or LSVD_SDO_ABORT_RANGE (a non-finite REAL32; *cfg unchanged). */
 static uint32_t put_setting(lsvd_controller_config *cfg, const lsvd_od_entry *e, uint32_t raw)
 {
@@ -217,6 +224,8 @@ static uint32_t put_setting(lsvd_controller_config *cfg, const lsvd_od_entry *e,
         }
     } else if (e->field == F_METHOD) {
         cfg->method = (lsvd_ctrl_method)raw;
+    } else if (e->field == F_CLIK_ORDER) {
+        cfg->clik_order = (uint8_t)raw; /* the entry's range, 1 .. 2, checked it */
     } else {
         cfg->target_timeout_cycles = raw;
     }

@@ -54,6 +54,9 @@ enum {
     F_WDLS_EPS,
     F_SVF_EPS,
     F_SVF_LAMBDA_MAX,
+    F_CLIK_ORDER,
+    F_KP,
+    F_KD,
     F_JOINT_SPEED, /* 0x2101 + sub */
     F_JOINT_ACCEL, /* 0x2102 + sub */
     F_JOINT_JERK,  /* 0x2103 + sub */

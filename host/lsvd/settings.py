@@ -7,9 +7,9 @@ a host that reports on a run reads them before it starts the node and again afte
     ... the run ...
     changed = changes(settings, read(sdo))     # ["gain 20 -> 30", ...]; empty: unchanged
 
-What is read: 0x2100:1..18 (the controller's settings), 0x2101:1..6 (the joint speed limits),
+What is read: 0x2100:1..21 (the controller's settings), 0x2101:1..6 (the joint speed limits),
 0x2102:1..6 (the joint acceleration limits), 0x2103:1..6 (the joint jerk limits) and 0x2200:13
-(the number of settings changes the node accepted). 0x2100:16..18, 0x2102, 0x2103 and 0x2200:13
+(the number of settings changes the node accepted). 0x2100:16..21, 0x2102, 0x2103 and 0x2200:13
 are newer entries: a node without them answers "object does not exist" (0x06020000) or
 "sub-index does not exist" (0x06090011) and they are reported as absent. The
 names and units are those of the object dictionary (``lsvd.eds.entries``, the firmware's own
@@ -93,8 +93,11 @@ GROUPS: tuple[Group, ...] = (
             Setting(0x2100, 16, "real32", "wdls eps"),
             Setting(0x2100, 17, "real32", "svf eps"),
             Setting(0x2100, 18, "real32", "svf lambda max"),
+            Setting(0x2100, 19, "u8", "clik order"),
+            Setting(0x2100, 20, "real32", "kp"),
+            Setting(0x2100, 21, "real32", "kd"),
         ),
-        absent=frozenset({SUBINDEX_DOES_NOT_EXIST}),  # 16..18: nodes from before them
+        absent=frozenset({SUBINDEX_DOES_NOT_EXIST}),  # 16..21: nodes from before them
     ),
     Group(0x2101, "Joint speed limits", _joints(0x2101, "speed", "rad/s"), joints=True),
     Group(
