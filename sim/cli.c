@@ -185,7 +185,8 @@ static const sim_option options[] = {
     {NULL, "kp", "KP", OPT_NUMBER, AT(kp), ANY, PLAIN,
      "--clik 2: K_P = kp I, 1/s^2 (default: the error's two poles\nat exp(-K / rate), "
      "critically damped with the first order's\ndecay)"},
-    {NULL, "kd", "KD", OPT_NUMBER, AT(kd), ANY, PLAIN, "--clik 2: K_D = kd I, 1/s (default: as --kp)"},
+    {NULL, "kd", "KD", OPT_NUMBER, AT(kd), ANY, PLAIN,
+     "--clik 2: K_D = kd I, 1/s (default: as --kp)"},
     {NULL, "joint-speed-max", "V[,V2..V6]", OPT_STRING, AT(joint_speed), NO_RANGE, PLAIN,
      "joint speed limits, rad/s (m/s): one for all or six, at most\nthe robot's (its "
      "default; the ranges of every setting are\nthe firmware's, lsvd_controller_config_check)"},

@@ -15,8 +15,8 @@ from pathlib import Path
 import numpy as np
 import pinocchio
 import pytest
-import rtbdata
 import reference_kinematics as ref
+import rtbdata
 from lsvd import Robot, controller, eds, kernel, robot_cli
 from lsvd.controller import Controller
 from lsvd.tools import compare
@@ -235,6 +235,7 @@ def test_a_mounted_robot_decays_alike():
     placed = Robot.preset("irb2000").mounted(*TILT)
     z = math.exp(-20.0 / 140.0)
     errors, qs = decay_from_offset(placed, "float64")
+    within_joint_limits("irb2000", qs, 1 / 140)
     assert abs(fitted_pole(np.linalg.norm(errors[:, :3], axis=1)) - z) < 2e-4
     assert abs(fitted_pole(np.linalg.norm(errors[:, 3:], axis=1)) - z) < 2e-4
 

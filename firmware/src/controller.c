@@ -1419,7 +1419,7 @@ int lsvd_controller_step(lsvd_controller *ctrl, const real_t current_angle[6], r
     measure_tool(ctrl, &c);
     LSVD_FLOP_PHASE(LSVD_PHASE_KINEMATICS);
     {
-        real_t e[6]; /* p_d from the target, then the tracking error [p_d - p; 2 e_o] */
+        real_t e[6];     /* p_d from the target, then the tracking error [p_d - p; 2 e_o] */
         real_t feed[12]; /* the second order: xdot_d, xddot_d */
         rotation_row *Rd;
         const bool second = ctrl->config.clik_order == 2u;
