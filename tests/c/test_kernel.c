@@ -502,6 +502,37 @@ static void test_controller(void)
         c.servo_hard_stop = LSVD_R(10.0);
         CHECK(lsvd_controller_config_check(&c, NULL, &range) == LSVD_ERR_SETTING_ORDER,
               "servo hard stop below its lower threshold");
+        {
+            /* the second order: its order 1 or 2, its default gains' double pole, and with
+             * order 2 the discrete error dynamics stable (kd dt < 2, kp dt^2 < 4 - 2 kd dt) */
+            const double dt = 1.0 / (double)cfg.rate_hz;
+            const double z = exp(-(double)cfg.gain * dt);
+            c = cfg;
+            CHECK(c.clik_order == 1u && fabs((double)c.kd * dt - (1.0 - z * z)) < 1e-5 &&
+                      fabs((double)c.kp * dt * dt - (1.0 - z) * (1.0 - z)) < 1e-6,
+                  "the default gains: the double pole at exp(-K dt)");
+            c.clik_order = 0u;
+            CHECK(lsvd_controller_config_check(&c, NULL, &range) == LSVD_ERR_SETTING_LOW &&
+                      strcmp(range.name, "clik_order") == 0,
+                  "CLIK order 0");
+            c.clik_order = 3u;
+            CHECK(lsvd_controller_config_check(&c, NULL, NULL) == LSVD_ERR_SETTING_HIGH,
+                  "CLIK order 3");
+            c.clik_order = 2u;
+            CHECK(lsvd_controller_config_check(&c, NULL, NULL) == LSVD_OK, "CLIK order 2");
+            c.kd = LSVD_R(2.0) * cfg.rate_hz;
+            CHECK(lsvd_controller_config_check(&c, NULL, &range) == LSVD_ERR_SETTING_HIGH &&
+                      strcmp(range.name, "kd") == 0,
+                  "K_D dt = 2: unstable");
+            c.kd = cfg.kd;
+            c.kp = LSVD_R(4.0) * cfg.rate_hz * cfg.rate_hz;
+            CHECK(lsvd_controller_config_check(&c, NULL, &range) == LSVD_ERR_SETTING_HIGH &&
+                      strcmp(range.name, "kp") == 0 && range.high < c.kp,
+                  "K_P dt^2 = 4: unstable");
+            c.clik_order = 1u;
+            CHECK(lsvd_controller_config_check(&c, NULL, NULL) == LSVD_OK,
+                  "the first order does not read the second's gains");
+        }
         c = cfg;
         c.target_timeout_cycles = 1000000u;
         CHECK(lsvd_controller_config_check(&c, NULL, &range) == LSVD_ERR_SETTING_HIGH &&
@@ -1338,9 +1369,75 @@ static void test_joint_accel_and_stops(void)
     }
 }
 
+/* The second-order CLIK (clik_order 2): the paper's path from another pose, every step
+ * accepted and tracked; streamed targets' feed-forward acceleration, the backward difference of
+ * their velocities over the cycles between them, 0 after a gap, unchanged for a second target
+ * in one cycle. */
+static int all_finite6(const real_t v[6])
+{
+    int i;
+    for (i = 0; i < 6; ++i) {
+        if (!isfinite(v[i])) {
+            return 0;
+        }
+    }
+    return 1;
+}
+
+static void test_second_order(void)
+{
+    static lsvd_controller ctrl;
+    lsvd_controller_config cfg;
+    lsvd_target t;
+    vect6 cur = {LSVD_R(0.1), LSVD_R(1.9), LSVD_R(-1.2), LSVD_R(0.2), LSVD_R(0.5), LSVD_R(0.1)};
+    vect6 next;
+    const vect6 force = {LSVD_R(0.0)};
+    int i;
+    int ok = 1;
+    CHECK(lsvd_controller_config_init(&cfg, "irb2000") == 0, "config");
+    cfg.clik_order = 2u;
+    CHECK(lsvd_controller_init(&ctrl, &cfg) == 0, "init, second order");
+    for (i = 0; i < 560; ++i) {
+        ok = ok && lsvd_controller_step(&ctrl, cur, next, force) == LSVD_CTRL_OK;
+        memcpy(cur, next, sizeof cur);
+    }
+    CHECK(ok && ctrl.status.pos_err < LSVD_R(1e-3), "the path tracked: %g",
+          (double)ctrl.status.pos_err);
+    cfg.source = LSVD_TARGET_STREAM;
+    CHECK(lsvd_controller_init(&ctrl, &cfg) == 0, "init, streamed");
+    CHECK(lsvd_controller_step(&ctrl, cur, next, force) == LSVD_CTRL_ERR_TARGET_TIMEOUT,
+          "no target yet");
+    memset(&t, 0, sizeof t);
+    memcpy(t.position, ctrl.status.position, sizeof t.position);
+    for (i = 0; i < 3; ++i) {
+        memcpy(t.rotation[i], ctrl.tool_rotation[i], sizeof t.rotation[i]);
+    }
+    t.velocity[0] = LSVD_R(0.1);
+    CHECK(lsvd_controller_set_target(&ctrl, &t) == 0 && ctrl.target_accel[0] == LSVD_R(0.0),
+          "the first target: no acceleration");
+    CHECK(lsvd_controller_step(&ctrl, cur, next, force) == LSVD_CTRL_OK, "a step");
+    memcpy(cur, next, sizeof cur);
+    CHECK(lsvd_controller_step(&ctrl, cur, next, force) == LSVD_CTRL_OK, "a second step");
+    memcpy(cur, next, sizeof cur);
+    t.velocity[0] = LSVD_R(0.2);
+    CHECK(lsvd_controller_set_target(&ctrl, &t) == 0 &&
+              fabs((double)ctrl.target_accel[0] - 0.1 * 140.0 / 2.0) < 1e-3,
+          "two cycles later: the difference over 2 dt (%g)", (double)ctrl.target_accel[0]);
+    t.velocity[0] = LSVD_R(0.3);
+    CHECK(lsvd_controller_set_target(&ctrl, &t) == 0 &&
+              fabs((double)ctrl.target_accel[0] - 7.0) < 1e-3,
+          "a second target in the same cycle: unchanged");
+    CHECK(lsvd_controller_step(&ctrl, cur, next, force) == LSVD_CTRL_OK && all_finite6(next),
+          "a step with the acceleration");
+    lsvd_controller_missed(&ctrl, 1u);
+    CHECK(lsvd_controller_set_target(&ctrl, &t) == 0 && ctrl.target_accel[0] == LSVD_R(0.0),
+          "after a gap: no acceleration");
+}
+
 int main(void)
 {
     test_jerk();
+    test_second_order();
     test_joint_accel_and_stops();
     test_comparison_methods();
     test_filtering();

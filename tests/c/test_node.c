@@ -583,6 +583,24 @@ static void sdo_settings(void)
             CHECK(sdo(0x23u, 0x2100u, 16u, 0u) == 0x60 && ctrl.config.wdls_eps == LSVD_R(0.0),
                   "wdls eps 0: the fixed lambda again");
         }
+        /* the CLIK's order and gains (19..21): the order 1 or 2; with 2 the check refuses a
+         * K_D whose error dynamics are unstable at the rate (kd dt < 2) */
+        CHECK(sdo(0x2Fu, 0x2100u, 19u, 3u) == 0x80 && abort_code() == LSVD_SDO_ABORT_HIGH,
+              "CLIK order 3");
+        CHECK(sdo(0x2Fu, 0x2100u, 19u, 0u) == 0x80 && abort_code() == LSVD_SDO_ABORT_LOW,
+              "CLIK order 0");
+        CHECK(sdo(0x2Fu, 0x2100u, 19u, 2u) == 0x60 && ctrl.config.clik_order == 2u, "CLIK order 2");
+        CHECK(sdo(0x23u, 0x2100u, 20u, 0x43960000u) == 0x60 && ctrl.config.kp == LSVD_R(300.0),
+              "K_P 300");
+        CHECK(sdo(0x23u, 0x2100u, 21u, 0x43960000u) == 0x80 &&
+                  abort_code() == LSVD_SDO_ABORT_HIGH && ctrl.config.kd != LSVD_R(300.0),
+              "K_D 300: unstable at 140 Hz");
+        CHECK(sdo(0x23u, 0x2100u, 21u, 0x41F00000u) == 0x60 && ctrl.config.kd == LSVD_R(30.0),
+              "K_D 30");
+        CHECK(sdo(0x40u, 0x2100u, 19u, 0u) == 0x4F && payload() == 2u, "the order read back");
+        CHECK(sdo(0x40u, 0x2100u, 21u, 0u) == 0x43 && payload() == 0x41F00000u, "K_D read back");
+        CHECK(sdo(0x2Fu, 0x2100u, 19u, 1u) == 0x60 && ctrl.config.clik_order == 1u,
+              "CLIK order 1 again");
         CHECK(ctrl.params.eps == LSVD_R(0.03125), "the new eps reaches the inverse's params");
         CHECK(sdo(0x23u, 0x2100u, 2u, 0xBF800000u) == 0x80 && abort_code() == LSVD_SDO_ABORT_LOW &&
                   ctrl.initialised && ctrl.config.eps == LSVD_R(0.03125),

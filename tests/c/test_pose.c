@@ -2,7 +2,8 @@
  * (lsvd/kinematics.h), the reference they replace: every preset and robots built to reach every
  * branch (a reversed elbow or quill, a tilted wrist, a turned tool off joint 6's axis, a bent
  * SCARA, a moved base, a structure that holds only to the checks' tolerance), at random
- * configurations and in every singular region; the tool twist against J qdot. */
+ * configurations and in every singular region; the tool twist against J qdot, and Jdot qdot
+ * against the central difference of J along qdot. */
 #include <math.h>
 #include <string.h>
 
@@ -80,6 +81,48 @@ static double given_diff(const lsvd_robot *robot, const lsvd_pose *pose, const r
     return diff(got, want, 6);
 }
 
+/* The largest difference of lsvd_pose_jdot_qdot at the pose from a central difference of the
+ * generic Jacobian along qdot, d/dt J(q + qdot t) qdot at t = 0, relative to 1 + its size. */
+#if defined(LSVD_REAL_DOUBLE)
+#define JDOT_STEP 1e-5
+#define JDOT_TOL  1e-7 /* the difference's truncation and rounding */
+#else
+#define JDOT_STEP 1e-2
+#define JDOT_TOL  2e-3 /* float rounding over the step, and the step's truncation */
+#endif
+static double jdot_diff(const lsvd_robot *robot, const lsvd_pose *pose, const real_t q[6],
+                        const real_t qdot[6])
+{
+    real_t got[6];
+    real_t want[6];
+    real_t Jp[36];
+    real_t Jm[36];
+    real_t qp[6];
+    real_t qm[6];
+    lsvd_frames fr;
+    double size = 0.0;
+    int i;
+    int c;
+    for (i = 0; i < 6; ++i) {
+        qp[i] = q[i] + (real_t)JDOT_STEP * qdot[i];
+        qm[i] = q[i] - (real_t)JDOT_STEP * qdot[i];
+    }
+    lsvd_frames_eval(robot, qp, &fr);
+    lsvd_jacobian(robot, &fr, Jp);
+    lsvd_frames_eval(robot, qm, &fr);
+    lsvd_jacobian(robot, &fr, Jm);
+    for (i = 0; i < 6; ++i) {
+        double sum = 0.0;
+        for (c = 0; c < 6; ++c) {
+            sum += (double)(Jp[6 * i + c] - Jm[6 * i + c]) * (double)qdot[c];
+        }
+        want[i] = (real_t)(sum / (2.0 * JDOT_STEP));
+        size = fabs(sum / (2.0 * JDOT_STEP)) > size ? fabs(sum / (2.0 * JDOT_STEP)) : size;
+    }
+    lsvd_pose_jdot_qdot(robot, pose, qdot, got);
+    return diff(got, want, 6) / (1.0 + size);
+}
+
 /* Structured against generic at n configurations (a third pushed into the elbow and wrist
  * regions); the twist against J qdot. Returns the regions met (bit 0/1 elbow near 0/pi, 2/3 the
  * wrist). */
@@ -90,6 +133,7 @@ static unsigned compare(const lsvd_robot *robot, const char *label, int n)
     double worst = 0.0;
     double worst_twist = 0.0;
     double worst_given = 0.0;
+    double worst_jdot = 0.0;
     int given_none_same = 1;
     int same_regions = 1;
     int factors_same = 1;
@@ -171,7 +215,9 @@ static unsigned compare(const lsvd_robot *robot, const char *label, int n)
         }
         {
             const double d = diff(twist, Jq, 6);
+            const double dj = jdot_diff(robot, &a, q, qdot);
             worst_twist = d > worst_twist ? d : worst_twist;
+            worst_jdot = dj > worst_jdot ? dj : worst_jdot;
         }
         {
             /* one block given by a twist x: the other from J qdot, v moved by the difference
@@ -205,6 +251,8 @@ static unsigned compare(const lsvd_robot *robot, const char *label, int n)
           "%s: twist with one block given within %g of J qdot's other block (%g)", label,
           4.0 * POSE_TOL, worst_given);
     CHECK(given_none_same, "%s: the twist given no block is lsvd_pose_twist's", label);
+    CHECK(worst_jdot <= JDOT_TOL, "%s: Jdot qdot within %g of J's central difference (%g)", label,
+          JDOT_TOL, worst_jdot);
     CHECK(same_regions, "%s: the same region codes", label);
     CHECK(factors_same, "%s: lsvd_pose_eval_factors is lsvd_pose_eval but the tool rotation",
           label);
