@@ -203,11 +203,12 @@ CycleCount count_cycles_from(lsvd_controller_config cfg, const real_t home[6],
 }
 
 CycleCount count_cycles(const char *preset, lsvd_ctrl_method method, bool generic,
-                        double wrist_bend_deg = 0.0)
+                        double wrist_bend_deg = 0.0, int clik_order = 1)
 {
     lsvd_controller_config cfg;
     real_t home[6];
     lsvd_controller_config_init(&cfg, preset);
+    cfg.clik_order = uint8_t(clik_order);
     lsvd_robot_preset_home(preset, home);
     for (int j = 0; j < 6; ++j) {
         const bool prismatic = (cfg.robot.prismatic >> j) & 1u;
@@ -327,6 +328,36 @@ static std::string cycle_per_robot(std::string &json)
     return above;
 }
 
+/* The second-order CLIK's cycle (clik_order 2, controller.h) beside the first order's: each
+ * preset's default path from its home pose, and from the home with joint 5 bent 45 degrees
+ * more (the lean run), worst and mean. */
+static void cycle_second_order(std::string &json)
+{
+    std::printf("\nthe second-order CLIK (clik_order 2) beside the first order, the same runs "
+                "(worst/mean):\n");
+    std::printf("clik2 %-10s %14s %14s %14s %14s\n", "robot", "first", "second", "first lean",
+                "second lean");
+    for (int r = 0; lsvd_robot_preset_name(r) != nullptr; ++r) {
+        const char *name = lsvd_robot_preset_name(r);
+        const CycleCount c[4] = {count_cycles(name, LSVD_CTRL_LSVD, false, 0.0, 1),
+                                 count_cycles(name, LSVD_CTRL_LSVD, false, 0.0, 2),
+                                 count_cycles(name, LSVD_CTRL_LSVD, false, 45.0, 1),
+                                 count_cycles(name, LSVD_CTRL_LSVD, false, 45.0, 2)};
+        std::printf("clik2 %-10s", name);
+        json += std::string(", \"clik2_") + name + "\": [";
+        for (int k = 0; k < 4; ++k) {
+            char cell[64];
+            std::snprintf(cell, sizeof cell, "%llu/%.0f", c[k].worst, c[k].mean);
+            std::printf(" %14s", cell);
+            std::snprintf(cell, sizeof cell, "%s[%llu, %.3f]", k ? ", " : "", c[k].worst,
+                          c[k].mean);
+            json += cell;
+        }
+        json += "]";
+        std::printf("\n");
+    }
+}
+
 /* The lean cycle: each preset's default path from its home pose with joint 5 bent 45 degrees
  * more, so that the wrist leaves its singular region, and the cycles of it whose step was exact
  * (no singular region, no limit acting): what a cycle costs with nothing to clamp or to limit,
@@ -395,6 +426,7 @@ const char *const CALLS[] = {"lsvd_pose_eval",
                              "lsvd_pose_twist",
                              "lsvd_pose_twist_given_angular",
                              "lsvd_pose_twist_given_wrist_centre",
+                             "lsvd_pose_jdot_qdot",
                              "lsvd_inverse",
                              "lsvd_solve",
                              "lsvd_solve_generic",
@@ -479,6 +511,7 @@ static void call_costs(std::string &json)
             LSVD_COUNT(
                 row["lsvd_pose_twist_given_angular"],
                 lsvd_pose_twist_given(&robot, &pose, qdot, xdot, LSVD_TWIST_GIVEN_ANGULAR, twist));
+            LSVD_COUNT(row["lsvd_pose_jdot_qdot"], lsvd_pose_jdot_qdot(&robot, &pose, qdot, twist));
             LSVD_COUNT(row["lsvd_pose_twist_given_wrist_centre"],
                        lsvd_pose_twist_given(&robot, &pose, qdot, xdot,
                                              LSVD_TWIST_GIVEN_WRIST_CENTRE, twist));
@@ -513,9 +546,10 @@ static void call_costs(std::string &json)
     lsvd_path_paper(&path);
     const real_t p0[3] = {real_t(0.5), real_t(0.0), real_t(0.8)};
     for (int n = 0; n < CALL_SAMPLES; ++n) {
-        real_t p[3], v[3];
+        real_t p[3], v[3], a[3];
         const real_t t(uniform(0.0, 100.0));
         LSVD_COUNT(any["lsvd_path_eval"], lsvd_path_eval(&path, t, p0, p, v));
+        LSVD_COUNT(any["lsvd_path_eval_accel"], lsvd_path_eval_accel(&path, t, p0, p, v, a));
         LSVD_COUNT(any["lsvd_path_period"], lsvd_path_period(&path, real_t(1.0 / 140.0)));
         LSVD_COUNT(any["lsvd_region_of"], lsvd_region_of(real_t(uniform(-1.0, 1.0)), eps));
         lsvd_params params;
@@ -939,6 +973,7 @@ int main(int argc, char **argv)
     const std::string above = cycle_per_robot(json);
     cycle_phases(json);
     cycle_lean(json);
+    cycle_second_order(json);
     call_costs(json);
     if (!arms.empty() && arm_counts(arms, json) != 0)
         return 2;

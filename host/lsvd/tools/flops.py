@@ -51,6 +51,7 @@ BLOCKS = (
     "flops-beside",
     "flops-calls",
     "flops-cycle",
+    "flops-clik2",
     "flops-arm",
     "flops-phases",
     "flops-split",
@@ -269,6 +270,35 @@ def cycle_block(result: dict[str, Any]) -> str:
     )
 
 
+def clik2_block(result: dict[str, Any]) -> str:
+    """The second-order CLIK's whole cycle beside the first order's, per preset: its default
+    path from its home pose, and the lean run's path (joint 5 bent 45 degrees more)."""
+    names = presets(result)
+    rows = []
+    for r in names:
+        runs = result[f"clik2_{r}"]
+        rows.append([r, *(f"{worst} / {mean:.0f}" for worst, mean in runs)])
+    table = _table(
+        [
+            "robot (worst / mean)",
+            "first order",
+            "second order",
+            "first order, joint 5 bent",
+            "second order, joint 5 bent",
+        ],
+        rows,
+    )
+    extra = [result[f"clik2_{r}"][1][1] - result[f"clik2_{r}"][0][1] for r in names]
+    jdot = [result["calls"]["lsvd_pose_jdot_qdot"][r][1] for r in names]
+    return (
+        table
+        + "\n"
+        + f"The second order costs {_span([round(x) for x in extra])} flops more a cycle on "
+        f"average on the default paths: `lsvd_pose_jdot_qdot` ({_span(jdot)}), the twist of "
+        "the previous rates (`lsvd_pose_twist`) and the law of eq. (19).\n"
+    )
+
+
 def _arm_row(label: str, a: dict[str, Any]) -> list[str]:
     lo, hi = a["inverse"]
     pose = a["pose_eval"]
@@ -440,6 +470,7 @@ def blocks(result: dict[str, Any]) -> dict[tuple[Path, str], str]:
         "flops-beside": beside_text,
         "flops-calls": calls_table,
         "flops-cycle": cycle_block,
+        "flops-clik2": clik2_block,
         "flops-arm": arm_block,
         "flops-phases": phase_table,
         "flops-split": split_text,
