@@ -36,6 +36,9 @@ OD_SETTINGS = {
     16: ("wdls_eps", "KDL's threshold"),
     17: ("svf_eps", "svf: bound"),
     18: ("svf_lambda_max", "lambda_max"),
+    19: ("clik_order", "CLIK order"),
+    20: ("kp", "K_P"),
+    21: ("kd", "K_D"),
 }
 
 
@@ -50,7 +53,11 @@ def test_the_defaults_are_the_settings_a_node_starts_with():
         entry = od[sub]
         assert word in entry.name, (sub, entry.name)
         value = getattr(d, field)
-        if entry.data_type == eds.REAL32:
+        if entry.data_type == eds.REAL32 and field in ("kp", "kd"):
+            # computed by lsvd_clik_gains_default in the build's own precision (an exp and
+            # products): the float build's to its rounding, a few ulps
+            assert struct.unpack("<f", entry.default)[0] == pytest.approx(value, rel=1e-6), field
+        elif entry.data_type == eds.REAL32:
             assert struct.unpack("<f", entry.default)[0] == np.float32(value), field
         elif field == "method":
             assert int.from_bytes(entry.default, "little") == kernel.METHODS[value]
