@@ -397,11 +397,11 @@ void lsvd_pose_jdot_qdot(const lsvd_robot *robot, const lsvd_pose *pose,
 {
     const lsvd_factors *f = &pose->factors;
     const real_t *wrist_axis[3] = {f->z3, f->z4, f->z5};
-    real_t w[6][3]; /* w_j = z_j qdot_j */
-    real_t a[3][3]; /* the arm joints' shares of the wrist centre's velocity */
-    real_t omega[3] = {LSVD_R(0.0), LSVD_R(0.0), LSVD_R(0.0)}; /* omega_{j-1}, then omega_j */
+    real_t w[6][3];  /* w_j = z_j qdot_j */
+    real_t a[3][3];  /* the arm joints' shares of the wrist centre's velocity */
+    real_t omega[3]; /* omega_{j-1}, then omega_j */
     real_t sum[3];
-    real_t c[3];
+    real_t turn[3];
     int j;
     int r;
     arm_shares(robot, pose, qdot, w, a);
@@ -410,24 +410,27 @@ void lsvd_pose_jdot_qdot(const lsvd_robot *robot, const lsvd_pose *pose,
             w[j][r] = wrist_axis[j - 3][r] * qdot[j];
         }
     }
-    for (r = 0; r < 6; ++r) {
-        out[r] = LSVD_R(0.0);
-    }
-    for (j = 0; j < 6; ++j) {
-        /* c_j = a_j + w_j x h (the wrist joints' a_j = 0: their axes pass through o4) */
+    /* joint 0: omega_{-1} = 0, so alpha gets nothing and o4's term is w_0 x a_0 */
+    vec3_cross(w[0], a[0], out);
+    vec3_copy(w[0], omega);
+    out[3] = out[4] = out[5] = LSVD_R(0.0);
+    for (j = 1; j < 6; ++j) {
+        vec3_cross_add(omega, w[j], &out[3]); /* alpha += omega_{j-1} x w_j */
         if (j < 3) {
-            vec3_copy(a[j], c);
-        } else {
-            c[0] = c[1] = c[2] = LSVD_R(0.0);
+            /* the wrist centre: (omega_{j-1} + omega_j) x a_j (the wrist joints' a_j = 0) */
+            for (r = 0; r < 3; ++r) {
+                sum[r] = omega[r] + omega[r] + w[j][r];
+            }
+            vec3_cross_add(sum, a[j], out);
         }
-        vec3_cross_add(w[j], f->h, c);
-        vec3_cross_add(omega, w[j], &out[3]);
         for (r = 0; r < 3; ++r) {
-            sum[r] = omega[r] + omega[r] + w[j][r]; /* omega_{j-1} + omega_j */
             omega[r] = omega[r] + w[j][r];
         }
-        vec3_cross_add(sum, c, out);
     }
+    /* the tool point, fixed in link 6 at h from o4: + alpha x h + omega x (omega x h) */
+    vec3_cross(omega, f->h, turn);
+    vec3_cross_add(&out[3], f->h, out);
+    vec3_cross_add(omega, turn, out);
 }
 
 /* ---- constants, once per robot ---- */

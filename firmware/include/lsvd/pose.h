@@ -147,8 +147,11 @@ void lsvd_pose_twist_given(const lsvd_robot *robot, const lsvd_pose *pose,
  * zdot_j = omega_{j-1} x z_j and d/dt (z_j x (o6 - o_j)) = omega_{j-1} x (z_j x (o6 - o_j)) +
  * z_j x (sum_{i >= j} c_i) (Jacobi's identity) sum to
  *   Jdot qdot = [ sum_j (omega_{j-1} + omega_j) x c_j ;  sum_j omega_{j-1} x w_j ],
- * a prismatic joint's 2 omega_{j-1} x c_j its Coriolis term. The axes and levers are the
- * structure's (lsvd_pose_twist's: z0, z1 = [c1 s1 0], the wrist's z3 z4 z5 through o4, h).
+ * a prismatic joint's 2 omega_{j-1} x c_j its Coriolis term. Computed as the structure has it:
+ * the wrist axes pass through o4, so o4's acceleration takes the arm joints' terms alone, and
+ * the tool point, fixed in link 6 at h = o6 - o4, adds alpha x h + omega x (omega x h) (alpha
+ * the angular part above, omega the tool's angular velocity). The axes and levers are
+ * lsvd_pose_twist's (z0, z1 = [c1 s1 0], the wrist's z3 z4 z5, h).
  *   robot, pose  in: as evaluated (lsvd_pose_eval or _generic).   qdot  in: joint rates.
  *   out          out: [a; alpha], m/s^2 and rad/s^2, frame 0 (robot.h's lsvd_*_to_world turn
  *                it to the world's: a mount is fixed, so the derivative turns as a vector).
