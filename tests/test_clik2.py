@@ -400,3 +400,19 @@ def test_the_order_and_gains_are_settings_stored_and_restored(tmp_path):
         assert m.node.sdo[0x2100][21].raw == 30.0
         m.close()
         sim.stop()
+
+
+def test_the_servo_methods_halt_stops_the_second_order_too():
+    """Servo's singularity scale multiplies the rates kept as well as the change: where it halts
+    on the puma560-wrist line the arm stops as in the first order (the target then runs away
+    from it and is refused), within the joint limits, instead of coasting at its last rates."""
+    scenario = {s.name: s for s in compare.scenarios()}["puma560-wrist"]
+    q0, targets = line_targets(scenario)
+    seen = {}
+    for order in (1, 2):
+        c = Controller("puma560", scenario="stream", method="servo", clik_order=order)
+        qs, codes, _ = run(c, q0, int(scenario.duration * 140), targets)
+        within_joint_limits("puma560", qs, 1 / 140, tol=1e-3)
+        seen[order] = set(codes.tolist())
+        assert c.at_rest
+    assert seen[2] == seen[1] and controller.ERR_TARGET_JUMP in seen[2]

@@ -1262,14 +1262,16 @@ static int invert(lsvd_controller *ctrl, const cycle_work *c, joint_motion *m)
     int regions;
     int i;
     if (ctrl->config.clik_order == 2u) {
-        /* qdot + qddot dt = qdot + J^+ (xdot - J(q) qdot): the inverse of the change */
+        /* qdot + qddot dt = qdot + J^+ (xdot - J(q) qdot): the inverse of the change; the
+         * Servo-style method's scale (1 for the others) scales the rates kept too, so that
+         * its halt stops the motion as in the first order */
         real_t change[6];
         for (i = 0; i < 6; ++i) {
             change[i] = c->xdot[i] - c->held[i];
         }
         regions = solve(ctrl, &c->pose, c->q, change, m->qdot);
         for (i = 0; i < 6; ++i) {
-            m->qdot[i] = ctrl->status.qdot[i] + m->qdot[i];
+            m->qdot[i] = ctrl->status.scale * ctrl->status.qdot[i] + m->qdot[i];
         }
     } else {
         regions = solve(ctrl, &c->pose, c->q, c->xdot, m->qdot);

@@ -57,7 +57,9 @@
  * commanded after every limit (0 after a hold, a stop or a gap). From the same e as the first
  * order, with edot = xdot_d - J(q) qdot (its angular part w_d - w), the tool acceleration
  *   a = xddot_d - Jdot(q) qdot + K_D edot + K_P e         (K_P = kp I, K_D = kd I)
- * is the command of qddot = J^+ a, J^+ the configured method's inverse; the commanded twist
+ * is the command of qddot = J^+ a, J^+ the configured method's inverse (the Servo-style
+ * method's singularity scale s multiplies the rates kept too, s qdot + J^+_s (xdot - J qdot),
+ * so that its halt stops the motion as in the first order); the commanded twist
  * xdot = J(q) qdot + a dt, the rates qdot + J^+ (xdot - J(q) qdot) = qdot + qddot dt and
  * next_angle = current_angle + (qdot + qddot dt) dt; from xdot on, the Cartesian limits 1.-3.,
  * the joint limits and the stops are the first order's, so that the joint acceleration limits
