@@ -416,3 +416,32 @@ def test_the_servo_methods_halt_stops_the_second_order_too():
         seen[order] = set(codes.tolist())
         assert c.at_rest
     assert seen[2] == seen[1] and controller.ERR_TARGET_JUMP in seen[2]
+
+
+@pytest.mark.parametrize("source", ["path", "stream"])
+def test_the_path_is_tracked_to_the_half_sample_lag_of_its_feed_forward(source):
+    """The paper's path from a regular pose (outside the regions, no limit acting after the
+    start), from the path source (xddot_d in closed form) and streamed (xddot_d from the
+    targets' velocities). After the start's transient the error is the sampling's own: the
+    rates hold over a sample what J qdot measured at its start, half a sample behind the desired
+    velocity, so K_P e balances K_D |xddot_d| dt / 2: |e| <= (K_D / K_P) |xdot_p| omega dt / 2
+    (the first order's is |xdot_p| omega dt / (2 K)). Without the acceleration feed-forward it
+    would be |xddot_d| / K_P, some eight times more (2 / (K_D dt))."""
+    q0 = np.array([0.1, 1.9, -1.2, 0.2, 0.5, 0.1])
+    T0 = kernel.forward("irb2000", q0)
+    v, w, dt = np.array([0.05, 0.2, 0.2]), math.pi / 2, 1 / 140
+    d = kernel.defaults("irb2000")
+
+    def targets(k: int):
+        t = k * dt
+        return T0[:3, 3] + v * math.sin(w * t) / w, T0[:3, :3], np.r_[v * math.cos(w * t), 0, 0, 0]
+
+    scenario = "paper" if source == "path" else "stream"
+    c = Controller("irb2000", scenario=scenario, clik_order=2, precision="float64")
+    qs, codes, status = run(c, q0, 8 * 140, targets if source == "stream" else None)
+    assert set(codes.tolist()) == {controller.OK}
+    assert np.all(status[:, 3] == 0)
+    bound = d.kd / d.kp * np.linalg.norm(v) * w * dt / 2
+    assert status[140:, 0].max() <= 1.05 * bound  # observed 1.604e-4, the bound 1.611e-4
+    assert bound < np.linalg.norm(v) * w / d.kp / 7
+    within_joint_limits("irb2000", qs, dt)
