@@ -35,7 +35,7 @@ void lsvdpy_assembler_init(lsvd_target_assembler *a);
 int lsvdpy_assembler_feed(lsvd_target_assembler *a, int kind, const double *values, double *out);
 int lsvdpy_controller_init(lsvd_controller *ctrl, const lsvd_robot *robot, const char *preset,
                            int method, double eps, double gain, double rate_hz, double step_max,
-                           int scenario, int timeout_cycles, const double *limits);
+                           int scenario, int timeout_cycles, const double *limits, int clik_order);
 int lsvdpy_controller_defaults(const char *preset, double *out);
 void lsvdpy_controller_missed(lsvd_controller *ctrl, uint32_t periods);
 void lsvdpy_controller_stop(lsvd_controller *ctrl);
@@ -81,6 +81,8 @@ int lsvdpy_setting_range(unsigned index, unsigned sub, double *low, double *high
 int lsvdpy_robot_structure(const lsvd_robot *robot);
 void lsvdpy_forward(const lsvd_robot *robot, size_t n, const double *q, double *T);
 void lsvdpy_jacobian(const lsvd_robot *robot, size_t n, const double *q, int which, double *out);
+void lsvdpy_jdot_qdot(const lsvd_robot *robot, size_t n, const double *q, const double *qdot,
+                      int generic, double *out);
 void lsvdpy_solve(const lsvd_robot *robot, size_t n, const double *q, const double *xdot,
                   size_t xdot_stride, double eps, int method, double *qdot, int *status,
                   double *extra);

@@ -119,7 +119,10 @@ class Defaults:
     Then the Cartesian limits and target checks (m, rad, m/s, rad/s, m/s^2, rad/s^2;
     ``limit_tolerance`` rad), and the methods' own parameters: ``wdls_lambda`` and ``wdls_eps``
     (``wdls``), ``servo_lower``, ``servo_hard_stop`` and ``servo_leaving`` (MoveIt Servo's
-    thresholds, servo.h), ``svf_eps`` and ``svf_lambda_max`` (``svf``).
+    thresholds, servo.h), ``svf_eps`` and ``svf_lambda_max`` (``svf``); ``kp`` (1/s^2) and ``kd``
+    (1/s), the second-order CLIK's K_P and K_D (``lsvd_clik_gains_default``: critically damped
+    at the sampling rate with the first order's decay), and ``clik_order`` (1, or 2 for the
+    second-order CLIK of eq. (19)).
     """
 
     method: str
@@ -143,9 +146,13 @@ class Defaults:
     wdls_eps: float
     svf_eps: float
     svf_lambda_max: float
+    kp: float
+    kd: float
+    # after the binding's fields: the CLIK's order, 1 or 2 (controller.h)
+    clik_order: int
 
 
-CONFIG_FIELDS: tuple[str, ...] = tuple(f.name for f in dataclasses.fields(Defaults))[6:]
+CONFIG_FIELDS: tuple[str, ...] = tuple(f.name for f in dataclasses.fields(Defaults))[6:-1]
 """The configuration's fields that ``lsvdpy_controller_init`` takes by position (NaN: the
 default), in the binding's order: the Cartesian limits, then the methods' parameters."""
 
@@ -172,7 +179,7 @@ def _defaults(name: str) -> Defaults:
         raise ValueError(f"the firmware has no defaults for {name!r}: {error_text(rc)}")
     method = next(k for k, v in METHODS.items() if v == int(out[0]))
     v = [float(x) for x in out]
-    return Defaults(method, v[1], v[2], v[3], v[4], int(v[5]), *v[6:])
+    return Defaults(method, v[1], v[2], v[3], v[4], int(v[5]), *v[6:-1], int(v[-1]))
 
 
 @functools.cache
@@ -520,6 +527,41 @@ def wrist_jacobian(robot: str | Robot, q: npt.ArrayLike, *, precision: str = "fl
     its blocks, which stay block lower-triangular). Raises ValueError as ``forward`` does.
     """
     return _jac(robot, q, 1, precision)
+
+
+def jdot_qdot(
+    robot: str | Robot,
+    q: npt.ArrayLike,
+    qdot: npt.ArrayLike,
+    *,
+    generic: bool = False,
+    precision: str = "float64",
+) -> ArrayF:
+    """The velocity product ``Jdot(q) qdot`` of eq. (19): ``(6,)`` for ``q`` and ``qdot`` of shape
+    ``(6,)``, ``(N, 6)`` for ``(N, 6)``.
+
+    The tool point's acceleration and the tool's angular acceleration ``[a; alpha]`` (m/s^2,
+    rad/s^2, world frame as ``jacobian``) that the joint rates ``qdot`` (rad/s, m/s) give with
+    zero joint accelerations, ``d/dt J(q + qdot t) qdot`` at ``t = 0``, in closed form from the
+    structured kinematics (pose.h's ``lsvd_pose_jdot_qdot``); ``generic``: from the pose of the
+    product of exponentials. Raises ValueError as ``forward`` does, or for shapes that differ.
+    """
+    mod = _module(precision)
+    r = c_robot(robot, precision)
+    qs, single = _rows("q", q)
+    qd, single_d = _rows("qdot", qdot)
+    if qd.shape != qs.shape or single != single_d:
+        raise ValueError(f"q and qdot differ in shape: {qs.shape} and {qd.shape}")
+    out = np.empty((qs.shape[0], 6))
+    mod.lib.lsvdpy_jdot_qdot(
+        r,
+        qs.shape[0],
+        mod.ffi.from_buffer("double[]", qs),
+        mod.ffi.from_buffer("double[]", qd),
+        1 if generic else 0,
+        mod.ffi.from_buffer("double[]", out),
+    )
+    return out[0] if single else out
 
 
 def _solve(
