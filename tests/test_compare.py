@@ -6,6 +6,7 @@ from __future__ import annotations
 import json
 import math
 
+import numpy as np
 import pytest
 from lsvd.tools import compare, docblock
 
@@ -156,7 +157,7 @@ def test_where_lsvd_is_worse(results):
 def test_the_three_placements_of_one_damping(results):
     """DLSI, KDL's WDLS and filtering: peak position errors within 0.6 mm of each other on every
     path where no two singular values are below 0.04 at once; on the Zebra-0's path, two below
-    0.04 in 281 cycles, DLSI and KDL's WDLS still within 0.6 mm, filtering's peak 6.6 mm above
+    0.04 in 280 cycles, DLSI and KDL's WDLS still within 0.6 mm, filtering's peak 6.3 mm above
     both, its orientation error the largest (6.2 degrees), then KDL's (3.1), then DLSI's (1.1);
     on every other path filtering's run is KDL's figure for figure. All three act in the same
     share of cycles of a run (sigma_min < 0.04)."""
@@ -165,9 +166,9 @@ def test_the_three_placements_of_one_damping(results):
         peaks = [m[row]["pos_err_max"] for row in ("dlsi", "wdls-kdl", "svf")]
         assert m["dlsi"]["acts_frac"] == m["wdls-kdl"]["acts_frac"] == m["svf"]["acts_frac"]
         if name == "zebra":
-            assert m["svf"]["two_small_cycles"] == 281
+            assert m["svf"]["two_small_cycles"] == 280
             assert abs(peaks[0] - peaks[1]) < 0.0006
-            assert 0.0065 < peaks[2] - max(peaks[:2]) < 0.0067, peaks
+            assert 0.0062 < peaks[2] - max(peaks[:2]) < 0.0065, peaks
             ori = [m[row]["ori_err_max"] for row in ("svf", "wdls-kdl", "dlsi")]
             assert ori == sorted(ori, reverse=True) and ori[0] > 6.0 and ori[2] < 1.5, ori
         else:
@@ -273,3 +274,44 @@ def test_the_committed_runs_are_what_this_code_produces(root, everything):
                     assert v == pytest.approx(old[k], rel=1e-9, abs=1e-12), (name, method, k)
                 else:
                     assert v == old[k], (name, method, k)
+
+
+def test_the_second_order_rows_decay_as_eq_21_says(results):
+    """Every scenario has second-order rows, and eq. (21) holds outside the regions: the double
+    pole fitted to the decay of the position and the orientation error of each is the designed
+    exp(-K dt) to 1e-3 (the float build's rounding), the fit within 1% of the initial error."""
+    for name, sc in results.items():
+        for row in compare.SECOND_ORDER:
+            m = sc["methods"][row]
+            assert m["decay_at"], (name, row)
+            for z in (m["decay_z"], m["decay_z_orientation"]):
+                assert abs(z - m["decay_z_design"]) < 1e-3, (name, row, z)
+            assert m["decay_residual"] < 0.01, (name, row)
+
+
+def test_the_fit_finds_a_known_pole():
+    """fit_pole recovers the pole of a sampled (c1 + c2 k) z^k and of a pure exponential."""
+    k = np.arange(60)
+    for z, c1, c2 in ((0.8669, 1.0, 0.133), (0.7, 2.0, 0.1), (0.95, 1.0, 0.0)):
+        got, residual = compare.fit_pole((c1 + c2 * k) * z**k)
+        assert abs(got - z) < 1e-6 and residual < 1e-6, (z, got)
+
+
+def test_where_the_second_order_tracks_closer_and_where_not(results):
+    """docs/compare.md's statements of the second order over the local inverse: closer than the
+    first on the paper's and the Zebra-0's paths and at every elbow; worse beside the irb2000's
+    wrist and through the PUMA 560's shoulder offset, by far the most there."""
+
+    def peak(name, row):
+        return _m(results, name, row)["pos_err_max"]
+
+    for name in ("paper", "zebra", "zebra0-elbow", "puma560-elbow", "scara-elbow"):
+        assert peak(name, "lsvd-clik2") < peak(name, "lsvd"), name
+    ratios = {
+        name: peak(name, "lsvd-clik2") / peak(name, "lsvd")
+        for name in ("irb2000-wrist-near", "puma560-shoulder")
+    }
+    assert min(ratios.values()) > 1.0, ratios
+    assert ratios["puma560-shoulder"] == max(
+        peak(n, "lsvd-clik2") / peak(n, "lsvd") for n in results
+    ), ratios

@@ -62,9 +62,12 @@ METHODS = (
     "svf",
     "servo",
     "servo-tuned",
+    "lsvd-clik2",
+    "dlsi-clik2",
 )
 """The rows of each scenario: a controller method (lsvd-sim --method), or one with settings of
-its own (ROW_ARGS; servo-tuned: servo_thresholds per robot)."""
+its own (ROW_ARGS; servo-tuned: servo_thresholds per robot; the -clik2 rows: the second-order
+CLIK of eq. (19) over that method's inverse, with its default gains)."""
 # the firmware's defaults, every arm's alike (only the step and tool speed limits are a preset's)
 FIRMWARE = kernel.defaults()
 EPS = FIRMWARE.eps  # the controller's region bound, and DLSI's
@@ -76,7 +79,15 @@ ROW_ARGS: dict[str, tuple[str, list[str]]] = {
     "wdls-kdl": ("wdls", ["--wdls-eps", f"{KDL_EPS:g}", "--wdls-lambda", f"{KDL_LAMBDA:g}"]),
     "svf": ("svf", ["--svf-eps", f"{SVF_EPS:g}", "--svf-lambda-max", f"{SVF_LAMBDA_MAX:g}"]),
     "servo-tuned": ("servo", []),  # + --servo-lower, --servo-hard-stop: servo_thresholds()
+    "lsvd-clik2": ("lsvd", ["--clik", "2"]),
+    "dlsi-clik2": ("dlsi", ["--clik", "2"]),
 }
+SECOND_ORDER = tuple(r for r in METHODS if r.endswith("-clik2"))
+"""The second-order rows; each also fits eq. (21)'s decay (decay_fit)."""
+DECAY_OFFSET_M = 0.002  # decay_fit's still target: this far from the tool, per axis of OFFSET_DIR
+DECAY_OFFSET_RAD = 0.002  # and turned this much
+DECAY_CYCLES = 70  # the cycles it follows (0.5 s: the error falls by about 1e-3)
+DECAY_CANDIDATES = 8  # configurations of the run tried for a fit outside the regions
 SERVO_SAMPLES = 10_000  # configurations per arm for the tuned thresholds
 SERVO_SEED = 0
 SERVO_PERCENTILES = (75.0, 95.0)  # lower, hard stop: percentiles of the condition number
@@ -424,6 +435,11 @@ def _servo_hard_stop(row: str, robot: str) -> float:
 PINV_CUTOFF = 6.0 * float(np.finfo(np.float32).eps)  # the float firmware's, times sigma_max
 
 
+def base_method(row: str) -> str:
+    """The inverse a row runs: its own name, or for a second-order row the method it is over."""
+    return ROW_ARGS[row][0] if row in SECOND_ORDER else row
+
+
 def acts(
     row: str, robot: str, q: ArrayF, sv: ArrayF, regions: npt.NDArray[Any] | None = None
 ) -> npt.NDArray[np.bool_]:
@@ -435,6 +451,7 @@ def acts(
     servo, the condition number above its lower threshold (where it scales the command, in
     either direction). A boolean array (N,)."""
     smin, smax = sv[:, -1], sv[:, 0]
+    row = base_method(row)
     if row in ("lsvd", "lsvd-elbow-restricted"):
         if regions is None:
             _, regions = kernel.lsvd_solve(model(robot), q, np.zeros(6), eps=EPS)
@@ -540,6 +557,12 @@ class Metrics:
     exec_us_p50: float = math.nan
     exec_us_max: float = math.nan
     command: str = ""
+    # a second-order row (decay_fit): eq. (21)'s double pole fitted outside the regions
+    decay_at: str = ""  # where the fit was made: "t = 1.23 s" of the run, or the start moved
+    decay_z: float = math.nan  # the pole fitted to the position error's decay
+    decay_z_orientation: float = math.nan  # ... to the orientation error's
+    decay_z_design: float = math.nan  # exp(-K dt): the default gains' double pole
+    decay_residual: float = math.nan  # the fit's largest deviation, of the initial error
 
 
 def read_csv(path: Path) -> dict[str, ArrayF]:
@@ -630,6 +653,113 @@ def measure(
     )
 
 
+def _rotation_exp(w: ArrayF) -> ArrayF:
+    """Rodrigues' formula: the rotation of the rotation vector w (rad)."""
+    theta = float(np.linalg.norm(w))
+    k = w / theta
+    K = np.array([[0.0, -k[2], k[1]], [k[2], 0.0, -k[0]], [-k[1], k[0], 0.0]])
+    return np.asarray(np.eye(3) + math.sin(theta) * K + (1.0 - math.cos(theta)) * K @ K)
+
+
+def fit_pole(n: ArrayF) -> tuple[float, float]:
+    """The double pole z of n_k = (c1 + c2 k) z^k fitted to the norms n (least squares of
+    n / n_0, c1 and c2 linear, z by golden-section search in [0.3, 0.999]); and the fit's
+    largest deviation, of n_0."""
+    k = np.arange(len(n), dtype=np.float64)
+    y = n / n[0]
+
+    def residual(z: float) -> ArrayF:
+        A = np.stack([z**k, k * z**k], axis=1)
+        c, *_ = np.linalg.lstsq(A, y, rcond=None)
+        return np.asarray(A @ c - y)
+
+    lo, hi = 0.3, 0.999
+    g = (math.sqrt(5.0) - 1.0) / 2.0
+    for _ in range(80):
+        a, b = hi - g * (hi - lo), lo + g * (hi - lo)
+        if float(residual(a) @ residual(a)) < float(residual(b) @ residual(b)):
+            hi = b
+        else:
+            lo = a
+    z = 0.5 * (lo + hi)
+    return z, float(np.abs(residual(z)).max())
+
+
+def _decay_from(robot: str, row: str, q: ArrayF, scale: float) -> dict[str, float] | None:
+    """The second-order row's controller (the firmware's float build, in-process) at q with a
+    still target DECAY_OFFSET_M and DECAY_OFFSET_RAD (times scale) from the tool: the poles
+    fitted to the decay of the position and orientation errors while they stay above 2e-3 of
+    their start; None when a cycle entered a singular region (the controller's, or the row's
+    method acts: acts()) or a limit shaped it (eq. (21) then does not hold)."""
+    from ..controller import Controller
+
+    c = Controller(model(robot), method=ROW_ARGS[row][0], scenario="stream", clik_order=2)
+    T = kernel.forward(model(robot), q)
+    p = T[:3, 3] + scale * DECAY_OFFSET_M * np.array([1.0, -0.75, 0.5])
+    R = _rotation_exp(scale * DECAY_OFFSET_RAD * np.array([0.5, 1.0, -0.75])) @ T[:3, :3]
+    pos, ori, qs = [], [], []
+    for _ in range(DECAY_CYCLES):
+        if c.set_target(p, R, np.zeros(6)) != 0:
+            return None
+        Tk = kernel.forward(model(robot), q)
+        qs.append(q)
+        pos.append(float(np.linalg.norm(p - Tk[:3, 3])))
+        ori.append(float(kernel.rotation_log(R @ Tk[:3, :3].T)[1]))
+        rc, q = c.step(q)
+        if rc != 0 or c.status.regions != 0 or c.status.limited != 0:
+            return None
+    sv = np.linalg.svd(kernel.jacobian(model(robot), np.array(qs)), compute_uv=False)
+    if acts(row, robot, np.array(qs), sv, np.zeros(len(qs), dtype=np.int32)).any():
+        return None  # the method's own region (DLSI's sigma_min < eps)
+    out = {}
+    residual = 0.0
+    for name, n in (("decay_z", np.array(pos)), ("decay_z_orientation", np.array(ori))):
+        keep = int(np.argmax(n < 2e-3 * n[0])) if (n < 2e-3 * n[0]).any() else len(n)
+        out[name], r = fit_pole(n[: max(keep, 10)])
+        residual = max(residual, r)
+    out["decay_residual"] = residual
+    return out
+
+
+def decay_fit(sc: Scenario, row: str, log: dict[str, ArrayF]) -> dict[str, Any]:
+    """Eq. (21) outside the singular regions for a second-order row: at up to DECAY_CANDIDATES
+    configurations of its run spread over the cycles outside every region (the first is the
+    earliest), a still target a few mm and mrad away (_decay_from, then a quarter as far where
+    a limit shaped the full one); the first that stays outside the regions and the limits gives
+    the fitted poles, beside the designed one exp(-K dt). Where none does (a run that never
+    leaves the wrist region: the wrist scenarios, the paper's), the start with q5 turned away
+    from 0 a degree at a time (from 10 degrees on also q2 toward the arm's front, for a start at
+    the shoulder singularity) until the check stays outside the regions. NaN where none did."""
+    d = kernel.defaults(model(sc.robot))
+    out: dict[str, Any] = {"decay_z_design": math.exp(-d.gain / d.rate_hz)}
+    q = np.stack([log[f"q{j}"] for j in range(1, 7)], axis=1)
+    free = np.nonzero((log["status"] >= 0) & (log["regions"] == 0))[0]
+    picks = free[np.linspace(0, len(free) - 1, min(DECAY_CANDIDATES, len(free))).astype(int)]
+    tries = [(q[i], f"t = {log['t'][i]:.2f} s") for i in picks]
+    if not is_scara(sc.robot):
+        start = _to_rad(sc.robot, sc.q0_deg)
+        for deg in range(1, 61):
+            moved = start.copy()
+            moved[4] = start[4] + math.copysign(math.radians(deg), start[4])
+            tries.append((moved, f"the start, q5 {math.degrees(moved[4]):.0f}°"))
+            if deg >= 10:  # a shoulder-singular start (the paper's): joint 2 turned too
+                moved = moved.copy()
+                moved[1] = start[1] - math.radians(deg - 9)
+                tries.append(
+                    (
+                        moved,
+                        f"the start, q2 {math.degrees(moved[1]):.0f}°, q5 "
+                        f"{math.degrees(moved[4]):.0f}°",
+                    )
+                )
+    for qi, where in tries:
+        for scale in (1.0, 0.25):
+            fit = _decay_from(sc.robot, row, qi, scale)
+            if fit is not None:
+                return {**out, **fit, "decay_at": where}
+    return out
+
+
 def run_one(sim: Path, sc: Scenario, method: str, work: Path) -> tuple[Metrics, dict[str, ArrayF]]:
     """One simulator run; raises RuntimeError when it does not exit 0."""
     log = work / f"{sc.name}-{method}.csv"
@@ -641,6 +771,9 @@ def run_one(sim: Path, sc: Scenario, method: str, work: Path) -> tuple[Metrics, 
     data = read_csv(log)
     m = measure(sc.robot, data, summary, method)
     m.command = "build/lsvd-sim " + " ".join(a for a in sc.sim_args(method))
+    if method in SECOND_ORDER:
+        for k, v in decay_fit(sc, method, data).items():
+            setattr(m, k, v)
     return m, data
 
 
@@ -706,10 +839,40 @@ def table(results: dict[str, Any]) -> str:
     return "\n".join(lines) + "\n"
 
 
+def clik2_table(results: dict[str, Any]) -> str:
+    """The Markdown table of the second-order rows beside their first-order methods: one row per
+    scenario and inverse, the errors, the joints' accelerations, and eq. (21)'s double pole,
+    designed and fitted (decay_fit)."""
+    lines = [
+        "| scenario | inverse | max / RMS position error (mm), first order | second order | "
+        "max joint acceleration (of its limit), first / second | double pole: designed | "
+        "fitted to the position / orientation error (where; largest deviation) |",
+        "|---|---|---|---|---|---|---|",
+    ]
+    for name, sc in results["scenarios"].items():
+        for row in SECOND_ORDER:
+            first, second = sc["methods"].get(base_method(row)), sc["methods"].get(row)
+            if first is None or second is None:
+                continue
+            fit = (
+                "none outside the regions and limits"
+                if math.isnan(second["decay_z"])
+                else f"{second['decay_z']:.4f} / {second['decay_z_orientation']:.4f} "
+                f"({second['decay_at']}; {second['decay_residual'] * 100:.2f}%)"
+            )
+            lines.append(
+                f"| {name} | {base_method(row)} | {first['pos_err_max'] * 1e3:.2f} / "
+                f"{first['pos_err_rms'] * 1e3:.2f} | {second['pos_err_max'] * 1e3:.2f} / "
+                f"{second['pos_err_rms'] * 1e3:.2f} | {first['qddot_ratio'] * 100:.0f}% / "
+                f"{second['qddot_ratio'] * 100:.0f}% | {second['decay_z_design']:.4f} | {fit} |"
+            )
+    return "\n".join(lines) + "\n"
+
+
 def widths_table(results: dict[str, Any]) -> str:
     """The Markdown table of the wrist half-widths (wrist_widths) and servo-tuned's thresholds:
     one row per robot, one column per method."""
-    rows = [r for r in results["methods"] if r != "lsvd-elbow-restricted"]
+    rows = [r for r in results["methods"] if r != "lsvd-elbow-restricted" and r not in SECOND_ORDER]
     lines = [
         "| robot | " + " | ".join(f"`{r}`" for r in rows) + " | servo-tuned's thresholds |",
         "|---|" + "---|" * len(rows) + "---|",
@@ -776,7 +939,9 @@ def _parser() -> argparse.ArgumentParser:
 
 def _settings(methods: tuple[str, ...], robots: list[str]) -> dict[str, Any]:
     """The head of compare.json: the rate, the rows, their settings, servo-tuned's thresholds
-    and the wrist half-widths per robot, with the rules that gave them."""
+    and the wrist half-widths per robot (of the first-order rows: a second-order row's region
+    is its method's), with the rules that gave them."""
+    first_order = tuple(m for m in methods if m not in SECOND_ORDER)
     return {
         "rate_hz": RATE_HZ,
         "methods": methods,
@@ -799,7 +964,7 @@ def _settings(methods: tuple[str, ...], robots: list[str]) -> dict[str, Any]:
             f"to {WIDTH_MAX_DEG:g} on both sides, the other joints held: the mean of the two "
             "sides' first |q5| where the method no longer acts; median and quartiles"
         ),
-        "wrist_half_width_deg": {r: wrist_widths(r, methods) for r in robots},
+        "wrist_half_width_deg": {r: wrist_widths(r, first_order) for r in robots},
         "scenarios": {},
         "date": time.strftime("%Y-%m-%d"),
     }
@@ -872,9 +1037,12 @@ def main(argv: list[str] | None = None) -> int:
     print(text)
     widths = widths_table(results)
     print(widths)
+    second = clik2_table(results)
+    print(second)
     if args.docs:
         docblock.replace(DOCS, "compare", text)
         docblock.replace(DOCS, "compare-regions", widths)
+        docblock.replace(DOCS, "compare-clik2", second)
     print(f"lsvd-compare: wrote {args.out}/compare.json and {len(chosen)} PNGs", file=sys.stderr)
     return status
 
