@@ -220,7 +220,7 @@ def test_runs_one_after_another_against_one_simulator_each_start_from_where_the_
         n = int(counted.group(1))  # the approach's periods, every one answered
         assert n / 140 == pytest.approx(float(m.group(1)), abs=0.006)
         assert f"{350 + n + 1} cycles received (0 lost, 0 incomplete" in r.stdout, r.stdout
-        worst = re.search(r"tracking error \|p_d - p\(q_cmd\)\|: max ([\d.]+) mm", r.stdout)
+        worst = re.search(r"tracking error \|[^|]*\|: max ([\d.]+) mm", r.stdout)
         assert worst is not None and float(worst.group(1)) < 5.0, r.stdout
         was = (end, R)
 
@@ -409,5 +409,5 @@ def test_a_stall_of_the_node_in_the_approach_starts_it_again_from_the_robot(tmp_
     assert "the approach of node 1 starts again from where the robot is" in err, err
     assert re.search(r"started again 1 times", out), out
     assert "350 of 350 targets streamed" in out, out
-    final = re.search(r"tracking error \|p_d - p\(q_cmd\)\|: max [\d.]+ mm, final ([\d.]+) mm", out)
+    final = re.search(r"tracking error \|[^|]*\|: max [\d.]+ mm, final ([\d.]+) mm", out)
     assert final is not None and float(final.group(1)) < 1.0, out

@@ -390,7 +390,7 @@ def test_make_runs_main_job_runs_an_imported_arm_on_the_ceiling(root, tmp_path):
     assert r.returncode == 0, r.stdout + r.stderr
     assert f"--robot-file {arm}" in r.stderr
     assert "exit 0: the robot followed the stream" in r.stdout
-    final = re.search(r"tracking error \|p_d - p\(q_cmd\)\|: max ([\d.]+) mm", r.stdout)
+    final = re.search(r"tracking error \|[^|]*\|: max ([\d.]+) mm", r.stdout)
     assert final is not None and float(final.group(1)) < 10.0
 
 
@@ -477,7 +477,7 @@ def test_a_path_of_poses_starts_where_the_ik_puts_the_arm_on_it(root, tmp_path):
     )
     assert r.returncode == 0, r.stdout + r.stderr
     assert "--q0-deg " + ",".join(f"{math.degrees(v):.9g}" for v in q0) in r.stderr
-    worst = re.search(r"tracking error \|p_d - p\(q_cmd\)\|: max ([\d.]+) mm", r.stdout)
+    worst = re.search(r"tracking error \|[^|]*\|: max ([\d.]+) mm", r.stdout)
     assert worst is not None and float(worst.group(1)) < 5.0
     far = tmp_path / "far.csv"
     far.write_text(_square(robot, kernel.home(robot), side=2.5))

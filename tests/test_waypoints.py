@@ -16,6 +16,7 @@ from cansim import ROOT, SimProcess, start_host
 from lsvd import kernel
 from lsvd.errors import PathError
 from lsvd.waypoints import (
+    HEADROOM,
     Limits,
     Waypoint,
     WaypointPath,
@@ -319,17 +320,28 @@ def test_speed_acceleration_and_jerk_stay_within_the_limits(blend):
     )
 
 
-def test_the_feed_forward_is_the_derivative_of_the_pose():
+def test_the_feed_forward_is_the_mean_twist_of_the_coming_period():
+    """The feed-forward of the target at t takes the pose at t to the pose at t + T (T the
+    period) in one period: v T = p(t + T) - p(t), and w T the rotation vector of
+    R(t + T) R(t)^T (world frame; from its angle and axis, an independent reading of log);
+    and over a period it is within the period's range of the instantaneous twist (the
+    central difference)."""
     path = WaypointPath(_waypoints(blend=0.03), ROBOT)
-    h = 1e-5
+    T = path.period
+    assert T == pytest.approx(DT)
+    h = 1e-6
     for t in np.linspace(0.01, path.duration - 0.01, 97):
+        now, nxt = (path.target(float(t) + s, None, None) for s in (0.0, T))
+        assert np.allclose(now.velocity[:3] * T, nxt.position - now.position, atol=1e-12)
+        M = nxt.rotation @ now.rotation.T
+        angle = math.acos(min(1.0, max(-1.0, (np.trace(M) - 1) / 2)))
+        axis = np.array([M[2, 1] - M[1, 2], M[0, 2] - M[2, 0], M[1, 0] - M[0, 1]])
+        rotvec = axis / (2 * math.sin(angle)) * angle if angle > 1e-9 else axis / 2
+        assert np.allclose(now.velocity[3:] * T, rotvec, atol=1e-9)
         a, b = (path.target(float(t) + s, None, None) for s in (-h, h))
-        mid = path.target(float(t), None, None)
         v = (b.position - a.position) / (2 * h)
-        W = (b.rotation @ a.rotation.T - a.rotation @ b.rotation.T) / (4 * h)  # world frame
-        w = np.array([W[2, 1], W[0, 2], W[1, 0]])
-        assert np.allclose(mid.velocity[:3], v, atol=1e-5)
-        assert np.allclose(mid.velocity[3:], w, atol=1e-4)
+        dv = path.limits.accel * T  # the most the velocity changes over a period
+        assert np.linalg.norm(now.velocity[:3] - v) <= dv
 
 
 def test_without_blend_it_stops_at_every_waypoint_and_with_one_passes_within_the_radius():
@@ -407,7 +419,10 @@ def test_a_closed_loop_run_through_a_wrist_singularity(tmp_path, speed):
     streamed to the simulator in sync mode with the arm started at the first (its IK, as lsvd-run
     does). The commanded pose p(q_cmd) of cycle k is the controller's step toward target k + 1
     (it moves along the feed-forward for one period), so the tracking error is measured against
-    that target; the Record's own |p_d - p(q_cmd)|, against target k, adds up to speed * dt."""
+    that target, here from the trajectory and in the Record as p_d + v_d dt (the feed-forward is
+    the period's mean twist): RMS under 1 mm both ways, and the commanded tool speed,
+    acceleration and jerk within the trajectory's limits (the controller's step lands on the
+    trajectory's samples)."""
     p, R = _poses()
     extra = {"speed": speed} if speed else {}
     wps = [
@@ -435,18 +450,16 @@ def test_a_closed_loop_run_through_a_wrist_singularity(tmp_path, speed):
     rms = float(np.sqrt(np.mean(np.linalg.norm(cmd - goal, axis=1) ** 2)))
     assert rms < 1e-3
     rec = float(np.sqrt(np.mean(np.array([float(r["pos_err"]) for r in rows]) ** 2)))
-    top = speed or path.limits.speed
-    assert rec < 1e-3 + top * DT
-    if top * DT < 1e-3:  # slow enough for the lead of one period to leave the Record's under 1 mm
-        assert rec < 1e-3
+    assert rec < 1e-3
     assert all(int(r["limited"]) == 0 and int(r["fault"]) == 0 for r in rows)
-    d = kernel.defaults(ROBOT)
-    assert _norm_diffs(cmd, 1).max() <= d.tool_speed_max
-    assert _norm_diffs(cmd, 2).max() <= d.tool_accel_max
-    # the controller has no tool jerk limit, and its one-period Euler step lags the target by
-    # the velocity's change over the period, which at the jerk's switches (at most twice the
-    # limit apart) adds up to the limit once more
-    assert _norm_diffs(cmd, 3).max() <= 2 * path.limits.jerk
+    # the trajectory keeps HEADROOM of the tool's limits (the controller's speed and acceleration
+    # limits, the jerk the acceleration over JERK_TIME) exactly; the commands keep the limits
+    # themselves: they leave the trajectory by the tracking error (the Euler step's kinematic
+    # rounding, corrected by the feedback), a few per cent of the limits in these runs
+    tool = Limits.of(ROBOT, headroom=1.0)
+    for order, bound in ((1, tool.speed), (2, tool.accel), (3, tool.jerk)):
+        assert _norm_diffs(goal, order).max() <= bound * HEADROOM * (1 + 1e-6), order
+        assert _norm_diffs(cmd, order).max() <= bound, order
 
 
 def _doc_block(kind: str) -> str:

@@ -215,8 +215,8 @@ def add_bounds_arguments(parser: argparse.ArgumentParser) -> None:
         type=non_negative,
         default=RunOptions.max_error,
         metavar="M",
-        help="tracking error |p_d - p(q_cmd)| above which the run did not follow the stream "
-        "(exit 6); 0: no bound (0.05 m, the controller's jump bound)",
+        help="tracking error |p_d + v_d dt - p(q_cmd)| above which the run did not follow the "
+        "stream (exit 6); 0: no bound (0.05 m, the controller's jump bound)",
     )
     parser.add_argument(
         "--resume-max",

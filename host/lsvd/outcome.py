@@ -39,7 +39,7 @@ class Outcome:
     # the move to an absolute path's start before it (lsvd.approach), counted apart from the path
     approach_streamed: int = 0  # its targets (in a cell, the hold until every node's ends too)
     approach_cycles: int = 0  # the cycles received that ran on them
-    approach_err_max: float = 0.0  # m: their largest tracking error |p_d - p(q_cmd)|
+    approach_err_max: float = 0.0  # m: their largest tracking error |p_d + v_d dt - p(q_cmd)|
     approach_seconds: float = 0.0  # s: the move's duration (0: no move)
     approach_distance: float = 0.0  # m: how far the tool stood from the path's start
     approach_turn: float = 0.0  # rad: how far it was turned from it

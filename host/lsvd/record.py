@@ -16,11 +16,23 @@ from .robot import Robot
 from .runplot import Decimated
 
 EXEC_BINS = 65537  # the wire's execution time, in its 0.125 us steps, up to 8192 us
+DT = 1.0 / kernel.defaults().rate_hz  # the node's period, s
+
+
+def command_error(robot: str | Robot, q_cmd: object, target: paths.Target, dt: float = DT) -> float:
+    """The tracking error of a cycle's command, m: |p_d + v_d dt - p(q_cmd)|. The joint command
+    q_cmd of the cycle that ran on ``target`` is reached one period ``dt`` (s) later, when the
+    target has moved on by its feed-forward velocity v_d: the command is measured against that,
+    not against p_d, which would count the path's own progress over the period as error."""
+    T = kernel.forward(robot, q_cmd)
+    ahead = target.position + np.asarray(target.velocity[:3]) * dt
+    return float(np.linalg.norm(T[:3, 3] - ahead))
 
 
 class Record:
     """The received cycles of robot ``robot``: written to ``csv_file`` (if any) as they arrive,
-    summarised in bounded memory. ``start``: the time (time.monotonic()) of the CSV's t = 0."""
+    summarised in bounded memory. ``start``: the time (time.monotonic()) of the CSV's t = 0;
+    ``dt``: the node's period (s), after which a command is reached."""
 
     def __init__(
         self,
@@ -28,8 +40,10 @@ class Record:
         start: float,
         csv_file: IO[str] | None = None,
         plot: Decimated | None = None,
+        dt: float = DT,
     ) -> None:
         self.robot = robot
+        self.dt = dt
         self.start = start
         self.csv_file = csv_file
         self.writer: csv.DictWriter[str] | None = None
@@ -40,9 +54,8 @@ class Record:
         self.plot = plot if plot is not None else Decimated()
 
     def add(self, c: Cycle, target: paths.Target) -> None:
-        """Cycle ``c``, which ran on ``target``: its tracking error |p_d - p(q_cmd)|."""
-        T = kernel.forward(self.robot, c.q)
-        err = float(np.linalg.norm(T[:3, 3] - target.position))
+        """Cycle ``c``, which ran on ``target``: its tracking error (``command_error``)."""
+        err = command_error(self.robot, c.q, target, self.dt)
         row = self._row(c, err)
         self.count += 1
         self.err_max = max(self.err_max, err)

@@ -79,7 +79,7 @@ def draw(path: Path, rows: npt.NDArray[np.float64]) -> None:
     a.legend(ncol=6, fontsize=8)
     a.set_title("lsvd-host: joint commands received over CAN")
     b.plot(t, 1e3 * rows[:, 7], "k")
-    b.set_ylabel("|p_d - p(q_cmd)| (mm)")
+    b.set_ylabel("|p_d + v_d dt - p(q_cmd)| (mm)")
     b.set_xlabel("t (s)")
     for ax in (a, b):
         ax.grid(alpha=0.3)

@@ -49,7 +49,7 @@ class Summary:
         if out.approach_streamed:
             lines.append(self.approach_text())
         lines += [
-            f"  tracking error |p_d - p(q_cmd)|: max {record.err_max * 1e3:.2f} mm, "
+            f"  tracking error |p_d + v_d dt - p(q_cmd)|: max {record.err_max * 1e3:.2f} mm, "
             f"final {record.err_final * 1e3:.2f} mm",
             f"  next_path_point: p50 {record.exec_percentile(0.5):.2f} us, max "
             f"{record.exec_max():.2f} us of the 1500 us deadline",

@@ -563,6 +563,7 @@ class WaypointPath:
         self.robot = robot
         self.limits = limits if limits is not None else Limits.of(robot)
         self.source = source
+        self.period = 1.0 / kernel.defaults(robot).rate_hz  # the stream's, s (``target``)
         self.blend = blend_factor(self.limits)
         validate(waypoints, source, robot, self.limits)
         self.poses = list(waypoints)
@@ -645,9 +646,17 @@ class WaypointPath:
 
     def target(self, t: float, p0: ArrayF, R0: ArrayF) -> Target:
         """The target at ``t`` (s; held at the first pose before 0 and at the last after the
-        end); ``p0``, ``R0`` are ignored (absolute poses). Raises nothing."""
-        p, R, v = self._schedule.evaluate(t)  # one reference read: a swap is atomic
-        return Target(p, R, v)
+        end); ``p0``, ``R0`` are ignored (absolute poses). Its feed-forward twist is the mean
+        over the coming period, ``[p(t + T) - p(t); log(R(t + T) R(t)^T)] / T`` (T = ``period``,
+        world frame): the twist whose one step of the controller's Euler integration lands on
+        the next target, so that a first-order controller tracks the trajectory without the lag
+        an instantaneous twist leaves (about its change over the period), and the commanded
+        motion keeps the trajectory's limits. Raises nothing."""
+        schedule = self._schedule  # one reference read: a swap is atomic
+        p, R, _ = schedule.evaluate(t)
+        p1, R1, _ = schedule.evaluate(t + self.period)
+        w, _ = kernel.rotation_log(R1 @ R.T)
+        return Target(p, R, np.concatenate([(p1 - p), np.asarray(w)]) / self.period)
 
     def retarget(self, t: float, waypoints: Sequence[Waypoint]) -> None:
         """Replace the goals after time ``t`` (s, the stream's time) by ``waypoints`` (at least
