@@ -7,6 +7,7 @@ from __future__ import annotations
 import csv
 import json
 import math
+import re
 import subprocess
 import sys
 
@@ -603,3 +604,31 @@ def test_the_figures_of_the_document_are_the_code_s():
         f"{d.tool_accel_max:g} m/s², {d.tool_angular_accel_max:g} rad/s²" in text
     )
     assert f"({blend_factor(Limits.of(ROBOT)):.2f} for irb2000's)" in text
+
+
+def test_three_waypoint_runs_in_a_row_against_one_simulator(tmp_path):
+    """One lsvd-sim, started at the robot's home (not on any path), and three `lsvd-host run
+    --waypoints` in a row, each starting where the one before left the arm: the host's approach
+    brings the arm to each file's first waypoint, and every run exits 0 with its path tracked
+    within 1 mm. The files: the six waypoints through the wrist singularity, the same backwards
+    from its fourth, and a three-waypoint one elsewhere."""
+    p, R = _poses()
+    other_p, other_R = _poses(
+        [[-20, 95, -40, 0, 40, 0], [-10, 100, -50, 15, 30, 0], [-15, 105, -45, 5, 35, 10]]
+    )
+    files = [
+        [(p[i], R[i]) for i in range(6)],
+        [(p[i], R[i]) for i in (3, 2, 1, 0)],
+        list(zip(other_p, other_R, strict=True)),
+    ]
+    with SimProcess("--clock", "sync", "--duration", "0") as sim:
+        for n, poses in enumerate(files):
+            wps = [{"position": a.tolist(), "rotation": b.tolist()} for a, b in poses]
+            f = _json(tmp_path, wps, f"run{n}.json")
+            host = start_host(sim.port, "--sync", "--waypoints", str(f))
+            out, err = host.communicate(timeout=120)
+            assert host.returncode == 0, (n, out + err)
+            assert "approach:" in out, (n, out)  # each starts away from where the last ended
+            worst = re.search(r"tracking error \|[^|]*\|: max ([\d.]+) mm", out)
+            assert worst is not None and float(worst.group(1)) < 1.0, (n, out)
+        sim.stop()
