@@ -632,3 +632,23 @@ def test_three_waypoint_runs_in_a_row_against_one_simulator(tmp_path):
             worst = re.search(r"tracking error \|[^|]*\|: max ([\d.]+) mm", out)
             assert worst is not None and float(worst.group(1)) < 1.0, (n, out)
         sim.stop()
+
+
+def test_the_host_sets_the_second_order_and_it_tracks_the_waypoints(tmp_path):
+    """`lsvd-host run --clik 2` writes the CLIK order by SDO before NMT start (the settings it
+    then reads say so), and the six waypoints through the wrist singularity are tracked with
+    the second-order CLIK too, its own write not taken for another master's: the command within
+    2 mm of the trajectory at every cycle (its lag where the acceleration changes: the streamed
+    acceleration is the feed-forward's backward difference)."""
+    p, R = _poses()
+    f = _json(tmp_path, [{"position": p[i].tolist(), "rotation": R[i].tolist()} for i in range(6)])
+    with SimProcess("--clock", "sync", "--duration", "0") as sim:
+        host = start_host(sim.port, "--sync", "--waypoints", str(f), "--clik", "2")
+        out, err = host.communicate(timeout=120)
+        summary = sim.stop()
+    assert host.returncode == 0, out + err
+    assert "node 1 runs the CLIK of order 2 (0x2100:19)" in out
+    assert "clik order 2," in out  # the settings read after the write
+    assert summary is not None and summary["clik_order"] == 1  # started with, then written
+    worst = re.search(r"tracking error \|[^|]*\|: max ([\d.]+) mm", out)
+    assert worst is not None and float(worst.group(1)) < 2.0, out

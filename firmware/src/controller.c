@@ -1244,20 +1244,25 @@ static void track(lsvd_controller *ctrl, cycle_work *c, rotation_row *Rd, real_t
 }
 
 /* The second-order CLIK's command (eq. 19, controller.h), after track(): with qdot the previous
- * rates, the tool acceleration a = xddot_d - Jdot(q) qdot + K_D (xdot_d - J(q) qdot) + K_P e
- * and the commanded twist xdot = J(q) qdot + a dt into c->xdot, J(q) qdot into c->held (the
- * inverse takes the difference). xdot_d, xddot_d in; e in: track()'s [p_d - p; e_o]. */
+ * rates, the tool acceleration a = xddot_d - Jdot(q) qdot + K_D edot + K_P e and the commanded
+ * twist xdot = J(q) qdot + a dt into c->xdot, J(q) qdot into c->held (the inverse takes the
+ * difference). J(q) qdot is the twist of the period just ended, so edot compares it with that
+ * period's desired twist: xdot_d - xddot_d dt for a streamed target, whose feed-forward is its
+ * coming period's (target.h), and xdot_d - xddot_d dt / 2 for the path, whose velocity is the
+ * instant's. xdot_d, xddot_d in; e in: track()'s [p_d - p; e_o]. */
 static LSVD_OWN_FRAME void second_order(const lsvd_controller *ctrl, cycle_work *c,
                                         const real_t xdot_d[6], const real_t xddot_d[6],
                                         const real_t e[6])
 {
     const lsvd_controller_config *cfg = &ctrl->config;
+    const real_t lag = cfg->source == LSVD_TARGET_PATH ? LSVD_R(0.5) * ctrl->dt : ctrl->dt;
     real_t jdot[6];
     int k;
     lsvd_pose_twist(&cfg->robot, &c->pose, ctrl->status.qdot, c->held);
     lsvd_pose_jdot_qdot(&cfg->robot, &c->pose, ctrl->status.qdot, jdot);
     for (k = 0; k < 6; ++k) {
-        const real_t a = xddot_d[k] - jdot[k] + cfg->kd * (xdot_d[k] - c->held[k]) + cfg->kp * e[k];
+        const real_t edot = xdot_d[k] - lag * xddot_d[k] - c->held[k];
+        const real_t a = xddot_d[k] - jdot[k] + cfg->kd * edot + cfg->kp * e[k];
         c->xdot[k] = c->held[k] + a * ctrl->dt;
     }
 }

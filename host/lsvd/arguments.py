@@ -196,6 +196,14 @@ def add_run_arguments(parser: argparse.ArgumentParser) -> None:
         "nearest it, within the joint and tool limits, said on standard error), and the path "
         "starts after it; the controller refuses a start farther than its jump bound (exit 6)",
     )
+    add(
+        "--clik",
+        type=int,
+        choices=(1, 2),
+        help="the controller's CLIK order, written to each node by SDO before NMT start "
+        "(0x2100:19): 1 first-order, 2 the second-order CLIK of eq. (19) with its gains "
+        "(0x2100:20, :21); not given, the node keeps its own",
+    )
     add("--quiet", action="store_true", help="no progress line")
     add(
         "--no-settings",

@@ -110,8 +110,9 @@ class Receiver:
         """The node's SDO service: its answers go to the SDO client (which takes those that fit
         its transfer); a request on 0x600 + node id is another master's (a bus does not return a
         client's own frames to it). An initiate download answer (0x60) for a settings object is
-        the node acknowledging another master's write to its settings: this host writes none
-        (only the consumer heartbeat 0x1016, before NMT start)."""
+        the node acknowledging another master's write to its settings, unless it is this
+        host's own (its SDO client waits on that object's download: lsvd-host --clik, before
+        NMT start)."""
         self.counters.sdo_frames += 1
         if msg.arbitration_id == self.sdo.request_id:
             self.counters.sdo_requests_other += 1
@@ -122,6 +123,7 @@ class Receiver:
             len(data) == 8
             and data[0] == 0x60
             and int.from_bytes(data[1:3], "little") in WRITABLE_OBJECTS
+            and self.sdo.downloading != (int.from_bytes(data[1:3], "little"), data[3])
         ):
             self.counters.add_settings_write(f"0x{data[2]:02X}{data[1]:02X}:{data[3]}")
 

@@ -71,6 +71,13 @@ def build_parser() -> argparse.ArgumentParser:
     add("--duration", type=arguments.positive, default=8.0, help="seconds of streaming (8)")
     add("--sync", action="store_true", help="SYNC-driven cycles instead of 140 Hz")
     add(
+        "--clik",
+        type=int,
+        choices=(1, 2),
+        default=1,
+        help="the simulator's CLIK order: 1, or 2 for the second-order CLIK of eq. (19) (1)",
+    )
+    add(
         "--docs",
         action="store_true",
         help="write this run's transcript into README.md's first session (with --sync: the "
@@ -111,6 +118,7 @@ def simulator_args(args: argparse.Namespace) -> list[str]:
         *robot,
         *("--can", can, "--scenario", "stream", "--clock", clock),
         *("--duration", "0", "--heartbeat-ms", f"{args.heartbeat_ms:.0f}"),
+        *("--clik", str(args.clik)),
         *("--log", str(args.out / "run-sim.csv")),
         *start_args(args),
     ]

@@ -161,6 +161,9 @@ class SdoClient:
         self._receive = receive if receive is not None else self._bus_receive
         self._inbox: deque[bytes] = deque(maxlen=64)  # answers read while a transfer waits
         self._waiting = False
+        # the object (index, sub) of the download this client waits on: its acknowledgement is
+        # this client's, not another master's write
+        self.downloading: tuple[int, int] | None = None
 
     # the frames of the channel
     def feed(self, msg: can.Message) -> bool:
@@ -247,6 +250,7 @@ class SdoClient:
 
         self._inbox.clear()  # nothing from before this request is its answer
         self._waiting = True
+        self.downloading = (index, sub)
         try:
             self._request(
                 bytes([_CCS_INITIATE_DOWNLOAD | empty << 2 | 0x03]) + mux + data + bytes(empty)
@@ -254,6 +258,7 @@ class SdoClient:
             self._answer(index, sub, confirmed, transfer="download")
         finally:
             self._waiting = False
+            self.downloading = None
             self._inbox.clear()
 
     # uploads

@@ -41,6 +41,7 @@ from .stream import RATE_HZ, Progress, Streamer, Streams
 from .summary import Summary
 from .waypoints import JERK_TIME, SETTLE, Limits, WaypointPath
 
+CLIK_ORDER = (0x2100, 19)  # the controller's CLIK order (U8, 1 or 2), firmware/lsvd.eds
 DURATION = 8.0  # s: a run's default length, without waypoints
 PER_NODE = (
     "node_id",
@@ -78,6 +79,7 @@ class RunOptions:
     read_settings: bool = True  # the node's settings by SDO, before NMT start and after the run
     host_id: int | None = None  # the host's own node id (its heartbeat); None: 127, 126 for 127
     approach: bool = True  # an absolute path after the move to its start (lsvd.approach)
+    clik: int | None = None  # the CLIK order written to each node before NMT start; None: its own
 
     @property
     def own_id(self) -> int:
@@ -255,6 +257,11 @@ class Session:
         o = self.options
         hosts = [a.host for a in self.arms if a.host is not None]
         checks = [SettingsCheck(h, a.out) for h, a in zip(hosts, self.arms, strict=True)]
+        if o.clik is not None:
+            for h in hosts:
+                with h.errors_named():
+                    h.sdo.download(CLIK_ORDER[0], CLIK_ORDER[1], bytes([o.clik]))
+                    print(f"lsvd-host: node {h.node} runs the CLIK of order {o.clik} (0x2100:19)")
         if o.read_settings:
             for h, check in zip(hosts, checks, strict=True):
                 with h.errors_named():

@@ -231,15 +231,20 @@ def _options(speed: float | None, blend: float | None, where: str) -> tuple[floa
     return speed, blend or 0.0
 
 
-def _json_waypoint(w: Any, where: str, defaults: dict[str, Any]) -> Waypoint:
-    if not isinstance(w, dict):
-        raise PathError(f"{where}: a waypoint is an object, got {w!r}")
-    unknown = [k for k in w if k not in JSON_WAYPOINT]
+def _refuse_unknown(obj: dict[str, Any], known: Sequence[str], where: str, what: str) -> None:
+    """PathError naming the fields of the JSON object ``obj`` that are not ``known``."""
+    unknown = [k for k in obj if k not in known]
     if unknown:
         raise PathError(
             f"{where}: unknown field {', '.join(map(repr, unknown))} "
-            f"(a waypoint has {', '.join(JSON_WAYPOINT)})"
+            f"({what} has {', '.join(known)})"
         )
+
+
+def _json_waypoint(w: Any, where: str, defaults: dict[str, Any]) -> Waypoint:
+    if not isinstance(w, dict):
+        raise PathError(f"{where}: a waypoint is an object, got {w!r}")
+    _refuse_unknown(w, JSON_WAYPOINT, where, "a waypoint")
     if "position" not in w:
         raise PathError(f"{where}: no position")
     p = _numbers(w["position"], 3, where, "position")
@@ -281,12 +286,7 @@ def read_json(path: str | Path) -> list[Waypoint]:
         raise PathError(f"{path}:{exc.lineno}: not JSON ({exc.msg})") from None
     if not isinstance(doc, dict):
         raise PathError(f"{path}: the file is an object with a list 'waypoints'")
-    unknown = [k for k in doc if k not in JSON_TOP]
-    if unknown:
-        raise PathError(
-            f"{path}: unknown field {', '.join(map(repr, unknown))} "
-            f"(the file has {', '.join(JSON_TOP)})"
-        )
+    _refuse_unknown(doc, JSON_TOP, str(path), "the file")
     if doc.get("format", "lsvd-waypoints") != "lsvd-waypoints" or doc.get("version", 1) != 1:
         raise PathError(f"{path}: not an lsvd-waypoints file of version 1")
     defaults = {k: _number(doc[k], str(path), k) for k in ("speed", "blend") if k in doc}

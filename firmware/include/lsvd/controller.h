@@ -59,7 +59,9 @@
  * Second-order CLIK (config.clik_order = 2; Caccavale et al., the paper's eqs. (19)-(21)): the
  * joint rates are the controller's own state, qdot = status.qdot, the rates the previous sample
  * commanded after every limit (0 after a hold, a stop or a gap). From the same e as the first
- * order, with edot = xdot_d - J(q) qdot (its angular part w_d - w), the tool acceleration
+ * order, with edot = xdot_d - J(q) qdot (its angular part w_d - w; xdot_d that of the period
+ * J(q) qdot ended, xdot_d - xddot_d dt for a streamed target, whose feed-forward is the coming
+ * period's, xdot_d - xddot_d dt / 2 for the path's instant velocity), the tool acceleration
  *   a = xddot_d - Jdot(q) qdot + K_D edot + K_P e         (K_P = kp I, K_D = kd I)
  * is the command of qddot = J^+ a, J^+ the configured method's inverse (the Servo-style
  * method's singularity scale s multiplies the rates kept too, s qdot + J^+_s (xdot - J qdot),

@@ -24,7 +24,10 @@ extern "C" {
 typedef struct {
     real_t position[3];    /* p_d, m, world frame */
     real_t rotation[3][3]; /* R_d = [n_d s_d a_d], a rotation matrix, world frame */
-    real_t velocity[6];    /* feed-forward xdot_d = [v; w], m/s and rad/s, world frame */
+    real_t velocity[6];    /* feed-forward xdot_d = [v; w], m/s and rad/s, world frame: the
+                              twist of the coming period (from this target's pose to the next
+                              one's over one period), which the controller's step integrates;
+                              an instant's twist works too, a little behind */
 } lsvd_target;
 
 #ifdef __cplusplus
