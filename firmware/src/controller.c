@@ -552,8 +552,8 @@ static LSVD_OWN_FRAME int solve_on_jacobian(lsvd_controller *ctrl, const lsvd_po
  * Servo-style method writes its scale into ctrl->status.scale (1 for the others). The local
  * inverse reads the pose's factors; the other methods build J from the generic frames, and the
  * product build, which has none of them, refuses them (lsvd_controller_init() does first). */
-static int solve(lsvd_controller *ctrl, const lsvd_pose *pose, const real_t q[6],
-                 const real_t xdot[6], real_t qdot[6])
+static LSVD_INLINE int solve(lsvd_controller *ctrl, const lsvd_pose *pose, const real_t q[6],
+                             const real_t xdot[6], real_t qdot[6])
 {
     ctrl->status.scale = LSVD_R(1.0);
     switch (ctrl->config.method) {
@@ -1224,10 +1224,13 @@ static int desired_motion(lsvd_controller *ctrl, real_t path_t, cycle_work *c, r
 }
 
 /* The tracking error e = [p_d - p; e_o], e_o = theta k the logarithm of R_e = R_d R^T (the
- * rotation that takes the tool to its target, lsvd_rotation_log), and the command
- * xdot = xdot_d + K e (tracking); |p_d - p| and theta into the status. e in: p_d in its first
- * three; out: [p_d - p; e_o]. R_e's skew part is Chiaverini's n x n_d + s x s_d + a x a_d. */
-static void track(lsvd_controller *ctrl, cycle_work *c, rotation_row *Rd, real_t e[6])
+ * rotation that takes the tool to its target, lsvd_rotation_log), and for the first order the
+ * command xdot = xdot_d + K e (tracking; the second order's law is second_order()'s, from
+ * xdot_d as it is); |p_d - p| and theta into the status. e in: p_d in its first three; out:
+ * [p_d - p; e_o]. R_e's skew part is Chiaverini's n x n_d + s x s_d + a x a_d. A frame of its
+ * own: R_e is not on the stack of the inverse. */
+static LSVD_OWN_FRAME void track(lsvd_controller *ctrl, cycle_work *c, rotation_row *Rd,
+                                 real_t e[6])
 {
     real_t *ep = &e[0];
     real_t *eo = &e[3];
@@ -1237,8 +1240,11 @@ static void track(lsvd_controller *ctrl, cycle_work *c, rotation_row *Rd, real_t
     ctrl->status.ori_err = lsvd_rotation_log(Re, eo);
     for (k = 0; k < 3; ++k) {
         ep[k] = ep[k] - c->pose.o6[k];
-        c->xdot[k] = c->xdot[k] + ctrl->config.gain * ep[k];
-        c->xdot[k + 3] = c->xdot[k + 3] + ctrl->config.gain * eo[k];
+    }
+    if (ctrl->config.clik_order != 2u) {
+        for (k = 0; k < 6; ++k) {
+            c->xdot[k] = c->xdot[k] + ctrl->config.gain * e[k];
+        }
     }
     ctrl->status.pos_err = lsvd_sqrt(vec3_dot(ep, ep));
 }
@@ -1249,11 +1255,11 @@ static void track(lsvd_controller *ctrl, cycle_work *c, rotation_row *Rd, real_t
  * difference). J(q) qdot is the twist of the period just ended, so edot compares it with that
  * period's desired twist: xdot_d - xddot_d dt for a streamed target, whose feed-forward is its
  * coming period's (target.h), and xdot_d - xddot_d dt / 2 for the path, whose velocity is the
- * instant's. xdot_d, xddot_d in; e in: track()'s [p_d - p; e_o]. */
+ * instant's. xdot_d in c->xdot (overwritten), xddot_d in; e in: track()'s [p_d - p; e_o]. */
 static LSVD_OWN_FRAME void second_order(const lsvd_controller *ctrl, cycle_work *c,
-                                        const real_t xdot_d[6], const real_t xddot_d[6],
-                                        const real_t e[6])
+                                        const real_t xddot_d[6], const real_t e[6])
 {
+    const real_t *xdot_d = c->xdot; /* track() left it as the target gave it */
     const lsvd_controller_config *cfg = &ctrl->config;
     const real_t lag = cfg->source == LSVD_TARGET_PATH ? LSVD_R(0.5) * ctrl->dt : ctrl->dt;
     real_t jdot[6];
@@ -1433,21 +1439,17 @@ int lsvd_controller_step(lsvd_controller *ctrl, const real_t current_angle[6], r
     measure_tool(ctrl, &c);
     LSVD_FLOP_PHASE(LSVD_PHASE_KINEMATICS);
     {
-        real_t e[6];     /* p_d from the target, then the tracking error [p_d - p; e_o] */
-        real_t feed[12]; /* the second order: xdot_d, xddot_d */
+        real_t e[6]; /* p_d from the target, then the tracking error [p_d - p; e_o] */
         rotation_row *Rd;
         const bool second = ctrl->config.clik_order == 2u;
-        rc = desired_motion(ctrl, path_t, &c, e, &Rd, second ? &feed[6] : NULL);
+        rc = desired_motion(ctrl, path_t, &c, e, &Rd, second ? ctrl->feed_accel : NULL);
         if (rc != 0) {
             return stop_motion(ctrl, &c.pose, c.q, c.step_low, c.step_high, next_angle, rc);
         }
         LSVD_FLOP_PHASE(LSVD_PHASE_TARGET);
-        if (second) {
-            copy_reals(feed, c.xdot, 6);
-        }
         track(ctrl, &c, Rd, e);
         if (second) {
-            second_order(ctrl, &c, feed, &feed[6], e);
+            second_order(ctrl, &c, ctrl->feed_accel, e);
         }
     }
     LSVD_FLOP_PHASE(LSVD_PHASE_TRACKING);

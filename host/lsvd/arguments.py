@@ -187,23 +187,7 @@ def add_run_arguments(parser: argparse.ArgumentParser) -> None:
         "when it stops (127, or 126 for node 127; 0: no heartbeat, 0x1016 left as it is)",
     )
     add_bounds_arguments(parser)
-    add(
-        "--no-approach",
-        dest="approach",
-        action="store_false",
-        help="stream a CSV path at once from its first pose; by default the host first brings "
-        "the arm from where it stands to that pose (a joint-space move to the IK solution "
-        "nearest it, within the joint and tool limits, said on standard error), and the path "
-        "starts after it; the controller refuses a start farther than its jump bound (exit 6)",
-    )
-    add(
-        "--clik",
-        type=int,
-        choices=(1, 2),
-        help="the controller's CLIK order, written to each node by SDO before NMT start "
-        "(0x2100:19): 1 first-order, 2 the second-order CLIK of eq. (19) with its gains "
-        "(0x2100:20, :21); not given, the node keeps its own",
-    )
+    add_motion_arguments(parser)
     add("--quiet", action="store_true", help="no progress line")
     add(
         "--no-settings",
@@ -213,6 +197,27 @@ def add_run_arguments(parser: argparse.ArgumentParser) -> None:
         "0x2200:13) before NMT start and after the run, for a node without an SDO server; the run "
         "then cannot tell whether another master changed them (by default a change fails the "
         "run, exit 6)",
+    )
+
+
+def add_motion_arguments(parser: argparse.ArgumentParser) -> None:
+    """How the node moves the arm for the run: ``--no-approach``, ``--clik``."""
+    parser.add_argument(
+        "--no-approach",
+        dest="approach",
+        action="store_false",
+        help="stream a CSV path at once from its first pose; by default the host first brings "
+        "the arm from where it stands to that pose (a joint-space move to the IK solution "
+        "nearest it, within the joint and tool limits, said on standard error), and the path "
+        "starts after it; the controller refuses a start farther than its jump bound (exit 6)",
+    )
+    parser.add_argument(
+        "--clik",
+        type=int,
+        choices=(1, 2),
+        help="the controller's CLIK order, written to each node by SDO before NMT start "
+        "(0x2100:19): 1 first-order, 2 the second-order CLIK of eq. (19) with its gains "
+        "(0x2100:20, :21); not given, the node keeps its own",
     )
 
 

@@ -320,6 +320,8 @@ typedef struct {
     real_t brake_low[6];     /* q_min + the braking distance from the largest step: below, */
     real_t brake_high[6];    /* (above q_max - it) a step toward the limit is bounded */
     real_t target_accel[6];  /* stream: xddot_d of the newest target, frame 0 */
+    real_t feed_accel[6];    /* the second order: this sample's xddot_d, frame 0 (here, not on
+                                the step's stack, which the inverse's deepest path shares) */
     bool target_continues;   /* stream: no hold, stop or gap since the newest target, whose
                                 feed-forward velocity the next one's differences */
     bool has_tool_limit[4];  /* tool speed, angular speed, accel, angular accel set */
