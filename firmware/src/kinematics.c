@@ -347,7 +347,7 @@ real_t lsvd_rotation_log(const real_t R[9], real_t w[3])
     const real_t v[3] = {R[7] - R[5], R[2] - R[6], R[3] - R[1]};
     const real_t c2 = R[0] + R[4] + R[8] - LSVD_R(1.0);
     const real_t s2 = lsvd_sqrt(vec3_dot(v, v));
-    const real_t theta = lsvd_atan2(s2, c2);
+    const real_t theta = lsvd_angle(s2, c2);
     int j;
     if (c2 >= LSVD_R(0.0)) {
         /* theta / (2 sin theta): its series near 0, where s2 may vanish or underflow */

@@ -4,7 +4,7 @@
  * Force-included (g++ -include flop_count.hpp) before the firmware's sources, so that lsvd/real.h
  * finds LSVD_REAL_PROVIDED and uses this real_t (C++ only; see firmware/tools/flops.cpp).
  * Counted, one each (the paper's rules, docs/paper.md, flop rules): binary + - * /, unary minus, the compound
- * assignments, every comparison, sqrt, floor (lsvd_ik's 2 pi shifts). Not counted: sin, cos and sincos (the encoders' trigonometry), atan2 (when a robot is finished, lsvd_ik's angles and lsvd_rotation_log's), exp (a configuration's default gains), fabs,
+ * assignments, every comparison, sqrt, floor (lsvd_ik's 2 pi shifts). Not counted: sin, cos and sincos (the encoders' trigonometry), atan2 and lsvd_angle (when a robot is finished, lsvd_ik's angles and lsvd_rotation_log's), exp (a configuration's default gains), fabs,
  * copysign and signbit (sign-bit operations), isfinite. LSVD_FLOP_STEP(n) and LSVD_FLOP_PHASE(n) record the running count
  * at the end of step n (phase n) so that a tool can split the total into the paper's C1, C2 and C3.
  */
@@ -125,6 +125,11 @@ inline real_t lsvd_cos(real_t a)
 {
     return real_t(std::cos(a.v));
 }
+inline real_t lsvd_angle(real_t s, real_t c)
+{
+    return real_t(std::atan2(s.v, c.v));
+}
+
 inline void lsvd_sincos(real_t a, real_t *s, real_t *c)
 {
     *s = real_t(std::sin(a.v));

@@ -374,6 +374,30 @@ static void test_sincos(void)
     }
 }
 
+/* lsvd_angle: atan2(s, c) for s >= 0 within 4 epsilon (of pi, the largest angle) of the C
+ * library's in double, over random and special arguments: both axes, the diagonal, tiny and huge
+ * magnitudes, c of either sign; 0 for s = c = 0. */
+static void test_angle(void)
+{
+    static const double specials[][2] = {{0.0, 1.0},    {0.0, -1.0},  {1.0, 0.0},    {1.0, 1.0},
+                                         {1.0, -1.0},   {1e-30, 1.0}, {1e-30, -1.0}, {1.0, 1e-30},
+                                         {1.0, -1e-30}, {3e30, 1e30}, {0.5, -2.0}};
+    const int n = (int)(sizeof specials / sizeof specials[0]);
+    const double tol = 4.0 * (double)LSVD_EPSILON * 3.141592653589793;
+    double worst = 0.0;
+    int i;
+    for (i = 0; i < 200000 + n; ++i) {
+        const double s = i < n ? specials[i][0] : fabs(uniform(-2.0, 2.0));
+        const double c = i < n ? specials[i][1] : uniform(-2.0, 2.0) * (i % 3 == 0 ? 1e-3 : 1.0);
+        const real_t sr = (real_t)s;
+        const real_t cr = (real_t)c;
+        const double e = fabs((double)lsvd_angle(sr, cr) - atan2((double)sr, (double)cr));
+        worst = e > worst ? e : worst;
+    }
+    CHECK(worst <= tol, "lsvd_angle within 4 epsilon pi of atan2 (%g)", worst);
+    CHECK(lsvd_angle(LSVD_R(0.0), LSVD_R(0.0)) == LSVD_R(0.0), "lsvd_angle(0, 0) is 0");
+}
+
 /* lsvd_sincos6: each lane exactly lsvd_sincos of its angle (the same reduction and polynomials,
  * vectorised), random sets of six, and sets with one angle beyond the range, infinite or NaN
  * among ordinary ones (those lanes go to the library, the others are unchanged). */
@@ -420,6 +444,7 @@ void test_pose(void)
     unsigned met = 0u;
     test_sincos();
     test_sincos6();
+    test_angle();
     for (p = 0; lsvd_robot_preset_name(p) != NULL; ++p) {
         lsvd_robot_preset(&r, lsvd_robot_preset_name(p));
         CHECK(r.structured.exact, "%s: the structure is exact", lsvd_robot_preset_name(p));

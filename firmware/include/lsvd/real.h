@@ -29,6 +29,12 @@
  * on a Cortex-M4F, as lsvd_sincos6: docs/platforms.md); the quadrant is read from the rounded
  * multiple's bits, with no branch and no table. No state; pointers non-NULL, unchecked.
  *
+ * lsvd_angle(s, c) (trig.c): atan2(s, c) for s >= 0, in [0, pi] (0 for s = c = 0), from +, -, *,
+ * / and sqrt alone (two half-angle steps to within tan(pi/16), then atan's series), so that it is
+ * bit for bit the same on every IEEE FPU, not a C library's; within a few units in the last
+ * place of atan2 (tests/c/test_pose.c). The control cycle's angles use it (the rotation's
+ * logarithm). Fixed time, no state.
+ *
  * lsvd_sincos6(x, s, c) (trig.c): the same for six angles at once (a sample's joints), each lane
  * bit for bit lsvd_sincos of its angle. Written as loops without branches, so that a compiler
  * vectorises them where the FPU has vectors (on x86-64, angles 1-2 and 3-6 as a vector of two
@@ -76,6 +82,7 @@ typedef float real_t;
 #if !defined(LSVD_REAL_PROVIDED)
 void lsvd_sincos(real_t x, real_t *s, real_t *c);
 void lsvd_sincos6(const real_t x[6], real_t s[6], real_t c[6]);
+real_t lsvd_angle(real_t s, real_t c);
 #endif
 
 #ifndef LSVD_FLOP_STEP
