@@ -6,6 +6,8 @@
 #include <stdio.h>
 #include <string.h>
 
+#include "contact.h"
+#include "ftsensor.h"
 #include "lsvd/node.h"
 #include "lsvd/path.h"
 #include "lsvd/robot.h"
@@ -34,6 +36,8 @@ static const settings sim_defaults = {
     .step_deg = NAN,
     .contact_z = NAN,
     .contact_k = 10000.0,
+    .tool_mass = NAN,
+    .ft_seed = -1,
     .target_jump = NAN,
     .target_turn_deg = NAN,
     .tool_speed = NAN,
@@ -103,6 +107,17 @@ enum {
     D_STALL_SECONDS,
     D_DEADLINE_CLOCK,
     D_CONTACT_K,
+    D_CONTACT_MAX,
+    D_CONTACT_DEFAULTS,
+    D_FT_NOISE,
+    D_FT_BIAS,
+    D_TOOL_MASS,
+    D_TOOL_COM,
+    D_FT_TOOL_POINT,
+    D_FT_RANGE,
+    D_FT_SEED,
+    D_FT_STEP,
+    D_GRAVITY,
     D_COUNT
 };
 
@@ -255,9 +270,36 @@ static const sim_option options[] = {
     {NULL, "encoder-counts", "N", OPT_NUMBER, AT(encoder_counts), 0, 1e9, false, PLAIN,
      "encoder counts per revolution (0: exact); the joint-limit\ntolerance becomes one count"},
     {NULL, "contact-z", "Z", OPT_NUMBER, AT(contact_z), -100, 100, false, PLAIN,
-     "spring contact plane at height Z (m), off by default"},
+     "the plane z = Z (m), solid below, as a pure spring of\n--contact-k: no damping, no "
+     "friction (off by default)"},
     {NULL, "contact-k", "K", OPT_NUMBER, AT(contact_k), 0, 1e9, false, SHOW(D_CONTACT_K),
-     "contact stiffness, N/m (%s)"},
+     "--contact-z's stiffness, N/m (%s)"},
+    {"contact and the force/torque sensor (docs/simulator.md)", "contact", "OBJECT", OPT_LIST,
+     AT(contact), 0, CONTACT_MAX_OBJECTS, false, SHOWS(D_CONTACT_MAX, D_CONTACT_DEFAULTS),
+     "an object the tool point touches, world frame, m (up to %s):\n"
+     "plane:z=Z (horizontal, solid below), plane:p=X,Y,Z,n=NX,NY,NZ\n"
+     "(solid behind the normal n), box:min=X,Y,Z,max=X,Y,Z; each\n"
+     "with optional k=N/m, c=N s/m, mu (friction), vs=m/s (slip\n"
+     "speed); %s"},
+    {NULL, "ft-noise", "F,T", OPT_STRING, AT(ft_noise), NO_RANGE, SHOW(D_FT_NOISE),
+     "the sensor's Gaussian noise, standard deviations, N and N m\n(%s)"},
+    {NULL, "ft-bias", "FX,FY,FZ,TX,TY,TZ", OPT_STRING, AT(ft_bias), NO_RANGE, SHOW(D_FT_BIAS),
+     "the sensor's constant bias, N and N m (%s)"},
+    {NULL, "ft-range", "F,T", OPT_STRING, AT(ft_range), NO_RANGE, SHOW(D_FT_RANGE),
+     "the sensor's range, N and N m: a reading beyond it clips\n(%s)"},
+    {NULL, "ft-seed", "N", OPT_COUNT, AT(ft_seed), 0, 9007199254740992.0, false, SHOW(D_FT_SEED),
+     "the noise's seed: one seed, one run, to the last digit (%s)"},
+    {NULL, "ft-fault", "KIND@T", OPT_STRING, AT(ft_fault), NO_RANGE, SHOW(D_FT_STEP),
+     "a sensor fault from T s on: nan (every channel NaN),\nsaturate (every channel at its "
+     "range's end), freeze (the\nreading at T held), step (fz + %s N, then clipped)"},
+    {NULL, "tool-mass", "M", OPT_NUMBER, AT(tool_mass), 0, 1000, false,
+     SHOWS(D_TOOL_MASS, D_GRAVITY),
+     "the tool's mass on the sensor, kg (%s), weighed by gravity\n%s m/s^2 along the world's -z"},
+    {NULL, "tool-com", "X,Y,Z", OPT_STRING, AT(tool_com), NO_RANGE, SHOW(D_TOOL_COM),
+     "the tool's centre of mass in the sensor's frame, m (%s)"},
+    {NULL, "ft-tool-point", "X,Y,Z", OPT_STRING, AT(ft_tool_point), NO_RANGE, SHOW(D_FT_TOOL_POINT),
+     "the tool point, where a contact pushes, in the sensor's\nframe, m (%s): the sensor at "
+     "the flange, turned as\nthe tool frame"},
     {"output", "log", "FILE.csv", OPT_STRING, AT(log), NO_RANGE, PLAIN, "per-cycle CSV log"},
     {NULL, "progress", NULL, OPT_FLAG, AT(progress), NO_RANGE, PLAIN,
      "a progress line on stderr (default when stderr is a tty)"},
@@ -303,6 +345,27 @@ static void limit_text(char *out, size_t cap, double value)
     } else {
         snprintf(out, cap, "%g", value);
     }
+}
+
+/* The contact's and the force sensor's stated defaults: contact.h's and ftsensor_config_init's. */
+static void touch_texts(char text[D_COUNT][TEXT_LEN])
+{
+    ftsensor_config ft;
+    ftsensor_config_init(&ft);
+    snprintf(text[D_CONTACT_MAX], TEXT_LEN, "%d", CONTACT_MAX_OBJECTS);
+    snprintf(text[D_CONTACT_DEFAULTS], TEXT_LEN, "defaults k=%g, c=2 sqrt(k %g kg), mu=%g, vs=%g",
+             CONTACT_K_DEFAULT, CONTACT_DAMPING_MASS, CONTACT_MU_DEFAULT, CONTACT_SLIP_DEFAULT);
+    snprintf(text[D_FT_NOISE], TEXT_LEN, "%g,%g", ft.sigma_f, ft.sigma_t);
+    snprintf(text[D_FT_BIAS], TEXT_LEN, "%g,%g,%g,%g,%g,%g", ft.bias[0], ft.bias[1], ft.bias[2],
+             ft.bias[3], ft.bias[4], ft.bias[5]);
+    snprintf(text[D_TOOL_MASS], TEXT_LEN, "%g", ft.mass);
+    snprintf(text[D_TOOL_COM], TEXT_LEN, "%g,%g,%g", ft.com[0], ft.com[1], ft.com[2]);
+    snprintf(text[D_FT_TOOL_POINT], TEXT_LEN, "%g,%g,%g", ft.tool_point[0], ft.tool_point[1],
+             ft.tool_point[2]);
+    snprintf(text[D_FT_RANGE], TEXT_LEN, "%g,%g", ft.range_f, ft.range_t);
+    snprintf(text[D_FT_SEED], TEXT_LEN, "%llu", (unsigned long long)ft.seed);
+    snprintf(text[D_FT_STEP], TEXT_LEN, "%g", FT_FAULT_STEP_N);
+    snprintf(text[D_GRAVITY], TEXT_LEN, "%g", FT_GRAVITY);
 }
 
 /* The stated defaults: the firmware's for the default robot (and zebra0's where the usage names
@@ -360,6 +423,7 @@ static void default_texts(char text[D_COUNT][TEXT_LEN])
              (double)sim_defaults.stall_max / (double)c.rate_hz);
     snprintf(text[D_DEADLINE_CLOCK], TEXT_LEN, "%s", sim_defaults.deadline_clock);
     snprintf(text[D_CONTACT_K], TEXT_LEN, "%g", sim_defaults.contact_k);
+    touch_texts(text);
 }
 
 static void usage(FILE *out)

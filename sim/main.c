@@ -30,6 +30,7 @@
 #include "scheduler.h"
 #include "settings.h"
 #include "summary.h"
+#include "touch.h"
 #include "transports.h"
 
 #define PI 3.14159265358979323846
@@ -42,6 +43,8 @@ typedef struct {
     lsvd_controller ctrl;
     sim_schedule sched;
     sim_plant plant;
+    contact_env env;        /* --contact's objects */
+    ftsensor_config sensor; /* the force sensor's options */
     csvlog log;
     sim_bus bus;
     can_node node;
@@ -181,11 +184,8 @@ static int set_up_plant_and_log(sim_parts *p, const double q0[6])
     plant_init(&p->plant, &p->ctrl.config.robot, q0);
     p->plant.tau = st->servo_tau;
     p->plant.quantum = st->encoder_counts > 0.0 ? 2.0 * PI / st->encoder_counts : 0.0;
-    if (!isnan(st->contact_z)) {
-        p->plant.contact = true;
-        p->plant.contact_z = st->contact_z;
-        p->plant.contact_k = st->contact_k;
-    }
+    p->plant.env = p->env;
+    ftsensor_init(&p->plant.sensor, &p->sensor);
     if (st->log != NULL) {
         if (!csvlog_open(&p->log, st->log)) {
             fprintf(stderr, "lsvd-sim: cannot write the log '%s': %s\n", st->log, strerror(errno));
@@ -261,6 +261,9 @@ int main(int argc, char **argv)
         return rc == 1 ? 0 : SIM_EXIT_USAGE;
     }
     rc = check_names(&p.st);
+    if (rc == 0) {
+        rc = touch_configure(&p.st, &p.env, &p.sensor);
+    }
     if (rc == 0) {
         rc = start_controller(&p, q0);
     }

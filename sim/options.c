@@ -7,7 +7,7 @@
 #include <stdlib.h>
 #include <string.h>
 
-#define MAX_OPTIONS 64
+#define MAX_OPTIONS 96
 
 void options_usage(FILE *out, const sim_option *opts, int n, const char *const *texts)
 {

@@ -2,11 +2,13 @@
 #include "plant.h"
 
 #include <math.h>
+#include <string.h>
 
 #include "lsvd/kinematics.h"
 
 void plant_init(sim_plant *plant, const lsvd_robot *robot, const double q0[6])
 {
+    ftsensor_config config;
     int i;
     plant->robot = robot;
     for (i = 0; i < 6; ++i) {
@@ -15,13 +17,45 @@ void plant_init(sim_plant *plant, const lsvd_robot *robot, const double q0[6])
     }
     plant->tau = 0.0;
     plant->quantum = 0.0;
-    plant->contact = false;
-    plant->contact_z = 0.0;
-    plant->contact_k = 0.0;
+    contact_env_init(&plant->env);
+    ftsensor_config_init(&config);
+    ftsensor_init(&plant->sensor, &config);
+    memset(&plant->touch, 0, sizeof plant->touch);
+    memset(plant->tool, 0, sizeof plant->tool);
+    plant->sampled = false;
+    plant->since_sample = 0.0;
+    plant->steps = 0u;
+    plant->time = 0.0;
 }
 
-void plant_sample(const sim_plant *plant, real_t angle[6], real_t force[6])
+/* The tool's rotation (row-major, columns x6 y6 z6) and point in the world at the true joints. */
+static void tool_in_world(const sim_plant *plant, double R[9], double p[3])
 {
+    lsvd_frames fr;
+    real_t qr[6];
+    real_t pw[3];
+    int i;
+    int j;
+    for (i = 0; i < 6; ++i) {
+        qr[i] = (real_t)plant->q[i];
+    }
+    lsvd_frames_eval(plant->robot, qr, &fr);
+    lsvd_rotation_to_world(plant->robot, fr.tool);
+    lsvd_point_to_world(plant->robot, fr.o6, pw);
+    for (i = 0; i < 3; ++i) {
+        p[i] = (double)pw[i];
+        for (j = 0; j < 3; ++j) {
+            R[3 * i + j] = (double)fr.tool[i][j];
+        }
+    }
+}
+
+void plant_sample(sim_plant *plant, real_t angle[6], real_t force[6])
+{
+    double R[9];
+    double p[3];
+    double v[3] = {0.0, 0.0, 0.0};
+    double wrench[6];
     int i;
     for (i = 0; i < 6; ++i) {
         double q = plant->q[i];
@@ -29,18 +63,20 @@ void plant_sample(const sim_plant *plant, real_t angle[6], real_t force[6])
             q = plant->quantum * floor(q / plant->quantum + 0.5);
         }
         angle[i] = (real_t)q;
-        force[i] = 0;
     }
-    if (plant->contact) {
-        lsvd_frames fr;
-        real_t qr[6];
-        for (i = 0; i < 6; ++i) {
-            qr[i] = (real_t)plant->q[i];
+    tool_in_world(plant, R, p);
+    if (plant->sampled && plant->since_sample > 0.0) {
+        for (i = 0; i < 3; ++i) {
+            v[i] = (p[i] - plant->tool[i]) / plant->since_sample;
         }
-        lsvd_frames_eval(plant->robot, qr, &fr);
-        if ((double)fr.o6[2] < plant->contact_z) {
-            force[2] = (real_t)(plant->contact_k * (plant->contact_z - (double)fr.o6[2]));
-        }
+    }
+    memcpy(plant->tool, p, sizeof plant->tool);
+    plant->sampled = true;
+    plant->since_sample = 0.0;
+    contact_eval(&plant->env, p, v, &plant->touch);
+    ftsensor_read(&plant->sensor, R, plant->touch.force, plant->time, wrench);
+    for (i = 0; i < 6; ++i) {
+        force[i] = (real_t)wrench[i];
     }
 }
 
@@ -71,4 +107,7 @@ void plant_advance(sim_plant *plant, double dt)
         const double hi = (double)plant->robot->q_max[i];
         plant->q[i] = q < lo ? lo : (q > hi ? hi : q);
     }
+    plant->steps += 1u;
+    plant->time = (double)plant->steps * dt; /* as the log's t, cycle times dt */
+    plant->since_sample += dt;
 }

@@ -146,7 +146,7 @@ static void abort_run(const sim_schedule *s, const lsvd_controller *ctrl, sim_pl
     r->exit_reason = "deadline_overrun";
     plant_stop(plant);
     if (s->log != NULL) {
-        csvlog_row(s->log, (uint32_t)cycle, t, angle, &ctrl->status, (double)force[2],
+        csvlog_row(s->log, (uint32_t)cycle, t, angle, &ctrl->status, force, &plant->touch,
                    exec_us * 1e3, exec, SIM_STATUS_OVERRUN);
     }
     if (s->after_call != NULL) {
@@ -195,9 +195,20 @@ static void record(sim_result *r, const lsvd_controller_status *status, const re
     }
 }
 
+/* The largest contact force and depth, and the cycles in contact. */
+static void record_touch(sim_result *r, const contact_result *touch)
+{
+    const double f = sqrt(touch->force[0] * touch->force[0] + touch->force[1] * touch->force[1] +
+                          touch->force[2] * touch->force[2]);
+    r->contact_force_max = f > r->contact_force_max ? f : r->contact_force_max;
+    r->contact_depth_max =
+        touch->depth > r->contact_depth_max ? touch->depth : r->contact_depth_max;
+    r->contact_cycles += touch->touching > 0 ? 1u : 0u;
+}
+
 /* After an abort the robot stays stopped; the log shows what the plant does without commands. */
 static void log_after_abort(const sim_schedule *s, const lsvd_controller *ctrl, sim_plant *plant,
-                            const sim_result *r)
+                            sim_result *r)
 {
     const double dt = 1.0 / s->rate_hz;
     uint32_t k;
@@ -207,9 +218,10 @@ static void log_after_abort(const sim_schedule *s, const lsvd_controller *ctrl, 
         const uint64_t c = (uint64_t)r->abort_cycle + 1u + k;
         plant_advance(plant, dt);
         plant_sample(plant, angle, force);
+        record_touch(r, &plant->touch);
         if (s->log != NULL) {
-            csvlog_row(s->log, (uint32_t)c, (double)c * dt, angle, &ctrl->status, (double)force[2],
-                       0.0, 0u, SIM_STATUS_NOT_CALLED);
+            csvlog_row(s->log, (uint32_t)c, (double)c * dt, angle, &ctrl->status, force,
+                       &plant->touch, 0.0, 0u, SIM_STATUS_NOT_CALLED);
         }
     }
 }
@@ -250,6 +262,7 @@ int sim_run(const sim_schedule *s, lsvd_controller *ctrl, sim_plant *plant, sim_
             break;
         }
         plant_sample(plant, angle, force);
+        record_touch(r, &plant->touch);
         if (s->before_call != NULL) {
             s->before_call(s->hook_ctx, ctrl, (uint32_t)cycle);
         }
@@ -266,8 +279,8 @@ int sim_run(const sim_schedule *s, lsvd_controller *ctrl, sim_plant *plant, sim_
         plant_command(plant, next);
         record(r, &ctrl->status, angle, next, code);
         if (s->log != NULL) {
-            csvlog_row(s->log, (uint32_t)cycle, (double)cycle * dt, angle, &ctrl->status,
-                       (double)force[2], exec_us * 1e3, exec, code);
+            csvlog_row(s->log, (uint32_t)cycle, (double)cycle * dt, angle, &ctrl->status, force,
+                       &plant->touch, exec_us * 1e3, exec, code);
         }
         if (s->after_call != NULL) {
             s->after_call(s->hook_ctx, ctrl, next, code, exec_us);

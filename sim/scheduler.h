@@ -95,6 +95,9 @@ typedef struct {
     double tool_speed_max_seen;         /* largest |v| of the commanded tool twist, m/s */
     double tool_angular_speed_max_seen; /* largest |w|, rad/s */
     double final_q[6];                  /* plant joint positions at the end */
+    double contact_force_max;           /* largest |F| of the contact force, N (contact.h) */
+    double contact_depth_max;           /* deepest penetration of the tool point, m */
+    uint64_t contact_cycles;            /* samples with the tool point inside an object */
 } sim_result;
 
 /* Runs the loop on the controller bound to next_path_point(). Returns 0. */

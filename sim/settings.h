@@ -8,6 +8,7 @@
 #define SIM_SETTINGS_H
 
 #include "bus.h"
+#include "contact.h"
 
 typedef struct {
     const char *robot, *method, *scenario, *clock, *log, *deadline_clock, *q0, *path_velocity;
@@ -15,6 +16,11 @@ typedef struct {
     const char *nvm;        /* --nvm's file of the node's stored parameters, or NULL */
     const char *joint_speed, *joint_accel, *joint_jerk; /* six comma-separated limits, or NULL */
     const char *can[BUS_MAX_TRANSPORTS + 1];            /* NULL-terminated */
+    const char *contact[CONTACT_MAX_OBJECTS + 1];       /* --contact's objects, NULL-terminated */
+    /* the force sensor's options (touch.h), NULL: ftsensor_config_init's default */
+    const char *ft_noise, *ft_bias, *tool_com, *ft_tool_point, *ft_range, *ft_fault;
+    double tool_mass;  /* kg; NAN: the default */
+    long long ft_seed; /* -1: the default */
     double duration, rate, deadline, eps, gain, step_deg, servo_tau, encoder_counts;
     double contact_z, contact_k, sync_timeout, target_jump, target_turn_deg;
     double tool_speed, tool_angular_speed, tool_accel, tool_angular_accel, rt_priority;

@@ -192,6 +192,9 @@ void summary_json(const settings *st, const sim_schedule *sched, const sim_resul
         json_num(&w, NULL, r->final_q[i]);
     }
     json_close_array(&w);
+    json_num(&w, "contact_force_max", r->contact_force_max);
+    json_num(&w, "contact_depth_max", r->contact_depth_max);
+    json_uint(&w, "contact_cycles", r->contact_cycles);
     if (st->n_can > 0) {
         json_can(&w, bus, node);
     }

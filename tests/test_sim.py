@@ -263,7 +263,8 @@ def test_plant_options_servo_lag_encoder_and_contact(tmp_path):
     assert np.allclose(steps, np.round(steps), atol=1e-3)  # the encoder reading is quantised
     # the tool starts at z = 2.31 m, below the contact plane at 2.4 m: the spring pushes up
     # (the force uses the true joints, z the quantised reading: one encoder step apart)
-    assert run["fz"][0] == pytest.approx(10000 * (2.4 - run["z"][0]), rel=1e-3)
+    assert run["cfz"][0] == pytest.approx(10000 * (2.4 - run["z"][0]), rel=1e-3)
+    assert run["depth"][0] == pytest.approx(2.4 - run["z"][0], rel=1e-3)
     assert r.summary["pos_err_max"] < 0.05
 
 
