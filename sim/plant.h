@@ -3,8 +3,8 @@
  *
  * Joints follow their commands ideally or with a first-order servo lag (time constant tau), stay
  * inside the robot's position limits, and are read back through an optional encoder quantisation.
- * Each sample also places the tool in the world (the true joints through lsvd_frames_eval and the
- * robot's mount), takes the tool point's velocity from the previous sample's tool point (0 at the
+ * Each sample also places the tool in the world (the true joints through lsvd_frames_eval's product
+ * of exponentials, in double, and the robot's mount), takes the tool point's velocity from the previous sample's tool point (0 at the
  * first sample), finds the contact force of the surroundings on it (sim/contact.h) and reads the
  * force/torque sensor at the flange (sim/ftsensor.h) into the force given to next_path_point.
  *

@@ -83,8 +83,8 @@ def column(rows: list[dict[str, float]], *names: str) -> Array:
 
 
 def poses(rows: list[dict[str, float]]) -> Array:
-    """The tool's poses (N, 4, 4) in the world at the logged joints, in the simulator's float."""
-    return kernel.forward(ROBOT, column(rows, *[f"q{i}" for i in range(1, 7)]), precision="float32")
+    """The tool's poses (N, 4, 4) in the world at the logged joints."""
+    return kernel.forward(ROBOT, column(rows, *[f"q{i}" for i in range(1, 7)]))
 
 
 def velocities(p: Array) -> Array:
@@ -97,17 +97,22 @@ def velocities(p: Array) -> Array:
 def start_point(q0_deg: str | None = None) -> Array:
     """The tool point at the start: the preset's home, or q0_deg as --q0-deg takes it."""
     q = kernel.home(ROBOT) if q0_deg is None else np.radians([float(x) for x in q0_deg.split(",")])
-    return kernel.forward(ROBOT, q, precision="float32")[:3, 3]
+    return kernel.forward(ROBOT, q)[:3, 3]
 
 
 def assert_force_law(rows: list[dict[str, float]], objects: Sequence[Obj]) -> None:
-    """Every cycle's contact force and depth in the log are the force law's."""
+    """Every cycle's contact force and depth in the log are the force law's. The tolerances: a
+    micrometre of position (the float geometry the simulator's robot has against the double
+    one here), and a few micrometres per second of the sliding velocity, which the float joint
+    commands make jitter by about 1e-5 m/s and which the friction below the slip speed feels
+    (mu N 5e-3 at v_s = 1 mm/s)."""
     p = poses(rows)[:, :3, 3]
     v = velocities(p)
+    k_max, mu_max = max(o.k for o in objects), max(o.mu for o in objects)
     for k, row in enumerate(rows):
         want, deepest = force_law(objects, p[k], v[k])
-        scale = max(o.k for o in objects) * 1e-6 + 1e-6  # a micrometre of float kinematics
-        np.testing.assert_allclose(column([row], *CONTACT)[0], want, atol=scale, rtol=1e-4)
+        atol = k_max * 1e-6 + mu_max * 5e-3 * float(np.linalg.norm(want))
+        np.testing.assert_allclose(column([row], *CONTACT)[0], want, atol=atol, rtol=1e-4)
         assert row["depth"] == pytest.approx(deepest, abs=1e-6)
 
 
@@ -117,11 +122,13 @@ def contact_damping(k: float) -> float:
 
 def test_a_still_tool_below_a_plane_is_pushed_by_k_times_the_depth(tmp_path):
     z = start_point()[2] + 0.002
-    summary, rows = run(tmp_path, *HOLD, "--duration", "0.5", "--contact", f"plane:z={z},k=20000")
+    summary, rows = run(
+        tmp_path, *HOLD, "--duration", "0.5", "--contact", f"plane:z={z},k=20000,mu=0"
+    )
     p = poses(rows)[:, :3, 3]
     assert np.abs(p - p[0]).max() < 1e-5  # the robot holds
-    np.testing.assert_allclose(column(rows, "cfz")[:, 0], 20000 * (z - p[:, 2]), rtol=1e-5)
-    assert np.abs(column(rows, "cfx", "cfy")).max() < 1e-2
+    np.testing.assert_allclose(column(rows, "cfz")[:, 0], 20000 * (z - p[:, 2]), atol=0.02)
+    assert np.abs(column(rows, "cfx", "cfy")).max() == 0.0  # no friction asked for
     assert summary["contact_cycles"] == len(rows)
     assert summary["contact_force_max"] == pytest.approx(column(rows, *CONTACT).max(), rel=1e-6)
 
@@ -263,7 +270,7 @@ def test_the_reading_is_the_contact_wrench_in_the_tool_frame(tmp_path, seed):
     lim = kernel.limits(ROBOT)
     mid, half = (lim["q_max"] + lim["q_min"]) / 2, (lim["q_max"] - lim["q_min"]) / 2
     q = mid + rng.uniform(-0.8, 0.8, 6) * half
-    T = kernel.forward(ROBOT, q, precision="float32")
+    T = kernel.forward(ROBOT, q)
     n = rng.normal(size=3)
     n /= np.linalg.norm(n)
     point = T[:3, 3] + 0.002 * n
@@ -466,3 +473,16 @@ def test_bad_contact_and_sensor_options_are_refused(args, message):
     assert message in r.stderr, r.stderr
     assert "(try lsvd-sim --help)" in r.stderr
     assert r.stdout == ""  # nothing run, no summary
+
+
+def test_the_contact_plot_draws_a_runs_log(tmp_path):
+    pytest.importorskip("matplotlib", reason="the plot needs matplotlib (the tools extra)")
+    from lsvd.tools.plot import plot_contact, read_log
+
+    log = tmp_path / "press.csv"
+    down = ["--scenario", "line", "--path-velocity", "0,0,-0.05", "--duration", "2"]
+    assert sim("--quiet", "--log", str(log), *down, "--contact", "plane:z=2.3").code == 0
+    png = plot_contact(read_log(log), tmp_path / "plots" / "press.png")
+    assert png.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+    with pytest.raises(KeyError):
+        plot_contact({"t": np.zeros(2)}, tmp_path / "missing.png")

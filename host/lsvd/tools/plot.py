@@ -91,3 +91,47 @@ def plot_runs(runs: Sequence[tuple[str, Run]], out: str | Path, title: str = "")
     fig.savefig(path, dpi=110)
     plt.close(fig)
     return path
+
+
+def plot_contact(run: Run, out: str | Path, title: str = "") -> Path:
+    """The contact of a simulator run over time, one PNG: the contact force on the tool point in
+    the world (cfx, cfy, cfz and its norm, N), the force sensor's reading as current_force got it
+    (fx, fy, fz in N; tx, ty, tz in N m, the sensor's frame) and the penetration depth (mm).
+
+    ``run`` is a log as ``read_log`` gives it (lsvd-sim's columns t, cfx..cfz, fx..tz, depth; a
+    NaN reading, the sensor's ``nan`` fault, leaves a gap). ``out`` is the PNG's path (its
+    folder is created); ``title`` replaces the default title. Returns ``out`` as a Path. Raises
+    KeyError for a missing column.
+    """
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    t = run["t"]
+    fig, (ax_c, ax_f, ax_t, ax_d) = plt.subplots(
+        4, 1, figsize=(9, 9), sharex=True, gridspec_kw={"height_ratios": [3, 3, 2, 1.2]}
+    )
+    for axis, colour in zip("xyz", ("tab:red", "tab:green", "tab:blue"), strict=True):
+        ax_c.plot(t, run[f"cf{axis}"], color=colour, lw=1.2, label=f"F{axis}")
+        ax_f.plot(t, run[f"f{axis}"], color=colour, lw=1.0, label=f"f{axis}")
+        ax_t.plot(t, run[f"t{axis}"], color=colour, lw=1.0, label=f"tau{axis}")
+    norm = np.sqrt(run["cfx"] ** 2 + run["cfy"] ** 2 + run["cfz"] ** 2)
+    ax_c.plot(t, norm, "k--", lw=1.0, label="|F|")
+    ax_c.set_ylabel("contact force, world (N)")
+    ax_c.set_title(title or "contact force on the tool point and the force sensor's reading")
+    ax_f.set_ylabel("sensor force (N)")
+    ax_t.set_ylabel("sensor torque (N m)")
+    ax_d.plot(t, 1e3 * run["depth"], color="k", lw=1.2)
+    ax_d.set_ylabel("depth (mm)")
+    ax_d.set_xlabel("t (s)")
+    for ax in (ax_c, ax_f, ax_t):
+        ax.legend(ncol=4, fontsize=8, loc="upper right")
+    for ax in (ax_c, ax_f, ax_t, ax_d):
+        ax.grid(alpha=0.3)
+    fig.tight_layout()
+    path = Path(out)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+    return path
