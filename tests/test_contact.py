@@ -329,24 +329,37 @@ def test_at_rest_the_reading_is_the_weight_plus_the_bias_to_the_noise(tmp_path):
     assert np.abs(lag).max() < 0.1  # and independent samples
 
 
-def test_a_ceiling_mount_turns_the_weight(tmp_path):
-    """The weight is along the world's -z: a ceiling mount (Rx(pi)) puts the same pose of the arm
-    upside down, and its sensor reads the weight turned by the mount."""
+WALL = [[0.0, -1.0, 0.0], [0.0, 0.0, -1.0], [1.0, 0.0, 0.0]]  # not symmetric: M, not M^T
+
+
+@pytest.mark.parametrize("mount", ["ceiling", "wall"])
+def test_a_mount_turns_the_weight_and_places_the_contact(tmp_path, mount):
+    """The weight is along the world's -z and the objects are in the world: a mounted arm in the
+    pose of the upright one has its tool turned and moved by the mount M, t, and its sensor
+    reads the weight and the contact turned accordingly."""
     from test_robotfile_sim import CEILING, robot_doc, write
 
+    M = np.array(CEILING if mount == "ceiling" else WALL)
+    t = np.array([0.3, -0.2, 2.5])
     doc = robot_doc(ROBOT)
-    doc["mount"] = {"rotation": CEILING, "position": [0.0, 0.0, 3.0]}
-    path = write(tmp_path / "ceiling.json", doc)
-    q0 = ["--q0-deg", "10,100,-70,20,40,0"]
-    _, rows = run(tmp_path, "--robot-file", str(path), *HOLD, *q0, *QUIET, "--duration", "0.1")
-    _, upright = run(tmp_path, *HOLD, *q0, *QUIET, "--duration", "0.1", name="upright")
-    R0 = poses(upright)[0, :3, :3]  # the preset: its base frame is its world
-    still = {"mass": 1.0, "com": np.array([0, 0, 0.05]), "tool": np.zeros(3), "bias": np.zeros(6)}
-    ceiling = expected_reading(np.array(CEILING) @ R0, np.zeros(3), **still)
-    up = expected_reading(R0, np.zeros(3), **still)
-    np.testing.assert_allclose(column(rows, *READING)[0], ceiling, atol=1e-4)
+    doc["mount"] = {"rotation": M.tolist(), "position": t.tolist()}
+    path = write(tmp_path / f"{mount}.json", doc)
+    q0 = ["--q0-deg", Q0, "--duration", "0.1", *HOLD, *QUIET]
+    _, upright = run(tmp_path, *q0, name="upright")
+    T0 = poses(upright)[0]  # the preset: its base frame is its world
+    R, p = M @ T0[:3, :3], M @ T0[:3, 3] + t
+    plane = f"plane:z={p[2] + 0.002:.17g},mu=0"
+    _, rows = run(tmp_path, "--robot-file", str(path), *q0, "--contact", plane)
+    cf = column(rows, *CONTACT)[0]
+    assert rows[0]["depth"] == pytest.approx(0.002, abs=1e-6)
+    np.testing.assert_allclose(cf, [0, 0, 5e4 * rows[0]["depth"]], atol=1e-6)
+    still = {"mass": 1.0, "com": np.array([0, 0, 0.05]), "tool": np.array([0, 0, 0.1])}
+    want = expected_reading(R, cf, **still, bias=np.zeros(6))
+    np.testing.assert_allclose(column(rows, *READING)[0], want, atol=1e-4)
+    up = expected_reading(T0[:3, :3], np.zeros(3), **still, bias=np.zeros(6))
     np.testing.assert_allclose(column(upright, *READING)[0], up, atol=1e-4)
-    assert np.abs(ceiling - up).max() > 1.0
+    turned = expected_reading(R, np.zeros(3), **still, bias=np.zeros(6))
+    assert np.abs(turned - up).max() > 1.0  # the mount did turn the weight
 
 
 def log_text(path: Path) -> list[list[str]]:
