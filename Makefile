@@ -21,7 +21,7 @@ FW_OBJ_F64 := $(patsubst firmware/src/%.c,$(BUILD)/f64/%.o,$(FW_SRC))
 FLOP_SRC := firmware/src/robot.c firmware/src/kinematics.c firmware/src/pose.c firmware/src/lsvd.c \
             firmware/src/controller.c firmware/src/config_check.c firmware/src/path.c \
             firmware/src/reference.c firmware/src/servo.c firmware/src/solve.c \
-            firmware/src/jerk.c firmware/src/ik.c
+            firmware/src/jerk.c firmware/src/ik.c firmware/src/force.c
 
 # sim/lsvd_bus.c is lsvd-bus's main, the socketcand bus server alone (no node): not lsvd-sim's
 BUS_MAIN := sim/lsvd_bus.c

@@ -124,6 +124,7 @@ def test_counter_detects_an_excess(root, tmp_path):
             "solve.c",
             "jerk.c",
             "ik.c",
+            "force.c",
         )
     ] + [tmp_path / "lsvd.c"]
     subprocess.run(

@@ -21,7 +21,12 @@ enum {
     CLOSED, /* low <= x <= high */
     LIMIT,  /* a safety limit: low <= x <= high when on, or 0 (none) unless an envelope's limit
              * x_e > 0 keeps it on and makes it low <= x <= x_e (it never loosens) */
+    OPTION, /* a setting that 0 switches off: 0, or low <= x <= high (no envelope) */
 };
+
+#define FORCE(field)  offsetof(lsvd_controller_config, force) + offsetof(lsvd_force_config, field)
+#define HYBRID(field) offsetof(lsvd_controller_config, hybrid) + offsetof(lsvd_hybrid_config, field)
+#define R1            sizeof(real_t)
 
 /* The real-valued settings of lsvd_controller_config, each with its range. A limit's low is the
  * smallest value that still lets the arm move (a smaller one freezes it while it reports
@@ -63,6 +68,27 @@ static const struct {
      CLOSED},
     {"kp", offsetof(lsvd_controller_config, kp), LSVD_R(0.0), LSVD_R(1e8), OPEN},
     {"kd", offsetof(lsvd_controller_config, kd), LSVD_R(0.0), LSVD_R(1e5), OPEN},
+    /* the force sensor and its guard (force.h) */
+    {"force.tool_mass", FORCE(tool_mass), LSVD_R(0.0), LSVD_R(100.0), CLOSED},
+    {"force.tool_com", FORCE(tool_com), LSVD_R(-1.0), LSVD_R(1.0), CLOSED},
+    {"force.tool_com", FORCE(tool_com) + R1, LSVD_R(-1.0), LSVD_R(1.0), CLOSED},
+    {"force.tool_com", FORCE(tool_com) + 2u * R1, LSVD_R(-1.0), LSVD_R(1.0), CLOSED},
+    {"force.filter_hz", FORCE(filter_hz), LSVD_R(0.1), LSVD_R(5e3), OPTION},
+    {"force.force_max", FORCE(force_max), LSVD_R(0.1), LSVD_R(1e4), LIMIT},
+    {"force.torque_max", FORCE(torque_max), LSVD_R(1e-2), LSVD_R(1e3), LIMIT},
+    {"force.rate_max", FORCE(rate_max), LSVD_R(1.0), LSVD_R(1e7), LIMIT},
+    {"force.saturation_force", FORCE(saturation_force), LSVD_R(1.0), LSVD_R(1e5), OPTION},
+    {"force.saturation_torque", FORCE(saturation_torque), LSVD_R(0.1), LSVD_R(1e4), OPTION},
+    {"force.step_max", FORCE(step_max), LSVD_R(1.0), LSVD_R(1e5), OPTION},
+    /* the hybrid law (force.h); with select != 0, check_hybrid asks for more */
+    {"hybrid.setpoint", HYBRID(setpoint), LSVD_R(-1e3), LSVD_R(1e3), CLOSED},
+    {"hybrid.setpoint", HYBRID(setpoint) + R1, LSVD_R(-1e3), LSVD_R(1e3), CLOSED},
+    {"hybrid.setpoint", HYBRID(setpoint) + 2u * R1, LSVD_R(-1e3), LSVD_R(1e3), CLOSED},
+    {"hybrid.gain", HYBRID(gain), LSVD_R(0.0), LSVD_R(1.0), CLOSED},
+    {"hybrid.stiffness_max", HYBRID(stiffness_max), LSVD_R(0.0), LSVD_R(1e8), CLOSED},
+    {"hybrid.approach_speed", HYBRID(approach_speed), LSVD_R(0.0), LSVD_R(1.0), CLOSED},
+    {"hybrid.contact_force", HYBRID(contact_force), LSVD_R(0.0), LSVD_R(1e3), CLOSED},
+    {"hybrid.release_force", HYBRID(release_force), LSVD_R(0.0), LSVD_R(1e3), CLOSED},
 };
 #define N_RULES (sizeof rules / sizeof rules[0])
 
@@ -93,7 +119,7 @@ LSVD_COLD int lsvd_controller_setting_range(size_t offset, real_t *low, real_t *
             *low = rules[k].low;
             *high = rules[k].high;
             *open = rules[k].kind == OPEN;
-            *off = rules[k].kind == LIMIT;
+            *off = rules[k].kind == LIMIT || rules[k].kind == OPTION;
             return LSVD_OK;
         }
     }
@@ -178,6 +204,65 @@ LSVD_COLD void lsvd_clik_gains_default(real_t gain, real_t rate_hz, real_t *kp, 
     *kp = one_less * one_less * rate_hz * rate_hz;
 }
 
+/* The integer settings of the force reading and the hybrid law, and the hybrid law's whole:
+ * select within bits 0..2, frame 0 or 1, frozen_cycles 0 or 2 .. 1000, release_cycles at most
+ * 1000; with select != 0 a setpoint along a selected axis, gain, stiffness_max, approach_speed,
+ * contact_force and release_cycles on, release_force below contact_force, and the admittance
+ * stable against the stiffest surface: gain stiffness_max dt < 1 (force.h). */
+static int check_hybrid(const lsvd_controller_config *config, lsvd_setting_range *range)
+{
+    const lsvd_hybrid_config *h = &config->hybrid;
+    const uint32_t frozen = config->force.frozen_cycles;
+    const real_t bound = config->rate_hz / (h->stiffness_max > LSVD_R(0.0) ? h->stiffness_max
+                                                                          : LSVD_R(1.0));
+    real_t fd2 = LSVD_R(0.0);
+    int k;
+    if (frozen == 1u || frozen > 1000u) {
+        tell(range, "force.frozen_cycles", -1, (real_t)frozen, LSVD_R(2.0), LSVD_R(1000.0), false);
+        return frozen == 1u ? LSVD_ERR_SETTING_LOW : LSVD_ERR_SETTING_HIGH;
+    }
+    if (h->select > 7u || h->frame > 1u || h->release_cycles > 1000u) {
+        const bool select = h->select > 7u;
+        const bool frame = !select && h->frame > 1u;
+        tell(range,
+             select  ? "hybrid.select"
+             : frame ? "hybrid.frame"
+                     : "hybrid.release_cycles",
+             -1,
+             (real_t)(select  ? h->select
+                      : frame ? h->frame
+                              : h->release_cycles),
+             LSVD_R(0.0),
+             select  ? LSVD_R(7.0)
+             : frame ? LSVD_R(1.0)
+                     : LSVD_R(1000.0),
+             false);
+        return LSVD_ERR_SETTING_HIGH;
+    }
+    if (h->select == 0u) {
+        return LSVD_OK;
+    }
+    for (k = 0; k < 3; ++k) {
+        fd2 += ((h->select >> k) & 1u) != 0u ? h->setpoint[k] * h->setpoint[k] : LSVD_R(0.0);
+    }
+    if (!(fd2 > LSVD_R(0.0) && h->gain > LSVD_R(0.0) && h->stiffness_max > LSVD_R(0.0) &&
+          h->approach_speed > LSVD_R(0.0) && h->contact_force > LSVD_R(0.0) &&
+          h->release_cycles > 0u)) {
+        tell(range, "hybrid", -1, LSVD_R(0.0), LSVD_R(0.0), LSVD_R(0.0), true);
+        return LSVD_ERR_SETTING_LOW;
+    }
+    if (!(h->release_force < h->contact_force)) {
+        tell(range, "hybrid.release_force", -1, h->release_force, LSVD_R(0.0), h->contact_force,
+             false);
+        return LSVD_ERR_SETTING_ORDER;
+    }
+    if (!(h->gain < bound)) {
+        tell(range, "hybrid.gain", -1, h->gain, LSVD_R(0.0), bound, true);
+        return LSVD_ERR_SETTING_HIGH;
+    }
+    return LSVD_OK;
+}
+
 /* The second order's error dynamics stable at the sampling rate (Jury's test on
  * [[1 - kp dt^2, dt (1 - kd dt)], [-kp dt, 1 - kd dt]]: det 1 - kd dt, trace 2 - kd dt - kp dt^2):
  * kd dt < 2, kp dt^2 < 4 - 2 kd dt (kp, kd > 0 already checked). */
@@ -223,8 +308,9 @@ LSVD_COLD int lsvd_controller_config_check(const lsvd_controller_config *config,
     }
     for (k = 0u; k < N_RULES; ++k) {
         const real_t x = value_at(config, rules[k].offset);
-        if (rules[k].kind == LIMIT) {
-            rc = check_limit(x, rules[k].low, rules[k].high, envelope, rules[k].offset, false,
+        if (rules[k].kind == LIMIT || rules[k].kind == OPTION) {
+            rc = check_limit(x, rules[k].low, rules[k].high,
+                             rules[k].kind == LIMIT ? envelope : NULL, rules[k].offset, false,
                              range, rules[k].name, -1);
         } else {
             rc = check_value(x, rules[k].low, rules[k].high, rules[k].kind == OPEN);
@@ -248,6 +334,9 @@ LSVD_COLD int lsvd_controller_config_check(const lsvd_controller_config *config,
         }
     }
     rc = check_clik_order(config, range);
+    if (rc == LSVD_OK) {
+        rc = check_hybrid(config, range);
+    }
     if (rc != LSVD_OK) {
         return rc;
     }

@@ -240,8 +240,27 @@ LSVD_COLD int lsvd_controller_init(lsvd_controller *ctrl, const lsvd_controller_
         lsvd_vector_from_world(&config->robot, config->path.velocity, ctrl->path.velocity);
     }
     derive_bounds(ctrl);
+    {
+        const real_t down[3] = {LSVD_R(0.0), LSVD_R(0.0), LSVD_R(-1.0)}; /* world gravity */
+        lsvd_vector_from_world(&config->robot, down, ctrl->down0);
+    }
+    lsvd_force_init(&ctrl->force, &config->force, config->rate_hz);
     ctrl->initialised = true;
     return 0;
+}
+
+LSVD_COLD int lsvd_controller_tare(lsvd_controller *ctrl)
+{
+    if (ctrl == NULL || !ctrl->initialised || !ctrl->have_pose || !lsvd_controller_at_rest(ctrl)) {
+        return LSVD_ERR_ARGUMENT;
+    }
+    /* tool_rotation holds the columns of R6 at the last reading, as pose.tool does */
+    if (lsvd_force_tare(&ctrl->force, &ctrl->config.force,
+                        (const real_t(*)[3])ctrl->tool_rotation, ctrl->down0) != LSVD_OK) {
+        return LSVD_ERR_ARGUMENT;
+    }
+    copy_reals(ctrl->status.force, ctrl->force.filtered, 6);
+    return LSVD_OK;
 }
 
 bool lsvd_controller_at_rest(const lsvd_controller *ctrl)
@@ -1401,6 +1420,46 @@ static int command(lsvd_controller *ctrl, const joint_motion *m, const real_t ne
     return LSVD_CTRL_OK;
 }
 
+/* The force reading at the pose of this sample (force.h): its compensated (filtered) wrench
+ * into the status. Returns 0, or the fault that stops the motion (FORCE_SENSOR, FORCE_LIMIT),
+ * which also forgets a streamed target (lsvd_controller_stop): the motion resumes with a new
+ * target only. */
+static int read_force(lsvd_controller *ctrl, const cycle_work *c, const real_t current_force[6])
+{
+    const int rc = lsvd_force_read(&ctrl->force, &ctrl->config.force, current_force, c->pose.tool,
+                                   ctrl->down0, ctrl->dt);
+    copy_reals(ctrl->status.force, ctrl->force.filtered, 6);
+    if (rc != 0) {
+        ctrl->have_target = false;
+        ctrl->hybrid.contact = false;
+        ctrl->status.contact = false;
+    }
+    return rc;
+}
+
+/* Hybrid control (force.h): the force-controlled components of the commanded twist, along the
+ * task axes of the tool (R6's columns) or of the world (M^T's: the world's axes in frame 0). */
+static void force_law(lsvd_controller *ctrl, cycle_work *c)
+{
+    const lsvd_hybrid_config *h = &ctrl->config.hybrid;
+    real_t world[3][3];
+    int k;
+    if (h->select == 0u) {
+        return;
+    }
+    if (h->frame != 0u) {
+        for (k = 0; k < 3; ++k) {
+            real_t axis[3] = {LSVD_R(0.0), LSVD_R(0.0), LSVD_R(0.0)};
+            axis[k] = LSVD_R(1.0);
+            lsvd_vector_from_world(&ctrl->config.robot, axis, world[k]);
+        }
+    }
+    lsvd_hybrid_twist(&ctrl->hybrid, h,
+                      (const real_t(*)[3])(h->frame != 0u ? world : c->pose.tool),
+                      (const real_t(*)[3])c->pose.tool, ctrl->force.filtered, c->xdot);
+    ctrl->status.contact = ctrl->hybrid.contact;
+}
+
 /* One sample: the phases of the cycle in order, each ended by its LSVD_FLOP_PHASE mark (real.h),
  * a fault stopping or holding the robot (controller.h). */
 int lsvd_controller_step(lsvd_controller *ctrl, const real_t current_angle[6], real_t next_angle[6],
@@ -1422,8 +1481,7 @@ int lsvd_controller_step(lsvd_controller *ctrl, const real_t current_angle[6], r
         return hold_unconfigured(current_angle, next_angle);
     }
     path_t = advance_clock(ctrl);
-    if (current_angle == NULL || current_force == NULL || !all_finite(current_angle, 6) ||
-        !all_finite(current_force, 6)) {
+    if (current_angle == NULL || current_force == NULL || !all_finite(current_angle, 6)) {
         return hold(ctrl, current_angle, next_angle, LSVD_CTRL_ERR_INVALID_INPUT);
     }
     if (!read_joints(ctrl, current_angle, &c, &accel_low, &accel_high)) {
@@ -1431,6 +1489,10 @@ int lsvd_controller_step(lsvd_controller *ctrl, const real_t current_angle[6], r
     }
     LSVD_FLOP_PHASE(LSVD_PHASE_READING);
     measure_tool(ctrl, &c);
+    rc = read_force(ctrl, &c, current_force);
+    if (rc != 0) {
+        return stop_motion(ctrl, &c.pose, c.q, c.step_low, c.step_high, next_angle, rc);
+    }
     LSVD_FLOP_PHASE(LSVD_PHASE_KINEMATICS);
     {
         real_t e[6];     /* p_d from the target, then the tracking error [p_d - p; e_o] */
@@ -1450,6 +1512,7 @@ int lsvd_controller_step(lsvd_controller *ctrl, const real_t current_angle[6], r
             second_order(ctrl, &c, feed, &feed[6], e);
         }
     }
+    force_law(ctrl, &c);
     LSVD_FLOP_PHASE(LSVD_PHASE_TRACKING);
     if (shape_twist(ctrl, c.xdot)) {
         ctrl->status.limited |= LSVD_LIMIT_TOOL;

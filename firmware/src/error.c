@@ -63,7 +63,7 @@ const char *lsvd_error_text(int code)
     case LSVD_CTRL_ERR_NOT_CONFIGURED:
         return "controller not configured";
     case LSVD_CTRL_ERR_INVALID_INPUT:
-        return "invalid input (NULL, NaN or Inf in current_angle or current_force)";
+        return "invalid input (NULL, or NaN or Inf in current_angle)";
     case LSVD_CTRL_ERR_JOINT_LIMIT:
         return "current_angle outside the joint position limits";
     case LSVD_CTRL_ERR_TARGET_TIMEOUT:
@@ -82,6 +82,10 @@ const char *lsvd_error_text(int code)
         return "target feed-forward above the tool speed limits";
     case LSVD_CTRL_ERR_TARGET_TURN:
         return "target turned more than target_turn_max from the tool";
+    case LSVD_CTRL_ERR_FORCE_LIMIT:
+        return "end-effector force, torque or force rate above its limit";
+    case LSVD_CTRL_ERR_FORCE_SENSOR:
+        return "force sensor fault (not finite, saturated, frozen or a jump)";
     default:
         return "unknown code";
     }

@@ -644,6 +644,54 @@ int lsvdpy_controller_init(lsvd_controller *ctrl, const lsvd_robot *robot, const
     return lsvd_controller_init(ctrl, &cfg);
 }
 
+/* The force settings of an initialised controller (force.h), in FORCE_FIELDS' order
+ * (host/lsvd/controller.py): tool_mass, tool_com[3], filter_hz, force_max, torque_max, rate_max,
+ * saturation_force, saturation_torque, step_max, frozen_cycles, then the hybrid law's select,
+ * frame, setpoint[3], gain, stiffness_max, approach_speed, contact_force, release_force,
+ * release_cycles (23 values). The controller starts again from them (lsvd_controller_init):
+ * returns its code; a refusal leaves it as it was. */
+int lsvdpy_controller_force(lsvd_controller *ctrl, const double *v)
+{
+    lsvd_controller_config cfg = ctrl->config;
+    lsvd_force_config *f = &cfg.force;
+    lsvd_hybrid_config *h = &cfg.hybrid;
+    int k;
+    f->tool_mass = (real_t)v[0];
+    for (k = 0; k < 3; ++k) {
+        f->tool_com[k] = (real_t)v[1 + k];
+        h->setpoint[k] = (real_t)v[14 + k];
+    }
+    f->filter_hz = (real_t)v[4];
+    f->force_max = (real_t)v[5];
+    f->torque_max = (real_t)v[6];
+    f->rate_max = (real_t)v[7];
+    f->saturation_force = (real_t)v[8];
+    f->saturation_torque = (real_t)v[9];
+    f->step_max = (real_t)v[10];
+    f->frozen_cycles = (uint32_t)v[11];
+    h->select = (uint8_t)v[12];
+    h->frame = (uint8_t)v[13];
+    h->gain = (real_t)v[17];
+    h->stiffness_max = (real_t)v[18];
+    h->approach_speed = (real_t)v[19];
+    h->contact_force = (real_t)v[20];
+    h->release_force = (real_t)v[21];
+    h->release_cycles = (uint32_t)v[22];
+    return lsvd_controller_init(ctrl, &cfg);
+}
+
+int lsvdpy_controller_tare(lsvd_controller *ctrl)
+{
+    return lsvd_controller_tare(ctrl);
+}
+
+/* out: the compensated (filtered) wrench, sensor frame, then contact (7) */
+void lsvdpy_controller_force_status(const lsvd_controller *ctrl, double *out)
+{
+    to_double(ctrl->status.force, out, 6);
+    out[6] = ctrl->status.contact ? 1.0 : 0.0;
+}
+
 void lsvdpy_controller_missed(lsvd_controller *ctrl, uint32_t periods)
 {
     lsvd_controller_missed(ctrl, periods);

@@ -28,6 +28,8 @@ ERR_TARGET_UNREACHABLE = 8
 ERR_TARGET_JUMP = 9
 ERR_TARGET_FEEDFORWARD = 10
 ERR_TARGET_TURN = 11
+ERR_FORCE_LIMIT = 12
+ERR_FORCE_SENSOR = 13
 
 LIMIT_SPEED = 1
 LIMIT_STEP = 2
@@ -79,6 +81,71 @@ class Status:
     qdot: npt.NDArray[np.float64]
     twist: npt.NDArray[np.float64]  # J(current_angle) qdot, the tool twist [v; w] commanded
     scale: float = 1.0  # servo: the singularity scale applied, 0 (halted) .. 1; else 1
+
+
+@dataclass(frozen=True)
+class Force:
+    """The force sensor's settings and the hybrid force/position law (force.h; every bound 0 is
+    off, and the defaults are all off: a controller without them runs as it always did).
+
+    The reading: ``tool_mass`` (kg) and ``tool_com`` (m, sensor frame) of the tool whose weight
+    is removed (gravity along the world's -z), ``filter_hz`` the first-order low-pass on the force
+    the law reads (Hz). The guard (ERR_FORCE_LIMIT): ``force_max`` (N), ``torque_max`` (N m),
+    ``rate_max`` (N/s). The sensor's faults (ERR_FORCE_SENSOR, a non-finite reading always):
+    ``saturation_force`` (N), ``saturation_torque`` (N m), ``step_max`` (N: a larger change of the
+    raw force in one sample), ``frozen_cycles`` (the same six values that many samples in a row).
+    The hybrid law: ``select`` (bits 0..2: the task frame's x, y, z force-controlled), ``frame``
+    (``"tool"`` or ``"world"``), ``setpoint`` F_d (N, the force the tool applies), ``gain`` K_f
+    (m/(N s)), ``stiffness_max`` (N/m: K_f stiffness_max / rate_hz must stay below 1),
+    ``approach_speed`` (m/s), ``contact_force`` and ``release_force`` (N), ``release_cycles``.
+    """
+
+    tool_mass: float = 0.0
+    tool_com: tuple[float, float, float] = (0.0, 0.0, 0.0)
+    filter_hz: float = 0.0
+    force_max: float = 0.0
+    torque_max: float = 0.0
+    rate_max: float = 0.0
+    saturation_force: float = 0.0
+    saturation_torque: float = 0.0
+    step_max: float = 0.0
+    frozen_cycles: int = 0
+    select: int = 0
+    frame: str = "tool"
+    setpoint: tuple[float, float, float] = (0.0, 0.0, 0.0)
+    gain: float = 0.0
+    stiffness_max: float = 0.0
+    approach_speed: float = 0.0
+    contact_force: float = 0.0
+    release_force: float = 0.0
+    release_cycles: int = 0
+
+    def values(self) -> list[float]:
+        """The binding's 23 values (lsvdpy_controller_force), in its order. Raises ValueError
+        for a frame other than "tool" or "world"."""
+        if self.frame not in ("tool", "world"):
+            raise ValueError(f"frame must be 'tool' or 'world', got {self.frame!r}")
+        return [
+            self.tool_mass,
+            *self.tool_com,
+            self.filter_hz,
+            self.force_max,
+            self.torque_max,
+            self.rate_max,
+            self.saturation_force,
+            self.saturation_torque,
+            self.step_max,
+            self.frozen_cycles,
+            self.select,
+            0 if self.frame == "tool" else 1,
+            *self.setpoint,
+            self.gain,
+            self.stiffness_max,
+            self.approach_speed,
+            self.contact_force,
+            self.release_force,
+            self.release_cycles,
+        ]
 
 
 class Controller:
@@ -147,6 +214,7 @@ class Controller:
         target_timeout_cycles: int | None = None,
         clik_order: int | None = None,
         precision: str = "float32",
+        force: Force | None = None,
         **limits: float,
     ) -> None:
         known = LIMIT_FIELDS + METHOD_PARAMETERS
@@ -189,6 +257,35 @@ class Controller:
             text = ffi.string(lib.lsvdpy_error_text(rc)).decode()
             raise ValueError(f"the controller refused the configuration: {text} (code {rc})")
         self.rate_hz = float(rate_hz)
+        if force is not None:
+            self._configure_force(force)
+
+    def _configure_force(self, force: Force) -> None:
+        """The force settings (lsvdpy_controller_force), before the first step. Raises
+        ValueError when the firmware refuses them (lsvd_controller_config_check: a range, or
+        the admittance's stability bound gain stiffness_max / rate_hz < 1)."""
+        ffi, lib = self._mod.ffi, self._mod.lib
+        values = np.array([float(v) for v in force.values()])
+        rc = lib.lsvdpy_controller_force(self._ctrl, ffi.from_buffer("double[]", values))
+        if rc != 0:
+            text = ffi.string(lib.lsvdpy_error_text(rc)).decode()
+            raise ValueError(f"the controller refused the force settings: {text} (code {rc})")
+
+    def tare(self) -> int:
+        """The force sensor's tare (lsvd_controller_tare): at rest, the bias becomes the last
+        reading less the tool's gravity there. Returns 0, or kernel.ERR_ARGUMENT when there is
+        no finite reading yet or the arm is moving."""
+        return int(self._mod.lib.lsvdpy_controller_tare(self._ctrl))
+
+    @property
+    def force(self) -> tuple[npt.NDArray[np.float64], bool]:
+        """The last step's compensated (and filtered) wrench ``(6,)`` [f; tau] in the sensor
+        (tool) frame, N and N m, and whether the hybrid law is in contact."""
+        out = np.empty(7)
+        self._mod.lib.lsvdpy_controller_force_status(
+            self._ctrl, self._mod.ffi.from_buffer("double[]", out)
+        )
+        return out[:6].copy(), bool(out[6])
 
     def step(
         self, current_angle: npt.ArrayLike, current_force: npt.ArrayLike | None = None
@@ -197,12 +294,14 @@ class Controller:
         firmware answers them with a safe stop).
 
         ``current_angle`` is the ``(6,)`` joint reading (rad; m for a prismatic joint);
-        ``current_force`` ``(6,)`` is only checked to be finite (zeros when ``None``). Returns
+        ``current_force`` ``(6,)`` is the force sensor's wrench [f; tau] in the tool frame (N,
+        N m; zeros when ``None``), read as ``Force`` says. Returns
         OK or a fault (ERR_INVALID_INPUT, ERR_JOINT_LIMIT, ERR_TARGET_TIMEOUT, ERR_SOLVER,
-        ERR_NUMERIC, or ERR_TARGET_JUMP / ERR_TARGET_TURN for a streamed target set before the
-        first step), and ``next_angle`` ``(6,)`` float64, the command for the next sample (rad,
-        m). On ERR_TARGET_TIMEOUT, ERR_TARGET_JUMP, ERR_TARGET_TURN, ERR_SOLVER or ERR_NUMERIC
-        the arm stops under control (the previous rates scaled toward rest within the joint and
+        ERR_NUMERIC, ERR_FORCE_LIMIT, ERR_FORCE_SENSOR, or ERR_TARGET_JUMP / ERR_TARGET_TURN for
+        a streamed target set before the first step), and ``next_angle`` ``(6,)`` float64, the command for the next sample (rad,
+        m). On ERR_TARGET_TIMEOUT, ERR_TARGET_JUMP, ERR_TARGET_TURN, ERR_SOLVER, ERR_NUMERIC,
+        ERR_FORCE_LIMIT or ERR_FORCE_SENSOR (which also forget a streamed target) the arm stops
+        under control (the previous rates scaled toward rest within the joint and
         tool acceleration limits, then a hold); on the others it holds ``current_angle`` joint by
         joint (clamped into the joint limits when it reads within ``limit_tolerance`` outside
         them); a joint whose reading is not finite holds the last command (0 before any). Raises

@@ -48,6 +48,8 @@ FAULTS = (
     "target_jump",
     "target_feedforward",
     "target_turn",
+    "force_limit",
+    "force_sensor",
 )
 # Status.reject: (name, what it means), by number
 REJECT_REASONS = (
@@ -70,6 +72,10 @@ REJECT_REASONS = (
 )
 EMCY_CODES = {
     0x0000: ("error_reset", "the fault cleared"),
+    0x5000: (
+        "force_sensor",
+        "the force sensor's reading failed: not finite, saturated, frozen or a jump (fault 13)",
+    ),
     0x5530: (
         "stored_parameters_refused",
         "a stored parameter set refused, the defaults in force (detail: why)",
@@ -88,6 +94,7 @@ EMCY_CODES = {
     0xFF03: ("joint_limit", ""),
     0xFF05: ("solver_refused", ""),
     0xFF06: ("numeric_fault", ""),
+    0xFF0C: ("force_limit", "the end-effector force, torque or force rate above its limit"),
 }
 
 

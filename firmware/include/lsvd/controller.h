@@ -94,7 +94,9 @@
  * Contract of a step: returns LSVD_CTRL_OK or one of the fault codes below. On a fault the
  * robot stops in one of two ways (docs/safety.md):
  *   - a controlled stop (IEC 60204-1 category 2) for TARGET_TIMEOUT, TARGET_JUMP and
- *     TARGET_TURN (a target refused at its first use), SOLVER and NUMERIC: every joint's
+ *     TARGET_TURN (a target refused at its first use), SOLVER, NUMERIC, FORCE_LIMIT and
+ *     FORCE_SENSOR (force.h; the stop starts in the sample of the reading, and a streamed
+ *     target is forgotten, so that the motion resumes only with a new one): every joint's
  *     step scaled toward rest together, by jerk.h's stop law of one common scale (within each
  *     joint's qddot_max and qdddot_max and the tool's a_max and alpha_max: along the path),
  *     each step within the braking before its position limits; then a hold;
@@ -127,6 +129,7 @@
 
 #include "kinematics.h"
 #include "lsvd.h"
+#include "force.h"
 #include "path.h"
 #include "real.h"
 #include "robot.h"
@@ -143,7 +146,7 @@ typedef real_t vect6[6];
  * pose of the last sample (lsvd_controller_set_target()). */
 #define LSVD_CTRL_OK                     0
 #define LSVD_CTRL_ERR_NOT_CONFIGURED     1 /* no controller bound, or it was not initialised */
-#define LSVD_CTRL_ERR_INVALID_INPUT      2 /* NULL, or NaN/Inf in current_angle or current_force */
+#define LSVD_CTRL_ERR_INVALID_INPUT      2 /* NULL input, or NaN/Inf in current_angle */
 #define LSVD_CTRL_ERR_JOINT_LIMIT        3 /* current_angle outside the joint position limits */
 #define LSVD_CTRL_ERR_TARGET_TIMEOUT     4 /* streaming: no target yet, or none for too many cycles */
 #define LSVD_CTRL_ERR_SOLVER             5 /* solver refused: elbow-restricted in the elbow region */
@@ -153,7 +156,9 @@ typedef real_t vect6[6];
 #define LSVD_CTRL_ERR_TARGET_JUMP        9  /* set_target: farther than target_jump_max */
 #define LSVD_CTRL_ERR_TARGET_FEEDFORWARD 10 /* set_target: feed-forward above the speed limits */
 #define LSVD_CTRL_ERR_TARGET_TURN        11 /* set_target: turned more than target_turn_max */
-#define LSVD_CTRL_FAULT_COUNT            12 /* codes are 0 .. LSVD_CTRL_FAULT_COUNT - 1 */
+#define LSVD_CTRL_ERR_FORCE_LIMIT        12 /* force.h: |f|, |tau| or |df/dt| above its bound */
+#define LSVD_CTRL_ERR_FORCE_SENSOR       13 /* force.h: NaN/Inf, saturated, frozen or jumping */
+#define LSVD_CTRL_FAULT_COUNT            14 /* codes are 0 .. LSVD_CTRL_FAULT_COUNT - 1 */
 
 /* Configuration errors are negative (error.h's rule): see lsvd_controller_config_init() and
  * lsvd_controller_init() below. A fault is positive: a step that returns one still writes a valid
@@ -235,6 +240,8 @@ typedef struct {
     real_t kp;                      /* clik_order 2: K_P = kp I, 1/s^2; default
                                        lsvd_clik_gains_default(gain, rate_hz) */
     real_t kd;                      /* clik_order 2: K_D = kd I, 1/s; default as kp */
+    lsvd_force_config force;        /* the force reading and its guard (force.h); all off */
+    lsvd_hybrid_config hybrid;      /* hybrid force/position control (force.h); select 0: off */
 } lsvd_controller_config;
 
 /* Bits of lsvd_controller_status.limited */
@@ -268,6 +275,8 @@ typedef struct {
                            limits) */
     real_t scale;       /* LSVD_CTRL_SERVO: the singularity scale applied, 0 (halted) .. 1;
                            1 for every other method */
+    real_t force[6];    /* the compensated (filtered) wrench [f; tau], N, N m, sensor frame */
+    bool contact;       /* hybrid control: in contact (force law), else approaching */
 } lsvd_controller_status;
 
 /* A controller: all of its state, no pointers. Start it with lsvd_controller_init(); callers
@@ -325,6 +334,9 @@ typedef struct {
     bool has_tool_limit[4];  /* tool speed, angular speed, accel, angular accel set */
     real_t tool_limit[4];    /* those limits, the accelerations times dt */
     real_t tool_limit_sq[4]; /* and squared */
+    real_t down0[3];         /* gravity's direction in frame 0, M^T (0, 0, -1) */
+    lsvd_force_state force;  /* the force reading (force.h) */
+    lsvd_hybrid_state hybrid;
 } lsvd_controller;
 
 /* The longest path period a controller runs, in samples (2^23: 16.6 hours at 140 Hz). The path's
@@ -426,11 +438,15 @@ int lsvd_controller_init(lsvd_controller *ctrl, const lsvd_controller_config *co
  *   ctrl           in/out: initialised by lsvd_controller_init(); status is updated.
  *   current_angle  in: joint readings, rad (m for a prismatic joint).
  *   next_angle     out: the command for the next sample, rad (m); written on every call.
- *   current_force  in: six values, only checked to be finite.
+ *   current_force  in: the sensor's wrench [f; tau], N, N m, sensor (tool) frame (force.h):
+ *                  read, compensated and guarded by config.force, and the force law's input
+ *                  with config.hybrid.
  * Returns LSVD_CTRL_OK or a fault: NOT_CONFIGURED (ctrl NULL or not initialised), INVALID_INPUT
- * (a NULL or non-finite input; with next_angle NULL nothing is written or changed), JOINT_LIMIT,
- * TARGET_TIMEOUT, TARGET_JUMP or TARGET_TURN (a streamed target set before the first sample,
- * refused at its first use), SOLVER or NUMERIC. Time and memory: as above, state in *ctrl only.
+ * (a NULL input or a non-finite current_angle; with next_angle NULL nothing is written or
+ * changed), JOINT_LIMIT, TARGET_TIMEOUT, TARGET_JUMP or TARGET_TURN (a streamed target set
+ * before the first sample, refused at its first use), SOLVER, NUMERIC, FORCE_SENSOR (a
+ * non-finite current_force is one whatever the settings) or FORCE_LIMIT. Time and memory: as
+ * above, state in *ctrl only.
  */
 int lsvd_controller_step(lsvd_controller *ctrl, const real_t current_angle[6], real_t next_angle[6],
                          const real_t current_force[6]);
@@ -446,6 +462,12 @@ int lsvd_controller_step(lsvd_controller *ctrl, const real_t current_angle[6], r
  * the tool. Returns 0 when accepted (the target's age restarts). Accepted whatever the source, but
  * only LSVD_TARGET_STREAM follows it. O(1), one cos. Memory: state in *ctrl only. */
 int lsvd_controller_set_target(lsvd_controller *ctrl, const lsvd_target *target);
+
+/* The force sensor's tare (force.h): at rest, the bias becomes the last step's reading less
+ * the tool's gravity at the last step's pose, so that status.force reads 0 there. Returns
+ * LSVD_OK, or LSVD_ERR_ARGUMENT (nothing changed) for ctrl NULL or not initialised, no finite
+ * reading yet, or an arm not at rest (lsvd_controller_at_rest). O(1). */
+int lsvd_controller_tare(lsvd_controller *ctrl);
 
 /* True when the last step commanded no motion: every joint rate 0 (before the first step, after
  * a hold, at the end of a controlled stop); true for NULL. Settings change only then (the

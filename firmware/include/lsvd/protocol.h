@@ -45,6 +45,7 @@ typedef enum {
 
 /* EMCY error codes */
 #define LSVD_EMCY_ERROR_RESET 0x0000u /* the fault cleared */
+#define LSVD_EMCY_FORCE_SENSOR 0x5000u /* the force sensor's reading failed: not finite, saturated, frozen or a jump (fault 13) */
 #define LSVD_EMCY_STORED_PARAMETERS_REFUSED 0x5530u /* a stored parameter set refused, the defaults in force (detail: why) */
 #define LSVD_EMCY_DEADLINE_OVERRUN 0x6100u
 #define LSVD_EMCY_LOOP_STALLED 0x6110u /* the control loop missed more periods than allowed */
@@ -56,6 +57,7 @@ typedef enum {
 #define LSVD_EMCY_JOINT_LIMIT 0xFF03u
 #define LSVD_EMCY_SOLVER_REFUSED 0xFF05u
 #define LSVD_EMCY_NUMERIC_FAULT 0xFF06u
+#define LSVD_EMCY_FORCE_LIMIT 0xFF0Cu /* the end-effector force, torque or force rate above its limit */
 
 /* Status reject: why the last rejected frame was rejected */
 #define LSVD_REJECT_NONE 0u

@@ -1,0 +1,182 @@
+/* force.c: the force reading, its guard and the hybrid force/position law. See lsvd/force.h. */
+#include "lsvd/force.h"
+
+#include <string.h>
+
+#include "lsvd/controller.h"
+#include "lsvd/error.h"
+#include "vec3.h"
+#include "cold.h"
+
+#define TWO_PI_R LSVD_R(6.283185307179586)
+
+LSVD_COLD void lsvd_force_init(lsvd_force_state *state, const lsvd_force_config *config,
+                               real_t rate_hz)
+{
+    memset(state, 0, sizeof *state);
+    state->alpha = config->filter_hz > LSVD_R(0.0)
+                       ? LSVD_R(1.0) - lsvd_exp(-TWO_PI_R * config->filter_hz / rate_hz)
+                       : LSVD_R(1.0);
+}
+
+void lsvd_force_gravity(const lsvd_force_config *config, const real_t tool_cols[3][3],
+                        const real_t down0[3], real_t out[6])
+{
+    const real_t weight = config->tool_mass * LSVD_GRAVITY;
+    int k;
+    for (k = 0; k < 3; ++k) {
+        out[k] = weight * vec3_dot(tool_cols[k], down0); /* R6^T g, sensor frame */
+    }
+    vec3_cross(config->tool_com, out, &out[3]);
+}
+
+/* A sensor fault of the raw reading: not finite, at its saturation, frozen, or a jump. */
+static bool sensor_fault(lsvd_force_state *state, const lsvd_force_config *config,
+                         const real_t reading[6])
+{
+    real_t jump[3];
+    int k;
+    if (!all_finite(reading, 6)) {
+        state->have_raw = false;
+        state->same = 0u;
+        return true;
+    }
+    for (k = 0; k < 6; ++k) {
+        const real_t bound = k < 3 ? config->saturation_force : config->saturation_torque;
+        if (bound > LSVD_R(0.0) && lsvd_fabs(reading[k]) >= bound) {
+            return true;
+        }
+    }
+    if (!state->have_raw) {
+        return false;
+    }
+    state->same = memcmp(reading, state->raw, 6 * sizeof reading[0]) == 0 ? state->same + 1u : 0u;
+    if (config->frozen_cycles > 0u && state->same + 1u >= config->frozen_cycles) {
+        return true;
+    }
+    vec3_sub(reading, state->raw, jump);
+    return config->step_max > LSVD_R(0.0) &&
+           vec3_dot(jump, jump) > config->step_max * config->step_max;
+}
+
+/* |v| above a bound (0: off), without a square root. */
+static bool beyond(const real_t v[3], real_t bound)
+{
+    return bound > LSVD_R(0.0) && vec3_dot(v, v) > bound * bound;
+}
+
+int lsvd_force_read(lsvd_force_state *state, const lsvd_force_config *config,
+                    const real_t reading[6], const real_t tool_cols[3][3], const real_t down0[3],
+                    real_t dt)
+{
+    real_t g[6];
+    real_t w[6];
+    real_t change[3];
+    const bool had = state->have_raw;
+    int k;
+    if (sensor_fault(state, config, reading)) {
+        if (all_finite(reading, 6)) {
+            copy_reals(state->raw, reading, 6);
+        }
+        return LSVD_CTRL_ERR_FORCE_SENSOR;
+    }
+    lsvd_force_gravity(config, tool_cols, down0, g);
+    for (k = 0; k < 6; ++k) {
+        w[k] = reading[k] - state->bias[k] - g[k];
+    }
+    vec3_sub(w, state->wrench, change);
+    copy_reals(state->raw, reading, 6);
+    for (k = 0; k < 6; ++k) {
+        state->filtered[k] = had ? state->filtered[k] + state->alpha * (w[k] - state->filtered[k])
+                                 : w[k];
+    }
+    copy_reals(state->wrench, w, 6);
+    state->have_raw = true;
+    if (beyond(&w[0], config->force_max) || beyond(&w[3], config->torque_max) ||
+        (had && beyond(change, config->rate_max * dt))) {
+        return LSVD_CTRL_ERR_FORCE_LIMIT;
+    }
+    return 0;
+}
+
+LSVD_COLD int lsvd_force_tare(lsvd_force_state *state, const lsvd_force_config *config,
+                              const real_t tool_cols[3][3], const real_t down0[3])
+{
+    real_t g[6];
+    int k;
+    if (!state->have_raw) {
+        return LSVD_ERR_ARGUMENT;
+    }
+    lsvd_force_gravity(config, tool_cols, down0, g);
+    for (k = 0; k < 6; ++k) {
+        state->bias[k] = state->raw[k] - g[k];
+        state->wrench[k] = LSVD_R(0.0);
+        state->filtered[k] = LSVD_R(0.0);
+    }
+    return LSVD_OK;
+}
+
+/* The contact's state from |F| over the selected axes (f2: its square). */
+static void update_contact(lsvd_hybrid_state *state, const lsvd_hybrid_config *config, real_t f2)
+{
+    if (!state->contact) {
+        state->contact = f2 >= config->contact_force * config->contact_force;
+        state->below = 0u;
+    } else if (f2 < config->release_force * config->release_force) {
+        state->below = state->below + 1u;
+        state->contact = state->below < config->release_cycles;
+    } else {
+        state->below = 0u;
+    }
+}
+
+void lsvd_hybrid_twist(lsvd_hybrid_state *state, const lsvd_hybrid_config *config,
+                       const real_t task_cols[3][3], const real_t tool_cols[3][3],
+                       const real_t force[6], real_t xdot[6])
+{
+    real_t f0[3] = {LSVD_R(0.0), LSVD_R(0.0), LSVD_R(0.0)}; /* applied force, frame 0 */
+    real_t fd2 = LSVD_R(0.0);
+    real_t f2 = LSVD_R(0.0);
+    real_t fd_norm;
+    int k;
+    int j;
+    if (config->select == 0u) {
+        return;
+    }
+    for (k = 0; k < 3; ++k) {
+        for (j = 0; j < 3; ++j) {
+            f0[j] -= force[k] * tool_cols[k][j]; /* -R6 f: what the tool applies */
+        }
+    }
+    for (k = 0; k < 3; ++k) {
+        if ((config->select >> k) & 1u) {
+            const real_t fk = vec3_dot(task_cols[k], f0);
+            fd2 += config->setpoint[k] * config->setpoint[k];
+            f2 += fk * fk;
+        }
+    }
+    update_contact(state, config, f2);
+    fd_norm = lsvd_sqrt(fd2);
+    for (k = 0; k < 3; ++k) {
+        if ((config->select >> k) & 1u) {
+            const real_t *axis = task_cols[k];
+            const real_t now = vec3_dot(axis, xdot);
+            const real_t toward =
+                fd_norm > LSVD_R(0.0) ? config->approach_speed * config->setpoint[k] / fd_norm
+                                      : LSVD_R(0.0);
+            real_t v = toward;
+            if (state->contact) {
+                v = config->gain * (config->setpoint[k] - vec3_dot(axis, f0));
+                /* toward the surface never faster than the approach */
+                if (toward > LSVD_R(0.0) && v > toward) {
+                    v = toward;
+                } else if (toward < LSVD_R(0.0) && v < toward) {
+                    v = toward;
+                }
+            }
+            for (j = 0; j < 3; ++j) {
+                xdot[j] += (v - now) * axis[j];
+            }
+        }
+    }
+}
