@@ -55,10 +55,11 @@ def test_nan_before_any_command_gives_zero_and_the_fault():
     assert code == C.ERR_INVALID_INPUT and np.all(q == 0)
 
 
-def test_nan_force_holds_exactly():
+def test_nan_force_is_a_sensor_fault_that_holds_at_rest():
+    # the joints read well: a controlled stop (force.h), which at rest holds exactly
     c = Controller()
     code, q = c.step(Q0, [0, 0, np.nan, 0, 0, 0])
-    assert code == C.ERR_INVALID_INPUT
+    assert code == C.ERR_FORCE_SENSOR
     np.testing.assert_array_equal(q, Q0.astype(np.float32))
 
 

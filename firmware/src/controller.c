@@ -254,7 +254,7 @@ LSVD_COLD int lsvd_controller_tare(lsvd_controller *ctrl)
     if (ctrl == NULL || !ctrl->initialised || !ctrl->have_pose || !lsvd_controller_at_rest(ctrl)) {
         return LSVD_ERR_ARGUMENT;
     }
-    /* tool_rotation holds the columns of R6 at the last reading, as pose.tool does */
+    /* tool_rotation holds R6 at the last reading, as pose.tool does */
     if (lsvd_force_tare(&ctrl->force, &ctrl->config.force,
                         (const real_t(*)[3])ctrl->tool_rotation, ctrl->down0) != LSVD_OK) {
         return LSVD_ERR_ARGUMENT;
@@ -1442,21 +1442,25 @@ static int read_force(lsvd_controller *ctrl, const cycle_work *c, const real_t c
 static void force_law(lsvd_controller *ctrl, cycle_work *c)
 {
     const lsvd_hybrid_config *h = &ctrl->config.hybrid;
-    real_t world[3][3];
+    real_t axes[3][3];
     int k;
+    int j;
     if (h->select == 0u) {
         return;
     }
-    if (h->frame != 0u) {
-        for (k = 0; k < 3; ++k) {
+    for (k = 0; k < 3; ++k) {
+        if (h->frame != 0u) {
             real_t axis[3] = {LSVD_R(0.0), LSVD_R(0.0), LSVD_R(0.0)};
             axis[k] = LSVD_R(1.0);
-            lsvd_vector_from_world(&ctrl->config.robot, axis, world[k]);
+            lsvd_vector_from_world(&ctrl->config.robot, axis, axes[k]);
+        } else {
+            for (j = 0; j < 3; ++j) {
+                axes[k][j] = c->pose.tool[j][k]; /* R6's column k */
+            }
         }
     }
-    lsvd_hybrid_twist(&ctrl->hybrid, h,
-                      (const real_t(*)[3])(h->frame != 0u ? world : c->pose.tool),
-                      (const real_t(*)[3])c->pose.tool, ctrl->force.filtered, c->xdot);
+    lsvd_hybrid_twist(&ctrl->hybrid, h, (const real_t(*)[3])axes, (const real_t(*)[3])c->pose.tool,
+                      ctrl->force.filtered, c->xdot);
     ctrl->status.contact = ctrl->hybrid.contact;
 }
 

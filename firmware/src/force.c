@@ -19,13 +19,14 @@ LSVD_COLD void lsvd_force_init(lsvd_force_state *state, const lsvd_force_config 
                        : LSVD_R(1.0);
 }
 
-void lsvd_force_gravity(const lsvd_force_config *config, const real_t tool_cols[3][3],
+void lsvd_force_gravity(const lsvd_force_config *config, const real_t tool_rot[3][3],
                         const real_t down0[3], real_t out[6])
 {
     const real_t weight = config->tool_mass * LSVD_GRAVITY;
     int k;
-    for (k = 0; k < 3; ++k) {
-        out[k] = weight * vec3_dot(tool_cols[k], down0); /* R6^T g, sensor frame */
+    for (k = 0; k < 3; ++k) { /* R6^T g, sensor frame */
+        out[k] = weight * (tool_rot[0][k] * down0[0] + tool_rot[1][k] * down0[1] +
+                           tool_rot[2][k] * down0[2]);
     }
     vec3_cross(config->tool_com, out, &out[3]);
 }
@@ -66,7 +67,7 @@ static bool beyond(const real_t v[3], real_t bound)
 }
 
 int lsvd_force_read(lsvd_force_state *state, const lsvd_force_config *config,
-                    const real_t reading[6], const real_t tool_cols[3][3], const real_t down0[3],
+                    const real_t reading[6], const real_t tool_rot[3][3], const real_t down0[3],
                     real_t dt)
 {
     real_t g[6];
@@ -80,7 +81,7 @@ int lsvd_force_read(lsvd_force_state *state, const lsvd_force_config *config,
         }
         return LSVD_CTRL_ERR_FORCE_SENSOR;
     }
-    lsvd_force_gravity(config, tool_cols, down0, g);
+    lsvd_force_gravity(config, tool_rot, down0, g);
     for (k = 0; k < 6; ++k) {
         w[k] = reading[k] - state->bias[k] - g[k];
     }
@@ -100,14 +101,14 @@ int lsvd_force_read(lsvd_force_state *state, const lsvd_force_config *config,
 }
 
 LSVD_COLD int lsvd_force_tare(lsvd_force_state *state, const lsvd_force_config *config,
-                              const real_t tool_cols[3][3], const real_t down0[3])
+                              const real_t tool_rot[3][3], const real_t down0[3])
 {
     real_t g[6];
     int k;
     if (!state->have_raw) {
         return LSVD_ERR_ARGUMENT;
     }
-    lsvd_force_gravity(config, tool_cols, down0, g);
+    lsvd_force_gravity(config, tool_rot, down0, g);
     for (k = 0; k < 6; ++k) {
         state->bias[k] = state->raw[k] - g[k];
         state->wrench[k] = LSVD_R(0.0);
@@ -131,10 +132,10 @@ static void update_contact(lsvd_hybrid_state *state, const lsvd_hybrid_config *c
 }
 
 void lsvd_hybrid_twist(lsvd_hybrid_state *state, const lsvd_hybrid_config *config,
-                       const real_t task_cols[3][3], const real_t tool_cols[3][3],
+                       const real_t task_axes[3][3], const real_t tool_rot[3][3],
                        const real_t force[6], real_t xdot[6])
 {
-    real_t f0[3] = {LSVD_R(0.0), LSVD_R(0.0), LSVD_R(0.0)}; /* applied force, frame 0 */
+    real_t f0[3]; /* the force the tool applies, frame 0: -R6 f */
     real_t fd2 = LSVD_R(0.0);
     real_t f2 = LSVD_R(0.0);
     real_t fd_norm;
@@ -143,14 +144,12 @@ void lsvd_hybrid_twist(lsvd_hybrid_state *state, const lsvd_hybrid_config *confi
     if (config->select == 0u) {
         return;
     }
-    for (k = 0; k < 3; ++k) {
-        for (j = 0; j < 3; ++j) {
-            f0[j] -= force[k] * tool_cols[k][j]; /* -R6 f: what the tool applies */
-        }
+    for (j = 0; j < 3; ++j) {
+        f0[j] = -vec3_dot(tool_rot[j], force);
     }
     for (k = 0; k < 3; ++k) {
         if ((config->select >> k) & 1u) {
-            const real_t fk = vec3_dot(task_cols[k], f0);
+            const real_t fk = vec3_dot(task_axes[k], f0);
             fd2 += config->setpoint[k] * config->setpoint[k];
             f2 += fk * fk;
         }
@@ -159,7 +158,7 @@ void lsvd_hybrid_twist(lsvd_hybrid_state *state, const lsvd_hybrid_config *confi
     fd_norm = lsvd_sqrt(fd2);
     for (k = 0; k < 3; ++k) {
         if ((config->select >> k) & 1u) {
-            const real_t *axis = task_cols[k];
+            const real_t *axis = task_axes[k];
             const real_t now = vec3_dot(axis, xdot);
             const real_t toward =
                 fd_norm > LSVD_R(0.0) ? config->approach_speed * config->setpoint[k] / fd_norm

@@ -109,42 +109,43 @@ typedef struct {
 /* The filter's coefficient and a cleared state (bias 0). rate_hz > 0; state out. O(1). */
 void lsvd_force_init(lsvd_force_state *state, const lsvd_force_config *config, real_t rate_hz);
 
-/* The tool's gravity wrench in the sensor frame, [m g_s; c x m g_s]. tool_cols: R6's columns
- * x6, y6, z6 in frame 0 (pose.tool); down0: the unit vector of gravity in frame 0 (M^T (0,0,-1)).
- * out: N, N m. O(1), pointers non-NULL, unchecked. */
-void lsvd_force_gravity(const lsvd_force_config *config, const real_t tool_cols[3][3],
+/* The tool's gravity wrench in the sensor frame, [m g_s; c x m g_s]. tool_rot: R6, frame 0 <-
+ * tool, row-major (pose.tool, whose columns are x6, y6, z6); down0: the unit vector of gravity
+ * in frame 0 (M^T (0, 0, -1)). out: N, N m. O(1), pointers non-NULL, unchecked. */
+void lsvd_force_gravity(const lsvd_force_config *config, const real_t tool_rot[3][3],
                         const real_t down0[3], real_t out[6]);
 
 /*
  * One sample's reading: the sensor checks, the compensation, the filter, the guard.
  *   reading    in: current_force, six values (any, NaN included).
- *   tool_cols, down0: as lsvd_force_gravity.
+ *   tool_rot, down0: as lsvd_force_gravity.
  *   dt         in: the sample period, s.
  * Returns 0, LSVD_CTRL_ERR_FORCE_SENSOR or LSVD_CTRL_ERR_FORCE_LIMIT (controller.h); the state
  * keeps the last finite reading (a non-finite one leaves it, but the next finite one is not
  * compared with it: have_raw false). O(1); pointers non-NULL, unchecked.
  */
 int lsvd_force_read(lsvd_force_state *state, const lsvd_force_config *config,
-                    const real_t reading[6], const real_t tool_cols[3][3], const real_t down0[3],
+                    const real_t reading[6], const real_t tool_rot[3][3], const real_t down0[3],
                     real_t dt);
 
-/* The tare: the bias becomes the last finite reading less the gravity model at tool_cols (the
+/* The tare: the bias becomes the last finite reading less the gravity model at tool_rot (the
  * pose of that reading), so that w reads 0 there. Returns LSVD_OK, or LSVD_ERR_ARGUMENT when no
  * finite reading was taken yet (state unchanged). O(1); pointers non-NULL, unchecked. */
 int lsvd_force_tare(lsvd_force_state *state, const lsvd_force_config *config,
-                    const real_t tool_cols[3][3], const real_t down0[3]);
+                    const real_t tool_rot[3][3], const real_t down0[3]);
 
 /*
  * The hybrid law on the commanded twist (above).
  *   xdot       in/out: the commanded twist [v; w], frame 0; its selected linear components
  *              along the task axes replaced.
- *   task_cols  in: the task axes' columns in frame 0 (tool: pose.tool; world: M^T's columns).
- *   tool_cols  in: R6's columns in frame 0 (pose.tool).
+ *   task_axes  in: task_axes[k] the task frame's axis k in frame 0 (the tool's: R6's column k;
+ *              the world's: M^T's column k).
+ *   tool_rot   in: R6 as lsvd_force_gravity takes it.
  *   force      in: the (filtered) compensated wrench, sensor frame.
  * Nothing when config->select is 0. O(1); pointers non-NULL, unchecked.
  */
 void lsvd_hybrid_twist(lsvd_hybrid_state *state, const lsvd_hybrid_config *config,
-                       const real_t task_cols[3][3], const real_t tool_cols[3][3],
+                       const real_t task_axes[3][3], const real_t tool_rot[3][3],
                        const real_t force[6], real_t xdot[6]);
 
 #ifdef __cplusplus
