@@ -139,3 +139,136 @@ def test_the_stability_bound_is_refused():
         Controller(ROBOT, scenario="stream", force=replace(PRESS, gain=1.41e-3))
     with pytest.raises(ValueError):
         Controller(ROBOT, scenario="stream", force=replace(PRESS, release_force=3.0))
+
+
+def moving_into_wall(force: Force, k: float = 1e5, speed: float = 0.05):
+    """A streamed target moving along the tool's z into a wall 1 mm ahead, no hybrid law: the
+    guard's test. Returns the controller, the wall, the start and a target function."""
+    q, p0, R0 = start()
+    wall = Wall(p0 + 0.001 * R0[:, 2], R0[:, 2], k)
+    c = Controller(ROBOT, scenario="stream", force=force, precision="float64")
+
+    def target(n: int) -> None:
+        v = speed * R0[:, 2]
+        assert c.set_target(p0 + v * n / RATE, R0, np.concatenate([v, np.zeros(3)])) == 0
+
+    return c, wall, q, target
+
+
+def test_the_force_guard_stops_in_the_cycle_the_limit_is_exceeded_under_control():
+    c, wall, q, target = moving_into_wall(Force(force_max=50.0))
+    lim = kernel.limits(ROBOT, precision="float64")
+    codes, qs, forces = [], [q], []
+    for n in range(200):
+        f, true = wall.reading(q)
+        target(n)
+        code, q = c.step(q, f)
+        codes.append(code)
+        qs.append(q)
+        forces.append(np.linalg.norm(f[:3]))
+        if code != C.OK:
+            break
+    first = next(n for n, f in enumerate(forces) if f > 50.0)
+    assert codes[first] == C.ERR_FORCE_LIMIT and all(x == C.OK for x in codes[:first])
+    # the stop goes on (the streamed target is forgotten) to rest, within the joint limits
+    for _ in range(100):
+        code, q = c.step(q, wall.reading(q)[0])
+        qs.append(q)
+        assert code in (C.ERR_FORCE_LIMIT, C.ERR_TARGET_TIMEOUT)
+    assert c.at_rest
+    qdd = np.diff(np.asarray(qs), n=2, axis=0) * RATE**2
+    assert np.all(np.abs(qdd) <= lim["qddot_max"] * (1 + 1e-6))
+
+
+@pytest.mark.parametrize(
+    ("name", "settings"),
+    [
+        ("nan", Force()),
+        ("saturated", Force(saturation_force=200.0)),
+        ("frozen", Force(frozen_cycles=5)),
+        ("step", Force(step_max=300.0)),
+    ],
+)
+def test_each_sensor_fault_stops_as_a_controlled_stop_and_nothing_else(name, settings):
+    """At cycle 40 of a motion the sensor fails: the step returns ERR_FORCE_SENSOR and commands
+    what a controlled stop (lsvd_controller_stop, a target timeout) commands; a twin controller
+    fed the same, and stopped by hand, is the reference."""
+    q, p0, R0 = start()
+    a = Controller(ROBOT, scenario="stream", force=settings, precision="float64")
+    b = Controller(
+        ROBOT, scenario="stream", force=replace(settings, frozen_cycles=0), precision="float64"
+    )
+    rng = np.random.default_rng(7)
+    readings = [rng.normal(0.0, 0.1, 6) for _ in range(40)]
+    if name == "frozen":  # the last reading four more times: five in a row at the fault
+        readings += [readings[-1].copy() for _ in range(3)]
+    bad = {
+        "nan": np.array([0, 0, np.nan, 0, 0, 0]),
+        "saturated": np.array([0, 250.0, 0, 0, 0, 0]),
+        "frozen": readings[-1].copy(),
+        "step": readings[-1] + np.array([1000.0, 0, 0, 0, 0, 0]),
+    }[name]
+    qa = qb = q
+    v = np.concatenate([0.05 * R0[:, 0], np.zeros(3)])
+    for n, f in enumerate(readings):
+        for c in (a, b):
+            c.set_target(p0 + v[:3] * n / RATE, R0, v)
+        ca, qa = a.step(qa, f)
+        cb, qb = b.step(qb, f)
+        assert ca == cb == C.OK
+        np.testing.assert_array_equal(qa, qb)
+    b.stop()
+    ca, qa = a.step(qa, bad)
+    cb, qb = b.step(qb, rng.normal(0.0, 0.1, 6))
+    assert ca == C.ERR_FORCE_SENSOR and cb == C.ERR_TARGET_TIMEOUT
+    np.testing.assert_array_equal(qa, qb)
+    np.testing.assert_array_equal(a.status.qdot, b.status.qdot)
+    assert not a.at_rest  # a stop that decelerates, not a hold
+
+
+def test_gravity_compensation_and_tare_against_numpy():
+    mass, com = 2.5, np.array([0.01, -0.02, 0.12])
+    bias = np.array([1.0, -2.0, 0.5, 0.05, -0.02, 0.01])
+    c = Controller(
+        ROBOT,
+        scenario="stream",
+        force=Force(tool_mass=mass, tool_com=tuple(com)),
+        precision="float64",
+    )
+    rng = np.random.default_rng(11)
+    q0, _, _ = start()
+    for _ in range(5):  # the arm at rest at several poses: each reading is a step at that pose
+        q = q0 + rng.uniform(-0.3, 0.3, 6)
+        R = kernel.forward(ROBOT, q)[:3, :3]
+        raw = gravity_wrench(R, mass, com) + bias
+        c.step(q, raw)
+        np.testing.assert_allclose(c.force[0], bias, atol=1e-9)
+    assert c.tare() == 0
+    np.testing.assert_allclose(c.force[0], 0.0, atol=1e-12)
+    q = q0 + 0.2
+    R = kernel.forward(ROBOT, q)[:3, :3]
+    c.step(q, gravity_wrench(R, mass, com) + bias)
+    np.testing.assert_allclose(c.force[0], 0.0, atol=1e-9)
+
+
+def test_the_tare_needs_a_reading_and_rest():
+    c, wall, q, target = moving_into_wall(Force())
+    assert c.tare() == kernel.ERR_ARGUMENT  # no reading yet
+    target(0)
+    c.step(q, np.zeros(6))
+    assert not c.at_rest and c.tare() == kernel.ERR_ARGUMENT
+
+
+def test_the_defaults_never_stop_an_arm_without_a_sensor():
+    q, p0, R0 = start()
+    plain = Controller(ROBOT, scenario="stream", precision="float64")
+    forced = Controller(ROBOT, scenario="stream", force=Force(), precision="float64")
+    v = np.concatenate([0.1 * R0[:, 0], np.zeros(3)])
+    qa = qb = q
+    for n in range(100):
+        for c in (plain, forced):
+            c.set_target(p0 + v[:3] * n / RATE, R0, v)
+        ca, qa = plain.step(qa)
+        cb, qb = forced.step(qb, np.zeros(6))
+        assert ca == cb == C.OK
+        np.testing.assert_array_equal(qa, qb)
