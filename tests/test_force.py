@@ -9,7 +9,6 @@ from dataclasses import dataclass, replace
 
 import numpy as np
 import pytest
-
 from lsvd import controller as C
 from lsvd import kernel
 from lsvd.controller import Controller, Force
@@ -160,7 +159,7 @@ def test_the_force_guard_stops_in_the_cycle_the_limit_is_exceeded_under_control(
     lim = kernel.limits(ROBOT, precision="float64")
     codes, qs, forces = [], [q], []
     for n in range(200):
-        f, true = wall.reading(q)
+        f, _ = wall.reading(q)
         target(n)
         code, q = c.step(q, f)
         codes.append(code)
@@ -252,7 +251,7 @@ def test_gravity_compensation_and_tare_against_numpy():
 
 
 def test_the_tare_needs_a_reading_and_rest():
-    c, wall, q, target = moving_into_wall(Force())
+    c, _, q, target = moving_into_wall(Force())
     assert c.tare() == kernel.ERR_ARGUMENT  # no reading yet
     target(0)
     c.step(q, np.zeros(6))
