@@ -295,16 +295,17 @@ class Controller:
 
         ``current_angle`` is the ``(6,)`` joint reading (rad; m for a prismatic joint);
         ``current_force`` ``(6,)`` is the force sensor's wrench [f; tau] in the tool frame (N,
-        N m; zeros when ``None``), read as ``Force`` says. Returns
-        OK or a fault (ERR_INVALID_INPUT, ERR_JOINT_LIMIT, ERR_TARGET_TIMEOUT, ERR_SOLVER,
-        ERR_NUMERIC, ERR_FORCE_LIMIT, ERR_FORCE_SENSOR, or ERR_TARGET_JUMP / ERR_TARGET_TURN for
-        a streamed target set before the first step), and ``next_angle`` ``(6,)`` float64, the
-        command for the next sample (rad, m). On ERR_TARGET_TIMEOUT, ERR_TARGET_JUMP,
-        ERR_TARGET_TURN, ERR_SOLVER, ERR_NUMERIC, ERR_FORCE_LIMIT or ERR_FORCE_SENSOR (which also forget a streamed target) the arm stops
-        under control (the previous rates scaled toward rest within the joint and
-        tool acceleration limits, then a hold); on the others it holds ``current_angle`` joint by
-        joint (clamped into the joint limits when it reads within ``limit_tolerance`` outside
-        them); a joint whose reading is not finite holds the last command (0 before any). Raises
+        N m; zeros when ``None``), read as ``Force`` says. Returns OK or a fault
+        (ERR_INVALID_INPUT, ERR_JOINT_LIMIT, ERR_TARGET_TIMEOUT, ERR_SOLVER, ERR_NUMERIC,
+        ERR_FORCE_LIMIT, ERR_FORCE_SENSOR, or ERR_TARGET_JUMP / ERR_TARGET_TURN for a streamed
+        target set before the first step), and ``next_angle`` ``(6,)`` float64, the command for
+        the next sample (rad, m). On ERR_TARGET_TIMEOUT, ERR_TARGET_JUMP, ERR_TARGET_TURN,
+        ERR_SOLVER, ERR_NUMERIC, ERR_FORCE_LIMIT or ERR_FORCE_SENSOR (the last two also forget a
+        streamed target) the arm stops under control (the previous rates scaled toward rest
+        within the joint and tool acceleration limits, then a hold); on the others it holds
+        ``current_angle`` joint by joint (clamped into the joint limits when it reads within
+        ``limit_tolerance`` outside them); a joint whose reading is not finite holds the last
+        command (0 before any). Raises
         ValueError when an argument is not 6 numbers.
         """
         ffi, lib = self._mod.ffi, self._mod.lib
