@@ -316,7 +316,7 @@ $(BUILD)/lsvd-flops: firmware/tools/flops.cpp firmware/tools/flop_count.hpp firm
 
 # C-level tests of every kernel branch, built with coverage instrumentation (both precisions).
 C_TESTS := tests/c/test_kernel.c tests/c/test_node.c tests/c/test_pose.c tests/c/test_jerk.c \
-           tests/c/test_mount.c tests/c/test_ik.c tests/c/test_store.c
+           tests/c/test_mount.c tests/c/test_ik.c tests/c/test_store.c tests/c/test_force.c
 $(BUILD)/cov/%/test_kernel: $(C_TESTS) tests/c/check.h $(FW_SRC) $(FW_HDR)
 	@mkdir -p $(@D)
 	cd $(@D) && $(CC) $(FW_WARN) -O0 --coverage $(if $(filter f64,$*),-DLSVD_REAL_DOUBLE,) \

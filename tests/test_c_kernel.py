@@ -36,6 +36,7 @@ FILES = (
     "servo.c",
     "jerk.c",
     "ik.c",
+    "force.c",
 )
 # every branch, the CANopen node's defensive ones too (driven through its C API)
 FULL_BRANCH_COVERAGE = (

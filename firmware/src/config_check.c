@@ -213,8 +213,8 @@ static int check_hybrid(const lsvd_controller_config *config, lsvd_setting_range
 {
     const lsvd_hybrid_config *h = &config->hybrid;
     const uint32_t frozen = config->force.frozen_cycles;
-    const real_t bound = config->rate_hz / (h->stiffness_max > LSVD_R(0.0) ? h->stiffness_max
-                                                                          : LSVD_R(1.0));
+    const real_t bound =
+        config->rate_hz / (h->stiffness_max > LSVD_R(0.0) ? h->stiffness_max : LSVD_R(1.0));
     real_t fd2 = LSVD_R(0.0);
     int k;
     if (frozen == 1u || frozen > 1000u) {

@@ -255,8 +255,8 @@ LSVD_COLD int lsvd_controller_tare(lsvd_controller *ctrl)
         return LSVD_ERR_ARGUMENT;
     }
     /* tool_rotation holds R6 at the last reading, as pose.tool does */
-    if (lsvd_force_tare(&ctrl->force, &ctrl->config.force,
-                        (const real_t(*)[3])ctrl->tool_rotation, ctrl->down0) != LSVD_OK) {
+    if (lsvd_force_tare(&ctrl->force, &ctrl->config.force, (const real_t(*)[3])ctrl->tool_rotation,
+                        ctrl->down0) != LSVD_OK) {
         return LSVD_ERR_ARGUMENT;
     }
     copy_reals(ctrl->status.force, ctrl->force.filtered, 6);

@@ -88,8 +88,8 @@ int lsvd_force_read(lsvd_force_state *state, const lsvd_force_config *config,
     vec3_sub(w, state->wrench, change);
     copy_reals(state->raw, reading, 6);
     for (k = 0; k < 6; ++k) {
-        state->filtered[k] = had ? state->filtered[k] + state->alpha * (w[k] - state->filtered[k])
-                                 : w[k];
+        state->filtered[k] =
+            had ? state->filtered[k] + state->alpha * (w[k] - state->filtered[k]) : w[k];
     }
     copy_reals(state->wrench, w, 6);
     state->have_raw = true;
@@ -160,8 +160,8 @@ void lsvd_hybrid_twist(lsvd_hybrid_state *state, const lsvd_hybrid_config *confi
         if ((config->select >> k) & 1u) {
             const real_t *axis = task_axes[k];
             const real_t now = vec3_dot(axis, xdot);
-            const real_t toward =
-                fd_norm > LSVD_R(0.0) ? config->approach_speed * config->setpoint[k] / fd_norm
+            const real_t toward = fd_norm > LSVD_R(0.0)
+                                      ? config->approach_speed * config->setpoint[k] / fd_norm
                                       : LSVD_R(0.0);
             real_t v = toward;
             if (state->contact) {

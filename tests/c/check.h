@@ -25,5 +25,6 @@ void test_jerk(void);  /* test_jerk.c */
 void test_mount(void); /* test_mount.c */
 void test_ik(void);    /* test_ik.c */
 void test_store(void); /* test_store.c */
+void test_force(void); /* test_force.c */
 
 #endif

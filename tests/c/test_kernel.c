@@ -1522,6 +1522,7 @@ int main(void)
     test_stream_limits();
     test_node();
     test_store();
+    test_force();
     test_pose();
     test_ik();
     test_branches();

@@ -78,14 +78,14 @@ typedef struct {
 
 /* The hybrid force/position law (lsvd_controller_config.hybrid). */
 typedef struct {
-    uint8_t select;         /* bits 0..2: task x, y, z force-controlled; 0: none (the default) */
-    uint8_t frame;          /* the task frame: 0 the tool's, 1 the world's */
-    real_t setpoint[3];     /* N: F_d along the task axes, the force the tool applies */
-    real_t gain;            /* K_f, m/(N s): the admittance */
-    real_t stiffness_max;   /* N/m: the stiffest environment, for the stability bound */
-    real_t approach_speed;  /* m/s: the speed toward the surface before contact */
-    real_t contact_force;   /* N: contact from |F| >= it */
-    real_t release_force;   /* N: below contact_force; contact lost below it ... */
+    uint8_t select;          /* bits 0..2: task x, y, z force-controlled; 0: none (the default) */
+    uint8_t frame;           /* the task frame: 0 the tool's, 1 the world's */
+    real_t setpoint[3];      /* N: F_d along the task axes, the force the tool applies */
+    real_t gain;             /* K_f, m/(N s): the admittance */
+    real_t stiffness_max;    /* N/m: the stiffest environment, for the stability bound */
+    real_t approach_speed;   /* m/s: the speed toward the surface before contact */
+    real_t contact_force;    /* N: contact from |F| >= it */
+    real_t release_force;    /* N: below contact_force; contact lost below it ... */
     uint32_t release_cycles; /* ... for this many samples, 1 .. 1000 */
 } lsvd_hybrid_config;
 
