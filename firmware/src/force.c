@@ -31,33 +31,50 @@ void lsvd_force_gravity(const lsvd_force_config *config, const real_t tool_rot[3
     vec3_cross(config->tool_com, out, &out[3]);
 }
 
+/* A component of v[0..2] at or beyond bound (0: off). */
+static bool saturated(const real_t v[3], real_t bound)
+{
+    int k;
+    if (!(bound > LSVD_R(0.0))) {
+        return false;
+    }
+    for (k = 0; k < 3; ++k) {
+        if (lsvd_fabs(v[k]) >= bound) {
+            return true;
+        }
+    }
+    return false;
+}
+
 /* A sensor fault of the raw reading: not finite, at its saturation, frozen, or a jump. */
 static bool sensor_fault(lsvd_force_state *state, const lsvd_force_config *config,
                          const real_t reading[6])
 {
     real_t jump[3];
-    int k;
     if (!all_finite(reading, 6)) {
         state->have_raw = false;
         state->same = 0u;
         return true;
     }
-    for (k = 0; k < 6; ++k) {
-        const real_t bound = k < 3 ? config->saturation_force : config->saturation_torque;
-        if (bound > LSVD_R(0.0) && lsvd_fabs(reading[k]) >= bound) {
-            return true;
-        }
+    if (saturated(&reading[0], config->saturation_force) ||
+        saturated(&reading[3], config->saturation_torque)) {
+        return true;
     }
     if (!state->have_raw) {
         return false;
     }
-    state->same = memcmp(reading, state->raw, 6 * sizeof reading[0]) == 0 ? state->same + 1u : 0u;
-    if (config->frozen_cycles > 0u && state->same + 1u >= config->frozen_cycles) {
-        return true;
+    if (config->frozen_cycles > 0u) {
+        const bool same = memcmp(reading, state->raw, 6 * sizeof reading[0]) == 0;
+        state->same = same ? state->same + 1u : 0u;
+        if (state->same + 1u >= config->frozen_cycles) {
+            return true;
+        }
+    }
+    if (!(config->step_max > LSVD_R(0.0))) {
+        return false;
     }
     vec3_sub(reading, state->raw, jump);
-    return config->step_max > LSVD_R(0.0) &&
-           vec3_dot(jump, jump) > config->step_max * config->step_max;
+    return vec3_dot(jump, jump) > config->step_max * config->step_max;
 }
 
 /* |v| above a bound (0: off), without a square root. */
@@ -66,14 +83,25 @@ static bool beyond(const real_t v[3], real_t bound)
     return bound > LSVD_R(0.0) && vec3_dot(v, v) > bound * bound;
 }
 
+/* |df| of the force over a sample above bound (0: off). */
+static bool beyond_rate(const real_t w[6], const real_t before[6], real_t bound)
+{
+    real_t change[3];
+    if (!(bound > LSVD_R(0.0))) {
+        return false;
+    }
+    vec3_sub(w, before, change);
+    return vec3_dot(change, change) > bound * bound;
+}
+
 int lsvd_force_read(lsvd_force_state *state, const lsvd_force_config *config,
                     const real_t reading[6], const real_t tool_rot[3][3], const real_t down0[3],
                     real_t dt)
 {
     real_t g[6];
     real_t w[6];
-    real_t change[3];
     const bool had = state->have_raw;
+    bool limit;
     int k;
     if (sensor_fault(state, config, reading)) {
         if (all_finite(reading, 6)) {
@@ -81,23 +109,30 @@ int lsvd_force_read(lsvd_force_state *state, const lsvd_force_config *config,
         }
         return LSVD_CTRL_ERR_FORCE_SENSOR;
     }
-    lsvd_force_gravity(config, tool_rot, down0, g);
+    /* each part only when it is on: without a sensor's settings, the subtraction of the bias */
     for (k = 0; k < 6; ++k) {
-        w[k] = reading[k] - state->bias[k] - g[k];
+        w[k] = reading[k] - state->bias[k];
     }
-    vec3_sub(w, state->wrench, change);
+    if (config->tool_mass != LSVD_R(0.0)) {
+        lsvd_force_gravity(config, tool_rot, down0, g);
+        for (k = 0; k < 6; ++k) {
+            w[k] = w[k] - g[k];
+        }
+    }
+    limit = had && beyond_rate(w, state->wrench, config->rate_max * dt);
     copy_reals(state->raw, reading, 6);
-    for (k = 0; k < 6; ++k) {
-        state->filtered[k] =
-            had ? state->filtered[k] + state->alpha * (w[k] - state->filtered[k]) : w[k];
+    if (had && state->alpha < LSVD_R(1.0)) {
+        for (k = 0; k < 6; ++k) {
+            state->filtered[k] = state->filtered[k] + state->alpha * (w[k] - state->filtered[k]);
+        }
+    } else {
+        copy_reals(state->filtered, w, 6);
     }
     copy_reals(state->wrench, w, 6);
     state->have_raw = true;
-    if (beyond(&w[0], config->force_max) || beyond(&w[3], config->torque_max) ||
-        (had && beyond(change, config->rate_max * dt))) {
-        return LSVD_CTRL_ERR_FORCE_LIMIT;
-    }
-    return 0;
+    return limit || beyond(&w[0], config->force_max) || beyond(&w[3], config->torque_max)
+               ? LSVD_CTRL_ERR_FORCE_LIMIT
+               : 0;
 }
 
 LSVD_COLD int lsvd_force_tare(lsvd_force_state *state, const lsvd_force_config *config,

@@ -7,9 +7,28 @@
 #include "node_od.h"
 #include "od_fields.h"
 
+/* The REAL32 settings of 0x2400 (force.h: the sensor and its guard) and 0x2402 (the hybrid
+ * law), by subindex. */
+static real_t *force_setting(lsvd_controller_config *cfg, unsigned field, uint8_t sub)
+{
+    lsvd_force_config *f = &cfg->force;
+    lsvd_hybrid_config *h = &cfg->hybrid;
+    real_t *const force[11] = {&f->tool_mass,         &f->tool_com[0], &f->tool_com[1],
+                               &f->tool_com[2],       &f->filter_hz,   &f->force_max,
+                               &f->torque_max,        &f->rate_max,    &f->saturation_force,
+                               &f->saturation_torque, &f->step_max};
+    real_t *const hybrid[8] = {&h->setpoint[0],   &h->setpoint[1],   &h->setpoint[2],
+                               &h->gain,          &h->stiffness_max, &h->approach_speed,
+                               &h->contact_force, &h->release_force};
+    return field == F_FORCE ? force[sub - 1u] : hybrid[sub - 3u];
+}
+
 static real_t *setting(lsvd_controller_config *cfg, unsigned field, uint8_t sub)
 {
     switch (field) {
+    case F_FORCE:
+    case F_HYBRID:
+        return force_setting(cfg, field, sub);
     case F_EPS:
         return &cfg->eps;
     case F_GAIN:
@@ -153,6 +172,16 @@ static uint32_t application_value(const lsvd_node *n, const lsvd_od_entry *e)
         return (uint32_t)cfg->method;
     case F_CLIK_ORDER:
         return (uint32_t)cfg->clik_order;
+    case F_FORCE_FROZEN:
+        return cfg->force.frozen_cycles;
+    case F_HYBRID_SELECT:
+        return cfg->hybrid.select;
+    case F_HYBRID_FRAME:
+        return cfg->hybrid.frame;
+    case F_HYBRID_RELEASE:
+        return cfg->hybrid.release_cycles;
+    case F_FORCE_TARE:
+        return LSVD_FORCE_TARE;
     case F_TIMEOUT:
         return cfg->target_timeout_cycles;
     case F_DIAG_CYCLES:
@@ -226,10 +255,24 @@ static uint32_t put_setting(lsvd_controller_config *cfg, const lsvd_od_entry *e,
         cfg->method = (lsvd_ctrl_method)raw;
     } else if (e->field == F_CLIK_ORDER) {
         cfg->clik_order = (uint8_t)raw; /* the entry's range, 1 .. 2, checked it */
+    } else if (e->field == F_FORCE_FROZEN) {
+        cfg->force.frozen_cycles = raw;
+    } else if (e->field == F_HYBRID_SELECT) {
+        cfg->hybrid.select = (uint8_t)raw; /* the entries' ranges checked these */
+    } else if (e->field == F_HYBRID_FRAME) {
+        cfg->hybrid.frame = (uint8_t)raw;
+    } else if (e->field == F_HYBRID_RELEASE) {
+        cfg->hybrid.release_cycles = raw;
     } else {
         cfg->target_timeout_cycles = raw;
     }
     return 0u;
+}
+
+/* The tare's bias of a controller started again (its filter's coefficient is the new one's). */
+static void copy_bias(lsvd_controller *ctrl, const lsvd_force_state *kept)
+{
+    memcpy(ctrl->force.bias, kept->bias, sizeof kept->bias);
 }
 
 /* A controller setting: the new configuration goes through lsvd_controller_config_check with
@@ -251,7 +294,11 @@ static uint32_t write_setting(lsvd_node *n, const lsvd_od_entry *e, uint32_t raw
         return LSVD_SDO_ABORT_STATE; /* the arm is still stopping */
     }
     if (rc == LSVD_OK) {
-        rc = lsvd_controller_init(n->ctrl, &cfg); /* it checks what the envelope's check did */
+        const lsvd_force_state force = n->ctrl->force; /* the tare survives a new setting */
+        rc = lsvd_controller_init(n->ctrl, &cfg);      /* it checks what the envelope's check did */
+        if (rc == LSVD_OK) {
+            copy_bias(n->ctrl, &force);
+        }
     }
     if (rc != LSVD_OK) {
         /* the written value is finite and the rest was valid: a side of a range, or a pair */
@@ -287,6 +334,8 @@ static uint32_t store(void *ctx, const lsvd_od_entry *e, uint32_t raw)
     case F_HB_CONSUMER: /* CiA 301: one entry per producer, and not the node itself */
         return lsvd_hb_consumer_set(&n->hb, e->sub, raw) == LSVD_OK ? 0u
                                                                     : LSVD_SDO_ABORT_INCOMPATIBLE;
+    case F_FORCE_TARE: /* only "tare" (the entry's range); at rest, after a reading */
+        return lsvd_controller_tare(n->ctrl) == LSVD_OK ? 0u : LSVD_SDO_ABORT_STATE;
     case F_ERROR_BEHAVIOUR: /* 0 .. 2 (the entry's range) */
         n->error_behaviour = (uint8_t)raw;
         return 0u;

@@ -57,10 +57,17 @@ enum {
     F_CLIK_ORDER,
     F_KP,
     F_KD,
-    F_JOINT_SPEED, /* 0x2101 + sub */
-    F_JOINT_ACCEL, /* 0x2102 + sub */
-    F_JOINT_JERK,  /* 0x2103 + sub */
-    F_DIAG_CYCLES, /* 0x2200 diagnostics */
+    F_FORCE,          /* 0x2400 + sub: the force sensor's REAL32 settings (force.h) */
+    F_FORCE_FROZEN,   /* 0x2400:12 */
+    F_HYBRID,         /* 0x2402 + sub: the hybrid law's REAL32 settings */
+    F_HYBRID_SELECT,  /* 0x2402:1 */
+    F_HYBRID_FRAME,   /* 0x2402:2 */
+    F_HYBRID_RELEASE, /* 0x2402:11 */
+    F_FORCE_TARE,     /* 0x2401: write LSVD_FORCE_TARE, the tare */
+    F_JOINT_SPEED,    /* 0x2101 + sub */
+    F_JOINT_ACCEL,    /* 0x2102 + sub */
+    F_JOINT_JERK,     /* 0x2103 + sub */
+    F_DIAG_CYCLES,    /* 0x2200 diagnostics */
     F_DIAG_EXEC_LAST,
     F_DIAG_EXEC_MAX,
     F_DIAG_REGIONS,
@@ -87,6 +94,9 @@ enum {
     F_GEOM_REAL            /* 0x2302-0x230C + sub: geometry.value[low + sub - 1] (low: the GEOM_*
                          below) */
 };
+
+/* 0x2401's value: "tare", as 0x1010's "save" */
+#define LSVD_FORCE_TARE 0x65726174u
 
 /* Where each object of the robot download starts in lsvd_node_geometry.value */
 #define GEOM_AXIS      0

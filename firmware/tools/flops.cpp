@@ -135,9 +135,11 @@ struct CycleCount {
     unsigned long long through_joints;
 };
 
-/* The same count for a configuration of the controller, from home (rad, m). */
+/* The same count for a configuration of the controller, from home (rad, m); with press > 0 the
+ * sensor reads a constant push of press N against the tool's z. */
 CycleCount count_cycles_from(lsvd_controller_config cfg, const real_t home[6],
-                             lsvd_ctrl_method method, bool generic, double wrist_bend_deg = 0.0)
+                             lsvd_ctrl_method method, bool generic, double wrist_bend_deg = 0.0,
+                             double press = 0.0)
 {
     static lsvd_controller ctrl;
     real_t q[6];
@@ -151,6 +153,7 @@ CycleCount count_cycles_from(lsvd_controller_config cfg, const real_t home[6],
             q[j] = q[j] + real_t(wrist_bend_deg * 0.017453292519943295);
         force[j] = real_t(0.0);
     }
+    force[2] = real_t(-press);
     lsvd_pose pose;
     lsvd_flops = 0;
     if (generic) {
@@ -202,19 +205,40 @@ CycleCount count_cycles_from(lsvd_controller_config cfg, const real_t home[6],
     return c;
 }
 
+/* The force-controlled cycle (force.h): the guard on, the tool's gravity removed, the tool's z
+ * force-controlled at 10 N and in contact (the sensor reads that push). */
+void force_controlled(lsvd_controller_config &cfg)
+{
+    cfg.force.tool_mass = real_t(1.0);
+    cfg.force.tool_com[2] = real_t(0.05);
+    cfg.force.force_max = real_t(100.0);
+    cfg.force.torque_max = real_t(10.0);
+    cfg.force.rate_max = real_t(1e4);
+    cfg.hybrid.select = 4u;
+    cfg.hybrid.setpoint[2] = real_t(10.0);
+    cfg.hybrid.gain = real_t(1e-3);
+    cfg.hybrid.stiffness_max = real_t(1e5);
+    cfg.hybrid.approach_speed = real_t(0.01);
+    cfg.hybrid.contact_force = real_t(2.0);
+    cfg.hybrid.release_force = real_t(1.0);
+    cfg.hybrid.release_cycles = 3u;
+}
+
 CycleCount count_cycles(const char *preset, lsvd_ctrl_method method, bool generic,
-                        double wrist_bend_deg = 0.0, int clik_order = 1)
+                        double wrist_bend_deg = 0.0, int clik_order = 1, bool force = false)
 {
     lsvd_controller_config cfg;
     real_t home[6];
     lsvd_controller_config_init(&cfg, preset);
     cfg.clik_order = uint8_t(clik_order);
+    if (force)
+        force_controlled(cfg);
     lsvd_robot_preset_home(preset, home);
     for (int j = 0; j < 6; ++j) {
         const bool prismatic = (cfg.robot.prismatic >> j) & 1u;
         home[j] = prismatic ? home[j] : home[j] * real_t(0.017453292519943295);
     }
-    return count_cycles_from(cfg, home, method, generic, wrist_bend_deg);
+    return count_cycles_from(cfg, home, method, generic, wrist_bend_deg, force ? 10.0 : 0.0);
 }
 
 /* The goal of a preset's whole lsvd cycle: 300 flops for the paper's family (the PKS skeletons
@@ -330,22 +354,24 @@ static std::string cycle_per_robot(std::string &json)
 
 /* The second-order CLIK's cycle (clik_order 2, controller.h) beside the first order's: each
  * preset's default path from its home pose, and from the home with joint 5 bent 45 degrees
- * more (the lean run), worst and mean. */
+ * more (the lean run), worst and mean; and the first order's force-controlled cycle
+ * (force_controlled) on the lean run. */
 static void cycle_second_order(std::string &json)
 {
     std::printf("\nthe second-order CLIK (clik_order 2) beside the first order, the same runs "
                 "(worst/mean):\n");
-    std::printf("clik2 %-10s %14s %14s %14s %14s\n", "robot", "first", "second", "first lean",
-                "second lean");
+    std::printf("clik2 %-10s %14s %14s %14s %14s %14s\n", "robot", "first", "second", "first lean",
+                "second lean", "force lean");
     for (int r = 0; lsvd_robot_preset_name(r) != nullptr; ++r) {
         const char *name = lsvd_robot_preset_name(r);
-        const CycleCount c[4] = {count_cycles(name, LSVD_CTRL_LSVD, false, 0.0, 1),
+        const CycleCount c[5] = {count_cycles(name, LSVD_CTRL_LSVD, false, 0.0, 1),
                                  count_cycles(name, LSVD_CTRL_LSVD, false, 0.0, 2),
                                  count_cycles(name, LSVD_CTRL_LSVD, false, 45.0, 1),
-                                 count_cycles(name, LSVD_CTRL_LSVD, false, 45.0, 2)};
+                                 count_cycles(name, LSVD_CTRL_LSVD, false, 45.0, 2),
+                                 count_cycles(name, LSVD_CTRL_LSVD, false, 45.0, 1, true)};
         std::printf("clik2 %-10s", name);
         json += std::string(", \"clik2_") + name + "\": [";
-        for (int k = 0; k < 4; ++k) {
+        for (int k = 0; k < 5; ++k) {
             char cell[64];
             std::snprintf(cell, sizeof cell, "%llu/%.0f", c[k].worst, c[k].mean);
             std::printf(" %14s", cell);

@@ -216,7 +216,7 @@ typedef struct {
 } lsvd_node_geometry;
 
 /* The block of the stored parameters (store and restore, above) */
-#define LSVD_NODE_STORED           139u /* the entries LSVD_OD_STORED marks (a C test counts) */
+#define LSVD_NODE_STORED           162u /* the entries LSVD_OD_STORED marks (a C test counts) */
 #define LSVD_NODE_STORE_VERSION    1u
 #define LSVD_NODE_STORE_HEADER     20u
 #define LSVD_NODE_STORE_BYTES      (LSVD_NODE_STORE_HEADER + 4u * LSVD_NODE_STORED + 4u)

@@ -272,7 +272,9 @@ def cycle_block(result: dict[str, Any]) -> str:
 
 def clik2_block(result: dict[str, Any]) -> str:
     """The second-order CLIK's whole cycle beside the first order's, per preset: its default
-    path from its home pose, and the lean run's path (joint 5 bent 45 degrees more)."""
+    path from its home pose, and the lean run's path (joint 5 bent 45 degrees more); and the
+    first order's force-controlled cycle on the lean run (force.h: the guard, the gravity
+    compensation, the tool's z at 10 N in contact)."""
     names = presets(result)
     rows = []
     for r in names:
@@ -285,17 +287,22 @@ def clik2_block(result: dict[str, Any]) -> str:
             "second order",
             "first order, joint 5 bent",
             "second order, joint 5 bent",
+            "force-controlled z, joint 5 bent",
         ],
         rows,
     )
     extra = [result[f"clik2_{r}"][1][1] - result[f"clik2_{r}"][0][1] for r in names]
+    force = [result[f"clik2_{r}"][4][1] - result[f"clik2_{r}"][2][1] for r in names]
     jdot = [result["calls"]["lsvd_pose_jdot_qdot"][r][1] for r in names]
     return (
         table
         + "\n"
         + f"The second order costs {_span([round(x) for x in extra])} flops more a cycle on "
         f"average on the default paths: `lsvd_pose_jdot_qdot` ({_span(jdot)}), the twist of "
-        "the previous rates (`lsvd_pose_twist`) and the law of eq. (19).\n"
+        "the previous rates (`lsvd_pose_twist`) and the law of eq. (19). The force-controlled "
+        f"cycle costs {_span([round(x) for x in force])} flops more than the first order's on "
+        "the same path: the tool's gravity, the guard's norms and the admittance along the "
+        "tool's z (force.h).\n"
     )
 
 
