@@ -222,7 +222,7 @@ def test_the_phases_are_consistent(flops, result):
     for robot, phases in printed.items():
         json_phases = result[f"phases_{robot}"]
         assert [[round(m), x] for m, x in json_phases] == phases, robot
-        kinematics, inverse = phases[1], phases[5]
+        kinematics, inverse = phases[1], phases[6]
         home = result[f"cycle_{robot}_kinematics"]
         assert kinematics[0] == kinematics[1] == home, robot
         assert result["calls"]["lsvd_pose_eval"][robot] == [home, home], robot

@@ -1493,11 +1493,12 @@ int lsvd_controller_step(lsvd_controller *ctrl, const real_t current_angle[6], r
     }
     LSVD_FLOP_PHASE(LSVD_PHASE_READING);
     measure_tool(ctrl, &c);
+    LSVD_FLOP_PHASE(LSVD_PHASE_KINEMATICS);
     rc = read_force(ctrl, &c, current_force);
     if (rc != 0) {
         return stop_motion(ctrl, &c.pose, c.q, c.step_low, c.step_high, next_angle, rc);
     }
-    LSVD_FLOP_PHASE(LSVD_PHASE_KINEMATICS);
+    LSVD_FLOP_PHASE(LSVD_PHASE_FORCE);
     {
         real_t e[6];     /* p_d from the target, then the tracking error [p_d - p; e_o] */
         real_t feed[12]; /* the second order: xdot_d, xddot_d */

@@ -296,9 +296,7 @@ static uint32_t write_setting(lsvd_node *n, const lsvd_od_entry *e, uint32_t raw
     if (rc == LSVD_OK) {
         const lsvd_force_state force = n->ctrl->force; /* the tare survives a new setting */
         rc = lsvd_controller_init(n->ctrl, &cfg);      /* it checks what the envelope's check did */
-        if (rc == LSVD_OK) {
-            copy_bias(n->ctrl, &force);
-        }
+        copy_bias(n->ctrl, &force); /* a refusal left the controller and so its bias as it was */
     }
     if (rc != LSVD_OK) {
         /* the written value is finite and the rest was valid: a side of a range, or a pair */

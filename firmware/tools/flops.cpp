@@ -267,9 +267,9 @@ void json_cycle(std::string &json, const char *name, unsigned long long worst)
 /* Where the lsvd cycle's flops go, per preset: each phase's mean and its largest over the run. */
 static void cycle_phases(std::string &json)
 {
-    static const char *names[LSVD_PHASES] = {"reading",  "kinematics", "target",
-                                             "tracking", "shaping",    "inverse",
-                                             "joints",   "twist",      "motion"};
+    static const char *names[LSVD_PHASES] = {"reading",  "kinematics", "force",   "target",
+                                             "tracking", "shaping",    "inverse", "joints",
+                                             "twist",    "motion"};
     std::printf("\nwhere the lsvd cycle's flops go (mean/largest per phase, same runs):\n");
     std::printf("phase %-10s", "robot");
     for (const char *name : names)

@@ -699,10 +699,74 @@ static void sdo_segmented(void)
           "the SDO timeout");
 }
 
+/* The force settings (0x2400), the tare (0x2401) and the hybrid law (0x2402): each reaches the
+ * configuration, the hybrid law only whole and within its stability bound, the tare only at
+ * rest after a reading, and a new setting keeps the tare. */
+static void sdo_force_settings(void)
+{
+    const double deg[6] = {10.0, 110.0, -70.0, 20.0, 40.0, 10.0};
+    real_t q[6];
+    real_t next[6];
+    real_t f[6] = {LSVD_R(0.0), LSVD_R(0.0), LSVD_R(5.0), LSVD_R(0.0), LSVD_R(0.0), LSVD_R(0.0)};
+    int i;
+    for (i = 0; i < 6; ++i) {
+        q[i] = (real_t)(deg[i] * 0.017453292519943295);
+    }
+    CHECK(sdo(0x23u, 0x2400u, 1u, 0x3F800000u) == 0x60 &&
+              ctrl.config.force.tool_mass == LSVD_R(1.0),
+          "tool mass 1 kg");
+    CHECK(sdo(0x23u, 0x2400u, 6u, 0x42C80000u) == 0x60 &&
+              ctrl.config.force.force_max == LSVD_R(100.0),
+          "force limit 100 N");
+    CHECK(sdo(0x23u, 0x2400u, 12u, 1u) == 0x80 && abort_code() == LSVD_SDO_ABORT_LOW,
+          "frozen after 1 sample: below its range");
+    CHECK(sdo(0x23u, 0x2400u, 12u, 5u) == 0x60 && ctrl.config.force.frozen_cycles == 5u,
+          "frozen after 5");
+    CHECK(sdo(0x40u, 0x2400u, 12u, 0u) == 0x43 && payload() == 5u, "frozen read back");
+    CHECK(sdo(0x2Fu, 0x2402u, 1u, 4u) == 0x80 && abort_code() == LSVD_SDO_ABORT_LOW,
+          "the hybrid law without its settings");
+    {
+        const uint32_t hybrid[6] = {0x41200000u, 0x3A83126Fu, 0x47C35000u,
+                                    0x3C23D70Au, 0x40000000u, 0x3F000000u};
+        uint8_t sub;
+        for (sub = 5u; sub <= 10u; ++sub) {
+            CHECK(sdo(0x23u, 0x2402u, sub, hybrid[sub - 5u]) == 0x60, "hybrid %u", sub);
+        }
+    }
+    CHECK(sdo(0x23u, 0x2402u, 11u, 3u) == 0x60 && ctrl.config.hybrid.release_cycles == 3u,
+          "release after 3");
+    CHECK(sdo(0x2Fu, 0x2402u, 1u, 4u) == 0x60 && ctrl.config.hybrid.select == 4u, "z selected");
+    CHECK(sdo(0x2Fu, 0x2402u, 2u, 1u) == 0x60 && ctrl.config.hybrid.frame == 1u, "world frame");
+    CHECK(sdo(0x40u, 0x2402u, 1u, 0u) == 0x4F && payload() == 4u, "select read back");
+    CHECK(sdo(0x40u, 0x2402u, 2u, 0u) == 0x4F && payload() == 1u, "frame read back");
+    CHECK(sdo(0x40u, 0x2402u, 11u, 0u) == 0x43 && payload() == 3u, "release read back");
+    CHECK(sdo(0x23u, 0x2402u, 6u, 0x3AC49BA6u) == 0x80 && abort_code() == LSVD_SDO_ABORT_HIGH,
+          "K_f 1.5e-3 against 1e5 N/m at 140 Hz: unstable");
+    CHECK(sdo(0x23u, 0x2401u, 0u, 1u) == 0x80, "the tare takes only \"tare\"");
+    CHECK(sdo(0x23u, 0x2401u, 0u, 0x65726174u) == 0x80 && abort_code() == LSVD_SDO_ABORT_STATE,
+          "no reading to tare");
+    (void)lsvd_controller_step(&ctrl, q, next, f);
+    CHECK(sdo(0x23u, 0x2401u, 0u, 0x65726174u) == 0x60 && ctrl.force.bias[2] != LSVD_R(0.0),
+          "tared at rest");
+    CHECK(sdo(0x40u, 0x2401u, 0u, 0u) == 0x43 && payload() == 0x65726174u, "tare reads back");
+    {
+        const real_t bias = ctrl.force.bias[2];
+        CHECK(sdo(0x23u, 0x2400u, 5u, 0x41200000u) == 0x60 && ctrl.force.bias[2] == bias &&
+                  ctrl.config.force.filter_hz == LSVD_R(10.0),
+              "a new setting keeps the tare");
+    }
+    /* back to no force settings */
+    CHECK(sdo(0x2Fu, 0x2402u, 1u, 0u) == 0x60 && sdo(0x2Fu, 0x2402u, 2u, 0u) == 0x60 &&
+              sdo(0x23u, 0x2400u, 12u, 0u) == 0x60 && sdo(0x23u, 0x2400u, 6u, 0u) == 0x60 &&
+              sdo(0x23u, 0x2400u, 5u, 0u) == 0x60 && sdo(0x23u, 0x2400u, 1u, 0u) == 0x60,
+          "the force settings off again");
+}
+
 static void test_sdo_transfers_and_aborts(void)
 {
     sdo_refusals();
     sdo_settings();
+    sdo_force_settings();
     sdo_state_rules();
     sdo_segmented();
 }

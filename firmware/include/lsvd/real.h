@@ -94,13 +94,14 @@ void lsvd_sincos6(const real_t x[6], real_t s[6], real_t c[6]);
 /* Phases of a control cycle (lsvd_controller_step), as marked by LSVD_FLOP_PHASE. */
 #define LSVD_PHASE_READING    0 /* the joint readings, their limits and braking zones */
 #define LSVD_PHASE_KINEMATICS 1 /* the pose and the factors (pose.h) */
-#define LSVD_PHASE_TARGET     2 /* the path or the streamed target */
-#define LSVD_PHASE_TRACKING   3 /* the tracking error and the feedback xdot_d + K e */
-#define LSVD_PHASE_SHAPING    4 /* the twist's speed and acceleration limits */
-#define LSVD_PHASE_INVERSE    5 /* the inverse, v_w included */
-#define LSVD_PHASE_JOINTS     6 /* the joints' speed, step and braking bounds */
-#define LSVD_PHASE_TWIST      7 /* the step's own tool twist and its speed limits */
-#define LSVD_PHASE_MOTION     8 /* the motion's acceleration limit (the blend) */
-#define LSVD_PHASES           9
+#define LSVD_PHASE_FORCE      2 /* the force reading and its guard (force.h) */
+#define LSVD_PHASE_TARGET     3 /* the path or the streamed target */
+#define LSVD_PHASE_TRACKING   4 /* the tracking error, the feedback xdot_d + K e, the force law */
+#define LSVD_PHASE_SHAPING    5 /* the twist's speed and acceleration limits */
+#define LSVD_PHASE_INVERSE    6 /* the inverse, v_w included */
+#define LSVD_PHASE_JOINTS     7 /* the joints' speed, step and braking bounds */
+#define LSVD_PHASE_TWIST      8 /* the step's own tool twist and its speed limits */
+#define LSVD_PHASE_MOTION     9 /* the motion's acceleration limit (the blend) */
+#define LSVD_PHASES           10
 
 #endif /* LSVD_REAL_H */

@@ -32,6 +32,7 @@ README = docblock.DOCS.parent / "README.md"
 PHASES = (
     "reading",
     "kinematics",
+    "force",
     "target",
     "tracking",
     "shaping",
@@ -415,7 +416,8 @@ def split_text(result: dict[str, Any]) -> str:
         f"The kinematics, the inverse, the path and the tracking error make "
         f"{mean('kinematics', 'inverse', 'target', 'tracking')} of the irb2000's "
         f"{_n(result['cycle_irb2000_mean'])} flops on average, the sample's clock, the joint "
-        f"readings and the joint acceleration and jerk bounds {mean('reading')}, and the Cartesian "
+        f"readings, the force reading and the joint acceleration and jerk bounds "
+        f"{mean('reading', 'force')}, and the Cartesian "
         f"limits of [safety.md](safety.md) (shaping, joints, twist, motion) the remaining "
         f"{mean('shaping', 'joints', 'twist', 'motion')}. Without the step's twist check and the "
         f"motion's acceleration limit a cycle would cost at most {through} (the table's column "
