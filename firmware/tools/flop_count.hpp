@@ -15,8 +15,8 @@
 #include <cfloat>
 #include <cmath>
 
-extern unsigned long long lsvd_flops;          /* running count */
-extern unsigned long long lsvd_flop_marks[4];  /* count at each LSVD_FLOP_STEP */
+extern unsigned long long lsvd_flops;           /* running count */
+extern unsigned long long lsvd_flop_marks[4];   /* count at each LSVD_FLOP_STEP */
 extern unsigned long long lsvd_flop_phases[10]; /* count at each LSVD_FLOP_PHASE */
 
 struct lsvd_counted {
