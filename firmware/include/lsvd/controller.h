@@ -77,6 +77,14 @@
  * v' = v - dt (K_D v + K_P e), e' = e + dt v' (the rates integrate semi-implicitly), whose poles
  * are both z for K_D dt = 1 - z^2 and K_P dt^2 = (1 - z)^2 (lsvd_clik_gains_default).
  *
+ * The end-effector force (force.h; config.force, config.hybrid, all off by default): after the
+ * kinematics, current_force is checked (a sensor fault, FORCE_SENSOR), the tool's gravity and
+ * the tare's bias removed (lsvd_controller_tare) and guarded (FORCE_LIMIT), both a controlled
+ * stop from that sample; status.force holds the compensated wrench. With config.hybrid.select
+ * the selected task axes' components of the commanded twist come from the admittance
+ * K_f (F_d - F) (an approach before contact), after the CLIK's xdot and before the Cartesian
+ * limits 1.-3., which bound it as any other command, through the same inverse.
+ *
  * Joint acceleration and jerk limits: each joint's step differs from the previous sample's by
  * at most qddot_max dt^2, and that change from the previous sample's by at most qdddot_max dt^3
  * (robot.h), in every method and inside the singular regions: the step's bounds include them,
@@ -399,9 +407,18 @@ typedef struct {
  * them on: step_max [1e-5, pi];
  * target_jump_max [1e-4, 1]; target_turn_max [1e-3, pi]; tool_speed_max [1e-3, 10];
  * tool_angular_speed_max [1e-3, 100]; tool_accel_max and tool_angular_accel_max [1e-2, 1e3] and
- * [1e-2, 1e4]; limit_tolerance [1e-7, 0.1]; and always on, per joint, robot.qdot_max
- * [1e-3, 100] and robot.qddot_max [1e-2, 1e5] and robot.qdddot_max [1e-1, 1e7]. A limit's low is the smallest that still lets
- * the arm move.
+ * [1e-2, 1e4]; limit_tolerance [1e-7, 0.1]; the force guard's force.force_max [0.1, 1e4],
+ * force.torque_max [1e-2, 1e3], force.rate_max [1, 1e7]; and always on, per joint, robot.qdot_max
+ * [1e-3, 100] and robot.qddot_max [1e-2, 1e5] and robot.qdddot_max [1e-1, 1e7]. A limit's low is
+ * the smallest that still lets the arm move. The force settings that 0 switches off, without an
+ * envelope: force.filter_hz [0.1, 5e3], force.saturation_force [1, 1e5], saturation_torque
+ * [0.1, 1e4], step_max [1, 1e5], frozen_cycles 2 .. 1000; force.tool_mass [0, 100],
+ * force.tool_com [-1, 1]; the hybrid law's setpoint [-1e3, 1e3], gain [0, 1], stiffness_max
+ * [0, 1e8], approach_speed [0, 1], contact_force and release_force [0, 1e3], select 0 .. 7,
+ * frame 0 or 1, release_cycles at most 1000, and with select != 0 the law whole (a setpoint on a
+ * selected axis, gain, stiffness_max, approach_speed, contact_force and release_cycles > 0, else
+ * _LOW; release_force < contact_force, else _ORDER) and stable: gain stiffness_max dt < 1 (else
+ * hybrid.gain _HIGH).
  * Returns LSVD_OK, LSVD_ERR_ARGUMENT (config NULL, a value not finite), LSVD_ERR_SETTING_LOW,
  * _HIGH (above its range or the envelope's) or _ORDER (servo_hard_stop <= servo_lower).
  * The robot's structure is lsvd_robot_finish()'s to check. O(number of settings), no state.
