@@ -21,7 +21,7 @@ FW_OBJ_F64 := $(patsubst firmware/src/%.c,$(BUILD)/f64/%.o,$(FW_SRC))
 FLOP_SRC := firmware/src/robot.c firmware/src/kinematics.c firmware/src/pose.c firmware/src/lsvd.c \
             firmware/src/controller.c firmware/src/config_check.c firmware/src/path.c \
             firmware/src/reference.c firmware/src/servo.c firmware/src/solve.c \
-            firmware/src/jerk.c firmware/src/ik.c
+            firmware/src/jerk.c firmware/src/ik.c firmware/src/force.c
 
 # sim/lsvd_bus.c is lsvd-bus's main, the socketcand bus server alone (no node): not lsvd-sim's
 BUS_MAIN := sim/lsvd_bus.c
@@ -316,7 +316,7 @@ $(BUILD)/lsvd-flops: firmware/tools/flops.cpp firmware/tools/flop_count.hpp firm
 
 # C-level tests of every kernel branch, built with coverage instrumentation (both precisions).
 C_TESTS := tests/c/test_kernel.c tests/c/test_node.c tests/c/test_pose.c tests/c/test_jerk.c \
-           tests/c/test_mount.c tests/c/test_ik.c tests/c/test_store.c
+           tests/c/test_mount.c tests/c/test_ik.c tests/c/test_store.c tests/c/test_force.c
 $(BUILD)/cov/%/test_kernel: $(C_TESTS) tests/c/check.h $(FW_SRC) $(FW_HDR)
 	@mkdir -p $(@D)
 	cd $(@D) && $(CC) $(FW_WARN) -O0 --coverage $(if $(filter f64,$*),-DLSVD_REAL_DOUBLE,) \

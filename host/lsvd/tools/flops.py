@@ -32,6 +32,7 @@ README = docblock.DOCS.parent / "README.md"
 PHASES = (
     "reading",
     "kinematics",
+    "force",
     "target",
     "tracking",
     "shaping",
@@ -272,7 +273,9 @@ def cycle_block(result: dict[str, Any]) -> str:
 
 def clik2_block(result: dict[str, Any]) -> str:
     """The second-order CLIK's whole cycle beside the first order's, per preset: its default
-    path from its home pose, and the lean run's path (joint 5 bent 45 degrees more)."""
+    path from its home pose, and the lean run's path (joint 5 bent 45 degrees more); and the
+    first order's force-controlled cycle on the lean run (force.h: the guard, the gravity
+    compensation, the tool's z at 10 N in contact)."""
     names = presets(result)
     rows = []
     for r in names:
@@ -285,17 +288,22 @@ def clik2_block(result: dict[str, Any]) -> str:
             "second order",
             "first order, joint 5 bent",
             "second order, joint 5 bent",
+            "force-controlled z, joint 5 bent",
         ],
         rows,
     )
     extra = [result[f"clik2_{r}"][1][1] - result[f"clik2_{r}"][0][1] for r in names]
+    force = [result[f"clik2_{r}"][4][1] - result[f"clik2_{r}"][2][1] for r in names]
     jdot = [result["calls"]["lsvd_pose_jdot_qdot"][r][1] for r in names]
     return (
         table
         + "\n"
         + f"The second order costs {_span([round(x) for x in extra])} flops more a cycle on "
         f"average on the default paths: `lsvd_pose_jdot_qdot` ({_span(jdot)}), the twist of "
-        "the previous rates (`lsvd_pose_twist`) and the law of eq. (19).\n"
+        "the previous rates (`lsvd_pose_twist`) and the law of eq. (19). The force-controlled "
+        f"cycle costs {_span([round(x) for x in force])} flops more than the first order's on "
+        "the same path: the tool's gravity, the guard's norms and the admittance along the "
+        "tool's z (force.h).\n"
     )
 
 
@@ -408,7 +416,8 @@ def split_text(result: dict[str, Any]) -> str:
         f"The kinematics, the inverse, the path and the tracking error make "
         f"{mean('kinematics', 'inverse', 'target', 'tracking')} of the irb2000's "
         f"{_n(result['cycle_irb2000_mean'])} flops on average, the sample's clock, the joint "
-        f"readings and the joint acceleration and jerk bounds {mean('reading')}, and the Cartesian "
+        f"readings, the force reading and the joint acceleration and jerk bounds "
+        f"{mean('reading', 'force')}, and the Cartesian "
         f"limits of [safety.md](safety.md) (shaping, joints, twist, motion) the remaining "
         f"{mean('shaping', 'joints', 'twist', 'motion')}. Without the step's twist check and the "
         f"motion's acceleration limit a cycle would cost at most {through} (the table's column "
