@@ -55,7 +55,7 @@ static const struct {
     ROW(force.force_max, "--force-max", 1.0, force_max),
     ROW(force.torque_max, "--torque-max", 1.0, torque_max),
     ROW(force.rate_max, "--force-rate-max", 1.0, force_rate_max),
-    ROW(force.tool_mass, "--tool-mass", 1.0, tool_mass),
+    OTHER(force.tool_mass, "--tool-mass (the simulated sensor's tool)"),
     ROW(force.filter_hz, "--force-filter-hz", 1.0, force_filter_hz),
     OTHER(clik_order, "--clik"),
     OTHER(robot.qdot_max, "--joint-speed-max"),

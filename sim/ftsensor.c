@@ -16,8 +16,7 @@ void ftsensor_config_init(ftsensor_config *config)
     static const double bias[6] = {0.8, -0.5, 1.2, 0.02, -0.01, 0.03};
     memset(config, 0, sizeof *config);
     config->mass = 1.0;
-    config->com[2] = 0.05;
-    config->tool_point[2] = 0.1;
+    config->com[2] = -0.05;
     memcpy(config->bias, bias, sizeof bias);
     config->sigma_f = 0.1;
     config->sigma_t = 0.005;

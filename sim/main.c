@@ -99,11 +99,27 @@ static int check_names(settings *st)
 
 /* The controller configured, started and bound to next_path_point, and the robot's start pose.
  * 0, or SIM_EXIT_USAGE after saying what was wrong. */
+#define SIM_FROZEN_CYCLES 5u /* equal readings of a noisy sensor that are a frozen one */
+
 static int start_controller(sim_parts *p, double q0[6])
 {
+    int k;
     int rc = configure(&p->st, &p->robot_file, &p->config);
     if (rc != 0) {
         return rc;
+    }
+    /* the controller knows the tool and the sensor it has (touch_configure came first): the
+     * tool's weight, about the tool point, where the firmware reads the wrench; the sensor's
+     * range, a reading at which is saturated; and, for a sensor with noise, that five equal
+     * readings in a row are a frozen one */
+    p->config.force.tool_mass = (real_t)p->sensor.mass;
+    for (k = 0; k < 3; ++k) {
+        p->config.force.tool_com[k] = (real_t)(p->sensor.com[k] - p->sensor.tool_point[k]);
+    }
+    p->config.force.saturation_force = (real_t)p->sensor.range_f;
+    p->config.force.saturation_torque = (real_t)p->sensor.range_t;
+    if (p->sensor.sigma_f > 0.0 && p->sensor.sigma_t > 0.0) {
+        p->config.force.frozen_cycles = SIM_FROZEN_CYCLES;
     }
     if (lsvd_controller_init(&p->ctrl, &p->config) != 0) {
         return cli_fail("%s", "the controller refused the configuration");

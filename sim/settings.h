@@ -26,7 +26,7 @@ typedef struct {
     double tool_speed, tool_angular_speed, tool_accel, tool_angular_accel, rt_priority;
     double client_rate, wdls_lambda, servo_lower, servo_hard_stop, servo_leaving, path_omega;
     double wdls_eps, svf_eps, svf_lambda_max, kp, kd;
-    double force_max, torque_max, force_rate_max, tool_mass, force_filter_hz; /* force.h */
+    double force_max, torque_max, force_rate_max, force_filter_hz; /* force.h */
     long long inject, inject_preempt, post_abort, node_id, max_clients, target_timeout;
     long long stall_max, heartbeat_ms, clik; /* clik: the CLIK's order, 1 or 2 */
     int progress, quiet, path_from_rest;

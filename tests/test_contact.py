@@ -147,7 +147,10 @@ def test_pressing_in_is_damped_and_pulling_out_never_pulls(tmp_path):
         "--duration",
         "2.2",
     ]
-    summary, rows = run(tmp_path, *down, "--contact", f"plane:z={z},c=5000")
+    # a sensor whose range holds the 1.1 kN push (at the default 500 N it saturates, a sensor
+    # fault that stops the arm before it leaves)
+    wide = ["--ft-range", "1e4,1e3"]
+    summary, rows = run(tmp_path, *down, *wide, "--contact", f"plane:z={z},c=5000")
     assert_force_law(rows, [obj])
     p = poses(rows)[:, :3, 3]
     vz = velocities(p)[:, 2]
@@ -353,7 +356,7 @@ def test_a_mount_turns_the_weight_and_places_the_contact(tmp_path, mount):
     cf = column(rows, *CONTACT)[0]
     assert rows[0]["depth"] == pytest.approx(0.002, abs=1e-6)
     np.testing.assert_allclose(cf, [0, 0, 5e4 * rows[0]["depth"]], atol=1e-6)
-    still = {"mass": 1.0, "com": np.array([0, 0, 0.05]), "tool": np.array([0, 0, 0.1])}
+    still = {"mass": 1.0, "com": np.array([0, 0, -0.05]), "tool": np.zeros(3)}
     want = expected_reading(R, cf, **still, bias=np.zeros(6))
     np.testing.assert_allclose(column(rows, *READING)[0], want, atol=1e-4)
     up = expected_reading(T0[:3, :3], np.zeros(3), **still, bias=np.zeros(6))
@@ -382,7 +385,9 @@ def test_one_seed_repeats_a_run_to_the_last_digit(tmp_path):
 
 def test_a_reading_beyond_the_range_clips(tmp_path):
     z = start_point()[2] + 0.02  # k d = 1000 N up
+    # a sensor 0.1 m behind the tool point, so that the push has a moment about it
     args = [*HOLD, *QUIET, "--duration", "0.1", "--contact", f"plane:z={z}"]
+    args += ["--ft-tool-point", "0,0,0.1"]
     _, wide = run(tmp_path, *args, "--ft-range", "1e5,1e4", name="wide")
     _, clipped = run(tmp_path, *args, "--ft-range", "300,5", name="clipped")
     true = column(wide, *READING)
