@@ -7,9 +7,8 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-from test_contact import HOLD, column, run, start_point
-
 from lsvd import controller
+from test_contact import HOLD, column, run, start_point
 
 
 def test_the_guard_stops_the_arm_in_the_first_cycle_above_its_limit(tmp_path):
