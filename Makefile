@@ -36,7 +36,7 @@ CFLAGS_SIM := $(WARN) -O2 -D_POSIX_C_SOURCE=200809L -Ifirmware/include -Isim
 # Python depends on `build`, `venv` or host/lsvd/.built.
 all: firmware $(BUILD)/lsvd-sim $(BUILD)/lsvd-bus $(BUILD)/lsvd-flops $(BUILD)/bench/bench-f32 ctest
 
-.PHONY: all build firmware venv test docs run flops clean lint format compare ctest paper bench bench-deps cross \
+.PHONY: all build firmware venv test docs run flops clean lint format compare touch ctest paper bench bench-deps cross \
         bench-urdf pin-bench \
         fuzz sanitize soak cell eds protocol m4-deps m4-test vcan-deps vcan-test ab help print-c-files arms
 
@@ -58,6 +58,7 @@ help:
 	  'make flops        the flop counts, into docs/algorithm.md and README.md' \
 	  'make paper        the paper Section 3 and the Zebra-0 experiment' \
 	  'make compare      every method through every singularity (bench/compare)' \
+	  'make touch        the irb2000 draws on a simulated table at 10 N, and hits a box (bench/touch)' \
 	  'make bench        every solver side by side (bench/)' \
 	  'make bench-deps   KDL and LAPACKE for make bench (apt-get, when missing)' \
 	  'make bench-urdf   only make bench'"'"'s Pinocchio and IK comparisons on a real arm (BENCH_URDF)' \
@@ -357,6 +358,7 @@ docs: build $(ARM_FILES)
 	$(VENV)/bin/lsvd-paper --sim $(BUILD)/lsvd-sim --out $(BUILD)/paper --docs --no-realtime
 	$(PY) -m lsvd.tools.results
 	$(VENV)/bin/lsvd-run --sim $(BUILD)/lsvd-sim --out $(BUILD)/run --sync --docs > /dev/null
+	$(PY) -m lsvd.tools.touch --sim $(BUILD)/lsvd-sim --out $(BUILD)/touch --docs > /dev/null
 
 # Every C and C++ file of the checkout, tracked or new, but for the ignored ones (the cffi sources
 # that host/lsvd/_build.py generates), in the style of .clang-format: the one list that `make lint`,
@@ -402,6 +404,12 @@ paper: build
 # bench/compare/compare.json, a PNG per scenario, the table of docs/compare.md.
 compare: build
 	$(VENV)/bin/lsvd-compare --sim $(BUILD)/lsvd-sim --out bench/compare --docs
+
+# The touch demonstration (issue 33): the irb2000 draws a stroke on a simulated table with the z
+# axis force-controlled at 10 N, on a 1e4 and a 1e5 N/m table, and runs into a box with the force
+# guard on (host/lsvd/tools/touch.py): bench/touch/touch.json, a PNG per run, docs/touch.md's block.
+touch: build
+	$(PY) -m lsvd.tools.touch --sim $(BUILD)/lsvd-sim --out bench/touch --docs
 
 clean:
 	rm -rf $(BUILD) out host/lsvd/_kernel_* host/lsvd/.built .pytest_cache

@@ -59,6 +59,12 @@ static const settings sim_defaults = {
     .torque_max = NAN,
     .force_rate_max = NAN,
     .force_filter_hz = NAN,
+    .force_gain = NAN,
+    .force_stiffness_max = NAN,
+    .approach_speed = NAN,
+    .contact_force = NAN,
+    .release_force = NAN,
+    .release_cycles = -1,
     .clik = -1,
     .inject = -1,
     .inject_preempt = -1,
@@ -122,6 +128,11 @@ enum {
     D_FT_SEED,
     D_FT_STEP,
     D_GRAVITY,
+    D_FORCE_GAIN,
+    D_APPROACH_SPEED,
+    D_CONTACT_FORCE,
+    D_RELEASE_FORCE,
+    D_RELEASE_CYCLES,
     D_COUNT
 };
 
@@ -215,6 +226,29 @@ static const sim_option options[] = {
      "the same for the force's rate of change, N/s (0: off)"},
     {NULL, "force-filter-hz", "F", OPT_NUMBER, AT(force_filter_hz), ANY, PLAIN,
      "the first-order filter's cut-off on the force the hybrid\nlaw reads, Hz (0: none)"},
+    {NULL, "force-axes", "AXES", OPT_STRING, AT(force_axes), NO_RANGE, PLAIN,
+     "hybrid force/position control: the task frame's linear\naxes that are force-controlled, "
+     "any of x, y, z (z: the\nthird); the others and the rotation follow the path (off by\n"
+     "default)"},
+    {NULL, "force-frame", "FRAME", OPT_STRING, AT(force_frame), NO_RANGE, PLAIN,
+     "the task frame: tool (R6's axes, the default) or world"},
+    {NULL, "force-setpoint", "FX,FY,FZ", OPT_STRING, AT(force_setpoint), NO_RANGE, PLAIN,
+     "F_d along the task axes, N: the force the tool applies to\nthe surface (needed with "
+     "--force-axes)"},
+    {NULL, "force-stiffness-max", "K", OPT_NUMBER, AT(force_stiffness_max), ANY, PLAIN,
+     "the stiffest surface the tool touches, N/m, for the\nstability bound K_f K / --rate-hz "
+     "< 1 (needed)"},
+    {NULL, "force-gain", "K_F", OPT_NUMBER, AT(force_gain), ANY, SHOW(D_FORCE_GAIN),
+     "the admittance K_f, m/(N s): xdot_f = K_f (F_d - F) in\ncontact (default: %s of the "
+     "bound, --rate-hz over\n--force-stiffness-max)"},
+    {NULL, "approach-speed", "V", OPT_NUMBER, AT(approach_speed), ANY, SHOW(D_APPROACH_SPEED),
+     "the speed toward the surface before contact, m/s (%s)"},
+    {NULL, "contact-force", "F", OPT_NUMBER, AT(contact_force), ANY, SHOW(D_CONTACT_FORCE),
+     "contact from |F| >= F N along the task axes (%s)"},
+    {NULL, "release-force", "F", OPT_NUMBER, AT(release_force), ANY, SHOW(D_RELEASE_FORCE),
+     "contact lost below F N (%s; below --contact-force) ..."},
+    {NULL, "release-cycles", "N", OPT_COUNT, AT(release_cycles), 1, 1000, false,
+     SHOW(D_RELEASE_CYCLES), "... for N samples in a row (%s)"},
     {NULL, "joint-speed-max", "V[,V2..V6]", OPT_STRING, AT(joint_speed), NO_RANGE, PLAIN,
      "joint speed limits, rad/s (m/s): one for all or six, at most\nthe robot's (its "
      "default; the ranges of every setting are\nthe firmware's, lsvd_controller_config_check)"},
@@ -379,6 +413,11 @@ static void touch_texts(char text[D_COUNT][TEXT_LEN])
     snprintf(text[D_FT_SEED], TEXT_LEN, "%llu", (unsigned long long)ft.seed);
     snprintf(text[D_FT_STEP], TEXT_LEN, "%g", FT_FAULT_STEP_N);
     snprintf(text[D_GRAVITY], TEXT_LEN, "%g", FT_GRAVITY);
+    snprintf(text[D_FORCE_GAIN], TEXT_LEN, "%g", SIM_FORCE_GAIN_SHARE);
+    snprintf(text[D_APPROACH_SPEED], TEXT_LEN, "%g", SIM_APPROACH_SPEED);
+    snprintf(text[D_CONTACT_FORCE], TEXT_LEN, "%g", SIM_CONTACT_FORCE);
+    snprintf(text[D_RELEASE_FORCE], TEXT_LEN, "%g", SIM_RELEASE_FORCE);
+    snprintf(text[D_RELEASE_CYCLES], TEXT_LEN, "%d", SIM_RELEASE_CYCLES);
 }
 
 /* The stated defaults: the firmware's for the default robot (and zebra0's where the usage names

@@ -20,6 +20,17 @@
  * path). */
 #define SIM_FILE_ROBOT_DEFAULTS "irb2000"
 
+/* The hybrid law's defaults with --force-axes (force.h): the admittance K_f a share of its
+ * stability bound rate_hz / stiffness_max (the sampled loop F' = F + k dt K_f (F_d - F) then
+ * settles without oscillating, with a margin for the sample the reading lags), the approach
+ * speed, the contact and release forces (well above the sensor's default noise) and the
+ * release's samples. */
+#define SIM_FORCE_GAIN_SHARE 0.5
+#define SIM_APPROACH_SPEED   0.02 /* m/s */
+#define SIM_CONTACT_FORCE    1.0  /* N */
+#define SIM_RELEASE_FORCE    0.5  /* N */
+#define SIM_RELEASE_CYCLES   10
+
 /* Exit statuses (the usage text lists them). */
 #define SIM_EXIT_USAGE   2 /* bad arguments */
 #define SIM_EXIT_OVERRUN 3 /* a deadline overrun: the run was aborted, the robot left stopped */

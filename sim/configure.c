@@ -57,6 +57,15 @@ static const struct {
     ROW(force.rate_max, "--force-rate-max", 1.0, force_rate_max),
     OTHER(force.tool_mass, "--tool-mass (the simulated sensor's tool)"),
     ROW(force.filter_hz, "--force-filter-hz", 1.0, force_filter_hz),
+    ROW(hybrid.gain, "--force-gain", 1.0, force_gain),
+    ROW(hybrid.stiffness_max, "--force-stiffness-max", 1.0, force_stiffness_max),
+    ROW(hybrid.approach_speed, "--approach-speed", 1.0, approach_speed),
+    ROW(hybrid.contact_force, "--contact-force", 1.0, contact_force),
+    ROW(hybrid.release_force, "--release-force", 1.0, release_force),
+    OTHER(hybrid.setpoint, "--force-setpoint"),
+    OTHER(hybrid.select, "--force-axes"),
+    OTHER(hybrid.frame, "--force-frame"),
+    OTHER(hybrid.release_cycles, "--release-cycles"),
     OTHER(clik_order, "--clik"),
     OTHER(robot.qdot_max, "--joint-speed-max"),
     OTHER(robot.qddot_max, "--joint-accel-max"),
@@ -144,13 +153,24 @@ static int check_settings(const lsvd_controller_config *config,
     if (range.joint >= 0) {
         snprintf(joint, sizeof joint, " (joint %d)", range.joint + 1);
     }
-    if (rc == LSVD_ERR_SETTING_ORDER) {
+    if (strcmp(range.name, "hybrid") == 0) {
+        fprintf(stderr, "lsvd-sim: --force-axes: the hybrid law needs a --force-setpoint that is "
+                        "not 0 along a selected axis, and --force-gain, --force-stiffness-max,\n"
+                        "--approach-speed, --contact-force and --release-cycles above 0\n");
+    } else if (rc == LSVD_ERR_SETTING_ORDER && strcmp(range.name, "hybrid.release_force") == 0) {
+        fprintf(stderr, "lsvd-sim: --release-force %g must be below --contact-force (%g)\n",
+                (double)range.value, (double)range.high);
+    } else if (rc == LSVD_ERR_SETTING_ORDER) {
         fprintf(stderr, "lsvd-sim: --servo-hard-stop must be above --servo-lower (%g)\n",
                 (double)range.low);
     } else {
         fprintf(stderr, "lsvd-sim: %s%s %g is outside the controller's range %s%g, %g] (%s)\n",
                 option, joint, (double)range.value / per_unit, range.low_open ? "(" : "[",
                 (double)range.low / per_unit, (double)range.high / per_unit, lsvd_error_text(rc));
+    }
+    if (strcmp(range.name, "hybrid.gain") == 0) {
+        fprintf(stderr, "(the admittance is stable for --force-gain * --force-stiffness-max / "
+                        "--rate-hz below 1, force.h)\n");
     }
     fprintf(stderr, "(try lsvd-sim --help)\n");
     return SIM_EXIT_USAGE;
@@ -264,6 +284,70 @@ static void set_given(const settings *st, lsvd_controller_config *config)
         config->kp = isnan(st->kp) ? kp : config->kp;
         config->kd = isnan(st->kd) ? kd : config->kd;
     }
+}
+
+/* The task axes of --force-axes ("x", "yz", ...: each of x, y, z at most once) as select's bits,
+ * or -1. */
+static int force_axes(const char *text)
+{
+    int select = 0;
+    const char *p;
+    for (p = text; *p != '\0'; ++p) {
+        const int bit = *p == 'x' ? 1 : *p == 'y' ? 2 : *p == 'z' ? 4 : 0;
+        if (bit == 0 || (select & bit) != 0) {
+            return -1;
+        }
+        select |= bit;
+    }
+    return select != 0 ? select : -1;
+}
+
+/* The hybrid law of --force-axes and its options over the firmware's (all off), the others not
+ * given the simulator's defaults (cli.h): the gain a share of the stability bound at the rate in
+ * force. A hybrid option without --force-axes is refused. 0, or SIM_EXIT_USAGE. */
+static int set_hybrid(const settings *st, lsvd_controller_config *config)
+{
+    lsvd_hybrid_config *h = &config->hybrid;
+    double fd[3];
+    int select;
+    int k;
+    if (st->force_axes == NULL) {
+        const bool given = st->force_frame != NULL || st->force_setpoint != NULL ||
+                           !isnan(st->force_gain) || !isnan(st->force_stiffness_max) ||
+                           !isnan(st->approach_speed) || !isnan(st->contact_force) ||
+                           !isnan(st->release_force) || st->release_cycles >= 0;
+        return given ? cli_fail("%s", "the hybrid law's options need --force-axes") : 0;
+    }
+    select = force_axes(st->force_axes);
+    if (select < 0) {
+        return cli_fail("--force-axes needs some of x, y, z, each once, got '%s'", st->force_axes);
+    }
+    if (st->force_frame != NULL && strcmp(st->force_frame, "tool") != 0 &&
+        strcmp(st->force_frame, "world") != 0) {
+        return cli_fail("--force-frame is tool or world, got '%s'", st->force_frame);
+    }
+    if (st->force_setpoint == NULL || parse_numbers(st->force_setpoint, fd, 3) != 0) {
+        return cli_fail("--force-axes needs --force-setpoint FX,FY,FZ (N), got '%s'",
+                        st->force_setpoint != NULL ? st->force_setpoint : "nothing");
+    }
+    if (isnan(st->force_stiffness_max)) {
+        return cli_fail("%s", "--force-axes needs --force-stiffness-max K (N/m), the stiffest "
+                              "surface, for the admittance's stability bound");
+    }
+    h->select = (uint8_t)select;
+    h->frame = st->force_frame != NULL && strcmp(st->force_frame, "world") == 0 ? 1u : 0u;
+    for (k = 0; k < 3; ++k) {
+        h->setpoint[k] = (real_t)fd[k];
+    }
+    if (isnan(st->force_gain) && h->stiffness_max > LSVD_R(0.0)) {
+        h->gain = (real_t)SIM_FORCE_GAIN_SHARE * config->rate_hz / h->stiffness_max;
+    }
+    h->approach_speed = isnan(st->approach_speed) ? (real_t)SIM_APPROACH_SPEED : h->approach_speed;
+    h->contact_force = isnan(st->contact_force) ? (real_t)SIM_CONTACT_FORCE : h->contact_force;
+    h->release_force = isnan(st->release_force) ? (real_t)SIM_RELEASE_FORCE : h->release_force;
+    h->release_cycles =
+        (uint32_t)(st->release_cycles >= 0 ? st->release_cycles : SIM_RELEASE_CYCLES);
+    return 0;
 }
 
 /* The joints' limits given, and the tolerance of a quantised reading. 0, or SIM_EXIT_USAGE. */
@@ -392,7 +476,10 @@ int configure(settings *st, robotfile *file, lsvd_controller_config *config)
         st->rate = (double)config->rate_hz;
     }
     set_given(st, config);
-    rc = choose_path(st, config);
+    rc = set_hybrid(st, config);
+    if (rc == 0) {
+        rc = choose_path(st, config);
+    }
     if (rc == 0) {
         rc = check_path_period(st, config);
     }

@@ -27,6 +27,11 @@ typedef struct {
     double client_rate, wdls_lambda, servo_lower, servo_hard_stop, servo_leaving, path_omega;
     double wdls_eps, svf_eps, svf_lambda_max, kp, kd;
     double force_max, torque_max, force_rate_max, force_filter_hz; /* force.h */
+    /* the hybrid law (force.h): its axes ("xyz", any of them), its frame ("tool", "world"), the
+     * setpoint F_d (three numbers), NULL when not given; its numbers NAN, its count -1 */
+    const char *force_axes, *force_frame, *force_setpoint;
+    double force_gain, force_stiffness_max, approach_speed, contact_force, release_force;
+    long long release_cycles;
     long long inject, inject_preempt, post_abort, node_id, max_clients, target_timeout;
     long long stall_max, heartbeat_ms, clik; /* clik: the CLIK's order, 1 or 2 */
     int progress, quiet, path_from_rest;
