@@ -79,7 +79,7 @@ class Case:
 
 def cases(short: bool = False) -> list[Case]:
     """The demonstration's runs; short: the same runs, cut to what the tests need."""
-    s = 1.0 if short else 2 * math.pi
+    s = 1.5 if short else 2 * math.pi
     return [
         Case("table-1e4", 1e4, s),
         Case("table-1e5", 1e5, s),
