@@ -961,7 +961,7 @@ static void test_pdo_mappings(void)
 {
     const real_t q[6] = {LSVD_R(0.5), LSVD_R(-1.0), LSVD_R(0.25),
                          LSVD_R(0.0), LSVD_R(0.3),  LSVD_R(-0.125)};
-    const uint8_t five[5] = {9u, 0u, 0u, 0u, 0u};
+    const uint8_t five[7] = {9u, 0u, 0u, 0u, 0u, 0u, 0u};
     lsvd_pdo_map m;
     start_node();
     CHECK(put8(0x1A00u, 0u, 0u) == LSVD_SDO_ABORT_STATE, "the mapping of an enabled PDO");
