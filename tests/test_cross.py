@@ -37,13 +37,13 @@ def test_stack_and_size_bounds(report):
     assert report["stack_lsvd_inverse"]["bytes"] <= 128
     assert report["stack_next_path_point"]["bytes"] <= 2048
     # every module (the node with its robot download, store and restore, the consumer heartbeat,
-    # the configurable PDOs, the IK, the second-order CLIK, the comparison methods wdls and
-    # servo) within 68 KiB, and the product library (no comparison methods) within the 64 KiB
-    # of flash of the smallest Cortex-M4F parts; an application links only what it calls
-    # (--gc-sections: one that does not call lsvd_ik leaves its 5.5 KB out, room for the vector
-    # table, the start-up and its glue), docs/benchmarks.md gives both
-    assert sum(m["text"] for m in report["sizes"].values()) < 68 * 1024
-    assert sum(m["text"] for m in report["product"]["sizes"].values()) < 64 * 1024
+    # the configurable PDOs, the IK, the second-order CLIK, the force reading and hybrid law, the
+    # comparison methods wdls and servo) within 72 KiB, and the product library (no comparison
+    # methods) within 68 KiB: more than the 64 KiB of flash of the smallest Cortex-M4F parts,
+    # which an application fits by linking only what it calls (--gc-sections: one that does not
+    # call lsvd_ik leaves its 5.5 KB out); docs/benchmarks.md gives both
+    assert sum(m["text"] for m in report["sizes"].values()) < 72 * 1024
+    assert sum(m["text"] for m in report["product"]["sizes"].values()) < 68 * 1024
     assert sum(m["data"] + m["bss"] for m in report["sizes"].values()) <= 16
 
 
@@ -162,9 +162,10 @@ def test_the_firmware_carries_no_object_dictionary_names(root, report):
     node = (root / "build" / "cortex-m4" / "node.o").read_bytes()
     for name in (b"Pre-defined error field", b"Producer heartbeat time", b"Mapped object"):
         assert name not in od and name not in node, name
-    # the table itself: one row per sub-index, the configurable PDOs' eleven mapping records and
-    # the robot download's arrays among them (one row per array object would shrink it)
-    assert report["sizes"]["od"]["text"] < 7 * 1024
+    # the table itself: one row per sub-index, the configurable PDOs' eleven mapping records, the
+    # robot download's arrays and the force objects among them (one row per array object would
+    # shrink it)
+    assert report["sizes"]["od"]["text"] < 7.5 * 1024
 
 
 def _fake_build(tmp_path):

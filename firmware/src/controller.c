@@ -1430,7 +1430,8 @@ static int command(lsvd_controller *ctrl, const joint_motion *m, const real_t ne
  * into the status. Returns 0, or the fault that stops the motion (FORCE_SENSOR, FORCE_LIMIT),
  * which also forgets a streamed target (lsvd_controller_stop): the motion resumes with a new
  * target only. */
-static int read_force(lsvd_controller *ctrl, const cycle_work *c, const real_t current_force[6])
+static LSVD_OWN_FRAME int read_force(lsvd_controller *ctrl, const cycle_work *c,
+                                     const real_t current_force[6])
 {
     const int rc = lsvd_force_read(&ctrl->force, &ctrl->config.force, current_force, c->pose.tool,
                                    ctrl->down0, ctrl->dt);
@@ -1445,7 +1446,7 @@ static int read_force(lsvd_controller *ctrl, const cycle_work *c, const real_t c
 
 /* Hybrid control (force.h): the force-controlled components of the commanded twist, along the
  * task axes of the tool (R6's columns) or of the world (M^T's: the world's axes in frame 0). */
-static void force_law(lsvd_controller *ctrl, cycle_work *c)
+static LSVD_OWN_FRAME void force_law(lsvd_controller *ctrl, cycle_work *c)
 {
     const lsvd_hybrid_config *h = &ctrl->config.hybrid;
     real_t axes[3][3];
