@@ -11,6 +11,7 @@
 #include <string.h>
 
 #include "cli.h"
+#include "options.h"
 #include "lsvd/path.h"
 #include "lsvd/robot.h"
 #include "robotfile.h"
@@ -79,19 +80,7 @@ static const struct {
 /* n comma-separated finite numbers: 0, or -1 */
 static int parse_numbers(const char *text, double *out, int n)
 {
-    const char *p = text;
-    int i;
-    for (i = 0; i < n; ++i) {
-        char *end = NULL;
-        errno = 0;
-        out[i] = strtod(p, &end);
-        if (end == p || errno != 0 || !isfinite(out[i]) || (i < n - 1 && *end != ',') ||
-            (i == n - 1 && *end != '\0')) {
-            return -1;
-        }
-        p = end + 1;
-    }
-    return 0;
+    return options_numbers(text, out, n, -HUGE_VAL, HUGE_VAL, 0);
 }
 
 /* Six joint limits from an option (one number for all six, or six), over the preset's; their

@@ -142,3 +142,21 @@ int options_parse(const char *prog, const sim_option *opts, int n, void *base, i
     }
     return 0;
 }
+
+int options_numbers(const char *text, double *out, int n, double lo, double hi, int lo_open)
+{
+    const char *p = text;
+    int i;
+    for (i = 0; i < n; ++i) {
+        char *end = NULL;
+        errno = 0;
+        out[i] = strtod(p, &end);
+        if (end == p || errno != 0 || !isfinite(out[i]) || (i < n - 1 && *end != ',') ||
+            (i == n - 1 && *end != '\0') || (lo_open ? !(out[i] > lo) : !(out[i] >= lo)) ||
+            !(out[i] <= hi)) {
+            return -1;
+        }
+        p = end + 1;
+    }
+    return 0;
+}

@@ -40,4 +40,8 @@ void options_usage(FILE *out, const sim_option *opts, int n, const char *const *
 int options_parse(const char *prog, const sim_option *opts, int n, void *base, int argc,
                   char **argv);
 
+/* n comma-separated finite numbers of text into out, each within [lo, hi] (lo itself refused
+ * when lo_open; -HUGE_VAL, HUGE_VAL for any): 0, or -1 (out then partly written). */
+int options_numbers(const char *text, double *out, int n, double lo, double hi, int lo_open);
+
 #endif

@@ -7,35 +7,17 @@
 #include <stdlib.h>
 
 #include "cli.h"
+#include "options.h"
 
 #define TOUCH_LENGTH_MAX 10.0 /* m: the largest coordinate of the centre of mass, the tool point */
 #define TOUCH_VALUE_MAX  1e6  /* the largest bias, noise or range, N or N m */
-
-/* n comma-separated finite numbers, each within [lo, hi] (lo excluded when lo_open): 0, or -1 */
-static int numbers_in(const char *text, double *out, int n, double lo, double hi, int lo_open)
-{
-    const char *p = text;
-    int i;
-    for (i = 0; i < n; ++i) {
-        char *end = NULL;
-        errno = 0;
-        out[i] = strtod(p, &end);
-        if (end == p || errno != 0 || !isfinite(out[i]) || (i < n - 1 && *end != ',') ||
-            (i == n - 1 && *end != '\0') || (lo_open ? !(out[i] > lo) : !(out[i] >= lo)) ||
-            !(out[i] <= hi)) {
-            return -1;
-        }
-        p = end + 1;
-    }
-    return 0;
-}
 
 /* An option of n numbers in [lo, hi] (lo excluded when lo_open), when given, into out. 0, or
  * SIM_EXIT_USAGE after saying what was wrong. */
 static int option_numbers(const char *text, const char *option, double *out, int n, double lo,
                           double hi, int lo_open)
 {
-    if (text == NULL || numbers_in(text, out, n, lo, hi, lo_open) == 0) {
+    if (text == NULL || options_numbers(text, out, n, lo, hi, lo_open) == 0) {
         return 0;
     }
     fprintf(stderr,
