@@ -4,6 +4,12 @@ import sys
 from pathlib import Path
 
 import pytest
+from hypothesis import settings
+
+# the property tests draw the same examples in every run: a verdict that does not depend on the
+# draw (a failure found once is a failure every time, and fixed, not rerun)
+settings.register_profile("lsvd", derandomize=True)
+settings.load_profile("lsvd")
 
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(Path(__file__).resolve().parent))

@@ -8,7 +8,7 @@ import math
 import numpy as np
 from hypothesis import given, settings
 from hypothesis import strategies as st
-from lsvd import kernel
+from lsvd import controller, kernel
 from lsvd.controller import Controller
 from test_regions import bound
 
@@ -68,5 +68,9 @@ def test_controller_never_answers_nan(q, force):
     c = Controller("irb2000")
     code, nxt = c.step(q, force)
     assert np.all(np.isfinite(nxt))
-    if not (np.all(np.isfinite(q)) and np.all(np.isfinite(force))):
-        assert code == 2  # invalid input: a safe stop
+    if not np.all(np.isfinite(q)):
+        assert code == controller.ERR_INVALID_INPUT  # the readings cannot be trusted: a hold
+    elif not np.all(np.isfinite(force)):
+        # good readings and a faulty sensor: the joint limits first, then the sensor fault, a
+        # controlled stop; never a command as if nothing were wrong
+        assert code in (controller.ERR_JOINT_LIMIT, controller.ERR_FORCE_SENSOR)
