@@ -405,7 +405,7 @@ paper: build
 compare: build
 	$(VENV)/bin/lsvd-compare --sim $(BUILD)/lsvd-sim --out bench/compare --docs
 
-# The touch demonstration (issue 33): the irb2000 draws a stroke on a simulated table with the z
+# The touch demonstration: the irb2000 draws a stroke on a simulated table with the z
 # axis force-controlled at 10 N, on a 1e4 and a 1e5 N/m table, and runs into a box with the force
 # guard on (host/lsvd/tools/touch.py): bench/touch/touch.json, a PNG per run, docs/touch.md's block.
 touch: build

@@ -2,7 +2,7 @@
 joint and tool limits, sampled finely and differentiated with numpy from the forward kinematics
 alone; its end at the IK solution nearest where the arm stands; the refusal of a start out of
 reach; and, with real processes, runs one after another against one simulator, each from where
-the last left the arm (issue 32), a simulator started far from the path, and a cell."""
+the last left the arm, a simulator started far from the path, and a cell."""
 
 from __future__ import annotations
 

@@ -1,4 +1,4 @@
-"""The simulated sensor and the firmware's force reading together (issue 33, in progress): the
+"""The simulated sensor and the firmware's force reading together: the
 controller is told the tool the sensor carries, so that at rest its compensated wrench is the
 bias; its guard stops the arm in the first cycle a contact exceeds the limit, and a sensor fault
 injected in the simulator is the firmware's sensor fault from that cycle on."""
