@@ -384,7 +384,7 @@ static void note_exec(lsvd_node *n, uint32_t exec_ns)
     n->exec_ns_max = exec_ns > n->exec_ns_max ? exec_ns : n->exec_ns_max;
 }
 
-/* The joint command and the status of this cycle (TPDO1-6, by their mappings). */
+/* The joint command, the status and the wrench of this cycle (TPDO1-8, by their mappings). */
 static void send_cycle(lsvd_node *n, const real_t q[6], int code, uint32_t exec_ns, uint8_t state)
 {
     const uint32_t eighths = exec_ns / 125u > 65535u ? 65535u : exec_ns / 125u;
@@ -399,7 +399,7 @@ static void send_cycle(lsvd_node *n, const real_t q[6], int code, uint32_t exec_
         (uint32_t)(n->ctrl->status.limited & 15u) /* 8 limited */
     };
     n->last_reject = 0u;
-    (void)lsvd_tpdo_cycle(&n->tpdo, q, status, &n->out); /* a joint beyond +-128: none sent */
+    (void)lsvd_tpdo_cycle(&n->tpdo, q, status, n->ctrl->status.force, &n->out); /* a joint beyond +-128: none sent */
 }
 
 void lsvd_node_cycle_end(lsvd_node *n, const real_t next_angle[6], int code, uint32_t exec_ns)

@@ -152,7 +152,7 @@ static uint32_t communication_value(const lsvd_node *n, const lsvd_od_entry *e)
     }
 }
 
-/* The manufacturer's objects (0x2001-0x2201): the PDOs' last values, the controller's settings,
+/* The manufacturer's objects (0x2001-0x2402): the PDOs' last values, the controller's settings,
  * the diagnostics (the robot download's, 0x2300-0x230C, are node_robot.c's). */
 static uint32_t application_value(const lsvd_node *n, const lsvd_od_entry *e)
 {
@@ -160,7 +160,8 @@ static uint32_t application_value(const lsvd_node *n, const lsvd_od_entry *e)
     switch (e->field) {
     case F_JOINT:
     case F_STATUS:
-    case F_TARGET: {
+    case F_TARGET:
+    case F_WRENCH: {
         /* the mapped object's raw integer */
         const int32_t raw = e->field == F_TARGET ? n->rpdo.last[e->sub - 1u]
                                                  : lsvd_tpdo_value(&n->tpdo, e->index, e->sub);

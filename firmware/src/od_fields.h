@@ -36,6 +36,7 @@ enum {
     F_JOINT,           /* 0x2001 + sub: the joint command of the last cycle sent */
     F_STATUS,          /* 0x2002 + sub: the status of the last cycle sent */
     F_TARGET,          /* 0x2003 + sub: the last complete target's objects */
+    F_WRENCH,          /* 0x2004 + sub: the wrench of the last cycle sent */
     F_METHOD,          /* 0x2100 settings */
     F_EPS,
     F_GAIN,

@@ -1,4 +1,4 @@
-/* pdo.c: RPDO1-5 (the target's parts), TPDO1-6 (joint command and status), their mappings and
+/* pdo.c: RPDO1-5 (the target's parts), TPDO1-8 (joint command, status and wrench), their mappings and
  * the CiA 301 writes that change them. See lsvd/pdo.h. */
 #include "lsvd/pdo.h"
 
@@ -28,7 +28,12 @@ typedef struct {
     uint32_t entry[LSVD_PDO_MAX_ENTRIES];
 } pdo_default;
 
-#define OBJECT_COUNT (LSVD_PDO_JOINT_OBJECTS + LSVD_PDO_STATUS_OBJECTS + LSVD_PDO_TARGET_OBJECTS)
+#define OBJECT_COUNT                                                                      \
+    (LSVD_PDO_JOINT_OBJECTS + LSVD_PDO_STATUS_OBJECTS + LSVD_PDO_TARGET_OBJECTS +        \
+     LSVD_PDO_WRENCH_OBJECTS)
+/* the wrench's rows in the object table and its slots in lsvd_tpdo.value */
+#define WRENCH_ROW  (LSVD_PDO_JOINT_OBJECTS + LSVD_PDO_STATUS_OBJECTS + LSVD_PDO_TARGET_OBJECTS)
+#define WRENCH_SLOT (LSVD_PDO_JOINT_OBJECTS + LSVD_PDO_STATUS_OBJECTS)
 
 static const pdo_object objects[OBJECT_COUNT] = {LSVD_PROTOCOL_PDO_OBJECTS};
 static const pdo_default rpdo_defaults[LSVD_RPDO_COUNT] = {LSVD_PROTOCOL_RPDO_DEFAULTS};
@@ -219,8 +224,24 @@ static void encode(const lsvd_tpdo *tpdo, const lsvd_pdo_map *m, lsvd_can_frame 
     }
 }
 
+/* The wrench's INTEGER16s: rounded, saturating at the type's range, 0 for a value not finite. */
+static void wrench_values(lsvd_tpdo *tpdo, const real_t wrench[6])
+{
+    unsigned k;
+    for (k = 0u; k < LSVD_PDO_WRENCH_OBJECTS; ++k) {
+        const real_t scaled = wrench[k] / objects[WRENCH_ROW + k].scale;
+        int32_t v = 0;
+        if (lsvd_isfinite(scaled)) {
+            v = scaled >= LSVD_R(32767.0)    ? 32767
+                : scaled <= LSVD_R(-32768.0) ? -32768
+                                             : (int32_t)round_to_int(scaled);
+        }
+        tpdo->value[WRENCH_SLOT + k] = v;
+    }
+}
+
 int lsvd_tpdo_cycle(lsvd_tpdo *tpdo, const real_t q[6], const uint32_t status[8],
-                    lsvd_frame_queue *out)
+                    const real_t wrench[6], lsvd_frame_queue *out)
 {
     int32_t joints[LSVD_PDO_JOINT_OBJECTS];
     unsigned k;
@@ -241,6 +262,7 @@ int lsvd_tpdo_cycle(lsvd_tpdo *tpdo, const real_t q[6], const uint32_t status[8]
         const uint32_t mask = (1u << objects[LSVD_PDO_JOINT_OBJECTS + k].bits) - 1u;
         tpdo->value[LSVD_PDO_JOINT_OBJECTS + k] = (int32_t)(status[k] & mask);
     }
+    wrench_values(tpdo, wrench);
     for (k = 0u; k < LSVD_TPDO_COUNT; ++k) {
         const lsvd_pdo_map *m = &tpdo->map[k];
         if (!(m->cob_id & LSVD_PDO_NOT_VALID) && m->count > 0u) {
@@ -254,7 +276,10 @@ int lsvd_tpdo_cycle(lsvd_tpdo *tpdo, const real_t q[6], const uint32_t status[8]
 
 int32_t lsvd_tpdo_value(const lsvd_tpdo *tpdo, uint16_t index, uint8_t sub)
 {
-    return tpdo->value[(index == 0x2001u ? 0u : LSVD_PDO_JOINT_OBJECTS) + sub - 1u];
+    const unsigned first = index == 0x2001u   ? 0u
+                           : index == 0x2002u ? LSVD_PDO_JOINT_OBJECTS
+                                              : WRENCH_SLOT;
+    return tpdo->value[first + sub - 1u];
 }
 
 uint32_t lsvd_pdo_write_cob_id(lsvd_pdo_map *map, uint32_t own_id, uint32_t cob_id)

@@ -22,7 +22,9 @@
     {0x380u, true, 0x00u, 7u, 4u, {S(0, 8, false, LSVD_R(0x1p+0)), S(8, 32, true, LSVD_R(0x1p-24)), S(40, 8, false, LSVD_R(0x1p+0)), S(48, 8, false, LSVD_R(0x1p+0))}}, \
     {0x480u, true, 0x00u, 7u, 4u, {S(0, 8, false, LSVD_R(0x1p+0)), S(8, 32, true, LSVD_R(0x1p-24)), S(40, 8, false, LSVD_R(0x1p+0)), S(48, 8, false, LSVD_R(0x1p+0))}}, \
     {0x180u, true, 0x40u, 6u, 3u, {S(0, 8, false, LSVD_R(0x1p+0)), S(8, 32, true, LSVD_R(0x1p-24)), S(40, 8, false, LSVD_R(0x1p+0))}}, \
-    {0x280u, true, 0x40u, 5u, 2u, {S(0, 8, false, LSVD_R(0x1p+0)), S(8, 32, true, LSVD_R(0x1p-24))}}
+    {0x280u, true, 0x40u, 5u, 2u, {S(0, 8, false, LSVD_R(0x1p+0)), S(8, 32, true, LSVD_R(0x1p-24))}}, \
+    {0x380u, true, 0x40u, 7u, 4u, {S(0, 8, false, LSVD_R(0x1p+0)), S(8, 16, true, LSVD_R(0x1p-6)), S(24, 16, true, LSVD_R(0x1p-6)), S(40, 16, true, LSVD_R(0x1p-6))}}, \
+    {0x480u, true, 0x40u, 7u, 4u, {S(0, 8, false, LSVD_R(0x1p+0)), S(8, 16, true, LSVD_R(0x1p-10)), S(24, 16, true, LSVD_R(0x1p-10)), S(40, 16, true, LSVD_R(0x1p-10))}}
 
 /* node.c: the reject reasons' names */
 #define LSVD_PROTOCOL_REJECT_NAMES                                                                 \
@@ -95,7 +97,13 @@
     {0x2003u, 10u, 16u, true, true, 9u, LSVD_R(0x1p-13)},                                          \
     {0x2003u, 11u, 16u, true, true, 10u, LSVD_R(0x1p-10)},                                         \
     {0x2003u, 12u, 16u, true, true, 11u, LSVD_R(0x1p-10)},                                         \
-    {0x2003u, 13u, 16u, true, true, 12u, LSVD_R(0x1p-10)}
+    {0x2003u, 13u, 16u, true, true, 12u, LSVD_R(0x1p-10)},                                         \
+    {0x2004u, 1u, 16u, true, false, 14u, LSVD_R(0x1p-6)},                                          \
+    {0x2004u, 2u, 16u, true, false, 15u, LSVD_R(0x1p-6)},                                          \
+    {0x2004u, 3u, 16u, true, false, 16u, LSVD_R(0x1p-6)},                                          \
+    {0x2004u, 4u, 16u, true, false, 17u, LSVD_R(0x1p-10)},                                         \
+    {0x2004u, 5u, 16u, true, false, 18u, LSVD_R(0x1p-10)},                                         \
+    {0x2004u, 6u, 16u, true, false, 19u, LSVD_R(0x1p-10)}
 
 /* pdo.c: RPDO1.. defaults */
 #define LSVD_PROTOCOL_RPDO_DEFAULTS                                                                \
@@ -112,7 +120,9 @@
     {0x380u, 0x00u, 4u, {0x20020108u, 0x20010320u, 0x20020408u, 0x20020708u}},                     \
     {0x480u, 0x00u, 4u, {0x20020108u, 0x20010420u, 0x20020508u, 0x20020808u}},                     \
     {0x180u, 0x40u, 3u, {0x20020108u, 0x20010520u, 0x20020608u}},                                  \
-    {0x280u, 0x40u, 2u, {0x20020108u, 0x20010620u}}
+    {0x280u, 0x40u, 2u, {0x20020108u, 0x20010620u}},                                               \
+    {0x380u, 0x40u, 4u, {0x20020108u, 0x20040110u, 0x20040210u, 0x20040310u}},                     \
+    {0x480u, 0x40u, 4u, {0x20020108u, 0x20040410u, 0x20040510u, 0x20040610u}}
 
 /* od.c: the PDOs' communication and mapping parameters, 0x1400-0x1BFF */
 #define LSVD_PROTOCOL_OD_PDO_PARAMETERS                                                            \
@@ -172,6 +182,8 @@
     COM(0x1803u, "TPDO4 communication parameter"),                                                 \
     COM(0x1804u, "TPDO5 communication parameter"),                                                 \
     COM(0x1805u, "TPDO6 communication parameter"),                                                 \
+    COM(0x1806u, "TPDO7 communication parameter"),                                                 \
+    COM(0x1807u, "TPDO8 communication parameter"),                                                 \
     MAPPING(0x1A00u, "TPDO1 mapping parameter"),                                                   \
     MAPPED(0x1A00u, "TPDO1 mapping parameter", 1),                                                 \
     MAPPED(0x1A00u, "TPDO1 mapping parameter", 2),                                                 \
@@ -225,7 +237,25 @@
     MAPPED(0x1A05u, "TPDO6 mapping parameter", 5),                                                 \
     MAPPED(0x1A05u, "TPDO6 mapping parameter", 6),                                                 \
     MAPPED(0x1A05u, "TPDO6 mapping parameter", 7),                                                 \
-    MAPPED(0x1A05u, "TPDO6 mapping parameter", 8)
+    MAPPED(0x1A05u, "TPDO6 mapping parameter", 8),                                                 \
+    MAPPING(0x1A06u, "TPDO7 mapping parameter"),                                                   \
+    MAPPED(0x1A06u, "TPDO7 mapping parameter", 1),                                                 \
+    MAPPED(0x1A06u, "TPDO7 mapping parameter", 2),                                                 \
+    MAPPED(0x1A06u, "TPDO7 mapping parameter", 3),                                                 \
+    MAPPED(0x1A06u, "TPDO7 mapping parameter", 4),                                                 \
+    MAPPED(0x1A06u, "TPDO7 mapping parameter", 5),                                                 \
+    MAPPED(0x1A06u, "TPDO7 mapping parameter", 6),                                                 \
+    MAPPED(0x1A06u, "TPDO7 mapping parameter", 7),                                                 \
+    MAPPED(0x1A06u, "TPDO7 mapping parameter", 8),                                                 \
+    MAPPING(0x1A07u, "TPDO8 mapping parameter"),                                                   \
+    MAPPED(0x1A07u, "TPDO8 mapping parameter", 1),                                                 \
+    MAPPED(0x1A07u, "TPDO8 mapping parameter", 2),                                                 \
+    MAPPED(0x1A07u, "TPDO8 mapping parameter", 3),                                                 \
+    MAPPED(0x1A07u, "TPDO8 mapping parameter", 4),                                                 \
+    MAPPED(0x1A07u, "TPDO8 mapping parameter", 5),                                                 \
+    MAPPED(0x1A07u, "TPDO8 mapping parameter", 6),                                                 \
+    MAPPED(0x1A07u, "TPDO8 mapping parameter", 7),                                                 \
+    MAPPED(0x1A07u, "TPDO8 mapping parameter", 8)
 
 /* od.c: the process-data objects 0x2001-0x2003 */
 #define LSVD_PROTOCOL_OD_PDO_OBJECTS                                                               \
@@ -258,7 +288,14 @@
     {0x2003u, 10u, REC, I16, RX_MAP, F_TARGET, 9, 0u NAMES("Target", "vz (2^-13 m/s)")},           \
     {0x2003u, 11u, REC, I16, RX_MAP, F_TARGET, 10, 0u NAMES("Target", "wx (2^-10 rad/s)")},        \
     {0x2003u, 12u, REC, I16, RX_MAP, F_TARGET, 11, 0u NAMES("Target", "wy (2^-10 rad/s)")},        \
-    {0x2003u, 13u, REC, I16, RX_MAP, F_TARGET, 12, 0u NAMES("Target", "wz (2^-10 rad/s)")}
+    {0x2003u, 13u, REC, I16, RX_MAP, F_TARGET, 12, 0u NAMES("Target", "wz (2^-10 rad/s)")},        \
+    {0x2004u, 0u, REC, U8, RO_CONST, F_ARRAY_COUNT, 0, 6u NAMES("Wrench", "Highest sub-index supported")}, \
+    {0x2004u, 1u, REC, I16, TX_MAP, F_WRENCH, 0, 0u NAMES("Wrench", "fx (2^-6 N)")},               \
+    {0x2004u, 2u, REC, I16, TX_MAP, F_WRENCH, 1, 0u NAMES("Wrench", "fy (2^-6 N)")},               \
+    {0x2004u, 3u, REC, I16, TX_MAP, F_WRENCH, 2, 0u NAMES("Wrench", "fz (2^-6 N)")},               \
+    {0x2004u, 4u, REC, I16, TX_MAP, F_WRENCH, 3, 0u NAMES("Wrench", "tx (2^-10 N m)")},            \
+    {0x2004u, 5u, REC, I16, TX_MAP, F_WRENCH, 4, 0u NAMES("Wrench", "ty (2^-10 N m)")},            \
+    {0x2004u, 6u, REC, I16, TX_MAP, F_WRENCH, 5, 0u NAMES("Wrench", "tz (2^-10 N m)")}
 
 /* od.c: store parameters 0x1010 and restore default parameters 0x1011 */
 #define LSVD_PROTOCOL_OD_STORE                                                                     \

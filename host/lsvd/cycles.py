@@ -1,6 +1,7 @@
-"""``lsvd.cycles``: the node's control cycles, assembled from their four frames.
+"""``lsvd.cycles``: the node's control cycles, assembled from their frames.
 
-Each cycle comes as JointCommand1..6 (the joint command with the status, lsvd.wire's TPDOs) with
+Each cycle comes as JointCommand1..6 and Wrench1..2 (the joint command with the status and the
+measured wrench, lsvd.wire's TPDOs) with
 one 8-bit counter. :class:`CycleAssembler`
 puts them together and checks what one well-behaved node sends: each part once per counter (a
 second copy is another transmitter's, a conflict), and a cycle number (the status's 16-bit one)
@@ -20,6 +21,7 @@ from . import kernel, wire
 from .counters import Counters
 
 PARTS = tuple(p.message for p in wire.TPDOS)
+WRENCH_SIGNALS = tuple(o.signal for o in wire.WRENCH_OBJECTS)
 
 
 @dataclass
@@ -36,6 +38,8 @@ class Cycle:
     limited: int
     received: float  # host time.monotonic()
     reject: int = 0  # the controller's last rejected frame, by reason (protocol.REJECT_REASONS)
+    # the compensated wrench [f; tau] (N, N m, sensor frame) of the cycle: Wrench1..2
+    wrench: npt.NDArray[np.float64] | None = None
 
     @classmethod
     def from_parts(cls, counter: int, part: Mapping[str, Mapping[str, Any]], now: float) -> Cycle:
@@ -52,6 +56,7 @@ class Cycle:
             int(st["limited"]),
             now,
             int(st.get("reject", 0)),
+            np.array([st.get(k, 0.0) for k in WRENCH_SIGNALS], dtype=float),
         )
 
 

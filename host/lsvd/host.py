@@ -7,7 +7,7 @@ receives its joint commands, status, EMCY and heartbeat (firmware/lsvd.dbc, CANo
             q0 = host.wait_first_command().q      # where the robot is
             host.send_target(k, p, R, xdot)       # Target1..5 with counter k
             host.send_sync()                      # sync mode: one control cycle
-            for cycle in host.poll(0.01): ...     # complete cycles (JointCommand1..6)
+            for cycle in host.poll(0.01): ...     # complete cycles (JointCommand1..6, Wrench1..2)
             host.sdo.upload_real32(0x2100, 3)     # SDO, answered through the same receive loop
 
 ``Host`` is a facade over parts with one job each: ``Host.link`` (``lsvd.link``: frames on and off

@@ -41,8 +41,8 @@ def eds_path() -> Path:
 
 
 def _identifiers(node: int) -> dict[str, int]:
-    """Each message's identifier for a node id (the description's: base + node id, PDO5 and PDO6 on
-    PDO1's and PDO2's identifiers of node id ^ 0x40)."""
+    """Each message's identifier for a node id (the description's: base + node id, PDO5 to PDO8 on
+    PDO1's to PDO4's identifiers of node id ^ 0x40)."""
     out = {m.name: m.base + (node if m.per_node else 0) for m in wire.OTHER_MESSAGES}
     out |= {m.name: m.base + (node if m.per_node else 0) for m in wire.LINK_MESSAGES}
     if node == 0x7F:  # the host's heartbeat moves out of node 127's way (lsvd-host --host-id)

@@ -39,7 +39,7 @@ NMT_ID = 0x000
 
 def node_filters(node: int) -> list[can.typechecking.CanFilter]:
     """python-can's ``can_filters`` of node ``node``'s frames: its predefined connection set
-    (the identifiers that end in its id), the PDOs beyond it (PDO5 and PDO6 on identifiers of
+    (the identifiers that end in its id), the PDOs beyond it (PDO5 to PDO8 on identifiers of
     another node id, lsvd.wire) and NMT."""
     beyond: list[can.typechecking.CanFilter] = [
         {"can_id": p.cob_id(node), "can_mask": 0x7FF, "extended": False}

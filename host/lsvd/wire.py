@@ -6,7 +6,7 @@ that the committed files are what it writes.
 
 It holds the names of the codes (NMT, states, faults, reject reasons, EMCY codes), the
 process-data objects with their CiA 301 types, scales and units (0x2001 joint command, 0x2002
-status, 0x2003 target), the default PDO mappings (each object mapped whole: a byte-aligned
+status, 0x2003 target, 0x2004 the measured wrench), the default PDO mappings (each object mapped whole: a byte-aligned
 PDO that any CANopen master encodes and decodes) and the other messages of the link (NMT, SYNC
 with and without its counter, EMCY, heartbeat, SDO), and the communication objects of the
 parameters a user keeps and of a master's liveness: store and restore (0x1010, 0x1011), the
@@ -139,6 +139,8 @@ POSITION = 2.0**-24  # m: +-128 m, below the float build's own rounding beyond 1
 QUATERNION = 2.0**-15  # the unit quaternion's vector part, INTEGER16
 VELOCITY = 2.0**-13  # m/s: +-4 m/s in an INTEGER16
 OMEGA = 2.0**-10  # rad/s: +-32 rad/s in an INTEGER16
+FORCE = 2.0**-6  # N: +-512 N in an INTEGER16, a six-axis sensor's range and finer than its noise
+TORQUE = 2.0**-10  # N m: +-32 N m in an INTEGER16
 
 JOINT_OBJECTS = tuple(
     Obj(0x2001, k, f"q{k}", f"q{k} (2^-24 rad)", "INTEGER32", JOINT, "rad") for k in range(1, 7)
@@ -172,8 +174,17 @@ TARGET_OBJECTS = (
         for k, a in enumerate("xyz")
     ),
 )
-OBJECTS = (*JOINT_OBJECTS, *STATUS_OBJECTS, *TARGET_OBJECTS)
-OBJECT_NAMES = {0x2001: "Joint command", 0x2002: "Status", 0x2003: "Target"}
+# the compensated wrench of the cycle (controller.h's status.force: force.h's reading, filtered
+# when the force filter is on), sensor frame, saturating at the type's range
+WRENCH_OBJECTS = (
+    *(Obj(0x2004, 1 + k, f"f{a}", f"f{a} (2^-6 N)", "INTEGER16", FORCE, "N") for k, a in enumerate("xyz")),
+    *(
+        Obj(0x2004, 4 + k, f"t{a}", f"t{a} (2^-10 N m)", "INTEGER16", TORQUE, "N m")
+        for k, a in enumerate("xyz")
+    ),
+)
+OBJECTS = (*JOINT_OBJECTS, *STATUS_OBJECTS, *TARGET_OBJECTS, *WRENCH_OBJECTS)
+OBJECT_NAMES = {0x2001: "Joint command", 0x2002: "Status", 0x2003: "Target", 0x2004: "Wrench"}
 
 
 def obj(index: int, sub: int) -> Obj:
@@ -183,8 +194,8 @@ def obj(index: int, sub: int) -> Obj:
 @dataclass(frozen=True)
 class Pdo:
     """A PDO with its default mapping: ``number`` 1.., ``rx`` an RPDO; ``base`` and ``xor``:
-    its COB-ID is base + (node id ^ xor) (PDO1-4: the predefined connection set's; PDO5 and
-    PDO6: PDO1's and PDO2's of node id ^ 0x40, the other half of the id range)."""
+    its COB-ID is base + (node id ^ xor) (PDO1-4: the predefined connection set's; PDO5 to
+    PDO8: PDO1's to PDO4's of node id ^ 0x40, the other half of the id range)."""
 
     number: int
     rx: bool
@@ -214,6 +225,10 @@ def _j(k: int, *status: int) -> tuple[tuple[int, int], ...]:
     return ((0x2002, 1), (0x2001, k), *((0x2002, s) for s in status))
 
 
+def _w(*subs: int) -> tuple[tuple[int, int], ...]:
+    return ((0x2002, 1), *((0x2004, s) for s in subs))
+
+
 RPDOS = (
     Pdo(1, True, "Target1", 0x200, 0, _t(2, 5), "Cartesian target, part 1: x, qx."),
     Pdo(2, True, "Target2", 0x300, 0, _t(3, 6), "Cartesian target, part 2: y, qy."),
@@ -228,6 +243,8 @@ TPDOS = (
     Pdo(4, False, "JointCommand4", 0x480, 0, _j(4, 5, 8), "Joint 4's command, regions, limited."),
     Pdo(5, False, "JointCommand5", 0x180, 0x40, _j(5, 6), "Joint 5's command, the last reject."),
     Pdo(6, False, "JointCommand6", 0x280, 0x40, _j(6), "Joint 6's command."),
+    Pdo(7, False, "Wrench1", 0x380, 0x40, _w(1, 2, 3), "The measured force f (N), sensor frame."),
+    Pdo(8, False, "Wrench2", 0x480, 0x40, _w(4, 5, 6), "The measured torque (N m), sensor frame."),
 )
 PDOS = (*RPDOS, *TPDOS)
 MAX_ENTRIES = 8  # mapping entries of a PDO (8 bytes of UNSIGNED8)

@@ -237,8 +237,10 @@ static void test_frames(void)
         CHECK(lsvd_node_transmit_ids(3u, ids, 0u) == 0, "none of them");
         CHECK(lsvd_node_transmit_ids(3u, ids, 1u) == 1 && ids[0] == 0x83u, "one of them");
         CHECK(lsvd_node_transmit_ids(3u, ids, 2u) == 2 && ids[1] == 0x703u, "two of them");
-        CHECK(lsvd_node_transmit_ids(3u, ids, 8u) == 8 && ids[7] == 0x2C3u, "the six TPDOs");
-        CHECK(lsvd_node_transmit_ids(3u, ids, 12u) == 9 && ids[6] == 0x1C3u && ids[8] == 0x583u,
+        CHECK(lsvd_node_transmit_ids(3u, ids, 10u) == 10 && ids[7] == 0x2C3u && ids[8] == 0x3C3u &&
+                  ids[9] == 0x4C3u,
+              "the eight TPDOs");
+        CHECK(lsvd_node_transmit_ids(3u, ids, 12u) == 11 && ids[6] == 0x1C3u && ids[10] == 0x583u,
               "all, with SDO");
     }
     {

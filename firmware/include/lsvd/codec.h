@@ -4,8 +4,9 @@
  * Identifiers follow the CANopen predefined connection set (CiA 301) for a node id: NMT 0x000,
  * SYNC 0x080, EMCY 0x080+N, heartbeat 0x700+N, and the PDOs in their default mapping
  * (host/lsvd/wire.py, docs/can.md): RPDO1-5 the Cartesian target (Target1..5), TPDO1-6 the
- * joint command with the status (JointCommand1..6); PDO1-4 on 0x180/0x200 ... 0x480/0x500+N,
- * PDO5 and PDO6 on PDO1's and PDO2's identifiers of node id N ^ 0x40. Every signal is a whole
+ * joint command with the status (JointCommand1..6), TPDO7-8 the measured wrench (Wrench1..2);
+ * PDO1-4 on 0x180/0x200 ... 0x480/0x500+N, PDO5 to PDO8 on PDO1's to PDO4's identifiers of
+ * node id N ^ 0x40. Every signal is a whole
  * little-endian CiA 301 integer (UNSIGNED8/16, INTEGER16/32) with a power-of-two scale, so a
  * value decoded here equals the one cantools decodes from the same frame. The message kinds, the
  * codes and the layouts are generated from the protocol's one description (protocol.h,

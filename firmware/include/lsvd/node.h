@@ -1,7 +1,7 @@
 /*
  * lsvd/node.h: the controller's CANopen node (CiA 301), as a controller would ship it: NMT state
  * machine, heartbeat producer and consumer, EMCY, SYNC, the target stream (RPDO1-5), the joint
- * command and status (TPDO1-6), each PDO by its mapping (pdo.h), an object dictionary (od.h)
+ * command, status and wrench (TPDO1-8), each PDO by its mapping (pdo.h), an object dictionary (od.h)
  * with an SDO server, the parameters it stores and restores (0x1010, 0x1011: a block the
  * integration keeps in its non-volatile memory), and the counters of every frame it did not use. No I/O and no clock of its own: frames come in through lsvd_node_receive(), go out
  * through two bounded queues read with lsvd_node_pop(), and time is passed in (microseconds of
@@ -94,8 +94,8 @@
  *     and tool acceleration limits, then holds). Reset node re-initialises the controller at
  *     once: the commanded motion ends in that sample (a category 0 stop, docs/safety.md). NMT
  *     addressed to another node is ignored.
- *   - PDOs only when operational: targets (RPDO1-5) are taken then, joint command and status
- *     (TPDO1-6) sent each cycle; their mappings change by CiA 301's procedure in
+ *   - PDOs only when operational: targets (RPDO1-5) are taken then, joint command, status and
+ *     the measured wrench (TPDO1-8) sent each cycle; their mappings change by CiA 301's procedure in
  *     pre-operational (pdo.h), and reset communication restores them. SDO in pre-operational and operational. A target's pose and
  *     twist are in the world frame (robot.h, frames: the robot's base frame placed by its
  *     mount), which lsvd_controller_set_target() turns into the robot's frame 0; the node sends
@@ -245,7 +245,7 @@ typedef struct {
     lsvd_sync sync;           /* SYNC consumer: 0x1005, 0x1019 */
     lsvd_sdo_server sdo;      /* SDO server */
     lsvd_rpdo rpdo;           /* RPDO1-5: the target's parts (0x2003) */
-    lsvd_tpdo tpdo;           /* TPDO1-6: joint command and status (0x2001, 0x2002) */
+    lsvd_tpdo tpdo;           /* TPDO1-8: joint command, status, wrench (0x2001/2/4) */
     lsvd_frame_queue out;     /* the node's own traffic: heartbeat, EMCY, PDOs */
     lsvd_frame_queue sdo_out; /* SDO answers, popped after the own traffic */
     /* the target stream (docs/safety.md) */
@@ -325,9 +325,10 @@ void lsvd_node_cycle_begin(lsvd_node *node, uint32_t cycle);
 /* After it, with the command next_angle (rad) and the return code the controller gave and the
  * call's execution time exec_ns (ns): an EMCY when the fault changed (0x0000 when it cleared; a
  * target timeout only once a target was seen) and, when operational, the enabled TPDOs by their
- * mappings (joint command and status, exec_time saturating at 65535 eighths of a us; none when
- * a joint does not fit the wire's INTEGER32). No effect if node or next_angle is NULL.
- * O(LSVD_TPDO_COUNT * LSVD_PDO_MAX_ENTRIES): at most 7 frames queued. */
+ * mappings (joint command, status and the controller's status.force, exec_time saturating at
+ * 65535 eighths of a us; none when a joint does not fit the wire's INTEGER32). No effect if
+ * node or next_angle is NULL. O(LSVD_TPDO_COUNT * LSVD_PDO_MAX_ENTRIES): at most 9 frames
+ * queued. */
 void lsvd_node_cycle_end(lsvd_node *node, const real_t next_angle[6], int code, uint32_t exec_ns);
 /* Instead of cycle_end when the call overran its deadline and the loop aborts: EMCY 0x6100
  * (detail: exec_ns in us, saturating), Status "aborted" with the angles the robot holds (rad)
@@ -437,8 +438,8 @@ int lsvd_node_setting_range(uint16_t index, uint8_t sub, real_t *low, real_t *hi
 /* Name of an LSVD_REJECT_* reason (the DBC's value table of Status.reject, in snake case): a
  * static string, "?" for reason >= LSVD_REJECT_COUNT, never NULL. O(1). */
 const char *lsvd_node_reject_name(unsigned reason);
-/* The identifiers the node node_id transmits, in this order: EMCY, heartbeat, TPDO1-6 (their
- * default identifiers) and the SDO response (9 in all). Writes at most cap of them to ids; returns how many were
+/* The identifiers the node node_id transmits, in this order: EMCY, heartbeat, TPDO1-8 (their
+ * default identifiers) and the SDO response (11 in all). Writes at most cap of them to ids; returns how many were
  * written (non-negative), or LSVD_ERR_ARGUMENT (ids NULL, node_id outside 1..127). O(1), no
  * state. */
 int lsvd_node_transmit_ids(uint8_t node_id, uint32_t *ids, size_t cap);

@@ -1,6 +1,7 @@
 /*
  * lsvd/pdo.h: the node's PDOs (CiA 301) and their mappings: RPDO1-5 carry the Cartesian target
- * (the objects of 0x2003), TPDO1-6 the joint command (0x2001) and the status (0x2002). Every
+ * (the objects of 0x2003), TPDO1-8 the joint command (0x2001), the status (0x2002) and the
+ * measured wrench (0x2004). Every
  * object is an integer of a CiA 301 type (UNSIGNED8/16, INTEGER16/32) mapped whole, at a byte
  * boundary (granularity 8), so a standard master's PDO API encodes and decodes every frame.
  *
@@ -11,7 +12,8 @@
  * entries (index << 16 | sub << 8 | bits), write their count to sub 0, clear bit 31. What the
  * firmware serves, and the abort code of the rest (the lsvd_pdo_write_* functions):
  *   - an RPDO maps objects of 0x2003 (1 counter, 2-4 x y z, 5-7 qx qy qz, 8-10 v, 11-13 w), a
- *     TPDO objects of 0x2001 (1-6 the joints) and 0x2002 (1-8 the status), each with the bits
+ *     TPDO objects of 0x2001 (1-6 the joints), 0x2002 (1-8 the status) and 0x2004 (1-3 the
+ *     force, 4-6 the torque), each with the bits
  *     of its type: anything else 0x06040041 (cannot be mapped);
  *   - at most LSVD_PDO_MAX_ENTRIES entries of at most 64 bits in all: 0x06040042 (length);
  *   - every RPDO that maps anything maps the counter 0x2003:1 (the target's parts are joined by
@@ -70,12 +72,12 @@ typedef struct {
     int32_t last[LSVD_PDO_TARGET_OBJECTS]; /* 0x2003:1..13 of the last complete target */
 } lsvd_rpdo;
 
-/* TPDO1-6: their mappings and the values of the objects they send (0x2001:1..6, then
- * 0x2002:1..8), of the last cycle sent. */
+/* TPDO1-8: their mappings and the values of the objects they send (0x2001:1..6, then
+ * 0x2002:1..8, then 0x2004:1..6), of the last cycle sent. */
 typedef struct {
     uint8_t node_id;
     lsvd_pdo_map map[LSVD_TPDO_COUNT];
-    int32_t value[LSVD_PDO_JOINT_OBJECTS + LSVD_PDO_STATUS_OBJECTS];
+    int32_t value[LSVD_PDO_JOINT_OBJECTS + LSVD_PDO_STATUS_OBJECTS + LSVD_PDO_WRENCH_OBJECTS];
 } lsvd_tpdo;
 
 /* Power-on: the default mappings and COB-IDs for node_id, nothing held. O(entries). */
@@ -102,16 +104,18 @@ void lsvd_tpdo_reset(lsvd_tpdo *tpdo);
 int lsvd_tpdo_find(const lsvd_tpdo *tpdo, uint32_t id);
 /*
  * One cycle: the joint command q (rad, or m; scaled to 0x2001's integers, half away from zero)
- * and the status objects' integers (0x2002:1..8, each within its type) become the objects'
- * values (the status's, the low bits of their types), and every enabled TPDO that maps anything
+ * and the status objects' integers (0x2002:1..8, each within its type) and the wrench (N, N m;
+ * 0x2004's INTEGER16s, rounded half away from zero, saturating at the type's range, 0 for a
+ * value not finite) become the objects' values (the status's, the low bits of their types), and
+ * every enabled TPDO that maps anything
  * is queued on out, in TPDO order. Returns
  * LSVD_OK, or LSVD_ERR_NOT_FINITE / LSVD_ERR_RANGE (a joint that is not finite or does not fit
  * an INTEGER32: nothing sent, the values of the last cycle kept). Time: O(TPDOs * entries).
  */
 int lsvd_tpdo_cycle(lsvd_tpdo *tpdo, const real_t q[6], const uint32_t status[8],
-                    lsvd_frame_queue *out);
-/* The value of a TPDO-mapped object of the last cycle sent: (index, sub) 0x2001:1..6 or
- * 0x2002:1..8 (unchecked: the dictionary's entries). O(1). */
+                    const real_t wrench[6], lsvd_frame_queue *out);
+/* The value of a TPDO-mapped object of the last cycle sent: (index, sub) 0x2001:1..6,
+ * 0x2002:1..8 or 0x2004:1..6 (unchecked: the dictionary's entries). O(1). */
 int32_t lsvd_tpdo_value(const lsvd_tpdo *tpdo, uint16_t index, uint8_t sub);
 
 /* The default identifier (COB-ID without bit 31) of RPDO (rx) or TPDO p (0-based) for node_id.

@@ -28,6 +28,8 @@ typedef enum {
     LSVD_MSG_JOINT4,
     LSVD_MSG_JOINT5,
     LSVD_MSG_JOINT6,
+    LSVD_MSG_WRENCH1,
+    LSVD_MSG_WRENCH2,
     LSVD_MSG_COUNT,
     LSVD_MSG_UNKNOWN = -1
 } lsvd_msg_kind;
@@ -85,14 +87,15 @@ typedef enum {
 #define LSVD_STATE_STOPPED 3u
 #define LSVD_STATE_ABORTED 4u
 
-/* The PDOs and their objects (pdo.h): 0x2001 joint command, 0x2002 status (sent), 0x2003
- * target (received), each subindex one object mapped whole. */
+/* The PDOs and their objects (pdo.h): 0x2001 joint command, 0x2002 status, 0x2004 wrench
+ * (sent), 0x2003 target (received), each subindex one object mapped whole. */
 #define LSVD_RPDO_COUNT 5u
-#define LSVD_TPDO_COUNT 6u
+#define LSVD_TPDO_COUNT 8u
 #define LSVD_PDO_MAX_ENTRIES 8u
 #define LSVD_PDO_JOINT_OBJECTS 6u
 #define LSVD_PDO_STATUS_OBJECTS 8u
 #define LSVD_PDO_TARGET_OBJECTS 13u
+#define LSVD_PDO_WRENCH_OBJECTS 6u
 
 /* Store and restore (0x1010:1, 0x1011:1): CiA 301's signatures; the producers the
  * consumer heartbeat watches (0x1016); the error behaviour on a communication error

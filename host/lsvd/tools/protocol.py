@@ -97,12 +97,12 @@ def dbc() -> str:
     lines.append("")
     lines.append(
         'CM_ "lsvd: the CAN protocol of the local SVD inverse controller, CANopen predefined '
-        "connection set for node id 1 (identifiers are base + node id; PDO5 and PDO6 use PDO1's "
-        "and PDO2's of node id ^ 0x40). Generated from host/lsvd/wire.py (make protocol). "
+        "connection set for node id 1 (identifiers are base + node id; PDO5 to PDO8 use PDO1's "
+        "to PDO4's of node id ^ 0x40). Generated from host/lsvd/wire.py (make protocol). "
         "Little-endian (Intel) signals, each a whole CiA 301 object of the PDO mapping (raw "
         "integers: physical = raw * scale). Multi-frame values carry the same counter in every "
-        "frame: a target is Target1..5 with one counter, a cycle is JointCommand1..6 with one "
-        'counter (the cycle number modulo 256).";'
+        "frame: a target is Target1..5 with one counter, a cycle is JointCommand1..6 and Wrench1..2 "
+        'with one counter (the cycle number modulo 256).";'
     )
     lines += comments
     status = {
@@ -180,14 +180,15 @@ def header() -> str:
         "/* Status state */",
         *_defines("LSVD_STATE_", [(v, f"{k}u", "") for k, v in wire.STATUS_STATES.items()]),
         "",
-        "/* The PDOs and their objects (pdo.h): 0x2001 joint command, 0x2002 status (sent), 0x2003",
-        " * target (received), each subindex one object mapped whole. */",
+        "/* The PDOs and their objects (pdo.h): 0x2001 joint command, 0x2002 status, 0x2004 wrench",
+        " * (sent), 0x2003 target (received), each subindex one object mapped whole. */",
         f"#define LSVD_RPDO_COUNT {len(wire.RPDOS)}u",
         f"#define LSVD_TPDO_COUNT {len(wire.TPDOS)}u",
         f"#define LSVD_PDO_MAX_ENTRIES {wire.MAX_ENTRIES}u",
         f"#define LSVD_PDO_JOINT_OBJECTS {len(wire.JOINT_OBJECTS)}u",
         f"#define LSVD_PDO_STATUS_OBJECTS {len(wire.STATUS_OBJECTS)}u",
         f"#define LSVD_PDO_TARGET_OBJECTS {len(wire.TARGET_OBJECTS)}u",
+        f"#define LSVD_PDO_WRENCH_OBJECTS {len(wire.WRENCH_OBJECTS)}u",
         "",
         "/* Store and restore (0x1010:1, 0x1011:1): CiA 301's signatures; the producers the",
         " * consumer heartbeat watches (0x1016); the error behaviour on a communication error",
@@ -266,6 +267,7 @@ def _od_objects() -> list[str]:
         (0x2001, wire.JOINT_OBJECTS, "F_JOINT"),
         (0x2002, wire.STATUS_OBJECTS, "F_STATUS"),
         (0x2003, wire.TARGET_OBJECTS, "F_TARGET"),
+        (0x2004, wire.WRENCH_OBJECTS, "F_WRENCH"),
     ):
         name = wire.OBJECT_NAMES[index]
         kind = "A" if index == 0x2001 else "REC"
@@ -302,7 +304,7 @@ def _od_entries(entries: tuple[wire.Entry, ...]) -> list[str]:
 
 def _objects_table() -> list[str]:
     """Every mappable object: index, sub, bits, signed, received, slot (its place in the
-    values of its direction: 0x2001 then 0x2002 for the TPDOs, 0x2003 for the RPDOs)."""
+    values of its direction: 0x2001, 0x2002, 0x2004 for the TPDOs, 0x2003 for the RPDOs)."""
     out, tx = [], 0
     for o in wire.OBJECTS:
         slot = o.sub - 1 if o.rx else tx
