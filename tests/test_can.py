@@ -558,9 +558,11 @@ def _send_part(
 
 
 def _parts(cycle: int, q1: float = 0.1) -> dict[str, dict[str, float]]:
-    """The signals (but the counter) of each part of a cycle: q = q1, 0.2 .. 0.6, tracking."""
+    """The signals (but the counter) of each part of a cycle: q = q1, 0.2 .. 0.6, tracking, no
+    wrench."""
     values = {f"q{k}": k / 10 for k in range(1, 7)} | {"q1": q1, "cycle": cycle}
     values |= {"exec_time": 1, "fault": 0, "regions": 0, "reject": 0, "state": 1, "limited": 0}
+    values |= dict.fromkeys(("fx", "fy", "fz", "tx", "ty", "tz"), 0.0)  # Wrench1..2
     db = protocol.database()
     return {
         name: {s.name: values[s.name] for s in db.get_message_by_name(name).signals[1:]}

@@ -219,6 +219,29 @@ def add_motion_arguments(parser: argparse.ArgumentParser) -> None:
         "(0x2100:19): 1 first-order, 2 the second-order CLIK of eq. (19) with its gains "
         "(0x2100:20, :21); not given, the node keeps its own",
     )
+    parser.add_argument(
+        "--force",
+        type=positive,
+        metavar="N",
+        help="press the tool with N newtons: before NMT start the host tares the sensor "
+        "(0x2401) and writes the hybrid force/position law by SDO (0x2402: the axis, the "
+        "setpoint, the approach speed, an admittance stable up to 1e5 N/m); the path gives the "
+        "other axes; the summary reports the measured force (Wrench1..2)",
+    )
+    parser.add_argument(
+        "--force-frame",
+        choices=("world", "tool"),
+        default=RunOptions.force_frame,
+        help="--force along the world's -z (down, onto a table: the default) or the tool's z "
+        "(its approach axis, whatever its orientation)",
+    )
+    parser.add_argument(
+        "--approach-speed",
+        type=positive,
+        default=RunOptions.approach_speed,
+        metavar="M/S",
+        help="with --force, the speed toward the surface until contact (%(default)s m/s)",
+    )
 
 
 def add_bounds_arguments(parser: argparse.ArgumentParser) -> None:

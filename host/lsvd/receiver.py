@@ -111,8 +111,8 @@ class Receiver:
         its transfer); a request on 0x600 + node id is another master's (a bus does not return a
         client's own frames to it). An initiate download answer (0x60) for a settings object is
         the node acknowledging another master's write to its settings, unless it is this
-        host's own (its SDO client waits on that object's download: lsvd-host --clik, before
-        NMT start)."""
+        host's own (its SDO client waits on that object's download: lsvd-host --clik, --force,
+        before NMT start)."""
         self.counters.sdo_frames += 1
         if msg.arbitration_id == self.sdo.request_id:
             self.counters.sdo_requests_other += 1

@@ -1,5 +1,6 @@
 """``lsvd.record``: the cycles a run received, each against the target it ran on: a row of the
-CSV as it arrives, running statistics (the tracking error, the controller's execution time),
+CSV as it arrives (with the measured wrench, N and N m, sensor frame), running statistics (the
+tracking error, the controller's execution time, the push of a --force run),
 and the points of the plot, all in bounded memory however long the run."""
 
 from __future__ import annotations
@@ -11,7 +12,8 @@ from typing import IO, Any
 import numpy as np
 
 from . import kernel, paths
-from .cycles import Cycle
+from .cycles import WRENCH_SIGNALS, Cycle
+from .force import ForceOptions, ForceStats
 from .robot import Robot
 from .runplot import Decimated
 
@@ -52,6 +54,11 @@ class Record:
         self.err_final = float("nan")
         self.exec_hist = np.zeros(EXEC_BINS, np.int64)
         self.plot = plot if plot is not None else Decimated()
+        self.force: ForceStats | None = None  # the push of a --force run (press)
+
+    def press(self, options: ForceOptions) -> None:
+        """The run presses: each cycle's push along the setpoint is counted (ForceStats)."""
+        self.force = ForceStats(options)
 
     def add(self, c: Cycle, target: paths.Target) -> None:
         """Cycle ``c``, which ran on ``target``: its tracking error (``command_error``)."""
@@ -62,6 +69,8 @@ class Record:
         self.err_final = err
         self.exec_hist[min(round(c.exec_us * 8), EXEC_BINS - 1)] += 1  # the wire's 0.125 us
         self.plot.add(row["t"], c.q, err)
+        if self.force is not None and c.wrench is not None:
+            self.force.add(self.force.options.push(self.robot, c.q, c.wrench))
         if self.csv_file is not None:
             if self.writer is None:
                 self.writer = csv.DictWriter(self.csv_file, fieldnames=list(row))
@@ -83,6 +92,8 @@ class Record:
                 "pos_err": err,
             }
         )
+        wrench = c.wrench if c.wrench is not None else np.zeros(6)
+        row.update({name: float(v) for name, v in zip(WRENCH_SIGNALS, wrench, strict=True)})
         return row
 
     def exec_percentile(self, p: float) -> float:

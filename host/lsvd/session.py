@@ -30,11 +30,13 @@ import can
 from . import kernel, paths, runplot
 from .counters import Counters
 from .errors import HostError, UsageError
+from .force import TARE, ForceOptions
 from .host import Host
 from .judge import Judge
 from .outcome import Outcome
 from .record import Record
 from .robot import Robot
+from .sdo import SdoAbortedError
 from .settings_check import SettingsCheck
 from .shared import SharedBus
 from .stream import RATE_HZ, Progress, Streamer, Streams
@@ -80,6 +82,17 @@ class RunOptions:
     host_id: int | None = None  # the host's own node id (its heartbeat); None: 127, 126 for 127
     approach: bool = True  # an absolute path after the move to its start (lsvd.approach)
     clik: int | None = None  # the CLIK order written to each node before NMT start; None: its own
+    # N: press the tool with this force (lsvd.force), its law written to each node before NMT
+    # start; None: the node's own law (off by default)
+    force: float | None = None
+    force_frame: str = "world"  # the push along the world's -z, or the tool's z (lsvd.force)
+    approach_speed: float = 0.01  # m/s: toward the surface before contact, with ``force``
+
+    def press(self) -> ForceOptions | None:
+        """The push of ``force``, or None."""
+        if self.force is None:
+            return None
+        return ForceOptions(self.force, self.force_frame, self.approach_speed)
 
     @property
     def own_id(self) -> int:
@@ -262,6 +275,12 @@ class Session:
                 with h.errors_named():
                     h.sdo.download(CLIK_ORDER[0], CLIK_ORDER[1], bytes([o.clik]))
                     print(f"lsvd-host: node {h.node} runs the CLIK of order {o.clik} (0x2100:19)")
+        press = o.press()
+        if press is not None:
+            for h, a in zip(hosts, self.arms, strict=True):
+                with h.errors_named():
+                    self._pressing(h, press)
+                a.record.press(press)
         if o.read_settings:
             for h, check in zip(hosts, checks, strict=True):
                 with h.errors_named():
@@ -287,6 +306,21 @@ class Session:
                     check.after()
                 for c in h.poll(0.0):
                     a.record.add(c, target)
+
+    @staticmethod
+    def _pressing(host: Host, press: ForceOptions) -> None:
+        """Before NMT start: the tare (refused by a node that has taken no reading yet, as one
+        driven by SYNC before its first cycle: its bias stays), then the hybrid law of
+        ``press`` by SDO, said."""
+        try:
+            host.sdo.download(TARE[0], TARE[1], TARE[2].to_bytes(4, "little"))
+            tare = "tared (0x2401)"
+        except SdoAbortedError as exc:
+            tare = f"not tared (0x2401: {exc.code:#010x})"
+        for index, sub, data, _ in press.writes():
+            host.sdo.download(index, sub, data)
+        what = ", ".join(w for *_, w in press.writes())
+        print(f"lsvd-host: node {host.node} {tare}; presses: {what} (0x2402)")
 
     @staticmethod
     def _watched(host: Host, own_id: int) -> None:

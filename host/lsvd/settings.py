@@ -124,7 +124,7 @@ GROUPS: tuple[Group, ...] = (
 SETTINGS: tuple[Setting, ...] = tuple(s for g in GROUPS for s in g.settings)
 COUNTER = SETTINGS[-1]  # 0x2200:13, advanced by the node on every settings change it accepts
 # the objects an SDO write to changes the controller's settings
-WRITABLE_OBJECTS = frozenset({0x2100, 0x2101, 0x2102, 0x2103})
+WRITABLE_OBJECTS = frozenset({0x2100, 0x2101, 0x2102, 0x2103, 0x2400, 0x2402})
 
 
 @functools.cache

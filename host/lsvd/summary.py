@@ -53,6 +53,7 @@ class Summary:
             f"final {record.err_final * 1e3:.2f} mm",
             f"  next_path_point: p50 {record.exec_percentile(0.5):.2f} us, max "
             f"{record.exec_max():.2f} us of the 1500 us deadline",
+            *([record.force.text()] if record.force is not None else []),
             f"  EMCY: {self.emcy_text()}",
             f"  settings: {self.settings_text()}",
             f"  exit {out.status}: {EXIT_CODES.get(out.status, 'error')}"

@@ -6,12 +6,12 @@ that the committed files are what it writes.
 
 It holds the names of the codes (NMT, states, faults, reject reasons, EMCY codes), the
 process-data objects with their CiA 301 types, scales and units (0x2001 joint command, 0x2002
-status, 0x2003 target, 0x2004 the measured wrench), the default PDO mappings (each object mapped whole: a byte-aligned
-PDO that any CANopen master encodes and decodes) and the other messages of the link (NMT, SYNC
-with and without its counter, EMCY, heartbeat, SDO), and the communication objects of the
-parameters a user keeps and of a master's liveness: store and restore (0x1010, 0x1011), the
-consumer heartbeat (0x1016) and the error behaviour (0x1029), with their ranges and which of
-them 0x1010 stores."""
+status, 0x2003 target, 0x2004 the measured wrench), the default PDO mappings (each object mapped
+whole: a byte-aligned PDO that any CANopen master encodes and decodes) and the other messages of
+the link (NMT, SYNC with and without its counter, EMCY, heartbeat, SDO), and the communication
+objects of the parameters a user keeps and of a master's liveness: store and restore (0x1010,
+0x1011), the consumer heartbeat (0x1016) and the error behaviour (0x1029), with their ranges and
+which of them 0x1010 stores."""
 
 from __future__ import annotations
 
@@ -177,7 +177,10 @@ TARGET_OBJECTS = (
 # the compensated wrench of the cycle (controller.h's status.force: force.h's reading, filtered
 # when the force filter is on), sensor frame, saturating at the type's range
 WRENCH_OBJECTS = (
-    *(Obj(0x2004, 1 + k, f"f{a}", f"f{a} (2^-6 N)", "INTEGER16", FORCE, "N") for k, a in enumerate("xyz")),
+    *(
+        Obj(0x2004, 1 + k, f"f{a}", f"f{a} (2^-6 N)", "INTEGER16", FORCE, "N")
+        for k, a in enumerate("xyz")
+    ),
     *(
         Obj(0x2004, 4 + k, f"t{a}", f"t{a} (2^-10 N m)", "INTEGER16", TORQUE, "N m")
         for k, a in enumerate("xyz")

@@ -101,8 +101,8 @@ def dbc() -> str:
         "to PDO4's of node id ^ 0x40). Generated from host/lsvd/wire.py (make protocol). "
         "Little-endian (Intel) signals, each a whole CiA 301 object of the PDO mapping (raw "
         "integers: physical = raw * scale). Multi-frame values carry the same counter in every "
-        "frame: a target is Target1..5 with one counter, a cycle is JointCommand1..6 and Wrench1..2 "
-        'with one counter (the cycle number modulo 256).";'
+        "frame: a target is Target1..5 with one counter, a cycle is JointCommand1..6 and "
+        'Wrench1..2 with one counter (the cycle number modulo 256).";'
     )
     lines += comments
     status = {
