@@ -250,11 +250,15 @@ def test_gravity_compensation_and_tare_against_numpy():
     np.testing.assert_allclose(c.force[0], 0.0, atol=1e-9)
 
 
-def test_the_tare_needs_a_reading_and_rest():
+def test_the_tare_needs_rest_and_waits_for_the_first_reading():
+    """Asked for before any step, the tare is that of the first step's reading (a bias of 2 N
+    and 0.1 N m reads 0 there and is gone from the next); moving, it is refused."""
     c, _, q, target = moving_into_wall(Force())
-    assert c.tare() == kernel.ERR_ARGUMENT  # no reading yet
+    assert c.tare() == 0  # no reading yet: the first step's
+    bias = np.array([0.5, -1.0, 2.0, 0.1, 0.0, -0.1])
     target(0)
-    c.step(q, np.zeros(6))
+    c.step(q, bias)
+    np.testing.assert_allclose(c.force[0], 0.0, atol=1e-12)
     assert not c.at_rest and c.tare() == kernel.ERR_ARGUMENT
 
 

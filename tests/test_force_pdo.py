@@ -69,36 +69,50 @@ def test_the_wrench_tpdos_decode_with_cantools_and_canopen():
     assert via_canopen == [round(v / wire.FORCE) for v in forces[-1]]  # the raw integers
 
 
-def _line(z: float, x0: float, y0: float, seconds: float, path) -> None:
-    """A CSV path: 3 cm along x at height z in ``seconds``, the home orientation."""
-    T = kernel.forward(ROBOT, kernel.home(ROBOT))
+Q0 = np.radians([0, 120, -60, 0, 40, 0])  # away from the singularities (lsvd.tools.touch)
+
+
+def _line(T: np.ndarray, seconds: float, path) -> None:
+    """A CSV path: 3 cm along the world's y from the pose T in ``seconds``, T's orientation
+    (radial at Q0, whose wrist centre is above the base: along x the shoulder region acts)."""
     from scipy.spatial.transform import Rotation
 
     qx, qy, qz, qw = Rotation.from_matrix(T[:3, :3]).as_quat()
+    x0, y0, z = T[:3, 3]
     with open(path, "w") as f:
         f.write("t,x,y,z,qw,qx,qy,qz\n")
         for t in np.arange(0.0, seconds + 1e-9, 0.05):
-            x = x0 + 0.03 * t / seconds
-            f.write(f"{t:.3f},{x:.6f},{y0:.6f},{z:.6f},{qw:.9f},{qx:.9f},{qy:.9f},{qz:.9f}\n")
+            y = y0 - 0.03 * t / seconds
+            f.write(f"{t:.3f},{x0:.6f},{y:.6f},{z:.6f},{qw:.9f},{qx:.9f},{qy:.9f},{qz:.9f}\n")
 
 
 @pytest.mark.parametrize("frame", ["world", "tool"])
-def test_a_force_run_presses_the_table_at_ten_newtons(tmp_path, frame):
-    """A table 5 mm below the arm's home (a spring of 50 kN/m), a path 3 cm along x at the home's
-    height: `lsvd-host run --force 10` writes the law, approaches, presses; the summary's mean
-    push over the cycles in contact is within 10 % of 10 N, the CSV's wrench columns give the
-    same push (the sensor frame's reading turned into the world's by the commands' forward
-    kinematics, independently of the host's own sum), exit 0. The home's tool z points down, so
-    the tool's z and the world's -z are the same push here."""
-    home = kernel.forward(ROBOT, kernel.home(ROBOT))
-    p = home[:3, 3]
-    if frame == "tool":
-        assert home[:3, 2] @ np.array([0, 0, -1.0]) > 0.99, "the home's tool z points down"
+def test_a_force_run_presses_the_surface_at_ten_newtons(tmp_path, frame):
+    """The arm at rest at Q0 with the sensor's default bias; a surface 5 mm away along the push
+    (a spring of 50 kN/m): the world's -z, a table below the tool point, or the tool's z, a
+    plane ahead of it, normal -z6; a path 3 cm along y from there. `lsvd-host run --force 10`
+    tares the sensor (done at the node's first reading), writes the law, approaches, presses:
+    the summary's mean push over the cycles in contact is within 10 % of 10 N, the CSV's wrench
+    columns give the same push over the last two seconds (the sensor frame's reading turned
+    into the world's by the commands' forward kinematics, independently of the host's sum),
+    and the simulator's own contact force agrees; the path's error across the push is below
+    1 mm; exit 0."""
+    T = kernel.forward(ROBOT, Q0)
+    p, z6 = T[:3, 3], T[:3, 2]
+    if frame == "world":
+        surface = f"plane:z={p[2] - 0.005:.9f}"
+        d = np.array([0, 0, -1.0])
+    else:
+        q = p + 0.005 * z6
+        surface = "plane:p={:.9f},{:.9f},{:.9f},n={:.9f},{:.9f},{:.9f}".format(*q, *-z6)
+        d = z6
     path = tmp_path / "line.csv"
-    _line(p[2], p[0], p[1], 6.0, path)
+    _line(T, 6.0, path)
     log = tmp_path / "run.csv"
-    sim_args = ["--clock", "sync", "--duration", "0", "--contact", f"plane:z={p[2] - 0.005}"]
-    with SimProcess(*sim_args) as sim:
+    sim_log = tmp_path / "sim.csv"
+    q0 = ",".join(f"{v:g}" for v in np.degrees(Q0))
+    sim_args = ["--clock", "sync", "--duration", "0", "--q0-deg", q0, "--contact", surface]
+    with SimProcess(*sim_args, "--log", str(sim_log)) as sim:
         r = subprocess.run(
             [
                 *HOST_CLI,
@@ -122,12 +136,20 @@ def test_a_force_run_presses_the_table_at_ten_newtons(tmp_path, frame):
             timeout=120,
         )
     assert r.returncode == 0, r.stdout + r.stderr
+    assert "tared (0x2401)" in r.stdout, r.stdout
     m = re.search(r"mean ([\d.]+) N of 10 N, RMS error ([\d.]+) N, peak ([\d.]+) N", r.stdout)
     assert m, r.stdout
     assert abs(float(m[1]) - 10.0) <= 1.0
+    # the path's error across the push (the 5 mm to the surface are the force's)
+    across = re.search(r"across the push: max ([\d.]+) mm", r.stdout)
+    assert across and float(across[1]) < 1.0, r.stdout
     rows = list(csv.DictReader(open(log)))
     q = np.array([[float(row[f"q{k}"]) for k in range(1, 7)] for row in rows])
     f = np.array([[float(row[a]) for a in ("fx", "fy", "fz")] for row in rows])
-    push = np.einsum("nij,nj->ni", kernel.forward(ROBOT, q)[:, :3, :3], f)[:, 2]
+    world = np.einsum("nij,nj->ni", kernel.forward(ROBOT, q)[:, :3, :3], f)
+    push = -world @ d  # the tool's push is the reading's opposite
     last = push[-len(push) // 3 :]  # the last two seconds: pressing
     assert abs(last.mean() - 10.0) <= 1.0
+    sim_rows = list(csv.DictReader(open(sim_log)))
+    contact = np.array([[float(row[f"cf{a}"]) for a in "xyz"] for row in sim_rows])
+    assert abs(-(contact[-len(contact) // 3 :] @ d).mean() - 10.0) <= 1.0

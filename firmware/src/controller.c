@@ -251,8 +251,12 @@ LSVD_COLD int lsvd_controller_init(lsvd_controller *ctrl, const lsvd_controller_
 
 LSVD_COLD int lsvd_controller_tare(lsvd_controller *ctrl)
 {
-    if (ctrl == NULL || !ctrl->initialised || !ctrl->have_pose || !lsvd_controller_at_rest(ctrl)) {
+    if (ctrl == NULL || !ctrl->initialised || !lsvd_controller_at_rest(ctrl)) {
         return LSVD_ERR_ARGUMENT;
+    }
+    if (!ctrl->have_pose) {
+        ctrl->force.tare_pending = true; /* no step yet: the first one tares its reading */
+        return LSVD_OK;
     }
     /* tool_rotation holds R6 at the last reading, as pose.tool does */
     if (lsvd_force_tare(&ctrl->force, &ctrl->config.force, (const real_t(*)[3])ctrl->tool_rotation,

@@ -109,6 +109,12 @@ int lsvd_force_read(lsvd_force_state *state, const lsvd_force_config *config,
         }
         return LSVD_CTRL_ERR_FORCE_SENSOR;
     }
+    if (state->tare_pending) {
+        copy_reals(state->raw, reading, 6);
+        state->have_raw = true;
+        (void)lsvd_force_tare(state, config, tool_rot, down0);
+        state->tare_pending = false;
+    }
     /* each part only when it is on: without a sensor's settings, the subtraction of the bias */
     for (k = 0; k < 6; ++k) {
         w[k] = reading[k] - state->bias[k];

@@ -399,7 +399,8 @@ static void send_cycle(lsvd_node *n, const real_t q[6], int code, uint32_t exec_
         (uint32_t)(n->ctrl->status.limited & 15u) /* 8 limited */
     };
     n->last_reject = 0u;
-    (void)lsvd_tpdo_cycle(&n->tpdo, q, status, n->ctrl->status.force, &n->out); /* a joint beyond +-128: none sent */
+    (void)lsvd_tpdo_cycle(&n->tpdo, q, status, n->ctrl->status.force,
+                          &n->out); /* a joint beyond +-128: none sent */
 }
 
 void lsvd_node_cycle_end(lsvd_node *n, const real_t next_angle[6], int code, uint32_t exec_ns)

@@ -270,10 +270,12 @@ static uint32_t put_setting(lsvd_controller_config *cfg, const lsvd_od_entry *e,
     return 0u;
 }
 
-/* The tare's bias of a controller started again (its filter's coefficient is the new one's). */
+/* The tare of a controller started again, its bias or a tare still pending (its filter's
+ * coefficient is the new one's). */
 static void copy_bias(lsvd_controller *ctrl, const lsvd_force_state *kept)
 {
     memcpy(ctrl->force.bias, kept->bias, sizeof kept->bias);
+    ctrl->force.tare_pending = kept->tare_pending;
 }
 
 /* A controller setting: the new configuration goes through lsvd_controller_config_check with
@@ -333,7 +335,7 @@ static uint32_t store(void *ctx, const lsvd_od_entry *e, uint32_t raw)
     case F_HB_CONSUMER: /* CiA 301: one entry per producer, and not the node itself */
         return lsvd_hb_consumer_set(&n->hb, e->sub, raw) == LSVD_OK ? 0u
                                                                     : LSVD_SDO_ABORT_INCOMPATIBLE;
-    case F_FORCE_TARE: /* only "tare" (the entry's range); at rest, after a reading */
+    case F_FORCE_TARE: /* only "tare" (the entry's range); at rest, or at the first reading */
         return lsvd_controller_tare(n->ctrl) == LSVD_OK ? 0u : LSVD_SDO_ABORT_STATE;
     case F_ERROR_BEHAVIOUR: /* 0 .. 2 (the entry's range) */
         n->error_behaviour = (uint8_t)raw;

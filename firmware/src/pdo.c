@@ -28,8 +28,8 @@ typedef struct {
     uint32_t entry[LSVD_PDO_MAX_ENTRIES];
 } pdo_default;
 
-#define OBJECT_COUNT                                                                      \
-    (LSVD_PDO_JOINT_OBJECTS + LSVD_PDO_STATUS_OBJECTS + LSVD_PDO_TARGET_OBJECTS +        \
+#define OBJECT_COUNT                                                                               \
+    (LSVD_PDO_JOINT_OBJECTS + LSVD_PDO_STATUS_OBJECTS + LSVD_PDO_TARGET_OBJECTS +                  \
      LSVD_PDO_WRENCH_OBJECTS)
 /* the wrench's rows in the object table and its slots in lsvd_tpdo.value */
 #define WRENCH_ROW  (LSVD_PDO_JOINT_OBJECTS + LSVD_PDO_STATUS_OBJECTS + LSVD_PDO_TARGET_OBJECTS)

@@ -273,8 +273,9 @@ class Controller:
 
     def tare(self) -> int:
         """The force sensor's tare (lsvd_controller_tare): at rest, the bias becomes the last
-        reading less the tool's gravity there. Returns 0, or kernel.ERR_ARGUMENT when there is
-        no finite reading yet or the arm is moving."""
+        reading less the tool's gravity there; before the first step, that step's reading is
+        tared. Returns 0, or kernel.ERR_ARGUMENT when the arm is moving or the last reading was
+        not finite."""
         return int(self._mod.lib.lsvdpy_controller_tare(self._ctrl))
 
     @property

@@ -78,14 +78,19 @@ class ForceOptions:
         ]
         return out
 
+    def direction(self, pose: npt.ArrayLike) -> npt.NDArray[np.float64]:
+        """The push's unit direction d in the world at the tool ``pose`` (4x4, world frame): the
+        world's -z, or the tool's z."""
+        if self.frame == "tool":
+            return np.asarray(pose, dtype=float)[:3, 2].copy()
+        return np.array([0.0, 0.0, -1.0])
+
     def push(self, robot: object, q: npt.ArrayLike, wrench: npt.ArrayLike) -> float:
         """The measured push along the setpoint (N) of a cycle's joint command ``q`` and its
-        wrench (sensor frame): F . d, d the setpoint's unit direction."""
+        wrench f (sensor frame): F . d = -(R6 f) . d, the tool pushing its environment back."""
+        T = kernel.forward(robot, q)  # type: ignore[arg-type]
         f = np.asarray(wrench, dtype=float)[:3]
-        if self.frame == "tool":
-            return float(-f[2])  # d = the tool's z: -(R6 f) . R6 e_z
-        rot = kernel.forward(robot, q)[:3, :3]  # type: ignore[arg-type]
-        return float((rot @ f)[2])  # d = -e_z of the world
+        return float(-(T[:3, :3] @ f) @ self.direction(T))
 
 
 class ForceStats:

@@ -21,14 +21,26 @@ EXEC_BINS = 65537  # the wire's execution time, in its 0.125 us steps, up to 819
 DT = 1.0 / kernel.defaults().rate_hz  # the node's period, s
 
 
-def command_error(robot: str | Robot, q_cmd: object, target: paths.Target, dt: float = DT) -> float:
+def command_error(
+    robot: str | Robot,
+    q_cmd: object,
+    target: paths.Target,
+    dt: float = DT,
+    press: ForceOptions | None = None,
+) -> float:
     """The tracking error of a cycle's command, m: |p_d + v_d dt - p(q_cmd)|. The joint command
     q_cmd of the cycle that ran on ``target`` is reached one period ``dt`` (s) later, when the
     target has moved on by its feed-forward velocity v_d: the command is measured against that,
-    not against p_d, which would count the path's own progress over the period as error."""
+    not against p_d, which would count the path's own progress over the period as error. With
+    ``press``, the error across the push: along its direction the force, not the path, sets
+    the position (force.h), so that component is left out."""
     T = kernel.forward(robot, q_cmd)
     ahead = target.position + np.asarray(target.velocity[:3]) * dt
-    return float(np.linalg.norm(T[:3, 3] - ahead))
+    e = T[:3, 3] - ahead
+    if press is not None:
+        d = press.direction(T)
+        e = e - (e @ d) * d
+    return float(np.linalg.norm(e))
 
 
 class Record:
@@ -60,9 +72,14 @@ class Record:
         """The run presses: each cycle's push along the setpoint is counted (ForceStats)."""
         self.force = ForceStats(options)
 
+    def error(self, q_cmd: object, target: paths.Target) -> float:
+        """The tracking error of a command (``command_error``), across the push of a press."""
+        press = self.force.options if self.force is not None else None
+        return command_error(self.robot, q_cmd, target, self.dt, press)
+
     def add(self, c: Cycle, target: paths.Target) -> None:
         """Cycle ``c``, which ran on ``target``: its tracking error (``command_error``)."""
-        err = command_error(self.robot, c.q, target, self.dt)
+        err = self.error(c.q, target)
         row = self._row(c, err)
         self.count += 1
         self.err_max = max(self.err_max, err)

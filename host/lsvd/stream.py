@@ -47,7 +47,7 @@ from .cycles import Cycle
 from .errors import UsageError
 from .host import Host
 from .outcome import EXIT_NOT_FOLLOWED, Outcome
-from .record import Record, command_error
+from .record import Record
 from .robot import Robot
 
 T = TypeVar("T")
@@ -295,7 +295,7 @@ class Streamer:
 
     def _approach_cycle(self, c: Cycle, target: paths.Target) -> None:
         """A cycle of the approach: counted, and its tracking error, apart from the path's."""
-        err = command_error(self.robot, c.q, target, self.dt)
+        err = self.record.error(c.q, target)
         self.out.approach_cycles += 1
         self.out.approach_err_max = max(self.out.approach_err_max, err)
 

@@ -48,9 +48,10 @@ class Summary:
             )
         if out.approach_streamed:
             lines.append(self.approach_text())
+        across = " across the push" if record.force is not None else ""
         lines += [
-            f"  tracking error |p_d + v_d dt - p(q_cmd)|: max {record.err_max * 1e3:.2f} mm, "
-            f"final {record.err_final * 1e3:.2f} mm",
+            f"  tracking error |p_d + v_d dt - p(q_cmd)|{across}: max "
+            f"{record.err_max * 1e3:.2f} mm, final {record.err_final * 1e3:.2f} mm",
             f"  next_path_point: p50 {record.exec_percentile(0.5):.2f} us, max "
             f"{record.exec_max():.2f} us of the 1500 us deadline",
             *([record.force.text()] if record.force is not None else []),

@@ -281,7 +281,7 @@ static void test_hybrid_law(void)
 }
 
 /* The controller's side: a sensor fault stops under control, the world task frame runs, the
- * tare needs rest. */
+ * tare needs rest and, asked for before the first step, tares that step's reading. */
 static void test_force_controller(void)
 {
     lsvd_controller_config cfg;
@@ -297,7 +297,8 @@ static void test_force_controller(void)
     cfg.force.tool_mass = LSVD_R(1.0);
     CHECK(lsvd_controller_init(&ctrl, &cfg) == LSVD_OK, "init");
     CHECK(lsvd_controller_tare(NULL) == LSVD_ERR_ARGUMENT, "tare NULL");
-    CHECK(lsvd_controller_tare(&ctrl) == LSVD_ERR_ARGUMENT, "tare before a reading");
+    CHECK(lsvd_controller_tare(&ctrl) == LSVD_OK && ctrl.force.tare_pending,
+          "a tare before the first reading waits for it");
     {
         const double deg[6] = {10.0, 110.0, -70.0, 20.0, 40.0, 10.0};
         for (i = 0; i < 6; ++i) {
@@ -305,7 +306,17 @@ static void test_force_controller(void)
         }
     }
     f[2] = LSVD_R(-9.80665); /* the tool's weight, sensor z roughly along gravity or not */
+    f[0] = LSVD_R(0.8);      /* and a bias */
+    f[5] = LSVD_R(0.03);
     CHECK(lsvd_controller_step(&ctrl, q, next, f) == LSVD_CTRL_ERR_TARGET_TIMEOUT, "no target");
+    CHECK(!ctrl.force.tare_pending, "the first reading tared");
+    for (i = 0; i < 6; ++i) {
+        CHECK(fabs((double)ctrl.status.force[i]) < 1e-5, "the first reading reads 0");
+    }
+    f[0] = LSVD_R(0.0);
+    f[5] = LSVD_R(0.0);
+    CHECK(lsvd_controller_step(&ctrl, q, next, f) == LSVD_CTRL_ERR_TARGET_TIMEOUT, "no target");
+    CHECK(fabs((double)ctrl.status.force[0] + 0.8) < 1e-5, "the bias removed from the next");
     CHECK(lsvd_controller_tare(&ctrl) == LSVD_OK, "tare at rest");
     memset(&t, 0, sizeof t);
     for (i = 0; i < 3; ++i) {

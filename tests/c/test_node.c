@@ -745,8 +745,8 @@ static void sdo_force_settings(void)
     CHECK(sdo(0x23u, 0x2402u, 6u, 0x3AC49BA6u) == 0x80 && abort_code() == LSVD_SDO_ABORT_HIGH,
           "K_f 1.5e-3 against 1e5 N/m at 140 Hz: unstable");
     CHECK(sdo(0x23u, 0x2401u, 0u, 1u) == 0x80, "the tare takes only \"tare\"");
-    CHECK(sdo(0x23u, 0x2401u, 0u, 0x65726174u) == 0x80 && abort_code() == LSVD_SDO_ABORT_STATE,
-          "no reading to tare");
+    CHECK(sdo(0x23u, 0x2401u, 0u, 0x65726174u) == 0x60 && ctrl.force.tare_pending,
+          "no reading to tare yet: the first one is");
     (void)lsvd_controller_step(&ctrl, q, next, f);
     CHECK(sdo(0x23u, 0x2401u, 0u, 0x65726174u) == 0x60 && ctrl.force.bias[2] != LSVD_R(0.0),
           "tared at rest");
@@ -914,7 +914,8 @@ static void test_own_traffic_first(void)
 {
     const real_t q[6] = {LSVD_R(0.0), LSVD_R(2.0), LSVD_R(-1.0),
                          LSVD_R(0.0), LSVD_R(0.3), LSVD_R(0.0)};
-    static const uint32_t own[8] = {0x081u, 0x181u, 0x281u, 0x381u, 0x481u, 0x1C1u, 0x2C1u, 0x701u};
+    static const uint32_t own[10] = {0x081u, 0x181u, 0x281u, 0x381u, 0x481u,
+                                     0x1C1u, 0x2C1u, 0x3C1u, 0x4C1u, 0x701u};
     lsvd_can_frame req;
     int i;
     int in_order = 1;
@@ -937,10 +938,10 @@ static void test_own_traffic_first(void)
     lsvd_node_cycle_end(&node, q, LSVD_CTRL_OK, 1500u);
     (void)process(now + 100000u);
     for (i = 0; i < n_out; ++i) {
-        in_order = in_order && out[i].id == (i < 8 ? own[i] : 0x581u);
+        in_order = in_order && out[i].id == (i < 10 ? own[i] : 0x581u);
     }
-    CHECK(n_out == 8 + (int)LSVD_NODE_SDO_QUEUE && in_order && node.out.dropped == 0u,
-          "the EMCY, the six PDOs and the heartbeat first, then the eight answers");
+    CHECK(n_out == 10 + (int)LSVD_NODE_SDO_QUEUE && in_order && node.out.dropped == 0u,
+          "the EMCY, the eight PDOs and the heartbeat first, then the eight answers");
     CHECK(sdo(0x40u, 0x2200u, 14u, 0u) == 0x43 && payload() == 92u &&
               sdo(0x40u, 0x2200u, 12u, 0u) == 0x43 && payload() == 0u,
           "0x2200:14 SDO answers not sent, 0x2200:12 frames not sent");

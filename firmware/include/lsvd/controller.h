@@ -483,9 +483,10 @@ int lsvd_controller_step(lsvd_controller *ctrl, const real_t current_angle[6], r
 int lsvd_controller_set_target(lsvd_controller *ctrl, const lsvd_target *target);
 
 /* The force sensor's tare (force.h): at rest, the bias becomes the last step's reading less
- * the tool's gravity at the last step's pose, so that status.force reads 0 there. Returns
- * LSVD_OK, or LSVD_ERR_ARGUMENT (nothing changed) for ctrl NULL or not initialised, no finite
- * reading yet, or an arm not at rest (lsvd_controller_at_rest). O(1). */
+ * the tool's gravity at the last step's pose, so that status.force reads 0 there; before the
+ * first step, the first step's reading is tared, before its checks. Returns LSVD_OK, or
+ * LSVD_ERR_ARGUMENT (nothing changed) for ctrl NULL or not initialised, no finite reading since
+ * a non-finite one, or an arm not at rest (lsvd_controller_at_rest). O(1). */
 int lsvd_controller_tare(lsvd_controller *ctrl);
 
 /* True when the last step commanded no motion: every joint rate 0 (before the first step, after

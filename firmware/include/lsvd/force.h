@@ -15,7 +15,8 @@
  * trades noise for lag: its time constant 1 / (2 pi filter_hz) delays the force the hybrid law
  * sees, which lowers the admittance loop's stability margin (the bound below assumes none), so
  * keep filter_hz well above gain * stiffness_max / (2 pi) or off. The guard reads w unfiltered.
- * The tare (lsvd_force_tare) makes the bias the last reading less the gravity model.
+ * The tare (lsvd_force_tare) makes the bias the last reading less the gravity model; asked for
+ * before the first reading (tare_pending), it is done at that reading, before its checks.
  *
  * Sensor faults (LSVD_CTRL_ERR_FORCE_SENSOR, a controlled stop; the joints' readings are good):
  * a non-finite value; a raw force component at or beyond saturation_force (a torque one at or
@@ -98,6 +99,7 @@ typedef struct {
     real_t alpha;       /* the filter's a; 1 without one */
     uint32_t same;      /* samples in a row whose raw reading equalled the previous one */
     bool have_raw;      /* raw and wrench hold a finite reading */
+    bool tare_pending;  /* the next reading is tared (a tare asked for before the first) */
 } lsvd_force_state;
 
 /* The hybrid law's state. */
