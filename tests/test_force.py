@@ -179,6 +179,47 @@ def test_the_force_guard_stops_in_the_cycle_the_limit_is_exceeded_under_control(
     assert np.all(np.abs(qdd) <= lim["qddot_max"] * (1 + 1e-6))
 
 
+def test_the_force_stop_latches_until_resumed_at_rest():
+    """After the guard trips, the targets that go on streaming into the wall are not followed:
+    every step stops (then holds) with FORCE_LIMIT, the force never rises above the first
+    stop's; resume() is refused while the arm still moves, taken at rest: pressed above the
+    limit the arm trips again at once, and with the wall gone the next target is followed."""
+    c, wall, q, target = moving_into_wall(Force(force_max=50.0), k=2e4, speed=0.3)
+    n = 0
+    while True:
+        target(n)
+        code, q = c.step(q, wall.reading(q)[0])
+        n += 1
+        if code != C.OK:
+            break
+    assert code == C.ERR_FORCE_LIMIT and not c.at_rest
+    assert c.resume() == kernel.ERR_ARGUMENT  # still stopping
+    peak, codes = 0.0, []
+    for k in range(60):
+        target(n)  # the master goes on streaming its path into the wall
+        f = wall.reading(q)[0]
+        code, q = c.step(q, f)
+        codes.append(code)
+        peak = max(peak, float(np.linalg.norm(f[:3])))
+    assert set(codes) == {C.ERR_FORCE_LIMIT} and c.at_rest
+    held = peak
+    for _ in range(20):
+        target(n)
+        code, q = c.step(q, wall.reading(q)[0])
+        assert code == C.ERR_FORCE_LIMIT
+    assert np.linalg.norm(wall.reading(q)[0][:3]) <= held + 1e-9
+    # pressed above the limit, a resumed arm trips again at once: it holds
+    assert c.resume() == 0
+    target(n)
+    code, q_next = c.step(q, wall.reading(q)[0])
+    assert code == C.ERR_FORCE_LIMIT and np.array_equal(q_next, q)
+    # the obstacle taken away: resumed, the next target is followed again
+    assert c.resume() == 0
+    target(n)
+    code, q_next = c.step(q, np.zeros(6))
+    assert code == C.OK and not np.array_equal(q_next, q), "followed again"
+
+
 @pytest.mark.parametrize(
     ("name", "settings"),
     [

@@ -91,8 +91,10 @@ def test_on_both_tables_the_force_settles_and_the_stroke_keeps_its_path(short):
 
 def test_the_guard_trips_at_the_box_with_the_force_its_law_gives(short):
     """The first cycle above 30 N is the FORCE_LIMIT one, and its force is k d + c v + mu N to
-    the speed's one-sample difference; at rest the box reads k d."""
+    the speed's one-sample difference; at rest the box reads k d. The stop latches: no cycle
+    after the trip runs the path again, and the peak is the trip's own reading."""
     b = short["cases"]["box"]
+    assert b["resumed_cycles"] == 0 and b["peak_n"] == b["force_at_trip_n"]
     assert b["force_before_trip_n"] <= touch.FORCE_MAX < b["force_at_trip_n"]
     assert b["force_at_trip_n"] == pytest.approx(b["predicted_at_trip_n"], rel=0.03)
     assert b["final_n"] == pytest.approx(b["predicted_final_n"], rel=0.01)

@@ -288,6 +288,15 @@ void lsvd_controller_stop(lsvd_controller *ctrl)
     }
 }
 
+LSVD_COLD int lsvd_controller_resume(lsvd_controller *ctrl)
+{
+    if (ctrl == NULL || !ctrl->initialised || !lsvd_controller_at_rest(ctrl)) {
+        return LSVD_ERR_ARGUMENT;
+    }
+    ctrl->force_stop = 0;
+    return LSVD_OK;
+}
+
 /* Tool limits by index: speed, angular speed, accel x dt, angular accel x dt. */
 #define TOOL_SPEED         0
 #define TOOL_ANGULAR_SPEED 1
@@ -1432,8 +1441,8 @@ static int command(lsvd_controller *ctrl, const joint_motion *m, const real_t ne
 
 /* The force reading at the pose of this sample (force.h): its compensated (filtered) wrench
  * into the status. Returns 0, or the fault that stops the motion (FORCE_SENSOR, FORCE_LIMIT),
- * which also forgets a streamed target (lsvd_controller_stop): the motion resumes with a new
- * target only. */
+ * latched in force_stop until lsvd_controller_resume(), which also forgets a streamed target:
+ * after it the motion resumes with a new target only. The latched fault while it lasts. */
 static LSVD_OWN_FRAME int read_force(lsvd_controller *ctrl, const cycle_work *c,
                                      const real_t current_force[6])
 {
@@ -1441,11 +1450,14 @@ static LSVD_OWN_FRAME int read_force(lsvd_controller *ctrl, const cycle_work *c,
                                    ctrl->down0, ctrl->dt);
     copy_reals(ctrl->status.force, ctrl->force.filtered, 6);
     if (rc != 0) {
+        ctrl->force_stop = rc;
+    }
+    if (ctrl->force_stop != 0) {
         ctrl->have_target = false;
         ctrl->hybrid.contact = false;
         ctrl->status.contact = false;
     }
-    return rc;
+    return ctrl->force_stop;
 }
 
 /* Hybrid control (force.h): the force-controlled components of the commanded twist, along the

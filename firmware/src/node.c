@@ -190,8 +190,12 @@ static void handle_nmt(lsvd_node *n, const lsvd_can_frame *f)
         lsvd_emcy_reset(&n->emcy);
         n->resetting_node = true;
         break;
+    case LSVD_NMT_START:
+        /* a master's start ends a latched force stop (at rest; still stopping, it stays) */
+        (void)lsvd_controller_resume(n->ctrl);
+        break;
     default:
-        break; /* start, reset communication, an unknown command */
+        break; /* reset communication, an unknown command */
     }
 }
 

@@ -685,6 +685,11 @@ int lsvdpy_controller_tare(lsvd_controller *ctrl)
     return lsvd_controller_tare(ctrl);
 }
 
+int lsvdpy_controller_resume(lsvd_controller *ctrl)
+{
+    return lsvd_controller_resume(ctrl);
+}
+
 /* out: the compensated (filtered) wrench, sensor frame, then contact (7) */
 void lsvdpy_controller_force_status(const lsvd_controller *ctrl, double *out)
 {

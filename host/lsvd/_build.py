@@ -39,6 +39,7 @@ int lsvdpy_controller_init(lsvd_controller *ctrl, const lsvd_robot *robot, const
 int lsvdpy_controller_defaults(const char *preset, double *out);
 int lsvdpy_controller_force(lsvd_controller *ctrl, const double *v);
 int lsvdpy_controller_tare(lsvd_controller *ctrl);
+int lsvdpy_controller_resume(lsvd_controller *ctrl);
 void lsvdpy_controller_force_status(const lsvd_controller *ctrl, double *out);
 void lsvdpy_controller_missed(lsvd_controller *ctrl, uint32_t periods);
 void lsvdpy_controller_stop(lsvd_controller *ctrl);

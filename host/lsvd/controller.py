@@ -278,6 +278,12 @@ class Controller:
         not finite."""
         return int(self._mod.lib.lsvdpy_controller_tare(self._ctrl))
 
+    def resume(self) -> int:
+        """Ends a latched force stop (lsvd_controller_resume): at rest, the next step follows
+        the path or a new target again. Returns 0, or kernel.ERR_ARGUMENT while the arm is still
+        stopping."""
+        return int(self._mod.lib.lsvdpy_controller_resume(self._ctrl))
+
     @property
     def force(self) -> tuple[npt.NDArray[np.float64], bool]:
         """The last step's compensated (and filtered) wrench ``(6,)`` [f; tau] in the sensor

@@ -177,6 +177,10 @@ static void test_boot_heartbeat_and_nmt(void)
     CHECK(sent(0x701u) && sent(0x701u)->data[0] == LSVD_NMT_STATE_STOPPED, "stopped (all)");
     nmt(LSVD_NMT_PRE_OPERATIONAL, 1u);
     CHECK(sent(0x701u) && sent(0x701u)->data[0] == LSVD_NMT_STATE_PRE_OPERATIONAL, "pre-op");
+    ctrl.force_stop = LSVD_CTRL_ERR_FORCE_LIMIT; /* a latched force stop, the arm at rest */
+    nmt(LSVD_NMT_START, 1u);
+    CHECK(ctrl.force_stop == 0, "a start ends a latched force stop");
+    nmt(LSVD_NMT_PRE_OPERATIONAL, 1u);
     nmt(0x55u, 1u);
     CHECK(n_out == 0 && node.nmt.state == LSVD_NMT_STATE_PRE_OPERATIONAL, "unknown command");
     (void)rx(0x000u, 1u, two, 0u);

@@ -80,7 +80,9 @@
  * The end-effector force (force.h; config.force, config.hybrid, all off by default): after the
  * kinematics, current_force is checked (a sensor fault, FORCE_SENSOR), the tool's gravity and
  * the tare's bias removed (lsvd_controller_tare) and guarded (FORCE_LIMIT), both a controlled
- * stop from that sample; status.force holds the compensated wrench. With config.hybrid.select
+ * stop from that sample that latches: every later step goes on stopping, then holds, with the
+ * same code, whatever the path or the targets ask, until lsvd_controller_resume() (an arm that
+ * hit something does not push again on its own); status.force holds the compensated wrench. With config.hybrid.select
  * the selected task axes' components of the commanded twist come from the admittance
  * K_f (F_d - F) (an approach before contact), after the CLIK's xdot and before the Cartesian
  * limits 1.-3., which bound it as any other command, through the same inverse.
@@ -346,6 +348,7 @@ typedef struct {
     real_t tool_limit_sq[4]; /* and squared */
     real_t down0[3];         /* gravity's direction in frame 0, M^T (0, 0, -1) */
     lsvd_force_state force;  /* the force reading (force.h) */
+    int force_stop;          /* a latched FORCE_LIMIT or FORCE_SENSOR; 0: none */
     lsvd_hybrid_state hybrid;
 } lsvd_controller;
 
@@ -499,6 +502,13 @@ bool lsvd_controller_at_rest(const lsvd_controller *ctrl);
  * code they return), until a new target is accepted. For LSVD_TARGET_STREAM (a path source
  * goes on). Nothing for NULL. O(1). Memory: state in *ctrl only. */
 void lsvd_controller_stop(lsvd_controller *ctrl);
+
+/* Ends a latched force stop (FORCE_LIMIT, FORCE_SENSOR): at rest, the next step follows the path
+ * or a new target again (a streamed one: the stop forgot the last). Returns LSVD_OK (also with
+ * nothing latched), or LSVD_ERR_ARGUMENT for NULL, not initialised, or an arm still stopping.
+ * The guard reads as always: an arm left pressing above its limit stops again at the next step
+ * (raise the limit, a setting at rest, to back it out). O(1). Memory: state in *ctrl only. */
+int lsvd_controller_resume(lsvd_controller *ctrl);
 
 /* The caller skipped `periods` samples (a stalled loop): the robot held its last command
  * meanwhile, so the commanded tool twist restarts from zero (the acceleration limit ramps it up

@@ -147,9 +147,9 @@ def measure_box(run: Run) -> dict[str, float | int]:
     rest (its speed below 1% of the speed at the trip) and the distance it moved meanwhile; the
     force there against k d + c v + mu N (the box's spring and damper at the trip's depth and
     speed, and the table's friction on the stroke, along the same -y);
-    the cycles after the trip that run again (a fault does not latch, controller.h: the path
-    resumes when the force falls below the bound); the peak force; the depth at the end and its
-    static force k d against the force read there."""
+    the cycles after the trip that are not FORCE_LIMIT (the fault latches, controller.h: none
+    runs the path again); the peak force; the depth at the end and its static force k d
+    against the force read there."""
     status, t = run["status"], run["t"]
     p = np.stack([run["x"], run["y"], run["z"]], axis=1)
     speed = np.zeros(len(t))
@@ -267,7 +267,7 @@ def render(data: dict) -> str:
         f"before), {b['force_at_trip_n']:.2f} N at {b['depth_at_trip_mm']:.3f} mm in against "
         f"k d + c v + mu N = {b['predicted_at_trip_n']:.2f} N; at rest "
         f"{b['cycles_to_rest']} cycle(s) later after "
-        f"{b['stopping_distance_mm']:.3f} mm. The fault does not latch: "
+        f"{b['stopping_distance_mm']:.3f} mm. The fault latches: "
         f"{b['resumed_cycles']} cycle(s) after it run the path again, the peak is "
         f"{b['peak_n']:.2f} N at t = {b['peak_t']:.4f} s, and the arm rests "
         f"{b['final_depth_mm']:.3f} mm in, reading {b['final_n']:.2f} N against k d = "
