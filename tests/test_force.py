@@ -195,7 +195,7 @@ def test_the_force_stop_latches_until_resumed_at_rest():
     assert code == C.ERR_FORCE_LIMIT and not c.at_rest
     assert c.resume() == kernel.ERR_ARGUMENT  # still stopping
     peak, codes = 0.0, []
-    for k in range(60):
+    for _ in range(60):
         target(n)  # the master goes on streaming its path into the wall
         f = wall.reading(q)[0]
         code, q = c.step(q, f)
