@@ -332,6 +332,9 @@ static const sim_option options[] = {
      "the sensor's Gaussian noise, standard deviations, N and N m\n(%s)"},
     {NULL, "ft-bias", "FX,FY,FZ,TX,TY,TZ", OPT_STRING, AT(ft_bias), NO_RANGE, SHOW(D_FT_BIAS),
      "the sensor's constant bias, N and N m (%s)"},
+    {NULL, "ft-tare", NULL, OPT_FLAG, AT(ft_tare), NO_RANGE, PLAIN,
+     "tare the sensor at the controller's first reading (0x2401's\ntare: the bias becomes "
+     "that reading less the tool's weight)"},
     {NULL, "ft-range", "F,T", OPT_STRING, AT(ft_range), NO_RANGE, SHOW(D_FT_RANGE),
      "the sensor's range, N and N m: a reading beyond it clips\n(%s)"},
     {NULL, "ft-seed", "N", OPT_COUNT, AT(ft_seed), 0, 9007199254740992.0, false, SHOW(D_FT_SEED),

@@ -124,6 +124,9 @@ static int start_controller(sim_parts *p, double q0[6])
     if (lsvd_controller_init(&p->ctrl, &p->config) != 0) {
         return cli_fail("%s", "the controller refused the configuration");
     }
+    if (p->st.ft_tare) {
+        (void)lsvd_controller_tare(&p->ctrl); /* before the first step: its reading's tare */
+    }
     lsvd_controller_bind(&p->ctrl);
     return initial_pose(&p->st, &p->robot_file, &p->config.robot, q0);
 }

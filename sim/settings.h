@@ -33,9 +33,9 @@ typedef struct {
     double force_gain, force_stiffness_max, approach_speed, contact_force, release_force;
     long long release_cycles;
     long long inject, inject_preempt, post_abort, node_id, max_clients, target_timeout;
-    long long stall_max, heartbeat_ms, clik; /* clik: the CLIK's order, 1 or 2 */
-    int progress, quiet, path_from_rest;
-    int n_can; /* transports given with --can */
+    long long stall_max, heartbeat_ms, clik;      /* clik: the CLIK's order, 1 or 2 */
+    int progress, quiet, path_from_rest, ft_tare; /* ft_tare: tare the first reading */
+    int n_can;                                    /* transports given with --can */
 } settings;
 
 #endif

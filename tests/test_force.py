@@ -110,6 +110,42 @@ def test_the_approach_is_at_its_speed_and_touches_without_losing_contact():
     assert all(touching[onset:])
 
 
+@pytest.mark.parametrize("k", [1e4, 1e5])
+def test_a_damped_surface_touched_at_20_mm_s_keeps_the_contact(k):
+    """A wall with the simulator's default damper, c = 2 sqrt(k 1 kg), N = max(0, k d + c
+    d_dot), approached at 20 mm/s with K_f half the stiffness bound: the touch's reading is the
+    spring's at up to one sample's travel plus the damper's at the approach speed (at 1e5 N/m up
+    to 14.3 + 12.6 N, above the 10 N setpoint), which the admittance alone would answer with a
+    retreat off the surface. The touch's sample stops the axis, and from the touch on the wall
+    never lets go, no later force exceeds the touch's, which is within k v dt + c v; the force
+    settles at the setpoint."""
+    q, p0, R0 = start()
+    wall = Wall(p0 + 0.003 * R0[:, 2], R0[:, 2], k)
+    damping = 2.0 * np.sqrt(k * 1.0)
+    v = 0.02
+    law = replace(PRESS, approach_speed=v, gain=0.5 * RATE / PRESS.stiffness_max)
+    c = Controller(ROBOT, scenario="stream", force=law, precision="float64")
+    before = float(R0[:, 2] @ kernel.forward(ROBOT, q)[:3, 3])
+    rate, forces, speeds = 0.0, [], []
+    for _ in range(300):
+        _, spring = wall.reading(q)
+        normal = max(0.0, spring + damping * rate) if spring > 0.0 else 0.0
+        R = kernel.forward(ROBOT, q)[:3, :3]
+        c.set_target(p0, R0, np.zeros(6))
+        code, q = c.step(q, np.concatenate([R.T @ (-normal * R0[:, 2]), np.zeros(3)]))
+        assert code == C.OK
+        now = float(R0[:, 2] @ kernel.forward(ROBOT, q)[:3, 3])
+        rate, before = (now - before) * RATE, now
+        forces.append(normal)
+        speeds.append(rate)
+    onset = next(n for n, f in enumerate(forces) if f > 0.0)
+    assert PRESS.contact_force <= forces[onset] <= k * v / RATE + damping * v + 1e-9
+    assert abs(speeds[onset]) < 1e-9, "the touch's sample stops the axis"
+    assert all(f > 0.0 for f in forces[onset:]), "contact lost after the touch"
+    assert max(forces[onset + 1 :]) <= forces[onset] or max(forces) <= 10.0 * 1.3
+    assert abs(np.mean(forces[-50:]) - 10.0) < 0.1
+
+
 def test_contact_lost_goes_back_to_the_approach_without_a_lunge():
     q, p0, R0 = start()
     wall = Wall(p0 + 0.002 * R0[:, 2], R0[:, 2], 1e5)
@@ -292,15 +328,34 @@ def test_gravity_compensation_and_tare_against_numpy():
 
 
 def test_the_tare_needs_rest_and_waits_for_the_first_reading():
-    """Asked for before any step, the tare is that of the first step's reading (a bias of 2 N
-    and 0.1 N m reads 0 there and is gone from the next); moving, it is refused."""
+    """Asked for before any step, the tare starts at the first step's reading (a bias of 2 N and
+    0.1 N m reads 0 there); moving, a tare is refused and the readings do not join the mean."""
     c, _, q, target = moving_into_wall(Force())
     assert c.tare() == 0  # no reading yet: the first step's
     bias = np.array([0.5, -1.0, 2.0, 0.1, 0.0, -0.1])
     target(0)
-    c.step(q, bias)
+    _, q = c.step(q, bias)
     np.testing.assert_allclose(c.force[0], 0.0, atol=1e-12)
     assert not c.at_rest and c.tare() == kernel.ERR_ARGUMENT
+    # moving, no later reading joins the tare's mean: a push reads in full
+    push = np.array([0.0, 0.0, 5.0, 0.0, 0.0, 0.0])
+    target(1)
+    c.step(q, bias + push)
+    np.testing.assert_allclose(c.force[0], push, atol=1e-9)
+
+
+def test_at_rest_the_tare_is_the_mean_of_its_readings():
+    """A tare at rest averages LSVD_FORCE_TARE_SAMPLES readings (16), its first included: with
+    seeded noise of 0.1 N the bias left is the mean's error, far below one reading's."""
+    c, _, q, _ = moving_into_wall(Force())
+    rng = np.random.default_rng(7)
+    bias = np.array([0.8, -0.5, 1.2, 0.02, -0.01, 0.03])
+    readings = bias + rng.normal(0.0, 0.1, (17, 6))
+    assert c.tare() == 0
+    for r in readings[:16]:
+        assert c.step(q, r)[0] == C.ERR_TARGET_TIMEOUT  # no target: at rest
+    c.step(q, readings[16])
+    np.testing.assert_allclose(c.force[0], readings[16] - readings[:16].mean(axis=0), atol=1e-9)
 
 
 def test_the_defaults_never_stop_an_arm_without_a_sensor():

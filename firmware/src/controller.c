@@ -1446,8 +1446,12 @@ static int command(lsvd_controller *ctrl, const joint_motion *m, const real_t ne
 static LSVD_OWN_FRAME int read_force(lsvd_controller *ctrl, const cycle_work *c,
                                      const real_t current_force[6])
 {
-    const int rc = lsvd_force_read(&ctrl->force, &ctrl->config.force, current_force, c->pose.tool,
-                                   ctrl->down0, ctrl->dt);
+    int rc;
+    if (ctrl->force.tare_count != 0u && !lsvd_controller_at_rest(ctrl)) {
+        ctrl->force.tare_count = LSVD_FORCE_TARE_SAMPLES; /* the tare's mean takes rest only */
+    }
+    rc = lsvd_force_read(&ctrl->force, &ctrl->config.force, current_force, c->pose.tool,
+                         ctrl->down0, ctrl->dt);
     copy_reals(ctrl->status.force, ctrl->force.filtered, 6);
     if (rc != 0) {
         ctrl->force_stop = rc;

@@ -94,6 +94,33 @@ static bool beyond_rate(const real_t w[6], const real_t before[6], real_t bound)
     return vec3_dot(change, change) > bound * bound;
 }
 
+/* A reading's part in a tare (force.h): a pending tare takes it as its first sample; each of
+ * the LSVD_FORCE_TARE_SAMPLES - 1 readings after a tare's first refines the bias to the mean of
+ * the readings less the gravity model, bias += (r - g - bias) / n. */
+static void tare_sample(lsvd_force_state *state, const lsvd_force_config *config,
+                        const real_t reading[6], const real_t tool_rot[3][3], const real_t down0[3])
+{
+    real_t g[6];
+    real_t n;
+    int k;
+    if (state->tare_pending) {
+        copy_reals(state->raw, reading, 6);
+        state->have_raw = true;
+        (void)lsvd_force_tare(state, config, tool_rot, down0);
+        state->tare_pending = false;
+        return;
+    }
+    if (state->tare_count == 0u || state->tare_count >= LSVD_FORCE_TARE_SAMPLES) {
+        return;
+    }
+    lsvd_force_gravity(config, tool_rot, down0, g);
+    state->tare_count += 1u;
+    n = (real_t)state->tare_count;
+    for (k = 0; k < 6; ++k) {
+        state->bias[k] += (reading[k] - g[k] - state->bias[k]) / n;
+    }
+}
+
 int lsvd_force_read(lsvd_force_state *state, const lsvd_force_config *config,
                     const real_t reading[6], const real_t tool_rot[3][3], const real_t down0[3],
                     real_t dt)
@@ -109,12 +136,7 @@ int lsvd_force_read(lsvd_force_state *state, const lsvd_force_config *config,
         }
         return LSVD_CTRL_ERR_FORCE_SENSOR;
     }
-    if (state->tare_pending) {
-        copy_reals(state->raw, reading, 6);
-        state->have_raw = true;
-        (void)lsvd_force_tare(state, config, tool_rot, down0);
-        state->tare_pending = false;
-    }
+    tare_sample(state, config, reading, tool_rot, down0);
     /* each part only when it is on: without a sensor's settings, the subtraction of the bias */
     for (k = 0; k < 6; ++k) {
         w[k] = reading[k] - state->bias[k];
@@ -155,6 +177,7 @@ LSVD_COLD int lsvd_force_tare(lsvd_force_state *state, const lsvd_force_config *
         state->wrench[k] = LSVD_R(0.0);
         state->filtered[k] = LSVD_R(0.0);
     }
+    state->tare_count = 1u;
     return LSVD_OK;
 }
 
@@ -180,6 +203,7 @@ void lsvd_hybrid_twist(lsvd_hybrid_state *state, const lsvd_hybrid_config *confi
     real_t fd2 = LSVD_R(0.0);
     real_t f2 = LSVD_R(0.0);
     real_t fd_norm;
+    bool touched;
     int k;
     int j;
     if (config->select == 0u) {
@@ -195,7 +219,9 @@ void lsvd_hybrid_twist(lsvd_hybrid_state *state, const lsvd_hybrid_config *confi
             f2 += fk * fk;
         }
     }
+    touched = !state->contact;
     update_contact(state, config, f2);
+    touched = touched && state->contact;
     fd_norm = lsvd_sqrt(fd2);
     for (k = 0; k < 3; ++k) {
         if ((config->select >> k) & 1u) {
@@ -205,7 +231,11 @@ void lsvd_hybrid_twist(lsvd_hybrid_state *state, const lsvd_hybrid_config *confi
                                       ? config->approach_speed * config->setpoint[k] / fd_norm
                                       : LSVD_R(0.0);
             real_t v = toward;
-            if (state->contact) {
+            if (touched) {
+                /* the touch's reading is mostly the surface's damping at the approach speed:
+                 * the axis stops for this sample, and the admittance reads the next at rest */
+                v = LSVD_R(0.0);
+            } else if (state->contact) {
                 v = config->gain * (config->setpoint[k] - vec3_dot(axis, f0));
                 /* toward the surface never faster than the approach */
                 if (toward > LSVD_R(0.0) && v > toward) {

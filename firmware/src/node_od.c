@@ -270,12 +270,13 @@ static uint32_t put_setting(lsvd_controller_config *cfg, const lsvd_od_entry *e,
     return 0u;
 }
 
-/* The tare of a controller started again, its bias or a tare still pending (its filter's
- * coefficient is the new one's). */
+/* The tare of a controller started again: its bias, its mean's count, a tare still pending (its
+ * filter's coefficient is the new one's). */
 static void copy_bias(lsvd_controller *ctrl, const lsvd_force_state *kept)
 {
     memcpy(ctrl->force.bias, kept->bias, sizeof kept->bias);
     ctrl->force.tare_pending = kept->tare_pending;
+    ctrl->force.tare_count = kept->tare_count;
 }
 
 /* A controller setting: the new configuration goes through lsvd_controller_config_check with

@@ -168,6 +168,7 @@ static void test_force_read(void)
     const real_t dt = LSVD_R(1.0) / LSVD_R(140.0);
     real_t f[6];
     real_t g[6];
+    int k;
     memset(&fc, 0, sizeof fc);
     fc.tool_mass = LSVD_R(2.0);
     fc.tool_com[0] = LSVD_R(0.1);
@@ -190,6 +191,12 @@ static void test_force_read(void)
     CHECK(lsvd_force_read(&st, &fc, f, R, down, dt) == 0, "gravity alone");
     CHECK(fabs((double)st.wrench[2] - 0.001) < 1e-4, "compensated");
     CHECK(lsvd_force_tare(&st, &fc, R, down) == LSVD_OK && st.filtered[2] == LSVD_R(0.0), "tare");
+    for (k = 1; k < (int)LSVD_FORCE_TARE_SAMPLES; ++k) { /* the tare's mean: at rest, free */
+        reading(f, g[2], LSVD_R(0.001) * (real_t)(k % 2));
+        f[4] = g[4];
+        CHECK(lsvd_force_read(&st, &fc, f, R, down, dt) == 0, "the tare's readings");
+    }
+    CHECK(st.tare_count == LSVD_FORCE_TARE_SAMPLES, "the tare's mean complete");
     reading(f, g[2] + LSVD_R(10.0), LSVD_R(0.002));
     f[4] = g[4];
     CHECK(lsvd_force_read(&st, &fc, f, R, down, dt) == 0, "10 N");
@@ -284,6 +291,7 @@ static void test_hybrid_law(void)
  * tare needs rest and, asked for before the first step, tares that step's reading. */
 static void test_force_controller(void)
 {
+    real_t first;
     lsvd_controller_config cfg;
     lsvd_controller ctrl;
     lsvd_target t;
@@ -313,10 +321,21 @@ static void test_force_controller(void)
     for (i = 0; i < 6; ++i) {
         CHECK(fabs((double)ctrl.status.force[i]) < 1e-5, "the first reading reads 0");
     }
+    /* the next readings refine the bias to the mean: 0.8 once, then 0.4 fifteen times */
+    first = ctrl.force.bias[0]; /* 0.8 less the weight's x */
+    f[0] = LSVD_R(0.4);
+    for (n = 1; n < (int)LSVD_FORCE_TARE_SAMPLES; ++n) {
+        CHECK(lsvd_controller_step(&ctrl, q, next, f) == LSVD_CTRL_ERR_TARGET_TIMEOUT, "rest");
+    }
+    CHECK(ctrl.force.tare_count == LSVD_FORCE_TARE_SAMPLES &&
+              fabs((double)(ctrl.force.bias[0] - first) - ((0.8 + 0.4 * 15.0) / 16.0 - 0.8)) < 1e-5,
+          "the tare's bias is the mean of its readings");
     f[0] = LSVD_R(0.0);
     f[5] = LSVD_R(0.0);
     CHECK(lsvd_controller_step(&ctrl, q, next, f) == LSVD_CTRL_ERR_TARGET_TIMEOUT, "no target");
-    CHECK(fabs((double)ctrl.status.force[0] + 0.8) < 1e-5, "the bias removed from the next");
+    CHECK(fabs((double)ctrl.status.force[0] + 0.425) < 1e-5 &&
+              fabs((double)(ctrl.force.bias[0] - first) + 0.375) < 1e-5,
+          "after the tare's readings the bias stays");
     CHECK(lsvd_controller_tare(&ctrl) == LSVD_OK, "tare at rest");
     memset(&t, 0, sizeof t);
     for (i = 0; i < 3; ++i) {

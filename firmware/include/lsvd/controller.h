@@ -486,8 +486,9 @@ int lsvd_controller_step(lsvd_controller *ctrl, const real_t current_angle[6], r
 int lsvd_controller_set_target(lsvd_controller *ctrl, const lsvd_target *target);
 
 /* The force sensor's tare (force.h): at rest, the bias becomes the last step's reading less
- * the tool's gravity at the last step's pose, so that status.force reads 0 there; before the
- * first step, the first step's reading is tared, before its checks. Returns LSVD_OK, or
+ * the tool's gravity at the last step's pose, so that status.force reads 0 there, and the next
+ * steps' readings refine it to their mean (LSVD_FORCE_TARE_SAMPLES in all); before the first
+ * step, the tare starts at the first step's reading, before its checks. Returns LSVD_OK, or
  * LSVD_ERR_ARGUMENT (nothing changed) for ctrl NULL or not initialised, no finite reading since
  * a non-finite one, or an arm not at rest (lsvd_controller_at_rest). O(1). */
 int lsvd_controller_tare(lsvd_controller *ctrl);

@@ -15,8 +15,10 @@
  * trades noise for lag: its time constant 1 / (2 pi filter_hz) delays the force the hybrid law
  * sees, which lowers the admittance loop's stability margin (the bound below assumes none), so
  * keep filter_hz well above gain * stiffness_max / (2 pi) or off. The guard reads w unfiltered.
- * The tare (lsvd_force_tare) makes the bias the last reading less the gravity model; asked for
- * before the first reading (tare_pending), it is done at that reading, before its checks.
+ * The tare (lsvd_force_tare) makes the bias the last reading less the gravity model, and the
+ * next LSVD_FORCE_TARE_SAMPLES - 1 readings refine it to the mean of them all, so that the
+ * sensor's noise averages out of it (keep the arm at rest and free of contact meanwhile); asked
+ * for before the first reading (tare_pending), it starts at that reading, before its checks.
  *
  * Sensor faults (LSVD_CTRL_ERR_FORCE_SENSOR, a controlled stop; the joints' readings are good):
  * a non-finite value; a raw force component at or beyond saturation_force (a torque one at or
@@ -36,10 +38,17 @@
  *   contact:   v_k = gain (F_d,k - F_k), its part along F_d,k at most approach_speed,
  * the admittance xdot_f = K_f (F_d - F); the other components are the CLIK's as always, and the
  * whole twist goes through the same limits and the same inverse. Contact starts when |F| over
- * the selected axes reaches contact_force and ends after |F| stays below release_force for
- * release_cycles samples (then the approach again: no lunge). Against a surface of stiffness k
+ * the selected axes reaches contact_force, and in that sample the selected axes stop (v_k = 0):
+ * the touch's reading is mostly the surface's damping at the approach speed, which the
+ * admittance would answer with a retreat that lifts off a stiff surface; the next reading is
+ * the spring's. Contact ends after |F| stays below release_force for release_cycles samples
+ * (then the approach again: no lunge). Against a surface of stiffness k
  * the sampled loop F' = F + k dt K_f (F_d - F) settles without oscillating for K_f k dt < 1:
- * lsvd_controller_config_check refuses gain * stiffness_max / rate_hz >= 1.
+ * lsvd_controller_config_check refuses gain * stiffness_max / rate_hz >= 1. A surface's damping
+ * c adds c times the last sample's speed to each reading: e' = (1 - K_f (k dt + c)) e +
+ * K_f c e_prev (e = F - F_d), stable for K_f (k dt + 2 c) < 2, which the check cannot see; at
+ * half the stiffness bound, K_f = rate_hz / (2 stiffness_max), any c below
+ * 1.5 stiffness_max / rate_hz keeps it.
  *
  * Time: O(1), one exp at init, a few dozen operations per sample. Memory: the state lives in
  * lsvd_controller (lsvd_force_state, lsvd_hybrid_state); no allocation, no static state.
@@ -57,6 +66,9 @@
 #ifdef __cplusplus
 extern "C" {
 #endif
+
+/* The readings a tare averages, its first included. */
+#define LSVD_FORCE_TARE_SAMPLES 16u
 
 /* Standard gravity, m/s^2, along the world's -z. */
 #define LSVD_GRAVITY LSVD_R(9.80665)
@@ -92,14 +104,15 @@ typedef struct {
 
 /* The reading's state. */
 typedef struct {
-    real_t bias[6];     /* the tare's offset, sensor frame */
-    real_t raw[6];      /* the last finite reading */
-    real_t wrench[6];   /* the last compensated wrench w, unfiltered */
-    real_t filtered[6]; /* the filter's output (w without a filter) */
-    real_t alpha;       /* the filter's a; 1 without one */
-    uint32_t same;      /* samples in a row whose raw reading equalled the previous one */
-    bool have_raw;      /* raw and wrench hold a finite reading */
-    bool tare_pending;  /* the next reading is tared (a tare asked for before the first) */
+    real_t bias[6];      /* the tare's offset, sensor frame */
+    real_t raw[6];       /* the last finite reading */
+    real_t wrench[6];    /* the last compensated wrench w, unfiltered */
+    real_t filtered[6];  /* the filter's output (w without a filter) */
+    real_t alpha;        /* the filter's a; 1 without one */
+    uint32_t same;       /* samples in a row whose raw reading equalled the previous one */
+    bool have_raw;       /* raw and wrench hold a finite reading */
+    bool tare_pending;   /* the next reading is tared (a tare asked for before the first) */
+    uint32_t tare_count; /* readings in the tare's mean, up to LSVD_FORCE_TARE_SAMPLES; 0: none */
 } lsvd_force_state;
 
 /* The hybrid law's state. */

@@ -9,8 +9,8 @@ The arm starts at q0 = (0, 120, -60, 0, 40, 0) degrees, away from the wrist sing
 paper's start (q5 = 0, where the local SVD inverse trades orientation and the hybrid law's
 replaced z component gets no help from it), 5 mm above the table; the stroke is the line path
 from rest along the world's y, v = 50 mm/s sin(t): out 100 mm and back in 2 pi s. The sensor
-reads the contact with 0.1 N of noise and no bias (the simulator does not tare; an untared bias
-is an error of its own size). The admittance K_f is half the stability bound of the stiffest
+reads the contact with 0.1 N of noise and its default bias, which the controller tares at its
+first reading (``--ft-tare``). The admittance K_f is half the stability bound of the stiffest
 surface, 0.5 rate / stiffness_max, the simulator's default (cli.h).
 """
 
@@ -68,7 +68,7 @@ class Case:
         a += ["--duration", f"{self.seconds}", "--force-axes", "z", "--force-frame", "world"]
         a += ["--force-setpoint", f"0,0,{-SETPOINT}", "--force-stiffness-max", f"{STIFFNESS_MAX}"]
         a += ["--contact", f"plane:z={z:.8g},k={self.k:g}", "--ft-noise", "0.1,0.005"]
-        a += ["--ft-bias", "0,0,0,0,0,0"]
+        a += ["--ft-tare"]
         if self.box:
             y = START[1] + SPEED / OMEGA  # mid-stroke, where the path is at full speed
             lo = f"{START[0] - 0.1:.8g},{y:.8g},{z - 0.05:.8g}"
