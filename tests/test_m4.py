@@ -8,6 +8,7 @@ report's Python part runs everywhere, on an output made up of the host's own tra
 
 from __future__ import annotations
 
+import dataclasses
 import json
 import shutil
 import struct
@@ -41,7 +42,8 @@ def arms(root):
 
 def test_the_m4f_runs_every_scenario_as_the_host_does(report):
     assert report["finished"] and report["refused"] == []
-    scenarios = [("irb2000", 1120), ("zebra0", 1400), (arm.CLOSEST, 1120)]
+    scenarios = [("irb2000", 1120), (m4_report.FORCE_LABEL, 1120), ("zebra0", 1400)]
+    scenarios += [(arm.CLOSEST, 1120)]
     scenarios += [(name, 1120) for name in arm.FILES]
     assert set(report["trajectories"]) == {name for name, _ in scenarios}
     for name, calls in scenarios:
@@ -51,6 +53,42 @@ def test_the_m4f_runs_every_scenario_as_the_host_does(report):
     # the paper's scenario never reaches the elbow singularity: compared over the whole run
     assert report["trajectories"]["irb2000"]["first_elbow_singular_cycle"] is None
     assert report["unknown_scenarios"] == report["wrong_starts"] == []
+
+
+def test_the_force_controlled_cycle_is_run_compared_and_reported(report):
+    """The paper's scenario with the force settings on (main.c's run_force, m4.FORCE): the M4F's
+    commands are the host's float build's with the same settings and readings, within the bound;
+    the host's reference of that run never faulted and stayed in contact (so the cycle measured
+    is the force-controlled one: the reading, its guard and the admittance); its instructions are
+    reported beside the cycle without force, and its stack within the cycle's bound."""
+    label = m4_report.FORCE_LABEL
+    t = report["trajectories"][label]
+    assert t["calls"] == 1120 and t["checked_difference_rad"] <= report["trajectory_bound_rad"]
+    f = report["force"]
+    assert f["label"] == label and f["settings"] == dataclasses.asdict(m4_report.FORCE)
+    assert f["fault_calls"] == 0 and f["contact_calls"] == f["calls"] == 1120
+    mine, plain = report["instructions"][label], report["instructions"]["irb2000"]
+    assert mine["calls"] == plain["calls"] == 1120
+    assert 0 < mine["median_instructions"] <= mine["worst_instructions"]
+    # the same cycle plus the force reading, its guard and the hybrid law: more work at the median
+    assert mine["median_instructions"] > plain["median_instructions"]
+    assert 0 < report["stack_bytes"][f"next_path_point_{label}"] <= 768
+
+
+def test_the_force_reference_runs_the_force_law():
+    """The host's reference of the force scenario, against the one without force: the settings
+    are accepted, the readings are in contact from the first call (|F| above contact_force), the
+    hybrid law moves the tool along the world's z (the commands differ from the paper's), and
+    every reading is exact in float (the M4F computes the same values in float)."""
+    calls = 50
+    plain = m4_report.host_trajectory("irb2000", calls)
+    q, codes, contact = m4_report.host_run("irb2000", calls, force=m4_report.FORCE)
+    assert (codes == 0).all() and contact.all()
+    assert np.abs(q - plain).max() > 0
+    for k in range(calls):
+        r = m4_report.force_reading(k)
+        assert (r.astype(np.float32).astype(float) == r).all()
+    assert len({tuple(m4_report.force_reading(k)) for k in range(5)}) == 5  # never frozen
 
 
 def test_each_imported_arm_is_compared_with_the_closest_preset(report, arms):
@@ -106,25 +144,32 @@ def _output(arms, skip: str = "", start: dict | None = None) -> str:
     where each scenario starts, the commands, the SysTick counts and the stack marks (the
     scenario `skip` left out, and the starts of `start` printed instead of the true ones)."""
     lines = ["CAL 40000 200000"]
+    paper = m4_report.PAPER_Q0
     scenarios = [
-        (p, 1120 if p != "zebra0" else 1400, p, m4_report.PAPER_Q0) for p in ("irb2000", "zebra0")
+        ("irb2000", 1120, "irb2000", paper, None),
+        (m4_report.FORCE_LABEL, 1120, "irb2000", paper, m4_report.FORCE),
+        ("zebra0", 1400, "zebra0", paper, None),
+        (arm.CLOSEST, 1120, arm.CLOSEST, tuple(float(x) for x in KR5_HOME), None),
     ]
-    scenarios.append((arm.CLOSEST, 1120, arm.CLOSEST, tuple(float(x) for x in KR5_HOME)))
     for path in arms:
         scenarios.append(
-            (arm.label(path), 1120, arm.reference_robot(path), arm.values(path)[1]["home"])
+            (arm.label(path), 1120, arm.reference_robot(path), arm.values(path)[1]["home"], None)
         )
-    for label, calls, robot, q0 in scenarios:
+    for label, calls, robot, q0, force in scenarios:
         if label == skip:
             continue
         lines.append(f"START {label} " + _bits((start or {}).get(label, np.float32(q0))))
-        for k, q in enumerate(m4_report.host_trajectory(robot, calls, q0)):
+        for k, q in enumerate(m4_report.host_trajectory(robot, calls, q0, force)):
             lines.append(f"Q {label} {k} " + _bits(q))
         lines.append(f"T {label} 100 400 500")
     for name in results.M4_CALLS:
         if name not in dict.fromkeys(s[0] for s in scenarios):
             lines.append(f"T {name} 100 400 500")
-    lines += ["STACK next_path_point_irb2000 672", "STACK lsvd_inverse 56", "DONE"]
+    lines += [
+        "STACK next_path_point_irb2000 672",
+        f"STACK next_path_point_{m4_report.FORCE_LABEL} 680",
+    ]
+    lines += ["STACK lsvd_inverse 56", "DONE"]
     return "\n".join(lines) + "\n"
 
 
@@ -141,23 +186,40 @@ def test_the_report_records_its_revision_and_leaves_the_docs(root, tmp_path, arm
     assert m4_report.main([str(tmp_path), *_arm_arguments(arms)]) == 0
     report = json.loads((tmp_path / "report.json").read_text())
     assert len(report["revision"]["firmware"]) == 12
-    for name in ("irb2000", arm.CLOSEST, *arm.FILES):
+    for name in ("irb2000", m4_report.FORCE_LABEL, arm.CLOSEST, *arm.FILES):
         assert report["trajectories"][name]["largest_difference_rad"] == 0
     assert report["instructions"]["irb2000"]["median_instructions"] == 2000
+    assert report["force"]["contact_calls"] == 1120 and report["force"]["fault_calls"] == 0
     assert report["arms"][arm.FILES[0]]["median_ratio"] == 1.0
     assert [p.read_bytes() for p in tracked] == before
 
 
 def test_the_report_fails_without_an_arm_or_off_its_start(tmp_path, arms):
     """The check fails when a scenario is missing (an arm's robot file given, its run not in the
-    output), when an arm starts elsewhere than its file's home (the compiled-in data are not
-    the file's), and when a scenario is one it cannot check (no robot file for it)."""
+    output; the force scenario), when an arm or the force scenario starts elsewhere than its
+    reference (the compiled-in data are not the file's), when a scenario is one it cannot check
+    (no robot file for it), and when the force scenario's reference leaves contact."""
     name = arm.FILES[0]
     cases = {
         "missing": (_output(arms, skip=name), _arm_arguments(arms)),
         "started": (_output(arms, start={name: np.zeros(6)}), _arm_arguments(arms)),
         "unknown": (_output(arms), _arm_arguments(arms[1:])),
     }
+    # the force scenario: missing, started elsewhere than the paper's start, out of contact
+    label = m4_report.FORCE_LABEL
+    for text, why in (
+        (_output(arms, skip=label), f"no scenario {label}"),
+        (_output(arms, start={label: np.zeros(6)}), f"{label} started away"),
+    ):
+        (tmp_path / "output.txt").write_text(text)
+        assert m4_report.main([str(tmp_path), *_arm_arguments(arms)]) == 1, why
+        report = json.loads((tmp_path / "report.json").read_text())
+        assert any(f.startswith(why) for f in m4_report.failures(report, {})), why
+    assert m4_report.failures(report, {arm.label(p): p for p in arms}) == [
+        f"{label} started away from its reference's start"
+    ]
+    report["force"]["contact_calls"] -= 1  # a call out of contact: not the cycle it reports
+    assert any(f.startswith(f"{label}: ") for f in m4_report.failures(report, {}))
     for case, (text, given) in cases.items():
         (tmp_path / "output.txt").write_text(text)
         assert m4_report.main([str(tmp_path), *given]) == 1, case
@@ -179,5 +241,17 @@ def test_recording_a_report_writes_its_file_and_blocks(root, tmp_path):
     assert block == results.m4_markdown(report) and "firmware 0123456789ab" in block
     for name in arm.FILES:  # each imported arm's row and its comparison with the preset
         assert f"`next_path_point`, `{name}`" in block and f"`{name}` (" in block
+    # the force-controlled cycle beside the cycle without force, its counts read from the json
+    mine, plain = (report["instructions"][k] for k in (m4_report.FORCE_LABEL, "irb2000"))
+    sentence = next(line for line in block.splitlines() if line.startswith("With force control"))
+    for v in (mine, plain):
+        for k in ("median_instructions", "worst_instructions"):
+            assert f"{v[k]:.0f}" in sentence
+    for k in ("median_instructions", "worst_instructions"):
+        assert f"{mine[k] - plain[k]:+.0f} (" in sentence
+    assert (
+        f"| {results.M4_CALLS[m4_report.FORCE_LABEL]} | {mine['median_instructions']:.0f} |"
+        in block
+    )
     readme = docblock.extract(tmp_path / "README.md", "readme-m4")
     assert readme == results.m4_readme(report) and "bit for bit" in readme

@@ -1,8 +1,9 @@
 /*
  * main.c: the firmware on an emulated Cortex-M4F (QEMU's mps2-an386), run by `make m4-test`.
  *
- * Runs the paper's Section 3 scenario (irb2000, 1120 calls of next_path_point), the Zebra-0
- * scenario (zebra0, 1400 calls), the kr5's default path (the paper's line) from its home pose
+ * Runs the paper's Section 3 scenario (irb2000, 1120 calls of next_path_point), the same with
+ * the force settings on (irb2000-force, 1120 calls: a force-controlled cycle, the hybrid law in
+ * contact), the Zebra-0 scenario (zebra0, 1400 calls), the kr5's default path (the paper's line) from its home pose
  * and, on each imported arm compiled in (arms.h, generated at build time from its robot file by
  * `python -m lsvd.tools.arm header`), the paper's path from the arm's home (1120 calls each),
  * with an ideal plant (the joints follow each command exactly), prints every command as the
@@ -115,10 +116,25 @@ static void print_bits(const real_t v[6])
     printf("\n");
 }
 
+/* The force sensor's reading at call k of the force scenario (N, N m, sensor frame; the host's
+ * reference, lsvd.tools.m4.force_reading, computes the same floats): every value a multiple of a
+ * power of two, exact in float, and a different six values at each call (the frozen check does
+ * not trip); |f| stays near 10 N, above the contact force, so the hybrid law is in contact. */
+static void force_reading(int k, real_t force[6])
+{
+    force[0] = LSVD_R(0.25) * (real_t)(k % 3);
+    force[1] = LSVD_R(0.0);
+    force[2] = LSVD_R(10.0) + LSVD_R(0.125) * (real_t)(k % 8);
+    force[3] = LSVD_R(0.0);
+    force[4] = LSVD_R(0.0078125) * (real_t)(k % 5);
+    force[5] = LSVD_R(0.0);
+}
+
 /* A scenario: the controller of cfg from q0 (rad, m), `calls` samples; label names it in the
- * output. */
+ * output. reading gives current_force at each call (computed outside the measured call); NULL:
+ * zero, an arm without a force sensor. */
 static int run(const char *label, const lsvd_controller_config *cfg, const real_t q0[6], int calls,
-               int record)
+               int record, void (*reading)(int k, real_t force[6]))
 {
     static lsvd_controller ctrl;
     real_t q[6];
@@ -142,6 +158,9 @@ static int run(const char *label, const lsvd_controller_config *cfg, const real_
         uint32_t t1;
         if (record) {
             memcpy(configurations[k], q, sizeof q);
+        }
+        if (reading != NULL) {
+            reading(k, force);
         }
         t0 = now();
         (void)next_path_point(q, next, force);
@@ -174,7 +193,43 @@ static int run_preset(const char *preset, const real_t *q0, int calls, int recor
         const int prismatic = (cfg.robot.prismatic >> i) & 1u;
         home[i] = prismatic ? home[i] : home[i] * LSVD_R(0.017453292519943295);
     }
-    return run(preset, &cfg, q0 != NULL ? q0 : home, calls, record);
+    return run(preset, &cfg, q0 != NULL ? q0 : home, calls, record, NULL);
+}
+
+/* The paper's scenario with the force settings on (force.h): a 1 kg tool whose weight is
+ * compensated, every guard and sensor check on, and the hybrid law force-controlling the world's
+ * z toward F_d = (0, 0, -10) N, the readings of force_reading. Every value is exact in binary, so
+ * that the host's reference (lsvd.tools.m4.FORCE, converted from double) has the same floats; no
+ * filter, whose coefficient's exp differs between C libraries. */
+static int run_force(const real_t q0[6], int calls)
+{
+    lsvd_controller_config cfg;
+    lsvd_force_config *f = &cfg.force;
+    lsvd_hybrid_config *h = &cfg.hybrid;
+    if (lsvd_controller_config_init(&cfg, "irb2000") != 0) {
+        printf("ERROR irb2000-force\n");
+        return 1;
+    }
+    f->tool_mass = LSVD_R(1.0);
+    f->tool_com[2] = LSVD_R(-0.0625);
+    f->filter_hz = LSVD_R(0.0);
+    f->force_max = LSVD_R(64.0);
+    f->torque_max = LSVD_R(8.0);
+    f->rate_max = LSVD_R(4096.0);
+    f->saturation_force = LSVD_R(512.0);
+    f->saturation_torque = LSVD_R(32.0);
+    f->step_max = LSVD_R(256.0);
+    f->frozen_cycles = 5u;
+    h->select = 4u; /* the task frame's z */
+    h->frame = 1u;  /* the world's */
+    h->setpoint[2] = LSVD_R(-10.0);
+    h->gain = LSVD_R(0.00048828125); /* 2^-11 m/(N s): gain stiffness_max / rate_hz < 1 */
+    h->stiffness_max = LSVD_R(1e5);
+    h->approach_speed = LSVD_R(0.0078125);
+    h->contact_force = LSVD_R(2.0);
+    h->release_force = LSVD_R(1.0);
+    h->release_cycles = 3u;
+    return run("irb2000-force", &cfg, q0, calls, 0, force_reading);
 }
 
 /* An imported arm's scenario: the paper's path from the arm's home, with the configuration of a
@@ -188,7 +243,7 @@ static int run_arm(const lsvd_arm *arm, int calls)
         return 1;
     }
     lsvd_path_paper(&cfg.path);
-    return run(arm->label, &cfg, arm->home, calls, 0);
+    return run(arm->label, &cfg, arm->home, calls, 0, NULL);
 }
 
 /* The parts of a cycle, each on the paper's configurations. */
@@ -298,7 +353,7 @@ int main(void)
         printf("CAL %lu 200000\n", (unsigned long)elapsed(t0, now()));
     }
     printf("EMPTY %lu\n", (unsigned long)empty[16]);
-    if (run_preset("irb2000", paper_q0, 1120, 1) != 0 ||
+    if (run_preset("irb2000", paper_q0, 1120, 1) != 0 || run_force(paper_q0, 1120) != 0 ||
         run_preset("zebra0", paper_q0, 1400, 0) != 0 ||
         run_preset(LSVD_ARM_CLOSEST, NULL, 1120, 0) != 0) {
         return 1;

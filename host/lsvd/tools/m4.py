@@ -5,7 +5,9 @@ writes build/m4/report.json. Exits 1 when a trajectory differs from the host's b
 TRAJECTORY_BOUND_RAD, the program did not finish or refused a robot, or a scenario is missing,
 unknown or started elsewhere than its reference (``failures``).
 
-The program runs, besides the paper's and the Zebra-0's scenarios, the closest preset's
+The program runs, besides the paper's and the Zebra-0's scenarios, the paper's with the force
+settings on (FORCE_LABEL: FORCE, the readings of force_reading; the hybrid law in contact, which
+the host's reference checks: ``failures``), the closest preset's
 (lsvd.tools.arm.CLOSEST, the kr5: its default path, the paper's line, from its home) and each
 imported arm compiled into it (build/arm/arms.h, lsvd.tools.arm) on the paper's path from the
 arm's home; each arm's robot file is given with --arm, for the host's reference and for the
@@ -22,10 +24,12 @@ import json
 import struct
 import sys
 import time
+from dataclasses import asdict
 from pathlib import Path
 
 import numpy as np
 
+from ..controller import Force
 from ..robot import Robot
 from . import arm, results
 from .revision import describe, firmware_revision
@@ -54,6 +58,32 @@ BUDGET_US = 1500.0
 GOAL_INSTRUCTIONS = 5000
 ARM_RATIO_GOAL = 0.1  # an imported arm's instructions per call within 10% of the closest preset's
 PAPER_Q0 = (0.0, 2.0943951, -1.0471976, 0.0, 0.0, 0.0)  # main.c's paper_q0, rad
+
+# main.c's run_force: the paper's scenario with the force settings on, every value exact in binary
+# (the binding converts the doubles to the same floats), no filter (its exp at init is the C
+# library's, newlib's on the M4 and glibc's here); gain 2^-11: gain 1e5 / 140 < 1 (force.h)
+FORCE_LABEL = "irb2000-force"
+FORCE = Force(
+    tool_mass=1.0,
+    tool_com=(0.0, 0.0, -0.0625),
+    filter_hz=0.0,
+    force_max=64.0,
+    torque_max=8.0,
+    rate_max=4096.0,
+    saturation_force=512.0,
+    saturation_torque=32.0,
+    step_max=256.0,
+    frozen_cycles=5,
+    select=4,
+    frame="world",
+    setpoint=(0.0, 0.0, -10.0),
+    gain=0.00048828125,
+    stiffness_max=1e5,
+    approach_speed=0.0078125,
+    contact_force=2.0,
+    release_force=1.0,
+    release_cycles=3,
+)
 
 
 def _floats(words: list[str]) -> list[float]:
@@ -95,21 +125,45 @@ def parse(text: str) -> dict:
     return out
 
 
-def host_trajectory(
-    robot: str | Robot, calls: int, start: list[float] | tuple[float, ...] = PAPER_Q0
-) -> np.ndarray:
+def force_reading(k: int) -> np.ndarray:
+    """main.c's force_reading: the force sensor's wrench at call k (N, N m, sensor frame), each
+    value a multiple of a power of two (the same float in both builds), six new values at every
+    call, |f| near 10 N."""
+    return np.array([0.25 * (k % 3), 0.0, 10.0 + 0.125 * (k % 8), 0.0, 0.0078125 * (k % 5), 0.0])
+
+
+def host_run(
+    robot: str | Robot,
+    calls: int,
+    start: list[float] | tuple[float, ...] = PAPER_Q0,
+    force: Force | None = None,
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """The same scenario on the host's float build of the firmware (cffi, in-process): the
     robot's default scenario (the Zebra-0's for the zebra0, the paper's otherwise) from
-    ``start`` (rad, m; rounded to float)."""
+    ``start`` (rad, m; rounded to float), with the force settings ``force`` and the readings of
+    force_reading (None: none, and a zero reading). The commands ``(calls, 6)``, each call's
+    return code and whether the hybrid law was in contact."""
     from ..controller import Controller
 
-    c = Controller(robot, precision="float32")
+    c = Controller(robot, precision="float32", force=force)
     q = np.array(start, dtype=np.float32).astype(float)
-    out = []
-    for _ in range(calls):
-        _, q = c.step(q)
+    out, codes, contact = [], [], []
+    for k in range(calls):
+        rc, q = c.step(q, None if force is None else force_reading(k))
         out.append(q.copy())
-    return np.array(out)
+        codes.append(rc)
+        contact.append(c.force[1])
+    return np.array(out), np.array(codes), np.array(contact)
+
+
+def host_trajectory(
+    robot: str | Robot,
+    calls: int,
+    start: list[float] | tuple[float, ...] = PAPER_Q0,
+    force: Force | None = None,
+) -> np.ndarray:
+    """The commands of host_run."""
+    return host_run(robot, calls, start, force)[0]
 
 
 def _trajectory(q: np.ndarray, ref: np.ndarray) -> dict:
@@ -132,18 +186,36 @@ def _trajectory(q: np.ndarray, ref: np.ndarray) -> dict:
 
 def _reference(
     label: str, arms: dict[str, Path], start: list[float] | None
-) -> tuple[str | Robot | None, tuple[float, ...] | None]:
-    """The host's robot of a scenario and where it starts: a preset's, from the paper's start
-    (irb2000, zebra0) or from where the program says it started (the closest preset's home); an
-    arm's, from its robot file's home (None: a scenario the report does not know)."""
+) -> tuple[str | Robot | None, tuple[float, ...] | None, Force | None]:
+    """The host's robot of a scenario, where it starts and its force settings: a preset's, from
+    the paper's start (irb2000, zebra0, and irb2000 with FORCE) or from where the program says it
+    started (the closest preset's home); an arm's, from its robot file's home (None: a scenario
+    the report does not know)."""
+    paper = tuple(float(x) for x in np.array(PAPER_Q0, dtype=np.float32))
     if label in arms:
         home = np.array(arm.values(arms[label])[1]["home"], dtype=np.float32)
-        return arm.reference_robot(arms[label]), tuple(float(x) for x in home)
+        return arm.reference_robot(arms[label]), tuple(float(x) for x in home), None
     if label in ("irb2000", "zebra0"):
-        return label, tuple(float(x) for x in np.array(PAPER_Q0, dtype=np.float32))
+        return label, paper, None
+    if label == FORCE_LABEL:
+        return "irb2000", paper, FORCE
     if label == arm.CLOSEST and start is not None:
-        return label, tuple(start)
-    return None, None
+        return label, tuple(start), None
+    return None, None, None
+
+
+def _force_entry(force: Force, codes: np.ndarray, contact: np.ndarray) -> dict:
+    """The force scenario's settings and what its host reference did with them (the same run
+    as the M4F's when their commands agree): the calls, those that faulted, those in contact."""
+    return {
+        "label": FORCE_LABEL,
+        "settings": asdict(force),
+        "reading": "f = (0.25 (k mod 3), 0, 10 + 0.125 (k mod 8)) N, "
+        "tau = (0, 0.0078125 (k mod 5), 0) N m at call k, sensor frame",
+        "calls": len(codes),
+        "fault_calls": int((codes != 0).sum()),
+        "contact_calls": int(contact.sum()),
+    }
 
 
 def _arm_entry(label: str, path: Path, instructions: dict) -> dict:
@@ -195,14 +267,16 @@ def report(build: Path, arms: dict[str, Path] | None = None) -> dict:
         "wrong_starts": [],
     }
     for label, q in got["trajectories"].items():
-        robot, start = _reference(label, arms, got["start"].get(label))
+        robot, start, force = _reference(label, arms, got["start"].get(label))
         if robot is None:
             result["unknown_scenarios"].append(label)
             continue
         if label in got["start"] and tuple(got["start"][label]) != start:
             result["wrong_starts"].append(label)  # the program's data are not the file's
-        ref = host_trajectory(robot, len(q), start)
+        ref, codes, contact = host_run(robot, len(q), start, force)
         result["trajectories"][label] = _trajectory(np.array(q), ref)
+        if force is not None:
+            result["force"] = _force_entry(force, codes, contact)
     for name, t in got["ticks"].items():
         med = t["median"] * per_tick
         worst = t["max"] * per_tick
@@ -227,10 +301,17 @@ def report(build: Path, arms: dict[str, Path] | None = None) -> dict:
 
 def failures(r: dict, arms: dict[str, Path]) -> list[str]:
     """Why a report fails (empty: it passes): the program did not finish or refused a robot, a
-    scenario is missing, unknown or started elsewhere than its reference, or a trajectory is off
-    the bound."""
-    expected = {"irb2000", "zebra0", arm.CLOSEST, *arms}
+    scenario is missing, unknown or started elsewhere than its reference, a trajectory is off
+    the bound, or the force scenario faulted or left contact (its cycle is then not the
+    force-controlled one it reports)."""
+    expected = {"irb2000", FORCE_LABEL, "zebra0", arm.CLOSEST, *arms}
     out = [] if r["finished"] else ["the program did not finish"]
+    f = r.get("force")
+    if f is not None and (f["fault_calls"] or f["contact_calls"] != f["calls"]):
+        out.append(
+            f"{FORCE_LABEL}: {f['fault_calls']} calls faulted, {f['contact_calls']} of "
+            f"{f['calls']} in contact"
+        )
     out += [f"refused: {label}" for label in r["refused"]]
     out += [f"no scenario {label}" for label in sorted(expected - set(r["trajectories"]))]
     out += [f"unknown scenario {label}" for label in r["unknown_scenarios"]]
@@ -273,6 +354,12 @@ def _print(r: dict) -> None:
             f"{a['worst_instructions']:.0f} / {a['closest_worst_instructions']:.0f} = "
             f"{a['worst_ratio']:.3f} ({'within' if a['within_goal'] else 'outside'} "
             f"{100 * r['arm_ratio_goal']:.0f}%; mounted: {a['mounted']})"
+        )
+    f = r.get("force")
+    if f is not None:
+        print(
+            f"force scenario {f['label']}: {f['contact_calls']} of {f['calls']} calls in contact, "
+            f"{f['fault_calls']} faulted (host's reference)"
         )
     print("stack (bytes): " + ", ".join(f"{k} {v}" for k, v in r["stack_bytes"].items()))
 

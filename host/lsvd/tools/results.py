@@ -77,6 +77,7 @@ def cross_markdown(report: dict[str, Any]) -> str:
 
 M4_CALLS = {
     "irb2000": "`next_path_point`, paper scenario (lsvd)",
+    "irb2000-force": "`next_path_point`, paper scenario with force control (hybrid law in contact)",
     "zebra0": "`next_path_point`, Zebra-0 scenario",
     "kr5": "`next_path_point`, kr5, the paper's path from its home",
     "pose_eval": "`lsvd_pose_eval` (the structured kinematics and factors, 6 sin/cos)",
@@ -125,15 +126,19 @@ def m4_markdown(r: dict[str, Any]) -> str:
     )
     rows += [
         "",
+        _m4_force(r),
+        "",
         f"Trajectories against the host's float build: paper scenario "
-        f"{t['irb2000']['largest_difference_rad']:.2g} rad at most; Zebra-0 "
+        f"{t['irb2000']['largest_difference_rad']:.2g} rad at most, with force control "
+        f"{t['irb2000-force']['largest_difference_rad']:.2g} rad; Zebra-0 "
         f"{t['zebra0']['largest_difference_before_it_rad']:.2g} rad before the elbow singularity "
         f"(cycle {t['zebra0']['first_elbow_singular_cycle']}), "
         f"{t['zebra0']['final_difference_rad']:.2g} rad at the end "
         f"({t['zebra0']['largest_difference_rad']:.2g} rad in between)"
         + (f"; {others} at most" if others else "")
         + ". Stack high-water marks: "
-        f"`next_path_point` {st['next_path_point_irb2000']} bytes, `lsvd_inverse` "
+        f"`next_path_point` {st['next_path_point_irb2000']} bytes "
+        f"({st['next_path_point_irb2000-force']} with force control), `lsvd_inverse` "
         f"{st['lsvd_inverse']} bytes. Worst call "
         f"{100 * r['next_path_point_worst_budget_fraction']:.1f}%"
         f" of the 1.5 ms budget; goal of {r['goal_instructions']} instructions "
@@ -142,6 +147,25 @@ def m4_markdown(r: dict[str, Any]) -> str:
     if arms:
         rows += ["", _m4_arms(arms, r["arm_ratio_goal"])]
     return "\n".join(rows) + "\n"
+
+
+def _m4_force(r: dict[str, Any]) -> str:
+    """The force-controlled cycle against the cycle without force."""
+    ins, f = r["instructions"], r["force"]
+    mine, plain = ins["irb2000-force"], ins["irb2000"]
+    s = f["settings"]
+    diff = {k: mine[f"{k}_instructions"] - plain[f"{k}_instructions"] for k in ("median", "worst")}
+    return (
+        f"With force control (`irb2000-force`: the paper's scenario with a {s['tool_mass']:g} kg "
+        f"tool's weight compensated, every force guard and sensor check on, and the hybrid law "
+        f"pressing {-s['setpoint'][2]:g} N down along the world's z, in contact at "
+        f"{f['contact_calls']} of {f['calls']} calls) a cycle takes "
+        f"{mine['median_instructions']:.0f} instructions at the median and "
+        f"{mine['worst_instructions']:.0f} at worst, against {plain['median_instructions']:.0f} "
+        f"and {plain['worst_instructions']:.0f} without force: {diff['median']:+.0f} "
+        f"({100 * diff['median'] / plain['median_instructions']:+.1f}%) and {diff['worst']:+.0f} "
+        f"({100 * diff['worst'] / plain['worst_instructions']:+.1f}%)."
+    )
 
 
 def _m4_arms(arms: dict[str, Any], goal: float) -> str:
