@@ -65,7 +65,9 @@ def test_the_force_controlled_cycle_is_run_compared_and_reported(report):
     t = report["trajectories"][label]
     assert t["calls"] == 1120 and t["checked_difference_rad"] <= report["trajectory_bound_rad"]
     f = report["force"]
-    assert f["label"] == label and f["settings"] == dataclasses.asdict(m4_report.FORCE)
+    assert f["label"] == label and f["settings"] == json.loads(
+        json.dumps(dataclasses.asdict(m4_report.FORCE))
+    )
     assert f["fault_calls"] == 0 and f["contact_calls"] == f["calls"] == 1120
     mine, plain = report["instructions"][label], report["instructions"]["irb2000"]
     assert mine["calls"] == plain["calls"] == 1120

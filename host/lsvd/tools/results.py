@@ -164,7 +164,9 @@ def _m4_force(r: dict[str, Any]) -> str:
         f"{mine['worst_instructions']:.0f} at worst, against {plain['median_instructions']:.0f} "
         f"and {plain['worst_instructions']:.0f} without force: {diff['median']:+.0f} "
         f"({100 * diff['median'] / plain['median_instructions']:+.1f}%) and {diff['worst']:+.0f} "
-        f"({100 * diff['worst'] / plain['worst_instructions']:+.1f}%)."
+        f"({100 * diff['worst'] / plain['worst_instructions']:+.1f}%); its worst call is "
+        f"{'within' if mine['worst_instructions'] <= r['goal_instructions'] else 'above'} the "
+        f"paper cycle's goal of {r['goal_instructions']} instructions."
     )
 
 
