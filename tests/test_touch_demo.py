@@ -48,7 +48,8 @@ def test_bad_hybrid_options_are_refused(args, message):
 @pytest.mark.parametrize("k", [1e4, 1e5])
 def test_the_force_error_decays_by_one_less_kf_k_dt_per_sample(tmp_path, k):
     """The arm holds above a pure spring (no damping, no friction; an ideal sensor) and presses
-    10 N: once in contact the error F_d - F shrinks by 1 - K_f k dt each sample, K_f the default
+    10 N: after the touch's sample, which stops the axis and reads the same again, the error
+    F_d - F shrinks by 1 - K_f k dt each sample, K_f the default
     half of the bound rate / stiffness_max (while the error is large against the float
     firmware's resolution of the pose), and the force settles at the setpoint."""
     z = touch.START[2] - touch.GAP
@@ -59,7 +60,9 @@ def test_the_force_error_decays_by_one_less_kf_k_dt_per_sample(tmp_path, k):
     r = sim(*args, "--ft-bias", "0,0,0,0,0,0", "--quiet")
     assert r.code == 0, r.stderr
     f = np.array([row["cfz"] for row in log_rows(log)])
-    first = int(np.argmax(f > 0.0))
+    touched = int(np.argmax(f >= 1.0))  # --contact-force's default: the law's touch
+    first = touched + 1  # the touch's sample stops the axis (force.h): the same reading again
+    assert f[first] == f[touched]
     err = touch.SETPOINT - f[first + 1 : first + 12]
     quantum = 2.4e-7 * k  # N: the float firmware's step of a pose near z = 2.3 m, times k
     err = err[np.abs(err) > 10 * quantum]
@@ -67,7 +70,7 @@ def test_the_force_error_decays_by_one_less_kf_k_dt_per_sample(tmp_path, k):
     assert len(err) >= 3
     np.testing.assert_allclose(err[1:], pole * err[:-1], rtol=0, atol=2 * quantum)
     assert f[-1] == pytest.approx(touch.SETPOINT, rel=1e-3)
-    assert (f[first:] > 0.0).all()
+    assert (f[touched:] > 0.0).all()
 
 
 @pytest.fixture(scope="module")
@@ -78,11 +81,13 @@ def short(tmp_path_factory):
 
 
 def test_on_both_tables_the_force_settles_and_the_stroke_keeps_its_path(short):
-    """After five time constants the normal force's mean is the setpoint to a tenth of the
-    sensor's noise, its RMS error within the goal of 5%, and the tangential error within 1 mm."""
+    """After five time constants the normal force's mean is the setpoint to the tare's error
+    (the path moves from the first sample on, so the tare's mean is one reading: three of the
+    sensor's 0.1 N standard deviations), its RMS error within the goal of 5%, and the
+    tangential error within 1 mm."""
     for name in ("table-1e4", "table-1e5"):
         m = short["cases"][name]
-        assert m["force_mean_n"] == pytest.approx(touch.SETPOINT, abs=0.05), name
+        assert m["force_mean_n"] == pytest.approx(touch.SETPOINT, abs=0.3), name
         assert m["force_rms_pct"] < touch.GOALS["force_rms_pct"], name
         assert m["path_rms_mm"] < touch.GOALS["path_rms_mm"], name
         assert m["contact_t"] == pytest.approx(touch.GAP / 0.02, abs=2 / touch.RATE), name
