@@ -5,6 +5,7 @@ decoded by cantools and read through canopen's PDO API from a real lsvd-sim, and
 from __future__ import annotations
 
 import csv
+import json
 import re
 import subprocess
 import time
@@ -153,3 +154,87 @@ def test_a_force_run_presses_the_surface_at_ten_newtons(tmp_path, frame):
     sim_rows = list(csv.DictReader(open(sim_log)))
     contact = np.array([[float(row[f"cf{a}"]) for a in "xyz"] for row in sim_rows])
     assert abs(-(contact[-len(contact) // 3 :] @ d).mean() - 10.0) <= 1.0
+
+
+def _press(tmp_path, path_args: list[str], *surfaces: str, extra: tuple[str, ...] = ()):
+    """`lsvd-host run --force 10` (world frame) from Q0 against the simulator's `surfaces`, sync
+    mode; the completed process and the simulator's CSV rows."""
+    sim_log = tmp_path / "sim.csv"
+    q0 = ",".join(f"{v:g}" for v in np.degrees(Q0))
+    contacts = [a for s in surfaces for a in ("--contact", s)]
+    sim_args = ["--clock", "sync", "--duration", "0", "--q0-deg", q0, *contacts]
+    with SimProcess(*sim_args, "--log", str(sim_log)) as sim:
+        r = subprocess.run(
+            [*HOST_CLI, *sim.host_args(), *path_args, "--sync", "--force", "10", *extra],
+            cwd=ROOT,
+            capture_output=True,
+            text=True,
+            timeout=120,
+        )
+    return r, list(csv.DictReader(open(sim_log)))
+
+
+def test_a_box_on_the_pressed_path_trips_the_guard_and_the_arm_stays_stopped(tmp_path):
+    """Pressing 10 N on the table along -y at 5 mm/s into a box (50 kN/m) half way, with the
+    host's --force-max 30: the guard trips (EMCY 0xFF0C), the stop latches while the host goes
+    on streaming the path into the box (the tool moves no further, no push above the trip's
+    reading and one sample's rise), and the run exits 6 naming the guard."""
+    T = kernel.forward(ROBOT, Q0)
+    p = T[:3, 3]
+    table = f"plane:z={p[2] - 0.005:.9f}"
+    face = p[1] - 0.015  # the box's +y face, across the path
+    lo = f"{p[0] - 0.05:.9f},{face - 0.1:.9f},{p[2] - 0.05:.9f}"
+    hi = f"{p[0] + 0.05:.9f},{face:.9f},{p[2] + 0.05:.9f}"
+    path = tmp_path / "line.csv"
+    _line(T, 6.0, path)
+    args = ["--path", str(path), "--duration", "6", "--force-max", "30", "--quiet"]
+    r, rows = _press(tmp_path, args, table, f"box:min={lo},max={hi}")
+    assert r.returncode == 6, r.stdout + r.stderr
+    assert "guard 30 N (0x2400:6)" in r.stdout
+    assert "the force guard tripped 1 times (EMCY 0xFF0C" in r.stdout, r.stdout
+    # the guard reads |f|: the table's normal force and friction and the box's push together
+    push = np.array([np.linalg.norm([float(row[f"cf{a}"]) for a in "xyz"]) for row in rows])
+    y = np.array([float(row["y"]) for row in rows])
+    status = np.array([int(row["status"]) for row in rows])
+    trip = int(np.argmax(status == 12))
+    assert status[trip] == 12 and push[trip - 1] <= 30.0 < push[trip]
+    assert (status[trip:] == 12).all(), "the stop latches"
+    rise = 5e4 * 0.005 / 140  # N: the box's spring over one sample at the path's 5 mm/s
+    assert push.max() <= push[trip] + rise
+    assert np.ptp(y[trip + 2 :]) < 1e-6, "the tool moves no further"
+
+
+def test_waypoints_press_as_a_path_does(tmp_path):
+    """A waypoints file (the same 3 cm along -y, one segment at 5 mm/s) pressed with --force 10:
+    the push over the cycles in contact is within 10 % of 10 N, the path across the push within
+    1 mm, exit 0."""
+    from scipy.spatial.transform import Rotation
+
+    T = kernel.forward(ROBOT, Q0)
+    p = T[:3, 3]
+    qx, qy, qz, qw = Rotation.from_matrix(T[:3, :3]).as_quat()
+    wp = tmp_path / "press.json"
+    wp.write_text(
+        json.dumps(
+            {
+                "format": "lsvd-waypoints",
+                "version": 1,
+                "waypoints": [
+                    {"position": list(p), "quaternion": [qw, qx, qy, qz]},
+                    {
+                        "position": [p[0], p[1] - 0.03, p[2]],
+                        "quaternion": [qw, qx, qy, qz],
+                        "speed": 0.005,
+                    },
+                ],
+            }
+        )
+    )
+    r, rows = _press(tmp_path, ["--waypoints", str(wp)], f"plane:z={p[2] - 0.005:.9f}")
+    assert r.returncode == 0, r.stdout + r.stderr
+    m = re.search(r"mean ([\d.]+) N of 10 N", r.stdout)
+    assert m and abs(float(m[1]) - 10.0) <= 1.0, r.stdout
+    across = re.search(r"across the push: max ([\d.]+) mm", r.stdout)
+    assert across and float(across[1]) < 1.0, r.stdout
+    normal = np.array([float(row["cfz"]) for row in rows])
+    assert abs(normal[-len(normal) // 3 :].mean() - 10.0) <= 1.0

@@ -33,11 +33,12 @@ from lsvd.summary import Summary
 
 STATUS = {"exec_time": 1.0, "fault": 0, "regions": 0, "state": 1, "limited": 0, "reject": 0}
 Q = {f"q{k}": k / 10 for k in range(1, 7)}
+WRENCH = {name: 0.5 for name in ("fx", "fy", "fz", "tx", "ty", "tz")}
 
 
 def _part(name: str, counter: int, cycle: int, **status: int) -> dict:
     """The signals of cycle part `name` (one of the TPDOs of lsvd.wire)."""
-    values = {"counter": counter, **Q, **STATUS, "cycle": cycle, **status}
+    values = {"counter": counter, **Q, **STATUS, **WRENCH, "cycle": cycle, **status}
     pdo = next(p for p in wire.TPDOS if p.message == name)
     return {o.signal: values[o.signal] for o in pdo.entries}
 

@@ -230,7 +230,8 @@ def test_a_node_without_the_newer_entries_is_read_without_them():
     assert "Joint acceleration limits (0x2102): not on this node" in block
     assert "Joint jerk limits (0x2103): not on this node" in block
     assert "Settings changes (0x2200:13): not on this node" in block
-    assert {0x2100, 0x2101, 0x2102, 0x2103} == settings.WRITABLE_OBJECTS
+    # the controller's settings and the force sensor's and hybrid law's (0x2400, 0x2402)
+    assert {0x2100, 0x2101, 0x2102, 0x2103, 0x2400, 0x2402} == settings.WRITABLE_OBJECTS
 
 
 @pytest.mark.parametrize("kind", ["u32", "real32"])

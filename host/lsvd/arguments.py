@@ -242,6 +242,13 @@ def add_motion_arguments(parser: argparse.ArgumentParser) -> None:
         metavar="M/S",
         help="with --force, the speed toward the surface until contact (%(default)s m/s)",
     )
+    parser.add_argument(
+        "--force-max",
+        type=positive,
+        metavar="N",
+        help="with --force, the force guard's limit (0x2400:6): a push above it stops the arm "
+        "until the node is started again (default: three times --force)",
+    )
 
 
 def add_bounds_arguments(parser: argparse.ArgumentParser) -> None:

@@ -25,6 +25,7 @@ import numpy.typing as npt
 from . import kernel
 
 HYBRID = 0x2402  # hybrid force control (REC): the subs below, firmware/lsvd.eds
+GUARD = 0x2400  # the force sensor and its guard (REC): 6 the force limit, N
 TARE = (0x2401, 0, 0x65726174)  # "tare": the bias becomes the reading less the tool's weight
 FRAMES = {"tool": 0, "world": 1}
 RATE_HZ = kernel.defaults().rate_hz
@@ -36,7 +37,8 @@ class ForceOptions:
     toward the surface before contact; ``stiffness`` (N/m): the stiffest surface expected, from
     which the admittance K_f = 0.5 rate / stiffness keeps the loop stable (force.h: K_f k dt <
     1); contact from ``contact`` of the push (a fraction), lost below half of that for
-    ``release_s`` (s)."""
+    ``release_s`` (s); ``force_max`` (N) the guard's limit, which stops the arm (a latched stop,
+    force.h), three times the push when None."""
 
     newtons: float
     frame: str = "world"
@@ -44,6 +46,12 @@ class ForceOptions:
     stiffness: float = 1e5
     contact: float = 0.2
     release_s: float = 0.1
+    force_max: float | None = None
+
+    @property
+    def guard(self) -> float:
+        """The guard's force limit (N, 0x2400:6): ``force_max``, or three times the push."""
+        return 3.0 * self.newtons if self.force_max is None else self.force_max
 
     @property
     def setpoint(self) -> tuple[float, float, float]:
@@ -62,7 +70,8 @@ class ForceOptions:
         node checks the whole law at each write, and a selection needs the rest on."""
         f32 = lambda x: struct.pack("<f", x)  # noqa: E731
         release = max(1, round(self.release_s * RATE_HZ))
-        out = [(HYBRID, 2, bytes([FRAMES[self.frame]]), f"task frame {self.frame}")]
+        out = [(GUARD, 6, f32(self.guard), f"guard {self.guard:g} N (0x2400:6)")]
+        out += [(HYBRID, 2, bytes([FRAMES[self.frame]]), f"task frame {self.frame}")]
         out += [
             (HYBRID, 3 + k, f32(v), f"setpoint {'xyz'[k]} {v:g} N")
             for k, v in enumerate(self.setpoint)

@@ -1,10 +1,10 @@
 """``lsvd.judge``: did the robot follow the stream? The run's problems and its exit status.
 
 Each check of :class:`Judge` looks at one thing the run must have (no target rejected, the node
-operational, no cycle missing, no stall of the node, the tracking error within its bound, no
-other master writing the settings, no conflicting frames) and names what went wrong. A run that
-already ended with an error keeps that error's status; otherwise conflicting frames give exit 7
-and any other problem exit 6."""
+operational, no cycle missing, no stall of the node, no force stop, the tracking error within its
+bound, no other master writing the settings, no conflicting frames) and names what went wrong. A
+run that already ended with an error keeps that error's status; otherwise conflicting frames
+give exit 7 and any other problem exit 6."""
 
 from __future__ import annotations
 
@@ -34,6 +34,7 @@ class Judge:
             self._not_operational,
             self._missing,
             self._node_stalls,
+            self._force_stops,
             self._tracking,
             self._settings_writes,
             self._conflicts,
@@ -88,6 +89,27 @@ class Judge:
         return (
             f"the node's control loop stalled {out.node_stalls} times (EMCY 0x6110): the robot "
             f"stood while the stream went on"
+        )
+
+    def _force_stops(self, out: Outcome, c: Counters, record: Record) -> str | None:
+        limit = c.emcy_by_code.get(protocol.EMCY_FORCE_LIMIT, 0)
+        sensor = c.emcy_by_code.get(protocol.EMCY_FORCE_SENSOR, 0)
+        if not (limit or sensor):
+            return None
+        what = []
+        if limit:
+            what.append(
+                f"the force guard tripped {limit} times (EMCY 0xFF0C: the force, torque "
+                "or force rate above its limit, 0x2400)"
+            )
+        if sensor:
+            what.append(
+                f"the force sensor failed {sensor} times (EMCY 0x5000: not finite, "
+                "saturated, frozen or a jump)"
+            )
+        return (
+            "; ".join(what) + ": the arm stopped and stays stopped until the node is started "
+            "again (NMT start)"
         )
 
     def _tracking(self, out: Outcome, c: Counters, record: Record) -> str | None:

@@ -87,12 +87,15 @@ class RunOptions:
     force: float | None = None
     force_frame: str = "world"  # the push along the world's -z, or the tool's z (lsvd.force)
     approach_speed: float = 0.01  # m/s: toward the surface before contact, with ``force``
+    force_max: float | None = None  # N: the guard's limit with ``force``; None: 3 x ``force``
 
     def press(self) -> ForceOptions | None:
         """The push of ``force``, or None."""
         if self.force is None:
             return None
-        return ForceOptions(self.force, self.force_frame, self.approach_speed)
+        return ForceOptions(
+            self.force, self.force_frame, self.approach_speed, force_max=self.force_max
+        )
 
     @property
     def own_id(self) -> int:
