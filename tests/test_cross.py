@@ -162,10 +162,10 @@ def test_the_firmware_carries_no_object_dictionary_names(root, report):
     node = (root / "build" / "cortex-m4" / "node.o").read_bytes()
     for name in (b"Pre-defined error field", b"Producer heartbeat time", b"Mapped object"):
         assert name not in od and name not in node, name
-    # the table itself: one row per sub-index, the configurable PDOs' eleven mapping records, the
-    # robot download's arrays and the force objects among them (one row per array object would
-    # shrink it)
-    assert report["sizes"]["od"]["text"] < 7.5 * 1024
+    # the table itself: one row per sub-index, the configurable PDOs' mapping records (the
+    # wrench's TPDO7-8 among them), the robot download's arrays and the force objects (one row
+    # per array object would shrink it)
+    assert report["sizes"]["od"]["text"] < 8 * 1024
 
 
 def _fake_build(tmp_path):

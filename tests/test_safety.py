@@ -406,6 +406,7 @@ def test_the_host_reports_frames_that_no_single_node_would_send(tmp_path):
         c = (100 + k) % 256
         values = {"counter": c, "cycle": 40000 + k, "exec_time": 1, "fault": 0, "regions": 0}
         values |= {"reject": 0, "state": 1, "limited": 0} | {f"q{j}": 3.0 for j in range(1, 7)}
+        values |= {name: 0.0 for name in ("fx", "fy", "fz", "tx", "ty", "tz")}  # Wrench1..2
         for name in protocol.CYCLE_PARTS:
             msg = DB.get_message_by_name(name)
             data = msg.encode({s.name: values[s.name] for s in msg.signals})

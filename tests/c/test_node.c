@@ -755,6 +755,10 @@ static void sdo_force_settings(void)
     CHECK(sdo(0x23u, 0x2401u, 0u, 0x65726174u) == 0x60 && ctrl.force.bias[2] != LSVD_R(0.0),
           "tared at rest");
     CHECK(sdo(0x40u, 0x2401u, 0u, 0u) == 0x43 && payload() == 0x65726174u, "tare reads back");
+    ctrl.status.qdot[0] = LSVD_R(0.1); /* the arm moving */
+    CHECK(sdo(0x23u, 0x2401u, 0u, 0x65726174u) == 0x80 && abort_code() == LSVD_SDO_ABORT_STATE,
+          "no tare while moving");
+    ctrl.status.qdot[0] = LSVD_R(0.0);
     {
         const real_t bias = ctrl.force.bias[2];
         CHECK(sdo(0x23u, 0x2400u, 5u, 0x41200000u) == 0x60 && ctrl.force.bias[2] == bias &&
@@ -964,6 +968,29 @@ static uint32_t put8(uint16_t index, uint8_t sub, uint8_t v)
 
 /* The PDO mappings by CiA 301's procedure (pdo.h): what the firmware serves, what it refuses, the
  * frames of a new mapping; the COB-ID EMCY. */
+/* The wrench's INTEGER16s (0x2004): rounded, saturating at the type's ends, 0 for NaN. */
+static void test_wrench_values(void)
+{
+    const real_t q[6] = {LSVD_R(0.0)};
+    const uint32_t status[8] = {0u};
+    const real_t wrench[6] = {(real_t)NAN, LSVD_R(1e6),   LSVD_R(-1e6),
+                              LSVD_R(0.5), LSVD_R(-0.25), LSVD_R(1.0)};
+    lsvd_can_frame storage[16];
+    lsvd_frame_queue queue;
+    lsvd_tpdo tpdo;
+    lsvd_frame_queue_init(&queue, storage, 16u);
+    lsvd_tpdo_init(&tpdo, 1u);
+    CHECK(lsvd_tpdo_cycle(&tpdo, q, status, wrench, &queue) == LSVD_OK, "a cycle");
+    CHECK(lsvd_tpdo_value(&tpdo, 0x2004u, 1u) == 0 &&
+              lsvd_tpdo_value(&tpdo, 0x2004u, 2u) == 32767 &&
+              lsvd_tpdo_value(&tpdo, 0x2004u, 3u) == -32768,
+          "NaN is 0, beyond the range saturates");
+    CHECK(lsvd_tpdo_value(&tpdo, 0x2004u, 4u) == 512 &&
+              lsvd_tpdo_value(&tpdo, 0x2004u, 5u) == -256 &&
+              lsvd_tpdo_value(&tpdo, 0x2004u, 6u) == 1024,
+          "torques in 2^-10 N m");
+}
+
 static void test_pdo_mappings(void)
 {
     const real_t q[6] = {LSVD_R(0.5), LSVD_R(-1.0), LSVD_R(0.25),
@@ -1430,4 +1457,5 @@ void test_node(void)
     test_service_base();
     test_robot_download();
     test_pdo_mappings();
+    test_wrench_values();
 }
