@@ -342,8 +342,10 @@ FLOPS_ARMS = $(addprefix --arm ,$(ARM_FILES))
 flops: $(BUILD)/lsvd-flops venv $(ARM_FILES)
 	$(PY) -m lsvd.tools.flops --exe $(BUILD)/lsvd-flops $(FLOPS_ARMS) --docs
 
+# TEST_JOBS pytest workers (pytest-xdist), each taking whole test files
+TEST_JOBS ?= 2
 test: build
-	$(PY) -m pytest -q
+	$(PY) -m pytest -q -n $(TEST_JOBS) --dist loadfile
 
 # Every block of the docs written by a make target, written again without measuring anything
 # that cannot be repeated: the flop counts, the sizes of the firmware's state, the bus load of a

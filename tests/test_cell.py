@@ -497,7 +497,9 @@ def test_the_documented_cell_runs(tmp_path):
 @pytest.mark.parametrize("doc", ["docs/can.md", "docs/canopen.md"])
 def test_the_documented_scan_of_a_cell_runs(doc):
     """The canopen code of the cell in the docs, run as written against three arms on
-    lsvd-bus (its port the bus's): the scanner finds 5, 6 and 7."""
+    lsvd-bus (its port the bus's): the scanner finds 5, 6 and 7 before any PDO flows (canopen's
+    scanner takes every TPDO identifier's low seven bits for a node id, so once the arms run,
+    TPDO5-8's identifiers, node id ^ 0x40, read as nodes 69-71 to it: canopen.md says so)."""
     import os
 
     code = doc_block(doc, "python", "scanner.search()")
@@ -512,7 +514,8 @@ def test_the_documented_scan_of_a_cell_runs(doc):
             os.chdir(cwd)
             scope["network"].disconnect()
         sims = [a.stop() for a in arms]
-    assert sorted(scope["network"].scanner.nodes) == [5, 6, 7]
+    found = scope["arms"] if "arms" in scope else scope["nodes"]
+    assert sorted(found) == [5, 6, 7]
     if "sync.transmit" in code:  # canopen.md's: each arm started and ran one cycle
         assert [s["can"]["syncs"] for s in sims] == [1, 1, 1]
         started = [(s["can"]["nmt_commands"], s["can"]["rejected"]["nmt_other_node"]) for s in sims]
