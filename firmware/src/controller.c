@@ -1447,7 +1447,8 @@ static LSVD_OWN_FRAME int read_force(lsvd_controller *ctrl, const cycle_work *c,
                                      const real_t current_force[6])
 {
     int rc;
-    if (ctrl->force.tare_count != 0u && !lsvd_controller_at_rest(ctrl)) {
+    if (ctrl->force.tare_count != 0u && ctrl->force.tare_count < LSVD_FORCE_TARE_SAMPLES &&
+        !lsvd_controller_at_rest(ctrl)) {
         ctrl->force.tare_count = LSVD_FORCE_TARE_SAMPLES; /* the tare's mean takes rest only */
     }
     rc = lsvd_force_read(&ctrl->force, &ctrl->config.force, current_force, c->pose.tool,

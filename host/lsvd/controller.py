@@ -8,7 +8,7 @@ with one from ``lsvd-sim`` or received over CAN.
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, fields
 
 import numpy as np
 import numpy.typing as npt
@@ -121,31 +121,18 @@ class Force:
     release_cycles: int = 0
 
     def values(self) -> list[float]:
-        """The binding's 23 values (lsvdpy_controller_force), in its order. Raises ValueError
-        for a frame other than "tool" or "world"."""
+        """The binding's 23 values (lsvdpy_controller_force): the fields in their order, the
+        vectors flattened, the frame as its code (0 tool, 1 world). Raises ValueError for a
+        frame other than "tool" or "world"."""
         if self.frame not in ("tool", "world"):
             raise ValueError(f"frame must be 'tool' or 'world', got {self.frame!r}")
-        return [
-            self.tool_mass,
-            *self.tool_com,
-            self.filter_hz,
-            self.force_max,
-            self.torque_max,
-            self.rate_max,
-            self.saturation_force,
-            self.saturation_torque,
-            self.step_max,
-            self.frozen_cycles,
-            self.select,
-            0 if self.frame == "tool" else 1,
-            *self.setpoint,
-            self.gain,
-            self.stiffness_max,
-            self.approach_speed,
-            self.contact_force,
-            self.release_force,
-            self.release_cycles,
-        ]
+        out: list[float] = []
+        for f in fields(self):
+            value = getattr(self, f.name)
+            if f.name == "frame":
+                value = 0 if value == "tool" else 1
+            out.extend(value if isinstance(value, tuple) else [value])
+        return out
 
 
 class Controller:
