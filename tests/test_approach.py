@@ -183,7 +183,7 @@ STDERR = re.compile(r"approach of node (\d+): ([\d.]+) s joint move to the path'
 def test_runs_one_after_another_against_one_simulator_each_start_from_where_the_last_left(
     tmp_path,
 ):
-    """Issue 32: three `lsvd-host run --path FILE.csv --sync` against one running simulator, the
+    """Three `lsvd-host run --path FILE.csv --sync` against one running simulator, the
     paths' starts more than 0.1 m and 0.5 rad apart: each approaches its start from where the
     previous run left the arm (the previous path's end, as far from this start as the CSVs say)
     and exits 0; the path's own figures do not count the approach."""

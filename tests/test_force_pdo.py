@@ -1,4 +1,4 @@
-"""The measured wrench on the bus and a host run that presses (issue 33): Wrench1..2 (TPDO7-8)
+"""The measured wrench on the bus and a host run that presses: Wrench1..2 (TPDO7-8)
 decoded by cantools and read through canopen's PDO API from a real lsvd-sim, and `lsvd-host run
 --force 10` against the simulator's table, its law written by SDO before NMT start."""
 
