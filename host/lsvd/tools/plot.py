@@ -3,8 +3,9 @@
 from __future__ import annotations
 
 import csv
-from collections.abc import Sequence
+from collections.abc import Iterable, Sequence
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 import numpy.typing as npt
@@ -26,6 +27,21 @@ def read_log(path: str | Path) -> Run:
     if not rows:
         raise ValueError(f"{path}: no controller cycles in the log")
     return {k: np.array([float(r[k]) for r in rows]) for k in rows[0]}
+
+
+def _save(fig: Any, axes: Iterable[Any], out: str | Path) -> Path:
+    """The figure with a grid on each of ``axes``, laid out and written to ``out`` (its
+    directory made), closed; the path."""
+    for ax in axes:
+        ax.grid(alpha=0.3)
+    fig.tight_layout()
+    path = Path(out)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fig.savefig(path, dpi=110)
+    import matplotlib.pyplot as plt
+
+    plt.close(fig)
+    return path
 
 
 def plot_runs(runs: Sequence[tuple[str, Run]], out: str | Path, title: str = "") -> Path:
@@ -83,14 +99,7 @@ def plot_runs(runs: Sequence[tuple[str, Run]], out: str | Path, title: str = "")
     ax_r.set_ylim(-0.7, 3 * len(runs) - 0.3)
     ax_r.set_title("singular regions (bar: inside)", fontsize=9)
     ax_r.set_xlabel("t (s)")
-    for ax in axes:
-        ax.grid(alpha=0.3)
-    fig.tight_layout()
-    path = Path(out)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
-    return path
+    return _save(fig, axes, out)
 
 
 def plot_contact(run: Run, out: str | Path, title: str = "") -> Path:
@@ -127,11 +136,4 @@ def plot_contact(run: Run, out: str | Path, title: str = "") -> Path:
     ax_d.set_xlabel("t (s)")
     for ax in (ax_c, ax_f, ax_t):
         ax.legend(ncol=4, fontsize=8, loc="upper right")
-    for ax in (ax_c, ax_f, ax_t, ax_d):
-        ax.grid(alpha=0.3)
-    fig.tight_layout()
-    path = Path(out)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
-    return path
+    return _save(fig, (ax_c, ax_f, ax_t, ax_d), out)
